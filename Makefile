@@ -1,0 +1,50 @@
+# The two entry points of the README: `make demo` and `make test`.
+# Both create .venv from a bare Python 3.11 (PYTHON=...) and install into it.
+
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+PY := $(BIN)/python
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test lint typecheck pytest bench urdf figures clean
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+
+# Reinstall when the dependencies change.
+$(STAMP): pyproject.toml | $(PY)
+	$(PY) -m pip install --quiet -e '.[test,can,plot]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/cukekin demo
+
+lint: $(STAMP)
+	$(BIN)/ruff check src tests benchmarks docs
+	$(BIN)/ruff format --check src tests benchmarks docs
+
+typecheck: $(STAMP)
+	$(BIN)/mypy --strict src tests
+
+pytest: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+test: lint typecheck pytest
+
+# The benchmarks of benchmarks/, without asv building environments.
+bench: $(STAMP)
+	$(PY) benchmarks/run.py
+
+# Regenerate the committed URDF and the docs' figures.
+urdf: $(STAMP)
+	$(BIN)/cukekin urdf --output urdf/cucumber_arm.urdf
+
+figures: $(STAMP)
+	$(PY) docs/make_figures.py
+
+clean:
+	rm -rf $(VENV) .mypy_cache .ruff_cache .pytest_cache .hypothesis build src/*.egg-info

@@ -1,0 +1,153 @@
+"""A serial revolute arm: its D-H table, its URDF and its Pinocchio model."""
+
+from __future__ import annotations
+
+import threading
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from ._dh import DHTable
+from ._errors import CukekinError, InvalidArgumentError
+from ._kinematics import batch_fk, batch_jacobian
+from ._typing import BoolArray, FloatArray
+from ._urdf import TOOL_FRAME, to_urdf
+from ._validate import as_float_array, describe
+
+__all__ = ["Arm"]
+
+
+class Arm:
+    """A serial revolute arm built from a D-H table.
+
+    The table is written as URDF (:func:`cukekin.to_urdf`) and loaded by
+    Pinocchio. A single configuration is served by Pinocchio; a batch by the
+    vectorised D-H product, which the tests hold to Pinocchio's answers.
+    Instances are safe to share between threads: each thread gets its own
+    ``pinocchio.Data``.
+
+    Args:
+        table: The arm's D-H table.
+        name: The robot's name in the URDF.
+
+    Raises:
+        InvalidArgumentError: ``table`` is not a DHTable.
+    """
+
+    def __init__(self, table: DHTable, name: str = "arm") -> None:
+        if not isinstance(table, DHTable):
+            raise InvalidArgumentError("table", "a DHTable", describe(table))
+        self._dh = table
+        self._urdf = to_urdf(table, name=name)
+        try:
+            self._model = pin.buildModelFromXML(self._urdf)
+        except Exception as exc:  # Boost.Python / std exceptions
+            raise CukekinError(f"Pinocchio could not load the generated URDF: {exc}") from exc
+        self._tool_id = self._model.getFrameId(TOOL_FRAME)
+        self._local = threading.local()
+
+    @property
+    def dh(self) -> DHTable:
+        """The D-H table the arm was built from."""
+        return self._dh
+
+    @property
+    def urdf(self) -> str:
+        """The generated URDF text."""
+        return self._urdf
+
+    @property
+    def model(self) -> Any:
+        """The ``pinocchio.Model`` (shared; do not modify it)."""
+        return self._model
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return self._dh.n
+
+    @property
+    def tool_frame_id(self) -> int:
+        """Pinocchio frame index of the tool frame."""
+        return int(self._tool_id)
+
+    def data(self) -> Any:
+        """This thread's ``pinocchio.Data`` for :attr:`model`."""
+        data = getattr(self._local, "data", None)
+        if data is None:
+            data = self._model.createData()
+            self._local.data = data
+        return data
+
+    def check_q(self, q: Any, name: str = "q") -> FloatArray:
+        """Validate joint values.
+
+        Args:
+            q: Joint values [rad], shape ``(n,)`` or ``(..., n)``.
+            name: Argument name for messages.
+
+        Returns:
+            ``q`` as a float64 array.
+
+        Raises:
+            ShapeError: the last axis is not ``n`` long.
+            InvalidArgumentError: not real numbers.
+            NonFiniteError: NaN or infinite entries.
+        """
+        return as_float_array(q, name, last=self.n)
+
+    def fk(self, q: Any) -> FloatArray:
+        """Base-to-tool transform.
+
+        Args:
+            q: Joint values [rad], shape ``(n,)`` or ``(..., n)``.
+
+        Returns:
+            ``transform_tool_to_base``: shape ``(4, 4)`` or ``(..., 4, 4)``;
+            maps tool-frame coordinates to base-frame coordinates [m].
+        """
+        q = self.check_q(q)
+        if q.ndim == 1:
+            data = self.data()
+            pin.forwardKinematics(self._model, data, q)
+            placement = pin.updateFramePlacement(self._model, data, self._tool_id)
+            return np.array(placement.homogeneous)
+        return batch_fk(self._dh, q)
+
+    def jacobian(self, q: Any) -> FloatArray:
+        """Tool-point Jacobian in base-frame axes.
+
+        Args:
+            q: Joint values [rad], shape ``(n,)`` or ``(..., n)``.
+
+        Returns:
+            ``jacobian_world_aligned``: shape ``(6, n)`` or ``(..., 6, n)``;
+            rows 0-2 the linear velocity of the tool point [m/s per rad/s],
+            rows 3-5 the angular velocity [rad/s per rad/s], in base-frame
+            axes (Pinocchio's LOCAL_WORLD_ALIGNED).
+        """
+        q = self.check_q(q)
+        if q.ndim == 1:
+            jac = pin.computeFrameJacobian(
+                self._model, self.data(), q, self._tool_id, pin.LOCAL_WORLD_ALIGNED
+            )
+            # eigenpy hands a 6x1 matrix back as a vector: keep (6, n).
+            return np.array(jac).reshape(6, self.n)
+        return batch_jacobian(self._dh, q)
+
+    def within_limits(self, q: Any) -> BoolArray:
+        """Whether each configuration lies inside the joint limits (inclusive).
+
+        Args:
+            q: Joint values [rad], shape ``(..., n)``.
+
+        Returns:
+            Booleans, shape ``(...)``.
+        """
+        q = self.check_q(q)
+        inside: BoolArray = np.all((q >= self._dh.lower) & (q <= self._dh.upper), axis=-1)
+        return inside
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(n={self.n}, convention={self._dh.convention!r})"

@@ -1,0 +1,213 @@
+"""Denavit-Hartenberg description of a serial revolute arm."""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any, Literal, cast, get_args
+
+import numpy as np
+
+from ._errors import InvalidArgumentError, ShapeError
+from ._typing import FloatArray
+from ._validate import as_float, as_float_array, describe
+
+__all__ = ["Convention", "DHLink", "DHTable", "exact_cos_sin"]
+
+Convention = Literal["standard", "modified"]
+"""``"standard"``: A_i = Rz(theta) Tz(d) Tx(a) Rx(alpha) (the paper's);
+``"modified"`` (Craig): A_i = Rx(alpha) Tx(a) Rz(theta) Tz(d)."""
+
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.-]*$")
+
+
+def exact_cos_sin(angle: float) -> tuple[float, float]:
+    """Cosine and sine of a constant angle, exact at multiples of pi/2.
+
+    ``math.cos(math.pi / 2)`` is 6.1e-17, not 0: the float nearest pi/2 is not
+    pi/2. A D-H table that says 90 deg means a right angle, so angles within
+    4 ulp of a multiple of pi/2 get exact 0 and +-1.
+
+    Args:
+        angle: Angle [rad].
+
+    Returns:
+        ``(cos(angle), sin(angle))``.
+    """
+    quarter = angle / (math.pi / 2.0)
+    k = round(quarter)
+    if abs(angle - k * (math.pi / 2.0)) <= 4.0 * math.ulp(max(abs(angle), 1.0)):
+        return ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))[k % 4]
+    return math.cos(angle), math.sin(angle)
+
+
+@dataclass(frozen=True)
+class DHLink:
+    """One revolute link of a D-H table, in SI units.
+
+    Attributes:
+        a: Link length [m].
+        alpha: Link twist [rad].
+        d: Link offset [m].
+        theta: Constant joint-angle offset [rad]; the joint angle is
+            ``q + theta``.
+        lower: Lower joint limit on ``q`` [rad].
+        upper: Upper joint limit on ``q`` [rad]; must exceed ``lower``.
+        name: Joint name, an XML-safe identifier.
+        velocity: Velocity limit [rad/s], written to the URDF.
+        effort: Effort limit [N m], written to the URDF.
+    """
+
+    a: float
+    alpha: float
+    d: float
+    theta: float = 0.0
+    lower: float = -math.pi
+    upper: float = math.pi
+    name: str = "joint"
+    velocity: float = 1.0
+    effort: float = 10.0
+
+    def __post_init__(self) -> None:
+        for attr in ("a", "alpha", "d", "theta", "lower", "upper"):
+            object.__setattr__(self, attr, as_float(getattr(self, attr), attr))
+        for attr in ("velocity", "effort"):
+            value = as_float(getattr(self, attr), attr, positive=True)
+            object.__setattr__(self, attr, value)
+        if not self.lower < self.upper:
+            raise InvalidArgumentError(
+                "lower",
+                f"lower < upper (upper = {self.upper!r})",
+                repr(self.lower),
+            )
+        if not isinstance(self.name, str) or not _NAME.match(self.name):
+            raise InvalidArgumentError(
+                "name",
+                "an identifier of letters, digits, '_', '.', '-'",
+                describe(self.name),
+            )
+
+
+def _as_transform(value: Any, name: str) -> FloatArray:
+    matrix = as_float_array(value, name, expected="a finite 4x4 homogeneous transform")
+    if matrix.shape != (4, 4):
+        raise ShapeError(name, "shape (4, 4)", f"shape {matrix.shape}")
+    rotation = matrix[:3, :3]
+    tol = 1e3 * np.finfo(np.float64).eps
+    if not np.array_equal(matrix[3], [0.0, 0.0, 0.0, 1.0]):
+        raise InvalidArgumentError(name, "last row [0, 0, 0, 1]", repr(matrix[3].tolist()))
+    if np.abs(rotation @ rotation.T - np.eye(3)).max() > tol or np.linalg.det(rotation) < 0.0:
+        raise InvalidArgumentError(
+            name, "a proper rotation in its top-left 3x3 block", repr(rotation.tolist())
+        )
+    matrix = matrix.copy()
+    matrix.setflags(write=False)
+    return matrix
+
+
+@dataclass(frozen=True, eq=False)
+class DHTable:
+    """A serial revolute arm as a table of D-H links.
+
+    Attributes:
+        links: The links, base to tip; at least one (stored as a tuple).
+        convention: ``"standard"`` or ``"modified"`` D-H.
+        base: Fixed transform from the robot's base frame to the first D-H
+            frame, shape ``(4, 4)``; identity when None.
+        tool: Fixed transform from the last D-H frame to the tool frame, shape
+            ``(4, 4)``; identity when None.
+    """
+
+    links: Sequence[DHLink]
+    convention: Convention = "standard"
+    base: FloatArray | None = field(default=None)
+    tool: FloatArray | None = field(default=None)
+
+    def __post_init__(self) -> None:
+        links = self.links
+        if isinstance(links, DHLink) or not isinstance(links, Sequence):
+            raise InvalidArgumentError("links", "a sequence of DHLink", describe(links))
+        links = tuple(links)
+        if not links:
+            raise InvalidArgumentError("links", "at least one DHLink", "an empty sequence")
+        for i, link in enumerate(links):
+            if not isinstance(link, DHLink):
+                raise InvalidArgumentError(f"links[{i}]", "a DHLink", describe(link))
+        names = [link.name for link in links]
+        if len(set(names)) != len(names):
+            raise InvalidArgumentError("links", "distinct joint names", repr(names))
+        object.__setattr__(self, "links", links)
+        if self.convention not in get_args(Convention):
+            raise InvalidArgumentError(
+                "convention", "one of 'standard', 'modified'", describe(self.convention)
+            )
+        eye = np.eye(4)
+        eye.setflags(write=False)
+        for attr in ("base", "tool"):
+            value = getattr(self, attr)
+            object.__setattr__(self, attr, eye if value is None else _as_transform(value, attr))
+
+    @property
+    def transform_dh0_to_base(self) -> FloatArray:
+        """The ``base`` transform: first D-H frame to the robot's base, (4, 4)."""
+        return cast(FloatArray, self.base)  # never None after __post_init__
+
+    @property
+    def transform_tool_to_dhn(self) -> FloatArray:
+        """The ``tool`` transform: tool frame to the last D-H frame, (4, 4)."""
+        return cast(FloatArray, self.tool)  # never None after __post_init__
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return len(self.links)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Joint names, base to tip."""
+        return tuple(link.name for link in self.links)
+
+    @property
+    def lower(self) -> FloatArray:
+        """Lower joint limits [rad], shape ``(n,)``."""
+        return np.array([link.lower for link in self.links])
+
+    @property
+    def upper(self) -> FloatArray:
+        """Upper joint limits [rad], shape ``(n,)``."""
+        return np.array([link.upper for link in self.links])
+
+    def link_transform(self, i: int, q: float) -> FloatArray:
+        """Transform from D-H frame ``i`` to frame ``i + 1`` at joint value q.
+
+        Args:
+            i: Link index, 0-based.
+            q: Joint value [rad] (the offset ``theta`` is added).
+
+        Returns:
+            The 4x4 link transform A_{i+1}.
+        """
+        link = self.links[i]
+        ct, st = math.cos(q + link.theta), math.sin(q + link.theta)
+        ca, sa = exact_cos_sin(link.alpha)
+        if self.convention == "standard":
+            # A = Rz(theta) Tz(d) Tx(a) Rx(alpha)
+            return np.array(
+                [
+                    [ct, -st * ca, st * sa, link.a * ct],
+                    [st, ct * ca, -ct * sa, link.a * st],
+                    [0.0, sa, ca, link.d],
+                    [0.0, 0.0, 0.0, 1.0],
+                ]
+            )
+        # A = Rx(alpha) Tx(a) Rz(theta) Tz(d)
+        return np.array(
+            [
+                [ct, -st, 0.0, link.a],
+                [st * ca, ct * ca, -sa, -sa * link.d],
+                [st * sa, ct * sa, ca, ca * link.d],
+                [0.0, 0.0, 0.0, 1.0],
+            ]
+        )

@@ -1,0 +1,93 @@
+"""The cucumber arm's reachable workspace in the (r, z) plane."""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ._errors import InvalidArgumentError
+from ._typing import FloatArray
+from ._validate import as_float, describe
+
+if TYPE_CHECKING:
+    from ._cucumber import CucumberArm
+
+__all__ = ["joint_domain", "workspace_boundary"]
+
+
+def _clip(
+    polygon: list[tuple[float, float]], a: float, b: float, c: float
+) -> list[tuple[float, float]]:
+    """Keep the part of ``polygon`` with ``a t2 + b t3 <= c`` (Sutherland-Hodgman)."""
+    out: list[tuple[float, float]] = []
+    for k, p in enumerate(polygon):
+        q = polygon[(k + 1) % len(polygon)]
+        fp, fq = a * p[0] + b * p[1] - c, a * q[0] + b * q[1] - c
+        if fp <= 0.0:
+            out.append(p)
+        if (fp < 0.0 < fq) or (fq < 0.0 < fp):
+            s = fp / (fp - fq)
+            out.append((p[0] + s * (q[0] - p[0]), p[1] + s * (q[1] - p[1])))
+    return out
+
+
+def joint_domain(arm: CucumberArm, pitch: float = 0.0) -> list[tuple[float, float]]:
+    """Corners of the (theta2, theta3) region the limits allow at this pitch [rad].
+
+    The rectangle of the shoulder and elbow limits, cut by the wrist limits
+    through theta4 = pitch - theta2 - theta3. Counter-clockwise; empty when no
+    configuration satisfies all three limits.
+
+    Args:
+        arm: The cucumber arm.
+        pitch: theta2 + theta3 + theta4 [rad].
+
+    Returns:
+        The polygon's corners ``(theta2, theta3)`` [rad].
+    """
+    lo, hi = arm.dh.lower.tolist(), arm.dh.upper.tolist()
+    poly = [(lo[1], lo[2]), (hi[1], lo[2]), (hi[1], hi[2]), (lo[1], hi[2])]
+    poly = _clip(poly, 1.0, 1.0, pitch - lo[3])  # theta4 >= lo4
+    if poly:
+        poly = _clip(poly, -1.0, -1.0, hi[3] - pitch)  # theta4 <= hi4
+    return poly
+
+
+def workspace_boundary(arm: CucumberArm, *, pitch: float = 0.0, samples: int = 64) -> FloatArray:
+    """Boundary of the reachable set in the arm's vertical plane.
+
+    The image, under the planar FK, of the boundary of :func:`joint_domain`.
+    With the paper's limits the elbow stays on one side of straight
+    (theta3 <= 0), the map is one-to-one on the domain and this curve is the
+    exact boundary; where an elbow range spans 0 it is the outline of the
+    image, which may then fold.
+
+    Args:
+        arm: The cucumber arm.
+        pitch: theta2 + theta3 + theta4 [rad].
+        samples: Points per polygon edge (>= 2).
+
+    Returns:
+        Closed curve ``(r, z)`` [m], shape ``(K, 2)``, first point repeated
+        last; r is the horizontal distance from the waist axis, z the height.
+        Shape ``(0, 2)`` when no configuration satisfies the limits.
+    """
+    pitch = as_float(pitch, "pitch")
+    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 2:
+        raise InvalidArgumentError("samples", "an integer >= 2", describe(samples))
+    poly = joint_domain(arm, pitch)
+    if not poly:
+        return np.zeros((0, 2))
+    s = np.linspace(0.0, 1.0, samples, endpoint=False)
+    edges = []
+    for k, p in enumerate(poly):
+        q = poly[(k + 1) % len(poly)]
+        edges.append(np.column_stack([p[0] + s * (q[0] - p[0]), p[1] + s * (q[1] - p[1])]))
+    angles = np.vstack([*edges, edges[0][:1]])
+    l1, l2, l3, l4 = arm.lengths
+    t2, t23 = angles[:, 0], angles[:, 0] + angles[:, 1]
+    r = l2 * np.cos(t2) + l3 * np.cos(t23) + l4 * math.cos(pitch)
+    z = l1 + l2 * np.sin(t2) + l3 * np.sin(t23) + l4 * math.sin(pitch)
+    return np.column_stack([r, z])

@@ -1,0 +1,56 @@
+"""Shared fixtures and hypothesis strategies."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, settings
+from hypothesis import strategies as st
+
+import cukekin as ck
+
+settings.register_profile(
+    "ci",
+    deadline=None,
+    max_examples=60,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.load_profile("ci")
+
+LOWER = np.radians([-90.0, 0.0, -90.0, -90.0])
+UPPER = np.radians([90.0, 90.0, 0.0, 90.0])
+
+
+@pytest.fixture(scope="session")
+def arm() -> ck.CucumberArm:
+    return ck.CucumberArm()
+
+
+def angles(lo: float = -math.pi, hi: float = math.pi) -> st.SearchStrategy[float]:
+    return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
+
+
+@st.composite
+def limited_q(draw: st.DrawFn) -> np.ndarray:
+    """A configuration inside the paper's joint limits (wrist free)."""
+    return np.array([draw(angles(lo, hi)) for lo, hi in zip(LOWER, UPPER, strict=True)])
+
+
+@st.composite
+def constrained_q(draw: st.DrawFn, pitch: float = 0.0) -> np.ndarray:
+    """Inside the limits and on the wrist constraint theta2 + theta3 + theta4 = pitch."""
+    t1 = draw(angles(LOWER[0], UPPER[0]))
+    t2 = draw(angles(LOWER[1], UPPER[1]))
+    lo3 = max(LOWER[2], pitch - UPPER[3] - t2)
+    hi3 = min(UPPER[2], pitch - LOWER[3] - t2)
+    t3 = draw(angles(lo3, hi3))
+    return np.array([t1, t2, t3, pitch - t2 - t3])
+
+
+def random_q(
+    n: int, rng: np.random.Generator, lo: float = -math.pi, hi: float = math.pi
+) -> np.ndarray:
+    return rng.uniform(lo, hi, size=(n,))

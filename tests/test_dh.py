@@ -1,0 +1,111 @@
+"""D-H links and tables validate themselves."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import cukekin as ck
+
+
+def test_link_coerces_to_float_and_is_frozen() -> None:
+    link = ck.DHLink(a=1, alpha=0, d=np.float64(0.5), name="j")
+    assert isinstance(link.a, float) and isinstance(link.d, float)
+    with pytest.raises(AttributeError):
+        link.a = 2.0  # type: ignore[misc]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "argument"),
+    [
+        ({"a": math.nan}, "a"),
+        ({"alpha": math.inf}, "alpha"),
+        ({"d": "x"}, "d"),
+        ({"theta": complex(1, 1)}, "theta"),
+        ({"lower": 1.0, "upper": 1.0}, "lower"),
+        ({"lower": 2.0, "upper": 1.0}, "lower"),
+        ({"name": "bad name"}, "name"),
+        ({"name": ""}, "name"),
+        ({"velocity": 0.0}, "velocity"),
+        ({"effort": -1.0}, "effort"),
+        ({"a": True}, "a"),
+    ],
+)
+def test_link_rejects_bad_values(kwargs: dict[str, object], argument: str) -> None:
+    base: dict[str, object] = {"a": 0.1, "alpha": 0.0, "d": 0.0, "name": "j"}
+    base.update(kwargs)
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        ck.DHLink(**base)  # type: ignore[arg-type]
+    assert info.value.argument == argument
+    assert str(info.value).startswith(argument)
+
+
+def test_table_rejects_empty_and_unknown_convention() -> None:
+    with pytest.raises(ck.InvalidArgumentError, match="links"):
+        ck.DHTable(())
+    link = ck.DHLink(0.1, 0.0, 0.0, name="j")
+    with pytest.raises(ck.InvalidArgumentError, match="convention"):
+        ck.DHTable((link,), convention="craig")  # type: ignore[arg-type]
+    with pytest.raises(ck.InvalidArgumentError, match="links"):
+        ck.DHTable(link)  # type: ignore[arg-type]
+    with pytest.raises(ck.InvalidArgumentError, match=r"links\[1\]"):
+        ck.DHTable((link, "x"))  # type: ignore[arg-type]
+    with pytest.raises(ck.InvalidArgumentError, match="distinct"):
+        ck.DHTable((link, link))
+
+
+@pytest.mark.parametrize(
+    "matrix",
+    [np.eye(3), np.full((4, 4), np.nan), np.diag([1.0, 1.0, -1.0, 1.0]), 2 * np.eye(4)],
+)
+def test_table_rejects_bad_base(matrix: np.ndarray) -> None:
+    link = ck.DHLink(0.1, 0.0, 0.0, name="j")
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        ck.DHTable((link,), base=matrix)
+    assert info.value.argument == "base"
+
+
+def test_table_defaults_and_read_only_transforms() -> None:
+    table = ck.DHTable([ck.DHLink(0.1, 0.0, 0.0, name="j")])
+    assert isinstance(table.links, tuple)
+    np.testing.assert_array_equal(table.transform_dh0_to_base, np.eye(4))
+    with pytest.raises(ValueError, match="read-only"):
+        table.transform_tool_to_dhn[0, 0] = 2.0
+    base = np.eye(4)
+    base[0, 3] = 1.0
+    table = ck.DHTable([ck.DHLink(0.1, 0.0, 0.0, name="j")], base=base)
+    base[0, 3] = 5.0  # the table keeps its own copy
+    assert table.transform_dh0_to_base[0, 3] == 1.0
+
+
+def test_exact_right_angles() -> None:
+    from cukekin._dh import exact_cos_sin
+
+    assert exact_cos_sin(math.pi / 2) == (0.0, 1.0)
+    assert exact_cos_sin(-math.pi / 2) == (0.0, -1.0)
+    assert exact_cos_sin(math.pi) == (-1.0, 0.0)
+    assert exact_cos_sin(0.3) == (math.cos(0.3), math.sin(0.3))
+
+
+def test_cucumber_table_is_the_papers(arm: ck.CucumberArm) -> None:
+    links = arm.dh.links
+    assert [link.name for link in links] == ["waist", "shoulder", "elbow", "wrist"]
+    np.testing.assert_array_equal([lk.alpha for lk in links], np.radians([90, 0, 0, -90]))
+    assert [lk.d for lk in links] == [0.270, 0.0, 0.0, 0.0]
+    assert [lk.a for lk in links] == [0.0, 0.2846, 0.433, 0.1676]
+    np.testing.assert_allclose(np.degrees(arm.dh.lower), [-90, 0, -90, -90])
+    np.testing.assert_allclose(np.degrees(arm.dh.upper), [90, 90, 0, 90])
+
+
+def test_cucumber_arm_overrides() -> None:
+    arm = ck.CucumberArm(l2=0.3, upper=(1.0, 1.0, 0.0, 1.0))
+    assert arm.lengths[1] == 0.3 and arm.dh.links[1].a == 0.3
+    assert arm.dh.upper[0] == 1.0
+    with pytest.raises(ck.InvalidArgumentError, match="l3"):
+        ck.CucumberArm(l3=-0.1)
+    with pytest.raises(ck.ShapeError, match="lower"):
+        ck.CucumberArm(lower=(0.0, 0.0))
+    with pytest.raises(ck.InvalidArgumentError, match="lower"):
+        ck.CucumberArm(lower=(2.0, 0.0, -1.0, -1.0))

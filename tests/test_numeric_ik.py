@@ -1,0 +1,74 @@
+"""Numerical IK on Pinocchio: generic, seeded, honest about convergence."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import cukekin as ck
+
+example_robot_data = pytest.importorskip("example_robot_data")
+
+
+@pytest.fixture(scope="module")
+def ur5() -> object:
+    return example_robot_data.load("ur5").model
+
+
+def test_se3_target_on_an_example_robot_data_arm(ur5: object) -> None:
+    rng = np.random.default_rng(7)
+    data = ur5.createData()  # type: ignore[attr-defined]
+    frame = ur5.getFrameId("tool0")  # type: ignore[attr-defined]
+    for _ in range(5):
+        q_true = rng.uniform(-3, 3, 6)
+        pin.framesForwardKinematics(ur5, data, q_true)
+        goal = data.oMf[frame].copy()
+        result = ck.numeric_ik(ur5, goal.homogeneous, "tool0", seed=2)
+        assert result.converged and result.residual <= 1e-12
+        pin.framesForwardKinematics(ur5, data, result.q)
+        np.testing.assert_allclose(data.oMf[frame].homogeneous, goal.homogeneous, atol=1e-11)
+
+
+def test_position_target_and_limits(ur5: object) -> None:
+    result = ck.numeric_ik(ur5, [0.3, 0.2, 0.4], "tool0")
+    assert result.converged
+    lower = np.array(ur5.lowerPositionLimit)  # type: ignore[attr-defined]
+    upper = np.array(ur5.upperPositionLimit)  # type: ignore[attr-defined]
+    assert np.all(result.q >= lower) and np.all(result.q <= upper)
+
+
+def test_seed_makes_it_reproducible(arm: ck.CucumberArm) -> None:
+    a = arm.numeric_ik([0.7, 0.2, 0.67], q0=np.zeros(4), seed=5)
+    b = arm.numeric_ik([0.7, 0.2, 0.67], q0=np.zeros(4), seed=5)
+    np.testing.assert_array_equal(a.q, b.q)
+    assert a.iterations == b.iterations
+
+
+def test_unreachable_does_not_converge_and_strict_raises(arm: ck.CucumberArm) -> None:
+    result = arm.numeric_ik([3.0, 0.0, 0.0], restarts=2, max_iterations=30)
+    assert not result.converged and result.residual > 1.0
+    assert result.attempts == 3
+    with pytest.raises(ck.IKNotConverged) as info:
+        arm.numeric_ik([3.0, 0.0, 0.0], restarts=1, max_iterations=20, strict=True)
+    assert info.value.iterations > 0
+
+
+def test_bad_input(arm: ck.CucumberArm) -> None:
+    with pytest.raises(ck.FrameNotFound) as info:
+        ck.numeric_ik(arm.model, [0.5, 0, 0.5], "gripper")
+    assert "tool" in info.value.available
+    with pytest.raises(ck.InvalidArgumentError, match="model"):
+        ck.numeric_ik("arm", [0.5, 0, 0.5], "tool")
+    with pytest.raises(ck.ShapeError, match="target"):
+        ck.numeric_ik(arm.model, [0.5, 0.5], "tool")
+    with pytest.raises(ck.ShapeError, match="q0"):
+        ck.numeric_ik(arm.model, [0.5, 0, 0.5], "tool", q0=[0.0])
+    with pytest.raises(ck.InvalidArgumentError, match="tolerance"):
+        ck.numeric_ik(arm.model, [0.5, 0, 0.5], "tool", tolerance=0.0)
+    with pytest.raises(ck.InvalidArgumentError, match="restarts"):
+        ck.numeric_ik(arm.model, [0.5, 0, 0.5], "tool", restarts=-1)
+    with pytest.raises(ck.ShapeError, match="equality"):
+        ck.numeric_ik(arm.model, [0.5, 0, 0.5], "tool", equality=([[1.0, 1.0, 1.0, 1.0]], [0, 1]))
+    with pytest.raises(ck.InvalidArgumentError, match="frame"):
+        ck.numeric_ik(arm.model, [0.5, 0, 0.5], 10_000)
