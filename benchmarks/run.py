@@ -52,8 +52,9 @@ def main() -> int:
                 continue
             methods = [m for m in dir(cls) if m.startswith(("time_", "track_"))]
             for case in _cases(cls):
-                label = ", ".join(f"{n}={v}" for n, v in zip(getattr(cls, "param_names", []), case,
-                                                            strict=False))
+                label = ", ".join(
+                    f"{n}={v}" for n, v in zip(getattr(cls, "param_names", []), case, strict=False)
+                )
                 wanted = [m for m in methods if pattern.search(f"{cls.__name__}.{m}({label})")]
                 if not wanted:
                     continue
@@ -63,13 +64,19 @@ def main() -> int:
                 for name in wanted:
                     method = getattr(bench, name)
                     if name.startswith("time_"):
-                        value = median_seconds(lambda method=method: method(*case), repeat=5)
+                        value = median_seconds(lambda m=method, c=case: m(*c), repeat=5)
                         unit = "s"
                     else:
                         value = float(method(*case))
                         unit = getattr(method, "unit", "")
-                    results.append({"benchmark": f"{cls.__name__}.{name}", "params": label,
-                                    "value": value, "unit": unit})
+                    results.append(
+                        {
+                            "benchmark": f"{cls.__name__}.{name}",
+                            "params": label,
+                            "value": value,
+                            "unit": unit,
+                        }
+                    )
                     print(f"{cls.__name__}.{name}({label}): {value:.4g} {unit}", flush=True)
                 if hasattr(bench, "teardown"):
                     bench.teardown(*case)  # raises if the output was wrong

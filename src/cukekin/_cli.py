@@ -34,7 +34,11 @@ def _units(args: argparse.Namespace) -> tuple[float, float]:
 
 def _arm(args: argparse.Namespace) -> CucumberArm:
     length, _ = _units(args)
-    kwargs = {k: getattr(args, k) * length for k in ("l1", "l2", "l3", "l4") if getattr(args, k) is not None}
+    kwargs = {
+        k: getattr(args, k) * length
+        for k in ("l1", "l2", "l3", "l4")
+        if getattr(args, k) is not None
+    }
     return CucumberArm(**kwargs)
 
 
@@ -58,8 +62,15 @@ def _cmd_fk(args: argparse.Namespace) -> int:
     transform = arm.fk(q)
     position = transform[:3, 3] / length
     if args.json:
-        print(json.dumps({"position": position.tolist(), "transform": transform.tolist(),
-                          "units": "m" if args.si else "mm"}))
+        print(
+            json.dumps(
+                {
+                    "position": position.tolist(),
+                    "transform": transform.tolist(),
+                    "units": "m" if args.si else "mm",
+                }
+            )
+        )
     else:
         print(_fmt(position.tolist()))
     return 0
@@ -73,8 +84,11 @@ def _cmd_ik(args: argparse.Namespace) -> int:
     if args.all:
         solution = arm.ik_all(target, pitch=pitch)
         rows = [
-            {"branch": list(b), "status": IKStatus(int(s)).name,
-             "q": (np.asarray(q) / angle).tolist()}
+            {
+                "branch": list(b),
+                "status": IKStatus(int(s)).name,
+                "q": (np.asarray(q) / angle).tolist(),
+            }
             for b, s, q in zip(BRANCHES, solution.status, solution.q, strict=True)
         ]
         if args.json:
@@ -82,14 +96,22 @@ def _cmd_ik(args: argparse.Namespace) -> int:
         else:
             for row in rows:
                 q_text = _fmt(row["q"]) if row["status"] in ("OK", "SINGULAR") else "-"
-                print(f"waist {row['branch'][0]:+d} elbow {row['branch'][1]:+d}: {row['status']:<13} {q_text}")
+                waist, elbow = row["branch"]
+                print(f"waist {waist:+d} elbow {elbow:+d}: {row['status']:<13} {q_text}")
         return 0 if bool(np.any(solution.ok)) else 1
     solution = arm.ik(target, pitch=pitch, strict=True)
     q = (solution.q / angle).tolist()
     if args.json:
-        print(json.dumps({"q": q, "status": IKStatus(int(solution.status)).name,
-                          "residual_m": float(solution.residual),
-                          "units": "rad" if args.si else "deg"}))
+        print(
+            json.dumps(
+                {
+                    "q": q,
+                    "status": IKStatus(int(solution.status)).name,
+                    "residual_m": float(solution.residual),
+                    "units": "rad" if args.si else "deg",
+                }
+            )
+        )
     else:
         print(_fmt(q))
     return 0
@@ -105,8 +127,9 @@ def _add_geometry(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--si", action="store_true", help="lengths in m and angles in rad")
     parser.add_argument("--json", action="store_true", help="machine-readable output")
     for name, default in (("l1", 270.0), ("l2", 284.6), ("l3", 433.0), ("l4", 167.6)):
-        parser.add_argument(f"--{name}", type=float, default=None,
-                            help=f"link length (default {default} mm)")
+        parser.add_argument(
+            f"--{name}", type=float, default=None, help=f"link length (default {default} mm)"
+        )
 
 
 def build_parser() -> argparse.ArgumentParser:
