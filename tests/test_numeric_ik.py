@@ -7,13 +7,12 @@ import pinocchio as pin
 import pytest
 
 import cukekin as ck
-
-example_robot_data = pytest.importorskip("example_robot_data")
+from tests.robots import ur5_model
 
 
 @pytest.fixture(scope="module")
 def ur5() -> object:
-    return example_robot_data.load("ur5").model
+    return ur5_model()
 
 
 def test_se3_target_on_an_example_robot_data_arm(ur5: object) -> None:

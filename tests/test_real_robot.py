@@ -13,7 +13,6 @@ bounds the agreement to ~1e-11 m; hence the tolerance of 1e-10.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -22,8 +21,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import cukekin as ck
-
-example_robot_data = pytest.importorskip("example_robot_data")
+from tests.robots import ur5_model
 
 UR5_DH = (  # (a, alpha, d)
     (0.0, math.pi / 2, 0.089159),
@@ -33,11 +31,6 @@ UR5_DH = (  # (a, alpha, d)
     (0.0, -math.pi / 2, 0.09465),
     (0.0, 0.0, 0.0823),
 )
-
-
-def _ur5_urdf() -> Path:
-    robots = Path(example_robot_data.getModelPath("ur_description/urdf/ur5_robot.urdf"))
-    return robots / "ur_description" / "urdf" / "ur5_robot.urdf"
 
 
 @pytest.fixture(scope="module")
@@ -51,8 +44,7 @@ def ur5() -> tuple[ck.Arm, object]:
         ),
         base=base,
     )
-    model = pin.buildModelFromUrdf(str(_ur5_urdf()))
-    return ck.Arm(table, name="ur5_dh"), model
+    return ck.Arm(table, name="ur5_dh"), ur5_model()
 
 
 @given(st.lists(st.floats(-math.pi, math.pi), min_size=6, max_size=6))

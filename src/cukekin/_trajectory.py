@@ -1,0 +1,280 @@
+"""Cycloidal joint trajectories (the paper's Eqs. (14)-(19)), batched.
+
+With normalised time tau = (t - t0) / T clipped to [0, 1]::
+
+    s(tau)   = tau - sin(2 pi tau) / (2 pi)
+    s'(tau)  = 1 - cos(2 pi tau)
+    s''(tau) = 2 pi sin(2 pi tau)
+    q   = q0 + (qf - q0) s,   dq = (qf - q0) / T s',   ddq = (qf - q0) / T^2 s''
+
+Layout: the sine and cosine depend on (move, sample) only, so they are taken
+once per sample, not per joint; the outputs are filled joint-major, each
+joint's time series contiguous, so every ufunc's inner loop runs over the long
+time axis instead of the 4 joints. ``Trajectory.q`` is therefore a view of
+shape ``(..., N, J)`` whose memory order is ``(..., J, N)``. Work is done in
+cache-sized chunks of moves, spread over the cores.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ._errors import InvalidArgumentError, ShapeError
+from ._parallel import for_each_chunk
+from ._typing import FloatArray
+from ._validate import as_float_array, check_finite, describe
+
+__all__ = ["Trajectory", "controller_clock", "cycloidal", "min_duration"]
+
+CAN_PERIOD = 0.01
+"""[s] The paper's set-point period: 10 ms."""
+
+_TWO_PI = 2.0 * math.pi
+_SAMPLES_PER_CHUNK = 8192  # (move, sample) pairs per chunk: ~1 MB of work in L2
+
+
+def _readonly(array: np.ndarray) -> np.ndarray:  # type: ignore[type-arg]
+    view = array.view()
+    view.setflags(write=False)
+    return view
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """Sampled joint trajectory (one move, a batch of moves, or a cycle).
+
+    Attributes:
+        t: Sample times [s], shape ``(N,)``.
+        q: Joint angles [rad], shape ``(N, J)`` or ``(B, N, J)``.
+        dq: Joint velocities [rad/s], same shape as ``q``.
+        ddq: Joint accelerations [rad/s^2], same shape as ``q``.
+
+    The arrays are read-only views.
+    """
+
+    t: FloatArray
+    q: FloatArray
+    dq: FloatArray
+    ddq: FloatArray
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.t)
+        if t.ndim != 1:
+            raise ShapeError("t", "shape (N,)", f"shape {t.shape}")
+        shape = np.shape(self.q)
+        if len(shape) < 2 or shape[-2] != t.shape[0]:
+            raise ShapeError("q", f"shape (..., {t.shape[0]}, J)", f"shape {shape}")
+        for name in ("dq", "ddq"):
+            if np.shape(getattr(self, name)) != shape:
+                raise ShapeError(name, f"shape {shape} like q", f"shape {np.shape(getattr(self, name))}")
+        for name in ("t", "q", "dq", "ddq"):
+            object.__setattr__(self, name, _readonly(np.asarray(getattr(self, name))))
+
+    @property
+    def n_samples(self) -> int:
+        """Number of samples N."""
+        return int(self.t.shape[0])
+
+    @property
+    def n_joints(self) -> int:
+        """Number of joints J."""
+        return int(self.q.shape[-1])
+
+    def peak_velocity(self) -> FloatArray:
+        """Largest ``|dq|`` over the samples [rad/s], shape ``(..., J)``."""
+        return np.asarray(np.abs(self.dq).max(axis=-2))
+
+    def peak_acceleration(self) -> FloatArray:
+        """Largest ``|ddq|`` over the samples [rad/s^2], shape ``(..., J)``."""
+        return np.asarray(np.abs(self.ddq).max(axis=-2))
+
+
+def _batch_values(value: Any, name: str, positive: bool) -> FloatArray:
+    array = as_float_array(value, name)
+    if array.ndim > 1:
+        raise ShapeError(name, "a scalar or shape (B,)", f"shape {array.shape}")
+    if positive and not (array > 0.0).all():
+        bad = array.reshape(-1)[np.argmax(~(array.reshape(-1) > 0.0))]
+        raise InvalidArgumentError(name, "durations > 0 [s]", repr(float(bad)))
+    return array
+
+
+def cycloidal(
+    q0: Any,
+    qf: Any,
+    duration: Any,
+    t: Any,
+    *,
+    t0: Any = 0.0,
+    dtype: type[np.floating[Any]] = np.float64,
+) -> Trajectory:
+    """Cycloidal moves from ``q0`` to ``qf``, sampled at times ``t``.
+
+    Samples before ``t0`` hold ``q0`` and after ``t0 + duration`` hold ``qf``,
+    exactly, with zero velocity and acceleration. ``q0 == qf`` is a clean
+    standstill.
+
+    Args:
+        q0: Start angles [rad], shape ``(J,)`` or ``(B, J)``.
+        qf: Goal angles [rad], broadcastable with ``q0``.
+        duration: Move duration T [s] > 0, a scalar or shape ``(B,)``.
+        t: Sample times [s], shape ``(N,)``, any order.
+        t0: Start time of the moves [s], a scalar or shape ``(B,)``.
+        dtype: ``numpy.float64`` (default) or ``numpy.float32`` outputs, the
+            latter to halve the memory of very large batches.
+
+    Returns:
+        A :class:`Trajectory` with ``q``, ``dq``, ``ddq`` of shape ``(N, J)``
+        (no batch axis anywhere) or ``(B, N, J)``.
+
+    Raises:
+        ShapeError: shapes that do not broadcast, or ``t`` not 1-D.
+        NonFiniteError: NaN or infinite angles, durations or times.
+        InvalidArgumentError: a duration <= 0, non-numeric input, a bad dtype.
+    """
+    if dtype not in (np.float64, np.float32):
+        raise InvalidArgumentError("dtype", "numpy.float64 or numpy.float32", describe(dtype))
+    start = as_float_array(q0, "q0")
+    goal = as_float_array(qf, "qf")
+    for name, array in (("q0", start), ("qf", goal)):
+        if array.ndim not in (1, 2) or array.shape[-1] == 0:
+            raise ShapeError(name, "shape (J,) or (B, J)", f"shape {array.shape}")
+    times = as_float_array(t, "t")
+    if times.ndim != 1:
+        raise ShapeError("t", "shape (N,)", f"shape {times.shape}")
+    durations = _batch_values(duration, "duration", positive=True)
+    starts = _batch_values(t0, "t0", positive=False)
+    try:
+        joints = np.broadcast_shapes(start.shape, goal.shape)
+        moves = np.broadcast_shapes(joints[:-1], durations.shape, starts.shape)
+    except ValueError:
+        raise ShapeError(
+            "qf",
+            "q0, qf of shape (J,) or (B, J), duration and t0 scalars or (B,), all broadcastable",
+            f"q0 {start.shape}, qf {goal.shape}, duration {durations.shape}, t0 {starts.shape}",
+        ) from None
+    batched = len(moves) == 1
+    b = moves[0] if batched else 1
+    j = joints[-1]
+    n = times.shape[0]
+    q0_b = np.broadcast_to(start, (b, j))
+    delta = np.broadcast_to(goal, (b, j)) - q0_b
+    check_finite(delta, "qf")
+    inv_t = np.broadcast_to(1.0 / durations, (b,))
+    t0_b = np.broadcast_to(starts, (b,))
+    goal_b = np.broadcast_to(goal, (b, j))
+    vel_scale = delta * inv_t[:, None]
+    acc_scale = vel_scale * inv_t[:, None]
+    # Joint-major storage: (B, J, N); handed out as (B, N, J) views.
+    q = np.empty((b, j, n), dtype=dtype)
+    dq = np.empty((b, j, n), dtype=dtype)
+    ddq = np.empty((b, j, n), dtype=dtype)
+    per_chunk = max(1, _SAMPLES_PER_CHUNK // max(n, 1))
+
+    def kernel(lo: int, hi: int) -> None:
+        m = hi - lo
+        tau = np.subtract(times[None, :], t0_b[lo:hi, None])
+        np.multiply(tau, inv_t[lo:hi, None], out=tau)
+        np.clip(tau, 0.0, 1.0, out=tau)
+        done = tau == 1.0
+        angle = np.multiply(tau, _TWO_PI)
+        sin = np.sin(angle)
+        cos = np.cos(angle, out=angle)
+        sin[done] = 0.0  # sin(2 pi) is -2.4e-16, not 0: rest exactly at the end
+        s = np.multiply(sin, -1.0 / _TWO_PI)
+        np.add(s, tau, out=s)  # Eq. (14)
+        np.subtract(1.0, cos, out=cos)  # s'
+        np.multiply(sin, _TWO_PI, out=sin)  # s''
+        shape = (m, j, n)
+        np.multiply(delta[lo:hi, :, None], s[:, None, :], out=q[lo:hi], casting="same_kind")
+        np.add(q[lo:hi], q0_b[lo:hi, :, None], out=q[lo:hi], casting="same_kind")
+        if done.any():  # q0 + (qf - q0) need not round to qf
+            np.copyto(q[lo:hi], np.broadcast_to(goal_b[lo:hi, :, None], shape),
+                      where=done[:, None, :], casting="same_kind")
+        np.multiply(vel_scale[lo:hi, :, None], cos[:, None, :], out=dq[lo:hi], casting="same_kind")
+        np.multiply(acc_scale[lo:hi, :, None], sin[:, None, :], out=ddq[lo:hi], casting="same_kind")
+
+    for_each_chunk(b, kernel, chunk=per_chunk, thread_chunk=4 * per_chunk)
+    views = [a.transpose(0, 2, 1) for a in (q, dq, ddq)]
+    if not batched:
+        views = [v[0] for v in views]
+    return Trajectory(times, views[0], views[1], views[2])
+
+
+def min_duration(q0: Any, qf: Any, vmax: Any, amax: Any) -> FloatArray:
+    """Shortest common duration of cycloidal moves within joint limits.
+
+    A cycloid over delta in time T peaks at velocity 2 |delta| / T (tau = 1/2)
+    and at acceleration 2 pi |delta| / T^2 (tau = 1/4), so each joint needs
+    T >= max(2 |delta| / vmax, sqrt(2 pi |delta| / amax)); all joints share the
+    largest, so they start and stop together.
+
+    Args:
+        q0: Start angles [rad], shape ``(J,)`` or ``(B, J)``.
+        qf: Goal angles [rad], broadcastable with ``q0``.
+        vmax: Velocity limits [rad/s] > 0, a scalar or shape ``(J,)``.
+        amax: Acceleration limits [rad/s^2] > 0, a scalar or shape ``(J,)``.
+
+    Returns:
+        Durations [s], shape ``()`` or ``(B,)``; 0 for a standstill.
+
+    Raises:
+        InvalidArgumentError: a limit <= 0; ShapeError or NonFiniteError for
+            bad angles.
+    """
+    start = as_float_array(q0, "q0")
+    goal = as_float_array(qf, "qf")
+    try:
+        delta = np.abs(np.broadcast_to(goal, np.broadcast_shapes(start.shape, goal.shape)) - start)
+    except ValueError:
+        raise ShapeError("qf", f"a shape broadcastable with q0 {start.shape}",
+                         f"shape {goal.shape}") from None
+    if delta.ndim not in (1, 2):
+        raise ShapeError("q0", "shape (J,) or (B, J)", f"shape {delta.shape}")
+    limits = []
+    for name, value in (("vmax", vmax), ("amax", amax)):
+        array = as_float_array(value, name)
+        if array.ndim > 1 or (array.ndim == 1 and array.shape[0] != delta.shape[-1]):
+            raise ShapeError(name, f"a scalar or shape ({delta.shape[-1]},)", f"shape {array.shape}")
+        if not (array > 0.0).all():
+            raise InvalidArgumentError(name, "limits > 0", repr(array.tolist()))
+        limits.append(array)
+    needed = np.maximum(2.0 * delta / limits[0], np.sqrt(_TWO_PI * delta / limits[1]))
+    return np.asarray(needed.max(axis=-1))
+
+
+def controller_clock(
+    duration: float, period: float = CAN_PERIOD, *, round_up: bool = True, t0: float = 0.0
+) -> tuple[FloatArray, float]:
+    """Sample times of a move on a fixed-period clock, both ends included.
+
+    Args:
+        duration: Move duration [s] >= 0.
+        period: Clock period [s] > 0 (default 10 ms, the CAN period).
+        round_up: Stretch the duration to a whole number of periods, so every
+            sample, the last included, falls on the clock; else the last
+            sample is the exact end, closer than a period to the one before.
+        t0: Time of the first sample [s].
+
+    Returns:
+        ``(t, duration)``: sample times ``t0 + k * period`` (and the end), and
+        the duration the samples cover.
+    """
+    duration = float(as_float_array(duration, "duration"))
+    period = float(as_float_array(period, "period"))
+    if not duration >= 0.0:
+        raise InvalidArgumentError("duration", "a duration >= 0 [s]", repr(duration))
+    if not period > 0.0:
+        raise InvalidArgumentError("period", "a period > 0 [s]", repr(period))
+    # A duration a hair above a whole number of periods is that number.
+    ticks = duration / period
+    whole = math.ceil(ticks - 1e-9 * max(1.0, ticks))
+    if round_up:
+        return t0 + np.arange(whole + 1) * period, whole * period
+    times = t0 + np.arange(whole + 1) * period
+    times[-1] = t0 + duration
+    return times, duration
