@@ -19,8 +19,25 @@ from ._errors import (
     ShapeError,
     UnreachableTarget,
 )
+from ._harvest import DEFAULT_AMAX, DEFAULT_VMAX, HarvestCycle, Waypoint, plan_cycle
 from ._ik_solution import IKSolution, IKStatus
 from ._numeric_ik import NumericIKResult, numeric_ik
+from ._path_check import (
+    KeepOutBox,
+    KeepOutHalfSpace,
+    LimitCheck,
+    PathCheck,
+    check_limits,
+    check_path,
+)
+from ._trajectory import (
+    CAN_PERIOD,
+    Trajectory,
+    controller_clock,
+    cycloidal,
+    min_duration,
+    sampled_cycloidal,
+)
 from ._urdf import to_urdf
 from ._workspace import joint_domain, workspace_boundary
 
@@ -28,24 +45,41 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Arm",
+    "CAN_PERIOD",
     "Convention",
     "CucumberArm",
     "CukekinError",
+    "DEFAULT_AMAX",
+    "DEFAULT_VMAX",
     "DHLink",
     "DHTable",
     "FrameNotFound",
+    "HarvestCycle",
     "IKNotConverged",
     "IKSolution",
     "IKStatus",
     "IK_BRANCHES",
     "InvalidArgumentError",
     "JointLimitError",
+    "KeepOutBox",
+    "KeepOutHalfSpace",
+    "LimitCheck",
     "NonFiniteError",
     "NumericIKResult",
+    "PathCheck",
     "ShapeError",
+    "Trajectory",
     "UnreachableTarget",
+    "Waypoint",
+    "check_limits",
+    "check_path",
+    "controller_clock",
+    "cycloidal",
     "joint_domain",
+    "min_duration",
     "numeric_ik",
+    "plan_cycle",
+    "sampled_cycloidal",
     "to_urdf",
     "workspace_boundary",
 ]

@@ -28,7 +28,14 @@ from ._parallel import for_each_chunk
 from ._typing import FloatArray
 from ._validate import as_float_array, check_finite, describe
 
-__all__ = ["Trajectory", "controller_clock", "cycloidal", "min_duration"]
+__all__ = [
+    "CAN_PERIOD",
+    "Trajectory",
+    "controller_clock",
+    "cycloidal",
+    "min_duration",
+    "sampled_cycloidal",
+]
 
 CAN_PERIOD = 0.01
 """[s] The paper's set-point period: 10 ms."""
@@ -37,7 +44,7 @@ _TWO_PI = 2.0 * math.pi
 _SAMPLES_PER_CHUNK = 8192  # (move, sample) pairs per chunk: ~1 MB of work in L2
 
 
-def _readonly(array: np.ndarray) -> np.ndarray:  # type: ignore[type-arg]
+def _readonly(array: np.ndarray) -> np.ndarray:
     view = array.view()
     view.setflags(write=False)
     return view
@@ -70,7 +77,9 @@ class Trajectory:
             raise ShapeError("q", f"shape (..., {t.shape[0]}, J)", f"shape {shape}")
         for name in ("dq", "ddq"):
             if np.shape(getattr(self, name)) != shape:
-                raise ShapeError(name, f"shape {shape} like q", f"shape {np.shape(getattr(self, name))}")
+                raise ShapeError(
+                    name, f"shape {shape} like q", f"shape {np.shape(getattr(self, name))}"
+                )
         for name in ("t", "q", "dq", "ddq"):
             object.__setattr__(self, name, _readonly(np.asarray(getattr(self, name))))
 
@@ -103,6 +112,22 @@ def _batch_values(value: Any, name: str, positive: bool) -> FloatArray:
     return array
 
 
+def _exact_step(
+    q0: FloatArray, qf: FloatArray, delta: FloatArray
+) -> tuple[FloatArray, list[tuple[int, int]]]:
+    """A step with ``q0 + step == qf`` exactly, so moves end on the goal.
+
+    ``q0 + (qf - q0)`` can miss ``qf`` by an ulp; one correction by the rounding
+    error nearly always lands it. The (move, joint) pairs it does not land are
+    returned for an explicit fix.
+    """
+    step = delta.copy()
+    miss = (q0 + step) - qf
+    step -= miss
+    wrong = np.argwhere((q0 + step) != qf)
+    return step, [(int(b), int(j)) for b, j in wrong]
+
+
 def cycloidal(
     q0: Any,
     qf: Any,
@@ -114,8 +139,8 @@ def cycloidal(
 ) -> Trajectory:
     """Cycloidal moves from ``q0`` to ``qf``, sampled at times ``t``.
 
-    Samples before ``t0`` hold ``q0`` and after ``t0 + duration`` hold ``qf``,
-    exactly, with zero velocity and acceleration. ``q0 == qf`` is a clean
+    Samples at ``t <= t0`` hold ``q0`` and at ``t - t0 >= duration`` hold
+    ``qf``, exactly, with zero velocity and acceleration. ``q0 == qf`` is a clean
     standstill.
 
     Args:
@@ -164,41 +189,53 @@ def cycloidal(
     q0_b = np.broadcast_to(start, (b, j))
     delta = np.broadcast_to(goal, (b, j)) - q0_b
     check_finite(delta, "qf")
-    inv_t = np.broadcast_to(1.0 / durations, (b,))
+    t_b = np.broadcast_to(durations, (b,))
+    inv_t = 1.0 / t_b
     t0_b = np.broadcast_to(starts, (b,))
     goal_b = np.broadcast_to(goal, (b, j))
     vel_scale = delta * inv_t[:, None]
     acc_scale = vel_scale * inv_t[:, None]
+    step, inexact = _exact_step(q0_b, goal_b, delta)
     # Joint-major storage: (B, J, N); handed out as (B, N, J) views.
     q = np.empty((b, j, n), dtype=dtype)
     dq = np.empty((b, j, n), dtype=dtype)
     ddq = np.empty((b, j, n), dtype=dtype)
     per_chunk = max(1, _SAMPLES_PER_CHUNK // max(n, 1))
 
+    # With h = tan(pi tau) (the half-angle form; numpy's SIMD tan is ~10x faster
+    # than its sin and cos here, and 1 - cos(2 pi tau) = 2 h^2 / (1 + h^2) has no
+    # cancellation near the ends):
+    #   sin(2 pi tau) = 2 h / (1 + h^2),  1 - cos(2 pi tau) = 2 h^2 / (1 + h^2).
+    vel_scale = vel_scale * 2.0  # s' = 2 h^2 / (1 + h^2)
+    acc_scale = acc_scale * (2.0 * _TWO_PI)  # s'' = 2 pi * 2 h / (1 + h^2)
+
     def kernel(lo: int, hi: int) -> None:
-        m = hi - lo
         tau = np.subtract(times[None, :], t0_b[lo:hi, None])
-        np.multiply(tau, inv_t[lo:hi, None], out=tau)
+        np.divide(tau, t_b[lo:hi, None], out=tau)  # T / T is 1; T * (1 / T) need not be
         np.clip(tau, 0.0, 1.0, out=tau)
-        done = tau == 1.0
-        angle = np.multiply(tau, _TWO_PI)
-        sin = np.sin(angle)
-        cos = np.cos(angle, out=angle)
-        sin[done] = 0.0  # sin(2 pi) is -2.4e-16, not 0: rest exactly at the end
-        s = np.multiply(sin, -1.0 / _TWO_PI)
-        np.add(s, tau, out=s)  # Eq. (14)
-        np.subtract(1.0, cos, out=cos)  # s'
-        np.multiply(sin, _TWO_PI, out=sin)  # s''
-        shape = (m, j, n)
-        np.multiply(delta[lo:hi, :, None], s[:, None, :], out=q[lo:hi], casting="same_kind")
-        np.add(q[lo:hi], q0_b[lo:hi, :, None], out=q[lo:hi], casting="same_kind")
-        if done.any():  # q0 + (qf - q0) need not round to qf
-            np.copyto(q[lo:hi], np.broadcast_to(goal_b[lo:hi, :, None], shape),
-                      where=done[:, None, :], casting="same_kind")
-        np.multiply(vel_scale[lo:hi, :, None], cos[:, None, :], out=dq[lo:hi], casting="same_kind")
-        np.multiply(acc_scale[lo:hi, :, None], sin[:, None, :], out=ddq[lo:hi], casting="same_kind")
+        # tan has period pi: tan(pi tau) = tan(pi (tau - rint(tau))). The shift is
+        # exact and makes the end exact: tan(pi * 0) is 0, tan(pi) is -1.2e-16.
+        h = np.rint(tau)
+        np.subtract(tau, h, out=h)
+        np.multiply(h, math.pi, out=h)
+        np.tan(h, out=h)
+        h2 = np.multiply(h, h)
+        d = np.add(h2, 1.0)
+        np.reciprocal(d, out=d)
+        np.multiply(h, d, out=h)  # sin(2 pi tau) / 2
+        np.multiply(h2, d, out=h2)  # (1 - cos(2 pi tau)) / 2
+        s = np.multiply(h, -1.0 / math.pi, out=d)
+        np.add(s, tau, out=s)  # Eq. (14): tau - sin(2 pi tau) / (2 pi); 0 before, 1 after
+        kw: dict[str, Any] = {"casting": "same_kind"}
+        np.multiply(step[lo:hi, :, None], s[:, None, :], out=q[lo:hi], **kw)  # Eq. (17)
+        np.add(q[lo:hi], q0_b[lo:hi, :, None], out=q[lo:hi], **kw)
+        np.multiply(vel_scale[lo:hi, :, None], h2[:, None, :], out=dq[lo:hi], **kw)  # (18)
+        np.multiply(acc_scale[lo:hi, :, None], h[:, None, :], out=ddq[lo:hi], **kw)  # (19)
 
     for_each_chunk(b, kernel, chunk=per_chunk, thread_chunk=4 * per_chunk)
+    for move, joint in inexact:  # rare: no step lands exactly on qf
+        tau_end = (times - t0_b[move]) >= t_b[move]
+        q[move, joint, tau_end] = goal_b[move, joint]
     views = [a.transpose(0, 2, 1) for a in (q, dq, ddq)]
     if not batched:
         views = [v[0] for v in views]
@@ -231,15 +268,18 @@ def min_duration(q0: Any, qf: Any, vmax: Any, amax: Any) -> FloatArray:
     try:
         delta = np.abs(np.broadcast_to(goal, np.broadcast_shapes(start.shape, goal.shape)) - start)
     except ValueError:
-        raise ShapeError("qf", f"a shape broadcastable with q0 {start.shape}",
-                         f"shape {goal.shape}") from None
+        raise ShapeError(
+            "qf", f"a shape broadcastable with q0 {start.shape}", f"shape {goal.shape}"
+        ) from None
     if delta.ndim not in (1, 2):
         raise ShapeError("q0", "shape (J,) or (B, J)", f"shape {delta.shape}")
     limits = []
     for name, value in (("vmax", vmax), ("amax", amax)):
         array = as_float_array(value, name)
         if array.ndim > 1 or (array.ndim == 1 and array.shape[0] != delta.shape[-1]):
-            raise ShapeError(name, f"a scalar or shape ({delta.shape[-1]},)", f"shape {array.shape}")
+            raise ShapeError(
+                name, f"a scalar or shape ({delta.shape[-1]},)", f"shape {array.shape}"
+            )
         if not (array > 0.0).all():
             raise InvalidArgumentError(name, "limits > 0", repr(array.tolist()))
         limits.append(array)
@@ -273,8 +313,43 @@ def controller_clock(
     # A duration a hair above a whole number of periods is that number.
     ticks = duration / period
     whole = math.ceil(ticks - 1e-9 * max(1.0, ticks))
+    times = t0 + np.arange(whole + 1, dtype=np.float64) * period
     if round_up:
-        return t0 + np.arange(whole + 1) * period, whole * period
-    times = t0 + np.arange(whole + 1) * period
+        return times, whole * period
     times[-1] = t0 + duration
     return times, duration
+
+
+def sampled_cycloidal(
+    q0: Any,
+    qf: Any,
+    duration: Any,
+    period: float = CAN_PERIOD,
+    *,
+    round_up: bool = True,
+    dtype: type[np.floating[Any]] = np.float64,
+) -> Trajectory:
+    """Cycloidal moves sampled on a controller clock (default 10 ms).
+
+    Args:
+        q0: Start angles [rad], shape ``(J,)`` or ``(B, J)``.
+        qf: Goal angles [rad], broadcastable with ``q0``.
+        duration: Durations [s] > 0, a scalar or ``(B,)``; with ``round_up``
+            each is stretched to whole periods, so every move ends on a tick.
+        period: Clock period [s].
+        round_up: See :func:`controller_clock`.
+        dtype: Output dtype, as in :func:`cycloidal`.
+
+    Returns:
+        A :class:`Trajectory` from t = 0 to the longest move's end, both
+        included; shorter moves hold their goal.
+    """
+    durations = _batch_values(duration, "duration", positive=True)
+    period = float(as_float_array(period, "period"))
+    if not period > 0.0:
+        raise InvalidArgumentError("period", "a period > 0 [s]", repr(period))
+    if round_up:
+        ticks = np.ceil(durations / period - 1e-9 * np.maximum(1.0, durations / period))
+        durations = ticks * period
+    times, _ = controller_clock(float(durations.max()), period, round_up=round_up)
+    return cycloidal(q0, qf, durations, times, dtype=dtype)

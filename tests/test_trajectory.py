@@ -1,0 +1,166 @@
+"""Cycloidal trajectories: the paper's law, rest to the last bit, batch == single."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+import cukekin as ck
+
+ANGLES = hnp.arrays(np.float64, 4, elements=st.floats(-3.0, 3.0))
+DURATION = st.floats(0.05, 20.0)
+
+
+def _paper(
+    q0: np.ndarray, qf: np.ndarray, T: float, t: np.ndarray, t0: float = 0.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    tau = np.clip((t - t0) / T, 0.0, 1.0)[:, None]
+    d = qf - q0
+    s = tau - np.sin(2 * np.pi * tau) / (2 * np.pi)
+    return (
+        q0 + d * s,
+        d / T * (1 - np.cos(2 * np.pi * tau)),
+        d / T**2 * 2 * np.pi * np.sin(2 * np.pi * tau),
+    )
+
+
+@given(ANGLES, ANGLES, DURATION, st.floats(-5.0, 5.0))
+def test_the_papers_equations(q0: np.ndarray, qf: np.ndarray, T: float, t0: float) -> None:
+    t = np.linspace(t0 - 1.0, t0 + T + 1.0, 101)
+    traj = ck.cycloidal(q0, qf, T, t, t0=t0)
+    q, dq, ddq = _paper(q0, qf, T, t, t0)
+    scale = np.abs(qf - q0).max() + 1.0
+    np.testing.assert_allclose(traj.q, q, rtol=0, atol=8e-15 * scale)
+    np.testing.assert_allclose(traj.dq, dq, rtol=0, atol=1e-13 * scale / T)
+    np.testing.assert_allclose(traj.ddq, ddq, rtol=0, atol=1e-12 * scale / T**2)
+
+
+@given(ANGLES, ANGLES, DURATION)
+def test_rest_at_both_ends_to_the_last_bit(q0: np.ndarray, qf: np.ndarray, T: float) -> None:
+    t = np.array([-1.0, 0.0, T, T + 1.0])
+    traj = ck.cycloidal(q0, qf, T, t)
+    np.testing.assert_array_equal(traj.q[:2], [q0, q0])
+    np.testing.assert_array_equal(traj.q[2:], [qf, qf])
+    np.testing.assert_array_equal(traj.dq, 0.0)
+    np.testing.assert_array_equal(traj.ddq, 0.0)
+
+
+def test_standstill_is_clean() -> None:
+    q0 = np.array([0.1, -0.7, 0.3, 1e-300])
+    traj = ck.cycloidal(q0, q0, 1.0, np.linspace(0, 1, 17))
+    np.testing.assert_array_equal(traj.q, np.broadcast_to(q0, (17, 4)))
+    np.testing.assert_array_equal(traj.dq, 0.0)
+    np.testing.assert_array_equal(traj.ddq, 0.0)
+
+
+@given(st.floats(0.1, 10.0), st.floats(-2.0, 2.0))
+def test_peaks_at_half_and_quarter(T: float, delta: float) -> None:
+    traj = ck.cycloidal([0.0], [delta], T, np.array([T / 4, T / 2]))
+    assert math.isclose(abs(traj.dq[1, 0]), 2 * abs(delta) / T, rel_tol=1e-14)
+    assert math.isclose(abs(traj.ddq[0, 0]), 2 * math.pi * abs(delta) / T**2, rel_tol=1e-14)
+
+
+def test_batch_equals_single() -> None:
+    rng = np.random.default_rng(0)
+    q0, qf = rng.uniform(-2, 2, (300, 4)), rng.uniform(-2, 2, (300, 4))
+    T, t0 = rng.uniform(0.5, 3, 300), rng.uniform(-1, 1, 300)
+    t = np.linspace(-1, 4, 64)
+    batch = ck.cycloidal(q0, qf, T, t, t0=t0)
+    assert batch.q.shape == (300, 64, 4)
+    for b in range(0, 300, 37):
+        single = ck.cycloidal(q0[b], qf[b], T[b], t, t0=t0[b])
+        np.testing.assert_array_equal(batch.q[b], single.q)
+        np.testing.assert_array_equal(batch.dq[b], single.dq)
+        np.testing.assert_array_equal(batch.ddq[b], single.ddq)
+
+
+def test_broadcasting_and_any_joint_count() -> None:
+    q0 = np.zeros(7)
+    qf = np.ones((5, 7))
+    traj = ck.cycloidal(q0, qf, np.linspace(1, 2, 5), np.linspace(0, 2, 9))
+    assert traj.q.shape == (5, 9, 7) and traj.n_joints == 7 and traj.n_samples == 9
+    traj = ck.cycloidal([0.0, 1.0], [1.0, 0.0], [1.0, 2.0], np.linspace(0, 2, 9))
+    assert traj.q.shape == (2, 9, 2)
+
+
+def test_float32_output_and_read_only() -> None:
+    traj = ck.cycloidal(np.zeros(4), np.ones(4), 1.0, np.linspace(0, 1, 11), dtype=np.float32)
+    assert traj.q.dtype == np.float32
+    np.testing.assert_allclose(traj.q[-1], 1.0)
+    with pytest.raises(ValueError, match="read-only"):
+        traj.q[0, 0] = 1.0
+
+
+def test_min_duration_meets_the_limits_exactly() -> None:
+    rng = np.random.default_rng(1)
+    q0, qf = rng.uniform(-1.5, 1.5, (50, 4)), rng.uniform(-1.5, 1.5, (50, 4))
+    vmax, amax = np.array([0.5, 0.4, 0.6, 1.0]), 1.2
+    T = ck.min_duration(q0, qf, vmax, amax)
+    assert T.shape == (50,)
+    traj = ck.cycloidal(q0, qf, T, np.linspace(0, 1, 4001)[None, :].repeat(1, 0)[0] * T.max())
+    check = ck.check_limits(traj, vmax=vmax, amax=amax)
+    assert check.ok
+    # The binding limit is met, not merely respected: analytically at the peak.
+    peak_v = 2 * np.abs(qf - q0) / T[:, None] / vmax
+    peak_a = 2 * np.pi * np.abs(qf - q0) / T[:, None] ** 2 / amax
+    np.testing.assert_allclose(np.maximum(peak_v, peak_a).max(axis=1), 1.0, rtol=1e-12)
+
+
+def test_min_duration_standstill_and_errors() -> None:
+    assert ck.min_duration([0.3, 0.2], [0.3, 0.2], 1.0, 1.0) == 0.0
+    with pytest.raises(ck.InvalidArgumentError, match="vmax"):
+        ck.min_duration([0.0], [1.0], 0.0, 1.0)
+    with pytest.raises(ck.InvalidArgumentError, match="amax"):
+        ck.min_duration([0.0], [1.0], 1.0, -2.0)
+    with pytest.raises(ck.NonFiniteError, match="vmax"):
+        ck.min_duration([0.0], [1.0], math.nan, 1.0)
+    with pytest.raises(ck.ShapeError, match="vmax"):
+        ck.min_duration([0.0, 0.0], [1.0, 1.0], [1.0, 1.0, 1.0], 1.0)
+
+
+def test_controller_clock() -> None:
+    t, T = ck.controller_clock(1.234)
+    assert pytest.approx(1.24) == T and t[0] == 0.0 and t[-1] == pytest.approx(1.24)
+    np.testing.assert_allclose(np.diff(t), 0.01)
+    t, T = ck.controller_clock(1.234, round_up=False)
+    assert T == 1.234 and t[-1] == 1.234 and t[-2] == pytest.approx(1.23)
+    t, T = ck.controller_clock(0.3)  # 0.3 / 0.01 is 29.999999999999996
+    assert len(t) == 31 and pytest.approx(0.3) == T
+    traj = ck.sampled_cycloidal(np.zeros(4), np.ones(4), [0.5, 1.005])
+    assert traj.n_samples == 102 and np.array_equal(traj.q[0, 50:], np.ones((52, 4)))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "argument", "error"),
+    [
+        ({"duration": 0.0}, "duration", ck.InvalidArgumentError),
+        ({"duration": -1.0}, "duration", ck.InvalidArgumentError),
+        ({"duration": math.inf}, "duration", ck.NonFiniteError),
+        ({"duration": [1.0, 0.0]}, "duration", ck.InvalidArgumentError),
+        ({"q0": [0.0, math.nan, 0.0, 0.0]}, "q0", ck.NonFiniteError),
+        ({"qf": [0.0, 0.0, math.inf, 0.0]}, "qf", ck.NonFiniteError),
+        ({"qf": [0.0, 0.0]}, "qf", ck.ShapeError),
+        ({"q0": np.zeros((2, 3, 4))}, "q0", ck.ShapeError),
+        ({"t": np.zeros((2, 2))}, "t", ck.ShapeError),
+        ({"t": [0.0, math.nan]}, "t", ck.NonFiniteError),
+        ({"duration": np.ones(3), "qf": np.ones((2, 4))}, "qf", ck.ShapeError),
+        ({"q0": "zero"}, "q0", ck.InvalidArgumentError),
+        ({"dtype": np.int32}, "dtype", ck.InvalidArgumentError),
+    ],
+)
+def test_bad_input(kwargs: dict[str, object], argument: str, error: type) -> None:
+    args: dict[str, object] = {
+        "q0": np.zeros(4),
+        "qf": np.ones(4),
+        "duration": 1.0,
+        "t": np.linspace(0, 1, 5),
+    }
+    args.update(kwargs)
+    with pytest.raises(error) as info:
+        ck.cycloidal(**args)  # type: ignore[arg-type]
+    assert str(info.value).startswith(argument)
