@@ -10,11 +10,16 @@ from ._arm import Arm
 from ._cucumber import CucumberArm
 from ._dh import Convention, DHLink, DHTable
 from ._errors import (
+    BusError,
     CukekinError,
+    FrameEncodeError,
     FrameNotFound,
     IKNotConverged,
     InvalidArgumentError,
+    JointFault,
     JointLimitError,
+    JointsSilent,
+    MissingDependency,
     NonFiniteError,
     ShapeError,
     UnreachableTarget,
@@ -45,6 +50,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Arm",
+    "BusError",
     "CAN_PERIOD",
     "Convention",
     "CucumberArm",
@@ -53,6 +59,7 @@ __all__ = [
     "DEFAULT_VMAX",
     "DHLink",
     "DHTable",
+    "FrameEncodeError",
     "FrameNotFound",
     "HarvestCycle",
     "IKNotConverged",
@@ -60,10 +67,13 @@ __all__ = [
     "IKStatus",
     "IK_BRANCHES",
     "InvalidArgumentError",
+    "JointFault",
     "JointLimitError",
+    "JointsSilent",
     "KeepOutBox",
     "KeepOutHalfSpace",
     "LimitCheck",
+    "MissingDependency",
     "NonFiniteError",
     "NumericIKResult",
     "PathCheck",

@@ -20,7 +20,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 __all__ = [
+    "BusError",
     "CukekinError",
+    "FrameEncodeError",
+    "JointFault",
+    "JointsSilent",
+    "MissingDependency",
     "FrameNotFound",
     "IKNotConverged",
     "InvalidArgumentError",
@@ -137,3 +142,98 @@ class FrameNotFound(CukekinError):
         super().__init__(
             f"frame {frame!r} not in the model; available frames: " + ", ".join(self.available)
         )
+
+
+class MissingDependency(CukekinError):
+    """An optional dependency is not installed.
+
+    Attributes:
+        package: The missing distribution.
+        extra: The cukekin extra that brings it.
+    """
+
+    def __init__(self, package: str, extra: str) -> None:
+        self.package = package
+        self.extra = extra
+        super().__init__(
+            f"{package} is needed for this; install it with `pip install cukekin[{extra}]`"
+        )
+
+
+class FrameEncodeError(CukekinError):
+    """A value cannot be put in a CAN frame: out of the signal's range or not finite.
+
+    Raised before anything is sent.
+
+    Attributes:
+        signal: The DBC signal (``theta1`` .. ``theta4`` for set-points).
+        value: The offending value, in the signal's unit (deg for angles).
+        minimum: Smallest encodable value.
+        maximum: Largest encodable value.
+        sample: Index of the offending set-point in a trajectory, or None.
+    """
+
+    def __init__(
+        self, signal: str, value: float, minimum: float, maximum: float, sample: int | None = None
+    ) -> None:
+        self.signal = signal
+        self.value = value
+        self.minimum = minimum
+        self.maximum = maximum
+        self.sample = sample
+        where = "" if sample is None else f" at sample {sample}"
+        super().__init__(
+            f"signal {signal!r}{where}: {value!r} is outside the encodable range "
+            f"[{minimum!r}, {maximum!r}] (or not finite); nothing was sent"
+        )
+
+
+class JointsSilent(CukekinError):
+    """Joint controllers did not answer in time.
+
+    Attributes:
+        joints: Names of the joints that stayed silent.
+        timeout: How long was waited [s].
+        report: The streaming report up to the stop, if it happened mid-stream.
+    """
+
+    def __init__(self, joints: Sequence[str], timeout: float, report: object = None) -> None:
+        self.joints = tuple(joints)
+        self.timeout = timeout
+        self.report = report
+        super().__init__(
+            f"no report from joint(s) {', '.join(self.joints)} within {timeout:g} s; "
+            "check their power, wiring and bus termination"
+        )
+
+
+class JointFault(CukekinError):
+    """A joint controller reported a fault; streaming was stopped.
+
+    Attributes:
+        joint: Name of the joint.
+        code: Its fault code (0 none, 1 drive, 2 encoder, 3 set-point timeout).
+        report: The streaming report up to the stop, if streaming.
+    """
+
+    def __init__(self, joint: str, code: int, report: object = None) -> None:
+        self.joint = joint
+        self.code = code
+        self.report = report
+        super().__init__(f"joint {joint!r} reported fault code {code}; streaming stopped")
+
+
+class BusError(CukekinError):
+    """The CAN bus failed; streaming stopped at a frame boundary.
+
+    Attributes:
+        reason: What the bus said.
+        report: The streaming report up to the failure (frames sent, timing).
+    """
+
+    def __init__(self, reason: str, report: object = None) -> None:
+        self.reason = reason
+        self.report = report
+        sent = getattr(report, "frames_sent", None)
+        after = "" if sent is None else f" after {sent} complete set-point frames"
+        super().__init__(f"CAN bus error{after}: {reason}")

@@ -1,0 +1,34 @@
+"""The CAN link of the paper's control system (needs the ``can`` extra).
+
+Set-point frames every 10 ms to four joint controllers over CAN 2.0A at
+1 Mbit/s, with the protocol in a DBC file, a streamer, simulated joint
+controllers and the upper monitor's cycle.
+"""
+
+from __future__ import annotations
+
+from ._bus import open_bus, vcan_available
+from ._monitor import BusStats, CycleResult, UpperMonitor, targets_from_csv
+from ._protocol import DBC_PATH, JOINTS, Codec, JointStatus, bus_load, frame_bits
+from ._sim import ServoModel, SimulatedJoint, start_simulated_joints
+from ._streamer import SetpointStreamer, StreamReport
+
+__all__ = [
+    "DBC_PATH",
+    "JOINTS",
+    "BusStats",
+    "Codec",
+    "CycleResult",
+    "JointStatus",
+    "ServoModel",
+    "SetpointStreamer",
+    "SimulatedJoint",
+    "StreamReport",
+    "UpperMonitor",
+    "bus_load",
+    "frame_bits",
+    "open_bus",
+    "start_simulated_joints",
+    "targets_from_csv",
+    "vcan_available",
+]

@@ -1,0 +1,41 @@
+"""python-can, imported on first use so the core library does not need it."""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+from .._errors import MissingDependency
+
+__all__ = ["can_module", "open_bus", "vcan_available"]
+
+
+def can_module() -> Any:
+    """The ``can`` module of python-can, or a clear error saying how to get it."""
+    try:
+        import can
+    except ImportError as exc:  # pragma: no cover - the can extra is a test dependency
+        raise MissingDependency("python-can", "can") from exc
+    return can
+
+
+def open_bus(interface: str = "virtual", channel: str = "cukekin", **kwargs: Any) -> Any:
+    """Open a bus: ``virtual`` (in-process, tests and the demo) or ``socketcan``.
+
+    Args:
+        interface: A python-can interface name.
+        channel: The channel (``vcan0``, ``can0``; any name for ``virtual``).
+        **kwargs: Passed to ``can.Bus`` (``bitrate=1_000_000`` for real hardware).
+    """
+    can = can_module()
+    try:
+        return can.Bus(interface=interface, channel=channel, **kwargs)
+    except (can.CanError, OSError, ValueError, ImportError) as exc:
+        from .._errors import BusError
+
+        raise BusError(f"cannot open {interface} bus {channel!r}: {exc}") from exc
+
+
+def vcan_available(name: str = "vcan0") -> bool:
+    """Whether a SocketCAN interface ``name`` exists on this machine."""
+    return os.path.exists(f"/sys/class/net/{name}")
