@@ -21,7 +21,7 @@ $(STAMP): pyproject.toml | $(PY)
 install: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/cukekin demo
+	$(BIN)/cukekin demo --figure build/demo.png
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks docs

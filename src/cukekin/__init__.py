@@ -9,6 +9,7 @@ from ._analytic_ik import BRANCHES as IK_BRANCHES
 from ._arm import Arm
 from ._cucumber import CucumberArm
 from ._dh import Convention, DHLink, DHTable
+from ._error_analysis import OffsetEstimate, PoseError, estimate_joint_offsets, pose_error
 from ._errors import (
     BusError,
     CukekinError,
@@ -76,7 +77,9 @@ __all__ = [
     "MissingDependency",
     "NonFiniteError",
     "NumericIKResult",
+    "OffsetEstimate",
     "PathCheck",
+    "PoseError",
     "ShapeError",
     "Trajectory",
     "UnreachableTarget",
@@ -85,10 +88,12 @@ __all__ = [
     "check_path",
     "controller_clock",
     "cycloidal",
+    "estimate_joint_offsets",
     "joint_domain",
     "min_duration",
     "numeric_ik",
     "plan_cycle",
+    "pose_error",
     "sampled_cycloidal",
     "to_urdf",
     "workspace_boundary",

@@ -16,6 +16,7 @@ from ._analytic_ik import BRANCHES
 from ._cucumber import CucumberArm
 from ._errors import CukekinError
 from ._ik_solution import IKStatus
+from ._trajectory import min_duration, sampled_cycloidal
 
 __all__ = ["main"]
 
@@ -117,10 +118,68 @@ def _cmd_ik(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_plan(args: argparse.Namespace) -> int:
+    length, angle = _units(args)
+    arm = _arm(args)
+    vmax, amax = args.vmax * angle, args.amax * angle
+    if args.cycle:
+        from ._demo_cycle import demo_waypoints
+        from ._harvest import plan_cycle
+
+        traj = plan_cycle(
+            arm, demo_waypoints(), vmax=vmax, amax=amax, period=args.period
+        ).trajectory
+    else:
+        if args.start is None or (args.goal is None) == (args.goal_xyz is None):
+            raise _UsageError("plan needs --start and one of --goal, --goal-xyz (or --cycle)")
+        start = np.array(args.start) * angle
+        if args.goal is not None:
+            goal = np.array(args.goal) * angle
+        else:
+            goal = arm.ik(np.array(args.goal_xyz) * length, q_near=start, strict=True).q
+        duration = args.duration
+        if duration is None:
+            duration = max(float(min_duration(start, goal, vmax, amax)), args.period)
+        traj = sampled_cycloidal(start, goal, duration, args.period)
+    columns = ["t"] + [f"{k}{j}" for k in ("q", "dq", "ddq") for j in range(1, 5)]
+    data = np.column_stack([traj.t, traj.q / angle, traj.dq / angle, traj.ddq / angle])
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "columns": columns,
+                    "units": "SI" if args.si else "s, deg, deg/s, deg/s^2",
+                    "rows": data.tolist(),
+                }
+            )
+        )
+    else:
+        print(",".join(columns))
+        for row in data:
+            print(",".join(f"{v:.6g}" for v in row))
+    return 0
+
+
 def _cmd_demo(args: argparse.Namespace) -> int:
     from ._demo import run_demo
 
-    return run_demo(args)
+    return run_demo(None if args.no_figure else args.figure)
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from ._bench import quick_report
+
+    rows = quick_report()
+    if args.json:
+        print(json.dumps([{"what": w, "value": v, "unit": u} for w, v, u in rows]))
+    else:
+        for what, value, unit in rows:
+            print(f"{what:<45s} {value:10.3g} {unit}")
+    return 0
+
+
+class _UsageError(Exception):
+    """A combination of arguments argparse cannot check."""
 
 
 def _add_geometry(parser: argparse.ArgumentParser) -> None:
@@ -151,9 +210,30 @@ def build_parser() -> argparse.ArgumentParser:
     ik.add_argument("--pitch", type=float, default=0.0, help="theta2+theta3+theta4")
     ik.add_argument("--all", action="store_true", help="every branch with its status")
     ik.set_defaults(func=_cmd_ik)
-    demo = sub.add_parser("demo", help="the paper's system end to end")
-    _add_geometry(demo)
+    plan = sub.add_parser("plan", help="a cycloidal move or harvest cycle on the 10 ms clock")
+    _add_geometry(plan)
+    plan.add_argument("--start", type=float, nargs=4, metavar="T", help="start angles")
+    plan.add_argument("--goal", type=float, nargs=4, metavar="T", help="goal angles")
+    plan.add_argument(
+        "--goal-xyz",
+        type=float,
+        nargs=3,
+        metavar=("X", "Y", "Z"),
+        help="goal tool position (solved by IK)",
+    )
+    plan.add_argument("--cycle", action="store_true", help="the demo's harvest cycle")
+    plan.add_argument("--duration", type=float, help="move duration [s] (default: the shortest)")
+    plan.add_argument("--vmax", type=float, default=28.6, help="joint speed limit (deg/s)")
+    plan.add_argument("--amax", type=float, default=57.3, help="joint acceleration limit (deg/s^2)")
+    plan.add_argument("--period", type=float, default=0.01, help="sample period [s]")
+    plan.set_defaults(func=_cmd_plan)
+    demo = sub.add_parser("demo", help="the paper's system end to end (the main job)")
+    demo.add_argument("--figure", default="cukekin_demo.png", help="figure to write")
+    demo.add_argument("--no-figure", action="store_true", help="write no figure")
     demo.set_defaults(func=_cmd_demo)
+    bench = sub.add_parser("bench", help="quick throughput figures with their baselines")
+    bench.add_argument("--json", action="store_true", help="machine-readable output")
+    bench.set_defaults(func=_cmd_bench)
     return parser
 
 
@@ -163,6 +243,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         code: int = args.func(args)
+    except _UsageError as exc:
+        print(f"cukekin {args.command}: error: {exc}", file=sys.stderr)
+        return 2
     except CukekinError as exc:
         print(f"cukekin {args.command}: {exc}", file=sys.stderr)
         return 1

@@ -1,29 +1,189 @@
-"""``cukekin demo``: a worked example of the kinematics (the paper's experiment 1)."""
+"""``cukekin demo``: the paper's system end to end, on a virtual CAN bus.
+
+Four simulated joint controllers on python-can's virtual bus; the upper
+monitor takes the paper's worked example and five more targets across the
+workspace, solves the IK, plans cycloidal moves, streams set-points every
+10 ms and collects the angles the joints reached; a table like the paper's
+experiment, the paper's own numbers beside it, and a figure.
+"""
 
 from __future__ import annotations
 
-import argparse
 import math
+import sys
+import uuid
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ._cucumber import CucumberArm
+from ._error_analysis import pose_error
 
-__all__ = ["run_demo"]
+__all__ = ["DEMO_TARGETS", "PAPER_COMPUTED", "PAPER_MEASURED", "run_demo"]
+
+DEMO_TARGETS = (  # [mm]; the first is the paper's experiment 1
+    (700.0, 200.0, 670.0),
+    (600.0, -250.0, 800.0),
+    (750.0, -150.0, 450.0),
+    (500.0, 350.0, 700.0),
+    (800.0, 0.0, 300.0),
+    (650.0, 50.0, 500.0),
+)
+PAPER_COMPUTED = (15.95, 55.82, -33.48, -22.34)  # [deg], the paper's IK of target 1
+PAPER_MEASURED = (16.38, 54.90, -33.44, -24.43)  # [deg], what its FaroArm measured
+SERVO_PRECISION = (0.4, 0.8, 0.3, 0.6)  # [deg], dead bands of the simulated joints
 
 
-def run_demo(args: argparse.Namespace) -> int:
-    """Print the paper's worked example: IK, FK back, analytic vs numerical."""
+def _row(values: Any, fmt: str = "{:8.2f}") -> str:
+    return " ".join(fmt.format(v) for v in values)
+
+
+def _progress(index: int, total: int) -> Any:
+    """A progress line on a terminal; one line per target in a log."""
+    tty = sys.stderr.isatty()
+
+    def show(frame: int, frames: int) -> None:
+        if tty and (frame % 10 == 0 or frame == frames - 1):
+            sys.stderr.write(
+                f"\r  streaming target {index}/{total}: set-point {frame + 1}/{frames}"
+            )
+            sys.stderr.flush()
+        elif not tty and frame == frames - 1:
+            sys.stderr.write(f"  streamed target {index}/{total}: {frames} set-points\n")
+
+    return show
+
+
+def run_demo(figure: str | Path | None = "cukekin_demo.png", seed: int = 7) -> int:
+    """Run the demo; print the table; write the figure (None: no figure)."""
+    from .canbus import ServoModel, UpperMonitor, open_bus, start_simulated_joints
+
     arm = CucumberArm()
-    target = np.array([0.700, 0.200, 0.670])
-    solution = arm.ik(target)
-    numeric = arm.numeric_ik(target)
-    print("cukekin: the cucumber arm of Zhang et al. (2009)")
-    print(f"  link lengths l1..l4 [mm]: {', '.join(f'{v * 1e3:.1f}' for v in arm.lengths)}")
-    print(f"  target [mm]:              {', '.join(f'{v * 1e3:.1f}' for v in target)}")
-    print(f"  analytic IK [deg]:        {', '.join(f'{math.degrees(v):.2f}' for v in solution.q)}")
-    print("  paper [deg]:              15.95, 55.82, -33.48, -22.34")
-    print(f"  FK(IK) residual [m]:      {float(solution.residual):.1e}")
-    print(f"  numerical IK [deg]:       {', '.join(f'{math.degrees(v):.2f}' for v in numeric.q)}")
-    print(f"  analytic - numerical:     {np.abs(solution.q - numeric.q).max():.1e} rad")
+    channel = f"demo-{uuid.uuid4().hex[:8]}"
+    start = np.radians([0.0, 45.0, -60.0, 15.0])
+    models = [ServoModel(lag=0.04, precision=p, noise=0.05) for p in SERVO_PRECISION]
+    print("cukekin demo: the cucumber-harvesting arm of Zhang et al. (2009), end to end")
+    print(
+        f"  arm: l1..l4 = {', '.join(f'{v * 1e3:.1f}' for v in arm.lengths)} mm; "
+        "joint limits as in the paper"
+    )
+    print(f"  bus: python-can virtual channel {channel!r}, set-points every 10 ms to 4 simulated")
+    print(
+        f"       joint controllers (servo dead band {', '.join(map(str, SERVO_PRECISION))} deg, "
+        "noise 0.05 deg)"
+    )
+    nodes = start_simulated_joints(start, models, channel=channel, seed=seed)
+    bus = open_bus("virtual", channel)
+    results = []
+    try:
+        with UpperMonitor(bus, arm, vmax=0.6, amax=1.5, settle=0.3) as monitor:
+            q = monitor.report_angles()
+            print(f"  start angles reported by the joints [deg]: {_row(np.degrees(q))}")
+            for k, target in enumerate(DEMO_TARGETS, 1):
+                result = monitor.move(np.array(target) * 1e-3, q, _progress(k, len(DEMO_TARGETS)))
+                results.append(result)
+                q = result.q_reached
+            if sys.stderr.isatty():
+                sys.stderr.write("\r" + " " * 60 + "\r")
+            stats = monitor.stats
+    finally:
+        bus.shutdown()
+        for node in nodes:
+            node.stop()
+
+    print()
+    print(
+        "  #  target x, y, z [mm]      commanded theta1..4 [deg]         reached theta1..4 [deg]"
+        "           error per joint [deg]        sum [deg]  tip [mm]"
+    )
+    for k, r in enumerate(results, 1):
+        err = pose_error(arm, r.q_command, r.q_reached)
+        print(
+            f"  {k}  {_row(r.target * 1e3, '{:6.0f}')}   {_row(np.degrees(r.q_command))}   "
+            f"{_row(np.degrees(r.q_reached))}   {_row(np.degrees(err.joint), '{:7.2f}')}   "
+            f"{math.degrees(float(err.summed)):6.2f}   {float(err.tool_distance) * 1e3:6.1f}"
+        )
+    paper = pose_error(arm, np.radians(PAPER_COMPUTED), np.radians(PAPER_MEASURED))
+    print()
+    print("  the paper, target 1 (700, 200, 670) mm:")
+    print(
+        f"    computed [deg]: {_row(PAPER_COMPUTED)}   cukekin's IK: "
+        f"{_row(np.degrees(results[0].q_command))}"
+    )
+    print(
+        f"    measured [deg]: {_row(PAPER_MEASURED)}   error {_row(np.degrees(paper.joint))}, "
+        f"sum {math.degrees(float(paper.summed)):.2f} deg, "
+        f"tip {float(paper.tool_distance) * 1e3:.1f} mm"
+    )
+    print("    (the paper prints z = 668 mm; its own angles put the tip at 670 mm: docs/paper.md)")
+    periods = np.concatenate([r.stream.intervals for r in results])
+    print()
+    print(
+        f"  streaming: {sum(r.stream.frames_sent for r in results)} set-point frames, period "
+        f"{periods.mean() * 1e3:.3f} ms mean, {periods.std() * 1e3:.3f} ms std, worst lateness "
+        f"{max(r.stream.max_deviation for r in results) * 1e3:.2f} ms; bus frames not understood: "
+        f"{stats.unknown_frames + stats.malformed_frames}"
+    )
+    if figure is not None:
+        path = plot_demo(arm, results, Path(figure))
+        print(f"  figure: {path}")
     return 0
+
+
+def plot_demo(arm: CucumberArm, results: Sequence[Any], path: Path) -> Path:
+    """Commanded set-points against the angles the joints reported, over the demo."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:  # pragma: no cover - plot is an optional extra
+        print("  (no figure: install matplotlib, `pip install cukekin[plot]`)")
+        return path
+    fig, axes = plt.subplots(5, 1, figsize=(8.0, 9.0), sharex=True, layout="constrained")
+    offset = 0.0
+    starts = []
+    for k, r in enumerate(results):
+        t = offset + r.stream.send_times
+        starts.append(offset)
+        commanded = np.degrees(r.trajectory.q[: r.stream.frames_sent])
+        reported = np.degrees(r.reported)
+        for j in range(4):
+            axes[j].plot(t, commanded[:, j], color="C0", label="set-point" if k == 0 else None)
+            axes[j].plot(
+                t,
+                reported[:, j],
+                color="C1",
+                ls="--",
+                label="reported by the joint" if k == 0 else None,
+            )
+            axes[4].plot(
+                t,
+                reported[:, j] - commanded[:, j],
+                color=f"C{j + 2}",
+                lw=1,
+                label=arm.dh.names[j] if k == 0 else None,
+            )
+        offset = t[-1] + 0.3
+    for j, ax in enumerate(axes):
+        ax.set_ylabel(f"{arm.dh.names[j]} [deg]" if j < 4 else "reported - set-point [deg]")
+        for k, start in enumerate(starts):
+            ax.axvline(start, color="0.85", lw=0.8)
+            if j == 0:
+                ax.text(
+                    start, 1.02, f"target {k + 1}", transform=ax.get_xaxis_transform(), fontsize=8
+                )
+    axes[0].legend(loc="lower right", fontsize=8)
+    axes[4].legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), fontsize=7, ncol=4)
+    axes[-1].set_xlabel("streaming time [s] (targets back to back)")
+    fig.suptitle(
+        "cukekin demo: set-points streamed over CAN vs the angles the joints reported\n"
+        "(the joints lag while moving and settle inside their dead band)",
+        fontsize=10,
+    )
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -51,6 +51,8 @@ class CycleResult:
         q_reached: Joint angles reported after the move [rad], ``(4,)``.
         trajectory: The streamed plan.
         stream: How the streaming went.
+        reported: The joints' latest reported angles as each set-point went
+            out [rad], ``(frames_sent, 4)``: the servo's tracking, for plots.
     """
 
     target: FloatArray
@@ -59,6 +61,7 @@ class CycleResult:
     q_reached: FloatArray
     trajectory: Trajectory = field(repr=False)
     stream: StreamReport = field(repr=False)
+    reported: FloatArray = field(repr=False)
 
     @property
     def joint_error(self) -> FloatArray:
@@ -249,9 +252,16 @@ class UpperMonitor:
         duration = max(float(min_duration(q_start, q_goal, self.vmax, self.amax)), self.period)
         plan = sampled_cycloidal(q_start, q_goal, duration, self.period)
         frames = plan.n_samples
-        progress = None if on_frame is None else (lambda k: on_frame(k, frames))
+        reported = np.full((frames, 4), np.nan)
+        latest = self._collector.latest
+
+        def record(k: int) -> None:
+            reported[k] = [np.nan if s is None else s.angle for s in latest]
+            if on_frame is not None:
+                on_frame(k, frames)
+
         report = self.streamer.stream(
-            plan.q, should_stop=self._health(time.perf_counter()), on_frame=progress
+            plan.q, should_stop=self._health(time.perf_counter()), on_frame=record
         )
         if not report.completed:
             reason = report.stop_reason or "stopped"
@@ -263,7 +273,15 @@ class UpperMonitor:
             raise InvalidArgumentError("stream", "a completed stream", reason)
         time.sleep(self.settle)
         reached = self.report_angles()
-        return CycleResult(point, np.asarray(q_start), q_goal, reached, plan, report)
+        return CycleResult(
+            point,
+            np.asarray(q_start),
+            q_goal,
+            reached,
+            plan,
+            report,
+            reported[: report.frames_sent],
+        )
 
     def run(
         self,
