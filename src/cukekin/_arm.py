@@ -9,7 +9,7 @@ import numpy as np
 import pinocchio as pin
 
 from ._dh import DHTable
-from ._errors import CukekinError, InvalidArgumentError
+from ._errors import CukekinError, InvalidArgumentError, JointLimitError
 from ._kinematics import batch_fk, batch_jacobian
 from ._typing import BoolArray, FloatArray
 from ._urdf import TOOL_FRAME, to_urdf
@@ -148,6 +148,27 @@ class Arm:
         q = self.check_q(q)
         inside: BoolArray = np.all((q >= self._dh.lower) & (q <= self._dh.upper), axis=-1)
         return inside
+
+    def require_within_limits(self, q: Any, name: str = "q") -> FloatArray:
+        """Return ``q`` if every configuration is inside the limits, else raise.
+
+        Args:
+            q: Joint values [rad], shape ``(n,)`` or ``(..., n)``.
+            name: Argument name for messages.
+
+        Raises:
+            JointLimitError: for the first joint value outside its limits.
+        """
+        values = self.check_q(q, name)
+        lower, upper = self._dh.lower, self._dh.upper
+        outside = (values < lower) | (values > upper)
+        if outside.any():
+            index = tuple(np.argwhere(outside)[0])
+            joint = int(index[-1])
+            raise JointLimitError(
+                self._dh.names[joint], float(values[index]), float(lower[joint]), float(upper[joint])
+            )
+        return values
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(n={self.n}, convention={self._dh.convention!r})"

@@ -132,9 +132,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     else:
         if args.start is None or (args.goal is None) == (args.goal_xyz is None):
             raise _UsageError("plan needs --start and one of --goal, --goal-xyz (or --cycle)")
-        start = np.array(args.start) * angle
+        start = arm.require_within_limits(np.array(args.start) * angle, "start")
         if args.goal is not None:
-            goal = np.array(args.goal) * angle
+            goal = arm.require_within_limits(np.array(args.goal) * angle, "goal")
         else:
             goal = arm.ik(np.array(args.goal_xyz) * length, q_near=start, strict=True).q
         duration = args.duration

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from ._cucumber import CucumberArm
-from ._errors import InvalidArgumentError, JointLimitError
+from ._errors import InvalidArgumentError
 from ._trajectory import CAN_PERIOD, Trajectory, cycloidal, min_duration
 from ._typing import FloatArray
 from ._validate import as_float, as_float_array, describe
@@ -100,15 +100,11 @@ class HarvestCycle:
 
 def _resolve(arm: CucumberArm, waypoints: Sequence[Waypoint]) -> FloatArray:
     """Joint angles of every waypoint; IK seeded by the previous waypoint."""
-    lower, upper = arm.dh.lower, arm.dh.upper
     out = np.empty((len(waypoints), 4))
     previous: FloatArray | None = None
     for k, wp in enumerate(waypoints):
         if wp.q is not None:
-            q = np.array(wp.q)
-            for j, name in enumerate(arm.dh.names):
-                if not lower[j] <= q[j] <= upper[j]:
-                    raise JointLimitError(name, float(q[j]), float(lower[j]), float(upper[j]))
+            q = arm.require_within_limits(np.array(wp.q), "q")
         else:
             q = np.array(
                 arm.ik(np.array(wp.position), pitch=wp.pitch, q_near=previous, strict=True).q
