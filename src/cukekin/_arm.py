@@ -164,9 +164,9 @@ class Arm:
         outside = (values < lower) | (values > upper)
         if outside.any():
             index = tuple(np.argwhere(outside)[0])
-            joint = int(index[-1])
+            j = int(index[-1])
             raise JointLimitError(
-                self._dh.names[joint], float(values[index]), float(lower[joint]), float(upper[joint])
+                self._dh.names[j], float(values[index]), float(lower[j]), float(upper[j])
             )
         return values
 
