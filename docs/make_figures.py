@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import sys
 from pathlib import Path
 
@@ -16,18 +18,83 @@ import cukekin as ck
 OUT = Path(__file__).resolve().parent / "figures"
 
 
-def harvest_waypoints() -> list[ck.Waypoint]:
-    """The harvest cycle the docs and the demo use."""
-    home = (0.0, 0.8, -1.2, 0.4)
-    return [
-        ck.Waypoint("home", q=home),
-        ck.Waypoint("pre-grasp", position=(0.60, 0.20, 0.67)),
-        ck.Waypoint("grasp", position=(0.70, 0.20, 0.67)),
-        ck.Waypoint("cut", position=(0.70, 0.20, 0.67), duration=0.5),
-        ck.Waypoint("retreat", position=(0.60, 0.20, 0.67)),
-        ck.Waypoint("drop", q=(-1.2, 0.6, -0.9, 0.3)),
-        ck.Waypoint("home", q=home),
-    ]
+def joint_points(arm: ck.CucumberArm, q: np.ndarray) -> np.ndarray:
+    """Base, joint origins and tool point [m], from the Pinocchio model, (6, 3)."""
+    import pinocchio as pin
+
+    data = arm.data()
+    pin.framesForwardKinematics(arm.model, data, q)
+    points = [np.zeros(3)] + [np.array(data.oMi[i].translation) for i in range(1, arm.model.njoints)]
+    points.append(np.array(data.oMf[arm.tool_frame_id].translation))
+    return np.array(points)
+
+
+def arm_figure() -> Path:
+    """The arm drawn at the paper's experiment-1 configuration, side and top views."""
+    arm = ck.CucumberArm()
+    q = arm.ik([0.70, 0.20, 0.67]).q
+    pts = joint_points(arm, q)
+    fig, (side, top) = plt.subplots(1, 2, figsize=(9.0, 4.2), layout="constrained")
+    r = np.hypot(pts[:, 0], pts[:, 1])
+    side.plot(r, pts[:, 2], "-o", color="C0", lw=3, ms=6)
+    side.plot([-0.05, 0.05], [0, 0], color="k", lw=4)
+    names = ["base, waist axis", "", "shoulder", "elbow", "wrist", "tool point"]
+    for ri, zi, name in zip(r, pts[:, 2], names, strict=True):
+        side.annotate(name, (ri, zi), textcoords="offset points", xytext=(6, 6), fontsize=8)
+    side.set(xlabel="r = sqrt(x^2 + y^2) [m]", ylabel="z [m]", aspect="equal",
+             title="side view, in the arm's plane")
+    top.plot(pts[:, 0], pts[:, 1], "-o", color="C0", lw=3, ms=6)
+    top.set(xlabel="x [m]", ylabel="y [m]", aspect="equal", title="top view")
+    for ax in (side, top):
+        ax.grid(True, color="0.9")
+    fig.suptitle("q = (15.95, 55.82, -33.48, -22.34) deg: tool at (700, 200, 670) mm, "
+                 "wrist horizontal", fontsize=10)
+    path = OUT / "arm.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def workspace_figure() -> Path:
+    """Reachable workspace: (r, z) boundary per pitch, and the top view."""
+    arm = ck.CucumberArm()
+    fig, (side, top) = plt.subplots(1, 2, figsize=(11.0, 5.5), layout="constrained")
+    for pitch_deg, color in ((0, "C0"), (-20, "C1"), (20, "C2")):
+        curve = ck.workspace_boundary(arm, pitch=math.radians(pitch_deg), samples=200)
+        side.plot(curve[:, 0], curve[:, 1], color=color, label=f"pitch {pitch_deg:+d} deg")
+    side.plot(0.7280, 0.670, "k*", ms=10, label="paper's target 1")
+    side.set(xlabel="r [m]", ylabel="z [m]", aspect="equal",
+             title="side view: boundary of the reachable (r, z)")
+    side.legend(fontsize=8, loc="lower left")
+    curve = ck.workspace_boundary(arm, samples=200)
+    r_min, r_max = curve[:, 0].min(), curve[:, 0].max()
+    theta = np.linspace(-math.pi / 2, math.pi / 2, 200)
+    for radius in (r_min, r_max):
+        top.plot(radius * np.cos(theta), radius * np.sin(theta), color="C0")
+    for t in (-math.pi / 2, math.pi / 2):
+        top.plot([r_min * math.cos(t), r_max * math.cos(t)], [r_min * math.sin(t),
+                 r_max * math.sin(t)], color="C0")
+    rng = np.random.default_rng(0)
+    points = rng.uniform([-0.1, -0.95, 0.67], [0.95, 0.95, 0.67], (4000, 3))
+    ok = arm.reachable(points)
+    top.scatter(points[ok, 0], points[ok, 1], s=2, color="C2", label="reachable at z = 670 mm")
+    top.scatter(points[~ok, 0], points[~ok, 1], s=2, color="0.8", label="not reachable")
+    top.set(xlabel="x [m]", ylabel="y [m]", aspect="equal",
+            title="top view: waist -90..90 deg")
+    top.legend(fontsize=8, loc="lower left", markerscale=4)
+    path = OUT / "workspace.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def demo_figure() -> Path:
+    """Run the demo (a minute at most) and keep its figure."""
+    from cukekin._demo import run_demo
+
+    path = OUT / "demo.png"
+    run_demo(path)
+    return path
 
 
 def cycloid_law() -> Path:
@@ -56,7 +123,7 @@ def cycloid_law() -> Path:
 def harvest_cycle() -> Path:
     """Joint angles of one planned harvest cycle, waypoints marked."""
     arm = ck.CucumberArm()
-    cycle = ck.plan_cycle(arm, harvest_waypoints(), vmax=0.5, amax=1.0)
+    cycle = ck.plan_cycle(arm, demo_waypoints(), vmax=0.5, amax=1.0)
     traj = cycle.trajectory
     fig, (ax, ax2) = plt.subplots(2, 1, figsize=(7.0, 5.2), sharex=True, layout="constrained")
     for j, name in enumerate(arm.dh.names):
@@ -79,7 +146,13 @@ def harvest_cycle() -> Path:
     return path
 
 
-FIGURES = {"cycloid": cycloid_law, "harvest_cycle": harvest_cycle}
+FIGURES = {
+    "arm": arm_figure,
+    "workspace": workspace_figure,
+    "cycloid": cycloid_law,
+    "harvest_cycle": harvest_cycle,
+    "demo": demo_figure,
+}
 
 
 def main(names: list[str]) -> int:

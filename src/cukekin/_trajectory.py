@@ -12,7 +12,8 @@ once per sample, not per joint; the outputs are filled joint-major, each
 joint's time series contiguous, so every ufunc's inner loop runs over the long
 time axis instead of the 4 joints. ``Trajectory.q`` is therefore a view of
 shape ``(..., N, J)`` whose memory order is ``(..., J, N)``. Work is done in
-cache-sized chunks of moves, spread over the cores.
+cache-sized chunks of moves, spread over the cores. (Storing ``(J, N, B)``, so
+the inner loops run over the moves, measured slower on fresh memory.)
 """
 
 from __future__ import annotations
@@ -112,6 +113,34 @@ def _batch_values(value: Any, name: str, positive: bool) -> FloatArray:
     return array
 
 
+def _profile(
+    times: FloatArray, t0: FloatArray, duration: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """s, s'/2 and s''/(4 pi) on the broadcast of ``times`` against the moves.
+
+    With h = tan(pi tau): sin(2 pi tau) = 2h / (1 + h^2) and
+    1 - cos(2 pi tau) = 2h^2 / (1 + h^2); the factors 2 and 4 pi are folded into
+    the per-move scales by the caller.
+    """
+    tau = np.subtract(times, t0)
+    np.divide(tau, duration, out=tau)  # T / T is 1; T * (1 / T) need not be
+    np.clip(tau, 0.0, 1.0, out=tau)
+    # tan has period pi: tan(pi tau) = tan(pi (tau - rint(tau))). The shift is
+    # exact and makes the end exact: tan(pi * 0) is 0, tan(pi) is -1.2e-16.
+    h = np.rint(tau)
+    np.subtract(tau, h, out=h)
+    np.multiply(h, math.pi, out=h)
+    np.tan(h, out=h)
+    h2 = np.multiply(h, h)
+    d = np.add(h2, 1.0)
+    np.reciprocal(d, out=d)
+    np.multiply(h, d, out=h)  # sin(2 pi tau) / 2
+    np.multiply(h2, d, out=h2)  # (1 - cos(2 pi tau)) / 2
+    s = np.multiply(h, -1.0 / math.pi, out=d)
+    np.add(s, tau, out=s)  # Eq. (14): tau - sin(2 pi tau) / (2 pi); 0 before, 1 after
+    return s, h2, h
+
+
 def _exact_step(
     q0: FloatArray, qf: FloatArray, delta: FloatArray
 ) -> tuple[FloatArray, list[tuple[int, int]]]:
@@ -196,47 +225,29 @@ def cycloidal(
     vel_scale = delta * inv_t[:, None]
     acc_scale = vel_scale * inv_t[:, None]
     step, inexact = _exact_step(q0_b, goal_b, delta)
-    # Joint-major storage: (B, J, N); handed out as (B, N, J) views.
-    q = np.empty((b, j, n), dtype=dtype)
-    dq = np.empty((b, j, n), dtype=dtype)
-    ddq = np.empty((b, j, n), dtype=dtype)
-    per_chunk = max(1, _SAMPLES_PER_CHUNK // max(n, 1))
-
     # With h = tan(pi tau) (the half-angle form; numpy's SIMD tan is ~10x faster
     # than its sin and cos here, and 1 - cos(2 pi tau) = 2 h^2 / (1 + h^2) has no
     # cancellation near the ends):
     #   sin(2 pi tau) = 2 h / (1 + h^2),  1 - cos(2 pi tau) = 2 h^2 / (1 + h^2).
     vel_scale = vel_scale * 2.0  # s' = 2 h^2 / (1 + h^2)
     acc_scale = acc_scale * (2.0 * _TWO_PI)  # s'' = 2 pi * 2 h / (1 + h^2)
+    kw: dict[str, Any] = {"casting": "same_kind"}
+    # Joint-major storage (B, J, N): the inner loops run over the samples.
+    out = [np.empty((b, j, n), dtype=dtype) for _ in range(3)]
+    per_chunk = max(1, _SAMPLES_PER_CHUNK // max(n, 1))
 
     def kernel(lo: int, hi: int) -> None:
-        tau = np.subtract(times[None, :], t0_b[lo:hi, None])
-        np.divide(tau, t_b[lo:hi, None], out=tau)  # T / T is 1; T * (1 / T) need not be
-        np.clip(tau, 0.0, 1.0, out=tau)
-        # tan has period pi: tan(pi tau) = tan(pi (tau - rint(tau))). The shift is
-        # exact and makes the end exact: tan(pi * 0) is 0, tan(pi) is -1.2e-16.
-        h = np.rint(tau)
-        np.subtract(tau, h, out=h)
-        np.multiply(h, math.pi, out=h)
-        np.tan(h, out=h)
-        h2 = np.multiply(h, h)
-        d = np.add(h2, 1.0)
-        np.reciprocal(d, out=d)
-        np.multiply(h, d, out=h)  # sin(2 pi tau) / 2
-        np.multiply(h2, d, out=h2)  # (1 - cos(2 pi tau)) / 2
-        s = np.multiply(h, -1.0 / math.pi, out=d)
-        np.add(s, tau, out=s)  # Eq. (14): tau - sin(2 pi tau) / (2 pi); 0 before, 1 after
-        kw: dict[str, Any] = {"casting": "same_kind"}
-        np.multiply(step[lo:hi, :, None], s[:, None, :], out=q[lo:hi], **kw)  # Eq. (17)
-        np.add(q[lo:hi], q0_b[lo:hi, :, None], out=q[lo:hi], **kw)
-        np.multiply(vel_scale[lo:hi, :, None], h2[:, None, :], out=dq[lo:hi], **kw)  # (18)
-        np.multiply(acc_scale[lo:hi, :, None], h[:, None, :], out=ddq[lo:hi], **kw)  # (19)
+        s, ds, dds = _profile(times[None, :], t0_b[lo:hi, None], t_b[lo:hi, None])
+        q = out[0][lo:hi]
+        np.multiply(step[lo:hi, :, None], s[:, None, :], out=q, **kw)  # Eq. (17)
+        np.add(q, q0_b[lo:hi, :, None], out=q, **kw)
+        np.multiply(vel_scale[lo:hi, :, None], ds[:, None, :], out=out[1][lo:hi], **kw)  # (18)
+        np.multiply(acc_scale[lo:hi, :, None], dds[:, None, :], out=out[2][lo:hi], **kw)  # (19)
 
     for_each_chunk(b, kernel, chunk=per_chunk, thread_chunk=4 * per_chunk)
+    views = [a.transpose(0, 2, 1) for a in out]
     for move, joint in inexact:  # rare: no step lands exactly on qf
-        tau_end = (times - t0_b[move]) >= t_b[move]
-        q[move, joint, tau_end] = goal_b[move, joint]
-    views = [a.transpose(0, 2, 1) for a in (q, dq, ddq)]
+        views[0][move, (times - t0_b[move]) >= t_b[move], joint] = goal_b[move, joint]
     if not batched:
         views = [v[0] for v in views]
     return Trajectory(times, views[0], views[1], views[2])
