@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 PY := $(BIN)/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint typecheck pytest bench urdf figures clean
+.PHONY: demo test lint typecheck pytest bench urdf figures api install clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -45,6 +45,9 @@ urdf: $(STAMP)
 
 figures: $(STAMP)
 	$(PY) docs/make_figures.py
+
+api: $(STAMP)
+	$(PY) docs/make_api.py
 
 clean:
 	rm -rf $(VENV) .mypy_cache .ruff_cache .pytest_cache .hypothesis build src/*.egg-info

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-
 import sys
 from pathlib import Path
 
@@ -14,6 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import cukekin as ck
+from cukekin._demo_cycle import demo_waypoints
 
 OUT = Path(__file__).resolve().parent / "figures"
 
@@ -24,7 +24,9 @@ def joint_points(arm: ck.CucumberArm, q: np.ndarray) -> np.ndarray:
 
     data = arm.data()
     pin.framesForwardKinematics(arm.model, data, q)
-    points = [np.zeros(3)] + [np.array(data.oMi[i].translation) for i in range(1, arm.model.njoints)]
+    points = [np.zeros(3)] + [
+        np.array(data.oMi[i].translation) for i in range(1, arm.model.njoints)
+    ]
     points.append(np.array(data.oMf[arm.tool_frame_id].translation))
     return np.array(points)
 
@@ -41,14 +43,20 @@ def arm_figure() -> Path:
     names = ["base, waist axis", "", "shoulder", "elbow", "wrist", "tool point"]
     for ri, zi, name in zip(r, pts[:, 2], names, strict=True):
         side.annotate(name, (ri, zi), textcoords="offset points", xytext=(6, 6), fontsize=8)
-    side.set(xlabel="r = sqrt(x^2 + y^2) [m]", ylabel="z [m]", aspect="equal",
-             title="side view, in the arm's plane")
+    side.set(
+        xlabel="r = sqrt(x^2 + y^2) [m]",
+        ylabel="z [m]",
+        aspect="equal",
+        title="side view, in the arm's plane",
+    )
     top.plot(pts[:, 0], pts[:, 1], "-o", color="C0", lw=3, ms=6)
     top.set(xlabel="x [m]", ylabel="y [m]", aspect="equal", title="top view")
     for ax in (side, top):
         ax.grid(True, color="0.9")
-    fig.suptitle("q = (15.95, 55.82, -33.48, -22.34) deg: tool at (700, 200, 670) mm, "
-                 "wrist horizontal", fontsize=10)
+    fig.suptitle(
+        "q = (15.95, 55.82, -33.48, -22.34) deg: tool at (700, 200, 670) mm, wrist horizontal",
+        fontsize=10,
+    )
     path = OUT / "arm.png"
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -63,8 +71,12 @@ def workspace_figure() -> Path:
         curve = ck.workspace_boundary(arm, pitch=math.radians(pitch_deg), samples=200)
         side.plot(curve[:, 0], curve[:, 1], color=color, label=f"pitch {pitch_deg:+d} deg")
     side.plot(0.7280, 0.670, "k*", ms=10, label="paper's target 1")
-    side.set(xlabel="r [m]", ylabel="z [m]", aspect="equal",
-             title="side view: boundary of the reachable (r, z)")
+    side.set(
+        xlabel="r [m]",
+        ylabel="z [m]",
+        aspect="equal",
+        title="side view: boundary of the reachable (r, z)",
+    )
     side.legend(fontsize=8, loc="lower left")
     curve = ck.workspace_boundary(arm, samples=200)
     r_min, r_max = curve[:, 0].min(), curve[:, 0].max()
@@ -72,15 +84,17 @@ def workspace_figure() -> Path:
     for radius in (r_min, r_max):
         top.plot(radius * np.cos(theta), radius * np.sin(theta), color="C0")
     for t in (-math.pi / 2, math.pi / 2):
-        top.plot([r_min * math.cos(t), r_max * math.cos(t)], [r_min * math.sin(t),
-                 r_max * math.sin(t)], color="C0")
+        top.plot(
+            [r_min * math.cos(t), r_max * math.cos(t)],
+            [r_min * math.sin(t), r_max * math.sin(t)],
+            color="C0",
+        )
     rng = np.random.default_rng(0)
     points = rng.uniform([-0.1, -0.95, 0.67], [0.95, 0.95, 0.67], (4000, 3))
     ok = arm.reachable(points)
     top.scatter(points[ok, 0], points[ok, 1], s=2, color="C2", label="reachable at z = 670 mm")
     top.scatter(points[~ok, 0], points[~ok, 1], s=2, color="0.8", label="not reachable")
-    top.set(xlabel="x [m]", ylabel="y [m]", aspect="equal",
-            title="top view: waist -90..90 deg")
+    top.set(xlabel="x [m]", ylabel="y [m]", aspect="equal", title="top view: waist -90..90 deg")
     top.legend(fontsize=8, loc="lower left", markerscale=4)
     path = OUT / "workspace.png"
     fig.savefig(path, dpi=120)

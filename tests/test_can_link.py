@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 import uuid
 from collections.abc import Iterator
 from typing import Any
@@ -261,3 +262,39 @@ def test_targets_from_csv(tmp_path: Any) -> None:
     np.testing.assert_allclose(targets, [[0.7, 0.2, 0.67], [0.55, -0.25, 0.8]])
     with pytest.raises(ck.InvalidArgumentError, match="units"):
         list(canbus.targets_from_csv(path, units="inch"))
+
+
+def test_out_of_order_and_repeated_frames_are_counted(
+    channel: str, joints: list[canbus.SimulatedJoint]
+) -> None:
+    sender = can.Bus(interface="virtual", channel=channel)
+    codec = canbus.Codec()
+    for counter in (0, 1, 3, 2, 2, 3):  # a reorder and a repeat
+        data = codec.encode_setpoint(START, counter)
+        sender.send(can.Message(arbitration_id=0x100, data=data, is_extended_id=False))
+    deadline = 2.0
+    start = time.perf_counter()
+    while any(j.stats.setpoints < 6 for j in joints) and time.perf_counter() - start < deadline:
+        time.sleep(0.01)
+    sender.shutdown()
+    for node in joints:
+        assert node.stats.setpoints == 6
+        assert node.stats.counter_gaps == 3  # 1->3 (lost), 3->2 (reordered), 2->2 (repeated)
+
+
+def test_a_bus_that_raises_on_send_is_reported(channel: str) -> None:
+    bus = FailingBus(channel, fail_after=0)
+    with canbus.UpperMonitor(bus, report_timeout=0.2) as monitor, pytest.raises(ck.BusError):
+        monitor.report_angles()
+    bus.shutdown()
+
+
+def test_no_joints_at_all_times_out(channel: str) -> None:
+    bus = can.Bus(interface="virtual", channel=channel)
+    with (
+        canbus.UpperMonitor(bus, report_timeout=0.1) as monitor,
+        pytest.raises(ck.JointsSilent) as info,
+    ):
+        monitor.report_angles()
+    assert info.value.joints == canbus.JOINTS
+    bus.shutdown()

@@ -295,7 +295,8 @@ def _pick(q: FloatArray, status: np.ndarray, q_near: FloatArray | None) -> np.nd
     if q_near is None:
         cost = np.where(valid, np.arange(4.0), np.inf)
     else:
-        cost = np.where(valid, ((q - q_near[:, None, :]) ** 2).sum(axis=-1), np.inf)
+        with np.errstate(over="ignore", invalid="ignore"):  # far-off q_near: inf cost
+            cost = np.where(valid, ((q - q_near[:, None, :]) ** 2).sum(axis=-1), np.inf)
     pick = np.argmin(cost, axis=1)
     # A row with no solution reports its most informative branch status.
     none = ~valid.any(axis=1)

@@ -14,7 +14,7 @@ import numpy as np
 
 from ._analytic_ik import BRANCHES
 from ._cucumber import CucumberArm
-from ._errors import CukekinError
+from ._errors import CukekinError, InvalidArgumentError, JointLimitError
 from ._ik_solution import IKStatus
 from ._trajectory import min_duration, sampled_cycloidal
 
@@ -246,7 +246,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except _UsageError as exc:
         print(f"cukekin {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except CukekinError as exc:
+    except (InvalidArgumentError, JointLimitError) as exc:  # a bad or out-of-range argument
+        print(f"cukekin {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except CukekinError as exc:  # a valid question whose answer is no (unreachable, ...)
         print(f"cukekin {args.command}: {exc}", file=sys.stderr)
         return 1
     return code

@@ -139,7 +139,7 @@ class DHTable:
         if len(set(names)) != len(names):
             raise InvalidArgumentError("links", "distinct joint names", repr(names))
         object.__setattr__(self, "links", links)
-        if self.convention not in get_args(Convention):
+        if not isinstance(self.convention, str) or self.convention not in get_args(Convention):
             raise InvalidArgumentError(
                 "convention", "one of 'standard', 'modified'", describe(self.convention)
             )

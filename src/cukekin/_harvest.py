@@ -11,7 +11,7 @@ import numpy as np
 
 from ._cucumber import CucumberArm
 from ._errors import InvalidArgumentError
-from ._trajectory import CAN_PERIOD, Trajectory, cycloidal, min_duration
+from ._trajectory import CAN_PERIOD, MAX_CLOCK_SAMPLES, Trajectory, cycloidal, min_duration
 from ._typing import FloatArray
 from ._validate import as_float, as_float_array, describe
 
@@ -156,6 +156,10 @@ def plan_cycle(
         given = waypoints[k].duration
         needed = float(min_duration(q_way[k - 1], q_way[k], vmax, amax)) if given is None else given
         ticks.append(ticks[-1] + max(1, math.ceil(needed / period - 1e-9)))
+    if ticks[-1] >= MAX_CLOCK_SAMPLES:
+        raise InvalidArgumentError(
+            "waypoints", f"a cycle of at most {MAX_CLOCK_SAMPLES} periods", f"{ticks[-1]} periods"
+        )
     times = np.arange(ticks[-1] + 1, dtype=np.float64) * period
     q = np.empty((times.size, 4))
     dq = np.empty_like(q)

@@ -27,7 +27,7 @@ import numpy as np
 from ._errors import InvalidArgumentError, ShapeError
 from ._parallel import for_each_chunk
 from ._typing import FloatArray
-from ._validate import as_float_array, check_finite, describe
+from ._validate import as_float, as_float_array, check_finite, describe
 
 __all__ = [
     "CAN_PERIOD",
@@ -40,6 +40,10 @@ __all__ = [
 
 CAN_PERIOD = 0.01
 """[s] The paper's set-point period: 10 ms."""
+
+MAX_CLOCK_SAMPLES = 10_000_000
+"""Most samples :func:`controller_clock` makes (27 hours at 10 ms): a larger
+request is a unit mistake, refused before it exhausts the memory."""
 
 _TWO_PI = 2.0 * math.pi
 _SAMPLES_PER_CHUNK = 8192  # (move, sample) pairs per chunk: ~1 MB of work in L2
@@ -216,14 +220,17 @@ def cycloidal(
     j = joints[-1]
     n = times.shape[0]
     q0_b = np.broadcast_to(start, (b, j))
-    delta = np.broadcast_to(goal, (b, j)) - q0_b
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is refused just below
+        delta = np.broadcast_to(goal, (b, j)) - q0_b
+        t_b = np.broadcast_to(durations, (b,))
+        inv_t = 1.0 / t_b
+        vel_scale = delta * inv_t[:, None]
+        acc_scale = vel_scale * inv_t[:, None]
     check_finite(delta, "qf")
-    t_b = np.broadcast_to(durations, (b,))
-    inv_t = 1.0 / t_b
+    if not (np.isfinite(vel_scale).all() and np.isfinite(acc_scale).all()):
+        raise InvalidArgumentError("duration", "durations long enough for finite rates", "overflow")
     t0_b = np.broadcast_to(starts, (b,))
     goal_b = np.broadcast_to(goal, (b, j))
-    vel_scale = delta * inv_t[:, None]
-    acc_scale = vel_scale * inv_t[:, None]
     step, inexact = _exact_step(q0_b, goal_b, delta)
     # With h = tan(pi tau) (the half-angle form; numpy's SIMD tan is ~10x faster
     # than its sin and cos here, and 1 - cos(2 pi tau) = 2 h^2 / (1 + h^2) has no
@@ -315,14 +322,20 @@ def controller_clock(
         ``(t, duration)``: sample times ``t0 + k * period`` (and the end), and
         the duration the samples cover.
     """
-    duration = float(as_float_array(duration, "duration"))
-    period = float(as_float_array(period, "period"))
+    duration = as_float(duration, "duration")
+    period = as_float(period, "period")
     if not duration >= 0.0:
         raise InvalidArgumentError("duration", "a duration >= 0 [s]", repr(duration))
     if not period > 0.0:
         raise InvalidArgumentError("period", "a period > 0 [s]", repr(period))
     # A duration a hair above a whole number of periods is that number.
     ticks = duration / period
+    if not ticks < MAX_CLOCK_SAMPLES:
+        raise InvalidArgumentError(
+            "duration",
+            f"at most {MAX_CLOCK_SAMPLES} periods of {period!r} s (check the units)",
+            f"{duration!r} s",
+        )
     whole = math.ceil(ticks - 1e-9 * max(1.0, ticks))
     times = t0 + np.arange(whole + 1, dtype=np.float64) * period
     if round_up:
@@ -356,9 +369,15 @@ def sampled_cycloidal(
         included; shorter moves hold their goal.
     """
     durations = _batch_values(duration, "duration", positive=True)
-    period = float(as_float_array(period, "period"))
-    if not period > 0.0:
-        raise InvalidArgumentError("period", "a period > 0 [s]", repr(period))
+    period = as_float(period, "period", positive=True)
+    if durations.size and not durations.max() < MAX_CLOCK_SAMPLES * period:
+        raise InvalidArgumentError(
+            "duration",
+            f"at most {MAX_CLOCK_SAMPLES} periods of {period!r} s (check the units)",
+            f"{float(durations.max())!r} s",
+        )
+    if durations.size == 0:
+        raise InvalidArgumentError("duration", "at least one duration", "an empty array")
     if round_up:
         ticks = np.ceil(durations / period - 1e-9 * np.maximum(1.0, durations / period))
         durations = ticks * period

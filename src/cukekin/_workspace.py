@@ -75,8 +75,8 @@ def workspace_boundary(arm: CucumberArm, *, pitch: float = 0.0, samples: int = 6
         Shape ``(0, 2)`` when no configuration satisfies the limits.
     """
     pitch = as_float(pitch, "pitch")
-    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 2:
-        raise InvalidArgumentError("samples", "an integer >= 2", describe(samples))
+    if isinstance(samples, bool) or not isinstance(samples, int) or not 2 <= samples <= 1_000_000:
+        raise InvalidArgumentError("samples", "an integer from 2 to 1e6", describe(samples))
     poly = joint_domain(arm, pitch)
     if not poly:
         return np.zeros((0, 2))

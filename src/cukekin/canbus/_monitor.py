@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from .._cucumber import CucumberArm
-from .._errors import InvalidArgumentError, JointFault, JointsSilent
+from .._errors import BusError, InvalidArgumentError, JointFault, JointsSilent
 from .._harvest import DEFAULT_AMAX, DEFAULT_VMAX
 from .._trajectory import CAN_PERIOD, Trajectory, min_duration, sampled_cycloidal
 from .._typing import FloatArray
@@ -208,7 +208,10 @@ class UpperMonitor:
             is_extended_id=False,
         )
         self._request += 1
-        self.bus.send(message)
+        try:
+            self.bus.send(message, timeout=wait)
+        except can.CanError as exc:
+            raise BusError(str(exc)) from exc
         statuses = self._collector.wait_all_after(since, wait)
         for status in statuses:
             if status.fault:

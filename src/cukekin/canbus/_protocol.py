@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import FrameEncodeError, InvalidArgumentError, MissingDependency
+from .._errors import FrameEncodeError, InvalidArgumentError, MissingDependency, ShapeError
 from .._typing import FloatArray
 from .._validate import as_float_array
 
@@ -139,6 +139,8 @@ class Codec:
             counter: Rolling counter (taken modulo 16).
         """
         counts = self.setpoint_counts(q)
+        if counts.shape != (4,):
+            raise ShapeError("q", "shape (4,), one set-point", f"shape {counts.shape}")
         return self._pack_setpoint(counts, counter)
 
     def _pack_setpoint(self, counts: np.ndarray, counter: int) -> bytes:
@@ -155,7 +157,7 @@ class Codec:
         """
         counts = self.setpoint_counts(q)
         if counts.ndim != 2:
-            raise InvalidArgumentError("q", "shape (N, 4)", f"shape {counts.shape}")
+            raise ShapeError("q", "shape (N, 4)", f"shape {counts.shape}")
         return [self._pack_setpoint(c, first_counter + i) for i, c in enumerate(counts)]
 
     def decode_setpoint(self, data: bytes) -> tuple[FloatArray, int]:
