@@ -55,6 +55,8 @@ def _section(module: ModuleType, prefix: str) -> list[str]:
             lines.append(f"### `{prefix}{name}`\n\n*type* `Literal[{choices}]`.\n")
         elif callable(obj):
             lines.append(f"### `{prefix}{name}{_signature(obj)}`\n\n{_summary(obj)}\n")
+        elif hasattr(obj, "read_text"):  # a packaged file: its path depends on the install
+            lines.append(f"### `{prefix}{name}`\n\n*constant*: the installed `{obj.name}`.\n")
         else:
             lines.append(f"### `{prefix}{name}`\n\n*constant* `{obj!r}`.\n")
     return lines
