@@ -113,7 +113,7 @@ class Arm:
             pin.forwardKinematics(self._model, data, q)
             placement = pin.updateFramePlacement(self._model, data, self._tool_id)
             return np.array(placement.homogeneous)
-        return batch_fk(self._dh, q)
+        return self._batch_fk(q)
 
     def jacobian(self, q: Any) -> FloatArray:
         """Tool-point Jacobian in base-frame axes.
@@ -134,6 +134,14 @@ class Arm:
             )
             # eigenpy hands a 6x1 matrix back as a vector: keep (6, n).
             return np.array(jac).reshape(6, self.n)
+        return self._batch_jacobian(q)
+
+    def _batch_fk(self, q: FloatArray) -> FloatArray:
+        """Vectorised FK of a validated batch (subclasses may specialise)."""
+        return batch_fk(self._dh, q)
+
+    def _batch_jacobian(self, q: FloatArray) -> FloatArray:
+        """Vectorised Jacobian of a validated batch (subclasses may specialise)."""
         return batch_jacobian(self._dh, q)
 
     def within_limits(self, q: Any) -> BoolArray:

@@ -10,6 +10,7 @@ import numpy as np
 
 from . import _analytic_ik
 from ._arm import Arm
+from ._cucumber_kinematics import cucumber_fk, cucumber_jacobian
 from ._dh import DHLink, DHTable
 from ._errors import InvalidArgumentError, UnreachableTarget
 from ._ik_solution import IKSolution, IKStatus, scalar_status
@@ -34,21 +35,27 @@ def _four(value: Any, name: str) -> tuple[float, float, float, float]:
     return a, b, c, d
 
 
-def _single_target(target: Any) -> tuple[FloatArray, tuple[float, float, float]] | None:
-    """``(array, (x, y, z))`` for one float64 target given plainly, else None.
+_FLOAT64 = np.dtype(np.float64)
+
+
+def _single_target(target: Any) -> tuple[FloatArray, list[float]] | None:
+    """``(read-only array, [x, y, z])`` for one float64 target given plainly, else None.
 
     The fast path of :meth:`CucumberArm.ik`: a single solve costs a few
     microseconds, so it skips numpy's array machinery.
     """
     if type(target) is np.ndarray:
-        if target.shape == (3,) and target.dtype == np.float64:
-            x, y, z = target.tolist()
-            return target, (x, y, z)
+        if target.shape != (3,) or target.dtype is not _FLOAT64:
+            return None
+        point = target.view()
+    elif (
+        type(target) in (list, tuple) and len(target) == 3 and all(type(v) is float for v in target)
+    ):
+        point = np.array(target)
+    else:
         return None
-    if type(target) in (list, tuple) and len(target) == 3 and all(type(v) is float for v in target):
-        x, y, z = target
-        return np.array(target), (x, y, z)
-    return None
+    point.setflags(write=False)
+    return point, point.tolist()
 
 
 class CucumberArm(Arm):
@@ -110,6 +117,18 @@ class CucumberArm(Arm):
         g = self._geometry
         return g.l1, g.l2, g.l3, g.l4
 
+    def _batch_fk(self, q: FloatArray) -> FloatArray:
+        return cucumber_fk(self.lengths, q)
+
+    def _position(self, q: FloatArray) -> FloatArray:
+        """Tool positions of solver output (already valid: no checks) [m]."""
+        if q.ndim == 1:
+            return self.fk(q)[:3, 3]
+        return cucumber_fk(self.lengths, q)[..., :3, 3]
+
+    def _batch_jacobian(self, q: FloatArray) -> FloatArray:
+        return cucumber_jacobian(self.lengths, q)
+
     def tool_position(self, q: Any) -> FloatArray:
         """Tool-point positions in the base frame [m], shape ``(..., 3)``.
 
@@ -119,7 +138,7 @@ class CucumberArm(Arm):
         return self.fk(q)[..., :3, 3]
 
     def _solution(self, target: FloatArray, q: FloatArray, status: Any, pitch: float) -> IKSolution:
-        return IKSolution(target, q, status, pitch, self.tool_position)
+        return IKSolution(target, q, status, pitch, self._position)
 
     def ik(
         self,
@@ -171,7 +190,7 @@ class CucumberArm(Arm):
             )
             q_one = np.array(q_list)
             q_one.setflags(write=False)
-            solution = IKSolution(point, q_one, scalar_status(code), pitch, self.tool_position)
+            solution = IKSolution._trusted(point, q_one, scalar_status(code), pitch, self._position)
         else:
             points = as_float_array(target, "target", last=3, finite=False)
             if near is not None:

@@ -73,6 +73,26 @@ class IKSolution:
                 value.setflags(write=False)
             object.__setattr__(self, name, value)
 
+    @classmethod
+    def _trusted(
+        cls,
+        target: FloatArray,
+        q: FloatArray,
+        status: np.ndarray,
+        pitch: float,
+        fk_position: Callable[[FloatArray], FloatArray],
+    ) -> IKSolution:
+        """Build from arrays the solver owns and has made read-only (no checks).
+
+        The single-target path costs a few microseconds; the dataclass's
+        ``__init__`` and ``__post_init__`` would double it.
+        """
+        solution = object.__new__(cls)
+        solution.__dict__.update(
+            target=target, q=q, status=status, pitch=pitch, _fk_position=fk_position
+        )
+        return solution
+
     @property
     def ok(self) -> BoolArray:
         """Whether each target was solved (``OK`` or ``SINGULAR``), shape ``(...)``."""

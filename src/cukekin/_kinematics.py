@@ -15,7 +15,7 @@ from ._dh import DHTable, exact_cos_sin
 from ._parallel import for_each_chunk
 from ._typing import FloatArray
 
-__all__ = ["batch_fk", "batch_jacobian"]
+__all__ = ["batch_fk", "batch_jacobian", "cos_sin"]
 
 Val = float | FloatArray
 Vec = list[Val]
@@ -47,6 +47,26 @@ def _sub(a: Val, b: Val) -> Val:
     if isinstance(a, float) and a == 0.0:
         return -b
     return a - b
+
+
+def cos_sin(angle: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Cosine and sine of joint angles from one tangent of the half angle.
+
+    numpy's SIMD ``tan`` is several times faster than its ``sin`` and ``cos``
+    of float64 here; with h = tan(angle / 2), cos = (1 - h^2) / (1 + h^2) and
+    sin = 2h / (1 + h^2), within a few ulp of the direct values (h stays below
+    2e16 for finite angles, so h^2 cannot overflow).
+    """
+    h = np.multiply(angle, 0.5)
+    np.tan(h, out=h)
+    h2 = np.multiply(h, h)
+    d = np.add(h2, 1.0)
+    np.reciprocal(d, out=d)
+    np.subtract(1.0, h2, out=h2)
+    np.multiply(h2, d, out=h2)  # cos
+    np.add(h, h, out=h)
+    np.multiply(h, d, out=h)  # sin
+    return h2, h
 
 
 def _lin(ca: Val, x: Vec, cb: Val, y: Vec) -> Vec:
@@ -94,7 +114,7 @@ def _chain(
             # Parallel joints (alpha = 0 between them) form a planar chain:
             # Tz(sum d) Rz(phi_1) Tx(a_1) ... Rz(phi_k) Tx(a_k), phi partial sums.
             # One frame update for the run instead of one per link.
-            c, s = np.cos(angle), np.sin(angle)
+            c, s = cos_sin(angle)
             dx: Val = _mul(link.a, c)
             dy: Val = _mul(link.a, s)
             dz = link.d
@@ -102,7 +122,7 @@ def _chain(
             for k in range(i + 1, run + 1):
                 nxt = links[k]
                 phi = phi + (q_t[k] if nxt.theta == 0.0 else q_t[k] + nxt.theta)
-                c, s = np.cos(phi), np.sin(phi)
+                c, s = cos_sin(phi)
                 dx = _add(dx, _mul(nxt.a, c))
                 dy = _add(dy, _mul(nxt.a, s))
                 dz += nxt.d
@@ -116,7 +136,7 @@ def _chain(
             cols = [u, _lin(ca, v, sa, z), _lin(ca, z, -sa, v)]
             i = run + 1
             continue
-        c, s = np.cos(angle), np.sin(angle)
+        c, s = cos_sin(angle)
         ca, sa = exact_cos_sin(link.alpha)
         if standard:
             # Eq. (1): A_i = Rz(theta) Tz(d) Tx(a) Rx(alpha); joint i turns about z_{i-1}.
