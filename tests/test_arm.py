@@ -160,3 +160,11 @@ def test_integer_and_float32_input(arm: ck.CucumberArm) -> None:
     np.testing.assert_allclose(arm.fk([0, 1, 0, 0]), arm.fk([0.0, 1.0, 0.0, 0.0]))
     q32 = np.array([0.1, 0.2, -0.3, 0.1], dtype=np.float32)
     np.testing.assert_allclose(arm.fk(q32), arm.fk(q32.astype(np.float64)))
+
+
+def test_closed_form_equals_the_general_dh_product(arm: ck.CucumberArm) -> None:
+    rng = np.random.default_rng(5)
+    q = rng.uniform(-3.2, 3.2, (3000, 4))
+    general = ck.Arm(arm.dh)  # same table, no specialisation
+    np.testing.assert_allclose(arm.fk(q), general.fk(q), atol=1e-14)
+    np.testing.assert_allclose(arm.jacobian(q), general.jacobian(q), atol=1e-14)
