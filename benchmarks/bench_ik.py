@@ -79,6 +79,14 @@ class AnalyticIK:
 
     track_working_set_bytes.unit = "bytes"  # type: ignore[attr-defined]
 
+    def track_scratch_bytes_per_thread(self, batch: int) -> float:
+        """The buffers each thread keeps for its chunks: the same for any batch."""
+        from cukekin import _analytic_ik, _parallel
+
+        return float(_analytic_ik._Scratch(_parallel.THREAD_CHUNK, self.arm._geometry).nbytes)
+
+    track_scratch_bytes_per_thread.unit = "bytes"  # type: ignore[attr-defined]
+
     def teardown(self, batch: int) -> None:
         solution = self.arm.ik(self.targets)
         if not solution.all_ok:

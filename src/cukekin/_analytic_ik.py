@@ -78,19 +78,29 @@ class Geometry(NamedTuple):
 
 
 class _Scratch:
-    """Per-thread work buffers for one chunk size."""
+    """Per-thread work buffers for chunks of up to ``m`` rows (~130 bytes a row).
+
+    The solver's whole working set: a call allocates nothing else in
+    proportion to its batch, beyond its outputs.
+    """
 
     def __init__(self, m: int, geometry: Geometry) -> None:
         self.m = m
         self.f = np.empty((8, m))
-        self.flat = np.empty(4 * m)
+        # The limit check reuses the first 4m doubles of f (free by then).
+        self.flat = self.f.reshape(-1)
         self.flat_bool = np.empty((m, 4), dtype=np.bool_)
         lower = np.asarray(geometry.lower)
         upper = np.asarray(geometry.upper)
         self.mid = np.tile((lower + upper) / 2.0, m)
         self.half = np.tile((upper - lower) / 2.0, m)
-        self.lower = np.tile(lower, m)
-        self.upper = np.tile(upper, m)
+        self.lower = lower
+        self.upper = upper
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes held."""
+        return int(self.f.nbytes + self.flat_bool.nbytes + self.mid.nbytes + self.half.nbytes)
 
 
 _local = threading.local()
