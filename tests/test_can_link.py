@@ -298,3 +298,10 @@ def test_no_joints_at_all_times_out(channel: str) -> None:
         monitor.report_angles()
     assert info.value.joints == canbus.JOINTS
     bus.shutdown()
+
+
+def test_monitor_validates_its_limits(channel: str) -> None:
+    bus = can.Bus(interface="virtual", channel=channel)
+    with pytest.raises(ck.InvalidArgumentError, match="vmax"):
+        canbus.UpperMonitor(bus, vmax=0.0)
+    bus.shutdown()

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from .._cucumber import CucumberArm
-from .._errors import BusError, InvalidArgumentError, JointFault, JointsSilent
+from .._errors import BusError, CukekinError, InvalidArgumentError, JointFault, JointsSilent
 from .._harvest import DEFAULT_AMAX, DEFAULT_VMAX
 from .._trajectory import CAN_PERIOD, Trajectory, min_duration, sampled_cycloidal
 from .._typing import FloatArray
@@ -90,6 +90,7 @@ class _Collector:
             try:
                 message = self.bus.recv(timeout=0.005)
             except can.CanError:
+                time.sleep(0.005)  # a failing bus must not spin this thread
                 continue
             if message is None:
                 continue
@@ -168,6 +169,7 @@ class UpperMonitor:
         self.streamer = SetpointStreamer(bus, self.codec, period)
         self.bus = bus
         self.period = self.streamer.period
+        min_duration(np.zeros(4), np.zeros(4), vmax, amax)  # validates the limits now
         self.vmax, self.amax = vmax, amax
         self.pitch = as_float(pitch, "pitch")
         self.report_timeout = as_float(report_timeout, "report_timeout", positive=True)
@@ -273,7 +275,10 @@ class UpperMonitor:
                 raise JointFault(joint, int(code), report)
             if reason.startswith("silent: "):
                 raise JointsSilent(reason[8:].split(","), self.watchdog, report)
-            raise InvalidArgumentError("stream", "a completed stream", reason)
+            raise CukekinError(
+                f"streaming stopped after {report.frames_sent} of {report.frames_planned} "
+                f"set-points: {reason}"
+            )
         time.sleep(self.settle)
         reached = self.report_angles()
         return CycleResult(

@@ -173,12 +173,12 @@ class SimulatedJoint:
             if not self._silent(now):
                 self._report()
         elif frame_id == codec.setpoint_id:
+            if len(message.data) != 8:
+                self.stats.malformed_frames += 1
+                return
             try:
                 angles, counter = codec.decode_setpoint(bytes(message.data))
             except Exception:  # cantools raises several kinds on a bad payload
-                self.stats.malformed_frames += 1
-                return
-            if len(message.data) != 8:
                 self.stats.malformed_frames += 1
                 return
             if self._last_counter is not None and counter != (self._last_counter + 1) % 16:
