@@ -10,6 +10,7 @@ from functools import cached_property
 import numpy as np
 
 from ._typing import BoolArray, FloatArray
+from ._validate import readonly
 
 __all__ = ["IKSolution", "IKStatus"]
 
@@ -40,11 +41,6 @@ def scalar_status(code: int) -> np.ndarray:
     return _SCALAR_STATUS[code]
 
 
-def _readonly(array: np.ndarray) -> np.ndarray:
-    array.setflags(write=False)
-    return array
-
-
 @dataclass(frozen=True, eq=False)
 class IKSolution:
     """Joint angles for a batch of tool targets, with per-target status.
@@ -66,11 +62,8 @@ class IKSolution:
         # Read-only views: no copy of a 1e7 batch, and no way to edit a result.
         for name in ("target", "q", "status"):
             value = getattr(self, name)
-            if type(value) is not np.ndarray:
-                value = np.asarray(value)
-            if value.flags.writeable:
-                value = value.view()
-                value.setflags(write=False)
+            if type(value) is not np.ndarray or value.flags.writeable:
+                value = readonly(value)
             object.__setattr__(self, name, value)
 
     @classmethod
@@ -115,7 +108,8 @@ class IKSolution:
         position = self._fk_position(np.where(self.ok[..., None], self.q, 0.0))
         with np.errstate(over="ignore", invalid="ignore"):  # rows not ok: inf or NaN
             error = np.linalg.norm(position - self.target, axis=-1)
-        return _readonly(np.where(self.ok, error, np.nan))
+        result: FloatArray = readonly(np.where(self.ok, error, np.nan))
+        return result
 
 
 def _make_scalar(code: int) -> np.ndarray:

@@ -27,7 +27,7 @@ import numpy as np
 from ._errors import InvalidArgumentError, ShapeError
 from ._parallel import for_each_chunk
 from ._typing import FloatArray
-from ._validate import as_float, as_float_array, check_finite, describe
+from ._validate import as_float, as_float_array, check_finite, describe, readonly
 
 __all__ = [
     "CAN_PERIOD",
@@ -47,12 +47,6 @@ request is a unit mistake, refused before it exhausts the memory."""
 
 _TWO_PI = 2.0 * math.pi
 _SAMPLES_PER_CHUNK = 8192  # (move, sample) pairs per chunk: ~1 MB of work in L2
-
-
-def _readonly(array: np.ndarray) -> np.ndarray:
-    view = array.view()
-    view.setflags(write=False)
-    return view
 
 
 @dataclass(frozen=True, eq=False)
@@ -86,7 +80,7 @@ class Trajectory:
                     name, f"shape {shape} like q", f"shape {np.shape(getattr(self, name))}"
                 )
         for name in ("t", "q", "dq", "ddq"):
-            object.__setattr__(self, name, _readonly(np.asarray(getattr(self, name))))
+            object.__setattr__(self, name, readonly(getattr(self, name)))
 
     @property
     def n_samples(self) -> int:

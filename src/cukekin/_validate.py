@@ -14,7 +14,14 @@ import numpy as np
 from ._errors import InvalidArgumentError, NonFiniteError, ShapeError
 from ._typing import FloatArray
 
-__all__ = ["as_float", "as_float_array", "check_finite", "describe"]
+__all__ = ["as_float", "as_float_array", "check_finite", "describe", "readonly"]
+
+
+def readonly(array: Any) -> Any:
+    """A read-only view of ``array``: results never alias writable internal state."""
+    view = np.asarray(array).view()
+    view.setflags(write=False)
+    return view
 
 
 def describe(value: Any) -> str:

@@ -21,13 +21,15 @@ from typing import Any
 
 import numpy as np
 
+from .._cucumber import JOINT_NAMES
 from .._errors import FrameEncodeError, InvalidArgumentError, MissingDependency, ShapeError
 from .._typing import FloatArray
 from .._validate import as_float_array
 
 __all__ = ["DBC_PATH", "JOINTS", "Codec", "JointStatus", "bus_load", "frame_bits"]
 
-JOINTS = ("waist", "shoulder", "elbow", "wrist")
+JOINTS = JOINT_NAMES
+"""The joints on the bus, in frame order: the arm's joint names."""
 DBC_PATH = resources.files("cukekin.canbus") / "cukekin.dbc"
 
 
