@@ -123,3 +123,13 @@ def test_console_script_runs_without_traceback() -> None:
     )
     assert result.returncode == 1 and "unreachable" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+def test_output_into_a_missing_folder_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
+    code, _, err = run(capsys, "urdf", "-o", "/nonexistent/folder/arm.urdf")
+    assert code == 1 and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_two_decimals_and_no_negative_zero(capsys: pytest.CaptureFixture[str]) -> None:
+    _, out, _ = run(capsys, "fk", "0", "0", "0", "0")
+    assert out.strip() == "885.20 0.00 270.00"

@@ -44,7 +44,9 @@ def _arm(args: argparse.Namespace) -> CucumberArm:
 
 
 def _fmt(values: Sequence[float]) -> str:
-    return " ".join(f"{v:.2f}" if abs(v) >= 0.005 or v == 0 else f"{v:.2e}" for v in values)
+    """Two decimals, as the paper prints angles and millimetres ("-0.00" as "0.00")."""
+    texts = (f"{v:.2f}" for v in values)
+    return " ".join("0.00" if text == "-0.00" else text for text in texts)
 
 
 def _cmd_urdf(args: argparse.Namespace) -> int:
@@ -249,6 +251,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (InvalidArgumentError, JointLimitError) as exc:  # a bad or out-of-range argument
         print(f"cukekin {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # e.g. urdf --output into a missing folder
+        print(f"cukekin {args.command}: error: {exc}", file=sys.stderr)
+        return 1
     except CukekinError as exc:  # a valid question whose answer is no (unreachable, ...)
         print(f"cukekin {args.command}: {exc}", file=sys.stderr)
         return 1
