@@ -41,6 +41,15 @@ def test_fk_yourdfpy_matches_pinocchio(q: np.ndarray) -> None:
     np.testing.assert_allclose(robot.get_transform("tool", "base_link"), arm.fk(q), atol=1e-12)
 
 
+def test_as_yourdfpy_is_posed_like_fk(arm: ck.CucumberArm) -> None:
+    q = np.radians([15.95, 55.82, -33.48, -22.34])
+    robot = arm.as_yourdfpy(q)
+    np.testing.assert_allclose(robot.get_transform("tool", "base_link"), arm.fk(q), atol=1e-12)
+    assert robot.num_actuated_joints == 4 and "tool" in robot.link_map
+    with pytest.raises(ck.InvalidArgumentError, match=r"^q"):
+        arm.as_yourdfpy(np.zeros((2, 4)))
+
+
 @pytest.mark.parametrize("batch", [(1,), (7,), (3, 5), (9000,)])
 def test_batch_fk_and_jacobian_equal_pinocchio(arm: ck.CucumberArm, batch: tuple[int, ...]) -> None:
     rng = np.random.default_rng(1)

@@ -72,6 +72,32 @@ class Arm:
         """Pinocchio frame index of the tool frame."""
         return int(self._tool_id)
 
+    def as_yourdfpy(self, q: Any = None) -> Any:
+        """The arm as a ``yourdfpy.URDF``, for its scene graph and viewers.
+
+        ``urdf.show()`` draws the links' cylinders (with trimesh's viewer);
+        ``urdf.scene`` exports to any format trimesh writes.
+
+        Args:
+            q: Joint values [rad], shape ``(n,)``, to pose it at; zeros if None.
+
+        Returns:
+            A ``yourdfpy.URDF`` parsed from :attr:`urdf` (no meshes to load).
+        """
+        import io
+
+        import yourdfpy
+
+        robot = yourdfpy.URDF.load(
+            io.StringIO(self._urdf), load_meshes=False, build_collision_scene_graph=False
+        )
+        if q is not None:
+            values = self.check_q(q)
+            if values.shape != (self.n,):
+                raise InvalidArgumentError("q", f"shape ({self.n},)", f"shape {values.shape}")
+            robot.update_cfg(values)
+        return robot
+
     def data(self) -> Any:
         """This thread's ``pinocchio.Data`` for :attr:`model`."""
         data = getattr(self._local, "data", None)
