@@ -166,9 +166,10 @@ def plan_cycle(
     ddq = np.empty_like(q)
     for k in range(1, len(waypoints)):
         lo, hi = ticks[k - 1], ticks[k]
-        segment = cycloidal(
-            q_way[k - 1], q_way[k], (hi - lo) * period, times[lo : hi + 1], t0=lo * period
-        )
+        # Local time from the segment's start, so its last sample is its duration
+        # exactly (tau = 1, at rest on the waypoint, whatever the rounding of lo * period).
+        local = np.arange(hi - lo + 1, dtype=np.float64) * period
+        segment = cycloidal(q_way[k - 1], q_way[k], local[-1], local)
         q[lo : hi + 1], dq[lo : hi + 1], ddq[lo : hi + 1] = segment.q, segment.dq, segment.ddq
     arrival = np.array(ticks, dtype=np.float64) * period
     q_way.setflags(write=False)
