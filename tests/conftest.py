@@ -49,8 +49,3 @@ def constrained_q(draw: st.DrawFn, pitch: float = 0.0) -> np.ndarray:
     t3 = draw(angles(lo3, hi3))
     return np.array([t1, t2, t3, pitch - t2 - t3])
 
-
-def random_q(
-    n: int, rng: np.random.Generator, lo: float = -math.pi, hi: float = math.pi
-) -> np.ndarray:
-    return rng.uniform(lo, hi, size=(n,))

@@ -39,9 +39,7 @@ import numpy as np
 
 from ._ik_solution import IKStatus
 from ._parallel import CHUNK, for_each_chunk
-from ._typing import BoolArray, FloatArray
-
-IntArray8 = np.ndarray[tuple[int, ...], np.dtype[np.int8]]
+from ._typing import BoolArray, FloatArray, Int8Array
 
 __all__ = ["BRANCHES", "Geometry", "solve", "solve_all", "solve_one"]
 
@@ -242,7 +240,7 @@ def _limits(q: FloatArray, s: _Scratch) -> BoolArray:
     return cast(BoolArray, outside)
 
 
-def _finish(t: FloatArray, q: FloatArray, status: IntArray8, failed: BoolArray) -> None:
+def _finish(t: FloatArray, q: FloatArray, status: Int8Array, failed: BoolArray) -> None:
     """Status codes of the rows that failed, NaN in their angles."""
     rows = np.flatnonzero(failed)
     if rows.size:
@@ -257,7 +255,7 @@ def _default_chunk(
     g: Geometry,
     pitch: float,
     q: FloatArray,
-    status: IntArray8,
+    status: Int8Array,
 ) -> None:
     """Paper's branch first; the other branches only for rows it cannot serve."""
     s = _scratch(t.shape[0], g)

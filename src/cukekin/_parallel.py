@@ -22,7 +22,7 @@ a kernel stays in L2."""
 THREAD_CHUNK = 65536
 """Rows per chunk when threads share the work. Every ufunc call takes the GIL
 for a moment, and a thread that finds it taken sleeps; on the 2-core VMs we
-measure on, the wake-up costs ~45 us (a threading.Event round trip is ~90 us).
+measure on, the wake-up costs tens of microseconds.
 Longer calls make those collisions rare; the L2 misses cost less than that."""
 
 _pool: ThreadPoolExecutor | None = None

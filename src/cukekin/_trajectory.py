@@ -226,7 +226,7 @@ def cycloidal(
     t0_b = np.broadcast_to(starts, (b,))
     goal_b = np.broadcast_to(goal, (b, j))
     step, inexact = _exact_step(q0_b, goal_b, delta)
-    # With h = tan(pi tau) (the half-angle form; numpy's SIMD tan is ~10x faster
+    # With h = tan(pi tau) (the half-angle form; numpy's SIMD tan is several times faster
     # than its sin and cos here, and 1 - cos(2 pi tau) = 2 h^2 / (1 + h^2) has no
     # cancellation near the ends):
     #   sin(2 pi tau) = 2 h / (1 + h^2),  1 - cos(2 pi tau) = 2 h^2 / (1 + h^2).
