@@ -48,4 +48,3 @@ def constrained_q(draw: st.DrawFn, pitch: float = 0.0) -> np.ndarray:
     hi3 = min(UPPER[2], pitch - LOWER[3] - t2)
     t3 = draw(angles(lo3, hi3))
     return np.array([t1, t2, t3, pitch - t2 - t3])
-
