@@ -2,6 +2,6 @@
 
 from __future__ import annotations
 
-from cukekin._bench import median_seconds
+from cukekin.app.bench import median_seconds
 
 __all__ = ["median_seconds"]

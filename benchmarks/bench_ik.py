@@ -81,7 +81,8 @@ class AnalyticIK:
 
     def track_scratch_bytes_per_thread(self, batch: int) -> float:
         """The buffers each thread keeps for its chunks: the same for any batch."""
-        from cukekin import _analytic_ik, _parallel
+        from cukekin import _parallel
+        from cukekin.ik import _closed_form as _analytic_ik
 
         return float(_analytic_ik._Scratch(_parallel.THREAD_CHUNK, self.arm._geometry).nbytes)
 

@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import cukekin as ck
-from cukekin._demo_cycle import demo_waypoints
+from cukekin.app._demo_cycle import demo_waypoints
 
 OUT = Path(__file__).resolve().parent / "figures"
 
@@ -104,7 +104,7 @@ def workspace_figure() -> Path:
 
 def demo_figure() -> Path:
     """Run the demo (a minute at most) and keep its figure."""
-    from cukekin._demo import run_demo
+    from cukekin.app.demo import run_demo
 
     path = OUT / "demo.png"
     run_demo(path)

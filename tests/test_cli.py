@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import cukekin as ck
-from cukekin._cli import main
+from cukekin.app.cli import main
 
 
 def run(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str, str]:

@@ -81,7 +81,7 @@ def test_table_defaults_and_read_only_transforms() -> None:
 
 
 def test_exact_right_angles() -> None:
-    from cukekin._dh import exact_cos_sin
+    from cukekin.model._dh import exact_cos_sin
 
     assert exact_cos_sin(math.pi / 2) == (0.0, 1.0)
     assert exact_cos_sin(-math.pi / 2) == (0.0, -1.0)

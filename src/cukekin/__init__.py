@@ -1,15 +1,10 @@
 """cukekin: kinematics of the 4-DOF cucumber-harvesting arm, on Pinocchio.
 
-Units are SI throughout (m, rad). See https://github.com/ (docs/index.md).
+Units are SI throughout (m, rad, s). The documentation starts at docs/index.md.
 """
 
 from __future__ import annotations
 
-from ._analytic_ik import BRANCHES as IK_BRANCHES
-from ._arm import Arm
-from ._cucumber import CucumberArm
-from ._dh import Convention, DHLink, DHTable
-from ._error_analysis import OffsetEstimate, PoseError, estimate_joint_offsets, pose_error
 from ._errors import (
     BusError,
     CukekinError,
@@ -25,27 +20,29 @@ from ._errors import (
     ShapeError,
     UnreachableTarget,
 )
-from ._harvest import DEFAULT_AMAX, DEFAULT_VMAX, HarvestCycle, Waypoint, plan_cycle
-from ._ik_solution import IKSolution, IKStatus
-from ._numeric_ik import NumericIKResult, numeric_ik
-from ._path_check import (
+from .calibration import OffsetEstimate, PoseError, estimate_joint_offsets, pose_error
+from .cucumber import CucumberArm, joint_domain, workspace_boundary
+from .ik import IK_BRANCHES, IKSolution, IKStatus, NumericIKResult, numeric_ik
+from .model import Arm, Convention, DHLink, DHTable, to_urdf
+from .motion import (
+    CAN_PERIOD,
+    DEFAULT_AMAX,
+    DEFAULT_VMAX,
+    HarvestCycle,
     KeepOutBox,
     KeepOutHalfSpace,
     LimitCheck,
     PathCheck,
+    Trajectory,
+    Waypoint,
     check_limits,
     check_path,
-)
-from ._trajectory import (
-    CAN_PERIOD,
-    Trajectory,
     controller_clock,
     cycloidal,
     min_duration,
+    plan_cycle,
     sampled_cycloidal,
 )
-from ._urdf import to_urdf
-from ._workspace import joint_domain, workspace_boundary
 
 __version__ = "0.1.0"
 

@@ -21,10 +21,10 @@ from typing import Any
 
 import numpy as np
 
-from .._cucumber import JOINT_NAMES
 from .._errors import FrameEncodeError, InvalidArgumentError, MissingDependency, ShapeError
 from .._typing import FloatArray
 from .._validate import as_float_array
+from ..cucumber import JOINT_NAMES
 
 __all__ = ["DBC_PATH", "JOINTS", "Codec", "JointStatus", "bus_load", "frame_bits"]
 

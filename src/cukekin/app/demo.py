@@ -18,8 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from ._cucumber import CucumberArm
-from ._error_analysis import pose_error
+from .. import CucumberArm, pose_error
 
 __all__ = ["DEMO_TARGETS", "PAPER_COMPUTED", "PAPER_MEASURED", "run_demo"]
 
@@ -58,7 +57,7 @@ def _progress(index: int, total: int) -> Any:
 
 def run_demo(figure: str | Path | None = "cukekin_demo.png", seed: int = 7) -> int:
     """Run the demo; print the table; write the figure (None: no figure)."""
-    from .canbus import ServoModel, UpperMonitor, open_bus, start_simulated_joints
+    from ..canbus import ServoModel, UpperMonitor, open_bus, start_simulated_joints
 
     arm = CucumberArm()
     channel = f"demo-{uuid.uuid4().hex[:8]}"

@@ -37,9 +37,9 @@ from typing import NamedTuple, cast
 
 import numpy as np
 
-from ._ik_solution import IKStatus
-from ._parallel import CHUNK, for_each_chunk
-from ._typing import BoolArray, FloatArray, Int8Array
+from .._parallel import CHUNK, for_each_chunk
+from .._typing import BoolArray, FloatArray, Int8Array
+from ._solution import IKStatus
 
 __all__ = ["BRANCHES", "Geometry", "solve", "solve_all", "solve_one"]
 

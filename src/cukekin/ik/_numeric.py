@@ -18,9 +18,9 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ._errors import CukekinError, FrameNotFound, IKNotConverged, InvalidArgumentError, ShapeError
-from ._typing import FloatArray
-from ._validate import as_float, as_float_array, describe
+from .._errors import CukekinError, FrameNotFound, IKNotConverged, InvalidArgumentError, ShapeError
+from .._typing import FloatArray
+from .._validate import as_float, as_float_array, describe
 
 __all__ = ["NumericIKResult", "numeric_ik"]
 

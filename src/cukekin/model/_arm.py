@@ -8,12 +8,12 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from .._errors import CukekinError, InvalidArgumentError, JointLimitError
+from .._typing import BoolArray, FloatArray
+from .._validate import as_float_array, describe
 from ._dh import DHTable
-from ._errors import CukekinError, InvalidArgumentError, JointLimitError
 from ._kinematics import batch_fk, batch_jacobian
-from ._typing import BoolArray, FloatArray
 from ._urdf import TOOL_FRAME, to_urdf
-from ._validate import as_float_array, describe
 
 __all__ = ["Arm"]
 

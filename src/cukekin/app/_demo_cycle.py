@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ._harvest import Waypoint
+from .. import Waypoint
 
 __all__ = ["demo_waypoints"]
 

@@ -10,9 +10,9 @@ from typing import Any, Literal, cast, get_args
 
 import numpy as np
 
-from ._errors import InvalidArgumentError, ShapeError
-from ._typing import FloatArray
-from ._validate import as_float, as_float_array, describe
+from .._errors import InvalidArgumentError, ShapeError
+from .._typing import FloatArray
+from .._validate import as_float, as_float_array, describe
 
 __all__ = ["Convention", "DHLink", "DHTable", "exact_cos_sin"]
 

@@ -13,8 +13,7 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 
-from ._cucumber import CucumberArm
-from ._trajectory import cycloidal
+from .. import CucumberArm, cycloidal
 
 __all__ = ["median_seconds", "quick_report"]
 

@@ -19,86 +19,25 @@ the inner loops run over the moves, measured slower on fresh memory.)
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ._errors import InvalidArgumentError, ShapeError
-from ._parallel import for_each_chunk
-from ._typing import FloatArray
-from ._validate import as_float, as_float_array, check_finite, describe, readonly
+from .._errors import InvalidArgumentError, ShapeError
+from .._parallel import for_each_chunk
+from .._typing import FloatArray
+from .._validate import as_float, as_float_array, check_finite, describe
+from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, controller_clock
+from ._trajectory import Trajectory
 
 __all__ = [
-    "CAN_PERIOD",
-    "Trajectory",
-    "controller_clock",
     "cycloidal",
     "min_duration",
     "sampled_cycloidal",
 ]
 
-CAN_PERIOD = 0.01
-"""[s] The paper's set-point period: 10 ms."""
-
-MAX_CLOCK_SAMPLES = 10_000_000
-"""Most samples :func:`controller_clock` makes (27 hours at 10 ms): a larger
-request is a unit mistake, refused before it exhausts the memory."""
-
 _TWO_PI = 2.0 * math.pi
 _SAMPLES_PER_CHUNK = 8192  # (move, sample) pairs per chunk: ~1 MB of work in L2
-
-
-@dataclass(frozen=True, eq=False)
-class Trajectory:
-    """Sampled joint trajectory (one move, a batch of moves, or a cycle).
-
-    Attributes:
-        t: Sample times [s], shape ``(N,)``.
-        q: Joint angles [rad], shape ``(N, J)`` or ``(B, N, J)``.
-        dq: Joint velocities [rad/s], same shape as ``q``.
-        ddq: Joint accelerations [rad/s^2], same shape as ``q``.
-
-    The arrays are read-only views.
-    """
-
-    t: FloatArray
-    q: FloatArray
-    dq: FloatArray
-    ddq: FloatArray
-
-    def __post_init__(self) -> None:
-        t = np.asarray(self.t)
-        if t.ndim != 1:
-            raise ShapeError("t", "shape (N,)", f"shape {t.shape}")
-        shape = np.shape(self.q)
-        if len(shape) < 2 or shape[-2] != t.shape[0]:
-            raise ShapeError("q", f"shape (..., {t.shape[0]}, J)", f"shape {shape}")
-        for name in ("dq", "ddq"):
-            if np.shape(getattr(self, name)) != shape:
-                raise ShapeError(
-                    name, f"shape {shape} like q", f"shape {np.shape(getattr(self, name))}"
-                )
-        for name in ("t", "q", "dq", "ddq"):
-            object.__setattr__(self, name, readonly(getattr(self, name)))
-
-    @property
-    def n_samples(self) -> int:
-        """Number of samples N."""
-        return int(self.t.shape[0])
-
-    @property
-    def n_joints(self) -> int:
-        """Number of joints J."""
-        return int(self.q.shape[-1])
-
-    def peak_velocity(self) -> FloatArray:
-        """Largest ``|dq|`` over the samples [rad/s], shape ``(..., J)``."""
-        return np.asarray(np.abs(self.dq).max(axis=-2))
-
-    def peak_acceleration(self) -> FloatArray:
-        """Largest ``|ddq|`` over the samples [rad/s^2], shape ``(..., J)``."""
-        return np.asarray(np.abs(self.ddq).max(axis=-2))
 
 
 def _batch_values(value: Any, name: str, positive: bool) -> FloatArray:
@@ -297,45 +236,6 @@ def min_duration(q0: Any, qf: Any, vmax: Any, amax: Any) -> FloatArray:
         limits.append(array)
     needed = np.maximum(2.0 * delta / limits[0], np.sqrt(_TWO_PI * delta / limits[1]))
     return np.asarray(needed.max(axis=-1))
-
-
-def controller_clock(
-    duration: float, period: float = CAN_PERIOD, *, round_up: bool = True, t0: float = 0.0
-) -> tuple[FloatArray, float]:
-    """Sample times of a move on a fixed-period clock, both ends included.
-
-    Args:
-        duration: Move duration [s] >= 0.
-        period: Clock period [s] > 0 (default 10 ms, the CAN period).
-        round_up: Stretch the duration to a whole number of periods, so every
-            sample, the last included, falls on the clock; else the last
-            sample is the exact end, closer than a period to the one before.
-        t0: Time of the first sample [s].
-
-    Returns:
-        ``(t, duration)``: sample times ``t0 + k * period`` (and the end), and
-        the duration the samples cover.
-    """
-    duration = as_float(duration, "duration")
-    period = as_float(period, "period")
-    if not duration >= 0.0:
-        raise InvalidArgumentError("duration", "a duration >= 0 [s]", repr(duration))
-    if not period > 0.0:
-        raise InvalidArgumentError("period", "a period > 0 [s]", repr(period))
-    # A duration a hair above a whole number of periods is that number.
-    ticks = duration / period
-    if not ticks < MAX_CLOCK_SAMPLES:
-        raise InvalidArgumentError(
-            "duration",
-            f"at most {MAX_CLOCK_SAMPLES} periods of {period!r} s (check the units)",
-            f"{duration!r} s",
-        )
-    whole = math.ceil(ticks - 1e-9 * max(1.0, ticks))
-    times = t0 + np.arange(whole + 1, dtype=np.float64) * period
-    if round_up:
-        return times, whole * period
-    times[-1] = t0 + duration
-    return times, duration
 
 
 def sampled_cycloidal(

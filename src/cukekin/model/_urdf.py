@@ -16,10 +16,10 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from .._errors import InvalidArgumentError
+from .._typing import FloatArray
+from .._validate import describe
 from ._dh import DHTable, exact_cos_sin
-from ._errors import InvalidArgumentError
-from ._typing import FloatArray
-from ._validate import describe
 
 __all__ = ["BASE_LINK", "TOOL_FRAME", "joint_origins", "to_urdf"]
 

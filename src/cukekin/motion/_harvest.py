@@ -9,11 +9,13 @@ from typing import Any
 
 import numpy as np
 
-from ._cucumber import CucumberArm
-from ._errors import InvalidArgumentError
-from ._trajectory import CAN_PERIOD, MAX_CLOCK_SAMPLES, Trajectory, cycloidal, min_duration
-from ._typing import FloatArray
-from ._validate import as_float, as_float_array, describe
+from .._errors import InvalidArgumentError
+from .._typing import FloatArray
+from .._validate import as_float, as_float_array, describe
+from ..cucumber._arm import CucumberArm
+from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES
+from ._cycloid import cycloidal, min_duration
+from ._trajectory import Trajectory
 
 __all__ = ["DEFAULT_AMAX", "DEFAULT_VMAX", "HarvestCycle", "Waypoint", "plan_cycle"]
 

@@ -7,11 +7,11 @@ from typing import Any
 
 import numpy as np
 
-from ._arm import Arm
-from ._errors import InvalidArgumentError, ShapeError
+from .._errors import InvalidArgumentError, ShapeError
+from .._typing import ArrayLike, BoolArray, FloatArray
+from .._validate import as_float, as_float_array, describe
+from ..model._arm import Arm
 from ._trajectory import Trajectory
-from ._typing import ArrayLike, BoolArray, FloatArray
-from ._validate import as_float, as_float_array, describe
 
 __all__ = [
     "KeepOutBox",

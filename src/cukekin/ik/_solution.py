@@ -9,8 +9,8 @@ from functools import cached_property
 
 import numpy as np
 
-from ._typing import BoolArray, FloatArray
-from ._validate import readonly
+from .._typing import BoolArray, FloatArray
+from .._validate import readonly
 
 __all__ = ["IKSolution", "IKStatus"]
 

@@ -19,9 +19,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._kinematics import cos_sin
-from ._parallel import for_each_chunk
-from ._typing import FloatArray
+from .._parallel import for_each_chunk
+from .._typing import FloatArray
+from ..model._kinematics import cos_sin
 
 __all__ = ["cucumber_fk", "cucumber_jacobian"]
 

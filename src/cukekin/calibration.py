@@ -14,10 +14,10 @@ from typing import Any
 
 import numpy as np
 
-from ._arm import Arm
 from ._errors import InvalidArgumentError, ShapeError
 from ._typing import FloatArray
 from ._validate import describe
+from .model._arm import Arm
 
 __all__ = ["OffsetEstimate", "PoseError", "estimate_joint_offsets", "pose_error"]
 

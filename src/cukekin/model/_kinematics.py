@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._parallel import for_each_chunk
+from .._typing import FloatArray
 from ._dh import DHTable, exact_cos_sin
-from ._parallel import for_each_chunk
-from ._typing import FloatArray
 
 __all__ = ["batch_fk", "batch_jacobian", "cos_sin"]
 

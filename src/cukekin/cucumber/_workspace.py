@@ -7,12 +7,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._errors import InvalidArgumentError
-from ._typing import FloatArray
-from ._validate import as_float, describe
+from .._errors import InvalidArgumentError
+from .._typing import FloatArray
+from .._validate import as_float, describe
 
 if TYPE_CHECKING:
-    from ._cucumber import CucumberArm
+    from ._arm import CucumberArm
 
 __all__ = ["joint_domain", "workspace_boundary"]
 

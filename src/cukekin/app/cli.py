@@ -12,11 +12,16 @@ from typing import Any, NoReturn
 
 import numpy as np
 
-from ._analytic_ik import BRANCHES
-from ._cucumber import CucumberArm
-from ._errors import CukekinError, InvalidArgumentError, JointLimitError
-from ._ik_solution import IKStatus
-from ._trajectory import min_duration, sampled_cycloidal
+from .. import (
+    IK_BRANCHES,
+    CucumberArm,
+    CukekinError,
+    IKStatus,
+    InvalidArgumentError,
+    JointLimitError,
+    min_duration,
+    sampled_cycloidal,
+)
 
 __all__ = ["main"]
 
@@ -92,7 +97,7 @@ def _cmd_ik(args: argparse.Namespace) -> int:
                 "status": IKStatus(int(s)).name,
                 "q": (np.asarray(q) / angle).tolist(),
             }
-            for b, s, q in zip(BRANCHES, solution.status, solution.q, strict=True)
+            for b, s, q in zip(IK_BRANCHES, solution.status, solution.q, strict=True)
         ]
         if args.json:
             print(json.dumps({"branches": rows, "units": "rad" if args.si else "deg"}))
@@ -125,8 +130,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     arm = _arm(args)
     vmax, amax = args.vmax * angle, args.amax * angle
     if args.cycle:
+        from .. import plan_cycle
         from ._demo_cycle import demo_waypoints
-        from ._harvest import plan_cycle
 
         traj = plan_cycle(
             arm, demo_waypoints(), vmax=vmax, amax=amax, period=args.period
@@ -163,13 +168,13 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    from ._demo import run_demo
+    from .demo import run_demo
 
     return run_demo(None if args.no_figure else args.figure)
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from ._bench import quick_report
+    from .bench import quick_report
 
     rows = quick_report()
     if args.json:

@@ -8,16 +8,16 @@ from typing import Any
 
 import numpy as np
 
-from . import _analytic_ik
-from ._arm import Arm
-from ._cucumber_kinematics import cucumber_fk, cucumber_jacobian
-from ._dh import DHLink, DHTable
-from ._errors import InvalidArgumentError, UnreachableTarget
-from ._ik_solution import IKSolution, IKStatus, scalar_status
-from ._numeric_ik import NumericIKResult, numeric_ik
-from ._typing import FloatArray
-from ._urdf import TOOL_FRAME
-from ._validate import as_float, as_float_array
+from .._errors import InvalidArgumentError, UnreachableTarget
+from .._typing import FloatArray
+from .._validate import as_float, as_float_array
+from ..ik import _closed_form
+from ..ik._numeric import NumericIKResult, numeric_ik
+from ..ik._solution import IKSolution, IKStatus, scalar_status
+from ..model._arm import Arm
+from ..model._dh import DHLink, DHTable
+from ..model._urdf import TOOL_FRAME
+from ._kinematics import cucumber_fk, cucumber_jacobian
 
 __all__ = ["DEFAULT_LOWER", "DEFAULT_UPPER", "JOINT_NAMES", "CucumberArm"]
 
@@ -106,10 +106,10 @@ class CucumberArm(Arm):
             for i in range(4)
         )
         super().__init__(DHTable(links), name="cucumber_arm")
-        self._geometry = _analytic_ik.Geometry(
+        self._geometry = _closed_form.Geometry(
             lengths[0], lengths[1], lengths[2], lengths[3], lo, hi
         )
-        self._constants = _analytic_ik.constants(self._geometry)
+        self._constants = _closed_form.constants(self._geometry)
 
     @property
     def lengths(self) -> tuple[float, float, float, float]:
@@ -185,7 +185,7 @@ class CucumberArm(Arm):
         single = _single_target(target)
         if single is not None and (near is None or near.shape == (4,)):
             point, (x, y, z) = single
-            q_list, code = _analytic_ik.solve_one(
+            q_list, code = _closed_form.solve_one(
                 self._constants, x, y, z, pitch, None if near is None else tuple(near.tolist())
             )
             q_one = np.array(q_list)
@@ -202,7 +202,7 @@ class CucumberArm(Arm):
                         f"a shape broadcastable to {(*points.shape[:-1], 4)}",
                         f"shape {near.shape}",
                     ) from None
-            q, status = _analytic_ik.solve(self._geometry, points, pitch, near)
+            q, status = _closed_form.solve(self._geometry, points, pitch, near)
             solution = self._solution(points, q, status, pitch)
         if strict and not solution.all_ok:
             self._raise_unreachable(solution)
@@ -223,7 +223,7 @@ class CucumberArm(Arm):
         """
         pitch = as_float(pitch, "pitch")
         points = as_float_array(target, "target", last=3, finite=False)
-        q, status = _analytic_ik.solve_all(self._geometry, points, pitch)
+        q, status = _closed_form.solve_all(self._geometry, points, pitch)
         spread = np.broadcast_to(points[..., None, :], (*points.shape[:-1], 4, 3))
         return self._solution(spread, q, status, pitch)
 
@@ -298,5 +298,5 @@ class CucumberArm(Arm):
         """The paper's branch without limits (for error messages)."""
         wide = self._geometry._replace(lower=(-math.inf,) * 4, upper=(math.inf,) * 4)
         x, y, z = (float(v) for v in target)
-        q, _ = _analytic_ik.solve_one(_analytic_ik.constants(wide), x, y, z, pitch, None)
+        q, _ = _closed_form.solve_one(_closed_form.constants(wide), x, y, z, pitch, None)
         return np.array(q)

@@ -1,0 +1,59 @@
+"""The controller clock: the paper's 10 ms set-point period and sample times on it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._errors import InvalidArgumentError
+from .._typing import FloatArray
+from .._validate import as_float
+
+__all__ = ["CAN_PERIOD", "MAX_CLOCK_SAMPLES", "controller_clock"]
+
+CAN_PERIOD = 0.01
+"""[s] The paper's set-point period: 10 ms."""
+
+MAX_CLOCK_SAMPLES = 10_000_000
+"""Most samples :func:`controller_clock` makes (27 hours at 10 ms): a larger
+request is a unit mistake, refused before it exhausts the memory."""
+
+
+def controller_clock(
+    duration: float, period: float = CAN_PERIOD, *, round_up: bool = True, t0: float = 0.0
+) -> tuple[FloatArray, float]:
+    """Sample times of a move on a fixed-period clock, both ends included.
+
+    Args:
+        duration: Move duration [s] >= 0.
+        period: Clock period [s] > 0 (default 10 ms, the CAN period).
+        round_up: Stretch the duration to a whole number of periods, so every
+            sample, the last included, falls on the clock; else the last
+            sample is the exact end, closer than a period to the one before.
+        t0: Time of the first sample [s].
+
+    Returns:
+        ``(t, duration)``: sample times ``t0 + k * period`` (and the end), and
+        the duration the samples cover.
+    """
+    duration = as_float(duration, "duration")
+    period = as_float(period, "period")
+    if not duration >= 0.0:
+        raise InvalidArgumentError("duration", "a duration >= 0 [s]", repr(duration))
+    if not period > 0.0:
+        raise InvalidArgumentError("period", "a period > 0 [s]", repr(period))
+    # A duration a hair above a whole number of periods is that number.
+    ticks = duration / period
+    if not ticks < MAX_CLOCK_SAMPLES:
+        raise InvalidArgumentError(
+            "duration",
+            f"at most {MAX_CLOCK_SAMPLES} periods of {period!r} s (check the units)",
+            f"{duration!r} s",
+        )
+    whole = math.ceil(ticks - 1e-9 * max(1.0, ticks))
+    times = t0 + np.arange(whole + 1, dtype=np.float64) * period
+    if round_up:
+        return times, whole * period
+    times[-1] = t0 + duration
+    return times, duration
