@@ -7,15 +7,25 @@ BIN := $(VENV)/bin
 PY := $(BIN)/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint typecheck pytest bench urdf figures api install clean
+.PHONY: demo test lint typecheck pytest bench urdf figures api install core clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 
-# Reinstall when the dependencies change.
-$(STAMP): pyproject.toml | $(PY)
-	$(PY) -m pip install --quiet -e '.[test,can,plot]'
+# The build requirements go into .venv itself, so the compiled core is built against the
+# pin that runs it, and `make core` rebuilds it in place after a C++ change.
+BUILD_REQS := 'scikit-build-core>=0.10' 'nanobind>=2.4' 'cmeel-eigen>=3.4' 'cmeel-urdfdom-headers>=1.1' 'pin==4.1.0'
+INSTALL := $(PY) -m pip install --quiet --no-build-isolation -e '.[test,can,plot]'
+
+# Reinstall (and rebuild the core) when the dependencies or the C++ change.
+$(STAMP): pyproject.toml CMakeLists.txt $(shell find src/core -type f 2>/dev/null) | $(PY)
+	$(PY) -m pip install --quiet $(BUILD_REQS)
+	$(INSTALL)
+	touch $(STAMP)
+
+core: | $(PY)
+	$(INSTALL)
 	touch $(STAMP)
 
 install: $(STAMP)

@@ -1,0 +1,50 @@
+# The compiled core of cukekin: nanobind extension modules, built by scikit-build-core.
+#
+# Kernels are plain C++17 loops over spans (src/core/<family>/), the bindings are one
+# thin file per extension module (src/core/bindings/). Nothing here may use
+# -march=native: SIMD paths are chosen at run time (see src/core/common/simd.hpp).
+cmake_minimum_required(VERSION 3.18...3.31)
+project(cukekin_core LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(Python 3.11 COMPONENTS Interpreter Development.Module REQUIRED)
+execute_process(
+  COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
+  OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
+find_package(nanobind CONFIG REQUIRED)
+
+# Pinocchio, Eigen, Boost and urdfdom come from the cmeel wheels (pin, cmeel-eigen,
+# cmeel-urdfdom-headers) in the environment that builds, which is the one that runs.
+execute_process(
+  COMMAND "${Python_EXECUTABLE}" -c
+          "import os, sysconfig; print(os.path.join(sysconfig.get_paths()['purelib'], 'cmeel.prefix'))"
+  OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE CUKEKIN_CMEEL_PREFIX)
+list(APPEND CMAKE_PREFIX_PATH "${CUKEKIN_CMEEL_PREFIX}")
+
+set(CUKEKIN_CORE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/src/core")
+find_package(Threads REQUIRED)
+
+# cukekin_extension(<module> <sources>...): one extension module cukekin.<module>.
+function(cukekin_extension name)
+  nanobind_add_module(${name} NOMINSIZE ${ARGN})
+  target_include_directories(${name} PRIVATE "${CUKEKIN_CORE_DIR}")
+  target_link_libraries(${name} PRIVATE Threads::Threads)
+  target_compile_options(${name} PRIVATE -O3 -Wall -Wextra)
+  install(TARGETS ${name} LIBRARY DESTINATION cukekin)
+endfunction()
+
+# cukekin_link_pinocchio(<module>): link the pin wheel's C++ library; the module finds
+# libpinocchio_*.so beside the Python package at run time (site-packages/cmeel.prefix/lib).
+function(cukekin_link_pinocchio name)
+  find_package(pinocchio CONFIG REQUIRED)
+  target_link_libraries(${name} PRIVATE pinocchio::pinocchio_default pinocchio::pinocchio_parsers)
+  set_target_properties(${name} PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
+endfunction()
+
+# The extension modules (each family adds its own line):

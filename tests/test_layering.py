@@ -1,0 +1,123 @@
+"""The import rules of docs/architecture.md, read from the source with ast.
+
+Each subpackage is a layer and may import only from its own layer and the ones
+below it; ``app`` uses only public names; nothing in the library imports ``app``.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+import cukekin
+import cukekin.canbus
+
+SRC = Path(cukekin.__file__).parent
+
+# Lower numbers are lower layers. Top-level private modules (errors, typing,
+# validation, the compiled core) are the foundation everything may use.
+LAYERS = {
+    "": 0,
+    "model": 1,
+    "ik": 2,
+    "cucumber": 3,
+    "motion": 4,
+    "calibration": 4,
+    "canbus": 5,
+    "app": 6,
+}
+
+
+def _package_of(module: str) -> str:
+    """'cukekin.motion._cycloid' -> 'motion'; 'cukekin._errors' -> ''."""
+    parts = module.split(".")
+    if len(parts) < 2 or parts[1].startswith("_"):
+        return ""
+    return parts[1]
+
+
+def _module_name(path: Path) -> str:
+    rel = path.relative_to(SRC.parent).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join(parts)
+
+
+def _imports(path: Path, text: str | None = None) -> list[tuple[str, list[str]]]:
+    """Absolute names of the modules a file imports, with the names taken from each."""
+    module = _module_name(path)
+    is_package = path.name == "__init__.py"
+    base = module.split(".") if is_package else module.split(".")[:-1]
+    found: list[tuple[str, list[str]]] = []
+    source = path.read_text() if text is None else text
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.ImportFrom):
+            names = [alias.name for alias in node.names]
+            if node.level:
+                anchor = base[: len(base) - node.level + 1]
+                target = ".".join(anchor + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            found.append((target, names))
+        elif isinstance(node, ast.Import):
+            found.extend((alias.name, []) for alias in node.names)
+    return [(t, n) for t, n in found if t == "cukekin" or t.startswith("cukekin.")]
+
+
+SOURCES = sorted(SRC.rglob("*.py"))
+
+
+def _violations(path: Path, text: str | None = None) -> list[str]:
+    module = _module_name(path)
+    if module in ("cukekin", "cukekin.__main__"):
+        return []
+    own = _package_of(module)
+    bad: list[str] = []
+    for target, names in _imports(path, text):
+        if target == "cukekin":
+            # `from .. import x`: only app may use the facade, and only its public names
+            if own != "app" or not all(n in cukekin.__all__ or n == "canbus" for n in names):
+                bad.append(f"{module} imports {names} from the cukekin facade")
+            continue
+        other = _package_of(target)
+        if LAYERS[other] > LAYERS[own]:
+            bad.append(f"{module} ({own or 'foundation'}) imports {target}, a higher layer")
+    return bad
+
+
+@pytest.mark.parametrize("path", SOURCES, ids=lambda p: str(p.relative_to(SRC)))
+def test_imports_point_down(path: Path) -> None:
+    assert _violations(path) == []
+
+
+@pytest.mark.parametrize(
+    "path", [p for p in SOURCES if _package_of(_module_name(p)) == "app"], ids=str
+)
+def test_app_uses_only_public_names(path: Path) -> None:
+    for target, names in _imports(path):
+        if target.startswith("cukekin.app"):
+            continue
+        assert target in ("cukekin", "cukekin.canbus"), f"{path.name} imports {target}"
+        public = cukekin.__all__ if target == "cukekin" else cukekin.canbus.__all__
+        assert all(name in public or name == "canbus" for name in names), (target, names)
+
+
+def test_nothing_imports_app() -> None:
+    for path in SOURCES:
+        module = _module_name(path)
+        if _package_of(module) == "app" or module == "cukekin.__main__":
+            continue
+        for target, _ in _imports(path):
+            assert not target.startswith("cukekin.app"), f"{module} imports {target}"
+
+
+def test_the_rule_catches_an_upward_import() -> None:
+    path = SRC / "model" / "_dh.py"
+    assert _violations(path, path.read_text() + "\nfrom ..motion import Trajectory\n")
+    canbus = SRC / "canbus" / "_streamer.py"
+    assert _violations(canbus, canbus.read_text() + "\nfrom ..app import cli\n")
+    motion = SRC / "motion" / "_cycloid.py"
+    assert _violations(motion, motion.read_text() + "\nfrom ..canbus import Codec\n")
