@@ -21,13 +21,11 @@ from ._errors import (
     UnreachableTarget,
 )
 from .calibration import OffsetEstimate, PoseError, estimate_joint_offsets, pose_error
-from .cucumber import CucumberArm, joint_domain, workspace_boundary
+from .cucumber import DEFAULT_AMAX, DEFAULT_VMAX, CucumberArm, joint_domain, workspace_boundary
 from .ik import IK_BRANCHES, IKSolution, IKStatus, NumericIKResult, numeric_ik
 from .model import Arm, Convention, DHLink, DHTable, to_urdf
 from .motion import (
     CAN_PERIOD,
-    DEFAULT_AMAX,
-    DEFAULT_VMAX,
     HarvestCycle,
     KeepOutBox,
     KeepOutHalfSpace,

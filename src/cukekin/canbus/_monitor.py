@@ -20,15 +20,8 @@ import numpy as np
 from .._errors import BusError, CukekinError, InvalidArgumentError, JointFault, JointsSilent
 from .._typing import FloatArray
 from .._validate import as_float, as_float_array, describe
-from ..cucumber import CucumberArm
-from ..motion import (
-    CAN_PERIOD,
-    DEFAULT_AMAX,
-    DEFAULT_VMAX,
-    Trajectory,
-    min_duration,
-    sampled_cycloidal,
-)
+from ..cucumber import DEFAULT_AMAX, DEFAULT_VMAX, CucumberArm
+from ..motion import CAN_PERIOD, Trajectory, min_duration, sampled_cycloidal
 from ._bus import can_module
 from ._protocol import JOINTS, Codec, JointStatus
 from ._streamer import SetpointStreamer, StreamReport

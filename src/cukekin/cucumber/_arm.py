@@ -19,7 +19,21 @@ from ..model._dh import DHLink, DHTable
 from ..model._urdf import TOOL_FRAME
 from ._kinematics import cucumber_fk, cucumber_jacobian
 
-__all__ = ["DEFAULT_LOWER", "DEFAULT_UPPER", "JOINT_NAMES", "CucumberArm"]
+__all__ = [
+    "DEFAULT_AMAX",
+    "DEFAULT_LOWER",
+    "DEFAULT_UPPER",
+    "DEFAULT_VMAX",
+    "JOINT_NAMES",
+    "CucumberArm",
+]
+
+DEFAULT_VMAX = 0.5
+"""[rad/s] The cucumber arm's joint velocity limit unless given: the paper states
+none; half a radian per second is a gentle speed for a PVC arm."""
+
+DEFAULT_AMAX = 1.0
+"""[rad/s^2] The cucumber arm's joint acceleration limit unless given."""
 
 JOINT_NAMES = ("waist", "shoulder", "elbow", "wrist")
 DEFAULT_LOWER = tuple(math.radians(v) for v in (-90.0, 0.0, -90.0, -90.0))
@@ -27,10 +41,13 @@ DEFAULT_LOWER = tuple(math.radians(v) for v in (-90.0, 0.0, -90.0, -90.0))
 DEFAULT_UPPER = tuple(math.radians(v) for v in (90.0, 90.0, 0.0, 90.0))
 
 
-def _four(value: Any, name: str) -> tuple[float, float, float, float]:
+def _four(value: Any, name: str, broadcast: bool = False) -> tuple[float, float, float, float]:
+    if broadcast and np.ndim(value) == 0:
+        value = [value] * 4
     array = as_float_array(value, name, last=4)
     if array.shape != (4,):
-        raise InvalidArgumentError(name, "4 joint values [rad]", f"shape {array.shape}")
+        what = "a scalar or 4 joint values" if broadcast else "4 joint values [rad]"
+        raise InvalidArgumentError(name, what, f"shape {array.shape}")
     a, b, c, d = (float(v) for v in array)
     return a, b, c, d
 
@@ -78,6 +95,10 @@ class CucumberArm(Arm):
         l4: Wrist to tool point [m] (default 0.1676).
         lower: Lower joint limits [rad], 4 values (default -90, 0, -90, -90 deg).
         upper: Upper joint limits [rad], 4 values (default 90, 90, 0, 90 deg).
+        vmax: Joint velocity limits [rad/s], a scalar or 4 values
+            (default :data:`DEFAULT_VMAX`).
+        amax: Joint acceleration limits [rad/s^2], a scalar or 4 values
+            (default :data:`DEFAULT_AMAX`).
 
     Raises:
         InvalidArgumentError: a length is not > 0, or a limit pair is empty.
@@ -92,17 +113,29 @@ class CucumberArm(Arm):
         l4: float = 0.1676,
         lower: Sequence[float] = DEFAULT_LOWER,
         upper: Sequence[float] = DEFAULT_UPPER,
+        vmax: float | Sequence[float] = DEFAULT_VMAX,
+        amax: float | Sequence[float] = DEFAULT_AMAX,
     ) -> None:
         lengths = tuple(
             as_float(v, n, positive=True)
             for v, n in ((l1, "l1"), (l2, "l2"), (l3, "l3"), (l4, "l4"))
         )
         lo, hi = _four(lower, "lower"), _four(upper, "upper")
+        vel, acc = _four(vmax, "vmax", broadcast=True), _four(amax, "amax", broadcast=True)
         alphas = (math.pi / 2, 0.0, 0.0, -math.pi / 2)
         a = (0.0, lengths[1], lengths[2], lengths[3])
         d = (lengths[0], 0.0, 0.0, 0.0)
         links = tuple(
-            DHLink(a=a[i], alpha=alphas[i], d=d[i], lower=lo[i], upper=hi[i], name=JOINT_NAMES[i])
+            DHLink(
+                a=a[i],
+                alpha=alphas[i],
+                d=d[i],
+                lower=lo[i],
+                upper=hi[i],
+                name=JOINT_NAMES[i],
+                velocity=vel[i],
+                acceleration=acc[i],
+            )
             for i in range(4)
         )
         super().__init__(DHTable(links), name="cucumber_arm")

@@ -68,6 +68,31 @@ class Arm:
         return self._dh.n
 
     @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Joint names, base to tip."""
+        return self._dh.names
+
+    @property
+    def lower(self) -> FloatArray:
+        """Lower joint limits [rad], shape ``(n,)``."""
+        return self._dh.lower
+
+    @property
+    def upper(self) -> FloatArray:
+        """Upper joint limits [rad], shape ``(n,)``."""
+        return self._dh.upper
+
+    @property
+    def velocity_limit(self) -> FloatArray:
+        """Joint velocity limits [rad/s], shape ``(n,)``: planners stay under them."""
+        return self._dh.velocity_limit
+
+    @property
+    def acceleration_limit(self) -> FloatArray:
+        """Joint acceleration limits [rad/s^2], shape ``(n,)``: planners stay under them."""
+        return self._dh.acceleration_limit
+
+    @property
     def tool_frame_id(self) -> int:
         """Pinocchio frame index of the tool frame."""
         return int(self._tool_id)

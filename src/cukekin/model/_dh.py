@@ -56,8 +56,11 @@ class DHLink:
         lower: Lower joint limit on ``q`` [rad].
         upper: Upper joint limit on ``q`` [rad]; must exceed ``lower``.
         name: Joint name, an XML-safe identifier.
-        velocity: Velocity limit [rad/s], written to the URDF.
+        velocity: Velocity limit [rad/s] > 0, written to the URDF; planners
+            and the CAN link keep every move under it.
         effort: Effort limit [N m], written to the URDF.
+        acceleration: Acceleration limit [rad/s^2] > 0 (URDF has no field for
+            it); planners keep every move under it.
     """
 
     a: float
@@ -69,11 +72,12 @@ class DHLink:
     name: str = "joint"
     velocity: float = 1.0
     effort: float = 10.0
+    acceleration: float = 2.0
 
     def __post_init__(self) -> None:
         for attr in ("a", "alpha", "d", "theta", "lower", "upper"):
             object.__setattr__(self, attr, as_float(getattr(self, attr), attr))
-        for attr in ("velocity", "effort"):
+        for attr in ("velocity", "effort", "acceleration"):
             value = as_float(getattr(self, attr), attr, positive=True)
             object.__setattr__(self, attr, value)
         if not self.lower < self.upper:
@@ -178,6 +182,16 @@ class DHTable:
     def upper(self) -> FloatArray:
         """Upper joint limits [rad], shape ``(n,)``."""
         return np.array([link.upper for link in self.links])
+
+    @property
+    def velocity_limit(self) -> FloatArray:
+        """Joint velocity limits [rad/s], shape ``(n,)``."""
+        return np.array([link.velocity for link in self.links])
+
+    @property
+    def acceleration_limit(self) -> FloatArray:
+        """Joint acceleration limits [rad/s^2], shape ``(n,)``."""
+        return np.array([link.acceleration for link in self.links])
 
     def link_transform(self, i: int, q: float) -> FloatArray:
         """Transform from D-H frame ``i`` to frame ``i + 1`` at joint value q.

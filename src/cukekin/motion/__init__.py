@@ -10,13 +10,11 @@ from ._checks import (
 )
 from ._clock import CAN_PERIOD, controller_clock
 from ._cycloid import cycloidal, min_duration, sampled_cycloidal
-from ._harvest import DEFAULT_AMAX, DEFAULT_VMAX, HarvestCycle, Waypoint, plan_cycle
+from ._harvest import HarvestCycle, Waypoint, plan_cycle
 from ._trajectory import Trajectory
 
 __all__ = [
     "CAN_PERIOD",
-    "DEFAULT_AMAX",
-    "DEFAULT_VMAX",
     "HarvestCycle",
     "KeepOutBox",
     "KeepOutHalfSpace",

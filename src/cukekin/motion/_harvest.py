@@ -12,19 +12,12 @@ import numpy as np
 from .._errors import InvalidArgumentError
 from .._typing import FloatArray
 from .._validate import as_float, as_float_array, describe
-from ..cucumber._arm import CucumberArm
+from ..cucumber import DEFAULT_AMAX, DEFAULT_VMAX, CucumberArm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES
 from ._cycloid import cycloidal, min_duration
 from ._trajectory import Trajectory
 
 __all__ = ["DEFAULT_AMAX", "DEFAULT_VMAX", "HarvestCycle", "Waypoint", "plan_cycle"]
-
-DEFAULT_VMAX = 0.5
-"""[rad/s] Joint velocity limit used when none is given: the paper states none;
-half a radian per second is a gentle speed for a PVC arm."""
-
-DEFAULT_AMAX = 1.0
-"""[rad/s^2] Joint acceleration limit used when none is given."""
 
 
 @dataclass(frozen=True)
