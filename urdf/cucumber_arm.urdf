@@ -119,28 +119,28 @@
     <child link="link1"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="10.0" velocity="1.0"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="10.0" velocity="0.5"/>
   </joint>
   <joint name="shoulder" type="revolute">
     <parent link="link1"/>
     <child link="link2"/>
     <origin xyz="0 0 0.27" rpy="1.5707963267948966 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="0" upper="1.5707963267948966" effort="10.0" velocity="1.0"/>
+    <limit lower="0" upper="1.5707963267948966" effort="10.0" velocity="0.5"/>
   </joint>
   <joint name="elbow" type="revolute">
     <parent link="link2"/>
     <child link="link3"/>
     <origin xyz="0.2846 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.5707963267948966" upper="0" effort="10.0" velocity="1.0"/>
+    <limit lower="-1.5707963267948966" upper="0" effort="10.0" velocity="0.5"/>
   </joint>
   <joint name="wrist" type="revolute">
     <parent link="link3"/>
     <child link="link4"/>
     <origin xyz="0.433 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="10.0" velocity="1.0"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="10.0" velocity="0.5"/>
   </joint>
   <joint name="tool_joint" type="fixed">
     <parent link="link4"/>
