@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 PY := $(BIN)/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint typecheck pytest bench urdf figures api install core clean
+.PHONY: demo test lint typecheck pytest bench urdf figures api install core stubs clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -55,6 +55,11 @@ urdf: $(STAMP)
 
 figures: $(STAMP)
 	$(PY) docs/make_figures.py
+
+# Type stubs of the compiled extension modules (tests/test_stubs.py checks they are current).
+CORE_MODULES :=
+stubs: $(STAMP)
+	for m in $(CORE_MODULES); do $(PY) -m nanobind.stubgen -q -m cukekin.$$m -o src/cukekin/$$m.pyi; done
 
 api: $(STAMP)
 	$(PY) docs/make_api.py
