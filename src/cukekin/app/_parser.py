@@ -1,0 +1,197 @@
+"""The argument parser of ``cukekin``: units and defaults in the active unit system."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from importlib.metadata import PackageNotFoundError, version
+from typing import NoReturn
+
+from .. import CAN_PERIOD, CucumberArm
+from ._units import CliError, Units, number
+
+__all__ = ["build_parser", "finite", "positive"]
+
+DESCRIPTION = (
+    "Kinematics, inverse kinematics and cycloidal planning of the 4-DOF cucumber-harvesting "
+    "arm of Zhang et al. (2009). Lengths in mm and angles in deg, or in m and rad with --si."
+)
+EPILOG = (
+    "Exit codes: 0 done; 1 a valid question whose answer is no (an unreachable target); "
+    "2 bad input. Run 'cukekin COMMAND --help' (add --si for SI units) for a command's options."
+)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports a usage error as a :class:`CliError`, never a usage dump."""
+
+    def error(self, message: str) -> NoReturn:
+        raise CliError(message)
+
+
+def finite(text: str) -> float:
+    """A finite number from the command line (argparse ``type``)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def positive(text: str) -> float:
+    """A finite number > 0 from the command line (argparse ``type``)."""
+    value = finite(text)
+    if not value > 0.0:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
+    return value
+
+
+def _version() -> str:
+    try:
+        return version("cukekin")
+    except PackageNotFoundError:  # pragma: no cover - run from a bare source tree
+        return "unknown"
+
+
+def _common(parser: argparse.ArgumentParser, units: Units, arm: CucumberArm) -> None:
+    """``--si``, ``--json`` and the link lengths."""
+    parser.add_argument(
+        "--si", action="store_true", help="lengths in m and angles in rad (default: mm and deg)"
+    )
+    parser.add_argument(
+        "--json",
+        action="store_true",
+        help="JSON output; a failure prints a JSON object with status and message",
+    )
+    for name, default in zip(("l1", "l2", "l3", "l4"), arm.lengths, strict=True):
+        parser.add_argument(
+            f"--{name}",
+            type=positive,
+            metavar="LENGTH",
+            help=f"link length {name} [{units.length}] (default {number(default * units.metre)})",
+        )
+
+
+def build_parser(units: Units) -> argparse.ArgumentParser:
+    """The argument parser of ``cukekin``, its help in ``units``."""
+    arm = CucumberArm()
+    joints = tuple(name.upper() for name in arm.joint_names)
+    angle, length = units.angle, units.length
+    parser = _Parser(prog="cukekin", description=DESCRIPTION, epilog=EPILOG)
+    parser.add_argument("--version", action="version", version=f"cukekin {_version()}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    urdf = sub.add_parser("urdf", help="write the arm's URDF", description="Write the URDF.")
+    _common(urdf, units, arm)
+    urdf.add_argument("--output", "-o", metavar="FILE", help="file to write (default: stdout)")
+
+    fk = sub.add_parser(
+        "fk", help="tool position of joint angles", description="Tool position of joint angles."
+    )
+    _common(fk, units, arm)
+    for joint, metavar in zip(arm.joint_names, joints, strict=True):
+        fk.add_argument(joint, type=finite, metavar=metavar, help=f"{joint} angle [{angle}]")
+
+    ik = sub.add_parser(
+        "ik",
+        help="joint angles of tool positions",
+        usage=(
+            "cukekin ik [options] X Y Z\n"
+            "       cukekin ik [options] -            (targets from stdin)\n"
+            "       cukekin ik [options] --file FILE"
+        ),
+        description=(
+            f"Joint angles [{angle}] of a tool position X Y Z [{length}] in the base frame. "
+            "With '-' or --file, one target per line (x y z, separated by spaces or commas; "
+            "'#' starts a comment): one output line per target with its status (CSV with a "
+            "header and a units line, or JSON lines with --json); exit 0 if all are solved, "
+            "1 if some are unreachable, 2 for bad input."
+        ),
+    )
+    _common(ik, units, arm)
+    ik.add_argument(
+        "target", nargs="*", metavar="X Y Z", help=f"tool position [{length}], or '-' for stdin"
+    )
+    ik.add_argument("--file", "-f", metavar="FILE", help="read the targets from FILE")
+    ik.add_argument(
+        "--pitch",
+        type=finite,
+        default=0.0,
+        metavar="ANGLE",
+        help=f"wrist pitch theta2+theta3+theta4 [{angle}] (default 0: tool horizontal)",
+    )
+    ik.add_argument("--all", action="store_true", help="every IK branch with its status")
+
+    plan = sub.add_parser(
+        "plan",
+        help="a cycloidal move or the harvest cycle, sampled on the 10 ms clock",
+        description=(
+            "A cycloidal move from --start to --goal (or --goal-xyz, solved by IK), or the "
+            "demo's harvest cycle (--cycle, from --start if given), as CSV (a header of joint "
+            "names, a units line, one row per sample) or JSON."
+        ),
+    )
+    _common(plan, units, arm)
+    plan.add_argument(
+        "--start", type=finite, nargs=4, metavar=joints, help=f"start angles [{angle}]"
+    )
+    plan.add_argument("--goal", type=finite, nargs=4, metavar=joints, help=f"goal angles [{angle}]")
+    plan.add_argument(
+        "--goal-xyz",
+        type=finite,
+        nargs=3,
+        metavar=("X", "Y", "Z"),
+        help=f"goal tool position [{length}], solved by IK",
+    )
+    plan.add_argument("--cycle", action="store_true", help="the demo's harvest cycle")
+    plan.add_argument(
+        "--duration",
+        type=positive,
+        metavar="SECONDS",
+        help="move duration [s] (default: the shortest within the limits)",
+    )
+    plan.add_argument(
+        "--vmax",
+        type=positive,
+        metavar="SPEED",
+        help=(
+            f"joint velocity limit [{angle}/s], every joint "
+            f"(default: the arm's, {units.speed_text(arm.velocity_limit)})"
+        ),
+    )
+    plan.add_argument(
+        "--amax",
+        type=positive,
+        metavar="ACCEL",
+        help=(
+            f"joint acceleration limit [{angle}/s^2], every joint "
+            f"(default: the arm's, {units.speed_text(arm.acceleration_limit, '^2')})"
+        ),
+    )
+    plan.add_argument(
+        "--period",
+        type=positive,
+        default=CAN_PERIOD,
+        metavar="SECONDS",
+        help=f"sample period [s] (default {number(CAN_PERIOD)}, the CAN set-point period)",
+    )
+
+    demo = sub.add_parser(
+        "demo",
+        help="the paper's system end to end on a virtual CAN bus",
+        description="The paper's system end to end: IK, planning, CAN streaming, a table.",
+    )
+    demo.add_argument(
+        "--figure", default="cukekin_demo.png", metavar="FILE", help="figure to write (PNG)"
+    )
+    demo.add_argument("--no-figure", action="store_true", help="write no figure")
+
+    bench = sub.add_parser(
+        "bench",
+        help="quick throughput figures with their baselines",
+        description="Quick throughput figures, each beside its baseline.",
+    )
+    bench.add_argument("--json", action="store_true", help="JSON output")
+    return parser

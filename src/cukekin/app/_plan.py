@@ -1,0 +1,136 @@
+"""``cukekin plan``: a cycloidal move or the harvest cycle, within the arm's limits."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+import numpy as np
+
+from .. import (
+    CucumberArm,
+    IKStatus,
+    Trajectory,
+    Waypoint,
+    min_duration,
+    plan_cycle,
+    sampled_cycloidal,
+)
+from ._common import dump, make_arm, require_within, unreachable
+from ._demo_cycle import demo_waypoints
+from ._units import CliError, Units, number
+
+__all__ = ["MAX_MOVE", "MIN_PERIOD", "cmd_plan", "shortest_duration"]
+
+MAX_MOVE = 86_400.0
+"""[s] Limits under which a move across the whole joint range takes longer (a day) are
+refused: they are a unit mistake, not a plan."""
+MIN_PERIOD = 1e-6
+"""[s] The shortest sample period (a microsecond; the CAN set-point period is 10 ms)."""
+
+
+def _limits(arm: CucumberArm, units: Units, args: argparse.Namespace) -> str:
+    """The limits in force, as the user typed them or as the arm has them."""
+    a = units.angle
+    vmax = units.speed_text(arm.velocity_limit)
+    amax = units.speed_text(arm.acceleration_limit, "^2")
+    if args.vmax is not None:
+        vmax = f"{number(args.vmax)} {a}/s"
+    if args.amax is not None:
+        amax = f"{number(args.amax)} {a}/s^2"
+    return f"vmax {vmax}, amax {amax}"
+
+
+def _check_usable(arm: CucumberArm, units: Units, args: argparse.Namespace) -> None:
+    """Refuse limits so low that the planner's clock would overflow."""
+    with np.errstate(over="ignore", divide="ignore"):  # a denormal limit: an infinite move
+        full = shortest_duration(arm, arm.lower, arm.upper)
+    if not full <= MAX_MOVE:
+        raise CliError(
+            f"--vmax/--amax: limits too low ({_limits(arm, units, args)}): a move across the joint "
+            f"range would take {number(full)} s, more than {number(MAX_MOVE)} s"
+        )
+
+
+def shortest_duration(arm: CucumberArm, start: np.ndarray, goal: np.ndarray) -> float:
+    """[s] The shortest cycloidal move from ``start`` to ``goal`` within the arm's limits."""
+    return float(min_duration(start, goal, arm.velocity_limit, arm.acceleration_limit))
+
+
+def _move(args: argparse.Namespace, arm: CucumberArm, units: Units) -> Trajectory:
+    if args.start is None or (args.goal is None) == (args.goal_xyz is None):
+        raise CliError("plan needs --start and one of --goal, --goal-xyz (or --cycle)")
+    start = np.array(args.start) / units.radian
+    require_within(arm, start.tolist(), "start", units)
+    if args.goal is not None:
+        goal = np.array(args.goal) / units.radian
+        require_within(arm, goal.tolist(), "goal", units)
+    else:
+        solution = arm.ik(np.array(args.goal_xyz) / units.metre, q_near=start)
+        if not solution.all_ok:
+            status = IKStatus(int(solution.status)).name
+            raise CliError(unreachable(arm, solution, units), 1, status)
+        goal = np.asarray(solution.q)
+    shortest = shortest_duration(arm, start, goal)
+    duration = args.duration
+    if duration is None:
+        duration = max(shortest, args.period)
+    elif duration < shortest * (1.0 - 1e-12):
+        allowed = math.ceil(shortest * 1e3) / 1e3
+        raise CliError(
+            f"--duration: {number(duration)} s is too short for the limits "
+            f"({_limits(arm, units, args)}): the shortest allowed is {number(allowed)} s"
+        )
+    return sampled_cycloidal(start, goal, duration, args.period)
+
+
+def _cycle(args: argparse.Namespace, arm: CucumberArm, units: Units) -> Trajectory:
+    if args.goal is not None or args.goal_xyz is not None or args.duration is not None:
+        raise CliError(
+            "--cycle plans its own goals and durations: drop --goal, --goal-xyz and --duration"
+        )
+    waypoints = demo_waypoints()
+    if args.start is not None:
+        start = np.array(args.start) / units.radian
+        require_within(arm, start.tolist(), "start", units)
+        waypoints = [Waypoint("start", q=tuple(start.tolist())), *waypoints[1:]]
+    cycle = plan_cycle(
+        arm,
+        waypoints,
+        vmax=arm.velocity_limit,
+        amax=arm.acceleration_limit,
+        period=args.period,
+    )
+    return cycle.trajectory
+
+
+def cmd_plan(args: argparse.Namespace, units: Units) -> int:
+    """Plan and print the samples (CSV with a header and a units line, or JSON)."""
+    if args.period < MIN_PERIOD:
+        raise CliError(
+            f"--period: expected at least {number(MIN_PERIOD)} s, got {number(args.period)} s"
+        )
+    arm = make_arm(args, units)
+    _check_usable(arm, units, args)
+    traj = _cycle(args, arm, units) if args.cycle else _move(args, arm, units)
+    joints = list(arm.joint_names)
+    columns = [
+        "t",
+        *joints,
+        *(f"{j}_velocity" for j in joints),
+        *(f"{j}_acceleration" for j in joints),
+    ]
+    a = units.angle
+    unit_row = ["s", *[a] * 4, *[f"{a}/s"] * 4, *[f"{a}/s^2"] * 4]
+    data = np.column_stack([traj.t, traj.q * units.radian, traj.dq * units.radian])
+    data = np.column_stack([data, traj.ddq * units.radian])
+    if args.json:
+        dump({"columns": columns, "units": unit_row, "rows": data})
+        return 0
+    write = sys.stdout.write
+    write(",".join(columns) + "\n" + ",".join(unit_row) + "\n")
+    for start in range(0, len(data), 1000):  # in chunks: `| head` stops early
+        block = data[start : start + 1000]
+        write("".join(",".join(number(v) for v in row) + "\n" for row in block.tolist()))
+    return 0

@@ -1,0 +1,96 @@
+"""``cukekin plan``: limits from the arm in the active units, refused short durations."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import cukekin as ck
+from cukekin.app.cli import main
+
+Capture = pytest.CaptureFixture[str]
+MOVE_DEG = ["--start", "0", "45", "-60", "15", "--goal", "30", "60", "-40", "-20"]
+
+
+def plan(capsys: Capture, *args: str) -> tuple[int, list[str], np.ndarray, str]:
+    code = main(["plan", *args])
+    out, err = capsys.readouterr()
+    lines = out.strip().splitlines()
+    if code != 0:
+        return code, lines, np.zeros((0, 13)), err
+    data = np.array([[float(v) for v in line.split(",")] for line in lines[2:]])
+    return code, lines, data, err
+
+
+def _si(values: list[str]) -> list[str]:
+    return [v if v.startswith("--") else repr(float(np.radians(float(v)))) for v in values]
+
+
+def test_header_uses_joint_names_and_a_units_line(capsys: Capture) -> None:
+    code, lines, data, _ = plan(capsys, *MOVE_DEG)
+    joints = ck.CucumberArm().joint_names
+    assert code == 0
+    assert lines[0].split(",") == [
+        "t",
+        *joints,
+        *(f"{j}_velocity" for j in joints),
+        *(f"{j}_acceleration" for j in joints),
+    ]
+    assert lines[1] == "s," + ",".join(["deg"] * 4 + ["deg/s"] * 4 + ["deg/s^2"] * 4)
+    assert not any(v == "-0" for line in lines for v in line.split(","))
+    assert data[0].tolist()[:5] == [0.0, 0.0, 45.0, -60.0, 15.0]
+    np.testing.assert_allclose(data[-1, 1:5], [30.0, 60.0, -40.0, -20.0])
+    assert data[-1, 5:9].tolist() == [0.0, 0.0, 0.0, 0.0]
+
+
+def test_degrees_and_si_plan_the_same_move(capsys: Capture) -> None:
+    _, _, deg, _ = plan(capsys, *MOVE_DEG)
+    code, lines, si, _ = plan(capsys, *_si(MOVE_DEG), "--si")
+    assert code == 0 and lines[1].startswith("s,rad,")
+    assert si[-1, 0] == deg[-1, 0]
+    np.testing.assert_allclose(np.degrees(si[:, 1:]), deg[:, 1:], rtol=1e-5, atol=1e-3)
+    _, _, cycle_deg, _ = plan(capsys, "--cycle")
+    _, _, cycle_si, _ = plan(capsys, "--cycle", "--si")
+    assert cycle_si[-1, 0] == cycle_deg[-1, 0]
+
+
+def test_default_limits_are_the_arms_and_are_kept(capsys: Capture) -> None:
+    arm = ck.CucumberArm()
+    _, _, data, _ = plan(capsys, *MOVE_DEG)
+    start, goal = np.radians([0, 45, -60, 15]), np.radians([30, 60, -40, -20])
+    shortest = float(ck.min_duration(start, goal, arm.velocity_limit, arm.acceleration_limit))
+    assert shortest <= data[-1, 0] < shortest + ck.CAN_PERIOD
+    assert (np.abs(np.radians(data[:, 5:9])) <= arm.velocity_limit * (1 + 1e-5)).all()
+    assert (np.abs(np.radians(data[:, 9:13])) <= arm.acceleration_limit * (1 + 1e-5)).all()
+    _, _, fast, _ = plan(capsys, *MOVE_DEG, "--vmax", "60", "--amax", "120")
+    assert fast[-1, 0] < data[-1, 0]
+    assert np.abs(fast[:, 5:9]).max() <= 60.0 * (1 + 1e-5)
+
+
+def test_a_duration_too_short_for_the_limits_is_refused(capsys: Capture) -> None:
+    code, _, _, err = plan(capsys, *MOVE_DEG, "--duration", "0.5", "--vmax", "30")
+    assert code == 2 and "shortest allowed is" in err and "vmax 30 deg/s" in err
+    shortest = float(err.rsplit("shortest allowed is ", 1)[1].split()[0])
+    code, _, data, _ = plan(capsys, *MOVE_DEG, "--duration", str(shortest), "--vmax", "30")
+    assert code == 0 and np.abs(data[:, 5:9]).max() <= 30.0 * (1 + 1e-5)
+    code, _, data, _ = plan(capsys, *MOVE_DEG, "--duration", "20")
+    assert code == 0 and data[-1, 0] == pytest.approx(20.0)
+
+
+def test_cycle_starts_at_start(capsys: Capture) -> None:
+    _, _, home, _ = plan(capsys, "--cycle")
+    code, _, data, _ = plan(capsys, "--cycle", "--start", "10", "30", "-40", "5")
+    assert code == 0 and data[0, 1:5].tolist() == [10.0, 30.0, -40.0, 5.0]
+    np.testing.assert_allclose(data[-1, 1:5], home[-1, 1:5])
+    code, _, _, err = plan(capsys, "--cycle", "--start", "10", "-30", "-40", "5")
+    assert code == 2 and "shoulder = -30 deg" in err
+
+
+def test_json_is_strict_and_states_units(capsys: Capture) -> None:
+    code = main(["plan", "--cycle", "--json"])
+    data = json.loads(capsys.readouterr().out)
+    assert code == 0 and data["columns"][1] == "waist" and data["units"][1] == "deg"
+    t = np.array(data["rows"])[:, 0]
+    np.testing.assert_allclose(np.diff(t), 0.01, atol=1e-9)
