@@ -95,7 +95,9 @@ def six_joint_table() -> ck.DHTable:
         (0.0, -math.pi / 2, 0.09465),
         (0.0, 0.0, 0.0823),
     ]
-    return ck.DHTable(tuple(ck.DHLink(a, al, d, name=f"j{i}") for i, (a, al, d) in enumerate(rows)))
+    return ck.DHTable(
+        tuple(ck.DHLink(a=a, alpha=al, d=d, name=f"j{i}") for i, (a, al, d) in enumerate(rows))
+    )
 
 
 class SixJointFK:

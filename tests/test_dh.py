@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import cukekin as ck
+from tests.reference import random_table
 
 
 def test_link_coerces_to_float_and_is_frozen() -> None:
@@ -45,7 +46,7 @@ def test_link_rejects_bad_values(kwargs: dict[str, object], argument: str) -> No
 def test_table_rejects_empty_and_unknown_convention() -> None:
     with pytest.raises(ck.InvalidArgumentError, match="links"):
         ck.DHTable(())
-    link = ck.DHLink(0.1, 0.0, 0.0, name="j")
+    link = ck.DHLink(a=0.1, alpha=0.0, d=0.0, name="j")
     with pytest.raises(ck.InvalidArgumentError, match="convention"):
         ck.DHTable((link,), convention="craig")  # type: ignore[arg-type]
     with pytest.raises(ck.InvalidArgumentError, match="links"):
@@ -61,21 +62,21 @@ def test_table_rejects_empty_and_unknown_convention() -> None:
     [np.eye(3), np.full((4, 4), np.nan), np.diag([1.0, 1.0, -1.0, 1.0]), 2 * np.eye(4)],
 )
 def test_table_rejects_bad_base(matrix: np.ndarray) -> None:
-    link = ck.DHLink(0.1, 0.0, 0.0, name="j")
+    link = ck.DHLink(a=0.1, alpha=0.0, d=0.0, name="j")
     with pytest.raises(ck.InvalidArgumentError) as info:
         ck.DHTable((link,), base=matrix)
     assert info.value.argument == "base"
 
 
 def test_table_defaults_and_read_only_transforms() -> None:
-    table = ck.DHTable([ck.DHLink(0.1, 0.0, 0.0, name="j")])
+    table = ck.DHTable([ck.DHLink(a=0.1, alpha=0.0, d=0.0, name="j")])
     assert isinstance(table.links, tuple)
     np.testing.assert_array_equal(table.transform_dh0_to_base, np.eye(4))
     with pytest.raises(ValueError, match="read-only"):
         table.transform_tool_to_dhn[0, 0] = 2.0
     base = np.eye(4)
     base[0, 3] = 1.0
-    table = ck.DHTable([ck.DHLink(0.1, 0.0, 0.0, name="j")], base=base)
+    table = ck.DHTable([ck.DHLink(a=0.1, alpha=0.0, d=0.0, name="j")], base=base)
     base[0, 3] = 5.0  # the table keeps its own copy
     assert table.transform_dh0_to_base[0, 3] == 1.0
 
@@ -109,3 +110,35 @@ def test_cucumber_arm_overrides() -> None:
         ck.CucumberArm(lower=(0.0, 0.0))
     with pytest.raises(ck.InvalidArgumentError, match="lower"):
         ck.CucumberArm(lower=(2.0, 0.0, -1.0, -1.0))
+
+
+def test_numeric_fields_are_keyword_only() -> None:
+    """`DHLink(0.089159, 0, pi/2)` would silently read the textbook's d as alpha."""
+    with pytest.raises(TypeError):
+        ck.DHLink(0.089159, 0.0, math.pi / 2)  # type: ignore[misc]
+    link = ck.DHLink(d=0.089159, a=0.0, alpha=math.pi / 2)
+    assert (link.a, link.alpha, link.d) == (0.0, math.pi / 2, 0.089159)
+
+
+def test_unnamed_links_get_distinct_names_by_place() -> None:
+    unnamed = ck.DHLink(a=0.1, alpha=0.0, d=0.0)
+    assert unnamed.name is None
+    table = ck.DHTable([unnamed, unnamed, ck.DHLink(a=0.2, alpha=0.0, d=0.0, name="tip")])
+    assert table.names == ("joint1", "joint2", "tip")
+    assert ck.Arm(table).joint_names == ("joint1", "joint2", "tip")
+    with pytest.raises(ck.InvalidArgumentError, match="distinct"):
+        ck.DHTable([unnamed, ck.DHLink(a=0.1, alpha=0.0, d=0.0, name="joint1")])
+
+
+@pytest.mark.parametrize("convention", ["standard", "modified"])
+def test_one_link_rule_for_fk_and_urdf(convention: str) -> None:
+    """The URDF's joint origins are the D-H matrices at q = 0 (one copy of the rule)."""
+    from cukekin.model._urdf import joint_origins
+
+    rng = np.random.default_rng(3)
+    table = random_table(rng, 4, convention)
+    origins = joint_origins(table)
+    for i in range(1, table.n - 1 if convention == "standard" else table.n):
+        k = i - 1 if convention == "standard" else i
+        expected = table.link_transform(k, 0.0)
+        np.testing.assert_allclose(origins[i], expected, atol=1e-15)

@@ -139,19 +139,19 @@ def test_dh_link(a: Any, alpha: Any, d: Any, lower: Any, name: Any) -> None:
     attempt(
         ck.DHLink,
         ("a", "alpha", "d", "lower", "upper", "name"),
-        a,
-        alpha,
-        d,
+        a=a,
+        alpha=alpha,
+        d=d,
         lower=lower,
         name=name if isinstance(name, str) else "j",
     )
-    attempt(ck.DHLink, ("name",), 0.1, 0.0, 0.0, name=name)
+    attempt(ck.DHLink, ("name",), a=0.1, alpha=0.0, d=0.0, name=name)
 
 
 @settings(max_examples=60)
 @given(JUNK, JUNK, st.one_of(st.just("standard"), JUNK))
 def test_dh_table_and_urdf(base: Any, tool: Any, convention: Any) -> None:
-    link = ck.DHLink(0.1, 0.0, 0.0, name="j")
+    link = ck.DHLink(a=0.1, alpha=0.0, d=0.0, name="j")
     table = attempt(
         ck.DHTable, ("base", "tool", "convention"), (link,), convention, base=base, tool=tool
     )

@@ -39,7 +39,9 @@ def ur5() -> tuple[ck.Arm, object]:
     base[:2, :2] = [[-1.0, 0.0], [0.0, -1.0]]  # Rz(pi)
     table = ck.DHTable(
         tuple(
-            ck.DHLink(a, alpha, d, lower=-2 * math.pi, upper=2 * math.pi, name=f"j{i + 1}")
+            ck.DHLink(
+                a=a, alpha=alpha, d=d, lower=-2 * math.pi, upper=2 * math.pi, name=f"j{i + 1}"
+            )
             for i, (a, alpha, d) in enumerate(UR5_DH)
         ),
         base=base,

@@ -78,9 +78,9 @@ def test_any_table_round_trips_through_urdf(n: int, convention: str, seed: int) 
 def test_bad_input() -> None:
     with pytest.raises(ck.InvalidArgumentError, match="table"):
         ck.to_urdf("not a table")  # type: ignore[arg-type]
-    table = ck.DHTable([ck.DHLink(0.1, 0, 0, name="j")])
+    table = ck.DHTable([ck.DHLink(a=0.1, alpha=0.0, d=0.0, name="j")])
     with pytest.raises(ck.InvalidArgumentError, match="name"):
         ck.to_urdf(table, name="")
-    clash = ck.DHTable([ck.DHLink(0.1, 0, 0, name="tool")])
+    clash = ck.DHTable([ck.DHLink(a=0.1, alpha=0.0, d=0.0, name="tool")])
     with pytest.raises(ck.InvalidArgumentError, match="joint names"):
         ck.to_urdf(clash)

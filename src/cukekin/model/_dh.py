@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from collections.abc import Sequence
@@ -14,7 +15,7 @@ from .._errors import InvalidArgumentError, ShapeError
 from .._typing import FloatArray
 from .._validate import as_float, as_float_array, describe
 
-__all__ = ["Convention", "DHLink", "DHTable", "exact_cos_sin"]
+__all__ = ["Convention", "DHLink", "DHTable", "exact_cos_sin", "link_matrix"]
 
 Convention = Literal["standard", "modified"]
 """``"standard"``: A_i = Rz(theta) Tz(d) Tx(a) Rx(alpha) (the paper's);
@@ -43,9 +44,54 @@ def exact_cos_sin(angle: float) -> tuple[float, float]:
     return math.cos(angle), math.sin(angle)
 
 
-@dataclass(frozen=True)
+def link_matrix(
+    convention: Convention,
+    theta: tuple[float, float],
+    alpha: tuple[float, float],
+    a: float,
+    d: float,
+) -> FloatArray:
+    """The D-H link transform from its cosines and sines: the one copy of the rule.
+
+    Args:
+        convention: ``"standard"``: A = Rz(theta) Tz(d) Tx(a) Rx(alpha);
+            ``"modified"``: A = Rx(alpha) Tx(a) Rz(theta) Tz(d).
+        theta: ``(cos, sin)`` of the joint angle (joint value plus offset).
+        alpha: ``(cos, sin)`` of the link twist.
+        a: Link length [m].
+        d: Link offset [m].
+
+    Returns:
+        The 4x4 link transform.
+    """
+    ct, st = theta
+    ca, sa = alpha
+    if convention == "standard":
+        return np.array(
+            [
+                [ct, -st * ca, st * sa, a * ct],
+                [st, ct * ca, -ct * sa, a * st],
+                [0.0, sa, ca, d],
+                [0.0, 0.0, 0.0, 1.0],
+            ]
+        )
+    return np.array(
+        [
+            [ct, -st, 0.0, a],
+            [st * ca, ct * ca, -sa, -sa * d],
+            [st * sa, ct * sa, ca, ca * d],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
+
+
+@dataclass(frozen=True, kw_only=True)
 class DHLink:
     """One revolute link of a D-H table, in SI units.
+
+    Every field is a keyword (``DHLink(a=0.0, alpha=pi / 2, d=0.089159)``):
+    textbooks write D-H rows in different orders, so a positional row would
+    silently mean another arm.
 
     Attributes:
         a: Link length [m].
@@ -55,7 +101,8 @@ class DHLink:
             ``q + theta``.
         lower: Lower joint limit on ``q`` [rad].
         upper: Upper joint limit on ``q`` [rad]; must exceed ``lower``.
-        name: Joint name, an XML-safe identifier.
+        name: Joint name, an XML-safe identifier; None (the default) lets the
+            table name it ``joint<i>`` by its place (1-based).
         velocity: Velocity limit [rad/s] > 0, written to the URDF; planners
             and the CAN link keep every move under it.
         effort: Effort limit [N m], written to the URDF.
@@ -69,7 +116,7 @@ class DHLink:
     theta: float = 0.0
     lower: float = -math.pi
     upper: float = math.pi
-    name: str = "joint"
+    name: str | None = None
     velocity: float = 1.0
     effort: float = 10.0
     acceleration: float = 2.0
@@ -86,7 +133,7 @@ class DHLink:
                 f"lower < upper (upper = {self.upper!r})",
                 repr(self.lower),
             )
-        if not isinstance(self.name, str) or not _NAME.match(self.name):
+        if self.name is not None and (not isinstance(self.name, str) or not _NAME.match(self.name)):
             raise InvalidArgumentError(
                 "name",
                 "an identifier of letters, digits, '_', '.', '-'",
@@ -116,7 +163,8 @@ class DHTable:
     """A serial revolute arm as a table of D-H links.
 
     Attributes:
-        links: The links, base to tip; at least one (stored as a tuple).
+        links: The links, base to tip; at least one (stored as a tuple, an
+            unnamed link named ``joint<i>`` by its place, 1-based).
         convention: ``"standard"`` or ``"modified"`` D-H.
         base: Fixed transform from the robot's base frame to the first D-H
             frame, shape ``(4, 4)``; identity when None.
@@ -139,6 +187,10 @@ class DHTable:
         for i, link in enumerate(links):
             if not isinstance(link, DHLink):
                 raise InvalidArgumentError(f"links[{i}]", "a DHLink", describe(link))
+        links = tuple(
+            dataclasses.replace(link, name=f"joint{i + 1}") if link.name is None else link
+            for i, link in enumerate(links)
+        )
         names = [link.name for link in links]
         if len(set(names)) != len(names):
             raise InvalidArgumentError("links", "distinct joint names", repr(names))
@@ -171,7 +223,7 @@ class DHTable:
     @property
     def names(self) -> tuple[str, ...]:
         """Joint names, base to tip."""
-        return tuple(link.name for link in self.links)
+        return tuple(str(link.name) for link in self.links)
 
     @property
     def lower(self) -> FloatArray:
@@ -204,24 +256,6 @@ class DHTable:
             The 4x4 link transform A_{i+1}.
         """
         link = self.links[i]
-        ct, st = math.cos(q + link.theta), math.sin(q + link.theta)
-        ca, sa = exact_cos_sin(link.alpha)
-        if self.convention == "standard":
-            # A = Rz(theta) Tz(d) Tx(a) Rx(alpha)
-            return np.array(
-                [
-                    [ct, -st * ca, st * sa, link.a * ct],
-                    [st, ct * ca, -ct * sa, link.a * st],
-                    [0.0, sa, ca, link.d],
-                    [0.0, 0.0, 0.0, 1.0],
-                ]
-            )
-        # A = Rx(alpha) Tx(a) Rz(theta) Tz(d)
-        return np.array(
-            [
-                [ct, -st, 0.0, link.a],
-                [st * ca, ct * ca, -sa, -sa * link.d],
-                [st * sa, ct * sa, ca, ca * link.d],
-                [0.0, 0.0, 0.0, 1.0],
-            ]
-        )
+        angle = q + link.theta
+        theta = (math.cos(angle), math.sin(angle))
+        return link_matrix(self.convention, theta, exact_cos_sin(link.alpha), link.a, link.d)

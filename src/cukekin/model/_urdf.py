@@ -19,7 +19,7 @@ import numpy as np
 from .._errors import InvalidArgumentError
 from .._typing import FloatArray
 from .._validate import describe
-from ._dh import DHTable, exact_cos_sin
+from ._dh import DHTable, exact_cos_sin, link_matrix
 
 __all__ = ["BASE_LINK", "TOOL_FRAME", "joint_origins", "to_urdf"]
 
@@ -36,31 +36,11 @@ def _fmt(value: float) -> str:
     return "0" if number == 0.0 else repr(number)
 
 
-def _fixed_standard(table: DHTable, i: int) -> FloatArray:
+def _fixed(table: DHTable, i: int) -> FloatArray:
+    """The fixed part of link ``i``: its D-H matrix at joint value 0."""
     link = table.links[i]
-    ct, st = exact_cos_sin(link.theta)
-    ca, sa = exact_cos_sin(link.alpha)
-    return np.array(
-        [
-            [ct, -st * ca, st * sa, link.a * ct],
-            [st, ct * ca, -ct * sa, link.a * st],
-            [0.0, sa, ca, link.d],
-            [0.0, 0.0, 0.0, 1.0],
-        ]
-    )
-
-
-def _fixed_modified(table: DHTable, i: int) -> FloatArray:
-    link = table.links[i]
-    ct, st = exact_cos_sin(link.theta)
-    ca, sa = exact_cos_sin(link.alpha)
-    return np.array(
-        [
-            [ct, -st, 0.0, link.a],
-            [st * ca, ct * ca, -sa, -sa * link.d],
-            [st * sa, ct * sa, ca, ca * link.d],
-            [0.0, 0.0, 0.0, 1.0],
-        ]
+    return link_matrix(
+        table.convention, exact_cos_sin(link.theta), exact_cos_sin(link.alpha), link.a, link.d
     )
 
 
@@ -76,10 +56,10 @@ def joint_origins(table: DHTable) -> list[FloatArray]:
     """
     n = table.n
     if table.convention == "standard":
-        origins = [table.transform_dh0_to_base] + [_fixed_standard(table, i) for i in range(n - 1)]
-        origins.append(_fixed_standard(table, n - 1) @ table.transform_tool_to_dhn)
+        origins = [table.transform_dh0_to_base] + [_fixed(table, i) for i in range(n - 1)]
+        origins.append(_fixed(table, n - 1) @ table.transform_tool_to_dhn)
     else:
-        origins = [_fixed_modified(table, i) for i in range(n)]
+        origins = [_fixed(table, i) for i in range(n)]
         origins[0] = table.transform_dh0_to_base @ origins[0]
         origins.append(table.transform_tool_to_dhn)
     return [np.asarray(o, dtype=np.float64) for o in origins]
