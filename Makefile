@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 PY := $(BIN)/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint typecheck pytest bench urdf figures api install core stubs clean
+.PHONY: demo test wheel-test lint typecheck pytest bench urdf figures api install core stubs clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -15,7 +15,7 @@ $(PY):
 
 # The build requirements go into .venv itself, so the compiled core is built against the
 # pin that runs it, and `make core` rebuilds it in place after a C++ change.
-BUILD_REQS := 'scikit-build-core>=0.10' 'nanobind>=2.4' 'cmeel-eigen>=3.4' 'cmeel-urdfdom-headers>=1.1' 'pin==4.1.0'
+BUILD_REQS := 'scikit-build-core>=0.12' 'nanobind>=2.4' 'cmeel-eigen>=3.4' 'cmeel-urdfdom-headers>=1.1' 'pin==4.1.0'
 INSTALL := $(PY) -m pip install --quiet --no-build-isolation -e '.[test,can,plot]'
 
 # Reinstall (and rebuild the core) when the dependencies or the C++ change.
@@ -44,6 +44,11 @@ pytest: $(STAMP)
 	$(BIN)/python -m pytest -q
 
 test: lint typecheck pytest
+
+# What users install: the sdist, the wheel built from it (the core compiled once more, in
+# a build folder of its own) and a fresh venv running it (tests/test_wheel.py; .ci/run).
+wheel-test: $(STAMP)
+	CUKEKIN_WHEEL_TEST=1 $(BIN)/python -m pytest -q -s -p no:cacheprovider tests/test_wheel.py
 
 # The benchmarks of benchmarks/, without asv building environments.
 bench: $(STAMP)

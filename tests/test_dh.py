@@ -115,7 +115,7 @@ def test_cucumber_arm_overrides() -> None:
 def test_numeric_fields_are_keyword_only() -> None:
     """`DHLink(0.089159, 0, pi/2)` would silently read the textbook's d as alpha."""
     with pytest.raises(TypeError):
-        ck.DHLink(0.089159, 0.0, math.pi / 2)  # type: ignore[misc]
+        ck.DHLink(0.089159, 0.0, math.pi / 2)  # type: ignore[call-arg]
     link = ck.DHLink(d=0.089159, a=0.0, alpha=math.pi / 2)
     assert (link.a, link.alpha, link.d) == (0.0, math.pi / 2, 0.089159)
 

@@ -38,11 +38,19 @@ def test_structure_limits_and_tool_frame(arm: ck.CucumberArm) -> None:
         assert float(limit.get("velocity", "0")) > 0 and float(limit.get("effort", "0")) > 0
     fixed = [j for j in joints if j.get("type") == "fixed"]
     assert len(fixed) == 1 and fixed[0].find("child").get("link") == "tool"  # type: ignore[union-attr]
-    for link in root.findall("link"):
-        assert link.find("visual/geometry") is not None
-        assert link.find("collision/geometry") is not None
-        mass = float(link.find("inertial/mass").get("value"))  # type: ignore[union-attr,arg-type]
+    links = {link.get("name"): link for link in root.findall("link")}
+    assert list(links) == ["base_link", "link1", "link2", "link3", "link4", "tool"]
+    for name in ("link1", "link2", "link3", "link4"):
+        assert links[name].find("visual/geometry") is not None
+        assert links[name].find("collision/geometry") is not None
+        mass = float(links[name].find("inertial/mass").get("value"))  # type: ignore[union-attr,arg-type]
         assert mass > 0
+    # KDL (robot_state_publisher) warns about a root link with an inertia.
+    assert links["base_link"].find("inertial") is None
+    assert links["base_link"].find("collision/geometry") is not None
+    assert len(links["tool"]) == 0  # a massless frame
+    compiler = root.find("mujoco/compiler")
+    assert compiler is not None and compiler.get("fusestatic") == "false"
 
 
 def test_numbers_in_full_precision_and_plain(arm: ck.CucumberArm) -> None:

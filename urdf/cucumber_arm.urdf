@@ -1,21 +1,19 @@
 <?xml version="1.0"?>
 <robot name="cucumber_arm">
+  <mujoco>
+    <compiler fusestatic="false"/>
+  </mujoco>
   <link name="base_link">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.046914450293607586"/>
-      <inertia ixx="7.5063120469772154e-06" ixy="0" ixz="0" iyy="7.5063120469772154e-06" iyz="0" izz="7.5063120469772154e-06"/>
-    </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.015" rpy="0 0 0"/>
       <geometry>
-        <sphere radius="0.02"/>
+        <cylinder radius="0.06" length="0.02"/>
       </geometry>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.015" rpy="0 0 0"/>
       <geometry>
-        <sphere radius="0.02"/>
+        <cylinder radius="0.06" length="0.02"/>
       </geometry>
     </collision>
   </link>
@@ -95,25 +93,7 @@
       </geometry>
     </collision>
   </link>
-  <link name="tool">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.046914450293607586"/>
-      <inertia ixx="7.5063120469772154e-06" ixy="0" ixz="0" iyy="7.5063120469772154e-06" iyz="0" izz="7.5063120469772154e-06"/>
-    </inertial>
-    <visual>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry>
-        <sphere radius="0.02"/>
-      </geometry>
-    </visual>
-    <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry>
-        <sphere radius="0.02"/>
-      </geometry>
-    </collision>
-  </link>
+  <link name="tool"/>
   <joint name="waist" type="revolute">
     <parent link="base_link"/>
     <child link="link1"/>

@@ -28,6 +28,8 @@ TOOL_FRAME = "tool"
 _RADIUS = 0.02  # [m] of the link cylinders
 _DENSITY = 1400.0  # [kg/m^3], PVC, the paper's arm material
 _MIN_LENGTH = 1e-6  # [m] below this a link is drawn as a sphere
+_GAP = 0.005  # [m] between the base's shapes and link 1
+_PLATE = 0.02  # [m] thickness of the base plate
 
 
 def _fmt(value: float) -> str:
@@ -96,22 +98,36 @@ def _segment_frame(vector: FloatArray) -> FloatArray:
     return frame
 
 
-def _link(name: str, segment: FloatArray | None) -> str:
-    """A link with a cylinder from its origin to ``segment`` (its child joint)."""
-    length = 0.0 if segment is None else float(np.linalg.norm(segment))
-    if segment is None or length < _MIN_LENGTH:
+def _geometry(frame: FloatArray, geometry: str) -> str:
+    """The same shape as visual and collision."""
+    origin = _origin(frame, "      ")
+    body = f"      <geometry>\n        {geometry}\n      </geometry>\n"
+    visual = f"    <visual>\n{origin}{body}    </visual>\n"
+    return visual + f"    <collision>\n{origin}{body}    </collision>\n"
+
+
+def _cylinder(segment: FloatArray) -> str:
+    """A cylinder from the link's origin to ``segment``."""
+    length = float(np.linalg.norm(segment))
+    return _geometry(
+        _segment_frame(segment), f'<cylinder radius="{_fmt(_RADIUS)}" length="{_fmt(length)}"/>'
+    )
+
+
+def _link(name: str, segment: FloatArray) -> str:
+    """A moving link: a PVC cylinder from its origin to ``segment`` (its child joint)."""
+    length = float(np.linalg.norm(segment))
+    if length < _MIN_LENGTH:
         frame = np.eye(4)
-        geometry = f'<sphere radius="{_fmt(_RADIUS)}"/>'
+        shapes = _geometry(frame, f'<sphere radius="{_fmt(_RADIUS)}"/>')
         mass = _DENSITY * 4.0 / 3.0 * math.pi * _RADIUS**3
         ixx = iyy = izz = 0.4 * mass * _RADIUS**2
     else:
         frame = _segment_frame(segment)
-        geometry = f'<cylinder radius="{_fmt(_RADIUS)}" length="{_fmt(length)}"/>'
+        shapes = _cylinder(segment)
         mass = _DENSITY * math.pi * _RADIUS**2 * length
         ixx = iyy = mass * (3.0 * _RADIUS**2 + length**2) / 12.0
         izz = 0.5 * mass * _RADIUS**2
-    origin = _origin(frame, "      ")
-    body = f"      <geometry>\n        {geometry}\n      </geometry>\n"
     return (
         f"  <link name={quoteattr(name)}>\n"
         "    <inertial>\n"
@@ -120,19 +136,37 @@ def _link(name: str, segment: FloatArray | None) -> str:
         f'      <inertia ixx="{_fmt(ixx)}" ixy="0" ixz="0" iyy="{_fmt(iyy)}" '
         f'iyz="0" izz="{_fmt(izz)}"/>\n'
         "    </inertial>\n"
-        f"    <visual>\n{origin}{body}    </visual>\n"
-        f"    <collision>\n{origin}{body}    </collision>\n"
+        f"{shapes}"
         "  </link>\n"
     )
+
+
+def _base_link(to_joint1: FloatArray) -> str:
+    """The fixed root: no inertia (KDL ignores, and warns about, a root's inertia).
+
+    A plate under the base frame, and a pedestal up to the first joint when the
+    base transform moves it away; both stop short of link 1, so no simulator
+    sees a contact between the base and the arm in every configuration.
+    """
+    plate = np.eye(4)
+    plate[2, 3] = -(_GAP + _PLATE / 2.0)
+    shapes = _geometry(plate, f'<cylinder radius="{_fmt(3.0 * _RADIUS)}" length="{_fmt(_PLATE)}"/>')
+    length = float(np.linalg.norm(to_joint1))
+    if length > _RADIUS + _GAP + _MIN_LENGTH:
+        shapes += _cylinder(to_joint1 * (1.0 - (_RADIUS + _GAP) / length))
+    return f"  <link name={quoteattr(BASE_LINK)}>\n{shapes}  </link>\n"
 
 
 def to_urdf(table: DHTable, name: str = "arm") -> str:
     """Write a D-H table as URDF text.
 
-    The root link is ``base_link``; joint ``table.links[i].name`` is revolute
-    about its child link's z axis with the link's limits; the tool is the link
-    ``tool`` on a fixed joint ``tool_joint``. Every link carries a PVC
-    cylinder along it (radius 20 mm) as visual, collision and inertia.
+    The root link is ``base_link`` (no inertia, a plate under the base frame
+    that clears link 1); joint ``table.names[i]`` is revolute about its child
+    link's z axis with the link's limits; the tool is the massless link
+    ``tool`` on a fixed joint ``tool_joint``, kept by MuJoCo's importer (the
+    ``<mujoco><compiler fusestatic="false"/></mujoco>`` element). Every moving
+    link carries a PVC cylinder along it (radius 20 mm) as visual, collision
+    and inertia.
 
     Args:
         table: The arm.
@@ -157,13 +191,19 @@ def to_urdf(table: DHTable, name: str = "arm") -> str:
         raise InvalidArgumentError(
             "table", f"joint names other than {sorted(reserved)}", repr(clashes)
         )
-    parts = ['<?xml version="1.0"?>\n', f"<robot name={quoteattr(name)}>\n"]
-    for k, link_name in enumerate(link_names):
-        segment = origins[k][:3, 3] if k < len(origins) else None
-        parts.append(_link(link_name, segment))
-    for i, link in enumerate(table.links):
+    parts = [
+        '<?xml version="1.0"?>\n',
+        f"<robot name={quoteattr(name)}>\n",
+        # MuJoCo fuses bodies on fixed joints into their parents unless told not to,
+        # which drops the tool frame; other URDF readers ignore this element.
+        '  <mujoco>\n    <compiler fusestatic="false"/>\n  </mujoco>\n',
+        _base_link(origins[0][:3, 3]),
+    ]
+    parts += [_link(link_names[k], origins[k][:3, 3]) for k in range(1, table.n + 1)]
+    parts.append(f"  <link name={quoteattr(TOOL_FRAME)}/>\n")
+    for i, (link, joint) in enumerate(zip(table.links, table.names, strict=True)):
         parts.append(
-            f'  <joint name={quoteattr(link.name)} type="revolute">\n'
+            f'  <joint name={quoteattr(joint)} type="revolute">\n'
             f"    <parent link={quoteattr(link_names[i])}/>\n"
             f"    <child link={quoteattr(link_names[i + 1])}/>\n"
             f"{_origin(origins[i], '    ')}"
