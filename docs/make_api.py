@@ -5,9 +5,13 @@ tests/test_docs.py fails when the committed page differs from what this makes.
 
 from __future__ import annotations
 
+import ast
+import dataclasses
+import enum
 import inspect
 import re
 import sys
+import textwrap
 import typing
 from pathlib import Path
 from types import ModuleType
@@ -25,11 +29,63 @@ def _summary(obj: object) -> str:
 
 def _signature(obj: object) -> str:
     try:
-        text = str(inspect.signature(obj))  # type: ignore[arg-type]
+        signature = inspect.signature(obj)  # type: ignore[arg-type]
     except (TypeError, ValueError):
         return ""
+    public = [p for p in signature.parameters.values() if not p.name.startswith("_")]
+    text = str(signature.replace(parameters=public))
     # Annotations are strings (postponed evaluation): drop their quotes.
     return re.sub(r"(: |-> )'([^']*)'", r"\1\2", text)
+
+
+def _attributes(cls: type) -> dict[str, str]:
+    """The ``Attributes:`` section of a class docstring: name -> first paragraph."""
+    doc = inspect.getdoc(cls) or ""
+    match = re.search(r"^Attributes:\n((?:[ ]{4}.*\n?|\n)+)", doc, re.MULTILINE)
+    if not match:
+        return {}
+    found: dict[str, str] = {}
+    name = ""
+    for line in match.group(1).splitlines():
+        head = re.match(r"^[ ]{4}(\w+)(?: \([^)]*\))?: (.*)$", line)
+        if head:
+            name = head.group(1)
+            found[name] = head.group(2)
+        elif name and line.strip():
+            found[name] += " " + line.strip()
+    return found
+
+
+def _fields(cls: type) -> list[str]:
+    """Dataclass fields (or documented attributes), with types and meanings."""
+    described = _attributes(cls)
+    if dataclasses.is_dataclass(cls):
+        hints = {f.name: f.type for f in dataclasses.fields(cls) if not f.name.startswith("_")}
+    else:
+        hints = dict.fromkeys(described, "")
+    lines = []
+    for name, kind in hints.items():
+        kind_text = f": {kind}" if isinstance(kind, str) and kind else ""
+        lines.append(f"- field `{name}{kind_text}`: {described.get(name, '')}".rstrip(": "))
+    return lines
+
+
+def _members(cls: type[enum.Enum]) -> list[str]:
+    """Enum members with their values and the docstrings written under them."""
+    notes: dict[str, str] = {}
+    body = ast.parse(textwrap.dedent(inspect.getsource(cls))).body[0]
+    if not isinstance(body, ast.ClassDef):
+        return [f"- member `{m.name} = {m.value!r}`" for m in cls]
+    for node, after in zip(body.body, body.body[1:], strict=False):
+        if (
+            isinstance(node, ast.Assign)
+            and isinstance(node.targets[0], ast.Name)
+            and isinstance(after, ast.Expr)
+            and isinstance(after.value, ast.Constant)
+            and isinstance(after.value.value, str)
+        ):
+            notes[node.targets[0].id] = " ".join(after.value.value.split())
+    return [f"- member `{m.name} = {m.value!r}`: {notes.get(m.name, '')}".rstrip(": ") for m in cls]
 
 
 def _section(module: ModuleType, prefix: str) -> list[str]:
@@ -38,7 +94,13 @@ def _section(module: ModuleType, prefix: str) -> list[str]:
         obj = getattr(module, name)
         if inspect.isclass(obj):
             kind = "exception" if issubclass(obj, BaseException) else "class"
-            lines.append(f"### `{prefix}{name}{_signature(obj)}`\n\n*{kind}*. {_summary(obj)}\n")
+            if issubclass(obj, enum.Enum):
+                kind = "enum"
+            signature = "" if kind == "enum" else _signature(obj)
+            lines.append(f"### `{prefix}{name}{signature}`\n\n*{kind}*. {_summary(obj)}\n")
+            extra = _members(obj) if kind == "enum" else _fields(obj)
+            if extra:
+                lines += [*extra, ""]
             members = [
                 (m, v)
                 for m, v in vars(obj).items()
