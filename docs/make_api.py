@@ -98,7 +98,7 @@ def _section(module: ModuleType, prefix: str) -> list[str]:
                 kind = "enum"
             signature = "" if kind == "enum" else _signature(obj)
             lines.append(f"### `{prefix}{name}{signature}`\n\n*{kind}*. {_summary(obj)}\n")
-            extra = _members(obj) if kind == "enum" else _fields(obj)
+            extra = _members(obj) if issubclass(obj, enum.Enum) else _fields(obj)
             if extra:
                 lines += [*extra, ""]
             members = [
