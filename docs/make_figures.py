@@ -63,39 +63,53 @@ def arm_figure() -> Path:
     return path
 
 
+def _crossings(curve: np.ndarray, z: float) -> np.ndarray:
+    """Radii where the closed (r, z) curve crosses height z, sorted [m]."""
+    r, h = curve[:, 0], curve[:, 1] - z
+    k = np.flatnonzero(np.sign(h[:-1]) != np.sign(h[1:]))
+    return np.sort(r[k] - h[k] * (r[k + 1] - r[k]) / (h[k + 1] - h[k]))
+
+
 def workspace_figure() -> Path:
-    """Reachable workspace: (r, z) boundary per pitch, and the top view."""
+    """Reachable workspace: (r, z) boundary per pitch, and the slice at the target's height."""
     arm = ck.CucumberArm()
-    fig, (side, top) = plt.subplots(1, 2, figsize=(11.0, 5.5), layout="constrained")
+    height = 0.670  # [m], the paper's target 1
+    fig, (side, top) = plt.subplots(
+        1, 2, figsize=(8.0, 5.4), layout="constrained", width_ratios=[0.95, 1.0]
+    )
     for pitch_deg, color in ((0, "C0"), (-20, "C1"), (20, "C2")):
         curve = ck.workspace_boundary(arm, pitch=math.radians(pitch_deg), samples=200)
-        side.plot(curve[:, 0], curve[:, 1], color=color, label=f"pitch {pitch_deg:+d} deg")
-    side.plot(0.7280, 0.670, "k*", ms=10, label="paper's target 1")
-    side.set(
-        xlabel="r [m]",
-        ylabel="z [m]",
-        aspect="equal",
-        title="side view: boundary of the reachable (r, z)",
-    )
-    side.legend(fontsize=8, loc="lower left")
-    curve = ck.workspace_boundary(arm, samples=200)
-    r_min, r_max = curve[:, 0].min(), curve[:, 0].max()
+        side.plot(curve[:, 0], curve[:, 1], color=color, label=f"boundary, pitch {pitch_deg:+d} deg")
+    side.axhline(height, color="0.5", lw=0.8, ls="--", label="z = 670 mm (the top view)")
+    side.plot(math.hypot(0.70, 0.20), height, "k*", ms=10, label="paper's target 1")
+    side.set(xlabel="r = sqrt(x^2 + y^2) [m]", ylabel="z [m]", aspect="equal")
+    side.set_title("side view: reachable (r, z) per wrist pitch", fontsize=10)
+    side.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
+
+    radii = _crossings(ck.workspace_boundary(arm, samples=400), height)
     theta = np.linspace(-math.pi / 2, math.pi / 2, 200)
-    for radius in (r_min, r_max):
-        top.plot(radius * np.cos(theta), radius * np.sin(theta), color="C0")
-    for t in (-math.pi / 2, math.pi / 2):
-        top.plot(
-            [r_min * math.cos(t), r_max * math.cos(t)],
-            [r_min * math.sin(t), r_max * math.sin(t)],
-            color="C0",
-        )
+    inner, outer = radii[0], radii[-1]
+    ring = np.concatenate([outer * np.exp(1j * theta), inner * np.exp(-1j * theta)])
+    top.fill(ring.real, ring.imag, color="C0", alpha=0.15, lw=0)
+    top.plot(
+        np.append(ring.real, ring.real[0]),
+        np.append(ring.imag, ring.imag[0]),
+        color="C0",
+        label=f"boundary at z = 670 mm, pitch 0: r = {inner * 1e3:.0f} .. {outer * 1e3:.0f} mm",
+    )
     rng = np.random.default_rng(0)
-    points = rng.uniform([-0.1, -0.95, 0.67], [0.95, 0.95, 0.67], (4000, 3))
+    points = rng.uniform([-0.05, -0.85, height], [0.85, 0.85, height], (3000, 3))
     ok = arm.reachable(points)
-    top.scatter(points[ok, 0], points[ok, 1], s=2, color="C2", label="reachable at z = 670 mm")
-    top.scatter(points[~ok, 0], points[~ok, 1], s=2, color="0.8", label="not reachable")
-    top.set(xlabel="x [m]", ylabel="y [m]", aspect="equal", title="top view: waist -90..90 deg")
-    top.legend(fontsize=8, loc="lower left", markerscale=4)
+    top.scatter(points[ok, 0], points[ok, 1], s=2, color="C2", label="random targets the IK solves")
+    top.plot(0.70, 0.20, "k*", ms=10, label="paper's target 1")
+    top.set(xlabel="x [m]", ylabel="y [m]", aspect="equal")
+    top.set_title("top view at z = 670 mm (waist -90 .. 90 deg)", fontsize=10)
+    legend = top.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12))
+    for handle in legend.legend_handles:  # the scatter's dots big enough to see, the star as is
+        if hasattr(handle, "set_sizes"):
+            handle.set_sizes([12.0])
+    for ax in (side, top):
+        ax.grid(True, color="0.92")
     path = OUT / "workspace.png"
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -135,25 +149,40 @@ def cycloid_law() -> Path:
 
 
 def harvest_cycle() -> Path:
-    """Joint angles of one planned harvest cycle, waypoints marked."""
+    """Joint angles and velocities of one planned harvest cycle, waypoints marked."""
     arm = ck.CucumberArm()
-    cycle = ck.plan_cycle(arm, demo_waypoints(), vmax=0.5, amax=1.0)
+    vmax, amax = arm.velocity_limit, arm.acceleration_limit  # the arm's own limits
+    cycle = ck.plan_cycle(arm, demo_waypoints(), vmax=vmax, amax=amax)
     traj = cycle.trajectory
-    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(7.0, 5.2), sharex=True, layout="constrained")
-    for j, name in enumerate(arm.dh.names):
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(8.0, 5.6), sharex=True, layout="constrained")
+    for j, name in enumerate(arm.joint_names):
         ax.plot(traj.t, np.degrees(traj.q[:, j]), label=name)
         ax2.plot(traj.t, np.degrees(traj.dq[:, j]), label=name)
-    for when, name in zip(cycle.arrival_times, cycle.names, strict=True):
+    ax2.axhline(math.degrees(vmax[0]), color="0.5", lw=0.8, ls="--", label="vmax")
+    ax2.axhline(-math.degrees(vmax[0]), color="0.5", lw=0.8, ls="--")
+    for k, (when, name) in enumerate(zip(cycle.arrival_times, cycle.names, strict=True)):
         for a in (ax, ax2):
             a.axvline(when, color="0.85", lw=0.8)
-        ax.annotate(name, (when, ax.get_ylim()[1]), rotation=90, va="top", ha="right", fontsize=8)
+        # Names above the plot, every other one raised: "grasp" and "cut" are 0.5 s apart.
+        ax.annotate(
+            name,
+            (when, 1.0),
+            xycoords=("data", "axes fraction"),
+            xytext=(0, 3 + 11 * (k % 2)),
+            textcoords="offset points",
+            ha="center",
+            va="bottom",
+            fontsize=8,
+        )
     ax.set(ylabel="joint angle [deg]")
     ax.set_title(
-        "A harvest cycle: cycloidal segments on the 10 ms clock (vmax 0.5 rad/s, amax 1 rad/s$^2$)",
+        f"A harvest cycle: cycloidal segments on the 10 ms clock, within vmax "
+        f"{math.degrees(vmax[0]):.1f} deg/s and amax {math.degrees(amax[0]):.1f} deg/s$^2$",
         fontsize=10,
+        pad=30,
     )
     ax2.set(xlabel="time [s]", ylabel="joint velocity [deg/s]")
-    ax.legend(loc="lower left", fontsize=8)
+    fig.legend(*ax2.get_legend_handles_labels(), loc="outside right center", fontsize=8)
     path = OUT / "harvest_cycle.png"
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -39,6 +39,19 @@ def _row(values: Any, fmt: str = "{:8.2f}") -> str:
     return " ".join(fmt.format(v) for v in values)
 
 
+def _table_header(joints: Sequence[str]) -> list[str]:
+    """Two header lines: what each group of columns is, then each column's name."""
+    group = 4 * 9 - 1  # four angle columns of 8 characters and a space
+    names = " ".join(f"{j:>8}" for j in joints)
+    return [
+        f"  {'#':>2} {'target [mm]':^20}  {'commanded angles [deg]':^{group}}  "
+        f"{'reached angles [deg]':^{group}}  {'error = reached - commanded [deg]':^{group}}"
+        f"  {'sum of |joint':>13}  {'tool position':>13}",
+        f"  {'':>2} {'x':>6} {'y':>6} {'z':>6}  {names}  {names}  {names}"
+        f"  {'errors| [deg]':>13}  {'error [mm]':>13}",
+    ]
+
+
 def _progress(index: int, total: int) -> Any:
     """A progress line on a terminal; one line per target in a log."""
     tty = sys.stderr.isatty()
@@ -93,16 +106,14 @@ def run_demo(figure: str | Path | None = "cukekin_demo.png", seed: int = 7) -> i
             node.stop()
 
     print()
-    print(
-        "  #  target x, y, z [mm]      commanded theta1..4 [deg]         reached theta1..4 [deg]"
-        "           error per joint [deg]        sum [deg]  tip [mm]"
-    )
+    for line in _table_header(arm.joint_names):
+        print(line)
     for k, r in enumerate(results, 1):
         err = pose_error(arm, r.q_command, r.q_reached)
         print(
-            f"  {k}  {_row(r.target * 1e3, '{:6.0f}')}   {_row(np.degrees(r.q_command))}   "
-            f"{_row(np.degrees(r.q_reached))}   {_row(np.degrees(err.joint), '{:7.2f}')}   "
-            f"{math.degrees(float(err.summed)):6.2f}   {float(err.tool_distance) * 1e3:6.1f}"
+            f"  {k:>2} {_row(r.target * 1e3, '{:6.0f}')}  {_row(np.degrees(r.q_command))}  "
+            f"{_row(np.degrees(r.q_reached))}  {_row(np.degrees(err.joint))}  "
+            f"{math.degrees(float(err.summed)):13.2f}  {float(err.tool_distance) * 1e3:13.1f}"
         )
     paper = pose_error(arm, np.radians(PAPER_COMPUTED), np.radians(PAPER_MEASURED))
     print()
@@ -113,8 +124,8 @@ def run_demo(figure: str | Path | None = "cukekin_demo.png", seed: int = 7) -> i
     )
     print(
         f"    measured [deg]: {_row(PAPER_MEASURED)}   error {_row(np.degrees(paper.joint))}, "
-        f"sum {math.degrees(float(paper.summed)):.2f} deg, "
-        f"tip {float(paper.tool_distance) * 1e3:.1f} mm"
+        f"sum of |joint errors| {math.degrees(float(paper.summed)):.2f} deg, "
+        f"tool position error {float(paper.tool_distance) * 1e3:.1f} mm"
     )
     print("    (the paper prints z = 668 mm; its own angles put the tip at 670 mm: docs/paper.md)")
     periods = np.concatenate([r.stream.intervals for r in results])
