@@ -79,7 +79,8 @@ def workspace_figure() -> Path:
     )
     for pitch_deg, color in ((0, "C0"), (-20, "C1"), (20, "C2")):
         curve = ck.workspace_boundary(arm, pitch=math.radians(pitch_deg), samples=200)
-        side.plot(curve[:, 0], curve[:, 1], color=color, label=f"boundary, pitch {pitch_deg:+d} deg")
+        label = f"boundary, pitch {pitch_deg:+d} deg"
+        side.plot(curve[:, 0], curve[:, 1], color=color, label=label)
     side.axhline(height, color="0.5", lw=0.8, ls="--", label="z = 670 mm (the top view)")
     side.plot(math.hypot(0.70, 0.20), height, "k*", ms=10, label="paper's target 1")
     side.set(xlabel="r = sqrt(x^2 + y^2) [m]", ylabel="z [m]", aspect="equal")
