@@ -94,3 +94,8 @@ def test_json_is_strict_and_states_units(capsys: Capture) -> None:
     assert code == 0 and data["columns"][1] == "waist" and data["units"][1] == "deg"
     t = np.array(data["rows"])[:, 0]
     np.testing.assert_allclose(np.diff(t), 0.01, atol=1e-9)
+
+
+def test_an_unreachable_cycle_waypoint_is_told_in_the_users_units(capsys: Capture) -> None:
+    code, _, _, err = plan(capsys, "--cycle", "--l2", "100")
+    assert code == 1 and "(600, 200, 670) mm" in err and "333 .. 533 mm" in err

@@ -55,16 +55,19 @@ def _version() -> str:
         return "unknown"
 
 
-def _common(parser: argparse.ArgumentParser, units: Units, arm: CucumberArm) -> None:
-    """``--si``, ``--json`` and the link lengths."""
+def _common(
+    parser: argparse.ArgumentParser, units: Units, arm: CucumberArm, json: bool = True
+) -> None:
+    """``--si``, ``--json`` (unless the output is a document of its own) and the link lengths."""
     parser.add_argument(
         "--si", action="store_true", help="lengths in m and angles in rad (default: mm and deg)"
     )
-    parser.add_argument(
-        "--json",
-        action="store_true",
-        help="JSON output; a failure prints a JSON object with status and message",
-    )
+    if json:
+        parser.add_argument(
+            "--json",
+            action="store_true",
+            help="JSON output; a failure prints a JSON object with status and message",
+        )
     for name, default in zip(("l1", "l2", "l3", "l4"), arm.lengths, strict=True):
         parser.add_argument(
             f"--{name}",
@@ -84,7 +87,7 @@ def build_parser(units: Units) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     urdf = sub.add_parser("urdf", help="write the arm's URDF", description="Write the URDF.")
-    _common(urdf, units, arm)
+    _common(urdf, units, arm, json=False)
     urdf.add_argument("--output", "-o", metavar="FILE", help="file to write (default: stdout)")
 
     fk = sub.add_parser(

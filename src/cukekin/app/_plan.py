@@ -12,6 +12,7 @@ from .. import (
     CucumberArm,
     IKStatus,
     Trajectory,
+    UnreachableTarget,
     Waypoint,
     min_duration,
     plan_cycle,
@@ -95,13 +96,13 @@ def _cycle(args: argparse.Namespace, arm: CucumberArm, units: Units) -> Trajecto
         start = np.array(args.start) / units.radian
         require_within(arm, start.tolist(), "start", units)
         waypoints = [Waypoint("start", q=tuple(start.tolist())), *waypoints[1:]]
-    cycle = plan_cycle(
-        arm,
-        waypoints,
-        vmax=arm.velocity_limit,
-        amax=arm.acceleration_limit,
-        period=args.period,
-    )
+    limits = {"vmax": arm.velocity_limit, "amax": arm.acceleration_limit}
+    try:
+        cycle = plan_cycle(arm, waypoints, period=args.period, **limits)
+    except UnreachableTarget as error:  # a Cartesian waypoint, told in the user's units
+        solution = arm.ik(np.array(error.target))
+        status = IKStatus(int(solution.status)).name
+        raise CliError(f"harvest cycle: {unreachable(arm, solution, units)}", 1, status) from None
     return cycle.trajectory
 
 
