@@ -4,22 +4,26 @@ from __future__ import annotations
 
 from .. import Waypoint
 
-__all__ = ["demo_waypoints"]
+__all__ = ["APPROACH", "demo_waypoints"]
 
 HOME = (0.0, 0.8, -1.2, 0.4)  # [rad]
 DROP = (-1.2, 0.6, -0.9, 0.3)  # [rad], over the crate beside the vehicle
+APPROACH = 0.10  # [m] straight in to the fruit and straight out, along the wrist link
 
 
 def demo_waypoints() -> list[Waypoint]:
-    """Home, pre-grasp, grasp, cut (hold 0.5 s), retreat, drop, home."""
+    """Home, grasp (a straight 100 mm approach), cut (hold 0.5 s, straight retreat), drop, home.
+
+    The approach and the retreat run along the tool's approach axis
+    (:func:`cukekin.approach_axis`: the wrist link's direction, radial and
+    horizontal at pitch 0), so the gripper does not sweep through the leaves
+    and the stem on its last and first 100 mm.
+    """
     fruit = (0.70, 0.20, 0.67)  # [m], the paper's experiment 1
-    approach = (0.60, 0.20, 0.67)
     return [
         Waypoint("home", q=HOME),
-        Waypoint("pre-grasp", position=approach),
-        Waypoint("grasp", position=fruit),
-        Waypoint("cut", position=fruit, duration=0.5),
-        Waypoint("retreat", position=approach),
+        Waypoint("grasp", position=fruit, approach=APPROACH),
+        Waypoint("cut", position=fruit, duration=0.5, retreat=APPROACH),
         Waypoint("drop", q=DROP),
         Waypoint("home", q=HOME),
     ]

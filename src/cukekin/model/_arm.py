@@ -231,3 +231,28 @@ class Arm:
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(n={self.n}, convention={self._dh.convention!r})"
+
+    def joint_velocity(
+        self, q: Any, twist: Any, *, mask: Any = None, damping: float = 1e-4
+    ) -> FloatArray:
+        """Joint rates for a tool twist: velocity IK by damped least squares.
+
+        ``dq = (J^T W J + damping^2 I)^-1 J^T W twist`` with :meth:`jacobian`
+        (rows [v; w], base-frame axes). The cucumber arm has 4 joints: it
+        follows the tool point's velocity plus the pitch rate (the rotation
+        about the shoulder axis ``jacobian(q)[3:, 1]``); use
+        ``mask=(1, 1, 1, 1, 1, 0)`` with ``w_xy = pitch_rate * that axis``.
+        See docs/motions.md.
+
+        Args:
+            q: Joint angles [rad], shape ``(n,)`` or ``(..., n)``.
+            twist: ``[v; w]`` [m/s, rad/s], shape ``(6,)`` or ``(..., 6)``.
+            mask: 6 booleans or weights >= 0 on the rows, or None for all.
+            damping: lambda >= 0 (0: exact inverse, fails at a singularity).
+
+        Returns:
+            Joint rates [rad/s], shape ``(..., n)``.
+        """
+        from ._velocity import joint_velocity
+
+        return joint_velocity(self, q, twist, mask=mask, damping=damping)

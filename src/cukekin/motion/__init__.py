@@ -1,4 +1,4 @@
-"""Joint motion: the 10 ms controller clock, cycloidal moves, the harvest cycle, checks."""
+"""Motion: the 10 ms clock, cycloids, straight lines, via-moves, the harvest cycle, checks."""
 
 from ._checks import (
     KeepOutBox,
@@ -10,8 +10,10 @@ from ._checks import (
 )
 from ._clock import CAN_PERIOD, controller_clock
 from ._cycloid import cycloidal, min_duration, sampled_cycloidal
-from ._harvest import HarvestCycle, Waypoint, plan_cycle
+from ._harvest import HarvestCycle, Waypoint, approach_axis, plan_cycle
+from ._line import line_move
 from ._trajectory import Trajectory
+from ._via import via_moves
 
 __all__ = [
     "CAN_PERIOD",
@@ -22,11 +24,14 @@ __all__ = [
     "PathCheck",
     "Trajectory",
     "Waypoint",
+    "approach_axis",
     "check_limits",
     "check_path",
     "controller_clock",
     "cycloidal",
+    "line_move",
     "min_duration",
     "plan_cycle",
     "sampled_cycloidal",
+    "via_moves",
 ]

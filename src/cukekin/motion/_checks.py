@@ -52,10 +52,18 @@ class KeepOutBox:
                 "upper", "each coordinate above lower", repr(np.asarray(self.upper).tolist())
             )
 
-    def contains(self, points: FloatArray) -> BoolArray:
-        """Whether each point [m], shape ``(..., 3)``, lies inside (boundary included)."""
+    def contains(self, points: ArrayLike) -> BoolArray:
+        """Whether each point lies inside (boundary included).
+
+        Args:
+            points: Positions in the base frame [m], shape ``(..., 3)``.
+
+        Returns:
+            Booleans, shape ``(...)``.
+        """
+        p = as_float_array(points, "points", last=3)
         lower, upper = np.asarray(self.lower), np.asarray(self.upper)
-        return np.asarray(((points >= lower) & (points <= upper)).all(axis=-1))
+        return np.asarray(((p >= lower) & (p <= upper)).all(axis=-1))
 
 
 @dataclass(frozen=True, eq=False)
@@ -83,12 +91,23 @@ class KeepOutHalfSpace:
         object.__setattr__(self, "normal", normal)
         object.__setattr__(self, "offset", as_float(self.offset, "offset"))
 
-    def contains(self, points: FloatArray) -> BoolArray:
-        """Whether each point [m], shape ``(..., 3)``, is on the forbidden side."""
-        return np.asarray(points @ np.asarray(self.normal) > self.offset)
+    def contains(self, points: ArrayLike) -> BoolArray:
+        """Whether each point is on the forbidden side.
+
+        Args:
+            points: Positions in the base frame [m], shape ``(..., 3)``.
+
+        Returns:
+            Booleans, shape ``(...)``.
+        """
+        p = as_float_array(points, "points", last=3)
+        return np.asarray(p @ np.asarray(self.normal) > self.offset)
 
 
-KeepOut = KeepOutBox | KeepOutHalfSpace
+def _frozen(value: Any, dtype: type) -> Any:
+    array: np.ndarray = np.array(value, dtype=dtype, copy=True)
+    array.setflags(write=False)
+    return array
 
 
 @dataclass(frozen=True, eq=False)
@@ -96,12 +115,14 @@ class LimitCheck:
     """Joint limits checked on every sample.
 
     Attributes:
-        ok: Whether every sample is within every given limit.
+        ok: Whether every sample is within every checked limit.
         velocity_ratio: Peak |dq| / vmax per joint, shape ``(..., J)`` (NaN
-            when no vmax was given).
+            when velocities were not checked).
         acceleration_ratio: Peak |ddq| / amax per joint (NaN likewise).
         position_ok: Whether every sample is inside [lower, upper], shape
-            ``(..., J)``.
+            ``(..., J)`` (True where positions were not checked).
+
+    The arrays are read-only copies.
     """
 
     ok: bool
@@ -109,44 +130,94 @@ class LimitCheck:
     acceleration_ratio: FloatArray
     position_ok: BoolArray
 
+    def __post_init__(self) -> None:
+        if not isinstance(self.ok, (bool, np.bool_)):
+            raise InvalidArgumentError("ok", "a bool", describe(self.ok))
+        object.__setattr__(self, "ok", bool(self.ok))
+        v = _frozen(as_float_array(self.velocity_ratio, "velocity_ratio", finite=False), float)
+        a = _frozen(
+            as_float_array(self.acceleration_ratio, "acceleration_ratio", finite=False), float
+        )
+        inside = np.asarray(self.position_ok)
+        if inside.dtype != np.bool_:
+            raise InvalidArgumentError("position_ok", "booleans", describe(self.position_ok))
+        if not v.shape == a.shape == inside.shape:
+            raise ShapeError(
+                "acceleration_ratio",
+                f"the shape of velocity_ratio {v.shape}",
+                f"{a.shape} (position_ok {inside.shape})",
+            )
+        object.__setattr__(self, "velocity_ratio", v)
+        object.__setattr__(self, "acceleration_ratio", a)
+        object.__setattr__(self, "position_ok", _frozen(inside, bool))
 
-def _limit(value: Any, name: str, joints: int) -> FloatArray | None:
+
+def _limit(value: Any, name: str, joints: int, positive: bool) -> FloatArray | None:
     if value is None:
         return None
     array = as_float_array(value, name)
     if array.ndim > 1 or (array.ndim == 1 and array.shape[0] != joints):
         raise ShapeError(name, f"a scalar or shape ({joints},)", f"shape {array.shape}")
+    if positive and not (array > 0.0).all():
+        raise InvalidArgumentError(name, "limits > 0 and finite", repr(array.tolist()))
     return array
 
 
 def check_limits(
     trajectory: Trajectory,
+    arm: Arm | None = None,
     *,
-    vmax: Any = None,
-    amax: Any = None,
-    lower: Any = None,
-    upper: Any = None,
+    vmax: ArrayLike | None = None,
+    amax: ArrayLike | None = None,
+    lower: ArrayLike | None = None,
+    upper: ArrayLike | None = None,
     rtol: float = 1e-9,
 ) -> LimitCheck:
     """Check a sampled trajectory against joint limits, sample by sample.
 
+    ``check_limits(move, arm)`` checks the arm's joint, velocity and
+    acceleration limits; a limit given by keyword replaces the arm's. With
+    no arm, at least one limit must be given: a check of nothing is refused.
+
     Args:
         trajectory: The trajectory.
-        vmax: Velocity limits [rad/s], scalar or ``(J,)``, or None.
-        amax: Acceleration limits [rad/s^2], scalar or ``(J,)``, or None.
+        arm: The arm whose limits to check (its ``lower``, ``upper``,
+            ``velocity_limit``, ``acceleration_limit``), or None.
+        vmax: Velocity limits [rad/s] > 0, scalar or ``(J,)``, or None.
+        amax: Acceleration limits [rad/s^2] > 0, scalar or ``(J,)``, or None.
         lower: Lower position limits [rad], scalar or ``(J,)``, or None.
         upper: Upper position limits [rad], scalar or ``(J,)``, or None.
-        rtol: Relative slack on the rate limits (a trajectory timed by
-            :func:`min_duration` touches them).
+        rtol: Relative slack on the rate limits, in [0, 1e-3] (a trajectory
+            timed by :func:`min_duration` touches them).
 
     Returns:
         A :class:`LimitCheck`.
+
+    Raises:
+        InvalidArgumentError: no limits at all, a rate limit <= 0, an arm
+            with another joint count.
     """
     if not isinstance(trajectory, Trajectory):
         raise InvalidArgumentError("trajectory", "a Trajectory", describe(trajectory))
     joints = trajectory.n_joints
-    v, a = _limit(vmax, "vmax", joints), _limit(amax, "amax", joints)
-    lo, hi = _limit(lower, "lower", joints), _limit(upper, "upper", joints)
+    if arm is not None:
+        if not isinstance(arm, Arm):
+            raise InvalidArgumentError("arm", "an Arm or None", describe(arm))
+        if arm.n != joints:
+            raise InvalidArgumentError("arm", f"an arm of {joints} joints", f"{arm.n} joints")
+        vmax = arm.velocity_limit if vmax is None else vmax
+        amax = arm.acceleration_limit if amax is None else amax
+        lower = arm.lower if lower is None else lower
+        upper = arm.upper if upper is None else upper
+    if vmax is None and amax is None and lower is None and upper is None:
+        raise InvalidArgumentError(
+            "arm", "an Arm, or at least one of vmax, amax, lower, upper", "no limits to check"
+        )
+    rtol = as_float(rtol, "rtol", nonnegative=True)
+    if rtol > 1e-3:
+        raise InvalidArgumentError("rtol", "a relative slack in [0, 1e-3]", repr(rtol))
+    v, a = _limit(vmax, "vmax", joints, True), _limit(amax, "amax", joints, True)
+    lo, hi = _limit(lower, "lower", joints, False), _limit(upper, "upper", joints, False)
     nan = np.full((*trajectory.q.shape[:-2], joints), np.nan)
     v_ratio = nan if v is None else trajectory.peak_velocity() / v
     a_ratio = nan if a is None else trajectory.peak_acceleration() / a
@@ -156,8 +227,8 @@ def check_limits(
     if hi is not None:
         inside &= (trajectory.q <= hi).all(axis=-2)
     ok = bool(inside.all())
-    for ratio in (v_ratio, a_ratio):
-        if not np.isnan(ratio).all():
+    for limit, ratio in ((v, v_ratio), (a, a_ratio)):
+        if limit is not None:
             ok = ok and bool((ratio <= 1.0 + rtol).all())
     return LimitCheck(ok, np.asarray(v_ratio), np.asarray(a_ratio), inside)
 
@@ -168,10 +239,13 @@ class PathCheck:
 
     Attributes:
         positions: Tool positions in the base frame [m], shape ``(..., N, 3)``.
-        in_limits: Whether each sample's joints are inside the arm's limits.
+        in_limits: Whether each sample's joints are inside the arm's limits,
+            shape ``(..., N)``.
         collisions: Per sample and keep-out zone, whether the tool is inside
             it, shape ``(..., N, K)``.
         ok: In limits everywhere and in no zone anywhere.
+
+    The arrays are read-only copies.
     """
 
     positions: FloatArray
@@ -179,9 +253,32 @@ class PathCheck:
     collisions: BoolArray
     ok: bool
 
+    def __post_init__(self) -> None:
+        positions = as_float_array(self.positions, "positions")
+        in_limits, collisions = np.asarray(self.in_limits), np.asarray(self.collisions)
+        for name, array in (("in_limits", in_limits), ("collisions", collisions)):
+            if array.dtype != np.bool_:
+                raise InvalidArgumentError(name, "booleans", describe(array))
+        if positions.ndim < 2 or positions.shape[-1] != 3:
+            raise ShapeError("positions", "shape (..., N, 3)", f"shape {positions.shape}")
+        if in_limits.shape != positions.shape[:-1]:
+            raise ShapeError(
+                "in_limits", f"shape {positions.shape[:-1]}", f"shape {in_limits.shape}"
+            )
+        if collisions.shape[:-1] != positions.shape[:-1] or collisions.ndim != positions.ndim:
+            raise ShapeError(
+                "collisions", f"shape {(*positions.shape[:-1], 'K')}", f"shape {collisions.shape}"
+            )
+        if not isinstance(self.ok, (bool, np.bool_)):
+            raise InvalidArgumentError("ok", "a bool", describe(self.ok))
+        object.__setattr__(self, "positions", _frozen(positions, float))
+        object.__setattr__(self, "in_limits", _frozen(in_limits, bool))
+        object.__setattr__(self, "collisions", _frozen(collisions, bool))
+        object.__setattr__(self, "ok", bool(self.ok))
+
     @property
     def first_violation(self) -> int | None:
-        """Index of the first bad sample of a single trajectory, or None."""
+        """Index of the first bad sample (over the whole batch), or None."""
         bad = ~self.in_limits | self.collisions.any(axis=-1)
         flat = bad.reshape(-1, bad.shape[-1]).any(axis=0)
         return int(np.argmax(flat)) if flat.any() else None
@@ -193,7 +290,8 @@ def check_path(arm: Arm, trajectory: Trajectory, keep_out: Any = ()) -> PathChec
     Args:
         arm: The arm the trajectory drives.
         trajectory: Its ``q`` of shape ``(..., N, n)``.
-        keep_out: Zones (:class:`KeepOutBox`, :class:`KeepOutHalfSpace`).
+        keep_out: A zone (:class:`KeepOutBox`, :class:`KeepOutHalfSpace`) or
+            a sequence of zones.
 
     Returns:
         A :class:`PathCheck`.
@@ -202,7 +300,19 @@ def check_path(arm: Arm, trajectory: Trajectory, keep_out: Any = ()) -> PathChec
         raise InvalidArgumentError("arm", "an Arm", describe(arm))
     if not isinstance(trajectory, Trajectory):
         raise InvalidArgumentError("trajectory", "a Trajectory", describe(trajectory))
-    zones = tuple(keep_out)
+    if trajectory.n_joints != arm.n:
+        raise InvalidArgumentError(
+            "trajectory", f"a trajectory of {arm.n} joints", f"{trajectory.n_joints} joints"
+        )
+    if isinstance(keep_out, (KeepOutBox, KeepOutHalfSpace)):
+        zones: tuple[Any, ...] = (keep_out,)
+    else:
+        try:
+            zones = tuple(keep_out)
+        except TypeError:
+            raise InvalidArgumentError(
+                "keep_out", "a zone or a sequence of zones", describe(keep_out)
+            ) from None
     for zone in zones:
         if not isinstance(zone, (KeepOutBox, KeepOutHalfSpace)):
             raise InvalidArgumentError("keep_out", "KeepOutBox or KeepOutHalfSpace", describe(zone))

@@ -8,7 +8,7 @@ import numpy as np
 
 from .._errors import InvalidArgumentError
 from .._typing import FloatArray
-from .._validate import as_float
+from .._validate import as_float, describe
 
 __all__ = ["CAN_PERIOD", "MAX_CLOCK_SAMPLES", "controller_clock"]
 
@@ -31,14 +31,22 @@ def controller_clock(
         round_up: Stretch the duration to a whole number of periods, so every
             sample, the last included, falls on the clock; else the last
             sample is the exact end, closer than a period to the one before.
-        t0: Time of the first sample [s].
+        t0: Time of the first sample [s], finite.
 
     Returns:
         ``(t, duration)``: sample times ``t0 + k * period`` (and the end), and
         the duration the samples cover.
+
+    Raises:
+        InvalidArgumentError: a duration < 0, a period <= 0, more than
+            ``MAX_CLOCK_SAMPLES`` samples, a non-numeric argument.
+        NonFiniteError: a NaN or infinite argument.
     """
     duration = as_float(duration, "duration")
     period = as_float(period, "period")
+    t0 = as_float(t0, "t0")
+    if not isinstance(round_up, (bool, np.bool_)):
+        raise InvalidArgumentError("round_up", "True or False", describe(round_up))
     if not duration >= 0.0:
         raise InvalidArgumentError("duration", "a duration >= 0 [s]", repr(duration))
     if not period > 0.0:
@@ -53,6 +61,8 @@ def controller_clock(
         )
     whole = math.ceil(ticks - 1e-9 * max(1.0, ticks))
     times = t0 + np.arange(whole + 1, dtype=np.float64) * period
+    if not (math.isfinite(float(times[-1])) and math.isfinite(t0 + duration)):
+        raise InvalidArgumentError("t0", "a start time with a finite end [s]", repr(t0))
     if round_up:
         return times, whole * period
     times[-1] = t0 + duration

@@ -1,23 +1,25 @@
-"""The harvest cycle: waypoints at rest joined by cycloidal segments."""
+"""The harvest cycle: waypoints at rest joined by cycloidal segments and straight lines."""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
-from .._errors import InvalidArgumentError
-from .._typing import FloatArray
+from .._errors import InvalidArgumentError, ShapeError, UnreachableTarget
+from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, describe
-from ..cucumber import DEFAULT_AMAX, DEFAULT_VMAX, CucumberArm
+from ..cucumber import CucumberArm
+from ..ik import numeric_ik
+from ..model import Arm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES
 from ._cycloid import cycloidal, min_duration
+from ._line import line_move, rate_limits
 from ._trajectory import Trajectory
 
-__all__ = ["DEFAULT_AMAX", "DEFAULT_VMAX", "HarvestCycle", "Waypoint", "plan_cycle"]
+__all__ = ["HarvestCycle", "Waypoint", "approach_axis", "plan_cycle"]
 
 
 @dataclass(frozen=True)
@@ -25,12 +27,18 @@ class Waypoint:
     """A rest point of a cycle: joint angles, or a tool position to solve by IK.
 
     Attributes:
-        name: A label ("home", "pre-grasp", ...).
-        q: Joint angles [rad], 4 values; or None.
+        name: A label ("home", "grasp", ...).
+        q: Joint angles [rad], one per joint of the arm; or None.
         position: Tool position in the base frame [m], 3 values; or None.
-        pitch: Wrist constraint theta2 + theta3 + theta4 [rad] for ``position``.
-        duration: Duration of the segment that arrives here [s] > 0; None to
-            use the shortest one within the limits.
+        pitch: The cucumber arm's wrist constraint theta2 + theta3 + theta4
+            [rad] for ``position`` (0 for any other arm).
+        duration: Duration of the joint move that arrives here [s] > 0; None
+            to use the shortest one within the limits.
+        approach: Arrive on a straight tool line this long [m] > 0 along the
+            approach axis (see :func:`approach_axis`), from a stop that far
+            before the waypoint; None for a joint move all the way.
+        retreat: Leave on a straight tool line this long [m] > 0 back along
+            the approach axis, before the joint move to the next waypoint.
     """
 
     name: str
@@ -38,6 +46,8 @@ class Waypoint:
     position: tuple[float, ...] | None = None
     pitch: float = 0.0
     duration: float | None = None
+    approach: float | None = None
+    retreat: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -47,18 +57,41 @@ class Waypoint:
                 "q", "exactly one of q and position", f"waypoint {self.name!r}"
             )
         if self.q is not None:
-            q = as_float_array(self.q, "q", last=4)
-            if q.shape != (4,):
-                raise InvalidArgumentError("q", "4 joint angles [rad]", f"shape {q.shape}")
+            q = as_float_array(self.q, "q")
+            if q.ndim != 1 or q.shape[0] == 0:
+                raise ShapeError("q", "joint angles [rad] of shape (J,)", f"shape {q.shape}")
             object.__setattr__(self, "q", tuple(float(v) for v in q))
         if self.position is not None:
             p = as_float_array(self.position, "position", last=3)
             if p.shape != (3,):
-                raise InvalidArgumentError("position", "3 coordinates [m]", f"shape {p.shape}")
+                raise ShapeError("position", "3 coordinates [m]", f"shape {p.shape}")
             object.__setattr__(self, "position", tuple(float(v) for v in p))
         object.__setattr__(self, "pitch", as_float(self.pitch, "pitch"))
-        if self.duration is not None:
-            object.__setattr__(self, "duration", as_float(self.duration, "duration", positive=True))
+        for attr in ("duration", "approach", "retreat"):
+            if getattr(self, attr) is not None:
+                object.__setattr__(self, attr, as_float(getattr(self, attr), attr, positive=True))
+
+
+def approach_axis(arm: Arm, q: FloatArray) -> FloatArray:
+    """The tool's approach direction at ``q``, a unit vector in the base frame.
+
+    For the cucumber arm it is the wrist link's direction, the tool frame's x
+    axis (``fk(q)[:3, 0]``: horizontal at pitch 0, tilted up by the pitch, in
+    the arm's vertical plane); the D-H a-vector (z) of its tool frame is the
+    normal of the wrist link, not a direction to approach along. For any
+    other arm it is the tool frame's z axis (``fk(q)[:3, 2]``), the flange
+    normal of the usual D-H and URDF conventions.
+
+    Args:
+        arm: The arm.
+        q: Joint angles [rad], shape ``(n,)``.
+
+    Returns:
+        Shape ``(3,)``.
+    """
+    column = 0 if isinstance(arm, CucumberArm) else 2
+    axis: FloatArray = np.array(arm.fk(q)[:3, column])
+    return axis
 
 
 @dataclass(frozen=True, eq=False)
@@ -67,9 +100,9 @@ class HarvestCycle:
 
     Attributes:
         trajectory: The whole cycle on the controller clock, ``q`` of shape
-            ``(N, 4)``.
+            ``(N, n)``, its ``waypoint_times`` the arrival times.
         names: Waypoint names, in order.
-        q_waypoints: Joint angles at the waypoints [rad], shape ``(K, 4)``.
+        q_waypoints: Joint angles at the waypoints [rad], shape ``(K, n)``.
         arrival_times: When each waypoint is reached [s], shape ``(K,)``
             (0 for the first).
         period: The clock period [s].
@@ -93,82 +126,162 @@ class HarvestCycle:
         return round(float(self.arrival_times[self.names.index(name)]) / self.period)
 
 
-def _resolve(arm: CucumberArm, waypoints: Sequence[Waypoint]) -> FloatArray:
-    """Joint angles of every waypoint; IK seeded by the previous waypoint."""
-    out = np.empty((len(waypoints), 4))
-    previous: FloatArray | None = None
-    for k, wp in enumerate(waypoints):
-        if wp.q is not None:
-            q = arm.require_within_limits(np.array(wp.q), "q")
-        else:
-            q = np.array(
-                arm.ik(np.array(wp.position), pitch=wp.pitch, q_near=previous, strict=True).q
+def _solve(arm: Arm, position: FloatArray, pitch: float, near: FloatArray | None) -> FloatArray:
+    """IK of one tool position, seeded by ``near``: closed form, or numerical for any arm."""
+    if isinstance(arm, CucumberArm):
+        return np.array(arm.ik(position, pitch=pitch, q_near=near, strict=True).q)
+    if pitch != 0.0:
+        raise InvalidArgumentError(
+            "pitch", "0.0 for an arm other than the cucumber arm", repr(pitch)
+        )
+    result = numeric_ik(arm.model, position, arm.tool_frame_id, q0=near)
+    if not result.converged:
+        raise UnreachableTarget(
+            position.tolist(),
+            f"the numerical IK did not converge (residual {result.residual:.3e} m)",
+        )
+    return np.array(result.q)
+
+
+def _pitch(arm: Arm, q: FloatArray) -> float:
+    """The pitch a line from ``q`` holds: the cucumber arm's theta2 + theta3 + theta4, else 0."""
+    return float(q[1] + q[2] + q[3]) if isinstance(arm, CucumberArm) else 0.0
+
+
+class _Builder:
+    """Concatenates segments on the clock, each on its own local time."""
+
+    def __init__(self, arm: Arm, q0: FloatArray, vmax: FloatArray, amax: FloatArray, period: float):
+        self.arm, self.vmax, self.amax, self.period = arm, vmax, amax, period
+        self.current = q0
+        self.ticks = 0
+        self.pieces: list[tuple[FloatArray, FloatArray, FloatArray]] = [
+            (q0[None, :], np.zeros((1, q0.size)), np.zeros((1, q0.size)))
+        ]
+
+    def _grow(self, ticks: int) -> None:
+        if self.ticks + ticks >= MAX_CLOCK_SAMPLES:
+            raise InvalidArgumentError(
+                "waypoints", f"a cycle of at most {MAX_CLOCK_SAMPLES} periods", "a longer one"
             )
-        out[k] = q
-        previous = q
-    return out
+        self.ticks += ticks
+
+    def joint_move(self, goal: FloatArray, duration: float | None) -> None:
+        if duration is None:
+            with np.errstate(over="ignore"):
+                duration = float(min_duration(self.current, goal, self.vmax, self.amax))
+        if not duration < MAX_CLOCK_SAMPLES * self.period:
+            raise InvalidArgumentError(
+                "vmax", f"limits that allow a move within {MAX_CLOCK_SAMPLES} periods", "slower"
+            )
+        ticks = max(1, math.ceil(duration / self.period - 1e-9))
+        self._grow(ticks)
+        # Local time from the segment's start, so its last sample is its duration
+        # exactly (tau = 1, at rest on the waypoint, whatever the rounding).
+        local = np.arange(ticks + 1, dtype=np.float64) * self.period
+        move = cycloidal(self.current, goal, local[-1], local)
+        self.pieces.append((move.q[1:], move.dq[1:], move.ddq[1:]))
+        self.current = np.array(goal)
+
+    def line(self, goal: FloatArray) -> None:
+        pitch = _pitch(self.arm, self.current)
+        move = line_move(
+            self.arm,
+            self.current,
+            goal,
+            vmax=self.vmax,
+            amax=self.amax,
+            period=self.period,
+            pitch=pitch,
+        )
+        self._grow(move.n_samples - 1)
+        self.pieces.append((move.q[1:], move.dq[1:], move.ddq[1:]))
+        self.current = np.array(move.q[-1])
+
+    def trajectory(self, arrival: FloatArray) -> Trajectory:
+        q, dq, ddq = (np.concatenate([p[i] for p in self.pieces]) for i in range(3))
+        times = np.arange(q.shape[0], dtype=np.float64) * self.period
+        return Trajectory(
+            times, q, dq, ddq, joint_names=self.arm.joint_names, waypoint_times=arrival
+        )
+
+
+def _resolve(arm: Arm, wp: Waypoint, near: FloatArray | None) -> FloatArray:
+    if wp.q is not None:
+        return arm.require_within_limits(np.array(wp.q), "q")
+    return _solve(arm, np.array(wp.position), wp.pitch, near)
 
 
 def plan_cycle(
-    arm: CucumberArm,
+    arm: Arm,
     waypoints: Sequence[Waypoint],
     *,
-    vmax: Any = DEFAULT_VMAX,
-    amax: Any = DEFAULT_AMAX,
+    vmax: ArrayLike | None = None,
+    amax: ArrayLike | None = None,
     period: float = CAN_PERIOD,
 ) -> HarvestCycle:
-    """Plan a cycle through ``waypoints``, at rest at each.
+    """Plan a cycle through ``waypoints``, at rest at each, for any arm.
 
-    Each segment is a cycloid, as long as the waypoint's ``duration`` or the
-    shortest one within ``vmax`` and ``amax`` (:func:`min_duration`), rounded
-    up to whole clock periods so every waypoint falls on a tick. A waypoint
-    equal to the previous one holds for its duration (one period by default).
+    Each joint move is a cycloid, as long as the waypoint's ``duration`` or
+    the shortest one within ``vmax`` and ``amax`` (:func:`min_duration`),
+    rounded up to whole clock periods so every waypoint falls on a tick. A
+    waypoint equal to the previous one holds for its duration (one period by
+    default). A waypoint's ``approach`` and ``retreat`` add straight tool lines
+    (:func:`line_move`, timed by the limits) into and out of it. Cartesian
+    waypoints are solved by the IK seeded with the configuration before them:
+    the closed form for the cucumber arm, the numerical IK for any other arm.
 
     Args:
-        arm: The cucumber arm (its IK solves Cartesian waypoints).
+        arm: The arm (:class:`cukekin.CucumberArm` or any :class:`cukekin.Arm`).
         waypoints: Two or more waypoints; the first is the start.
-        vmax: Joint velocity limits [rad/s], scalar or ``(4,)``.
-        amax: Joint acceleration limits [rad/s^2], scalar or ``(4,)``.
+        vmax: Joint velocity limits [rad/s], scalar or ``(n,)``; None for the
+            arm's ``velocity_limit``.
+        amax: Joint acceleration limits [rad/s^2], scalar or ``(n,)``; None
+            for the arm's ``acceleration_limit``.
         period: Clock period [s] (10 ms, the CAN period, by default).
 
     Returns:
         A :class:`HarvestCycle`.
 
     Raises:
-        UnreachableTarget: a Cartesian waypoint cannot be reached.
+        UnreachableTarget: a Cartesian waypoint or a line cannot be reached.
         JointLimitError: a joint waypoint is outside the limits.
-        InvalidArgumentError: fewer than two waypoints, bad limits or period.
+        InvalidArgumentError: fewer than two waypoints, an approach on the
+            first, bad limits or period.
     """
-    if not isinstance(arm, CucumberArm):
-        raise InvalidArgumentError("arm", "a CucumberArm", describe(arm))
+    if not isinstance(arm, Arm):
+        raise InvalidArgumentError("arm", "an Arm", describe(arm))
     waypoints = tuple(waypoints)
     if len(waypoints) < 2 or not all(isinstance(w, Waypoint) for w in waypoints):
         raise InvalidArgumentError("waypoints", "two or more Waypoint", describe(waypoints))
+    if waypoints[0].approach is not None:
+        raise InvalidArgumentError(
+            "waypoints", "no approach on the first waypoint (the start)", waypoints[0].name
+        )
     period = as_float(period, "period", positive=True)
-    q_way = _resolve(arm, waypoints)
+    v_lim, a_lim = rate_limits(arm, vmax, amax)
+    q_way = [_resolve(arm, waypoints[0], None)]
+    build = _Builder(arm, q_way[0], v_lim, a_lim, period)
     ticks = [0]
     for k in range(1, len(waypoints)):
-        given = waypoints[k].duration
-        needed = float(min_duration(q_way[k - 1], q_way[k], vmax, amax)) if given is None else given
-        ticks.append(ticks[-1] + max(1, math.ceil(needed / period - 1e-9)))
-    if ticks[-1] >= MAX_CLOCK_SAMPLES:
-        raise InvalidArgumentError(
-            "waypoints", f"a cycle of at most {MAX_CLOCK_SAMPLES} periods", f"{ticks[-1]} periods"
-        )
-    times = np.arange(ticks[-1] + 1, dtype=np.float64) * period
-    q = np.empty((times.size, 4))
-    dq = np.empty_like(q)
-    ddq = np.empty_like(q)
-    for k in range(1, len(waypoints)):
-        lo, hi = ticks[k - 1], ticks[k]
-        # Local time from the segment's start, so its last sample is its duration
-        # exactly (tau = 1, at rest on the waypoint, whatever the rounding of lo * period).
-        local = np.arange(hi - lo + 1, dtype=np.float64) * period
-        segment = cycloidal(q_way[k - 1], q_way[k], local[-1], local)
-        q[lo : hi + 1], dq[lo : hi + 1], ddq[lo : hi + 1] = segment.q, segment.dq, segment.ddq
+        before, wp = waypoints[k - 1], waypoints[k]
+        if before.retreat is not None:
+            here = np.array(arm.fk(build.current)[:3, 3])
+            build.line(here - before.retreat * approach_axis(arm, build.current))
+        q = _resolve(arm, wp, build.current)
+        if wp.approach is None:
+            build.joint_move(q, wp.duration)
+        else:
+            goal = np.array(arm.fk(q)[:3, 3]) if wp.position is None else np.array(wp.position)
+            pre = goal - wp.approach * approach_axis(arm, q)
+            build.joint_move(_solve(arm, pre, _pitch(arm, q), q), wp.duration)
+            build.line(goal)
+        q_way.append(build.current)
+        ticks.append(build.ticks)
     arrival = np.array(ticks, dtype=np.float64) * period
-    q_way.setflags(write=False)
+    q_array = np.array(q_way)
+    q_array.setflags(write=False)
     arrival.setflags(write=False)
     return HarvestCycle(
-        Trajectory(times, q, dq, ddq), tuple(w.name for w in waypoints), q_way, arrival, period
+        build.trajectory(arrival), tuple(w.name for w in waypoints), q_array, arrival, period
     )

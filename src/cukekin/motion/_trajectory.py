@@ -3,14 +3,29 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from .._errors import ShapeError
+from .._errors import InvalidArgumentError, NonFiniteError, ShapeError
 from .._typing import FloatArray
-from .._validate import readonly
+from .._validate import as_float_array, describe
 
-__all__ = ["Trajectory"]
+__all__ = ["JOINT_UNITS", "Trajectory"]
+
+JOINT_UNITS = ("rad", "m")
+"""Units a joint's position may have: revolute [rad] or prismatic [m]."""
+
+
+def _owned(value: Any, name: str) -> FloatArray:
+    """A read-only copy of ``value`` (memory order kept): never a view of the caller's buffer."""
+    array = np.asarray(value)
+    if array.dtype.kind != "f":
+        array = as_float_array(array, name, finite=False)
+    owned = np.array(array, order="K", copy=True)
+    owned.setflags(write=False)
+    return owned
 
 
 @dataclass(frozen=True, eq=False)
@@ -18,21 +33,35 @@ class Trajectory:
     """Sampled joint trajectory (one move, a batch of moves, or a cycle).
 
     Attributes:
-        t: Sample times [s], shape ``(N,)``.
-        q: Joint angles [rad], shape ``(N, J)`` or ``(B, N, J)``.
+        t: Sample times [s], shape ``(N,)``, increasing.
+        q: Joint positions [rad] (or [m] for a prismatic joint), shape
+            ``(N, J)`` or ``(B, N, J)``.
         dq: Joint velocities [rad/s], same shape as ``q``.
         ddq: Joint accelerations [rad/s^2], same shape as ``q``.
+        joint_names: One name per joint; ``joint1`` .. ``jointJ`` if not given.
+        units: Each joint's position unit, ``"rad"`` or ``"m"``; all
+            ``"rad"`` if not given (velocities and accelerations are per s
+            and per s^2 of it).
+        positions: Tool positions in the base frame [m], shape ``(..., N, 3)``,
+            when the planner knows them (a straight-line move), else None.
+        waypoint_times: Times [s] at which the motion passes its waypoints,
+            shape ``(K,)``, or None.
 
-    The arrays are read-only views.
+    Every array is a read-only copy owned by the trajectory: changing the
+    buffers it was made from leaves it as it was.
     """
 
     t: FloatArray
     q: FloatArray
     dq: FloatArray
     ddq: FloatArray
+    joint_names: tuple[str, ...] = ()
+    units: tuple[str, ...] = ()
+    positions: FloatArray | None = None
+    waypoint_times: FloatArray | None = None
 
     def __post_init__(self) -> None:
-        t = np.asarray(self.t)
+        t = _owned(self.t, "t")
         if t.ndim != 1:
             raise ShapeError("t", "shape (N,)", f"shape {t.shape}")
         shape = np.shape(self.q)
@@ -43,8 +72,52 @@ class Trajectory:
                 raise ShapeError(
                     name, f"shape {shape} like q", f"shape {np.shape(getattr(self, name))}"
                 )
-        for name in ("t", "q", "dq", "ddq"):
-            object.__setattr__(self, name, readonly(getattr(self, name)))
+        object.__setattr__(self, "t", t)
+        for name in ("q", "dq", "ddq"):
+            object.__setattr__(self, name, _owned(getattr(self, name), name))
+        joints = shape[-1]
+        object.__setattr__(self, "joint_names", self._names(joints))
+        object.__setattr__(self, "units", self._units(joints))
+        if self.positions is not None:
+            positions = _owned(self.positions, "positions")
+            if positions.shape != (*shape[:-1], 3):
+                raise ShapeError(
+                    "positions", f"shape {(*shape[:-1], 3)} [m]", f"shape {positions.shape}"
+                )
+            object.__setattr__(self, "positions", positions)
+        if self.waypoint_times is not None:
+            marks = _owned(self.waypoint_times, "waypoint_times")
+            if marks.ndim != 1:
+                raise ShapeError("waypoint_times", "shape (K,)", f"shape {marks.shape}")
+            if not np.isfinite(marks).all():
+                raise NonFiniteError("waypoint_times", "finite times [s]", repr(marks.tolist()))
+            object.__setattr__(self, "waypoint_times", marks)
+
+    def _names(self, joints: int) -> tuple[str, ...]:
+        names = self.joint_names
+        if isinstance(names, str) or not isinstance(names, (tuple, list)):
+            raise InvalidArgumentError("joint_names", "a tuple of strings", describe(names))
+        if not names:
+            return tuple(f"joint{j + 1}" for j in range(joints))
+        if len(names) != joints or not all(isinstance(n, str) and n for n in names):
+            raise InvalidArgumentError(
+                "joint_names", f"{joints} non-empty strings", describe(tuple(names))
+            )
+        if len(set(names)) != joints:
+            raise InvalidArgumentError("joint_names", "distinct names", describe(tuple(names)))
+        return tuple(names)
+
+    def _units(self, joints: int) -> tuple[str, ...]:
+        units = self.units
+        if isinstance(units, str) or not isinstance(units, (tuple, list)):
+            raise InvalidArgumentError("units", "a tuple of 'rad' or 'm'", describe(units))
+        if not units:
+            return ("rad",) * joints
+        if len(units) != joints or not all(u in JOINT_UNITS for u in units):
+            raise InvalidArgumentError(
+                "units", f"{joints} units, each 'rad' or 'm'", describe(tuple(units))
+            )
+        return tuple(units)
 
     @property
     def n_samples(self) -> int:
@@ -56,6 +129,22 @@ class Trajectory:
         """Number of joints J."""
         return int(self.q.shape[-1])
 
+    @property
+    def duration(self) -> float:
+        """Time from the first sample to the last [s]."""
+        return float(self.t[-1] - self.t[0]) if self.t.size else 0.0
+
+    def unit(self, joint: int, derivative: int = 0) -> str:
+        """Unit of a joint's position (0), velocity (1) or acceleration (2), e.g. ``rad/s``.
+
+        Args:
+            joint: Joint index.
+            derivative: 0, 1 or 2.
+        """
+        if derivative not in (0, 1, 2):
+            raise InvalidArgumentError("derivative", "0, 1 or 2", describe(derivative))
+        return self.units[joint] + ("", "/s", "/s^2")[derivative]
+
     def peak_velocity(self) -> FloatArray:
         """Largest ``|dq|`` over the samples [rad/s], shape ``(..., J)``."""
         return np.asarray(np.abs(self.dq).max(axis=-2))
@@ -63,3 +152,54 @@ class Trajectory:
     def peak_acceleration(self) -> FloatArray:
         """Largest ``|ddq|`` over the samples [rad/s^2], shape ``(..., J)``."""
         return np.asarray(np.abs(self.ddq).max(axis=-2))
+
+    def save(self, path: str | Path) -> Path:
+        """Write the trajectory to ``path``: ``.npz`` (exact) or ``.csv`` (one move).
+
+        The CSV has a header of column names (``t``, the joint names, then
+        ``d<name>``, ``dd<name>``, and ``x``, ``y``, ``z`` when the tool
+        positions are known) and a units line below it; numbers are written
+        with 17 significant digits, so they read back to the same floats.
+
+        Args:
+            path: File path; its suffix picks the format.
+
+        Returns:
+            The path written.
+        """
+        from ._trajectory_io import save
+
+        return save(self, path)
+
+    @classmethod
+    def load(cls, path: str | Path) -> Trajectory:
+        """Read a trajectory written by :meth:`save` (``.npz`` or ``.csv``).
+
+        Args:
+            path: File path; its suffix picks the format.
+
+        Returns:
+            The trajectory.
+        """
+        from ._trajectory_io import load
+
+        return load(path)
+
+    def plot(self, *, axes: Any = None) -> Any:
+        """Plot q, dq and ddq per joint against time, with units; waypoints marked.
+
+        Needs matplotlib (``pip install cukekin[plot]``).
+
+        Args:
+            axes: Three matplotlib axes to draw into, or None for a new figure.
+
+        Returns:
+            The matplotlib figure.
+
+        Raises:
+            MissingDependency: matplotlib is not installed.
+            ShapeError: a batch of moves (plot one: ``q[b]``).
+        """
+        from ._trajectory_io import plot
+
+        return plot(self, axes)

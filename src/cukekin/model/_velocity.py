@@ -1,0 +1,111 @@
+"""Velocity (resolved-rate) IK: joint rates for a tool twist, damped least squares.
+
+With the tool Jacobian ``J`` (rows [v; w], base-frame axes, as
+:meth:`Arm.jacobian`), a row selection or weighting ``W`` (the mask) and a
+damping ``lambda``::
+
+    dq = (J^T W J + lambda^2 I)^-1 J^T W twist
+
+This is the least-squares joint rate (exact when the twist is one the arm can
+make) that stays bounded near singularities, where plain inversion would
+command unbounded speeds: its size is at most ``|twist| / (2 lambda)``.
+
+The cucumber arm has 4 joints, so of the 6 twist components it follows 4:
+the tool point's linear velocity ``v`` (3) and the pitch rate, the rate of
+theta2 + theta3 + theta4 (1), which appears in ``w`` as a rotation about the
+horizontal shoulder axis ``z1`` (``jacobian(q)[3:, 1]``). Its yaw rate ``w_z``
+is not free (it is the waist rate the position demands) and it cannot roll.
+Follow position plus pitch rate with ``mask=(1, 1, 1, 1, 1, 0)`` and
+``w_xy = pitch_rate * z1_xy``; position alone with ``mask=(1, 1, 1, 0, 0, 0)``
+gives the smallest joint rates, which let the pitch drift.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .._errors import InvalidArgumentError, ShapeError
+from .._typing import ArrayLike, FloatArray
+from .._validate import as_float, as_float_array, describe
+
+if TYPE_CHECKING:
+    from ._arm import Arm
+
+__all__ = ["joint_velocity"]
+
+
+def _weights(mask: ArrayLike | None) -> FloatArray:
+    if mask is None:
+        return np.ones(6)
+    array = np.asarray(mask)
+    if array.dtype == np.bool_:
+        array = array.astype(np.float64)
+    weights = as_float_array(array, "mask", expected="6 booleans or weights >= 0 for [v; w]")
+    if weights.shape != (6,):
+        raise ShapeError(
+            "mask", "6 booleans or weights for the rows [v; w]", f"shape {weights.shape}"
+        )
+    if not (weights >= 0.0).all() or not weights.any():
+        raise InvalidArgumentError("mask", "weights >= 0, not all 0", repr(weights.tolist()))
+    return weights
+
+
+def joint_velocity(
+    arm: Arm,
+    q: ArrayLike,
+    twist: ArrayLike,
+    *,
+    mask: ArrayLike | None = None,
+    damping: float = 1e-4,
+) -> FloatArray:
+    """Joint rates that give the tool ``twist`` at ``q`` (damped least squares).
+
+    Args:
+        arm: The arm.
+        q: Joint angles [rad], shape ``(n,)`` or ``(..., n)``.
+        twist: Tool twist ``[v; w]`` in base-frame axes, shape ``(6,)`` or
+            ``(..., 6)``: v the tool point's velocity [m/s], w the angular
+            velocity [rad/s]; broadcast against ``q``.
+        mask: Which rows to follow: 6 booleans, or 6 weights >= 0 (units: a
+            weight of 1 on [m/s] rows and on [rad/s] rows treats 1 m/s like
+            1 rad/s); None for all six.
+        damping: lambda [m/s per rad/s] >= 0; 0 inverts exactly and fails at
+            a singularity.
+
+    Returns:
+        Joint rates [rad/s], shape ``(..., n)``.
+
+    Raises:
+        ShapeError: ``q``, ``twist`` or ``mask`` of the wrong shape or not
+            broadcastable.
+        InvalidArgumentError: a negative damping, a bad mask, or (damping 0)
+            a singular configuration.
+        NonFiniteError: NaN or infinite input.
+    """
+    angles = arm.check_q(q)
+    velocity = as_float_array(twist, "twist", last=6)
+    weights = _weights(mask)
+    lam = as_float(damping, "damping", nonnegative=True)
+    try:
+        batch = np.broadcast_shapes(angles.shape[:-1], velocity.shape[:-1])
+    except ValueError:
+        raise ShapeError(
+            "twist", f"a shape broadcastable with q {angles.shape}", f"shape {velocity.shape}"
+        ) from None
+    jac = np.broadcast_to(arm.jacobian(angles), (*batch, 6, arm.n))
+    weighted = jac * weights[:, None]
+    normal = np.swapaxes(jac, -1, -2) @ weighted  # J^T W J
+    normal = normal + (lam * lam) * np.eye(arm.n)
+    rhs = np.swapaxes(weighted, -1, -2) @ np.broadcast_to(velocity, (*batch, 6))[..., None]
+    try:
+        rates = np.linalg.solve(normal, rhs)[..., 0]
+    except np.linalg.LinAlgError:
+        raise InvalidArgumentError(
+            "damping", "a damping > 0 at a singular configuration", repr(lam)
+        ) from None
+    if not np.isfinite(rates).all():
+        raise InvalidArgumentError("damping", "a damping > 0 (the rates overflow)", describe(lam))
+    result: FloatArray = np.asarray(rates, dtype=np.float64)
+    return result
