@@ -81,3 +81,129 @@ def test_errors(arm: ck.CucumberArm) -> None:
     with pytest.raises(ck.InvalidArgumentError, match="name"):
         _cycle(arm).sample_index("lunch")
     assert math.isfinite(_cycle(arm).duration)
+
+
+def test_straight_approach_and_retreat(arm: ck.CucumberArm) -> None:
+    fruit = np.array([0.70, 0.20, 0.67])
+    cycle = ck.plan_cycle(
+        arm,
+        [
+            ck.Waypoint("home", q=HOME),
+            ck.Waypoint("grasp", position=tuple(fruit), approach=0.05),
+            ck.Waypoint("cut", position=tuple(fruit), duration=0.5, retreat=0.05),
+            ck.Waypoint("home", q=HOME),
+        ],
+    )
+    traj = cycle.trajectory
+    tool = ck.check_path(arm, traj).positions
+    axis = ck.approach_axis(arm, cycle.q_waypoints[1])
+    np.testing.assert_allclose(axis, [*fruit[:2] / np.linalg.norm(fruit[:2]), 0.0], atol=1e-12)
+    grasp, cut = cycle.sample_index("grasp"), cycle.sample_index("cut")
+    np.testing.assert_array_equal(traj.q[grasp], cycle.q_waypoints[1])
+    np.testing.assert_allclose(tool[grasp], fruit, atol=1e-12)
+    # the last samples before the grasp: on the line into the fruit along the axis
+    stop = grasp - 1
+    while np.any(traj.dq[stop] != 0.0):
+        stop -= 1
+    assert stop < grasp - 10
+    along = (tool[stop : grasp + 1] - fruit) @ axis
+    off_line = tool[stop : grasp + 1] - fruit - along[:, None] * axis
+    assert np.abs(off_line).max() <= 1e-9
+    assert along[0] == pytest.approx(-0.05, abs=1e-12) and np.all(np.diff(along) >= -1e-15)
+    # and straight back out after the cut
+    back = cut + 1
+    while np.any(traj.dq[back] != 0.0):
+        back += 1
+    along = (tool[cut : back + 1] - fruit) @ axis
+    assert np.abs(tool[cut : back + 1] - fruit - along[:, None] * axis).max() <= 1e-9
+    assert along[-1] == pytest.approx(-0.05, abs=1e-12)
+    assert ck.check_limits(traj, arm).ok
+    assert traj.waypoint_times is not None
+    np.testing.assert_array_equal(traj.waypoint_times, cycle.arrival_times)
+
+
+def _planar_arm() -> ck.Arm:
+    """A generic 3-joint arm: planar shoulder and elbow on a waist."""
+    links = (
+        ck.DHLink(a=0.0, alpha=math.pi / 2, d=0.3, name="base", velocity=0.8, acceleration=1.5),
+        ck.DHLink(a=0.4, alpha=0.0, d=0.0, name="upper", velocity=0.6, acceleration=1.2),
+        ck.DHLink(a=0.3, alpha=0.0, d=0.0, name="fore", velocity=0.7, acceleration=1.4),
+    )
+    return ck.Arm(ck.DHTable(links), name="planar")
+
+
+def test_any_arm_with_its_own_limits() -> None:
+    generic = _planar_arm()
+    start = (0.1, 0.6, -1.0)
+    target = generic.fk([0.5, 0.3, -0.8])[:3, 3]
+    cycle = ck.plan_cycle(
+        generic,
+        [
+            ck.Waypoint("start", q=start),
+            ck.Waypoint("reach", position=tuple(target), approach=0.05),
+            ck.Waypoint("back", q=start),
+        ],
+    )
+    traj = cycle.trajectory
+    assert traj.n_joints == 3 and traj.joint_names == generic.joint_names
+    check = ck.check_limits(traj, generic)  # the arm's joint, velocity and acceleration limits
+    binding = max(check.velocity_ratio.max(), check.acceleration_ratio.max())
+    assert check.ok and binding == pytest.approx(1.0, abs=5e-3)  # timed by the arm's limits
+    reach = cycle.sample_index("reach")
+    np.testing.assert_allclose(generic.fk(traj.q[reach])[:3, 3], target, atol=1e-9)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^pitch"):
+        ck.plan_cycle(
+            generic,
+            [ck.Waypoint("a", q=start), ck.Waypoint("b", position=tuple(target), pitch=0.2)],
+        )
+    with pytest.raises(ck.ShapeError, match=r"^q"):
+        ck.plan_cycle(generic, [ck.Waypoint("a", q=start), ck.Waypoint("b", q=HOME)])
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "argument"),
+    [
+        ({"vmax": 1e-320}, "vmax"),
+        ({"vmax": 0.0}, "vmax"),
+        ({"amax": math.nan}, "amax"),
+        ({"amax": [1.0, 1.0]}, "amax"),
+        ({"period": 1e-320}, "waypoints"),
+        ({"period": 0.0}, "period"),
+    ],
+)
+def test_limits_and_period_are_checked(
+    arm: ck.CucumberArm, kwargs: dict[str, object], argument: str
+) -> None:
+    waypoints = [ck.Waypoint("a", q=HOME), ck.Waypoint("b", q=(0.5, 0.8, -1.2, 0.4))]
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        ck.plan_cycle(arm, waypoints, **kwargs)  # type: ignore[arg-type]
+    assert str(info.value).startswith(argument)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "argument"),
+    [
+        ({"name": 3, "q": HOME}, "name"),
+        ({"name": "", "q": HOME}, "name"),
+        ({"name": "a", "q": "home"}, "q"),
+        ({"name": "a", "q": [[0.0, 1.0]]}, "q"),
+        ({"name": "a", "q": []}, "q"),
+        ({"name": "a", "q": [math.nan]}, "q"),
+        ({"name": "a", "position": (0.5, 0.0)}, "position"),
+        ({"name": "a", "position": {"x": 1}}, "position"),
+        ({"name": "a", "position": (0.5, 0.0, 2**1100)}, "position"),
+        ({"name": "a", "q": HOME, "pitch": "0"}, "pitch"),
+        ({"name": "a", "q": HOME, "approach": -0.05}, "approach"),
+        ({"name": "a", "q": HOME, "retreat": math.inf}, "retreat"),
+        ({"name": "a", "q": HOME, "duration": True}, "duration"),
+    ],
+)
+def test_waypoints_refuse_junk(kwargs: dict[str, object], argument: str) -> None:
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        ck.Waypoint(**kwargs)  # type: ignore[arg-type]
+    assert str(info.value).startswith(argument)
+
+
+def test_no_approach_into_the_start(arm: ck.CucumberArm) -> None:
+    with pytest.raises(ck.InvalidArgumentError, match=r"^waypoints"):
+        ck.plan_cycle(arm, [ck.Waypoint("a", q=HOME, approach=0.05), ck.Waypoint("b", q=HOME)])

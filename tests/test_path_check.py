@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -43,3 +45,76 @@ def test_bad_zones() -> None:
         ck.KeepOutBox(lower=(0, 0), upper=(1, 1, 1))
     with pytest.raises(ck.InvalidArgumentError, match="keep_out"):
         ck.check_path(ck.CucumberArm(), ck.sampled_cycloidal([0.0] * 4, [0.1] * 4, 1.0), ["box"])
+
+
+def test_a_single_zone_needs_no_list(arm: ck.CucumberArm) -> None:
+    traj = ck.sampled_cycloidal([0.0, 0.8, -1.2, 0.4], [0.0, 0.2, -0.2, 0.0], 2.0)
+    row = ck.KeepOutHalfSpace(normal=(1.0, 0.0, 0.0), offset=0.8)
+    single, listed = ck.check_path(arm, traj, row), ck.check_path(arm, traj, [row])
+    assert single.first_violation == listed.first_violation is not None
+    np.testing.assert_array_equal(single.collisions, listed.collisions)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^keep_out"):
+        ck.check_path(arm, traj, 3)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^trajectory"):
+        ck.check_path(arm, ck.sampled_cycloidal([0.0], [1.0], 1.0))
+    with pytest.raises(ck.InvalidArgumentError, match=r"^points"):
+        row.contains("here")
+    with pytest.raises(ck.ShapeError, match=r"^points"):
+        ck.KeepOutBox(lower=(0, 0, 0), upper=(1, 1, 1)).contains([0.5, 0.5])
+
+
+def test_checks_hand_out_read_only_copies(arm: ck.CucumberArm) -> None:
+    traj = ck.sampled_cycloidal([0.0, 0.8, -1.2, 0.4], [0.5, 0.9, -0.6, -0.3], 1.0)
+    path = ck.check_path(arm, traj, ck.KeepOutBox(lower=(0, 0, 0), upper=(0.1, 0.1, 0.1)))
+    limits = ck.check_limits(traj, arm)
+    for array in (path.positions, path.in_limits, path.collisions):
+        assert not array.flags.writeable
+    for array in (limits.velocity_ratio, limits.acceleration_ratio, limits.position_ok):
+        assert not array.flags.writeable
+    ratio = np.array([0.5])
+    check = ck.LimitCheck(True, ratio, ratio, np.array([True]))
+    ratio[0] = 9.0
+    assert check.velocity_ratio[0] == 0.5
+    with pytest.raises(ck.InvalidArgumentError, match=r"^ok"):
+        ck.LimitCheck("yes", ratio, ratio, np.array([True]))  # type: ignore[arg-type]
+    with pytest.raises(ck.ShapeError, match=r"^acceleration_ratio"):
+        ck.LimitCheck(True, ratio, np.zeros(2), np.array([True]))
+    with pytest.raises(ck.InvalidArgumentError, match=r"^position_ok"):
+        ck.LimitCheck(True, ratio, ratio, np.array([1.0]))
+    with pytest.raises(ck.ShapeError, match=r"^in_limits"):
+        ck.PathCheck(np.zeros((4, 3)), np.ones(3, dtype=bool), np.zeros((4, 0), bool), True)
+
+
+def test_check_limits_takes_the_arms_limits(arm: ck.CucumberArm) -> None:
+    gentle = ck.sampled_cycloidal([0.0, 0.8, -1.2, 0.4], [0.2, 0.8, -1.2, 0.4], 2.0)
+    fast = ck.sampled_cycloidal([0.0, 0.8, -1.2, 0.4], [1.2, 0.8, -1.2, 0.4], 0.5)
+    assert ck.check_limits(gentle, arm).ok
+    check = ck.check_limits(fast, arm)
+    assert not check.ok
+    assert check.velocity_ratio[0] == pytest.approx(2 * 1.2 / 0.5 / arm.velocity_limit[0])
+    # a given limit replaces the arm's
+    assert ck.check_limits(fast, arm, vmax=10.0, amax=100.0).ok
+    with pytest.raises(ck.InvalidArgumentError, match=r"^arm"):
+        ck.check_limits(fast)  # a check of nothing
+    with pytest.raises(ck.InvalidArgumentError, match=r"^arm"):
+        ck.check_limits(ck.sampled_cycloidal([0.0], [1.0], 1.0), arm)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "argument"),
+    [
+        ({"vmax": -1.0}, "vmax"),
+        ({"vmax": 0.0}, "vmax"),
+        ({"amax": -1.0}, "amax"),
+        ({"amax": [1.0, 2.0]}, "amax"),
+        ({"vmax": math.inf}, "vmax"),
+        ({"lower": math.nan}, "lower"),
+        ({"vmax": 1.0, "rtol": -1.0}, "rtol"),
+        ({"vmax": 1.0, "rtol": 0.5}, "rtol"),
+    ],
+)
+def test_limits_must_be_positive_and_finite(kwargs: dict[str, object], argument: str) -> None:
+    fast = ck.sampled_cycloidal([0.0] * 4, [1.0] * 4, 0.1)
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        ck.check_limits(fast, **kwargs)  # type: ignore[arg-type]
+    assert str(info.value).startswith(argument)

@@ -164,3 +164,33 @@ def test_bad_input(kwargs: dict[str, object], argument: str, error: type) -> Non
     with pytest.raises(error) as info:
         ck.cycloidal(**args)  # type: ignore[arg-type]
     assert str(info.value).startswith(argument)
+
+
+def test_trajectories_own_their_data() -> None:
+    t = np.linspace(0.0, 1.0, 5)
+    traj = ck.cycloidal(np.zeros(2), np.ones(2), 1.0, t)
+    t[:] = 7.0  # the caller reuses its buffer
+    assert traj.t.tolist() == [0.0, 0.25, 0.5, 0.75, 1.0] and not np.shares_memory(traj.t, t)
+    q = np.zeros((5, 2))
+    built = ck.Trajectory(np.arange(5.0), q, q, q)
+    q[:] = 1.0
+    assert built.q.max() == 0.0 and built.dq.max() == 0.0
+    for name in ("t", "q", "dq", "ddq"):
+        assert not getattr(built, name).flags.writeable
+    assert built.joint_names == ("joint1", "joint2") and built.units == ("rad", "rad")
+    assert built.unit(1, 2) == "rad/s^2" and built.duration == 4.0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error"),
+    [
+        ({"t0": "0"}, ck.InvalidArgumentError),
+        ({"t0": math.nan}, ck.NonFiniteError),
+        ({"t0": math.inf}, ck.NonFiniteError),
+        ({"round_up": "yes"}, ck.InvalidArgumentError),
+    ],
+)
+def test_controller_clock_refuses_bad_starts(kwargs: dict[str, object], error: type) -> None:
+    with pytest.raises(error) as info:
+        ck.controller_clock(1.0, **kwargs)  # type: ignore[arg-type]
+    assert str(info.value).startswith(next(iter(kwargs)))

@@ -99,6 +99,10 @@ def joint_velocity(
     normal = np.swapaxes(jac, -1, -2) @ weighted  # J^T W J
     normal = normal + (lam * lam) * np.eye(arm.n)
     rhs = np.swapaxes(weighted, -1, -2) @ np.broadcast_to(velocity, (*batch, 6))[..., None]
+    if lam == 0.0 and normal.size and not (np.linalg.cond(normal) < 1e12).all():
+        raise InvalidArgumentError(
+            "damping", "a damping > 0 at a singular configuration (J^T W J is singular)", "0.0"
+        )
     try:
         rates = np.linalg.solve(normal, rhs)[..., 0]
     except np.linalg.LinAlgError:

@@ -172,7 +172,10 @@ class _Builder:
                 duration = float(min_duration(self.current, goal, self.vmax, self.amax))
         if not duration < MAX_CLOCK_SAMPLES * self.period:
             raise InvalidArgumentError(
-                "vmax", f"limits that allow a move within {MAX_CLOCK_SAMPLES} periods", "slower"
+                "waypoints",
+                f"a cycle of at most {MAX_CLOCK_SAMPLES} periods of {self.period!r} s "
+                "(check vmax, amax and period)",
+                f"a segment of {duration!r} s",
             )
         ticks = max(1, math.ceil(duration / self.period - 1e-9))
         self._grow(ticks)

@@ -1,0 +1,193 @@
+"""Straight tool lines: on the line at every sample, within the limits, refused where they leave."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+import cukekin as ck
+
+from .conftest import constrained_q
+
+PERIOD = 0.01
+
+
+def _ur5() -> ck.Arm:
+    """A UR5 from its published D-H table (a generic 6-joint arm)."""
+    rows = [
+        (0.0, math.pi / 2, 0.089159),
+        (-0.425, 0.0, 0.0),
+        (-0.39225, 0.0, 0.0),
+        (0.0, math.pi / 2, 0.10915),
+        (0.0, -math.pi / 2, 0.09465),
+        (0.0, 0.0, 0.0823),
+    ]
+    links = tuple(
+        ck.DHLink(a=a, alpha=alpha, d=d, name=f"ur{i + 1}", velocity=1.0, acceleration=2.0)
+        for i, (a, alpha, d) in enumerate(rows)
+    )
+    return ck.Arm(ck.DHTable(links), name="ur5")
+
+
+def _on_segment(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of each point from the segment a-b [m]."""
+    ab = b - a
+    s = np.clip((points - a) @ ab / (ab @ ab), 0.0, 1.0)
+    return np.asarray(np.linalg.norm(points - (a + s[:, None] * ab), axis=-1))
+
+
+def _line_points(arm: ck.CucumberArm, a: np.ndarray, b: np.ndarray, pitch: float) -> bool:
+    """Whether the whole segment is reachable (dense check)."""
+    s = np.linspace(0.0, 1.0, 401)[:, None]
+    return bool(arm.reachable(a + s * (b - a), pitch=pitch).all())
+
+
+@settings(max_examples=25)
+@given(
+    constrained_q(),
+    st.floats(-math.pi, math.pi),
+    st.floats(-1.0, 1.0),
+    st.floats(0.01, 0.12),
+)
+def test_random_segments_stay_on_the_line_within_the_limits(
+    q_start: np.ndarray, heading: float, climb: float, length: float
+) -> None:
+    arm = ck.CucumberArm()
+    p0 = arm.tool_position(q_start)
+    direction = np.array([math.cos(heading), math.sin(heading), climb])
+    goal = p0 + length * direction / np.linalg.norm(direction)
+    assume(_line_points(arm, p0, goal, 0.0))
+    solved = arm.ik(np.linspace(p0, goal, 401), q_near=q_start)
+    # the start's own branch must carry through (no jump in the dense solution)
+    assume(np.abs(np.diff(solved.q, axis=0)).max() < 0.05)
+    assume(np.abs(np.sin(solved.q[:, 2])).min() > 0.05)  # away from the stretched elbow
+    move = ck.line_move(arm, q_start, goal)
+    assert move.positions is not None
+    deviation = np.linalg.norm(arm.tool_position(move.q) - move.positions, axis=-1)
+    assert deviation.max() <= 1e-9
+    assert _on_segment(move.positions, p0, goal).max() <= 1e-12
+    np.testing.assert_array_equal(move.q[0], q_start)
+    np.testing.assert_array_equal(move.positions[-1], goal)
+    np.testing.assert_array_equal(move.dq[[0, -1]], 0.0)
+    np.testing.assert_array_equal(move.ddq[[0, -1]], 0.0)
+    check = ck.check_limits(move, arm)
+    assert check.ok
+    # branch continuity: no joint moves faster between samples than its limit allows
+    assert (np.abs(np.diff(move.q, axis=0)) <= 0.5 * PERIOD * (1 + 1e-6)).all()
+    # the shortest duration: a binding limit is (nearly) met, one period less is refused
+    worst = max(check.velocity_ratio.max(), math.sqrt(check.acceleration_ratio.max()))
+    assert worst >= 1.0 - 2.0 * PERIOD / move.duration - 1e-6
+    if move.duration > 2 * PERIOD:
+        shorter = move.duration - 2 * PERIOD
+        with pytest.raises(ck.InvalidArgumentError, match=r"^duration"):
+            ck.line_move(arm, q_start, goal, duration=shorter)
+
+
+def test_rates_are_the_derivatives_of_the_samples(arm: ck.CucumberArm) -> None:
+    q_start = np.array(arm.ik([0.55, 0.25, 0.60]).q)
+    period = 1e-4
+    move = ck.line_move(arm, q_start, [0.65, 0.15, 0.68], duration=4.0, period=period)
+    dq = np.gradient(move.q, move.t, axis=0)
+    ddq = np.gradient(move.dq, move.t, axis=0)
+    scale_v, scale_a = np.abs(move.dq).max(), np.abs(move.ddq).max()
+    assert np.abs(dq - move.dq)[1:-1].max() <= 1e-6 * scale_v
+    assert np.abs(ddq - move.ddq)[1:-1].max() <= 1e-5 * scale_a
+    # pitch held: theta2 + theta3 + theta4 stays 0
+    assert np.abs(move.q[:, 1:].sum(axis=1)).max() <= 1e-12
+
+
+def test_on_the_clock_names_and_marks(arm: ck.CucumberArm) -> None:
+    q_start = np.array(arm.ik([0.6, 0.2, 0.67]).q)
+    move = ck.line_move(arm, q_start, [0.7, 0.2, 0.67], duration=2.234)
+    assert move.duration == pytest.approx(2.24) and move.n_samples == 225
+    np.testing.assert_allclose(np.diff(move.t), PERIOD, atol=1e-12)
+    assert move.joint_names == arm.joint_names and move.units == ("rad",) * 4
+    assert move.waypoint_times is not None
+    assert move.waypoint_times.tolist() == [0.0, move.t[-1]]
+
+
+def test_leaving_the_workspace_is_refused_at_the_first_bad_sample(arm: ck.CucumberArm) -> None:
+    q_start = np.array(arm.ik([0.6, 0.2, 0.67]).q)
+    goal = np.array([1.0, 0.2, 0.67])  # past full stretch
+    with pytest.raises(ck.UnreachableTarget) as info:
+        ck.line_move(arm, q_start, goal, duration=2.0)
+    error = vars(info.value)
+    t = np.arange(201) * PERIOD
+    s = ck.cycloidal([0.0], [1.0], 2.0, t).q[:, 0]
+    points = arm.tool_position(q_start) + s[:, None] * (goal - arm.tool_position(q_start))
+    expected = int(np.argmax(~arm.reachable(points)))
+    assert error["sample"] == expected and error["time"] == pytest.approx(expected * PERIOD)
+    assert "annulus" in info.value.reason and f"sample {expected}" in str(info.value)
+    # without a duration: the crossing point along the segment, bisected
+    with pytest.raises(ck.UnreachableTarget) as info:
+        ck.line_move(arm, q_start, goal)
+    fraction = vars(info.value)["fraction"]
+    assert vars(info.value)["sample"] is None
+    p0 = arm.tool_position(q_start)
+    assert arm.reachable(p0 + (fraction - 1e-9) * (goal - p0))
+    assert not arm.reachable(p0 + fraction * (goal - p0))
+
+
+def test_a_joint_limit_on_the_way_is_refused(arm: ck.CucumberArm) -> None:
+    q_start = np.array(arm.ik([0.6, 0.2, 0.67]).q)
+    with pytest.raises(ck.UnreachableTarget) as info:
+        ck.line_move(arm, q_start, [0.0, -0.6, 0.67], duration=5.0)
+    assert info.value.joint == "shoulder" and vars(info.value)["sample"] > 0
+
+
+def test_any_arm_numerical_ik() -> None:
+    ur5 = _ur5()
+    q_start = np.array([0.3, -1.2, 1.4, -1.6, -1.5, 0.2])
+    p0 = ur5.fk(q_start)[:3, 3]
+    move = ck.line_move(ur5, q_start, p0 + np.array([0.05, -0.03, 0.04]))
+    assert move.positions is not None
+    tool = ur5.fk(move.q)
+    assert np.linalg.norm(tool[:, :3, 3] - move.positions, axis=-1).max() <= 1e-9
+    # six joints: the tool orientation is held
+    np.testing.assert_allclose(
+        tool[:, :3, :3], np.broadcast_to(tool[0, :3, :3], tool[:, :3, :3].shape), atol=1e-9
+    )
+    assert ck.check_limits(move, ur5).ok
+    assert move.joint_names == ur5.joint_names
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "argument", "error"),
+    [
+        ({"goal": [0.7, 0.2]}, "goal", ck.ShapeError),
+        ({"goal": [0.7, math.nan, 0.67]}, "goal", ck.NonFiniteError),
+        ({"q_start": [0.0, 1.0]}, "q_start", ck.ShapeError),
+        ({"duration": 0.0}, "duration", ck.InvalidArgumentError),
+        ({"duration": 0.1}, "duration", ck.InvalidArgumentError),
+        ({"vmax": -1.0}, "vmax", ck.InvalidArgumentError),
+        ({"vmax": 1e-320}, "vmax", ck.InvalidArgumentError),
+        ({"amax": math.inf}, "amax", ck.NonFiniteError),
+        ({"amax": [1.0, 1.0]}, "amax", ck.InvalidArgumentError),
+        ({"period": 0.0}, "period", ck.InvalidArgumentError),
+        ({"pitch": 0.3}, "pitch", ck.InvalidArgumentError),
+        ({"pitch": "0"}, "pitch", ck.InvalidArgumentError),
+        ({"arm": "cucumber"}, "arm", ck.InvalidArgumentError),
+    ],
+)
+def test_errors_name_the_argument(kwargs: dict[str, object], argument: str, error: type) -> None:
+    arm = ck.CucumberArm()
+    args: dict[str, object] = {
+        "arm": arm,
+        "q_start": np.array(arm.ik([0.6, 0.2, 0.67]).q),
+        "goal": [0.7, 0.2, 0.67],
+    }
+    args.update(kwargs)
+    arm_arg, q_arg, goal_arg = args.pop("arm"), args.pop("q_start"), args.pop("goal")
+    with pytest.raises(error) as info:
+        ck.line_move(arm_arg, q_arg, goal_arg, **args)  # type: ignore[arg-type]
+    assert str(info.value).startswith(argument)
+
+
+def test_start_outside_the_limits(arm: ck.CucumberArm) -> None:
+    with pytest.raises(ck.JointLimitError) as info:
+        ck.line_move(arm, [0.0, -0.1, -0.5, 0.6], [0.7, 0.2, 0.67])
+    assert info.value.joint == "shoulder"
