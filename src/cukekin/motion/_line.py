@@ -92,7 +92,11 @@ def _cucumber_path(
         ``(q, q_s, q_ss, first_bad, why)``: ``first_bad`` the first sample the
         IK did not solve or that is singular, else None.
     """
-    solution = arm.ik(points, pitch=pitch, q_near=q_start)
+    # The default branch order is the fast path; it is q_start's branch when its first
+    # sample is q_start. Otherwise the nearest branch to q_start is asked for.
+    solution = arm.ik(points, pitch=pitch)
+    if not (solution.ok[0] and np.abs(solution.q[0] - q_start).max() <= 1e-9):
+        solution = arm.ik(points, pitch=pitch, q_near=q_start)
     bad = ~np.asarray(solution.ok)
     q = np.array(solution.q)
     _, l2, l3, _ = arm.lengths
