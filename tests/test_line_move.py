@@ -132,6 +132,38 @@ def test_leaving_the_workspace_is_refused_at_the_first_bad_sample(arm: ck.Cucumb
     assert not arm.reachable(p0 + fraction * (goal - p0))
 
 
+@settings(max_examples=25)
+@given(constrained_q(), st.floats(-math.pi, math.pi), st.floats(-0.5, 0.5), st.floats(1.0, 6.0))
+def test_lines_out_of_the_workspace_are_refused_at_the_right_sample(
+    q_start: np.ndarray, heading: float, climb: float, duration: float
+) -> None:
+    arm = ck.CucumberArm()
+    p0 = arm.tool_position(q_start)
+    direction = np.array([math.cos(heading), math.sin(heading), climb])
+    goal = p0 + 2.0 * direction / np.linalg.norm(direction)  # 2 m: always leaves
+    ticks = math.ceil(duration / PERIOD - 1e-9)
+    t = np.arange(ticks + 1) * PERIOD
+    s = ck.cycloidal([0.0], [1.0], ticks * PERIOD, t).q[:, 0]
+    points = p0 + s[:, None] * (goal - p0)
+    solved = arm.ik(points, q_near=q_start)
+    expected = int(np.argmax(~solved.ok))
+    # the dense solution up to there stays on the start's branch, away from singularities
+    assume(expected > 1 and np.abs(np.diff(solved.q[:expected], axis=0)).max() < 0.2)
+    assume(np.abs(np.sin(solved.q[:expected, 2])).min() > 1e-6)
+    assume(np.hypot(*points[:expected, :2].T).min() > 1e-6)
+    with pytest.raises(ck.UnreachableTarget) as info:
+        ck.line_move(arm, q_start, goal, duration=duration)
+    assert vars(info.value)["sample"] == expected
+    np.testing.assert_array_equal(info.value.target, points[expected])
+
+
+def test_a_zero_length_line_is_a_standstill(arm: ck.CucumberArm) -> None:
+    q_start = np.array(arm.ik([0.6, 0.2, 0.67]).q)
+    move = ck.line_move(arm, q_start, arm.tool_position(q_start))
+    np.testing.assert_array_equal(move.q, np.broadcast_to(q_start, move.q.shape))
+    np.testing.assert_array_equal(move.dq, 0.0)
+
+
 def test_a_joint_limit_on_the_way_is_refused(arm: ck.CucumberArm) -> None:
     q_start = np.array(arm.ik([0.6, 0.2, 0.67]).q)
     with pytest.raises(ck.UnreachableTarget) as info:

@@ -299,6 +299,19 @@ def line_move(
         )
     p0 = np.array(arm.fk(start)[:3, 3])
     delta = end - p0
+    if not np.any(delta):  # a standstill: held exactly where the arm is
+        t, total = controller_clock(period if duration is None else duration, period)
+        still = np.broadcast_to(start, (t.size, arm.n))
+        zero = np.zeros_like(still)
+        return Trajectory(
+            t,
+            still,
+            zero,
+            zero,
+            joint_names=arm.joint_names,
+            positions=np.broadcast_to(p0, (t.size, 3)),
+            waypoint_times=np.array([0.0, total]),
+        )
     if duration is None:
         duration = _shortest(arm, start, p0, end, delta, pitch, v_lim, a_lim, period)
     return _sampled(arm, start, p0, end, delta, pitch, duration, v_lim, a_lim, period, True)
@@ -316,8 +329,6 @@ def _shortest(
     period: float,
 ) -> float:
     """The shortest duration within the limits, estimated on a tau grid (whole periods)."""
-    if not np.any(delta):
-        return period
     tau = np.linspace(0.0, 1.0, _NOMINAL_SAMPLES)
     law = _law(p0, end, 1.0, tau)
     points = law.q[:, 1:]
