@@ -1,0 +1,155 @@
+"""The joints of a straight tool line: IK of its samples and the path's derivatives.
+
+For samples ``points`` at path parameters ``s`` of the segment ``p0 + delta s``,
+each function returns ``(q, q_s, q_ss, first_bad, why)``: the joints, their
+first and second derivatives with respect to ``s`` (which depend on the
+geometry only, not on the time law), and the first sample that could not be
+solved (or None) with the reason.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._typing import FloatArray
+from ..cucumber import CucumberArm
+from ..ik import numeric_ik
+from ..model import Arm
+
+__all__ = ["branch_jump", "path"]
+
+
+def _cucumber_path(
+    arm: CucumberArm, points: FloatArray, delta: FloatArray, q_start: FloatArray, pitch: float
+) -> tuple[FloatArray, FloatArray, FloatArray, int | None, str]:
+    """Batch IK of the samples and the path derivatives in closed form.
+
+    With the pitch fixed, the waist follows ``atan2(y, x)`` and the shoulder
+    and elbow solve the planar two-link problem of the wrist point
+    ``(r - l4 cos pitch, z - l1 - l4 sin pitch)``; the wrist is
+    ``pitch - theta2 - theta3``. Differentiating these along the line gives
+    ``q_s`` and ``q_ss`` without a Jacobian solve.
+
+    Returns:
+        ``(q, q_s, q_ss, first_bad, why)``: ``first_bad`` the first sample the
+        IK did not solve or that is singular, else None.
+    """
+    # The default branch order is the fast path; it is q_start's branch when its first
+    # sample is q_start. Otherwise the nearest branch to q_start is asked for.
+    solution = arm.ik(points, pitch=pitch)
+    if not (solution.ok[0] and np.abs(solution.q[0] - q_start).max() <= 1e-9):
+        solution = arm.ik(points, pitch=pitch, q_near=q_start)
+    bad = ~np.asarray(solution.ok)
+    q = np.array(solution.q)
+    _, l2, l3, _ = arm.lengths
+    x, y = points[:, 0], points[:, 1]
+    dx, dy, dz = (float(v) for v in delta)
+    t1, t2, t3 = q[:, 0], q[:, 1], q[:, 2]
+    c1, s1 = np.cos(t1), np.sin(t1)
+    r = x * c1 + y * s1  # signed: the back branch has r < 0
+    s3 = np.sin(t3)
+    singular = ~bad & ((np.abs(r) < 1e-9) | (np.abs(s3) < 1e-9))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rho2 = x * x + y * y
+        n = x * dy - y * dx
+        t1_s = n / rho2
+        t1_ss = -2.0 * n * (x * dx + y * dy) / (rho2 * rho2)
+        r_s = (x * dx + y * dy) / r
+        r_ss = (dx * dx + dy * dy - r_s * r_s) / r
+        c2, s2 = np.cos(t2), np.sin(t2)
+        c23, s23 = np.cos(t2 + t3), np.sin(t2 + t3)
+        det = l2 * l3 * s3
+        # [u_s, w_s] = P [t2_s, t3_s], P = [[-l2 s2 - l3 s23, -l3 s23], [l2 c2 + l3 c23, l3 c23]]
+        p11, p12 = -l2 * s2 - l3 * s23, -l3 * s23
+        p21, p22 = l2 * c2 + l3 * c23, l3 * c23
+        t2_s = (p22 * r_s - p12 * dz) / det
+        t3_s = (-p21 * r_s + p11 * dz) / det
+        t23_s = t2_s + t3_s
+        # Second derivative: P [t2_ss, t3_ss] = [u_ss, w_ss] - (the centripetal terms).
+        cu = -l2 * c2 * t2_s * t2_s - l3 * c23 * t23_s * t23_s
+        cw = -l2 * s2 * t2_s * t2_s - l3 * s23 * t23_s * t23_s
+        bu, bw = r_ss - cu, -cw
+        t2_ss = (p22 * bu - p12 * bw) / det
+        t3_ss = (-p21 * bu + p11 * bw) / det
+    q_s = np.stack([t1_s, t2_s, t3_s, -t23_s], axis=-1)
+    q_ss = np.stack([t1_ss, t2_ss, t3_ss, -(t2_ss + t3_ss)], axis=-1)
+    first: int | None = None
+    why = ""
+    failed = bad | singular | ~np.isfinite(q_s).all(axis=-1) | ~np.isfinite(q_ss).all(axis=-1)
+    if failed.any():
+        first = int(np.argmax(failed))
+        if bad[first]:
+            why = "ik"
+        else:
+            why = (
+                "the arm is singular there (on the base axis or stretched out): "
+                "the joint speeds along the line are unbounded"
+            )
+    return q, q_s, q_ss, first, why
+
+
+def _numeric_samples(
+    arm: Arm, points: FloatArray, rotation: FloatArray | None, q_start: FloatArray
+) -> tuple[FloatArray, int | None]:
+    """IK of every sample for any arm: numerical, each seeded by the one before.
+
+    The one place to switch to a batched ``Arm.ik`` once it exists.
+
+    Returns:
+        ``(q, first_bad)``: ``first_bad`` the first sample that did not
+        converge, else None.
+    """
+    q = np.empty((points.shape[0], arm.n))
+    previous = q_start
+    for k, point in enumerate(points):
+        if rotation is None:
+            target: FloatArray = point
+        else:
+            target = np.eye(4)
+            target[:3, :3], target[:3, 3] = rotation, point
+        result = numeric_ik(arm.model, target, arm.tool_frame_id, q0=previous, restarts=0)
+        if not result.converged:
+            return q, k
+        q[k] = previous = np.array(result.q)
+    return q, None
+
+
+def _generic_path(
+    arm: Arm, points: FloatArray, s: FloatArray, q_start: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, int | None, str]:
+    """Numerical IK of the samples; path derivatives by differences in ``s``.
+
+    An arm of six or more joints holds the tool's orientation at q_start's;
+    a smaller one controls the tool position only.
+    """
+    rotation = np.array(arm.fk(q_start)[:3, :3]) if arm.n >= 6 else None
+    q, first = _numeric_samples(arm, points, rotation, q_start)
+    if first is not None or q.shape[0] < 3:
+        zero = np.zeros_like(q)
+        return q, zero, zero, first, "the numerical IK did not converge there"
+    q_s = np.gradient(q, s, axis=0, edge_order=2)
+    q_ss = np.gradient(q_s, s, axis=0, edge_order=2)
+    return q, q_s, q_ss, None, ""
+
+
+def path(
+    arm: Arm,
+    points: FloatArray,
+    delta: FloatArray,
+    s: FloatArray,
+    q_start: FloatArray,
+    pitch: float,
+) -> tuple[FloatArray, FloatArray, FloatArray, int | None, str]:
+    if isinstance(arm, CucumberArm):
+        return _cucumber_path(arm, points, delta, q_start, pitch)
+    return _generic_path(arm, points, s, q_start)
+
+
+def branch_jump(q: FloatArray, q_s: FloatArray, s: FloatArray) -> int | None:
+    """First sample where q leaves the branch it started on (a jump the path cannot make)."""
+    if q.shape[0] < 2:
+        return None
+    step = np.diff(q, axis=0)
+    predicted = 0.5 * (q_s[1:] + q_s[:-1]) * np.diff(s)[:, None]
+    jump = np.abs(step - predicted).max(axis=-1) > 1e-3 + 0.5 * np.abs(predicted).max(axis=-1)
+    return int(np.argmax(jump)) + 1 if jump.any() else None
