@@ -38,7 +38,7 @@ def _stop_at_every_point(waypoints: np.ndarray, vmax: float, amax: float) -> flo
 
 
 class LineMove:
-    """A 0.1 m line of the cucumber arm; ``samples`` on the 10 ms clock."""
+    """A 0.11 m line of the cucumber arm; ``samples`` on the 10 ms clock."""
 
     params = [10, 1000]
     param_names = ["samples"]

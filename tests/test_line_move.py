@@ -185,6 +185,15 @@ def test_any_arm_numerical_ik() -> None:
     )
     assert ck.check_limits(move, ur5).ok
     assert move.joint_names == ur5.joint_names
+    # out of its reach (about 1 m): refused at the first sample the numerical IK cannot solve
+    far = p0 + np.array([2.0, 0.0, 0.0])
+    with pytest.raises(ck.UnreachableTarget, match="numerical IK") as info:
+        ck.line_move(ur5, q_start, far, duration=3.0)
+    sample = vars(info.value)["sample"]
+    assert 0 < sample < 300
+    assert np.linalg.norm(np.array(info.value.target) - p0) > 0.2
+    with pytest.raises(ck.InvalidArgumentError, match=r"^pitch"):
+        ck.line_move(ur5, q_start, far, pitch=0.1)
 
 
 @pytest.mark.parametrize(
