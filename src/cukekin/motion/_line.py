@@ -1,0 +1,315 @@
+"""Straight tool lines: the cycloid's time law along a segment, every sample solved by IK.
+
+The tool point follows ``p(t) = p0 + (goal - p0) s(tau)`` with the paper's
+cycloidal ``s`` (its Eq. (14)), so the line starts and stops at rest without a
+jerk, as the joint moves do. Each sample's joints come from the IK: the batch
+closed form for the cucumber arm (wrist pitch held), a warm-started numerical
+IK sample by sample for any other arm. The joint velocities and accelerations
+follow from the path's derivatives ``q_s = dq/ds`` and ``q_ss = d2q/ds2`` by
+the chain rule::
+
+    dq = q_s ds/dt,     ddq = q_ss (ds/dt)^2 + q_s d2s/dt2
+
+``q_s`` and ``q_ss`` depend on the geometry only, so velocities scale with
+1/T and accelerations with 1/T^2: the shortest duration within the limits is
+found on a coarse grid and confirmed on the controller's samples.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .._errors import InvalidArgumentError, UnreachableTarget
+from .._typing import ArrayLike, FloatArray
+from .._validate import as_float, as_float_array, describe
+from ..cucumber import CucumberArm
+from ..model import Arm
+from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, controller_clock
+from ._cycloid import cycloidal
+from ._line_path import branch_jump, path
+from ._trajectory import Trajectory
+
+__all__ = ["line_move", "rate_limits"]
+
+_NOMINAL_SAMPLES = 129  # tau grid on which the shortest duration is estimated
+_PITCH_TOLERANCE = 1e-9  # [rad] q_start's pitch must equal the line's
+
+
+def rate_limits(arm: Arm, vmax: Any, amax: Any) -> tuple[FloatArray, FloatArray]:
+    """Velocity and acceleration limits per joint: given ones, else the arm's.
+
+    Args:
+        arm: The arm (its ``velocity_limit``, ``acceleration_limit``).
+        vmax: Velocity limits [rad/s] > 0, a scalar or ``(n,)``, or None.
+        amax: Acceleration limits [rad/s^2] > 0, a scalar or ``(n,)``, or None.
+
+    Returns:
+        ``(vmax, amax)``, each of shape ``(n,)``.
+
+    Raises:
+        InvalidArgumentError: a limit that is not > 0 and finite (or too small
+            for a finite duration), or of the wrong shape.
+    """
+    out = []
+    for name, value, default in (
+        ("vmax", vmax, arm.velocity_limit),
+        ("amax", amax, arm.acceleration_limit),
+    ):
+        array = as_float_array(default if value is None else value, name)
+        if array.ndim > 1 or (array.ndim == 1 and array.shape[0] != arm.n):
+            raise InvalidArgumentError(
+                name, f"a scalar or shape ({arm.n},)", f"shape {array.shape}"
+            )
+        # Below ~1e-300 a duration of a radian overflows: a unit mistake, refused here.
+        if not (array >= 1e-300).all():
+            raise InvalidArgumentError(name, "limits > 1e-300 and finite", repr(array.tolist()))
+        out.append(np.broadcast_to(array, (arm.n,)).copy())
+    return out[0], out[1]
+
+
+def _refuse(error: Exception, sample: int | None, time: float | None, fraction: float) -> Exception:
+    """Attach where on the segment a refusal happened (``sample``, ``time``, ``fraction``)."""
+    for name, value in (("sample", sample), ("time", time), ("fraction", fraction)):
+        setattr(error, name, value)
+    return error
+
+
+def _law(p0: FloatArray, goal: FloatArray, duration: float, t: FloatArray) -> Trajectory:
+    """The cycloid's s, ds/dt, d2s/dt2 (column 0) and the tool points (columns 1-3)."""
+    return cycloidal(np.concatenate([[0.0], p0]), np.concatenate([[1.0], goal]), duration, t)
+
+
+def _rates(law: Trajectory, q_s: FloatArray, q_ss: FloatArray) -> tuple[FloatArray, FloatArray]:
+    s_t, s_tt = law.dq[:, :1], law.ddq[:, :1]
+    return q_s * s_t, q_ss * s_t * s_t + q_s * s_tt
+
+
+def line_move(
+    arm: Arm,
+    q_start: ArrayLike,
+    goal: ArrayLike,
+    *,
+    duration: float | None = None,
+    vmax: ArrayLike | None = None,
+    amax: ArrayLike | None = None,
+    period: float = CAN_PERIOD,
+    pitch: float = 0.0,
+) -> Trajectory:
+    """Move the tool point on the straight segment from ``FK(q_start)`` to ``goal``.
+
+    Along the segment the tool follows the cycloid's rest-to-rest time law,
+    sampled on the controller clock; every sample is solved by the IK
+    (branch-continuous with ``q_start``), so the tool is on the line at every
+    sample to the IK's accuracy. The cucumber arm holds the wrist pitch; an
+    arm of six or more joints holds the tool orientation of ``q_start``; a
+    smaller arm controls the position only.
+
+    Args:
+        arm: The arm; a :class:`cukekin.CucumberArm` uses its batch closed
+            form, any other :class:`cukekin.Arm` a warm-started numerical IK.
+        q_start: Start configuration [rad], shape ``(n,)``, inside the limits.
+        goal: End of the segment, tool position in the base frame [m], ``(3,)``.
+        duration: Duration [s] > 0, rounded up to whole periods; None for the
+            shortest within ``vmax`` and ``amax``.
+        vmax: Joint velocity limits [rad/s], a scalar or ``(n,)``; None for
+            the arm's ``velocity_limit``.
+        amax: Joint acceleration limits [rad/s^2]; None for the arm's
+            ``acceleration_limit``.
+        period: Clock period [s] (10 ms, the CAN period, by default).
+        pitch: The cucumber arm's theta2 + theta3 + theta4 along the line
+            [rad]; it must be q_start's (0 for any other arm).
+
+    Returns:
+        A :class:`Trajectory` with ``positions`` (the tool points on the
+        segment [m]), the arm's joint names and ``waypoint_times`` ``[0, T]``.
+
+    Raises:
+        UnreachableTarget: a sample leaves the workspace or every solution
+            there leaves a joint limit, the line passes a singularity, or the
+            IK branch of ``q_start`` ends; the error's ``sample`` (clock index,
+            or None when no duration was given), ``time`` [s] and ``fraction``
+            (of the segment, 0..1) say where.
+        JointLimitError: ``q_start`` is outside the limits.
+        InvalidArgumentError: a ``duration`` too short for the limits (the
+            message gives the shortest), bad limits, period, pitch.
+    """
+    if not isinstance(arm, Arm):
+        raise InvalidArgumentError("arm", "an Arm", describe(arm))
+    start = arm.require_within_limits(q_start, "q_start")
+    if start.shape != (arm.n,):
+        raise InvalidArgumentError("q_start", f"shape ({arm.n},)", f"shape {start.shape}")
+    end = as_float_array(goal, "goal", last=3)
+    if end.shape != (3,):
+        raise InvalidArgumentError("goal", "a position of shape (3,) [m]", f"shape {end.shape}")
+    period = as_float(period, "period", positive=True)
+    pitch = as_float(pitch, "pitch")
+    if duration is not None:
+        duration = as_float(duration, "duration", positive=True)
+    v_lim, a_lim = rate_limits(arm, vmax, amax)
+    if isinstance(arm, CucumberArm):
+        own = float(start[1] + start[2] + start[3])
+        if abs(own - pitch) > _PITCH_TOLERANCE:
+            raise InvalidArgumentError(
+                "pitch",
+                f"q_start's pitch theta2 + theta3 + theta4 = {own!r} rad (a line holds it)",
+                repr(pitch),
+            )
+    elif pitch != 0.0:
+        raise InvalidArgumentError(
+            "pitch", "0.0 for an arm other than the cucumber arm", repr(pitch)
+        )
+    p0 = np.array(arm.fk(start)[:3, 3])
+    delta = end - p0
+    if not np.any(delta):  # a standstill: held exactly where the arm is
+        t, total = controller_clock(period if duration is None else duration, period)
+        still = np.broadcast_to(start, (t.size, arm.n))
+        zero = np.zeros_like(still)
+        return Trajectory(
+            t,
+            still,
+            zero,
+            zero,
+            joint_names=arm.joint_names,
+            positions=np.broadcast_to(p0, (t.size, 3)),
+            waypoint_times=np.array([0.0, total]),
+        )
+    if duration is None:
+        duration = _shortest(arm, start, p0, end, delta, pitch, v_lim, a_lim, period)
+    return _sampled(arm, start, p0, end, delta, pitch, duration, v_lim, a_lim, period, True)
+
+
+def _shortest(
+    arm: Arm,
+    start: FloatArray,
+    p0: FloatArray,
+    end: FloatArray,
+    delta: FloatArray,
+    pitch: float,
+    v_lim: FloatArray,
+    a_lim: FloatArray,
+    period: float,
+) -> float:
+    """The shortest duration within the limits, estimated on a tau grid (whole periods)."""
+    tau = np.linspace(0.0, 1.0, _NOMINAL_SAMPLES)
+    law = _law(p0, end, 1.0, tau)
+    points = law.q[:, 1:]
+    q, q_s, q_ss, first, why = path(arm, points, delta, law.q[:, 0], start, pitch)
+    if first is None:
+        first = branch_jump(q, q_s, law.q[:, 0])
+        why = "the IK branch of q_start ends there (a joint would jump)"
+    if first is not None:
+        fraction = float(law.q[first, 0])
+        if why == "ik" and first > 0 and isinstance(arm, CucumberArm):
+            fraction, point = _boundary(arm, p0, delta, float(law.q[first - 1, 0]), fraction, pitch)
+            points = points.copy()
+            points[first] = point
+        _raise_at(arm, points, q, first, why, None, None, fraction, pitch)
+    dq, ddq = _rates(law, q_s, q_ss)  # at T = 1 s: dq scales as 1/T, ddq as 1/T^2
+    with np.errstate(over="ignore"):
+        needed = max(
+            float((np.abs(dq) / v_lim).max()), math.sqrt(float((np.abs(ddq) / a_lim).max()))
+        )
+    ticks = math.ceil(needed / period - 1e-9)
+    if not ticks < MAX_CLOCK_SAMPLES:
+        raise InvalidArgumentError(
+            "vmax", f"limits that allow a line within {MAX_CLOCK_SAMPLES} periods", f"{needed!r} s"
+        )
+    return max(1, ticks) * period
+
+
+def _sampled(
+    arm: Arm,
+    start: FloatArray,
+    p0: FloatArray,
+    end: FloatArray,
+    delta: FloatArray,
+    pitch: float,
+    duration: float,
+    v_lim: FloatArray,
+    a_lim: FloatArray,
+    period: float,
+    given: bool,
+) -> Trajectory:
+    """Sample the line on the clock; stretch (shortest) or refuse (given) past the limits."""
+    for _ in range(8):
+        t, total = controller_clock(duration, period)
+        law = _law(p0, end, total, t)
+        points, s = law.q[:, 1:], law.q[:, 0]
+        q, q_s, q_ss, first, why = path(arm, points, delta, s, start, pitch)
+        if first is None:
+            first = branch_jump(q, q_s, s)
+            why = "the IK branch of q_start ends there (a joint would jump)"
+        if first is not None:
+            _raise_at(arm, points, q, first, why, first, float(t[first]), float(s[first]), pitch)
+        dq, ddq = _rates(law, q_s, q_ss)
+        q[0] = start  # exactly where the arm is
+        ratio = max(
+            float((np.abs(dq) / v_lim).max()), math.sqrt(float((np.abs(ddq) / a_lim).max()))
+        )
+        if ratio <= 1.0 + 1e-9:
+            return Trajectory(
+                t,
+                q,
+                dq,
+                ddq,
+                joint_names=arm.joint_names,
+                positions=points,
+                waypoint_times=np.array([0.0, total]),
+            )
+        if given:
+            raise InvalidArgumentError(
+                "duration",
+                f"at least {math.ceil(total * ratio / period - 1e-9) * period!r} s "
+                "to keep every joint within vmax and amax",
+                repr(duration),
+            )
+        duration = math.ceil(total * ratio * (1.0 + 1e-9) / period) * period
+    raise InvalidArgumentError("vmax", "limits a line can be timed for", "no duration found")
+
+
+def _boundary(
+    arm: CucumberArm, p0: FloatArray, delta: FloatArray, good: float, bad: float, pitch: float
+) -> tuple[float, FloatArray]:
+    """Bisect ``[good, bad]`` (fractions of the segment) for the first unsolvable point."""
+    point = p0 + delta * bad
+    for _ in range(60):
+        middle = 0.5 * (good + bad)
+        if not good < middle < bad:
+            break
+        trial = p0 + delta * middle
+        if arm.ik(trial, pitch=pitch).all_ok:
+            good = middle
+        else:
+            bad, point = middle, trial
+    return bad, point
+
+
+def _raise_at(
+    arm: Arm,
+    points: FloatArray,
+    q: FloatArray,
+    first: int,
+    why: str,
+    sample: int | None,
+    time: float | None,
+    fraction: float,
+    pitch: float,
+) -> None:
+    where = f"{fraction:.6f} of the way along the line" + (
+        "" if sample is None else f", sample {sample} (t = {time!r} s)"
+    )
+    point = points[first]
+    if why == "ik" and isinstance(arm, CucumberArm):
+        near = q[first - 1] if first > 0 and np.isfinite(q[first - 1]).all() else None
+        try:
+            arm.ik(point, pitch=pitch, q_near=near, strict=True)
+        except UnreachableTarget as exc:
+            error = UnreachableTarget(
+                point.tolist(), f"{where}: {exc.reason}", exc.joint, exc.limit
+            )
+            raise _refuse(error, sample, time, fraction) from exc
+        why = "the IK did not solve it"
+    raise _refuse(UnreachableTarget(point.tolist(), f"{where}: {why}"), sample, time, fraction)
