@@ -21,9 +21,9 @@ def test_star_import() -> None:
     assert set(cukekin.__all__) <= set(namespace)
 
 
-def test_errors_share_one_root_that_is_a_value_error() -> None:
+def test_errors_share_one_root() -> None:
     for name in cukekin.__all__:
         obj = getattr(cukekin, name)
         if isinstance(obj, type) and issubclass(obj, Exception):
             assert issubclass(obj, cukekin.CukekinError), name
-    assert issubclass(cukekin.CukekinError, ValueError)
+    assert cukekin.CukekinError.__bases__ == (Exception,)  # which are ValueErrors: test_errors

@@ -2,46 +2,144 @@
 
 Policy:
 
-* Every error cukekin raises on purpose is a :class:`CukekinError`, which is a
-  :class:`ValueError`, so ``except ValueError`` keeps working for callers that
-  do not know this library.
+* Every error cukekin raises on purpose is a :class:`CukekinError`, a direct
+  subclass of :class:`Exception`: ``except CukekinError`` catches all of
+  them, and a bus failure or an unreachable target is never mistaken for a
+  bad value.
+* Only the bad-argument family is also a :class:`ValueError`:
+  :class:`InvalidArgumentError` and its subclasses :class:`ShapeError` and
+  :class:`NonFiniteError` (the caller passed a wrong value: ``except
+  ValueError`` keeps working for callers that do not know this library).
+  Outcomes and states of the world are not ValueErrors: a joint outside its
+  limits (:class:`JointLimitError`), a target no configuration reaches
+  (:class:`UnreachableTarget`), a numerical IK that did not converge
+  (:class:`IKNotConverged`), a missing frame or dependency, and the CAN
+  errors (:class:`FrameEncodeError`, :class:`JointsSilent`,
+  :class:`JointFault`, :class:`BusError`).
 * Each subclass carries its data as attributes (the argument, the joint, the
-  limits, the residual) and its message names the argument and what was
-  expected, or lists the valid choices.
+  limits, the residual, the streaming report) and its message names the
+  argument and what was expected, or lists the valid choices, or says how to
+  fix it.
+* Constructors never raise: data that cannot be coerced to the attribute's
+  type is stored as NaN (numbers), -1 (counts and codes), ``()`` (tuples) or
+  None (optional values), and the message shows what was given.
 * Exceptions of dependencies (Pinocchio's Boost.Python errors, numpy's
-  conversion errors, python-can's bus errors) are caught at the boundary where
-  cukekin calls them and re-raised as one of these, chained with ``from`` so the
-  original stays visible in a traceback.
+  conversion errors, ``OverflowError``, cantools' encode and decode errors,
+  python-can's bus errors) are caught at the boundary where cukekin calls
+  them and re-raised as one of these, chained with ``from`` so the original
+  stays visible in a traceback. Arguments are validated (``cukekin._validate``)
+  before they reach a dependency.
 * Batch entry points never raise for a bad row: that row gets a status code.
 """
 
 from __future__ import annotations
 
+import math
+import operator
 from collections.abc import Sequence
+from typing import Protocol
+
+import numpy as np
 
 __all__ = [
     "BusError",
     "CukekinError",
     "FrameEncodeError",
-    "JointFault",
-    "JointsSilent",
-    "MissingDependency",
     "FrameNotFound",
     "IKNotConverged",
     "InvalidArgumentError",
+    "JointFault",
     "JointLimitError",
+    "JointsSilent",
+    "MissingDependency",
     "NonFiniteError",
     "ShapeError",
+    "StreamReportLike",
     "UnreachableTarget",
 ]
 
 
-class CukekinError(ValueError):
+class StreamReportLike(Protocol):
+    """What the CAN errors need of a streaming report (``cukekin.canbus.StreamReport``)."""
+
+    @property
+    def frames_planned(self) -> int:
+        """Set-points to send."""
+
+    @property
+    def frames_sent(self) -> int:
+        """Set-points sent, each a complete frame of all joints."""
+
+    @property
+    def completed(self) -> bool:
+        """Whether every set-point was sent."""
+
+
+def _shown(value: object, spec: str = "") -> str:
+    """``format(value, spec)``, else a short repr: messages never fail."""
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 64:
+        return f"<int of {value.bit_length()} bits>"
+    try:
+        if spec and isinstance(value, (int, float, np.integer, np.floating)):
+            return format(value, spec)
+        text = repr(value)
+    except Exception:
+        text = f"<unprintable {type(value).__name__}>"
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def _text(value: object) -> str:
+    return value if isinstance(value, str) else _shown(value)
+
+
+def _real(value: object) -> float:
+    """``float(value)``, or NaN when it is not a real number."""
+    if isinstance(value, (bool, np.bool_, str, bytes)):
+        return math.nan
+    try:
+        return float(value)  # type: ignore[arg-type]
+    except Exception:
+        return math.nan
+
+
+def _count(value: object) -> int:
+    """``int(value)`` for an integer, else -1 (unknown)."""
+    if isinstance(value, (bool, np.bool_)):
+        return -1
+    try:
+        return operator.index(value)  # type: ignore[arg-type]
+    except Exception:
+        return -1
+
+
+def _reals(value: object, size: int | None = None) -> tuple[float, ...]:
+    """The numbers in ``value`` (at most 64), else ``()``."""
+    if isinstance(value, (str, bytes)):
+        return ()
+    try:
+        array = np.asarray(value, dtype=np.float64).reshape(-1)
+    except Exception:
+        return ()
+    if array.size > 64 or (size is not None and array.size != size):
+        return ()
+    return tuple(float(v) for v in array)
+
+
+def _names(value: object) -> tuple[str, ...]:
+    if isinstance(value, str):
+        return (value,)
+    try:
+        return tuple(_text(v) for v in value)  # type: ignore[attr-defined]
+    except Exception:
+        return ()
+
+
+class CukekinError(Exception):
     """Root of every error cukekin raises."""
 
 
-class InvalidArgumentError(CukekinError):
-    """An argument is not what the function expects.
+class InvalidArgumentError(CukekinError, ValueError):
+    """An argument is not what the function expects (also a :class:`ValueError`).
 
     Attributes:
         argument: Name of the offending argument.
@@ -50,10 +148,10 @@ class InvalidArgumentError(CukekinError):
     """
 
     def __init__(self, argument: str, expected: str, got: str) -> None:
-        self.argument = argument
-        self.expected = expected
-        self.got = got
-        super().__init__(f"{argument}: expected {expected}, got {got}")
+        self.argument = _text(argument)
+        self.expected = _text(expected)
+        self.got = _text(got)
+        super().__init__(f"{self.argument}: expected {self.expected}, got {self.got}")
 
 
 class ShapeError(InvalidArgumentError):
@@ -75,12 +173,13 @@ class JointLimitError(CukekinError):
     """
 
     def __init__(self, joint: str, value: float, lower: float, upper: float) -> None:
-        self.joint = joint
-        self.value = value
-        self.lower = lower
-        self.upper = upper
+        self.joint = _text(joint)
+        self.value = _real(value)
+        self.lower = _real(lower)
+        self.upper = _real(upper)
         super().__init__(
-            f"joint {joint!r}: {value!r} rad is outside its limits [{lower!r}, {upper!r}] rad"
+            f"joint {self.joint!r}: {_shown(value)} rad is outside its limits "
+            f"[{_shown(lower)}, {_shown(upper)}] rad"
         )
 
 
@@ -102,11 +201,13 @@ class UnreachableTarget(CukekinError):
         joint: str | None = None,
         limit: tuple[float, float] | None = None,
     ) -> None:
-        self.target = tuple(float(v) for v in target)
-        self.reason = reason
-        self.joint = joint
-        self.limit = limit
-        super().__init__(f"target {self.target} m is unreachable: {reason}")
+        self.target = _reals(target)
+        self.reason = _text(reason)
+        self.joint = None if joint is None else _text(joint)
+        pair = _reals(limit, size=2) if limit is not None else ()
+        self.limit = (pair[0], pair[1]) if pair else None
+        shown = self.target if self.target else _shown(target)
+        super().__init__(f"target {shown} m is unreachable: {self.reason}")
 
 
 class IKNotConverged(CukekinError):
@@ -119,11 +220,11 @@ class IKNotConverged(CukekinError):
     """
 
     def __init__(self, residual: float, iterations: int) -> None:
-        self.residual = residual
-        self.iterations = iterations
+        self.residual = _real(residual)
+        self.iterations = _count(iterations)
         super().__init__(
-            f"numerical IK did not converge: residual {residual:.3e} after "
-            f"{iterations} iterations; raise max_iterations or restarts, or "
+            f"numerical IK did not converge: residual {_shown(residual, '.3e')} after "
+            f"{_shown(iterations)} iterations; raise max_iterations or restarts, or "
             "check that the target is reachable"
         )
 
@@ -137,10 +238,10 @@ class FrameNotFound(CukekinError):
     """
 
     def __init__(self, frame: str, available: Sequence[str]) -> None:
-        self.frame = frame
-        self.available = tuple(available)
+        self.frame = _text(frame)
+        self.available = _names(available)
         super().__init__(
-            f"frame {frame!r} not in the model; available frames: " + ", ".join(self.available)
+            f"frame {self.frame!r} not in the model; available frames: " + ", ".join(self.available)
         )
 
 
@@ -153,10 +254,11 @@ class MissingDependency(CukekinError):
     """
 
     def __init__(self, package: str, extra: str) -> None:
-        self.package = package
-        self.extra = extra
+        self.package = _text(package)
+        self.extra = _text(extra)
         super().__init__(
-            f"{package} is needed for this; install it with `pip install cukekin[{extra}]`"
+            f"{self.package} is needed for this; install it with "
+            f"`pip install cukekin[{self.extra}]`"
         )
 
 
@@ -176,15 +278,15 @@ class FrameEncodeError(CukekinError):
     def __init__(
         self, signal: str, value: float, minimum: float, maximum: float, sample: int | None = None
     ) -> None:
-        self.signal = signal
-        self.value = value
-        self.minimum = minimum
-        self.maximum = maximum
-        self.sample = sample
-        where = "" if sample is None else f" at sample {sample}"
+        self.signal = _text(signal)
+        self.value = _real(value)
+        self.minimum = _real(minimum)
+        self.maximum = _real(maximum)
+        self.sample = None if sample is None else _count(sample)
+        where = "" if sample is None else f" at sample {_shown(sample)}"
         super().__init__(
-            f"signal {signal!r}{where}: {value!r} is outside the encodable range "
-            f"[{minimum!r}, {maximum!r}] (or not finite); nothing was sent"
+            f"signal {self.signal!r}{where}: {_shown(value)} is outside the encodable range "
+            f"[{_shown(minimum)}, {_shown(maximum)}] (or not finite); nothing was sent"
         )
 
 
@@ -197,13 +299,15 @@ class JointsSilent(CukekinError):
         report: The streaming report up to the stop, if it happened mid-stream.
     """
 
-    def __init__(self, joints: Sequence[str], timeout: float, report: object = None) -> None:
-        self.joints = tuple(joints)
-        self.timeout = timeout
+    def __init__(
+        self, joints: Sequence[str], timeout: float, report: StreamReportLike | None = None
+    ) -> None:
+        self.joints = _names(joints)
+        self.timeout = _real(timeout)
         self.report = report
         super().__init__(
-            f"no report from joint(s) {', '.join(self.joints)} within {timeout:g} s; "
-            "check their power, wiring and bus termination"
+            f"no report from joint(s) {', '.join(self.joints) or _shown(joints)} within "
+            f"{_shown(timeout, 'g')} s; check their power, wiring and bus termination"
         )
 
 
@@ -216,11 +320,13 @@ class JointFault(CukekinError):
         report: The streaming report up to the stop, if streaming.
     """
 
-    def __init__(self, joint: str, code: int, report: object = None) -> None:
-        self.joint = joint
-        self.code = code
+    def __init__(self, joint: str, code: int, report: StreamReportLike | None = None) -> None:
+        self.joint = _text(joint)
+        self.code = _count(code)
         self.report = report
-        super().__init__(f"joint {joint!r} reported fault code {code}; streaming stopped")
+        super().__init__(
+            f"joint {self.joint!r} reported fault code {_shown(code)}; streaming stopped"
+        )
 
 
 class BusError(CukekinError):
@@ -231,9 +337,13 @@ class BusError(CukekinError):
         report: The streaming report up to the failure (frames sent, timing).
     """
 
-    def __init__(self, reason: str, report: object = None) -> None:
-        self.reason = reason
+    def __init__(self, reason: str, report: StreamReportLike | None = None) -> None:
+        self.reason = _text(reason)
         self.report = report
-        sent = getattr(report, "frames_sent", None)
-        after = "" if sent is None else f" after {sent} complete set-point frames"
-        super().__init__(f"CAN bus error{after}: {reason}")
+        try:
+            sent = getattr(report, "frames_sent", None)
+        except Exception:
+            sent = None
+        counted = isinstance(sent, (int, np.integer)) and not isinstance(sent, bool)
+        after = f" after {sent} complete set-point frames" if counted else ""
+        super().__init__(f"CAN bus error{after}: {self.reason}")

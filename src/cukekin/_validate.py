@@ -1,48 +1,161 @@
 """Argument coercion shared by every public entry point.
 
-Each helper turns what a caller passed into a float64 array or a float, or
-raises an :class:`InvalidArgumentError` subclass naming the argument.
+Each helper turns what a caller passed into a float64 array, a float or an
+int, or raises an :class:`InvalidArgumentError` subclass naming the argument;
+no numpy, ``OverflowError`` or ``TypeError`` gets through (an object whose own
+``__array__`` or ``__float__`` raises something else propagates it: that
+exception is the caller's).
+
+What is accepted, everywhere:
+
+* Python ``int``/``float``, numpy integer and floating scalars of any width
+  and byte order, 0-d arrays of them (as scalars), and arrays or nested
+  sequences of them (object arrays too, when every element is a real number).
+* Values must fit float64: a Python int beyond about 1.8e308, or a long
+  double beyond float64's range, is refused as out of range, never silently
+  turned into an infinity.
+
+What is refused: ``bool`` (a flag is not a number), complex, strings and
+bytes, ``None``, ragged sequences, datetimes and anything else numpy cannot
+read as real numbers.
+
+Arrays handed back are native-endian float64. :func:`as_float_array` may
+return a view of the caller's buffer (no copy when none is needed):
+functions that keep an argument use :func:`frozen_copy` or :func:`as_vector`,
+which own their data, so a caller reusing a buffer never changes a result.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any
+import numbers
+from typing import TypeVar
 
 import numpy as np
 
 from ._errors import InvalidArgumentError, NonFiniteError, ShapeError
-from ._typing import FloatArray
+from ._typing import ArrayLike, FloatArray
 
-__all__ = ["as_float", "as_float_array", "check_finite", "describe", "readonly"]
+__all__ = [
+    "MAX_LENGTH",
+    "MIN_LENGTH",
+    "TRANSFORM_EPS_FACTOR",
+    "as_float",
+    "as_float_array",
+    "as_int",
+    "as_length",
+    "as_transform",
+    "as_vector",
+    "check_finite",
+    "describe",
+    "frozen",
+    "frozen_copy",
+    "readonly",
+    "rotation_tolerance",
+]
+
+MIN_LENGTH = 1e-6
+"""[m] Smallest link length accepted: one micrometre."""
+MAX_LENGTH = 1e6
+"""[m] Largest link length accepted. Squares and sums of the lengths of any
+chain (and of targets as far away) stay many orders of magnitude inside
+float64, so geometry never overflows."""
+
+TRANSFORM_EPS_FACTOR = 1024
+"""A rotation block is accepted when ``max|R R^T - I|`` is at most this many
+machine epsilons of its dtype (float32 at least; see :func:`rotation_tolerance`)."""
+
+_FLOAT64 = np.dtype(np.float64)
+_FLOAT64_MAX = float(np.finfo(np.float64).max)
+_ArrayT = TypeVar("_ArrayT", bound=np.ndarray)
 
 
-def readonly(array: Any) -> Any:
-    """A read-only view of ``array``: results never alias writable internal state."""
+def readonly(array: ArrayLike) -> np.ndarray:
+    """A read-only view of ``array``.
+
+    The view shares memory with ``array`` and its owner can still write
+    through ``array``. For results prefer :func:`frozen` (arrays this module
+    made) or :func:`frozen_copy` (arrays that came from the caller).
+    """
     view = np.asarray(array).view()
     view.setflags(write=False)
     return view
 
 
-def describe(value: Any) -> str:
-    """Say in a few words what ``value`` is, for error messages."""
+def frozen(array: _ArrayT) -> _ArrayT:
+    """Lock an array this module allocated and return a read-only view of it.
+
+    The array itself is made read-only, so nobody can switch the view back to
+    writable (numpy allows that only while the owner is writable). Never pass
+    a caller's array here: it would be locked too; use :func:`frozen_copy`.
+    """
+    array.setflags(write=False)
+    view = array.view()
+    return view
+
+
+def frozen_copy(value: ArrayLike, dtype: type[np.generic] | None = None) -> np.ndarray:
+    """A locked private copy of ``value``: never a view of the caller's buffer."""
+    return frozen(np.array(value, dtype=dtype, copy=True))
+
+
+def describe(value: object) -> str:
+    """Say in a few words what ``value`` is, for error messages (never raises)."""
     if isinstance(value, np.ndarray):
         return f"array of dtype {value.dtype} and shape {value.shape}"
-    text = repr(value)
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 64:
+        digits = int(value.bit_length() * math.log10(2)) + 1
+        return f"int of about {digits} digits"
+    try:
+        text = repr(value)
+    except Exception:  # a broken __repr__ is no reason to lose the real error
+        text = "<unprintable>"
     if len(text) > 60:
         text = text[:57] + "..."
     return f"{type(value).__name__} {text}"
 
 
+def _is_real_scalar(value: object) -> bool:
+    if isinstance(value, (bool, np.bool_)):
+        return False
+    return isinstance(value, (numbers.Real, np.integer, np.floating))
+
+
+def _to_float(value: object, name: str, expected: str) -> float:
+    """``float(value)`` for a real scalar, refusing values beyond float64's range."""
+    try:
+        number = float(value)  # type: ignore[arg-type]  # callers checked it is real
+    except OverflowError:
+        raise InvalidArgumentError(
+            name, f"{expected} within float64's range (|x| <= 1.8e308)", describe(value)
+        ) from None
+    if math.isinf(number) and isinstance(value, np.floating) and np.isfinite(value):
+        raise InvalidArgumentError(
+            name, f"{expected} within float64's range (|x| <= 1.8e308)", describe(value)
+        )
+    return number
+
+
+def _from_objects(array: np.ndarray, name: str, want: str) -> FloatArray:
+    """Convert an object array whose elements are all real scalars."""
+    flat = array.reshape(-1)
+    values = np.empty(flat.shape, dtype=np.float64)
+    for k, item in enumerate(flat):
+        if not _is_real_scalar(item):
+            raise InvalidArgumentError(name, want, f"{describe(item)} in an array of objects")
+        values[k] = _to_float(item, name, want)
+    return values.reshape(array.shape)
+
+
 def as_float_array(
-    value: Any,
+    value: object,
     name: str,
     *,
     last: int | None = None,
     finite: bool = True,
     expected: str | None = None,
 ) -> FloatArray:
-    """Coerce ``value`` to a float64 array.
+    """Coerce ``value`` to a native-endian float64 array.
 
     Args:
         value: Anything array-like of real numbers.
@@ -52,27 +165,47 @@ def as_float_array(
         expected: Words for the expected value, for the message.
 
     Returns:
-        A float64 array; a view of ``value`` when no conversion was needed.
+        A float64 array; a view of ``value`` when no conversion was needed
+        (copy it, or use :func:`frozen_copy`, before keeping it).
 
     Raises:
         InvalidArgumentError: ``value`` is not real numbers (str, complex,
-            bool, object, ragged lists).
+            bool, None, ragged lists), or holds a value beyond float64's range.
         ShapeError: the last axis is not ``last`` long.
         NonFiniteError: ``finite`` and ``value`` holds NaN or an infinity.
     """
     shape_words = f"shape (..., {last})" if last is not None else "an array"
     want = expected or f"real numbers of {shape_words}"
-    if isinstance(value, (str, bytes)):
+    if isinstance(value, (str, bytes)) or value is None:
         raise InvalidArgumentError(name, want, describe(value))
     try:
         array = np.asarray(value)
+    except OverflowError:  # a Python int beyond float64 next to floats
+        raise InvalidArgumentError(
+            name, f"{want}, each within float64's range (|x| <= 1.8e308)", describe(value)
+        ) from None
     except (ValueError, TypeError) as exc:  # ragged or unconvertible
         raise InvalidArgumentError(name, want, f"{describe(value)} ({exc})") from exc
-    if array.dtype.kind not in "iuf":
+    kind = array.dtype.kind
+    if kind == "O":
+        array = _from_objects(array, name, want)
+    elif kind not in "iuf":
         raise InvalidArgumentError(name, want, describe(array))
     if last is not None and (array.ndim == 0 or array.shape[-1] != last):
         raise ShapeError(name, want, f"shape {array.shape}")
-    array = array.astype(np.float64, copy=False)
+    if array.dtype != _FLOAT64:
+        with np.errstate(over="ignore"):  # long doubles beyond float64: refused below
+            converted = array.astype(np.float64)
+        if kind == "f" and array.dtype.itemsize > 8:
+            beyond = np.isinf(converted) & np.isfinite(array)
+            if beyond.any():
+                where = tuple(int(i) for i in np.argwhere(beyond)[0])
+                raise InvalidArgumentError(
+                    name,
+                    f"{want}, each within float64's range (|x| <= 1.8e308)",
+                    f"{array[where]!r} at index {where}",
+                )
+        array = converted
     if finite:
         check_finite(array, name)
     return array
@@ -83,40 +216,203 @@ def check_finite(array: FloatArray, name: str) -> None:
     if not np.isfinite(array).all():
         bad = np.argwhere(~np.isfinite(array))[0]
         where = tuple(int(i) for i in bad)
-        raise NonFiniteError(name, "finite numbers", f"{array[where]!r} at index {where}")
+        raise NonFiniteError(name, "finite numbers", f"{float(array[where])!r} at index {where}")
+
+
+def as_vector(
+    value: object,
+    name: str,
+    n: int,
+    *,
+    expected: str | None = None,
+    broadcast: bool = False,
+    finite: bool = True,
+) -> FloatArray:
+    """Coerce ``value`` to exactly ``n`` float64 values, as a locked private copy.
+
+    The one fixed-length-vector check (joint vectors, points, limits).
+
+    Args:
+        value: ``n`` real numbers (or one, with ``broadcast``).
+        name: Argument name, used in error messages.
+        n: The required length.
+        expected: Words for the expected value, e.g. ``"4 joint angles [rad]"``.
+        broadcast: Whether a scalar stands for ``n`` equal values.
+        finite: Whether NaN and infinities are refused.
+
+    Returns:
+        A read-only float64 array of shape ``(n,)`` that owns its data.
+
+    Raises:
+        InvalidArgumentError: not real numbers.
+        ShapeError: not ``n`` values.
+        NonFiniteError: ``finite`` and a value is NaN or infinite.
+    """
+    want = expected or (f"a scalar or {n} values" if broadcast else f"{n} values")
+    array = as_float_array(value, name, finite=finite, expected=want)
+    if broadcast and array.ndim == 0:
+        array = np.full(n, float(array))
+    if array.shape != (n,):
+        raise ShapeError(name, want, f"shape {array.shape}")
+    return frozen_copy(array)
+
+
+def rotation_tolerance(dtype: np.dtype[np.generic] | type[np.generic]) -> float:
+    """Largest ``max|R R^T - I|`` accepted for a rotation given in ``dtype``.
+
+    :data:`TRANSFORM_EPS_FACTOR` epsilons of float32 for rotations given in
+    float32 or narrower (about 1.2e-4; float16 cannot store a rotation that
+    well, so it is refused rather than accepted with a tolerance of order 1),
+    of float64 for everything else (about 2.3e-13: float64, integers, long
+    double, which is checked after its conversion to float64). The check is
+    scale-free: a rotation's entries are of order 1.
+    """
+    kind = np.dtype(dtype)
+    precision = np.float32 if kind.kind == "f" and kind.itemsize < 8 else np.float64
+    return TRANSFORM_EPS_FACTOR * float(np.finfo(precision).eps)
+
+
+def as_transform(value: object, name: str) -> FloatArray:
+    """Coerce ``value`` to a 4x4 homogeneous rigid transform, as a locked private copy.
+
+    The one transform check: finite, last row exactly ``[0, 0, 0, 1]``, a
+    proper rotation (``det > 0``) orthonormal to :func:`rotation_tolerance`
+    of the dtype it was given in.
+
+    Args:
+        value: A 4x4 array-like.
+        name: Argument name, used in error messages.
+
+    Returns:
+        A read-only float64 array of shape ``(4, 4)`` that owns its data.
+
+    Raises:
+        ShapeError: not 4x4.
+        NonFiniteError: NaN or infinite entries.
+        InvalidArgumentError: not real numbers, a bad last row, or the
+            rotation block is not a proper rotation.
+    """
+    source = np.asarray(value).dtype if isinstance(value, np.ndarray) else _FLOAT64
+    matrix = as_float_array(value, name, expected="a finite 4x4 homogeneous transform")
+    if matrix.shape != (4, 4):
+        raise ShapeError(name, "shape (4, 4)", f"shape {matrix.shape}")
+    if not np.array_equal(matrix[3], [0.0, 0.0, 0.0, 1.0]):
+        raise InvalidArgumentError(name, "last row [0, 0, 0, 1]", repr(matrix[3].tolist()))
+    rotation = matrix[:3, :3]
+    tolerance = rotation_tolerance(source)
+    error = float(np.abs(rotation @ rotation.T - np.eye(3)).max())
+    if not error <= tolerance or np.linalg.det(rotation) <= 0.0:
+        raise InvalidArgumentError(
+            name,
+            f"a proper rotation in its top-left 3x3 block (|R R^T - I| <= {tolerance:.1e}, "
+            "det R > 0; orthonormalize it, e.g. by SVD)",
+            f"|R R^T - I| = {error:.1e}, det R = {float(np.linalg.det(rotation)):.3g}",
+        )
+    return frozen_copy(matrix)
 
 
 def as_float(
-    value: Any,
+    value: object,
     name: str,
     *,
     positive: bool = False,
     nonnegative: bool = False,
+    minimum: float | None = None,
+    maximum: float | None = None,
+    unit: str = "",
 ) -> float:
     """Coerce a real scalar to a finite float.
 
     Args:
-        value: A real number.
+        value: A real number (Python or numpy scalar, or a 0-d array of one).
         name: Argument name, used in error messages.
         positive: Whether the value must be > 0.
         nonnegative: Whether the value must be >= 0.
+        minimum: Smallest value accepted, or None.
+        maximum: Largest value accepted, or None.
+        unit: The unit, for the message (``"m"``, ``"s"``).
 
     Returns:
         The value as a Python float.
 
     Raises:
-        InvalidArgumentError: not a real scalar, or of the wrong sign.
+        InvalidArgumentError: not a real scalar, beyond float64's range, of
+            the wrong sign, or outside ``[minimum, maximum]``.
         NonFiniteError: NaN or infinite.
     """
-    if isinstance(value, (bool, np.bool_)) or not isinstance(
-        value, (int, float, np.integer, np.floating)
-    ):
+    scalar = value
+    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iufO":
+        scalar = value[()]
+    if not _is_real_scalar(scalar):
         raise InvalidArgumentError(name, "a real number", describe(value))
-    number = float(value)
+    number = _to_float(scalar, name, "a real number")
+    suffix = f" {unit}" if unit else ""
     if not math.isfinite(number):
         raise NonFiniteError(name, "a finite number", repr(number))
     if positive and not number > 0.0:
-        raise InvalidArgumentError(name, "a number > 0", repr(number))
+        raise InvalidArgumentError(name, f"a number > 0{suffix}", repr(number))
     if nonnegative and not number >= 0.0:
-        raise InvalidArgumentError(name, "a number >= 0", repr(number))
+        raise InvalidArgumentError(name, f"a number >= 0{suffix}", repr(number))
+    low = -math.inf if minimum is None else minimum
+    high = math.inf if maximum is None else maximum
+    if not low <= number <= high:
+        raise InvalidArgumentError(name, f"a number in [{low!r}, {high!r}]{suffix}", repr(number))
     return number
+
+
+def as_length(value: object, name: str) -> float:
+    """Coerce a link length [m] to a float in ``[MIN_LENGTH, MAX_LENGTH]``.
+
+    Raises:
+        InvalidArgumentError: not a real number, or outside the range (the
+            message gives the range).
+        NonFiniteError: NaN or infinite.
+    """
+    number = as_float(value, name)
+    if not MIN_LENGTH <= number <= MAX_LENGTH:
+        raise InvalidArgumentError(
+            name, f"a length from {MIN_LENGTH:g} to {MAX_LENGTH:g} m", repr(number)
+        )
+    return number
+
+
+def as_int(
+    value: object,
+    name: str,
+    *,
+    minimum: int | None = None,
+    maximum: int | None = None,
+) -> int:
+    """Coerce an integer (Python, numpy, or a 0-d integer array) to an int.
+
+    Args:
+        value: An integer; bools and floats (even integral ones) are refused.
+        name: Argument name, used in error messages.
+        minimum: Smallest value accepted, or None.
+        maximum: Largest value accepted, or None.
+
+    Returns:
+        The value as a Python int.
+
+    Raises:
+        InvalidArgumentError: not an integer, or outside ``[minimum, maximum]``.
+    """
+    scalar = value
+    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iu":
+        scalar = value[()]
+    if isinstance(scalar, (bool, np.bool_)) or not isinstance(scalar, (int, np.integer)):
+        raise InvalidArgumentError(name, _int_words(minimum, maximum), describe(value))
+    number = int(scalar)
+    if (minimum is not None and number < minimum) or (maximum is not None and number > maximum):
+        raise InvalidArgumentError(name, _int_words(minimum, maximum), describe(number))
+    return number
+
+
+def _int_words(minimum: int | None, maximum: int | None) -> str:
+    if minimum is not None and maximum is not None:
+        return f"an integer from {minimum} to {maximum}"
+    if minimum is not None:
+        return f"an integer >= {minimum}"
+    if maximum is not None:
+        return f"an integer <= {maximum}"
+    return "an integer"

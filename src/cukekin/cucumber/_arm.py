@@ -10,7 +10,7 @@ import numpy as np
 
 from .._errors import InvalidArgumentError, UnreachableTarget
 from .._typing import FloatArray
-from .._validate import as_float, as_float_array
+from .._validate import as_float, as_float_array, as_length
 from ..ik import _closed_form
 from ..ik._numeric import NumericIKResult, numeric_ik
 from ..ik._solution import IKSolution, IKStatus, scalar_status
@@ -101,7 +101,9 @@ class CucumberArm(Arm):
             (default :data:`DEFAULT_AMAX`).
 
     Raises:
-        InvalidArgumentError: a length is not > 0, or a limit pair is empty.
+        InvalidArgumentError: a length is not a number from 1e-6 to 1e6 m
+            (``cukekin._validate.MIN_LENGTH``, ``MAX_LENGTH``), or a limit pair
+            is empty.
     """
 
     def __init__(
@@ -117,8 +119,7 @@ class CucumberArm(Arm):
         amax: float | Sequence[float] = DEFAULT_AMAX,
     ) -> None:
         lengths = tuple(
-            as_float(v, n, positive=True)
-            for v, n in ((l1, "l1"), (l2, "l2"), (l3, "l3"), (l4, "l4"))
+            as_length(v, n) for v, n in ((l1, "l1"), (l2, "l2"), (l3, "l3"), (l4, "l4"))
         )
         lo, hi = _four(lower, "lower"), _four(upper, "upper")
         vel, acc = _four(vmax, "vmax", broadcast=True), _four(amax, "amax", broadcast=True)
