@@ -16,7 +16,7 @@ import numpy as np
 
 from ._errors import InvalidArgumentError, NonFiniteError, ShapeError
 from ._typing import ArrayLike, FloatArray
-from ._validate import MAX_LENGTH, as_float_array, as_int, describe, frozen, frozen_copy
+from ._validate import MAX_LENGTH, as_float, as_float_array, as_int, describe, frozen, frozen_copy
 from .model._arm import Arm
 
 __all__ = ["OffsetEstimate", "PoseError", "estimate_joint_offsets", "pose_error"]
@@ -172,20 +172,12 @@ class OffsetEstimate:
         offsets = _finite_array(self.offsets, "offsets")
         if offsets.ndim != 1 or offsets.size == 0:
             raise ShapeError("offsets", "shape (n,) with n >= 1", f"shape {offsets.shape}")
-        rms = self.residual_rms
-        if isinstance(rms, (bool, np.bool_)) or not isinstance(rms, (int, float, np.floating)):
-            raise InvalidArgumentError("residual_rms", "a number >= 0", describe(rms))
-        if not math.isfinite(rms) or rms < 0.0:
-            raise NonFiniteError("residual_rms", "a finite number >= 0", repr(float(rms)))
+        rms = as_float(self.residual_rms, "residual_rms", nonnegative=True)
         condition = self.condition
-        if (
-            isinstance(condition, (bool, np.bool_))
-            or not isinstance(condition, (int, float, np.floating))
-            or not condition >= 1.0
-        ):
-            raise InvalidArgumentError("condition", "a number >= 1 (or inf)", describe(condition))
+        if not (isinstance(condition, float) and condition == math.inf):
+            condition = as_float(condition, "condition", minimum=1.0)
         object.__setattr__(self, "offsets", offsets)
-        object.__setattr__(self, "residual_rms", float(rms))
+        object.__setattr__(self, "residual_rms", rms)
         object.__setattr__(self, "condition", float(condition))
         object.__setattr__(self, "iterations", as_int(self.iterations, "iterations", minimum=0))
 
@@ -259,7 +251,9 @@ def estimate_joint_offsets(
             offsets = error.mean(axis=0)
         if not np.isfinite(offsets).all():
             raise NonFiniteError(
-                "q_measured", "angle errors whose mean is finite", "a mean beyond float64's range"
+                "q_measured",
+                "errors from q_command whose mean is finite",
+                "a mean beyond float64's range",
             )
         return OffsetEstimate(offsets, _rms(error, offsets), 1.0, 0)
     k = command.shape[0]

@@ -1,0 +1,657 @@
+"""Hard values and a call table of every public callable of ``cukekin``, for test_fuzz.py.
+
+Each :class:`Spec` is a valid call (its baseline) with named parameters; the
+fuzz replaces one parameter at a time by values numpy and Python make
+awkward: big-endian dtypes, 0-d arrays, object arrays, Python ints beyond
+float range, numpy scalar types, huge and tiny finite values, bool, complex,
+strings, None. :func:`check` says what is wrong with one such call, or None.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import numpy as np
+
+import cukekin as ck
+
+ARM = ck.CucumberArm()
+Q = np.radians([15.95, 55.82, -33.48, -22.34])
+TARGET = np.array([0.7, 0.2, 0.67])
+TRAJ = ck.cycloidal(np.zeros(4), Q, 2.0, np.linspace(0.0, 2.0, 21))
+LINK = ck.DHLink(0.1, 0.0, 0.0, name="j")
+WAYPOINTS = (
+    ck.Waypoint("home", q=(0.0, 0.5, -0.5, 0.0)),
+    ck.Waypoint("fruit", position=(0.7, 0.2, 0.67)),
+)
+CYCLE = ck.plan_cycle(ARM, WAYPOINTS)
+BIG = 2**1100  # a Python int beyond float64's range
+MAX = 1.7976931348623157e308
+
+
+def _with_big_int(base: np.ndarray) -> np.ndarray:
+    objects = base.astype(object)
+    if objects.size:
+        objects.reshape(-1)[0] = BIG
+    return objects
+
+
+def scalar_values(base: float) -> dict[str, Any]:
+    """Awkward stand-ins for a real scalar argument."""
+    return {
+        "int_beyond_float": BIG,
+        "neg_int_beyond_float": -BIG,
+        "np_float32": np.float32(base),
+        "np_float16": np.float16(0.5),
+        "np_int64": np.int64(1),
+        "np_uint8": np.uint8(1),
+        "np_bool": np.bool_(True),
+        "np_longdouble_huge": np.longdouble("1e400"),
+        "zero_d": np.array(base),
+        "zero_d_big_endian": np.array(base, dtype=">f8"),
+        "zero_d_object": np.array(BIG, dtype=object),
+        "huge": 1e300,
+        "neg_huge": -1e300,
+        "max": MAX,
+        "tiny": 5e-324,
+        "small": 1e-300,
+        "neg_zero": -0.0,
+        "nan": math.nan,
+        "inf": math.inf,
+        "bool": True,
+        "complex": 1 + 0j,
+        "str": "1",
+        "bytes": b"1",
+        "none": None,
+        "object": object(),
+    }
+
+
+def array_values(base: np.ndarray) -> dict[str, Any]:
+    """Awkward stand-ins for a float array argument of ``base``'s shape."""
+    return {
+        "big_endian": base.astype(">f8"),
+        "big_endian_f4": base.astype(">f4"),
+        "float32": base.astype(np.float32),
+        "object_array": base.astype(object),
+        "object_int_beyond_float": _with_big_int(base),
+        "list_int_beyond_float": _with_big_int(base).tolist(),
+        "huge": np.full(base.shape, 1e300),
+        "neg_huge": np.full(base.shape, -1e300),
+        "max": np.full(base.shape, MAX),
+        "tiny": np.full(base.shape, 5e-324),
+        "small": base * 1e-300,
+        "zero_d": np.array(float(base.reshape(-1)[0])),
+        "extra_axis": base[..., None],
+        "empty": base[..., :0],
+        "bool_array": base.astype(bool),
+        "complex_array": base.astype(complex),
+        "str_array": base.astype(str),
+        "longdouble_huge": np.full(base.shape, np.longdouble("1e400")),
+        "reversed": base[..., ::-1],
+        "fortran_batch": np.asfortranarray(np.stack([base, base])),
+        "nan_array": base * np.nan,
+        "int_beyond_float": BIG,
+        "np_float32": np.float32(0.5),
+        "str": "1",
+        "none": None,
+        "object": object(),
+    }
+
+
+def int_values(base: int) -> dict[str, Any]:
+    """Awkward stand-ins for an integer argument."""
+    return {
+        "np_int8": np.int8(base % 100),
+        "np_uint64": np.uint64(abs(base)),
+        "zero_d": np.array(base),
+        "big_endian_zero_d": np.array(base, dtype=">i8"),
+        "float": float(base),
+        "int_beyond_float": BIG,
+        "int64_overflow": 2**63,
+        "negative": -1,
+        "bool": True,
+        "none": None,
+        "str": "1",
+        "nan": math.nan,
+    }
+
+
+STR_VALUES: dict[str, Any] = {
+    "empty": "",
+    "int": 1,
+    "none": None,
+    "bytes": b"x",
+    "np_str": np.str_("j"),
+    "float": 1.5,
+    "list": ["a"],
+    "int_beyond_float": BIG,
+}
+BOOL_VALUES: dict[str, Any] = {
+    "np_bool": np.bool_(True),
+    "int": 1,
+    "str": "True",
+    "none": None,
+    "zero_d": np.array(True),
+    "float": 1.0,
+}
+OBJECT_VALUES: dict[str, Any] = {
+    "none": None,
+    "int": 1,
+    "str": "x",
+    "array": np.zeros(4),
+    "object": object(),
+    "int_beyond_float": BIG,
+}
+
+
+def values_for(base: object) -> dict[str, Any]:
+    """The stand-ins for a parameter whose valid value is ``base``."""
+    if isinstance(base, bool):
+        return BOOL_VALUES
+    if isinstance(base, int):
+        return int_values(base)
+    if isinstance(base, float):
+        return scalar_values(base)
+    if isinstance(base, str):
+        return STR_VALUES
+    if isinstance(base, np.ndarray) and base.ndim == 0:
+        return scalar_values(float(base))
+    if isinstance(base, np.ndarray) and base.dtype.kind in "fiub":
+        return array_values(base.astype(float))
+    if isinstance(base, tuple) and all(isinstance(v, float) for v in base):
+        return array_values(np.asarray(base))
+    return OBJECT_VALUES
+
+
+@dataclasses.dataclass(frozen=True)
+class Spec:
+    """A public callable, called with keyword arguments, and a valid set of them."""
+
+    name: str
+    fn: Callable[..., Any]
+    baseline: dict[str, Any]
+    names: tuple[str, ...] = ()  # other arguments an error may rightly name
+    nan_rows: bool = False  # IK-like result: NaN rows where not ok
+    never_raises: bool = False  # exception classes: constructors never raise
+    free_fields: tuple[str, ...] = ()  # documented NaN or inf (not checked)
+
+
+def _ik(target: Any, pitch: Any, q_near: Any) -> Any:
+    return ARM.ik(target, pitch=pitch, q_near=q_near)
+
+
+def _numeric(
+    model: Any,
+    target: Any,
+    frame: Any,
+    q0: Any,
+    tolerance: Any,
+    max_iterations: Any,
+    damping: Any,
+    restarts: Any,
+    seed: Any,
+) -> Any:
+    return ck.numeric_ik(
+        model,
+        target,
+        frame,
+        q0=q0,
+        tolerance=tolerance,
+        max_iterations=max_iterations,
+        damping=damping,
+        restarts=restarts,
+        seed=seed,
+    )
+
+
+def _cucumber(**kwargs: Any) -> Any:
+    return ck.CucumberArm(**kwargs)
+
+
+def _check_limits(trajectory: Any, **kwargs: Any) -> Any:
+    return ck.check_limits(trajectory, **kwargs)
+
+
+def _offsets_from_angles(arm: Any, q_command: Any, q_measured: Any, iterations: Any) -> Any:
+    return ck.estimate_joint_offsets(arm, q_command, q_measured=q_measured, iterations=iterations)
+
+
+_SOME_Q = np.array([Q, Q * 0.5, Q * 0.2])
+
+SPECS: tuple[Spec, ...] = (
+    Spec("Arm.fk", lambda q: ARM.fk(q), {"q": Q}),
+    Spec("Arm.jacobian", lambda q: ARM.jacobian(q), {"q": Q}),
+    Spec("Arm.within_limits", lambda q: ARM.within_limits(q), {"q": Q}),
+    Spec("Arm.require_within_limits", lambda q: ARM.require_within_limits(q), {"q": Q}),
+    Spec("Arm.check_q", lambda q: ARM.check_q(q), {"q": Q}),
+    Spec("CucumberArm.tool_position", lambda q: ARM.tool_position(q), {"q": Q}),
+    Spec("Arm", lambda table, name: ck.Arm(table, name=name), {"table": ARM.dh, "name": "arm"}),
+    Spec("CucumberArm.ik", _ik, {"target": TARGET, "pitch": 0.0, "q_near": Q}, nan_rows=True),
+    Spec(
+        "CucumberArm.ik_all",
+        lambda target, pitch: ARM.ik_all(target, pitch=pitch),
+        {"target": TARGET, "pitch": 0.0},
+        nan_rows=True,
+    ),
+    Spec(
+        "CucumberArm.reachable",
+        lambda target, pitch: ARM.reachable(target, pitch=pitch),
+        {"target": TARGET, "pitch": 0.0},
+    ),
+    Spec(
+        "CucumberArm.numeric_ik",
+        lambda target, pitch, q0: ARM.numeric_ik(
+            target, pitch=pitch, q0=q0, restarts=0, max_iterations=30
+        ),
+        {"target": TARGET, "pitch": 0.0, "q0": Q},
+    ),
+    Spec(
+        "CucumberArm",
+        _cucumber,
+        {
+            "l1": 0.27,
+            "l2": 0.2846,
+            "l3": 0.433,
+            "l4": 0.1676,
+            "lower": (-1.5, 0.0, -1.5, -1.5),
+            "upper": (1.5, 1.5, 0.0, 1.5),
+            "vmax": 0.5,
+            "amax": 1.0,
+        },
+        names=("lower", "upper"),
+    ),
+    Spec(
+        "DHLink",
+        ck.DHLink,
+        {
+            "a": 0.1,
+            "alpha": 0.0,
+            "d": 0.0,
+            "theta": 0.0,
+            "lower": -1.0,
+            "upper": 1.0,
+            "name": "j",
+            "velocity": 1.0,
+            "effort": 10.0,
+            "acceleration": 2.0,
+        },
+        names=("lower", "upper"),
+    ),
+    Spec(
+        "DHTable",
+        ck.DHTable,
+        {"links": (LINK,), "convention": "standard", "base": np.eye(4), "tool": np.eye(4)},
+    ),
+    Spec("DHTable.link_transform", lambda i, q: ARM.dh.link_transform(i, q), {"i": 1, "q": 0.3}),
+    Spec("to_urdf", ck.to_urdf, {"table": ARM.dh, "name": "arm"}),
+    Spec(
+        "IKSolution",
+        lambda target, q, status, pitch: ck.IKSolution(target, q, status, pitch),
+        {"target": TARGET, "q": Q, "status": np.array(0, dtype=np.int8), "pitch": 0.0},
+        nan_rows=True,
+    ),
+    Spec(
+        "NumericIKResult",
+        ck.NumericIKResult,
+        {"q": Q, "converged": True, "residual": 1e-13, "iterations": 3, "attempts": 1},
+    ),
+    Spec(
+        "numeric_ik",
+        _numeric,
+        {
+            "model": ARM.model,
+            "target": TARGET,
+            "frame": "tool",
+            "q0": Q,
+            "tolerance": 1e-12,
+            "max_iterations": 30,
+            "damping": 1e-12,
+            "restarts": 1,
+            "seed": 0,
+        },
+    ),
+    Spec(
+        "numeric_ik(equality)",
+        lambda a, b: ck.numeric_ik(
+            ARM.model, TARGET, "tool", equality=(a, b), max_iterations=30, restarts=0
+        ),
+        {"a": np.array([[0.0, 1.0, 1.0, 1.0]]), "b": np.array([0.0])},
+        names=("equality",),
+    ),
+    Spec(
+        "HarvestCycle",
+        ck.HarvestCycle,
+        {
+            "trajectory": CYCLE.trajectory,
+            "names": CYCLE.names,
+            "q_waypoints": np.array(CYCLE.q_waypoints),
+            "arrival_times": np.array(CYCLE.arrival_times),
+            "period": 0.01,
+        },
+    ),
+    Spec("HarvestCycle.sample_index", lambda name: CYCLE.sample_index(name), {"name": "fruit"}),
+    Spec(
+        "KeepOutBox",
+        ck.KeepOutBox,
+        {"lower": np.array([0.0, 0.0, 0.0]), "upper": np.array([1.0, 1.0, 1.0])},
+    ),
+    Spec(
+        "KeepOutBox.contains",
+        lambda points: ck.KeepOutBox((0, 0, 0), (1, 1, 1)).contains(points),
+        {"points": TARGET},
+    ),
+    Spec(
+        "KeepOutHalfSpace",
+        ck.KeepOutHalfSpace,
+        {"normal": np.array([1.0, 0.0, 0.0]), "offset": 0.9},
+    ),
+    Spec(
+        "KeepOutHalfSpace.contains",
+        lambda points: ck.KeepOutHalfSpace((1, 0, 0), 0.9).contains(points),
+        {"points": TARGET},
+    ),
+    Spec(
+        "LimitCheck",
+        ck.LimitCheck,
+        {
+            "ok": True,
+            "velocity_ratio": np.array([0.5, 0.2]),
+            "acceleration_ratio": np.array([0.5, 0.2]),
+            "position_ok": np.array([True, True]),
+        },
+    ),
+    Spec(
+        "PathCheck",
+        ck.PathCheck,
+        {
+            "positions": np.zeros((3, 3)),
+            "in_limits": np.array([True] * 3),
+            "collisions": np.zeros((3, 1), dtype=bool),
+            "ok": True,
+        },
+    ),
+    Spec(
+        "Trajectory",
+        ck.Trajectory,
+        {
+            "t": np.array(TRAJ.t),
+            "q": np.array(TRAJ.q),
+            "dq": np.array(TRAJ.dq),
+            "ddq": np.array(TRAJ.ddq),
+        },
+    ),
+    Spec(
+        "Waypoint(q)",
+        lambda name, q, pitch, duration: ck.Waypoint(name, q=q, pitch=pitch, duration=duration),
+        {"name": "w", "q": (0.0, 0.5, -0.5, 0.0), "pitch": 0.0, "duration": 1.0},
+    ),
+    Spec(
+        "Waypoint(position)",
+        lambda position: ck.Waypoint("w", position=position),
+        {"position": (0.7, 0.2, 0.67)},
+    ),
+    Spec(
+        "check_limits",
+        _check_limits,
+        {
+            "trajectory": TRAJ,
+            "vmax": np.full(4, 0.5),
+            "amax": np.full(4, 1.0),
+            "lower": np.array(ARM.lower),
+            "upper": np.array(ARM.upper),
+            "rtol": 1e-9,
+        },
+        free_fields=("velocity_ratio", "acceleration_ratio"),  # NaN: no limit; inf: tiny one
+    ),
+    Spec(
+        "check_path",
+        ck.check_path,
+        {"arm": ARM, "trajectory": TRAJ, "keep_out": (ck.KeepOutHalfSpace((1, 0, 0), 0.9),)},
+    ),
+    Spec(
+        "controller_clock",
+        lambda duration, period, round_up, t0: ck.controller_clock(
+            duration, period, round_up=round_up, t0=t0
+        ),
+        {"duration": 1.0, "period": 0.01, "round_up": True, "t0": 0.0},
+    ),
+    Spec(
+        "cycloidal",
+        lambda q0, qf, duration, t, t0: ck.cycloidal(q0, qf, duration, t, t0=t0),
+        {"q0": np.zeros(4), "qf": Q, "duration": 2.0, "t": np.linspace(0.0, 2.0, 11), "t0": 0.0},
+    ),
+    Spec("min_duration", ck.min_duration, {"q0": np.zeros(4), "qf": Q, "vmax": 0.5, "amax": 1.0}),
+    Spec(
+        "plan_cycle",
+        lambda arm, waypoints, vmax, amax, period: ck.plan_cycle(
+            arm, waypoints, vmax=vmax, amax=amax, period=period
+        ),
+        {"arm": ARM, "waypoints": WAYPOINTS, "vmax": 0.5, "amax": 1.0, "period": 0.01},
+    ),
+    Spec(
+        "sampled_cycloidal",
+        lambda q0, qf, duration, period, round_up: ck.sampled_cycloidal(
+            q0, qf, duration, period, round_up=round_up
+        ),
+        {"q0": np.zeros(4), "qf": Q, "duration": 1.0, "period": 0.01, "round_up": True},
+    ),
+    Spec("pose_error", ck.pose_error, {"arm": ARM, "q_command": Q, "q_measured": Q + 0.01}),
+    Spec(
+        "estimate_joint_offsets(q_measured)",
+        _offsets_from_angles,
+        {
+            "arm": ARM,
+            "q_command": np.tile(Q, (3, 1)),
+            "q_measured": np.tile(Q + 0.01, (3, 1)),
+            "iterations": 20,
+        },
+    ),
+    Spec(
+        "estimate_joint_offsets(positions)",
+        lambda q_command, positions: ck.estimate_joint_offsets(ARM, q_command, positions=positions),
+        {"q_command": _SOME_Q, "positions": ARM.tool_position(_SOME_Q + 0.01)},
+    ),
+    Spec(
+        "PoseError",
+        ck.PoseError,
+        {
+            "joint": np.full(4, 0.01),
+            "summed": np.array(0.04),
+            "tool": np.zeros(3),
+            "tool_first_order": np.zeros(3),
+        },
+    ),
+    Spec(
+        "OffsetEstimate",
+        ck.OffsetEstimate,
+        {"offsets": np.full(4, 0.01), "residual_rms": 0.0, "condition": 1.0, "iterations": 0},
+        free_fields=("condition",),  # inf: a rank-deficient problem
+    ),
+    Spec("joint_domain", ck.joint_domain, {"arm": ARM, "pitch": 0.0}),
+    Spec(
+        "workspace_boundary",
+        lambda arm, pitch, samples: ck.workspace_boundary(arm, pitch=pitch, samples=samples),
+        {"arm": ARM, "pitch": 0.0, "samples": 8},
+    ),
+    Spec(
+        "CukekinError",
+        lambda message: ck.CukekinError(message),
+        {"message": "Pinocchio failed"},
+        never_raises=True,
+    ),
+    *(
+        Spec(cls.__name__, cls, {"argument": "q", "expected": "x", "got": "y"}, never_raises=True)
+        for cls in (ck.InvalidArgumentError, ck.ShapeError, ck.NonFiniteError)
+    ),
+    Spec(
+        "JointLimitError",
+        ck.JointLimitError,
+        {"joint": "elbow", "value": 0.5, "lower": -1.5, "upper": 0.0},
+        never_raises=True,
+    ),
+    Spec(
+        "UnreachableTarget",
+        ck.UnreachableTarget,
+        {"target": (1.0, 2.0, 3.0), "reason": "far", "joint": "wrist", "limit": (-1.0, 1.0)},
+        never_raises=True,
+    ),
+    Spec(
+        "IKNotConverged",
+        ck.IKNotConverged,
+        {"residual": 1e-3, "iterations": 50},
+        never_raises=True,
+    ),
+    Spec(
+        "FrameNotFound",
+        ck.FrameNotFound,
+        {"frame": "tcp", "available": ("universe", "tool")},
+        never_raises=True,
+    ),
+    Spec(
+        "MissingDependency",
+        ck.MissingDependency,
+        {"package": "python-can", "extra": "can"},
+        never_raises=True,
+    ),
+    Spec(
+        "FrameEncodeError",
+        ck.FrameEncodeError,
+        {"signal": "theta1", "value": 400.0, "minimum": -180.0, "maximum": 180.0, "sample": 3},
+        never_raises=True,
+    ),
+    Spec(
+        "JointsSilent",
+        ck.JointsSilent,
+        {"joints": ("waist",), "timeout": 1.0, "report": None},
+        never_raises=True,
+    ),
+    Spec(
+        "JointFault",
+        ck.JointFault,
+        {"joint": "waist", "code": 1, "report": None},
+        never_raises=True,
+    ),
+    Spec("BusError", ck.BusError, {"reason": "bus off", "report": None}, never_raises=True),
+)
+
+
+def cases() -> Iterator[tuple[Spec, str, str, Any]]:
+    """``(spec, parameter, value id, value)`` for every stand-in of every parameter."""
+    for spec in SPECS:
+        for param, base in spec.baseline.items():
+            for vid, value in values_for(base).items():
+                yield spec, param, vid, value
+
+
+def _members(obj: object, skip: tuple[str, ...]) -> list[object]:
+    if isinstance(obj, (list, tuple)):
+        return list(obj)
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return [getattr(obj, f.name) for f in dataclasses.fields(obj) if f.name not in skip]
+    return []
+
+
+def arrays_in(obj: object, skip: tuple[str, ...] = (), depth: int = 0) -> list[np.ndarray]:
+    """The arrays in ``obj``, its tuples and its dataclass fields (3 levels deep)."""
+    if isinstance(obj, np.ndarray):
+        return [obj]
+    if depth > 3:
+        return []
+    return [a for m in _members(obj, skip) for a in arrays_in(m, skip, depth + 1)]
+
+
+def floats_in(obj: object, skip: tuple[str, ...] = (), depth: int = 0) -> list[float]:
+    """The Python floats in ``obj``, likewise."""
+    if isinstance(obj, float):
+        return [obj]
+    if depth > 3:
+        return []
+    return [a for m in _members(obj, skip) for a in floats_in(m, skip, depth + 1)]
+
+
+def call(spec: Spec, kwargs: dict[str, Any]) -> tuple[Any, ck.CukekinError | None, str | None]:
+    """``(result, our error, description of a foreign exception)``."""
+    try:
+        return spec.fn(**kwargs), None, None
+    except ck.CukekinError as error:
+        return None, error, None
+    except Exception as error:  # the failure the fuzz exists to catch
+        return None, None, f"{type(error).__name__} leaked: {str(error)[:150]}"
+
+
+def check_baseline(spec: Spec) -> str | None:
+    """What is wrong with the valid call: an error, or a result sharing an input's memory."""
+    kwargs = dict(spec.baseline)
+    inputs = [a for v in kwargs.values() for a in arrays_in(v) if a.flags.writeable]
+    result, error, leak = call(spec, kwargs)
+    if leak is not None:
+        return leak
+    if error is not None:
+        return None if spec.never_raises else f"the valid call raised {error!r}"
+    outputs = arrays_in(result)
+    if any(np.shares_memory(out, a) for out in outputs for a in inputs):
+        return "the result is a view of an input"
+    if dataclasses.is_dataclass(result) and any(out.flags.writeable for out in outputs):
+        return "a value holds a writable array"
+    return None
+
+
+def _finite(spec: Spec, result: object) -> str | None:
+    if spec.nan_rows:
+        q = np.asarray(result.q)  # type: ignore[attr-defined]
+        if q.dtype != np.float64:
+            return f"q of dtype {q.dtype}"
+        ok = np.asarray(result.ok)  # type: ignore[attr-defined]
+        rows = np.broadcast_to(ok[..., None], q.shape) if ok.shape != q.shape else ok
+        return None if np.isfinite(q[rows]).all() else "non-finite q in a row marked ok"
+    for out in arrays_in(result, spec.free_fields):
+        if out.dtype.kind in "OUSV":
+            return f"an array of dtype {out.dtype} in the result"
+        if out.dtype.kind in "fc" and not np.isfinite(out).all():
+            return "non-finite values in the result"
+    if not all(math.isfinite(v) for v in floats_in(result, spec.free_fields)):
+        return "a non-finite float in the result"
+    return None
+
+
+def check(spec: Spec, param: str, value: Any) -> str | None:
+    """What is wrong with calling ``spec`` with ``param=value``, or None.
+
+    Right is: a finite result that shares no memory with ``value``, or a
+    CukekinError whose message names ``param`` (or one of ``spec.names``);
+    and no input changed. Exception classes must construct and print.
+    """
+    kwargs = dict(spec.baseline)
+    kwargs[param] = value
+    inputs = [a for v in kwargs.values() for a in arrays_in(v)]
+    before = [a.copy() for a in inputs]
+    result, error, leak = call(spec, kwargs)
+    if leak is not None:
+        return leak
+    for a, copy in zip(inputs, before, strict=True):
+        same = a.dtype == copy.dtype and a.shape == copy.shape
+        if not same or not np.array_equal(a, copy, equal_nan=a.dtype.kind in "fc"):
+            return "an input was changed"
+    if error is not None:
+        text = str(error)
+        if spec.never_raises:
+            return f"the constructor raised {type(error).__name__}: {text}"
+        if param not in text and not any(n in text for n in spec.names):
+            return f"the message names not {param!r}: {text!r}"
+        return None
+    if spec.never_raises:  # the root's message is the caller's: it may be empty
+        usable = isinstance(result, ck.CukekinError) and (
+            str(result) or spec.name == "CukekinError"
+        )
+        return None if usable else "no usable message"
+    mine = [a for a in arrays_in(value) if a.flags.writeable]
+    if any(np.shares_memory(out, a) for out in arrays_in(result) for a in mine):
+        return "the result is a view of the argument"
+    try:
+        return _finite(spec, result)
+    except Exception as exc:  # a result whose properties raise
+        return f"reading the result raised {type(exc).__name__}: {str(exc)[:100]}"
