@@ -93,3 +93,24 @@ def test_trajectory_with_negative_zero_and_huge_angles() -> None:
     assert np.isfinite(traj.q).all() and (traj.dq == 0).all()
     with pytest.raises(ck.NonFiniteError, match="qf"):
         ck.cycloidal([-1e308], [1e308], 1.0, np.linspace(0, 1, 5))  # the step overflows
+
+
+@pytest.mark.parametrize("keyword", ["l1", "l2", "l3", "l4"])
+@pytest.mark.parametrize("value", [1e200, 1e308, 2**1100, 0.0, -0.27, 1e-7, 1e6 * (1 + 1e-15)])
+def test_lengths_outside_the_range_are_refused(keyword: str, value: float) -> None:
+    with pytest.raises(ck.InvalidArgumentError, match=rf"^{keyword}: expected ") as info:
+        ck.CucumberArm(**{keyword: value})  # type: ignore[arg-type]
+    assert "from 1e-06 to 1e+06 m" in str(info.value) or "float64's range" in str(info.value)
+
+
+@pytest.mark.parametrize("scale", [1e-6, 1e-3, 1e3, 1e6])
+def test_lengths_at_the_range_keep_ik_exact(scale: float) -> None:
+    l1, l2, l3, l4 = (min(max(v * scale, 1e-6), 1e6) for v in (0.270, 0.2846, 0.433, 0.1676))
+    arm = ck.CucumberArm(l1=l1, l2=l2, l3=l3, l4=l4)
+    q = np.radians([15.95, 55.82, -33.48, -22.34])
+    target = arm.tool_position(q)
+    solution = arm.ik(target)
+    assert solution.ok and np.isfinite(solution.q).all()
+    reach = sum(arm.lengths)
+    assert float(solution.residual) <= 1e-14 * reach
+    np.testing.assert_allclose(solution.q, q, atol=1e-9)

@@ -44,3 +44,43 @@ def test_bad_samples(arm: ck.CucumberArm) -> None:
         ck.workspace_boundary(arm, samples=1)
     with pytest.raises(ck.NonFiniteError, match="pitch"):
         ck.workspace_boundary(arm, pitch=math.inf)
+
+
+def test_only_the_cucumber_arm_has_this_workspace() -> None:
+    generic = ck.Arm(ck.CucumberArm().dh)  # same table, but no closed-form geometry
+    for call in (ck.workspace_boundary, ck.joint_domain):
+        with pytest.raises(ck.InvalidArgumentError, match=r"^arm: expected a CucumberArm"):
+            call(generic)  # type: ignore[arg-type]
+
+
+def test_joint_domain_checks_pitch(arm: ck.CucumberArm) -> None:
+    with pytest.raises(ck.InvalidArgumentError, match=r"^pitch: expected a real number"):
+        ck.joint_domain(arm, "0")  # type: ignore[arg-type]
+    with pytest.raises(ck.InvalidArgumentError, match=r"^pitch: .*float64's range"):
+        ck.joint_domain(arm, 2**1100)
+    assert ck.joint_domain(arm, np.float32(0.0)) == ck.joint_domain(arm, 0.0)
+
+
+def test_samples_any_integer_type(arm: ck.CucumberArm) -> None:
+    reference = ck.workspace_boundary(arm, samples=8)
+    for samples in (np.int64(8), np.uint8(8), np.array(8)):
+        np.testing.assert_array_equal(ck.workspace_boundary(arm, samples=samples), reference)  # type: ignore[arg-type]
+    for bad in (8.0, True, 2**70):
+        with pytest.raises(ck.InvalidArgumentError, match=r"^samples: expected an integer"):
+            ck.workspace_boundary(arm, samples=bad)  # type: ignore[arg-type]
+
+
+def test_boundary_is_read_only_for_good(arm: ck.CucumberArm) -> None:
+    curve = ck.workspace_boundary(arm, samples=4)
+    assert not curve.flags.writeable
+    with pytest.raises(ValueError, match="WRITEABLE"):
+        curve.setflags(write=True)
+
+
+def test_limits_near_float_range_stay_finite() -> None:
+    wide = ck.CucumberArm(lower=(-1.7e308,) * 4, upper=(1.7e308,) * 4)
+    for pitch in (0.0, 1e308, -1.7e308):
+        curve = ck.workspace_boundary(wide, pitch=pitch, samples=4)
+        assert curve.shape[0] > 0 and np.isfinite(curve).all()
+    corners = np.array(ck.joint_domain(wide))
+    assert np.isfinite(corners).all() and np.abs(corners).max() == 1.7e308  # exact scaling

@@ -41,6 +41,8 @@ from typing import Protocol
 
 import numpy as np
 
+from ._typing import ArrayLike
+
 __all__ = [
     "BusError",
     "CukekinError",
@@ -196,7 +198,7 @@ class UnreachableTarget(CukekinError):
 
     def __init__(
         self,
-        target: Sequence[float],
+        target: ArrayLike,
         reason: str,
         joint: str | None = None,
         limit: tuple[float, float] | None = None,

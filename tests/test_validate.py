@@ -1,0 +1,231 @@
+"""The validation foundation every public entry point uses (cukekin._validate)."""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+import cukekin as ck
+from cukekin import _validate as v
+
+BIG = 2**1100
+REAL_DTYPES = ["<f8", ">f8", "<f4", ">f4", "<f2", "<i8", ">i4", "u1", ">u2", "<i2"]
+
+
+@pytest.mark.parametrize(
+    "value",
+    [
+        *(np.float32(1.5), np.float16(1.5), np.longdouble(1.5), np.array(1.5)),
+        *(np.array(1.5, ">f8"), np.array(3, ">i4"), np.int8(3), np.uint64(3)),
+        *(Fraction(3, 2), 3, 1.5),
+    ],
+    ids=repr,
+)
+def test_as_float_takes_every_real_scalar(value: Any) -> None:
+    number = v.as_float(value, "x")
+    assert type(number) is float and number == float(value)
+
+
+@pytest.mark.parametrize(
+    ("value", "words"),
+    [
+        (True, "a real number"),
+        (np.bool_(False), "a real number"),
+        (1 + 0j, "a real number"),
+        ("1", "a real number"),
+        (None, "a real number"),
+        (np.array([1.0]), "a real number"),
+        (BIG, "float64's range"),
+        (-BIG, "float64's range"),
+        (10**5000, "float64's range"),  # beyond int's own str() limit too
+        (np.array(BIG, dtype=object), "float64's range"),
+        (Fraction(10**400), "float64's range"),
+        (np.longdouble("1e400"), "float64's range"),
+    ],
+    ids=lambda x: type(x).__name__,
+)
+def test_as_float_refuses_with_the_argument_named(value: Any, words: str) -> None:
+    with pytest.raises(ck.InvalidArgumentError, match=r"^pitch: expected ") as info:
+        v.as_float(value, "pitch")
+    assert words in str(info.value)
+    assert isinstance(info.value, ValueError)
+
+
+def test_as_float_signs_and_ranges() -> None:
+    with pytest.raises(ck.NonFiniteError, match=r"^t0"):
+        v.as_float(math.nan, "t0")
+    with pytest.raises(ck.InvalidArgumentError, match=r"> 0 s"):
+        v.as_float(0.0, "period", positive=True, unit="s")
+    with pytest.raises(ck.InvalidArgumentError, match=">= 0"):
+        v.as_float(-1e-300, "x", nonnegative=True)
+    with pytest.raises(ck.InvalidArgumentError, match=r"in \[1.0, 2.0\]"):
+        v.as_float(2.5, "x", minimum=1.0, maximum=2.0)
+    assert v.as_float(5e-324, "x", positive=True) == 5e-324
+    assert v.as_float(1.7976931348623157e308, "x") == 1.7976931348623157e308
+
+
+@given(
+    hnp.arrays(
+        dtype=st.sampled_from(REAL_DTYPES),
+        shape=hnp.array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=4),
+    )
+)
+def test_as_float_array_reads_any_real_dtype_and_byte_order(array: np.ndarray) -> None:
+    if array.dtype.kind == "f" and not np.isfinite(array).all():
+        with pytest.raises(ck.NonFiniteError, match=r"^x: "):
+            v.as_float_array(array, "x")
+        return
+    before = array.copy()
+    result = v.as_float_array(array, "x")
+    assert result.dtype == np.dtype(np.float64) and result.dtype.isnative
+    assert result.shape == array.shape
+    np.testing.assert_array_equal(result, array.astype(np.float64))
+    np.testing.assert_array_equal(array, before)
+
+
+def test_as_float_array_objects_and_big_ints() -> None:
+    np.testing.assert_array_equal(
+        v.as_float_array(np.array([1, 2.5, Fraction(1, 4)], dtype=object), "q"), [1, 2.5, 0.25]
+    )
+    for value in ([BIG, 1.0], [BIG], np.array([BIG, 1.0], dtype=object), [[0.0, 0.0], [BIG, 0]]):
+        with pytest.raises(ck.InvalidArgumentError, match=r"^q: .*float64's range"):
+            v.as_float_array(value, "q")
+    with pytest.raises(ck.InvalidArgumentError, match=r"^q: .*index \(1,\)"):
+        v.as_float_array(np.array([1.0, np.longdouble("1e400")], dtype=np.longdouble), "q")
+    with pytest.raises(ck.InvalidArgumentError, match="str 'a' in an array of objects"):
+        v.as_float_array(np.array([1.0, "a"], dtype=object), "q")
+    with pytest.raises(ck.InvalidArgumentError, match="bool True in an array of objects"):
+        v.as_float_array(np.array([1.0, True], dtype=object), "q")
+
+
+@pytest.mark.parametrize(
+    "value",
+    [
+        None,
+        "0.5",
+        b"0.5",
+        np.array([True, False]),
+        np.array([1j]),
+        np.array(["1"]),
+        [[1.0, 2.0], [3.0]],
+        np.array(["2020-01-01"], dtype="datetime64[D]"),
+        {"a": 1.0},
+    ],
+    ids=lambda x: type(x).__name__,
+)
+def test_as_float_array_refuses_non_reals(value: Any) -> None:
+    with pytest.raises(ck.InvalidArgumentError, match=r"^target: expected real numbers"):
+        v.as_float_array(value, "target", last=3)
+
+
+def test_as_float_array_shapes_and_finiteness() -> None:
+    with pytest.raises(ck.ShapeError, match=r"^q: .*shape \(\)"):
+        v.as_float_array(np.array(1.0), "q", last=4)
+    with pytest.raises(ck.NonFiniteError, match=r"^q: expected finite numbers, got inf at index"):
+        v.as_float_array([[0.0, 1.0], [math.inf, 0.0]], "q")
+    assert math.isnan(v.as_float_array([math.nan], "q", finite=False)[0])
+    assert v.as_float_array(np.array(0.5), "x").shape == ()
+
+
+def test_as_vector_is_one_owned_read_only_copy() -> None:
+    source = np.array([0.1, 0.2, 0.3, 0.4])
+    vector = v.as_vector(source, "q", 4)
+    assert not np.shares_memory(vector, source) and not vector.flags.writeable
+    with pytest.raises(ValueError, match="WRITEABLE"):
+        vector.setflags(write=True)
+    np.testing.assert_array_equal(v.as_vector(np.float32(2.0), "vmax", 4, broadcast=True), 2.0)
+    np.testing.assert_array_equal(v.as_vector(np.array([1, 2, 3], ">i2"), "p", 3), [1, 2, 3])
+    with pytest.raises(ck.ShapeError, match=r"^vmax: expected a scalar or 4 values, got shape"):
+        v.as_vector([1.0, 2.0], "vmax", 4, broadcast=True)
+    with pytest.raises(ck.ShapeError, match=r"^q: expected 4 joint angles \[rad\]"):
+        v.as_vector(0.5, "q", 4, expected="4 joint angles [rad]")
+    with pytest.raises(ck.NonFiniteError, match=r"^position"):
+        v.as_vector([0.0, math.nan, 0.0], "position", 3)
+
+
+def _rotation_z(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0, 0.1], [s, c, 0, 0.2], [0, 0, 1, 0.3], [0, 0, 0, 1]])
+
+
+def test_rotation_tolerance_from_the_dtype() -> None:
+    eps64, eps32 = np.finfo(np.float64).eps, np.finfo(np.float32).eps
+    assert v.rotation_tolerance(np.float64) == v.TRANSFORM_EPS_FACTOR * eps64
+    assert v.rotation_tolerance(np.dtype(">f8")) == v.TRANSFORM_EPS_FACTOR * eps64
+    assert v.rotation_tolerance(np.int64) == v.TRANSFORM_EPS_FACTOR * eps64
+    assert v.rotation_tolerance(np.longdouble) == v.TRANSFORM_EPS_FACTOR * eps64
+    assert v.rotation_tolerance(np.float32) == v.TRANSFORM_EPS_FACTOR * eps32
+    assert v.rotation_tolerance(np.float16) == v.TRANSFORM_EPS_FACTOR * eps32
+
+
+def test_as_transform_is_the_one_transform_check() -> None:
+    exact = _rotation_z(0.7)
+    transform = v.as_transform(exact, "base")
+    np.testing.assert_array_equal(transform, exact)
+    assert not np.shares_memory(transform, exact) and not transform.flags.writeable
+    single = exact.astype(np.float32)  # float32 rounding: accepted at float32's tolerance
+    np.testing.assert_allclose(v.as_transform(single, "base"), exact, atol=1e-7)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^base: .*\|R R\^T - I\| = "):
+        v.as_transform(single.astype(np.float64), "base")  # but not once called float64
+    mirrored = exact.copy()
+    mirrored[:, 0] *= -1.0
+    mirrored[3, 0] = 0.0
+    with pytest.raises(ck.InvalidArgumentError, match="det R = -1"):
+        v.as_transform(mirrored, "tool")
+    lifted = exact.copy()
+    lifted[3, 3] = 1.0 + 1e-16 * 8
+    with pytest.raises(ck.InvalidArgumentError, match=r"^tool: expected last row \[0, 0, 0, 1\]"):
+        v.as_transform(lifted, "tool")
+    with pytest.raises(ck.ShapeError, match=r"^tool: expected shape \(4, 4\)"):
+        v.as_transform(np.eye(3), "tool")
+    with pytest.raises(ck.NonFiniteError, match=r"^tool"):
+        v.as_transform(np.full((4, 4), math.nan), "tool")
+
+
+def test_as_int_and_as_length() -> None:
+    assert v.as_int(np.int8(3), "n") == 3 and v.as_int(np.array(7, ">i8"), "n") == 7
+    for bad in (True, 3.0, "3", None, np.array([3]), 2.5):
+        with pytest.raises(ck.InvalidArgumentError, match=r"^samples: expected an integer"):
+            v.as_int(bad, "samples", minimum=2)
+    with pytest.raises(ck.InvalidArgumentError, match="from 2 to 5, got int 6"):
+        v.as_int(6, "samples", minimum=2, maximum=5)
+    with pytest.raises(ck.InvalidArgumentError, match="about 332 digits"):
+        v.as_int(BIG, "seed", maximum=2**64)
+    assert v.as_length(v.MIN_LENGTH, "l1") == v.MIN_LENGTH
+    assert v.as_length(np.float32(0.25), "l1") == 0.25
+    for bad in (0.0, -0.1, 1e200, np.nextafter(v.MAX_LENGTH, math.inf)):
+        with pytest.raises(ck.InvalidArgumentError, match=r"^l2: expected a length from 1e-06"):
+            v.as_length(bad, "l2")
+
+
+def test_frozen_arrays_cannot_be_made_writable() -> None:
+    mine = np.zeros(3)
+    locked = v.frozen(mine)
+    for array in (locked, v.frozen_copy([1.0, 2.0])):
+        assert not array.flags.writeable
+        with pytest.raises(ValueError, match="WRITEABLE"):
+            array.setflags(write=True)
+    theirs = np.zeros(3)
+    copy = v.frozen_copy(theirs)
+    assert not np.shares_memory(copy, theirs) and theirs.flags.writeable
+    view = v.readonly(theirs)  # a view: the owner can still write through its array
+    assert np.shares_memory(view, theirs) and not view.flags.writeable
+
+
+class _BrokenRepr:
+    def __repr__(self) -> str:
+        raise RuntimeError("no repr")
+
+
+def test_describe_never_raises() -> None:
+    assert v.describe(_BrokenRepr()) == "_BrokenRepr <unprintable>"
+    assert v.describe(10**5000) == "int of about 5001 digits"
+    assert v.describe(np.zeros((2, 3), ">f4")) == "array of dtype >f4 and shape (2, 3)"
+    assert v.describe("x" * 100).endswith("...") and len(v.describe("x" * 100)) < 70
