@@ -119,12 +119,15 @@ def _reals(value: object, size: int | None = None) -> tuple[float, ...]:
     if isinstance(value, (str, bytes)):
         return ()
     try:
-        array = np.asarray(value, dtype=np.float64).reshape(-1)
+        array = np.asarray(value)
     except Exception:
         return ()
-    if array.size > 64 or (size is not None and array.size != size):
+    if array.dtype.kind not in "iufO" or array.size > 64:
         return ()
-    return tuple(float(v) for v in array)
+    if size is not None and array.size != size:
+        return ()
+    numbers = tuple(_real(v) for v in array.reshape(-1).tolist())
+    return () if any(math.isnan(v) for v in numbers) and array.dtype.kind == "O" else numbers
 
 
 def _names(value: object) -> tuple[str, ...]:
