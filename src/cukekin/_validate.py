@@ -340,12 +340,15 @@ def as_float(
             the wrong sign, or outside ``[minimum, maximum]``.
         NonFiniteError: NaN or infinite.
     """
-    scalar = value
-    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iufO":
-        scalar = value[()]
-    if not _is_real_scalar(scalar):
-        raise InvalidArgumentError(name, "a real number", describe(value))
-    number = _to_float(scalar, name, "a real number")
+    if type(value) is float:  # the common case, without the ABC checks
+        number = value
+    else:
+        scalar = value
+        if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iufO":
+            scalar = value[()]
+        if not _is_real_scalar(scalar):
+            raise InvalidArgumentError(name, "a real number", describe(value))
+        number = _to_float(scalar, name, "a real number")
     suffix = f" {unit}" if unit else ""
     if not math.isfinite(number):
         raise NonFiniteError(name, "a finite number", repr(number))
