@@ -2,27 +2,17 @@
 
 Each helper turns what a caller passed into a float64 array, a float or an
 int, or raises an :class:`InvalidArgumentError` subclass naming the argument;
-no numpy, ``OverflowError`` or ``TypeError`` gets through (an object whose own
-``__array__`` or ``__float__`` raises something else propagates it: that
-exception is the caller's).
+no numpy error, ``OverflowError`` or ``TypeError`` gets through (an object
+whose own ``__array__`` or ``__float__`` raises propagates it: that is the
+caller's). Accepted everywhere: Python and numpy real scalars of any width and
+byte order, 0-d arrays of them (as scalars), arrays and nested sequences of
+them (object arrays too, when every element is a real number), all within
+float64's range (``2**1100`` is refused, never turned into an infinity).
+Refused: ``bool``, complex, strings, bytes, ``None``, ragged sequences.
 
-What is accepted, everywhere:
-
-* Python ``int``/``float``, numpy integer and floating scalars of any width
-  and byte order, 0-d arrays of them (as scalars), and arrays or nested
-  sequences of them (object arrays too, when every element is a real number).
-* Values must fit float64: a Python int beyond about 1.8e308, or a long
-  double beyond float64's range, is refused as out of range, never silently
-  turned into an infinity.
-
-What is refused: ``bool`` (a flag is not a number), complex, strings and
-bytes, ``None``, ragged sequences, datetimes and anything else numpy cannot
-read as real numbers.
-
-Arrays handed back are native-endian float64. :func:`as_float_array` may
-return a view of the caller's buffer (no copy when none is needed):
-functions that keep an argument use :func:`frozen_copy` or :func:`as_vector`,
-which own their data, so a caller reusing a buffer never changes a result.
+Arrays come back native-endian float64; :func:`as_float_array` may return a
+view of the caller's buffer, so functions that keep an argument use
+:func:`frozen_copy` or :func:`as_vector`, which own their data.
 """
 
 from __future__ import annotations
@@ -57,16 +47,13 @@ __all__ = [
 MIN_LENGTH = 1e-6
 """[m] Smallest link length accepted: one micrometre."""
 MAX_LENGTH = 1e6
-"""[m] Largest link length accepted. Squares and sums of the lengths of any
-chain (and of targets as far away) stay many orders of magnitude inside
-float64, so geometry never overflows."""
+"""[m] Largest link length accepted: squares and sums of any chain's lengths
+stay far inside float64, so geometry never overflows."""
 
 TRANSFORM_EPS_FACTOR = 1024
-"""A rotation block is accepted when ``max|R R^T - I|`` is at most this many
-machine epsilons of its dtype (float32 at least; see :func:`rotation_tolerance`)."""
+"""Epsilons of ``max|R R^T - I|`` a rotation may be off (:func:`rotation_tolerance`)."""
 
 _FLOAT64 = np.dtype(np.float64)
-_FLOAT64_MAX = float(np.finfo(np.float64).max)
 _ArrayT = TypeVar("_ArrayT", bound=np.ndarray)
 
 
@@ -121,18 +108,18 @@ def _is_real_scalar(value: object) -> bool:
     return isinstance(value, (numbers.Real, np.integer, np.floating))
 
 
+_IN_RANGE = "within float64's range (|x| <= 1.8e308)"
+
+
 def _to_float(value: object, name: str, expected: str) -> float:
     """``float(value)`` for a real scalar, refusing values beyond float64's range."""
     try:
         number = float(value)  # type: ignore[arg-type]  # callers checked it is real
     except OverflowError:
-        raise InvalidArgumentError(
-            name, f"{expected} within float64's range (|x| <= 1.8e308)", describe(value)
-        ) from None
-    if math.isinf(number) and isinstance(value, np.floating) and np.isfinite(value):
-        raise InvalidArgumentError(
-            name, f"{expected} within float64's range (|x| <= 1.8e308)", describe(value)
-        )
+        number = math.nan
+    beyond = math.isinf(number) and isinstance(value, np.floating) and np.isfinite(value)
+    if beyond or (math.isnan(number) and not isinstance(value, (float, np.floating))):
+        raise InvalidArgumentError(name, f"{expected} {_IN_RANGE}", describe(value))
     return number
 
 
@@ -181,9 +168,7 @@ def as_float_array(
     try:
         array = np.asarray(value)
     except OverflowError:  # a Python int beyond float64 next to floats
-        raise InvalidArgumentError(
-            name, f"{want}, each within float64's range (|x| <= 1.8e308)", describe(value)
-        ) from None
+        raise InvalidArgumentError(name, f"{want}, each {_IN_RANGE}", describe(value)) from None
     except (ValueError, TypeError) as exc:  # ragged or unconvertible
         raise InvalidArgumentError(name, want, f"{describe(value)} ({exc})") from exc
     kind = array.dtype.kind
@@ -200,11 +185,8 @@ def as_float_array(
             beyond = np.isinf(converted) & np.isfinite(array)
             if beyond.any():
                 where = tuple(int(i) for i in np.argwhere(beyond)[0])
-                raise InvalidArgumentError(
-                    name,
-                    f"{want}, each within float64's range (|x| <= 1.8e308)",
-                    f"{array[where]!r} at index {where}",
-                )
+                got = f"{array[where]!r} at index {where}"
+                raise InvalidArgumentError(name, f"{want}, each {_IN_RANGE}", got)
         array = converted
     if finite:
         check_finite(array, name)
@@ -400,22 +382,17 @@ def as_int(
     Raises:
         InvalidArgumentError: not an integer, or outside ``[minimum, maximum]``.
     """
+    words = "an integer"
+    if minimum is not None:
+        words += f" from {minimum}" if maximum is not None else f" >= {minimum}"
+    if maximum is not None:
+        words += f" to {maximum}" if minimum is not None else f" <= {maximum}"
     scalar = value
     if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iu":
         scalar = value[()]
     if isinstance(scalar, (bool, np.bool_)) or not isinstance(scalar, (int, np.integer)):
-        raise InvalidArgumentError(name, _int_words(minimum, maximum), describe(value))
+        raise InvalidArgumentError(name, words, describe(value))
     number = int(scalar)
     if (minimum is not None and number < minimum) or (maximum is not None and number > maximum):
-        raise InvalidArgumentError(name, _int_words(minimum, maximum), describe(number))
+        raise InvalidArgumentError(name, words, describe(number))
     return number
-
-
-def _int_words(minimum: int | None, maximum: int | None) -> str:
-    if minimum is not None and maximum is not None:
-        return f"an integer from {minimum} to {maximum}"
-    if minimum is not None:
-        return f"an integer >= {minimum}"
-    if maximum is not None:
-        return f"an integer <= {maximum}"
-    return "an integer"
