@@ -22,7 +22,7 @@ ARM = ck.CucumberArm()
 Q = np.radians([15.95, 55.82, -33.48, -22.34])
 TARGET = np.array([0.7, 0.2, 0.67])
 TRAJ = ck.cycloidal(np.zeros(4), Q, 2.0, np.linspace(0.0, 2.0, 21))
-LINK = ck.DHLink(0.1, 0.0, 0.0, name="j")
+LINK = ck.DHLink(a=0.1, alpha=0.0, d=0.0, name="j")
 WAYPOINTS = (
     ck.Waypoint("home", q=(0.0, 0.5, -0.5, 0.0)),
     ck.Waypoint("fruit", position=(0.7, 0.2, 0.67)),
