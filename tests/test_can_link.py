@@ -67,7 +67,7 @@ def test_frames_on_the_bus_decode_with_the_dbc(channel: str) -> None:
     sender = can.Bus(interface="virtual", channel=channel)
     capture = can.Bus(interface="virtual", channel=channel)
     q = np.radians(np.linspace([0, 10, -20, 10], [15.95, 55.82, -33.48, -22.34], 7))
-    report = canbus.SetpointStreamer(sender, period=0.001).stream(q)
+    report = canbus.SetpointStreamer(sender, period=0.01).stream(q)
     frames = [capture.recv(timeout=1.0) for _ in range(7)]
     sender.shutdown()
     capture.shutdown()
@@ -75,7 +75,7 @@ def test_frames_on_the_bus_decode_with_the_dbc(channel: str) -> None:
     db: Any = canbus.Codec().db
     counters = []
     for frame, row in zip(frames, q, strict=True):
-        assert frame is not None and frame.arbitration_id == 0x100 and not frame.is_extended_id
+        assert frame is not None and frame.arbitration_id == 0x021 and not frame.is_extended_id
         decoded = db.decode_message(frame.arbitration_id, frame.data)
         np.testing.assert_allclose(
             [decoded[f"theta{k + 1}"] for k in range(4)], np.degrees(row), atol=0.005 + 1e-9
@@ -123,7 +123,7 @@ def test_bus_error_mid_stream_stops_and_reports(channel: str) -> None:
     bus = FailingBus(channel, fail_after=12)
     capture = can.Bus(interface="virtual", channel=channel)
     with pytest.raises(ck.BusError) as info:
-        canbus.SetpointStreamer(bus, period=0.001).stream(np.zeros((50, 4)))
+        canbus.SetpointStreamer(bus, period=0.01).stream(np.zeros((50, 4)))
     report = info.value.report
     assert isinstance(report, canbus.StreamReport)
     assert report.frames_sent == 12 and not report.completed
@@ -138,12 +138,13 @@ def test_bus_error_mid_stream_stops_and_reports(channel: str) -> None:
 
 def test_stop_is_clean(channel: str) -> None:
     bus = can.Bus(interface="virtual", channel=channel)
-    streamer = canbus.SetpointStreamer(bus, period=0.001)
+    streamer = canbus.SetpointStreamer(bus, period=0.01)
     report = streamer.stream(
         np.zeros((40, 4)), on_frame=lambda k: streamer.stop() if k == 9 else None
     )
     bus.shutdown()
-    assert report.frames_sent == 10 and report.stop_reason == "stopped" and not report.completed
+    assert report.frames_sent == 10 and not report.completed
+    assert report.stop_reason == canbus.StopReason(canbus.StopKind.STOPPED)
 
 
 def test_the_whole_cycle(channel: str, joints: list[canbus.SimulatedJoint]) -> None:
@@ -196,9 +197,9 @@ def test_corrupted_and_unexpected_frames_are_counted_not_fatal(
     bus = can.Bus(interface="virtual", channel=channel)
     noise = can.Bus(interface="virtual", channel=channel)
     with canbus.UpperMonitor(bus, vmax=1.0, amax=4.0) as monitor:
-        noise.send(can.Message(arbitration_id=0x100, data=b"\x01\x02", is_extended_id=False))
+        noise.send(can.Message(arbitration_id=0x021, data=b"\x01\x02", is_extended_id=False))
         noise.send(can.Message(arbitration_id=0x7FF, data=b"\x00" * 8, is_extended_id=False))
-        noise.send(can.Message(arbitration_id=0x181, data=b"\x00", is_extended_id=False))
+        noise.send(can.Message(arbitration_id=0x022, data=b"\x00", is_extended_id=False))
         noise.send(can.Message(arbitration_id=0x12345, data=b"\x00", is_extended_id=True))
         result = monitor.move(TARGETS[0], monitor.report_angles())
         assert result.stream.completed
@@ -271,7 +272,7 @@ def test_out_of_order_and_repeated_frames_are_counted(
     codec = canbus.Codec()
     for counter in (0, 1, 3, 2, 2, 3):  # a reorder and a repeat
         data = codec.encode_setpoint(START, counter)
-        sender.send(can.Message(arbitration_id=0x100, data=data, is_extended_id=False))
+        sender.send(can.Message(arbitration_id=0x021, data=data, is_extended_id=False))
     deadline = 2.0
     start = time.perf_counter()
     while any(j.stats.setpoints < 6 for j in joints) and time.perf_counter() - start < deadline:

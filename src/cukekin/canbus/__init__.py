@@ -8,10 +8,15 @@ controllers and the upper monitor's cycle.
 from __future__ import annotations
 
 from ._bus import open_bus, vcan_available
-from ._monitor import BusStats, CycleResult, UpperMonitor, targets_from_csv
-from ._protocol import DBC_PATH, JOINTS, Codec, JointStatus, bus_load, frame_bits
+from ._errors import DuplicateNode, SetpointLimitError
+from ._load import bus_load, frame_bits
+from ._monitor import CycleResult, UpperMonitor
+from ._protocol import DBC_PATH, JOINTS, Codec, JointStatus
 from ._sim import ServoModel, SimulatedJoint, start_simulated_joints
+from ._stats import BusStats, FrameStats, NodeStats
+from ._stop import StopKind, StopReason
 from ._streamer import SetpointStreamer, StreamReport
+from ._targets import targets_from_csv
 
 __all__ = [
     "DBC_PATH",
@@ -19,10 +24,16 @@ __all__ = [
     "BusStats",
     "Codec",
     "CycleResult",
+    "DuplicateNode",
+    "FrameStats",
     "JointStatus",
+    "NodeStats",
     "ServoModel",
+    "SetpointLimitError",
     "SetpointStreamer",
     "SimulatedJoint",
+    "StopKind",
+    "StopReason",
     "StreamReport",
     "UpperMonitor",
     "bus_load",

@@ -5,7 +5,8 @@ from __future__ import annotations
 import os
 from typing import Any
 
-from .._errors import MissingDependency
+from .._errors import BusError, MissingDependency
+from ._check import as_name
 
 __all__ = ["can_module", "open_bus", "vcan_available"]
 
@@ -26,16 +27,31 @@ def open_bus(interface: str = "virtual", channel: str = "cukekin", **kwargs: Any
         interface: A python-can interface name.
         channel: The channel (``vcan0``, ``can0``; any name for ``virtual``).
         **kwargs: Passed to ``can.Bus`` (``bitrate=1_000_000`` for real hardware).
+
+    Raises:
+        InvalidArgumentError: ``interface`` or ``channel`` is not a name.
+        BusError: python-can cannot open it (unknown interface, no such
+            device, a bad option), naming the interface and channel.
     """
+    interface = as_name(interface, "interface")
+    channel = as_name(channel, "channel")
     can = can_module()
     try:
         return can.Bus(interface=interface, channel=channel, **kwargs)
-    except (can.CanError, OSError, ValueError, ImportError) as exc:
-        from .._errors import BusError
-
-        raise BusError(f"cannot open {interface} bus {channel!r}: {exc}") from exc
+    except (can.CanError, OSError, ValueError, TypeError, KeyError, ImportError) as exc:
+        raise BusError(
+            f"cannot open the bus (interface {interface!r}, channel {channel!r}, "
+            f"options {sorted(kwargs)}): {type(exc).__name__}: {exc}"
+        ) from exc
 
 
 def vcan_available(name: str = "vcan0") -> bool:
-    """Whether a SocketCAN interface ``name`` exists on this machine."""
+    """Whether a SocketCAN interface ``name`` exists on this machine.
+
+    Args:
+        name: The interface name (no path separators).
+    """
+    name = as_name(name, "name")
+    if "/" in name or name in (".", ".."):
+        return False
     return os.path.exists(f"/sys/class/net/{name}")

@@ -3,40 +3,44 @@
 Initialise; wait until all four joints have reported their start angles;
 take a target; inverse kinematics; plan a cycloidal move; stream it; collect
 the angles the joints report at the end. Then the next target, from there.
+The receive thread lives in ``_collector``, the check before each set-point in
+``_watchdog``, the CSV targets in ``_targets``.
 """
 
 from __future__ import annotations
 
-import csv
 import threading
 import time
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .._errors import BusError, CukekinError, InvalidArgumentError, JointFault, JointsSilent
+from .._errors import BusError, InvalidArgumentError, JointFault, JointLimitError, JointsSilent
 from .._typing import FloatArray
-from .._validate import as_float, as_float_array, describe
-from ..cucumber import DEFAULT_AMAX, DEFAULT_VMAX, CucumberArm
+from .._validate import as_float_array, describe, readonly
+from ..cucumber import CucumberArm
 from ..motion import CAN_PERIOD, Trajectory, min_duration, sampled_cycloidal
 from ._bus import can_module
-from ._protocol import JOINTS, Codec, JointStatus
-from ._streamer import SetpointStreamer, StreamReport
+from ._check import as_bus, as_callable, as_real, as_wait
+from ._collector import Collector
+from ._errors import DuplicateNode
+from ._protocol import JOINTS, Codec
+from ._stats import BusStats
+from ._stop import StopKind
+from ._streamer import DRIVER_ERRORS, LIMIT_TOLERANCE, MAX_PERIOD, SetpointStreamer, StreamReport
+from ._watchdog import health_check
 
-__all__ = ["BusStats", "CycleResult", "UpperMonitor", "targets_from_csv"]
+__all__ = ["CycleResult", "UpperMonitor"]
 
 
-@dataclass
-class BusStats:
-    """What the monitor received that it could not use."""
-
-    statuses: int = 0
-    unknown_frames: int = 0
-    malformed_frames: int = 0
-    counter_gaps: int = 0
+def _vector(value: Any, name: str, shape: tuple[int, ...]) -> FloatArray:
+    array = as_float_array(value, name, last=shape[-1])
+    if array.shape != shape:
+        raise InvalidArgumentError(name, f"shape {shape}", f"shape {array.shape}")
+    result: FloatArray = readonly(array.copy())
+    return result
 
 
 @dataclass(frozen=True, eq=False)
@@ -49,7 +53,8 @@ class CycleResult:
         q_command: The IK solution, the move's last set-point [rad], ``(4,)``.
         q_reached: Joint angles reported after the move [rad], ``(4,)``.
         trajectory: The streamed plan.
-        stream: How the streaming went.
+        stream: How the streaming went (``stream.stop_reason`` is
+            ``StopKind.STOPPED`` if :meth:`UpperMonitor.stop` ended it).
         reported: The joints' latest reported angles as each set-point went
             out [rad], ``(frames_sent, 4)``: the servo's tracking, for plots.
     """
@@ -62,88 +67,61 @@ class CycleResult:
     stream: StreamReport = field(repr=False)
     reported: FloatArray = field(repr=False)
 
+    def __post_init__(self) -> None:
+        if not isinstance(self.trajectory, Trajectory):
+            raise InvalidArgumentError("trajectory", "a Trajectory", describe(self.trajectory))
+        if not isinstance(self.stream, StreamReport):
+            raise InvalidArgumentError("stream", "a StreamReport", describe(self.stream))
+        values = {
+            "target": _vector(self.target, "target", (3,)),
+            "q_start": _vector(self.q_start, "q_start", (4,)),
+            "q_command": _vector(self.q_command, "q_command", (4,)),
+            "q_reached": _vector(self.q_reached, "q_reached", (4,)),
+        }
+        reported = as_float_array(self.reported, "reported", last=4, finite=False)
+        if reported.shape != (self.stream.frames_sent, 4):
+            raise InvalidArgumentError(
+                "reported", f"shape ({self.stream.frames_sent}, 4)", f"shape {reported.shape}"
+            )
+        values["reported"] = readonly(reported.copy())
+        for name, value in values.items():
+            object.__setattr__(self, name, value)
+
     @property
     def joint_error(self) -> FloatArray:
         """Reached minus commanded [rad], ``(4,)``."""
-        return self.q_reached - self.q_command
+        result: FloatArray = self.q_reached - self.q_command
+        return result
 
 
-class _Collector:
-    """Reads the monitor's bus in a thread: latest status per joint, bad frames counted."""
-
-    def __init__(self, bus: Any, codec: Codec) -> None:
-        self.bus = bus
-        self.codec = codec
-        self.stats = BusStats()
-        self.latest: list[JointStatus | None] = [None] * 4
-        self.received_at = [-np.inf] * 4
-        self._last_counter: list[int | None] = [None] * 4
-        self._cond = threading.Condition()
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, name="monitor-rx", daemon=True)
-        self._thread.start()
-
-    def _run(self) -> None:
-        can = can_module()
-        while not self._stop.is_set():
-            try:
-                message = self.bus.recv(timeout=0.005)
-            except can.CanError:
-                time.sleep(0.005)  # a failing bus must not spin this thread
-                continue
-            if message is None:
-                continue
-            now = time.perf_counter()
-            ids = self.codec.status_ids
-            if message.is_extended_id or message.arbitration_id not in ids:
-                if message.arbitration_id not in (self.codec.setpoint_id, self.codec.request_id):
-                    self.stats.unknown_frames += 1
-                continue
-            try:
-                if len(message.data) != 5:
-                    raise ValueError("wrong length")
-                status = self.codec.decode_status(message.arbitration_id, bytes(message.data))
-            except Exception:  # cantools raises several kinds on a bad payload
-                self.stats.malformed_frames += 1
-                continue
-            j = status.joint
-            last = self._last_counter[j]
-            if last is not None and status.counter != (last + 1) % 16:
-                self.stats.counter_gaps += 1
-            self._last_counter[j] = status.counter
-            with self._cond:
-                self.stats.statuses += 1
-                self.latest[j] = status
-                self.received_at[j] = now
-                self._cond.notify_all()
-
-    def wait_all_after(self, since: float, timeout: float) -> list[JointStatus]:
-        """Statuses of all four joints received after ``since``; JointsSilent if not."""
-        deadline = time.perf_counter() + timeout
-        with self._cond:
-            while True:
-                missing = [k for k in range(4) if self.received_at[k] <= since]
-                if not missing:
-                    return [s for s in self.latest if s is not None]
-                left = deadline - time.perf_counter()
-                if left <= 0:
-                    raise JointsSilent([JOINTS[k] for k in missing], timeout)
-                self._cond.wait(left)
-
-    def close(self) -> None:
-        self._stop.set()
-        self._thread.join(timeout=2.0)
+def _limits(value: Any, name: str, default: FloatArray) -> FloatArray:
+    """Per-joint planning limits: the arm's, or a scalar or 4 values > 0."""
+    if value is None:
+        return default
+    array = as_float_array(value, name)
+    if array.shape not in ((), (4,)):
+        raise InvalidArgumentError(name, "a number or 4 numbers > 0", f"shape {array.shape}")
+    if not (array > 0).all():
+        raise InvalidArgumentError(name, "numbers > 0", repr(array.tolist()))
+    result: FloatArray = readonly(np.broadcast_to(array, (4,)).copy())
+    return result
 
 
 class UpperMonitor:
     """The planning computer of the paper, on a CAN bus.
 
+    Every set-point it sends lies within the arm's joint limits (the streamer
+    refuses any other); a start angle outside them is refused before planning
+    (:class:`~cukekin.JointLimitError`), never driven from.
+
     Args:
         bus: A ``can.BusABC`` shared by the streamer and the status reader.
         arm: The arm model (IK, limits); the paper's by default.
         period: Set-point period [s].
-        vmax: Joint velocity limits for planning [rad/s].
-        amax: Joint acceleration limits [rad/s^2].
+        vmax: Joint velocity limits for planning [rad/s], a scalar or 4
+            values; the arm's ``velocity_limit`` if None.
+        amax: Joint acceleration limits [rad/s^2]; the arm's
+            ``acceleration_limit`` if None.
         pitch: Wrist constraint theta2 + theta3 + theta4 [rad].
         report_timeout: How long to wait for the joints' reports [s].
         settle: Wait after the last set-point before collecting angles [s].
@@ -156,31 +134,48 @@ class UpperMonitor:
         arm: CucumberArm | None = None,
         *,
         period: float = CAN_PERIOD,
-        vmax: Any = DEFAULT_VMAX,
-        amax: Any = DEFAULT_AMAX,
+        vmax: Any = None,
+        amax: Any = None,
         pitch: float = 0.0,
         report_timeout: float = 1.0,
         settle: float = 0.3,
         watchdog: float = 0.1,
     ) -> None:
-        self.arm = arm or CucumberArm()
+        as_bus(bus)
+        if arm is None:
+            arm = CucumberArm()
+        if not isinstance(arm, CucumberArm):
+            raise InvalidArgumentError("arm", "a CucumberArm, or None", describe(arm))
+        self.arm = arm
+        self.vmax = _limits(vmax, "vmax", arm.velocity_limit)
+        self.amax = _limits(amax, "amax", arm.acceleration_limit)
+        self.pitch = as_real(pitch, "pitch", finite=True)
+        self.report_timeout = as_wait(report_timeout, "report_timeout")
+        self.settle = as_wait(settle, "settle", positive=False)
+        self.watchdog = as_wait(watchdog, "watchdog")
         self.codec = Codec()
-        self.streamer = SetpointStreamer(bus, self.codec, period)
+        self.streamer = SetpointStreamer(
+            bus, self.codec, as_wait(period, "period", high=MAX_PERIOD), arm=arm
+        )
         self.bus = bus
         self.period = self.streamer.period
-        min_duration(np.zeros(4), np.zeros(4), vmax, amax)  # validates the limits now
-        self.vmax, self.amax = vmax, amax
-        self.pitch = as_float(pitch, "pitch")
-        self.report_timeout = as_float(report_timeout, "report_timeout", positive=True)
-        self.settle = as_float(settle, "settle", nonnegative=True)
-        self.watchdog = as_float(watchdog, "watchdog", positive=True)
-        self._collector = _Collector(bus, self.codec)
+        self._stop = threading.Event()
+        self._collector = Collector(bus, self.codec)
         self._request = 0
 
     @property
     def stats(self) -> BusStats:
-        """Frames received that could not be used, and counter gaps."""
+        """Frames received that could not be used, counter gaps, duplicates (a snapshot)."""
         return self._collector.stats
+
+    def stop(self) -> None:
+        """End the move in progress within one period, and :meth:`run` before its next move.
+
+        The move's result says ``StopKind.STOPPED``; the joints hold the last
+        set-point sent.
+        """
+        self._stop.set()
+        self.streamer.stop()
 
     def close(self) -> None:
         """Stop the status reader (the bus stays open: it is the caller's)."""
@@ -193,15 +188,23 @@ class UpperMonitor:
         self.close()
 
     def report_angles(self, timeout: float | None = None) -> FloatArray:
-        """Ask every joint for its angle and wait for all four [rad], ``(4,)``.
+        """Ask every joint for its angle and wait for all four.
+
+        Args:
+            timeout: How long to wait [s], at most an hour; ``report_timeout``
+                if None.
+
+        Returns:
+            The reported angles [rad], ``(4,)``.
 
         Raises:
             JointsSilent: naming the joints that did not answer in time.
+            JointFault: a joint reports a fault.
+            DuplicateNode: two nodes answer as the same joint.
+            BusError: the request could not be sent.
         """
         can = can_module()
-        wait = (
-            self.report_timeout if timeout is None else as_float(timeout, "timeout", positive=True)
-        )
+        wait = self.report_timeout if timeout is None else as_wait(timeout, "timeout")
         since = time.perf_counter()
         message = can.Message(
             arbitration_id=self.codec.request_id,
@@ -211,83 +214,100 @@ class UpperMonitor:
         self._request += 1
         try:
             self.bus.send(message, timeout=wait)
-        except can.CanError as exc:
-            raise BusError(str(exc)) from exc
+        except (can.CanError, *DRIVER_ERRORS) as exc:
+            raise BusError(f"{type(exc).__name__}: {exc}") from exc
         statuses = self._collector.wait_all_after(since, wait)
         for status in statuses:
             if status.fault:
                 raise JointFault(JOINTS[status.joint], status.fault_code)
-        return np.array([s.angle for s in sorted(statuses, key=lambda s: s.joint)])
+        return np.array([s.angle for s in statuses])
 
-    def _health(self, started: float) -> Callable[[], str | None]:
-        collector = self._collector
+    def check_start(self, q_start: Any) -> FloatArray:
+        """``q_start`` [rad], ``(4,)``, if the arm may be driven from there.
 
-        def check() -> str | None:
-            now = time.perf_counter()
-            for k, status in enumerate(collector.latest):
-                if status is not None and status.fault:
-                    return f"fault: {JOINTS[k]} code {status.fault_code}"
-            if now - started > self.watchdog:
-                silent = [
-                    JOINTS[k] for k in range(4) if now - collector.received_at[k] > self.watchdog
-                ]
-                if silent:
-                    return "silent: " + ",".join(silent)
-            return None
+        Args:
+            q_start: Joint angles [rad], 4 values.
 
-        return check
+        Raises:
+            JointLimitError: a joint is outside its limits (move it inside by
+                hand or with the drive's own jog, then report again).
+        """
+        q = _vector(q_start, "q_start", (4,))
+        lower, upper = self.arm.lower, self.arm.upper
+        for k in range(4):
+            if not lower[k] - LIMIT_TOLERANCE <= q[k] <= upper[k] + LIMIT_TOLERANCE:
+                raise JointLimitError(
+                    self.arm.joint_names[k], float(q[k]), float(lower[k]), float(upper[k])
+                )
+        return q
 
     def move(
         self,
         target: Any,
-        q_start: FloatArray,
+        q_start: Any,
         on_frame: Callable[[int, int], None] | None = None,
     ) -> CycleResult:
         """IK, plan and stream one target from ``q_start``; collect the angles reached.
 
+        Args:
+            target: Tool target in the base frame [m], 3 values.
+            q_start: Where the joints are [rad], 4 values (a report).
+            on_frame: Progress callback ``(frame, frames)`` while streaming.
+
+        Returns:
+            A :class:`CycleResult`; ``stream.stop_reason`` says if :meth:`stop`
+            ended it early.
+
         Raises:
+            JointLimitError: ``q_start`` is outside the joint limits (refused
+                before planning; nothing was sent).
             UnreachableTarget: the IK has no solution in the limits.
             JointFault, JointsSilent: a joint failed mid-stream (streaming stopped).
+            DuplicateNode: two nodes answer as one joint (streaming stopped).
             BusError: the bus failed (streaming stopped).
         """
-        point = as_float_array(target, "target", last=3)
-        solution = self.arm.ik(point, pitch=self.pitch, q_near=q_start, strict=True)
-        q_goal = np.asarray(solution.q)
-        duration = max(float(min_duration(q_start, q_goal, self.vmax, self.amax)), self.period)
-        plan = sampled_cycloidal(q_start, q_goal, duration, self.period)
+        self._stop.clear()
+        return self._move(target, q_start, on_frame)
+
+    def _move(
+        self, target: Any, q_start: Any, on_frame: Callable[[int, int], None] | None
+    ) -> CycleResult:
+        point = _vector(target, "target", (3,))
+        start = self.check_start(q_start)
+        progress = as_callable(on_frame, "on_frame", optional=True)
+        self._collector.check_duplicates()
+        solution = self.arm.ik(point, pitch=self.pitch, q_near=start, strict=True)
+        q_goal = np.array(solution.q)
+        duration = float(min_duration(start, q_goal, self.vmax, self.amax))
+        plan = sampled_cycloidal(start, q_goal, max(duration, self.period), self.period)
         frames = plan.n_samples
-        reported = np.full((frames, 4), np.nan)
+        reported: list[list[float]] = []
         latest = self._collector.latest
 
         def record(k: int) -> None:
-            reported[k] = [np.nan if s is None else s.angle for s in latest]
-            if on_frame is not None:
-                on_frame(k, frames)
+            reported.append([np.nan if s is None else s.angle for s in latest])
+            if progress is not None:
+                progress(k, frames)
 
-        report = self.streamer.stream(
-            plan.q, should_stop=self._health(time.perf_counter()), on_frame=record
-        )
-        if not report.completed:
-            reason = report.stop_reason or "stopped"
-            if reason.startswith("fault: "):
-                joint, _, code = reason[7:].partition(" code ")
-                raise JointFault(joint, int(code), report)
-            if reason.startswith("silent: "):
-                raise JointsSilent(reason[8:].split(","), self.watchdog, report)
-            raise CukekinError(
-                f"streaming stopped after {report.frames_sent} of {report.frames_planned} "
-                f"set-points: {reason}"
-            )
+        check = health_check(self._collector, self.watchdog, self._stop)
+        report = self.streamer.stream(plan.q, should_stop=check, on_frame=record)
+        reason = report.stop_reason
+        if reason is not None and reason.kind is StopKind.FAULT:
+            raise JointFault(reason.joints[0], reason.code or 0, report)
+        if reason is not None and reason.kind is StopKind.SILENT:
+            raise JointsSilent(reason.joints, self.watchdog, report)
+        if reason is not None and reason.kind is StopKind.DUPLICATE:
+            raise DuplicateNode(reason.joints, report)
         time.sleep(self.settle)
         reached = self.report_angles()
         return CycleResult(
             point,
-            np.asarray(q_start),
+            start,
             q_goal,
             reached,
             plan,
             report,
-            reported[: report.frames_sent],
+            np.array(reported, dtype=np.float64).reshape(-1, 4),
         )
 
     def run(
@@ -303,36 +323,22 @@ class UpperMonitor:
             on_frame: Progress callback ``(frame, frames)`` while streaming.
 
         Returns:
-            One :class:`CycleResult` per target.
+            One :class:`CycleResult` per target moved to; fewer if
+            :meth:`stop` was called (the last then says ``StopKind.STOPPED``,
+            unless the stop came between moves).
         """
+        self._stop.clear()
+        if not isinstance(targets, Iterable) or isinstance(targets, (str, bytes)):
+            raise InvalidArgumentError("targets", "an iterable of targets", describe(targets))
+        as_callable(on_frame, "on_frame", optional=True)
         q = self.report_angles()
-        results = []
+        results: list[CycleResult] = []
         for target in targets:
-            result = self.move(target, q, on_frame)
+            if self._stop.is_set():
+                break
+            result = self._move(target, q, on_frame)
             results.append(result)
+            if result.stream.stop_reason is not None:
+                break
             q = result.q_reached
         return results
-
-
-def targets_from_csv(path: str | Path, units: str = "mm") -> Iterator[FloatArray]:
-    """Targets from a CSV file with columns x, y, z (a header row is skipped).
-
-    Args:
-        path: The file.
-        units: ``"mm"`` (default) or ``"m"``.
-
-    Yields:
-        Targets [m], ``(3,)`` each.
-    """
-    scale = {"mm": 1e-3, "m": 1.0}.get(units)
-    if scale is None:
-        raise InvalidArgumentError("units", "'mm' or 'm'", describe(units))
-    with Path(path).open(newline="") as handle:
-        for row in csv.reader(handle):
-            if not row or row[0].strip().startswith("#"):
-                continue
-            try:
-                values = [float(v) for v in row[:3]]
-            except ValueError:
-                continue  # header
-            yield as_float_array(values, "target", last=3) * scale

@@ -1,20 +1,22 @@
 """The set-point protocol, as data: a DBC file, and a codec that uses it.
 
-Layout (see cukekin.dbc and docs/can.md): one 8-byte SETPOINT frame (0x100)
-carries all four joint angles, signed 15-bit at 0.01 deg (+-163.83 deg), and a
-4-bit rolling counter; each joint answers with a 5-byte STATUS frame (0x181 ..
-0x184): its angle (signed 16-bit, 0.01 deg), the counter of the last set-point
-it applied, ready and fault flags, its own rolling counter and a fault code;
-REPORT_REQUEST (0x080) asks every joint to report now.
+Layout (see cukekin.dbc and docs/can.md): REPORT_REQUEST (0x020) asks every
+joint to report now; one 8-byte SETPOINT frame (0x021) carries all four joint
+angles, signed 15-bit at 0.01 deg (+-163.83 deg), and a 4-bit rolling counter;
+each joint answers with a 5-byte STATUS frame (0x022 .. 0x025): its angle
+(signed 16-bit, 0.01 deg), the counter of the last set-point it applied, ready
+and fault flags, its own rolling counter and a fault code. The identifiers lie
+outside CANopen's predefined connection set.
 
 Scaling is done here (round to the nearest step, so encode and decode are exact
 to the resolution both ways) from the scale and range the DBC gives; cantools
-packs the bits.
+packs the bits. The counters' modulo is read from the DBC, once, here.
 """
 
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 from importlib import resources
 from typing import Any
@@ -23,14 +25,17 @@ import numpy as np
 
 from .._errors import FrameEncodeError, InvalidArgumentError, MissingDependency, ShapeError
 from .._typing import FloatArray
-from .._validate import as_float_array
+from .._validate import as_float_array, describe
 from ..cucumber import JOINT_NAMES
+from ._check import as_flag, as_int, as_real
 
-__all__ = ["DBC_PATH", "JOINTS", "Codec", "JointStatus", "bus_load", "frame_bits"]
+__all__ = ["DBC_PATH", "JOINTS", "Codec", "JointStatus"]
 
 JOINTS = JOINT_NAMES
 """The joints on the bus, in frame order: the arm's joint names."""
 DBC_PATH = resources.files("cukekin.canbus") / "cukekin.dbc"
+SETPOINT_BYTES = 8
+STATUS_BYTES = 5
 
 
 def _cantools() -> Any:
@@ -39,6 +44,16 @@ def _cantools() -> Any:
     except ImportError as exc:  # pragma: no cover - the can extra is a test dependency
         raise MissingDependency("cantools", "can") from exc
     return cantools
+
+
+def _payload(data: Any, length: int, name: str = "data") -> bytes:
+    """``data`` as bytes of exactly ``length``, or an error naming ``name``."""
+    if not isinstance(data, (bytes, bytearray, memoryview)):
+        raise InvalidArgumentError(name, f"{length} bytes", describe(data))
+    payload = bytes(data)
+    if len(payload) != length:
+        raise InvalidArgumentError(name, f"{length} bytes", f"{len(payload)} bytes")
+    return payload
 
 
 @dataclass(frozen=True)
@@ -63,6 +78,19 @@ class JointStatus:
     counter: int
     fault_code: int
 
+    def __post_init__(self) -> None:
+        values = {
+            "joint": as_int(self.joint, "joint", low=0, high=len(JOINTS) - 1),
+            "angle": as_real(self.angle, "angle"),
+            "setpoint_counter": as_int(self.setpoint_counter, "setpoint_counter", low=0),
+            "ready": as_flag(self.ready, "ready"),
+            "fault": as_flag(self.fault, "fault"),
+            "counter": as_int(self.counter, "counter", low=0),
+            "fault_code": as_int(self.fault_code, "fault_code", low=0, high=255),
+        }
+        for name, value in values.items():
+            object.__setattr__(self, name, value)
+
 
 class Codec:
     """Encode and decode the protocol's frames with the DBC.
@@ -70,34 +98,51 @@ class Codec:
     Args:
         dbc: Path of a DBC file with the same message names; the packaged
             cukekin.dbc by default.
+
+    Attributes:
+        counter_modulo: Modulo of every rolling counter (16: 4 bits in the DBC).
     """
 
-    def __init__(self, dbc: Any = None) -> None:
+    def __init__(self, dbc: str | os.PathLike[str] | None = None) -> None:
         cantools = _cantools()
+        if dbc is not None and not isinstance(dbc, (str, os.PathLike)):
+            raise InvalidArgumentError("dbc", "a path of a DBC file, or None", describe(dbc))
         try:
             if dbc is None:
                 self.db = cantools.database.load_string(DBC_PATH.read_text(), database_format="dbc")
             else:
-                self.db = cantools.database.load_file(str(dbc))
+                self.db = cantools.database.load_file(os.fspath(dbc), database_format="dbc")
             self.setpoint = self.db.get_message_by_name("SETPOINT")
             self.request = self.db.get_message_by_name("REPORT_REQUEST")
             self.status = [self.db.get_message_by_name(f"{j.upper()}_STATUS") for j in JOINTS]
-        except (OSError, KeyError, cantools.database.Error) as exc:
+            signals = [self.setpoint.get_signal_by_name(f"theta{k + 1}") for k in range(4)]
+            status_angle = self.status[0].get_signal_by_name("angle")
+            counters = [self.setpoint.get_signal_by_name("counter")]
+            counters += [
+                m.get_signal_by_name(n)
+                for m in self.status
+                for n in ("counter", "setpoint_counter")
+            ]
+        except Exception as exc:  # cantools and its parser raise many kinds; all mean a bad DBC
             raise InvalidArgumentError(
                 "dbc", "a DBC with SETPOINT, REPORT_REQUEST and <JOINT>_STATUS messages", str(exc)
             ) from exc
+        if len({c.length for c in counters}) != 1:
+            raise InvalidArgumentError("dbc", "rolling counters of one length", str(dbc))
         self.setpoint_id = int(self.setpoint.frame_id)
         self.request_id = int(self.request.frame_id)
         self.status_ids = tuple(int(m.frame_id) for m in self.status)
-        signals = [self.setpoint.get_signal_by_name(f"theta{k + 1}") for k in range(4)]
         self.angle_scale = float(signals[0].scale)  # [deg] per count
         self.angle_min = float(signals[0].minimum)
         self.angle_max = float(signals[0].maximum)
-        self.counter_modulo = 2 ** int(self.setpoint.get_signal_by_name("counter").length)
-        status_angle = self.status[0].get_signal_by_name("angle")
+        self.counter_modulo = 2 ** int(counters[0].length)
         self.status_scale = float(status_angle.scale)
         self.status_min = float(status_angle.minimum)
         self.status_max = float(status_angle.maximum)
+
+    def follows(self, last: int | None, counter: int) -> bool:
+        """Whether a rolling ``counter`` follows ``last`` (True for the first frame)."""
+        return last is None or counter == (last + 1) % self.counter_modulo
 
     # -- set-points -------------------------------------------------------------
 
@@ -111,12 +156,16 @@ class Codec:
             int64 counts, same shape.
 
         Raises:
+            ShapeError: ``q`` is not ``(4,)`` or ``(N, 4)``.
             FrameEncodeError: a value is NaN, infinite or out of range (the
                 first one, with its sample index).
         """
         angles = as_float_array(q, "q", last=4, finite=False)
-        degrees = np.degrees(angles)
-        counts = np.rint(degrees / self.angle_scale)
+        if angles.ndim > 2:
+            raise ShapeError("q", "shape (4,) or (N, 4)", f"shape {angles.shape}")
+        with np.errstate(over="ignore", invalid="ignore"):
+            degrees = np.degrees(angles)
+            counts = np.rint(degrees / self.angle_scale)
         low = round(self.angle_min / self.angle_scale)
         high = round(self.angle_max / self.angle_scale)
         bad = ~((counts >= low) & (counts <= high))  # NaN fails too
@@ -138,16 +187,18 @@ class Codec:
 
         Args:
             q: Joint angles [rad], shape ``(4,)``.
-            counter: Rolling counter (taken modulo 16).
+            counter: Rolling counter (taken modulo :attr:`counter_modulo`).
         """
+        counter = as_int(counter, "counter")
         counts = self.setpoint_counts(q)
         if counts.shape != (4,):
             raise ShapeError("q", "shape (4,), one set-point", f"shape {counts.shape}")
-        return self._pack_setpoint(counts, counter)
+        return self.pack_setpoint(counts, counter)
 
-    def _pack_setpoint(self, counts: np.ndarray, counter: int) -> bytes:
+    def pack_setpoint(self, counts: np.ndarray, counter: int) -> bytes:
+        """The payload of validated counts (from :meth:`setpoint_counts`), shape ``(4,)``."""
         data = {f"theta{k + 1}": int(counts[k]) for k in range(4)}
-        data["counter"] = int(counter) % self.counter_modulo
+        data["counter"] = counter % self.counter_modulo
         return bytes(self.setpoint.encode(data, scaling=False, strict=True))
 
     def encode_trajectory(self, q: Any, first_counter: int = 0) -> list[bytes]:
@@ -157,14 +208,19 @@ class Codec:
             q: Joint angles [rad], shape ``(N, 4)``.
             first_counter: Counter of the first frame.
         """
+        first_counter = as_int(first_counter, "first_counter")
         counts = self.setpoint_counts(q)
         if counts.ndim != 2:
             raise ShapeError("q", "shape (N, 4)", f"shape {counts.shape}")
-        return [self._pack_setpoint(c, first_counter + i) for i, c in enumerate(counts)]
+        return [self.pack_setpoint(c, first_counter + i) for i, c in enumerate(counts)]
 
-    def decode_setpoint(self, data: bytes) -> tuple[FloatArray, int]:
-        """Joint angles [rad] and counter of a SETPOINT payload."""
-        raw = self.setpoint.decode(bytes(data), scaling=False, decode_choices=False)
+    def decode_setpoint(self, data: Any) -> tuple[FloatArray, int]:
+        """Joint angles [rad] and counter of a SETPOINT payload.
+
+        Args:
+            data: The 8 data bytes.
+        """
+        raw = self._decode(self.setpoint, _payload(data, SETPOINT_BYTES))
         counts = np.array([raw[f"theta{k + 1}"] for k in range(4)], dtype=np.float64)
         return np.radians(counts * self.angle_scale), int(raw["counter"])
 
@@ -181,27 +237,74 @@ class Codec:
         counter: int = 0,
         fault_code: int = 0,
     ) -> bytes:
-        """The payload of joint ``joint``'s STATUS frame (``angle`` in rad)."""
+        """The payload of joint ``joint``'s STATUS frame.
+
+        Args:
+            joint: Joint index, 0 (waist) .. 3 (wrist).
+            angle: Its angle [rad].
+            setpoint_counter: Counter of the last set-point applied (modulo
+                :attr:`counter_modulo`).
+            ready: Whether it follows set-points.
+            fault: Whether it is in fault.
+            counter: Its own rolling counter (modulo :attr:`counter_modulo`).
+            fault_code: 0 .. 255 (0 none, 1 drive, 2 encoder, 3 set-point timeout).
+
+        Raises:
+            InvalidArgumentError: an argument of the wrong type or range.
+            FrameEncodeError: ``angle`` is not finite or out of the signal's range.
+        """
+        joint = as_int(joint, "joint", low=0, high=len(JOINTS) - 1)
+        angle = as_real(angle, "angle")
+        data = {
+            "angle": self._status_count(angle),
+            "setpoint_counter": as_int(setpoint_counter, "setpoint_counter") % self.counter_modulo,
+            "ready": int(as_flag(ready, "ready")),
+            "fault": int(as_flag(fault, "fault")),
+            "counter": as_int(counter, "counter") % self.counter_modulo,
+            "fault_code": as_int(fault_code, "fault_code", low=0, high=255),
+        }
+        return bytes(self.status[joint].encode(data, scaling=False, strict=True))
+
+    def status_encodable(self, angle: float) -> bool:
+        """Whether a STATUS frame can carry ``angle`` [rad]."""
+        try:
+            self._status_count(angle)
+        except FrameEncodeError:
+            return False
+        return True
+
+    def clamp_status_angle(self, angle: float) -> float:
+        """``angle`` [rad] clamped into the STATUS signal's range (NaN gives 0)."""
+        if math.isnan(angle):
+            return 0.0
+        low, high = math.radians(self.status_min), math.radians(self.status_max)
+        return min(max(angle, low), high)
+
+    def _status_count(self, angle: float) -> int:
         degrees = math.degrees(angle)
         count = round(degrees / self.status_scale) if math.isfinite(degrees) else None
         low = round(self.status_min / self.status_scale)
         high = round(self.status_max / self.status_scale)
         if count is None or not low <= count <= high:
             raise FrameEncodeError("angle", degrees, self.status_min, self.status_max)
-        data = {
-            "angle": count,
-            "setpoint_counter": setpoint_counter % 16,
-            "ready": int(ready),
-            "fault": int(fault),
-            "counter": counter % 16,
-            "fault_code": fault_code,
-        }
-        return bytes(self.status[joint].encode(data, scaling=False, strict=True))
+        return count
 
-    def decode_status(self, frame_id: int, data: bytes) -> JointStatus:
-        """Decode a STATUS frame; raises ``ValueError`` for a foreign or short frame."""
+    def decode_status(self, frame_id: int, data: Any) -> JointStatus:
+        """Decode a STATUS frame.
+
+        Args:
+            frame_id: Its identifier, one of :attr:`status_ids`.
+            data: The 5 data bytes.
+
+        Raises:
+            InvalidArgumentError: a foreign identifier, or not 5 bytes.
+        """
+        frame_id = as_int(frame_id, "frame_id")
+        if frame_id not in self.status_ids:
+            ids = ", ".join(f"0x{i:03X}" for i in self.status_ids)
+            raise InvalidArgumentError("frame_id", f"a STATUS identifier ({ids})", hex(frame_id))
         joint = self.status_ids.index(frame_id)
-        raw = self.status[joint].decode(bytes(data), scaling=False, decode_choices=False)
+        raw = self._decode(self.status[joint], _payload(data, STATUS_BYTES))
         return JointStatus(
             joint,
             math.radians(raw["angle"] * self.status_scale),
@@ -213,36 +316,18 @@ class Codec:
         )
 
     def encode_request(self, request: int = 0) -> bytes:
-        """The payload of a REPORT_REQUEST frame."""
-        return bytes(self.request.encode({"request": request % 256}, scaling=False))
+        """The payload of a REPORT_REQUEST frame.
 
+        Args:
+            request: Sequence number (taken modulo 256).
+        """
+        request = as_int(request, "request") % 256
+        return bytes(self.request.encode({"request": request}, scaling=False))
 
-def frame_bits(dlc: int, worst_case_stuffing: bool = True) -> int:
-    """Bits on the wire of a CAN 2.0A data frame with ``dlc`` data bytes.
-
-    44 bits of frame (SOF, 11-bit identifier, RTR, IDE, r0, DLC, CRC, its
-    delimiter, ACK slot and delimiter, EOF), 3 of interframe space, the data;
-    the 34 + 8 dlc bits from SOF to the CRC are stuffed, worst case one bit
-    in four after the first.
-    """
-    stuffed = 34 + 8 * dlc
-    stuffing = (stuffed - 1) // 4 if worst_case_stuffing else 0
-    return 47 + 8 * dlc + stuffing
-
-
-def bus_load(
-    frames_per_period: dict[int, int], period: float = 0.01, bitrate: float = 1e6
-) -> tuple[float, float]:
-    """Fraction of the bus a periodic traffic pattern occupies.
-
-    Args:
-        frames_per_period: Frames per period, keyed by data length (DLC).
-        period: The period [s].
-        bitrate: Bus bit rate [bit/s] (the paper's 1 Mbit/s).
-
-    Returns:
-        ``(best, worst)`` load, without and with worst-case bit stuffing.
-    """
-    best = sum(n * frame_bits(d, False) for d, n in frames_per_period.items())
-    worst = sum(n * frame_bits(d, True) for d, n in frames_per_period.items())
-    return best / (bitrate * period), worst / (bitrate * period)
+    @staticmethod
+    def _decode(message: Any, payload: bytes) -> dict[str, Any]:
+        try:
+            raw: dict[str, Any] = message.decode(payload, scaling=False, decode_choices=False)
+        except Exception as exc:  # cantools' DecodeError and friends
+            raise InvalidArgumentError("data", f"a {message.name} payload", repr(payload)) from exc
+        return raw

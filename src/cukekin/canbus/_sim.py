@@ -2,20 +2,33 @@
 
 from __future__ import annotations
 
-import contextlib
 import math
 import threading
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from .._validate import as_float
+from .._errors import InvalidArgumentError
+from .._validate import as_float_array, describe
 from ._bus import can_module, open_bus
-from ._protocol import JOINTS, Codec
+from ._check import as_flag, as_int, as_name, as_wait
+from ._protocol import JOINTS, SETPOINT_BYTES, Codec
+from ._stats import NodeStats, Tally
+from ._streamer import DRIVER_ERRORS
 
 __all__ = ["ServoModel", "SimulatedJoint", "start_simulated_joints"]
+
+DRIVE_FAULT = 1
+ENCODER_FAULT = 2
+POLL = 0.001
+"""How long one receive waits [s]; the servo model advances at least this often."""
+
+
+def _optional_wait(value: Any, name: str) -> float | None:
+    return None if value is None else as_wait(value, name, positive=False)
 
 
 @dataclass(frozen=True)
@@ -43,20 +56,16 @@ class ServoModel:
     silent_after: float | None = None
 
     def __post_init__(self) -> None:
-        as_float(self.lag, "lag", nonnegative=True)
-        as_float(self.precision, "precision", nonnegative=True)
-        as_float(self.noise, "noise", nonnegative=True)
-
-
-@dataclass
-class NodeStats:
-    """What a node received."""
-
-    setpoints: int = 0
-    requests: int = 0
-    unknown_frames: int = 0
-    malformed_frames: int = 0
-    counter_gaps: int = 0
+        values = {
+            "lag": as_wait(self.lag, "lag", positive=False),
+            "precision": as_wait(self.precision, "precision", positive=False, high=360.0),
+            "noise": as_wait(self.noise, "noise", positive=False, high=360.0),
+            "fault_after": _optional_wait(self.fault_after, "fault_after"),
+            "silent": as_flag(self.silent, "silent"),
+            "silent_after": _optional_wait(self.silent_after, "silent_after"),
+        }
+        for name, value in values.items():
+            object.__setattr__(self, name, value)
 
 
 class SimulatedJoint:
@@ -65,15 +74,23 @@ class SimulatedJoint:
     It answers REPORT_REQUEST with its angle, follows the SETPOINT frames'
     angle for its joint through the :class:`ServoModel`, and answers every
     set-point with a STATUS frame. Frames it does not know, or cannot decode,
-    are ignored and counted in :attr:`stats`.
+    are ignored and counted in :attr:`stats`. An angle its STATUS frame cannot
+    carry (beyond +-327.67 deg, e.g. with huge noise) is an encoder fault
+    (code 2): it holds and reports the fault, it never goes silent.
 
     Args:
         joint: Joint index, 0 (waist) .. 3 (wrist).
-        start_angle: Angle at power-up [rad].
+        start_angle: Angle at power-up [rad], within the STATUS frame's
+            +-327.67 deg.
         model: Servo behaviour.
         interface: python-can interface of its own bus connection.
         channel: Bus channel.
-        seed: Seed of the measurement noise.
+        seed: Seed of the measurement noise, >= 0.
+
+    Raises:
+        InvalidArgumentError: an argument of the wrong type or range (a start
+            angle the STATUS frame cannot carry is refused here).
+        BusError: the bus cannot be opened.
     """
 
     def __init__(
@@ -86,15 +103,26 @@ class SimulatedJoint:
         channel: str = "cukekin",
         seed: int = 0,
     ) -> None:
-        self.joint = joint
-        self.name = JOINTS[joint]
+        self.joint = as_int(joint, "joint", low=0, high=len(JOINTS) - 1)
+        codec = Codec()
+        angle = as_float_array(start_angle, "start_angle")
+        if angle.shape != () or not codec.status_encodable(float(angle)):
+            raise InvalidArgumentError(
+                "start_angle",
+                f"one angle a STATUS frame can carry, [{codec.status_min}, {codec.status_max}] deg",
+                describe(start_angle),
+            )
+        if model is not None and not isinstance(model, ServoModel):
+            raise InvalidArgumentError("model", "a ServoModel or None", describe(model))
+        seed = as_int(seed, "seed", low=0)
+        self.name = JOINTS[self.joint]
         self.model = model or ServoModel()
-        self.angle = float(start_angle)
-        self.target = float(start_angle)
-        self.stats = NodeStats()
+        self.angle = float(angle)
+        self.target = self.angle
         self.fault = False
-        self._codec = Codec()
-        self._bus = open_bus(interface, channel)
+        self.fault_code = 0
+        self._tally = Tally(NodeStats)
+        self._codec = codec
         self._rng = np.random.default_rng(seed)
         self._stop = threading.Event()
         self._first_setpoint: float | None = None
@@ -102,6 +130,12 @@ class SimulatedJoint:
         self._setpoint_counter = 0
         self._counter = 0
         self._thread = threading.Thread(target=self._run, name=f"sim-{self.name}", daemon=True)
+        self._bus = open_bus(as_name(interface, "interface"), as_name(channel, "channel"))
+
+    @property
+    def stats(self) -> NodeStats:
+        """What it received (a snapshot)."""
+        return self._tally.snapshot(NodeStats)
 
     def start(self) -> SimulatedJoint:
         """Start the node's thread."""
@@ -111,7 +145,8 @@ class SimulatedJoint:
     def stop(self) -> None:
         """Stop the thread and close its bus connection."""
         self._stop.set()
-        self._thread.join(timeout=2.0)
+        if self._thread.is_alive():
+            self._thread.join(timeout=1.0)
         self._bus.shutdown()
 
     def _silent(self, now: float) -> bool:
@@ -125,6 +160,10 @@ class SimulatedJoint:
             and (now - started >= model.silent_after)
         )
 
+    def _set_fault(self, code: int) -> None:
+        if not self.fault:
+            self.fault, self.fault_code = True, code
+
     def _advance(self, dt: float, now: float) -> None:
         model = self.model
         started = self._first_setpoint
@@ -133,7 +172,7 @@ class SimulatedJoint:
             and started is not None
             and now - started >= model.fault_after
         ):
-            self.fault = True
+            self._set_fault(DRIVE_FAULT)
         if self.fault:
             return
         error = self.target - self.angle
@@ -144,48 +183,54 @@ class SimulatedJoint:
 
     def _report(self) -> None:
         can = can_module()
+        codec = self._codec
         noise = self._rng.normal(0.0, self.model.noise) if self.model.noise else 0.0
-        data = self._codec.encode_status(
+        reading = self.angle + math.radians(noise)
+        if not codec.status_encodable(reading):
+            self._set_fault(ENCODER_FAULT)  # the encoder reads beyond what the frame carries
+            reading = codec.clamp_status_angle(reading)
+        data = codec.encode_status(
             self.joint,
-            self.angle + math.radians(noise),
+            reading,
             setpoint_counter=self._setpoint_counter,
             ready=not self.fault,
             fault=self.fault,
             counter=self._counter,
-            fault_code=1 if self.fault else 0,
+            fault_code=self.fault_code,
         )
         self._counter += 1
         message = can.Message(
-            arbitration_id=self._codec.status_ids[self.joint], data=data, is_extended_id=False
+            arbitration_id=codec.status_ids[self.joint], data=data, is_extended_id=False
         )
-        # A real node would retry; the monitor notices the silence.
-        with contextlib.suppress(can.CanError):
+        try:
             self._bus.send(message)
+        except (can.CanError, *DRIVER_ERRORS):
+            pass  # a real node would retry; the monitor notices the silence
 
     def _handle(self, message: Any, now: float) -> None:
         codec = self._codec
         if message.is_error_frame or message.is_remote_frame or message.is_extended_id:
-            self.stats.unknown_frames += 1
+            self._tally.add("unknown_frames")
             return
         frame_id = message.arbitration_id
         if frame_id == codec.request_id:
-            self.stats.requests += 1
+            self._tally.add("requests")
             if not self._silent(now):
                 self._report()
         elif frame_id == codec.setpoint_id:
-            if len(message.data) != 8:
-                self.stats.malformed_frames += 1
+            if len(message.data) != SETPOINT_BYTES:
+                self._tally.add("malformed_frames")
                 return
             try:
                 angles, counter = codec.decode_setpoint(bytes(message.data))
-            except Exception:  # cantools raises several kinds on a bad payload
-                self.stats.malformed_frames += 1
+            except InvalidArgumentError:
+                self._tally.add("malformed_frames")
                 return
-            if self._last_counter is not None and counter != (self._last_counter + 1) % 16:
-                self.stats.counter_gaps += 1
+            if not codec.follows(self._last_counter, counter):
+                self._tally.add("counter_gaps")
             self._last_counter = counter
             self._setpoint_counter = counter
-            self.stats.setpoints += 1
+            self._tally.add("setpoints")
             if self._first_setpoint is None:
                 self._first_setpoint = now
             if not self.fault:
@@ -193,12 +238,17 @@ class SimulatedJoint:
             if not self._silent(now):
                 self._report()
         elif frame_id not in codec.status_ids:
-            self.stats.unknown_frames += 1
+            self._tally.add("unknown_frames")
 
     def _run(self) -> None:
+        can = can_module()
         last = time.perf_counter()
         while not self._stop.is_set():
-            message = self._bus.recv(timeout=0.001)
+            try:
+                message = self._bus.recv(timeout=POLL)
+            except (can.CanError, *DRIVER_ERRORS):
+                message = None
+                self._stop.wait(POLL)
             now = time.perf_counter()
             self._advance(now - last, now)
             last = now
@@ -208,7 +258,7 @@ class SimulatedJoint:
 
 def start_simulated_joints(
     start: Any = (0.0, 0.0, 0.0, 0.0),
-    models: Any = None,
+    models: ServoModel | Sequence[ServoModel] | None = None,
     *,
     interface: str = "virtual",
     channel: str = "cukekin",
@@ -221,16 +271,42 @@ def start_simulated_joints(
         models: One :class:`ServoModel` for all, or four; default models.
         interface: python-can interface.
         channel: Bus channel.
-        seed: Seed of their noise (joint k uses ``seed + k``).
+        seed: Seed of their noise (joint k uses ``seed + k``), >= 0.
 
     Returns:
         The running nodes; call ``stop()`` on each when done.
+
+    Raises:
+        InvalidArgumentError: an argument of the wrong type, shape or range;
+            no node is left running.
     """
+    angles = as_float_array(start, "start", last=4)
+    if angles.shape != (4,):
+        raise InvalidArgumentError("start", "4 angles, shape (4,)", f"shape {angles.shape}")
     if models is None or isinstance(models, ServoModel):
-        models = [models] * 4
-    return [
-        SimulatedJoint(
-            k, float(start[k]), models[k], interface=interface, channel=channel, seed=seed + k
-        ).start()
-        for k in range(4)
-    ]
+        chosen: list[Any] = [models] * 4
+    elif isinstance(models, Sequence) and len(models) == 4:
+        chosen = list(models)
+    else:
+        raise InvalidArgumentError("models", "None, a ServoModel or 4 of them", describe(models))
+    if not all(m is None or isinstance(m, ServoModel) for m in chosen):
+        raise InvalidArgumentError("models", "None, a ServoModel or 4 of them", describe(models))
+    seed = as_int(seed, "seed", low=0)
+    nodes: list[SimulatedJoint] = []
+    try:
+        for k in range(4):
+            nodes.append(
+                SimulatedJoint(
+                    k,
+                    float(angles[k]),
+                    chosen[k],
+                    interface=interface,
+                    channel=channel,
+                    seed=seed + k,
+                )
+            )
+    except BaseException:
+        for node in nodes:
+            node.stop()
+        raise
+    return [node.start() for node in nodes]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 from collections.abc import Callable
@@ -10,18 +11,25 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import BusError, InvalidArgumentError
+from .._errors import BusError, InvalidArgumentError, ShapeError
 from .._typing import FloatArray
-from .._validate import as_float
+from .._validate import as_float_array, describe, readonly
+from ..model import Arm
+from ..motion import CAN_PERIOD
+from ._bus import can_module
+from ._check import as_bus, as_callable, as_flag, as_int, as_wait
+from ._errors import SetpointLimitError
 from ._protocol import Codec
+from ._stop import StopKind, StopReason
 
-__all__ = ["SetpointStreamer", "StreamReport"]
+__all__ = ["DRIVER_ERRORS", "MAX_PERIOD", "SetpointStreamer", "StreamReport"]
 
-
-def _can() -> Any:
-    from ._bus import can_module
-
-    return can_module()
+MAX_PERIOD = 1.0
+"""Longest set-point period accepted [s]."""
+LIMIT_TOLERANCE = 1e-12
+"""How far [rad] a set-point may lie beyond a limit (float noise), far below the 0.01 deg step."""
+DRIVER_ERRORS: tuple[type[BaseException], ...] = (OSError, RuntimeError, ValueError)
+"""What a python-can driver raises besides ``can.CanError`` when it fails."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -31,11 +39,17 @@ class StreamReport:
     Attributes:
         frames_planned: Set-points to send.
         frames_sent: Set-points sent (each a complete frame of four joints).
-        completed: Whether every set-point was sent.
+        completed: Whether the stream ran to its last set-point (which is
+            never skipped); :attr:`frames_skipped` says whether all went out.
         period: The nominal period [s].
-        send_times: When each frame went out, from the first [s], ``(frames_sent,)``.
-        stop_reason: None, "stopped" (asked to), "bus error: ...", or a
-            monitor's reason (a joint fault or silence).
+        send_times: When each frame went out, from the first deadline [s],
+            ``(frames_sent,)``.
+        stop_reason: Why the stream ended early (None if it completed).
+        frames_skipped: Set-points dropped because their deadline had passed
+            by more than a period (a stalled bus or host): never sent late in a
+            burst.
+        sent_index: The plan row of each frame sent, ``(frames_sent,)``;
+            ``0 .. frames_sent - 1`` if None.
     """
 
     frames_planned: int
@@ -43,7 +57,45 @@ class StreamReport:
     completed: bool
     period: float
     send_times: FloatArray = field(repr=False)
-    stop_reason: str | None = None
+    stop_reason: StopReason | None = None
+    frames_skipped: int = 0
+    sent_index: Any = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        planned = as_int(self.frames_planned, "frames_planned", low=0)
+        sent = as_int(self.frames_sent, "frames_sent", low=0, high=planned)
+        skipped = as_int(self.frames_skipped, "frames_skipped", low=0, high=planned - sent)
+        completed = as_flag(self.completed, "completed")
+        period = as_wait(self.period, "period", high=MAX_PERIOD)
+        times = as_float_array(self.send_times, "send_times")
+        if times.shape != (sent,):
+            raise InvalidArgumentError("send_times", f"shape ({sent},)", f"shape {times.shape}")
+        index = np.arange(sent) if self.sent_index is None else np.asarray(self.sent_index)
+        if (
+            index.shape != (sent,)
+            or index.dtype.kind not in "iu"
+            or (sent and (index[0] < 0 or index[-1] >= planned or (np.diff(index) <= 0).any()))
+        ):
+            raise InvalidArgumentError(
+                "sent_index", f"{sent} increasing plan rows below {planned}", describe(index)
+            )
+        reason = self.stop_reason
+        if reason is not None and not isinstance(reason, StopReason):
+            raise InvalidArgumentError("stop_reason", "a StopReason or None", describe(reason))
+        if completed and (reason is not None or sent + skipped != planned):
+            raise InvalidArgumentError(
+                "completed", "True only for a stream that sent or skipped every set-point", "True"
+            )
+        for name, value in (
+            ("frames_planned", planned),
+            ("frames_sent", sent),
+            ("frames_skipped", skipped),
+            ("completed", completed),
+            ("period", period),
+            ("send_times", readonly(times.copy())),
+            ("sent_index", readonly(index.astype(np.int64))),
+        ):
+            object.__setattr__(self, name, value)
 
     @property
     def intervals(self) -> FloatArray:
@@ -53,136 +105,241 @@ class StreamReport:
     @property
     def mean_period(self) -> float:
         """Mean achieved period [s] (NaN for fewer than two frames)."""
-        return float(self.intervals.mean()) if self.frames_sent > 1 else float("nan")
+        return float(self.intervals.mean()) if self.frames_sent > 1 else math.nan
 
     @property
     def jitter(self) -> float:
-        """Standard deviation of the intervals [s]."""
-        return float(self.intervals.std()) if self.frames_sent > 1 else float("nan")
+        """Standard deviation of the intervals [s] (NaN for fewer than two frames)."""
+        return float(self.intervals.std()) if self.frames_sent > 1 else math.nan
 
     @property
     def deviation(self) -> FloatArray:
         """Each frame's lateness against its absolute deadline [s] (never < 0)."""
-        return self.send_times - self.period * np.arange(self.frames_sent)
+        result: FloatArray = self.send_times - self.period * self.sent_index
+        return result
 
     @property
     def p99_deviation(self) -> float:
         """99th percentile of the deviation from the deadlines [s]."""
-        return float(np.percentile(self.deviation, 99)) if self.frames_sent else float("nan")
+        return float(np.percentile(self.deviation, 99)) if self.frames_sent else math.nan
 
     @property
     def max_deviation(self) -> float:
         """Largest deviation from the deadlines [s]."""
-        return float(self.deviation.max()) if self.frames_sent else float("nan")
+        return float(self.deviation.max()) if self.frames_sent else math.nan
 
 
 class SetpointStreamer:
     """Sends set-points at absolute deadlines ``t_k = t_0 + k * period``.
 
     Deadlines are absolute, so a late frame does not delay the next ones (no
-    drift accumulates). The wait sleeps until ``spin`` before a deadline, then
-    spins. All frames are encoded, and so validated, before the first is sent.
-    A set of joints is one frame, so a stop or a bus error never leaves the
-    joints with a half-updated set.
+    drift accumulates). A frame whose successor's deadline has passed too (the
+    bus or the host stalled for more than a period) is skipped, not sent late:
+    after a stall the joints get the set-point due now, never a burst of stale
+    ones; :attr:`StreamReport.frames_skipped` counts them, and the last
+    set-point (the goal) is always sent. Every set-point is checked against
+    the arm's joint limits and the DBC's range before the first is sent, and
+    the wire value is rounded to the 0.01 deg step toward the inside of the
+    limits, so every frame decodes within them. The wait sleeps until ``spin``
+    before a deadline, then spins. A set of joints is one frame, so a stop or
+    a bus error never leaves the joints with a half-updated set.
 
     Args:
         bus: A ``can.BusABC`` (``can.Bus(interface="virtual")`` for tests,
             ``socketcan`` on Linux hardware).
         codec: The protocol codec; a new :class:`Codec` by default.
-        period: Set-point period [s] (10 ms).
-        spin: Busy-wait before each deadline [s].
+        period: Set-point period [s], at most 1 s (the controller clock's 10 ms).
+        spin: Busy-wait before each deadline [s], at most ``period``.
+        arm: The arm whose joint limits bound every set-point (4 joints); the
+            paper's :class:`~cukekin.CucumberArm` by default.
         clock: Monotonic clock [s] (injectable for tests).
-        sleep: Sleep function [s] (injectable for tests).
+        sleep: Sleep function [s] (injectable for tests); by default the
+            wait wakes at once on :meth:`stop`.
     """
 
     def __init__(
         self,
         bus: Any,
         codec: Codec | None = None,
-        period: float = 0.01,
+        period: float = CAN_PERIOD,
         spin: float = 0.0005,
         *,
+        arm: Arm | None = None,
         clock: Callable[[], float] = time.perf_counter,
-        sleep: Callable[[float], None] = time.sleep,
+        sleep: Callable[[float], None] | None = None,
     ) -> None:
-        can = _can()
-        if not isinstance(bus, can.BusABC):
-            raise InvalidArgumentError("bus", "a can.BusABC", type(bus).__name__)
-        self.bus = bus
-        self.codec = codec or Codec()
-        self.period = as_float(period, "period", positive=True)
-        self.spin = as_float(spin, "spin", nonnegative=True)
+        self.bus = as_bus(bus)
+        if codec is not None and not isinstance(codec, Codec):
+            raise InvalidArgumentError("codec", "a canbus.Codec or None", describe(codec))
+        self.period = as_wait(period, "period", high=MAX_PERIOD)
+        self.spin = as_wait(spin, "spin", positive=False, high=self.period)
+        if arm is None:
+            from ..cucumber import CucumberArm
+
+            arm = CucumberArm()
+        if not isinstance(arm, Arm) or arm.n != 4:
+            raise InvalidArgumentError("arm", "an Arm with 4 joints, or None", describe(arm))
+        self.codec = Codec() if codec is None else codec
+        self.arm = arm
+        self._clock: Callable[[], float] = as_callable(clock, "clock")
+        self._sleep: Callable[[float], None] | None = as_callable(sleep, "sleep", optional=True)
         self._stop = threading.Event()
-        self._clock = clock
-        self._sleep = sleep
         self.counter = 0
+        scale = self.codec.angle_scale
+        self._lowest = np.ceil(np.degrees(arm.lower) / scale - 1e-9).astype(np.int64)
+        self._highest = np.floor(np.degrees(arm.upper) / scale + 1e-9).astype(np.int64)
 
     def stop(self) -> None:
-        """Ask a running :meth:`stream` to stop after the frame in flight."""
+        """End a running :meth:`stream` before its next frame (within one period).
+
+        A stop asked at any moment after :meth:`stream` was entered ends it;
+        the report's ``stop_reason`` is ``StopKind.STOPPED``.
+        """
         self._stop.set()
+
+    def setpoint_counts(self, q: Any) -> np.ndarray:
+        """The wire counts of a stream, checked against the limits; nothing is sent.
+
+        Args:
+            q: Joint set-points [rad], shape ``(N, 4)``.
+
+        Returns:
+            int64 counts, ``(N, 4)``, each within the joint's limits.
+
+        Raises:
+            ShapeError: ``q`` is not ``(N, 4)``.
+            SetpointLimitError: a set-point is outside its joint's limits.
+            FrameEncodeError: a set-point is not finite or out of the DBC's range.
+        """
+        angles = as_float_array(q, "q", last=4, finite=False)
+        if angles.ndim != 2:
+            raise ShapeError("q", "shape (N, 4)", f"shape {angles.shape}")
+        lower, upper = self.arm.lower, self.arm.upper
+        counts = self.codec.setpoint_counts(angles)  # NaN, inf, out of the DBC's range
+        outside = (angles < lower - LIMIT_TOLERANCE) | (angles > upper + LIMIT_TOLERANCE)
+        if outside.any():
+            sample, joint = (int(i) for i in np.argwhere(outside)[0])
+            raise SetpointLimitError(
+                self.arm.joint_names[joint],
+                float(angles[sample, joint]),
+                float(lower[joint]),
+                float(upper[joint]),
+                sample,
+            )
+        result: np.ndarray = np.clip(counts, self._lowest, self._highest)
+        return result
 
     def stream(
         self,
         q: Any,
         *,
-        should_stop: Callable[[], str | None] | None = None,
+        should_stop: Callable[[], StopReason | None] | None = None,
         on_frame: Callable[[int], None] | None = None,
     ) -> StreamReport:
         """Send one SETPOINT frame per row of ``q``, one period apart.
 
         Args:
             q: Joint set-points [rad], shape ``(N, 4)`` (a trajectory's ``q``).
-            should_stop: Called before each frame; a non-None reason stops the
-                stream (the monitor uses it for joint faults and silence).
-            on_frame: Called after each frame with its index (progress).
+            should_stop: Called before each frame; a :class:`StopReason` stops
+                the stream (the monitor uses it for joint faults and silence).
+            on_frame: Called after each frame with its plan row (progress).
 
         Returns:
             A :class:`StreamReport`.
 
         Raises:
+            SetpointLimitError: a set-point is outside the joint limits; nothing was sent.
             FrameEncodeError: a set-point cannot be encoded; nothing was sent.
             BusError: the bus failed; ``exc.report`` tells what was sent.
         """
-        can = _can()
-        payloads = self.codec.encode_trajectory(q, self.counter)
-        self._stop.clear()
-        sent_at = np.empty(len(payloads))
-        reason: str | None = None
-        sent = 0
-        clock = self._clock
+        self._stop.clear()  # first: any stop from here on ends this stream
+        should_stop = as_callable(should_stop, "should_stop", optional=True)
+        on_frame = as_callable(on_frame, "on_frame", optional=True)
+        counts = self.setpoint_counts(q)
+        can = can_module()
+        planned = len(counts)
+        sent_at = np.empty(planned)
+        sent_index = np.empty(planned, dtype=np.int64)
+        sent = skipped = 0
+        reason: StopReason | None = None
+        clock, period = self._clock, self.period
+        k = 0
+        message = self._message(can, counts[0]) if planned else None
         start = clock()
-        for k, payload in enumerate(payloads):
+        while k < planned:
+            if k:
+                message = self._message(can, counts[k])
+            self._wait(start + k * period)
             if self._stop.is_set():
-                reason = "stopped"
+                reason = StopReason(StopKind.STOPPED)
                 break
             if should_stop is not None:
                 reason = should_stop()
                 if reason is not None:
+                    if not isinstance(reason, StopReason):
+                        raise InvalidArgumentError(
+                            "should_stop",
+                            "a callable returning a StopReason or None",
+                            describe(reason),
+                        )
                     break
-            deadline = start + k * self.period
-            remaining = deadline - clock()
-            if remaining > self.spin:
-                self._sleep(remaining - self.spin)
-            while clock() < deadline:
-                pass
-            message = can.Message(
-                arbitration_id=self.codec.setpoint_id, data=payload, is_extended_id=False
-            )
+            due = min(int((clock() - start) / period), planned - 1)
+            if due > k:  # k's successor is late too: skip to the set-point due now
+                skipped += due - k
+                k = due
+                message = self._message(can, counts[k])
             try:
-                self.bus.send(message, timeout=self.period)
-            except can.CanError as exc:
-                report = self._report(len(payloads), sent, sent_at, f"bus error: {exc}")
-                raise BusError(str(exc), report) from exc
-            sent_at[k] = clock() - start
+                self.bus.send(message, timeout=period)
+            except (can.CanError, *DRIVER_ERRORS) as exc:
+                failure = StopReason(StopKind.BUS_ERROR, detail=f"{type(exc).__name__}: {exc}")
+                report = self._report(planned, sent, skipped, sent_at, sent_index, failure)
+                raise BusError(str(exc) or type(exc).__name__, report) from exc
+            sent_at[sent] = clock() - start
+            sent_index[sent] = k
             sent += 1
             self.counter += 1
             if on_frame is not None:
                 on_frame(k)
-        return self._report(len(payloads), sent, sent_at, reason)
+            k += 1
+        return self._report(planned, sent, skipped, sent_at, sent_index, reason)
+
+    def _message(self, can: Any, counts: np.ndarray) -> Any:
+        payload = self.codec.pack_setpoint(counts, self.counter)
+        return can.Message(
+            arbitration_id=self.codec.setpoint_id, data=payload, is_extended_id=False
+        )
+
+    def _wait(self, deadline: float) -> None:
+        """Sleep until ``spin`` before ``deadline``, then spin; a stop ends the wait."""
+        clock = self._clock
+        while not self._stop.is_set():
+            remaining = deadline - clock()
+            if remaining <= self.spin:
+                break
+            if self._sleep is None:
+                self._stop.wait(remaining - self.spin)
+            else:
+                self._sleep(remaining - self.spin)
+        while clock() < deadline and not self._stop.is_set():
+            pass
 
     def _report(
-        self, planned: int, sent: int, sent_at: FloatArray, reason: str | None
+        self,
+        planned: int,
+        sent: int,
+        skipped: int,
+        sent_at: FloatArray,
+        sent_index: np.ndarray,
+        reason: StopReason | None,
     ) -> StreamReport:
-        times = sent_at[:sent].copy()
-        times.setflags(write=False)
-        return StreamReport(planned, sent, sent == planned, self.period, times, reason)
+        completed = reason is None and sent + skipped == planned
+        return StreamReport(
+            planned,
+            sent,
+            completed,
+            self.period,
+            sent_at[:sent],
+            reason,
+            skipped,
+            sent_index[:sent],
+        )
