@@ -1,15 +1,28 @@
-"""The set-point streamer's period on python-can's virtual bus (1000 frames at 10 ms)."""
+"""The set-point streamer on python-can's virtual bus: its period, and a stalled bus.
+
+``StreamerPeriod``: 1000 frames at 10 ms while four simulated joints answer
+each one. ``StalledBus``: the driver's ``send`` blocks 0.5 s once, 20 frames
+into a 200-frame stream; counted are the frames that go out within 5 ms of the
+stall's end (a burst of stale set-points; 1 is the frame the driver held) and
+the frames skipped.
+"""
 
 from __future__ import annotations
 
 import functools
+import time
 import uuid
+from typing import Any
 
+import can
 import numpy as np
 
 from cukekin import canbus
 
 FRAMES = 1000
+STALL = 0.5  # [s]
+STALL_AT = 20
+STALL_FRAMES = 200
 
 
 @functools.cache
@@ -25,6 +38,37 @@ def _stream() -> canbus.StreamReport:
         bus.shutdown()
         for node in nodes:
             node.stop()
+
+
+class _StallingBus(can.BusABC):
+    """A driver whose send blocks once for STALL seconds; it records when each frame left."""
+
+    def __init__(self) -> None:
+        super().__init__(channel="stall")
+        self.sent_at: list[float] = []
+
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        if len(self.sent_at) == STALL_AT:
+            time.sleep(STALL)
+        self.sent_at.append(time.perf_counter())
+
+    def _recv_internal(self, timeout: float | None) -> tuple[Any, bool]:
+        return None, False
+
+
+@functools.cache
+def _stalled() -> tuple[canbus.StreamReport, int]:
+    """The report, and the frames sent within 5 ms of the stall's end."""
+    bus = _StallingBus()
+    try:
+        q = np.radians(np.linspace([0, 10, -20, 10], [15, 55, -33, -22], STALL_FRAMES))
+        report = canbus.SetpointStreamer(bus, period=0.01).stream(q)
+    finally:
+        bus.shutdown()
+    times = np.array(bus.sent_at)
+    resumed = times[STALL_AT]
+    burst = int(((times >= resumed) & (times < resumed + 0.005)).sum())
+    return report, burst
 
 
 class StreamerPeriod:
@@ -58,6 +102,40 @@ class StreamerPeriod:
 
     track_total_drift_ms.unit = "ms"  # type: ignore[attr-defined]
 
+    def track_frames_skipped(self) -> int:
+        """Set-points skipped because the host woke more than a period late."""
+        return _stream().frames_skipped
+
+    track_frames_skipped.unit = "frames"  # type: ignore[attr-defined]
+
     def teardown(self) -> None:
-        if not _stream().completed:
-            raise AssertionError("the stream did not complete")
+        report = _stream()
+        if not report.completed or report.sent_index[-1] != FRAMES - 1:
+            raise AssertionError("the stream did not reach its last set-point")
+
+
+class StalledBus:
+    """A send that blocks 0.5 s: skipped set-points, never a burst (measured, not asserted)."""
+
+    timeout = 60
+
+    def track_burst_frames(self) -> int:
+        """Frames out within 5 ms of the stall's end (1: only the frame the driver held)."""
+        return _stalled()[1]
+
+    track_burst_frames.unit = "frames"  # type: ignore[attr-defined]
+
+    def track_frames_skipped(self) -> int:
+        return _stalled()[0].frames_skipped
+
+    track_frames_skipped.unit = "frames"  # type: ignore[attr-defined]
+
+    def track_frames_sent(self) -> int:
+        return _stalled()[0].frames_sent
+
+    track_frames_sent.unit = "frames"  # type: ignore[attr-defined]
+
+    def teardown(self) -> None:
+        report, _ = _stalled()
+        if report.frames_sent + report.frames_skipped != STALL_FRAMES or not report.completed:
+            raise AssertionError("every set-point must be sent or counted as skipped")

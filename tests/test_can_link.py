@@ -67,11 +67,13 @@ def test_frames_on_the_bus_decode_with_the_dbc(channel: str) -> None:
     sender = can.Bus(interface="virtual", channel=channel)
     capture = can.Bus(interface="virtual", channel=channel)
     q = np.radians(np.linspace([0, 10, -20, 10], [15.95, 55.82, -33.48, -22.34], 7))
-    report = canbus.SetpointStreamer(sender, period=0.01).stream(q)
+    fake = FakeClock(late=0.0)
+    streamer = canbus.SetpointStreamer(sender, period=0.01, clock=fake.clock, sleep=fake.sleep)
+    report = streamer.stream(q)
     frames = [capture.recv(timeout=1.0) for _ in range(7)]
     sender.shutdown()
     capture.shutdown()
-    assert report.completed
+    assert report.completed and report.frames_skipped == 0
     db: Any = canbus.Codec().db
     counters = []
     for frame, row in zip(frames, q, strict=True):
@@ -122,8 +124,10 @@ class FailingBus(can.BusABC):
 def test_bus_error_mid_stream_stops_and_reports(channel: str) -> None:
     bus = FailingBus(channel, fail_after=12)
     capture = can.Bus(interface="virtual", channel=channel)
+    fake = FakeClock(late=0.0)
+    streamer = canbus.SetpointStreamer(bus, period=0.01, clock=fake.clock, sleep=fake.sleep)
     with pytest.raises(ck.BusError) as info:
-        canbus.SetpointStreamer(bus, period=0.01).stream(np.zeros((50, 4)))
+        streamer.stream(np.zeros((50, 4)))
     report = info.value.report
     assert isinstance(report, canbus.StreamReport)
     assert report.frames_sent == 12 and not report.completed
@@ -138,7 +142,8 @@ def test_bus_error_mid_stream_stops_and_reports(channel: str) -> None:
 
 def test_stop_is_clean(channel: str) -> None:
     bus = can.Bus(interface="virtual", channel=channel)
-    streamer = canbus.SetpointStreamer(bus, period=0.01)
+    fake = FakeClock(late=0.0)
+    streamer = canbus.SetpointStreamer(bus, period=0.01, clock=fake.clock, sleep=fake.sleep)
     report = streamer.stream(
         np.zeros((40, 4)), on_frame=lambda k: streamer.stop() if k == 9 else None
     )

@@ -84,14 +84,15 @@ def test_dbc_documents_cycle_times_comments_and_values() -> None:
 
 
 def test_counter_modulo_comes_from_the_dbc(tmp_path: Any) -> None:
-    assert CODEC.counter_modulo == 2 ** DB.get_message_by_name("SETPOINT").get_signal_by_name(
-        "counter"
-    ).length
+    assert (
+        CODEC.counter_modulo
+        == 2 ** DB.get_message_by_name("SETPOINT").get_signal_by_name("counter").length
+    )
     assert CODEC.follows(None, 7) and CODEC.follows(15, 0) and not CODEC.follows(3, 3)
     narrow = canbus.DBC_PATH.read_text().replace("60|4@1+ (1,0) [0|15]", "60|3@1+ (1,0) [0|7]")
     path = tmp_path / "narrow.dbc"
     path.write_text(narrow)
-    with pytest.raises(ck.InvalidArgumentError, match="dbc: .*one length"):
+    with pytest.raises(ck.InvalidArgumentError, match=r"dbc: .*one length"):
         canbus.Codec(path)  # the set-point counter no longer matches the status counters
     wide = narrow.replace("|4@1+ (1,0) [0|15]", "|3@1+ (1,0) [0|7]")
     path.write_text(wide)
@@ -166,35 +167,42 @@ def test_bus_load_of_the_10ms_cycle() -> None:
     assert math.isclose(best, (111 + 4 * 87) / 1e4) and worst < 0.06
 
 
+# junk goes through Any: the annotations say what is accepted, these calls test the refusal
+JUNK_CODEC: Any = CODEC
+FRAME_BITS: Any = canbus.frame_bits
+BUS_LOAD: Any = canbus.bus_load
+CODEC_CLASS: Any = canbus.Codec
+
+
 @pytest.mark.parametrize(
     ("call", "argument"),
     [
-        (lambda: CODEC.encode_status(0, 0.0, fault_code=256), "fault_code"),
-        (lambda: CODEC.encode_status(0, 0.0, fault_code=-1), "fault_code"),
-        (lambda: CODEC.encode_status(-1, 0.0), "joint"),
-        (lambda: CODEC.encode_status(4, 0.0), "joint"),
-        (lambda: CODEC.encode_status(True, 0.0), "joint"),
-        (lambda: CODEC.encode_status(0, 2**1100), "angle"),
-        (lambda: CODEC.encode_status(0, "1"), "angle"),
-        (lambda: CODEC.encode_status(0, 0.0, ready=2), "ready"),
-        (lambda: CODEC.encode_status(0, 0.0, counter=1.5), "counter"),
-        (lambda: CODEC.decode_status(0x022, b"\x00"), "data"),
-        (lambda: CODEC.decode_status(0x181, bytes(5)), "frame_id"),
-        (lambda: CODEC.decode_status(0x022, "abcde"), "data"),
-        (lambda: CODEC.decode_setpoint(bytes(7)), "data"),
-        (lambda: CODEC.encode_setpoint(np.zeros(4), 1.0), "counter"),
-        (lambda: CODEC.encode_setpoint(np.zeros((2, 2, 4)), 0), "q"),
-        (lambda: CODEC.encode_request(None), "request"),
-        (lambda: canbus.frame_bits(math.nan), "dlc"),
-        (lambda: canbus.frame_bits(9), "dlc"),
-        (lambda: canbus.frame_bits(8, worst_case_stuffing="yes"), "worst_case_stuffing"),
-        (lambda: canbus.bus_load({8: 1}, period=5e-324), "period"),
-        (lambda: canbus.bus_load({8: 2**1100}), "frames_per_period"),
-        (lambda: canbus.bus_load({"8": 1}), "frames_per_period"),
-        (lambda: canbus.bus_load([8, 1]), "frames_per_period"),
-        (lambda: canbus.bus_load({8: 1}, bitrate=math.inf), "bitrate"),
-        (lambda: canbus.Codec(42), "dbc"),
-        (lambda: canbus.Codec("/nonexistent.dbc"), "dbc"),
+        (lambda: JUNK_CODEC.encode_status(0, 0.0, fault_code=256), "fault_code"),
+        (lambda: JUNK_CODEC.encode_status(0, 0.0, fault_code=-1), "fault_code"),
+        (lambda: JUNK_CODEC.encode_status(-1, 0.0), "joint"),
+        (lambda: JUNK_CODEC.encode_status(4, 0.0), "joint"),
+        (lambda: JUNK_CODEC.encode_status(True, 0.0), "joint"),
+        (lambda: JUNK_CODEC.encode_status(0, 2**1100), "angle"),
+        (lambda: JUNK_CODEC.encode_status(0, "1"), "angle"),
+        (lambda: JUNK_CODEC.encode_status(0, 0.0, ready=2), "ready"),
+        (lambda: JUNK_CODEC.encode_status(0, 0.0, counter=1.5), "counter"),
+        (lambda: JUNK_CODEC.decode_status(0x022, b"\x00"), "data"),
+        (lambda: JUNK_CODEC.decode_status(0x181, bytes(5)), "frame_id"),
+        (lambda: JUNK_CODEC.decode_status(0x022, "abcde"), "data"),
+        (lambda: JUNK_CODEC.decode_setpoint(bytes(7)), "data"),
+        (lambda: JUNK_CODEC.encode_setpoint(np.zeros(4), 1.0), "counter"),
+        (lambda: JUNK_CODEC.encode_setpoint(np.zeros((2, 2, 4)), 0), "q"),
+        (lambda: JUNK_CODEC.encode_request(None), "request"),
+        (lambda: FRAME_BITS(math.nan), "dlc"),
+        (lambda: FRAME_BITS(9), "dlc"),
+        (lambda: FRAME_BITS(8, worst_case_stuffing="yes"), "worst_case_stuffing"),
+        (lambda: BUS_LOAD({8: 1}, period=5e-324), "period"),
+        (lambda: BUS_LOAD({8: 2**1100}), "frames_per_period"),
+        (lambda: BUS_LOAD({"8": 1}), "frames_per_period"),
+        (lambda: BUS_LOAD([8, 1]), "frames_per_period"),
+        (lambda: BUS_LOAD({8: 1}, bitrate=math.inf), "bitrate"),
+        (lambda: CODEC_CLASS(42), "dbc"),
+        (lambda: CODEC_CLASS("/nonexistent.dbc"), "dbc"),
     ],
 )
 def test_bad_arguments_are_our_errors_naming_them(call: Any, argument: str) -> None:
@@ -210,4 +218,4 @@ def test_status_frames_of_wrong_joint_or_length_never_decode_as_another() -> Non
     data = CODEC.encode_status(3, 0.25, counter=17, setpoint_counter=-1)
     status = CODEC.decode_status(CODEC.status_ids[3], data)
     assert (status.joint, status.counter, status.setpoint_counter) == (3, 1, 15)
-    assert CODEC.decode_status(np.int64(0x022), bytearray(data)).joint == 0
+    assert JUNK_CODEC.decode_status(np.int64(0x022), bytearray(data)).joint == 0

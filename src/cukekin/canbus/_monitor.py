@@ -29,7 +29,7 @@ from ._errors import DuplicateNode
 from ._protocol import JOINTS, Codec
 from ._stats import BusStats
 from ._stop import StopKind
-from ._streamer import DRIVER_ERRORS, LIMIT_TOLERANCE, MAX_PERIOD, SetpointStreamer, StreamReport
+from ._streamer import DRIVER_ERRORS, LIMIT_TOLERANCE, SetpointStreamer, StreamReport
 from ._watchdog import health_check
 
 __all__ = ["CycleResult", "UpperMonitor"]
@@ -154,9 +154,7 @@ class UpperMonitor:
         self.settle = as_wait(settle, "settle", positive=False)
         self.watchdog = as_wait(watchdog, "watchdog")
         self.codec = Codec()
-        self.streamer = SetpointStreamer(
-            bus, self.codec, as_wait(period, "period", high=MAX_PERIOD), arm=arm
-        )
+        self.streamer = SetpointStreamer(bus, self.codec, period, arm=arm)
         self.bus = bus
         self.period = self.streamer.period
         self._stop = threading.Event()
@@ -328,12 +326,17 @@ class UpperMonitor:
             unless the stop came between moves).
         """
         self._stop.clear()
-        if not isinstance(targets, Iterable) or isinstance(targets, (str, bytes)):
-            raise InvalidArgumentError("targets", "an iterable of targets", describe(targets))
+        words = "an iterable of targets"
+        if isinstance(targets, (str, bytes)):
+            raise InvalidArgumentError("targets", words, describe(targets))
+        try:
+            source = iter(targets)
+        except TypeError as exc:  # not iterable (a number, a 0-d array)
+            raise InvalidArgumentError("targets", words, describe(targets)) from exc
         as_callable(on_frame, "on_frame", optional=True)
         q = self.report_angles()
         results: list[CycleResult] = []
-        for target in targets:
+        for target in source:
             if self._stop.is_set():
                 break
             result = self._move(target, q, on_frame)

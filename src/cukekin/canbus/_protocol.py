@@ -141,8 +141,17 @@ class Codec:
         self.status_max = float(status_angle.maximum)
 
     def follows(self, last: int | None, counter: int) -> bool:
-        """Whether a rolling ``counter`` follows ``last`` (True for the first frame)."""
-        return last is None or counter == (last + 1) % self.counter_modulo
+        """Whether a rolling ``counter`` follows ``last`` (True for the first frame).
+
+        Args:
+            last: The previous frame's counter, or None for none yet.
+            counter: This frame's counter.
+        """
+        counter = as_int(counter, "counter")
+        if last is None:
+            return True
+        modulo: int = self.counter_modulo
+        return counter % modulo == (as_int(last, "last") + 1) % modulo
 
     # -- set-points -------------------------------------------------------------
 
@@ -195,10 +204,28 @@ class Codec:
             raise ShapeError("q", "shape (4,), one set-point", f"shape {counts.shape}")
         return self.pack_setpoint(counts, counter)
 
-    def pack_setpoint(self, counts: np.ndarray, counter: int) -> bytes:
-        """The payload of validated counts (from :meth:`setpoint_counts`), shape ``(4,)``."""
-        data = {f"theta{k + 1}": int(counts[k]) for k in range(4)}
-        data["counter"] = counter % self.counter_modulo
+    def pack_setpoint(self, counts: Any, counter: int) -> bytes:
+        """The payload of wire counts (from :meth:`setpoint_counts`).
+
+        Args:
+            counts: Integer counts of the four angles, shape ``(4,)``.
+            counter: Rolling counter (taken modulo :attr:`counter_modulo`).
+
+        Raises:
+            InvalidArgumentError: ``counts`` are not 4 integers in the signal's range.
+        """
+        values = np.asarray(counts) if not isinstance(counts, (str, bytes)) else None
+        low = round(self.angle_min / self.angle_scale)
+        high = round(self.angle_max / self.angle_scale)
+        if (
+            values is None
+            or values.shape != (4,)
+            or values.dtype.kind not in "iu"
+            or not ((values >= low) & (values <= high)).all()
+        ):
+            raise InvalidArgumentError("counts", f"4 integers in [{low}, {high}]", describe(counts))
+        data = {f"theta{k + 1}": int(values[k]) for k in range(4)}
+        data["counter"] = as_int(counter, "counter") % self.counter_modulo
         return bytes(self.setpoint.encode(data, scaling=False, strict=True))
 
     def encode_trajectory(self, q: Any, first_counter: int = 0) -> list[bytes]:
@@ -266,15 +293,24 @@ class Codec:
         return bytes(self.status[joint].encode(data, scaling=False, strict=True))
 
     def status_encodable(self, angle: float) -> bool:
-        """Whether a STATUS frame can carry ``angle`` [rad]."""
+        """Whether a STATUS frame can carry ``angle``.
+
+        Args:
+            angle: An angle [rad].
+        """
         try:
-            self._status_count(angle)
+            self._status_count(as_real(angle, "angle"))
         except FrameEncodeError:
             return False
         return True
 
     def clamp_status_angle(self, angle: float) -> float:
-        """``angle`` [rad] clamped into the STATUS signal's range (NaN gives 0)."""
+        """``angle`` clamped into the STATUS signal's range (NaN gives 0).
+
+        Args:
+            angle: An angle [rad].
+        """
+        angle = as_real(angle, "angle")
         if math.isnan(angle):
             return 0.0
         low, high = math.radians(self.status_min), math.radians(self.status_max)

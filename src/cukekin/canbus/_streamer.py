@@ -22,14 +22,32 @@ from ._errors import SetpointLimitError
 from ._protocol import Codec
 from ._stop import StopKind, StopReason
 
-__all__ = ["DRIVER_ERRORS", "MAX_PERIOD", "SetpointStreamer", "StreamReport"]
+__all__ = [
+    "DRIVER_ERRORS",
+    "LIMIT_TOLERANCE",
+    "MAX_PERIOD",
+    "MIN_PERIOD",
+    "SetpointStreamer",
+    "StreamReport",
+]
 
 MAX_PERIOD = 1.0
 """Longest set-point period accepted [s]."""
+MIN_PERIOD = 1e-4
+"""Shortest set-point period accepted [s] (a SETPOINT frame takes up to 135 us at 1 Mbit/s)."""
+SPIN = 5e-4
+"""Default busy-wait before each deadline [s] (at most the period)."""
 LIMIT_TOLERANCE = 1e-12
 """How far [rad] a set-point may lie beyond a limit (float noise), far below the 0.01 deg step."""
 DRIVER_ERRORS: tuple[type[BaseException], ...] = (OSError, RuntimeError, ValueError)
 """What a python-can driver raises besides ``can.CanError`` when it fails."""
+
+
+def _period(value: Any) -> float:
+    period = as_wait(value, "period", high=MAX_PERIOD)
+    if period < MIN_PERIOD:
+        raise InvalidArgumentError("period", f"at least {MIN_PERIOD:g} s", f"{period!r} s")
+    return period
 
 
 @dataclass(frozen=True, eq=False)
@@ -63,13 +81,27 @@ class StreamReport:
 
     def __post_init__(self) -> None:
         planned = as_int(self.frames_planned, "frames_planned", low=0)
-        sent = as_int(self.frames_sent, "frames_sent", low=0, high=planned)
-        skipped = as_int(self.frames_skipped, "frames_skipped", low=0, high=planned - sent)
+        sent = as_int(self.frames_sent, "frames_sent", low=0)
+        if sent > planned:
+            raise InvalidArgumentError(
+                "frames_sent", f"at most frames_planned ({planned})", repr(sent)
+            )
+        skipped = as_int(self.frames_skipped, "frames_skipped", low=0)
+        if sent + skipped > planned:
+            raise InvalidArgumentError(
+                "frames_skipped",
+                f"at most frames_planned - frames_sent ({planned - sent})",
+                repr(skipped),
+            )
         completed = as_flag(self.completed, "completed")
-        period = as_wait(self.period, "period", high=MAX_PERIOD)
+        period = _period(self.period)
         times = as_float_array(self.send_times, "send_times")
         if times.shape != (sent,):
-            raise InvalidArgumentError("send_times", f"shape ({sent},)", f"shape {times.shape}")
+            raise InvalidArgumentError(
+                "send_times",
+                f"shape ({sent},), one per frame of frames_sent",
+                f"shape {times.shape}",
+            )
         index = np.arange(sent) if self.sent_index is None else np.asarray(self.sent_index)
         if (
             index.shape != (sent,)
@@ -77,14 +109,19 @@ class StreamReport:
             or (sent and (index[0] < 0 or index[-1] >= planned or (np.diff(index) <= 0).any()))
         ):
             raise InvalidArgumentError(
-                "sent_index", f"{sent} increasing plan rows below {planned}", describe(index)
+                "sent_index",
+                f"frames_sent ({sent}) increasing plan rows below frames_planned ({planned})",
+                describe(index),
             )
         reason = self.stop_reason
         if reason is not None and not isinstance(reason, StopReason):
             raise InvalidArgumentError("stop_reason", "a StopReason or None", describe(reason))
         if completed and (reason is not None or sent + skipped != planned):
             raise InvalidArgumentError(
-                "completed", "True only for a stream that sent or skipped every set-point", "True"
+                "completed",
+                "True only without a stop_reason and with every set-point sent or skipped "
+                "(frames_sent + frames_skipped == frames_planned)",
+                "True",
             )
         for name, value in (
             ("frames_planned", planned),
@@ -133,11 +170,13 @@ class SetpointStreamer:
     """Sends set-points at absolute deadlines ``t_k = t_0 + k * period``.
 
     Deadlines are absolute, so a late frame does not delay the next ones (no
-    drift accumulates). A frame whose successor's deadline has passed too (the
-    bus or the host stalled for more than a period) is skipped, not sent late:
-    after a stall the joints get the set-point due now, never a burst of stale
-    ones; :attr:`StreamReport.frames_skipped` counts them, and the last
-    set-point (the goal) is always sent. Every set-point is checked against
+    drift accumulates). Each set-point owns the slot from its deadline to the
+    next, and at most one frame goes out per slot: when the bus or the host
+    stalls for more than a period, the set-points whose slots passed are
+    skipped, never sent late in a burst, and the stream resumes on the plan's
+    clock with the set-point of the next slot;
+    :attr:`StreamReport.frames_skipped` counts them, and the last set-point
+    (the goal) is always sent. Every set-point is checked against
     the arm's joint limits and the DBC's range before the first is sent, and
     the wire value is rounded to the 0.01 deg step toward the inside of the
     limits, so every frame decodes within them. The wait sleeps until ``spin``
@@ -148,8 +187,9 @@ class SetpointStreamer:
         bus: A ``can.BusABC`` (``can.Bus(interface="virtual")`` for tests,
             ``socketcan`` on Linux hardware).
         codec: The protocol codec; a new :class:`Codec` by default.
-        period: Set-point period [s], at most 1 s (the controller clock's 10 ms).
-        spin: Busy-wait before each deadline [s], at most ``period``.
+        period: Set-point period [s], 0.1 ms to 1 s (the controller clock's 10 ms).
+        spin: Busy-wait before each deadline [s], at most ``period``; 0.5 ms
+            (or the period, if shorter) if None.
         arm: The arm whose joint limits bound every set-point (4 joints); the
             paper's :class:`~cukekin.CucumberArm` by default.
         clock: Monotonic clock [s] (injectable for tests).
@@ -162,7 +202,7 @@ class SetpointStreamer:
         bus: Any,
         codec: Codec | None = None,
         period: float = CAN_PERIOD,
-        spin: float = 0.0005,
+        spin: float | None = None,
         *,
         arm: Arm | None = None,
         clock: Callable[[], float] = time.perf_counter,
@@ -171,8 +211,12 @@ class SetpointStreamer:
         self.bus = as_bus(bus)
         if codec is not None and not isinstance(codec, Codec):
             raise InvalidArgumentError("codec", "a canbus.Codec or None", describe(codec))
-        self.period = as_wait(period, "period", high=MAX_PERIOD)
-        self.spin = as_wait(spin, "spin", positive=False, high=self.period)
+        self.period = _period(period)
+        self.spin = (
+            min(SPIN, self.period)
+            if spin is None
+            else as_wait(spin, "spin", positive=False, high=self.period)
+        )
         if arm is None:
             from ..cucumber import CucumberArm
 
@@ -270,21 +314,20 @@ class SetpointStreamer:
             if k:
                 message = self._message(can, counts[k])
             self._wait(start + k * period)
-            if self._stop.is_set():
-                reason = StopReason(StopKind.STOPPED)
-                break
             if should_stop is not None:
                 reason = should_stop()
-                if reason is not None:
-                    if not isinstance(reason, StopReason):
-                        raise InvalidArgumentError(
-                            "should_stop",
-                            "a callable returning a StopReason or None",
-                            describe(reason),
-                        )
-                    break
+                if reason is not None and not isinstance(reason, StopReason):
+                    raise InvalidArgumentError(
+                        "should_stop",
+                        "a callable returning a StopReason or None",
+                        describe(reason),
+                    )
+            if reason is None and self._stop.is_set():
+                reason = StopReason(StopKind.STOPPED)
+            if reason is not None:
+                break
             due = min(int((clock() - start) / period), planned - 1)
-            if due > k:  # k's successor is late too: skip to the set-point due now
+            if due > k:  # woke in a later slot: send that slot's set-point, skip the missed
                 skipped += due - k
                 k = due
                 message = self._message(can, counts[k])
@@ -294,13 +337,20 @@ class SetpointStreamer:
                 failure = StopReason(StopKind.BUS_ERROR, detail=f"{type(exc).__name__}: {exc}")
                 report = self._report(planned, sent, skipped, sent_at, sent_index, failure)
                 raise BusError(str(exc) or type(exc).__name__, report) from exc
-            sent_at[sent] = clock() - start
+            done = clock() - start
+            sent_at[sent] = done
             sent_index[sent] = k
             sent += 1
             self.counter += 1
             if on_frame is not None:
                 on_frame(k)
-            k += 1
+            # one frame per slot: after a send that overran (a stalled driver), the
+            # next frame is the first whose slot is still ahead; the goal always goes out
+            following = k + 1
+            if following < planned:
+                following = min(max(following, int(done / period) + 1), planned - 1)
+                skipped += following - (k + 1)
+            k = following
         return self._report(planned, sent, skipped, sent_at, sent_index, reason)
 
     def _message(self, can: Any, counts: np.ndarray) -> Any:
