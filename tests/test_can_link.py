@@ -155,7 +155,7 @@ def test_stop_is_clean(channel: str) -> None:
 def test_the_whole_cycle(channel: str, joints: list[canbus.SimulatedJoint]) -> None:
     bus = can.Bus(interface="virtual", channel=channel)
     arm = ck.CucumberArm()
-    with canbus.UpperMonitor(bus, arm, vmax=1.0, amax=4.0, settle=0.3) as monitor:
+    with canbus.UpperMonitor(bus, arm, vmax=1.0, amax=4.0, settle=0.3, watchdog=0.5) as monitor:
         np.testing.assert_allclose(monitor.report_angles(), START, atol=math.radians(0.005))
         results = monitor.run(TARGETS)
         stats = monitor.stats
@@ -201,7 +201,7 @@ def test_corrupted_and_unexpected_frames_are_counted_not_fatal(
 ) -> None:
     bus = can.Bus(interface="virtual", channel=channel)
     noise = can.Bus(interface="virtual", channel=channel)
-    with canbus.UpperMonitor(bus, vmax=1.0, amax=4.0) as monitor:
+    with canbus.UpperMonitor(bus, vmax=1.0, amax=4.0, watchdog=0.5) as monitor:
         noise.send(can.Message(arbitration_id=0x021, data=b"\x01\x02", is_extended_id=False))
         noise.send(can.Message(arbitration_id=0x7FF, data=b"\x00" * 8, is_extended_id=False))
         noise.send(can.Message(arbitration_id=0x022, data=b"\x00", is_extended_id=False))
@@ -230,7 +230,7 @@ def test_fault_and_mid_stream_silence_stop_the_stream(channel: str) -> None:
         )
         bus = can.Bus(interface="virtual", channel=name)
         try:
-            with canbus.UpperMonitor(bus, vmax=0.5, amax=1.0) as monitor:
+            with canbus.UpperMonitor(bus, vmax=0.5, amax=1.0, watchdog=0.5) as monitor:
                 q = monitor.report_angles()
                 with pytest.raises(error) as info:
                     monitor.move(TARGETS[0], q)
@@ -252,7 +252,7 @@ def test_the_cycle_on_vcan0() -> None:  # pragma: no cover - needs a vcan0 inter
     nodes = canbus.start_simulated_joints(START, MODELS, interface="socketcan", channel="vcan0")
     bus = canbus.open_bus("socketcan", "vcan0")
     try:
-        with canbus.UpperMonitor(bus, vmax=1.0, amax=4.0) as monitor:
+        with canbus.UpperMonitor(bus, vmax=1.0, amax=4.0, watchdog=0.5) as monitor:
             results = monitor.run(TARGETS[:1])
         assert results[0].stream.completed
     finally:

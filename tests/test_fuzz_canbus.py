@@ -339,7 +339,7 @@ def live() -> Iterator[tuple[canbus.UpperMonitor, list[canbus.SimulatedJoint]]]:
     channel = f"fuzz-{uuid.uuid4().hex}"
     nodes = canbus.start_simulated_joints((0.0, 0.5, -0.5, 0.0), channel=channel)
     bus = canbus.open_bus("virtual", channel)
-    monitor = canbus.UpperMonitor(bus, ARM, settle=0.0)
+    monitor = canbus.UpperMonitor(bus, ARM, settle=0.0, watchdog=0.5)
     yield monitor, nodes
     monitor.close()
     bus.shutdown()

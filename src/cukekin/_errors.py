@@ -18,6 +18,7 @@ Policy:
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Protocol
 
 __all__ = [
     "BusError",
@@ -34,6 +35,22 @@ __all__ = [
     "ShapeError",
     "UnreachableTarget",
 ]
+
+
+class StreamProgress(Protocol):
+    """What a CAN error's ``report`` tells (``cukekin.canbus.StreamReport`` is one)."""
+
+    @property
+    def frames_planned(self) -> int:
+        """Set-points to send."""
+
+    @property
+    def frames_sent(self) -> int:
+        """Set-points sent."""
+
+    @property
+    def completed(self) -> bool:
+        """Whether the stream ran to its last set-point."""
 
 
 class CukekinError(ValueError):
@@ -197,7 +214,9 @@ class JointsSilent(CukekinError):
         report: The streaming report up to the stop, if it happened mid-stream.
     """
 
-    def __init__(self, joints: Sequence[str], timeout: float, report: object = None) -> None:
+    def __init__(
+        self, joints: Sequence[str], timeout: float, report: StreamProgress | None = None
+    ) -> None:
         self.joints = tuple(joints)
         self.timeout = timeout
         self.report = report
@@ -216,7 +235,7 @@ class JointFault(CukekinError):
         report: The streaming report up to the stop, if streaming.
     """
 
-    def __init__(self, joint: str, code: int, report: object = None) -> None:
+    def __init__(self, joint: str, code: int, report: StreamProgress | None = None) -> None:
         self.joint = joint
         self.code = code
         self.report = report
@@ -231,7 +250,7 @@ class BusError(CukekinError):
         report: The streaming report up to the failure (frames sent, timing).
     """
 
-    def __init__(self, reason: str, report: object = None) -> None:
+    def __init__(self, reason: str, report: StreamProgress | None = None) -> None:
         self.reason = reason
         self.report = report
         sent = getattr(report, "frames_sent", None)

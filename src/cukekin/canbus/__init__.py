@@ -12,10 +12,11 @@ from ._errors import DuplicateNode, SetpointLimitError
 from ._load import bus_load, frame_bits
 from ._monitor import CycleResult, UpperMonitor
 from ._protocol import DBC_PATH, JOINTS, Codec, JointStatus
+from ._report import StreamReport
 from ._sim import ServoModel, SimulatedJoint, start_simulated_joints
 from ._stats import BusStats, FrameStats, NodeStats
 from ._stop import StopKind, StopReason
-from ._streamer import SetpointStreamer, StreamReport
+from ._streamer import SetpointStreamer
 from ._targets import targets_from_csv
 
 __all__ = [

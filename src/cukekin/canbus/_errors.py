@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 from .._errors import BusError, JointLimitError
 
 if TYPE_CHECKING:
-    from ._streamer import StreamReport
+    from ._report import StreamReport
 
 __all__ = ["DuplicateNode", "SetpointLimitError"]
 

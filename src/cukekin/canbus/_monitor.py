@@ -27,9 +27,10 @@ from ._check import as_bus, as_callable, as_real, as_wait
 from ._collector import Collector
 from ._errors import DuplicateNode
 from ._protocol import JOINTS, Codec
+from ._report import StreamReport
 from ._stats import BusStats
 from ._stop import StopKind
-from ._streamer import DRIVER_ERRORS, LIMIT_TOLERANCE, SetpointStreamer, StreamReport
+from ._streamer import DRIVER_ERRORS, LIMIT_TOLERANCE, SetpointStreamer
 from ._watchdog import health_check
 
 __all__ = ["CycleResult", "UpperMonitor"]

@@ -1,169 +1,34 @@
-"""Stream a sampled trajectory as SETPOINT frames on a fixed period."""
+"""Stream a sampled trajectory as SETPOINT frames on a fixed period, safely."""
 
 from __future__ import annotations
 
-import math
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from .._errors import BusError, InvalidArgumentError, ShapeError
 from .._typing import FloatArray
-from .._validate import as_float_array, describe, readonly
+from .._validate import as_float_array, describe
 from ..model import Arm
 from ..motion import CAN_PERIOD
 from ._bus import can_module
-from ._check import as_bus, as_callable, as_flag, as_int, as_wait
+from ._check import as_bus, as_callable, as_wait
 from ._errors import SetpointLimitError
 from ._protocol import Codec
+from ._report import StreamReport, period_of
 from ._stop import StopKind, StopReason
 
-__all__ = [
-    "DRIVER_ERRORS",
-    "LIMIT_TOLERANCE",
-    "MAX_PERIOD",
-    "MIN_PERIOD",
-    "SetpointStreamer",
-    "StreamReport",
-]
+__all__ = ["DRIVER_ERRORS", "LIMIT_TOLERANCE", "SetpointStreamer"]
 
-MAX_PERIOD = 1.0
-"""Longest set-point period accepted [s]."""
-MIN_PERIOD = 1e-4
-"""Shortest set-point period accepted [s] (a SETPOINT frame takes up to 135 us at 1 Mbit/s)."""
 SPIN = 5e-4
 """Default busy-wait before each deadline [s] (at most the period)."""
 LIMIT_TOLERANCE = 1e-12
 """How far [rad] a set-point may lie beyond a limit (float noise), far below the 0.01 deg step."""
 DRIVER_ERRORS: tuple[type[BaseException], ...] = (OSError, RuntimeError, ValueError)
 """What a python-can driver raises besides ``can.CanError`` when it fails."""
-
-
-def _period(value: Any) -> float:
-    period = as_wait(value, "period", high=MAX_PERIOD)
-    if period < MIN_PERIOD:
-        raise InvalidArgumentError("period", f"at least {MIN_PERIOD:g} s", f"{period!r} s")
-    return period
-
-
-@dataclass(frozen=True, eq=False)
-class StreamReport:
-    """How a stream went.
-
-    Attributes:
-        frames_planned: Set-points to send.
-        frames_sent: Set-points sent (each a complete frame of four joints).
-        completed: Whether the stream ran to its last set-point (which is
-            never skipped); :attr:`frames_skipped` says whether all went out.
-        period: The nominal period [s].
-        send_times: When each frame went out, from the first deadline [s],
-            ``(frames_sent,)``.
-        stop_reason: Why the stream ended early (None if it completed).
-        frames_skipped: Set-points dropped because their deadline had passed
-            by more than a period (a stalled bus or host): never sent late in a
-            burst.
-        sent_index: The plan row of each frame sent, ``(frames_sent,)``;
-            ``0 .. frames_sent - 1`` if None.
-    """
-
-    frames_planned: int
-    frames_sent: int
-    completed: bool
-    period: float
-    send_times: FloatArray = field(repr=False)
-    stop_reason: StopReason | None = None
-    frames_skipped: int = 0
-    sent_index: Any = field(default=None, repr=False)
-
-    def __post_init__(self) -> None:
-        planned = as_int(self.frames_planned, "frames_planned", low=0)
-        sent = as_int(self.frames_sent, "frames_sent", low=0)
-        if sent > planned:
-            raise InvalidArgumentError(
-                "frames_sent", f"at most frames_planned ({planned})", repr(sent)
-            )
-        skipped = as_int(self.frames_skipped, "frames_skipped", low=0)
-        if sent + skipped > planned:
-            raise InvalidArgumentError(
-                "frames_skipped",
-                f"at most frames_planned - frames_sent ({planned - sent})",
-                repr(skipped),
-            )
-        completed = as_flag(self.completed, "completed")
-        period = _period(self.period)
-        times = as_float_array(self.send_times, "send_times")
-        if times.shape != (sent,):
-            raise InvalidArgumentError(
-                "send_times",
-                f"shape ({sent},), one per frame of frames_sent",
-                f"shape {times.shape}",
-            )
-        index = np.arange(sent) if self.sent_index is None else np.asarray(self.sent_index)
-        if (
-            index.shape != (sent,)
-            or index.dtype.kind not in "iu"
-            or (sent and (index[0] < 0 or index[-1] >= planned or (np.diff(index) <= 0).any()))
-        ):
-            raise InvalidArgumentError(
-                "sent_index",
-                f"frames_sent ({sent}) increasing plan rows below frames_planned ({planned})",
-                describe(index),
-            )
-        reason = self.stop_reason
-        if reason is not None and not isinstance(reason, StopReason):
-            raise InvalidArgumentError("stop_reason", "a StopReason or None", describe(reason))
-        if completed and (reason is not None or sent + skipped != planned):
-            raise InvalidArgumentError(
-                "completed",
-                "True only without a stop_reason and with every set-point sent or skipped "
-                "(frames_sent + frames_skipped == frames_planned)",
-                "True",
-            )
-        for name, value in (
-            ("frames_planned", planned),
-            ("frames_sent", sent),
-            ("frames_skipped", skipped),
-            ("completed", completed),
-            ("period", period),
-            ("send_times", readonly(times.copy())),
-            ("sent_index", readonly(index.astype(np.int64))),
-        ):
-            object.__setattr__(self, name, value)
-
-    @property
-    def intervals(self) -> FloatArray:
-        """Achieved intervals between frames [s]."""
-        return np.diff(self.send_times)
-
-    @property
-    def mean_period(self) -> float:
-        """Mean achieved period [s] (NaN for fewer than two frames)."""
-        return float(self.intervals.mean()) if self.frames_sent > 1 else math.nan
-
-    @property
-    def jitter(self) -> float:
-        """Standard deviation of the intervals [s] (NaN for fewer than two frames)."""
-        return float(self.intervals.std()) if self.frames_sent > 1 else math.nan
-
-    @property
-    def deviation(self) -> FloatArray:
-        """Each frame's lateness against its absolute deadline [s] (never < 0)."""
-        result: FloatArray = self.send_times - self.period * self.sent_index
-        return result
-
-    @property
-    def p99_deviation(self) -> float:
-        """99th percentile of the deviation from the deadlines [s]."""
-        return float(np.percentile(self.deviation, 99)) if self.frames_sent else math.nan
-
-    @property
-    def max_deviation(self) -> float:
-        """Largest deviation from the deadlines [s]."""
-        return float(self.deviation.max()) if self.frames_sent else math.nan
 
 
 class SetpointStreamer:
@@ -211,7 +76,7 @@ class SetpointStreamer:
         self.bus = as_bus(bus)
         if codec is not None and not isinstance(codec, Codec):
             raise InvalidArgumentError("codec", "a canbus.Codec or None", describe(codec))
-        self.period = _period(period)
+        self.period = period_of(period)
         self.spin = (
             min(SPIN, self.period)
             if spin is None
