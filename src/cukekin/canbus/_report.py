@@ -116,12 +116,16 @@ class StreamReport:
 
     @property
     def intervals(self) -> FloatArray:
-        """Achieved intervals between frames [s]."""
+        """Achieved intervals between the frames sent [s] (a skipped set-point's slot included)."""
         return np.diff(self.send_times)
 
     @property
     def mean_period(self) -> float:
-        """Mean achieved period [s] (NaN for fewer than two frames)."""
+        """Mean interval between the frames sent [s] (NaN for fewer than two frames).
+
+        Above :attr:`period` when set-points were skipped; :attr:`deviation`
+        measures the lateness against the deadlines.
+        """
         return float(self.intervals.mean()) if self.frames_sent > 1 else math.nan
 
     @property
