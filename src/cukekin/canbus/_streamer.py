@@ -196,23 +196,25 @@ class SetpointStreamer:
                 skipped += due - k
                 k = due
                 message = self._message(can, counts[k])
+            began = clock()
             try:
                 self.bus.send(message, timeout=period)
             except (can.CanError, *DRIVER_ERRORS) as exc:
                 failure = StopReason(StopKind.BUS_ERROR, detail=f"{type(exc).__name__}: {exc}")
                 report = self._report(planned, sent, skipped, sent_at, sent_index, failure)
                 raise BusError(str(exc) or type(exc).__name__, report) from exc
-            done = clock() - start
+            finished = clock()
+            done = finished - start
             sent_at[sent] = done
             sent_index[sent] = k
             sent += 1
             self.counter += 1
             if on_frame is not None:
                 on_frame(k)
-            # one frame per slot: after a send that overran (a stalled driver), the
-            # next frame is the first whose slot is still ahead; the goal always goes out
             following = k + 1
-            if following < planned:
+            if finished - began > period and following < planned:
+                # a stalled driver held this frame past its slot: the next frame is the
+                # first whose slot is still ahead, never one right behind it
                 following = min(max(following, int(done / period) + 1), planned - 1)
                 skipped += following - (k + 1)
             k = following
