@@ -126,7 +126,8 @@ def test_frame_not_found_lists_frames() -> None:
 
 def test_can_errors_carry_the_stream_report() -> None:
     times = np.arange(4, dtype=np.float64) * 0.01
-    report = canbus.StreamReport(10, 4, False, 0.01, times, "bus error: off")
+    stop = canbus.StopReason(canbus.StopKind.BUS_ERROR, detail="off")
+    report = canbus.StreamReport(10, 4, False, 0.01, times, stop)
     typed: StreamReportLike = report  # mypy checks StreamReport against the Protocol
     err = ck.BusError("bus off", typed)
     assert err.report is report and "after 4 complete set-point frames" in str(err)
