@@ -48,3 +48,5 @@ function(cukekin_link_pinocchio name)
 endfunction()
 
 # The extension modules (each family adds its own line):
+cukekin_extension(_pin_core src/core/bindings/pin.cpp src/core/pinocchio/arm.cpp)
+cukekin_link_pinocchio(_pin_core)

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import pinocchio as pin
 
+import cukekin
+
 
 def robot_file(suffix: str) -> Path:
     """Path of the installed example-robot-data file ending in ``suffix``."""
@@ -24,3 +26,15 @@ def robot_file(suffix: str) -> Path:
 def ur5_model() -> object:
     """The UR5 of example-robot-data as a pinocchio.Model (no meshes needed)."""
     return pin.buildModelFromUrdf(str(robot_file("ur_description/urdf/ur5_robot.urdf")))
+
+
+UR5_URDF = "ur_description/urdf/ur5_robot.urdf"
+PANDA_URDF = "panda_description/urdf/panda.urdf"
+ROBOTS = {"ur5": (UR5_URDF, "tool0"), "panda": (PANDA_URDF, "panda_hand")}
+"""Name -> (example-robot-data file, tool frame) of the robots the tests and benchmarks use."""
+
+
+def robot_arm(name: str) -> cukekin.Arm:
+    """A cukekin.Arm of one of :data:`ROBOTS` (read from example-robot-data's URDF)."""
+    path, frame = ROBOTS[name]
+    return cukekin.Arm.from_urdf(robot_file(path), tool_frame=frame)

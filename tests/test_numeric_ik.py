@@ -1,4 +1,4 @@
-"""Numerical IK on Pinocchio: generic, seeded, honest about convergence."""
+"""Numerical IK on Pinocchio: generic, seeded, honest about convergence; analytic cross-check."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import pinocchio as pin
 import pytest
 
 import cukekin as ck
+from tests.conftest import LOWER, UPPER
 from tests.robots import ur5_model
 
 
@@ -47,7 +48,8 @@ def test_seed_makes_it_reproducible(arm: ck.CucumberArm) -> None:
 def test_unreachable_does_not_converge_and_strict_raises(arm: ck.CucumberArm) -> None:
     result = arm.numeric_ik([3.0, 0.0, 0.0], restarts=2, max_iterations=30)
     assert not result.converged and result.residual > 1.0
-    assert result.attempts == 3
+    assert result.attempts == 3 and 0 < result.iterations <= 3 * 30
+    assert np.isnan(result.q).all()  # no NaN-free answer that is not one
     with pytest.raises(ck.IKNotConverged) as info:
         arm.numeric_ik([3.0, 0.0, 0.0], restarts=1, max_iterations=20, strict=True)
     assert info.value.iterations > 0
@@ -71,3 +73,45 @@ def test_bad_input(arm: ck.CucumberArm) -> None:
         ck.numeric_ik(arm.model, [0.5, 0, 0.5], "tool", equality=([[1.0, 1.0, 1.0, 1.0]], [0, 1]))
     with pytest.raises(ck.InvalidArgumentError, match="frame"):
         ck.numeric_ik(arm.model, [0.5, 0, 0.5], 10_000)
+
+
+def test_analytic_ik_agrees_with_the_batched_numerical_ik(arm: ck.CucumberArm) -> None:
+    rng = np.random.default_rng(11)
+    q = rng.uniform(LOWER, UPPER, (400, 4))
+    for pitch in (0.0, 0.3):
+        q[:, 3] = pitch - q[:, 1] - q[:, 2]
+        inside = arm.within_limits(q) & (np.abs(q[:, 2]) >= 1e-3)  # away from the elbow fold
+        targets = arm.tool_position(q[inside])
+        analytic = arm.ik(targets, pitch=pitch, q_near=q[inside])
+        numeric = ck.solve_ik(
+            arm, targets, equality=([[0.0, 1.0, 1.0, 1.0]], [pitch]), q_near=q[inside] + 0.05
+        )
+        both = np.asarray(analytic.ok) & np.asarray(numeric.ok)
+        assert both.mean() > 0.99
+        np.testing.assert_allclose(numeric.q[both], analytic.q[both], rtol=0, atol=1e-8)
+        np.testing.assert_allclose(numeric.q[both][:, 1:].sum(axis=1), pitch, atol=1e-12)
+
+
+def test_pose_target_as_se3_and_index_frame(ur5: object) -> None:
+    frame = ur5.getFrameId("tool0")  # type: ignore[attr-defined]
+    data = ur5.createData()  # type: ignore[attr-defined]
+    pin.framesForwardKinematics(ur5, data, np.full(6, 0.4))
+    goal = data.oMf[frame].copy()
+    result = ck.numeric_ik(ur5, goal, frame)
+    assert result.converged and result.q.flags.writeable is False
+
+
+def test_issue_10_item_12_inputs_are_cukekin_errors(arm: ck.CucumberArm) -> None:
+    with pytest.raises(ck.InvalidArgumentError, match="seed"):
+        ck.numeric_ik(arm.model, [0.5, 0, 0.5], "tool", seed=-1)
+    with pytest.raises(ck.InvalidArgumentError, match="seed"):
+        ck.numeric_ik(arm.model, [0.5, 0, 0.5], "tool", seed=2**64)
+    for bad in (5, ([1.0],), ([[1.0, 1.0, 1.0, 1.0]], [0.0], [1.0]), "ab", ([["a"]], [0.0])):
+        with pytest.raises(ck.InvalidArgumentError, match="equality"):
+            ck.numeric_ik(arm.model, [0.5, 0, 0.5], "tool", equality=bad)  # type: ignore[arg-type]
+    with pytest.raises(ck.NonFiniteError, match="equality"):
+        ck.numeric_ik(arm.model, [0.5, 0, 0.5], "tool", equality=([[np.nan, 1, 1, 1]], [0.0]))
+    with pytest.raises(ck.NonFiniteError, match="target"):
+        ck.numeric_ik(arm.model, [np.nan, 0, 0.5], "tool")
+    with pytest.raises(ck.InvalidArgumentError, match="frame"):
+        ck.numeric_ik(arm.model, [0.5, 0, 0.5], True)

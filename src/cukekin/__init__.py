@@ -22,7 +22,15 @@ from ._errors import (
 )
 from .calibration import OffsetEstimate, PoseError, estimate_joint_offsets, pose_error
 from .cucumber import DEFAULT_AMAX, DEFAULT_VMAX, CucumberArm, joint_domain, workspace_boundary
-from .ik import IK_BRANCHES, IKSolution, IKStatus, NumericIKResult, numeric_ik
+from .ik import (
+    IK_BRANCHES,
+    IKSolution,
+    IKStatus,
+    NumericIKResult,
+    NumericIKSolution,
+    numeric_ik,
+    solve_ik,
+)
 from .model import Arm, Convention, DHLink, DHTable, to_urdf
 from .motion import (
     CAN_PERIOD,
@@ -72,6 +80,7 @@ __all__ = [
     "MissingDependency",
     "NonFiniteError",
     "NumericIKResult",
+    "NumericIKSolution",
     "OffsetEstimate",
     "PathCheck",
     "PoseError",
@@ -87,6 +96,7 @@ __all__ = [
     "joint_domain",
     "min_duration",
     "numeric_ik",
+    "solve_ik",
     "plan_cycle",
     "pose_error",
     "sampled_cycloidal",

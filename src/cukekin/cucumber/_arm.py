@@ -12,11 +12,10 @@ from .._errors import InvalidArgumentError, UnreachableTarget
 from .._typing import FloatArray
 from .._validate import as_float, as_float_array
 from ..ik import _closed_form
-from ..ik._numeric import NumericIKResult, numeric_ik
+from ..ik._numeric import NumericIKResult, numeric_ik_on_arm
 from ..ik._solution import IKSolution, IKStatus, scalar_status
 from ..model._arm import Arm
 from ..model._dh import DHLink, DHTable
-from ..model._urdf import TOOL_FRAME
 from ._kinematics import cucumber_fk, cucumber_jacobian
 
 __all__ = [
@@ -273,11 +272,11 @@ class CucumberArm(Arm):
         return self.ik(target, pitch=pitch).ok
 
     def numeric_ik(self, target: Any, *, pitch: float = 0.0, **options: Any) -> NumericIKResult:
-        """Numerical IK of one target on the Pinocchio model, with the wrist constraint.
+        """Numerical IK of one target, with the wrist constraint: the check of :meth:`ik`.
 
-        :func:`cukekin.numeric_ik` on the tool frame, with theta2 + theta3 +
-        theta4 = pitch as an extra task row: the independent check of
-        :meth:`ik`.
+        The compiled Levenberg-Marquardt of :func:`cukekin.solve_ik` on the
+        tool frame, with theta2 + theta3 + theta4 = pitch as an extra task row
+        (for a batch: ``cukekin.solve_ik(arm, targets, equality=...)``).
 
         Args:
             target: Tool position in the base frame [m], shape ``(3,)``.
@@ -289,8 +288,8 @@ class CucumberArm(Arm):
             A :class:`NumericIKResult`.
         """
         pitch = as_float(pitch, "pitch")
-        return numeric_ik(
-            self.model, target, TOOL_FRAME, equality=([[0.0, 1.0, 1.0, 1.0]], [pitch]), **options
+        return numeric_ik_on_arm(
+            self, target, equality=([[0.0, 1.0, 1.0, 1.0]], [pitch]), **options
         )
 
     def _near(self, q_near: Any) -> FloatArray | None:

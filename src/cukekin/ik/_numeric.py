@@ -1,28 +1,26 @@
-"""Numerical inverse kinematics on any Pinocchio model (Levenberg-Marquardt).
+"""Numerical IK of one target on any Pinocchio model: the compiled batched solver's front.
 
-Generic over ``pinocchio.Model`` and frame: a position target (3 task rows,
-Jacobian in LOCAL_WORLD_ALIGNED axes) or a full SE3 target (6 rows, the error
-``log6(oMf^-1 oMd)`` and its Jacobian ``Jlog6 J_local``), plus optional linear
-equality rows on the joints (the cucumber arm's wrist constraint
-theta2 + theta3 + theta4 = pitch is one). Joint limits are kept by projecting
-each step onto them; restarts from seeded random configurations escape local
-minima and limit corners.
+:func:`numeric_ik` takes a ``pinocchio.Model`` and a frame, copies the model
+into the compiled core (:meth:`cukekin.Arm.from_model`) and runs
+:func:`cukekin.solve_ik` on one target: Levenberg-Marquardt with a damping
+floor, steps projected onto the joint limits, seeded random restarts.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from .._errors import CukekinError, FrameNotFound, IKNotConverged, InvalidArgumentError, ShapeError
+from .._errors import FrameNotFound, IKNotConverged, InvalidArgumentError, ShapeError
 from .._typing import FloatArray
-from .._validate import as_float, as_float_array, describe
+from .._validate import as_float_array, describe
+from ..model._arm import Arm
+from ._batched_numeric import solve_ik
 
-__all__ = ["NumericIKResult", "numeric_ik"]
+__all__ = ["NumericIKResult", "numeric_ik", "numeric_ik_on_arm"]
 
 
 @dataclass(frozen=True)
@@ -30,7 +28,7 @@ class NumericIKResult:
     """Outcome of :func:`numeric_ik`.
 
     Attributes:
-        q: Best configuration found, shape ``(nq,)`` [rad].
+        q: The solution, shape ``(nq,)`` [rad]; NaN when not converged.
         converged: Whether ``residual <= tolerance``.
         residual: Norm of the task error at ``q`` ([m] for positions; [m] and
             [rad] mixed for SE3; equality rows in their own units).
@@ -50,32 +48,39 @@ class NumericIKResult:
         object.__setattr__(self, "q", q)
 
 
-def _frame_id(model: Any, frame: str | int) -> int:
+def _frame_name(model: Any, frame: str | int) -> str:
+    """The name of ``frame`` (a name or an index) in ``model``."""
     names = [f.name for f in model.frames]
     if isinstance(frame, str):
-        if not model.existFrame(frame):
+        if frame not in names:
             raise FrameNotFound(frame, names)
-        return int(model.getFrameId(frame))
-    if isinstance(frame, (int, np.integer)) and 0 <= int(frame) < len(names):
-        return int(frame)
+        return frame
+    if (
+        isinstance(frame, (int, np.integer))
+        and not isinstance(frame, bool)
+        and 0 <= int(frame) < len(names)
+    ):
+        return str(names[int(frame)])
     raise InvalidArgumentError("frame", f"a frame name or index < {len(names)}", describe(frame))
 
 
-def _target(target: Any) -> tuple[Any, bool]:
-    """``(target, is_se3)``: a 3-vector, or a pinocchio.SE3 / 4x4 transform."""
+def _single_target(target: Any) -> Any:
+    """Refuse batches: :func:`numeric_ik` solves one target."""
     if isinstance(target, pin.SE3):
-        return target, True
-    array = as_float_array(target, "target", expected="a position (3,) or a 4x4 transform")
-    if array.shape == (3,):
-        return array, False
-    if array.shape == (4, 4):
-        if not np.allclose(array[3], [0.0, 0.0, 0.0, 1.0]):
-            raise InvalidArgumentError("target", "a homogeneous 4x4 transform", "a bad last row")
-        rotation = array[:3, :3]
-        if np.abs(rotation @ rotation.T - np.eye(3)).max() > 1e-9:
-            raise InvalidArgumentError("target", "an orthonormal rotation block", "a non-rotation")
-        return pin.SE3(rotation.copy(), array[:3, 3].copy()), True
-    raise ShapeError("target", "shape (3,) or (4, 4)", f"shape {array.shape}")
+        return target
+    values = as_float_array(target, "target", expected="a position (3,) or a 4x4 transform")
+    if values.shape not in ((3,), (4, 4)):
+        raise ShapeError("target", "shape (3,) or (4, 4)", f"shape {values.shape}")
+    return values
+
+
+def _start(arm: Arm, q0: Any) -> Any:
+    if q0 is None:
+        return None
+    start = arm.check_q(q0, "q0")
+    if start.shape != (arm.n,):
+        raise ShapeError("q0", f"shape ({arm.n},)", f"shape {start.shape}")
+    return start
 
 
 def numeric_ik(
@@ -94,11 +99,8 @@ def numeric_ik(
 ) -> NumericIKResult:
     """Solve ``frame(q) = target`` by damped least squares (Levenberg-Marquardt).
 
-    Each iteration solves ``(J^T J + lambda I) dq = J^T e`` with
-    ``lambda = damping + |e|^2`` (Sugihara's choice: quadratic convergence near
-    a regular solution, robust far from it), projects ``q + dq`` onto the
-    joint limits and accepts the step only if the error falls; otherwise
-    ``lambda`` grows tenfold.
+    The compiled solver of :func:`cukekin.solve_ik` on one target; for many
+    targets build an :class:`Arm` once and call :meth:`Arm.ik`.
 
     Args:
         model: A ``pinocchio.Model``.
@@ -106,15 +108,15 @@ def numeric_ik(
             pose (``pinocchio.SE3`` or a 4x4 transform) of the frame.
         frame: Frame name or index in ``model``.
         q0: First start, shape ``(nq,)``; the model's neutral configuration
-            (clipped into the limits) when None.
+            (clamped into the limits) when None.
         equality: Optional ``(A, b)``, extra task rows ``A q = b`` with ``A`` of
-            shape ``(k, nv)`` and ``b`` of shape ``(k,)`` (revolute models).
+            shape ``(k, nv)`` and ``b`` of shape ``(k,)`` (models with nq == nv).
         tolerance: Stop when the task error norm is below this.
         max_iterations: Iterations per start.
-        damping: Constant part of the LM damping.
-        restarts: Further starts, uniform inside the finite limits, drawn from
-            ``numpy.random.default_rng(seed)``.
-        seed: Seed of the restarts.
+        damping: Floor of the LM damping (> 0).
+        restarts: Further starts, uniform inside the finite limits, a function of
+            ``seed``.
+        seed: Seed of the restarts, an integer in [0, 2**64).
         strict: Raise :class:`IKNotConverged` instead of returning an
             unconverged result.
 
@@ -129,93 +131,75 @@ def numeric_ik(
     """
     if not isinstance(model, pin.Model):
         raise InvalidArgumentError("model", "a pinocchio.Model", describe(model))
-    frame_id = _frame_id(model, frame)
-    goal, se3 = _target(target)
-    tolerance = as_float(tolerance, "tolerance", positive=True)
-    damping = as_float(damping, "damping", nonnegative=True)
-    for name, value in (("max_iterations", max_iterations), ("restarts", restarts)):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
-            raise InvalidArgumentError(name, "an integer >= 0", describe(value))
-    nq, nv = model.nq, model.nv
-    lower = np.array(model.lowerPositionLimit, dtype=np.float64)
-    upper = np.array(model.upperPositionLimit, dtype=np.float64)
-    if q0 is None:
-        start = np.clip(np.array(pin.neutral(model)), lower, upper)
-    else:
-        start = as_float_array(q0, "q0", last=nq)
-        if start.shape != (nq,):
-            raise ShapeError("q0", f"shape ({nq},)", f"shape {start.shape}")
-    rows_a = np.zeros((0, nv))
-    rows_b = np.zeros(0)
-    if equality is not None:
-        rows_a = as_float_array(equality[0], "equality[0]", last=nv)
-        rows_b = as_float_array(equality[1], "equality[1]")
-        if rows_a.ndim != 2 or rows_b.shape != (rows_a.shape[0],) or nq != nv:
-            raise ShapeError(
-                "equality",
-                f"(A, b) of shapes (k, {nv}) and (k,) on a model with nq == nv",
-                f"shapes {rows_a.shape} and {rows_b.shape}",
-            )
-    data = model.createData()
-    rng = np.random.default_rng(seed)
-    finite = np.isfinite(lower) & np.isfinite(upper)
+    arm = Arm.from_model(model, _frame_name(model, frame))
+    return numeric_ik_on_arm(
+        arm,
+        target,
+        q0=q0,
+        equality=equality,
+        tolerance=tolerance,
+        max_iterations=max_iterations,
+        damping=damping,
+        restarts=restarts,
+        seed=seed,
+        strict=strict,
+    )
 
-    def error_and_jacobian(q: FloatArray) -> tuple[FloatArray, FloatArray]:
-        pin.forwardKinematics(model, data, q)
-        placement = pin.updateFramePlacement(model, data, frame_id)
-        if se3:
-            error_pose = placement.actInv(goal)
-            err = np.array(pin.log6(error_pose).vector)
-            jac_local = pin.computeFrameJacobian(model, data, q, frame_id, pin.LOCAL)
-            jac = np.array(pin.Jlog6(error_pose.inverse())) @ np.array(jac_local)
-        else:
-            err = goal - np.array(placement.translation)
-            jac = np.array(
-                pin.computeFrameJacobian(model, data, q, frame_id, pin.LOCAL_WORLD_ALIGNED)
-            )[:3]
-        if rows_a.shape[0]:
-            err = np.concatenate([err, rows_b - rows_a @ q])
-            jac = np.vstack([jac, rows_a])
-        return err, jac
 
-    best_q, best_norm = start, math.inf
-    iterations = 0
-    attempts = 0
-    try:
-        for attempt in range(restarts + 1):
-            attempts += 1
-            if attempt == 0:
-                q = start.copy()
-            else:
-                q = np.array(pin.neutral(model))
-                q[finite] = rng.uniform(lower[finite], upper[finite])
-            err, jac = error_and_jacobian(q)
-            norm = float(np.linalg.norm(err))
-            lam_scale = 1.0
-            for _ in range(max_iterations):
-                if norm <= tolerance:
-                    break
-                iterations += 1
-                lam = (damping + norm * norm) * lam_scale
-                hessian = jac.T @ jac + lam * np.eye(nv)
-                step = np.linalg.solve(hessian, jac.T @ err)
-                trial = np.clip(np.array(pin.integrate(model, q, step)), lower, upper)
-                trial_err, trial_jac = error_and_jacobian(trial)
-                trial_norm = float(np.linalg.norm(trial_err))
-                if trial_norm < norm:
-                    q, err, jac, norm = trial, trial_err, trial_jac, trial_norm
-                    lam_scale = max(lam_scale / 10.0, 1e-6)
-                else:
-                    lam_scale *= 10.0
-                    if lam_scale > 1e12:
-                        break  # stalled: restart
-            if norm < best_norm:
-                best_q, best_norm = q, norm
-            if best_norm <= tolerance:
-                break
-    except (RuntimeError, ValueError, TypeError) as exc:  # Boost.Python / Eigen
-        raise CukekinError(f"Pinocchio failed during numerical IK: {exc}") from exc
-    result = NumericIKResult(best_q, best_norm <= tolerance, best_norm, iterations, attempts)
+def numeric_ik_on_arm(
+    arm: Arm,
+    target: Any,
+    *,
+    q0: Any = None,
+    equality: tuple[Any, Any] | None = None,
+    tolerance: float = 1e-12,
+    max_iterations: int = 100,
+    damping: float = 1e-12,
+    restarts: int = 10,
+    seed: int = 0,
+    strict: bool = False,
+) -> NumericIKResult:
+    """:func:`numeric_ik` on an arm's tool frame (no copy of the model).
+
+    Args:
+        arm: The arm.
+        target: See :func:`numeric_ik`.
+        q0: See :func:`numeric_ik`.
+        equality: See :func:`numeric_ik`.
+        tolerance: See :func:`numeric_ik`.
+        max_iterations: See :func:`numeric_ik`.
+        damping: See :func:`numeric_ik`.
+        restarts: See :func:`numeric_ik`.
+        seed: See :func:`numeric_ik`.
+        strict: See :func:`numeric_ik`.
+
+    Returns:
+        A :class:`NumericIKResult`.
+    """
+    solution = solve_ik(
+        arm,
+        _single_target(target),
+        q_near=_start(arm, q0),
+        equality=equality,
+        tolerance=tolerance,
+        damping=damping,
+        max_iterations=max_iterations,
+        restarts=restarts,
+        seed=seed,
+    )
+    result = _result(solution, arm)
     if strict and not result.converged:
-        raise IKNotConverged(best_norm, iterations)
+        raise IKNotConverged(result.residual, result.iterations)
     return result
+
+
+def _result(solution: Any, arm: Arm) -> NumericIKResult:
+    """The single-target result; where not converged, ``q`` is the best start's end."""
+    converged = bool(solution.all_ok)
+    return NumericIKResult(
+        solution.q if converged else np.full(arm.n, np.nan),
+        converged,
+        float(solution.error),
+        int(solution.iterations),
+        int(solution.attempts),
+    )

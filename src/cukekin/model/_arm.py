@@ -1,31 +1,61 @@
-"""A serial revolute arm: its D-H table, its URDF and its Pinocchio model."""
+"""A serial arm on any Pinocchio model: batched FK, Jacobian and numerical IK in C++.
+
+An :class:`Arm` holds a ``pinocchio.Model`` (for Python code that wants it) and a
+copy of it in the compiled core (``cukekin._pin_core``) that serves batches of
+shape ``(..., nq)`` over the cores with the GIL released, one ``pinocchio::Data``
+per thread. Three ways in: a D-H table (``Arm(table)``, the paper's arm is one),
+a URDF (:meth:`Arm.from_urdf`) and any Pinocchio model (:meth:`Arm.from_model`).
+"""
 
 from __future__ import annotations
 
+import os
 import threading
+from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from .._errors import CukekinError, InvalidArgumentError, JointLimitError
+from .._errors import CukekinError, FrameNotFound, InvalidArgumentError, JointLimitError
 from .._typing import BoolArray, FloatArray
-from .._validate import as_float_array, describe
+from .._validate import as_float_array, describe, readonly
 from ._dh import DHTable
 from ._kinematics import batch_fk, batch_jacobian
+from ._pinocchio import core_model_from_pinocchio, core_model_from_urdf
 from ._urdf import TOOL_FRAME, to_urdf
 
-__all__ = ["Arm"]
+__all__ = ["Arm", "register_ik_solver"]
+
+_IK_SOLVER: list[Callable[..., Any]] = []
+
+
+def register_ik_solver(solver: Callable[..., Any]) -> None:
+    """Install the numerical IK behind :meth:`Arm.ik` (``cukekin.ik`` does, at import).
+
+    The solver lives in the ``ik`` layer, above this one: it plugs itself in
+    here so that ``model`` never imports ``ik``.
+
+    Args:
+        solver: ``solver(arm, target, **options) -> IKSolution``.
+    """
+    _IK_SOLVER[:] = [solver]
+
+
+def _is_urdf_text(urdf: str) -> bool:
+    return urdf.lstrip().startswith("<")
 
 
 class Arm:
-    """A serial revolute arm built from a D-H table.
+    """A serial arm: a Pinocchio model and its tool frame.
 
-    The table is written as URDF (:func:`cukekin.to_urdf`) and loaded by
-    Pinocchio. A single configuration is served by Pinocchio; a batch by the
-    vectorised D-H product, which the tests hold to Pinocchio's answers.
-    Instances are safe to share between threads: each thread gets its own
-    ``pinocchio.Data``.
+    ``Arm(table)`` builds the arm of a D-H table (written as URDF by
+    :func:`cukekin.to_urdf`; its batches use the vectorised D-H product);
+    :meth:`from_urdf` and :meth:`from_model` take any robot. Configurations are
+    Pinocchio's: ``q`` has ``nq`` entries (a continuous joint takes two, its
+    cosine and sine) and Jacobians ``nv`` columns. Instances are safe to share
+    between threads.
 
     Args:
         table: The arm's D-H table.
@@ -38,23 +68,117 @@ class Arm:
     def __init__(self, table: DHTable, name: str = "arm") -> None:
         if not isinstance(table, DHTable):
             raise InvalidArgumentError("table", "a DHTable", describe(table))
+        urdf = to_urdf(table, name=name)
+        self._setup(_load_urdf(urdf), core_model_from_urdf(urdf), TOOL_FRAME, urdf, table)
+
+    @classmethod
+    def from_urdf(cls, urdf: str | os.PathLike[str], tool_frame: str) -> Arm:
+        """The arm of a URDF (a path or the URDF text itself).
+
+        Args:
+            urdf: A URDF file's path, or URDF text (starting with ``<``).
+            tool_frame: Name of the frame the arm positions (a link or joint of
+                the URDF, e.g. ``"tool0"``).
+
+        Returns:
+            An :class:`Arm` whose batches run in the compiled core.
+
+        Raises:
+            InvalidArgumentError: ``urdf`` is neither text nor a readable file.
+            CukekinError: Pinocchio could not parse it.
+            FrameNotFound: ``tool_frame`` is not a frame (the message lists them).
+        """
+        if isinstance(urdf, str) and _is_urdf_text(urdf):
+            text = urdf
+        elif isinstance(urdf, (str, os.PathLike)):
+            try:
+                text = Path(urdf).read_text()
+            except (OSError, UnicodeDecodeError) as exc:
+                raise InvalidArgumentError(
+                    "urdf", "URDF text or a readable URDF file", f"{urdf!s} ({exc})"
+                ) from exc
+        else:
+            raise InvalidArgumentError("urdf", "URDF text or a path", describe(urdf))
+        arm = cls.__new__(cls)
+        Arm._setup(arm, _load_urdf(text), core_model_from_urdf(text), tool_frame, text, None)
+        return arm
+
+    @classmethod
+    def from_model(cls, model: Any, tool_frame: str) -> Arm:
+        """The arm of any ``pinocchio.Model`` (copied: later edits do not reach it).
+
+        Args:
+            model: A ``pinocchio.Model``.
+            tool_frame: Name of the frame the arm positions.
+
+        Returns:
+            An :class:`Arm` whose batches run in the compiled core.
+
+        Raises:
+            InvalidArgumentError: ``model`` is not a ``pinocchio.Model``.
+            FrameNotFound: ``tool_frame`` is not a frame (the message lists them).
+        """
+        if not isinstance(model, pin.Model):
+            raise InvalidArgumentError("model", "a pinocchio.Model", describe(model))
+        arm = cls.__new__(cls)
+        Arm._setup(arm, pin.Model(model), core_model_from_pinocchio(model), tool_frame, None, None)
+        return arm
+
+    def _setup(
+        self, model: Any, core: Any, tool_frame: str, urdf: str | None, table: DHTable | None
+    ) -> None:
+        frames = [f.name for f in model.frames]
+        if not isinstance(tool_frame, str):
+            raise InvalidArgumentError("tool_frame", "a frame name (str)", describe(tool_frame))
+        if tool_frame not in frames:
+            raise FrameNotFound(tool_frame, frames)
+        if model.nq == 0:
+            raise InvalidArgumentError("model", "a model with a moving joint", "only fixed joints")
+        self._model = model
+        self._core = core
         self._dh = table
-        self._urdf = to_urdf(table, name=name)
-        try:
-            self._model = pin.buildModelFromXML(self._urdf)
-        except Exception as exc:  # Boost.Python / std exceptions
-            raise CukekinError(f"Pinocchio could not load the generated URDF: {exc}") from exc
-        self._tool_id = self._model.getFrameId(TOOL_FRAME)
+        self._urdf = urdf
+        self._tool_frame = tool_frame
+        self._tool_id = int(model.getFrameId(tool_frame))
         self._local = threading.local()
+        bounded = np.array(core.bounded(), dtype=bool)
+        inf = np.full(model.nq, np.inf)
+        if table is not None:
+            lower, upper = table.lower, table.upper
+            names = table.names
+            velocity, acceleration = table.velocity_limit, table.acceleration_limit
+        else:
+            lower = readonly(np.where(bounded, np.array(core.lower()), -inf))
+            upper = readonly(np.where(bounded, np.array(core.upper()), inf))
+            names = tuple(core.joint_names())
+            velocity = readonly(np.array(core.velocity_limit(), dtype=np.float64))
+            acceleration = readonly(np.full(model.nv, np.inf))
+        self._lower: FloatArray = lower
+        self._upper: FloatArray = upper
+        self._names: tuple[str, ...] = names
+        self._velocity: FloatArray = velocity
+        self._acceleration: FloatArray = acceleration
 
     @property
     def dh(self) -> DHTable:
-        """The D-H table the arm was built from."""
+        """The D-H table the arm was built from.
+
+        Raises:
+            CukekinError: the arm came from a URDF or a model, not a D-H table.
+        """
+        if self._dh is None:
+            raise CukekinError("this arm was built from a URDF or a Pinocchio model: no D-H table")
         return self._dh
 
     @property
     def urdf(self) -> str:
-        """The generated URDF text."""
+        """The URDF text (generated for a D-H arm).
+
+        Raises:
+            CukekinError: the arm came from :meth:`from_model`.
+        """
+        if self._urdf is None:
+            raise CukekinError("this arm was built from a Pinocchio model: no URDF text")
         return self._urdf
 
     @property
@@ -64,38 +188,51 @@ class Arm:
 
     @property
     def n(self) -> int:
-        """Number of joints."""
-        return self._dh.n
+        """Number of configuration values ``nq`` (the number of joints of a D-H arm)."""
+        return int(self._model.nq)
+
+    @property
+    def nv(self) -> int:
+        """Number of velocity values (Jacobian columns); ``n`` for revolute arms."""
+        return int(self._model.nv)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
-        """Joint names, base to tip."""
-        return self._dh.names
+        """Names of the moving joints, base to tip."""
+        return self._names
 
     @property
     def lower(self) -> FloatArray:
-        """Lower joint limits [rad], shape ``(n,)``."""
-        return self._dh.lower
+        """Lower position limits [rad or m], shape ``(n,)``; -inf where unbounded."""
+        return self._lower
 
     @property
     def upper(self) -> FloatArray:
-        """Upper joint limits [rad], shape ``(n,)``."""
-        return self._dh.upper
+        """Upper position limits [rad or m], shape ``(n,)``; +inf where unbounded."""
+        return self._upper
 
     @property
     def velocity_limit(self) -> FloatArray:
-        """Joint velocity limits [rad/s], shape ``(n,)``: planners stay under them."""
-        return self._dh.velocity_limit
+        """Joint velocity limits [rad/s or m/s], shape ``(nv,)``: planners stay under them."""
+        return self._velocity
 
     @property
     def acceleration_limit(self) -> FloatArray:
-        """Joint acceleration limits [rad/s^2], shape ``(n,)``: planners stay under them."""
-        return self._dh.acceleration_limit
+        """Joint acceleration limits [rad/s^2], shape ``(nv,)``; inf where none is known.
+
+        URDF has no acceleration limits: only D-H arms carry them.
+        """
+        return self._acceleration
+
+    @property
+    def tool_frame(self) -> str:
+        """Name of the tool frame."""
+        return self._tool_frame
 
     @property
     def tool_frame_id(self) -> int:
         """Pinocchio frame index of the tool frame."""
-        return int(self._tool_id)
+        return self._tool_id
 
     def as_yourdfpy(self, q: Any = None) -> Any:
         """The arm as a ``yourdfpy.URDF``, for its scene graph and viewers.
@@ -114,7 +251,7 @@ class Arm:
         import yourdfpy
 
         robot = yourdfpy.URDF.load(
-            io.StringIO(self._urdf), load_meshes=False, build_collision_scene_graph=False
+            io.StringIO(self.urdf), load_meshes=False, build_collision_scene_graph=False
         )
         if q is not None:
             values = self.check_q(q)
@@ -159,12 +296,32 @@ class Arm:
             maps tool-frame coordinates to base-frame coordinates [m].
         """
         q = self.check_q(q)
-        if q.ndim == 1:
+        if q.ndim == 1 and self._dh is not None:
             data = self.data()
             pin.forwardKinematics(self._model, data, q)
             placement = pin.updateFramePlacement(self._model, data, self._tool_id)
             return np.array(placement.homogeneous)
+        if q.ndim == 1:
+            pose: FloatArray = self._core_fk(q[None])[0]
+            return pose
         return self._batch_fk(q)
+
+    def fk_se3(self, q: Any) -> Any:
+        """The tool pose of one configuration as a ``pinocchio.SE3``.
+
+        Args:
+            q: Joint values, shape ``(n,)``.
+
+        Returns:
+            ``pinocchio.SE3(fk(q))``, the tool-to-base transform.
+
+        Raises:
+            ShapeError: ``q`` is not one configuration.
+        """
+        values = self.check_q(q)
+        if values.shape != (self.n,):
+            raise InvalidArgumentError("q", f"shape ({self.n},)", f"shape {values.shape}")
+        return pin.SE3(self.fk(values))
 
     def jacobian(self, q: Any) -> FloatArray:
         """Tool-point Jacobian in base-frame axes.
@@ -173,27 +330,48 @@ class Arm:
             q: Joint values [rad], shape ``(n,)`` or ``(..., n)``.
 
         Returns:
-            ``jacobian_world_aligned``: shape ``(6, n)`` or ``(..., 6, n)``;
+            ``jacobian_world_aligned``: shape ``(6, nv)`` or ``(..., 6, nv)``;
             rows 0-2 the linear velocity of the tool point [m/s per rad/s],
             rows 3-5 the angular velocity [rad/s per rad/s], in base-frame
             axes (Pinocchio's LOCAL_WORLD_ALIGNED).
         """
         q = self.check_q(q)
-        if q.ndim == 1:
+        if q.ndim == 1 and self._dh is not None:
             jac = pin.computeFrameJacobian(
                 self._model, self.data(), q, self._tool_id, pin.LOCAL_WORLD_ALIGNED
             )
             # eigenpy hands a 6x1 matrix back as a vector: keep (6, n).
             return np.array(jac).reshape(6, self.n)
+        if q.ndim == 1:
+            jacobian: FloatArray = self._core_jacobian(q[None])[0]
+            return jacobian
         return self._batch_jacobian(q)
 
     def _batch_fk(self, q: FloatArray) -> FloatArray:
-        """Vectorised FK of a validated batch (subclasses may specialise)."""
-        return batch_fk(self._dh, q)
+        """FK of a validated batch (subclasses and the D-H kernels may specialise)."""
+        if self._dh is not None:
+            return batch_fk(self._dh, q)
+        return self._core_fk(q)
 
     def _batch_jacobian(self, q: FloatArray) -> FloatArray:
-        """Vectorised Jacobian of a validated batch (subclasses may specialise)."""
-        return batch_jacobian(self._dh, q)
+        """Jacobian of a validated batch (subclasses and the D-H kernels may specialise)."""
+        if self._dh is not None:
+            return batch_jacobian(self._dh, q)
+        return self._core_jacobian(q)
+
+    def _core_fk(self, q: FloatArray) -> FloatArray:
+        """FK of a validated batch in the compiled core, shape ``(..., 4, 4)``."""
+        flat = np.ascontiguousarray(q.reshape(-1, self.n))
+        out = np.empty((flat.shape[0], 4, 4))
+        self._core.fk(self._tool_id, flat, out)
+        return out.reshape(*q.shape[:-1], 4, 4)
+
+    def _core_jacobian(self, q: FloatArray) -> FloatArray:
+        """Jacobian of a validated batch in the compiled core, shape ``(..., 6, nv)``."""
+        flat = np.ascontiguousarray(q.reshape(-1, self.n))
+        out = np.empty((flat.shape[0], 6, self.nv))
+        self._core.jacobian(self._tool_id, flat, out)
+        return out.reshape(*q.shape[:-1], 6, self.nv)
 
     def within_limits(self, q: Any) -> BoolArray:
         """Whether each configuration lies inside the joint limits (inclusive).
@@ -205,7 +383,7 @@ class Arm:
             Booleans, shape ``(...)``.
         """
         q = self.check_q(q)
-        inside: BoolArray = np.all((q >= self._dh.lower) & (q <= self._dh.upper), axis=-1)
+        inside: BoolArray = np.all((q >= self._lower) & (q <= self._upper), axis=-1)
         return inside
 
     def require_within_limits(self, q: Any, name: str = "q") -> FloatArray:
@@ -219,15 +397,54 @@ class Arm:
             JointLimitError: for the first joint value outside its limits.
         """
         values = self.check_q(q, name)
-        lower, upper = self._dh.lower, self._dh.upper
+        lower, upper = self._lower, self._upper
         outside = (values < lower) | (values > upper)
         if outside.any():
             index = tuple(np.argwhere(outside)[0])
             j = int(index[-1])
-            raise JointLimitError(
-                self._dh.names[j], float(values[index]), float(lower[j]), float(upper[j])
-            )
+            joint = self._names[j] if len(self._names) == self.n else f"q[{j}]"
+            raise JointLimitError(joint, float(values[index]), float(lower[j]), float(upper[j]))
         return values
 
+    def ik(self, target: Any, *args: Any, **options: Any) -> Any:
+        """Numerical IK of the tool frame, batched in the compiled core.
+
+        Levenberg-Marquardt with a damping floor, steps projected onto the
+        joint limits and seeded random restarts (:func:`cukekin.solve_ik`
+        documents every option). Subclasses with a closed form (the cucumber
+        arm) override it.
+
+        Args:
+            target: Tool positions [m], shape ``(..., 3)``; tool poses
+                (``transform_tool_to_base``), shape ``(..., 4, 4)``; a
+                ``pinocchio.SE3`` or a list of them.
+            *args: None accepted (the options are keyword-only).
+            **options: ``q_near``, ``weights``, ``tolerance``,
+                ``max_iterations``, ``restarts``, ``seed``, ``strict``.
+
+        Returns:
+            An :class:`IKSolution` with per-target status and residual; ``q``
+            is NaN where not ok.
+        """
+        if args:
+            raise InvalidArgumentError("ik", "keyword options after the target", f"{args!r}")
+        if not _IK_SOLVER:
+            raise CukekinError("the numerical IK is not loaded: import cukekin")
+        return _IK_SOLVER[0](self, target, **options)
+
+    def _ik_core(self) -> Any:
+        """The compiled model the numerical IK runs on."""
+        return self._core
+
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(n={self.n}, convention={self._dh.convention!r})"
+        if self._dh is not None:
+            return f"{type(self).__name__}(n={self.n}, convention={self._dh.convention!r})"
+        return f"{type(self).__name__}(n={self.n}, tool_frame={self._tool_frame!r})"
+
+
+def _load_urdf(text: str) -> Any:
+    """The ``pinocchio.Model`` of URDF text; Boost's exceptions become ours."""
+    try:
+        return pin.buildModelFromXML(text)
+    except Exception as exc:  # Boost.Python / std exceptions
+        raise CukekinError(f"Pinocchio could not load the URDF: {exc}") from exc

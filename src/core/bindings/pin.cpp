@@ -1,0 +1,137 @@
+// cukekin._pin_core: batched kinematics and numerical IK of any Pinocchio model.
+//
+// Thin bindings: the Python layer (cukekin.model._pinocchio) validates shapes, dtypes and
+// values and turns the exceptions raised here into CukekinErrors. The GIL is released
+// around every kernel.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "pinocchio/arm.hpp"
+#include "pinocchio/config.hpp"
+
+namespace nb = nanobind;
+using cukekin::pin::IKOptions;
+using cukekin::pin::Model;
+
+template <class T>
+using In = nb::ndarray<const T, nb::c_contig, nb::device::cpu>;
+template <class T>
+using Out = nb::ndarray<T, nb::c_contig, nb::device::cpu>;
+
+namespace {
+
+void require(bool ok, const char* what) {
+  if (!ok) throw std::invalid_argument(what);
+}
+
+std::size_t checked_frame(const Model& model, std::size_t frame) {
+  require(frame < model.frame_names().size(), "frame index out of range");
+  return frame;
+}
+
+}  // namespace
+
+NB_MODULE(_pin_core, m) {
+  m.doc() = "Batched kinematics and numerical IK of any Pinocchio model (Pinocchio's C++ library).";
+  m.attr("PINOCCHIO_VERSION") = PINOCCHIO_VERSION;
+
+  nb::class_<Model>(m, "Model", "A Pinocchio model held in C++ (read-only, shared by threads).")
+      .def_static("from_urdf_xml", &Model::from_urdf_xml, nb::arg("xml"),
+                  "Parse URDF text with pinocchio::urdf::buildModelFromXML.")
+      .def_static("from_serialized", &Model::from_serialized, nb::arg("text"),
+                  "Load the text of pinocchio.Model.saveToString().")
+      .def_prop_ro("nq", &Model::nq)
+      .def_prop_ro("nv", &Model::nv)
+      .def("frame_names", &Model::frame_names)
+      .def("joint_names", &Model::joint_names)
+      .def("lower", &Model::lower)
+      .def("upper", &Model::upper)
+      .def("velocity_limit", &Model::velocity_limit)
+      .def("neutral", &Model::neutral)
+      .def("bounded", &Model::bounded)
+      .def("serialized", &Model::serialized)
+      .def(
+          "fk",
+          [](const Model& self, std::size_t frame, In<double> q, Out<double> out) {
+            const auto nq = static_cast<std::size_t>(self.nq());
+            const std::size_t n = q.size() / nq;
+            require(q.size() == n * nq && out.size() == 16 * n, "fk: q is (n, nq), out (n, 4, 4)");
+            checked_frame(self, frame);
+            nb::gil_scoped_release release;
+            self.fk(frame, q.data(), n, out.data());
+          },
+          nb::arg("frame"), nb::arg("q"), nb::arg("out"),
+          "Frame-to-base transforms of n configurations into out (n, 4, 4).")
+      .def(
+          "jacobian",
+          [](const Model& self, std::size_t frame, In<double> q, Out<double> out) {
+            const auto nq = static_cast<std::size_t>(self.nq());
+            const auto nv = static_cast<std::size_t>(self.nv());
+            const std::size_t n = q.size() / nq;
+            require(q.size() == n * nq && out.size() == 6 * nv * n,
+                    "jacobian: q is (n, nq), out (n, 6, nv)");
+            checked_frame(self, frame);
+            nb::gil_scoped_release release;
+            self.jacobian(frame, q.data(), n, out.data());
+          },
+          nb::arg("frame"), nb::arg("q"), nb::arg("out"),
+          "LOCAL_WORLD_ALIGNED frame Jacobians (rows [v; w]) into out (n, 6, nv).")
+      .def(
+          "ik",
+          [](const Model& self, std::size_t frame, In<double> targets, bool pose,
+             nb::object seeds_obj, In<double> weights, double tolerance, double damping,
+             int max_iterations, int restarts, std::uint64_t seed, In<double> eq_a,
+             In<double> eq_b, Out<double> q_out,
+             Out<std::int8_t> status, Out<double> error, Out<std::int32_t> iterations,
+             Out<std::int32_t> attempts) {
+            const auto nq = static_cast<std::size_t>(self.nq());
+            const std::size_t width = pose ? 16 : 3;
+            const std::size_t n = targets.size() / width;
+            require(targets.size() == n * width, "ik: targets is (n, 4, 4) or (n, 3)");
+            require(q_out.size() == n * nq && status.size() == n && error.size() == n &&
+                        iterations.size() == n && attempts.size() == n,
+                    "ik: outputs of n rows");
+            require(weights.size() == 6, "ik: weights has 6 entries");
+            require(max_iterations >= 0 && restarts >= 0, "ik: budgets are >= 0");
+            checked_frame(self, frame);
+            IKOptions options;
+            options.pose = pose;
+            for (std::size_t k = 0; k < 6; ++k) options.weights[k] = weights.data()[k];
+            options.tolerance = tolerance;
+            options.damping = damping;
+            options.max_iterations = max_iterations;
+            options.restarts = restarts;
+            options.seed = seed;
+            const auto nv = static_cast<std::size_t>(self.nv());
+            const std::size_t k = eq_b.size();
+            require(eq_a.size() == k * nv && (k == 0 || nq == nv) && k <= 64,
+                    "ik: equality A is (k, nv) and b (k,), on a model with nq == nv");
+            options.eq_a = eq_a.data();
+            options.eq_b = eq_b.data();
+            options.eq_rows = static_cast<int>(k);
+            const double* seeds = nullptr;
+            std::size_t seed_rows = 0;
+            In<double> seed_array;
+            if (!seeds_obj.is_none()) {
+              seed_array = nb::cast<In<double>>(seeds_obj);
+              seed_rows = seed_array.size() / nq;
+              require(seed_array.size() == seed_rows * nq && (seed_rows == 1 || seed_rows == n),
+                      "ik: seeds is (1, nq) or (n, nq)");
+              seeds = seed_array.data();
+            }
+            nb::gil_scoped_release release;
+            self.ik(frame, targets.data(), n, seeds, seed_rows, options, q_out.data(),
+                    status.data(), error.data(), iterations.data(), attempts.data());
+          },
+          nb::arg("frame"), nb::arg("targets"), nb::arg("pose"), nb::arg("seeds").none(),
+          nb::arg("weights"), nb::arg("tolerance"), nb::arg("damping"), nb::arg("max_iterations"),
+          nb::arg("restarts"), nb::arg("seed"), nb::arg("eq_a"), nb::arg("eq_b"), nb::arg("q_out"), nb::arg("status"),
+          nb::arg("error"), nb::arg("iterations"), nb::arg("attempts"),
+          "Batched Levenberg-Marquardt IK into q_out (n, nq), status, error, iterations, attempts (n).");
+}

@@ -1,0 +1,369 @@
+// Pinocchio side of arm.hpp: model loading, batched FK / Jacobian, batched LM IK.
+#include "pinocchio/arm.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "common/parallel.hpp"
+#include "pinocchio/algorithm/frames.hpp"
+#include "pinocchio/algorithm/joint-configuration.hpp"
+#include "pinocchio/algorithm/kinematics.hpp"
+#include "pinocchio/multibody/data.hpp"
+#include "pinocchio/multibody/model.hpp"
+#include "pinocchio/parsers/urdf.hpp"
+#include "pinocchio/serialization.hpp"
+#include "pinocchio/spatial/explog.hpp"
+
+namespace cukekin::pin {
+
+namespace pn = ::pinocchio;
+using Eigen::Index;
+using Eigen::Matrix3d;
+using Eigen::MatrixXd;
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+using Matrix6x = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+
+struct ModelImpl {
+  pn::Model model;
+  VectorXd lower, upper, neutral;
+  std::vector<std::uint8_t> bounded;
+  std::vector<Index> v_to_q;  // q index of each 1-dof bounded joint's velocity, else -1
+
+  explicit ModelImpl(pn::Model m) : model(std::move(m)) {
+    lower = model.lowerPositionLimit;
+    upper = model.upperPositionLimit;
+    neutral = pn::neutral(model);
+    bounded.assign(static_cast<std::size_t>(model.nq), 0);
+    const auto& has = model.hasConfigurationLimit();
+    for (Index i = 0; i < model.nq; ++i) {
+      const bool limited = static_cast<std::size_t>(i) < has.size() && has[static_cast<std::size_t>(i)] &&
+                           std::isfinite(lower[i]) && std::isfinite(upper[i]) && lower[i] <= upper[i];
+      bounded[static_cast<std::size_t>(i)] = limited ? 1 : 0;
+    }
+    v_to_q.assign(static_cast<std::size_t>(model.nv), -1);
+    for (std::size_t j = 1; j < model.joints.size(); ++j) {
+      const auto& joint = model.joints[j];
+      if (joint.nq() == 1 && joint.nv() == 1 && bounded[static_cast<std::size_t>(joint.idx_q())])
+        v_to_q[static_cast<std::size_t>(joint.idx_v())] = joint.idx_q();
+    }
+  }
+
+  void clamp(VectorXd& q) const {
+    for (Index i = 0; i < q.size(); ++i)
+      if (bounded[static_cast<std::size_t>(i)]) q[i] = std::min(upper[i], std::max(lower[i], q[i]));
+  }
+};
+
+Model Model::from_urdf_xml(const std::string& xml) {
+  pn::Model model;
+  try {
+    pn::urdf::buildModelFromXML(xml, model);
+  } catch (const std::exception& exc) {
+    throw std::runtime_error(exc.what());
+  }
+  return Model(std::make_shared<const ModelImpl>(std::move(model)));
+}
+
+Model Model::from_serialized(const std::string& text) {
+  pn::Model model;
+  try {
+    model.loadFromString(text);
+  } catch (const std::exception& exc) {
+    throw std::runtime_error(exc.what());
+  }
+  return Model(std::make_shared<const ModelImpl>(std::move(model)));
+}
+
+int Model::nq() const { return impl_->model.nq; }
+int Model::nv() const { return impl_->model.nv; }
+
+std::vector<std::string> Model::frame_names() const {
+  std::vector<std::string> names;
+  for (const auto& frame : impl_->model.frames) names.push_back(frame.name);
+  return names;
+}
+
+std::vector<std::string> Model::joint_names() const {
+  std::vector<std::string> names;
+  const auto& m = impl_->model;
+  for (std::size_t j = 1; j < m.joints.size(); ++j)
+    if (m.joints[j].nq() > 0) names.push_back(m.names[j]);
+  return names;
+}
+
+static std::vector<double> to_vector(const VectorXd& v) { return {v.data(), v.data() + v.size()}; }
+
+std::vector<double> Model::lower() const { return to_vector(impl_->lower); }
+std::vector<double> Model::upper() const { return to_vector(impl_->upper); }
+std::vector<double> Model::velocity_limit() const { return to_vector(impl_->model.velocityLimit); }
+std::vector<double> Model::neutral() const { return to_vector(impl_->neutral); }
+std::vector<std::uint8_t> Model::bounded() const { return impl_->bounded; }
+std::string Model::serialized() const { return impl_->model.saveToString(); }
+
+namespace {
+
+constexpr std::size_t kGrainKinematics = 256;
+constexpr std::size_t kGrainIK = 4;
+constexpr double kMuStart = 1.0;  // damping lambda = floor + mu |r|^2 (Sugihara's choice)
+
+void write_pose(const pn::SE3& m, double* out) {
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) out[4 * r + c] = m.rotation()(r, c);
+    out[4 * r + 3] = m.translation()[r];
+  }
+  out[12] = out[13] = out[14] = 0.0;
+  out[15] = 1.0;
+}
+
+// splitmix64: a small, fast, well-mixed generator; one stream per (seed, row).
+struct SplitMix {
+  std::uint64_t state;
+  std::uint64_t next() {
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
+};
+
+// The IK problem of one target: error r(q) (6) and its Jacobian dr/dq (6 x nv).
+struct Task {
+  const ModelImpl& impl;
+  pn::Data& data;
+  pn::FrameIndex frame;
+  bool pose;
+  Vector3d p_goal;
+  Matrix3d r_goal;
+  Vector6 sqrt_w;  // row weights (sqrt of the diagonal of W)
+  Matrix6x jac_frame;
+  const double* eq_a;  // k x nv, row-major: extra rows A q = b (models with nq == nv)
+  const double* eq_b;
+  int eq_rows;
+
+  // Weighted error (6 + k) and Jacobian (6 + k) x nv at q; returns the squared error norm.
+  double evaluate(const VectorXd& q, VectorXd& err, MatrixXd& jac) {
+    jac_frame.setZero();
+    pn::computeFrameJacobian(impl.model, data, q, frame, pn::LOCAL_WORLD_ALIGNED, jac_frame);
+    const pn::SE3& placement = data.oMf[frame];
+    err.head<3>() = placement.translation() - p_goal;
+    jac.topRows<3>() = jac_frame.topRows<3>();
+    if (pose) {
+      // r_rot = log3(R_goal^T R): with R(q + dq) = R exp(R^T w dq) its Jacobian is
+      // Jlog3(R_goal^T R) R^T J_w (Jlog3 is log3's right Jacobian).
+      const Matrix3d rel = r_goal.transpose() * placement.rotation();
+      double theta;
+      const Vector3d log = pn::log3(rel, theta);
+      Matrix3d jlog;
+      pn::Jlog3(theta, log, jlog);
+      err.tail<3>() = log;
+      jac.bottomRows<3>().noalias() = (jlog * placement.rotation().transpose()) * jac_frame.bottomRows<3>();
+    } else {
+      err.tail<3>().setZero();
+      jac.bottomRows<3>().setZero();
+    }
+    err.head<6>().array() *= sqrt_w.array();
+    jac.topRows<6>() = sqrt_w.asDiagonal() * jac.topRows<6>();
+    if (eq_rows > 0) {
+      const Index nv = jac.cols();
+      const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> a(
+          eq_a, eq_rows, nv);
+      jac.bottomRows(eq_rows) = a;
+      err.tail(eq_rows).noalias() = a * q.head(nv);
+      for (int k = 0; k < eq_rows; ++k) err[6 + k] -= eq_b[k];
+    }
+    return err.squaredNorm();
+  }
+};
+
+bool finite_row(const double* values, std::size_t count) {
+  for (std::size_t i = 0; i < count; ++i)
+    if (!std::isfinite(values[i])) return false;
+  return true;
+}
+
+// One target: Levenberg-Marquardt from the seed, then from random starts, until the error
+// norm is under the tolerance or the budget is spent. Returns the status; q holds the best.
+IKCode solve_one(Task& task, const IKOptions& opt, const VectorXd& seed_q, std::uint64_t row_seed,
+                 VectorXd& q_best, double& best_norm, std::int32_t& iterations,
+                 std::int32_t& attempts) {
+  const ModelImpl& impl = task.impl;
+  const pn::Model& model = impl.model;
+  const Index nv = model.nv;
+  SplitMix rng{row_seed};
+  const Index rows = 6 + task.eq_rows;
+  VectorXd err(rows), err_trial(rows);
+  MatrixXd jac(rows, nv), jac_trial(rows, nv);
+  MatrixXd hessian(nv, nv);
+  VectorXd gradient(nv), step(nv), q(model.nq), q_trial(model.nq), tangent(nv);
+  Eigen::LDLT<MatrixXd> ldlt(nv);
+  const double tol2 = opt.tolerance * opt.tolerance;
+  double best = std::numeric_limits<double>::infinity();
+  iterations = 0;
+  attempts = 0;
+  for (int attempt = 0; attempt <= opt.restarts; ++attempt) {
+    ++attempts;
+    if (attempt == 0) {
+      q = seed_q;
+    } else {
+      for (Index i = 0; i < nv; ++i) tangent[i] = (2.0 * rng.uniform() - 1.0) * M_PI;
+      pn::integrate(model, impl.neutral, tangent, q);
+      for (Index i = 0; i < model.nq; ++i)
+        if (impl.bounded[static_cast<std::size_t>(i)])
+          q[i] = impl.lower[i] + rng.uniform() * (impl.upper[i] - impl.lower[i]);
+    }
+    impl.clamp(q);
+    double cost = task.evaluate(q, err, jac);
+    double mu = kMuStart;
+    for (int it = 0; it < opt.max_iterations && cost > tol2 && std::isfinite(cost); ++it) {
+      ++iterations;
+      hessian.noalias() = jac.transpose() * jac;
+      gradient.noalias() = jac.transpose() * err;
+      // The floor keeps J^T W J + lambda I positive definite whatever J's rank.
+      hessian.diagonal().array() += opt.damping + mu * cost;
+      ldlt.compute(hessian);
+      step = -ldlt.solve(gradient);
+      // Joints on a limit that the step pushes outward are held there (an active set), so
+      // the other joints take the step instead of a clamped one that goes nowhere.
+      bool held = false;
+      for (Index v = 0; v < nv; ++v) {
+        const Index k = impl.v_to_q[static_cast<std::size_t>(v)];
+        if (k < 0) continue;
+        if ((q[k] <= impl.lower[k] && step[v] < 0.0) || (q[k] >= impl.upper[k] && step[v] > 0.0)) {
+          hessian.row(v).setZero();
+          hessian.col(v).setZero();
+          hessian(v, v) = 1.0;
+          gradient[v] = 0.0;
+          held = true;
+        }
+      }
+      if (held) {
+        ldlt.compute(hessian);
+        step = -ldlt.solve(gradient);
+      }
+      pn::integrate(model, q, step, q_trial);
+      impl.clamp(q_trial);
+      const double trial = task.evaluate(q_trial, err_trial, jac_trial);
+      if (trial < cost) {
+        q.swap(q_trial);
+        err = err_trial;
+        jac.swap(jac_trial);
+        cost = trial;
+        mu = std::max(mu * 0.1, 1e-8);
+      } else {
+        mu *= 10.0;
+        if (mu > 1e8) break;  // stalled (a local minimum or a limit corner): restart
+      }
+    }
+    if (cost < best) {
+      best = cost;
+      q_best = q;
+    }
+    if (best <= tol2) break;
+  }
+  best_norm = std::sqrt(best);
+  if (best <= tol2) return IK_OK;
+  for (Index i = 0; i < model.nq; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (impl.bounded[k] && (q_best[i] <= impl.lower[i] || q_best[i] >= impl.upper[i]))
+      return IK_JOINT_LIMIT;  // the best start ended against a limit
+  }
+  return IK_OUT_OF_REACH;
+}
+
+}  // namespace
+
+void Model::fk(std::size_t frame, const double* q, std::size_t n, double* out) const {
+  const ModelImpl& impl = *impl_;
+  const auto nq = static_cast<std::size_t>(impl.model.nq);
+  parallel_for(n, kGrainKinematics, [&](std::size_t lo, std::size_t hi) {
+    pn::Data data(impl.model);
+    for (std::size_t i = lo; i < hi; ++i) {
+      const Eigen::Map<const VectorXd> qi(q + i * nq, static_cast<Index>(nq));
+      pn::forwardKinematics(impl.model, data, qi);
+      write_pose(pn::updateFramePlacement(impl.model, data, frame), out + 16 * i);
+    }
+  });
+}
+
+void Model::jacobian(std::size_t frame, const double* q, std::size_t n, double* out) const {
+  const ModelImpl& impl = *impl_;
+  const auto nq = static_cast<std::size_t>(impl.model.nq);
+  const auto nv = static_cast<std::size_t>(impl.model.nv);
+  parallel_for(n, kGrainKinematics, [&](std::size_t lo, std::size_t hi) {
+    pn::Data data(impl.model);
+    Matrix6x jac(6, static_cast<Index>(nv));
+    for (std::size_t i = lo; i < hi; ++i) {
+      const Eigen::Map<const VectorXd> qi(q + i * nq, static_cast<Index>(nq));
+      jac.setZero();
+      pn::computeFrameJacobian(impl.model, data, qi, frame, pn::LOCAL_WORLD_ALIGNED, jac);
+      Eigen::Map<Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor>>(out + i * 6 * nv, 6,
+                                                                            static_cast<Index>(nv)) = jac;
+    }
+  });
+}
+
+void Model::ik(std::size_t frame, const double* targets, std::size_t n, const double* seeds,
+               std::size_t seed_rows, const IKOptions& options, double* q_out,
+               std::int8_t* status_out, double* error_out, std::int32_t* iterations_out,
+               std::int32_t* attempts_out) const {
+  const ModelImpl& impl = *impl_;
+  const auto nq = static_cast<std::size_t>(impl.model.nq);
+  const std::size_t width = options.pose ? 16 : 3;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  parallel_for(n, kGrainIK, [&](std::size_t lo, std::size_t hi) {
+    pn::Data data(impl.model);
+    Task task{impl, data, frame, options.pose, Vector3d::Zero(), Matrix3d::Identity(),
+              Vector6::Zero(), Matrix6x::Zero(6, impl.model.nv), options.eq_a, options.eq_b,
+              options.eq_rows};
+    for (int k = 0; k < 6; ++k) task.sqrt_w[k] = std::sqrt(options.weights[static_cast<std::size_t>(k)]);
+    if (!options.pose) task.sqrt_w.tail<3>().setZero();
+    VectorXd seed_q(static_cast<Index>(nq)), q_best(static_cast<Index>(nq));
+    for (std::size_t i = lo; i < hi; ++i) {
+      const double* t = targets + i * width;
+      double* qi = q_out + i * nq;
+      iterations_out[i] = 0;
+      attempts_out[i] = 0;
+      const double* s = seeds == nullptr ? nullptr : seeds + (seed_rows == 1 ? 0 : i) * nq;
+      if (!finite_row(t, width) || (s != nullptr && !finite_row(s, nq))) {
+        status_out[i] = IK_NON_FINITE;
+        error_out[i] = nan;
+        std::fill(qi, qi + nq, nan);
+        continue;
+      }
+      if (options.pose) {
+        for (int r = 0; r < 3; ++r) {
+          for (int c = 0; c < 3; ++c) task.r_goal(r, c) = t[4 * r + c];
+          task.p_goal[r] = t[4 * r + 3];
+        }
+      } else {
+        task.p_goal = Vector3d(t[0], t[1], t[2]);
+      }
+      if (s != nullptr)
+        seed_q = Eigen::Map<const VectorXd>(s, static_cast<Index>(nq));
+      else
+        seed_q = impl.neutral;
+      // Each row's random starts depend on (seed, row) only: the same with any thread count.
+      SplitMix mix{options.seed ^ (0xD1B54A32D192ED03ull * (i + 1))};
+      double norm = nan;
+      const IKCode code = solve_one(task, options, seed_q, mix.next(), q_best, norm,
+                                     iterations_out[i], attempts_out[i]);
+      status_out[i] = code;
+      error_out[i] = norm;
+      if (code == IK_OK)
+        std::copy(q_best.data(), q_best.data() + nq, qi);
+      else
+        std::fill(qi, qi + nq, nan);
+    }
+  });
+}
+
+}  // namespace cukekin::pin

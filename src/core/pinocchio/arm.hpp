@@ -1,0 +1,74 @@
+// Batched kinematics and numerical IK of any Pinocchio model, behind an opaque handle.
+//
+// This header is free of Pinocchio: the bindings include it without compiling Pinocchio's
+// templates. Every kernel takes row-major spans, fills outputs the caller allocated, and
+// reports per row (a status code) instead of throwing inside its loop.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cukekin::pin {
+
+struct ModelImpl;  // a pinocchio::Model and what the kernels need of it
+
+// Status codes per IK row; equal to cukekin.IKStatus's values.
+enum IKCode : std::int8_t {
+  IK_OK = 0,
+  IK_JOINT_LIMIT = 3,
+  IK_NON_FINITE = 4,
+  IK_OUT_OF_REACH = 2,  // not converged within the budget (unreachable, or missed)
+};
+
+struct IKOptions {
+  bool pose = true;                     // targets are 4x4 poses (16 values) or positions (3)
+  std::array<double, 6> weights{};      // position (base axes), rotation (tool axes)
+  double tolerance = 1e-12;             // on the weighted error norm [m, rad]
+  double damping = 1e-12;               // floor of the LM damping
+  int max_iterations = 100;             // per start
+  int restarts = 10;                    // random starts after the first
+  std::uint64_t seed = 0;               // random starts are a function of (seed, row)
+  const double* eq_a = nullptr;         // eq_rows x nv, row-major: extra rows A q = b
+  const double* eq_b = nullptr;         // (only on models with nq == nv)
+  int eq_rows = 0;
+};
+
+class Model {
+ public:
+  // Throws std::runtime_error with the parser's message when the text is not a model.
+  static Model from_urdf_xml(const std::string& xml);
+  static Model from_serialized(const std::string& text);
+
+  int nq() const;
+  int nv() const;
+  std::vector<std::string> frame_names() const;
+  std::vector<std::string> joint_names() const;  // joints with a configuration, base to tip
+  std::vector<double> lower() const;             // position limits, nq each
+  std::vector<double> upper() const;
+  std::vector<double> velocity_limit() const;    // nv
+  std::vector<double> neutral() const;
+  std::vector<std::uint8_t> bounded() const;     // whether each q entry has a limit (nq)
+  std::string serialized() const;
+
+  // out: n x 16 (row-major 4x4 of each frame-to-base transform).
+  void fk(std::size_t frame, const double* q, std::size_t n, double* out) const;
+  // out: n x 6 x nv, rows [v; w] in base axes at the frame's origin (LOCAL_WORLD_ALIGNED).
+  void jacobian(std::size_t frame, const double* q, std::size_t n, double* out) const;
+  // targets: n x (16 or 3); seeds: n x nq (seed_rows == n) or 1 x nq (seed_rows == 1) or
+  // nullptr (the neutral configuration, clamped). q_out: n x nq; error_out: n (the weighted
+  // error norm at the best q, NaN q_out rows where not OK); iterations_out, attempts_out: n.
+  void ik(std::size_t frame, const double* targets, std::size_t n, const double* seeds,
+          std::size_t seed_rows, const IKOptions& options, double* q_out, std::int8_t* status_out,
+          double* error_out, std::int32_t* iterations_out,
+          std::int32_t* attempts_out) const;
+
+ private:
+  explicit Model(std::shared_ptr<const ModelImpl> impl) : impl_(std::move(impl)) {}
+  std::shared_ptr<const ModelImpl> impl_;
+};
+
+}  // namespace cukekin::pin

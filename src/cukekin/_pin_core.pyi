@@ -1,0 +1,52 @@
+"""Batched kinematics and numerical IK of any Pinocchio model (Pinocchio's C++ library).
+"""
+
+from typing import Annotated
+
+import numpy
+from numpy.typing import NDArray
+
+PINOCCHIO_VERSION: str = '4.1.0'
+
+class Model:
+    """A Pinocchio model held in C++ (read-only, shared by threads)."""
+
+    @staticmethod
+    def from_urdf_xml(xml: str) -> Model:
+        """Parse URDF text with pinocchio::urdf::buildModelFromXML."""
+
+    @staticmethod
+    def from_serialized(text: str) -> Model:
+        """Load the text of pinocchio.Model.saveToString()."""
+
+    @property
+    def nq(self) -> int: ...
+
+    @property
+    def nv(self) -> int: ...
+
+    def frame_names(self) -> list[str]: ...
+
+    def joint_names(self) -> list[str]: ...
+
+    def lower(self) -> list[float]: ...
+
+    def upper(self) -> list[float]: ...
+
+    def velocity_limit(self) -> list[float]: ...
+
+    def neutral(self) -> list[float]: ...
+
+    def bounded(self) -> list[int]: ...
+
+    def serialized(self) -> str: ...
+
+    def fk(self, frame: int, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')]) -> None:
+        """Frame-to-base transforms of n configurations into out (n, 4, 4)."""
+
+    def jacobian(self, frame: int, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')]) -> None:
+        """LOCAL_WORLD_ALIGNED frame Jacobians (rows [v; w]) into out (n, 6, nv)."""
+
+    def ik(self, frame: int, targets: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], pose: bool, seeds: object | None, weights: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], tolerance: float, damping: float, max_iterations: int, restarts: int, seed: int, eq_a: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], eq_b: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], q_out: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')], status: Annotated[NDArray[numpy.int8], dict(order='C', device='cpu')], error: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')], iterations: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')], attempts: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')]) -> None:
+        """Batched Levenberg-Marquardt IK into q_out (n, nq), status, error, iterations, attempts (n).
+        """

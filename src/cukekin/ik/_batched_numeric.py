@@ -1,0 +1,241 @@
+"""Batched numerical IK of any arm, in the compiled core: Python validates, C++ solves.
+
+Levenberg-Marquardt on the weighted error ``r(q) = [p(q) - p_goal; log3(R_goal^T R(q))]``
+(position in base axes [m], rotation in tool axes [rad]). Each iteration solves
+``(J^T W J + lambda I) dq = -J^T W r`` by Eigen's LDLT with ``lambda = damping +
+mu |r|_W^2``: the floor ``damping`` keeps the matrix positive definite whatever
+the Jacobian's rank. A step is projected onto the joint limits, and joints on a
+limit that the step pushes outward are held there; a step that does not lower
+the error grows ``mu`` tenfold, and a start that stalls gives way to a random
+one (uniform inside the limits, a function of ``seed`` and the target's row only).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from .._errors import IKNotConverged, InvalidArgumentError, ShapeError
+from .._typing import FloatArray
+from .._validate import as_float, as_float_array, describe, readonly
+from ..model._arm import Arm, register_ik_solver
+from ._solution import IKSolution, IKStatus
+
+__all__ = ["NumericIKSolution", "solve_ik"]
+
+DEFAULT_MAX_ITERATIONS = 30
+"""Iterations per start (the budget of a target is this times 1 + ``restarts``)."""
+DEFAULT_RESTARTS = 50
+"""Random starts after the first."""
+_ROTATION_TOLERANCE = 1e-9
+"""How far a target's rotation block may be from orthonormal (|R R^T - I|)."""
+
+
+def _int_option(value: Any, name: str, upper: int) -> int:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise InvalidArgumentError(name, "an integer", describe(value))
+    if not 0 <= int(value) <= upper:
+        raise InvalidArgumentError(name, f"an integer in [0, {upper}]", repr(int(value)))
+    return int(value)
+
+
+@dataclass(frozen=True, eq=False)
+class NumericIKSolution(IKSolution):
+    """An :class:`IKSolution` of the numerical IK, with its error and effort per target.
+
+    Attributes:
+        error: Weighted error norm at the best configuration found, also where
+            not ok ([m] and [rad] mixed), shape ``(...)``.
+        iterations: Iterations spent per target, over all starts, shape ``(...)``.
+        attempts: Starts tried per target, shape ``(...)``.
+    """
+
+    error: FloatArray = field(default_factory=lambda: readonly(np.zeros(0)))
+    iterations: np.ndarray = field(default_factory=lambda: readonly(np.zeros(0, np.int32)))
+    attempts: np.ndarray = field(default_factory=lambda: readonly(np.zeros(0, np.int32)))
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for name in ("error", "iterations", "attempts"):
+            object.__setattr__(self, name, readonly(getattr(self, name)))
+
+    @property
+    def residual(self) -> FloatArray:
+        """Weighted error norm at ``q`` ([m] and [rad]), shape ``(...)``, NaN where not ok."""
+        result: FloatArray = readonly(np.where(self.ok, self.error, np.nan))
+        return result
+
+
+def _targets(target: Any) -> tuple[FloatArray, bool]:
+    """``(targets, is_pose)``: positions ``(..., 3)`` or poses ``(..., 4, 4)``, copied."""
+    if isinstance(target, pin.SE3):
+        return np.array(target.homogeneous, dtype=np.float64), True
+    if isinstance(target, (list, tuple)) and target and all(isinstance(t, pin.SE3) for t in target):
+        return np.array([t.homogeneous for t in target], dtype=np.float64), True
+    want = "positions (..., 3), poses (..., 4, 4) or pinocchio.SE3"
+    array = np.array(as_float_array(target, "target", finite=False, expected=want))
+    if array.ndim >= 2 and array.shape[-2:] == (4, 4):
+        _check_poses(array)
+        return array, True
+    if array.ndim >= 1 and array.shape[-1] == 3:
+        return array, False
+    raise ShapeError("target", want, f"shape {array.shape}")
+
+
+def _check_poses(poses: FloatArray) -> None:
+    finite = np.isfinite(poses).all(axis=(-2, -1))
+    good = poses[finite]
+    bottom = np.abs(good[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=-1, initial=0.0) > 0.0
+    rotation = good[:, :3, :3]
+    gram = np.abs(rotation @ np.swapaxes(rotation, -1, -2) - np.eye(3)).max(axis=(-2, -1))
+    bad = bottom | (gram > _ROTATION_TOLERANCE) | (np.linalg.det(rotation) < 0.0)
+    if bad.any():
+        row = tuple(int(i) for i in np.argwhere(finite)[int(np.argmax(bad))])
+        raise InvalidArgumentError(
+            "target",
+            "homogeneous transforms: last row [0, 0, 0, 1], a rotation block (orthonormal, det 1)",
+            f"{poses[row].tolist()} at index {row}",
+        )
+
+
+def _weights(weights: Any, pose: bool) -> FloatArray:
+    if weights is None:
+        return np.ones(6)
+    array = np.asarray(weights)
+    if array.dtype == np.bool_:
+        array = array.astype(np.float64)
+    values = np.array(as_float_array(array, "weights"))
+    if values.shape == (3,) and not pose:
+        values = np.concatenate([values, np.zeros(3)])
+    if values.shape != (6,):
+        raise ShapeError(
+            "weights", "6 entries (x, y, z, rx, ry, rz), or 3 for positions", f"{values.shape}"
+        )
+    if (values < 0.0).any() or not (values > 0.0).any():
+        raise InvalidArgumentError("weights", "entries >= 0, one of them > 0", f"{values.tolist()}")
+    return values
+
+
+def _seeds(arm: Arm, q_near: Any, batch: tuple[int, ...]) -> FloatArray | None:
+    if q_near is None:
+        return None
+    near = arm.check_q(q_near, "q_near")
+    try:
+        spread = np.broadcast_to(near, (*batch, arm.n))
+    except ValueError:
+        raise ShapeError(
+            "q_near", f"a shape broadcastable to {(*batch, arm.n)}", f"shape {near.shape}"
+        ) from None
+    if near.ndim == 1:
+        return np.ascontiguousarray(near[None])
+    return np.ascontiguousarray(spread.reshape(-1, arm.n))
+
+
+def _equality(arm: Arm, equality: Any) -> tuple[FloatArray, FloatArray]:
+    nv = arm.nv
+    if equality is None:
+        return np.zeros((0, nv)), np.zeros(0)
+    expected = f"(A, b) of shapes (k, {nv}) and (k,), k <= 64, on a model with nq == nv"
+    if not isinstance(equality, (tuple, list)) or len(equality) != 2:
+        raise InvalidArgumentError("equality", expected, describe(equality))
+    a = np.ascontiguousarray(as_float_array(equality[0], "equality[0]"))
+    b = np.ascontiguousarray(as_float_array(equality[1], "equality[1]"))
+    if a.ndim != 2 or a.shape[1] != nv or b.shape != (a.shape[0],) or a.shape[0] > 64:
+        raise ShapeError("equality", expected, f"shapes {a.shape} and {b.shape}")
+    if arm.n != nv:
+        raise InvalidArgumentError("equality", expected, f"a model with nq = {arm.n}, nv = {nv}")
+    return a, b
+
+
+def solve_ik(
+    arm: Arm,
+    target: Any,
+    *,
+    q_near: Any = None,
+    weights: Any = None,
+    equality: Any = None,
+    tolerance: float = 1e-12,
+    damping: float = 1e-12,
+    max_iterations: int = DEFAULT_MAX_ITERATIONS,
+    restarts: int = DEFAULT_RESTARTS,
+    seed: int = 0,
+    strict: bool = False,
+) -> NumericIKSolution:
+    """Configurations that put the arm's tool frame on each target (what :meth:`Arm.ik` runs).
+
+    Args:
+        arm: The arm.
+        target: Tool positions in the base frame [m], shape ``(..., 3)``; tool
+            poses (``transform_tool_to_base``), shape ``(..., 4, 4)``; a
+            ``pinocchio.SE3`` or a list of them. Non-finite rows get status
+            ``NON_FINITE``.
+        q_near: First start(s), broadcastable to ``(..., n)``; the model's
+            neutral configuration (clamped into the limits) when None.
+        weights: Per-axis weights ``(x, y, z, rx, ry, rz)`` >= 0 (booleans
+            make a mask): position in base axes, rotation in tool axes; e.g.
+            ``(1, 1, 1, 1, 1, 0)`` asks for a position and the approach
+            direction (tool z) with the roll about it free. All ones if None.
+        equality: Optional ``(A, b)``: extra rows ``A q = b``, ``A`` of shape
+            ``(k, nv)`` (models with nq == nv).
+        tolerance: Success when the weighted error norm is <= this [m, rad].
+        damping: Floor of the LM damping lambda (> 0).
+        max_iterations: Iterations per start.
+        restarts: Random starts after the first.
+        seed: Seed of the random starts (an integer in [0, 2**64)).
+        strict: Raise :class:`IKNotConverged` if any target is not solved.
+
+    Returns:
+        A :class:`NumericIKSolution` (an :class:`IKSolution`): per target
+        ``q`` (NaN where not ok), status and the residual. Every ok row is
+        inside the limits. The statuses: ``OK``; ``OUT_OF_REACH``, the
+        budget was spent without reaching the tolerance (an unreachable
+        target always ends here); ``JOINT_LIMIT``, the same, with the best
+        start ending on a joint limit; ``NON_FINITE``, the target or its
+        ``q_near`` holds NaN or an infinity.
+
+    Raises:
+        ShapeError: ``target``, ``q_near``, ``weights`` or ``equality`` has a
+            wrong shape.
+        InvalidArgumentError: a bad value (a non-rigid transform, a negative
+            weight or seed, a tolerance <= 0...), the argument named.
+        IKNotConverged: with ``strict``, when a target was not solved.
+    """
+    targets, pose = _targets(target)
+    batch = targets.shape[:-2] if pose else targets.shape[:-1]
+    w = _weights(weights, pose)
+    seeds = _seeds(arm, q_near, batch)
+    eq_a, eq_b = _equality(arm, equality)
+    tolerance = as_float(tolerance, "tolerance", positive=True)
+    damping = as_float(damping, "damping", positive=True)
+    iterations_per_start = _int_option(max_iterations, "max_iterations", 2**20)
+    restarts = _int_option(restarts, "restarts", 2**20)
+    seed = _int_option(seed, "seed", 2**64 - 1)
+    flat = np.ascontiguousarray(targets.reshape(-1, 16 if pose else 3))
+    rows = flat.shape[0]
+    q = np.empty((rows, arm.n))
+    status = np.empty(rows, np.int8)
+    error = np.empty(rows)
+    iterations = np.empty(rows, np.int32)
+    attempts = np.empty(rows, np.int32)
+    arm._ik_core().ik(
+        arm.tool_frame_id, flat, pose, seeds, w, tolerance, damping, iterations_per_start,
+        restarts, seed, eq_a, eq_b, q, status, error, iterations, attempts,
+    )  # fmt: skip
+    solution = NumericIKSolution(
+        targets,
+        q.reshape(*batch, arm.n),
+        status.reshape(batch),
+        error=error.reshape(batch),
+        iterations=iterations.reshape(batch),
+        attempts=attempts.reshape(batch),
+    )
+    if strict and not solution.all_ok:
+        row = int(np.argmax(status != IKStatus.OK))
+        raise IKNotConverged(float(error[row]), int(iterations[row]))
+    return solution
+
+
+register_ik_solver(solve_ik)

@@ -1,0 +1,64 @@
+"""The compiled Pinocchio core (``cukekin._pin_core``), loaded with its version checked.
+
+``_pin_core`` links the C++ library of the ``pin`` wheel it was built against; a
+different ``pin`` at run time would mix two ABIs. The check happens once, here,
+at import, and says what to reinstall.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pinocchio as pin
+
+from .._errors import CukekinError
+
+__all__ = ["core_model_from_pinocchio", "core_model_from_urdf", "pin_core"]
+
+
+def _load() -> Any:
+    """The ``cukekin._pin_core`` module, once its Pinocchio is known to be the running one."""
+    try:
+        import cukekin._pin_core as core
+    except ImportError as exc:  # not built, or a pin with other libraries
+        raise CukekinError(
+            f"cukekin's compiled Pinocchio core cannot be loaded ({exc}); reinstall cukekin "
+            f"against the pin in this environment (pin {pin.__version__}): "
+            "`pip install --force-reinstall --no-build-isolation cukekin`"
+        ) from exc
+    built = str(core.PINOCCHIO_VERSION)
+    if built != pin.__version__:
+        raise CukekinError(
+            f"cukekin's compiled core was built against pin {built} but pin {pin.__version__} "
+            f"is installed: reinstall pin=={built} (`pip install pin=={built}`) or rebuild "
+            "cukekin against this pin (`pip install --force-reinstall --no-build-isolation "
+            "cukekin`)"
+        )
+    return core
+
+
+pin_core = _load()
+
+
+def core_model_from_urdf(text: str) -> Any:
+    """Parse URDF text into a ``_pin_core.Model`` (pinocchio::urdf::buildModelFromXML).
+
+    Raises:
+        CukekinError: Pinocchio's parser refused the text (its message is kept).
+    """
+    try:
+        return pin_core.Model.from_urdf_xml(text)
+    except (RuntimeError, ValueError) as exc:
+        raise CukekinError(f"Pinocchio could not parse the URDF: {exc}") from exc
+
+
+def core_model_from_pinocchio(model: Any) -> Any:
+    """Copy a ``pinocchio.Model`` into a ``_pin_core.Model`` through its serialized text.
+
+    Raises:
+        CukekinError: the model could not be serialized or loaded back.
+    """
+    try:
+        return pin_core.Model.from_serialized(model.saveToString())
+    except (RuntimeError, ValueError) as exc:
+        raise CukekinError(f"Pinocchio could not copy the model: {exc}") from exc
