@@ -48,5 +48,6 @@ function(cukekin_link_pinocchio name)
 endfunction()
 
 # The extension modules (each family adds its own line):
-cukekin_extension(_pin_core src/core/bindings/pin.cpp src/core/pinocchio/arm.cpp)
+cukekin_extension(_pin_core src/core/bindings/pin.cpp src/core/pinocchio/arm.cpp
+                  src/core/pinocchio/load.cpp)
 cukekin_link_pinocchio(_pin_core)

@@ -21,7 +21,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import cukekin as ck
-from tests.robots import ur5_model
+from tests.robots import robot_arm, ur5_model
 
 UR5_DH = (  # (a, alpha, d)
     (0.0, math.pi / 2, 0.089159),
@@ -56,3 +56,13 @@ def test_ur5_dh_matches_example_robot_data(ur5: tuple[ck.Arm, object], q_list: l
     tool0 = data.oMf[model.getFrameId("tool0")].homogeneous  # type: ignore[attr-defined]
     np.testing.assert_allclose(arm.fk(q), tool0, atol=1e-10)
     np.testing.assert_allclose(arm.fk(q[None])[0], tool0, atol=1e-10)
+
+
+@given(st.lists(st.floats(-math.pi, math.pi), min_size=6, max_size=6))
+def test_ur5_urdf_arm_matches_its_dh_table(ur5: tuple[ck.Arm, object], q_list: list[float]) -> None:
+    arm, _ = ur5
+    urdf_arm = robot_arm("ur5")
+    q = np.array(q_list)
+    np.testing.assert_allclose(urdf_arm.fk(q), arm.fk(q), atol=1e-10)
+    np.testing.assert_allclose(urdf_arm.fk(q[None]), arm.fk(q[None]), atol=1e-10)
+    np.testing.assert_allclose(urdf_arm.jacobian(q[None]), arm.jacobian(q[None]), atol=1e-10)

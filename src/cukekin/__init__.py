@@ -96,10 +96,10 @@ __all__ = [
     "joint_domain",
     "min_duration",
     "numeric_ik",
-    "solve_ik",
     "plan_cycle",
     "pose_error",
     "sampled_cycloidal",
+    "solve_ik",
     "to_urdf",
     "workspace_boundary",
 ]

@@ -1,10 +1,12 @@
-"""Batched kinematics and numerical IK of any Pinocchio model (Pinocchio's C++ library).
+"""
+Batched kinematics and numerical IK of any Pinocchio model (Pinocchio's C++ library).
 """
 
 from typing import Annotated
 
 import numpy
 from numpy.typing import NDArray
+
 
 PINOCCHIO_VERSION: str = '4.1.0'
 
@@ -48,5 +50,6 @@ class Model:
         """LOCAL_WORLD_ALIGNED frame Jacobians (rows [v; w]) into out (n, 6, nv)."""
 
     def ik(self, frame: int, targets: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], pose: bool, seeds: object | None, weights: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], tolerance: float, damping: float, max_iterations: int, restarts: int, seed: int, eq_a: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], eq_b: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], q_out: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')], status: Annotated[NDArray[numpy.int8], dict(order='C', device='cpu')], error: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')], iterations: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')], attempts: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')]) -> None:
-        """Batched Levenberg-Marquardt IK into q_out (n, nq), status, error, iterations, attempts (n).
+        """
+        Batched Levenberg-Marquardt IK into q_out (n, nq), status, error, iterations, attempts (n).
         """

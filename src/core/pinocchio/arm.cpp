@@ -1,11 +1,10 @@
-// Pinocchio side of arm.hpp: model loading, batched FK / Jacobian, batched LM IK.
+// Pinocchio side of arm.hpp: batched FK / Jacobian and the batched LM IK.
 #include "pinocchio/arm.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
-#include <stdexcept>
+#include <memory>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -14,10 +13,8 @@
 #include "pinocchio/algorithm/frames.hpp"
 #include "pinocchio/algorithm/joint-configuration.hpp"
 #include "pinocchio/algorithm/kinematics.hpp"
+#include "pinocchio/model_impl.hpp"
 #include "pinocchio/multibody/data.hpp"
-#include "pinocchio/multibody/model.hpp"
-#include "pinocchio/parsers/urdf.hpp"
-#include "pinocchio/serialization.hpp"
 #include "pinocchio/spatial/explog.hpp"
 
 namespace cukekin::pin {
@@ -30,57 +27,6 @@ using Eigen::Vector3d;
 using Eigen::VectorXd;
 using Matrix6x = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 using Vector6 = Eigen::Matrix<double, 6, 1>;
-
-struct ModelImpl {
-  pn::Model model;
-  VectorXd lower, upper, neutral;
-  std::vector<std::uint8_t> bounded;
-  std::vector<Index> v_to_q;  // q index of each 1-dof bounded joint's velocity, else -1
-
-  explicit ModelImpl(pn::Model m) : model(std::move(m)) {
-    lower = model.lowerPositionLimit;
-    upper = model.upperPositionLimit;
-    neutral = pn::neutral(model);
-    bounded.assign(static_cast<std::size_t>(model.nq), 0);
-    const auto& has = model.hasConfigurationLimit();
-    for (Index i = 0; i < model.nq; ++i) {
-      const bool limited = static_cast<std::size_t>(i) < has.size() && has[static_cast<std::size_t>(i)] &&
-                           std::isfinite(lower[i]) && std::isfinite(upper[i]) && lower[i] <= upper[i];
-      bounded[static_cast<std::size_t>(i)] = limited ? 1 : 0;
-    }
-    v_to_q.assign(static_cast<std::size_t>(model.nv), -1);
-    for (std::size_t j = 1; j < model.joints.size(); ++j) {
-      const auto& joint = model.joints[j];
-      if (joint.nq() == 1 && joint.nv() == 1 && bounded[static_cast<std::size_t>(joint.idx_q())])
-        v_to_q[static_cast<std::size_t>(joint.idx_v())] = joint.idx_q();
-    }
-  }
-
-  void clamp(VectorXd& q) const {
-    for (Index i = 0; i < q.size(); ++i)
-      if (bounded[static_cast<std::size_t>(i)]) q[i] = std::min(upper[i], std::max(lower[i], q[i]));
-  }
-};
-
-Model Model::from_urdf_xml(const std::string& xml) {
-  pn::Model model;
-  try {
-    pn::urdf::buildModelFromXML(xml, model);
-  } catch (const std::exception& exc) {
-    throw std::runtime_error(exc.what());
-  }
-  return Model(std::make_shared<const ModelImpl>(std::move(model)));
-}
-
-Model Model::from_serialized(const std::string& text) {
-  pn::Model model;
-  try {
-    model.loadFromString(text);
-  } catch (const std::exception& exc) {
-    throw std::runtime_error(exc.what());
-  }
-  return Model(std::make_shared<const ModelImpl>(std::move(model)));
-}
 
 int Model::nq() const { return impl_->model.nq; }
 int Model::nv() const { return impl_->model.nv; }
@@ -106,13 +52,33 @@ std::vector<double> Model::upper() const { return to_vector(impl_->upper); }
 std::vector<double> Model::velocity_limit() const { return to_vector(impl_->model.velocityLimit); }
 std::vector<double> Model::neutral() const { return to_vector(impl_->neutral); }
 std::vector<std::uint8_t> Model::bounded() const { return impl_->bounded; }
-std::string Model::serialized() const { return impl_->model.saveToString(); }
 
 namespace {
+
+// This thread's pinocchio::Data for a model. Building one costs ~20 us (a hundred
+// allocations), more than a single FK: the calling thread keeps its last one between calls;
+// the threads of a parallel_for, which end with the call, build theirs once per call.
+// Keyed by the model's serial number, never by its address, which a new model may reuse.
+pn::Data& thread_data(const ModelImpl& impl) {
+  thread_local std::uint64_t owner = 0;
+  thread_local std::unique_ptr<pn::Data> data;
+  if (!data || owner != impl.serial) {
+    data = std::make_unique<pn::Data>(impl.model);
+    owner = impl.serial;
+  }
+  return *data;
+}
 
 constexpr std::size_t kGrainKinematics = 256;
 constexpr std::size_t kGrainIK = 4;
 constexpr double kMuStart = 1.0;  // damping lambda = floor + mu |r|^2 (Sugihara's choice)
+// A start whose accepted steps lower the squared error by less than 10 % twice in a row
+// (while it is above kStallFloor) is creeping into a local minimum or towards a target
+// out of reach: the next start is cheaper. Tuned on the UR5 and Panda benchmarks: it
+// cuts their iterations by 20-35 % and an unreachable target's cost by 6-8x.
+constexpr double kStallRatio = 0.9;
+constexpr int kStallSteps = 2;
+constexpr double kStallFloor = 1e-10;
 
 void write_pose(const pn::SE3& m, double* out) {
   for (int r = 0; r < 3; ++r) {
@@ -223,6 +189,7 @@ IKCode solve_one(Task& task, const IKOptions& opt, const VectorXd& seed_q, std::
     impl.clamp(q);
     double cost = task.evaluate(q, err, jac);
     double mu = kMuStart;
+    int stalls = 0;
     for (int it = 0; it < opt.max_iterations && cost > tol2 && std::isfinite(cost); ++it) {
       ++iterations;
       hessian.noalias() = jac.transpose() * jac;
@@ -253,11 +220,14 @@ IKCode solve_one(Task& task, const IKOptions& opt, const VectorXd& seed_q, std::
       impl.clamp(q_trial);
       const double trial = task.evaluate(q_trial, err_trial, jac_trial);
       if (trial < cost) {
+        // A start that creeps (a local minimum, or a target out of reach) gives way.
+        stalls = (trial > kStallRatio * cost && cost > kStallFloor) ? stalls + 1 : 0;
         q.swap(q_trial);
         err = err_trial;
         jac.swap(jac_trial);
         cost = trial;
         mu = std::max(mu * 0.1, 1e-8);
+        if (stalls >= kStallSteps) break;
       } else {
         mu *= 10.0;
         if (mu > 1e8) break;  // stalled (a local minimum or a limit corner): restart
@@ -268,6 +238,7 @@ IKCode solve_one(Task& task, const IKOptions& opt, const VectorXd& seed_q, std::
       q_best = q;
     }
     if (best <= tol2) break;
+
   }
   best_norm = std::sqrt(best);
   if (best <= tol2) return IK_OK;
@@ -279,17 +250,32 @@ IKCode solve_one(Task& task, const IKOptions& opt, const VectorXd& seed_q, std::
   return IK_OUT_OF_REACH;
 }
 
+// The frame's placement from the joints that carry it only (a hand's fingers, a second
+// arm cost nothing), by the step of Pinocchio's forwardKinematics, inlined here.
+const pn::SE3& frame_placement(const pn::Model& model, pn::Data& data, pn::FrameIndex frame,
+                               const Eigen::Map<const VectorXd>& q) {
+  using Step = pn::impl::ForwardKinematicZeroStep<double, 0, pn::JointCollectionDefaultTpl,
+                                                  Eigen::Map<const VectorXd>>;
+  const auto& f = model.frames[frame];
+  const auto& support = model.supports[f.parentJoint];
+  for (std::size_t k = 1; k < support.size(); ++k) {
+    const auto j = support[k];
+    Step::run(model.joints[j], data.joints[j], typename Step::ArgsType(model, data, q));
+  }
+  data.oMf[frame] = data.oMi[f.parentJoint] * f.placement;
+  return data.oMf[frame];
+}
+
 }  // namespace
 
 void Model::fk(std::size_t frame, const double* q, std::size_t n, double* out) const {
   const ModelImpl& impl = *impl_;
   const auto nq = static_cast<std::size_t>(impl.model.nq);
   parallel_for(n, kGrainKinematics, [&](std::size_t lo, std::size_t hi) {
-    pn::Data data(impl.model);
+    pn::Data& data = thread_data(impl);
     for (std::size_t i = lo; i < hi; ++i) {
       const Eigen::Map<const VectorXd> qi(q + i * nq, static_cast<Index>(nq));
-      pn::forwardKinematics(impl.model, data, qi);
-      write_pose(pn::updateFramePlacement(impl.model, data, frame), out + 16 * i);
+      write_pose(frame_placement(impl.model, data, frame, qi), out + 16 * i);
     }
   });
 }
@@ -299,7 +285,7 @@ void Model::jacobian(std::size_t frame, const double* q, std::size_t n, double* 
   const auto nq = static_cast<std::size_t>(impl.model.nq);
   const auto nv = static_cast<std::size_t>(impl.model.nv);
   parallel_for(n, kGrainKinematics, [&](std::size_t lo, std::size_t hi) {
-    pn::Data data(impl.model);
+    pn::Data& data = thread_data(impl);
     Matrix6x jac(6, static_cast<Index>(nv));
     for (std::size_t i = lo; i < hi; ++i) {
       const Eigen::Map<const VectorXd> qi(q + i * nq, static_cast<Index>(nq));
@@ -320,7 +306,7 @@ void Model::ik(std::size_t frame, const double* targets, std::size_t n, const do
   const std::size_t width = options.pose ? 16 : 3;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   parallel_for(n, kGrainIK, [&](std::size_t lo, std::size_t hi) {
-    pn::Data data(impl.model);
+    pn::Data& data = thread_data(impl);
     Task task{impl, data, frame, options.pose, Vector3d::Zero(), Matrix3d::Identity(),
               Vector6::Zero(), Matrix6x::Zero(6, impl.model.nv), options.eq_a, options.eq_b,
               options.eq_rows};

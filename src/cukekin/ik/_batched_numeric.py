@@ -6,8 +6,10 @@ Levenberg-Marquardt on the weighted error ``r(q) = [p(q) - p_goal; log3(R_goal^T
 mu |r|_W^2``: the floor ``damping`` keeps the matrix positive definite whatever
 the Jacobian's rank. A step is projected onto the joint limits, and joints on a
 limit that the step pushes outward are held there; a step that does not lower
-the error grows ``mu`` tenfold, and a start that stalls gives way to a random
-one (uniform inside the limits, a function of ``seed`` and the target's row only).
+the error grows ``mu`` tenfold, and a start that stalls (two accepted steps in a
+row that lower the squared error by less than 10 %, or ``mu`` past 1e8) gives way
+to a random one (uniform inside the limits, a function of ``seed`` and the
+target's row only).
 """
 
 from __future__ import annotations
