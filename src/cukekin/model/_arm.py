@@ -296,14 +296,11 @@ class Arm:
             maps tool-frame coordinates to base-frame coordinates [m].
         """
         q = self.check_q(q)
-        if q.ndim == 1 and self._dh is not None:
+        if q.ndim == 1:  # Pinocchio's Python API is the quicker for one configuration
             data = self.data()
             pin.forwardKinematics(self._model, data, q)
             placement = pin.updateFramePlacement(self._model, data, self._tool_id)
             return np.array(placement.homogeneous)
-        if q.ndim == 1:
-            pose: FloatArray = self._core_fk(q[None])[0]
-            return pose
         return self._batch_fk(q)
 
     def fk_se3(self, q: Any) -> Any:
@@ -336,15 +333,12 @@ class Arm:
             axes (Pinocchio's LOCAL_WORLD_ALIGNED).
         """
         q = self.check_q(q)
-        if q.ndim == 1 and self._dh is not None:
+        if q.ndim == 1:
             jac = pin.computeFrameJacobian(
                 self._model, self.data(), q, self._tool_id, pin.LOCAL_WORLD_ALIGNED
             )
-            # eigenpy hands a 6x1 matrix back as a vector: keep (6, n).
-            return np.array(jac).reshape(6, self.n)
-        if q.ndim == 1:
-            jacobian: FloatArray = self._core_jacobian(q[None])[0]
-            return jacobian
+            # eigenpy hands a 6x1 matrix back as a vector: keep (6, nv).
+            return np.array(jac).reshape(6, self.nv)
         return self._batch_jacobian(q)
 
     def _batch_fk(self, q: FloatArray) -> FloatArray:
