@@ -319,3 +319,14 @@ def test_a_pin_other_than_the_one_built_against_is_refused(
 def test_pin_version_is_the_build_one() -> None:
     assert pin.__version__ == _pinocchio.pin_core.PINOCCHIO_VERSION
     assert os.path.basename(_pinocchio.pin_core.__file__).startswith("_pin_core")
+
+
+def test_a_dh_arm_gets_the_numerical_ik(arm: ck.CucumberArm) -> None:
+    generic = ck.Arm(arm.dh)  # a D-H arm without the cucumber arm's closed form
+    rng = np.random.default_rng(12)
+    q = rng.uniform(generic.lower, generic.upper, (50, 4))
+    targets = generic.fk(q)[:, :3, 3]
+    solution = generic.ik(targets)
+    assert isinstance(solution, ck.IKSolution) and solution.all_ok
+    assert generic.within_limits(solution.q).all()
+    np.testing.assert_allclose(generic.fk(solution.q)[:, :3, 3], targets, atol=1e-12)
