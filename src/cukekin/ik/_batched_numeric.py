@@ -23,7 +23,8 @@ import pinocchio as pin
 from .._errors import IKNotConverged, InvalidArgumentError, ShapeError
 from .._typing import FloatArray
 from .._validate import as_float, as_float_array, describe, readonly
-from ..model._arm import Arm, register_ik_solver
+from ..model._arm import Arm
+from ..model._ik_hook import register_ik_solver
 from ._solution import IKSolution, IKStatus
 
 __all__ = ["NumericIKSolution", "solve_ik"]

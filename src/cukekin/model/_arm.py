@@ -1,50 +1,28 @@
-"""A serial arm on any Pinocchio model: batched FK, Jacobian and numerical IK in C++.
+"""A serial arm on any Pinocchio model (a D-H table, a URDF, a model): FK, Jacobian, IK.
 
-An :class:`Arm` holds a ``pinocchio.Model`` (for Python code that wants it) and a
-copy of it in the compiled core (``cukekin._pin_core``) that serves batches of
-shape ``(..., nq)`` over the cores with the GIL released, one ``pinocchio::Data``
-per thread. Three ways in: a D-H table (``Arm(table)``, the paper's arm is one),
-a URDF (:meth:`Arm.from_urdf`) and any Pinocchio model (:meth:`Arm.from_model`).
+It holds a ``pinocchio.Model`` and its copy in the compiled core
+(``cukekin._pin_core``), which serves batches ``(..., nq)`` over the cores.
 """
 
 from __future__ import annotations
 
 import os
 import threading
-from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from .._errors import CukekinError, FrameNotFound, InvalidArgumentError, JointLimitError
+from .._errors import CukekinError, FrameNotFound, InvalidArgumentError, JointLimitError, ShapeError
 from .._typing import BoolArray, FloatArray
 from .._validate import as_float_array, describe, readonly
 from ._dh import DHTable
+from ._ik_hook import ik_solver
 from ._kinematics import batch_fk, batch_jacobian
-from ._pinocchio import core_model_from_pinocchio, core_model_from_urdf
+from ._pinocchio import core_model_from_pinocchio, core_model_from_urdf, load_urdf, read_urdf
 from ._urdf import TOOL_FRAME, to_urdf
 
-__all__ = ["Arm", "register_ik_solver"]
-
-_IK_SOLVER: list[Callable[..., Any]] = []
-
-
-def register_ik_solver(solver: Callable[..., Any]) -> None:
-    """Install the numerical IK behind :meth:`Arm.ik` (``cukekin.ik`` does, at import).
-
-    The solver lives in the ``ik`` layer, above this one: it plugs itself in
-    here so that ``model`` never imports ``ik``.
-
-    Args:
-        solver: ``solver(arm, target, **options) -> IKSolution``.
-    """
-    _IK_SOLVER[:] = [solver]
-
-
-def _is_urdf_text(urdf: str) -> bool:
-    return urdf.lstrip().startswith("<")
+__all__ = ["Arm"]
 
 
 class Arm:
@@ -69,7 +47,7 @@ class Arm:
         if not isinstance(table, DHTable):
             raise InvalidArgumentError("table", "a DHTable", describe(table))
         urdf = to_urdf(table, name=name)
-        self._setup(_load_urdf(urdf), core_model_from_urdf(urdf), TOOL_FRAME, urdf, table)
+        self._setup(load_urdf(urdf), core_model_from_urdf(urdf), TOOL_FRAME, urdf, table)
 
     @classmethod
     def from_urdf(cls, urdf: str | os.PathLike[str], tool_frame: str) -> Arm:
@@ -88,19 +66,9 @@ class Arm:
             CukekinError: Pinocchio could not parse it.
             FrameNotFound: ``tool_frame`` is not a frame (the message lists them).
         """
-        if isinstance(urdf, str) and _is_urdf_text(urdf):
-            text = urdf
-        elif isinstance(urdf, (str, os.PathLike)):
-            try:
-                text = Path(urdf).read_text()
-            except (OSError, UnicodeDecodeError) as exc:
-                raise InvalidArgumentError(
-                    "urdf", "URDF text or a readable URDF file", f"{urdf!s} ({exc})"
-                ) from exc
-        else:
-            raise InvalidArgumentError("urdf", "URDF text or a path", describe(urdf))
+        text = read_urdf(urdf)
         arm = cls.__new__(cls)
-        Arm._setup(arm, _load_urdf(text), core_model_from_urdf(text), tool_frame, text, None)
+        Arm._setup(arm, load_urdf(text), core_model_from_urdf(text), tool_frame, text, None)
         return arm
 
     @classmethod
@@ -218,10 +186,7 @@ class Arm:
 
     @property
     def acceleration_limit(self) -> FloatArray:
-        """Joint acceleration limits [rad/s^2], shape ``(nv,)``; inf where none is known.
-
-        URDF has no acceleration limits: only D-H arms carry them.
-        """
+        """Joint acceleration limits [rad/s^2], shape ``(nv,)``; inf where unknown (URDF)."""
         return self._acceleration
 
     @property
@@ -317,7 +282,7 @@ class Arm:
         """
         values = self.check_q(q)
         if values.shape != (self.n,):
-            raise InvalidArgumentError("q", f"shape ({self.n},)", f"shape {values.shape}")
+            raise ShapeError("q", f"shape ({self.n},)", f"shape {values.shape}")
         return pin.SE3(self.fk(values))
 
     def jacobian(self, q: Any) -> FloatArray:
@@ -422,23 +387,12 @@ class Arm:
         """
         if args:
             raise InvalidArgumentError("ik", "keyword options after the target", f"{args!r}")
-        if not _IK_SOLVER:
-            raise CukekinError("the numerical IK is not loaded: import cukekin")
-        return _IK_SOLVER[0](self, target, **options)
+        return ik_solver()(self, target, **options)
 
-    def _ik_core(self) -> Any:
-        """The compiled model the numerical IK runs on."""
+    def _ik_core(self) -> Any:  # the compiled model the numerical IK runs on
         return self._core
 
     def __repr__(self) -> str:
         if self._dh is not None:
             return f"{type(self).__name__}(n={self.n}, convention={self._dh.convention!r})"
         return f"{type(self).__name__}(n={self.n}, tool_frame={self._tool_frame!r})"
-
-
-def _load_urdf(text: str) -> Any:
-    """The ``pinocchio.Model`` of URDF text; Boost's exceptions become ours."""
-    try:
-        return pin.buildModelFromXML(text)
-    except Exception as exc:  # Boost.Python / std exceptions
-        raise CukekinError(f"Pinocchio could not load the URDF: {exc}") from exc

@@ -7,13 +7,22 @@ at import, and says what to reinstall.
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
 from typing import Any
 
 import pinocchio as pin
 
-from .._errors import CukekinError
+from .._errors import CukekinError, InvalidArgumentError
+from .._validate import describe
 
-__all__ = ["core_model_from_pinocchio", "core_model_from_urdf", "pin_core"]
+__all__ = [
+    "core_model_from_pinocchio",
+    "core_model_from_urdf",
+    "load_urdf",
+    "pin_core",
+    "read_urdf",
+]
 
 
 def _load() -> Any:
@@ -62,3 +71,33 @@ def core_model_from_pinocchio(model: Any) -> Any:
         return pin_core.Model.from_serialized(model.saveToString())
     except (RuntimeError, ValueError) as exc:
         raise CukekinError(f"Pinocchio could not copy the model: {exc}") from exc
+
+
+def read_urdf(urdf: Any) -> str:
+    """URDF text from text (starting with ``<``) or a file's path.
+
+    Raises:
+        InvalidArgumentError: neither text nor a readable file.
+    """
+    if isinstance(urdf, str) and urdf.lstrip().startswith("<"):
+        return urdf
+    if isinstance(urdf, (str, os.PathLike)):
+        try:
+            return Path(urdf).read_text()
+        except (OSError, UnicodeDecodeError) as exc:
+            raise InvalidArgumentError(
+                "urdf", "URDF text or a readable URDF file", f"{urdf!s} ({exc})"
+            ) from exc
+    raise InvalidArgumentError("urdf", "URDF text or a path", describe(urdf))
+
+
+def load_urdf(text: str) -> Any:
+    """The ``pinocchio.Model`` of URDF text; Boost's exceptions become ours.
+
+    Raises:
+        CukekinError: Pinocchio could not load it.
+    """
+    try:
+        return pin.buildModelFromXML(text)
+    except Exception as exc:  # Boost.Python / std exceptions
+        raise CukekinError(f"Pinocchio could not load the URDF: {exc}") from exc
