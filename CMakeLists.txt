@@ -48,3 +48,6 @@ function(cukekin_link_pinocchio name)
 endfunction()
 
 # The extension modules (each family adds its own line):
+cukekin_extension(_ik_core src/core/bindings/ik.cpp src/core/ik/closed_form.cpp)
+# No FMA contraction (the same bits on every SIMD width), sqrt without errno (vectorised).
+target_compile_options(_ik_core PRIVATE -ffp-contract=off -fno-math-errno)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import signal
 
 import numpy as np
 import pytest
@@ -10,6 +11,8 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 
 import cukekin as ck
+from cukekin import _ik_core
+from tests import reference_ik
 from tests.conftest import LOWER, UPPER, constrained_q
 
 PAPER_TARGET = np.array([0.700, 0.200, 0.670])  # m, the paper's experiment 1
@@ -239,3 +242,228 @@ def test_bad_input(
     with pytest.raises(error) as info:
         arm.ik(**kwargs)  # type: ignore[arg-type]
     assert str(info.value).startswith(argument)
+
+
+# --- The compiled kernel against the numpy oracle (tests/reference_ik.py) ---------
+
+WIDE = ck.CucumberArm(lower=(-2 * math.pi,) * 4, upper=(2 * math.pi,) * 4)
+SPECIAL = [0.0, -0.0, math.nan, math.inf, -math.inf, 1e300, -1e300, 1e-300, 1e154, 5e-324]
+COORD = st.one_of(
+    st.floats(-1.3, 1.3), st.sampled_from(SPECIAL), st.floats(allow_nan=True, allow_infinity=True)
+)
+ROW = st.tuples(COORD, COORD, COORD)
+NEAR = st.one_of(st.floats(-7.0, 7.0), st.sampled_from([1e154, -1e200, 1e300, 0.0]))
+
+
+def _close(kernel: np.ndarray, reference: np.ndarray) -> bool:
+    """Equal NaNs, and angles within 8 ulp of the larger of |angle| and 1 rad."""
+    both_nan = np.isnan(kernel) & np.isnan(reference)
+    with np.errstate(invalid="ignore"):
+        near = np.abs(kernel - reference) <= 8 * np.spacing(np.maximum(np.abs(reference), 1.0))
+    return bool((both_nan | near).all())
+
+
+@given(
+    st.lists(ROW, min_size=1, max_size=40),
+    st.sampled_from([ck.CucumberArm(), WIDE]),
+    st.one_of(st.just(0.0), st.floats(-1.0, 1.0)),
+    st.booleans(),
+    st.one_of(st.none(), st.tuples(NEAR, NEAR, NEAR, NEAR)),
+    st.booleans(),
+)
+def test_kernel_matches_the_numpy_reference(
+    rows: list[tuple[float, float, float]],
+    arm: ck.CucumberArm,
+    pitch: float,
+    per_target_pitch: bool,
+    near: tuple[float, ...] | None,
+    per_row_near: bool,
+) -> None:
+    targets = np.array(rows)
+    n = targets.shape[0]
+    pitches = np.full(n, pitch)
+    if per_target_pitch:
+        pitches = pitches + np.linspace(0.0, 0.3, n)
+    q_near = None if near is None else np.tile(near, (n, 1))
+    if q_near is not None and per_row_near:
+        q_near = q_near + np.arange(n)[:, None] * 0.1
+    solution = arm.ik(targets, pitch=pitches if per_target_pitch else pitch, q_near=q_near)
+    ref_q, ref_status = reference_ik.solve(arm, targets, pitches, q_near)
+    np.testing.assert_array_equal(solution.status, ref_status)
+    assert _close(solution.q, ref_q)
+    every = arm.ik_all(targets, pitch=pitches if per_target_pitch else pitch)
+    all_q, all_status = reference_ik.all_branches(arm, targets, pitches)
+    np.testing.assert_array_equal(every.status, all_status)
+    assert _close(every.q, all_q)
+    for i in range(n):  # one target at a time: the batch's bits
+        one = arm.ik(
+            tuple(float(v) for v in targets[i]),
+            pitch=float(pitches[i]),
+            q_near=None if q_near is None else q_near[i],
+        )
+        assert one.status == solution.status[i]
+        np.testing.assert_array_equal(one.q, solution.q[i])
+
+
+def test_kernel_atan2_is_within_two_ulp_of_libm() -> None:
+    rng = np.random.default_rng(7)
+    n = 200_000
+    y = rng.normal(size=n) * 10.0 ** rng.uniform(-300, 300, n)
+    x = rng.normal(size=n) * 10.0 ** rng.uniform(-300, 300, n)
+    y[:1000], x[:1000] = rng.uniform(-1, 1, 1000), rng.uniform(-1, 1, 1000)
+    y[1000:1010], x[1000:1010] = 0.0, [1, -1, 2, -2, 1e-300, -1e-300, 5e-324, -5e-324, 3, -3]
+    y[1005:1010] *= -1.0
+    out = np.empty(n)
+    _ik_core.atan2(y, x, out)
+    exact = np.array([math.atan2(a, b) for a, b in zip(y.tolist(), x.tolist(), strict=True)])
+    ulps = np.abs(out - exact) / np.spacing(np.abs(exact))
+    assert ulps.max() <= 2.0
+    assert (np.signbit(out) == np.signbit(exact)).all()
+
+
+def _on_limits(n: int, seed: int) -> np.ndarray:
+    """In-limit configurations on the wrist constraint, with joints exactly on limits."""
+    rng = np.random.default_rng(seed)
+    q = np.empty((n, 4))
+    q[:, 0] = rng.uniform(LOWER[0], UPPER[0], n)
+    q[:, 1] = rng.uniform(LOWER[1], UPPER[1], n)
+    q[:, 2] = rng.uniform(LOWER[2], -1e-3, n)  # the elbow at least 1e-3 rad from straight
+    pick = rng.integers(0, 6, n)
+    q[pick == 0, 0] = UPPER[0]
+    q[pick == 1, 0] = LOWER[0]
+    q[pick == 2, 1] = LOWER[1]
+    q[pick == 3, 1] = UPPER[1]
+    q[pick == 4, 2] = LOWER[2]
+    q[:, 3] = -(q[:, 1] + q[:, 2])
+    wrist_low = q[:, 3] < LOWER[3]
+    q[wrist_low, 2] = LOWER[3] - q[wrist_low, 1]  # the wrist then sits on its lower limit
+    q[wrist_low, 3] = -(q[wrist_low, 1] + q[wrist_low, 2])
+    return q[(q[:, 3] >= LOWER[3]) & (q[:, 3] <= UPPER[3]) & (q[:, 2] <= -1e-3)]
+
+
+def test_fk_images_of_configurations_on_a_limit_are_solved(arm: ck.CucumberArm) -> None:
+    q = _on_limits(200_000, 11)
+    assert q.shape[0] > 150_000
+    solution = arm.ik(arm.tool_position(q))
+    assert solution.all_ok, np.flatnonzero(~solution.ok)[:5]
+    assert bool(arm.within_limits(solution.q).all())
+    assert float(solution.residual.max()) <= 1e-12
+
+
+def test_every_ok_row_is_within_limits_exactly_and_equals_the_single_path(
+    arm: ck.CucumberArm,
+) -> None:
+    issue = [0.4030296164491003, -0.7224978412421115, 0.05370359925245118]
+    q = _on_limits(100_000, 12)
+    rng = np.random.default_rng(13)
+    targets = arm.tool_position(q + rng.normal(scale=1e-13, size=q.shape))
+    targets = np.vstack([targets, issue])
+    solution = arm.ik(targets)
+    assert bool(arm.within_limits(solution.q[solution.ok]).all())
+    assert solution.ok[-1] and solution.q[-1, 1] == 0.0
+    for i in range(0, targets.shape[0], 997):
+        one = arm.ik(targets[i])
+        assert one.status == solution.status[i]
+        np.testing.assert_array_equal(one.q, solution.q[i])
+
+
+def test_q_near_of_the_wrong_shape_or_huge() -> None:
+    arm = ck.CucumberArm()
+    with pytest.raises(ck.ShapeError) as info:
+        arm.ik(PAPER_TARGET, q_near=np.zeros((3, 4)))
+    assert str(info.value).startswith("q_near")
+    with pytest.raises(ck.ShapeError):
+        arm.ik(np.tile(PAPER_TARGET, (2, 1)), q_near=np.zeros((5, 4)))
+    expected = arm.ik(PAPER_TARGET)
+    for huge in (1e154, 1e200, -1e300, 2.0**1000):
+        for target in (PAPER_TARGET, [PAPER_TARGET]):
+            solution = arm.ik(target, q_near=[huge] * 4)
+            assert solution.all_ok
+            np.testing.assert_array_equal(solution.q.reshape(4), expected.q)
+
+
+def test_per_target_pitch_equals_each_scalar_pitch(arm: ck.CucumberArm) -> None:
+    rng = np.random.default_rng(5)
+    targets = rng.uniform((0.3, -0.5, 0.0), (0.9, 0.5, 0.9), (500, 3))
+    pitches = rng.uniform(-0.5, 0.5, 500)
+    batch = arm.ik(targets, pitch=pitches)
+    assert batch.pitch.shape == (500,)  # type: ignore[union-attr]
+    for i in range(0, 500, 7):
+        one = arm.ik(targets[i], pitch=float(pitches[i]))
+        assert one.status == batch.status[i]
+        np.testing.assert_array_equal(one.q, batch.q[i])
+    grid = arm.ik(targets.reshape(50, 10, 3), pitch=pitches[:10])  # broadcast over rows
+    np.testing.assert_array_equal(grid.q[3], arm.ik(targets[30:40], pitch=pitches[:10]).q)
+    with pytest.raises(ck.ShapeError, match=r"^pitch"):
+        arm.ik(targets, pitch=pitches[:7])
+    with pytest.raises(ck.NonFiniteError, match=r"^pitch"):
+        arm.ik(targets, pitch=np.full(500, math.nan))
+
+
+def test_solutions_own_their_data(arm: ck.CucumberArm) -> None:
+    buffer = np.tile(PAPER_TARGET, (3, 1))
+    solution = arm.ik(buffer)
+    residual = solution.residual.copy()
+    buffer[:] = 5.0
+    np.testing.assert_array_equal(solution.target, np.tile(PAPER_TARGET, (3, 1)))
+    np.testing.assert_array_equal(solution.residual, residual)
+    single = arm.ik(PAPER_TARGET)
+    other = arm.ik(PAPER_TARGET)
+    assert single.status is not other.status
+    for array in (single.status, single.q, single.target, solution.q, solution.status):
+        with pytest.raises(ValueError, match=r"WRITEABLE|writeable|read-only"):
+            array.setflags(write=True)
+    assert arm.ik([2.0, 0.0, 0.0]).status == ck.IKStatus.OUT_OF_REACH
+    assert other.status == ck.IKStatus.OK and single.ok
+
+
+def test_statuses_by_name(arm: ck.CucumberArm) -> None:
+    solution = arm.ik([PAPER_TARGET, [2.0, 0.0, 0.0], [math.nan, 0.0, 0.0]])
+    assert solution.status_names.tolist() == ["OK", "OUT_OF_REACH", "NON_FINITE"]
+    assert "OUT_OF_REACH" in repr(solution) and "NON_FINITE" in repr(solution)
+    single = arm.ik(PAPER_TARGET)
+    assert single.status_names == "OK" and "status=OK" in repr(single)
+    assert arm.ik_all(PAPER_TARGET).status_names.tolist() == [
+        "OK",
+        "JOINT_LIMIT",
+        "OUT_OF_REACH",
+        "OUT_OF_REACH",
+    ]
+
+
+def test_ik_in_a_signal_handler_during_a_big_batch(arm: ck.CucumberArm) -> None:
+    q = _on_limits(40_000, 14)
+    targets = arm.tool_position(q)
+    expected = arm.ik(targets)
+    probe = np.array([0.55, -0.25, 0.8])
+    probe_q = arm.ik(probe).q.copy()
+    wrong: list[str] = []
+
+    def handler(signum: int, frame: object) -> None:
+        if not np.array_equal(arm.ik(probe).q, probe_q):
+            wrong.append("handler")
+        if not np.array_equal(arm.ik(targets[:100]).q, expected.q[:100]):
+            wrong.append("handler batch")
+
+    previous = signal.signal(signal.SIGALRM, handler)
+    signal.setitimer(signal.ITIMER_REAL, 1e-3, 1e-3)
+    try:
+        for _ in range(20):
+            solution = arm.ik(targets)
+            if not np.array_equal(solution.q, expected.q, equal_nan=True):
+                wrong.append("batch")
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, previous)
+    assert not wrong, wrong[:5]
+
+
+def test_solution_constructor_validates_and_copies() -> None:
+    q = np.zeros((2, 4))
+    solution = ck.IKSolution(np.zeros((2, 3)), q, np.zeros(2, dtype=np.int8))
+    q[0, 0] = 1.0
+    assert solution.q[0, 0] == 0.0 and solution.all_ok
+    with pytest.raises(ck.InvalidArgumentError, match=r"^status"):
+        ck.IKSolution(np.zeros((2, 3)), q, np.full(2, 9))
+    with pytest.raises(AttributeError):
+        solution.residual  # noqa: B018  (built without an arm)

@@ -8,12 +8,12 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import InvalidArgumentError, UnreachableTarget
-from .._typing import FloatArray
+from .._errors import InvalidArgumentError
+from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array
-from ..ik import _closed_form
+from ..ik._closed_form import ClosedFormIK
 from ..ik._numeric import NumericIKResult, numeric_ik
-from ..ik._solution import IKSolution, IKStatus, scalar_status
+from ..ik._solution import IKSolution
 from ..model._arm import Arm
 from ..model._dh import DHLink, DHTable
 from ..model._urdf import TOOL_FRAME
@@ -50,29 +50,6 @@ def _four(value: Any, name: str, broadcast: bool = False) -> tuple[float, float,
         raise InvalidArgumentError(name, what, f"shape {array.shape}")
     a, b, c, d = (float(v) for v in array)
     return a, b, c, d
-
-
-_FLOAT64 = np.dtype(np.float64)
-
-
-def _single_target(target: Any) -> tuple[FloatArray, list[float]] | None:
-    """``(read-only array, [x, y, z])`` for one float64 target given plainly, else None.
-
-    The fast path of :meth:`CucumberArm.ik`: a single solve costs a few
-    microseconds, so it skips numpy's array machinery.
-    """
-    if type(target) is np.ndarray:
-        if target.shape != (3,) or target.dtype is not _FLOAT64:
-            return None
-        point = target.view()
-    elif (
-        type(target) in (list, tuple) and len(target) == 3 and all(type(v) is float for v in target)
-    ):
-        point = np.array(target)
-    else:
-        return None
-    point.setflags(write=False)
-    return point, point.tolist()
 
 
 class CucumberArm(Arm):
@@ -139,16 +116,13 @@ class CucumberArm(Arm):
             for i in range(4)
         )
         super().__init__(DHTable(links), name="cucumber_arm")
-        self._geometry = _closed_form.Geometry(
-            lengths[0], lengths[1], lengths[2], lengths[3], lo, hi
-        )
-        self._constants = _closed_form.constants(self._geometry)
+        l1, l2, l3, l4 = lengths
+        self._ik = ClosedFormIK((l1, l2, l3, l4), lo, hi)
 
     @property
     def lengths(self) -> tuple[float, float, float, float]:
         """``(l1, l2, l3, l4)`` [m]."""
-        g = self._geometry
-        return g.l1, g.l2, g.l3, g.l4
+        return self._ik.lengths
 
     def _batch_fk(self, q: FloatArray) -> FloatArray:
         return cucumber_fk(self.lengths, q)
@@ -170,14 +144,11 @@ class CucumberArm(Arm):
         """
         return self.fk(q)[..., :3, 3]
 
-    def _solution(self, target: FloatArray, q: FloatArray, status: Any, pitch: float) -> IKSolution:
-        return IKSolution(target, q, status, pitch, self._position)
-
     def ik(
         self,
         target: Any,
         *,
-        pitch: float = 0.0,
+        pitch: float | ArrayLike = 0.0,
         q_near: Any = None,
         strict: bool = False,
     ) -> IKSolution:
@@ -196,7 +167,8 @@ class CucumberArm(Arm):
             target: Tool positions in the base frame [m], shape ``(3,)`` or
                 ``(..., 3)``. Non-finite rows get status ``NON_FINITE``.
             pitch: theta2 + theta3 + theta4 [rad]; 0 keeps the tool
-                horizontal, > 0 tilts it upward.
+                horizontal, > 0 tilts it upward. A float, or one per target
+                (broadcastable to ``(...)``).
             q_near: Current configuration(s) [rad], broadcastable to
                 ``(..., 4)``, or None.
             strict: Raise :class:`UnreachableTarget` for the first target that
@@ -206,47 +178,23 @@ class CucumberArm(Arm):
             An :class:`IKSolution`; ``q`` is NaN in the rows that are not ok.
 
         Raises:
-            ShapeError: ``target`` is not ``(..., 3)`` or ``q_near`` does not
-                broadcast.
-            InvalidArgumentError: ``target`` is not real numbers, ``pitch`` is
-                not a finite number.
+            ShapeError: ``target`` is not ``(..., 3)``, or ``pitch`` or
+                ``q_near`` does not broadcast to the batch ``(...)``.
+            InvalidArgumentError: ``target`` is not real numbers, ``pitch`` or
+                ``q_near`` is not finite numbers.
             UnreachableTarget: with ``strict``, for an unsolved target.
         """
-        if type(pitch) is not float or not math.isfinite(pitch):
-            pitch = as_float(pitch, "pitch")
-        near = self._near(q_near)
-        single = _single_target(target)
-        if single is not None and (near is None or near.shape == (4,)):
-            point, (x, y, z) = single
-            q_list, code = _closed_form.solve_one(
-                self._constants, x, y, z, pitch, None if near is None else tuple(near.tolist())
-            )
-            q_one = np.array(q_list)
-            q_one.setflags(write=False)
-            solution = IKSolution._trusted(point, q_one, scalar_status(code), pitch, self._position)
-        else:
-            points = as_float_array(target, "target", last=3, finite=False)
-            if near is not None:
-                try:
-                    np.broadcast_shapes(near.shape, (*points.shape[:-1], 4))
-                except ValueError:
-                    raise InvalidArgumentError(
-                        "q_near",
-                        f"a shape broadcastable to {(*points.shape[:-1], 4)}",
-                        f"shape {near.shape}",
-                    ) from None
-            q, status = _closed_form.solve(self._geometry, points, pitch, near)
-            solution = self._solution(points, q, status, pitch)
+        solution = self._ik.solve(target, pitch, q_near, self._position)
         if strict and not solution.all_ok:
-            self._raise_unreachable(solution)
+            raise self._ik.unreachable(solution)
         return solution
 
-    def ik_all(self, target: Any, *, pitch: float = 0.0) -> IKSolution:
+    def ik_all(self, target: Any, *, pitch: float | ArrayLike = 0.0) -> IKSolution:
         """Every branch of the closed form, each with its own status.
 
         Args:
             target: Tool positions in the base frame [m], shape ``(..., 3)``.
-            pitch: theta2 + theta3 + theta4 [rad].
+            pitch: theta2 + theta3 + theta4 [rad], a float or one per target.
 
         Returns:
             An :class:`IKSolution` with ``q`` of shape ``(..., 4, 4)`` (branch,
@@ -254,13 +202,9 @@ class CucumberArm(Arm):
             to ``(..., 4, 3)``; branch ``k`` is :data:`cukekin.IK_BRANCHES`
             ``[k]``.
         """
-        pitch = as_float(pitch, "pitch")
-        points = as_float_array(target, "target", last=3, finite=False)
-        q, status = _closed_form.solve_all(self._geometry, points, pitch)
-        spread = np.broadcast_to(points[..., None, :], (*points.shape[:-1], 4, 3))
-        return self._solution(spread, q, status, pitch)
+        return self._ik.solve_all(target, pitch, self._position)
 
-    def reachable(self, target: Any, *, pitch: float = 0.0) -> Any:
+    def reachable(self, target: Any, *, pitch: float | ArrayLike = 0.0) -> Any:
         """Whether each target can be reached inside the joint limits.
 
         Args:
@@ -292,44 +236,3 @@ class CucumberArm(Arm):
         return numeric_ik(
             self.model, target, TOOL_FRAME, equality=([[0.0, 1.0, 1.0, 1.0]], [pitch]), **options
         )
-
-    def _near(self, q_near: Any) -> FloatArray | None:
-        if q_near is None:
-            return None
-        return as_float_array(q_near, "q_near", last=4)
-
-    def _raise_unreachable(self, solution: IKSolution) -> None:
-        status = np.asarray(solution.status).reshape(-1)
-        targets = np.asarray(solution.target).reshape(-1, 3)
-        row = int(np.argmax(status > IKStatus.SINGULAR))
-        code = IKStatus(int(status[row]))
-        target = targets[row]
-        if code == IKStatus.NON_FINITE:
-            raise UnreachableTarget(target, "it is not finite")
-        if code == IKStatus.OUT_OF_REACH:
-            g = self._geometry
-            raise UnreachableTarget(
-                target,
-                f"the wrist point is outside the annulus {abs(g.l2 - g.l3)!r} .. "
-                f"{g.l2 + g.l3!r} m around the shoulder (pitch {solution.pitch!r} rad)",
-            )
-        # JOINT_LIMIT: name the joint that the paper's branch violates the most.
-        raw = self._unclipped(target, solution.pitch)
-        lower, upper = np.array(self._geometry.lower), np.array(self._geometry.upper)
-        excess = np.maximum(lower - raw, raw - upper)
-        j = int(np.argmax(excess))
-        raise UnreachableTarget(
-            target,
-            f"every solution has a joint outside its limits; the paper's branch needs "
-            f"{JOINT_NAMES[j]} = {math.degrees(raw[j]):.4f} deg, outside "
-            f"[{math.degrees(lower[j]):.4f}, {math.degrees(upper[j]):.4f}] deg",
-            joint=JOINT_NAMES[j],
-            limit=(float(lower[j]), float(upper[j])),
-        )
-
-    def _unclipped(self, target: FloatArray, pitch: float) -> FloatArray:
-        """The paper's branch without limits (for error messages)."""
-        wide = self._geometry._replace(lower=(-math.inf,) * 4, upper=(math.inf,) * 4)
-        x, y, z = (float(v) for v in target)
-        q, _ = _closed_form.solve_one(_closed_form.constants(wide), x, y, z, pitch, None)
-        return np.array(q)

@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import enum
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from functools import cached_property
+from typing import Any
 
 import numpy as np
 
-from .._typing import BoolArray, FloatArray
-from .._validate import readonly
+from .._errors import InvalidArgumentError
+from .._typing import BoolArray, FloatArray, Int8Array
 
 __all__ = ["IKSolution", "IKStatus"]
 
@@ -36,86 +35,179 @@ class IKStatus(enum.IntEnum):
     """The target holds NaN or an infinity."""
 
 
-def scalar_status(code: int) -> np.ndarray:
-    """A read-only 0-d int8 array of ``code`` (shared, so cheap)."""
-    return _SCALAR_STATUS[code]
+_NAMES = np.array([code.name for code in IKStatus])
+_NAMES.setflags(write=False)
+_LAST_CODE = max(IKStatus)
 
 
-@dataclass(frozen=True, eq=False)
+def _frozen(value: Any, name: str, dtype: type) -> np.ndarray:
+    """``value`` as a read-only array no caller can write through.
+
+    An array the solver made (a read-only view of a read-only array that owns its
+    data) is kept as it is; anything else is copied first, so a result never
+    aliases a caller's buffer.
+    """
+    base = value.base if type(value) is np.ndarray else None
+    if (
+        type(base) is np.ndarray
+        and base.base is None
+        and not base.flags.writeable
+        and not value.flags.writeable
+        and value.dtype == dtype
+    ):
+        return value
+    try:
+        owned = np.array(value, dtype=dtype)
+    except (ValueError, TypeError, OverflowError) as exc:
+        raise InvalidArgumentError(
+            name, f"an array of {np.dtype(dtype).name}", repr(value)
+        ) from exc
+    return _seal(owned)
+
+
+def _seal(owned: np.ndarray) -> np.ndarray:
+    """A read-only view of ``owned``, which is made read-only too (so the view stays so)."""
+    owned.setflags(write=False)
+    view = owned.view()
+    view.setflags(write=False)
+    return view
+
+
 class IKSolution:
     """Joint angles for a batch of tool targets, with per-target status.
 
-    Attributes:
+    Immutable: every attribute is a read-only property and the arrays it hands out are
+    read-only copies it owns (never views of the caller's buffers). A single
+    target's solution keeps plain floats and builds its arrays on first use, so
+    one solve costs little.
+
+    Args:
         target: Tool positions in the base frame [m], shape ``(..., 3)``.
         q: Joint angles [rad], shape ``(..., n)``; NaN where not ``ok``.
-        status: :class:`IKStatus` codes, int8, shape ``(...)``.
-        pitch: The wrist constraint theta2 + theta3 + theta4 [rad] solved for.
+        status: :class:`IKStatus` codes, shape ``(...)`` (an int for one target).
+        pitch: The wrist constraint theta2 + theta3 + theta4 [rad] solved for:
+            a float, or one per target (shape ``(...)``).
+        fk_position: Tool positions [m] of joint angles, the arm's independent
+            forward kinematics for :attr:`residual`; None: no residual.
+
+    Raises:
+        InvalidArgumentError: a status code is not an :class:`IKStatus`.
     """
 
-    target: FloatArray
-    q: FloatArray
-    status: np.ndarray
-    pitch: float = 0.0
-    _fk_position: Callable[[FloatArray], FloatArray] | None = field(default=None, repr=False)
+    __slots__ = ("_code", "_fk_position", "_pitch", "_q", "_residual", "_status", "_target")
 
-    def __post_init__(self) -> None:
-        # Read-only views: no copy of a 1e7 batch, and no way to edit a result.
-        for name in ("target", "q", "status"):
-            value = getattr(self, name)
-            if type(value) is not np.ndarray or value.flags.writeable:
-                value = readonly(value)
-            object.__setattr__(self, name, value)
+    def __init__(
+        self,
+        target: Any,
+        q: Any,
+        status: Any,
+        pitch: float | FloatArray = 0.0,
+        fk_position: Callable[[FloatArray], FloatArray] | None = None,
+    ) -> None:
+        self._fk_position = fk_position
+        self._residual: FloatArray | None = None
+        self._pitch = pitch if type(pitch) is float else _frozen(pitch, "pitch", np.float64)
+        if (
+            type(status) is int
+            and type(target) is tuple
+            and type(q) is tuple
+            and len(target) == 3
+            and len(q) == 4
+        ):
+            # One target: plain floats, arrays on first use.
+            if not 0 <= status <= _LAST_CODE:
+                raise InvalidArgumentError("status", "an IKStatus code", repr(status))
+            self._code = status
+            self._target: Any = target
+            self._q: Any = q
+            self._status: Any = None
+            return
+        self._code = -1
+        self._target = _frozen(target, "target", np.float64)
+        self._q = _frozen(q, "q", np.float64)
+        self._status = _frozen(status, "status", np.int8)
+        if self._status.size and not (
+            (self._status >= 0).all() and (self._status <= _LAST_CODE).all()
+        ):
+            raise InvalidArgumentError("status", "IKStatus codes", f"{self._status!r}")
 
-    @classmethod
-    def _trusted(
-        cls,
-        target: FloatArray,
-        q: FloatArray,
-        status: np.ndarray,
-        pitch: float,
-        fk_position: Callable[[FloatArray], FloatArray],
-    ) -> IKSolution:
-        """Build from arrays the solver owns and has made read-only (no checks).
+    @property
+    def target(self) -> FloatArray:
+        """Tool positions in the base frame [m], shape ``(..., 3)``."""
+        if type(self._target) is tuple:
+            self._target = _seal(np.array(self._target))
+        result: FloatArray = self._target
+        return result
 
-        The single-target path costs a few microseconds; the dataclass's
-        ``__init__`` and ``__post_init__`` would double it.
-        """
-        solution = object.__new__(cls)
-        solution.__dict__.update(
-            target=target, q=q, status=status, pitch=pitch, _fk_position=fk_position
-        )
-        return solution
+    @property
+    def q(self) -> FloatArray:
+        """Joint angles [rad], shape ``(..., n)``; NaN where not ``ok``."""
+        if type(self._q) is tuple:
+            self._q = _seal(np.array(self._q))
+        result: FloatArray = self._q
+        return result
+
+    @property
+    def status(self) -> Int8Array:
+        """:class:`IKStatus` codes, int8, shape ``(...)``."""
+        if self._status is None:
+            self._status = _seal(np.array(self._code, dtype=np.int8))
+        result: Int8Array = self._status
+        return result
+
+    @property
+    def pitch(self) -> float | FloatArray:
+        """The wrist constraint theta2 + theta3 + theta4 [rad], a float or shape ``(...)``."""
+        return self._pitch
+
+    @property
+    def status_names(self) -> np.ndarray:
+        """The statuses by name (``"OK"``, ``"OUT_OF_REACH"``, ...), str, shape ``(...)``."""
+        names: np.ndarray = _seal(_NAMES[self.status])
+        return names
 
     @property
     def ok(self) -> BoolArray:
         """Whether each target was solved (``OK`` or ``SINGULAR``), shape ``(...)``."""
-        return np.asarray(self.status <= IKStatus.SINGULAR)
+        if self._code >= 0:
+            return np.asarray(self._code <= IKStatus.SINGULAR)
+        return np.asarray(self._status <= IKStatus.SINGULAR)
 
     @property
     def all_ok(self) -> bool:
         """Whether every target was solved."""
-        return bool(np.all(self.status <= IKStatus.SINGULAR))
+        if self._code >= 0:
+            return self._code <= IKStatus.SINGULAR
+        return bool(np.all(self._status <= IKStatus.SINGULAR))
 
-    @cached_property
+    @property
     def residual(self) -> FloatArray:
         """``|FK(q) - target|`` [m], shape ``(...)``, NaN where not ``ok``.
 
         Computed on first access by the arm's forward kinematics, independent
         of the formulas that solved the targets.
+
+        Raises:
+            AttributeError: the solution was built without ``fk_position``.
         """
-        if self._fk_position is None:
-            raise AttributeError("this IKSolution was built without an arm to check it")
-        position = self._fk_position(np.where(self.ok[..., None], self.q, 0.0))
-        with np.errstate(over="ignore", invalid="ignore"):  # rows not ok: inf or NaN
-            error = np.linalg.norm(position - self.target, axis=-1)
-        result: FloatArray = readonly(np.where(self.ok, error, np.nan))
-        return result
+        if self._residual is None:
+            if self._fk_position is None:
+                raise AttributeError("this IKSolution was built without an arm to check it")
+            ok = self.ok
+            position = self._fk_position(np.where(ok[..., None], self.q, 0.0))
+            with np.errstate(over="ignore", invalid="ignore"):  # rows not ok: inf or NaN
+                error = np.linalg.norm(position - self.target, axis=-1)
+            self._residual = _seal(np.asarray(np.where(ok, error, np.nan)))
+        return self._residual
 
-
-def _make_scalar(code: int) -> np.ndarray:
-    value = np.array(code, dtype=np.int8)
-    value.setflags(write=False)
-    return value
-
-
-_SCALAR_STATUS = tuple(_make_scalar(int(code)) for code in IKStatus)
+    def __repr__(self) -> str:
+        if self._code >= 0:
+            q = ", ".join(repr(v) for v in self._q)
+            target = ", ".join(repr(v) for v in self._target)
+            status = IKStatus(self._code).name
+            return f"IKSolution(status={status}, q=({q}), target=({target}), pitch={self._pitch!r})"
+        names = np.array2string(self.status_names, separator=", ", threshold=12)
+        names = names.replace("'", "")
+        q = np.array2string(self.q, separator=", ", threshold=24)
+        pitch = self._pitch if type(self._pitch) is float else f"array{self._pitch.shape}"
+        return f"IKSolution(status={names}, q={q}, pitch={pitch})"

@@ -1,0 +1,145 @@
+// cukekin._ik_core: the cucumber arm's closed-form IK (src/core/ik/closed_form.hpp).
+//
+// Thin: the Python front (cukekin/ik/_closed_form.py) validates, broadcasts and
+// allocates; these functions check only what would otherwise corrupt memory.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/array.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/tuple.h>
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <tuple>
+
+#include "common/parallel.hpp"
+#include "common/vecmath.hpp"
+#include "ik/closed_form.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+namespace ik = cukekin::ik;
+
+namespace {
+
+using Targets = nb::ndarray<const double, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
+using Values = nb::ndarray<const double, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
+using Near = nb::ndarray<const double, nb::shape<-1, 4>, nb::c_contig, nb::device::cpu>;
+using QOut = nb::ndarray<double, nb::shape<-1, 4>, nb::c_contig, nb::device::cpu>;
+using QAllOut = nb::ndarray<double, nb::shape<-1, 4, 4>, nb::c_contig, nb::device::cpu>;
+using StatusOut = nb::ndarray<std::int8_t, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
+using StatusAllOut = nb::ndarray<std::int8_t, nb::shape<-1, 4>, nb::c_contig, nb::device::cpu>;
+using VOut = nb::ndarray<double, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
+using One = std::tuple<double, double, double, double, int>;
+
+ik::Geometry geometry(double l1, double l2, double l3, double l4, const std::array<double, 4>& lower,
+                      const std::array<double, 4>& upper) {
+  ik::Geometry g{l1, l2, l3, l4, {}, {}};
+  for (int j = 0; j < 4; ++j) {
+    g.lower[j] = lower[j];
+    g.upper[j] = upper[j];
+  }
+  return g;
+}
+
+// The pitch and q_near operands of a batch of n rows: one value for all, or one per row.
+ik::Rows rows(const Targets& target, const Values& pitch, const std::optional<Near>& q_near) {
+  const std::size_t n = target.shape(0);
+  if (pitch.shape(0) != 1 && pitch.shape(0) != n) throw std::invalid_argument("pitch: 1 or n values");
+  ik::Rows r{target.data(), pitch.data(), pitch.shape(0) == 1 ? 0u : 1u, nullptr, 0, nullptr, nullptr};
+  if (q_near) {
+    if (q_near->shape(0) != 1 && q_near->shape(0) != n) throw std::invalid_argument("q_near: 1 or n rows");
+    r.q_near = q_near->data();
+    r.near_stride = q_near->shape(0) == 1 ? 0 : 4;
+  }
+  return r;
+}
+
+One solve_one(const ik::Solver& s, ik::Mode mode, double x, double y, double z, double pitch,
+              const double* near) {
+  const double target[3] = {x, y, z};
+  double q[4];
+  std::int8_t status;
+  const ik::Rows r{target, &pitch, 0, near, 0, q, &status};
+  ik::solve_range(s, mode, r, 0, 1);
+  return {q[0], q[1], q[2], q[3], status};
+}
+
+}  // namespace
+
+NB_MODULE(_ik_core, m) {
+  m.doc() = "The cucumber arm's closed-form IK: the compiled kernel behind cukekin.CucumberArm.ik.";
+  // Solvers held by module-level objects (an arm in a global) live until the
+  // interpreter's last moments, after nanobind's leak check: not leaks.
+  nb::set_leak_warnings(false);
+  m.attr("LIMIT_TOLERANCE") = ik::kLimitTolerance;
+  m.attr("REACH_TOLERANCE") = ik::kReachTolerance;
+
+  nb::class_<ik::Solver>(m, "Solver", "Closed-form IK of one geometry (lengths [m], limits [rad]).")
+      .def(
+          "__init__",
+          [](ik::Solver* self, double l1, double l2, double l3, double l4, const std::array<double, 4>& lower,
+             const std::array<double, 4>& upper) {
+            new (self) ik::Solver(geometry(l1, l2, l3, l4, lower, upper));
+          },
+          "l1"_a, "l2"_a, "l3"_a, "l4"_a, "lower"_a, "upper"_a)
+      .def(
+          "solve",
+          [](const ik::Solver& s, const Targets& target, const Values& pitch, const std::optional<Near>& q_near,
+             QOut& q, StatusOut& status) {
+            const std::size_t n = target.shape(0);
+            if (q.shape(0) != n || status.shape(0) != n) throw std::invalid_argument("q, status: n rows");
+            ik::Rows r = rows(target, pitch, q_near);
+            r.q = q.data();
+            r.status = status.data();
+            nb::gil_scoped_release release;
+            ik::solve(s, q_near ? ik::Mode::nearest : ik::Mode::first_valid, r, n);
+          },
+          "target"_a, "pitch"_a, "q_near"_a.none(), "q"_a, "status"_a,
+          "Solve rows of target (n, 3) [m] into q (n, 4) [rad] and status (n,); pitch and q_near\n"
+          "hold one row for all or one per row; with q_near the nearest valid branch is chosen.")
+      .def(
+          "solve_all",
+          [](const ik::Solver& s, const Targets& target, const Values& pitch, QAllOut& q, StatusAllOut& status) {
+            const std::size_t n = target.shape(0);
+            if (q.shape(0) != n || status.shape(0) != n) throw std::invalid_argument("q, status: n rows");
+            ik::Rows r = rows(target, pitch, std::nullopt);
+            r.q = q.data();
+            r.status = status.data();
+            nb::gil_scoped_release release;
+            ik::solve(s, ik::Mode::all, r, n);
+          },
+          "target"_a, "pitch"_a, "q"_a, "status"_a,
+          "Every branch: q (n, 4, 4) [rad] (branch, joint) and status (n, 4).")
+      .def(
+          "solve_one",
+          [](const ik::Solver& s, double x, double y, double z, double pitch) {
+            return solve_one(s, ik::Mode::first_valid, x, y, z, pitch, nullptr);
+          },
+          "x"_a, "y"_a, "z"_a, "pitch"_a, "One target [m]: (q0, q1, q2, q3, status), the batch's row bits.")
+      .def(
+          "solve_one_near",
+          [](const ik::Solver& s, double x, double y, double z, double pitch, double n0, double n1, double n2,
+             double n3) {
+            const double near[4] = {n0, n1, n2, n3};
+            return solve_one(s, ik::Mode::nearest, x, y, z, pitch, near);
+          },
+          "x"_a, "y"_a, "z"_a, "pitch"_a, "n0"_a, "n1"_a, "n2"_a, "n3"_a,
+          "One target [m], the valid branch nearest (n0, n1, n2, n3) [rad].");
+
+  m.def(
+      "atan2",
+      [](const Values& y, const Values& x, VOut& out) {
+        const std::size_t n = y.shape(0);
+        if (x.shape(0) != n || out.shape(0) != n) throw std::invalid_argument("y, x, out: n values");
+        const double* py = y.data();
+        const double* px = x.data();
+        double* po = out.data();
+        nb::gil_scoped_release release;
+        for (std::size_t i = 0; i < n; ++i) po[i] = cukekin::vm::atan2(py[i], px[i]);
+      },
+      "y"_a, "x"_a, "out"_a, "The kernel's polynomial atan2 [rad], for its accuracy test.");
+  m.def("worker_count", &cukekin::worker_count, "Threads a batch is split over.");
+}

@@ -1,0 +1,78 @@
+// Branch-free elementary functions that GCC and Clang vectorise inside plain loops.
+//
+// Only IEEE-754 +, -, *, /, sqrt, comparisons and selects: no libm call, so a loop
+// over them becomes SIMD code at whatever width the caller's translation unit (or
+// target_clones clone) allows, and the results are the same bits on every width
+// (compile with -ffp-contract=off: no FMA contraction, which would change bits).
+//
+// Accuracy (tested against libm in tests/test_vecmath_accuracy via the IK kernel and
+// directly by the `_ik_core.atan2` test hook): atan2 within 2 ulp of the correctly
+// rounded result over all finite arguments except (0, 0), which the kernels never
+// pass (they substitute their own value on the base axis).
+#pragma once
+
+#include <cfloat>
+#include <cmath>
+
+namespace cukekin::vm {
+
+inline double select(bool c, double a, double b) { return c ? a : b; }
+
+// atan(t) for t in [0, 1]: Cephes' rational approximation (peak relative error
+// about 1.9e-16 on its reduced range), with the reduction t > 0.66 ->
+// pi/4 + atan((t - 1) / (t + 1)) carried with the extra bits of pi/4.
+inline double atan_unit(double t) {
+  constexpr double P0 = -8.750608600031904122785e-01, P1 = -1.615753718733365076637e+01,
+                   P2 = -7.500855792314704667340e+01, P3 = -1.228866684490136173410e+02,
+                   P4 = -6.485021904942025371773e+01;
+  constexpr double Q0 = 2.485846490142306297962e+01, Q1 = 1.650270098316988542046e+02,
+                   Q2 = 4.328810604912902668951e+02, Q3 = 4.853903996359136964868e+02,
+                   Q4 = 1.945506571482613964425e+02;
+  constexpr double PIO4 = 7.85398163397448278999e-01;
+  constexpr double MOREBITS = 6.123233995736765886130e-17;  // pi/2 - PIO2 (double)
+  const bool big = t > 0.66;
+  const double x = select(big, (t - 1.0) / (t + 1.0), t);
+  const double base = select(big, PIO4, 0.0);
+  const double extra = select(big, 0.5 * MOREBITS, 0.0);
+  const double z = x * x;
+  const double p = (((P0 * z + P1) * z + P2) * z + P3) * z + P4;
+  const double q = ((((z + Q0) * z + Q1) * z + Q2) * z + Q3) * z + Q4;
+  return base + ((x * (z * p / q) + extra) + x);
+}
+
+// atan2(y, x) for finite (y, x) not both zero; odd in y exactly (copysign), so
+// atan2(-y, x) == -atan2(y, x) bit for bit. Infinite or NaN arguments give some
+// value (NaN or a finite angle): callers mask such rows by status.
+inline double atan2(double y, double x) {
+  constexpr double PIO2_HI = 1.57079632679489655800e+00, PIO2_LO = 6.12323399573676603587e-17;
+  constexpr double PI_HI = 3.14159265358979311600e+00, PI_LO = 1.22464679914735317720e-16;
+  const double ax = std::fabs(x), ay = std::fabs(y);
+  const bool swap = ay > ax;
+  const double num = select(swap, ax, ay), den = select(swap, ay, ax);
+  const double t = select(den > 0.0, num / den, 0.0);
+  double a = atan_unit(t);
+  a = select(swap, (PIO2_HI - a) + PIO2_LO, a);
+  a = select(x < 0.0, (PI_HI - a) + PI_LO, a);
+  return std::copysign(a, y);
+}
+
+// atan2(y, x) and atan2(-y, -x) (the angle plus pi, wrapped into (-pi, pi]) from one
+// polynomial: the two differ only in the quadrant fix. Same bits as atan2() above.
+inline void atan2_and_opposite(double y, double x, double& angle, double& opposite) {
+  constexpr double PIO2_HI = 1.57079632679489655800e+00, PIO2_LO = 6.12323399573676603587e-17;
+  constexpr double PI_HI = 3.14159265358979311600e+00, PI_LO = 1.22464679914735317720e-16;
+  const double ax = std::fabs(x), ay = std::fabs(y);
+  const bool swap = ay > ax;
+  const double num = select(swap, ax, ay), den = select(swap, ay, ax);
+  const double t = select(den > 0.0, num / den, 0.0);
+  double a = atan_unit(t);
+  a = select(swap, (PIO2_HI - a) + PIO2_LO, a);
+  const double flipped = (PI_HI - a) + PI_LO;
+  angle = std::copysign(select(x < 0.0, flipped, a), y);
+  opposite = std::copysign(select(-x < 0.0, flipped, a), -y);
+}
+
+// |v| <= DBL_MAX: false for NaN and both infinities, without a libm call.
+inline bool finite(double v) { return std::fabs(v) <= DBL_MAX; }
+
+}  // namespace cukekin::vm
