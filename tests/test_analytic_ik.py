@@ -338,7 +338,8 @@ def _on_limits(n: int, seed: int) -> np.ndarray:
     wrist_low = q[:, 3] < LOWER[3]
     q[wrist_low, 2] = LOWER[3] - q[wrist_low, 1]  # the wrist then sits on its lower limit
     q[wrist_low, 3] = -(q[wrist_low, 1] + q[wrist_low, 2])
-    return q[(q[:, 3] >= LOWER[3]) & (q[:, 3] <= UPPER[3]) & (q[:, 2] <= -1e-3)]
+    keep: np.ndarray = q[(q[:, 3] >= LOWER[3]) & (q[:, 3] <= UPPER[3]) & (q[:, 2] <= -1e-3)]
+    return keep
 
 
 def test_fk_images_of_configurations_on_a_limit_are_solved(arm: ck.CucumberArm) -> None:

@@ -67,6 +67,27 @@ One solve_one(const ik::Solver& s, ik::Mode mode, double x, double y, double z, 
   return {q[0], q[1], q[2], q[3], status};
 }
 
+using Point = nb::ndarray<const double, nb::shape<3>, nb::c_contig, nb::device::cpu>;
+
+// (x, y, z) of a list or tuple of exactly three Python floats, or of a float64 ndarray
+// of shape (3,) (no conversion); false for anything else.
+bool plain_point(nb::handle target, double* xyz) {
+  PyObject* o = target.ptr();
+  if (PyList_CheckExact(o) || PyTuple_CheckExact(o)) {
+    if (Py_SIZE(o) != 3) return false;
+    for (Py_ssize_t i = 0; i < 3; ++i) {
+      PyObject* v = PyList_CheckExact(o) ? PyList_GET_ITEM(o, i) : PyTuple_GET_ITEM(o, i);
+      if (!PyFloat_CheckExact(v)) return false;
+      xyz[i] = PyFloat_AS_DOUBLE(v);
+    }
+    return true;
+  }
+  Point point;
+  if (!nb::try_cast<Point>(target, point, false)) return false;
+  for (int i = 0; i < 3; ++i) xyz[i] = point.data()[i];
+  return true;
+}
+
 }  // namespace
 
 NB_MODULE(_ik_core, m) {
@@ -119,6 +140,20 @@ NB_MODULE(_ik_core, m) {
             return solve_one(s, ik::Mode::first_valid, x, y, z, pitch, nullptr);
           },
           "x"_a, "y"_a, "z"_a, "pitch"_a, "One target [m]: (q0, q1, q2, q3, status), the batch's row bits.")
+      .def(
+          "solve_point",
+          [](const ik::Solver& s, nb::handle target, double pitch) -> nb::object {
+            double p[3];
+            if (!plain_point(target, p)) return nb::none();
+            const One one = solve_one(s, ik::Mode::first_valid, p[0], p[1], p[2], pitch, nullptr);
+            return nb::make_tuple(nb::make_tuple(p[0], p[1], p[2]),
+                                  nb::make_tuple(std::get<0>(one), std::get<1>(one), std::get<2>(one),
+                                                 std::get<3>(one)),
+                                  std::get<4>(one));
+          },
+          "target"_a, "pitch"_a,
+          "One target given plainly (3 floats in a list or tuple, or a float64 array of shape\n"
+          "(3,)): ((x, y, z), (q0, q1, q2, q3), status); None for any other target.")
       .def(
           "solve_one_near",
           [](const ik::Solver& s, double x, double y, double z, double pitch, double n0, double n1, double n2,

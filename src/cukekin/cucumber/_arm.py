@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from typing import Any
@@ -50,6 +51,11 @@ def _four(value: Any, name: str, broadcast: bool = False) -> tuple[float, float,
         raise InvalidArgumentError(name, what, f"shape {array.shape}")
     a, b, c, d = (float(v) for v in array)
     return a, b, c, d
+
+
+def _tool_positions(lengths: tuple[float, float, float, float], q: FloatArray) -> FloatArray:
+    """Tool positions [m] of solver output ``q`` ``(..., 4)``: the residual's FK."""
+    return cucumber_fk(lengths, q)[..., :3, 3]
 
 
 class CucumberArm(Arm):
@@ -117,7 +123,9 @@ class CucumberArm(Arm):
         )
         super().__init__(DHTable(links), name="cucumber_arm")
         l1, l2, l3, l4 = lengths
-        self._ik = ClosedFormIK((l1, l2, l3, l4), lo, hi)
+        self._ik = ClosedFormIK(
+            (l1, l2, l3, l4), lo, hi, functools.partial(_tool_positions, (l1, l2, l3, l4))
+        )
 
     @property
     def lengths(self) -> tuple[float, float, float, float]:
@@ -184,7 +192,7 @@ class CucumberArm(Arm):
                 ``q_near`` is not finite numbers.
             UnreachableTarget: with ``strict``, for an unsolved target.
         """
-        solution = self._ik.solve(target, pitch, q_near, self._position)
+        solution = self._ik.solve(target, pitch, q_near)
         if strict and not solution.all_ok:
             raise self._ik.unreachable(solution)
         return solution
@@ -202,7 +210,7 @@ class CucumberArm(Arm):
             to ``(..., 4, 3)``; branch ``k`` is :data:`cukekin.IK_BRANCHES`
             ``[k]``.
         """
-        return self._ik.solve_all(target, pitch, self._position)
+        return self._ik.solve_all(target, pitch)
 
     def reachable(self, target: Any, *, pitch: float | ArrayLike = 0.0) -> Any:
         """Whether each target can be reached inside the joint limits.

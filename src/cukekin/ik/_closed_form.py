@@ -11,11 +11,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from math import isfinite
 from typing import Any
 
 import numpy as np
 
-from .. import _ik_core
+from .._ik_core import LIMIT_TOLERANCE as _LIMIT_TOLERANCE
+from .._ik_core import REACH_TOLERANCE as _REACH_TOLERANCE
+from .._ik_core import Solver
 from .._errors import ShapeError, UnreachableTarget
 from .._typing import FloatArray
 from .._validate import as_float, as_float_array, check_finite
@@ -28,11 +31,11 @@ BRANCHES: tuple[tuple[int, int], ...] = ((1, -1), (1, 1), (-1, -1), (-1, 1))
 preference: waist +1 is theta1 = atan2(y, x), -1 is theta1 + pi; elbow -1 is
 theta3 <= 0 (the paper's, elbow up), +1 is theta3 >= 0."""
 
-LIMIT_TOLERANCE: float = _ik_core.LIMIT_TOLERANCE
+LIMIT_TOLERANCE: float = _LIMIT_TOLERANCE
 """[rad] An angle this close outside a limit is the solver's rounding, not a
 violation: it is clipped onto the limit (2^-40 rad; see docs/ik.md)."""
 
-REACH_TOLERANCE: float = _ik_core.REACH_TOLERANCE
+REACH_TOLERANCE: float = _REACH_TOLERANCE
 """Relative: a wrist point this far past full stretch, as a fraction of
 (l2 + l3)^2, is on the boundary (rounding of its own FK), not out of reach."""
 
@@ -44,32 +47,27 @@ _ZERO_PITCH = np.zeros(1)
 _ZERO_PITCH.setflags(write=False)
 
 
-def _plain_point(target: Any) -> tuple[float, float, float] | None:
-    """``(x, y, z)`` when ``target`` is one float64 point given plainly, else None."""
-    kind = type(target)
-    if kind is np.ndarray:
-        if target.shape != (3,) or target.dtype != _FLOAT64:
-            return None
-        x, y, z = target.tolist()
-        return x, y, z
-    if kind is tuple or kind is list:
-        if len(target) != 3:
-            return None
-        x, y, z = target
-        if type(x) is float and type(y) is float and type(z) is float:
-            return x, y, z
-    return None
+def _point(target: Any) -> tuple[float, float, float] | None:
+    """``(x, y, z)`` of one target of shape (3,), or None to take the batch path."""
+    array = as_float_array(target, "target", last=3, finite=False)
+    if array.shape != (3,):
+        return None
+    x, y, z = array.tolist()
+    return x, y, z
 
 
 def _owned(shape: tuple[int, ...], dtype: Any = np.float64) -> np.ndarray:
     return np.empty(shape, dtype=dtype)
 
 
-def _seal(array: np.ndarray) -> np.ndarray:
-    array.setflags(write=False)
-    view = array.view()
-    view.setflags(write=False)
-    return view
+def _sealed(owner: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """A read-only view of shape ``shape`` of ``owner``, which is made read-only too.
+
+    That is the form :class:`IKSolution` keeps without copying: no one can make
+    the view writable again.
+    """
+    owner.setflags(write=False)
+    return owner.reshape(shape)
 
 
 class ClosedFormIK:
@@ -79,23 +77,28 @@ class ClosedFormIK:
         lengths: ``(l1, l2, l3, l4)`` [m], each > 0.
         lower: Lower joint limits [rad], 4 values.
         upper: Upper joint limits [rad], 4 values.
+        fk_position: Tool positions [m] of joint angles ``(..., 4)``: the arm's
+            own forward kinematics, which certifies each solution's residual
+            (it must not hold the arm, so that the two do not form a cycle).
     """
 
-    __slots__ = ("_core", "_wide", "lengths", "lower", "upper")
+    __slots__ = ("_core", "_fk_position", "_wide", "lengths", "lower", "upper")
 
     def __init__(
         self,
         lengths: tuple[float, float, float, float],
         lower: tuple[float, float, float, float],
         upper: tuple[float, float, float, float],
+        fk_position: FKPosition,
     ) -> None:
         self.lengths = lengths
         self.lower = lower
         self.upper = upper
-        self._core = _ik_core.Solver(*lengths, lower, upper)
-        self._wide: _ik_core.Solver | None = None
+        self._core = Solver(*lengths, lower, upper)
+        self._fk_position = fk_position
+        self._wide: Solver | None = None
 
-    def solve(self, target: Any, pitch: Any, q_near: Any, fk_position: FKPosition) -> IKSolution:
+    def solve(self, target: Any, pitch: Any, q_near: Any) -> IKSolution:
         """Default-branch IK (or the branch nearest ``q_near``) of one target or a batch.
 
         Args:
@@ -103,8 +106,6 @@ class ClosedFormIK:
             pitch: theta2 + theta3 + theta4 [rad]: a float, or one per target
                 (broadcastable to ``(...)``).
             q_near: None, or configurations [rad] broadcastable to ``(..., 4)``.
-            fk_position: Tool positions [m] of joint angles ``(..., 4)``: the
-                arm's own forward kinematics, which certifies the residual.
 
         Returns:
             The :class:`IKSolution`.
@@ -115,16 +116,21 @@ class ClosedFormIK:
             InvalidArgumentError: ``target`` is not real numbers, ``pitch`` or
                 ``q_near`` is not finite real numbers.
         """
-        if type(pitch) is not float or not math.isfinite(pitch):
+        if type(pitch) is not float or not isfinite(pitch):
             pitch = _pitch(pitch)
-        point = _plain_point(target)
-        if point is not None and type(pitch) is float:
-            x, y, z = point
+        if type(pitch) is float:
             if q_near is None:
-                one = self._core.solve_one(x, y, z, pitch)
-            else:
-                one = self._core.solve_one_near(x, y, z, pitch, *_near_one(q_near))
-            return IKSolution(point, one[:4], one[4], pitch, fk_position)
+                # One target given plainly: three floats to the kernel, no array machinery.
+                one = self._core.solve_point(target, pitch)
+                if one is not None:
+                    point, q, code = one
+                    return IKSolution(point, q, code, pitch, self._fk_position)
+            elif type(target) is list or type(target) is tuple or np.shape(target) == (3,):
+                point = _point(target)
+                if point is not None:
+                    x, y, z = point
+                    one = self._core.solve_one_near(x, y, z, pitch, *_near_one(q_near))
+                    return IKSolution(point, one[:4], one[4], pitch, self._fk_position)
         points = as_float_array(target, "target", last=3, finite=False)
         batch = points.shape[:-1]
         flat = np.array(points.reshape(-1, 3))  # the solution's own copy of the targets
@@ -135,20 +141,19 @@ class ClosedFormIK:
         status = _owned((n,), np.int8)
         self._core.solve(flat, pitches, near_rows, q, status)
         return IKSolution(
-            _seal(flat.reshape(*batch, 3)),
-            _seal(q.reshape(*batch, 4)),
-            _seal(status.reshape(batch)),
+            _sealed(flat, (*batch, 3)),
+            _sealed(q, (*batch, 4)),
+            _sealed(status, batch),
             pitch_value,
-            fk_position,
+            self._fk_position,
         )
 
-    def solve_all(self, target: Any, pitch: Any, fk_position: FKPosition) -> IKSolution:
+    def solve_all(self, target: Any, pitch: Any) -> IKSolution:
         """Every branch, each with its own status.
 
         Args:
             target: Tool positions [m], shape ``(..., 3)``.
             pitch: theta2 + theta3 + theta4 [rad], a float or one per target.
-            fk_position: The arm's forward kinematics (tool positions [m]).
 
         Returns:
             ``q`` shape ``(..., 4, 4)`` (branch, joint), ``status`` ``(..., 4)``,
@@ -164,14 +169,13 @@ class ClosedFormIK:
         q = _owned((n, 4, 4))
         status = _owned((n, 4), np.int8)
         self._core.solve_all(flat, pitches, q, status)
-        flat.setflags(write=False)
-        spread = np.broadcast_to(flat.reshape(*batch, 1, 3), (*batch, 4, 3))
+        spread = np.broadcast_to(_sealed(flat, (*batch, 1, 3)), (*batch, 4, 3))
         return IKSolution(
             spread,
-            _seal(q.reshape(*batch, 4, 4)),
-            _seal(status.reshape(*batch, 4)),
+            _sealed(q, (*batch, 4, 4)),
+            _sealed(status, (*batch, 4)),
             pitch_value,
-            fk_position,
+            self._fk_position,
         )
 
     def unreachable(self, solution: IKSolution) -> UnreachableTarget:
@@ -202,7 +206,7 @@ class ClosedFormIK:
                 f"{l2 + l3!r} m around the shoulder (pitch {pitch_row!r} rad)",
             )
         if self._wide is None:  # the paper's branch without limits
-            self._wide = _ik_core.Solver(*self.lengths, (-math.inf,) * 4, (math.inf,) * 4)
+            self._wide = Solver(*self.lengths, (-math.inf,) * 4, (math.inf,) * 4)
         x, y, z = (float(v) for v in target)
         raw = np.array(self._wide.solve_one(x, y, z, pitch_row)[:4])
         lower, upper = np.array(self.lower), np.array(self.upper)
@@ -242,7 +246,7 @@ def _pitch_rows(pitch: float | FloatArray, batch: tuple[int, ...]) -> tuple[Floa
             "pitch", f"a float or a shape that broadcasts to {batch}", f"shape {array.shape}"
         ) from None
     rows = np.array(spread.reshape(-1))  # owned: the solution keeps it
-    return (rows if rows.size else _ZERO_PITCH), _seal(rows.reshape(batch))
+    return (rows if rows.size else _ZERO_PITCH), _sealed(rows, batch)
 
 
 def _near_one(q_near: Any) -> tuple[float, float, float, float]:

@@ -37,7 +37,8 @@ class IKStatus(enum.IntEnum):
 
 _NAMES = np.array([code.name for code in IKStatus])
 _NAMES.setflags(write=False)
-_LAST_CODE = max(IKStatus)
+_LAST_CODE = int(max(IKStatus))
+_SOLVED = int(IKStatus.SINGULAR)  # codes up to this one are solutions
 
 
 def _frozen(value: Any, name: str, dtype: type) -> np.ndarray:
@@ -55,9 +56,10 @@ def _frozen(value: Any, name: str, dtype: type) -> np.ndarray:
         and not value.flags.writeable
         and value.dtype == dtype
     ):
-        return value
+        kept: np.ndarray = value
+        return kept
     try:
-        owned = np.array(value, dtype=dtype)
+        owned: np.ndarray = np.array(value, dtype=dtype)
     except (ValueError, TypeError, OverflowError) as exc:
         raise InvalidArgumentError(
             name, f"an array of {np.dtype(dtype).name}", repr(value)
@@ -106,29 +108,33 @@ class IKSolution:
     ) -> None:
         self._fk_position = fk_position
         self._residual: FloatArray | None = None
-        self._pitch = pitch if type(pitch) is float else _frozen(pitch, "pitch", np.float64)
-        if (
-            type(status) is int
-            and type(target) is tuple
-            and type(q) is tuple
-            and len(target) == 3
-            and len(q) == 4
-        ):
-            # One target: plain floats, arrays on first use.
-            if not 0 <= status <= _LAST_CODE:
-                raise InvalidArgumentError("status", "an IKStatus code", repr(status))
+        if type(status) is int:
+            # One target: plain floats, its arrays built on first use.
+            if not (
+                type(target) is tuple
+                and type(q) is tuple
+                and len(target) == 3
+                and len(q) == 4
+                and type(pitch) is float
+                and 0 <= status <= _LAST_CODE
+            ):
+                raise InvalidArgumentError(
+                    "status",
+                    "an int code only with target (3 floats), q (4 floats) and a float pitch",
+                    repr(status),
+                )
             self._code = status
+            self._pitch: float | FloatArray = pitch
             self._target: Any = target
             self._q: Any = q
             self._status: Any = None
             return
+        self._pitch = pitch if type(pitch) is float else _frozen(pitch, "pitch", np.float64)
         self._code = -1
         self._target = _frozen(target, "target", np.float64)
         self._q = _frozen(q, "q", np.float64)
         self._status = _frozen(status, "status", np.int8)
-        if self._status.size and not (
-            (self._status >= 0).all() and (self._status <= _LAST_CODE).all()
-        ):
+        if self._status.size and not (self._status.min() >= 0 and self._status.max() <= _LAST_CODE):
             raise InvalidArgumentError("status", "IKStatus codes", f"{self._status!r}")
 
     @property
@@ -170,15 +176,15 @@ class IKSolution:
     def ok(self) -> BoolArray:
         """Whether each target was solved (``OK`` or ``SINGULAR``), shape ``(...)``."""
         if self._code >= 0:
-            return np.asarray(self._code <= IKStatus.SINGULAR)
-        return np.asarray(self._status <= IKStatus.SINGULAR)
+            return np.asarray(self._code <= _SOLVED)
+        return np.asarray(self._status <= _SOLVED)
 
     @property
     def all_ok(self) -> bool:
         """Whether every target was solved."""
         if self._code >= 0:
-            return self._code <= IKStatus.SINGULAR
-        return bool(np.all(self._status <= IKStatus.SINGULAR))
+            return self._code <= _SOLVED
+        return bool(self._status.size == 0 or self._status.max() <= _SOLVED)
 
     @property
     def residual(self) -> FloatArray:
@@ -209,5 +215,5 @@ class IKSolution:
         names = np.array2string(self.status_names, separator=", ", threshold=12)
         names = names.replace("'", "")
         q = np.array2string(self.q, separator=", ", threshold=24)
-        pitch = self._pitch if type(self._pitch) is float else f"array{self._pitch.shape}"
+        pitch = self._pitch if isinstance(self._pitch, float) else f"array{self._pitch.shape}"
         return f"IKSolution(status={names}, q={q}, pitch={pitch})"

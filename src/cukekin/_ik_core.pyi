@@ -1,0 +1,46 @@
+"""
+The cucumber arm's closed-form IK: the compiled kernel behind cukekin.CucumberArm.ik.
+"""
+
+from collections.abc import Sequence
+from typing import Annotated
+
+import numpy
+from numpy.typing import NDArray
+
+
+LIMIT_TOLERANCE: float = 9.094947017729282e-13
+
+REACH_TOLERANCE: float = 1.7763568394002505e-15
+
+class Solver:
+    """Closed-form IK of one geometry (lengths [m], limits [rad])."""
+
+    def __init__(self, l1: float, l2: float, l3: float, l4: float, lower: Sequence[float], upper: Sequence[float]) -> None: ...
+
+    def solve(self, target: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], pitch: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], q_near: Annotated[NDArray[numpy.float64], dict(shape=(None, 4), order='C', device='cpu', writable=False)] | None, q: Annotated[NDArray[numpy.float64], dict(shape=(None, 4), order='C', device='cpu')], status: Annotated[NDArray[numpy.int8], dict(shape=(None,), order='C', device='cpu')]) -> None:
+        """
+        Solve rows of target (n, 3) [m] into q (n, 4) [rad] and status (n,); pitch and q_near
+        hold one row for all or one per row; with q_near the nearest valid branch is chosen.
+        """
+
+    def solve_all(self, target: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], pitch: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], q: Annotated[NDArray[numpy.float64], dict(shape=(None, 4, 4), order='C', device='cpu')], status: Annotated[NDArray[numpy.int8], dict(shape=(None, 4), order='C', device='cpu')]) -> None:
+        """Every branch: q (n, 4, 4) [rad] (branch, joint) and status (n, 4)."""
+
+    def solve_one(self, x: float, y: float, z: float, pitch: float) -> tuple[float, float, float, float, int]:
+        """One target [m]: (q0, q1, q2, q3, status), the batch's row bits."""
+
+    def solve_point(self, target: object, pitch: float) -> object:
+        """
+        One target given plainly (3 floats in a list or tuple, or a float64 array of shape
+        (3,)): ((x, y, z), (q0, q1, q2, q3), status); None for any other target.
+        """
+
+    def solve_one_near(self, x: float, y: float, z: float, pitch: float, n0: float, n1: float, n2: float, n3: float) -> tuple[float, float, float, float, int]:
+        """One target [m], the valid branch nearest (n0, n1, n2, n3) [rad]."""
+
+def atan2(y: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], x: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')]) -> None:
+    """The kernel's polynomial atan2 [rad], for its accuracy test."""
+
+def worker_count() -> int:
+    """Threads a batch is split over."""
