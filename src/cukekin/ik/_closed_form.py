@@ -16,10 +16,10 @@ from typing import Any
 
 import numpy as np
 
+from .._errors import ShapeError, UnreachableTarget
 from .._ik_core import LIMIT_TOLERANCE as _LIMIT_TOLERANCE
 from .._ik_core import REACH_TOLERANCE as _REACH_TOLERANCE
 from .._ik_core import Solver
-from .._errors import ShapeError, UnreachableTarget
 from .._typing import FloatArray
 from .._validate import as_float, as_float_array, check_finite
 from ._solution import IKSolution, IKStatus
