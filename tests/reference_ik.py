@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 import cukekin as ck
-from cukekin.ik._closed_form import LIMIT_TOLERANCE, REACH_TOLERANCE
+from cukekin.ik._closed_form import LIMIT_TOLERANCE, LIMIT_TOLERANCE_MAX, REACH_TOLERANCE
 
 OK, SINGULAR, OUT, LIMIT, NONFINITE = (int(s) for s in ck.IKStatus)
 
@@ -66,9 +66,9 @@ def all_branches(
             t3 = elbow * np.arctan2(s3, rho2 - k0)
             t4 = pitch - (t2 + t3)
             angles = np.stack([waist_angle[waist], t2, t3, t4], axis=1)
-            inside = (
-                (angles >= lower - LIMIT_TOLERANCE) & (angles <= upper + LIMIT_TOLERANCE)
-            ).all(axis=1)
+            tol = LIMIT_TOLERANCE * (1.0 + rho2 / s3)
+            tol = np.where(tol < LIMIT_TOLERANCE_MAX, tol, LIMIT_TOLERANCE_MAX)[:, None]
+            inside = ((angles >= lower - tol) & (angles <= upper + tol)).all(axis=1)
             valid = finite & reach & inside
             status[:, k] = np.where(
                 ~finite,

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 
 import cukekin as ck
 from cukekin import _ik_core
+from cukekin.ik._closed_form import LIMIT_TOLERANCE_MAX
 from tests import reference_ik
 from tests.conftest import LOWER, UPPER, constrained_q
 
@@ -321,13 +322,16 @@ def test_kernel_atan2_is_within_two_ulp_of_libm() -> None:
     assert (np.signbit(out) == np.signbit(exact)).all()
 
 
-def _on_limits(n: int, seed: int) -> np.ndarray:
-    """In-limit configurations on the wrist constraint, with joints exactly on limits."""
+def _on_limits(n: int, seed: int, straightest: float = 1e-3) -> np.ndarray:
+    """In-limit configurations on the wrist constraint, with joints exactly on limits.
+
+    The elbow is at least ``straightest`` [rad] from straight (log-uniform).
+    """
     rng = np.random.default_rng(seed)
     q = np.empty((n, 4))
     q[:, 0] = rng.uniform(LOWER[0], UPPER[0], n)
     q[:, 1] = rng.uniform(LOWER[1], UPPER[1], n)
-    q[:, 2] = rng.uniform(LOWER[2], -1e-3, n)  # the elbow at least 1e-3 rad from straight
+    q[:, 2] = -np.exp(rng.uniform(math.log(straightest), math.log(-LOWER[2]), n))
     pick = rng.integers(0, 6, n)
     q[pick == 0, 0] = UPPER[0]
     q[pick == 1, 0] = LOWER[0]
@@ -338,17 +342,21 @@ def _on_limits(n: int, seed: int) -> np.ndarray:
     wrist_low = q[:, 3] < LOWER[3]
     q[wrist_low, 2] = LOWER[3] - q[wrist_low, 1]  # the wrist then sits on its lower limit
     q[wrist_low, 3] = -(q[wrist_low, 1] + q[wrist_low, 2])
-    keep: np.ndarray = q[(q[:, 3] >= LOWER[3]) & (q[:, 3] <= UPPER[3]) & (q[:, 2] <= -1e-3)]
+    keep: np.ndarray = q[(q[:, 3] >= LOWER[3]) & (q[:, 3] <= UPPER[3]) & (q[:, 2] <= -straightest)]
     return keep
 
 
 def test_fk_images_of_configurations_on_a_limit_are_solved(arm: ck.CucumberArm) -> None:
-    q = _on_limits(200_000, 11)
+    q = _on_limits(200_000, 11, straightest=1e-5)
     assert q.shape[0] > 150_000
     solution = arm.ik(arm.tool_position(q))
     assert solution.all_ok, np.flatnonzero(~solution.ok)[:5]
     assert bool(arm.within_limits(solution.q).all())
-    assert float(solution.residual.max()) <= 1e-12
+    bent = q[:, 2] <= -1e-2
+    assert float(solution.residual[bent].max()) <= 1e-12
+    # Nearer straight the angles are sqrt(eps)-conditioned; a clip still keeps the tool
+    # within the tolerance cap times the arm's reach.
+    assert float(solution.residual.max()) <= LIMIT_TOLERANCE_MAX * sum(arm.lengths)
 
 
 def test_every_ok_row_is_within_limits_exactly_and_equals_the_single_path(

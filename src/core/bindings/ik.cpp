@@ -96,6 +96,7 @@ NB_MODULE(_ik_core, m) {
   // interpreter's last moments, after nanobind's leak check: not leaks.
   nb::set_leak_warnings(false);
   m.attr("LIMIT_TOLERANCE") = ik::kLimitTolerance;
+  m.attr("LIMIT_TOLERANCE_MAX") = ik::kLimitToleranceMax;
   m.attr("REACH_TOLERANCE") = ik::kReachTolerance;
 
   nb::class_<ik::Solver>(m, "Solver", "Closed-form IK of one geometry (lengths [m], limits [rad]).")

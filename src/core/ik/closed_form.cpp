@@ -25,10 +25,6 @@ Solver::Solver(const Geometry& geometry) : g(geometry) {
   fold2 = (g.l2 - g.l3) * (g.l2 - g.l3);
   ab = g.l2 * g.l2 - g.l3 * g.l3;
   clamp = -kReachTolerance * full2 * (4.0 * g.l2 * g.l3);
-  for (int j = 0; j < 4; ++j) {
-    lo_tol[j] = g.lower[j] - kLimitTolerance;
-    hi_tol[j] = g.upper[j] + kLimitTolerance;
-  }
 }
 
 namespace {
@@ -48,6 +44,7 @@ struct Branch {
 // The work of one waist sign: the planar two-link problem of its wrist point.
 struct Waist {
   alignas(64) double t1[kBlock], u[kBlock], rho2[kBlock], s3[kBlock], a[kBlock], t3[kBlock];
+  alignas(64) double tol[kBlock];  // the limit tolerance of each row [rad]
   alignas(64) Flag reach[kBlock], t1_ok[kBlock];
 };
 
@@ -66,7 +63,7 @@ inline double clip(double v, double lo, double hi) { return v < lo ? lo : (v > h
 inline void waist_reach(const Solver& s, double sign, const double* r, const double* c4,
                         const double* w, Waist& out, std::size_t n) {
   const double full2 = s.full2, fold2 = s.fold2, clamp = s.clamp, ab = s.ab;
-  const double lo = s.lo_tol[0], hi = s.hi_tol[0];
+  const double lo = s.g.lower[0], hi = s.g.upper[0];
   for (std::size_t i = 0; i < n; ++i) {
     const double u = sign * r[i] - c4[i];
     const double rho2 = u * u + w[i] * w[i];
@@ -75,9 +72,13 @@ inline void waist_reach(const Solver& s, double sign, const double* r, const dou
     out.rho2[i] = rho2;
     out.reach[i] = s3sq >= clamp;  // false for NaN
     // A few ulp past full stretch (or full fold) is the straight (folded) elbow.
-    out.s3[i] = std::sqrt(s3sq > 0.0 ? s3sq : 0.0);
+    const double s3 = std::sqrt(s3sq > 0.0 ? s3sq : 0.0);
+    out.s3[i] = s3;
     out.a[i] = rho2 + ab;
-    out.t1_ok[i] = within(out.t1[i], lo, hi);
+    // Sized to the rounding error (closed_form.hpp); S = 0 or NaN gives the cap.
+    const double tol = kLimitTolerance * (1.0 + rho2 / s3);
+    out.tol[i] = tol < kLimitToleranceMax ? tol : kLimitToleranceMax;
+    out.t1_ok[i] = within(out.t1[i], lo - out.tol[i], hi + out.tol[i]);
   }
 }
 
@@ -90,8 +91,6 @@ inline void elbow_angle(const Solver& s, Waist& wst, std::size_t n) {
 // theta2 and theta4 of the branch (waist, elbow), its limit test and clipping.
 inline void finish_branch(const Solver& s, const Waist& wst, double elbow, const double* w,
                           const double* pitch, const Flag* finite, Branch& out, std::size_t n) {
-  const double lo1 = s.lo_tol[1], hi1 = s.hi_tol[1], lo2 = s.lo_tol[2], hi2 = s.hi_tol[2];
-  const double lo3 = s.lo_tol[3], hi3 = s.hi_tol[3];
   const double l0 = s.g.lower[0], l1 = s.g.lower[1], l2 = s.g.lower[2], l3 = s.g.lower[3];
   const double u0 = s.g.upper[0], u1 = s.g.upper[1], u2 = s.g.upper[2], u3 = s.g.upper[3];
   for (std::size_t i = 0; i < n; ++i) {
@@ -101,8 +100,9 @@ inline void finish_branch(const Solver& s, const Waist& wst, double elbow, const
     const double t3 = elbow < 0.0 ? -wst.t3[i] : wst.t3[i];
     const double t4 = pitch[i] - (t2 + t3);
     const double t1 = wst.t1[i];
-    const Flag ok = finite[i] & wst.reach[i] & wst.t1_ok[i] & Flag(within(t2, lo1, hi1)) &
-                    Flag(within(t3, lo2, hi2)) & Flag(within(t4, lo3, hi3));
+    const double tol = wst.tol[i];
+    const Flag ok = finite[i] & wst.reach[i] & wst.t1_ok[i] & Flag(within(t2, l1 - tol, u1 + tol)) &
+                    Flag(within(t3, l2 - tol, u2 + tol)) & Flag(within(t4, l3 - tol, u3 + tol));
     out.valid[i] = ok;
     out.q[0][i] = clip(t1, l0, u0);
     out.q[1][i] = clip(t2, l1, u1);
@@ -119,10 +119,12 @@ inline void invalidate(Branch& out, std::size_t n) {
 // the limits, and (first_valid) no earlier branch valid. Returns whether any does.
 inline bool wanted(const Solver& s, const Waist& wst, double elbow, const Flag* finite,
                    const Flag* taken, Flag* out, std::size_t n) {
-  const double lo = s.lo_tol[2], hi = s.hi_tol[2];
+  const double lo = s.g.lower[2], hi = s.g.upper[2];
   for (std::size_t i = 0; i < n; ++i) {
     const double t3 = elbow < 0.0 ? -wst.t3[i] : wst.t3[i];
-    out[i] = finite[i] & wst.reach[i] & wst.t1_ok[i] & Flag(within(t3, lo, hi)) & (taken[i] ^ Flag(1));
+    const double tol = wst.tol[i];
+    out[i] = finite[i] & wst.reach[i] & wst.t1_ok[i] & Flag(within(t3, lo - tol, hi + tol)) &
+             (taken[i] ^ Flag(1));
   }
   return any(out, n);
 }

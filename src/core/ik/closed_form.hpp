@@ -36,12 +36,14 @@ enum class Mode : int {
   all = 2,          // every branch, each with its own status
 };
 
-// [rad] An angle this close outside a limit is the solver's rounding, not a
-// violation: the angle is clipped onto the limit. 2^-40 = 9.1e-13 rad, sized from
-// the largest error measured on FK images of in-limit configurations with the
-// elbow at least 1e-3 rad from straight (about 2e-13, see docs/ik.md); a clip by
-// that much moves the tool point by less than 1e-12 m on this arm.
-inline constexpr double kLimitTolerance = 9.094947017729282e-13;
+// The limit tolerance of a row is sized to the solver's own rounding error, which
+// grows as the elbow straightens: measured on FK images of in-limit configurations
+// (docs/ik.md), the largest angle error of a row is at most 6.2 eps (1 + rho^2 / S),
+// S = 2 l2 l3 |sin theta3| (the kernel's sqrt product). An angle at most
+//   tolerance = min(kLimitTolerance * (1 + rho^2 / S), kLimitToleranceMax)
+// outside a limit is rounding, not a violation: it is clipped onto the limit.
+inline constexpr double kLimitTolerance = 16.0 * 2.220446049250313e-16;
+inline constexpr double kLimitToleranceMax = 9.313225746154785e-10;  // 2^-30 rad
 
 // Relative: a wrist point this far past full stretch (as a fraction of (l2 + l3)^2)
 // is on the boundary, by the rounding of its own FK, not out of reach.
@@ -61,7 +63,6 @@ struct Solver {
   double fold2;  // (l2 - l3)^2
   double ab;     // l2^2 - l3^2
   double clamp;  // most negative sin^2 product still on the boundary
-  double lo_tol[4], hi_tol[4];
 };
 
 // One call over rows [0, n): the inputs const, the outputs preallocated.

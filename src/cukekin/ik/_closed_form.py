@@ -18,13 +18,14 @@ import numpy as np
 
 from .._errors import ShapeError, UnreachableTarget
 from .._ik_core import LIMIT_TOLERANCE as _LIMIT_TOLERANCE
+from .._ik_core import LIMIT_TOLERANCE_MAX as _LIMIT_TOLERANCE_MAX
 from .._ik_core import REACH_TOLERANCE as _REACH_TOLERANCE
 from .._ik_core import Solver
 from .._typing import FloatArray
 from .._validate import as_float, as_float_array, check_finite
 from ._solution import IKSolution, IKStatus
 
-__all__ = ["BRANCHES", "LIMIT_TOLERANCE", "REACH_TOLERANCE", "ClosedFormIK"]
+__all__ = ["BRANCHES", "LIMIT_TOLERANCE", "LIMIT_TOLERANCE_MAX", "REACH_TOLERANCE", "ClosedFormIK"]
 
 BRANCHES: tuple[tuple[int, int], ...] = ((1, -1), (1, 1), (-1, -1), (-1, 1))
 """``(waist, elbow)`` signs of the four branches, in the default order of
@@ -32,8 +33,12 @@ preference: waist +1 is theta1 = atan2(y, x), -1 is theta1 + pi; elbow -1 is
 theta3 <= 0 (the paper's, elbow up), +1 is theta3 >= 0."""
 
 LIMIT_TOLERANCE: float = _LIMIT_TOLERANCE
-"""[rad] An angle this close outside a limit is the solver's rounding, not a
-violation: it is clipped onto the limit (2^-40 rad; see docs/ik.md)."""
+"""[rad] The limit tolerance of a row is ``min(LIMIT_TOLERANCE * (1 + rho^2 / S),
+LIMIT_TOLERANCE_MAX)``, sized to the solver's rounding error (S = 2 l2 l3
+|sin theta3|): an angle that close outside a limit is clipped onto it (docs/ik.md)."""
+
+LIMIT_TOLERANCE_MAX: float = _LIMIT_TOLERANCE_MAX
+"""[rad] The cap of a row's limit tolerance (the elbow straight), 2^-30 rad."""
 
 REACH_TOLERANCE: float = _REACH_TOLERANCE
 """Relative: a wrist point this far past full stretch, as a fraction of
