@@ -23,7 +23,9 @@ static void solve(const double* t, double* q, std::size_t lo, std::size_t hi) {
     const double x = t[3 * i], y = t[3 * i + 1], z = t[3 * i + 2];
     const double u = std::sqrt(x * x + y * y) - l4, w = z - l1;
     const double rho2 = u * u + w * w;
-    const double b = -std::sqrt((full2 - rho2) * (rho2 - fold2));
+    // Clamped like the kernel's, so no lane holds a NaN (which would send glibc's
+    // vector atan2 to its scalar fallback and slow the reference on unreachable rows).
+    const double b = -std::sqrt(std::max(0.0, (full2 - rho2) * (rho2 - fold2)));
     const double a = rho2 + ab;
     const double t2 = std::atan2(w * a - u * b, u * a + w * b);
     const double t3 = std::atan2(b, rho2 - k0);

@@ -18,10 +18,11 @@ namespace cukekin::vm {
 
 inline double select(bool c, double a, double b) { return c ? a : b; }
 
-// atan(t) for t in [0, 1]: Cephes' rational approximation (peak relative error
-// about 1.9e-16 on its reduced range), with the reduction t > 0.66 ->
-// pi/4 + atan((t - 1) / (t + 1)) carried with the extra bits of pi/4.
-inline double atan_unit(double t) {
+// atan(num / den) for 0 <= num <= den, den > 0 (else 0): Cephes' rational
+// approximation (peak relative error about 1.9e-16 on its reduced range), with the
+// reduction t > 0.66 -> pi/4 + atan((t - 1) / (t + 1)) carried with the extra bits of
+// pi/4. The reduced argument is one division, (num - den) / (num + den) or num / den.
+inline double atan_ratio(double num, double den) {
   constexpr double P0 = -8.750608600031904122785e-01, P1 = -1.615753718733365076637e+01,
                    P2 = -7.500855792314704667340e+01, P3 = -1.228866684490136173410e+02,
                    P4 = -6.485021904942025371773e+01;
@@ -30,8 +31,9 @@ inline double atan_unit(double t) {
                    Q4 = 1.945506571482613964425e+02;
   constexpr double PIO4 = 7.85398163397448278999e-01;
   constexpr double MOREBITS = 6.123233995736765886130e-17;  // pi/2 - PIO2 (double)
-  const bool big = t > 0.66;
-  const double x = select(big, (t - 1.0) / (t + 1.0), t);
+  const bool big = num > 0.66 * den;
+  const double top = select(big, num - den, num), bottom = select(big, num + den, den);
+  const double x = select(den > 0.0, top / bottom, 0.0);
   const double base = select(big, PIO4, 0.0);
   const double extra = select(big, 0.5 * MOREBITS, 0.0);
   const double z = x * x;
@@ -49,8 +51,7 @@ inline double atan2(double y, double x) {
   const double ax = std::fabs(x), ay = std::fabs(y);
   const bool swap = ay > ax;
   const double num = select(swap, ax, ay), den = select(swap, ay, ax);
-  const double t = select(den > 0.0, num / den, 0.0);
-  double a = atan_unit(t);
+  double a = atan_ratio(num, den);
   a = select(swap, (PIO2_HI - a) + PIO2_LO, a);
   a = select(x < 0.0, (PI_HI - a) + PI_LO, a);
   return std::copysign(a, y);
@@ -64,8 +65,7 @@ inline void atan2_and_opposite(double y, double x, double& angle, double& opposi
   const double ax = std::fabs(x), ay = std::fabs(y);
   const bool swap = ay > ax;
   const double num = select(swap, ax, ay), den = select(swap, ay, ax);
-  const double t = select(den > 0.0, num / den, 0.0);
-  double a = atan_unit(t);
+  double a = atan_ratio(num, den);
   a = select(swap, (PIO2_HI - a) + PIO2_LO, a);
   const double flipped = (PI_HI - a) + PI_LO;
   angle = std::copysign(select(x < 0.0, flipped, a), y);

@@ -284,18 +284,25 @@ void solve_block(const Solver& s, Mode mode, const Rows& rows, std::size_t lo, s
       }
     }
   }
+  // The chosen branch's angles and the status, by selects (no data-dependent jumps:
+  // a mixed batch would mispredict half of them), then stored row by row.
+  alignas(64) double out[4][kBlock];
+  alignas(64) std::int64_t code[kBlock];
+  for (int j = 0; j < 4; ++j) {
+    for (std::size_t i = 0; i < n; ++i) out[j][i] = pick[i] == 0 ? branch[0].q[j][i] : kNaN;
+    for (int k = 1; k < 4; ++k) {
+      if (!have[k]) continue;
+      for (std::size_t i = 0; i < n; ++i) out[j][i] = pick[i] == k ? branch[k].q[j][i] : out[j][i];
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int64_t failed = !finite[i] ? NON_FINITE : (front.reach[i] | back.reach[i]) ? JOINT_LIMIT : OUT_OF_REACH;
+    code[i] = pick[i] >= 0 ? (axis[i] ? SINGULAR : OK) : failed;
+  }
   for (std::size_t i = 0; i < m; ++i) {
     const std::size_t row = lo + i;
-    const std::int64_t k = pick[i];
-    if (k >= 0) {
-      rows.status[row] = axis[i] ? SINGULAR : OK;
-      for (int j = 0; j < 4; ++j) rows.q[row * 4 + j] = branch[k].q[j][i];
-    } else {
-      rows.status[row] = !finite[i]                         ? NON_FINITE
-                         : (front.reach[i] | back.reach[i]) ? JOINT_LIMIT
-                                                            : OUT_OF_REACH;
-      for (int j = 0; j < 4; ++j) rows.q[row * 4 + j] = kNaN;
-    }
+    rows.status[row] = static_cast<std::int8_t>(code[i]);
+    for (int j = 0; j < 4; ++j) rows.q[row * 4 + j] = out[j][i];
   }
 }
 
