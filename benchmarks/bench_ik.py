@@ -17,6 +17,7 @@ import shutil
 import subprocess
 import tempfile
 import tracemalloc
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -61,19 +62,32 @@ def _reference_binary() -> Path:
     return binary
 
 
-@functools.lru_cache(maxsize=8)
-def _reference_seconds_per_target(kind: str, n: int) -> float:
-    """Median seconds per target of the reference loop over set ``kind``."""
-    targets = _targets(ck.CucumberArm(), kind, n)
+def _reference_seconds(targets: np.ndarray, repeat: int = 5) -> float:
+    """Median seconds of the reference loop over all of ``targets`` (n, 3)."""
     with tempfile.NamedTemporaryFile(suffix=".bin") as file:
-        targets.tofile(file.name)
+        np.ascontiguousarray(targets).tofile(file.name)
         out = subprocess.run(
-            [str(_reference_binary()), file.name, str(n), "7"],
+            [str(_reference_binary()), file.name, str(targets.shape[0]), str(repeat)],
             check=True,
             capture_output=True,
             text=True,
         ).stdout
-    return float(out.split()[0]) / n
+    return float(out.split()[0])
+
+
+@functools.lru_cache(maxsize=8)
+def _reference_seconds_per_target(kind: str, n: int) -> float:
+    """Median seconds per target of the reference loop over set ``kind``."""
+    return _reference_seconds(_targets(ck.CucumberArm(), kind, n), repeat=7) / n
+
+
+def _ratio_to_reference(targets: np.ndarray, solve: Callable[[], object]) -> float:
+    """Reference seconds / kernel seconds, timed alternately (medians of 5 rounds)."""
+    reference, kernel = [], []
+    for _ in range(5):
+        reference.append(_reference_seconds(targets, repeat=3))
+        kernel.append(median_seconds(solve, repeat=3))
+    return float(np.median(reference) / np.median(kernel))
 
 
 def _check(arm: ck.CucumberArm, targets: np.ndarray, solution: ck.IKSolution) -> None:
@@ -119,8 +133,7 @@ class BatchIK:
 
     def track_ratio_to_reference_loop(self, targets: str, batch: int) -> float:
         """Reference seconds / kernel seconds on the same targets (1 = as fast)."""
-        reference = _reference_seconds_per_target(targets, batch) * batch
-        return reference / self._seconds()
+        return _ratio_to_reference(self.targets, lambda: self.arm.ik(self.targets))
 
     track_ratio_to_reference_loop.unit = "x"  # type: ignore[attr-defined]
 
@@ -170,9 +183,9 @@ class NearestIK:
         self.arm.ik(self.targets, q_near=self.near)
 
     def track_ratio_to_reference_loop(self, targets: str, batch: int) -> float:
-        reference = _reference_seconds_per_target(targets, batch) * batch
-        seconds = median_seconds(lambda: self.arm.ik(self.targets, q_near=self.near), repeat=5)
-        return reference / seconds
+        return _ratio_to_reference(
+            self.targets, lambda: self.arm.ik(self.targets, q_near=self.near)
+        )
 
     track_ratio_to_reference_loop.unit = "x"  # type: ignore[attr-defined]
 
@@ -239,6 +252,27 @@ class SingleIK:
         return reference / self.track_seconds_per_call(targets, given_as)
 
     track_ratio_to_reference_loop.unit = "x"  # type: ignore[attr-defined]
+
+    def track_ratio_to_pinocchio_fk_call(self, targets: str, given_as: str) -> float:
+        """Seconds per single IK / seconds per ``pin.forwardKinematics`` call, alternately."""
+        import pinocchio as pin
+
+        model = self.arm.model
+        data = model.createData()
+        q = np.zeros(model.nq)
+        points = self.points
+
+        def fk() -> None:
+            for _ in points:
+                pin.forwardKinematics(model, data, q)
+
+        mine, theirs = [], []
+        for _ in range(5):
+            mine.append(median_seconds(self._run, repeat=3))
+            theirs.append(median_seconds(fk, repeat=3))
+        return float(np.median(mine) / np.median(theirs))
+
+    track_ratio_to_pinocchio_fk_call.unit = "x"  # type: ignore[attr-defined]
 
     def track_bytes_per_call(self, targets: str, given_as: str) -> float:
         """Peak bytes one single solve allocates (the result included)."""

@@ -33,6 +33,7 @@ using StatusOut = nb::ndarray<std::int8_t, nb::shape<-1>, nb::c_contig, nb::devi
 using StatusAllOut = nb::ndarray<std::int8_t, nb::shape<-1, 4>, nb::c_contig, nb::device::cpu>;
 using VOut = nb::ndarray<double, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
 using One = std::tuple<double, double, double, double, int>;
+using Plain = std::tuple<std::tuple<double, double, double>, std::tuple<double, double, double, double>, int>;
 
 ik::Geometry geometry(double l1, double l2, double l3, double l4, const std::array<double, 4>& lower,
                       const std::array<double, 4>& upper) {
@@ -143,14 +144,13 @@ NB_MODULE(_ik_core, m) {
           "x"_a, "y"_a, "z"_a, "pitch"_a, "One target [m]: (q0, q1, q2, q3, status), the batch's row bits.")
       .def(
           "solve_point",
-          [](const ik::Solver& s, nb::handle target, double pitch) -> nb::object {
+          [](const ik::Solver& s, nb::handle target, double pitch) -> std::optional<Plain> {
             double p[3];
-            if (!plain_point(target, p)) return nb::none();
+            if (!plain_point(target, p)) return std::nullopt;
             const One one = solve_one(s, ik::Mode::first_valid, p[0], p[1], p[2], pitch, nullptr);
-            return nb::make_tuple(nb::make_tuple(p[0], p[1], p[2]),
-                                  nb::make_tuple(std::get<0>(one), std::get<1>(one), std::get<2>(one),
-                                                 std::get<3>(one)),
-                                  std::get<4>(one));
+            return Plain{{p[0], p[1], p[2]},
+                         {std::get<0>(one), std::get<1>(one), std::get<2>(one), std::get<3>(one)},
+                         std::get<4>(one)};
           },
           "target"_a, "pitch"_a,
           "One target given plainly (3 floats in a list or tuple, or a float64 array of shape\n"

@@ -126,10 +126,10 @@ class ClosedFormIK:
         if type(pitch) is float:
             if q_near is None:
                 # One target given plainly: three floats to the kernel, no array machinery.
-                one = self._core.solve_point(target, pitch)
-                if one is not None:
-                    point, q, code = one
-                    return IKSolution(point, q, code, pitch, self._fk_position)
+                plain = self._core.solve_point(target, pitch)
+                if plain is not None:
+                    xyz, angles, code = plain
+                    return IKSolution(xyz, angles, code, pitch, self._fk_position)
             elif type(target) is list or type(target) is tuple or np.shape(target) == (3,):
                 point = _point(target)
                 if point is not None:

@@ -134,7 +134,8 @@ class IKSolution:
         self._target = _frozen(target, "target", np.float64)
         self._q = _frozen(q, "q", np.float64)
         self._status = _frozen(status, "status", np.int8)
-        if self._status.size and not (self._status.min() >= 0 and self._status.max() <= _LAST_CODE):
+        # One reduction: negative codes are >= 128 as uint8.
+        if self._status.size and int(self._status.view(np.uint8).max()) > _LAST_CODE:
             raise InvalidArgumentError("status", "IKStatus codes", f"{self._status!r}")
 
     @property
