@@ -2,6 +2,8 @@
 // closed form (the same formulas as src/core/ik/closed_form.hpp), no statuses, no
 // limits, no branch choice, compiled for this machine only (-O3 -march=native
 // -ffast-math: glibc's vector atan2 from libmvec) and split over the cores.
+// Each pass writes q into fresh memory, as a library call that returns a new array
+// must (the page faults of first touch included); the targets are read in place.
 // Not part of the package: the benchmark builds it into a temporary directory.
 //
 // Usage: ik_loop TARGETS_FILE N REPEAT  (N x 3 float64 rows) -> prints the median
@@ -11,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <thread>
 #include <vector>
 
@@ -40,7 +43,7 @@ int main(int argc, char** argv) {
   if (argc != 4) return 2;
   const std::size_t n = std::strtoull(argv[2], nullptr, 10);
   const int repeat = std::atoi(argv[3]);
-  std::vector<double> t(3 * n), q(4 * n);
+  std::vector<double> t(3 * n);
   std::FILE* f = std::fopen(argv[1], "rb");
   if (!f || std::fread(t.data(), sizeof(double), 3 * n, f) != 3 * n) return 3;
   std::fclose(f);
@@ -48,13 +51,14 @@ int main(int argc, char** argv) {
   std::vector<double> times;
   for (int r = 0; r < repeat; ++r) {
     const auto start = std::chrono::steady_clock::now();
+    std::unique_ptr<double[]> q(new double[4 * n]);  // uninitialised, like numpy.empty
     std::vector<std::thread> threads;
     const std::size_t step = (n + cores - 1) / cores;
     for (std::size_t k = 1; k < cores; ++k) {
       const std::size_t lo = std::min(n, k * step), hi = std::min(n, lo + step);
-      threads.emplace_back([&, lo, hi] { solve(t.data(), q.data(), lo, hi); });
+      threads.emplace_back([&, lo, hi] { solve(t.data(), q.get(), lo, hi); });
     }
-    solve(t.data(), q.data(), 0, std::min(n, step));
+    solve(t.data(), q.get(), 0, std::min(n, step));
     for (auto& th : threads) th.join();
     times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }

@@ -20,10 +20,11 @@ class Solver:
 
     def __init__(self, l1: float, l2: float, l3: float, l4: float, lower: Sequence[float], upper: Sequence[float]) -> None: ...
 
-    def solve(self, target: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], pitch: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], q_near: Annotated[NDArray[numpy.float64], dict(shape=(None, 4), order='C', device='cpu', writable=False)] | None, q: Annotated[NDArray[numpy.float64], dict(shape=(None, 4), order='C', device='cpu')], status: Annotated[NDArray[numpy.int8], dict(shape=(None,), order='C', device='cpu')]) -> None:
+    def solve(self, target: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], pitch: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], q_near: Annotated[NDArray[numpy.float64], dict(shape=(None, 4), order='C', device='cpu', writable=False)] | None, q: Annotated[NDArray[numpy.float64], dict(shape=(None, 4), order='C', device='cpu')], status: Annotated[NDArray[numpy.int8], dict(shape=(None,), order='C', device='cpu')], target_copy: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu')] | None) -> None:
         """
         Solve rows of target (n, 3) [m] into q (n, 4) [rad] and status (n,); pitch and q_near
         hold one row for all or one per row; with q_near the nearest valid branch is chosen.
+        target_copy (n, 3), if given, receives a copy of target in the same pass.
         """
 
     def solve_all(self, target: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], pitch: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], q: Annotated[NDArray[numpy.float64], dict(shape=(None, 4, 4), order='C', device='cpu')], status: Annotated[NDArray[numpy.int8], dict(shape=(None, 4), order='C', device='cpu')]) -> None:

@@ -27,6 +27,7 @@ namespace {
 using Targets = nb::ndarray<const double, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
 using Values = nb::ndarray<const double, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
 using Near = nb::ndarray<const double, nb::shape<-1, 4>, nb::c_contig, nb::device::cpu>;
+using TargetOut = nb::ndarray<double, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
 using QOut = nb::ndarray<double, nb::shape<-1, 4>, nb::c_contig, nb::device::cpu>;
 using QAllOut = nb::ndarray<double, nb::shape<-1, 4, 4>, nb::c_contig, nb::device::cpu>;
 using StatusOut = nb::ndarray<std::int8_t, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
@@ -111,18 +112,23 @@ NB_MODULE(_ik_core, m) {
       .def(
           "solve",
           [](const ik::Solver& s, const Targets& target, const Values& pitch, const std::optional<Near>& q_near,
-             QOut& q, StatusOut& status) {
+             QOut& q, StatusOut& status, std::optional<TargetOut>& target_copy) {
             const std::size_t n = target.shape(0);
             if (q.shape(0) != n || status.shape(0) != n) throw std::invalid_argument("q, status: n rows");
             ik::Rows r = rows(target, pitch, q_near);
             r.q = q.data();
             r.status = status.data();
+            if (target_copy) {
+              if (target_copy->shape(0) != n) throw std::invalid_argument("target_copy: n rows");
+              r.target_copy = target_copy->data();
+            }
             nb::gil_scoped_release release;
             ik::solve(s, q_near ? ik::Mode::nearest : ik::Mode::first_valid, r, n);
           },
-          "target"_a, "pitch"_a, "q_near"_a.none(), "q"_a, "status"_a,
+          "target"_a, "pitch"_a, "q_near"_a.none(), "q"_a, "status"_a, "target_copy"_a.none(),
           "Solve rows of target (n, 3) [m] into q (n, 4) [rad] and status (n,); pitch and q_near\n"
-          "hold one row for all or one per row; with q_near the nearest valid branch is chosen.")
+          "hold one row for all or one per row; with q_near the nearest valid branch is chosen.\n"
+          "target_copy (n, 3), if given, receives a copy of target in the same pass.")
       .def(
           "solve_all",
           [](const ik::Solver& s, const Targets& target, const Values& pitch, QAllOut& q, StatusAllOut& status) {

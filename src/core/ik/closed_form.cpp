@@ -44,7 +44,6 @@ struct Branch {
 // The work of one waist sign: the planar two-link problem of its wrist point.
 struct Waist {
   alignas(64) double t1[kBlock], u[kBlock], rho2[kBlock], s3[kBlock], a[kBlock], t3[kBlock];
-  alignas(64) double tol[kBlock];  // the limit tolerance of each row [rad]
   alignas(64) Flag reach[kBlock], t1_ok[kBlock];
 };
 
@@ -72,13 +71,10 @@ inline void waist_reach(const Solver& s, double sign, const double* r, const dou
     out.rho2[i] = rho2;
     out.reach[i] = s3sq >= clamp;  // false for NaN
     // A few ulp past full stretch (or full fold) is the straight (folded) elbow.
-    const double s3 = std::sqrt(s3sq > 0.0 ? s3sq : 0.0);
-    out.s3[i] = s3;
+    out.s3[i] = std::sqrt(s3sq > 0.0 ? s3sq : 0.0);
     out.a[i] = rho2 + ab;
-    // Sized to the rounding error (closed_form.hpp); S = 0 or NaN gives the cap.
-    const double tol = kLimitTolerance * (1.0 + rho2 / s3);
-    out.tol[i] = tol < kLimitToleranceMax ? tol : kLimitToleranceMax;
-    out.t1_ok[i] = within(out.t1[i], lo - out.tol[i], hi + out.tol[i]);
+    // A first filter with the widest tolerance; finish_branch applies the row's own.
+    out.t1_ok[i] = within(out.t1[i], lo - kLimitToleranceMax, hi + kLimitToleranceMax);
   }
 }
 
@@ -100,8 +96,11 @@ inline void finish_branch(const Solver& s, const Waist& wst, double elbow, const
     const double t3 = elbow < 0.0 ? -wst.t3[i] : wst.t3[i];
     const double t4 = pitch[i] - (t2 + t3);
     const double t1 = wst.t1[i];
-    const double tol = wst.tol[i];
-    const Flag ok = finite[i] & wst.reach[i] & wst.t1_ok[i] & Flag(within(t2, l1 - tol, u1 + tol)) &
+    // Sized to the rounding error (closed_form.hpp); S = 0 or NaN gives the cap.
+    const double grown = kLimitTolerance * (1.0 + wst.rho2[i] / wst.s3[i]);
+    const double tol = grown < kLimitToleranceMax ? grown : kLimitToleranceMax;
+    const Flag ok = finite[i] & wst.reach[i] & Flag(within(t1, l0 - tol, u0 + tol)) &
+                    Flag(within(t2, l1 - tol, u1 + tol)) &
                     Flag(within(t3, l2 - tol, u2 + tol)) & Flag(within(t4, l3 - tol, u3 + tol));
     out.valid[i] = ok;
     out.q[0][i] = clip(t1, l0, u0);
@@ -122,8 +121,8 @@ inline bool wanted(const Solver& s, const Waist& wst, double elbow, const Flag* 
   const double lo = s.g.lower[2], hi = s.g.upper[2];
   for (std::size_t i = 0; i < n; ++i) {
     const double t3 = elbow < 0.0 ? -wst.t3[i] : wst.t3[i];
-    const double tol = wst.tol[i];
-    out[i] = finite[i] & wst.reach[i] & wst.t1_ok[i] & Flag(within(t3, lo - tol, hi + tol)) &
+    out[i] = finite[i] & wst.reach[i] & wst.t1_ok[i] &
+             Flag(within(t3, lo - kLimitToleranceMax, hi + kLimitToleranceMax)) &
              (taken[i] ^ Flag(1));
   }
   return any(out, n);
@@ -146,6 +145,10 @@ void solve_block(const Solver& s, Mode mode, const Rows& rows, std::size_t lo, s
     x[i] = target[3 * i];
     y[i] = target[3 * i + 1];
     z[i] = target[3 * i + 2];
+  }
+  if (rows.target_copy != nullptr) {  // the result's own copy, in the same pass
+    double* copy = rows.target_copy + 3 * lo;
+    for (std::size_t i = 0; i < 3 * m; ++i) copy[i] = target[i];
   }
   for (std::size_t i = m; i < n; ++i) {
     x[i] = x[m - 1];

@@ -74,6 +74,7 @@ struct Rows {
   std::size_t near_stride;  // 0 or 4
   double* q;                // n x 4 (Mode::all: n x 4 x 4, branch then joint)
   std::int8_t* status;      // n (Mode::all: n x 4)
+  double* target_copy = nullptr;  // n x 3: a copy of target made while reading it, or none
 };
 
 // Rows [lo, hi) of `rows`, on the calling thread.

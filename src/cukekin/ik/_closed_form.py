@@ -138,15 +138,18 @@ class ClosedFormIK:
                     return IKSolution(point, one[:4], one[4], pitch, self._fk_position)
         points = as_float_array(target, "target", last=3, finite=False)
         batch = points.shape[:-1]
-        flat = np.array(points.reshape(-1, 3))  # the solution's own copy of the targets
-        n = flat.shape[0]
+        rows = np.ascontiguousarray(points.reshape(-1, 3))
+        n = rows.shape[0]
         pitches, pitch_value = _pitch_rows(pitch, batch)
         near_rows = None if q_near is None else _near_rows(q_near, batch)
         q = _owned((n, 4))
         status = _owned((n,), np.int8)
-        self._core.solve(flat, pitches, near_rows, q, status)
+        # The solution keeps its own copy of the targets: the kernel makes it while
+        # reading them, unless the conversion above already made a new array.
+        copy = _owned((n, 3)) if np.may_share_memory(rows, target) else None
+        self._core.solve(rows, pitches, near_rows, q, status, copy)
         return IKSolution(
-            _sealed(flat, (*batch, 3)),
+            _sealed(rows if copy is None else copy, (*batch, 3)),
             _sealed(q, (*batch, 4)),
             _sealed(status, batch),
             pitch_value,
