@@ -46,7 +46,7 @@ def _targets(arm: ck.CucumberArm, kind: str, n: int, seed: int = 0) -> np.ndarra
     q[:, 1] = rng.uniform(0.0, 1.5, n)
     q[:, 2] = rng.uniform(-1.5, 0.0, n)
     q[:, 3] = -(q[:, 1] + q[:, 2])
-    return arm.tool_position(q)
+    return np.ascontiguousarray(arm.tool_position(q))  # C order, like the boxes
 
 
 @functools.lru_cache(maxsize=1)

@@ -130,6 +130,10 @@ class ClosedFormIK:
                 if plain is not None:
                     xyz, angles, code = plain
                     return IKSolution(xyz, angles, code, pitch, self._fk_position)
+                if type(target) is np.ndarray and target.shape == (3,) and target.dtype == _FLOAT64:
+                    x, y, z = target.tolist()  # a strided view: three floats all the same
+                    one = self._core.solve_one(x, y, z, pitch)
+                    return IKSolution((x, y, z), one[:4], one[4], pitch, self._fk_position)
             elif type(target) is list or type(target) is tuple or np.shape(target) == (3,):
                 point = _point(target)
                 if point is not None:
