@@ -5,10 +5,10 @@
 // target_clones clone) allows, and the results are the same bits on every width
 // (compile with -ffp-contract=off: no FMA contraction, which would change bits).
 //
-// Accuracy (tested against libm in tests/test_vecmath_accuracy via the IK kernel and
-// directly by the `_ik_core.atan2` test hook): atan2 within 2 ulp of the correctly
-// rounded result over all finite arguments except (0, 0), which the kernels never
-// pass (they substitute their own value on the base axis).
+// Accuracy: atan2 within 2 ulp of libm's over finite arguments from 1e-300 to 1e300
+// except (0, 0), which the kernels never pass (they substitute their own value on the
+// base axis); tested through `_ik_core.atan2` by
+// tests/test_analytic_ik.py::test_kernel_atan2_is_within_two_ulp_of_libm.
 #pragma once
 
 #include <cfloat>

@@ -10,7 +10,7 @@
 
 // The block solver is compiled three times (AVX-512, AVX2, baseline x86-64) and the
 // loader picks the widest the CPU has; -ffp-contract=off keeps the bits the same on
-// every width. Other platforms get the one portable build.
+// every width. Other platforms (or -DCUKEKIN_NO_CLONES) get the one portable build.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(CUKEKIN_NO_CLONES)
 #define CUKEKIN_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
