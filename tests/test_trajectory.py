@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -11,6 +12,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import cukekin as ck
+from tests.reference_cycloid import reference_cycloidal
 
 ANGLES = hnp.arrays(np.float64, 4, elements=st.floats(-3.0, 3.0))
 DURATION = st.floats(0.05, 20.0)
@@ -164,3 +166,122 @@ def test_bad_input(kwargs: dict[str, object], argument: str, error: type) -> Non
     with pytest.raises(error) as info:
         ck.cycloidal(**args)  # type: ignore[arg-type]
     assert str(info.value).startswith(argument)
+
+
+# The compiled sampler against the numpy generator it replaced (tests/reference_cycloid.py).
+BIG_ANGLES = hnp.arrays(
+    np.float64, (3, 4), elements=st.one_of(st.floats(-3.0, 3.0), st.floats(-1e150, 1e150))
+)
+
+
+@given(BIG_ANGLES, BIG_ANGLES, st.floats(0.01, 100.0), st.sampled_from([np.float64, np.float32]))
+def test_kernel_equals_the_numpy_oracle(
+    q0: np.ndarray, qf: np.ndarray, T: float, dtype: type[np.floating[Any]]
+) -> None:
+    if dtype is np.float32:
+        q0, qf = np.clip(q0, -1e30, 1e30), np.clip(qf, -1e30, 1e30)
+    t = np.concatenate([np.linspace(-0.5 * T, 1.5 * T, 41), [T / 4, T / 2, T]])
+    traj = ck.cycloidal(q0, qf, T, t, dtype=dtype)
+    q, dq, ddq = reference_cycloidal(q0, qf, T, t, dtype=dtype)
+    assert traj.q.dtype == dtype and traj.q.shape == (3, 44, 4)
+    eps = float(np.finfo(dtype).eps)
+    scale = np.maximum(np.abs(q0), np.abs(qf))[:, None, :]
+    delta = np.abs(qf - q0)[:, None, :]
+    assert (np.abs(traj.q - q) <= 4 * eps * scale).all()
+    assert (np.abs(traj.dq - dq) <= 8 * eps * 2 * delta / T).all()
+    assert (np.abs(traj.ddq - ddq) <= 8 * eps * 7 * delta / T**2).all()
+    np.testing.assert_array_equal(
+        traj.q[:, t >= T], np.broadcast_to(qf.astype(dtype)[:, None], q[:, t >= T].shape)
+    )
+    np.testing.assert_array_equal(
+        traj.q[:, t <= 0], np.broadcast_to(q0.astype(dtype)[:, None], q[:, t <= 0].shape)
+    )
+
+
+@pytest.mark.parametrize("shape", [(1,), (3,), (2, 3)])
+def test_batch_shapes_and_single_bit_for_bit(shape: tuple[int, ...]) -> None:
+    rng = np.random.default_rng(len(shape))
+    q0, qf = rng.uniform(-2, 2, (*shape[:-1], 4)), rng.uniform(-2, 2, (*shape[:-1], 4))
+    t = np.linspace(0.0, 2.0, 300)  # more than one block of 256 samples
+    traj = ck.cycloidal(q0, qf, 1.5, t)
+    assert traj.q.shape == (*shape[:-1], 300, 4)
+    for b in range(int(np.prod(shape[:-1]))):
+        single = ck.cycloidal(q0.reshape(-1, 4)[b], qf.reshape(-1, 4)[b], 1.5, t)
+        np.testing.assert_array_equal(traj.q.reshape(-1, 300, 4)[b], single.q)
+        np.testing.assert_array_equal(traj.ddq.reshape(-1, 300, 4)[b], single.ddq)
+
+
+def test_a_large_batch_split_over_threads_equals_its_moves() -> None:
+    rng = np.random.default_rng(8)
+    q0, qf = rng.uniform(-2, 2, (2000, 4)), rng.uniform(-2, 2, (2000, 4))
+    T, t = rng.uniform(0.5, 2.0, 2000), np.linspace(0, 2, 200)
+    batch = ck.cycloidal(q0, qf, T, t, dtype=np.float32)
+    for b in (0, 999, 1999):
+        single = ck.cycloidal(q0[b], qf[b], T[b], t, dtype=np.float32)
+        np.testing.assert_array_equal(batch.q[b], single.q)
+        np.testing.assert_array_equal(batch.dq[b], single.dq)
+
+
+# Issue 10, item 10: accepted input gives finite output, else our error with the caller's values.
+@pytest.mark.parametrize(
+    ("q0", "qf", "duration", "dtype", "shown"),
+    [
+        ([0.0], [1e300], 1e-4, np.float64, "qf=1e+300"),  # ddq overflowed to inf/NaN
+        ([1e308], [0.0], 1.0, np.float64, "q0=1e+308"),  # dq overflowed: NaN
+        ([0.0], [1e39], 1.0, np.float32, "qf=1e+39"),  # float32 inf
+        ([0.0], [1e20], 1e-10, np.float32, "duration=1e-10"),
+        ([-1e38], [3e38], 1.0, np.float32, "q0=-1e+38"),
+    ],
+)
+def test_out_of_range_moves_are_refused_showing_the_values(
+    q0: list[float], qf: list[float], duration: float, dtype: type[np.floating[Any]], shown: str
+) -> None:
+    with pytest.raises(ck.InvalidArgumentError, match=r"^qf|^q0") as info:
+        ck.cycloidal(q0, qf, duration, np.linspace(0, duration, 11), dtype=dtype)
+    assert shown in str(info.value)
+
+
+@given(
+    st.floats(-1e307, 1e307),
+    st.floats(-1e307, 1e307),
+    st.floats(1e-300, 1e300),
+    st.sampled_from([np.float64, np.float32]),
+)
+def test_accepted_moves_give_finite_samples(
+    q0: float, qf: float, T: float, dtype: type[np.floating[Any]]
+) -> None:
+    t = np.array([0.0, T / 4, T / 2, 0.75 * T, T])
+    try:
+        traj = ck.cycloidal([q0], [qf], T, t, dtype=dtype)
+    except ck.InvalidArgumentError as error:
+        assert repr(q0) in str(error) and repr(qf) in str(error)
+        return
+    for array in (traj.q, traj.dq, traj.ddq):
+        assert np.isfinite(array).all()
+
+
+def test_large_but_representable_moves_are_finite() -> None:
+    t = np.linspace(0, 1e-4, 11)
+    traj = ck.cycloidal([0.0], [1e290], 1e-4, t)
+    assert np.isfinite(traj.ddq).all() and traj.q[-1, 0] == 1e290
+    traj = ck.cycloidal([1e307], [0.0], 1.0, np.linspace(0, 1, 5))
+    assert np.isfinite(traj.dq).all() and traj.q[-1, 0] == 0.0
+    traj = ck.cycloidal([0.0], [1e37], 1.0, np.linspace(0, 1, 5), dtype=np.float32)
+    assert np.isfinite(traj.ddq).all() and traj.q[-1, 0] == np.float32(1e37)
+
+
+def test_sampled_cycloidal_with_a_duration_below_one_period() -> None:
+    # Was refused as "got -0.0": rounded up to whole periods it is one period.
+    traj = ck.sampled_cycloidal([0.0], [1.0], 1e-12)
+    np.testing.assert_array_equal(traj.t, [0.0, 0.01])
+    np.testing.assert_array_equal(traj.q[:, 0], [0.0, 1.0])
+    traj = ck.sampled_cycloidal([0.0], [1.0], 1e-12, round_up=False)
+    assert np.isfinite(traj.ddq).all() and traj.q[-1, 0] == 1.0
+
+
+def test_min_duration_of_no_joints_is_our_error() -> None:
+    with pytest.raises(ck.ShapeError, match="^q0"):
+        ck.min_duration(np.zeros(0), np.zeros(0), 1.0, 1.0)
+    with pytest.raises(ck.ShapeError, match="^q0"):
+        ck.min_duration(np.zeros((3, 0)), np.zeros((3, 0)), 1.0, 1.0)
+    assert ck.min_duration(np.zeros((0, 2)), np.zeros((0, 2)), 1.0, 1.0).shape == (0,)

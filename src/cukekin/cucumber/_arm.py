@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from typing import Any
@@ -9,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from .._errors import InvalidArgumentError, UnreachableTarget
+from .._kin_core import CucumberKernel
 from .._typing import FloatArray
 from .._validate import as_float, as_float_array
 from ..ik import _closed_form
@@ -17,7 +19,7 @@ from ..ik._solution import IKSolution, IKStatus, scalar_status
 from ..model._arm import Arm
 from ..model._dh import DHLink, DHTable
 from ..model._urdf import TOOL_FRAME
-from ._kinematics import cucumber_fk, cucumber_jacobian
+from ._kinematics import cucumber_fk, cucumber_jacobian, cucumber_kernel, cucumber_position
 
 __all__ = [
     "DEFAULT_AMAX",
@@ -150,25 +152,60 @@ class CucumberArm(Arm):
         g = self._geometry
         return g.l1, g.l2, g.l3, g.l4
 
+    def fk(self, q: Any) -> FloatArray:
+        """Base-to-tool transform (the closed form, compiled).
+
+        Args:
+            q: Joint values [rad], shape ``(4,)`` or ``(..., 4)``.
+
+        Returns:
+            ``transform_tool_to_base``: shape ``(4, 4)`` or ``(..., 4, 4)``.
+        """
+        out: FloatArray | None = self._kin.fk1(q)  # a plain (4,) float64: ~0.3 us
+        if out is None:
+            out = cucumber_fk(self.lengths, self.check_q(q))
+        return out
+
+    def jacobian(self, q: Any) -> FloatArray:
+        """Tool-point Jacobian in base-frame axes (the closed form, compiled).
+
+        Args:
+            q: Joint values [rad], shape ``(4,)`` or ``(..., 4)``.
+
+        Returns:
+            ``jacobian_world_aligned``: shape ``(6, 4)`` or ``(..., 6, 4)``,
+            rows [v; w] in base-frame axes (Pinocchio's LOCAL_WORLD_ALIGNED).
+        """
+        out: FloatArray | None = self._kin.jacobian1(q)
+        if out is None:
+            out = cucumber_jacobian(self.lengths, self.check_q(q))
+        return out
+
     def _batch_fk(self, q: FloatArray) -> FloatArray:
         return cucumber_fk(self.lengths, q)
 
     def _position(self, q: FloatArray) -> FloatArray:
         """Tool positions of solver output (already valid: no checks) [m]."""
-        if q.ndim == 1:
-            return self.fk(q)[:3, 3]
-        return cucumber_fk(self.lengths, q)[..., :3, 3]
+        return cucumber_position(self.lengths, q)
 
     def _batch_jacobian(self, q: FloatArray) -> FloatArray:
         return cucumber_jacobian(self.lengths, q)
 
+    @functools.cached_property
+    def _kin(self) -> CucumberKernel:
+        """The compiled closed-form kernel of this arm's lengths (then an attribute)."""
+        return cucumber_kernel(self.lengths)
+
     def tool_position(self, q: Any) -> FloatArray:
-        """Tool-point positions in the base frame [m], shape ``(..., 3)``.
+        """Tool-point positions in the base frame [m], shape ``(3,)`` or ``(..., 3)``.
 
         Args:
-            q: Joint angles [rad], shape ``(..., 4)``.
+            q: Joint angles [rad], shape ``(4,)`` or ``(..., 4)``.
         """
-        return self.fk(q)[..., :3, 3]
+        out: FloatArray | None = self._kin.position1(q)
+        if out is None:
+            out = cucumber_position(self.lengths, self.check_q(q))
+        return out
 
     def _solution(self, target: FloatArray, q: FloatArray, status: Any, pitch: float) -> IKSolution:
         return IKSolution(target, q, status, pitch, self._position)

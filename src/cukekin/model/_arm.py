@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import threading
 from typing import Any
 
@@ -9,10 +10,11 @@ import numpy as np
 import pinocchio as pin
 
 from .._errors import CukekinError, InvalidArgumentError, JointLimitError
+from .._kin_core import DHKernel
 from .._typing import BoolArray, FloatArray
 from .._validate import as_float_array, describe
 from ._dh import DHTable
-from ._kinematics import batch_fk, batch_jacobian
+from ._kinematics import batch_fk, batch_jacobian, dh_kernel
 from ._urdf import TOOL_FRAME, to_urdf
 
 __all__ = ["Arm"]
@@ -22,8 +24,9 @@ class Arm:
     """A serial revolute arm built from a D-H table.
 
     The table is written as URDF (:func:`cukekin.to_urdf`) and loaded by
-    Pinocchio. A single configuration is served by Pinocchio; a batch by the
-    vectorised D-H product, which the tests hold to Pinocchio's answers.
+    Pinocchio. :meth:`fk` and :meth:`jacobian` are the compiled D-H product
+    (one kernel for a single configuration and for batches), which the tests
+    hold to Pinocchio's answers.
     Instances are safe to share between threads: each thread gets its own
     ``pinocchio.Data``.
 
@@ -158,13 +161,10 @@ class Arm:
             ``transform_tool_to_base``: shape ``(4, 4)`` or ``(..., 4, 4)``;
             maps tool-frame coordinates to base-frame coordinates [m].
         """
-        q = self.check_q(q)
-        if q.ndim == 1:
-            data = self.data()
-            pin.forwardKinematics(self._model, data, q)
-            placement = pin.updateFramePlacement(self._model, data, self._tool_id)
-            return np.array(placement.homogeneous)
-        return self._batch_fk(q)
+        out: FloatArray | None = self._kin_dh.fk1(q)  # a plain (n,) float64: ~0.3 us
+        if out is None:
+            out = self._batch_fk(self.check_q(q))
+        return out
 
     def jacobian(self, q: Any) -> FloatArray:
         """Tool-point Jacobian in base-frame axes.
@@ -178,21 +178,22 @@ class Arm:
             rows 3-5 the angular velocity [rad/s per rad/s], in base-frame
             axes (Pinocchio's LOCAL_WORLD_ALIGNED).
         """
-        q = self.check_q(q)
-        if q.ndim == 1:
-            jac = pin.computeFrameJacobian(
-                self._model, self.data(), q, self._tool_id, pin.LOCAL_WORLD_ALIGNED
-            )
-            # eigenpy hands a 6x1 matrix back as a vector: keep (6, n).
-            return np.array(jac).reshape(6, self.n)
-        return self._batch_jacobian(q)
+        out: FloatArray | None = self._kin_dh.jacobian1(q)
+        if out is None:
+            out = self._batch_jacobian(self.check_q(q))
+        return out
+
+    @functools.cached_property
+    def _kin_dh(self) -> DHKernel:
+        """The compiled kernel of the table (looked up once, then an attribute)."""
+        return dh_kernel(self._dh)
 
     def _batch_fk(self, q: FloatArray) -> FloatArray:
-        """Vectorised FK of a validated batch (subclasses may specialise)."""
+        """Compiled FK of a validated batch ``(..., n)`` (subclasses may specialise)."""
         return batch_fk(self._dh, q)
 
     def _batch_jacobian(self, q: FloatArray) -> FloatArray:
-        """Vectorised Jacobian of a validated batch (subclasses may specialise)."""
+        """Compiled Jacobian of a validated batch ``(..., n)`` (subclasses may specialise)."""
         return batch_jacobian(self._dh, q)
 
     def within_limits(self, q: Any) -> BoolArray:

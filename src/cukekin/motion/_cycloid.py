@@ -9,11 +9,17 @@ With normalised time tau = (t - t0) / T clipped to [0, 1]::
 
 Layout: the sine and cosine depend on (move, sample) only, so they are taken
 once per sample, not per joint; the outputs are filled joint-major, each
-joint's time series contiguous, so every ufunc's inner loop runs over the long
+joint's time series contiguous, so the kernel's inner loops run over the long
 time axis instead of the 4 joints. ``Trajectory.q`` is therefore a view of
-shape ``(..., N, J)`` whose memory order is ``(..., J, N)``. Work is done in
-cache-sized chunks of moves, spread over the cores. (Storing ``(J, N, B)``, so
-the inner loops run over the moves, measured slower on fresh memory.)
+shape ``(..., N, J)`` whose memory order is ``(..., J, N)``. The sampling is
+compiled (src/core/motion/cycloid.cpp, via ``cukekin._kin_core``): blocks of
+256 samples of one move, spread over the cores; this module validates and
+computes the per-move scales. The numpy generator it replaced is the tests'
+oracle (tests/reference_cycloid.py).
+
+Accepted input gives finite output: a move whose peak velocity 2 |qf - q0| / T
+or peak acceleration 2 pi |qf - q0| / T^2 does not fit the output dtype is
+refused with an InvalidArgumentError that shows the caller's values.
 """
 
 from __future__ import annotations
@@ -23,10 +29,10 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import InvalidArgumentError, ShapeError
-from .._parallel import for_each_chunk
-from .._typing import FloatArray
-from .._validate import as_float, as_float_array, check_finite, describe
+from .._errors import InvalidArgumentError, NonFiniteError, ShapeError
+from .._kin_core import cycloid as cycloid_kernel
+from .._typing import BoolArray, FloatArray
+from .._validate import as_float, as_float_array, describe
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, controller_clock
 from ._trajectory import Trajectory
 
@@ -37,7 +43,6 @@ __all__ = [
 ]
 
 _TWO_PI = 2.0 * math.pi
-_SAMPLES_PER_CHUNK = 8192  # (move, sample) pairs per chunk: ~1 MB of work in L2
 
 
 def _batch_values(value: Any, name: str, positive: bool) -> FloatArray:
@@ -48,34 +53,6 @@ def _batch_values(value: Any, name: str, positive: bool) -> FloatArray:
         bad = array.reshape(-1)[np.argmax(~(array.reshape(-1) > 0.0))]
         raise InvalidArgumentError(name, "durations > 0 [s]", repr(float(bad)))
     return array
-
-
-def _profile(
-    times: FloatArray, t0: FloatArray, duration: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """s, s'/2 and s''/(4 pi) on the broadcast of ``times`` against the moves.
-
-    With h = tan(pi tau): sin(2 pi tau) = 2h / (1 + h^2) and
-    1 - cos(2 pi tau) = 2h^2 / (1 + h^2); the factors 2 and 4 pi are folded into
-    the per-move scales by the caller.
-    """
-    tau = np.subtract(times, t0)
-    np.divide(tau, duration, out=tau)  # T / T is 1; T * (1 / T) need not be
-    np.clip(tau, 0.0, 1.0, out=tau)
-    # tan has period pi: tan(pi tau) = tan(pi (tau - rint(tau))). The shift is
-    # exact and makes the end exact: tan(pi * 0) is 0, tan(pi) is -1.2e-16.
-    h = np.rint(tau)
-    np.subtract(tau, h, out=h)
-    np.multiply(h, math.pi, out=h)
-    np.tan(h, out=h)
-    h2 = np.multiply(h, h)
-    d = np.add(h2, 1.0)
-    np.reciprocal(d, out=d)
-    np.multiply(h, d, out=h)  # sin(2 pi tau) / 2
-    np.multiply(h2, d, out=h2)  # (1 - cos(2 pi tau)) / 2
-    s = np.multiply(h, -1.0 / math.pi, out=d)
-    np.add(s, tau, out=s)  # Eq. (14): tau - sin(2 pi tau) / (2 pi); 0 before, 1 after
-    return s, h2, h
 
 
 def _exact_step(
@@ -152,45 +129,71 @@ def cycloidal(
     b = moves[0] if batched else 1
     j = joints[-1]
     n = times.shape[0]
-    q0_b = np.broadcast_to(start, (b, j))
+    q0_b = np.ascontiguousarray(np.broadcast_to(start, (b, j)))
+    goal_b = np.ascontiguousarray(np.broadcast_to(goal, (b, j)))
+    t_b = np.ascontiguousarray(np.broadcast_to(durations, (b,)))
+    t0_b = np.ascontiguousarray(np.broadcast_to(starts, (b,)))
     with np.errstate(over="ignore", invalid="ignore"):  # overflow is refused just below
-        delta = np.broadcast_to(goal, (b, j)) - q0_b
-        t_b = np.broadcast_to(durations, (b,))
-        inv_t = 1.0 / t_b
-        vel_scale = delta * inv_t[:, None]
-        acc_scale = vel_scale * inv_t[:, None]
-    check_finite(delta, "qf")
-    if not (np.isfinite(vel_scale).all() and np.isfinite(acc_scale).all()):
-        raise InvalidArgumentError("duration", "durations long enough for finite rates", "overflow")
-    t0_b = np.broadcast_to(starts, (b,))
-    goal_b = np.broadcast_to(goal, (b, j))
+        delta = goal_b - q0_b
+        rate = delta / t_b[:, None]  # dq = rate s', s' <= 2
+        accel = rate / t_b[:, None]  # ddq = accel s'', |s''| <= 2 pi
+        peaks = (np.abs(q0_b), np.abs(goal_b), 2.0 * np.abs(rate), _TWO_PI * np.abs(accel))
+    _check_range(delta, peaks, float(np.finfo(dtype).max), (q0_b, goal_b, t_b), dtype)
     step, inexact = _exact_step(q0_b, goal_b, delta)
-    # With h = tan(pi tau) (the half-angle form; numpy's SIMD tan is several times faster
-    # than its sin and cos here, and 1 - cos(2 pi tau) = 2 h^2 / (1 + h^2) has no
-    # cancellation near the ends):
-    #   sin(2 pi tau) = 2 h / (1 + h^2),  1 - cos(2 pi tau) = 2 h^2 / (1 + h^2).
-    vel_scale = vel_scale * 2.0  # s' = 2 h^2 / (1 + h^2)
-    acc_scale = acc_scale * (2.0 * _TWO_PI)  # s'' = 2 pi * 2 h / (1 + h^2)
-    kw: dict[str, Any] = {"casting": "same_kind"}
     # Joint-major storage (B, J, N): the inner loops run over the samples.
     out = [np.empty((b, j, n), dtype=dtype) for _ in range(3)]
-    per_chunk = max(1, _SAMPLES_PER_CHUNK // max(n, 1))
-
-    def kernel(lo: int, hi: int) -> None:
-        s, ds, dds = _profile(times[None, :], t0_b[lo:hi, None], t_b[lo:hi, None])
-        q = out[0][lo:hi]
-        np.multiply(step[lo:hi, :, None], s[:, None, :], out=q, **kw)  # Eq. (17)
-        np.add(q, q0_b[lo:hi, :, None], out=q, **kw)
-        np.multiply(vel_scale[lo:hi, :, None], ds[:, None, :], out=out[1][lo:hi], **kw)  # (18)
-        np.multiply(acc_scale[lo:hi, :, None], dds[:, None, :], out=out[2][lo:hi], **kw)  # (19)
-
-    for_each_chunk(b, kernel, chunk=per_chunk, thread_chunk=4 * per_chunk)
+    times_c = np.ascontiguousarray(times)
+    cycloid_kernel(times_c, t0_b, t_b, q0_b, step, goal_b, rate, accel, *out)  # (14)-(19)
     views = [a.transpose(0, 2, 1) for a in out]
-    for move, joint in inexact:  # rare: no step lands exactly on qf
+    for move, joint in inexact:  # rare: no step lands exactly on qf (the kernel writes qf
+        # once tau = 1; these are the samples where t - t0 >= T but tau rounds below 1)
         views[0][move, (times - t0_b[move]) >= t_b[move], joint] = goal_b[move, joint]
     if not batched:
         views = [v[0] for v in views]
     return Trajectory(times, views[0], views[1], views[2])
+
+
+def _check_range(
+    delta: FloatArray,
+    peaks: tuple[FloatArray, ...],
+    largest: float,
+    given: tuple[FloatArray, FloatArray, FloatArray],
+    dtype: Any,
+) -> None:
+    """Refuse moves whose angles, peak rates or accelerations do not fit ``dtype``.
+
+    Args:
+        delta: qf - q0 [rad], shape ``(B, J)``.
+        peaks: |q0|, |qf|, the peak velocities and accelerations, each ``(B, J)``.
+        largest: The output dtype's largest finite value.
+        given: The caller's q0, qf ``(B, J)`` and durations ``(B,)``, broadcast.
+        dtype: The output dtype.
+    """
+
+    def got(bad: BoolArray) -> str:
+        move, joint = (int(v) for v in np.argwhere(bad)[0])
+        q0, qf, duration = given[0][move, joint], given[1][move, joint], given[2][move]
+        where = f" (move {move}, joint {joint})" if bad.size > 1 else ""
+        return f"q0={float(q0)!r}, qf={float(qf)!r}, duration={float(duration)!r}{where}"
+
+    finite = np.isfinite(delta)
+    if not finite.all():
+        raise NonFiniteError("qf", "a move qf - q0 within float64 range", got(~finite))
+    name = np.dtype(dtype).name
+    checks = (
+        ("q0", f"start angles within {name} range (|q0| <= {largest:.4g} rad)"),
+        ("qf", f"goal angles within {name} range (|qf| <= {largest:.4g} rad)"),
+        ("qf", f"a peak velocity 2 |qf - q0| / duration within {name} range ({largest:.4g})"),
+        (
+            "qf",
+            f"a peak acceleration 2 pi |qf - q0| / duration^2 within {name} range "
+            f"({largest:.4g}); give a longer duration",
+        ),
+    )
+    for (argument, expected), peak in zip(checks, peaks, strict=True):
+        inside = peak <= largest
+        if not inside.all():
+            raise InvalidArgumentError(argument, expected, got(~inside))
 
 
 def min_duration(q0: Any, qf: Any, vmax: Any, amax: Any) -> FloatArray:
@@ -222,8 +225,8 @@ def min_duration(q0: Any, qf: Any, vmax: Any, amax: Any) -> FloatArray:
         raise ShapeError(
             "qf", f"a shape broadcastable with q0 {start.shape}", f"shape {goal.shape}"
         ) from None
-    if delta.ndim not in (1, 2):
-        raise ShapeError("q0", "shape (J,) or (B, J)", f"shape {delta.shape}")
+    if delta.ndim not in (1, 2) or delta.shape[-1] == 0:
+        raise ShapeError("q0", "shape (J,) or (B, J) with J >= 1", f"shape {delta.shape}")
     limits = []
     for name, value in (("vmax", vmax), ("amax", amax)):
         array = as_float_array(value, name)
@@ -273,7 +276,9 @@ def sampled_cycloidal(
     if durations.size == 0:
         raise InvalidArgumentError("duration", "at least one duration", "an empty array")
     if round_up:
-        ticks = np.ceil(durations / period - 1e-9 * np.maximum(1.0, durations / period))
+        periods = durations / period
+        # Whole periods, at least one: a duration shorter than a period becomes one.
+        ticks = np.maximum(np.ceil(periods - 1e-9 * np.maximum(1.0, periods)), 1.0)
         durations = ticks * period
     times, _ = controller_clock(float(durations.max()), period, round_up=round_up)
     return cycloidal(q0, qf, durations, times, dtype=dtype)

@@ -1,0 +1,286 @@
+// cukekin._kin_core: forward kinematics, Jacobians and cycloidal trajectories.
+//
+// Thin bindings over src/core/kinematics and src/core/motion. The batch entry points
+// take C-contiguous float64 arrays and preallocated outputs (the Python layer validates
+// and allocates), release the GIL and split the rows over the cores with
+// cukekin::parallel_for. The single-configuration entry points (fk1, position1,
+// jacobian1) read a plain float64 array or a list of
+// floats directly and make their output with numpy's C API instead of nanobind's
+// ndarray machinery, keep the GIL (the work is ~0.1 us, less than releasing it
+// costs) and return None when q is not plain or not finite, so that the caller takes
+// its general path (which validates and raises).
+#define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
+#include <numpy/arrayobject.h>
+
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/vector.h>
+
+#include <cmath>
+#include <cstddef>
+#include <stdexcept>
+#include <vector>
+
+#include "common/parallel.hpp"
+#include "kinematics/cucumber.hpp"
+#include "kinematics/dh.hpp"
+#include "kinematics/sincos.hpp"
+#include "motion/cycloid.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace {
+
+using cukekin::CucumberGeometry;
+using cukekin::DHChain;
+
+constexpr std::size_t kRowGrain = 8192;  // rows per thread at least
+
+using Rows = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+using Out3 = nb::ndarray<double, nb::ndim<3>, nb::c_contig, nb::device::cpu>;
+using Out2 = nb::ndarray<double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+using Vec = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using Mat = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+
+bool finite(const double* q, std::size_t n) {
+  bool all = true;
+  for (std::size_t i = 0; i < n; ++i) all &= std::isfinite(q[i]);
+  return all;
+}
+
+// q as n doubles without copying when it is a plain float64 ndarray of shape (n,)
+// (aligned, native byte order, contiguous), or copied into `scratch` when it is a
+// list or tuple of n Python floats; nullptr for anything else.
+const double* plain_q(PyObject* o, std::size_t n, double* scratch) {
+  if (PyArray_CheckExact(o)) {
+    auto* a = reinterpret_cast<PyArrayObject*>(o);
+    if (PyArray_TYPE(a) != NPY_DOUBLE || PyArray_NDIM(a) != 1 ||
+        PyArray_DIM(a, 0) != static_cast<npy_intp>(n) || !PyArray_ISCARRAY_RO(a) ||
+        !PyArray_ISNOTSWAPPED(a)) {
+      return nullptr;
+    }
+    return static_cast<const double*>(PyArray_DATA(a));
+  }
+  if ((PyList_CheckExact(o) || PyTuple_CheckExact(o)) &&
+      PySequence_Fast_GET_SIZE(o) == static_cast<Py_ssize_t>(n)) {
+    PyObject** items = PySequence_Fast_ITEMS(o);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!PyFloat_CheckExact(items[i])) return nullptr;
+      scratch[i] = PyFloat_AS_DOUBLE(items[i]);
+    }
+    return scratch;
+  }
+  return nullptr;
+}
+
+// One configuration through the batch kernel (rows = 1, the same code as a batch),
+// into a new float64 array of shape `dims`; None when q is not plain or not finite.
+template <class Kernel>
+nb::object single(Kernel kernel, nb::handle q, std::size_t n, int ndim, npy_intp d0,
+                  npy_intp d1) {
+  constexpr std::size_t kMaxJoints = 64;
+  double scratch[kMaxJoints];
+  const double* values = n <= kMaxJoints ? plain_q(q.ptr(), n, scratch) : nullptr;
+  if (values == nullptr || !finite(values, n)) return nb::none();
+  npy_intp dims[2] = {d0, d1};
+  PyObject* out = PyArray_SimpleNew(ndim, dims, NPY_DOUBLE);
+  if (out == nullptr) throw nb::python_error();
+  kernel(values, std::size_t{1}, static_cast<double*>(PyArray_DATA(reinterpret_cast<PyArrayObject*>(out))));
+  return nb::steal(out);
+}
+
+template <class Kernel>
+void batch(Kernel kernel, const Rows& q, std::size_t n, double* out, std::size_t per_row,
+           std::size_t out_rows) {
+  if (q.shape(1) != n || out_rows != q.shape(0)) {
+    throw std::invalid_argument("_kin_core: q and out do not match the chain");
+  }
+  const double* in = q.data();
+  nb::gil_scoped_release release;
+  cukekin::parallel_for(q.shape(0), kRowGrain, [&](std::size_t lo, std::size_t hi) {
+    kernel(in + n * lo, hi - lo, out + per_row * lo);
+  });
+}
+
+void check_out(const Out3& out, std::size_t d1, std::size_t d2) {
+  if (out.shape(1) != d1 || out.shape(2) != d2) {
+    throw std::invalid_argument("_kin_core: out has the wrong shape");
+  }
+}
+
+struct Cucumber {
+  CucumberGeometry g;
+  auto fk_kernel() const {
+    return [this](const double* q, std::size_t r, double* o) { cukekin::cucumber_fk(g, q, r, o); };
+  }
+  auto position_kernel() const {
+    return [this](const double* q, std::size_t r, double* o) {
+      cukekin::cucumber_position(g, q, r, o);
+    };
+  }
+  auto jacobian_kernel() const {
+    return [this](const double* q, std::size_t r, double* o) {
+      cukekin::cucumber_jacobian(g, q, r, o);
+    };
+  }
+};
+
+struct DH {
+  DHChain chain;
+  auto fk_kernel() const {
+    return [this](const double* q, std::size_t r, double* o) { cukekin::dh_fk(chain, q, r, o); };
+  }
+  auto jacobian_kernel() const {
+    return [this](const double* q, std::size_t r, double* o) {
+      cukekin::dh_jacobian(chain, q, r, o);
+    };
+  }
+};
+
+void copy_rows3x4(const Mat& m, double* dst, const char* name) {
+  if (m.shape(0) != 4 || m.shape(1) != 4) {
+    throw std::invalid_argument(std::string("_kin_core: ") + name + " must be 4x4");
+  }
+  for (std::size_t i = 0; i < 12; ++i) dst[i] = m.data()[i];
+}
+
+template <class Out>
+void cycloid(Vec t, Vec t0, Vec duration, Mat q0, Mat step, Mat qf, Mat rate, Mat accel,
+             nb::ndarray<Out, nb::ndim<3>, nb::c_contig, nb::device::cpu> q,
+             nb::ndarray<Out, nb::ndim<3>, nb::c_contig, nb::device::cpu> dq,
+             nb::ndarray<Out, nb::ndim<3>, nb::c_contig, nb::device::cpu> ddq) {
+  const std::size_t b = q0.shape(0), j = q0.shape(1), n = t.shape(0);
+  const bool fits = t0.shape(0) == b && duration.shape(0) == b;
+  bool same = true;
+  for (const Mat* m : {&step, &qf, &rate, &accel}) same &= m->shape(0) == b && m->shape(1) == j;
+  for (const auto* o : {&q, &dq, &ddq}) {
+    same &= o->shape(0) == b && o->shape(1) == j && o->shape(2) == n;
+  }
+  if (!fits || !same) throw std::invalid_argument("_kin_core.cycloid: shapes do not match");
+  const cukekin::CycloidMoves moves{b,          j,           n,         t.data(),
+                                    t0.data(),  duration.data(), q0.data(), step.data(),
+                                    qf.data(),  rate.data(), accel.data()};
+  Out* qp = q.data();
+  Out* dqp = dq.data();
+  Out* ddqp = ddq.data();
+  nb::gil_scoped_release release;
+  cukekin::cycloid_sample(moves, qp, dqp, ddqp);
+}
+
+}  // namespace
+
+NB_MODULE(_kin_core, m) {
+  if (_import_array() < 0) throw nb::python_error();
+  // Kernels cached by the Python layer live until the interpreter's teardown.
+  nb::set_leak_warnings(false);
+  m.doc() = "Compiled forward kinematics, Jacobians and cycloidal trajectories of cukekin.";
+  m.attr("SINCOS_VECTOR_BOUND") = cukekin::kSinCosVectorBound;
+
+  nb::class_<Cucumber>(m, "CucumberKernel",
+                       "The cucumber arm's closed-form FK and Jacobian (lengths l1..l4 [m]).")
+      .def(
+          "__init__",
+          [](Cucumber* self, double l1, double l2, double l3, double l4) {
+            new (self) Cucumber{CucumberGeometry{l1, l2, l3, l4}};
+          },
+          "l1"_a, "l2"_a, "l3"_a, "l4"_a)
+      .def(
+          "fk",
+          [](const Cucumber& self, const Rows& q, Out3 out) {
+            check_out(out, 4, 4);
+            batch(self.fk_kernel(), q, 4, out.data(), 16, out.shape(0));
+          },
+          "q"_a, "out"_a, "Transforms of q (rows, 4) [rad] into out (rows, 4, 4).")
+      .def(
+          "position",
+          [](const Cucumber& self, const Rows& q, Out2 out) {
+            if (out.shape(1) != 3) throw std::invalid_argument("_kin_core: out must be (rows, 3)");
+            batch(self.position_kernel(), q, 4, out.data(), 3, out.shape(0));
+          },
+          "q"_a, "out"_a, "Tool positions of q (rows, 4) [rad] into out (rows, 3) [m].")
+      .def(
+          "jacobian",
+          [](const Cucumber& self, const Rows& q, Out3 out) {
+            check_out(out, 6, 4);
+            batch(self.jacobian_kernel(), q, 4, out.data(), 24, out.shape(0));
+          },
+          "q"_a, "out"_a, "Jacobians of q (rows, 4) [rad] into out (rows, 6, 4).")
+      .def(
+          "fk1",
+          [](const Cucumber& self, nb::handle q) { return single(self.fk_kernel(), q, 4, 2, 4, 4); },
+          "q"_a.none(), "One transform (4, 4) of a plain q; None if q is not plain or not finite.")
+      .def(
+          "position1",
+          [](const Cucumber& self, nb::handle q) {
+            return single(self.position_kernel(), q, 4, 1, 3, 0);
+          },
+          "q"_a.none(), "One tool position (3,) [m] of a plain q, else None.")
+      .def(
+          "jacobian1",
+          [](const Cucumber& self, nb::handle q) {
+            return single(self.jacobian_kernel(), q, 4, 2, 6, 4);
+          },
+          "q"_a.none(), "One Jacobian (6, 4) of a plain q, else None.");
+
+  nb::class_<DH>(m, "DHKernel", "FK and Jacobian of a revolute D-H chain, standard or modified.")
+      .def(
+          "__init__",
+          [](DH* self, bool modified, std::vector<double> a, std::vector<double> d,
+             std::vector<double> cos_alpha, std::vector<double> sin_alpha,
+             std::vector<double> cos_theta, std::vector<double> sin_theta, const Mat& base,
+             const Mat& tool) {
+            const std::size_t n = a.size();
+            for (const auto* v : {&d, &cos_alpha, &sin_alpha, &cos_theta, &sin_theta}) {
+              if (v->size() != n) throw std::invalid_argument("_kin_core: one value per joint");
+            }
+            if (n == 0) throw std::invalid_argument("_kin_core: a chain needs a joint");
+            new (self) DH{};
+            self->chain.modified = modified;
+            self->chain.a = std::move(a);
+            self->chain.d = std::move(d);
+            self->chain.cos_alpha = std::move(cos_alpha);
+            self->chain.sin_alpha = std::move(sin_alpha);
+            self->chain.cos_theta = std::move(cos_theta);
+            self->chain.sin_theta = std::move(sin_theta);
+            copy_rows3x4(base, self->chain.base, "base");
+            copy_rows3x4(tool, self->chain.tool, "tool");
+          },
+          "modified"_a, "a"_a, "d"_a, "cos_alpha"_a, "sin_alpha"_a, "cos_theta"_a, "sin_theta"_a,
+          "base"_a, "tool"_a)
+      .def_prop_ro("n", [](const DH& self) { return self.chain.n(); })
+      .def(
+          "fk",
+          [](const DH& self, const Rows& q, Out3 out) {
+            check_out(out, 4, 4);
+            batch(self.fk_kernel(), q, self.chain.n(), out.data(), 16, out.shape(0));
+          },
+          "q"_a, "out"_a, "Transforms of q (rows, n) [rad] into out (rows, 4, 4).")
+      .def(
+          "jacobian",
+          [](const DH& self, const Rows& q, Out3 out) {
+            const std::size_t n = self.chain.n();
+            check_out(out, 6, n);
+            batch(self.jacobian_kernel(), q, n, out.data(), 6 * n, out.shape(0));
+          },
+          "q"_a, "out"_a, "Jacobians of q (rows, n) [rad] into out (rows, 6, n).")
+      .def(
+          "fk1",
+          [](const DH& self, nb::handle q) {
+            return single(self.fk_kernel(), q, self.chain.n(), 2, 4, 4);
+          },
+          "q"_a.none(), "One transform (4, 4) of a plain q (n,); None if not plain or not finite.")
+      .def(
+          "jacobian1",
+          [](const DH& self, nb::handle q) {
+            const std::size_t n = self.chain.n();
+            return single(self.jacobian_kernel(), q, n, 2, 6, static_cast<npy_intp>(n));
+          },
+          "q"_a.none(), "One Jacobian (6, n) of a plain q (n,), else None.");
+
+  m.def("cycloid", &cycloid<double>, "t"_a, "t0"_a, "duration"_a, "q0"_a, "step"_a, "qf"_a,
+        "rate"_a, "accel"_a, "q"_a, "dq"_a, "ddq"_a,
+        "Cycloidal samples of B moves x J joints at N times into (B, J, N) outputs.");
+  m.def("cycloid", &cycloid<float>, "t"_a, "t0"_a, "duration"_a, "q0"_a, "step"_a, "qf"_a,
+        "rate"_a, "accel"_a, "q"_a, "dq"_a, "ddq"_a);
+}

@@ -1,0 +1,152 @@
+#include "kinematics/dh.hpp"
+
+#include "kinematics/dispatch.hpp"
+#include "kinematics/sincos.hpp"
+
+namespace cukekin {
+namespace {
+
+constexpr int kBlock = 32;
+
+// A block's frames, structure of arrays: rotation columns x, y, z and origin p.
+struct Frames {
+  double x[3][kBlock], y[3][kBlock], z[3][kBlock], p[3][kBlock];
+};
+
+// Walks the chain for m rows of q; with jac != nullptr writes each joint's axis into
+// rows 3-5 and its point into rows 0-2 of the Jacobian column (finished by the caller).
+CUKEKIN_INLINE void walk(const DHChain& ch, const double* q, int m, Frames& f, double* jac) {
+  const int n = static_cast<int>(ch.n());
+  for (int k = 0; k < 3; ++k) {
+    for (int r = 0; r < m; ++r) {
+      f.x[k][r] = ch.base[4 * k];
+      f.y[k][r] = ch.base[4 * k + 1];
+      f.z[k][r] = ch.base[4 * k + 2];
+      f.p[k][r] = ch.base[4 * k + 3];
+    }
+  }
+  double angle[kBlock], c[kBlock], s[kBlock];
+  for (int i = 0; i < n; ++i) {
+    for (int r = 0; r < m; ++r) angle[r] = q[r * n + i];
+    sincos_array(angle, c, s, m);
+    const double ct = ch.cos_theta[i], st = ch.sin_theta[i];
+    if (!(ct == 1.0 && st == 0.0)) {
+      for (int r = 0; r < m; ++r) {
+        const double cr = c[r] * ct - s[r] * st;
+        s[r] = s[r] * ct + c[r] * st;
+        c[r] = cr;
+      }
+    }
+    const double a = ch.a[i], d = ch.d[i], ca = ch.cos_alpha[i], sa = ch.sin_alpha[i];
+    if (!ch.modified) {
+      if (jac != nullptr) {
+        for (int r = 0; r < m; ++r) {
+          double* col = jac + r * 6 * n + i;
+          for (int k = 0; k < 3; ++k) {
+            col[k * n] = f.p[k][r];
+            col[(3 + k) * n] = f.z[k][r];
+          }
+        }
+      }
+      for (int k = 0; k < 3; ++k) {
+        for (int r = 0; r < m; ++r) {
+          const double u = c[r] * f.x[k][r] + s[r] * f.y[k][r];
+          const double v = c[r] * f.y[k][r] - s[r] * f.x[k][r];
+          const double zk = f.z[k][r];
+          f.p[k][r] = f.p[k][r] + a * u + d * zk;
+          f.x[k][r] = u;
+          f.y[k][r] = ca * v + sa * zk;
+          f.z[k][r] = ca * zk - sa * v;
+        }
+      }
+    } else {
+      for (int k = 0; k < 3; ++k) {
+        for (int r = 0; r < m; ++r) {
+          const double yk = f.y[k][r], zk = f.z[k][r];
+          f.p[k][r] = f.p[k][r] + a * f.x[k][r];
+          f.y[k][r] = ca * yk + sa * zk;
+          f.z[k][r] = ca * zk - sa * yk;
+        }
+      }
+      if (jac != nullptr) {
+        for (int r = 0; r < m; ++r) {
+          double* col = jac + r * 6 * n + i;
+          for (int k = 0; k < 3; ++k) {
+            col[k * n] = f.p[k][r];
+            col[(3 + k) * n] = f.z[k][r];
+          }
+        }
+      }
+      for (int k = 0; k < 3; ++k) {
+        for (int r = 0; r < m; ++r) {
+          const double xk = f.x[k][r], yk = f.y[k][r];
+          f.x[k][r] = c[r] * xk + s[r] * yk;
+          f.y[k][r] = c[r] * yk - s[r] * xk;
+          f.p[k][r] = f.p[k][r] + d * f.z[k][r];
+        }
+      }
+    }
+  }
+  // The tool frame: columns X = R t_0, Y = R t_1, Z = R t_2, P = p + R t_3.
+  const double* t = ch.tool;
+  for (int k = 0; k < 3; ++k) {
+    for (int r = 0; r < m; ++r) {
+      const double xk = f.x[k][r], yk = f.y[k][r], zk = f.z[k][r];
+      f.x[k][r] = xk * t[0] + yk * t[4] + zk * t[8];
+      f.y[k][r] = xk * t[1] + yk * t[5] + zk * t[9];
+      f.z[k][r] = xk * t[2] + yk * t[6] + zk * t[10];
+      f.p[k][r] = f.p[k][r] + (xk * t[3] + yk * t[7] + zk * t[11]);
+    }
+  }
+}
+
+}  // namespace
+
+CUKEKIN_CLONES
+void dh_fk(const DHChain& ch, const double* q, std::size_t rows, double* out) {
+  const std::size_t n = ch.n();
+  Frames f;
+  for (std::size_t lo = 0; lo < rows; lo += kBlock) {
+    const int m = static_cast<int>(rows - lo < kBlock ? rows - lo : kBlock);
+    walk(ch, q + n * lo, m, f, nullptr);
+    double* o = out + 16 * lo;
+    for (int r = 0; r < m; ++r) {
+      double* t = o + 16 * r;
+      for (int k = 0; k < 3; ++k) {
+        t[4 * k] = f.x[k][r];
+        t[4 * k + 1] = f.y[k][r];
+        t[4 * k + 2] = f.z[k][r];
+        t[4 * k + 3] = f.p[k][r];
+      }
+      t[12] = 0.0;
+      t[13] = 0.0;
+      t[14] = 0.0;
+      t[15] = 1.0;
+    }
+  }
+}
+
+CUKEKIN_CLONES
+void dh_jacobian(const DHChain& ch, const double* q, std::size_t rows, double* out) {
+  const std::size_t n = ch.n();
+  Frames f;
+  for (std::size_t lo = 0; lo < rows; lo += kBlock) {
+    const int m = static_cast<int>(rows - lo < kBlock ? rows - lo : kBlock);
+    double* o = out + 6 * n * lo;
+    walk(ch, q + n * lo, m, f, o);
+    for (int r = 0; r < m; ++r) {
+      double* jr = o + 6 * n * r;
+      const double p0 = f.p[0][r], p1 = f.p[1][r], p2 = f.p[2][r];
+      for (std::size_t i = 0; i < n; ++i) {
+        // v_i = axis x (p_tool - point)
+        const double w0 = jr[3 * n + i], w1 = jr[4 * n + i], w2 = jr[5 * n + i];
+        const double d0 = p0 - jr[i], d1 = p1 - jr[n + i], d2 = p2 - jr[2 * n + i];
+        jr[i] = w1 * d2 - w2 * d1;
+        jr[n + i] = w2 * d0 - w0 * d2;
+        jr[2 * n + i] = w0 * d1 - w1 * d0;
+      }
+    }
+  }
+}
+
+}  // namespace cukekin
