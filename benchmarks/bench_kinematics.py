@@ -1,8 +1,20 @@
-"""FK and Jacobian throughput, against a Python loop over Pinocchio in the same run."""
+"""FK and Jacobian: fill ratios, the single call, and a Python loop over Pinocchio.
+
+Targets (issue 13): batch FK and Jacobian <= 1.5x the time to allocate and fill
+outputs of the same size (measured in the same run, alternating with the
+kernel); one FK call <= 1 us from Python; 6-joint D-H batch FK >= 20x a Python
+loop over Pinocchio; no allocation beyond the outputs (tracemalloc's peak over
+the output's bytes).
+"""
 
 from __future__ import annotations
 
 import math
+import statistics
+import time
+import timeit
+import tracemalloc
+from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
@@ -12,6 +24,46 @@ import cukekin as ck
 from ._timing import median_seconds
 
 LOOP_SAMPLES = 2000  # configurations timed through the Pinocchio loop
+
+
+def paired_ratio(
+    fn: Callable[[], object], baseline: Callable[[], object], repeat: int = 9
+) -> float:
+    """Median of time(fn) / time(baseline), the two timed alternately (noise cancels)."""
+    fn(), baseline()
+    ratios = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        middle = time.perf_counter()
+        baseline()
+        end = time.perf_counter()
+        ratios.append((middle - start) / max(end - middle, 1e-9))
+    return statistics.median(ratios)
+
+
+def fill(shape: tuple[int, ...]) -> Callable[[], object]:
+    """The floor: allocate a float64 array of ``shape`` and write every element."""
+    return lambda: np.empty(shape).fill(1.0)
+
+
+def single_call_seconds(fn: Callable[[], object]) -> float:
+    """Median time of one call [s] over 7 runs of 20,000 calls."""
+    return statistics.median(timeit.repeat(fn, number=20_000, repeat=7)) / 20_000
+
+
+def peak_over_output(fn: Callable[[], np.ndarray]) -> float:
+    """Tracemalloc's peak during one call over the bytes of what it returns (1.0: nothing else)."""
+    fn()
+    tracemalloc.start()
+    try:
+        tracemalloc.reset_peak()
+        base = tracemalloc.get_traced_memory()[0]
+        out = fn()
+        peak = tracemalloc.get_traced_memory()[1] - base
+    finally:
+        tracemalloc.stop()
+    return peak / out.nbytes
 
 
 def _pinocchio_loop_fk(arm: ck.Arm, q: np.ndarray) -> np.ndarray:
@@ -32,16 +84,15 @@ def _pinocchio_loop_jacobian(arm: ck.Arm, q: np.ndarray) -> np.ndarray:
 
 
 class CucumberFK:
-    """Batch FK and Jacobian of the cucumber arm; batch 1 is one call (q of shape (4,))."""
+    """Batch FK and Jacobian of the cucumber arm, tiny to large batches."""
 
-    params = [1, 100_000]
+    params = [1, 16, 1_000_000]
     param_names = ["batch"]
 
     def setup(self, batch: int) -> None:
         self.arm = ck.CucumberArm()
         rng = np.random.default_rng(0)
-        q = rng.uniform(self.arm.dh.lower, self.arm.dh.upper, (batch, 4))
-        self.q = q[0] if batch == 1 else q
+        self.q = rng.uniform(self.arm.dh.lower, self.arm.dh.upper, (batch, 4))
         self.batch = batch
 
     def time_fk(self, batch: int) -> None:
@@ -55,34 +106,108 @@ class CucumberFK:
 
     track_fk_per_second.unit = "configurations/s"  # type: ignore[attr-defined]
 
-    def track_jacobian_per_second(self, batch: int) -> float:
-        return batch / median_seconds(lambda: self.arm.jacobian(self.q))
+    def track_fk_ratio_to_fill(self, batch: int) -> float:
+        return paired_ratio(lambda: self.arm.fk(self.q), fill((batch, 4, 4)))
 
-    track_jacobian_per_second.unit = "configurations/s"  # type: ignore[attr-defined]
+    track_fk_ratio_to_fill.unit = "x"  # type: ignore[attr-defined]
+
+    def track_jacobian_ratio_to_fill(self, batch: int) -> float:
+        return paired_ratio(lambda: self.arm.jacobian(self.q), fill((batch, 6, 4)))
+
+    track_jacobian_ratio_to_fill.unit = "x"  # type: ignore[attr-defined]
+
+    def track_tool_position_ratio_to_fill(self, batch: int) -> float:
+        return paired_ratio(lambda: self.arm.tool_position(self.q), fill((batch, 3)))
+
+    track_tool_position_ratio_to_fill.unit = "x"  # type: ignore[attr-defined]
 
     def track_fk_speedup_vs_pinocchio_loop(self, batch: int) -> float:
-        q = np.atleast_2d(self.q)[:LOOP_SAMPLES]
+        q = self.q[:LOOP_SAMPLES]
         loop = median_seconds(lambda: _pinocchio_loop_fk(self.arm, q)) / q.shape[0]
         return loop / (median_seconds(lambda: self.arm.fk(self.q)) / batch)
 
     track_fk_speedup_vs_pinocchio_loop.unit = "x"  # type: ignore[attr-defined]
 
     def track_jacobian_speedup_vs_pinocchio_loop(self, batch: int) -> float:
-        q = np.atleast_2d(self.q)[:LOOP_SAMPLES]
+        q = self.q[:LOOP_SAMPLES]
         loop = median_seconds(lambda: _pinocchio_loop_jacobian(self.arm, q)) / q.shape[0]
         return loop / (median_seconds(lambda: self.arm.jacobian(self.q)) / batch)
 
     track_jacobian_speedup_vs_pinocchio_loop.unit = "x"  # type: ignore[attr-defined]
 
+    def track_fk_peak_memory_over_output(self, batch: int) -> float:
+        return peak_over_output(lambda: self.arm.fk(self.q))
+
+    track_fk_peak_memory_over_output.unit = "x"  # type: ignore[attr-defined]
+
+    def track_jacobian_peak_memory_over_output(self, batch: int) -> float:
+        return peak_over_output(lambda: self.arm.jacobian(self.q))
+
+    track_jacobian_peak_memory_over_output.unit = "x"  # type: ignore[attr-defined]
+
     def teardown(self, batch: int) -> None:
-        q = np.atleast_2d(self.q)
-        fk = self.arm.fk(q)
+        fk = self.arm.fk(self.q)
         if not np.isfinite(fk).all():
             raise AssertionError("non-finite FK")
-        picks = q[:: max(1, q.shape[0] // 20)]
-        reference = _pinocchio_loop_fk(self.arm, picks)
-        if np.abs(self.arm.fk(picks) - reference).max() > 1e-12:
+        picks = self.q[:: max(1, batch // 20)]
+        if np.abs(self.arm.fk(picks) - _pinocchio_loop_fk(self.arm, picks)).max() > 1e-12:
             raise AssertionError("batch FK disagrees with Pinocchio")
+        jac = _pinocchio_loop_jacobian(self.arm, picks)
+        if np.abs(self.arm.jacobian(picks) - jac).max() > 1e-12:
+            raise AssertionError("batch Jacobian disagrees with Pinocchio")
+
+
+class SingleCall:
+    """One configuration, a (4,) float64 array, from Python: against Pinocchio's own call."""
+
+    def setup(self) -> None:
+        self.arm = ck.CucumberArm()
+        self.general = ck.Arm(self.arm.dh)
+        self.q = np.radians([15.95, 55.82, -33.48, -22.34])
+        model, data, frame = self.arm.model, self.arm.data(), self.arm.tool_frame_id
+        self.model, self.data, self.frame = model, data, frame
+
+    def _pinocchio(self) -> object:
+        pin.forwardKinematics(self.model, self.data, self.q)
+        return pin.updateFramePlacement(self.model, self.data, self.frame)
+
+    def track_fk_us(self) -> float:
+        return 1e6 * single_call_seconds(lambda: self.arm.fk(self.q))
+
+    track_fk_us.unit = "us"  # type: ignore[attr-defined]
+
+    def track_tool_position_us(self) -> float:
+        return 1e6 * single_call_seconds(lambda: self.arm.tool_position(self.q))
+
+    track_tool_position_us.unit = "us"  # type: ignore[attr-defined]
+
+    def track_jacobian_us(self) -> float:
+        return 1e6 * single_call_seconds(lambda: self.arm.jacobian(self.q))
+
+    track_jacobian_us.unit = "us"  # type: ignore[attr-defined]
+
+    def track_dh_arm_fk_us(self) -> float:
+        return 1e6 * single_call_seconds(lambda: self.general.fk(self.q))
+
+    track_dh_arm_fk_us.unit = "us"  # type: ignore[attr-defined]
+
+    def track_pinocchio_fk_us(self) -> float:
+        """ForwardKinematics + updateFramePlacement: Pinocchio's own Python call."""
+        return 1e6 * single_call_seconds(self._pinocchio)
+
+    track_pinocchio_fk_us.unit = "us"  # type: ignore[attr-defined]
+
+    def track_fk_ratio_to_pinocchio_call(self) -> float:
+        return paired_ratio(
+            lambda: [self.arm.fk(self.q) for _ in range(2000)],
+            lambda: [self._pinocchio() for _ in range(2000)],
+        )
+
+    track_fk_ratio_to_pinocchio_call.unit = "x"  # type: ignore[attr-defined]
+
+    def teardown(self) -> None:
+        if np.abs(self.arm.fk(self.q) - np.asarray(self._pinocchio().homogeneous)).max() > 1e-12:
+            raise AssertionError("single FK disagrees with Pinocchio")
 
 
 def six_joint_table() -> ck.DHTable:
@@ -99,9 +224,9 @@ def six_joint_table() -> ck.DHTable:
 
 
 class SixJointFK:
-    """Batch FK of a 6-joint D-H arm against the Pinocchio loop."""
+    """Batch FK and Jacobian of a 6-joint D-H arm: the Pinocchio loop and the fill."""
 
-    params = [100_000]
+    params = [100_000, 1_000_000]
     param_names = ["batch"]
 
     def setup(self, batch: int) -> None:
@@ -123,7 +248,20 @@ class SixJointFK:
 
     track_fk_speedup_vs_pinocchio_loop.unit = "x"  # type: ignore[attr-defined]
 
+    def track_fk_ratio_to_fill(self, batch: int) -> float:
+        return paired_ratio(lambda: self.arm.fk(self.q), fill((batch, 4, 4)))
+
+    track_fk_ratio_to_fill.unit = "x"  # type: ignore[attr-defined]
+
+    def track_jacobian_ratio_to_fill(self, batch: int) -> float:
+        return paired_ratio(lambda: self.arm.jacobian(self.q), fill((batch, 6, 6)))
+
+    track_jacobian_ratio_to_fill.unit = "x"  # type: ignore[attr-defined]
+
     def teardown(self, batch: int) -> None:
-        picks = self.q[::5000]
+        picks = self.q[:: batch // 20]
         if np.abs(self.arm.fk(picks) - _pinocchio_loop_fk(self.arm, picks)).max() > 1e-12:
             raise AssertionError("batch FK disagrees with Pinocchio")
+        jac = _pinocchio_loop_jacobian(self.arm, picks)
+        if np.abs(self.arm.jacobian(picks) - jac).max() > 1e-12:
+            raise AssertionError("batch Jacobian disagrees with Pinocchio")

@@ -280,8 +280,8 @@ def test_sampled_cycloidal_with_a_duration_below_one_period() -> None:
 
 
 def test_min_duration_of_no_joints_is_our_error() -> None:
-    with pytest.raises(ck.ShapeError, match="^q0"):
+    with pytest.raises(ck.ShapeError, match=r"^q0"):
         ck.min_duration(np.zeros(0), np.zeros(0), 1.0, 1.0)
-    with pytest.raises(ck.ShapeError, match="^q0"):
+    with pytest.raises(ck.ShapeError, match=r"^q0"):
         ck.min_duration(np.zeros((3, 0)), np.zeros((3, 0)), 1.0, 1.0)
     assert ck.min_duration(np.zeros((0, 2)), np.zeros((0, 2)), 1.0, 1.0).shape == (0,)

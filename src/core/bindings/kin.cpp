@@ -209,19 +209,19 @@ NB_MODULE(_kin_core, m) {
       .def(
           "fk1",
           [](const Cucumber& self, nb::handle q) { return single(self.fk_kernel(), q, 4, 2, 4, 4); },
-          "q"_a.none(), "One transform (4, 4) of a plain q; None if q is not plain or not finite.")
+          "q"_a.none(), nb::sig("def fk1(self, q: object | None) -> NDArray[numpy.float64] | None"), "One transform (4, 4) of a plain q; None if q is not plain or not finite.")
       .def(
           "position1",
           [](const Cucumber& self, nb::handle q) {
             return single(self.position_kernel(), q, 4, 1, 3, 0);
           },
-          "q"_a.none(), "One tool position (3,) [m] of a plain q, else None.")
+          "q"_a.none(), nb::sig("def position1(self, q: object | None) -> NDArray[numpy.float64] | None"), "One tool position (3,) [m] of a plain q, else None.")
       .def(
           "jacobian1",
           [](const Cucumber& self, nb::handle q) {
             return single(self.jacobian_kernel(), q, 4, 2, 6, 4);
           },
-          "q"_a.none(), "One Jacobian (6, 4) of a plain q, else None.");
+          "q"_a.none(), nb::sig("def jacobian1(self, q: object | None) -> NDArray[numpy.float64] | None"), "One Jacobian (6, 4) of a plain q, else None.");
 
   nb::class_<DH>(m, "DHKernel", "FK and Jacobian of a revolute D-H chain, standard or modified.")
       .def(
@@ -269,14 +269,14 @@ NB_MODULE(_kin_core, m) {
           [](const DH& self, nb::handle q) {
             return single(self.fk_kernel(), q, self.chain.n(), 2, 4, 4);
           },
-          "q"_a.none(), "One transform (4, 4) of a plain q (n,); None if not plain or not finite.")
+          "q"_a.none(), nb::sig("def fk1(self, q: object | None) -> NDArray[numpy.float64] | None"), "One transform (4, 4) of a plain q (n,); None if not plain or not finite.")
       .def(
           "jacobian1",
           [](const DH& self, nb::handle q) {
             const std::size_t n = self.chain.n();
             return single(self.jacobian_kernel(), q, n, 2, 6, static_cast<npy_intp>(n));
           },
-          "q"_a.none(), "One Jacobian (6, n) of a plain q (n,), else None.");
+          "q"_a.none(), nb::sig("def jacobian1(self, q: object | None) -> NDArray[numpy.float64] | None"), "One Jacobian (6, n) of a plain q (n,), else None.");
 
   m.def("cycloid", &cycloid<double>, "t"_a, "t0"_a, "duration"_a, "q0"_a, "step"_a, "qf"_a,
         "rate"_a, "accel"_a, "q"_a, "dq"_a, "ddq"_a,

@@ -1,0 +1,68 @@
+"""
+Compiled forward kinematics, Jacobians and cycloidal trajectories of cukekin.
+"""
+
+from collections.abc import Sequence
+from typing import Annotated, overload
+
+import numpy
+from numpy.typing import NDArray
+
+
+SINCOS_VECTOR_BOUND: float = 1048576.0
+
+class CucumberKernel:
+    """The cucumber arm's closed-form FK and Jacobian (lengths l1..l4 [m])."""
+
+    def __init__(self, l1: float, l2: float, l3: float, l4: float) -> None: ...
+
+    def fk(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
+        """Transforms of q (rows, 4) [rad] into out (rows, 4, 4)."""
+
+    def position(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu')]) -> None:
+        """Tool positions of q (rows, 4) [rad] into out (rows, 3) [m]."""
+
+    def jacobian(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
+        """Jacobians of q (rows, 4) [rad] into out (rows, 6, 4)."""
+
+    def fk1(self, q: object | None) -> NDArray[numpy.float64] | None:
+        """
+        One transform (4, 4) of a plain q; None if q is not plain or not finite.
+        """
+
+    def position1(self, q: object | None) -> NDArray[numpy.float64] | None:
+        """One tool position (3,) [m] of a plain q, else None."""
+
+    def jacobian1(self, q: object | None) -> NDArray[numpy.float64] | None:
+        """One Jacobian (6, 4) of a plain q, else None."""
+
+class DHKernel:
+    """FK and Jacobian of a revolute D-H chain, standard or modified."""
+
+    def __init__(self, modified: bool, a: Sequence[float], d: Sequence[float], cos_alpha: Sequence[float], sin_alpha: Sequence[float], cos_theta: Sequence[float], sin_theta: Sequence[float], base: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], tool: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> None: ...
+
+    @property
+    def n(self) -> int: ...
+
+    def fk(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
+        """Transforms of q (rows, n) [rad] into out (rows, 4, 4)."""
+
+    def jacobian(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
+        """Jacobians of q (rows, n) [rad] into out (rows, 6, n)."""
+
+    def fk1(self, q: object | None) -> NDArray[numpy.float64] | None:
+        """
+        One transform (4, 4) of a plain q (n,); None if not plain or not finite.
+        """
+
+    def jacobian1(self, q: object | None) -> NDArray[numpy.float64] | None:
+        """One Jacobian (6, n) of a plain q (n,), else None."""
+
+@overload
+def cycloid(t: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], t0: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], duration: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], q0: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], step: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], qf: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], rate: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], accel: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], q: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')], dq: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')], ddq: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
+    """
+    Cycloidal samples of B moves x J joints at N times into (B, J, N) outputs.
+    """
+
+@overload
+def cycloid(t: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], t0: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], duration: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], q0: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], step: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], qf: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], rate: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], accel: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], q: Annotated[NDArray[numpy.float32], dict(shape=(None, None, None), order='C', device='cpu')], dq: Annotated[NDArray[numpy.float32], dict(shape=(None, None, None), order='C', device='cpu')], ddq: Annotated[NDArray[numpy.float32], dict(shape=(None, None, None), order='C', device='cpu')]) -> None: ...
