@@ -25,6 +25,7 @@
 #include "kinematics/cucumber.hpp"
 #include "kinematics/dh.hpp"
 #include "kinematics/sincos.hpp"
+#include "kinematics/stream.hpp"
 #include "motion/cycloid.hpp"
 
 namespace nb = nanobind;
@@ -97,9 +98,10 @@ void batch(Kernel kernel, const Rows& q, std::size_t n, double* out, std::size_t
     throw std::invalid_argument("_kin_core: q and out do not match the chain");
   }
   const double* in = q.data();
+  const bool stream = q.shape(0) * per_row * sizeof(double) >= cukekin::kStreamBytes;
   nb::gil_scoped_release release;
   cukekin::parallel_for(q.shape(0), kRowGrain, [&](std::size_t lo, std::size_t hi) {
-    kernel(in + n * lo, hi - lo, out + per_row * lo);
+    kernel(in + n * lo, hi - lo, out + per_row * lo, stream);
   });
 }
 
@@ -112,16 +114,18 @@ void check_out(const Out3& out, std::size_t d1, std::size_t d2) {
 struct Cucumber {
   CucumberGeometry g;
   auto fk_kernel() const {
-    return [this](const double* q, std::size_t r, double* o) { cukekin::cucumber_fk(g, q, r, o); };
+    return [this](const double* q, std::size_t r, double* o, bool stream = false) {
+      cukekin::cucumber_fk(g, q, r, o, stream);
+    };
   }
   auto position_kernel() const {
-    return [this](const double* q, std::size_t r, double* o) {
-      cukekin::cucumber_position(g, q, r, o);
+    return [this](const double* q, std::size_t r, double* o, bool stream = false) {
+      cukekin::cucumber_position(g, q, r, o, stream);
     };
   }
   auto jacobian_kernel() const {
-    return [this](const double* q, std::size_t r, double* o) {
-      cukekin::cucumber_jacobian(g, q, r, o);
+    return [this](const double* q, std::size_t r, double* o, bool stream = false) {
+      cukekin::cucumber_jacobian(g, q, r, o, stream);
     };
   }
 };
@@ -129,11 +133,13 @@ struct Cucumber {
 struct DH {
   DHChain chain;
   auto fk_kernel() const {
-    return [this](const double* q, std::size_t r, double* o) { cukekin::dh_fk(chain, q, r, o); };
+    return [this](const double* q, std::size_t r, double* o, bool stream = false) {
+      cukekin::dh_fk(chain, q, r, o, stream);
+    };
   }
   auto jacobian_kernel() const {
-    return [this](const double* q, std::size_t r, double* o) {
-      cukekin::dh_jacobian(chain, q, r, o);
+    return [this](const double* q, std::size_t r, double* o, bool stream = false) {
+      cukekin::dh_jacobian(chain, q, r, o, stream);
     };
   }
 };

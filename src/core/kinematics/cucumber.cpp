@@ -2,6 +2,7 @@
 
 #include "kinematics/dispatch.hpp"
 #include "kinematics/sincos.hpp"
+#include "kinematics/stream.hpp"
 
 namespace cukekin {
 namespace {
@@ -35,12 +36,14 @@ CUKEKIN_INLINE void angles(const double* q, int m, Angles& a) {
 }  // namespace
 
 CUKEKIN_CLONES
-void cucumber_fk(const CucumberGeometry& g, const double* q, std::size_t rows, double* out) {
+void cucumber_fk(const CucumberGeometry& g, const double* q, std::size_t rows, double* out,
+                bool stream) {
+  alignas(64) double buf[kBlock * 16];
   Angles a;
   for (std::size_t lo = 0; lo < rows; lo += kBlock) {
     const int m = static_cast<int>(rows - lo < kBlock ? rows - lo : kBlock);
     angles(q + 4 * lo, m, a);
-    double* o = out + 16 * lo;
+    double* o = buf;
     for (int i = 0; i < m; ++i) {
       const double r = a.c2[i] * g.l2 + a.c23[i] * g.l3 + a.c234[i] * g.l4;
       const double z = a.s2[i] * g.l2 + a.s23[i] * g.l3 + a.s234[i] * g.l4 + g.l1;
@@ -62,32 +65,40 @@ void cucumber_fk(const CucumberGeometry& g, const double* q, std::size_t rows, d
       t[14] = 0.0;
       t[15] = 1.0;
     }
+    put(out + 16 * lo, buf, static_cast<std::size_t>(m) * 16, stream);
   }
+  stream_fence(stream);
 }
 
 CUKEKIN_CLONES
-void cucumber_position(const CucumberGeometry& g, const double* q, std::size_t rows, double* out) {
+void cucumber_position(const CucumberGeometry& g, const double* q, std::size_t rows, double* out,
+                      bool stream) {
+  alignas(64) double buf[kBlock * 3];
   Angles a;
   for (std::size_t lo = 0; lo < rows; lo += kBlock) {
     const int m = static_cast<int>(rows - lo < kBlock ? rows - lo : kBlock);
     angles(q + 4 * lo, m, a);
-    double* o = out + 3 * lo;
+    double* o = buf;
     for (int i = 0; i < m; ++i) {
       const double r = a.c2[i] * g.l2 + a.c23[i] * g.l3 + a.c234[i] * g.l4;
       o[3 * i] = a.c1[i] * r;
       o[3 * i + 1] = a.s1[i] * r;
       o[3 * i + 2] = a.s2[i] * g.l2 + a.s23[i] * g.l3 + a.s234[i] * g.l4 + g.l1;
     }
+    put(out + 3 * lo, buf, static_cast<std::size_t>(m) * 3, stream);
   }
+  stream_fence(stream);
 }
 
 CUKEKIN_CLONES
-void cucumber_jacobian(const CucumberGeometry& g, const double* q, std::size_t rows, double* out) {
+void cucumber_jacobian(const CucumberGeometry& g, const double* q, std::size_t rows, double* out,
+                      bool stream) {
+  alignas(64) double buf[kBlock * 24];
   Angles a;
   for (std::size_t lo = 0; lo < rows; lo += kBlock) {
     const int m = static_cast<int>(rows - lo < kBlock ? rows - lo : kBlock);
     angles(q + 4 * lo, m, a);
-    double* o = out + 24 * lo;
+    double* o = buf;
     for (int i = 0; i < m; ++i) {
       const double rho4 = a.c234[i] * g.l4, h4 = a.s234[i] * g.l4;  // tool from the wrist
       const double rho3 = a.c23[i] * g.l3 + rho4, h3 = a.s23[i] * g.l3 + h4;  // from the elbow
@@ -110,7 +121,9 @@ void cucumber_jacobian(const CucumberGeometry& g, const double* q, std::size_t r
         j[21 + k] = 0.0;
       }
     }
+    put(out + 24 * lo, buf, static_cast<std::size_t>(m) * 24, stream);
   }
+  stream_fence(stream);
 }
 
 }  // namespace cukekin

@@ -13,7 +13,8 @@
 //
 // Rows are independent; q is row-major (rows, 4) [rad], outputs row-major and
 // preallocated: transforms (rows, 4, 4), positions (rows, 3), Jacobians (rows, 6, 4)
-// with rows [v; w] in base-frame axes. A non-finite row gives non-finite output in
+// with rows [v; w] in base-frame axes. `stream`: write with non-temporal stores (large
+// outputs; see stream.hpp). A non-finite row gives non-finite output in
 // that row only.
 #pragma once
 
@@ -25,8 +26,11 @@ struct CucumberGeometry {
   double l1, l2, l3, l4;  // [m]
 };
 
-void cucumber_fk(const CucumberGeometry& g, const double* q, std::size_t rows, double* out);
-void cucumber_position(const CucumberGeometry& g, const double* q, std::size_t rows, double* out);
-void cucumber_jacobian(const CucumberGeometry& g, const double* q, std::size_t rows, double* out);
+void cucumber_fk(const CucumberGeometry& g, const double* q, std::size_t rows, double* out,
+                bool stream = false);
+void cucumber_position(const CucumberGeometry& g, const double* q, std::size_t rows, double* out,
+                      bool stream = false);
+void cucumber_jacobian(const CucumberGeometry& g, const double* q, std::size_t rows, double* out,
+                      bool stream = false);
 
 }  // namespace cukekin

@@ -2,6 +2,7 @@
 
 #include "kinematics/dispatch.hpp"
 #include "kinematics/sincos.hpp"
+#include "kinematics/stream.hpp"
 
 namespace cukekin {
 namespace {
@@ -103,13 +104,14 @@ CUKEKIN_INLINE void walk(const DHChain& ch, const double* q, int m, Frames& f, d
 }  // namespace
 
 CUKEKIN_CLONES
-void dh_fk(const DHChain& ch, const double* q, std::size_t rows, double* out) {
+void dh_fk(const DHChain& ch, const double* q, std::size_t rows, double* out, bool stream) {
   const std::size_t n = ch.n();
+  alignas(64) double buf[kBlock * 16];
   Frames f;
   for (std::size_t lo = 0; lo < rows; lo += kBlock) {
     const int m = static_cast<int>(rows - lo < kBlock ? rows - lo : kBlock);
     walk(ch, q + n * lo, m, f, nullptr);
-    double* o = out + 16 * lo;
+    double* o = buf;
     for (int r = 0; r < m; ++r) {
       double* t = o + 16 * r;
       for (int k = 0; k < 3; ++k) {
@@ -123,16 +125,21 @@ void dh_fk(const DHChain& ch, const double* q, std::size_t rows, double* out) {
       t[14] = 0.0;
       t[15] = 1.0;
     }
+    put(out + 16 * lo, buf, static_cast<std::size_t>(m) * 16, stream);
   }
+  stream_fence(stream);
 }
 
 CUKEKIN_CLONES
-void dh_jacobian(const DHChain& ch, const double* q, std::size_t rows, double* out) {
+void dh_jacobian(const DHChain& ch, const double* q, std::size_t rows, double* out, bool stream) {
   const std::size_t n = ch.n();
+  constexpr std::size_t kBufJoints = 16;  // longer chains write straight into the output
+  alignas(64) double buf[kBlock * 6 * kBufJoints];
+  const bool buffered = n <= kBufJoints;
   Frames f;
   for (std::size_t lo = 0; lo < rows; lo += kBlock) {
     const int m = static_cast<int>(rows - lo < kBlock ? rows - lo : kBlock);
-    double* o = out + 6 * n * lo;
+    double* o = buffered ? buf : out + 6 * n * lo;
     walk(ch, q + n * lo, m, f, o);
     for (int r = 0; r < m; ++r) {
       double* jr = o + 6 * n * r;
@@ -146,7 +153,9 @@ void dh_jacobian(const DHChain& ch, const double* q, std::size_t rows, double* o
         jr[2 * n + i] = w0 * d1 - w1 * d0;
       }
     }
+    if (buffered) put(out + 6 * n * lo, buf, static_cast<std::size_t>(m) * 6 * n, stream);
   }
+  stream_fence(stream);
 }
 
 }  // namespace cukekin

@@ -10,7 +10,8 @@
 // angles keep their precision, as in Pinocchio's product of rotations.
 //
 // q is row-major (rows, n) [rad]; transforms (rows, 4, 4); Jacobians (rows, 6, n),
-// rows [v; w] of the tool point in base-frame axes (LOCAL_WORLD_ALIGNED).
+// rows [v; w] of the tool point in base-frame axes (LOCAL_WORLD_ALIGNED). `stream`:
+// non-temporal stores for large outputs (stream.hpp).
 #pragma once
 
 #include <cstddef>
@@ -26,7 +27,9 @@ struct DHChain {
   std::size_t n() const { return a.size(); }
 };
 
-void dh_fk(const DHChain& chain, const double* q, std::size_t rows, double* out);
-void dh_jacobian(const DHChain& chain, const double* q, std::size_t rows, double* out);
+void dh_fk(const DHChain& chain, const double* q, std::size_t rows, double* out,
+           bool stream = false);
+void dh_jacobian(const DHChain& chain, const double* q, std::size_t rows, double* out,
+                 bool stream = false);
 
 }  // namespace cukekin

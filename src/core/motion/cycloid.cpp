@@ -3,6 +3,7 @@
 #include "common/parallel.hpp"
 #include "kinematics/dispatch.hpp"
 #include "kinematics/sincos.hpp"
+#include "kinematics/stream.hpp"
 
 namespace cukekin {
 namespace {
@@ -14,7 +15,7 @@ constexpr double kTwoPi = 6.28318530717958623200e+00;
 // One move, samples [lo, lo + m): the profile once, then every joint's three rows.
 template <class Out>
 CUKEKIN_INLINE void unit(const CycloidMoves& mv, std::size_t b, std::size_t lo, int m, Out* q,
-                         Out* dq, Out* ddq) {
+                         Out* dq, Out* ddq, bool stream) {
   constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52
   double tau[kBlock], u[kBlock], c[kBlock], s[kBlock], prof[kBlock], dprof[kBlock],
       ddprof[kBlock];
@@ -40,15 +41,17 @@ CUKEKIN_INLINE void unit(const CycloidMoves& mv, std::size_t b, std::size_t lo, 
     const std::size_t k = b * nj + j;
     const double q0 = mv.q0[k], step = mv.step[k], qf = mv.qf[k];
     const double rate = mv.rate[k], accel = mv.accel[k];
-    Out* qr = q + k * ns + lo;
-    Out* dqr = dq + k * ns + lo;
-    Out* ddqr = ddq + k * ns + lo;
+    alignas(64) Out qr[kBlock], dqr[kBlock], ddqr[kBlock];
     for (int i = 0; i < m; ++i) {
       const double value = q0 + step * prof[i];  // Eq. (17)
       qr[i] = static_cast<Out>(tau[i] >= 1.0 ? qf : value);
       dqr[i] = static_cast<Out>(rate * dprof[i]);     // Eq. (18)
       ddqr[i] = static_cast<Out>(accel * ddprof[i]);  // Eq. (19)
     }
+    const std::size_t count = static_cast<std::size_t>(m);
+    put(q + k * ns + lo, qr, count, stream);
+    put(dq + k * ns + lo, dqr, count, stream);
+    put(ddq + k * ns + lo, ddqr, count, stream);
   }
 }
 
@@ -56,11 +59,15 @@ template <class Out>
 CUKEKIN_INLINE void units(const CycloidMoves& mv, std::size_t first, std::size_t last, Out* q,
                           Out* dq, Out* ddq) {
   const std::size_t per_move = (mv.samples + kBlock - 1) / kBlock;
+  // Large outputs are streamed; a row whose start is not 16-byte aligned (N odd) falls
+  // back to ordinary stores inside put().
+  const bool stream = 3 * mv.moves * mv.joints * mv.samples * sizeof(Out) >= kStreamBytes;
   for (std::size_t w = first; w < last; ++w) {
     const std::size_t b = w / per_move, lo = (w % per_move) * kBlock;
     const std::size_t left = mv.samples - lo;
-    unit(mv, b, lo, static_cast<int>(left < kBlock ? left : kBlock), q, dq, ddq);
+    unit(mv, b, lo, static_cast<int>(left < kBlock ? left : kBlock), q, dq, ddq, stream);
   }
+  stream_fence(stream);
 }
 
 CUKEKIN_CLONES
