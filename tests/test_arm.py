@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 import cukekin as ck
 from tests.conftest import limited_q
 from tests.reference import dh_product, random_table, to_modified
+from tests.reference_kinematics import pinocchio_fk, pinocchio_jacobian
 
 ANY_Q = st.lists(st.floats(-3.2, 3.2), min_size=4, max_size=4).map(np.array)
 
@@ -20,6 +21,7 @@ ANY_Q = st.lists(st.floats(-3.2, 3.2), min_size=4, max_size=4).map(np.array)
 @given(ANY_Q)
 def test_fk_pinocchio_matches_dh_product_off_the_constraint(q: np.ndarray) -> None:
     arm = ck.CucumberArm()
+    np.testing.assert_allclose(pinocchio_fk(arm, q), dh_product(arm.dh, q), atol=1e-12)
     np.testing.assert_allclose(arm.fk(q), dh_product(arm.dh, q), atol=1e-12)
 
 
@@ -58,10 +60,11 @@ def test_batch_fk_and_jacobian_equal_pinocchio(arm: ck.CucumberArm, batch: tuple
     jac = arm.jacobian(q)
     assert fk.shape == (*batch, 4, 4) and jac.shape == (*batch, 6, 4)
     flat_q = q.reshape(-1, 4)
-    picks = range(0, flat_q.shape[0], max(1, flat_q.shape[0] // 50))
-    for i in picks:
-        np.testing.assert_allclose(fk.reshape(-1, 4, 4)[i], arm.fk(flat_q[i]), atol=1e-13)
-        np.testing.assert_allclose(jac.reshape(-1, 6, 4)[i], arm.jacobian(flat_q[i]), atol=1e-13)
+    picks = flat_q[:: max(1, flat_q.shape[0] // 50)]
+    rows = np.arange(0, flat_q.shape[0], max(1, flat_q.shape[0] // 50))
+    np.testing.assert_allclose(fk.reshape(-1, 4, 4)[rows], pinocchio_fk(arm, picks), atol=1e-13)
+    jac_pin = pinocchio_jacobian(arm, picks)
+    np.testing.assert_allclose(jac.reshape(-1, 6, 4)[rows], jac_pin, atol=1e-13)
 
 
 @given(st.integers(1, 7), st.sampled_from(["standard", "modified"]), st.integers(0, 2**32 - 1))
@@ -69,10 +72,8 @@ def test_batch_matches_pinocchio_for_any_table(n: int, convention: str, seed: in
     rng = np.random.default_rng(seed)
     arm = ck.Arm(random_table(rng, n, convention))
     q = rng.uniform(-3, 3, (5, n))
-    batch_fk, batch_jac = arm.fk(q), arm.jacobian(q)
-    for i in range(5):
-        np.testing.assert_allclose(batch_fk[i], arm.fk(q[i]), atol=1e-12)
-        np.testing.assert_allclose(batch_jac[i], arm.jacobian(q[i]), atol=1e-12)
+    np.testing.assert_allclose(arm.fk(q), pinocchio_fk(arm, q), atol=1e-12)
+    np.testing.assert_allclose(arm.jacobian(q), pinocchio_jacobian(arm, q), atol=1e-12)
 
 
 def _vee(m: np.ndarray) -> np.ndarray:
