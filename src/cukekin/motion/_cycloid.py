@@ -55,20 +55,19 @@ def _batch_values(value: Any, name: str, positive: bool) -> FloatArray:
     return array
 
 
-def _exact_step(
-    q0: FloatArray, qf: FloatArray, delta: FloatArray
-) -> tuple[FloatArray, list[tuple[int, int]]]:
-    """A step with ``q0 + step == qf`` exactly, so moves end on the goal.
+def _exact_step(q0: FloatArray, qf: FloatArray, delta: FloatArray) -> FloatArray:
+    """A step with ``q0 + step == qf`` where one correction lands it.
 
     ``q0 + (qf - q0)`` can miss ``qf`` by an ulp; one correction by the rounding
-    error nearly always lands it. The (move, joint) pairs it does not land are
-    returned for an explicit fix.
+    error nearly always lands it, so the samples just before the end approach
+    ``qf`` itself. (The end is exact regardless: the kernel writes ``qf`` once
+    tau = 1, and ``(t - t0) / T >= 1`` whenever ``t - t0 >= T``.)
     """
     step = delta.copy()
-    miss = (q0 + step) - qf
-    step -= miss
-    wrong = np.argwhere((q0 + step) != qf)
-    return step, [(int(b), int(j)) for b, j in wrong]
+    with np.errstate(over="ignore", invalid="ignore"):  # near the float range: left as is
+        miss = (q0 + step) - qf
+        fixed = step - miss
+    return np.where(np.isfinite(fixed), fixed, step)
 
 
 def cycloidal(
@@ -139,15 +138,12 @@ def cycloidal(
         accel = rate / t_b[:, None]  # ddq = accel s'', |s''| <= 2 pi
         peaks = (np.abs(q0_b), np.abs(goal_b), 2.0 * np.abs(rate), _TWO_PI * np.abs(accel))
     _check_range(delta, peaks, float(np.finfo(dtype).max), (q0_b, goal_b, t_b), dtype)
-    step, inexact = _exact_step(q0_b, goal_b, delta)
+    step = _exact_step(q0_b, goal_b, delta)
     # Joint-major storage (B, J, N): the inner loops run over the samples.
     out = [np.empty((b, j, n), dtype=dtype) for _ in range(3)]
     times_c = np.ascontiguousarray(times)
     cycloid_kernel(times_c, t0_b, t_b, q0_b, step, goal_b, rate, accel, *out)  # (14)-(19)
     views = [a.transpose(0, 2, 1) for a in out]
-    for move, joint in inexact:  # rare: no step lands exactly on qf (the kernel writes qf
-        # once tau = 1; these are the samples where t - t0 >= T but tau rounds below 1)
-        views[0][move, (times - t0_b[move]) >= t_b[move], joint] = goal_b[move, joint]
     if not batched:
         views = [v[0] for v in views]
     return Trajectory(times, views[0], views[1], views[2])
