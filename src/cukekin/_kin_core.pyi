@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from typing import Annotated, overload
 
 import numpy
+import numpy.typing
 from numpy.typing import NDArray
 
 
@@ -16,13 +17,13 @@ class CucumberKernel:
 
     def __init__(self, l1: float, l2: float, l3: float, l4: float) -> None: ...
 
-    def fk(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
+    def fk(self, q: numpy.typing.NDArray[numpy.float64], out: numpy.typing.NDArray[numpy.float64]) -> None:
         """Transforms of q (rows, 4) [rad] into out (rows, 4, 4)."""
 
-    def position(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu')]) -> None:
+    def position(self, q: numpy.typing.NDArray[numpy.float64], out: numpy.typing.NDArray[numpy.float64]) -> None:
         """Tool positions of q (rows, 4) [rad] into out (rows, 3) [m]."""
 
-    def jacobian(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
+    def jacobian(self, q: numpy.typing.NDArray[numpy.float64], out: numpy.typing.NDArray[numpy.float64]) -> None:
         """Jacobians of q (rows, 4) [rad] into out (rows, 6, 4)."""
 
     def fk1(self, q: object | None) -> NDArray[numpy.float64] | None:
@@ -44,10 +45,10 @@ class DHKernel:
     @property
     def n(self) -> int: ...
 
-    def fk(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
+    def fk(self, q: numpy.typing.NDArray[numpy.float64], out: numpy.typing.NDArray[numpy.float64]) -> None:
         """Transforms of q (rows, n) [rad] into out (rows, 4, 4)."""
 
-    def jacobian(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
+    def jacobian(self, q: numpy.typing.NDArray[numpy.float64], out: numpy.typing.NDArray[numpy.float64]) -> None:
         """Jacobians of q (rows, n) [rad] into out (rows, 6, n)."""
 
     def fk1(self, q: object | None) -> NDArray[numpy.float64] | None:
@@ -59,10 +60,10 @@ class DHKernel:
         """One Jacobian (6, n) of a plain q (n,), else None."""
 
 @overload
-def cycloid(t: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], t0: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], duration: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], q0: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], step: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], qf: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], rate: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], accel: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], q: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')], dq: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')], ddq: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
+def cycloid(t: numpy.typing.NDArray[numpy.float64], t0: numpy.typing.NDArray[numpy.float64], duration: numpy.typing.NDArray[numpy.float64], q0: numpy.typing.NDArray[numpy.float64], step: numpy.typing.NDArray[numpy.float64], qf: numpy.typing.NDArray[numpy.float64], rate: numpy.typing.NDArray[numpy.float64], accel: numpy.typing.NDArray[numpy.float64], q: numpy.typing.NDArray[numpy.float64], dq: numpy.typing.NDArray[numpy.float64], ddq: numpy.typing.NDArray[numpy.float64]) -> None:
     """
     Cycloidal samples of B moves x J joints at N times into (B, J, N) outputs.
     """
 
 @overload
-def cycloid(t: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], t0: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], duration: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], q0: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], step: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], qf: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], rate: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], accel: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], q: Annotated[NDArray[numpy.float32], dict(shape=(None, None, None), order='C', device='cpu')], dq: Annotated[NDArray[numpy.float32], dict(shape=(None, None, None), order='C', device='cpu')], ddq: Annotated[NDArray[numpy.float32], dict(shape=(None, None, None), order='C', device='cpu')]) -> None: ...
+def cycloid(t: numpy.typing.NDArray[numpy.float64], t0: numpy.typing.NDArray[numpy.float64], duration: numpy.typing.NDArray[numpy.float64], q0: numpy.typing.NDArray[numpy.float64], step: numpy.typing.NDArray[numpy.float64], qf: numpy.typing.NDArray[numpy.float64], rate: numpy.typing.NDArray[numpy.float64], accel: numpy.typing.NDArray[numpy.float64], q: numpy.typing.NDArray[numpy.float32], dq: numpy.typing.NDArray[numpy.float32], ddq: numpy.typing.NDArray[numpy.float32]) -> None: ...

@@ -16,6 +16,8 @@
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/vector.h>
 
+#include <type_traits>
+
 #include <cmath>
 #include <cstddef>
 #include <stdexcept>
@@ -38,11 +40,51 @@ using cukekin::DHChain;
 
 constexpr std::size_t kRowGrain = 8192;  // rows per thread at least
 
-using Rows = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
-using Out3 = nb::ndarray<double, nb::ndim<3>, nb::c_contig, nb::device::cpu>;
-using Out2 = nb::ndarray<double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
-using Vec = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 using Mat = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+
+}  // namespace
+
+// A C-contiguous, aligned, native-order numpy array of T with N dimensions, read
+// through numpy's C API: nanobind's ndarray goes through __dlpack__, which costs
+// microseconds per argument, more than a small batch's work.
+template <class T, int N, bool Writable>
+struct NpArray {
+  PyArrayObject* array = nullptr;
+  T* data() const { return static_cast<T*>(PyArray_DATA(array)); }
+  std::size_t shape(int i) const { return static_cast<std::size_t>(PyArray_DIM(array, i)); }
+};
+
+namespace nanobind::detail {
+template <class T, int N, bool Writable>
+struct type_caster<NpArray<T, N, Writable>> {
+  using Array = NpArray<T, N, Writable>;
+  NB_TYPE_CASTER(Array, (const_name<std::is_same_v<std::remove_const_t<T>, float>>(
+                            "numpy.typing.NDArray[numpy.float32]",
+                            "numpy.typing.NDArray[numpy.float64]")))
+  bool from_python(handle src, uint8_t, cleanup_list*) noexcept {
+    if (!PyArray_Check(src.ptr())) return false;
+    auto* a = reinterpret_cast<PyArrayObject*>(src.ptr());
+    constexpr int type = std::is_same_v<std::remove_const_t<T>, float> ? NPY_FLOAT : NPY_DOUBLE;
+    if (PyArray_TYPE(a) != type || PyArray_NDIM(a) != N || !PyArray_ISCARRAY_RO(a) ||
+        !PyArray_ISNOTSWAPPED(a) || (Writable && !PyArray_ISWRITEABLE(a))) {
+      return false;
+    }
+    value.array = a;
+    return true;
+  }
+  static handle from_cpp(const Array&, rv_policy, cleanup_list*) noexcept {
+    return handle();
+  }
+};
+}  // namespace nanobind::detail
+
+namespace {
+
+using Rows = NpArray<const double, 2, false>;
+using Out3 = NpArray<double, 3, true>;
+using Out2 = NpArray<double, 2, true>;
+using Vec = NpArray<const double, 1, false>;
+using Cols = NpArray<const double, 2, false>;
 
 bool finite(const double* q, std::size_t n) {
   bool all = true;
@@ -99,8 +141,13 @@ void batch(Kernel kernel, const Rows& q, std::size_t n, double* out, std::size_t
   }
   const double* in = q.data();
   const bool stream = q.shape(0) * per_row * sizeof(double) >= cukekin::kStreamBytes;
+  const std::size_t rows = q.shape(0);
+  if (rows < 2 * kRowGrain) {  // one thread's work: no GIL release, no thread count
+    kernel(in, rows, out, stream);  // (worker_count() reads /sys: microseconds)
+    return;
+  }
   nb::gil_scoped_release release;
-  cukekin::parallel_for(q.shape(0), kRowGrain, [&](std::size_t lo, std::size_t hi) {
+  cukekin::parallel_for(rows, kRowGrain, [&](std::size_t lo, std::size_t hi) {
     kernel(in + n * lo, hi - lo, out + per_row * lo, stream);
   });
 }
@@ -152,14 +199,12 @@ void copy_rows3x4(const Mat& m, double* dst, const char* name) {
 }
 
 template <class Out>
-void cycloid(Vec t, Vec t0, Vec duration, Mat q0, Mat step, Mat qf, Mat rate, Mat accel,
-             nb::ndarray<Out, nb::ndim<3>, nb::c_contig, nb::device::cpu> q,
-             nb::ndarray<Out, nb::ndim<3>, nb::c_contig, nb::device::cpu> dq,
-             nb::ndarray<Out, nb::ndim<3>, nb::c_contig, nb::device::cpu> ddq) {
+void cycloid(Vec t, Vec t0, Vec duration, Cols q0, Cols step, Cols qf, Cols rate, Cols accel,
+             NpArray<Out, 3, true> q, NpArray<Out, 3, true> dq, NpArray<Out, 3, true> ddq) {
   const std::size_t b = q0.shape(0), j = q0.shape(1), n = t.shape(0);
   const bool fits = t0.shape(0) == b && duration.shape(0) == b;
   bool same = true;
-  for (const Mat* m : {&step, &qf, &rate, &accel}) same &= m->shape(0) == b && m->shape(1) == j;
+  for (const Cols* m : {&step, &qf, &rate, &accel}) same &= m->shape(0) == b && m->shape(1) == j;
   for (const auto* o : {&q, &dq, &ddq}) {
     same &= o->shape(0) == b && o->shape(1) == j && o->shape(2) == n;
   }

@@ -96,13 +96,23 @@ std::size_t grain(const CycloidMoves& mv) {
 
 void cycloid_sample(const CycloidMoves& mv, double* q, double* dq, double* ddq) {
   if (mv.joints == 0 || mv.samples == 0) return;
-  parallel_for(unit_count(mv), grain(mv),
+  const std::size_t count = unit_count(mv), per_thread = grain(mv);
+  if (count < 2 * per_thread) {  // one thread's work: skip the thread count (it reads /sys)
+    units_f64(mv, 0, count, q, dq, ddq);
+    return;
+  }
+  parallel_for(count, per_thread,
                [&](std::size_t lo, std::size_t hi) { units_f64(mv, lo, hi, q, dq, ddq); });
 }
 
 void cycloid_sample(const CycloidMoves& mv, float* q, float* dq, float* ddq) {
   if (mv.joints == 0 || mv.samples == 0) return;
-  parallel_for(unit_count(mv), grain(mv),
+  const std::size_t count = unit_count(mv), per_thread = grain(mv);
+  if (count < 2 * per_thread) {  // one thread's work: skip the thread count (it reads /sys)
+    units_f32(mv, 0, count, q, dq, ddq);
+    return;
+  }
+  parallel_for(count, per_thread,
                [&](std::size_t lo, std::size_t hi) { units_f32(mv, lo, hi, q, dq, ddq); });
 }
 
