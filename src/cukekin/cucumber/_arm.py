@@ -18,6 +18,7 @@ from ..ik._numeric import NumericIKResult, numeric_ik
 from ..ik._solution import IKSolution, IKStatus, scalar_status
 from ..model._arm import Arm
 from ..model._dh import DHLink, DHTable
+from ..model._kinematics import batch_q
 from ..model._urdf import TOOL_FRAME
 from ._kinematics import cucumber_fk, cucumber_jacobian, cucumber_kernel, cucumber_position
 
@@ -163,7 +164,7 @@ class CucumberArm(Arm):
         """
         out: FloatArray | None = self._kin.fk1(q)  # a plain (4,) float64: ~0.3 us
         if out is None:
-            out = cucumber_fk(self.lengths, self.check_q(q))
+            out = cucumber_fk(self.lengths, batch_q(q, 4))
         return out
 
     def jacobian(self, q: Any) -> FloatArray:
@@ -178,7 +179,7 @@ class CucumberArm(Arm):
         """
         out: FloatArray | None = self._kin.jacobian1(q)
         if out is None:
-            out = cucumber_jacobian(self.lengths, self.check_q(q))
+            out = cucumber_jacobian(self.lengths, batch_q(q, 4))
         return out
 
     def _batch_fk(self, q: FloatArray) -> FloatArray:
@@ -204,7 +205,7 @@ class CucumberArm(Arm):
         """
         out: FloatArray | None = self._kin.position1(q)
         if out is None:
-            out = cucumber_position(self.lengths, self.check_q(q))
+            out = cucumber_position(self.lengths, batch_q(q, 4))
         return out
 
     def _solution(self, target: FloatArray, q: FloatArray, status: Any, pitch: float) -> IKSolution:

@@ -14,7 +14,7 @@ from .._kin_core import DHKernel
 from .._typing import BoolArray, FloatArray
 from .._validate import as_float_array, describe
 from ._dh import DHTable
-from ._kinematics import batch_fk, batch_jacobian, dh_kernel
+from ._kinematics import batch_fk, batch_jacobian, batch_q, dh_kernel
 from ._urdf import TOOL_FRAME, to_urdf
 
 __all__ = ["Arm"]
@@ -163,7 +163,7 @@ class Arm:
         """
         out: FloatArray | None = self._kin_dh.fk1(q)  # a plain (n,) float64: ~0.3 us
         if out is None:
-            out = self._batch_fk(self.check_q(q))
+            out = self._batch_fk(batch_q(q, self._dh.n))
         return out
 
     def jacobian(self, q: Any) -> FloatArray:
@@ -180,7 +180,7 @@ class Arm:
         """
         out: FloatArray | None = self._kin_dh.jacobian1(q)
         if out is None:
-            out = self._batch_jacobian(self.check_q(q))
+            out = self._batch_jacobian(batch_q(q, self._dh.n))
         return out
 
     @functools.cached_property

@@ -11,15 +11,18 @@ The numpy implementation it replaced is the tests' oracle
 
 from __future__ import annotations
 
+import math
 import weakref
+from typing import Any
 
 import numpy as np
 
 from .._kin_core import DHKernel
 from .._typing import FloatArray
+from .._validate import as_float_array, check_finite
 from ._dh import DHTable, exact_cos_sin
 
-__all__ = ["batch_fk", "batch_jacobian", "dh_kernel"]
+__all__ = ["batch_fk", "batch_jacobian", "batch_q", "dh_kernel"]
 
 _KERNELS: weakref.WeakKeyDictionary[DHTable, DHKernel] = weakref.WeakKeyDictionary()
 
@@ -50,6 +53,32 @@ def dh_kernel(table: DHTable) -> DHKernel:
         )
         _KERNELS[table] = kernel
     return kernel
+
+
+def batch_q(q: Any, n: int) -> FloatArray:
+    """Validate joint values for the kernels, like :meth:`cukekin.Arm.check_q`.
+
+    The same checks and errors, with the finiteness test done as one sum
+    (NaN and infinities propagate through it, and it allocates nothing); only
+    a non-finite sum, from a bad entry or an overflow of finite ones, takes
+    the element-wise check that names the entry.
+
+    Args:
+        q: Joint values [rad], shape ``(..., n)``.
+        n: The number of joints.
+
+    Returns:
+        ``q`` as a float64 array (a view when no conversion was needed).
+
+    Raises:
+        ShapeError, InvalidArgumentError, NonFiniteError: as ``check_q``.
+    """
+    array = as_float_array(q, "q", last=n, finite=False)
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is checked below
+        total = float(np.add.reduce(array, axis=None))
+    if not math.isfinite(total):
+        check_finite(array, "q")
+    return array
 
 
 def _rows(q: FloatArray, n: int) -> FloatArray:
