@@ -8,6 +8,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from .._errors import InvalidArgumentError
+from .._kin_core import CucumberKernel
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_length, as_vector
 from ..ik._closed_form import ClosedFormIK
@@ -15,7 +16,8 @@ from ..ik._numeric import NumericIKResult, numeric_ik_on_arm
 from ..ik._solution import IKSolution
 from ..model._arm import Arm
 from ..model._dh import DHLink, DHTable
-from ._kinematics import cucumber_fk, cucumber_jacobian
+from ..model._kinematics import batch_q
+from ._kinematics import cucumber_fk, cucumber_jacobian, cucumber_kernel, cucumber_position
 
 __all__ = [
     "DEFAULT_AMAX",
@@ -51,7 +53,7 @@ def _four(value: Any, name: str, rate: str = "") -> tuple[float, float, float, f
 
 def _tool_positions(lengths: tuple[float, float, float, float], q: FloatArray) -> FloatArray:
     """Tool positions [m] of solver output ``q`` ``(..., 4)``: the residual's FK."""
-    return cucumber_fk(lengths, q)[..., :3, 3]
+    return cucumber_position(lengths, q)
 
 
 class CucumberArm(Arm):
@@ -129,25 +131,60 @@ class CucumberArm(Arm):
         """``(l1, l2, l3, l4)`` [m]."""
         return self._ik.lengths
 
+    def fk(self, q: Any) -> FloatArray:
+        """Base-to-tool transform (the closed form, compiled).
+
+        Args:
+            q: Joint values [rad], shape ``(4,)`` or ``(..., 4)``.
+
+        Returns:
+            ``transform_tool_to_base``: shape ``(4, 4)`` or ``(..., 4, 4)``.
+        """
+        out: FloatArray | None = self._kin.fk1(q)  # a plain (4,) float64: ~0.3 us
+        if out is None:
+            out = cucumber_fk(self.lengths, batch_q(q, 4))
+        return out
+
+    def jacobian(self, q: Any) -> FloatArray:
+        """Tool-point Jacobian in base-frame axes (the closed form, compiled).
+
+        Args:
+            q: Joint values [rad], shape ``(4,)`` or ``(..., 4)``.
+
+        Returns:
+            ``jacobian_world_aligned``: shape ``(6, 4)`` or ``(..., 6, 4)``,
+            rows [v; w] in base-frame axes (Pinocchio's LOCAL_WORLD_ALIGNED).
+        """
+        out: FloatArray | None = self._kin.jacobian1(q)
+        if out is None:
+            out = cucumber_jacobian(self.lengths, batch_q(q, 4))
+        return out
+
     def _batch_fk(self, q: FloatArray) -> FloatArray:
         return cucumber_fk(self.lengths, q)
 
     def _position(self, q: FloatArray) -> FloatArray:
         """Tool positions of solver output (already valid: no checks) [m]."""
-        if q.ndim == 1:
-            return self.fk(q)[:3, 3]
-        return cucumber_fk(self.lengths, q)[..., :3, 3]
+        return cucumber_position(self.lengths, q)
 
     def _batch_jacobian(self, q: FloatArray) -> FloatArray:
         return cucumber_jacobian(self.lengths, q)
 
+    @functools.cached_property
+    def _kin(self) -> CucumberKernel:
+        """The compiled closed-form kernel of this arm's lengths (then an attribute)."""
+        return cucumber_kernel(self.lengths)
+
     def tool_position(self, q: Any) -> FloatArray:
-        """Tool-point positions in the base frame [m], shape ``(..., 3)``.
+        """Tool-point positions in the base frame [m], shape ``(3,)`` or ``(..., 3)``.
 
         Args:
-            q: Joint angles [rad], shape ``(..., 4)``.
+            q: Joint angles [rad], shape ``(4,)`` or ``(..., 4)``.
         """
-        return self.fk(q)[..., :3, 3]
+        out: FloatArray | None = self._kin.position1(q)
+        if out is None:
+            out = cucumber_position(self.lengths, batch_q(q, 4))
+        return out
 
     def ik(
         self,

@@ -6,6 +6,7 @@ It holds a ``pinocchio.Model`` and its copy in the compiled core
 
 from __future__ import annotations
 
+import functools
 import os
 import threading
 from typing import Any
@@ -14,14 +15,16 @@ import numpy as np
 import pinocchio as pin
 
 from .._errors import CukekinError, FrameNotFound, InvalidArgumentError, JointLimitError, ShapeError
+from .._kin_core import DHKernel
 from .._typing import BoolArray, FloatArray
 from .._validate import as_float_array, describe, readonly
 from ._dh import DHTable
 from ._ik_hook import ik_solver
-from ._kinematics import batch_fk, batch_jacobian
+from ._kinematics import batch_fk, batch_jacobian, batch_q, dh_kernel
 from ._pinocchio import core_model_from_pinocchio, core_model_from_urdf, load_urdf, read_urdf
 from ._urdf import TOOL_FRAME, to_urdf
 from ._velocity import joint_velocity as _joint_velocity
+from ._yourdfpy import as_yourdfpy as _as_yourdfpy
 
 __all__ = ["Arm"]
 
@@ -30,11 +33,12 @@ class Arm:
     """A serial arm: a Pinocchio model and its tool frame.
 
     ``Arm(table)`` builds the arm of a D-H table (written as URDF by
-    :func:`cukekin.to_urdf`; its batches use the vectorised D-H product);
+    :func:`cukekin.to_urdf`);
     :meth:`from_urdf` and :meth:`from_model` take any robot. Configurations are
     Pinocchio's: ``q`` has ``nq`` entries (a continuous joint takes two, its
     cosine and sine) and Jacobians ``nv`` columns. Instances are safe to share
-    between threads.
+    between threads. A D-H arm's :meth:`fk` and :meth:`jacobian` are the
+    compiled D-H product, one kernel for a single configuration and a batch.
 
     Args:
         table: The arm's D-H table.
@@ -200,31 +204,7 @@ class Arm:
         """Pinocchio frame index of the tool frame."""
         return self._tool_id
 
-    def as_yourdfpy(self, q: Any = None) -> Any:
-        """The arm as a ``yourdfpy.URDF``, for its scene graph and viewers.
-
-        ``urdf.show()`` draws the links' cylinders (with trimesh's viewer);
-        ``urdf.scene`` exports to any format trimesh writes.
-
-        Args:
-            q: Joint values [rad], shape ``(n,)``, to pose it at; zeros if None.
-
-        Returns:
-            A ``yourdfpy.URDF`` parsed from :attr:`urdf` (no meshes to load).
-        """
-        import io
-
-        import yourdfpy
-
-        robot = yourdfpy.URDF.load(
-            io.StringIO(self.urdf), load_meshes=False, build_collision_scene_graph=False
-        )
-        if q is not None:
-            values = self.check_q(q)
-            if values.shape != (self.n,):
-                raise InvalidArgumentError("q", f"shape ({self.n},)", f"shape {values.shape}")
-            robot.update_cfg(values)
-        return robot
+    as_yourdfpy = _as_yourdfpy  # the URDF as a yourdfpy scene graph, model/_yourdfpy.py
 
     def data(self) -> Any:
         """This thread's ``pinocchio.Data`` for :attr:`model`."""
@@ -261,6 +241,9 @@ class Arm:
             ``transform_tool_to_base``: shape ``(4, 4)`` or ``(..., 4, 4)``;
             maps tool-frame coordinates to base-frame coordinates [m].
         """
+        if self._dh is not None:
+            out: FloatArray | None = self._kin_dh.fk1(q)  # a plain (n,) float64: ~0.3 us
+            return self._batch_fk(batch_q(q, self._dh.n)) if out is None else out
         q = self.check_q(q)
         if q.ndim == 1:  # Pinocchio's Python API is the quicker for one configuration
             data = self.data()
@@ -298,6 +281,9 @@ class Arm:
             rows 3-5 the angular velocity [rad/s per rad/s], in base-frame
             axes (Pinocchio's LOCAL_WORLD_ALIGNED).
         """
+        if self._dh is not None:
+            out: FloatArray | None = self._kin_dh.jacobian1(q)
+            return self._batch_jacobian(batch_q(q, self._dh.n)) if out is None else out
         q = self.check_q(q)
         if q.ndim == 1:
             jac = pin.computeFrameJacobian(
@@ -306,6 +292,11 @@ class Arm:
             # eigenpy hands a 6x1 matrix back as a vector: keep (6, nv).
             return np.array(jac).reshape(6, self.nv)
         return self._batch_jacobian(q)
+
+    @functools.cached_property
+    def _kin_dh(self) -> DHKernel:
+        """The compiled kernel of the D-H table (looked up once, then an attribute)."""
+        return dh_kernel(self._dh)
 
     def _batch_fk(self, q: FloatArray) -> FloatArray:
         """FK of a validated batch (subclasses and the D-H kernels may specialise)."""
