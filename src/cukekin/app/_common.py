@@ -79,7 +79,7 @@ def unreachable(arm: CucumberArm, solution: IKSolution, units: Units) -> str:
         return (
             f"{where} is out of reach: the wrist point must lie "
             f"{number(abs(l2 - l3) * units.metre)} .. {number((l2 + l3) * units.metre)} "
-            f"{units.length} from the shoulder (pitch {units.angle_text(solution.pitch)})"
+            f"{units.length} from the shoulder (pitch {units.angle_text(float(solution.pitch))})"
         )
     try:
         arm.ik(target, pitch=solution.pitch, strict=True)

@@ -14,7 +14,6 @@ target's row only).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -22,7 +21,7 @@ import pinocchio as pin
 
 from .._errors import IKNotConverged, InvalidArgumentError, ShapeError
 from .._typing import FloatArray
-from .._validate import as_float, as_float_array, describe, readonly
+from .._validate import as_float, as_float_array, describe, frozen_copy
 from ..model._arm import Arm
 from ..model._ik_hook import register_ik_solver
 from ._solution import IKSolution, IKStatus
@@ -45,30 +44,58 @@ def _int_option(value: Any, name: str, upper: int) -> int:
     return int(value)
 
 
-@dataclass(frozen=True, eq=False)
 class NumericIKSolution(IKSolution):
     """An :class:`IKSolution` of the numerical IK, with its error and effort per target.
 
-    Attributes:
+    Args:
+        target: Tool positions [m] ``(..., 3)`` or poses ``(..., 4, 4)``.
+        q: Joint values, shape ``(..., nq)``; NaN where not ok.
+        status: :class:`IKStatus` codes, shape ``(...)``.
         error: Weighted error norm at the best configuration found, also where
             not ok ([m] and [rad] mixed), shape ``(...)``.
         iterations: Iterations spent per target, over all starts, shape ``(...)``.
         attempts: Starts tried per target, shape ``(...)``.
     """
 
-    error: FloatArray = field(default_factory=lambda: readonly(np.zeros(0)))
-    iterations: np.ndarray = field(default_factory=lambda: readonly(np.zeros(0, np.int32)))
-    attempts: np.ndarray = field(default_factory=lambda: readonly(np.zeros(0, np.int32)))
+    __slots__ = ("_attempts", "_error", "_iterations")
 
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        for name in ("error", "iterations", "attempts"):
-            object.__setattr__(self, name, readonly(getattr(self, name)))
+    def __init__(
+        self,
+        target: Any,
+        q: Any,
+        status: Any,
+        *,
+        error: Any,
+        iterations: Any,
+        attempts: Any,
+    ) -> None:
+        super().__init__(target, q, status)
+        self._error = frozen_copy(np.asarray(error, dtype=np.float64))
+        self._iterations = frozen_copy(np.asarray(iterations, dtype=np.int32))
+        self._attempts = frozen_copy(np.asarray(attempts, dtype=np.int32))
+
+    @property
+    def error(self) -> FloatArray:
+        """Weighted error norm at the best configuration ([m] and [rad]), shape ``(...)``."""
+        result: FloatArray = self._error
+        return result
+
+    @property
+    def iterations(self) -> np.ndarray:
+        """Iterations spent per target, over all starts, shape ``(...)``."""
+        result: np.ndarray = self._iterations
+        return result
+
+    @property
+    def attempts(self) -> np.ndarray:
+        """Starts tried per target, shape ``(...)``."""
+        result: np.ndarray = self._attempts
+        return result
 
     @property
     def residual(self) -> FloatArray:
         """Weighted error norm at ``q`` ([m] and [rad]), shape ``(...)``, NaN where not ok."""
-        result: FloatArray = readonly(np.where(self.ok, self.error, np.nan))
+        result: FloatArray = frozen_copy(np.where(self.ok, self._error, np.nan))
         return result
 
 

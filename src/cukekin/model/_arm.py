@@ -296,7 +296,7 @@ class Arm:
     @functools.cached_property
     def _kin_dh(self) -> DHKernel:
         """The compiled kernel of the D-H table (looked up once, then an attribute)."""
-        return dh_kernel(self._dh)
+        return dh_kernel(self.dh)
 
     def _batch_fk(self, q: FloatArray) -> FloatArray:
         """FK of a validated batch (subclasses and the D-H kernels may specialise)."""
