@@ -13,7 +13,7 @@ import numpy as np
 
 from .._typing import FloatArray
 from ..cucumber import CucumberArm
-from ..ik import numeric_ik
+from ..ik import solve_ik
 from ..model import Arm
 
 __all__ = ["branch_jump", "path"]
@@ -91,27 +91,44 @@ def _cucumber_path(
 def _numeric_samples(
     arm: Arm, points: FloatArray, rotation: FloatArray | None, q_start: FloatArray
 ) -> tuple[FloatArray, int | None]:
-    """IK of every sample for any arm: numerical, each seeded by the one before.
+    """IK of every sample for any arm: the batched numerical IK, warm-started.
 
-    The one place to switch to a batched ``Arm.ik`` once it exists.
+    One batch call seeds every sample with ``q_start``; from the first sample
+    that failed or jumped away from its predecessor (another IK branch), the
+    rest are solved again seeded by that predecessor, until every sample
+    follows on from the one before. Each pass fixes at least one sample; on a
+    short line one or two passes do.
 
     Returns:
         ``(q, first_bad)``: ``first_bad`` the first sample that did not
         converge, else None.
     """
-    q = np.empty((points.shape[0], arm.n))
-    previous = q_start
-    for k, point in enumerate(points):
-        if rotation is None:
-            target: FloatArray = point
-        else:
-            target = np.eye(4)
-            target[:3, :3], target[:3, 3] = rotation, point
-        result = numeric_ik(arm.model, target, arm.tool_frame_id, q0=previous, restarts=0)
-        if not result.converged:
-            return q, k
-        q[k] = previous = np.array(result.q)
+    count = points.shape[0]
+    if rotation is None:
+        targets: FloatArray = points
+    else:
+        targets = np.broadcast_to(np.eye(4), (count, 4, 4)).copy()
+        targets[:, :3, :3], targets[:, :3, 3] = rotation, points
+    q = np.empty((count, arm.n))
+    start, seed = 0, q_start
+    while start < count:
+        solution = solve_ik(arm, targets[start:], q_near=seed, restarts=0)
+        solved, ok = np.array(solution.q), np.asarray(solution.ok)
+        before = np.vstack([seed[None, :], solved[:-1]])
+        step = np.abs(solved - before).max(axis=-1)
+        # A jump: a step far above the line's typical one (a change of branch).
+        limit = max(_JUMP, 8.0 * float(np.median(step)))
+        bad = ~ok | ~(step <= limit)
+        first = int(np.argmax(bad)) if bad.any() else solved.shape[0]
+        if first == 0:  # the sample next to a solved one failed or jumped: no way on
+            return q, start
+        q[start : start + first] = solved[:first]
+        start += first
+        seed = q[start - 1]
     return q, None
+
+
+_JUMP = 0.05  # [rad] the smallest step between samples taken for a change of branch
 
 
 def _generic_path(
