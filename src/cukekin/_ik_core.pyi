@@ -33,7 +33,7 @@ class Solver:
     def solve_one(self, x: float, y: float, z: float, pitch: float) -> tuple[float, float, float, float, int]:
         """One target [m]: (q0, q1, q2, q3, status), the batch's row bits."""
 
-    def solve_point(self, target: object, pitch: float) -> tuple[tuple[float, float, float], tuple[float, float, float, float], int] | None:
+    def solve_point(self, target: object | None, pitch: float) -> tuple[tuple[float, float, float], tuple[float, float, float, float], int] | None:
         """
         One target given plainly (3 floats in a list or tuple, or a float64 array of shape
         (3,)): ((x, y, z), (q0, q1, q2, q3), status); None for any other target.

@@ -158,7 +158,9 @@ NB_MODULE(_ik_core, m) {
                          {std::get<0>(one), std::get<1>(one), std::get<2>(one), std::get<3>(one)},
                          std::get<4>(one)};
           },
-          "target"_a, "pitch"_a,
+          "target"_a.none(), "pitch"_a,
+          nb::sig("def solve_point(self, target: object | None, pitch: float) -> "
+                  "tuple[tuple[float, float, float], tuple[float, float, float, float], int] | None"),
           "One target given plainly (3 floats in a list or tuple, or a float64 array of shape\n"
           "(3,)): ((x, y, z), (q0, q1, q2, q3), status); None for any other target.")
       .def(
