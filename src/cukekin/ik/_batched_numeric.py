@@ -44,6 +44,36 @@ def _int_option(value: Any, name: str, upper: int) -> int:
     return int(value)
 
 
+def _per_target(
+    value: Any,
+    name: str,
+    shape: tuple[int, ...],
+    *,
+    unsolved: np.ndarray | None = None,
+    integer: bool = False,
+) -> np.ndarray:
+    """A locked copy of one value per target: counts >= 0, or errors >= 0.
+
+    An error may be inf (an overflow), and NaN in the ``unsolved`` rows (a
+    target that is not finite has no error).
+    """
+    values = as_float_array(value, name, finite=False)
+    if values.shape != shape:
+        raise ShapeError(name, f"one value per target, shape {shape}", f"shape {values.shape}")
+    if integer:
+        if not (np.isfinite(values).all() and (values == np.floor(values)).all()):
+            raise InvalidArgumentError(name, "whole numbers", describe(value))
+        if not ((values >= 0) & (values < 2**31)).all():
+            raise InvalidArgumentError(name, "counts from 0 to 2**31 - 1", describe(value))
+        return frozen_copy(values, np.int32)
+    nan = np.isnan(values)
+    if (values < 0.0).any() or (nan.any() and (unsolved is None or (nan & ~unsolved).any())):
+        raise InvalidArgumentError(
+            name, "error norms >= 0 (inf allowed; NaN only where not ok)", describe(value)
+        )
+    return frozen_copy(values)
+
+
 class NumericIKSolution(IKSolution):
     """An :class:`IKSolution` of the numerical IK, with its error and effort per target.
 
@@ -70,9 +100,10 @@ class NumericIKSolution(IKSolution):
         attempts: Any,
     ) -> None:
         super().__init__(target, q, status)
-        self._error = frozen_copy(np.asarray(error, dtype=np.float64))
-        self._iterations = frozen_copy(np.asarray(iterations, dtype=np.int32))
-        self._attempts = frozen_copy(np.asarray(attempts, dtype=np.int32))
+        shape = self.status.shape
+        self._error = _per_target(error, "error", shape, unsolved=~self.ok)
+        self._iterations = _per_target(iterations, "iterations", shape, integer=True)
+        self._attempts = _per_target(attempts, "attempts", shape, integer=True)
 
     @property
     def error(self) -> FloatArray:

@@ -8,15 +8,22 @@ floor, steps projected onto the joint limits, seeded random restarts.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from .._errors import FrameNotFound, IKNotConverged, InvalidArgumentError, ShapeError
+from .._errors import (
+    FrameNotFound,
+    IKNotConverged,
+    InvalidArgumentError,
+    NonFiniteError,
+    ShapeError,
+)
 from .._typing import FloatArray
-from .._validate import as_float_array, describe
+from .._validate import as_float, as_float_array, as_int, describe, frozen_copy
 from ..model._arm import Arm
 from ._batched_numeric import solve_ik
 
@@ -43,9 +50,26 @@ class NumericIKResult:
     attempts: int
 
     def __post_init__(self) -> None:
-        q = np.array(self.q, dtype=np.float64)
-        q.setflags(write=False)
-        object.__setattr__(self, "q", q)
+        converged = self.converged
+        if isinstance(converged, np.ndarray) and converged.shape == () and converged.dtype == bool:
+            converged = converged[()]
+        if not isinstance(converged, (bool, np.bool_)):
+            raise InvalidArgumentError("converged", "a bool", describe(self.converged))
+        q = as_float_array(self.q, "q", finite=False)
+        if q.ndim != 1:
+            raise ShapeError("q", "shape (nq,)", f"shape {q.shape}")
+        if converged and not np.isfinite(q).all():
+            raise NonFiniteError("q", "finite angles in a converged result", repr(q.tolist()))
+        residual = self.residual
+        if not (isinstance(residual, float) and residual == math.inf):  # inf: an overflow
+            residual = as_float(residual, "residual", nonnegative=True)
+        if converged and residual == math.inf:
+            raise NonFiniteError("residual", "a finite residual in a converged result", "inf")
+        object.__setattr__(self, "q", frozen_copy(q))
+        object.__setattr__(self, "converged", bool(converged))
+        object.__setattr__(self, "residual", residual)
+        object.__setattr__(self, "iterations", as_int(self.iterations, "iterations", minimum=0))
+        object.__setattr__(self, "attempts", as_int(self.attempts, "attempts", minimum=0))
 
 
 def _frame_name(model: Any, frame: str | int) -> str:

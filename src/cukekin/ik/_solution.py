@@ -8,8 +8,9 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import InvalidArgumentError
+from .._errors import InvalidArgumentError, NonFiniteError, ShapeError
 from .._typing import BoolArray, FloatArray, Int8Array
+from .._validate import as_float_array, describe
 
 __all__ = ["IKSolution", "IKStatus"]
 
@@ -58,13 +59,22 @@ def _frozen(value: Any, name: str, dtype: type) -> np.ndarray:
     ):
         kept: np.ndarray = value
         return kept
+    if dtype is not np.int8:
+        return _seal(np.array(as_float_array(value, name, finite=False)))
+    # Status codes: integers only (a float, bool or string is never rounded into a code).
+    codes = value if isinstance(value, np.ndarray) else _as_array(value, name)
+    if codes.dtype.kind not in "iu":
+        raise InvalidArgumentError(name, "integer IKStatus codes", describe(value))
+    if codes.size and not (int(codes.min()) >= 0 and int(codes.max()) <= _LAST_CODE):
+        raise InvalidArgumentError(name, "IKStatus codes", describe(value))
+    return _seal(np.array(codes, dtype=np.int8))
+
+
+def _as_array(value: Any, name: str) -> np.ndarray:
     try:
-        owned: np.ndarray = np.array(value, dtype=dtype)
-    except (ValueError, TypeError, OverflowError) as exc:
-        raise InvalidArgumentError(
-            name, f"an array of {np.dtype(dtype).name}", repr(value)
-        ) from exc
-    return _seal(owned)
+        return np.asarray(value)
+    except (ValueError, TypeError, OverflowError) as exc:  # ragged, or ints beyond int64
+        raise InvalidArgumentError(name, "integer IKStatus codes", describe(value)) from exc
 
 
 def _seal(owned: np.ndarray) -> np.ndarray:
@@ -137,6 +147,27 @@ class IKSolution:
         # One reduction: negative codes are >= 128 as uint8.
         if self._status.size and int(self._status.view(np.uint8).max()) > _LAST_CODE:
             raise InvalidArgumentError("status", "IKStatus codes", f"{self._status!r}")
+        # Arrays a solver sealed (kept as they are) hold its own checked rows; anything
+        # copied from a caller is checked here.
+        self._check_q(copied=self._q is not q or self._status is not status)
+
+    def _check_q(self, *, copied: bool) -> None:
+        """``q`` is ``(*status.shape, n)`` and, if ``copied``, finite in every solved row."""
+        q, status = self._q, self._status
+        if q.ndim != status.ndim + 1 or q.shape[:-1] != status.shape:
+            raise ShapeError(
+                "q", f"shape (*status.shape, n), status of shape {status.shape}", f"{q.shape}"
+            )
+        if copied and not np.isfinite(q).all():  # the rows only if something is not finite
+            finite = np.isfinite(q).all(axis=-1)
+            bad = ~finite & (status <= _SOLVED)
+            if bad.any():
+                row = tuple(int(i) for i in np.argwhere(bad)[0])
+                raise NonFiniteError(
+                    "q",
+                    "finite angles in every row whose status is OK or SINGULAR",
+                    f"{q[row].tolist()} at index {row}",
+                )
 
     @property
     def target(self) -> FloatArray:
