@@ -175,15 +175,21 @@ class JointLimitError(CukekinError):
         value: The offending value [rad].
         lower: Lower limit [rad].
         upper: Upper limit [rad].
+        argument: The parameter that held the value (it heads the message,
+            e.g. ``q_start: joint ...``), or None.
     """
 
-    def __init__(self, joint: str, value: float, lower: float, upper: float) -> None:
+    def __init__(
+        self, joint: str, value: float, lower: float, upper: float, *, argument: str | None = None
+    ) -> None:
         self.joint = _text(joint)
         self.value = _real(value)
         self.lower = _real(lower)
         self.upper = _real(upper)
+        self.argument = None if argument is None else _text(argument)
+        head = "" if self.argument is None else f"{self.argument}: "
         super().__init__(
-            f"joint {self.joint!r}: {_shown(value)} rad is outside its limits "
+            f"{head}joint {self.joint!r}: {_shown(value)} rad is outside its limits "
             f"[{_shown(lower)}, {_shown(upper)}] rad"
         )
 
@@ -240,13 +246,18 @@ class FrameNotFound(CukekinError):
     Attributes:
         frame: The name asked for.
         available: The frames the model has.
+        argument: The parameter that named the frame (``"frame"`` unless given;
+            another name heads the message, e.g. ``tool_frame: frame ...``).
     """
 
-    def __init__(self, frame: str, available: Sequence[str]) -> None:
+    def __init__(self, frame: str, available: Sequence[str], *, argument: str = "frame") -> None:
         self.frame = _text(frame)
         self.available = _names(available)
+        self.argument = _text(argument)
+        head = "" if self.argument == "frame" else f"{self.argument}: "
         super().__init__(
-            f"frame {self.frame!r} not in the model; available frames: " + ", ".join(self.available)
+            f"{head}frame {self.frame!r} not in the model; available frames: "
+            + ", ".join(self.available)
         )
 
 

@@ -104,7 +104,7 @@ class Arm:
         if not isinstance(tool_frame, str):
             raise InvalidArgumentError("tool_frame", "a frame name (str)", describe(tool_frame))
         if tool_frame not in frames:
-            raise FrameNotFound(tool_frame, frames)
+            raise FrameNotFound(tool_frame, frames, argument="tool_frame")
         if model.nq == 0:
             raise InvalidArgumentError("model", "a model with a moving joint", "only fixed joints")
         self._model = model
@@ -229,6 +229,10 @@ class Arm:
             InvalidArgumentError: not real numbers.
             NonFiniteError: NaN or infinite entries.
         """
+        return _owned(self._q(q, name), q)
+
+    def _q(self, q: Any, name: str = "q") -> FloatArray:
+        """:meth:`check_q` without the copy: possibly a view of ``q`` (not to be kept)."""
         return as_float_array(q, name, last=self.n)
 
     def fk(self, q: Any) -> FloatArray:
@@ -244,7 +248,7 @@ class Arm:
         if self._dh is not None:
             out: FloatArray | None = self._kin_dh.fk1(q)  # a plain (n,) float64: ~0.3 us
             return self._batch_fk(batch_q(q, self._dh.n)) if out is None else out
-        q = self.check_q(q)
+        q = self._q(q)
         if q.ndim == 1:  # Pinocchio's Python API is the quicker for one configuration
             data = self.data()
             pin.forwardKinematics(self._model, data, q)
@@ -264,7 +268,7 @@ class Arm:
         Raises:
             ShapeError: ``q`` is not one configuration.
         """
-        values = self.check_q(q)
+        values = self._q(q)
         if values.shape != (self.n,):
             raise ShapeError("q", f"shape ({self.n},)", f"shape {values.shape}")
         return pin.SE3(self.fk(values))
@@ -284,7 +288,7 @@ class Arm:
         if self._dh is not None:
             out: FloatArray | None = self._kin_dh.jacobian1(q)
             return self._batch_jacobian(batch_q(q, self._dh.n)) if out is None else out
-        q = self.check_q(q)
+        q = self._q(q)
         if q.ndim == 1:
             jac = pin.computeFrameJacobian(
                 self._model, self.data(), q, self._tool_id, pin.LOCAL_WORLD_ALIGNED
@@ -333,7 +337,7 @@ class Arm:
         Returns:
             Booleans, shape ``(...)``.
         """
-        q = self.check_q(q)
+        q = self._q(q)
         inside: BoolArray = np.all((q >= self._lower) & (q <= self._upper), axis=-1)
         return inside
 
@@ -344,18 +348,23 @@ class Arm:
             q: Joint values [rad], shape ``(n,)`` or ``(..., n)``.
             name: Argument name for messages.
 
+        Returns:
+            ``q`` as a float64 array of its own (never a view of ``q``).
+
         Raises:
             JointLimitError: for the first joint value outside its limits.
         """
-        values = self.check_q(q, name)
+        values = self._q(q, name)
         lower, upper = self._lower, self._upper
         outside = (values < lower) | (values > upper)
         if outside.any():
             index = tuple(np.argwhere(outside)[0])
             j = int(index[-1])
             joint = self._names[j] if len(self._names) == self.n else f"q[{j}]"
-            raise JointLimitError(joint, float(values[index]), float(lower[j]), float(upper[j]))
-        return values
+            raise JointLimitError(
+                joint, float(values[index]), float(lower[j]), float(upper[j]), argument=name
+            )
+        return _owned(values, q)
 
     def ik(self, target: Any, *args: Any, **options: Any) -> Any:
         """Numerical IK of the tool frame, batched in the compiled core.
@@ -390,3 +399,11 @@ class Arm:
         return f"{type(self).__name__}(n={self.n}, tool_frame={self._tool_frame!r})"
 
     joint_velocity = _joint_velocity  # velocity IK (damped least squares), model/_velocity.py
+
+
+def _owned(values: FloatArray, given: Any) -> FloatArray:
+    """``values`` (converted from ``given``), copied if it may share ``given``'s memory."""
+    if values.base is None and values is not given:
+        return values
+    copy: FloatArray = np.array(values)
+    return copy

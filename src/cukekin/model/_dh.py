@@ -13,7 +13,7 @@ import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import FloatArray
-from .._validate import as_float, as_float_array, describe
+from .._validate import as_float, as_float_array, as_int, describe
 
 __all__ = ["Convention", "DHLink", "DHTable", "exact_cos_sin", "link_matrix"]
 
@@ -254,8 +254,13 @@ class DHTable:
 
         Returns:
             The 4x4 link transform A_{i+1}.
+
+        Raises:
+            InvalidArgumentError: ``i`` is not an index of a link, or ``q`` not
+                a real number.
+            NonFiniteError: ``q`` is NaN or infinite.
         """
-        link = self.links[i]
-        angle = q + link.theta
+        link = self.links[as_int(i, "i", minimum=0, maximum=len(self.links) - 1)]
+        angle = as_float(q, "q") + link.theta
         theta = (math.cos(angle), math.sin(angle))
         return link_matrix(self.convention, theta, exact_cos_sin(link.alpha), link.a, link.d)

@@ -28,7 +28,7 @@ import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float, as_float_array, describe
+from .._validate import as_float, as_float_array
 
 if TYPE_CHECKING:
     from ._arm import Arm
@@ -110,6 +110,13 @@ def joint_velocity(
             "damping", "a damping > 0 at a singular configuration", repr(lam)
         ) from None
     if not np.isfinite(rates).all():
-        raise InvalidArgumentError("damping", "a damping > 0 (the rates overflow)", describe(lam))
+        if lam == 0.0:
+            raise InvalidArgumentError("damping", "a damping > 0 (the rates overflow)", "0.0")
+        raise InvalidArgumentError(
+            "twist",
+            "a twist and mask whose joint rates (at this damping) are within float64's range",
+            f"largest |twist| {float(np.abs(velocity).max())!r}, "
+            f"largest mask weight {float(weights.max())!r}",
+        )
     result: FloatArray = np.asarray(rates, dtype=np.float64)
     return result
