@@ -263,11 +263,15 @@ class PathCheck:
             raise ShapeError("positions", "shape (..., N, 3)", f"shape {positions.shape}")
         if in_limits.shape != positions.shape[:-1]:
             raise ShapeError(
-                "in_limits", f"shape {positions.shape[:-1]}", f"shape {in_limits.shape}"
+                "in_limits",
+                f"shape {positions.shape[:-1]}, one per sample of positions",
+                f"shape {in_limits.shape}",
             )
         if collisions.shape[:-1] != positions.shape[:-1] or collisions.ndim != positions.ndim:
             raise ShapeError(
-                "collisions", f"shape {(*positions.shape[:-1], 'K')}", f"shape {collisions.shape}"
+                "collisions",
+                f"shape {(*positions.shape[:-1], 'K')}, K zones per sample of positions",
+                f"shape {collisions.shape}",
             )
         if not isinstance(self.ok, (bool, np.bool_)):
             raise InvalidArgumentError("ok", "a bool", describe(self.ok))

@@ -210,8 +210,8 @@ def min_duration(q0: Any, qf: Any, vmax: Any, amax: Any) -> FloatArray:
         Durations [s], shape ``()`` or ``(B,)``; 0 for a standstill.
 
     Raises:
-        InvalidArgumentError: a limit <= 0; ShapeError or NonFiniteError for
-            bad angles.
+        InvalidArgumentError: a limit <= 0, or a duration beyond float64's
+            range; ShapeError or NonFiniteError for bad angles.
     """
     start = as_float_array(q0, "q0")
     goal = as_float_array(qf, "qf")
@@ -233,7 +233,15 @@ def min_duration(q0: Any, qf: Any, vmax: Any, amax: Any) -> FloatArray:
         if not (array > 0.0).all():
             raise InvalidArgumentError(name, "limits > 0", repr(array.tolist()))
         limits.append(array)
-    needed = np.maximum(2.0 * delta / limits[0], np.sqrt(_TWO_PI * delta / limits[1]))
+    with np.errstate(over="ignore", invalid="ignore"):
+        needed = np.maximum(2.0 * delta / limits[0], np.sqrt(_TWO_PI * delta / limits[1]))
+    if not np.isfinite(needed).all():
+        raise InvalidArgumentError(
+            "qf",
+            "a move |qf - q0| and limits vmax, amax whose duration is within float64's range",
+            f"|qf - q0| up to {float(delta.max())!r} rad, vmax down to "
+            f"{float(limits[0].min())!r}, amax down to {float(limits[1].min())!r}",
+        )
     return np.asarray(needed.max(axis=-1))
 
 

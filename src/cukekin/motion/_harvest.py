@@ -10,7 +10,7 @@ import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError, UnreachableTarget
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float, as_float_array, describe
+from .._validate import as_float, as_float_array, describe, frozen_copy
 from ..cucumber import CucumberArm
 from ..ik import numeric_ik
 from ..model import Arm
@@ -88,9 +88,19 @@ def approach_axis(arm: Arm, q: FloatArray) -> FloatArray:
 
     Returns:
         Shape ``(3,)``.
+
+    Raises:
+        InvalidArgumentError: ``arm`` is not an :class:`Arm`, or ``q`` is not
+            finite real numbers.
+        ShapeError: ``q`` is not one configuration ``(n,)``.
     """
+    if not isinstance(arm, Arm):
+        raise InvalidArgumentError("arm", "an Arm (e.g. cukekin.CucumberArm())", describe(arm))
+    transform = arm.fk(q)
+    if transform.shape != (4, 4):
+        raise ShapeError("q", f"one configuration, shape ({arm.n},)", f"shape {np.shape(q)}")
     column = 0 if isinstance(arm, CucumberArm) else 2
-    axis: FloatArray = np.array(arm.fk(q)[:3, column])
+    axis: FloatArray = np.array(transform[:3, column])
     return axis
 
 
@@ -106,6 +116,15 @@ class HarvestCycle:
         arrival_times: When each waypoint is reached [s], shape ``(K,)``
             (0 for the first).
         period: The clock period [s].
+
+    The arrays are read-only copies owned by the cycle.
+
+    Raises:
+        InvalidArgumentError: a field of the wrong type, a non-finite value,
+            or a period that is not > 0.
+        ShapeError: ``names``, ``q_waypoints`` and ``arrival_times`` do not
+            have one entry per waypoint, or ``q_waypoints`` not one value per
+            joint of the trajectory.
     """
 
     trajectory: Trajectory
@@ -113,6 +132,28 @@ class HarvestCycle:
     q_waypoints: FloatArray = field(repr=False)
     arrival_times: FloatArray
     period: float
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.trajectory, Trajectory):
+            raise InvalidArgumentError("trajectory", "a Trajectory", describe(self.trajectory))
+        names = self.names
+        if not isinstance(names, (tuple, list)) or not all(isinstance(n, str) for n in names):
+            raise InvalidArgumentError("names", "a tuple of waypoint names (str)", describe(names))
+        q = frozen_copy(as_float_array(self.q_waypoints, "q_waypoints"))
+        joints = self.trajectory.n_joints
+        if q.shape != (len(names), joints):
+            raise ShapeError(
+                "q_waypoints", f"shape ({len(names)}, {joints}): one row per name", f"{q.shape}"
+            )
+        times = frozen_copy(as_float_array(self.arrival_times, "arrival_times"))
+        if times.shape != (len(names),):
+            raise ShapeError(
+                "arrival_times", f"shape ({len(names)},): one per name", f"shape {times.shape}"
+            )
+        object.__setattr__(self, "names", tuple(str(n) for n in names))
+        object.__setattr__(self, "q_waypoints", q)
+        object.__setattr__(self, "arrival_times", times)
+        object.__setattr__(self, "period", as_float(self.period, "period", positive=True))
 
     @property
     def duration(self) -> float:
@@ -254,7 +295,12 @@ def plan_cycle(
     """
     if not isinstance(arm, Arm):
         raise InvalidArgumentError("arm", "an Arm", describe(arm))
-    waypoints = tuple(waypoints)
+    try:
+        waypoints = tuple(waypoints)
+    except TypeError:  # not iterable
+        raise InvalidArgumentError(
+            "waypoints", "a sequence of two or more Waypoint", describe(waypoints)
+        ) from None
     if len(waypoints) < 2 or not all(isinstance(w, Waypoint) for w in waypoints):
         raise InvalidArgumentError("waypoints", "two or more Waypoint", describe(waypoints))
     if waypoints[0].approach is not None:

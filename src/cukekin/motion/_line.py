@@ -79,7 +79,12 @@ def _refuse(error: Exception, sample: int | None, time: float | None, fraction: 
 
 def _law(p0: FloatArray, goal: FloatArray, duration: float, t: FloatArray) -> Trajectory:
     """The cycloid's s, ds/dt, d2s/dt2 (column 0) and the tool points (columns 1-3)."""
-    return cycloidal(np.concatenate([[0.0], p0]), np.concatenate([[1.0], goal]), duration, t)
+    try:
+        return cycloidal(np.concatenate([[0.0], p0]), np.concatenate([[1.0], goal]), duration, t)
+    except InvalidArgumentError as exc:  # the segment's rates overflow float64
+        raise InvalidArgumentError(
+            "goal", "a segment whose rates fit in float64 [m]", repr(goal.tolist())
+        ) from exc
 
 
 def _rates(law: Trajectory, q_s: FloatArray, q_ss: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -236,6 +241,10 @@ def _sampled(
     """Sample the line on the clock; stretch (shortest) or refuse (given) past the limits."""
     for _ in range(8):
         t, total = controller_clock(duration, period)
+        if not total > 0.0:  # the clock rounded the move away
+            raise InvalidArgumentError(
+                "period", f"a period that fits the duration {duration!r} s", repr(period)
+            )
         law = _law(p0, end, total, t)
         points, s = law.q[:, 1:], law.q[:, 0]
         q, q_s, q_ss, first, why = path(arm, points, delta, s, start, pitch)
@@ -298,7 +307,7 @@ def _raise_at(
     fraction: float,
     pitch: float,
 ) -> None:
-    where = f"{fraction:.6f} of the way along the line" + (
+    where = f"{fraction:.6f} of the way along the line from q_start's tool point to goal" + (
         "" if sample is None else f", sample {sample} (t = {time!r} s)"
     )
     point = points[first]

@@ -10,7 +10,7 @@ import numpy as np
 
 from .._errors import InvalidArgumentError, NonFiniteError, ShapeError
 from .._typing import FloatArray
-from .._validate import as_float_array, describe
+from .._validate import as_float_array, check_finite, describe
 
 __all__ = ["JOINT_UNITS", "Trajectory"]
 
@@ -49,6 +49,11 @@ class Trajectory:
 
     Every array is a read-only copy owned by the trajectory: changing the
     buffers it was made from leaves it as it was.
+
+    Raises:
+        ShapeError: the arrays' shapes do not agree.
+        NonFiniteError: ``t``, ``q``, ``dq``, ``ddq`` or ``waypoint_times``
+            holds NaN or an infinity.
     """
 
     t: FloatArray
@@ -72,9 +77,12 @@ class Trajectory:
                 raise ShapeError(
                     name, f"shape {shape} like q", f"shape {np.shape(getattr(self, name))}"
                 )
+        check_finite(t, "t")
         object.__setattr__(self, "t", t)
         for name in ("q", "dq", "ddq"):
-            object.__setattr__(self, name, _owned(getattr(self, name), name))
+            values = _owned(getattr(self, name), name)
+            check_finite(values, name)
+            object.__setattr__(self, name, values)
         joints = shape[-1]
         object.__setattr__(self, "joint_names", self._names(joints))
         object.__setattr__(self, "units", self._units(joints))

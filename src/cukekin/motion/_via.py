@@ -151,7 +151,10 @@ def via_moves(
         ).max(axis=1)
     if not (rest.sum() < MAX_CLOCK_SAMPLES * period):
         raise InvalidArgumentError(
-            "vmax", f"limits that allow the motion within {MAX_CLOCK_SAMPLES} periods", "slower"
+            "vmax",
+            f"vmax and amax that allow the motion within {MAX_CLOCK_SAMPLES} periods "
+            f"of {period!r} s",
+            f"a motion of at least {float(rest.sum())!r} s",
         )
     durations = np.maximum(rest, period)
     for _ in range(40):  # fit: each segment scaled towards its limit
@@ -181,6 +184,10 @@ def _sample(
             "vmax",
             f"a motion of at most {MAX_CLOCK_SAMPLES} periods",
             f"{int(ticks.sum())} periods",
+        )
+    if not math.isfinite(float(ticks.sum()) * period):
+        raise InvalidArgumentError(
+            "period", "a period whose clock times are finite [s]", repr(period)
         )
     durations = ticks * period
     v = _knot_velocities(delta, durations)
