@@ -9,8 +9,12 @@ strings, None. :func:`check` says what is wrong with one such call, or None.
 
 from __future__ import annotations
 
+import atexit
 import dataclasses
 import math
+import os
+import shutil
+import tempfile
 from collections.abc import Callable, Iterator
 from typing import Any
 
@@ -28,6 +32,11 @@ WAYPOINTS = (
     ck.Waypoint("fruit", position=(0.7, 0.2, 0.67)),
 )
 CYCLE = ck.plan_cycle(ARM, WAYPOINTS)
+DH_ARM = ck.Arm(ARM.dh)  # the same chain without the closed form: the numerical IK
+URDF = ck.to_urdf(ARM.dh)
+SCRATCH = tempfile.mkdtemp(prefix="cukekin-fuzz-")  # where the fuzz's files go
+atexit.register(shutil.rmtree, SCRATCH, ignore_errors=True)
+SAVED = str(TRAJ.save(os.path.join(SCRATCH, "saved.npz")))
 BIG = 2**1100  # a Python int beyond float64's range
 MAX = 1.7976931348623157e308
 
@@ -220,6 +229,51 @@ def _offsets_from_angles(arm: Any, q_command: Any, q_measured: Any, iterations: 
     return ck.estimate_joint_offsets(arm, q_command, q_measured=q_measured, iterations=iterations)
 
 
+def _in_scratch(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """``fn`` run in the scratch folder, so that a relative path given to it lands there."""
+
+    def run(**kwargs: Any) -> Any:
+        here = os.getcwd()
+        os.chdir(SCRATCH)
+        try:
+            return fn(**kwargs)
+        finally:
+            os.chdir(here)
+
+    return run
+
+
+def _solve_ik(
+    target: Any,
+    q_near: Any,
+    weights: Any,
+    tolerance: Any,
+    damping: Any,
+    max_iterations: Any,
+    restarts: Any,
+    seed: Any,
+) -> Any:
+    return ck.solve_ik(
+        DH_ARM,
+        target,
+        q_near=q_near,
+        weights=weights,
+        tolerance=tolerance,
+        damping=damping,
+        max_iterations=max_iterations,
+        restarts=restarts,
+        seed=seed,
+    )
+
+
+def _line_move(
+    q_start: Any, goal: Any, duration: Any, vmax: Any, amax: Any, period: Any, pitch: Any
+) -> Any:
+    return ck.line_move(
+        ARM, q_start, goal, duration=duration, vmax=vmax, amax=amax, period=period, pitch=pitch
+    )
+
+
 _SOME_Q = np.array([Q, Q * 0.5, Q * 0.2])
 
 SPECS: tuple[Spec, ...] = (
@@ -363,6 +417,7 @@ SPECS: tuple[Spec, ...] = (
             "acceleration_ratio": np.array([0.5, 0.2]),
             "position_ok": np.array([True, True]),
         },
+        free_fields=("velocity_ratio", "acceleration_ratio"),  # NaN: that limit not checked
     ),
     Spec(
         "PathCheck",
@@ -384,6 +439,96 @@ SPECS: tuple[Spec, ...] = (
             "ddq": np.array(TRAJ.ddq),
         },
     ),
+    Spec(
+        "Arm.ik",
+        lambda target, q_near, restarts: DH_ARM.ik(target, q_near=q_near, restarts=restarts),
+        {"target": TARGET, "q_near": Q, "restarts": 2},
+        nan_rows=True,
+    ),
+    Spec("Arm.fk_se3", lambda q: DH_ARM.fk_se3(q), {"q": Q}),
+    Spec(
+        "Arm.joint_velocity",
+        lambda q, twist, mask, damping: ARM.joint_velocity(q, twist, mask=mask, damping=damping),
+        {
+            "q": Q,
+            "twist": np.array([0.01, 0.0, 0.0, 0.0, 0.0, 0.0]),
+            "mask": np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0]),
+            "damping": 1e-4,
+        },
+    ),
+    Spec(
+        "Arm.from_urdf",
+        _in_scratch(lambda urdf, tool_frame: ck.Arm.from_urdf(urdf, tool_frame)),
+        {"urdf": URDF, "tool_frame": "tool"},
+    ),
+    Spec(
+        "Arm.from_model",
+        lambda model, tool_frame: ck.Arm.from_model(model, tool_frame),
+        {"model": ARM.model, "tool_frame": "tool"},
+    ),
+    Spec("approach_axis", lambda arm, q: ck.approach_axis(arm, q), {"arm": ARM, "q": Q}),
+    Spec(
+        "NumericIKSolution",
+        lambda target, q, status, error, iterations, attempts: ck.NumericIKSolution(
+            target, q, status, error=error, iterations=iterations, attempts=attempts
+        ),
+        {
+            "target": TARGET,
+            "q": Q,
+            "status": np.array(0, dtype=np.int8),
+            "error": np.array(1e-13),
+            "iterations": np.array(3, dtype=np.int32),
+            "attempts": np.array(1, dtype=np.int32),
+        },
+        nan_rows=True,
+    ),
+    Spec(
+        "solve_ik",
+        _solve_ik,
+        {
+            "target": TARGET,
+            "q_near": Q,
+            "weights": np.ones(6),
+            "tolerance": 1e-12,
+            "damping": 1e-12,
+            "max_iterations": 30,
+            "restarts": 2,
+            "seed": 0,
+        },
+        nan_rows=True,
+    ),
+    Spec(
+        "line_move",
+        _line_move,
+        {
+            "q_start": np.array(ARM.ik(TARGET).q),
+            "goal": TARGET + np.array([0.0, 0.05, 0.0]),
+            "duration": 2.0,
+            "vmax": 0.5,
+            "amax": 1.0,
+            "period": 0.01,
+            "pitch": 0.0,
+        },
+    ),
+    Spec(
+        "via_moves",
+        lambda waypoints, vmax, amax, period, joint_names: ck.via_moves(
+            waypoints, vmax=vmax, amax=amax, period=period, joint_names=joint_names
+        ),
+        {
+            "waypoints": np.array([np.zeros(4), Q * 0.5, Q]),
+            "vmax": 0.5,
+            "amax": 1.0,
+            "period": 0.01,
+            "joint_names": ("a", "b", "c", "d"),
+        },
+    ),
+    Spec(
+        "Trajectory.save",
+        _in_scratch(lambda path: TRAJ.save(path)),
+        {"path": os.path.join(SCRATCH, "out.npz")},
+    ),
+    Spec("Trajectory.load", _in_scratch(lambda path: ck.Trajectory.load(path)), {"path": SAVED}),
     Spec(
         "Waypoint(q)",
         lambda name, q, pitch, duration: ck.Waypoint(name, q=q, pitch=pitch, duration=duration),
@@ -608,6 +753,14 @@ def _finite(spec: Spec, result: object) -> str | None:
         ok = np.asarray(result.ok)  # type: ignore[attr-defined]
         rows = np.broadcast_to(ok[..., None], q.shape) if ok.shape != q.shape else ok
         return None if np.isfinite(q[rows]).all() else "non-finite q in a row marked ok"
+    if isinstance(result, ck.NumericIKResult):
+        # Documented: q is NaN when not converged, and the residual the best start's.
+        if result.converged:
+            good = np.isfinite(result.q).all() and math.isfinite(result.residual)
+            return None if good else "non-finite q or residual in a converged result"
+        if not np.isnan(result.q).all() or math.isnan(result.residual):
+            return "an unconverged result whose q is not NaN, or whose residual is NaN"
+        return None
     for out in arrays_in(result, spec.free_fields):
         if out.dtype.kind in "OUSV":
             return f"an array of dtype {out.dtype} in the result"

@@ -476,3 +476,23 @@ def test_solution_constructor_validates_and_copies() -> None:
         ck.IKSolution(np.zeros((2, 3)), q, np.full(2, 9))
     with pytest.raises(AttributeError):
         solution.residual  # noqa: B018  (built without an arm)
+
+
+@pytest.mark.parametrize("status", [np.array(0.5), np.array([True, False]), ["0", "1"], 2.7])
+def test_solution_refuses_status_that_is_not_integer_codes(status: object) -> None:
+    # A float, bool or string status was once rounded into a code: 0.5 became OK.
+    with pytest.raises(ck.InvalidArgumentError, match=r"^status: expected integer IKStatus"):
+        ck.IKSolution(np.zeros((2, 3)), np.zeros((2, 4)), status)
+
+
+def test_solution_refuses_non_finite_or_complex_q_in_solved_rows() -> None:
+    q = np.zeros((2, 4))
+    q[1] = np.nan
+    failed = np.array([0, 2], dtype=np.int8)
+    assert np.isnan(ck.IKSolution(np.zeros((2, 3)), q, failed).q[1]).all()  # a failed row: NaN
+    with pytest.raises(ck.NonFiniteError, match=r"^q: .*at index \(1,\)"):
+        ck.IKSolution(np.zeros((2, 3)), q, np.zeros(2, dtype=np.int8))
+    with pytest.raises(ck.InvalidArgumentError, match=r"^q: "):
+        ck.IKSolution(np.zeros((2, 3)), q.astype(complex) + 1j, failed)
+    with pytest.raises(ck.ShapeError, match=r"^q: "):
+        ck.IKSolution(np.zeros((2, 3)), np.zeros(4), failed)

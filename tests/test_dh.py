@@ -142,3 +142,14 @@ def test_one_link_rule_for_fk_and_urdf(convention: str) -> None:
         k = i - 1 if convention == "standard" else i
         expected = table.link_transform(k, 0.0)
         np.testing.assert_allclose(origins[i], expected, atol=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("i", "q", "argument"), [(1.0, 0.3, "i"), (4, 0.3, "i"), (-1, 0.3, "i"), (0, "0.3", "q")]
+)
+def test_link_transform_checks_its_arguments(i: object, q: object, argument: str) -> None:
+    table = ck.CucumberArm().dh
+    with pytest.raises(ck.InvalidArgumentError, match=rf"^{argument}: "):
+        table.link_transform(i, q)  # type: ignore[arg-type]
+    with pytest.raises(ck.NonFiniteError, match=r"^q: "):
+        table.link_transform(0, math.nan)

@@ -105,6 +105,14 @@ def test_joint_limit_error_carries_data() -> None:
     assert not isinstance(err, ValueError)
 
 
+def test_joint_limit_error_names_the_argument() -> None:
+    err = ck.JointLimitError("elbow", 0.5, -1.5, 0.0, argument="q_start")
+    assert str(err).startswith("q_start: joint 'elbow': 0.5 rad") and err.argument == "q_start"
+    assert ck.JointLimitError("elbow", 0.5, -1.5, 0.0).argument is None
+    with pytest.raises(ck.JointLimitError, match=r"^q_start: joint 'waist'"):
+        ck.line_move(ck.CucumberArm(), [2.0, 0.5, -0.5, 0.0], [0.7, 0.2, 0.67])
+
+
 def test_unreachable_target_carries_data() -> None:
     err = ck.UnreachableTarget((1.0, 2.0, 3.0), "too far", joint="wrist", limit=(-1.0, 1.0))
     assert err.target == (1.0, 2.0, 3.0)
@@ -122,6 +130,9 @@ def test_ik_not_converged_tells_the_fix() -> None:
 def test_frame_not_found_lists_frames() -> None:
     err = ck.FrameNotFound("tcp", ["universe", "tool"])
     assert "tool" in str(err) and err.available == ("universe", "tool")
+    assert str(err).startswith("frame 'tcp' not in the model") and err.argument == "frame"
+    with pytest.raises(ck.FrameNotFound, match=r"^tool_frame: frame 'tcp' not in the model"):
+        ck.Arm.from_model(ck.CucumberArm().model, "tcp")
 
 
 def test_can_errors_carry_the_stream_report() -> None:

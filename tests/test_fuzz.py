@@ -8,9 +8,9 @@ Two halves: hypothesis drawing junk for the main entry points, and a table
 dtypes, 0-d and object arrays, Python ints beyond float range, numpy scalar
 types, huge and tiny finite values, bool, complex, strings, None).
 
-Cases that fail because of a module another helper owns are marked
-``xfail(strict=True)`` with the owner and what leaks: they pass once it is
-fixed, and then the strict mark fails until it is removed.
+A case that cannot be fixed yet goes into ``KNOWN`` (or ``BASELINE_KNOWN``)
+with its reason and runs as ``xfail(strict=True)``: once it passes, the
+strict mark fails until the entry is removed.
 """
 
 from __future__ import annotations
@@ -281,191 +281,13 @@ def test_one_bad_row_in_a_huge_batch_keeps_the_others() -> None:
 
 # Every public callable, one parameter at a time (tests/fuzz_cases.py).
 
-_IK = "owned by ikcore (cucumber/_arm.py, ik/_closed_form.py)"
-_SOLUTION = "owned by ikcore (ik/_solution.py)"
-_NUMERIC = "owned by the ik/_numeric.py helper"
-_MODEL = "owned by the model/ helper"
-_MOTION = "owned by motion"
-_KEPT = "keeps the caller's array (a view, not a copy)"
+# Stand-ins that still fail, each with its reason, as ``xfail(strict=True)``: a case
+# that starts to pass fails until it is removed here. None are known today.
+BASELINE_KNOWN: dict[str, str] = {}
+"""Spec name -> why its valid call shares memory with an input."""
 
-BASELINE_KNOWN: dict[str, str] = {
-    "Arm.require_within_limits": f"{_MODEL} (model/_arm.py): returns q as a view of the input",
-    "Arm.check_q": f"{_MODEL} (model/_arm.py): returns q as a view of the input",
-    "CucumberArm.ik": f"{_SOLUTION}: IKSolution.target {_KEPT}",
-    "CucumberArm.ik_all": f"{_SOLUTION}: IKSolution.target {_KEPT}",
-    "IKSolution": f"{_SOLUTION}: target, q, status {_KEPT}",
-    "HarvestCycle": f"{_MOTION} (motion/_harvest.py): q_waypoints, arrival_times {_KEPT}",
-    "LimitCheck": f"{_MOTION} (motion/_checks.py): its arrays {_KEPT}",
-    "PathCheck": f"{_MOTION} (motion/_checks.py): its arrays {_KEPT}",
-    "Trajectory": f"{_MOTION} (motion/_trajectory.py): t, q, dq, ddq {_KEPT}",
-    "check_limits": f"{_MOTION} (motion/_checks.py): LimitCheck holds writable arrays",
-    "check_path": f"{_MOTION} (motion/_checks.py): PathCheck holds writable arrays",
-    "cycloidal": f"{_MOTION} (motion/_cycloid.py): Trajectory.t {_KEPT}",
-}
-
-_VIEWS = (
-    "big_endian big_endian_f4 float32 object_array object_int_beyond_float huge neg_huge max "
-    "tiny small zero_d extra_axis bool_array complex_array str_array longdouble_huge reversed "
-    "fortran_batch nan_array"
-)
-_TRAJ_VIEWS = (
-    "big_endian big_endian_f4 float32 object_array object_int_beyond_float huge neg_huge max "
-    "tiny small bool_array complex_array str_array longdouble_huge reversed nan_array"
-)
-_SIMPLE_VIEWS = "huge neg_huge max tiny small reversed fortran_batch"
-_HUGE = "huge neg_huge max"
-
-KNOWN: dict[tuple[str, str], tuple[str, str]] = {
-    ("Arm.require_within_limits", "q"): (
-        f"{_SIMPLE_VIEWS}",
-        f"{_MODEL} (model/_arm.py): returns a view of q; JointLimitError does not name q",
-    ),
-    ("Arm.check_q", "q"): (_SIMPLE_VIEWS, f"{_MODEL} (model/_arm.py): returns a view of q"),
-    ("CucumberArm.ik", "target"): (
-        f"{_SIMPLE_VIEWS} nan_array",
-        f"{_SOLUTION}: IKSolution.target {_KEPT}",
-    ),
-    ("CucumberArm.ik", "q_near"): (
-        f"{_HUGE} fortran_batch",
-        f"{_IK}: q_near=1e300 leaks OverflowError, q_near (2, 4) for one target numpy's ValueError",
-    ),
-    ("CucumberArm.ik_all", "target"): (
-        f"{_SIMPLE_VIEWS} nan_array",
-        f"{_SOLUTION}: IKSolution.target {_KEPT}",
-    ),
-    ("CucumberArm.numeric_ik", "target"): (_HUGE, f"{_NUMERIC}: residual inf for a 1e300 target"),
-    ("CucumberArm.numeric_ik", "pitch"): (_HUGE, f"{_NUMERIC}: residual inf for pitch 1e300"),
-    ("CucumberArm.numeric_ik", "q0"): (_HUGE, f"{_NUMERIC}: residual inf from q0 1e300"),
-    ("CucumberArm", "vmax"): ("neg_huge neg_zero", f"{_IK}: vmax <= 0 is reported as 'velocity'"),
-    ("CucumberArm", "amax"): (
-        "neg_huge neg_zero",
-        f"{_IK}: amax <= 0 is reported as 'acceleration'",
-    ),
-    ("DHTable.link_transform", "i"): (
-        "float int_beyond_float int64_overflow none str nan",
-        f"{_MODEL} (model/_dh.py): i unchecked: TypeError, IndexError",
-    ),
-    ("DHTable.link_transform", "q"): (
-        "int_beyond_float neg_int_beyond_float np_longdouble_huge zero_d_object nan inf complex "
-        "str bytes none object",
-        f"{_MODEL} (model/_dh.py): q unchecked: OverflowError, TypeError, math domain error, NaN",
-    ),
-    ("IKSolution", "target"): (_VIEWS, f"{_SOLUTION}: target {_KEPT}, not validated"),
-    ("IKSolution", "q"): (
-        f"{_VIEWS} list_int_beyond_float int_beyond_float np_float32 str none object",
-        f"{_SOLUTION}: q {_KEPT}, not validated (object, str, float32 dtypes kept)",
-    ),
-    ("IKSolution", "status"): (
-        "zero_d zero_d_big_endian zero_d_object str bytes none object",
-        f"{_SOLUTION}: status not validated (ok raises TypeError)",
-    ),
-    ("IKSolution", "pitch"): (
-        "zero_d zero_d_big_endian zero_d_object",
-        f"{_SOLUTION}: pitch not validated (a 0-d array kept)",
-    ),
-    ("NumericIKResult", "q"): (
-        "object_int_beyond_float list_int_beyond_float longdouble_huge nan_array "
-        "int_beyond_float none object",
-        f"{_NUMERIC}: NumericIKResult.q: OverflowError, TypeError, NaN kept",
-    ),
-    ("NumericIKResult", "converged"): ("zero_d", f"{_NUMERIC}: converged not validated"),
-    ("NumericIKResult", "residual"): (
-        "zero_d zero_d_big_endian zero_d_object nan inf",
-        f"{_NUMERIC}: residual not validated",
-    ),
-    ("NumericIKResult", "iterations"): (
-        "zero_d big_endian_zero_d nan",
-        f"{_NUMERIC}: iterations not validated",
-    ),
-    ("NumericIKResult", "attempts"): (
-        "zero_d big_endian_zero_d nan",
-        f"{_NUMERIC}: attempts not validated",
-    ),
-    ("numeric_ik", "target"): (_HUGE, f"{_NUMERIC}: residual inf for a 1e300 target"),
-    ("numeric_ik", "seed"): (
-        "zero_d big_endian_zero_d float negative str nan",
-        f"{_NUMERIC}: seed unchecked: numpy's TypeError/ValueError",
-    ),
-    ("numeric_ik(equality)", "b"): (_HUGE, f"{_NUMERIC}: residual inf for b = 1e300"),
-    ("HarvestCycle", "trajectory"): ("array", f"{_MOTION} (motion/_harvest.py): not validated"),
-    ("HarvestCycle", "names"): ("array", f"{_MOTION} (motion/_harvest.py): not validated"),
-    ("HarvestCycle", "q_waypoints"): (_VIEWS, f"{_MOTION} (motion/_harvest.py): {_KEPT}"),
-    ("HarvestCycle", "arrival_times"): (_VIEWS, f"{_MOTION} (motion/_harvest.py): {_KEPT}"),
-    ("HarvestCycle", "period"): (
-        "zero_d zero_d_big_endian zero_d_object nan inf",
-        f"{_MOTION} (motion/_harvest.py): period not validated",
-    ),
-    ("KeepOutBox.contains", "points"): (
-        "empty str_array int_beyond_float str none object",
-        f"{_MOTION} (motion/_checks.py): points unchecked: numpy errors, OverflowError",
-    ),
-    ("KeepOutHalfSpace.contains", "points"): (
-        "object_int_beyond_float list_int_beyond_float zero_d extra_axis empty str_array "
-        "int_beyond_float np_float32 str none object",
-        f"{_MOTION} (motion/_checks.py): points unchecked: numpy errors, OverflowError",
-    ),
-    ("LimitCheck", "ok"): ("zero_d", f"{_MOTION} (motion/_checks.py): not validated"),
-    ("PathCheck", "ok"): ("zero_d", f"{_MOTION} (motion/_checks.py): not validated"),
-    **{
-        (cls, name): (_VIEWS, f"{_MOTION} (motion/_checks.py): {name} {_KEPT}, not validated")
-        for cls, names in (
-            ("LimitCheck", ("velocity_ratio", "acceleration_ratio", "position_ok")),
-            ("PathCheck", ("positions", "in_limits", "collisions")),
-        )
-        for name in names
-    },
-    ("Trajectory", "t"): (
-        _TRAJ_VIEWS.replace(
-            "object_int_beyond_float", "object_int_beyond_float list_int_beyond_float"
-        ),
-        f"{_MOTION} (motion/_trajectory.py): t {_KEPT}, dtype not checked",
-    ),
-    **{
-        ("Trajectory", name): (_TRAJ_VIEWS, f"{_MOTION} (motion/_trajectory.py): {name} {_KEPT}")
-        for name in ("q", "dq", "ddq")
-    },
-    ("check_limits", "rtol"): (
-        "int_beyond_float neg_int_beyond_float zero_d_object str bytes none object",
-        f"{_MOTION} (motion/_checks.py): rtol unchecked: OverflowError, TypeError",
-    ),
-    ("check_path", "keep_out"): (
-        "none int object int_beyond_float",
-        f"{_MOTION} (motion/_checks.py): keep_out not a zone or sequence: TypeError",
-    ),
-    ("controller_clock", "t0"): (
-        "int_beyond_float neg_int_beyond_float zero_d_object nan inf str bytes none object",
-        f"{_MOTION} (motion/_clock.py): t0 unchecked: OverflowError, TypeError, NaN times",
-    ),
-    ("cycloidal", "q0"): ("max", f"{_MOTION} (motion/_cycloid.py): q0 = 1.8e308 gives inf"),
-    ("cycloidal", "qf"): ("max", f"{_MOTION} (motion/_cycloid.py): qf = 1.8e308 gives inf"),
-    ("cycloidal", "t"): (
-        "huge neg_huge max tiny small reversed",
-        f"{_MOTION} (motion/_cycloid.py): Trajectory.t {_KEPT}",
-    ),
-    ("min_duration", "q0"): ("max", f"{_MOTION} (motion/_cycloid.py): inf for q0 = 1.8e308"),
-    ("min_duration", "qf"): ("max", f"{_MOTION} (motion/_cycloid.py): inf for qf = 1.8e308"),
-    ("min_duration", "vmax"): ("tiny", f"{_MOTION} (motion/_cycloid.py): inf for vmax = 5e-324"),
-    ("min_duration", "amax"): ("tiny", f"{_MOTION} (motion/_cycloid.py): inf for amax = 5e-324"),
-    ("plan_cycle", "waypoints"): (
-        "none int object int_beyond_float",
-        f"{_MOTION} (motion/_harvest.py): waypoints not a sequence: TypeError",
-    ),
-    ("plan_cycle", "vmax"): (
-        "tiny small",
-        f"{_MOTION} (motion/_harvest.py): OverflowError for vmax 5e-324; 1e-300 named 'waypoints'",
-    ),
-    ("plan_cycle", "amax"): (
-        "tiny small",
-        f"{_MOTION} (motion/_harvest.py): OverflowError for amax 5e-324; 1e-300 named 'waypoints'",
-    ),
-    ("plan_cycle", "period"): ("tiny", f"{_MOTION} (motion/_harvest.py): OverflowError"),
-    ("sampled_cycloidal", "q0"): ("max", f"{_MOTION} (motion/_cycloid.py): inf for 1.8e308"),
-    ("sampled_cycloidal", "qf"): ("max", f"{_MOTION} (motion/_cycloid.py): inf for 1.8e308"),
-    ("sampled_cycloidal", "period"): (
-        "huge max",
-        f"{_MOTION} (motion/_cycloid.py): period 1e300 is reported as 'duration ... -0.0'",
-    ),
-}
+KNOWN: dict[tuple[str, str], tuple[str, str]] = {}
+"""(spec name, parameter) -> (space-separated value ids, why they fail)."""
 
 
 def _groups() -> dict[tuple[str, str], tuple[Spec, list[tuple[str, Any]]]]:
@@ -524,7 +346,7 @@ def test_awkward_values(key: tuple[str, str]) -> None:
     ],
 )
 def test_awkward_values_known_to_leak(key: tuple[str, str]) -> None:
-    """The stand-ins that fail today in modules other helpers own (KNOWN lists them)."""
+    """The stand-ins that still fail (KNOWN lists them, with the reason)."""
     problems = _problems(key, known=True)
     assert not problems, problems
 

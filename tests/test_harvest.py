@@ -207,3 +207,27 @@ def test_waypoints_refuse_junk(kwargs: dict[str, object], argument: str) -> None
 def test_no_approach_into_the_start(arm: ck.CucumberArm) -> None:
     with pytest.raises(ck.InvalidArgumentError, match=r"^waypoints"):
         ck.plan_cycle(arm, [ck.Waypoint("a", q=HOME, approach=0.05), ck.Waypoint("b", q=HOME)])
+
+
+def test_cycle_validates_and_owns_its_fields() -> None:
+    arm = ck.CucumberArm()
+    cycle = ck.plan_cycle(
+        arm,
+        (
+            ck.Waypoint("home", q=(0.0, 0.5, -0.5, 0.0)),
+            ck.Waypoint("fruit", q=(0.2, 0.5, -0.5, 0.0)),
+        ),
+    )
+    times = np.array(cycle.arrival_times)
+    names: list[str] = list(cycle.names)  # a list is taken as the tuple
+    copy = ck.HarvestCycle(cycle.trajectory, names, cycle.q_waypoints, times, 0.01)  # type: ignore[arg-type]
+    times[1] = 99.0
+    assert copy.arrival_times[1] == cycle.arrival_times[1] and copy.names == cycle.names
+    with pytest.raises(ck.InvalidArgumentError, match=r"^trajectory: "):
+        ck.HarvestCycle(np.zeros(3), cycle.names, cycle.q_waypoints, times, 0.01)  # type: ignore[arg-type]
+    with pytest.raises(ck.ShapeError, match=r"^arrival_times: "):
+        ck.HarvestCycle(cycle.trajectory, cycle.names, cycle.q_waypoints, times[:1], 0.01)
+    with pytest.raises(ck.NonFiniteError, match=r"^period: "):
+        ck.HarvestCycle(cycle.trajectory, cycle.names, cycle.q_waypoints, times, math.nan)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^waypoints: "):
+        ck.plan_cycle(arm, None)  # type: ignore[arg-type]

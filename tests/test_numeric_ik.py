@@ -115,3 +115,20 @@ def test_issue_10_item_12_inputs_are_cukekin_errors(arm: ck.CucumberArm) -> None
         ck.numeric_ik(arm.model, [np.nan, 0, 0.5], "tool")
     with pytest.raises(ck.InvalidArgumentError, match="frame"):
         ck.numeric_ik(arm.model, [0.5, 0, 0.5], True)
+
+
+def test_result_validates_its_fields() -> None:
+    q = np.zeros(4)
+    result = ck.NumericIKResult(q, np.bool_(True), 1e-13, np.int64(3), 1)  # type: ignore[arg-type]
+    q[0] = 1.0
+    assert result.q[0] == 0.0 and result.converged is True and result.iterations == 3
+    unconverged = ck.NumericIKResult(np.full(4, np.nan), False, float("inf"), 30, 1)
+    assert unconverged.residual == float("inf")  # the error overflowed: not a solution
+    with pytest.raises(ck.NonFiniteError, match=r"^q: "):
+        ck.NumericIKResult(np.full(4, np.nan), True, 1e-13, 3, 1)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^converged: "):
+        ck.NumericIKResult(q, 1, 1e-13, 3, 1)  # type: ignore[arg-type]
+    with pytest.raises(ck.InvalidArgumentError, match=r"^residual: "):
+        ck.NumericIKResult(q, True, -1.0, 3, 1)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^iterations: "):
+        ck.NumericIKResult(q, True, 1e-13, 3.0, 1)  # type: ignore[arg-type]

@@ -315,3 +315,20 @@ def test_min_duration_of_no_joints_is_our_error() -> None:
     with pytest.raises(ck.ShapeError, match=r"^q0"):
         ck.min_duration(np.zeros((3, 0)), np.zeros((3, 0)), 1.0, 1.0)
     assert ck.min_duration(np.zeros((0, 2)), np.zeros((0, 2)), 1.0, 1.0).shape == (0,)
+
+
+@pytest.mark.parametrize("field", ["t", "q", "dq", "ddq"])
+def test_trajectory_refuses_non_finite_samples(field: str) -> None:
+    arrays = {"t": np.linspace(0.0, 1.0, 3), "q": np.zeros((3, 2))}
+    arrays |= {"dq": np.zeros((3, 2)), "ddq": np.zeros((3, 2))}
+    arrays[field] = arrays[field].copy()
+    arrays[field][1] = np.nan
+    with pytest.raises(ck.NonFiniteError, match=rf"^{field}: .*index \(1"):
+        ck.Trajectory(arrays["t"], arrays["q"], arrays["dq"], arrays["ddq"])
+
+
+def test_min_duration_refuses_a_duration_beyond_float_range() -> None:
+    with pytest.raises(ck.InvalidArgumentError, match=r"^qf: .*vmax, amax"):
+        ck.min_duration([0.0], [1.7e308], 0.5, 1.0)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^qf: .*vmax down to 5e-324"):
+        ck.min_duration([0.0], [1.0], 5e-324, 1.0)
