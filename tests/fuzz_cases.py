@@ -530,6 +530,11 @@ SPECS: tuple[Spec, ...] = (
     ),
     Spec("Trajectory.load", _in_scratch(lambda path: ck.Trajectory.load(path)), {"path": SAVED}),
     Spec(
+        "Trajectory.unit",
+        lambda joint, derivative: TRAJ.unit(joint, derivative),
+        {"joint": 1, "derivative": 2},
+    ),
+    Spec(
         "Waypoint(q)",
         lambda name, q, pitch, duration: ck.Waypoint(name, q=q, pitch=pitch, duration=duration),
         {"name": "w", "q": (0.0, 0.5, -0.5, 0.0), "pitch": 0.0, "duration": 1.0},

@@ -10,7 +10,7 @@ import numpy as np
 
 from .._errors import InvalidArgumentError, NonFiniteError, ShapeError
 from .._typing import FloatArray
-from .._validate import as_float_array, check_finite, describe
+from .._validate import as_float_array, as_int, check_finite, describe
 
 __all__ = ["JOINT_UNITS", "Trajectory"]
 
@@ -146,12 +146,17 @@ class Trajectory:
         """Unit of a joint's position (0), velocity (1) or acceleration (2), e.g. ``rad/s``.
 
         Args:
-            joint: Joint index.
+            joint: Joint index, from 0 to ``n_joints - 1`` (negative counts from the end).
             derivative: 0, 1 or 2.
+
+        Raises:
+            InvalidArgumentError: ``joint`` is not an index of a joint, or
+                ``derivative`` is not 0, 1 or 2.
         """
-        if derivative not in (0, 1, 2):
-            raise InvalidArgumentError("derivative", "0, 1 or 2", describe(derivative))
-        return self.units[joint] + ("", "/s", "/s^2")[derivative]
+        joints = len(self.units)
+        index = as_int(joint, "joint", minimum=-joints, maximum=joints - 1)
+        order = as_int(derivative, "derivative", minimum=0, maximum=2)
+        return self.units[index] + ("", "/s", "/s^2")[order]
 
     def peak_velocity(self) -> FloatArray:
         """Largest ``|dq|`` over the samples [rad/s], shape ``(..., J)``."""
