@@ -87,7 +87,7 @@ def joint_velocity(
     angles = arm.check_q(q)
     velocity = as_float_array(twist, "twist", last=6)
     weights = _weights(mask)
-    lam = as_float(damping, "damping", nonnegative=True)
+    lam = as_float(damping, "damping", nonnegative=True, maximum=1e150)  # lambda^2 finite
     try:
         batch = np.broadcast_shapes(angles.shape[:-1], velocity.shape[:-1])
     except ValueError:
@@ -95,10 +95,11 @@ def joint_velocity(
             "twist", f"a shape broadcastable with q {angles.shape}", f"shape {velocity.shape}"
         ) from None
     jac = np.broadcast_to(arm.jacobian(angles), (*batch, 6, arm.n))
-    weighted = jac * weights[:, None]
-    normal = np.swapaxes(jac, -1, -2) @ weighted  # J^T W J
-    normal = normal + (lam * lam) * np.eye(arm.n)
-    rhs = np.swapaxes(weighted, -1, -2) @ np.broadcast_to(velocity, (*batch, 6))[..., None]
+    with np.errstate(over="ignore", invalid="ignore"):  # huge inputs: refused below
+        weighted = jac * weights[:, None]
+        normal = np.swapaxes(jac, -1, -2) @ weighted  # J^T W J
+        normal = normal + (lam * lam) * np.eye(arm.n)
+        rhs = np.swapaxes(weighted, -1, -2) @ np.broadcast_to(velocity, (*batch, 6))[..., None]
     if lam == 0.0 and normal.size and not (np.linalg.cond(normal) < 1e12).all():
         raise InvalidArgumentError(
             "damping", "a damping > 0 at a singular configuration (J^T W J is singular)", "0.0"

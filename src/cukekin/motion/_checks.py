@@ -83,10 +83,11 @@ class KeepOutHalfSpace:
 
     def __post_init__(self) -> None:
         normal = _vector3(self.normal, "normal")
-        length = float(np.linalg.norm(normal))
-        if length == 0.0:
+        scale = float(np.abs(normal).max())
+        if scale == 0.0:
             raise InvalidArgumentError("normal", "a non-zero vector", "(0, 0, 0)")
-        normal = normal / length
+        normal = normal / scale  # first: the norm of (1e300, 1e300, 0) overflows
+        normal = normal / float(np.linalg.norm(normal))
         normal.setflags(write=False)
         object.__setattr__(self, "normal", normal)
         object.__setattr__(self, "offset", as_float(self.offset, "offset"))
@@ -219,8 +220,9 @@ def check_limits(
     v, a = _limit(vmax, "vmax", joints, True), _limit(amax, "amax", joints, True)
     lo, hi = _limit(lower, "lower", joints, False), _limit(upper, "upper", joints, False)
     nan = np.full((*trajectory.q.shape[:-2], joints), np.nan)
-    v_ratio = nan if v is None else trajectory.peak_velocity() / v
-    a_ratio = nan if a is None else trajectory.peak_acceleration() / a
+    with np.errstate(over="ignore"):  # inf: a limit too tiny for the motion (documented)
+        v_ratio = nan if v is None else trajectory.peak_velocity() / v
+        a_ratio = nan if a is None else trajectory.peak_acceleration() / a
     inside = np.ones_like(nan, dtype=bool)
     if lo is not None:
         inside &= (trajectory.q >= lo).all(axis=-2)

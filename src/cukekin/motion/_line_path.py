@@ -49,7 +49,7 @@ def _cucumber_path(
     r = x * c1 + y * s1  # signed: the back branch has r < 0
     s3 = np.sin(t3)
     singular = ~bad & ((np.abs(r) < 1e-9) | (np.abs(s3) < 1e-9))
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         rho2 = x * x + y * y
         n = x * dy - y * dx
         t1_s = n / rho2

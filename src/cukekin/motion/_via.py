@@ -79,14 +79,15 @@ def _ratios(
     v = _knot_velocities(delta, durations)
     _, _, _, d5, d1, d4, e5, e1, e4 = _GRID_BASIS
     big_t = durations[:, None, None]
-    dq = (
-        (delta[:, None] * d5[:, None]) / big_t
-        + v[:-1, None] * d1[:, None]
-        + v[1:, None] * d4[:, None]
-    )
-    ddq = (delta[:, None] * e5[:, None]) / big_t**2 + (
-        v[:-1, None] * e1[:, None] + v[1:, None] * e4[:, None]
-    ) / big_t
+    with np.errstate(over="ignore"):  # a huge T: T^2 = inf, the term 0 as it should be
+        dq = (
+            (delta[:, None] * d5[:, None]) / big_t
+            + v[:-1, None] * d1[:, None]
+            + v[1:, None] * d4[:, None]
+        )
+        ddq = (delta[:, None] * e5[:, None]) / big_t**2 + (
+            v[:-1, None] * e1[:, None] + v[1:, None] * e4[:, None]
+        ) / big_t
     rv = (np.abs(dq) / vmax).max(axis=(1, 2))
     ra = (np.abs(ddq) / amax).max(axis=(1, 2))
     return np.asarray(np.maximum(rv, np.sqrt(ra)))
@@ -203,7 +204,8 @@ def _sample(
     d, v0, v1 = delta[segment], v[segment], v[segment + 1]
     q = knots[segment] + d * h5[:, None] + big_t * (v0 * h1[:, None] + v1 * h4[:, None])
     dq = d * d5[:, None] / big_t + v0 * d1[:, None] + v1 * d4[:, None]
-    ddq = d * e5[:, None] / big_t**2 + (v0 * e1[:, None] + v1 * e4[:, None]) / big_t
+    with np.errstate(over="ignore"):  # a huge T: T^2 = inf, the term 0 as it should be
+        ddq = d * e5[:, None] / big_t**2 + (v0 * e1[:, None] + v1 * e4[:, None]) / big_t
     q[starts] = knots  # every waypoint exactly, on its tick
     dq[starts] = v
     ddq[starts] = 0.0
