@@ -123,5 +123,6 @@ def test_limits_must_be_positive_and_finite(kwargs: dict[str, object], argument:
 def test_half_space_normal_of_huge_entries_is_normalised() -> None:
     # |(1e300, 1e300, 0)| overflows: dividing by it once gave a zero normal.
     zone = ck.KeepOutHalfSpace((1e300, 1e300, 0.0), 0.5)
-    np.testing.assert_allclose(zone.normal, [math.sqrt(0.5), math.sqrt(0.5), 0.0], rtol=1e-15)
+    normal = np.asarray(zone.normal, dtype=np.float64)
+    np.testing.assert_allclose(normal, np.array([math.sqrt(0.5), math.sqrt(0.5), 0.0]), rtol=1e-15)
     assert zone.contains([[1.0, 1.0, 0.0], [0.0, 0.0, 0.0]]).tolist() == [True, False]
