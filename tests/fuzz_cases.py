@@ -371,8 +371,8 @@ SPECS: tuple[Spec, ...] = (
     Spec(
         "numeric_ik(equality)",
         lambda a, b: ck.numeric_ik(
-            ARM.model, TARGET, "tool", equality=(a, b), max_iterations=30, restarts=0
-        ),
+            ARM.model, TARGET, "tool", q0=Q, equality=(a, b), max_iterations=30, restarts=0
+        ),  # from Q it converges: an awkward a or b that is accepted must give the same
         {"a": np.array([[0.0, 1.0, 1.0, 1.0]]), "b": np.array([0.0])},
         names=("equality",),
     ),

@@ -105,6 +105,12 @@ def test_joint_limit_error_carries_data() -> None:
     assert not isinstance(err, ValueError)
 
 
+def test_the_root_prints_a_message_whose_repr_raises() -> None:
+    # The root keeps the caller's message object; printing it must not raise.
+    assert str(ck.CukekinError(_BrokenRepr())) == "<unprintable _BrokenRepr>"
+    assert str(ck.CukekinError("Pinocchio failed")) == "Pinocchio failed"
+
+
 def test_joint_limit_error_names_the_argument() -> None:
     err = ck.JointLimitError("elbow", 0.5, -1.5, 0.0, argument="q_start")
     assert str(err).startswith("q_start: joint 'elbow': 0.5 rad") and err.argument == "q_start"

@@ -142,6 +142,12 @@ def _names(value: object) -> tuple[str, ...]:
 class CukekinError(Exception):
     """Root of every error cukekin raises."""
 
+    def __str__(self) -> str:
+        try:
+            return super().__str__()
+        except Exception:  # a caller's message object whose __str__ raises: never fail here
+            return ", ".join(_shown(arg) for arg in self.args)
+
 
 class InvalidArgumentError(CukekinError, ValueError):
     """An argument is not what the function expects (also a :class:`ValueError`).
