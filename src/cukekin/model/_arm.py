@@ -14,14 +14,22 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .._errors import CukekinError, FrameNotFound, InvalidArgumentError, JointLimitError, ShapeError
+from .._errors import CukekinError, FrameNotFound, InvalidArgumentError, JointLimitError
 from .._kin_core import DHKernel
 from .._typing import BoolArray, FloatArray
 from .._validate import as_float_array, describe, readonly
 from ._dh import DHTable
 from ._ik_hook import ik_solver
 from ._kinematics import batch_fk, batch_jacobian, batch_q, dh_kernel
-from ._pinocchio import core_model_from_pinocchio, core_model_from_urdf, load_urdf, read_urdf
+from ._pinocchio import (
+    core_fk,
+    core_jacobian,
+    core_model_from_pinocchio,
+    core_model_from_urdf,
+    load_urdf,
+    read_urdf,
+)
+from ._pinocchio import fk_se3 as _fk_se3
 from ._urdf import TOOL_FRAME, to_urdf
 from ._velocity import joint_velocity as _joint_velocity
 from ._yourdfpy import as_yourdfpy as _as_yourdfpy
@@ -256,22 +264,7 @@ class Arm:
             return np.array(placement.homogeneous)
         return self._batch_fk(q)
 
-    def fk_se3(self, q: Any) -> Any:
-        """The tool pose of one configuration as a ``pinocchio.SE3``.
-
-        Args:
-            q: Joint values, shape ``(n,)``.
-
-        Returns:
-            ``pinocchio.SE3(fk(q))``, the tool-to-base transform.
-
-        Raises:
-            ShapeError: ``q`` is not one configuration.
-        """
-        values = self._q(q)
-        if values.shape != (self.n,):
-            raise ShapeError("q", f"shape ({self.n},)", f"shape {values.shape}")
-        return pin.SE3(self.fk(values))
+    fk_se3 = _fk_se3  # one tool pose as a pinocchio.SE3, model/_pinocchio.py
 
     def jacobian(self, q: Any) -> FloatArray:
         """Tool-point Jacobian in base-frame axes.
@@ -306,27 +299,13 @@ class Arm:
         """FK of a validated batch (subclasses and the D-H kernels may specialise)."""
         if self._dh is not None:
             return batch_fk(self._dh, q)
-        return self._core_fk(q)
+        return core_fk(self._core, self._tool_id, q)
 
     def _batch_jacobian(self, q: FloatArray) -> FloatArray:
         """Jacobian of a validated batch (subclasses and the D-H kernels may specialise)."""
         if self._dh is not None:
             return batch_jacobian(self._dh, q)
-        return self._core_jacobian(q)
-
-    def _core_fk(self, q: FloatArray) -> FloatArray:
-        """FK of a validated batch in the compiled core, shape ``(..., 4, 4)``."""
-        flat = np.ascontiguousarray(q.reshape(-1, self.n))
-        out = np.empty((flat.shape[0], 4, 4))
-        self._core.fk(self._tool_id, flat, out)
-        return out.reshape(*q.shape[:-1], 4, 4)
-
-    def _core_jacobian(self, q: FloatArray) -> FloatArray:
-        """Jacobian of a validated batch in the compiled core, shape ``(..., 6, nv)``."""
-        flat = np.ascontiguousarray(q.reshape(-1, self.n))
-        out = np.empty((flat.shape[0], 6, self.nv))
-        self._core.jacobian(self._tool_id, flat, out)
-        return out.reshape(*q.shape[:-1], 6, self.nv)
+        return core_jacobian(self._core, self._tool_id, q, self.nv)
 
     def within_limits(self, q: Any) -> BoolArray:
         """Whether each configuration lies inside the joint limits (inclusive).

@@ -9,14 +9,22 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+import numpy as np
 import pinocchio as pin
 
-from .._errors import CukekinError, InvalidArgumentError
+from .._errors import CukekinError, InvalidArgumentError, ShapeError
+from .._typing import FloatArray
 from .._validate import describe
 
+if TYPE_CHECKING:
+    from ._arm import Arm
+
 __all__ = [
+    "fk_se3",
+    "core_fk",
+    "core_jacobian",
     "core_model_from_pinocchio",
     "core_model_from_urdf",
     "load_urdf",
@@ -101,3 +109,38 @@ def load_urdf(text: str) -> Any:
         return pin.buildModelFromXML(text)
     except Exception as exc:  # Boost.Python / std exceptions
         raise CukekinError(f"Pinocchio could not load the URDF: {exc}") from exc
+
+
+def core_fk(core: Any, tool_id: int, q: FloatArray) -> FloatArray:
+    """Tool poses of a validated batch ``(..., nq)`` in the compiled core, ``(..., 4, 4)``."""
+    flat = np.ascontiguousarray(q.reshape(-1, q.shape[-1]))
+    out = np.empty((flat.shape[0], 4, 4))
+    core.fk(tool_id, flat, out)
+    return out.reshape(*q.shape[:-1], 4, 4)
+
+
+def core_jacobian(core: Any, tool_id: int, q: FloatArray, nv: int) -> FloatArray:
+    """Tool Jacobians of a validated batch ``(..., nq)`` in the compiled core, ``(..., 6, nv)``."""
+    flat = np.ascontiguousarray(q.reshape(-1, q.shape[-1]))
+    out = np.empty((flat.shape[0], 6, nv))
+    core.jacobian(tool_id, flat, out)
+    return out.reshape(*q.shape[:-1], 6, nv)
+
+
+def fk_se3(arm: Arm, q: Any) -> Any:
+    """The tool pose of one configuration as a ``pinocchio.SE3``.
+
+    Args:
+        arm: The arm.
+        q: Joint values, shape ``(n,)``.
+
+    Returns:
+        ``pinocchio.SE3(fk(q))``, the tool-to-base transform.
+
+    Raises:
+        ShapeError: ``q`` is not one configuration.
+    """
+    values = arm.check_q(q)
+    if values.shape != (arm.n,):
+        raise ShapeError("q", f"shape ({arm.n},)", f"shape {values.shape}")
+    return pin.SE3(arm.fk(values))
