@@ -131,7 +131,7 @@ class LineMove:
 
 
 class LineMoveAnyArm:
-    """A 6-joint D-H arm (the UR5's table): sample-by-sample numerical IK, warm-started."""
+    """A 6-joint D-H arm (the UR5's table): line_move against a loop of single IK solves."""
 
     params = [100]
     param_names = ["samples"]
@@ -162,11 +162,16 @@ class LineMoveAnyArm:
         return ck.line_move(self.arm, self.q_start, self.goal, duration=self.duration)
 
     def _loop(self) -> None:
-        """Baseline: a Python loop of single numerical IK solves of the same poses, cold."""
+        """Baseline: a Python loop of single numerical IK solves of the same poses.
+
+        Each solve is the compiled solver on one target (``Arm.ik``), warm-started
+        from the sample before, as a sample-by-sample line follower would run.
+        """
+        previous = self.q_start
         for point in self.points:
             pose = np.eye(4)
             pose[:3, :3], pose[:3, 3] = self.rotation, point
-            ck.numeric_ik(self.arm.model, pose, self.arm.tool_frame_id, restarts=0)
+            previous = self.arm.ik(pose, q_near=previous, restarts=0).q
 
     def track_ratio_loop_to_line_move(self, samples: int) -> float:
         return median_seconds(self._loop, repeat=3) / median_seconds(self._move, repeat=3)
