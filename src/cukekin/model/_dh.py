@@ -7,13 +7,13 @@ import math
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Literal, cast, get_args
+from typing import Literal, cast, get_args
 
 import numpy as np
 
-from .._errors import InvalidArgumentError, ShapeError
+from .._errors import InvalidArgumentError
 from .._typing import FloatArray
-from .._validate import as_float, as_float_array, as_int, describe
+from .._validate import as_float, as_int, as_transform, describe
 
 __all__ = ["Convention", "DHLink", "DHTable", "exact_cos_sin", "link_matrix"]
 
@@ -141,23 +141,6 @@ class DHLink:
             )
 
 
-def _as_transform(value: Any, name: str) -> FloatArray:
-    matrix = as_float_array(value, name, expected="a finite 4x4 homogeneous transform")
-    if matrix.shape != (4, 4):
-        raise ShapeError(name, "shape (4, 4)", f"shape {matrix.shape}")
-    rotation = matrix[:3, :3]
-    tol = 1e3 * np.finfo(np.float64).eps
-    if not np.array_equal(matrix[3], [0.0, 0.0, 0.0, 1.0]):
-        raise InvalidArgumentError(name, "last row [0, 0, 0, 1]", repr(matrix[3].tolist()))
-    if np.abs(rotation @ rotation.T - np.eye(3)).max() > tol or np.linalg.det(rotation) < 0.0:
-        raise InvalidArgumentError(
-            name, "a proper rotation in its top-left 3x3 block", repr(rotation.tolist())
-        )
-    matrix = matrix.copy()
-    matrix.setflags(write=False)
-    return matrix
-
-
 @dataclass(frozen=True, eq=False)
 class DHTable:
     """A serial revolute arm as a table of D-H links.
@@ -203,7 +186,7 @@ class DHTable:
         eye.setflags(write=False)
         for attr in ("base", "tool"):
             value = getattr(self, attr)
-            object.__setattr__(self, attr, eye if value is None else _as_transform(value, attr))
+            object.__setattr__(self, attr, eye if value is None else as_transform(value, attr))
 
     @property
     def transform_dh0_to_base(self) -> FloatArray:

@@ -9,7 +9,7 @@ import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, BoolArray, FloatArray
-from .._validate import as_float, as_float_array, describe
+from .._validate import as_float, as_float_array, as_vector, describe
 from ..model._arm import Arm
 from ._trajectory import Trajectory
 
@@ -21,15 +21,6 @@ __all__ = [
     "check_limits",
     "check_path",
 ]
-
-
-def _vector3(value: Any, name: str) -> FloatArray:
-    array = as_float_array(value, name, last=3)
-    if array.shape != (3,):
-        raise ShapeError(name, "3 coordinates [m]", f"shape {array.shape}")
-    array = array.copy()
-    array.setflags(write=False)
-    return array
 
 
 @dataclass(frozen=True, eq=False)
@@ -45,8 +36,12 @@ class KeepOutBox:
     upper: ArrayLike
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "lower", _vector3(self.lower, "lower"))
-        object.__setattr__(self, "upper", _vector3(self.upper, "upper"))
+        object.__setattr__(
+            self, "lower", as_vector(self.lower, "lower", 3, expected="3 coordinates [m]")
+        )
+        object.__setattr__(
+            self, "upper", as_vector(self.upper, "upper", 3, expected="3 coordinates [m]")
+        )
         if not (np.asarray(self.lower) < np.asarray(self.upper)).all():
             raise InvalidArgumentError(
                 "upper", "each coordinate above lower", repr(np.asarray(self.upper).tolist())
@@ -82,7 +77,7 @@ class KeepOutHalfSpace:
     offset: float
 
     def __post_init__(self) -> None:
-        normal = _vector3(self.normal, "normal")
+        normal = as_vector(self.normal, "normal", 3, expected="3 coordinates [m]")
         scale = float(np.abs(normal).max())
         if scale == 0.0:
             raise InvalidArgumentError("normal", "a non-zero vector", "(0, 0, 0)")

@@ -7,10 +7,10 @@ import math
 import numpy as np
 
 from .._errors import InvalidArgumentError
-from .._typing import FloatArray
+from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, describe
 
-__all__ = ["CAN_PERIOD", "MAX_CLOCK_SAMPLES", "controller_clock"]
+__all__ = ["CAN_PERIOD", "MAX_CLOCK_SAMPLES", "controller_clock", "whole_ticks"]
 
 CAN_PERIOD = 0.01
 """[s] The paper's set-point period: 10 ms."""
@@ -18,6 +18,25 @@ CAN_PERIOD = 0.01
 MAX_CLOCK_SAMPLES = 10_000_000
 """Most samples :func:`controller_clock` makes (27 hours at 10 ms): a larger
 request is a unit mistake, refused before it exhausts the memory."""
+
+
+def whole_ticks(duration: ArrayLike, period: float) -> FloatArray:
+    """Clock periods a duration takes, rounded up: the one tick-rounding rule.
+
+    A duration a hair above a whole number of periods (float noise, 1e-9 of the
+    count) is that number, so a move planned for 2.0 s on a 10 ms clock has 200
+    periods, not 201.
+
+    Args:
+        duration: Durations [s] >= 0, a scalar or an array.
+        period: Clock period [s] > 0.
+
+    Returns:
+        Whole numbers of periods (float64), the shape of ``duration``.
+    """
+    ticks = np.asarray(duration, dtype=np.float64) / period
+    whole: FloatArray = np.ceil(ticks - 1e-9 * np.maximum(1.0, ticks))
+    return whole
 
 
 def controller_clock(
@@ -59,7 +78,7 @@ def controller_clock(
             f"at most {MAX_CLOCK_SAMPLES} periods of {period!r} s (check the units)",
             f"{duration!r} s",
         )
-    whole = math.ceil(ticks - 1e-9 * max(1.0, ticks))
+    whole = int(whole_ticks(duration, period))
     times = t0 + np.arange(whole + 1, dtype=np.float64) * period
     if not (math.isfinite(float(times[-1])) and math.isfinite(t0 + duration)):
         raise InvalidArgumentError("t0", "a start time with a finite end [s]", repr(t0))

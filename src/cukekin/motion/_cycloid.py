@@ -33,7 +33,7 @@ from .._errors import InvalidArgumentError, NonFiniteError, ShapeError
 from .._kin_core import cycloid as cycloid_kernel
 from .._typing import BoolArray, FloatArray
 from .._validate import as_float, as_float_array, describe
-from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, controller_clock
+from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, controller_clock, whole_ticks
 from ._trajectory import Trajectory
 
 __all__ = [
@@ -280,9 +280,8 @@ def sampled_cycloidal(
     if durations.size == 0:
         raise InvalidArgumentError("duration", "at least one duration", "an empty array")
     if round_up:
-        periods = durations / period
         # Whole periods, at least one: a duration shorter than a period becomes one.
-        ticks = np.maximum(np.ceil(periods - 1e-9 * np.maximum(1.0, periods)), 1.0)
+        ticks = np.maximum(whole_ticks(durations, period), 1.0)
         durations = ticks * period
     times, _ = controller_clock(float(durations.max()), period, round_up=round_up)
     return cycloidal(q0, qf, durations, times, dtype=dtype)

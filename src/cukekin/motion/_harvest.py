@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -14,7 +13,7 @@ from .._validate import as_float, as_float_array, describe, frozen_copy
 from ..cucumber import CucumberArm
 from ..ik import numeric_ik
 from ..model import Arm
-from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES
+from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, whole_ticks
 from ._cycloid import cycloidal, min_duration
 from ._line import line_move, rate_limits
 from ._trajectory import Trajectory
@@ -218,7 +217,7 @@ class _Builder:
                 "(check vmax, amax and period)",
                 f"a segment of {duration!r} s",
             )
-        ticks = max(1, math.ceil(duration / self.period - 1e-9))
+        ticks = max(1, int(whole_ticks(duration, self.period)))
         self._grow(ticks)
         # Local time from the segment's start, so its last sample is its duration
         # exactly (tau = 1, at rest on the waypoint, whatever the rounding).

@@ -27,7 +27,7 @@ from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, describe
 from ..cucumber import CucumberArm
 from ..model import Arm
-from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, controller_clock
+from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, controller_clock, whole_ticks
 from ._cycloid import cycloidal
 from ._line_path import branch_jump, path
 from ._trajectory import Trajectory
@@ -217,7 +217,7 @@ def _shortest(
         needed = max(
             float((np.abs(dq) / v_lim).max()), math.sqrt(float((np.abs(ddq) / a_lim).max()))
         )
-    ticks = math.ceil(needed / period - 1e-9)
+    ticks = int(whole_ticks(needed, period)) if math.isfinite(needed) else MAX_CLOCK_SAMPLES
     if not ticks < MAX_CLOCK_SAMPLES:
         raise InvalidArgumentError(
             "vmax", f"limits that allow a line within {MAX_CLOCK_SAMPLES} periods", f"{needed!r} s"
@@ -271,7 +271,7 @@ def _sampled(
         if given:
             raise InvalidArgumentError(
                 "duration",
-                f"at least {math.ceil(total * ratio / period - 1e-9) * period!r} s "
+                f"at least {float(whole_ticks(total * ratio, period)) * period!r} s "
                 "to keep every joint within vmax and amax",
                 repr(duration),
             )

@@ -29,7 +29,7 @@ import numpy as np
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array
-from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES
+from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, whole_ticks
 from ._trajectory import Trajectory
 
 __all__ = ["via_moves"]
@@ -160,12 +160,12 @@ def via_moves(
     durations = np.maximum(rest, period)
     for _ in range(40):  # fit: each segment scaled towards its limit
         durations = np.maximum(durations * _ratios(delta, durations, v_lim, a_lim) ** 0.7, period)
-    ticks = np.maximum(1, np.ceil(durations / period - 1e-9)).astype(np.int64)
+    ticks = np.maximum(1, whole_ticks(durations, period)).astype(np.int64)
     for _ in range(1000):
-        ratio = _ratios(delta, ticks * period, v_lim, a_lim)
+        ratio = _ratios(delta, np.asarray(ticks * period, dtype=np.float64), v_lim, a_lim)
         if (ratio <= 1.0).all():
             break
-        grow = np.ceil(ticks * np.maximum(ratio, 1.0) - 1e-9).astype(np.int64)
+        grow = whole_ticks(ticks * np.maximum(ratio, 1.0), 1.0).astype(np.int64)
         ticks = np.where(ratio > 1.0, np.maximum(grow, ticks + 1), ticks)
     else:  # pragma: no cover - the limits are met after a few rounds
         raise InvalidArgumentError("vmax", "limits the motion can be timed for", "none found")
