@@ -10,15 +10,13 @@ from __future__ import annotations
 
 import hashlib
 import multiprocessing
-import threading
 
 import numpy as np
 import pytest
 
 import cukekin as ck
-from cukekin import _parallel
 
-ROWS = 70_000  # more than _parallel.THREAD_CHUNK and many times the C++ grain
+ROWS = 70_000  # many times the C++ kernels' grain: threads are started
 TIMEOUT = 120.0  # [s] a child that hangs fails the test
 
 
@@ -27,16 +25,6 @@ def _digest(*arrays: np.ndarray) -> str:
     for array in arrays:
         h.update(np.ascontiguousarray(array).tobytes())
     return h.hexdigest()
-
-
-def _threaded_sum(rows: int) -> np.ndarray:
-    out = np.zeros(rows)
-
-    def kernel(lo: int, hi: int) -> None:
-        out[lo:hi] = np.arange(lo, hi, dtype=np.float64) ** 2
-
-    _parallel.for_each_chunk(rows, kernel)
-    return out
 
 
 def run_every_kernel(rows: int) -> dict[str, str]:
@@ -57,7 +45,6 @@ def run_every_kernel(rows: int) -> dict[str, str]:
         "dh_jacobian": _digest(general.jacobian(q)),
         "cycloid": _digest(traj.q, traj.dq, traj.ddq),
         "ik": _digest(solution.q, np.asarray(solution.status)),
-        "for_each_chunk": _digest(_threaded_sum(rows)),
     }
 
 
@@ -72,31 +59,3 @@ def test_every_kernel_works_in_a_child(parent_digests: dict[str, str], method: s
     with context.Pool(1) as pool:
         child = pool.apply_async(run_every_kernel, (ROWS,)).get(timeout=TIMEOUT)
     assert child == parent_digests
-
-
-def test_for_each_chunk_runs_every_row_once_on_several_threads() -> None:
-    rows = 3 * _parallel.THREAD_CHUNK + 17
-    out = np.zeros(rows)
-    names: set[str] = set()
-
-    def kernel(lo: int, hi: int) -> None:
-        names.add(threading.current_thread().name)
-        out[lo:hi] += 1.0
-
-    _parallel.for_each_chunk(rows, kernel)
-    np.testing.assert_array_equal(out, 1.0)
-    assert len(names) == min(_parallel.workers(), 8)
-    assert threading.active_count() == 1 or all(
-        not t.name.startswith("cukekin") for t in threading.enumerate()
-    )  # joined: nothing left behind for a fork to inherit
-
-
-def test_for_each_chunk_reraises_a_failing_span() -> None:
-    def kernel(lo: int, hi: int) -> None:
-        if lo > 0:
-            raise ck.InvalidArgumentError("rows", "a good span", repr(lo))
-
-    if _parallel.workers() == 1:
-        pytest.skip("one core: no threads to fail")
-    with pytest.raises(ck.InvalidArgumentError, match=r"^rows"):
-        _parallel.for_each_chunk(4 * _parallel.THREAD_CHUNK, kernel)
