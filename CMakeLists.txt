@@ -57,9 +57,11 @@ cukekin_link_pinocchio(_pin_core)
 cukekin_extension(_kin_core src/core/bindings/kin.cpp src/core/kinematics/cucumber.cpp
                   src/core/kinematics/dh.cpp src/core/motion/cycloid.cpp)
 # -ffp-contract=off: no FMA contraction, so every SIMD clone and the single and batch
-# paths give the same bits. The single-configuration entry points use numpy's C API.
+# paths give the same bits. The single-configuration (and _ik_core's single-target)
+# entry points use numpy's C API.
 target_compile_options(_kin_core PRIVATE -ffp-contract=off -fno-math-errno)
 execute_process(
   COMMAND "${Python_EXECUTABLE}" -c "import numpy; print(numpy.get_include())"
   OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE CUKEKIN_NUMPY_INCLUDE)
 target_include_directories(_kin_core PRIVATE "${CUKEKIN_NUMPY_INCLUDE}")
+target_include_directories(_ik_core PRIVATE "${CUKEKIN_NUMPY_INCLUDE}")

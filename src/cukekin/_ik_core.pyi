@@ -33,10 +33,12 @@ class Solver:
     def solve_one(self, x: float, y: float, z: float, pitch: float) -> tuple[float, float, float, float, int]:
         """One target [m]: (q0, q1, q2, q3, status), the batch's row bits."""
 
-    def solve_point(self, target: object | None, pitch: float) -> tuple[tuple[float, float, float], tuple[float, float, float, float], int] | None:
+    def solve_point(self, fk_position: object | None, target: object | None, pitch: object | None) -> object | None:
         """
         One target given plainly (3 floats in a list or tuple, or a float64 array of shape
-        (3,)): ((x, y, z), (q0, q1, q2, q3), status); None for any other target.
+        (3,)) and a finite float pitch: its IKSolution (the type given to
+        set_solution_type, checked by fk_position), built here; None for any other
+        target or pitch.
         """
 
     def solve_one_near(self, x: float, y: float, z: float, pitch: float, n0: float, n1: float, n2: float, n3: float) -> tuple[float, float, float, float, int]:
@@ -44,6 +46,9 @@ class Solver:
 
 def atan2(y: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], x: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')]) -> None:
     """The kernel's polynomial atan2 [rad], for its accuracy test."""
+
+def set_solution_type(type: object) -> None:
+    """The IKSolution class whose single-target form solve_point builds."""
 
 def worker_count() -> int:
     """Threads a batch is split over."""

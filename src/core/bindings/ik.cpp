@@ -6,9 +6,18 @@
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/array.h>
 #include <nanobind/stl/optional.h>
+#include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
+#include <structmember.h>
 
+#define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
+#include <numpy/arrayobject.h>
+
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstring>
+#include <string>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -34,7 +43,6 @@ using StatusOut = nb::ndarray<std::int8_t, nb::shape<-1>, nb::c_contig, nb::devi
 using StatusAllOut = nb::ndarray<std::int8_t, nb::shape<-1, 4>, nb::c_contig, nb::device::cpu>;
 using VOut = nb::ndarray<double, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
 using One = std::tuple<double, double, double, double, int>;
-using Plain = std::tuple<std::tuple<double, double, double>, std::tuple<double, double, double, double>, int>;
 
 ik::Geometry geometry(double l1, double l2, double l3, double l4, const std::array<double, 4>& lower,
                       const std::array<double, 4>& upper) {
@@ -69,10 +77,9 @@ One solve_one(const ik::Solver& s, ik::Mode mode, double x, double y, double z, 
   return {q[0], q[1], q[2], q[3], status};
 }
 
-using Point = nb::ndarray<const double, nb::shape<3>, nb::c_contig, nb::device::cpu>;
-
 // (x, y, z) of a list or tuple of exactly three Python floats, or of a float64 ndarray
-// of shape (3,) (no conversion); false for anything else.
+// of shape (3,) (any stride, aligned, native byte order; read through numpy's C API,
+// which costs far less than nanobind's ndarray cast); false for anything else.
 bool plain_point(nb::handle target, double* xyz) {
   PyObject* o = target.ptr();
   if (PyList_CheckExact(o) || PyTuple_CheckExact(o)) {
@@ -84,10 +91,69 @@ bool plain_point(nb::handle target, double* xyz) {
     }
     return true;
   }
-  Point point;
-  if (!nb::try_cast<Point>(target, point, false)) return false;
-  for (int i = 0; i < 3; ++i) xyz[i] = point.data()[i];
+  if (!PyArray_CheckExact(o)) return false;
+  auto* a = reinterpret_cast<PyArrayObject*>(o);
+  if (PyArray_TYPE(a) != NPY_DOUBLE || PyArray_NDIM(a) != 1 || PyArray_DIM(a, 0) != 3 ||
+      !PyArray_ISALIGNED(a) || !PyArray_ISNOTSWAPPED(a))
+    return false;
+  const char* data = static_cast<const char*>(PyArray_DATA(a));
+  const npy_intp stride = PyArray_STRIDE(a, 0);
+  for (int i = 0; i < 3; ++i) std::memcpy(xyz + i, data + i * stride, sizeof(double));
   return true;
+}
+
+// cukekin.IKSolution, whose single-target form solve_point builds here: a new instance
+// of the type with its slots filled (the form IKSolution.__init__ makes of a status int,
+// two tuples and a float pitch), without running Python code. set_solution_type checks
+// that the type is a slotted class on object with exactly these object slots and
+// records where each lives in the instance (its member descriptor's offset).
+constexpr const char* kSlots[] = {"_code", "_fk_position", "_pitch", "_q", "_residual", "_status", "_target"};
+constexpr int kSlotCount = 7;
+PyTypeObject* solution_type = nullptr;
+Py_ssize_t slot_offset[kSlotCount] = {};
+
+void set_solution_type(nb::handle type) {
+  if (!PyType_Check(type.ptr())) throw nb::type_error("solution type: expected a class");
+  auto* t = reinterpret_cast<PyTypeObject*>(type.ptr());
+  if (t->tp_dictoffset != 0 || t->tp_base != &PyBaseObject_Type || t->tp_alloc != PyType_GenericAlloc ||
+      nb::len(nb::object(nb::borrow(type).attr("__slots__"))) != kSlotCount)
+    throw nb::type_error("solution type: expected a class on object with __slots__ and no __dict__");
+  Py_ssize_t offsets[kSlotCount];
+  for (int k = 0; k < kSlotCount; ++k) {
+    PyObject* descriptor = PyDict_GetItemString(t->tp_dict, kSlots[k]);  // borrowed
+    if (descriptor == nullptr || Py_TYPE(descriptor) != &PyMemberDescr_Type)
+      throw nb::type_error((std::string("solution type: no slot ") + kSlots[k]).c_str());
+    const PyMemberDef* member = reinterpret_cast<PyMemberDescrObject*>(descriptor)->d_member;
+    if (member->type != T_OBJECT_EX || member->offset <= 0 ||
+        member->offset + static_cast<Py_ssize_t>(sizeof(PyObject*)) > t->tp_basicsize)
+      throw nb::type_error((std::string("solution type: slot ") + kSlots[k] + " is not an object slot").c_str());
+    offsets[k] = member->offset;
+  }
+  Py_INCREF(t);
+  if (solution_type != nullptr) Py_DECREF(solution_type);
+  solution_type = t;
+  std::copy(offsets, offsets + kSlotCount, slot_offset);
+}
+
+nb::object point_solution(const double* p, const One& one, nb::handle pitch, nb::handle fk_position) {
+  if (solution_type == nullptr) throw std::runtime_error("set_solution_type was not called");
+  PyObject* values[kSlotCount] = {
+      PyLong_FromLong(std::get<4>(one)),
+      Py_NewRef(fk_position.ptr()),
+      Py_NewRef(pitch.ptr()),
+      nb::make_tuple(std::get<0>(one), std::get<1>(one), std::get<2>(one), std::get<3>(one)).release().ptr(),
+      Py_NewRef(Py_None),
+      Py_NewRef(Py_None),
+      nb::make_tuple(p[0], p[1], p[2]).release().ptr()};
+  PyObject* out = solution_type->tp_alloc(solution_type, 0);  // slots zeroed (unset)
+  if (out == nullptr || values[0] == nullptr) {
+    Py_XDECREF(out);
+    for (PyObject* v : values) Py_XDECREF(v);
+    throw nb::python_error();
+  }
+  char* base = reinterpret_cast<char*>(out);
+  for (int k = 0; k < kSlotCount; ++k) *reinterpret_cast<PyObject**>(base + slot_offset[k]) = values[k];
+  return nb::steal(out);
 }
 
 }  // namespace
@@ -97,6 +163,7 @@ NB_MODULE(_ik_core, m) {
   // Solvers held by module-level objects (an arm in a global) live until the
   // interpreter's last moments, after nanobind's leak check: not leaks.
   nb::set_leak_warnings(false);
+  if (_import_array() < 0) throw nb::python_error();
   m.attr("LIMIT_TOLERANCE") = ik::kLimitTolerance;
   m.attr("LIMIT_TOLERANCE_MAX") = ik::kLimitToleranceMax;
   m.attr("REACH_TOLERANCE") = ik::kReachTolerance;
@@ -150,19 +217,23 @@ NB_MODULE(_ik_core, m) {
           "x"_a, "y"_a, "z"_a, "pitch"_a, "One target [m]: (q0, q1, q2, q3, status), the batch's row bits.")
       .def(
           "solve_point",
-          [](const ik::Solver& s, nb::handle target, double pitch) -> std::optional<Plain> {
+          [](const ik::Solver& s, nb::handle fk_position, nb::handle target, nb::handle pitch) -> nb::object {
             double p[3];
-            if (!plain_point(target, p)) return std::nullopt;
-            const One one = solve_one(s, ik::Mode::first_valid, p[0], p[1], p[2], pitch, nullptr);
-            return Plain{{p[0], p[1], p[2]},
-                         {std::get<0>(one), std::get<1>(one), std::get<2>(one), std::get<3>(one)},
-                         std::get<4>(one)};
+            const PyObject* pitch_obj = pitch.ptr();
+            if (!PyFloat_CheckExact(pitch_obj) || !std::isfinite(PyFloat_AS_DOUBLE(pitch_obj)) ||
+                !plain_point(target, p))
+              return nb::none();
+            const double a = PyFloat_AS_DOUBLE(pitch_obj);
+            const One one = solve_one(s, ik::Mode::first_valid, p[0], p[1], p[2], a, nullptr);
+            return point_solution(p, one, pitch, fk_position);
           },
-          "target"_a.none(), "pitch"_a,
-          nb::sig("def solve_point(self, target: object | None, pitch: float) -> "
-                  "tuple[tuple[float, float, float], tuple[float, float, float, float], int] | None"),
+          "fk_position"_a.none(), "target"_a.none(), "pitch"_a.none(),
+          nb::sig("def solve_point(self, fk_position: object | None, target: object | None, "
+                  "pitch: object | None) -> object | None"),
           "One target given plainly (3 floats in a list or tuple, or a float64 array of shape\n"
-          "(3,)): ((x, y, z), (q0, q1, q2, q3), status); None for any other target.")
+          "(3,)) and a finite float pitch: its IKSolution (the type given to\n"
+          "set_solution_type, checked by fk_position), built here; None for any other\n"
+          "target or pitch.")
       .def(
           "solve_one_near",
           [](const ik::Solver& s, double x, double y, double z, double pitch, double n0, double n1, double n2,
@@ -185,5 +256,7 @@ NB_MODULE(_ik_core, m) {
         for (std::size_t i = 0; i < n; ++i) po[i] = cukekin::vm::atan2(py[i], px[i]);
       },
       "y"_a, "x"_a, "out"_a, "The kernel's polynomial atan2 [rad], for its accuracy test.");
+  m.def("set_solution_type", &set_solution_type, "type"_a,
+        "The IKSolution class whose single-target form solve_point builds.");
   m.def("worker_count", &cukekin::worker_count, "Threads a batch is split over.");
 }

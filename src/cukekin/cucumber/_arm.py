@@ -226,6 +226,10 @@ class CucumberArm(Arm):
                 ``q_near`` is not finite numbers.
             UnreachableTarget: with ``strict``, for an unsolved target.
         """
+        if q_near is None and not strict:
+            one = self._ik.solve_point(target, pitch)  # one plain target: one kernel call
+            if one is not None:
+                return one
         solution = self._ik.solve(target, pitch, q_near)
         if strict and not solution.all_ok:
             raise self._ik.unreachable(solution)

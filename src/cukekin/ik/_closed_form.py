@@ -9,10 +9,11 @@ hands the kernel contiguous float64 buffers, wraps the outputs in an
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from math import isfinite
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -20,7 +21,7 @@ from .._errors import ShapeError, UnreachableTarget
 from .._ik_core import LIMIT_TOLERANCE as _LIMIT_TOLERANCE
 from .._ik_core import LIMIT_TOLERANCE_MAX as _LIMIT_TOLERANCE_MAX
 from .._ik_core import REACH_TOLERANCE as _REACH_TOLERANCE
-from .._ik_core import Solver
+from .._ik_core import Solver, set_solution_type
 from .._typing import FloatArray
 from .._validate import as_float, as_float_array, check_finite
 from ._solution import IKSolution, IKStatus
@@ -47,7 +48,8 @@ REACH_TOLERANCE: float = _REACH_TOLERANCE
 FKPosition = Callable[[FloatArray], FloatArray]
 """Tool positions [m], shape ``(..., 3)``, of joint angles ``(..., 4)`` [rad]."""
 
-_FLOAT64 = np.dtype(np.float64)
+# The kernel builds one target's IKSolution itself (its single-target slots): one call.
+set_solution_type(IKSolution)
 _ZERO_PITCH = np.zeros(1)
 _ZERO_PITCH.setflags(write=False)
 
@@ -87,7 +89,7 @@ class ClosedFormIK:
             (it must not hold the arm, so that the two do not form a cycle).
     """
 
-    __slots__ = ("_core", "_fk_position", "_wide", "lengths", "lower", "upper")
+    __slots__ = ("_core", "_fk_position", "_wide", "lengths", "lower", "solve_point", "upper")
 
     def __init__(
         self,
@@ -102,6 +104,14 @@ class ClosedFormIK:
         self._core = Solver(*lengths, lower, upper)
         self._fk_position = fk_position
         self._wide: Solver | None = None
+        self.solve_point = cast(
+            "Callable[[Any, Any], IKSolution | None]",
+            functools.partial(self._core.solve_point, fk_position),
+        )
+        """``solve_point(target, pitch)``: the solution of one target given plainly (a
+        list or tuple of 3 floats, or a float64 array of shape (3,)) with a finite
+        float pitch, built by the kernel in one call; None for anything else (then
+        :meth:`solve` validates it)."""
 
     def solve(self, target: Any, pitch: Any, q_near: Any) -> IKSolution:
         """Default-branch IK (or the branch nearest ``q_near``) of one target or a batch.
@@ -121,25 +131,25 @@ class ClosedFormIK:
             InvalidArgumentError: ``target`` is not real numbers, ``pitch`` or
                 ``q_near`` is not finite real numbers.
         """
+        if q_near is None:
+            # One target given plainly and a float pitch: the kernel solves it and builds
+            # its IKSolution, one call with no array machinery.
+            one = self.solve_point(target, pitch)
+            if one is not None:
+                return one
         if type(pitch) is not float or not isfinite(pitch):
             pitch = _pitch(pitch)
         if type(pitch) is float:
             if q_near is None:
-                # One target given plainly: three floats to the kernel, no array machinery.
-                plain = self._core.solve_point(target, pitch)
-                if plain is not None:
-                    xyz, angles, code = plain
-                    return IKSolution(xyz, angles, code, pitch, self._fk_position)
-                if type(target) is np.ndarray and target.shape == (3,) and target.dtype == _FLOAT64:
-                    x, y, z = target.tolist()  # a strided view: three floats all the same
-                    one = self._core.solve_one(x, y, z, pitch)
-                    return IKSolution((x, y, z), one[:4], one[4], pitch, self._fk_position)
+                one = self.solve_point(target, pitch)  # the pitch was a number of another type
+                if one is not None:
+                    return one
             elif type(target) is list or type(target) is tuple or np.shape(target) == (3,):
                 point = _point(target)
                 if point is not None:
                     x, y, z = point
-                    one = self._core.solve_one_near(x, y, z, pitch, *_near_one(q_near))
-                    return IKSolution(point, one[:4], one[4], pitch, self._fk_position)
+                    row = self._core.solve_one_near(x, y, z, pitch, *_near_one(q_near))
+                    return IKSolution(point, row[:4], row[4], pitch, self._fk_position)
         points = as_float_array(target, "target", last=3, finite=False)
         batch = points.shape[:-1]
         rows = np.ascontiguousarray(points.reshape(-1, 3))

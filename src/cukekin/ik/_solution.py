@@ -240,8 +240,9 @@ class IKSolution:
 
     def __repr__(self) -> str:
         if self._code >= 0:
-            q = ", ".join(repr(v) for v in self._q)
-            target = ", ".join(repr(v) for v in self._target)
+            # Tuples, or the arrays built from them on first use: floats either way.
+            q = ", ".join(repr(float(v)) for v in self._q)
+            target = ", ".join(repr(float(v)) for v in self._target)
             status = IKStatus(self._code).name
             return f"IKSolution(status={status}, q=({q}), target=({target}), pitch={self._pitch!r})"
         names = np.array2string(self.status_names, separator=", ", threshold=12)

@@ -1,0 +1,149 @@
+"""One target per call: the kernel builds the IKSolution, the same as the batch row."""
+
+from __future__ import annotations
+
+import gc
+import math
+import sys
+import tracemalloc
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import cukekin as ck
+from cukekin import _ik_core
+from cukekin.ik._solution import IKSolution
+
+TARGETS = [
+    [0.7, 0.2, 0.67],  # the paper's, OK
+    [0.0, 0.0, 0.9],  # the base axis: SINGULAR
+    [2.0, 0.0, 0.3],  # OUT_OF_REACH
+    [0.6, 0.1, 0.4],  # JOINT_LIMIT
+    [math.nan, 0.0, 0.5],  # NON_FINITE
+    [math.inf, 0.0, 0.5],
+]
+
+
+def _plain_forms(point: list[float]) -> list[Any]:
+    """The forms the kernel reads itself: list, tuple, float64 (3,) of any stride."""
+    strided = np.zeros(6)
+    strided[::2] = point
+    read_only = np.array(point)
+    read_only.setflags(write=False)
+    return [list(point), tuple(point), np.array(point), strided[::2], read_only]
+
+
+def _other_forms(point: list[float]) -> list[Any]:
+    """Forms that take the validating path: other dtypes, byte orders, element types."""
+    return [
+        np.array(point, dtype=">f8"),
+        [np.float64(v) for v in point],
+        np.array([point]).T[:, 0].copy(order="F"),
+    ]
+
+
+def _same(one: ck.IKSolution, row: ck.IKSolution) -> None:
+    """Every public attribute of a single solution equals the batch row's."""
+    assert type(one) is IKSolution
+    assert one.q.shape == (4,) and one.target.shape == (3,) and one.status.shape == ()
+    np.testing.assert_array_equal(one.q, row.q[0])  # bit for bit, NaN rows included
+    np.testing.assert_array_equal(one.target, row.target[0])
+    assert int(one.status) == int(row.status[0])
+    assert bool(one.ok) == bool(row.ok[0]) and one.all_ok == row.all_ok
+    assert one.status_names == row.status_names[0]
+    assert one.pitch == row.pitch
+    np.testing.assert_array_equal(one.residual, row.residual[0])
+    assert not one.q.flags.writeable and not one.target.flags.writeable
+
+
+@pytest.mark.parametrize("point", TARGETS)
+def test_plain_forms_equal_the_batch_row(arm: ck.CucumberArm, point: list[float]) -> None:
+    row = arm.ik(np.array([point]))
+    for form in _plain_forms(point):
+        _same(arm.ik(form), row)
+        _same(arm.ik(form, pitch=0.0), row)
+
+
+@pytest.mark.parametrize("point", TARGETS[:4])
+def test_other_forms_take_the_checked_path(arm: ck.CucumberArm, point: list[float]) -> None:
+    row = arm.ik(np.array([point]))
+    for form in _other_forms(point):
+        _same(arm.ik(form), row)
+
+
+@given(
+    st.lists(st.floats(-1.5, 1.5), min_size=3, max_size=3),
+    st.floats(-1.0, 1.0),
+)
+def test_kernel_built_equals_python_built(point: list[float], pitch: float) -> None:
+    arm = ck.CucumberArm()
+    one = arm.ik(point, pitch=pitch)
+    row = arm.ik(np.array([point]), pitch=pitch)
+    _same(one, row)
+    # The same object the constructor makes from the kernel's numbers.
+    built = IKSolution(tuple(point), tuple(one.q.tolist()), int(one.status), pitch)
+    assert repr(built) == repr(one)
+
+
+def test_pitch_that_is_not_a_plain_float(arm: ck.CucumberArm) -> None:
+    point = [0.7, 0.2, 0.67]
+    reference = arm.ik(np.array([point]), pitch=0.1)
+    for pitch in (np.float64(0.1), np.array(0.1), 0.1):
+        solution = arm.ik(point, pitch=pitch)
+        np.testing.assert_array_equal(np.reshape(solution.q, (-1, 4))[0], reference.q[0])
+    with pytest.raises(ck.InvalidArgumentError, match="pitch"):
+        arm.ik(point, pitch=math.nan)
+    with pytest.raises(ck.InvalidArgumentError, match="pitch"):
+        arm.ik(point, pitch=math.inf)
+
+
+def test_strict_and_q_near_still_checked(arm: ck.CucumberArm) -> None:
+    with pytest.raises(ck.UnreachableTarget):
+        arm.ik([2.0, 0.0, 0.3], strict=True)
+    assert arm.ik([0.7, 0.2, 0.67], strict=True).ok
+    near = arm.ik([0.7, 0.2, 0.67], q_near=[0.0, 0.0, 0.0, 0.0])
+    np.testing.assert_array_equal(near.q, arm.ik([0.7, 0.2, 0.67]).q)
+
+
+def test_no_reference_is_leaked(arm: ck.CucumberArm) -> None:
+    point = [0.7, 0.2, 0.67]
+    fk = arm._ik._fk_position
+    pitch = 0.25
+    arm.ik(point, pitch=pitch)
+    gc.collect()
+    before = (sys.getrefcount(fk), sys.getrefcount(pitch), sys.getrefcount(IKSolution))
+    tracemalloc.start()
+    for _ in range(20_000):
+        arm.ik(point, pitch=pitch).residual  # noqa: B018 (built, used, dropped)
+    gc.collect()
+    current, _ = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    after = (sys.getrefcount(fk), sys.getrefcount(pitch), sys.getrefcount(IKSolution))
+    assert after == before
+    assert current < 100_000  # bytes: nothing per call survives it
+
+
+def test_a_solution_is_collectable_and_keeps_its_referents(arm: ck.CucumberArm) -> None:
+    solution = arm.ik([0.7, 0.2, 0.67])
+    referents = gc.get_referents(solution)
+    assert any(type(r) is tuple and len(r) == 4 for r in referents)
+    assert gc.is_tracked(solution)
+
+
+class _WithDict:
+    pass
+
+
+class _OtherSlots:
+    __slots__ = ("a", "b", "c", "d", "e", "f", "g")
+
+
+def test_the_kernel_refuses_a_type_it_cannot_fill() -> None:
+    for bad in (_WithDict, _OtherSlots, 3, object):
+        with pytest.raises(TypeError, match="solution type"):
+            _ik_core.set_solution_type(bad)
+    _ik_core.set_solution_type(IKSolution)  # unchanged
+    assert type(ck.CucumberArm().ik([0.7, 0.2, 0.67])) is IKSolution
