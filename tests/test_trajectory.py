@@ -183,6 +183,36 @@ def test_trajectories_own_their_data() -> None:
     assert built.unit(1, 2) == "rad/s^2" and built.duration == 4.0
 
 
+def test_sampled_outputs_are_kept_sealed_and_equal_the_checked_constructor() -> None:
+    rng = np.random.default_rng(4)
+    q0, qf = rng.uniform(-1, 1, (3, 4)), rng.uniform(-1, 1, (3, 4))
+    traj = ck.cycloidal(q0, qf, 1.5, np.linspace(0.0, 2.0, 33))
+    for name in ("q", "dq", "ddq"):
+        values = getattr(traj, name)
+        assert not values.flags.writeable and not values.base.flags.writeable
+        with pytest.raises(ValueError, match="WRITEABLE"):
+            values.setflags(write=True)  # no one can write through it, not even its base's view
+    checked = ck.Trajectory(traj.t, traj.q, traj.dq, traj.ddq)
+    for name in ("t", "q", "dq", "ddq"):
+        np.testing.assert_array_equal(getattr(checked, name), getattr(traj, name))
+    assert (checked.joint_names, checked.units) == (traj.joint_names, traj.units)
+    assert checked.positions is None and traj.positions is None and traj.waypoint_times is None
+
+
+def test_sampled_refuses_arrays_that_are_not_sealed() -> None:
+    t = np.linspace(0.0, 1.0, 5)
+    writable = np.zeros((5, 2))
+    sealed = np.zeros((5, 2))
+    sealed.setflags(write=False)
+    with pytest.raises(ck.ShapeError, match="q"):
+        ck.Trajectory._sampled(t, writable, writable, writable)
+    with pytest.raises(ck.ShapeError, match="q"):
+        ck.Trajectory._sampled(t, sealed, sealed, sealed)  # owns its data: not a view
+    view = sealed.view()
+    with pytest.raises(ck.ShapeError, match="ddq"):
+        ck.Trajectory._sampled(t, view, view, view[:4])
+
+
 @pytest.mark.parametrize(
     ("kwargs", "error"),
     [

@@ -5,6 +5,7 @@
 #include <sched.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <cstdlib>
 #include <thread>
@@ -27,31 +28,43 @@ inline std::size_t worker_count() {
   return n;
 }
 
-// Calls body(lo, hi) over [0, n) in contiguous pieces of at least `grain` rows,
-// on up to worker_count() threads, the calling thread included. The body must not
-// throw (kernels report a status per row instead).
+// Calls body(lo, hi) over [0, n) in contiguous chunks of at least `grain` rows, on up
+// to worker_count() threads, the calling thread included. The chunks are handed out
+// in order from a shared counter (about kChunksPerThread per thread), so a thread
+// that a busy core holds back, or rows that cost more than others (an IK target out
+// of reach), leave their share to the others instead of holding the call up. A row's
+// result must depend on that row alone. The body must not throw (kernels report a
+// status per row instead).
+inline constexpr std::size_t kChunksPerThread = 16;
+
 template <class Body>
 void parallel_for(std::size_t n, std::size_t grain, const Body& body) {
   if (n == 0) return;
-  const std::size_t pieces = std::min(worker_count(), std::max<std::size_t>(1, n / std::max<std::size_t>(1, grain)));
+  grain = std::max<std::size_t>(1, grain);
+  const std::size_t pieces = std::min(worker_count(), std::max<std::size_t>(1, n / grain));
   if (pieces <= 1) {
     body(std::size_t{0}, n);
     return;
   }
-  const std::size_t step = (n + pieces - 1) / pieces;
+  const std::size_t chunk = std::max(grain, (n + pieces * kChunksPerThread - 1) / (pieces * kChunksPerThread));
+  std::atomic<std::size_t> next{0};
+  const auto work = [&body, &next, n, chunk] {
+    for (;;) {
+      const std::size_t lo = next.fetch_add(chunk, std::memory_order_relaxed);
+      if (lo >= n) return;
+      body(lo, std::min(n, lo + chunk));
+    }
+  };
   std::vector<std::thread> threads;
   threads.reserve(pieces - 1);
   for (std::size_t k = 1; k < pieces; ++k) {
-    const std::size_t lo = k * step;
-    const std::size_t hi = std::min(n, lo + step);
-    if (lo >= hi) break;
     try {
-      threads.emplace_back([&body, lo, hi] { body(lo, hi); });
-    } catch (...) {  // no thread to be had (limits): do the piece here
-      body(lo, hi);
+      threads.emplace_back(work);
+    } catch (...) {  // no thread to be had (limits): the others take its chunks
+      break;
     }
   }
-  body(std::size_t{0}, std::min(n, step));
+  work();
   for (auto& t : threads) t.join();
 }
 

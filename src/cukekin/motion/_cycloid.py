@@ -143,10 +143,12 @@ def cycloidal(
     out = [np.empty((b, j, n), dtype=dtype) for _ in range(3)]
     times_c = np.ascontiguousarray(times)
     cycloid_kernel(times_c, t0_b, t_b, q0_b, step, goal_b, rate, accel, *out)  # (14)-(19)
+    for a in out:
+        a.setflags(write=False)  # sealed: the trajectory keeps them, uncopied
     views = [a.transpose(0, 2, 1) for a in out]
     if not batched:
         views = [v[0] for v in views]
-    return Trajectory(times, views[0], views[1], views[2])
+    return Trajectory._sampled(times, views[0], views[1], views[2])
 
 
 def _check_range(

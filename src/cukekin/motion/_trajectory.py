@@ -101,6 +101,40 @@ class Trajectory:
                 raise NonFiniteError("waypoint_times", "finite times [s]", repr(marks.tolist()))
             object.__setattr__(self, "waypoint_times", marks)
 
+    @classmethod
+    def _sampled(cls, t: Any, q: FloatArray, dq: FloatArray, ddq: FloatArray) -> Trajectory:
+        """A trajectory of the arrays a sampler has just written (the cycloid kernel).
+
+        ``q``, ``dq`` and ``ddq`` must be read-only views of new read-only arrays
+        that nothing else holds, finite by construction (the sampler checked its
+        inputs and their range): they are kept as they are, not copied or scanned
+        again, which would cost more than sampling them (3 x 64 MB for 1e4 moves of
+        200 samples of 4 joints). ``t`` is copied and checked as usual.
+        """
+        times = _owned(t, "t")
+        check_finite(times, "t")
+        shape = q.shape
+        for name, values in (("q", q), ("dq", dq), ("ddq", ddq)):
+            base = values.base
+            if (
+                values.shape != shape
+                or len(shape) < 2
+                or shape[-2] != times.shape[0]
+                or values.flags.writeable
+                or not isinstance(base, np.ndarray)
+                or base.flags.writeable
+            ):
+                expected = f"a sealed sampler output of shape {shape}"
+                raise ShapeError(name, expected, describe(values))
+        self = object.__new__(cls)
+        fields: dict[str, object] = {"t": times, "q": q, "dq": dq, "ddq": ddq}
+        fields["joint_names"] = tuple(f"joint{j + 1}" for j in range(shape[-1]))
+        fields["units"] = ("rad",) * shape[-1]
+        fields["positions"] = fields["waypoint_times"] = None
+        for name, value in fields.items():
+            object.__setattr__(self, name, value)
+        return self
+
     def _names(self, joints: int) -> tuple[str, ...]:
         names = self.joint_names
         if isinstance(names, str) or not isinstance(names, (tuple, list)):
