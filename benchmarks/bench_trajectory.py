@@ -16,10 +16,16 @@ from ._timing import median_seconds
 from .bench_kinematics import paired_ratio
 
 
-def _write_outputs(shape: tuple[int, ...], dtype: Any = np.float64) -> None:
-    """The floor: allocate and fill three arrays of the output's size."""
-    for _ in range(3):
-        np.empty(shape, dtype=dtype).fill(1.0)
+def _write_outputs(shape: tuple[int, ...], dtype: Any = np.float64) -> list[np.ndarray]:
+    """The floor: allocate and fill three arrays of the output's size.
+
+    All three are alive at once, as the sampler's are (one array filled and freed
+    three times would reuse the same pages: a floor no call returning three can reach).
+    """
+    arrays = [np.empty(shape, dtype=dtype) for _ in range(3)]
+    for array in arrays:
+        array.fill(1.0)
+    return arrays
 
 
 class CycloidalBatch:

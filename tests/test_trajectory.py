@@ -200,10 +200,13 @@ def test_sampled_outputs_are_kept_sealed_and_equal_the_checked_constructor() -> 
 
 
 def test_sampled_refuses_arrays_that_are_not_sealed() -> None:
-    t = np.linspace(0.0, 1.0, 5)
+    t = np.linspace(0.0, 1.0, 5).copy()  # owns its data
     writable = np.zeros((5, 2))
     sealed = np.zeros((5, 2))
     sealed.setflags(write=False)
+    with pytest.raises(ck.ShapeError, match="t"):
+        ck.Trajectory._sampled(t, sealed.view(), sealed.view(), sealed.view())  # t writable
+    t.setflags(write=False)
     with pytest.raises(ck.ShapeError, match="q"):
         ck.Trajectory._sampled(t, writable, writable, writable)
     with pytest.raises(ck.ShapeError, match="q"):

@@ -55,6 +55,17 @@ def _batch_values(value: Any, name: str, positive: bool) -> FloatArray:
     return array
 
 
+def _rows(array: FloatArray, shape: tuple[int, ...]) -> FloatArray:
+    """``array`` broadcast to ``shape``, C-contiguous (itself when it already is)."""
+    if array.shape == shape and array.flags.c_contiguous:
+        return array
+    if array.ndim == 0:
+        return np.full(shape, float(array))
+    if array.size == math.prod(shape):  # (J,) as (1, J): the same values
+        return np.ascontiguousarray(array.reshape(shape))
+    return np.ascontiguousarray(np.broadcast_to(array, shape))
+
+
 def _exact_step(q0: FloatArray, qf: FloatArray, delta: FloatArray) -> FloatArray:
     """A step with ``q0 + step == qf`` where one correction lands it.
 
@@ -128,10 +139,10 @@ def cycloidal(
     b = moves[0] if batched else 1
     j = joints[-1]
     n = times.shape[0]
-    q0_b = np.ascontiguousarray(np.broadcast_to(start, (b, j)))
-    goal_b = np.ascontiguousarray(np.broadcast_to(goal, (b, j)))
-    t_b = np.ascontiguousarray(np.broadcast_to(durations, (b,)))
-    t0_b = np.ascontiguousarray(np.broadcast_to(starts, (b,)))
+    q0_b = _rows(start, (b, j))
+    goal_b = _rows(goal, (b, j))
+    t_b = _rows(durations, (b,))
+    t0_b = _rows(starts, (b,))
     with np.errstate(over="ignore", invalid="ignore"):  # overflow is refused just below
         delta = goal_b - q0_b
         rate = delta / t_b[:, None]  # dq = rate s', s' <= 2
@@ -148,7 +159,9 @@ def cycloidal(
     views = [a.transpose(0, 2, 1) for a in out]
     if not batched:
         views = [v[0] for v in views]
-    return Trajectory._sampled(times, views[0], views[1], views[2])
+    times_owned = np.array(times)  # the caller's buffer may change; checked finite above
+    times_owned.setflags(write=False)
+    return Trajectory._sampled(times_owned, views[0], views[1], views[2])
 
 
 def _check_range(
@@ -174,9 +187,10 @@ def _check_range(
         where = f" (move {move}, joint {joint})" if bad.size > 1 else ""
         return f"q0={float(q0)!r}, qf={float(qf)!r}, duration={float(duration)!r}{where}"
 
-    finite = np.isfinite(delta)
-    if not finite.all():
-        raise NonFiniteError("qf", "a move qf - q0 within float64 range", got(~finite))
+    if not np.isfinite(delta).all():
+        raise NonFiniteError("qf", "a move qf - q0 within float64 range", got(~np.isfinite(delta)))
+    if all(float(peak.max()) <= largest for peak in peaks):  # the common case: one pass each
+        return
     name = np.dtype(dtype).name
     checks = (
         ("q0", f"start angles within {name} range (|q0| <= {largest:.4g} rad)"),

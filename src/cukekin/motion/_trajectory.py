@@ -102,17 +102,19 @@ class Trajectory:
             object.__setattr__(self, "waypoint_times", marks)
 
     @classmethod
-    def _sampled(cls, t: Any, q: FloatArray, dq: FloatArray, ddq: FloatArray) -> Trajectory:
-        """A trajectory of the arrays a sampler has just written (the cycloid kernel).
+    def _sampled(cls, t: FloatArray, q: FloatArray, dq: FloatArray, ddq: FloatArray) -> Trajectory:
+        """A trajectory of the arrays a sampler has just made (the cycloid kernel).
 
-        ``q``, ``dq`` and ``ddq`` must be read-only views of new read-only arrays
-        that nothing else holds, finite by construction (the sampler checked its
-        inputs and their range): they are kept as they are, not copied or scanned
-        again, which would cost more than sampling them (3 x 64 MB for 1e4 moves of
-        200 samples of 4 joints). ``t`` is copied and checked as usual.
+        ``t`` must be a new read-only array, ``q``, ``dq`` and ``ddq`` read-only
+        views of new read-only arrays, that nothing else holds, all finite by
+        construction (the sampler checked its inputs and their range): they are
+        kept as they are, not copied or scanned again, which would cost more than
+        sampling them (3 x 64 MB for 1e4 moves of 200 samples of 4 joints).
         """
-        times = _owned(t, "t")
-        check_finite(times, "t")
+        times = t
+        base = times.base
+        if times.flags.writeable or times.ndim != 1 or (base is not None and base.flags.writeable):
+            raise ShapeError("t", "a sealed array of sample times, shape (N,)", describe(t))
         shape = q.shape
         for name, values in (("q", q), ("dq", dq), ("ddq", ddq)):
             base = values.base
