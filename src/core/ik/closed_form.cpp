@@ -128,8 +128,13 @@ inline bool wanted(const Solver& s, const Waist& wst, double elbow, const Flag* 
   return any(out, n);
 }
 
-CUKEKIN_CLONES
-void solve_block(const Solver& s, Mode mode, const Rows& rows, std::size_t lo, std::size_t m) {
+// kOne: the block is one row, known when compiling, so every loop below is that row's
+// straight-line code (no vector set-up around a loop of one); the same operations in
+// the same order as a block's lane, so the same bits.
+template <bool kOne>
+__attribute__((always_inline)) inline void block(const Solver& s, Mode mode, const Rows& rows,
+                                                 std::size_t lo, std::size_t m_rows) {
+  const std::size_t m = kOne ? 1 : m_rows;
   // Full vectors (padded) for a batch; one target alone runs the loops once.
   const std::size_t n = m == 1 ? 1 : (m + kLanes - 1) / kLanes * kLanes;
   alignas(64) double x[kBlock], y[kBlock], z[kBlock], pitch[kBlock], c4[kBlock], w[kBlock];
@@ -309,10 +314,26 @@ void solve_block(const Solver& s, Mode mode, const Rows& rows, std::size_t lo, s
   }
 }
 
+CUKEKIN_CLONES
+void solve_block(const Solver& s, Mode mode, const Rows& rows, std::size_t lo, std::size_t m) {
+  block<false>(s, mode, rows, lo, m);
+}
+
+CUKEKIN_CLONES
+void solve_row(const Solver& s, Mode mode, const Rows& rows, std::size_t lo) {
+  block<true>(s, mode, rows, lo, 1);
+}
+
 }  // namespace
 
 void solve_range(const Solver& s, Mode mode, const Rows& rows, std::size_t lo, std::size_t hi) {
-  for (std::size_t b = lo; b < hi; b += kBlock) solve_block(s, mode, rows, b, std::min(kBlock, hi - b));
+  for (std::size_t b = lo; b < hi; b += kBlock) {
+    const std::size_t m = std::min(kBlock, hi - b);
+    if (m == 1)
+      solve_row(s, mode, rows, b);
+    else
+      solve_block(s, mode, rows, b, m);
+  }
 }
 
 void solve(const Solver& s, Mode mode, const Rows& rows, std::size_t n) {
