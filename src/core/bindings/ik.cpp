@@ -137,22 +137,20 @@ void set_solution_type(nb::handle type) {
 
 nb::object point_solution(const double* p, const One& one, nb::handle pitch, nb::handle fk_position) {
   if (solution_type == nullptr) throw std::runtime_error("set_solution_type was not called");
-  PyObject* values[kSlotCount] = {
-      PyLong_FromLong(std::get<4>(one)),
-      Py_NewRef(fk_position.ptr()),
-      Py_NewRef(pitch.ptr()),
-      nb::make_tuple(std::get<0>(one), std::get<1>(one), std::get<2>(one), std::get<3>(one)).release().ptr(),
-      Py_NewRef(Py_None),
-      Py_NewRef(Py_None),
-      nb::make_tuple(p[0], p[1], p[2]).release().ptr()};
+  nb::object values[kSlotCount] = {
+      nb::steal(PyLong_FromLong(std::get<4>(one))),
+      nb::borrow(fk_position),
+      nb::borrow(pitch),
+      nb::make_tuple(std::get<0>(one), std::get<1>(one), std::get<2>(one), std::get<3>(one)),
+      nb::none(),
+      nb::none(),
+      nb::make_tuple(p[0], p[1], p[2])};
+  if (!values[0].is_valid()) throw nb::python_error();
   PyObject* out = solution_type->tp_alloc(solution_type, 0);  // slots zeroed (unset)
-  if (out == nullptr || values[0] == nullptr) {
-    Py_XDECREF(out);
-    for (PyObject* v : values) Py_XDECREF(v);
-    throw nb::python_error();
-  }
+  if (out == nullptr) throw nb::python_error();
   char* base = reinterpret_cast<char*>(out);
-  for (int k = 0; k < kSlotCount; ++k) *reinterpret_cast<PyObject**>(base + slot_offset[k]) = values[k];
+  for (int k = 0; k < kSlotCount; ++k)
+    *reinterpret_cast<PyObject**>(base + slot_offset[k]) = values[k].release().ptr();
   return nb::steal(out);
 }
 
