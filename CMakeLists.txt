@@ -52,8 +52,13 @@ cukekin_extension(_ik_core src/core/bindings/ik.cpp src/core/ik/closed_form.cpp)
 # No FMA contraction (the same bits on every SIMD width), sqrt without errno (vectorised).
 target_compile_options(_ik_core PRIVATE -ffp-contract=off -fno-math-errno)
 cukekin_extension(_pin_core src/core/bindings/pin.cpp src/core/pinocchio/arm.cpp
-                  src/core/pinocchio/load.cpp)
+                  src/core/pinocchio/load.cpp src/core/pinocchio/chain.cpp
+                  src/core/pinocchio/chain_of.cpp)
 cukekin_link_pinocchio(_pin_core)
+# The chain kernels as _kin_core's: no FMA contraction (the same bits on every SIMD width,
+# a row alone or in a batch), sincos without errno (vectorised).
+set_source_files_properties(src/core/pinocchio/chain.cpp PROPERTIES
+                            COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
 cukekin_extension(_kin_core src/core/bindings/kin.cpp src/core/kinematics/cucumber.cpp
                   src/core/kinematics/dh.cpp src/core/motion/cycloid.cpp)
 # -ffp-contract=off: no FMA contraction, so every SIMD clone and the single and batch
@@ -63,3 +68,5 @@ execute_process(
   COMMAND "${Python_EXECUTABLE}" -c "import numpy; print(numpy.get_include())"
   OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE CUKEKIN_NUMPY_INCLUDE)
 target_include_directories(_kin_core PRIVATE "${CUKEKIN_NUMPY_INCLUDE}")
+# _pin_core's single-configuration entry points (fk1, jacobian1) use numpy's C API too.
+target_include_directories(_pin_core PRIVATE "${CUKEKIN_NUMPY_INCLUDE}")

@@ -2,12 +2,20 @@
 //
 // Thin bindings: the Python layer (cukekin.model._pinocchio) validates shapes, dtypes and
 // values and turns the exceptions raised here into CukekinErrors. The GIL is released
-// around every kernel.
+// around every batch kernel. The single-configuration entry points (fk1, jacobian1) read
+// a plain float64 array or a list of floats through numpy's C API (nanobind's ndarray
+// goes through __dlpack__: microseconds a call), keep the GIL (one row costs less than
+// releasing it) and return None when q is not plain or not finite, so that the caller
+// takes its general path, which validates and raises.
+#define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
+#include <numpy/arrayobject.h>
+
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -31,13 +39,60 @@ void require(bool ok, const char* what) {
 }
 
 std::size_t checked_frame(const Model& model, std::size_t frame) {
-  require(frame < model.frame_names().size(), "frame index out of range");
+  require(frame < model.frame_count(), "frame index out of range");
   return frame;
+}
+
+// q as n doubles: without a copy when it is a plain float64 ndarray of shape (n,)
+// (aligned, native byte order, contiguous), copied into `scratch` when it is a list or
+// tuple of n Python floats; nullptr for anything else or when an entry is not finite.
+const double* plain_q(PyObject* o, std::size_t n, double* scratch) {
+  const double* values = nullptr;
+  if (PyArray_CheckExact(o)) {
+    auto* a = reinterpret_cast<PyArrayObject*>(o);
+    if (PyArray_TYPE(a) != NPY_DOUBLE || PyArray_NDIM(a) != 1 ||
+        PyArray_DIM(a, 0) != static_cast<npy_intp>(n) || !PyArray_ISCARRAY_RO(a) ||
+        !PyArray_ISNOTSWAPPED(a))
+      return nullptr;
+    values = static_cast<const double*>(PyArray_DATA(a));
+  } else if ((PyList_CheckExact(o) || PyTuple_CheckExact(o)) &&
+             PySequence_Fast_GET_SIZE(o) == static_cast<Py_ssize_t>(n)) {
+    PyObject** items = PySequence_Fast_ITEMS(o);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!PyFloat_CheckExact(items[i])) return nullptr;
+      scratch[i] = PyFloat_AS_DOUBLE(items[i]);
+    }
+    values = scratch;
+  } else {
+    return nullptr;
+  }
+  bool finite = true;
+  for (std::size_t i = 0; i < n; ++i) finite &= std::isfinite(values[i]);
+  return finite ? values : nullptr;
+}
+
+// One configuration through the batch kernel (n = 1: the same code as a batch) into a
+// new float64 array of shape (d0, d1); None when q is not plain or not finite.
+template <class Kernel>
+nb::object single(const Model& model, std::size_t frame, nb::handle q, npy_intp d0,
+                  npy_intp d1, Kernel kernel) {
+  constexpr std::size_t kMaxQ = 256;
+  double scratch[kMaxQ];
+  const auto nq = static_cast<std::size_t>(model.nq());
+  const double* values = nq <= kMaxQ ? plain_q(q.ptr(), nq, scratch) : nullptr;
+  if (values == nullptr) return nb::none();
+  checked_frame(model, frame);
+  npy_intp dims[2] = {d0, d1};
+  PyObject* out = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+  if (out == nullptr) throw nb::python_error();
+  kernel(values, static_cast<double*>(PyArray_DATA(reinterpret_cast<PyArrayObject*>(out))));
+  return nb::steal(out);
 }
 
 }  // namespace
 
 NB_MODULE(_pin_core, m) {
+  if (_import_array() < 0) throw nb::python_error();
   m.doc() = "Batched kinematics and numerical IK of any Pinocchio model (Pinocchio's C++ library).";
   m.attr("PINOCCHIO_VERSION") = PINOCCHIO_VERSION;
 
@@ -49,6 +104,13 @@ NB_MODULE(_pin_core, m) {
       .def_prop_ro("nq", &Model::nq)
       .def_prop_ro("nv", &Model::nv)
       .def("frame_names", &Model::frame_names)
+      .def(
+          "has_chain",
+          [](const Model& self, std::size_t frame) {
+            return self.has_chain(checked_frame(self, frame));
+          },
+          nb::arg("frame"),
+          "Whether fk and jacobian of the frame run the chain kernels, not Pinocchio's.")
       .def("joint_names", &Model::joint_names)
       .def("lower", &Model::lower)
       .def("upper", &Model::upper)
@@ -82,6 +144,26 @@ NB_MODULE(_pin_core, m) {
           },
           nb::arg("frame"), nb::arg("q"), nb::arg("out"),
           "LOCAL_WORLD_ALIGNED frame Jacobians (rows [v; w]) into out (n, 6, nv).")
+      .def(
+          "fk1",
+          [](const Model& self, std::size_t frame, nb::handle q) {
+            return single(self, frame, q, 4, 4, [&](const double* v, double* out) {
+              self.fk(frame, v, 1, out);
+            });
+          },
+          nb::arg("frame"), nb::arg("q").none(),
+          nb::sig("def fk1(self, frame: int, q: object | None) -> NDArray[numpy.float64] | None"),
+          "One transform (4, 4) of a plain q (nq,); None if q is not plain or not finite.")
+      .def(
+          "jacobian1",
+          [](const Model& self, std::size_t frame, nb::handle q) {
+            return single(self, frame, q, 6, self.nv(), [&](const double* v, double* out) {
+              self.jacobian(frame, v, 1, out);
+            });
+          },
+          nb::arg("frame"), nb::arg("q").none(),
+          nb::sig("def jacobian1(self, frame: int, q: object | None) -> NDArray[numpy.float64] | None"),
+          "One Jacobian (6, nv) of a plain q (nq,); None if q is not plain or not finite.")
       .def(
           "ik",
           [](const Model& self, std::size_t frame, In<double> targets, bool pose,

@@ -10,9 +10,11 @@
 #include <Eigen/Core>
 
 #include "common/parallel.hpp"
+#include "kinematics/stream.hpp"
 #include "pinocchio/algorithm/frames.hpp"
 #include "pinocchio/algorithm/joint-configuration.hpp"
 #include "pinocchio/algorithm/kinematics.hpp"
+#include "pinocchio/chain.hpp"
 #include "pinocchio/model_impl.hpp"
 #include "pinocchio/multibody/data.hpp"
 #include "pinocchio/spatial/explog.hpp"
@@ -30,6 +32,10 @@ using Vector6 = Eigen::Matrix<double, 6, 1>;
 
 int Model::nq() const { return impl_->model.nq; }
 int Model::nv() const { return impl_->model.nv; }
+
+std::size_t Model::frame_count() const { return impl_->model.frames.size(); }
+
+bool Model::has_chain(std::size_t frame) const { return impl_->chains.at(frame) != nullptr; }
 
 std::vector<std::string> Model::frame_names() const {
   std::vector<std::string> names;
@@ -69,7 +75,8 @@ pn::Data& thread_data(const ModelImpl& impl) {
   return *data;
 }
 
-constexpr std::size_t kGrainKinematics = 256;
+constexpr std::size_t kGrainKinematics = 256;  // Pinocchio's path: ~0.5 us a row
+constexpr std::size_t kGrainChain = 4096;       // the chain kernels: ~0.05 us a row
 constexpr std::size_t kGrainIK = 4;
 constexpr double kMuStart = 1.0;  // damping lambda = floor + mu |r|^2 (Sugihara's choice)
 // A start whose accepted steps lower the squared error by less than 10 % twice in a row
@@ -266,10 +273,29 @@ const pn::SE3& frame_placement(const pn::Model& model, pn::Data& data, pn::Frame
   return data.oMf[frame];
 }
 
+// A chain kernel over n rows (per_row outputs each): on this thread alone for small
+// batches (no thread count to read), else split over the cores.
+template <class Kernel>
+void run_chain(const Chain& chain, Kernel kernel, const double* q, std::size_t n, double* out,
+               std::size_t per_row) {
+  const bool stream = n * per_row * sizeof(double) >= kStreamBytes;
+  if (n < 2 * kGrainChain) {
+    kernel(chain, q, n, out, stream);
+    return;
+  }
+  parallel_for(n, kGrainChain, [&](std::size_t lo, std::size_t hi) {
+    kernel(chain, q + chain.nq * lo, hi - lo, out + per_row * lo, stream);
+  });
+}
+
 }  // namespace
 
 void Model::fk(std::size_t frame, const double* q, std::size_t n, double* out) const {
   const ModelImpl& impl = *impl_;
+  if (const Chain* chain = impl.chains[frame].get()) {
+    run_chain(*chain, chain_fk, q, n, out, 16);
+    return;
+  }
   const auto nq = static_cast<std::size_t>(impl.model.nq);
   parallel_for(n, kGrainKinematics, [&](std::size_t lo, std::size_t hi) {
     pn::Data& data = thread_data(impl);
@@ -282,6 +308,10 @@ void Model::fk(std::size_t frame, const double* q, std::size_t n, double* out) c
 
 void Model::jacobian(std::size_t frame, const double* q, std::size_t n, double* out) const {
   const ModelImpl& impl = *impl_;
+  if (const Chain* chain = impl.chains[frame].get()) {
+    run_chain(*chain, chain_jacobian, q, n, out, 6 * chain->nv);
+    return;
+  }
   const auto nq = static_cast<std::size_t>(impl.model.nq);
   const auto nv = static_cast<std::size_t>(impl.model.nv);
   parallel_for(n, kGrainKinematics, [&](std::size_t lo, std::size_t hi) {

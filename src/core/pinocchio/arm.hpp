@@ -45,6 +45,10 @@ class Model {
 
   int nq() const;
   int nv() const;
+  std::size_t frame_count() const;
+  // Whether fk and jacobian of the frame run the chain kernels (chain.hpp) rather than
+  // Pinocchio's algorithms (a joint on the frame's chain of a type they do not cover).
+  bool has_chain(std::size_t frame) const;
   std::vector<std::string> frame_names() const;
   std::vector<std::string> joint_names() const;  // joints with a configuration, base to tip
   std::vector<double> lower() const;             // position limits, nq each

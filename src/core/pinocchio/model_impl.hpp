@@ -5,11 +5,13 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "pinocchio/algorithm/joint-configuration.hpp"
+#include "pinocchio/chain.hpp"
 #include "pinocchio/multibody/model.hpp"
 
 namespace cukekin::pin {
@@ -18,12 +20,18 @@ namespace pn = ::pinocchio;
 using Eigen::Index;
 using Eigen::VectorXd;
 
+// The chain that carries a frame (chain.hpp), or nullptr when a joint on it is of a type
+// the chain kernels do not cover (chain_of.cpp).
+std::unique_ptr<const Chain> chain_of(const pn::Model& model, pn::FrameIndex frame);
+
 struct ModelImpl {
   pn::Model model;
   VectorXd lower, upper, neutral;
   std::vector<std::uint8_t> bounded;
   std::vector<Index> v_to_q;  // q index of each 1-dof bounded joint's velocity, else -1
   std::uint64_t serial;       // unique per model in this process (never 0)
+  // Per frame, built once with the model (a few hundred bytes per joint): read-only after.
+  std::vector<std::unique_ptr<const Chain>> chains;
 
   explicit ModelImpl(pn::Model m) : model(std::move(m)), serial(next_serial()) {
     lower = model.lowerPositionLimit;
@@ -42,6 +50,7 @@ struct ModelImpl {
       if (joint.nq() == 1 && joint.nv() == 1 && bounded[static_cast<std::size_t>(joint.idx_q())])
         v_to_q[static_cast<std::size_t>(joint.idx_v())] = joint.idx_q();
     }
+    for (std::size_t f = 0; f < model.frames.size(); ++f) chains.push_back(chain_of(model, f));
   }
 
   static std::uint64_t next_serial() {

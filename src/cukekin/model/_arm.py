@@ -256,13 +256,8 @@ class Arm:
         if self._dh is not None:
             out: FloatArray | None = self._kin_dh.fk1(q)  # a plain (n,) float64: ~0.3 us
             return self._batch_fk(batch_q(q, self._dh.n)) if out is None else out
-        q = self._q(q)
-        if q.ndim == 1:  # Pinocchio's Python API is the quicker for one configuration
-            data = self.data()
-            pin.forwardKinematics(self._model, data, q)
-            placement = pin.updateFramePlacement(self._model, data, self._tool_id)
-            return np.array(placement.homogeneous)
-        return self._batch_fk(q)
+        single: FloatArray | None = self._core.fk1(self._tool_id, q)  # a plain (n,): ~0.5 us
+        return self._batch_fk(self._q(q)) if single is None else single
 
     fk_se3 = _fk_se3  # one tool pose as a pinocchio.SE3, model/_pinocchio.py
 
@@ -281,14 +276,8 @@ class Arm:
         if self._dh is not None:
             out: FloatArray | None = self._kin_dh.jacobian1(q)
             return self._batch_jacobian(batch_q(q, self._dh.n)) if out is None else out
-        q = self._q(q)
-        if q.ndim == 1:
-            jac = pin.computeFrameJacobian(
-                self._model, self.data(), q, self._tool_id, pin.LOCAL_WORLD_ALIGNED
-            )
-            # eigenpy hands a 6x1 matrix back as a vector: keep (6, nv).
-            return np.array(jac).reshape(6, self.nv)
-        return self._batch_jacobian(q)
+        single: FloatArray | None = self._core.jacobian1(self._tool_id, q)
+        return self._batch_jacobian(self._q(q)) if single is None else single
 
     @functools.cached_property
     def _kin_dh(self) -> DHKernel:

@@ -1,0 +1,250 @@
+// The chain kernels of chain.hpp: blocks of kBlock configurations, structure of arrays.
+//
+// Built with -ffp-contract=off -fno-math-errno (CMakeLists.txt): no FMA contraction, so
+// every SIMD clone, block position and thread computes a row with the same roundings.
+#include "pinocchio/chain.hpp"
+
+#include <algorithm>
+#include <vector>
+
+#include "kinematics/dispatch.hpp"
+#include "kinematics/sincos.hpp"
+#include "kinematics/stream.hpp"
+
+namespace cukekin::pin {
+namespace {
+
+constexpr int kBlock = 8;
+
+// The frames of a block: rotation r (row-major entries) and origin p [m], per row.
+struct Frames {
+  double r[9][kBlock];
+  double p[3][kBlock];
+};
+
+// Where a joint sits, per row, for the Jacobian: its axis w and its origin o in base axes.
+struct Axes {
+  double w[3][kBlock];
+  double o[3][kBlock];
+};
+
+CUKEKIN_INLINE void set(Frames& f, const Rigid& t, int m) {
+  for (int k = 0; k < 9; ++k)
+    for (int r = 0; r < m; ++r) f.r[k][r] = t.r[k];
+  for (int k = 0; k < 3; ++k)
+    for (int r = 0; r < m; ++r) f.p[k][r] = t.p[k];
+}
+
+// f = f * t.
+CUKEKIN_INLINE void place(Frames& f, const Rigid& t, int m) {
+  if (t.moves) {
+    for (int i = 0; i < 3; ++i)
+      for (int r = 0; r < m; ++r)
+        f.p[i][r] = f.p[i][r] + (f.r[3 * i][r] * t.p[0] + f.r[3 * i + 1][r] * t.p[1] +
+                                 f.r[3 * i + 2][r] * t.p[2]);
+  }
+  if (t.rotates) {
+    for (int i = 0; i < 3; ++i) {
+      for (int r = 0; r < m; ++r) {
+        const double a0 = f.r[3 * i][r], a1 = f.r[3 * i + 1][r], a2 = f.r[3 * i + 2][r];
+        for (int j = 0; j < 3; ++j)
+          f.r[3 * i + j][r] = a0 * t.r[j] + a1 * t.r[3 + j] + a2 * t.r[6 + j];
+      }
+    }
+  }
+}
+
+// f = f * Rot about a base axis: columns a and b turn (RX: 1, 2; RY: 2, 0; RZ: 0, 1).
+CUKEKIN_INLINE void turn(Frames& f, int a, int b, const double* c, const double* s, int m) {
+  for (int i = 0; i < 3; ++i) {
+    double* x = f.r[3 * i + a];
+    double* y = f.r[3 * i + b];
+    for (int r = 0; r < m; ++r) {
+      const double xr = x[r], yr = y[r];
+      x[r] = xr * c[r] + yr * s[r];
+      y[r] = yr * c[r] - xr * s[r];
+    }
+  }
+}
+
+// f = f * Rot(axis, c, s), Rot as Pinocchio's toRotationMatrix writes it.
+CUKEKIN_INLINE void turn_axis(Frames& f, const double* axis, const double* c, const double* s,
+                              int m) {
+  const double x = axis[0], y = axis[1], z = axis[2];
+  double rot[9][kBlock];
+  for (int r = 0; r < m; ++r) {
+    const double sx = s[r] * x, sy = s[r] * y, sz = s[r] * z;
+    const double cm = 1.0 - c[r];
+    const double cx = cm * x, cy = cm * y, cz = cm * z;
+    const double xy = cx * y, xz = cx * z, yz = cy * z;
+    rot[0][r] = cx * x + c[r];
+    rot[1][r] = xy - sz;
+    rot[2][r] = xz + sy;
+    rot[3][r] = xy + sz;
+    rot[4][r] = cy * y + c[r];
+    rot[5][r] = yz - sx;
+    rot[6][r] = xz - sy;
+    rot[7][r] = yz + sx;
+    rot[8][r] = cz * z + c[r];
+  }
+  for (int i = 0; i < 3; ++i) {
+    for (int r = 0; r < m; ++r) {
+      const double a0 = f.r[3 * i][r], a1 = f.r[3 * i + 1][r], a2 = f.r[3 * i + 2][r];
+      for (int j = 0; j < 3; ++j)
+        f.r[3 * i + j][r] = a0 * rot[j][r] + a1 * rot[3 + j][r] + a2 * rot[6 + j][r];
+    }
+  }
+}
+
+// w = f.r * axis, o = f.p.
+CUKEKIN_INLINE void record(const Frames& f, const double* axis, Axes& a, int m) {
+  for (int i = 0; i < 3; ++i) {
+    for (int r = 0; r < m; ++r) {
+      a.w[i][r] = f.r[3 * i][r] * axis[0] + f.r[3 * i + 1][r] * axis[1] +
+                  f.r[3 * i + 2][r] * axis[2];
+      a.o[i][r] = f.p[i][r];
+    }
+  }
+}
+
+bool prismatic(Motion motion) { return motion >= Motion::kPrismaticX; }
+
+// The frame of m rows of q (rows of nq values); with axes != nullptr, each joint's axis and
+// origin too (one Axes per joint).
+CUKEKIN_INLINE void walk(const Chain& ch, const double* q, int m, Frames& f, Axes* axes) {
+  const std::size_t nq = ch.nq;
+  const std::size_t count = ch.joints.size();
+  if (count == 0) {
+    set(f, ch.frame, m);
+    return;
+  }
+  double c[kBlock], s[kBlock], angle[kBlock];
+  for (std::size_t k = 0; k < count; ++k) {
+    const ChainJoint& j = ch.joints[k];
+    if (k == 0)
+      set(f, j.placement, m);
+    else
+      place(f, j.placement, m);
+    if (axes != nullptr) record(f, j.axis, axes[k], m);
+    const double* qj = q + j.iq;
+    switch (j.motion) {
+      case Motion::kRevoluteX:
+      case Motion::kRevoluteY:
+      case Motion::kRevoluteZ:
+      case Motion::kRevoluteAxis:
+        for (int r = 0; r < m; ++r) angle[r] = qj[r * nq];
+        sincos_array(angle, c, s, m);
+        break;
+      case Motion::kUnboundedX:
+      case Motion::kUnboundedY:
+      case Motion::kUnboundedZ:
+      case Motion::kUnboundedAxis:
+        for (int r = 0; r < m; ++r) {
+          c[r] = qj[r * nq];
+          s[r] = qj[r * nq + 1];
+        }
+        break;
+      default:
+        for (int r = 0; r < m; ++r) angle[r] = qj[r * nq];
+        break;
+    }
+    switch (j.motion) {
+      case Motion::kRevoluteX:
+      case Motion::kUnboundedX:
+        turn(f, 1, 2, c, s, m);
+        break;
+      case Motion::kRevoluteY:
+      case Motion::kUnboundedY:
+        turn(f, 2, 0, c, s, m);
+        break;
+      case Motion::kRevoluteZ:
+      case Motion::kUnboundedZ:
+        turn(f, 0, 1, c, s, m);
+        break;
+      case Motion::kRevoluteAxis:
+      case Motion::kUnboundedAxis:
+        turn_axis(f, j.axis, c, s, m);
+        break;
+      default: {  // prismatic: p += d R axis
+        const double ax = j.axis[0], ay = j.axis[1], az = j.axis[2];
+        for (int i = 0; i < 3; ++i)
+          for (int r = 0; r < m; ++r)
+            f.p[i][r] = f.p[i][r] + angle[r] * (f.r[3 * i][r] * ax + f.r[3 * i + 1][r] * ay +
+                                                f.r[3 * i + 2][r] * az);
+        break;
+      }
+    }
+  }
+  place(f, ch.frame, m);
+}
+
+}  // namespace
+
+CUKEKIN_CLONES
+void chain_fk(const Chain& ch, const double* q, std::size_t rows, double* out, bool stream) {
+  alignas(64) double buf[kBlock * 16];
+  Frames f;
+  for (std::size_t lo = 0; lo < rows; lo += kBlock) {
+    const int m = static_cast<int>(std::min<std::size_t>(rows - lo, kBlock));
+    walk(ch, q + ch.nq * lo, m, f, nullptr);
+    for (int r = 0; r < m; ++r) {
+      double* t = buf + 16 * r;
+      for (int i = 0; i < 3; ++i) {
+        t[4 * i] = f.r[3 * i][r];
+        t[4 * i + 1] = f.r[3 * i + 1][r];
+        t[4 * i + 2] = f.r[3 * i + 2][r];
+        t[4 * i + 3] = f.p[i][r];
+      }
+      t[12] = 0.0;
+      t[13] = 0.0;
+      t[14] = 0.0;
+      t[15] = 1.0;
+    }
+    put(out + 16 * lo, buf, static_cast<std::size_t>(m) * 16, stream);
+  }
+  stream_fence(stream);
+}
+
+CUKEKIN_CLONES
+void chain_jacobian(const Chain& ch, const double* q, std::size_t rows, double* out,
+                    bool stream) {
+  const std::size_t nv = ch.nv, width = 6 * ch.nv, count = ch.joints.size();
+  std::vector<Axes> axes(std::max<std::size_t>(1, count));
+  std::vector<double> buf(kBlock * width);
+  Frames f;
+  double col[6][kBlock];
+  for (std::size_t lo = 0; lo < rows; lo += kBlock) {
+    const int m = static_cast<int>(std::min<std::size_t>(rows - lo, kBlock));
+    walk(ch, q + ch.nq * lo, m, f, axes.data());
+    std::fill(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(m * width), 0.0);
+    for (std::size_t k = 0; k < count; ++k) {
+      const Axes& a = axes[k];
+      if (prismatic(ch.joints[k].motion)) {  // [w; 0]
+        for (int i = 0; i < 3; ++i)
+          for (int r = 0; r < m; ++r) {
+            col[i][r] = a.w[i][r];
+            col[3 + i][r] = 0.0;
+          }
+      } else {  // [w x (p - o); w]
+        for (int r = 0; r < m; ++r) {
+          const double d0 = f.p[0][r] - a.o[0][r], d1 = f.p[1][r] - a.o[1][r],
+                       d2 = f.p[2][r] - a.o[2][r];
+          const double w0 = a.w[0][r], w1 = a.w[1][r], w2 = a.w[2][r];
+          col[0][r] = w1 * d2 - w2 * d1;
+          col[1][r] = w2 * d0 - w0 * d2;
+          col[2][r] = w0 * d1 - w1 * d0;
+          col[3][r] = w0;
+          col[4][r] = w1;
+          col[5][r] = w2;
+        }
+      }
+      const std::size_t iv = ch.joints[k].iv;
+      for (int r = 0; r < m; ++r)
+        for (int i = 0; i < 6; ++i) buf[static_cast<std::size_t>(r) * width + i * nv + iv] = col[i][r];
+    }
+    put(out + width * lo, buf.data(), static_cast<std::size_t>(m) * width, stream);
+  }
+  stream_fence(stream);
+}
+
+}  // namespace cukekin::pin
