@@ -29,6 +29,11 @@ class Model:
 
     def frame_names(self) -> list[str]: ...
 
+    def has_chain(self, frame: int) -> bool:
+        """
+        Whether fk and jacobian of the frame run the chain kernels, not Pinocchio's.
+        """
+
     def joint_names(self) -> list[str]: ...
 
     def lower(self) -> list[float]: ...
@@ -48,6 +53,16 @@ class Model:
 
     def jacobian(self, frame: int, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')]) -> None:
         """LOCAL_WORLD_ALIGNED frame Jacobians (rows [v; w]) into out (n, 6, nv)."""
+
+    def fk1(self, frame: int, q: object | None) -> NDArray[numpy.float64] | None:
+        """
+        One transform (4, 4) of a plain q (nq,); None if q is not plain or not finite.
+        """
+
+    def jacobian1(self, frame: int, q: object | None) -> NDArray[numpy.float64] | None:
+        """
+        One Jacobian (6, nv) of a plain q (nq,); None if q is not plain or not finite.
+        """
 
     def ik(self, frame: int, targets: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], pose: bool, seeds: object | None, weights: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], tolerance: float, damping: float, max_iterations: int, restarts: int, seed: int, eq_a: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], eq_b: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], q_out: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')], status: Annotated[NDArray[numpy.int8], dict(order='C', device='cpu')], error: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')], iterations: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')], attempts: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')]) -> None:
         """

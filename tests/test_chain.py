@@ -1,0 +1,218 @@
+"""The chain kernels of the compiled core (src/core/pinocchio/chain.*) against Pinocchio.
+
+Any URDF's FK and frame Jacobian run the chain kernels when every joint that carries
+the tool frame is revolute, continuous or prismatic (aligned or not); other models keep
+Pinocchio's own algorithms. Both are held to Pinocchio's Python API (FK 1e-12,
+Jacobian 1e-10), a single configuration to the batch bit for bit, and one thread to
+many bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import cukekin as ck
+from tests.robots import ROBOTS, robot_arm, robot_file
+from tests.test_any_urdf import _configurations, _pinocchio_fk_jacobian
+
+MOVING = ("revolute", "continuous", "prismatic")
+ALIGNED = ("1 0 0", "0 1 0", "0 0 1", "-1 0 0", "0 -1 0", "0 0 -1")
+
+
+def _numbers(draw: Any, low: float, high: float) -> str:
+    return " ".join(repr(draw(st.floats(low, high))) for _ in range(3))
+
+
+@st.composite
+def _joint(draw: Any, name: str, parent: str, child: str) -> str:
+    """One URDF joint: revolute, continuous, prismatic (aligned or unaligned axis) or fixed."""
+    kind = draw(st.sampled_from((*MOVING, "fixed")))
+    if draw(st.booleans()):
+        axis = draw(st.sampled_from(ALIGNED))
+    else:
+        vector = np.array([draw(st.floats(-1.0, 1.0)) for _ in range(3)])
+        norm = float(np.linalg.norm(vector))
+        axis = " ".join(repr(float(v)) for v in vector / norm) if norm > 0.1 else "1 1 1"
+    origin = (
+        f'<origin xyz="{_numbers(draw, -0.5, 0.5)}" rpy="{_numbers(draw, -math.pi, math.pi)}"/>'
+    )
+    limit = ""
+    if kind in ("revolute", "prismatic"):
+        lower = draw(st.floats(-3.0, 0.0))
+        upper = lower + draw(st.floats(0.1, 3.0))
+        limit = f'<limit lower="{lower!r}" upper="{upper!r}" effort="1" velocity="2"/>'
+    return (
+        f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
+        f'{origin}<axis xyz="{axis}"/>{limit}</joint>'
+    )
+
+
+@st.composite
+def branched_urdfs(draw: Any) -> str:
+    """A tree: a chain of 1-7 joints from 'base' to 'tool' and a branch of 1-3 off it."""
+    count = draw(st.integers(1, 7))
+    main = ["base", *(f"link{k}" for k in range(count - 1)), "tool"]
+    joints = [draw(_joint(f"j{k}", main[k], main[k + 1])) for k in range(count)]
+    parent = draw(st.sampled_from(main[:-1]))
+    side = [parent, *(f"side{k}" for k in range(draw(st.integers(1, 3))))]
+    joints += [draw(_joint(f"s{k}", side[k], side[k + 1])) for k in range(len(side) - 1)]
+    links = "".join(f'<link name="{name}"/>' for name in main + side[1:])
+    # Joints in a random order: the tree, not the file, sets the order of the model's joints.
+    order = draw(st.permutations(joints))
+    return f'<robot name="tree">{links}{"".join(order)}</robot>'
+
+
+def _any_configurations(model: Any, count: int, seed: int) -> np.ndarray:
+    """Valid configurations (unit quaternions, unit cos/sin) of any model, inside finite limits."""
+    rng = np.random.default_rng(seed)
+    lower, upper = np.array(model.lowerPositionLimit), np.array(model.upperPositionLimit)
+    with np.errstate(over="ignore"):  # a free-flyer's limits are +-DBL_MAX
+        limited = np.isfinite(upper - lower) & (upper - lower < 100.0)
+    rows = []
+    for _ in range(count):
+        q = np.array(pin.integrate(model, pin.neutral(model), rng.uniform(-3, 3, model.nv)))
+        q[limited] = rng.uniform(lower[limited], upper[limited])
+        rows.append(q)
+    return np.array(rows).reshape(count, model.nq)
+
+
+def _check_against_pinocchio(arm: ck.Arm, q: np.ndarray) -> None:
+    model = arm.model
+    poses, jacobians = _pinocchio_fk_jacobian(model, q, arm.tool_frame_id)
+    np.testing.assert_allclose(arm.fk(q), poses, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(arm.jacobian(q), jacobians, rtol=0, atol=1e-10)
+
+
+def _check_single_is_batch(arm: ck.Arm, q: np.ndarray) -> None:
+    fk, jac = arm.fk(q), arm.jacobian(q)
+    for i in range(q.shape[0]):
+        np.testing.assert_array_equal(arm.fk(q[i]), fk[i])
+        np.testing.assert_array_equal(arm.jacobian(q[i]), jac[i])
+        np.testing.assert_array_equal(arm.fk(list(q[i])), fk[i])  # a list: the same bits
+    rows = q[: (q.shape[0] // 2) * 2].reshape(2, -1, arm.n)
+    np.testing.assert_array_equal(
+        arm.fk(rows), fk[: rows.shape[0] * rows.shape[1]].reshape(*rows.shape[:2], 4, 4)
+    )
+
+
+@settings(max_examples=60, deadline=None)
+@given(branched_urdfs(), st.integers(0, 2**32 - 1))
+def test_branched_models_match_pinocchio(urdf: str, seed: int) -> None:
+    model = pin.buildModelFromXML(urdf)
+    if model.nq == 0:
+        return  # only fixed joints: no arm (test_any_urdf checks the error)
+    arm = ck.Arm.from_urdf(urdf, tool_frame="tool")
+    assert arm._core.has_chain(arm.tool_frame_id)
+    q = _configurations(model, 11, seed)
+    _check_against_pinocchio(arm, q)
+    _check_single_is_batch(arm, q)
+
+
+@settings(max_examples=30, deadline=None)
+@given(branched_urdfs(), st.integers(0, 2**32 - 1), st.floats(0.2, 3.0))
+def test_continuous_joints_take_cos_sin_as_given(urdf: str, seed: int, scale: float) -> None:
+    """(cos, sin) pairs off the unit circle are used as they are, as Pinocchio does."""
+    model = pin.buildModelFromXML(urdf)
+    if model.nq == 0:
+        return
+    arm = ck.Arm.from_urdf(urdf, tool_frame="tool")
+    q = _configurations(model, 5, seed)
+    for j in range(1, model.njoints):
+        if model.joints[j].nq == 2:
+            start = model.joints[j].idx_q
+            q[:, start : start + 2] *= scale
+    _check_against_pinocchio(arm, q)
+
+
+@pytest.mark.parametrize("name", sorted(ROBOTS))
+def test_example_robot_data_runs_the_chain(name: str) -> None:
+    arm = robot_arm(name)
+    assert arm._core.has_chain(arm.tool_frame_id)
+    q = _configurations(arm.model, 200, 20)
+    _check_against_pinocchio(arm, q)
+    _check_single_is_batch(arm, q[:20])
+    huge = q[:20] + np.where(np.arange(arm.n) < 6, 1e7, 0.0)  # past the vector sincos bound
+    _check_against_pinocchio(arm, huge)
+
+
+def _free_flyer_ur5() -> Any:
+    return pin.buildModelFromUrdf(str(robot_file(ROBOTS["ur5"][0])), pin.JointModelFreeFlyer())
+
+
+def _spherical_model(on_chain: bool) -> Any:
+    """RZ, then a spherical joint on the tool's chain or on a branch beside it, then RX."""
+    model = pin.Model()
+    placement = pin.SE3(pin.rpy.rpyToMatrix(0.3, -0.2, 0.5), np.array([0.1, 0.2, 0.3]))
+    first = model.addJoint(0, pin.JointModelRZ(), placement, "first")
+    ball = model.addJoint(first, pin.JointModelSpherical(), placement, "ball")
+    last = model.addJoint(ball if on_chain else first, pin.JointModelRX(), placement, "last")
+    model.addFrame(pin.Frame("tool", last, placement, pin.FrameType.OP_FRAME))
+    return model
+
+
+@pytest.mark.parametrize(
+    ("make", "chained"),
+    [
+        (_free_flyer_ur5, False),
+        (lambda: _spherical_model(on_chain=True), False),
+        (lambda: _spherical_model(on_chain=False), True),
+    ],
+    ids=["free-flyer", "spherical-on-chain", "spherical-on-branch"],
+)
+def test_other_joint_types(make: Any, chained: bool, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Pinocchio's path where the chain cannot go; the chain beside a branch it cannot."""
+    model = make()
+    frame = "tool0" if model.existFrame("tool0") else "tool"
+    arm = ck.Arm.from_model(model, frame)
+    assert arm._core.has_chain(arm.tool_frame_id) is chained
+    q = _any_configurations(model, 40, 21)
+    _check_against_pinocchio(arm, q)
+    _check_single_is_batch(arm, q[:10])
+    big = _any_configurations(model, 3000, 22).repeat(4, axis=0)  # threads on both paths
+    fk, jac = arm.fk(big), arm.jacobian(big)
+    monkeypatch.setenv("CUKEKIN_NUM_THREADS", "1")
+    np.testing.assert_array_equal(arm.fk(big), fk)
+    np.testing.assert_array_equal(arm.jacobian(big), jac)
+
+
+@pytest.mark.parametrize("name", sorted(ROBOTS))
+def test_one_thread_gives_the_same_bits(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    arm = robot_arm(name)
+    q = _configurations(arm.model, 3000, 23).repeat(10, axis=0)  # many kernel grains
+    fk, jac = arm.fk(q), arm.jacobian(q)
+    monkeypatch.setenv("CUKEKIN_NUM_THREADS", "1")
+    np.testing.assert_array_equal(arm.fk(q), fk)
+    np.testing.assert_array_equal(arm.jacobian(q), jac)
+    np.testing.assert_array_equal(arm.fk(q[12_345]), fk[12_345])
+
+
+def test_a_frame_on_the_base_and_bad_single_input() -> None:
+    urdf = (
+        '<robot name="r"><link name="base"/><link name="a"/><link name="plate"/>'
+        '<joint name="j" type="revolute"><parent link="base"/><child link="a"/>'
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+        '<joint name="f" type="fixed"><parent link="base"/><child link="plate"/>'
+        '<origin xyz="0.1 0.2 0.3" rpy="0.1 0.2 0.3"/></joint></robot>'
+    )
+    arm = ck.Arm.from_urdf(urdf, tool_frame="plate")
+    assert arm._core.has_chain(arm.tool_frame_id)
+    q = np.array([[0.5], [-0.2]])
+    _check_against_pinocchio(arm, q)
+    np.testing.assert_array_equal(arm.jacobian(q), np.zeros((2, 6, 1)))
+    core, frame = arm._core, arm.tool_frame_id
+    for bad in ([np.nan], np.zeros(2), [1], np.zeros(1, np.float32), np.zeros((1, 1)), "x", None):
+        assert core.fk1(frame, bad) is None and core.jacobian1(frame, bad) is None
+    np.testing.assert_array_equal(arm.fk([1]), arm.fk(np.ones(1)))  # ints: the general path
+    with pytest.raises(ck.NonFiniteError, match=r"^q:"):
+        arm.fk([np.nan])
+    with pytest.raises(ck.ShapeError, match=r"^q:"):
+        arm.jacobian(np.zeros(2))
+    with pytest.raises(ValueError, match="frame"):
+        core.fk1(10_000, np.zeros(1))
