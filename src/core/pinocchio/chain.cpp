@@ -109,16 +109,48 @@ CUKEKIN_INLINE void record(const Frames& f, const double* axis, Axes& a, int m) 
 
 bool prismatic(Motion motion) { return motion >= Motion::kPrismaticX; }
 
+// Scratch memory of a call: on the stack for chains of common sizes, else on the heap.
+template <class T, std::size_t kStack>
+class Scratch {
+ public:
+  explicit Scratch(std::size_t n) : data_(n <= kStack ? stack_ : nullptr) {
+    if (data_ == nullptr) {
+      heap_.resize(n);
+      data_ = heap_.data();
+    }
+  }
+  T* data() { return data_; }
+
+ private:
+  alignas(64) T stack_[kStack];  // aligned for the streaming stores
+  std::vector<T> heap_;
+  T* data_;
+};
+
+constexpr std::size_t kStackJoints = 16;
+
 // The frame of m rows of q (rows of nq values); with axes != nullptr, each joint's axis and
-// origin too (one Axes per joint).
-CUKEKIN_INLINE void walk(const Chain& ch, const double* q, int m, Frames& f, Axes* axes) {
+// origin too (one Axes per joint). angle, c, s: count * m values each.
+CUKEKIN_INLINE void walk(const Chain& ch, const double* q, int m, Frames& f, Axes* axes,
+                         double* angle, double* c, double* s) {
   const std::size_t nq = ch.nq;
   const std::size_t count = ch.joints.size();
   if (count == 0) {
     set(f, ch.frame, m);
     return;
   }
-  double c[kBlock], s[kBlock], angle[kBlock];
+  // Every joint's angle first, then one sincos over them all: it vectorises across the
+  // joints as well as the rows (a single configuration too).
+  for (std::size_t k = 0; k < count; ++k) {
+    const ChainJoint& j = ch.joints[k];
+    const double* qj = q + j.iq;
+    double* a = angle + k * static_cast<std::size_t>(m);
+    if (j.motion >= Motion::kUnboundedX && j.motion <= Motion::kUnboundedAxis)
+      for (int r = 0; r < m; ++r) a[r] = 0.0;
+    else
+      for (int r = 0; r < m; ++r) a[r] = qj[r * nq];
+  }
+  sincos_array(angle, c, s, static_cast<int>(count) * m);
   for (std::size_t k = 0; k < count; ++k) {
     const ChainJoint& j = ch.joints[k];
     if (k == 0)
@@ -126,51 +158,40 @@ CUKEKIN_INLINE void walk(const Chain& ch, const double* q, int m, Frames& f, Axe
     else
       place(f, j.placement, m);
     if (axes != nullptr) record(f, j.axis, axes[k], m);
-    const double* qj = q + j.iq;
-    switch (j.motion) {
-      case Motion::kRevoluteX:
-      case Motion::kRevoluteY:
-      case Motion::kRevoluteZ:
-      case Motion::kRevoluteAxis:
-        for (int r = 0; r < m; ++r) angle[r] = qj[r * nq];
-        sincos_array(angle, c, s, m);
-        break;
-      case Motion::kUnboundedX:
-      case Motion::kUnboundedY:
-      case Motion::kUnboundedZ:
-      case Motion::kUnboundedAxis:
-        for (int r = 0; r < m; ++r) {
-          c[r] = qj[r * nq];
-          s[r] = qj[r * nq + 1];
-        }
-        break;
-      default:
-        for (int r = 0; r < m; ++r) angle[r] = qj[r * nq];
-        break;
+    const std::size_t at = k * static_cast<std::size_t>(m);
+    double* ck = c + at;
+    double* sk = s + at;
+    if (j.motion >= Motion::kUnboundedX && j.motion <= Motion::kUnboundedAxis) {
+      const double* qj = q + j.iq;
+      for (int r = 0; r < m; ++r) {
+        ck[r] = qj[r * nq];
+        sk[r] = qj[r * nq + 1];
+      }
     }
     switch (j.motion) {
       case Motion::kRevoluteX:
       case Motion::kUnboundedX:
-        turn(f, 1, 2, c, s, m);
+        turn(f, 1, 2, ck, sk, m);
         break;
       case Motion::kRevoluteY:
       case Motion::kUnboundedY:
-        turn(f, 2, 0, c, s, m);
+        turn(f, 2, 0, ck, sk, m);
         break;
       case Motion::kRevoluteZ:
       case Motion::kUnboundedZ:
-        turn(f, 0, 1, c, s, m);
+        turn(f, 0, 1, ck, sk, m);
         break;
       case Motion::kRevoluteAxis:
       case Motion::kUnboundedAxis:
-        turn_axis(f, j.axis, c, s, m);
+        turn_axis(f, j.axis, ck, sk, m);
         break;
       default: {  // prismatic: p += d R axis
+        const double* d = angle + at;
         const double ax = j.axis[0], ay = j.axis[1], az = j.axis[2];
         for (int i = 0; i < 3; ++i)
           for (int r = 0; r < m; ++r)
-            f.p[i][r] = f.p[i][r] + angle[r] * (f.r[3 * i][r] * ax + f.r[3 * i + 1][r] * ay +
-                                                f.r[3 * i + 2][r] * az);
+            f.p[i][r] = f.p[i][r] + d[r] * (f.r[3 * i][r] * ax + f.r[3 * i + 1][r] * ay +
+                                            f.r[3 * i + 2][r] * az);
         break;
       }
     }
@@ -183,10 +204,13 @@ CUKEKIN_INLINE void walk(const Chain& ch, const double* q, int m, Frames& f, Axe
 CUKEKIN_CLONES
 void chain_fk(const Chain& ch, const double* q, std::size_t rows, double* out, bool stream) {
   alignas(64) double buf[kBlock * 16];
+  const std::size_t angles = ch.joints.size() * kBlock;
+  Scratch<double, 3 * kStackJoints * kBlock> scratch(3 * angles);
   Frames f;
   for (std::size_t lo = 0; lo < rows; lo += kBlock) {
     const int m = static_cast<int>(std::min<std::size_t>(rows - lo, kBlock));
-    walk(ch, q + ch.nq * lo, m, f, nullptr);
+    double* angle = scratch.data();
+    walk(ch, q + ch.nq * lo, m, f, nullptr, angle, angle + angles, angle + 2 * angles);
     for (int r = 0; r < m; ++r) {
       double* t = buf + 16 * r;
       for (int i = 0; i < 3; ++i) {
@@ -209,16 +233,20 @@ CUKEKIN_CLONES
 void chain_jacobian(const Chain& ch, const double* q, std::size_t rows, double* out,
                     bool stream) {
   const std::size_t nv = ch.nv, width = 6 * ch.nv, count = ch.joints.size();
-  std::vector<Axes> axes(std::max<std::size_t>(1, count));
-  std::vector<double> buf(kBlock * width);
+  Scratch<Axes, kStackJoints> axes(count);
+  Scratch<double, 3 * kStackJoints * kBlock> scratch(3 * count * kBlock);
+  Scratch<double, kBlock * 6 * 2 * kStackJoints> out_block(kBlock * width);
+  double* buf = out_block.data();
   Frames f;
   double col[6][kBlock];
   for (std::size_t lo = 0; lo < rows; lo += kBlock) {
     const int m = static_cast<int>(std::min<std::size_t>(rows - lo, kBlock));
-    walk(ch, q + ch.nq * lo, m, f, axes.data());
-    std::fill(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(m * width), 0.0);
+    double* angle = scratch.data();
+    walk(ch, q + ch.nq * lo, m, f, axes.data(), angle, angle + count * kBlock,
+         angle + 2 * count * kBlock);
+    std::fill(buf, buf + static_cast<std::size_t>(m) * width, 0.0);
     for (std::size_t k = 0; k < count; ++k) {
-      const Axes& a = axes[k];
+      const Axes& a = axes.data()[k];
       if (prismatic(ch.joints[k].motion)) {  // [w; 0]
         for (int i = 0; i < 3; ++i)
           for (int r = 0; r < m; ++r) {
@@ -242,7 +270,7 @@ void chain_jacobian(const Chain& ch, const double* q, std::size_t rows, double* 
       for (int r = 0; r < m; ++r)
         for (int i = 0; i < 6; ++i) buf[static_cast<std::size_t>(r) * width + i * nv + iv] = col[i][r];
     }
-    put(out + width * lo, buf.data(), static_cast<std::size_t>(m) * width, stream);
+    put(out + width * lo, buf, static_cast<std::size_t>(m) * width, stream);
   }
   stream_fence(stream);
 }
