@@ -1,7 +1,8 @@
 """A serial arm on any Pinocchio model (a D-H table, a URDF, a model): FK, Jacobian, IK.
 
 It holds a ``pinocchio.Model`` and its copy in the compiled core
-(``cukekin._pin_core``), which serves batches ``(..., nq)`` over the cores.
+(``cukekin._pin_core``), which serves one configuration and batches ``(..., nq)``
+over the cores.
 """
 
 from __future__ import annotations
@@ -46,7 +47,9 @@ class Arm:
     Pinocchio's: ``q`` has ``nq`` entries (a continuous joint takes two, its
     cosine and sine) and Jacobians ``nv`` columns. Instances are safe to share
     between threads. A D-H arm's :meth:`fk` and :meth:`jacobian` are the
-    compiled D-H product, one kernel for a single configuration and a batch.
+    compiled D-H product; any other arm's are the compiled chain of its tool
+    frame (Pinocchio's algorithms where a joint on it is not revolute,
+    continuous or prismatic); one kernel for a single configuration and a batch.
 
     Args:
         table: The arm's D-H table.
