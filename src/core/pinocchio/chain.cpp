@@ -237,38 +237,39 @@ void chain_jacobian(const Chain& ch, const double* q, std::size_t rows, double* 
   Scratch<double, 3 * kStackJoints * kBlock> scratch(3 * count * kBlock);
   Scratch<double, kBlock * 6 * 2 * kStackJoints> out_block(kBlock * width);
   double* buf = out_block.data();
+  // Zero once: the columns of the joints off the chain stay zero in every block.
+  std::fill(buf, buf + kBlock * width, 0.0);
   Frames f;
-  double col[6][kBlock];
   for (std::size_t lo = 0; lo < rows; lo += kBlock) {
     const int m = static_cast<int>(std::min<std::size_t>(rows - lo, kBlock));
     double* angle = scratch.data();
     walk(ch, q + ch.nq * lo, m, f, axes.data(), angle, angle + count * kBlock,
          angle + 2 * count * kBlock);
-    std::fill(buf, buf + static_cast<std::size_t>(m) * width, 0.0);
-    for (std::size_t k = 0; k < count; ++k) {
-      const Axes& a = axes.data()[k];
-      if (prismatic(ch.joints[k].motion)) {  // [w; 0]
-        for (int i = 0; i < 3; ++i)
-          for (int r = 0; r < m; ++r) {
-            col[i][r] = a.w[i][r];
-            col[3 + i][r] = 0.0;
-          }
-      } else {  // [w x (p - o); w]
-        for (int r = 0; r < m; ++r) {
-          const double d0 = f.p[0][r] - a.o[0][r], d1 = f.p[1][r] - a.o[1][r],
-                       d2 = f.p[2][r] - a.o[2][r];
-          const double w0 = a.w[0][r], w1 = a.w[1][r], w2 = a.w[2][r];
-          col[0][r] = w1 * d2 - w2 * d1;
-          col[1][r] = w2 * d0 - w0 * d2;
-          col[2][r] = w0 * d1 - w1 * d0;
-          col[3][r] = w0;
-          col[4][r] = w1;
-          col[5][r] = w2;
+    // Row by row, straight into the row-major 6 x nv block (no scatter of a transpose).
+    for (int r = 0; r < m; ++r) {
+      double* jr = buf + static_cast<std::size_t>(r) * width;
+      const double p0 = f.p[0][r], p1 = f.p[1][r], p2 = f.p[2][r];
+      for (std::size_t k = 0; k < count; ++k) {
+        const Axes& a = axes.data()[k];
+        double* jc = jr + ch.joints[k].iv;
+        const double w0 = a.w[0][r], w1 = a.w[1][r], w2 = a.w[2][r];
+        if (prismatic(ch.joints[k].motion)) {  // [w; 0]
+          jc[0] = w0;
+          jc[nv] = w1;
+          jc[2 * nv] = w2;
+          jc[3 * nv] = 0.0;
+          jc[4 * nv] = 0.0;
+          jc[5 * nv] = 0.0;
+        } else {  // [w x (p - o); w]
+          const double d0 = p0 - a.o[0][r], d1 = p1 - a.o[1][r], d2 = p2 - a.o[2][r];
+          jc[0] = w1 * d2 - w2 * d1;
+          jc[nv] = w2 * d0 - w0 * d2;
+          jc[2 * nv] = w0 * d1 - w1 * d0;
+          jc[3 * nv] = w0;
+          jc[4 * nv] = w1;
+          jc[5 * nv] = w2;
         }
       }
-      const std::size_t iv = ch.joints[k].iv;
-      for (int r = 0; r < m; ++r)
-        for (int i = 0; i < 6; ++i) buf[static_cast<std::size_t>(r) * width + i * nv + iv] = col[i][r];
     }
     put(out + width * lo, buf, static_cast<std::size_t>(m) * width, stream);
   }
