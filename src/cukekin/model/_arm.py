@@ -1,7 +1,8 @@
 """A serial arm on any Pinocchio model (a D-H table, a URDF, a model): FK, Jacobian, IK.
 
 It holds a ``pinocchio.Model`` and its copy in the compiled core
-(``cukekin._pin_core``), which serves batches ``(..., nq)`` over the cores.
+(``cukekin._pin_core``), which serves one configuration and batches ``(..., nq)``
+over the cores.
 """
 
 from __future__ import annotations
@@ -46,7 +47,9 @@ class Arm:
     Pinocchio's: ``q`` has ``nq`` entries (a continuous joint takes two, its
     cosine and sine) and Jacobians ``nv`` columns. Instances are safe to share
     between threads. A D-H arm's :meth:`fk` and :meth:`jacobian` are the
-    compiled D-H product, one kernel for a single configuration and a batch.
+    compiled D-H product; any other arm's are the compiled chain of its tool
+    frame (Pinocchio's algorithms where a joint on it is not revolute,
+    continuous or prismatic); one kernel for a single configuration and a batch.
 
     Args:
         table: The arm's D-H table.
@@ -256,13 +259,8 @@ class Arm:
         if self._dh is not None:
             out: FloatArray | None = self._kin_dh.fk1(q)  # a plain (n,) float64: ~0.3 us
             return self._batch_fk(batch_q(q, self._dh.n)) if out is None else out
-        q = self._q(q)
-        if q.ndim == 1:  # Pinocchio's Python API is the quicker for one configuration
-            data = self.data()
-            pin.forwardKinematics(self._model, data, q)
-            placement = pin.updateFramePlacement(self._model, data, self._tool_id)
-            return np.array(placement.homogeneous)
-        return self._batch_fk(q)
+        single: FloatArray | None = self._core.fk1(self._tool_id, q)  # a plain (n,): ~0.5 us
+        return self._batch_fk(self._q(q)) if single is None else single
 
     fk_se3 = _fk_se3  # one tool pose as a pinocchio.SE3, model/_pinocchio.py
 
@@ -281,14 +279,8 @@ class Arm:
         if self._dh is not None:
             out: FloatArray | None = self._kin_dh.jacobian1(q)
             return self._batch_jacobian(batch_q(q, self._dh.n)) if out is None else out
-        q = self._q(q)
-        if q.ndim == 1:
-            jac = pin.computeFrameJacobian(
-                self._model, self.data(), q, self._tool_id, pin.LOCAL_WORLD_ALIGNED
-            )
-            # eigenpy hands a 6x1 matrix back as a vector: keep (6, nv).
-            return np.array(jac).reshape(6, self.nv)
-        return self._batch_jacobian(q)
+        single: FloatArray | None = self._core.jacobian1(self._tool_id, q)
+        return self._batch_jacobian(self._q(q)) if single is None else single
 
     @functools.cached_property
     def _kin_dh(self) -> DHKernel:
