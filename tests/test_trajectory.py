@@ -199,6 +199,15 @@ def test_sampled_outputs_are_kept_sealed_and_equal_the_checked_constructor() -> 
     assert checked.positions is None and traj.positions is None and traj.waypoint_times is None
 
 
+def test_sampled_times_cannot_be_made_writable() -> None:
+    # The kernel-built trajectory keeps t as it keeps q: no caller can unseal and write it.
+    for q0 in (np.zeros(2), np.zeros((3, 2))):
+        traj = ck.cycloidal(q0, np.ones(2), 1.0, np.linspace(0.0, 1.0, 5))
+        with pytest.raises(ValueError, match="WRITEABLE"):
+            traj.t.setflags(write=True)
+        assert traj.t.tolist() == [0.0, 0.25, 0.5, 0.75, 1.0] and traj.duration == 1.0
+
+
 def test_sampled_refuses_arrays_that_are_not_sealed() -> None:
     t = np.linspace(0.0, 1.0, 5).copy()  # owns its data
     writable = np.zeros((5, 2))

@@ -161,7 +161,8 @@ def cycloidal(
         views = [v[0] for v in views]
     times_owned = np.array(times)  # the caller's buffer may change; checked finite above
     times_owned.setflags(write=False)
-    return Trajectory._sampled(times_owned, views[0], views[1], views[2])
+    # A view of the sealed copy, as q is: an owner could be made writable again.
+    return Trajectory._sampled(times_owned.view(), views[0], views[1], views[2])
 
 
 def _check_range(

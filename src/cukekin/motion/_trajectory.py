@@ -105,10 +105,10 @@ class Trajectory:
     def _sampled(cls, t: FloatArray, q: FloatArray, dq: FloatArray, ddq: FloatArray) -> Trajectory:
         """A trajectory of the arrays a sampler has just made (the cycloid kernel).
 
-        ``t`` must be a new read-only array, ``q``, ``dq`` and ``ddq`` read-only
-        views of new read-only arrays, that nothing else holds, all finite by
-        construction (the sampler checked its inputs and their range): they are
-        kept as they are, not copied or scanned again, which would cost more than
+        ``t``, ``q``, ``dq`` and ``ddq`` must be read-only views of new read-only
+        arrays (a view cannot be made writable again) that nothing else holds, all
+        finite by construction (the sampler checked its inputs and their range): they
+        are kept as they are, not copied or scanned again, which would cost more than
         sampling them (3 x 64 MB for 1e4 moves of 200 samples of 4 joints).
         """
         times = t
