@@ -216,3 +216,36 @@ def test_a_frame_on_the_base_and_bad_single_input() -> None:
         arm.jacobian(np.zeros(2))
     with pytest.raises(ValueError, match="frame"):
         core.fk1(10_000, np.zeros(1))
+
+
+MIMIC_URDF = (
+    '<robot name="mimic"><link name="base"/><link name="l1"/><link name="l2"/><link name="tool"/>'
+    '<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>'
+    '<origin xyz="0.1 0 0.2"/><axis xyz="0 0 1"/>'
+    '<limit lower="-3" upper="3" effort="1" velocity="1"/></joint>'
+    '<joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>'
+    '<origin xyz="0.3 0 0"/><axis xyz="0 1 0"/>'
+    '<limit lower="-3" upper="3" effort="1" velocity="1"/>'
+    '<mimic joint="j1" multiplier="2" offset="0.1"/></joint>'
+    '<joint name="j3" type="revolute"><parent link="l2"/><child link="tool"/>'
+    '<origin xyz="0.3 0 0"/><axis xyz="1 0 0"/>'
+    '<limit lower="-3" upper="3" effort="1" velocity="1"/></joint></robot>'
+)
+
+
+def test_a_model_with_mimic_joints_is_refused_not_crashed_on() -> None:
+    # Pinocchio 4.1 cannot load its own serialized text of a mimic joint back (FK of the
+    # copy segfaults, in Python too): from_model refuses such a model with our error.
+    model = pin.buildModelFromXML(MIMIC_URDF, mimic=True)
+    assert any(joint.shortname() == "JointModelMimic" for joint in model.joints)
+    with pytest.raises(ck.InvalidArgumentError, match="mimic") as info:
+        ck.Arm.from_model(model, "tool")
+    assert info.value.argument == "model"
+    # Without mimic=True the parser keeps j2 a joint of its own: the chain kernels run it.
+    arm = ck.Arm.from_model(pin.buildModelFromXML(MIMIC_URDF), "tool")
+    q = np.array([0.3, -0.4, 0.5])
+    data = arm.model.createData()
+    pin.forwardKinematics(arm.model, data, q)
+    frame = arm.tool_frame_id
+    pin.updateFramePlacement(arm.model, data, frame)
+    np.testing.assert_allclose(arm.fk(q), data.oMf[frame].homogeneous, rtol=0, atol=1e-12)

@@ -99,7 +99,8 @@ class Arm:
             An :class:`Arm` whose batches run in the compiled core.
 
         Raises:
-            InvalidArgumentError: ``model`` is not a ``pinocchio.Model``.
+            InvalidArgumentError: ``model`` is not a ``pinocchio.Model``, or has
+                mimic joints (Pinocchio cannot copy them).
             FrameNotFound: ``tool_frame`` is not a frame (the message lists them).
         """
         if not isinstance(model, pin.Model):

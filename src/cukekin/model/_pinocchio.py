@@ -73,8 +73,18 @@ def core_model_from_pinocchio(model: Any) -> Any:
     """Copy a ``pinocchio.Model`` into a ``_pin_core.Model`` through its serialized text.
 
     Raises:
+        InvalidArgumentError: the model has mimic joints, whose serialized text
+            Pinocchio loads back broken (its kinematics then crash).
         CukekinError: the model could not be serialized or loaded back.
     """
+    mimic = [model.names[j] for j, joint in enumerate(model.joints) if "Mimic" in joint.shortname()]
+    if mimic:
+        raise InvalidArgumentError(
+            "model",
+            "a model without mimic joints (Pinocchio cannot copy them); build it without "
+            "mimic=True",
+            f"mimic joints {mimic}",
+        )
     try:
         return pin_core.Model.from_serialized(model.saveToString())
     except (RuntimeError, ValueError) as exc:
