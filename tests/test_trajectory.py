@@ -208,6 +208,14 @@ def test_sampled_times_cannot_be_made_writable() -> None:
         assert traj.t.tolist() == [0.0, 0.25, 0.5, 0.75, 1.0] and traj.duration == 1.0
 
 
+def test_constructed_arrays_cannot_be_made_writable() -> None:
+    q = np.zeros((5, 2))
+    built = ck.Trajectory(np.arange(5.0), q, q, q, positions=np.zeros((5, 3)))
+    for name in ("t", "q", "dq", "ddq", "positions"):
+        with pytest.raises(ValueError, match="WRITEABLE"):
+            getattr(built, name).setflags(write=True)
+
+
 def test_sampled_refuses_arrays_that_are_not_sealed() -> None:
     t = np.linspace(0.0, 1.0, 5).copy()  # owns its data
     writable = np.zeros((5, 2))

@@ -25,7 +25,11 @@ def _owned(value: Any, name: str) -> FloatArray:
         array = as_float_array(array, name, finite=False)
     owned = np.array(array, order="K", copy=True)
     owned.setflags(write=False)
-    return owned
+    # A view of the sealed copy: numpy lets an owner be made writable again, a view of a
+    # read-only owner never.
+    view: FloatArray = owned.view()
+    view.setflags(write=False)
+    return view
 
 
 @dataclass(frozen=True, eq=False)
