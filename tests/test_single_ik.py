@@ -147,3 +147,25 @@ def test_the_kernel_refuses_a_type_it_cannot_fill() -> None:
             _ik_core.set_solution_type(bad)
     _ik_core.set_solution_type(IKSolution)  # unchanged
     assert type(ck.CucumberArm().ik([0.7, 0.2, 0.67])) is IKSolution
+
+
+@pytest.mark.parametrize("form", ["array", "list", "float32", "empty"])
+def test_batch_solution_of_the_kernel_equals_the_checked_constructor(
+    arm: ck.CucumberArm, form: str
+) -> None:
+    rows = np.array(TARGETS * 3)[: 0 if form == "empty" else None]
+    given: Any = {"array": rows, "list": rows.tolist(), "float32": rows.astype(np.float32)}.get(
+        form, rows
+    )
+    kernel = arm.ik(given)
+    checked = IKSolution(kernel.target, kernel.q, kernel.status, kernel.pitch)
+    for name in ("target", "q", "status", "ok", "status_names"):
+        np.testing.assert_array_equal(getattr(kernel, name), getattr(checked, name))
+    for values in (kernel.target, kernel.q, kernel.status):
+        assert not values.flags.writeable
+        with pytest.raises(ValueError, match="WRITEABLE"):
+            values.setflags(write=True)
+        assert values.base is None or not values.base.flags.writeable
+    if isinstance(given, np.ndarray):
+        assert not np.shares_memory(kernel.target, given)
+        assert given.flags.writeable  # the caller's array is left as it was

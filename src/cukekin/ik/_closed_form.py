@@ -162,7 +162,7 @@ class ClosedFormIK:
         # reading them, unless the conversion above already made a new array.
         copy = _owned((n, 3)) if np.may_share_memory(rows, target) else None
         self._core.solve(rows, pitches, near_rows, q, status, copy)
-        return IKSolution(
+        return IKSolution._of_kernel(
             _sealed(rows if copy is None else copy, (*batch, 3)),
             _sealed(q, (*batch, 4)),
             _sealed(status, batch),

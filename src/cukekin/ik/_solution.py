@@ -42,6 +42,17 @@ _LAST_CODE = int(max(IKStatus))
 _SOLVED = int(IKStatus.SINGULAR)  # codes up to this one are solutions
 
 
+def _is_sealed(value: Any) -> bool:
+    """Whether ``value`` is a read-only view of a read-only array that owns its data."""
+    base = value.base if type(value) is np.ndarray else None
+    return (
+        type(base) is np.ndarray
+        and base.base is None
+        and not base.flags.writeable
+        and not value.flags.writeable
+    )
+
+
 def _frozen(value: Any, name: str, dtype: type) -> np.ndarray:
     """``value`` as a read-only array no caller can write through.
 
@@ -49,14 +60,7 @@ def _frozen(value: Any, name: str, dtype: type) -> np.ndarray:
     data) is kept as it is; anything else is copied first, so a result never
     aliases a caller's buffer.
     """
-    base = value.base if type(value) is np.ndarray else None
-    if (
-        type(base) is np.ndarray
-        and base.base is None
-        and not base.flags.writeable
-        and not value.flags.writeable
-        and value.dtype == dtype
-    ):
+    if _is_sealed(value) and value.dtype == dtype:
         kept: np.ndarray = value
         return kept
     if dtype is not np.int8:
@@ -150,6 +154,34 @@ class IKSolution:
         # Arrays a solver sealed (kept as they are) hold its own checked rows; anything
         # copied from a caller is checked here.
         self._check_q(copied=self._q is not q or self._status is not status)
+
+    @classmethod
+    def _of_kernel(
+        cls,
+        target: FloatArray,
+        q: FloatArray,
+        status: Int8Array,
+        pitch: float | FloatArray,
+        fk_position: Callable[[FloatArray], FloatArray] | None,
+    ) -> IKSolution:
+        """A batch solution of the arrays the closed-form kernel has just written.
+
+        ``q`` and ``status`` must be new arrays that nothing else holds, sealed as
+        ``_seal`` does, their shapes agreeing, the codes valid and ``q`` finite in
+        exactly the solved rows, as the kernel makes them; an array ``pitch`` the
+        same. They are kept as they are, not checked again (the checks cost several
+        times a small batch's solve). ``target`` is kept if it is sealed so, else
+        copied.
+        """
+        self = object.__new__(cls)
+        self._fk_position = fk_position
+        self._residual = None
+        self._code = -1
+        self._pitch = pitch
+        self._target = target if _is_sealed(target) else _seal(np.array(target))
+        self._q = q
+        self._status = status
+        return self
 
     def _check_q(self, *, copied: bool) -> None:
         """``q`` is ``(*status.shape, n)`` and, if ``copied``, finite in every solved row."""
