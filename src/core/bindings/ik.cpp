@@ -16,13 +16,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstring>
 #include <string>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <tuple>
 
+#include "bindings/plain.hpp"
 #include "common/parallel.hpp"
 #include "common/vecmath.hpp"
 #include "ik/closed_form.hpp"
@@ -75,31 +75,6 @@ One solve_one(const ik::Solver& s, ik::Mode mode, double x, double y, double z, 
   const ik::Rows r{target, &pitch, 0, near, 0, q, &status};
   ik::solve_range(s, mode, r, 0, 1);
   return {q[0], q[1], q[2], q[3], status};
-}
-
-// (x, y, z) of a list or tuple of exactly three Python floats, or of a float64 ndarray
-// of shape (3,) (any stride, aligned, native byte order; read through numpy's C API,
-// which costs far less than nanobind's ndarray cast); false for anything else.
-bool plain_point(nb::handle target, double* xyz) {
-  PyObject* o = target.ptr();
-  if (PyList_CheckExact(o) || PyTuple_CheckExact(o)) {
-    if (Py_SIZE(o) != 3) return false;
-    for (Py_ssize_t i = 0; i < 3; ++i) {
-      PyObject* v = PyList_CheckExact(o) ? PyList_GET_ITEM(o, i) : PyTuple_GET_ITEM(o, i);
-      if (!PyFloat_CheckExact(v)) return false;
-      xyz[i] = PyFloat_AS_DOUBLE(v);
-    }
-    return true;
-  }
-  if (!PyArray_CheckExact(o)) return false;
-  auto* a = reinterpret_cast<PyArrayObject*>(o);
-  if (PyArray_TYPE(a) != NPY_DOUBLE || PyArray_NDIM(a) != 1 || PyArray_DIM(a, 0) != 3 ||
-      !PyArray_ISALIGNED(a) || !PyArray_ISNOTSWAPPED(a))
-    return false;
-  const char* data = static_cast<const char*>(PyArray_DATA(a));
-  const npy_intp stride = PyArray_STRIDE(a, 0);
-  for (int i = 0; i < 3; ++i) std::memcpy(xyz + i, data + i * stride, sizeof(double));
-  return true;
 }
 
 // cukekin.IKSolution, whose single-target form solve_point builds here: a new instance
@@ -216,11 +191,12 @@ NB_MODULE(_ik_core, m) {
       .def(
           "solve_point",
           [](const ik::Solver& s, nb::handle fk_position, nb::handle target, nb::handle pitch) -> nb::object {
-            double p[3];
+            double scratch[3];
             const PyObject* pitch_obj = pitch.ptr();
-            if (!PyFloat_CheckExact(pitch_obj) || !std::isfinite(PyFloat_AS_DOUBLE(pitch_obj)) ||
-                !plain_point(target, p))
+            if (!PyFloat_CheckExact(pitch_obj) || !std::isfinite(PyFloat_AS_DOUBLE(pitch_obj)))
               return nb::none();
+            const double* p = cukekin::bindings::plain_row(target.ptr(), 3, scratch, true);
+            if (p == nullptr) return nb::none();
             const double a = PyFloat_AS_DOUBLE(pitch_obj);
             const One one = solve_one(s, ik::Mode::first_valid, p[0], p[1], p[2], a, nullptr);
             return point_solution(p, one, pitch, fk_position);

@@ -23,6 +23,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "bindings/plain.hpp"
 #include "common/parallel.hpp"
 #include "kinematics/cucumber.hpp"
 #include "kinematics/dh.hpp"
@@ -86,37 +87,6 @@ using Out2 = NpArray<double, 2, true>;
 using Vec = NpArray<const double, 1, false>;
 using Cols = NpArray<const double, 2, false>;
 
-bool finite(const double* q, std::size_t n) {
-  bool all = true;
-  for (std::size_t i = 0; i < n; ++i) all &= std::isfinite(q[i]);
-  return all;
-}
-
-// q as n doubles without copying when it is a plain float64 ndarray of shape (n,)
-// (aligned, native byte order, contiguous), or copied into `scratch` when it is a
-// list or tuple of n Python floats; nullptr for anything else.
-const double* plain_q(PyObject* o, std::size_t n, double* scratch) {
-  if (PyArray_CheckExact(o)) {
-    auto* a = reinterpret_cast<PyArrayObject*>(o);
-    if (PyArray_TYPE(a) != NPY_DOUBLE || PyArray_NDIM(a) != 1 ||
-        PyArray_DIM(a, 0) != static_cast<npy_intp>(n) || !PyArray_ISCARRAY_RO(a) ||
-        !PyArray_ISNOTSWAPPED(a)) {
-      return nullptr;
-    }
-    return static_cast<const double*>(PyArray_DATA(a));
-  }
-  if ((PyList_CheckExact(o) || PyTuple_CheckExact(o)) &&
-      PySequence_Fast_GET_SIZE(o) == static_cast<Py_ssize_t>(n)) {
-    PyObject** items = PySequence_Fast_ITEMS(o);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!PyFloat_CheckExact(items[i])) return nullptr;
-      scratch[i] = PyFloat_AS_DOUBLE(items[i]);
-    }
-    return scratch;
-  }
-  return nullptr;
-}
-
 // One configuration through the batch kernel (rows = 1, the same code as a batch),
 // into a new float64 array of shape `dims`; None when q is not plain or not finite.
 template <class Kernel>
@@ -124,8 +94,8 @@ nb::object single(Kernel kernel, nb::handle q, std::size_t n, int ndim, npy_intp
                   npy_intp d1) {
   constexpr std::size_t kMaxJoints = 64;
   double scratch[kMaxJoints];
-  const double* values = n <= kMaxJoints ? plain_q(q.ptr(), n, scratch) : nullptr;
-  if (values == nullptr || !finite(values, n)) return nb::none();
+  const double* values = n <= kMaxJoints ? cukekin::bindings::plain_row(q.ptr(), n, scratch) : nullptr;
+  if (values == nullptr || !cukekin::bindings::all_finite(values, n)) return nb::none();
   npy_intp dims[2] = {d0, d1};
   PyObject* out = PyArray_SimpleNew(ndim, dims, NPY_DOUBLE);
   if (out == nullptr) throw nb::python_error();

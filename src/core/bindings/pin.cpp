@@ -20,6 +20,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "bindings/plain.hpp"
 #include "pinocchio/arm.hpp"
 #include "pinocchio/config.hpp"
 
@@ -43,34 +44,6 @@ std::size_t checked_frame(const Model& model, std::size_t frame) {
   return frame;
 }
 
-// q as n doubles: without a copy when it is a plain float64 ndarray of shape (n,)
-// (aligned, native byte order, contiguous), copied into `scratch` when it is a list or
-// tuple of n Python floats; nullptr for anything else or when an entry is not finite.
-const double* plain_q(PyObject* o, std::size_t n, double* scratch) {
-  const double* values = nullptr;
-  if (PyArray_CheckExact(o)) {
-    auto* a = reinterpret_cast<PyArrayObject*>(o);
-    if (PyArray_TYPE(a) != NPY_DOUBLE || PyArray_NDIM(a) != 1 ||
-        PyArray_DIM(a, 0) != static_cast<npy_intp>(n) || !PyArray_ISCARRAY_RO(a) ||
-        !PyArray_ISNOTSWAPPED(a))
-      return nullptr;
-    values = static_cast<const double*>(PyArray_DATA(a));
-  } else if ((PyList_CheckExact(o) || PyTuple_CheckExact(o)) &&
-             PySequence_Fast_GET_SIZE(o) == static_cast<Py_ssize_t>(n)) {
-    PyObject** items = PySequence_Fast_ITEMS(o);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!PyFloat_CheckExact(items[i])) return nullptr;
-      scratch[i] = PyFloat_AS_DOUBLE(items[i]);
-    }
-    values = scratch;
-  } else {
-    return nullptr;
-  }
-  bool finite = true;
-  for (std::size_t i = 0; i < n; ++i) finite &= std::isfinite(values[i]);
-  return finite ? values : nullptr;
-}
-
 // One configuration through the batch kernel (n = 1: the same code as a batch) into a
 // new float64 array of shape (d0, d1); None when q is not plain or not finite.
 template <class Kernel>
@@ -79,8 +52,8 @@ nb::object single(const Model& model, std::size_t frame, nb::handle q, npy_intp 
   constexpr std::size_t kMaxQ = 256;
   double scratch[kMaxQ];
   const auto nq = static_cast<std::size_t>(model.nq());
-  const double* values = nq <= kMaxQ ? plain_q(q.ptr(), nq, scratch) : nullptr;
-  if (values == nullptr) return nb::none();
+  const double* values = nq <= kMaxQ ? cukekin::bindings::plain_row(q.ptr(), nq, scratch) : nullptr;
+  if (values == nullptr || !cukekin::bindings::all_finite(values, nq)) return nb::none();
   checked_frame(model, frame);
   npy_intp dims[2] = {d0, d1};
   PyObject* out = PyArray_SimpleNew(2, dims, NPY_DOUBLE);

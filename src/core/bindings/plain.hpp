@@ -1,0 +1,56 @@
+// One plain row of Python input, read without nanobind's ndarray machinery (which goes
+// through __dlpack__: microseconds a call, more than a single row's work). Shared by the
+// single-target and single-configuration entry points of the three extension modules;
+// each module's init calls numpy's import_array.
+#pragma once
+
+#ifndef NPY_NO_DEPRECATED_API
+#define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
+#endif
+#include <numpy/arrayobject.h>
+
+#include <cmath>
+#include <cstddef>
+#include <cstring>
+
+namespace cukekin::bindings {
+
+// The n doubles of `o`: in place when it is a contiguous float64 ndarray of shape (n,)
+// (aligned, native byte order), copied into `scratch` when it is a list or tuple of n
+// Python floats, or (`any_stride`) a strided such array; nullptr for anything else (the
+// caller's general path validates it).
+inline const double* plain_row(PyObject* o, std::size_t n, double* scratch,
+                               bool any_stride = false) {
+  if (PyArray_CheckExact(o)) {
+    auto* a = reinterpret_cast<PyArrayObject*>(o);
+    if (PyArray_TYPE(a) != NPY_DOUBLE || PyArray_NDIM(a) != 1 ||
+        PyArray_DIM(a, 0) != static_cast<npy_intp>(n) || !PyArray_ISALIGNED(a) ||
+        !PyArray_ISNOTSWAPPED(a))
+      return nullptr;
+    const char* data = static_cast<const char*>(PyArray_DATA(a));
+    const npy_intp stride = PyArray_STRIDE(a, 0);
+    if (stride == static_cast<npy_intp>(sizeof(double))) return reinterpret_cast<const double*>(data);
+    if (!any_stride) return nullptr;
+    for (std::size_t i = 0; i < n; ++i)
+      std::memcpy(scratch + i, data + static_cast<npy_intp>(i) * stride, sizeof(double));
+    return scratch;
+  }
+  if ((PyList_CheckExact(o) || PyTuple_CheckExact(o)) &&
+      PySequence_Fast_GET_SIZE(o) == static_cast<Py_ssize_t>(n)) {
+    PyObject** items = PySequence_Fast_ITEMS(o);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!PyFloat_CheckExact(items[i])) return nullptr;
+      scratch[i] = PyFloat_AS_DOUBLE(items[i]);
+    }
+    return scratch;
+  }
+  return nullptr;
+}
+
+inline bool all_finite(const double* values, std::size_t n) {
+  bool finite = true;
+  for (std::size_t i = 0; i < n; ++i) finite &= std::isfinite(values[i]);
+  return finite;
+}
+
+}  // namespace cukekin::bindings
