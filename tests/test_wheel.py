@@ -55,6 +55,30 @@ CHECK = textwrap.dedent(
         module = importlib.import_module(f"cukekin.{name}")
         assert prefix in Path(module.__file__).resolve().parents, module.__file__
 
+    # The single-target IK (the kernel builds the IKSolution) equals the batch row.
+    arm = ck.CucumberArm()
+    one, rows = arm.ik([0.7, 0.2, 0.67]), arm.ik(np.array([[0.7, 0.2, 0.67]]))
+    assert type(one) is ck.IKSolution and one.ok and (one.q == rows.q[0]).all(), one
+    # Any URDF: the chain kernel, one configuration and a batch, against Pinocchio.
+    import pinocchio as pin
+    urdf = (
+        '<robot name="r"><link name="base"/><link name="l1"/><link name="tool"/>'
+        '<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>'
+        '<origin xyz="0 0 0.1"/><axis xyz="0 1 1"/>'
+        '<limit lower="-2" upper="2" effort="1" velocity="1"/></joint>'
+        '<joint name="j2" type="prismatic"><parent link="l1"/><child link="tool"/>'
+        '<origin xyz="0.3 0 0"/><axis xyz="1 0 0"/>'
+        '<limit lower="0" upper="0.5" effort="1" velocity="1"/></joint></robot>'
+    )
+    any_arm = ck.Arm.from_urdf(urdf, tool_frame="tool")
+    q = np.array([[0.4, 0.2], [-1.0, 0.1]])
+    model = pin.buildModelFromXML(urdf)
+    data = model.createData()
+    pin.forwardKinematics(model, data, q[0])
+    expected = pin.updateFramePlacement(model, data, model.getFrameId("tool")).homogeneous
+    assert np.abs(any_arm.fk(q[0]) - expected).max() < 1e-12
+    assert (any_arm.fk(q)[0] == any_arm.fk(q[0])).all()
+
     codec = canbus.Codec()
     goal = np.radians([15.95, 55.82, -33.48, -22.34])
     frame = codec.encode_setpoint(goal, counter=3)
