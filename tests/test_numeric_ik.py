@@ -132,3 +132,22 @@ def test_result_validates_its_fields() -> None:
         ck.NumericIKResult(q, True, -1.0, 3, 1)
     with pytest.raises(ck.InvalidArgumentError, match=r"^iterations: "):
         ck.NumericIKResult(q, True, 1e-13, 3.0, 1)  # type: ignore[arg-type]
+
+
+def test_equality_rows_follow_the_pose_rows(arm: ck.CucumberArm) -> None:
+    """A pose target with an equality row: the rotation error keeps all three rows.
+
+    The arm cannot roll its tool about the approach axis (x): a goal rolled by 0.2 rad
+    is out of reach by exactly 0.2 rad, and the best end says so (the error rows once
+    overlapped the equality row, leaving one row unset: 0.216, or inf when it held NaN).
+    """
+    q = np.array([0.3, 0.6, -0.8, 0.2])
+    goal = arm.fk(q)
+    goal[:3, :3] = goal[:3, :3] @ pin.exp3(np.array([0.2, 0.0, 0.0]))
+    wrist = ([[0.0, 1.0, 1.0, 1.0]], [0.0])
+    for _ in range(20):  # an unset row held whatever the allocator left there
+        solution = ck.solve_ik(arm, goal[None], equality=wrist)
+        assert not solution.ok[0]
+        np.testing.assert_allclose(solution.error, [0.2], atol=1e-9)
+    reachable = ck.solve_ik(arm, arm.fk(q)[None], equality=wrist)
+    assert reachable.ok[0] and abs(reachable.q[0, 1:].sum()) < 1e-12

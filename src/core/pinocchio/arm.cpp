@@ -137,11 +137,11 @@ struct Task {
       const Vector3d log = pn::log3(rel, theta);
       Matrix3d jlog;
       pn::Jlog3(theta, log, jlog);
-      err.tail<3>() = log;
-      jac.bottomRows<3>().noalias() = (jlog * placement.rotation().transpose()) * jac_frame.bottomRows<3>();
+      err.segment<3>(3) = log;  // rows 3-5 (the equality rows, if any, follow)
+      jac.middleRows<3>(3).noalias() = (jlog * placement.rotation().transpose()) * jac_frame.bottomRows<3>();
     } else {
-      err.tail<3>().setZero();
-      jac.bottomRows<3>().setZero();
+      err.segment<3>(3).setZero();
+      jac.middleRows<3>(3).setZero();
     }
     err.head<6>().array() *= sqrt_w.array();
     jac.topRows<6>() = sqrt_w.asDiagonal() * jac.topRows<6>();
