@@ -20,12 +20,24 @@ execute_process(
 find_package(nanobind CONFIG REQUIRED)
 
 # Pinocchio, Eigen, Boost and urdfdom come from the cmeel wheels (pin, cmeel-eigen,
-# cmeel-urdfdom-headers) in the environment that builds, which is the one that runs.
+# cmeel-urdfdom-headers) of the environment that builds: every `cmeel.prefix` folder on the
+# building interpreter's sys.path. Under pip's build isolation the build requirements sit
+# in an overlay folder that only sys.path names (not sysconfig's purelib); with
+# --no-build-isolation (the Makefile) they sit in the venv's site-packages.
 execute_process(
   COMMAND "${Python_EXECUTABLE}" -c
-          "import os, sysconfig; print(os.path.join(sysconfig.get_paths()['purelib'], 'cmeel.prefix'))"
-  OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE CUKEKIN_CMEEL_PREFIX)
-list(APPEND CMAKE_PREFIX_PATH "${CUKEKIN_CMEEL_PREFIX}")
+          "import os, sys; print(';'.join(os.path.join(p, 'cmeel.prefix') for p in sys.path if os.path.isdir(os.path.join(p, 'cmeel.prefix'))))"
+  OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE CUKEKIN_CMEEL_PREFIXES
+  RESULT_VARIABLE CUKEKIN_CMEEL_RESULT)
+if(NOT CUKEKIN_CMEEL_RESULT EQUAL 0 OR CUKEKIN_CMEEL_PREFIXES STREQUAL "")
+  message(FATAL_ERROR
+    "cukekin: no cmeel.prefix folder on ${Python_EXECUTABLE}'s sys.path. The build needs the "
+    "pin, cmeel-eigen and cmeel-urdfdom-headers wheels (pyproject.toml's [build-system] "
+    "requires): build with `pip install .` (build isolation installs them) or install them "
+    "first when you pass --no-build-isolation.")
+endif()
+message(STATUS "cukekin: cmeel prefixes: ${CUKEKIN_CMEEL_PREFIXES}")
+list(APPEND CMAKE_PREFIX_PATH ${CUKEKIN_CMEEL_PREFIXES})
 
 set(CUKEKIN_CORE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/src/core")
 find_package(Threads REQUIRED)

@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 PY := $(BIN)/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test wheel-test lint typecheck pytest bench urdf figures api install core stubs clean
+.PHONY: demo test install-check sdist wheel wheels repair lint typecheck pytest simd-paths bench urdf figures api install core stubs asan clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -43,12 +43,63 @@ typecheck: $(STAMP)
 pytest: $(STAMP)
 	$(BIN)/python -m pytest -q
 
-test: lint typecheck pytest
+# The kernel tests once more under each SIMD path below the CPU's widest (CUKEKIN_SIMD,
+# read at import): what an AVX2-only or an older computer runs is tested here too.
+SIMD_TESTS := tests/test_kin_core.py tests/test_analytic_ik.py tests/test_single_ik.py \
+	tests/test_chain.py tests/test_trajectory.py tests/test_simd.py
+simd-paths: $(STAMP)
+	for path in avx2 scalar; do \
+	  CUKEKIN_SIMD=$$path $(BIN)/python -m pytest -q -p no:cacheprovider $(SIMD_TESTS) || exit 1; \
+	done
 
-# What users install: the sdist, the wheel built from it (the core compiled once more, in
-# a build folder of its own) and a fresh venv running it (tests/test_wheel.py; .ci/run).
-wheel-test: $(STAMP)
-	CUKEKIN_WHEEL_TEST=1 $(BIN)/python -m pytest -q -s -p no:cacheprovider tests/test_wheel.py
+test: lint typecheck pytest simd-paths
+
+# What users install (docs/install.md). `make wheel` builds the sdist and, from it, the
+# wheel with pip's build isolation (as `pip install` does: nothing of .venv is used), then
+# auditwheel repairs it to a manylinux tag. The pin wheel's libraries (Pinocchio, Boost,
+# urdfdom, coal: site-packages/cmeel.prefix/lib) are not vendored: cukekin depends on pin
+# and finds them beside itself at run time.
+WHEEL_TOOLS := 'scikit-build-core>=0.12' 'auditwheel>=6.1' 'patchelf>=0.17'
+WHEEL_PY ?= $(PY)
+CMEEL_LIBS := 'libpinocchio_*' 'libboost_*' 'liburdfdom_*' 'libconsole_bridge*' \
+	'libtinyxml2*' 'libcoal*' 'liboctomap*' 'liboctomath*' 'libassimp*' 'libqhull*' 'libz.so*'
+dist/.tools: | $(PY)
+	$(PY) -m pip install --quiet $(WHEEL_TOOLS)
+	mkdir -p dist && touch $@
+
+# The sdist needs only the backend (an sdist compiles nothing): no isolated environment.
+SDIST := $(PY) -c "import sys; from scikit_build_core.build import build_sdist; print(build_sdist(sys.argv[1]))"
+sdist: dist/.tools
+	$(SDIST) dist
+
+wheel: dist/.tools
+	rm -rf build/wheelhouse
+	$(SDIST) build/wheelhouse
+	$(WHEEL_PY) -m pip wheel --quiet --no-deps --wheel-dir build/wheelhouse build/wheelhouse/cukekin-*.tar.gz
+	cp build/wheelhouse/cukekin-*.tar.gz dist/
+	$(MAKE) --no-print-directory repair RAW=$$(ls build/wheelhouse/cukekin-*.whl)
+
+# auditwheel: the manylinux tag the wheel's libraries allow, Pinocchio & co. not vendored.
+repair: dist/.tools
+	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/auditwheel repair --wheel-dir dist $(addprefix --exclude ,$(CMEEL_LIBS)) $(RAW)
+	$(BIN)/auditwheel show dist/$$(basename $(RAW) | sed 's/linux_x86_64/*manylinux*/')
+
+# One repaired wheel for each Python that pin has wheels for (pyenv's 3.11, 3.12, 3.13).
+WHEEL_PYTHONS ?= 3.11 3.12 3.13
+wheels: dist/.tools
+	for v in $(WHEEL_PYTHONS); do \
+	  py=python$$v; $$py -c pass 2>/dev/null || \
+	    py=$$(PYENV_VERSION=$$(pyenv versions --bare | grep "^$$v" | tail -n 1) pyenv which python$$v) || \
+	    { echo "no python$$v: install it (pyenv install $$v) or set WHEEL_PYTHONS"; exit 1; }; \
+	  $(MAKE) --no-print-directory wheel WHEEL_PY=$$py || exit 1; \
+	done
+	ls -l dist/*.whl
+
+# The installs of docs/install.md, as a user makes them, each in a fresh venv and checked
+# from outside the tree (tests/test_wheel.py): the sdist with pip's build isolation, and
+# the repaired wheel with no compiler on PATH. .ci/run runs it after `make test`.
+install-check: dist/.tools
+	bash .ci/install-check
 
 # The benchmarks of benchmarks/, without asv building environments.
 bench: $(STAMP)

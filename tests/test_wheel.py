@@ -1,17 +1,14 @@
-"""What users install: the sdist and the wheel built from it, in a fresh environment.
+"""What users install: the sdist, the manylinux wheel, each in a fresh environment.
 
 An editable install reads package data from the source tree, so it hides files
-the wheel leaves out (the DBC once was). This test builds the sdist from the
-tree, the wheel from the unpacked sdist (compiling the core once more, in a
-build folder of its own), installs the wheel into a new virtual environment
-and runs the codec, a streamed move on the virtual bus and the console script
-there, from a folder outside the tree.
-
-It costs a full build of the compiled core, so ``make test`` skips it and
-``make wheel-test`` (run by ``.ci/run`` after ``make test``) runs it. The
-fresh environment takes its dependencies from the build environment (a
-``.pth`` line to its site-packages, without the editable install's finder),
-so nothing is downloaded.
+the wheel leaves out (the DBC once was), and a build that needs the Makefile's
+environment is broken for users. ``.ci/install-check`` (``make install-check``,
+run by ``.ci/run``) builds the sdist and the wheel with pip's build isolation,
+repairs the wheel with auditwheel, installs the sdist and the wheel into fresh
+venvs with pip's defaults (the wheel with no compiler on PATH) and then runs
+this module, which checks what the archives hold and runs the closed-form IK,
+``Arm.from_urdf``, the codec, a streamed move on the virtual bus and the console
+script in each venv from a folder outside the tree. ``make test`` skips it.
 """
 
 from __future__ import annotations
@@ -19,12 +16,10 @@ from __future__ import annotations
 import os
 import re
 import subprocess
-import sys
-import sysconfig
 import tarfile
 import textwrap
-import time
 import zipfile
+from importlib.metadata import version
 from pathlib import Path
 
 import pytest
@@ -34,8 +29,11 @@ import cukekin
 ROOT = Path(__file__).resolve().parents[1]
 ENABLED = os.environ.get("CUKEKIN_WHEEL_TEST") == "1"
 pytestmark = pytest.mark.skipif(
-    not ENABLED, reason="`make wheel-test` runs it: it compiles the core once more"
+    not ENABLED, reason="`make install-check` runs it on the sdist and wheel it builds"
 )
+SDIST = Path(os.environ.get("CUKEKIN_SDIST", "missing.tar.gz"))
+WHEEL = Path(os.environ.get("CUKEKIN_WHEEL", "missing.whl"))
+VENVS = [Path(v) for v in os.environ.get("CUKEKIN_VENVS", "").split()]
 
 # Compiled modules have a checked-in stub src/cukekin/<name>.pyi (tests/test_stubs.py).
 CORE_MODULES = sorted(p.stem for p in (ROOT / "src" / "cukekin").glob("*.pyi"))
@@ -59,6 +57,15 @@ CHECK = textwrap.dedent(
     arm = ck.CucumberArm()
     one, rows = arm.ik([0.7, 0.2, 0.67]), arm.ik(np.array([[0.7, 0.2, 0.67]]))
     assert type(one) is ck.IKSolution and one.ok and (one.q == rows.q[0]).all(), one
+    assert np.abs(np.degrees(one.q) - [15.95, 55.82, -33.48, -22.34]).max() < 0.005
+    rng = np.random.default_rng(0)
+    batch = arm.ik(rng.uniform([0.3, -0.5, 0.2], [0.9, 0.5, 0.9], (1000, 3)))
+    good = batch.status == 0
+    error = np.abs(arm.tool_position(batch.q[good]) - batch.target[good])
+    assert good.sum() > 100 and error.max() < 1e-9
+    # The arm's own URDF, loaded as any URDF, agrees with the closed form.
+    own = ck.Arm.from_urdf(ck.to_urdf(arm.dh), tool_frame="tool")
+    assert np.abs(own.fk(one.q)[:3, 3] - [0.7, 0.2, 0.67]).max() < 1e-9
     # Any URDF: the chain kernel, one configuration and a batch, against Pinocchio.
     import pinocchio as pin
     urdf = (
@@ -109,41 +116,16 @@ def _run(args: list[str], cwd: Path, env: dict[str, str] | None = None) -> str:
     return result.stdout
 
 
-@pytest.fixture(scope="module")
-def built(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
-    tmp = tmp_path_factory.mktemp("wheel")
-    start = time.perf_counter()
-    sdist_dir, wheel_dir = tmp / "sdist", tmp / "dist"
-    build = "from scikit_build_core.build import {0}; import sys; print({0}(sys.argv[1]))"
-    name = _run([sys.executable, "-c", build.format("build_sdist"), str(sdist_dir)], ROOT)
-    sdist = sdist_dir / name.split()[-1]
-    with tarfile.open(sdist) as archive:
-        archive.extractall(tmp / "src", filter="data")
-    source = tmp / "src" / sdist.name.removesuffix(".tar.gz")
-    env = dict(os.environ)
-    env.setdefault("CMAKE_BUILD_PARALLEL_LEVEL", "2")  # the machine is shared
-    name = _run([sys.executable, "-c", build.format("build_wheel"), str(wheel_dir)], source, env)
-    wheel = wheel_dir / name.split()[-1]
-    built_s = time.perf_counter() - start
-    venv = tmp / "venv"
-    _run([sys.executable, "-m", "venv", "--without-pip", str(venv)], tmp)
-    python = venv / "bin" / "python"
-    site = _run(
-        [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], tmp
-    )
-    deps = sysconfig.get_paths()["purelib"]
-    # The build environment's packages, and the pin wheel's own .pth hook, but not
-    # the editable install of this tree (its finder would shadow the wheel).
-    (Path(site.strip()) / "_build_env.pth").write_text(f"{deps}\nimport cmeel_pth\n")
-    pip = [sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps"]
-    _run([*pip, "--no-index", "--quiet", str(wheel)], tmp)
-    total_s = time.perf_counter() - start
-    print(f"\nwheel test: sdist + wheel built in {built_s:.1f} s, installed in {total_s:.1f} s")
-    return {"sdist": sdist, "wheel": wheel, "venv": venv, "tmp": tmp}
+def _bare_env(venv: Path) -> dict[str, str]:
+    """The venv's bin alone on PATH: no compiler, no other Python, no source tree."""
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
+    env["PATH"] = str(venv / "bin")
+    env.pop("CUKEKIN_SIMD", None)
+    return env
 
 
-def test_sdist_holds_what_its_tests_and_docs_need(built: dict[str, Path]) -> None:
-    with tarfile.open(built["sdist"]) as archive:
+def test_sdist_holds_what_its_tests_and_docs_need() -> None:
+    with tarfile.open(SDIST) as archive:
         names = {Path(n).relative_to(Path(n).parts[0]).as_posix() for n in archive.getnames()}
     for required in (
         "LICENSE",
@@ -155,13 +137,15 @@ def test_sdist_holds_what_its_tests_and_docs_need(built: dict[str, Path]) -> Non
         "tests/conftest.py",
         "benchmarks/run.py",
         "src/cukekin/canbus/cukekin.dbc",
+        "src/core/common/simd.hpp",
     ):
         assert required in names, f"{required} missing from the sdist"
-    assert not any(n.startswith((".venv/", "build/")) for n in names)
+    assert not any(n.startswith((".venv/", "build/", "dist/")) for n in names)
 
 
-def test_wheel_holds_the_package_data_and_the_compiled_core(built: dict[str, Path]) -> None:
-    with zipfile.ZipFile(built["wheel"]) as archive:
+def test_wheel_is_manylinux_and_leaves_pinocchio_to_the_pin_wheel() -> None:
+    assert re.fullmatch(r"cukekin-[\w.]+-cp3\d+-cp3\d+-manylinux_2_\d+_x86_64\.whl", WHEEL.name)
+    with zipfile.ZipFile(WHEEL) as archive:
         names = set(archive.namelist())
         info = next(n for n in names if n.endswith(".dist-info/METADATA"))
         metadata = archive.read(info).decode()
@@ -169,19 +153,28 @@ def test_wheel_holds_the_package_data_and_the_compiled_core(built: dict[str, Pat
     compiled = {Path(n).name.split(".")[0] for n in names if re.match(r"cukekin/[^/]+\.so$", n)}
     assert compiled == set(CORE_MODULES), "each compiled module ships with its stub"
     assert {f"cukekin/{m}.pyi" for m in CORE_MODULES} <= names
+    vendored = [n for n in names if ".libs/" in n]
+    assert not any(re.search(r"pinocchio|boost|coal|urdfdom", n) for n in vendored), vendored
     assert f"Version: {cukekin.__version__}\n" in metadata
+    assert f"Requires-Dist: pin=={version('pin')}\n" in metadata
     assert "License-Expression: BSD-3-Clause\n" in metadata
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
 
 
-def test_the_installed_wheel_runs_the_codec_and_a_streamed_move(built: dict[str, Path]) -> None:
-    venv, tmp = built["venv"], built["tmp"]
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
-    script = tmp / "check.py"
+def test_install_check_installed_the_sdist_and_the_wheel() -> None:
+    assert [v.name for v in VENVS] == ["from-sdist", "from-wheel"], VENVS
+
+
+@pytest.mark.parametrize("venv", VENVS, ids=[v.name for v in VENVS])
+def test_the_installed_package_solves_streams_and_runs_its_command(
+    venv: Path, tmp_path: Path
+) -> None:
+    env = _bare_env(venv)
+    script = tmp_path / "check.py"
     script.write_text(CHECK)
-    out = _run([str(venv / "bin" / "python"), str(script), *CORE_MODULES], tmp, env)
+    out = _run([str(venv / "bin" / "python"), str(script), *CORE_MODULES], tmp_path, env)
     assert out.startswith(f"wheel ok {cukekin.__version__}")
-    out = _run([str(venv / "bin" / "cukekin"), "ik", "700", "200", "670"], tmp, env)
+    out = _run([str(venv / "bin" / "cukekin"), "ik", "700", "200", "670"], tmp_path, env)
     assert out.strip() == "15.95 55.82 -33.48 -22.34"
-    out = _run([str(venv / "bin" / "cukekin"), "--version"], tmp, env)
+    out = _run([str(venv / "bin" / "cukekin"), "--version"], tmp_path, env)
     assert out.strip() == f"cukekin {cukekin.__version__}"

@@ -5,6 +5,9 @@ Units are SI throughout (m, rad, s). The documentation starts at docs/index.md.
 
 from __future__ import annotations
 
+# First: CUKEKIN_SIMD is checked before a compiled module reads it.
+from ._simd import simd_path  # isort: skip
+
 from ._errors import (
     BusError,
     CukekinError,
@@ -20,6 +23,7 @@ from ._errors import (
     ShapeError,
     UnreachableTarget,
 )
+from ._simd import warn_if_capped as _warn_if_capped
 from .calibration import OffsetEstimate, PoseError, estimate_joint_offsets, pose_error
 from .cucumber import DEFAULT_AMAX, DEFAULT_VMAX, CucumberArm, joint_domain, workspace_boundary
 from .ik import (
@@ -52,6 +56,8 @@ from .motion import (
     sampled_cycloidal,
     via_moves,
 )
+
+_warn_if_capped()
 
 __version__ = "0.1.0"
 
@@ -104,6 +110,7 @@ __all__ = [
     "plan_cycle",
     "pose_error",
     "sampled_cycloidal",
+    "simd_path",
     "solve_ik",
     "to_urdf",
     "via_moves",

@@ -9,6 +9,10 @@ import numpy
 from numpy.typing import NDArray
 
 
+SIMD_PATH: str = 'avx512'
+
+SIMD_CPU: str = 'avx512'
+
 LIMIT_TOLERANCE: float = 3.552713678800501e-15
 
 LIMIT_TOLERANCE_MAX: float = 9.313225746154785e-10

@@ -10,6 +10,10 @@ import numpy.typing
 from numpy.typing import NDArray
 
 
+SIMD_PATH: str = 'avx512'
+
+SIMD_CPU: str = 'avx512'
+
 SINCOS_VECTOR_BOUND: float = 1048576.0
 
 class CucumberKernel:

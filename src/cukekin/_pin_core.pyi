@@ -8,6 +8,10 @@ import numpy
 from numpy.typing import NDArray
 
 
+SIMD_PATH: str = 'avx512'
+
+SIMD_CPU: str = 'avx512'
+
 PINOCCHIO_VERSION: str = '4.1.0'
 
 class Model:

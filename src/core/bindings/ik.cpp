@@ -23,6 +23,7 @@
 #include <tuple>
 
 #include "bindings/plain.hpp"
+#include "bindings/simd.hpp"
 #include "common/parallel.hpp"
 #include "common/vecmath.hpp"
 #include "ik/closed_form.hpp"
@@ -137,6 +138,7 @@ NB_MODULE(_ik_core, m) {
   // interpreter's last moments, after nanobind's leak check: not leaks.
   nb::set_leak_warnings(false);
   if (_import_array() < 0) throw nb::python_error();
+  cukekin::bindings::add_simd(m);
   m.attr("LIMIT_TOLERANCE") = ik::kLimitTolerance;
   m.attr("LIMIT_TOLERANCE_MAX") = ik::kLimitToleranceMax;
   m.attr("REACH_TOLERANCE") = ik::kReachTolerance;

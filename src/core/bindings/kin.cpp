@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "bindings/plain.hpp"
+#include "bindings/simd.hpp"
 #include "common/parallel.hpp"
 #include "kinematics/cucumber.hpp"
 #include "kinematics/dh.hpp"
@@ -193,6 +194,7 @@ void cycloid(Vec t, Vec t0, Vec duration, Cols q0, Cols step, Cols qf, Cols rate
 
 NB_MODULE(_kin_core, m) {
   if (_import_array() < 0) throw nb::python_error();
+  cukekin::bindings::add_simd(m);
   // Kernels cached by the Python layer live until the interpreter's teardown.
   nb::set_leak_warnings(false);
   m.doc() = "Compiled forward kinematics, Jacobians and cycloidal trajectories of cukekin.";

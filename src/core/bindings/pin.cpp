@@ -21,6 +21,7 @@
 #include <string>
 
 #include "bindings/plain.hpp"
+#include "bindings/simd.hpp"
 #include "pinocchio/arm.hpp"
 #include "pinocchio/config.hpp"
 
@@ -66,6 +67,7 @@ nb::object single(const Model& model, std::size_t frame, nb::handle q, npy_intp 
 
 NB_MODULE(_pin_core, m) {
   if (_import_array() < 0) throw nb::python_error();
+  cukekin::bindings::add_simd(m);
   m.doc() = "Batched kinematics and numerical IK of any Pinocchio model (Pinocchio's C++ library).";
   m.attr("PINOCCHIO_VERSION") = PINOCCHIO_VERSION;
 

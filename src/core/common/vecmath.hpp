@@ -2,7 +2,7 @@
 //
 // Only IEEE-754 +, -, *, /, sqrt, comparisons and selects: no libm call, so a loop
 // over them becomes SIMD code at whatever width the caller's translation unit (or
-// target_clones clone) allows, and the results are the same bits on every width
+// CUKEKIN_DISPATCH build) allows, and the results are the same bits on every width
 // (compile with -ffp-contract=off: no FMA contraction, which would change bits).
 //
 // Accuracy: atan2 within 2 ulp of libm's over finite arguments from 1e-300 to 1e300

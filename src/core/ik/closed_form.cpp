@@ -6,16 +6,11 @@
 #include <limits>
 
 #include "common/parallel.hpp"
+#include "common/simd.hpp"
 #include "common/vecmath.hpp"
 
-// The block solver is compiled three times (AVX-512, AVX2, baseline x86-64) and the
-// loader picks the widest the CPU has; -ffp-contract=off keeps the bits the same on
-// every width. Other platforms (or -DCUKEKIN_NO_CLONES) get the one portable build.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(CUKEKIN_NO_CLONES)
-#define CUKEKIN_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define CUKEKIN_CLONES
-#endif
+// The block solver is compiled for AVX-512, AVX2 and baseline x86-64 and one is chosen
+// at import (common/simd.hpp); -ffp-contract=off keeps the bits the same on every width.
 
 namespace cukekin::ik {
 
@@ -314,13 +309,13 @@ __attribute__((always_inline)) inline void block(const Solver& s, Mode mode, con
   }
 }
 
-CUKEKIN_CLONES
-void solve_block(const Solver& s, Mode mode, const Rows& rows, std::size_t lo, std::size_t m) {
+CUKEKIN_DISPATCH(solve_block, (const Solver& s, Mode mode, const Rows& rows, std::size_t lo, std::size_t m),
+                 (s, mode, rows, lo, m)) {
   block<false>(s, mode, rows, lo, m);
 }
 
-CUKEKIN_CLONES
-void solve_row(const Solver& s, Mode mode, const Rows& rows, std::size_t lo) {
+CUKEKIN_DISPATCH(solve_row, (const Solver& s, Mode mode, const Rows& rows, std::size_t lo),
+                 (s, mode, rows, lo)) {
   block<true>(s, mode, rows, lo, 1);
 }
 

@@ -1,6 +1,6 @@
 #include "kinematics/cucumber.hpp"
 
-#include "kinematics/dispatch.hpp"
+#include "common/simd.hpp"
 #include "kinematics/sincos.hpp"
 #include "kinematics/stream.hpp"
 
@@ -35,9 +35,8 @@ CUKEKIN_INLINE void angles(const double* q, int m, Angles& a) {
 
 }  // namespace
 
-CUKEKIN_CLONES
-void cucumber_fk(const CucumberGeometry& g, const double* q, std::size_t rows, double* out,
-                bool stream) {
+CUKEKIN_DISPATCH(cucumber_fk, (const CucumberGeometry& g, const double* q, std::size_t rows, double* out, bool stream),
+                 (g, q, rows, out, stream)) {
   alignas(64) double buf[kBlock * 16];
   Angles a;
   for (std::size_t lo = 0; lo < rows; lo += kBlock) {
@@ -70,9 +69,8 @@ void cucumber_fk(const CucumberGeometry& g, const double* q, std::size_t rows, d
   stream_fence(stream);
 }
 
-CUKEKIN_CLONES
-void cucumber_position(const CucumberGeometry& g, const double* q, std::size_t rows, double* out,
-                      bool stream) {
+CUKEKIN_DISPATCH(cucumber_position, (const CucumberGeometry& g, const double* q, std::size_t rows, double* out, bool stream),
+                 (g, q, rows, out, stream)) {
   alignas(64) double buf[kBlock * 3];
   Angles a;
   for (std::size_t lo = 0; lo < rows; lo += kBlock) {
@@ -90,9 +88,8 @@ void cucumber_position(const CucumberGeometry& g, const double* q, std::size_t r
   stream_fence(stream);
 }
 
-CUKEKIN_CLONES
-void cucumber_jacobian(const CucumberGeometry& g, const double* q, std::size_t rows, double* out,
-                      bool stream) {
+CUKEKIN_DISPATCH(cucumber_jacobian, (const CucumberGeometry& g, const double* q, std::size_t rows, double* out, bool stream),
+                 (g, q, rows, out, stream)) {
   alignas(64) double buf[kBlock * 24];
   Angles a;
   for (std::size_t lo = 0; lo < rows; lo += kBlock) {

@@ -1,6 +1,6 @@
 #include "kinematics/dh.hpp"
 
-#include "kinematics/dispatch.hpp"
+#include "common/simd.hpp"
 #include "kinematics/sincos.hpp"
 #include "kinematics/stream.hpp"
 
@@ -103,8 +103,8 @@ CUKEKIN_INLINE void walk(const DHChain& ch, const double* q, int m, Frames& f, d
 
 }  // namespace
 
-CUKEKIN_CLONES
-void dh_fk(const DHChain& ch, const double* q, std::size_t rows, double* out, bool stream) {
+CUKEKIN_DISPATCH(dh_fk, (const DHChain& ch, const double* q, std::size_t rows, double* out, bool stream),
+                 (ch, q, rows, out, stream)) {
   const std::size_t n = ch.n();
   alignas(64) double buf[kBlock * 16];
   Frames f;
@@ -130,8 +130,8 @@ void dh_fk(const DHChain& ch, const double* q, std::size_t rows, double* out, bo
   stream_fence(stream);
 }
 
-CUKEKIN_CLONES
-void dh_jacobian(const DHChain& ch, const double* q, std::size_t rows, double* out, bool stream) {
+CUKEKIN_DISPATCH(dh_jacobian, (const DHChain& ch, const double* q, std::size_t rows, double* out, bool stream),
+                 (ch, q, rows, out, stream)) {
   const std::size_t n = ch.n();
   constexpr std::size_t kBufJoints = 16;  // longer chains write straight into the output
   alignas(64) double buf[kBlock * 6 * kBufJoints];

@@ -2,7 +2,7 @@
 //
 // Written so that GCC's auto-vectoriser turns the loop into SIMD code for the
 // target of the function it is inlined into (the kernels are compiled once per
-// target with target_clones and dispatched at run time): a Cody-Waite reduction
+// target by CUKEKIN_DISPATCH and chosen at import: common/simd.hpp): a Cody-Waite reduction
 // by pi/2 in three parts, fdlibm's degree-13/14 polynomials on [-pi/4, pi/4], and
 // the quadrant applied with integer bit operations (no comparisons, no branches).
 //
@@ -20,7 +20,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "kinematics/dispatch.hpp"
+#include "common/simd.hpp"
 
 namespace cukekin {
 

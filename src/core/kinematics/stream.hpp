@@ -15,7 +15,7 @@
 #include <emmintrin.h>
 #endif
 
-#include "kinematics/dispatch.hpp"
+#include "common/simd.hpp"
 
 namespace cukekin {
 

@@ -1,7 +1,7 @@
 #include "motion/cycloid.hpp"
 
 #include "common/parallel.hpp"
-#include "kinematics/dispatch.hpp"
+#include "common/simd.hpp"
 #include "kinematics/sincos.hpp"
 #include "kinematics/stream.hpp"
 
@@ -70,15 +70,13 @@ CUKEKIN_INLINE void units(const CycloidMoves& mv, std::size_t first, std::size_t
   stream_fence(stream);
 }
 
-CUKEKIN_CLONES
-void units_f64(const CycloidMoves& mv, std::size_t first, std::size_t last, double* q, double* dq,
-               double* ddq) {
+CUKEKIN_DISPATCH(units_f64, (const CycloidMoves& mv, std::size_t first, std::size_t last, double* q, double* dq, double* ddq),
+                 (mv, first, last, q, dq, ddq)) {
   units(mv, first, last, q, dq, ddq);
 }
 
-CUKEKIN_CLONES
-void units_f32(const CycloidMoves& mv, std::size_t first, std::size_t last, float* q, float* dq,
-               float* ddq) {
+CUKEKIN_DISPATCH(units_f32, (const CycloidMoves& mv, std::size_t first, std::size_t last, float* q, float* dq, float* ddq),
+                 (mv, first, last, q, dq, ddq)) {
   units(mv, first, last, q, dq, ddq);
 }
 

@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <vector>
 
-#include "kinematics/dispatch.hpp"
+#include "common/simd.hpp"
 #include "kinematics/sincos.hpp"
 #include "kinematics/stream.hpp"
 
@@ -201,8 +201,8 @@ CUKEKIN_INLINE void walk(const Chain& ch, const double* q, int m, Frames& f, Axe
 
 }  // namespace
 
-CUKEKIN_CLONES
-void chain_fk(const Chain& ch, const double* q, std::size_t rows, double* out, bool stream) {
+CUKEKIN_DISPATCH(chain_fk, (const Chain& ch, const double* q, std::size_t rows, double* out, bool stream),
+                 (ch, q, rows, out, stream)) {
   alignas(64) double buf[kBlock * 16];
   const std::size_t angles = ch.joints.size() * kBlock;
   Scratch<double, 3 * kStackJoints * kBlock> scratch(3 * angles);
@@ -229,9 +229,8 @@ void chain_fk(const Chain& ch, const double* q, std::size_t rows, double* out, b
   stream_fence(stream);
 }
 
-CUKEKIN_CLONES
-void chain_jacobian(const Chain& ch, const double* q, std::size_t rows, double* out,
-                    bool stream) {
+CUKEKIN_DISPATCH(chain_jacobian, (const Chain& ch, const double* q, std::size_t rows, double* out, bool stream),
+                 (ch, q, rows, out, stream)) {
   const std::size_t nv = ch.nv, width = 6 * ch.nv, count = ch.joints.size();
   Scratch<Axes, kStackJoints> axes(count);
   Scratch<double, 3 * kStackJoints * kBlock> scratch(3 * count * kBlock);

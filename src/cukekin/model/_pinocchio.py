@@ -39,17 +39,20 @@ def _load() -> Any:
         import cukekin._pin_core as core
     except ImportError as exc:  # not built, or a pin with other libraries
         raise CukekinError(
-            f"cukekin's compiled Pinocchio core cannot be loaded ({exc}); reinstall cukekin "
-            f"against the pin in this environment (pin {pin.__version__}): "
-            "`pip install --force-reinstall --no-build-isolation cukekin`"
+            f"cukekin's compiled Pinocchio core cannot be loaded ({exc}). It links the C++ "
+            f"library of the pin release it was built against, and pin {pin.__version__} is "
+            "installed: reinstall cukekin into this environment (`pip install "
+            "--force-reinstall cukekin`, which also installs the pin it needs); "
+            "docs/install.md, troubleshooting"
         ) from exc
     built = str(core.PINOCCHIO_VERSION)
     if built != pin.__version__:
         raise CukekinError(
-            f"cukekin's compiled core was built against pin {built} but pin {pin.__version__} "
-            f"is installed: reinstall pin=={built} (`pip install pin=={built}`) or rebuild "
-            "cukekin against this pin (`pip install --force-reinstall --no-build-isolation "
-            "cukekin`)"
+            f"cukekin's compiled core links Pinocchio {built}'s C++ library but pin "
+            f"{pin.__version__} is installed: install the pin it was built against "
+            f"(`pip install pin=={built}`), or build cukekin against this pin (edit the "
+            "pin pin of pyproject.toml's [build-system] and [project] and `pip install .`); "
+            "docs/install.md, troubleshooting"
         )
     return core
 
