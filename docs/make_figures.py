@@ -190,12 +190,133 @@ def harvest_cycle() -> Path:
     return path
 
 
+def calibration_example() -> Path:
+    """Rewrite docs/data/measurements.csv (before the figures that read it)."""
+    from make_calibration_example import write_example
+
+    return write_example()
+
+
+def _calibration_case() -> tuple[ck.CucumberArm, ck.SimulatedArm, ck.Measurements]:
+    """The docs' worked example: docs/data/measurements.csv and the arm that made it."""
+    from make_calibration_example import OUT as EXAMPLE
+    from make_calibration_example import SEED
+
+    arm = ck.CucumberArm()
+    return arm, ck.SimulatedArm.perturbed(arm, seed=SEED), ck.read_measurements(EXAMPLE)
+
+
+def _rms_mm(error: np.ndarray) -> float:
+    return float(1e3 * np.sqrt(np.mean(np.sum(error**2, axis=-1))))
+
+
+def calibration_residuals() -> Path:
+    """Residuals of the worked example: nominal, geometric fit, with compliance; held out."""
+    arm, real, data = _calibration_case()
+    geometric = ck.calibrate(arm, data.q, data.positions)
+    compliant = ck.calibrate(arm, data.q, data.positions, compliance=True)
+    held = np.random.default_rng(0).uniform(arm.lower, arm.upper, (200, 4))
+    exact = real.measure(held, noise=0.0)
+    fig, (fit, out) = plt.subplots(1, 2, figsize=(10.0, 4.0), layout="constrained")
+    k = np.arange(data.q.shape[0])
+    series = (
+        ("nominal model, best frame", compliant.residuals_nominal, "C3"),
+        ("geometric fit", geometric.residuals, "C1"),
+        ("geometric + compliance", compliant.residuals, "C0"),
+    )
+    for i, (label, residual, color) in enumerate(series):
+        size = 1e3 * np.linalg.norm(residual, axis=1)
+        fit.bar(
+            k + (i - 1) * 0.28,
+            size,
+            width=0.28,
+            color=color,
+            label=f"{label}: RMS {_rms_mm(residual):.3g} mm",
+        )
+    fit.set(
+        yscale="log",
+        xlabel="measurement",
+        ylabel="|measured - model| [mm]",
+        title="the 30 measurements of docs/data/measurements.csv",
+    )
+    fit.legend(fontsize=8)
+    bins = np.logspace(-3.5, 1.0, 46)
+    for label, result, color in (
+        ("geometric fit", geometric, "C1"),
+        ("geometric + compliance", compliant, "C0"),
+    ):
+        error = 1e3 * np.linalg.norm(result.predict(held) - exact, axis=1)
+        out.hist(
+            error,
+            bins=bins,
+            color=color,
+            alpha=0.7,
+            label=f"{label}: RMS {_rms_mm(result.predict(held) - exact):.3g} mm",
+        )
+    out.set(
+        xscale="log",
+        xlabel="|predicted - true| [mm]",
+        ylabel="poses",
+        title="200 held-out poses (noise-free truth)",
+    )
+    out.legend(fontsize=8)
+    for ax in (fit, out):
+        ax.grid(True, color="0.9")
+    path = OUT / "calibration_residuals.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def calibration_parameters() -> Path:
+    """Identified minus true parameter changes of the worked example, with 2 standard errors."""
+    arm, real, data = _calibration_case()
+    result = ck.calibrate(arm, data.q, data.positions, compliance=True)
+    truth: dict[str, float] = {}
+    for i, (link, true) in enumerate(zip(arm.dh.links, real.table.links, strict=True)):
+        for name in ("theta", "d", "a", "alpha"):
+            truth[f"{name}{i + 1}"] = getattr(true, name) - getattr(link, name)
+        truth[f"c{i + 1}"] = float(real.compliance[i])
+    groups = (
+        ("lengths", "m", 1e3, "mm"),
+        ("angles", "rad", 180.0 / math.pi, "deg"),
+        ("compliances", "rad/(N m)", 180.0 / math.pi, "deg/(N m)"),
+    )
+    fig, axes = plt.subplots(
+        1, 3, figsize=(11.0, 3.8), layout="constrained", width_ratios=[1.0, 1.0, 0.5]
+    )
+    for ax, (title, unit, factor, shown) in zip(axes, groups, strict=True):
+        rows = [p for p in result.parameters if p.identified and p.unit == unit and p.name in truth]
+        x = np.arange(len(rows))
+        ax.errorbar(
+            x,
+            [factor * p.change for p in rows],
+            yerr=[2 * factor * p.standard_error for p in rows],
+            fmt="o",
+            color="C0",
+            capsize=3,
+            label="identified, +-2 std errors",
+        )
+        ax.plot(x, [factor * truth[p.name] for p in rows], "x", color="C3", ms=8, label="true")
+        ax.set_xticks(x, [p.name for p in rows])
+        ax.set(title=f"{title} [{shown}]", ylabel=f"change from nominal [{shown}]")
+        ax.grid(True, color="0.9")
+    axes[0].legend(fontsize=8)
+    path = OUT / "calibration_parameters.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 FIGURES = {
     "arm": arm_figure,
     "workspace": workspace_figure,
     "cycloid": cycloid_law,
     "harvest_cycle": harvest_cycle,
     "demo": demo_figure,
+    "calibration_example": calibration_example,
+    "calibration_residuals": calibration_residuals,
+    "calibration_parameters": calibration_parameters,
 }
 
 

@@ -181,6 +181,31 @@ def build_parser(units: Units) -> argparse.ArgumentParser:
         help=f"sample period [s] (default {number(CAN_PERIOD)}, the CAN set-point period)",
     )
 
+    calib = sub.add_parser(
+        "calibrate",
+        help="fit the arm to measured tool positions; write the calibrated URDF",
+        description=(
+            f"Calibrate from a CSV of measurements: a header of the joint names then x, y, z, "
+            f"one row per measurement of the encoder angles [{angle}] and the tool position the "
+            f"instrument read [{length}], in its own frame. Prints the identified parameters "
+            "with their standard errors and the RMS error before and after, and writes the "
+            "calibrated URDF."
+        ),
+    )
+    _common(calib, units, arm)
+    calib.add_argument("measurements", metavar="FILE", help="the measurements (CSV)")
+    calib.add_argument(
+        "--compliance",
+        action="store_true",
+        help="also identify each joint's compliance under gravity",
+    )
+    calib.add_argument(
+        "--urdf",
+        metavar="FILE",
+        help="calibrated URDF to write (default: FILE's name with _calibrated.urdf)",
+    )
+    calib.add_argument("--save", metavar="FILE", help="also write the whole calibration (JSON)")
+
     demo = sub.add_parser(
         "demo",
         help="the paper's system end to end on a virtual CAN bus",

@@ -4,7 +4,7 @@
 stderr (and a JSON object on stdout under ``--json``) with its exit code:
 0 done, 1 a valid question whose answer is no, 2 bad input. The commands live
 in ``_commands`` (urdf, fk, ik, demo, bench), ``_batch`` (ik from stdin or a
-file) and ``_plan``; the parser, with units and defaults in the active unit
+file), ``_plan`` and ``_calibrate``; the parser, with units and defaults in the active unit
 system, in ``_parser``.
 """
 
@@ -17,6 +17,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from .. import CukekinError, InvalidArgumentError, JointLimitError
+from ._calibrate import cmd_calibrate
 from ._commands import cmd_bench, cmd_demo, cmd_fk, cmd_ik, cmd_urdf
 from ._common import dump
 from ._parser import build_parser
@@ -30,6 +31,7 @@ COMMANDS: dict[str, Callable[[argparse.Namespace, Units], int]] = {
     "fk": cmd_fk,
     "ik": cmd_ik,
     "plan": cmd_plan,
+    "calibrate": cmd_calibrate,
     "demo": cmd_demo,
     "bench": cmd_bench,
 }

@@ -14,10 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._errors import InvalidArgumentError, NonFiniteError, ShapeError
-from ._typing import ArrayLike, FloatArray
-from ._validate import MAX_LENGTH, as_float, as_float_array, as_int, describe, frozen, frozen_copy
-from .model._arm import Arm
+from .._errors import InvalidArgumentError, NonFiniteError, ShapeError
+from .._typing import ArrayLike, FloatArray
+from .._validate import MAX_LENGTH, as_float, as_float_array, as_int, describe, frozen, frozen_copy
+from ..model._arm import Arm
 
 __all__ = ["OffsetEstimate", "PoseError", "estimate_joint_offsets", "pose_error"]
 

@@ -1,0 +1,117 @@
+"""``cukekin calibrate``: fit the arm to measured tool positions and write the calibrated URDF."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from .. import Calibration, CalibrationParameter, calibrate, read_measurements
+from ._common import dump, make_arm
+from ._units import CliError, Units
+
+__all__ = ["cmd_calibrate", "default_urdf_path"]
+
+
+def default_urdf_path(csv: str) -> Path:
+    """``measurements.csv`` -> ``measurements_calibrated.urdf`` beside it."""
+    path = Path(csv)
+    return path.with_name(f"{path.stem}_calibrated.urdf")
+
+
+def _scale(parameter: CalibrationParameter, units: Units) -> tuple[float, str]:
+    """Factor and unit name of a parameter in the active units."""
+    unit = parameter.unit
+    if unit == "m":
+        return units.metre, units.length
+    if unit == "rad":
+        return units.radian, units.angle
+    return units.radian, f"{units.angle}/(N m)"
+
+
+def _table(calibration: Calibration, units: Units) -> list[str]:
+    lines = [
+        f"{'parameter':<10} {'nominal':>12} {'calibrated':>12} {'change':>10} "
+        f"{'std error':>10}  unit"
+    ]
+    for p in calibration.parameters:
+        if not p.identified:
+            continue
+        factor, unit = _scale(p, units)
+        lines.append(
+            f"{p.name:<10} {p.nominal * factor:12.4f} {p.value * factor:12.4f} "
+            f"{p.change * factor:+10.4f} {p.standard_error * factor:10.4f}  {unit}"
+            if p.unit != "rad/(N m)"
+            else f"{p.name:<10} {p.nominal * factor:12.6f} {p.value * factor:12.6f} "
+            f"{p.change * factor:+10.6f} {p.standard_error * factor:10.6f}  {unit}"
+        )
+    return lines
+
+
+def cmd_calibrate(args: argparse.Namespace, units: Units) -> int:
+    """Read the CSV, calibrate, print the table and RMS, write the URDF (and the JSON)."""
+    arm = make_arm(args, units)
+    data = read_measurements(
+        args.measurements,
+        angle_unit="rad" if units.si else "deg",
+        length_unit="m" if units.si else "mm",
+    )
+    if len(data.joint_names) != arm.n:
+        raise CliError(
+            f"{args.measurements}: expected {arm.n} joint columns "
+            f"({', '.join(arm.joint_names)}) before x, y, z, got {len(data.joint_names)}"
+        )
+    result = calibrate(arm, data.q, data.positions, compliance=args.compliance)
+    urdf = Path(args.urdf) if args.urdf else default_urdf_path(args.measurements)
+    try:
+        urdf.write_text(result.arm.urdf)
+        if args.save:
+            result.save(args.save)
+    except OSError as error:
+        raise CliError(f"cannot write {error.filename}: {error.strerror}", 1, "ERROR") from None
+    before, after = result.rms_nominal * units.metre, result.rms * units.metre
+    if args.json:
+        rows = []
+        for p in result.parameters:
+            factor, unit = _scale(p, units)
+            rows.append(
+                {
+                    "name": p.name,
+                    "unit": unit,
+                    "nominal": p.nominal * factor,
+                    "value": p.value * factor,
+                    "standard_error": p.standard_error * factor,
+                    "identified": p.identified,
+                }
+            )
+        dump(
+            {
+                "measurements": int(result.q.shape[0]),
+                "parameters": rows,
+                "fixed": list(result.fixed),
+                "condition": result.condition if math.isfinite(result.condition) else None,
+                "rms_before": before,
+                "rms_after": after,
+                "urdf": str(urdf),
+                "units": {"rms": units.length},
+            }
+        )
+        return 0
+    out = sys.stdout
+    identified = len(result.identified)
+    out.write(
+        f"{result.q.shape[0]} measurements; {identified} of {len(result.parameters)} "
+        f"parameters identified (condition {result.condition:.3g})"
+        f"{', joint compliance included' if args.compliance else ''}\n"
+    )
+    out.write("\n".join(_table(result, units)) + "\n")
+    out.write(f"fixed (not identifiable from these data): {', '.join(result.fixed)}\n")
+    out.write(f"RMS before: {before:.4f} {units.length}   after: {after:.4f} {units.length}\n")
+    out.write(f"wrote {urdf} (the calibrated geometry; the instrument frame")
+    out.write(
+        " and compliances are in --save's JSON)\n"
+        if not args.save
+        else f" and compliances are in {args.save})\n"
+    )
+    return 0

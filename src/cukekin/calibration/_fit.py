@@ -1,0 +1,311 @@
+"""``calibrate``: the D-H errors, tool point, instrument frame and compliances from measurements.
+
+Levenberg-Marquardt on the column-scaled identification Jacobian over the
+identifiable subset (:mod:`._select`), started from the nominal geometry and
+the rigid transform that best aligns its tool points with the measured ones
+(Kabsch). Standard errors come from the residual variance and (J^T J)^-1.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._errors import CukekinError, InvalidArgumentError, NonFiniteError, ShapeError
+from .._typing import ArrayLike, FloatArray
+from .._validate import MAX_LENGTH, as_float, as_float_array, as_int, as_transform, describe
+from ..model._arm import Arm
+from ._model import Parameters, deflected_torque, jacobian, names, rotation_vector
+from ._model import positions as model_positions
+from ._result import Calibration, CalibrationParameter
+from ._select import DEFAULT_MAX_CONDITION, select
+
+__all__ = ["calibrate", "nominal_parameters", "require_dh_arm"]
+
+
+def require_dh_arm(arm: object) -> Arm:
+    """``arm`` if it is an :class:`Arm` on a standard D-H table, else raise."""
+    if not isinstance(arm, Arm):
+        raise InvalidArgumentError(
+            "arm", "an Arm on a D-H table (e.g. CucumberArm())", describe(arm)
+        )
+    try:
+        table = arm.dh
+    except CukekinError:
+        raise InvalidArgumentError(
+            "arm", "an Arm built from a D-H table (calibration fits its parameters)", repr(arm)
+        ) from None
+    if table.convention != "standard":
+        raise InvalidArgumentError("arm", "a standard D-H table", f"{table.convention!r} D-H")
+    return arm
+
+
+def kabsch(source: FloatArray, target: FloatArray, weights: FloatArray) -> FloatArray:
+    """The rigid transform T minimising sum w |T source - target|^2, ``(4, 4)``."""
+    w = weights / weights.sum()
+    mean_s, mean_t = w @ source, w @ target
+    cov = (target - mean_t).T @ ((source - mean_s) * w[:, None])
+    u, _, vt = np.linalg.svd(cov)
+    sign = np.sign(np.linalg.det(u @ vt)) or 1.0
+    rotation = u @ np.diag([1.0, 1.0, sign]) @ vt
+    out = np.eye(4)
+    out[:3, :3] = rotation
+    out[:3, 3] = mean_t - rotation @ mean_s
+    return out
+
+
+def nominal_parameters(arm: Arm, frame: FloatArray | None = None) -> Parameters:
+    """The nominal model of ``arm`` seen from ``frame`` (identity if None)."""
+    return Parameters.of_table(arm.dh, np.eye(4) if frame is None else frame)
+
+
+def _measurements(arm: Arm, q: ArrayLike, positions_: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    angles = arm.check_q(q, "q")
+    if angles.ndim != 2:
+        raise ShapeError("q", f"shape (N, {arm.n}): one row per measurement", f"{angles.shape}")
+    count = angles.shape[0]
+    points = np.array(as_float_array(positions_, "positions", last=3, finite=False))
+    if points.shape != (count, 3):
+        raise ShapeError("positions", f"shape ({count}, 3) like q", f"shape {points.shape}")
+    bad = ~np.isfinite(points).all(axis=1)
+    if bad.any():
+        rows = np.flatnonzero(bad).tolist()
+        raise NonFiniteError(
+            "positions",
+            "finite coordinates in every row (drop the failed readings)",
+            f"rows {rows}",
+        )
+    if np.abs(points).max() > MAX_LENGTH:
+        raise InvalidArgumentError(
+            "positions", f"coordinates within +-{MAX_LENGTH:g} m", describe(points)
+        )
+    if count and np.ptp(angles, axis=0).max() <= 1e-9:
+        raise InvalidArgumentError(
+            "q", "measurements at several configurations", "every row the same configuration"
+        )
+    return angles, points
+
+
+def _weights(weights: ArrayLike | None, count: int) -> FloatArray:
+    if weights is None:
+        return np.ones(count)
+    w = np.array(as_float_array(weights, "weights"))
+    if w.shape != (count,):
+        raise ShapeError("weights", f"shape ({count},): one per measurement", f"shape {w.shape}")
+    if not (w > 0.0).all():
+        raise InvalidArgumentError("weights", "weights > 0", describe(w))
+    normalised: FloatArray = w / w.mean()
+    return normalised
+
+
+def calibrate(
+    arm: Arm,
+    q: ArrayLike,
+    positions: ArrayLike,
+    *,
+    frame: ArrayLike | None = None,
+    compliance: bool = False,
+    weights: ArrayLike | None = None,
+    max_condition: float = DEFAULT_MAX_CONDITION,
+    max_iterations: int = 100,
+) -> Calibration:
+    """Identify an arm's geometry (and joint compliance) from measured tool positions.
+
+    Fits, by Levenberg-Marquardt, every D-H parameter's error (the joint zero
+    ``theta``, ``d``, ``a`` and ``alpha`` of each link), the tool point in the
+    last D-H frame, the instrument's frame unless given, and with
+    ``compliance`` one compliance per joint: the angle a joint deflects per
+    N m of gravity torque, the torque computed by Pinocchio from the arm's URDF
+    masses at the deflected configuration. Only what the data can identify is
+    fitted (an SVD of the scaled identification Jacobian, see
+    :attr:`Calibration.fixed`); the rest keeps its nominal value.
+
+    Args:
+        arm: The nominal arm, built on a standard D-H table (``CucumberArm()``).
+        q: Joint angles as the encoders read them [rad], shape ``(N, n)``.
+        positions: Tool positions the instrument measured, in its own frame
+            [m], shape ``(N, 3)``.
+        frame: ``transform_base_to_instrument`` (maps base coordinates to the
+            instrument's) if known, shape ``(4, 4)``; None: identified.
+        compliance: Whether to identify joint compliances.
+        weights: Weight of each measurement (e.g. inverse variances), shape
+            ``(N,)``, > 0; None: all equal.
+        max_condition: Largest condition number of the identified set (> 1).
+        max_iterations: Levenberg-Marquardt iterations at most (1 to 10000).
+
+    Returns:
+        A :class:`Calibration`.
+
+    Raises:
+        InvalidArgumentError: ``arm`` is not a standard D-H arm; too few
+            measurements for the parameters; every measurement at one
+            configuration; bad weights or options; or configurations too alike
+            to locate the tool and the instrument frame (an ill-conditioned set).
+        ShapeError: ``q``, ``positions``, ``weights`` or ``frame`` have the
+            wrong shape.
+        NonFiniteError: NaN or infinite angles, or positions with NaN rows
+            (the message lists them).
+    """
+    arm = require_dh_arm(arm)
+    q_enc, measured = _measurements(arm, q, positions)
+    w = _weights(weights, q_enc.shape[0])
+    limit = as_float(max_condition, "max_condition", minimum=1.0 + 1e-9)
+    iterations = as_int(max_iterations, "max_iterations", minimum=1, maximum=10_000)
+    known = None if frame is None else as_transform(frame, "frame")
+    n = arm.n
+    all_names = names(n)
+    order = [] if known is not None else list(range(6))
+    order += list(range(6 + 4 * n, 6 + 4 * n + 3)) + list(range(6, 6 + 4 * n))
+    if compliance:
+        order += list(range(6 + 4 * n + 3, 6 + 5 * n + 3))
+    count = q_enc.shape[0]
+    needed = math.ceil(len(order) / 3) + 1
+    if count < needed:
+        raise InvalidArgumentError(
+            "positions",
+            f"at least {needed} measurements for {len(order)} candidate parameters "
+            "(3 coordinates each, and some to spare)",
+            f"{count}",
+        )
+    base = arm.dh.transform_dh0_to_base
+    nominal = nominal_parameters(arm)
+    rigid = np.zeros_like(q_enc)
+    if known is None:
+        start = kabsch(model_positions(nominal, base, q_enc, rigid), measured, w)
+    else:
+        start = known
+    initial = nominal_parameters(arm, start)
+    root_w = np.sqrt(w)[:, None]
+    loaded = _torque(arm, initial, q_enc, compliance)  # the compliance columns need the torques
+    matrix = (jacobian(initial, base, q_enc, loaded) * root_w[..., None]).reshape(3 * count, -1)
+    selection = select(matrix, order, limit)
+    core = [j for j in order[: (0 if known is not None else 6) + 3] if j in selection.fixed]
+    if core:
+        raise InvalidArgumentError(
+            "q",
+            f"configurations varied enough to locate the tool and the instrument frame "
+            f"(condition <= {limit:g})",
+            f"an ill-conditioned set: {', '.join(all_names[j] for j in core)} not identifiable",
+        )
+    fitted, done = _levenberg_marquardt(
+        arm, initial, q_enc, measured, root_w, selection.kept, compliance, iterations
+    )
+    torque = _torque(arm, fitted, q_enc, compliance)
+    residuals = measured - model_positions(fitted, base, q_enc, torque)
+    jac = (jacobian(fitted, base, q_enc, torque) * root_w[..., None]).reshape(3 * count, -1)
+    kept = list(selection.kept)
+    dof = 3 * count - len(kept)
+    sigma2 = float(((residuals * root_w) ** 2).sum()) / dof if dof > 0 else 0.0
+    errors = _standard_errors(jac[:, kept], sigma2)
+    before = measured - model_positions(initial, base, q_enc, rigid)
+    return Calibration(
+        nominal=arm,
+        table=fitted.table(arm.dh),
+        transform_base_to_instrument=fitted.frame,
+        compliance=fitted.compliance,
+        parameters=_parameter_rows(fitted, initial, kept, errors, all_names, order),
+        q=q_enc,
+        positions=measured,
+        residuals=residuals,
+        residuals_nominal=before,
+        condition=selection.condition,
+        rank=selection.rank,
+        iterations=done,
+        compliant=compliance,
+    )
+
+
+def _torque(arm: Arm, params: Parameters, q: FloatArray, compliance: bool) -> FloatArray:
+    if not compliance:
+        return np.zeros_like(q)
+    return deflected_torque(arm, params, q)
+
+
+def _levenberg_marquardt(
+    arm: Arm,
+    params: Parameters,
+    q: FloatArray,
+    measured: FloatArray,
+    root_w: FloatArray,
+    kept: tuple[int, ...],
+    compliance: bool,
+    limit: int,
+) -> tuple[Parameters, int]:
+    base = arm.dh.transform_dh0_to_base
+    columns = list(kept)
+    size = 6 + 5 * arm.n + 3
+    torque = _torque(arm, params, q, compliance)
+    residual = ((measured - model_positions(params, base, q, torque)) * root_w).reshape(-1)
+    cost = float(residual @ residual)
+    damping = 1e-3
+    done = 0
+    while done < limit:
+        done += 1
+        jac = (jacobian(params, base, q, torque) * root_w[..., None]).reshape(residual.size, -1)
+        jac = jac[:, columns]
+        norms = np.linalg.norm(jac, axis=0)
+        scaled = jac / norms
+        augmented = np.vstack([scaled, math.sqrt(damping) * np.eye(len(columns))])
+        rhs = np.concatenate([residual, np.zeros(len(columns))])
+        step_scaled, *_ = np.linalg.lstsq(augmented, rhs, rcond=None)
+        step = np.zeros(size)
+        step[columns] = step_scaled / norms
+        trial = params.stepped(step)
+        trial_torque = _torque(arm, trial, q, compliance)
+        trial_residual = (
+            (measured - model_positions(trial, base, q, trial_torque)) * root_w
+        ).reshape(-1)
+        trial_cost = float(trial_residual @ trial_residual)
+        if trial_cost <= cost:
+            small = cost - trial_cost <= 1e-14 * cost or float(np.abs(step_scaled).max()) < 1e-12
+            params, torque, residual, cost = trial, trial_torque, trial_residual, trial_cost
+            damping = max(damping / 10.0, 1e-12)
+            if small:
+                break
+        else:
+            damping *= 10.0
+            if damping > 1e12:
+                break
+    return params, done
+
+
+def _standard_errors(jac: FloatArray, sigma2: float) -> FloatArray:
+    """sqrt(diag(sigma^2 (J^T J)^-1)) through the SVD of the column-scaled J."""
+    if jac.shape[1] == 0:
+        return np.zeros(0)
+    norms = np.linalg.norm(jac, axis=0)
+    _, singular, vt = np.linalg.svd(jac / norms, full_matrices=False)
+    inverse = (vt.T / singular**2) @ vt
+    errors: FloatArray = np.sqrt(sigma2 * np.diag(inverse)) / norms
+    return errors
+
+
+def _parameter_rows(
+    fitted: Parameters,
+    initial: Parameters,
+    kept: list[int],
+    errors: FloatArray,
+    all_names: tuple[str, ...],
+    order: list[int],
+) -> tuple[CalibrationParameter, ...]:
+    frame_value = np.concatenate([fitted.frame[:3, 3], rotation_vector(fitted.frame[:3, :3])])
+    frame_start = np.concatenate([initial.frame[:3, 3], rotation_vector(initial.frame[:3, :3])])
+    values = np.concatenate([frame_value, fitted.vector()])
+    starts = np.concatenate([frame_start, initial.vector()])
+    error_of = dict(zip(kept, errors.tolist(), strict=True))
+    rows = []
+    shown = set(order) | set(range(6 + 4 * fitted.n + 3))  # the frame even when given
+    for j, name in enumerate(all_names):
+        if j not in shown:
+            continue
+        rows.append(
+            CalibrationParameter(
+                name=name,
+                value=float(values[j]),
+                nominal=float(starts[j]),
+                standard_error=error_of.get(j, 0.0),
+                identified=j in error_of,
+            )
+        )
+    return tuple(rows)

@@ -1,0 +1,304 @@
+"""Files: measurements as CSV (deg and mm, as an instrument exports them), calibrations as JSON.
+
+The CSV has one header row of ``n`` joint names then ``x, y, z`` (a unit in
+brackets or after ``_`` is allowed: ``x [mm]``, ``x_mm``), then one row per
+measurement; blank lines and lines starting with ``#`` are skipped. The JSON
+of a calibration is in SI units and holds the nominal and calibrated tables,
+so :meth:`Calibration.load` rebuilds both arms.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from .._errors import CukekinError, InvalidArgumentError, ShapeError
+from .._typing import ArrayLike, FloatArray
+from .._validate import as_float_array, describe, frozen_copy
+from ..cucumber._arm import CucumberArm
+from ..model._arm import Arm
+from ..model._dh import DHLink, DHTable
+from ._result import Calibration, CalibrationParameter
+
+__all__ = [
+    "Measurements",
+    "load_calibration",
+    "read_measurements",
+    "save_calibration",
+    "write_measurements",
+]
+
+AngleUnit = Literal["deg", "rad"]
+LengthUnit = Literal["mm", "m"]
+_ANGLE = {"deg": math.pi / 180.0, "rad": 1.0}
+_LENGTH = {"mm": 1e-3, "m": 1.0}
+_FORMAT = "cukekin.calibration"
+_VERSION = 1
+
+
+@dataclass(frozen=True, eq=False)
+class Measurements:
+    """Measured configurations and tool positions, in SI units.
+
+    Attributes:
+        q: Joint angles as the encoders read them [rad], ``(N, n)``.
+        positions: Tool positions in the instrument frame [m], ``(N, 3)``.
+        joint_names: The joint columns' names, ``n`` of them.
+    """
+
+    q: FloatArray
+    positions: FloatArray
+    joint_names: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        q = frozen_copy(as_float_array(self.q, "q", finite=False))
+        if q.ndim != 2:
+            raise ShapeError("q", "shape (N, n)", f"shape {q.shape}")
+        positions = frozen_copy(as_float_array(self.positions, "positions", finite=False))
+        if positions.shape != (q.shape[0], 3):
+            raise ShapeError("positions", f"shape ({q.shape[0]}, 3)", f"shape {positions.shape}")
+        names = tuple(self.joint_names)
+        if len(names) != q.shape[1]:
+            raise ShapeError("joint_names", f"{q.shape[1]} names", f"{len(names)}")
+        object.__setattr__(self, "q", q)
+        object.__setattr__(self, "positions", positions)
+        object.__setattr__(self, "joint_names", names)
+
+
+def _unit(value: object, name: str, table: dict[str, float]) -> float:
+    if not isinstance(value, str) or value not in table:
+        raise InvalidArgumentError(name, f"one of {sorted(table)}", describe(value))
+    return table[value]
+
+
+def _column(cell: str) -> str:
+    """``'x [mm]'``, ``'X_mm'`` -> ``'x'``."""
+    return re.split(r"[\s\[(_]", cell.strip(), maxsplit=1)[0].lower()
+
+
+def read_measurements(
+    path: str | os.PathLike[str],
+    *,
+    angle_unit: AngleUnit = "deg",
+    length_unit: LengthUnit = "mm",
+) -> Measurements:
+    """Read measurements from a CSV file (joint angles, then x, y, z).
+
+    Args:
+        path: The CSV file.
+        angle_unit: Unit of the joint columns, ``"deg"`` or ``"rad"``.
+        length_unit: Unit of x, y, z, ``"mm"`` or ``"m"``.
+
+    Returns:
+        The :class:`Measurements`, in rad and m. Empty cells read as NaN (a
+        failed reading; :func:`cukekin.calibrate` names its row).
+
+    Raises:
+        InvalidArgumentError: the file cannot be read; no header ending in
+            x, y, z; a row of the wrong length or with a cell that is not a
+            number (the message gives the line); a bad unit.
+    """
+    angle = _unit(angle_unit, "angle_unit", _ANGLE)
+    length = _unit(length_unit, "length_unit", _LENGTH)
+    try:
+        text = Path(path).read_text()
+    except (OSError, UnicodeDecodeError) as error:
+        raise InvalidArgumentError("path", "a readable CSV file", f"{path!s} ({error})") from None
+    header: list[str] | None = None
+    rows: list[list[float]] = []
+    for number, cells in enumerate(csv.reader(text.splitlines()), start=1):
+        if not cells or not "".join(cells).strip() or cells[0].lstrip().startswith("#"):
+            continue
+        if header is None:
+            header = [cell.strip() for cell in cells]
+            if len(header) < 4 or [_column(c) for c in header[-3:]] != ["x", "y", "z"]:
+                raise InvalidArgumentError(
+                    "path",
+                    "a header of joint names then x, y, z (e.g. waist,shoulder,elbow,wrist,x,y,z)",
+                    f"line {number}: {','.join(cells)!r}",
+                )
+            continue
+        if len(cells) != len(header):
+            raise InvalidArgumentError(
+                "path",
+                f"{len(header)} cells per row like the header",
+                f"line {number}: {len(cells)}",
+            )
+        try:
+            rows.append([float(c) if c.strip() else math.nan for c in cells])
+        except ValueError:
+            raise InvalidArgumentError(
+                "path", "numbers in every cell", f"line {number}: {','.join(cells)!r}"
+            ) from None
+    if header is None:
+        raise InvalidArgumentError("path", "a CSV file with a header row", "no rows")
+    data = np.array(rows, dtype=np.float64).reshape(len(rows), len(header))
+    return Measurements(data[:, :-3] * angle, data[:, -3:] * length, tuple(header[:-3]))
+
+
+def write_measurements(
+    path: str | os.PathLike[str],
+    q: ArrayLike,
+    positions: ArrayLike,
+    joint_names: tuple[str, ...],
+    *,
+    comment: str = "",
+) -> None:
+    """Write measurements as CSV in degrees and millimetres (what :func:`read_measurements` reads).
+
+    Args:
+        path: File to write.
+        q: Joint angles [rad], ``(N, n)``.
+        positions: Tool positions [m], ``(N, 3)``.
+        joint_names: The ``n`` joint names of the header.
+        comment: Lines to put first, each as a ``#`` comment.
+
+    Raises:
+        ShapeError: the shapes do not agree.
+        InvalidArgumentError: the file cannot be written.
+    """
+    data = Measurements(as_float_array(q, "q"), as_float_array(positions, "positions"), joint_names)
+    lines = [f"# {line}" for line in comment.splitlines()]
+    lines.append(",".join([*data.joint_names, "x [mm]", "y [mm]", "z [mm]"]))
+    for angles, point in zip(np.degrees(data.q), data.positions * 1e3, strict=True):
+        lines.append(
+            ",".join(f"{v:.4f}" for v in angles) + "," + ",".join(f"{v:.4f}" for v in point)
+        )
+    try:
+        Path(path).write_text("\n".join(lines) + "\n")
+    except OSError as error:
+        raise InvalidArgumentError("path", "a writable file", f"{path!s} ({error})") from None
+
+
+def _table_json(table: DHTable) -> dict[str, Any]:
+    links = [
+        {
+            "name": link.name,
+            "a": link.a,
+            "alpha": link.alpha,
+            "d": link.d,
+            "theta": link.theta,
+            "lower": link.lower,
+            "upper": link.upper,
+            "velocity": link.velocity,
+            "effort": link.effort,
+            "acceleration": link.acceleration,
+        }
+        for link in table.links
+    ]
+    return {
+        "convention": table.convention,
+        "base": table.transform_dh0_to_base.tolist(),
+        "tool": table.transform_tool_to_dhn.tolist(),
+        "links": links,
+    }
+
+
+def _table_of(document: dict[str, Any]) -> DHTable:
+    links = [DHLink(**link) for link in document["links"]]
+    return DHTable(
+        links, document["convention"], np.array(document["base"]), np.array(document["tool"])
+    )
+
+
+def _nominal_json(arm: Arm) -> dict[str, Any]:
+    return {
+        "kind": "cucumber" if isinstance(arm, CucumberArm) else "dh",
+        "table": _table_json(arm.dh),
+    }
+
+
+def _nominal_of(document: dict[str, Any]) -> Arm:
+    table = _table_of(document["table"])
+    if document["kind"] != "cucumber":
+        return Arm(table)
+    links = table.links
+    return CucumberArm(
+        l1=links[0].d,
+        l2=links[1].a,
+        l3=links[2].a,
+        l4=links[3].a,
+        lower=[link.lower for link in links],
+        upper=[link.upper for link in links],
+        vmax=[link.velocity for link in links],
+        amax=[link.acceleration for link in links],
+    )
+
+
+def save_calibration(calibration: Calibration, path: str | os.PathLike[str]) -> None:
+    """Write ``calibration`` as JSON (SI units)."""
+    if not isinstance(calibration, Calibration):
+        raise InvalidArgumentError("calibration", "a Calibration", describe(calibration))
+    document = {
+        "format": _FORMAT,
+        "version": _VERSION,
+        "units": {"length": "m", "angle": "rad", "compliance": "rad/(N m)"},
+        "nominal": _nominal_json(calibration.nominal),
+        "table": _table_json(calibration.table),
+        "transform_base_to_instrument": calibration.transform_base_to_instrument.tolist(),
+        "compliance": calibration.compliance.tolist(),
+        "compliant": calibration.compliant,
+        "parameters": [
+            {
+                "name": p.name,
+                "value": p.value,
+                "nominal": p.nominal,
+                "standard_error": p.standard_error,
+                "identified": p.identified,
+            }
+            for p in calibration.parameters
+        ],
+        "q": calibration.q.tolist(),
+        "positions": calibration.positions.tolist(),
+        "residuals": calibration.residuals.tolist(),
+        "residuals_nominal": calibration.residuals_nominal.tolist(),
+        "condition": calibration.condition if math.isfinite(calibration.condition) else None,
+        "rank": calibration.rank,
+        "iterations": calibration.iterations,
+        "rms": calibration.rms,
+    }
+    try:
+        Path(path).write_text(json.dumps(document, indent=1) + "\n")
+    except OSError as error:
+        raise InvalidArgumentError("path", "a writable file", f"{path!s} ({error})") from None
+
+
+def load_calibration(path: str | os.PathLike[str]) -> Calibration:
+    """Read a calibration :func:`save_calibration` wrote."""
+    try:
+        document = json.loads(Path(path).read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise InvalidArgumentError(
+            "path", "a readable calibration JSON file", f"{path!s} ({error})"
+        ) from None
+    if not isinstance(document, dict) or document.get("format") != _FORMAT:
+        raise InvalidArgumentError("path", f"a JSON file of format {_FORMAT!r}", f"{path!s}")
+    try:
+        condition = document["condition"]
+        return Calibration(
+            nominal=_nominal_of(document["nominal"]),
+            table=_table_of(document["table"]),
+            transform_base_to_instrument=np.array(document["transform_base_to_instrument"]),
+            compliance=np.array(document["compliance"]),
+            parameters=tuple(CalibrationParameter(**p) for p in document["parameters"]),
+            q=np.array(document["q"]),
+            positions=np.array(document["positions"]),
+            residuals=np.array(document["residuals"]),
+            residuals_nominal=np.array(document["residuals_nominal"]),
+            condition=math.inf if condition is None else float(condition),
+            rank=int(document["rank"]),
+            iterations=int(document["iterations"]),
+            compliant=bool(document["compliant"]),
+        )
+    except (KeyError, TypeError, ValueError, CukekinError) as error:
+        raise InvalidArgumentError(
+            "path", "a complete calibration JSON file", f"{path!s} ({error})"
+        ) from None

@@ -1,0 +1,271 @@
+"""The result of a calibration: the calibrated model, its parameters, residuals and uses."""
+
+from __future__ import annotations
+
+import functools
+import math
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._errors import InvalidArgumentError, ShapeError
+from .._typing import ArrayLike, FloatArray
+from .._validate import as_float, as_float_array, as_transform, describe, frozen_copy
+from ..cucumber._arm import CucumberArm
+from ..ik._solution import IKSolution
+from ..model._arm import Arm
+from ..model._dh import DHTable
+from ._model import Parameters, deflected_torque, positions
+
+__all__ = ["Calibration", "CalibrationParameter", "unit_of"]
+
+
+def unit_of(name: str) -> str:
+    """The SI unit of a parameter by its name (``a2`` -> ``m``, ``c3`` -> ``rad/(N m)``)."""
+    if name.startswith("frame_r") or name.startswith(("theta", "alpha")):
+        return "rad"
+    if name.startswith("c"):
+        return "rad/(N m)"
+    return "m"
+
+
+@dataclass(frozen=True)
+class CalibrationParameter:
+    """One parameter of the identification model.
+
+    Attributes:
+        name: ``theta<i>``, ``d<i>``, ``a<i>``, ``alpha<i>`` (link i, 1-based),
+            ``tool_x``/``_y``/``_z`` (the tool point in the last D-H frame),
+            ``frame_x``/``_y``/``_z`` and ``frame_rx``/``_ry``/``_rz`` (the
+            translation and rotation vector of ``transform_base_to_instrument``),
+            ``c<i>`` (the compliance of joint i).
+        value: The calibrated value [m, rad or rad/(N m): see :attr:`unit`].
+        nominal: The value before calibration (the D-H table's; for the frame,
+            the best rigid fit of the nominal model, or the given frame).
+        standard_error: One standard deviation of ``value``, from the residual
+            variance and (J^T J)^-1; 0 for a parameter not identified.
+        identified: Whether the data identified it (else it is fixed at
+            ``nominal``: unobservable, or redundant with the identified ones).
+    """
+
+    name: str
+    value: float
+    nominal: float
+    standard_error: float
+    identified: bool
+
+    @property
+    def unit(self) -> str:
+        """The unit of :attr:`value`: ``"m"``, ``"rad"`` or ``"rad/(N m)"``."""
+        return unit_of(self.name)
+
+    @property
+    def change(self) -> float:
+        """``value - nominal``."""
+        return self.value - self.nominal
+
+
+@dataclass(frozen=True, eq=False)
+class Calibration:
+    """A calibrated arm: D-H table, instrument frame, compliances, and how well they fit.
+
+    Arrays are read-only copies. Build one with :func:`cukekin.calibrate` or
+    :meth:`load`.
+
+    Attributes:
+        nominal: The nominal arm the calibration started from.
+        table: The calibrated D-H table (joint zeros in ``theta``, the tool
+            point in ``tool``).
+        transform_base_to_instrument: Maps base coordinates to the instrument's,
+            ``(4, 4)``.
+        compliance: Joint compliances [rad/(N m)], ``(n,)``; zeros unless fitted.
+        parameters: Every parameter with its value and standard error.
+        q: The measured joint angles [rad], ``(N, n)``.
+        positions: The measured tool positions, instrument frame [m], ``(N, 3)``.
+        residuals: ``positions`` minus the calibrated model's [m], ``(N, 3)``.
+        residuals_nominal: ``positions`` minus the nominal model's (in the
+            best-fitting rigid frame) [m], ``(N, 3)``.
+        condition: Condition number of the identified set's scaled Jacobian.
+        rank: Numerical rank of all candidate parameters' scaled Jacobian.
+        iterations: Levenberg-Marquardt iterations.
+        compliant: Whether compliances were identified.
+    """
+
+    nominal: Arm
+    table: DHTable
+    transform_base_to_instrument: FloatArray
+    compliance: FloatArray
+    parameters: tuple[CalibrationParameter, ...]
+    q: FloatArray
+    positions: FloatArray
+    residuals: FloatArray
+    residuals_nominal: FloatArray
+    condition: float
+    rank: int
+    iterations: int
+    compliant: bool
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.nominal, Arm):
+            raise InvalidArgumentError("nominal", "an Arm", describe(self.nominal))
+        if not isinstance(self.table, DHTable) or self.table.n != self.nominal.n:
+            raise InvalidArgumentError(
+                "table", f"a DHTable of {self.nominal.n} links", describe(self.table)
+            )
+        n = self.table.n
+        frame = frozen_copy(as_transform(self.transform_base_to_instrument, "frame"))
+        object.__setattr__(self, "transform_base_to_instrument", frame)
+        compliance = frozen_copy(as_float_array(self.compliance, "compliance"))
+        if compliance.shape != (n,):
+            raise ShapeError("compliance", f"shape ({n},)", f"shape {compliance.shape}")
+        object.__setattr__(self, "compliance", compliance)
+        q = frozen_copy(as_float_array(self.q, "q", last=n))
+        count = q.shape[0]
+        object.__setattr__(self, "q", q)
+        for name in ("positions", "residuals", "residuals_nominal"):
+            array = frozen_copy(as_float_array(getattr(self, name), name, last=3))
+            if array.shape != (count, 3):
+                raise ShapeError(name, f"shape ({count}, 3) like q", f"shape {array.shape}")
+            object.__setattr__(self, name, array)
+        object.__setattr__(self, "parameters", tuple(self.parameters))
+        condition = self.condition
+        if condition != math.inf:
+            condition = as_float(condition, "condition", minimum=1.0)
+        object.__setattr__(self, "condition", float(condition))
+
+    @property
+    def rms(self) -> float:
+        """RMS distance between measured and calibrated positions [m]."""
+        return float(np.sqrt(np.mean(np.sum(self.residuals**2, axis=1))))
+
+    @property
+    def rms_nominal(self) -> float:
+        """RMS distance between measured and nominal positions [m] (before calibration)."""
+        return float(np.sqrt(np.mean(np.sum(self.residuals_nominal**2, axis=1))))
+
+    @property
+    def identified(self) -> tuple[str, ...]:
+        """Names of the identified parameters."""
+        return tuple(p.name for p in self.parameters if p.identified)
+
+    @property
+    def fixed(self) -> tuple[str, ...]:
+        """Names of the parameters kept at their nominal values (not identifiable)."""
+        return tuple(p.name for p in self.parameters if not p.identified)
+
+    def parameter(self, name: str) -> CalibrationParameter:
+        """The parameter called ``name``.
+
+        Raises:
+            InvalidArgumentError: no parameter has that name (the message lists them).
+        """
+        for p in self.parameters:
+            if p.name == name:
+                return p
+        raise InvalidArgumentError(
+            "name", f"one of {[p.name for p in self.parameters]}", describe(name)
+        )
+
+    @functools.cached_property
+    def arm(self) -> Arm:
+        """An :class:`Arm` on the calibrated table (rigid: the compliance is not in it)."""
+        return Arm(self.table, name="calibrated_arm")
+
+    def _model(self) -> Parameters:
+        params = Parameters.of_table(self.table, self.transform_base_to_instrument)
+        return Parameters(
+            params.theta,
+            params.d,
+            params.a,
+            params.alpha,
+            params.tool,
+            params.frame,
+            np.array(self.compliance),
+        )
+
+    def predict(self, q: ArrayLike) -> FloatArray:
+        """Tool positions the calibrated (compliant) model predicts, instrument frame.
+
+        Args:
+            q: Joint angles as the encoders read them [rad], ``(n,)`` or ``(..., n)``.
+
+        Returns:
+            Positions [m], ``(3,)`` or ``(..., 3)``.
+        """
+        angles = self.nominal.check_q(q, "q")
+        flat = angles.reshape(-1, self.table.n)
+        params = self._model()
+        torque = deflected_torque(self.nominal, params, flat)
+        if not self.compliance.any():
+            torque = np.zeros_like(flat)
+        out = positions(params, self.table.transform_dh0_to_base, flat, torque)
+        result: FloatArray = out.reshape(*angles.shape[:-1], 3)
+        return result
+
+    def compensate(self, targets: ArrayLike, *, pitch: float = 0.0) -> IKSolution:
+        """Commanded angles that put the real tool on targets given in the instrument frame.
+
+        Newton on the calibrated, compliant model, started from the paper's
+        closed form on the nominal arm, with the wrist constraint
+        theta2 + theta3 + theta4 = ``pitch`` on the angles the links really
+        take (zero errors and deflection included). Needs a calibration of a
+        :class:`CucumberArm`.
+
+        Args:
+            targets: Tool targets in the instrument frame [m], ``(3,)`` or
+                ``(..., 3)``; rows with NaN get status ``NON_FINITE``.
+            pitch: theta2 + theta3 + theta4 [rad]; 0: the wrist level.
+
+        Returns:
+            An :class:`IKSolution` whose ``target`` is in the instrument frame
+            and whose ``residual`` is the calibrated model's; ``q`` NaN and a
+            status other than OK where not solved (``OUT_OF_REACH``,
+            ``JOINT_LIMIT``: the commanded angles would leave the limits).
+
+        Raises:
+            InvalidArgumentError: the nominal arm is not a CucumberArm, or
+                ``pitch`` is not a finite number.
+            ShapeError: ``targets`` is not ``(..., 3)``.
+        """
+        from ._compensate import solve
+
+        if not isinstance(self.nominal, CucumberArm):
+            raise InvalidArgumentError(
+                "nominal",
+                "a calibration of a CucumberArm (its closed form seeds the solve)",
+                describe(self.nominal),
+            )
+        angle = as_float(pitch, "pitch")
+        points = np.array(as_float_array(targets, "targets", last=3, finite=False))
+        flat = points.reshape(-1, 3)
+        q, status = solve(self.nominal, self._model(), flat, angle)
+        shape = points.shape[:-1]
+        return IKSolution(points, q.reshape(*shape, 4), status.reshape(shape), angle, self.predict)
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the calibration as JSON (SI units; :meth:`load` reads it back).
+
+        Args:
+            path: File to write.
+        """
+        from ._io import save_calibration
+
+        save_calibration(self, path)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> Calibration:
+        """Read a calibration :meth:`save` wrote.
+
+        Args:
+            path: The JSON file.
+
+        Returns:
+            The :class:`Calibration`.
+
+        Raises:
+            InvalidArgumentError: the file cannot be read or is not a calibration.
+        """
+        from ._io import load_calibration
+
+        return load_calibration(path)

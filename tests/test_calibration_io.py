@@ -1,0 +1,97 @@
+"""Measurements as CSV (deg, mm) and calibrations as JSON: round trips and bad files."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cukekin as ck
+
+from .calibration_cases import fitted, scenario
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "docs" / "data" / "measurements.csv"
+
+
+def test_csv_round_trip(tmp_path: Path) -> None:
+    case = scenario()
+    path = tmp_path / "m.csv"
+    ck.write_measurements(path, case.q, case.measured, case.arm.joint_names, comment="a\nb")
+    text = path.read_text().splitlines()
+    assert text[:3] == ["# a", "# b", "waist,shoulder,elbow,wrist,x [mm],y [mm],z [mm]"]
+    data = ck.read_measurements(path)
+    assert data.joint_names == case.arm.joint_names
+    np.testing.assert_allclose(data.q, case.q, atol=np.radians(0.5e-4))  # 4 decimals of deg
+    np.testing.assert_allclose(data.positions, case.measured, atol=0.5e-7)  # of mm
+    si = ck.read_measurements(path, angle_unit="rad", length_unit="m")
+    np.testing.assert_allclose(si.q, np.degrees(case.q), atol=1e-4)
+
+
+def test_an_instrument_export_reads(tmp_path: Path) -> None:
+    path = tmp_path / "export.csv"
+    path.write_text(
+        "# FaroArm export\n\nJ1,J2,J3,J4,X,Y,Z\n10,20,-30,10,700.5,200,670\n1,2,3,4,,5,6\n"
+    )
+    data = ck.read_measurements(path)
+    np.testing.assert_allclose(data.q[0], np.radians([10, 20, -30, 10]))
+    np.testing.assert_allclose(data.positions[0], [0.7005, 0.2, 0.67])
+    assert np.isnan(data.positions[1, 0])  # a failed reading: calibrate names its row
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("a,b,c\n1,2,3\n", "path: expected a header of joint names then x, y, z"),
+        ("j1,x,y,z\n1,2,3\n", "line 2: 3"),
+        ("j1,x,y,z\n1,2,three,4\n", "path: expected numbers in every cell, got line 2"),
+        ("# nothing\n", "path: expected a CSV file with a header row"),
+    ],
+)
+def test_bad_csv_names_the_line(tmp_path: Path, text: str, message: str) -> None:
+    path = tmp_path / "bad.csv"
+    path.write_text(text)
+    with pytest.raises(ck.InvalidArgumentError, match=message):
+        ck.read_measurements(path)
+
+
+def test_bad_csv_arguments(tmp_path: Path) -> None:
+    with pytest.raises(ck.InvalidArgumentError, match="path: expected a readable CSV"):
+        ck.read_measurements(tmp_path / "missing.csv")
+    with pytest.raises(ck.InvalidArgumentError, match="angle_unit: expected one of"):
+        ck.read_measurements(EXAMPLE, angle_unit="grad")  # type: ignore[arg-type]
+
+
+def test_json_round_trip(tmp_path: Path) -> None:
+    result = fitted()
+    path = tmp_path / "calibration.json"
+    result.save(path)
+    again = ck.Calibration.load(path)
+    assert isinstance(again.nominal, ck.CucumberArm)
+    assert again.parameters == result.parameters
+    assert again.rms == result.rms and again.fixed == result.fixed
+    q = scenario().q_held
+    np.testing.assert_array_equal(again.predict(q), result.predict(q))
+    np.testing.assert_array_equal(
+        again.compensate([1.0, 1.0, 1.0]).status, result.compensate([1.0, 1.0, 1.0]).status
+    )
+
+
+def test_bad_json_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "x.json"
+    path.write_text("{}")
+    with pytest.raises(ck.InvalidArgumentError, match="path: expected a JSON file of format"):
+        ck.Calibration.load(path)
+    path.write_text('{"format": "cukekin.calibration"}')
+    with pytest.raises(ck.InvalidArgumentError, match="path: expected a complete calibration"):
+        ck.Calibration.load(path)
+    with pytest.raises(ck.InvalidArgumentError, match="path"):
+        ck.Calibration.load(tmp_path / "missing.json")
+
+
+def test_the_shipped_example_is_what_its_script_makes(tmp_path: Path) -> None:
+    sys.path.insert(0, str(EXAMPLE.parents[1]))
+    from make_calibration_example import write_example  # type: ignore[import-not-found]
+
+    assert write_example(tmp_path / "m.csv").read_text() == EXAMPLE.read_text()
