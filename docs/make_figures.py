@@ -269,7 +269,7 @@ def calibration_residuals() -> Path:
 
 
 def calibration_parameters() -> Path:
-    """Identified minus true parameter changes of the worked example, with 2 standard errors."""
+    """Identified minus true parameters of the worked example, with 2 standard errors."""
     arm, real, data = _calibration_case()
     result = ck.calibrate(arm, data.q, data.positions, compliance=True)
     truth: dict[str, float] = {}
@@ -278,30 +278,36 @@ def calibration_parameters() -> Path:
             truth[f"{name}{i + 1}"] = getattr(true, name) - getattr(link, name)
         truth[f"c{i + 1}"] = float(real.compliance[i])
     groups = (
-        ("lengths", "m", 1e3, "mm"),
-        ("angles", "rad", 180.0 / math.pi, "deg"),
-        ("compliances", "rad/(N m)", 180.0 / math.pi, "deg/(N m)"),
+        ("lengths", "m", lambda p: 1e6, "um"),
+        ("angles", "rad", lambda p: 180e3 / math.pi, "millideg"),
+        ("compliances", "rad/(N m)", lambda p: 100.0 / truth[p.name], "%"),
     )
     fig, axes = plt.subplots(
-        1, 3, figsize=(11.0, 3.8), layout="constrained", width_ratios=[1.0, 1.0, 0.5]
+        1, 3, figsize=(11.5, 3.8), layout="constrained", width_ratios=[0.8, 1.0, 0.7]
     )
     for ax, (title, unit, factor, shown) in zip(axes, groups, strict=True):
         rows = [p for p in result.parameters if p.identified and p.unit == unit and p.name in truth]
         x = np.arange(len(rows))
+        errors = [factor(p) * (p.change - truth[p.name]) for p in rows]
+        bars = [2 * factor(p) * p.standard_error for p in rows]
         ax.errorbar(
             x,
-            [factor * p.change for p in rows],
-            yerr=[2 * factor * p.standard_error for p in rows],
+            errors,
+            yerr=bars,
             fmt="o",
             color="C0",
-            capsize=3,
-            label="identified, +-2 std errors",
+            capsize=4,
+            label="identified - true, +-2 std errors",
         )
-        ax.plot(x, [factor * truth[p.name] for p in rows], "x", color="C3", ms=8, label="true")
+        ax.axhline(0.0, color="k", lw=0.8)
         ax.set_xticks(x, [p.name for p in rows])
-        ax.set(title=f"{title} [{shown}]", ylabel=f"change from nominal [{shown}]")
+        ax.set(title=f"{title} [{shown}]", ylabel=f"identified - true [{shown}]")
         ax.grid(True, color="0.9")
     axes[0].legend(fontsize=8)
+    fig.suptitle(
+        "docs/data/measurements.csv: the identifiable parameters against the simulated truth",
+        fontsize=10,
+    )
     path = OUT / "calibration_parameters.png"
     fig.savefig(path, dpi=120)
     plt.close(fig)

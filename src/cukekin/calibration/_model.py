@@ -200,7 +200,7 @@ def gravity_torque(arm: Arm, angles: FloatArray) -> FloatArray:
     model = arm.model
     out = np.empty(angles.shape)
     for k, q in enumerate(angles):
-        out[k] = -np.asarray(pin.computeGeneralizedGravity(model, data, q))
+        out[k] = 0.0 - np.asarray(pin.computeGeneralizedGravity(model, data, q))  # never -0.0
     return out
 
 
