@@ -20,9 +20,10 @@ def _targets(case_arm: ck.CucumberArm, real: ck.SimulatedArm) -> np.ndarray:
     return out
 
 
-def test_compensated_targets_are_reached_within_0_05_mm() -> None:
-    case = scenario()
-    result = fitted()
+@pytest.mark.parametrize("seed", [0, 1])
+def test_compensated_targets_are_reached_within_0_05_mm(seed: int) -> None:
+    case = scenario(seed)
+    result = fitted(seed)
     targets = _targets(case.arm, case.real)
     solution = result.compensate(targets)
     assert solution.all_ok and solution.q.shape == (4, 4)

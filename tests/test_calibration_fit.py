@@ -12,9 +12,10 @@ import cukekin as ck
 from .calibration_cases import NOISE, fitted, rms, scenario
 
 
-def test_held_out_positions_predicted_to_0_02_mm() -> None:
-    case = scenario()
-    result = fitted()
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_held_out_positions_predicted_to_0_02_mm(seed: int) -> None:
+    case = scenario(seed)
+    result = fitted(seed)
     error = rms(result.predict(case.q_held) - case.exact_held)
     assert error <= 0.02e-3
     # the nominal model, even in its best-fitting frame, is millimetres off

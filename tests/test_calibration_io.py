@@ -78,6 +78,15 @@ def test_json_round_trip(tmp_path: Path) -> None:
     )
 
 
+def test_json_round_trip_of_a_plain_dh_arm(tmp_path: Path) -> None:
+    case = scenario()
+    result = ck.calibrate(ck.Arm(case.arm.dh), case.q, case.measured, compliance=True)
+    result.save(tmp_path / "c.json")
+    again = ck.Calibration.load(tmp_path / "c.json")
+    assert type(again.nominal) is ck.Arm and again.compliant
+    np.testing.assert_array_equal(again.predict(case.q_held), result.predict(case.q_held))
+
+
 def test_bad_json_is_refused(tmp_path: Path) -> None:
     path = tmp_path / "x.json"
     path.write_text("{}")

@@ -11,7 +11,7 @@ import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float, as_float_array, as_transform, describe, frozen_copy
+from .._validate import as_float, as_float_array, as_int, as_transform, describe, frozen_copy
 from ..cucumber._arm import CucumberArm
 from ..ik._solution import IKSolution
 from ..model._arm import Arm
@@ -133,6 +133,8 @@ class Calibration:
         if condition != math.inf:
             condition = as_float(condition, "condition", minimum=1.0)
         object.__setattr__(self, "condition", float(condition))
+        object.__setattr__(self, "rank", as_int(self.rank, "rank", minimum=0))
+        object.__setattr__(self, "iterations", as_int(self.iterations, "iterations", minimum=0))
 
     @property
     def rms(self) -> float:
@@ -196,8 +198,9 @@ class Calibration:
         angles = self.nominal.check_q(q, "q")
         flat = angles.reshape(-1, self.table.n)
         params = self._model()
-        torque = deflected_torque(self.nominal, params, flat)
-        if not self.compliance.any():
+        if self.compliance.any():
+            torque = deflected_torque(self.nominal, params, flat)
+        else:
             torque = np.zeros_like(flat)
         out = positions(params, self.table.transform_dh0_to_base, flat, torque)
         result: FloatArray = out.reshape(*angles.shape[:-1], 3)
