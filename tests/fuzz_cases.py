@@ -37,6 +37,16 @@ URDF = ck.to_urdf(ARM.dh)
 SCRATCH = tempfile.mkdtemp(prefix="cukekin-fuzz-")  # where the fuzz's files go
 atexit.register(shutil.rmtree, SCRATCH, ignore_errors=True)
 SAVED = str(TRAJ.save(os.path.join(SCRATCH, "saved.npz")))
+CAL_REAL = ck.SimulatedArm.perturbed(ARM, seed=0)
+CAL_Q = ck.calibration_poses(ARM, 12, seed=0, candidates=60)
+CAL_P = CAL_REAL.measure(CAL_Q, seed=0)
+CALIBRATION = ck.calibrate(ARM, CAL_Q, CAL_P, compliance=True)
+_CAL_FRAME = CALIBRATION.transform_base_to_instrument
+CAL_TARGET = _CAL_FRAME[:3, :3] @ TARGET + _CAL_FRAME[:3, 3]
+CAL_CSV = os.path.join(SCRATCH, "measurements.csv")
+ck.write_measurements(CAL_CSV, CAL_Q, CAL_P, ARM.joint_names)
+CAL_JSON = os.path.join(SCRATCH, "calibration.json")
+CALIBRATION.save(CAL_JSON)
 BIG = 2**1100  # a Python int beyond float64's range
 MAX = 1.7976931348623157e308
 
@@ -620,6 +630,136 @@ SPECS: tuple[Spec, ...] = (
         ck.OffsetEstimate,
         {"offsets": np.full(4, 0.01), "residual_rms": 0.0, "condition": 1.0, "iterations": 0},
         free_fields=("condition",),  # inf: a rank-deficient problem
+    ),
+    Spec(
+        "calibrate",
+        lambda arm, q, positions, frame, compliance, weights, max_condition, max_iterations: (
+            ck.calibrate(
+                arm,
+                q,
+                positions,
+                frame=frame,
+                compliance=compliance,
+                weights=weights,
+                max_condition=max_condition,
+                max_iterations=max_iterations,
+            )
+        ),
+        {
+            "arm": ARM,
+            "q": CAL_Q,
+            "positions": CAL_P,
+            "frame": None,
+            "compliance": False,
+            "weights": np.ones(len(CAL_Q)),
+            "max_condition": 1e4,
+            "max_iterations": 30,
+        },
+    ),
+    Spec("Calibration.predict", lambda q: CALIBRATION.predict(q), {"q": Q}),
+    Spec(
+        "Calibration.compensate",
+        lambda targets, pitch: CALIBRATION.compensate(targets, pitch=pitch),
+        {"targets": CAL_TARGET, "pitch": 0.0},
+        nan_rows=True,
+    ),
+    Spec("Calibration.parameter", lambda name: CALIBRATION.parameter(name), {"name": "a2"}),
+    Spec(
+        "Calibration.save",
+        _in_scratch(lambda path: CALIBRATION.save(path)),
+        {"path": os.path.join(SCRATCH, "out.json")},
+    ),
+    Spec(
+        "Calibration.load", _in_scratch(lambda path: ck.Calibration.load(path)), {"path": CAL_JSON}
+    ),
+    Spec(
+        "CalibrationParameter",
+        ck.CalibrationParameter,
+        {
+            "name": "a2",
+            "value": 0.28,
+            "nominal": 0.2846,
+            "standard_error": 1e-6,
+            "identified": True,
+        },
+    ),
+    Spec(
+        "calibration_poses",
+        lambda arm, n, seed, compliance, frame_known, candidates: ck.calibration_poses(
+            arm, n, seed=seed, compliance=compliance, frame_known=frame_known, candidates=candidates
+        ),
+        {
+            "arm": ARM,
+            "n": 5,
+            "seed": 1,
+            "compliance": True,
+            "frame_known": False,
+            "candidates": 40,
+        },
+    ),
+    Spec(
+        "observability_index",
+        lambda arm, q, compliance, frame_known: ck.observability_index(
+            arm, q, compliance=compliance, frame_known=frame_known
+        ),
+        {"arm": ARM, "q": CAL_Q, "compliance": True, "frame_known": False},
+    ),
+    Spec("gravity_torque", ck.gravity_torque, {"arm": ARM, "q": Q}),
+    Spec(
+        "SimulatedArm.perturbed",
+        lambda arm, length_error, angle_error, tool_error, compliance, seed: (
+            ck.SimulatedArm.perturbed(
+                arm,
+                length_error=length_error,
+                angle_error=angle_error,
+                tool_error=tool_error,
+                compliance=compliance,
+                seed=seed,
+            )
+        ),
+        {
+            "arm": ARM,
+            "length_error": 1e-3,
+            "angle_error": 0.005,
+            "tool_error": 1e-3,
+            "compliance": np.array([0.0, 1e-3, 1e-3, 1e-3]),
+            "seed": 2,
+        },
+    ),
+    Spec(
+        "SimulatedArm.measure",
+        lambda q, noise, seed: CAL_REAL.measure(q, noise=noise, seed=seed),
+        {"q": CAL_Q, "noise": 1e-5, "seed": 3},
+    ),
+    Spec(
+        "Measurements",
+        ck.Measurements,
+        {"q": CAL_Q, "positions": CAL_P, "joint_names": ARM.joint_names},
+        free_fields=("positions",),  # NaN: a failed reading
+    ),
+    Spec(
+        "read_measurements",
+        _in_scratch(
+            lambda path, angle_unit, length_unit: ck.read_measurements(
+                path, angle_unit=angle_unit, length_unit=length_unit
+            )
+        ),
+        {"path": CAL_CSV, "angle_unit": "deg", "length_unit": "mm"},
+    ),
+    Spec(
+        "write_measurements",
+        _in_scratch(
+            lambda path, q, positions, joint_names, comment: ck.write_measurements(
+                path, q, positions, joint_names, comment=comment
+            )
+        ),
+        {
+            "path": os.path.join(SCRATCH, "out.csv"),
+            "q": CAL_Q,
+            "positions": CAL_P,
+            "joint_names": ARM.joint_names,
+            "comment": "a session",
+        },
     ),
     Spec("joint_domain", ck.joint_domain, {"arm": ARM, "pitch": 0.0}),
     Spec(

@@ -27,7 +27,10 @@ def test_twists_the_arm_can_make_are_followed(q: np.ndarray, dq: np.ndarray) -> 
         return
     twist = jac @ dq
     np.testing.assert_allclose(arm.joint_velocity(q, twist, damping=0.0), dq, atol=1e-9)
-    np.testing.assert_allclose(arm.joint_velocity(q, twist), dq, atol=1e-5)
+    # damped least squares shrinks each singular direction by sigma^2 / (sigma^2 + lambda^2)
+    sigma_min = np.linalg.svd(jac, compute_uv=False)[-1]
+    bound = (1e-4 / sigma_min) ** 2 * np.linalg.norm(dq) + 1e-9
+    np.testing.assert_allclose(arm.joint_velocity(q, twist), dq, atol=max(1e-5, bound))
 
 
 def test_position_plus_pitch_rate(arm: ck.CucumberArm) -> None:

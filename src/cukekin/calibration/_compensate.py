@@ -51,7 +51,8 @@ def solve(
     if not finite.any():
         return q, status
     rotation, shift = params.frame[:3, :3], params.frame[:3, 3]
-    in_base = (targets[finite] - shift) @ rotation
+    with np.errstate(over="ignore", invalid="ignore"):  # huge targets: out of reach below
+        in_base = (targets[finite] - shift) @ rotation
     seed = nominal.ik(in_base, pitch=pitch)
     rows = np.flatnonzero(finite)
     status[rows] = seed.status

@@ -21,7 +21,14 @@ from ._model import positions as model_positions
 from ._result import Calibration, CalibrationParameter
 from ._select import DEFAULT_MAX_CONDITION, select
 
-__all__ = ["calibrate", "nominal_parameters", "require_dh_arm"]
+__all__ = ["as_flag", "calibrate", "nominal_parameters", "require_dh_arm"]
+
+
+def as_flag(value: object, name: str) -> bool:
+    """``value`` as a bool if it is one (Python or numpy), else raise."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise InvalidArgumentError(name, "True or False", describe(value))
+    return bool(value)
 
 
 def require_dh_arm(arm: object) -> Arm:
@@ -95,6 +102,7 @@ def _weights(weights: ArrayLike | None, count: int) -> FloatArray:
         raise ShapeError("weights", f"shape ({count},): one per measurement", f"shape {w.shape}")
     if not (w > 0.0).all():
         raise InvalidArgumentError("weights", "weights > 0", describe(w))
+    w = w / w.max()  # first: a mean of huge weights would overflow
     normalised: FloatArray = w / w.mean()
     return normalised
 
@@ -131,7 +139,9 @@ def calibrate(
         compliance: Whether to identify joint compliances.
         weights: Weight of each measurement (e.g. inverse variances), shape
             ``(N,)``, > 0; None: all equal.
-        max_condition: Largest condition number of the identified set (> 1).
+        max_condition: Largest condition number of the identified set (> 1, at
+            most 1e8: beyond, float64 cannot tell a redundant parameter from a
+            poorly observed one).
         max_iterations: Levenberg-Marquardt iterations at most (1 to 10000).
 
     Returns:
@@ -148,9 +158,10 @@ def calibrate(
             (the message lists them).
     """
     arm = require_dh_arm(arm)
+    compliance = as_flag(compliance, "compliance")
     q_enc, measured = _measurements(arm, q, positions)
     w = _weights(weights, q_enc.shape[0])
-    limit = as_float(max_condition, "max_condition", minimum=1.0 + 1e-9)
+    limit = as_float(max_condition, "max_condition", minimum=1.0 + 1e-9, maximum=1e8)
     iterations = as_int(max_iterations, "max_iterations", minimum=1, maximum=10_000)
     known = None if frame is None else as_transform(frame, "frame")
     n = arm.n

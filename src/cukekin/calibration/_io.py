@@ -50,8 +50,14 @@ class Measurements:
 
     Attributes:
         q: Joint angles as the encoders read them [rad], ``(N, n)``.
-        positions: Tool positions in the instrument frame [m], ``(N, 3)``.
+        positions: Tool positions in the instrument frame [m], ``(N, 3)``; NaN
+            in the rows of failed readings.
         joint_names: The joint columns' names, ``n`` of them.
+
+    Raises:
+        ShapeError: the shapes do not agree.
+        NonFiniteError: NaN or infinite joint angles.
+        InvalidArgumentError: not numbers, or names a CSV header cannot hold.
     """
 
     q: FloatArray
@@ -59,18 +65,41 @@ class Measurements:
     joint_names: tuple[str, ...]
 
     def __post_init__(self) -> None:
-        q = frozen_copy(as_float_array(self.q, "q", finite=False))
-        if q.ndim != 2:
-            raise ShapeError("q", "shape (N, n)", f"shape {q.shape}")
+        q = frozen_copy(as_float_array(self.q, "q"))
+        if q.ndim != 2 or q.shape[1] == 0:
+            raise ShapeError("q", "shape (N, n) with n >= 1", f"shape {q.shape}")
         positions = frozen_copy(as_float_array(self.positions, "positions", finite=False))
         if positions.shape != (q.shape[0], 3):
             raise ShapeError("positions", f"shape ({q.shape[0]}, 3)", f"shape {positions.shape}")
-        names = tuple(self.joint_names)
-        if len(names) != q.shape[1]:
-            raise ShapeError("joint_names", f"{q.shape[1]} names", f"{len(names)}")
+        names = _names(self.joint_names, q.shape[1])
         object.__setattr__(self, "q", q)
         object.__setattr__(self, "positions", positions)
         object.__setattr__(self, "joint_names", names)
+
+
+def as_path(value: object, name: str = "path") -> Path:
+    """``value`` as a :class:`Path` if it is a str or an ``os.PathLike`` of one, else raise."""
+    if isinstance(value, str) and value:
+        return Path(value)
+    if isinstance(value, os.PathLike):
+        text = os.fspath(value)
+        if isinstance(text, str) and text:
+            return Path(text)
+    raise InvalidArgumentError(
+        name, "a file path (a non-empty str or os.PathLike)", describe(value)
+    )
+
+
+def _names(value: object, count: int) -> tuple[str, ...]:
+    """``count`` joint names that a CSV header can hold (no commas, quotes or line breaks)."""
+    expected = f"{count} names, each a non-empty str without ',', '\"' or line breaks"
+    if isinstance(value, (str, bytes)) or not isinstance(value, (tuple, list)):
+        raise InvalidArgumentError("joint_names", expected, describe(value))
+    names = tuple(value)
+    bad = [n for n in names if not isinstance(n, str) or not n.strip() or re.search(r'[,"\r\n]', n)]
+    if len(names) != count or bad:
+        raise InvalidArgumentError("joint_names", expected, describe(value))
+    return tuple(str(n) for n in names)
 
 
 def _unit(value: object, name: str, table: dict[str, float]) -> float:
@@ -109,7 +138,7 @@ def read_measurements(
     angle = _unit(angle_unit, "angle_unit", _ANGLE)
     length = _unit(length_unit, "length_unit", _LENGTH)
     try:
-        text = Path(path).read_text()
+        text = as_path(path).read_text()
     except (OSError, UnicodeDecodeError) as error:
         raise InvalidArgumentError("path", "a readable CSV file", f"{path!s} ({error})") from None
     header: list[str] | None = None
@@ -163,17 +192,28 @@ def write_measurements(
 
     Raises:
         ShapeError: the shapes do not agree.
-        InvalidArgumentError: the file cannot be written.
+        NonFiniteError: NaN or infinite values.
+        InvalidArgumentError: the file cannot be written, or bad names.
     """
     data = Measurements(as_float_array(q, "q"), as_float_array(positions, "positions"), joint_names)
+    if not isinstance(comment, str):
+        raise InvalidArgumentError("comment", "a str", describe(comment))
+    target = as_path(path)
     lines = [f"# {line}" for line in comment.splitlines()]
     lines.append(",".join([*data.joint_names, "x [mm]", "y [mm]", "z [mm]"]))
-    for angles, point in zip(np.degrees(data.q), data.positions * 1e3, strict=True):
+    with np.errstate(over="ignore"):
+        degrees, millimetres = np.degrees(data.q), data.positions * 1e3
+    for name, values, unit in (("q", degrees, "deg"), ("positions", millimetres, "mm")):
+        if not np.isfinite(values).all():
+            raise InvalidArgumentError(
+                name, f"values finite in {unit}", "values beyond float64's range"
+            )
+    for angles, point in zip(degrees, millimetres, strict=True):
         lines.append(
             ",".join(f"{v:.4f}" for v in angles) + "," + ",".join(f"{v:.4f}" for v in point)
         )
     try:
-        Path(path).write_text("\n".join(lines) + "\n")
+        target.write_text("\n".join(lines) + "\n")
     except OSError as error:
         raise InvalidArgumentError("path", "a writable file", f"{path!s} ({error})") from None
 
@@ -237,6 +277,7 @@ def save_calibration(calibration: Calibration, path: str | os.PathLike[str]) -> 
     """Write ``calibration`` as JSON (SI units)."""
     if not isinstance(calibration, Calibration):
         raise InvalidArgumentError("calibration", "a Calibration", describe(calibration))
+    target = as_path(path)
     document = {
         "format": _FORMAT,
         "version": _VERSION,
@@ -266,7 +307,7 @@ def save_calibration(calibration: Calibration, path: str | os.PathLike[str]) -> 
         "rms": calibration.rms,
     }
     try:
-        Path(path).write_text(json.dumps(document, indent=1) + "\n")
+        target.write_text(json.dumps(document, indent=1) + "\n")
     except OSError as error:
         raise InvalidArgumentError("path", "a writable file", f"{path!s} ({error})") from None
 
@@ -274,7 +315,7 @@ def save_calibration(calibration: Calibration, path: str | os.PathLike[str]) -> 
 def load_calibration(path: str | os.PathLike[str]) -> Calibration:
     """Read a calibration :func:`save_calibration` wrote."""
     try:
-        document = json.loads(Path(path).read_text())
+        document = json.loads(as_path(path).read_text())
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
         raise InvalidArgumentError(
             "path", "a readable calibration JSON file", f"{path!s} ({error})"

@@ -20,7 +20,7 @@ from .._errors import InvalidArgumentError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_int
 from ..model._arm import Arm
-from ._fit import nominal_parameters, require_dh_arm
+from ._fit import as_flag, nominal_parameters, require_dh_arm
 from ._model import deflected_torque, jacobian
 from ._select import DEFAULT_MAX_CONDITION, select, singular_values
 
@@ -92,6 +92,8 @@ def observability_index(
         ShapeError: ``q`` is not ``(N, n)``.
     """
     arm = require_dh_arm(arm)
+    compliance = as_flag(compliance, "compliance")
+    frame_known = as_flag(frame_known, "frame_known")
     angles = arm.check_q(q, "q").reshape(-1, arm.n)
     kept, scale = _reference(arm, compliance, frame_known)
     return _index(_blocks(arm, angles, compliance)[:, :, kept] / scale)
@@ -141,6 +143,8 @@ def calibration_poses(
             ``candidates`` out of range.
     """
     arm = require_dh_arm(arm)
+    compliance = as_flag(compliance, "compliance")
+    frame_known = as_flag(frame_known, "frame_known")
     pool_size = as_int(candidates, "candidates", minimum=10, maximum=100_000)
     count = as_int(n, "n", minimum=1, maximum=pool_size)
     rng = np.random.default_rng(as_int(seed, "seed", minimum=0))

@@ -47,6 +47,10 @@ class CalibrationParameter:
             variance and (J^T J)^-1; 0 for a parameter not identified.
         identified: Whether the data identified it (else it is fixed at
             ``nominal``: unobservable, or redundant with the identified ones).
+
+    Raises:
+        InvalidArgumentError: an empty name, values that are not finite
+            numbers, a negative standard error, or ``identified`` not a bool.
     """
 
     name: str
@@ -54,6 +58,19 @@ class CalibrationParameter:
     nominal: float
     standard_error: float
     identified: bool
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise InvalidArgumentError(
+                "name", "a parameter name (a non-empty str)", describe(self.name)
+            )
+        for attr in ("value", "nominal"):
+            object.__setattr__(self, attr, as_float(getattr(self, attr), attr))
+        error = as_float(self.standard_error, "standard_error", nonnegative=True)
+        object.__setattr__(self, "standard_error", error)
+        if not isinstance(self.identified, (bool, np.bool_)):
+            raise InvalidArgumentError("identified", "a bool", describe(self.identified))
+        object.__setattr__(self, "identified", bool(self.identified))
 
     @property
     def unit(self) -> str:

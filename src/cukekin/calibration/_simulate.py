@@ -51,6 +51,10 @@ class SimulatedArm:
         compliance = frozen_copy(as_float_array(self.compliance, "compliance"))
         if compliance.shape != (self.table.n,):
             raise ShapeError("compliance", f"shape ({self.table.n},)", f"{compliance.shape}")
+        if not ((compliance >= 0.0) & (compliance <= 1.0)).all():
+            raise InvalidArgumentError(
+                "compliance", "compliances from 0 to 1 rad/(N m)", repr(compliance.tolist())
+            )
         object.__setattr__(self, "compliance", compliance)
         frame = frozen_copy(as_transform(self.transform_base_to_instrument, "frame"))
         object.__setattr__(self, "transform_base_to_instrument", frame)
@@ -71,10 +75,13 @@ class SimulatedArm:
 
         Args:
             arm: The nominal arm (a D-H arm).
-            length_error: Standard deviation of the ``a`` and ``d`` errors [m].
-            angle_error: Standard deviation of the ``theta`` and ``alpha`` errors [rad].
-            tool_error: Standard deviation of each tool-point coordinate's error [m].
-            compliance: Joint compliances [rad/(N m)], ``(n,)``; None: rigid.
+            length_error: Standard deviation of the ``a`` and ``d`` errors [m], 0 to 1.
+            angle_error: Standard deviation of the ``theta`` and ``alpha`` errors
+                [rad], 0 to pi.
+            tool_error: Standard deviation of each tool-point coordinate's error
+                [m], 0 to 1.
+            compliance: Joint compliances [rad/(N m)], ``(n,)``, each 0 to 1;
+                None: rigid.
             seed: Seed of the errors and of the instrument's place.
 
         Returns:
@@ -82,9 +89,10 @@ class SimulatedArm:
             turned about every axis.
         """
         arm = require_dh_arm(arm)
-        lengths = as_float(length_error, "length_error", nonnegative=True)
-        angles = as_float(angle_error, "angle_error", nonnegative=True)
-        tool_sd = as_float(tool_error, "tool_error", nonnegative=True)
+        lengths = as_float(length_error, "length_error", minimum=0.0, maximum=1.0, unit="m")
+        angles = as_float(angle_error, "angle_error", minimum=0.0, maximum=math.pi, unit="rad")
+        tool_sd = as_float(tool_error, "tool_error", minimum=0.0, maximum=1.0, unit="m")
+        lengths, angles, tool_sd = lengths + 0.0, angles + 0.0, tool_sd + 0.0  # never -0.0
         rng = np.random.default_rng(as_int(seed, "seed", minimum=0))
         table = arm.dh
         links = tuple(
@@ -104,8 +112,8 @@ class SimulatedArm:
         frame[:3, :3] = exp_rotation(rng.uniform(-1.0, 1.0, 3))
         direction = rng.normal(size=3)
         frame[:3, 3] = direction / np.linalg.norm(direction) * rng.uniform(1.5, 2.5)
-        c = np.zeros(table.n) if compliance is None else compliance
-        return cls(real, np.asarray(c, dtype=np.float64), frame)
+        c = np.zeros(table.n) if compliance is None else as_float_array(compliance, "compliance")
+        return cls(real, c, frame)
 
     @property
     def arm(self) -> Arm:
@@ -133,14 +141,14 @@ class SimulatedArm:
 
         Args:
             q: Encoder angles [rad], ``(N, n)``.
-            noise: Standard deviation of each coordinate's measurement noise [m]
-                (default 0.013 mm, the paper's FaroArm).
+            noise: Standard deviation of each coordinate's measurement noise [m],
+                0 to 1 (default 0.013 mm, the paper's FaroArm).
             seed: Seed of the noise.
 
         Returns:
             Positions [m], ``(N, 3)``.
         """
-        sd = as_float(noise, "noise", nonnegative=True)
+        sd = as_float(noise, "noise", minimum=0.0, maximum=1.0, unit="m") + 0.0  # never -0.0
         exact = self.arm.fk(self.joint_angles(q))[:, :3, 3]
         frame = self.transform_base_to_instrument
         seen = exact @ frame[:3, :3].T + frame[:3, 3]
