@@ -7,9 +7,9 @@ measured tool positions; ``calibration_poses`` chooses where to measure;
 ``SimulatedArm`` is a "real" arm to rehearse on.
 """
 
+from ._csv import Measurements, read_measurements, write_measurements
 from ._fit import calibrate
 from ._gravity import gravity_torque
-from ._io import Measurements, read_measurements, write_measurements
 from ._offsets import OffsetEstimate, PoseError, estimate_joint_offsets, pose_error
 from ._poses import calibration_poses, observability_index
 from ._result import Calibration, CalibrationParameter

@@ -269,7 +269,7 @@ class Calibration:
         Args:
             path: File to write.
         """
-        from ._io import save_calibration
+        from ._json import save_calibration
 
         save_calibration(self, path)
 
@@ -286,6 +286,6 @@ class Calibration:
         Raises:
             InvalidArgumentError: the file cannot be read or is not a calibration.
         """
-        from ._io import load_calibration
+        from ._json import load_calibration
 
         return load_calibration(path)

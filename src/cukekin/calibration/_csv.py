@@ -1,47 +1,32 @@
-"""Files: measurements as CSV (deg and mm, as an instrument exports them), calibrations as JSON.
+"""Measurements as CSV, in degrees and millimetres, as an instrument exports them.
 
 The CSV has one header row of ``n`` joint names then ``x, y, z`` (a unit in
 brackets or after ``_`` is allowed: ``x [mm]``, ``x_mm``), then one row per
-measurement; blank lines and lines starting with ``#`` are skipped. The JSON
-of a calibration is in SI units and holds the nominal and calibrated tables,
-so :meth:`Calibration.load` rebuilds both arms.
+measurement; blank lines and lines starting with ``#`` are skipped.
 """
 
 from __future__ import annotations
 
 import csv
-import json
 import math
 import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Literal
 
 import numpy as np
 
-from .._errors import CukekinError, InvalidArgumentError, ShapeError
+from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float_array, describe, frozen_copy
-from ..cucumber._arm import CucumberArm
-from ..model._arm import Arm
-from ..model._dh import DHLink, DHTable
-from ._result import Calibration, CalibrationParameter
 
-__all__ = [
-    "Measurements",
-    "load_calibration",
-    "read_measurements",
-    "save_calibration",
-    "write_measurements",
-]
+__all__ = ["Measurements", "as_path", "read_measurements", "write_measurements"]
 
 AngleUnit = Literal["deg", "rad"]
 LengthUnit = Literal["mm", "m"]
 _ANGLE = {"deg": math.pi / 180.0, "rad": 1.0}
 _LENGTH = {"mm": 1e-3, "m": 1.0}
-_FORMAT = "cukekin.calibration"
-_VERSION = 1
 
 
 @dataclass(frozen=True, eq=False)
@@ -216,130 +201,3 @@ def write_measurements(
         target.write_text("\n".join(lines) + "\n")
     except OSError as error:
         raise InvalidArgumentError("path", "a writable file", f"{path!s} ({error})") from None
-
-
-def _table_json(table: DHTable) -> dict[str, Any]:
-    links = [
-        {
-            "name": link.name,
-            "a": link.a,
-            "alpha": link.alpha,
-            "d": link.d,
-            "theta": link.theta,
-            "lower": link.lower,
-            "upper": link.upper,
-            "velocity": link.velocity,
-            "effort": link.effort,
-            "acceleration": link.acceleration,
-        }
-        for link in table.links
-    ]
-    return {
-        "convention": table.convention,
-        "base": table.transform_dh0_to_base.tolist(),
-        "tool": table.transform_tool_to_dhn.tolist(),
-        "links": links,
-    }
-
-
-def _table_of(document: dict[str, Any]) -> DHTable:
-    links = [DHLink(**link) for link in document["links"]]
-    return DHTable(
-        links, document["convention"], np.array(document["base"]), np.array(document["tool"])
-    )
-
-
-def _nominal_json(arm: Arm) -> dict[str, Any]:
-    return {
-        "kind": "cucumber" if isinstance(arm, CucumberArm) else "dh",
-        "table": _table_json(arm.dh),
-    }
-
-
-def _nominal_of(document: dict[str, Any]) -> Arm:
-    table = _table_of(document["table"])
-    if document["kind"] != "cucumber":
-        return Arm(table)
-    links = table.links
-    return CucumberArm(
-        l1=links[0].d,
-        l2=links[1].a,
-        l3=links[2].a,
-        l4=links[3].a,
-        lower=[link.lower for link in links],
-        upper=[link.upper for link in links],
-        vmax=[link.velocity for link in links],
-        amax=[link.acceleration for link in links],
-    )
-
-
-def save_calibration(calibration: Calibration, path: str | os.PathLike[str]) -> None:
-    """Write ``calibration`` as JSON (SI units)."""
-    if not isinstance(calibration, Calibration):
-        raise InvalidArgumentError("calibration", "a Calibration", describe(calibration))
-    target = as_path(path)
-    document = {
-        "format": _FORMAT,
-        "version": _VERSION,
-        "units": {"length": "m", "angle": "rad", "compliance": "rad/(N m)"},
-        "nominal": _nominal_json(calibration.nominal),
-        "table": _table_json(calibration.table),
-        "transform_base_to_instrument": calibration.transform_base_to_instrument.tolist(),
-        "compliance": calibration.compliance.tolist(),
-        "compliant": calibration.compliant,
-        "parameters": [
-            {
-                "name": p.name,
-                "value": p.value,
-                "nominal": p.nominal,
-                "standard_error": p.standard_error,
-                "identified": p.identified,
-            }
-            for p in calibration.parameters
-        ],
-        "q": calibration.q.tolist(),
-        "positions": calibration.positions.tolist(),
-        "residuals": calibration.residuals.tolist(),
-        "residuals_nominal": calibration.residuals_nominal.tolist(),
-        "condition": calibration.condition if math.isfinite(calibration.condition) else None,
-        "rank": calibration.rank,
-        "iterations": calibration.iterations,
-        "rms": calibration.rms,
-    }
-    try:
-        target.write_text(json.dumps(document, indent=1) + "\n")
-    except OSError as error:
-        raise InvalidArgumentError("path", "a writable file", f"{path!s} ({error})") from None
-
-
-def load_calibration(path: str | os.PathLike[str]) -> Calibration:
-    """Read a calibration :func:`save_calibration` wrote."""
-    try:
-        document = json.loads(as_path(path).read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise InvalidArgumentError(
-            "path", "a readable calibration JSON file", f"{path!s} ({error})"
-        ) from None
-    if not isinstance(document, dict) or document.get("format") != _FORMAT:
-        raise InvalidArgumentError("path", f"a JSON file of format {_FORMAT!r}", f"{path!s}")
-    try:
-        condition = document["condition"]
-        return Calibration(
-            nominal=_nominal_of(document["nominal"]),
-            table=_table_of(document["table"]),
-            transform_base_to_instrument=np.array(document["transform_base_to_instrument"]),
-            compliance=np.array(document["compliance"]),
-            parameters=tuple(CalibrationParameter(**p) for p in document["parameters"]),
-            q=np.array(document["q"]),
-            positions=np.array(document["positions"]),
-            residuals=np.array(document["residuals"]),
-            residuals_nominal=np.array(document["residuals_nominal"]),
-            condition=math.inf if condition is None else float(condition),
-            rank=int(document["rank"]),
-            iterations=int(document["iterations"]),
-            compliant=bool(document["compliant"]),
-        )
-    except (KeyError, TypeError, ValueError, CukekinError) as error:
-        raise InvalidArgumentError(
-            "path", "a complete calibration JSON file", f"{path!s} ({error})"
-        ) from None

@@ -1,4 +1,4 @@
-"""Measurements as CSV (deg, mm) and calibrations as JSON: round trips and bad files."""
+"""Measurements as CSV (deg, mm): round trips, instrument exports, bad files, the example."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 
 import cukekin as ck
 
-from .calibration_cases import fitted, scenario
+from .calibration_cases import scenario
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "docs" / "data" / "measurements.csv"
 
@@ -61,42 +61,6 @@ def test_bad_csv_arguments(tmp_path: Path) -> None:
         ck.read_measurements(tmp_path / "missing.csv")
     with pytest.raises(ck.InvalidArgumentError, match="angle_unit: expected one of"):
         ck.read_measurements(EXAMPLE, angle_unit="grad")  # type: ignore[arg-type]
-
-
-def test_json_round_trip(tmp_path: Path) -> None:
-    result = fitted()
-    path = tmp_path / "calibration.json"
-    result.save(path)
-    again = ck.Calibration.load(path)
-    assert isinstance(again.nominal, ck.CucumberArm)
-    assert again.parameters == result.parameters
-    assert again.rms == result.rms and again.fixed == result.fixed
-    q = scenario().q_held
-    np.testing.assert_array_equal(again.predict(q), result.predict(q))
-    np.testing.assert_array_equal(
-        again.compensate([1.0, 1.0, 1.0]).status, result.compensate([1.0, 1.0, 1.0]).status
-    )
-
-
-def test_json_round_trip_of_a_plain_dh_arm(tmp_path: Path) -> None:
-    case = scenario()
-    result = ck.calibrate(ck.Arm(case.arm.dh), case.q, case.measured, compliance=True)
-    result.save(tmp_path / "c.json")
-    again = ck.Calibration.load(tmp_path / "c.json")
-    assert type(again.nominal) is ck.Arm and again.compliant
-    np.testing.assert_array_equal(again.predict(case.q_held), result.predict(case.q_held))
-
-
-def test_bad_json_is_refused(tmp_path: Path) -> None:
-    path = tmp_path / "x.json"
-    path.write_text("{}")
-    with pytest.raises(ck.InvalidArgumentError, match="path: expected a JSON file of format"):
-        ck.Calibration.load(path)
-    path.write_text('{"format": "cukekin.calibration"}')
-    with pytest.raises(ck.InvalidArgumentError, match="path: expected a complete calibration"):
-        ck.Calibration.load(path)
-    with pytest.raises(ck.InvalidArgumentError, match="path"):
-        ck.Calibration.load(tmp_path / "missing.json")
 
 
 def test_the_shipped_example_is_what_its_script_makes(tmp_path: Path) -> None:

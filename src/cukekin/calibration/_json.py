@@ -1,0 +1,150 @@
+"""A calibration as JSON, in SI units, with both tables: `load` rebuilds both arms."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from typing import Any
+
+import numpy as np
+
+from .._errors import CukekinError, InvalidArgumentError
+from .._validate import describe
+from ..cucumber._arm import CucumberArm
+from ..model._arm import Arm
+from ..model._dh import DHLink, DHTable
+from ._csv import as_path
+from ._result import Calibration, CalibrationParameter
+
+__all__ = ["load_calibration", "save_calibration"]
+
+_FORMAT = "cukekin.calibration"
+_VERSION = 1
+
+
+def _table_json(table: DHTable) -> dict[str, Any]:
+    links = [
+        {
+            "name": link.name,
+            "a": link.a,
+            "alpha": link.alpha,
+            "d": link.d,
+            "theta": link.theta,
+            "lower": link.lower,
+            "upper": link.upper,
+            "velocity": link.velocity,
+            "effort": link.effort,
+            "acceleration": link.acceleration,
+        }
+        for link in table.links
+    ]
+    return {
+        "convention": table.convention,
+        "base": table.transform_dh0_to_base.tolist(),
+        "tool": table.transform_tool_to_dhn.tolist(),
+        "links": links,
+    }
+
+
+def _table_of(document: dict[str, Any]) -> DHTable:
+    links = [DHLink(**link) for link in document["links"]]
+    return DHTable(
+        links, document["convention"], np.array(document["base"]), np.array(document["tool"])
+    )
+
+
+def _nominal_json(arm: Arm) -> dict[str, Any]:
+    return {
+        "kind": "cucumber" if isinstance(arm, CucumberArm) else "dh",
+        "table": _table_json(arm.dh),
+    }
+
+
+def _nominal_of(document: dict[str, Any]) -> Arm:
+    table = _table_of(document["table"])
+    if document["kind"] != "cucumber":
+        return Arm(table)
+    links = table.links
+    return CucumberArm(
+        l1=links[0].d,
+        l2=links[1].a,
+        l3=links[2].a,
+        l4=links[3].a,
+        lower=[link.lower for link in links],
+        upper=[link.upper for link in links],
+        vmax=[link.velocity for link in links],
+        amax=[link.acceleration for link in links],
+    )
+
+
+def save_calibration(calibration: Calibration, path: str | os.PathLike[str]) -> None:
+    """Write ``calibration`` as JSON (SI units)."""
+    if not isinstance(calibration, Calibration):
+        raise InvalidArgumentError("calibration", "a Calibration", describe(calibration))
+    target = as_path(path)
+    document = {
+        "format": _FORMAT,
+        "version": _VERSION,
+        "units": {"length": "m", "angle": "rad", "compliance": "rad/(N m)"},
+        "nominal": _nominal_json(calibration.nominal),
+        "table": _table_json(calibration.table),
+        "transform_base_to_instrument": calibration.transform_base_to_instrument.tolist(),
+        "compliance": calibration.compliance.tolist(),
+        "compliant": calibration.compliant,
+        "parameters": [
+            {
+                "name": p.name,
+                "value": p.value,
+                "nominal": p.nominal,
+                "standard_error": p.standard_error,
+                "identified": p.identified,
+            }
+            for p in calibration.parameters
+        ],
+        "q": calibration.q.tolist(),
+        "positions": calibration.positions.tolist(),
+        "residuals": calibration.residuals.tolist(),
+        "residuals_nominal": calibration.residuals_nominal.tolist(),
+        "condition": calibration.condition if math.isfinite(calibration.condition) else None,
+        "rank": calibration.rank,
+        "iterations": calibration.iterations,
+        "rms": calibration.rms,
+    }
+    try:
+        target.write_text(json.dumps(document, indent=1) + "\n")
+    except OSError as error:
+        raise InvalidArgumentError("path", "a writable file", f"{path!s} ({error})") from None
+
+
+def load_calibration(path: str | os.PathLike[str]) -> Calibration:
+    """Read a calibration :func:`save_calibration` wrote."""
+    try:
+        document = json.loads(as_path(path).read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise InvalidArgumentError(
+            "path", "a readable calibration JSON file", f"{path!s} ({error})"
+        ) from None
+    if not isinstance(document, dict) or document.get("format") != _FORMAT:
+        raise InvalidArgumentError("path", f"a JSON file of format {_FORMAT!r}", f"{path!s}")
+    try:
+        condition = document["condition"]
+        return Calibration(
+            nominal=_nominal_of(document["nominal"]),
+            table=_table_of(document["table"]),
+            transform_base_to_instrument=np.array(document["transform_base_to_instrument"]),
+            compliance=np.array(document["compliance"]),
+            parameters=tuple(CalibrationParameter(**p) for p in document["parameters"]),
+            q=np.array(document["q"]),
+            positions=np.array(document["positions"]),
+            residuals=np.array(document["residuals"]),
+            residuals_nominal=np.array(document["residuals_nominal"]),
+            condition=math.inf if condition is None else float(condition),
+            rank=int(document["rank"]),
+            iterations=int(document["iterations"]),
+            compliant=bool(document["compliant"]),
+        )
+    except (KeyError, TypeError, ValueError, CukekinError) as error:
+        raise InvalidArgumentError(
+            "path", "a complete calibration JSON file", f"{path!s} ({error})"
+        ) from None
