@@ -1,0 +1,203 @@
+"""Measurements as CSV, in degrees and millimetres, as an instrument exports them.
+
+The CSV has one header row of ``n`` joint names then ``x, y, z`` (a unit in
+brackets or after ``_`` is allowed: ``x [mm]``, ``x_mm``), then one row per
+measurement; blank lines and lines starting with ``#`` are skipped.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+
+from .._errors import InvalidArgumentError, ShapeError
+from .._typing import ArrayLike, FloatArray
+from .._validate import as_float_array, describe, frozen_copy
+
+__all__ = ["Measurements", "as_path", "read_measurements", "write_measurements"]
+
+AngleUnit = Literal["deg", "rad"]
+LengthUnit = Literal["mm", "m"]
+_ANGLE = {"deg": math.pi / 180.0, "rad": 1.0}
+_LENGTH = {"mm": 1e-3, "m": 1.0}
+
+
+@dataclass(frozen=True, eq=False)
+class Measurements:
+    """Measured configurations and tool positions, in SI units.
+
+    Attributes:
+        q: Joint angles as the encoders read them [rad], ``(N, n)``.
+        positions: Tool positions in the instrument frame [m], ``(N, 3)``; NaN
+            in the rows of failed readings.
+        joint_names: The joint columns' names, ``n`` of them.
+
+    Raises:
+        ShapeError: the shapes do not agree.
+        NonFiniteError: NaN or infinite joint angles.
+        InvalidArgumentError: not numbers, or names a CSV header cannot hold.
+    """
+
+    q: FloatArray
+    positions: FloatArray
+    joint_names: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        q = frozen_copy(as_float_array(self.q, "q"))
+        if q.ndim != 2 or q.shape[1] == 0:
+            raise ShapeError("q", "shape (N, n) with n >= 1", f"shape {q.shape}")
+        positions = frozen_copy(as_float_array(self.positions, "positions", finite=False))
+        if positions.shape != (q.shape[0], 3):
+            raise ShapeError("positions", f"shape ({q.shape[0]}, 3)", f"shape {positions.shape}")
+        names = _names(self.joint_names, q.shape[1])
+        object.__setattr__(self, "q", q)
+        object.__setattr__(self, "positions", positions)
+        object.__setattr__(self, "joint_names", names)
+
+
+def as_path(value: object, name: str = "path") -> Path:
+    """``value`` as a :class:`Path` if it is a str or an ``os.PathLike`` of one, else raise."""
+    if isinstance(value, str) and value:
+        return Path(value)
+    if isinstance(value, os.PathLike):
+        text = os.fspath(value)
+        if isinstance(text, str) and text:
+            return Path(text)
+    raise InvalidArgumentError(
+        name, "a file path (a non-empty str or os.PathLike)", describe(value)
+    )
+
+
+def _names(value: object, count: int) -> tuple[str, ...]:
+    """``count`` joint names that a CSV header can hold (no commas, quotes or line breaks)."""
+    expected = f"{count} names, each a non-empty str without ',', '\"' or line breaks"
+    if isinstance(value, (str, bytes)) or not isinstance(value, (tuple, list)):
+        raise InvalidArgumentError("joint_names", expected, describe(value))
+    names = tuple(value)
+    bad = [n for n in names if not isinstance(n, str) or not n.strip() or re.search(r'[,"\r\n]', n)]
+    if len(names) != count or bad:
+        raise InvalidArgumentError("joint_names", expected, describe(value))
+    return tuple(str(n) for n in names)
+
+
+def _unit(value: object, name: str, table: dict[str, float]) -> float:
+    if not isinstance(value, str) or value not in table:
+        raise InvalidArgumentError(name, f"one of {sorted(table)}", describe(value))
+    return table[value]
+
+
+def _column(cell: str) -> str:
+    """``'x [mm]'``, ``'X_mm'`` -> ``'x'``."""
+    return re.split(r"[\s\[(_]", cell.strip(), maxsplit=1)[0].lower()
+
+
+def read_measurements(
+    path: str | os.PathLike[str],
+    *,
+    angle_unit: AngleUnit = "deg",
+    length_unit: LengthUnit = "mm",
+) -> Measurements:
+    """Read measurements from a CSV file (joint angles, then x, y, z).
+
+    Args:
+        path: The CSV file.
+        angle_unit: Unit of the joint columns, ``"deg"`` or ``"rad"``.
+        length_unit: Unit of x, y, z, ``"mm"`` or ``"m"``.
+
+    Returns:
+        The :class:`Measurements`, in rad and m. Empty cells read as NaN (a
+        failed reading; :func:`cukekin.calibrate` names its row).
+
+    Raises:
+        InvalidArgumentError: the file cannot be read; no header ending in
+            x, y, z; a row of the wrong length or with a cell that is not a
+            number (the message gives the line); a bad unit.
+    """
+    angle = _unit(angle_unit, "angle_unit", _ANGLE)
+    length = _unit(length_unit, "length_unit", _LENGTH)
+    try:
+        text = as_path(path).read_text()
+    except (OSError, UnicodeDecodeError) as error:
+        raise InvalidArgumentError("path", "a readable CSV file", f"{path!s} ({error})") from None
+    header: list[str] | None = None
+    rows: list[list[float]] = []
+    for number, cells in enumerate(csv.reader(text.splitlines()), start=1):
+        if not cells or not "".join(cells).strip() or cells[0].lstrip().startswith("#"):
+            continue
+        if header is None:
+            header = [cell.strip() for cell in cells]
+            if len(header) < 4 or [_column(c) for c in header[-3:]] != ["x", "y", "z"]:
+                raise InvalidArgumentError(
+                    "path",
+                    "a header of joint names then x, y, z (e.g. waist,shoulder,elbow,wrist,x,y,z)",
+                    f"line {number}: {','.join(cells)!r}",
+                )
+            continue
+        if len(cells) != len(header):
+            raise InvalidArgumentError(
+                "path",
+                f"{len(header)} cells per row like the header",
+                f"line {number}: {len(cells)}",
+            )
+        try:
+            rows.append([float(c) if c.strip() else math.nan for c in cells])
+        except ValueError:
+            raise InvalidArgumentError(
+                "path", "numbers in every cell", f"line {number}: {','.join(cells)!r}"
+            ) from None
+    if header is None:
+        raise InvalidArgumentError("path", "a CSV file with a header row", "no rows")
+    data = np.array(rows, dtype=np.float64).reshape(len(rows), len(header))
+    return Measurements(data[:, :-3] * angle, data[:, -3:] * length, tuple(header[:-3]))
+
+
+def write_measurements(
+    path: str | os.PathLike[str],
+    q: ArrayLike,
+    positions: ArrayLike,
+    joint_names: tuple[str, ...],
+    *,
+    comment: str = "",
+) -> None:
+    """Write measurements as CSV in degrees and millimetres (what :func:`read_measurements` reads).
+
+    Args:
+        path: File to write.
+        q: Joint angles [rad], ``(N, n)``.
+        positions: Tool positions [m], ``(N, 3)``.
+        joint_names: The ``n`` joint names of the header.
+        comment: Lines to put first, each as a ``#`` comment.
+
+    Raises:
+        ShapeError: the shapes do not agree.
+        NonFiniteError: NaN or infinite values.
+        InvalidArgumentError: the file cannot be written, or bad names.
+    """
+    data = Measurements(as_float_array(q, "q"), as_float_array(positions, "positions"), joint_names)
+    if not isinstance(comment, str):
+        raise InvalidArgumentError("comment", "a str", describe(comment))
+    target = as_path(path)
+    lines = [f"# {line}" for line in comment.splitlines()]
+    lines.append(",".join([*data.joint_names, "x [mm]", "y [mm]", "z [mm]"]))
+    with np.errstate(over="ignore"):
+        degrees, millimetres = np.degrees(data.q), data.positions * 1e3
+    for name, values, unit in (("q", degrees, "deg"), ("positions", millimetres, "mm")):
+        if not np.isfinite(values).all():
+            raise InvalidArgumentError(
+                name, f"values finite in {unit}", "values beyond float64's range"
+            )
+    for angles, point in zip(degrees, millimetres, strict=True):
+        lines.append(
+            ",".join(f"{v:.4f}" for v in angles) + "," + ",".join(f"{v:.4f}" for v in point)
+        )
+    try:
+        target.write_text("\n".join(lines) + "\n")
+    except OSError as error:
+        raise InvalidArgumentError("path", "a writable file", f"{path!s} ({error})") from None
