@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 PY := $(BIN)/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test wheel-test lint typecheck pytest bench urdf figures api install core stubs clean
+.PHONY: demo test wheel-test lint typecheck pytest bench urdf figures browser api install core stubs clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -58,8 +58,12 @@ bench: $(STAMP)
 urdf: $(STAMP)
 	$(BIN)/cukekin urdf --output urdf/cucumber_arm.urdf
 
-figures: $(STAMP)
+figures: $(STAMP) browser
 	$(PY) docs/make_figures.py
+
+# Headless Chromium for the viewer's browser tests and screenshots (apt, where it is missing).
+browser:
+	bash .ci/install-chromium
 
 # Type stubs of the compiled extension modules (tests/test_stubs.py checks they are current).
 CORE_MODULES := _ik_core _kin_core _pin_core

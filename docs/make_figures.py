@@ -190,12 +190,50 @@ def harvest_cycle() -> Path:
     return path
 
 
+def viewer_figures() -> Path:
+    """Screenshots of the 3-D viewer in headless Chromium: the live page and the exported one.
+
+    The live page is ``cukekin view``'s (the demo harvest cycle, paused at the
+    grasp); the exported page is ``cukekin view --html``'s, opened with the
+    network switched off. Needs Chromium (``make browser``).
+    """
+    import tempfile
+    import time
+
+    from cukekin.app._demo_cycle import demo_scene
+    from cukekin.app.cli import main as cli
+    from cukekin.view._browser import Browser, find_chromium
+
+    if find_chromium() is None:
+        raise SystemExit("viewer figures need Chromium: make browser")
+    arm = ck.CucumberArm()
+    limits = {"vmax": arm.velocity_limit, "amax": arm.acceleration_limit}
+    cycle = ck.plan_cycle(arm, demo_waypoints(), **limits)
+    grasp = float(cycle.arrival_times[cycle.names.index("grasp")])
+    with ck.Viewer(arm, demo_scene(), port=0) as viewer:
+        viewer.play(cycle.trajectory)
+        viewer.show(cycle.trajectory.q[int(np.searchsorted(cycle.trajectory.t, grasp))])
+        with Browser(width=1000, height=640) as browser:
+            browser.open(viewer.url)
+            time.sleep(6.0)  # the page loads, connects and draws
+            (OUT / "viewer_live.png").write_bytes(browser.screenshot())
+    with tempfile.TemporaryDirectory() as folder:
+        page = Path(folder) / "cycle.html"
+        cli(["view", "--html", str(page)])
+        with Browser(width=1000, height=640, offline=True) as browser:
+            browser.open(page.as_uri())
+            time.sleep(6.0)
+            (OUT / "viewer_page.png").write_bytes(browser.screenshot())
+    return OUT / "viewer_live.png"
+
+
 FIGURES = {
     "arm": arm_figure,
     "workspace": workspace_figure,
     "cycloid": cycloid_law,
     "harvest_cycle": harvest_cycle,
     "demo": demo_figure,
+    "viewer": viewer_figures,
 }
 
 

@@ -26,6 +26,7 @@ LAYERS = {
     "motion": 4,
     "calibration": 4,
     "canbus": 5,
+    "view": 5,
     "app": 6,
 }
 

@@ -52,6 +52,7 @@ from .motion import (
     sampled_cycloidal,
     via_moves,
 )
+from .view import Viewer
 
 __version__ = "0.1.0"
 
@@ -90,6 +91,7 @@ __all__ = [
     "ShapeError",
     "Trajectory",
     "UnreachableTarget",
+    "Viewer",
     "Waypoint",
     "approach_axis",
     "check_limits",

@@ -118,9 +118,13 @@ def cmd_ik(args: argparse.Namespace, units: Units) -> int:
 
 def cmd_demo(args: argparse.Namespace, units: Units) -> int:
     """The paper's system end to end."""
+    from ._view import serve_cycle
     from .demo import run_demo
 
-    return run_demo(None if args.no_figure else args.figure)
+    code = run_demo(None if args.no_figure else args.figure)
+    if code == 0 and args.view:
+        return serve_cycle(args.port, True, None, "127.0.0.1")
+    return code
 
 
 def cmd_bench(args: argparse.Namespace, units: Units) -> int:

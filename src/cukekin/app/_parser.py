@@ -10,7 +10,7 @@ from typing import NoReturn
 from .. import CAN_PERIOD, CucumberArm
 from ._units import CliError, Units, number
 
-__all__ = ["build_parser", "finite", "positive"]
+__all__ = ["build_parser", "finite", "port", "positive"]
 
 DESCRIPTION = (
     "Kinematics, inverse kinematics and cycloidal planning of the 4-DOF cucumber-harvesting "
@@ -45,6 +45,17 @@ def positive(text: str) -> float:
     value = finite(text)
     if not value > 0.0:
         raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
+    return value
+
+
+def port(text: str) -> int:
+    """A TCP port 0..65535 from the command line (argparse ``type``)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a port number, got {text!r}") from None
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"expected a port from 0 to 65535, got {text!r}")
     return value
 
 
@@ -190,6 +201,32 @@ def build_parser(units: Units) -> argparse.ArgumentParser:
         "--figure", default="cukekin_demo.png", metavar="FILE", help="figure to write (PNG)"
     )
     demo.add_argument("--no-figure", action="store_true", help="write no figure")
+    demo.add_argument(
+        "--view", action="store_true", help="then open the harvest cycle in the 3-D viewer"
+    )
+    demo.add_argument("--port", type=port, default=8080, help="the viewer's port (default 8080)")
+
+    view = sub.add_parser(
+        "view",
+        help="the harvest cycle in a 3-D viewer in the browser, or as one HTML page",
+        description=(
+            "Serve the demo harvest cycle (the plant, the target fruit, the approach and the "
+            "retreat), animated, to a browser at http://HOST:PORT until Ctrl-C; or, with "
+            "--html, write it as one self-contained page that plays offline. Over SSH: "
+            "ssh -L 8080:localhost:8080 HOST, then open http://localhost:8080."
+        ),
+    )
+    view.add_argument("--port", type=port, default=8080, help="TCP port (default 8080; 0: any)")
+    view.add_argument(
+        "--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)"
+    )
+    view.add_argument("--no-open", action="store_true", help="do not open a browser")
+    view.add_argument(
+        "--scene",
+        metavar="FILE",
+        help="obstacles and targets (JSON) instead of the demo plant; see docs/viewer.md",
+    )
+    view.add_argument("--html", metavar="FILE", help="write a self-contained HTML page instead")
 
     bench = sub.add_parser(
         "bench",

@@ -4,7 +4,7 @@
 stderr (and a JSON object on stdout under ``--json``) with its exit code:
 0 done, 1 a valid question whose answer is no, 2 bad input. The commands live
 in ``_commands`` (urdf, fk, ik, demo, bench), ``_batch`` (ik from stdin or a
-file) and ``_plan``; the parser, with units and defaults in the active unit
+file), ``_plan`` and ``_view``; the parser, with units and defaults in the active unit
 system, in ``_parser``.
 """
 
@@ -22,6 +22,7 @@ from ._common import dump
 from ._parser import build_parser
 from ._plan import cmd_plan
 from ._units import CliError, Units
+from ._view import cmd_view
 
 __all__ = ["build_parser", "main"]
 
@@ -32,6 +33,7 @@ COMMANDS: dict[str, Callable[[argparse.Namespace, Units], int]] = {
     "plan": cmd_plan,
     "demo": cmd_demo,
     "bench": cmd_bench,
+    "view": cmd_view,
 }
 
 

@@ -256,3 +256,25 @@ class Trajectory:
         from ._trajectory_io import plot
 
         return plot(self, axes)
+
+    def show(self, arm: Any, scene: Any = None, **options: Any) -> Any:
+        """Play the trajectory in a 3-D viewer in the browser (:class:`cukekin.Viewer`).
+
+        Serves the page (``http://127.0.0.1:8080`` unless ``port=``), plays in
+        a loop and waits until Ctrl-C; with ``block=False`` it returns the
+        running viewer instead. Needs viser (``pip install cukekin[view]``).
+
+        Args:
+            arm: The arm the trajectory drives.
+            scene: Obstacles and targets, as :class:`cukekin.Viewer` takes them.
+            **options: ``port``, ``loop`` (default True), ``block`` (default True).
+
+        Returns:
+            The :class:`cukekin.Viewer` (closed once it has blocked).
+
+        Raises:
+            MissingDependency: viser is not installed.
+        """
+        from ._view_hook import viewer
+
+        return viewer()(self, arm, scene, **options)

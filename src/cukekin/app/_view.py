@@ -1,0 +1,96 @@
+"""``cukekin view``: the demo harvest cycle in the 3-D viewer, live or as one HTML page."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import webbrowser
+from pathlib import Path
+from typing import Any
+
+from .. import CucumberArm, Trajectory, Viewer, plan_cycle
+from ._demo_cycle import demo_scene, demo_waypoints
+from ._units import CliError, Units
+
+__all__ = ["cmd_view", "load_scene", "serve_cycle"]
+
+SCENE_UNITS = {"m": 1.0, "mm": 1e3}  # units per metre
+_LENGTHS = ("p0", "p1", "points", "center", "size", "lower", "upper", "offset", "radius")
+
+
+def _scaled(record: Any, scale: float, where: str) -> Any:
+    if not isinstance(record, dict):
+        raise CliError(f"--scene: {where}: expected an object (a shape record), got {record!r}")
+    return {k: (_times(v, scale) if k in _LENGTHS else v) for k, v in record.items()}
+
+
+def _times(value: Any, scale: float) -> Any:
+    if isinstance(value, list):
+        return [_times(v, scale) for v in value]
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return value / scale
+    return value  # left for the viewer to refuse, naming the field
+
+
+def load_scene(path: str) -> dict[str, Any]:
+    """A scene file: JSON ``{"units": "m" | "mm", "obstacles": [...], "targets": [...]}``.
+
+    Each obstacle is a record the viewer reads by its keys (``p0``/``p1``/
+    ``radius``, ``center``/``radius``, ``center``/``size``/``rotation``,
+    ``points``/``radius``, ``lower``/``upper``, ``normal``/``offset``); lengths
+    in ``units`` (default m).
+    """
+    try:
+        data = json.loads(Path(path).read_text())
+    except OSError as error:
+        raise CliError(f"--scene: cannot read {path}: {error.strerror}") from None
+    except ValueError as error:
+        raise CliError(f"--scene: {path} is not JSON: {error}") from None
+    if not isinstance(data, dict):
+        raise CliError(f"--scene: {path}: expected a JSON object with 'obstacles'")
+    unit = data.get("units", "m")
+    if unit not in SCENE_UNITS:
+        raise CliError(f"--scene: units: expected 'm' or 'mm', got {unit!r}")
+    scale = SCENE_UNITS[unit]
+    obstacles = data.get("obstacles", [])
+    if not isinstance(obstacles, list):
+        raise CliError("--scene: obstacles: expected a list of shape records")
+    scene = {"obstacles": [_scaled(r, scale, f"obstacles[{k}]") for k, r in enumerate(obstacles)]}
+    if "targets" in data:
+        scene["targets"] = _times(data["targets"], scale)
+    return scene
+
+
+def _cycle(arm: CucumberArm) -> Trajectory:
+    limits = {"vmax": arm.velocity_limit, "amax": arm.acceleration_limit}
+    return plan_cycle(arm, demo_waypoints(), **limits).trajectory
+
+
+def serve_cycle(port: int, open_page: bool, scene_file: str | None, host: str) -> int:
+    """Serve the demo harvest cycle, animated in a loop, until Ctrl-C."""
+    arm = CucumberArm()
+    scene = demo_scene() if scene_file is None else load_scene(scene_file)
+    with Viewer(arm, scene, port=port, host=host) as viewer:
+        viewer.play(_cycle(arm), loop=True)
+        print(f"cukekin view: {viewer.url} (Ctrl-C to stop)", flush=True)
+        if port and viewer.port != port:
+            print(f"  (port {port} was taken: serving on {viewer.port})", flush=True)
+        if open_page:
+            webbrowser.open(viewer.url)
+        viewer.wait()
+    return 0
+
+
+def cmd_view(args: argparse.Namespace, units: Units) -> int:
+    """Serve the demo cycle (``--port``, ``--no-open``), or write it as a page (``--html``)."""
+    if args.html is None:
+        return serve_cycle(args.port, not args.no_open, args.scene, args.host)
+    arm = CucumberArm()
+    scene = demo_scene() if args.scene is None else load_scene(args.scene)
+    with Viewer(arm, scene, port=0) as viewer:
+        try:
+            path = viewer.save_html(args.html, _cycle(arm))
+        except OSError as error:
+            raise CliError(f"cannot write {args.html}: {error.strerror}", 1, "ERROR") from None
+    print(f"cukekin view: wrote {path} ({path.stat().st_size / 1e6:.1f} MB)")
+    return 0

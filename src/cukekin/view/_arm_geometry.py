@@ -1,0 +1,260 @@
+"""The arm's visual geometry as triangle meshes, and where each sits for a configuration.
+
+The URDF's ``<visual>`` elements, read by Pinocchio into a visual
+``GeometryModel`` (cylinders, boxes, spheres, capsules, and meshes loaded with
+trimesh); placements from Pinocchio's forward kinematics of the arm's own
+model. An arm without a URDF (:meth:`cukekin.Arm.from_model`), or whose
+visuals cannot be loaded (a mesh file that is not there), is drawn as a
+skeleton: a capsule from each joint's origin to the next and to the tool.
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from .._errors import CukekinError
+from .._typing import FloatArray, IntArray
+from ..model._arm import Arm
+from ._shapes import frame_of_axis
+
+__all__ = ["ArmGeometry", "Part", "box_mesh", "capsule_mesh", "cylinder_mesh", "sphere_mesh"]
+
+ARM_COLOR = (235, 120, 20)  # [RGB] orange: the arm, where its URDF gives no colour
+SKELETON_RADIUS = 0.02  # [m]
+_DEFAULT_PIN_COLOR = (0.9, 0.9, 0.9, 1.0)  # what Pinocchio gives a visual with no material
+
+
+@dataclass(frozen=True, eq=False)
+class Part:
+    """One rigid visual of the arm.
+
+    Attributes:
+        name: Its name (the URDF's geometry name).
+        vertices: Vertices in the part's own frame [m], shape ``(V, 3)``.
+        faces: Triangles, indices into ``vertices``, shape ``(F, 3)``.
+        color: RGB, 0..255.
+    """
+
+    name: str
+    vertices: FloatArray
+    faces: IntArray
+    color: tuple[int, int, int]
+
+
+def cylinder_mesh(radius: float, length: float, segments: int = 32) -> tuple[FloatArray, IntArray]:
+    """A closed cylinder along z, centred at the origin.
+
+    Args:
+        radius: Its radius [m].
+        length: Its length along z [m].
+        segments: Facets around the axis.
+
+    Returns:
+        Vertices ``(V, 3)`` [m] and triangles ``(F, 3)``.
+    """
+    angles = np.linspace(0.0, 2.0 * np.pi, segments, endpoint=False)
+    ring = np.column_stack([radius * np.cos(angles), radius * np.sin(angles)])
+    half = length / 2.0
+    bottom = np.column_stack([ring, np.full(segments, -half)])
+    top = np.column_stack([ring, np.full(segments, half)])
+    vertices = np.vstack([bottom, top, [[0.0, 0.0, -half], [0.0, 0.0, half]]])
+    k = np.arange(segments)
+    nxt = (k + 1) % segments
+    c0, c1 = 2 * segments, 2 * segments + 1
+    faces = np.vstack(
+        [
+            np.column_stack([k, nxt, k + segments]),
+            np.column_stack([nxt, nxt + segments, k + segments]),
+            np.column_stack([np.full(segments, c0), nxt, k]),
+            np.column_stack([np.full(segments, c1), k + segments, nxt + segments]),
+        ]
+    )
+    return vertices, faces.astype(np.int64)
+
+
+def sphere_mesh(radius: float, rings: int = 12, segments: int = 24) -> tuple[FloatArray, IntArray]:
+    """A UV sphere centred at the origin.
+
+    Args:
+        radius: Its radius [m].
+        rings: Bands from pole to pole.
+        segments: Facets around the z axis.
+
+    Returns:
+        Vertices ``(V, 3)`` [m] and triangles ``(F, 3)``.
+    """
+    return capsule_mesh(radius, 0.0, rings, segments)
+
+
+def capsule_mesh(
+    radius: float, length: float, rings: int = 12, segments: int = 24
+) -> tuple[FloatArray, IntArray]:
+    """A capsule along z, centred at the origin: two hemispheres ``length`` apart.
+
+    Args:
+        radius: Its radius [m].
+        length: Distance between the hemispheres' centres [m] (0: a sphere).
+        rings: Bands from pole to pole (even).
+        segments: Facets around the z axis.
+
+    Returns:
+        Vertices ``(V, 3)`` [m] and triangles ``(F, 3)``.
+    """
+    polar = np.linspace(0.0, np.pi, rings + 1)
+    azimuth = np.linspace(0.0, 2.0 * np.pi, segments, endpoint=False)
+    sin_p, cos_p = np.sin(polar)[:, None], np.cos(polar)[:, None]
+    x = radius * sin_p * np.cos(azimuth)[None, :]
+    y = radius * sin_p * np.sin(azimuth)[None, :]
+    z = radius * cos_p + np.where(cos_p >= 0.0, length / 2.0, -length / 2.0)
+    z = np.broadcast_to(z, x.shape)
+    vertices = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
+    faces = []
+    for i in range(rings):
+        for j in range(segments):
+            a = i * segments + j
+            b = i * segments + (j + 1) % segments
+            c, d = a + segments, b + segments
+            faces.append((a, c, b))
+            faces.append((b, c, d))
+    return vertices, np.array(faces, dtype=np.int64)
+
+
+def box_mesh(size: Any) -> tuple[FloatArray, IntArray]:
+    """A box of edge lengths ``size`` [m], centred at the origin.
+
+    Args:
+        size: Edge lengths along x, y, z [m].
+
+    Returns:
+        Vertices ``(8, 3)`` [m] and triangles ``(12, 3)``.
+    """
+    half = np.asarray(size, dtype=np.float64) / 2.0
+    corners = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], float)
+    faces = [
+        (0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5),  # x = -, x = +
+        (0, 4, 5), (0, 5, 1), (2, 3, 7), (2, 7, 6),  # y = -, y = +
+        (0, 2, 6), (0, 6, 4), (1, 5, 7), (1, 7, 3),  # z = -, z = +
+    ]  # fmt: skip
+    return corners * half, np.array(faces, dtype=np.int64)
+
+
+def _color(rgba: Any) -> tuple[int, int, int]:
+    values = tuple(float(v) for v in np.asarray(rgba).ravel()[:4])
+    if len(values) < 3 or np.allclose(values, _DEFAULT_PIN_COLOR[: len(values)]):
+        return ARM_COLOR
+    r, g, b = (int(round(255 * min(max(v, 0.0), 1.0))) for v in values[:3])
+    return (r, g, b)
+
+
+def _mesh_of(obj: Any) -> tuple[FloatArray, IntArray]:
+    """Triangles of one Pinocchio ``GeometryObject`` in its own frame."""
+    shape = obj.geometry
+    kind = type(shape).__name__
+    if kind == "Cylinder":
+        return cylinder_mesh(float(shape.radius), 2.0 * float(shape.halfLength))
+    if kind == "Capsule":
+        return capsule_mesh(float(shape.radius), 2.0 * float(shape.halfLength))
+    if kind == "Sphere":
+        return sphere_mesh(float(shape.radius))
+    if kind == "Box":
+        return box_mesh(2.0 * np.asarray(shape.halfSide))
+    path = str(getattr(obj, "meshPath", "") or "")
+    if path:
+        import trimesh
+
+        mesh = trimesh.load(path, force="mesh")
+        scale = np.asarray(obj.meshScale, dtype=np.float64)
+        return np.asarray(mesh.vertices, float) * scale, np.asarray(mesh.faces, np.int64)
+    raise CukekinError(f"cannot draw a visual of type {kind} ({obj.name})")
+
+
+class ArmGeometry:
+    """The arm's visual parts and their placements in the base frame.
+
+    Args:
+        arm: The arm.
+    """
+
+    def __init__(self, arm: Arm) -> None:
+        self._arm = arm
+        self._model = arm.model
+        self._data = self._model.createData()
+        self._visual: Any = None
+        parts: list[Part] = []
+        try:
+            visual = pin.buildGeomFromUrdf(
+                self._model, io.StringIO(arm.urdf), pin.GeometryType.VISUAL
+            )
+        except Exception:  # no URDF text, or a visual Pinocchio cannot load: a skeleton
+            visual = None
+        if visual is not None:
+            try:
+                for obj in visual.geometryObjects:
+                    vertices, faces = _mesh_of(obj)
+                    parts.append(Part(obj.name, vertices, faces, _color(obj.meshColor)))
+                self._visual = visual
+                self._visual_data = pin.GeometryData(visual)
+            except Exception:  # a mesh trimesh cannot read
+                parts = []
+        if not parts:
+            parts = self._skeleton_parts()
+        self.parts: tuple[Part, ...] = tuple(parts)
+
+    def _origins(self) -> list[FloatArray]:
+        """Base, each joint's origin and the tool point [m], after a forward kinematics."""
+        data = self._data
+        origins = [np.zeros(3)]
+        origins += [np.array(data.oMi[i].translation) for i in range(1, self._model.njoints)]
+        origins.append(np.array(data.oMf[self._arm.tool_frame_id].translation))
+        return origins
+
+    def _skeleton_parts(self) -> list[Part]:
+        # The distance between consecutive joint origins is fixed by the links.
+        pin.framesForwardKinematics(self._model, self._data, pin.neutral(self._model))
+        origins = self._origins()
+        names = [self._model.names[i] for i in range(1, self._model.njoints)] + ["tool"]
+        parts = []
+        for name, a, b in zip(names, origins[:-1], origins[1:], strict=True):
+            length = max(float(np.linalg.norm(b - a)), 1e-3)
+            parts.append(Part(f"link_{name}", *cylinder_mesh(SKELETON_RADIUS, length), ARM_COLOR))
+        return parts
+
+    def _skeleton_poses(self) -> FloatArray:
+        origins = self._origins()
+        poses = np.tile(np.eye(4), (len(origins) - 1, 1, 1))
+        for pose, a, b in zip(poses, origins[:-1], origins[1:], strict=True):
+            length = float(np.linalg.norm(b - a))
+            axis = (b - a) / length if length > 1e-9 else np.array([0.0, 0.0, 1.0])
+            pose[:3, :3] = frame_of_axis(axis)
+            pose[:3, 3] = (a + b) / 2.0
+        return poses
+
+    def poses(self, q: FloatArray) -> FloatArray:
+        """Where each part sits for a configuration.
+
+        Args:
+            q: A configuration of the arm, shape ``(n,)``.
+
+        Returns:
+            Part-to-base transforms, shape ``(P, 4, 4)`` (a skeleton's capsules
+            carry their length as a scale of local z).
+        """
+        model, data = self._model, self._data
+        pin.framesForwardKinematics(model, data, np.asarray(q, dtype=np.float64))
+        if self._visual is None:
+            return self._skeleton_poses()
+        pin.updateGeometryPlacements(model, data, self._visual, self._visual_data)
+        return np.array([np.asarray(m.homogeneous) for m in self._visual_data.oMg])
+
+    def tool(self, q: FloatArray) -> FloatArray:
+        """The tool-to-base transform of a configuration, shape ``(4, 4)``.
+
+        Args:
+            q: A configuration of the arm, shape ``(n,)``.
+        """
+        return np.asarray(self._arm.fk(q))

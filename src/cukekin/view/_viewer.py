@@ -1,0 +1,488 @@
+"""A 3-D viewer of an arm, its scene and its motions, served to a browser by viser.
+
+The arm's visual geometry (:mod:`._arm_geometry`), the scene's obstacles and
+targets (:mod:`._shapes`), the tool frame and the tool's path are viser scene
+nodes; :meth:`Viewer.play` moves the arm's nodes along a trajectory from a
+thread of its own, with a time slider, play/pause, speed and loop in the page's
+panel. :meth:`Viewer.save_html` records the same scene and animation into one
+self-contained HTML page (viser's embedded client: no network fetches).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import math
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._errors import InvalidArgumentError, MissingDependency, ShapeError
+from .._typing import FloatArray
+from .._validate import as_float, as_int, describe
+from ..model._arm import Arm
+from ..motion._trajectory import Trajectory
+from ._arm_geometry import ArmGeometry, box_mesh, capsule_mesh, sphere_mesh
+from ._shapes import Shape, read_scene
+
+__all__ = ["Viewer"]
+
+OBSTACLE_COLOR = (40, 150, 60)  # [RGB] green: the plant
+PLANE_COLOR = (120, 200, 120)
+TARGET_COLOR = (220, 30, 30)  # red: the fruit to pick
+PATH_COLOR = (30, 90, 220)  # blue: where the tool goes
+TARGET_RADIUS = 0.025  # [m]
+PLANE_SIZE = 2.0  # [m] edge of the square that stands for a half-space's plane
+FRAME_RATE = 30.0  # [1/s] of the playback thread and of an exported animation
+VIEW_DIRECTION = np.array([-1.0, -0.9, 0.8])  # from the look-at point: behind the arm, left
+
+
+def _viser() -> Any:
+    try:
+        import viser
+    except ImportError:
+        raise MissingDependency("viser", "view") from None
+    return viser
+
+
+def _wxyz(rotation: FloatArray) -> FloatArray:
+    """The unit quaternion (w, x, y, z) of a rotation matrix (Shepperd's method)."""
+    m = rotation
+    trace = m[0, 0] + m[1, 1] + m[2, 2]
+    if trace > 0.0:
+        s = 2.0 * math.sqrt(1.0 + trace)
+        q = [s / 4, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
+    elif m[0, 0] >= m[1, 1] and m[0, 0] >= m[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
+        q = [(m[2, 1] - m[1, 2]) / s, s / 4, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
+    elif m[1, 1] >= m[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
+        q = [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, s / 4, (m[1, 2] + m[2, 1]) / s]
+    else:
+        s = 2.0 * math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
+        q = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, s / 4]
+    quat = np.array(q)
+    return quat / np.linalg.norm(quat)
+
+
+def _shape_mesh(shape: Shape) -> tuple[FloatArray, Any]:
+    if shape.kind == "box":
+        return box_mesh(shape.size)
+    if shape.kind == "capsule":
+        return capsule_mesh(float(shape.size[0]), float(shape.size[2]))
+    if shape.kind == "sphere":
+        return sphere_mesh(float(shape.size[0]))
+    if shape.kind == "plane":
+        return box_mesh((PLANE_SIZE, PLANE_SIZE, 0.002))
+    raise AssertionError(shape.kind)  # pragma: no cover - points are a cloud
+
+
+def _shape_points(shape: Shape) -> FloatArray:
+    """Points that bound a shape (none for a plane: it is unbounded)."""
+    if shape.kind == "plane":
+        return np.zeros((0, 3))
+    if shape.kind == "points":
+        return shape.points
+    vertices, _ = _shape_mesh(shape)
+    return np.asarray(vertices @ shape.rotation.T + shape.center)
+
+
+class Viewer:
+    """A live 3-D view of an arm and its scene, in a browser.
+
+    ``Viewer(arm, scene)`` starts a viser server at ``http://host:port`` (the
+    next free port when ``port`` is taken; :attr:`url` says which) and draws
+    the arm at the middle of its joint range, the obstacles (the module
+    :mod:`cukekin.view._shapes` says what a scene may be), the targets, the
+    tool frame and, once :meth:`play` has a trajectory, the tool's path. The
+    camera starts framing the arm and the scene. Use it as a context manager,
+    or call :meth:`close`.
+
+    Args:
+        arm: The arm to draw.
+        scene: None, an obstacle (:class:`~cukekin.KeepOutBox`,
+            :class:`~cukekin.KeepOutHalfSpace`, or any object or mapping with
+            the attributes of a capsule, sphere, box or point cloud), a
+            sequence of them, or an object with an ``obstacles`` iterable and
+            optionally ``targets``.
+        targets: Target points in the base frame [m], shape ``(K, 3)`` or
+            ``(3,)``, or None.
+        port: TCP port, 1..65535, or 0 for any free one.
+        host: Address to listen on (the default, loopback only, is what an
+            SSH port forward reaches; ``"0.0.0.0"`` opens it to the network).
+
+    Raises:
+        MissingDependency: viser is not installed (``pip install cukekin[view]``).
+        InvalidArgumentError: not an Arm, a bad port, or an obstacle that
+            cannot be drawn (the message names its place in ``scene``).
+    """
+
+    def __init__(
+        self,
+        arm: Arm,
+        scene: Any = None,
+        *,
+        targets: Any = None,
+        port: int = 8080,
+        host: str = "127.0.0.1",
+    ) -> None:
+        if not isinstance(arm, Arm):
+            raise InvalidArgumentError("arm", "an Arm", describe(arm))
+        port = as_int(port, "port", minimum=0, maximum=65535)
+        if not isinstance(host, str) or not host:
+            raise InvalidArgumentError("host", "an address (str)", describe(host))
+        shapes, target_points = read_scene(scene, targets)
+        viser = _viser()
+        self._arm = arm
+        self._geometry = ArmGeometry(arm)
+        self._lock = threading.RLock()
+        self._trajectory: Trajectory | None = None
+        self._time = 0.0
+        self._playing = False
+        self._speed = 1.0
+        self._closed = False
+        with contextlib.redirect_stdout(io.StringIO()):  # viser's banner: we print our own
+            self._server = viser.ViserServer(host=host, port=port, verbose=False)
+        self._server.scene.set_up_direction("+z")
+        # Shadows cost most of a frame in software WebGL (a browser without a GPU, over SSH).
+        self._server.scene.configure_default_lights(cast_shadow=False)
+        self._server.scene.configure_environment_map(None)  # its filtering takes seconds there
+        self._server.scene.add_light_hemisphere(
+            "/light", sky_color=(255, 255, 255), ground_color=(110, 110, 110), intensity=1.6,
+            position=(0.0, 0.0, 1.0),
+        )  # fmt: skip
+        self._server.gui.configure_theme(show_share_button=False)  # sharing needs the internet
+        self._scene_points = self._draw_scene(shapes, target_points)
+        self._parts = [
+            self._server.scene.add_mesh_simple(
+                f"/arm/{k}_{part.name}", part.vertices, part.faces, color=part.color,
+                cast_shadow=False, receive_shadow=False,
+            )  # fmt: skip
+            for k, part in enumerate(self._geometry.parts)
+        ]
+        self._tool = self._server.scene.add_frame(
+            "/tool", axes_length=0.08, axes_radius=0.005, origin_radius=0.01
+        )
+        self._path: Any = None
+        self._q = np.clip(np.zeros(arm.n), arm.lower, arm.upper)
+        finite = np.isfinite(arm.lower) & np.isfinite(arm.upper)
+        self._q[finite] = ((arm.lower + arm.upper) / 2.0)[finite]
+        self._draw(self._q)
+        self._gui()
+        self._frame_camera(self._arm_points(self._q[None, :]))
+        self._thread = threading.Thread(target=self._run, name="cukekin-viewer", daemon=True)
+        self._thread.start()
+
+    # --- the scene -------------------------------------------------------------------------
+
+    def _draw_scene(self, shapes: list[Shape], targets: FloatArray) -> FloatArray:
+        scene = self._server.scene
+        scene.add_grid("/ground", width=2.0, height=2.0, cell_size=0.1, section_size=0.5)
+        points = [np.zeros((1, 3)), targets]
+        for k, shape in enumerate(shapes):
+            name = f"/scene/{k}_{shape.name}"
+            if shape.kind == "points":
+                scene.add_point_cloud(
+                    name, shape.points, colors=OBSTACLE_COLOR, point_size=2 * float(shape.size[0])
+                )
+            else:
+                vertices, faces = _shape_mesh(shape)
+                plane = shape.kind == "plane"
+                scene.add_mesh_simple(
+                    name,
+                    vertices,
+                    faces,
+                    color=PLANE_COLOR if plane else OBSTACLE_COLOR,
+                    opacity=0.35 if plane else None,
+                    side="double" if plane else "front",
+                    position=shape.center,
+                    wxyz=_wxyz(shape.rotation),
+                    cast_shadow=False,
+                    receive_shadow=False,
+                )
+            points.append(_shape_points(shape))
+        for k, target in enumerate(targets):
+            scene.add_icosphere(
+                f"/targets/{k}", radius=TARGET_RADIUS, color=TARGET_COLOR, position=target,
+                cast_shadow=False, receive_shadow=False,
+            )  # fmt: skip
+        return np.concatenate(points)
+
+    def _arm_points(self, q: FloatArray) -> FloatArray:
+        points = [self._scene_points]
+        for row in q:
+            for part, pose in zip(self._geometry.parts, self._geometry.poses(row), strict=True):
+                points.append(part.vertices[:: max(1, len(part.vertices) // 16)] @ pose[:3, :3].T)
+                points[-1] = points[-1] + pose[:3, 3]
+        return np.concatenate(points)
+
+    def _frame_camera(self, points: FloatArray, clients: bool = False) -> None:
+        """Aim the camera at the bounding sphere of ``points`` [m], shape ``(K, 3)``."""
+        low, high = points.min(axis=0), points.max(axis=0)
+        center = (low + high) / 2.0
+        radius = max(float(np.linalg.norm(high - low)) / 2.0, 0.1)
+        camera = self._server.initial_camera
+        distance = 0.9 * radius / math.sin(float(camera.fov) / 2.0)
+        position = center + distance * VIEW_DIRECTION / np.linalg.norm(VIEW_DIRECTION)
+        camera.look_at = center
+        camera.position = position
+        camera.up = (0.0, 0.0, 1.0)
+        if clients:
+            for client in self._server.get_clients().values():
+                client.camera.look_at = center
+                client.camera.position = position
+
+    def _draw(self, q: FloatArray) -> None:
+        with self._server.atomic():
+            for handle, pose in zip(self._parts, self._geometry.poses(q), strict=True):
+                handle.position = pose[:3, 3]
+                handle.wxyz = _wxyz(pose[:3, :3])
+            tool = self._geometry.tool(q)
+            self._tool.position = tool[:3, 3]
+            self._tool.wxyz = _wxyz(tool[:3, :3])
+
+    # --- the panel and the playback thread ------------------------------------------------
+
+    def _gui(self) -> None:
+        gui = self._server.gui
+        self._slider = gui.add_slider(
+            "time [s]", min=0.0, max=1.0, step=0.01, initial_value=0.0, disabled=True
+        )
+        self._button = gui.add_button("Play", disabled=True)
+        self._speed_box = gui.add_number("speed", initial_value=1.0, min=0.01, max=100.0)
+        self._loop_box = gui.add_checkbox("loop", initial_value=False)
+
+        @self._slider.on_update
+        def _(_: Any) -> None:
+            with self._lock:
+                if self._trajectory is not None and abs(self._slider.value - self._time) > 1e-6:
+                    self._time = float(self._slider.value)
+                    self._draw(self._sample(self._time))
+
+        @self._button.on_click
+        def _(_: Any) -> None:
+            with self._lock:
+                if self._trajectory is None:
+                    return
+                if not self._playing and self._time >= self._trajectory.duration:
+                    self._time = 0.0
+                self._set_playing(not self._playing)
+
+        @self._speed_box.on_update
+        def _(_: Any) -> None:
+            self._speed = float(self._speed_box.value)
+
+    def _set_playing(self, playing: bool) -> None:
+        self._playing = playing
+        self._button.label = "Pause" if playing else "Play"
+
+    def _sample(self, t: float) -> FloatArray:
+        """The trajectory's configuration at time ``t`` [s], linear between samples."""
+        assert self._trajectory is not None
+        times, q = self._trajectory.t, self._trajectory.q
+        t = min(max(t + float(times[0]), float(times[0])), float(times[-1]))
+        k = int(np.clip(np.searchsorted(times, t) - 1, 0, len(times) - 2)) if len(times) > 1 else 0
+        if len(times) == 1:
+            return np.asarray(q[0])
+        span = float(times[k + 1] - times[k])
+        w = (t - float(times[k])) / span if span > 0.0 else 0.0
+        return np.asarray(q[k] + min(max(w, 0.0), 1.0) * (q[k + 1] - q[k]))
+
+    def _run(self) -> None:
+        last = time.monotonic()
+        while not self._closed:
+            time.sleep(1.0 / FRAME_RATE)
+            now = time.monotonic()
+            with self._lock:
+                if self._closed:
+                    return
+                if self._playing and self._trajectory is not None:
+                    duration = self._trajectory.duration
+                    self._time += (now - last) * self._speed
+                    if self._time >= duration:
+                        if self._loop_box.value and duration > 0.0:
+                            self._time %= duration
+                        else:
+                            self._time = duration
+                            self._set_playing(False)
+                    self._draw(self._sample(self._time))
+                    self._slider.value = min(self._time, self._slider.max)
+            last = now
+
+    # --- the public face ------------------------------------------------------------------
+
+    @property
+    def port(self) -> int:
+        """The TCP port the page is served on."""
+        return int(self._server.get_port())
+
+    @property
+    def url(self) -> str:
+        """The page's address, e.g. ``http://127.0.0.1:8080``."""
+        host = self._server.get_host()
+        return f"http://{'127.0.0.1' if host in ('0.0.0.0', '::') else host}:{self.port}"
+
+    def show(self, q: Any) -> None:
+        """Draw the arm at one configuration (pauses any playback).
+
+        Args:
+            q: Joint values [rad], shape ``(n,)``.
+
+        Raises:
+            ShapeError: not ``n`` values.
+            NonFiniteError: a value is NaN or infinite.
+        """
+        values = self._arm.check_q(q)
+        if values.shape != (self._arm.n,):
+            raise ShapeError("q", f"shape ({self._arm.n},)", f"shape {values.shape}")
+        with self._lock:
+            if self._trajectory is not None:
+                self._set_playing(False)
+            self._q = values.copy()
+            self._draw(values)
+
+    def _check_trajectory(self, trajectory: Any) -> Trajectory:
+        if not isinstance(trajectory, Trajectory):
+            raise InvalidArgumentError("trajectory", "a Trajectory", describe(trajectory))
+        if trajectory.q.ndim != 2:
+            raise ShapeError(
+                "trajectory", "one move, q of shape (N, n) (play q[b] of a batch)",
+                f"q of shape {trajectory.q.shape}",
+            )  # fmt: skip
+        if trajectory.n_joints != self._arm.n:
+            raise InvalidArgumentError(
+                "trajectory", f"a trajectory of {self._arm.n} joints", f"{trajectory.n_joints}"
+            )
+        return trajectory
+
+    def _set_trajectory(self, trajectory: Trajectory) -> None:
+        path = np.asarray(self._arm.fk(trajectory.q))[:, :3, 3]
+        segments = np.stack([path[:-1], path[1:]], axis=1) if len(path) > 1 else None
+        if self._path is not None:
+            self._path.remove()
+            self._path = None
+        if segments is not None:
+            self._path = self._server.scene.add_line_segments(
+                "/tool_path", segments, colors=PATH_COLOR, thickness=3.0,
+                thickness_units="screen",
+            )  # fmt: skip
+        self._trajectory = trajectory
+        self._slider.max = max(trajectory.duration, 1e-3)
+        self._slider.step = max(trajectory.duration / 1000.0, 1e-3)
+        self._slider.disabled = False
+        self._button.disabled = False
+        stride = max(1, len(trajectory.q) // 50)
+        self._frame_camera(self._arm_points(trajectory.q[::stride]), clients=True)
+
+    def play(self, trajectory: Trajectory, speed: float = 1.0, loop: bool = False) -> None:
+        """Play a trajectory from its start; returns at once (the viewer's thread plays it).
+
+        The panel's slider scrubs it and its button pauses and resumes; the
+        tool's path is drawn in blue.
+
+        Args:
+            trajectory: One move or cycle, ``q`` of shape ``(N, n)``.
+            speed: Playback speed, > 0 (1: real time).
+            loop: Whether to start again at the end.
+
+        Raises:
+            InvalidArgumentError: not a Trajectory of the arm's joint count, or
+                a speed that is not > 0.
+            ShapeError: a batch of moves (play one: ``q[b]``).
+        """
+        trajectory = self._check_trajectory(trajectory)
+        speed = as_float(speed, "speed", positive=True)
+        if not isinstance(loop, bool):
+            raise InvalidArgumentError("loop", "a bool", describe(loop))
+        with self._lock:
+            self._set_trajectory(trajectory)
+            self._speed = speed
+            self._speed_box.value = min(max(speed, 0.01), 100.0)
+            self._loop_box.value = loop
+            self._time = 0.0
+            self._slider.value = 0.0
+            self._draw(self._sample(0.0))
+            self._set_playing(True)
+
+    @property
+    def playing(self) -> bool:
+        """Whether a trajectory is playing."""
+        return self._playing
+
+    @property
+    def time(self) -> float:
+        """The playback time [s] from the trajectory's start (0 without one)."""
+        return self._time
+
+    def save_html(self, path: str | Path, trajectory: Trajectory | None = None) -> Path:
+        """Write a self-contained HTML page of the scene: it draws offline, from the file alone.
+
+        With a trajectory, the page plays it (looping, with its own slider,
+        play/pause and speed), recorded at 30 frames per second.
+
+        Args:
+            path: The file to write.
+            trajectory: One move or cycle to animate, or None for the scene as it is.
+
+        Returns:
+            The path written.
+
+        Raises:
+            InvalidArgumentError: not a Trajectory of the arm's joint count.
+            ShapeError: a batch of moves.
+            OSError: the file cannot be written.
+        """
+        if trajectory is not None:
+            trajectory = self._check_trajectory(trajectory)
+        with self._lock:
+            was_playing = self._playing
+            self._playing = False
+            if trajectory is not None:
+                self._set_trajectory(trajectory)
+                self._draw(self._sample(0.0))
+            serializer = self._server.get_scene_serializer()
+            if trajectory is not None:
+                frames = max(1, math.ceil(trajectory.duration * FRAME_RATE))
+                for k in range(frames + 1):
+                    self._draw(self._sample(min(k / FRAME_RATE, trajectory.duration)))
+                    serializer.insert_sleep(1.0 / FRAME_RATE)
+            page = serializer.as_html()
+            self._playing = was_playing and trajectory is None
+        target = Path(path)
+        target.write_text(page, encoding="utf-8")
+        return target
+
+    def wait(self, timeout: float | None = None) -> None:
+        """Block until Ctrl-C, :meth:`close` (from another thread) or ``timeout``.
+
+        Args:
+            timeout: The longest wait [s], or None for no limit.
+        """
+        deadline = math.inf if timeout is None else time.monotonic() + as_float(timeout, "timeout")
+        try:
+            while not self._closed and time.monotonic() < deadline:
+                time.sleep(0.1)
+        except KeyboardInterrupt:
+            pass
+
+    def close(self) -> None:
+        """Stop the server and the playback thread (idempotent)."""
+        with self._lock:
+            if self._closed:
+                return
+            self._closed = True
+        self._thread.join(timeout=2.0)
+        with contextlib.redirect_stdout(io.StringIO()):  # viser's "Server stopped"
+            self._server.stop()
+
+    def __enter__(self) -> Viewer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return f"Viewer({self._arm!r}, url={self.url!r})"

@@ -1,0 +1,88 @@
+"""``cukekin view``: the demo scene, scene files, the exported page and bad options."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cukekin as ck
+from cukekin.app._demo_cycle import FRUIT, demo_scene, demo_waypoints
+from cukekin.app._view import load_scene
+from cukekin.app.cli import main
+
+
+def test_the_demo_cycle_stays_out_of_the_demo_plant(arm: ck.CucumberArm) -> None:
+    scene = demo_scene()
+    limits = {"vmax": arm.velocity_limit, "amax": arm.acceleration_limit}
+    cycle = ck.plan_cycle(arm, demo_waypoints(), **limits)
+    check = ck.check_path(arm, cycle.trajectory, scene["obstacles"])
+    assert check.ok, check.first_violation
+    stem = scene["obstacles"][1]  # the middle stem holds the fruit, behind it
+    assert not stem.contains(FRUIT)
+    gap = np.linalg.norm(np.asarray(FRUIT)[:2] - (np.asarray(stem.lower) + stem.upper)[:2] / 2)
+    assert gap == pytest.approx(0.07)
+
+
+def test_view_html_writes_a_self_contained_page(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    page = tmp_path / "cycle.html"
+    assert main(["view", "--html", str(page)]) == 0
+    assert str(page) in capsys.readouterr().out
+    text = page.read_text()
+    assert "__VISER_EMBED_DATA__" in text
+    assert 'src="http' not in text and 'href="http' not in text
+
+
+def test_a_scene_file_in_mm(tmp_path: Path) -> None:
+    path = tmp_path / "scene.json"
+    records = [
+        {"p0": [700, 270, 0], "p1": [700, 270, 1200], "radius": 10, "name": "stem"},
+        {"normal": [1, 0, 0], "offset": 900},
+    ]
+    path.write_text(json.dumps({"units": "mm", "obstacles": records, "targets": [[700, 200, 670]]}))
+    scene = load_scene(str(path))
+    assert scene["obstacles"][0]["p1"] == [0.7, 0.27, 1.2]
+    assert scene["obstacles"][0]["radius"] == pytest.approx(0.01)
+    assert scene["obstacles"][0]["name"] == "stem"
+    assert scene["obstacles"][1] == {"normal": [1, 0, 0], "offset": 0.9}
+    assert scene["targets"] == [[0.7, 0.2, 0.67]]
+    page = tmp_path / "page.html"
+    assert main(["view", "--scene", str(path), "--html", str(page)]) == 0
+    assert page.stat().st_size > 100_000
+
+
+@pytest.mark.parametrize(
+    ("content", "words"),
+    [
+        ("not json", "is not JSON"),
+        ("[1, 2]", "expected a JSON object"),
+        ('{"units": "in", "obstacles": []}', "units"),
+        ('{"obstacles": [1]}', r"obstacles\[0\]"),
+        ('{"obstacles": [{"radius": 1}]}', r"scene\[0\]"),
+    ],
+)
+def test_bad_scene_files_exit_2_naming_the_problem(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], content: str, words: str
+) -> None:
+    path = tmp_path / "scene.json"
+    path.write_text(content)
+    assert main(["view", "--scene", str(path), "--html", str(tmp_path / "x.html")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("cukekin view: error:")
+    assert __import__("re").search(words, err), err
+
+
+def test_bad_port_and_missing_scene(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["view", "--port", "70000", "--no-open"]) == 2
+    assert "--port" in capsys.readouterr().err
+    assert main(["view", "--scene", "/no/such/scene.json", "--no-open"]) == 2
+    assert "/no/such/scene.json" in capsys.readouterr().err
+
+
+def test_unwritable_page_exits_1(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["view", "--html", "/no/such/dir/page.html"]) == 1
+    assert "cannot write /no/such/dir/page.html" in capsys.readouterr().err

@@ -1,0 +1,171 @@
+"""cukekin.Viewer without a browser: geometry, playback state, the exported page, bad input."""
+
+from __future__ import annotations
+
+import base64
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import cukekin as ck
+from cukekin.view._arm_geometry import ArmGeometry, capsule_mesh, cylinder_mesh
+from cukekin.view._viewer import _wxyz
+
+from .robots import ur5_model
+
+
+@pytest.fixture
+def viewer(arm: ck.CucumberArm) -> Iterator[ck.Viewer]:
+    box = ck.KeepOutBox((0.75, 0.2, 0.0), (0.8, 0.25, 1.2))
+    with ck.Viewer(arm, [box], targets=[0.7, 0.2, 0.67], port=0) as v:
+        yield v
+
+
+@pytest.fixture(scope="module")
+def move() -> ck.Trajectory:
+    return ck.sampled_cycloidal(np.zeros(4), np.radians([30.0, 40.0, -30.0, 10.0]), 0.6)
+
+
+@given(st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(lambda v: np.linalg.norm(v) > 0.1))
+def test_wxyz_is_pinocchios_quaternion(coeffs: list[float]) -> None:
+    quat = pin.Quaternion(*coeffs).normalized()  # (w, x, y, z)
+    rotation = quat.toRotationMatrix()
+    got = _wxyz(rotation)
+    want = np.array([quat.w, quat.x, quat.y, quat.z])
+    assert min(np.abs(got - want).max(), np.abs(got + want).max()) < 1e-12
+
+
+def test_the_cucumber_arms_visuals_follow_its_joints(arm: ck.CucumberArm) -> None:
+    geometry = ArmGeometry(arm)
+    assert len(geometry.parts) == 5  # the base disc and the four links' cylinders
+    q = arm.ik([0.70, 0.20, 0.67]).q
+    poses = geometry.poses(q)
+    data = arm.data()
+    pin.framesForwardKinematics(arm.model, data, q)
+    wrist = poses[-1]  # link4's cylinder: from the wrist joint to the tool, along it
+    joint4 = np.array(data.oMi[arm.model.njoints - 1].translation)
+    tool = arm.fk(q)[:3, 3]
+    np.testing.assert_allclose(wrist[:3, 3], (joint4 + tool) / 2.0, atol=1e-12)
+    axis = (tool - joint4) / np.linalg.norm(tool - joint4)
+    assert abs(float(wrist[:3, 2] @ axis)) == pytest.approx(1.0)
+
+
+def test_an_arm_without_urdf_is_drawn_as_a_skeleton() -> None:
+    arm = ck.Arm.from_model(ur5_model(), "tool0")
+    geometry = ArmGeometry(arm)
+    assert [p.name.startswith("link_") for p in geometry.parts] == [True] * (arm.n + 1)
+    q = np.full(arm.n, 0.3)
+    poses = geometry.poses(q)
+    data = arm.data()
+    pin.framesForwardKinematics(arm.model, data, q)
+    last = np.array(data.oMi[arm.model.njoints - 1].translation)
+    np.testing.assert_allclose(poses[-1][:3, 3], (last + arm.fk(q)[:3, 3]) / 2.0, atol=1e-12)
+    assert np.isfinite(poses).all()
+
+
+@pytest.mark.parametrize("mesh", [cylinder_mesh(0.02, 0.3), capsule_mesh(0.02, 0.3)])
+def test_meshes_are_closed(mesh: tuple[np.ndarray, np.ndarray]) -> None:
+    vertices, faces = mesh
+    assert faces.min() >= 0 and faces.max() < len(vertices)
+    edges = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(edges, axis=0, return_counts=True)
+    degenerate = faces[:, 0] == faces[:, 1]
+    assert not degenerate.any()
+    assert (counts == 2).mean() > 0.9  # the poles of a UV capsule fan out; the rest is closed
+
+
+def test_play_runs_to_the_end_and_stops(viewer: ck.Viewer, move: ck.Trajectory) -> None:
+    assert not viewer.playing and viewer.time == 0.0
+    viewer.play(move, speed=2.0)
+    assert viewer.playing
+    time.sleep(0.6)  # 0.6 s of motion at twice real time
+    assert not viewer.playing
+    assert viewer.time == pytest.approx(move.duration)
+
+
+def test_play_loops_and_show_pauses(viewer: ck.Viewer, move: ck.Trajectory) -> None:
+    viewer.play(move, speed=3.0, loop=True)
+    time.sleep(0.5)
+    assert viewer.playing and 0.0 <= viewer.time < move.duration
+    viewer.show(np.zeros(4))
+    assert not viewer.playing
+
+
+def test_the_exported_page_is_self_contained(viewer: ck.Viewer, move: ck.Trajectory,
+                                              tmp_path: Path) -> None:  # fmt: skip
+    page = viewer.save_html(tmp_path / "move.html", move)
+    text = page.read_text()
+    assert text.startswith("<!") or text.lstrip().lower().startswith("<html")
+    embedded = text.split('window.__VISER_EMBED_DATA__="', 1)[1].split('"', 1)[0]
+    assert len(base64.b64decode(embedded)) > 1000
+    for tag in ("<script", "<link"):
+        for piece in text.split(tag)[1:]:
+            head = piece.split(">", 1)[0]
+            assert "src=\"http" not in head and "href=\"http" not in head, head
+
+
+def test_viewer_url_and_repr(viewer: ck.Viewer) -> None:
+    assert viewer.url == f"http://127.0.0.1:{viewer.port}"
+    assert viewer.port > 0
+    assert "Viewer(" in repr(viewer)
+
+
+@pytest.mark.parametrize(
+    ("call", "error", "words"),
+    [
+        (lambda v, m: v.play("move"), ck.InvalidArgumentError, "trajectory"),
+        (lambda v, m: v.play(m, speed=0.0), ck.InvalidArgumentError, "speed"),
+        (lambda v, m: v.play(m, loop=1), ck.InvalidArgumentError, "loop"),
+        (
+            lambda v, m: v.play(ck.sampled_cycloidal(np.zeros((2, 4)), np.ones((2, 4)), 1.0)),
+            ck.ShapeError,
+            "trajectory",
+        ),
+        (
+            lambda v, m: v.play(ck.sampled_cycloidal(np.zeros(3), np.ones(3), 1.0)),
+            ck.InvalidArgumentError,
+            "4 joints",
+        ),
+        (lambda v, m: v.show([0.0, 0.0]), ck.ShapeError, "q"),
+        (lambda v, m: v.show([0.0, 0.0, np.nan, 0.0]), ck.NonFiniteError, "q"),
+    ],
+)
+def test_bad_input_is_refused_naming_the_argument(
+    viewer: ck.Viewer, move: ck.Trajectory, call: object, error: type[Exception], words: str
+) -> None:
+    with pytest.raises(error, match=words):
+        call(viewer, move)  # type: ignore[operator]
+
+
+def test_bad_construction(arm: ck.CucumberArm) -> None:
+    with pytest.raises(ck.InvalidArgumentError, match="arm"):
+        ck.Viewer("arm")  # type: ignore[arg-type]
+    with pytest.raises(ck.InvalidArgumentError, match="port"):
+        ck.Viewer(arm, port=70000)
+    with pytest.raises(ck.InvalidArgumentError, match=r"scene\[1\]"):
+        ck.Viewer(arm, [ck.KeepOutBox((0, 0, 0), (1, 1, 1)), {"radius": 1.0}], port=0)
+
+
+def test_without_viser_the_error_names_the_extra(
+    arm: ck.CucumberArm, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setitem(sys.modules, "viser", None)
+    with pytest.raises(ck.MissingDependency, match=r"pip install cukekin\[view\]"):
+        ck.Viewer(arm, port=0)
+
+
+def test_trajectory_show_returns_the_playing_viewer(
+    arm: ck.CucumberArm, move: ck.Trajectory
+) -> None:
+    viewer = move.show(arm, port=0, block=False)
+    try:
+        assert isinstance(viewer, ck.Viewer) and viewer.playing
+    finally:
+        viewer.close()
