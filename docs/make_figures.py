@@ -207,8 +207,8 @@ def viewer_figures() -> Path:
     if find_chromium() is None:
         raise SystemExit("viewer figures need Chromium: make browser")
     arm = ck.CucumberArm()
-    limits = {"vmax": arm.velocity_limit, "amax": arm.acceleration_limit}
-    cycle = ck.plan_cycle(arm, demo_waypoints(), **limits)
+    vmax, amax = arm.velocity_limit, arm.acceleration_limit
+    cycle = ck.plan_cycle(arm, demo_waypoints(), vmax=vmax, amax=amax)
     grasp = float(cycle.arrival_times[cycle.names.index("grasp")])
     with ck.Viewer(arm, demo_scene(), port=0) as viewer:
         viewer.play(cycle.trajectory)

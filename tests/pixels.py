@@ -27,11 +27,14 @@ def masks(png: bytes) -> dict[str, np.ndarray]:
     saturation = np.where(high > 0, chroma / np.maximum(high, 1e-9), 0.0)
     r, g, b = image[..., 0], image[..., 1], image[..., 2]
     safe = np.maximum(chroma, 1e-9)
-    hue = np.where(
-        high == r,
-        ((g - b) / safe) % 6.0,
-        np.where(high == g, (b - r) / safe + 2.0, (r - g) / safe + 4.0),
-    ) * 60.0
+    hue = (
+        np.where(
+            high == r,
+            ((g - b) / safe) % 6.0,
+            np.where(high == g, (b - r) / safe + 2.0, (r - g) / safe + 4.0),
+        )
+        * 60.0
+    )
     vivid = (saturation > 0.45) & (high > 0.25) & (chroma > 0.15)
     return {
         "arm": vivid & (hue >= 14.0) & (hue <= 45.0),
@@ -40,12 +43,17 @@ def masks(png: bytes) -> dict[str, np.ndarray]:
     }
 
 
-def fractions(png: bytes) -> dict[str, float]:
-    """The share of the screenshot's pixels that are arm, plant and fruit."""
-    return {name: float(mask.mean()) for name, mask in masks(png).items()}
+def counts(png: bytes) -> dict[str, int]:
+    """How many of the screenshot's pixels are arm, plant and fruit."""
+    return {name: int(mask.sum()) for name, mask in masks(png).items()}
+
+
+MINIMUM = {"arm": 400, "plant": 400, "fruit": 30}
+"""[px] What an 800 x 500 view of the demo scene shows at the least (it shows about
+twice as much: the links are 40 mm thick, the fruit is a 60 mm ball)."""
 
 
 def drawn(png: bytes) -> bool:
     """Whether the arm, the plant and the fruit are all on the screenshot."""
-    f = fractions(png)
-    return f["arm"] > 0.003 and f["plant"] > 0.003 and f["fruit"] > 0.0002
+    found = counts(png)
+    return all(found[name] >= least for name, least in MINIMUM.items())

@@ -16,8 +16,8 @@ from cukekin.app.cli import main
 
 def test_the_demo_cycle_stays_out_of_the_demo_plant(arm: ck.CucumberArm) -> None:
     scene = demo_scene()
-    limits = {"vmax": arm.velocity_limit, "amax": arm.acceleration_limit}
-    cycle = ck.plan_cycle(arm, demo_waypoints(), **limits)
+    vmax, amax = arm.velocity_limit, arm.acceleration_limit
+    cycle = ck.plan_cycle(arm, demo_waypoints(), vmax=vmax, amax=amax)
     check = ck.check_path(arm, cycle.trajectory, scene["obstacles"])
     assert check.ok, check.first_violation
     stem = scene["obstacles"][1]  # the middle stem holds the fruit, behind it

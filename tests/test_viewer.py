@@ -18,7 +18,7 @@ import cukekin as ck
 from cukekin.view._arm_geometry import ArmGeometry, capsule_mesh, cylinder_mesh
 from cukekin.view._viewer import _wxyz
 
-from .robots import ur5_model
+from .robots import ROBOTS, robot_file, ur5_model
 
 
 @pytest.fixture
@@ -44,7 +44,11 @@ def test_wxyz_is_pinocchios_quaternion(coeffs: list[float]) -> None:
 
 def test_the_cucumber_arms_visuals_follow_its_joints(arm: ck.CucumberArm) -> None:
     geometry = ArmGeometry(arm)
-    assert len(geometry.parts) == 5  # the base disc and the four links' cylinders
+    names = [part.name for part in geometry.parts]  # the base disc and the links' cylinders
+    assert names == ["base_link_0", "link1_0", "link2_0", "link3_0", "link4_0"]
+    radius = np.linalg.norm(geometry.parts[3].vertices[:, :2], axis=1).max()
+    assert radius == pytest.approx(0.02)  # the URDF's cylinder
+    assert np.ptp(geometry.parts[3].vertices[:, 2]) == pytest.approx(arm.lengths[2])
     q = arm.ik([0.70, 0.20, 0.67]).q
     poses = geometry.poses(q)
     data = arm.data()
@@ -55,6 +59,17 @@ def test_the_cucumber_arms_visuals_follow_its_joints(arm: ck.CucumberArm) -> Non
     np.testing.assert_allclose(wrist[:3, 3], (joint4 + tool) / 2.0, atol=1e-12)
     axis = (tool - joint4) / np.linalg.norm(tool - joint4)
     assert abs(float(wrist[:3, 2] @ axis)) == pytest.approx(1.0)
+
+
+def test_a_urdf_arms_meshes_are_drawn() -> None:
+    path = robot_file(ROBOTS["panda"][0])
+    arm = ck.Arm.from_urdf(path, "panda_hand")
+    packages = str(path).split("/robots/")[0].rsplit("/", 1)[0]  # holds example-robot-data/
+    geometry = ArmGeometry(arm, [packages])
+    assert geometry.parts[1].name == "panda_link1_0"
+    assert all(len(part.faces) > 100 for part in geometry.parts)  # the visual meshes
+    assert np.asarray(geometry.poses(np.zeros(arm.n))).shape == (len(geometry.parts), 4, 4)
+    assert ArmGeometry(arm).parts[0].name.startswith("link_")  # meshes not found: a skeleton
 
 
 def test_an_arm_without_urdf_is_drawn_as_a_skeleton() -> None:
@@ -98,8 +113,9 @@ def test_play_loops_and_show_pauses(viewer: ck.Viewer, move: ck.Trajectory) -> N
     assert not viewer.playing
 
 
-def test_the_exported_page_is_self_contained(viewer: ck.Viewer, move: ck.Trajectory,
-                                              tmp_path: Path) -> None:  # fmt: skip
+def test_the_exported_page_is_self_contained(
+    viewer: ck.Viewer, move: ck.Trajectory, tmp_path: Path
+) -> None:
     page = viewer.save_html(tmp_path / "move.html", move)
     text = page.read_text()
     assert text.startswith("<!") or text.lstrip().lower().startswith("<html")
@@ -108,7 +124,7 @@ def test_the_exported_page_is_self_contained(viewer: ck.Viewer, move: ck.Traject
     for tag in ("<script", "<link"):
         for piece in text.split(tag)[1:]:
             head = piece.split(">", 1)[0]
-            assert "src=\"http" not in head and "href=\"http" not in head, head
+            assert 'src="http' not in head and 'href="http' not in head, head
 
 
 def test_viewer_url_and_repr(viewer: ck.Viewer) -> None:

@@ -62,8 +62,8 @@ def load_scene(path: str) -> dict[str, Any]:
 
 
 def _cycle(arm: CucumberArm) -> Trajectory:
-    limits = {"vmax": arm.velocity_limit, "amax": arm.acceleration_limit}
-    return plan_cycle(arm, demo_waypoints(), **limits).trajectory
+    vmax, amax = arm.velocity_limit, arm.acceleration_limit
+    return plan_cycle(arm, demo_waypoints(), vmax=vmax, amax=amax).trajectory
 
 
 def serve_cycle(port: int, open_page: bool, scene_file: str | None, host: str) -> int:

@@ -1,8 +1,8 @@
 """The arm's visual geometry as triangle meshes, and where each sits for a configuration.
 
 The URDF's ``<visual>`` elements, read by Pinocchio into a visual
-``GeometryModel`` (cylinders, boxes, spheres, capsules, and meshes loaded with
-trimesh); placements from Pinocchio's forward kinematics of the arm's own
+``GeometryModel`` (cylinders, boxes, spheres, capsules, and the meshes coal
+loads: STL, DAE, OBJ...); placements from Pinocchio's forward kinematics of the arm's own
 model. An arm without a URDF (:meth:`cukekin.Arm.from_model`), or whose
 visuals cannot be loaded (a mesh file that is not there), is drawn as a
 skeleton: a capsule from each joint's origin to the next and to the tool.
@@ -10,8 +10,10 @@ skeleton: a capsule from each joint's origin to the next and to the tool.
 
 from __future__ import annotations
 
-import io
+import os
+from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -147,7 +149,7 @@ def _color(rgba: Any) -> tuple[int, int, int]:
     values = tuple(float(v) for v in np.asarray(rgba).ravel()[:4])
     if len(values) < 3 or np.allclose(values, _DEFAULT_PIN_COLOR[: len(values)]):
         return ARM_COLOR
-    r, g, b = (int(round(255 * min(max(v, 0.0), 1.0))) for v in values[:3])
+    r, g, b = (round(255 * min(max(v, 0.0), 1.0)) for v in values[:3])
     return (r, g, b)
 
 
@@ -163,13 +165,11 @@ def _mesh_of(obj: Any) -> tuple[FloatArray, IntArray]:
         return sphere_mesh(float(shape.radius))
     if kind == "Box":
         return box_mesh(2.0 * np.asarray(shape.halfSide))
-    path = str(getattr(obj, "meshPath", "") or "")
-    if path:
-        import trimesh
-
-        mesh = trimesh.load(path, force="mesh")
-        scale = np.asarray(obj.meshScale, dtype=np.float64)
-        return np.asarray(mesh.vertices, float) * scale, np.asarray(mesh.faces, np.int64)
+    if hasattr(shape, "num_tris") and hasattr(shape, "vertices"):  # a mesh coal loaded, scaled
+        vertices = np.array(shape.vertices(), dtype=np.float64).reshape(-1, 3)
+        triangles = (shape.tri_indices(i) for i in range(int(shape.num_tris)))
+        faces = np.array([(t[0], t[1], t[2]) for t in triangles], dtype=np.int64).reshape(-1, 3)
+        return vertices, faces
     raise CukekinError(f"cannot draw a visual of type {kind} ({obj.name})")
 
 
@@ -178,17 +178,20 @@ class ArmGeometry:
 
     Args:
         arm: The arm.
+        mesh_dirs: Folders in which the URDF's ``package://`` mesh paths are
+            found (a package's parent folder), besides ``ROS_PACKAGE_PATH``.
     """
 
-    def __init__(self, arm: Arm) -> None:
+    def __init__(self, arm: Arm, mesh_dirs: Sequence[str | os.PathLike[str]] = ()) -> None:
         self._arm = arm
         self._model = arm.model
         self._data = self._model.createData()
         self._visual: Any = None
         parts: list[Part] = []
         try:
-            visual = pin.buildGeomFromUrdf(
-                self._model, io.StringIO(arm.urdf), pin.GeometryType.VISUAL
+            dirs = [str(Path(d)) for d in mesh_dirs]
+            visual = pin.buildGeomFromUrdfString(
+                self._model, arm.urdf, pin.GeometryType.VISUAL, package_dirs=dirs
             )
         except Exception:  # no URDF text, or a visual Pinocchio cannot load: a skeleton
             visual = None

@@ -9,6 +9,7 @@ exported page fetched nothing.
 from __future__ import annotations
 
 import base64
+import contextlib
 import fcntl
 import json
 import os
@@ -45,7 +46,7 @@ FLAGS = (
 
 
 def find_chromium() -> str | None:
-    """The Chromium executable: ``$CUKEKIN_CHROMIUM``, else the first of :data:`BROWSERS` on PATH."""
+    """The Chromium to use: ``$CUKEKIN_CHROMIUM``, else the first of :data:`BROWSERS` on PATH."""
     given = os.environ.get("CUKEKIN_CHROMIUM")
     if given:
         return shutil.which(given) or (given if os.access(given, os.X_OK) else None)
@@ -141,14 +142,19 @@ class Browser:
         self.send("Network.enable", session=True)
         self.send("Page.enable", session=True)
         if self.offline:
-            self.send(
-                "Network.emulateNetworkConditions",
-                offline=True,
-                latency=0,
-                downloadThroughput=-1,
-                uploadThroughput=-1,
-                session=True,
-            )
+            self.go_offline()
+
+    def go_offline(self) -> None:
+        """Switch the page's network off (file: and data: URLs still load)."""
+        self.offline = True
+        self.send(
+            "Network.emulateNetworkConditions",
+            offline=True,
+            latency=0,
+            downloadThroughput=-1,
+            uploadThroughput=-1,
+            session=True,
+        )
 
     def _read(self, timeout: float) -> dict[str, Any]:
         deadline = time.monotonic() + timeout
@@ -278,10 +284,8 @@ class Browser:
             time.sleep(interval)
 
     def __exit__(self, *exc: object) -> None:
-        try:
+        with contextlib.suppress(OSError):
             self._out.write(json.dumps({"id": 0, "method": "Browser.close"}).encode() + b"\0")
-        except OSError:
-            pass
         try:
             self._process.wait(timeout=5)
         except subprocess.TimeoutExpired:

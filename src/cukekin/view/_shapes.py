@@ -133,12 +133,14 @@ def read_shape(obstacle: Any, index: int = 0, argument: str = "scene") -> Shape:
         return _shape("sphere", center, eye, (radius,) * 3, _label(obstacle, index, "sphere"))
     if _has(obstacle, "center", "size"):
         center = as_vector(_get(obstacle, "center"), f"{where}.center", 3)
-        size = as_vector(_get(obstacle, "size"), f"{where}.size", 3, broadcast=True)
-        if not (size > 0.0).all():
-            raise InvalidArgumentError(f"{where}.size", "edge lengths > 0 [m]", repr(size.tolist()))
+        edges = as_vector(_get(obstacle, "size"), f"{where}.size", 3, broadcast=True)
+        if not (edges > 0.0).all():
+            raise InvalidArgumentError(
+                f"{where}.size", "edge lengths > 0 [m]", repr(edges.tolist())
+            )
         rotation = _get(obstacle, "rotation")
         rot = eye if rotation is None else _rotation(rotation, f"{where}.rotation")
-        return _shape("box", center, rot, size, _label(obstacle, index, "box"))
+        return _shape("box", center, rot, edges, _label(obstacle, index, "box"))
     if _has(obstacle, "lower", "upper"):
         lower = as_vector(_get(obstacle, "lower"), f"{where}.lower", 3)
         upper = as_vector(_get(obstacle, "upper"), f"{where}.upper", 3)

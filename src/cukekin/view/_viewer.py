@@ -13,8 +13,10 @@ from __future__ import annotations
 import contextlib
 import io
 import math
+import os
 import threading
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -34,7 +36,7 @@ OBSTACLE_COLOR = (40, 150, 60)  # [RGB] green: the plant
 PLANE_COLOR = (120, 200, 120)
 TARGET_COLOR = (220, 30, 30)  # red: the fruit to pick
 PATH_COLOR = (30, 90, 220)  # blue: where the tool goes
-TARGET_RADIUS = 0.025  # [m]
+TARGET_RADIUS = 0.03  # [m]
 PLANE_SIZE = 2.0  # [m] edge of the square that stands for a half-space's plane
 FRAME_RATE = 30.0  # [1/s] of the playback thread and of an exported animation
 VIEW_DIRECTION = np.array([-1.0, -0.9, 0.8])  # from the look-at point: behind the arm, left
@@ -64,8 +66,8 @@ def _wxyz(rotation: FloatArray) -> FloatArray:
     else:
         s = 2.0 * math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
         q = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, s / 4]
-    quat = np.array(q)
-    return quat / np.linalg.norm(quat)
+    quat = np.array(q, dtype=np.float64)
+    return np.asarray(quat / np.linalg.norm(quat), dtype=np.float64)
 
 
 def _shape_mesh(shape: Shape) -> tuple[FloatArray, Any]:
@@ -95,8 +97,8 @@ class Viewer:
 
     ``Viewer(arm, scene)`` starts a viser server at ``http://host:port`` (the
     next free port when ``port`` is taken; :attr:`url` says which) and draws
-    the arm at the middle of its joint range, the obstacles (the module
-    :mod:`cukekin.view._shapes` says what a scene may be), the targets, the
+    the arm at the middle of its joint range, the obstacles (docs/viewer.md
+    lists the shapes a scene may hold), the targets, the
     tool frame and, once :meth:`play` has a trajectory, the tool's path. The
     camera starts framing the arm and the scene. Use it as a context manager,
     or call :meth:`close`.
@@ -113,6 +115,8 @@ class Viewer:
         port: TCP port, 1..65535, or 0 for any free one.
         host: Address to listen on (the default, loopback only, is what an
             SSH port forward reaches; ``"0.0.0.0"`` opens it to the network).
+        mesh_dirs: Folders where the URDF's ``package://`` meshes are found
+            (each the parent of a package folder).
 
     Raises:
         MissingDependency: viser is not installed (``pip install cukekin[view]``).
@@ -128,6 +132,7 @@ class Viewer:
         targets: Any = None,
         port: int = 8080,
         host: str = "127.0.0.1",
+        mesh_dirs: Sequence[str | os.PathLike[str]] = (),
     ) -> None:
         if not isinstance(arm, Arm):
             raise InvalidArgumentError("arm", "an Arm", describe(arm))
@@ -137,7 +142,9 @@ class Viewer:
         shapes, target_points = read_scene(scene, targets)
         viser = _viser()
         self._arm = arm
-        self._geometry = ArmGeometry(arm)
+        if isinstance(mesh_dirs, (str, os.PathLike)):
+            mesh_dirs = [mesh_dirs]
+        self._geometry = ArmGeometry(arm, mesh_dirs)
         self._lock = threading.RLock()
         self._trajectory: Trajectory | None = None
         self._time = 0.0
@@ -151,16 +158,23 @@ class Viewer:
         self._server.scene.configure_default_lights(cast_shadow=False)
         self._server.scene.configure_environment_map(None)  # its filtering takes seconds there
         self._server.scene.add_light_hemisphere(
-            "/light", sky_color=(255, 255, 255), ground_color=(110, 110, 110), intensity=1.6,
+            "/light",
+            sky_color=(255, 255, 255),
+            ground_color=(110, 110, 110),
+            intensity=1.6,
             position=(0.0, 0.0, 1.0),
-        )  # fmt: skip
+        )
         self._server.gui.configure_theme(show_share_button=False)  # sharing needs the internet
         self._scene_points = self._draw_scene(shapes, target_points)
         self._parts = [
             self._server.scene.add_mesh_simple(
-                f"/arm/{k}_{part.name}", part.vertices, part.faces, color=part.color,
-                cast_shadow=False, receive_shadow=False,
-            )  # fmt: skip
+                f"/arm/{k}_{part.name}",
+                part.vertices,
+                part.faces,
+                color=part.color,
+                cast_shadow=False,
+                receive_shadow=False,
+            )
             for k, part in enumerate(self._geometry.parts)
         ]
         self._tool = self._server.scene.add_frame(
@@ -206,9 +220,13 @@ class Viewer:
             points.append(_shape_points(shape))
         for k, target in enumerate(targets):
             scene.add_icosphere(
-                f"/targets/{k}", radius=TARGET_RADIUS, color=TARGET_COLOR, position=target,
-                cast_shadow=False, receive_shadow=False,
-            )  # fmt: skip
+                f"/targets/{k}",
+                radius=TARGET_RADIUS,
+                color=TARGET_COLOR,
+                position=target,
+                cast_shadow=False,
+                receive_shadow=False,
+            )
         return np.concatenate(points)
 
     def _arm_points(self, q: FloatArray) -> FloatArray:
@@ -255,25 +273,26 @@ class Viewer:
         self._speed_box = gui.add_number("speed", initial_value=1.0, min=0.01, max=100.0)
         self._loop_box = gui.add_checkbox("loop", initial_value=False)
 
-        @self._slider.on_update
-        def _(_: Any) -> None:
-            with self._lock:
-                if self._trajectory is not None and abs(self._slider.value - self._time) > 1e-6:
-                    self._time = float(self._slider.value)
-                    self._draw(self._sample(self._time))
+        self._slider.on_update(self._on_slider)
+        self._button.on_click(self._on_button)
+        self._speed_box.on_update(self._on_speed)
 
-        @self._button.on_click
-        def _(_: Any) -> None:
-            with self._lock:
-                if self._trajectory is None:
-                    return
-                if not self._playing and self._time >= self._trajectory.duration:
-                    self._time = 0.0
-                self._set_playing(not self._playing)
+    def _on_slider(self, _: Any) -> None:
+        with self._lock:
+            if self._trajectory is not None and abs(self._slider.value - self._time) > 1e-6:
+                self._time = float(self._slider.value)  # the user scrubs
+                self._draw(self._sample(self._time))
 
-        @self._speed_box.on_update
-        def _(_: Any) -> None:
-            self._speed = float(self._speed_box.value)
+    def _on_button(self, _: Any) -> None:
+        with self._lock:
+            if self._trajectory is None:
+                return
+            if not self._playing and self._time >= self._trajectory.duration:
+                self._time = 0.0
+            self._set_playing(not self._playing)
+
+    def _on_speed(self, _: Any) -> None:
+        self._speed = float(self._speed_box.value)
 
     def _set_playing(self, playing: bool) -> None:
         self._playing = playing
@@ -349,9 +368,10 @@ class Viewer:
             raise InvalidArgumentError("trajectory", "a Trajectory", describe(trajectory))
         if trajectory.q.ndim != 2:
             raise ShapeError(
-                "trajectory", "one move, q of shape (N, n) (play q[b] of a batch)",
+                "trajectory",
+                "one move, q of shape (N, n) (play q[b] of a batch)",
                 f"q of shape {trajectory.q.shape}",
-            )  # fmt: skip
+            )
         if trajectory.n_joints != self._arm.n:
             raise InvalidArgumentError(
                 "trajectory", f"a trajectory of {self._arm.n} joints", f"{trajectory.n_joints}"
@@ -366,9 +386,12 @@ class Viewer:
             self._path = None
         if segments is not None:
             self._path = self._server.scene.add_line_segments(
-                "/tool_path", segments, colors=PATH_COLOR, thickness=3.0,
+                "/tool_path",
+                segments,
+                colors=PATH_COLOR,
+                thickness=3.0,
                 thickness_units="screen",
-            )  # fmt: skip
+            )
         self._trajectory = trajectory
         self._slider.max = max(trajectory.duration, 1e-3)
         self._slider.step = max(trajectory.duration / 1000.0, 1e-3)
