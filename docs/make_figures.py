@@ -198,7 +198,6 @@ def viewer_figures() -> Path:
     network switched off. Needs Chromium (``make browser``).
     """
     import tempfile
-    import time
 
     from cukekin.app._demo_cycle import demo_scene
     from cukekin.app.cli import main as cli
@@ -206,6 +205,9 @@ def viewer_figures() -> Path:
 
     if find_chromium() is None:
         raise SystemExit("viewer figures need Chromium: make browser")
+    sys.path.insert(0, str(OUT.parent.parent))
+    from tests.pixels import drawn  # the browser tests' check: arm, plant and fruit are drawn
+
     arm = ck.CucumberArm()
     vmax, amax = arm.velocity_limit, arm.acceleration_limit
     cycle = ck.plan_cycle(arm, demo_waypoints(), vmax=vmax, amax=amax)
@@ -215,15 +217,13 @@ def viewer_figures() -> Path:
         viewer.show(cycle.trajectory.q[int(np.searchsorted(cycle.trajectory.t, grasp))])
         with Browser(width=1000, height=640) as browser:
             browser.open(viewer.url)
-            time.sleep(6.0)  # the page loads, connects and draws
-            (OUT / "viewer_live.png").write_bytes(browser.screenshot())
+            (OUT / "viewer_live.png").write_bytes(browser.wait_for(drawn, 60.0))
     with tempfile.TemporaryDirectory() as folder:
         page = Path(folder) / "cycle.html"
         cli(["view", "--html", str(page)])
         with Browser(width=1000, height=640, offline=True) as browser:
             browser.open(page.as_uri())
-            time.sleep(6.0)
-            (OUT / "viewer_page.png").write_bytes(browser.screenshot())
+            (OUT / "viewer_page.png").write_bytes(browser.wait_for(drawn, 60.0))
     return OUT / "viewer_live.png"
 
 
