@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -48,3 +49,13 @@ def constrained_q(draw: st.DrawFn, pitch: float = 0.0) -> np.ndarray:
     hi3 = min(UPPER[2], pitch - LOWER[3] - t2)
     t3 = draw(angles(lo3, hi3))
     return np.array([t1, t2, t3, pitch - t2 - t3])
+
+
+@pytest.fixture(scope="session")
+def exported_page(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """``cukekin view --html``'s page of the demo cycle, written once for the viewer's tests."""
+    from cukekin.app.cli import main
+
+    page = tmp_path_factory.mktemp("view") / "cycle.html"
+    assert main(["view", "--html", str(page)]) == 0
+    return page

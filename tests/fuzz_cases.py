@@ -276,7 +276,27 @@ def _line_move(
 
 _SOME_Q = np.array([Q, Q * 0.5, Q * 0.2])
 
+_VIEWER: list[ck.Viewer] = []
+
+
+def _viewer() -> ck.Viewer:
+    """One viewer for the viewer's cases (a server each would be slow); closed at exit."""
+    if not _VIEWER:
+        _VIEWER.append(ck.Viewer(ARM, port=0))
+        atexit.register(_VIEWER[0].close)
+    return _VIEWER[0]
+
+
+def _viewer_play(trajectory: Any, speed: Any, loop: Any) -> Any:
+    viewer = _viewer()
+    viewer.play(trajectory, speed=speed, loop=loop)
+    viewer.show(Q)  # pauses: the next case starts from rest
+    return viewer.time
+
+
 SPECS: tuple[Spec, ...] = (
+    Spec("Viewer.show", lambda q: _viewer().show(q), {"q": Q}),
+    Spec("Viewer.play", _viewer_play, {"trajectory": TRAJ, "speed": 1.0, "loop": False}),
     Spec("Arm.fk", lambda q: ARM.fk(q), {"q": Q}),
     Spec("Arm.jacobian", lambda q: ARM.jacobian(q), {"q": Q}),
     Spec("Arm.within_limits", lambda q: ARM.within_limits(q), {"q": Q}),

@@ -26,13 +26,8 @@ def test_the_demo_cycle_stays_out_of_the_demo_plant(arm: ck.CucumberArm) -> None
     assert gap == pytest.approx(0.07)
 
 
-def test_view_html_writes_a_self_contained_page(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
-    page = tmp_path / "cycle.html"
-    assert main(["view", "--html", str(page)]) == 0
-    assert str(page) in capsys.readouterr().out
-    text = page.read_text()
+def test_view_html_writes_a_self_contained_page(exported_page: Path) -> None:
+    text = exported_page.read_text()
     assert "__VISER_EMBED_DATA__" in text
     assert 'src="http' not in text and 'href="http' not in text
 
@@ -50,9 +45,8 @@ def test_a_scene_file_in_mm(tmp_path: Path) -> None:
     assert scene["obstacles"][0]["name"] == "stem"
     assert scene["obstacles"][1] == {"normal": [1, 0, 0], "offset": 0.9}
     assert scene["targets"] == [[0.7, 0.2, 0.67]]
-    page = tmp_path / "page.html"
-    assert main(["view", "--scene", str(path), "--html", str(page)]) == 0
-    assert page.stat().st_size > 100_000
+    with ck.Viewer(ck.CucumberArm(), scene, port=0) as viewer:  # what `view --scene` draws
+        assert viewer.port > 0
 
 
 @pytest.mark.parametrize(

@@ -21,7 +21,6 @@ from pathlib import Path
 
 import pytest
 
-from cukekin.app.cli import main
 from cukekin.view._browser import Browser, find_chromium
 
 from .pixels import counts, drawn, masks
@@ -31,7 +30,7 @@ pytestmark = pytest.mark.skipif(
     reason="no Chromium to test the viewer in: `make browser` (apt-get install chromium) "
     "or set CUKEKIN_CHROMIUM",
 )
-WAIT = 15.0  # [s] for the first frame; software WebGL on a busy machine takes seconds
+WAIT = 40.0  # [s] at most for the first frame: software WebGL on a busy 2-core machine is slow
 
 
 @pytest.fixture(scope="module")
@@ -76,12 +75,10 @@ def test_cukekin_view_serves_the_animated_harvest_scene(browser: Browser, served
     assert moved.sum() > 100, "the arm did not move between two screenshots of the playback"
 
 
-def test_exported_page_draws_offline(browser: Browser, tmp_path: Path) -> None:
-    page = tmp_path / "cycle.html"
-    assert main(["view", "--html", str(page)]) == 0
+def test_exported_page_draws_offline(browser: Browser, exported_page: Path) -> None:
     browser.go_offline()
     browser.requests.clear()
-    browser.open(page.as_uri())
+    browser.open(exported_page.as_uri())
     png = browser.wait_for(drawn, timeout=WAIT)
     assert drawn(png), counts(png)
     requests = list(browser.requests)

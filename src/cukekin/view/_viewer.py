@@ -38,7 +38,8 @@ TARGET_COLOR = (220, 30, 30)  # red: the fruit to pick
 PATH_COLOR = (30, 90, 220)  # blue: where the tool goes
 TARGET_RADIUS = 0.03  # [m]
 PLANE_SIZE = 2.0  # [m] edge of the square that stands for a half-space's plane
-FRAME_RATE = 30.0  # [1/s] of the playback thread and of an exported animation
+FRAME_RATE = 30.0  # [1/s] of the playback thread
+EXPORT_RATE = 20.0  # [1/s] of an exported animation (each frame costs the page's size and time)
 VIEW_DIRECTION = np.array([-1.0, -0.9, 0.8])  # from the look-at point: behind the arm, left
 
 
@@ -181,6 +182,7 @@ class Viewer:
             "/tool", axes_length=0.08, axes_radius=0.005, origin_radius=0.01
         )
         self._path: Any = None
+        self._posed: dict[int, FloatArray] = {}
         self._q = np.clip(np.zeros(arm.n), arm.lower, arm.upper)
         finite = np.isfinite(arm.lower) & np.isfinite(arm.upper)
         self._q[finite] = ((arm.lower + arm.upper) / 2.0)[finite]
@@ -254,13 +256,14 @@ class Viewer:
                 client.camera.position = position
 
     def _draw(self, q: FloatArray) -> None:
+        poses = [*self._geometry.poses(q), self._geometry.tool(q)]
         with self._server.atomic():
-            for handle, pose in zip(self._parts, self._geometry.poses(q), strict=True):
+            for k, (handle, pose) in enumerate(zip([*self._parts, self._tool], poses, strict=True)):
+                if k in self._posed and np.array_equal(self._posed[k], pose):
+                    continue  # a part that did not move (the base) sends nothing
+                self._posed[k] = pose
                 handle.position = pose[:3, 3]
                 handle.wxyz = _wxyz(pose[:3, :3])
-            tool = self._geometry.tool(q)
-            self._tool.position = tool[:3, 3]
-            self._tool.wxyz = _wxyz(tool[:3, :3])
 
     # --- the panel and the playback thread ------------------------------------------------
 
@@ -444,7 +447,7 @@ class Viewer:
         """Write a self-contained HTML page of the scene: it draws offline, from the file alone.
 
         With a trajectory, the page plays it (looping, with its own slider,
-        play/pause and speed), recorded at 30 frames per second.
+        play/pause and speed), recorded at 20 frames per second.
 
         Args:
             path: The file to write.
@@ -460,7 +463,8 @@ class Viewer:
         """
         if trajectory is not None:
             trajectory = self._check_trajectory(trajectory)
-        with self._lock:
+        target = Path(path)
+        with target.open("w", encoding="utf-8") as file, self._lock:  # unwritable: fails first
             was_playing = self._playing
             self._playing = False
             if trajectory is not None:
@@ -468,14 +472,12 @@ class Viewer:
                 self._draw(self._sample(0.0))
             serializer = self._server.get_scene_serializer()
             if trajectory is not None:
-                frames = max(1, math.ceil(trajectory.duration * FRAME_RATE))
+                frames = max(1, math.ceil(trajectory.duration * EXPORT_RATE))
                 for k in range(frames + 1):
-                    self._draw(self._sample(min(k / FRAME_RATE, trajectory.duration)))
-                    serializer.insert_sleep(1.0 / FRAME_RATE)
-            page = serializer.as_html()
+                    self._draw(self._sample(min(k / EXPORT_RATE, trajectory.duration)))
+                    serializer.insert_sleep(1.0 / EXPORT_RATE)
+            file.write(serializer.as_html())
             self._playing = was_playing and trajectory is None
-        target = Path(path)
-        target.write_text(page, encoding="utf-8")
         return target
 
     def wait(self, timeout: float | None = None) -> None:
