@@ -80,3 +80,34 @@ def test_bad_port_and_missing_scene(capsys: pytest.CaptureFixture[str]) -> None:
 def test_unwritable_page_exits_1(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["view", "--html", "/no/such/dir/page.html"]) == 1
     assert "cannot write /no/such/dir/page.html" in capsys.readouterr().err
+
+
+def test_demo_view_serves_the_cycle_after_the_demo(monkeypatch: pytest.MonkeyPatch) -> None:
+    import cukekin.app._view as view
+    import cukekin.app.demo as demo
+
+    calls: list[object] = []
+
+    def run_demo(figure: object) -> int:
+        calls.append(("demo", figure))
+        return 0
+
+    def serve_cycle(*args: object) -> int:
+        calls.append(("view", *args))
+        return 0
+
+    monkeypatch.setattr(demo, "run_demo", run_demo)
+    monkeypatch.setattr(view, "serve_cycle", serve_cycle)
+    assert main(["demo", "--no-figure", "--view", "--port", "9001"]) == 0
+    assert calls == [("demo", None), ("view", 9001, True, None, "127.0.0.1")]
+    calls.clear()
+    assert main(["demo", "--no-figure"]) == 0
+    assert calls == [("demo", None)]
+
+
+def test_view_help_tells_the_ssh_forward(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["view", "--help"]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "ssh -L 8080:localhost:8080" in out
+    for option in ("--port", "--no-open", "--scene", "--html", "--host"):
+        assert option in out

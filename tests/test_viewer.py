@@ -185,3 +185,14 @@ def test_trajectory_show_returns_the_playing_viewer(
         assert isinstance(viewer, ck.Viewer) and viewer.playing
     finally:
         viewer.close()
+
+
+def test_wait_returns_after_its_timeout_or_once_closed(viewer: ck.Viewer) -> None:
+    start = time.monotonic()
+    viewer.wait(timeout=0.3)
+    assert 0.3 <= time.monotonic() - start < 2.0
+    viewer.close()
+    viewer.close()  # idempotent
+    start = time.monotonic()
+    viewer.wait()  # closed: returns at once
+    assert time.monotonic() - start < 1.0
