@@ -31,7 +31,7 @@ FLAGS = (
     "--headless",
     "--no-sandbox",
     "--enable-unsafe-swiftshader",
-    "--use-angle=swiftshader",
+    "--use-angle=swiftshader-webgl",  # twice as fast to the first frame as "swiftshader"
     "--ignore-gpu-blocklist",
     "--disable-background-networking",
     "--disable-component-update",
