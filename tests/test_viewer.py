@@ -15,8 +15,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import cukekin as ck
-from cukekin.view._arm_geometry import ArmGeometry, capsule_mesh, cylinder_mesh
-from cukekin.view._viewer import _wxyz
+from cukekin.view._arm_geometry import ArmGeometry
+from cukekin.view._meshes import capsule_mesh, cylinder_mesh
+from cukekin.view._nodes import wxyz
 
 from .robots import ROBOTS, robot_file, ur5_model
 
@@ -37,7 +38,7 @@ def move() -> ck.Trajectory:
 def test_wxyz_is_pinocchios_quaternion(coeffs: list[float]) -> None:
     quat = pin.Quaternion(*coeffs).normalized()  # (w, x, y, z)
     rotation = quat.toRotationMatrix()
-    got = _wxyz(rotation)
+    got = wxyz(rotation)
     want = np.array([quat.w, quat.x, quat.y, quat.z])
     assert min(np.abs(got - want).max(), np.abs(got + want).max()) < 1e-12
 

@@ -27,20 +27,14 @@ from .._typing import FloatArray
 from .._validate import as_float, as_int, describe
 from ..model._arm import Arm
 from ..motion._trajectory import Trajectory
-from ._arm_geometry import ArmGeometry, box_mesh, capsule_mesh, sphere_mesh
-from ._shapes import Shape, read_scene
+from ._arm_geometry import ArmGeometry
+from ._nodes import PATH_COLOR, add_scene, frame_camera, wxyz
+from ._shapes import read_scene
 
 __all__ = ["Viewer"]
 
-OBSTACLE_COLOR = (40, 150, 60)  # [RGB] green: the plant
-PLANE_COLOR = (120, 200, 120)
-TARGET_COLOR = (220, 30, 30)  # red: the fruit to pick
-PATH_COLOR = (30, 90, 220)  # blue: where the tool goes
-TARGET_RADIUS = 0.03  # [m]
-PLANE_SIZE = 2.0  # [m] edge of the square that stands for a half-space's plane
 FRAME_RATE = 30.0  # [1/s] of the playback thread
 EXPORT_RATE = 20.0  # [1/s] of an exported animation (each frame costs the page's size and time)
-VIEW_DIRECTION = np.array([-1.0, -0.9, 0.8])  # from the look-at point: behind the arm, left
 
 
 def _viser() -> Any:
@@ -49,48 +43,6 @@ def _viser() -> Any:
     except ImportError:
         raise MissingDependency("viser", "view") from None
     return viser
-
-
-def _wxyz(rotation: FloatArray) -> FloatArray:
-    """The unit quaternion (w, x, y, z) of a rotation matrix (Shepperd's method)."""
-    m = rotation
-    trace = m[0, 0] + m[1, 1] + m[2, 2]
-    if trace > 0.0:
-        s = 2.0 * math.sqrt(1.0 + trace)
-        q = [s / 4, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
-    elif m[0, 0] >= m[1, 1] and m[0, 0] >= m[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
-        q = [(m[2, 1] - m[1, 2]) / s, s / 4, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
-    elif m[1, 1] >= m[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
-        q = [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, s / 4, (m[1, 2] + m[2, 1]) / s]
-    else:
-        s = 2.0 * math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
-        q = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, s / 4]
-    quat = np.array(q, dtype=np.float64)
-    return np.asarray(quat / np.linalg.norm(quat), dtype=np.float64)
-
-
-def _shape_mesh(shape: Shape) -> tuple[FloatArray, Any]:
-    if shape.kind == "box":
-        return box_mesh(shape.size)
-    if shape.kind == "capsule":
-        return capsule_mesh(float(shape.size[0]), float(shape.size[2]))
-    if shape.kind == "sphere":
-        return sphere_mesh(float(shape.size[0]))
-    if shape.kind == "plane":
-        return box_mesh((PLANE_SIZE, PLANE_SIZE, 0.002))
-    raise AssertionError(shape.kind)  # pragma: no cover - points are a cloud
-
-
-def _shape_points(shape: Shape) -> FloatArray:
-    """Points that bound a shape (none for a plane: it is unbounded)."""
-    if shape.kind == "plane":
-        return np.zeros((0, 3))
-    if shape.kind == "points":
-        return shape.points
-    vertices, _ = _shape_mesh(shape)
-    return np.asarray(vertices @ shape.rotation.T + shape.center)
 
 
 class Viewer:
@@ -166,7 +118,7 @@ class Viewer:
             position=(0.0, 0.0, 1.0),
         )
         self._server.gui.configure_theme(show_share_button=False)  # sharing needs the internet
-        self._scene_points = self._draw_scene(shapes, target_points)
+        self._scene_points = add_scene(self._server, shapes, target_points)
         self._parts = [
             self._server.scene.add_mesh_simple(
                 f"/arm/{k}_{part.name}",
@@ -188,48 +140,11 @@ class Viewer:
         self._q[finite] = ((arm.lower + arm.upper) / 2.0)[finite]
         self._draw(self._q)
         self._gui()
-        self._frame_camera(self._arm_points(self._q[None, :]))
+        frame_camera(self._server, self._arm_points(self._q[None, :]))
         self._thread = threading.Thread(target=self._run, name="cukekin-viewer", daemon=True)
         self._thread.start()
 
     # --- the scene -------------------------------------------------------------------------
-
-    def _draw_scene(self, shapes: list[Shape], targets: FloatArray) -> FloatArray:
-        scene = self._server.scene
-        scene.add_grid("/ground", width=2.0, height=2.0, cell_size=0.1, section_size=0.5)
-        points = [np.zeros((1, 3)), targets]
-        for k, shape in enumerate(shapes):
-            name = f"/scene/{k}_{shape.name}"
-            if shape.kind == "points":
-                scene.add_point_cloud(
-                    name, shape.points, colors=OBSTACLE_COLOR, point_size=2 * float(shape.size[0])
-                )
-            else:
-                vertices, faces = _shape_mesh(shape)
-                plane = shape.kind == "plane"
-                scene.add_mesh_simple(
-                    name,
-                    vertices,
-                    faces,
-                    color=PLANE_COLOR if plane else OBSTACLE_COLOR,
-                    opacity=0.35 if plane else None,
-                    side="double" if plane else "front",
-                    position=shape.center,
-                    wxyz=_wxyz(shape.rotation),
-                    cast_shadow=False,
-                    receive_shadow=False,
-                )
-            points.append(_shape_points(shape))
-        for k, target in enumerate(targets):
-            scene.add_icosphere(
-                f"/targets/{k}",
-                radius=TARGET_RADIUS,
-                color=TARGET_COLOR,
-                position=target,
-                cast_shadow=False,
-                receive_shadow=False,
-            )
-        return np.concatenate(points)
 
     def _arm_points(self, q: FloatArray) -> FloatArray:
         points = [self._scene_points]
@@ -239,22 +154,6 @@ class Viewer:
                 points[-1] = points[-1] + pose[:3, 3]
         return np.concatenate(points)
 
-    def _frame_camera(self, points: FloatArray, clients: bool = False) -> None:
-        """Aim the camera at the bounding sphere of ``points`` [m], shape ``(K, 3)``."""
-        low, high = points.min(axis=0), points.max(axis=0)
-        center = (low + high) / 2.0
-        radius = max(float(np.linalg.norm(high - low)) / 2.0, 0.1)
-        camera = self._server.initial_camera
-        distance = 0.9 * radius / math.sin(float(camera.fov) / 2.0)
-        position = center + distance * VIEW_DIRECTION / np.linalg.norm(VIEW_DIRECTION)
-        camera.look_at = center
-        camera.position = position
-        camera.up = (0.0, 0.0, 1.0)
-        if clients:
-            for client in self._server.get_clients().values():
-                client.camera.look_at = center
-                client.camera.position = position
-
     def _draw(self, q: FloatArray) -> None:
         poses = [*self._geometry.poses(q), self._geometry.tool(q)]
         with self._server.atomic():
@@ -263,7 +162,7 @@ class Viewer:
                     continue  # a part that did not move (the base) sends nothing
                 self._posed[k] = pose
                 handle.position = pose[:3, 3]
-                handle.wxyz = _wxyz(pose[:3, :3])
+                handle.wxyz = wxyz(pose[:3, :3])
 
     # --- the panel and the playback thread ------------------------------------------------
 
@@ -401,7 +300,7 @@ class Viewer:
         self._slider.disabled = False
         self._button.disabled = False
         stride = max(1, len(trajectory.q) // 50)
-        self._frame_camera(self._arm_points(trajectory.q[::stride]), clients=True)
+        frame_camera(self._server, self._arm_points(trajectory.q[::stride]), clients=True)
 
     def play(self, trajectory: Trajectory, speed: float = 1.0, loop: bool = False) -> None:
         """Play a trajectory from its start; returns at once (the viewer's thread plays it).
