@@ -197,3 +197,23 @@ def test_wait_returns_after_its_timeout_or_once_closed(viewer: ck.Viewer) -> Non
     start = time.monotonic()
     viewer.wait()  # closed: returns at once
     assert time.monotonic() - start < 1.0
+
+
+def test_every_kind_of_obstacle_is_added_and_framed(arm: ck.CucumberArm) -> None:
+    scene = {
+        "obstacles": [
+            {"p0": [0.7, 0.3, 0.0], "p1": [0.7, 0.3, 1.2], "radius": 0.01, "name": "stem"},
+            {"center": [0.6, -0.2, 0.5], "radius": 0.04},
+            {"center": [0.5, 0.0, 0.1], "size": [0.1, 0.2, 0.3], "rotation": np.eye(3)},
+            {"points": np.random.default_rng(0).uniform(0.4, 0.9, (50, 3)), "radius": 0.005},
+            ck.KeepOutHalfSpace(normal=(1, 0, 0), offset=0.95),
+            ck.KeepOutBox((0.2, -0.6, 0.0), (0.4, -0.4, 0.2)),
+        ],
+        "targets": [[0.7, 0.2, 0.67]],
+    }
+    with ck.Viewer(arm, scene, port=0) as viewer:
+        camera = viewer._server.initial_camera
+        look_at = np.asarray(camera.look_at)
+        # The bounds: the base, the boxes, the cloud, the stem's top (the plane is unbounded).
+        assert 0.0 < look_at[2] < 1.2 and -0.6 < look_at[1] < 0.3
+        assert np.linalg.norm(np.asarray(camera.position) - look_at) > 1.0
