@@ -106,7 +106,7 @@ class ArmGeometry:
                     parts.append(Part(obj.name, vertices, faces, _color(obj.meshColor)))
                 self._visual = visual
                 self._visual_data = pin.GeometryData(visual)
-            except Exception:  # a mesh trimesh cannot read
+            except Exception:  # a shape coal gives no triangles of
                 parts = []
         if not parts:
             parts = self._skeleton_parts()
