@@ -217,3 +217,12 @@ def test_every_kind_of_obstacle_is_added_and_framed(arm: ck.CucumberArm) -> None
         # The bounds: the base, the boxes, the cloud, the stem's top (the plane is unbounded).
         assert 0.0 < look_at[2] < 1.2 and -0.6 < look_at[1] < 0.3
         assert np.linalg.norm(np.asarray(camera.position) - look_at) > 1.0
+
+
+def test_a_urdf_without_visuals_is_drawn_as_a_skeleton(arm: ck.CucumberArm) -> None:
+    import re
+
+    bare = ck.Arm.from_urdf(re.sub(r"<visual>.*?</visual>", "", arm.urdf, flags=re.S), "tool")
+    geometry = ArmGeometry(bare)
+    assert [p.name for p in geometry.parts][-1] == "link_tool"
+    assert geometry.poses(np.zeros(4)).shape == (len(geometry.parts), 4, 4)

@@ -104,8 +104,9 @@ class ArmGeometry:
                 for obj in visual.geometryObjects:
                     vertices, faces = _mesh_of(obj)
                     parts.append(Part(obj.name, vertices, faces, _color(obj.meshColor)))
-                self._visual = visual
-                self._visual_data = pin.GeometryData(visual)
+                if parts:  # a URDF without visuals is drawn as a skeleton too
+                    self._visual = visual
+                    self._visual_data = pin.GeometryData(visual)
             except Exception:  # a shape coal gives no triangles of
                 parts = []
         if not parts:
