@@ -312,6 +312,41 @@ def calibration_parameters() -> Path:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+def viewer_figures() -> Path:
+    """Screenshots of the 3-D viewer in headless Chromium: the live page and the exported one.
+
+    The live page is ``cukekin view``'s (the demo harvest cycle, paused at the
+    grasp); the exported page is ``cukekin view --html``'s, opened with the
+    network switched off. Needs Chromium (``make browser``).
+    """
+    import tempfile
+
+    from cukekin.app._demo_cycle import demo_scene
+    from cukekin.app.cli import main as cli
+    from cukekin.view._browser import Browser, find_chromium
+
+    if find_chromium() is None:
+        raise SystemExit("viewer figures need Chromium: make browser")
+    sys.path.insert(0, str(OUT.parent.parent))
+    from tests.pixels import drawn  # the browser tests' check: arm, plant and fruit are drawn
+
+    arm = ck.CucumberArm()
+    vmax, amax = arm.velocity_limit, arm.acceleration_limit
+    cycle = ck.plan_cycle(arm, demo_waypoints(), vmax=vmax, amax=amax)
+    grasp = float(cycle.arrival_times[cycle.names.index("grasp")])
+    with ck.Viewer(arm, demo_scene(), port=0) as viewer:
+        viewer.play(cycle.trajectory)
+        viewer.show(cycle.trajectory.q[int(np.searchsorted(cycle.trajectory.t, grasp))])
+        with Browser(width=1000, height=640) as browser:
+            browser.open(viewer.url)
+            (OUT / "viewer_live.png").write_bytes(browser.wait_for(drawn, 60.0))
+    with tempfile.TemporaryDirectory() as folder:
+        page = Path(folder) / "cycle.html"
+        cli(["view", "--html", str(page)])
+        with Browser(width=1000, height=640, offline=True) as browser:
+            browser.open(page.as_uri())
+            (OUT / "viewer_page.png").write_bytes(browser.wait_for(drawn, 60.0))
+    return OUT / "viewer_live.png"
 
 
 FIGURES = {
@@ -323,6 +358,7 @@ FIGURES = {
     "calibration_example": calibration_example,
     "calibration_residuals": calibration_residuals,
     "calibration_parameters": calibration_parameters,
+    "viewer": viewer_figures,
 }
 
 

@@ -71,6 +71,7 @@ from .motion import (
     sampled_cycloidal,
     via_moves,
 )
+from .view import Viewer
 
 _warn_if_capped()
 
@@ -115,6 +116,7 @@ __all__ = [
     "SimulatedArm",
     "Trajectory",
     "UnreachableTarget",
+    "Viewer",
     "Waypoint",
     "approach_axis",
     "calibrate",

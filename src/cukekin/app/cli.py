@@ -4,8 +4,8 @@
 stderr (and a JSON object on stdout under ``--json``) with its exit code:
 0 done, 1 a valid question whose answer is no, 2 bad input. The commands live
 in ``_commands`` (urdf, fk, ik, demo, bench), ``_batch`` (ik from stdin or a
-file), ``_plan`` and ``_calibrate``; the parser, with units and defaults in the active unit
-system, in ``_parser``.
+file), ``_plan``, ``_calibrate`` and ``_view``; the parser, with units and defaults in
+the active unit system, in ``_parser``.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from ._common import dump
 from ._parser import build_parser
 from ._plan import cmd_plan
 from ._units import CliError, Units
+from ._view import cmd_view
 
 __all__ = ["build_parser", "main"]
 
@@ -34,6 +35,7 @@ COMMANDS: dict[str, Callable[[argparse.Namespace, Units], int]] = {
     "calibrate": cmd_calibrate,
     "demo": cmd_demo,
     "bench": cmd_bench,
+    "view": cmd_view,
 }
 
 

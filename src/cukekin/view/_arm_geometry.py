@@ -1,0 +1,168 @@
+"""The arm's visual geometry as triangle meshes, and where each sits for a configuration.
+
+The URDF's ``<visual>`` elements, read by Pinocchio into a visual
+``GeometryModel`` (cylinders, boxes, spheres, capsules, and the meshes coal
+loads: STL, DAE, OBJ...); placements from Pinocchio's forward kinematics of the arm's own
+model. An arm without a URDF (:meth:`cukekin.Arm.from_model`), or whose
+visuals cannot be loaded (a mesh file that is not there), is drawn as a
+skeleton: a capsule from each joint's origin to the next and to the tool.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from .._errors import CukekinError
+from .._typing import FloatArray, IntArray
+from ..model._arm import Arm
+from ._meshes import box_mesh, capsule_mesh, cylinder_mesh, sphere_mesh
+from ._shapes import frame_of_axis
+
+__all__ = ["ARM_COLOR", "ArmGeometry", "Part"]
+
+ARM_COLOR = (235, 120, 20)  # [RGB] orange: the arm, where its URDF gives no colour
+SKELETON_RADIUS = 0.02  # [m]
+_DEFAULT_PIN_COLOR = (0.9, 0.9, 0.9, 1.0)  # what Pinocchio gives a visual with no material
+
+
+@dataclass(frozen=True, eq=False)
+class Part:
+    """One rigid visual of the arm.
+
+    Attributes:
+        name: Its name (the URDF's geometry name).
+        vertices: Vertices in the part's own frame [m], shape ``(V, 3)``.
+        faces: Triangles, indices into ``vertices``, shape ``(F, 3)``.
+        color: RGB, 0..255.
+    """
+
+    name: str
+    vertices: FloatArray
+    faces: IntArray
+    color: tuple[int, int, int]
+
+
+def _color(rgba: Any) -> tuple[int, int, int]:
+    values = tuple(float(v) for v in np.asarray(rgba).ravel()[:4])
+    if len(values) < 3 or np.allclose(values, _DEFAULT_PIN_COLOR[: len(values)]):
+        return ARM_COLOR
+    r, g, b = (round(255 * min(max(v, 0.0), 1.0)) for v in values[:3])
+    return (r, g, b)
+
+
+def _mesh_of(obj: Any) -> tuple[FloatArray, IntArray]:
+    """Triangles of one Pinocchio ``GeometryObject`` in its own frame."""
+    shape = obj.geometry
+    kind = type(shape).__name__
+    if kind == "Cylinder":
+        return cylinder_mesh(float(shape.radius), 2.0 * float(shape.halfLength))
+    if kind == "Capsule":
+        return capsule_mesh(float(shape.radius), 2.0 * float(shape.halfLength))
+    if kind == "Sphere":
+        return sphere_mesh(float(shape.radius))
+    if kind == "Box":
+        return box_mesh(2.0 * np.asarray(shape.halfSide))
+    if hasattr(shape, "num_tris") and hasattr(shape, "vertices"):  # a mesh coal loaded, scaled
+        vertices = np.array(shape.vertices(), dtype=np.float64).reshape(-1, 3)
+        triangles = (shape.tri_indices(i) for i in range(int(shape.num_tris)))
+        faces = np.array([(t[0], t[1], t[2]) for t in triangles], dtype=np.int64).reshape(-1, 3)
+        return vertices, faces
+    raise CukekinError(f"cannot draw a visual of type {kind} ({obj.name})")
+
+
+class ArmGeometry:
+    """The arm's visual parts and their placements in the base frame.
+
+    Args:
+        arm: The arm.
+        mesh_dirs: Folders in which the URDF's ``package://`` mesh paths are
+            found (a package's parent folder), besides ``ROS_PACKAGE_PATH``.
+    """
+
+    def __init__(self, arm: Arm, mesh_dirs: Sequence[str | os.PathLike[str]] = ()) -> None:
+        self._arm = arm
+        self._model = arm.model
+        self._data = self._model.createData()
+        self._visual: Any = None
+        parts: list[Part] = []
+        try:
+            dirs = [str(Path(d)) for d in mesh_dirs]
+            visual = pin.buildGeomFromUrdfString(
+                self._model, arm.urdf, pin.GeometryType.VISUAL, package_dirs=dirs
+            )
+        except Exception:  # no URDF text, or a visual Pinocchio cannot load: a skeleton
+            visual = None
+        if visual is not None:
+            try:
+                for obj in visual.geometryObjects:
+                    vertices, faces = _mesh_of(obj)
+                    parts.append(Part(obj.name, vertices, faces, _color(obj.meshColor)))
+                if parts:  # a URDF without visuals is drawn as a skeleton too
+                    self._visual = visual
+                    self._visual_data = pin.GeometryData(visual)
+            except Exception:  # a shape coal gives no triangles of
+                parts = []
+        if not parts:
+            parts = self._skeleton_parts()
+        self.parts: tuple[Part, ...] = tuple(parts)
+
+    def _origins(self) -> list[FloatArray]:
+        """Base, each joint's origin and the tool point [m], after a forward kinematics."""
+        data = self._data
+        origins = [np.zeros(3)]
+        origins += [np.array(data.oMi[i].translation) for i in range(1, self._model.njoints)]
+        origins.append(np.array(data.oMf[self._arm.tool_frame_id].translation))
+        return origins
+
+    def _skeleton_parts(self) -> list[Part]:
+        # The distance between consecutive joint origins is fixed by the links.
+        pin.framesForwardKinematics(self._model, self._data, pin.neutral(self._model))
+        origins = self._origins()
+        names = [self._model.names[i] for i in range(1, self._model.njoints)] + ["tool"]
+        parts = []
+        for name, a, b in zip(names, origins[:-1], origins[1:], strict=True):
+            length = max(float(np.linalg.norm(b - a)), 1e-3)
+            parts.append(Part(f"link_{name}", *cylinder_mesh(SKELETON_RADIUS, length), ARM_COLOR))
+        return parts
+
+    def _skeleton_poses(self) -> FloatArray:
+        origins = self._origins()
+        poses = np.tile(np.eye(4), (len(origins) - 1, 1, 1))
+        for pose, a, b in zip(poses, origins[:-1], origins[1:], strict=True):
+            length = float(np.linalg.norm(b - a))
+            axis = (b - a) / length if length > 1e-9 else np.array([0.0, 0.0, 1.0])
+            pose[:3, :3] = frame_of_axis(axis)
+            pose[:3, 3] = (a + b) / 2.0
+        return poses
+
+    def poses(self, q: FloatArray) -> FloatArray:
+        """Where each part sits for a configuration.
+
+        Args:
+            q: A configuration of the arm, shape ``(n,)``.
+
+        Returns:
+            Part-to-base transforms, shape ``(P, 4, 4)`` (a skeleton's capsules
+            carry their length as a scale of local z).
+        """
+        model, data = self._model, self._data
+        pin.framesForwardKinematics(model, data, np.asarray(q, dtype=np.float64))
+        if self._visual is None:
+            return self._skeleton_poses()
+        pin.updateGeometryPlacements(model, data, self._visual, self._visual_data)
+        return np.array([np.asarray(m.homogeneous) for m in self._visual_data.oMg])
+
+    def tool(self, q: FloatArray) -> FloatArray:
+        """The tool-to-base transform of a configuration, shape ``(4, 4)``.
+
+        Args:
+            q: A configuration of the arm, shape ``(n,)``.
+        """
+        return np.asarray(self._arm.fk(q))

@@ -1,0 +1,412 @@
+"""A 3-D viewer of an arm, its scene and its motions, served to a browser by viser.
+
+The arm's visual geometry (:mod:`._arm_geometry`), the scene's obstacles and
+targets (:mod:`._shapes`), the tool frame and the tool's path are viser scene
+nodes; :meth:`Viewer.play` moves the arm's nodes along a trajectory from a
+thread of its own, with a time slider, play/pause, speed and loop in the page's
+panel. :meth:`Viewer.save_html` records the same scene and animation into one
+self-contained HTML page (viser's embedded client: no network fetches).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import math
+import os
+import threading
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._errors import InvalidArgumentError, MissingDependency, ShapeError
+from .._typing import FloatArray
+from .._validate import as_float, as_int, describe
+from ..model._arm import Arm
+from ..motion._trajectory import Trajectory
+from ._arm_geometry import ArmGeometry
+from ._nodes import PATH_COLOR, add_scene, frame_camera, wxyz
+from ._shapes import read_scene
+
+__all__ = ["Viewer"]
+
+FRAME_RATE = 30.0  # [1/s] of the playback thread
+EXPORT_RATE = 20.0  # [1/s] of an exported animation (each frame costs the page's size and time)
+
+
+def _viser() -> Any:
+    try:
+        import viser
+    except ImportError:
+        raise MissingDependency("viser", "view") from None
+    return viser
+
+
+class Viewer:
+    """A live 3-D view of an arm and its scene, in a browser.
+
+    ``Viewer(arm, scene)`` starts a viser server at ``http://host:port`` (the
+    next free port when ``port`` is taken; :attr:`url` says which) and draws
+    the arm at the middle of its joint range, the obstacles (docs/viewer.md
+    lists the shapes a scene may hold), the targets, the
+    tool frame and, once :meth:`play` has a trajectory, the tool's path. The
+    camera starts framing the arm and the scene. Use it as a context manager,
+    or call :meth:`close`.
+
+    Args:
+        arm: The arm to draw.
+        scene: None, an obstacle (:class:`~cukekin.KeepOutBox`,
+            :class:`~cukekin.KeepOutHalfSpace`, or any object or mapping with
+            the attributes of a capsule, sphere, box or point cloud), a
+            sequence of them, or an object with an ``obstacles`` iterable and
+            optionally ``targets``.
+        targets: Target points in the base frame [m], shape ``(K, 3)`` or
+            ``(3,)``, or None.
+        port: TCP port, 1..65535, or 0 for any free one.
+        host: Address to listen on (the default, loopback only, is what an
+            SSH port forward reaches; ``"0.0.0.0"`` opens it to the network).
+        mesh_dirs: Folders where the URDF's ``package://`` meshes are found
+            (each the parent of a package folder).
+
+    Raises:
+        MissingDependency: viser is not installed (``pip install cukekin[view]``).
+        InvalidArgumentError: not an Arm, a bad port, or an obstacle that
+            cannot be drawn (the message names its place in ``scene``).
+    """
+
+    def __init__(
+        self,
+        arm: Arm,
+        scene: Any = None,
+        *,
+        targets: Any = None,
+        port: int = 8080,
+        host: str = "127.0.0.1",
+        mesh_dirs: Sequence[str | os.PathLike[str]] = (),
+    ) -> None:
+        if not isinstance(arm, Arm):
+            raise InvalidArgumentError("arm", "an Arm", describe(arm))
+        port = as_int(port, "port", minimum=0, maximum=65535)
+        if not isinstance(host, str) or not host:
+            raise InvalidArgumentError("host", "an address (str)", describe(host))
+        shapes, target_points = read_scene(scene, targets)
+        viser = _viser()
+        self._arm = arm
+        if isinstance(mesh_dirs, (str, os.PathLike)):
+            mesh_dirs = [mesh_dirs]
+        self._geometry = ArmGeometry(arm, mesh_dirs)
+        self._lock = threading.RLock()
+        self._trajectory: Trajectory | None = None
+        self._time = 0.0
+        self._playing = False
+        self._speed = 1.0
+        self._closed = False
+        with contextlib.redirect_stdout(io.StringIO()):  # viser's banner: we print our own
+            self._server = viser.ViserServer(host=host, port=port, verbose=False)
+        self._server.scene.set_up_direction("+z")
+        # Shadows cost most of a frame in software WebGL (a browser without a GPU, over SSH).
+        self._server.scene.configure_default_lights(cast_shadow=False)
+        self._server.scene.configure_environment_map(None)  # its filtering takes seconds there
+        self._server.scene.add_light_hemisphere(
+            "/light",
+            sky_color=(255, 255, 255),
+            ground_color=(110, 110, 110),
+            intensity=1.6,
+            position=(0.0, 0.0, 1.0),
+        )
+        self._server.gui.configure_theme(show_share_button=False)  # sharing needs the internet
+        self._scene_points = add_scene(self._server, shapes, target_points)
+        self._parts = [
+            self._server.scene.add_mesh_simple(
+                f"/arm/{k}_{part.name}",
+                part.vertices,
+                part.faces,
+                color=part.color,
+                cast_shadow=False,
+                receive_shadow=False,
+            )
+            for k, part in enumerate(self._geometry.parts)
+        ]
+        self._tool = self._server.scene.add_frame(
+            "/tool", axes_length=0.08, axes_radius=0.005, origin_radius=0.01
+        )
+        self._path: Any = None
+        self._posed: dict[int, FloatArray] = {}
+        self._q = np.clip(np.zeros(arm.n), arm.lower, arm.upper)
+        finite = np.isfinite(arm.lower) & np.isfinite(arm.upper)
+        self._q[finite] = ((arm.lower + arm.upper) / 2.0)[finite]
+        self._draw(self._q)
+        self._gui()
+        frame_camera(self._server, self._arm_points(self._q[None, :]))
+        self._thread = threading.Thread(target=self._run, name="cukekin-viewer", daemon=True)
+        self._thread.start()
+
+    # --- the scene -------------------------------------------------------------------------
+
+    def _arm_points(self, q: FloatArray) -> FloatArray:
+        points = [self._scene_points]
+        for row in q:
+            for part, pose in zip(self._geometry.parts, self._geometry.poses(row), strict=True):
+                points.append(part.vertices[:: max(1, len(part.vertices) // 16)] @ pose[:3, :3].T)
+                points[-1] = points[-1] + pose[:3, 3]
+        return np.concatenate(points)
+
+    def _draw(self, q: FloatArray) -> None:
+        poses = [*self._geometry.poses(q), self._geometry.tool(q)]
+        with self._server.atomic():
+            for k, (handle, pose) in enumerate(zip([*self._parts, self._tool], poses, strict=True)):
+                if k in self._posed and np.array_equal(self._posed[k], pose):
+                    continue  # a part that did not move (the base) sends nothing
+                self._posed[k] = pose
+                handle.position = pose[:3, 3]
+                handle.wxyz = wxyz(pose[:3, :3])
+
+    # --- the panel and the playback thread ------------------------------------------------
+
+    def _gui(self) -> None:
+        gui = self._server.gui
+        self._slider = gui.add_slider(
+            "time [s]", min=0.0, max=1.0, step=0.01, initial_value=0.0, disabled=True
+        )
+        self._button = gui.add_button("Play", disabled=True)
+        self._speed_box = gui.add_number("speed", initial_value=1.0, min=0.01, max=100.0)
+        self._loop_box = gui.add_checkbox("loop", initial_value=False)
+
+        self._slider.on_update(self._on_slider)
+        self._button.on_click(self._on_button)
+        self._speed_box.on_update(self._on_speed)
+
+    def _on_slider(self, _: Any) -> None:
+        with self._lock:
+            if self._trajectory is not None and abs(self._slider.value - self._time) > 1e-6:
+                self._time = float(self._slider.value)  # the user scrubs
+                self._draw(self._sample(self._time))
+
+    def _on_button(self, _: Any) -> None:
+        with self._lock:
+            if self._trajectory is None:
+                return
+            if not self._playing and self._time >= self._trajectory.duration:
+                self._time = 0.0
+            self._set_playing(not self._playing)
+
+    def _on_speed(self, _: Any) -> None:
+        self._speed = float(self._speed_box.value)
+
+    def _set_playing(self, playing: bool) -> None:
+        self._playing = playing
+        self._button.label = "Pause" if playing else "Play"
+
+    def _sample(self, t: float) -> FloatArray:
+        """The trajectory's configuration at time ``t`` [s], linear between samples."""
+        assert self._trajectory is not None
+        times, q = self._trajectory.t, self._trajectory.q
+        t = min(max(t + float(times[0]), float(times[0])), float(times[-1]))
+        k = int(np.clip(np.searchsorted(times, t) - 1, 0, len(times) - 2)) if len(times) > 1 else 0
+        if len(times) == 1:
+            return np.asarray(q[0])
+        span = float(times[k + 1] - times[k])
+        w = (t - float(times[k])) / span if span > 0.0 else 0.0
+        return np.asarray(q[k] + min(max(w, 0.0), 1.0) * (q[k + 1] - q[k]))
+
+    def _run(self) -> None:
+        last = time.monotonic()
+        while not self._closed:
+            time.sleep(1.0 / FRAME_RATE)
+            now = time.monotonic()
+            with self._lock:
+                if self._closed:
+                    return
+                if self._playing and self._trajectory is not None:
+                    duration = self._trajectory.duration
+                    self._time += (now - last) * self._speed
+                    if self._time >= duration:
+                        if self._loop_box.value and duration > 0.0:
+                            self._time %= duration
+                        else:
+                            self._time = duration
+                            self._set_playing(False)
+                    self._draw(self._sample(self._time))
+                    self._slider.value = min(self._time, self._slider.max)
+            last = now
+
+    # --- the public face ------------------------------------------------------------------
+
+    @property
+    def port(self) -> int:
+        """The TCP port the page is served on."""
+        return int(self._server.get_port())
+
+    @property
+    def url(self) -> str:
+        """The page's address, e.g. ``http://127.0.0.1:8080``."""
+        host = self._server.get_host()
+        return f"http://{'127.0.0.1' if host in ('0.0.0.0', '::') else host}:{self.port}"
+
+    def show(self, q: Any) -> None:
+        """Draw the arm at one configuration (pauses any playback).
+
+        Args:
+            q: Joint values [rad], shape ``(n,)``.
+
+        Raises:
+            ShapeError: not ``n`` values.
+            NonFiniteError: a value is NaN or infinite.
+        """
+        values = self._arm.check_q(q)
+        if values.shape != (self._arm.n,):
+            raise ShapeError("q", f"shape ({self._arm.n},)", f"shape {values.shape}")
+        with self._lock:
+            if self._trajectory is not None:
+                self._set_playing(False)
+            self._q = values.copy()
+            self._draw(values)
+
+    def _check_trajectory(self, trajectory: Any) -> Trajectory:
+        if not isinstance(trajectory, Trajectory):
+            raise InvalidArgumentError("trajectory", "a Trajectory", describe(trajectory))
+        if trajectory.q.ndim != 2:
+            raise ShapeError(
+                "trajectory",
+                "one move, q of shape (N, n) (play q[b] of a batch)",
+                f"q of shape {trajectory.q.shape}",
+            )
+        if trajectory.n_joints != self._arm.n:
+            raise InvalidArgumentError(
+                "trajectory", f"a trajectory of {self._arm.n} joints", f"{trajectory.n_joints}"
+            )
+        return trajectory
+
+    def _set_trajectory(self, trajectory: Trajectory) -> None:
+        path = np.asarray(self._arm.fk(trajectory.q))[:, :3, 3]
+        segments = np.stack([path[:-1], path[1:]], axis=1) if len(path) > 1 else None
+        if self._path is not None:
+            self._path.remove()
+            self._path = None
+        if segments is not None:
+            self._path = self._server.scene.add_line_segments(
+                "/tool_path",
+                segments,
+                colors=PATH_COLOR,
+                thickness=3.0,
+                thickness_units="screen",
+            )
+        self._trajectory = trajectory
+        self._slider.max = max(trajectory.duration, 1e-3)
+        self._slider.step = max(trajectory.duration / 1000.0, 1e-3)
+        self._slider.disabled = False
+        self._button.disabled = False
+        stride = max(1, len(trajectory.q) // 50)
+        frame_camera(self._server, self._arm_points(trajectory.q[::stride]), clients=True)
+
+    def play(self, trajectory: Trajectory, speed: float = 1.0, loop: bool = False) -> None:
+        """Play a trajectory from its start; returns at once (the viewer's thread plays it).
+
+        The panel's slider scrubs it and its button pauses and resumes; the
+        tool's path is drawn in blue.
+
+        Args:
+            trajectory: One move or cycle, ``q`` of shape ``(N, n)``.
+            speed: Playback speed, > 0 (1: real time).
+            loop: Whether to start again at the end.
+
+        Raises:
+            InvalidArgumentError: not a Trajectory of the arm's joint count, or
+                a speed that is not > 0.
+            ShapeError: a batch of moves (play one: ``q[b]``).
+        """
+        trajectory = self._check_trajectory(trajectory)
+        speed = as_float(speed, "speed", positive=True)
+        if not isinstance(loop, bool):
+            raise InvalidArgumentError("loop", "a bool", describe(loop))
+        with self._lock:
+            self._set_trajectory(trajectory)
+            self._speed = speed
+            self._speed_box.value = min(max(speed, 0.01), 100.0)
+            self._loop_box.value = loop
+            self._time = 0.0
+            self._slider.value = 0.0
+            self._draw(self._sample(0.0))
+            self._set_playing(True)
+
+    @property
+    def playing(self) -> bool:
+        """Whether a trajectory is playing."""
+        return self._playing
+
+    @property
+    def time(self) -> float:
+        """The playback time [s] from the trajectory's start (0 without one)."""
+        return self._time
+
+    def save_html(self, path: str | Path, trajectory: Trajectory | None = None) -> Path:
+        """Write a self-contained HTML page of the scene: it draws offline, from the file alone.
+
+        With a trajectory, the page plays it (looping, with its own slider,
+        play/pause and speed), recorded at 20 frames per second.
+
+        Args:
+            path: The file to write.
+            trajectory: One move or cycle to animate, or None for the scene as it is.
+
+        Returns:
+            The path written.
+
+        Raises:
+            InvalidArgumentError: not a Trajectory of the arm's joint count.
+            ShapeError: a batch of moves.
+            OSError: the file cannot be written.
+        """
+        if trajectory is not None:
+            trajectory = self._check_trajectory(trajectory)
+        target = Path(path)
+        with target.open("w", encoding="utf-8") as file, self._lock:  # unwritable: fails first
+            was_playing = self._playing
+            self._playing = False
+            if trajectory is not None:
+                self._set_trajectory(trajectory)
+                self._draw(self._sample(0.0))
+            serializer = self._server.get_scene_serializer()
+            if trajectory is not None:
+                frames = max(1, math.ceil(trajectory.duration * EXPORT_RATE))
+                for k in range(frames + 1):
+                    self._draw(self._sample(min(k / EXPORT_RATE, trajectory.duration)))
+                    serializer.insert_sleep(1.0 / EXPORT_RATE)
+            file.write(serializer.as_html())
+            self._playing = was_playing and trajectory is None
+        return target
+
+    def wait(self, timeout: float | None = None) -> None:
+        """Block until Ctrl-C, :meth:`close` (from another thread) or ``timeout``.
+
+        Args:
+            timeout: The longest wait [s], or None for no limit.
+        """
+        deadline = math.inf if timeout is None else time.monotonic() + as_float(timeout, "timeout")
+        try:
+            while not self._closed and time.monotonic() < deadline:
+                time.sleep(0.1)
+        except KeyboardInterrupt:
+            pass
+
+    def close(self) -> None:
+        """Stop the server and the playback thread (idempotent)."""
+        with self._lock:
+            if self._closed:
+                return
+            self._closed = True
+        self._thread.join(timeout=2.0)
+        with contextlib.redirect_stdout(io.StringIO()):  # viser's "Server stopped"
+            self._server.stop()
+
+    def __enter__(self) -> Viewer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return f"Viewer({self._arm!r}, url={self.url!r})"

@@ -1,0 +1,85 @@
+"""The viewer in a real browser: headless Chromium opens the live page and the exported page.
+
+A screenshot proves the scene is drawn: the arm's orange, the plant's green and
+the fruit's red are on it (an empty canvas, or the panel alone, has none of
+them); two screenshots apart in time prove the live page is animated; the
+exported page draws with the network switched off and requests nothing but its
+own file and data: URLs. Skipped only when no Chromium can be had (``make
+browser`` installs it with apt). One browser serves both tests.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from cukekin.view._browser import Browser, find_chromium
+
+from .pixels import counts, drawn, masks
+
+pytestmark = pytest.mark.skipif(
+    find_chromium() is None,
+    reason="no Chromium to test the viewer in: `make browser` (apt-get install chromium) "
+    "or set CUKEKIN_CHROMIUM",
+)
+WAIT = 40.0  # [s] at most for the first frame: software WebGL on a busy 2-core machine is slow
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Browser]:
+    with Browser(width=800, height=500) as opened:
+        yield opened
+
+
+@pytest.fixture
+def served() -> Iterator[str]:
+    """``cukekin view`` in a process of its own; its page's address."""
+    process = subprocess.Popen(
+        [sys.executable, "-m", "cukekin", "view", "--no-open", "--port", "0"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        env=dict(os.environ, PYTHONUNBUFFERED="1"),
+    )
+    try:
+        assert process.stdout is not None
+        line = process.stdout.readline()
+        found = re.match(r"cukekin view: (http://[\d.]+:\d+)", line)
+        assert found, line
+        yield found.group(1)
+    finally:
+        process.send_signal(signal.SIGINT)  # Ctrl-C: it stops the server and exits 0
+        try:
+            assert process.wait(timeout=10) == 0
+        finally:
+            if process.poll() is None:
+                process.kill()
+
+
+def test_cukekin_view_serves_the_animated_harvest_scene(browser: Browser, served: str) -> None:
+    browser.open(served)
+    first = browser.wait_for(drawn, timeout=WAIT)
+    assert drawn(first), counts(first)
+    time.sleep(0.5)
+    second = browser.screenshot()
+    assert drawn(second), counts(second)
+    moved = masks(first)["arm"] ^ masks(second)["arm"]
+    assert moved.sum() > 100, "the arm did not move between two screenshots of the playback"
+
+
+def test_exported_page_draws_offline(browser: Browser, exported_page: Path) -> None:
+    browser.go_offline()
+    browser.requests.clear()
+    browser.open(exported_page.as_uri())
+    png = browser.wait_for(drawn, timeout=WAIT)
+    assert drawn(png), counts(png)
+    requests = list(browser.requests)
+    assert requests and all(re.match(r"(file|data|blob):", url) for url in requests), requests
