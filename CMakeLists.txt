@@ -60,7 +60,8 @@ cukekin_link_pinocchio(_pin_core)
 set_source_files_properties(src/core/pinocchio/chain.cpp PROPERTIES
                             COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
 cukekin_extension(_kin_core src/core/bindings/kin.cpp src/core/kinematics/cucumber.cpp
-                  src/core/kinematics/dh.cpp src/core/motion/cycloid.cpp)
+                  src/core/kinematics/dh.cpp src/core/motion/cycloid.cpp
+                  src/core/motion/topp.cpp)
 # -ffp-contract=off: no FMA contraction, so every SIMD clone and the single and batch
 # paths give the same bits. The single-configuration (and _ik_core's single-target)
 # entry points use numpy's C API.

@@ -1,4 +1,4 @@
-"""Via-moves: through every waypoint on a tick, at rest only at the ends, C2 and within limits."""
+"""Via-moves: through every waypoint, at rest only at the ends, time-optimal within limits."""
 
 from __future__ import annotations
 
@@ -26,62 +26,139 @@ def _stop_at_every_point(waypoints: np.ndarray, vmax: float, amax: float) -> flo
     return float(sum(max(1, math.ceil(float(T) / PERIOD - 1e-9)) * PERIOD for T in durations))
 
 
-@settings(max_examples=40)
+def _at(move: ck.Trajectory, times: np.ndarray) -> np.ndarray:
+    """q at ``times`` from the sample before each, by its q, dq and ddq (Taylor)."""
+    k = np.minimum((times / PERIOD + 1e-9).astype(int), move.n_samples - 1)
+    tau = (times - move.t[k])[:, None]
+    return np.asarray(move.q[k] + move.dq[k] * tau + 0.5 * move.ddq[k] * tau**2)
+
+
+def _within(
+    move: ck.Trajectory,
+    vmax: float | np.ndarray,
+    amax: float | np.ndarray,
+    jmax: float | None = None,
+) -> None:
+    """Limits at every sample and in every finite difference of the samples."""
+    slack = 1 + 1e-9
+    assert ck.check_limits(move, vmax=vmax, amax=amax).ok
+    assert (np.abs(np.diff(move.q, axis=0)) <= vmax * PERIOD * slack).all()
+    assert (np.abs(np.diff(move.dq, axis=0)) <= amax * PERIOD * slack).all()
+    assert (np.abs(np.diff(move.q, 2, axis=0)) <= amax * PERIOD**2 * (1 + 1e-6)).all()
+    if jmax is not None:
+        assert (np.abs(np.diff(move.ddq, axis=0)) <= jmax * PERIOD * slack).all()
+
+
+@settings(max_examples=40, deadline=None)
 @given(WAYPOINTS, st.floats(0.2, 2.0), st.floats(0.5, 4.0))
 def test_through_the_waypoints_continuous_within_limits(
     waypoints: np.ndarray, vmax: float, amax: float
 ) -> None:
     move = ck.via_moves(waypoints, vmax=vmax, amax=amax)
-    distinct = waypoints[np.concatenate([[True], np.any(np.diff(waypoints, axis=0) != 0, axis=1)])]
+    steps = np.abs(np.diff(waypoints, axis=0)).max(axis=1)
+    distinct = waypoints[np.concatenate([[True], steps > 1e-9])]
+    distinct[-1] = waypoints[-1]
     assert move.waypoint_times is not None
-    ticks = np.rint(move.waypoint_times / PERIOD).astype(int)
     if distinct.shape[0] >= 2:
-        np.testing.assert_array_equal(move.q[ticks], distinct)
+        assert move.waypoint_times.shape == (distinct.shape[0],)
+        assert (np.diff(move.waypoint_times) > 0).all()
+        # passed: a jump of the acceleration (2 amax at most) within half a period
+        gap = np.abs(_at(move, move.waypoint_times) - distinct).max()
+        assert gap <= amax * PERIOD**2 + 1e-9
+    np.testing.assert_array_equal(move.q[[0, -1]], waypoints[[0, -1]])
     np.testing.assert_array_equal(move.dq[[0, -1]], 0.0)
     np.testing.assert_array_equal(move.ddq[[0, -1]], 0.0)
-    check = ck.check_limits(move, vmax=vmax, amax=amax)
-    assert check.ok
-    # dq continuous at every sample: no step larger than the acceleration limit allows
-    assert (np.abs(np.diff(move.dq, axis=0)) <= amax * PERIOD * (1 + 1e-4)).all()
-    assert (np.abs(np.diff(move.q, axis=0)) <= vmax * PERIOD * (1 + 1e-4)).all()
+    _within(move, vmax, amax)
     # the velocities are the derivative of the samples
     if move.n_samples > 4:
         fd = np.gradient(move.q, move.t, axis=0)
-        assert np.abs(fd - move.dq).max() <= 0.02 * vmax + 1e-12
+        assert np.abs(fd - move.dq).max() <= 0.02 * vmax + amax * PERIOD + 1e-12
+
+
+@settings(max_examples=15, deadline=None)
+@given(WAYPOINTS, st.floats(0.2, 2.0), st.floats(0.5, 4.0), st.floats(2.0, 40.0))
+def test_a_jerk_limit_holds_at_every_sample(
+    waypoints: np.ndarray, vmax: float, amax: float, jmax: float
+) -> None:
+    move = ck.via_moves(waypoints, vmax=vmax, amax=amax, jmax=jmax)
+    _within(move, vmax, amax, jmax)
+    free = ck.via_moves(waypoints, vmax=vmax, amax=amax)
+    assert move.duration >= free.duration - 1e-12
+    assert move.waypoint_times is not None and free.waypoint_times is not None
+    assert move.waypoint_times.shape == free.waypoint_times.shape
+    np.testing.assert_array_equal(move.q[[0, -1]], waypoints[[0, -1]])
+
+
+SWEEP = np.array(
+    [
+        [0.0, 0.8, -1.2, 0.4],
+        [0.2, 0.7, -0.9, 0.2],
+        [0.4, 0.6, -0.7, 0.1],
+        [0.6, 0.5, -0.6, 0.1],
+        [0.8, 0.45, -0.5, 0.05],
+    ]
+)
 
 
 def test_no_stop_inside_where_joints_keep_going() -> None:
-    sweep = np.array(
-        [
-            [0.0, 0.8, -1.2, 0.4],
-            [0.2, 0.7, -0.9, 0.2],
-            [0.4, 0.6, -0.7, 0.1],
-            [0.6, 0.5, -0.6, 0.1],
-            [0.8, 0.45, -0.5, 0.05],
-        ]
-    )
-    move = ck.via_moves(sweep, vmax=0.5, amax=1.0)
+    move = ck.via_moves(SWEEP, vmax=0.5, amax=1.0)
     assert move.waypoint_times is not None
     inner = np.rint(move.waypoint_times[1:-1] / PERIOD).astype(int)
     assert (np.abs(move.dq[inner, 0]) > 0.1).all()  # the waist never stops
-    assert move.duration <= 0.75 * _stop_at_every_point(sweep, 0.5, 1.0)
+    assert move.duration <= 0.55 * _stop_at_every_point(SWEEP, 0.5, 1.0)
 
 
-def test_a_joint_that_turns_back_stops_there() -> None:
+def test_a_joint_that_turns_back_does_not_stop() -> None:
     out_and_back = np.array([[0.0, 0.0], [1.0, 0.5], [0.0, 1.0]])
     move = ck.via_moves(out_and_back, vmax=1.0, amax=2.0)
     assert move.waypoint_times is not None
+    np.testing.assert_allclose(_at(move, move.waypoint_times[1:2])[0], [1.0, 0.5], atol=2e-4)
     k = round(move.waypoint_times[1] / PERIOD)
-    assert move.dq[k, 0] == 0.0 and move.dq[k, 1] > 0.0
-    assert move.q[:, 0].max() == 1.0  # never past the waypoint
+    assert abs(move.dq[k, 1]) > 0.1  # the other joint keeps going through
+    assert move.duration < _stop_at_every_point(out_and_back, 1.0, 2.0)
 
 
 def test_names_and_a_single_segment() -> None:
     move = ck.via_moves([[0.0], [1.0]], vmax=1.0, amax=1.0, joint_names=("lift",))
     assert move.joint_names == ("lift",) and move.q[-1, 0] == 1.0
-    # the rest-to-rest quintic: peak velocity 1.875 delta / T at the binding limit
-    peak = move.peak_velocity()[0]
-    assert peak == pytest.approx(1.875 / move.duration, rel=1e-3)
+    # one joint on one segment: the time-optimal bang-bang, 2 sqrt(delta / amax) = 2 s,
+    # up to the grid and the clock
+    assert 2.0 <= move.duration <= 2.0 * 1.01 + PERIOD
+    assert move.peak_acceleration()[0] == pytest.approx(1.0, rel=0.02)
+
+
+def test_a_standstill_holds_one_period() -> None:
+    move = ck.via_moves([[0.3, 0.1], [0.3, 0.1], [0.3, 0.1]], vmax=1.0, amax=1.0)
+    np.testing.assert_array_equal(move.t, [0.0, PERIOD])
+    np.testing.assert_array_equal(move.q, [[0.3, 0.1], [0.3, 0.1]])
+
+
+CASES: dict[str, tuple[np.ndarray, float | np.ndarray, float | np.ndarray]] = {
+    "sweep": (SWEEP, 0.5, 1.0),
+    "reversing": (np.array([[0.0, 0.0], [1.0, 0.5], [0.0, 1.0], [0.8, 0.2]]), 1.0, 2.0),
+    "unequal": (SWEEP, np.array([0.3, 0.8, 0.5, 1.2]), np.array([0.6, 2.0, 1.0, 3.0])),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_within_five_percent_of_toppra(name: str) -> None:
+    toppra = pytest.importorskip("toppra")
+    from toppra import algorithm, constraint
+
+    waypoints, vmax, amax = CASES[name]
+    v = np.broadcast_to(np.asarray(vmax, dtype=float), (waypoints.shape[1],))
+    a = np.broadcast_to(np.asarray(amax, dtype=float), (waypoints.shape[1],))
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1))])
+    path = toppra.SplineInterpolator(s, waypoints, bc_type="clamped")
+    limits = [
+        constraint.JointVelocityConstraint(np.stack([-v, v], axis=1)),
+        constraint.JointAccelerationConstraint(np.stack([-a, a], axis=1)),
+    ]
+    reference = algorithm.TOPPRA(limits, path, parametrizer="ParametrizeConstAccel")
+    duration = reference.compute_trajectory().duration
+    move = ck.via_moves(waypoints, vmax=v, amax=a)
+    assert move.duration <= 1.05 * duration
+    _within(move, v, a)
 
 
 @pytest.mark.parametrize(
@@ -95,6 +172,8 @@ def test_names_and_a_single_segment() -> None:
         ({"amax": [1.0, 2.0, 3.0]}, "amax", ck.ShapeError),
         ({"amax": "fast"}, "amax", ck.InvalidArgumentError),
         ({"period": -0.01}, "period", ck.InvalidArgumentError),
+        ({"jmax": 0.0}, "jmax", ck.InvalidArgumentError),
+        ({"jmax": [1.0, 2.0, 3.0]}, "jmax", ck.ShapeError),
         ({"joint_names": ("a", "a")}, "joint_names", ck.InvalidArgumentError),
     ],
 )

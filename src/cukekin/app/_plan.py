@@ -96,9 +96,14 @@ def _cycle(args: argparse.Namespace, arm: CucumberArm, units: Units) -> Trajecto
         start = np.array(args.start) / units.radian
         require_within(arm, start.tolist(), "start", units)
         waypoints = [Waypoint("start", q=tuple(start.tolist())), *waypoints[1:]]
-    limits = {"vmax": arm.velocity_limit, "amax": arm.acceleration_limit}
     try:
-        cycle = plan_cycle(arm, waypoints, period=args.period, **limits)
+        cycle = plan_cycle(
+            arm,
+            waypoints,
+            period=args.period,
+            vmax=arm.velocity_limit,
+            amax=arm.acceleration_limit,
+        )
     except UnreachableTarget as error:  # a Cartesian waypoint, told in the user's units
         solution = arm.ik(np.array(error.target))
         status = IKStatus(int(solution.status)).name

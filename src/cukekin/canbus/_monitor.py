@@ -21,7 +21,7 @@ from .._errors import BusError, InvalidArgumentError, JointFault, JointLimitErro
 from .._typing import FloatArray
 from .._validate import as_float_array, describe, readonly
 from ..cucumber import CucumberArm
-from ..motion import CAN_PERIOD, Trajectory, min_duration, sampled_cycloidal
+from ..motion import CAN_PERIOD, Trajectory, min_duration, retarget, sampled_cycloidal
 from ._bus import can_module
 from ._check import as_bus, as_callable, as_real, as_wait
 from ._collector import Collector
@@ -95,6 +95,19 @@ class CycleResult:
         return result
 
 
+JERK_TIME = 0.1
+"""Default jerk limit of a retarget: the acceleration limit reached from 0 in this long [s]."""
+
+
+def _joined(plans: list[Trajectory], rows: list[int], period: float) -> Trajectory:
+    """The streamed plan: each plan's rows up to the row its successor replaced."""
+    ends = [*rows[1:], rows[-1] + plans[-1].n_samples]
+    parts = [(p, end - start) for p, start, end in zip(plans, rows, ends, strict=True)]
+    q, dq, ddq = (np.concatenate([getattr(p, a)[:n] for p, n in parts]) for a in ("q", "dq", "ddq"))
+    t = np.arange(q.shape[0], dtype=np.float64) * period
+    return Trajectory(t, q, dq, ddq, waypoint_times=np.array([0.0, t[-1]]))
+
+
 def _limits(value: Any, name: str, default: FloatArray) -> FloatArray:
     """Per-joint planning limits: the arm's, or a scalar or 4 values > 0."""
     if value is None:
@@ -127,6 +140,9 @@ class UpperMonitor:
         report_timeout: How long to wait for the joints' reports [s].
         settle: Wait after the last set-point before collecting angles [s].
         watchdog: A joint silent this long while streaming stops it [s].
+        jmax: Joint jerk limits for a retarget [rad/s^3], a scalar or 4
+            values; ``JERK_TIME``-fold the acceleration's rate
+            (``amax / JERK_TIME``) if None.
     """
 
     def __init__(
@@ -141,6 +157,7 @@ class UpperMonitor:
         report_timeout: float = 1.0,
         settle: float = 0.3,
         watchdog: float = 0.1,
+        jmax: Any = None,
     ) -> None:
         as_bus(bus)
         if arm is None:
@@ -150,6 +167,7 @@ class UpperMonitor:
         self.arm = arm
         self.vmax = _limits(vmax, "vmax", arm.velocity_limit)
         self.amax = _limits(amax, "amax", arm.acceleration_limit)
+        self.jmax = _limits(jmax, "jmax", readonly(self.amax / JERK_TIME))
         self.pitch = as_real(pitch, "pitch", finite=True)
         self.report_timeout = as_wait(report_timeout, "report_timeout")
         self.settle = as_wait(settle, "settle", positive=False)
@@ -161,6 +179,8 @@ class UpperMonitor:
         self._stop = threading.Event()
         self._collector = Collector(bus, self.codec)
         self._request = 0
+        self._lock = threading.Lock()
+        self._pending: FloatArray | None = None
 
     @property
     def stats(self) -> BusStats:
@@ -185,6 +205,24 @@ class UpperMonitor:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+    def retarget(self, target: Any) -> None:
+        """Move to ``target`` instead, from wherever the move in progress is.
+
+        Safe to call from another thread (the vision system's). Before the
+        next set-point the monitor solves the IK of ``target`` near the
+        plan's state there and switches to :func:`cukekin.retarget` from
+        that state (position, velocity and acceleration): no jump in any of
+        them. The result's ``target``, ``q_command`` and ``trajectory`` are
+        the new ones. Without a move in progress the call has no effect on
+        the next one.
+
+        Args:
+            target: Tool target in the base frame [m], 3 values.
+        """
+        point = _vector(target, "target", (3,))
+        with self._lock:
+            self._pending = point
 
     def report_angles(self, timeout: float | None = None) -> FloatArray:
         """Ask every joint for its angle and wait for all four.
@@ -266,6 +304,8 @@ class UpperMonitor:
             BusError: the bus failed (streaming stopped).
         """
         self._stop.clear()
+        with self._lock:
+            self._pending = None
         return self._move(target, q_start, on_frame)
 
     def _move(
@@ -289,7 +329,36 @@ class UpperMonitor:
                 progress(k, frames)
 
         check = health_check(self._collector, self.watchdog, self._stop)
-        report = self.streamer.stream(plan.q, should_stop=check, on_frame=record)
+        streamed = [plan]  # the plan, then each retarget from the row it replaced
+        rows = [0]
+
+        def replan(k: int) -> FloatArray | None:
+            nonlocal point, q_goal, frames
+            with self._lock:
+                pending, self._pending = self._pending, None
+            if pending is None:
+                return None
+            current, row = streamed[-1], k - rows[-1]
+            here = np.array(current.q[row])
+            goal = np.array(self.arm.ik(pending, pitch=self.pitch, q_near=here, strict=True).q)
+            new = retarget(
+                here,
+                current.dq[row],
+                current.ddq[row],
+                goal,
+                vmax=self.vmax,
+                amax=self.amax,
+                jmax=self.jmax,
+                period=self.period,
+            )
+            streamed.append(new)
+            rows.append(k)
+            point, q_goal, frames = pending, goal, k + new.n_samples
+            return np.asarray(new.q)
+
+        report = self.streamer.stream(plan.q, should_stop=check, on_frame=record, replan=replan)
+        if len(streamed) > 1:
+            plan = _joined(streamed, rows, self.period)
         reason = report.stop_reason
         if reason is not None and reason.kind is StopKind.FAULT:
             raise JointFault(reason.joints[0], reason.code or 0, report)

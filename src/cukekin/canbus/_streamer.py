@@ -144,6 +144,7 @@ class SetpointStreamer:
         *,
         should_stop: Callable[[], StopReason | None] | None = None,
         on_frame: Callable[[int], None] | None = None,
+        replan: Callable[[int], Any] | None = None,
     ) -> StreamReport:
         """Send one SETPOINT frame per row of ``q``, one period apart.
 
@@ -152,6 +153,13 @@ class SetpointStreamer:
             should_stop: Called before each frame; a :class:`StopReason` stops
                 the stream (the monitor uses it for joint faults and silence).
             on_frame: Called after each frame with its plan row (progress).
+            replan: Called with the row ``k`` about to be sent, before its
+                deadline; None keeps the plan, set-points ``(M, 4)`` replace
+                rows ``k`` onwards (their first row is the plan's state at
+                row ``k``, e.g. a :func:`cukekin.retarget` from it, so the
+                switch has no jump). They are checked like ``q``; a
+                set-point outside the limits raises and the joints hold the
+                last frame sent.
 
         Returns:
             A :class:`StreamReport`.
@@ -164,6 +172,7 @@ class SetpointStreamer:
         self._stop.clear()  # first: any stop from here on ends this stream
         should_stop = as_callable(should_stop, "should_stop", optional=True)
         on_frame = as_callable(on_frame, "on_frame", optional=True)
+        replan = as_callable(replan, "replan", optional=True)
         counts = self.setpoint_counts(q)
         can = can_module()
         planned = len(counts)
@@ -176,7 +185,16 @@ class SetpointStreamer:
         message = self._message(can, counts[0]) if planned else None
         start = clock()
         while k < planned:
-            if k:
+            if replan is not None:
+                update = replan(k)
+                if update is not None:
+                    counts = np.concatenate([counts[:k], self.setpoint_counts(update)])
+                    planned = len(counts)
+                    sent_at = np.concatenate([sent_at, np.empty(planned)])[:planned]
+                    sent_index = np.concatenate([sent_index, np.empty(planned, np.int64)])
+                    sent_index = sent_index[:planned]
+                    message = None
+            if k or message is None:
                 message = self._message(can, counts[k])
             self._wait(start + k * period)
             if should_stop is not None:

@@ -11,7 +11,8 @@ from ._checks import (
 from ._clock import CAN_PERIOD, controller_clock
 from ._cycloid import cycloidal, min_duration, sampled_cycloidal
 from ._harvest import HarvestCycle, Waypoint, approach_axis, plan_cycle
-from ._line import line_move
+from ._line import TimeLaw, line_move
+from ._retarget import retarget
 from ._trajectory import Trajectory
 from ._via import via_moves
 
@@ -22,6 +23,7 @@ __all__ = [
     "KeepOutHalfSpace",
     "LimitCheck",
     "PathCheck",
+    "TimeLaw",
     "Trajectory",
     "Waypoint",
     "approach_axis",
@@ -32,6 +34,7 @@ __all__ = [
     "line_move",
     "min_duration",
     "plan_cycle",
+    "retarget",
     "sampled_cycloidal",
     "via_moves",
 ]

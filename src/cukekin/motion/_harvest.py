@@ -15,8 +15,11 @@ from ..ik import numeric_ik
 from ..model import Arm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, whole_ticks
 from ._cycloid import cycloidal, min_duration
-from ._line import line_move, rate_limits
+from ._line import TIME_LAWS, TimeLaw, line_move, rate_limits
+from ._profile import rest_profile, stop_profile
+from ._retarget import sample_profiles
 from ._trajectory import Trajectory
+from ._via import limits
 
 __all__ = ["HarvestCycle", "Waypoint", "approach_axis", "plan_cycle"]
 
@@ -191,8 +194,18 @@ def _pitch(arm: Arm, q: FloatArray) -> float:
 class _Builder:
     """Concatenates segments on the clock, each on its own local time."""
 
-    def __init__(self, arm: Arm, q0: FloatArray, vmax: FloatArray, amax: FloatArray, period: float):
+    def __init__(
+        self,
+        arm: Arm,
+        q0: FloatArray,
+        vmax: FloatArray,
+        amax: FloatArray,
+        period: float,
+        law: TimeLaw = "cycloid",
+        jmax: FloatArray | None = None,
+    ):
         self.arm, self.vmax, self.amax, self.period = arm, vmax, amax, period
+        self.law, self.jmax = law, jmax
         self.current = q0
         self.ticks = 0
         self.pieces: list[tuple[FloatArray, FloatArray, FloatArray]] = [
@@ -206,7 +219,37 @@ class _Builder:
             )
         self.ticks += ticks
 
+    def _fastest_move(self, goal: FloatArray, duration: float | None) -> Trajectory:
+        """Every joint on its time-optimal profile, stretched to the slowest's time."""
+        jerk = np.full(goal.size, np.inf) if self.jmax is None else self.jmax
+        spans = [
+            (float(a), float(b), float(v), float(c), float(j))
+            for a, b, v, c, j in zip(self.current, goal, self.vmax, self.amax, jerk, strict=True)
+        ]
+        shortest = max(stop_profile(a, 0.0, 0.0, b, v, c, j).duration for a, b, v, c, j in spans)
+        if duration is not None and duration < shortest * (1.0 - 1e-12):
+            raise InvalidArgumentError(
+                "duration",
+                f"at least {shortest!r} s (the time-optimal move within the limits)",
+                repr(duration),
+            )
+        target = shortest if duration is None else duration
+        if not target < MAX_CLOCK_SAMPLES * self.period:
+            raise InvalidArgumentError(
+                "waypoints",
+                f"a cycle of at most {MAX_CLOCK_SAMPLES} periods of {self.period!r} s",
+                f"a segment of {target!r} s",
+            )
+        profiles = [rest_profile(a, b, target, v, c, j) for a, b, v, c, j in spans]
+        return sample_profiles(profiles, goal, self.period, ())
+
     def joint_move(self, goal: FloatArray, duration: float | None) -> None:
+        if self.law == "time-optimal":
+            move = self._fastest_move(goal, duration)
+            self._grow(move.n_samples - 1)
+            self.pieces.append((move.q[1:], move.dq[1:], move.ddq[1:]))
+            self.current = np.array(goal)
+            return
         if duration is None:
             with np.errstate(over="ignore"):
                 duration = float(min_duration(self.current, goal, self.vmax, self.amax))
@@ -236,6 +279,8 @@ class _Builder:
             amax=self.amax,
             period=self.period,
             pitch=pitch,
+            jmax=self.jmax,
+            law=self.law,
         )
         self._grow(move.n_samples - 1)
         self.pieces.append((move.q[1:], move.dq[1:], move.ddq[1:]))
@@ -262,6 +307,8 @@ def plan_cycle(
     vmax: ArrayLike | None = None,
     amax: ArrayLike | None = None,
     period: float = CAN_PERIOD,
+    law: TimeLaw = "cycloid",
+    jmax: ArrayLike | None = None,
 ) -> HarvestCycle:
     """Plan a cycle through ``waypoints``, at rest at each, for any arm.
 
@@ -282,6 +329,13 @@ def plan_cycle(
         amax: Joint acceleration limits [rad/s^2], scalar or ``(n,)``; None
             for the arm's ``acceleration_limit``.
         period: Clock period [s] (10 ms, the CAN period, by default).
+        law: The time law of every move: ``"cycloid"`` (the paper's, as
+            above) or ``"time-optimal"``: each joint move puts every joint
+            on its time-optimal profile (jerk-limited with ``jmax``),
+            stretched so that all arrive together, and the lines are timed
+            by the TOPP kernel (:func:`line_move`'s ``law``).
+        jmax: Joint jerk limits [rad/s^3] for ``law="time-optimal"``, a
+            scalar or ``(n,)``; None for none.
 
     Returns:
         A :class:`HarvestCycle`.
@@ -308,8 +362,17 @@ def plan_cycle(
         )
     period = as_float(period, "period", positive=True)
     v_lim, a_lim = rate_limits(arm, vmax, amax)
+    if law not in TIME_LAWS:
+        raise InvalidArgumentError("law", f"one of {list(TIME_LAWS)}", repr(law))
+    if law == "cycloid" and jmax is not None:
+        raise InvalidArgumentError("jmax", "None with law='cycloid'", repr(jmax))
+    j_lim = None if jmax is None else limits(jmax, "jmax", arm.n)
+    if law == "time-optimal" and not np.isfinite(a_lim).all():
+        raise InvalidArgumentError(
+            "amax", "finite acceleration limits for law='time-optimal'", repr(a_lim.tolist())
+        )
     q_way = [_resolve(arm, waypoints[0], None)]
-    build = _Builder(arm, q_way[0], v_lim, a_lim, period)
+    build = _Builder(arm, q_way[0], v_lim, a_lim, period, law, j_lim)
     ticks = [0]
     for k in range(1, len(waypoints)):
         before, wp = waypoints[k - 1], waypoints[k]

@@ -18,7 +18,7 @@ found on a coarse grid and confirmed on the controller's samples.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -30,9 +30,16 @@ from ..model import Arm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, controller_clock, whole_ticks
 from ._cycloid import cycloidal
 from ._line_path import branch_jump, path
+from ._topp import fastest, parameterise
 from ._trajectory import Trajectory
+from ._via import limits
 
-__all__ = ["line_move", "rate_limits"]
+__all__ = ["TIME_LAWS", "TimeLaw", "line_move", "rate_limits"]
+
+TimeLaw = Literal["cycloid", "time-optimal"]
+"""A move's time law: the paper's cycloid, or the fastest within the limits."""
+TIME_LAWS: tuple[str, ...] = ("cycloid", "time-optimal")
+_TOPP_POINTS = 401  # grid of the line's parameter for the time-optimal law
 
 _NOMINAL_SAMPLES = 129  # tau grid on which the shortest duration is estimated
 _PITCH_TOLERANCE = 1e-9  # [rad] q_start's pitch must equal the line's
@@ -102,6 +109,8 @@ def line_move(
     amax: ArrayLike | None = None,
     period: float = CAN_PERIOD,
     pitch: float = 0.0,
+    jmax: ArrayLike | None = None,
+    law: TimeLaw = "cycloid",
 ) -> Trajectory:
     """Move the tool point on the straight segment from ``FK(q_start)`` to ``goal``.
 
@@ -126,6 +135,13 @@ def line_move(
         period: Clock period [s] (10 ms, the CAN period, by default).
         pitch: The cucumber arm's theta2 + theta3 + theta4 along the line
             [rad]; it must be q_start's (0 for any other arm).
+        jmax: Joint jerk limits [rad/s^3] for the time-optimal law, a scalar
+            or ``(n,)``; None for none. The jerk is the finite difference of
+            the sampled accelerations.
+        law: ``"cycloid"`` (the paper's, as above) or ``"time-optimal"``:
+            the fastest motion along the same line within ``vmax`` and
+            ``amax`` (and ``jmax``), by the TOPP kernel (``duration`` must
+            then be None).
 
     Returns:
         A :class:`Trajectory` with ``positions`` (the tool points on the
@@ -154,6 +170,13 @@ def line_move(
     if duration is not None:
         duration = as_float(duration, "duration", positive=True)
     v_lim, a_lim = rate_limits(arm, vmax, amax)
+    if law not in TIME_LAWS:
+        raise InvalidArgumentError("law", f"one of {list(TIME_LAWS)}", repr(law))
+    j_lim = None if jmax is None else limits(jmax, "jmax", arm.n)
+    if law == "time-optimal" and duration is not None:
+        raise InvalidArgumentError(
+            "duration", "None with law='time-optimal' (it takes the shortest)", repr(duration)
+        )
     if isinstance(arm, CucumberArm):
         own = float(start[1] + start[2] + start[3])
         if abs(own - pitch) > _PITCH_TOLERANCE:
@@ -181,6 +204,8 @@ def line_move(
             positions=np.broadcast_to(p0, (t.size, 3)),
             waypoint_times=np.array([0.0, total]),
         )
+    if law == "time-optimal":
+        return _time_optimal(arm, start, p0, end, delta, pitch, v_lim, a_lim, j_lim, period)
     if duration is None:
         duration = _shortest(arm, start, p0, end, delta, pitch, v_lim, a_lim, period)
     return _sampled(arm, start, p0, end, delta, pitch, duration, v_lim, a_lim, period, True)
@@ -223,6 +248,53 @@ def _shortest(
             "vmax", f"limits that allow a line within {MAX_CLOCK_SAMPLES} periods", f"{needed!r} s"
         )
     return max(1, ticks) * period
+
+
+def _time_optimal(
+    arm: Arm,
+    start: FloatArray,
+    p0: FloatArray,
+    end: FloatArray,
+    delta: FloatArray,
+    pitch: float,
+    v_lim: FloatArray,
+    a_lim: FloatArray,
+    j_lim: FloatArray | None,
+    period: float,
+) -> Trajectory:
+    """The line timed by the TOPP kernel: ``s`` in [0, 1] along the segment."""
+    grid = np.linspace(0.0, 1.0, _TOPP_POINTS)
+    points = p0 + grid[:, None] * delta
+    q, q_s, q_ss, first, _ = path(arm, points, delta, grid, start, pitch)
+    if first is None:
+        first = branch_jump(q, q_s, grid)
+    if first is not None:  # the cycloid's pass finds and names the point
+        _shortest(arm, start, p0, end, delta, pitch, v_lim, a_lim, period)
+        raise UnreachableTarget(end.tolist(), "the line cannot be solved along its length")
+    law = parameterise(grid, q_s, q_ss, v_lim, a_lim)
+
+    def along(
+        s: FloatArray, sd: FloatArray, sdd: FloatArray, sddd: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, None]:
+        tool = p0 + s[:, None] * delta
+        qj, qs, qss, bad, why = path(arm, tool, delta, s, start, pitch)
+        if bad is not None:
+            raise UnreachableTarget(tool[bad].tolist(), f"on the line: {why}")
+        sd, sdd = sd[:, None], sdd[:, None]
+        return qj, qs * sd, qss * sd * sd + qs * sdd, None
+
+    law, t, (q, dq, ddq) = fastest(law, along, period, v_lim, a_lim, j_lim)
+    s = law.evaluate(t)[0]
+    q[0], dq[[0, -1]] = start, 0.0
+    return Trajectory(
+        t,
+        q,
+        dq,
+        ddq,
+        joint_names=arm.joint_names,
+        positions=p0 + s[:, None] * delta,
+        waypoint_times=np.array([0.0, t[-1]]),
+    )
 
 
 def _sampled(

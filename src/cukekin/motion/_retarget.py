@@ -1,0 +1,127 @@
+"""Retargeting from a moving state: every joint on its time-optimal jerk-limited stop.
+
+The fruit swung and the camera saw it again: the arm is moving (``q``,
+``dq``, ``ddq``) and must come to rest at a new goal. Each joint follows its
+own time-optimal profile to the goal (:mod:`._profile`, what Ruckig computes
+for one degree of freedom) and rests there until the slowest joint arrives.
+The motion is sampled on the controller clock; its first sample is the given
+state and its last the goal at rest, on the tick at or after the slowest
+joint's arrival.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._errors import InvalidArgumentError, ShapeError
+from .._typing import ArrayLike, FloatArray
+from .._validate import as_float, as_float_array
+from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES
+from ._profile import Profile, stop_profile
+from ._trajectory import Trajectory
+from ._via import limits
+
+__all__ = ["retarget", "sample_profiles"]
+
+_STATE_TOLERANCE = 1e-9  # relative: a state this far past a limit is taken as on it
+
+
+def _vector(value: ArrayLike, name: str, joints: int | None) -> FloatArray:
+    array = as_float_array(value, name)
+    if array.ndim != 1 or (joints is not None and array.shape[0] != joints):
+        expected = "shape (J,)" if joints is None else f"shape ({joints},)"
+        raise ShapeError(name, expected, f"shape {array.shape}")
+    return np.array(array)
+
+
+def sample_profiles(
+    profiles: list[Profile], goal: FloatArray, period: float, joint_names: tuple[str, ...]
+) -> Trajectory:
+    """Sample per-joint profiles on the clock until the slowest is at rest on ``goal``."""
+    longest = max(p.duration for p in profiles)
+    ticks = max(1, math.ceil(longest / period - 1e-12))
+    if ticks >= MAX_CLOCK_SAMPLES:
+        raise InvalidArgumentError(
+            "vmax",
+            f"limits that allow the motion within {MAX_CLOCK_SAMPLES} periods",
+            f"{ticks} periods",
+        )
+    t = np.arange(ticks + 1, dtype=np.float64) * period
+    columns = [p.sample(t) for p in profiles]
+    q, dq, ddq = (np.stack([c[i] for c in columns], axis=-1) for i in range(3))
+    q[-1], dq[-1], ddq[-1] = goal, 0.0, 0.0
+    return Trajectory(t, q, dq, ddq, joint_names=joint_names, waypoint_times=np.array([0.0, t[-1]]))
+
+
+def retarget(
+    q: ArrayLike,
+    dq: ArrayLike,
+    ddq: ArrayLike,
+    q_goal: ArrayLike,
+    *,
+    vmax: ArrayLike,
+    amax: ArrayLike,
+    jmax: ArrayLike,
+    period: float = CAN_PERIOD,
+    joint_names: tuple[str, ...] = (),
+) -> Trajectory:
+    """From a moving state to rest at ``q_goal``, jerk-limited and time-optimal per joint.
+
+    Args:
+        q: Joint angles now [rad], shape ``(J,)``.
+        dq: Joint velocities now [rad/s], shape ``(J,)``, within ``vmax``.
+        ddq: Joint accelerations now [rad/s^2], shape ``(J,)``, within ``amax``.
+        q_goal: The new goal [rad], shape ``(J,)``, reached at rest.
+        vmax: Velocity limits [rad/s] > 0, a scalar or ``(J,)``.
+        amax: Acceleration limits [rad/s^2] > 0, a scalar or ``(J,)``.
+        jmax: Jerk limits [rad/s^3] > 0, a scalar or ``(J,)``.
+        period: Clock period [s].
+        joint_names: Names for the trajectory's joints.
+
+    Returns:
+        A :class:`Trajectory` on the clock whose first sample is ``(q, dq,
+        ddq)`` and whose last is ``q_goal`` at rest; ``|dq| <= vmax``,
+        ``|ddq| <= amax`` and ``|diff(ddq)| / period <= jmax`` at every sample.
+
+    Raises:
+        ShapeError: a state or goal of the wrong shape, limits of the wrong
+            shape.
+        InvalidArgumentError: limits not > 0 and finite; a state past
+            ``vmax`` or ``amax``, or one from which the velocity limit cannot
+            be kept (``|dq + ddq |ddq| / (2 jmax)| > vmax``: the joint is
+            still accelerating too hard); a bad period.
+    """
+    q0 = _vector(q, "q", None)
+    joints = q0.shape[0]
+    v0, a0 = _vector(dq, "dq", joints), _vector(ddq, "ddq", joints)
+    goal = _vector(q_goal, "q_goal", joints)
+    v_lim, a_lim = limits(vmax, "vmax", joints), limits(amax, "amax", joints)
+    j_lim = limits(jmax, "jmax", joints)
+    period = as_float(period, "period", positive=True)
+    slack = 1.0 + _STATE_TOLERANCE
+    if (np.abs(v0) > v_lim * slack).any():
+        raise InvalidArgumentError("dq", f"|dq| <= vmax = {v_lim.tolist()!r}", repr(v0.tolist()))
+    if (np.abs(a0) > a_lim * slack).any():
+        raise InvalidArgumentError("ddq", f"|ddq| <= amax = {a_lim.tolist()!r}", repr(a0.tolist()))
+    v_stop = v0 + a0 * np.abs(a0) / (2.0 * j_lim)
+    if (np.abs(v_stop) > v_lim * slack).any():
+        raise InvalidArgumentError(
+            "ddq",
+            "a state from which vmax can be kept: |dq + ddq |ddq| / (2 jmax)| <= vmax",
+            repr(a0.tolist()),
+        )
+    profiles = [
+        stop_profile(
+            float(q0[j]),
+            float(v0[j]),
+            float(a0[j]),
+            float(goal[j]),
+            float(v_lim[j]),
+            float(a_lim[j]),
+            float(j_lim[j]),
+        )
+        for j in range(joints)
+    ]
+    return sample_profiles(profiles, goal, period, joint_names)
