@@ -286,3 +286,50 @@ def test_the_cycle_result_validates_itself(channel: str) -> None:
             result.stream,
             result.reported[:-1],
         )
+
+
+def test_a_retarget_mid_move_switches_without_a_jump(channel: str, capture: Capture) -> None:
+    nodes = nodes_at(START, channel)
+    bus = can.Bus(interface="virtual", channel=channel)
+    vmax, amax, jmax = 0.5, 1.0, 10.0
+    try:
+        with canbus.UpperMonitor(
+            bus, vmax=vmax, amax=amax, jmax=jmax, settle=0.05, watchdog=0.5
+        ) as monitor:
+
+            def progress(frame: int, frames: int) -> None:
+                if frame == 40:  # the fruit swung: the camera sees it elsewhere
+                    monitor.retarget(TARGETS[1])
+
+            result = monitor.move(TARGETS[0], START, on_frame=progress)
+    finally:
+        bus.shutdown()
+        stop_all(nodes)
+    arm = ck.CucumberArm()
+    goal = np.array(arm.ik(TARGETS[1], q_near=START, strict=True).q)
+    np.testing.assert_array_equal(result.target, TARGETS[1])
+    np.testing.assert_allclose(result.q_command, goal, atol=1e-12)
+    plan = result.trajectory
+    np.testing.assert_allclose(plan.q[-1], goal, atol=1e-12)
+    np.testing.assert_array_equal(plan.dq[-1], 0.0)
+    assert result.stream.completed
+    # the original cycloid, to find the row where the plans part
+    first = np.array(arm.ik(TARGETS[0], q_near=START, strict=True).q)
+    duration = float(ck.min_duration(START, first, vmax, amax))
+    cycloid = ck.sampled_cycloidal(START, first, duration, 0.01)
+    split = int(np.argmax(np.abs(plan.q[: cycloid.n_samples] - cycloid.q).max(axis=1) > 0))
+    assert 40 < split <= 45
+    # at the switch the state is the cycloid's: no jump in q, dq or ddq ...
+    for name in ("q", "dq", "ddq"):
+        np.testing.assert_array_equal(
+            getattr(plan, name)[split - 1], getattr(cycloid, name)[split - 1]
+        )
+    # ... and from there every step is within the limits, the jerk included
+    h = 0.01
+    assert (np.abs(np.diff(plan.q, axis=0)) <= vmax * h * (1 + 1e-9)).all()
+    assert (np.abs(np.diff(plan.dq, axis=0)) <= amax * h * (1 + 1e-9)).all()
+    assert (np.abs(np.diff(plan.ddq[split - 1 :], axis=0)) <= jmax * h * (1 + 1e-9)).all()
+    # and what went on the bus is that plan
+    sent = np.array(capture.setpoints)
+    assert len(sent) == result.stream.frames_sent
+    np.testing.assert_allclose(sent, plan.q[result.stream.sent_index], atol=np.radians(0.01))

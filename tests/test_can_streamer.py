@@ -305,3 +305,41 @@ def test_stream_arguments(bus: can.BusABC) -> None:
         streamer.stream(np.zeros(4))
     with pytest.raises(ck.InvalidArgumentError, match="bus"):
         canbus.SetpointStreamer(None)
+
+
+def test_a_replan_mid_stream_continues_from_its_row_on_the_bus(
+    bus: can.BusABC, capture: can.BusABC
+) -> None:
+    start = np.radians([0.0, 45.0, -60.0, 15.0])
+    plan = ck.sampled_cycloidal(start, start + 0.2, 0.4, 0.001)
+    codec = canbus.Codec()
+    switched: list[np.ndarray] = []
+    rows: list[int] = []
+
+    def replan(k: int) -> np.ndarray | None:
+        if k < 150 or switched:  # the first row from 150 on (a slow host may skip some)
+            return None
+        rows.append(k)
+        new = ck.retarget(
+            plan.q[k], plan.dq[k], plan.ddq[k], start, vmax=2.0, amax=8.0, jmax=80.0, period=0.001
+        )
+        switched.append(np.asarray(new.q))
+        return np.asarray(new.q)
+
+    report = canbus.SetpointStreamer(bus, period=0.001).stream(plan.q, replan=replan)
+    assert report.completed and switched
+    expected = np.concatenate([plan.q[: rows[0]], switched[0]])
+    assert report.frames_planned == len(expected)
+    got = [codec.decode_setpoint(bytes(f.data))[0] for f in drain(capture)]
+    sent = np.array(got)
+    # each frame is its row, to the wire's 0.01 deg step: the rows of the new plan follow on
+    np.testing.assert_allclose(sent, expected[report.sent_index], atol=np.radians(0.01))
+    np.testing.assert_allclose(sent[-1], start, atol=np.radians(0.01))
+
+
+def test_a_replan_outside_the_limits_raises(bus: can.BusABC) -> None:
+    streamer = canbus.SetpointStreamer(bus, period=0.001)
+    with pytest.raises(ck.JointLimitError):
+        streamer.stream(np.zeros((3, 4)), replan=lambda k: np.full((2, 4), 2.0) if k == 1 else None)
+    with pytest.raises(ck.InvalidArgumentError, match="replan"):
+        streamer.stream(np.zeros((2, 4)), replan=3)  # type: ignore[arg-type]

@@ -231,3 +231,69 @@ def test_cycle_validates_and_owns_its_fields() -> None:
         ck.HarvestCycle(cycle.trajectory, cycle.names, cycle.q_waypoints, times, math.nan)
     with pytest.raises(ck.InvalidArgumentError, match=r"^waypoints: "):
         ck.plan_cycle(arm, None)  # type: ignore[arg-type]
+
+
+def _laws_cycle(arm: ck.CucumberArm, **kwargs: object) -> ck.HarvestCycle:
+    fruit = (0.70, 0.20, 0.67)
+    return ck.plan_cycle(
+        arm,
+        [
+            ck.Waypoint("home", q=HOME),
+            ck.Waypoint("grasp", position=fruit, approach=0.05),
+            ck.Waypoint("cut", position=fruit, duration=0.5, retreat=0.05),
+            ck.Waypoint("drop", q=(-1.2, 0.6, -0.9, 0.3)),
+            ck.Waypoint("home", q=HOME),
+        ],
+        **kwargs,  # type: ignore[arg-type]
+    )
+
+
+@pytest.mark.parametrize("jmax", [None, 10.0])
+def test_the_time_optimal_law_is_shorter_and_within_the_limits(
+    arm: ck.CucumberArm, jmax: float | None
+) -> None:
+    cycloid = _laws_cycle(arm)
+    fastest = _laws_cycle(arm, law="time-optimal", jmax=jmax)
+    assert fastest.duration < 0.8 * cycloid.duration
+    traj = fastest.trajectory
+    assert ck.check_limits(traj, arm).ok
+    h, v, a = 0.01, arm.velocity_limit, arm.acceleration_limit
+    assert (np.abs(np.diff(traj.q, axis=0)) <= v * h * (1 + 1e-9)).all()
+    assert (np.abs(np.diff(traj.dq, axis=0)) <= a * h * (1 + 1e-9)).all()
+    if jmax is not None:
+        assert (np.abs(np.diff(traj.ddq, axis=0)) <= jmax * h * (1 + 1e-9)).all()
+    # the same waypoints, at rest, on their ticks
+    np.testing.assert_allclose(fastest.q_waypoints, cycloid.q_waypoints, atol=1e-12)
+    for name in ("grasp", "drop"):
+        k = fastest.sample_index(name)
+        np.testing.assert_array_equal(traj.dq[k], 0.0)
+        np.testing.assert_allclose(traj.q[k], fastest.q_waypoints[fastest.names.index(name)])
+    # the approach is still a straight line into the fruit
+    tool = ck.check_path(arm, traj).positions
+    grasp = fastest.sample_index("grasp")
+    line = tool[grasp - 20 : grasp + 1]
+    ab = line[-1] - line[0]
+    off = line - line[0] - np.outer((line - line[0]) @ ab / (ab @ ab), ab)
+    assert np.abs(off).max() <= 1e-9
+    # a given duration is kept (the cut holds 0.5 s)
+    cut = fastest.sample_index("cut")
+    assert cut - grasp == 50
+
+
+def test_a_time_law_is_checked(arm: ck.CucumberArm) -> None:
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        _laws_cycle(arm, law="fast")
+    assert str(info.value).startswith("law")
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        _laws_cycle(arm, jmax=10.0)  # a jerk limit needs the time-optimal law
+    assert str(info.value).startswith("jmax")
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        _laws_cycle(arm, law="time-optimal", jmax=0.0)
+    assert str(info.value).startswith("jmax")
+    home, far = (
+        ck.Waypoint("home", q=HOME),
+        ck.Waypoint("far", q=(1.0, 0.8, -1.2, 0.4), duration=0.1),
+    )
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        ck.plan_cycle(arm, [home, far], law="time-optimal")
+    assert str(info.value).startswith("duration")

@@ -232,3 +232,61 @@ def test_start_outside_the_limits(arm: ck.CucumberArm) -> None:
     with pytest.raises(ck.JointLimitError) as info:
         ck.line_move(arm, [0.0, -0.1, -0.5, 0.6], [0.7, 0.2, 0.67])
     assert info.value.joint == "shoulder"
+
+
+@pytest.mark.parametrize("jmax", [None, 5.0])
+def test_the_time_optimal_law_stays_on_the_line_within_limits(
+    arm: ck.CucumberArm, jmax: float | None
+) -> None:
+    q_start = np.array(arm.ik([0.60, 0.0, 0.60]).q)
+    goal = np.array([0.70, 0.20, 0.67])
+    cycloid = ck.line_move(arm, q_start, goal)
+    move = ck.line_move(arm, q_start, goal, law="time-optimal", jmax=jmax)
+    assert move.duration < 0.8 * cycloid.duration
+    tool = arm.fk(move.q)[:, :3, 3]
+    a = np.array(arm.fk(q_start)[:3, 3])
+    assert _on_segment(tool, a, goal).max() <= 1e-9
+    assert move.positions is not None
+    assert np.abs(tool - move.positions).max() <= 1e-9
+    np.testing.assert_array_equal(move.q[0], q_start)
+    np.testing.assert_allclose(tool[-1], goal, atol=1e-9)
+    np.testing.assert_array_equal(move.dq[[0, -1]], 0.0)
+    v, acc = arm.velocity_limit, arm.acceleration_limit
+    assert ck.check_limits(move, arm).ok
+    assert (np.abs(np.diff(move.q, axis=0)) <= v * PERIOD * (1 + 1e-9)).all()
+    assert (np.abs(np.diff(move.dq, axis=0)) <= acc * PERIOD * (1 + 1e-9)).all()
+    if jmax is not None:
+        assert (np.abs(np.diff(move.ddq, axis=0)) <= jmax * PERIOD * (1 + 1e-9)).all()
+
+
+def test_the_time_optimal_law_within_five_percent_of_toppra(arm: ck.CucumberArm) -> None:
+    toppra = pytest.importorskip("toppra")
+    from toppra import algorithm, constraint
+
+    q_start = np.array(arm.ik([0.60, 0.0, 0.60]).q)
+    goal = np.array([0.70, 0.20, 0.67])
+    s = np.linspace(0.0, 1.0, 201)
+    p0 = np.array(arm.fk(q_start)[:3, 3])
+    joints = np.array(arm.ik(p0 + s[:, None] * (goal - p0), q_near=q_start).q)
+    v, a = np.array(arm.velocity_limit), np.array(arm.acceleration_limit)
+    limits = [
+        constraint.JointVelocityConstraint(np.stack([-v, v], axis=1)),
+        constraint.JointAccelerationConstraint(np.stack([-a, a], axis=1)),
+    ]
+    path = toppra.SplineInterpolator(s, joints)
+    reference = algorithm.TOPPRA(limits, path, parametrizer="ParametrizeConstAccel")
+    duration = reference.compute_trajectory().duration
+    move = ck.line_move(arm, q_start, goal, law="time-optimal")
+    assert move.duration <= 1.05 * duration
+
+
+def test_the_time_law_is_checked(arm: ck.CucumberArm) -> None:
+    q_start = np.array(arm.ik([0.60, 0.0, 0.60]).q)
+    for kwargs, argument in (
+        ({"law": "quick"}, "law"),
+        ({"law": "time-optimal", "duration": 2.0}, "duration"),
+        ({"law": "time-optimal", "jmax": -1.0}, "jmax"),
+    ):
+        with pytest.raises(ck.InvalidArgumentError) as info:
+            ck.line_move(arm, q_start, [0.70, 0.20, 0.67], **kwargs)
+        assert str(info.value).startswith(argument)

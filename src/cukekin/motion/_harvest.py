@@ -16,7 +16,7 @@ from ..model import Arm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, whole_ticks
 from ._cycloid import cycloidal, min_duration
 from ._line import TIME_LAWS, TimeLaw, line_move, rate_limits
-from ._profile import rest_profile, stop_profile
+from ._profile import rest_profile
 from ._retarget import sample_profiles
 from ._trajectory import Trajectory
 from ._via import limits
@@ -226,7 +226,7 @@ class _Builder:
             (float(a), float(b), float(v), float(c), float(j))
             for a, b, v, c, j in zip(self.current, goal, self.vmax, self.amax, jerk, strict=True)
         ]
-        shortest = max(stop_profile(a, 0.0, 0.0, b, v, c, j).duration for a, b, v, c, j in spans)
+        shortest = max(rest_profile(a, b, 0.0, v, c, j).duration for a, b, v, c, j in spans)
         if duration is not None and duration < shortest * (1.0 - 1e-12):
             raise InvalidArgumentError(
                 "duration",
@@ -241,7 +241,7 @@ class _Builder:
                 f"a segment of {target!r} s",
             )
         profiles = [rest_profile(a, b, target, v, c, j) for a, b, v, c, j in spans]
-        return sample_profiles(profiles, goal, self.period, ())
+        return sample_profiles(profiles, goal, self.period, (), at_least=target)
 
     def joint_move(self, goal: FloatArray, duration: float | None) -> None:
         if self.law == "time-optimal":

@@ -247,40 +247,80 @@ def stop_profile(
     return Profile(p0, v0, a0, segments, goal)
 
 
+def _ramp_time(vp: float, amax: float, jmax: float) -> float:
+    """Time of the fastest change from rest to ``(vp, 0)``, ``vp >= 0``."""
+    if math.isinf(jmax):
+        return vp / amax
+    if vp >= amax * amax / jmax:
+        return vp / amax + amax / jmax
+    return 2.0 * math.sqrt(vp / jmax)
+
+
+def _rest_duration(distance: float, vmax: float, amax: float, jmax: float) -> tuple[float, float]:
+    """``(duration, peak velocity)`` of the fastest rest-to-rest move over ``distance >= 0``.
+
+    The ramp up to ``vp`` and the one down from it are mirror images, so
+    the distance without a cruise is ``vp * ramp_time(vp)``, increasing in
+    ``vp``: solved in closed form per ramp shape; a cruise at ``vmax`` makes
+    up what ``vmax`` leaves.
+    """
+    if distance <= 0.0:
+        return 0.0, 0.0
+    if vmax * _ramp_time(vmax, amax, jmax) <= distance:
+        return _ramp_time(vmax, amax, jmax) + distance / vmax, vmax
+    if math.isinf(jmax):
+        vp = math.sqrt(amax * distance)
+    else:
+        vp = (0.5 * distance * math.sqrt(jmax)) ** (2.0 / 3.0)  # no acceleration plateau
+        if vp >= amax * amax / jmax:  # a plateau: vp^2 / amax + vp amax / jmax = distance
+            lead = amax / jmax
+            vp = 0.5 * amax * (-lead + math.sqrt(lead * lead + 4.0 * distance / amax))
+    return 2.0 * _ramp_time(vp, amax, jmax), vp
+
+
 def rest_profile(
     p0: float, goal: float, duration: float, vmax: float, amax: float, jmax: float
 ) -> Profile:
-    """A rest-to-rest profile of ``duration`` (>= the time-optimal one): a lower peak velocity.
+    """A rest-to-rest profile lasting ``duration`` (if longer than the fastest): a lower cruise.
 
-    The time of a rest-to-rest profile falls as its velocity limit rises, so
-    the limit that makes it last ``duration`` is found by bisection (the
-    joints of a move then start and stop together, Ruckig's time
+    The time of a rest-to-rest move falls as its velocity limit rises, so the
+    limit that makes it last ``duration`` is found by bisection on the closed
+    form (the joints of a move then start and stop together, Ruckig's time
     synchronisation).
 
     Args:
         p0: Start position [rad].
         goal: End position [rad].
-        duration: The duration wanted [s].
+        duration: The duration wanted [s]; one below the fastest move's
+            (0, say) gives the fastest.
         vmax: Velocity limit [rad/s] > 0.
         amax: Acceleration limit [rad/s^2] > 0.
         jmax: Jerk limit [rad/s^3] > 0, or ``inf``.
 
     Returns:
-        A :class:`Profile` of at most ``duration``, as close to it as the
-        bisection gets (the joint then rests on ``goal``).
+        A :class:`Profile` from ``p0`` at rest to ``goal`` at rest.
     """
-    fastest = stop_profile(p0, 0.0, 0.0, goal, vmax, amax, jmax)
-    if p0 == goal or fastest.duration >= duration:
-        return fastest
-    lo, hi = 0.0, vmax
-    best = fastest
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        if not lo < mid < hi:
-            break
-        trial = stop_profile(p0, 0.0, 0.0, goal, mid, amax, jmax)
-        if trial.duration > duration:
-            lo = mid
-        else:
-            hi, best = mid, trial
-    return best
+    distance = abs(goal - p0)
+    sign = 1.0 if goal >= p0 else -1.0
+    fastest, peak = _rest_duration(distance, vmax, amax, jmax)
+    limit = vmax
+    if fastest < duration and distance > 0.0:
+        lo, hi = 0.0, vmax
+        for _ in range(100):
+            mid = 0.5 * (lo + hi)
+            if not lo < mid < hi:
+                break
+            if _rest_duration(distance, mid, amax, jmax)[0] > duration:
+                lo = mid
+            else:
+                hi = mid
+        limit = hi
+        peak = _rest_duration(distance, limit, amax, jmax)[1]
+    if distance == 0.0:
+        return Profile(p0, 0.0, 0.0, [], goal)
+    up = _velocity_change(0.0, 0.0, sign * peak, amax, jmax)
+    down = _velocity_change(sign * peak, 0.0, 0.0, amax, jmax)
+    ramps = 2.0 * _ramp_time(peak, amax, jmax)
+    cruise = (distance - peak * ramps / 2.0) / peak if peak > 0.0 else 0.0
+    middle = [(cruise, 0.0, 0.0)] if cruise > 0.0 else []
+    return Profile(p0, 0.0, 0.0, up + middle + down, goal)

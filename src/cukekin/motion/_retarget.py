@@ -37,10 +37,17 @@ def _vector(value: ArrayLike, name: str, joints: int | None) -> FloatArray:
 
 
 def sample_profiles(
-    profiles: list[Profile], goal: FloatArray, period: float, joint_names: tuple[str, ...]
+    profiles: list[Profile],
+    goal: FloatArray,
+    period: float,
+    joint_names: tuple[str, ...],
+    at_least: float = 0.0,
 ) -> Trajectory:
-    """Sample per-joint profiles on the clock until the slowest is at rest on ``goal``."""
-    longest = max(p.duration for p in profiles)
+    """Sample per-joint profiles on the clock until the slowest is at rest on ``goal``.
+
+    The motion lasts at least ``at_least`` [s] (a hold at the goal after).
+    """
+    longest = max(max(p.duration for p in profiles), at_least)
     ticks = max(1, math.ceil(longest / period - 1e-12))
     if ticks >= MAX_CLOCK_SAMPLES:
         raise InvalidArgumentError(
