@@ -111,6 +111,25 @@ class ViaTimeOptimal:
 
     track_ratio_to_toppra.unit = "x"  # type: ignore[attr-defined]
 
+    def track_toppra_peak_over_limits(self, name: str) -> float:
+        """TOPP-RA's largest |dq| / vmax or |ddq| / amax on 2,000 samples of its result."""
+        s = np.concatenate(
+            [[0.0], np.cumsum(np.linalg.norm(np.diff(self.waypoints, axis=0), axis=1))]
+        )
+        path = toppra.SplineInterpolator(s, self.waypoints, bc_type="clamped")
+        limits = [
+            constraint.JointVelocityConstraint(np.stack([-self.vmax, self.vmax], axis=1)),
+            constraint.JointAccelerationConstraint(np.stack([-self.amax, self.amax], axis=1)),
+        ]
+        solver = algorithm.TOPPRA(limits, path, parametrizer="ParametrizeConstAccel")
+        result = solver.compute_trajectory()
+        t = np.linspace(0.0, result.duration, 2000)
+        return float(
+            max((np.abs(result(t, 1)) / self.vmax).max(), (np.abs(result(t, 2)) / self.amax).max())
+        )
+
+    track_toppra_peak_over_limits.unit = "x"  # type: ignore[attr-defined]
+
     def track_duration_jerk_limited(self, name: str) -> float:
         """With jmax = 10 amax (the acceleration limit reached in 0.1 s)."""
         return ck.via_moves(self.waypoints, vmax=self.vmax, amax=self.amax, jmax=self.jmax).duration

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 import sys
 from pathlib import Path
@@ -190,11 +191,71 @@ def harvest_cycle() -> Path:
     return path
 
 
+def time_laws() -> Path:
+    """The five-waypoint sweep under three time laws: velocity and acceleration of each joint."""
+    sweep = np.array(
+        [
+            [0.0, 0.8, -1.2, 0.4],
+            [0.2, 0.7, -0.9, 0.2],
+            [0.4, 0.6, -0.7, 0.1],
+            [0.6, 0.5, -0.6, 0.1],
+            [0.8, 0.45, -0.5, 0.05],
+        ]
+    )
+    vmax, amax, jmax = 0.5, 1.0, 10.0
+    stops = [
+        ck.sampled_cycloidal(a, b, float(ck.min_duration(a, b, vmax, amax)))
+        for a, b in itertools.pairwise(sweep)
+    ]
+    t0, pieces = 0.0, []
+    for move in stops:
+        pieces.append((move.t + t0, move))
+        t0 += move.duration
+    laws = [
+        ("cycloids, at rest at each waypoint", pieces),
+        (
+            "time-optimal (via_moves)",
+            [(m.t, m) for m in [ck.via_moves(sweep, vmax=vmax, amax=amax)]],
+        ),
+        (
+            f"time-optimal, jmax = {jmax:g} rad/s$^3$",
+            [(m.t, m) for m in [ck.via_moves(sweep, vmax=vmax, amax=amax, jmax=jmax)]],
+        ),
+    ]
+    fig, axes = plt.subplots(
+        2, 3, figsize=(11.0, 5.4), sharex=True, sharey="row", layout="constrained"
+    )
+    for col, (title, parts) in enumerate(laws):
+        total = max(float(t[-1]) for t, _ in parts)
+        for j in range(4):
+            colour = f"C{j}"
+            for k, (t, move) in enumerate(parts):
+                label = f"joint{j + 1}" if k == 0 else None
+                axes[0, col].plot(t, move.dq[:, j], color=colour, lw=1.2, label=label)
+                axes[1, col].plot(t, move.ddq[:, j], color=colour, lw=1.2)
+        for row, limit in ((0, vmax), (1, amax)):
+            for sign in (1, -1):
+                axes[row, col].axhline(sign * limit, color="0.5", lw=0.8, ls="--")
+        axes[0, col].set_title(f"{title}: {total:.2f} s", fontsize=9)
+        axes[1, col].set_xlabel("time [s]")
+    axes[0, 0].set_ylabel("joint velocity [rad/s]")
+    axes[1, 0].set_ylabel("joint acceleration [rad/s$^2$]")
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside right center", fontsize=8)
+    fig.suptitle(
+        f"Five waypoints, vmax {vmax} rad/s, amax {amax} rad/s$^2$, on the 10 ms clock", fontsize=10
+    )
+    path = OUT / "time_laws.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 FIGURES = {
     "arm": arm_figure,
     "workspace": workspace_figure,
     "cycloid": cycloid_law,
     "harvest_cycle": harvest_cycle,
+    "time_laws": time_laws,
     "demo": demo_figure,
 }
 

@@ -18,7 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from .. import CucumberArm, pose_error
+from .. import CucumberArm, plan_cycle, pose_error
+from ._demo_cycle import demo_waypoints
 
 __all__ = ["DEMO_TARGETS", "PAPER_COMPUTED", "PAPER_MEASURED", "run_demo"]
 
@@ -136,10 +137,26 @@ def run_demo(figure: str | Path | None = "cukekin_demo.png", seed: int = 7) -> i
         f"{max(r.stream.max_deviation for r in results) * 1e3:.2f} ms; bus frames not understood: "
         f"{stats.unknown_frames + stats.malformed_frames}"
     )
+    _cycle_times(arm)
     if figure is not None:
         path = plot_demo(arm, results, Path(figure))
         print(f"  figure: {path}")
     return 0
+
+
+def _cycle_times(arm: CucumberArm) -> None:
+    """The harvest cycle's time under the paper's cycloid and the time-optimal law."""
+    waypoints = demo_waypoints()
+    cycloid = plan_cycle(arm, waypoints, law="cycloid").duration
+    fastest = plan_cycle(arm, waypoints, law="time-optimal").duration
+    jmax = 10.0 * arm.acceleration_limit
+    smooth = plan_cycle(arm, waypoints, law="time-optimal", jmax=jmax).duration
+    print()
+    print(
+        f"  harvest cycle ({len(waypoints)} waypoints, the arm's limits): cycloid {cycloid:.2f} s, "
+        f"time-optimal {fastest:.2f} s ({100 * (1 - fastest / cycloid):.0f} % shorter), "
+        f"time-optimal with jmax = 10 amax {smooth:.2f} s"
+    )
 
 
 def plot_demo(arm: CucumberArm, results: Sequence[Any], path: Path) -> Path:
