@@ -512,15 +512,32 @@ SPECS: tuple[Spec, ...] = (
     ),
     Spec(
         "via_moves",
-        lambda waypoints, vmax, amax, period, joint_names: ck.via_moves(
-            waypoints, vmax=vmax, amax=amax, period=period, joint_names=joint_names
+        lambda waypoints, vmax, amax, jmax, period, joint_names: ck.via_moves(
+            waypoints, vmax=vmax, amax=amax, jmax=jmax, period=period, joint_names=joint_names
         ),
         {
             "waypoints": np.array([np.zeros(4), Q * 0.5, Q]),
             "vmax": 0.5,
             "amax": 1.0,
+            "jmax": 10.0,
             "period": 0.01,
             "joint_names": ("a", "b", "c", "d"),
+        },
+    ),
+    Spec(
+        "retarget",
+        lambda q, dq, ddq, q_goal, vmax, amax, jmax, period: ck.retarget(
+            q, dq, ddq, q_goal, vmax=vmax, amax=amax, jmax=jmax, period=period
+        ),
+        {
+            "q": np.zeros(4),
+            "dq": np.array([0.2, -0.1, 0.0, 0.1]),
+            "ddq": np.array([0.3, 0.0, -0.2, 0.0]),
+            "q_goal": Q,
+            "vmax": 0.5,
+            "amax": 1.0,
+            "jmax": 10.0,
+            "period": 0.01,
         },
     ),
     Spec(

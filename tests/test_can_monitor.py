@@ -333,3 +333,19 @@ def test_a_retarget_mid_move_switches_without_a_jump(channel: str, capture: Capt
     sent = np.array(capture.setpoints)
     assert len(sent) == result.stream.frames_sent
     np.testing.assert_allclose(sent, plan.q[result.stream.sent_index], atol=np.radians(0.01))
+
+
+def test_an_unreachable_retarget_is_refused_in_the_callers_thread(channel: str) -> None:
+    bus = can.Bus(interface="virtual", channel=channel)
+    try:
+        with canbus.UpperMonitor(bus) as monitor:
+            with pytest.raises(ck.UnreachableTarget):
+                monitor.retarget([5.0, 5.0, 5.0])
+            with pytest.raises(ck.InvalidArgumentError) as info:
+                monitor.retarget([0.7, 0.2])
+            assert str(info.value).startswith("target")
+        with pytest.raises(ck.InvalidArgumentError) as info:
+            canbus.UpperMonitor(bus, jmax=0.0)
+        assert str(info.value).startswith("jmax")
+    finally:
+        bus.shutdown()

@@ -356,7 +356,7 @@ def test_the_table_covers_every_public_callable() -> None:
     public = {
         name
         for name in ck.__all__
-        if callable(getattr(ck, name)) and name not in ("Convention", "IKStatus")
+        if callable(getattr(ck, name)) and name not in ("Convention", "IKStatus", "TimeLaw")
     }
     assert public <= covered, sorted(public - covered)
 

@@ -217,10 +217,19 @@ class UpperMonitor:
         the new ones. Without a move in progress the call has no effect on
         the next one.
 
+        The switch waits for a set-point whose state the limits can be kept
+        from (``|dq + ddq |ddq| / (2 jmax)| <= vmax``: not while a joint still
+        accelerates hard towards its velocity limit), a period or a few later.
+
         Args:
             target: Tool target in the base frame [m], 3 values.
+
+        Raises:
+            UnreachableTarget: the IK has no solution in the limits (checked
+                here, in the caller's thread; the move goes on unchanged).
         """
         point = _vector(target, "target", (3,))
+        self.arm.ik(point, pitch=self.pitch, strict=True)
         with self._lock:
             self._pending = point
 
@@ -341,16 +350,22 @@ class UpperMonitor:
             current, row = streamed[-1], k - rows[-1]
             here = np.array(current.q[row])
             goal = np.array(self.arm.ik(pending, pitch=self.pitch, q_near=here, strict=True).q)
-            new = retarget(
-                here,
-                current.dq[row],
-                current.ddq[row],
-                goal,
-                vmax=self.vmax,
-                amax=self.amax,
-                jmax=self.jmax,
-                period=self.period,
-            )
+            try:
+                new = retarget(
+                    here,
+                    current.dq[row],
+                    current.ddq[row],
+                    goal,
+                    vmax=self.vmax,
+                    amax=self.amax,
+                    jmax=self.jmax,
+                    period=self.period,
+                )
+            except InvalidArgumentError:  # vmax cannot be kept from this row: try the next
+                with self._lock:
+                    if self._pending is None:
+                        self._pending = pending
+                return None
             streamed.append(new)
             rows.append(k)
             point, q_goal, frames = pending, goal, k + new.n_samples

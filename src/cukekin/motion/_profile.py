@@ -187,6 +187,15 @@ def _braking_candidates(
     return out
 
 
+def _lands(v0: float, a0: float, distance: float, segments: list[Segment]) -> bool:
+    """Whether ``segments`` are finite, non-negative and end at rest on ``distance``."""
+    if not all(math.isfinite(t) and t >= 0.0 for t, _, _ in segments):
+        return False
+    p, v, _ = _advance(0.0, v0, a0, segments)
+    scale = abs(distance) + abs(v0) * sum(t for t, _, _ in segments) + 1e-300
+    return abs(p - distance) <= 1e-6 * scale and abs(v) <= 1e-6 * (abs(v0) + 1.0)
+
+
 def stop_profile(
     p0: float, v0: float, a0: float, goal: float, vmax: float, amax: float, jmax: float
 ) -> Profile:
@@ -243,7 +252,8 @@ def stop_profile(
         candidates += _braking_candidates(v0, a0, distance, amax, jmax)
     if not candidates:  # pragma: no cover - reach(-vmax) <= 0 <= reach(vmax) has a crossing
         candidates.append(_plan(v0, a0, 0.0, vmax, amax, jmax, 0.0))
-    segments = min(candidates, key=lambda c: sum(seg[0] for seg in c))
+    valid = [c for c in candidates if _lands(v0, a0, distance, c)]
+    segments = min(valid or candidates, key=lambda c: sum(seg[0] for seg in c))
     return Profile(p0, v0, a0, segments, goal)
 
 

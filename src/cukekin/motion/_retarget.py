@@ -25,6 +25,7 @@ from ._via import limits
 
 __all__ = ["retarget", "sample_profiles"]
 
+_FAR = 1e6  # [rad] a step this long is the position's fault, not the limits'
 _STATE_TOLERANCE = 1e-9  # relative: a state this far past a limit is taken as on it
 
 
@@ -42,24 +43,60 @@ def sample_profiles(
     period: float,
     joint_names: tuple[str, ...],
     at_least: float = 0.0,
+    start: tuple[FloatArray, FloatArray, FloatArray] | None = None,
 ) -> Trajectory:
     """Sample per-joint profiles on the clock until the slowest is at rest on ``goal``.
 
     The motion lasts at least ``at_least`` [s] (a hold at the goal after).
     """
     longest = max(max(p.duration for p in profiles), at_least)
-    ticks = max(1, math.ceil(longest / period - 1e-12))
-    if ticks >= MAX_CLOCK_SAMPLES:
+    span = longest / period
+    if not span < MAX_CLOCK_SAMPLES:
         raise InvalidArgumentError(
             "vmax",
             f"limits that allow the motion within {MAX_CLOCK_SAMPLES} periods",
-            f"{ticks} periods",
+            f"{span!r} periods",
         )
+    ticks = max(1, math.ceil(span - 1e-12))
     t = np.arange(ticks + 1, dtype=np.float64) * period
     columns = [p.sample(t) for p in profiles]
     q, dq, ddq = (np.stack([c[i] for c in columns], axis=-1) for i in range(3))
+    if start is not None:  # exactly the given state (an unlimited jerk jumps ddq at once)
+        q[0], dq[0], ddq[0] = start
     q[-1], dq[-1], ddq[-1] = goal, 0.0, 0.0
     return Trajectory(t, q, dq, ddq, joint_names=joint_names, waypoint_times=np.array([0.0, t[-1]]))
+
+
+def _fits_the_clock(
+    q: FloatArray,
+    goal: FloatArray,
+    vmax: FloatArray,
+    amax: FloatArray,
+    jmax: FloatArray,
+    period: float,
+) -> None:
+    """Refuse a motion the clock cannot hold, naming what to blame (lower bounds of its time)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        reach = np.abs(goal - q)
+        bounds = {
+            "vmax": float((reach / vmax).max()),
+            "amax": float(np.sqrt(reach / amax).max()),
+            "jmax": float(np.cbrt(reach / jmax).max()),
+        }
+    longest = max(bounds.values())
+    if longest < MAX_CLOCK_SAMPLES * period:
+        return
+    if not float(reach.max()) < _FAR:
+        name = "q" if float(np.abs(q).max()) >= float(np.abs(goal).max()) else "q_goal"
+    elif longest >= MAX_CLOCK_SAMPLES * CAN_PERIOD:
+        name = max(bounds, key=lambda k: bounds[k])
+    else:
+        name = "period"
+    raise InvalidArgumentError(
+        name,
+        f"a motion of at most {MAX_CLOCK_SAMPLES} periods of {period!r} s",
+        f"one of at least {longest!r} s",
+    )
 
 
 def retarget(
@@ -119,6 +156,12 @@ def retarget(
             "a state from which vmax can be kept: |dq + ddq |ddq| / (2 jmax)| <= vmax",
             repr(a0.tolist()),
         )
+    _fits_the_clock(q0, goal, v_lim, a_lim, j_lim, period)
+    # Where the jerk limit allows any step of the acceleration between two samples, the
+    # acceleration-limited profile is the fastest, and it keeps the sampled jerk within it.
+    j_eff = np.where(j_lim * period >= 2.0 * a_lim, np.inf, j_lim)
+    # Nor does a higher acceleration limit than a velocity change of 2 vmax can reach matter.
+    a_eff = np.minimum(a_lim, np.abs(a0) + 2.0 * np.sqrt(j_lim * v_lim))
     profiles = [
         stop_profile(
             float(q0[j]),
@@ -126,9 +169,9 @@ def retarget(
             float(a0[j]),
             float(goal[j]),
             float(v_lim[j]),
-            float(a_lim[j]),
-            float(j_lim[j]),
+            float(a_eff[j]),
+            float(j_eff[j]),
         )
         for j in range(joints)
     ]
-    return sample_profiles(profiles, goal, period, joint_names)
+    return sample_profiles(profiles, goal, period, joint_names, start=(q0, v0, a0))

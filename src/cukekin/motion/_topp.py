@@ -109,17 +109,19 @@ class PathLaw:
 
     def evaluate(self, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """``(s, ds/dt, d2s/dt2, d3s/dt3)`` at times ``t`` [s] from the start."""
-        k = self.scale
+        k = np.float64(self.scale)  # powers of a huge scale overflow to inf (rates 0), never raise
         tt = np.asarray(t, dtype=np.float64) / k
         w = self.window
         if w == 0.0:
             s, sd, sdd, _ = self._raw(tt)
-            return s, sd / k, sdd / k**2, np.zeros_like(s)
+            with np.errstate(over="ignore"):
+                return s, sd / k, sdd / k**2, np.zeros_like(s)
         s1, sd1, sdd1, area1 = self._raw(tt)
         s0, sd0, sdd0, area0 = self._raw(tt - w)
         s = np.clip((area1 - area0) / w, self.s[0], self.s[-1])
         s = np.where(tt >= self.base, self.s[-1], s)
-        return s, (s1 - s0) / w / k, (sd1 - sd0) / w / k**2, (sdd1 - sdd0) / w / k**3
+        with np.errstate(over="ignore"):
+            return s, (s1 - s0) / w / k, (sd1 - sd0) / w / k**2, (sdd1 - sdd0) / w / k**3
 
 
 def parameterise(
@@ -203,13 +205,14 @@ def fit(
     """
     scale = max(law.scale, 1.0)
     for _ in range(30):
-        ticks = max(1, math.ceil(scale * law.base / period - 1e-9))
-        if ticks >= MAX_CLOCK_SAMPLES:
+        span = scale * law.base / period
+        if not span < MAX_CLOCK_SAMPLES:
             raise InvalidArgumentError(
                 "vmax",
                 f"limits that allow the motion within {MAX_CLOCK_SAMPLES} periods",
-                f"{ticks} periods",
+                f"{span!r} periods",
             )
+        ticks = max(1, math.ceil(span - 1e-9))
         law = law.scaled(ticks * period / law.base)
         t = np.arange(ticks + 1, dtype=np.float64) * period
         q, dq, ddq, jerk = joints(*law.evaluate(t))

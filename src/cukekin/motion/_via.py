@@ -23,7 +23,7 @@ import numpy as np
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array
-from ._clock import CAN_PERIOD
+from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES
 from ._spline import ClampedSpline
 from ._topp import PathLaw, fastest, parameterise
 from ._trajectory import Trajectory
@@ -63,6 +63,34 @@ def passage_times(law: PathLaw, s: FloatArray, t: FloatArray, s_t: FloatArray) -
         guess = np.clip(guess - step, 0.0, law.duration)
     guess[0], guess[-1] = 0.0, law.duration
     return guess
+
+
+def _fits_the_clock(knots: FloatArray, vmax: FloatArray, amax: FloatArray, period: float) -> None:
+    """Refuse a motion the clock cannot hold, naming the limit (or the period) to blame.
+
+    Each joint must at least get as far from its start as the waypoints take
+    it: ``D / vmax`` and ``sqrt(2 D / amax)`` bound the duration from below.
+    """
+    reach = np.abs(knots - knots[0]).max(axis=0)
+    with np.errstate(over="ignore", divide="ignore"):
+        bounds = {
+            "vmax": float((reach / vmax).max()),
+            "amax": float(np.sqrt(2.0 * reach / amax).max()),
+        }
+    longest = max(bounds.values())
+    if longest < MAX_CLOCK_SAMPLES * period:
+        return
+    # Too long for the controller's own clock: the limits' fault; else the period's.
+    name = (
+        max(bounds, key=lambda k: bounds[k])
+        if longest >= MAX_CLOCK_SAMPLES * CAN_PERIOD
+        else "period"
+    )
+    raise InvalidArgumentError(
+        name,
+        f"{name} that allows the motion within {MAX_CLOCK_SAMPLES} periods of {period!r} s",
+        f"a motion of at least {longest!r} s",
+    )
 
 
 def via_moves(
@@ -126,6 +154,7 @@ def via_moves(
             waypoint_times=np.array([0.0, period]),
         )
     knots[-1] = points[-1]
+    _fits_the_clock(knots, v_lim, a_lim, period)
     spline = ClampedSpline(knots)
     if not np.isfinite(spline.s[-1]) or not np.isfinite(spline.m).all():
         raise InvalidArgumentError(
