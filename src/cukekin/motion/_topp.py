@@ -231,14 +231,21 @@ def fastest(
     amax: FloatArray,
     jmax: FloatArray | None,
 ) -> tuple[PathLaw, FloatArray, tuple[FloatArray, FloatArray, FloatArray]]:
-    """:func:`fit` without a jerk limit, or the shortest of a few smoothing windows with one."""
+    """:func:`fit` without a jerk limit, or the shortest of a few smoothing windows with one.
+
+    The windows are multiples of the time the jerk limit needs to build up the
+    acceleration the unsmoothed law reaches (never below a period: the jerk is
+    measured between samples); no smoothing is tried too.
+    """
+    plain = fit(law, joints, period, vmax, amax, None)
     if jmax is None:
-        return fit(law, joints, period, vmax, amax, None)
-    unit = float((amax / jmax).max())
-    best = None
+        return plain
+    peak = np.abs(plain[2][2]).max(axis=0)
+    unit = float((peak / jmax).max())
+    best = fit(law, joints, period, vmax, amax, jmax)
     for factor in _WINDOWS[1:]:
-        trial = fit(law.smoothed(factor * unit), joints, period, vmax, amax, jmax)
-        if best is None or trial[0].duration < best[0].duration:
+        window = max(factor * unit, period)
+        trial = fit(law.smoothed(window), joints, period, vmax, amax, jmax)
+        if trial[0].duration < best[0].duration:
             best = trial
-    assert best is not None
     return best

@@ -65,11 +65,18 @@ def passage_times(law: PathLaw, s: FloatArray, t: FloatArray, s_t: FloatArray) -
     return guess
 
 
-def _fits_the_clock(knots: FloatArray, vmax: FloatArray, amax: FloatArray, period: float) -> None:
+def _fits_the_clock(
+    knots: FloatArray,
+    vmax: FloatArray,
+    amax: FloatArray,
+    jmax: FloatArray | None,
+    period: float,
+) -> None:
     """Refuse a motion the clock cannot hold, naming the limit (or the period) to blame.
 
     Each joint must at least get as far from its start as the waypoints take
-    it: ``D / vmax`` and ``sqrt(2 D / amax)`` bound the duration from below.
+    it: ``D / vmax``, ``sqrt(2 D / amax)`` and ``cbrt(D / jmax)`` bound the
+    duration from below.
     """
     reach = np.abs(knots - knots[0]).max(axis=0)
     with np.errstate(over="ignore", divide="ignore"):
@@ -77,6 +84,8 @@ def _fits_the_clock(knots: FloatArray, vmax: FloatArray, amax: FloatArray, perio
             "vmax": float((reach / vmax).max()),
             "amax": float(np.sqrt(2.0 * reach / amax).max()),
         }
+        if jmax is not None:
+            bounds["jmax"] = float(np.cbrt(reach / jmax).max())
     longest = max(bounds.values())
     if longest < MAX_CLOCK_SAMPLES * period:
         return
@@ -154,7 +163,7 @@ def via_moves(
             waypoint_times=np.array([0.0, period]),
         )
     knots[-1] = points[-1]
-    _fits_the_clock(knots, v_lim, a_lim, period)
+    _fits_the_clock(knots, v_lim, a_lim, j_lim, period)
     spline = ClampedSpline(knots)
     if not np.isfinite(spline.s[-1]) or not np.isfinite(spline.m).all():
         raise InvalidArgumentError(
