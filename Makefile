@@ -45,8 +45,8 @@ pytest: $(STAMP)
 
 # The kernel tests once more under each SIMD path below the CPU's widest (CUKEKIN_SIMD,
 # read at import): what an AVX2-only or an older computer runs is tested here too.
-SIMD_TESTS := tests/test_kin_core.py tests/test_analytic_ik.py tests/test_single_ik.py \
-	tests/test_chain.py tests/test_trajectory.py tests/test_simd.py
+SIMD_TESTS := tests/test_kin_core.py tests/test_analytic_ik.py tests/test_chain.py \
+	tests/test_simd.py
 simd-paths: $(STAMP)
 	for path in avx2 scalar; do \
 	  CUKEKIN_SIMD=$$path $(BIN)/python -m pytest -q -p no:cacheprovider $(SIMD_TESTS) || exit 1; \

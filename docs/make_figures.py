@@ -313,6 +313,8 @@ def calibration_parameters() -> Path:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
 def viewer_figures() -> Path:
     """Screenshots of the 3-D viewer in headless Chromium: the live page and the exported one.
 
@@ -348,6 +350,8 @@ def viewer_figures() -> Path:
             browser.open(page.as_uri())
             (OUT / "viewer_page.png").write_bytes(browser.wait_for(drawn, 60.0))
     return OUT / "viewer_live.png"
+
+
 def time_laws() -> Path:
     """The five-waypoint sweep under three time laws: velocity and acceleration of each joint."""
     sweep = np.array(

@@ -8,9 +8,11 @@ import numpy
 from numpy.typing import NDArray
 
 
-SIMD_PATH: str = 'avx512'
+def simd_path() -> str:
+    """The SIMD path this module's kernels run: 'avx512', 'avx2' or 'scalar'."""
 
-SIMD_CPU: str = 'avx512'
+def simd_cpu() -> str:
+    """The widest SIMD path this CPU supports."""
 
 PINOCCHIO_VERSION: str = '4.1.0'
 
