@@ -50,16 +50,16 @@ def simd_path() -> str:
 
     Chosen once, when cukekin was imported, from the CPU and ``CUKEKIN_SIMD``.
     """
-    from . import _kin_core
+    from ._kin_core import simd_path as kernel_path
 
-    return _kin_core.simd_path()
+    return kernel_path()
 
 
 def warn_if_capped() -> None:
     """Warn when ``CUKEKIN_SIMD`` asked for a path wider than the CPU has."""
-    from . import _kin_core
+    from ._kin_core import simd_cpu, simd_path
 
-    ran, cpu = _kin_core.simd_path(), _kin_core.simd_cpu()
+    ran, cpu = simd_path(), simd_cpu()
     if REQUESTED != "auto" and _ORDER[REQUESTED] > _ORDER[cpu]:
         warnings.warn(
             f"CUKEKIN_SIMD={REQUESTED}: this CPU supports at most {cpu}; the kernels run {ran}",
