@@ -47,6 +47,12 @@ function(cukekin_link_pinocchio name)
   set_target_properties(${name} PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
 endfunction()
 
+# cukekin_link_coal(<module>): link the pin wheel's coal (libcoal.so beside Pinocchio's).
+function(cukekin_link_coal name)
+  find_package(coal CONFIG REQUIRED)
+  target_link_libraries(${name} PRIVATE coal::coal)
+endfunction()
+
 # The extension modules (each family adds its own line):
 cukekin_extension(_ik_core src/core/bindings/ik.cpp src/core/ik/closed_form.cpp)
 # No FMA contraction (the same bits on every SIMD width), sqrt without errno (vectorised).
@@ -59,6 +65,9 @@ cukekin_link_pinocchio(_pin_core)
 # a row alone or in a batch), sincos without errno (vectorised).
 set_source_files_properties(src/core/pinocchio/chain.cpp PROPERTIES
                             COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
+cukekin_extension(_col_core src/core/bindings/collision.cpp src/core/collision/checker.cpp)
+cukekin_link_pinocchio(_col_core)
+cukekin_link_coal(_col_core)
 cukekin_extension(_kin_core src/core/bindings/kin.cpp src/core/kinematics/cucumber.cpp
                   src/core/kinematics/dh.cpp src/core/motion/cycloid.cpp)
 # -ffp-contract=off: no FMA contraction, so every SIMD clone and the single and batch

@@ -23,10 +23,11 @@ LAYERS = {
     "model": 1,
     "ik": 2,
     "cucumber": 3,
-    "motion": 4,
-    "calibration": 4,
-    "canbus": 5,
-    "app": 6,
+    "collision": 4,
+    "motion": 5,
+    "calibration": 5,
+    "canbus": 6,
+    "app": 7,
 }
 
 

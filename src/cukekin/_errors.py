@@ -55,6 +55,7 @@ __all__ = [
     "JointsSilent",
     "MissingDependency",
     "NonFiniteError",
+    "PlanningFailed",
     "ShapeError",
     "StreamReportLike",
     "UnreachableTarget",
@@ -244,6 +245,29 @@ class IKNotConverged(CukekinError):
             f"{_shown(iterations)} iterations; raise max_iterations or restarts, or "
             "check that the target is reachable"
         )
+
+
+class PlanningFailed(CukekinError):
+    """No collision-free path was found (an outcome, not a bad argument).
+
+    Attributes:
+        reason: Why, in words (no path within the timeout, a start or goal
+            in collision).
+        pair: The two shapes in collision when the start or the goal
+            collides, else None.
+        argument: ``"q_start"`` or ``"q_goal"`` when that end collides, else None.
+    """
+
+    def __init__(
+        self, reason: str, pair: tuple[str, str] | None = None, *, argument: str | None = None
+    ) -> None:
+        self.reason = _text(reason)
+        names = _names(pair) if pair is not None else ()
+        self.pair = (names[0], names[1]) if len(names) == 2 else None
+        self.argument = None if argument is None else _text(argument)
+        head = "" if self.argument is None else f"{self.argument}: "
+        shown = "" if self.pair is None else f" ({self.pair[0]!r} against {self.pair[1]!r})"
+        super().__init__(f"{head}planning failed: {self.reason}{shown}")
 
 
 class FrameNotFound(CukekinError):

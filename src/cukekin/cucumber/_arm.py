@@ -127,6 +127,11 @@ class CucumberArm(Arm):
         )
 
     @property
+    def approach_column(self) -> int:
+        """0: the tool approaches along its x axis, the wrist link's direction."""
+        return 0
+
+    @property
     def lengths(self) -> tuple[float, float, float, float]:
         """``(l1, l2, l3, l4)`` [m]."""
         return self._ik.lengths

@@ -212,6 +212,15 @@ class Arm:
         return self._tool_frame
 
     @property
+    def approach_column(self) -> int:
+        """Column of the tool frame's rotation along which the tool approaches a target.
+
+        2 (the tool's z axis, the flange normal of the usual D-H and URDF
+        conventions); the cucumber arm overrides it with 0 (its wrist link).
+        """
+        return 2
+
+    @property
     def tool_frame_id(self) -> int:
         """Pinocchio frame index of the tool frame."""
         return self._tool_id

@@ -1,0 +1,300 @@
+"""Collision checks and planning among the plants, each against its baseline in the same run.
+
+* ``CollisionFree``: batched ``CollisionChecker.free`` against a Python loop over
+  ``pinocchio.computeCollisions`` (stopping at the first collision, as ``free``
+  does) on the same geometry (``CollisionChecker.geometry_model()``), on a plant
+  row, a plant row with 10^4 extra obstacles and a cloud of 10^5 points.
+* ``CollisionClearance``: batched ``clearance`` against ``computeDistances``.
+* ``Planning``: ``plan_path`` against OMPL's RRTConnect (the ``bench`` extra,
+  with a Python validity checker calling the same checker one state at a time)
+  on plant-row problems from a home configuration to 10 cm in front of a fruit,
+  half of them chosen where the straight joint-space line collides. A plan
+  counts as a success when it is collision-free on a dense check (joint steps
+  of 0.002 rad).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+import cukekin as ck
+
+from ._timing import median_seconds
+
+HOME = np.array([-1.5, 1.5, -1.5, 1.5])  # parked: turned along the row, wrist up
+DENSE = 0.002  # [rad] joint step of the success check
+BATCH = 4096
+PLAN_TIMEOUT = 2.0  # [s] per problem, both planners
+PROBLEMS = 12
+
+
+def _scene(name: str) -> ck.Scene:
+    scene = ck.plant_row(plants=7, fruit_per_plant=3, seed=0).scene
+    rng = np.random.default_rng(1)
+    if name == "row+1e4":
+        centers = rng.uniform((0.9, -2.0, 0.0), (3.0, 2.0, 2.0), (10_000, 3))
+        for k, c in enumerate(centers):
+            scene.add_sphere(c, 0.01, name=f"leaf{k}")
+    elif name == "cloud1e5":
+        scene = ck.Scene()
+        scene.add_points(rng.uniform((0.7, -1.0, 0.0), (1.2, 1.0, 1.6), (100_000, 3)), 0.004)
+    return scene
+
+
+def _configs(arm: ck.Arm, count: int, seed: int) -> np.ndarray:
+    return np.random.default_rng(seed).uniform(arm.lower, arm.upper, (count, arm.n))
+
+
+class _Reference:
+    """Pinocchio's own loop over the checker's geometry."""
+
+    def __init__(self, checker: ck.CollisionChecker) -> None:
+        self.model = checker.arm.model
+        self.data = self.model.createData()
+        self.geometry = checker.geometry_model()
+        self.gdata = pin.GeometryData(self.geometry)
+        for request in [*self.gdata.collisionRequests, *self.gdata.distanceRequests]:
+            request.gjk_tolerance = checker.gjk_tolerance
+
+    def free(self, q: np.ndarray) -> np.ndarray:
+        m, d, g, gd = self.model, self.data, self.geometry, self.gdata
+        return np.array([not pin.computeCollisions(m, d, g, gd, row, True) for row in q])
+
+    def clearance(self, q: np.ndarray) -> np.ndarray:
+        out = np.empty(len(q))
+        for i, row in enumerate(q):
+            pin.computeDistances(self.model, self.data, self.geometry, self.gdata, row)
+            out[i] = min(r.min_distance for r in self.gdata.distanceResults)
+        return out
+
+
+class CollisionFree:
+    """Batched free() against a Python loop over pinocchio.computeCollisions."""
+
+    params = ["row", "row+1e4", "cloud1e5"]
+    param_names = ["scene"]
+
+    def setup(self, scene: str) -> None:
+        self.arm = ck.CucumberArm()
+        self.checker = ck.CollisionChecker(self.arm, _scene(scene))
+        self.q = _configs(self.arm, BATCH, 0)
+        self.loop_q = self.q[: {"row": 400, "row+1e4": 20, "cloud1e5": 4}[scene]]
+        self.reference = _Reference(self.checker)
+
+    def time_free(self, scene: str) -> None:
+        self.checker.free(self.q)
+
+    def track_checks_per_second(self, scene: str) -> float:
+        return BATCH / median_seconds(lambda: self.checker.free(self.q))
+
+    track_checks_per_second.unit = "checks/s"  # type: ignore[attr-defined]
+
+    def track_pinocchio_loop_checks_per_second(self, scene: str) -> float:
+        return len(self.loop_q) / median_seconds(lambda: self.reference.free(self.loop_q), repeat=3)
+
+    track_pinocchio_loop_checks_per_second.unit = "checks/s"  # type: ignore[attr-defined]
+
+    def track_speedup_vs_pinocchio_loop(self, scene: str) -> float:
+        ours = median_seconds(lambda: self.checker.free(self.q)) / BATCH
+        loop = median_seconds(lambda: self.reference.free(self.loop_q), repeat=3)
+        return loop / len(self.loop_q) / ours
+
+    track_speedup_vs_pinocchio_loop.unit = "x"  # type: ignore[attr-defined]
+
+    def teardown(self, scene: str) -> None:
+        ours = self.checker.free(self.loop_q)
+        if not np.array_equal(ours, self.reference.free(self.loop_q)):
+            raise AssertionError(f"{scene}: free() disagrees with pinocchio.computeCollisions")
+
+
+class CollisionClearance:
+    """Batched clearance() against a Python loop over pinocchio.computeDistances."""
+
+    params = ["row", "row+1e4"]
+    param_names = ["scene"]
+
+    def setup(self, scene: str) -> None:
+        self.arm = ck.CucumberArm()
+        self.checker = ck.CollisionChecker(self.arm, _scene(scene))
+        self.q = _configs(self.arm, BATCH, 1)
+        self.loop_q = self.q[: {"row": 200, "row+1e4": 5}[scene]]
+        self.reference = _Reference(self.checker)
+
+    def time_clearance(self, scene: str) -> None:
+        self.checker.clearance(self.q)
+
+    def track_speedup_vs_pinocchio_loop(self, scene: str) -> float:
+        ours = median_seconds(lambda: self.checker.clearance(self.q)) / BATCH
+        loop = median_seconds(lambda: self.reference.clearance(self.loop_q), repeat=3)
+        return loop / len(self.loop_q) / ours
+
+    track_speedup_vs_pinocchio_loop.unit = "x"  # type: ignore[attr-defined]
+
+    def teardown(self, scene: str) -> None:
+        ours = self.checker.clearance(self.loop_q)
+        reference = self.reference.clearance(self.loop_q)
+        positive = reference > 0
+        if not np.allclose(ours[positive], reference[positive], rtol=0.0, atol=1e-6):
+            raise AssertionError(f"{scene}: clearance() disagrees with computeDistances")
+
+
+def problems(count: int = PROBLEMS) -> list[tuple[ck.CollisionChecker, np.ndarray, bool]]:
+    """(checker, goal, straight line collides): home to 10 cm in front of a fruit.
+
+    Plant rows of seeds 0, 1, ...; per row, the fruit whose pre-grasp is free, half
+    of the problems with a colliding straight line, half with a free one.
+    """
+    arm = ck.CucumberArm()
+    blocked: list[tuple[ck.CollisionChecker, np.ndarray, bool]] = []
+    clear: list[tuple[ck.CollisionChecker, np.ndarray, bool]] = []
+    seed = 0
+    while (len(blocked) < count // 2 or len(clear) < count - count // 2) and seed < 200:
+        row = ck.plant_row(plants=5, fruit_per_plant=3, seed=seed)
+        checker = ck.CollisionChecker(arm, row.scene)
+        for center in row.fruit_centers:
+            goal = arm.ik(center - 0.1 * np.array([1.0, 0.0, 0.0])).q
+            if not (np.isfinite(goal).all() and checker.free(goal)):
+                continue
+            collides = not checker.check_segment(HOME, goal).ok
+            bucket, limit = (blocked, count // 2) if collides else (clear, count - count // 2)
+            if len(bucket) < limit:
+                bucket.append((checker, np.asarray(goal), collides))
+        seed += 1
+    return blocked + clear
+
+
+def dense_free(checker: ck.CollisionChecker, path: np.ndarray) -> bool:
+    """Whether every configuration every 0.002 rad along the polyline is free."""
+    for a, b in itertools.pairwise(path):
+        steps = max(2, math.ceil(float(np.abs(b - a).max()) / DENSE) + 1)
+        s = np.linspace(0.0, 1.0, steps)[:, None]
+        if not checker.free(a + s * (b - a)).all():
+            return False
+    return True
+
+
+def ompl_plan(
+    checker: ck.CollisionChecker, start: np.ndarray, goal: np.ndarray, timeout: float, seed: int
+) -> np.ndarray | None:
+    """OMPL's RRTConnect with a Python validity checker (the same geometry), then simplified."""
+    from ompl import base as ob
+    from ompl import geometric as og
+    from ompl import util as ou
+
+    ou.setLogLevel(ou.LOG_NONE)
+    ou.RNG.setSeed(seed + 1)
+    arm = checker.arm
+    n = arm.n
+    space = ob.RealVectorStateSpace(n)
+    bounds = ob.RealVectorBounds(n)
+    for i in range(n):
+        bounds.setLow(i, float(arm.lower[i]))
+        bounds.setHigh(i, float(arm.upper[i]))
+    space.setBounds(bounds)
+    setup = og.SimpleSetup(space)
+    buffer = np.empty(n)
+
+    def valid(state: Any) -> bool:
+        for i in range(n):
+            buffer[i] = state[i]
+        return bool(checker.free(buffer))
+
+    setup.setStateValidityChecker(valid)
+    info = setup.getSpaceInformation()
+    # Motions checked every 0.002 rad (as a fraction of the space's extent).
+    info.setStateValidityCheckingResolution(DENSE / space.getMaximumExtent())
+    a, b = space.allocState(), space.allocState()
+    for i in range(n):
+        a[i], b[i] = float(start[i]), float(goal[i])
+    setup.setStartAndGoalStates(a, b)
+    setup.setPlanner(og.RRTConnect(info))
+    solved = setup.solve(timeout)
+    if not bool(solved) or not setup.haveExactSolutionPath():
+        return None
+    setup.simplifySolution(max(0.0, timeout - 0.0))
+    path = setup.getSolutionPath()
+    return np.array([[path.getState(k)[i] for i in range(n)] for k in range(path.getStateCount())])
+
+
+def _has_ompl() -> bool:
+    try:
+        import ompl.geometric  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+class Planning:
+    """plan_path against OMPL's RRTConnect on plant-row problems (home to 10 cm before a fruit)."""
+
+    params = ["blocked", "all"]
+    param_names = ["problems"]
+
+    def setup(self, which: str) -> None:
+        every = problems()
+        self.problems = [p for p in every if p[2]] if which == "blocked" else every
+        self.ours: tuple[float, float] | None = None
+        self.theirs: tuple[float, float] | None = None
+
+    def _run(self, planner: str) -> tuple[float, float]:
+        successes, seconds = 0, []
+        for k, (checker, goal, _) in enumerate(self.problems):
+            start = time.perf_counter()
+            path: np.ndarray | None
+            if planner == "ours":
+                try:
+                    path = ck.plan_path(checker, HOME, goal, timeout=PLAN_TIMEOUT, seed=k)
+                except ck.PlanningFailed:
+                    path = None
+            else:
+                path = ompl_plan(checker, HOME, goal, PLAN_TIMEOUT, k)
+            seconds.append(time.perf_counter() - start)
+            if path is not None and dense_free(checker, path):
+                successes += 1
+        return 100.0 * successes / len(self.problems), float(np.median(seconds))
+
+    def _measure(self) -> None:
+        if self.ours is None:
+            self.ours = self._run("ours")
+            self.theirs = self._run("ompl") if _has_ompl() else (math.nan, math.nan)
+
+    def track_success_percent(self, which: str) -> float:
+        self._measure()
+        assert self.ours is not None
+        return self.ours[0]
+
+    track_success_percent.unit = "%"  # type: ignore[attr-defined]
+
+    def track_median_seconds(self, which: str) -> float:
+        self._measure()
+        assert self.ours is not None
+        return self.ours[1]
+
+    track_median_seconds.unit = "s"  # type: ignore[attr-defined]
+
+    def track_ompl_success_percent(self, which: str) -> float:
+        self._measure()
+        assert self.theirs is not None
+        return self.theirs[0]
+
+    track_ompl_success_percent.unit = "%"  # type: ignore[attr-defined]
+
+    def track_ompl_median_seconds(self, which: str) -> float:
+        self._measure()
+        assert self.theirs is not None
+        return self.theirs[1]
+
+    track_ompl_median_seconds.unit = "s"  # type: ignore[attr-defined]
+
+    def track_time_ratio_vs_ompl(self, which: str) -> float:
+        self._measure()
+        assert self.ours is not None and self.theirs is not None
+        return self.ours[1] / self.theirs[1]
+
+    track_time_ratio_vs_ompl.unit = "x"  # type: ignore[attr-defined]

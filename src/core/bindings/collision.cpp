@@ -1,0 +1,108 @@
+// cukekin._col_core: batched collision checks of an arm against a scene, on coal.
+//
+// Thin bindings: the Python layer (cukekin.collision._checker) validates shapes, dtypes
+// and values and builds the arrays; this file checks sizes only. The GIL is released
+// around every batch kernel.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/string.h>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "collision/checker.hpp"
+
+namespace nb = nanobind;
+using cukekin::col::Checker;
+using cukekin::col::Shapes;
+
+template <class T>
+using In = nb::ndarray<const T, nb::c_contig, nb::device::cpu>;
+template <class T>
+using Out = nb::ndarray<T, nb::c_contig, nb::device::cpu>;
+
+namespace {
+
+void require(bool ok, const char* what) {
+  if (!ok) throw std::invalid_argument(what);
+}
+
+Shapes shapes(const In<std::int32_t>& kinds, const In<double>& params,
+              const In<double>& placements, const std::int32_t* joints) {
+  Shapes s;
+  s.n = kinds.size();
+  require(params.size() == 3 * s.n && placements.size() == 12 * s.n,
+          "shapes: kinds (n,), params (n, 3), placements (n, 12)");
+  s.kinds = kinds.data();
+  s.params = params.data();
+  s.placements = placements.data();
+  s.joints = joints;
+  return s;
+}
+
+std::size_t rows(const Checker& self, const In<double>& q) {
+  const auto nq = static_cast<std::size_t>(self.nq());
+  const std::size_t n = q.size() / nq;
+  require(q.size() == n * nq, "q is (n, nq)");
+  return n;
+}
+
+}  // namespace
+
+NB_MODULE(_col_core, m) {
+  m.doc() = "Batched collision checks of an arm against a scene and itself (coal's C++ library).";
+  m.attr("GJK_TOLERANCE") = cukekin::col::kGJKTolerance;
+  m.attr("SHAPE_SPHERE") = static_cast<int>(cukekin::col::SHAPE_SPHERE);
+  m.attr("SHAPE_BOX") = static_cast<int>(cukekin::col::SHAPE_BOX);
+  m.attr("SHAPE_CAPSULE") = static_cast<int>(cukekin::col::SHAPE_CAPSULE);
+  m.attr("SHAPE_CYLINDER") = static_cast<int>(cukekin::col::SHAPE_CYLINDER);
+
+  nb::class_<Checker>(m, "Checker", "An arm's shapes and a scene's, held in C++ (read-only).")
+      .def(
+          "__init__",
+          [](Checker* self, const std::string& model_text, In<std::int32_t> arm_kinds,
+             In<double> arm_params, In<double> arm_placements, In<std::int32_t> arm_joints,
+             In<std::int32_t> scene_kinds, In<double> scene_params, In<double> scene_placements,
+             In<std::int32_t> pairs) {
+            require(arm_joints.size() == arm_kinds.size(), "arm_joints: one per arm shape");
+            require(pairs.size() % 2 == 0, "pairs is (p, 2)");
+            const Shapes arm = shapes(arm_kinds, arm_params, arm_placements, arm_joints.data());
+            const Shapes scene = shapes(scene_kinds, scene_params, scene_placements, nullptr);
+            new (self) Checker(model_text, arm, scene, pairs.data(), pairs.size() / 2);
+          },
+          nb::arg("model_text"), nb::arg("arm_kinds"), nb::arg("arm_params"),
+          nb::arg("arm_placements"), nb::arg("arm_joints"), nb::arg("scene_kinds"),
+          nb::arg("scene_params"), nb::arg("scene_placements"), nb::arg("pairs"),
+          "Build from a serialized pinocchio.Model, the arm's shapes on its joints, the "
+          "scene's shapes in the base frame and the self pairs (p, 2).")
+      .def_prop_ro("nq", &Checker::nq)
+      .def_prop_ro("arm_count", &Checker::arm_count)
+      .def_prop_ro("scene_count", &Checker::scene_count)
+      .def(
+          "free",
+          [](const Checker& self, In<double> q, double margin, bool self_collision,
+             Out<std::uint8_t> out) {
+            const std::size_t n = rows(self, q);
+            require(out.size() == n, "free: out is (n,)");
+            nb::gil_scoped_release release;
+            self.free(q.data(), n, margin, self_collision, out.data());
+          },
+          nb::arg("q"), nb::arg("margin"), nb::arg("self_collision"), nb::arg("out"),
+          "1 per configuration (n, nq) with no pair closer than margin, into out (n,).")
+      .def(
+          "clearance",
+          [](const Checker& self, In<double> q, bool self_collision, Out<double> distance,
+             Out<std::int32_t> arm, Out<std::int32_t> other) {
+            const std::size_t n = rows(self, q);
+            require(distance.size() == n && arm.size() == n && other.size() == n,
+                    "clearance: outputs are (n,)");
+            nb::gil_scoped_release release;
+            self.clearance(q.data(), n, self_collision, distance.data(), arm.data(),
+                           other.data());
+          },
+          nb::arg("q"), nb::arg("self_collision"), nb::arg("distance"), nb::arg("arm"),
+          nb::arg("other"),
+          "Smallest signed distance [m] per configuration and its pair (arm shape; scene "
+          "shape >= 0, or -1 - arm shape) into distance, arm, other (n,).");
+}

@@ -1,0 +1,273 @@
+// The collision kernels: Pinocchio places the arm's shapes, coal checks them.
+#include "collision/checker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <utility>
+
+#include <coal/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <coal/collision.h>
+#include <coal/distance.h>
+#include <coal/shape/geometric_shapes.h>
+
+#include "common/parallel.hpp"
+#include "pinocchio/algorithm/joint-configuration.hpp"
+#include "pinocchio/algorithm/kinematics.hpp"
+#include "pinocchio/multibody/data.hpp"
+#include "pinocchio/multibody/model.hpp"
+#include "pinocchio/serialization.hpp"
+
+namespace cukekin::col {
+
+namespace pn = ::pinocchio;
+using coal::CollisionObject;
+using coal::Transform3s;
+using coal::Vec3s;
+
+namespace {
+
+std::shared_ptr<coal::CollisionGeometry> make_shape(std::int32_t kind, const double* p) {
+  for (int k = 0; k < 3; ++k)
+    if (!std::isfinite(p[k])) throw std::invalid_argument("shape parameters must be finite");
+  switch (kind) {
+    case SHAPE_SPHERE:
+      if (!(p[0] > 0)) break;
+      return std::make_shared<coal::Sphere>(p[0]);
+    case SHAPE_BOX:
+      if (!(p[0] > 0 && p[1] > 0 && p[2] > 0)) break;
+      return std::make_shared<coal::Box>(p[0], p[1], p[2]);
+    case SHAPE_CAPSULE:
+      if (!(p[0] > 0 && p[1] >= 0)) break;
+      return std::make_shared<coal::Capsule>(p[0], p[1]);
+    case SHAPE_CYLINDER:
+      if (!(p[0] > 0 && p[1] > 0)) break;
+      return std::make_shared<coal::Cylinder>(p[0], p[1]);
+    default:
+      throw std::invalid_argument("unknown shape kind");
+  }
+  throw std::invalid_argument("shape sizes must be > 0");
+}
+
+Transform3s placement(const double* m) {
+  coal::Matrix3s r;
+  r << m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8];
+  return Transform3s(r, Vec3s(m[9], m[10], m[11]));
+}
+
+// Stops at the first scene shape within the margin of the query shape.
+struct AnyHit : coal::CollisionCallBackBase {
+  coal::CollisionRequest request;
+  bool hit = false;
+  bool collide(CollisionObject* a, CollisionObject* b) override {
+    coal::CollisionResult result;
+    coal::collide(a, b, request, result);
+    hit = result.isCollision();
+    return hit;
+  }
+};
+
+// The nearest scene shape to the query shape (branch and bound on the tree's boxes).
+struct Nearest : coal::DistanceCallBackBase {
+  coal::DistanceRequest request;
+  double best = std::numeric_limits<double>::infinity();
+  const CollisionObject* other = nullptr;
+  bool distance(CollisionObject* a, CollisionObject* b, coal::CoalScalar& dist) override {
+    coal::DistanceResult result;
+    coal::distance(a, b, request, result);
+    if (result.min_distance < best) {
+      best = result.min_distance;
+      other = a->getUserData() == nullptr ? b : a;  // the scene's objects carry an index
+    }
+    dist = std::min<coal::CoalScalar>(dist, best);
+    return false;
+  }
+};
+
+}  // namespace
+
+struct CheckerImpl {
+  pn::Model model;
+  std::vector<std::shared_ptr<coal::CollisionGeometry>> arm_shapes;
+  std::vector<Transform3s> arm_placements;
+  std::vector<pn::JointIndex> arm_joints;
+  std::vector<std::unique_ptr<CollisionObject>> scene;  // user data: 1 + index
+  coal::DynamicAABBTreeCollisionManager tree;
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+
+  // What one thread needs: its Data and the arm's shapes placed at its configuration.
+  struct Work {
+    pn::Data data;
+    std::vector<std::unique_ptr<CollisionObject>> objects;
+    std::vector<CollisionObject*> arm;
+    explicit Work(const CheckerImpl& c) : data(c.model) {
+      for (const auto& shape : c.arm_shapes) {
+        objects.push_back(std::make_unique<CollisionObject>(shape));
+        arm.push_back(objects.back().get());
+      }
+    }
+  };
+
+  void place(Work& w, const double* q) const {
+    const Eigen::Map<const Eigen::VectorXd> values(q, model.nq);
+    pn::forwardKinematics(model, w.data, values);
+    for (std::size_t g = 0; g < arm_shapes.size(); ++g) {
+      const pn::SE3& joint = w.data.oMi[arm_joints[g]];
+      const Transform3s& local = arm_placements[g];
+      const Transform3s world(joint.rotation() * local.getRotation(),
+                              joint.rotation() * local.getTranslation() + joint.translation());
+      w.arm[g]->setTransform(world);
+      w.arm[g]->computeAABB();
+    }
+  }
+
+  bool free_one(Work& w, const double* q, double margin, bool self) const {
+    if (!all_finite(q)) return false;
+    place(w, q);
+    coal::CollisionRequest request;
+    request.security_margin = margin;
+    request.gjk_tolerance = kGJKTolerance;
+    if (self) {
+      for (const auto& [a, b] : pairs) {
+        coal::CollisionResult result;
+        coal::collide(w.arm[a], w.arm[b], request, result);
+        if (result.isCollision()) return false;
+      }
+    }
+    if (scene.empty()) return true;
+    AnyHit hit;
+    hit.request = request;
+    const Vec3s grow = Vec3s::Constant(std::max(0.0, margin));
+    for (CollisionObject* object : w.arm) {
+      coal::AABB& box = object->getAABB();
+      box.min_ -= grow;
+      box.max_ += grow;
+      tree.collide(object, &hit);
+      if (hit.hit) return false;
+    }
+    return true;
+  }
+
+  void clearance_one(Work& w, const double* q, bool self, double* distance, std::int32_t* arm,
+                     std::int32_t* other) const {
+    *distance = std::numeric_limits<double>::quiet_NaN();
+    *arm = -1;
+    *other = -1;
+    if (!all_finite(q)) return;
+    place(w, q);
+    double best = std::numeric_limits<double>::infinity();
+    coal::DistanceRequest request;
+    request.gjk_tolerance = kGJKTolerance;
+    if (self) {
+      for (const auto& [a, b] : pairs) {
+        coal::DistanceResult result;
+        coal::distance(w.arm[a], w.arm[b], request, result);
+        if (result.min_distance < best) {
+          best = result.min_distance;
+          *arm = static_cast<std::int32_t>(a);
+          *other = -1 - static_cast<std::int32_t>(b);
+        }
+      }
+    }
+    if (!scene.empty()) {
+      for (std::size_t g = 0; g < w.arm.size(); ++g) {
+        Nearest nearest;
+        nearest.request = request;
+        nearest.best = best;
+        tree.distance(w.arm[g], &nearest);
+        if (nearest.other != nullptr && nearest.best < best) {
+          best = nearest.best;
+          *arm = static_cast<std::int32_t>(g);
+          *other = static_cast<std::int32_t>(
+              reinterpret_cast<std::uintptr_t>(nearest.other->getUserData()) - 1);
+        }
+      }
+    }
+    *distance = best;
+  }
+
+  bool all_finite(const double* q) const {
+    bool finite = true;
+    for (int i = 0; i < model.nq; ++i) finite &= std::isfinite(q[i]);
+    return finite;
+  }
+};
+
+Checker::Checker(const std::string& model_text, const Shapes& arm, const Shapes& scene,
+                 const std::int32_t* pairs, std::size_t pair_count)
+    : impl_(std::make_unique<CheckerImpl>()) {
+  CheckerImpl& c = *impl_;
+  try {
+    c.model.loadFromString(model_text);
+  } catch (const std::exception& exc) {
+    throw std::invalid_argument(exc.what());
+  }
+  for (std::size_t g = 0; g < arm.n; ++g) {
+    if (arm.joints[g] < 0 || static_cast<std::size_t>(arm.joints[g]) >= c.model.joints.size())
+      throw std::invalid_argument("arm shape joint index out of range");
+    c.arm_shapes.push_back(make_shape(arm.kinds[g], arm.params + 3 * g));
+    c.arm_placements.push_back(placement(arm.placements + 12 * g));
+    c.arm_joints.push_back(static_cast<pn::JointIndex>(arm.joints[g]));
+  }
+  std::vector<CollisionObject*> objects;
+  objects.reserve(scene.n);
+  // Identical shapes (the balls of a point cloud) share one geometry.
+  std::shared_ptr<coal::CollisionGeometry> last;
+  double last_params[3] = {0, 0, 0};
+  std::int32_t last_kind = -1;
+  for (std::size_t k = 0; k < scene.n; ++k) {
+    const double* p = scene.params + 3 * k;
+    if (!(last && last_kind == scene.kinds[k] && std::equal(p, p + 3, last_params))) {
+      last = make_shape(scene.kinds[k], p);
+      last_kind = scene.kinds[k];
+      std::copy(p, p + 3, last_params);
+    }
+    auto object = std::make_unique<CollisionObject>(last, placement(scene.placements + 12 * k));
+    object->computeAABB();
+    object->setUserData(reinterpret_cast<void*>(static_cast<std::uintptr_t>(k + 1)));
+    objects.push_back(object.get());
+    c.scene.push_back(std::move(object));
+  }
+  if (!objects.empty()) {
+    c.tree.registerObjects(objects);
+    c.tree.setup();
+  }
+  for (std::size_t k = 0; k < pair_count; ++k) {
+    const std::int32_t a = pairs[2 * k], b = pairs[2 * k + 1];
+    if (a < 0 || b < 0 || static_cast<std::size_t>(a) >= arm.n ||
+        static_cast<std::size_t>(b) >= arm.n || a == b)
+      throw std::invalid_argument("self pair index out of range");
+    c.pairs.emplace_back(static_cast<std::size_t>(a), static_cast<std::size_t>(b));
+  }
+}
+
+Checker::~Checker() = default;
+Checker::Checker(Checker&&) noexcept = default;
+
+int Checker::nq() const { return impl_->model.nq; }
+std::size_t Checker::arm_count() const { return impl_->arm_shapes.size(); }
+std::size_t Checker::scene_count() const { return impl_->scene.size(); }
+
+void Checker::free(const double* q, std::size_t n, double margin, bool self,
+                   std::uint8_t* out) const {
+  const CheckerImpl& c = *impl_;
+  const auto nq = static_cast<std::size_t>(c.model.nq);
+  parallel_for(n, 8, [&](std::size_t lo, std::size_t hi) {
+    CheckerImpl::Work work(c);
+    for (std::size_t i = lo; i < hi; ++i) out[i] = c.free_one(work, q + i * nq, margin, self);
+  });
+}
+
+void Checker::clearance(const double* q, std::size_t n, bool self, double* distance,
+                        std::int32_t* arm, std::int32_t* other) const {
+  const CheckerImpl& c = *impl_;
+  const auto nq = static_cast<std::size_t>(c.model.nq);
+  parallel_for(n, 4, [&](std::size_t lo, std::size_t hi) {
+    CheckerImpl::Work work(c);
+    for (std::size_t i = lo; i < hi; ++i)
+      c.clearance_one(work, q + i * nq, self, distance + i, arm + i, other + i);
+  });
+}
+
+}  // namespace cukekin::col

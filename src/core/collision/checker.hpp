@@ -1,0 +1,67 @@
+// Batched collision checks of an arm's geometry against a scene and itself, on coal.
+//
+// This header is free of Pinocchio and coal: the bindings include it without compiling
+// their templates. The arm's shapes ride on Pinocchio joints (a placement in the joint's
+// frame each); the scene's shapes are fixed in the base frame and kept in coal's dynamic
+// AABB tree (broad phase), so that a query visits only the obstacles near a link. Every
+// kernel takes row-major spans, fills outputs the caller allocated and never throws
+// inside its loop.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cukekin::col {
+
+// Shape kinds and their three parameters (the Python layer uses the same codes).
+enum ShapeKind : std::int32_t {
+  SHAPE_SPHERE = 0,    // radius
+  SHAPE_BOX = 1,       // full side lengths x, y, z
+  SHAPE_CAPSULE = 2,   // radius, length of the axis (along the shape's z)
+  SHAPE_CYLINDER = 3,  // radius, length (along z)
+};
+
+// GJK's convergence tolerance [m] in every query (coal's default is 1e-6): distances
+// come out well inside the 1e-6 m the checker promises.
+inline constexpr double kGJKTolerance = 1e-9;
+
+struct Shapes {           // n shapes, row-major
+  const std::int32_t* kinds = nullptr;     // n
+  const double* params = nullptr;          // n x 3
+  const double* placements = nullptr;      // n x 12: rotation (row-major 3x3), translation
+  const std::int32_t* joints = nullptr;    // n Pinocchio joint indices (arm only)
+  std::size_t n = 0;
+};
+
+struct CheckerImpl;
+
+class Checker {
+ public:
+  // model_text: pinocchio.Model.saveToString(); pairs: p x 2 arm-shape indices checked
+  // against each other (self-collision). Throws std::invalid_argument on a bad model,
+  // shape or index (before any kernel runs).
+  Checker(const std::string& model_text, const Shapes& arm, const Shapes& scene,
+          const std::int32_t* pairs, std::size_t pair_count);
+  ~Checker();
+  Checker(Checker&&) noexcept;
+
+  int nq() const;
+  std::size_t arm_count() const;
+  std::size_t scene_count() const;
+
+  // out[i] = 1 when no scene pair (and, with self, no self pair) is closer than margin.
+  void free(const double* q, std::size_t n, double margin, bool self, std::uint8_t* out) const;
+  // distance[i]: the smallest signed distance [m] over the scene pairs (and self pairs);
+  // arm[i], other[i]: the pair (other >= 0: a scene shape; other < 0: arm shape -1 - other);
+  // +inf and -1, -1 when there is no pair at all.
+  void clearance(const double* q, std::size_t n, bool self, double* distance,
+                 std::int32_t* arm, std::int32_t* other) const;
+
+ private:
+  std::unique_ptr<CheckerImpl> impl_;
+};
+
+}  // namespace cukekin::col

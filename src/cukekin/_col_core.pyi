@@ -1,0 +1,46 @@
+"""
+Batched collision checks of an arm against a scene and itself (coal's C++ library).
+"""
+
+from typing import Annotated
+
+import numpy
+from numpy.typing import NDArray
+
+
+GJK_TOLERANCE: float = 1e-09
+
+SHAPE_SPHERE: int = 0
+
+SHAPE_BOX: int = 1
+
+SHAPE_CAPSULE: int = 2
+
+SHAPE_CYLINDER: int = 3
+
+class Checker:
+    """An arm's shapes and a scene's, held in C++ (read-only)."""
+
+    def __init__(self, model_text: str, arm_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], arm_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_joints: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], scene_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], pairs: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)]) -> None:
+        """
+        Build from a serialized pinocchio.Model, the arm's shapes on its joints, the scene's shapes in the base frame and the self pairs (p, 2).
+        """
+
+    @property
+    def nq(self) -> int: ...
+
+    @property
+    def arm_count(self) -> int: ...
+
+    @property
+    def scene_count(self) -> int: ...
+
+    def free(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, out: Annotated[NDArray[numpy.uint8], dict(order='C', device='cpu')]) -> None:
+        """
+        1 per configuration (n, nq) with no pair closer than margin, into out (n,).
+        """
+
+    def clearance(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], self_collision: bool, distance: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')], arm: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')], other: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')]) -> None:
+        """
+        Smallest signed distance [m] per configuration and its pair (arm shape; scene shape >= 0, or -1 - arm shape) into distance, arm, other (n,).
+        """

@@ -1,0 +1,381 @@
+"""CollisionChecker: batched collision checks of an arm against a scene and itself.
+
+The batches run in the compiled core (``cukekin._col_core``): Pinocchio places
+the arm's shapes, coal's narrow phase checks each pair, and coal's dynamic AABB
+tree culls the scene's shapes (10^4 obstacles, 10^5 points) so that a link
+meets only the obstacles near it. The GIL is released and the batch is split
+over the cores.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol
+
+import numpy as np
+import pinocchio as pin
+
+from .._col_core import GJK_TOLERANCE
+from .._errors import InvalidArgumentError, ShapeError
+from .._typing import ArrayLike, BoolArray, FloatArray
+from .._validate import as_float, describe, frozen
+from ..model import Arm
+from ._bound import motion_weights
+from ._core import SceneArrays, core_checker
+from ._geometry import ArmShape, EndEffector, arm_shapes, default_end_effector, self_pairs
+from ._path import check_samples
+from ._report import CollisionReport
+from ._scene import Scene
+
+__all__ = ["CollisionChecker", "SampledPath"]
+
+
+class SampledPath(Protocol):
+    """What a path check reads of a trajectory: sample times and joint values."""
+
+    @property
+    def t(self) -> FloatArray:
+        """Sample times [s], shape ``(N,)``."""
+
+    @property
+    def q(self) -> FloatArray:
+        """Joint values [rad], shape ``(N, n)``."""
+
+
+class CollisionChecker:
+    """Collision checks of ``arm`` against ``scene`` (and itself), batched over configurations.
+
+    The arm's shapes are its URDF's ``<collision>`` elements (a capsule per
+    link for an arm built from a bare model) and the end-effector's, on the
+    tool frame. Self-collision checks the pairs of shapes on non-adjacent
+    bodies (:attr:`self_pairs`).
+
+    Args:
+        arm: The arm.
+        scene: The obstacles, in the arm's base frame. The checker takes a
+            snapshot: later changes to the scene do not reach it.
+        margin: Clearance [m] >= 0 a configuration must keep to be free.
+        self_collision: Whether the arm's own non-adjacent pairs are checked.
+        end_effector: The gripper's shapes; None for
+            :func:`default_end_effector`.
+
+    Raises:
+        InvalidArgumentError: an argument of the wrong type or value.
+        CukekinError: the arm's URDF has a mesh collision element.
+
+    Example:
+        >>> import cukekin
+        >>> row = cukekin.plant_row()
+        >>> checker = cukekin.CollisionChecker(cukekin.CucumberArm(), row.scene)
+        >>> checker.free([[-1.5, 1.5, -1.5, 1.5], [0.0, 0.3, -0.6, 0.3]]).tolist()
+        [True, False]
+    """
+
+    def __init__(
+        self,
+        arm: Arm,
+        scene: Scene,
+        *,
+        margin: float = 0.0,
+        self_collision: bool = True,
+        end_effector: EndEffector | None = None,
+    ) -> None:
+        if not isinstance(arm, Arm):
+            raise InvalidArgumentError("arm", "an Arm", describe(arm))
+        if not isinstance(scene, Scene):
+            raise InvalidArgumentError("scene", "a Scene", describe(scene))
+        if not isinstance(self_collision, (bool, np.bool_)):
+            raise InvalidArgumentError("self_collision", "a bool", describe(self_collision))
+        if end_effector is None:
+            end_effector = default_end_effector(arm)
+        elif not isinstance(end_effector, EndEffector):
+            raise InvalidArgumentError(
+                "end_effector", "an EndEffector or None", describe(end_effector)
+            )
+        self._arm = arm
+        self._margin = as_float(margin, "margin", nonnegative=True, unit="m")
+        self._self = bool(self_collision)
+        self._end_effector = end_effector
+        self._obstacles = scene.obstacles
+        self._shapes = arm_shapes(arm, end_effector)
+        self._pairs = self_pairs(arm.model, self._shapes)
+        self._rows = SceneArrays(self._obstacles)
+        self._core = core_checker(arm.model, self._shapes, self._rows, self._pairs)
+        self._weights: FloatArray | None = None
+
+    @property
+    def arm(self) -> Arm:
+        """The arm."""
+        return self._arm
+
+    @property
+    def scene(self) -> Scene:
+        """A copy of the scene the checker was built with."""
+        scene = Scene()
+        for obstacle in self._obstacles:
+            scene.add(obstacle)
+        return scene
+
+    @property
+    def margin(self) -> float:
+        """Clearance [m] a free configuration keeps."""
+        return self._margin
+
+    @property
+    def self_collision(self) -> bool:
+        """Whether non-adjacent pairs of the arm's own shapes are checked."""
+        return self._self
+
+    @property
+    def gjk_tolerance(self) -> float:
+        """GJK's convergence tolerance [m] in every query (set it on a reference's requests)."""
+        return float(GJK_TOLERANCE)
+
+    @property
+    def end_effector(self) -> EndEffector:
+        """The end-effector's shapes."""
+        return self._end_effector
+
+    @property
+    def shapes(self) -> tuple[ArmShape, ...]:
+        """The arm's collision shapes, links first, then the end-effector's."""
+        return self._shapes
+
+    @property
+    def self_pairs(self) -> tuple[tuple[str, str], ...]:
+        """Names of the pairs of the arm's shapes checked against each other."""
+        return tuple((self._shapes[a].name, self._shapes[b].name) for a, b in self._pairs)
+
+    def without(self, *names: str) -> CollisionChecker:
+        """The same checker without the obstacles ``names`` (the fruit being grasped).
+
+        Raises:
+            InvalidArgumentError: a name that is not an obstacle of the scene.
+        """
+        scene = self.scene
+        for name in names:
+            scene.remove(name)
+        return CollisionChecker(
+            self._arm,
+            scene,
+            margin=self._margin,
+            self_collision=self._self,
+            end_effector=self._end_effector,
+        )
+
+    def _batch(self, q: ArrayLike) -> tuple[FloatArray, tuple[int, ...]]:
+        values = self._arm._q(q)
+        shape = values.shape[:-1]
+        return np.ascontiguousarray(values.reshape(-1, self._arm.n)), shape
+
+    def free(self, q: ArrayLike) -> BoolArray:
+        """Whether each configuration keeps ``margin`` from the scene (and from itself).
+
+        Args:
+            q: Joint values [rad], shape ``(n,)`` or ``(..., n)``.
+
+        Returns:
+            Booleans, shape ``()`` or ``(...)``.
+
+        Raises:
+            ShapeError: the last axis is not ``n`` long.
+            NonFiniteError: NaN or infinite entries.
+        """
+        flat, shape = self._batch(q)
+        out = np.empty(flat.shape[0], dtype=np.uint8)
+        self._core.free(flat, self._margin, self._self, out)
+        result: BoolArray = out.astype(bool).reshape(shape)
+        return result
+
+    def _clearance(self, flat: FloatArray) -> tuple[FloatArray, Any, Any]:
+        n = flat.shape[0]
+        distance = np.empty(n)
+        arm = np.empty(n, dtype=np.int32)
+        other = np.empty(n, dtype=np.int32)
+        self._core.clearance(flat, self._self, distance, arm, other)
+        return distance, arm, other
+
+    def clearance(self, q: ArrayLike) -> FloatArray:
+        """Signed minimum distance [m] from the arm to the scene (and between self pairs).
+
+        Negative where shapes interpenetrate (coal's penetration depth); +inf
+        when there is nothing to be near. The margin is not subtracted: a
+        configuration is free where the clearance exceeds :attr:`margin`.
+
+        Args:
+            q: Joint values [rad], shape ``(n,)`` or ``(..., n)``.
+
+        Returns:
+            Distances [m], shape ``()`` or ``(...)``.
+        """
+        flat, shape = self._batch(q)
+        distance, _, _ = self._clearance(flat)
+        result: FloatArray = distance.reshape(shape)
+        return result
+
+    def nearest(self, q: ArrayLike) -> tuple[float, tuple[str, str]]:
+        """The clearance of one configuration and the pair of shapes that sets it.
+
+        Args:
+            q: Joint values [rad], shape ``(n,)``.
+
+        Returns:
+            ``(clearance [m], (arm shape, obstacle or arm shape))``; the pair is
+            ``("", "")`` when there is nothing to be near.
+
+        Raises:
+            ShapeError: ``q`` is not one configuration.
+        """
+        flat, shape = self._batch(q)
+        if shape != ():
+            raise InvalidArgumentError(
+                "q", f"one configuration, shape ({self._arm.n},)", f"{shape}"
+            )
+        distance, arm, other = self._clearance(flat)
+        return float(distance[0]), self.pair_names(int(arm[0]), int(other[0]))
+
+    def pair_names(self, arm: int, other: int) -> tuple[str, str]:
+        """Names of a pair as the core reports it (an arm shape; a scene row or ``-1 - shape``)."""
+        if arm < 0:
+            return ("", "")
+        if other < 0:
+            return (self._shapes[arm].name, self._shapes[-1 - other].name)
+        owner = int(self._rows.owner[other])
+        obstacle = self._obstacles[owner]
+        name = obstacle.name
+        if obstacle.kind == "points":
+            name = f"{name}[{other - int(self._rows.first[owner])}]"
+        return (self._shapes[arm].name, name)
+
+    def check(self, trajectory: SampledPath) -> CollisionReport:
+        """Check a sampled trajectory, between its samples too.
+
+        Between two samples the joints are taken to move on the straight
+        joint-space segment joining them (each joint monotone between them,
+        as on a cycloid sampled by the controller clock); the check then
+        guarantees no collision anywhere on the path (see :mod:`._path`).
+
+        Args:
+            trajectory: A :class:`~cukekin.Trajectory` (its ``t`` and ``q``
+                of shape ``(N, n)``).
+
+        Returns:
+            A :class:`CollisionReport` naming the first colliding sample, its
+            time and the pair.
+
+        Raises:
+            InvalidArgumentError: not a trajectory of this arm's joints.
+        """
+        t = getattr(trajectory, "t", None)
+        q = getattr(trajectory, "q", None)
+        if not isinstance(t, np.ndarray) or not isinstance(q, np.ndarray):
+            raise InvalidArgumentError("trajectory", "a Trajectory", describe(trajectory))
+        if q.ndim != 2 or q.shape[1] != self._arm.n:
+            raise InvalidArgumentError(
+                "trajectory",
+                f"a single trajectory of {self._arm.n} joints",
+                f"q of shape {q.shape}",
+            )
+        return check_samples(self, np.asarray(q, dtype=np.float64), np.asarray(t, dtype=np.float64))
+
+    def check_path(self, q: ArrayLike) -> CollisionReport:
+        """Check the joint-space polyline through the rows of ``q``, between them too.
+
+        Args:
+            q: Waypoints [rad], shape ``(K, n)``, K >= 1 (one row: that configuration).
+
+        Returns:
+            A :class:`CollisionReport`; its ``time`` is the row index (fractional
+            between rows).
+
+        Raises:
+            ShapeError: not of shape ``(K, n)``.
+        """
+        values = np.array(self._arm._q(q, "q"), dtype=np.float64)
+        if values.ndim != 2 or values.shape[0] == 0:
+            raise ShapeError("q", f"waypoints of shape (K, {self._arm.n})", f"shape {values.shape}")
+        return check_samples(self, values, np.arange(values.shape[0], dtype=np.float64))
+
+    def check_segment(self, q_start: ArrayLike, q_goal: ArrayLike) -> CollisionReport:
+        """Check the straight joint-space segment from ``q_start`` to ``q_goal``.
+
+        Args:
+            q_start: Configuration [rad], shape ``(n,)``.
+            q_goal: Configuration [rad], shape ``(n,)``.
+
+        Returns:
+            A :class:`CollisionReport`; its ``time`` is the fraction of the segment.
+        """
+        a = self._arm._q(q_start, "q_start")
+        b = self._arm._q(q_goal, "q_goal")
+        for name, value in (("q_start", a), ("q_goal", b)):
+            if value.shape != (self._arm.n,):
+                raise ShapeError(name, f"shape ({self._arm.n},)", f"shape {value.shape}")
+        return check_samples(self, np.stack([a, b]), np.array([0.0, 1.0]))
+
+    def motion_weights(self) -> FloatArray:
+        """Bounds on how far each shape moves per unit of each joint, shape ``(S, n)``.
+
+        Row ``g``, column ``i``: an upper bound [m per rad, or m per m] on the
+        distance any point of shape ``g`` travels when joint value ``i`` moves
+        by one unit, whatever the other joints. A straight joint-space step
+        ``dq`` moves every point of shape ``g`` by at most ``W[g] @ |dq|``.
+        """
+        if self._weights is None:
+            self._weights = frozen(motion_weights(self._arm, self._shapes))
+        return self._weights
+
+    def geometry_model(self) -> Any:
+        """The same geometry as a ``pinocchio.GeometryModel`` with its collision pairs.
+
+        The reference the tests and benchmarks compare with: every arm shape
+        against every scene shape, and the self pairs when ``self_collision``.
+        """
+        import coal  # type: ignore[import-untyped]
+
+        model = pin.GeometryModel()
+
+        def make(kind: str, p: Any) -> Any:
+            if kind == "sphere":
+                return coal.Sphere(p[0])
+            if kind == "box":
+                return coal.Box(p[0], p[1], p[2])
+            if kind == "capsule":
+                return coal.Capsule(p[0], p[1])
+            return coal.Cylinder(p[0], p[1])
+
+        frames = self._arm.model.frames
+        for shape in self._shapes:
+            parent_frame = next(
+                (k for k, f in enumerate(frames) if int(f.parentJoint) == shape.joint), 0
+            )
+            obj = pin.GeometryObject(
+                shape.name,
+                shape.joint,
+                parent_frame,
+                pin.SE3(np.asarray(shape.transform_shape_to_joint)),
+                make(shape.kind, shape.params),
+            )
+            model.addGeometryObject(obj)
+        names = ("sphere", "box", "capsule", "cylinder")
+        arm_count = len(self._shapes)
+        for row in range(self._rows.kinds.shape[0]):
+            obj = pin.GeometryObject(
+                f"scene/{row}",
+                0,
+                0,
+                pin.SE3(self._rows.placements[row]),
+                make(names[int(self._rows.kinds[row])], self._rows.params[row]),
+            )
+            model.addGeometryObject(obj)
+            for g in range(arm_count):
+                model.addCollisionPair(pin.CollisionPair(g, arm_count + row))
+        if self._self:
+            for a, b in self._pairs:
+                model.addCollisionPair(pin.CollisionPair(a, b))
+        return model
+
+    def __repr__(self) -> str:
+        return (
+            f"CollisionChecker({len(self._shapes)} arm shapes, {len(self._obstacles)} obstacles, "
+            f"margin={self._margin!r}, self_collision={self._self})"
+        )

@@ -1,0 +1,118 @@
+"""The scene and the arm as the compiled core's arrays (``cukekin._col_core``)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .._col_core import Checker as CoreChecker
+from .._typing import FloatArray
+from ._geometry import KIND_CODES, ArmShape
+from ._obstacles import BoxObstacle, CapsuleObstacle, Obstacle, PointsObstacle, SphereObstacle
+
+__all__ = ["SceneArrays", "axis_frame", "core_checker", "scene_arrays"]
+
+
+def axis_frame(p0: FloatArray, p1: FloatArray) -> FloatArray:
+    """The transform of a capsule or cylinder from ``p0`` to ``p1``: z along it, at its middle."""
+    vector = p1 - p0
+    z = vector / float(np.linalg.norm(vector))
+    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    frame = np.eye(4)
+    frame[:3, :3] = np.column_stack([x, np.cross(z, x), z])
+    frame[:3, 3] = 0.5 * (p0 + p1)
+    return frame
+
+
+class SceneArrays:
+    """The scene's shapes, one row each (a point cloud: one ball per point).
+
+    Attributes:
+        kinds: Shape codes, shape ``(E,)``.
+        params: Sizes [m], shape ``(E, 3)``.
+        placements: Shape-to-base transforms, shape ``(E, 4, 4)``.
+        owner: Index of the obstacle each row belongs to, shape ``(E,)``.
+        first: Row of each obstacle's first shape, shape ``(O,)``.
+    """
+
+    def __init__(self, obstacles: tuple[Obstacle, ...]) -> None:
+        kinds: list[FloatArray] = []
+        params: list[FloatArray] = []
+        placements: list[FloatArray] = []
+        owner: list[FloatArray] = []
+        first = []
+        rows = 0
+        for k, obstacle in enumerate(obstacles):
+            first.append(rows)
+            if isinstance(obstacle, PointsObstacle):
+                count = obstacle.points.shape[0]
+                frames = np.broadcast_to(np.eye(4), (count, 4, 4)).copy()
+                frames[:, :3, 3] = obstacle.points
+                kind, size = KIND_CODES["sphere"], (obstacle.radius, 0.0, 0.0)
+            else:
+                count = 1
+                kind, size, frame = _one(obstacle)
+                frames = frame[None]
+            kinds.append(np.full(count, kind))
+            params.append(np.broadcast_to(np.array(size), (count, 3)))
+            placements.append(frames)
+            owner.append(np.full(count, k))
+            rows += count
+        self.kinds = np.concatenate(kinds).astype(np.int32) if kinds else np.zeros(0, np.int32)
+        self.params = np.concatenate(params) if params else np.zeros((0, 3))
+        self.placements = np.concatenate(placements) if placements else np.zeros((0, 4, 4))
+        self.owner = np.concatenate(owner).astype(np.int64) if owner else np.zeros(0, np.int64)
+        self.first = np.array(first, dtype=np.int64)
+
+
+def _one(obstacle: Obstacle) -> tuple[int, tuple[float, float, float], FloatArray]:
+    if isinstance(obstacle, CapsuleObstacle):
+        p0, p1 = np.array(obstacle.p0), np.array(obstacle.p1)
+        size = (obstacle.radius, obstacle.length, 0.0)
+        return KIND_CODES["capsule"], size, axis_frame(p0, p1)
+    frame = np.eye(4)
+    if isinstance(obstacle, BoxObstacle):
+        frame[:3, :3] = obstacle.rotation_matrix
+        frame[:3, 3] = obstacle.center
+        return KIND_CODES["box"], obstacle.size, frame
+    assert isinstance(obstacle, SphereObstacle)  # the union's last member
+    frame[:3, 3] = obstacle.center
+    return KIND_CODES["sphere"], (obstacle.radius, 0.0, 0.0), frame
+
+
+def scene_arrays(obstacles: tuple[Obstacle, ...]) -> SceneArrays:
+    """The rows of a scene's obstacles."""
+    return SceneArrays(obstacles)
+
+
+def _rows12(transforms: FloatArray) -> FloatArray:
+    """(E, 4, 4) -> (E, 12): the rotation row-major, then the translation."""
+    flat = np.empty((transforms.shape[0], 12))
+    flat[:, :9] = transforms[:, :3, :3].reshape(-1, 9)
+    flat[:, 9:] = transforms[:, :3, 3]
+    return np.ascontiguousarray(flat)
+
+
+def core_checker(
+    model: Any, shapes: tuple[ArmShape, ...], scene: SceneArrays, pairs: list[tuple[int, int]]
+) -> Any:
+    """A ``_col_core.Checker`` of the arm's shapes, the scene's and the self pairs."""
+    arm_kinds = np.array([KIND_CODES[s.kind] for s in shapes], dtype=np.int32)
+    arm_params = np.array([s.params for s in shapes], dtype=np.float64).reshape(-1, 3)
+    arm_frames = np.array([s.transform_shape_to_joint for s in shapes]).reshape(-1, 4, 4)
+    arm_joints = np.array([s.joint for s in shapes], dtype=np.int32)
+    pair_array = np.array(pairs, dtype=np.int32).reshape(-1, 2)
+    return CoreChecker(
+        model.saveToString(),
+        arm_kinds,
+        np.ascontiguousarray(arm_params),
+        _rows12(arm_frames),
+        arm_joints,
+        np.ascontiguousarray(scene.kinds),
+        np.ascontiguousarray(scene.params, dtype=np.float64),
+        _rows12(scene.placements),
+        pair_array,
+    )

@@ -1,0 +1,289 @@
+"""The arm's own collision geometry: its URDF's ``<collision>`` shapes and the end-effector.
+
+A D-H arm's generated URDF carries a cylinder along every link (and the base
+plate); a URDF arm brings its own ``<collision>`` elements; an arm built from a
+bare ``pinocchio.Model`` has none, so it gets a capsule from each joint to the
+next one (radius :data:`MODEL_LINK_RADIUS`). The end-effector (the gripper
+with its cutter) rides on the tool frame and is described by the user, or is
+:func:`default_end_effector`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+import pinocchio as pin
+
+from .._col_core import SHAPE_BOX, SHAPE_CAPSULE, SHAPE_CYLINDER, SHAPE_SPHERE
+from .._errors import CukekinError, InvalidArgumentError
+from .._typing import FloatArray
+from .._validate import as_transform, describe, frozen
+from ..model import Arm
+from ._obstacles import _name, _size
+
+__all__ = [
+    "MODEL_LINK_RADIUS",
+    "ArmShape",
+    "EndEffector",
+    "EndEffectorShape",
+    "ShapeKindName",
+    "arm_shapes",
+    "default_end_effector",
+    "self_pairs",
+]
+
+ShapeKindName = Literal["sphere", "box", "capsule", "cylinder"]
+KIND_CODES: dict[str, int] = {  # the compiled core's codes
+    "sphere": int(SHAPE_SPHERE),
+    "box": int(SHAPE_BOX),
+    "capsule": int(SHAPE_CAPSULE),
+    "cylinder": int(SHAPE_CYLINDER),
+}
+MODEL_LINK_RADIUS = 0.03
+"""[m] Radius of the capsules along the links of an arm built from a bare model."""
+
+
+def _params(kind: str, params: Any) -> tuple[float, float, float]:
+    if kind not in KIND_CODES:
+        raise InvalidArgumentError("kind", f"one of {sorted(KIND_CODES)}", repr(kind))
+    values = tuple(params)
+    wanted = {"sphere": 1, "box": 3, "capsule": 2, "cylinder": 2}[kind]
+    if len(values) != wanted:
+        raise InvalidArgumentError(
+            "params", f"{wanted} sizes [m] for a {kind}", f"{len(values)} values"
+        )
+    sizes = [_size(v, "params") for v in values]
+    sizes += [0.0] * (3 - len(sizes))
+    return (sizes[0], sizes[1], sizes[2])
+
+
+@dataclass(frozen=True, eq=False)
+class EndEffectorShape:
+    """One shape of the end-effector, placed in the tool frame.
+
+    Attributes:
+        name: Its name (unique in the end-effector).
+        kind: ``"sphere"`` (radius), ``"box"`` (full sides x, y, z),
+            ``"capsule"`` or ``"cylinder"`` (radius, axis length along z).
+        params: The sizes [m] > 0, as above.
+        transform_shape_to_tool: Shape-to-tool transform, shape ``(4, 4)``.
+    """
+
+    name: str
+    kind: ShapeKindName
+    params: tuple[float, ...]
+    transform_shape_to_tool: FloatArray = field(default_factory=lambda: np.eye(4))
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "name", _name(self.name))
+        object.__setattr__(self, "params", _params(self.kind, self.params))
+        transform = as_transform(self.transform_shape_to_tool, "transform_shape_to_tool")
+        object.__setattr__(self, "transform_shape_to_tool", transform)
+
+
+@dataclass(frozen=True, eq=False)
+class EndEffector:
+    """The gripper and cutter on the tool frame: shapes checked like the links'.
+
+    Attributes:
+        shapes: Its shapes (names unique), possibly none.
+    """
+
+    shapes: tuple[EndEffectorShape, ...] = ()
+
+    def __post_init__(self) -> None:
+        shapes = tuple(self.shapes)
+        if not all(isinstance(s, EndEffectorShape) for s in shapes):
+            raise InvalidArgumentError("shapes", "EndEffectorShape records", describe(shapes))
+        names = [s.name for s in shapes]
+        if len(set(names)) != len(names):
+            raise InvalidArgumentError("shapes", "unique names", repr(names))
+        object.__setattr__(self, "shapes", shapes)
+
+
+def _box_at(
+    name: str, sides: tuple[float, float, float], center: FloatArray, axes: FloatArray
+) -> EndEffectorShape:
+    """A box whose own x, y, z are the tool axes ``axes`` (a permutation), centred at ``center``."""
+    transform = np.eye(4)
+    transform[:3, :3] = axes
+    transform[:3, 3] = center
+    return EndEffectorShape(name, "box", sides, transform)
+
+
+def default_end_effector(arm: Arm) -> EndEffector:
+    """The default gripper with its cutter, sized like the paper's PVC prototype.
+
+    In the tool frame, with ``a`` the approach axis (the arm's
+    :attr:`~cukekin.Arm.approach_column`: the wrist direction for the cucumber
+    arm, z otherwise), ``w`` the next axis (the fingers' opening) and ``h``
+    the third:
+
+    * ``palm``: a box 40 mm along a, 80 mm along w, 50 mm along h, from 80 to
+      40 mm behind the tool point;
+    * ``finger_left``, ``finger_right``: boxes 60 mm along a, 10 mm thick,
+      40 mm high, from 40 mm behind to 20 mm past the tool point, 35 mm
+      either side of it (a 60 mm opening around a fruit of 36 mm);
+    * ``cutter``: a box 30 mm along a, 50 mm along w, 8 mm along h, just
+      above the fingers (the blade that cuts the peduncle).
+
+    Args:
+        arm: The arm (its approach column picks the axes).
+
+    Returns:
+        An :class:`EndEffector` of four boxes.
+    """
+    if not isinstance(arm, Arm):
+        raise InvalidArgumentError("arm", "an Arm", describe(arm))
+    c = arm.approach_column
+    a, w, h = np.eye(3)[c], np.eye(3)[(c + 1) % 3], np.eye(3)[(c + 2) % 3]
+    axes = np.column_stack([a, w, h])  # box x along a, y along w, z along h
+    return EndEffector(
+        (
+            _box_at("palm", (0.04, 0.08, 0.05), -0.06 * a, axes),
+            _box_at("finger_left", (0.06, 0.01, 0.04), -0.01 * a + 0.035 * w, axes),
+            _box_at("finger_right", (0.06, 0.01, 0.04), -0.01 * a - 0.035 * w, axes),
+            _box_at("cutter", (0.03, 0.05, 0.008), -0.01 * a + 0.026 * h, axes),
+        )
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class ArmShape:
+    """One collision shape of the arm, on a Pinocchio joint.
+
+    Attributes:
+        name: Unique name (the URDF geometry's, or ``end_effector/<name>``).
+        kind: ``"sphere"``, ``"box"``, ``"capsule"`` or ``"cylinder"``.
+        params: Sizes [m] (padded with zeros to 3 values).
+        joint: Index of the Pinocchio joint it moves with (0: the fixed base).
+        transform_shape_to_joint: Its placement in the joint's frame, ``(4, 4)``.
+    """
+
+    name: str
+    kind: ShapeKindName
+    params: tuple[float, float, float]
+    joint: int
+    transform_shape_to_joint: FloatArray
+
+    @property
+    def bounding_radius(self) -> float:
+        """Radius [m] of a ball about the shape's origin that holds it."""
+        p = self.params
+        if self.kind == "sphere":
+            return p[0]
+        if self.kind == "box":
+            return 0.5 * float(np.linalg.norm(p))
+        if self.kind == "capsule":
+            return p[0] + 0.5 * p[1]
+        return float(np.hypot(p[0], 0.5 * p[1]))
+
+
+def _from_coal(name: str, geometry: Any) -> tuple[ShapeKindName, tuple[float, float, float]]:
+    kind = type(geometry).__name__
+    if kind == "Sphere":
+        return "sphere", (float(geometry.radius), 0.0, 0.0)
+    if kind == "Box":
+        sides = 2.0 * np.asarray(geometry.halfSide, dtype=np.float64)
+        return "box", (float(sides[0]), float(sides[1]), float(sides[2]))
+    if kind in ("Capsule", "Cylinder"):
+        length = 2.0 * float(geometry.halfLength)
+        return kind.lower(), (float(geometry.radius), length, 0.0)  # type: ignore[return-value]
+    raise CukekinError(
+        f"collision geometry {name!r} is a {kind}: the checker takes spheres, boxes, capsules "
+        "and cylinders; replace the mesh by primitives in the URDF's <collision> elements"
+    )
+
+
+def _urdf_shapes(arm: Arm) -> list[ArmShape]:
+    try:
+        geometry = pin.buildGeomFromUrdfString(arm.model, arm.urdf, pin.GeometryType.COLLISION)
+    except Exception as exc:  # Boost.Python / std exceptions
+        raise CukekinError(
+            f"Pinocchio could not load the URDF's collision geometry: {exc}"
+        ) from exc
+    shapes = []
+    for obj in geometry.geometryObjects:
+        kind, params = _from_coal(obj.name, obj.geometry)
+        shapes.append(
+            ArmShape(
+                obj.name, kind, params, int(obj.parentJoint), frozen(obj.placement.homogeneous)
+            )
+        )
+    return shapes
+
+
+def _chain_shapes(model: Any) -> list[ArmShape]:
+    """A capsule from each joint to each child joint (arms without a URDF)."""
+    shapes = []
+    for child in range(1, model.njoints):
+        parent = int(model.parents[child])
+        offset = np.asarray(model.jointPlacements[child].translation, dtype=np.float64)
+        length = float(np.linalg.norm(offset))
+        if length < 1e-6:
+            continue
+        z = offset / length
+        helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        x = np.cross(helper, z)
+        x /= np.linalg.norm(x)
+        transform = np.eye(4)
+        transform[:3, :3] = np.column_stack([x, np.cross(z, x), z])
+        transform[:3, 3] = offset / 2.0
+        name = f"{model.names[parent]}_to_{model.names[child]}"
+        shapes.append(
+            ArmShape(name, "capsule", (MODEL_LINK_RADIUS, length, 0.0), parent, frozen(transform))
+        )
+    return shapes
+
+
+def arm_shapes(arm: Arm, end_effector: EndEffector) -> tuple[ArmShape, ...]:
+    """Every collision shape of the arm: its links' and the end-effector's.
+
+    Args:
+        arm: The arm.
+        end_effector: The shapes on its tool frame.
+
+    Returns:
+        The shapes, links first (in the URDF's order), then the end-effector's.
+
+    Raises:
+        CukekinError: a URDF collision element is a mesh (not supported).
+    """
+    try:
+        urdf: str | None = arm.urdf
+    except CukekinError:
+        urdf = None
+    shapes = _urdf_shapes(arm) if urdf is not None else _chain_shapes(arm.model)
+    frame = arm.model.frames[arm.tool_frame_id]
+    tool_to_joint = np.asarray(frame.placement.homogeneous, dtype=np.float64)
+    for shape in end_effector.shapes:
+        placement = tool_to_joint @ np.asarray(shape.transform_shape_to_tool)
+        shapes.append(
+            ArmShape(
+                f"end_effector/{shape.name}",
+                shape.kind,
+                shape.params,  # type: ignore[arg-type]
+                int(frame.parentJoint),
+                frozen(placement),
+            )
+        )
+    return tuple(shapes)
+
+
+def self_pairs(model: Any, shapes: tuple[ArmShape, ...]) -> list[tuple[int, int]]:
+    """Pairs of shapes on non-adjacent bodies: neither on the same joint nor parent and child.
+
+    Joints that move together (a fixed offset: no joint between them in
+    Pinocchio's tree) count as one body.
+    """
+    pairs = []
+    for i, a in enumerate(shapes):
+        for j in range(i + 1, len(shapes)):
+            b = shapes[j]
+            ja, jb = a.joint, b.joint
+            if ja == jb or int(model.parents[ja]) == jb or int(model.parents[jb]) == ja:
+                continue
+            pairs.append((i, j))
+    return pairs

@@ -1,0 +1,200 @@
+"""Obstacle records: one frozen, validated dataclass per shape, in the arm's base frame [m].
+
+A viewer or a planner reads a scene through these records only: ``kind`` says
+which shape it is, ``name`` is unique in its scene, and the remaining fields
+are the shape's parameters in the base frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar, Literal
+
+import numpy as np
+
+from .._errors import InvalidArgumentError, ShapeError
+from .._typing import FloatArray
+from .._validate import MAX_LENGTH, as_float, as_float_array, describe, frozen_copy
+
+__all__ = [
+    "MIN_SIZE",
+    "BoxObstacle",
+    "CapsuleObstacle",
+    "Obstacle",
+    "ObstacleKind",
+    "PointsObstacle",
+    "SphereObstacle",
+]
+
+ObstacleKind = Literal["capsule", "box", "sphere", "points"]
+
+MIN_SIZE = 1e-6
+"""[m] Smallest radius, box side or capsule length accepted: one micrometre."""
+
+_ROTATION_TOLERANCE = 1e-9  # on max|R R^T - I| of a box's rotation
+
+
+def _point(value: object, name: str) -> tuple[float, float, float]:
+    array = as_float_array(value, name, expected="3 coordinates [m]")
+    if array.shape != (3,):
+        raise ShapeError(name, "3 coordinates [m], shape (3,)", f"shape {array.shape}")
+    if not (np.abs(array) <= MAX_LENGTH).all():
+        raise InvalidArgumentError(name, f"coordinates within {MAX_LENGTH:g} m", repr(array))
+    return (float(array[0]), float(array[1]), float(array[2]))
+
+
+def _size(value: object, name: str) -> float:
+    number = as_float(value, name, unit="m")
+    if not MIN_SIZE <= number <= MAX_LENGTH:
+        raise InvalidArgumentError(
+            name, f"a size from {MIN_SIZE:g} to {MAX_LENGTH:g} m", repr(number)
+        )
+    return number
+
+
+def _name(value: object) -> str:
+    if not isinstance(value, str) or not value or value != value.strip():
+        raise InvalidArgumentError(
+            "name", "a non-empty string without surrounding spaces", describe(value)
+        )
+    return value
+
+
+def _rotation(value: object) -> tuple[float, ...]:
+    if value is None:
+        return (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
+    matrix = as_float_array(value, "rotation", expected="a 3x3 rotation matrix")
+    if matrix.shape == (9,):  # the record's own row-major form
+        matrix = matrix.reshape(3, 3)
+    if matrix.shape != (3, 3):
+        raise ShapeError("rotation", "a 3x3 rotation matrix", f"shape {matrix.shape}")
+    error = float(np.abs(matrix @ matrix.T - np.eye(3)).max())
+    det = float(np.linalg.det(matrix))
+    if not error <= _ROTATION_TOLERANCE or det <= 0.0:
+        raise InvalidArgumentError(
+            "rotation",
+            f"a proper rotation (|R R^T - I| <= {_ROTATION_TOLERANCE:g}, det R > 0)",
+            f"|R R^T - I| = {error:.1e}, det R = {det:.3g}",
+        )
+    return tuple(float(v) for v in matrix.reshape(-1))
+
+
+@dataclass(frozen=True)
+class CapsuleObstacle:
+    """A capsule: the points within ``radius`` of the segment ``p0``-``p1``.
+
+    Attributes:
+        name: Unique name in its scene.
+        p0: One end of the axis [m], base frame.
+        p1: The other end [m], at least 1 um from ``p0``.
+        radius: Radius [m] > 0.
+    """
+
+    kind: ClassVar[ObstacleKind] = "capsule"
+    name: str
+    p0: tuple[float, float, float]
+    p1: tuple[float, float, float]
+    radius: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "name", _name(self.name))
+        p0, p1 = _point(self.p0, "p0"), _point(self.p1, "p1")
+        length = float(np.linalg.norm(np.subtract(p1, p0)))
+        if not length >= MIN_SIZE:
+            raise InvalidArgumentError(
+                "p1", f"a point at least {MIN_SIZE:g} m from p0 (a capsule's axis)", repr(p1)
+            )
+        object.__setattr__(self, "p0", p0)
+        object.__setattr__(self, "p1", p1)
+        object.__setattr__(self, "radius", _size(self.radius, "radius"))
+
+    @property
+    def length(self) -> float:
+        """Length of the axis [m] (the capsule is this plus two radii long)."""
+        return float(np.linalg.norm(np.subtract(self.p1, self.p0)))
+
+
+@dataclass(frozen=True)
+class BoxObstacle:
+    """A box of side lengths ``size`` centred at ``center``, turned by ``rotation``.
+
+    Attributes:
+        name: Unique name in its scene.
+        center: Centre [m], base frame.
+        size: Full side lengths along the box's own x, y, z axes [m] > 0.
+        rotation: Box-to-base rotation, 9 values, row-major (identity: axis aligned).
+    """
+
+    kind: ClassVar[ObstacleKind] = "box"
+    name: str
+    center: tuple[float, float, float]
+    size: tuple[float, float, float]
+    rotation: tuple[float, ...] = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "name", _name(self.name))
+        object.__setattr__(self, "center", _point(self.center, "center"))
+        size = as_float_array(self.size, "size", expected="3 side lengths [m]")
+        if size.shape != (3,):
+            raise ShapeError("size", "3 side lengths [m], shape (3,)", f"shape {size.shape}")
+        sides = tuple(_size(v, "size") for v in size)
+        object.__setattr__(self, "size", sides)
+        object.__setattr__(self, "rotation", _rotation(self.rotation))
+
+    @property
+    def rotation_matrix(self) -> FloatArray:
+        """Box-to-base rotation, shape ``(3, 3)``."""
+        matrix: FloatArray = np.array(self.rotation, dtype=np.float64).reshape(3, 3)
+        return matrix
+
+
+@dataclass(frozen=True)
+class SphereObstacle:
+    """A ball.
+
+    Attributes:
+        name: Unique name in its scene.
+        center: Centre [m], base frame.
+        radius: Radius [m] > 0.
+    """
+
+    kind: ClassVar[ObstacleKind] = "sphere"
+    name: str
+    center: tuple[float, float, float]
+    radius: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "name", _name(self.name))
+        object.__setattr__(self, "center", _point(self.center, "center"))
+        object.__setattr__(self, "radius", _size(self.radius, "radius"))
+
+
+@dataclass(frozen=True, eq=False)
+class PointsObstacle:
+    """A point cloud (a depth camera's view of the plant): a ball of ``radius`` per point.
+
+    Attributes:
+        name: Unique name in its scene.
+        points: Positions [m], base frame, shape ``(P, 3)`` (a read-only copy).
+        radius: Radius [m] > 0 of the ball around each point (the sensor's
+            resolution, or the thickness to keep away from).
+    """
+
+    kind: ClassVar[ObstacleKind] = "points"
+    name: str
+    points: FloatArray
+    radius: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "name", _name(self.name))
+        points = as_float_array(self.points, "points", expected="positions [m] of shape (P, 3)")
+        if points.ndim != 2 or points.shape[1] != 3 or points.shape[0] == 0:
+            raise ShapeError("points", "positions [m] of shape (P, 3), P >= 1", f"{points.shape}")
+        if not (np.abs(points) <= MAX_LENGTH).all():
+            raise InvalidArgumentError("points", f"coordinates within {MAX_LENGTH:g} m", "larger")
+        object.__setattr__(self, "points", frozen_copy(points, np.float64))
+        object.__setattr__(self, "radius", _size(self.radius, "radius"))
+
+
+Obstacle = CapsuleObstacle | BoxObstacle | SphereObstacle | PointsObstacle
+"""Any obstacle record."""

@@ -1,0 +1,113 @@
+"""Path checks that guarantee no collision between samples (conservative advancement).
+
+For a straight joint-space interval from ``q_a`` to ``q_b`` no point of shape
+``g`` travels farther than ``M_g = W[g] @ |q_b - q_a|`` (:mod:`._bound`), and
+the two shapes of a self pair approach each other by at most ``M_a + M_b``.
+With ``d`` the clearance minus the margin, every pair stays clear on the first
+``d(q_a) / M`` of the interval and on the last ``d(q_b) / M`` of it, ``M`` the
+largest of those bounds. An interval with ``d(q_a) + d(q_b) > M`` is therefore
+collision-free throughout; any other is split at its midpoint (all splits of a
+round in one batch) until every piece is proven free, or a colliding
+configuration is found, or a piece is shorter than ``_MIN_STEP`` rad and still
+unproven (reported as a collision: the arm grazes the margin there).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .._typing import FloatArray
+from ._report import CollisionReport
+
+if TYPE_CHECKING:
+    from ._checker import CollisionChecker
+
+__all__ = ["check_samples"]
+
+_MIN_STEP = 1e-9  # [rad] an interval shorter than this and still unproven counts as a collision
+_MAX_ROUNDS = 64
+
+
+def _bounds(checker: CollisionChecker, delta: FloatArray) -> FloatArray:
+    """The largest displacement bound [m] of each interval's step ``delta`` (K, n)."""
+    weights = checker.motion_weights()
+    per_shape = np.abs(delta) @ weights.T  # (K, S)
+    bound = per_shape.max(axis=1) if per_shape.shape[1] else np.zeros(delta.shape[0])
+    pairs = checker._pairs
+    if checker.self_collision and pairs:
+        a = np.array([p[0] for p in pairs])
+        b = np.array([p[1] for p in pairs])
+        bound = np.maximum(bound, (per_shape[:, a] + per_shape[:, b]).max(axis=1))
+    result: FloatArray = bound
+    return result
+
+
+def check_samples(checker: CollisionChecker, q: FloatArray, t: FloatArray) -> CollisionReport:
+    """Check the straight joint-space path through the rows of ``q`` (N, n) at times ``t`` (N,)."""
+    margin = checker.margin
+    distance, arm, other = checker._clearance(np.ascontiguousarray(q))
+    evaluations = q.shape[0]
+    min_clearance = float(distance.min())
+    bad = np.flatnonzero(~(distance > margin))
+    first_hit = int(bad[0]) if bad.size else q.shape[0]
+    # The earliest collision found so far: (time, sample, between, pair, q).
+    best: tuple[float, int, bool, tuple[str, str], FloatArray] | None = None
+    if bad.size:
+        k = first_hit
+        best = (float(t[k]), k, False, checker.pair_names(int(arm[k]), int(other[k])), q[k])
+    # Intervals before the first colliding sample: (start sample, s0, s1, qa, qb, da, db).
+    count = max(0, min(first_hit, q.shape[0] - 1))
+    index = np.arange(count)
+    s0, s1 = np.zeros(count), np.ones(count)
+    qa, qb = q[:count], q[1 : count + 1]
+    da, db = distance[:count] - margin, distance[1 : count + 1] - margin
+    for _ in range(_MAX_ROUNDS):
+        if index.size == 0:
+            break
+        covered = da + db > _bounds(checker, qb - qa)
+        keep = ~covered
+        if best is not None:  # only what could come before the collision found
+            start = t[index] + s0 * (t[np.minimum(index + 1, t.size - 1)] - t[index])
+            keep &= start < best[0]
+        index, s0, s1, qa, qb, da, db = (x[keep] for x in (index, s0, s1, qa, qb, da, db))
+        if index.size == 0:
+            break
+        short = np.abs(qb - qa).max(axis=1) < _MIN_STEP
+        qm = 0.5 * (qa + qb)
+        dm, am, om = checker._clearance(np.ascontiguousarray(qm))
+        evaluations += qm.shape[0]
+        dm = dm - margin
+        sm = 0.5 * (s0 + s1)
+        hit = ~(dm > 0.0) | short
+        if hit.any():
+            times = t[index] + sm * (t[np.minimum(index + 1, t.size - 1)] - t[index])
+            times = np.where(hit, times, np.inf)
+            j = int(np.argmin(times))
+            if best is None or times[j] < best[0]:
+                pair = checker.pair_names(int(am[j]), int(om[j]))
+                best = (float(times[j]), int(index[j]), True, pair, qm[j])
+        go = ~hit
+        index = np.concatenate([index[go], index[go]])
+        s0, s1 = np.concatenate([s0[go], sm[go]]), np.concatenate([sm[go], s1[go]])
+        qa, qb = np.concatenate([qa[go], qm[go]]), np.concatenate([qm[go], qb[go]])
+        da, db = np.concatenate([da[go], dm[go]]), np.concatenate([dm[go], db[go]])
+    else:  # rounds exhausted with intervals left: conservatively, a collision at the first
+        if index.size:
+            j = int(np.argmin(index))
+            if best is None or t[index[j]] < best[0]:
+                _, a1, o1 = checker._clearance(np.ascontiguousarray(qa[j : j + 1]))
+                best = (
+                    float(t[index[j]]),
+                    int(index[j]),
+                    True,
+                    checker.pair_names(int(a1[0]), int(o1[0])),
+                    qa[j],
+                )
+    if best is None:
+        return CollisionReport(True, min_clearance, None, None, False, None, None, evaluations)
+    time, sample, between, pair, q_hit = best
+    q_copy = np.array(q_hit, dtype=np.float64)
+    q_copy.setflags(write=False)
+    return CollisionReport(False, min_clearance, sample, time, between, pair, q_copy, evaluations)

@@ -1,0 +1,235 @@
+"""plan_path: collision-free joint paths by RRT-Connect on batched checks, then shortcuts.
+
+Every tree node keeps its clearance, so an edge is proven free by one batched
+clearance of its new end (``d(a) + d(b) > M``, the bound of :mod:`._path`),
+and only edges that fail that test are split further. A connection step
+computes all of its configurations toward the target in one batch. The random
+numbers come from ``numpy.random.default_rng(seed)`` and the loop counts
+iterations, so a seed gives the same path whenever the planner finishes
+within ``timeout``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from .._errors import InvalidArgumentError, PlanningFailed, ShapeError
+from .._typing import ArrayLike, FloatArray
+from .._validate import as_float, as_int, describe, frozen
+from ._checker import CollisionChecker
+from ._path import _bounds
+
+__all__ = ["plan_path"]
+
+_WRAP = math.pi  # sampling range of a joint without limits: [-pi, pi]
+
+
+class _Tree:
+    """Nodes, their parents and clearances (minus the margin), grown in place."""
+
+    def __init__(self, root: FloatArray, clearance: float) -> None:
+        self.q = np.empty((1024, root.size))
+        self.d = np.empty(1024)
+        self.parent = np.empty(1024, dtype=np.int64)
+        self.q[0], self.d[0], self.parent[0] = root, clearance, -1
+        self.size = 1
+
+    def add(self, q: FloatArray, d: FloatArray, parent: int) -> int:
+        """Append a chain of nodes (each the child of the one before); return the last index."""
+        count = q.shape[0]
+        while self.size + count > self.q.shape[0]:
+            grow = self.q.shape[0]
+            self.q = np.concatenate([self.q, np.empty_like(self.q[:grow])])
+            self.d = np.concatenate([self.d, np.empty(grow)])
+            self.parent = np.concatenate([self.parent, np.empty(grow, dtype=np.int64)])
+        lo = self.size
+        self.q[lo : lo + count] = q
+        self.d[lo : lo + count] = d
+        self.parent[lo] = parent
+        self.parent[lo + 1 : lo + count] = np.arange(lo, lo + count - 1)
+        self.size += count
+        return int(lo + count - 1)
+
+    def nearest(self, q: FloatArray, scale: FloatArray) -> int:
+        diff = (self.q[: self.size] - q) * scale
+        squared: FloatArray = np.einsum("ij,ij->i", diff, diff)
+        return int(np.argmin(squared))
+
+    def branch(self, node: int) -> list[FloatArray]:
+        out = []
+        while node >= 0:
+            out.append(self.q[node].copy())
+            node = int(self.parent[node])
+        return out
+
+
+class _Planner:
+    def __init__(self, checker: CollisionChecker, step: float, deadline: float) -> None:
+        self.checker = checker
+        self.step = step
+        self.deadline = deadline
+        self.margin = checker.margin
+
+    def clearance(self, q: FloatArray) -> FloatArray:
+        d, _, _ = self.checker._clearance(np.ascontiguousarray(q))
+        return d - self.margin
+
+    def edge_free(self, a: FloatArray, b: FloatArray, da: float, db: float) -> bool:
+        if not (da > 0.0 and db > 0.0):
+            return False
+        if da + db > float(_bounds(self.checker, (b - a)[None])[0]):
+            return True
+        return self.checker.check_segment(a, b).ok
+
+    def extend(
+        self, tree: _Tree, target: FloatArray, scale: FloatArray, limit: float
+    ) -> tuple[int, bool]:
+        """Grow ``tree`` toward ``target`` by steps, at most ``limit`` rad; (last node, reached)."""
+        near = tree.nearest(target, scale)
+        start = tree.q[near]
+        delta = target - start
+        length = float(np.linalg.norm(delta))
+        if length == 0.0:
+            return near, True
+        reach = min(length, limit)
+        steps = max(1, math.ceil(reach / self.step))
+        fractions = np.arange(1, steps + 1) * (reach / length / steps)
+        points = start + fractions[:, None] * delta
+        if reach == length:
+            points[-1] = target  # exactly: the trees meet on one configuration
+        d = self.clearance(points)
+        accepted = 0
+        previous, d_previous = start, float(tree.d[near])
+        for k in range(steps):
+            if not self.edge_free(previous, points[k], d_previous, float(d[k])):
+                break
+            previous, d_previous = points[k], float(d[k])
+            accepted += 1
+        if accepted == 0:
+            return near, False
+        last = tree.add(points[:accepted], d[:accepted], near)
+        return last, accepted == steps and reach == length
+
+    def shortcut(
+        self, path: list[FloatArray], rng: np.random.Generator, attempts: int
+    ) -> list[FloatArray]:
+        for _ in range(attempts):
+            if len(path) <= 2:
+                break
+            i, j = sorted(int(v) for v in rng.choice(len(path), size=2, replace=False))
+            if j - i < 2:
+                continue
+            if self.checker.check_segment(path[i], path[j]).ok:
+                path = path[: i + 1] + path[j:]
+        # Then a greedy pass: from each waypoint, the farthest one it sees.
+        out = [path[0]]
+        i = 0
+        while i < len(path) - 1:
+            j = len(path) - 1
+            while j > i + 1 and not self.checker.check_segment(path[i], path[j]).ok:
+                j -= 1
+            out.append(path[j])
+            i = j
+        return out
+
+
+def plan_path(
+    checker: CollisionChecker,
+    q_start: ArrayLike,
+    q_goal: ArrayLike,
+    *,
+    timeout: float = 1.0,
+    seed: int = 0,
+    step: float = 0.05,
+    shortcuts: int = 50,
+) -> FloatArray:
+    """A collision-free joint path from ``q_start`` to ``q_goal``.
+
+    RRT-Connect in joint space within the arm's limits (bidirectional trees
+    grown by batched steps of ``step`` rad toward random samples and toward
+    each other), then random shortcuts and a greedy pass that joins every
+    waypoint to the farthest one it sees. Every segment of the result is
+    proven free by the checker's between-samples bound
+    (:meth:`CollisionChecker.check_segment`). The straight segment is tried
+    first.
+
+    Args:
+        checker: The collision checker (arm, scene, margin, self-collision).
+        q_start: Start configuration [rad], shape ``(n,)``, inside the limits.
+        q_goal: Goal configuration [rad], shape ``(n,)``, inside the limits.
+        timeout: Planning time limit [s] > 0.
+        seed: Seed of the random samples (the same seed, the same path).
+        step: Largest joint-space step [rad] > 0 between tree nodes (L2).
+        shortcuts: Random shortcut attempts, >= 0.
+
+    Returns:
+        Waypoints [rad], shape ``(K, n)``, K >= 2, first row ``q_start`` and
+        last row ``q_goal`` (read-only).
+
+    Raises:
+        PlanningFailed: ``q_start`` or ``q_goal`` collides (its ``pair`` and
+            ``argument`` say which shapes and which end), or no path was found
+            within ``timeout``.
+        JointLimitError: ``q_start`` or ``q_goal`` is outside the limits.
+        InvalidArgumentError: a bad checker, timeout, seed or step.
+    """
+    started = time.perf_counter()
+    if not isinstance(checker, CollisionChecker):
+        raise InvalidArgumentError("checker", "a CollisionChecker", describe(checker))
+    arm = checker.arm
+    start = arm.require_within_limits(q_start, "q_start")
+    goal = arm.require_within_limits(q_goal, "q_goal")
+    for name, value in (("q_start", start), ("q_goal", goal)):
+        if value.shape != (arm.n,):
+            raise ShapeError(name, f"shape ({arm.n},)", f"shape {value.shape}")
+    timeout = as_float(timeout, "timeout", positive=True, unit="s")
+    seed = as_int(seed, "seed", minimum=0)
+    step = as_float(step, "step", positive=True, unit="rad")
+    shortcuts = as_int(shortcuts, "shortcuts", minimum=0)
+    planner = _Planner(checker, step, started + timeout)
+    ends = np.stack([start, goal])
+    d_ends = planner.clearance(ends)
+    for k, name in enumerate(("q_start", "q_goal")):
+        if not d_ends[k] > 0.0:
+            distance, pair = checker.nearest(ends[k])
+            raise PlanningFailed(
+                f"{name} is in collision (clearance {distance:.4g} m, margin {checker.margin:g} m)",
+                pair,
+                argument=name,
+            )
+    rng = np.random.default_rng(seed)
+    if checker.check_segment(start, goal).ok:
+        return _result([start, goal])
+    lower = np.where(np.isfinite(arm.lower), arm.lower, -_WRAP)
+    upper = np.where(np.isfinite(arm.upper), arm.upper, _WRAP)
+    scale = np.ones(arm.n)
+    trees = (_Tree(start, float(d_ends[0])), _Tree(goal, float(d_ends[1])))
+    limit = 8.0 * step
+    iterations = 0
+    while True:
+        iterations += 1
+        if time.perf_counter() > planner.deadline:
+            raise PlanningFailed(
+                f"no path found within the timeout of {timeout:g} s ({iterations} iterations, "
+                f"{trees[0].size + trees[1].size} nodes); raise timeout or margin-check the scene"
+            )
+        a, b = trees if iterations % 2 else trees[::-1]
+        target = rng.uniform(lower, upper)
+        node_a, _ = planner.extend(a, target, scale, limit)
+        node_b, reached = planner.extend(b, a.q[node_a], scale, math.inf)
+        if reached:
+            path_a, path_b = a.branch(node_a), b.branch(node_b)
+            if a is trees[1]:
+                path_a, path_b = path_b, path_a
+            path = path_a[::-1] + path_b[1:]
+            break
+    path = planner.shortcut(path, rng, shortcuts)
+    path[0], path[-1] = start, goal
+    return _result(path)
+
+
+def _result(path: list[FloatArray]) -> FloatArray:
+    return frozen(np.array(path, dtype=np.float64))

@@ -1,0 +1,39 @@
+"""The result of a path check: where the first collision is, and between which shapes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .._typing import FloatArray
+
+__all__ = ["CollisionReport"]
+
+
+@dataclass(frozen=True, eq=False)
+class CollisionReport:
+    """A joint-space path checked between its samples.
+
+    Attributes:
+        ok: No configuration on the path (between the samples too) comes
+            within the checker's margin of the scene or of itself.
+        min_clearance: Smallest clearance [m] over the samples (the margin not
+            subtracted).
+        sample: Index of the first colliding sample, or of the sample that
+            starts the interval holding the first collision; None if ``ok``.
+        time: Time [s] of the first collision found (a trajectory's clock; a
+            waypoint path uses its row index as time), or None.
+        between: Whether that collision lies strictly between two samples.
+        pair: The two shapes in collision (arm shape; obstacle or arm shape),
+            or None.
+        q: The colliding configuration found [rad], shape ``(n,)``, or None.
+        evaluations: Configurations whose clearance the check computed.
+    """
+
+    ok: bool
+    min_clearance: float
+    sample: int | None
+    time: float | None
+    between: bool
+    pair: tuple[str, str] | None
+    q: FloatArray | None
+    evaluations: int

@@ -1,0 +1,101 @@
+"""plan_path: collision-free, deterministic, and its failures."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+import cukekin as ck
+
+HOME = np.array([-1.5, 1.5, -1.5, 1.5])  # parked: turned along the row, wrist up
+DENSE = 0.002  # [rad]
+
+
+def _dense_free(checker: ck.CollisionChecker, path: np.ndarray) -> bool:
+    for a, b in itertools.pairwise(path):
+        steps = max(2, int(np.ceil(np.abs(b - a).max() / DENSE)) + 1)
+        s = np.linspace(0.0, 1.0, steps)[:, None]
+        if not checker.free(a + s * (b - a)).all():
+            return False
+    return True
+
+
+@pytest.fixture(scope="module")
+def problem() -> tuple[ck.CollisionChecker, np.ndarray]:
+    """Home to 10 cm in front of a fruit behind another plant's fruit: the line collides."""
+    arm = ck.CucumberArm()
+    row = ck.plant_row(seed=5)  # its fruit at y = 0.4 m lies behind another plant's
+    checker = ck.CollisionChecker(arm, row.scene)
+    for center in row.fruit_centers:
+        goal = arm.ik(center - (0.1, 0.0, 0.0)).q
+        if (
+            np.isfinite(goal).all()
+            and checker.free(goal)
+            and not checker.check_segment(HOME, goal).ok
+        ):
+            return checker, np.asarray(goal)
+    raise AssertionError("no fruit whose straight approach collides")
+
+
+def test_the_path_is_free_and_joins_the_ends(
+    problem: tuple[ck.CollisionChecker, np.ndarray],
+) -> None:
+    checker, goal = problem
+    path = ck.plan_path(checker, HOME, goal, timeout=5.0, seed=1)
+    assert path.ndim == 2 and path.shape[1] == 4 and path.shape[0] >= 3
+    np.testing.assert_array_equal(path[0], HOME)
+    np.testing.assert_array_equal(path[-1], goal)
+    assert checker.check_path(path).ok
+    assert _dense_free(checker, path)
+    assert checker.arm.within_limits(path).all()
+    assert not path.flags.writeable
+
+
+def test_deterministic_for_a_seed(problem: tuple[ck.CollisionChecker, np.ndarray]) -> None:
+    checker, goal = problem
+    a = ck.plan_path(checker, HOME, goal, timeout=5.0, seed=3)
+    b = ck.plan_path(checker, HOME, goal, timeout=5.0, seed=3)
+    np.testing.assert_array_equal(a, b)
+
+
+def test_a_free_line_is_returned_as_is() -> None:
+    checker = ck.CollisionChecker(ck.CucumberArm(), ck.Scene())
+    goal = np.array([0.5, 0.6, -0.8, 0.2])
+    np.testing.assert_array_equal(ck.plan_path(checker, HOME, goal), np.stack([HOME, goal]))
+
+
+def test_colliding_ends_name_the_pair() -> None:
+    arm = ck.CucumberArm()
+    scene = ck.Scene()
+    scene.add_sphere(arm.fk(HOME)[:3, 3], 0.03, name="fruit")
+    checker = ck.CollisionChecker(arm, scene)
+    goal = np.array([0.5, 0.6, -0.8, 0.2])
+    with pytest.raises(ck.PlanningFailed) as info:
+        ck.plan_path(checker, HOME, goal)
+    assert info.value.argument == "q_start" and info.value.pair is not None
+    assert info.value.pair[1] == "fruit" and "q_start" in str(info.value)
+    with pytest.raises(ck.PlanningFailed) as info:
+        ck.plan_path(checker, goal, HOME)
+    assert info.value.argument == "q_goal"
+    assert isinstance(info.value, ck.CukekinError)
+
+
+def test_no_path_within_the_timeout(problem: tuple[ck.CollisionChecker, np.ndarray]) -> None:
+    checker, goal = problem  # the straight line collides: the trees must grow, and cannot
+    with pytest.raises(ck.PlanningFailed, match="timeout") as info:
+        ck.plan_path(checker, HOME, goal, timeout=1e-6)
+    assert info.value.pair is None and info.value.argument is None
+
+
+def test_bad_input() -> None:
+    checker = ck.CollisionChecker(ck.CucumberArm(), ck.Scene())
+    with pytest.raises(ck.InvalidArgumentError, match="checker"):
+        ck.plan_path("checker", HOME, HOME)  # type: ignore[arg-type]
+    with pytest.raises(ck.InvalidArgumentError, match="timeout"):
+        ck.plan_path(checker, HOME, HOME, timeout=0.0)
+    with pytest.raises(ck.InvalidArgumentError, match="seed"):
+        ck.plan_path(checker, HOME, HOME, seed=-1)
+    with pytest.raises(ck.JointLimitError, match="q_goal"):
+        ck.plan_path(checker, HOME, HOME + 10.0)

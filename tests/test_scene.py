@@ -1,0 +1,122 @@
+"""cukekin.Scene and its obstacle records: validation, names, JSON."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cukekin as ck
+
+
+def _scene() -> ck.Scene:
+    scene = ck.Scene()
+    scene.add_capsule((0.8, 0.0, 0.0), (0.8, 0.0, 1.4), 0.006, name="stem")
+    rotation = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    scene.add_box((0.5, 0.5, 0.2), (0.1, 0.2, 0.3), rotation)
+    scene.add_sphere((0.6, -0.2, 0.7), 0.05)
+    scene.add_points(np.array([[0.9, 0.1, 0.5], [0.9, 0.12, 0.5]]), 0.01, name="cloud")
+    return scene
+
+
+def test_names_are_listed_unique_and_generated() -> None:
+    scene = _scene()
+    assert scene.names == ("stem", "box1", "sphere2", "cloud")
+    assert [o.kind for o in scene.obstacles] == ["capsule", "box", "sphere", "points"]
+    stem = scene["stem"]
+    assert len(scene) == 4 and isinstance(stem, ck.CapsuleObstacle) and stem.radius == 0.006
+    with pytest.raises(ck.InvalidArgumentError, match="name"):
+        scene.add_sphere((0, 0, 0), 0.1, name="stem")
+    scene.add_sphere((0, 0, 1), 0.1, name="sphere5")
+    assert scene.add_sphere((0, 0, 2), 0.1) == "sphere3"  # skips nothing it need not
+    scene.remove("stem")
+    assert "stem" not in scene.names
+    with pytest.raises(ck.InvalidArgumentError, match="name"):
+        scene.remove("stem")
+
+
+def test_records_are_frozen_and_carry_base_frame_parameters() -> None:
+    scene = _scene()
+    stem = scene["stem"]
+    assert isinstance(stem, ck.CapsuleObstacle)
+    assert stem.p1 == (0.8, 0.0, 1.4) and math.isclose(stem.length, 1.4)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        stem.radius = 1.0  # type: ignore[misc]
+    box = scene["box1"]
+    assert isinstance(box, ck.BoxObstacle)
+    np.testing.assert_array_equal(box.rotation_matrix[0], [0.0, -1.0, 0.0])
+    cloud = scene["cloud"]
+    assert isinstance(cloud, ck.PointsObstacle)
+    assert not cloud.points.flags.writeable
+
+
+@pytest.mark.parametrize(
+    ("call", "argument"),
+    [
+        (lambda s: s.add_sphere((0, 0, math.nan), 0.1), "center"),
+        (lambda s: s.add_sphere((0, 0, 0), -0.1), "radius"),
+        (lambda s: s.add_sphere((0, 0, 0), 0.0), "radius"),
+        (lambda s: s.add_sphere((0, 0), 0.1), "center"),
+        (lambda s: s.add_capsule((0, 0, 0), (0, 0, 0), 0.1), "p1"),
+        (lambda s: s.add_capsule((0, 0, 0), (0, 0, 1), math.inf), "radius"),
+        (lambda s: s.add_box((0, 0, 0), (0.1, 0.1, -0.1)), "size"),
+        (lambda s: s.add_box((0, 0, 0), (0.1, 0.1, 0.1), np.diag([1.0, 1.0, -1.0])), "rotation"),
+        (lambda s: s.add_box((0, 0, 0), (0.1, 0.1, 0.1), 2.0 * np.eye(3)), "rotation"),
+        (lambda s: s.add_box((0, 0, 0), (0.1, 0.1, 0.1), np.eye(2)), "rotation"),
+        (lambda s: s.add_points(np.zeros((0, 3)), 0.01), "points"),
+        (lambda s: s.add_points([[0, 0, math.nan]], 0.01), "points"),
+        (lambda s: s.add_points([[0, 0, 0]], -1.0), "radius"),
+        (lambda s: s.add_sphere((0, 0, 0), 0.1, name=""), "name"),
+        (lambda s: s.add("sphere"), "obstacle"),
+    ],
+)
+def test_bad_input_names_the_argument(call: object, argument: str) -> None:
+    scene = ck.Scene()
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        call(scene)  # type: ignore[operator]
+    assert info.value.argument == argument
+    assert argument in str(info.value)
+    assert len(scene) == 0
+
+
+def test_json_round_trip(tmp_path: Path) -> None:
+    scene = _scene()
+    back = ck.Scene.from_json(scene.to_json())
+    assert back.names == scene.names
+    for a, b in zip(back.obstacles, scene.obstacles, strict=True):
+        if isinstance(a, ck.PointsObstacle):
+            assert isinstance(b, ck.PointsObstacle)
+            np.testing.assert_array_equal(a.points, b.points)
+        else:
+            assert a == b
+    path = tmp_path / "scene.json"
+    scene.save(path)
+    assert ck.Scene.load(path).names == scene.names
+
+
+_HEAD = '{"format": "cukekin-scene", "version": 1, "obstacles": '
+
+
+@pytest.mark.parametrize(
+    ("text", "argument"),
+    [
+        ("not json", "text"),
+        ('{"format": "other"}', "text"),
+        ('{"format": "cukekin-scene", "version": 2, "obstacles": []}', "text"),
+        (_HEAD + '[{"kind": "cone"}]}', "obstacles[0].kind"),
+        (_HEAD + '[{"kind": "sphere", "name": "a"}]}', "obstacles[0]"),
+        (_HEAD + '[{"kind": "sphere", "name": "a", "center": [0, 0, 0], "radius": -1}]}', "radius"),
+    ],
+)
+def test_bad_json(text: str, argument: str) -> None:
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        ck.Scene.from_json(text)
+    assert info.value.argument == argument
+
+
+def test_unreadable_file(tmp_path: Path) -> None:
+    with pytest.raises(ck.InvalidArgumentError, match="path"):
+        ck.Scene.load(tmp_path / "missing.json")
