@@ -59,7 +59,7 @@ class _Reference:
         self.data = self.model.createData()
         self.geometry = checker.geometry_model()
         self.gdata = pin.GeometryData(self.geometry)
-        for request in [*self.gdata.collisionRequests, *self.gdata.distanceRequests]:
+        for request in self.gdata.distanceRequests:
             request.gjk_tolerance = checker.gjk_tolerance
 
     def free(self, q: np.ndarray) -> np.ndarray:

@@ -35,7 +35,6 @@ def _reference(checker: ck.CollisionChecker, q: np.ndarray) -> tuple[np.ndarray,
     gdata = pin.GeometryData(geometry)
     for request in gdata.collisionRequests:
         request.security_margin = checker.margin
-        request.gjk_tolerance = checker.gjk_tolerance
     for request in gdata.distanceRequests:
         request.gjk_tolerance = checker.gjk_tolerance
     distance = np.empty(len(q))

@@ -85,6 +85,24 @@ struct Nearest : coal::DistanceCallBackBase {
   }
 };
 
+// Every scene shape whose box overlaps the query's (grown by the best distance so far):
+// the exact distance of each, keeping the smallest. A box farther than the best along
+// some axis holds nothing nearer, so what the tree prunes cannot improve the result.
+struct Within : coal::CollisionCallBackBase {
+  coal::DistanceRequest request;
+  double best = std::numeric_limits<double>::infinity();
+  const CollisionObject* other = nullptr;
+  bool collide(CollisionObject* a, CollisionObject* b) override {
+    coal::DistanceResult result;
+    coal::distance(a, b, request, result);
+    if (result.min_distance < best) {
+      best = result.min_distance;
+      other = a->getUserData() == nullptr ? b : a;
+    }
+    return false;
+  }
+};
+
 }  // namespace
 
 struct CheckerImpl {
@@ -125,11 +143,16 @@ struct CheckerImpl {
   bool free_one(Work& w, const double* q, double margin, bool self) const {
     if (!all_finite(q)) return false;
     place(w, q);
-    coal::CollisionRequest request;
+    coal::CollisionRequest request;  // coal's own GJK tolerance: a yes/no answer
     request.security_margin = margin;
-    request.gjk_tolerance = kGJKTolerance;
+    const Vec3s grow = Vec3s::Constant(std::max(0.0, margin));
     if (self) {
       for (const auto& [a, b] : pairs) {
+        // Boxes apart by more than the margin: the shapes in them are too.
+        coal::AABB box = w.arm[a]->getAABB();
+        box.min_ -= grow;
+        box.max_ += grow;
+        if (!box.overlap(w.arm[b]->getAABB())) continue;
         coal::CollisionResult result;
         coal::collide(w.arm[a], w.arm[b], request, result);
         if (result.isCollision()) return false;
@@ -138,7 +161,6 @@ struct CheckerImpl {
     if (scene.empty()) return true;
     AnyHit hit;
     hit.request = request;
-    const Vec3s grow = Vec3s::Constant(std::max(0.0, margin));
     for (CollisionObject* object : w.arm) {
       coal::AABB& box = object->getAABB();
       box.min_ -= grow;
@@ -161,6 +183,8 @@ struct CheckerImpl {
     request.gjk_tolerance = kGJKTolerance;
     if (self) {
       for (const auto& [a, b] : pairs) {
+        // The distance of the boxes bounds the shapes' from below.
+        if (w.arm[a]->getAABB().distance(w.arm[b]->getAABB()) >= best) continue;
         coal::DistanceResult result;
         coal::distance(w.arm[a], w.arm[b], request, result);
         if (result.min_distance < best) {
@@ -171,16 +195,35 @@ struct CheckerImpl {
       }
     }
     if (!scene.empty()) {
-      for (std::size_t g = 0; g < w.arm.size(); ++g) {
-        Nearest nearest;
-        nearest.request = request;
-        nearest.best = best;
-        tree.distance(w.arm[g], &nearest);
-        if (nearest.other != nullptr && nearest.best < best) {
-          best = nearest.best;
-          *arm = static_cast<std::int32_t>(g);
+      // The end-effector's shapes (last) first: they are the likeliest to be nearest,
+      // and a small best distance prunes the others' queries.
+      for (std::size_t k = w.arm.size(); k-- > 0;) {
+        CollisionObject* object = w.arm[k];
+        const CollisionObject* found = nullptr;
+        double found_distance = best;
+        if (std::isfinite(best)) {
+          Within within;
+          within.request = request;
+          within.best = best;
+          coal::AABB& box = object->getAABB();
+          const Vec3s grow = Vec3s::Constant(std::max(0.0, best));
+          box.min_ -= grow;
+          box.max_ += grow;
+          tree.collide(object, &within);
+          found = within.other;
+          found_distance = within.best;
+        } else {
+          Nearest nearest;
+          nearest.request = request;
+          tree.distance(object, &nearest);
+          found = nearest.other;
+          found_distance = nearest.best;
+        }
+        if (found != nullptr && found_distance < best) {
+          best = found_distance;
+          *arm = static_cast<std::int32_t>(k);
           *other = static_cast<std::int32_t>(
-              reinterpret_cast<std::uintptr_t>(nearest.other->getUserData()) - 1);
+              reinterpret_cast<std::uintptr_t>(found->getUserData()) - 1);
         }
       }
     }

@@ -24,9 +24,9 @@ enum ShapeKind : std::int32_t {
   SHAPE_CYLINDER = 3,  // radius, length (along z)
 };
 
-// GJK's convergence tolerance [m] in every query (coal's default is 1e-6): distances
+// GJK's convergence tolerance [m] of the distance queries (coal's default is 1e-6): distances
 // come out well inside the 1e-6 m the checker promises.
-inline constexpr double kGJKTolerance = 1e-9;
+inline constexpr double kGJKTolerance = 1e-8;
 
 struct Shapes {           // n shapes, row-major
   const std::int32_t* kinds = nullptr;     // n

@@ -127,7 +127,7 @@ class CollisionChecker:
 
     @property
     def gjk_tolerance(self) -> float:
-        """GJK's convergence tolerance [m] in every query (set it on a reference's requests)."""
+        """GJK's convergence tolerance [m] of the distance queries (coal's default in ``free``)."""
         return float(GJK_TOLERANCE)
 
     @property
