@@ -150,6 +150,14 @@ def build_parser(units: Units) -> argparse.ArgumentParser:
     )
     plan.add_argument("--cycle", action="store_true", help="the demo's harvest cycle")
     plan.add_argument(
+        "--scene",
+        metavar="FILE",
+        help=(
+            "obstacles (a cukekin scene JSON file, in m): the move or the cycle is planned "
+            "around them and checked between its samples"
+        ),
+    )
+    plan.add_argument(
         "--duration",
         type=positive,
         metavar="SECONDS",

@@ -9,14 +9,20 @@ import sys
 import numpy as np
 
 from .. import (
+    CollisionChecker,
     CucumberArm,
+    CukekinError,
     IKStatus,
+    PlanningFailed,
+    Scene,
     Trajectory,
     UnreachableTarget,
     Waypoint,
     min_duration,
     plan_cycle,
+    plan_path,
     sampled_cycloidal,
+    via_moves,
 )
 from ._common import dump, make_arm, require_within, unreachable
 from ._demo_cycle import demo_waypoints
@@ -83,7 +89,43 @@ def _move(args: argparse.Namespace, arm: CucumberArm, units: Units) -> Trajector
             f"--duration: {number(duration)} s is too short for the limits "
             f"({_limits(arm, units, args)}): the shortest allowed is {number(allowed)} s"
         )
+    checker = _checker(args, arm)
+    if checker is not None:
+        return _around(checker, start, goal, duration, args.period)
     return sampled_cycloidal(start, goal, duration, args.period)
+
+
+def _checker(args: argparse.Namespace, arm: CucumberArm) -> CollisionChecker | None:
+    """The checker of ``--scene FILE``, or None without it."""
+    if args.scene is None:
+        return None
+    try:
+        return CollisionChecker(arm, Scene.load(args.scene))
+    except CukekinError as error:
+        raise CliError(f"--scene: {error}") from None
+
+
+def _around(
+    checker: CollisionChecker, start: np.ndarray, goal: np.ndarray, duration: float, period: float
+) -> Trajectory:
+    """The move planned around the scene: the cycloid if its line is free, else a detour."""
+    try:
+        path = plan_path(checker, start, goal)
+    except PlanningFailed as error:
+        raise CliError(f"--scene: {error}", 1, "COLLISION") from None
+    arm = checker.arm
+    if path.shape[0] == 2:
+        return sampled_cycloidal(start, goal, duration, period)
+    move = via_moves(path, vmax=arm.velocity_limit, amax=arm.acceleration_limit, period=period)
+    report = checker.check(move)
+    if not report.ok:
+        raise CliError(
+            f"--scene: the timed detour collides at t = {number(report.time or 0.0)} s "
+            f"({report.pair}); plan it with cukekin.plan_cycle",
+            1,
+            "COLLISION",
+        )
+    return move
 
 
 def _cycle(args: argparse.Namespace, arm: CucumberArm, units: Units) -> Trajectory:
@@ -96,9 +138,18 @@ def _cycle(args: argparse.Namespace, arm: CucumberArm, units: Units) -> Trajecto
         start = np.array(args.start) / units.radian
         require_within(arm, start.tolist(), "start", units)
         waypoints = [Waypoint("start", q=tuple(start.tolist())), *waypoints[1:]]
-    limits = {"vmax": arm.velocity_limit, "amax": arm.acceleration_limit}
+    checker = _checker(args, arm)
     try:
-        cycle = plan_cycle(arm, waypoints, period=args.period, **limits)
+        cycle = plan_cycle(
+            arm,
+            waypoints,
+            period=args.period,
+            vmax=arm.velocity_limit,
+            amax=arm.acceleration_limit,
+            checker=checker,
+        )
+    except PlanningFailed as error:
+        raise CliError(f"harvest cycle: {error}", 1, "COLLISION") from None
     except UnreachableTarget as error:  # a Cartesian waypoint, told in the user's units
         solution = arm.ik(np.array(error.target))
         status = IKStatus(int(solution.status)).name

@@ -4,7 +4,9 @@ Four simulated joint controllers on python-can's virtual bus; the upper
 monitor takes the paper's worked example and five more targets across the
 workspace, solves the IK, plans cycloidal moves, streams set-points every
 10 ms and collects the angles the joints reached; a table like the paper's
-experiment, the paper's own numbers beside it, and a figure.
+experiment, the paper's own numbers beside it, and a figure. Then the
+harvest cycle among the plants of a greenhouse row (:func:`cukekin.plant_row`),
+planned around them and checked between its samples, with its clearance.
 """
 
 from __future__ import annotations
@@ -18,7 +20,16 @@ from typing import Any
 
 import numpy as np
 
-from .. import CucumberArm, pose_error
+from .. import (
+    CollisionChecker,
+    CucumberArm,
+    PlanningFailed,
+    UnreachableTarget,
+    plan_cycle,
+    plant_row,
+    pose_error,
+)
+from ._demo_cycle import row_waypoints
 
 __all__ = ["DEMO_TARGETS", "PAPER_COMPUTED", "PAPER_MEASURED", "run_demo"]
 
@@ -136,10 +147,43 @@ def run_demo(figure: str | Path | None = "cukekin_demo.png", seed: int = 7) -> i
         f"{max(r.stream.max_deviation for r in results) * 1e3:.2f} ms; bus frames not understood: "
         f"{stats.unknown_frames + stats.malformed_frames}"
     )
+    _among_the_plants(arm)
     if figure is not None:
         path = plot_demo(arm, results, Path(figure))
         print(f"  figure: {path}")
     return 0
+
+
+def _among_the_plants(arm: CucumberArm) -> None:
+    """Plan the harvest cycle in a plant row around the plants; print its clearance."""
+    row = plant_row()
+    checker = CollisionChecker(arm, row.scene)
+    print()
+    print(
+        f"  among the plants: a row of {len(row.scene)} obstacles (stems, fruit, wire) at "
+        f"{row.fruit_centers[0, 0] * 1e3 + 50:.0f} mm, arm and gripper checked on coal"
+    )
+    for name, center in zip(row.fruit_names, row.fruit_centers, strict=True):
+        if not arm.ik(center).all_ok:
+            continue
+        try:
+            cycle = plan_cycle(arm, row_waypoints(name, center), checker=checker)
+        except (PlanningFailed, UnreachableTarget) as error:
+            print(f"    {name} at {_row(center * 1e3, '{:5.0f}')} mm: skipped ({error})")
+            continue
+        held = checker.without(name)
+        report = held.check(cycle.trajectory)
+        clearance = held.clearance(cycle.trajectory.q)
+        worst = int(np.argmin(clearance))
+        _, pair = held.nearest(cycle.trajectory.q[worst])
+        print(
+            f"    {name} at {_row(center * 1e3, '{:5.0f}')} mm: cycle of {cycle.duration:.2f} s, "
+            f"collision-free between samples: {report.ok}; clearance min "
+            f"{clearance.min() * 1e3:.1f} mm at t = {cycle.trajectory.t[worst]:.2f} s "
+            f"({pair[0]} to {pair[1]}; the grasped fruit left out)"
+        )
+        return
+    print("    no fruit of the row could be harvested")
 
 
 def plot_demo(arm: CucumberArm, results: Sequence[Any], path: Path) -> Path:

@@ -9,14 +9,16 @@ import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError, UnreachableTarget
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float, as_float_array, describe, frozen_copy
+from .._validate import as_float, as_float_array, as_int, describe, frozen_copy
+from ..collision import CollisionChecker, plan_path
 from ..cucumber import CucumberArm
 from ..ik import numeric_ik
 from ..model import Arm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, whole_ticks
 from ._cycloid import cycloidal, min_duration
-from ._line import line_move, rate_limits
+from ._line import check_checker, line_move, rate_limits
 from ._trajectory import Trajectory
+from ._via import via_moves
 
 __all__ = ["HarvestCycle", "Waypoint", "approach_axis", "plan_cycle"]
 
@@ -38,6 +40,9 @@ class Waypoint:
             before the waypoint; None for a joint move all the way.
         retreat: Leave on a straight tool line this long [m] > 0 back along
             the approach axis, before the joint move to the next waypoint.
+        touches: Names of obstacles the gripper may touch at this waypoint
+            (the fruit it grasps): a collision check leaves them out of the
+            approach and retreat lines and of the rest here.
     """
 
     name: str
@@ -47,6 +52,7 @@ class Waypoint:
     duration: float | None = None
     approach: float | None = None
     retreat: float | None = None
+    touches: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -66,6 +72,10 @@ class Waypoint:
                 raise ShapeError("position", "3 coordinates [m]", f"shape {p.shape}")
             object.__setattr__(self, "position", tuple(float(v) for v in p))
         object.__setattr__(self, "pitch", as_float(self.pitch, "pitch"))
+        touches = self.touches
+        if isinstance(touches, str) or not all(isinstance(t, str) for t in touches):
+            raise InvalidArgumentError("touches", "a tuple of obstacle names", describe(touches))
+        object.__setattr__(self, "touches", tuple(touches))
         for attr in ("duration", "approach", "retreat"):
             if getattr(self, attr) is not None:
                 object.__setattr__(self, attr, as_float(getattr(self, attr), attr, positive=True))
@@ -191,8 +201,19 @@ def _pitch(arm: Arm, q: FloatArray) -> float:
 class _Builder:
     """Concatenates segments on the clock, each on its own local time."""
 
-    def __init__(self, arm: Arm, q0: FloatArray, vmax: FloatArray, amax: FloatArray, period: float):
+    def __init__(
+        self,
+        arm: Arm,
+        q0: FloatArray,
+        vmax: FloatArray,
+        amax: FloatArray,
+        period: float,
+        checker: CollisionChecker | None = None,
+        timeout: float = 1.0,
+        seed: int = 0,
+    ):
         self.arm, self.vmax, self.amax, self.period = arm, vmax, amax, period
+        self.checker, self.timeout, self.seed = checker, timeout, seed
         self.current = q0
         self.ticks = 0
         self.pieces: list[tuple[FloatArray, FloatArray, FloatArray]] = [
@@ -205,6 +226,33 @@ class _Builder:
                 "waypoints", f"a cycle of at most {MAX_CLOCK_SAMPLES} periods", "a longer one"
             )
         self.ticks += ticks
+
+    def _checker(self, touches: tuple[str, ...]) -> CollisionChecker | None:
+        if self.checker is None or not touches:
+            return self.checker
+        present = [name for name in dict.fromkeys(touches) if name in self.checker.scene.names]
+        return self.checker.without(*present) if present else self.checker
+
+    def planned_move(
+        self, goal: FloatArray, duration: float | None, touches: tuple[str, ...]
+    ) -> None:
+        """A joint move around the scene: planned, timed through its waypoints, checked."""
+        checker = self._checker(touches)
+        if checker is None:
+            self.joint_move(goal, duration)
+            return
+        path = plan_path(checker, self.current, goal, timeout=self.timeout, seed=self.seed)
+        if path.shape[0] == 2:  # the straight segment is free: a cycloid stays on it
+            self.joint_move(goal, duration)
+            return
+        move = via_moves(path, vmax=self.vmax, amax=self.amax, period=self.period)
+        if checker.check(move).ok:
+            self._grow(move.n_samples - 1)
+            self.pieces.append((move.q[1:], move.dq[1:], move.ddq[1:]))
+            self.current = np.array(goal)
+            return
+        for waypoint in path[1:]:  # the via-moves leave the segments: rest at each waypoint
+            self.joint_move(np.array(waypoint), None)
 
     def joint_move(self, goal: FloatArray, duration: float | None) -> None:
         if duration is None:
@@ -226,7 +274,7 @@ class _Builder:
         self.pieces.append((move.q[1:], move.dq[1:], move.ddq[1:]))
         self.current = np.array(goal)
 
-    def line(self, goal: FloatArray) -> None:
+    def line(self, goal: FloatArray, touches: tuple[str, ...] = ()) -> None:
         pitch = _pitch(self.arm, self.current)
         move = line_move(
             self.arm,
@@ -236,6 +284,7 @@ class _Builder:
             amax=self.amax,
             period=self.period,
             pitch=pitch,
+            checker=self._checker(touches),
         )
         self._grow(move.n_samples - 1)
         self.pieces.append((move.q[1:], move.dq[1:], move.ddq[1:]))
@@ -262,6 +311,9 @@ def plan_cycle(
     vmax: ArrayLike | None = None,
     amax: ArrayLike | None = None,
     period: float = CAN_PERIOD,
+    checker: CollisionChecker | None = None,
+    timeout: float = 1.0,
+    seed: int = 0,
 ) -> HarvestCycle:
     """Plan a cycle through ``waypoints``, at rest at each, for any arm.
 
@@ -282,12 +334,24 @@ def plan_cycle(
         amax: Joint acceleration limits [rad/s^2], scalar or ``(n,)``; None
             for the arm's ``acceleration_limit``.
         period: Clock period [s] (10 ms, the CAN period, by default).
+        checker: A :class:`cukekin.CollisionChecker` of this arm, or None.
+            With it, the approach and retreat lines are checked (leaving out
+            the waypoints' ``touches``), and each joint move is planned
+            around the scene by :func:`cukekin.plan_path`: a free straight
+            segment stays a cycloid; a detour is timed by
+            :func:`cukekin.via_moves` through the planned waypoints, or, where
+            that smooth motion leaves the proven segments and collides, by
+            cycloids resting at each of them.
+        timeout: Planning time limit [s] of each joint move (with a checker).
+        seed: Seed of the planner (the same seed, the same cycle).
 
     Returns:
         A :class:`HarvestCycle`.
 
     Raises:
         UnreachableTarget: a Cartesian waypoint or a line cannot be reached.
+        PlanningFailed: with a checker, a line collides, or no collision-free
+            joint move was found (the message names the pair).
         JointLimitError: a joint waypoint is outside the limits.
         InvalidArgumentError: fewer than two waypoints, an approach on the
             first, bad limits or period.
@@ -307,23 +371,28 @@ def plan_cycle(
             "waypoints", "no approach on the first waypoint (the start)", waypoints[0].name
         )
     period = as_float(period, "period", positive=True)
+    check_checker(checker, arm)
+    timeout = as_float(timeout, "timeout", positive=True)
+    seed = as_int(seed, "seed", minimum=0)
     v_lim, a_lim = rate_limits(arm, vmax, amax)
     q_way = [_resolve(arm, waypoints[0], None)]
-    build = _Builder(arm, q_way[0], v_lim, a_lim, period)
+    build = _Builder(arm, q_way[0], v_lim, a_lim, period, checker, timeout, seed)
     ticks = [0]
     for k in range(1, len(waypoints)):
         before, wp = waypoints[k - 1], waypoints[k]
+        leaving: tuple[str, ...] = before.touches
         if before.retreat is not None:
             here = np.array(arm.fk(build.current)[:3, 3])
-            build.line(here - before.retreat * approach_axis(arm, build.current))
+            build.line(here - before.retreat * approach_axis(arm, build.current), before.touches)
+            leaving = ()
         q = _resolve(arm, wp, build.current)
         if wp.approach is None:
-            build.joint_move(q, wp.duration)
+            build.planned_move(q, wp.duration, leaving + wp.touches)
         else:
             goal = np.array(arm.fk(q)[:3, 3]) if wp.position is None else np.array(wp.position)
             pre = goal - wp.approach * approach_axis(arm, q)
-            build.joint_move(_solve(arm, pre, _pitch(arm, q), q), wp.duration)
-            build.line(goal)
+            build.planned_move(_solve(arm, pre, _pitch(arm, q), q), wp.duration, leaving)
+            build.line(goal, wp.touches)
         q_way.append(build.current)
         ticks.append(build.ticks)
     arrival = np.array(ticks, dtype=np.float64) * period

@@ -22,9 +22,10 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import InvalidArgumentError, UnreachableTarget
+from .._errors import InvalidArgumentError, PlanningFailed, UnreachableTarget
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, describe
+from ..collision import CollisionChecker
 from ..cucumber import CucumberArm
 from ..model import Arm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, controller_clock, whole_ticks
@@ -32,7 +33,7 @@ from ._cycloid import cycloidal
 from ._line_path import branch_jump, path
 from ._trajectory import Trajectory
 
-__all__ = ["line_move", "rate_limits"]
+__all__ = ["check_checker", "line_move", "rate_limits", "require_free"]
 
 _NOMINAL_SAMPLES = 129  # tau grid on which the shortest duration is estimated
 _PITCH_TOLERANCE = 1e-9  # [rad] q_start's pitch must equal the line's
@@ -102,6 +103,7 @@ def line_move(
     amax: ArrayLike | None = None,
     period: float = CAN_PERIOD,
     pitch: float = 0.0,
+    checker: CollisionChecker | None = None,
 ) -> Trajectory:
     """Move the tool point on the straight segment from ``FK(q_start)`` to ``goal``.
 
@@ -126,6 +128,8 @@ def line_move(
         period: Clock period [s] (10 ms, the CAN period, by default).
         pitch: The cucumber arm's theta2 + theta3 + theta4 along the line
             [rad]; it must be q_start's (0 for any other arm).
+        checker: A :class:`cukekin.CollisionChecker` of this arm: the line is
+            checked against its scene between the samples too; None for no check.
 
     Returns:
         A :class:`Trajectory` with ``positions`` (the tool points on the
@@ -138,11 +142,51 @@ def line_move(
             or None when no duration was given), ``time`` [s] and ``fraction``
             (of the segment, 0..1) say where.
         JointLimitError: ``q_start`` is outside the limits.
+        PlanningFailed: the line collides (the message names the sample, its
+            time and the pair; ``pair`` holds the pair).
         InvalidArgumentError: a ``duration`` too short for the limits (the
-            message gives the shortest), bad limits, period, pitch.
+            message gives the shortest), bad limits, period, pitch, checker.
     """
     if not isinstance(arm, Arm):
         raise InvalidArgumentError("arm", "an Arm", describe(arm))
+    check_checker(checker, arm)
+    move = _line_move(arm, q_start, goal, duration, vmax, amax, period, pitch)
+    if checker is not None:
+        require_free(checker, move, "the line")
+    return move
+
+
+def check_checker(checker: object, arm: Arm) -> None:
+    """Refuse a checker that is not a CollisionChecker of ``arm`` (None passes)."""
+    if checker is None:
+        return
+    if not isinstance(checker, CollisionChecker):
+        raise InvalidArgumentError("checker", "a CollisionChecker or None", describe(checker))
+    if checker.arm is not arm:
+        raise InvalidArgumentError("checker", "a CollisionChecker of this arm", repr(checker))
+
+
+def require_free(checker: CollisionChecker, move: Trajectory, what: str) -> None:
+    """Raise PlanningFailed when ``move`` collides (between its samples too)."""
+    report = checker.check(move)
+    if not report.ok:
+        raise PlanningFailed(
+            f"{what} collides at sample {report.sample} (t = {report.time:.3f} s"
+            f"{', between samples' if report.between else ''})",
+            report.pair,
+        )
+
+
+def _line_move(
+    arm: Arm,
+    q_start: ArrayLike,
+    goal: ArrayLike,
+    duration: float | None,
+    vmax: ArrayLike | None,
+    amax: ArrayLike | None,
+    period: float,
+    pitch: float,
+) -> Trajectory:
     start = arm.require_within_limits(q_start, "q_start")
     if start.shape != (arm.n,):
         raise InvalidArgumentError("q_start", f"shape ({arm.n},)", f"shape {start.shape}")
