@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -100,3 +101,19 @@ def test_json_is_strict_and_states_units(capsys: Capture) -> None:
 def test_an_unreachable_cycle_waypoint_is_told_in_the_users_units(capsys: Capture) -> None:
     code, _, _, err = plan(capsys, "--cycle", "--l2", "100")
     assert code == 1 and re.search(r"target \(\d+, \d+, \d+\) mm", err) and "333 .. 533 mm" in err
+
+
+def test_a_scene_file_plans_around_it(capsys: Capture, tmp_path: Path) -> None:
+    row = ck.plant_row(seed=0)
+    path = tmp_path / "row.json"
+    row.scene.save(path)
+    start = ["--start", "-85.9", "85.9", "-85.9", "85.9"]
+    code, _, data, _ = plan(
+        capsys, "--scene", str(path), *start, "--goal", "-20", "60", "-80", "20"
+    )
+    assert code == 0 and data.shape[0] > 2
+    checker = ck.CollisionChecker(ck.CucumberArm(), row.scene)
+    q = np.radians(data[:, 1:5])
+    assert checker.free(q).all()
+    code, _, _, err = plan(capsys, "--scene", str(tmp_path / "missing.json"), *MOVE_DEG)
+    assert code == 2 and "--scene" in err

@@ -231,3 +231,52 @@ def test_cycle_validates_and_owns_its_fields() -> None:
         ck.HarvestCycle(cycle.trajectory, cycle.names, cycle.q_waypoints, times, math.nan)
     with pytest.raises(ck.InvalidArgumentError, match=r"^waypoints: "):
         ck.plan_cycle(arm, None)  # type: ignore[arg-type]
+
+
+ROW_HOME = (-1.5, 1.5, -1.5, 1.5)
+
+
+def _row_cycle(
+    arm: ck.CucumberArm, checker: ck.CollisionChecker, fruit: str, center: np.ndarray
+) -> ck.HarvestCycle:
+    position = tuple(float(v) for v in center)
+    waypoints = [
+        ck.Waypoint("home", q=ROW_HOME),
+        ck.Waypoint("grasp", position=position, approach=0.1, touches=(fruit,)),
+        ck.Waypoint("cut", position=position, duration=0.5, retreat=0.1, touches=(fruit,)),
+        ck.Waypoint("home", q=ROW_HOME),
+    ]
+    return ck.plan_cycle(arm, waypoints, checker=checker, seed=0)
+
+
+def test_a_cycle_among_the_plants_stays_clear(arm: ck.CucumberArm) -> None:
+    row = ck.plant_row(seed=0)
+    checker = ck.CollisionChecker(arm, row.scene)
+    cycle = _row_cycle(
+        arm, checker, "fruit1_0", row.fruit_centers[row.fruit_names.index("fruit1_0")]
+    )
+    held = checker.without("fruit1_0")
+    report = held.check(cycle.trajectory)
+    assert report.ok and report.min_clearance > 0.0
+    assert (held.clearance(cycle.trajectory.q) > 0.0).all()
+    assert ck.check_limits(cycle.trajectory, arm).ok
+
+
+def test_a_line_into_another_fruit_is_refused(arm: ck.CucumberArm) -> None:
+    row = ck.plant_row(seed=0)
+    checker = ck.CollisionChecker(arm, row.scene)
+    center = row.fruit_centers[row.fruit_names.index("fruit2_0")]
+    with pytest.raises(ck.PlanningFailed, match="line collides") as info:
+        _row_cycle(arm, checker, "fruit2_0", center)
+    assert info.value.pair is not None and info.value.pair[1] == "fruit2_1"
+
+
+def test_touches_are_names() -> None:
+    with pytest.raises(ck.InvalidArgumentError, match="touches"):
+        ck.Waypoint("grasp", q=HOME, touches="fruit")  # type: ignore[arg-type]
+    with pytest.raises(ck.InvalidArgumentError, match="checker"):
+        ck.plan_cycle(
+            ck.CucumberArm(),
+            [ck.Waypoint("a", q=HOME), ck.Waypoint("b", q=HOME)],
+            checker=3,  # type: ignore[arg-type]
+        )

@@ -232,3 +232,19 @@ def test_start_outside_the_limits(arm: ck.CucumberArm) -> None:
     with pytest.raises(ck.JointLimitError) as info:
         ck.line_move(arm, [0.0, -0.1, -0.5, 0.6], [0.7, 0.2, 0.67])
     assert info.value.joint == "shoulder"
+
+
+def test_a_checked_line_names_where_it_collides(arm: ck.CucumberArm) -> None:
+    q0 = np.array([0.0, 0.6, -0.9, 0.3])
+    start = arm.fk(q0)[:3, 3]
+    goal = start + np.array([0.0, 0.0, -0.1])
+    scene = ck.Scene()
+    scene.add_sphere(start + np.array([0.0, 0.0, -0.06]), 0.01, name="leaf")
+    checker = ck.CollisionChecker(arm, scene)
+    with pytest.raises(ck.PlanningFailed, match="line collides at sample") as info:
+        ck.line_move(arm, q0, goal, checker=checker, pitch=float(q0[1:].sum()))
+    assert info.value.pair is not None and info.value.pair[1] == "leaf"
+    free = ck.line_move(arm, q0, goal, pitch=float(q0[1:].sum()), checker=checker.without("leaf"))
+    assert free.n_samples > 2
+    with pytest.raises(ck.InvalidArgumentError, match="checker"):
+        ck.line_move(arm, q0, goal, checker=ck.CollisionChecker(ck.CucumberArm(), scene))
