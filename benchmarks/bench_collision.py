@@ -3,7 +3,11 @@
 * ``CollisionFree``: batched ``CollisionChecker.free`` against a Python loop over
   ``pinocchio.computeCollisions`` (stopping at the first collision, as ``free``
   does) on the same geometry (``CollisionChecker.geometry_model()``), on a plant
-  row, a plant row with 10^4 extra obstacles and a cloud of 10^5 points.
+  row and a plant row with 10^3 extra obstacles (leaves, as spheres); a plant row
+  with 10^4 of them and a cloud of 10^5 points are timed without the baseline
+  (Pinocchio's ``addGeometryObject`` is quadratic in the object count: 10^4
+  objects take over ten minutes to add), their results checked for consistency
+  and against the nearest point of the cloud instead.
 * ``CollisionClearance``: batched ``clearance`` against ``computeDistances``.
 * ``Planning``: ``plan_path`` against OMPL's RRTConnect (the ``bench`` extra,
   with a Python validity checker calling the same checker one state at a time)
@@ -37,8 +41,9 @@ PROBLEMS = 12
 def _scene(name: str) -> ck.Scene:
     scene = ck.plant_row(plants=7, fruit_per_plant=3, seed=0).scene
     rng = np.random.default_rng(1)
-    if name == "row+1e4":
-        centers = rng.uniform((0.9, -2.0, 0.0), (3.0, 2.0, 2.0), (10_000, 3))
+    if name.startswith("row+"):
+        count = {"row+1e3": 1_000, "row+1e4": 10_000}[name]
+        centers = rng.uniform((0.9, -2.0, 0.0), (3.0, 2.0, 2.0), (count, 3))
         for k, c in enumerate(centers):
             scene.add_sphere(c, 0.01, name=f"leaf{k}")
     elif name == "cloud1e5":
@@ -74,18 +79,22 @@ class _Reference:
         return out
 
 
+BASELINE = {"row": 400, "row+1e3": 40}  # configurations of the Python loop, per scene
+
+
 class CollisionFree:
     """Batched free() against a Python loop over pinocchio.computeCollisions."""
 
-    params = ["row", "row+1e4", "cloud1e5"]
+    params = ["row", "row+1e3", "row+1e4", "cloud1e5"]
     param_names = ["scene"]
 
     def setup(self, scene: str) -> None:
         self.arm = ck.CucumberArm()
-        self.checker = ck.CollisionChecker(self.arm, _scene(scene))
+        self.scene = _scene(scene)
+        self.checker = ck.CollisionChecker(self.arm, self.scene)
         self.q = _configs(self.arm, BATCH, 0)
-        self.loop_q = self.q[: {"row": 400, "row+1e4": 20, "cloud1e5": 4}[scene]]
-        self.reference = _Reference(self.checker)
+        self.loop_q = self.q[: BASELINE.get(scene, 0)]
+        self.reference = _Reference(self.checker) if scene in BASELINE else None
 
     def time_free(self, scene: str) -> None:
         self.checker.free(self.q)
@@ -96,34 +105,62 @@ class CollisionFree:
     track_checks_per_second.unit = "checks/s"  # type: ignore[attr-defined]
 
     def track_pinocchio_loop_checks_per_second(self, scene: str) -> float:
-        return len(self.loop_q) / median_seconds(lambda: self.reference.free(self.loop_q), repeat=3)
+        reference = self.reference
+        if reference is None:
+            return math.nan
+        return len(self.loop_q) / median_seconds(lambda: reference.free(self.loop_q), repeat=3)
 
     track_pinocchio_loop_checks_per_second.unit = "checks/s"  # type: ignore[attr-defined]
 
     def track_speedup_vs_pinocchio_loop(self, scene: str) -> float:
+        reference = self.reference
+        if reference is None:
+            return math.nan
         ours = median_seconds(lambda: self.checker.free(self.q)) / BATCH
-        loop = median_seconds(lambda: self.reference.free(self.loop_q), repeat=3)
+        loop = median_seconds(lambda: reference.free(self.loop_q), repeat=3)
         return loop / len(self.loop_q) / ours
 
     track_speedup_vs_pinocchio_loop.unit = "x"  # type: ignore[attr-defined]
 
+    def track_collision_free_percent(self, scene: str) -> float:
+        return 100.0 * float(self.checker.free(self.q).mean())
+
+    track_collision_free_percent.unit = "%"  # type: ignore[attr-defined]
+
     def teardown(self, scene: str) -> None:
-        ours = self.checker.free(self.loop_q)
-        if not np.array_equal(ours, self.reference.free(self.loop_q)):
-            raise AssertionError(f"{scene}: free() disagrees with pinocchio.computeCollisions")
+        if self.reference is not None:
+            ours = self.checker.free(self.loop_q)
+            if not np.array_equal(ours, self.reference.free(self.loop_q)):
+                raise AssertionError(f"{scene}: free() disagrees with pinocchio.computeCollisions")
+            return
+        q = self.q[:256]
+        free, clearance = self.checker.free(q), self.checker.clearance(q)
+        if not np.array_equal(free, clearance > 0.0):
+            raise AssertionError(f"{scene}: free() disagrees with clearance() > 0")
+        points = np.concatenate(
+            [
+                o.points if isinstance(o, ck.PointsObstacle) else np.array([o.center])
+                for o in self.scene.obstacles
+                if isinstance(o, (ck.PointsObstacle, ck.SphereObstacle))
+            ]
+        )
+        tips = self.arm.fk(q)[:, :3, 3]
+        nearest = np.array([np.linalg.norm(points - tip, axis=1).min() for tip in tips])
+        if not (clearance <= nearest + 1e-9).all():  # the tool point is on the arm
+            raise AssertionError(f"{scene}: clearance above the tool point's distance")
 
 
 class CollisionClearance:
     """Batched clearance() against a Python loop over pinocchio.computeDistances."""
 
-    params = ["row", "row+1e4"]
+    params = ["row", "row+1e3"]
     param_names = ["scene"]
 
     def setup(self, scene: str) -> None:
         self.arm = ck.CucumberArm()
         self.checker = ck.CollisionChecker(self.arm, _scene(scene))
         self.q = _configs(self.arm, BATCH, 1)
-        self.loop_q = self.q[: {"row": 200, "row+1e4": 5}[scene]]
+        self.loop_q = self.q[: {"row": 200, "row+1e3": 20}[scene]]
         self.reference = _Reference(self.checker)
 
     def time_clearance(self, scene: str) -> None:
