@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
 #include <utility>
 
@@ -126,6 +127,28 @@ struct CheckerImpl {
       }
     }
   };
+
+  // Works kept between calls (a pinocchio::Data and the arm's objects cost ~50 us to
+  // build, more than a configuration's check): taken for a chunk, given back after it.
+  mutable std::mutex pool_mutex;
+  mutable std::vector<std::unique_ptr<Work>> pool;
+
+  std::unique_ptr<Work> take() const {
+    {
+      const std::lock_guard<std::mutex> lock(pool_mutex);
+      if (!pool.empty()) {
+        std::unique_ptr<Work> w = std::move(pool.back());
+        pool.pop_back();
+        return w;
+      }
+    }
+    return std::make_unique<Work>(*this);
+  }
+
+  void give(std::unique_ptr<Work> w) const {
+    const std::lock_guard<std::mutex> lock(pool_mutex);
+    pool.push_back(std::move(w));
+  }
 
   void place(Work& w, const double* q) const {
     const Eigen::Map<const Eigen::VectorXd> values(q, model.nq);
@@ -297,8 +320,9 @@ void Checker::free(const double* q, std::size_t n, double margin, bool self,
   const CheckerImpl& c = *impl_;
   const auto nq = static_cast<std::size_t>(c.model.nq);
   parallel_for(n, 8, [&](std::size_t lo, std::size_t hi) {
-    CheckerImpl::Work work(c);
-    for (std::size_t i = lo; i < hi; ++i) out[i] = c.free_one(work, q + i * nq, margin, self);
+    std::unique_ptr<CheckerImpl::Work> work = c.take();
+    for (std::size_t i = lo; i < hi; ++i) out[i] = c.free_one(*work, q + i * nq, margin, self);
+    c.give(std::move(work));
   });
 }
 
@@ -307,9 +331,10 @@ void Checker::clearance(const double* q, std::size_t n, bool self, double* dista
   const CheckerImpl& c = *impl_;
   const auto nq = static_cast<std::size_t>(c.model.nq);
   parallel_for(n, 4, [&](std::size_t lo, std::size_t hi) {
-    CheckerImpl::Work work(c);
+    std::unique_ptr<CheckerImpl::Work> work = c.take();
     for (std::size_t i = lo; i < hi; ++i)
-      c.clearance_one(work, q + i * nq, self, distance + i, arm + i, other + i);
+      c.clearance_one(*work, q + i * nq, self, distance + i, arm + i, other + i);
+    c.give(std::move(work));
   });
 }
 
