@@ -319,7 +319,7 @@ void Checker::free(const double* q, std::size_t n, double margin, bool self,
                    std::uint8_t* out) const {
   const CheckerImpl& c = *impl_;
   const auto nq = static_cast<std::size_t>(c.model.nq);
-  parallel_for(n, 8, [&](std::size_t lo, std::size_t hi) {
+  parallel_for(n, 128, [&](std::size_t lo, std::size_t hi) {  // ~3 us a row: threads pay from ~100 rows
     std::unique_ptr<CheckerImpl::Work> work = c.take();
     for (std::size_t i = lo; i < hi; ++i) out[i] = c.free_one(*work, q + i * nq, margin, self);
     c.give(std::move(work));
@@ -330,7 +330,7 @@ void Checker::clearance(const double* q, std::size_t n, bool self, double* dista
                         std::int32_t* arm, std::int32_t* other) const {
   const CheckerImpl& c = *impl_;
   const auto nq = static_cast<std::size_t>(c.model.nq);
-  parallel_for(n, 4, [&](std::size_t lo, std::size_t hi) {
+  parallel_for(n, 16, [&](std::size_t lo, std::size_t hi) {  // ~30 us a row
     std::unique_ptr<CheckerImpl::Work> work = c.take();
     for (std::size_t i = lo; i < hi; ++i)
       c.clearance_one(*work, q + i * nq, self, distance + i, arm + i, other + i);

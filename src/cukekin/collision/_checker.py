@@ -98,6 +98,8 @@ class CollisionChecker:
         self._obstacles = scene.obstacles
         self._shapes = arm_shapes(arm, end_effector)
         self._pairs = self_pairs(arm.model, self._shapes)
+        pairs = np.array(self._pairs, dtype=np.int64).reshape(-1, 2)
+        self._pair_columns = (pairs[:, 0].copy(), pairs[:, 1].copy())
         self._rows = SceneArrays(self._obstacles)
         self._core = core_checker(arm.model, self._shapes, self._rows, self._pairs)
         self._weights: FloatArray | None = None

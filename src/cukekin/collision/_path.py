@@ -35,10 +35,8 @@ def _bounds(checker: CollisionChecker, delta: FloatArray) -> FloatArray:
     weights = checker.motion_weights()
     per_shape = np.abs(delta) @ weights.T  # (K, S)
     bound = per_shape.max(axis=1) if per_shape.shape[1] else np.zeros(delta.shape[0])
-    pairs = checker._pairs
-    if checker.self_collision and pairs:
-        a = np.array([p[0] for p in pairs])
-        b = np.array([p[1] for p in pairs])
+    a, b = checker._pair_columns
+    if checker.self_collision and a.size:
         bound = np.maximum(bound, (per_shape[:, a] + per_shape[:, b]).max(axis=1))
     result: FloatArray = bound
     return result
