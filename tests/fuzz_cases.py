@@ -32,6 +32,7 @@ WAYPOINTS = (
     ck.Waypoint("fruit", position=(0.7, 0.2, 0.67)),
 )
 CYCLE = ck.plan_cycle(ARM, WAYPOINTS)
+CHECKER = ck.CollisionChecker(ARM, ck.plant_row(plants=2, row_distance=1.5).scene)
 DH_ARM = ck.Arm(ARM.dh)  # the same chain without the closed form: the numerical IK
 URDF = ck.to_urdf(ARM.dh)
 SCRATCH = tempfile.mkdtemp(prefix="cukekin-fuzz-")  # where the fuzz's files go
@@ -686,6 +687,103 @@ SPECS: tuple[Spec, ...] = (
         never_raises=True,
     ),
     Spec("BusError", ck.BusError, {"reason": "bus off", "report": None}, never_raises=True),
+    Spec(
+        "Scene.add_capsule",
+        lambda p0, p1, radius, name: ck.Scene().add_capsule(p0, p1, radius, name=name),
+        {
+            "p0": np.array([0.8, 0.0, 0.0]),
+            "p1": np.array([0.8, 0.0, 1.4]),
+            "radius": 0.01,
+            "name": "stem",
+        },
+    ),
+    Spec(
+        "Scene.add_box",
+        lambda center, size, rotation: ck.Scene().add_box(center, size, rotation),
+        {
+            "center": np.array([0.5, 0.0, 0.2]),
+            "size": np.array([0.1, 0.2, 0.3]),
+            "rotation": np.eye(3),
+        },
+    ),
+    Spec(
+        "Scene.add_sphere",
+        lambda center, radius: ck.Scene().add_sphere(center, radius),
+        {"center": np.array([0.5, 0.0, 0.2]), "radius": 0.05},
+    ),
+    Spec(
+        "Scene.add_points",
+        lambda points, radius: ck.Scene().add_points(points, radius),
+        {"points": np.array([[0.9, 0.1, 0.5], [0.9, 0.12, 0.5]]), "radius": 0.01},
+    ),
+    Spec("Scene", ck.Scene, {}),
+    Spec(
+        "CapsuleObstacle",
+        ck.CapsuleObstacle,
+        {"name": "a", "p0": (0.0, 0.0, 0.0), "p1": (0.0, 0.0, 1.0), "radius": 0.1},
+    ),
+    Spec(
+        "BoxObstacle",
+        ck.BoxObstacle,
+        {"name": "a", "center": (0.0, 0.0, 0.0), "size": (0.1, 0.1, 0.1), "rotation": np.eye(3)},
+    ),
+    Spec(
+        "SphereObstacle", ck.SphereObstacle, {"name": "a", "center": (0.0, 0.0, 0.0), "radius": 0.1}
+    ),
+    Spec(
+        "PointsObstacle",
+        ck.PointsObstacle,
+        {"name": "a", "points": np.array([[0.0, 0.0, 0.0]]), "radius": 0.1},
+    ),
+    Spec(
+        "plant_row",
+        lambda plants, seed, row_distance: ck.plant_row(
+            plants=plants, seed=seed, row_distance=row_distance
+        ),
+        {"plants": 2, "seed": 0, "row_distance": 0.75},
+    ),
+    Spec(
+        "EndEffectorShape",
+        ck.EndEffectorShape,
+        {
+            "name": "probe",
+            "kind": "sphere",
+            "params": (0.01,),
+            "transform_shape_to_tool": np.eye(4),
+        },
+    ),
+    Spec(
+        "EndEffector",
+        lambda name: ck.EndEffector((ck.EndEffectorShape(name, "sphere", (0.01,)),)),
+        {"name": "probe"},
+    ),
+    Spec("default_end_effector", ck.default_end_effector, {"arm": ARM}),
+    Spec(
+        "CollisionChecker",
+        lambda arm, margin: ck.CollisionChecker(arm, ck.Scene(), margin=margin),
+        {"arm": ARM, "margin": 0.01},
+    ),
+    Spec("CollisionChecker.free", lambda q: CHECKER.free(q), {"q": Q}),
+    Spec("CollisionChecker.clearance", lambda q: CHECKER.clearance(q), {"q": Q}),
+    Spec(
+        "CollisionChecker.check_segment",
+        lambda q_start, q_goal: CHECKER.check_segment(q_start, q_goal),
+        {"q_start": Q, "q_goal": Q * 0.9},
+        free_fields=("time",),
+    ),
+    Spec(
+        "plan_path",
+        lambda q_start, q_goal, timeout, seed: ck.plan_path(
+            CHECKER, q_start, q_goal, timeout=timeout, seed=seed
+        ),
+        {"q_start": Q, "q_goal": Q * 0.9, "timeout": 0.5, "seed": 0},
+    ),
+    Spec(
+        "PlanningFailed",
+        ck.PlanningFailed,
+        {"reason": "no path", "pair": ("a", "b"), "argument": "q_start"},
+        never_raises=True,
+    ),
 )
 
 

@@ -23,15 +23,12 @@ from ._errors import (
 )
 from .calibration import OffsetEstimate, PoseError, estimate_joint_offsets, pose_error
 from .collision import (
-    ArmShape,
     BoxObstacle,
     CapsuleObstacle,
     CollisionChecker,
-    CollisionReport,
     EndEffector,
     EndEffectorShape,
     Obstacle,
-    PlantRow,
     PointsObstacle,
     Scene,
     SphereObstacle,
@@ -75,13 +72,11 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Arm",
-    "ArmShape",
     "BoxObstacle",
     "BusError",
     "CAN_PERIOD",
     "CapsuleObstacle",
     "CollisionChecker",
-    "CollisionReport",
     "Convention",
     "CucumberArm",
     "CukekinError",
@@ -113,7 +108,6 @@ __all__ = [
     "OffsetEstimate",
     "PathCheck",
     "PlanningFailed",
-    "PlantRow",
     "PointsObstacle",
     "PoseError",
     "Scene",

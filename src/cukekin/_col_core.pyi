@@ -8,7 +8,7 @@ import numpy
 from numpy.typing import NDArray
 
 
-GJK_TOLERANCE: float = 1e-09
+GJK_TOLERANCE: float = 1e-08
 
 SHAPE_SPHERE: int = 0
 

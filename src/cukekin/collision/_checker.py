@@ -29,6 +29,16 @@ from ._scene import Scene
 __all__ = ["CollisionChecker", "SampledPath"]
 
 
+_MAX_JOINT = 1e6  # [rad or m] a path check refuses joint values beyond this (a unit mistake)
+
+
+def _path_q(values: FloatArray, name: str) -> FloatArray:
+    """``values`` if every joint value is within +-1e6 (steps between them stay finite)."""
+    if not (np.abs(values) <= _MAX_JOINT).all():
+        raise InvalidArgumentError(name, f"joint values within +-{_MAX_JOINT:g}", "larger ones")
+    return values
+
+
 class SampledPath(Protocol):
     """What a path check reads of a trajectory: sample times and joint values."""
 
@@ -277,7 +287,8 @@ class CollisionChecker:
                 f"a single trajectory of {self._arm.n} joints",
                 f"q of shape {q.shape}",
             )
-        return check_samples(self, np.asarray(q, dtype=np.float64), np.asarray(t, dtype=np.float64))
+        values = _path_q(np.asarray(q, dtype=np.float64), "trajectory")
+        return check_samples(self, values, np.asarray(t, dtype=np.float64))
 
     def check_path(self, q: ArrayLike) -> CollisionReport:
         """Check the joint-space polyline through the rows of ``q``, between them too.
@@ -292,7 +303,7 @@ class CollisionChecker:
         Raises:
             ShapeError: not of shape ``(K, n)``.
         """
-        values = np.array(self._arm._q(q, "q"), dtype=np.float64)
+        values = _path_q(np.array(self._arm._q(q, "q"), dtype=np.float64), "q")
         if values.ndim != 2 or values.shape[0] == 0:
             raise ShapeError("q", f"waypoints of shape (K, {self._arm.n})", f"shape {values.shape}")
         return check_samples(self, values, np.arange(values.shape[0], dtype=np.float64))
@@ -307,8 +318,8 @@ class CollisionChecker:
         Returns:
             A :class:`CollisionReport`; its ``time`` is the fraction of the segment.
         """
-        a = self._arm._q(q_start, "q_start")
-        b = self._arm._q(q_goal, "q_goal")
+        a = _path_q(self._arm._q(q_start, "q_start"), "q_start")
+        b = _path_q(self._arm._q(q_goal, "q_goal"), "q_goal")
         for name, value in (("q_start", a), ("q_goal", b)):
             if value.shape != (self._arm.n,):
                 raise ShapeError(name, f"shape ({self._arm.n},)", f"shape {value.shape}")

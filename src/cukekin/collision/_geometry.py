@@ -19,7 +19,7 @@ import pinocchio as pin
 from .._col_core import SHAPE_BOX, SHAPE_CAPSULE, SHAPE_CYLINDER, SHAPE_SPHERE
 from .._errors import CukekinError, InvalidArgumentError
 from .._typing import FloatArray
-from .._validate import as_transform, describe, frozen
+from .._validate import as_float_array, as_transform, describe, frozen
 from ..model import Arm
 from ._obstacles import _name, _size
 
@@ -46,14 +46,15 @@ MODEL_LINK_RADIUS = 0.03
 
 
 def _params(kind: str, params: Any) -> tuple[float, float, float]:
-    if kind not in KIND_CODES:
-        raise InvalidArgumentError("kind", f"one of {sorted(KIND_CODES)}", repr(kind))
-    values = tuple(params)
+    if not isinstance(kind, str) or kind not in KIND_CODES:
+        raise InvalidArgumentError("kind", f"one of {sorted(KIND_CODES)}", describe(kind))
     wanted = {"sphere": 1, "box": 3, "capsule": 2, "cylinder": 2}[kind]
-    if len(values) != wanted:
+    array = as_float_array(params, "params", expected=f"{wanted} sizes [m] for a {kind}")
+    if array.shape != (wanted,):
         raise InvalidArgumentError(
-            "params", f"{wanted} sizes [m] for a {kind}", f"{len(values)} values"
+            "params", f"{wanted} sizes [m] for a {kind}", f"shape {array.shape}"
         )
+    values = tuple(float(v) for v in array)
     sizes = [_size(v, "params") for v in values]
     sizes += [0.0] * (3 - len(sizes))
     return (sizes[0], sizes[1], sizes[2])

@@ -68,6 +68,8 @@ def _rotation(value: object) -> tuple[float, ...]:
         matrix = matrix.reshape(3, 3)
     if matrix.shape != (3, 3):
         raise ShapeError("rotation", "a 3x3 rotation matrix", f"shape {matrix.shape}")
+    if not (np.abs(matrix) <= 1.0 + _ROTATION_TOLERANCE).all():
+        raise InvalidArgumentError("rotation", "a rotation (entries within [-1, 1])", repr(matrix))
     error = float(np.abs(matrix @ matrix.T - np.eye(3)).max())
     det = float(np.linalg.det(matrix))
     if not error <= _ROTATION_TOLERANCE or det <= 0.0:

@@ -22,6 +22,7 @@ _STEM_RADIUS = 0.006  # [m] a cucumber stem
 _FRUIT_RADIUS = 0.018  # [m] a harvest-ready cucumber
 _FRUIT_LENGTH = 0.25  # [m] its axis (the capsule is two radii longer)
 _WIRE_RADIUS = 0.003  # [m] the support wire
+_MAX = 1000.0  # [m] larger lengths are a unit mistake
 _FRUIT_OFFSET = 0.05  # [m] fruit axis from the stem axis, toward the aisle and sideways
 
 
@@ -87,12 +88,12 @@ def plant_row(
         >>> row.scene.names
         ('stem0', 'stem1', 'stem2', 'fruit0_0', 'fruit1_0', 'fruit2_0', 'wire')
     """
-    distance = as_float(row_distance, "row_distance", positive=True, unit="m")
-    spacing = as_float(plant_spacing, "plant_spacing", positive=True, unit="m")
+    distance = as_float(row_distance, "row_distance", positive=True, maximum=_MAX, unit="m")
+    spacing = as_float(plant_spacing, "plant_spacing", positive=True, maximum=_MAX, unit="m")
     count = as_int(plants, "plants", minimum=1, maximum=10_000)
-    height = as_float(stem_height, "stem_height", positive=True, unit="m")
+    height = as_float(stem_height, "stem_height", positive=True, maximum=_MAX, unit="m")
     per_plant = as_int(fruit_per_plant, "fruit_per_plant", minimum=0, maximum=100)
-    wire = as_float(wire_height, "wire_height", positive=True, unit="m")
+    wire = as_float(wire_height, "wire_height", positive=True, maximum=_MAX, unit="m")
     try:
         low, high = (as_float(v, "fruit_height", unit="m") for v in fruit_height)
     except (TypeError, ValueError) as exc:

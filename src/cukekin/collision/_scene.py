@@ -77,8 +77,8 @@ class Scene:
         return iter(self.obstacles)
 
     def __getitem__(self, name: str) -> Obstacle:
-        if name not in self._obstacles:
-            raise InvalidArgumentError("name", f"one of {list(self._obstacles)}", repr(name))
+        if not isinstance(name, str) or name not in self._obstacles:
+            raise InvalidArgumentError("name", f"one of {list(self._obstacles)}", describe(name))
         return self._obstacles[name]
 
     def __repr__(self) -> str:
@@ -91,6 +91,8 @@ class Scene:
                 name = f"{kind}{self._counter}"
                 if name not in self._obstacles:
                     return name
+        if not isinstance(name, str):
+            raise InvalidArgumentError("name", "a str or None", describe(name))
         if name in self._obstacles:
             raise InvalidArgumentError("name", "a name not yet in the scene", repr(name))
         return name
