@@ -204,3 +204,17 @@ def test_end_effector_shapes() -> None:
     arm = ck.CucumberArm()
     bare = ck.CollisionChecker(arm, ck.Scene(), end_effector=ck.EndEffector((shape,)))
     assert [s.name for s in bare.shapes][-1] == "end_effector/probe"
+
+
+def test_threads_share_a_checker() -> None:
+    from concurrent.futures import ThreadPoolExecutor
+
+    arm = ck.CucumberArm()
+    checker = ck.CollisionChecker(arm, _scene())
+    batches = [_configs(arm, 300, seed=k) for k in range(8)]
+    alone = [(checker.free(q), checker.clearance(q)) for q in batches]
+    with ThreadPoolExecutor(4) as pool:
+        together = list(pool.map(lambda q: (checker.free(q), checker.clearance(q)), batches))
+    for (free_a, d_a), (free_b, d_b) in zip(alone, together, strict=True):
+        np.testing.assert_array_equal(free_a, free_b)
+        np.testing.assert_array_equal(d_a, d_b)

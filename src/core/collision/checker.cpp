@@ -122,7 +122,8 @@ struct CheckerImpl {
     std::vector<CollisionObject*> arm;
     explicit Work(const CheckerImpl& c) : data(c.model) {
       for (const auto& shape : c.arm_shapes) {
-        objects.push_back(std::make_unique<CollisionObject>(shape));
+        // The shapes' local boxes were computed once by the Checker: threads only read them.
+        objects.push_back(std::make_unique<CollisionObject>(shape, false));
         arm.push_back(objects.back().get());
       }
     }
@@ -273,6 +274,7 @@ Checker::Checker(const std::string& model_text, const Shapes& arm, const Shapes&
     if (arm.joints[g] < 0 || static_cast<std::size_t>(arm.joints[g]) >= c.model.joints.size())
       throw std::invalid_argument("arm shape joint index out of range");
     c.arm_shapes.push_back(make_shape(arm.kinds[g], arm.params + 3 * g));
+    c.arm_shapes.back()->computeLocalAABB();
     c.arm_placements.push_back(placement(arm.placements + 12 * g));
     c.arm_joints.push_back(static_cast<pn::JointIndex>(arm.joints[g]));
   }
