@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from .. import CucumberArm, KeepOutBox, KeepOutHalfSpace, Waypoint
 
-__all__ = ["APPROACH", "FRUIT", "demo_scene", "demo_waypoints"]
+__all__ = ["APPROACH", "FRUIT", "ROW_HOME", "demo_scene", "demo_waypoints", "row_waypoints"]
 
 HOME = (0.0, 0.8, -1.2, 0.4)  # [rad]
 DROP = (-1.2, 0.6, -0.9, 0.3)  # [rad], over the crate beside the vehicle
 APPROACH = 0.10  # [m] straight in to the fruit and straight out, along the wrist link
+ROW_HOME = (-1.5, 1.5, -1.5, 1.5)  # [rad], parked along a plant row, the wrist up
 
 
 def demo_waypoints() -> list[Waypoint]:
@@ -65,3 +67,20 @@ def demo_scene() -> dict[str, Any]:
     crate = np.array([0.15, 0.15, 0.0])
     obstacles.append(KeepOutBox(drop - crate - [0, 0, drop[2]], drop + crate - [0, 0, 0.12]))
     return {"obstacles": obstacles, "targets": [FRUIT]}
+
+
+def row_waypoints(fruit: str, center: Sequence[float]) -> list[Waypoint]:
+    """The cycle among the plants: parked, grasp ``fruit`` (touching it only), cut, drop, parked.
+
+    Args:
+        fruit: The fruit obstacle's name (the gripper may touch it).
+        center: Its centre [m], where the tool grasps it.
+    """
+    position = tuple(float(v) for v in center)
+    return [
+        Waypoint("home", q=ROW_HOME),
+        Waypoint("grasp", position=position, approach=APPROACH, touches=(fruit,)),
+        Waypoint("cut", position=position, duration=0.5, retreat=APPROACH, touches=(fruit,)),
+        Waypoint("drop", q=DROP),
+        Waypoint("home", q=ROW_HOME),
+    ]
