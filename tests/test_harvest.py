@@ -297,6 +297,8 @@ def test_a_time_law_is_checked(arm: ck.CucumberArm) -> None:
     with pytest.raises(ck.InvalidArgumentError) as info:
         ck.plan_cycle(arm, [home, far], law="time-optimal")
     assert str(info.value).startswith("duration")
+
+
 ROW_HOME = (-1.5, 1.5, -1.5, 1.5)
 
 

@@ -290,6 +290,8 @@ def test_the_time_law_is_checked(arm: ck.CucumberArm) -> None:
         with pytest.raises(ck.InvalidArgumentError) as info:
             ck.line_move(arm, q_start, [0.70, 0.20, 0.67], **kwargs)
         assert str(info.value).startswith(argument)
+
+
 def test_a_checked_line_names_where_it_collides(arm: ck.CucumberArm) -> None:
     q0 = np.array([0.0, 0.6, -0.9, 0.3])
     start = arm.fk(q0)[:3, 3]
