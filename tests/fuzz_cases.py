@@ -656,7 +656,15 @@ SPECS: tuple[Spec, ...] = (
             "max_iterations": 30,
         },
     ),
+    Spec(
+        "calibrate(frame)",  # the frame given: its stand-ins are arrays, not objects
+        lambda frame, weights: ck.calibrate(
+            ARM, CAL_Q, CAL_P, frame=frame, weights=weights, max_iterations=30
+        ),
+        {"frame": CAL_REAL.transform_base_to_instrument, "weights": None},
+    ),
     Spec("Calibration.predict", lambda q: CALIBRATION.predict(q), {"q": Q}),
+    Spec("Calibration.predict(batch)", lambda q: CALIBRATION.predict(q), {"q": CAL_Q}),
     Spec(
         "Calibration.compensate",
         lambda targets, pitch: CALIBRATION.compensate(targets, pitch=pitch),
@@ -726,6 +734,7 @@ SPECS: tuple[Spec, ...] = (
             "seed": 2,
         },
     ),
+    Spec("SimulatedArm.joint_angles", lambda q: CAL_REAL.joint_angles(q), {"q": CAL_Q}),
     Spec(
         "SimulatedArm.measure",
         lambda q, noise, seed: CAL_REAL.measure(q, noise=noise, seed=seed),

@@ -68,3 +68,53 @@ def test_the_shipped_example_is_what_its_script_makes(tmp_path: Path) -> None:
     from make_calibration_example import write_example  # type: ignore[import-not-found]
 
     assert write_example(tmp_path / "m.csv").read_text() == EXAMPLE.read_text()
+
+
+def test_a_byte_order_mark_is_not_part_of_the_first_name(tmp_path: Path) -> None:
+    # was: the first joint read as '\ufeffwaist' (a spreadsheet's UTF-8 export)
+    path = tmp_path / "bom.csv"
+    path.write_bytes("\ufeffwaist,shoulder,elbow,wrist,x,y,z\n1,2,-3,4,700,200,670\n".encode())
+    assert ck.read_measurements(path).joint_names == ("waist", "shoulder", "elbow", "wrist")
+
+
+@pytest.mark.parametrize(
+    ("row", "what"),
+    [
+        ("10,20,-30,10,1e400,200,670", "1e400 read as inf"),
+        ("10,20,-30,10,inf,200,670", "inf position"),
+        ("10,20,-30,10,Infinity,200,670", "Infinity position"),
+        ("nan,20,-30,10,700,200,670", "nan angle named q, not the line"),
+        (",20,-30,10,700,200,670", "empty angle named q, not the line"),
+        ("1e400,20,-30,10,700,200,670", "1e400 angle named q, not the line"),
+    ],
+)
+def test_non_finite_cells_name_their_line(tmp_path: Path, row: str, what: str) -> None:
+    path = tmp_path / "bad.csv"
+    path.write_text(f"# export\nwaist,shoulder,elbow,wrist,x,y,z\n1,2,-3,4,700,200,670\n{row}\n")
+    with pytest.raises(ck.InvalidArgumentError, match=r"^path: expected finite joint angles") as e:
+        ck.read_measurements(path)
+    assert "line 4" in str(e.value), what
+
+
+def test_a_field_beyond_the_csv_limit_is_our_error(tmp_path: Path) -> None:
+    # was: _csv.Error leaked
+    path = tmp_path / "huge.csv"
+    path.write_text("waist,shoulder,elbow,wrist,x,y,z\n" + "1" * 200_000 + ",2,3,4,5,6,7\n")
+    with pytest.raises(ck.InvalidArgumentError, match=r"^path: expected a CSV file, got .*limit"):
+        ck.read_measurements(path)
+
+
+def test_nameless_joint_columns_name_the_file_and_line(tmp_path: Path) -> None:
+    # was: "joint_names: expected 4 names", an argument the caller never passed
+    path = tmp_path / "blank.csv"
+    path.write_text("  , ,,,x,y,z\n1,2,3,4,5,6,7\n")
+    with pytest.raises(ck.InvalidArgumentError, match=r"^path: expected a name for every joint"):
+        ck.read_measurements(path)
+
+
+@pytest.mark.parametrize("delimiter", [";", "\t"])
+def test_another_delimiter_is_told(tmp_path: Path, delimiter: str) -> None:
+    path = tmp_path / "semi.csv"
+    path.write_text(delimiter.join(["waist", "shoulder", "elbow", "wrist", "x", "y", "z"]) + "\n")
+    with pytest.raises(ck.InvalidArgumentError, match=r"x, y, z \(comma-separated\)"):
+        ck.read_measurements(path)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -46,3 +47,47 @@ def test_bad_json_is_refused(tmp_path: Path) -> None:
         ck.Calibration.load(path)
     with pytest.raises(ck.InvalidArgumentError, match="path"):
         ck.Calibration.load(tmp_path / "missing.json")
+
+
+def _edited(tmp_path: Path, edit: object) -> Path:
+    path = tmp_path / "c.json"
+    fitted().save(path)
+    document = json.loads(path.read_text())
+    edit(document)  # type: ignore[operator]
+    path.write_text(json.dumps(document))
+    return path
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "named"),
+    [
+        ("compliant", "false", "compliant"),  # was: bool("false") -> True, loaded as compliant
+        ("rank", "5", "rank"),  # was: int("5") accepted
+        ("rank", 5.7, "rank"),  # was: truncated to 5
+        ("iterations", 1e400, "iterations"),  # was: OverflowError leaked (inf to int)
+    ],
+)
+def test_wrongly_typed_fields_are_refused(
+    tmp_path: Path, key: str, value: object, named: str
+) -> None:
+    path = _edited(tmp_path, lambda d: d.__setitem__(key, value))
+    with pytest.raises(ck.InvalidArgumentError, match=f"^path: .*\\({named}: expected"):
+        ck.Calibration.load(path)
+
+
+def test_a_bad_nominal_kind_or_link_count_is_refused(tmp_path: Path) -> None:
+    # was: any kind read as a plain D-H arm; 3 links of a "cucumber" arm leaked IndexError
+    path = _edited(tmp_path, lambda d: d["nominal"].__setitem__("kind", "bogus"))
+    with pytest.raises(ck.InvalidArgumentError, match=r"nominal.kind: expected 'cucumber' or"):
+        ck.Calibration.load(path)
+    path = _edited(tmp_path, lambda d: d["nominal"]["table"]["links"].pop())
+    with pytest.raises(ck.InvalidArgumentError, match=r"nominal.table: expected the 4 links"):
+        ck.Calibration.load(path)
+
+
+def test_deeply_nested_json_is_our_error(tmp_path: Path) -> None:
+    # was: RecursionError leaked
+    path = tmp_path / "deep.json"
+    path.write_text("[" * 100_000 + "]" * 100_000)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^path: expected a readable calibration"):
+        ck.Calibration.load(path)

@@ -74,3 +74,43 @@ def test_bad_files(tmp_path: Path, capsys: Capture) -> None:
     code = main(["calibrate", str(three)])
     _, err = capsys.readouterr()
     assert code == 2 and "expected 4 joint columns (waist, shoulder, elbow, wrist)" in err
+
+
+def test_unwritable_outputs_are_one_line_errors_with_code_2(
+    tmp_path: Path, capsys: Capture
+) -> None:
+    # was: --urdf exited 1 without "error:", --save's message named "path"
+    csv = _copy(tmp_path)
+    code = main(["calibrate", str(csv), "--urdf", str(tmp_path)])
+    _, err = capsys.readouterr()
+    assert code == 2 and err.startswith("cukekin calibrate: error: --urdf: cannot write ")
+    assert len(err.splitlines()) == 1
+    code = main(["calibrate", str(csv), "--urdf", str(tmp_path / "x.urdf"), "--save", "/no/x"])
+    _, err = capsys.readouterr()
+    assert code == 2 and err.startswith("cukekin calibrate: error: --save: expected a writable")
+
+
+@pytest.mark.parametrize(
+    ("text", "args", "message"),
+    [
+        # was: a traceback (numpy's zero-size reduction error)
+        ("waist,shoulder,elbow,wrist,x,y,z\n", [], "q: expected shape (N, 4) with N >= 1"),
+        # was: a traceback (_csv.Error)
+        ("waist,shoulder,elbow,wrist,x,y,z\n" + "1" * 200_000 + ",2,3,4,5,6,7\n", [], "limit"),
+    ],
+)
+def test_bad_files_never_give_a_traceback(
+    tmp_path: Path, capsys: Capture, text: str, args: list[str], message: str
+) -> None:
+    path = tmp_path / "bad.csv"
+    path.write_text(text)
+    code = main(["calibrate", str(path), *args])
+    _, err = capsys.readouterr()
+    assert code == 2 and err.startswith("cukekin calibrate: error: ") and message in err
+
+
+def test_si_on_a_file_in_degrees_says_so(tmp_path: Path, capsys: Capture) -> None:
+    # was: "q: expected configurations varied enough ...": misleading
+    code = main(["calibrate", str(_copy(tmp_path)), "--si"])
+    _, err = capsys.readouterr()
+    assert code == 2 and "degrees given as radians?" in err

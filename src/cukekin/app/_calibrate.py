@@ -7,7 +7,13 @@ import math
 import sys
 from pathlib import Path
 
-from .. import Calibration, CalibrationParameter, calibrate, read_measurements
+from .. import (
+    Calibration,
+    CalibrationParameter,
+    InvalidArgumentError,
+    calibrate,
+    read_measurements,
+)
 from ._common import dump, make_arm
 from ._units import CliError, Units
 
@@ -66,10 +72,13 @@ def cmd_calibrate(args: argparse.Namespace, units: Units) -> int:
     urdf = Path(args.urdf) if args.urdf else default_urdf_path(args.measurements)
     try:
         urdf.write_text(result.arm.urdf)
-        if args.save:
-            result.save(args.save)
     except OSError as error:
-        raise CliError(f"cannot write {error.filename}: {error.strerror}", 1, "ERROR") from None
+        raise CliError(f"--urdf: cannot write {urdf}: {error.strerror}") from None
+    if args.save:
+        try:
+            result.save(args.save)
+        except InvalidArgumentError as error:
+            raise CliError(f"--save: expected a writable file, got {error.got}") from None
     before, after = result.rms_nominal * units.metre, result.rms * units.metre
     if args.json:
         rows = []

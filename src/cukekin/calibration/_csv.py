@@ -98,6 +98,60 @@ def _column(cell: str) -> str:
     return re.split(r"[\s\[(_]", cell.strip(), maxsplit=1)[0].lower()
 
 
+def _header(cells: list[str], number: int) -> list[str]:
+    header = [cell.strip() for cell in cells]
+    if len(header) < 4 or [_column(c) for c in header[-3:]] != ["x", "y", "z"]:
+        line = ",".join(cells)
+        hint = " (comma-separated)" if len(cells) == 1 and re.search(r"[;\t|]", line) else ""
+        raise InvalidArgumentError(
+            "path",
+            f"a header of joint names then x, y, z{hint} (e.g. waist,shoulder,elbow,wrist,x,y,z)",
+            f"line {number}: {line!r}",
+        )
+    if not all(header[:-3]):
+        raise InvalidArgumentError(
+            "path", "a name for every joint column", f"line {number}: {','.join(cells)!r}"
+        )
+    return header
+
+
+def _row(cells: list[str], joints: int, number: int) -> list[float]:
+    """One measurement's numbers; an empty or ``nan`` position cell is a failed reading."""
+    try:
+        values = [float(c) if c.strip() else math.nan for c in cells]
+    except ValueError:
+        raise InvalidArgumentError(
+            "path", "numbers in every cell", f"line {number}: {','.join(cells)!r}"
+        ) from None
+    angles, point = values[:joints], values[joints:]
+    if not all(math.isfinite(v) for v in angles) or any(math.isinf(v) for v in point):
+        raise InvalidArgumentError(
+            "path",
+            "finite joint angles, and finite positions or empty cells for a failed reading",
+            f"line {number}: {','.join(cells)!r}",
+        )
+    return values
+
+
+def _parse(text: str) -> tuple[list[str] | None, list[list[float]]]:
+    header: list[str] | None = None
+    rows: list[list[float]] = []
+    for number, cells in enumerate(csv.reader(text.splitlines()), start=1):
+        if not cells or not "".join(cells).strip() or cells[0].lstrip().startswith("#"):
+            continue
+        if header is None:
+            header = _header(cells, number)
+            continue
+        if len(cells) != len(header):
+            raise InvalidArgumentError(
+                "path",
+                f"{len(header)} cells per row like the header",
+                f"line {number}: {len(cells)}",
+            )
+        rows.append(_row(cells, len(header) - 3, number))
+    return header, rows
+
+
 def read_measurements(
     path: str | os.PathLike[str],
     *,
@@ -116,42 +170,23 @@ def read_measurements(
         failed reading; :func:`cukekin.calibrate` names its row).
 
     Raises:
-        InvalidArgumentError: the file cannot be read; no header ending in
-            x, y, z; a row of the wrong length or with a cell that is not a
-            number (the message gives the line); a bad unit.
+        InvalidArgumentError: the file cannot be read (or is not UTF-8
+            text); no header ending in x, y, z, or a joint column without a
+            name; a row of the wrong length, with a cell that is not a number,
+            a joint angle that is empty or not finite, or an infinite position
+            (``inf``, ``1e400``; the message gives the line); a bad unit.
     """
     angle = _unit(angle_unit, "angle_unit", _ANGLE)
     length = _unit(length_unit, "length_unit", _LENGTH)
+    target = as_path(path)
     try:
-        text = as_path(path).read_text()
+        text = target.read_text(encoding="utf-8-sig")  # a spreadsheet's byte-order mark
     except (OSError, UnicodeDecodeError) as error:
         raise InvalidArgumentError("path", "a readable CSV file", f"{path!s} ({error})") from None
-    header: list[str] | None = None
-    rows: list[list[float]] = []
-    for number, cells in enumerate(csv.reader(text.splitlines()), start=1):
-        if not cells or not "".join(cells).strip() or cells[0].lstrip().startswith("#"):
-            continue
-        if header is None:
-            header = [cell.strip() for cell in cells]
-            if len(header) < 4 or [_column(c) for c in header[-3:]] != ["x", "y", "z"]:
-                raise InvalidArgumentError(
-                    "path",
-                    "a header of joint names then x, y, z (e.g. waist,shoulder,elbow,wrist,x,y,z)",
-                    f"line {number}: {','.join(cells)!r}",
-                )
-            continue
-        if len(cells) != len(header):
-            raise InvalidArgumentError(
-                "path",
-                f"{len(header)} cells per row like the header",
-                f"line {number}: {len(cells)}",
-            )
-        try:
-            rows.append([float(c) if c.strip() else math.nan for c in cells])
-        except ValueError:
-            raise InvalidArgumentError(
-                "path", "numbers in every cell", f"line {number}: {','.join(cells)!r}"
-            ) from None
+    try:
+        header, rows = _parse(text)
+    except csv.Error as error:  # a field beyond csv's limit, a NUL byte
+        raise InvalidArgumentError("path", "a CSV file", f"{path!s} ({error})") from None
     if header is None:
         raise InvalidArgumentError("path", "a CSV file with a header row", "no rows")
     data = np.array(rows, dtype=np.float64).reshape(len(rows), len(header))

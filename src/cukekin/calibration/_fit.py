@@ -69,8 +69,10 @@ def nominal_parameters(arm: Arm, frame: FloatArray | None = None) -> Parameters:
 
 def _measurements(arm: Arm, q: ArrayLike, positions_: ArrayLike) -> tuple[FloatArray, FloatArray]:
     angles = arm.check_q(q, "q")
-    if angles.ndim != 2:
-        raise ShapeError("q", f"shape (N, {arm.n}): one row per measurement", f"{angles.shape}")
+    if angles.ndim != 2 or angles.shape[0] == 0:
+        raise ShapeError(
+            "q", f"shape (N, {arm.n}) with N >= 1: one row per measurement", f"{angles.shape}"
+        )
     count = angles.shape[0]
     points = np.array(as_float_array(positions_, "positions", last=3, finite=False))
     if points.shape != (count, 3):
@@ -87,11 +89,45 @@ def _measurements(arm: Arm, q: ArrayLike, positions_: ArrayLike) -> tuple[FloatA
         raise InvalidArgumentError(
             "positions", f"coordinates within +-{MAX_LENGTH:g} m", describe(points)
         )
-    if count and np.ptp(angles, axis=0).max() <= 1e-9:
+    outside = np.flatnonzero(~arm.within_limits(angles))
+    if outside.size:  # the encoders cannot read them: degrees given as radians, or a bad file
+        row = int(outside[0])
+        joint = int(np.flatnonzero((angles[row] < arm.lower) | (angles[row] > arm.upper))[0])
+        raise InvalidArgumentError(
+            "q",
+            "encoder angles inside the joint limits [rad] (degrees given as radians?)",
+            f"{outside.size} rows outside them, e.g. row {row}: {arm.joint_names[joint]} = "
+            f"{angles[row, joint]:.6g} rad, limits [{arm.lower[joint]:.6g}, "
+            f"{arm.upper[joint]:.6g}]",
+        )
+    if np.ptp(angles, axis=0).max() <= 1e-9:
         raise InvalidArgumentError(
             "q", "measurements at several configurations", "every row the same configuration"
         )
     return angles, points
+
+
+def _spread(points: FloatArray) -> float:
+    """RMS distance of points ``(N, 3)`` from their mean [m]."""
+    return float(np.sqrt(np.mean(np.sum((points - points.mean(axis=0)) ** 2, axis=1))))
+
+
+def _check_spread(model: FloatArray, measured: FloatArray) -> None:
+    """Refuse positions that no rigid motion of the nominal tool points comes near.
+
+    A rigid transform keeps the spread of the points; the real arm differs from
+    the nominal by millimetres, so the spreads agree to a few percent. A factor
+    of 2 apart means other units (mm given as m), one point repeated, or
+    positions that belong to other joint angles.
+    """
+    expected, got = _spread(model), _spread(measured)
+    if not expected / 2.0 <= got <= 2.0 * expected:
+        raise InvalidArgumentError(
+            "positions",
+            f"tool positions [m] spread about their mean like the nominal model's at q "
+            f"({expected:.4g} m RMS; metres, not millimetres?)",
+            f"a spread of {got:.4g} m RMS",
+        )
 
 
 def _weights(weights: ArrayLike | None, count: int) -> FloatArray:
@@ -131,7 +167,8 @@ def calibrate(
 
     Args:
         arm: The nominal arm, built on a standard D-H table (``CucumberArm()``).
-        q: Joint angles as the encoders read them [rad], shape ``(N, n)``.
+        q: Joint angles as the encoders read them [rad], shape ``(N, n)``,
+            inside the joint limits.
         positions: Tool positions the instrument measured, in its own frame
             [m], shape ``(N, 3)``.
         frame: ``transform_base_to_instrument`` (maps base coordinates to the
@@ -150,8 +187,11 @@ def calibrate(
     Raises:
         InvalidArgumentError: ``arm`` is not a standard D-H arm; too few
             measurements for the parameters; every measurement at one
-            configuration; bad weights or options; or configurations too alike
-            to locate the tool and the instrument frame (an ill-conditioned set).
+            configuration; angles outside the joint limits (degrees given as
+            radians?); positions whose spread is not the nominal model's (mm
+            given as m, one point repeated); a frame translation beyond
+            +-1e6 m; bad weights or options; or configurations too alike to
+            locate the tool and the instrument frame (an ill-conditioned set).
         ShapeError: ``q``, ``positions``, ``weights`` or ``frame`` have the
             wrong shape.
         NonFiniteError: NaN or infinite angles, or positions with NaN rows
@@ -164,6 +204,10 @@ def calibrate(
     limit = as_float(max_condition, "max_condition", minimum=1.0 + 1e-9, maximum=1e8)
     iterations = as_int(max_iterations, "max_iterations", minimum=1, maximum=10_000)
     known = None if frame is None else as_transform(frame, "frame")
+    if known is not None and np.abs(known[:3, 3]).max() > MAX_LENGTH:
+        raise InvalidArgumentError(
+            "frame", f"a translation within +-{MAX_LENGTH:g} m", repr(known[:3, 3].tolist())
+        )
     n = arm.n
     all_names = names(n)
     order = [] if known is not None else list(range(6))
@@ -182,10 +226,9 @@ def calibrate(
     base = arm.dh.transform_dh0_to_base
     nominal = nominal_parameters(arm)
     rigid = np.zeros_like(q_enc)
-    if known is None:
-        start = kabsch(model_positions(nominal, base, q_enc, rigid), measured, w)
-    else:
-        start = known
+    nominal_points = model_positions(nominal, base, q_enc, rigid)
+    _check_spread(nominal_points, measured)
+    start = kabsch(nominal_points, measured, w) if known is None else known
     initial = nominal_parameters(arm, start)
     root_w = np.sqrt(w)[:, None]
     loaded = _torque(arm, initial, q_enc, compliance)  # the compliance columns need the torques

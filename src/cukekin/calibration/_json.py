@@ -63,9 +63,16 @@ def _nominal_json(arm: Arm) -> dict[str, Any]:
 
 def _nominal_of(document: dict[str, Any]) -> Arm:
     table = _table_of(document["table"])
-    if document["kind"] != "cucumber":
+    kind = document["kind"]
+    if kind not in ("cucumber", "dh"):
+        raise InvalidArgumentError("nominal.kind", "'cucumber' or 'dh'", describe(kind))
+    if kind == "dh":
         return Arm(table)
     links = table.links
+    if len(links) != 4:
+        raise InvalidArgumentError(
+            "nominal.table", "the 4 links of a cucumber arm", f"{len(links)} links"
+        )
     return CucumberArm(
         l1=links[0].d,
         l2=links[1].a,
@@ -121,7 +128,7 @@ def load_calibration(path: str | os.PathLike[str]) -> Calibration:
     """Read a calibration :func:`save_calibration` wrote."""
     try:
         document = json.loads(as_path(path).read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as error:
         raise InvalidArgumentError(
             "path", "a readable calibration JSON file", f"{path!s} ({error})"
         ) from None
@@ -139,12 +146,12 @@ def load_calibration(path: str | os.PathLike[str]) -> Calibration:
             positions=np.array(document["positions"]),
             residuals=np.array(document["residuals"]),
             residuals_nominal=np.array(document["residuals_nominal"]),
-            condition=math.inf if condition is None else float(condition),
-            rank=int(document["rank"]),
-            iterations=int(document["iterations"]),
-            compliant=bool(document["compliant"]),
+            condition=math.inf if condition is None else condition,
+            rank=document["rank"],  # Calibration refuses "5", 5.7 and true
+            iterations=document["iterations"],
+            compliant=document["compliant"],
         )
-    except (KeyError, TypeError, ValueError, CukekinError) as error:
+    except (KeyError, TypeError, ValueError, IndexError, CukekinError) as error:
         raise InvalidArgumentError(
             "path", "a complete calibration JSON file", f"{path!s} ({error})"
         ) from None

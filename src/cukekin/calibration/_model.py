@@ -217,7 +217,7 @@ def deflected_torque(
     nominal = np.array([link.theta for link in arm.dh.links])
     shift = params.theta - nominal
     torque = gravity_torque(arm, q + shift)
-    if not params.compliance.any():
+    if not params.compliance.any() or torque.size == 0:
         return torque
     for _ in range(iterations):
         again = gravity_torque(arm, q + shift + params.compliance * torque)

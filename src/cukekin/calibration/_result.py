@@ -147,11 +147,14 @@ class Calibration:
             object.__setattr__(self, name, array)
         object.__setattr__(self, "parameters", tuple(self.parameters))
         condition = self.condition
-        if condition != math.inf:
+        if not (isinstance(condition, float) and condition == math.inf):
             condition = as_float(condition, "condition", minimum=1.0)
         object.__setattr__(self, "condition", float(condition))
         object.__setattr__(self, "rank", as_int(self.rank, "rank", minimum=0))
         object.__setattr__(self, "iterations", as_int(self.iterations, "iterations", minimum=0))
+        if not isinstance(self.compliant, (bool, np.bool_)):
+            raise InvalidArgumentError("compliant", "True or False", describe(self.compliant))
+        object.__setattr__(self, "compliant", bool(self.compliant))
 
     @property
     def rms(self) -> float:

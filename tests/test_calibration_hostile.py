@@ -1,0 +1,105 @@
+"""Hostile input to calibrate and the Calibration: each case a defect once found.
+
+Each test names what was given and what happened before its fix (a leaked
+numpy error, a silently wrong fit, a misleading message).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import cukekin as ck
+
+from .calibration_cases import fitted, scenario
+
+
+def test_zero_measurements_name_q() -> None:
+    # was: numpy's "zero-size array to reduction operation maximum" leaked
+    arm = ck.CucumberArm()
+    with pytest.raises(ck.ShapeError, match=r"^q: expected shape \(N, 4\) with N >= 1"):
+        ck.calibrate(arm, np.zeros((0, 4)), np.zeros((0, 3)))
+    with pytest.raises(ck.ShapeError, match=r"^q: "):
+        ck.calibrate(arm, np.zeros((0, 4)), np.zeros((0, 3)), weights=np.zeros(0))
+
+
+@pytest.mark.parametrize(
+    ("change", "what"),
+    [
+        (np.degrees, "degrees given as radians"),
+        (lambda q: q + 3.0, "every row past a limit"),
+        (lambda q: np.where(np.arange(len(q))[:, None] == 7, 1e200, q), "one row of 1e200"),
+    ],
+)
+def test_angles_outside_the_joint_limits_are_refused(change: object, what: str) -> None:
+    # was: fitted silently (degrees as radians gave a 0.5 m RMS "calibration")
+    case = scenario()
+    q = change(case.q)  # type: ignore[operator]
+    with pytest.raises(ck.InvalidArgumentError, match=r"^q: .*inside the joint limits") as info:
+        ck.calibrate(case.arm, q, case.measured)
+    assert "rows outside them, e.g. row " in str(info.value), what
+
+
+@pytest.mark.parametrize(
+    ("change", "what"),
+    [
+        (lambda p: p * 1e3, "millimetres given as metres"),
+        (lambda p: np.zeros_like(p), "all zero"),
+        (lambda p: np.tile(p[0], (len(p), 1)), "one point repeated"),
+    ],
+)
+def test_positions_that_fit_no_rigid_motion_are_refused(change: object, what: str) -> None:
+    # was: mm as m was "ill-conditioned q"; a repeated point was fitted to an RMS
+    # of 1e-15 m by shrinking the arm to nothing
+    case = scenario()
+    with pytest.raises(ck.InvalidArgumentError, match=r"^positions: .*spread") as info:
+        ck.calibrate(case.arm, case.q, change(case.measured))  # type: ignore[operator]
+    assert "metres, not millimetres" in str(info.value), what
+
+
+def test_a_frame_beyond_a_million_metres_is_refused() -> None:
+    # was: numpy overflow warnings, then a misleading "ill-conditioned" error
+    case = scenario()
+    frame = np.eye(4)
+    frame[:3, 3] = 1e200
+    with pytest.raises(ck.InvalidArgumentError, match=r"^frame: expected a translation within"):
+        ck.calibrate(case.arm, case.q, case.measured, frame=frame)
+
+
+def test_predicting_no_configurations_gives_no_positions() -> None:
+    # was: numpy's zero-size reduction error from the compliant model
+    result = fitted()
+    assert result.predict(np.zeros((0, 4))).shape == (0, 3)
+    assert result.predict(np.zeros((2, 0, 4))).shape == (2, 0, 3)
+
+
+def test_compensating_hostile_targets_gives_statuses_not_nan() -> None:
+    result = fitted()
+    targets = [
+        [math.nan, 0.0, 0.0],
+        [math.inf, 0.0, 0.0],
+        [1e300, 0.0, 0.0],
+        [-1e308, 1e308, 1e308],
+        [100.0, 100.0, 100.0],
+    ]
+    solution = result.compensate(targets)
+    assert not solution.ok.any()
+    assert list(solution.status) == [
+        ck.IKStatus.NON_FINITE,
+        ck.IKStatus.NON_FINITE,
+        ck.IKStatus.OUT_OF_REACH,
+        ck.IKStatus.OUT_OF_REACH,
+        ck.IKStatus.OUT_OF_REACH,
+    ]
+    assert np.isnan(solution.q).all()
+    assert result.compensate(np.zeros((0, 3))).q.shape == (0, 4)
+
+
+def test_the_compliant_flag_must_be_a_bool() -> None:
+    # was: any truthy value stored, so a JSON "false" loaded as compliant
+    result = fitted()
+    fields = {name: getattr(result, name) for name in result.__dataclass_fields__}
+    with pytest.raises(ck.InvalidArgumentError, match=r"^compliant: expected True or False"):
+        ck.Calibration(**{**fields, "compliant": "false"})
