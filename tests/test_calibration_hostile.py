@@ -7,6 +7,7 @@ numpy error, a silently wrong fit, a misleading message).
 from __future__ import annotations
 
 import math
+import tracemalloc
 
 import numpy as np
 import pytest
@@ -103,3 +104,35 @@ def test_the_compliant_flag_must_be_a_bool() -> None:
     fields = {name: getattr(result, name) for name in result.__dataclass_fields__}
     with pytest.raises(ck.InvalidArgumentError, match=r"^compliant: expected True or False"):
         ck.Calibration(**{**fields, "compliant": "false"})
+
+
+def test_a_large_file_does_not_balloon_memory() -> None:
+    # was: about 7 copies of the whole identification Jacobian at the peak (300 MB
+    # for the 60000 rows of a 4 MB CSV); now it is reduced block by block
+    arm = ck.CucumberArm()
+    real = ck.SimulatedArm.perturbed(arm, seed=0)
+    q = np.random.default_rng(0).uniform(arm.lower, arm.upper, (8000, 4))
+    measured = real.measure(q, seed=0)
+    jacobian_bytes = 3 * q.shape[0] * (6 + 5 * arm.n + 3) * 8
+    tracemalloc.start()
+    try:
+        ck.calibrate(arm, q, measured, max_iterations=3)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 3 * jacobian_bytes, f"{peak / 1e6:.1f} MB"
+
+
+def test_the_blockwise_reduction_is_the_whole_jacobians() -> None:
+    from cukekin.calibration._fit import nominal_parameters, reduced_jacobian
+    from cukekin.calibration._model import jacobian
+
+    case = scenario()
+    q = np.tile(case.q, (40, 1))  # 1200 measurements: two blocks
+    params = nominal_parameters(case.arm)
+    base = case.arm.dh.transform_dh0_to_base
+    torque = np.zeros_like(q)
+    root_w = np.linspace(0.5, 1.5, len(q))[:, None]
+    whole = (jacobian(params, base, q, torque) * root_w[..., None]).reshape(3 * len(q), -1)
+    reduced = reduced_jacobian(params, base, q, torque, root_w)
+    np.testing.assert_allclose(reduced.T @ reduced, whole.T @ whole, rtol=1e-10, atol=1e-10)

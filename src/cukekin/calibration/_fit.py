@@ -21,7 +21,10 @@ from ._model import positions as model_positions
 from ._result import Calibration, CalibrationParameter
 from ._select import DEFAULT_MAX_CONDITION, select
 
-__all__ = ["as_flag", "calibrate", "nominal_parameters", "require_dh_arm"]
+__all__ = ["as_flag", "calibrate", "nominal_parameters", "reduced_jacobian", "require_dh_arm"]
+
+_BLOCK = 1024
+"""Measurements per block of the Jacobian's QR (a few MB at a time)."""
 
 
 def as_flag(value: object, name: str) -> bool:
@@ -232,7 +235,7 @@ def calibrate(
     initial = nominal_parameters(arm, start)
     root_w = np.sqrt(w)[:, None]
     loaded = _torque(arm, initial, q_enc, compliance)  # the compliance columns need the torques
-    matrix = (jacobian(initial, base, q_enc, loaded) * root_w[..., None]).reshape(3 * count, -1)
+    matrix = reduced_jacobian(initial, base, q_enc, loaded, root_w)
     selection = select(matrix, order, limit)
     core = [j for j in order[: (0 if known is not None else 6) + 3] if j in selection.fixed]
     if core:
@@ -247,7 +250,7 @@ def calibrate(
     )
     torque = _torque(arm, fitted, q_enc, compliance)
     residuals = measured - model_positions(fitted, base, q_enc, torque)
-    jac = (jacobian(fitted, base, q_enc, torque) * root_w[..., None]).reshape(3 * count, -1)
+    jac = reduced_jacobian(fitted, base, q_enc, torque, root_w)
     kept = list(selection.kept)
     dof = 3 * count - len(kept)
     sigma2 = float(((residuals * root_w) ** 2).sum()) / dof if dof > 0 else 0.0
@@ -290,38 +293,70 @@ def _levenberg_marquardt(
     columns = list(kept)
     size = 6 + 5 * arm.n + 3
     torque = _torque(arm, params, q, compliance)
-    residual = ((measured - model_positions(params, base, q, torque)) * root_w).reshape(-1)
-    cost = float(residual @ residual)
+    residual = (measured - model_positions(params, base, q, torque)) * root_w
+    cost = float((residual**2).sum())
     damping = 1e-3
     done = 0
+    reduced: FloatArray | None = None
     while done < limit:
         done += 1
-        jac = (jacobian(params, base, q, torque) * root_w[..., None]).reshape(residual.size, -1)
-        jac = jac[:, columns]
+        if reduced is None:  # |J s - r| = |R s - z| up to a constant: the QR of [J r]
+            reduced = reduced_jacobian(params, base, q, torque, root_w, columns, residual)
+        k = len(columns)
+        jac, projected = reduced[:, :k], reduced[:, k]
         norms = np.linalg.norm(jac, axis=0)
         scaled = jac / norms
-        augmented = np.vstack([scaled, math.sqrt(damping) * np.eye(len(columns))])
-        rhs = np.concatenate([residual, np.zeros(len(columns))])
+        augmented = np.vstack([scaled, math.sqrt(damping) * np.eye(k)])
+        rhs = np.concatenate([projected, np.zeros(k)])
         step_scaled, *_ = np.linalg.lstsq(augmented, rhs, rcond=None)
         step = np.zeros(size)
         step[columns] = step_scaled / norms
         trial = params.stepped(step)
         trial_torque = _torque(arm, trial, q, compliance)
-        trial_residual = (
-            (measured - model_positions(trial, base, q, trial_torque)) * root_w
-        ).reshape(-1)
-        trial_cost = float(trial_residual @ trial_residual)
+        trial_residual = (measured - model_positions(trial, base, q, trial_torque)) * root_w
+        trial_cost = float((trial_residual**2).sum())
         if trial_cost <= cost:
             small = cost - trial_cost <= 1e-14 * cost or float(np.abs(step_scaled).max()) < 1e-12
             params, torque, residual, cost = trial, trial_torque, trial_residual, trial_cost
+            reduced = None
             damping = max(damping / 10.0, 1e-12)
             if small:
                 break
         else:
             damping *= 10.0
-            if damping > 1e12:
+            if damping > 1e12 or trial_cost - cost <= 1e-14 * cost:  # at rounding's floor
                 break
     return params, done
+
+
+def reduced_jacobian(
+    params: Parameters,
+    base: FloatArray,
+    q: FloatArray,
+    torque: FloatArray,
+    root_w: FloatArray,
+    columns: list[int] | None = None,
+    residual: FloatArray | None = None,
+) -> FloatArray:
+    """R of the QR of the weighted Jacobian (``columns`` of it, then ``residual``), ``(<= p, p)``.
+
+    Built block by block (a tall-skinny QR), so a large file's Jacobian never
+    sits in memory whole: R has J's column norms and Gram matrix, hence every
+    column subset's singular values, condition number and (J^T J)^-1; with the
+    weighted residual ``(N, 3)`` as a last column, its last column holds Q^T r.
+    """
+    out: FloatArray = np.zeros((0, 0))
+    for start in range(0, q.shape[0], _BLOCK):
+        rows = slice(start, start + _BLOCK)
+        jac = jacobian(params, base, q[rows], torque[rows]) * root_w[rows, :, None]
+        block = jac.reshape(jac.shape[0] * 3, -1)
+        if columns is not None:
+            block = block[:, columns]
+        if residual is not None:
+            block = np.hstack([block, residual[rows].reshape(-1, 1)])
+        stacked = np.vstack([out, block]) if out.size else block
+        out = np.asarray(np.linalg.qr(stacked, mode="r"), dtype=np.float64)
+    return out
 
 
 def _standard_errors(jac: FloatArray, sigma2: float) -> FloatArray:
