@@ -114,3 +114,16 @@ def test_si_on_a_file_in_degrees_says_so(tmp_path: Path, capsys: Capture) -> Non
     code = main(["calibrate", str(_copy(tmp_path)), "--si"])
     _, err = capsys.readouterr()
     assert code == 2 and "degrees given as radians?" in err
+
+
+@pytest.mark.parametrize("option", ["--urdf", "--save"])
+def test_the_measurements_are_never_overwritten(
+    tmp_path: Path, capsys: Capture, option: str
+) -> None:
+    # was: `--urdf FILE` with the CSV's own name replaced the measurements by the URDF
+    csv = _copy(tmp_path)
+    before = csv.read_text()
+    code = main(["calibrate", str(csv), "--urdf", str(tmp_path / "x.urdf"), option, str(csv)])
+    _, err = capsys.readouterr()
+    assert code == 2 and f"error: {option}: " in err and "is the measurements file" in err
+    assert csv.read_text() == before

@@ -55,8 +55,18 @@ def _table(calibration: Calibration, units: Units) -> list[str]:
     return lines
 
 
+def _same_file(one: Path, other: Path) -> bool:
+    try:
+        return one.resolve() == other.resolve()
+    except (OSError, RuntimeError):  # a symlink loop: not the measurements file
+        return False
+
+
 def cmd_calibrate(args: argparse.Namespace, units: Units) -> int:
     """Read the CSV, calibrate, print the table and RMS, write the URDF (and the JSON)."""
+    for option, value in (("--urdf", args.urdf), ("--save", args.save)):
+        if value and _same_file(Path(value), Path(args.measurements)):
+            raise CliError(f"{option}: {value} is the measurements file; give another path")
     arm = make_arm(args, units)
     data = read_measurements(
         args.measurements,
