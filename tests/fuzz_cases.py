@@ -736,6 +736,15 @@ SPECS: tuple[Spec, ...] = (
     ),
     Spec("SimulatedArm.joint_angles", lambda q: CAL_REAL.joint_angles(q), {"q": CAL_Q}),
     Spec(
+        "SimulatedArm",
+        ck.SimulatedArm,
+        {
+            "table": ARM.dh,
+            "compliance": np.array([0.0, 1e-3, 1e-3, 1e-3]),
+            "transform_base_to_instrument": CAL_REAL.transform_base_to_instrument,
+        },
+    ),
+    Spec(
         "SimulatedArm.measure",
         lambda q, noise, seed: CAL_REAL.measure(q, noise=noise, seed=seed),
         {"q": CAL_Q, "noise": 1e-5, "seed": 3},

@@ -136,3 +136,13 @@ def test_the_blockwise_reduction_is_the_whole_jacobians() -> None:
     whole = (jacobian(params, base, q, torque) * root_w[..., None]).reshape(3 * len(q), -1)
     reduced = reduced_jacobian(params, base, q, torque, root_w)
     np.testing.assert_allclose(reduced.T @ reduced, whole.T @ whole, rtol=1e-10, atol=1e-10)
+
+
+def test_a_float32_frame_is_accepted() -> None:
+    # was: the float32 frame passed the argument check, then the Calibration built from it
+    # refused it as not orthonormal to float64 precision
+    case = scenario()
+    frame = case.real.transform_base_to_instrument
+    single = ck.calibrate(case.arm, case.q, case.measured, frame=frame.astype(np.float32))
+    double = ck.calibrate(case.arm, case.q, case.measured, frame=frame)
+    assert abs(single.rms - double.rms) < 1e-6

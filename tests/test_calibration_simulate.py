@@ -9,6 +9,8 @@ import pytest
 
 import cukekin as ck
 
+from .calibration_cases import fitted
+
 
 def test_every_parameter_is_perturbed(arm: ck.CucumberArm) -> None:
     real = ck.SimulatedArm.perturbed(arm, length_error=1e-3, angle_error=math.radians(0.2), seed=3)
@@ -66,3 +68,15 @@ def test_gravity_torque_checks_its_arguments(arm: ck.CucumberArm) -> None:
         ck.gravity_torque(arm, [np.nan, 0.0, 0.0, 0.0])
     with pytest.raises(ck.InvalidArgumentError, match="arm"):
         ck.gravity_torque("arm", [0.0] * 4)  # type: ignore[arg-type]
+
+
+def test_a_bad_instrument_frame_is_named_by_its_field() -> None:
+    # was: "frame: ...", a name neither constructor takes
+    arm = ck.CucumberArm()
+    with pytest.raises(ck.InvalidArgumentError, match=r"^transform_base_to_instrument: "):
+        ck.SimulatedArm(arm.dh, np.zeros(4), np.eye(4) * 2.0)
+    result = fitted()
+    fields = {name: getattr(result, name) for name in result.__dataclass_fields__}
+    fields["transform_base_to_instrument"] = np.eye(3)
+    with pytest.raises(ck.ShapeError, match=r"^transform_base_to_instrument: "):
+        ck.Calibration(**fields)

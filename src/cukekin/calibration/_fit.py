@@ -14,7 +14,15 @@ import numpy as np
 
 from .._errors import CukekinError, InvalidArgumentError, NonFiniteError, ShapeError
 from .._typing import ArrayLike, FloatArray
-from .._validate import MAX_LENGTH, as_float, as_float_array, as_int, as_transform, describe
+from .._validate import (
+    MAX_LENGTH,
+    as_float,
+    as_float_array,
+    as_int,
+    as_transform,
+    describe,
+    rotation_tolerance,
+)
 from ..model._arm import Arm
 from ._model import Parameters, deflected_torque, jacobian, names, rotation_vector
 from ._model import positions as model_positions
@@ -211,6 +219,13 @@ def calibrate(
         raise InvalidArgumentError(
             "frame", f"a translation within +-{MAX_LENGTH:g} m", repr(known[:3, 3].tolist())
         )
+    rotation = None if known is None else known[:3, :3]
+    if rotation is not None and not (  # a float32 rotation passes: orthonormalize it
+        np.abs(rotation @ rotation.T - np.eye(3)).max() <= rotation_tolerance(np.float64)
+    ):
+        u, _, vt = np.linalg.svd(rotation)
+        known = np.array(known)
+        known[:3, :3] = u @ vt
     n = arm.n
     all_names = names(n)
     order = [] if known is not None else list(range(6))

@@ -131,7 +131,9 @@ class Calibration:
                 "table", f"a DHTable of {self.nominal.n} links", describe(self.table)
             )
         n = self.table.n
-        frame = frozen_copy(as_transform(self.transform_base_to_instrument, "frame"))
+        frame = frozen_copy(
+            as_transform(self.transform_base_to_instrument, "transform_base_to_instrument")
+        )
         object.__setattr__(self, "transform_base_to_instrument", frame)
         compliance = frozen_copy(as_float_array(self.compliance, "compliance"))
         if compliance.shape != (n,):

@@ -56,7 +56,9 @@ class SimulatedArm:
                 "compliance", "compliances from 0 to 1 rad/(N m)", repr(compliance.tolist())
             )
         object.__setattr__(self, "compliance", compliance)
-        frame = frozen_copy(as_transform(self.transform_base_to_instrument, "frame"))
+        frame = frozen_copy(
+            as_transform(self.transform_base_to_instrument, "transform_base_to_instrument")
+        )
         object.__setattr__(self, "transform_base_to_instrument", frame)
         object.__setattr__(self, "_arm", Arm(self.table, name="real_arm"))
 
