@@ -7,7 +7,13 @@ import math
 import sys
 from pathlib import Path
 
-from .. import Calibration, CalibrationParameter, calibrate, read_measurements
+from .. import (
+    Calibration,
+    CalibrationParameter,
+    InvalidArgumentError,
+    calibrate,
+    read_measurements,
+)
 from ._common import dump, make_arm
 from ._units import CliError, Units
 
@@ -49,8 +55,18 @@ def _table(calibration: Calibration, units: Units) -> list[str]:
     return lines
 
 
+def _same_file(one: Path, other: Path) -> bool:
+    try:
+        return one.resolve() == other.resolve()
+    except (OSError, RuntimeError):  # a symlink loop: not the measurements file
+        return False
+
+
 def cmd_calibrate(args: argparse.Namespace, units: Units) -> int:
     """Read the CSV, calibrate, print the table and RMS, write the URDF (and the JSON)."""
+    for option, value in (("--urdf", args.urdf), ("--save", args.save)):
+        if value and _same_file(Path(value), Path(args.measurements)):
+            raise CliError(f"{option}: {value} is the measurements file; give another path")
     arm = make_arm(args, units)
     data = read_measurements(
         args.measurements,
@@ -66,10 +82,13 @@ def cmd_calibrate(args: argparse.Namespace, units: Units) -> int:
     urdf = Path(args.urdf) if args.urdf else default_urdf_path(args.measurements)
     try:
         urdf.write_text(result.arm.urdf)
-        if args.save:
-            result.save(args.save)
     except OSError as error:
-        raise CliError(f"cannot write {error.filename}: {error.strerror}", 1, "ERROR") from None
+        raise CliError(f"--urdf: cannot write {urdf}: {error.strerror}") from None
+    if args.save:
+        try:
+            result.save(args.save)
+        except InvalidArgumentError as error:
+            raise CliError(f"--save: expected a writable file, got {error.got}") from None
     before, after = result.rms_nominal * units.metre, result.rms * units.metre
     if args.json:
         rows = []

@@ -14,14 +14,25 @@ import numpy as np
 
 from .._errors import CukekinError, InvalidArgumentError, NonFiniteError, ShapeError
 from .._typing import ArrayLike, FloatArray
-from .._validate import MAX_LENGTH, as_float, as_float_array, as_int, as_transform, describe
+from .._validate import (
+    MAX_LENGTH,
+    as_float,
+    as_float_array,
+    as_int,
+    as_transform,
+    describe,
+    rotation_tolerance,
+)
 from ..model._arm import Arm
 from ._model import Parameters, deflected_torque, jacobian, names, rotation_vector
 from ._model import positions as model_positions
 from ._result import Calibration, CalibrationParameter
 from ._select import DEFAULT_MAX_CONDITION, select
 
-__all__ = ["as_flag", "calibrate", "nominal_parameters", "require_dh_arm"]
+__all__ = ["as_flag", "calibrate", "nominal_parameters", "reduced_jacobian", "require_dh_arm"]
+
+_BLOCK = 1024
+"""Measurements per block of the Jacobian's QR (a few MB at a time)."""
 
 
 def as_flag(value: object, name: str) -> bool:
@@ -69,8 +80,10 @@ def nominal_parameters(arm: Arm, frame: FloatArray | None = None) -> Parameters:
 
 def _measurements(arm: Arm, q: ArrayLike, positions_: ArrayLike) -> tuple[FloatArray, FloatArray]:
     angles = arm.check_q(q, "q")
-    if angles.ndim != 2:
-        raise ShapeError("q", f"shape (N, {arm.n}): one row per measurement", f"{angles.shape}")
+    if angles.ndim != 2 or angles.shape[0] == 0:
+        raise ShapeError(
+            "q", f"shape (N, {arm.n}) with N >= 1: one row per measurement", f"{angles.shape}"
+        )
     count = angles.shape[0]
     points = np.array(as_float_array(positions_, "positions", last=3, finite=False))
     if points.shape != (count, 3):
@@ -87,11 +100,45 @@ def _measurements(arm: Arm, q: ArrayLike, positions_: ArrayLike) -> tuple[FloatA
         raise InvalidArgumentError(
             "positions", f"coordinates within +-{MAX_LENGTH:g} m", describe(points)
         )
-    if count and np.ptp(angles, axis=0).max() <= 1e-9:
+    outside = np.flatnonzero(~arm.within_limits(angles))
+    if outside.size:  # the encoders cannot read them: degrees given as radians, or a bad file
+        row = int(outside[0])
+        joint = int(np.flatnonzero((angles[row] < arm.lower) | (angles[row] > arm.upper))[0])
+        raise InvalidArgumentError(
+            "q",
+            "encoder angles inside the joint limits [rad] (degrees given as radians?)",
+            f"{outside.size} rows outside them, e.g. row {row}: {arm.joint_names[joint]} = "
+            f"{angles[row, joint]:.6g} rad, limits [{arm.lower[joint]:.6g}, "
+            f"{arm.upper[joint]:.6g}]",
+        )
+    if np.ptp(angles, axis=0).max() <= 1e-9:
         raise InvalidArgumentError(
             "q", "measurements at several configurations", "every row the same configuration"
         )
     return angles, points
+
+
+def _spread(points: FloatArray) -> float:
+    """RMS distance of points ``(N, 3)`` from their mean [m]."""
+    return float(np.sqrt(np.mean(np.sum((points - points.mean(axis=0)) ** 2, axis=1))))
+
+
+def _check_spread(model: FloatArray, measured: FloatArray) -> None:
+    """Refuse positions that no rigid motion of the nominal tool points comes near.
+
+    A rigid transform keeps the spread of the points; the real arm differs from
+    the nominal by millimetres, so the spreads agree to a few percent. A factor
+    of 2 apart means other units (mm given as m), one point repeated, or
+    positions that belong to other joint angles.
+    """
+    expected, got = _spread(model), _spread(measured)
+    if not expected / 2.0 <= got <= 2.0 * expected:
+        raise InvalidArgumentError(
+            "positions",
+            f"tool positions [m] spread about their mean like the nominal model's at q "
+            f"({expected:.4g} m RMS; metres, not millimetres?)",
+            f"a spread of {got:.4g} m RMS",
+        )
 
 
 def _weights(weights: ArrayLike | None, count: int) -> FloatArray:
@@ -131,7 +178,8 @@ def calibrate(
 
     Args:
         arm: The nominal arm, built on a standard D-H table (``CucumberArm()``).
-        q: Joint angles as the encoders read them [rad], shape ``(N, n)``.
+        q: Joint angles as the encoders read them [rad], shape ``(N, n)``,
+            inside the joint limits.
         positions: Tool positions the instrument measured, in its own frame
             [m], shape ``(N, 3)``.
         frame: ``transform_base_to_instrument`` (maps base coordinates to the
@@ -150,8 +198,11 @@ def calibrate(
     Raises:
         InvalidArgumentError: ``arm`` is not a standard D-H arm; too few
             measurements for the parameters; every measurement at one
-            configuration; bad weights or options; or configurations too alike
-            to locate the tool and the instrument frame (an ill-conditioned set).
+            configuration; angles outside the joint limits (degrees given as
+            radians?); positions whose spread is not the nominal model's (mm
+            given as m, one point repeated); a frame translation beyond
+            +-1e6 m; bad weights or options; or configurations too alike to
+            locate the tool and the instrument frame (an ill-conditioned set).
         ShapeError: ``q``, ``positions``, ``weights`` or ``frame`` have the
             wrong shape.
         NonFiniteError: NaN or infinite angles, or positions with NaN rows
@@ -164,6 +215,17 @@ def calibrate(
     limit = as_float(max_condition, "max_condition", minimum=1.0 + 1e-9, maximum=1e8)
     iterations = as_int(max_iterations, "max_iterations", minimum=1, maximum=10_000)
     known = None if frame is None else as_transform(frame, "frame")
+    if known is not None and np.abs(known[:3, 3]).max() > MAX_LENGTH:
+        raise InvalidArgumentError(
+            "frame", f"a translation within +-{MAX_LENGTH:g} m", repr(known[:3, 3].tolist())
+        )
+    rotation = None if known is None else known[:3, :3]
+    if rotation is not None and not (  # a float32 rotation passes: orthonormalize it
+        np.abs(rotation @ rotation.T - np.eye(3)).max() <= rotation_tolerance(np.float64)
+    ):
+        u, _, vt = np.linalg.svd(rotation)
+        known = np.array(known)
+        known[:3, :3] = u @ vt
     n = arm.n
     all_names = names(n)
     order = [] if known is not None else list(range(6))
@@ -182,14 +244,13 @@ def calibrate(
     base = arm.dh.transform_dh0_to_base
     nominal = nominal_parameters(arm)
     rigid = np.zeros_like(q_enc)
-    if known is None:
-        start = kabsch(model_positions(nominal, base, q_enc, rigid), measured, w)
-    else:
-        start = known
+    nominal_points = model_positions(nominal, base, q_enc, rigid)
+    _check_spread(nominal_points, measured)
+    start = kabsch(nominal_points, measured, w) if known is None else known
     initial = nominal_parameters(arm, start)
     root_w = np.sqrt(w)[:, None]
     loaded = _torque(arm, initial, q_enc, compliance)  # the compliance columns need the torques
-    matrix = (jacobian(initial, base, q_enc, loaded) * root_w[..., None]).reshape(3 * count, -1)
+    matrix = reduced_jacobian(initial, base, q_enc, loaded, root_w)
     selection = select(matrix, order, limit)
     core = [j for j in order[: (0 if known is not None else 6) + 3] if j in selection.fixed]
     if core:
@@ -204,7 +265,7 @@ def calibrate(
     )
     torque = _torque(arm, fitted, q_enc, compliance)
     residuals = measured - model_positions(fitted, base, q_enc, torque)
-    jac = (jacobian(fitted, base, q_enc, torque) * root_w[..., None]).reshape(3 * count, -1)
+    jac = reduced_jacobian(fitted, base, q_enc, torque, root_w)
     kept = list(selection.kept)
     dof = 3 * count - len(kept)
     sigma2 = float(((residuals * root_w) ** 2).sum()) / dof if dof > 0 else 0.0
@@ -247,38 +308,70 @@ def _levenberg_marquardt(
     columns = list(kept)
     size = 6 + 5 * arm.n + 3
     torque = _torque(arm, params, q, compliance)
-    residual = ((measured - model_positions(params, base, q, torque)) * root_w).reshape(-1)
-    cost = float(residual @ residual)
+    residual = (measured - model_positions(params, base, q, torque)) * root_w
+    cost = float((residual**2).sum())
     damping = 1e-3
     done = 0
+    reduced: FloatArray | None = None
     while done < limit:
         done += 1
-        jac = (jacobian(params, base, q, torque) * root_w[..., None]).reshape(residual.size, -1)
-        jac = jac[:, columns]
+        if reduced is None:  # |J s - r| = |R s - z| up to a constant: the QR of [J r]
+            reduced = reduced_jacobian(params, base, q, torque, root_w, columns, residual)
+        k = len(columns)
+        jac, projected = reduced[:, :k], reduced[:, k]
         norms = np.linalg.norm(jac, axis=0)
         scaled = jac / norms
-        augmented = np.vstack([scaled, math.sqrt(damping) * np.eye(len(columns))])
-        rhs = np.concatenate([residual, np.zeros(len(columns))])
+        augmented = np.vstack([scaled, math.sqrt(damping) * np.eye(k)])
+        rhs = np.concatenate([projected, np.zeros(k)])
         step_scaled, *_ = np.linalg.lstsq(augmented, rhs, rcond=None)
         step = np.zeros(size)
         step[columns] = step_scaled / norms
         trial = params.stepped(step)
         trial_torque = _torque(arm, trial, q, compliance)
-        trial_residual = (
-            (measured - model_positions(trial, base, q, trial_torque)) * root_w
-        ).reshape(-1)
-        trial_cost = float(trial_residual @ trial_residual)
+        trial_residual = (measured - model_positions(trial, base, q, trial_torque)) * root_w
+        trial_cost = float((trial_residual**2).sum())
         if trial_cost <= cost:
             small = cost - trial_cost <= 1e-14 * cost or float(np.abs(step_scaled).max()) < 1e-12
             params, torque, residual, cost = trial, trial_torque, trial_residual, trial_cost
+            reduced = None
             damping = max(damping / 10.0, 1e-12)
             if small:
                 break
         else:
             damping *= 10.0
-            if damping > 1e12:
+            if damping > 1e12 or trial_cost - cost <= 1e-14 * cost:  # at rounding's floor
                 break
     return params, done
+
+
+def reduced_jacobian(
+    params: Parameters,
+    base: FloatArray,
+    q: FloatArray,
+    torque: FloatArray,
+    root_w: FloatArray,
+    columns: list[int] | None = None,
+    residual: FloatArray | None = None,
+) -> FloatArray:
+    """R of the QR of the weighted Jacobian (``columns`` of it, then ``residual``), ``(<= p, p)``.
+
+    Built block by block (a tall-skinny QR), so a large file's Jacobian never
+    sits in memory whole: R has J's column norms and Gram matrix, hence every
+    column subset's singular values, condition number and (J^T J)^-1; with the
+    weighted residual ``(N, 3)`` as a last column, its last column holds Q^T r.
+    """
+    out: FloatArray = np.zeros((0, 0))
+    for start in range(0, q.shape[0], _BLOCK):
+        rows = slice(start, start + _BLOCK)
+        jac = jacobian(params, base, q[rows], torque[rows]) * root_w[rows, :, None]
+        block = jac.reshape(jac.shape[0] * 3, -1)
+        if columns is not None:
+            block = block[:, columns]
+        if residual is not None:
+            block = np.hstack([block, residual[rows].reshape(-1, 1)])
+        stacked = np.vstack([out, block]) if out.size else block
+        out = np.asarray(np.linalg.qr(stacked, mode="r"), dtype=np.float64)
+    return out
 
 
 def _standard_errors(jac: FloatArray, sigma2: float) -> FloatArray:
