@@ -89,7 +89,12 @@ cukekin_extension(_kin_core src/core/bindings/kin.cpp src/core/kinematics/cucumb
 target_compile_options(_kin_core PRIVATE -ffp-contract=off -fno-math-errno)
 execute_process(
   COMMAND "${Python_EXECUTABLE}" -c "import numpy; print(numpy.get_include())"
-  OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE CUKEKIN_NUMPY_INCLUDE)
+  OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE CUKEKIN_NUMPY_INCLUDE
+  RESULT_VARIABLE CUKEKIN_NUMPY_RESULT)
+if(NOT CUKEKIN_NUMPY_RESULT EQUAL 0)
+  message(FATAL_ERROR "cukekin: numpy's headers are needed (numpy is a build requirement of "
+                      "pyproject.toml): ${Python_EXECUTABLE} cannot import numpy")
+endif()
 target_include_directories(_kin_core PRIVATE "${CUKEKIN_NUMPY_INCLUDE}")
 # _ik_core's single target and _pin_core's single configuration (fk1, jacobian1) use
 # numpy's C API too.

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import multiprocessing
+import pickle
 from typing import Any
 
 import numpy as np
@@ -194,3 +196,23 @@ def test_every_constructor_takes_junk(cls: type[BaseException], junk: list[Any])
     for name in ("target", "joints", "available"):
         if hasattr(err, name):
             assert isinstance(getattr(err, name), tuple), name
+
+
+@pytest.mark.parametrize("cls", EXCEPTIONS, ids=lambda cls: cls.__name__)
+def test_every_error_pickles_with_its_message_and_data(cls: type[BaseException]) -> None:
+    count = 1 if cls is ck.CukekinError else _parameters(cls)
+    err = cls(*["q", "x", "y", 1.0, 0.0, 2.0][:count])
+    back = pickle.loads(pickle.dumps(err))
+    assert type(back) is cls and str(back) == str(err)
+    assert back.__dict__.keys() == err.__dict__.keys()
+
+
+def _fails_in_a_worker(_: int) -> None:
+    ck.CucumberArm().fk([1.0, 2.0])
+
+
+def test_an_error_in_a_spawned_worker_reaches_the_parent() -> None:
+    context = multiprocessing.get_context("spawn")
+    with context.Pool(1) as pool, pytest.raises(ck.ShapeError) as info:
+        pool.map(_fails_in_a_worker, [0], chunksize=1)
+    assert str(info.value).startswith("q")

@@ -138,3 +138,21 @@ def test_case_and_blanks_are_forgiven() -> None:
     run = _python("import cukekin as ck; print(ck.simd_path())", simd=" Scalar ")
     assert run.returncode == 0, run.stderr
     assert run.stdout.strip() == "scalar"
+
+
+def test_blanks_around_the_value_are_read_alike_by_python_and_the_core() -> None:
+    code = (
+        "import cukekin as ck; from cukekin import _ik_core, _pin_core, _simd; "
+        "print(_simd.REQUESTED, ck.simd_path(), _ik_core.simd_path(), _pin_core.simd_path())"
+    )
+    for value in ("\nscalar", "\n avx2\r\n", "\tScalar\f"):
+        run = _python(code, simd=value)
+        assert run.returncode == 0, run.stderr
+        asked = value.strip().lower()
+        assert run.stdout.split() == [asked, asked, asked, asked], repr(value)
+
+
+def test_without_pinocchio_the_import_names_the_pin_to_install() -> None:
+    run = _python("import sys; sys.modules['pinocchio'] = None; import cukekin", simd=None)
+    assert run.returncode != 0
+    assert "MissingDependency" in run.stderr and "pip install pin==4.1.0" in run.stderr

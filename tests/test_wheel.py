@@ -18,6 +18,7 @@ import re
 import subprocess
 import tarfile
 import textwrap
+import tomllib
 import zipfile
 from importlib.metadata import version
 from pathlib import Path
@@ -158,6 +159,16 @@ def test_wheel_is_manylinux_and_leaves_pinocchio_to_the_pin_wheel() -> None:
     assert f"Version: {cukekin.__version__}\n" in metadata
     assert f"Requires-Dist: pin=={version('pin')}\n" in metadata
     assert "License-Expression: BSD-3-Clause\n" in metadata
+    # The wheel is this tree's: the same extras as pyproject.toml (a stale wheel has others).
+    extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"][
+        "optional-dependencies"
+    ]
+    provided = {
+        line.split(":", 1)[1].strip()
+        for line in metadata.splitlines()
+        if line.startswith("Provides-Extra:")
+    }
+    assert provided == set(extras)
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
 
 

@@ -140,8 +140,23 @@ def _names(value: object) -> tuple[str, ...]:
         return ()
 
 
+def _rebuild(cls: type[CukekinError], args: tuple[object, ...], state: dict[str, object]) -> object:
+    """Unpickle an error: its message arguments and its attributes, no ``__init__`` call."""
+    error = cls.__new__(cls)
+    Exception.__init__(error, *args)
+    error.__dict__.update(state)
+    return error
+
+
 class CukekinError(Exception):
-    """Root of every error cukekin raises."""
+    """Root of every error cukekin raises.
+
+    Errors pickle with their attributes (a worker process of ``multiprocessing``
+    sends them back to its parent), whatever their constructor's signature.
+    """
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (_rebuild, (type(self), self.args, dict(self.__dict__)))
 
     def __str__(self) -> str:
         try:
@@ -296,16 +311,17 @@ class MissingDependency(CukekinError):
 
     Attributes:
         package: The missing distribution.
-        extra: The cukekin extra that brings it.
+        extra: The cukekin extra that brings it ("" for a required one).
+        command: The ``pip install`` line that brings it.
     """
 
-    def __init__(self, package: str, extra: str) -> None:
+    def __init__(self, package: str, extra: str, command: str | None = None) -> None:
         self.package = _text(package)
         self.extra = _text(extra)
-        super().__init__(
-            f"{self.package} is needed for this; install it with "
-            f"`pip install cukekin[{self.extra}]`"
+        self.command = (
+            _text(command) if command is not None else f"pip install cukekin[{self.extra}]"
         )
+        super().__init__(f"{self.package} is needed for this; install it with `{self.command}`")
 
 
 class FrameEncodeError(CukekinError):

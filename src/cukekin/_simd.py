@@ -19,14 +19,22 @@ from __future__ import annotations
 import os
 import warnings
 
-from ._errors import InvalidArgumentError
+from ._errors import InvalidArgumentError, MissingDependency
 
-__all__ = ["REQUESTED", "SIMD_PATHS", "check_simd_request", "simd_path", "warn_if_capped"]
+__all__ = [
+    "REQUESTED",
+    "SIMD_PATHS",
+    "check_pinocchio",
+    "check_simd_request",
+    "simd_path",
+    "warn_if_capped",
+]
 
 SIMD_PATHS = ("auto", "avx512", "avx2", "scalar")
 """The values ``CUKEKIN_SIMD`` accepts."""
 
 _ORDER = {"scalar": 0, "avx2": 1, "avx512": 2}
+_BLANKS = " \t\n\r\f\v"  # what src/core/common/simd.hpp strips too
 
 
 def check_simd_request() -> str:
@@ -35,7 +43,7 @@ def check_simd_request() -> str:
     Raises:
         InvalidArgumentError: the variable holds a value outside :data:`SIMD_PATHS`.
     """
-    asked = os.environ.get("CUKEKIN_SIMD", "").strip(" \t\n").lower() or "auto"
+    asked = os.environ.get("CUKEKIN_SIMD", "").strip(_BLANKS).lower() or "auto"
     if asked not in SIMD_PATHS:
         raise InvalidArgumentError(
             "CUKEKIN_SIMD (environment variable)",
@@ -68,5 +76,23 @@ def warn_if_capped() -> None:
         )
 
 
+def check_pinocchio() -> None:
+    """Refuse to go on without Pinocchio (the ``pin`` wheel), naming the fix.
+
+    Raises:
+        MissingDependency: ``pinocchio`` cannot be imported.
+    """
+    try:
+        import pinocchio  # noqa: F401
+    except ImportError as exc:
+        raise MissingDependency(
+            f"pin (Pinocchio, whose C++ library cukekin's core links; `import pinocchio` "
+            f"said: {exc})",
+            "",
+            "pip install pin==4.1.0",
+        ) from exc
+
+
 REQUESTED = check_simd_request()
+check_pinocchio()
 """``CUKEKIN_SIMD`` as read when cukekin was imported (checked before any kernel loads)."""

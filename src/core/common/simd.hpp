@@ -48,14 +48,19 @@ inline int cpu_level() {
   return kScalar;
 }
 
-// The path asked for by CUKEKIN_SIMD, read as cukekin/_simd.py reads it (blanks around
-// it and case ignored); kAvx512 (capped below) for auto, unset or an unknown value.
+// The path asked for by CUKEKIN_SIMD, read as cukekin/_simd.py reads it (the ASCII blanks
+// " \t\n\r\f\v" around it and case ignored); kAvx512 (capped below) for auto or unset.
+// Any other value never gets here: `import cukekin` refuses it before a module loads.
+inline bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v';
+}
+
 inline int requested_level() {
   const char* env = std::getenv("CUKEKIN_SIMD");
   if (env == nullptr) return kAvx512;
-  while (*env == ' ' || *env == '\t') ++env;
+  while (is_blank(*env)) ++env;
   std::size_t n = std::strlen(env);
-  while (n > 0 && (env[n - 1] == ' ' || env[n - 1] == '\t' || env[n - 1] == '\n')) --n;
+  while (n > 0 && is_blank(env[n - 1])) --n;
   const auto is = [env, n](const char* word) {
     return std::strlen(word) == n && strncasecmp(env, word, n) == 0;
   };

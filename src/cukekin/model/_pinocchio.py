@@ -40,10 +40,10 @@ def _load() -> Any:
     except ImportError as exc:  # not built, or a pin with other libraries
         raise CukekinError(
             f"cukekin's compiled Pinocchio core cannot be loaded ({exc}). It links the C++ "
-            f"library of the pin release it was built against, and pin {pin.__version__} is "
-            "installed: reinstall cukekin into this environment (`pip install "
-            "--force-reinstall cukekin`, which also installs the pin it needs); "
-            "docs/install.md, troubleshooting"
+            f"library of the pin release it was built against (pin {pin.__version__} is "
+            "imported here): install cukekin and pin==4.1.0 into one environment (reinstall "
+            "cukekin there from the wheel or sdist you have, with `pip install --force-reinstall "
+            "<file>`); docs/install.md, troubleshooting"
         ) from exc
     built = str(core.PINOCCHIO_VERSION)
     if built != pin.__version__:
