@@ -11,22 +11,18 @@
 #include <stdexcept>
 #include <string>
 
+#include "bindings/ndarray.hpp"
 #include "collision/checker.hpp"
 
 namespace nb = nanobind;
 using cukekin::col::Checker;
 using cukekin::col::Shapes;
 
-template <class T>
-using In = nb::ndarray<const T, nb::c_contig, nb::device::cpu>;
-template <class T>
-using Out = nb::ndarray<T, nb::c_contig, nb::device::cpu>;
+using cukekin::bindings::In;
+using cukekin::bindings::Out;
+using cukekin::bindings::require;
 
 namespace {
-
-void require(bool ok, const char* what) {
-  if (!ok) throw std::invalid_argument(what);
-}
 
 Shapes shapes(const In<std::int32_t>& kinds, const In<double>& params,
               const In<double>& placements, const std::int32_t* joints) {

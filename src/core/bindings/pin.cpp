@@ -20,6 +20,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "bindings/ndarray.hpp"
 #include "bindings/plain.hpp"
 #include "bindings/simd.hpp"
 #include "pinocchio/arm.hpp"
@@ -29,16 +30,11 @@ namespace nb = nanobind;
 using cukekin::pin::IKOptions;
 using cukekin::pin::Model;
 
-template <class T>
-using In = nb::ndarray<const T, nb::c_contig, nb::device::cpu>;
-template <class T>
-using Out = nb::ndarray<T, nb::c_contig, nb::device::cpu>;
+using cukekin::bindings::In;
+using cukekin::bindings::Out;
+using cukekin::bindings::require;
 
 namespace {
-
-void require(bool ok, const char* what) {
-  if (!ok) throw std::invalid_argument(what);
-}
 
 std::size_t checked_frame(const Model& model, std::size_t frame) {
   require(frame < model.frame_count(), "frame index out of range");
