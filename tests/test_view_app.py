@@ -49,6 +49,17 @@ def test_a_scene_file_in_mm(tmp_path: Path) -> None:
         assert viewer.port > 0
 
 
+def test_a_saved_collision_scene_is_a_scene_file(tmp_path: Path) -> None:
+    row = ck.plant_row()
+    path = tmp_path / "row.json"
+    row.scene.save(path)
+    scene = load_scene(str(path))
+    assert [o["name"] for o in scene["obstacles"]] == list(row.scene.names)
+    with ck.Viewer(ck.CucumberArm(), row.scene, port=0) as viewer:  # a Scene object draws too
+        assert viewer.port > 0
+    assert main(["view", "--scene", str(path), "--html", str(tmp_path / "row.html")]) == 0
+
+
 @pytest.mark.parametrize(
     ("content", "words"),
     [
