@@ -184,3 +184,57 @@ def test_errors_name_the_argument(kwargs: dict[str, object], argument: str, erro
     with pytest.raises(error) as info:
         ck.via_moves(waypoints, **args)  # type: ignore[arg-type]
     assert str(info.value).startswith(argument)
+
+
+def _turning_at_the_waist_limit(arm: ck.CucumberArm) -> np.ndarray:
+    w = np.array(
+        [[0.0, 0.5, -0.5, 0.0], [1.0, 0.8, -0.3, 0.2], [0.0, 0.3, -0.9, 0.5], [0.5, 0.6, -0.4, 0.1]]
+    )
+    w[2, 0] = arm.upper[0]  # the waist turns back exactly at its upper limit
+    return w
+
+
+def test_with_the_arm_no_sample_leaves_the_joint_range() -> None:
+    arm = ck.CucumberArm()
+    w = _turning_at_the_waist_limit(arm)
+    smooth = ck.via_moves(w, vmax=arm.velocity_limit, amax=arm.acceleration_limit)
+    assert not arm.within_limits(smooth.q).all()  # the spline's overshoot: what the arm= stops
+    move = ck.via_moves(w, arm=arm)
+    assert arm.within_limits(move.q).all()
+    assert ck.check_limits(move, arm).ok
+    h = move.t[1] - move.t[0]
+    assert (np.abs(np.diff(move.q, axis=0)) <= arm.velocity_limit * h * (1 + 1e-9)).all()
+    assert (np.abs(np.diff(move.dq, axis=0)) <= arm.acceleration_limit * h * (1 + 1e-9)).all()
+    ticks = np.rint(np.asarray(move.waypoint_times) / h).astype(int)
+    np.testing.assert_allclose(move.q[ticks], w, atol=1e-12)  # every waypoint, at rest
+    np.testing.assert_array_equal(move.dq[ticks], 0.0)
+    assert move.joint_names == arm.joint_names
+
+
+def test_with_the_arm_the_limits_are_the_arms() -> None:
+    arm = ck.CucumberArm()
+    w = np.array([[0.0, 0.5, -0.5, 0.0], [0.4, 0.7, -0.6, -0.1], [0.8, 0.5, -0.5, 0.0]])
+    given = ck.via_moves(w, vmax=arm.velocity_limit, amax=arm.acceleration_limit)
+    taken = ck.via_moves(w, arm=arm)
+    np.testing.assert_array_equal(taken.q, given.q)
+    assert taken.joint_names == arm.joint_names
+
+
+def test_a_waypoint_outside_the_arms_range_is_refused() -> None:
+    arm = ck.CucumberArm()
+    w = np.array([[0.0, 0.5, -0.5, 0.0], [2.0, 0.5, -0.5, 0.0]])
+    with pytest.raises(ck.JointLimitError) as info:
+        ck.via_moves(w, arm=arm)
+    assert "waypoints" in str(info.value) and info.value.joint == "waist"
+    with pytest.raises(ck.ShapeError, match="waypoints"):
+        ck.via_moves(w[:, :3], arm=arm)
+    with pytest.raises(ck.InvalidArgumentError, match="^arm"):
+        ck.via_moves(w, arm="cucumber")  # type: ignore[arg-type]
+
+
+def test_without_an_arm_the_limits_are_needed() -> None:
+    w = np.array([[0.0, 0.0], [1.0, 1.0]])
+    with pytest.raises(ck.InvalidArgumentError, match="^vmax.*arm="):
+        ck.via_moves(w, amax=1.0)
+    with pytest.raises(ck.InvalidArgumentError, match="^amax"):
+        ck.via_moves(w, vmax=1.0)

@@ -274,10 +274,10 @@ class _Builder:
         if path.shape[0] == 2:  # the straight segment is free: a cycloid stays on it
             self.joint_move(goal, duration)
             return
-        move = via_moves(path, vmax=self.vmax, amax=self.amax, jmax=self.jmax, period=self.period)
-        # via_moves may swing a joint past a waypoint it turns back at: within the
-        # limits and free, or else rest at each waypoint (monotone cycloids between them).
-        if self.arm.within_limits(move.q).all() and checker.check(move).ok:
+        move = via_moves(
+            path, arm=self.arm, vmax=self.vmax, amax=self.amax, jmax=self.jmax, period=self.period
+        )
+        if checker.check(move).ok:
             self._grow(move.n_samples - 1)
             self.pieces.append((move.q[1:], move.dq[1:], move.ddq[1:]))
             self.current = np.array(goal)

@@ -22,7 +22,8 @@ import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float, as_float_array
+from .._validate import as_float, as_float_array, describe
+from ..model import Arm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES
 from ._spline import ClampedSpline
 from ._topp import PathLaw, fastest, parameterise
@@ -105,8 +106,9 @@ def _fits_the_clock(
 def via_moves(
     waypoints: ArrayLike,
     *,
-    vmax: ArrayLike,
-    amax: ArrayLike,
+    arm: Arm | None = None,
+    vmax: ArrayLike | None = None,
+    amax: ArrayLike | None = None,
     jmax: ArrayLike | None = None,
     period: float = CAN_PERIOD,
     joint_names: tuple[str, ...] = (),
@@ -122,8 +124,14 @@ def via_moves(
         waypoints: Joint angles [rad], shape ``(K, J)``, K >= 2. A waypoint
             within 1e-9 rad of the one before is merged with it (the last
             one is kept exactly).
-        vmax: Joint velocity limits [rad/s] > 0, a scalar or ``(J,)``.
-        amax: Joint acceleration limits [rad/s^2] > 0, a scalar or ``(J,)``.
+        arm: The arm that will run it, or None. With it the limits default
+            to the arm's, the joints take its names, every waypoint must lie
+            inside its joint range, and no sample leaves that range (where
+            the smooth path would, the motion stops at each waypoint).
+        vmax: Joint velocity limits [rad/s] > 0, a scalar or ``(J,)``; None
+            for the arm's (needed without an arm).
+        amax: Joint acceleration limits [rad/s^2] > 0, a scalar or ``(J,)``;
+            None for the arm's (needed without an arm).
         jmax: Joint jerk limits [rad/s^3] > 0, a scalar or ``(J,)``; None for
             no jerk limit.
         period: Clock period [s].
@@ -136,15 +144,30 @@ def via_moves(
         the last the duration).
 
     Raises:
-        ShapeError: ``waypoints`` not ``(K, J)`` with K >= 2, or limits of
-            the wrong shape.
-        InvalidArgumentError: limits not > 0 and finite, a bad period, a
-            motion longer than the clock allows.
+        ShapeError: ``waypoints`` not ``(K, J)`` with K >= 2 (``J`` the arm's
+            joint count with an arm), or limits of the wrong shape.
+        JointLimitError: a waypoint outside the arm's joint range.
+        InvalidArgumentError: limits not > 0 and finite (or missing without
+            an arm), a bad period, a motion longer than the clock allows.
     """
     points = as_float_array(waypoints, "waypoints")
     if points.ndim != 2 or points.shape[0] < 2 or points.shape[1] < 1:
         raise ShapeError("waypoints", "shape (K, J) with K >= 2", f"shape {points.shape}")
     joints = points.shape[1]
+    if arm is not None:
+        if not isinstance(arm, Arm):
+            raise InvalidArgumentError("arm", "an Arm or None", describe(arm))
+        if joints != arm.n:
+            raise ShapeError(
+                "waypoints", f"shape (K, {arm.n}) for this arm", f"shape {points.shape}"
+            )
+        arm.require_within_limits(points, "waypoints")
+        vmax = arm.velocity_limit if vmax is None else vmax
+        amax = arm.acceleration_limit if amax is None else amax
+        joint_names = joint_names or arm.joint_names
+    for name, value in (("vmax", vmax), ("amax", amax)):
+        if value is None:
+            raise InvalidArgumentError(name, "limits (or the arm=, whose limits are taken)", "None")
     v_lim, a_lim = limits(vmax, "vmax", joints), limits(amax, "amax", joints)
     j_lim = None if jmax is None else limits(jmax, "jmax", joints)
     period = as_float(period, "period", positive=True)
@@ -164,6 +187,48 @@ def via_moves(
         )
     knots[-1] = points[-1]
     _fits_the_clock(knots, v_lim, a_lim, j_lim, period)
+    move = _smooth(knots, v_lim, a_lim, j_lim, period, joint_names)
+    if arm is None or knots.shape[0] == 2 or arm.within_limits(move.q).all():
+        return move
+    return _stop_at_each(knots, v_lim, a_lim, j_lim, period, joint_names)
+
+
+def _stop_at_each(
+    knots: FloatArray,
+    v_lim: FloatArray,
+    a_lim: FloatArray,
+    j_lim: FloatArray | None,
+    period: float,
+    joint_names: tuple[str, ...],
+) -> Trajectory:
+    """Rest at every knot: straight time-optimal segments, joined on the clock."""
+    pieces = [
+        _smooth(knots[k : k + 2], v_lim, a_lim, j_lim, period, joint_names)
+        for k in range(knots.shape[0] - 1)
+    ]
+    q = np.concatenate([pieces[0].q] + [p.q[1:] for p in pieces[1:]])
+    dq = np.concatenate([pieces[0].dq] + [p.dq[1:] for p in pieces[1:]])
+    ddq = np.concatenate([pieces[0].ddq] + [p.ddq[1:] for p in pieces[1:]])
+    ends = np.cumsum([0] + [p.n_samples - 1 for p in pieces])  # each knot's sample
+    return Trajectory(
+        period * np.arange(q.shape[0], dtype=np.float64),
+        q,
+        dq,
+        ddq,
+        joint_names=joint_names,
+        waypoint_times=period * ends.astype(np.float64),
+    )
+
+
+def _smooth(
+    knots: FloatArray,
+    v_lim: FloatArray,
+    a_lim: FloatArray,
+    j_lim: FloatArray | None,
+    period: float,
+    joint_names: tuple[str, ...],
+) -> Trajectory:
+    """Time-optimal along the clamped cubic spline through ``knots`` (K >= 2)."""
     spline = ClampedSpline(knots)
     if not np.isfinite(spline.s[-1]) or not np.isfinite(spline.m).all():
         raise InvalidArgumentError(
