@@ -228,13 +228,13 @@ def test_a_waypoint_outside_the_arms_range_is_refused() -> None:
     assert "waypoints" in str(info.value) and info.value.joint == "waist"
     with pytest.raises(ck.ShapeError, match="waypoints"):
         ck.via_moves(w[:, :3], arm=arm)
-    with pytest.raises(ck.InvalidArgumentError, match="^arm"):
+    with pytest.raises(ck.InvalidArgumentError, match=r"^arm"):
         ck.via_moves(w, arm="cucumber")  # type: ignore[arg-type]
 
 
 def test_without_an_arm_the_limits_are_needed() -> None:
     w = np.array([[0.0, 0.0], [1.0, 1.0]])
-    with pytest.raises(ck.InvalidArgumentError, match="^vmax.*arm="):
+    with pytest.raises(ck.InvalidArgumentError, match=r"^vmax.*arm="):
         ck.via_moves(w, amax=1.0)
-    with pytest.raises(ck.InvalidArgumentError, match="^amax"):
+    with pytest.raises(ck.InvalidArgumentError, match=r"^amax"):
         ck.via_moves(w, vmax=1.0)
