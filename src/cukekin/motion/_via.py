@@ -165,9 +165,9 @@ def via_moves(
         vmax = arm.velocity_limit if vmax is None else vmax
         amax = arm.acceleration_limit if amax is None else amax
         joint_names = joint_names or arm.joint_names
-    for name, value in (("vmax", vmax), ("amax", amax)):
-        if value is None:
-            raise InvalidArgumentError(name, "limits (or the arm=, whose limits are taken)", "None")
+    if vmax is None or amax is None:
+        name = "vmax" if vmax is None else "amax"
+        raise InvalidArgumentError(name, "limits (or the arm=, whose limits are taken)", "None")
     v_lim, a_lim = limits(vmax, "vmax", joints), limits(amax, "amax", joints)
     j_lim = None if jmax is None else limits(jmax, "jmax", joints)
     period = as_float(period, "period", positive=True)
