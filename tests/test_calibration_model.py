@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -14,15 +16,7 @@ from .calibration_cases import scenario
 def _params(seed: int = 0) -> tuple[model.Parameters, np.ndarray]:
     case = scenario(seed)
     params = model.Parameters.of_table(case.real.table, case.real.transform_base_to_instrument)
-    params = model.Parameters(
-        params.theta,
-        params.d,
-        params.a,
-        params.alpha,
-        params.tool,
-        params.frame,
-        np.array(case.real.compliance),
-    )
+    params = dataclasses.replace(params, compliance=np.array(case.real.compliance))
     return params, case.q[:6]
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import os
@@ -198,15 +199,7 @@ class Calibration:
 
     def _model(self) -> Parameters:
         params = Parameters.of_table(self.table, self.transform_base_to_instrument)
-        return Parameters(
-            params.theta,
-            params.d,
-            params.a,
-            params.alpha,
-            params.tool,
-            params.frame,
-            np.array(self.compliance),
-        )
+        return dataclasses.replace(params, compliance=np.array(self.compliance))
 
     def predict(self, q: ArrayLike) -> FloatArray:
         """Tool positions the calibrated (compliant) model predicts, instrument frame.
