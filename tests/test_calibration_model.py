@@ -61,15 +61,7 @@ def test_gravity_sags_the_outstretched_arm() -> None:
     torque = model.gravity_torque(arm, q)
     assert torque[0, 0] == pytest.approx(0.0, abs=1e-12)  # the waist axis is vertical
     params = model.Parameters.of_table(arm.dh, np.eye(4))
-    sagging = model.Parameters(
-        params.theta,
-        params.d,
-        params.a,
-        params.alpha,
-        params.tool,
-        params.frame,
-        np.array([0.0, 1e-3, 1e-3, 1e-3]),
-    )
+    sagging = dataclasses.replace(params, compliance=np.array([0.0, 1e-3, 1e-3, 1e-3]))
     rigid = model.positions(params, np.eye(4), q, torque)
     sag = model.positions(sagging, np.eye(4), q, model.deflected_torque(arm, sagging, q))
     assert sag[0, 2] < rigid[0, 2] - 1e-3  # the tool drops by millimetres
