@@ -73,6 +73,9 @@ cukekin_extension(_pin_core src/core/bindings/pin.cpp src/core/pinocchio/arm.cpp
                   src/core/pinocchio/load.cpp src/core/pinocchio/chain.cpp
                   src/core/pinocchio/chain_of.cpp)
 cukekin_link_pinocchio(_pin_core)
+# Loading runs once per model, and Pinocchio's URDF parser and Boost serialization are the
+# slowest code of the build to optimise: -O1 there takes a quarter off its compile.
+set_source_files_properties(src/core/pinocchio/load.cpp PROPERTIES COMPILE_OPTIONS "-O1")
 # The chain kernels as _kin_core's: no FMA contraction (the same bits on every SIMD width,
 # a row alone or in a batch), sincos without errno (vectorised).
 set_source_files_properties(src/core/pinocchio/chain.cpp PROPERTIES

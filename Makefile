@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 PY := $(BIN)/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test install-check sdist wheel wheels repair lint typecheck pytest simd-paths bench urdf figures browser api install core stubs clean
+.PHONY: demo test install-check install-check-build install-check-test sdist wheel wheels repair lint typecheck pytest simd-paths bench urdf figures browser api install core stubs clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -40,17 +40,35 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy --strict src tests
 
+# The suite in $(PYTEST_SHARDS) processes at once (every n-th test per shard, see
+# tests/conftest.py), each shard's report printed when all are done.
+PYTEST_SHARDS ?= 2
 pytest: $(STAMP)
-	$(BIN)/python -m pytest -q
+	@mkdir -p build; rc=0; pids=; \
+	for i in $$(seq 0 $$(($(PYTEST_SHARDS) - 1))); do \
+	  CUKEKIN_TEST_SHARD=$$i/$(PYTEST_SHARDS) $(BIN)/python -m pytest -q -p no:cacheprovider \
+	    >build/pytest-$$i.log 2>&1 & pids="$$pids $$!"; \
+	done; \
+	for p in $$pids; do wait $$p || rc=1; done; \
+	for i in $$(seq 0 $$(($(PYTEST_SHARDS) - 1))); do echo "== pytest shard $$i/$(PYTEST_SHARDS)"; \
+	  if [ $$rc -eq 0 ]; then tail -n 12 build/pytest-$$i.log; else cat build/pytest-$$i.log; fi; \
+	done; exit $$rc
 
 # The kernel tests once more under each SIMD path below the CPU's widest (CUKEKIN_SIMD,
 # read at import): what an AVX2-only or an older computer runs is tested here too.
 SIMD_TESTS := tests/test_kin_core.py tests/test_analytic_ik.py tests/test_chain.py \
 	tests/test_simd.py
 simd-paths: $(STAMP)
+	@mkdir -p build; rc=0; pids=; \
 	for path in avx2 scalar; do \
-	  CUKEKIN_SIMD=$$path $(BIN)/python -m pytest -q -p no:cacheprovider $(SIMD_TESTS) || exit 1; \
-	done
+	  CUKEKIN_SIMD=$$path $(BIN)/python -m pytest -q -p no:cacheprovider $(SIMD_TESTS) \
+	    >build/simd-$$path.log 2>&1 & pids="$$pids $$!"; \
+	done; \
+	for p in $$pids; do wait $$p || rc=1; done; \
+	for path in avx2 scalar; do echo "== CUKEKIN_SIMD=$$path"; \
+	  if [ $$rc -eq 0 ]; then tail -n 3 build/simd-$$path.log; else cat build/simd-$$path.log; fi; \
+	done; \
+	exit $$rc
 
 test: lint typecheck pytest simd-paths
 
@@ -59,20 +77,26 @@ test: lint typecheck pytest simd-paths
 # auditwheel repairs it to a manylinux tag. The pin wheel's libraries (Pinocchio, Boost,
 # urdfdom, coal: site-packages/cmeel.prefix/lib) are not vendored: cukekin depends on pin
 # and finds them beside itself at run time.
+# The packaging tools live in a venv of their own (build/tools), so `make install-check`
+# can build while `make install` fills .venv (.ci/run runs the two at once).
 WHEEL_TOOLS := 'scikit-build-core>=0.12' 'auditwheel>=6.1' 'patchelf>=0.17'
-WHEEL_PY ?= $(PY)
+TOOLS := build/tools
+TOOLS_BIN := $(TOOLS)/bin
+WHEEL_PY ?= $(TOOLS_BIN)/python
 CMEEL_LIBS := 'libpinocchio_*' 'libboost_*' 'liburdfdom_*' 'libconsole_bridge*' \
 	'libtinyxml2*' 'libcoal*' 'liboctomap*' 'liboctomath*' 'libassimp*' 'libqhull*' 'libz.so*'
-dist/.tools: | $(PY)
-	$(PY) -m pip install --quiet $(WHEEL_TOOLS)
+$(TOOLS)/.installed:
+	$(PYTHON) -m venv $(TOOLS)
+	$(TOOLS_BIN)/python -m pip install --quiet --upgrade pip
+	$(TOOLS_BIN)/python -m pip install --quiet $(WHEEL_TOOLS)
 	mkdir -p dist && touch $@
 
 # The sdist needs only the backend (an sdist compiles nothing): no isolated environment.
-SDIST := $(PY) -c "import sys; from scikit_build_core.build import build_sdist; print(build_sdist(sys.argv[1]))"
-sdist: dist/.tools
+SDIST := $(TOOLS_BIN)/python -c "import sys; from scikit_build_core.build import build_sdist; print(build_sdist(sys.argv[1]))"
+sdist: $(TOOLS)/.installed
 	$(SDIST) dist
 
-wheel: dist/.tools
+wheel: $(TOOLS)/.installed
 	rm -rf build/wheelhouse
 	$(SDIST) build/wheelhouse
 	$(WHEEL_PY) -m pip wheel --quiet --no-deps --wheel-dir build/wheelhouse build/wheelhouse/cukekin-*.tar.gz
@@ -80,13 +104,13 @@ wheel: dist/.tools
 	$(MAKE) --no-print-directory repair RAW=$$(ls build/wheelhouse/cukekin-*.whl)
 
 # auditwheel: the manylinux tag the wheel's libraries allow, Pinocchio & co. not vendored.
-repair: dist/.tools
-	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/auditwheel repair --wheel-dir dist $(addprefix --exclude ,$(CMEEL_LIBS)) $(RAW)
-	$(BIN)/auditwheel show dist/$$(basename $(RAW) | sed 's/linux_x86_64/*manylinux*/')
+repair: $(TOOLS)/.installed
+	PATH="$(abspath $(TOOLS_BIN)):$$PATH" $(TOOLS_BIN)/auditwheel repair --wheel-dir dist $(addprefix --exclude ,$(CMEEL_LIBS)) $(RAW)
+	$(TOOLS_BIN)/auditwheel show dist/$$(basename $(RAW) | sed 's/linux_x86_64/*manylinux*/')
 
 # One repaired wheel for each Python that pin has wheels for (pyenv's 3.11, 3.12, 3.13).
 WHEEL_PYTHONS ?= 3.11 3.12 3.13
-wheels: dist/.tools
+wheels: $(TOOLS)/.installed
 	for v in $(WHEEL_PYTHONS); do \
 	  py=python$$v; $$py -c pass 2>/dev/null || \
 	    py=$$(PYENV_VERSION=$$(pyenv versions --bare | grep "^$$v" | tail -n 1) pyenv which python$$v) || \
@@ -98,8 +122,16 @@ wheels: dist/.tools
 # The installs of docs/install.md, as a user makes them, each in a fresh venv and checked
 # from outside the tree (tests/test_wheel.py): the sdist with pip's build isolation, and
 # the repaired wheel with no compiler on PATH. .ci/run runs it after `make test`.
-install-check: dist/.tools
-	bash .ci/install-check
+# `install-check-build` makes the installs, `install-check-test` checks them (it needs .venv).
+INSTALL_CHECK_DIR := build/install-check
+install-check: install-check-build install-check-test
+install-check-build: $(TOOLS)/.installed
+	bash .ci/install-check $(INSTALL_CHECK_DIR)
+install-check-test: $(STAMP)
+	CUKEKIN_WHEEL_TEST=1 CUKEKIN_SDIST="$$(ls $(abspath dist)/cukekin-*.tar.gz)" \
+	  CUKEKIN_WHEEL="$$(ls $(abspath dist)/cukekin-*manylinux*.whl)" \
+	  CUKEKIN_VENVS="$(abspath $(INSTALL_CHECK_DIR))/from-sdist $(abspath $(INSTALL_CHECK_DIR))/from-wheel" \
+	  $(PY) -m pytest -q -s -p no:cacheprovider tests/test_wheel.py
 
 # The benchmarks of benchmarks/, without asv building environments.
 bench: $(STAMP)

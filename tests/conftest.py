@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -59,3 +60,21 @@ def exported_page(tmp_path_factory: pytest.TempPathFactory) -> Path:
     page = tmp_path_factory.mktemp("view") / "cycle.html"
     assert main(["view", "--html", str(page)]) == 0
     return page
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Keep every n-th test from the i-th when ``CUKEKIN_TEST_SHARD=i/n`` is set (``make pytest``).
+
+    Dealing the tests out one by one, rather than whole files, spreads the slow files (the
+    held-out URDFs, the single-target IK properties) over all shards, so ``n`` processes
+    share the cores evenly; a module's fixtures are then built once in each shard.
+    """
+    shard = os.environ.get("CUKEKIN_TEST_SHARD", "").strip()
+    if not shard:
+        return
+    index, _, count = shard.partition("/")
+    if not (index.isdigit() and count.isdigit() and int(index) < int(count)):
+        raise pytest.UsageError(f"CUKEKIN_TEST_SHARD must be i/n with 0 <= i < n, got {shard!r}")
+    step, first = int(count), int(index)
+    config.hook.pytest_deselected(items=[t for k, t in enumerate(items) if k % step != first])
+    items[:] = items[first::step]
