@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import cukekin as ck
-from cukekin.app._demo_cycle import demo_waypoints
+from cukekin.app.demo_cycle import demo_waypoints
 
 OUT = Path(__file__).resolve().parent / "figures"
 
@@ -324,8 +324,8 @@ def viewer_figures() -> Path:
     """
     import tempfile
 
-    from cukekin.app._demo_cycle import demo_scene
     from cukekin.app.cli import main as cli
+    from cukekin.app.demo_cycle import demo_scene
     from cukekin.view._browser import Browser, find_chromium
 
     if find_chromium() is None:

@@ -16,7 +16,7 @@ import cukekin as ck
 from cukekin import canbus
 
 START = np.radians([0.0, 45.0, -60.0, 15.0])
-MODELS = [canbus.ServoModel(lag=0.03, precision=p, noise=0.0) for p in (0.2, 0.5, 0.8, 0.3)]
+MODELS = [canbus.ServoModel(lag=0.03, dead_band=math.radians(p)) for p in (0.2, 0.5, 0.8, 0.3)]
 TARGETS = [[0.70, 0.20, 0.67], [0.55, -0.25, 0.80], [0.75, -0.15, 0.45]]
 
 
@@ -161,7 +161,7 @@ def test_the_whole_cycle(channel: str, joints: list[canbus.SimulatedJoint]) -> N
         stats = monitor.stats
     bus.shutdown()
     assert len(results) == 3
-    precision = np.radians([m.precision for m in MODELS])
+    precision = np.array([m.dead_band for m in MODELS])
     for result, target in zip(results, TARGETS, strict=True):
         np.testing.assert_allclose(arm.tool_position(result.q_command), target, atol=1e-12)
         assert result.stream.completed

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import ast
 import math
+import subprocess
+import sys
 import threading
 import uuid
 from collections.abc import Iterator
@@ -19,7 +21,7 @@ from cukekin import canbus
 
 START = np.radians([0.0, 45.0, -60.0, 15.0])
 TARGETS = [[0.70, 0.20, 0.67], [0.55, -0.25, 0.80], [0.75, -0.15, 0.45]]
-FAST = canbus.ServoModel(lag=0.01, precision=0.2)
+FAST = canbus.ServoModel(lag=0.01, dead_band=math.radians(0.2))
 
 
 @pytest.fixture
@@ -349,3 +351,43 @@ def test_an_unreachable_retarget_is_refused_in_the_callers_thread(channel: str) 
         assert str(info.value).startswith("jmax")
     finally:
         bus.shutdown()
+
+
+def test_an_unreachable_target_gets_its_own_result_and_the_run_goes_on(channel: str) -> None:
+    bus = can.Bus(interface="virtual", channel=channel)
+    nodes = nodes_at(START, channel)
+    try:
+        with canbus.UpperMonitor(bus, settle=0.05) as monitor:
+            results = monitor.run([[2.0, 0.0, 0.0], TARGETS[0], [0.5, 0.0, -0.3]])
+    finally:
+        stop_all(nodes)
+        bus.shutdown()
+    assert [r.moved for r in results] == [False, True, False]
+    far, reached, under = results
+    assert far.reason is not None and "outside the annulus" in far.reason
+    assert under.reason is not None and "shoulder" in under.reason
+    np.testing.assert_array_equal(far.q_command, far.q_start)
+    np.testing.assert_array_equal(far.q_reached, far.q_start)
+    assert far.stream.frames_sent == 0 and far.trajectory.n_samples == 1
+    np.testing.assert_allclose(far.target, [2.0, 0.0, 0.0])
+    # the next move starts where the joints are, and the one after from its end
+    np.testing.assert_allclose(reached.q_start, START, atol=math.radians(0.5))
+    np.testing.assert_array_equal(under.q_start, reached.q_reached)
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        canbus.CycleResult.unreachable([1.0, 0.0], START, ck.UnreachableTarget((1, 0, 0), "far"))
+    assert info.value.argument == "target"
+
+
+def test_canbus_is_an_attribute_of_cukekin_without_loading_it_at_import() -> None:
+    code = (
+        "import sys, cukekin\n"
+        "assert 'cukekin.canbus' not in sys.modules and 'can' not in sys.modules\n"
+        "print(cukekin.canbus.SetpointStreamer.__name__)\n"
+        "try:\n    cukekin.no_such_thing\nexcept AttributeError as e:\n    print(e)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines() == [
+        "SetpointStreamer",
+        "module 'cukekin' has no attribute 'no_such_thing'",
+    ]

@@ -46,7 +46,9 @@ def test_a_start_angle_the_status_frame_cannot_carry_is_refused(channel: str, an
 
 def test_an_unencodable_reading_is_an_encoder_fault_not_silence(channel: str) -> None:
     # noise of 300 deg: sooner or later a reading beyond the frame's +-327.67 deg
-    node = canbus.SimulatedJoint(1, 0.5, canbus.ServoModel(noise=300.0), channel=channel).start()
+    node = canbus.SimulatedJoint(
+        1, 0.5, canbus.ServoModel(noise_std=math.radians(300.0)), channel=channel
+    ).start()
     bus = can.Bus(interface="virtual", channel=channel)
     try:
         seen: list[canbus.JointStatus] = []
@@ -107,8 +109,10 @@ def test_constructor_arguments(channel: str, kwargs: dict[str, Any], argument: s
     [
         ({"lag": -1.0}, "lag"),
         ({"lag": math.nan}, "lag"),
-        ({"precision": 1e300}, "precision"),
-        ({"noise": "0"}, "noise"),
+        ({"dead_band": 1e300}, "dead_band"),
+        ({"dead_band": 7.0}, "dead_band"),
+        ({"noise_std": "0"}, "noise_std"),
+        ({"noise_std": -0.1}, "noise_std"),
         ({"fault_after": -0.1}, "fault_after"),
         ({"silent": 1}, "silent"),
         ({"silent_after": 2**1100}, "silent_after"),
@@ -133,3 +137,40 @@ def test_start_simulated_joints_leaves_nothing_running_on_bad_input(channel: str
     with pytest.raises(ck.InvalidArgumentError, match="start"):
         canbus.start_simulated_joints([0.0, 0.0], channel=channel)
     assert threading.active_count() == threads
+
+
+def test_the_servo_model_is_in_radians_and_the_degree_keywords_warn() -> None:
+    model = canbus.ServoModel(dead_band=0.01, noise_std=0.002)
+    assert (model.dead_band, model.noise_std) == (0.01, 0.002)
+    assert canbus.ServoModel().dead_band == math.radians(0.5) == canbus.DEAD_BAND
+    with pytest.warns(DeprecationWarning, match="precision=.*dead_band="):
+        old = canbus.ServoModel(precision=0.2, noise_std=math.radians(0.05))
+    with pytest.warns(DeprecationWarning, match="noise=.*noise_std="):
+        assert canbus.ServoModel(noise=0.05).noise_std == math.radians(0.05)
+    assert old.dead_band == math.radians(0.2) and old.noise_std == math.radians(0.05)
+    with pytest.warns(DeprecationWarning, match="precision"):
+        positional = canbus.ServoModel(0.05, 0.2)
+    assert positional.dead_band == math.radians(0.2)
+    with pytest.warns(DeprecationWarning, match="dead_band"):
+        assert old.precision == pytest.approx(0.2)
+    with pytest.warns(DeprecationWarning, match="noise_std"):
+        assert old.noise == pytest.approx(0.05)
+    with pytest.warns(DeprecationWarning), pytest.raises(ck.InvalidArgumentError) as info:
+        canbus.ServoModel(precision=400.0)
+    assert info.value.argument == "precision"
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        canbus.ServoModel(precision=0.2, dead_band=0.01)
+    assert info.value.argument == "precision"
+
+
+def test_a_simulated_joint_shows_where_it_is(channel: str) -> None:
+    node = canbus.SimulatedJoint(2, -0.5, channel=channel)
+    try:
+        assert repr(node) == (
+            f"SimulatedJoint(2 elbow, angle -0.5 rad, target -0.5 rad, not running, "
+            f"channel {channel!r})"
+        )
+        node.start()
+        assert "running," in repr(node) and "not running" not in repr(node)
+    finally:
+        node.stop()

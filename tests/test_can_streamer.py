@@ -343,3 +343,22 @@ def test_a_replan_outside_the_limits_raises(bus: can.BusABC) -> None:
         streamer.stream(np.zeros((3, 4)), replan=lambda k: np.full((2, 4), 2.0) if k == 1 else None)
     with pytest.raises(ck.InvalidArgumentError, match="replan"):
         streamer.stream(np.zeros((2, 4)), replan=3)  # type: ignore[arg-type]
+
+
+def test_a_trajectory_on_the_period_streams_its_q(bus: can.BusABC, capture: can.BusABC) -> None:
+    move = ck.sampled_cycloidal(np.zeros(4), np.radians([10.0, 20.0, -15.0, 5.0]), 0.05, 0.001)
+    report = canbus.SetpointStreamer(bus, period=0.001).stream(move)
+    assert report.completed and report.frames_planned == move.n_samples == 51
+    codec = canbus.Codec()
+    sent = [codec.decode_setpoint(bytes(f.data))[0] for f in drain(capture)]
+    np.testing.assert_allclose(sent[-1], move.q[-1], atol=math.radians(0.005))
+
+
+def test_a_trajectory_on_another_period_is_refused_and_nothing_sent(
+    bus: can.BusABC, capture: can.BusABC
+) -> None:
+    move = ck.sampled_cycloidal(np.zeros(4), np.radians([10.0, 20.0, -15.0, 5.0]), 0.1)
+    with pytest.raises(ck.InvalidArgumentError, match=r"q: .*sampled every 0\.001 s") as info:
+        canbus.SetpointStreamer(bus, period=0.001).stream(move)
+    assert info.value.argument == "q" and "0.01 s" in str(info.value)
+    assert drain(capture) == []

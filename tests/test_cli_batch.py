@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import io
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import cukekin as ck
+from cukekin.app._batch import MAX_LINE, MAX_REPORTED
 from cukekin.app.cli import main
 
 Capture = pytest.CaptureFixture[str]
@@ -56,7 +59,8 @@ def test_file_and_exit_codes(capsys: Capture, tmp_path: Path) -> None:
     path.write_text("700 200 670\n700 200 abc\n")
     assert main(["ik", "--file", str(path)]) == 2
     out, err = capsys.readouterr()
-    assert out == "" and f"{path} line 2" in err and "'700 200 abc'" in err
+    assert out.splitlines()[2].startswith("1,700,200,670,OK")
+    assert f"{path} line 2" in err and "'700 200 abc'" in err
     assert main(["ik", "--file", str(tmp_path / "missing.txt")]) == 2
     assert "cannot read" in capsys.readouterr().err
 
@@ -68,6 +72,89 @@ def test_bad_input_exits_2(capsys: Capture, monkeypatch: pytest.MonkeyPatch, tex
     assert len(err.strip().splitlines()) == 1
 
 
-def test_batch_and_all_do_not_mix(capsys: Capture, monkeypatch: pytest.MonkeyPatch) -> None:
-    code, _, err = run_stdin(capsys, monkeypatch, "700 200 670\n", "--all")
-    assert code == 2 and "--all" in err
+def test_a_bad_line_keeps_the_good_ones(capsys: Capture, monkeypatch: pytest.MonkeyPatch) -> None:
+    text = "700 200 670\n700 200 abc\n\n500 0 -300\n1 2\n"
+    code, out, err = run_stdin(capsys, monkeypatch, text)
+    assert code == 2
+    assert out.splitlines()[2:] == [
+        "1,700,200,670,OK,15.95,55.82,-33.48,-22.34",
+        "4,500,0,-300,JOINT_LIMIT,,,,",
+    ]
+    assert err.splitlines() == [
+        "cukekin ik: error: stdin line 2: expected x y z [mm], three finite numbers separated "
+        "by spaces or commas, got '700 200 abc'",
+        "cukekin ik: error: stdin line 5: expected x y z [mm], three finite numbers separated "
+        "by spaces or commas, got '1 2'",
+    ]
+    code, out, _ = run_stdin(capsys, monkeypatch, text, "--json")
+    rows = [json.loads(line) for line in out.splitlines()]
+    assert code == 2 and [(r["line"], r["status"]) for r in rows] == [
+        (1, "OK"),
+        (2, "INVALID_ARGUMENT"),
+        (4, "JOINT_LIMIT"),
+        (5, "INVALID_ARGUMENT"),
+    ]
+    assert "line 2" in rows[1]["message"]
+
+
+def test_many_bad_lines_are_counted_past_the_first(
+    capsys: Capture, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    code, out, err = run_stdin(capsys, monkeypatch, "x\n" * 50 + "700 200 670\n")
+    assert code == 2 and out.splitlines()[2].startswith("51,700,200,670,OK")
+    lines = err.splitlines()
+    assert len(lines) == MAX_REPORTED + 1 and "line 20:" in lines[MAX_REPORTED - 1]
+    assert lines[-1] == f"cukekin ik: error: {50 - MAX_REPORTED} more bad lines not shown"
+
+
+def test_all_branches_of_a_batch(capsys: Capture, monkeypatch: pytest.MonkeyPatch) -> None:
+    code, out, _ = run_stdin(capsys, monkeypatch, "700 200 670\n2000 0 0\n", "--all")
+    lines = out.splitlines()
+    assert code == 1 and len(lines) == 2 + 2 * len(ck.IK_BRANCHES)
+    assert lines[0] == "line,x,y,z,waist_branch,elbow_branch,status,waist,shoulder,elbow,wrist"
+    assert lines[1] == ",mm,mm,mm,,,,deg,deg,deg,deg"
+    assert lines[2] == "1,700,200,670,+1,-1,OK,15.95,55.82,-33.48,-22.34"
+    assert [line.split(",")[6] for line in lines[6:]] == ["OUT_OF_REACH"] * 4
+    code, out, _ = run_stdin(capsys, monkeypatch, "0.7 0.2 0.67\n", "--all", "--json", "--si")
+    (row,) = [json.loads(line) for line in out.splitlines()]
+    single = ck.CucumberArm().ik_all([0.7, 0.2, 0.67])
+    assert code == 0 and [b["branch"] for b in row["branches"]] == [list(b) for b in ck.IK_BRANCHES]
+    np.testing.assert_allclose(row["branches"][0]["q"], single.q[0])
+    assert [b["q"] is None for b in row["branches"]] == (~single.ok).tolist()
+
+
+def _run_cli(stdin: bytes) -> tuple[subprocess.CompletedProcess[bytes], int]:
+    """``cukekin ik -`` in a child process: its result and its peak memory [KiB]."""
+    code = (
+        "import resource, subprocess, sys\n"
+        "done = subprocess.run([sys.executable, '-m', 'cukekin', 'ik', '-'],"
+        " input=sys.stdin.buffer.read(), capture_output=True)\n"
+        "sys.stdout.buffer.write(done.stdout); sys.stderr.buffer.write(done.stderr)\n"
+        "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, file=sys.stderr)\n"
+        "sys.exit(done.returncode)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], input=stdin, capture_output=True)
+    return done, int(done.stderr.splitlines()[-1])
+
+
+def test_a_huge_line_is_capped_and_not_echoed() -> None:
+    done, peak = _run_cli(b"9" * 40_000_000 + b"\n700 200 670\n")
+    err = done.stderr.decode().splitlines()[:-1]
+    assert done.returncode == 2 and len(err) == 1
+    assert err[0].startswith(f"cukekin ik: error: stdin line 1: longer than {MAX_LINE} characters")
+    assert len(err[0]) < 200 and err[0].endswith("...")
+    assert b"2,700,200,670,OK" in done.stdout
+    assert peak < 600_000  # KiB: the whole line was 1.3 GB before the cap
+
+
+def test_binary_input_is_bad_input(capsys: Capture, tmp_path: Path) -> None:
+    done, _ = _run_cli(bytes(range(256)) * 4)
+    err = done.stderr.decode().splitlines()[:-1]
+    assert done.returncode == 2 and b"Traceback" not in done.stderr
+    assert err and all(line.startswith("cukekin ik: error: stdin") for line in err)
+    path = tmp_path / "binary.txt"
+    path.write_bytes(bytes(range(128, 256)))
+    assert main(["ik", "--file", str(path)]) == 2
+    assert capsys.readouterr().err == (
+        f"cukekin ik: error: {path}: not text (expected UTF-8 lines of x y z)\n"
+    )

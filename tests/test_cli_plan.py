@@ -11,6 +11,7 @@ import pytest
 
 import cukekin as ck
 from cukekin.app.cli import main
+from cukekin.app.demo_cycle import HOME
 
 Capture = pytest.CaptureFixture[str]
 MOVE_DEG = ["--start", "0", "45", "-60", "15", "--goal", "30", "60", "-40", "-20"]
@@ -117,3 +118,17 @@ def test_a_scene_file_plans_around_it(capsys: Capture, tmp_path: Path) -> None:
     assert checker.free(q).all()
     code, _, _, err = plan(capsys, "--scene", str(tmp_path / "missing.json"), *MOVE_DEG)
     assert code == 2 and "--scene" in err
+
+
+def test_a_move_without_start_starts_where_the_cycle_does(capsys: Capture) -> None:
+    _, _, cycle, _ = plan(capsys, "--cycle")
+    code, _, data, err = plan(capsys, "--goal-xyz", "700", "200", "670")
+    assert code == 0, err
+    np.testing.assert_allclose(data[0, 1:5], cycle[0, 1:5])
+    np.testing.assert_allclose(data[0, 1:5], np.degrees(HOME), atol=0.005)
+    np.testing.assert_allclose(data[-1, 1:5], [15.95, 55.82, -33.48, -22.34], atol=0.005)
+    code, _, data, _ = plan(capsys, "--goal", "30", "60", "-40", "-20")
+    assert code == 0 and data[-1, 1:5].tolist() == [30.0, 60.0, -40.0, -20.0]
+    np.testing.assert_allclose(data[0, 1:5], np.degrees(HOME), atol=0.005)
+    code, _, _, err = plan(capsys, "--start", "0", "45", "-60", "15")
+    assert code == 2 and "--goal, --goal-xyz" in err

@@ -1,11 +1,11 @@
-"""The demo's harvest cycle in a plant row (cukekin.app._demo_cycle): clear throughout."""
+"""The demo's harvest cycle in a plant row (cukekin.app.demo_cycle): clear throughout."""
 
 from __future__ import annotations
 
 import numpy as np
 
 import cukekin as ck
-from cukekin.app._demo_cycle import ROW_HOME, row_waypoints
+from cukekin.app.demo_cycle import ROW_HOME, row_waypoints
 
 
 def test_the_demo_cycle_among_the_plants_keeps_positive_clearance() -> None:

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import cukekin as ck
-from cukekin.app._demo_cycle import FRUIT, demo_scene, demo_waypoints
 from cukekin.app._view import load_scene
 from cukekin.app.cli import main
+from cukekin.app.demo_cycle import FRUIT, demo_scene, demo_waypoints
 
 
 def test_the_demo_cycle_stays_out_of_the_demo_plant(arm: ck.CucumberArm) -> None:

@@ -5,6 +5,9 @@ Units are SI throughout (m, rad, s). The documentation starts at docs/index.md.
 
 from __future__ import annotations
 
+import importlib as _importlib
+from typing import Any as _Any
+
 # First: CUKEKIN_SIMD is checked before a compiled module reads it.
 from ._simd import simd_path  # isort: skip
 
@@ -91,6 +94,14 @@ from .motion import (
 from .view import Viewer
 
 _warn_if_capped()
+
+
+def __getattr__(name: str) -> _Any:
+    """``cukekin.canbus`` on first use: python-can and cantools load only when it is used."""
+    if name == "canbus":
+        return _importlib.import_module(".canbus", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __version__ = "0.1.0"
 

@@ -71,8 +71,6 @@ def _parse_target(texts: list[str], units: Units) -> list[float]:
 def cmd_ik(args: argparse.Namespace, units: Units) -> int:
     """Joint angles of one target, every branch of it, or a batch from stdin or a file."""
     if args.file is not None or args.target == ["-"]:
-        if args.all:
-            raise CliError("--all takes one target X Y Z, not a batch")
         if args.file is not None and args.target:
             raise CliError("give the targets either on the command line or with --file")
         return run_batch(args, units)

@@ -8,6 +8,7 @@ from importlib.metadata import PackageNotFoundError, version
 from typing import NoReturn
 
 from .. import CAN_PERIOD, CucumberArm
+from ._batch import MAX_LINE
 from ._units import CliError, Units, number
 
 __all__ = ["build_parser", "finite", "port", "positive"]
@@ -120,8 +121,11 @@ def build_parser(units: Units) -> argparse.ArgumentParser:
             f"Joint angles [{angle}] of a tool position X Y Z [{length}] in the base frame. "
             "With '-' or --file, one target per line (x y z, separated by spaces or commas; "
             "'#' starts a comment): one output line per target with its status (CSV with a "
-            "header and a units line, or JSON lines with --json); exit 0 if all are solved, "
-            "1 if some are unreachable, 2 for bad input."
+            "header and a units line, or JSON lines with --json; with --all one line per IK "
+            f"branch). Lines are read one at a time, each at most {MAX_LINE} characters; a bad "
+            "line is "
+            "reported on stderr by its number and the others are still solved. Exit 0 if all "
+            "are solved, 1 if some are unreachable, 2 if a line is bad."
         ),
     )
     _common(ik, units, arm)
@@ -136,20 +140,27 @@ def build_parser(units: Units) -> argparse.ArgumentParser:
         metavar="ANGLE",
         help=f"wrist pitch theta2+theta3+theta4 [{angle}] (default 0: tool horizontal)",
     )
-    ik.add_argument("--all", action="store_true", help="every IK branch with its status")
+    ik.add_argument(
+        "--all", action="store_true", help="every IK branch with its status (also for a batch)"
+    )
 
     plan = sub.add_parser(
         "plan",
         help="a cycloidal move or the harvest cycle, sampled on the 10 ms clock",
         description=(
-            "A cycloidal move from --start to --goal (or --goal-xyz, solved by IK), or the "
-            "demo's harvest cycle (--cycle, from --start if given), as CSV (a header of joint "
+            "A cycloidal move from --start (default: the harvest cycle's home) to --goal (or "
+            "--goal-xyz, solved by IK), or the demo's harvest cycle (--cycle, from --start if "
+            "given), as CSV (a header of joint "
             "names, a units line, one row per sample) or JSON."
         ),
     )
     _common(plan, units, arm)
     plan.add_argument(
-        "--start", type=finite, nargs=4, metavar=joints, help=f"start angles [{angle}]"
+        "--start",
+        type=finite,
+        nargs=4,
+        metavar=joints,
+        help=f"start angles [{angle}] (default: the harvest cycle's home, what --cycle starts at)",
     )
     plan.add_argument("--goal", type=finite, nargs=4, metavar=joints, help=f"goal angles [{angle}]")
     plan.add_argument(
@@ -254,12 +265,9 @@ def build_parser(units: Units) -> argparse.ArgumentParser:
         "--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)"
     )
     view.add_argument("--no-open", action="store_true", help="do not open a browser")
-    view.add_argument(
-        "--scene",
-        metavar="FILE",
-        help="obstacles and targets (JSON) instead of the demo plant; see docs/viewer.md",
-    )
     view.add_argument("--html", metavar="FILE", help="write a self-contained HTML page instead")
+    scene = "obstacles and targets (JSON) instead of the demo plant; see docs/viewer.md"
+    view.add_argument("--scene", metavar="FILE", help=scene)
 
     bench = sub.add_parser(
         "bench",

@@ -25,8 +25,9 @@ from .. import (
     via_moves,
 )
 from ._common import dump, make_arm, require_within, unreachable
-from ._demo_cycle import demo_waypoints
 from ._units import CliError, Units, number
+from .demo_cycle import HOME as DEFAULT_START
+from .demo_cycle import demo_waypoints
 
 __all__ = ["MAX_MOVE", "MIN_PERIOD", "cmd_plan", "shortest_duration"]
 
@@ -65,11 +66,19 @@ def shortest_duration(arm: CucumberArm, start: np.ndarray, goal: np.ndarray) -> 
     return float(min_duration(start, goal, arm.velocity_limit, arm.acceleration_limit))
 
 
-def _move(args: argparse.Namespace, arm: CucumberArm, units: Units) -> Trajectory:
-    if args.start is None or (args.goal is None) == (args.goal_xyz is None):
-        raise CliError("plan needs --start and one of --goal, --goal-xyz (or --cycle)")
+def _start(args: argparse.Namespace, units: Units, arm: CucumberArm) -> np.ndarray:
+    """[rad] ``--start``, or the harvest cycle's home (what ``--cycle`` starts from)."""
+    if args.start is None:
+        return np.array(DEFAULT_START)
     start = np.array(args.start) / units.radian
     require_within(arm, start.tolist(), "start", units)
+    return start
+
+
+def _move(args: argparse.Namespace, arm: CucumberArm, units: Units) -> Trajectory:
+    if (args.goal is None) == (args.goal_xyz is None):
+        raise CliError("plan needs one of --goal, --goal-xyz (or --cycle)")
+    start = _start(args, units, arm)
     if args.goal is not None:
         goal = np.array(args.goal) / units.radian
         require_within(arm, goal.tolist(), "goal", units)
@@ -135,8 +144,7 @@ def _cycle(args: argparse.Namespace, arm: CucumberArm, units: Units) -> Trajecto
         )
     waypoints = demo_waypoints()
     if args.start is not None:
-        start = np.array(args.start) / units.radian
-        require_within(arm, start.tolist(), "start", units)
+        start = _start(args, units, arm)
         waypoints = [Waypoint("start", q=tuple(start.tolist())), *waypoints[1:]]
     checker = _checker(args, arm)
     try:

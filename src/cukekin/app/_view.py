@@ -9,8 +9,8 @@ from pathlib import Path
 from typing import Any
 
 from .. import CucumberArm, Trajectory, Viewer, plan_cycle
-from ._demo_cycle import demo_scene, demo_waypoints
 from ._units import CliError, Units
+from .demo_cycle import demo_scene, demo_waypoints
 
 __all__ = ["cmd_view", "load_scene", "serve_cycle"]
 

@@ -29,7 +29,7 @@ from .. import (
     plant_row,
     pose_error,
 )
-from ._demo_cycle import demo_waypoints, row_waypoints
+from .demo_cycle import demo_waypoints, row_waypoints
 
 __all__ = ["DEMO_TARGETS", "PAPER_COMPUTED", "PAPER_MEASURED", "run_demo"]
 
@@ -86,7 +86,10 @@ def run_demo(figure: str | Path | None = "cukekin_demo.png", seed: int = 7) -> i
     arm = CucumberArm()
     channel = f"demo-{uuid.uuid4().hex[:8]}"
     start = np.radians([0.0, 45.0, -60.0, 15.0])
-    models = [ServoModel(lag=0.04, precision=p, noise=0.05) for p in SERVO_PRECISION]
+    noise = math.radians(0.05)
+    models = [
+        ServoModel(lag=0.04, dead_band=math.radians(p), noise_std=noise) for p in SERVO_PRECISION
+    ]
     print("cukekin demo: the cucumber-harvesting arm of Zhang et al. (2009), end to end")
     print(
         f"  arm: l1..l4 = {', '.join(f'{v * 1e3:.1f}' for v in arm.lengths)} mm; "

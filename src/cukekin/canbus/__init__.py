@@ -13,7 +13,7 @@ from ._load import bus_load, frame_bits
 from ._monitor import CycleResult, UpperMonitor
 from ._protocol import DBC_PATH, JOINTS, Codec, JointStatus
 from ._report import StreamReport
-from ._sim import ServoModel, SimulatedJoint, start_simulated_joints
+from ._sim import DEAD_BAND, ServoModel, SimulatedJoint, start_simulated_joints
 from ._stats import BusStats, FrameStats, NodeStats
 from ._stop import StopKind, StopReason
 from ._streamer import SetpointStreamer
@@ -21,6 +21,7 @@ from ._targets import targets_from_csv
 
 __all__ = [
     "DBC_PATH",
+    "DEAD_BAND",
     "JOINTS",
     "BusStats",
     "Codec",

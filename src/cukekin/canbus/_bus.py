@@ -5,10 +5,11 @@ from __future__ import annotations
 import os
 from typing import Any
 
-from .._errors import BusError, MissingDependency
+from .._errors import BusError, InvalidArgumentError, MissingDependency
+from .._validate import describe
 from ._check import as_name
 
-__all__ = ["can_module", "open_bus", "vcan_available"]
+__all__ = ["as_bus", "can_module", "open_bus", "vcan_available"]
 
 
 def can_module() -> Any:
@@ -18,6 +19,21 @@ def can_module() -> Any:
     except ImportError as exc:  # pragma: no cover - the can extra is a test dependency
         raise MissingDependency("python-can", "can") from exc
     return can
+
+
+def as_bus(value: Any, name: str = "bus") -> Any:
+    """``value`` if it is a python-can bus (a ``can.BusABC``).
+
+    Args:
+        value: The bus.
+        name: Argument name, for the message.
+
+    Raises:
+        InvalidArgumentError: not a ``can.BusABC``.
+    """
+    if not isinstance(value, can_module().BusABC):
+        raise InvalidArgumentError(name, "a can.BusABC (see canbus.open_bus)", describe(value))
+    return value
 
 
 def open_bus(interface: str = "virtual", channel: str = "cukekin", **kwargs: Any) -> Any:

@@ -1,13 +1,13 @@
 """Argument checks of the CAN side that the shared validators do not cover.
 
-Integers (counters, indices, seeds), callbacks, names, buses and bounded
-waits: each helper returns the value in a plain Python type or raises an
-:class:`InvalidArgumentError` subclass naming the argument.
+Callbacks, names, flags, reals and bounded waits: each helper returns the
+value in a plain Python type or raises an :class:`InvalidArgumentError`
+subclass naming the argument. Integers (counters, indices, seeds) use the
+shared :func:`cukekin._validate.as_int`; a bus is checked in ``_bus``.
 """
 
 from __future__ import annotations
 
-import operator
 from typing import Any
 
 import numpy as np
@@ -17,10 +17,8 @@ from .._validate import as_float, describe
 
 __all__ = [
     "MAX_WAIT",
-    "as_bus",
     "as_callable",
     "as_flag",
-    "as_int",
     "as_name",
     "as_real",
     "as_wait",
@@ -28,34 +26,6 @@ __all__ = [
 
 MAX_WAIT = 3600.0
 """Longest wait the CAN side accepts [s]: every timeout is bounded by it."""
-
-
-def as_int(value: Any, name: str, *, low: int | None = None, high: int | None = None) -> int:
-    """A Python int from an int or numpy integer (never a bool or a float), within bounds.
-
-    Args:
-        value: The value.
-        name: Argument name, for the message.
-        low: Smallest accepted value, or None.
-        high: Largest accepted value, or None.
-
-    Returns:
-        The value as a Python ``int``.
-
-    Raises:
-        InvalidArgumentError: not an integer, or out of ``[low, high]``.
-    """
-    words = "an integer"
-    if low is not None and high is not None:
-        words = f"an integer in [{low}, {high}]"
-    elif low is not None:
-        words = f"an integer >= {low}"
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise InvalidArgumentError(name, words, describe(value))
-    number = operator.index(value)
-    if (low is not None and number < low) or (high is not None and number > high):
-        raise InvalidArgumentError(name, words, repr(number))
-    return number
 
 
 def as_wait(value: Any, name: str, *, positive: bool = True, high: float = MAX_WAIT) -> float:
@@ -94,15 +64,6 @@ def as_name(value: Any, name: str) -> str:
     """A non-empty str (an interface, a channel, a unit)."""
     if not isinstance(value, str) or not value:
         raise InvalidArgumentError(name, "a non-empty string", describe(value))
-    return value
-
-
-def as_bus(value: Any, name: str = "bus") -> Any:
-    """``value`` if it is a python-can bus (a ``can.BusABC``)."""
-    from ._bus import can_module
-
-    if not isinstance(value, can_module().BusABC):
-        raise InvalidArgumentError(name, "a can.BusABC (see canbus.open_bus)", describe(value))
     return value
 
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from .._errors import InvalidArgumentError
-from .._validate import describe
+from .._validate import as_int, describe
 from ..motion import CAN_PERIOD
-from ._check import as_flag, as_int, as_real
+from ._check import as_flag, as_real
 
 __all__ = ["bus_load", "frame_bits"]
 
@@ -27,7 +27,7 @@ def frame_bits(dlc: int, worst_case_stuffing: bool = True) -> int:
         dlc: Data bytes, 0 .. 8.
         worst_case_stuffing: Whether to add the worst-case stuff bits.
     """
-    dlc = as_int(dlc, "dlc", low=0, high=MAX_DLC)
+    dlc = as_int(dlc, "dlc", minimum=0, maximum=MAX_DLC)
     stuffed = 34 + 8 * dlc
     stuffing = (stuffed - 1) // 4 if as_flag(worst_case_stuffing, "worst_case_stuffing") else 0
     return 47 + 8 * dlc + stuffing
@@ -52,8 +52,8 @@ def bus_load(
         )
     pairs = [
         (
-            as_int(dlc, "frames_per_period (a key, the DLC)", low=0, high=MAX_DLC),
-            as_int(n, "frames_per_period (a value, frames)", low=0, high=MAX_FRAMES),
+            as_int(dlc, "frames_per_period (a key, the DLC)", minimum=0, maximum=MAX_DLC),
+            as_int(n, "frames_per_period (a value, frames)", minimum=0, maximum=MAX_FRAMES),
         )
         for dlc, n in frames_per_period.items()
     ]

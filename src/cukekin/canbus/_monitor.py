@@ -17,13 +17,20 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import BusError, InvalidArgumentError, JointFault, JointLimitError, JointsSilent
+from .._errors import (
+    BusError,
+    InvalidArgumentError,
+    JointFault,
+    JointLimitError,
+    JointsSilent,
+    UnreachableTarget,
+)
 from .._typing import FloatArray
 from .._validate import as_float_array, describe, readonly
 from ..cucumber import CucumberArm
 from ..motion import CAN_PERIOD, Trajectory, min_duration, retarget, sampled_cycloidal
-from ._bus import can_module
-from ._check import as_bus, as_callable, as_real, as_wait
+from ._bus import as_bus, can_module
+from ._check import as_callable, as_real, as_wait
 from ._collector import Collector
 from ._errors import DuplicateNode
 from ._protocol import JOINTS, Codec
@@ -58,6 +65,11 @@ class CycleResult:
             ``StopKind.STOPPED`` if :meth:`UpperMonitor.stop` ended it).
         reported: The joints' latest reported angles as each set-point went
             out [rad], ``(frames_sent, 4)``: the servo's tracking, for plots.
+        reason: Why the target was not moved to (an unreachable target in
+            :meth:`UpperMonitor.run`: the :class:`~cukekin.UnreachableTarget`'s
+            message), or None for a move. Without a move the joints held
+            still: ``q_command`` and ``q_reached`` are ``q_start``, the
+            trajectory is that one sample and the stream sent nothing.
     """
 
     target: FloatArray
@@ -67,8 +79,11 @@ class CycleResult:
     trajectory: Trajectory = field(repr=False)
     stream: StreamReport = field(repr=False)
     reported: FloatArray = field(repr=False)
+    reason: str | None = None
 
     def __post_init__(self) -> None:
+        if self.reason is not None and not isinstance(self.reason, str):
+            raise InvalidArgumentError("reason", "a str or None", describe(self.reason))
         if not isinstance(self.trajectory, Trajectory):
             raise InvalidArgumentError("trajectory", "a Trajectory", describe(self.trajectory))
         if not isinstance(self.stream, StreamReport):
@@ -87,6 +102,29 @@ class CycleResult:
         values["reported"] = readonly(reported.copy())
         for name, value in values.items():
             object.__setattr__(self, name, value)
+
+    @property
+    def moved(self) -> bool:
+        """Whether the target was moved to (False for an unreachable one: see :attr:`reason`)."""
+        return self.reason is None
+
+    @classmethod
+    def unreachable(
+        cls, target: Any, q: Any, error: UnreachableTarget, period: float = CAN_PERIOD
+    ) -> CycleResult:
+        """The result of a target that was not moved to: the joints hold ``q``.
+
+        Args:
+            target: The tool target [m], 3 values.
+            q: Where the joints are, and stay [rad], 4 values.
+            error: Why the target is unreachable.
+            period: The set-point period [s] of the stream that was not sent.
+        """
+        hold = _vector(q, "q", (4,))
+        still = np.zeros((1, 4))
+        trajectory = Trajectory(np.zeros(1), hold[None, :], still, still)
+        stream = StreamReport(0, 0, False, period, np.empty(0))
+        return cls(target, hold, hold, hold, trajectory, stream, np.empty((0, 4)), str(error))
 
     @property
     def joint_error(self) -> FloatArray:
@@ -406,9 +444,16 @@ class UpperMonitor:
             on_frame: Progress callback ``(frame, frames)`` while streaming.
 
         Returns:
-            One :class:`CycleResult` per target moved to; fewer if
+            One :class:`CycleResult` per target, in order; fewer if
             :meth:`stop` was called (the last then says ``StopKind.STOPPED``,
-            unless the stop came between moves).
+            unless the stop came between moves). A target the arm cannot
+            reach gets a result that says why (``moved`` False, ``reason``
+            set), the joints stay where they are, and the next target is
+            taken from there.
+
+        Raises:
+            JointLimitError: the joints report a start outside the limits.
+            JointFault, JointsSilent, DuplicateNode, BusError: as :meth:`move`.
         """
         self._stop.clear()
         words = "an iterable of targets"
@@ -424,7 +469,11 @@ class UpperMonitor:
         for target in source:
             if self._stop.is_set():
                 break
-            result = self._move(target, q, on_frame)
+            try:
+                result = self._move(target, q, on_frame)
+            except UnreachableTarget as error:
+                results.append(CycleResult.unreachable(target, q, error, self.period))
+                continue
             results.append(result)
             if result.stream.stop_reason is not None:
                 break

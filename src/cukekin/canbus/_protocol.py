@@ -25,9 +25,9 @@ import numpy as np
 
 from .._errors import FrameEncodeError, InvalidArgumentError, MissingDependency, ShapeError
 from .._typing import FloatArray
-from .._validate import as_float_array, describe
+from .._validate import as_float_array, as_int, describe
 from ..cucumber import JOINT_NAMES
-from ._check import as_flag, as_int, as_real
+from ._check import as_flag, as_real
 
 __all__ = ["DBC_PATH", "JOINTS", "Codec", "JointStatus"]
 
@@ -80,13 +80,13 @@ class JointStatus:
 
     def __post_init__(self) -> None:
         values = {
-            "joint": as_int(self.joint, "joint", low=0, high=len(JOINTS) - 1),
+            "joint": as_int(self.joint, "joint", minimum=0, maximum=len(JOINTS) - 1),
             "angle": as_real(self.angle, "angle"),
-            "setpoint_counter": as_int(self.setpoint_counter, "setpoint_counter", low=0),
+            "setpoint_counter": as_int(self.setpoint_counter, "setpoint_counter", minimum=0),
             "ready": as_flag(self.ready, "ready"),
             "fault": as_flag(self.fault, "fault"),
-            "counter": as_int(self.counter, "counter", low=0),
-            "fault_code": as_int(self.fault_code, "fault_code", low=0, high=255),
+            "counter": as_int(self.counter, "counter", minimum=0),
+            "fault_code": as_int(self.fault_code, "fault_code", minimum=0, maximum=255),
         }
         for name, value in values.items():
             object.__setattr__(self, name, value)
@@ -280,7 +280,7 @@ class Codec:
             InvalidArgumentError: an argument of the wrong type or range.
             FrameEncodeError: ``angle`` is not finite or out of the signal's range.
         """
-        joint = as_int(joint, "joint", low=0, high=len(JOINTS) - 1)
+        joint = as_int(joint, "joint", minimum=0, maximum=len(JOINTS) - 1)
         angle = as_real(angle, "angle")
         data = {
             "angle": self._status_count(angle),
@@ -288,7 +288,7 @@ class Codec:
             "ready": int(as_flag(ready, "ready")),
             "fault": int(as_flag(fault, "fault")),
             "counter": as_int(counter, "counter") % self.counter_modulo,
-            "fault_code": as_int(fault_code, "fault_code", low=0, high=255),
+            "fault_code": as_int(fault_code, "fault_code", minimum=0, maximum=255),
         }
         return bytes(self.status[joint].encode(data, scaling=False, strict=True))
 

@@ -10,8 +10,8 @@ import numpy as np
 
 from .._errors import InvalidArgumentError
 from .._typing import FloatArray
-from .._validate import as_float_array, describe, readonly
-from ._check import as_flag, as_int, as_wait
+from .._validate import as_float_array, as_int, describe, readonly
+from ._check import as_flag, as_wait
 from ._stop import StopReason
 
 __all__ = ["MAX_PERIOD", "MIN_PERIOD", "StreamReport", "period_of"]
@@ -60,13 +60,13 @@ class StreamReport:
     sent_index: Any = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
-        planned = as_int(self.frames_planned, "frames_planned", low=0)
-        sent = as_int(self.frames_sent, "frames_sent", low=0)
+        planned = as_int(self.frames_planned, "frames_planned", minimum=0)
+        sent = as_int(self.frames_sent, "frames_sent", minimum=0)
         if sent > planned:
             raise InvalidArgumentError(
                 "frames_sent", f"at most frames_planned ({planned})", repr(sent)
             )
-        skipped = as_int(self.frames_skipped, "frames_skipped", low=0)
+        skipped = as_int(self.frames_skipped, "frames_skipped", minimum=0)
         if sent + skipped > planned:
             raise InvalidArgumentError(
                 "frames_skipped",

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import threading
 import time
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -12,14 +13,14 @@ from typing import Any
 import numpy as np
 
 from .._errors import InvalidArgumentError
-from .._validate import as_float_array, describe
+from .._validate import as_float_array, as_int, describe
 from ._bus import can_module, open_bus
-from ._check import as_flag, as_int, as_name, as_wait
+from ._check import as_flag, as_name, as_real, as_wait
 from ._protocol import JOINTS, SETPOINT_BYTES, Codec
 from ._stats import NodeStats, Tally
 from ._streamer import DRIVER_ERRORS
 
-__all__ = ["ServoModel", "SimulatedJoint", "start_simulated_joints"]
+__all__ = ["DEAD_BAND", "ServoModel", "SimulatedJoint", "start_simulated_joints"]
 
 DRIVE_FAULT = 1
 ENCODER_FAULT = 2
@@ -31,41 +32,116 @@ def _optional_wait(value: Any, name: str) -> float | None:
     return None if value is None else as_wait(value, name, positive=False)
 
 
-@dataclass(frozen=True)
+DEAD_BAND = math.radians(0.5)
+"""The default dead band [rad] of a simulated servo, inside the paper's 0 to 1 deg."""
+
+
+def _angle(value: Any, name: str) -> float:
+    """A finite angle [rad] in ``[0, 2 pi]``."""
+    angle = as_real(value, name, nonnegative=True)
+    if angle > 2.0 * math.pi:
+        raise InvalidArgumentError(name, "an angle in [0, 2 pi] rad", f"{angle!r} rad")
+    return angle
+
+
+def _deprecated_degrees(old: str, new: str, value: Any) -> float:
+    """The value [rad] of a keyword that took degrees, with a DeprecationWarning."""
+    warnings.warn(
+        f"ServoModel({old}=...) in degrees is deprecated: pass {new}= in radians "
+        f"({new}=math.radians({old}))",
+        DeprecationWarning,
+        stacklevel=3,
+    )
+    degrees = as_real(value, old, nonnegative=True)
+    if degrees > 360.0:
+        raise InvalidArgumentError(old, "an angle in [0, 360] deg", f"{degrees!r} deg")
+    return math.radians(degrees)
+
+
+@dataclass(frozen=True, init=False)
 class ServoModel:
-    """How a simulated joint follows its set-points.
+    """How a simulated joint follows its set-points (SI units: s and rad).
 
     Attributes:
         lag: First-order time constant of the servo [s].
-        precision: Dead band [deg]: errors below it are not corrected, so the
-            joint settles within this of its set-point (the paper's single-joint
-            precision is 0 to 1 deg).
-        noise: Standard deviation of the reported angle [deg].
+        dead_band: Errors below it are not corrected [rad], so the joint
+            settles within this of its set-point (the paper's single-joint
+            precision is 0 to 1 deg: 0 to 0.0175 rad).
+        noise_std: Standard deviation of the reported angle [rad].
         fault_after: Seconds after the first set-point at which the drive
             faults (it then holds and reports fault code 1); None for never.
         silent: Never answer (a dead node).
         silent_after: Stop answering this many seconds after the first
             set-point (a node that dies mid-stream); None for never.
+
+    ``precision=`` and ``noise=`` (the same in degrees, also as the second and
+    third positional arguments) still work, with a ``DeprecationWarning``;
+    they go in the next release.
+
+    Example:
+        >>> import math
+        >>> from cukekin import canbus
+        >>> canbus.ServoModel(dead_band=math.radians(0.5)).dead_band == math.radians(0.5)
+        True
     """
 
-    lag: float = 0.05
-    precision: float = 0.5
-    noise: float = 0.0
-    fault_after: float | None = None
-    silent: bool = False
-    silent_after: float | None = None
+    lag: float
+    dead_band: float
+    noise_std: float
+    fault_after: float | None
+    silent: bool
+    silent_after: float | None
 
-    def __post_init__(self) -> None:
+    def __init__(
+        self,
+        lag: float = 0.05,
+        precision: float | None = None,
+        noise: float | None = None,
+        fault_after: float | None = None,
+        silent: bool = False,
+        silent_after: float | None = None,
+        *,
+        dead_band: float | None = None,
+        noise_std: float | None = None,
+    ) -> None:
+        """Check and store the model; ``precision`` and ``noise`` [deg] are deprecated."""
+        if precision is not None:
+            if dead_band is not None:
+                raise InvalidArgumentError("precision", "not given with dead_band", "both")
+            dead_band = _deprecated_degrees("precision", "dead_band", precision)
+        if noise is not None:
+            if noise_std is not None:
+                raise InvalidArgumentError("noise", "not given with noise_std", "both")
+            noise_std = _deprecated_degrees("noise", "noise_std", noise)
         values = {
-            "lag": as_wait(self.lag, "lag", positive=False),
-            "precision": as_wait(self.precision, "precision", positive=False, high=360.0),
-            "noise": as_wait(self.noise, "noise", positive=False, high=360.0),
-            "fault_after": _optional_wait(self.fault_after, "fault_after"),
-            "silent": as_flag(self.silent, "silent"),
-            "silent_after": _optional_wait(self.silent_after, "silent_after"),
+            "lag": as_wait(lag, "lag", positive=False),
+            "dead_band": DEAD_BAND if dead_band is None else _angle(dead_band, "dead_band"),
+            "noise_std": 0.0 if noise_std is None else _angle(noise_std, "noise_std"),
+            "fault_after": _optional_wait(fault_after, "fault_after"),
+            "silent": as_flag(silent, "silent"),
+            "silent_after": _optional_wait(silent_after, "silent_after"),
         }
         for name, value in values.items():
             object.__setattr__(self, name, value)
+
+    @property
+    def precision(self) -> float:
+        """Deprecated: :attr:`dead_band` in degrees."""
+        return self._degrees("precision", "dead_band")
+
+    @property
+    def noise(self) -> float:
+        """Deprecated: :attr:`noise_std` in degrees."""
+        return self._degrees("noise", "noise_std")
+
+    def _degrees(self, old: str, new: str) -> float:
+        warnings.warn(
+            f"ServoModel.{old} [deg] is deprecated: use {new} [rad]",
+            DeprecationWarning,
+            stacklevel=3,
+        )
+        value: float = getattr(self, new)
+        return math.degrees(value)
 
 
 class SimulatedJoint:
@@ -103,7 +179,7 @@ class SimulatedJoint:
         channel: str = "cukekin",
         seed: int = 0,
     ) -> None:
-        self.joint = as_int(joint, "joint", low=0, high=len(JOINTS) - 1)
+        self.joint = as_int(joint, "joint", minimum=0, maximum=len(JOINTS) - 1)
         codec = Codec()
         angle = as_float_array(start_angle, "start_angle")
         if angle.shape != () or not codec.status_encodable(float(angle)):
@@ -114,7 +190,7 @@ class SimulatedJoint:
             )
         if model is not None and not isinstance(model, ServoModel):
             raise InvalidArgumentError("model", "a ServoModel or None", describe(model))
-        seed = as_int(seed, "seed", low=0)
+        seed = as_int(seed, "seed", minimum=0)
         self.name = JOINTS[self.joint]
         self.model = model or ServoModel()
         self.angle = float(angle)
@@ -130,7 +206,16 @@ class SimulatedJoint:
         self._setpoint_counter = 0
         self._counter = 0
         self._thread = threading.Thread(target=self._run, name=f"sim-{self.name}", daemon=True)
-        self._bus = open_bus(as_name(interface, "interface"), as_name(channel, "channel"))
+        self.channel = as_name(channel, "channel")
+        self._bus = open_bus(as_name(interface, "interface"), self.channel)
+
+    def __repr__(self) -> str:
+        state = "running" if self._thread.is_alive() else "not running"
+        fault = f", fault code {self.fault_code}" if self.fault else ""
+        return (
+            f"SimulatedJoint({self.joint} {self.name}, angle {self.angle:.6g} rad, "
+            f"target {self.target:.6g} rad, {state}{fault}, channel {self.channel!r})"
+        )
 
     @property
     def stats(self) -> NodeStats:
@@ -176,7 +261,7 @@ class SimulatedJoint:
         if self.fault:
             return
         error = self.target - self.angle
-        if abs(error) <= math.radians(model.precision):
+        if abs(error) <= model.dead_band:
             return
         gain = 1.0 if model.lag == 0.0 else 1.0 - math.exp(-dt / model.lag)
         self.angle += error * gain
@@ -184,8 +269,8 @@ class SimulatedJoint:
     def _report(self) -> None:
         can = can_module()
         codec = self._codec
-        noise = self._rng.normal(0.0, self.model.noise) if self.model.noise else 0.0
-        reading = self.angle + math.radians(noise)
+        noise = self._rng.normal(0.0, self.model.noise_std) if self.model.noise_std else 0.0
+        reading = self.angle + noise
         if not codec.status_encodable(reading):
             self._set_fault(ENCODER_FAULT)  # the encoder reads beyond what the frame carries
             reading = codec.clamp_status_angle(reading)
@@ -291,7 +376,7 @@ def start_simulated_joints(
         raise InvalidArgumentError("models", "None, a ServoModel or 4 of them", describe(models))
     if not all(m is None or isinstance(m, ServoModel) for m in chosen):
         raise InvalidArgumentError("models", "None, a ServoModel or 4 of them", describe(models))
-    seed = as_int(seed, "seed", low=0)
+    seed = as_int(seed, "seed", minimum=0)
     nodes: list[SimulatedJoint] = []
     try:
         for k in range(4):

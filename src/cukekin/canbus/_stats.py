@@ -6,7 +6,7 @@ import threading
 from dataclasses import asdict, dataclass, fields
 from typing import Any, TypeVar
 
-from ._check import as_int
+from .._validate import as_int
 
 __all__ = ["BusStats", "FrameStats", "NodeStats", "Tally"]
 
@@ -29,7 +29,7 @@ class FrameStats:
 
     def __post_init__(self) -> None:
         for item in fields(self):
-            value = as_int(getattr(self, item.name), item.name, low=0)
+            value = as_int(getattr(self, item.name), item.name, minimum=0)
             object.__setattr__(self, item.name, value)
 
 

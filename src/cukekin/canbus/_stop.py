@@ -6,8 +6,7 @@ import enum
 from dataclasses import dataclass
 
 from .._errors import InvalidArgumentError
-from .._validate import describe
-from ._check import as_int
+from .._validate import as_int, describe
 from ._protocol import JOINTS
 
 __all__ = ["StopKind", "StopReason"]
@@ -54,7 +53,7 @@ class StopReason:
                 "joints", f"a tuple of joint names from {JOINTS}", describe(self.joints)
             )
         if self.code is not None:
-            object.__setattr__(self, "code", as_int(self.code, "code", low=0, high=255))
+            object.__setattr__(self, "code", as_int(self.code, "code", minimum=0, maximum=255))
         if (self.code is None) == (self.kind is StopKind.FAULT):
             raise InvalidArgumentError(
                 "code", "a fault code for StopKind.FAULT and None otherwise", repr(self.code)

@@ -13,9 +13,9 @@ from .._errors import BusError, InvalidArgumentError, ShapeError
 from .._typing import FloatArray
 from .._validate import as_float_array, describe
 from ..model import Arm
-from ..motion import CAN_PERIOD
-from ._bus import can_module
-from ._check import as_bus, as_callable, as_wait
+from ..motion import CAN_PERIOD, Trajectory
+from ._bus import as_bus, can_module
+from ._check import as_callable, as_wait
 from ._errors import SetpointLimitError
 from ._protocol import Codec
 from ._report import StreamReport, period_of
@@ -110,16 +110,20 @@ class SetpointStreamer:
         """The wire counts of a stream, checked against the limits; nothing is sent.
 
         Args:
-            q: Joint set-points [rad], shape ``(N, 4)``.
+            q: Joint set-points [rad], shape ``(N, 4)``, or a :class:`~cukekin.Trajectory`
+                sampled on the streamer's period (its ``q``).
 
         Returns:
             int64 counts, ``(N, 4)``, each within the joint's limits.
 
         Raises:
             ShapeError: ``q`` is not ``(N, 4)``.
+            InvalidArgumentError: a Trajectory sampled on another period.
             SetpointLimitError: a set-point is outside its joint's limits.
             FrameEncodeError: a set-point is not finite or out of the DBC's range.
         """
+        if isinstance(q, Trajectory):
+            q = self._on_period(q)
         angles = as_float_array(q, "q", last=4, finite=False)
         if angles.ndim != 2:
             raise ShapeError("q", "shape (N, 4)", f"shape {angles.shape}")
@@ -138,6 +142,18 @@ class SetpointStreamer:
         result: np.ndarray = np.clip(counts, self._lowest, self._highest)
         return result
 
+    def _on_period(self, trajectory: Trajectory) -> FloatArray:
+        """The set-points of ``trajectory`` if it is sampled every :attr:`period`."""
+        steps = np.diff(trajectory.t)
+        if steps.size and not np.allclose(steps, self.period, rtol=1e-6, atol=0.0):
+            raise InvalidArgumentError(
+                "q",
+                f"a Trajectory sampled every {self.period:g} s, the streamer's period (sample "
+                "the move with period=streamer.period)",
+                f"one sampled every {float(np.median(steps)):g} s (median)",
+            )
+        return trajectory.q
+
     def stream(
         self,
         q: Any,
@@ -149,7 +165,8 @@ class SetpointStreamer:
         """Send one SETPOINT frame per row of ``q``, one period apart.
 
         Args:
-            q: Joint set-points [rad], shape ``(N, 4)`` (a trajectory's ``q``).
+            q: Joint set-points [rad], shape ``(N, 4)``, or a
+                :class:`~cukekin.Trajectory` sampled every ``period`` (its ``q`` is sent).
             should_stop: Called before each frame; a :class:`StopReason` stops
                 the stream (the monitor uses it for joint faults and silence).
             on_frame: Called after each frame with its plan row (progress).
@@ -165,6 +182,7 @@ class SetpointStreamer:
             A :class:`StreamReport`.
 
         Raises:
+            InvalidArgumentError: a Trajectory sampled on another period; nothing was sent.
             SetpointLimitError: a set-point is outside the joint limits; nothing was sent.
             FrameEncodeError: a set-point cannot be encoded; nothing was sent.
             BusError: the bus failed; ``exc.report`` tells what was sent.
