@@ -70,7 +70,8 @@ def _transcripts() -> list[tuple[str, str, list[str]]]:
         for lang, body in _blocks(page):
             if lang not in ("sh", "console", "bash"):
                 continue
-            command, shown = None, []
+            command: str | None = None
+            shown: list[str] = []
             for line in [*body.splitlines(), "$ end"]:
                 if line.startswith("$ "):
                     if command is not None and shown:
