@@ -144,7 +144,7 @@ def test_a_huge_line_is_capped_and_not_echoed() -> None:
     assert err[0].startswith(f"cukekin ik: error: stdin line 1: longer than {MAX_LINE} characters")
     assert len(err[0]) < 200 and err[0].endswith("...")
     assert b"2,700,200,670,OK" in done.stdout
-    assert peak < 600_000  # KiB: the whole line was 1.3 GB before the cap
+    assert peak < 200_000  # KiB: one target alone takes ~95 MB; the uncapped read took 290 MB
 
 
 def test_binary_input_is_bad_input(capsys: Capture, tmp_path: Path) -> None:
