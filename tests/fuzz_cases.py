@@ -4,7 +4,9 @@ Each :class:`Spec` is a valid call (its baseline) with named parameters; the
 fuzz replaces one parameter at a time by values numpy and Python make
 awkward: big-endian dtypes, 0-d arrays, object arrays, Python ints beyond
 float range, numpy scalar types, huge and tiny finite values, bool, complex,
-strings, None. :func:`check` says what is wrong with one such call, or None.
+strings, None; and, for every kind of parameter (:data:`EVERYWHERE`), 0-d and
+zero-size arrays, ragged lists, object arrays, memoryviews, big-endian and
+float16 arrays. :func:`check` says what is wrong with one such call, or None.
 """
 
 from __future__ import annotations
@@ -50,6 +52,24 @@ CAL_JSON = os.path.join(SCRATCH, "calibration.json")
 CALIBRATION.save(CAL_JSON)
 BIG = 2**1100  # a Python int beyond float64's range
 MAX = 1.7976931348623157e308
+
+
+EVERYWHERE: dict[str, Any] = {
+    "any_zero_d": np.array(0.5),
+    "any_zero_d_int": np.array(3),
+    "any_zero_size": np.zeros(0),
+    "any_zero_size_rows": np.zeros((0, 4)),
+    "any_ragged": [[0.1, 0.2], [0.3]],
+    "any_ragged_deep": [[[0.1], [0.2, 0.3]], [0.4]],
+    "any_object_array": np.array([0.1, None, 0.3], dtype=object),
+    "any_memoryview": memoryview(np.array([0.1, 0.2, 0.3, 0.4]).tobytes()),
+    "any_big_endian": np.array([0.1, 0.2, 0.3, 0.4], dtype=">f8"),
+    "any_float16": np.array([0.1, 0.2, 0.3, 0.4], dtype=np.float16),
+    "any_huge_int": 2**200,
+    "any_bool": False,
+    "any_str": "0.5",
+}
+"""Stand-ins tried for every parameter, whatever its kind (widened after the held-out fuzz)."""
 
 
 def _with_big_int(base: np.ndarray) -> np.ndarray:
@@ -169,7 +189,11 @@ OBJECT_VALUES: dict[str, Any] = {
 
 
 def values_for(base: object) -> dict[str, Any]:
-    """The stand-ins for a parameter whose valid value is ``base``."""
+    """The stand-ins for a parameter whose valid value is ``base`` (and :data:`EVERYWHERE`)."""
+    return {**EVERYWHERE, **_values_for(base)}
+
+
+def _values_for(base: object) -> dict[str, Any]:
     if isinstance(base, bool):
         return BOOL_VALUES
     if isinstance(base, int):
@@ -619,8 +643,17 @@ SPECS: tuple[Spec, ...] = (
     ),
     Spec(
         "cycloidal",
-        lambda q0, qf, duration, t, t0: ck.cycloidal(q0, qf, duration, t, t0=t0),
-        {"q0": np.zeros(4), "qf": Q, "duration": 2.0, "t": np.linspace(0.0, 2.0, 11), "t0": 0.0},
+        lambda q0, qf, duration, t, t0, dtype: ck.cycloidal(
+            q0, qf, duration, t, t0=t0, dtype=dtype
+        ),
+        {
+            "q0": np.zeros(4),
+            "qf": Q,
+            "duration": 2.0,
+            "t": np.linspace(0.0, 2.0, 11),
+            "t0": 0.0,
+            "dtype": np.float64,
+        },
     ),
     Spec("min_duration", ck.min_duration, {"q0": np.zeros(4), "qf": Q, "vmax": 0.5, "amax": 1.0}),
     Spec(
@@ -632,10 +665,18 @@ SPECS: tuple[Spec, ...] = (
     ),
     Spec(
         "sampled_cycloidal",
-        lambda q0, qf, duration, period, round_up: ck.sampled_cycloidal(
-            q0, qf, duration, period, round_up=round_up
+        lambda q0, qf, duration, period, round_up, dtype, arm: ck.sampled_cycloidal(
+            q0, qf, duration, period, round_up=round_up, dtype=dtype, arm=arm
         ),
-        {"q0": np.zeros(4), "qf": Q, "duration": 1.0, "period": 0.01, "round_up": True},
+        {
+            "q0": np.zeros(4),
+            "qf": Q,
+            "duration": 1.0,
+            "period": 0.01,
+            "round_up": True,
+            "dtype": np.float64,
+            "arm": ARM,
+        },
     ),
     Spec("pose_error", ck.pose_error, {"arm": ARM, "q_command": Q, "q_measured": Q + 0.01}),
     Spec(

@@ -346,3 +346,87 @@ def test_touches_are_names() -> None:
             [ck.Waypoint("a", q=HOME), ck.Waypoint("b", q=HOME)],
             checker=3,  # type: ignore[arg-type]
         )
+
+
+# A cycle is a trajectory (issue 25.7); errors and results name waypoint and leg (25.4).
+
+
+def _approach_cycle(arm: ck.CucumberArm, approach: float = 0.05) -> ck.HarvestCycle:
+    return ck.plan_cycle(
+        arm,
+        [
+            ck.Waypoint("home", q=HOME),
+            ck.Waypoint("grasp", position=(0.70, 0.20, 0.67), approach=approach, retreat=0.05),
+            ck.Waypoint("drop", q=(-1.2, 0.6, -0.9, 0.3)),
+        ],
+    )
+
+
+def test_a_cycle_is_a_trajectory_with_its_legs(arm: ck.CucumberArm, tmp_path: object) -> None:
+    cycle = _approach_cycle(arm)
+    assert isinstance(cycle, ck.Trajectory) and cycle.trajectory is cycle
+    assert ck.check_limits(cycle, arm).ok and cycle.joint_names == arm.joint_names
+    np.testing.assert_array_equal(cycle.waypoint_times, cycle.arrival_times)
+    assert [(leg.waypoint, leg.leg) for leg in cycle.legs] == [
+        ("grasp", "approach start"),
+        ("grasp", "approach"),
+        ("grasp", "retreat"),
+        ("drop", "joint move"),
+    ]
+    assert cycle.legs[0].start == 0.0 and cycle.legs[-1].end == pytest.approx(cycle.duration)
+    for before, after in zip(cycle.legs, cycle.legs[1:], strict=False):
+        assert before.end == after.start and before.start < before.end
+    grasp = cycle.legs[1].end
+    assert grasp == pytest.approx(cycle.arrival_times[1])
+    text = str(cycle)
+    assert text.startswith("HarvestCycle of 3 waypoints: ") and "\n" not in text
+    assert f"{cycle.n_samples} samples" in text
+
+
+def test_a_pickled_cycle_is_the_same_and_read_only(arm: ck.CucumberArm) -> None:
+    import copy
+    import pickle
+
+    cycle = _approach_cycle(arm)
+    for other in (pickle.loads(pickle.dumps(cycle)), copy.deepcopy(cycle)):
+        assert type(other) is ck.HarvestCycle and other.legs == cycle.legs
+        assert other.names == cycle.names and other.period == cycle.period
+        for name in ("q", "dq", "q_waypoints", "arrival_times", "waypoint_times"):
+            np.testing.assert_array_equal(getattr(other, name), getattr(cycle, name))
+            assert not getattr(other, name).flags.writeable
+
+
+def test_an_unreachable_approach_start_names_waypoint_and_leg(arm: ck.CucumberArm) -> None:
+    with pytest.raises(ck.UnreachableTarget) as info:
+        _approach_cycle(arm, approach=5.0)
+    error = info.value
+    assert error.waypoint == "grasp" and error.leg == "approach start"  # type: ignore[attr-defined]
+    assert str(error).startswith("waypoint 'grasp', approach start: target ")
+
+
+def test_an_unreachable_waypoint_names_it(arm: ck.CucumberArm) -> None:
+    far = [ck.Waypoint("home", q=HOME), ck.Waypoint("moon", position=(5.0, 0.0, 0.5))]
+    with pytest.raises(ck.UnreachableTarget, match=r"^waypoint 'moon', waypoint: ") as info:
+        ck.plan_cycle(arm, far)
+    assert info.value.leg == "waypoint"  # type: ignore[attr-defined]
+    short = [ck.Waypoint("home", q=HOME), ck.Waypoint("b", q=(1.0, 0.8, -1.2, 0.4), duration=0.01)]
+    with pytest.raises(ck.InvalidArgumentError, match=r"^duration: .*\(waypoint 'b', joint move\)"):
+        ck.plan_cycle(arm, short, law="time-optimal")
+    outside = [ck.Waypoint("home", q=HOME), ck.Waypoint("c", q=(9.0, 0.8, -1.2, 0.4))]
+    with pytest.raises(ck.JointLimitError, match=r"^waypoint 'c', waypoint: ") as limit:
+        ck.plan_cycle(arm, outside)
+    assert limit.value.waypoint == "c"  # type: ignore[attr-defined]
+
+
+def test_a_urdf_arm_plans_a_cycle_without_acceleration_limits() -> None:
+    from tests.robots import robot_arm
+
+    ur5 = robot_arm("ur5")
+    a, b = (0.3, -1.2, 1.4, -1.6, -1.5, 0.2), (0.6, -1.0, 1.2, -1.5, -1.4, 0.4)
+    cycle = ck.plan_cycle(ur5, [ck.Waypoint("a", q=a), ck.Waypoint("b", q=b)])
+    assert ck.check_limits(cycle, ur5).ok
+    np.testing.assert_array_equal(cycle.q[-1], b)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^amax: .*amax="):
+        ck.plan_cycle(ur5, [ck.Waypoint("a", q=a), ck.Waypoint("b", q=b)], vmax=math.inf)
+    timed = [ck.Waypoint("a", q=a), ck.Waypoint("b", q=b, duration=2.0)]
+    assert ck.plan_cycle(ur5, timed, vmax=math.inf).duration == pytest.approx(2.0)

@@ -306,3 +306,86 @@ def test_a_checked_line_names_where_it_collides(arm: ck.CucumberArm) -> None:
     assert free.n_samples > 2
     with pytest.raises(ck.InvalidArgumentError, match="checker"):
         ck.line_move(arm, q0, goal, checker=ck.CollisionChecker(ck.CucumberArm(), scene))
+
+
+# Infinite limits mean none (issue 25.1, 24 rel 15) and pose goals (issue 25.5).
+
+
+@pytest.fixture(scope="module")
+def ur5_urdf() -> ck.Arm:
+    from tests.robots import robot_arm
+
+    return robot_arm("ur5")
+
+
+UR5_Q = np.array([0.3, -1.2, 1.4, -1.6, -1.5, 0.2])
+
+
+def test_a_urdf_arm_without_acceleration_limits_moves(ur5_urdf: ck.Arm) -> None:
+    assert not np.isfinite(ur5_urdf.acceleration_limit).any()
+    p0 = ur5_urdf.fk(UR5_Q)[:3, 3]
+    goal = p0 + np.array([0.05, -0.03, 0.04])
+    move = ck.line_move(ur5_urdf, UR5_Q, goal, duration=2.0)
+    assert move.duration == pytest.approx(2.0)
+    assert ck.check_limits(move, ur5_urdf).ok
+    check = ck.check_limits(move, ur5_urdf)
+    assert (check.acceleration_ratio == 0.0).all() and (check.velocity_ratio < 1.0).all()
+    shortest = ck.line_move(ur5_urdf, UR5_Q, goal)  # timed by the finite vmax alone
+    assert shortest.duration < 2.0 and ck.check_limits(shortest, ur5_urdf).ok
+    tool = ur5_urdf.fk(shortest.q)[:, :3, 3]
+    assert _on_segment(tool, p0, goal).max() <= 1e-9
+
+
+def test_where_a_finite_limit_is_needed_the_error_names_the_keyword(ur5_urdf: ck.Arm) -> None:
+    goal = ur5_urdf.fk(UR5_Q)[:3, 3] + np.array([0.05, 0.0, 0.0])
+    with pytest.raises(ck.InvalidArgumentError, match=r"^amax: .*shortest duration.*amax="):
+        ck.line_move(ur5_urdf, UR5_Q, goal, vmax=math.inf)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^amax: .*time-optimal.*amax="):
+        ck.line_move(ur5_urdf, UR5_Q, goal, law="time-optimal")
+    move = ck.line_move(ur5_urdf, UR5_Q, goal, law="time-optimal", amax=3.0)
+    assert ck.check_limits(move, ur5_urdf, amax=3.0, rtol=1e-6).ok
+    with pytest.raises(ck.InvalidArgumentError, match=r"^vmax: .*not NaN"):
+        ck.line_move(ur5_urdf, UR5_Q, goal, vmax=math.nan, duration=2.0)
+
+
+def _angle(r: np.ndarray) -> np.ndarray:
+    """Rotation angles of a batch of rotation matrices [rad] (atan2 form, exact near 0)."""
+    skew = np.stack([r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0]], axis=-1)
+    skew = np.concatenate([skew, (r[..., 1, 0] - r[..., 0, 1])[..., None]], axis=-1)
+    trace = np.trace(r, axis1=-2, axis2=-1)
+    return np.asarray(np.arctan2(np.linalg.norm(skew, axis=-1), trace - 1.0))
+
+
+@pytest.mark.parametrize("kind", ["se3", "matrix"])
+def test_a_pose_goal_turns_on_so3_with_the_tool_on_the_segment(ur5_urdf: ck.Arm, kind: str) -> None:
+    import pinocchio as pin
+
+    start = ur5_urdf.fk(UR5_Q)
+    turn = pin.exp3(np.array([0.3, -0.2, 0.25]))
+    goal = np.eye(4)
+    goal[:3, :3] = start[:3, :3] @ turn
+    goal[:3, 3] = start[:3, 3] + np.array([0.06, 0.04, -0.03])
+    target = pin.SE3(goal[:3, :3], goal[:3, 3]) if kind == "se3" else goal
+    move = ck.line_move(ur5_urdf, UR5_Q, target, duration=3.0)
+    tool = ur5_urdf.fk(move.q)
+    assert _on_segment(tool[:, :3, 3], start[:3, 3], goal[:3, 3]).max() <= 1e-9
+    np.testing.assert_allclose(tool[-1], goal, atol=1e-9)
+    # On the geodesic: R0^T R(t) turns about the fixed axis by s(t) times the whole angle.
+    s = (move.positions - start[:3, 3]) @ (goal[:3, 3] - start[:3, 3])
+    s /= np.sum((goal[:3, 3] - start[:3, 3]) ** 2)
+    relative = np.swapaxes(tool[:, :3, :3], -1, -2) @ tool[0, :3, :3]
+    expected = np.array([pin.exp3(si * pin.log3(turn)) for si in s])
+    assert np.abs(np.swapaxes(relative, -1, -2) - expected).max() <= 1e-9
+    assert _angle(turn) == pytest.approx(float(_angle(tool[-1, :3, :3].T @ start[:3, :3])))
+    assert ck.check_limits(move, ur5_urdf).ok
+
+
+def test_a_pose_goal_needs_six_joints(arm: ck.CucumberArm) -> None:
+    q = np.array(arm.ik([0.6, 0.2, 0.67]).q)
+    goal = arm.fk(q)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^goal: .*6 or more"):
+        ck.line_move(arm, q, goal)
+    bad = np.eye(4)
+    bad[:3, :3] *= 2.0
+    with pytest.raises(ck.InvalidArgumentError, match=r"^goal: .*proper rotation"):
+        ck.line_move(_ur5(), np.zeros(6), bad)

@@ -126,3 +126,13 @@ def test_half_space_normal_of_huge_entries_is_normalised() -> None:
     normal = np.asarray(zone.normal, dtype=np.float64)
     np.testing.assert_allclose(normal, np.array([math.sqrt(0.5), math.sqrt(0.5), 0.0]), rtol=1e-15)
     assert zone.contains([[1.0, 1.0, 0.0], [0.0, 0.0, 0.0]]).tolist() == [True, False]
+
+
+def test_infinite_limits_mean_none_and_nan_is_refused() -> None:
+    move = ck.sampled_cycloidal(np.zeros(2), np.ones(2), 1.0)
+    check = ck.check_limits(move, vmax=math.inf, amax=[math.inf, 10.0], lower=-math.inf)
+    assert check.ok and (check.velocity_ratio == 0.0).all()
+    assert check.acceleration_ratio[0] == 0.0 and 0.0 < check.acceleration_ratio[1] < 1.0
+    for name in ("vmax", "amax", "lower"):
+        with pytest.raises(ck.InvalidArgumentError, match=rf"^{name}: .*not NaN"):
+            ck.check_limits(move, **{name: math.nan})  # type: ignore[arg-type]

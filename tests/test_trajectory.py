@@ -382,3 +382,122 @@ def test_min_duration_refuses_a_duration_beyond_float_range() -> None:
         ck.min_duration([0.0], [1.7e308], 0.5, 1.0)
     with pytest.raises(ck.InvalidArgumentError, match=r"^qf: .*vmax down to 5e-324"):
         ck.min_duration([0.0], [1.0], 5e-324, 1.0)
+
+
+# The Trajectory value (issue 24 rel 6 and 15, issue 25.6) and the cycloid's leaks (24 fuzz).
+
+
+def _move() -> ck.Trajectory:
+    return ck.sampled_cycloidal(np.zeros(4), [0.5, -0.2, 0.3, 0.1], 1.0)
+
+
+@pytest.mark.parametrize("field", ["q", "dq", "ddq"])
+def test_ragged_lists_are_our_error_naming_the_field(field: str) -> None:
+    args: dict[str, Any] = {"t": [0.0, 1.0], "q": [[0.0], [1.0]], "dq": [[0.0], [0.0]]}
+    args["ddq"] = [[0.0], [0.0]]
+    args[field] = [[0.0, 1.0], [2.0]]
+    with pytest.raises(ck.InvalidArgumentError, match=rf"^{field}: "):
+        ck.Trajectory(**args)
+
+
+@pytest.mark.parametrize("t", [[0.0, 1.0, 1.0], [0.0, 2.0, 1.0], [1.0, 0.0]])
+def test_times_must_strictly_increase(t: list[float]) -> None:
+    q = np.zeros((len(t), 2))
+    with pytest.raises(ck.InvalidArgumentError, match=r"^t: expected strictly increasing"):
+        ck.Trajectory(t, q, q, q)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^t: "):
+        ck.cycloidal(np.zeros(2), np.ones(2), 1.0, t)
+
+
+@pytest.mark.parametrize("dtype", ["<f2", ">f8", ">f4", np.longdouble, "<i4"])
+def test_arrays_become_native_float64(dtype: Any) -> None:
+    t = np.arange(3.0).astype(dtype)
+    q = (np.arange(6.0).reshape(3, 2) / 4).astype(dtype)
+    move = ck.Trajectory(t, q, q, q, positions=np.zeros((3, 3), dtype=dtype))
+    for name in ("t", "q", "dq", "ddq", "positions"):
+        array = getattr(move, name)
+        assert array.dtype == np.dtype("=f8") and array.dtype.isnative
+    np.testing.assert_array_equal(move.q, q.astype(np.float64))
+    np.testing.assert_array_equal(move.t, t.astype(np.float64))
+
+
+def test_native_float32_is_kept() -> None:
+    move = ck.sampled_cycloidal(np.zeros(2), np.ones(2), 0.1, dtype=np.float32)
+    again = ck.Trajectory(move.t, move.q, move.dq, move.ddq)
+    assert move.q.dtype == again.q.dtype == np.float32
+
+
+@pytest.mark.parametrize("how", ["pickle", "deepcopy", "copy"])
+def test_copies_and_pickles_stay_read_only(how: str) -> None:
+    import copy
+    import pickle
+
+    move = ck.line_move(ck.CucumberArm(), np.array([0.0, 0.8, -1.2, 0.4]), [0.55, 0.05, 0.6])
+    other = {
+        "pickle": lambda m: pickle.loads(pickle.dumps(m)),
+        "deepcopy": copy.deepcopy,
+        "copy": copy.copy,
+    }[how](move)
+    assert type(other) is ck.Trajectory and other.joint_names == move.joint_names
+    for name in ("t", "q", "dq", "ddq", "positions", "waypoint_times"):
+        array = getattr(other, name)
+        np.testing.assert_array_equal(array, getattr(move, name))
+        assert not array.flags.writeable
+        with pytest.raises(ValueError, match=r"read-only|writeable"):
+            array.setflags(write=True)
+        with pytest.raises(ValueError, match="read-only"):
+            array[...] = 0.0
+
+
+def test_print_is_a_one_line_summary() -> None:
+    move = _move()
+    text = str(move)
+    assert "\n" not in text and len(text) < 200
+    assert text.startswith(f"Trajectory: {move.n_samples} samples over 1 s, 4 joints")
+    assert "joint1, joint2, joint3, joint4" in text and "[rad]" in text
+    peak = float(np.abs(move.dq).max())
+    assert f"peak |dq| {peak:.4g} rad/s" in text
+    assert repr(move) == f"<{text}>"
+    batch = ck.cycloidal(np.zeros((3, 2)), np.ones((3, 2)), 1.0, np.linspace(0, 1, 101))
+    assert str(batch).startswith("Trajectory: 3 moves (3,), 101 samples over 1 s, 2 joints")
+    many = ck.Trajectory([0.0], np.zeros((1, 9)), np.zeros((1, 9)), np.zeros((1, 9)))
+    assert "joint1, joint2, joint3, joint4, joint5, ... joint9" in str(many)
+
+
+@pytest.mark.parametrize("dtype", [np.array(1.0), np.array(np.float64), "float64", None])
+def test_cycloid_dtype_is_checked_without_numpy_errors(dtype: Any) -> None:
+    with pytest.raises(ck.InvalidArgumentError, match=r"^dtype: "):
+        ck.cycloidal(np.zeros(2), np.ones(2), 1.0, [0.0, 0.5], dtype=dtype)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^dtype: "):
+        ck.sampled_cycloidal(np.zeros(2), np.ones(2), 1.0, dtype=dtype)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "argument"),
+    [
+        ({"q0": np.zeros((0, 2))}, "q0"),
+        ({"qf": np.zeros((0, 2))}, "qf"),
+        ({"duration": np.zeros(0)}, "duration"),
+        ({"t0": np.zeros(0)}, "t0"),
+    ],
+)
+def test_cycloid_zero_size_inputs_are_our_error(kwargs: dict[str, Any], argument: str) -> None:
+    args: dict[str, Any] = {"q0": np.zeros(2), "qf": np.ones(2), "duration": 1.0, "t0": 0.0}
+    args.update(kwargs)
+    with pytest.raises(ck.ShapeError, match=rf"^{argument}: "):
+        ck.cycloidal(args["q0"], args["qf"], args["duration"], [0.0, 0.5], t0=args["t0"])
+    if argument in ("q0", "qf", "duration"):
+        with pytest.raises(ck.InvalidArgumentError, match=rf"^{argument}: "):
+            ck.sampled_cycloidal(args["q0"], args["qf"], args["duration"])
+
+
+def test_sampled_cycloidal_names_the_arms_joints() -> None:
+    arm = ck.CucumberArm()
+    move = ck.sampled_cycloidal(np.zeros(4), [0.1, 0.2, -0.2, 0.0], 0.5, arm=arm)
+    assert move.joint_names == arm.joint_names
+    plain = ck.sampled_cycloidal(np.zeros(4), [0.1, 0.2, -0.2, 0.0], 0.5)
+    np.testing.assert_array_equal(move.q, plain.q)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^arm: .*4 joints"):
+        ck.sampled_cycloidal(np.zeros(3), np.ones(3), 0.5, arm=arm)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^arm: "):
+        ck.sampled_cycloidal(np.zeros(4), np.ones(4), 0.5, arm="arm")

@@ -47,7 +47,7 @@ def test_round_trips_are_exact(
     def draw(shape: tuple[int, ...]) -> np.ndarray:
         return data.draw(hnp.arrays(np.float64, shape, elements=FINITE))
 
-    t = np.sort(draw((samples,)))
+    t = np.cumsum(np.abs(draw((samples,))) + 1.0)  # strictly increasing
     units = tuple(data.draw(st.sampled_from(["rad", "m"])) for _ in range(joints))
     move = ck.Trajectory(
         t,
@@ -78,8 +78,8 @@ def test_csv_has_joint_names_and_units(arm: ck.CucumberArm, tmp_path: Path) -> N
     assert lines[0].split(",") == [
         "t",
         *arm.joint_names,
-        *(f"d{n}" for n in arm.joint_names),
-        *(f"dd{n}" for n in arm.joint_names),
+        *(f"{n}_velocity" for n in arm.joint_names),
+        *(f"{n}_acceleration" for n in arm.joint_names),
         "x",
         "y",
         "z",
@@ -161,3 +161,113 @@ def test_bad_values_name_the_field(kwargs: dict[str, object], argument: str) -> 
     with pytest.raises(ck.InvalidArgumentError) as info:
         ck.Trajectory(**args)  # type: ignore[arg-type]
     assert str(info.value).startswith(argument)
+
+
+# One CSV format (issue 25.3) and bounded, clear loading of .npz files (issue 24 rel 11).
+
+
+def test_the_command_lines_csv_loads(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    from cukekin.app.cli import main
+
+    arm = ck.CucumberArm()
+    assert main(["plan", "--cycle", "--si"]) == 0
+    (tmp_path / "c.csv").write_text(capsys.readouterr().out)
+    cycle = ck.Trajectory.load(tmp_path / "c.csv")
+    assert cycle.joint_names == arm.joint_names and cycle.units == ("rad",) * 4
+    assert ck.check_limits(cycle, arm, rtol=1e-5).ok
+    assert main(["plan", "--cycle"]) == 0  # degrees: read back in radians
+    (tmp_path / "d.csv").write_text(capsys.readouterr().out)
+    degrees = ck.Trajectory.load(tmp_path / "d.csv")
+    assert degrees.units == ("rad",) * 4
+    np.testing.assert_array_equal(degrees.t, cycle.t)
+    np.testing.assert_allclose(degrees.q, cycle.q, atol=1e-6)
+    np.testing.assert_allclose(degrees.dq, cycle.dq, atol=1e-5)
+
+
+def test_write_csv_in_degrees_reads_back(tmp_path: Path) -> None:
+    import io
+
+    move = ck.sampled_cycloidal(np.zeros(2), [1.0, -0.5], 0.2)
+    stream = io.StringIO()
+    move.write_csv(stream, angle="deg")
+    lines = stream.getvalue().splitlines()
+    assert lines[1] == "s,deg,deg,deg/s,deg/s,deg/s^2,deg/s^2"
+    assert lines[2].startswith("# waypoint_times") is False  # a cycloid marks no waypoints
+    (tmp_path / "m.csv").write_text(stream.getvalue())
+    back = ck.Trajectory.load(tmp_path / "m.csv")
+    np.testing.assert_allclose(back.q, move.q, rtol=1e-15, atol=1e-15)
+    header, units, table = move.csv_columns("deg")
+    assert header[:3] == ["t", "joint1", "joint2"] and units[1] == "deg"
+    np.testing.assert_allclose(table[:, 1:3], np.degrees(move.q), rtol=1e-15)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^angle: "):
+        move.write_csv(stream, angle="grad")  # type: ignore[arg-type]
+
+
+def test_the_older_csv_header_still_loads(tmp_path: Path) -> None:
+    (tmp_path / "old.csv").write_text("t,j,dj,ddj\ns,rad,rad/s,rad/s^2\n0,1,0,0\n0.5,2,0,0\n")
+    old = ck.Trajectory.load(tmp_path / "old.csv")
+    assert old.joint_names == ("j",) and old.q[:, 0].tolist() == [1.0, 2.0]
+
+
+def test_npz_beyond_the_size_cap_is_refused_from_its_headers(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from cukekin.motion import _trajectory_io
+
+    path = ck.sampled_cycloidal(np.zeros(4), np.ones(4), 1.0).save(tmp_path / "m.npz")
+    monkeypatch.setattr(_trajectory_io, "MAX_NPZ_BYTES", 1000)
+    loads: list[object] = []
+    monkeypatch.setattr(np, "load", lambda *a, **k: loads.append(a))
+    with pytest.raises(ck.InvalidArgumentError, match=r"^path: .*at most MAX_NPZ_BYTES = 1000"):
+        ck.Trajectory.load(path)
+    assert loads == []  # refused before numpy read anything
+
+
+def test_a_zip_bomb_is_refused_quickly(tmp_path: Path) -> None:
+    """1.1 GiB of zeros deflated to about a MB: refused from the headers, never inflated."""
+    import time
+    import zipfile
+
+    path = tmp_path / "bomb.npz"
+    with (
+        zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as archive,
+        archive.open("t.npy", "w", force_zip64=True) as member,
+    ):
+        block = bytes(1 << 24)
+        for _ in range(70):
+            member.write(block)
+    assert path.stat().st_size < 10 << 20
+    start = time.perf_counter()
+    with pytest.raises(ck.InvalidArgumentError, match=r"^path: .*MAX_NPZ_BYTES"):
+        ck.Trajectory.load(path)
+    assert time.perf_counter() - start < 1.0
+
+
+def _npz(path: Path, **arrays: object) -> Path:
+    np.savez(path, **arrays)  # type: ignore[arg-type]
+    return path
+
+
+@pytest.mark.parametrize("damage", ["not_a_zip", "object_array", "missing_field", "names"])
+def test_damaged_npz_files_are_our_error(tmp_path: Path, damage: str) -> None:
+    good = {
+        "format": np.array("cukekin-trajectory-1"),
+        "t": np.arange(2.0),
+        "q": np.zeros((2, 1)),
+        "dq": np.zeros((2, 1)),
+        "ddq": np.zeros((2, 1)),
+        "joint_names": np.array(["j"]),
+        "units": np.array(["rad"]),
+    }
+    path = tmp_path / "x.npz"
+    if damage == "not_a_zip":
+        path.write_bytes(b"PK\x03\x04 but no zip at all" * 10)
+    elif damage == "object_array":
+        _npz(path, **{**good, "q": np.array([[None], [1]], dtype=object)})
+    elif damage == "missing_field":
+        _npz(path, **{k: v for k, v in good.items() if k != "dq"})
+    else:
+        _npz(path, **{**good, "joint_names": np.zeros(1)})
+    with pytest.raises(ck.InvalidArgumentError, match=r"^path: "):
+        ck.Trajectory.load(path)
+    assert ck.Trajectory.load(_npz(tmp_path / "good.npz", **good)).joint_names == ("j",)

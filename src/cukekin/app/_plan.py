@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from typing import Literal
 
 import numpy as np
 
@@ -92,7 +93,7 @@ def _move(args: argparse.Namespace, arm: CucumberArm, units: Units) -> Trajector
     checker = _checker(args, arm)
     if checker is not None:
         return _around(checker, start, goal, duration, args.period)
-    return sampled_cycloidal(start, goal, duration, args.period)
+    return sampled_cycloidal(start, goal, duration, args.period, arm=arm)
 
 
 def _checker(args: argparse.Namespace, arm: CucumberArm) -> CollisionChecker | None:
@@ -115,8 +116,10 @@ def _around(
         raise CliError(f"--scene: {error}", 1, "COLLISION") from None
     arm = checker.arm
     if path.shape[0] == 2:
-        return sampled_cycloidal(start, goal, duration, period)
-    move = via_moves(path, vmax=arm.velocity_limit, amax=arm.acceleration_limit, period=period)
+        return sampled_cycloidal(start, goal, duration, period, arm=arm)
+    move = via_moves(
+        path, vmax=arm.velocity_limit, amax=arm.acceleration_limit, period=period, arm=arm
+    )
     report = checker.check(move)
     if not report.ok:
         raise CliError(
@@ -166,23 +169,11 @@ def cmd_plan(args: argparse.Namespace, units: Units) -> int:
     arm = make_arm(args, units)
     _check_usable(arm, units, args)
     traj = _cycle(args, arm, units) if args.cycle else _move(args, arm, units)
-    joints = list(arm.joint_names)
-    columns = [
-        "t",
-        *joints,
-        *(f"{j}_velocity" for j in joints),
-        *(f"{j}_acceleration" for j in joints),
-    ]
-    a = units.angle
-    unit_row = ["s", *[a] * 4, *[f"{a}/s"] * 4, *[f"{a}/s^2"] * 4]
-    data = np.column_stack([traj.t, traj.q * units.radian, traj.dq * units.radian])
-    data = np.column_stack([data, traj.ddq * units.radian])
+    angle: Literal["rad", "deg"] = "rad" if units.si else "deg"
     if args.json:
+        columns, unit_row, data = traj.csv_columns(angle)
         dump({"columns": columns, "units": unit_row, "rows": data})
         return 0
-    write = sys.stdout.write
-    write(",".join(columns) + "\n" + ",".join(unit_row) + "\n")
-    for start in range(0, len(data), 1000):  # in chunks: `| head` stops early
-        block = data[start : start + 1000]
-        write("".join(",".join(number(v) for v in row) + "\n" for row in block.tolist()))
+    # The one trajectory CSV writer: `Trajectory.load` reads this output back.
+    traj.write_csv(sys.stdout, angle=angle, number=number, waypoints=False)
     return 0

@@ -23,8 +23,26 @@ __all__ = [
 ]
 
 
+class _Zone:
+    """A keep-out zone: :meth:`contains` validates the points, ``_inside`` decides."""
+
+    def contains(self, points: ArrayLike) -> BoolArray:
+        """Whether each point lies in the zone (a box's boundary included).
+
+        Args:
+            points: Positions in the base frame [m], shape ``(..., 3)``.
+
+        Returns:
+            Booleans, shape ``(...)``.
+        """
+        return np.asarray(self._inside(as_float_array(points, "points", last=3)))
+
+    def _inside(self, p: FloatArray) -> BoolArray:
+        raise NotImplementedError
+
+
 @dataclass(frozen=True, eq=False)
-class KeepOutBox:
+class KeepOutBox(_Zone):
     """An axis-aligned box in the base frame the tool must not enter.
 
     Attributes:
@@ -47,22 +65,13 @@ class KeepOutBox:
                 "upper", "each coordinate above lower", repr(np.asarray(self.upper).tolist())
             )
 
-    def contains(self, points: ArrayLike) -> BoolArray:
-        """Whether each point lies inside (boundary included).
-
-        Args:
-            points: Positions in the base frame [m], shape ``(..., 3)``.
-
-        Returns:
-            Booleans, shape ``(...)``.
-        """
-        p = as_float_array(points, "points", last=3)
+    def _inside(self, p: FloatArray) -> BoolArray:
         lower, upper = np.asarray(self.lower), np.asarray(self.upper)
         return np.asarray(((p >= lower) & (p <= upper)).all(axis=-1))
 
 
 @dataclass(frozen=True, eq=False)
-class KeepOutHalfSpace:
+class KeepOutHalfSpace(_Zone):
     """The side of a plane the tool must not cross: points with n . p > offset.
 
     A plant row in front of the robot at x = 0.9 m is
@@ -87,16 +96,7 @@ class KeepOutHalfSpace:
         object.__setattr__(self, "normal", normal)
         object.__setattr__(self, "offset", as_float(self.offset, "offset"))
 
-    def contains(self, points: ArrayLike) -> BoolArray:
-        """Whether each point is on the forbidden side.
-
-        Args:
-            points: Positions in the base frame [m], shape ``(..., 3)``.
-
-        Returns:
-            Booleans, shape ``(...)``.
-        """
-        p = as_float_array(points, "points", last=3)
+    def _inside(self, p: FloatArray) -> BoolArray:
         return np.asarray(p @ np.asarray(self.normal) > self.offset)
 
 
@@ -149,13 +149,16 @@ class LimitCheck:
 
 
 def _limit(value: Any, name: str, joints: int, positive: bool) -> FloatArray | None:
+    """A limit per joint; an infinite one means none (a URDF arm's amax), NaN is refused."""
     if value is None:
         return None
-    array = as_float_array(value, name)
+    array = as_float_array(value, name, finite=False)
     if array.ndim > 1 or (array.ndim == 1 and array.shape[0] != joints):
         raise ShapeError(name, f"a scalar or shape ({joints},)", f"shape {array.shape}")
+    if np.isnan(array).any():
+        raise InvalidArgumentError(name, "limits, inf for none (not NaN)", repr(array.tolist()))
     if positive and not (array > 0.0).all():
-        raise InvalidArgumentError(name, "limits > 0 and finite", repr(array.tolist()))
+        raise InvalidArgumentError(name, "limits > 0 (inf for none)", repr(array.tolist()))
     return array
 
 
@@ -179,7 +182,8 @@ def check_limits(
         trajectory: The trajectory.
         arm: The arm whose limits to check (its ``lower``, ``upper``,
             ``velocity_limit``, ``acceleration_limit``), or None.
-        vmax: Velocity limits [rad/s] > 0, scalar or ``(J,)``, or None.
+        vmax: Velocity limits [rad/s] > 0, scalar or ``(J,)``, or None; inf
+            means no limit (as every limit here: a URDF arm's ``amax``).
         amax: Acceleration limits [rad/s^2] > 0, scalar or ``(J,)``, or None.
         lower: Lower position limits [rad], scalar or ``(J,)``, or None.
         upper: Upper position limits [rad], scalar or ``(J,)``, or None.
@@ -190,8 +194,8 @@ def check_limits(
         A :class:`LimitCheck`.
 
     Raises:
-        InvalidArgumentError: no limits at all, a rate limit <= 0, an arm
-            with another joint count.
+        InvalidArgumentError: no limits at all, a rate limit <= 0, a NaN
+            limit, an arm with another joint count.
     """
     if not isinstance(trajectory, Trajectory):
         raise InvalidArgumentError("trajectory", "a Trajectory", describe(trajectory))

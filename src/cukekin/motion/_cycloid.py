@@ -33,8 +33,9 @@ from .._errors import InvalidArgumentError, NonFiniteError, ShapeError
 from .._kin_core import cycloid as cycloid_kernel
 from .._typing import BoolArray, FloatArray
 from .._validate import as_float, as_float_array, describe
+from ..model import Arm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, controller_clock, whole_ticks
-from ._trajectory import Trajectory
+from ._trajectory import Trajectory, check_increasing
 
 __all__ = [
     "cycloidal",
@@ -100,7 +101,7 @@ def cycloidal(
         q0: Start angles [rad], shape ``(J,)`` or ``(B, J)``.
         qf: Goal angles [rad], broadcastable with ``q0``.
         duration: Move duration T [s] > 0, a scalar or shape ``(B,)``.
-        t: Sample times [s], shape ``(N,)``, any order.
+        t: Sample times [s], shape ``(N,)``, strictly increasing.
         t0: Start time of the moves [s], a scalar or shape ``(B,)``.
         dtype: ``numpy.float64`` (default) or ``numpy.float32`` outputs, the
             latter to halve the memory of very large batches.
@@ -112,20 +113,42 @@ def cycloidal(
     Raises:
         ShapeError: shapes that do not broadcast, or ``t`` not 1-D.
         NonFiniteError: NaN or infinite angles, durations or times.
-        InvalidArgumentError: a duration <= 0, non-numeric input, a bad dtype.
+        InvalidArgumentError: a duration <= 0, non-numeric input, a bad dtype,
+            times that do not increase.
     """
-    if dtype not in (np.float64, np.float32):
+    return _cycloidal(q0, qf, duration, t, t0, dtype, ())
+
+
+def _check_dtype(dtype: Any) -> None:
+    # `in` compares with ==, which a 0-d array answers elementwise: types only.
+    if not (isinstance(dtype, (type, np.dtype)) and dtype in (np.float64, np.float32)):
         raise InvalidArgumentError("dtype", "numpy.float64 or numpy.float32", describe(dtype))
+
+
+def _cycloidal(
+    q0: Any,
+    qf: Any,
+    duration: Any,
+    t: Any,
+    t0: Any,
+    dtype: Any,
+    joint_names: tuple[str, ...],
+) -> Trajectory:
+    _check_dtype(dtype)
     start = as_float_array(q0, "q0")
     goal = as_float_array(qf, "qf")
     for name, array in (("q0", start), ("qf", goal)):
-        if array.ndim not in (1, 2) or array.shape[-1] == 0:
-            raise ShapeError(name, "shape (J,) or (B, J)", f"shape {array.shape}")
+        if array.ndim not in (1, 2) or array.shape[-1] == 0 or array.shape[0] == 0:
+            raise ShapeError(name, "shape (J,) or (B, J), B and J >= 1", f"shape {array.shape}")
     times = as_float_array(t, "t")
     if times.ndim != 1:
         raise ShapeError("t", "shape (N,)", f"shape {times.shape}")
+    check_increasing(times)
     durations = _batch_values(duration, "duration", positive=True)
     starts = _batch_values(t0, "t0", positive=False)
+    for name, array in (("duration", durations), ("t0", starts)):
+        if array.size == 0:
+            raise ShapeError(name, "a scalar or shape (B,), B >= 1", f"shape {array.shape}")
     try:
         joints = np.broadcast_shapes(start.shape, goal.shape)
         moves = np.broadcast_shapes(joints[:-1], durations.shape, starts.shape)
@@ -162,7 +185,7 @@ def cycloidal(
     times_owned = np.array(times)  # the caller's buffer may change; checked finite above
     times_owned.setflags(write=False)
     # A view of the sealed copy, as q is: an owner could be made writable again.
-    return Trajectory._sampled(times_owned.view(), views[0], views[1], views[2])
+    return Trajectory._sampled(times_owned.view(), views[0], views[1], views[2], joint_names)
 
 
 def _check_range(
@@ -270,6 +293,7 @@ def sampled_cycloidal(
     *,
     round_up: bool = True,
     dtype: type[np.floating[Any]] = np.float64,
+    arm: Any = None,
 ) -> Trajectory:
     """Cycloidal moves sampled on a controller clock (default 10 ms).
 
@@ -281,11 +305,19 @@ def sampled_cycloidal(
         period: Clock period [s].
         round_up: See :func:`controller_clock`.
         dtype: Output dtype, as in :func:`cycloidal`.
+        arm: The arm the moves are for (a :class:`cukekin.Arm`): the joints
+            are named after its ``joint_names``; None for ``joint1`` ...
 
     Returns:
         A :class:`Trajectory` from t = 0 to the longest move's end, both
         included; shorter moves hold their goal.
+
+    Raises:
+        InvalidArgumentError: as :func:`cycloidal`; an ``arm`` that is not an
+            Arm, or of another joint count than ``q0``.
     """
+    names = _arm_names(arm, q0)
+    _check_dtype(dtype)
     durations = _batch_values(duration, "duration", positive=True)
     period = as_float(period, "period", positive=True)
     if durations.size and not durations.max() < MAX_CLOCK_SAMPLES * period:
@@ -301,4 +333,19 @@ def sampled_cycloidal(
         ticks = np.maximum(whole_ticks(durations, period), 1.0)
         durations = ticks * period
     times, _ = controller_clock(float(durations.max()), period, round_up=round_up)
-    return cycloidal(q0, qf, durations, times, dtype=dtype)
+    return _cycloidal(q0, qf, durations, times, 0.0, dtype, names)
+
+
+def _arm_names(arm: Any, q0: Any) -> tuple[str, ...]:
+    """The arm's joint names (checked against q0's joint count), or () for none."""
+    if arm is None:
+        return ()
+    if not isinstance(arm, Arm):
+        raise InvalidArgumentError("arm", "an Arm or None", describe(arm))
+    start = as_float_array(q0, "q0")
+    joints = start.shape[-1] if start.ndim else None
+    if joints != arm.n:
+        raise InvalidArgumentError(
+            "arm", f"an arm of as many joints as q0 ({joints})", f"{arm.n} joints"
+        )
+    return arm.joint_names

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
+from typing import Any, Literal, NamedTuple
 
 import numpy as np
 
-from .._errors import InvalidArgumentError, ShapeError, UnreachableTarget
+from .._errors import CukekinError, InvalidArgumentError, ShapeError, UnreachableTarget
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, as_int, describe, frozen_copy
 from ..collision import CollisionChecker, plan_path
@@ -16,13 +18,20 @@ from ..ik import numeric_ik
 from ..model import Arm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, whole_ticks
 from ._cycloid import cycloidal, min_duration
-from ._line import TIME_LAWS, TimeLaw, check_checker, line_move, rate_limits
+from ._line import (
+    TIME_LAWS,
+    TimeLaw,
+    check_checker,
+    line_move,
+    rate_limits,
+    require_rate_bound,
+)
 from ._profile import rest_profile
 from ._retarget import sample_profiles
 from ._trajectory import Trajectory
 from ._via import limits, via_moves
 
-__all__ = ["HarvestCycle", "Waypoint", "approach_axis", "plan_cycle"]
+__all__ = ["CycleLeg", "HarvestCycle", "Leg", "Waypoint", "approach_axis", "plan_cycle"]
 
 
 @dataclass(frozen=True)
@@ -115,61 +124,118 @@ def approach_axis(arm: Arm, q: FloatArray) -> FloatArray:
     return axis
 
 
-@dataclass(frozen=True, eq=False)
-class HarvestCycle:
-    """A planned cycle.
+CycleLeg = Literal["waypoint", "retreat", "approach start", "approach", "joint move"]
+"""A part of a cycle's way into a waypoint.
+
+``"waypoint"``: solving the waypoint's position; ``"retreat"``: the line out of
+the waypoint before it, back to its retreat end; ``"approach start"``: solving
+the point an approach line starts from and the joint move there;
+``"approach"``: the line into the waypoint; ``"joint move"``: the joint move
+into the waypoint.
+"""
+
+
+class Leg(NamedTuple):
+    """One leg of a planned cycle.
 
     Attributes:
-        trajectory: The whole cycle on the controller clock, ``q`` of shape
-            ``(N, n)``, its ``waypoint_times`` the arrival times.
+        waypoint: The name of the waypoint the leg leads to (a retreat: the
+            waypoint it leaves).
+        leg: Which leg (see :data:`CycleLeg`).
+        start: When it starts [s].
+        end: When it ends [s].
+    """
+
+    waypoint: str
+    leg: str
+    start: float
+    end: float
+
+
+@dataclass(frozen=True, eq=False, repr=False, init=False)
+class HarvestCycle(Trajectory):
+    """A planned cycle: the whole :class:`Trajectory` on the clock, with its waypoints.
+
+    It is the trajectory itself (``cycle.q``, ``cycle.save(...)``,
+    ``check_limits(cycle, arm)``); ``cycle.trajectory`` is kept and is the
+    cycle. Its ``waypoint_times`` are the arrival times.
+
+    Attributes:
         names: Waypoint names, in order.
         q_waypoints: Joint angles at the waypoints [rad], shape ``(K, n)``.
         arrival_times: When each waypoint is reached [s], shape ``(K,)``
             (0 for the first).
         period: The clock period [s].
+        legs: The legs of the cycle in order (:class:`Leg`: waypoint, leg,
+            start and end times); ``()`` when not given.
 
     The arrays are read-only copies owned by the cycle.
 
     Raises:
         InvalidArgumentError: a field of the wrong type, a non-finite value,
             or a period that is not > 0.
-        ShapeError: ``names``, ``q_waypoints`` and ``arrival_times`` do not
-            have one entry per waypoint, or ``q_waypoints`` not one value per
+        ShapeError: ``q_waypoints`` not one row per name, or not one column per
             joint of the trajectory.
     """
 
-    trajectory: Trajectory
     names: tuple[str, ...]
     q_waypoints: FloatArray = field(repr=False)
     arrival_times: FloatArray
     period: float
+    legs: tuple[Leg, ...]
 
-    def __post_init__(self) -> None:
-        if not isinstance(self.trajectory, Trajectory):
-            raise InvalidArgumentError("trajectory", "a Trajectory", describe(self.trajectory))
-        names = self.names
+    def __init__(
+        self,
+        trajectory: Trajectory,
+        names: Sequence[str],
+        q_waypoints: ArrayLike,
+        arrival_times: ArrayLike,
+        period: float,
+        legs: Sequence[Leg] = (),
+    ) -> None:
+        if not isinstance(trajectory, Trajectory):
+            raise InvalidArgumentError("trajectory", "a Trajectory", describe(trajectory))
+        for name, value in trajectory._fields().items():
+            object.__setattr__(self, name, value)
+        Trajectory.__post_init__(self)
         if not isinstance(names, (tuple, list)) or not all(isinstance(n, str) for n in names):
             raise InvalidArgumentError("names", "a tuple of waypoint names (str)", describe(names))
-        q = frozen_copy(as_float_array(self.q_waypoints, "q_waypoints"))
-        joints = self.trajectory.n_joints
+        q = frozen_copy(as_float_array(q_waypoints, "q_waypoints"))
+        joints = self.n_joints
         if q.shape != (len(names), joints):
             raise ShapeError(
                 "q_waypoints", f"shape ({len(names)}, {joints}): one row per name", f"{q.shape}"
             )
-        times = frozen_copy(as_float_array(self.arrival_times, "arrival_times"))
+        times = frozen_copy(as_float_array(arrival_times, "arrival_times"))
         if times.shape != (len(names),):
             raise ShapeError(
                 "arrival_times", f"shape ({len(names)},): one per name", f"shape {times.shape}"
             )
+        if not isinstance(legs, (tuple, list)) or not all(isinstance(g, Leg) for g in legs):
+            raise InvalidArgumentError("legs", "a tuple of Leg", describe(legs))
         object.__setattr__(self, "names", tuple(str(n) for n in names))
         object.__setattr__(self, "q_waypoints", q)
         object.__setattr__(self, "arrival_times", times)
-        object.__setattr__(self, "period", as_float(self.period, "period", positive=True))
+        object.__setattr__(self, "period", as_float(period, "period", positive=True))
+        object.__setattr__(self, "legs", tuple(legs))
 
     @property
-    def duration(self) -> float:
-        """Length of the cycle [s]."""
-        return float(self.arrival_times[-1])
+    def trajectory(self) -> Trajectory:
+        """The cycle's trajectory: the cycle itself (kept from when it was a field)."""
+        return self
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        plain = Trajectory(**self._fields())
+        return (
+            HarvestCycle,
+            (plain, self.names, self.q_waypoints, self.arrival_times, self.period, self.legs),
+        )
+
+    def __str__(self) -> str:
+        return f"HarvestCycle of {len(self.names)} waypoints: {self._summary()}"
+
+    def __repr__(self) -> str:
+        return f"<HarvestCycle of {len(self.names)} waypoints: {self._summary()}>"
 
     def sample_index(self, name: str) -> int:
         """Index of the sample at which waypoint ``name`` is reached."""
@@ -394,10 +460,14 @@ def plan_cycle(
         seed: Seed of the planner (the same seed, the same cycle).
 
     Returns:
-        A :class:`HarvestCycle`.
+        A :class:`HarvestCycle` (a :class:`Trajectory`), its ``legs`` the
+        times of each leg.
 
     Raises:
         UnreachableTarget: a Cartesian waypoint or a line cannot be reached.
+            An error raised while planning a leg has ``waypoint`` (its name)
+            and ``leg`` (a :data:`CycleLeg`: ``"approach start"``,
+            ``"retreat"``, ...) attributes, and its message names both.
         PlanningFailed: with a checker, a line collides, or no collision-free
             joint move was found (the message names the pair).
         JointLimitError: a joint waypoint is outside the limits.
@@ -428,34 +498,77 @@ def plan_cycle(
     if law == "cycloid" and jmax is not None:
         raise InvalidArgumentError("jmax", "None with law='cycloid'", repr(jmax))
     j_lim = None if jmax is None else limits(jmax, "jmax", arm.n)
-    if law == "time-optimal" and not np.isfinite(a_lim).all():
-        raise InvalidArgumentError(
-            "amax", "finite acceleration limits for law='time-optimal'", repr(a_lim.tolist())
-        )
-    q_way = [_resolve(arm, waypoints[0], None)]
+    if law == "time-optimal":
+        require_rate_bound(v_lim, a_lim, "law='time-optimal'", both=True)
+    elif any(w.duration is None or w.approach or w.retreat for w in waypoints[1:]) or (
+        waypoints[0].retreat
+    ):
+        require_rate_bound(v_lim, a_lim, "the shortest durations of the moves", both=False)
+    with _leg(waypoints[0].name, "waypoint"):
+        q_way = [_resolve(arm, waypoints[0], None)]
     build = _Builder(arm, q_way[0], v_lim, a_lim, period, law, j_lim, checker, timeout, seed)
     ticks = [0]
+    legs: list[Leg] = []
+
+    def leg(name: str, kind: CycleLeg, begun: int) -> None:
+        legs.append(Leg(name, kind, begun * period, build.ticks * period))
+
     for k in range(1, len(waypoints)):
         before, wp = waypoints[k - 1], waypoints[k]
         leaving: tuple[str, ...] = before.touches
         if before.retreat is not None:
-            here = np.array(arm.fk(build.current)[:3, 3])
-            build.line(here - before.retreat * approach_axis(arm, build.current), before.touches)
+            begun = build.ticks
+            with _leg(before.name, "retreat"):
+                here = np.array(arm.fk(build.current)[:3, 3])
+                axis = approach_axis(arm, build.current)
+                build.line(here - before.retreat * axis, before.touches)
+            leg(before.name, "retreat", begun)
             leaving = ()
-        q = _resolve(arm, wp, build.current)
+        with _leg(wp.name, "waypoint"):
+            q = _resolve(arm, wp, build.current)
+        begun = build.ticks
         if wp.approach is None:
-            build.planned_move(q, wp.duration, leaving + wp.touches)
+            with _leg(wp.name, "joint move"):
+                build.planned_move(q, wp.duration, leaving + wp.touches)
+            leg(wp.name, "joint move", begun)
         else:
             goal = np.array(arm.fk(q)[:3, 3]) if wp.position is None else np.array(wp.position)
-            pre = goal - wp.approach * approach_axis(arm, q)
-            build.planned_move(_solve(arm, pre, _pitch(arm, q), q), wp.duration, leaving)
-            build.line(goal, wp.touches)
+            with _leg(wp.name, "approach start"):
+                pre = _solve(arm, goal - wp.approach * approach_axis(arm, q), _pitch(arm, q), q)
+                build.planned_move(pre, wp.duration, leaving)
+            leg(wp.name, "approach start", begun)
+            begun = build.ticks
+            with _leg(wp.name, "approach"):
+                build.line(goal, wp.touches)
+            leg(wp.name, "approach", begun)
         q_way.append(build.current)
         ticks.append(build.ticks)
     arrival = np.array(ticks, dtype=np.float64) * period
-    q_array = np.array(q_way)
-    q_array.setflags(write=False)
-    arrival.setflags(write=False)
     return HarvestCycle(
-        build.trajectory(arrival), tuple(w.name for w in waypoints), q_array, arrival, period
+        build.trajectory(arrival),
+        tuple(w.name for w in waypoints),
+        np.array(q_way),
+        arrival,
+        period,
+        tuple(legs),
     )
+
+
+@contextmanager
+def _leg(waypoint: str, leg: CycleLeg) -> Iterator[None]:
+    """Name the waypoint and the leg in a CukekinError raised inside (attributes and message).
+
+    The error keeps its type and data and gains ``waypoint`` and ``leg``. Its
+    message is prefixed ("waypoint 'grasp', approach start: ..."), but a bad
+    argument's message keeps its head (the argument's name) and is suffixed.
+    """
+    try:
+        yield
+    except CukekinError as error:
+        if getattr(error, "waypoint", None) is None:
+            error.waypoint, error.leg = waypoint, leg  # type: ignore[attr-defined]
+            where = f"waypoint {waypoint!r}, {leg}"
+            text = str(error)
+            named = isinstance(error, InvalidArgumentError)
+            error.args = (f"{text} ({where})" if named else f"{where}: {text}",)
+        raise

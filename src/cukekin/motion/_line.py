@@ -18,24 +18,34 @@ found on a coarse grid and confirmed on the controller's samples.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
+import pinocchio as pin
 
 from .._errors import InvalidArgumentError, PlanningFailed, UnreachableTarget
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float, as_float_array, describe
+from .._validate import as_float, as_float_array, as_transform, describe
 from ..collision import CollisionChecker
 from ..cucumber import CucumberArm
 from ..model import Arm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, controller_clock, whole_ticks
 from ._cycloid import cycloidal
-from ._line_path import branch_jump, path
+from ._line_path import PathSamples, branch_jump, path
 from ._topp import fastest, parameterise
 from ._trajectory import Trajectory
 from ._via import limits
 
-__all__ = ["TIME_LAWS", "TimeLaw", "check_checker", "line_move", "rate_limits", "require_free"]
+__all__ = [
+    "TIME_LAWS",
+    "TimeLaw",
+    "check_checker",
+    "line_move",
+    "rate_limits",
+    "require_free",
+    "require_rate_bound",
+]
 
 TimeLaw = Literal["cycloid", "time-optimal"]
 """A move's time law: the paper's cycloid, or the fastest within the limits."""
@@ -49,6 +59,10 @@ _PITCH_TOLERANCE = 1e-9  # [rad] q_start's pitch must equal the line's
 def rate_limits(arm: Arm, vmax: Any, amax: Any) -> tuple[FloatArray, FloatArray]:
     """Velocity and acceleration limits per joint: given ones, else the arm's.
 
+    An infinite limit means "no limit" (a URDF has no acceleration limits):
+    it is kept as inf. :func:`require_rate_bound` refuses it where a finite
+    one is needed.
+
     Args:
         arm: The arm (its ``velocity_limit``, ``acceleration_limit``).
         vmax: Velocity limits [rad/s] > 0, a scalar or ``(n,)``, or None.
@@ -58,7 +72,7 @@ def rate_limits(arm: Arm, vmax: Any, amax: Any) -> tuple[FloatArray, FloatArray]
         ``(vmax, amax)``, each of shape ``(n,)``.
 
     Raises:
-        InvalidArgumentError: a limit that is not > 0 and finite (or too small
+        InvalidArgumentError: a limit that is NaN or not > 0 (or too small
             for a finite duration), or of the wrong shape.
     """
     out = []
@@ -66,16 +80,43 @@ def rate_limits(arm: Arm, vmax: Any, amax: Any) -> tuple[FloatArray, FloatArray]
         ("vmax", vmax, arm.velocity_limit),
         ("amax", amax, arm.acceleration_limit),
     ):
-        array = as_float_array(default if value is None else value, name)
+        array = as_float_array(default if value is None else value, name, finite=False)
         if array.ndim > 1 or (array.ndim == 1 and array.shape[0] != arm.n):
             raise InvalidArgumentError(
                 name, f"a scalar or shape ({arm.n},)", f"shape {array.shape}"
             )
         # Below ~1e-300 a duration of a radian overflows: a unit mistake, refused here.
         if not (array >= 1e-300).all():
-            raise InvalidArgumentError(name, "limits > 1e-300 and finite", repr(array.tolist()))
+            raise InvalidArgumentError(
+                name, "limits > 1e-300 (inf for none), not NaN", repr(array.tolist())
+            )
         out.append(np.broadcast_to(array, (arm.n,)).copy())
     return out[0], out[1]
+
+
+def require_rate_bound(v_lim: FloatArray, a_lim: FloatArray, what: str, both: bool) -> None:
+    """Refuse infinite limits where a finite one is needed (the shortest duration).
+
+    Args:
+        v_lim: Velocity limits [rad/s], shape ``(n,)``.
+        a_lim: Acceleration limits [rad/s^2], shape ``(n,)``.
+        what: What needs them, for the message ("the shortest duration").
+        both: Whether both must be finite (the time-optimal law); else one
+            of the two per joint is enough.
+
+    Raises:
+        InvalidArgumentError: naming ``vmax`` or ``amax``, the keyword to pass.
+    """
+    for name, limit, other in (("amax", a_lim, v_lim), ("vmax", v_lim, a_lim)):
+        missing = ~np.isfinite(limit) & (True if both else ~np.isfinite(other))
+        if missing.any():
+            joints = [int(j) for j in np.flatnonzero(missing)]
+            raise InvalidArgumentError(
+                name,
+                f"finite limits for {what} (the arm has none for joints {joints}): "
+                f"pass {name}=..., or give a duration",
+                repr(limit.tolist()),
+            )
 
 
 def _refuse(error: Exception, sample: int | None, time: float | None, fraction: float) -> Exception:
@@ -120,20 +161,28 @@ def line_move(
     sampled on the controller clock; every sample is solved by the IK
     (branch-continuous with ``q_start``), so the tool is on the line at every
     sample to the IK's accuracy. The cucumber arm holds the wrist pitch; an
-    arm of six or more joints holds the tool orientation of ``q_start``; a
-    smaller arm controls the position only.
+    arm of six or more joints holds the tool orientation of ``q_start``, or,
+    given a pose goal, turns it to the goal's on SO(3) by the same time law
+    (``R(s) = R0 exp(s log(R0^T R_goal))``, the shortest rotation); a smaller
+    arm controls the position only.
+
+    An infinite limit (a URDF arm has no acceleration limits) means no
+    limit; the shortest duration needs, per joint, a finite ``vmax`` or
+    ``amax``, and the time-optimal law both.
 
     Args:
         arm: The arm; a :class:`cukekin.CucumberArm` uses its batch closed
             form, any other :class:`cukekin.Arm` a warm-started numerical IK.
         q_start: Start configuration [rad], shape ``(n,)``, inside the limits.
-        goal: End of the segment, tool position in the base frame [m], ``(3,)``.
+        goal: End of the segment, tool position in the base frame [m], ``(3,)``;
+            or, for an arm of 6 or more joints, a pose: a 4x4 transform of the
+            tool in the base frame [m] or a ``pinocchio.SE3``.
         duration: Duration [s] > 0, rounded up to whole periods; None for the
             shortest within ``vmax`` and ``amax``.
-        vmax: Joint velocity limits [rad/s], a scalar or ``(n,)``; None for
-            the arm's ``velocity_limit``.
-        amax: Joint acceleration limits [rad/s^2]; None for the arm's
-            ``acceleration_limit``.
+        vmax: Joint velocity limits [rad/s], a scalar or ``(n,)`` (inf for
+            none); None for the arm's ``velocity_limit``.
+        amax: Joint acceleration limits [rad/s^2] (inf for none); None for
+            the arm's ``acceleration_limit``.
         period: Clock period [s] (10 ms, the CAN period, by default).
         pitch: The cucumber arm's theta2 + theta3 + theta4 along the line
             [rad]; it must be q_start's (0 for any other arm).
@@ -161,7 +210,9 @@ def line_move(
         PlanningFailed: the line collides (the message names the sample, its
             time and the pair; ``pair`` holds the pair).
         InvalidArgumentError: a ``duration`` too short for the limits (the
-            message gives the shortest), bad limits, period, pitch, checker.
+            message gives the shortest), bad limits, period, pitch, checker;
+            no duration and no finite limit to find the shortest (the message
+            names the keyword to pass); a pose goal for fewer than 6 joints.
     """
     if not isinstance(arm, Arm):
         raise InvalidArgumentError("arm", "an Arm", describe(arm))
@@ -193,6 +244,84 @@ def require_free(checker: CollisionChecker, move: Trajectory, what: str) -> None
         )
 
 
+@dataclass(frozen=True)
+class _Segment:
+    """A line to time: the arm, its start, the tool's segment, its turn and the limits.
+
+    Attributes:
+        arm: The arm.
+        start: q_start [rad], shape ``(n,)``.
+        p0: The tool point at ``start`` [m], ``(3,)``.
+        end: The segment's end [m], ``(3,)``.
+        delta: ``end - p0`` [m].
+        pitch: The cucumber arm's held pitch [rad] (0 for any other arm).
+        turn: ``(R0, w)`` for a pose goal: the orientation along the line is
+            ``R0 exp(s [w])`` (the goal's is ``R0 exp([w])``); None to hold
+            q_start's (6 or more joints) or leave it free.
+        v_lim: Velocity limits [rad/s], ``(n,)`` (inf: none).
+        a_lim: Acceleration limits [rad/s^2], ``(n,)`` (inf: none).
+        period: Clock period [s].
+    """
+
+    arm: Arm
+    start: FloatArray
+    p0: FloatArray
+    end: FloatArray
+    delta: FloatArray
+    pitch: float
+    turn: tuple[FloatArray, FloatArray] | None
+    v_lim: FloatArray
+    a_lim: FloatArray
+    period: float
+
+    def solve(self, points: FloatArray, s: FloatArray) -> PathSamples:
+        """Joints and path derivatives at the samples ``points`` (parameters ``s``)."""
+        return path(self.arm, points, self.delta, s, self.start, self.pitch, self.turn)
+
+    def solve_continuous(self, points: FloatArray, s: FloatArray) -> PathSamples:
+        """As :meth:`solve`, with a jump to another IK branch as the first bad sample."""
+        q, q_s, q_ss, first, why = self.solve(points, s)
+        if first is None:
+            first = branch_jump(q, q_s, s)
+            why = "the IK branch of q_start ends there (a joint would jump)"
+        return q, q_s, q_ss, first, why
+
+    def trajectory(
+        self, t: FloatArray, q: FloatArray, dq: FloatArray, ddq: FloatArray, s: FloatArray
+    ) -> Trajectory:
+        return Trajectory(
+            t,
+            q,
+            dq,
+            ddq,
+            joint_names=self.arm.joint_names,
+            positions=self.p0 + s[:, None] * self.delta,
+            waypoint_times=np.array([0.0, t[-1]]),
+        )
+
+
+def _goal(arm: Arm, goal: Any) -> tuple[FloatArray, FloatArray | None]:
+    """The segment's end [m] and, for a pose goal, the goal's rotation."""
+    if isinstance(goal, pin.SE3):
+        goal = goal.homogeneous
+    shape = np.shape(goal) if isinstance(goal, (np.ndarray, list, tuple)) else None
+    if shape == (4, 4):
+        if arm.n < 6:
+            raise InvalidArgumentError(
+                "goal",
+                f"a position (3,) [m] for an arm of {arm.n} joints (a pose goal needs 6 or more)",
+                "a 4x4 pose",
+            )
+        pose = as_transform(goal, "goal")
+        return np.array(pose[:3, 3]), np.array(pose[:3, :3])
+    end = as_float_array(goal, "goal", last=3, expected="a position (3,) [m] or a 4x4 pose")
+    if end.shape != (3,):
+        raise InvalidArgumentError(
+            "goal", "a position of shape (3,) [m] or a 4x4 pose", f"shape {end.shape}"
+        )
+    return end, None
+
+
 def _line_move(
     arm: Arm,
     q_start: ArrayLike,
@@ -208,9 +337,7 @@ def _line_move(
     start = arm.require_within_limits(q_start, "q_start")
     if start.shape != (arm.n,):
         raise InvalidArgumentError("q_start", f"shape ({arm.n},)", f"shape {start.shape}")
-    end = as_float_array(goal, "goal", last=3)
-    if end.shape != (3,):
-        raise InvalidArgumentError("goal", "a position of shape (3,) [m]", f"shape {end.shape}")
+    end, rotation = _goal(arm, goal)
     period = as_float(period, "period", positive=True)
     pitch = as_float(pitch, "pitch")
     if duration is not None:
@@ -235,157 +362,104 @@ def _line_move(
         raise InvalidArgumentError(
             "pitch", "0.0 for an arm other than the cucumber arm", repr(pitch)
         )
-    p0 = np.array(arm.fk(start)[:3, 3])
-    delta = end - p0
-    if not np.any(delta):  # a standstill: held exactly where the arm is
-        t, total = controller_clock(period if duration is None else duration, period)
+    frame = arm.fk(start)
+    p0 = np.array(frame[:3, 3])
+    turn = None
+    if rotation is not None:
+        r0 = np.array(frame[:3, :3])
+        turn = (r0, np.array(pin.log3(r0.T @ rotation)))
+    seg = _Segment(arm, start, p0, end, end - p0, pitch, turn, v_lim, a_lim, period)
+    if not np.any(seg.delta) and (turn is None or not np.any(turn[1])):
+        # A standstill: held exactly where the arm is.
+        t, _ = controller_clock(period if duration is None else duration, period)
         still = np.broadcast_to(start, (t.size, arm.n))
         zero = np.zeros_like(still)
-        return Trajectory(
-            t,
-            still,
-            zero,
-            zero,
-            joint_names=arm.joint_names,
-            positions=np.broadcast_to(p0, (t.size, 3)),
-            waypoint_times=np.array([0.0, total]),
-        )
+        return seg.trajectory(t, still, zero, zero, np.zeros(t.size))
     if law == "time-optimal":
-        return _time_optimal(arm, start, p0, end, delta, pitch, v_lim, a_lim, j_lim, period)
+        require_rate_bound(v_lim, a_lim, "the time-optimal law", both=True)
+        return _time_optimal(seg, j_lim)
     if duration is None:
-        duration = _shortest(arm, start, p0, end, delta, pitch, v_lim, a_lim, period)
-    return _sampled(arm, start, p0, end, delta, pitch, duration, v_lim, a_lim, period, True)
+        require_rate_bound(v_lim, a_lim, "the shortest duration", both=False)
+        duration = _shortest(seg)
+    return _sampled(seg, duration, True)
 
 
-def _shortest(
-    arm: Arm,
-    start: FloatArray,
-    p0: FloatArray,
-    end: FloatArray,
-    delta: FloatArray,
-    pitch: float,
-    v_lim: FloatArray,
-    a_lim: FloatArray,
-    period: float,
-) -> float:
+def _shortest(seg: _Segment) -> float:
     """The shortest duration within the limits, estimated on a tau grid (whole periods)."""
     tau = np.linspace(0.0, 1.0, _NOMINAL_SAMPLES)
-    law = _law(p0, end, 1.0, tau)
+    law = _law(seg.p0, seg.end, 1.0, tau)
     points = law.q[:, 1:]
-    q, q_s, q_ss, first, why = path(arm, points, delta, law.q[:, 0], start, pitch)
-    if first is None:
-        first = branch_jump(q, q_s, law.q[:, 0])
-        why = "the IK branch of q_start ends there (a joint would jump)"
+    q, q_s, q_ss, first, why = seg.solve_continuous(points, law.q[:, 0])
     if first is not None:
         fraction = float(law.q[first, 0])
-        if why == "ik" and first > 0 and isinstance(arm, CucumberArm):
-            fraction, point = _boundary(arm, p0, delta, float(law.q[first - 1, 0]), fraction, pitch)
+        if why == "ik" and first > 0 and isinstance(seg.arm, CucumberArm):
+            before = float(law.q[first - 1, 0])
+            fraction, point = _boundary(seg.arm, seg.p0, seg.delta, before, fraction, seg.pitch)
             points = points.copy()
             points[first] = point
-        _raise_at(arm, points, q, first, why, None, None, fraction, pitch)
+        _raise_at(seg.arm, points, q, first, why, None, None, fraction, seg.pitch)
     dq, ddq = _rates(law, q_s, q_ss)  # at T = 1 s: dq scales as 1/T, ddq as 1/T^2
     with np.errstate(over="ignore"):
         needed = max(
-            float((np.abs(dq) / v_lim).max()), math.sqrt(float((np.abs(ddq) / a_lim).max()))
+            float((np.abs(dq) / seg.v_lim).max()),
+            math.sqrt(float((np.abs(ddq) / seg.a_lim).max())),
         )
-    ticks = int(whole_ticks(needed, period)) if math.isfinite(needed) else MAX_CLOCK_SAMPLES
+    ticks = int(whole_ticks(needed, seg.period)) if math.isfinite(needed) else MAX_CLOCK_SAMPLES
     if not ticks < MAX_CLOCK_SAMPLES:
         raise InvalidArgumentError(
             "vmax", f"limits that allow a line within {MAX_CLOCK_SAMPLES} periods", f"{needed!r} s"
         )
-    return max(1, ticks) * period
+    return max(1, ticks) * seg.period
 
 
-def _time_optimal(
-    arm: Arm,
-    start: FloatArray,
-    p0: FloatArray,
-    end: FloatArray,
-    delta: FloatArray,
-    pitch: float,
-    v_lim: FloatArray,
-    a_lim: FloatArray,
-    j_lim: FloatArray | None,
-    period: float,
-) -> Trajectory:
+def _time_optimal(seg: _Segment, j_lim: FloatArray | None) -> Trajectory:
     """The line timed by the TOPP kernel: ``s`` in [0, 1] along the segment."""
     grid = np.linspace(0.0, 1.0, _TOPP_POINTS)
-    points = p0 + grid[:, None] * delta
-    q, q_s, q_ss, first, _ = path(arm, points, delta, grid, start, pitch)
-    if first is None:
-        first = branch_jump(q, q_s, grid)
+    q, q_s, q_ss, first, _ = seg.solve_continuous(seg.p0 + grid[:, None] * seg.delta, grid)
     if first is not None:  # the cycloid's pass finds and names the point
-        _shortest(arm, start, p0, end, delta, pitch, v_lim, a_lim, period)
-        raise UnreachableTarget(end.tolist(), "the line cannot be solved along its length")
-    law = parameterise(grid, q_s, q_ss, v_lim, a_lim)
+        _shortest(seg)
+        raise UnreachableTarget(seg.end.tolist(), "the line cannot be solved along its length")
+    law = parameterise(grid, q_s, q_ss, seg.v_lim, seg.a_lim)
 
     def along(
         s: FloatArray, sd: FloatArray, sdd: FloatArray, sddd: FloatArray
     ) -> tuple[FloatArray, FloatArray, FloatArray, None]:
-        tool = p0 + s[:, None] * delta
-        qj, qs, qss, bad, why = path(arm, tool, delta, s, start, pitch)
+        tool = seg.p0 + s[:, None] * seg.delta
+        qj, qs, qss, bad, why = seg.solve(tool, s)
         if bad is not None:
             raise UnreachableTarget(tool[bad].tolist(), f"on the line: {why}")
         sd, sdd = sd[:, None], sdd[:, None]
         return qj, qs * sd, qss * sd * sd + qs * sdd, None
 
-    law, t, (q, dq, ddq) = fastest(law, along, period, v_lim, a_lim, j_lim)
+    law, t, (q, dq, ddq) = fastest(law, along, seg.period, seg.v_lim, seg.a_lim, j_lim)
     s = law.evaluate(t)[0]
-    q[0], dq[[0, -1]] = start, 0.0
-    return Trajectory(
-        t,
-        q,
-        dq,
-        ddq,
-        joint_names=arm.joint_names,
-        positions=p0 + s[:, None] * delta,
-        waypoint_times=np.array([0.0, t[-1]]),
-    )
+    q[0], dq[[0, -1]] = seg.start, 0.0
+    return seg.trajectory(t, q, dq, ddq, s)
 
 
-def _sampled(
-    arm: Arm,
-    start: FloatArray,
-    p0: FloatArray,
-    end: FloatArray,
-    delta: FloatArray,
-    pitch: float,
-    duration: float,
-    v_lim: FloatArray,
-    a_lim: FloatArray,
-    period: float,
-    given: bool,
-) -> Trajectory:
+def _sampled(seg: _Segment, duration: float, given: bool) -> Trajectory:
     """Sample the line on the clock; stretch (shortest) or refuse (given) past the limits."""
+    period = seg.period
     for _ in range(8):
         t, total = controller_clock(duration, period)
         if not total > 0.0:  # the clock rounded the move away
             raise InvalidArgumentError(
                 "period", f"a period that fits the duration {duration!r} s", repr(period)
             )
-        law = _law(p0, end, total, t)
+        law = _law(seg.p0, seg.end, total, t)
         points, s = law.q[:, 1:], law.q[:, 0]
-        q, q_s, q_ss, first, why = path(arm, points, delta, s, start, pitch)
-        if first is None:
-            first = branch_jump(q, q_s, s)
-            why = "the IK branch of q_start ends there (a joint would jump)"
+        q, q_s, q_ss, first, why = seg.solve_continuous(points, s)
         if first is not None:
-            _raise_at(arm, points, q, first, why, first, float(t[first]), float(s[first]), pitch)
+            _raise_at(
+                seg.arm, points, q, first, why, first, float(t[first]), float(s[first]), seg.pitch
+            )
         dq, ddq = _rates(law, q_s, q_ss)
-        q[0] = start  # exactly where the arm is
-        ratio = max(
-            float((np.abs(dq) / v_lim).max()), math.sqrt(float((np.abs(ddq) / a_lim).max()))
+        q[0] = seg.start  # exactly where the arm is
+        ratio = max(  # an infinite limit (none) gives 0
+            float((np.abs(dq) / seg.v_lim).max()), math.sqrt(float((np.abs(ddq) / seg.a_lim).max()))
         )
         if ratio <= 1.0 + 1e-9:
-            return Trajectory(
-                t,
-                q,
-                dq,
-                ddq,
-                joint_names=arm.joint_names,
-                positions=points,
-                waypoint_times=np.array([0.0, total]),
-            )
+            return seg.trajectory(t, q, dq, ddq, s)
         if given:
             raise InvalidArgumentError(
                 "duration",

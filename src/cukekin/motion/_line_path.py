@@ -16,7 +16,23 @@ from ..cucumber import CucumberArm
 from ..ik import solve_ik
 from ..model import Arm
 
-__all__ = ["branch_jump", "path"]
+__all__ = ["PathSamples", "branch_jump", "path", "turned"]
+
+PathSamples = tuple[FloatArray, FloatArray, FloatArray, int | None, str]
+"""``(q, q_s, q_ss, first_bad, why)`` of a line's samples."""
+
+
+def turned(turn: tuple[FloatArray, FloatArray], s: FloatArray) -> FloatArray:
+    """The rotations ``R0 exp(s [w])`` (Rodrigues), shape ``(N, 3, 3)``, for ``turn = (R0, w)``."""
+    r0, w = turn
+    angle = float(np.linalg.norm(w))
+    if angle == 0.0:
+        return np.broadcast_to(r0, (s.shape[0], 3, 3)).copy()
+    k = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]]) / angle
+    theta = (s * angle)[:, None, None]
+    steps = np.eye(3) + np.sin(theta) * k + (1.0 - np.cos(theta)) * (k @ k)
+    rotations: FloatArray = r0 @ steps
+    return rotations
 
 
 def _cucumber_path(
@@ -91,6 +107,7 @@ def _cucumber_path(
 def _numeric_samples(
     arm: Arm, points: FloatArray, rotation: FloatArray | None, q_start: FloatArray
 ) -> tuple[FloatArray, int | None]:
+    # rotation: None, one (3, 3) held, or one (N, 3, 3) per sample
     """IK of every sample for any arm: the batched numerical IK, warm-started.
 
     One batch call seeds every sample with ``q_start``; from the first sample
@@ -132,14 +149,23 @@ _JUMP = 0.05  # [rad] the smallest step between samples taken for a change of br
 
 
 def _generic_path(
-    arm: Arm, points: FloatArray, s: FloatArray, q_start: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray, int | None, str]:
+    arm: Arm,
+    points: FloatArray,
+    s: FloatArray,
+    q_start: FloatArray,
+    turn: tuple[FloatArray, FloatArray] | None,
+) -> PathSamples:
     """Numerical IK of the samples; path derivatives by differences in ``s``.
 
-    An arm of six or more joints holds the tool's orientation at q_start's;
-    a smaller one controls the tool position only.
+    An arm of six or more joints holds the tool's orientation at q_start's,
+    or turns it by ``turn`` (see :func:`turned`); a smaller one controls the
+    tool position only.
     """
-    rotation = np.array(arm.fk(q_start)[:3, :3]) if arm.n >= 6 else None
+    rotation: FloatArray | None = None
+    if turn is not None:
+        rotation = turned(turn, s)
+    elif arm.n >= 6:
+        rotation = np.array(arm.fk(q_start)[:3, :3])
     q, first = _numeric_samples(arm, points, rotation, q_start)
     if first is not None or q.shape[0] < 3:
         zero = np.zeros_like(q)
@@ -156,10 +182,16 @@ def path(
     s: FloatArray,
     q_start: FloatArray,
     pitch: float,
-) -> tuple[FloatArray, FloatArray, FloatArray, int | None, str]:
+    turn: tuple[FloatArray, FloatArray] | None = None,
+) -> PathSamples:
+    """The joints of the samples ``points`` (parameters ``s``) of the line ``p0 + delta s``.
+
+    ``turn`` (``(R0, w)``, any arm but the cucumber arm) turns the tool's
+    orientation along the line (see :func:`turned`).
+    """
     if isinstance(arm, CucumberArm):
         return _cucumber_path(arm, points, delta, q_start, pitch)
-    return _generic_path(arm, points, s, q_start)
+    return _generic_path(arm, points, s, q_start, turn)
 
 
 def branch_jump(q: FloatArray, q_s: FloatArray, s: FloatArray) -> int | None:

@@ -2,27 +2,39 @@
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 
 from .._errors import InvalidArgumentError, NonFiniteError, ShapeError
 from .._typing import FloatArray
 from .._validate import as_float_array, as_int, check_finite, describe
+from . import _trajectory_io
+from ._trajectory_io import AngleUnit
 
-__all__ = ["JOINT_UNITS", "Trajectory"]
+__all__ = ["JOINT_UNITS", "Trajectory", "check_increasing"]
 
 JOINT_UNITS = ("rad", "m")
 """Units a joint's position may have: revolute [rad] or prismatic [m]."""
 
 
+_KEPT = (np.dtype("=f8"), np.dtype("=f4"))  # native float64, and the samplers' float32
+
+
 def _owned(value: Any, name: str) -> FloatArray:
-    """A read-only copy of ``value`` (memory order kept): never a view of the caller's buffer."""
-    array = np.asarray(value)
-    if array.dtype.kind != "f":
-        array = as_float_array(array, name, finite=False)
+    """A read-only copy of ``value`` (memory order kept): never a view of the caller's buffer.
+
+    Native float64 and float32 are kept; anything else (float16, big-endian,
+    long double, integers, nested lists) becomes native float64, and what is
+    not real numbers (ragged lists, strings, objects) is refused naming ``name``.
+    """
+    array = value if isinstance(value, np.ndarray) and value.dtype in _KEPT else None
+    if array is None:
+        array = as_float_array(value, name, finite=False)
     owned = np.array(array, order="K", copy=True)
     owned.setflags(write=False)
     # A view of the sealed copy: numpy lets an owner be made writable again, a view of a
@@ -32,12 +44,42 @@ def _owned(value: Any, name: str) -> FloatArray:
     return view
 
 
+def check_increasing(t: FloatArray) -> None:
+    """Refuse sample times that do not strictly increase (after the finiteness check)."""
+    steps = np.diff(t)
+    if t.size > 1 and not (steps > 0.0).all():
+        k = int(np.argmax(~(steps > 0.0)))
+        raise InvalidArgumentError(
+            "t",
+            "strictly increasing sample times [s]",
+            f"t[{k}] = {float(t[k])!r} then t[{k + 1}] = {float(t[k + 1])!r}",
+        )
+
+
+def _summary(trajectory: Trajectory) -> str:
+    """One line: samples, duration, joints and units, peak rates."""
+    batch = trajectory.q.shape[:-2]
+    moves = f"{math.prod(batch)} moves {batch}, " if batch else ""
+    names = trajectory.joint_names
+    shown = ", ".join(names) if len(names) <= 6 else f"{', '.join(names[:5])}, ... {names[-1]}"
+    units = "/".join(sorted(set(trajectory.units)))
+    text = (
+        f"{moves}{trajectory.n_samples} samples over {trajectory.duration:.4g} s, "
+        f"{trajectory.n_joints} joints ({shown}) [{units}]"
+    )
+    if trajectory.q.size:
+        v = float(np.max(np.abs(trajectory.dq)))
+        a = float(np.max(np.abs(trajectory.ddq)))
+        text += f", peak |dq| {v:.4g} {units}/s, peak |ddq| {a:.4g} {units}/s^2"
+    return text
+
+
 @dataclass(frozen=True, eq=False)
 class Trajectory:
     """Sampled joint trajectory (one move, a batch of moves, or a cycle).
 
     Attributes:
-        t: Sample times [s], shape ``(N,)``, increasing.
+        t: Sample times [s], shape ``(N,)``, strictly increasing.
         q: Joint positions [rad] (or [m] for a prismatic joint), shape
             ``(N, J)`` or ``(B, N, J)``.
         dq: Joint velocities [rad/s], same shape as ``q``.
@@ -52,12 +94,17 @@ class Trajectory:
             shape ``(K,)``, or None.
 
     Every array is a read-only copy owned by the trajectory: changing the
-    buffers it was made from leaves it as it was.
+    buffers it was made from leaves it as it was, and a copy or a pickle of
+    the trajectory is as read-only. Arrays are stored as native float64
+    (native float32 is kept as given); float16, big-endian and long double
+    input is converted. ``print(trajectory)`` gives a one-line summary.
 
     Raises:
         ShapeError: the arrays' shapes do not agree.
         NonFiniteError: ``t``, ``q``, ``dq``, ``ddq`` or ``waypoint_times``
             holds NaN or an infinity.
+        InvalidArgumentError: values that are not real numbers (ragged
+            lists, strings), or times ``t`` that do not strictly increase.
     """
 
     t: FloatArray
@@ -82,6 +129,7 @@ class Trajectory:
                     name, f"shape {shape} like q", f"shape {np.shape(getattr(self, name))}"
                 )
         check_finite(t, "t")
+        check_increasing(t)
         object.__setattr__(self, "t", t)
         for name in ("q", "dq", "ddq"):
             values = _owned(getattr(self, name), name)
@@ -106,7 +154,14 @@ class Trajectory:
             object.__setattr__(self, "waypoint_times", marks)
 
     @classmethod
-    def _sampled(cls, t: FloatArray, q: FloatArray, dq: FloatArray, ddq: FloatArray) -> Trajectory:
+    def _sampled(
+        cls,
+        t: FloatArray,
+        q: FloatArray,
+        dq: FloatArray,
+        ddq: FloatArray,
+        joint_names: tuple[str, ...] = (),
+    ) -> Trajectory:
         """A trajectory of the arrays a sampler has just made (the cycloid kernel).
 
         ``t``, ``q``, ``dq`` and ``ddq`` must be read-only views of new read-only
@@ -134,12 +189,39 @@ class Trajectory:
                 raise ShapeError(name, expected, describe(values))
         self = object.__new__(cls)
         fields: dict[str, object] = {"t": times, "q": q, "dq": dq, "ddq": ddq}
-        fields["joint_names"] = tuple(f"joint{j + 1}" for j in range(shape[-1]))
+        fields["joint_names"] = joint_names or tuple(f"joint{j + 1}" for j in range(shape[-1]))
         fields["units"] = ("rad",) * shape[-1]
         fields["positions"] = fields["waypoint_times"] = None
         for name, value in fields.items():
             object.__setattr__(self, name, value)
         return self
+
+    def _fields(self) -> dict[str, Any]:
+        """The constructor's keyword arguments that rebuild this trajectory."""
+        return {
+            "t": self.t,
+            "q": self.q,
+            "dq": self.dq,
+            "ddq": self.ddq,
+            "joint_names": self.joint_names,
+            "units": self.units,
+            "positions": self.positions,
+            "waypoint_times": self.waypoint_times,
+        }
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # Through the constructor: copies and pickles are sealed as the original is
+        # (numpy pickles an array without its read-only flag).
+        return (_rebuild, (Trajectory, self._fields()))
+
+    def _summary(self) -> str:
+        return _summary(self)
+
+    def __str__(self) -> str:
+        return f"Trajectory: {_summary(self)}"
+
+    def __repr__(self) -> str:
+        return f"<Trajectory: {_summary(self)}>"
 
     def _names(self, joints: int) -> tuple[str, ...]:
         names = self.joint_names
@@ -210,9 +292,10 @@ class Trajectory:
         """Write the trajectory to ``path``: ``.npz`` (exact) or ``.csv`` (one move).
 
         The CSV has a header of column names (``t``, the joint names, then
-        ``d<name>``, ``dd<name>``, and ``x``, ``y``, ``z`` when the tool
-        positions are known) and a units line below it; numbers are written
-        with 17 significant digits, so they read back to the same floats.
+        ``<name>_velocity``, ``<name>_acceleration``, and ``x``, ``y``, ``z``
+        when the tool positions are known) and a units line below it; numbers
+        are written as Python's ``repr``, so they read back to the same floats.
+        ``cukekin plan`` writes the same format.
 
         Args:
             path: File path; its suffix picks the format.
@@ -220,23 +303,67 @@ class Trajectory:
         Returns:
             The path written.
         """
-        from ._trajectory_io import save
+        return _trajectory_io.save(self, path)
 
-        return save(self, path)
+    def write_csv(
+        self,
+        stream: IO[str],
+        *,
+        angle: AngleUnit = "rad",
+        number: Callable[[float], str] = repr,
+        waypoints: bool = True,
+    ) -> None:
+        """Write one move as CSV to an open text stream: the format of :meth:`save`.
+
+        Args:
+            stream: A text stream (``sys.stdout``, an open file).
+            angle: ``"rad"`` or ``"deg"``, the unit of the revolute joints'
+                columns (the units line says which; :meth:`load` converts back).
+            number: How each value is written (``repr`` reads back exactly).
+            waypoints: Whether to write the ``# waypoint_times`` comment line.
+
+        Raises:
+            ShapeError: a batch of moves.
+            InvalidArgumentError: a bad ``angle``.
+        """
+        _trajectory_io.write_csv(self, stream, angle=angle, number=number, waypoints=waypoints)
+
+    def csv_columns(self, angle: AngleUnit = "rad") -> tuple[list[str], list[str], FloatArray]:
+        """The CSV's column names, units line and values, as :meth:`write_csv` writes them.
+
+        Args:
+            angle: ``"rad"`` or ``"deg"``, the unit of the revolute joints' columns.
+
+        Returns:
+            ``(header, units, table)``, the table of shape ``(N, columns)``.
+
+        Raises:
+            ShapeError: a batch of moves.
+            InvalidArgumentError: a bad ``angle``.
+        """
+        return _trajectory_io.csv_table(self, angle)
 
     @classmethod
     def load(cls, path: str | Path) -> Trajectory:
         """Read a trajectory written by :meth:`save` (``.npz`` or ``.csv``).
+
+        A CSV's ``deg`` columns are converted to radians. An ``.npz`` whose
+        arrays would decompress beyond ``MAX_NPZ_BYTES`` (1 GiB) is refused
+        from its zip headers, before anything is inflated.
 
         Args:
             path: File path; its suffix picks the format.
 
         Returns:
             The trajectory.
-        """
-        from ._trajectory_io import load
 
-        return load(path)
+        Raises:
+            InvalidArgumentError: not a trajectory file (no zip, a missing
+                field, object arrays, bad numbers), or one beyond the size cap;
+                the message starts with ``path``.
+            CukekinError: the file cannot be read.
+        """
+        return Trajectory(**_trajectory_io.load(path))
 
     def plot(self, *, axes: Any = None) -> Any:
         """Plot q, dq and ddq per joint against time, with units; waypoints marked.
@@ -253,9 +380,7 @@ class Trajectory:
             MissingDependency: matplotlib is not installed.
             ShapeError: a batch of moves (plot one: ``q[b]``).
         """
-        from ._trajectory_io import plot
-
-        return plot(self, axes)
+        return _trajectory_io.plot(self, axes)
 
     def show(self, arm: Any, scene: Any = None, **options: Any) -> Any:
         """Play the trajectory in a 3-D viewer in the browser (:class:`cukekin.Viewer`).
@@ -278,3 +403,8 @@ class Trajectory:
         from ._view_hook import viewer
 
         return viewer()(self, arm, scene, **options)
+
+
+def _rebuild(cls: Any, fields: dict[str, Any]) -> Any:
+    """Unpickle (and deep-copy) a trajectory through its constructor."""
+    return cls(**fields)
