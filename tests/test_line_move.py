@@ -206,7 +206,7 @@ def test_any_arm_numerical_ik() -> None:
         ({"duration": 0.1}, "duration", ck.InvalidArgumentError),
         ({"vmax": -1.0}, "vmax", ck.InvalidArgumentError),
         ({"vmax": 1e-320}, "vmax", ck.InvalidArgumentError),
-        ({"amax": math.inf}, "amax", ck.NonFiniteError),
+        ({"amax": math.inf, "vmax": math.inf}, "amax", ck.InvalidArgumentError),
         ({"amax": [1.0, 1.0]}, "amax", ck.InvalidArgumentError),
         ({"period": 0.0}, "period", ck.InvalidArgumentError),
         ({"pitch": 0.3}, "pitch", ck.InvalidArgumentError),

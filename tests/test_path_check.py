@@ -107,13 +107,13 @@ def test_check_limits_takes_the_arms_limits(arm: ck.CucumberArm) -> None:
         ({"vmax": 0.0}, "vmax"),
         ({"amax": -1.0}, "amax"),
         ({"amax": [1.0, 2.0]}, "amax"),
-        ({"vmax": math.inf}, "vmax"),
+        ({"vmax": math.nan}, "vmax"),
         ({"lower": math.nan}, "lower"),
         ({"vmax": 1.0, "rtol": -1.0}, "rtol"),
         ({"vmax": 1.0, "rtol": 0.5}, "rtol"),
     ],
 )
-def test_limits_must_be_positive_and_finite(kwargs: dict[str, object], argument: str) -> None:
+def test_limits_must_be_positive_and_not_nan(kwargs: dict[str, object], argument: str) -> None:
     fast = ck.sampled_cycloidal([0.0] * 4, [1.0] * 4, 0.1)
     with pytest.raises(ck.InvalidArgumentError) as info:
         ck.check_limits(fast, **kwargs)  # type: ignore[arg-type]

@@ -260,10 +260,10 @@ def test_kernel_equals_the_numpy_oracle(
 ) -> None:
     if dtype is np.float32:
         q0, qf = np.clip(q0, -1e30, 1e30), np.clip(qf, -1e30, 1e30)
-    t = np.concatenate([np.linspace(-0.5 * T, 1.5 * T, 41), [T / 4, T / 2, T]])
+    t = np.unique(np.concatenate([np.linspace(-0.5 * T, 1.5 * T, 41), [T / 4, T / 2, T]]))
     traj = ck.cycloidal(q0, qf, T, t, dtype=dtype)
     q, dq, ddq = reference_cycloidal(q0, qf, T, t, dtype=dtype)
-    assert traj.q.dtype == dtype and traj.q.shape == (3, 44, 4)
+    assert traj.q.dtype == dtype and traj.q.shape == (3, t.size, 4)
     eps = float(np.finfo(dtype).eps)
     scale = np.maximum(np.abs(q0), np.abs(qf))[:, None, :]
     delta = np.abs(qf - q0)[:, None, :]
@@ -377,6 +377,15 @@ def test_trajectory_refuses_non_finite_samples(field: str) -> None:
         ck.Trajectory(arrays["t"], arrays["q"], arrays["dq"], arrays["ddq"])
 
 
+def test_min_duration_takes_an_infinite_limit_as_none() -> None:
+    # A URDF arm has no acceleration limits: the velocity limit alone times the move.
+    assert ck.min_duration([0.0, 0.0], [1.0, -0.5], [0.5, 1.0], math.inf) == 4.0
+    assert float(ck.min_duration([0.0], [2.0], math.inf, 2.0 * math.pi)) == pytest.approx(
+        math.sqrt(2.0)
+    )
+    assert ck.min_duration([0.0], [1.0], math.inf, math.inf) == 0.0
+
+
 def test_min_duration_refuses_a_duration_beyond_float_range() -> None:
     with pytest.raises(ck.InvalidArgumentError, match=r"^qf: .*vmax, amax"):
         ck.min_duration([0.0], [1.7e308], 0.5, 1.0)
@@ -432,7 +441,8 @@ def test_copies_and_pickles_stay_read_only(how: str) -> None:
     import copy
     import pickle
 
-    move = ck.line_move(ck.CucumberArm(), np.array([0.0, 0.8, -1.2, 0.4]), [0.55, 0.05, 0.6])
+    arm = ck.CucumberArm()
+    move = ck.line_move(arm, np.array(arm.ik([0.6, 0.2, 0.67]).q), [0.65, 0.2, 0.67])
     other = {
         "pickle": lambda m: pickle.loads(pickle.dumps(m)),
         "deepcopy": copy.deepcopy,
@@ -443,7 +453,7 @@ def test_copies_and_pickles_stay_read_only(how: str) -> None:
         array = getattr(other, name)
         np.testing.assert_array_equal(array, getattr(move, name))
         assert not array.flags.writeable
-        with pytest.raises(ValueError, match=r"read-only|writeable"):
+        with pytest.raises(ValueError, match=r"(?i)read-only|writeable"):
             array.setflags(write=True)
         with pytest.raises(ValueError, match="read-only"):
             array[...] = 0.0

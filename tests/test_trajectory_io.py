@@ -180,8 +180,9 @@ def test_the_command_lines_csv_loads(capsys: pytest.CaptureFixture[str], tmp_pat
     degrees = ck.Trajectory.load(tmp_path / "d.csv")
     assert degrees.units == ("rad",) * 4
     np.testing.assert_array_equal(degrees.t, cycle.t)
-    np.testing.assert_allclose(degrees.q, cycle.q, atol=1e-6)
-    np.testing.assert_allclose(degrees.dq, cycle.dq, atol=1e-5)
+    # Six significant digits (the command line's numbers) in degrees and in radians.
+    np.testing.assert_allclose(degrees.q, cycle.q, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(degrees.dq, cycle.dq, rtol=1e-5, atol=1e-6)
 
 
 def test_write_csv_in_degrees_reads_back(tmp_path: Path) -> None:

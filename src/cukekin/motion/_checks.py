@@ -108,7 +108,7 @@ def _frozen(value: Any, dtype: type) -> Any:
 
 @dataclass(frozen=True, eq=False)
 class LimitCheck:
-    """Joint limits checked on every sample.
+    """Joint limits checked on every sample; the arrays are read-only copies.
 
     Attributes:
         ok: Whether every sample is within every checked limit.
@@ -117,8 +117,6 @@ class LimitCheck:
         acceleration_ratio: Peak |ddq| / amax per joint (NaN likewise).
         position_ok: Whether every sample is inside [lower, upper], shape
             ``(..., J)`` (True where positions were not checked).
-
-    The arrays are read-only copies.
     """
 
     ok: bool
@@ -254,6 +252,13 @@ class PathCheck:
     collisions: BoolArray
     ok: bool
 
+    @property
+    def first_violation(self) -> int | None:
+        """Index of the first bad sample (over the whole batch), or None."""
+        bad = ~self.in_limits | self.collisions.any(axis=-1)
+        flat = bad.reshape(-1, bad.shape[-1]).any(axis=0)
+        return int(np.argmax(flat)) if flat.any() else None
+
     def __post_init__(self) -> None:
         positions = as_float_array(self.positions, "positions")
         in_limits, collisions = np.asarray(self.in_limits), np.asarray(self.collisions)
@@ -280,13 +285,6 @@ class PathCheck:
         object.__setattr__(self, "in_limits", _frozen(in_limits, bool))
         object.__setattr__(self, "collisions", _frozen(collisions, bool))
         object.__setattr__(self, "ok", bool(self.ok))
-
-    @property
-    def first_violation(self) -> int | None:
-        """Index of the first bad sample (over the whole batch), or None."""
-        bad = ~self.in_limits | self.collisions.any(axis=-1)
-        flat = bad.reshape(-1, bad.shape[-1]).any(axis=0)
-        return int(np.argmax(flat)) if flat.any() else None
 
 
 def check_path(arm: Arm, trajectory: Trajectory, keep_out: Any = ()) -> PathCheck:

@@ -243,11 +243,14 @@ def min_duration(q0: Any, qf: Any, vmax: Any, amax: Any) -> FloatArray:
     Args:
         q0: Start angles [rad], shape ``(J,)`` or ``(B, J)``.
         qf: Goal angles [rad], broadcastable with ``q0``.
-        vmax: Velocity limits [rad/s] > 0, a scalar or shape ``(J,)``.
-        amax: Acceleration limits [rad/s^2] > 0, a scalar or shape ``(J,)``.
+        vmax: Velocity limits [rad/s] > 0, a scalar or shape ``(J,)``; inf
+            for none.
+        amax: Acceleration limits [rad/s^2] > 0, a scalar or shape ``(J,)``;
+            inf for none.
 
     Returns:
-        Durations [s], shape ``()`` or ``(B,)``; 0 for a standstill.
+        Durations [s], shape ``()`` or ``(B,)``; 0 for a standstill (and for
+        a joint without either limit).
 
     Raises:
         InvalidArgumentError: a limit <= 0, or a duration beyond float64's
@@ -265,13 +268,15 @@ def min_duration(q0: Any, qf: Any, vmax: Any, amax: Any) -> FloatArray:
         raise ShapeError("q0", "shape (J,) or (B, J) with J >= 1", f"shape {delta.shape}")
     limits = []
     for name, value in (("vmax", vmax), ("amax", amax)):
-        array = as_float_array(value, name)
+        array = as_float_array(value, name, finite=False)  # inf: no limit
         if array.ndim > 1 or (array.ndim == 1 and array.shape[0] != delta.shape[-1]):
             raise ShapeError(
                 name, f"a scalar or shape ({delta.shape[-1]},)", f"shape {array.shape}"
             )
+        if np.isnan(array).any():
+            raise NonFiniteError(name, "limits > 0, inf for none (not NaN)", repr(array.tolist()))
         if not (array > 0.0).all():
-            raise InvalidArgumentError(name, "limits > 0", repr(array.tolist()))
+            raise InvalidArgumentError(name, "limits > 0 (inf for none)", repr(array.tolist()))
         limits.append(array)
     with np.errstate(over="ignore", invalid="ignore"):
         needed = np.maximum(2.0 * delta / limits[0], np.sqrt(_TWO_PI * delta / limits[1]))

@@ -120,19 +120,17 @@ class Trajectory:
         t = _owned(self.t, "t")
         if t.ndim != 1:
             raise ShapeError("t", "shape (N,)", f"shape {t.shape}")
-        shape = np.shape(self.q)
+        arrays = {name: _owned(getattr(self, name), name) for name in ("q", "dq", "ddq")}
+        shape = arrays["q"].shape
         if len(shape) < 2 or shape[-2] != t.shape[0]:
             raise ShapeError("q", f"shape (..., {t.shape[0]}, J)", f"shape {shape}")
         for name in ("dq", "ddq"):
-            if np.shape(getattr(self, name)) != shape:
-                raise ShapeError(
-                    name, f"shape {shape} like q", f"shape {np.shape(getattr(self, name))}"
-                )
+            if arrays[name].shape != shape:
+                raise ShapeError(name, f"shape {shape} like q", f"shape {arrays[name].shape}")
         check_finite(t, "t")
         check_increasing(t)
         object.__setattr__(self, "t", t)
-        for name in ("q", "dq", "ddq"):
-            values = _owned(getattr(self, name), name)
+        for name, values in arrays.items():
             check_finite(values, name)
             object.__setattr__(self, name, values)
         joints = shape[-1]
@@ -326,7 +324,7 @@ class Trajectory:
             ShapeError: a batch of moves.
             InvalidArgumentError: a bad ``angle``.
         """
-        _trajectory_io.write_csv(self, stream, angle=angle, number=number, waypoints=waypoints)
+        _trajectory_io.write_csv(self, stream, (angle, number, waypoints))
 
     def csv_columns(self, angle: AngleUnit = "rad") -> tuple[list[str], list[str], FloatArray]:
         """The CSV's column names, units line and values, as :meth:`write_csv` writes them.

@@ -123,33 +123,25 @@ def csv_table(
     return header, unit_line, table
 
 
-def _exact(value: float) -> str:
-    return repr(value)
-
-
 def write_csv(
     trajectory: Samples,
     stream: IO[str],
-    *,
-    angle: AngleUnit = "rad",
-    number: Callable[[float], str] = _exact,
-    waypoints: bool = True,
+    options: tuple[AngleUnit, Callable[[float], str], bool] = ("rad", repr, True),
 ) -> None:
     """Write one move as CSV (the format of this module's docstring) to a text stream.
 
     Args:
         trajectory: One move (``q`` of shape ``(N, J)``).
         stream: An open text stream.
-        angle: ``"rad"`` or ``"deg"``: the unit of revolute joints' columns.
-        number: How a value is written; by default ``repr``, the shortest
-            text that reads back to the same float.
-        waypoints: Whether to write the ``# waypoint_times`` line (when the
-            trajectory has waypoint times).
+        options: ``(angle, number, waypoints)``, as ``Trajectory.write_csv``
+            takes them: the revolute joints' unit, how a value is written,
+            whether to write the ``# waypoint_times`` line.
 
     Raises:
         ShapeError: a batch of moves.
         InvalidArgumentError: a bad ``angle``.
     """
+    angle, number, waypoints = options
     header, unit_line, table = csv_table(trajectory, angle)
     stream.write(",".join(header) + "\n" + ",".join(unit_line) + "\n")
     if waypoints and trajectory.waypoint_times is not None:
