@@ -282,11 +282,48 @@ def test_one_bad_row_in_a_huge_batch_keeps_the_others() -> None:
 # Every public callable, one parameter at a time (tests/fuzz_cases.py).
 
 # Stand-ins that still fail, each with its reason, as ``xfail(strict=True)``: a case
-# that starts to pass fails until it is removed here. None are known today.
+# that starts to pass fails until it is removed here.
 BASELINE_KNOWN: dict[str, str] = {}
 """Spec name -> why its valid call shares memory with an input."""
 
-KNOWN: dict[tuple[str, str], tuple[str, str]] = {}
+_RAGGED = "any_ragged any_ragged_deep"
+_H1_RAGGED = "a ragged list leaks numpy's inhomogeneous-shape ValueError (ik/_validate, H1's)"
+KNOWN: dict[tuple[str, str], tuple[str, str]] = {
+    # Found by the pool widened in issue 24 (EVERYWHERE in fuzz_cases.py), in other areas.
+    ("CucumberArm.ik", "pitch"): (_RAGGED, _H1_RAGGED),
+    ("CucumberArm.ik_all", "pitch"): (_RAGGED, _H1_RAGGED),
+    ("CucumberArm.reachable", "pitch"): (_RAGGED, _H1_RAGGED),
+    ("solve_ik", "weights"): (_RAGGED, _H1_RAGGED),
+    ("Arm.joint_velocity", "mask"): (_RAGGED, "a ragged mask leaks numpy's ValueError (model)"),
+    ("NumericIKResult", "converged"): (
+        "any_bool",
+        "converged=False with a finite q is accepted; unconverged results carry NaN q (ik)",
+    ),
+    ("calibrate", "max_condition"): (
+        "any_zero_d_int",
+        "a 0-d max_condition of 3 is refused as an ill-conditioned q, not named (calibration)",
+    ),
+    ("Calibration.parameter", "name"): (
+        "any_zero_size any_zero_size_rows any_object_array any_big_endian any_float16",
+        "an array as a name leaks numpy's truth-value ValueError (calibration)",
+    ),
+    ("SimulatedArm.joint_angles", "q"): (
+        "any_zero_size_rows",
+        "zero configurations leak numpy's zero-size reduction ValueError (calibration)",
+    ),
+    ("SimulatedArm.measure", "q"): (
+        "any_zero_size_rows",
+        "zero configurations leak numpy's zero-size reduction ValueError (calibration)",
+    ),
+    ("Measurements", "q"): (
+        "any_zero_size_rows",
+        "zero configurations are refused naming positions, not q (calibration)",
+    ),
+    ("write_measurements", "q"): (
+        "any_zero_size_rows",
+        "zero configurations are refused naming positions, not q (calibration)",
+    ),
+}
 """(spec name, parameter) -> (space-separated value ids, why they fail)."""
 
 

@@ -100,6 +100,14 @@ class KeepOutHalfSpace(_Zone):
         return np.asarray(p @ np.asarray(self.normal) > self.offset)
 
 
+def _booleans(value: Any, name: str) -> BoolArray:
+    """``value`` as an array (a ragged list is our error); its dtype is checked by the caller."""
+    try:
+        return np.asarray(value)
+    except (ValueError, TypeError) as exc:
+        raise InvalidArgumentError(name, "booleans", f"{describe(value)} ({exc})") from None
+
+
 def _frozen(value: Any, dtype: type) -> Any:
     array: np.ndarray = np.array(value, dtype=dtype, copy=True)
     array.setflags(write=False)
@@ -132,7 +140,7 @@ class LimitCheck:
         a = _frozen(
             as_float_array(self.acceleration_ratio, "acceleration_ratio", finite=False), float
         )
-        inside = np.asarray(self.position_ok)
+        inside = _booleans(self.position_ok, "position_ok")
         if inside.dtype != np.bool_:
             raise InvalidArgumentError("position_ok", "booleans", describe(self.position_ok))
         if not v.shape == a.shape == inside.shape:
@@ -261,7 +269,8 @@ class PathCheck:
 
     def __post_init__(self) -> None:
         positions = as_float_array(self.positions, "positions")
-        in_limits, collisions = np.asarray(self.in_limits), np.asarray(self.collisions)
+        in_limits = _booleans(self.in_limits, "in_limits")
+        collisions = _booleans(self.collisions, "collisions")
         for name, array in (("in_limits", in_limits), ("collisions", collisions)):
             if array.dtype != np.bool_:
                 raise InvalidArgumentError(name, "booleans", describe(array))

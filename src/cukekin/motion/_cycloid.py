@@ -323,6 +323,8 @@ def sampled_cycloidal(
     """
     names = _arm_names(arm, q0)
     _check_dtype(dtype)
+    if not isinstance(round_up, (bool, np.bool_)):
+        raise InvalidArgumentError("round_up", "True or False", describe(round_up))
     durations = _batch_values(duration, "duration", positive=True)
     period = as_float(period, "period", positive=True)
     if durations.size and not durations.max() < MAX_CLOCK_SAMPLES * period:

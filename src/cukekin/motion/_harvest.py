@@ -239,7 +239,7 @@ class HarvestCycle(Trajectory):
 
     def sample_index(self, name: str) -> int:
         """Index of the sample at which waypoint ``name`` is reached."""
-        if name not in self.names:
+        if not isinstance(name, str) or name not in self.names:
             raise InvalidArgumentError("name", f"one of {list(self.names)}", repr(name))
         return round(float(self.arrival_times[self.names.index(name)]) / self.period)
 

@@ -304,7 +304,10 @@ def _goal(arm: Arm, goal: Any) -> tuple[FloatArray, FloatArray | None]:
     """The segment's end [m] and, for a pose goal, the goal's rotation."""
     if isinstance(goal, pin.SE3):
         goal = goal.homogeneous
-    shape = np.shape(goal) if isinstance(goal, (np.ndarray, list, tuple)) else None
+    try:
+        shape = np.shape(goal) if isinstance(goal, (np.ndarray, list, tuple)) else None
+    except ValueError:  # ragged: refused as a position below
+        shape = None
     if shape == (4, 4):
         if arm.n < 6:
             raise InvalidArgumentError(
