@@ -220,7 +220,7 @@ def test_cycle_validates_and_owns_its_fields() -> None:
     )
     times = np.array(cycle.arrival_times)
     names: list[str] = list(cycle.names)  # a list is taken as the tuple
-    copy = ck.HarvestCycle(cycle.trajectory, names, cycle.q_waypoints, times, 0.01)  # type: ignore[arg-type]
+    copy = ck.HarvestCycle(cycle.trajectory, names, cycle.q_waypoints, times, 0.01)
     times[1] = 99.0
     assert copy.arrival_times[1] == cycle.arrival_times[1] and copy.names == cycle.names
     with pytest.raises(ck.InvalidArgumentError, match=r"^trajectory: "):

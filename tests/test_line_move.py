@@ -371,6 +371,7 @@ def test_a_pose_goal_turns_on_so3_with_the_tool_on_the_segment(ur5_urdf: ck.Arm,
     assert _on_segment(tool[:, :3, 3], start[:3, 3], goal[:3, 3]).max() <= 1e-9
     np.testing.assert_allclose(tool[-1], goal, atol=1e-9)
     # On the geodesic: R0^T R(t) turns about the fixed axis by s(t) times the whole angle.
+    assert move.positions is not None
     s = (move.positions - start[:3, 3]) @ (goal[:3, 3] - start[:3, 3])
     s /= np.sum((goal[:3, 3] - start[:3, 3]) ** 2)
     relative = np.swapaxes(tool[:, :3, :3], -1, -2) @ tool[0, :3, :3]

@@ -413,7 +413,7 @@ def test_ragged_lists_are_our_error_naming_the_field(field: str) -> None:
 def test_times_must_strictly_increase(t: list[float]) -> None:
     q = np.zeros((len(t), 2))
     with pytest.raises(ck.InvalidArgumentError, match=r"^t: expected strictly increasing"):
-        ck.Trajectory(t, q, q, q)
+        ck.Trajectory(np.array(t), q, q, q)
     with pytest.raises(ck.InvalidArgumentError, match=r"^t: "):
         ck.cycloidal(np.zeros(2), np.ones(2), 1.0, t)
 
@@ -470,7 +470,7 @@ def test_print_is_a_one_line_summary() -> None:
     assert repr(move) == f"<{text}>"
     batch = ck.cycloidal(np.zeros((3, 2)), np.ones((3, 2)), 1.0, np.linspace(0, 1, 101))
     assert str(batch).startswith("Trajectory: 3 moves (3,), 101 samples over 1 s, 2 joints")
-    many = ck.Trajectory([0.0], np.zeros((1, 9)), np.zeros((1, 9)), np.zeros((1, 9)))
+    many = ck.Trajectory(np.zeros(1), np.zeros((1, 9)), np.zeros((1, 9)), np.zeros((1, 9)))
     assert "joint1, joint2, joint3, joint4, joint5, ... joint9" in str(many)
 
 

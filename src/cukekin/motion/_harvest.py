@@ -178,11 +178,11 @@ class HarvestCycle(Trajectory):
             joint of the trajectory.
     """
 
-    names: tuple[str, ...]
-    q_waypoints: FloatArray = field(repr=False)
-    arrival_times: FloatArray
-    period: float
-    legs: tuple[Leg, ...]
+    names: tuple[str, ...] = field(init=False)
+    q_waypoints: FloatArray = field(init=False, repr=False)
+    arrival_times: FloatArray = field(init=False)
+    period: float = field(init=False)
+    legs: tuple[Leg, ...] = field(init=False)
 
     def __init__(
         self,

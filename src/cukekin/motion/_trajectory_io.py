@@ -58,23 +58,46 @@ _CHUNK = 1000  # rows written at a time: a reader that stops early (`| head`) st
 
 
 class Samples(Protocol):
-    """What the writers and the plot need of a trajectory."""
+    """What the writers and the plot need of a trajectory (read-only attributes)."""
 
-    t: FloatArray
-    q: FloatArray
-    dq: FloatArray
-    ddq: FloatArray
-    joint_names: tuple[str, ...]
-    units: tuple[str, ...]
-    positions: FloatArray | None
-    waypoint_times: FloatArray | None
+    @property
+    def t(self) -> FloatArray:
+        """Sample times [s], ``(N,)``."""
 
-    def unit(self, joint: int, derivative: int = 0) -> str:
-        """The unit of a joint's derivative."""
+    @property
+    def q(self) -> FloatArray:
+        """Joint positions, ``(..., N, J)``."""
+
+    @property
+    def dq(self) -> FloatArray:
+        """Joint velocities, like ``q``."""
+
+    @property
+    def ddq(self) -> FloatArray:
+        """Joint accelerations, like ``q``."""
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """One name per joint."""
+
+    @property
+    def units(self) -> tuple[str, ...]:
+        """One unit per joint."""
+
+    @property
+    def positions(self) -> FloatArray | None:
+        """Tool positions [m], or None."""
+
+    @property
+    def waypoint_times(self) -> FloatArray | None:
+        """Waypoint times [s], or None."""
 
     @property
     def n_joints(self) -> int:
         """Number of joints."""
+
+    def unit(self, joint: int, derivative: int = 0) -> str:
+        """The unit of a joint's derivative."""
 
 
 def _path(path: Any) -> Path:
