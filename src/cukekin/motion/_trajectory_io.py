@@ -57,47 +57,28 @@ _NAMES = ("joint_names", "units")
 _CHUNK = 1000  # rows written at a time: a reader that stops early (`| head`) stops the writer
 
 
-class Samples(Protocol):
-    """What the writers and the plot need of a trajectory (read-only attributes)."""
+class _Samples(Protocol):
+    """What the writers and the plot read of a trajectory (its read-only attributes)."""
 
     @property
-    def t(self) -> FloatArray:
-        """Sample times [s], ``(N,)``."""
-
+    def t(self) -> FloatArray: ...
     @property
-    def q(self) -> FloatArray:
-        """Joint positions, ``(..., N, J)``."""
-
+    def q(self) -> FloatArray: ...
     @property
-    def dq(self) -> FloatArray:
-        """Joint velocities, like ``q``."""
-
+    def dq(self) -> FloatArray: ...
     @property
-    def ddq(self) -> FloatArray:
-        """Joint accelerations, like ``q``."""
-
+    def ddq(self) -> FloatArray: ...
     @property
-    def joint_names(self) -> tuple[str, ...]:
-        """One name per joint."""
-
+    def joint_names(self) -> tuple[str, ...]: ...
     @property
-    def units(self) -> tuple[str, ...]:
-        """One unit per joint."""
-
+    def units(self) -> tuple[str, ...]: ...
     @property
-    def positions(self) -> FloatArray | None:
-        """Tool positions [m], or None."""
-
+    def positions(self) -> FloatArray | None: ...
     @property
-    def waypoint_times(self) -> FloatArray | None:
-        """Waypoint times [s], or None."""
-
+    def waypoint_times(self) -> FloatArray | None: ...
     @property
-    def n_joints(self) -> int:
-        """Number of joints."""
-
-    def unit(self, joint: int, derivative: int = 0) -> str:
-        """The unit of a joint's derivative."""
+    def n_joints(self) -> int: ...
+    def unit(self, joint: int, derivative: int = 0) -> str: ...
 
 
 def _path(path: Any) -> Path:
@@ -110,7 +91,7 @@ def _path(path: Any) -> Path:
 
 
 def csv_table(
-    trajectory: Samples, angle: AngleUnit = "rad"
+    trajectory: _Samples, angle: AngleUnit = "rad"
 ) -> tuple[list[str], list[str], FloatArray]:
     """The CSV's column names, units line and values of one move.
 
@@ -147,7 +128,7 @@ def csv_table(
 
 
 def write_csv(
-    trajectory: Samples,
+    trajectory: _Samples,
     stream: IO[str],
     options: tuple[AngleUnit, Callable[[float], str], bool] = ("rad", repr, True),
 ) -> None:
@@ -175,7 +156,7 @@ def write_csv(
         stream.write("".join(",".join(number(v) for v in row) + "\n" for row in block))
 
 
-def save(trajectory: Samples, path: Any) -> Path:
+def save(trajectory: _Samples, path: Any) -> Path:
     """Write ``trajectory`` to ``path`` (see ``Trajectory.save``)."""
     where = _path(path)
     if where.suffix.lower() == ".npz":
@@ -306,7 +287,7 @@ def _load_csv(text: str) -> dict[str, Any]:
     }
 
 
-def plot(trajectory: Samples, axes: Any = None) -> Any:
+def plot(trajectory: _Samples, axes: Any = None) -> Any:
     """Draw ``trajectory`` (see ``Trajectory.plot``)."""
     if trajectory.q.ndim != 2:
         raise ShapeError("trajectory", "one move, q of shape (N, J); plot q[b]", "a batch")
