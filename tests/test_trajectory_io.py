@@ -224,24 +224,30 @@ def test_npz_beyond_the_size_cap_is_refused_from_its_headers(
     assert loads == []  # refused before numpy read anything
 
 
-def test_a_zip_bomb_is_refused_quickly(tmp_path: Path) -> None:
-    """1.1 GiB of zeros deflated to about a MB: refused from the headers, never inflated."""
+def test_a_zip_bomb_is_refused_quickly(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """64 MiB of zeros deflated to under a MB, against a cap of 16 MiB: refused, never inflated.
+
+    (The real cap is 1 GiB; a bomb beyond it takes seconds to write, the same code path.)
+    """
     import time
     import zipfile
 
+    from cukekin.motion import _trajectory_io
+
+    monkeypatch.setattr(_trajectory_io, "MAX_NPZ_BYTES", 16 << 20)
     path = tmp_path / "bomb.npz"
     with (
         zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as archive,
         archive.open("t.npy", "w", force_zip64=True) as member,
     ):
-        block = bytes(1 << 24)
-        for _ in range(70):
+        block = bytes(1 << 20)
+        for _ in range(64):
             member.write(block)
-    assert path.stat().st_size < 10 << 20
+    assert path.stat().st_size < 1 << 20
     start = time.perf_counter()
     with pytest.raises(ck.InvalidArgumentError, match=r"^path: .*MAX_NPZ_BYTES"):
         ck.Trajectory.load(path)
-    assert time.perf_counter() - start < 1.0
+    assert time.perf_counter() - start < 0.5
 
 
 def _npz(path: Path, **arrays: object) -> Path:
