@@ -430,3 +430,11 @@ def test_a_urdf_arm_plans_a_cycle_without_acceleration_limits() -> None:
         ck.plan_cycle(ur5, [ck.Waypoint("a", q=a), ck.Waypoint("b", q=b)], vmax=math.inf)
     timed = [ck.Waypoint("a", q=a), ck.Waypoint("b", q=b, duration=2.0)]
     assert ck.plan_cycle(ur5, timed, vmax=math.inf).duration == pytest.approx(2.0)
+
+
+def test_a_waypoint_duration_too_short_for_the_limits_is_refused(arm: ck.CucumberArm) -> None:
+    fast = [ck.Waypoint("a", q=HOME), ck.Waypoint("b", q=(1.0, 0.8, -1.2, 0.4), duration=0.05)]
+    with pytest.raises(ck.InvalidArgumentError, match=r"^duration: expected at least .*'b'"):
+        ck.plan_cycle(arm, fast)
+    slow = [ck.Waypoint("a", q=HOME), ck.Waypoint("b", q=(1.0, 0.8, -1.2, 0.4), duration=5.0)]
+    assert ck.check_limits(ck.plan_cycle(arm, slow), arm).ok

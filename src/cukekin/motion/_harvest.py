@@ -358,9 +358,16 @@ class _Builder:
             self.pieces.append((move.q[1:], move.dq[1:], move.ddq[1:]))
             self.current = np.array(goal)
             return
+        with np.errstate(over="ignore"):
+            shortest = float(min_duration(self.current, goal, self.vmax, self.amax))
         if duration is None:
-            with np.errstate(over="ignore"):
-                duration = float(min_duration(self.current, goal, self.vmax, self.amax))
+            duration = shortest
+        elif duration < shortest * (1.0 - 1e-12):  # a cycloid this short leaves the limits
+            raise InvalidArgumentError(
+                "duration",
+                f"at least {shortest!r} s (the shortest cycloid within vmax and amax)",
+                repr(duration),
+            )
         if not duration < MAX_CLOCK_SAMPLES * self.period:
             raise InvalidArgumentError(
                 "waypoints",
