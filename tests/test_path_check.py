@@ -107,13 +107,13 @@ def test_check_limits_takes_the_arms_limits(arm: ck.CucumberArm) -> None:
         ({"vmax": 0.0}, "vmax"),
         ({"amax": -1.0}, "amax"),
         ({"amax": [1.0, 2.0]}, "amax"),
-        ({"vmax": math.inf}, "vmax"),
+        ({"vmax": math.nan}, "vmax"),
         ({"lower": math.nan}, "lower"),
         ({"vmax": 1.0, "rtol": -1.0}, "rtol"),
         ({"vmax": 1.0, "rtol": 0.5}, "rtol"),
     ],
 )
-def test_limits_must_be_positive_and_finite(kwargs: dict[str, object], argument: str) -> None:
+def test_limits_must_be_positive_and_not_nan(kwargs: dict[str, object], argument: str) -> None:
     fast = ck.sampled_cycloidal([0.0] * 4, [1.0] * 4, 0.1)
     with pytest.raises(ck.InvalidArgumentError) as info:
         ck.check_limits(fast, **kwargs)  # type: ignore[arg-type]
@@ -126,3 +126,13 @@ def test_half_space_normal_of_huge_entries_is_normalised() -> None:
     normal = np.asarray(zone.normal, dtype=np.float64)
     np.testing.assert_allclose(normal, np.array([math.sqrt(0.5), math.sqrt(0.5), 0.0]), rtol=1e-15)
     assert zone.contains([[1.0, 1.0, 0.0], [0.0, 0.0, 0.0]]).tolist() == [True, False]
+
+
+def test_infinite_limits_mean_none_and_nan_is_refused() -> None:
+    move = ck.sampled_cycloidal(np.zeros(2), np.ones(2), 1.0)
+    check = ck.check_limits(move, vmax=math.inf, amax=[math.inf, 10.0], lower=-math.inf)
+    assert check.ok and (check.velocity_ratio == 0.0).all()
+    assert check.acceleration_ratio[0] == 0.0 and 0.0 < check.acceleration_ratio[1] < 1.0
+    for name in ("vmax", "amax", "lower"):
+        with pytest.raises(ck.InvalidArgumentError, match=rf"^{name}: .*not NaN"):
+            ck.check_limits(move, **{name: math.nan})  # type: ignore[arg-type]
