@@ -3,7 +3,9 @@
 * ``CollisionFree``: batched ``CollisionChecker.free`` against a Python loop over
   ``pinocchio.computeCollisions`` (stopping at the first collision, as ``free``
   does) on the same geometry (``CollisionChecker.geometry_model()``), on a plant
-  row and a plant row with 10^3 extra obstacles (leaves, as spheres); a plant row
+  row, a plant row with 10^3 extra obstacles (leaves, as spheres) and the UR5 of
+  example-robot-data (its collision meshes, the SRDF's disabled pairs, the default
+  gripper) before a plant row; a plant row
   with 10^4 of them and a cloud of 10^5 points are timed without the baseline
   (Pinocchio's ``addGeometryObject`` is quadratic in the object count: 10^4
   objects take over ten minutes to add), their results checked for consistency
@@ -30,6 +32,7 @@ import pinocchio as pin
 import cukekin as ck
 
 from ._timing import median_seconds
+from .bench_any_urdf import _urdf_path
 
 HOME = np.array([-1.5, 1.5, -1.5, 1.5])  # parked: turned along the row, wrist up
 DENSE = 0.002  # [rad] joint step of the success check
@@ -50,6 +53,17 @@ def _scene(name: str) -> ck.Scene:
         scene = ck.Scene()
         scene.add_points(rng.uniform((0.7, -1.0, 0.0), (1.2, 1.0, 1.6), (100_000, 3)), 0.004)
     return scene
+
+
+def _checker(scene: str) -> ck.CollisionChecker:
+    """The cucumber arm among the scene, or the UR5 with its meshes before a plant row."""
+    if scene != "ur5+row":
+        return ck.CollisionChecker(ck.CucumberArm(), _scene(scene))
+    urdf = _urdf_path("ur5")
+    arm = ck.Arm.from_urdf(urdf, "tool0")
+    row = ck.plant_row(row_distance=0.45, plants=7, fruit_per_plant=3, seed=0).scene
+    srdf = urdf.parents[1] / "srdf" / "ur5.srdf"
+    return ck.CollisionChecker(arm, row, package_dirs=[urdf.parents[4]], srdf=srdf)
 
 
 def _configs(arm: ck.Arm, count: int, seed: int) -> np.ndarray:
@@ -79,19 +93,19 @@ class _Reference:
         return out
 
 
-BASELINE = {"row": 400, "row+1e3": 40}  # configurations of the Python loop, per scene
+BASELINE = {"row": 400, "row+1e3": 40, "ur5+row": 200}  # configurations of the Python loop
 
 
 class CollisionFree:
     """Batched free() against a Python loop over pinocchio.computeCollisions."""
 
-    params = ["row", "row+1e3", "row+1e4", "cloud1e5"]
+    params = ["row", "row+1e3", "row+1e4", "cloud1e5", "ur5+row"]
     param_names = ["scene"]
 
     def setup(self, scene: str) -> None:
-        self.arm = ck.CucumberArm()
-        self.scene = _scene(scene)
-        self.checker = ck.CollisionChecker(self.arm, self.scene)
+        self.checker = _checker(scene)
+        self.arm = self.checker.arm
+        self.scene = self.checker.scene
         self.q = _configs(self.arm, BATCH, 0)
         self.loop_q = self.q[: BASELINE.get(scene, 0)]
         self.reference = _Reference(self.checker) if scene in BASELINE else None

@@ -18,12 +18,14 @@ SHAPE_CAPSULE: int = 2
 
 SHAPE_CYLINDER: int = 3
 
+SHAPE_MESH: int = 4
+
 class Checker:
     """An arm's shapes and a scene's, held in C++ (read-only)."""
 
-    def __init__(self, model_text: str, arm_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], arm_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_joints: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], scene_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], pairs: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)]) -> None:
+    def __init__(self, model_text: str, arm_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], arm_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_joints: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], arm_vertices: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_triangles: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], scene_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], pairs: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)]) -> None:
         """
-        Build from a serialized pinocchio.Model, the arm's shapes on its joints, the scene's shapes in the base frame and the self pairs (p, 2).
+        Build from a serialized pinocchio.Model, the arm's shapes on its joints (a mesh shape takes the next of arm_vertices (V, 3) and arm_triangles (T, 3)), the scene's shapes in the base frame and the self pairs (p, 2).
         """
 
     @property

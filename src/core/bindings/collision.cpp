@@ -53,24 +53,33 @@ NB_MODULE(_col_core, m) {
   m.attr("SHAPE_BOX") = static_cast<int>(cukekin::col::SHAPE_BOX);
   m.attr("SHAPE_CAPSULE") = static_cast<int>(cukekin::col::SHAPE_CAPSULE);
   m.attr("SHAPE_CYLINDER") = static_cast<int>(cukekin::col::SHAPE_CYLINDER);
+  m.attr("SHAPE_MESH") = static_cast<int>(cukekin::col::SHAPE_MESH);
 
   nb::class_<Checker>(m, "Checker", "An arm's shapes and a scene's, held in C++ (read-only).")
       .def(
           "__init__",
           [](Checker* self, const std::string& model_text, In<std::int32_t> arm_kinds,
              In<double> arm_params, In<double> arm_placements, In<std::int32_t> arm_joints,
-             In<std::int32_t> scene_kinds, In<double> scene_params, In<double> scene_placements,
+             In<double> arm_vertices, In<std::int32_t> arm_triangles, In<std::int32_t> scene_kinds, In<double> scene_params, In<double> scene_placements,
              In<std::int32_t> pairs) {
             require(arm_joints.size() == arm_kinds.size(), "arm_joints: one per arm shape");
             require(pairs.size() % 2 == 0, "pairs is (p, 2)");
-            const Shapes arm = shapes(arm_kinds, arm_params, arm_placements, arm_joints.data());
+            require(arm_vertices.size() % 3 == 0 && arm_triangles.size() % 3 == 0,
+                    "arm_vertices is (V, 3), arm_triangles (T, 3)");
+            Shapes arm = shapes(arm_kinds, arm_params, arm_placements, arm_joints.data());
+            arm.vertices = arm_vertices.data();
+            arm.vertex_count = arm_vertices.size() / 3;
+            arm.triangles = arm_triangles.data();
+            arm.triangle_count = arm_triangles.size() / 3;
             const Shapes scene = shapes(scene_kinds, scene_params, scene_placements, nullptr);
             new (self) Checker(model_text, arm, scene, pairs.data(), pairs.size() / 2);
           },
           nb::arg("model_text"), nb::arg("arm_kinds"), nb::arg("arm_params"),
-          nb::arg("arm_placements"), nb::arg("arm_joints"), nb::arg("scene_kinds"),
+          nb::arg("arm_placements"), nb::arg("arm_joints"), nb::arg("arm_vertices"),
+          nb::arg("arm_triangles"), nb::arg("scene_kinds"),
           nb::arg("scene_params"), nb::arg("scene_placements"), nb::arg("pairs"),
-          "Build from a serialized pinocchio.Model, the arm's shapes on its joints, the "
+          "Build from a serialized pinocchio.Model, the arm's shapes on its joints (a mesh "
+          "shape takes the next of arm_vertices (V, 3) and arm_triangles (T, 3)), the "
           "scene's shapes in the base frame and the self pairs (p, 2).")
       .def_prop_ro("nq", &Checker::nq)
       .def_prop_ro("arm_count", &Checker::arm_count)

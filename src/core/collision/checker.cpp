@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include <coal/BVH/BVH_model.h>
 #include <coal/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <coal/collision.h>
 #include <coal/distance.h>
@@ -51,17 +52,158 @@ std::shared_ptr<coal::CollisionGeometry> make_shape(std::int32_t kind, const dou
   throw std::invalid_argument("shape sizes must be > 0");
 }
 
+// A mesh as coal's BVH of oriented boxes (what pinocchio.buildGeomFromUrdf loads a URDF's
+// mesh into), from the next vertices and triangles of `shapes`; `vertex`, `triangle`: where
+// they start, advanced past them.
+std::shared_ptr<coal::CollisionGeometry> make_mesh(const Shapes& shapes, const double* p,
+                                                   std::size_t& vertex, std::size_t& triangle) {
+  if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && p[0] >= 3 && p[1] >= 1))
+    throw std::invalid_argument("a mesh needs 3 vertices and 1 triangle or more");
+  const auto nv = static_cast<std::size_t>(p[0]);
+  const auto nt = static_cast<std::size_t>(p[1]);
+  if (vertex + nv > shapes.vertex_count || triangle + nt > shapes.triangle_count)
+    throw std::invalid_argument("mesh sizes exceed the vertices and triangles given");
+  std::vector<Vec3s> points(nv);
+  for (std::size_t k = 0; k < nv; ++k) {
+    const double* v = shapes.vertices + 3 * (vertex + k);
+    if (!(std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2])))
+      throw std::invalid_argument("mesh vertices must be finite");
+    points[k] = Vec3s(v[0], v[1], v[2]);
+  }
+  std::vector<coal::Triangle> faces(nt);
+  for (std::size_t k = 0; k < nt; ++k) {
+    const std::int32_t* t = shapes.triangles + 3 * (triangle + k);
+    for (int i = 0; i < 3; ++i)
+      if (t[i] < 0 || static_cast<std::size_t>(t[i]) >= nv)
+        throw std::invalid_argument("mesh triangle index out of range");
+    faces[k].set(static_cast<coal::Triangle::index_type>(t[0]),
+                 static_cast<coal::Triangle::index_type>(t[1]),
+                 static_cast<coal::Triangle::index_type>(t[2]));
+  }
+  vertex += nv;
+  triangle += nt;
+  auto mesh = std::make_shared<coal::BVHModel<coal::OBBRSS>>();
+  if (mesh->beginModel(static_cast<unsigned int>(nt), static_cast<unsigned int>(nv)) !=
+          coal::BVH_OK ||
+      mesh->addSubModel(points, faces) != coal::BVH_OK || mesh->endModel() != coal::BVH_OK)
+    throw std::invalid_argument("coal could not build the mesh's bounding volumes");
+  return mesh;
+}
+
 Transform3s placement(const double* m) {
   coal::Matrix3s r;
   r << m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8];
   return Transform3s(r, Vec3s(m[9], m[10], m[11]));
 }
 
-// Stops at the first scene shape within the margin of the query shape.
+// A shape between two capsules on one axis (in its own frame): the outer one holds it, the
+// inner one lies inside it. Two outer capsules apart by more than the margin prove a pair
+// free, two inner ones nearer than it prove a collision, without coal's GJK; only a pair
+// in between goes to coal. For a sphere or a capsule both are the shape itself.
+struct Bound {
+  Vec3s center = Vec3s::Zero();  // of the axis segment, in the shape's frame
+  Vec3s axis = Vec3s::UnitZ();   // unit
+  double outer_half = 0, outer_radius = 0;
+  double inner_half = 0, inner_radius = -1;  // inner_radius < 0: no inner capsule
+};
+
+// A bound placed in the base frame: its axis' centre and direction.
+struct Segment {
+  Vec3s center = Vec3s::Zero();
+  Vec3s axis = Vec3s::UnitZ();
+};
+
+Bound bound_of(std::int32_t kind, const double* p, const std::vector<Vec3s>* vertices) {
+  Bound b;
+  switch (kind) {
+    case SHAPE_SPHERE:
+      b.outer_radius = b.inner_radius = p[0];
+      break;
+    case SHAPE_CAPSULE:
+      b.outer_half = b.inner_half = 0.5 * p[1];
+      b.outer_radius = b.inner_radius = p[0];
+      break;
+    case SHAPE_CYLINDER:  // radius p[0], length p[1] along z
+      b.outer_half = 0.5 * p[1];
+      b.outer_radius = p[0];
+      b.inner_radius = std::min(p[0], 0.5 * p[1]);
+      b.inner_half = 0.5 * p[1] - b.inner_radius;
+      break;
+    case SHAPE_BOX: {  // along its longest side
+      int k = 0;
+      for (int i = 1; i < 3; ++i)
+        if (p[i] > p[k]) k = i;
+      const double s1 = p[(k + 1) % 3], s2 = p[(k + 2) % 3];
+      b.axis = Vec3s::Unit(k);
+      b.outer_half = 0.5 * p[k];
+      b.outer_radius = 0.5 * std::hypot(s1, s2);
+      b.inner_radius = 0.5 * std::min(s1, s2);
+      b.inner_half = 0.5 * p[k] - b.inner_radius;
+      break;
+    }
+    default: {  // a mesh: a ball about its vertices' box centre, no inner capsule
+      Vec3s lo = (*vertices)[0], hi = lo;
+      for (const Vec3s& v : *vertices) {
+        lo = lo.cwiseMin(v);
+        hi = hi.cwiseMax(v);
+      }
+      b.center = 0.5 * (lo + hi);
+      for (const Vec3s& v : *vertices) b.outer_radius = std::max(b.outer_radius, (v - b.center).norm());
+      break;
+    }
+  }
+  return b;
+}
+
+Segment place_bound(const Bound& b, const coal::Matrix3s& rotation, const Vec3s& translation) {
+  return Segment{rotation * b.center + translation, rotation * b.axis};
+}
+
+// The distance between the segments centre +- half * axis of a and b (half >= 0).
+double segment_distance(const Segment& a, double ha, const Segment& b, double hb) {
+  const Vec3s w = a.center - b.center;
+  const double c = a.axis.dot(b.axis), d = a.axis.dot(w), e = b.axis.dot(w);
+  const double den = 1.0 - c * c;
+  double s = den > 1e-12 ? (c * e - d) / den : 0.0;
+  s = std::clamp(s, -ha, ha);
+  double t = std::clamp(e + s * c, -hb, hb);
+  s = std::clamp(t * c - d, -ha, ha);
+  t = std::clamp(e + s * c, -hb, hb);
+  return (w + s * a.axis - t * b.axis).norm();
+}
+
+// 1: the pair is within the margin (a collision), 0: apart by more than it, -1: ask coal.
+// A slack of 1e-9 m leaves the borderline cases to coal.
+int bound_test(const Bound& ba, const Segment& sa, const Bound& bb, const Segment& sb,
+               double margin) {
+  constexpr double slack = 1e-9;
+  const double outer = segment_distance(sa, ba.outer_half, sb, bb.outer_half) - ba.outer_radius -
+                       bb.outer_radius;
+  if (outer > margin + slack) return 0;
+  if (ba.inner_radius < 0 || bb.inner_radius < 0) return -1;
+  const double inner = segment_distance(sa, ba.inner_half, sb, bb.inner_half) - ba.inner_radius -
+                       bb.inner_radius;
+  return inner < margin - slack ? 1 : -1;
+}
+
+// Stops at the first scene shape within the margin of the query shape: the bounds decide
+// most pairs, coal the rest.
 struct AnyHit : coal::CollisionCallBackBase {
   coal::CollisionRequest request;
+  const Bound* query_bound = nullptr;
+  const Segment* query_segment = nullptr;
+  const std::vector<Bound>* scene_bounds = nullptr;
+  const std::vector<Segment>* scene_segments = nullptr;
   bool hit = false;
   bool collide(CollisionObject* a, CollisionObject* b) override {
+    const CollisionObject* other = a->getUserData() == nullptr ? b : a;
+    const auto k = reinterpret_cast<std::uintptr_t>(other->getUserData()) - 1;
+    const int known = bound_test(*query_bound, *query_segment, (*scene_bounds)[k],
+                                 (*scene_segments)[k], request.security_margin);
+    if (known >= 0) {
+      hit = known == 1;
+      return hit;
+    }
     coal::CollisionResult result;
     coal::collide(a, b, request, result);
     hit = result.isCollision();
@@ -111,7 +253,10 @@ struct CheckerImpl {
   std::vector<std::shared_ptr<coal::CollisionGeometry>> arm_shapes;
   std::vector<Transform3s> arm_placements;
   std::vector<pn::JointIndex> arm_joints;
+  std::vector<Bound> arm_bounds;
   std::vector<std::unique_ptr<CollisionObject>> scene;  // user data: 1 + index
+  std::vector<Bound> scene_bounds;
+  std::vector<Segment> scene_segments;  // the scene's bounds, placed
   coal::DynamicAABBTreeCollisionManager tree;
   std::vector<std::pair<std::size_t, std::size_t>> pairs;
 
@@ -120,7 +265,8 @@ struct CheckerImpl {
     pn::Data data;
     std::vector<std::unique_ptr<CollisionObject>> objects;
     std::vector<CollisionObject*> arm;
-    explicit Work(const CheckerImpl& c) : data(c.model) {
+    std::vector<Segment> segments;  // the arm's bounds, placed
+    explicit Work(const CheckerImpl& c) : data(c.model), segments(c.arm_shapes.size()) {
       for (const auto& shape : c.arm_shapes) {
         // The shapes' local boxes were computed once by the Checker: threads only read them.
         objects.push_back(std::make_unique<CollisionObject>(shape, false));
@@ -161,6 +307,7 @@ struct CheckerImpl {
                               joint.rotation() * local.getTranslation() + joint.translation());
       w.arm[g]->setTransform(world);
       w.arm[g]->computeAABB();
+      w.segments[g] = place_bound(arm_bounds[g], world.getRotation(), world.getTranslation());
     }
   }
 
@@ -170,6 +317,25 @@ struct CheckerImpl {
     coal::CollisionRequest request;  // coal's own GJK tolerance: a yes/no answer
     request.security_margin = margin;
     const Vec3s grow = Vec3s::Constant(std::max(0.0, margin));
+    if (!scene.empty()) {
+      AnyHit hit;
+      hit.request = request;
+      hit.scene_bounds = &scene_bounds;
+      hit.scene_segments = &scene_segments;
+      // The end-effector's shapes (last) and the far links first: the likeliest to hit.
+      for (std::size_t g = w.arm.size(); g-- > 0;) {
+        CollisionObject* object = w.arm[g];
+        coal::AABB& box = object->getAABB();
+        const coal::AABB own = box;  // the self pairs below grow one box of each pair
+        box.min_ -= grow;
+        box.max_ += grow;
+        hit.query_bound = &arm_bounds[g];
+        hit.query_segment = &w.segments[g];
+        tree.collide(object, &hit);
+        box = own;
+        if (hit.hit) return false;
+      }
+    }
     if (self) {
       for (const auto& [a, b] : pairs) {
         // Boxes apart by more than the margin: the shapes in them are too.
@@ -177,20 +343,14 @@ struct CheckerImpl {
         box.min_ -= grow;
         box.max_ += grow;
         if (!box.overlap(w.arm[b]->getAABB())) continue;
+        const int known = bound_test(arm_bounds[a], w.segments[a], arm_bounds[b], w.segments[b],
+                                     margin);
+        if (known == 1) return false;
+        if (known == 0) continue;
         coal::CollisionResult result;
         coal::collide(w.arm[a], w.arm[b], request, result);
         if (result.isCollision()) return false;
       }
-    }
-    if (scene.empty()) return true;
-    AnyHit hit;
-    hit.request = request;
-    for (CollisionObject* object : w.arm) {
-      coal::AABB& box = object->getAABB();
-      box.min_ -= grow;
-      box.max_ += grow;
-      tree.collide(object, &hit);
-      if (hit.hit) return false;
     }
     return true;
   }
@@ -270,10 +430,21 @@ Checker::Checker(const std::string& model_text, const Shapes& arm, const Shapes&
   } catch (const std::exception& exc) {
     throw std::invalid_argument(exc.what());
   }
+  std::size_t vertex = 0, triangle = 0;
   for (std::size_t g = 0; g < arm.n; ++g) {
     if (arm.joints[g] < 0 || static_cast<std::size_t>(arm.joints[g]) >= c.model.joints.size())
       throw std::invalid_argument("arm shape joint index out of range");
-    c.arm_shapes.push_back(make_shape(arm.kinds[g], arm.params + 3 * g));
+    if (arm.kinds[g] == SHAPE_MESH) {
+      const std::size_t first = vertex;
+      c.arm_shapes.push_back(make_mesh(arm, arm.params + 3 * g, vertex, triangle));
+      std::vector<Vec3s> points;
+      for (std::size_t k = first; k < vertex; ++k)
+        points.emplace_back(arm.vertices[3 * k], arm.vertices[3 * k + 1], arm.vertices[3 * k + 2]);
+      c.arm_bounds.push_back(bound_of(SHAPE_MESH, arm.params + 3 * g, &points));
+    } else {
+      c.arm_shapes.push_back(make_shape(arm.kinds[g], arm.params + 3 * g));
+      c.arm_bounds.push_back(bound_of(arm.kinds[g], arm.params + 3 * g, nullptr));
+    }
     c.arm_shapes.back()->computeLocalAABB();
     c.arm_placements.push_back(placement(arm.placements + 12 * g));
     c.arm_joints.push_back(static_cast<pn::JointIndex>(arm.joints[g]));
@@ -291,7 +462,11 @@ Checker::Checker(const std::string& model_text, const Shapes& arm, const Shapes&
       last_kind = scene.kinds[k];
       std::copy(p, p + 3, last_params);
     }
-    auto object = std::make_unique<CollisionObject>(last, placement(scene.placements + 12 * k));
+    const Transform3s where = placement(scene.placements + 12 * k);
+    c.scene_bounds.push_back(bound_of(scene.kinds[k], p, nullptr));
+    c.scene_segments.push_back(
+        place_bound(c.scene_bounds.back(), where.getRotation(), where.getTranslation()));
+    auto object = std::make_unique<CollisionObject>(last, where);
     object->computeAABB();
     object->setUserData(reinterpret_cast<void*>(static_cast<std::uintptr_t>(k + 1)));
     objects.push_back(object.get());

@@ -22,6 +22,7 @@ enum ShapeKind : std::int32_t {
   SHAPE_BOX = 1,       // full side lengths x, y, z
   SHAPE_CAPSULE = 2,   // radius, length of the axis (along the shape's z)
   SHAPE_CYLINDER = 3,  // radius, length (along z)
+  SHAPE_MESH = 4,      // vertex count, triangle count: the next ones of Shapes' mesh arrays
 };
 
 // GJK's convergence tolerance [m] of the distance queries (coal's default is 1e-6): distances
@@ -34,6 +35,12 @@ struct Shapes {           // n shapes, row-major
   const double* placements = nullptr;      // n x 12: rotation (row-major 3x3), translation
   const std::int32_t* joints = nullptr;    // n Pinocchio joint indices (arm only)
   std::size_t n = 0;
+  // The meshes' vertices [m] in their shapes' frames and triangles (vertex indices within
+  // their mesh), concatenated in the order of the mesh shapes.
+  const double* vertices = nullptr;        // vertex_count x 3
+  std::size_t vertex_count = 0;
+  const std::int32_t* triangles = nullptr;  // triangle_count x 3
+  std::size_t triangle_count = 0;
 };
 
 struct CheckerImpl;

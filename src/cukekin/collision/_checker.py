@@ -9,6 +9,8 @@ over the cores.
 
 from __future__ import annotations
 
+import os
+from collections.abc import Iterable
 from typing import Any, Protocol
 
 import numpy as np
@@ -22,9 +24,11 @@ from ..model import Arm
 from ._bound import motion_weights
 from ._core import SceneArrays, core_checker
 from ._geometry import ArmShape, EndEffector, arm_shapes, default_end_effector, self_pairs
+from ._meshes import package_directories
 from ._path import check_samples
 from ._report import CollisionReport
 from ._scene import Scene
+from ._srdf import disabled_pairs
 
 __all__ = ["CollisionChecker", "SampledPath"]
 
@@ -54,10 +58,11 @@ class SampledPath(Protocol):
 class CollisionChecker:
     """Collision checks of ``arm`` against ``scene`` (and itself), batched over configurations.
 
-    The arm's shapes are its URDF's ``<collision>`` elements (a capsule per
-    link for an arm built from a bare model) and the end-effector's, on the
-    tool frame. Self-collision checks the pairs of shapes on non-adjacent
-    bodies (:attr:`self_pairs`).
+    The arm's shapes are its URDF's ``<collision>`` elements, primitives or
+    meshes (a capsule per link for an arm built from a bare model), and the
+    end-effector's, on the tool frame. Self-collision checks the pairs of
+    shapes on non-adjacent bodies (:attr:`self_pairs`), less the link pairs
+    an SRDF disables.
 
     Args:
         arm: The arm.
@@ -67,10 +72,17 @@ class CollisionChecker:
         self_collision: Whether the arm's own non-adjacent pairs are checked.
         end_effector: The gripper's shapes; None for
             :func:`default_end_effector`.
+        package_dirs: Folders where the URDF's collision meshes are found:
+            ``package://PKG/rest`` is ``DIR/PKG/rest``, a relative name is
+            ``DIR/name`` (pass the URDF's own folder); ``ROS_PACKAGE_PATH``'s
+            folders are searched after them.
+        srdf: An SRDF file (or its text) whose ``<disable_collisions>`` link
+            pairs the self-collision check leaves out; None: adjacency only.
 
     Raises:
         InvalidArgumentError: an argument of the wrong type or value.
-        CukekinError: the arm's URDF has a mesh collision element.
+        CukekinError: a collision mesh file that is missing, empty, too large
+            or unreadable.
 
     Example:
         >>> import cukekin
@@ -88,6 +100,8 @@ class CollisionChecker:
         margin: float = 0.0,
         self_collision: bool = True,
         end_effector: EndEffector | None = None,
+        package_dirs: Iterable[str | os.PathLike[str]] | None = None,
+        srdf: str | os.PathLike[str] | None = None,
     ) -> None:
         if not isinstance(arm, Arm):
             raise InvalidArgumentError("arm", "an Arm", describe(arm))
@@ -106,8 +120,11 @@ class CollisionChecker:
         self._self = bool(self_collision)
         self._end_effector = end_effector
         self._obstacles = scene.obstacles
-        self._shapes = arm_shapes(arm, end_effector)
-        self._pairs = self_pairs(arm.model, self._shapes)
+        self._package_dirs = package_directories(package_dirs)
+        self._srdf = srdf
+        disabled = frozenset() if srdf is None else disabled_pairs(srdf)
+        self._shapes = arm_shapes(arm, end_effector, self._package_dirs)
+        self._pairs = self_pairs(arm.model, self._shapes, disabled)
         pairs = np.array(self._pairs, dtype=np.int64).reshape(-1, 2)
         self._pair_columns = (pairs[:, 0].copy(), pairs[:, 1].copy())
         self._rows = SceneArrays(self._obstacles)
@@ -172,6 +189,8 @@ class CollisionChecker:
             margin=self._margin,
             self_collision=self._self,
             end_effector=self._end_effector,
+            package_dirs=self._package_dirs,
+            srdf=self._srdf,
         )
 
     def _batch(self, q: ArrayLike) -> tuple[FloatArray, tuple[int, ...]]:
@@ -347,6 +366,15 @@ class CollisionChecker:
 
         model = pin.GeometryModel()
 
+        def mesh(shape: ArmShape) -> Any:
+            assert shape.vertices is not None and shape.triangles is not None
+            bvh = coal.BVHModelOBBRSS()
+            bvh.beginModel(shape.triangles.shape[0], shape.vertices.shape[0])
+            bvh.addVertices(np.asarray(shape.vertices))
+            bvh.addTriangles(np.asarray(shape.triangles))
+            bvh.endModel()
+            return bvh
+
         def make(kind: str, p: Any) -> Any:
             if kind == "sphere":
                 return coal.Sphere(p[0])
@@ -366,7 +394,7 @@ class CollisionChecker:
                 shape.joint,
                 parent_frame,
                 pin.SE3(np.asarray(shape.transform_shape_to_joint)),
-                make(shape.kind, shape.params),
+                mesh(shape) if shape.kind == "mesh" else make(shape.kind, shape.params),
             )
             model.addGeometryObject(obj)
         names = ("sphere", "box", "capsule", "cylinder")

@@ -105,12 +105,17 @@ def core_checker(
     arm_frames = np.array([s.transform_shape_to_joint for s in shapes]).reshape(-1, 4, 4)
     arm_joints = np.array([s.joint for s in shapes], dtype=np.int32)
     pair_array = np.array(pairs, dtype=np.int32).reshape(-1, 2)
+    meshes = [s for s in shapes if s.vertices is not None and s.triangles is not None]
+    vertices = np.concatenate([s.vertices for s in meshes]) if meshes else np.zeros((0, 3))
+    triangles = np.concatenate([s.triangles for s in meshes]) if meshes else np.zeros((0, 3))
     return CoreChecker(
         model.saveToString(),
         arm_kinds,
         np.ascontiguousarray(arm_params),
         _rows12(arm_frames),
         arm_joints,
+        np.ascontiguousarray(vertices, dtype=np.float64),
+        np.ascontiguousarray(triangles, dtype=np.int32),
         np.ascontiguousarray(scene.kinds),
         np.ascontiguousarray(scene.params, dtype=np.float64),
         _rows12(scene.placements),

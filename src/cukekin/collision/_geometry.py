@@ -1,7 +1,8 @@
 """The arm's own collision geometry: its URDF's ``<collision>`` shapes and the end-effector.
 
 A D-H arm's generated URDF carries a cylinder along every link (and the base
-plate); a URDF arm brings its own ``<collision>`` elements; an arm built from a
+plate); a URDF arm brings its own ``<collision>`` elements, primitives or
+meshes (STL, DAE, OBJ: see :mod:`._meshes`); an arm built from a
 bare ``pinocchio.Model`` has none, so it gets a capsule from each joint to the
 next one (radius :data:`MODEL_LINK_RADIUS`). The end-effector (the gripper
 with its cutter) rides on the tool frame and is described by the user, or is
@@ -10,22 +11,27 @@ with its cutter) rides on the tool frame and is described by the user, or is
 
 from __future__ import annotations
 
+import os
+from collections.abc import Iterable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 import pinocchio as pin
 
-from .._col_core import SHAPE_BOX, SHAPE_CAPSULE, SHAPE_CYLINDER, SHAPE_SPHERE
+from .._col_core import SHAPE_BOX, SHAPE_CAPSULE, SHAPE_CYLINDER, SHAPE_MESH, SHAPE_SPHERE
 from .._errors import CukekinError, InvalidArgumentError
-from .._typing import FloatArray
+from .._typing import FloatArray, IntArray
 from .._validate import as_float_array, as_transform, describe, frozen
 from ..model import Arm
+from ._meshes import mesh_arrays, package_directories, resolve_meshes
 from ._obstacles import _name, _size
 
 __all__ = [
     "MODEL_LINK_RADIUS",
     "ArmShape",
+    "ArmShapeKindName",
     "EndEffector",
     "EndEffectorShape",
     "ShapeKindName",
@@ -35,20 +41,23 @@ __all__ = [
 ]
 
 ShapeKindName = Literal["sphere", "box", "capsule", "cylinder"]
+ArmShapeKindName = Literal["sphere", "box", "capsule", "cylinder", "mesh"]
 KIND_CODES: dict[str, int] = {  # the compiled core's codes
     "sphere": int(SHAPE_SPHERE),
     "box": int(SHAPE_BOX),
     "capsule": int(SHAPE_CAPSULE),
     "cylinder": int(SHAPE_CYLINDER),
+    "mesh": int(SHAPE_MESH),
 }
+_PRIMITIVE_SIZES = {"sphere": 1, "box": 3, "capsule": 2, "cylinder": 2}
 MODEL_LINK_RADIUS = 0.03
 """[m] Radius of the capsules along the links of an arm built from a bare model."""
 
 
 def _params(kind: str, params: Any) -> tuple[float, float, float]:
-    if not isinstance(kind, str) or kind not in KIND_CODES:
-        raise InvalidArgumentError("kind", f"one of {sorted(KIND_CODES)}", describe(kind))
-    wanted = {"sphere": 1, "box": 3, "capsule": 2, "cylinder": 2}[kind]
+    if not isinstance(kind, str) or kind not in _PRIMITIVE_SIZES:
+        raise InvalidArgumentError("kind", f"one of {sorted(_PRIMITIVE_SIZES)}", describe(kind))
+    wanted = _PRIMITIVE_SIZES[kind]
     array = as_float_array(params, "params", expected=f"{wanted} sizes [m] for a {kind}")
     if array.shape != (wanted,):
         raise InvalidArgumentError(
@@ -157,22 +166,34 @@ class ArmShape:
 
     Attributes:
         name: Unique name (the URDF geometry's, or ``end_effector/<name>``).
-        kind: ``"sphere"``, ``"box"``, ``"capsule"`` or ``"cylinder"``.
-        params: Sizes [m] (padded with zeros to 3 values).
+        kind: ``"sphere"``, ``"box"``, ``"capsule"``, ``"cylinder"`` or ``"mesh"``.
+        params: Sizes [m] (padded with zeros to 3 values); for a mesh its
+            vertex and triangle counts and 0.
         joint: Index of the Pinocchio joint it moves with (0: the fixed base).
         transform_shape_to_joint: Its placement in the joint's frame, ``(4, 4)``.
+        link: The URDF link (Pinocchio frame) it belongs to, ``""`` for the
+            end-effector's shapes and a bare model's capsules.
+        vertices: A mesh's vertices [m] in the shape's frame (the URDF's
+            ``scale`` applied), shape ``(V, 3)``; None for a primitive.
+        triangles: A mesh's triangles (indices of ``vertices``), shape
+            ``(T, 3)``; None for a primitive.
     """
 
     name: str
-    kind: ShapeKindName
+    kind: ArmShapeKindName
     params: tuple[float, float, float]
     joint: int
     transform_shape_to_joint: FloatArray
+    link: str = ""
+    vertices: FloatArray | None = field(default=None, repr=False)
+    triangles: IntArray | None = field(default=None, repr=False)
 
     @property
     def bounding_radius(self) -> float:
         """Radius [m] of a ball about the shape's origin that holds it."""
         p = self.params
+        if self.vertices is not None:
+            return float(np.linalg.norm(self.vertices, axis=1).max())
         if self.kind == "sphere":
             return p[0]
         if self.kind == "box":
@@ -182,8 +203,11 @@ class ArmShape:
         return float(np.hypot(p[0], 0.5 * p[1]))
 
 
-def _from_coal(name: str, geometry: Any) -> tuple[ShapeKindName, tuple[float, float, float]]:
+def _from_coal(name: str, geometry: Any) -> tuple[ArmShapeKindName, tuple[float, float, float]]:
     kind = type(geometry).__name__
+    if kind.startswith("BVHModel"):
+        count = (float(geometry.num_vertices), float(geometry.num_tris), 0.0)
+        return "mesh", count
     if kind == "Sphere":
         return "sphere", (float(geometry.radius), 0.0, 0.0)
     if kind == "Box":
@@ -193,24 +217,46 @@ def _from_coal(name: str, geometry: Any) -> tuple[ShapeKindName, tuple[float, fl
         length = 2.0 * float(geometry.halfLength)
         return kind.lower(), (float(geometry.radius), length, 0.0)  # type: ignore[return-value]
     raise CukekinError(
-        f"collision geometry {name!r} is a {kind}: the checker takes spheres, boxes, capsules "
-        "and cylinders; replace the mesh by primitives in the URDF's <collision> elements"
+        f"collision geometry {name!r} is a {kind}: the checker takes spheres, boxes, capsules, "
+        "cylinders and meshes"
     )
 
 
-def _urdf_shapes(arm: Arm) -> list[ArmShape]:
+def _loader_message(exc: Exception) -> str:
+    """The mesh loader's error without its source-file trace (the resource and the reason)."""
+    trace = ("From file", "in function", "at line", "Hint")
+    lines = [line.strip() for line in str(exc).splitlines()]
+    kept = [line.removeprefix("message: ") for line in lines if line and not line.startswith(trace)]
+    return " ".join(kept) or type(exc).__name__
+
+
+def _urdf_shapes(arm: Arm, folders: list[Path]) -> list[ArmShape]:
+    urdf = resolve_meshes(arm.urdf, folders)
+    dirs = [str(f) for f in folders]
     try:
-        geometry = pin.buildGeomFromUrdfString(arm.model, arm.urdf, pin.GeometryType.COLLISION)
-    except Exception as exc:  # Boost.Python / std exceptions
+        geometry = pin.buildGeomFromUrdfString(
+            arm.model, urdf, pin.GeometryType.COLLISION, package_dirs=dirs
+        )
+    except Exception as exc:  # Boost.Python / std / assimp exceptions
         raise CukekinError(
-            f"Pinocchio could not load the URDF's collision geometry: {exc}"
-        ) from exc
+            f"Pinocchio could not load the URDF's collision geometry: {_loader_message(exc)}"
+        ) from None
     shapes = []
     for obj in geometry.geometryObjects:
         kind, params = _from_coal(obj.name, obj.geometry)
+        vertices, triangles = (
+            mesh_arrays(obj.name, obj.geometry) if kind == "mesh" else (None, None)
+        )
         shapes.append(
             ArmShape(
-                obj.name, kind, params, int(obj.parentJoint), frozen(obj.placement.homogeneous)
+                obj.name,
+                kind,
+                params,
+                int(obj.parentJoint),
+                frozen(obj.placement.homogeneous),
+                link=str(arm.model.frames[int(obj.parentFrame)].name),
+                vertices=None if vertices is None else frozen(vertices),
+                triangles=None if triangles is None else frozen(triangles),
             )
         )
     return shapes
@@ -239,24 +285,34 @@ def _chain_shapes(model: Any) -> list[ArmShape]:
     return shapes
 
 
-def arm_shapes(arm: Arm, end_effector: EndEffector) -> tuple[ArmShape, ...]:
+def arm_shapes(
+    arm: Arm,
+    end_effector: EndEffector,
+    package_dirs: Iterable[str | os.PathLike[str]] | None = None,
+) -> tuple[ArmShape, ...]:
     """Every collision shape of the arm: its links' and the end-effector's.
 
     Args:
         arm: The arm.
         end_effector: The shapes on its tool frame.
+        package_dirs: Folders where the URDF's mesh files are looked up
+            (``package://PKG/...`` is ``DIR/PKG/...``; relative names are
+            ``DIR/name``), before ``ROS_PACKAGE_PATH``'s.
 
     Returns:
         The shapes, links first (in the URDF's order), then the end-effector's.
 
     Raises:
-        CukekinError: a URDF collision element is a mesh (not supported).
+        CukekinError: a mesh file that is missing, empty, too large or not a
+            mesh.
+        InvalidArgumentError: ``package_dirs`` is not a sequence of folders.
     """
+    folders = package_directories(package_dirs)
     try:
         urdf: str | None = arm.urdf
     except CukekinError:
         urdf = None
-    shapes = _urdf_shapes(arm) if urdf is not None else _chain_shapes(arm.model)
+    shapes = _urdf_shapes(arm, folders) if urdf is not None else _chain_shapes(arm.model)
     frame = arm.model.frames[arm.tool_frame_id]
     tool_to_joint = np.asarray(frame.placement.homogeneous, dtype=np.float64)
     for shape in end_effector.shapes:
@@ -273,11 +329,16 @@ def arm_shapes(arm: Arm, end_effector: EndEffector) -> tuple[ArmShape, ...]:
     return tuple(shapes)
 
 
-def self_pairs(model: Any, shapes: tuple[ArmShape, ...]) -> list[tuple[int, int]]:
+def self_pairs(
+    model: Any,
+    shapes: tuple[ArmShape, ...],
+    disabled: frozenset[frozenset[str]] = frozenset(),
+) -> list[tuple[int, int]]:
     """Pairs of shapes on non-adjacent bodies: neither on the same joint nor parent and child.
 
     Joints that move together (a fixed offset: no joint between them in
-    Pinocchio's tree) count as one body.
+    Pinocchio's tree) count as one body. A pair of links in ``disabled`` (an
+    SRDF's ``disable_collisions``) is left out too.
     """
     pairs = []
     for i, a in enumerate(shapes):
@@ -285,6 +346,8 @@ def self_pairs(model: Any, shapes: tuple[ArmShape, ...]) -> list[tuple[int, int]
             b = shapes[j]
             ja, jb = a.joint, b.joint
             if ja == jb or int(model.parents[ja]) == jb or int(model.parents[jb]) == ja:
+                continue
+            if a.link and b.link and frozenset((a.link, b.link)) in disabled:
                 continue
             pairs.append((i, j))
     return pairs

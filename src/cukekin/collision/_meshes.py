@@ -1,0 +1,151 @@
+"""A URDF's ``<collision>`` meshes: files found, checked and loaded as triangles.
+
+Mesh file names are resolved here, not by Pinocchio, so that a missing,
+empty or oversized file gets a clear :class:`~cukekin.CukekinError` naming
+the file and the link before any loader reads it: ``package://PKG/rest`` is
+``DIR/PKG/rest`` for the first of the package directories that holds it,
+``file://`` and absolute paths are themselves, a relative path is looked up
+in the package directories (pass the URDF's folder there). Pinocchio
+(``buildGeomFromUrdfString``, coal's assimp loader, the URDF's ``scale``
+honoured) then reads the meshes into coal BVH models, whose vertices and
+triangles go to the compiled core.
+"""
+
+from __future__ import annotations
+
+import os
+import xml.etree.ElementTree as ET
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._errors import CukekinError, InvalidArgumentError
+from .._typing import FloatArray, IntArray
+from .._validate import describe
+
+__all__ = [
+    "MAX_MESH_BYTES",
+    "MAX_MESH_TRIANGLES",
+    "mesh_arrays",
+    "package_directories",
+    "resolve_meshes",
+]
+
+MAX_MESH_BYTES = 64 * 1024 * 1024
+"""A collision mesh file larger than this [bytes] is refused (a visual mesh by mistake)."""
+MAX_MESH_TRIANGLES = 200_000
+"""A collision mesh with more triangles than this is refused."""
+
+
+def package_directories(package_dirs: Iterable[str | os.PathLike[str]] | None) -> list[Path]:
+    """The folders searched for meshes: ``package_dirs``, then ``ROS_PACKAGE_PATH``'s.
+
+    Raises:
+        InvalidArgumentError: ``package_dirs`` is not a sequence of folder paths.
+    """
+    if package_dirs is None:
+        given: list[Any] = []
+    elif isinstance(package_dirs, (str, os.PathLike)):
+        given = [package_dirs]
+    else:
+        try:
+            given = list(package_dirs)
+        except TypeError:
+            raise InvalidArgumentError(
+                "package_dirs", "a sequence of folder paths", describe(package_dirs)
+            ) from None
+    folders = []
+    for entry in given:
+        if not isinstance(entry, (str, os.PathLike)):
+            raise InvalidArgumentError("package_dirs", "folder paths", describe(entry))
+        folder = Path(entry)
+        if not folder.is_dir():
+            raise InvalidArgumentError("package_dirs", "existing folders", repr(str(folder)))
+        folders.append(folder)
+    for entry in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep):
+        if entry and Path(entry).is_dir():
+            folders.append(Path(entry))
+    return folders
+
+
+def _find(filename: str, folders: list[Path]) -> Path | None:
+    if filename.startswith("package://"):
+        rest = filename[len("package://") :]
+        candidates = [folder / rest for folder in folders]
+    elif filename.startswith("file://"):
+        candidates = [Path(filename[len("file://") :])]
+    elif os.path.isabs(filename):
+        candidates = [Path(filename)]
+    else:
+        candidates = [folder / filename for folder in folders]
+    return next((c for c in candidates if c.is_file()), None)
+
+
+def _checked(filename: str, link: str, folders: list[Path]) -> Path:
+    path = _find(filename, folders)
+    if path is None:
+        looked = ", ".join(str(f) for f in folders) or "no package_dirs given"
+        raise CukekinError(
+            f"the collision mesh {filename!r} of link {link!r} was not found "
+            f"(looked in: {looked}); pass its package's parent folder in package_dirs"
+        )
+    size = path.stat().st_size
+    if size == 0:
+        raise CukekinError(f"the collision mesh {str(path)!r} of link {link!r} is an empty file")
+    if size > MAX_MESH_BYTES:
+        raise CukekinError(
+            f"the collision mesh {str(path)!r} of link {link!r} is {size} bytes, more than "
+            f"the {MAX_MESH_BYTES} a collision mesh may have: simplify it"
+        )
+    return path.resolve()
+
+
+def resolve_meshes(urdf: str, package_dirs: list[Path]) -> str:
+    """The URDF text with each collision mesh's file name made an absolute, checked path.
+
+    Visual elements are dropped (the checker reads only collision geometry).
+
+    Raises:
+        CukekinError: a mesh file that is missing, empty or too large, or a
+            URDF that is not XML.
+    """
+    try:
+        root = ET.fromstring(urdf)
+    except ET.ParseError as exc:
+        raise CukekinError(f"the arm's URDF is not valid XML: {exc}") from None
+    for link in root.iter("link"):
+        for visual in link.findall("visual"):
+            link.remove(visual)
+        for mesh in link.findall("collision/geometry/mesh"):
+            filename = mesh.get("filename", "")
+            mesh.set("filename", str(_checked(filename, link.get("name", "?"), package_dirs)))
+    return ET.tostring(root, encoding="unicode")
+
+
+def mesh_arrays(name: str, geometry: Any) -> tuple[FloatArray, IntArray]:
+    """The vertices [m] ``(V, 3)`` and triangles ``(T, 3)`` of a coal BVH model.
+
+    Raises:
+        CukekinError: a mesh without triangles, with more than
+            :data:`MAX_MESH_TRIANGLES`, or with non-finite vertices.
+    """
+    count = int(geometry.num_tris)
+    if count == 0 or int(geometry.num_vertices) < 3:
+        raise CukekinError(f"the collision mesh {name!r} has no triangles (an unreadable file?)")
+    if count > MAX_MESH_TRIANGLES:
+        raise CukekinError(
+            f"the collision mesh {name!r} has {count} triangles, more than the "
+            f"{MAX_MESH_TRIANGLES} a collision mesh may have: simplify it"
+        )
+    vertices = np.array(geometry.vertices(), dtype=np.float64).reshape(-1, 3)
+    if not np.isfinite(vertices).all():
+        raise CukekinError(f"the collision mesh {name!r} has non-finite vertices")
+    triangles = np.empty((count, 3), dtype=np.int64)
+    for k in range(count):
+        triangle = geometry.tri_indices(k)
+        triangles[k] = (triangle[0], triangle[1], triangle[2])
+    if triangles.min() < 0 or triangles.max() >= vertices.shape[0]:
+        raise CukekinError(f"the collision mesh {name!r} has triangles of missing vertices")
+    return vertices, triangles

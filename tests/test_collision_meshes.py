@@ -1,0 +1,275 @@
+"""A URDF's collision meshes: example-robot-data's UR5 and Panda against Pinocchio + coal.
+
+The reference geometry is Pinocchio's own ``buildGeomFromUrdf`` of the same URDF
+(the same meshes, read by coal's assimp loader), with the scene's shapes added.
+"""
+
+from __future__ import annotations
+
+import itertools
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import cukekin as ck
+from cukekin.collision._meshes import MAX_MESH_BYTES
+from tests.robots import PANDA_URDF, UR5_URDF, robot_arm, robot_file
+
+NO_GRIPPER = ck.EndEffector(())
+
+
+def _share() -> Path:
+    """The folder holding ``example-robot-data/`` (what its ``package://`` names start from)."""
+    path = robot_file("ur_description/urdf/ur5_robot.urdf")
+    return path.parents[4]
+
+
+FILES = {  # name -> (URDF, SRDF) of example-robot-data
+    "ur5": (UR5_URDF, "ur_description/srdf/ur5.srdf"),
+    "panda": (PANDA_URDF, "panda_description/srdf/panda.srdf"),
+}
+
+
+def _srdf(name: str) -> Path:
+    return robot_file(FILES[name][1])
+
+
+def _row() -> ck.Scene:
+    scene = ck.plant_row(row_distance=0.45, plants=4, fruit_per_plant=2, seed=3).scene
+    scene.add_sphere((0.3, 0.25, 0.5), 0.05, name="leaf")
+    return scene
+
+
+def _reference(
+    checker: ck.CollisionChecker, urdf: Path, q: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Pinocchio's minimum distance and collision flag, on buildGeomFromUrdf's geometry."""
+    model = checker.arm.model
+    geometry = pin.buildGeomFromUrdf(
+        model, str(urdf), pin.GeometryType.COLLISION, package_dirs=[str(_share())]
+    )
+    assert [o.name for o in geometry.geometryObjects] == [s.name for s in checker.shapes]
+    ours = checker.geometry_model()
+    links = geometry.ngeoms
+    for k in range(links, ours.ngeoms):  # the scene's shapes, as the checker built them
+        geometry.addGeometryObject(ours.geometryObjects[k])
+    for k in range(links, ours.ngeoms):
+        for g in range(links):
+            geometry.addCollisionPair(pin.CollisionPair(g, k))
+    for a, b in checker.self_pairs:
+        geometry.addCollisionPair(
+            pin.CollisionPair(geometry.getGeometryId(a), geometry.getGeometryId(b))
+        )
+    data, gdata = model.createData(), pin.GeometryData(geometry)
+    for request in gdata.distanceRequests:
+        request.gjk_tolerance = checker.gjk_tolerance
+    distance = np.empty(len(q))
+    collides = np.empty(len(q), dtype=bool)
+    for i, row in enumerate(q):
+        pin.computeDistances(model, data, geometry, gdata, row)
+        distance[i] = min(r.min_distance for r in gdata.distanceResults)
+        collides[i] = pin.computeCollisions(model, data, geometry, gdata, row, False)
+    return distance, collides
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda"])
+def test_meshes_match_pinocchio(name: str) -> None:
+    arm = robot_arm(name)
+    urdf = robot_file(FILES[name][0])
+    checker = ck.CollisionChecker(
+        arm, _row(), end_effector=NO_GRIPPER, package_dirs=[_share()], srdf=_srdf(name)
+    )
+    assert sum(s.kind == "mesh" for s in checker.shapes) >= 7
+    q = np.random.default_rng(4).uniform(arm.lower, arm.upper, (120, arm.n))
+    ours, free = checker.clearance(q), checker.free(q)
+    reference, collides = _reference(checker, urdf, q)
+    positive = reference > 0.0
+    assert positive.sum() > 15 and (~free).sum() > 15  # both cases exercised
+    np.testing.assert_allclose(ours[positive], reference[positive], rtol=0.0, atol=1e-6)
+    np.testing.assert_array_equal(free, ~collides)
+    assert (ours[~positive] <= 1e-6).all()
+
+
+def test_the_srdf_disables_its_pairs_and_adjacency_stays() -> None:
+    arm = robot_arm("ur5")
+    plain = ck.CollisionChecker(arm, ck.Scene(), end_effector=NO_GRIPPER, package_dirs=[_share()])
+    pruned = ck.CollisionChecker(
+        arm, ck.Scene(), end_effector=NO_GRIPPER, package_dirs=[_share()], srdf=_srdf("ur5")
+    )
+    assert ("base_link_0", "upper_arm_link_0") in plain.self_pairs  # two joints apart
+    assert ("base_link_0", "upper_arm_link_0") not in pruned.self_pairs  # the SRDF: never
+    assert ("shoulder_link_0", "upper_arm_link_0") not in plain.self_pairs  # adjacent
+    assert set(pruned.self_pairs) < set(plain.self_pairs)
+    assert ("base_link_0", "wrist_1_link_0") in pruned.self_pairs
+    # The arm folded onto its base: the wrist meets the base (and Pinocchio agrees).
+    folded = np.array([0.0, -1.57, 2.9, 0.0, 0.0, 0.0])
+    assert bool(pruned.free(np.zeros(6)))
+    distance, _ = pruned.nearest(folded)
+    assert pruned.free(folded) == (distance > 0.0)
+
+
+def test_srdf_errors_name_the_argument(tmp_path: Path) -> None:
+    arm = robot_arm("ur5")
+    bad = tmp_path / "bad.srdf"
+    bad.write_text("<robot><disable_collisions link1='a'/></robot>")
+    for srdf in (tmp_path / "none.srdf", 3, "<robot", bad):
+        with pytest.raises(ck.InvalidArgumentError) as info:
+            ck.CollisionChecker(arm, ck.Scene(), package_dirs=[_share()], srdf=srdf)  # type: ignore[arg-type]
+        assert info.value.argument == "srdf"
+    for dirs in (3, [tmp_path / "missing"], [4]):
+        with pytest.raises(ck.InvalidArgumentError) as info:
+            ck.CollisionChecker(arm, ck.Scene(), package_dirs=dirs)  # type: ignore[arg-type]
+        assert info.value.argument == "package_dirs"
+
+
+CUBE = 0.1  # [m] side of the test mesh
+
+
+def _cube_stl(path: Path) -> None:
+    """An ASCII STL of a cube of side CUBE centred on its origin (12 triangles)."""
+    h = CUBE / 2
+    corners = np.array([[x, y, z] for x in (-h, h) for y in (-h, h) for z in (-h, h)])
+    faces = [
+        (0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5), (0, 4, 5), (0, 5, 1),
+        (2, 3, 7), (2, 7, 6), (0, 2, 6), (0, 6, 4), (1, 5, 7), (1, 7, 3),
+    ]  # fmt: skip
+    lines = ["solid cube"]
+    for a, b, c in faces:
+        lines += ["facet normal 0 0 0", "outer loop"]
+        lines += [f"vertex {p[0]} {p[1]} {p[2]}" for p in corners[[a, b, c]]]
+        lines += ["endloop", "endfacet"]
+    path.write_text("\n".join([*lines, "endsolid cube", ""]))
+
+
+def _urdf(filename: str, scale: str = "1 1 1") -> str:
+    """A one-joint arm whose link carries the mesh 0.5 m up its z axis."""
+    return textwrap.dedent(
+        f"""\
+        <robot name="cube_arm">
+          <link name="base"/>
+          <link name="arm">
+            <visual><geometry><mesh filename="package://nowhere/visual.dae"/></geometry></visual>
+            <collision>
+              <origin xyz="0 0 0.5"/>
+              <geometry><mesh filename="{filename}" scale="{scale}"/></geometry>
+            </collision>
+          </link>
+          <link name="tool"/>
+          <joint name="turn" type="revolute">
+            <parent link="base"/><child link="arm"/><axis xyz="1 0 0"/>
+            <limit lower="-1" upper="1" effort="1" velocity="1"/>
+          </joint>
+          <joint name="tip" type="fixed"><parent link="arm"/><child link="tool"/>
+            <origin xyz="0 0 0.6"/></joint>
+        </robot>
+        """
+    )
+
+
+@pytest.mark.parametrize("filename", ["package://cubes/cube.stl", "meshes/cube.stl"])
+def test_package_and_relative_names_and_the_scale(tmp_path: Path, filename: str) -> None:
+    (tmp_path / "cubes").mkdir()
+    (tmp_path / "meshes").mkdir()
+    _cube_stl(tmp_path / "cubes" / "cube.stl")
+    _cube_stl(tmp_path / "meshes" / "cube.stl")
+    scene = ck.Scene()
+    scene.add_sphere((0.0, 0.0, 0.5 + 0.2), 0.05)  # above the mesh's centre
+    for scale in (1.0, 2.0):
+        arm = ck.Arm.from_urdf(_urdf(filename, f"{scale} {scale} {scale}"), "tool")
+        checker = ck.CollisionChecker(arm, scene, end_effector=NO_GRIPPER, package_dirs=[tmp_path])
+        (shape,) = checker.shapes
+        assert shape.kind == "mesh" and shape.link == "arm"
+        assert shape.vertices is not None and shape.triangles is not None
+        np.testing.assert_allclose(np.abs(shape.vertices).max(axis=0), scale * CUBE / 2)
+        assert shape.triangles.shape == (12, 3)
+        assert shape.bounding_radius == pytest.approx(scale * CUBE / 2 * np.sqrt(3))
+        # The top face at 0.5 + scale * 0.05; the sphere's surface at 0.65.
+        assert float(checker.clearance([0.0])) == pytest.approx(0.15 - scale * CUBE / 2, abs=1e-6)
+
+
+def _run(code: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=120
+    )
+
+
+_BAD_MESH = """
+    import sys
+    import cukekin as ck
+    urdf = {urdf!r}
+    arm = ck.Arm.from_urdf(urdf, "tool")
+    try:
+        ck.CollisionChecker(arm, ck.Scene(), package_dirs=[{folder!r}])
+    except ck.CukekinError as exc:
+        print(type(exc).__name__, exc)
+        sys.exit(3)
+    print("loaded")
+"""
+
+
+def _garbage(path: Path) -> None:
+    path.write_bytes(np.random.default_rng(0).integers(0, 256, 5000, dtype=np.uint8).tobytes())
+
+
+def _huge(path: Path) -> None:
+    with path.open("wb") as file:  # a sparse file: nothing written
+        file.truncate(MAX_MESH_BYTES + 1)
+
+
+_BAD: list[tuple[str, Any, str]] = [
+    ("missing.stl", None, "not found"),
+    ("empty.stl", lambda p: p.write_bytes(b""), "empty file"),
+    ("garbage.stl", _garbage, "could not load"),
+    ("garbage.dae", _garbage, "could not load"),
+    ("no_facets.stl", lambda p: p.write_text("solid x\nendsolid x\n"), "garbage"),
+    ("huge.stl", _huge, "bytes, more than"),
+]
+
+
+@pytest.mark.parametrize(("name", "make", "message"), _BAD)
+def test_bad_mesh_files_give_a_clear_error(
+    tmp_path: Path, name: str, make: Any, message: str
+) -> None:
+    if make is not None:
+        make(tmp_path / name)
+    code = _BAD_MESH.format(urdf=_urdf(name), folder=str(tmp_path))
+    result = _run(code)
+    assert result.returncode == 3, result.stdout + result.stderr
+    assert result.stdout.startswith("CukekinError"), result.stdout
+    if message != "garbage":
+        assert message in result.stdout.lower(), result.stdout
+    assert name in result.stdout
+
+
+def _dense(path: np.ndarray, step: float = 0.002) -> np.ndarray:
+    """The polyline through the rows of ``path``, sampled every ``step`` rad (max norm)."""
+    rows = [path[:1]]
+    for a, b in itertools.pairwise(path):
+        count = max(1, int(np.ceil(np.abs(b - a).max() / step)))
+        rows.append(a + np.linspace(0.0, 1.0, count + 1)[1:, None] * (b - a))
+    return np.concatenate(rows)
+
+
+def test_ur5_path_checks_among_a_plant_row() -> None:
+    arm = robot_arm("ur5")
+    checker = ck.CollisionChecker(arm, _row(), package_dirs=[_share()], srdf=_srdf("ur5"))
+    rng = np.random.default_rng(8)
+    lower, upper = np.maximum(arm.lower, -np.pi), np.minimum(arm.upper, np.pi)
+    q = rng.uniform(lower, upper, (200, arm.n))
+    free = q[checker.free(q)]
+    pairs = list(itertools.combinations(free[:12], 2))
+    reports = [checker.check_segment(a, b) for a, b in pairs]
+    blocked = next(k for k, r in enumerate(reports) if not r.ok)
+    report = reports[blocked]
+    assert report.pair[0] and report.pair[1]  # the first collision, named
+    assert not checker.free(_dense(np.stack(pairs[blocked]))).all()  # it does collide
+    clear = [k for k, r in enumerate(reports) if r.ok]
+    assert clear  # and a segment proven free is free when sampled densely
+    for k in clear[:2]:
+        assert checker.free(_dense(np.stack(pairs[k]))).all()
