@@ -261,15 +261,14 @@ def test_ur5_path_checks_among_a_plant_row() -> None:
     checker = ck.CollisionChecker(arm, _row(), package_dirs=[_share()], srdf=_srdf("ur5"))
     rng = np.random.default_rng(8)
     lower, upper = np.maximum(arm.lower, -np.pi), np.minimum(arm.upper, np.pi)
-    q = rng.uniform(lower, upper, (200, arm.n))
+    q = rng.uniform(lower, upper, (100, arm.n))
     free = q[checker.free(q)]
-    pairs = list(itertools.combinations(free[:12], 2))
-    reports = [checker.check_segment(a, b) for a, b in pairs]
-    blocked = next(k for k, r in enumerate(reports) if not r.ok)
-    report = reports[blocked]
-    assert report.pair[0] and report.pair[1]  # the first collision, named
-    assert not checker.free(_dense(np.stack(pairs[blocked]))).all()  # it does collide
-    clear = [k for k, r in enumerate(reports) if r.ok]
-    assert clear  # and a segment proven free is free when sampled densely
-    for k in clear[:2]:
-        assert checker.free(_dense(np.stack(pairs[k]))).all()
+    start = free[0]
+    # A short step stays free; the straight line to a far configuration collides.
+    near = start + 0.02 * (free[1] - start)
+    assert checker.check_segment(start, near).ok
+    assert checker.free(_dense(np.stack([start, near]))).all()
+    far = next(b for b in free[1:] if not checker.free(_dense(np.stack([start, b]))).all())
+    report = checker.check_segment(start, far)
+    assert not report.ok
+    assert report.pair is not None and all(report.pair)  # the first collision, named

@@ -39,31 +39,28 @@ MAX_MESH_TRIANGLES = 200_000
 """A collision mesh with more triangles than this is refused."""
 
 
+def _folder(entry: object) -> Path:
+    if not isinstance(entry, (str, os.PathLike)):
+        raise InvalidArgumentError("package_dirs", "folder paths", describe(entry))
+    folder = Path(entry)
+    if not folder.is_dir():
+        raise InvalidArgumentError("package_dirs", "existing folders", repr(str(folder)))
+    return folder
+
+
 def package_directories(package_dirs: Iterable[str | os.PathLike[str]] | None) -> list[Path]:
     """The folders searched for meshes: ``package_dirs``, then ``ROS_PACKAGE_PATH``'s.
 
     Raises:
         InvalidArgumentError: ``package_dirs`` is not a sequence of folder paths.
     """
-    if package_dirs is None:
-        given: list[Any] = []
-    elif isinstance(package_dirs, (str, os.PathLike)):
-        given = [package_dirs]
-    else:
-        try:
-            given = list(package_dirs)
-        except TypeError:
-            raise InvalidArgumentError(
-                "package_dirs", "a sequence of folder paths", describe(package_dirs)
-            ) from None
-    folders = []
-    for entry in given:
-        if not isinstance(entry, (str, os.PathLike)):
-            raise InvalidArgumentError("package_dirs", "folder paths", describe(entry))
-        folder = Path(entry)
-        if not folder.is_dir():
-            raise InvalidArgumentError("package_dirs", "existing folders", repr(str(folder)))
-        folders.append(folder)
+    if isinstance(package_dirs, (str, os.PathLike)):
+        package_dirs = [package_dirs]
+    if package_dirs is not None and not isinstance(package_dirs, Iterable):
+        raise InvalidArgumentError(
+            "package_dirs", "a sequence of folder paths", describe(package_dirs)
+        )
+    folders = [_folder(entry) for entry in (() if package_dirs is None else package_dirs)]
     for entry in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep):
         if entry and Path(entry).is_dir():
             folders.append(Path(entry))
