@@ -299,8 +299,13 @@ def test_a_retarget_mid_move_switches_without_a_jump(channel: str, capture: Capt
             bus, vmax=vmax, amax=amax, jmax=jmax, settle=0.05, watchdog=0.5
         ) as monitor:
 
+            asked: list[int] = []
+
             def progress(frame: int, frames: int) -> None:
-                if frame == 40:  # the fruit swung: the camera sees it elsewhere
+                # the fruit swung: the camera sees it elsewhere (``>=``: a loaded machine may
+                # skip the frame numbered 40 itself)
+                if frame >= 40 and not asked:
+                    asked.append(frame)
                     monitor.retarget(TARGETS[1])
 
             result = monitor.move(TARGETS[0], START, on_frame=progress)
