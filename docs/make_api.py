@@ -104,9 +104,12 @@ def _section(module: ModuleType, prefix: str) -> list[str]:
             members = [
                 (m, v)
                 for m, v in vars(obj).items()
-                if not m.startswith("_") and (inspect.isfunction(v) or isinstance(v, property))
+                if not m.startswith("_")
+                and (inspect.isfunction(v) or isinstance(v, (property, classmethod)))
             ]
             for member, value in members:
+                if isinstance(value, classmethod):  # from_urdf, from_model: bound to the class
+                    value = getattr(obj, member)
                 target = value.fget if isinstance(value, property) else value
                 sig = "" if isinstance(value, property) else _signature(value)
                 lines.append(f"- `{member}{sig}`: {_summary(target)}")

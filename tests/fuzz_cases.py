@@ -47,6 +47,7 @@ CAL_TARGET = _CAL_FRAME[:3, :3] @ TARGET + _CAL_FRAME[:3, 3]
 CAL_CSV = os.path.join(SCRATCH, "measurements.csv")
 ck.write_measurements(CAL_CSV, CAL_Q, CAL_P, ARM.joint_names)
 CAL_JSON = os.path.join(SCRATCH, "calibration.json")
+DH_JSON = str(ck.save_dh_table(ARM.dh, os.path.join(SCRATCH, "dh.json")))
 CALIBRATION.save(CAL_JSON)
 BIG = 2**1100  # a Python int beyond float64's range
 MAX = 1.7976931348623157e308
@@ -577,6 +578,12 @@ SPECS: tuple[Spec, ...] = (
         {"path": os.path.join(SCRATCH, "out.npz")},
     ),
     Spec("Trajectory.load", _in_scratch(lambda path: ck.Trajectory.load(path)), {"path": SAVED}),
+    Spec(
+        "save_dh_table",
+        _in_scratch(lambda table, path: ck.save_dh_table(table, path)),
+        {"table": ARM.dh, "path": os.path.join(SCRATCH, "out-dh.json")},
+    ),
+    Spec("load_dh_table", _in_scratch(lambda path: ck.load_dh_table(path)), {"path": DH_JSON}),
     Spec(
         "Trajectory.unit",
         lambda joint, derivative: TRAJ.unit(joint, derivative),

@@ -116,7 +116,10 @@ def test_example_robot_data_fk_and_jacobian(robot: ck.Arm) -> None:
 
 def test_limits_names_and_se3(robot: ck.Arm) -> None:
     model = robot.model
-    assert robot.joint_names == tuple(model.names[1:])
+    # A mimic joint (the Panda's second finger) takes no entry of q: not a joint name.
+    assert robot.joint_names == tuple(
+        n for n, j in zip(model.names[1:], model.joints[1:], strict=True) if j.nq
+    )
     np.testing.assert_array_equal(robot.lower, model.lowerPositionLimit)
     np.testing.assert_array_equal(robot.upper, model.upperPositionLimit)
     np.testing.assert_array_equal(robot.velocity_limit, model.velocityLimit)
@@ -263,7 +266,7 @@ def test_the_dh_arm_keeps_its_hooks(arm: ck.CucumberArm) -> None:
     generic = ck.Arm.from_urdf(arm.urdf, tool_frame="tool")
     np.testing.assert_allclose(generic.fk(q), arm.fk(q), atol=1e-12)
     np.testing.assert_allclose(generic.jacobian(q), arm.jacobian(q), atol=1e-12)
-    assert arm.dh.n == 4 and "convention" in repr(arm) and "tool_frame" in repr(generic)
+    assert arm.dh.n == 4 and "l4=0.1676" in repr(arm) and "tool_frame" in repr(generic)
 
 
 def test_bad_input() -> None:
@@ -304,8 +307,8 @@ def test_bad_input() -> None:
         arm.ik(pose, max_iterations=1.5)
     with pytest.raises(ck.InvalidArgumentError, match="tolerance"):
         arm.ik(pose, tolerance=0)
-    with pytest.raises(ck.InvalidArgumentError, match="ik"):
-        arm.ik(pose, 3)
+    with pytest.raises(TypeError, match="positional"):  # the options are keyword-only
+        arm.ik(pose, 3)  # type: ignore[misc]
 
 
 def test_a_pin_other_than_the_one_built_against_is_refused(

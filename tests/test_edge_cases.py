@@ -103,9 +103,12 @@ def test_lengths_outside_the_range_are_refused(keyword: str, value: float) -> No
     assert "from 1e-06 to 1e+06 m" in str(info.value) or "float64's range" in str(info.value)
 
 
-@pytest.mark.parametrize("scale", [1e-6, 1e-3, 1e3, 1e6])
+@pytest.mark.parametrize("scale", [1e-6, 1e-3, 10.0, 40.0])
 def test_lengths_at_the_range_keep_ik_exact(scale: float) -> None:
-    l1, l2, l3, l4 = (min(max(v * scale, 1e-6), 1e6) for v in (0.270, 0.2846, 0.433, 0.1676))
+    # The range: 1e-6 m to MAX_LINK_LENGTH (10 m; longer is a unit slip, tests/test_units.py).
+    l1, l2, l3, l4 = (
+        min(max(v * scale, 1e-6), ck.MAX_LINK_LENGTH) for v in (0.270, 0.2846, 0.433, 0.1676)
+    )
     arm = ck.CucumberArm(l1=l1, l2=l2, l3=l3, l4=l4)
     q = np.radians([15.95, 55.82, -33.48, -22.34])
     target = arm.tool_position(q)

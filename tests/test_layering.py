@@ -7,6 +7,7 @@ below it; ``app`` uses only public names; nothing in the library imports ``app``
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -123,3 +124,95 @@ def test_the_rule_catches_an_upward_import() -> None:
     assert _violations(canbus, canbus.read_text() + "\nfrom ..app import cli\n")
     motion = SRC / "motion" / "_cycloid.py"
     assert _violations(motion, motion.read_text() + "\nfrom ..canbus import Codec\n")
+
+
+def _import_graph(package: str, inject: dict[str, str] | None = None) -> dict[str, set[str]]:
+    """Module -> the modules of the same subpackage it imports (anywhere in the file: an
+    import inside a function or under ``if TYPE_CHECKING:`` still makes a circle)."""
+    modules = {
+        _module_name(p): p
+        for p in SOURCES
+        if _package_of(_module_name(p)) == package and _module_name(p) != "cukekin"
+    }
+    graph: dict[str, set[str]] = {m: set() for m in modules}
+    for module, path in modules.items():
+        text = path.read_text() + (inject or {}).get(module, "")
+        for target, names in _imports(path, text):
+            for candidate in (target, *(f"{target}.{name}" for name in names)):
+                if candidate in modules and candidate != module:
+                    graph[module].add(candidate)
+    return graph
+
+
+def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The import circles: strongly connected parts of more than one module (Tarjan)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    found: list[list[str]] = []
+
+    def visit(node: str) -> None:
+        index[node] = low[node] = len(index)
+        stack.append(node)
+        on_stack.add(node)
+        for succ in sorted(graph[node]):
+            if succ not in index:
+                visit(succ)
+                low[node] = min(low[node], low[succ])
+            elif succ in on_stack:
+                low[node] = min(low[node], index[succ])
+        if low[node] == index[node]:
+            part: list[str] = []
+            while True:
+                top = stack.pop()
+                on_stack.discard(top)
+                part.append(top)
+                if top == node:
+                    break
+            if len(part) > 1:
+                found.append(sorted(part))
+
+    for node in sorted(graph):
+        if node not in index:
+            visit(node)
+    return found
+
+
+# Circles still open in packages other helpers own (issue 24 seam 12, and two found by this
+# test: collision/_checker <-> _path, calibration/_json <-> _result): not yet required.
+_OPEN_CIRCLES = {"motion", "canbus", "collision", "calibration"}
+
+
+@pytest.mark.parametrize(
+    "package",
+    [
+        pytest.param(p, marks=pytest.mark.xfail(reason="issue 24 seam 12, open"))
+        if p in _OPEN_CIRCLES
+        else p
+        for p in LAYERS
+        if p
+    ],
+)
+def test_no_import_circles_inside_a_subpackage(package: str) -> None:
+    assert _cycles(_import_graph(package)) == []
+
+
+def test_the_circle_rule_catches_a_circle() -> None:
+    # _dh.py is imported by _urdf.py: an import back from _dh closes a circle.
+    graph = _import_graph("model", {"cukekin.model._dh": "\nfrom ._urdf import to_urdf\n"})
+    assert ["cukekin.model._dh", "cukekin.model._urdf"] in _cycles(graph)
+    assert _cycles(_import_graph("model")) == []
+
+
+def test_every_file_the_source_cites_exists() -> None:
+    # A docstring once cited tests/reference_cucumber_kinematics.py, which did not exist.
+    root = SRC.parent.parent
+    if not (root / "tests").is_dir():  # an installed wheel: the checkout is not here
+        pytest.skip("not a checkout")
+    cited = {
+        match
+        for path in SOURCES
+        for match in re.findall(r"\b(?:tests|docs)/[\w/]+\.(?:py|md)\b", path.read_text())
+    }
+    assert cited and sorted(c for c in cited if not (root / c).is_file()) == []

@@ -65,7 +65,17 @@ from .ik import (
     numeric_ik,
     solve_ik,
 )
-from .model import Arm, Convention, DHLink, DHTable, to_urdf
+from .model import (
+    MAX_LINK_LENGTH,
+    MAX_URDF_DEPTH,
+    Arm,
+    Convention,
+    DHLink,
+    DHTable,
+    load_dh_table,
+    save_dh_table,
+    to_urdf,
+)
 from .motion import (
     CAN_PERIOD,
     HarvestCycle,
@@ -126,6 +136,8 @@ __all__ = [
     "KeepOutBox",
     "KeepOutHalfSpace",
     "LimitCheck",
+    "MAX_LINK_LENGTH",
+    "MAX_URDF_DEPTH",
     "Measurements",
     "MissingDependency",
     "NonFiniteError",
@@ -158,6 +170,7 @@ __all__ = [
     "gravity_torque",
     "joint_domain",
     "line_move",
+    "load_dh_table",
     "min_duration",
     "numeric_ik",
     "observability_index",
@@ -168,6 +181,7 @@ __all__ = [
     "read_measurements",
     "retarget",
     "sampled_cycloidal",
+    "save_dh_table",
     "simd_path",
     "solve_ik",
     "to_urdf",

@@ -35,7 +35,7 @@ int Model::nv() const { return impl_->model.nv; }
 
 std::size_t Model::frame_count() const { return impl_->model.frames.size(); }
 
-bool Model::has_chain(std::size_t frame) const { return impl_->chains.at(frame) != nullptr; }
+bool Model::has_chain(std::size_t frame) const { return impl_->chain(frame) != nullptr; }
 
 std::vector<std::string> Model::frame_names() const {
   std::vector<std::string> names;
@@ -292,7 +292,7 @@ void run_chain(const Chain& chain, Kernel kernel, const double* q, std::size_t n
 
 void Model::fk(std::size_t frame, const double* q, std::size_t n, double* out) const {
   const ModelImpl& impl = *impl_;
-  if (const Chain* chain = impl.chains[frame].get()) {
+  if (const Chain* chain = impl.chain(frame)) {
     run_chain(*chain, chain_fk, q, n, out, 16);
     return;
   }
@@ -308,7 +308,7 @@ void Model::fk(std::size_t frame, const double* q, std::size_t n, double* out) c
 
 void Model::jacobian(std::size_t frame, const double* q, std::size_t n, double* out) const {
   const ModelImpl& impl = *impl_;
-  if (const Chain* chain = impl.chains[frame].get()) {
+  if (const Chain* chain = impl.chain(frame)) {
     run_chain(*chain, chain_jacobian, q, n, out, 6 * chain->nv);
     return;
   }

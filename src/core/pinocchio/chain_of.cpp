@@ -3,6 +3,7 @@
 // chain kernels do not cover (free-flyer, spherical, planar, helical, universal,
 // translation, ellipsoid, composite, mimic), whose frames keep Pinocchio's own path.
 #include <memory>
+#include <string>
 
 #include "pinocchio/chain.hpp"
 #include "pinocchio/model_impl.hpp"
@@ -58,7 +59,64 @@ bool motion_of(const pn::JointModel& joint, ChainJoint& j) {
   return false;
 }
 
+std::string joint_text(const pn::Model& model, std::size_t j) {
+  return "joint " + std::to_string(j) + " (" + model.names[j] + ")";
+}
+
+// Whether [first, first + count) lies inside [0, size).
+bool inside(long first, long count, long size) {
+  return first >= 0 && count >= 0 && count <= size && first <= size - count;
+}
+
 }  // namespace
+
+std::string model_inconsistency(const pn::Model& model) {
+  const auto nj = static_cast<std::size_t>(std::max(model.njoints, 0));
+  const long nq = model.nq, nv = model.nv;
+  if (model.njoints < 1 || model.joints.size() != nj || model.parents.size() != nj ||
+      model.names.size() != nj || model.jointPlacements.size() != nj ||
+      model.supports.size() != nj || model.idx_qs.size() != nj || model.nqs.size() != nj ||
+      model.idx_vs.size() != nj || model.nvs.size() != nj)
+    return "its joint tables (joints, parents, names, placements, supports, indices) are not "
+           "all njoints = " + std::to_string(model.njoints) + " long";
+  if (nq < 0 || nv < 0 || model.lowerPositionLimit.size() != nq ||
+      model.upperPositionLimit.size() != nq || model.velocityLimit.size() != nv)
+    return "its position limits are not nq = " + std::to_string(nq) +
+           " long or its velocity limits not nv = " + std::to_string(nv) + " long";
+  for (std::size_t j = 1; j < nj; ++j) {
+    const auto& joint = model.joints[j];
+    if (!inside(joint.idx_q(), joint.nq(), nq) || !inside(model.idx_qs[j], model.nqs[j], nq))
+      return joint_text(model, j) + " has idx_q " + std::to_string(joint.idx_q()) + " and nq " +
+             std::to_string(joint.nq()) + " outside the model's nq = " + std::to_string(nq);
+    if (!inside(joint.idx_v(), joint.nv(), nv) || !inside(model.idx_vs[j], model.nvs[j], nv))
+      return joint_text(model, j) + " has idx_v " + std::to_string(joint.idx_v()) + " and nv " +
+             std::to_string(joint.nv()) + " outside the model's nv = " + std::to_string(nv);
+    if (model.parents[j] >= j)
+      return joint_text(model, j) + " has parent " + std::to_string(model.parents[j]) +
+             ", not a joint before it";
+    const auto& support = model.supports[j];
+    if (support.empty() || support.front() != 0 || support.back() != j)
+      return joint_text(model, j) + " has a support that does not run from the universe to it";
+    for (std::size_t k = 1; k < support.size(); ++k)
+      if (support[k] <= support[k - 1] || support[k] >= nj)
+        return joint_text(model, j) + " has a support entry " + std::to_string(support[k]) +
+               " that is no joint of the chain";
+  }
+  if (model.frames.size() != static_cast<std::size_t>(std::max(model.nframes, 0)))
+    return "its frame list is not nframes = " + std::to_string(model.nframes) + " long";
+  for (std::size_t f = 0; f < model.frames.size(); ++f) {
+    const auto& frame = model.frames[f];
+    if (frame.parentJoint >= nj)
+      return "frame " + std::to_string(f) + " (" + frame.name + ") has parentJoint " +
+             std::to_string(frame.parentJoint) + ", but the model has " + std::to_string(nj) +
+             " joints";
+    if (frame.parentFrame >= model.frames.size())
+      return "frame " + std::to_string(f) + " (" + frame.name + ") has parentFrame " +
+             std::to_string(frame.parentFrame) + ", but the model has " +
+             std::to_string(model.frames.size()) + " frames";
+  }
+  return "";
+}
 
 std::unique_ptr<const Chain> chain_of(const pn::Model& model, pn::FrameIndex frame) {
   auto chain = std::make_unique<Chain>();

@@ -21,6 +21,7 @@ from .._errors import BusError, InvalidArgumentError, JointFault, JointLimitErro
 from .._typing import FloatArray
 from .._validate import as_float_array, describe, readonly
 from ..cucumber import CucumberArm
+from ..model import Arm
 from ..motion import CAN_PERIOD, Trajectory, min_duration, retarget, sampled_cycloidal
 from ._bus import can_module
 from ._check import as_bus, as_callable, as_real, as_wait
@@ -148,7 +149,7 @@ class UpperMonitor:
     def __init__(
         self,
         bus: Any,
-        arm: CucumberArm | None = None,
+        arm: Arm | None = None,
         *,
         period: float = CAN_PERIOD,
         vmax: Any = None,
@@ -162,8 +163,12 @@ class UpperMonitor:
         as_bus(bus)
         if arm is None:
             arm = CucumberArm()
-        if not isinstance(arm, CucumberArm):
-            raise InvalidArgumentError("arm", "a CucumberArm, or None", describe(arm))
+        if not isinstance(arm, Arm) or arm.n != 4:
+            raise InvalidArgumentError(
+                "arm",
+                "an Arm of 4 joints (the bus has 4 joint controllers), or None",
+                describe(arm),
+            )
         self.arm = arm
         self.vmax = _limits(vmax, "vmax", arm.velocity_limit)
         self.amax = _limits(amax, "amax", arm.acceleration_limit)

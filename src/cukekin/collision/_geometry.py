@@ -21,6 +21,7 @@ from .._errors import CukekinError, InvalidArgumentError
 from .._typing import FloatArray
 from .._validate import as_float_array, as_transform, describe, frozen
 from ..model import Arm
+from ..model._urdf import segment_frame
 from ._obstacles import _name, _size
 
 __all__ = [
@@ -225,13 +226,7 @@ def _chain_shapes(model: Any) -> list[ArmShape]:
         length = float(np.linalg.norm(offset))
         if length < 1e-6:
             continue
-        z = offset / length
-        helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-        x = np.cross(helper, z)
-        x /= np.linalg.norm(x)
-        transform = np.eye(4)
-        transform[:3, :3] = np.column_stack([x, np.cross(z, x), z])
-        transform[:3, 3] = offset / 2.0
+        transform = segment_frame(offset)
         name = f"{model.names[parent]}_to_{model.names[child]}"
         shapes.append(
             ArmShape(name, "capsule", (MODEL_LINK_RADIUS, length, 0.0), parent, frozen(transform))

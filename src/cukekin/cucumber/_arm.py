@@ -17,6 +17,7 @@ from ..ik._solution import IKSolution
 from ..model._arm import Arm
 from ..model._dh import DHLink, DHTable
 from ..model._kinematics import batch_q
+from ..model._units import check_length
 from ._kinematics import cucumber_fk, cucumber_jacobian, cucumber_kernel, cucumber_position
 
 __all__ = [
@@ -82,9 +83,9 @@ class CucumberArm(Arm):
             (default :data:`DEFAULT_AMAX`).
 
     Raises:
-        InvalidArgumentError: a length is not a number from 1e-6 to 1e6 m
-            (``cukekin._validate.MIN_LENGTH``, ``MAX_LENGTH``), or a limit pair
-            is empty.
+        InvalidArgumentError: a length is not a number from 1e-6 m
+            (``cukekin._validate.MIN_LENGTH``) to 10 m (longer is a unit slip:
+            ``l4=200`` is millimetres), or a limit pair is empty.
     """
 
     def __init__(
@@ -100,7 +101,8 @@ class CucumberArm(Arm):
         amax: float | Sequence[float] = DEFAULT_AMAX,
     ) -> None:
         lengths = tuple(
-            as_length(v, n) for v, n in ((l1, "l1"), (l2, "l2"), (l3, "l3"), (l4, "l4"))
+            check_length(as_length(v, n), n)
+            for v, n in ((l1, "l1"), (l2, "l2"), (l3, "l3"), (l4, "l4"))
         )
         lo, hi = _four(lower, "lower"), _four(upper, "upper")
         vel, acc = _four(vmax, "vmax", "rad/s"), _four(amax, "amax", "rad/s^2")
@@ -121,6 +123,16 @@ class CucumberArm(Arm):
             for i in range(4)
         )
         super().__init__(DHTable(links), name="cucumber_arm")
+        self._arguments: dict[str, Any] = {
+            "l1": lengths[0],
+            "l2": lengths[1],
+            "l3": lengths[2],
+            "l4": lengths[3],
+            "lower": lo,
+            "upper": hi,
+            "vmax": vel,
+            "amax": acc,
+        }
         l1, l2, l3, l4 = lengths
         self._ik = ClosedFormIK(
             (l1, l2, l3, l4), lo, hi, functools.partial(_tool_positions, (l1, l2, l3, l4))
@@ -168,10 +180,6 @@ class CucumberArm(Arm):
     def _batch_fk(self, q: FloatArray) -> FloatArray:
         return cucumber_fk(self.lengths, q)
 
-    def _position(self, q: FloatArray) -> FloatArray:
-        """Tool positions of solver output (already valid: no checks) [m]."""
-        return cucumber_position(self.lengths, q)
-
     def _batch_jacobian(self, q: FloatArray) -> FloatArray:
         return cucumber_jacobian(self.lengths, q)
 
@@ -197,6 +205,13 @@ class CucumberArm(Arm):
         *,
         pitch: float | ArrayLike = 0.0,
         q_near: Any = None,
+        weights: Any = None,
+        equality: Any = None,
+        tolerance: float | None = None,
+        damping: float | None = None,
+        max_iterations: int | None = None,
+        restarts: int | None = None,
+        seed: int = 0,
         strict: bool = False,
     ) -> IKSolution:
         """Joint angles that put the tool point at ``target``.
@@ -208,7 +223,9 @@ class CucumberArm(Arm):
         or with ``q_near`` the valid one nearest it (Euclidean in joint
         space). On the base axis (x = y = 0) theta1 is free: it is
         ``q_near[..., 0]`` clipped to the limits, else 0, and the status is
-        ``SINGULAR``.
+        ``SINGULAR``. The signature is :meth:`Arm.ik`'s; the numerical
+        options have no meaning for a closed form and must stay at their
+        defaults (:meth:`numeric_ik` runs the numerical IK).
 
         Args:
             target: Tool positions in the base frame [m], shape ``(3,)`` or
@@ -218,6 +235,13 @@ class CucumberArm(Arm):
                 (broadcastable to ``(...)``).
             q_near: Current configuration(s) [rad], broadcastable to
                 ``(..., 4)``, or None.
+            weights: None (numerical IK only).
+            equality: None (numerical IK only).
+            tolerance: None (numerical IK only).
+            damping: None (numerical IK only).
+            max_iterations: None (numerical IK only).
+            restarts: None (numerical IK only).
+            seed: 0 (numerical IK only).
             strict: Raise :class:`UnreachableTarget` for the first target that
                 has no solution, instead of reporting its status.
 
@@ -228,9 +252,26 @@ class CucumberArm(Arm):
             ShapeError: ``target`` is not ``(..., 3)``, or ``pitch`` or
                 ``q_near`` does not broadcast to the batch ``(...)``.
             InvalidArgumentError: ``target`` is not real numbers, ``pitch`` or
-                ``q_near`` is not finite numbers.
+                ``q_near`` is not finite numbers, or a numerical option is set.
             UnreachableTarget: with ``strict``, for an unsolved target.
         """
+        numeric = {
+            "weights": weights,
+            "equality": equality,
+            "tolerance": tolerance,
+            "damping": damping,
+            "max_iterations": max_iterations,
+            "restarts": restarts,
+        }
+        for key, value in numeric.items():
+            if value is not None:
+                raise InvalidArgumentError(
+                    key, "None: the closed form takes no such option (see numeric_ik)", repr(value)
+                )
+        if not (isinstance(seed, int) and seed == 0):
+            raise InvalidArgumentError(
+                "seed", "0: the closed form takes no seed (see numeric_ik)", repr(seed)
+            )
         if q_near is None and not strict:
             one = self._ik.solve_point(target, pitch)  # one plain target: one kernel call
             if one is not None:
@@ -239,6 +280,43 @@ class CucumberArm(Arm):
         if strict and not solution.all_ok:
             raise self._ik.unreachable(solution)
         return solution
+
+    @property
+    def takes_pitch(self) -> bool:
+        """True: :meth:`ik` holds the wrist pitch theta2 + theta3 + theta4."""
+        return True
+
+    @property
+    def ik_is_closed_form(self) -> bool:
+        """True: :meth:`ik` is the paper's closed form (exact, each target on its own)."""
+        return True
+
+    def pitch_of(self, q: Any) -> float:
+        """The wrist pitch theta2 + theta3 + theta4 [rad] of one configuration.
+
+        Args:
+            q: Joint angles [rad], shape ``(4,)``.
+
+        Returns:
+            ``q[1] + q[2] + q[3]``.
+        """
+        values = self._q(q)
+        return float(values[..., 1] + values[..., 2] + values[..., 3])
+
+    def _summary_head(self) -> str:
+        l1, l2, l3, l4 = self.lengths
+        return (
+            f"CucumberArm: the paper's 4 joints, l1..l4 = {l1!r}, {l2!r}, {l3!r}, {l4!r} m, "
+            f"tool frame {self.tool_frame!r}"
+        )
+
+    def __repr__(self) -> str:
+        l1, l2, l3, l4 = self.lengths
+        return f"CucumberArm(l1={l1!r}, l2={l2!r}, l3={l3!r}, l4={l4!r})"
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickle as the constructor's arguments."""
+        return (_rebuild, (self._arguments,))
 
     def ik_all(self, target: Any, *, pitch: float | ArrayLike = 0.0) -> IKSolution:
         """Every branch of the closed form, each with its own status.
@@ -287,3 +365,8 @@ class CucumberArm(Arm):
         return numeric_ik_on_arm(
             self, target, equality=([[0.0, 1.0, 1.0, 1.0]], [pitch]), **options
         )
+
+
+def _rebuild(arguments: dict[str, Any]) -> CucumberArm:
+    """The arm of pickled constructor arguments (:meth:`CucumberArm.__reduce__`)."""
+    return CucumberArm(**arguments)

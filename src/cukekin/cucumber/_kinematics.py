@@ -10,7 +10,7 @@ shoulder, elbow and wrist form a planar chain in the plane of the waist angle:
 (c23 = cos(theta2 + theta3), ..., formed from each joint's own sine and cosine
 by the angle-sum formulas). The kernel is src/core/kinematics/cucumber.cpp; the
 numpy implementation it replaced is the tests' oracle
-(tests/reference_cucumber_kinematics.py).
+(``cucumber_fk`` and ``cucumber_jacobian`` of tests/reference_kinematics.py).
 """
 
 from __future__ import annotations

@@ -17,9 +17,10 @@ import pinocchio as pin
 
 from .._errors import CukekinError, FrameNotFound, InvalidArgumentError, JointLimitError
 from .._kin_core import DHKernel
-from .._typing import BoolArray, FloatArray
+from .._typing import ArrayLike, BoolArray, FloatArray
 from .._validate import as_float_array, describe, readonly
 from ._dh import DHTable
+from ._dh_json import dh_table_from_dict, dh_table_to_dict, load_dh_table
 from ._ik_hook import ik_solver
 from ._kinematics import batch_fk, batch_jacobian, batch_q, dh_kernel
 from ._pinocchio import (
@@ -31,7 +32,9 @@ from ._pinocchio import (
     read_urdf,
 )
 from ._pinocchio import fk_se3 as _fk_se3
+from ._summary import summary
 from ._urdf import TOOL_FRAME, to_urdf
+from ._urdf_check import check_urdf
 from ._velocity import joint_velocity as _joint_velocity
 from ._yourdfpy import as_yourdfpy as _as_yourdfpy
 
@@ -63,29 +66,64 @@ class Arm:
         if not isinstance(table, DHTable):
             raise InvalidArgumentError("table", "a DHTable", describe(table))
         urdf = to_urdf(table, name=name)
+        self._name = name
         self._setup(load_urdf(urdf), core_model_from_urdf(urdf), TOOL_FRAME, urdf, table)
 
     @classmethod
-    def from_urdf(cls, urdf: str | os.PathLike[str], tool_frame: str) -> Arm:
+    def from_urdf(cls, urdf: str | os.PathLike[str], tool_frame: str | None = None) -> Arm:
         """The arm of a URDF (a path or the URDF text itself).
+
+        The text is checked before Pinocchio parses it
+        (``cukekin.model._urdf_check``): a chain deeper than
+        :data:`MAX_URDF_DEPTH` joints, an axis of zero length and
+        ``lower > upper`` are refused; other axes are normalised to unit
+        length; ``<mimic>`` joints are honoured (they follow their primary and
+        take no entry of ``q``).
 
         Args:
             urdf: A URDF file's path, or URDF text (starting with ``<``).
             tool_frame: Name of the frame the arm positions (a link or joint of
-                the URDF, e.g. ``"tool0"``).
+                the URDF, e.g. ``"tool0"``). None (the default): the last link
+                of the longest chain (the first in the file among equally deep
+                ones); :attr:`tool_frame` and ``repr(arm)`` say which.
 
         Returns:
             An :class:`Arm` whose batches run in the compiled core.
 
         Raises:
-            InvalidArgumentError: ``urdf`` is neither text nor a readable file.
-            CukekinError: Pinocchio could not parse it.
+            InvalidArgumentError: ``urdf`` is neither text nor a readable file,
+                or is refused by the check above (the message names the joint).
+            CukekinError: the text is not XML, or Pinocchio could not parse it.
             FrameNotFound: ``tool_frame`` is not a frame (the message lists them).
+
+        Example:
+            >>> import cukekin
+            >>> urdf = cukekin.to_urdf(cukekin.CucumberArm().dh)
+            >>> cukekin.Arm.from_urdf(urdf)
+            Arm(n=4, tool_frame='tool')
         """
-        text = read_urdf(urdf)
+        checked = check_urdf(read_urdf(urdf))
+        text = checked.text
+        frame = checked.tool_frame if tool_frame is None else tool_frame
         arm = cls.__new__(cls)
-        Arm._setup(arm, load_urdf(text), core_model_from_urdf(text), tool_frame, text, None)
+        Arm._setup(arm, load_urdf(text), core_model_from_urdf(text), frame, text, None)
         return arm
+
+    @classmethod
+    def from_dh_json(cls, path: str | os.PathLike[str]) -> Arm:
+        """The arm of a D-H table saved as JSON (:func:`cukekin.save_dh_table`).
+
+        Args:
+            path: The JSON file.
+
+        Returns:
+            ``Arm(load_dh_table(path))``.
+
+        Raises:
+            InvalidArgumentError: the file cannot be read or is not a D-H table
+                (the message names the field).
+        """
+        return cls(load_dh_table(path))
 
     @classmethod
     def from_model(cls, model: Any, tool_frame: str) -> Arm:
@@ -99,12 +137,16 @@ class Arm:
             An :class:`Arm` whose batches run in the compiled core.
 
         Raises:
-            InvalidArgumentError: ``model`` is not a ``pinocchio.Model``, or has
-                mimic joints (Pinocchio cannot copy them).
+            InvalidArgumentError: ``model`` is not a ``pinocchio.Model``, has
+                mimic joints (Pinocchio cannot copy them), or its indices do not
+                fit together (a frame's parent joint, a joint's ``idx_q`` or
+                ``idx_v``, a parent or support entry out of range).
             FrameNotFound: ``tool_frame`` is not a frame (the message lists them).
         """
         if not isinstance(model, pin.Model):
             raise InvalidArgumentError("model", "a pinocchio.Model", describe(model))
+        if not isinstance(tool_frame, str):
+            raise InvalidArgumentError("tool_frame", "a frame name (str)", describe(tool_frame))
         arm = cls.__new__(cls)
         Arm._setup(arm, pin.Model(model), core_model_from_pinocchio(model), tool_frame, None, None)
         return arm
@@ -347,29 +389,99 @@ class Arm:
             )
         return _owned(values, q)
 
-    def ik(self, target: Any, *args: Any, **options: Any) -> Any:
+    def ik(
+        self,
+        target: Any,
+        *,
+        pitch: float | ArrayLike = 0.0,
+        q_near: Any = None,
+        weights: Any = None,
+        equality: Any = None,
+        tolerance: float | None = None,
+        damping: float | None = None,
+        max_iterations: int | None = None,
+        restarts: int | None = None,
+        seed: int = 0,
+        strict: bool = False,
+    ) -> Any:
         """Numerical IK of the tool frame, batched in the compiled core.
 
         Levenberg-Marquardt with a damping floor, steps projected onto the
         joint limits and seeded random restarts (:func:`cukekin.solve_ik`
-        documents every option). Subclasses with a closed form (the cucumber
-        arm) override it.
+        documents every option). Every arm's ``ik`` takes these keywords; the
+        cucumber arm's closed form takes ``pitch``, ``q_near`` and ``strict``
+        and refuses the numerical ones.
 
         Args:
             target: Tool positions [m], shape ``(..., 3)``; tool poses
                 (``transform_tool_to_base``), shape ``(..., 4, 4)``; a
                 ``pinocchio.SE3`` or a list of them.
-            *args: None accepted (the options are keyword-only).
-            **options: ``q_near``, ``weights``, ``tolerance``,
-                ``max_iterations``, ``restarts``, ``seed``, ``strict``.
+            pitch: The wrist pitch [rad] of arms whose IK holds one
+                (:attr:`takes_pitch`); 0.0 (the only value) here.
+            q_near: Seed configuration(s) [rad], ``(nq,)`` or ``(..., nq)``.
+            weights: Six weights of the error rows [v; w], or None.
+            equality: Extra task rows ``(A, b)`` with ``A q = b``, or None.
+            tolerance: On the weighted error norm [m, rad]; None: the default.
+            damping: Floor of the damping; None: the default.
+            max_iterations: Per start; None: the default.
+            restarts: Random starts after the first; None: the default.
+            seed: Of the random starts.
+            strict: Raise for the first target not solved.
 
         Returns:
             An :class:`IKSolution` with per-target status and residual; ``q``
             is NaN where not ok.
+
+        Raises:
+            InvalidArgumentError: ``pitch`` is not 0.0, or a bad option.
         """
-        if args:
-            raise InvalidArgumentError("ik", "keyword options after the target", f"{args!r}")
-        return ik_solver()(self, target, **options)
+        if not (isinstance(pitch, (int, float)) and float(pitch) == 0.0):
+            raise InvalidArgumentError(
+                "pitch", "0.0 for an arm other than the cucumber arm", describe(pitch)
+            )
+        given = {
+            "tolerance": tolerance,
+            "damping": damping,
+            "max_iterations": max_iterations,
+            "restarts": restarts,
+        }
+        options = {key: value for key, value in given.items() if value is not None}
+        return ik_solver()(
+            self,
+            target,
+            q_near=q_near,
+            weights=weights,
+            equality=equality,
+            seed=seed,
+            strict=strict,
+            **options,
+        )
+
+    @property
+    def takes_pitch(self) -> bool:
+        """Whether :meth:`ik` holds a wrist pitch (the cucumber arm): False here."""
+        return False
+
+    @property
+    def ik_is_closed_form(self) -> bool:
+        """Whether :meth:`ik` is a closed form: False here (numerical, seeded).
+
+        A closed form is exact and solves each target on its own (no seed
+        needed); the cucumber arm's is.
+        """
+        return False
+
+    def pitch_of(self, q: Any) -> float:
+        """The wrist pitch [rad] that :meth:`ik` holds at one configuration.
+
+        Args:
+            q: Joint values, shape ``(n,)``.
+
+        Returns:
+            0.0 for an arm whose IK takes no pitch (:attr:`takes_pitch`).
+        """
+        self._q(q)
+        return 0.0
 
     def _ik_core(self) -> Any:  # the compiled model the numerical IK runs on
         return self._core
@@ -379,7 +491,35 @@ class Arm:
             return f"{type(self).__name__}(n={self.n}, convention={self._dh.convention!r})"
         return f"{type(self).__name__}(n={self.n}, tool_frame={self._tool_frame!r})"
 
+    def __str__(self) -> str:
+        return summary(self, self._summary_head())
+
+    def _summary_head(self) -> str:
+        """The first line of :meth:`__str__` (subclasses add their geometry)."""
+        source = "a D-H table" if self._dh is not None else "a URDF" if self._urdf else "a model"
+        return f"{self!r}: {self.n} joints from {source}, tool frame {self._tool_frame!r}"
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickle as what rebuilds the arm: its D-H table, URDF text or model text."""
+        if self._dh is not None:  # a fresh, validated table (read-only arrays again)
+            return (_from_dh_dict, (dh_table_to_dict(self._dh), getattr(self, "_name", "arm")))
+        if self._urdf is not None:
+            return (Arm.from_urdf, (self._urdf, self._tool_frame))
+        return (_from_model_text, (self._model.saveToString(), self._tool_frame))
+
     joint_velocity = _joint_velocity  # velocity IK (damped least squares), model/_velocity.py
+
+
+def _from_dh_dict(table: dict[str, Any], name: str) -> Arm:
+    """An arm of a pickled D-H arm (its table as :func:`dh_table_to_dict` writes it)."""
+    return Arm(dh_table_from_dict(table), name=name)
+
+
+def _from_model_text(text: str, tool_frame: str) -> Arm:
+    """An arm of a pickled :meth:`Arm.from_model` arm (its model's serialized text)."""
+    model = pin.Model()
+    model.loadFromString(text)
+    return Arm.from_model(model, tool_frame)
 
 
 def _owned(values: FloatArray, given: Any) -> FloatArray:

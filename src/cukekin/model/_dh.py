@@ -14,6 +14,7 @@ import numpy as np
 from .._errors import InvalidArgumentError
 from .._typing import FloatArray
 from .._validate import as_float, as_int, as_transform, describe
+from ._units import check_angle, check_length
 
 __all__ = ["Convention", "DHLink", "DHTable", "exact_cos_sin", "link_matrix"]
 
@@ -93,10 +94,14 @@ class DHLink:
     textbooks write D-H rows in different orders, so a positional row would
     silently mean another arm.
 
+    Lengths over 10 m and a twist or offset beyond 2 pi are refused as unit slips
+    (``DHLink(alpha=90)`` is degrees, ``a=200`` millimetres): the message gives
+    the SI value.
+
     Attributes:
-        a: Link length [m].
-        alpha: Link twist [rad].
-        d: Link offset [m].
+        a: Link length [m], at most 10 m in size.
+        alpha: Link twist [rad], within [-2 pi, 2 pi].
+        d: Link offset [m], at most 10 m in size.
         theta: Constant joint-angle offset [rad]; the joint angle is
             ``q + theta``.
         lower: Lower joint limit on ``q`` [rad].
@@ -124,6 +129,10 @@ class DHLink:
     def __post_init__(self) -> None:
         for attr in ("a", "alpha", "d", "theta", "lower", "upper"):
             object.__setattr__(self, attr, as_float(getattr(self, attr), attr))
+        for attr in ("a", "d"):
+            check_length(getattr(self, attr), attr)
+        for attr in ("alpha", "theta"):  # not the limits: a multi-turn joint's pass 2 pi
+            check_angle(getattr(self, attr), attr)
         for attr in ("velocity", "effort", "acceleration"):
             value = as_float(getattr(self, attr), attr, positive=True)
             object.__setattr__(self, attr, value)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -17,9 +17,7 @@ import pinocchio as pin
 from .._errors import CukekinError, InvalidArgumentError, ShapeError
 from .._typing import FloatArray
 from .._validate import describe
-
-if TYPE_CHECKING:
-    from ._arm import Arm
+from ._arm_like import ArmLike
 
 __all__ = [
     "fk_se3",
@@ -77,7 +75,8 @@ def core_model_from_pinocchio(model: Any) -> Any:
 
     Raises:
         InvalidArgumentError: the model has mimic joints, whose serialized text
-            Pinocchio loads back broken (its kinematics then crash).
+            Pinocchio loads back broken (its kinematics then crash), or its
+            indices do not fit together (checked in C++ before any is followed).
         CukekinError: the model could not be serialized or loaded back.
     """
     mimic = [model.names[j] for j, joint in enumerate(model.joints) if "Mimic" in joint.shortname()]
@@ -90,7 +89,11 @@ def core_model_from_pinocchio(model: Any) -> Any:
         )
     try:
         return pin_core.Model.from_serialized(model.saveToString())
-    except (RuntimeError, ValueError) as exc:
+    except ValueError as exc:  # std::invalid_argument: the indices do not fit together
+        raise InvalidArgumentError(
+            "model", "a consistent pinocchio.Model (every index inside the model)", str(exc)
+        ) from None
+    except RuntimeError as exc:
         raise CukekinError(f"Pinocchio could not copy the model: {exc}") from exc
 
 
@@ -113,13 +116,13 @@ def read_urdf(urdf: Any) -> str:
 
 
 def load_urdf(text: str) -> Any:
-    """The ``pinocchio.Model`` of URDF text; Boost's exceptions become ours.
+    """The ``pinocchio.Model`` of URDF text, ``<mimic>`` honoured; Boost's exceptions become ours.
 
     Raises:
         CukekinError: Pinocchio could not load it.
     """
     try:
-        return pin.buildModelFromXML(text)
+        return pin.buildModelFromXML(text, mimic=True)
     except Exception as exc:  # Boost.Python / std exceptions
         raise CukekinError(f"Pinocchio could not load the URDF: {exc}") from exc
 
@@ -140,7 +143,7 @@ def core_jacobian(core: Any, tool_id: int, q: FloatArray, nv: int) -> FloatArray
     return out.reshape(*q.shape[:-1], 6, nv)
 
 
-def fk_se3(arm: Arm, q: Any) -> Any:
+def fk_se3(arm: ArmLike, q: Any) -> Any:
     """The tool pose of one configuration as a ``pinocchio.SE3``.
 
     Args:

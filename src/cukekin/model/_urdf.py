@@ -21,7 +21,7 @@ from .._typing import FloatArray
 from .._validate import describe
 from ._dh import DHTable, exact_cos_sin, link_matrix
 
-__all__ = ["BASE_LINK", "TOOL_FRAME", "joint_origins", "to_urdf"]
+__all__ = ["BASE_LINK", "TOOL_FRAME", "joint_origins", "segment_frame", "to_urdf"]
 
 BASE_LINK = "base_link"
 TOOL_FRAME = "tool"
@@ -85,8 +85,8 @@ def _origin(transform: FloatArray, indent: str) -> str:
     return f'{indent}<origin xyz="{xyz}" rpy="{rpy}"/>\n'
 
 
-def _segment_frame(vector: FloatArray) -> FloatArray:
-    """Frame at the midpoint of ``vector`` whose z axis points along it."""
+def segment_frame(vector: FloatArray) -> FloatArray:
+    """Frame at the midpoint of ``vector`` whose z axis points along it (shape ``(4, 4)``)."""
     length = float(np.linalg.norm(vector))
     z = vector / length
     helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
@@ -110,7 +110,7 @@ def _cylinder(segment: FloatArray) -> str:
     """A cylinder from the link's origin to ``segment``."""
     length = float(np.linalg.norm(segment))
     return _geometry(
-        _segment_frame(segment), f'<cylinder radius="{_fmt(_RADIUS)}" length="{_fmt(length)}"/>'
+        segment_frame(segment), f'<cylinder radius="{_fmt(_RADIUS)}" length="{_fmt(length)}"/>'
     )
 
 
@@ -123,7 +123,7 @@ def _link(name: str, segment: FloatArray) -> str:
         mass = _DENSITY * 4.0 / 3.0 * math.pi * _RADIUS**3
         ixx = iyy = izz = 0.4 * mass * _RADIUS**2
     else:
-        frame = _segment_frame(segment)
+        frame = segment_frame(segment)
         shapes = _cylinder(segment)
         mass = _DENSITY * math.pi * _RADIUS**2 * length
         ixx = iyy = mass * (3.0 * _RADIUS**2 + length**2) / 12.0

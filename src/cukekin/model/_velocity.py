@@ -22,16 +22,12 @@ gives the smallest joint rates, which let the pitch drift.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array
-
-if TYPE_CHECKING:
-    from ._arm import Arm
+from ._arm_like import ArmLike
 
 __all__ = ["joint_velocity"]
 
@@ -53,7 +49,7 @@ def _weights(mask: ArrayLike | None) -> FloatArray:
 
 
 def joint_velocity(
-    arm: Arm,
+    arm: ArmLike,
     q: ArrayLike,
     twist: ArrayLike,
     *,

@@ -2,17 +2,15 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from .._errors import InvalidArgumentError
-
-if TYPE_CHECKING:
-    from ._arm import Arm
+from ._arm_like import ArmLike
 
 __all__ = ["as_yourdfpy"]
 
 
-def as_yourdfpy(arm: Arm, q: Any = None) -> Any:
+def as_yourdfpy(arm: ArmLike, q: Any = None) -> Any:
     """The arm as a ``yourdfpy.URDF``, for its scene graph and viewers.
 
     ``urdf.show()`` draws the links' cylinders (with trimesh's viewer);

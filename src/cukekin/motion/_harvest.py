@@ -7,12 +7,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._errors import InvalidArgumentError, ShapeError, UnreachableTarget
+from .._errors import IKNotConverged, InvalidArgumentError, ShapeError, UnreachableTarget
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, as_int, describe, frozen_copy
 from ..collision import CollisionChecker, plan_path
-from ..cucumber import CucumberArm
-from ..ik import numeric_ik
 from ..model import Arm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, whole_ticks
 from ._cycloid import cycloidal, min_duration
@@ -110,8 +108,7 @@ def approach_axis(arm: Arm, q: FloatArray) -> FloatArray:
     transform = arm.fk(q)
     if transform.shape != (4, 4):
         raise ShapeError("q", f"one configuration, shape ({arm.n},)", f"shape {np.shape(q)}")
-    column = 0 if isinstance(arm, CucumberArm) else 2
-    axis: FloatArray = np.array(transform[:3, column])
+    axis: FloatArray = np.array(transform[:3, arm.approach_column])
     return axis
 
 
@@ -179,25 +176,19 @@ class HarvestCycle:
 
 
 def _solve(arm: Arm, position: FloatArray, pitch: float, near: FloatArray | None) -> FloatArray:
-    """IK of one tool position, seeded by ``near``: closed form, or numerical for any arm."""
-    if isinstance(arm, CucumberArm):
+    """IK of one tool position, seeded by ``near``: the arm's own (closed form or numerical)."""
+    try:
         return np.array(arm.ik(position, pitch=pitch, q_near=near, strict=True).q)
-    if pitch != 0.0:
-        raise InvalidArgumentError(
-            "pitch", "0.0 for an arm other than the cucumber arm", repr(pitch)
-        )
-    result = numeric_ik(arm.model, position, arm.tool_frame_id, q0=near)
-    if not result.converged:
+    except IKNotConverged as exc:
         raise UnreachableTarget(
             position.tolist(),
-            f"the numerical IK did not converge (residual {result.residual:.3e} m)",
-        )
-    return np.array(result.q)
+            f"the numerical IK did not converge (residual {exc.residual:.3e} m)",
+        ) from exc
 
 
 def _pitch(arm: Arm, q: FloatArray) -> float:
     """The pitch a line from ``q`` holds: the cucumber arm's theta2 + theta3 + theta4, else 0."""
-    return float(q[1] + q[2] + q[3]) if isinstance(arm, CucumberArm) else 0.0
+    return arm.pitch_of(q)
 
 
 class _Builder:

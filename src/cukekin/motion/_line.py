@@ -26,7 +26,6 @@ from .._errors import InvalidArgumentError, PlanningFailed, UnreachableTarget
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, describe
 from ..collision import CollisionChecker
-from ..cucumber import CucumberArm
 from ..model import Arm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, controller_clock, whole_ticks
 from ._cycloid import cycloidal
@@ -223,8 +222,8 @@ def _line_move(
         raise InvalidArgumentError(
             "duration", "None with law='time-optimal' (it takes the shortest)", repr(duration)
         )
-    if isinstance(arm, CucumberArm):
-        own = float(start[1] + start[2] + start[3])
+    if arm.takes_pitch:
+        own = arm.pitch_of(start)
         if abs(own - pitch) > _PITCH_TOLERANCE:
             raise InvalidArgumentError(
                 "pitch",
@@ -278,7 +277,7 @@ def _shortest(
         why = "the IK branch of q_start ends there (a joint would jump)"
     if first is not None:
         fraction = float(law.q[first, 0])
-        if why == "ik" and first > 0 and isinstance(arm, CucumberArm):
+        if why == "ik" and first > 0 and arm.ik_is_closed_form:
             fraction, point = _boundary(arm, p0, delta, float(law.q[first - 1, 0]), fraction, pitch)
             points = points.copy()
             points[first] = point
@@ -398,7 +397,7 @@ def _sampled(
 
 
 def _boundary(
-    arm: CucumberArm, p0: FloatArray, delta: FloatArray, good: float, bad: float, pitch: float
+    arm: Arm, p0: FloatArray, delta: FloatArray, good: float, bad: float, pitch: float
 ) -> tuple[float, FloatArray]:
     """Bisect ``[good, bad]`` (fractions of the segment) for the first unsolvable point."""
     point = p0 + delta * bad
@@ -429,7 +428,7 @@ def _raise_at(
         "" if sample is None else f", sample {sample} (t = {time!r} s)"
     )
     point = points[first]
-    if why == "ik" and isinstance(arm, CucumberArm):
+    if why == "ik" and arm.ik_is_closed_form:
         near = q[first - 1] if first > 0 and np.isfinite(q[first - 1]).all() else None
         try:
             arm.ik(point, pitch=pitch, q_near=near, strict=True)

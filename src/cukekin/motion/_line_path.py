@@ -9,6 +9,8 @@ solved (or None) with the reason.
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 from .._typing import FloatArray
@@ -157,8 +159,8 @@ def path(
     q_start: FloatArray,
     pitch: float,
 ) -> tuple[FloatArray, FloatArray, FloatArray, int | None, str]:
-    if isinstance(arm, CucumberArm):
-        return _cucumber_path(arm, points, delta, q_start, pitch)
+    if arm.ik_is_closed_form:  # the cucumber arm: its closed form differentiated
+        return _cucumber_path(cast(CucumberArm, arm), points, delta, q_start, pitch)
     return _generic_path(arm, points, s, q_start)
 
 
