@@ -304,11 +304,11 @@ def test_bad_input() -> None:
     with pytest.raises(ck.InvalidArgumentError, match="seed"):
         arm.ik(pose, seed=-1)
     with pytest.raises(ck.InvalidArgumentError, match="max_iterations"):
-        arm.ik(pose, max_iterations=1.5)
+        arm.ik(pose, max_iterations=1.5)  # type: ignore[arg-type]
     with pytest.raises(ck.InvalidArgumentError, match="tolerance"):
         arm.ik(pose, tolerance=0)
     with pytest.raises(TypeError, match="positional"):  # the options are keyword-only
-        arm.ik(pose, 3)  # type: ignore[misc]
+        arm.ik(pose, 3)  # type: ignore[call-arg]
 
 
 def test_a_pin_other_than_the_one_built_against_is_refused(

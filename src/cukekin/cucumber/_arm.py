@@ -199,22 +199,10 @@ class CucumberArm(Arm):
             out = cucumber_position(self.lengths, batch_q(q, 4))
         return out
 
-    def ik(
-        self,
-        target: Any,
-        *,
-        pitch: float | ArrayLike = 0.0,
-        q_near: Any = None,
-        weights: Any = None,
-        equality: Any = None,
-        tolerance: float | None = None,
-        damping: float | None = None,
-        max_iterations: int | None = None,
-        restarts: int | None = None,
-        seed: int = 0,
-        strict: bool = False,
+    def _solve_ik(
+        self, target: Any, pitch: Any, q_near: Any, strict: bool, options: dict[str, Any]
     ) -> IKSolution:
-        """Joint angles that put the tool point at ``target``.
+        """The closed form behind :meth:`Arm.ik <cukekin.Arm.ik>`.
 
         Solves the paper's closed form with theta2 + theta3 + theta4 = pitch.
         Of the four branches (waist theta1 or theta1 + pi, elbow up or down)
@@ -223,30 +211,8 @@ class CucumberArm(Arm):
         or with ``q_near`` the valid one nearest it (Euclidean in joint
         space). On the base axis (x = y = 0) theta1 is free: it is
         ``q_near[..., 0]`` clipped to the limits, else 0, and the status is
-        ``SINGULAR``. The signature is :meth:`Arm.ik`'s; the numerical
-        options have no meaning for a closed form and must stay at their
-        defaults (:meth:`numeric_ik` runs the numerical IK).
-
-        Args:
-            target: Tool positions in the base frame [m], shape ``(3,)`` or
-                ``(..., 3)``. Non-finite rows get status ``NON_FINITE``.
-            pitch: theta2 + theta3 + theta4 [rad]; 0 keeps the tool
-                horizontal, > 0 tilts it upward. A float, or one per target
-                (broadcastable to ``(...)``).
-            q_near: Current configuration(s) [rad], broadcastable to
-                ``(..., 4)``, or None.
-            weights: None (numerical IK only).
-            equality: None (numerical IK only).
-            tolerance: None (numerical IK only).
-            damping: None (numerical IK only).
-            max_iterations: None (numerical IK only).
-            restarts: None (numerical IK only).
-            seed: 0 (numerical IK only).
-            strict: Raise :class:`UnreachableTarget` for the first target that
-                has no solution, instead of reporting its status.
-
-        Returns:
-            An :class:`IKSolution`; ``q`` is NaN in the rows that are not ok.
+        ``SINGULAR``. Targets: tool positions [m], ``(..., 3)``; non-finite
+        rows get status ``NON_FINITE``; ``pitch`` broadcasts to ``(...)``.
 
         Raises:
             ShapeError: ``target`` is not ``(..., 3)``, or ``pitch`` or
@@ -255,22 +221,12 @@ class CucumberArm(Arm):
                 ``q_near`` is not finite numbers, or a numerical option is set.
             UnreachableTarget: with ``strict``, for an unsolved target.
         """
-        numeric = {
-            "weights": weights,
-            "equality": equality,
-            "tolerance": tolerance,
-            "damping": damping,
-            "max_iterations": max_iterations,
-            "restarts": restarts,
-        }
-        for key, value in numeric.items():
-            if value is not None:
-                raise InvalidArgumentError(
-                    key, "None: the closed form takes no such option (see numeric_ik)", repr(value)
-                )
-        if not (isinstance(seed, int) and seed == 0):
+        for key, value in options.items():
             raise InvalidArgumentError(
-                "seed", "0: the closed form takes no seed (see numeric_ik)", repr(seed)
+                key,
+                f"{'0' if key == 'seed' else 'None'}: the closed form takes no such option "
+                "(numeric_ik runs the numerical IK)",
+                repr(value),
             )
         if q_near is None and not strict:
             one = self._ik.solve_point(target, pitch)  # one plain target: one kernel call

@@ -40,6 +40,8 @@ from ._yourdfpy import as_yourdfpy as _as_yourdfpy
 
 __all__ = ["Arm"]
 
+_NO_OPTIONS: dict[str, Any] = {}  # read only: no numerical option given to Arm.ik
+
 
 class Arm:
     """A serial arm: a Pinocchio model and its tool frame.
@@ -404,21 +406,28 @@ class Arm:
         seed: int = 0,
         strict: bool = False,
     ) -> Any:
-        """Numerical IK of the tool frame, batched in the compiled core.
+        """Joint values that put the tool frame on ``target``: the arm's own IK.
 
+        One front for every arm; the solver is the arm's (:meth:`_solve_ik`).
+        Here, the numerical IK of the tool frame, batched in the compiled core:
         Levenberg-Marquardt with a damping floor, steps projected onto the
         joint limits and seeded random restarts (:func:`cukekin.solve_ik`
-        documents every option). Every arm's ``ik`` takes these keywords; the
-        cucumber arm's closed form takes ``pitch``, ``q_near`` and ``strict``
-        and refuses the numerical ones.
+        documents every option). The cucumber arm solves the paper's closed
+        form with theta2 + theta3 + theta4 = ``pitch`` (see
+        :meth:`cukekin.CucumberArm.ik_all` and ``docs/ik.md``): it takes
+        ``pitch``, ``q_near`` and ``strict`` and refuses the numerical options
+        (its ``numeric_ik`` runs the numerical IK).
 
         Args:
-            target: Tool positions [m], shape ``(..., 3)``; tool poses
-                (``transform_tool_to_base``), shape ``(..., 4, 4)``; a
-                ``pinocchio.SE3`` or a list of them.
-            pitch: The wrist pitch [rad] of arms whose IK holds one
-                (:attr:`takes_pitch`); 0.0 (the only value) here.
-            q_near: Seed configuration(s) [rad], ``(nq,)`` or ``(..., nq)``.
+            target: Tool positions [m], shape ``(..., 3)``; for the numerical
+                IK also tool poses (``transform_tool_to_base``), shape
+                ``(..., 4, 4)``, a ``pinocchio.SE3`` or a list of them.
+            pitch: The wrist pitch [rad] of an arm whose IK holds one
+                (:attr:`takes_pitch`), a float or one per target; 0.0 (the only
+                value) for the others.
+            q_near: Seed or current configuration(s) [rad], ``(nq,)`` or
+                ``(..., nq)``: the numerical IK starts there, the closed form
+                picks the branch nearest it.
             weights: Six weights of the error rows [v; w], or None.
             equality: Extra task rows ``(A, b)`` with ``A q = b``, or None.
             tolerance: On the weighted error norm [m, rad]; None: the default.
@@ -433,29 +442,42 @@ class Arm:
             is NaN where not ok.
 
         Raises:
-            InvalidArgumentError: ``pitch`` is not 0.0, or a bad option.
+            InvalidArgumentError: ``pitch`` is not 0.0 on an arm without one,
+                a numerical option given to a closed form, or a bad option.
+            UnreachableTarget: with ``strict``, for an unsolved target.
         """
-        if not (isinstance(pitch, (int, float)) and float(pitch) == 0.0):
-            raise InvalidArgumentError(
-                "pitch", "0.0 for an arm other than the cucumber arm", describe(pitch)
-            )
+        if (
+            weights is None
+            and equality is None
+            and tolerance is None
+            and damping is None
+            and max_iterations is None
+            and restarts is None
+            and type(seed) is int
+            and seed == 0
+        ):  # the common call: no dictionary to build (the closed form's single target: ~0.5 us)
+            return self._solve_ik(target, pitch, q_near, strict, _NO_OPTIONS)
         given = {
+            "weights": weights,
+            "equality": equality,
             "tolerance": tolerance,
             "damping": damping,
             "max_iterations": max_iterations,
             "restarts": restarts,
+            "seed": None if type(seed) is int and seed == 0 else seed,
         }
         options = {key: value for key, value in given.items() if value is not None}
-        return ik_solver()(
-            self,
-            target,
-            q_near=q_near,
-            weights=weights,
-            equality=equality,
-            seed=seed,
-            strict=strict,
-            **options,
-        )
+        return self._solve_ik(target, pitch, q_near, strict, options)
+
+    def _solve_ik(
+        self, target: Any, pitch: Any, q_near: Any, strict: bool, options: dict[str, Any]
+    ) -> Any:
+        """:meth:`ik` of this kind of arm; ``options``: the numerical ones given (not None)."""
+        if not (isinstance(pitch, (int, float)) and float(pitch) == 0.0):
+            raise InvalidArgumentError(
+                "pitch", "0.0 for an arm other than the cucumber arm", describe(pitch)
+            )
+        return ik_solver()(self, target, q_near=q_near, strict=strict, **options)
 
     @property
     def takes_pitch(self) -> bool:

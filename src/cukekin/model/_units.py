@@ -21,14 +21,8 @@ MAX_LINK_LENGTH = 10.0
 _FULL_TURN = 2.0 * math.pi * (1.0 + 1e-12)  # 2 pi as written in a file passes
 
 
-def _within(value: float, name: str, bound: float, expected: str) -> float:
-    if abs(value) > bound:
-        raise InvalidArgumentError(name, expected, repr(value))
-    return value
-
-
 def check_length(value: float, name: str) -> float:
-    """``value`` [m] if ``|value| <= MAX_LINK_LENGTH``.
+    """``value`` [m] if ``|value| <= MAX_LINK_LENGTH``, else a unit slip (mm?) refused.
 
     Args:
         value: A finite length [m].
@@ -40,33 +34,23 @@ def check_length(value: float, name: str) -> float:
     Raises:
         InvalidArgumentError: it is longer (the message suggests millimetres).
     """
-    return _within(
-        value,
-        name,
-        MAX_LINK_LENGTH,
-        f"a length in metres, at most {MAX_LINK_LENGTH:g} m (if {value!r} is in mm, "
-        f"pass {value / 1000.0!r})",
-    )
+    if abs(value) > MAX_LINK_LENGTH:
+        raise InvalidArgumentError(
+            name,
+            f"a length in metres, at most {MAX_LINK_LENGTH:g} m (if {value!r} is in mm, "
+            f"pass {value / 1000.0!r})",
+            repr(value),
+        )
+    return value
 
 
 def check_angle(value: float, name: str) -> float:
-    """``value`` [rad] if ``|value| <= 2 pi``.
-
-    Args:
-        value: A finite angle [rad].
-        name: Argument name for the message.
-
-    Returns:
-        ``value``.
-
-    Raises:
-        InvalidArgumentError: it is beyond a full turn (the message suggests
-            degrees).
-    """
-    return _within(
-        value,
-        name,
-        _FULL_TURN,
-        f"an angle in radians within [-2 pi, 2 pi] (if {value!r} is in degrees, pass "
-        f"math.radians({value!r}) = {math.radians(value)!r})",
-    )
+    """``value`` [rad] if ``|value| <= 2 pi``, else a unit slip (degrees?) refused."""
+    if abs(value) > _FULL_TURN:
+        raise InvalidArgumentError(
+            name,
+            f"an angle in radians within [-2 pi, 2 pi] (if {value!r} is in degrees, pass "
+            f"math.radians({value!r}) = {math.radians(value)!r})",
+            repr(value),
+        )
+    return value
