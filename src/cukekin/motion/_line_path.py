@@ -9,6 +9,8 @@ solved (or None) with the reason.
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 from .._typing import FloatArray
@@ -189,8 +191,8 @@ def path(
     ``turn`` (``(R0, w)``, any arm but the cucumber arm) turns the tool's
     orientation along the line (see :func:`turned`).
     """
-    if isinstance(arm, CucumberArm):
-        return _cucumber_path(arm, points, delta, q_start, pitch)
+    if arm.ik_is_closed_form:  # the cucumber arm: its closed form differentiated
+        return _cucumber_path(cast(CucumberArm, arm), points, delta, q_start, pitch)
     return _generic_path(arm, points, s, q_start, turn)
 
 
