@@ -56,7 +56,7 @@ def _table_of(document: dict[str, Any]) -> DHTable:
 
 def _nominal_json(arm: Arm) -> dict[str, Any]:
     return {
-        "kind": "cucumber" if isinstance(arm, CucumberArm) else "dh",
+        "kind": "cucumber" if arm.takes_pitch else "dh",  # the wrist-pitch arm: the paper's
         "table": _table_json(arm.dh),
     }
 

@@ -7,6 +7,7 @@ import functools
 import math
 import os
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
@@ -248,7 +249,7 @@ class Calibration:
         """
         from ._compensate import solve
 
-        if not isinstance(self.nominal, CucumberArm):
+        if not (self.nominal.takes_pitch and self.nominal.ik_is_closed_form):
             raise InvalidArgumentError(
                 "nominal",
                 "a calibration of a CucumberArm (its closed form seeds the solve)",
@@ -257,7 +258,7 @@ class Calibration:
         angle = as_float(pitch, "pitch")
         points = np.array(as_float_array(targets, "targets", last=3, finite=False))
         flat = points.reshape(-1, 3)
-        q, status = solve(self.nominal, self._model(), flat, angle)
+        q, status = solve(cast(CucumberArm, self.nominal), self._model(), flat, angle)
         shape = points.shape[:-1]
         return IKSolution(points, q.reshape(*shape, 4), status.reshape(shape), angle, self.predict)
 
