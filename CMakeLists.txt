@@ -87,6 +87,9 @@ cukekin_extension(_kin_core src/core/bindings/kin.cpp src/core/kinematics/cucumb
 # paths give the same bits. The single-configuration (and _ik_core's single-target)
 # entry points use numpy's C API.
 target_compile_options(_kin_core PRIVATE -ffp-contract=off -fno-math-errno)
+cukekin_extension(_motion_core src/core/bindings/motion.cpp src/core/motion/spline.cpp
+                  src/core/motion/path_law.cpp src/core/motion/via_plan.cpp
+                  src/core/motion/stop_profile.cpp src/core/motion/topp.cpp)
 execute_process(
   COMMAND "${Python_EXECUTABLE}" -c "import numpy; print(numpy.get_include())"
   OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE CUKEKIN_NUMPY_INCLUDE

@@ -117,7 +117,7 @@ browser:
 	bash .ci/install-chromium
 
 # Type stubs of the compiled extension modules (tests/test_stubs.py checks they are current).
-CORE_MODULES := _col_core _ik_core _kin_core _pin_core
+CORE_MODULES := _col_core _ik_core _kin_core _motion_core _pin_core
 stubs: $(STAMP)
 	for m in $(CORE_MODULES); do $(PY) -m nanobind.stubgen -q -m cukekin.$$m -o src/cukekin/$$m.pyi; done
 

@@ -93,6 +93,9 @@ class ViaTimeOptimal:
     def time_cukekin(self, name: str) -> None:
         ck.via_moves(self.waypoints, vmax=self.vmax, amax=self.amax)
 
+    def time_cukekin_jerk_limited(self, name: str) -> None:
+        ck.via_moves(self.waypoints, vmax=self.vmax, amax=self.amax, jmax=self.jmax)
+
     def time_toppra(self, name: str) -> None:
         toppra_via(self.waypoints, self.vmax, self.amax)
 
@@ -150,6 +153,27 @@ class ViaTimeOptimal:
         _limits_met(jerky, self.vmax, self.amax)
         if (np.abs(np.diff(jerky.ddq, axis=0)) > self.jmax * PERIOD * (1 + 1e-9)).any():
             raise AssertionError("a sampled jerk is past jmax")
+
+
+class ViaManyTinySteps:
+    """Issue 24 rel 9: K waypoints 1 mrad apart on a line (minutes before, then an error)."""
+
+    params = [1000, 4000]
+    param_names = ["waypoints"]
+
+    def setup(self, count: int) -> None:
+        self.waypoints = np.cumsum(np.full((count, 4), 1e-3), 0)
+
+    def time_cukekin(self, count: int) -> None:
+        ck.via_moves(self.waypoints, vmax=1.0, amax=1.0)
+
+    def track_duration_cukekin(self, count: int) -> float:
+        return ck.via_moves(self.waypoints, vmax=1.0, amax=1.0).duration
+
+    track_duration_cukekin.unit = "s"  # type: ignore[attr-defined]
+
+    def teardown(self, count: int) -> None:
+        _limits_met(ck.via_moves(self.waypoints, vmax=1.0, amax=1.0), np.ones(4), np.ones(4))
 
 
 class LineTimeOptimal:

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import cukekin as ck
+from tests.robots import robot_arm
 
 PERIOD = 0.01
 WAYPOINTS = hnp.arrays(
@@ -238,3 +239,50 @@ def test_without_an_arm_the_limits_are_needed() -> None:
         ck.via_moves(w, amax=1.0)
     with pytest.raises(ck.InvalidArgumentError, match=r"^amax"):
         ck.via_moves(w, vmax=1.0)
+
+
+def test_many_tiny_steps_are_timed_on_a_feasible_path() -> None:
+    # 24 rel 9: 4000 waypoints 1 mrad apart along a straight line took minutes, then raised
+    # "none found". Each joint goes 4 rad at 1 rad/s and 1 rad/s^2: 5 s at best.
+    waypoints = np.cumsum(np.full((4000, 4), 1e-3), 0)
+    move = ck.via_moves(waypoints, vmax=1.0, amax=1.0)
+    _within(move, 1.0, 1.0)
+    assert 5.0 - 1e-9 <= move.duration <= 5.25
+    marks = np.asarray(move.waypoint_times)
+    assert marks.shape == (4000,) and (np.diff(marks) > 0.0).all()
+    # 2e-5 rad: 1/50 of a step (the Taylor step of _at is coarse where the clamped end speeds up)
+    np.testing.assert_allclose(_at(move, marks), waypoints, atol=2e-5)
+
+
+def test_an_infinite_limit_is_no_limit() -> None:
+    w = np.array([[0.0, 0.0], [1.0, 0.5], [1.5, 1.0]])
+    no_accel = ck.via_moves(w, vmax=1.0, amax=math.inf)
+    assert (np.abs(no_accel.dq) <= 1.0 * (1 + 1e-9)).all()
+    assert no_accel.duration < ck.via_moves(w, vmax=1.0, amax=1.0).duration
+    no_rate = ck.via_moves(w, vmax=[math.inf, math.inf], amax=1.0)
+    assert ck.check_limits(no_rate, vmax=1e9, amax=1.0).ok
+    jerk_free = ck.via_moves(w, vmax=1.0, amax=1.0, jmax=math.inf)
+    np.testing.assert_array_equal(jerk_free.q, ck.via_moves(w, vmax=1.0, amax=1.0).q)
+
+
+def test_a_joint_needs_one_finite_rate_limit() -> None:
+    w = np.array([[0.0, 0.0], [1.0, 1.0]])
+    with pytest.raises(ck.InvalidArgumentError, match=r"^vmax.*finite vmax or amax.*joint 1"):
+        ck.via_moves(w, vmax=[1.0, math.inf], amax=[1.0, math.inf])
+    with pytest.raises(ck.InvalidArgumentError, match=r"^vmax"):
+        ck.via_moves(w, vmax=math.nan, amax=1.0)
+
+
+def test_a_urdf_arm_without_acceleration_limits() -> None:
+    ur = robot_arm("ur5")  # URDF has no acceleration limits: inf, no limit
+    assert np.isinf(ur.acceleration_limit).all()
+    q0 = np.zeros(ur.n)
+    w = np.stack([q0, q0 + 0.3, q0 - 0.2])
+    move = ck.via_moves(w, arm=ur)
+    assert move.joint_names == ur.joint_names
+    assert (np.abs(move.dq) <= ur.velocity_limit * (1 + 1e-9)).all()
+    assert ur.within_limits(move.q).all()
+    # the accelerations jump (no limit): each waypoint lies within one period's step of the
+    # sample at its passage time
+    ticks = np.rint(np.asarray(move.waypoint_times) / PERIOD).astype(int)
+    assert (np.abs(move.q[ticks] - w) <= ur.velocity_limit * PERIOD).all()

@@ -92,26 +92,29 @@ std::size_t grain(const CycloidMoves& mv) {
 
 }  // namespace
 
-void cycloid_sample(const CycloidMoves& mv, double* q, double* dq, double* ddq) {
+namespace {
+
+// The work split over the threads, each range of units computed by `kernel`.
+template <class Out, class Kernel>
+void sample_units(const CycloidMoves& mv, Out* q, Out* dq, Out* ddq, Kernel kernel) {
   if (mv.joints == 0 || mv.samples == 0) return;
   const std::size_t count = unit_count(mv), per_thread = grain(mv);
   if (count < 2 * per_thread) {  // one thread's work: skip the thread count (it reads /sys)
-    units_f64(mv, 0, count, q, dq, ddq);
+    kernel(mv, 0, count, q, dq, ddq);
     return;
   }
   parallel_for(count, per_thread,
-               [&](std::size_t lo, std::size_t hi) { units_f64(mv, lo, hi, q, dq, ddq); });
+               [&](std::size_t lo, std::size_t hi) { kernel(mv, lo, hi, q, dq, ddq); });
+}
+
+}  // namespace
+
+void cycloid_sample(const CycloidMoves& mv, double* q, double* dq, double* ddq) {
+  sample_units(mv, q, dq, ddq, units_f64);
 }
 
 void cycloid_sample(const CycloidMoves& mv, float* q, float* dq, float* ddq) {
-  if (mv.joints == 0 || mv.samples == 0) return;
-  const std::size_t count = unit_count(mv), per_thread = grain(mv);
-  if (count < 2 * per_thread) {  // one thread's work: skip the thread count (it reads /sys)
-    units_f32(mv, 0, count, q, dq, ddq);
-    return;
-  }
-  parallel_for(count, per_thread,
-               [&](std::size_t lo, std::size_t hi) { units_f32(mv, lo, hi, q, dq, ddq); });
+  sample_units(mv, q, dq, ddq, units_f32);
 }
 
 }  // namespace cukekin

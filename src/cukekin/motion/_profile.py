@@ -1,26 +1,12 @@
-"""Time-optimal one-joint profiles to a goal at rest, jerk-limited or not.
+"""Rest-to-rest one-joint profiles of a given duration, jerk-limited or not.
 
-A joint starts in any state ``(p0, v0, a0)`` within its limits and must end at
-rest at ``pf`` with ``|v| <= V``, ``|a| <= A`` and ``|jerk| <= J`` on the way.
-The profile has three phases:
-
-1. the fastest velocity change from ``(v0, a0)`` to a peak velocity ``vp``
-   with the acceleration back to 0 (jerk +-J to an acceleration peak of at
-   most A, hold, jerk back);
-2. a cruise at ``vp`` (only when ``|vp| = V``);
-3. the fastest stop from ``(vp, 0)`` to rest.
-
-Every ``vp`` in ``[-V, V]`` at which the distance covered equals
-``pf - p0`` is found (a scan, then bisection; the distance is not monotonic
-in ``vp`` near the velocity reached by just ending the acceleration), and
-the fastest wins; if even ``V`` (or ``-V``) falls short, the cruise makes up
-the rest. A stop whose acceleration never crosses 0 (the joint brakes all
-the way, the velocity falls monotonically) has no peak velocity: that
-family is searched by the acceleration it rises to before braking. Where
-the acceleration crosses 0 the velocity is extreme, and each side of that
-extreme is a time-optimal velocity change; the fastest of all candidates is
-Ruckig's step 1 (checked against Ruckig in the tests). ``J = inf`` gives
-the acceleration-limited (trapezoidal) profile.
+A joint at rest at ``p0`` moves to rest at ``pf`` with ``|v| <= V``,
+``|a| <= A`` and ``|jerk| <= J``: a ramp up to a peak velocity, a cruise, the
+mirror ramp down. :func:`rest_profile` lowers the peak velocity until the
+move lasts a given duration (Ruckig's time synchronisation of the joints of a
+move). ``J = inf`` gives the acceleration-limited (trapezoidal) profile. The
+profile from a moving state (``cukekin.retarget``) is computed in the core
+(src/core/motion/stop_profile.cpp).
 
 A profile is a list of segments ``(duration, a_start, jerk)``: the
 acceleration is set to ``a_start`` at the segment's start (a jump only when
@@ -35,10 +21,9 @@ import numpy as np
 
 from .._typing import FloatArray
 
-__all__ = ["Profile", "stop_profile"]
+__all__ = ["Profile", "rest_profile"]
 
 Segment = tuple[float, float, float]
-_SCAN = 33  # peak velocities tried in [-vmax, vmax] before the bisections
 
 
 def _velocity_change(v: float, a: float, target: float, amax: float, jmax: float) -> list[Segment]:
@@ -117,144 +102,6 @@ class Profile:
             v[pick] = v_k + a_start * tau + jerk * tau**2 / 2.0
             a[pick] = a_start + jerk * tau
         return p, v, a
-
-
-def _plan(
-    v0: float, a0: float, vp: float, vmax: float, amax: float, jmax: float, cruise: float
-) -> list[Segment]:
-    first = _velocity_change(v0, a0, vp, amax, jmax)
-    last = _velocity_change(vp, 0.0, 0.0, amax, jmax)
-    middle = [(cruise, 0.0, 0.0)] if cruise > 0.0 else []
-    return first + middle + last
-
-
-def _braking(v0: float, a0: float, a_up: float, amax: float, jmax: float) -> list[Segment] | None:
-    """A stop whose acceleration never reaches 0 before the end (v falls monotonically).
-
-    The acceleration rises from ``a0`` to ``a_up <= 0``, falls to ``a_down``
-    (held at ``-amax`` if it gets there) and rises to 0 as v reaches 0.
-    """
-    down_sq = jmax * v0 + a_up * a_up - 0.5 * a0 * a0
-    if down_sq < a_up * a_up:
-        return None
-    a_down, hold = -math.sqrt(down_sq), 0.0
-    if a_down < -amax:
-        a_down = -amax
-        hold = (v0 + (2.0 * a_up * a_up - a0 * a0 - 2.0 * amax * amax) / (2.0 * jmax)) / amax
-        if hold < 0.0:
-            return None
-    return [
-        ((a_up - a0) / jmax, a0, jmax),
-        ((a_up - a_down) / jmax, a_up, -jmax),
-        (hold, -amax, 0.0),
-        (-a_down / jmax, a_down, jmax),
-    ]
-
-
-def _braking_candidates(
-    v0: float, a0: float, distance: float, amax: float, jmax: float
-) -> list[list[Segment]]:
-    """Every braking stop (see :func:`_braking`) that covers ``distance``, either direction."""
-    out: list[list[Segment]] = []
-    for sign in (1.0, -1.0):
-        v, a, d = sign * v0, sign * a0, sign * distance
-        if not (a < 0.0 and v > 0.0):
-            continue
-
-        def miss(a_up: float, v: float = v, a: float = a, d: float = d) -> float | None:
-            plan = _braking(v, a, a_up, amax, jmax)
-            return None if plan is None else _advance(0.0, v, a, plan)[0] - d
-
-        grid = np.linspace(a, 0.0, _SCAN).tolist()
-        values = [miss(x) for x in grid]
-        for k in range(len(grid) - 1):
-            f_lo, f_hi = values[k], values[k + 1]
-            if f_lo is None or f_hi is None or (f_lo < 0.0) == (f_hi < 0.0):
-                continue
-            lo, hi = grid[k], grid[k + 1]
-            for _ in range(200):
-                mid = 0.5 * (lo + hi)
-                f_mid = miss(mid) if lo < mid < hi else None
-                if f_mid is None:
-                    break
-                if (f_mid < 0.0) == (f_lo < 0.0):
-                    lo = mid
-                else:
-                    hi = mid
-            plan = _braking(v, a, 0.5 * (lo + hi), amax, jmax)
-            if plan is not None:
-                out.append([(t, sign * a_start, sign * j) for t, a_start, j in plan])
-    return out
-
-
-def _lands(v0: float, a0: float, distance: float, segments: list[Segment]) -> bool:
-    """Whether ``segments`` are finite, non-negative and end at rest on ``distance``."""
-    if not all(math.isfinite(t) and t >= 0.0 for t, _, _ in segments):
-        return False
-    p, v, _ = _advance(0.0, v0, a0, segments)
-    scale = abs(distance) + abs(v0) * sum(t for t, _, _ in segments) + 1e-300
-    return abs(p - distance) <= 1e-6 * scale and abs(v) <= 1e-6 * (abs(v0) + 1.0)
-
-
-def stop_profile(
-    p0: float, v0: float, a0: float, goal: float, vmax: float, amax: float, jmax: float
-) -> Profile:
-    """The time-optimal profile from ``(p0, v0, a0)`` to rest at ``goal``.
-
-    The caller checks that the state is within the limits and that the
-    velocity limit can be kept from it (``|v0 + a0 |a0| / (2 jmax)| <= vmax``).
-
-    Args:
-        p0: Start position [rad].
-        v0: Start velocity [rad/s].
-        a0: Start acceleration [rad/s^2].
-        goal: End position, at rest [rad].
-        vmax: Velocity limit [rad/s] > 0.
-        amax: Acceleration limit [rad/s^2] > 0.
-        jmax: Jerk limit [rad/s^3] > 0, or ``inf`` for none.
-
-    Returns:
-        The :class:`Profile`.
-    """
-    distance = goal - p0
-
-    def reach(vp: float) -> float:
-        return _advance(0.0, v0, a0, _plan(v0, a0, vp, vmax, amax, jmax, 0.0))[0] - distance
-
-    candidates: list[list[Segment]] = []
-    high, low = reach(vmax), reach(-vmax)
-    if high <= 0.0:
-        candidates.append(_plan(v0, a0, vmax, vmax, amax, jmax, -high / vmax))
-    if low >= 0.0:
-        candidates.append(_plan(v0, a0, -vmax, vmax, amax, jmax, low / vmax))
-    # The distance is not monotonic in vp near the velocity the joint reaches by just
-    # ending its acceleration: every crossing is a profile, the fastest one wins.
-    v_stop = v0 if math.isinf(jmax) else v0 + a0 * abs(a0) / (2.0 * jmax)
-    grid = sorted({*np.linspace(-vmax, vmax, _SCAN).tolist(), min(max(v_stop, -vmax), vmax)})
-    values = [reach(v) for v in grid]
-    for k in range(len(grid) - 1):
-        lo, hi, f_lo = grid[k], grid[k + 1], values[k]
-        if f_lo == 0.0:
-            candidates.append(_plan(v0, a0, lo, vmax, amax, jmax, 0.0))
-            continue
-        if (f_lo < 0.0) == (values[k + 1] < 0.0):
-            continue
-        for _ in range(200):
-            mid = 0.5 * (lo + hi)
-            if not lo < mid < hi:
-                break
-            if (reach(mid) < 0.0) == (f_lo < 0.0):
-                lo = mid
-            else:
-                hi = mid
-        candidates.append(_plan(v0, a0, 0.5 * (lo + hi), vmax, amax, jmax, 0.0))
-    if not math.isinf(jmax):
-        candidates += _braking_candidates(v0, a0, distance, amax, jmax)
-    if not candidates:  # pragma: no cover - reach(-vmax) <= 0 <= reach(vmax) has a crossing
-        candidates.append(_plan(v0, a0, 0.0, vmax, amax, jmax, 0.0))
-    valid = [c for c in candidates if _lands(v0, a0, distance, c)]
-    segments = min(valid or candidates, key=lambda c: sum(seg[0] for seg in c))
-    return Profile(p0, v0, a0, segments, goal)
 
 
 def _ramp_time(vp: float, amax: float, jmax: float) -> float:

@@ -2,8 +2,9 @@
 
 The fruit swung and the camera saw it again: the arm is moving (``q``,
 ``dq``, ``ddq``) and must come to rest at a new goal. Each joint follows its
-own time-optimal profile to the goal (:mod:`._profile`, what Ruckig computes
-for one degree of freedom) and rests there until the slowest joint arrives.
+own time-optimal profile to the goal (what Ruckig computes for one degree of
+freedom: the compiled kernel src/core/motion/stop_profile.cpp) and rests
+there until the slowest joint arrives.
 The motion is sampled on the controller clock; its first sample is the given
 state and its last the goal at rest, on the tick at or after the slowest
 joint's arrival.
@@ -16,10 +17,12 @@ import math
 import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError
+from .._motion_core import PLAN_OK, stop_profiles
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES
-from ._profile import Profile, stop_profile
+from ._profile import Profile
+from ._topp import clock_overrun
 from ._trajectory import Trajectory
 from ._via import limits
 
@@ -52,11 +55,7 @@ def sample_profiles(
     longest = max(max(p.duration for p in profiles), at_least)
     span = longest / period
     if not span < MAX_CLOCK_SAMPLES:
-        raise InvalidArgumentError(
-            "vmax",
-            f"limits that allow the motion within {MAX_CLOCK_SAMPLES} periods",
-            f"{span!r} periods",
-        )
+        raise clock_overrun(f"{span!r} periods")
     ticks = max(1, math.ceil(span - 1e-12))
     t = np.arange(ticks + 1, dtype=np.float64) * period
     columns = [p.sample(t) for p in profiles]
@@ -162,16 +161,17 @@ def retarget(
     j_eff = np.where(j_lim * period >= 2.0 * a_lim, np.inf, j_lim)
     # Nor does a higher acceleration limit than a velocity change of 2 vmax can reach matter.
     a_eff = np.minimum(a_lim, np.abs(a0) + 2.0 * np.sqrt(j_lim * v_lim))
-    profiles = [
-        stop_profile(
-            float(q0[j]),
-            float(v0[j]),
-            float(a0[j]),
-            float(goal[j]),
-            float(v_lim[j]),
-            float(a_eff[j]),
-            float(j_eff[j]),
-        )
-        for j in range(joints)
-    ]
-    return sample_profiles(profiles, goal, period, joint_names, start=(q0, v0, a0))
+    status, q_out, dq_out, ddq_out = stop_profiles(
+        q0, v0, a0, goal, v_lim, a_eff, j_eff, period, float(MAX_CLOCK_SAMPLES)
+    )
+    if status != PLAN_OK:
+        raise clock_overrun("a motion longer than the clock's samples")
+    t = period * np.arange(q_out.shape[0], dtype=np.float64)
+    return Trajectory(
+        t,
+        q_out,
+        dq_out,
+        ddq_out,
+        joint_names=joint_names,
+        waypoint_times=np.array([0.0, t[-1]]),
+    )

@@ -12,7 +12,7 @@ width ``w`` (a box filter), which makes ``d2s/dt2`` continuous and
 ``d3s/dt3`` bounded, and lengthens the motion by ``w``. The window is chosen
 among a few multiples of ``amax / jmax`` for the shortest result.
 
-Then :func:`fit` samples the law on the clock and slows it uniformly (time
+Then :func:`fastest` samples the law on the clock and slows it uniformly (time
 scaled by ``k``: velocities by ``1/k``, accelerations by ``1/k^2``, jerks by
 ``1/k^3``) until every sample, and every finite difference of the samples, is
 within the limits, with the last sample on a tick.
@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 
@@ -30,7 +31,7 @@ from .._kin_core import TOPP_OK, topp
 from .._typing import FloatArray
 from ._clock import MAX_CLOCK_SAMPLES
 
-__all__ = ["PathLaw", "fit", "parameterise"]
+__all__ = ["PathLaw", "clock_overrun", "fastest", "parameterise"]
 
 # (q, dq, ddq, jerk or None) of the path's joints at (s, ds/dt, d2s/dt2, d3s/dt3)
 Joints = Callable[
@@ -186,13 +187,24 @@ def _ratio(
     return need
 
 
-def fit(
-    law: PathLaw,
-    joints: Joints,
-    period: float,
-    vmax: FloatArray,
-    amax: FloatArray,
-    jmax: FloatArray | None,
+class _Bounds(NamedTuple):
+    """The clock period [s] and the limits a fit meets (``jmax`` None: no jerk limit)."""
+
+    period: float
+    vmax: FloatArray
+    amax: FloatArray
+    jmax: FloatArray | None
+
+
+def clock_overrun(got: str) -> InvalidArgumentError:
+    """The error of a motion longer than the clock allows (``got``: what it would take)."""
+    return InvalidArgumentError(
+        "vmax", f"limits that allow the motion within {MAX_CLOCK_SAMPLES} periods", got
+    )
+
+
+def _fit(
+    law: PathLaw, joints: Joints, bounds: _Bounds
 ) -> tuple[PathLaw, FloatArray, tuple[FloatArray, FloatArray, FloatArray]]:
     """Scale ``law`` until its clock samples meet the limits; the last sample on a tick.
 
@@ -203,20 +215,17 @@ def fit(
     Raises:
         InvalidArgumentError: the motion is longer than the clock allows.
     """
+    period = bounds.period
     scale = max(law.scale, 1.0)
     for _ in range(30):
         span = scale * law.base / period
         if not span < MAX_CLOCK_SAMPLES:
-            raise InvalidArgumentError(
-                "vmax",
-                f"limits that allow the motion within {MAX_CLOCK_SAMPLES} periods",
-                f"{span!r} periods",
-            )
+            raise clock_overrun(f"{span!r} periods")
         ticks = max(1, math.ceil(span - 1e-9))
         law = law.scaled(ticks * period / law.base)
         t = np.arange(ticks + 1, dtype=np.float64) * period
         q, dq, ddq, jerk = joints(*law.evaluate(t))
-        need = _ratio(q, dq, ddq, jerk, period, vmax, amax, jmax)
+        need = _ratio(q, dq, ddq, jerk, *bounds)
         if need <= 1.0:
             return law, t, (q, dq, ddq)
         scale = law.scale * need * (1.0 + 1e-9)
@@ -231,21 +240,30 @@ def fastest(
     amax: FloatArray,
     jmax: FloatArray | None,
 ) -> tuple[PathLaw, FloatArray, tuple[FloatArray, FloatArray, FloatArray]]:
-    """:func:`fit` without a jerk limit, or the shortest of a few smoothing windows with one.
+    """The law scaled until its clock samples meet the limits, the last sample on a tick.
 
-    The windows are multiples of the time the jerk limit needs to build up the
-    acceleration the unsmoothed law reaches (never below a period: the jerk is
-    measured between samples); no smoothing is tried too.
+    Without a jerk limit that is all; with one, the shortest of a few
+    smoothing windows: multiples of the time the jerk limit needs to build up
+    the acceleration the unsmoothed law reaches (never below a period: the
+    jerk is measured between samples); no smoothing is tried too.
+
+    Returns:
+        ``(law, t, (q, dq, ddq))``: the scaled law, the sample times and the
+        joints there.
+
+    Raises:
+        InvalidArgumentError: the motion is longer than the clock allows.
     """
-    plain = fit(law, joints, period, vmax, amax, None)
+    plain = _fit(law, joints, _Bounds(period, vmax, amax, None))
     if jmax is None:
         return plain
     peak = np.abs(plain[2][2]).max(axis=0)
     unit = float((peak / jmax).max())
-    best = fit(law, joints, period, vmax, amax, jmax)
+    bounds = _Bounds(period, vmax, amax, jmax)
+    best = _fit(law, joints, bounds)
     for factor in _WINDOWS[1:]:
         window = max(factor * unit, period)
-        trial = fit(law.smoothed(window), joints, period, vmax, amax, jmax)
+        trial = _fit(law.smoothed(window), joints, bounds)
         if trial[0].duration < best[0].duration:
             best = trial
     return best

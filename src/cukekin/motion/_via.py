@@ -1,7 +1,7 @@
 """Joint motion through via-points without stopping: time-optimal along a smooth path.
 
 Method: the path is the clamped cubic spline through the waypoints,
-parameterised by chord length (:mod:`._spline`): C2, through every waypoint,
+parameterised by chord length (src/core/motion/spline.cpp): C2, through every waypoint,
 leaving and reaching the ends at rest. Along it the time law is the
 time-optimal one under the joint velocity and acceleration limits (the TOPP-RA
 reachability kernel in the compiled core, :mod:`._topp`); with a jerk limit
@@ -18,52 +18,48 @@ joint that turned back) took 1.28x-1.32x as long.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError
+from .._motion_core import PLAN_OK, PLAN_OVERFLOW, PLAN_TOO_LONG, via_plan
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, describe
 from ..model import Arm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES
-from ._spline import ClampedSpline
-from ._topp import PathLaw, fastest, parameterise
+from ._topp import clock_overrun
 from ._trajectory import Trajectory
 
-__all__ = ["limits", "passage_times", "via_moves"]
+__all__ = ["limits", "via_moves"]
 
 _GRID_PER_SEGMENT = 100  # TOPP grid points per waypoint segment
 _GRID_MIN, _GRID_MAX = 300, 4000
 _MERGE = 1e-9  # [rad] a waypoint this close to the one before is merged with it
 
 
-def limits(value: ArrayLike, name: str, joints: int) -> FloatArray:
-    """Per-joint limits > 0 and finite, from a scalar or ``(joints,)``.
+def limits(value: ArrayLike, name: str, joints: int, *, infinite: bool = False) -> FloatArray:
+    """Per-joint limits > 0, from a scalar or ``(joints,)``.
+
+    Args:
+        value: The limits, a scalar or shape ``(joints,)``.
+        name: The keyword they came from (named in errors).
+        joints: The joint count.
+        infinite: Whether ``inf`` is accepted (it means "no limit").
 
     Raises:
         ShapeError: not a scalar or ``(joints,)``.
-        InvalidArgumentError: a limit not > 1e-300 and finite.
+        NonFiniteError: NaN or an infinity, with ``infinite`` False.
+        InvalidArgumentError: a limit not > 1e-300 (NaN with ``infinite``).
     """
-    array = as_float_array(value, name)
+    array = as_float_array(value, name, finite=not infinite)
     if array.ndim > 1 or (array.ndim == 1 and array.shape[0] != joints):
         raise ShapeError(name, f"a scalar or shape ({joints},)", f"shape {array.shape}")
-    if not (array >= 1e-300).all():
-        raise InvalidArgumentError(name, "limits > 1e-300 and finite", repr(array.tolist()))
+    ok = array >= 1e-300 if infinite else (array >= 1e-300) & np.isfinite(array)
+    if not ok.all():
+        expected = "limits > 1e-300 (inf for none)" if infinite else "limits > 1e-300 and finite"
+        raise InvalidArgumentError(name, expected, repr(array.tolist()))
     return np.broadcast_to(array, (joints,)).copy()
-
-
-def passage_times(law: PathLaw, s: FloatArray, t: FloatArray, s_t: FloatArray) -> FloatArray:
-    """Times [s] at which ``law`` reaches the path parameters ``s``.
-
-    Interpolated in the samples ``(t, s_t)`` of the law, then refined by
-    Newton steps (``s(t)`` is increasing and smooth where it moves).
-    """
-    guess = np.interp(s, s_t, t)
-    for _ in range(4):
-        value, rate, _, _ = law.evaluate(guess)
-        step = np.divide(value - s, rate, out=np.zeros_like(s), where=rate > 0.0)
-        guess = np.clip(guess - step, 0.0, law.duration)
-    guess[0], guess[-1] = 0.0, law.duration
-    return guess
 
 
 def _fits_the_clock(
@@ -129,11 +125,12 @@ def via_moves(
             inside its joint range, and no sample leaves that range (where
             the smooth path would, the motion stops at each waypoint).
         vmax: Joint velocity limits [rad/s] > 0, a scalar or ``(J,)``; None
-            for the arm's (needed without an arm).
+            for the arm's (needed without an arm). ``inf`` is no limit.
         amax: Joint acceleration limits [rad/s^2] > 0, a scalar or ``(J,)``;
-            None for the arm's (needed without an arm).
-        jmax: Joint jerk limits [rad/s^3] > 0, a scalar or ``(J,)``; None for
-            no jerk limit.
+            None for the arm's (needed without an arm). ``inf`` is no limit;
+            every joint needs a finite ``vmax`` or ``amax``.
+        jmax: Joint jerk limits [rad/s^3] > 0, a scalar or ``(J,)``; None (or
+            ``inf``) for no jerk limit.
         period: Clock period [s].
         joint_names: Names for the trajectory's joints (default
             ``joint1`` .. ``jointJ``).
@@ -147,8 +144,9 @@ def via_moves(
         ShapeError: ``waypoints`` not ``(K, J)`` with K >= 2 (``J`` the arm's
             joint count with an arm), or limits of the wrong shape.
         JointLimitError: a waypoint outside the arm's joint range.
-        InvalidArgumentError: limits not > 0 and finite (or missing without
-            an arm), a bad period, a motion longer than the clock allows.
+        InvalidArgumentError: limits not > 0 (or missing without an arm, or
+            a joint with neither a finite ``vmax`` nor a finite ``amax``), a
+            bad period, a motion longer than the clock allows.
     """
     points = as_float_array(waypoints, "waypoints")
     if points.ndim != 2 or points.shape[0] < 2 or points.shape[1] < 1:
@@ -168,8 +166,18 @@ def via_moves(
     if vmax is None or amax is None:
         name = "vmax" if vmax is None else "amax"
         raise InvalidArgumentError(name, "limits (or the arm=, whose limits are taken)", "None")
-    v_lim, a_lim = limits(vmax, "vmax", joints), limits(amax, "amax", joints)
-    j_lim = None if jmax is None else limits(jmax, "jmax", joints)
+    v_lim = limits(vmax, "vmax", joints, infinite=True)
+    a_lim = limits(amax, "amax", joints, infinite=True)
+    unbounded = np.isinf(v_lim) & np.isinf(a_lim)
+    if unbounded.any():  # the motion's time needs one finite rate limit per joint
+        raise InvalidArgumentError(
+            "vmax",
+            "a finite vmax or amax for every joint (inf means no limit; pass vmax= or amax=)",
+            f"both infinite for joint {int(np.argmax(unbounded))}",
+        )
+    j_lim = None if jmax is None else limits(jmax, "jmax", joints, infinite=True)
+    if j_lim is not None and np.isinf(j_lim).all():
+        j_lim = None
     period = as_float(period, "period", positive=True)
     steps = np.abs(np.diff(points, axis=0)).max(axis=1)
     keep = np.concatenate([[True], steps > _MERGE])
@@ -187,73 +195,61 @@ def via_moves(
         )
     knots[-1] = points[-1]
     _fits_the_clock(knots, v_lim, a_lim, j_lim, period)
-    move = _smooth(knots, v_lim, a_lim, j_lim, period, joint_names)
+    plan = _Plan(v_lim, a_lim, j_lim, period, joint_names)
+    move = _smooth(knots, plan)
     if arm is None or knots.shape[0] == 2 or arm.within_limits(move.q).all():
         return move
-    return _stop_at_each(knots, v_lim, a_lim, j_lim, period, joint_names)
+    return _stop_at_each(knots, plan)
 
 
-def _stop_at_each(
-    knots: FloatArray,
-    v_lim: FloatArray,
-    a_lim: FloatArray,
-    j_lim: FloatArray | None,
-    period: float,
-    joint_names: tuple[str, ...],
-) -> Trajectory:
+class _Plan(NamedTuple):
+    """What every leg of a plan shares: the limits (inf: none), the clock, the names."""
+
+    vmax: FloatArray
+    amax: FloatArray
+    jmax: FloatArray | None
+    period: float
+    joint_names: tuple[str, ...]
+
+
+def _stop_at_each(knots: FloatArray, plan: _Plan) -> Trajectory:
     """Rest at every knot: straight time-optimal segments, joined on the clock."""
-    pieces = [
-        _smooth(knots[k : k + 2], v_lim, a_lim, j_lim, period, joint_names)
-        for k in range(knots.shape[0] - 1)
-    ]
+    pieces = [_smooth(knots[k : k + 2], plan) for k in range(knots.shape[0] - 1)]
     q = np.concatenate([pieces[0].q] + [p.q[1:] for p in pieces[1:]])
     dq = np.concatenate([pieces[0].dq] + [p.dq[1:] for p in pieces[1:]])
     ddq = np.concatenate([pieces[0].ddq] + [p.ddq[1:] for p in pieces[1:]])
     ends = np.cumsum([0] + [p.n_samples - 1 for p in pieces])  # each knot's sample
     return Trajectory(
-        period * np.arange(q.shape[0], dtype=np.float64),
+        plan.period * np.arange(q.shape[0], dtype=np.float64),
         q,
         dq,
         ddq,
-        joint_names=joint_names,
-        waypoint_times=period * ends.astype(np.float64),
+        joint_names=plan.joint_names,
+        waypoint_times=plan.period * ends.astype(np.float64),
     )
 
 
-def _smooth(
-    knots: FloatArray,
-    v_lim: FloatArray,
-    a_lim: FloatArray,
-    j_lim: FloatArray | None,
-    period: float,
-    joint_names: tuple[str, ...],
-) -> Trajectory:
-    """Time-optimal along the clamped cubic spline through ``knots`` (K >= 2)."""
-    spline = ClampedSpline(knots)
-    if not np.isfinite(spline.s[-1]) or not np.isfinite(spline.m).all():
+def _smooth(knots: FloatArray, plan: _Plan) -> Trajectory:
+    """Time-optimal along the clamped cubic spline through ``knots`` (K >= 2), in the core."""
+    size = int(np.clip(_GRID_PER_SEGMENT * (knots.shape[0] - 1), _GRID_MIN, _GRID_MAX))
+    status, q, dq, ddq, marks = via_plan(
+        np.ascontiguousarray(knots),
+        plan.vmax,
+        plan.amax,
+        plan.jmax,
+        plan.period,
+        size,
+        float(MAX_CLOCK_SAMPLES),
+    )
+    if status == PLAN_OVERFLOW:
         raise InvalidArgumentError(
             "waypoints", "joint steps whose lengths fit in float64 [rad]", "overflowing steps"
         )
-    size = int(np.clip(_GRID_PER_SEGMENT * (knots.shape[0] - 1), _GRID_MIN, _GRID_MAX))
-    grid = spline.grid(size)
-    _, q_s, q_ss, _ = spline.evaluate(grid)
-    law = parameterise(grid, q_s, q_ss, v_lim, a_lim)
-
-    def along(
-        s: FloatArray, sd: FloatArray, sdd: FloatArray, sddd: FloatArray
-    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        q, qs, qss, qsss = spline.evaluate(s)
-        sd, sdd, sddd = sd[:, None], sdd[:, None], sddd[:, None]
-        jerk = qsss * sd**3 + 3.0 * qss * sd * sdd + qs * sddd
-        return q, qs * sd, qss * sd * sd + qs * sdd, jerk
-
-    law, t, (q, dq, ddq) = fastest(law, along, period, v_lim, a_lim, j_lim)
-    if law.window == 0.0:  # the knots are grid points: their times are the nodes'
-        marks = law.scale * law.t_nodes[np.searchsorted(grid, spline.s)]
-        marks[-1] = law.duration
-    else:
-        marks = passage_times(law, spline.s, t, law.evaluate(t)[0])
-    q[0], q[-1] = knots[0], knots[-1]
-    dq[[0, -1]] = 0.0
-    ddq[[0, -1]] = 0.0
-    return Trajectory(t, q, dq, ddq, joint_names=joint_names, waypoint_times=marks)
+    if status == PLAN_TOO_LONG:
+        raise clock_overrun("more than the clock's samples")
+    if status != PLAN_OK:
+        raise InvalidArgumentError(
+            "vmax", "limits that admit a motion along the path", "none (a joint's rate unbounded)"
+        )
+    t = plan.period * np.arange(q.shape[0], dtype=np.float64)
+    return Trajectory(t, q, dq, ddq, joint_names=plan.joint_names, waypoint_times=marks)

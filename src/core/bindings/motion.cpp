@@ -1,0 +1,133 @@
+// cukekin._motion_core: whole time-optimal motions in one call (via-point plans, retargets).
+//
+// Thin bindings over src/core/motion: C-contiguous float64 inputs (the Python layer
+// validates values and limits), outputs made here (their length is the plan's), the GIL
+// released while planning. A status code tells the Python layer which error to raise.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/tuple.h>
+
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <optional>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "bindings/ndarray.hpp"
+#include "motion/stop_profile.hpp"
+#include "motion/via_plan.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+using cukekin::bindings::In;
+using cukekin::bindings::require;
+
+namespace {
+
+using Array = nb::ndarray<nb::numpy, double>;
+
+// A numpy array owning `values`, shape (rows, cols), or (rows,) when cols is 0.
+Array to_numpy(std::vector<double>&& values, std::size_t rows, std::size_t cols) {
+  auto* heap = new std::vector<double>(std::move(values));
+  nb::capsule owner(heap, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
+  const std::size_t shape[2] = {rows, cols};
+  return Array(heap->data(), cols == 0 ? 1 : 2, shape, owner);
+}
+
+std::tuple<int, Array, Array, Array, Array> via_plan(In<double> knots, In<double> vmax,
+                                                    In<double> amax,
+                                                    std::optional<In<double>> jmax,
+                                                    double period, std::size_t grid_points,
+                                                    double max_samples) {
+  require(knots.ndim() == 2 && knots.shape(0) >= 2, "_motion_core.via_plan: knots (K >= 2, J)");
+  const std::size_t K = knots.shape(0), J = knots.shape(1);
+  const auto is_vec = [J](const In<double>& v) { return v.ndim() == 1 && v.shape(0) == J; };
+  require(is_vec(vmax) && is_vec(amax) && (!jmax || is_vec(*jmax)),
+          "_motion_core.via_plan: limits of shape (J,)");
+  const cukekin::ViaProblem problem{knots.data(), K,      J,           vmax.data(),
+                                    amax.data(),  jmax ? jmax->data() : nullptr,
+                                    period,       grid_points, max_samples};
+  cukekin::SampledPlan plan;
+  cukekin::PlanStatus status;
+  {
+    nb::gil_scoped_release release;
+    status = cukekin::via_plan(problem, plan);
+  }
+  const std::size_t n = status == cukekin::PlanStatus::kOk ? plan.samples : 0;
+  if (n == 0) plan = cukekin::SampledPlan{};
+  const std::size_t marks = plan.marks.size();
+  return {static_cast<int>(status), to_numpy(std::move(plan.q), n, J),
+          to_numpy(std::move(plan.dq), n, J), to_numpy(std::move(plan.ddq), n, J),
+          to_numpy(std::move(plan.marks), marks, 0)};
+}
+
+// Every joint on its time-optimal stop at its goal, sampled on the clock until the slowest is
+// at rest: (status, q, dq, ddq), status 0 or 2 (more than max_samples periods).
+std::tuple<int, Array, Array, Array> stop_profiles(In<double> q0, In<double> v0, In<double> a0,
+                                                   In<double> goal, In<double> vmax,
+                                                   In<double> amax, In<double> jmax,
+                                                   double period, double max_samples) {
+  const std::size_t J = q0.shape(0);
+  const auto is_vec = [J](const In<double>& v) { return v.ndim() == 1 && v.shape(0) == J; };
+  require(q0.ndim() == 1 && is_vec(v0) && is_vec(a0) && is_vec(goal) && is_vec(vmax) &&
+              is_vec(amax) && is_vec(jmax),
+          "_motion_core.stop_profiles: every argument of shape (J,)");
+  std::vector<std::vector<cukekin::Segment>> profiles(J);
+  std::vector<double> q, dq, ddq;
+  std::size_t n = 0;
+  int status = 0;
+  {
+    nb::gil_scoped_release release;
+    double longest = 0.0;
+    for (std::size_t j = 0; j < J; ++j) {
+      profiles[j] = cukekin::stop_profile(v0.data()[j], a0.data()[j],
+                                          goal.data()[j] - q0.data()[j], vmax.data()[j],
+                                          amax.data()[j], jmax.data()[j]);
+      longest = std::max(longest, cukekin::profile_duration(profiles[j]));
+    }
+    const double span = longest / period;
+    if (!(span < max_samples)) {
+      status = static_cast<int>(cukekin::PlanStatus::kTooLong);
+    } else {
+      n = static_cast<std::size_t>(std::max(1.0, std::ceil(span - 1e-12))) + 1;
+      q.resize(n * J);
+      dq.resize(n * J);
+      ddq.resize(n * J);
+      for (std::size_t j = 0; j < J; ++j) {
+        cukekin::sample_profile(q0.data()[j], v0.data()[j], a0.data()[j], profiles[j],
+                                goal.data()[j], period, n, J, q.data() + j, dq.data() + j,
+                                ddq.data() + j);
+        // Exactly the given state first (an unlimited jerk jumps ddq at once), the goal last.
+        q[j] = q0.data()[j];
+        dq[j] = v0.data()[j];
+        ddq[j] = a0.data()[j];
+        q[(n - 1) * J + j] = goal.data()[j];
+        dq[(n - 1) * J + j] = ddq[(n - 1) * J + j] = 0.0;
+      }
+    }
+  }
+  return {status, to_numpy(std::move(q), n, J), to_numpy(std::move(dq), n, J),
+          to_numpy(std::move(ddq), n, J)};
+}
+
+}  // namespace
+
+NB_MODULE(_motion_core, m) {
+  m.doc() = "Compiled time-optimal motions of cukekin: via-point plans and retargets.";
+  m.attr("PLAN_OK") = static_cast<int>(cukekin::PlanStatus::kOk);
+  m.attr("PLAN_INFEASIBLE") = static_cast<int>(cukekin::PlanStatus::kInfeasible);
+  m.attr("PLAN_TOO_LONG") = static_cast<int>(cukekin::PlanStatus::kTooLong);
+  m.attr("PLAN_NO_SCALE") = static_cast<int>(cukekin::PlanStatus::kNoScale);
+  m.attr("PLAN_OVERFLOW") = static_cast<int>(cukekin::PlanStatus::kOverflow);
+  m.def("via_plan", &via_plan, "knots"_a, "vmax"_a, "amax"_a, "jmax"_a.none(), "period"_a,
+        "grid_points"_a, "max_samples"_a,
+        "Time-optimal motion along the clamped cubic spline through knots (K, J), on the "
+        "clock: (status, q, dq, ddq (N, J), the knots' passage times (K,)); a PLAN_* status.");
+  m.def("stop_profiles", &stop_profiles, "q"_a, "dq"_a, "ddq"_a, "goal"_a, "vmax"_a, "amax"_a,
+        "jmax"_a, "period"_a, "max_samples"_a,
+        "Every joint on its time-optimal jerk-limited stop at goal (J,), sampled on the clock: "
+        "(status, q, dq, ddq (N, J)); a PLAN_* status.");
+}
