@@ -116,3 +116,29 @@ def test_errors_name_the_argument(kwargs: dict[str, object], argument: str, erro
     with pytest.raises(error) as info:
         ck.retarget(**args)  # type: ignore[arg-type]
     assert str(info.value).startswith(argument)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "argument"),
+    [
+        ({"q_goal": [1e12]}, "q_goal"),
+        ({"period": 1e-9}, "period"),
+        ({"vmax": 1e-9, "amax": 1e-9, "jmax": 1e-12}, "vmax"),
+    ],
+)
+def test_a_motion_too_long_for_the_clock_names_the_cause(
+    kwargs: dict[str, object], argument: str
+) -> None:
+    args: dict[str, object] = {
+        "q": [0.0],
+        "dq": [0.0],
+        "ddq": [0.0],
+        "q_goal": [1.0],
+        "vmax": 1.0,
+        "amax": 2.0,
+        "jmax": 4.0,
+    }
+    args.update(kwargs)
+    with pytest.raises(ck.InvalidArgumentError, match="periods") as info:
+        ck.retarget(**args)  # type: ignore[arg-type]
+    assert str(info.value).startswith(argument)

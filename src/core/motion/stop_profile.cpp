@@ -11,7 +11,17 @@ namespace {
 constexpr int kScan = 33;  // peak velocities (or braking accelerations) tried before bisecting
 constexpr int kBisections = 200;
 
-using Plan = std::vector<Segment>;
+// A candidate profile: at most 7 segments (a velocity change, a cruise, a stop), kept on
+// the stack (the search evaluates about a thousand of them per joint).
+struct Plan {
+  Segment seg[8];
+  std::size_t n = 0;
+  void push_back(const Segment& s) { seg[n++] = s; }
+  const Segment* begin() const { return seg; }
+  const Segment* end() const { return seg + n; }
+  Segment* begin() { return seg; }
+  Segment* end() { return seg + n; }
+};
 
 struct State {
   double p, v, a;
@@ -68,10 +78,12 @@ std::optional<Plan> braking(double v0, double a0, double a_up, double amax, doub
     hold = (v0 + (2.0 * a_up * a_up - a0 * a0 - 2.0 * amax * amax) / (2.0 * jmax)) / amax;
     if (hold < 0.0) return std::nullopt;
   }
-  return Plan{{(a_up - a0) / jmax, a0, jmax},
-              {(a_up - a_down) / jmax, a_up, -jmax},
-              {hold, -amax, 0.0},
-              {-a_down / jmax, a_down, jmax}};
+  Plan plan;
+  plan.push_back({(a_up - a0) / jmax, a0, jmax});
+  plan.push_back({(a_up - a_down) / jmax, a_up, -jmax});
+  plan.push_back({hold, -amax, 0.0});
+  plan.push_back({-a_down / jmax, a_down, jmax});
+  return plan;
 }
 
 // Every root of f on [lo, hi] found by a scan of kScan points and bisection, handed to take;
@@ -144,11 +156,16 @@ bool lands(double v0, double a0, double distance, const Plan& plan) {
 
 }  // namespace
 
-double profile_duration(const std::vector<Segment>& segments) {
+namespace {
+template <class Segments>
+double total_time(const Segments& segments) {
   double total = 0.0;
   for (const Segment& seg : segments) total += seg.duration;
   return total;
 }
+}  // namespace
+
+double profile_duration(const std::vector<Segment>& segments) { return total_time(segments); }
 
 std::vector<Segment> stop_profile(double v0, double a0, double distance, double vmax,
                                   double amax, double jmax) {
@@ -170,14 +187,14 @@ std::vector<Segment> stop_profile(double v0, double a0, double distance, double 
   const Plan* best = nullptr;
   for (const Plan& c : candidates) {
     if (!lands(v0, a0, distance, c)) continue;
-    if (!best || profile_duration(c) < profile_duration(*best)) best = &c;
+    if (!best || total_time(c) < total_time(*best)) best = &c;
   }
   if (!best) {  // none lands within the tolerance: the fastest candidate
     for (const Plan& c : candidates) {
-      if (!best || profile_duration(c) < profile_duration(*best)) best = &c;
+      if (!best || total_time(c) < total_time(*best)) best = &c;
     }
   }
-  Plan out;
+  std::vector<Segment> out;
   for (const Segment& seg : *best) {
     if (seg.duration > 0.0) out.push_back(seg);
   }
@@ -202,7 +219,9 @@ void sample_profile(double p0, double v0, double a0, const std::vector<Segment>&
       continue;
     }
     while (k + 1 < segments.size() && t >= start_time + segments[k].duration) {
-      start = advance(start, {segments[k]});
+      Plan one;
+      one.push_back(segments[k]);
+      start = advance(start, one);
       start_time += segments[k].duration;
       ++k;
     }

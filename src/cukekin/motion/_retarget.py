@@ -155,7 +155,6 @@ def retarget(
             "a state from which vmax can be kept: |dq + ddq |ddq| / (2 jmax)| <= vmax",
             repr(a0.tolist()),
         )
-    _fits_the_clock(q0, goal, v_lim, a_lim, j_lim, period)
     # Where the jerk limit allows any step of the acceleration between two samples, the
     # acceleration-limited profile is the fastest, and it keeps the sampled jerk within it.
     j_eff = np.where(j_lim * period >= 2.0 * a_lim, np.inf, j_lim)
@@ -164,7 +163,8 @@ def retarget(
     status, q_out, dq_out, ddq_out = stop_profiles(
         q0, v0, a0, goal, v_lim, a_eff, j_eff, period, float(MAX_CLOCK_SAMPLES)
     )
-    if status != PLAN_OK:
+    if status != PLAN_OK:  # too long for the clock: name what to blame
+        _fits_the_clock(q0, goal, v_lim, a_lim, j_lim, period)
         raise clock_overrun("a motion longer than the clock's samples")
     t = period * np.arange(q_out.shape[0], dtype=np.float64)
     return Trajectory(

@@ -55,11 +55,11 @@ def limits(value: ArrayLike, name: str, joints: int, *, infinite: bool = False) 
     array = as_float_array(value, name, finite=not infinite)
     if array.ndim > 1 or (array.ndim == 1 and array.shape[0] != joints):
         raise ShapeError(name, f"a scalar or shape ({joints},)", f"shape {array.shape}")
-    ok = array >= 1e-300 if infinite else (array >= 1e-300) & np.isfinite(array)
-    if not ok.all():
+    out = np.full(joints, float(array)) if array.ndim == 0 else np.array(array)
+    if not (out >= 1e-300).all():  # NaN too
         expected = "limits > 1e-300 (inf for none)" if infinite else "limits > 1e-300 and finite"
         raise InvalidArgumentError(name, expected, repr(array.tolist()))
-    return np.broadcast_to(array, (joints,)).copy()
+    return out
 
 
 def _fits_the_clock(
