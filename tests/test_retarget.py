@@ -142,3 +142,14 @@ def test_a_motion_too_long_for_the_clock_names_the_cause(
     with pytest.raises(ck.InvalidArgumentError, match="periods") as info:
         ck.retarget(**args)  # type: ignore[arg-type]
     assert str(info.value).startswith(argument)
+
+
+def test_the_joints_arrive_together() -> None:
+    # Ruckig's time synchronisation: each joint is timed to the slowest one's arrival (a lower
+    # cruise), so none waits at its goal while the others move.
+    q, v, a = [0.0, 0.5, -0.8, 0.1], [0.6, -0.3, 0.5, 0.0], [1.0, 0.5, -1.5, 2.0]
+    move = ck.retarget(q, v, a, [0.8, 0.9, -0.3, -0.4], vmax=VMAX, amax=AMAX, jmax=JMAX)
+    still = np.isclose(move.q, move.q[-1], rtol=0.0, atol=1e-12) & (move.dq == 0.0)
+    arrivals = [int(np.argmax(still[:, j])) for j in range(4)]
+    assert arrivals == [move.n_samples - 1] * 4
+    _checked(move)

@@ -64,8 +64,9 @@ std::tuple<int, Array, Array, Array, Array> via_plan(In<double> knots, In<double
           to_numpy(std::move(plan.marks), marks, 0)};
 }
 
-// Every joint on its time-optimal stop at its goal, sampled on the clock until the slowest is
-// at rest: (status, q, dq, ddq), status 0 or 2 (more than max_samples periods).
+// Every joint on its jerk-limited stop at its goal, timed to arrive with the slowest (which
+// takes its time-optimal one), sampled on the clock: (status, q, dq, ddq), status 0 or 2
+// (more than max_samples periods).
 std::tuple<int, Array, Array, Array> stop_profiles(In<double> q0, In<double> v0, In<double> a0,
                                                    In<double> goal, In<double> vmax,
                                                    In<double> amax, In<double> jmax,
@@ -87,6 +88,11 @@ std::tuple<int, Array, Array, Array> stop_profiles(In<double> q0, In<double> v0,
                                           goal.data()[j] - q0.data()[j], vmax.data()[j],
                                           amax.data()[j], jmax.data()[j]);
       longest = std::max(longest, cukekin::profile_duration(profiles[j]));
+    }
+    for (std::size_t j = 0; j < J; ++j) {  // every joint arrives with the slowest
+      profiles[j] = cukekin::timed_profile(v0.data()[j], a0.data()[j],
+                                           goal.data()[j] - q0.data()[j], vmax.data()[j],
+                                           amax.data()[j], jmax.data()[j], longest);
     }
     const double span = longest / period;
     if (!(span < max_samples)) {

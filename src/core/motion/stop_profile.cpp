@@ -201,6 +201,41 @@ std::vector<Segment> stop_profile(double v0, double a0, double distance, double 
   return out;
 }
 
+std::vector<Segment> timed_profile(double v0, double a0, double distance, double vmax,
+                                   double amax, double jmax, double duration) {
+  std::vector<Segment> fastest = stop_profile(v0, a0, distance, vmax, amax, jmax);
+  const double tolerance = 1e-9 * std::max(duration, 1.0);
+  if (total_time(fastest) >= duration - tolerance) return fastest;
+  // The same three phases with a cruise at a lower peak velocity: the cruise covers what the
+  // velocity change and the stop leave, and the duration grows without bound as vp nears 0.
+  auto cruise = [&](double vp) {
+    if (vp == 0.0) return std::numeric_limits<double>::quiet_NaN();
+    const double c = (distance - advance({0.0, v0, a0}, plan_through(v0, a0, vp, amax, jmax, 0.0)).p) / vp;
+    return c >= 0.0 ? c : std::numeric_limits<double>::quiet_NaN();
+  };
+  auto late = [&](double vp) {
+    const double c = cruise(vp);
+    return std::isnan(c) ? c : total_time(plan_through(v0, a0, vp, amax, jmax, 0.0)) + c - duration;
+  };
+  std::vector<double> grid = linspace(-vmax, vmax, 2 * kScan);
+  std::optional<Plan> found;
+  roots(grid, late, [&](double vp) {
+    if (found) return;
+    const double c = cruise(vp);
+    if (std::isnan(c)) return;
+    Plan plan = plan_through(v0, a0, vp, amax, jmax, c);
+    if (lands(v0, a0, distance, plan) && std::abs(total_time(plan) - duration) <= 1e-6 * duration) {
+      found = plan;
+    }
+  });
+  if (!found) return fastest;  // none in this family: the fastest, then at rest on the goal
+  std::vector<Segment> out;
+  for (const Segment& seg : *found) {
+    if (seg.duration > 0.0) out.push_back(seg);
+  }
+  return out;
+}
+
 void sample_profile(double p0, double v0, double a0, const std::vector<Segment>& segments,
                     double goal, double period, std::size_t n, std::size_t stride, double* p,
                     double* v, double* a) {

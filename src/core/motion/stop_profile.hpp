@@ -25,6 +25,13 @@ struct Segment {
 std::vector<Segment> stop_profile(double v0, double a0, double distance, double vmax,
                                   double amax, double jmax);
 
+// A profile from (v0, a0) covering `distance` that ends at rest after `duration` [s] (the
+// joints of a retarget start and stop together, Ruckig's time synchronisation): the three
+// phases with a cruise at a lower peak velocity. The fastest profile where it is not shorter
+// than `duration`, or where no peak velocity gives that duration.
+std::vector<Segment> timed_profile(double v0, double a0, double distance, double vmax,
+                                   double amax, double jmax, double duration);
+
 // Duration of a profile [s].
 double profile_duration(const std::vector<Segment>& segments);
 

@@ -1,10 +1,12 @@
 """Retargeting from a moving state: every joint on its time-optimal jerk-limited stop.
 
 The fruit swung and the camera saw it again: the arm is moving (``q``,
-``dq``, ``ddq``) and must come to rest at a new goal. Each joint follows its
-own time-optimal profile to the goal (what Ruckig computes for one degree of
-freedom: the compiled kernel src/core/motion/stop_profile.cpp) and rests
-there until the slowest joint arrives.
+``dq``, ``ddq``) and must come to rest at a new goal. The slowest joint
+follows its time-optimal jerk-limited profile to the goal (what Ruckig computes
+for one degree of freedom); every other joint is timed to arrive with it (the
+same phases with a lower cruise: Ruckig's time synchronisation), or, where no
+such profile exists, takes its own fastest and rests on the goal. The kernel
+is compiled (src/core/motion/stop_profile.cpp).
 The motion is sampled on the controller clock; its first sample is the given
 state and its last the goal at rest, on the tick at or after the slowest
 joint's arrival.
