@@ -17,6 +17,7 @@ import toppra
 from toppra import algorithm, constraint
 
 import cukekin as ck
+from cukekin._motion_core import stop_profiles, via_plan
 
 from .bench_motion import SWEEP, ZIGZAG
 
@@ -89,9 +90,14 @@ class ViaTimeOptimal:
     def setup(self, name: str) -> None:
         self.waypoints, self.vmax, self.amax = WAYPOINT_SETS[name]
         self.jmax = 10.0 * self.amax
+        self.grid = int(np.clip(100 * (self.waypoints.shape[0] - 1), 300, 4000))  # via_moves'
 
     def time_cukekin(self, name: str) -> None:
         ck.via_moves(self.waypoints, vmax=self.vmax, amax=self.amax)
+
+    def time_core(self, name: str) -> None:
+        """The compiled planner alone (what via_moves calls after validating)."""
+        via_plan(self.waypoints, self.vmax, self.amax, None, PERIOD, self.grid, 1e7)
 
     def time_cukekin_jerk_limited(self, name: str) -> None:
         ck.via_moves(self.waypoints, vmax=self.vmax, amax=self.amax, jmax=self.jmax)
@@ -295,6 +301,12 @@ class RetargetRuckig:
 
     def time_cukekin(self, state: str) -> None:
         self._move()
+
+    def time_core(self, state: str) -> None:
+        """The compiled kernel alone (what retarget calls after validating)."""
+        q, dq, ddq, goal = (np.array(x) for x in self.state)
+        a_eff = np.minimum(AMAX, np.abs(ddq) + 2.0 * np.sqrt(JMAX * VMAX))
+        stop_profiles(q, dq, ddq, goal, VMAX, a_eff, JMAX, PERIOD, 1e7)
 
     def time_ruckig(self, state: str) -> None:
         ruckig_duration(*self.state)
