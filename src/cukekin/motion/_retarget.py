@@ -100,6 +100,28 @@ def _fits_the_clock(
     )
 
 
+def _check_state(
+    v0: FloatArray,
+    a0: FloatArray,
+    v_lim: FloatArray,
+    a_lim: FloatArray,
+    j_lim: FloatArray,
+    slack: float,
+) -> None:
+    """Refuse a state past vmax or amax, or one from which vmax cannot be kept."""
+    if (np.abs(v0) > v_lim * slack).any():
+        raise InvalidArgumentError("dq", f"|dq| <= vmax = {v_lim.tolist()!r}", repr(v0.tolist()))
+    if (np.abs(a0) > a_lim * slack).any():
+        raise InvalidArgumentError("ddq", f"|ddq| <= amax = {a_lim.tolist()!r}", repr(a0.tolist()))
+    v_stop = v0 + a0 * np.abs(a0) / (2.0 * j_lim)
+    if (np.abs(v_stop) > v_lim * slack).any():
+        raise InvalidArgumentError(
+            "ddq",
+            "a state from which vmax can be kept: |dq + ddq |ddq| / (2 jmax)| <= vmax",
+            repr(a0.tolist()),
+        )
+
+
 def retarget(
     q: ArrayLike,
     dq: ArrayLike,
@@ -146,22 +168,13 @@ def retarget(
     j_lim = limits(jmax, "jmax", joints)
     period = as_float(period, "period", positive=True)
     slack = 1.0 + _STATE_TOLERANCE
-    if (np.abs(v0) > v_lim * slack).any():
-        raise InvalidArgumentError("dq", f"|dq| <= vmax = {v_lim.tolist()!r}", repr(v0.tolist()))
-    if (np.abs(a0) > a_lim * slack).any():
-        raise InvalidArgumentError("ddq", f"|ddq| <= amax = {a_lim.tolist()!r}", repr(a0.tolist()))
-    v_stop = v0 + a0 * np.abs(a0) / (2.0 * j_lim)
-    if (np.abs(v_stop) > v_lim * slack).any():
-        raise InvalidArgumentError(
-            "ddq",
-            "a state from which vmax can be kept: |dq + ddq |ddq| / (2 jmax)| <= vmax",
-            repr(a0.tolist()),
-        )
-    # Where the jerk limit allows any step of the acceleration between two samples, the
-    # acceleration-limited profile is the fastest, and it keeps the sampled jerk within it.
-    j_eff = np.where(j_lim * period >= 2.0 * a_lim, np.inf, j_lim)
-    # Nor does a higher acceleration limit than a velocity change of 2 vmax can reach matter.
-    a_eff = np.minimum(a_lim, np.abs(a0) + 2.0 * np.sqrt(j_lim * v_lim))
+    with np.errstate(over="ignore"):  # limits near float64's range: inf compares right
+        _check_state(v0, a0, v_lim, a_lim, j_lim, slack)
+        # Where the jerk limit allows any step of the acceleration between two samples, the
+        # acceleration-limited profile is the fastest, and it keeps the sampled jerk within it.
+        j_eff = np.where(j_lim * period >= 2.0 * a_lim, np.inf, j_lim)
+        # Nor does a higher acceleration limit than a velocity change of 2 vmax can reach matter.
+        a_eff = np.minimum(a_lim, np.abs(a0) + 2.0 * np.sqrt(j_lim * v_lim))
     status, q_out, dq_out, ddq_out = stop_profiles(
         q0, v0, a0, goal, v_lim, a_eff, j_eff, period, float(MAX_CLOCK_SAMPLES)
     )
