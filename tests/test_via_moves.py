@@ -286,3 +286,17 @@ def test_a_urdf_arm_without_acceleration_limits() -> None:
     # sample at its passage time
     ticks = np.rint(np.asarray(move.waypoint_times) / PERIOD).astype(int)
     assert (np.abs(move.q[ticks] - w) <= ur.velocity_limit * PERIOD).all()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "argument"),
+    [({"vmax": 1e-9}, "vmax"), ({"period": 1e-9}, "period"), ({"amax": 1e-12}, "amax")],
+)
+def test_a_motion_too_long_for_the_clock_names_the_cause(
+    kwargs: dict[str, object], argument: str
+) -> None:
+    args: dict[str, object] = {"vmax": 1.0, "amax": 1.0}
+    args.update(kwargs)
+    with pytest.raises(ck.InvalidArgumentError, match="periods") as info:
+        ck.via_moves([[0.0, 0.0], [1.0, 1.0], [0.5, 2.0]], **args)  # type: ignore[arg-type]
+    assert str(info.value).startswith(argument)

@@ -194,7 +194,6 @@ def via_moves(
             waypoint_times=np.array([0.0, period]),
         )
     knots[-1] = points[-1]
-    _fits_the_clock(knots, v_lim, a_lim, j_lim, period)
     plan = _Plan(v_lim, a_lim, j_lim, period, joint_names)
     move = _smooth(knots, plan)
     if arm is None or knots.shape[0] == 2 or arm.within_limits(move.q).all():
@@ -245,7 +244,8 @@ def _smooth(knots: FloatArray, plan: _Plan) -> Trajectory:
         raise InvalidArgumentError(
             "waypoints", "joint steps whose lengths fit in float64 [rad]", "overflowing steps"
         )
-    if status == PLAN_TOO_LONG:
+    if status == PLAN_TOO_LONG:  # name the limit (or the period) to blame
+        _fits_the_clock(knots, plan.vmax, plan.amax, plan.jmax, plan.period)
         raise clock_overrun("more than the clock's samples")
     if status != PLAN_OK:
         raise InvalidArgumentError(
