@@ -17,6 +17,7 @@ import toppra
 from toppra import algorithm, constraint
 
 import cukekin as ck
+from cukekin._motion_core import stop_profiles, via_plan
 
 from .bench_motion import SWEEP, ZIGZAG
 
@@ -89,9 +90,17 @@ class ViaTimeOptimal:
     def setup(self, name: str) -> None:
         self.waypoints, self.vmax, self.amax = WAYPOINT_SETS[name]
         self.jmax = 10.0 * self.amax
+        self.grid = int(np.clip(100 * (self.waypoints.shape[0] - 1), 300, 4000))  # via_moves'
 
     def time_cukekin(self, name: str) -> None:
         ck.via_moves(self.waypoints, vmax=self.vmax, amax=self.amax)
+
+    def time_core(self, name: str) -> None:
+        """The compiled planner alone (what via_moves calls after validating)."""
+        via_plan(self.waypoints, self.vmax, self.amax, None, PERIOD, self.grid, 1e7)
+
+    def time_cukekin_jerk_limited(self, name: str) -> None:
+        ck.via_moves(self.waypoints, vmax=self.vmax, amax=self.amax, jmax=self.jmax)
 
     def time_toppra(self, name: str) -> None:
         toppra_via(self.waypoints, self.vmax, self.amax)
@@ -150,6 +159,27 @@ class ViaTimeOptimal:
         _limits_met(jerky, self.vmax, self.amax)
         if (np.abs(np.diff(jerky.ddq, axis=0)) > self.jmax * PERIOD * (1 + 1e-9)).any():
             raise AssertionError("a sampled jerk is past jmax")
+
+
+class ViaManyTinySteps:
+    """Issue 24 rel 9: K waypoints 1 mrad apart on a line (minutes before, then an error)."""
+
+    params = [1000, 4000]
+    param_names = ["waypoints"]
+
+    def setup(self, count: int) -> None:
+        self.waypoints = np.cumsum(np.full((count, 4), 1e-3), 0)
+
+    def time_cukekin(self, count: int) -> None:
+        ck.via_moves(self.waypoints, vmax=1.0, amax=1.0)
+
+    def track_duration_cukekin(self, count: int) -> float:
+        return ck.via_moves(self.waypoints, vmax=1.0, amax=1.0).duration
+
+    track_duration_cukekin.unit = "s"  # type: ignore[attr-defined]
+
+    def teardown(self, count: int) -> None:
+        _limits_met(ck.via_moves(self.waypoints, vmax=1.0, amax=1.0), np.ones(4), np.ones(4))
 
 
 class LineTimeOptimal:
@@ -271,6 +301,12 @@ class RetargetRuckig:
 
     def time_cukekin(self, state: str) -> None:
         self._move()
+
+    def time_core(self, state: str) -> None:
+        """The compiled kernel alone (what retarget calls after validating)."""
+        q, dq, ddq, goal = (np.array(x) for x in self.state)
+        a_eff = np.minimum(AMAX, np.abs(ddq) + 2.0 * np.sqrt(JMAX * VMAX))
+        stop_profiles(q, dq, ddq, goal, VMAX, a_eff, JMAX, PERIOD, 1e7)
 
     def time_ruckig(self, state: str) -> None:
         ruckig_duration(*self.state)
