@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 PY := $(BIN)/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test install-check sdist wheel wheels repair lint typecheck pytest simd-paths bench urdf figures browser api install core stubs clean
+.PHONY: demo test install-check sdist wheel wheels repair lint typecheck pytest simd-paths bench urdf figures browser api install core stubs clean asan
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -115,6 +115,26 @@ figures: $(STAMP) browser
 # Headless Chromium for the viewer's browser tests and screenshots (apt, where it is missing).
 browser:
 	bash .ci/install-chromium
+
+# The kernel tests on a core built with AddressSanitizer and UBSan into build/asan
+# (docs/architecture.md): tests/asan/sitecustomize.py puts that build's modules first on
+# the import path, libasan is preloaded (Python is not instrumented), leaks are not
+# reported (the interpreter keeps its objects at exit). Optional: not part of `make test`.
+ASAN_DIR := build/asan
+ASAN_TESTS := $(SIMD_TESTS) tests/test_numeric_ik.py tests/test_batched_numeric.py \
+	tests/test_ik_solution.py tests/test_single_ik.py tests/test_any_urdf.py
+# `make asan ASAN_MODULES="_ik_core _kin_core"` sanitizes only those (the others load as usual).
+ASAN_MODULES ?=
+ASAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+asan: $(STAMP)
+	cmake -S . -B $(ASAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DPython_EXECUTABLE=$(abspath $(PY)) -DCMAKE_CXX_FLAGS="$(ASAN_FLAGS)" \
+	  -DCMAKE_MODULE_LINKER_FLAGS="$(ASAN_FLAGS)" -DCMAKE_SHARED_LINKER_FLAGS="$(ASAN_FLAGS)"
+	cmake --build $(ASAN_DIR) $(if $(strip $(ASAN_MODULES)),--target $(ASAN_MODULES))
+	CUKEKIN_ASAN_DIR=$(abspath $(ASAN_DIR)) PYTHONPATH=$(abspath tests/asan) \
+	  ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 \
+	  LD_PRELOAD="$$($(CXX) -print-file-name=libasan.so) $$($(CXX) -print-file-name=libubsan.so)" \
+	  $(PY) -m pytest -q -p no:cacheprovider $(ASAN_TESTS)
 
 # Type stubs of the compiled extension modules (tests/test_stubs.py checks they are current).
 CORE_MODULES := _col_core _ik_core _kin_core _pin_core

@@ -496,3 +496,34 @@ def test_solution_refuses_non_finite_or_complex_q_in_solved_rows() -> None:
         ck.IKSolution(np.zeros((2, 3)), q.astype(complex) + 1j, failed)
     with pytest.raises(ck.ShapeError, match=r"^q: "):
         ck.IKSolution(np.zeros((2, 3)), np.zeros(4), failed)
+
+
+def test_the_target_recorded_is_the_one_solved_while_another_thread_writes(
+    arm: ck.CucumberArm,
+) -> None:
+    """Issue 24 rel 5: the kernel read each target twice (to solve, to copy)."""
+    import threading
+
+    rng = np.random.default_rng(5)
+    q = rng.uniform(LOWER, UPPER, (2, 4))
+    q[:, 3] = -q[:, 1] - q[:, 2]
+    a, b = (np.tile(p, (200_000, 1)) for p in arm.tool_position(q))
+    buffer = a.copy()
+    done = threading.Event()
+
+    def flip() -> None:
+        while not done.is_set():
+            np.copyto(buffer, b)
+            np.copyto(buffer, a)
+
+    writer = threading.Thread(target=flip)
+    writer.start()
+    try:
+        for _ in range(5):
+            solution = arm.ik(buffer)
+            ok = np.asarray(solution.ok)
+            error = np.abs(arm.tool_position(solution.q[ok]) - solution.target[ok]).max()
+            assert error < 1e-9
+    finally:
+        done.set()
+        writer.join()

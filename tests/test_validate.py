@@ -229,3 +229,62 @@ def test_describe_never_raises() -> None:
     assert v.describe(10**5000) == "int of about 5001 digits"
     assert v.describe(np.zeros((2, 3), ">f4")) == "array of dtype >f4 and shape (2, 3)"
     assert v.describe("x" * 100).endswith("...") and len(v.describe("x" * 100)) < 70
+
+
+def _unaligned(values: np.ndarray) -> np.ndarray:
+    """A C-contiguous float64 copy of ``values`` at an odd address (issue 24 rel 3)."""
+    buffer = bytearray(values.nbytes + 1)
+    array = np.ndarray(values.shape, np.float64, buffer=buffer, offset=1)
+    array[...] = values
+    assert array.flags.c_contiguous and not array.flags.aligned
+    return array
+
+
+def test_unaligned_arrays_get_the_aligned_answer(arm: ck.CucumberArm) -> None:
+    from tests.robots import robot_arm
+
+    q = np.array([[0.1, 0.2, -0.3, 0.4], [0.3, -0.2, 0.1, 0.0]])
+    dh = ck.Arm(arm.dh)
+    ur5 = robot_arm("ur5")
+    q6 = np.full((2, 6), 0.3)
+    targets = arm.tool_position(q)
+    calls = [
+        (arm.fk, q),
+        (arm.jacobian, q),
+        (arm.tool_position, q),
+        (arm.fk, q[0]),
+        (dh.fk, q),
+        (dh.jacobian, q[0]),
+        (ur5.fk, q6),  # the chain kernels
+        (ur5.jacobian, q6[0]),
+        (lambda t: arm.ik(t).q, targets),  # the closed form
+        (lambda t: arm.ik(t, q_near=_unaligned(q)).q, targets),
+        (lambda q0: ck.cycloidal(q0, q0 + 0.5, 1.0, np.linspace(0, 1, 5)).q, q[0]),
+    ]
+    for call, values in calls:
+        np.testing.assert_array_equal(call(_unaligned(values)), call(values))
+
+
+def test_a_huge_broadcast_fails_at_once(arm: ck.CucumberArm) -> None:
+    """Issue 24 rel 13: 2**42 numbers used to spin for minutes in the finiteness check."""
+    huge = np.broadcast_to(np.zeros(4), (2**40, 4))
+    with pytest.raises(ck.ShapeError, match=r"^q: expected at most 4294967296 numbers"):
+        arm.fk(huge)
+    with pytest.raises(ck.ShapeError, match=r"^target: expected at most"):
+        arm.ik(np.broadcast_to(np.zeros(3), (2**40, 3)))
+    with pytest.raises(ck.ShapeError, match=r"^q: expected at most"):
+        ck.Arm(arm.dh).fk(huge)
+
+
+def test_check_rotations_names_the_row() -> None:
+    poses = np.tile(np.eye(4), (2, 3, 1, 1))
+    poses[1, 2, :3, :3] = np.diag([1.0, 1.0, -1.0])  # a reflection: det -1
+    poses[0, 1] = np.nan  # skipped: a batch gives it a status
+    with pytest.raises(ck.InvalidArgumentError, match=r"det R = -1 at index \(1, 2\)"):
+        v.check_rotations(poses, "target")
+    poses[1, 2] = np.eye(4)
+    poses[1, 0, 3, 3] = 2.0
+    with pytest.raises(ck.InvalidArgumentError, match=r"^target: expected last row"):
+        v.check_rotations(poses, "target")
+    poses[1, 0, 3, 3] = 1.0
+    v.check_rotations(poses, "target")

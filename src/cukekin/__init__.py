@@ -9,6 +9,7 @@ from __future__ import annotations
 from ._simd import simd_path  # isort: skip
 
 from ._errors import (
+    BatchIndexError,
     BusError,
     CukekinError,
     FrameEncodeError,
@@ -58,6 +59,7 @@ from .collision import (
 from .cucumber import DEFAULT_AMAX, DEFAULT_VMAX, CucumberArm, joint_domain, workspace_boundary
 from .ik import (
     IK_BRANCHES,
+    IK_DEFAULTS,
     IKSolution,
     IKStatus,
     NumericIKResult,
@@ -96,6 +98,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Arm",
+    "BatchIndexError",
     "BoxObstacle",
     "BusError",
     "CAN_PERIOD",
@@ -119,6 +122,7 @@ __all__ = [
     "IKSolution",
     "IKStatus",
     "IK_BRANCHES",
+    "IK_DEFAULTS",
     "InvalidArgumentError",
     "JointFault",
     "JointLimitError",

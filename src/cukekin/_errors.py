@@ -12,8 +12,9 @@ Policy:
   ValueError`` keeps working for callers that do not know this library).
   Outcomes and states of the world are not ValueErrors: a joint outside its
   limits (:class:`JointLimitError`), a target no configuration reaches
-  (:class:`UnreachableTarget`), a numerical IK that did not converge
-  (:class:`IKNotConverged`), a missing frame or dependency, and the CAN
+  (:class:`UnreachableTarget`, and its subclass :class:`IKNotConverged`, a
+  numerical IK that did not converge: out of reach is an ``UnreachableTarget``
+  whatever solver said it), a missing frame or dependency, and the CAN
   errors (:class:`FrameEncodeError`, :class:`JointsSilent`,
   :class:`JointFault`, :class:`BusError`).
 * Each subclass carries its data as attributes (the argument, the joint, the
@@ -44,6 +45,7 @@ import numpy as np
 from ._typing import ArrayLike
 
 __all__ = [
+    "BatchIndexError",
     "BusError",
     "CukekinError",
     "FrameEncodeError",
@@ -189,6 +191,10 @@ class NonFiniteError(InvalidArgumentError):
     """An argument holds NaN or an infinity where finite numbers are needed."""
 
 
+class BatchIndexError(InvalidArgumentError, IndexError):
+    """An index outside a batch result (an ``IndexError`` too: iteration stops there)."""
+
+
 class JointLimitError(CukekinError):
     """A joint value lies outside the joint's limits.
 
@@ -243,23 +249,37 @@ class UnreachableTarget(CukekinError):
         super().__init__(f"target {shown} m is unreachable: {self.reason}")
 
 
-class IKNotConverged(CukekinError):
+class IKNotConverged(UnreachableTarget):
     """The numerical IK stopped before reaching its tolerance.
+
+    An :class:`UnreachableTarget`: whatever solver reports it, a target that was
+    not reached is caught by ``except UnreachableTarget`` (the numerical IK
+    cannot tell "out of reach" from "missed"; its data says how close it got).
 
     Attributes:
         residual: Norm of the final task error ([m], or mixed [m]/[rad] for
             SE3 targets).
         iterations: Iterations run, over all restarts.
+        target: The target's values (a position, or a pose's 16 entries), a
+            tuple; ``()`` when not given.
+        reason: The message's explanation, in words.
+        joint: None (the numerical IK names no joint).
+        limit: None.
     """
 
-    def __init__(self, residual: float, iterations: int) -> None:
+    def __init__(self, residual: float, iterations: int, target: ArrayLike = ()) -> None:
         self.residual = _real(residual)
         self.iterations = _count(iterations)
-        super().__init__(
+        self.target = _reals(target)
+        self.joint = None
+        self.limit = None
+        self.reason = (
             f"numerical IK did not converge: residual {_shown(residual, '.3e')} after "
             f"{_shown(iterations)} iterations; raise max_iterations or restarts, or "
             "check that the target is reachable"
         )
+        where = f" (target {self.target})" if self.target else ""
+        CukekinError.__init__(self, self.reason + where)
 
 
 class PlanningFailed(CukekinError):

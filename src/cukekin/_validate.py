@@ -27,6 +27,7 @@ from ._errors import InvalidArgumentError, NonFiniteError, ShapeError
 from ._typing import ArrayLike, FloatArray
 
 __all__ = [
+    "MAX_ELEMENTS",
     "MAX_LENGTH",
     "MIN_LENGTH",
     "TRANSFORM_EPS_FACTOR",
@@ -37,6 +38,7 @@ __all__ = [
     "as_transform",
     "as_vector",
     "check_finite",
+    "check_rotations",
     "describe",
     "frozen",
     "frozen_copy",
@@ -49,6 +51,10 @@ MIN_LENGTH = 1e-6
 MAX_LENGTH = 1e6
 """[m] Largest link length accepted: squares and sums of any chain's lengths
 stay far inside float64, so geometry never overflows."""
+
+MAX_ELEMENTS = 2**32
+"""Most numbers one array argument may hold (32 GiB of float64): a larger one (a
+broadcast view of 2**40 rows) is refused before anything reads it."""
 
 TRANSFORM_EPS_FACTOR = 1024
 """Epsilons of ``max|R R^T - I|`` a rotation may be off (:func:`rotation_tolerance`)."""
@@ -188,6 +194,12 @@ def as_float_array(
                 got = f"{array[where]!r} at index {where}"
                 raise InvalidArgumentError(name, f"{want}, each {_IN_RANGE}", got)
         array = converted
+    if array.size > MAX_ELEMENTS:  # before any pass over it: a huge broadcast fails at once
+        raise ShapeError(
+            name, f"at most {MAX_ELEMENTS} numbers", f"shape {array.shape} ({array.size} numbers)"
+        )
+    if not array.flags.aligned:  # np.memmap(offset=4), a buffer at an odd offset: the kernels
+        array = array.copy()  # read aligned doubles (and give the aligned answer)
     if finite:
         check_finite(array, name)
     return array
@@ -280,17 +292,47 @@ def as_transform(value: object, name: str) -> FloatArray:
         raise ShapeError(name, "shape (4, 4)", f"shape {matrix.shape}")
     if not np.array_equal(matrix[3], [0.0, 0.0, 0.0, 1.0]):
         raise InvalidArgumentError(name, "last row [0, 0, 0, 1]", repr(matrix[3].tolist()))
-    rotation = matrix[:3, :3]
-    tolerance = rotation_tolerance(source)
-    error = float(np.abs(rotation @ rotation.T - np.eye(3)).max())
-    if not error <= tolerance or np.linalg.det(rotation) <= 0.0:
-        raise InvalidArgumentError(
-            name,
-            f"a proper rotation in its top-left 3x3 block (|R R^T - I| <= {tolerance:.1e}, "
-            "det R > 0; orthonormalize it, e.g. by SVD)",
-            f"|R R^T - I| = {error:.1e}, det R = {float(np.linalg.det(rotation)):.3g}",
-        )
+    check_rotations(matrix, name, source)
     return frozen_copy(matrix)
+
+
+def check_rotations(
+    poses: FloatArray, name: str, source: np.dtype[np.generic] | type[np.generic] = _FLOAT64
+) -> None:
+    """The one rotation check, of one 4x4 transform or a batch ``(..., 4, 4)``.
+
+    Rows holding NaN or an infinity are skipped (a batch gives them a status);
+    every other row needs the last row exactly ``[0, 0, 0, 1]`` and a proper
+    rotation block: ``|R R^T - I| <= rotation_tolerance(source)``, ``det R > 0``.
+
+    Args:
+        poses: Float64 transforms, shape ``(..., 4, 4)``.
+        name: Argument name, used in error messages.
+        source: The dtype the caller gave them in (its tolerance).
+
+    Raises:
+        InvalidArgumentError: a bad last row or rotation block, at its index.
+    """
+    finite = np.isfinite(poses).all(axis=(-2, -1))
+    good = poses[finite]
+    tolerance = rotation_tolerance(source)
+    rotation = good[:, :3, :3]
+    gram = np.abs(rotation @ np.swapaxes(rotation, -1, -2) - np.eye(3)).max(axis=(-2, -1))
+    det = np.linalg.det(rotation)
+    bottom = (good[:, 3] != [0.0, 0.0, 0.0, 1.0]).any(axis=-1)
+    bad = bottom | ~(gram <= tolerance) | ~(det > 0.0)
+    if not bad.any():
+        return
+    k = int(np.argmax(bad))
+    where = "" if poses.ndim == 2 else f" at index {tuple(int(i) for i in np.argwhere(finite)[k])}"
+    if bottom[k]:
+        raise InvalidArgumentError(name, "last row [0, 0, 0, 1]", f"{good[k, 3].tolist()}{where}")
+    raise InvalidArgumentError(
+        name,
+        f"a proper rotation in its top-left 3x3 block (|R R^T - I| <= {tolerance:.1e}, "
+        "det R > 0; orthonormalize it, e.g. by SVD)",
+        f"|R R^T - I| = {gram[k]:.1e}, det R = {det[k]:.3g}{where}",
+    )
 
 
 def as_float(

@@ -28,8 +28,8 @@
 #include "common/parallel.hpp"
 #include "kinematics/cucumber.hpp"
 #include "kinematics/dh.hpp"
-#include "kinematics/sincos.hpp"
-#include "kinematics/stream.hpp"
+#include "common/sincos.hpp"
+#include "common/stream.hpp"
 #include "motion/cycloid.hpp"
 #include "motion/topp.hpp"
 
@@ -90,20 +90,15 @@ using Vec = NpArray<const double, 1, false>;
 using Cols = NpArray<const double, 2, false>;
 using Out1 = NpArray<double, 1, true>;
 
-// One configuration through the batch kernel (rows = 1, the same code as a batch),
-// into a new float64 array of shape `dims`; None when q is not plain or not finite.
+// One configuration through the batch kernel (rows = 1): bindings/plain.hpp's single;
+// None when q is not plain or not finite.
 template <class Kernel>
 nb::object single(Kernel kernel, nb::handle q, std::size_t n, int ndim, npy_intp d0,
                   npy_intp d1) {
-  constexpr std::size_t kMaxJoints = 64;
-  double scratch[kMaxJoints];
-  const double* values = n <= kMaxJoints ? cukekin::bindings::plain_row(q.ptr(), n, scratch) : nullptr;
-  if (values == nullptr || !cukekin::bindings::all_finite(values, n)) return nb::none();
-  npy_intp dims[2] = {d0, d1};
-  PyObject* out = PyArray_SimpleNew(ndim, dims, NPY_DOUBLE);
-  if (out == nullptr) throw nb::python_error();
-  kernel(values, std::size_t{1}, static_cast<double*>(PyArray_DATA(reinterpret_cast<PyArrayObject*>(out))));
-  return nb::steal(out);
+  PyObject* out = cukekin::bindings::single(
+      q.ptr(), n, ndim, d0, d1,
+      [&](const double* values, double* rows) { kernel(values, std::size_t{1}, rows); });
+  return out == nullptr ? nb::none() : nb::steal(out);
 }
 
 template <class Kernel>

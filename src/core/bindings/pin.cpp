@@ -15,10 +15,12 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "bindings/ndarray.hpp"
 #include "bindings/plain.hpp"
@@ -36,27 +38,28 @@ using cukekin::bindings::require;
 
 namespace {
 
+// The IK's cancellation poll (arm.hpp's IKOptions::poll), on the calling thread with the
+// GIL released: take it, run Python's signal handlers (Ctrl-C), and stop if one raised.
+// The exception stays set in this thread's state; the binding re-raises it.
+bool interrupted(void*) {
+  nb::gil_scoped_acquire gil;
+  return PyErr_CheckSignals() != 0;
+}
+
 std::size_t checked_frame(const Model& model, std::size_t frame) {
   require(frame < model.frame_count(), "frame index out of range");
   return frame;
 }
 
-// One configuration through the batch kernel (n = 1: the same code as a batch) into a
-// new float64 array of shape (d0, d1); None when q is not plain or not finite.
+// One configuration through the batch kernel (n = 1): bindings/plain.hpp's single, into
+// a new float64 array of shape (d0, d1); None when q is not plain or not finite.
 template <class Kernel>
 nb::object single(const Model& model, std::size_t frame, nb::handle q, npy_intp d0,
                   npy_intp d1, Kernel kernel) {
-  constexpr std::size_t kMaxQ = 256;
-  double scratch[kMaxQ];
-  const auto nq = static_cast<std::size_t>(model.nq());
-  const double* values = nq <= kMaxQ ? cukekin::bindings::plain_row(q.ptr(), nq, scratch) : nullptr;
-  if (values == nullptr || !cukekin::bindings::all_finite(values, nq)) return nb::none();
   checked_frame(model, frame);
-  npy_intp dims[2] = {d0, d1};
-  PyObject* out = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
-  if (out == nullptr) throw nb::python_error();
-  kernel(values, static_cast<double*>(PyArray_DATA(reinterpret_cast<PyArrayObject*>(out))));
-  return nb::steal(out);
+  PyObject* out = cukekin::bindings::single(q.ptr(), static_cast<std::size_t>(model.nq()), 2,
+                                            d0, d1, kernel);
+  return out == nullptr ? nb::none() : nb::steal(out);
 }
 
 }  // namespace
@@ -66,6 +69,14 @@ NB_MODULE(_pin_core, m) {
   cukekin::bindings::add_simd(m);
   m.doc() = "Batched kinematics and numerical IK of any Pinocchio model (Pinocchio's C++ library).";
   m.attr("PINOCCHIO_VERSION") = PINOCCHIO_VERSION;
+  // The numerical IK's defaults: IKOptions' (arm.hpp), the only ones (cukekin.solve_ik).
+  const IKOptions defaults;
+  nb::dict ik_defaults;
+  ik_defaults["tolerance"] = defaults.tolerance;
+  ik_defaults["damping"] = defaults.damping;
+  ik_defaults["max_iterations"] = defaults.max_iterations;
+  ik_defaults["restarts"] = defaults.restarts;
+  m.attr("IK_DEFAULTS") = ik_defaults;
 
   nb::class_<Model>(m, "Model", "A Pinocchio model held in C++ (read-only, shared by threads).")
       .def_static("from_urdf_xml", &Model::from_urdf_xml, nb::arg("xml"),
@@ -151,7 +162,6 @@ NB_MODULE(_pin_core, m) {
                         iterations.size() == n && attempts.size() == n,
                     "ik: outputs of n rows");
             require(weights.size() == 6, "ik: weights has 6 entries");
-            require(max_iterations >= 0 && restarts >= 0, "ik: budgets are >= 0");
             checked_frame(self, frame);
             IKOptions options;
             options.pose = pose;
@@ -163,7 +173,8 @@ NB_MODULE(_pin_core, m) {
             options.seed = seed;
             const auto nv = static_cast<std::size_t>(self.nv());
             const std::size_t k = eq_b.size();
-            require(eq_a.size() == k * nv && (k == 0 || nq == nv) && k <= 64,
+            // Sizes only (the values, the budgets and k <= 64 are the Python layer's checks).
+            require(eq_a.size() == k * nv && (k == 0 || nq == nv),
                     "ik: equality A is (k, nv) and b (k,), on a model with nq == nv");
             options.eq_a = eq_a.data();
             options.eq_b = eq_b.data();
@@ -178,9 +189,16 @@ NB_MODULE(_pin_core, m) {
                       "ik: seeds is (1, nq) or (n, nq)");
               seeds = seed_array.data();
             }
-            nb::gil_scoped_release release;
-            self.ik(frame, targets.data(), n, seeds, seed_rows, options, q_out.data(),
-                    status.data(), error.data(), iterations.data(), attempts.data());
+            std::atomic<bool> stop{false};
+            options.stop = &stop;
+            options.poll = &interrupted;
+            options.caller = std::this_thread::get_id();
+            {
+              nb::gil_scoped_release release;
+              self.ik(frame, targets.data(), n, seeds, seed_rows, options, q_out.data(),
+                      status.data(), error.data(), iterations.data(), attempts.data());
+            }
+            if (stop.load()) throw nb::python_error();  // KeyboardInterrupt, or what a handler raised
           },
           nb::arg("frame"), nb::arg("targets"), nb::arg("pose"), nb::arg("seeds").none(),
           nb::arg("weights"), nb::arg("tolerance"), nb::arg("damping"), nb::arg("max_iterations"),

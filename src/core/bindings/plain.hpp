@@ -9,6 +9,8 @@
 #endif
 #include <numpy/arrayobject.h>
 
+#include <nanobind/nanobind.h>
+
 #include <cmath>
 #include <cstddef>
 #include <cstring>
@@ -51,6 +53,26 @@ inline bool all_finite(const double* values, std::size_t n) {
   bool finite = true;
   for (std::size_t i = 0; i < n; ++i) finite &= std::isfinite(values[i]);
   return finite;
+}
+
+// The single-configuration entry point of every module: the n values of a plain `q`
+// (plain_row) through `kernel(values, out)` (the batch kernel with one row: the same
+// code and bits as a batch) into a new float64 array of `ndim` dimensions (d0) or
+// (d0, d1). Returns nullptr when q is not plain, not finite or longer than kMaxJoints
+// (the caller returns None: its general path validates and raises), and throws
+// nanobind's python_error when numpy cannot allocate.
+inline constexpr std::size_t kMaxJoints = 256;
+
+template <class Kernel>
+PyObject* single(PyObject* q, std::size_t n, int ndim, npy_intp d0, npy_intp d1, Kernel kernel) {
+  double scratch[kMaxJoints];
+  const double* values = n <= kMaxJoints ? plain_row(q, n, scratch) : nullptr;
+  if (values == nullptr || !all_finite(values, n)) return nullptr;
+  npy_intp dims[2] = {d0, d1};
+  PyObject* out = PyArray_SimpleNew(ndim, dims, NPY_DOUBLE);
+  if (out == nullptr) throw nanobind::python_error();
+  kernel(values, static_cast<double*>(PyArray_DATA(reinterpret_cast<PyArrayObject*>(out))));
+  return out;
 }
 
 }  // namespace cukekin::bindings

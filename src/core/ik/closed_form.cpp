@@ -146,9 +146,15 @@ __attribute__((always_inline)) inline void block(const Solver& s, Mode mode, con
     y[i] = target[3 * i + 1];
     z[i] = target[3 * i + 2];
   }
-  if (rows.target_copy != nullptr) {  // the result's own copy, in the same pass
+  if (rows.target_copy != nullptr) {
+    // The result's own copy, of the values just read (never a second read of the caller's
+    // buffer, which another thread may be rewriting): the target solved is the one recorded.
     double* copy = rows.target_copy + 3 * lo;
-    for (std::size_t i = 0; i < 3 * m; ++i) copy[i] = target[i];
+    for (std::size_t i = 0; i < m; ++i) {
+      copy[3 * i] = x[i];
+      copy[3 * i + 1] = y[i];
+      copy[3 * i + 2] = z[i];
+    }
   }
   for (std::size_t i = m; i < n; ++i) {
     x[i] = x[m - 1];

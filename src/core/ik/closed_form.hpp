@@ -25,9 +25,11 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "common/status.hpp"
+
 namespace cukekin::ik {
 
-enum Status : std::int8_t { OK = 0, SINGULAR = 1, OUT_OF_REACH = 2, JOINT_LIMIT = 3, NON_FINITE = 4 };
+using cukekin::Status;  // common/status.hpp: the one enum of every solver
 
 // How the answer of a row is chosen among the four branches.
 enum class Mode : int {

@@ -1,8 +1,8 @@
 #include "kinematics/dh.hpp"
 
 #include "common/simd.hpp"
-#include "kinematics/sincos.hpp"
-#include "kinematics/stream.hpp"
+#include "common/sincos.hpp"
+#include "common/stream.hpp"
 
 namespace cukekin {
 namespace {

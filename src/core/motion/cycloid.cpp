@@ -2,8 +2,8 @@
 
 #include "common/parallel.hpp"
 #include "common/simd.hpp"
-#include "kinematics/sincos.hpp"
-#include "kinematics/stream.hpp"
+#include "common/sincos.hpp"
+#include "common/stream.hpp"
 
 namespace cukekin {
 namespace {

@@ -2,15 +2,17 @@
 #include "pinocchio/arm.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <thread>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "common/parallel.hpp"
-#include "kinematics/stream.hpp"
+#include "common/stream.hpp"
 #include "pinocchio/algorithm/frames.hpp"
 #include "pinocchio/algorithm/joint-configuration.hpp"
 #include "pinocchio/algorithm/kinematics.hpp"
@@ -163,9 +165,26 @@ bool finite_row(const double* values, std::size_t count) {
   return true;
 }
 
+// Whether the call is cancelled: the stop flag, which the calling thread raises when its
+// poll (at most every kPollInterval) says so. Other threads only read the flag.
+constexpr auto kPollInterval = std::chrono::milliseconds(10);
+thread_local std::chrono::steady_clock::time_point last_poll{};
+
+bool cancelled(const IKOptions& opt) {
+  if (opt.stop == nullptr) return false;
+  if (opt.poll != nullptr && std::this_thread::get_id() == opt.caller) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_poll >= kPollInterval) {
+      last_poll = now;
+      if (opt.poll(opt.poll_context)) opt.stop->store(true, std::memory_order_relaxed);
+    }
+  }
+  return opt.stop->load(std::memory_order_relaxed);
+}
+
 // One target: Levenberg-Marquardt from the seed, then from random starts, until the error
 // norm is under the tolerance or the budget is spent. Returns the status; q holds the best.
-IKCode solve_one(Task& task, const IKOptions& opt, const VectorXd& seed_q, std::uint64_t row_seed,
+Status solve_one(Task& task, const IKOptions& opt, const VectorXd& seed_q, std::uint64_t row_seed,
                  VectorXd& q_best, double& best_norm, std::int32_t& iterations,
                  std::int32_t& attempts) {
   const ModelImpl& impl = task.impl;
@@ -198,6 +217,7 @@ IKCode solve_one(Task& task, const IKOptions& opt, const VectorXd& seed_q, std::
     double mu = kMuStart;
     int stalls = 0;
     for (int it = 0; it < opt.max_iterations && cost > tol2 && std::isfinite(cost); ++it) {
+      if ((it & 63) == 63 && cancelled(opt)) break;  // a long start is cancelled too
       ++iterations;
       hessian.noalias() = jac.transpose() * jac;
       gradient.noalias() = jac.transpose() * err;
@@ -240,21 +260,22 @@ IKCode solve_one(Task& task, const IKOptions& opt, const VectorXd& seed_q, std::
         if (mu > 1e8) break;  // stalled (a local minimum or a limit corner): restart
       }
     }
-    if (cost < best) {
+    // The first start always sets q_best: a cost that is never finite (a target near
+    // 1e200) must not leave it holding another row's values (or none).
+    if (attempt == 0 || cost < best) {
       best = cost;
       q_best = q;
     }
-    if (best <= tol2) break;
-
+    if (best <= tol2 || cancelled(opt)) break;
   }
   best_norm = std::sqrt(best);
-  if (best <= tol2) return IK_OK;
+  if (best <= tol2) return OK;
   for (Index i = 0; i < model.nq; ++i) {
     const auto k = static_cast<std::size_t>(i);
     if (impl.bounded[k] && (q_best[i] <= impl.lower[i] || q_best[i] >= impl.upper[i]))
-      return IK_JOINT_LIMIT;  // the best start ended against a limit
+      return JOINT_LIMIT;  // the best start ended against a limit
   }
-  return IK_OUT_OF_REACH;
+  return OUT_OF_REACH;
 }
 
 // The frame's placement from the joints that carry it only (a hand's fingers, a second
@@ -341,16 +362,19 @@ void Model::ik(std::size_t frame, const double* targets, std::size_t n, const do
               Vector6::Zero(), Matrix6x::Zero(6, impl.model.nv), options.eq_a, options.eq_b,
               options.eq_rows};
     for (int k = 0; k < 6; ++k) task.sqrt_w[k] = std::sqrt(options.weights[static_cast<std::size_t>(k)]);
-    if (!options.pose) task.sqrt_w.tail<3>().setZero();
+    // A position target has no rotation rows (Task::evaluate zeroes them): no weights to clear.
     VectorXd seed_q(static_cast<Index>(nq)), q_best(static_cast<Index>(nq));
     for (std::size_t i = lo; i < hi; ++i) {
+      if (cancelled(options)) return;  // the binding raises: these rows are dropped
       const double* t = targets + i * width;
       double* qi = q_out + i * nq;
       iterations_out[i] = 0;
       attempts_out[i] = 0;
       const double* s = seeds == nullptr ? nullptr : seeds + (seed_rows == 1 ? 0 : i) * nq;
-      if (!finite_row(t, width) || (s != nullptr && !finite_row(s, nq))) {
-        status_out[i] = IK_NON_FINITE;
+      // Seeds are finite (the Python layer checks them, like every value); a target is
+      // a row's data: not finite, the row's status says so.
+      if (!finite_row(t, width)) {
+        status_out[i] = NON_FINITE;
         error_out[i] = nan;
         std::fill(qi, qi + nq, nan);
         continue;
@@ -370,11 +394,11 @@ void Model::ik(std::size_t frame, const double* targets, std::size_t n, const do
       // Each row's random starts depend on (seed, row) only: the same with any thread count.
       SplitMix mix{options.seed ^ (0xD1B54A32D192ED03ull * (i + 1))};
       double norm = nan;
-      const IKCode code = solve_one(task, options, seed_q, mix.next(), q_best, norm,
+      const Status code = solve_one(task, options, seed_q, mix.next(), q_best, norm,
                                      iterations_out[i], attempts_out[i]);
       status_out[i] = code;
       error_out[i] = norm;
-      if (code == IK_OK)
+      if (code == OK)
         std::copy(q_best.data(), q_best.data() + nq, qi);
       else
         std::fill(qi, qi + nq, nan);

@@ -6,35 +6,41 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
+
+#include "common/status.hpp"
 
 namespace cukekin::pin {
 
 struct ModelImpl;  // a pinocchio::Model and what the kernels need of it
 
-// Status codes per IK row; equal to cukekin.IKStatus's values.
-enum IKCode : std::int8_t {
-  IK_OK = 0,
-  IK_JOINT_LIMIT = 3,
-  IK_NON_FINITE = 4,
-  IK_OUT_OF_REACH = 2,  // not converged within the budget (unreachable, or missed)
-};
-
+// The options of the numerical IK. These defaults are the library's only ones: the
+// binding exports them (_pin_core.IK_DEFAULTS) and cukekin.solve_ik reads them there.
 struct IKOptions {
   bool pose = true;                     // targets are 4x4 poses (16 values) or positions (3)
   std::array<double, 6> weights{};      // position (base axes), rotation (tool axes)
   double tolerance = 1e-12;             // on the weighted error norm [m, rad]
   double damping = 1e-12;               // floor of the LM damping
-  int max_iterations = 100;             // per start
-  int restarts = 10;                    // random starts after the first
+  int max_iterations = 30;              // per start
+  int restarts = 50;                    // random starts after the first
   std::uint64_t seed = 0;               // random starts are a function of (seed, row)
   const double* eq_a = nullptr;         // eq_rows x nv, row-major: extra rows A q = b
   const double* eq_b = nullptr;         // (only on models with nq == nv)
   int eq_rows = 0;
+  // Cancellation (Ctrl-C): the kernel stops between starts once *stop is true; on the
+  // calling thread it asks poll(poll_context) every ~10 ms whether to stop (the binding's
+  // poll takes the GIL and runs Python's signal handlers). The rows left then are not
+  // solved (their outputs are unspecified): the binding raises and drops them.
+  std::atomic<bool>* stop = nullptr;
+  bool (*poll)(void*) = nullptr;
+  void* poll_context = nullptr;
+  std::thread::id caller{};  // the thread that may poll (it holds the GIL's thread state)
 };
 
 class Model {

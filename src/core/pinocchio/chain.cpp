@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "common/simd.hpp"
-#include "kinematics/sincos.hpp"
-#include "kinematics/stream.hpp"
+#include "common/sincos.hpp"
+#include "common/stream.hpp"
 
 namespace cukekin::pin {
 namespace {

@@ -18,7 +18,7 @@
 // (LOCAL_WORLD_ALIGNED), zero columns for the joints that do not carry the frame.
 //
 // Accuracy: the angles' sines and cosines are the project's vector sincos (within 2 ulp,
-// kinematics/sincos.hpp); the products are those of Pinocchio in another order. Against
+// common/sincos.hpp); the products are those of Pinocchio in another order. Against
 // Pinocchio: FK within 1e-15 m per metre of reach, Jacobians likewise (tests hold them to
 // 1e-12 and 1e-10). Every row is computed by the same operations whatever its place in
 // the batch, the batch size, the thread and the SIMD width (no FMA contraction): a single
@@ -67,7 +67,7 @@ struct Chain {
   std::size_t nq = 0, nv = 0;      // the model's
 };
 
-// out: rows x 16. `stream`: non-temporal stores (kinematics/stream.hpp).
+// out: rows x 16. `stream`: non-temporal stores (common/stream.hpp).
 void chain_fk(const Chain& chain, const double* q, std::size_t rows, double* out, bool stream);
 // out: rows x 6 x nv.
 void chain_jacobian(const Chain& chain, const double* q, std::size_t rows, double* out,

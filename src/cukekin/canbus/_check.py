@@ -7,13 +7,13 @@ waits: each helper returns the value in a plain Python type or raises an
 
 from __future__ import annotations
 
-import operator
 from typing import Any
 
 import numpy as np
 
 from .._errors import InvalidArgumentError
 from .._validate import as_float, describe
+from .._validate import as_int as _as_int
 
 __all__ = [
     "MAX_WAIT",
@@ -33,6 +33,9 @@ MAX_WAIT = 3600.0
 def as_int(value: Any, name: str, *, low: int | None = None, high: int | None = None) -> int:
     """A Python int from an int or numpy integer (never a bool or a float), within bounds.
 
+    The library's one integer check (:func:`cukekin._validate.as_int`), with the
+    CAN side's keyword names.
+
     Args:
         value: The value.
         name: Argument name, for the message.
@@ -45,17 +48,7 @@ def as_int(value: Any, name: str, *, low: int | None = None, high: int | None = 
     Raises:
         InvalidArgumentError: not an integer, or out of ``[low, high]``.
     """
-    words = "an integer"
-    if low is not None and high is not None:
-        words = f"an integer in [{low}, {high}]"
-    elif low is not None:
-        words = f"an integer >= {low}"
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise InvalidArgumentError(name, words, describe(value))
-    number = operator.index(value)
-    if (low is not None and number < low) or (high is not None and number > high):
-        raise InvalidArgumentError(name, words, repr(number))
-    return number
+    return _as_int(value, name, minimum=low, maximum=high)
 
 
 def as_wait(value: Any, name: str, *, positive: bool = True, high: float = MAX_WAIT) -> float:

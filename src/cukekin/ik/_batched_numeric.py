@@ -14,6 +14,9 @@ target's row only).
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Mapping
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -21,27 +24,23 @@ import pinocchio as pin
 
 from .._errors import IKNotConverged, InvalidArgumentError, ShapeError
 from .._typing import FloatArray
-from .._validate import as_float, as_float_array, describe, frozen_copy
+from .._pin_core import IK_DEFAULTS as _CORE_DEFAULTS
+from .._validate import as_float, as_float_array, as_int, check_rotations, describe, frozen_copy
 from ..model._arm import Arm
 from ..model._ik_hook import register_ik_solver
 from ._solution import IKSolution, IKStatus
 
 __all__ = ["NumericIKSolution", "solve_ik"]
 
-DEFAULT_MAX_ITERATIONS = 30
-"""Iterations per start (the budget of a target is this times 1 + ``restarts``)."""
-DEFAULT_RESTARTS = 50
-"""Random starts after the first."""
-_ROTATION_TOLERANCE = 1e-9
-"""How far a target's rotation block may be from orthonormal (|R R^T - I|)."""
+IK_DEFAULTS: Mapping[str, float | int] = MappingProxyType(dict(_CORE_DEFAULTS))
+"""The numerical IK's defaults, read from the compiled core (``IKOptions``,
+src/core/pinocchio/arm.hpp), the only place they are written: ``tolerance``
+[m, rad], ``damping``, ``max_iterations`` (per start; a target's budget is
+this times 1 + ``restarts``) and ``restarts`` (random starts after the
+first). An option passed as None takes its value from here."""
 
-
-def _int_option(value: Any, name: str, upper: int) -> int:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise InvalidArgumentError(name, "an integer", describe(value))
-    if not 0 <= int(value) <= upper:
-        raise InvalidArgumentError(name, f"an integer in [0, {upper}]", repr(int(value)))
-    return int(value)
+_MAX_BUDGET = 2**20
+"""Largest ``max_iterations`` and ``restarts`` accepted."""
 
 
 def _per_target(
@@ -129,6 +128,21 @@ class NumericIKSolution(IKSolution):
         result: FloatArray = frozen_copy(np.where(self.ok, self._error, np.nan))
         return result
 
+    def _row(self, row: int) -> NumericIKSolution:
+        return NumericIKSolution(
+            self.target[row],
+            self.q[row],
+            self.status[row],
+            error=self._error[row],
+            iterations=self._iterations[row],
+            attempts=self._attempts[row],
+        )
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickle (and deep-copy) through the constructor, so the copy is sealed too."""
+        options = {"error": self._error, "iterations": self._iterations, "attempts": self._attempts}
+        return (functools.partial(NumericIKSolution, **options), (self.target, self.q, self.status))
+
 
 def _targets(target: Any) -> tuple[FloatArray, bool]:
     """``(targets, is_pose)``: positions ``(..., 3)`` or poses ``(..., 4, 4)``, copied."""
@@ -139,27 +153,12 @@ def _targets(target: Any) -> tuple[FloatArray, bool]:
     want = "positions (..., 3), poses (..., 4, 4) or pinocchio.SE3"
     array = np.array(as_float_array(target, "target", finite=False, expected=want))
     if array.ndim >= 2 and array.shape[-2:] == (4, 4):
-        _check_poses(array)
+        source = target.dtype if isinstance(target, np.ndarray) else np.float64
+        check_rotations(array, "target", source)
         return array, True
     if array.ndim >= 1 and array.shape[-1] == 3:
         return array, False
     raise ShapeError("target", want, f"shape {array.shape}")
-
-
-def _check_poses(poses: FloatArray) -> None:
-    finite = np.isfinite(poses).all(axis=(-2, -1))
-    good = poses[finite]
-    bottom = np.abs(good[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=-1, initial=0.0) > 0.0
-    rotation = good[:, :3, :3]
-    gram = np.abs(rotation @ np.swapaxes(rotation, -1, -2) - np.eye(3)).max(axis=(-2, -1))
-    bad = bottom | (gram > _ROTATION_TOLERANCE) | (np.linalg.det(rotation) < 0.0)
-    if bad.any():
-        row = tuple(int(i) for i in np.argwhere(finite)[int(np.argmax(bad))])
-        raise InvalidArgumentError(
-            "target",
-            "homogeneous transforms: last row [0, 0, 0, 1], a rotation block (orthonormal, det 1)",
-            f"{poses[row].tolist()} at index {row}",
-        )
 
 
 def _weights(weights: Any, pose: bool) -> FloatArray:
@@ -218,10 +217,10 @@ def solve_ik(
     q_near: Any = None,
     weights: Any = None,
     equality: Any = None,
-    tolerance: float = 1e-12,
-    damping: float = 1e-12,
-    max_iterations: int = DEFAULT_MAX_ITERATIONS,
-    restarts: int = DEFAULT_RESTARTS,
+    tolerance: float | None = None,
+    damping: float | None = None,
+    max_iterations: int | None = None,
+    restarts: int | None = None,
     seed: int = 0,
     strict: bool = False,
 ) -> NumericIKSolution:
@@ -233,20 +232,23 @@ def solve_ik(
             poses (``transform_tool_to_base``), shape ``(..., 4, 4)``; a
             ``pinocchio.SE3`` or a list of them. Non-finite rows get status
             ``NON_FINITE``.
-        q_near: First start(s), broadcastable to ``(..., n)``; the model's
-            neutral configuration (clamped into the limits) when None.
+        q_near: First start(s) [rad], broadcastable to ``(..., n)``, finite
+            and inside the limits; the model's neutral configuration (clamped
+            into the limits) when None.
         weights: Per-axis weights ``(x, y, z, rx, ry, rz)`` >= 0 (booleans
             make a mask): position in base axes, rotation in tool axes; e.g.
             ``(1, 1, 1, 1, 1, 0)`` asks for a position and the approach
             direction (tool z) with the roll about it free. All ones if None.
         equality: Optional ``(A, b)``: extra rows ``A q = b``, ``A`` of shape
             ``(k, nv)`` (models with nq == nv).
-        tolerance: Success when the weighted error norm is <= this [m, rad].
+        tolerance: Success when the weighted error norm is <= this [m, rad];
+            None: :data:`IK_DEFAULTS` (as for the three options below).
         damping: Floor of the LM damping lambda (> 0).
-        max_iterations: Iterations per start.
-        restarts: Random starts after the first.
+        max_iterations: Iterations per start, in [0, 2**20].
+        restarts: Random starts after the first, in [0, 2**20].
         seed: Seed of the random starts (an integer in [0, 2**64)).
-        strict: Raise :class:`IKNotConverged` if any target is not solved.
+        strict: Raise :class:`IKNotConverged` (an :class:`UnreachableTarget`)
+            if any target is not solved.
 
     Returns:
         A :class:`NumericIKSolution` (an :class:`IKSolution`): per target
@@ -254,14 +256,18 @@ def solve_ik(
         inside the limits. The statuses: ``OK``; ``OUT_OF_REACH``, the
         budget was spent without reaching the tolerance (an unreachable
         target always ends here); ``JOINT_LIMIT``, the same, with the best
-        start ending on a joint limit; ``NON_FINITE``, the target or its
-        ``q_near`` holds NaN or an infinity.
+        start ending on a joint limit; ``NON_FINITE``, the target holds NaN
+        or an infinity (a non-finite ``q_near`` is a bad argument: it raises).
+        Ctrl-C stops a batch within about 10 ms and raises
+        ``KeyboardInterrupt``.
 
     Raises:
         ShapeError: ``target``, ``q_near``, ``weights`` or ``equality`` has a
             wrong shape.
         InvalidArgumentError: a bad value (a non-rigid transform, a negative
             weight or seed, a tolerance <= 0...), the argument named.
+        NonFiniteError: ``q_near`` holds NaN or an infinity.
+        JointLimitError: ``q_near`` is outside the joint limits.
         IKNotConverged: with ``strict``, when a target was not solved.
     """
     targets, pose = _targets(target)
@@ -269,11 +275,13 @@ def solve_ik(
     w = _weights(weights, pose)
     seeds = _seeds(arm, q_near, batch)
     eq_a, eq_b = _equality(arm, equality)
-    tolerance = as_float(tolerance, "tolerance", positive=True)
-    damping = as_float(damping, "damping", positive=True)
-    iterations_per_start = _int_option(max_iterations, "max_iterations", 2**20)
-    restarts = _int_option(restarts, "restarts", 2**20)
-    seed = _int_option(seed, "seed", 2**64 - 1)
+    tolerance = as_float(_default(tolerance, "tolerance"), "tolerance", positive=True)
+    damping = as_float(_default(damping, "damping"), "damping", positive=True)
+    iterations_per_start = as_int(
+        _default(max_iterations, "max_iterations"), "max_iterations", minimum=0, maximum=_MAX_BUDGET
+    )
+    restarts = as_int(_default(restarts, "restarts"), "restarts", minimum=0, maximum=_MAX_BUDGET)
+    seed = as_int(seed, "seed", minimum=0, maximum=2**64 - 1)
     flat = np.ascontiguousarray(targets.reshape(-1, 16 if pose else 3))
     rows = flat.shape[0]
     q = np.empty((rows, arm.n))
@@ -295,8 +303,13 @@ def solve_ik(
     )
     if strict and not solution.all_ok:
         row = int(np.argmax(status != IKStatus.OK))
-        raise IKNotConverged(float(error[row]), int(iterations[row]))
+        raise IKNotConverged(float(error[row]), int(iterations[row]), flat[row])
     return solution
+
+
+def _default(value: Any, name: str) -> Any:
+    """``value``, or the compiled core's default for ``name`` when it is None."""
+    return IK_DEFAULTS[name] if value is None else value
 
 
 register_ik_solver(solve_ik)

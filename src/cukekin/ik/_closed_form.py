@@ -23,7 +23,7 @@ from .._ik_core import LIMIT_TOLERANCE_MAX as _LIMIT_TOLERANCE_MAX
 from .._ik_core import REACH_TOLERANCE as _REACH_TOLERANCE
 from .._ik_core import Solver, set_solution_type
 from .._typing import FloatArray
-from .._validate import as_float, as_float_array, check_finite
+from .._validate import as_float, as_float_array, check_finite, frozen
 from ._solution import IKSolution, IKStatus
 
 __all__ = ["BRANCHES", "LIMIT_TOLERANCE", "LIMIT_TOLERANCE_MAX", "REACH_TOLERANCE", "ClosedFormIK"]
@@ -61,20 +61,6 @@ def _point(target: Any) -> tuple[float, float, float] | None:
         return None
     x, y, z = array.tolist()
     return x, y, z
-
-
-def _owned(shape: tuple[int, ...], dtype: Any = np.float64) -> np.ndarray:
-    return np.empty(shape, dtype=dtype)
-
-
-def _sealed(owner: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
-    """A read-only view of shape ``shape`` of ``owner``, which is made read-only too.
-
-    That is the form :class:`IKSolution` keeps without copying: no one can make
-    the view writable again.
-    """
-    owner.setflags(write=False)
-    return owner.reshape(shape)
 
 
 class ClosedFormIK:
@@ -156,16 +142,16 @@ class ClosedFormIK:
         n = rows.shape[0]
         pitches, pitch_value = _pitch_rows(pitch, batch)
         near_rows = None if q_near is None else _near_rows(q_near, batch)
-        q = _owned((n, 4))
-        status = _owned((n,), np.int8)
+        q = np.empty((n, 4))
+        status = np.empty((n,), np.int8)
         # The solution keeps its own copy of the targets: the kernel makes it while
         # reading them, unless the conversion above already made a new array.
-        copy = _owned((n, 3)) if np.may_share_memory(rows, target) else None
+        copy = np.empty((n, 3)) if np.may_share_memory(rows, target) else None
         self._core.solve(rows, pitches, near_rows, q, status, copy)
         return IKSolution._of_kernel(
-            _sealed(rows if copy is None else copy, (*batch, 3)),
-            _sealed(q, (*batch, 4)),
-            _sealed(status, batch),
+            frozen(rows if copy is None else copy).reshape((*batch, 3)),
+            frozen(q).reshape((*batch, 4)),
+            frozen(status).reshape(batch),
             pitch_value,
             self._fk_position,
         )
@@ -188,14 +174,14 @@ class ClosedFormIK:
         flat = np.array(points.reshape(-1, 3))
         n = flat.shape[0]
         pitches, pitch_value = _pitch_rows(pitch, batch)
-        q = _owned((n, 4, 4))
-        status = _owned((n, 4), np.int8)
+        q = np.empty((n, 4, 4))
+        status = np.empty((n, 4), np.int8)
         self._core.solve_all(flat, pitches, q, status)
-        spread = np.broadcast_to(_sealed(flat, (*batch, 1, 3)), (*batch, 4, 3))
+        spread = np.broadcast_to(frozen(flat).reshape((*batch, 1, 3)), (*batch, 4, 3))
         return IKSolution(
             spread,
-            _sealed(q, (*batch, 4, 4)),
-            _sealed(status, (*batch, 4)),
+            frozen(q).reshape((*batch, 4, 4)),
+            frozen(status).reshape((*batch, 4)),
             pitch_value,
             self._fk_position,
         )
@@ -268,7 +254,7 @@ def _pitch_rows(pitch: float | FloatArray, batch: tuple[int, ...]) -> tuple[Floa
             "pitch", f"a float or a shape that broadcasts to {batch}", f"shape {array.shape}"
         ) from None
     rows = np.array(spread.reshape(-1))  # owned: the solution keeps it
-    return (rows if rows.size else _ZERO_PITCH), _sealed(rows, batch)
+    return (rows if rows.size else _ZERO_PITCH), frozen(rows).reshape(batch)
 
 
 def _near_one(q_near: Any) -> tuple[float, float, float, float]:

@@ -1,14 +1,16 @@
-"""Numerical IK of one target on any Pinocchio model: the compiled batched solver's front.
+"""Deprecated: numerical IK of one target on a ``pinocchio.Model``.
 
-:func:`numeric_ik` takes a ``pinocchio.Model`` and a frame, copies the model
-into the compiled core (:meth:`cukekin.Arm.from_model`) and runs
-:func:`cukekin.solve_ik` on one target: Levenberg-Marquardt with a damping
-floor, steps projected onto the joint limits, seeded random restarts.
+:func:`cukekin.solve_ik` (what :meth:`cukekin.Arm.ik` runs) is the one
+numerical IK front. :func:`numeric_ik` (``q0``, :class:`NumericIKResult`) is
+kept for one release: it warns, copies the model into the compiled core
+(:meth:`cukekin.Arm.from_model`) and runs :func:`cukekin.solve_ik` on one
+target with the same defaults (:data:`cukekin.IK_DEFAULTS`).
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -107,42 +109,21 @@ def _start(arm: Arm, q0: Any) -> Any:
     return start
 
 
-def numeric_ik(
-    model: Any,
-    target: Any,
-    frame: str | int,
-    *,
-    q0: Any = None,
-    equality: tuple[Any, Any] | None = None,
-    tolerance: float = 1e-12,
-    max_iterations: int = 100,
-    damping: float = 1e-12,
-    restarts: int = 10,
-    seed: int = 0,
-    strict: bool = False,
-) -> NumericIKResult:
-    """Solve ``frame(q) = target`` by damped least squares (Levenberg-Marquardt).
+def numeric_ik(model: Any, target: Any, frame: str | int, **options: Any) -> NumericIKResult:
+    """Deprecated: use :func:`cukekin.solve_ik` (or :meth:`Arm.ik`), ``q_near`` for ``q0``.
 
-    The compiled solver of :func:`cukekin.solve_ik` on one target; for many
-    targets build an :class:`Arm` once and call :meth:`Arm.ik`.
+    Solves ``frame(q) = target`` by the compiled solver of
+    :func:`cukekin.solve_ik` on one target, with its defaults
+    (:data:`cukekin.IK_DEFAULTS`; an option passed as None takes them).
 
     Args:
         model: A ``pinocchio.Model``.
         target: A position in the world frame [m], shape ``(3,)``; or an SE3
             pose (``pinocchio.SE3`` or a 4x4 transform) of the frame.
         frame: Frame name or index in ``model``.
-        q0: First start, shape ``(nq,)``; the model's neutral configuration
-            (clamped into the limits) when None.
-        equality: Optional ``(A, b)``, extra task rows ``A q = b`` with ``A`` of
-            shape ``(k, nv)`` and ``b`` of shape ``(k,)`` (models with nq == nv).
-        tolerance: Stop when the task error norm is below this.
-        max_iterations: Iterations per start.
-        damping: Floor of the LM damping (> 0).
-        restarts: Further starts, uniform inside the finite limits, a function of
-            ``seed``.
-        seed: Seed of the restarts, an integer in [0, 2**64).
-        strict: Raise :class:`IKNotConverged` instead of returning an
-            unconverged result.
+        **options: Those of :func:`numeric_ik_on_arm`: ``q0`` (the first
+            start, shape ``(nq,)``), ``equality``, ``tolerance``,
+            ``max_iterations``, ``damping``, ``restarts``, ``seed``, ``strict``.
 
     Returns:
         A :class:`NumericIKResult` (the best over all starts).
@@ -153,21 +134,16 @@ def numeric_ik(
         InvalidArgumentError: bad option values.
         IKNotConverged: with ``strict``, when no start converged.
     """
+    warnings.warn(
+        "cukekin.numeric_ik is deprecated: use cukekin.solve_ik(cukekin.Arm.from_model(model, "
+        "frame), target, q_near=q0) or Arm.ik (one numerical IK front, one set of defaults)",
+        DeprecationWarning,
+        stacklevel=2,
+    )
     if not isinstance(model, pin.Model):
         raise InvalidArgumentError("model", "a pinocchio.Model", describe(model))
     arm = Arm.from_model(model, _frame_name(model, frame))
-    return numeric_ik_on_arm(
-        arm,
-        target,
-        q0=q0,
-        equality=equality,
-        tolerance=tolerance,
-        max_iterations=max_iterations,
-        damping=damping,
-        restarts=restarts,
-        seed=seed,
-        strict=strict,
-    )
+    return numeric_ik_on_arm(arm, target, **options)
 
 
 def numeric_ik_on_arm(
@@ -176,10 +152,10 @@ def numeric_ik_on_arm(
     *,
     q0: Any = None,
     equality: tuple[Any, Any] | None = None,
-    tolerance: float = 1e-12,
-    max_iterations: int = 100,
-    damping: float = 1e-12,
-    restarts: int = 10,
+    tolerance: float | None = None,
+    max_iterations: int | None = None,
+    damping: float | None = None,
+    restarts: int | None = None,
     seed: int = 0,
     strict: bool = False,
 ) -> NumericIKResult:
@@ -187,15 +163,21 @@ def numeric_ik_on_arm(
 
     Args:
         arm: The arm.
-        target: See :func:`numeric_ik`.
-        q0: See :func:`numeric_ik`.
-        equality: See :func:`numeric_ik`.
-        tolerance: See :func:`numeric_ik`.
-        max_iterations: See :func:`numeric_ik`.
-        damping: See :func:`numeric_ik`.
-        restarts: See :func:`numeric_ik`.
-        seed: See :func:`numeric_ik`.
-        strict: See :func:`numeric_ik`.
+        target: A position in the base frame [m], shape ``(3,)``; or a pose
+            (``pinocchio.SE3`` or a 4x4 transform) of the tool frame.
+        q0: First start, shape ``(nq,)``; the model's neutral configuration
+            (clamped into the limits) when None.
+        equality: Optional ``(A, b)``, extra task rows ``A q = b`` with ``A`` of
+            shape ``(k, nv)`` and ``b`` of shape ``(k,)`` (models with nq == nv).
+        tolerance: Stop when the task error norm is below this; None: the
+            default of :data:`cukekin.IK_DEFAULTS`, as for the next three.
+        max_iterations: Iterations per start.
+        damping: Floor of the LM damping (> 0).
+        restarts: Further starts, uniform inside the finite limits, a function of
+            ``seed``.
+        seed: Seed of the restarts, an integer in [0, 2**64).
+        strict: Raise :class:`IKNotConverged` (an :class:`UnreachableTarget`)
+            instead of returning an unconverged result.
 
     Returns:
         A :class:`NumericIKResult`.
@@ -213,12 +195,12 @@ def numeric_ik_on_arm(
     )
     result = _result(solution, arm)
     if strict and not result.converged:
-        raise IKNotConverged(result.residual, result.iterations)
+        raise IKNotConverged(result.residual, result.iterations, solution.target)
     return result
 
 
 def _result(solution: Any, arm: Arm) -> NumericIKResult:
-    """The single-target result; where not converged, ``q`` is the best start's end."""
+    """The single-target result; where not converged, ``q`` is NaN (no solution to give)."""
     converged = bool(solution.all_ok)
     return NumericIKResult(
         solution.q if converged else np.full(arm.n, np.nan),

@@ -3,36 +3,41 @@
 from __future__ import annotations
 
 import enum
+import operator
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from .._errors import InvalidArgumentError, NonFiniteError, ShapeError
+from .._errors import BatchIndexError, InvalidArgumentError, NonFiniteError, ShapeError
+from .._ik_core import STATUS as _CODES
 from .._typing import BoolArray, FloatArray, Int8Array
-from .._validate import as_float_array, describe
+from .._validate import as_float_array, describe, frozen
 
 __all__ = ["IKSolution", "IKStatus"]
 
 
 class IKStatus(enum.IntEnum):
-    """Per-target outcome of the analytic IK (stored as int8).
+    """Per-target outcome of every IK solver (stored as int8).
 
     ``OK`` and ``SINGULAR`` are solutions (``ok`` is True); the others are not,
-    and their ``q`` rows are NaN.
+    and their ``q`` rows are NaN. The codes are the compiled core's
+    (src/core/common/status.hpp, exported as ``_ik_core.STATUS``): defined once,
+    in C++, and read here.
     """
 
-    OK = 0
+    OK = _CODES["OK"]
     """Reached, inside the joint limits."""
-    SINGULAR = 1
+    SINGULAR = _CODES["SINGULAR"]
     """Reached, but on the base axis (x = y = 0), where the waist angle is
     free: theta1 is taken from ``q_near`` (clipped to the limits) or is 0."""
-    OUT_OF_REACH = 2
+    OUT_OF_REACH = _CODES["OUT_OF_REACH"]
     """The wrist point is farther than l2 + l3 or nearer than |l2 - l3| from
-    the shoulder: no real solution."""
-    JOINT_LIMIT = 3
-    """Solutions exist, but every one has a joint outside its limits."""
-    NON_FINITE = 4
+    the shoulder: no real solution (the numerical IK: its budget ran out)."""
+    JOINT_LIMIT = _CODES["JOINT_LIMIT"]
+    """Solutions exist, but every one has a joint outside its limits (the
+    numerical IK: its best start ended on a limit)."""
+    NON_FINITE = _CODES["NON_FINITE"]
     """The target holds NaN or an infinity."""
 
 
@@ -64,14 +69,14 @@ def _frozen(value: Any, name: str, dtype: type) -> np.ndarray:
         kept: np.ndarray = value
         return kept
     if dtype is not np.int8:
-        return _seal(np.array(as_float_array(value, name, finite=False)))
+        return frozen(np.array(as_float_array(value, name, finite=False)))
     # Status codes: integers only (a float, bool or string is never rounded into a code).
     codes = value if isinstance(value, np.ndarray) else _as_array(value, name)
     if codes.dtype.kind not in "iu":
         raise InvalidArgumentError(name, "integer IKStatus codes", describe(value))
     if codes.size and not (int(codes.min()) >= 0 and int(codes.max()) <= _LAST_CODE):
         raise InvalidArgumentError(name, "IKStatus codes", describe(value))
-    return _seal(np.array(codes, dtype=np.int8))
+    return frozen(np.array(codes, dtype=np.int8))
 
 
 def _as_array(value: Any, name: str) -> np.ndarray:
@@ -79,14 +84,6 @@ def _as_array(value: Any, name: str) -> np.ndarray:
         return np.asarray(value)
     except (ValueError, TypeError, OverflowError) as exc:  # ragged, or ints beyond int64
         raise InvalidArgumentError(name, "integer IKStatus codes", describe(value)) from exc
-
-
-def _seal(owned: np.ndarray) -> np.ndarray:
-    """A read-only view of ``owned``, which is made read-only too (so the view stays so)."""
-    owned.setflags(write=False)
-    view = owned.view()
-    view.setflags(write=False)
-    return view
 
 
 class IKSolution:
@@ -178,7 +175,7 @@ class IKSolution:
         self._residual = None
         self._code = -1
         self._pitch = pitch
-        self._target = target if _is_sealed(target) else _seal(np.array(target))
+        self._target = target if _is_sealed(target) else frozen(np.array(target))
         self._q = q
         self._status = status
         return self
@@ -205,7 +202,7 @@ class IKSolution:
     def target(self) -> FloatArray:
         """Tool positions in the base frame [m], shape ``(..., 3)``."""
         if type(self._target) is tuple:
-            self._target = _seal(np.array(self._target))
+            self._target = frozen(np.array(self._target))
         result: FloatArray = self._target
         return result
 
@@ -213,7 +210,7 @@ class IKSolution:
     def q(self) -> FloatArray:
         """Joint angles [rad], shape ``(..., n)``; NaN where not ``ok``."""
         if type(self._q) is tuple:
-            self._q = _seal(np.array(self._q))
+            self._q = frozen(np.array(self._q))
         result: FloatArray = self._q
         return result
 
@@ -221,7 +218,7 @@ class IKSolution:
     def status(self) -> Int8Array:
         """:class:`IKStatus` codes, int8, shape ``(...)``."""
         if self._status is None:
-            self._status = _seal(np.array(self._code, dtype=np.int8))
+            self._status = frozen(np.array(self._code, dtype=np.int8))
         result: Int8Array = self._status
         return result
 
@@ -233,7 +230,7 @@ class IKSolution:
     @property
     def status_names(self) -> np.ndarray:
         """The statuses by name (``"OK"``, ``"OUT_OF_REACH"``, ...), str, shape ``(...)``."""
-        names: np.ndarray = _seal(_NAMES[self.status])
+        names: np.ndarray = frozen(_NAMES[self.status])
         return names
 
     @property
@@ -267,7 +264,7 @@ class IKSolution:
             position = self._fk_position(np.where(ok[..., None], self.q, 0.0))
             with np.errstate(over="ignore", invalid="ignore"):  # rows not ok: inf or NaN
                 error = np.linalg.norm(position - self.target, axis=-1)
-            self._residual = _seal(np.asarray(np.where(ok, error, np.nan)))
+            self._residual = frozen(np.asarray(np.where(ok, error, np.nan)))
         return self._residual
 
     def __repr__(self) -> str:
@@ -276,9 +273,74 @@ class IKSolution:
             q = ", ".join(repr(float(v)) for v in self._q)
             target = ", ".join(repr(float(v)) for v in self._target)
             status = IKStatus(self._code).name
-            return f"IKSolution(status={status}, q=({q}), target=({target}), pitch={self._pitch!r})"
+            return (
+                f"{type(self).__name__}(status={status}, q=({q}), target=({target}), "
+                f"pitch={self._pitch!r})"
+            )
         names = np.array2string(self.status_names, separator=", ", threshold=12)
         names = names.replace("'", "")
         q = np.array2string(self.q, separator=", ", threshold=24)
         pitch = self._pitch if isinstance(self._pitch, float) else f"array{self._pitch.shape}"
-        return f"IKSolution(status={names}, q={q}, pitch={pitch})"
+        return f"{type(self).__name__}(status={names}, q={q}, pitch={pitch})"
+
+    def __len__(self) -> int:
+        """Targets along the first batch axis.
+
+        Raises:
+            TypeError: a single target's solution (no batch axis), as numpy's 0-d arrays.
+        """
+        if self.status.ndim == 0:
+            raise TypeError(f"len() of a single target's {type(self).__name__}")
+        return int(self.status.shape[0])
+
+    def __getitem__(self, index: int) -> IKSolution:
+        """Row ``index`` of the first batch axis, as a result of the same class.
+
+        Args:
+            index: An integer (negative counts from the end).
+
+        Returns:
+            The solution of those targets (a single target's for a 1-D batch).
+
+        Raises:
+            BatchIndexError: ``index`` is not an integer inside the batch (an
+                ``IndexError`` too, so iteration stops at the end).
+        """
+        size = len(self)
+        if isinstance(index, (bool, np.bool_)) or not isinstance(index, (int, np.integer)):
+            raise BatchIndexError("index", f"an integer in [-{size}, {size})", describe(index))
+        row = operator.index(index)
+        if not -size <= row < size:
+            raise BatchIndexError("index", f"an integer in [-{size}, {size})", repr(row))
+        return self._row(row)
+
+    def _row(self, row: int) -> IKSolution:
+        pitch = self._pitch if type(self._pitch) is float else self._pitch[row]
+        return type(self)(self.target[row], self.q[row], self.status[row], pitch, self._fk_position)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickle (and deep-copy) through the constructor, so the copy is sealed too.
+
+        The arm's forward kinematics is not pickled: the residual is, computed
+        now where it can be.
+        """
+        residual = None if self._fk_position is None else self.residual
+        if residual is None:
+            residual = self._residual
+        state = (type(self), self.target, self.q, self.status, self._pitch, residual)
+        return (_restored, state)
+
+
+def _restored(
+    cls: type[IKSolution],
+    target: Any,
+    q: Any,
+    status: Any,
+    pitch: Any,
+    residual: Any,
+) -> IKSolution:
+    """An unpickled :class:`IKSolution`: built (and checked) by its constructor."""
+    solution = cls(target, q, status, pitch)
+    if residual is not None:
+        solution._residual = _frozen(residual, "residual", np.float64)
+    return solution

@@ -12,7 +12,7 @@ from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, as_int, describe, frozen_copy
 from ..collision import CollisionChecker, plan_path
 from ..cucumber import CucumberArm
-from ..ik import numeric_ik
+from ..ik import solve_ik
 from ..model import Arm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, whole_ticks
 from ._cycloid import cycloidal, min_duration
@@ -186,13 +186,13 @@ def _solve(arm: Arm, position: FloatArray, pitch: float, near: FloatArray | None
         raise InvalidArgumentError(
             "pitch", "0.0 for an arm other than the cucumber arm", repr(pitch)
         )
-    result = numeric_ik(arm.model, position, arm.tool_frame_id, q0=near)
-    if not result.converged:
+    solution = solve_ik(arm, position, q_near=near)
+    if not solution.all_ok:
         raise UnreachableTarget(
             position.tolist(),
-            f"the numerical IK did not converge (residual {result.residual:.3e} m)",
+            f"the numerical IK did not converge (residual {float(solution.error):.3e} m)",
         )
-    return np.array(result.q)
+    return np.array(solution.q)
 
 
 def _pitch(arm: Arm, q: FloatArray) -> float:

@@ -1,0 +1,134 @@
+"""solve_ik, the one numerical IK front: the core's defaults, one error family, Ctrl-C."""
+
+from __future__ import annotations
+
+import inspect
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cukekin as ck
+from cukekin import _pin_core
+from cukekin._validate import as_transform
+from tests.robots import robot_arm
+
+_OPTIONS = ("tolerance", "damping", "max_iterations", "restarts")
+
+
+def test_defaults_are_the_cores_and_read_only() -> None:
+    assert dict(ck.IK_DEFAULTS) == _pin_core.IK_DEFAULTS
+    assert ck.IK_DEFAULTS["max_iterations"] == 30 and ck.IK_DEFAULTS["restarts"] == 50
+    for name in _OPTIONS:  # None: the default, read from the core at the call
+        assert inspect.signature(ck.solve_ik).parameters[name].default is None
+    with pytest.raises(TypeError):
+        ck.IK_DEFAULTS["restarts"] = 1  # type: ignore[index]
+
+
+def test_an_unreachable_target_spends_the_default_budget(arm: ck.CucumberArm) -> None:
+    solution = ck.solve_ik(arm, [[3.0, 0.0, 0.0]])
+    assert solution.attempts[0] == 1 + ck.IK_DEFAULTS["restarts"]
+    assert 0 < solution.iterations[0] <= solution.attempts[0] * ck.IK_DEFAULTS["max_iterations"]
+    explicit = ck.solve_ik(arm, [[3.0, 0.0, 0.0]], restarts=2, max_iterations=5)
+    assert explicit.attempts[0] == 3 and explicit.iterations[0] <= 15
+
+
+def test_budgets_are_checked_once_in_python(arm: ck.CucumberArm) -> None:
+    for name, bad in (("max_iterations", -1), ("restarts", 2**20 + 1), ("seed", -1)):
+        with pytest.raises(ck.InvalidArgumentError, match=f"^{name}: expected an integer"):
+            ck.solve_ik(arm, [0.7, 0.2, 0.67], **{name: bad})  # type: ignore[arg-type]
+    with pytest.raises(ck.InvalidArgumentError, match="^restarts"):
+        ck.solve_ik(arm, [0.7, 0.2, 0.67], restarts=1.0)  # type: ignore[arg-type]
+
+
+def test_strict_failure_is_an_unreachable_target() -> None:
+    ur5 = robot_arm("ur5")
+    with pytest.raises(ck.UnreachableTarget) as info:  # what the quickstart catches
+        ur5.ik([5.0, 0.0, 0.0], strict=True, restarts=1)
+    error = info.value
+    assert isinstance(error, ck.IKNotConverged)
+    assert error.target == (5.0, 0.0, 0.0) and error.iterations > 0 and error.residual > 3.0
+    assert "did not converge" in str(error) and "(5.0, 0.0, 0.0)" in str(error)
+
+
+def test_non_finite_is_a_status_of_targets_and_an_error_of_seeds(arm: ck.CucumberArm) -> None:
+    solution = ck.solve_ik(arm, [[np.nan, 0.0, 0.5], [0.7, 0.2, 0.67]])
+    assert solution.status.tolist()[0] == ck.IKStatus.NON_FINITE and solution.ok.tolist()[1]
+    with pytest.raises(ck.NonFiniteError, match="^q_near"):
+        ck.solve_ik(arm, [0.7, 0.2, 0.67], q_near=[np.nan, 0.0, 0.0, 0.0])
+
+
+def test_a_cost_never_finite_gives_the_same_status_alone_and_in_a_batch() -> None:
+    """Issue 24 rel 4: q_best was read uninitialised when no start had a finite cost."""
+    panda = robot_arm("panda")
+    far = [1e200, 1e200, 1e200]
+    alone = ck.solve_ik(panda, [far], restarts=1, max_iterations=3)
+    batch = ck.solve_ik(panda, [far, [0.3, 0.1, 0.5], far], restarts=1, max_iterations=3)
+    assert alone.status[0] == batch.status[0] == batch.status[2]
+    assert alone.status[0] in (ck.IKStatus.OUT_OF_REACH, ck.IKStatus.JOINT_LIMIT)
+    assert np.isnan(alone.q).all()
+
+
+def test_one_rotation_tolerance_for_poses() -> None:
+    ur5 = robot_arm("ur5")
+    pose = np.array(ur5.fk(np.full(6, 0.4)))
+    off = pose.copy()
+    off[:3, :3] *= 1.0 + 1e-10  # accepted by the old 1e-9 of the batch check only
+    with pytest.raises(ck.InvalidArgumentError, match="^target: expected a proper rotation"):
+        ck.solve_ik(ur5, off)
+    with pytest.raises(ck.InvalidArgumentError, match="^transform: expected a proper rotation"):
+        as_transform(off, "transform")
+    assert ck.solve_ik(ur5, pose).all_ok
+    close = pose.copy()
+    close[:3, :3] *= 1.0 + 1e-14  # rounding: both accept it
+    assert ck.solve_ik(ur5, close).all_ok and as_transform(close, "transform").shape == (4, 4)
+
+
+def test_numeric_ik_is_a_deprecated_alias(arm: ck.CucumberArm) -> None:
+    with pytest.warns(DeprecationWarning, match="solve_ik"):
+        result = ck.numeric_ik(arm.model, [0.7, 0.2, 0.67], "tool")
+    assert result.converged
+    same = ck.solve_ik(arm, [0.7, 0.2, 0.67])
+    np.testing.assert_array_equal(result.q, same.q)  # one set of defaults
+
+
+_SPIN = """
+import sys, time, numpy as np, cukekin as ck
+from tests.robots import robot_arm
+arm = robot_arm("ur5")
+targets = np.tile([5.0, 0.0, 0.0], ({rows}, 1))
+print("ready", flush=True)
+try:
+    ck.solve_ik(arm, targets, restarts=2**20)
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+    sys.exit(3)
+sys.exit(0)
+"""
+
+
+@pytest.mark.parametrize("rows", [1, 64])
+def test_ctrl_c_stops_a_batch_promptly(rows: int) -> None:
+    """Issue 24 rel 8: the kernel never looked for an interrupt (2**20 restarts ran on)."""
+    child = subprocess.Popen(
+        [sys.executable, "-c", _SPIN.format(rows=rows)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=Path(__file__).parents[1],
+    )
+    try:
+        assert child.stdout is not None and child.stdout.readline() == "ready\n"
+        time.sleep(0.5)  # inside the kernel by now
+        child.send_signal(signal.SIGINT)
+        sent = time.monotonic()
+        out, err = child.communicate(timeout=20)
+        assert child.returncode == 3, err
+        assert "interrupted" in out and time.monotonic() - sent < 5.0
+    finally:
+        child.kill()
+        child.wait()
