@@ -831,7 +831,7 @@ SPECS: tuple[Spec, ...] = (
     ),
     *(
         Spec(cls.__name__, cls, {"argument": "q", "expected": "x", "got": "y"}, never_raises=True)
-        for cls in (ck.InvalidArgumentError, ck.ShapeError, ck.NonFiniteError)
+        for cls in (ck.InvalidArgumentError, ck.ShapeError, ck.NonFiniteError, ck.BatchIndexError)
     ),
     Spec(
         "JointLimitError",

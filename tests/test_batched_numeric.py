@@ -21,7 +21,8 @@ _OPTIONS = ("tolerance", "damping", "max_iterations", "restarts")
 
 
 def test_defaults_are_the_cores_and_read_only() -> None:
-    assert dict(ck.IK_DEFAULTS) == _pin_core.IK_DEFAULTS
+    exported = {k[3:].lower(): getattr(_pin_core, k) for k in dir(_pin_core) if k.startswith("IK_")}
+    assert dict(ck.IK_DEFAULTS) == exported
     assert ck.IK_DEFAULTS["max_iterations"] == 30 and ck.IK_DEFAULTS["restarts"] == 50
     for name in _OPTIONS:  # None: the default, read from the core at the call
         assert inspect.signature(ck.solve_ik).parameters[name].default is None
@@ -39,9 +40,9 @@ def test_an_unreachable_target_spends_the_default_budget(arm: ck.CucumberArm) ->
 
 def test_budgets_are_checked_once_in_python(arm: ck.CucumberArm) -> None:
     for name, bad in (("max_iterations", -1), ("restarts", 2**20 + 1), ("seed", -1)):
-        with pytest.raises(ck.InvalidArgumentError, match=f"^{name}: expected an integer"):
+        with pytest.raises(ck.InvalidArgumentError, match=rf"^{name}: expected an integer"):
             ck.solve_ik(arm, [0.7, 0.2, 0.67], **{name: bad})  # type: ignore[arg-type]
-    with pytest.raises(ck.InvalidArgumentError, match="^restarts"):
+    with pytest.raises(ck.InvalidArgumentError, match=r"^restarts"):
         ck.solve_ik(arm, [0.7, 0.2, 0.67], restarts=1.0)  # type: ignore[arg-type]
 
 
@@ -58,7 +59,7 @@ def test_strict_failure_is_an_unreachable_target() -> None:
 def test_non_finite_is_a_status_of_targets_and_an_error_of_seeds(arm: ck.CucumberArm) -> None:
     solution = ck.solve_ik(arm, [[np.nan, 0.0, 0.5], [0.7, 0.2, 0.67]])
     assert solution.status.tolist()[0] == ck.IKStatus.NON_FINITE and solution.ok.tolist()[1]
-    with pytest.raises(ck.NonFiniteError, match="^q_near"):
+    with pytest.raises(ck.NonFiniteError, match=r"^q_near"):
         ck.solve_ik(arm, [0.7, 0.2, 0.67], q_near=[np.nan, 0.0, 0.0, 0.0])
 
 
@@ -78,9 +79,9 @@ def test_one_rotation_tolerance_for_poses() -> None:
     pose = np.array(ur5.fk(np.full(6, 0.4)))
     off = pose.copy()
     off[:3, :3] *= 1.0 + 1e-10  # accepted by the old 1e-9 of the batch check only
-    with pytest.raises(ck.InvalidArgumentError, match="^target: expected a proper rotation"):
+    with pytest.raises(ck.InvalidArgumentError, match=r"^target: expected a proper rotation"):
         ck.solve_ik(ur5, off)
-    with pytest.raises(ck.InvalidArgumentError, match="^transform: expected a proper rotation"):
+    with pytest.raises(ck.InvalidArgumentError, match=r"^transform: expected a proper rotation"):
         as_transform(off, "transform")
     assert ck.solve_ik(ur5, pose).all_ok
     close = pose.copy()

@@ -24,7 +24,7 @@ EXCEPTIONS = sorted(
     ),
     key=lambda cls: cls.__name__,
 )
-BAD_ARGUMENTS = {ck.InvalidArgumentError, ck.ShapeError, ck.NonFiniteError}
+BAD_ARGUMENTS = {ck.InvalidArgumentError, ck.ShapeError, ck.NonFiniteError, ck.BatchIndexError}
 
 
 class _BrokenRepr:

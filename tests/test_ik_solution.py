@@ -13,7 +13,8 @@ from cukekin import _ik_core
 
 
 def test_status_codes_are_the_cores() -> None:
-    assert {code.name: int(code) for code in ck.IKStatus} == _ik_core.STATUS
+    exported = {k[7:]: getattr(_ik_core, k) for k in dir(_ik_core) if k.startswith("STATUS_")}
+    assert {code.name: int(code) for code in ck.IKStatus} == exported
 
 
 def test_len_and_rows_of_a_batch(arm: ck.CucumberArm) -> None:
@@ -43,9 +44,9 @@ def test_bad_indices_name_the_argument(arm: ck.CucumberArm) -> None:
         solution[2]
     with pytest.raises(IndexError):  # the protocol's exception too
         solution[-3]
-    with pytest.raises(ck.InvalidArgumentError, match="^index"):
+    with pytest.raises(ck.InvalidArgumentError, match=r"^index"):
         solution[0.5]  # type: ignore[index]
-    with pytest.raises(ck.InvalidArgumentError, match="^index"):
+    with pytest.raises(ck.InvalidArgumentError, match=r"^index"):
         solution[True]
     with pytest.raises(TypeError, match="single target"):
         len(arm.ik([0.7, 0.2, 0.67]))

@@ -108,7 +108,7 @@ def test_issue_10_item_12_inputs_are_cukekin_errors(arm: ck.CucumberArm) -> None
         ck.numeric_ik(arm.model, [0.5, 0, 0.5], "tool", seed=2**64)
     for bad in (5, ([1.0],), ([[1.0, 1.0, 1.0, 1.0]], [0.0], [1.0]), "ab", ([["a"]], [0.0])):
         with pytest.raises(ck.InvalidArgumentError, match="equality"):
-            ck.numeric_ik(arm.model, [0.5, 0, 0.5], "tool", equality=bad)  # type: ignore[arg-type]
+            ck.numeric_ik(arm.model, [0.5, 0, 0.5], "tool", equality=bad)
     with pytest.raises(ck.NonFiniteError, match="equality"):
         ck.numeric_ik(arm.model, [0.5, 0, 0.5], "tool", equality=([[np.nan, 1, 1, 1]], [0.0]))
     with pytest.raises(ck.NonFiniteError, match="target"):

@@ -7,9 +7,10 @@ Policy:
   them, and a bus failure or an unreachable target is never mistaken for a
   bad value.
 * Only the bad-argument family is also a :class:`ValueError`:
-  :class:`InvalidArgumentError` and its subclasses :class:`ShapeError` and
-  :class:`NonFiniteError` (the caller passed a wrong value: ``except
-  ValueError`` keeps working for callers that do not know this library).
+  :class:`InvalidArgumentError` and its subclasses :class:`ShapeError`,
+  :class:`NonFiniteError` and :class:`BatchIndexError` (also an
+  ``IndexError``) (the caller passed a wrong value: ``except ValueError``
+  keeps working for callers that do not know this library).
   Outcomes and states of the world are not ValueErrors: a joint outside its
   limits (:class:`JointLimitError`), a target no configuration reaches
   (:class:`UnreachableTarget`, and its subclass :class:`IKNotConverged`, a

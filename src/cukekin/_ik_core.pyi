@@ -15,6 +15,16 @@ def simd_path() -> str:
 def simd_cpu() -> str:
     """The widest SIMD path this CPU supports."""
 
+STATUS_OK: int = 0
+
+STATUS_SINGULAR: int = 1
+
+STATUS_OUT_OF_REACH: int = 2
+
+STATUS_JOINT_LIMIT: int = 3
+
+STATUS_NON_FINITE: int = 4
+
 LIMIT_TOLERANCE: float = 3.552713678800501e-15
 
 LIMIT_TOLERANCE_MAX: float = 9.313225746154785e-10

@@ -16,6 +16,14 @@ def simd_cpu() -> str:
 
 PINOCCHIO_VERSION: str = '4.1.0'
 
+IK_TOLERANCE: float = 1e-12
+
+IK_DAMPING: float = 1e-12
+
+IK_MAX_ITERATIONS: int = 30
+
+IK_RESTARTS: int = 50
+
 class Model:
     """A Pinocchio model held in C++ (read-only, shared by threads)."""
 

@@ -139,10 +139,10 @@ NB_MODULE(_ik_core, m) {
   nb::set_leak_warnings(false);
   if (_import_array() < 0) throw nb::python_error();
   cukekin::bindings::add_simd(m);
-  // The status codes of every solver (common/status.hpp): cukekin.IKStatus reads them.
-  nb::dict status;
-  for (int code = 0; code < cukekin::kStatusCount; ++code) status[cukekin::kStatusNames[code]] = code;
-  m.attr("STATUS") = status;
+  // The status codes of every solver (common/status.hpp), as STATUS_<NAME>: cukekin.IKStatus
+  // reads them.
+  for (int code = 0; code < cukekin::kStatusCount; ++code)
+    m.attr((std::string("STATUS_") + cukekin::kStatusNames[code]).c_str()) = code;
   m.attr("LIMIT_TOLERANCE") = ik::kLimitTolerance;
   m.attr("LIMIT_TOLERANCE_MAX") = ik::kLimitToleranceMax;
   m.attr("REACH_TOLERANCE") = ik::kReachTolerance;

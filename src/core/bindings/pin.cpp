@@ -69,14 +69,12 @@ NB_MODULE(_pin_core, m) {
   cukekin::bindings::add_simd(m);
   m.doc() = "Batched kinematics and numerical IK of any Pinocchio model (Pinocchio's C++ library).";
   m.attr("PINOCCHIO_VERSION") = PINOCCHIO_VERSION;
-  // The numerical IK's defaults: IKOptions' (arm.hpp), the only ones (cukekin.solve_ik).
+  // The numerical IK's defaults: IKOptions' (arm.hpp), the only ones (cukekin.IK_DEFAULTS).
   const IKOptions defaults;
-  nb::dict ik_defaults;
-  ik_defaults["tolerance"] = defaults.tolerance;
-  ik_defaults["damping"] = defaults.damping;
-  ik_defaults["max_iterations"] = defaults.max_iterations;
-  ik_defaults["restarts"] = defaults.restarts;
-  m.attr("IK_DEFAULTS") = ik_defaults;
+  m.attr("IK_TOLERANCE") = defaults.tolerance;
+  m.attr("IK_DAMPING") = defaults.damping;
+  m.attr("IK_MAX_ITERATIONS") = defaults.max_iterations;
+  m.attr("IK_RESTARTS") = defaults.restarts;
 
   nb::class_<Model>(m, "Model", "A Pinocchio model held in C++ (read-only, shared by threads).")
       .def_static("from_urdf_xml", &Model::from_urdf_xml, nb::arg("xml"),

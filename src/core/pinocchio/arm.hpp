@@ -21,7 +21,7 @@ namespace cukekin::pin {
 struct ModelImpl;  // a pinocchio::Model and what the kernels need of it
 
 // The options of the numerical IK. These defaults are the library's only ones: the
-// binding exports them (_pin_core.IK_DEFAULTS) and cukekin.solve_ik reads them there.
+// binding exports them (_pin_core.IK_TOLERANCE...) and cukekin.IK_DEFAULTS reads them there.
 struct IKOptions {
   bool pose = true;                     // targets are 4x4 poses (16 values) or positions (3)
   std::array<double, 6> weights{};      // position (base axes), rotation (tool axes)

@@ -23,8 +23,8 @@ import numpy as np
 import pinocchio as pin
 
 from .._errors import IKNotConverged, InvalidArgumentError, ShapeError
+from .._pin_core import IK_DAMPING, IK_MAX_ITERATIONS, IK_RESTARTS, IK_TOLERANCE
 from .._typing import FloatArray
-from .._pin_core import IK_DEFAULTS as _CORE_DEFAULTS
 from .._validate import as_float, as_float_array, as_int, check_rotations, describe, frozen_copy
 from ..model._arm import Arm
 from ..model._ik_hook import register_ik_solver
@@ -32,12 +32,20 @@ from ._solution import IKSolution, IKStatus
 
 __all__ = ["NumericIKSolution", "solve_ik"]
 
-IK_DEFAULTS: Mapping[str, float | int] = MappingProxyType(dict(_CORE_DEFAULTS))
+IK_DEFAULTS: Mapping[str, float | int] = MappingProxyType(
+    {
+        "tolerance": IK_TOLERANCE,
+        "damping": IK_DAMPING,
+        "max_iterations": IK_MAX_ITERATIONS,
+        "restarts": IK_RESTARTS,
+    }
+)
 """The numerical IK's defaults, read from the compiled core (``IKOptions``,
-src/core/pinocchio/arm.hpp), the only place they are written: ``tolerance``
-[m, rad], ``damping``, ``max_iterations`` (per start; a target's budget is
-this times 1 + ``restarts``) and ``restarts`` (random starts after the
-first). An option passed as None takes its value from here."""
+src/core/pinocchio/arm.hpp, exported as ``_pin_core.IK_<NAME>``), the only place
+they are written: ``tolerance`` [m, rad], ``damping``, ``max_iterations`` (per
+start; a target's budget is this times 1 + ``restarts``) and ``restarts``
+(random starts after the first). An option passed as None takes its value from
+here."""
 
 _MAX_BUDGET = 2**20
 """Largest ``max_iterations`` and ``restarts`` accepted."""

@@ -4,13 +4,19 @@ from __future__ import annotations
 
 import enum
 import operator
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
 
 from .._errors import BatchIndexError, InvalidArgumentError, NonFiniteError, ShapeError
-from .._ik_core import STATUS as _CODES
+from .._ik_core import (
+    STATUS_JOINT_LIMIT,
+    STATUS_NON_FINITE,
+    STATUS_OK,
+    STATUS_OUT_OF_REACH,
+    STATUS_SINGULAR,
+)
 from .._typing import BoolArray, FloatArray, Int8Array
 from .._validate import as_float_array, describe, frozen
 
@@ -22,22 +28,22 @@ class IKStatus(enum.IntEnum):
 
     ``OK`` and ``SINGULAR`` are solutions (``ok`` is True); the others are not,
     and their ``q`` rows are NaN. The codes are the compiled core's
-    (src/core/common/status.hpp, exported as ``_ik_core.STATUS``): defined once,
+    (src/core/common/status.hpp, exported as ``_ik_core.STATUS_<NAME>``): defined once,
     in C++, and read here.
     """
 
-    OK = _CODES["OK"]
+    OK = STATUS_OK
     """Reached, inside the joint limits."""
-    SINGULAR = _CODES["SINGULAR"]
+    SINGULAR = STATUS_SINGULAR
     """Reached, but on the base axis (x = y = 0), where the waist angle is
     free: theta1 is taken from ``q_near`` (clipped to the limits) or is 0."""
-    OUT_OF_REACH = _CODES["OUT_OF_REACH"]
+    OUT_OF_REACH = STATUS_OUT_OF_REACH
     """The wrist point is farther than l2 + l3 or nearer than |l2 - l3| from
     the shoulder: no real solution (the numerical IK: its budget ran out)."""
-    JOINT_LIMIT = _CODES["JOINT_LIMIT"]
+    JOINT_LIMIT = STATUS_JOINT_LIMIT
     """Solutions exist, but every one has a joint outside its limits (the
     numerical IK: its best start ended on a limit)."""
-    NON_FINITE = _CODES["NON_FINITE"]
+    NON_FINITE = STATUS_NON_FINITE
     """The target holds NaN or an infinity."""
 
 
@@ -314,8 +320,12 @@ class IKSolution:
             raise BatchIndexError("index", f"an integer in [-{size}, {size})", repr(row))
         return self._row(row)
 
+    def __iter__(self) -> Iterator[IKSolution]:
+        """The rows of the first batch axis (``solution[0]``, ``solution[1]``, ...)."""
+        return (self._row(row) for row in range(len(self)))
+
     def _row(self, row: int) -> IKSolution:
-        pitch = self._pitch if type(self._pitch) is float else self._pitch[row]
+        pitch = self._pitch if isinstance(self._pitch, float) else self._pitch[row]
         return type(self)(self.target[row], self.q[row], self.status[row], pitch, self._fk_position)
 
     def __reduce__(self) -> tuple[Any, ...]:
