@@ -298,7 +298,6 @@ def test_a_retarget_mid_move_switches_without_a_jump(channel: str, capture: Capt
         with canbus.UpperMonitor(
             bus, vmax=vmax, amax=amax, jmax=jmax, settle=0.05, watchdog=0.5
         ) as monitor:
-
             asked: list[int] = []
 
             def progress(frame: int, frames: int) -> None:

@@ -12,6 +12,7 @@ from typing import Any as _Any
 from ._simd import simd_path  # isort: skip
 
 from ._errors import (
+    BatchIndexError,
     BusError,
     CukekinError,
     FrameEncodeError,
@@ -61,6 +62,7 @@ from .collision import (
 from .cucumber import DEFAULT_AMAX, DEFAULT_VMAX, CucumberArm, joint_domain, workspace_boundary
 from .ik import (
     IK_BRANCHES,
+    IK_DEFAULTS,
     IKSolution,
     IKStatus,
     NumericIKResult,
@@ -117,6 +119,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Arm",
+    "BatchIndexError",
     "BoxObstacle",
     "BusError",
     "CAN_PERIOD",
@@ -140,6 +143,7 @@ __all__ = [
     "IKSolution",
     "IKStatus",
     "IK_BRANCHES",
+    "IK_DEFAULTS",
     "InvalidArgumentError",
     "JointFault",
     "JointLimitError",
