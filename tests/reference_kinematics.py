@@ -29,7 +29,9 @@ __all__ = [
     "cos_sin",
     "cucumber_fk",
     "cucumber_jacobian",
+    "model_configurations",
     "pinocchio_fk",
+    "pinocchio_fk_jacobian",
     "pinocchio_jacobian",
 ]
 
@@ -384,3 +386,29 @@ def pinocchio_jacobian(arm: Any, q: FloatArray) -> FloatArray:
         jac = pin.computeFrameJacobian(model, data, row, frame, pin.LOCAL_WORLD_ALIGNED)
         out[i] = np.asarray(jac).reshape(6, arm.n)
     return out.reshape(*np.shape(q)[:-1], 6, arm.n)
+
+
+def model_configurations(model: Any, count: int, seed: int) -> np.ndarray:
+    """Valid configurations (unit cos/sin pairs for continuous joints) inside the limits."""
+    rng = np.random.default_rng(seed)
+    lower = np.array(model.lowerPositionLimit)
+    upper = np.array(model.upperPositionLimit)
+    bounded = np.array(list(model.hasConfigurationLimit()), dtype=bool)
+    rows = []
+    for _ in range(count):
+        q = np.array(pin.integrate(model, pin.neutral(model), rng.uniform(-3, 3, model.nv)))
+        q[bounded] = rng.uniform(lower[bounded], upper[bounded])
+        rows.append(q)
+    return np.array(rows).reshape(count, model.nq)
+
+
+def pinocchio_fk_jacobian(model: Any, q: np.ndarray, frame: int) -> tuple[Any, Any]:
+    """Pinocchio's frame poses and LOCAL_WORLD_ALIGNED Jacobians of ``frame``, row by row."""
+    data = model.createData()
+    poses, jacobians = [], []
+    for row in q:
+        pin.framesForwardKinematics(model, data, row)
+        poses.append(data.oMf[frame].homogeneous.copy())
+        jac = pin.computeFrameJacobian(model, data, row, frame, pin.LOCAL_WORLD_ALIGNED)
+        jacobians.append(np.array(jac).reshape(6, model.nv))
+    return np.array(poses), np.array(jacobians)

@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 
 import cukekin as ck
 from cukekin.model import _pinocchio
+from tests.reference_kinematics import model_configurations, pinocchio_fk_jacobian
 from tests.robots import ROBOTS, robot_arm, robot_file
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
@@ -56,31 +57,6 @@ def random_urdfs(draw: Any) -> str:
     return f'<robot name="random">{"".join(links)}{"".join(joints)}</robot>'
 
 
-def _configurations(model: Any, count: int, seed: int) -> np.ndarray:
-    """Valid configurations (unit cos/sin pairs for continuous joints) inside the limits."""
-    rng = np.random.default_rng(seed)
-    lower = np.array(model.lowerPositionLimit)
-    upper = np.array(model.upperPositionLimit)
-    bounded = np.array(list(model.hasConfigurationLimit()), dtype=bool)
-    rows = []
-    for _ in range(count):
-        q = np.array(pin.integrate(model, pin.neutral(model), rng.uniform(-3, 3, model.nv)))
-        q[bounded] = rng.uniform(lower[bounded], upper[bounded])
-        rows.append(q)
-    return np.array(rows).reshape(count, model.nq)
-
-
-def _pinocchio_fk_jacobian(model: Any, q: np.ndarray, frame: int) -> tuple[Any, Any]:
-    data = model.createData()
-    poses, jacobians = [], []
-    for row in q:
-        pin.framesForwardKinematics(model, data, row)
-        poses.append(data.oMf[frame].homogeneous.copy())
-        jac = pin.computeFrameJacobian(model, data, row, frame, pin.LOCAL_WORLD_ALIGNED)
-        jacobians.append(np.array(jac).reshape(6, model.nv))
-    return np.array(poses), np.array(jacobians)
-
-
 @settings(max_examples=40, deadline=None)
 @given(random_urdfs(), st.integers(0, 2**32 - 1))
 def test_random_models_match_pinocchio(urdf: str, seed: int) -> None:
@@ -90,8 +66,8 @@ def test_random_models_match_pinocchio(urdf: str, seed: int) -> None:
             ck.Arm.from_urdf(urdf, tool_frame="tool")
         return
     arm = ck.Arm.from_urdf(urdf, tool_frame="tool")
-    q = _configurations(model, 7, seed)
-    poses, jacobians = _pinocchio_fk_jacobian(model, q, model.getFrameId("tool"))
+    q = model_configurations(model, 7, seed)
+    poses, jacobians = pinocchio_fk_jacobian(model, q, model.getFrameId("tool"))
     np.testing.assert_allclose(arm.fk(q), poses, rtol=0, atol=1e-12)
     np.testing.assert_allclose(arm.jacobian(q), jacobians, rtol=0, atol=1e-10)
     np.testing.assert_allclose(arm.fk(q[0]), poses[0], rtol=0, atol=1e-12)
@@ -108,8 +84,8 @@ def robot(request: pytest.FixtureRequest) -> ck.Arm:
 
 
 def test_example_robot_data_fk_and_jacobian(robot: ck.Arm) -> None:
-    q = _configurations(robot.model, 50, 1)
-    poses, jacobians = _pinocchio_fk_jacobian(robot.model, q, robot.tool_frame_id)
+    q = model_configurations(robot.model, 50, 1)
+    poses, jacobians = pinocchio_fk_jacobian(robot.model, q, robot.tool_frame_id)
     np.testing.assert_allclose(robot.fk(q), poses, rtol=0, atol=1e-12)
     np.testing.assert_allclose(robot.jacobian(q), jacobians, rtol=0, atol=1e-10)
 
@@ -124,7 +100,7 @@ def test_limits_names_and_se3(robot: ck.Arm) -> None:
     np.testing.assert_array_equal(robot.upper, model.upperPositionLimit)
     np.testing.assert_array_equal(robot.velocity_limit, model.velocityLimit)
     assert robot.acceleration_limit.shape == (model.nv,)
-    q = _configurations(model, 1, 2)[0]
+    q = model_configurations(model, 1, 2)[0]
     pose = robot.fk_se3(q)
     assert isinstance(pose, pin.SE3)
     np.testing.assert_array_equal(pose.homogeneous, robot.fk(q))
@@ -134,7 +110,7 @@ def test_limits_names_and_se3(robot: ck.Arm) -> None:
 
 @pytest.mark.parametrize("kind", ["pose", "position"])
 def test_ik_solves_in_limit_targets(robot: ck.Arm, kind: str) -> None:
-    q_true = _configurations(robot.model, 200, 3)
+    q_true = model_configurations(robot.model, 200, 3)
     poses = robot.fk(q_true)
     targets = poses if kind == "pose" else poses[..., :3, 3]
     solution = robot.ik(targets)
@@ -149,7 +125,7 @@ def test_ik_solves_in_limit_targets(robot: ck.Arm, kind: str) -> None:
 
 
 def test_ik_batch_equals_single_and_is_deterministic(robot: ck.Arm) -> None:
-    targets = robot.fk(_configurations(robot.model, 15, 4)).reshape(3, 5, 4, 4)
+    targets = robot.fk(model_configurations(robot.model, 15, 4)).reshape(3, 5, 4, 4)
     batch = robot.ik(targets, seed=9)
     assert batch.q.shape == (3, 5, robot.n) and batch.status.shape == (3, 5)
     single = robot.ik(targets[1, 2], seed=9)
@@ -162,8 +138,8 @@ def test_ik_batch_equals_single_and_is_deterministic(robot: ck.Arm) -> None:
 
 
 def test_ik_same_with_any_thread_count(robot: ck.Arm, monkeypatch: pytest.MonkeyPatch) -> None:
-    targets = robot.fk(_configurations(robot.model, 64, 5))
-    q = _configurations(robot.model, 20_000, 6)
+    targets = robot.fk(model_configurations(robot.model, 64, 5))
+    q = model_configurations(robot.model, 20_000, 6)
     many = robot.ik(targets).q
     fk_many = robot.fk(q)
     monkeypatch.setenv("CUKEKIN_NUM_THREADS", "1")
@@ -173,7 +149,7 @@ def test_ik_same_with_any_thread_count(robot: ck.Arm, monkeypatch: pytest.Monkey
 
 def test_position_plus_approach_direction_mask() -> None:
     arm = robot_arm("ur5")
-    goal = arm.fk(_configurations(arm.model, 30, 7))
+    goal = arm.fk(model_configurations(arm.model, 30, 7))
     solution = arm.ik(goal, weights=[1, 1, 1, 1, 1, 0], seed=1)
     assert solution.all_ok
     reached = arm.fk(solution.q)
@@ -202,7 +178,7 @@ def test_unreachable_costs_at_most_the_budget() -> None:
 
 def test_limits_are_respected_on_a_limited_arm() -> None:
     arm = robot_arm("panda")
-    q = _configurations(arm.model, 100, 8)
+    q = model_configurations(arm.model, 100, 8)
     q[:, 3] = arm.upper[3]  # a joint exactly on its limit
     solution = arm.ik(arm.fk(q))
     assert solution.all_ok and arm.within_limits(solution.q).all()
@@ -210,7 +186,7 @@ def test_limits_are_respected_on_a_limited_arm() -> None:
 
 def test_q_near_seeds_the_first_start() -> None:
     arm = robot_arm("ur5")
-    q = _configurations(arm.model, 10, 9)
+    q = model_configurations(arm.model, 10, 9)
     solution = arm.ik(arm.fk(q), q_near=q, restarts=0)
     assert solution.all_ok and (solution.iterations == 0).all()
     np.testing.assert_array_equal(solution.q, q)
@@ -241,7 +217,7 @@ def _child_fk(urdf: str, q: np.ndarray) -> Any:
 def test_children_after_a_big_batch(method: str) -> None:
     urdf = robot_file(ROBOTS["ur5"][0]).read_text()
     arm = ck.Arm.from_urdf(urdf, tool_frame="tool0")
-    q = _configurations(arm.model, 70_000, 10)
+    q = model_configurations(arm.model, 70_000, 10)
     expected = arm.fk(q)
     with multiprocessing.get_context(method).Pool(1) as pool:
         result = pool.apply_async(_child_fk, (urdf, q[:5000])).get(timeout=120)
@@ -253,7 +229,7 @@ def test_entry_points() -> None:
     by_path = ck.Arm.from_urdf(path, tool_frame="tool0")
     by_str_path = ck.Arm.from_urdf(str(path), tool_frame="tool0")
     by_text = ck.Arm.from_urdf(path.read_text(), tool_frame="tool0")
-    q = _configurations(by_path.model, 3, 11)
+    q = model_configurations(by_path.model, 3, 11)
     np.testing.assert_array_equal(by_path.fk(q), by_text.fk(q))
     np.testing.assert_array_equal(by_str_path.jacobian(q), by_text.jacobian(q))
     assert "tool0" in by_text.urdf

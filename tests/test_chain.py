@@ -19,8 +19,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import cukekin as ck
+from tests.reference_kinematics import model_configurations, pinocchio_fk_jacobian
 from tests.robots import ROBOTS, robot_arm, robot_file
-from tests.test_any_urdf import _configurations, _pinocchio_fk_jacobian
 
 MOVING = ("revolute", "continuous", "prismatic")
 ALIGNED = ("1 0 0", "0 1 0", "0 0 1", "-1 0 0", "0 -1 0", "0 0 -1")
@@ -85,7 +85,7 @@ def _any_configurations(model: Any, count: int, seed: int) -> np.ndarray:
 
 def _check_against_pinocchio(arm: ck.Arm, q: np.ndarray) -> None:
     model = arm.model
-    poses, jacobians = _pinocchio_fk_jacobian(model, q, arm.tool_frame_id)
+    poses, jacobians = pinocchio_fk_jacobian(model, q, arm.tool_frame_id)
     np.testing.assert_allclose(arm.fk(q), poses, rtol=0, atol=1e-12)
     np.testing.assert_allclose(arm.jacobian(q), jacobians, rtol=0, atol=1e-10)
 
@@ -110,7 +110,7 @@ def test_branched_models_match_pinocchio(urdf: str, seed: int) -> None:
         return  # only fixed joints: no arm (test_any_urdf checks the error)
     arm = ck.Arm.from_urdf(urdf, tool_frame="tool")
     assert arm._core.has_chain(arm.tool_frame_id)
-    q = _configurations(model, 11, seed)
+    q = model_configurations(model, 11, seed)
     _check_against_pinocchio(arm, q)
     _check_single_is_batch(arm, q)
 
@@ -123,7 +123,7 @@ def test_continuous_joints_take_cos_sin_as_given(urdf: str, seed: int, scale: fl
     if model.nq == 0:
         return
     arm = ck.Arm.from_urdf(urdf, tool_frame="tool")
-    q = _configurations(model, 5, seed)
+    q = model_configurations(model, 5, seed)
     for j in range(1, model.njoints):
         if model.joints[j].nq == 2:
             start = model.joints[j].idx_q
@@ -135,7 +135,7 @@ def test_continuous_joints_take_cos_sin_as_given(urdf: str, seed: int, scale: fl
 def test_example_robot_data_runs_the_chain(name: str) -> None:
     arm = robot_arm(name)
     assert arm._core.has_chain(arm.tool_frame_id)
-    q = _configurations(arm.model, 200, 20)
+    q = model_configurations(arm.model, 200, 20)
     _check_against_pinocchio(arm, q)
     _check_single_is_batch(arm, q[:20])
     huge = q[:20] + np.where(np.arange(arm.n) < 6, 1e7, 0.0)  # past the vector sincos bound
@@ -185,7 +185,7 @@ def test_other_joint_types(make: Any, chained: bool, monkeypatch: pytest.MonkeyP
 @pytest.mark.parametrize("name", sorted(ROBOTS))
 def test_one_thread_gives_the_same_bits(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
     arm = robot_arm(name)
-    q = _configurations(arm.model, 3000, 23).repeat(10, axis=0)  # many kernel grains
+    q = model_configurations(arm.model, 3000, 23).repeat(10, axis=0)  # many kernel grains
     fk, jac = arm.fk(q), arm.jacobian(q)
     monkeypatch.setenv("CUKEKIN_NUM_THREADS", "1")
     np.testing.assert_array_equal(arm.fk(q), fk)

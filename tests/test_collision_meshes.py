@@ -272,3 +272,31 @@ def test_ur5_path_checks_among_a_plant_row() -> None:
     report = checker.check_segment(start, far)
     assert not report.ok
     assert report.pair is not None and all(report.pair)  # the first collision, named
+
+
+def test_mimic_fingers_follow_their_primary() -> None:
+    # Pinocchio loads the serialized text of a mimic model back broken (the core crashed on
+    # the Panda, whose second finger mimics the first): the core checks the URDF without
+    # mimic, each configuration expanded by the <mimic> rule.
+    arm = robot_arm("panda")
+    assert any("Mimic" in j.shortname() for j in arm.model.joints)
+    checker = ck.CollisionChecker(
+        arm, _row(), end_effector=NO_GRIPPER, package_dirs=[_share()], srdf=_srdf("panda")
+    )
+    core = checker._core_model
+    q = np.random.default_rng(5).uniform(arm.lower, arm.upper, (3, arm.n))
+    expanded = core.expand(q)
+    assert expanded.shape == (3, core.model.nq) and core.model.nq == arm.n + 1
+    finger = arm.model.joints[arm.model.getJointId("panda_finger_joint1")].idx_q
+    follower = core.model.joints[core.model.getJointId("panda_finger_joint2")].idx_q
+    np.testing.assert_array_equal(expanded[:, follower], q[:, finger])  # multiplier 1
+    assert np.isfinite(checker.clearance(q)).all()
+
+
+def test_a_mimic_model_without_its_urdf_is_refused() -> None:
+    arm = robot_arm("panda")
+    bare = ck.Arm.__new__(ck.Arm)  # what a mimic arm without URDF text would look like
+    bare.__dict__.update(arm.__dict__)
+    bare._urdf = None
+    with pytest.raises(ck.InvalidArgumentError, match=r"^arm: .*Arm.from_urdf.*mimic"):
+        ck.CollisionChecker(bare, _row(), end_effector=NO_GRIPPER, package_dirs=[_share()])

@@ -45,7 +45,7 @@ def test_bad_indices_name_the_argument(arm: ck.CucumberArm) -> None:
     with pytest.raises(IndexError):  # the protocol's exception too
         solution[-3]
     with pytest.raises(ck.InvalidArgumentError, match=r"^index"):
-        solution[0.5]  # type: ignore[index]
+        solution[0.5]
     with pytest.raises(ck.InvalidArgumentError, match=r"^index"):
         solution[True]
     with pytest.raises(TypeError, match="single target"):

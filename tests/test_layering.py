@@ -138,7 +138,9 @@ def _import_graph(package: str, inject: dict[str, str] | None = None) -> dict[st
     for module, path in modules.items():
         text = path.read_text() + (inject or {}).get(module, "")
         for target, names in _imports(path, text):
-            for candidate in (target, *(f"{target}.{name}" for name in names)):
+            submodules = [f"{target}.{name}" for name in names if f"{target}.{name}" in modules]
+            # ``from . import _sub`` imports the submodule; the package is only its parent
+            for candidate in submodules or [target]:
                 if candidate in modules and candidate != module:
                     graph[module].add(candidate)
     return graph
@@ -179,9 +181,9 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
     return found
 
 
-# Circles still open in packages other helpers own (issue 24 seam 12, and two found by this
-# test: collision/_checker <-> _path, calibration/_json <-> _result): not yet required.
-_OPEN_CIRCLES = {"motion", "canbus", "collision", "calibration"}
+# Two circles this test found beyond issue 24's list, through imports inside functions or
+# under TYPE_CHECKING: collision/_checker <-> _path, calibration/_json <-> _result (open).
+_OPEN_CIRCLES = {"collision", "calibration"}
 
 
 @pytest.mark.parametrize(
@@ -216,3 +218,21 @@ def test_every_file_the_source_cites_exists() -> None:
         for match in re.findall(r"\b(?:tests|docs)/[\w/]+\.(?:py|md)\b", path.read_text())
     }
     assert cited and sorted(c for c in cited if not (root / c).is_file()) == []
+
+
+def test_no_test_module_imports_another() -> None:
+    # test_chain.py once imported its Pinocchio oracle from test_any_urdf.py: shared test
+    # code lives in helper modules (tests/robots.py, tests/reference_kinematics.py, ...).
+    tests = Path(__file__).parent
+    offenders = []
+    for path in sorted(tests.glob("test_*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = []
+            if isinstance(node, ast.ImportFrom) and node.module:
+                names = [node.module]
+            elif isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names]
+            offenders += [
+                f"{path.name}: {name}" for name in names if name.split(".")[-1].startswith("test_")
+            ]
+    assert offenders == []

@@ -25,6 +25,7 @@ from ._bound import motion_weights
 from ._core import SceneArrays, core_checker
 from ._geometry import ArmShape, EndEffector, arm_shapes, default_end_effector, self_pairs
 from ._meshes import package_directories
+from ._mimic import core_model
 from ._path import check_samples
 from ._report import CollisionReport
 from ._scene import Scene
@@ -128,7 +129,8 @@ class CollisionChecker:
         pairs = np.array(self._pairs, dtype=np.int64).reshape(-1, 2)
         self._pair_columns = (pairs[:, 0].copy(), pairs[:, 1].copy())
         self._rows = SceneArrays(self._obstacles)
-        self._core = core_checker(arm.model, self._shapes, self._rows, self._pairs)
+        self._core_model = core_model(arm)
+        self._core = core_checker(self._core_model, self._shapes, self._rows, self._pairs)
         self._weights: FloatArray | None = None
 
     @property
@@ -196,7 +198,8 @@ class CollisionChecker:
     def _batch(self, q: ArrayLike) -> tuple[FloatArray, tuple[int, ...]]:
         values = self._arm._q(q)
         shape = values.shape[:-1]
-        return np.ascontiguousarray(values.reshape(-1, self._arm.n)), shape
+        flat = np.ascontiguousarray(values.reshape(-1, self._arm.n))
+        return self._core_model.expand(flat), shape
 
     def free(self, q: ArrayLike) -> BoolArray:
         """Whether each configuration keeps ``margin`` from the scene (and from itself).

@@ -9,6 +9,7 @@ import numpy as np
 from .._col_core import Checker as CoreChecker
 from .._typing import FloatArray
 from ._geometry import KIND_CODES, ArmShape
+from ._mimic import CoreModel
 from ._obstacles import BoxObstacle, CapsuleObstacle, Obstacle, PointsObstacle, SphereObstacle
 
 __all__ = ["SceneArrays", "axis_frame", "core_checker", "scene_arrays"]
@@ -97,13 +98,14 @@ def _rows12(transforms: FloatArray) -> FloatArray:
 
 
 def core_checker(
-    model: Any, shapes: tuple[ArmShape, ...], scene: SceneArrays, pairs: list[tuple[int, int]]
+    core: CoreModel, shapes: tuple[ArmShape, ...], scene: SceneArrays, pairs: list[tuple[int, int]]
 ) -> Any:
     """A ``_col_core.Checker`` of the arm's shapes, the scene's and the self pairs."""
+    model = core.model
     arm_kinds = np.array([KIND_CODES[s.kind] for s in shapes], dtype=np.int32)
     arm_params = np.array([s.params for s in shapes], dtype=np.float64).reshape(-1, 3)
     arm_frames = np.array([s.transform_shape_to_joint for s in shapes]).reshape(-1, 4, 4)
-    arm_joints = np.array([s.joint for s in shapes], dtype=np.int32)
+    arm_joints = np.array([core.joint_map[s.joint] for s in shapes], dtype=np.int32)
     pair_array = np.array(pairs, dtype=np.int32).reshape(-1, 2)
     meshes = [s for s in shapes if s.vertices is not None and s.triangles is not None]
     vertices = np.concatenate([s.vertices for s in meshes]) if meshes else np.zeros((0, 3))

@@ -31,9 +31,11 @@ def summary(arm: ArmLike, head: str) -> str:
         The text, lines joined by newlines (no trailing newline).
     """
     model = arm.model
+    width = max([16, *(len(name) for name in arm.joint_names)])  # the longest name fits
+    kinds = "kind"
     rows = [
         head,
-        f"  {'joint':<16} {'kind':<9} {'lower':>9} {'upper':>9} {'vmax/s':>9} {'amax/s2':>9}",
+        f"  {'joint':<{width}} {kinds:<10} {'lower':>9} {'upper':>9} {'vmax/s':>9} {'amax/s2':>9}",
     ]
     lower, upper = arm.lower, arm.upper
     vmax, amax = arm.velocity_limit, arm.acceleration_limit
@@ -53,7 +55,7 @@ def summary(arm: ArmLike, head: str) -> str:
             _number(float(amax[iv]), scale),
         ]
         rows.append(
-            f"  {model.names[j]:<16} {kind:<9} "
+            f"  {model.names[j]:<{width}} {kind:<10} "
             + " ".join(f"{cell:>9}" for cell in cells)
             + f"  [{unit}]"
         )
