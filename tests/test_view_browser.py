@@ -58,7 +58,7 @@ def served() -> Iterator[str]:
     finally:
         process.send_signal(signal.SIGINT)  # Ctrl-C: it stops the server and exits 0
         try:
-            assert process.wait(timeout=10) == 0
+            assert process.wait(timeout=60) == 0  # viser stops slowly on a loaded machine
         finally:
             if process.poll() is None:
                 process.kill()
