@@ -115,7 +115,7 @@ class StreamerPeriod:
 
 
 class StalledBus:
-    """A send that blocks 0.5 s: skipped set-points, never a burst (measured, not asserted)."""
+    """A send that blocks 0.5 s: the plan delayed, never a burst or a skip (measured)."""
 
     timeout = 60
 
@@ -130,6 +130,12 @@ class StalledBus:
 
     track_frames_skipped.unit = "frames"  # type: ignore[attr-defined]
 
+    def track_delay(self) -> float:
+        """How far the stall pushed the rest of the plan back [s] (about the stall)."""
+        return _stalled()[0].delay
+
+    track_delay.unit = "s"  # type: ignore[attr-defined]
+
     def track_frames_sent(self) -> int:
         return _stalled()[0].frames_sent
 
@@ -137,5 +143,5 @@ class StalledBus:
 
     def teardown(self) -> None:
         report, _ = _stalled()
-        if report.frames_sent + report.frames_skipped != STALL_FRAMES or not report.completed:
-            raise AssertionError("every set-point must be sent or counted as skipped")
+        if report.frames_sent != STALL_FRAMES or not report.completed:
+            raise AssertionError("every set-point must be sent, in order, after a stall")

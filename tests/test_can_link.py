@@ -68,7 +68,9 @@ def test_frames_on_the_bus_decode_with_the_dbc(channel: str) -> None:
     capture = can.Bus(interface="virtual", channel=channel)
     q = np.radians(np.linspace([0, 10, -20, 10], [15.95, 55.82, -33.48, -22.34], 7))
     fake = FakeClock(late=0.0)
-    streamer = canbus.SetpointStreamer(sender, period=0.01, clock=fake.clock, sleep=fake.sleep)
+    streamer = canbus.SetpointStreamer(  # seven coarse steps: the codec, not the limits
+        sender, period=0.01, clock=fake.clock, sleep=fake.sleep, vmax=1e3, amax=1e6
+    )
     report = streamer.stream(q)
     frames = [capture.recv(timeout=1.0) for _ in range(7)]
     sender.shutdown()

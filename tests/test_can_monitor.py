@@ -374,9 +374,9 @@ def test_an_unreachable_target_gets_its_own_result_and_the_run_goes_on(channel: 
     np.testing.assert_array_equal(far.q_reached, far.q_start)
     assert far.stream.frames_sent == 0 and far.trajectory.n_samples == 1
     np.testing.assert_allclose(far.target, [2.0, 0.0, 0.0])
-    # the next move starts where the joints are, and the one after from its end
+    # the next move starts where the joints are, and the one after from its last set-point
     np.testing.assert_allclose(reached.q_start, START, atol=math.radians(0.5))
-    np.testing.assert_array_equal(under.q_start, reached.q_reached)
+    np.testing.assert_array_equal(under.q_start, reached.q_command)
     with pytest.raises(ck.InvalidArgumentError) as info:
         canbus.CycleResult.unreachable([1.0, 0.0], START, ck.UnreachableTarget((1, 0, 0), "far"))
     assert info.value.argument == "target"

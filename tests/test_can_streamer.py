@@ -193,9 +193,12 @@ def test_a_stop_asked_while_encoding_is_not_lost(bus: can.BusABC) -> None:
         nonlocal calls
         calls += 1
 
-    streamer.stop()  # before stream(): cleared at entry, this one is not for it
-    first = streamer.stream(np.zeros((3, 4)), should_stop=should_stop)
-    assert first.completed and calls == 3
+    streamer.stop()  # before stream(): it latches, so the next stream acts on it at once
+    held = streamer.stream(np.zeros((3, 4)), should_stop=should_stop)
+    assert held.frames_sent == 0 and held.stop_reason is not None
+    assert held.stop_reason.kind is canbus.StopKind.STOPPED
+    first = streamer.stream(np.zeros((3, 4)), should_stop=should_stop)  # acted on: cleared
+    assert first.completed and first.frames_sent == 3
     # stop() inside the stream's check before the first frame: nothing is sent
     report = streamer.stream(
         np.zeros((50, 4)), should_stop=lambda: streamer.stop(), on_frame=lambda k: None
@@ -207,7 +210,9 @@ def test_a_stop_asked_while_encoding_is_not_lost(bus: can.BusABC) -> None:
 # -- a stalled bus ------------------------------------------------------------------
 
 
-def test_a_stalled_bus_skips_missed_deadlines_instead_of_a_burst(channel: str) -> None:
+def test_a_stalled_bus_delays_the_stream_instead_of_skipping_or_bursting(channel: str) -> None:
+    # Skipping to the set-point due now once stepped 9x vmax after a stall: every frame goes
+    # out in order instead, one period apart, and the report counts the delay.
     fake = FakeClock()
     bus = StallingBus(channel, fake, at=10, stall=1.0)
     streamer = canbus.SetpointStreamer(bus, period=0.01, clock=fake.clock, sleep=fake.sleep)
@@ -217,16 +222,11 @@ def test_a_stalled_bus_skips_missed_deadlines_instead_of_a_burst(channel: str) -
     bus.shutdown()
     gaps = np.diff(bus.sent_at)
     assert gaps.min() > 0.009  # never two frames closer than a period: no burst
-    assert report.completed and report.frames_skipped == 100
-    assert report.frames_sent + report.frames_skipped == 300
-    assert report.sent_index[-1] == 299  # the goal always goes out
-    # after the stall the joints get the set-point due now, on the plan's clock
-    resumed = int(np.argmax(np.diff(report.sent_index) > 1))
-    assert report.sent_index[resumed + 1] - report.sent_index[resumed] == 101
-    assert resumed == 10  # the stalled frame went out when the driver returned
-    late = report.deviation
-    assert late[:10].max() < 1e-3 and late[11:].max() < 1e-3
-    assert late[10] == pytest.approx(1.0, abs=1e-3)
+    assert report.completed and report.frames_skipped == 0 and report.frames_sent == 300
+    np.testing.assert_array_equal(report.sent_index, np.arange(300))
+    assert report.delay == pytest.approx(1.0, abs=0.02)
+    sent = q[report.sent_index]
+    assert np.abs(np.diff(sent, axis=0)).max() <= 0.5 * 0.01  # within vmax, stall or not
 
 
 def test_the_last_setpoint_is_sent_after_a_stall_past_the_end(channel: str) -> None:
@@ -235,8 +235,8 @@ def test_the_last_setpoint_is_sent_after_a_stall_past_the_end(channel: str) -> N
     streamer = canbus.SetpointStreamer(bus, period=0.01, clock=fake.clock, sleep=fake.sleep)
     report = streamer.stream(np.zeros((50, 4)))
     bus.shutdown()
-    assert report.completed and list(report.sent_index) == [0, 1, 2, 3, 49]
-    assert report.frames_skipped == 45
+    assert report.completed and list(report.sent_index) == list(range(50))
+    assert report.frames_skipped == 0 and report.delay == pytest.approx(5.0, abs=0.02)
 
 
 @pytest.mark.parametrize(
@@ -326,7 +326,8 @@ def test_a_replan_mid_stream_continues_from_its_row_on_the_bus(
         switched.append(np.asarray(new.q))
         return np.asarray(new.q)
 
-    report = canbus.SetpointStreamer(bus, period=0.001).stream(plan.q, replan=replan)
+    streamer = canbus.SetpointStreamer(bus, period=0.001, vmax=2.0, amax=8.0)  # the plan's own
+    report = streamer.stream(plan.q, replan=replan)
     assert report.completed and switched
     expected = np.concatenate([plan.q[: rows[0]], switched[0]])
     assert report.frames_planned == len(expected)
@@ -347,7 +348,8 @@ def test_a_replan_outside_the_limits_raises(bus: can.BusABC) -> None:
 
 def test_a_trajectory_on_the_period_streams_its_q(bus: can.BusABC, capture: can.BusABC) -> None:
     move = ck.sampled_cycloidal(np.zeros(4), np.radians([10.0, 20.0, -15.0, 5.0]), 0.05, 0.001)
-    report = canbus.SetpointStreamer(bus, period=0.001).stream(move)
+    fast = canbus.SetpointStreamer(bus, period=0.001, vmax=20.0, amax=2000.0)  # a 50 ms move
+    report = fast.stream(move)
     assert report.completed and report.frames_planned == move.n_samples == 51
     codec = canbus.Codec()
     sent = [codec.decode_setpoint(bytes(f.data))[0] for f in drain(capture)]

@@ -390,3 +390,18 @@ def test_a_pose_goal_needs_six_joints(arm: ck.CucumberArm) -> None:
     bad[:3, :3] *= 2.0
     with pytest.raises(ck.InvalidArgumentError, match=r"^goal: .*proper rotation"):
         ck.line_move(_ur5(), np.zeros(6), bad)
+
+
+@pytest.mark.parametrize(("duration", "period"), [(0.01, 0.01), (1e-9, 0.01), (1.0, 1.0)])
+def test_a_duration_the_clock_cannot_see_is_held_to_the_laws_peaks(
+    duration: float, period: float
+) -> None:
+    # One period's move has dq = ddq = 0 at both its samples: it once passed as a 45 rad/s step.
+    arm = ck.CucumberArm()
+    q0 = np.array([0.0, 0.6, -0.9, 0.3])
+    goal = np.asarray(arm.tool_position(q0)) + np.array([0.05, 0.05, -0.05])
+    shortest = ck.line_move(arm, q0, goal).duration
+    with pytest.raises(ck.InvalidArgumentError, match=r"^duration: expected at least"):
+        ck.line_move(arm, q0, goal, duration=duration, period=period)
+    move = ck.line_move(arm, q0, goal, duration=shortest)
+    assert ck.check_limits(move, arm).ok

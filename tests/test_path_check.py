@@ -136,3 +136,29 @@ def test_infinite_limits_mean_none_and_nan_is_refused() -> None:
     for name in ("vmax", "amax", "lower"):
         with pytest.raises(ck.InvalidArgumentError, match=rf"^{name}: .*not NaN"):
             ck.check_limits(move, **{name: math.nan})  # type: ignore[arg-type]
+
+
+def test_a_jump_between_samples_fails_whatever_the_rates_say(arm: ck.CucumberArm) -> None:
+    # A hostile file: full range in one 10 ms step, its dq and ddq left at zero.
+    zero = np.zeros((2, 4))
+    jump = ck.Trajectory(
+        t=np.array([0.0, 0.01]), q=np.array([arm.lower, arm.upper]), dq=zero, ddq=zero
+    )
+    check = ck.check_limits(jump, arm)
+    assert not check.ok
+    np.testing.assert_allclose(check.velocity_ratio, (arm.upper - arm.lower) / 0.01 / 0.5)
+    # a rate that jumps between samples is an acceleration too
+    steps = ck.Trajectory(
+        t=np.array([0.0, 0.01, 0.02]),
+        q=np.zeros((3, 4)),
+        dq=np.array([[0.0] * 4, [0.4] * 4, [0.0] * 4]),
+        ddq=np.zeros((3, 4)),
+    )
+    assert not ck.check_limits(steps, arm, vmax=10.0).ok
+    assert ck.check_limits(steps, arm, vmax=10.0, amax=41.0).ok
+
+
+def test_a_planned_move_passes_the_check_between_samples(arm: ck.CucumberArm) -> None:
+    q0, qf = np.array([0.0, 0.2, -0.3, 0.1]), np.array([0.5, 0.8, -0.9, 0.1])
+    move = ck.sampled_cycloidal(q0, qf, float(ck.min_duration(q0, qf, 0.5, 1.0)), 0.01)
+    assert ck.check_limits(move, arm).ok

@@ -73,6 +73,7 @@ def test_cukekin_view_serves_the_animated_harvest_scene(browser: Browser, served
     assert drawn(second), counts(second)
     moved = masks(first)["arm"] ^ masks(second)["arm"]
     assert moved.sum() > 100, "the arm did not move between two screenshots of the playback"
+    browser.open("about:blank")  # the page's websocket closed before Ctrl-C stops the server
 
 
 def test_exported_page_draws_offline(browser: Browser, exported_page: Path) -> None:

@@ -28,6 +28,7 @@ from ._typing import ArrayLike, FloatArray
 
 __all__ = [
     "MAX_ELEMENTS",
+    "result_array",
     "MAX_LENGTH",
     "MIN_LENGTH",
     "TRANSFORM_EPS_FACTOR",
@@ -438,3 +439,22 @@ def as_int(
     if (minimum is not None and number < minimum) or (maximum is not None and number > maximum):
         raise InvalidArgumentError(name, words, describe(number))
     return number
+
+
+def result_array(shape: tuple[int, ...], name: str = "q") -> FloatArray:
+    """An empty float64 result of ``shape``, refused if it would exceed :data:`MAX_ELEMENTS`.
+
+    The input's own cap does not bound what a batch computes: 2**27 configurations of six
+    joints pass it, and their transforms would take 17 GB. ``name`` is the input at fault.
+
+    Raises:
+        InvalidArgumentError: the result would hold more than :data:`MAX_ELEMENTS` numbers.
+    """
+    size = math.prod(shape)
+    if size > MAX_ELEMENTS:
+        raise InvalidArgumentError(
+            name,
+            f"a batch whose result fits in {MAX_ELEMENTS} numbers",
+            f"a result of shape {shape} ({size} numbers)",
+        )
+    return np.empty(shape)

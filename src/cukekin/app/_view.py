@@ -15,6 +15,7 @@ from .demo_cycle import demo_scene, demo_waypoints
 __all__ = ["cmd_view", "load_scene", "serve_cycle"]
 
 SCENE_UNITS = {"m": 1.0, "mm": 1e3}  # units per metre
+MAX_SCENE_BYTES = 64 * 1024 * 1024  # a larger --scene file is refused
 _LENGTHS = ("p0", "p1", "points", "center", "size", "lower", "upper", "offset", "radius")
 
 
@@ -41,15 +42,24 @@ def load_scene(path: str) -> dict[str, Any]:
     in ``units`` (default m).
     """
     try:
-        data = json.loads(Path(path).read_text())
+        with Path(path).open("rb") as stream:
+            raw = stream.read(MAX_SCENE_BYTES + 1)
     except OSError as error:
         raise CliError(f"--scene: cannot read {path}: {error.strerror}") from None
-    except ValueError as error:
+    except ValueError as error:  # a NUL in the path
+        raise CliError(f"--scene: cannot read {path!r}: {error}") from None
+    if len(raw) > MAX_SCENE_BYTES:
+        raise CliError(f"--scene: {path} is larger than {MAX_SCENE_BYTES} bytes")
+    try:
+        data = json.loads(raw.decode("utf-8"))
+    except RecursionError:
+        raise CliError(f"--scene: {path}: JSON nested too deeply to read") from None
+    except ValueError as error:  # UnicodeDecodeError and JSONDecodeError too
         raise CliError(f"--scene: {path} is not JSON: {error}") from None
     if not isinstance(data, dict):
         raise CliError(f"--scene: {path}: expected a JSON object with 'obstacles'")
     unit = data.get("units", "m")
-    if unit not in SCENE_UNITS:
+    if not isinstance(unit, str) or unit not in SCENE_UNITS:
         raise CliError(f"--scene: units: expected 'm' or 'mm', got {unit!r}")
     scale = SCENE_UNITS[unit]
     obstacles = data.get("obstacles", [])

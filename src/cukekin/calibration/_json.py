@@ -17,7 +17,10 @@ from ..model._dh import DHLink, DHTable
 from ._csv import as_path
 from ._result import Calibration, CalibrationParameter
 
-__all__ = ["load_calibration", "save_calibration"]
+__all__ = ["MAX_CALIBRATION_BYTES", "load_calibration", "save_calibration"]
+
+MAX_CALIBRATION_BYTES = 256 * 1024 * 1024
+"""A calibration file larger than this [bytes] is refused by :func:`load_calibration`."""
 
 _FORMAT = "cukekin.calibration"
 _VERSION = 1
@@ -124,17 +127,54 @@ def save_calibration(calibration: Calibration, path: str | os.PathLike[str]) -> 
         raise InvalidArgumentError("path", "a writable file", f"{path!s} ({error})") from None
 
 
+def _check_counts(document: dict[str, Any]) -> None:
+    """Refuse a ``rank`` or ``iterations`` that is no JSON integer (1e20), or a rank too large."""
+    parameters = document.get("parameters")
+    most = len(parameters) if isinstance(parameters, list) else None
+    for key in ("rank", "iterations"):
+        value = document.get(key)
+        if key not in document:
+            continue  # reported as a missing field below
+        if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+            raise InvalidArgumentError(key, "an integer >= 0", describe(value))
+    rank = document.get("rank")
+    if most is not None and isinstance(rank, int) and rank > most:
+        raise InvalidArgumentError("rank", f"at most the {most} parameters", repr(rank))
+
+
 def load_calibration(path: str | os.PathLike[str]) -> Calibration:
-    """Read a calibration :func:`save_calibration` wrote."""
+    """Read a calibration :func:`save_calibration` wrote.
+
+    Raises:
+        InvalidArgumentError: ``path`` cannot be read, is larger than
+            :data:`MAX_CALIBRATION_BYTES`, or is not a complete calibration
+            (``rank`` and ``iterations`` must be JSON integers, ``rank`` at
+            most the number of parameters).
+    """
+    source = as_path(path)
     try:
-        document = json.loads(as_path(path).read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as error:
+        with source.open("rb") as stream:
+            data = stream.read(MAX_CALIBRATION_BYTES + 1)
+    except (OSError, ValueError) as error:  # ValueError: a NUL in the path
+        raise InvalidArgumentError(
+            "path", "a readable calibration JSON file", f"{path!s} ({error})"
+        ) from None
+    if len(data) > MAX_CALIBRATION_BYTES:
+        raise InvalidArgumentError(
+            "path",
+            f"a calibration file of at most MAX_CALIBRATION_BYTES = {MAX_CALIBRATION_BYTES} bytes",
+            f"a larger file {str(path)!r}",
+        )
+    try:
+        document = json.loads(data.decode("utf-8"))
+    except (ValueError, RecursionError) as error:  # also UnicodeDecodeError, huge integers
         raise InvalidArgumentError(
             "path", "a readable calibration JSON file", f"{path!s} ({error})"
         ) from None
     if not isinstance(document, dict) or document.get("format") != _FORMAT:
         raise InvalidArgumentError("path", f"a JSON file of format {_FORMAT!r}", f"{path!s}")
     try:
+        _check_counts(document)
         condition = document["condition"]
         return Calibration(
             nominal=_nominal_of(document["nominal"]),

@@ -8,9 +8,9 @@ controllers and the upper monitor's cycle.
 from __future__ import annotations
 
 from ._bus import open_bus, vcan_available
-from ._errors import DuplicateNode, SetpointLimitError
+from ._errors import DuplicateNode, SetpointLimitError, SetpointStepError
 from ._load import bus_load, frame_bits
-from ._monitor import CycleResult, UpperMonitor
+from ._monitor import START_TOLERANCE, CycleResult, UpperMonitor
 from ._protocol import DBC_PATH, JOINTS, Codec, JointStatus
 from ._report import StreamReport
 from ._sim import DEAD_BAND, ServoModel, SimulatedJoint, start_simulated_joints
@@ -23,6 +23,7 @@ __all__ = [
     "DBC_PATH",
     "DEAD_BAND",
     "JOINTS",
+    "START_TOLERANCE",
     "BusStats",
     "Codec",
     "CycleResult",
@@ -32,6 +33,7 @@ __all__ = [
     "NodeStats",
     "ServoModel",
     "SetpointLimitError",
+    "SetpointStepError",
     "SetpointStreamer",
     "SimulatedJoint",
     "StopKind",

@@ -5,12 +5,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from .._errors import BusError, JointLimitError
+from .._errors import BusError, InvalidArgumentError, JointLimitError
 
 if TYPE_CHECKING:
     from ._report import StreamReport
 
-__all__ = ["DuplicateNode", "SetpointLimitError"]
+__all__ = ["DuplicateNode", "SetpointLimitError", "SetpointStepError"]
 
 
 class SetpointLimitError(JointLimitError):
@@ -30,6 +30,37 @@ class SetpointLimitError(JointLimitError):
         super().__init__(joint, value, lower, upper)
         self.sample = sample
         self.args = (f"{self.args[0]} at set-point {sample}; nothing was sent",)
+
+
+class SetpointStepError(InvalidArgumentError):
+    """Set-points step faster than the streamer's velocity or acceleration limit.
+
+    Attributes:
+        argument: ``q`` (nothing was sent) or ``replan`` (the stream stopped
+            before the replan's row; ``report`` says what was sent).
+        joint: Name of the joint.
+        sample: Index of the row the offending step ends at (in ``q``, or in
+            the replan's set-points).
+        quantity: ``"velocity"`` or ``"acceleration"``.
+        value: The step's rate [rad/s or rad/s^2].
+        limit: The limit it exceeds [same unit].
+        report: The streaming report for a refused replan, else None.
+    """
+
+    def __init__(
+        self, argument: str, joint: str, sample: int, quantity: str, value: float, limit: float
+    ) -> None:
+        unit = "rad/s" if quantity == "velocity" else "rad/s^2"
+        super().__init__(
+            argument,
+            f"set-points whose {quantity} stays within {limit:.6g} {unit} for joint {joint} "
+            "(plan the move with the streamer's vmax and amax, e.g. sampled_cycloidal "
+            "with min_duration)",
+            f"a step of {value:.6g} {unit} into set-point {sample}; nothing was sent",
+        )
+        self.joint, self.sample, self.quantity = joint, sample, quantity
+        self.value, self.limit = value, limit
+        self.report: StreamReport | None = None
 
 
 class DuplicateNode(BusError):

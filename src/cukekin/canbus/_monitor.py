@@ -9,9 +9,10 @@ The receive thread lives in ``_collector``, the check before each set-point in
 
 from __future__ import annotations
 
+import math
 import threading
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -41,7 +42,11 @@ from ._stop import StopKind
 from ._streamer import DRIVER_ERRORS, LIMIT_TOLERANCE, SetpointStreamer
 from ._watchdog import health_check
 
-__all__ = ["CycleResult", "UpperMonitor"]
+__all__ = ["START_TOLERANCE", "CycleResult", "UpperMonitor"]
+
+START_TOLERANCE = math.radians(0.5)
+"""How far [rad] a reported start angle may lie beyond a limit (encoder noise and the
+servo's dead band, at most about 0.5 deg): it is clamped onto the limit."""
 
 
 def _vector(value: Any, name: str, shape: tuple[int, ...]) -> FloatArray:
@@ -58,7 +63,10 @@ class CycleResult:
 
     Attributes:
         target: Tool target in the base frame [m], ``(3,)``.
-        q_start: Joint angles reported before the move [rad], ``(4,)``.
+        q_start: Where the move started [rad], ``(4,)``: the previous move's
+            last set-point when that move completed (in :meth:`UpperMonitor.run`),
+            else the joint angles reported before the move (clamped onto a
+            limit within ``START_TOLERANCE``).
         q_command: The IK solution, the move's last set-point [rad], ``(4,)``.
         q_reached: Joint angles reported after the move [rad], ``(4,)``.
         trajectory: The streamed plan.
@@ -216,7 +224,9 @@ class UpperMonitor:
         self.settle = as_wait(settle, "settle", positive=False)
         self.watchdog = as_wait(watchdog, "watchdog")
         self.codec = Codec()
-        self.streamer = SetpointStreamer(bus, self.codec, period, arm=arm)
+        self.streamer = SetpointStreamer(
+            bus, self.codec, period, arm=arm, vmax=self.vmax, amax=self.amax
+        )
         self.bus = bus
         self.period = self.streamer.period
         self._stop = threading.Event()
@@ -234,7 +244,9 @@ class UpperMonitor:
         """End the move in progress within one period, and :meth:`run` before its next move.
 
         The move's result says ``StopKind.STOPPED``; the joints hold the last
-        set-point sent.
+        set-point sent. The request latches until a move or :meth:`run` acts
+        on it: a stop asked just before :meth:`move` or :meth:`run` is entered
+        ends it before its first frame, and is then cleared.
         """
         self._stop.set()
         self.streamer.stop()
@@ -314,21 +326,28 @@ class UpperMonitor:
     def check_start(self, q_start: Any) -> FloatArray:
         """``q_start`` [rad], ``(4,)``, if the arm may be driven from there.
 
+        A joint resting on a limit reports a little beyond it (encoder noise,
+        the servo's dead band): a reading within ``START_TOLERANCE`` (0.5 deg)
+        of a limit is clamped onto it.
+
         Args:
             q_start: Joint angles [rad], 4 values.
 
         Raises:
-            JointLimitError: a joint is outside its limits (move it inside by
-                hand or with the drive's own jog, then report again).
+            JointLimitError: a joint is more than ``START_TOLERANCE`` outside
+                its limits (move it inside by hand or with the drive's own
+                jog, then report again).
         """
-        q = _vector(q_start, "q_start", (4,))
+        q = np.array(_vector(q_start, "q_start", (4,)))
         lower, upper = self.arm.lower, self.arm.upper
+        slack = START_TOLERANCE + LIMIT_TOLERANCE
         for k in range(4):
-            if not lower[k] - LIMIT_TOLERANCE <= q[k] <= upper[k] + LIMIT_TOLERANCE:
+            if not lower[k] - slack <= q[k] <= upper[k] + slack:
                 raise JointLimitError(
                     self.arm.joint_names[k], float(q[k]), float(lower[k]), float(upper[k])
                 )
-        return q
+        result: FloatArray = readonly(np.clip(q, lower, upper))
+        return result
 
     def move(
         self,
@@ -355,7 +374,6 @@ class UpperMonitor:
             DuplicateNode: two nodes answer as one joint (streaming stopped).
             BusError: the bus failed (streaming stopped).
         """
-        self._stop.clear()
         with self._lock:
             self._pending = None
         return self._move(target, q_start, on_frame)
@@ -415,6 +433,8 @@ class UpperMonitor:
             return np.asarray(new.q)
 
         report = self.streamer.stream(plan.q, should_stop=check, on_frame=record, replan=replan)
+        if report.stop_reason is not None and report.stop_reason.kind is StopKind.STOPPED:
+            self._consume_stop()
         if len(streamed) > 1:
             plan = _joined(streamed, rows, self.period)
         reason = report.stop_reason
@@ -436,6 +456,11 @@ class UpperMonitor:
             np.array(reported, dtype=np.float64).reshape(-1, 4),
         )
 
+    def _consume_stop(self) -> None:
+        """A stop request was acted on: clear it (the monitor's and the streamer's)."""
+        self._stop.clear()
+        self.streamer._stop.clear()
+
     def run(
         self,
         targets: Iterable[Any],
@@ -456,11 +481,17 @@ class UpperMonitor:
             set), the joints stay where they are, and the next target is
             taken from there.
 
+        Each move after a completed one is planned from that move's last
+        set-point (``q_command``), not from the reported angles (noise and the
+        servo's dead band would make its first step jump); after a stop or
+        an unreachable target, from the angles last reported.
+
         Raises:
             JointLimitError: the joints report a start outside the limits.
             JointFault, JointsSilent, DuplicateNode, BusError: as :meth:`move`.
+            Any error, including one the ``targets`` iterable raises, carries
+            the results gathered so far as its ``results`` attribute.
         """
-        self._stop.clear()
         words = "an iterable of targets"
         if isinstance(targets, (str, bytes)):
             raise InvalidArgumentError("targets", words, describe(targets))
@@ -469,10 +500,25 @@ class UpperMonitor:
         except TypeError as exc:  # not iterable (a number, a 0-d array)
             raise InvalidArgumentError("targets", words, describe(targets)) from exc
         as_callable(on_frame, "on_frame", optional=True)
-        q = self.report_angles()
         results: list[CycleResult] = []
+        try:
+            self._cycle(source, on_frame, results)
+        except Exception as error:
+            error.results = results  # type: ignore[attr-defined]
+            raise
+        return results
+
+    def _cycle(
+        self,
+        source: Iterator[Any],
+        on_frame: Callable[[int, int], None] | None,
+        results: list[CycleResult],
+    ) -> None:
+        """The loop of :meth:`run`, appending to ``results`` as it goes."""
+        q = self.report_angles()
         for target in source:
             if self._stop.is_set():
+                self._consume_stop()
                 break
             try:
                 result = self._move(target, q, on_frame)
@@ -482,5 +528,5 @@ class UpperMonitor:
             results.append(result)
             if result.stream.stop_reason is not None:
                 break
-            q = result.q_reached
-        return results
+            # from the last set-point sent: a reported angle (noise, dead band) would jump
+            q = result.q_command if result.stream.completed else result.q_reached

@@ -43,11 +43,14 @@ class StreamReport:
         send_times: When each frame went out, from the first deadline [s],
             ``(frames_sent,)``.
         stop_reason: Why the stream ended early (None if it completed).
-        frames_skipped: Set-points dropped because their deadline had passed
-            by more than a period (a stalled bus or host): never sent late in a
-            burst.
+        frames_skipped: Set-points not sent (0 for a :class:`SetpointStreamer`,
+            which never skips one: after a stall it sends the next unsent
+            set-point, see :attr:`delay`).
         sent_index: The plan row of each frame sent, ``(frames_sent,)``;
             ``0 .. frames_sent - 1`` if None.
+        delay: How far stalls of the bus or the host pushed the rest of the
+            plan back [s] (the motion is delayed, every step stays within
+            the limits); :attr:`deviation` measures against the plan's clock.
     """
 
     frames_planned: int
@@ -58,6 +61,7 @@ class StreamReport:
     stop_reason: StopReason | None = None
     frames_skipped: int = 0
     sent_index: Any = field(default=None, repr=False)
+    delay: float = 0.0
 
     def __post_init__(self) -> None:
         planned = as_int(self.frames_planned, "frames_planned", minimum=0)
@@ -93,6 +97,9 @@ class StreamReport:
                 f"frames_sent ({sent}) increasing plan rows below frames_planned ({planned})",
                 describe(index),
             )
+        delay = as_float_array(self.delay, "delay")
+        if delay.shape != () or not float(delay) >= 0:
+            raise InvalidArgumentError("delay", "a number of seconds >= 0", describe(self.delay))
         reason = self.stop_reason
         if reason is not None and not isinstance(reason, StopReason):
             raise InvalidArgumentError("stop_reason", "a StopReason or None", describe(reason))
@@ -111,6 +118,7 @@ class StreamReport:
             ("period", period),
             ("send_times", readonly(times.copy())),
             ("sent_index", readonly(index.astype(np.int64))),
+            ("delay", float(delay)),
         ):
             object.__setattr__(self, name, value)
 

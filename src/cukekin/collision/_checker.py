@@ -133,6 +133,18 @@ class CollisionChecker:
         self._core = core_checker(self._core_model, self._shapes, self._rows, self._pairs)
         self._weights: FloatArray | None = None
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # The compiled core cannot be pickled: rebuild from the arm, the scene and the
+        # options (so a checker crosses to a spawn pool's workers, and deep-copies).
+        options = {
+            "margin": self._margin,
+            "self_collision": self._self,
+            "end_effector": self._end_effector,
+            "package_dirs": [str(folder) for folder in self._package_dirs],
+            "srdf": self._srdf,
+        }
+        return (_rebuild_checker, (self._arm, self.scene, options))
+
     @property
     def arm(self) -> Arm:
         """The arm."""
@@ -423,3 +435,8 @@ class CollisionChecker:
             f"CollisionChecker({len(self._shapes)} arm shapes, {len(self._obstacles)} obstacles, "
             f"margin={self._margin!r}, self_collision={self._self})"
         )
+
+
+def _rebuild_checker(arm: Arm, scene: Scene, options: dict[str, Any]) -> CollisionChecker:
+    """Unpickle (and deep-copy) a checker through its constructor."""
+    return CollisionChecker(arm, scene, **options)

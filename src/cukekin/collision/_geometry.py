@@ -12,6 +12,7 @@ with its cutter) rides on the tool frame and is described by the user, or is
 from __future__ import annotations
 
 import os
+import xml.etree.ElementTree as ET
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -242,6 +243,12 @@ def _urdf_shapes(arm: Arm, folders: list[Path]) -> list[ArmShape]:
         raise CukekinError(
             f"Pinocchio could not load the URDF's collision geometry: {_loader_message(exc)}"
         ) from None
+    wanted = sum(1 for link in ET.fromstring(urdf).iter("link") for _ in link.findall("collision"))
+    if len(geometry.geometryObjects) < wanted:
+        raise CukekinError(
+            f"Pinocchio loaded {len(geometry.geometryObjects)} of the URDF's {wanted} collision "
+            "shapes: a <collision> it could not read would be lost"
+        )
     shapes = []
     for obj in geometry.geometryObjects:
         kind, params = _from_coal(obj.name, obj.geometry)

@@ -99,14 +99,60 @@ def _checked(filename: str, link: str, folders: list[Path]) -> Path:
     return path.resolve()
 
 
+_GEOMETRY_ATTRIBUTES = {
+    "box": (("size", 3),),
+    "sphere": (("radius", 1),),
+    "cylinder": (("radius", 1), ("length", 1)),
+    "capsule": (("radius", 1), ("length", 1)),
+    "mesh": (),
+}
+
+
+def _positive_numbers(text: str | None, count: int, where: str) -> None:
+    """Refuse ``text`` unless it is ``count`` finite numbers > 0 separated by spaces."""
+    expected = f"{count} finite number{'s' if count > 1 else ''} > 0 separated by spaces"
+    if text is None:
+        raise CukekinError(f"{where} is missing: expected {expected}")
+    try:
+        values = [float(v) for v in text.split()]
+    except ValueError:
+        values = []
+    if len(values) != count or not all(np.isfinite(v) and v > 0 for v in values):
+        raise CukekinError(f"{where} is {text!r}: expected {expected}")
+
+
+def _check_geometry(collision: ET.Element, link: str) -> None:
+    """Refuse a ``<collision>`` whose geometry would be dropped or mis-sized by the loader."""
+    shapes = list(collision.find("geometry") or [])
+    if collision.find("geometry") is None or len(shapes) != 1:
+        raise CukekinError(
+            f"a <collision> of link {link!r} has {len(shapes)} shapes in its <geometry>: "
+            f"expected one of {sorted(_GEOMETRY_ATTRIBUTES)}"
+        )
+    shape = shapes[0]
+    if shape.tag not in _GEOMETRY_ATTRIBUTES:
+        raise CukekinError(
+            f"the collision geometry <{shape.tag}> of link {link!r} is not one of "
+            f"{sorted(_GEOMETRY_ATTRIBUTES)}"
+        )
+    for attribute, count in _GEOMETRY_ATTRIBUTES[shape.tag]:
+        where = f"the <{shape.tag}> {attribute!r} of link {link!r}"
+        _positive_numbers(shape.get(attribute), count, where)
+    if shape.tag == "mesh" and shape.get("scale") is not None:
+        _positive_numbers(shape.get("scale"), 3, f"the <mesh> 'scale' of link {link!r}")
+
+
 def resolve_meshes(urdf: str, package_dirs: list[Path]) -> str:
     """The URDF text with each collision mesh's file name made an absolute, checked path.
 
     Visual elements are dropped (the checker reads only collision geometry).
 
     Raises:
-        CukekinError: a mesh file that is missing, empty or too large, or a
-            URDF that is not XML.
+        CukekinError: a mesh file that is missing, empty or too large, a
+            collision geometry whose sizes (``box`` ``size``, ``sphere``
+            ``radius``, ``cylinder`` ``radius`` and ``length``, ``mesh``
+            ``scale``) are missing or not finite numbers > 0, or a URDF that
+            is not XML.
     """
     try:
         root = ET.fromstring(urdf)
@@ -115,6 +161,8 @@ def resolve_meshes(urdf: str, package_dirs: list[Path]) -> str:
     for link in root.iter("link"):
         for visual in link.findall("visual"):
             link.remove(visual)
+        for collision in link.findall("collision"):
+            _check_geometry(collision, link.get("name", "?"))
         for mesh in link.findall("collision/geometry/mesh"):
             filename = mesh.get("filename", "")
             mesh.set("filename", str(_checked(filename, link.get("name", "?"), package_dirs)))

@@ -19,6 +19,7 @@ import pinocchio as pin
 from .._errors import InvalidArgumentError
 from .._typing import FloatArray, IntArray
 from ..model import Arm
+from ..model._pinocchio import on_big_stack
 
 __all__ = ["CoreModel", "core_model"]
 
@@ -70,7 +71,8 @@ def core_model(arm: Arm) -> CoreModel:
         raise InvalidArgumentError(
             "arm", "an arm without mimic joints, or one built by Arm.from_urdf", f"mimic {names}"
         )
-    free = pin.buildModelFromXML(urdf)  # mimic=False: every joint its own coordinate
+    # mimic=False: every joint its own coordinate (on a big stack: Pinocchio's parser recurses)
+    free = on_big_stack(lambda: pin.buildModelFromXML(urdf))
     rules = {
         joint.get("name"): joint.find("mimic")
         for joint in ET.fromstring(urdf).iter("joint")

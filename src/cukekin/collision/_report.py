@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
 
 from .._typing import FloatArray
 
@@ -37,3 +40,14 @@ class CollisionReport:
     pair: tuple[str, str] | None
     q: FloatArray | None
     evaluations: int
+
+    def __post_init__(self) -> None:
+        if self.q is not None:  # a read-only copy, never the caller's buffer
+            q = np.array(self.q, dtype=np.float64, copy=True)
+            q.setflags(write=False)
+            object.__setattr__(self, "q", q)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # Through the constructor, so copies and pickles keep q read-only.
+        fields = (self.ok, self.min_clearance, self.sample, self.time, self.between)
+        return (CollisionReport, (*fields, self.pair, self.q, self.evaluations))

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import InvalidArgumentError
+from .._errors import CukekinError, InvalidArgumentError
 from .._typing import ArrayLike
 from .._validate import describe
 from ._obstacles import (
@@ -21,7 +21,10 @@ from ._obstacles import (
     SphereObstacle,
 )
 
-__all__ = ["Scene"]
+__all__ = ["MAX_SCENE_BYTES", "Scene"]
+
+MAX_SCENE_BYTES = 64 * 1024 * 1024
+"""A scene file larger than this [bytes] is refused by :meth:`Scene.load` (64 MiB)."""
 
 _FORMAT = "cukekin-scene"
 _VERSION = 1
@@ -213,6 +216,10 @@ class Scene:
         """
         try:
             data = json.loads(text)
+        except RecursionError as exc:
+            raise InvalidArgumentError(
+                "text", "scene JSON", "JSON nested too deeply to read"
+            ) from exc
         except (TypeError, ValueError) as exc:
             raise InvalidArgumentError("text", "scene JSON", f"{describe(text)} ({exc})") from exc
         if not isinstance(data, dict) or data.get("format") != _FORMAT:
@@ -225,14 +232,17 @@ class Scene:
         scene = cls()
         for k, item in enumerate(items):
             kind = item.get("kind") if isinstance(item, dict) else None
-            if kind not in _KINDS:
+            if not isinstance(kind, str) or kind not in _KINDS:
                 raise InvalidArgumentError(
-                    f"obstacles[{k}].kind", f"one of {sorted(_KINDS)}", repr(kind)
+                    f"obstacles[{k}].kind", f"one of {sorted(_KINDS)}", describe(kind)
                 )
             fields = {key: value for key, value in item.items() if key != "kind"}
             try:
                 scene.add(_KINDS[kind](**fields))
-            except TypeError as exc:  # a missing or an unknown field
+            except CukekinError:
+                raise
+            except (TypeError, ValueError, RecursionError, OverflowError) as exc:
+                # a missing or an unknown field, or a value numpy cannot read
                 raise InvalidArgumentError(
                     f"obstacles[{k}]", f"the fields of a {kind} obstacle", f"{fields} ({exc})"
                 ) from exc
@@ -242,11 +252,13 @@ class Scene:
         """Write :meth:`to_json` to ``path``.
 
         Raises:
-            InvalidArgumentError: the file cannot be written.
+            InvalidArgumentError: ``path`` is not a path, or the file cannot be
+                written.
         """
+        _check_path(path)
         try:
             Path(path).write_text(self.to_json())
-        except OSError as exc:
+        except (OSError, ValueError) as exc:  # ValueError: a NUL in the path
             raise InvalidArgumentError("path", "a writable file", f"{path!s} ({exc})") from exc
 
     @classmethod
@@ -254,12 +266,32 @@ class Scene:
         """Read a scene written by :meth:`save`.
 
         Raises:
-            InvalidArgumentError: the file cannot be read or is not a scene.
+            InvalidArgumentError: ``path`` is not a path, the file cannot be
+                read, is larger than :data:`MAX_SCENE_BYTES` or is not a scene.
         """
+        _check_path(path)
         try:
-            text = Path(path).read_text()
-        except (OSError, UnicodeDecodeError) as exc:
+            with Path(path).open("rb") as stream:
+                data = stream.read(MAX_SCENE_BYTES + 1)
+        except (OSError, ValueError) as exc:  # ValueError: a NUL in the path
+            raise InvalidArgumentError(
+                "path", "a readable scene file", f"{path!s} ({exc})"
+            ) from exc
+        if len(data) > MAX_SCENE_BYTES:
+            raise InvalidArgumentError(
+                "path",
+                f"a scene file of at most MAX_SCENE_BYTES = {MAX_SCENE_BYTES} bytes",
+                f"a larger file {str(path)!r}",
+            )
+        try:
+            text = data.decode("utf-8")
+        except UnicodeDecodeError as exc:
             raise InvalidArgumentError(
                 "path", "a readable scene file", f"{path!s} ({exc})"
             ) from exc
         return cls.from_json(text)
+
+
+def _check_path(path: object) -> None:
+    if not isinstance(path, (str, os.PathLike)):
+        raise InvalidArgumentError("path", "a file path (str or os.PathLike)", describe(path))

@@ -21,6 +21,7 @@ import numpy as np
 
 from .._kin_core import CucumberKernel
 from .._typing import FloatArray
+from .._validate import result_array
 
 __all__ = ["cucumber_fk", "cucumber_jacobian", "cucumber_position", "cucumber_kernel"]
 
@@ -40,7 +41,7 @@ def _rows(q: FloatArray) -> FloatArray:
 def cucumber_fk(lengths: Lengths, q: FloatArray) -> FloatArray:
     """Base-to-tool transforms, shape ``(..., 4, 4)``, of ``q`` ``(..., 4)`` [rad]."""
     flat = _rows(q)
-    out = np.empty((flat.shape[0], 4, 4))
+    out = result_array((flat.shape[0], 4, 4))
     cucumber_kernel(lengths).fk(flat, out)
     return out.reshape(*q.shape[:-1], 4, 4)
 
@@ -48,7 +49,7 @@ def cucumber_fk(lengths: Lengths, q: FloatArray) -> FloatArray:
 def cucumber_position(lengths: Lengths, q: FloatArray) -> FloatArray:
     """Tool-point positions [m], shape ``(..., 3)``, of ``q`` ``(..., 4)`` [rad]."""
     flat = _rows(q)
-    out = np.empty((flat.shape[0], 3))
+    out = result_array((flat.shape[0], 3))
     cucumber_kernel(lengths).position(flat, out)
     return out.reshape(*q.shape[:-1], 3)
 
@@ -56,6 +57,6 @@ def cucumber_position(lengths: Lengths, q: FloatArray) -> FloatArray:
 def cucumber_jacobian(lengths: Lengths, q: FloatArray) -> FloatArray:
     """Tool-point Jacobians, shape ``(..., 6, 4)``, rows [v; w] in base-frame axes."""
     flat = _rows(q)
-    out = np.empty((flat.shape[0], 6, 4))
+    out = result_array((flat.shape[0], 6, 4))
     cucumber_kernel(lengths).jacobian(flat, out)
     return out.reshape(*q.shape[:-1], 6, 4)

@@ -30,7 +30,18 @@ from ..model._arm import Arm
 from ..model._ik_hook import register_ik_solver
 from ._solution import IKSolution, IKStatus
 
-__all__ = ["NumericIKSolution", "solve_ik"]
+__all__ = ["MAX_IK_JOINTS", "MAX_IK_TOLERANCE", "MAX_WEIGHT_RATIO", "NumericIKSolution", "solve_ik"]
+
+MAX_IK_JOINTS = 128
+"""The most configuration entries (``arm.n``) the numerical IK takes: its memory grows
+about cubically with the chain (400 joints take 2 GB for one call)."""
+
+MAX_IK_TOLERANCE = 1e-3
+"""The largest ``tolerance`` accepted [m, rad]: a looser one would report a miss as OK."""
+
+MAX_WEIGHT_RATIO = 1e6
+"""Weights: the largest is in [1e-6, 1e6], and every non-zero one is at least
+1e-6 times the largest (a tinier weight hides the error it weighs)."""
 
 IK_DEFAULTS: Mapping[str, float | int] = MappingProxyType(
     {
@@ -184,6 +195,18 @@ def _weights(weights: Any, pose: bool) -> FloatArray:
         )
     if (values < 0.0).any() or not (values > 0.0).any():
         raise InvalidArgumentError("weights", "entries >= 0, one of them > 0", f"{values.tolist()}")
+    largest = float(values.max())
+    nonzero = values[values > 0.0]
+    if (
+        not 1.0 / MAX_WEIGHT_RATIO <= largest <= MAX_WEIGHT_RATIO
+        or (nonzero < largest / MAX_WEIGHT_RATIO).any()
+    ):
+        raise InvalidArgumentError(
+            "weights",
+            f"the largest entry in [{1.0 / MAX_WEIGHT_RATIO:g}, {MAX_WEIGHT_RATIO:g}] and every "
+            f"other either 0 or at least {1.0 / MAX_WEIGHT_RATIO:g} times the largest",
+            f"{values.tolist()}",
+        )
     return values
 
 
@@ -241,15 +264,19 @@ def solve_ik(
             ``pinocchio.SE3`` or a list of them. Non-finite rows get status
             ``NON_FINITE``.
         q_near: First start(s) [rad], broadcastable to ``(..., n)``, finite
-            and inside the limits; the model's neutral configuration (clamped
-            into the limits) when None.
+            (it may lie outside the joint limits: it is only where the search
+            starts, and every ok row is inside the limits); the model's neutral
+            configuration (clamped into the limits) when None.
         weights: Per-axis weights ``(x, y, z, rx, ry, rz)`` >= 0 (booleans
             make a mask): position in base axes, rotation in tool axes; e.g.
             ``(1, 1, 1, 1, 1, 0)`` asks for a position and the approach
             direction (tool z) with the roll about it free. All ones if None.
+            The largest weight is in [1e-6, 1e6] and every non-zero one at
+            least 1e-6 times the largest (:data:`MAX_WEIGHT_RATIO`).
         equality: Optional ``(A, b)``: extra rows ``A q = b``, ``A`` of shape
             ``(k, nv)`` (models with nq == nv).
-        tolerance: Success when the weighted error norm is <= this [m, rad];
+        tolerance: Success when the weighted error norm is <= this [m, rad],
+            in (0, :data:`MAX_IK_TOLERANCE`] (1e-3);
             None: :data:`IK_DEFAULTS` (as for the three options below).
         damping: Floor of the LM damping lambda (> 0).
         max_iterations: Iterations per start, in [0, 2**20].
@@ -273,17 +300,29 @@ def solve_ik(
         ShapeError: ``target``, ``q_near``, ``weights`` or ``equality`` has a
             wrong shape.
         InvalidArgumentError: a bad value (a non-rigid transform, a negative
-            weight or seed, a tolerance <= 0...), the argument named.
+            weight or seed, a tolerance <= 0 or over :data:`MAX_IK_TOLERANCE`...),
+            the argument named; ``arm`` with more than :data:`MAX_IK_JOINTS`
+            configuration entries (the numerical IK's memory grows cubically).
         NonFiniteError: ``q_near`` holds NaN or an infinity.
-        JointLimitError: ``q_near`` is outside the joint limits.
         IKNotConverged: with ``strict``, when a target was not solved.
     """
+    if isinstance(arm, Arm) and arm.n > MAX_IK_JOINTS:
+        raise InvalidArgumentError(
+            "arm",
+            f"an arm of at most {MAX_IK_JOINTS} joint coordinates for the numerical IK "
+            "(its memory grows cubically with the chain)",
+            f"{arm.n} coordinates",
+        )
     targets, pose = _targets(target)
     batch = targets.shape[:-2] if pose else targets.shape[:-1]
     w = _weights(weights, pose)
     seeds = _seeds(arm, q_near, batch)
     eq_a, eq_b = _equality(arm, equality)
     tolerance = as_float(_default(tolerance, "tolerance"), "tolerance", positive=True)
+    if tolerance > MAX_IK_TOLERANCE:
+        raise InvalidArgumentError(
+            "tolerance", f"a tolerance in (0, {MAX_IK_TOLERANCE:g}] [m, rad]", f"{tolerance!r}"
+        )
     damping = as_float(_default(damping, "damping"), "damping", positive=True)
     iterations_per_start = as_int(
         _default(max_iterations, "max_iterations"), "max_iterations", minimum=0, maximum=_MAX_BUDGET

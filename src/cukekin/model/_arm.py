@@ -27,8 +27,7 @@ from ._pinocchio import (
     core_fk,
     core_jacobian,
     core_model_from_pinocchio,
-    core_model_from_urdf,
-    load_urdf,
+    load_urdf_models,
     read_urdf,
 )
 from ._pinocchio import fk_se3 as _fk_se3
@@ -69,7 +68,7 @@ class Arm:
             raise InvalidArgumentError("table", "a DHTable", describe(table))
         urdf = to_urdf(table, name=name)
         self._name = name
-        self._setup(load_urdf(urdf), core_model_from_urdf(urdf), TOOL_FRAME, urdf, table)
+        self._setup(*load_urdf_models(urdf), TOOL_FRAME, urdf, table)
 
     @classmethod
     def from_urdf(cls, urdf: str | os.PathLike[str], tool_frame: str | None = None) -> Arm:
@@ -80,7 +79,14 @@ class Arm:
         :data:`MAX_URDF_DEPTH` joints, an axis of zero length and
         ``lower > upper`` are refused; other axes are normalised to unit
         length; ``<mimic>`` joints are honoured (they follow their primary and
-        take no entry of ``q``).
+        take no entry of ``q``); where Pinocchio refuses the mimic model (a
+        mimic joint whose primary is not on its chain, as in Talos), the URDF is
+        loaded without mimic and a :class:`UserWarning` names the mimic joints
+        left as free coordinates. A joint's ``velocity="0"`` means no limit
+        (infinite :attr:`velocity_limit`, as an unset velocity), not a joint
+        that cannot move. Files are read up to
+        :data:`cukekin.model._pinocchio.MAX_URDF_BYTES` (64 MiB); Pinocchio parses
+        on a thread of its own with a 64 MiB stack, whatever the caller's.
 
         Args:
             urdf: A URDF file's path, or URDF text (starting with ``<``).
@@ -108,7 +114,7 @@ class Arm:
         text = checked.text
         frame = checked.tool_frame if tool_frame is None else tool_frame
         arm = cls.__new__(cls)
-        Arm._setup(arm, load_urdf(text), core_model_from_urdf(text), frame, text, None)
+        Arm._setup(arm, *load_urdf_models(text), frame, text, None)
         return arm
 
     @classmethod
@@ -149,8 +155,10 @@ class Arm:
             raise InvalidArgumentError("model", "a pinocchio.Model", describe(model))
         if not isinstance(tool_frame, str):
             raise InvalidArgumentError("tool_frame", "a frame name (str)", describe(tool_frame))
+        core = core_model_from_pinocchio(model)  # first: it checks the indices
+        _check_model(model)
         arm = cls.__new__(cls)
-        Arm._setup(arm, pin.Model(model), core_model_from_pinocchio(model), tool_frame, None, None)
+        Arm._setup(arm, pin.Model(model), core, tool_frame, None, None)
         return arm
 
     def _setup(
@@ -168,7 +176,7 @@ class Arm:
         self._dh = table
         self._urdf = urdf
         self._tool_frame = tool_frame
-        self._tool_id = int(model.getFrameId(tool_frame))
+        self._tool_id = _frame_id(model, tool_frame)
         self._local = threading.local()
         bounded = np.array(core.bounded(), dtype=bool)
         inf = np.full(model.nq, np.inf)
@@ -180,7 +188,9 @@ class Arm:
             lower = readonly(np.where(bounded, np.array(core.lower()), -inf))
             upper = readonly(np.where(bounded, np.array(core.upper()), inf))
             names = tuple(core.joint_names())
-            velocity = readonly(np.array(core.velocity_limit(), dtype=np.float64))
+            given = np.array(core.velocity_limit(), dtype=np.float64)
+            # URDF velocity="0" (or unset): no limit, as in URDF's convention.
+            velocity = readonly(np.where(given == 0.0, np.inf, given))
             acceleration = readonly(np.full(model.nv, np.inf))
         self._lower: FloatArray = lower
         self._upper: FloatArray = upper
@@ -530,6 +540,61 @@ class Arm:
         return (_from_model_text, (self._model.saveToString(), self._tool_frame))
 
     joint_velocity = _joint_velocity  # velocity IK (damped least squares), model/_velocity.py
+
+
+def _check_model(model: Any) -> None:
+    """Refuse a model whose joint placements or limits are not a robot's (the joint named)."""
+    lower = np.asarray(model.lowerPositionLimit, dtype=np.float64)
+    upper = np.asarray(model.upperPositionLimit, dtype=np.float64)
+    velocity = np.asarray(model.velocityLimit, dtype=np.float64)
+    for j in range(1, model.njoints):
+        name = model.names[j]
+        placement = np.asarray(model.jointPlacements[j].homogeneous, dtype=np.float64)
+        rotation = placement[:3, :3]
+        if not np.isfinite(placement).all():
+            raise InvalidArgumentError(
+                "model", f"finite joint placements (joint {name!r})", repr(placement.tolist())
+            )
+        if (
+            not np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-9)
+            or np.linalg.det(rotation) <= 0.0
+        ):
+            raise InvalidArgumentError(
+                "model",
+                f"a rotation matrix in each joint placement (joint {name!r})",
+                repr(rotation.tolist()),
+            )
+        joint = model.joints[j]
+        q_span = slice(joint.idx_q, joint.idx_q + joint.nq)
+        v_span = slice(joint.idx_v, joint.idx_v + joint.nv)
+        low, high = lower[q_span], upper[q_span]
+        if (low > high).any() or np.isnan(low).any() or np.isnan(high).any():
+            raise InvalidArgumentError(
+                "model",
+                f"lowerPositionLimit <= upperPositionLimit (joint {name!r})",
+                f"lower {low.tolist()}, upper {high.tolist()}",
+            )
+        speed = velocity[v_span]
+        if (np.isnan(speed) | (speed < 0.0)).any():
+            raise InvalidArgumentError(
+                "model", f"velocityLimit >= 0 (joint {name!r})", repr(speed.tolist())
+            )
+
+
+def _frame_id(model: Any, name: str) -> int:
+    """The index of frame ``name``; where a link and a joint share it, the link's (BODY) frame."""
+    matches = [i for i, frame in enumerate(model.frames) if frame.name == name]
+    if len(matches) == 1:
+        return matches[0]
+    bodies = [i for i in matches if model.frames[i].type == pin.FrameType.BODY]
+    if len(bodies) == 1:
+        return bodies[0]
+    kinds = [str(model.frames[i].type) for i in matches]
+    raise InvalidArgumentError(
+        "tool_frame",
+        "a frame name that names one frame (or one link among them)",
+        f"{name!r}, {kinds}",
+    )
 
 
 def _from_dh_dict(table: dict[str, Any], name: str) -> Arm:

@@ -16,7 +16,18 @@ from .._typing import FloatArray
 from .._validate import as_float, as_int, as_transform, describe
 from ._units import check_angle, check_length
 
-__all__ = ["Convention", "DHLink", "DHTable", "exact_cos_sin", "link_matrix"]
+__all__ = [
+    "MAX_TRANSFORM_TRANSLATION",
+    "Convention",
+    "DHLink",
+    "DHTable",
+    "exact_cos_sin",
+    "link_matrix",
+]
+
+MAX_TRANSFORM_TRANSLATION = 100.0
+"""The largest translation [m] of a table's ``base`` and ``tool`` transforms (each
+entry, in size): a larger one is a unit slip (a link is at most 10 m)."""
 
 Convention = Literal["standard", "modified"]
 """``"standard"``: A_i = Rz(theta) Tz(d) Tx(a) Rx(alpha) (the paper's);
@@ -161,7 +172,9 @@ class DHTable:
         base: Fixed transform from the robot's base frame to the first D-H
             frame, shape ``(4, 4)``; identity when None.
         tool: Fixed transform from the last D-H frame to the tool frame, shape
-            ``(4, 4)``; identity when None.
+            ``(4, 4)``; identity when None. Both are rigid and finite, each
+            translation entry at most :data:`MAX_TRANSFORM_TRANSLATION` (100 m)
+            in size.
     """
 
     links: Sequence[DHLink]
@@ -195,7 +208,14 @@ class DHTable:
         eye.setflags(write=False)
         for attr in ("base", "tool"):
             value = getattr(self, attr)
-            object.__setattr__(self, attr, eye if value is None else as_transform(value, attr))
+            matrix = eye if value is None else as_transform(value, attr)
+            if not (np.abs(matrix[:3, 3]) <= MAX_TRANSFORM_TRANSLATION).all():
+                raise InvalidArgumentError(
+                    attr,
+                    f"a translation of at most {MAX_TRANSFORM_TRANSLATION:g} m per axis",
+                    repr(matrix[:3, 3].tolist()),
+                )
+            object.__setattr__(self, attr, matrix)
 
     @property
     def transform_dh0_to_base(self) -> FloatArray:

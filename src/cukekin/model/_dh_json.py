@@ -26,12 +26,14 @@ from typing import Any
 from .._errors import InvalidArgumentError
 from .._validate import describe
 from ._dh import DHLink, DHTable
+from ._pinocchio import read_text_capped
 
 __all__ = ["dh_table_from_dict", "dh_table_to_dict", "load_dh_table", "save_dh_table"]
 
 _FORMAT = "cukekin-dh"
 _VERSION = 1
 _LINK_FIELDS = ("a", "alpha", "d", "theta", "lower", "upper", "velocity", "effort", "acceleration")
+_REQUIRED_LINK_FIELDS = ("a", "alpha", "d")
 
 
 def dh_table_to_dict(table: DHTable) -> dict[str, Any]:
@@ -107,6 +109,11 @@ def dh_table_from_dict(data: Any) -> DHTable:
             raise InvalidArgumentError(
                 where, f"fields among {['name', *_LINK_FIELDS]}", f"unknown fields {unknown}"
             )
+        missing = [key for key in _REQUIRED_LINK_FIELDS if key not in entry]
+        if missing:
+            raise InvalidArgumentError(
+                where, f"the fields {list(_REQUIRED_LINK_FIELDS)}", f"no field {missing[0]!r}"
+            )
         values = {key: entry[key] for key in _LINK_FIELDS if key in entry}
         try:
             links.append(DHLink(name=entry.get("name"), **values))
@@ -168,13 +175,18 @@ def load_dh_table(path: str | os.PathLike[str]) -> DHTable:
         The table.
 
     Raises:
-        InvalidArgumentError: the file cannot be read, is not JSON, or is not
-            a D-H table (the message names the field).
+        InvalidArgumentError: the file cannot be read (a path with a NUL byte
+            included), is longer than 64 MiB (``MAX_URDF_BYTES``: at most that
+            much is read), is not JSON (nested too deep, an integer of too many
+            digits), or is not a D-H table (the message names the field).
     """
+    text = read_text_capped(_path(path), "path", "a readable JSON file")
     try:
-        data = json.loads(_path(path).read_text())
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InvalidArgumentError("path", "a readable JSON file", f"{path!s} ({exc})") from None
-    except json.JSONDecodeError as exc:
+        data = json.loads(text)
+    except RecursionError:
+        raise InvalidArgumentError(
+            "path", "a JSON file nested a few levels deep", f"{path!s}: nested too deep"
+        ) from None
+    except ValueError as exc:  # JSONDecodeError, or an integer over Python's digit limit
         raise InvalidArgumentError("path", "a JSON file", f"{path!s}: {exc}") from None
     return dh_table_from_dict(data)

@@ -19,7 +19,7 @@ import numpy as np
 
 from .._kin_core import DHKernel
 from .._typing import FloatArray
-from .._validate import as_float_array, check_finite
+from .._validate import as_float_array, check_finite, result_array
 from ._dh import DHTable, exact_cos_sin
 
 __all__ = ["batch_fk", "batch_jacobian", "batch_q", "dh_kernel"]
@@ -96,7 +96,7 @@ def batch_fk(table: DHTable, q: FloatArray) -> FloatArray:
         Transforms, shape ``(..., 4, 4)``, a new array.
     """
     flat = _rows(q, table.n)
-    out = np.empty((flat.shape[0], 4, 4))
+    out = result_array((flat.shape[0], 4, 4))
     dh_kernel(table).fk(flat, out)
     return out.reshape(*q.shape[:-1], 4, 4)
 
@@ -115,6 +115,6 @@ def batch_jacobian(table: DHTable, q: FloatArray) -> FloatArray:
     """
     n = table.n
     flat = _rows(q, n)
-    out = np.empty((flat.shape[0], 6, n))
+    out = result_array((flat.shape[0], 6, n))
     dh_kernel(table).jacobian(flat, out)
     return out.reshape(*q.shape[:-1], 6, n)

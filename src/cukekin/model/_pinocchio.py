@@ -8,15 +8,18 @@ at import, and says what to reinstall.
 from __future__ import annotations
 
 import os
-from pathlib import Path
-from typing import Any
+import re
+import threading
+import warnings
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 import numpy as np
 import pinocchio as pin
 
 from .._errors import CukekinError, InvalidArgumentError, ShapeError
 from .._typing import FloatArray
-from .._validate import describe
+from .._validate import describe, result_array
 from ._arm_like import ArmLike
 
 __all__ = [
@@ -25,7 +28,11 @@ __all__ = [
     "core_jacobian",
     "core_model_from_pinocchio",
     "core_model_from_urdf",
+    "MAX_URDF_BYTES",
+    "PARSE_STACK_BYTES",
     "load_urdf",
+    "load_urdf_models",
+    "on_big_stack",
     "pin_core",
     "read_urdf",
 ]
@@ -97,8 +104,76 @@ def core_model_from_pinocchio(model: Any) -> Any:
         raise CukekinError(f"Pinocchio could not copy the model: {exc}") from exc
 
 
+MAX_URDF_BYTES = 64 * 1024 * 1024
+"""The largest URDF (or D-H JSON) file read, in bytes: a bigger one (or an endless
+device such as ``/dev/zero``) is refused after reading this much."""
+
+PARSE_STACK_BYTES = 64 * 1024 * 1024
+"""The stack of the thread Pinocchio parses on (its URDF parser recurses once per
+link): whatever the calling thread's stack, a chain of :data:`MAX_URDF_DEPTH`
+joints parses."""
+
+_STACK_LOCK = threading.Lock()
+_T = TypeVar("_T")
+
+
+def on_big_stack(function: Callable[[], _T]) -> _T:
+    """``function()`` run on a fresh thread with a :data:`PARSE_STACK_BYTES` stack.
+
+    ``threading.stack_size`` is process-wide: it is set and restored under a
+    lock. The function's exception is re-raised here.
+    """
+    result: list[_T] = []
+    error: list[BaseException] = []
+
+    def run() -> None:
+        try:
+            result.append(function())
+        except BaseException as exc:  # re-raised on the calling thread
+            error.append(exc)
+
+    with _STACK_LOCK:
+        previous = threading.stack_size()
+        threading.stack_size(PARSE_STACK_BYTES)
+        try:
+            worker = threading.Thread(target=run, name="cukekin-urdf-parse", daemon=True)
+            worker.start()
+        finally:
+            threading.stack_size(previous)
+    worker.join()
+    if error:
+        raise error[0]
+    return result[0]
+
+
+def read_text_capped(path: Any, argument: str, expected: str) -> str:
+    """The text of file ``path``, at most :data:`MAX_URDF_BYTES` bytes (UTF-8).
+
+    Raises:
+        InvalidArgumentError: the path has a NUL byte, cannot be read, is not
+            UTF-8, or is longer than the cap (``argument`` is named).
+    """
+    name = os.fspath(path)
+    shown = name if isinstance(name, str) else repr(name)
+    if (isinstance(name, str) and "\x00" in name) or (isinstance(name, bytes) and b"\x00" in name):
+        raise InvalidArgumentError(argument, f"{expected} (a path without NUL bytes)", repr(name))
+    try:
+        with open(name, "rb") as handle:
+            data = handle.read(MAX_URDF_BYTES + 1)
+    except (OSError, ValueError) as exc:
+        raise InvalidArgumentError(argument, expected, f"{shown} ({exc})") from exc
+    if len(data) > MAX_URDF_BYTES:
+        raise InvalidArgumentError(
+            argument, f"{expected} of at most {MAX_URDF_BYTES} bytes", f"{shown} (longer)"
+        )
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InvalidArgumentError(argument, f"{expected} in UTF-8", f"{shown} ({exc})") from exc
+
+
 def read_urdf(urdf: Any) -> str:
-    """URDF text from text (starting with ``<``) or a file's path.
+    """URDF text from text (starting with ``<``) or a file's path (at most :data:`MAX_URDF_BYTES`).
 
     Raises:
         InvalidArgumentError: neither text nor a readable file.
@@ -106,31 +181,73 @@ def read_urdf(urdf: Any) -> str:
     if isinstance(urdf, str) and urdf.lstrip().startswith("<"):
         return urdf
     if isinstance(urdf, (str, os.PathLike)):
-        try:
-            return Path(urdf).read_text()
-        except (OSError, UnicodeDecodeError) as exc:
-            raise InvalidArgumentError(
-                "urdf", "URDF text or a readable URDF file", f"{urdf!s} ({exc})"
-            ) from exc
+        return read_text_capped(urdf, "urdf", "URDF text or a readable URDF file")
     raise InvalidArgumentError("urdf", "URDF text or a path", describe(urdf))
 
 
 def load_urdf(text: str) -> Any:
-    """The ``pinocchio.Model`` of URDF text, ``<mimic>`` honoured; Boost's exceptions become ours.
+    """The ``pinocchio.Model`` of URDF text (see :func:`load_urdf_models` for ``<mimic>``)."""
+    return load_urdf_models(text)[0]
+
+
+_MIMIC = re.compile(
+    r"<joint\b[^>]*?\bname\s*=\s*[\"']([^\"']*)[\"'][^>]*>(?:(?!</joint>).)*?<mimic\b", re.S
+)
+
+
+def _mimic_joints(text: str) -> list[str]:
+    """Names of the joints of the URDF that carry a ``<mimic>`` element."""
+    return _MIMIC.findall(text)
+
+
+def _parse(text: str) -> tuple[Any, Any]:
+    try:
+        return pin.buildModelFromXML(text, mimic=True), None
+    except Exception as exc:  # Boost.Python / std exceptions
+        if "mimic" not in str(exc).lower():
+            raise CukekinError(f"Pinocchio could not load the URDF: {exc}") from exc
+        first = exc
+    try:
+        return pin.buildModelFromXML(text, mimic=False), first
+    except Exception as exc:
+        raise CukekinError(f"Pinocchio could not load the URDF: {exc}") from exc
+
+
+def load_urdf_models(text: str) -> tuple[Any, Any]:
+    """The ``pinocchio.Model`` and the ``_pin_core.Model`` of URDF text.
+
+    ``<mimic>`` is honoured (Pinocchio's ``mimic=True``: a mimic joint follows
+    its primary and takes no entry of ``q``). Where Pinocchio refuses the mimic
+    model (e.g. a mimic joint whose primary is not its ancestor, as in Talos or
+    Romeo), both models are built without mimic and a :class:`UserWarning`
+    names the mimic joints left as free coordinates. Both parses run on a
+    thread with a :data:`PARSE_STACK_BYTES` stack (:func:`on_big_stack`).
 
     Raises:
         CukekinError: Pinocchio could not load it.
     """
-    try:
-        return pin.buildModelFromXML(text, mimic=True)
-    except Exception as exc:  # Boost.Python / std exceptions
-        raise CukekinError(f"Pinocchio could not load the URDF: {exc}") from exc
+
+    def build() -> tuple[Any, Any, Any]:
+        model, refused = _parse(text)
+        if refused is None:
+            return model, core_model_from_urdf(text), None
+        return model, core_model_from_pinocchio(model), refused
+
+    model, core, refused = on_big_stack(build)
+    if refused is not None:
+        warnings.warn(
+            f"Pinocchio refused the <mimic> of joints {_mimic_joints(text)} ({refused}): "
+            "the URDF is loaded without mimic, these joints are free coordinates of q",
+            UserWarning,
+            stacklevel=3,
+        )
+    return model, core
 
 
 def core_fk(core: Any, tool_id: int, q: FloatArray) -> FloatArray:
     """Tool poses of a validated batch ``(..., nq)`` in the compiled core, ``(..., 4, 4)``."""
     flat = np.ascontiguousarray(q.reshape(-1, q.shape[-1]))
-    out = np.empty((flat.shape[0], 4, 4))
+    out = result_array((flat.shape[0], 4, 4))
     core.fk(tool_id, flat, out)
     return out.reshape(*q.shape[:-1], 4, 4)
 
@@ -138,7 +255,7 @@ def core_fk(core: Any, tool_id: int, q: FloatArray) -> FloatArray:
 def core_jacobian(core: Any, tool_id: int, q: FloatArray, nv: int) -> FloatArray:
     """Tool Jacobians of a validated batch ``(..., nq)`` in the compiled core, ``(..., 6, nv)``."""
     flat = np.ascontiguousarray(q.reshape(-1, q.shape[-1]))
-    out = np.empty((flat.shape[0], 6, nv))
+    out = result_array((flat.shape[0], 6, nv))
     core.jacobian(tool_id, flat, out)
     return out.reshape(*q.shape[:-1], 6, nv)
 

@@ -153,6 +153,12 @@ class LimitCheck:
         object.__setattr__(self, "acceleration_ratio", a)
         object.__setattr__(self, "position_ok", _frozen(inside, bool))
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # Through the constructor, so copies and pickles stay read-only (numpy pickles
+        # an array without its read-only flag).
+        fields = (self.ok, self.velocity_ratio, self.acceleration_ratio, self.position_ok)
+        return (LimitCheck, fields)
+
 
 def _limit(value: Any, name: str, joints: int, positive: bool) -> FloatArray | None:
     """A limit per joint; an infinite one means none (a URDF arm's amax), NaN is refused."""
@@ -179,6 +185,10 @@ def check_limits(
     rtol: float = 1e-9,
 ) -> LimitCheck:
     """Check a sampled trajectory against joint limits, sample by sample.
+
+    The rates checked are the larger of the declared ``dq``/``ddq`` and the
+    finite differences of ``q`` and ``dq`` between consecutive samples, so a
+    jump between two samples fails the check whatever the declared rates say.
 
     ``check_limits(move, arm)`` checks the arm's joint, velocity and
     acceleration limits; a limit given by keyword replaces the arm's. With
@@ -225,9 +235,10 @@ def check_limits(
     v, a = _limit(vmax, "vmax", joints, True), _limit(amax, "amax", joints, True)
     lo, hi = _limit(lower, "lower", joints, False), _limit(upper, "upper", joints, False)
     nan = np.full((*trajectory.q.shape[:-2], joints), np.nan)
+    v_peak, a_peak = _peak_rates(trajectory)
     with np.errstate(over="ignore"):  # inf: a limit too tiny for the motion (documented)
-        v_ratio = nan if v is None else trajectory.peak_velocity() / v
-        a_ratio = nan if a is None else trajectory.peak_acceleration() / a
+        v_ratio = nan if v is None else v_peak / v
+        a_ratio = nan if a is None else a_peak / a
     inside = np.ones_like(nan, dtype=bool)
     if lo is not None:
         inside &= (trajectory.q >= lo).all(axis=-2)
@@ -238,6 +249,28 @@ def check_limits(
         if limit is not None:
             ok = ok and bool((ratio <= 1.0 + rtol).all())
     return LimitCheck(ok, np.asarray(v_ratio), np.asarray(a_ratio), inside)
+
+
+def _peak_rates(trajectory: Trajectory) -> tuple[FloatArray, FloatArray]:
+    """The largest velocity and acceleration per joint, declared or between samples.
+
+    The declared ``dq``/``ddq`` and the finite differences of ``q`` and ``dq`` between
+    consecutive samples: on a motion that keeps its limits the mean rate over an interval
+    is within them too, so a jump between samples (a hostile file, rates left at zero)
+    shows here whatever ``dq`` says. Zero for a trajectory of no samples.
+    """
+    q, dq, ddq = trajectory.q, trajectory.dq, trajectory.ddq
+    shape = (*q.shape[:-2], q.shape[-1])
+    if q.shape[-2] == 0:
+        return np.zeros(shape), np.zeros(shape)
+    v_peak = np.abs(dq).max(axis=-2)
+    a_peak = np.abs(ddq).max(axis=-2)
+    if q.shape[-2] > 1:
+        h = np.diff(np.asarray(trajectory.t, dtype=np.float64))[:, None]
+        with np.errstate(over="ignore", invalid="ignore"):
+            v_peak = np.maximum(v_peak, (np.abs(np.diff(q, axis=-2)) / h).max(axis=-2))
+            a_peak = np.maximum(a_peak, (np.abs(np.diff(dq, axis=-2)) / h).max(axis=-2))
+    return np.asarray(v_peak), np.asarray(a_peak)
 
 
 @dataclass(frozen=True, eq=False)
@@ -294,6 +327,10 @@ class PathCheck:
         object.__setattr__(self, "in_limits", _frozen(in_limits, bool))
         object.__setattr__(self, "collisions", _frozen(collisions, bool))
         object.__setattr__(self, "ok", bool(self.ok))
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # Through the constructor, so copies and pickles stay read-only.
+        return (PathCheck, (self.positions, self.in_limits, self.collisions, self.ok))
 
 
 def check_path(arm: Arm, trajectory: Trajectory, keep_out: Any = ()) -> PathCheck:

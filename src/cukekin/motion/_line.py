@@ -388,6 +388,17 @@ def _line_move(
 
 def _shortest(seg: _Segment) -> float:
     """The shortest duration within the limits, estimated on a tau grid (whole periods)."""
+    needed = _needed(seg)
+    ticks = int(whole_ticks(needed, seg.period)) if math.isfinite(needed) else MAX_CLOCK_SAMPLES
+    if not ticks < MAX_CLOCK_SAMPLES:
+        raise InvalidArgumentError(
+            "vmax", f"limits that allow a line within {MAX_CLOCK_SAMPLES} periods", f"{needed!r} s"
+        )
+    return max(1, ticks) * seg.period
+
+
+def _needed(seg: _Segment) -> float:
+    """The shortest duration [s] within the limits on the tau grid, not rounded to the clock."""
     tau = np.linspace(0.0, 1.0, _NOMINAL_SAMPLES)
     law = _law(seg.p0, seg.end, 1.0, tau)
     points = law.q[:, 1:]
@@ -402,16 +413,10 @@ def _shortest(seg: _Segment) -> float:
         _raise_at(seg.arm, points, q, first, why, None, None, fraction, seg.pitch)
     dq, ddq = _rates(law, q_s, q_ss)  # at T = 1 s: dq scales as 1/T, ddq as 1/T^2
     with np.errstate(over="ignore"):
-        needed = max(
+        return max(
             float((np.abs(dq) / seg.v_lim).max()),
             math.sqrt(float((np.abs(ddq) / seg.a_lim).max())),
         )
-    ticks = int(whole_ticks(needed, seg.period)) if math.isfinite(needed) else MAX_CLOCK_SAMPLES
-    if not ticks < MAX_CLOCK_SAMPLES:
-        raise InvalidArgumentError(
-            "vmax", f"limits that allow a line within {MAX_CLOCK_SAMPLES} periods", f"{needed!r} s"
-        )
-    return max(1, ticks) * seg.period
 
 
 def _time_optimal(seg: _Segment, j_lim: FloatArray | None) -> Trajectory:
@@ -442,6 +447,20 @@ def _time_optimal(seg: _Segment, j_lim: FloatArray | None) -> Trajectory:
 def _sampled(seg: _Segment, duration: float, given: bool) -> Trajectory:
     """Sample the line on the clock; stretch (shortest) or refuse (given) past the limits."""
     period = seg.period
+    if given and duration < period * _NOMINAL_SAMPLES:
+        # A few clock samples see the law only where it rests (a move of one period has
+        # dq = ddq = 0 at both its samples): hold the duration to the law's own peak rates.
+        try:
+            needed = _needed(seg)
+        except UnreachableTarget:  # the clocked pass below names the sample
+            needed = 0.0
+        if duration * (1.0 + 1e-9) < needed:
+            raise InvalidArgumentError(
+                "duration",
+                f"at least {float(whole_ticks(needed, period)) * period!r} s "
+                "to keep every joint within vmax and amax",
+                repr(duration),
+            )
     for _ in range(8):
         t, total = controller_clock(duration, period)
         if not total > 0.0:  # the clock rounded the move away
@@ -457,8 +476,12 @@ def _sampled(seg: _Segment, duration: float, given: bool) -> Trajectory:
             )
         dq, ddq = _rates(law, q_s, q_ss)
         q[0] = seg.start  # exactly where the arm is
-        ratio = max(  # an infinite limit (none) gives 0
-            float((np.abs(dq) / seg.v_lim).max()), math.sqrt(float((np.abs(ddq) / seg.a_lim).max()))
+        h = np.diff(t)[:, None]
+        ratio = max(  # an infinite limit (none) gives 0; the steps between samples count too
+            float((np.abs(dq) / seg.v_lim).max()),
+            math.sqrt(float((np.abs(ddq) / seg.a_lim).max())),
+            float((np.abs(np.diff(q, axis=0)) / h / seg.v_lim).max(initial=0.0)),
+            math.sqrt(float((np.abs(np.diff(dq, axis=0)) / h / seg.a_lim).max(initial=0.0))),
         )
         if ratio <= 1.0 + 1e-9:
             return seg.trajectory(t, q, dq, ddq, s)

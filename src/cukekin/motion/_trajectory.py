@@ -56,6 +56,21 @@ def check_increasing(t: FloatArray) -> None:
         )
 
 
+def _check_marks(marks: FloatArray, t: FloatArray) -> None:
+    """Refuse waypoint times out of order or outside ``[t[0], t[-1]]`` (a rounding's slack)."""
+    if marks.size > 1 and not (np.diff(marks) >= 0.0).all():
+        raise InvalidArgumentError(
+            "waypoint_times", "non-decreasing times [s]", repr(marks.tolist())
+        )
+    slack = 1e-9 * max(1.0, float(np.abs(t).max()))
+    if marks.size and (marks.min() < t[0] - slack or marks.max() > t[-1] + slack):
+        raise InvalidArgumentError(
+            "waypoint_times",
+            f"times [s] within the samples' [{float(t[0])!r}, {float(t[-1])!r}]",
+            repr(marks.tolist()),
+        )
+
+
 def _summary(trajectory: Trajectory) -> str:
     """One line: samples, duration, joints and units, peak rates."""
     batch = trajectory.q.shape[:-2]
@@ -142,6 +157,7 @@ class Trajectory:
                 raise ShapeError(
                     "positions", f"shape {(*shape[:-1], 3)} [m]", f"shape {positions.shape}"
                 )
+            check_finite(positions, "positions")
             object.__setattr__(self, "positions", positions)
         if self.waypoint_times is not None:
             marks = _owned(self.waypoint_times, "waypoint_times")
@@ -149,6 +165,7 @@ class Trajectory:
                 raise ShapeError("waypoint_times", "shape (K,)", f"shape {marks.shape}")
             if not np.isfinite(marks).all():
                 raise NonFiniteError("waypoint_times", "finite times [s]", repr(marks.tolist()))
+            _check_marks(marks, t)
             object.__setattr__(self, "waypoint_times", marks)
 
     @classmethod

@@ -35,6 +35,7 @@ from .._typing import FloatArray
 from .._validate import describe
 
 __all__ = [
+    "MAX_CSV_BYTES",
     "MAX_NPZ_BYTES",
     "AngleUnit",
     "csv_table",
@@ -46,7 +47,12 @@ __all__ = [
 
 _FORMAT = "cukekin-trajectory-1"
 MAX_NPZ_BYTES = 1 << 30
-"""Largest total size [bytes] the arrays of a trajectory ``.npz`` may decompress to (1 GiB)."""
+"""Largest total size [bytes] the arrays of a trajectory ``.npz`` may decompress to (1 GiB).
+
+Both the zip's member sizes and the sizes each member's ``.npy`` header declares
+are checked against it, before any array is read."""
+MAX_CSV_BYTES = 256 * 1024 * 1024
+"""Largest trajectory ``.csv`` file [bytes] that is read (256 MiB); a larger one is refused."""
 
 AngleUnit = Literal["rad", "deg"]
 """The unit angles are written in: radians, or degrees (for people)."""
@@ -181,19 +187,37 @@ def load(path: Any) -> dict[str, Any]:
     try:
         if where.suffix.lower() == ".npz":
             return _load_npz(where)
-        return _load_csv(where.read_text())
+        with where.open("rb") as stream:
+            data = stream.read(MAX_CSV_BYTES + 1)
+        if len(data) > MAX_CSV_BYTES:
+            raise InvalidArgumentError(
+                "path",
+                f"a CSV file of at most MAX_CSV_BYTES = {MAX_CSV_BYTES} bytes",
+                f"a larger file {str(where)!r}",
+            )
+        return _load_csv(data.decode("utf-8"))
     except OSError as exc:
         raise CukekinError(f"path: cannot read {str(where)!r}: {exc}") from exc
     except UnicodeDecodeError as exc:
         raise InvalidArgumentError("path", "a text CSV file", f"{str(where)!r} ({exc})") from exc
+    except ValueError as exc:  # a NUL in the path
+        if isinstance(exc, CukekinError):
+            raise
+        raise InvalidArgumentError(
+            "path", "a readable file path", f"{str(where)!r} ({exc})"
+        ) from exc
 
 
 def _npz_size(where: Path) -> None:
     """Refuse a file that is no zip, or whose members would inflate beyond the cap."""
+    if where.exists() and not where.is_file():  # a device or a pipe: no zip to seek in
+        raise InvalidArgumentError("path", f"a {_FORMAT} .npz file", f"{str(where)!r}, not a file")
     try:
         with zipfile.ZipFile(where) as archive:
             total = sum(info.file_size for info in archive.infolist())
-    except (zipfile.BadZipFile, zipfile.LargeZipFile, EOFError) as exc:
+            if total <= MAX_NPZ_BYTES:
+                total = max(total, sum(_declared_size(archive, i) for i in archive.infolist()))
+    except (zipfile.BadZipFile, zipfile.LargeZipFile, EOFError, ValueError) as exc:
         raise InvalidArgumentError("path", f"a {_FORMAT} .npz file", f"{exc} ({where})") from exc
     if total > MAX_NPZ_BYTES:
         raise InvalidArgumentError(
@@ -201,6 +225,21 @@ def _npz_size(where: Path) -> None:
             f"a trajectory of at most MAX_NPZ_BYTES = {MAX_NPZ_BYTES} bytes decompressed",
             f"{total} bytes in {str(where)!r}",
         )
+
+
+def _declared_size(archive: zipfile.ZipFile, info: zipfile.ZipInfo) -> int:
+    """The bytes [B] a member's ``.npy`` header says its array holds (0: not an ``.npy``)."""
+    if not info.filename.endswith(".npy"):
+        return 0
+    with archive.open(info) as member:
+        version = np.lib.format.read_magic(member)
+        if version == (1, 0):
+            shape, _, dtype = np.lib.format.read_array_header_1_0(member)
+        elif version == (2, 0):
+            shape, _, dtype = np.lib.format.read_array_header_2_0(member)
+        else:
+            raise ValueError(f"{info.filename}: .npy format version {version} is not read")
+    return math.prod(int(n) for n in shape) * int(dtype.itemsize)
 
 
 def _load_npz(where: Path) -> dict[str, Any]:
@@ -267,6 +306,13 @@ def _load_csv(text: str) -> dict[str, Any]:
         raise InvalidArgumentError(
             "path", "a header t, <joints>, <joint>_velocity, ... and a units line", f"{header}"
         )
+    for k, row in enumerate(values):
+        if len(row) != len(header):
+            raise ShapeError(
+                "path",
+                f"{len(header)} values on each row, as the header has",
+                f"{len(row)} on data row {k + 1}",
+            )
     units = unit_line[1 : 1 + joints]
     scale = np.array([math.radians(1.0) if u == "deg" else 1.0 for u in units])
     try:
