@@ -287,14 +287,8 @@ BASELINE_KNOWN: dict[str, str] = {}
 """Spec name -> why its valid call shares memory with an input."""
 
 _RAGGED = "any_ragged any_ragged_deep"
-_H1_RAGGED = "a ragged list leaks numpy's inhomogeneous-shape ValueError (ik/_validate, H1's)"
 KNOWN: dict[tuple[str, str], tuple[str, str]] = {
     # Found by the pool widened in issue 24 (EVERYWHERE in fuzz_cases.py), in other areas.
-    ("CucumberArm.ik", "pitch"): (_RAGGED, _H1_RAGGED),
-    ("CucumberArm.ik_all", "pitch"): (_RAGGED, _H1_RAGGED),
-    ("CucumberArm.reachable", "pitch"): (_RAGGED, _H1_RAGGED),
-    ("solve_ik", "weights"): (_RAGGED, _H1_RAGGED),
-    ("Arm.joint_velocity", "mask"): (_RAGGED, "a ragged mask leaks numpy's ValueError (model)"),
     ("NumericIKResult", "converged"): (
         "any_bool",
         "converged=False with a finite q is accepted; unconverged results carry NaN q (ik)",

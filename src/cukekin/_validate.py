@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from typing import TypeVar
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -34,6 +34,7 @@ __all__ = [
     "TRANSFORM_EPS_FACTOR",
     "as_float",
     "as_float_array",
+    "as_float_array_or_bool",
     "as_int",
     "as_length",
     "as_transform",
@@ -458,3 +459,17 @@ def result_array(shape: tuple[int, ...], name: str = "q") -> FloatArray:
             f"a result of shape {shape} ({size} numbers)",
         )
     return np.empty(shape)
+
+
+def as_float_array_or_bool(value: object, name: str) -> np.ndarray[Any, Any]:
+    """``np.asarray(value)`` for a mask or weights (bools kept), our error for a ragged list.
+
+    Raises:
+        InvalidArgumentError: ``value`` is not an array of numbers (a ragged list, say).
+    """
+    try:
+        return np.asarray(value)
+    except (ValueError, TypeError) as exc:
+        raise InvalidArgumentError(
+            name, "an array of numbers", f"{describe(value)} ({exc})"
+        ) from None

@@ -25,7 +25,15 @@ import pinocchio as pin
 from .._errors import IKNotConverged, InvalidArgumentError, ShapeError
 from .._pin_core import IK_DAMPING, IK_MAX_ITERATIONS, IK_RESTARTS, IK_TOLERANCE
 from .._typing import FloatArray
-from .._validate import as_float, as_float_array, as_int, check_rotations, describe, frozen_copy
+from .._validate import (
+    as_float,
+    as_float_array,
+    as_float_array_or_bool,
+    as_int,
+    check_rotations,
+    describe,
+    frozen_copy,
+)
 from ..model._arm import Arm
 from ..model._ik_hook import register_ik_solver
 from ._solution import IKSolution, IKStatus
@@ -183,7 +191,9 @@ def _targets(target: Any) -> tuple[FloatArray, bool]:
 def _weights(weights: Any, pose: bool) -> FloatArray:
     if weights is None:
         return np.ones(6)
-    array = np.asarray(weights)
+    array = (
+        weights if isinstance(weights, np.ndarray) else as_float_array_or_bool(weights, "weights")
+    )
     if array.dtype == np.bool_:
         array = array.astype(np.float64)
     values = np.array(as_float_array(array, "weights"))

@@ -233,7 +233,9 @@ class ClosedFormIK:
 
 def _pitch(pitch: Any) -> float | FloatArray:
     """A finite float, or a finite float64 array of per-target pitches [rad]."""
-    if np.ndim(pitch) == 0:
+    if isinstance(pitch, (int, float, np.generic)) or (
+        isinstance(pitch, np.ndarray) and pitch.ndim == 0
+    ):
         return as_float(pitch, "pitch")
     values = as_float_array(pitch, "pitch", finite=False)
     check_finite(values, "pitch")

@@ -26,7 +26,7 @@ import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float, as_float_array
+from .._validate import as_float, as_float_array, as_float_array_or_bool
 from ._arm_like import ArmLike
 
 __all__ = ["joint_velocity"]
@@ -35,7 +35,7 @@ __all__ = ["joint_velocity"]
 def _weights(mask: ArrayLike | None) -> FloatArray:
     if mask is None:
         return np.ones(6)
-    array = np.asarray(mask)
+    array = mask if isinstance(mask, np.ndarray) else as_float_array_or_bool(mask, "mask")
     if array.dtype == np.bool_:
         array = array.astype(np.float64)
     weights = as_float_array(array, "mask", expected="6 booleans or weights >= 0 for [v; w]")
