@@ -15,6 +15,7 @@ import pytest
 
 import cukekin as ck
 from cukekin import canbus
+from tests.can_fakes import FakeClock, StallingBus
 
 ARM = ck.CucumberArm()
 START = np.radians([0.0, 45.0, -60.0, 15.0])
@@ -47,43 +48,6 @@ def drain(bus: can.BusABC) -> list[np.ndarray]:
         if frame.arbitration_id == codec.setpoint_id:
             frames.append(codec.decode_setpoint(bytes(frame.data))[0])
     return frames
-
-
-class FakeClock:
-    """Time that only sleep() (and a microsecond per read) advances."""
-
-    def __init__(self) -> None:
-        self.now = 0.0
-
-    def clock(self) -> float:
-        self.now += 1e-6
-        return self.now
-
-    def sleep(self, seconds: float) -> None:
-        self.now += seconds
-
-
-class StallingBus(can.BusABC):
-    """A bus whose send blocks ``stall`` seconds (of the fake clock) on frame ``at``."""
-
-    def __init__(self, channel: str, clock: FakeClock, at: int, stall: float) -> None:
-        super().__init__(channel=channel)
-        self.inner = can.Bus(interface="virtual", channel=channel)
-        self.fake, self.at, self.stall = clock, at, stall
-        self.sent_at: list[float] = []
-
-    def send(self, msg: can.Message, timeout: float | None = None) -> None:
-        if len(self.sent_at) == self.at:
-            self.fake.sleep(self.stall)
-        self.inner.send(msg, timeout)
-        self.sent_at.append(self.fake.now)
-
-    def _recv_internal(self, timeout: float | None) -> tuple[Any, bool]:
-        return self.inner.recv(timeout), False
-
-    def shutdown(self) -> None:
-        self.inner.shutdown()
-        super().shutdown()
 
 
 def fast_streamer(bus: can.BusABC) -> canbus.SetpointStreamer:
