@@ -297,18 +297,6 @@ KNOWN: dict[tuple[str, str], tuple[str, str]] = {
         "any_zero_d_int",
         "a 0-d max_condition of 3 is refused as an ill-conditioned q, not named (calibration)",
     ),
-    ("Calibration.parameter", "name"): (
-        "any_zero_size any_zero_size_rows any_object_array any_big_endian any_float16",
-        "an array as a name leaks numpy's truth-value ValueError (calibration)",
-    ),
-    ("SimulatedArm.joint_angles", "q"): (
-        "any_zero_size_rows",
-        "zero configurations leak numpy's zero-size reduction ValueError (calibration)",
-    ),
-    ("SimulatedArm.measure", "q"): (
-        "any_zero_size_rows",
-        "zero configurations leak numpy's zero-size reduction ValueError (calibration)",
-    ),
     ("Measurements", "q"): (
         "any_zero_size_rows",
         "zero configurations are refused naming positions, not q (calibration)",

@@ -186,9 +186,10 @@ class Calibration:
         Raises:
             InvalidArgumentError: no parameter has that name (the message lists them).
         """
-        for p in self.parameters:
-            if p.name == name:
-                return p
+        if isinstance(name, str):
+            for p in self.parameters:
+                if p.name == name:
+                    return p
         raise InvalidArgumentError(
             "name", f"one of {[p.name for p in self.parameters]}", describe(name)
         )

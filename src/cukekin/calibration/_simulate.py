@@ -133,7 +133,7 @@ class SimulatedArm:
         deflected = angles
         for _ in range(30):  # a contraction by c dtau/dq, about 1e-2
             again = angles + self.compliance * gravity_torque(self.arm, deflected)
-            if np.abs(again - deflected).max() <= 1e-15:
+            if np.abs(again - deflected).max(initial=0.0) <= 1e-15:  # zero rows: done
                 break
             deflected = again
         return deflected
