@@ -95,7 +95,9 @@ CHECK = textwrap.dedent(
     channel = f"wheel-{uuid.uuid4().hex[:8]}"
     sender, listener = canbus.open_bus("virtual", channel), canbus.open_bus("virtual", channel)
     try:
-        move = ck.sampled_cycloidal(np.radians([0.0, 45.0, -60.0, 15.0]), goal, 0.2)
+        start = np.radians([0.0, 45.0, -60.0, 15.0])
+        duration = float(ck.min_duration(start, goal, 0.5, 1.0))  # the streamer's limits
+        move = ck.sampled_cycloidal(start, goal, duration)
         report = canbus.SetpointStreamer(sender).stream(move.q)
         frames = []
         while (message := listener.recv(0.5)) is not None:
