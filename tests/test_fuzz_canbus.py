@@ -21,6 +21,7 @@ import pytest
 
 import cukekin as ck
 from cukekin import canbus
+from tests.can_fakes import FakeClock
 
 JUNK: list[Any] = [
     None,
@@ -87,20 +88,6 @@ def _shut_null_bus() -> Iterator[None]:
     NULL.shutdown()
 
 
-class Instant:
-    """A clock that only sleep() advances: streams take no real time."""
-
-    def __init__(self) -> None:
-        self.now = 0.0
-
-    def clock(self) -> float:
-        self.now += 1e-6
-        return self.now
-
-    def sleep(self, seconds: float) -> None:
-        self.now += seconds
-
-
 def dispose(result: Any) -> None:
     """Stop what a call started: nodes, buses, monitors, lists of them."""
     if isinstance(result, (list, tuple)):
@@ -153,7 +140,7 @@ def _remove_csv() -> Iterator[None]:
 
 
 def streamer(**kwargs: Any) -> canbus.SetpointStreamer:
-    fake = Instant()
+    fake = FakeClock()
     return canbus.SetpointStreamer(NULL, clock=fake.clock, sleep=fake.sleep, **kwargs)
 
 
@@ -264,7 +251,7 @@ def specs(channel: str) -> list[Spec]:
                 "period": 0.01,
                 "spin": 0.0,
                 "arm": None,
-                "clock": Instant().clock,
+                "clock": FakeClock().clock,
                 "sleep": None,
             },
         ),
