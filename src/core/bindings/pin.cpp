@@ -15,13 +15,12 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
-#include <thread>
 
+#include "bindings/interrupt.hpp"
 #include "bindings/ndarray.hpp"
 #include "bindings/plain.hpp"
 #include "bindings/simd.hpp"
@@ -37,14 +36,6 @@ using cukekin::bindings::Out;
 using cukekin::bindings::require;
 
 namespace {
-
-// The IK's cancellation poll (arm.hpp's IKOptions::poll), on the calling thread with the
-// GIL released: take it, run Python's signal handlers (Ctrl-C), and stop if one raised.
-// The exception stays set in this thread's state; the binding re-raises it.
-bool interrupted(void*) {
-  nb::gil_scoped_acquire gil;
-  return PyErr_CheckSignals() != 0;
-}
 
 std::size_t checked_frame(const Model& model, std::size_t frame) {
   require(frame < model.frame_count(), "frame index out of range");
@@ -187,16 +178,14 @@ NB_MODULE(_pin_core, m) {
                       "ik: seeds is (1, nq) or (n, nq)");
               seeds = seed_array.data();
             }
-            std::atomic<bool> stop{false};
-            options.stop = &stop;
-            options.poll = &interrupted;
-            options.caller = std::this_thread::get_id();
+            cukekin::bindings::Interrupt interrupt;
+            options.cancel = &interrupt;
             {
               nb::gil_scoped_release release;
               self.ik(frame, targets.data(), n, seeds, seed_rows, options, q_out.data(),
                       status.data(), error.data(), iterations.data(), attempts.data());
             }
-            if (stop.load()) throw nb::python_error();  // KeyboardInterrupt, or what a handler raised
+            interrupt.raise_if_stopped();
           },
           nb::arg("frame"), nb::arg("targets"), nb::arg("pose"), nb::arg("seeds").none(),
           nb::arg("weights"), nb::arg("tolerance"), nb::arg("damping"), nb::arg("max_iterations"),

@@ -11,6 +11,8 @@
 #include <thread>
 #include <vector>
 
+#include "common/cancel.hpp"
+
 namespace cukekin {
 
 // The cores this process may run on (its affinity mask), capped by the
@@ -37,19 +39,24 @@ inline std::size_t worker_count() {
 // status per row instead).
 inline constexpr std::size_t kChunksPerThread = 16;
 
+//
+// With a Cancel (common/cancel.hpp), each thread asks it before every chunk, and the call
+// returns early once it says stop (the rows not done are left as they were); the rows are
+// then chunked on one thread too, so that the caller polls while it works.
 template <class Body>
-void parallel_for(std::size_t n, std::size_t grain, const Body& body) {
+void parallel_for(std::size_t n, std::size_t grain, const Body& body, Cancel* cancel = nullptr) {
   if (n == 0) return;
   grain = std::max<std::size_t>(1, grain);
   const std::size_t pieces = std::min(worker_count(), std::max<std::size_t>(1, n / grain));
-  if (pieces <= 1) {
+  if (pieces <= 1 && cancel == nullptr) {
     body(std::size_t{0}, n);
     return;
   }
   const std::size_t chunk = std::max(grain, (n + pieces * kChunksPerThread - 1) / (pieces * kChunksPerThread));
   std::atomic<std::size_t> next{0};
-  const auto work = [&body, &next, n, chunk] {
+  const auto work = [&body, &next, n, chunk, cancel] {
     for (;;) {
+      if (cancel_requested(cancel)) return;
       const std::size_t lo = next.fetch_add(chunk, std::memory_order_relaxed);
       if (lo >= n) return;
       body(lo, std::min(n, lo + chunk));

@@ -165,23 +165,6 @@ bool finite_row(const double* values, std::size_t count) {
   return true;
 }
 
-// Whether the call is cancelled: the stop flag, which the calling thread raises when its
-// poll (at most every kPollInterval) says so. Other threads only read the flag.
-constexpr auto kPollInterval = std::chrono::milliseconds(10);
-thread_local std::chrono::steady_clock::time_point last_poll{};
-
-bool cancelled(const IKOptions& opt) {
-  if (opt.stop == nullptr) return false;
-  if (opt.poll != nullptr && std::this_thread::get_id() == opt.caller) {
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last_poll >= kPollInterval) {
-      last_poll = now;
-      if (opt.poll(opt.poll_context)) opt.stop->store(true, std::memory_order_relaxed);
-    }
-  }
-  return opt.stop->load(std::memory_order_relaxed);
-}
-
 // One target: Levenberg-Marquardt from the seed, then from random starts, until the error
 // norm is under the tolerance or the budget is spent. Returns the status; q holds the best.
 Status solve_one(Task& task, const IKOptions& opt, const VectorXd& seed_q, std::uint64_t row_seed,
@@ -217,7 +200,7 @@ Status solve_one(Task& task, const IKOptions& opt, const VectorXd& seed_q, std::
     double mu = kMuStart;
     int stalls = 0;
     for (int it = 0; it < opt.max_iterations && cost > tol2 && std::isfinite(cost); ++it) {
-      if ((it & 63) == 63 && cancelled(opt)) break;  // a long start is cancelled too
+      if ((it & 63) == 63 && cancel_requested(opt.cancel)) break;  // a long start is cancelled too
       ++iterations;
       hessian.noalias() = jac.transpose() * jac;
       gradient.noalias() = jac.transpose() * err;
@@ -266,7 +249,7 @@ Status solve_one(Task& task, const IKOptions& opt, const VectorXd& seed_q, std::
       best = cost;
       q_best = q;
     }
-    if (best <= tol2 || cancelled(opt)) break;
+    if (best <= tol2 || cancel_requested(opt.cancel)) break;
   }
   best_norm = std::sqrt(best);
   if (best <= tol2) return OK;
@@ -365,7 +348,7 @@ void Model::ik(std::size_t frame, const double* targets, std::size_t n, const do
     // A position target has no rotation rows (Task::evaluate zeroes them): no weights to clear.
     VectorXd seed_q(static_cast<Index>(nq)), q_best(static_cast<Index>(nq));
     for (std::size_t i = lo; i < hi; ++i) {
-      if (cancelled(options)) return;  // the binding raises: these rows are dropped
+      if (cancel_requested(options.cancel)) return;  // the binding raises: these rows are dropped
       const double* t = targets + i * width;
       double* qi = q_out + i * nq;
       iterations_out[i] = 0;

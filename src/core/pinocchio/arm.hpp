@@ -6,14 +6,13 @@
 #pragma once
 
 #include <array>
-#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
-#include <thread>
 #include <vector>
 
+#include "common/cancel.hpp"
 #include "common/status.hpp"
 
 namespace cukekin::pin {
@@ -33,14 +32,10 @@ struct IKOptions {
   const double* eq_a = nullptr;         // eq_rows x nv, row-major: extra rows A q = b
   const double* eq_b = nullptr;         // (only on models with nq == nv)
   int eq_rows = 0;
-  // Cancellation (Ctrl-C): the kernel stops between starts once *stop is true; on the
-  // calling thread it asks poll(poll_context) every ~10 ms whether to stop (the binding's
-  // poll takes the GIL and runs Python's signal handlers). The rows left then are not
-  // solved (their outputs are unspecified): the binding raises and drops them.
-  std::atomic<bool>* stop = nullptr;
-  bool (*poll)(void*) = nullptr;
-  void* poll_context = nullptr;
-  std::thread::id caller{};  // the thread that may poll (it holds the GIL's thread state)
+  // Cancellation (Ctrl-C, common/cancel.hpp): the kernel stops between starts once
+  // cancel says so. The rows left then are not solved (their outputs are unspecified):
+  // the binding raises and drops them.
+  Cancel* cancel = nullptr;
 };
 
 class Model {
