@@ -56,8 +56,10 @@ pytest: $(STAMP)
 
 # The kernel tests once more under each SIMD path below the CPU's widest (CUKEKIN_SIMD,
 # read at import): what an AVX2-only or an older computer runs is tested here too.
+# Of tests/test_simd.py only the check of the path asked for: its other tests start
+# interpreters with CUKEKIN_SIMD set themselves, and `make pytest` runs them.
 SIMD_TESTS := tests/test_kin_core.py tests/test_analytic_ik.py tests/test_chain.py \
-	tests/test_simd.py
+	tests/test_simd.py::test_every_module_runs_the_same_path_and_it_is_the_one_asked_for
 simd-paths: $(STAMP)
 	@mkdir -p build; rc=0; pids=; \
 	for path in avx2 scalar; do \
@@ -70,7 +72,12 @@ simd-paths: $(STAMP)
 	done; \
 	exit $$rc
 
-test: lint typecheck pytest simd-paths
+# ruff first (seconds); then mypy beside the pytest shards (it fills the core that the
+# shard which ends first leaves idle), each printed whole when it ends (--output-sync);
+# then the SIMD paths.
+test: lint
+	@$(MAKE) --no-print-directory -j2 --output-sync=target typecheck pytest
+	@$(MAKE) --no-print-directory simd-paths
 
 # What users install (docs/install.md). `make wheel` builds the sdist and, from it, the
 # wheel with pip's build isolation (as `pip install` does: nothing of .venv is used), then
