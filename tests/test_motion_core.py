@@ -69,3 +69,69 @@ def test_stop_profiles_start_at_the_state_and_rest_on_the_goal() -> None:
     assert (np.abs(np.diff(ddq, axis=0)) <= 10 * 0.01 * (1 + 1e-9)).all()
     too_long = core.stop_profiles(q0, v0, a0, goal, ONES[:2], ONES[:2], ONES[:2], 0.01, 5.0)
     assert too_long[0] == core.PLAN_TOO_LONG
+
+
+# A straight joint-space path q(s) = A + s (B - A), s in [0, 1], for path_plan.
+A, B = np.array([0.0, 0.5]), np.array([1.2, -0.1])
+GRID = np.linspace(0.0, 1.0, 201)
+
+
+def _line_joints(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    rows = s.shape[0]
+    return A + s[:, None] * (B - A), np.tile(B - A, (rows, 1)), np.zeros((rows, 2))
+
+
+def _path(**kwargs: object) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    _, q_s, q_ss = _line_joints(GRID)
+    args: dict[str, object] = {
+        "s": GRID,
+        "q_s": q_s,
+        "q_ss": q_ss,
+        "vmax": 0.5 * np.ones(2),
+        "amax": np.ones(2),
+        "jmax": None,
+        "period": 0.01,
+        "max_samples": 1e7,
+        "joints": _line_joints,
+    }
+    args.update(kwargs)
+    return core.path_plan(**args)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("jmax", [None, 4.0])
+def test_a_path_plan_is_the_bang_bang_law_within_the_limits(jmax: float | None) -> None:
+    status, s, q, dq, ddq = _path(jmax=None if jmax is None else np.full(2, jmax))
+    assert status == core.PLAN_OK
+    assert s.shape == (q.shape[0],) and s[0] == 0.0 and s[-1] == 1.0
+    assert (np.diff(s) >= 0.0).all()
+    np.testing.assert_allclose(q, A + s[:, None] * (B - A), rtol=0, atol=1e-15)
+    assert (np.abs(dq) <= 0.5 * (1 + 1e-9)).all() and (np.abs(ddq) <= 1 + 1e-9).all()
+    assert (np.abs(np.diff(q, axis=0)) <= 0.5 * 0.01 * (1 + 1e-9)).all()
+    assert (np.abs(np.diff(dq, axis=0)) <= 1.0 * 0.01 * (1 + 1e-9)).all()
+    # Joint 0 leads (1.2 rad): cruise at 0.5 rad/s, ramps of 0.5 s: 1.2 / 0.5 + 0.5 = 2.9 s.
+    duration = (q.shape[0] - 1) * 0.01
+    if jmax is None:
+        assert 2.9 <= duration <= 2.9 * 1.01 + 0.01
+    else:
+        assert (np.abs(np.diff(ddq, axis=0)) <= jmax * 0.01 * (1 + 1e-9)).all()
+        # A jerk-limited ramp takes a / j = 0.25 s longer at least, and the smoothing no more
+        # than about one window of 0.25 s per ramp.
+        assert 2.9 + 0.25 - 0.01 <= duration <= 2.9 + 0.6
+
+
+def test_a_path_plan_passes_the_joints_errors_and_checks_their_shapes() -> None:
+    def failing(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        raise ZeroDivisionError("from the joints")
+
+    with pytest.raises(ZeroDivisionError, match="from the joints"):
+        _path(joints=failing)
+    with pytest.raises(ValueError, match=r"joints\(s\) returns"):
+        _path(joints=lambda s: tuple(a[:, :1].copy() for a in _line_joints(s)))
+    with pytest.raises(ValueError, match="limits of shape"):
+        _path(vmax=ONES)
+
+
+def test_the_path_plan_statuses() -> None:
+    assert _path(max_samples=10.0)[0] == core.PLAN_TOO_LONG
+    unbounded = np.full(2, math.inf)
+    assert _path(vmax=unbounded, amax=unbounded)[0] == core.PLAN_INFEASIBLE

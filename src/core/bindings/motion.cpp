@@ -1,8 +1,11 @@
-// cukekin._motion_core: whole time-optimal motions in one call (via-point plans, retargets).
+// cukekin._motion_core: whole time-optimal motions in one call (via-point plans, paths
+// given by samples, retargets).
 //
 // Thin bindings over src/core/motion: C-contiguous float64 inputs (the Python layer
 // validates values and limits), outputs made here (their length is the plan's), the GIL
-// released while planning. A status code tells the Python layer which error to raise.
+// released while planning (taken back only to call a path's joints or poll for Ctrl-C:
+// PLAN_STOPPED is never returned, KeyboardInterrupt is raised). A status code tells the
+// Python layer which error to raise.
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
@@ -16,8 +19,11 @@
 #include <utility>
 #include <vector>
 
+#include "bindings/interrupt.hpp"
 #include "bindings/ndarray.hpp"
+#include "motion/path_law.hpp"
 #include "motion/stop_profile.hpp"
+#include "motion/topp.hpp"
 #include "motion/via_plan.hpp"
 
 namespace nb = nanobind;
@@ -52,16 +58,79 @@ std::tuple<int, Array, Array, Array, Array> via_plan(In<double> knots, In<double
                                     period,       grid_points, max_samples};
   cukekin::SampledPlan plan;
   cukekin::PlanStatus status;
+  cukekin::bindings::Interrupt interrupt;
   {
     nb::gil_scoped_release release;
-    status = cukekin::via_plan(problem, plan);
+    status = cukekin::via_plan(problem, plan, &interrupt);
   }
+  interrupt.raise_if_stopped();
   const std::size_t n = status == cukekin::PlanStatus::kOk ? plan.samples : 0;
   if (n == 0) plan = cukekin::SampledPlan{};
   const std::size_t marks = plan.marks.size();
   return {static_cast<int>(status), to_numpy(std::move(plan.q), n, J),
           to_numpy(std::move(plan.dq), n, J), to_numpy(std::move(plan.ddq), n, J),
           to_numpy(std::move(plan.marks), marks, 0)};
+}
+
+using Rows = nb::ndarray<const double, nb::numpy, nb::c_contig, nb::device::cpu>;
+
+// The joints of a path given by a Python callable: joints(s (n,)) -> (q, q_s, q_ss), each
+// (n, J) C-contiguous float64; called with the GIL, its exceptions pass through.
+cukekin::PathJoints python_joints(const nb::callable& joints, std::size_t J) {
+  return [&joints, J](const double* s, std::size_t n, double* q, double* q_s, double* q_ss,
+                      double*) {
+    nb::gil_scoped_acquire gil;
+    std::vector<double> copy(s, s + n);
+    const nb::object out = joints(to_numpy(std::move(copy), n, 0));
+    const auto parts = nb::cast<std::tuple<Rows, Rows, Rows>>(out);
+    double* dest[3] = {q, q_s, q_ss};
+    const Rows* from[3] = {&std::get<0>(parts), &std::get<1>(parts), &std::get<2>(parts)};
+    for (int k = 0; k < 3; ++k) {
+      require(from[k]->ndim() == 2 && from[k]->shape(0) == n && from[k]->shape(1) == J,
+              "_motion_core.path_plan: joints(s) returns (q, q_s, q_ss), each (n, J)");
+      std::copy(from[k]->data(), from[k]->data() + n * J, dest[k]);
+    }
+  };
+}
+
+// The time-optimal law along a path given on a grid s (N,) by q_s and q_ss (N, J), fitted
+// to the clock with joints(s) giving the path at the samples: (status, s, q, dq, ddq).
+std::tuple<int, Array, Array, Array, Array> path_plan(In<double> s, In<double> q_s,
+                                                     In<double> q_ss, In<double> vmax,
+                                                     In<double> amax,
+                                                     std::optional<In<double>> jmax,
+                                                     double period, double max_samples,
+                                                     const nb::callable& joints) {
+  require(s.ndim() == 1 && s.shape(0) >= 2 && q_s.ndim() == 2 && q_s.shape(0) == s.shape(0),
+          "_motion_core.path_plan: s (N >= 2,), q_s (N, J)");
+  const std::size_t N = s.shape(0), J = q_s.shape(1);
+  const auto is_vec = [J](const In<double>& v) { return v.ndim() == 1 && v.shape(0) == J; };
+  require(q_ss.ndim() == 2 && q_ss.shape(0) == N && q_ss.shape(1) == J && is_vec(vmax) &&
+              is_vec(amax) && (!jmax || is_vec(*jmax)),
+          "_motion_core.path_plan: q_ss (N, J), limits of shape (J,)");
+  const cukekin::ToppProblem topp{N,           J,           s.data(), q_s.data(), q_ss.data(),
+                                  vmax.data(), amax.data(), 0.0,      0.0};
+  const cukekin::PathJoints path = python_joints(joints, J);
+  cukekin::bindings::Interrupt interrupt;
+  const cukekin::ClockFit fit{J,      vmax.data(), amax.data(), jmax ? jmax->data() : nullptr,
+                              period, max_samples, false,       &interrupt};
+  cukekin::SampledPlan plan;
+  cukekin::PlanStatus status = cukekin::PlanStatus::kInfeasible;
+  {
+    nb::gil_scoped_release release;
+    std::vector<double> x(N);
+    if (cukekin::topp_reachability(topp, x.data()) == cukekin::ToppStatus::kOk) {
+      const cukekin::PathLaw law(std::vector<double>(s.data(), s.data() + N), x);
+      cukekin::PathLaw best = law;
+      if (law.finite()) status = cukekin::fit_fastest(law, path, fit, best, plan);
+    }
+  }
+  interrupt.raise_if_stopped();
+  const std::size_t n = status == cukekin::PlanStatus::kOk ? plan.samples : 0;
+  if (n == 0) plan = cukekin::SampledPlan{};
+  return {static_cast<int>(status), to_numpy(std::move(plan.s), n, 0),
+          to_numpy(std::move(plan.q), n, J), to_numpy(std::move(plan.dq), n, J),
+          to_numpy(std::move(plan.ddq), n, J)};
 }
 
 // Every joint on its jerk-limited stop at its goal, timed to arrive with the slowest (which
@@ -122,16 +191,22 @@ std::tuple<int, Array, Array, Array> stop_profiles(In<double> q0, In<double> v0,
 }  // namespace
 
 NB_MODULE(_motion_core, m) {
-  m.doc() = "Compiled time-optimal motions of cukekin: via-point plans and retargets.";
+  m.doc() = "Compiled time-optimal motions of cukekin: via-point plans, paths, retargets.";
   m.attr("PLAN_OK") = static_cast<int>(cukekin::PlanStatus::kOk);
   m.attr("PLAN_INFEASIBLE") = static_cast<int>(cukekin::PlanStatus::kInfeasible);
   m.attr("PLAN_TOO_LONG") = static_cast<int>(cukekin::PlanStatus::kTooLong);
   m.attr("PLAN_NO_SCALE") = static_cast<int>(cukekin::PlanStatus::kNoScale);
   m.attr("PLAN_OVERFLOW") = static_cast<int>(cukekin::PlanStatus::kOverflow);
+  m.attr("PLAN_STOPPED") = static_cast<int>(cukekin::PlanStatus::kStopped);
   m.def("via_plan", &via_plan, "knots"_a, "vmax"_a, "amax"_a, "jmax"_a.none(), "period"_a,
         "grid_points"_a, "max_samples"_a,
         "Time-optimal motion along the clamped cubic spline through knots (K, J), on the "
         "clock: (status, q, dq, ddq (N, J), the knots' passage times (K,)); a PLAN_* status.");
+  m.def("path_plan", &path_plan, "s"_a, "q_s"_a, "q_ss"_a, "vmax"_a, "amax"_a, "jmax"_a.none(),
+        "period"_a, "max_samples"_a, "joints"_a,
+        "Time-optimal motion along a path given on the grid s (N,) by dq/ds and d2q/ds2 "
+        "(N, J), on the clock; joints(s) -> (q, q_s, q_ss) gives the path at the samples: "
+        "(status, s (n,), q, dq, ddq (n, J)); a PLAN_* status.");
   m.def("stop_profiles", &stop_profiles, "q"_a, "dq"_a, "ddq"_a, "goal"_a, "vmax"_a, "amax"_a,
         "jmax"_a, "period"_a, "max_samples"_a,
         "Every joint on its time-optimal jerk-limited stop at goal (J,), sampled on the clock: "

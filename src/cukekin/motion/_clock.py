@@ -10,7 +10,7 @@ from .._errors import InvalidArgumentError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, describe
 
-__all__ = ["CAN_PERIOD", "MAX_CLOCK_SAMPLES", "controller_clock", "whole_ticks"]
+__all__ = ["CAN_PERIOD", "MAX_CLOCK_SAMPLES", "clock_overrun", "controller_clock", "whole_ticks"]
 
 CAN_PERIOD = 0.01
 """[s] The paper's set-point period: 10 ms."""
@@ -18,6 +18,13 @@ CAN_PERIOD = 0.01
 MAX_CLOCK_SAMPLES = 10_000_000
 """Most samples :func:`controller_clock` makes (27 hours at 10 ms): a larger
 request is a unit mistake, refused before it exhausts the memory."""
+
+
+def clock_overrun(got: str) -> InvalidArgumentError:
+    """The error of a motion longer than the clock allows (``got``: what it would take)."""
+    return InvalidArgumentError(
+        "vmax", f"limits that allow the motion within {MAX_CLOCK_SAMPLES} periods", got
+    )
 
 
 def whole_ticks(duration: ArrayLike, period: float) -> FloatArray:

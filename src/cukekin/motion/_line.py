@@ -25,14 +25,14 @@ import numpy as np
 import pinocchio as pin
 
 from .._errors import InvalidArgumentError, PlanningFailed, UnreachableTarget
+from .._motion_core import PLAN_OK, PLAN_TOO_LONG, path_plan
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, as_transform, describe
 from ..collision import CollisionChecker
 from ..model import Arm
-from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, controller_clock, whole_ticks
+from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, clock_overrun, controller_clock, whole_ticks
 from ._cycloid import cycloidal
 from ._line_path import PathSamples, branch_jump, path
-from ._topp import fastest, parameterise
 from ._trajectory import Trajectory
 from ._via import limits
 
@@ -420,28 +420,43 @@ def _needed(seg: _Segment) -> float:
 
 
 def _time_optimal(seg: _Segment, j_lim: FloatArray | None) -> Trajectory:
-    """The line timed by the TOPP kernel: ``s`` in [0, 1] along the segment."""
+    """The line timed in the core (TOPP law, fit to the clock): ``s`` in [0, 1] along it.
+
+    The core asks for the joints at the clock samples' ``s`` each round of its
+    fit; the IK answers them here.
+    """
     grid = np.linspace(0.0, 1.0, _TOPP_POINTS)
     q, q_s, q_ss, first, _ = seg.solve_continuous(seg.p0 + grid[:, None] * seg.delta, grid)
     if first is not None:  # the cycloid's pass finds and names the point
         _shortest(seg)
         raise UnreachableTarget(seg.end.tolist(), "the line cannot be solved along its length")
-    law = parameterise(grid, q_s, q_ss, seg.v_lim, seg.a_lim)
 
-    def along(
-        s: FloatArray, sd: FloatArray, sdd: FloatArray, sddd: FloatArray
-    ) -> tuple[FloatArray, FloatArray, FloatArray, None]:
+    def along(s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         tool = seg.p0 + s[:, None] * seg.delta
         qj, qs, qss, bad, why = seg.solve(tool, s)
         if bad is not None:
             raise UnreachableTarget(tool[bad].tolist(), f"on the line: {why}")
-        sd, sdd = sd[:, None], sdd[:, None]
-        return qj, qs * sd, qss * sd * sd + qs * sdd, None
+        return np.ascontiguousarray(qj), np.ascontiguousarray(qs), np.ascontiguousarray(qss)
 
-    law, t, (q, dq, ddq) = fastest(law, along, seg.period, seg.v_lim, seg.a_lim, j_lim)
-    s = law.evaluate(t)[0]
+    status, s, q, dq, ddq = path_plan(
+        grid,
+        np.ascontiguousarray(q_s),
+        np.ascontiguousarray(q_ss),
+        seg.v_lim,
+        seg.a_lim,
+        j_lim,
+        seg.period,
+        float(MAX_CLOCK_SAMPLES),
+        along,
+    )
+    if status == PLAN_TOO_LONG:
+        raise clock_overrun("more than the clock's samples")
+    if status != PLAN_OK:
+        raise InvalidArgumentError(
+            "vmax", "limits that admit a motion along the path", "none (a joint's rate unbounded)"
+        )
     q[0], dq[[0, -1]] = seg.start, 0.0
-    return seg.trajectory(t, q, dq, ddq, s)
+    return seg.trajectory(seg.period * np.arange(s.size, dtype=np.float64), q, dq, ddq, s)
 
 
 def _sampled(seg: _Segment, duration: float, given: bool) -> Trajectory:

@@ -22,9 +22,8 @@ from .._errors import InvalidArgumentError, ShapeError
 from .._motion_core import PLAN_OK, stop_profiles
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array
-from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES
+from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, clock_overrun
 from ._profile import Profile
-from ._topp import clock_overrun
 from ._trajectory import Trajectory
 from ._via import limits
 

@@ -4,7 +4,7 @@ Method: the path is the clamped cubic spline through the waypoints,
 parameterised by chord length (src/core/motion/spline.cpp): C2, through every waypoint,
 leaving and reaching the ends at rest. Along it the time law is the
 time-optimal one under the joint velocity and acceleration limits (the TOPP-RA
-reachability kernel in the compiled core, :mod:`._topp`); with a jerk limit
+reachability kernel in the compiled core, src/core/motion/topp.cpp); with a jerk limit
 the law is smoothed and slowed until the jerk, taken as the finite difference
 of the 10 ms accelerations, is within it. The samples lie on the controller
 clock; the waypoints are passed at the trajectory's ``waypoint_times``, which
@@ -27,8 +27,7 @@ from .._motion_core import PLAN_OK, PLAN_OVERFLOW, PLAN_TOO_LONG, via_plan
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, describe
 from ..model import Arm
-from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES
-from ._topp import clock_overrun
+from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, clock_overrun
 from ._trajectory import Trajectory
 
 __all__ = ["limits", "via_moves"]
