@@ -73,14 +73,3 @@ def cycloid(t: numpy.typing.NDArray[numpy.float64], t0: numpy.typing.NDArray[num
 
 @overload
 def cycloid(t: numpy.typing.NDArray[numpy.float64], t0: numpy.typing.NDArray[numpy.float64], duration: numpy.typing.NDArray[numpy.float64], q0: numpy.typing.NDArray[numpy.float64], step: numpy.typing.NDArray[numpy.float64], qf: numpy.typing.NDArray[numpy.float64], rate: numpy.typing.NDArray[numpy.float64], accel: numpy.typing.NDArray[numpy.float64], q: numpy.typing.NDArray[numpy.float32], dq: numpy.typing.NDArray[numpy.float32], ddq: numpy.typing.NDArray[numpy.float32]) -> None: ...
-
-TOPP_OK: int = 0
-
-TOPP_INFEASIBLE: int = 1
-
-TOPP_START_UNCONTROLLABLE: int = 2
-
-def topp(s: numpy.typing.NDArray[numpy.float64], q_s: numpy.typing.NDArray[numpy.float64], q_ss: numpy.typing.NDArray[numpy.float64], vmax: numpy.typing.NDArray[numpy.float64], amax: numpy.typing.NDArray[numpy.float64], x_start: float, x_end: float, x: numpy.typing.NDArray[numpy.float64]) -> int:
-    """
-    Time-optimal (ds/dt)^2 on a path grid under joint velocity and acceleration limits into x (N,); returns a TOPP_* status.
-    """

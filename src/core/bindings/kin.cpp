@@ -31,7 +31,6 @@
 #include "common/sincos.hpp"
 #include "common/stream.hpp"
 #include "motion/cycloid.hpp"
-#include "motion/topp.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -187,19 +186,6 @@ void cycloid(Vec t, Vec t0, Vec duration, Cols q0, Cols step, Cols qf, Cols rate
   cukekin::cycloid_sample(moves, qp, dqp, ddqp);
 }
 
-// The time-optimal parameterisation of one path (see motion/topp.hpp): a status code.
-int topp(Vec s, Cols q_s, Cols q_ss, Vec vmax, Vec amax, double x_start, double x_end, Out1 x) {
-  const std::size_t n = s.shape(0), j = q_s.shape(1);
-  const bool same = q_s.shape(0) == n && q_ss.shape(0) == n && q_ss.shape(1) == j &&
-                    vmax.shape(0) == j && amax.shape(0) == j && x.shape(0) == n;
-  if (!same) throw std::invalid_argument("_kin_core.topp: shapes do not match");
-  const cukekin::ToppProblem problem{n,          j,           s.data(), q_s.data(), q_ss.data(),
-                                     vmax.data(), amax.data(), x_start,  x_end};
-  double* out = x.data();
-  nb::gil_scoped_release release;
-  return static_cast<int>(cukekin::topp_reachability(problem, out));
-}
-
 }  // namespace
 
 NB_MODULE(_kin_core, m) {
@@ -316,13 +302,4 @@ NB_MODULE(_kin_core, m) {
         "Cycloidal samples of B moves x J joints at N times into (B, J, N) outputs.");
   m.def("cycloid", &cycloid<float>, "t"_a, "t0"_a, "duration"_a, "q0"_a, "step"_a, "qf"_a,
         "rate"_a, "accel"_a, "q"_a, "dq"_a, "ddq"_a);
-
-  m.attr("TOPP_OK") = static_cast<int>(cukekin::ToppStatus::kOk);
-  m.attr("TOPP_INFEASIBLE") = static_cast<int>(cukekin::ToppStatus::kInfeasible);
-  m.attr("TOPP_START_UNCONTROLLABLE") =
-      static_cast<int>(cukekin::ToppStatus::kStartUncontrollable);
-  m.def("topp", &topp, "s"_a, "q_s"_a, "q_ss"_a, "vmax"_a, "amax"_a, "x_start"_a, "x_end"_a,
-        "x"_a,
-        "Time-optimal (ds/dt)^2 on a path grid under joint velocity and acceleration limits "
-        "into x (N,); returns a TOPP_* status.");
 }
