@@ -3,6 +3,11 @@
 from __future__ import annotations
 
 import math
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -135,3 +140,52 @@ def test_the_path_plan_statuses() -> None:
     assert _path(max_samples=10.0)[0] == core.PLAN_TOO_LONG
     unbounded = np.full(2, math.inf)
     assert _path(vmax=unbounded, amax=unbounded)[0] == core.PLAN_INFEASIBLE
+
+
+_LONG = {  # each runs for several seconds uninterrupted (8 s and 12 s on a quiet machine)
+    "via_moves, a tiny jmax": "ck.via_moves(np.array([[0.0, 0.0], [0.5, -0.3], [0.9, 0.2], "
+    "[0.4, 0.6], [1.0, 1.0]]), vmax=0.5, amax=1.0, jmax=1e-4)",
+    "line_move's fit, a tiny jmax": "arm = ck.CucumberArm(); ck.line_move(arm, "
+    "arm.ik([0.60, 0.0, 0.60]).q, [0.70, 0.20, 0.67], law='time-optimal', jmax=1e-3)",
+}
+_INTERRUPTED = """
+import signal, sys, time, numpy as np, cukekin as ck
+handled = []
+def on_sigint(number, frame):
+    handled.append(time.monotonic())
+    raise KeyboardInterrupt
+signal.signal(signal.SIGINT, on_sigint)
+print("ready", flush=True)
+try:
+    {call}
+except KeyboardInterrupt:
+    print(f"interrupted {{handled[0]!r}} {{time.monotonic() - handled[0]!r}}", flush=True)
+    sys.exit(3)
+sys.exit(0)
+"""
+
+
+@pytest.mark.parametrize("name", sorted(_LONG))
+def test_ctrl_c_stops_a_long_plan_promptly(name: str) -> None:
+    """Issue 21: the motion core never polled for an interrupt (Ctrl-C waited for the plan)."""
+    child = subprocess.Popen(
+        [sys.executable, "-c", _INTERRUPTED.format(call=_LONG[name])],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=Path(__file__).parents[1],
+    )
+    try:
+        assert child.stdout is not None and child.stdout.readline() == "ready\n"
+        time.sleep(0.5)  # inside the plan by now
+        sent = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        out, err = child.communicate(timeout=120)
+        assert child.returncode == 3, err
+        word, handled, raised = out.split()
+        # From the signal to the handler (the core's 10 ms poll), and on to the raise. The
+        # bound is generous for a loaded machine; quiet, both take a few milliseconds.
+        assert word == "interrupted" and float(handled) - sent < 1.0 and float(raised) < 1.0, out
+    finally:
+        child.kill()
+        child.wait()
