@@ -9,7 +9,7 @@ import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, BoolArray, FloatArray
-from .._validate import as_float, as_float_array, as_vector, describe
+from .._validate import as_float, as_float_array, as_vector, describe, frozen, frozen_copy
 from ..model._arm import Arm
 from ._trajectory import Trajectory
 
@@ -91,9 +91,7 @@ class KeepOutHalfSpace(_Zone):
         if scale == 0.0:
             raise InvalidArgumentError("normal", "a non-zero vector", "(0, 0, 0)")
         normal = normal / scale  # first: the norm of (1e300, 1e300, 0) overflows
-        normal = normal / float(np.linalg.norm(normal))
-        normal.setflags(write=False)
-        object.__setattr__(self, "normal", normal)
+        object.__setattr__(self, "normal", frozen(normal / float(np.linalg.norm(normal))))
         object.__setattr__(self, "offset", as_float(self.offset, "offset"))
 
     def _inside(self, p: FloatArray) -> BoolArray:
@@ -106,12 +104,6 @@ def _booleans(value: Any, name: str) -> BoolArray:
         return np.asarray(value)
     except (ValueError, TypeError) as exc:
         raise InvalidArgumentError(name, "booleans", f"{describe(value)} ({exc})") from None
-
-
-def _frozen(value: Any, dtype: type) -> Any:
-    array: np.ndarray = np.array(value, dtype=dtype, copy=True)
-    array.setflags(write=False)
-    return array
 
 
 @dataclass(frozen=True, eq=False)
@@ -136,9 +128,11 @@ class LimitCheck:
         if not isinstance(self.ok, (bool, np.bool_)):
             raise InvalidArgumentError("ok", "a bool", describe(self.ok))
         object.__setattr__(self, "ok", bool(self.ok))
-        v = _frozen(as_float_array(self.velocity_ratio, "velocity_ratio", finite=False), float)
-        a = _frozen(
-            as_float_array(self.acceleration_ratio, "acceleration_ratio", finite=False), float
+        v = frozen_copy(
+            as_float_array(self.velocity_ratio, "velocity_ratio", finite=False), np.float64
+        )
+        a = frozen_copy(
+            as_float_array(self.acceleration_ratio, "acceleration_ratio", finite=False), np.float64
         )
         inside = _booleans(self.position_ok, "position_ok")
         if inside.dtype != np.bool_:
@@ -151,7 +145,7 @@ class LimitCheck:
             )
         object.__setattr__(self, "velocity_ratio", v)
         object.__setattr__(self, "acceleration_ratio", a)
-        object.__setattr__(self, "position_ok", _frozen(inside, bool))
+        object.__setattr__(self, "position_ok", frozen_copy(inside, np.bool_))
 
     def __reduce__(self) -> tuple[Any, ...]:
         # Through the constructor, so copies and pickles stay read-only (numpy pickles
@@ -323,9 +317,9 @@ class PathCheck:
             )
         if not isinstance(self.ok, (bool, np.bool_)):
             raise InvalidArgumentError("ok", "a bool", describe(self.ok))
-        object.__setattr__(self, "positions", _frozen(positions, float))
-        object.__setattr__(self, "in_limits", _frozen(in_limits, bool))
-        object.__setattr__(self, "collisions", _frozen(collisions, bool))
+        object.__setattr__(self, "positions", frozen_copy(positions, np.float64))
+        object.__setattr__(self, "in_limits", frozen_copy(in_limits, np.bool_))
+        object.__setattr__(self, "collisions", frozen_copy(collisions, np.bool_))
         object.__setattr__(self, "ok", bool(self.ok))
 
     def __reduce__(self) -> tuple[Any, ...]:

@@ -32,7 +32,7 @@ import numpy as np
 from .._errors import InvalidArgumentError, NonFiniteError, ShapeError
 from .._kin_core import cycloid as cycloid_kernel
 from .._typing import BoolArray, FloatArray
-from .._validate import as_float, as_float_array, describe
+from .._validate import as_float, as_float_array, describe, frozen, frozen_copy
 from ..model import Arm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, controller_clock, whole_ticks
 from ._trajectory import Trajectory, check_increasing
@@ -177,15 +177,12 @@ def _cycloidal(
     out = [np.empty((b, j, n), dtype=dtype) for _ in range(3)]
     times_c = np.ascontiguousarray(times)
     cycloid_kernel(times_c, t0_b, t_b, q0_b, step, goal_b, rate, accel, *out)  # (14)-(19)
-    for a in out:
-        a.setflags(write=False)  # sealed: the trajectory keeps them, uncopied
-    views = [a.transpose(0, 2, 1) for a in out]
+    # Sealed: the trajectory keeps them, uncopied.
+    views = [frozen(a).transpose(0, 2, 1) for a in out]
     if not batched:
         views = [v[0] for v in views]
-    times_owned = np.array(times)  # the caller's buffer may change; checked finite above
-    times_owned.setflags(write=False)
-    # A view of the sealed copy, as q is: an owner could be made writable again.
-    return Trajectory._sampled(times_owned.view(), views[0], views[1], views[2], joint_names)
+    # The caller's buffer may change: a sealed copy (checked finite above).
+    return Trajectory._sampled(frozen_copy(times), views[0], views[1], views[2], joint_names)
 
 
 def _check_range(

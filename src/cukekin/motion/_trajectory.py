@@ -12,7 +12,7 @@ import numpy as np
 
 from .._errors import InvalidArgumentError, NonFiniteError, ShapeError
 from .._typing import FloatArray
-from .._validate import as_float_array, as_int, check_finite, describe
+from .._validate import as_float_array, as_int, check_finite, describe, frozen_copy
 from . import _trajectory_io
 from ._trajectory_io import AngleUnit
 
@@ -35,13 +35,8 @@ def _owned(value: Any, name: str) -> FloatArray:
     array = value if isinstance(value, np.ndarray) and value.dtype in _KEPT else None
     if array is None:
         array = as_float_array(value, name, finite=False)
-    owned = np.array(array, order="K", copy=True)
-    owned.setflags(write=False)
-    # A view of the sealed copy: numpy lets an owner be made writable again, a view of a
-    # read-only owner never.
-    view: FloatArray = owned.view()
-    view.setflags(write=False)
-    return view
+    owned: FloatArray = frozen_copy(array)  # memory order kept
+    return owned
 
 
 def check_increasing(t: FloatArray) -> None:
