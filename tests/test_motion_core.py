@@ -168,24 +168,22 @@ sys.exit(0)
 @pytest.mark.parametrize("name", sorted(_LONG))
 def test_ctrl_c_stops_a_long_plan_promptly(name: str) -> None:
     """Issue 21: the motion core never polled for an interrupt (Ctrl-C waited for the plan)."""
-    child = subprocess.Popen(
-        [sys.executable, "-c", _INTERRUPTED.format(call=_LONG[name])],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        cwd=Path(__file__).parents[1],
-    )
-    try:
-        assert child.stdout is not None and child.stdout.readline() == "ready\n"
-        time.sleep(0.5)  # inside the plan by now
-        sent = time.monotonic()
-        child.send_signal(signal.SIGINT)
-        out, err = child.communicate(timeout=120)
-        assert child.returncode == 3, err
-        word, handled, raised = out.split()
-        # From the signal to the handler (the core's 10 ms poll), and on to the raise. The
-        # bound is generous for a loaded machine; quiet, both take a few milliseconds.
-        assert word == "interrupted" and float(handled) - sent < 1.0 and float(raised) < 1.0, out
-    finally:
-        child.kill()
-        child.wait()
+    script = _INTERRUPTED.format(call=_LONG[name])
+    root = Path(__file__).parents[1]
+    with subprocess.Popen(
+        [sys.executable, "-c", script], cwd=root, text=True, stdout=subprocess.PIPE
+    ) as child:
+        try:
+            assert child.stdout is not None
+            assert child.stdout.readline() == "ready\n"
+            time.sleep(0.5)  # inside the plan by now
+            sent = time.monotonic()
+            child.send_signal(signal.SIGINT)
+            out = child.communicate(timeout=120)[0]
+        finally:
+            child.kill()
+    assert child.returncode == 3, out
+    word, handled, raised = out.split()
+    # From the signal to the handler (the core's 10 ms poll), and on to the raise. The bound
+    # is generous for a loaded machine; quiet, both take a few milliseconds.
+    assert word == "interrupted" and float(handled) - sent < 1.0 and float(raised) < 1.0, out
