@@ -87,7 +87,6 @@ using Out3 = NpArray<double, 3, true>;
 using Out2 = NpArray<double, 2, true>;
 using Vec = NpArray<const double, 1, false>;
 using Cols = NpArray<const double, 2, false>;
-using Out1 = NpArray<double, 1, true>;
 
 // One configuration through the batch kernel (rows = 1): bindings/plain.hpp's single;
 // None when q is not plain or not finite.
