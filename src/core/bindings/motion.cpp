@@ -145,7 +145,7 @@ std::tuple<int, Array, Array, Array> stop_profiles(In<double> q0, In<double> v0,
   require(q0.ndim() == 1 && is_vec(v0) && is_vec(a0) && is_vec(goal) && is_vec(vmax) &&
               is_vec(amax) && is_vec(jmax),
           "_motion_core.stop_profiles: every argument of shape (J,)");
-  std::vector<std::vector<cukekin::Segment>> profiles(J);
+  std::vector<std::vector<cukekin::Segment>> profiles(J), fastest(J);
   std::vector<double> q, dq, ddq;
   std::size_t n = 0;
   int status = 0;
@@ -153,15 +153,16 @@ std::tuple<int, Array, Array, Array> stop_profiles(In<double> q0, In<double> v0,
     nb::gil_scoped_release release;
     double longest = 0.0;
     for (std::size_t j = 0; j < J; ++j) {
-      profiles[j] = cukekin::stop_profile(v0.data()[j], a0.data()[j],
-                                          goal.data()[j] - q0.data()[j], vmax.data()[j],
-                                          amax.data()[j], jmax.data()[j]);
-      longest = std::max(longest, cukekin::profile_duration(profiles[j]));
+      fastest[j] = cukekin::stop_profile(v0.data()[j], a0.data()[j],
+                                         goal.data()[j] - q0.data()[j], vmax.data()[j],
+                                         amax.data()[j], jmax.data()[j]);
+      longest = std::max(longest, cukekin::profile_duration(fastest[j]));
     }
     for (std::size_t j = 0; j < J; ++j) {  // every joint arrives with the slowest
       profiles[j] = cukekin::timed_profile(v0.data()[j], a0.data()[j],
                                            goal.data()[j] - q0.data()[j], vmax.data()[j],
-                                           amax.data()[j], jmax.data()[j], longest);
+                                           amax.data()[j], jmax.data()[j], longest,
+                                           fastest[j]);
     }
     const double span = longest / period;
     if (!(span < max_samples)) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <type_traits>
 
 namespace cukekin {
 namespace {
@@ -86,10 +87,19 @@ std::optional<Plan> braking(double v0, double a0, double a_up, double amax, doub
   return plan;
 }
 
-// Every root of f on [lo, hi] found by a scan of kScan points and bisection, handed to take;
-// f returns NaN where it is undefined (no bracket there).
+// Every root of f on [lo, hi] found by a scan of kScan points and bisection, handed to take
+// in increasing order (a take that returns true ends the search); f returns NaN where it is
+// undefined (no bracket there).
 template <class F, class Take>
 void roots(const std::vector<double>& grid, F f, Take take) {
+  const auto taken = [&take](double x) {
+    if constexpr (std::is_same_v<decltype(take(x)), bool>) {
+      return take(x);
+    } else {
+      take(x);
+      return false;
+    }
+  };
   std::vector<double> values(grid.size());
   for (std::size_t k = 0; k < grid.size(); ++k) values[k] = f(grid[k]);
   for (std::size_t k = 0; k + 1 < grid.size(); ++k) {
@@ -97,7 +107,7 @@ void roots(const std::vector<double>& grid, F f, Take take) {
     const double f_lo = values[k], f_hi = values[k + 1];
     if (std::isnan(f_lo) || std::isnan(f_hi)) continue;
     if (f_lo == 0.0) {
-      take(lo);
+      if (taken(lo)) return;
       continue;
     }
     if ((f_lo < 0.0) == (f_hi < 0.0)) continue;
@@ -112,7 +122,7 @@ void roots(const std::vector<double>& grid, F f, Take take) {
         hi = mid;
       }
     }
-    take(0.5 * (lo + hi));
+    if (taken(0.5 * (lo + hi))) return;
   }
 }
 
@@ -202,8 +212,8 @@ std::vector<Segment> stop_profile(double v0, double a0, double distance, double 
 }
 
 std::vector<Segment> timed_profile(double v0, double a0, double distance, double vmax,
-                                   double amax, double jmax, double duration) {
-  std::vector<Segment> fastest = stop_profile(v0, a0, distance, vmax, amax, jmax);
+                                   double amax, double jmax, double duration,
+                                   const std::vector<Segment>& fastest) {
   const double tolerance = 1e-9 * std::max(duration, 1.0);
   if (total_time(fastest) >= duration - tolerance) return fastest;
   // The same three phases with a cruise at a lower peak velocity: the cruise covers what the
@@ -213,20 +223,22 @@ std::vector<Segment> timed_profile(double v0, double a0, double distance, double
     const double c = (distance - advance({0.0, v0, a0}, plan_through(v0, a0, vp, amax, jmax, 0.0)).p) / vp;
     return c >= 0.0 ? c : std::numeric_limits<double>::quiet_NaN();
   };
-  auto late = [&](double vp) {
-    const double c = cruise(vp);
-    return std::isnan(c) ? c : total_time(plan_through(v0, a0, vp, amax, jmax, 0.0)) + c - duration;
+  auto late = [&](double vp) {  // cruise(vp)'s plan, timed (one plan_through per point)
+    if (vp == 0.0) return std::numeric_limits<double>::quiet_NaN();
+    const Plan plan = plan_through(v0, a0, vp, amax, jmax, 0.0);
+    const double c = (distance - advance({0.0, v0, a0}, plan).p) / vp;
+    return c >= 0.0 ? total_time(plan) + c - duration : std::numeric_limits<double>::quiet_NaN();
   };
   std::vector<double> grid = linspace(-vmax, vmax, 2 * kScan);
   std::optional<Plan> found;
-  roots(grid, late, [&](double vp) {
-    if (found) return;
+  roots(grid, late, [&](double vp) {  // the first that lands on time ends the search
     const double c = cruise(vp);
-    if (std::isnan(c)) return;
+    if (std::isnan(c)) return false;
     Plan plan = plan_through(v0, a0, vp, amax, jmax, c);
     if (lands(v0, a0, distance, plan) && std::abs(total_time(plan) - duration) <= 1e-6 * duration) {
       found = plan;
     }
+    return found.has_value();
   });
   if (!found) return fastest;  // none in this family: the fastest, then at rest on the goal
   std::vector<Segment> out;

@@ -29,8 +29,10 @@ std::vector<Segment> stop_profile(double v0, double a0, double distance, double 
 // joints of a retarget start and stop together, Ruckig's time synchronisation): the three
 // phases with a cruise at a lower peak velocity. The fastest profile where it is not shorter
 // than `duration`, or where no peak velocity gives that duration.
+// `fastest` is that joint's stop_profile (the caller has it: it sets the duration).
 std::vector<Segment> timed_profile(double v0, double a0, double distance, double vmax,
-                                   double amax, double jmax, double duration);
+                                   double amax, double jmax, double duration,
+                                   const std::vector<Segment>& fastest);
 
 // Duration of a profile [s].
 double profile_duration(const std::vector<Segment>& segments);
