@@ -73,6 +73,8 @@ std::tuple<int, Array, Array, Array, Array> via_plan(In<double> knots, In<double
 }
 
 using Rows = nb::ndarray<const double, nb::numpy, nb::c_contig, nb::device::cpu>;
+// joints(s) -> (q, q_s, q_ss), typed in the stub.
+using JointsOfPath = nb::typed<nb::callable, std::tuple<Array, Array, Array>(Array)>;
 
 // The joints of a path given by a Python callable: joints(s (n,)) -> (q, q_s, q_ss), each
 // (n, J) C-contiguous float64; called with the GIL, its exceptions pass through.
@@ -100,7 +102,7 @@ std::tuple<int, Array, Array, Array, Array> path_plan(In<double> s, In<double> q
                                                      In<double> amax,
                                                      std::optional<In<double>> jmax,
                                                      double period, double max_samples,
-                                                     const nb::callable& joints) {
+                                                     const JointsOfPath& joints) {
   require(s.ndim() == 1 && s.shape(0) >= 2 && q_s.ndim() == 2 && q_s.shape(0) == s.shape(0),
           "_motion_core.path_plan: s (N >= 2,), q_s (N, J)");
   const std::size_t N = s.shape(0), J = q_s.shape(1);
