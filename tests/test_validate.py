@@ -288,3 +288,46 @@ def test_check_rotations_names_the_row() -> None:
         v.check_rotations(poses, "target")
     poses[1, 0, 3, 3] = 1.0
     v.check_rotations(poses, "target")
+
+
+def test_read_text_capped_reads_and_refuses(tmp_path: Any) -> None:
+    good = tmp_path / "good.txt"
+    good.write_text("héllo")
+    kwargs: dict[str, Any] = {"cap": 6, "cap_name": "MAX_X"}
+    assert v.read_text_capped(good, "src", "a file", **kwargs) == "héllo"
+    long = tmp_path / "long.txt"
+    long.write_bytes(b"x" * 7)
+    bad = tmp_path / "bad.txt"
+    bad.write_bytes(b"\xff\xfe")
+    cases: list[tuple[object, str]] = [
+        (long, "MAX_X = 6 bytes"),
+        (bad, "UTF-8"),
+        (tmp_path / "missing.txt", "missing.txt"),
+        ("a\0b", "NUL"),
+        (b"a\0b", "os.PathLike"),
+        (3, "os.PathLike"),
+        (None, "os.PathLike"),
+    ]
+    for path, words in cases:
+        with pytest.raises(ck.InvalidArgumentError, match="src") as info:
+            v.read_text_capped(path, "src", "a file", **kwargs)
+        assert words in str(info.value)
+
+
+def test_read_text_capped_reads_no_more_than_the_cap() -> None:
+    with pytest.raises(ck.InvalidArgumentError, match="MAX_X = 1024 bytes"):
+        v.read_text_capped("/dev/zero", "src", "a file", cap=1024, cap_name="MAX_X")
+
+
+@pytest.mark.parametrize(
+    ("load", "cap_name"),
+    [
+        (ck.Scene.load, "MAX_SCENE_BYTES"),
+        (ck.Calibration.load, "MAX_CALIBRATION_BYTES"),
+        (ck.load_dh_table, "MAX_URDF_BYTES"),
+        (lambda path: ck.Arm.from_urdf(path, "tool"), "MAX_URDF_BYTES"),
+    ],
+)
+def test_every_file_reader_names_its_cap(load: Any, cap_name: str) -> None:
+    with pytest.raises(ck.InvalidArgumentError, match=cap_name):
+        load("/dev/zero")

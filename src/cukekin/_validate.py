@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
 from typing import Any, TypeVar
 
 import numpy as np
@@ -44,6 +45,7 @@ __all__ = [
     "describe",
     "frozen",
     "frozen_copy",
+    "read_text_capped",
     "readonly",
     "rotation_tolerance",
 ]
@@ -92,6 +94,48 @@ def frozen(array: _ArrayT) -> _ArrayT:
 def frozen_copy(value: ArrayLike, dtype: type[np.generic] | None = None) -> np.ndarray:
     """A locked private copy of ``value``: never a view of the caller's buffer."""
     return frozen(np.array(value, dtype=dtype, copy=True))
+
+
+def read_text_capped(path: object, argument: str, expected: str, *, cap: int, cap_name: str) -> str:
+    """The UTF-8 text of the file at ``path``, refused beyond ``cap`` bytes.
+
+    Reads at most ``cap + 1`` bytes, so ``/dev/zero`` or a huge file costs no
+    more than the cap.
+
+    Args:
+        path: a ``str`` or ``os.PathLike`` naming the file.
+        argument: the caller's argument name, for the error.
+        expected: what the caller wanted, in a few words ("a readable scene file").
+        cap: the most bytes accepted.
+        cap_name: the public constant that holds ``cap`` ("MAX_SCENE_BYTES").
+
+    Returns:
+        The decoded text.
+
+    Raises:
+        InvalidArgumentError: ``path`` is no path or has a NUL byte, the file
+            cannot be read, is longer than ``cap`` or is not UTF-8; the message
+            names ``argument``, the file and (when too long) ``cap_name``.
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise InvalidArgumentError(argument, f"{expected} (a str or os.PathLike)", describe(path))
+    name = os.fspath(path)
+    shown = repr(name)
+    if ("\x00" if isinstance(name, str) else b"\x00") in name:
+        raise InvalidArgumentError(argument, f"{expected} (a path without NUL bytes)", shown)
+    try:
+        with open(name, "rb") as handle:
+            data = handle.read(cap + 1)
+    except (OSError, ValueError) as exc:
+        raise InvalidArgumentError(argument, expected, f"{shown} ({exc})") from None
+    if len(data) > cap:
+        raise InvalidArgumentError(
+            argument, f"{expected} of at most {cap_name} = {cap} bytes", f"a larger file {shown}"
+        )
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InvalidArgumentError(argument, f"{expected} in UTF-8", f"{shown} ({exc})") from None
 
 
 def describe(value: object) -> str:

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from .._errors import CukekinError, InvalidArgumentError
-from .._validate import describe
+from .._validate import describe, read_text_capped
 from ..cucumber._arm import CucumberArm
 from ..model._arm import Arm
 from ..model._dh import DHLink, DHTable
@@ -151,23 +151,16 @@ def load_calibration(path: str | os.PathLike[str]) -> Calibration:
             (``rank`` and ``iterations`` must be JSON integers, ``rank`` at
             most the number of parameters).
     """
-    source = as_path(path)
+    text = read_text_capped(
+        as_path(path),
+        "path",
+        "a readable calibration JSON file",
+        cap=MAX_CALIBRATION_BYTES,
+        cap_name="MAX_CALIBRATION_BYTES",
+    )
     try:
-        with source.open("rb") as stream:
-            data = stream.read(MAX_CALIBRATION_BYTES + 1)
-    except (OSError, ValueError) as error:  # ValueError: a NUL in the path
-        raise InvalidArgumentError(
-            "path", "a readable calibration JSON file", f"{path!s} ({error})"
-        ) from None
-    if len(data) > MAX_CALIBRATION_BYTES:
-        raise InvalidArgumentError(
-            "path",
-            f"a calibration file of at most MAX_CALIBRATION_BYTES = {MAX_CALIBRATION_BYTES} bytes",
-            f"a larger file {str(path)!r}",
-        )
-    try:
-        document = json.loads(data.decode("utf-8"))
-    except (ValueError, RecursionError) as error:  # also UnicodeDecodeError, huge integers
+        document = json.loads(text)
+    except (ValueError, RecursionError) as error:  # also huge integers
         raise InvalidArgumentError(
             "path", "a readable calibration JSON file", f"{path!s} ({error})"
         ) from None

@@ -12,7 +12,7 @@ import numpy as np
 
 from .._errors import CukekinError, InvalidArgumentError
 from .._typing import ArrayLike
-from .._validate import describe
+from .._validate import describe, read_text_capped
 from ._obstacles import (
     BoxObstacle,
     CapsuleObstacle,
@@ -269,26 +269,9 @@ class Scene:
             InvalidArgumentError: ``path`` is not a path, the file cannot be
                 read, is larger than :data:`MAX_SCENE_BYTES` or is not a scene.
         """
-        _check_path(path)
-        try:
-            with Path(path).open("rb") as stream:
-                data = stream.read(MAX_SCENE_BYTES + 1)
-        except (OSError, ValueError) as exc:  # ValueError: a NUL in the path
-            raise InvalidArgumentError(
-                "path", "a readable scene file", f"{path!s} ({exc})"
-            ) from exc
-        if len(data) > MAX_SCENE_BYTES:
-            raise InvalidArgumentError(
-                "path",
-                f"a scene file of at most MAX_SCENE_BYTES = {MAX_SCENE_BYTES} bytes",
-                f"a larger file {str(path)!r}",
-            )
-        try:
-            text = data.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            raise InvalidArgumentError(
-                "path", "a readable scene file", f"{path!s} ({exc})"
-            ) from exc
+        text = read_text_capped(
+            path, "path", "a readable scene file", cap=MAX_SCENE_BYTES, cap_name="MAX_SCENE_BYTES"
+        )
         return cls.from_json(text)
 
 

@@ -24,9 +24,9 @@ from pathlib import Path
 from typing import Any
 
 from .._errors import InvalidArgumentError
-from .._validate import describe
+from .._validate import describe, read_text_capped
 from ._dh import DHLink, DHTable
-from ._pinocchio import read_text_capped
+from ._pinocchio import MAX_URDF_BYTES
 
 __all__ = ["dh_table_from_dict", "dh_table_to_dict", "load_dh_table", "save_dh_table"]
 
@@ -180,7 +180,9 @@ def load_dh_table(path: str | os.PathLike[str]) -> DHTable:
             much is read), is not JSON (nested too deep, an integer of too many
             digits), or is not a D-H table (the message names the field).
     """
-    text = read_text_capped(_path(path), "path", "a readable JSON file")
+    text = read_text_capped(
+        _path(path), "path", "a readable JSON file", cap=MAX_URDF_BYTES, cap_name="MAX_URDF_BYTES"
+    )
     try:
         data = json.loads(text)
     except RecursionError:

@@ -19,7 +19,7 @@ import pinocchio as pin
 
 from .._errors import CukekinError, InvalidArgumentError, ShapeError
 from .._typing import FloatArray
-from .._validate import describe, result_array
+from .._validate import describe, read_text_capped, result_array
 from ._arm_like import ArmLike
 
 __all__ = [
@@ -146,32 +146,6 @@ def on_big_stack(function: Callable[[], _T]) -> _T:
     return result[0]
 
 
-def read_text_capped(path: Any, argument: str, expected: str) -> str:
-    """The text of file ``path``, at most :data:`MAX_URDF_BYTES` bytes (UTF-8).
-
-    Raises:
-        InvalidArgumentError: the path has a NUL byte, cannot be read, is not
-            UTF-8, or is longer than the cap (``argument`` is named).
-    """
-    name = os.fspath(path)
-    shown = name if isinstance(name, str) else repr(name)
-    if (isinstance(name, str) and "\x00" in name) or (isinstance(name, bytes) and b"\x00" in name):
-        raise InvalidArgumentError(argument, f"{expected} (a path without NUL bytes)", repr(name))
-    try:
-        with open(name, "rb") as handle:
-            data = handle.read(MAX_URDF_BYTES + 1)
-    except (OSError, ValueError) as exc:
-        raise InvalidArgumentError(argument, expected, f"{shown} ({exc})") from exc
-    if len(data) > MAX_URDF_BYTES:
-        raise InvalidArgumentError(
-            argument, f"{expected} of at most {MAX_URDF_BYTES} bytes", f"{shown} (longer)"
-        )
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise InvalidArgumentError(argument, f"{expected} in UTF-8", f"{shown} ({exc})") from exc
-
-
 def read_urdf(urdf: Any) -> str:
     """URDF text from text (starting with ``<``) or a file's path (at most :data:`MAX_URDF_BYTES`).
 
@@ -181,7 +155,13 @@ def read_urdf(urdf: Any) -> str:
     if isinstance(urdf, str) and urdf.lstrip().startswith("<"):
         return urdf
     if isinstance(urdf, (str, os.PathLike)):
-        return read_text_capped(urdf, "urdf", "URDF text or a readable URDF file")
+        return read_text_capped(
+            urdf,
+            "urdf",
+            "URDF text or a readable URDF file",
+            cap=MAX_URDF_BYTES,
+            cap_name="MAX_URDF_BYTES",
+        )
     raise InvalidArgumentError("urdf", "URDF text or a path", describe(urdf))
 
 
