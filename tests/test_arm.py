@@ -14,6 +14,7 @@ import cukekin as ck
 from tests.conftest import limited_q
 from tests.reference import dh_product, random_table, to_modified
 from tests.reference_kinematics import pinocchio_fk, pinocchio_jacobian
+from tests.robots import robot_arm
 
 ANY_Q = st.lists(st.floats(-3.2, 3.2), min_size=4, max_size=4).map(np.array)
 
@@ -178,3 +179,17 @@ def test_closed_form_equals_the_general_dh_product(arm: ck.CucumberArm) -> None:
     general = ck.Arm(arm.dh)  # same table, no specialisation
     np.testing.assert_allclose(arm.fk(q), general.fk(q), atol=1e-14)
     np.testing.assert_allclose(arm.jacobian(q), general.jacobian(q), atol=1e-14)
+
+
+def test_urdf_arm_limits_cannot_be_unlocked() -> None:
+    arm = robot_arm("ur5")
+    for name in ("lower", "upper", "velocity_limit", "acceleration_limit"):
+        with pytest.raises(ValueError, match="WRITEABLE"):
+            getattr(arm, name).setflags(write=True)
+
+
+def test_check_q_hands_back_a_writable_array_of_its_own() -> None:
+    arm = robot_arm("ur5")
+    given = np.zeros(arm.n)
+    for checked in (arm.check_q(given), arm.require_within_limits(given)):
+        assert checked.flags.writeable and not np.shares_memory(checked, given)

@@ -215,8 +215,8 @@ def test_frozen_arrays_cannot_be_made_writable() -> None:
     theirs = np.zeros(3)
     copy = v.frozen_copy(theirs)
     assert not np.shares_memory(copy, theirs) and theirs.flags.writeable
-    view = v.readonly(theirs)  # a view: the owner can still write through its array
-    assert np.shares_memory(view, theirs) and not view.flags.writeable
+    view = v.frozen(mine)  # frozen locks the array it is given: only for our own arrays
+    assert np.shares_memory(view, mine) and not mine.flags.writeable
 
 
 class _BrokenRepr:

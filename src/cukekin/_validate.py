@@ -46,7 +46,6 @@ __all__ = [
     "frozen",
     "frozen_copy",
     "read_text_capped",
-    "readonly",
     "rotation_tolerance",
 ]
 
@@ -67,24 +66,13 @@ _FLOAT64 = np.dtype(np.float64)
 _ArrayT = TypeVar("_ArrayT", bound=np.ndarray)
 
 
-def readonly(array: ArrayLike) -> np.ndarray:
-    """A read-only view of ``array``.
-
-    The view shares memory with ``array`` and its owner can still write
-    through ``array``. For results prefer :func:`frozen` (arrays this module
-    made) or :func:`frozen_copy` (arrays that came from the caller).
-    """
-    view = np.asarray(array).view()
-    view.setflags(write=False)
-    return view
-
-
 def frozen(array: _ArrayT) -> _ArrayT:
     """Lock an array this module allocated and return a read-only view of it.
 
     The array itself is made read-only, so nobody can switch the view back to
     writable (numpy allows that only while the owner is writable). Never pass
     a caller's array here: it would be locked too; use :func:`frozen_copy`.
+    These two are the house's only read-only helpers.
     """
     array.setflags(write=False)
     view = array.view()

@@ -27,7 +27,7 @@ from .._errors import (
     UnreachableTarget,
 )
 from .._typing import FloatArray
-from .._validate import as_float_array, describe, readonly
+from .._validate import as_float_array, describe, frozen, frozen_copy
 from ..cucumber import CucumberArm
 from ..model import Arm
 from ..motion import CAN_PERIOD, Trajectory, min_duration, retarget, sampled_cycloidal
@@ -53,7 +53,7 @@ def _vector(value: Any, name: str, shape: tuple[int, ...]) -> FloatArray:
     array = as_float_array(value, name, last=shape[-1])
     if array.shape != shape:
         raise InvalidArgumentError(name, f"shape {shape}", f"shape {array.shape}")
-    result: FloatArray = readonly(array.copy())
+    result: FloatArray = frozen_copy(array)
     return result
 
 
@@ -108,7 +108,7 @@ class CycleResult:
             raise InvalidArgumentError(
                 "reported", f"shape ({self.stream.frames_sent}, 4)", f"shape {reported.shape}"
             )
-        values["reported"] = readonly(reported.copy())
+        values["reported"] = frozen_copy(reported)
         for name, value in values.items():
             object.__setattr__(self, name, value)
 
@@ -164,7 +164,7 @@ def _limits(value: Any, name: str, default: FloatArray) -> FloatArray:
         raise InvalidArgumentError(name, "a number or 4 numbers > 0", f"shape {array.shape}")
     if not (array > 0).all():
         raise InvalidArgumentError(name, "numbers > 0", repr(array.tolist()))
-    result: FloatArray = readonly(np.broadcast_to(array, (4,)).copy())
+    result: FloatArray = frozen_copy(np.broadcast_to(array, (4,)))
     return result
 
 
@@ -218,7 +218,7 @@ class UpperMonitor:
         self.arm = arm
         self.vmax = _limits(vmax, "vmax", arm.velocity_limit)
         self.amax = _limits(amax, "amax", arm.acceleration_limit)
-        self.jmax = _limits(jmax, "jmax", readonly(self.amax / JERK_TIME))
+        self.jmax = _limits(jmax, "jmax", frozen(self.amax / JERK_TIME))
         self.pitch = as_real(pitch, "pitch", finite=True)
         self.report_timeout = as_wait(report_timeout, "report_timeout")
         self.settle = as_wait(settle, "settle", positive=False)
@@ -346,7 +346,7 @@ class UpperMonitor:
                 raise JointLimitError(
                     self.arm.joint_names[k], float(q[k]), float(lower[k]), float(upper[k])
                 )
-        result: FloatArray = readonly(np.clip(q, lower, upper))
+        result: FloatArray = frozen(np.clip(q, lower, upper))
         return result
 
     def move(

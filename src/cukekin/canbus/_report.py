@@ -10,7 +10,7 @@ import numpy as np
 
 from .._errors import InvalidArgumentError
 from .._typing import FloatArray
-from .._validate import as_float_array, as_int, describe, readonly
+from .._validate import as_float_array, as_int, describe, frozen, frozen_copy
 from ._check import as_flag, as_wait
 from ._stop import StopReason
 
@@ -116,8 +116,8 @@ class StreamReport:
             ("frames_skipped", skipped),
             ("completed", completed),
             ("period", period),
-            ("send_times", readonly(times.copy())),
-            ("sent_index", readonly(index.astype(np.int64))),
+            ("send_times", frozen_copy(times)),
+            ("sent_index", frozen(index.astype(np.int64))),
             ("delay", float(delay)),
         ):
             object.__setattr__(self, name, value)

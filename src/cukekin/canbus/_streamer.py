@@ -11,7 +11,7 @@ import numpy as np
 
 from .._errors import BusError, CukekinError, InvalidArgumentError, ShapeError
 from .._typing import FloatArray
-from .._validate import as_float_array, describe
+from .._validate import as_float_array, describe, frozen_copy
 from ..model import Arm
 from ..motion import CAN_PERIOD, Trajectory
 from ._bus import as_bus, can_module
@@ -41,8 +41,7 @@ def _step_limits(value: Any, name: str, default: FloatArray) -> FloatArray:
         array = as_float_array(value, name)
         if array.shape not in ((), (4,)) or not (array > 0).all():
             raise InvalidArgumentError(name, "a number or 4 numbers > 0, or None", describe(value))
-    result: FloatArray = np.broadcast_to(array, (4,)).copy()
-    result.flags.writeable = False
+    result: FloatArray = frozen_copy(np.broadcast_to(array, (4,)))
     return result
 
 

@@ -18,7 +18,7 @@ import pinocchio as pin
 from .._errors import CukekinError, FrameNotFound, InvalidArgumentError, JointLimitError
 from .._kin_core import DHKernel
 from .._typing import ArrayLike, BoolArray, FloatArray
-from .._validate import as_float_array, describe, readonly
+from .._validate import as_float_array, describe, frozen
 from ._dh import DHTable
 from ._dh_json import dh_table_from_dict, dh_table_to_dict, load_dh_table
 from ._ik_hook import ik_solver
@@ -185,13 +185,13 @@ class Arm:
             names = table.names
             velocity, acceleration = table.velocity_limit, table.acceleration_limit
         else:
-            lower = readonly(np.where(bounded, np.array(core.lower()), -inf))
-            upper = readonly(np.where(bounded, np.array(core.upper()), inf))
+            lower = frozen(np.where(bounded, np.array(core.lower()), -inf))
+            upper = frozen(np.where(bounded, np.array(core.upper()), inf))
             names = tuple(core.joint_names())
             given = np.array(core.velocity_limit(), dtype=np.float64)
             # URDF velocity="0" (or unset): no limit, as in URDF's convention.
-            velocity = readonly(np.where(given == 0.0, np.inf, given))
-            acceleration = readonly(np.full(model.nv, np.inf))
+            velocity = frozen(np.where(given == 0.0, np.inf, given))
+            acceleration = frozen(np.full(model.nv, np.inf))
         self._lower: FloatArray = lower
         self._upper: FloatArray = upper
         self._names: tuple[str, ...] = names
@@ -304,7 +304,7 @@ class Arm:
             InvalidArgumentError: not real numbers.
             NonFiniteError: NaN or infinite entries.
         """
-        return _owned(self._q(q, name), q)
+        return _unaliased(self._q(q, name), q)
 
     def _q(self, q: Any, name: str = "q") -> FloatArray:
         """:meth:`check_q` without the copy: possibly a view of ``q`` (not to be kept)."""
@@ -399,7 +399,7 @@ class Arm:
             raise JointLimitError(
                 joint, float(values[index]), float(lower[j]), float(upper[j]), argument=name
             )
-        return _owned(values, q)
+        return _unaliased(values, q)
 
     def ik(
         self,
@@ -609,8 +609,11 @@ def _from_model_text(text: str, tool_frame: str) -> Arm:
     return Arm.from_model(model, tool_frame)
 
 
-def _owned(values: FloatArray, given: Any) -> FloatArray:
-    """``values`` (converted from ``given``), copied if it may share ``given``'s memory."""
+def _unaliased(values: FloatArray, given: Any) -> FloatArray:
+    """``values`` (converted from ``given``), copied if it may share ``given``'s memory.
+
+    The result stays writable: :meth:`Arm.check_q` hands the caller its own array.
+    """
     if values.base is None and values is not given:
         return values
     copy: FloatArray = np.array(values)

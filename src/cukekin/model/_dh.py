@@ -13,7 +13,7 @@ import numpy as np
 
 from .._errors import InvalidArgumentError
 from .._typing import FloatArray
-from .._validate import as_float, as_int, as_transform, describe
+from .._validate import as_float, as_int, as_transform, describe, frozen
 from ._units import check_angle, check_length
 
 __all__ = [
@@ -204,8 +204,7 @@ class DHTable:
             raise InvalidArgumentError(
                 "convention", "one of 'standard', 'modified'", describe(self.convention)
             )
-        eye = np.eye(4)
-        eye.setflags(write=False)
+        eye = frozen(np.eye(4))
         for attr in ("base", "tool"):
             value = getattr(self, attr)
             matrix = eye if value is None else as_transform(value, attr)
