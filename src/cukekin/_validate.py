@@ -29,7 +29,6 @@ from ._typing import ArrayLike, FloatArray
 
 __all__ = [
     "MAX_ELEMENTS",
-    "result_array",
     "MAX_LENGTH",
     "MIN_LENGTH",
     "TRANSFORM_EPS_FACTOR",
@@ -46,6 +45,7 @@ __all__ = [
     "frozen",
     "frozen_copy",
     "read_text_capped",
+    "result_array",
     "rotation_tolerance",
 ]
 

@@ -17,11 +17,9 @@ from __future__ import annotations
 
 import functools
 
-import numpy as np
-
 from .._kin_core import CucumberKernel
 from .._typing import FloatArray
-from .._validate import result_array
+from ..model._rows import over_rows
 
 __all__ = ["cucumber_fk", "cucumber_jacobian", "cucumber_position", "cucumber_kernel"]
 
@@ -34,29 +32,16 @@ def cucumber_kernel(lengths: Lengths) -> CucumberKernel:
     return CucumberKernel(*lengths)
 
 
-def _rows(q: FloatArray) -> FloatArray:
-    return np.ascontiguousarray(q.reshape(-1, 4), dtype=np.float64)
-
-
 def cucumber_fk(lengths: Lengths, q: FloatArray) -> FloatArray:
     """Base-to-tool transforms, shape ``(..., 4, 4)``, of ``q`` ``(..., 4)`` [rad]."""
-    flat = _rows(q)
-    out = result_array((flat.shape[0], 4, 4))
-    cucumber_kernel(lengths).fk(flat, out)
-    return out.reshape(*q.shape[:-1], 4, 4)
+    return over_rows(cucumber_kernel(lengths).fk, q, (4, 4))
 
 
 def cucumber_position(lengths: Lengths, q: FloatArray) -> FloatArray:
     """Tool-point positions [m], shape ``(..., 3)``, of ``q`` ``(..., 4)`` [rad]."""
-    flat = _rows(q)
-    out = result_array((flat.shape[0], 3))
-    cucumber_kernel(lengths).position(flat, out)
-    return out.reshape(*q.shape[:-1], 3)
+    return over_rows(cucumber_kernel(lengths).position, q, (3,))
 
 
 def cucumber_jacobian(lengths: Lengths, q: FloatArray) -> FloatArray:
     """Tool-point Jacobians, shape ``(..., 6, 4)``, rows [v; w] in base-frame axes."""
-    flat = _rows(q)
-    out = result_array((flat.shape[0], 6, 4))
-    cucumber_kernel(lengths).jacobian(flat, out)
-    return out.reshape(*q.shape[:-1], 6, 4)
+    return over_rows(cucumber_kernel(lengths).jacobian, q, (6, 4))

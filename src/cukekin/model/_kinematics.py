@@ -19,8 +19,9 @@ import numpy as np
 
 from .._kin_core import DHKernel
 from .._typing import FloatArray
-from .._validate import as_float_array, check_finite, result_array
+from .._validate import as_float_array, check_finite
 from ._dh import DHTable, exact_cos_sin
+from ._rows import over_rows
 
 __all__ = ["batch_fk", "batch_jacobian", "batch_q", "dh_kernel"]
 
@@ -81,10 +82,6 @@ def batch_q(q: Any, n: int) -> FloatArray:
     return array
 
 
-def _rows(q: FloatArray, n: int) -> FloatArray:
-    return np.ascontiguousarray(q.reshape(-1, n), dtype=np.float64)
-
-
 def batch_fk(table: DHTable, q: FloatArray) -> FloatArray:
     """Base-to-tool transforms of a batch.
 
@@ -95,10 +92,7 @@ def batch_fk(table: DHTable, q: FloatArray) -> FloatArray:
     Returns:
         Transforms, shape ``(..., 4, 4)``, a new array.
     """
-    flat = _rows(q, table.n)
-    out = result_array((flat.shape[0], 4, 4))
-    dh_kernel(table).fk(flat, out)
-    return out.reshape(*q.shape[:-1], 4, 4)
+    return over_rows(dh_kernel(table).fk, q, (4, 4))
 
 
 def batch_jacobian(table: DHTable, q: FloatArray) -> FloatArray:
@@ -113,8 +107,4 @@ def batch_jacobian(table: DHTable, q: FloatArray) -> FloatArray:
         tool point, then the angular velocity, both in base-frame axes
         (Pinocchio's LOCAL_WORLD_ALIGNED).
     """
-    n = table.n
-    flat = _rows(q, n)
-    out = result_array((flat.shape[0], 6, n))
-    dh_kernel(table).jacobian(flat, out)
-    return out.reshape(*q.shape[:-1], 6, n)
+    return over_rows(dh_kernel(table).jacobian, q, (6, table.n))

@@ -14,13 +14,13 @@ import warnings
 from collections.abc import Callable
 from typing import Any, TypeVar
 
-import numpy as np
 import pinocchio as pin
 
 from .._errors import CukekinError, InvalidArgumentError, ShapeError
 from .._typing import FloatArray
-from .._validate import describe, read_text_capped, result_array
+from .._validate import describe, read_text_capped
 from ._arm_like import ArmLike
+from ._rows import over_rows
 
 __all__ = [
     "fk_se3",
@@ -226,18 +226,12 @@ def load_urdf_models(text: str) -> tuple[Any, Any]:
 
 def core_fk(core: Any, tool_id: int, q: FloatArray) -> FloatArray:
     """Tool poses of a validated batch ``(..., nq)`` in the compiled core, ``(..., 4, 4)``."""
-    flat = np.ascontiguousarray(q.reshape(-1, q.shape[-1]))
-    out = result_array((flat.shape[0], 4, 4))
-    core.fk(tool_id, flat, out)
-    return out.reshape(*q.shape[:-1], 4, 4)
+    return over_rows(core.fk, q, (4, 4), tool_id)
 
 
 def core_jacobian(core: Any, tool_id: int, q: FloatArray, nv: int) -> FloatArray:
     """Tool Jacobians of a validated batch ``(..., nq)`` in the compiled core, ``(..., 6, nv)``."""
-    flat = np.ascontiguousarray(q.reshape(-1, q.shape[-1]))
-    out = result_array((flat.shape[0], 6, nv))
-    core.jacobian(tool_id, flat, out)
-    return out.reshape(*q.shape[:-1], 6, nv)
+    return over_rows(core.jacobian, q, (6, nv), tool_id)
 
 
 def fk_se3(arm: ArmLike, q: Any) -> Any:
