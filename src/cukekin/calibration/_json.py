@@ -1,11 +1,17 @@
-"""A calibration as JSON, in SI units, with both tables: `load` rebuilds both arms."""
+"""A calibration as JSON, in SI units, with both tables: `load` rebuilds both arms.
+
+This module knows the file format, not the :class:`~cukekin.Calibration` class:
+:meth:`Calibration.save` hands it the fields, :meth:`Calibration.load` the
+constructor (so ``_result`` imports this module and never the other way).
+"""
 
 from __future__ import annotations
 
 import json
 import math
 import os
-from typing import Any
+from collections.abc import Callable, Mapping
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -15,7 +21,7 @@ from ..cucumber._arm import CucumberArm
 from ..model._arm import Arm
 from ..model._dh import DHLink, DHTable
 from ._csv import as_path
-from ._result import Calibration, CalibrationParameter
+from ._parameter import CalibrationParameter
 
 __all__ = ["MAX_CALIBRATION_BYTES", "load_calibration", "save_calibration"]
 
@@ -24,6 +30,8 @@ MAX_CALIBRATION_BYTES = 256 * 1024 * 1024
 
 _FORMAT = "cukekin.calibration"
 _VERSION = 1
+
+_T = TypeVar("_T")
 
 
 def _table_json(table: DHTable) -> dict[str, Any]:
@@ -88,20 +96,26 @@ def _nominal_of(document: dict[str, Any]) -> Arm:
     )
 
 
-def save_calibration(calibration: Calibration, path: str | os.PathLike[str]) -> None:
-    """Write ``calibration`` as JSON (SI units)."""
-    if not isinstance(calibration, Calibration):
-        raise InvalidArgumentError("calibration", "a Calibration", describe(calibration))
+def save_calibration(calibration: Mapping[str, Any], path: str | os.PathLike[str]) -> None:
+    """Write a calibration's fields as JSON (SI units).
+
+    Args:
+        calibration: The fields of a :class:`~cukekin.Calibration` by name, and its ``rms``.
+        path: The file to write.
+
+    Raises:
+        InvalidArgumentError: ``path`` is not a path or cannot be written.
+    """
     target = as_path(path)
     document = {
         "format": _FORMAT,
         "version": _VERSION,
         "units": {"length": "m", "angle": "rad", "compliance": "rad/(N m)"},
-        "nominal": _nominal_json(calibration.nominal),
-        "table": _table_json(calibration.table),
-        "transform_base_to_instrument": calibration.transform_base_to_instrument.tolist(),
-        "compliance": calibration.compliance.tolist(),
-        "compliant": calibration.compliant,
+        "nominal": _nominal_json(calibration["nominal"]),
+        "table": _table_json(calibration["table"]),
+        "transform_base_to_instrument": calibration["transform_base_to_instrument"].tolist(),
+        "compliance": calibration["compliance"].tolist(),
+        "compliant": calibration["compliant"],
         "parameters": [
             {
                 "name": p.name,
@@ -110,16 +124,16 @@ def save_calibration(calibration: Calibration, path: str | os.PathLike[str]) -> 
                 "standard_error": p.standard_error,
                 "identified": p.identified,
             }
-            for p in calibration.parameters
+            for p in calibration["parameters"]
         ],
-        "q": calibration.q.tolist(),
-        "positions": calibration.positions.tolist(),
-        "residuals": calibration.residuals.tolist(),
-        "residuals_nominal": calibration.residuals_nominal.tolist(),
-        "condition": calibration.condition if math.isfinite(calibration.condition) else None,
-        "rank": calibration.rank,
-        "iterations": calibration.iterations,
-        "rms": calibration.rms,
+        "q": calibration["q"].tolist(),
+        "positions": calibration["positions"].tolist(),
+        "residuals": calibration["residuals"].tolist(),
+        "residuals_nominal": calibration["residuals_nominal"].tolist(),
+        "condition": calibration["condition"] if math.isfinite(calibration["condition"]) else None,
+        "rank": calibration["rank"],
+        "iterations": calibration["iterations"],
+        "rms": calibration["rms"],
     }
     try:
         target.write_text(json.dumps(document, indent=1) + "\n")
@@ -142,8 +156,16 @@ def _check_counts(document: dict[str, Any]) -> None:
         raise InvalidArgumentError("rank", f"at most the {most} parameters", repr(rank))
 
 
-def load_calibration(path: str | os.PathLike[str]) -> Calibration:
+def load_calibration(path: str | os.PathLike[str], build: Callable[..., _T]) -> _T:
     """Read a calibration :func:`save_calibration` wrote.
+
+    Args:
+        path: The JSON file.
+        build: Makes the result from the fields by name (``Calibration``); an
+            error it raises names ``path``.
+
+    Returns:
+        ``build(**fields)``.
 
     Raises:
         InvalidArgumentError: ``path`` cannot be read, is larger than
@@ -169,7 +191,7 @@ def load_calibration(path: str | os.PathLike[str]) -> Calibration:
     try:
         _check_counts(document)
         condition = document["condition"]
-        return Calibration(
+        return build(
             nominal=_nominal_of(document["nominal"]),
             table=_table_of(document["table"]),
             transform_base_to_instrument=np.array(document["transform_base_to_instrument"]),
