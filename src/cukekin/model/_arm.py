@@ -32,6 +32,7 @@ from ._pinocchio import (
 )
 from ._pinocchio import fk_se3 as _fk_se3
 from ._summary import summary
+from ._unit_joints import check_unit_spans, unit_spans
 from ._urdf import TOOL_FRAME, to_urdf
 from ._urdf_check import check_urdf
 from ._velocity import joint_velocity as _joint_velocity
@@ -177,6 +178,7 @@ class Arm:
         self._urdf = urdf
         self._tool_frame = tool_frame
         self._tool_id = _frame_id(model, tool_frame)
+        self._units = unit_spans(model)
         self._local = threading.local()
         bounded = np.array(core.bounded(), dtype=bool)
         inf = np.full(model.nq, np.inf)
@@ -301,14 +303,20 @@ class Arm:
 
         Raises:
             ShapeError: the last axis is not ``n`` long.
-            InvalidArgumentError: not real numbers.
+            InvalidArgumentError: not real numbers, or the ``(cos, sin)`` of a
+                continuous joint or a quaternion (free flyer, spherical joint)
+                whose norm is off 1 by more than ``UNIT_TOLERANCE`` (1e-9):
+                refused, never normalised (the message names the joint).
             NonFiniteError: NaN or infinite entries.
         """
         return _unaliased(self._q(q, name), q)
 
     def _q(self, q: Any, name: str = "q") -> FloatArray:
         """:meth:`check_q` without the copy: possibly a view of ``q`` (not to be kept)."""
-        return as_float_array(q, name, last=self.n)
+        values = as_float_array(q, name, last=self.n)
+        if self._units:
+            check_unit_spans(values, self._units, name)
+        return values
 
     def fk(self, q: Any) -> FloatArray:
         """Base-to-tool transform.
@@ -323,6 +331,8 @@ class Arm:
         if self._dh is not None:
             out: FloatArray | None = self._kin_dh.fk1(q)  # a plain (n,) float64: ~0.3 us
             return self._batch_fk(batch_q(q, self._dh.n)) if out is None else out
+        if self._units:  # (cos, sin) pairs or quaternions: checked in _q
+            return self._batch_fk(self._q(q))
         single: FloatArray | None = self._core.fk1(self._tool_id, q)  # a plain (n,): ~0.5 us
         return self._batch_fk(self._q(q)) if single is None else single
 
@@ -343,6 +353,8 @@ class Arm:
         if self._dh is not None:
             out: FloatArray | None = self._kin_dh.jacobian1(q)
             return self._batch_jacobian(batch_q(q, self._dh.n)) if out is None else out
+        if self._units:
+            return self._batch_jacobian(self._q(q))
         single: FloatArray | None = self._core.jacobian1(self._tool_id, q)
         return self._batch_jacobian(self._q(q)) if single is None else single
 

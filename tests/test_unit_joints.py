@@ -1,0 +1,72 @@
+"""(cos, sin) pairs and quaternions of q must be unit vectors (cukekin.model._unit_joints)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import cukekin as ck
+from cukekin.model._unit_joints import UNIT_TOLERANCE, unit_spans
+
+
+def _arm(*joints: tuple[Any, str]) -> ck.Arm:
+    model = pin.Model()
+    parent = 0
+    for joint, name in joints:
+        parent = model.addJoint(parent, joint, pin.SE3(np.eye(3), np.array([0.1, 0, 0])), name)
+    tool = pin.SE3(np.eye(3), np.array([1.0, 0.0, 0.0]))
+    model.addFrame(pin.Frame("tool", parent, 0, tool, pin.FrameType.OP_FRAME))
+    return ck.Arm.from_model(model, "tool")
+
+
+def _composite() -> Any:
+    joint = pin.JointModelComposite()
+    joint.addJoint(pin.JointModelRZ())
+    joint.addJoint(pin.JointModelRUBY())
+    return joint
+
+
+def test_the_spans_of_each_joint_kind() -> None:
+    arm = _arm(
+        (pin.JointModelFreeFlyer(), "root"),
+        (pin.JointModelRZ(), "plain"),
+        (pin.JointModelRUBZ(), "spin"),
+        (pin.JointModelSpherical(), "ball"),
+        (pin.JointModelPlanar(), "slide"),
+        (_composite(), "both"),
+    )
+    assert unit_spans(arm.model) == (
+        (3, 7, "root"),
+        (8, 10, "spin"),
+        (10, 14, "ball"),
+        (16, 18, "slide"),
+        (19, 21, "both"),
+    )
+    assert unit_spans(ck.Arm.from_urdf(ck.CucumberArm().urdf, "tool").model) == ()
+
+
+@pytest.mark.parametrize("call", ["fk", "jacobian", "check_q"])
+def test_a_non_unit_continuous_joint_is_refused_naming_q_and_the_joint(call: str) -> None:
+    arm = _arm((pin.JointModelRZ(), "plain"), (pin.JointModelRUBZ(), "spin"))
+    good = np.array([0.3, 0.6, 0.8])
+    transform = arm.fk(good)
+    rotation = transform[:3, :3]
+    np.testing.assert_allclose(rotation.T @ rotation, np.eye(3), atol=1e-15)
+    for bad in ([0.3, 2.0, 0.0], [[0.3, 0.6, 0.8], [0.3, 0.0, 0.0]], [0.3, 1.0 + 1e-6, 0.0]):
+        with pytest.raises(ck.InvalidArgumentError, match="q") as info:
+            getattr(arm, call)(bad)
+        assert "'spin'" in str(info.value) and "q[..., 1:3]" in str(info.value)
+    getattr(arm, call)([0.3, 1.0 + UNIT_TOLERANCE / 2, 0.0])  # rounding is accepted
+
+
+def test_a_non_unit_free_flyer_quaternion_is_refused() -> None:
+    arm = _arm((pin.JointModelFreeFlyer(), "root"))
+    np.testing.assert_allclose(arm.fk([1, 2, 3, 0, 0, 0, 1.0])[:3, 3], [2.1, 2.0, 3.0])
+    for bad in ([0, 0, 0, 0, 0, 0, 2.0], [0, 0, 0, 0, 0, 0, 0.0]):
+        with pytest.raises(ck.InvalidArgumentError, match="'root'"):
+            arm.fk(bad)
+    with pytest.raises(ck.InvalidArgumentError, match="q_near"):
+        arm.check_q([0, 0, 0, 0, 0, 0, 2.0], "q_near")
