@@ -60,7 +60,7 @@ def test_file_and_exit_codes(capsys: Capture, tmp_path: Path) -> None:
     assert main(["ik", "--file", str(path)]) == 2
     out, err = capsys.readouterr()
     assert out.splitlines()[2].startswith("1,700,200,670,OK")
-    assert f"{path} line 2" in err and "'700 200 abc'" in err
+    assert f"{path} line 2: field 3 (z)" in err and "'abc'" in err
     assert main(["ik", "--file", str(tmp_path / "missing.txt")]) == 2
     assert "cannot read" in capsys.readouterr().err
 
@@ -81,8 +81,8 @@ def test_a_bad_line_keeps_the_good_ones(capsys: Capture, monkeypatch: pytest.Mon
         "4,500,0,-300,JOINT_LIMIT,,,,",
     ]
     assert err.splitlines() == [
-        "cukekin ik: error: stdin line 2: expected x y z [mm], three finite numbers separated "
-        "by spaces or commas, got '700 200 abc'",
+        "cukekin ik: error: stdin line 2: field 3 (z): expected an ASCII decimal number [mm], "
+        "got 'abc'",
         "cukekin ik: error: stdin line 5: expected x y z [mm], three finite numbers separated "
         "by spaces or commas, got '1 2'",
     ]
@@ -158,3 +158,20 @@ def test_binary_input_is_bad_input(capsys: Capture, tmp_path: Path) -> None:
     assert capsys.readouterr().err == (
         f"cukekin ik: error: {path}: not text (expected UTF-8 lines of x y z)\n"
     )
+
+
+@pytest.mark.parametrize(
+    ("line", "field"),
+    [
+        ("700 200 \u0666\u0667\u0660", "field 3 (z)"),  # Arabic-Indic digits: float() takes them
+        ("5_00 200 670", "field 1 (x)"),  # float("5_00") is 500.0
+        ("700 \uff12\uff10\uff10 670", "field 2 (y)"),  # full-width digits
+        ("700 200\u3000670", "field 2 (y)"),  # an ideographic space is no separator
+        ("700 inf 670", "field 2 (y): expected a finite number"),
+    ],
+)
+def test_only_ascii_decimal_numbers_are_targets(
+    line: str, field: str, monkeypatch: pytest.MonkeyPatch, capsys: Capture
+) -> None:
+    code, _, err = run_stdin(capsys, monkeypatch, f"{line}\n")
+    assert code == 2 and f"stdin line 1: {field}" in err

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -122,3 +124,16 @@ def test_view_help_tells_the_ssh_forward(capsys: pytest.CaptureFixture[str]) -> 
     assert "ssh -L 8080:localhost:8080" in out
     for option in ("--port", "--no-open", "--scene", "--html", "--host"):
         assert option in out
+
+
+@pytest.mark.parametrize(("option", "value"), [("--host", "999.1.1.1"), ("--port", "99999")])
+def test_view_refuses_a_bad_address_at_once(option: str, value: str) -> None:
+    # A subprocess with a timeout: `view --host 999.1.1.1` once hung on DNS.
+    done = subprocess.run(
+        [sys.executable, "-m", "cukekin", "view", "--no-open", option, value],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
+    assert done.returncode == 2 and option.lstrip("-") in done.stderr

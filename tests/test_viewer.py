@@ -226,3 +226,11 @@ def test_a_urdf_without_visuals_is_drawn_as_a_skeleton(arm: ck.CucumberArm) -> N
     geometry = ArmGeometry(bare)
     assert [p.name for p in geometry.parts][-1] == "link_tool"
     assert geometry.poses(np.zeros(4)).shape == (len(geometry.parts), 4, 4)
+
+
+@pytest.mark.parametrize("host", ["999.1.1.1", "no such host", "", 8080, None, "127.0.0.1\0"])
+def test_a_host_that_is_no_address_is_refused_at_once(arm: ck.CucumberArm, host: object) -> None:
+    start = time.monotonic()
+    with pytest.raises(ck.InvalidArgumentError, match="host"):
+        ck.Viewer(arm, ck.Scene(), host=host)  # type: ignore[arg-type]
+    assert time.monotonic() - start < 1.0  # 999.1.1.1 once waited on DNS

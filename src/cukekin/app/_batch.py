@@ -22,7 +22,7 @@ import numpy as np
 
 from .. import IK_BRANCHES, IKStatus
 from ._common import dump, make_arm
-from ._units import CliError, Units, number
+from ._units import CliError, Units, decimal, number
 
 __all__ = ["ECHO", "MAX_LINE", "MAX_REPORTED", "Targets", "parse_targets", "run_batch"]
 
@@ -33,7 +33,7 @@ ECHO = 60
 MAX_REPORTED = 20
 """How many bad lines are reported one by one; the rest are counted."""
 
-_SEPARATOR = re.compile(r"[,\s]+")
+_SEPARATOR = re.compile(r"[,\s]+", re.ASCII)
 
 
 @dataclass
@@ -96,13 +96,15 @@ def parse_targets(stream: TextIO, source: str, units: Units) -> Targets:
             body = raw.split("#", 1)[0].strip().strip(",")
             if not body:
                 continue
-            try:
-                values = [float(v) for v in _SEPARATOR.split(body)]
-            except ValueError:
-                values = []
-            if len(values) != 3 or not all(math.isfinite(v) for v in values):
+            fields = _SEPARATOR.split(body)
+            bad = _bad_field(fields, units)
+            if bad is not None:
+                found.errors.append((n, f"{source} line {n}: {bad}"))
+                continue
+            if len(fields) != 3:
                 found.errors.append((n, f"{source} line {n}: {expected}, got {_echo(raw)}"))
                 continue
+            values = [decimal(v) for v in fields]
             found.lines.append(n)
             found.values.append(values)
     except UnicodeDecodeError:
@@ -110,6 +112,23 @@ def parse_targets(stream: TextIO, source: str, units: Units) -> Targets:
     if not found.values and not found.errors:
         raise CliError(f"{source}: no target (one x y z [{units.length}] per line)")
     return found
+
+
+def _bad_field(fields: list[str], units: Units) -> str | None:
+    """What is wrong with the first of ``fields`` that is no finite ASCII decimal number."""
+    for k, text in enumerate(fields[:3]):
+        try:
+            value = decimal(text)
+        except ValueError:
+            value = math.nan
+            what = "an ASCII decimal number"
+        else:
+            what = "a finite number"
+        if not math.isfinite(value):
+            return (
+                f"field {k + 1} ({'xyz'[k]}): expected {what} [{units.length}], got {_echo(text)}"
+            )
+    return None
 
 
 def _read(args: argparse.Namespace, units: Units) -> Targets:

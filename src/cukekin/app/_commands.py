@@ -11,7 +11,7 @@ import numpy as np
 from .. import IK_BRANCHES, IKStatus
 from ._batch import run_batch
 from ._common import dump, make_arm, unreachable
-from ._units import CliError, Units
+from ._units import CliError, Units, decimal
 
 __all__ = ["cmd_bench", "cmd_demo", "cmd_fk", "cmd_ik", "cmd_urdf"]
 
@@ -59,9 +59,11 @@ def _parse_target(texts: list[str], units: Units) -> list[float]:
     values = []
     for axis, text in zip("xyz", texts, strict=True):
         try:
-            value = float(text)
+            value = decimal(text)
         except ValueError:
-            raise CliError(f"{axis}: expected a number [{units.length}], got {text!r}") from None
+            raise CliError(
+                f"{axis}: expected an ASCII decimal number [{units.length}], got {text!r}"
+            ) from None
         if not np.isfinite(value):
             raise CliError(f"{axis}: expected a finite number [{units.length}], got {text!r}")
         values.append(value)

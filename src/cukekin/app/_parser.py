@@ -9,7 +9,7 @@ from typing import NoReturn
 
 from .. import CAN_PERIOD, CucumberArm
 from ._batch import MAX_LINE
-from ._units import CliError, Units, number
+from ._units import CliError, Units, decimal, number
 
 __all__ = ["build_parser", "finite", "port", "positive"]
 
@@ -33,9 +33,11 @@ class _Parser(argparse.ArgumentParser):
 def finite(text: str) -> float:
     """A finite number from the command line (argparse ``type``)."""
     try:
-        value = float(text)
+        value = decimal(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        raise argparse.ArgumentTypeError(
+            f"expected an ASCII decimal number, got {text!r}"
+        ) from None
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
     return value
@@ -51,10 +53,9 @@ def positive(text: str) -> float:
 
 def port(text: str) -> int:
     """A TCP port 0..65535 from the command line (argparse ``type``)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a port number, got {text!r}") from None
+    if not (text.isascii() and text.isdigit()) or len(text) > 5:
+        raise argparse.ArgumentTypeError(f"expected a port number (ASCII digits), got {text!r}")
+    value = int(text)
     if not 0 <= value <= 65535:
         raise argparse.ArgumentTypeError(f"expected a port from 0 to 65535, got {text!r}")
     return value

@@ -8,10 +8,16 @@ millimetres), six significant digits in SI, and never ``-0``.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-__all__ = ["CliError", "Units", "number"]
+__all__ = ["CliError", "Units", "decimal", "number"]
+
+_DECIMAL = re.compile(
+    r"[+-]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|inf|infinity|nan)",
+    re.ASCII | re.IGNORECASE,
+)
 
 
 class CliError(Exception):
@@ -29,6 +35,21 @@ class CliError(Exception):
         self.message = message
         self.code = code
         self.status = status
+
+
+def decimal(text: str) -> float:
+    """An ASCII decimal number (``-1.5``, ``2e3``, ``inf``), as Python's ``float`` reads it.
+
+    ``float`` alone also takes ``5_00``, Arabic-Indic and other Unicode digits
+    and surrounding Unicode spaces; an operator's file or command line holding
+    those is more likely a mistake than a number.
+
+    Raises:
+        ValueError: ``text`` is anything else.
+    """
+    if _DECIMAL.fullmatch(text) is None:
+        raise ValueError(f"not an ASCII decimal number: {text!r}")
+    return float(text)
 
 
 def number(value: float, digits: int = 6) -> str:

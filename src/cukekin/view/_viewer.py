@@ -11,6 +11,7 @@ self-contained HTML page (viser's embedded client: no network fetches).
 from __future__ import annotations
 
 import contextlib
+import ipaddress
 import io
 import math
 import os
@@ -67,13 +68,15 @@ class Viewer:
             ``(3,)``, or None.
         port: TCP port, 1..65535, or 0 for any free one.
         host: Address to listen on (the default, loopback only, is what an
-            SSH port forward reaches; ``"0.0.0.0"`` opens it to the network).
+            SSH port forward reaches; ``"0.0.0.0"`` opens it to the network):
+            an IP address or ``"localhost"``, refused at once otherwise (a
+            name such as ``999.1.1.1`` would wait on DNS).
         mesh_dirs: Folders where the URDF's ``package://`` meshes are found
             (each the parent of a package folder).
 
     Raises:
         MissingDependency: viser is not installed (``pip install cukekin[view]``).
-        InvalidArgumentError: not an Arm, a bad port, or an obstacle that
+        InvalidArgumentError: not an Arm, a bad port or host, or an obstacle that
             cannot be drawn (the message names its place in ``scene``).
     """
 
@@ -90,8 +93,7 @@ class Viewer:
         if not isinstance(arm, Arm):
             raise InvalidArgumentError("arm", "an Arm", describe(arm))
         port = as_int(port, "port", minimum=0, maximum=65535)
-        if not isinstance(host, str) or not host:
-            raise InvalidArgumentError("host", "an address (str)", describe(host))
+        host = _host(host)
         shapes, target_points = read_scene(scene, targets)
         viser = _viser()
         self._arm = arm
@@ -410,3 +412,19 @@ class Viewer:
 
     def __repr__(self) -> str:
         return f"Viewer({self._arm!r}, url={self.url!r})"
+
+
+def _host(value: object) -> str:
+    """``value`` if it is an IP address or ``localhost``: a name would wait on DNS."""
+    if isinstance(value, str):
+        if value == "localhost":
+            return value
+        try:
+            ipaddress.ip_address(value)
+        except ValueError:
+            pass
+        else:
+            return value
+    raise InvalidArgumentError(
+        "host", "an IP address (127.0.0.1, 0.0.0.0, ::1) or 'localhost'", describe(value)
+    )
