@@ -33,7 +33,7 @@ def over_rows(kernel: RowKernel, q: FloatArray, shape: tuple[int, ...], *args: A
     Args:
         kernel: The compiled kernel; it writes row ``i`` of ``out`` from row
             ``i`` of ``rows``.
-        q: Validated, finite joint values, shape ``(..., n)``.
+        q: Validated, finite float64 joint values, shape ``(..., n)``.
         shape: The shape of one output, e.g. ``(4, 4)`` for a transform.
         *args: Leading arguments of ``kernel`` (a tool frame's index).
 
@@ -43,9 +43,8 @@ def over_rows(kernel: RowKernel, q: FloatArray, shape: tuple[int, ...], *args: A
     Raises:
         InvalidArgumentError: the output would exceed ``MAX_ELEMENTS`` (named ``q``).
     """
-    batch = q.shape[:-1]
-    rows = math.prod(batch)
-    flat = np.ascontiguousarray(q.reshape(rows, q.shape[-1]), dtype=np.float64)
-    out = result_array((rows, *shape))
+    n = q.shape[-1]
+    flat = np.ascontiguousarray(q.reshape(-1, n) if n else q.reshape(math.prod(q.shape[:-1]), 0))
+    out = result_array((flat.shape[0], *shape))
     kernel(*args, flat, out)
-    return out.reshape(*batch, *shape)
+    return out.reshape(q.shape[:-1] + shape)

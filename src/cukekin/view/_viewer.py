@@ -11,8 +11,8 @@ self-contained HTML page (viser's embedded client: no network fetches).
 from __future__ import annotations
 
 import contextlib
-import ipaddress
 import io
+import ipaddress
 import math
 import os
 import threading
