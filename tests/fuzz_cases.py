@@ -55,6 +55,33 @@ BIG = 2**1100  # a Python int beyond float64's range
 MAX = 1.7976931348623157e308
 
 
+_MEMMAPS: dict[tuple[tuple[int, ...], bytes], np.ndarray] = {}
+
+
+def _memmap(shape: tuple[int, ...], fill: np.ndarray | None = None) -> np.ndarray:
+    """A float64 memmap at byte offset 4 (contiguous, not 8-byte aligned), one per value."""
+    key = (shape, b"" if fill is None else fill.tobytes())
+    if key not in _MEMMAPS:
+        _MEMMAPS[key] = _new_memmap(shape, fill)
+    return _MEMMAPS[key]
+
+
+def _new_memmap(shape: tuple[int, ...], fill: np.ndarray | None) -> np.ndarray:
+    path = os.path.join(SCRATCH, f"memmap-{len(os.listdir(SCRATCH))}.bin")
+    with open(path, "wb") as stream:
+        stream.write(b"\0" * (4 + 8 * max(1, math.prod(shape))))
+    array = np.memmap(path, dtype=np.float64, mode="r+", offset=4, shape=shape)
+    array[...] = 0.25 if fill is None else fill
+    return array
+
+
+def _unaligned(base: np.ndarray) -> np.ndarray:
+    """``base``'s values in a contiguous float64 array at byte offset 1."""
+    array: np.ndarray = np.ndarray(base.shape, np.float64, bytearray(base.nbytes + 1), offset=1)
+    array[...] = base
+    return array
+
+
 EVERYWHERE: dict[str, Any] = {
     "any_zero_d": np.array(0.5),
     "any_zero_d_int": np.array(3),
@@ -69,6 +96,22 @@ EVERYWHERE: dict[str, Any] = {
     "any_huge_int": 2**200,
     "any_bool": False,
     "any_str": "0.5",
+    # widened (issue 24: "do not stop at these three callables")
+    "any_zero_d_str": np.array("float64"),  # a 0-d array where a dtype or option goes
+    "any_zero_d_type": np.array(np.float64, dtype=object),
+    "any_zero_d_bool": np.array(True),
+    "any_zero_size_object": np.array([], dtype=object),
+    "any_zero_size_cols": np.zeros((3, 0)),
+    "any_complex": 1j,
+    "any_complex_array": np.array([1j, 0.0, 0.0, 0.0]),
+    "any_big_int_array": np.array([2**70, 1, 2, 3], dtype=object),
+    "any_bool_array": np.array([True, False, True, False]),
+    "any_nan": math.nan,
+    "any_neg_inf": -math.inf,
+    "any_huge_size": 2**40,
+    "any_negative_size": -(2**31),
+    "any_str_nan": "nan",
+    "any_memmap_odd_offset": _memmap((4,)),
 }
 """Stand-ins tried for every parameter, whatever its kind (widened after the held-out fuzz)."""
 
@@ -135,6 +178,10 @@ def array_values(base: np.ndarray) -> dict[str, Any]:
         "reversed": base[..., ::-1],
         "fortran_batch": np.asfortranarray(np.stack([base, base])),
         "nan_array": base * np.nan,
+        "inf_array": np.full(base.shape, -np.inf),
+        "zero_batch": np.zeros((0, *base.shape)),
+        "memmap_odd_offset": _memmap(base.shape, base),
+        "unaligned": _unaligned(base),
         "int_beyond_float": BIG,
         "np_float32": np.float32(0.5),
         "str": "1",

@@ -9,6 +9,8 @@ call starts (threads, bus connections) is stopped again.
 from __future__ import annotations
 
 import math
+import os
+import tempfile
 import uuid
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
@@ -58,7 +60,39 @@ JUNK: list[Any] = [
     np.zeros((2, 2, 4)),
     np.array(["a", "b"]),
     np.zeros(4, dtype=">f8"),
+    # widened (issue 24): 0-d arrays as options, zero-size, ragged, objects, sizes, memmaps
+    np.array("virtual"),
+    np.array(None, dtype=object),
+    np.array(True),
+    np.zeros(0),
+    np.zeros((0, 4)),
+    np.array([], dtype=object),
+    [[0.1, 0.2], [0.3]],
+    np.array([0.1, None, 0.3, 0.4], dtype=object),
+    np.array([2**70, 0, 0, 0], dtype=object),
+    np.array([1j, 0.0, 0.0, 0.0]),
+    np.array([True, False, True, False]),
+    2**40,
+    -(2**31),
+    2**63,
+    "nan",
 ]
+
+
+def _unaligned(shape: tuple[int, ...], offset: int) -> np.ndarray:
+    """Contiguous float64 zeros at byte ``offset``: a memmap (4) or a bytearray's view (1)."""
+    count = math.prod(shape)
+    if offset == 1:
+        return np.ndarray(shape, np.float64, bytearray(8 * count + 1), offset=1)
+    handle, path = tempfile.mkstemp(suffix=".bin")
+    os.write(handle, b"\0" * (offset + 8 * count))
+    os.close(handle)
+    array = np.memmap(path, dtype=np.float64, mode="r", offset=offset, shape=shape)
+    os.unlink(path)  # the mapping stays
+    return array
+
+
+JUNK += [_unaligned((4,), 1), _unaligned((3, 4), 4)]
 
 ARM = ck.CucumberArm(vmax=5.0, amax=40.0)
 CODEC = canbus.Codec()
@@ -182,6 +216,17 @@ def specs(channel: str) -> list[Spec]:
         "watchdog": 0.1,
     }
     q: dict[str, tuple[str, ...]] = {"q": ("q", "theta")}
+    plan = ck.cycloidal(np.zeros(4), np.full(4, 0.1), 0.02, np.linspace(0.0, 0.02, 3))
+    cycle = {
+        "target": np.array([0.7, 0.2, 0.67]),
+        "q_start": np.zeros(4),
+        "q_command": np.full(4, 0.1),
+        "q_reached": np.full(4, 0.1),
+        "trajectory": plan,
+        "stream": canbus.StreamReport(**report),
+        "reported": np.zeros((2, 4)),
+        "reason": None,
+    }
     return [
         Spec("Codec", canbus.Codec, {"dbc": None}),
         Spec("Codec.setpoint_counts", CODEC.setpoint_counts, {"q": np.zeros(4)}, q),
@@ -284,6 +329,25 @@ def specs(channel: str) -> list[Spec]:
             {"receive_own_messages": False},
         ),
         Spec("vcan_available", canbus.vcan_available, {"name": "vcan0"}),
+        Spec("CycleResult", canbus.CycleResult, cycle),
+        Spec("DuplicateNode", canbus.DuplicateNode, {"joints": ("waist",), "report": None}),
+        Spec(
+            "SetpointLimitError",
+            canbus.SetpointLimitError,
+            {"joint": "waist", "value": 2.0, "lower": -1.0, "upper": 1.0, "sample": 3},
+        ),
+        Spec(
+            "SetpointStepError",
+            canbus.SetpointStepError,
+            {
+                "argument": "q",
+                "joint": "waist",
+                "sample": 3,
+                "quantity": "velocity",
+                "value": 2.0,
+                "limit": 1.0,
+            },
+        ),
     ]
 
 
@@ -319,6 +383,17 @@ def test_one_argument_at_a_time(label: str, name: str) -> None:
     attempt(spec, name, spec.valid[name])  # the valid call itself works
     for value in JUNK:
         attempt(spec, name, value)
+
+
+# An enum: StopKind("junk") raising ValueError is Python's Enum protocol, not a leak.
+NOT_DRIVEN = {"StopKind"}
+
+
+def test_every_public_callable_of_canbus_is_driven() -> None:
+    driven = {s.label.split(".")[0].split("(")[0] for s in specs("x")}
+    public = {n for n in canbus.__all__ if callable(getattr(canbus, n))}
+    assert public - NOT_DRIVEN <= driven, sorted(public - NOT_DRIVEN - driven)
+    assert public >= NOT_DRIVEN
 
 
 @pytest.fixture(scope="module")

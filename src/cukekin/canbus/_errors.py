@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from .._errors import BusError, InvalidArgumentError, JointLimitError
+from .._errors import BusError, InvalidArgumentError, JointLimitError, _count, _names, _real, _text
 
 if TYPE_CHECKING:
     from ._report import StreamReport
@@ -28,8 +28,8 @@ class SetpointLimitError(JointLimitError):
 
     def __init__(self, joint: str, value: float, lower: float, upper: float, sample: int) -> None:
         super().__init__(joint, value, lower, upper)
-        self.sample = sample
-        self.args = (f"{self.args[0]} at set-point {sample}; nothing was sent",)
+        self.sample = _count(sample)
+        self.args = (f"{self.args[0]} at set-point {self.sample}; nothing was sent",)
 
 
 class SetpointStepError(InvalidArgumentError):
@@ -50,6 +50,8 @@ class SetpointStepError(InvalidArgumentError):
     def __init__(
         self, argument: str, joint: str, sample: int, quantity: str, value: float, limit: float
     ) -> None:
+        joint, quantity = _text(joint), _text(quantity)
+        sample, value, limit = _count(sample), _real(value), _real(limit)
         unit = "rad/s" if quantity == "velocity" else "rad/s^2"
         super().__init__(
             argument,
@@ -72,7 +74,7 @@ class DuplicateNode(BusError):
     """
 
     def __init__(self, joints: Sequence[str], report: StreamReport | None = None) -> None:
-        self.joints = tuple(joints)
+        self.joints = _names(joints)
         super().__init__(
             f"more than one node answers as joint(s) {', '.join(self.joints)}; "
             "give each joint controller its own identifier",

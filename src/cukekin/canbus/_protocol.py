@@ -25,7 +25,7 @@ import numpy as np
 
 from .._errors import FrameEncodeError, InvalidArgumentError, MissingDependency, ShapeError
 from .._typing import FloatArray
-from .._validate import as_float_array, as_int, describe
+from .._validate import as_float_array, as_float_array_or_bool, as_int, describe
 from ..cucumber import JOINT_NAMES
 from ._check import as_flag, as_real
 
@@ -214,7 +214,9 @@ class Codec:
         Raises:
             InvalidArgumentError: ``counts`` are not 4 integers in the signal's range.
         """
-        values = np.asarray(counts) if not isinstance(counts, (str, bytes)) else None
+        values = (
+            None if isinstance(counts, (str, bytes)) else as_float_array_or_bool(counts, "counts")
+        )
         low = round(self.angle_min / self.angle_scale)
         high = round(self.angle_max / self.angle_scale)
         if (

@@ -10,7 +10,14 @@ import numpy as np
 
 from .._errors import InvalidArgumentError
 from .._typing import FloatArray
-from .._validate import as_float_array, as_int, describe, frozen, frozen_copy
+from .._validate import (
+    as_float_array,
+    as_float_array_or_bool,
+    as_int,
+    describe,
+    frozen,
+    frozen_copy,
+)
 from ._check import as_flag, as_wait
 from ._stop import StopReason
 
@@ -86,7 +93,8 @@ class StreamReport:
                 f"shape ({sent},), one per frame of frames_sent",
                 f"shape {times.shape}",
             )
-        index = np.arange(sent) if self.sent_index is None else np.asarray(self.sent_index)
+        given = self.sent_index
+        index = np.arange(sent) if given is None else as_float_array_or_bool(given, "sent_index")
         if (
             index.shape != (sent,)
             or index.dtype.kind not in "iu"
