@@ -188,7 +188,7 @@ def specs(channel: str) -> list[Spec]:
         "counter": 2,
         "fault_code": 0,
     }
-    report = {
+    report: dict[str, Any] = {
         "frames_planned": 3,
         "frames_sent": 2,
         "completed": False,
