@@ -19,6 +19,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import cukekin as ck
+from cukekin.model._pinocchio import core_fk
 from tests.reference_kinematics import model_configurations, pinocchio_fk_jacobian
 from tests.robots import ROBOTS, robot_arm, robot_file
 
@@ -118,17 +119,27 @@ def test_branched_models_match_pinocchio(urdf: str, seed: int) -> None:
 @settings(max_examples=30, deadline=None)
 @given(branched_urdfs(), st.integers(0, 2**32 - 1), st.floats(0.2, 3.0))
 def test_continuous_joints_take_cos_sin_as_given(urdf: str, seed: int, scale: float) -> None:
-    """(cos, sin) pairs off the unit circle are used as they are, as Pinocchio does."""
+    """The kernel uses (cos, sin) pairs off the unit circle as given, as Pinocchio does;
+    the Arm refuses them (model/_unit_joints.py): fk would not be rigid."""
     model = pin.buildModelFromXML(urdf)
     if model.nq == 0:
         return
     arm = ck.Arm.from_urdf(urdf, tool_frame="tool")
     q = model_configurations(model, 5, seed)
+    off = 0.0  # how far the pairs' norms are from 1
     for j in range(1, model.njoints):
         if model.joints[j].nq == 2:
             start = model.joints[j].idx_q
             q[:, start : start + 2] *= scale
-    _check_against_pinocchio(arm, q)
+            off = abs(scale - 1.0)
+    poses, _ = pinocchio_fk_jacobian(model, q, arm.tool_frame_id)
+    kernel = core_fk(arm._core, arm.tool_frame_id, q)
+    np.testing.assert_allclose(kernel, poses, rtol=0, atol=1e-12)
+    if off > 2e-9:  # UNIT_TOLERANCE is 1e-9
+        with pytest.raises(ck.InvalidArgumentError, match="q"):
+            arm.fk(q)
+    elif off < 5e-10:
+        _check_against_pinocchio(arm, q)
 
 
 @pytest.mark.parametrize("name", sorted(ROBOTS))
