@@ -18,7 +18,7 @@ import pinocchio as pin
 from .._errors import CukekinError, FrameNotFound, InvalidArgumentError, JointLimitError
 from .._kin_core import DHKernel
 from .._typing import ArrayLike, BoolArray, FloatArray
-from .._validate import as_float_array, describe, readonly
+from .._validate import as_float_array, describe, frozen
 from ._dh import DHTable
 from ._dh_json import dh_table_from_dict, dh_table_to_dict, load_dh_table
 from ._ik_hook import ik_solver
@@ -32,6 +32,7 @@ from ._pinocchio import (
 )
 from ._pinocchio import fk_se3 as _fk_se3
 from ._summary import summary
+from ._unit_joints import check_unit_spans, unit_spans
 from ._urdf import TOOL_FRAME, to_urdf
 from ._urdf_check import check_urdf
 from ._velocity import joint_velocity as _joint_velocity
@@ -177,6 +178,7 @@ class Arm:
         self._urdf = urdf
         self._tool_frame = tool_frame
         self._tool_id = _frame_id(model, tool_frame)
+        self._units = unit_spans(model)
         self._local = threading.local()
         bounded = np.array(core.bounded(), dtype=bool)
         inf = np.full(model.nq, np.inf)
@@ -185,13 +187,13 @@ class Arm:
             names = table.names
             velocity, acceleration = table.velocity_limit, table.acceleration_limit
         else:
-            lower = readonly(np.where(bounded, np.array(core.lower()), -inf))
-            upper = readonly(np.where(bounded, np.array(core.upper()), inf))
+            lower = frozen(np.where(bounded, np.array(core.lower()), -inf))
+            upper = frozen(np.where(bounded, np.array(core.upper()), inf))
             names = tuple(core.joint_names())
             given = np.array(core.velocity_limit(), dtype=np.float64)
             # URDF velocity="0" (or unset): no limit, as in URDF's convention.
-            velocity = readonly(np.where(given == 0.0, np.inf, given))
-            acceleration = readonly(np.full(model.nv, np.inf))
+            velocity = frozen(np.where(given == 0.0, np.inf, given))
+            acceleration = frozen(np.full(model.nv, np.inf))
         self._lower: FloatArray = lower
         self._upper: FloatArray = upper
         self._names: tuple[str, ...] = names
@@ -301,14 +303,20 @@ class Arm:
 
         Raises:
             ShapeError: the last axis is not ``n`` long.
-            InvalidArgumentError: not real numbers.
+            InvalidArgumentError: not real numbers, or the ``(cos, sin)`` of a
+                continuous joint or a quaternion (free flyer, spherical joint)
+                whose norm is off 1 by more than ``UNIT_TOLERANCE`` (1e-9):
+                refused, never normalised (the message names the joint).
             NonFiniteError: NaN or infinite entries.
         """
-        return _owned(self._q(q, name), q)
+        return _unaliased(self._q(q, name), q)
 
     def _q(self, q: Any, name: str = "q") -> FloatArray:
         """:meth:`check_q` without the copy: possibly a view of ``q`` (not to be kept)."""
-        return as_float_array(q, name, last=self.n)
+        values = as_float_array(q, name, last=self.n)
+        if self._units:
+            check_unit_spans(values, self._units, name)
+        return values
 
     def fk(self, q: Any) -> FloatArray:
         """Base-to-tool transform.
@@ -323,6 +331,8 @@ class Arm:
         if self._dh is not None:
             out: FloatArray | None = self._kin_dh.fk1(q)  # a plain (n,) float64: ~0.3 us
             return self._batch_fk(batch_q(q, self._dh.n)) if out is None else out
+        if self._units:  # (cos, sin) pairs or quaternions: checked in _q
+            return self._batch_fk(self._q(q))
         single: FloatArray | None = self._core.fk1(self._tool_id, q)  # a plain (n,): ~0.5 us
         return self._batch_fk(self._q(q)) if single is None else single
 
@@ -343,6 +353,8 @@ class Arm:
         if self._dh is not None:
             out: FloatArray | None = self._kin_dh.jacobian1(q)
             return self._batch_jacobian(batch_q(q, self._dh.n)) if out is None else out
+        if self._units:
+            return self._batch_jacobian(self._q(q))
         single: FloatArray | None = self._core.jacobian1(self._tool_id, q)
         return self._batch_jacobian(self._q(q)) if single is None else single
 
@@ -399,7 +411,7 @@ class Arm:
             raise JointLimitError(
                 joint, float(values[index]), float(lower[j]), float(upper[j]), argument=name
             )
-        return _owned(values, q)
+        return _unaliased(values, q)
 
     def ik(
         self,
@@ -609,8 +621,11 @@ def _from_model_text(text: str, tool_frame: str) -> Arm:
     return Arm.from_model(model, tool_frame)
 
 
-def _owned(values: FloatArray, given: Any) -> FloatArray:
-    """``values`` (converted from ``given``), copied if it may share ``given``'s memory."""
+def _unaliased(values: FloatArray, given: Any) -> FloatArray:
+    """``values`` (converted from ``given``), copied if it may share ``given``'s memory.
+
+    The result stays writable: :meth:`Arm.check_q` hands the caller its own array.
+    """
     if values.base is None and values is not given:
         return values
     copy: FloatArray = np.array(values)
