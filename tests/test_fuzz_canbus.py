@@ -159,7 +159,7 @@ class Spec:
 
 
 def _csv() -> Path:
-    path = Path(__file__).parent / f".fuzz-{uuid.uuid4().hex}.csv"
+    path = Path(tempfile.gettempdir()) / f"cukekin-fuzz-{uuid.uuid4().hex}.csv"  # not the tree
     path.write_text("x,y,z\n700,200,670\n")
     return path
 
