@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -218,3 +223,43 @@ def test_threads_share_a_checker() -> None:
     for (free_a, d_a), (free_b, d_b) in zip(alone, together, strict=True):
         np.testing.assert_array_equal(free_a, free_b)
         np.testing.assert_array_equal(d_a, d_b)
+
+
+_SPIN = """
+import signal, sys, time, numpy as np, cukekin as ck
+arm = ck.CucumberArm()
+checker = ck.CollisionChecker(arm, ck.plant_row(plants=4, fruit_per_plant=2, seed=1).scene)
+q = np.random.default_rng(0).uniform(arm.lower, arm.upper, (64, arm.n))
+q = np.tile(q[checker.free(q)], ({repeat}, 1))  # free rows: every pair is looked at
+print("ready", flush=True)
+try:
+    checker.{method}(q)
+except KeyboardInterrupt:
+    print(f"interrupted {{time.monotonic():.6f}}", flush=True)
+    sys.exit(3)
+sys.exit(0)
+"""
+
+
+@pytest.mark.parametrize(("method", "repeat"), [("free", 2**17), ("clearance", 2**14)])
+def test_ctrl_c_stops_a_batch_promptly(method: str, repeat: int) -> None:
+    # The batches never polled for signals: a big one ran to its end through Ctrl-C.
+    child = subprocess.Popen(
+        [sys.executable, "-c", _SPIN.format(method=method, repeat=repeat)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=Path(__file__).parents[1],
+    )
+    try:
+        assert child.stdout is not None and child.stdout.readline() == "ready\n"
+        time.sleep(0.5)  # inside the kernel by now (the batch takes seconds)
+        sent = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        out, err = child.communicate(timeout=120)
+        assert child.returncode == 3, err
+        # CLOCK_MONOTONIC is the machine's: the child's time of the raise less the sending.
+        assert out.startswith("interrupted") and float(out.split()[1]) - sent < 1.0, out
+    finally:
+        child.kill()
+        child.wait()

@@ -2,7 +2,7 @@
 //
 // Thin bindings: the Python layer (cukekin.collision._checker) validates shapes, dtypes
 // and values and builds the arrays; this file checks sizes only. The GIL is released
-// around every batch kernel.
+// around every batch kernel, which stops on Ctrl-C (bindings/interrupt.hpp).
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/string.h>
@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "bindings/interrupt.hpp"
 #include "bindings/ndarray.hpp"
 #include "collision/checker.hpp"
 
@@ -90,8 +91,12 @@ NB_MODULE(_col_core, m) {
              Out<std::uint8_t> out) {
             const std::size_t n = rows(self, q);
             require(out.size() == n, "free: out is (n,)");
-            nb::gil_scoped_release release;
-            self.free(q.data(), n, margin, self_collision, out.data());
+            cukekin::bindings::Interrupt interrupt;
+            {
+              nb::gil_scoped_release release;
+              self.free(q.data(), n, margin, self_collision, out.data(), &interrupt);
+            }
+            interrupt.raise_if_stopped();
           },
           nb::arg("q"), nb::arg("margin"), nb::arg("self_collision"), nb::arg("out"),
           "1 per configuration (n, nq) with no pair closer than margin, into out (n,).")
@@ -102,9 +107,13 @@ NB_MODULE(_col_core, m) {
             const std::size_t n = rows(self, q);
             require(distance.size() == n && arm.size() == n && other.size() == n,
                     "clearance: outputs are (n,)");
-            nb::gil_scoped_release release;
-            self.clearance(q.data(), n, self_collision, distance.data(), arm.data(),
-                           other.data());
+            cukekin::bindings::Interrupt interrupt;
+            {
+              nb::gil_scoped_release release;
+              self.clearance(q.data(), n, self_collision, distance.data(), arm.data(),
+                             other.data(), &interrupt);
+            }
+            interrupt.raise_if_stopped();
           },
           nb::arg("q"), nb::arg("self_collision"), nb::arg("distance"), nb::arg("arm"),
           nb::arg("other"),

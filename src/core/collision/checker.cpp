@@ -14,6 +14,8 @@
 #include <coal/distance.h>
 #include <coal/shape/geometric_shapes.h>
 
+#include <Eigen/Eigenvalues>
+
 #include "common/parallel.hpp"
 #include "pinocchio/algorithm/joint-configuration.hpp"
 #include "pinocchio/algorithm/kinematics.hpp"
@@ -113,6 +115,66 @@ struct Segment {
   Vec3s axis = Vec3s::UnitZ();
 };
 
+// A capsule about `vertices` along `axis` (unit): the line through the centre of their
+// projections' box on the normal plane, the radius their farthest distance from it, the
+// segment as short as that radius allows. A capsule is convex, so holding the vertices it
+// holds the triangles between them.
+Bound capsule_about(const std::vector<Vec3s>& vertices, const Vec3s& axis) {
+  const Vec3s u = axis.unitOrthogonal(), w = axis.cross(u);
+  double lo_u = std::numeric_limits<double>::infinity(), hi_u = -lo_u, lo_w = lo_u, hi_w = -lo_u;
+  for (const Vec3s& v : vertices) {
+    lo_u = std::min(lo_u, u.dot(v));
+    hi_u = std::max(hi_u, u.dot(v));
+    lo_w = std::min(lo_w, w.dot(v));
+    hi_w = std::max(hi_w, w.dot(v));
+  }
+  const Vec3s base = 0.5 * (lo_u + hi_u) * u + 0.5 * (lo_w + hi_w) * w;
+  double radius = 0;
+  for (const Vec3s& v : vertices) radius = std::max(radius, (v - base - axis.dot(v) * axis).norm());
+  // Vertex v (height t, distance p from the line) lies in the capsule of segment [s0, s1]
+  // when s0 - h <= t <= s1 + h, h = sqrt(radius^2 - p^2).
+  double s0 = std::numeric_limits<double>::infinity(), s1 = -s0;
+  for (const Vec3s& v : vertices) {
+    const double t = axis.dot(v), p = (v - base - t * axis).norm();
+    const double h = std::sqrt(std::max(0.0, radius * radius - p * p));
+    s0 = std::min(s0, t + h);
+    s1 = std::max(s1, t - h);
+  }
+  if (s0 > s1) s0 = s1 = 0.5 * (s0 + s1);  // one ball holds them all
+  Bound b;
+  b.axis = axis;
+  b.center = base + 0.5 * (s0 + s1) * axis;
+  b.outer_half = 0.5 * (s1 - s0);
+  b.outer_radius = radius * (1 + 1e-12) + 1e-12;  // rounding: never a vertex outside
+  return b;
+}
+
+// The capsule of least volume about a mesh's vertices along its principal axis or a
+// coordinate axis.
+Bound mesh_bound(const std::vector<Vec3s>& vertices) {
+  Vec3s mean = Vec3s::Zero();
+  for (const Vec3s& v : vertices) mean += v;
+  mean /= static_cast<double>(vertices.size());
+  coal::Matrix3s covariance = coal::Matrix3s::Zero();
+  for (const Vec3s& v : vertices) covariance += (v - mean) * (v - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<coal::Matrix3s> eigen(covariance);
+  const Vec3s axes[4] = {eigen.eigenvectors().col(2).normalized(), Vec3s::UnitX(), Vec3s::UnitY(),
+                         Vec3s::UnitZ()};
+  Bound best;
+  double best_volume = std::numeric_limits<double>::infinity();
+  for (const Vec3s& axis : axes) {
+    if (!axis.allFinite()) continue;
+    const Bound b = capsule_about(vertices, axis);
+    const double r = b.outer_radius;
+    const double volume = r * r * (2 * b.outer_half + 4.0 / 3.0 * r);
+    if (volume < best_volume) {
+      best_volume = volume;
+      best = b;
+    }
+  }
+  return best;
+}
+
 Bound bound_of(std::int32_t kind, const double* p, const std::vector<Vec3s>* vertices) {
   Bound b;
   switch (kind) {
@@ -141,16 +203,9 @@ Bound bound_of(std::int32_t kind, const double* p, const std::vector<Vec3s>* ver
       b.inner_half = 0.5 * p[k] - b.inner_radius;
       break;
     }
-    default: {  // a mesh: a ball about its vertices' box centre, no inner capsule
-      Vec3s lo = (*vertices)[0], hi = lo;
-      for (const Vec3s& v : *vertices) {
-        lo = lo.cwiseMin(v);
-        hi = hi.cwiseMax(v);
-      }
-      b.center = 0.5 * (lo + hi);
-      for (const Vec3s& v : *vertices) b.outer_radius = std::max(b.outer_radius, (v - b.center).norm());
+    default:  // a mesh: the smallest of a few capsules about its vertices, no inner one
+      b = mesh_bound(*vertices);
       break;
-    }
   }
   return b;
 }
@@ -186,28 +241,35 @@ int bound_test(const Bound& ba, const Segment& sa, const Bound& bb, const Segmen
   return inner < margin - slack ? 1 : -1;
 }
 
-// Stops at the first scene shape within the margin of the query shape: the bounds decide
-// most pairs, coal the rest.
-struct AnyHit : coal::CollisionCallBackBase {
-  coal::CollisionRequest request;
+// A pair the bounds left to coal: an arm shape and a scene shape (other >= 0) or another
+// arm shape (-1 - other), with the count of meshes in it (the narrow phase's cost class).
+struct Candidate {
+  std::int32_t arm = -1, other = -1, meshes = 0;
+  bool operator==(const Candidate& c) const { return arm == c.arm && other == c.other; }
+};
+
+// The scene shapes near the query shape: stops at the first one that the bounds prove
+// within the margin, keeps those they leave undecided as candidates for coal.
+struct Bounded : coal::CollisionCallBackBase {
+  double margin = 0;
+  Candidate query;  // its arm and meshes
   const Bound* query_bound = nullptr;
   const Segment* query_segment = nullptr;
   const std::vector<Bound>* scene_bounds = nullptr;
   const std::vector<Segment>* scene_segments = nullptr;
+  std::vector<Candidate>* candidates = nullptr;
   bool hit = false;
   bool collide(CollisionObject* a, CollisionObject* b) override {
     const CollisionObject* other = a->getUserData() == nullptr ? b : a;
     const auto k = reinterpret_cast<std::uintptr_t>(other->getUserData()) - 1;
     const int known = bound_test(*query_bound, *query_segment, (*scene_bounds)[k],
-                                 (*scene_segments)[k], request.security_margin);
-    if (known >= 0) {
-      hit = known == 1;
-      return hit;
+                                 (*scene_segments)[k], margin);
+    if (known == 1) {
+      hit = true;
+      return true;
     }
-    coal::CollisionResult result;
-    coal::collide(a, b, request, result);
-    hit = result.isCollision();
-    return hit;
+    if (known < 0) candidates->push_back({query.arm, static_cast<std::int32_t>(k), query.meshes});
+    return false;
   }
 };
 
@@ -254,6 +316,7 @@ struct CheckerImpl {
   std::vector<Transform3s> arm_placements;
   std::vector<pn::JointIndex> arm_joints;
   std::vector<Bound> arm_bounds;
+  std::vector<std::int32_t> arm_meshes;  // 1 for a mesh shape, 0 for a primitive
   std::vector<std::unique_ptr<CollisionObject>> scene;  // user data: 1 + index
   std::vector<Bound> scene_bounds;
   std::vector<Segment> scene_segments;  // the scene's bounds, placed
@@ -266,6 +329,8 @@ struct CheckerImpl {
     std::vector<std::unique_ptr<CollisionObject>> objects;
     std::vector<CollisionObject*> arm;
     std::vector<Segment> segments;  // the arm's bounds, placed
+    std::vector<Candidate> candidates;
+    Candidate last;  // the pair that collided last on this thread (arm < 0: none)
     explicit Work(const CheckerImpl& c) : data(c.model), segments(c.arm_shapes.size()) {
       for (const auto& shape : c.arm_shapes) {
         // The shapes' local boxes were computed once by the Checker: threads only read them.
@@ -311,24 +376,59 @@ struct CheckerImpl {
     }
   }
 
+  // Whether coal finds the pair within the request's margin.
+  bool narrow(Work& w, const Candidate& c, const coal::CollisionRequest& request) const {
+    const CollisionObject* other =
+        c.other >= 0 ? scene[static_cast<std::size_t>(c.other)].get() : w.arm[-1 - c.other];
+    coal::CollisionResult result;
+    coal::collide(w.arm[c.arm], other, request, result);
+    return result.isCollision();
+  }
+
+  // The bound test of a candidate pair (1: within the margin, 0: apart, -1: ask coal).
+  int bounded(const Work& w, const Candidate& c, double margin) const {
+    const auto a = static_cast<std::size_t>(c.arm);
+    if (c.other >= 0) {
+      const auto k = static_cast<std::size_t>(c.other);
+      return bound_test(arm_bounds[a], w.segments[a], scene_bounds[k], scene_segments[k], margin);
+    }
+    const auto b = static_cast<std::size_t>(-1 - c.other);
+    return bound_test(arm_bounds[a], w.segments[a], arm_bounds[b], w.segments[b], margin);
+  }
+
+  // The bounds decide most pairs; coal checks the rest, the cheapest first (no mesh, one,
+  // two), after the pair that collided last on this thread (neighbouring configurations of
+  // a path, and the poses a planner samples, often share it). Each pair's answer is exact,
+  // so the order changes the time only.
   bool free_one(Work& w, const double* q, double margin, bool self) const {
     if (!all_finite(q)) return false;
     place(w, q);
     coal::CollisionRequest request;  // coal's own GJK tolerance: a yes/no answer
     request.security_margin = margin;
+    Candidate tried;
+    if (w.last.arm >= 0 && (self || w.last.other >= 0)) {
+      const int known = bounded(w, w.last, margin);
+      if (known == 1) return false;
+      if (known < 0) {
+        if (narrow(w, w.last, request)) return false;
+        tried = w.last;
+      }
+    }
+    w.candidates.clear();
     const Vec3s grow = Vec3s::Constant(std::max(0.0, margin));
     if (!scene.empty()) {
-      AnyHit hit;
-      hit.request = request;
+      Bounded hit;
+      hit.margin = margin;
       hit.scene_bounds = &scene_bounds;
       hit.scene_segments = &scene_segments;
-      // The end-effector's shapes (last) and the far links first: the likeliest to hit.
+      hit.candidates = &w.candidates;
       for (std::size_t g = w.arm.size(); g-- > 0;) {
         CollisionObject* object = w.arm[g];
         coal::AABB& box = object->getAABB();
         const coal::AABB own = box;  // the self pairs below grow one box of each pair
         box.min_ -= grow;
         box.max_ += grow;
+        hit.query = {static_cast<std::int32_t>(g), 0, arm_meshes[g]};
         hit.query_bound = &arm_bounds[g];
         hit.query_segment = &w.segments[g];
         tree.collide(object, &hit);
@@ -346,12 +446,17 @@ struct CheckerImpl {
         const int known = bound_test(arm_bounds[a], w.segments[a], arm_bounds[b], w.segments[b],
                                      margin);
         if (known == 1) return false;
-        if (known == 0) continue;
-        coal::CollisionResult result;
-        coal::collide(w.arm[a], w.arm[b], request, result);
-        if (result.isCollision()) return false;
+        if (known < 0)
+          w.candidates.push_back({static_cast<std::int32_t>(a), -1 - static_cast<std::int32_t>(b),
+                                  arm_meshes[a] + arm_meshes[b]});
       }
     }
+    for (std::int32_t cost = 0; cost <= 2; ++cost)
+      for (const Candidate& c : w.candidates)
+        if (c.meshes == cost && !(c == tried) && narrow(w, c, request)) {
+          w.last = c;
+          return false;
+        }
     return true;
   }
 
@@ -445,6 +550,7 @@ Checker::Checker(const std::string& model_text, const Shapes& arm, const Shapes&
       c.arm_shapes.push_back(make_shape(arm.kinds[g], arm.params + 3 * g));
       c.arm_bounds.push_back(bound_of(arm.kinds[g], arm.params + 3 * g, nullptr));
     }
+    c.arm_meshes.push_back(arm.kinds[g] == SHAPE_MESH ? 1 : 0);
     c.arm_shapes.back()->computeLocalAABB();
     c.arm_placements.push_back(placement(arm.placements + 12 * g));
     c.arm_joints.push_back(static_cast<pn::JointIndex>(arm.joints[g]));
@@ -492,27 +598,36 @@ int Checker::nq() const { return impl_->model.nq; }
 std::size_t Checker::arm_count() const { return impl_->arm_shapes.size(); }
 std::size_t Checker::scene_count() const { return impl_->scene.size(); }
 
-void Checker::free(const double* q, std::size_t n, double margin, bool self,
-                   std::uint8_t* out) const {
+// A row costs from ~1 us to ~1 ms (meshes near each other): the rows ask `cancel` one by
+// one, so that a chunk of slow rows stops within the poll interval too.
+void Checker::free(const double* q, std::size_t n, double margin, bool self, std::uint8_t* out,
+                   Cancel* cancel) const {
   const CheckerImpl& c = *impl_;
   const auto nq = static_cast<std::size_t>(c.model.nq);
-  parallel_for(n, 128, [&](std::size_t lo, std::size_t hi) {  // ~3 us a row: threads pay from ~100 rows
-    std::unique_ptr<CheckerImpl::Work> work = c.take();
-    for (std::size_t i = lo; i < hi; ++i) out[i] = c.free_one(*work, q + i * nq, margin, self);
-    c.give(std::move(work));
-  });
+  parallel_for(
+      n, 128,  // ~3 us a row: threads pay from ~100 rows
+      [&](std::size_t lo, std::size_t hi) {
+        std::unique_ptr<CheckerImpl::Work> work = c.take();
+        for (std::size_t i = lo; i < hi && !cancel_requested(cancel); ++i)
+          out[i] = c.free_one(*work, q + i * nq, margin, self);
+        c.give(std::move(work));
+      },
+      cancel);
 }
 
 void Checker::clearance(const double* q, std::size_t n, bool self, double* distance,
-                        std::int32_t* arm, std::int32_t* other) const {
+                        std::int32_t* arm, std::int32_t* other, Cancel* cancel) const {
   const CheckerImpl& c = *impl_;
   const auto nq = static_cast<std::size_t>(c.model.nq);
-  parallel_for(n, 16, [&](std::size_t lo, std::size_t hi) {  // ~30 us a row
-    std::unique_ptr<CheckerImpl::Work> work = c.take();
-    for (std::size_t i = lo; i < hi; ++i)
-      c.clearance_one(*work, q + i * nq, self, distance + i, arm + i, other + i);
-    c.give(std::move(work));
-  });
+  parallel_for(
+      n, 16,  // ~30 us a row
+      [&](std::size_t lo, std::size_t hi) {
+        std::unique_ptr<CheckerImpl::Work> work = c.take();
+        for (std::size_t i = lo; i < hi && !cancel_requested(cancel); ++i)
+          c.clearance_one(*work, q + i * nq, self, distance + i, arm + i, other + i);
+        c.give(std::move(work));
+      },
+      cancel);
 }
 
 }  // namespace cukekin::col

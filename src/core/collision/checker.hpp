@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "common/cancel.hpp"
+
 namespace cukekin::col {
 
 // Shape kinds and their three parameters (the Python layer uses the same codes).
@@ -59,13 +61,16 @@ class Checker {
   std::size_t arm_count() const;
   std::size_t scene_count() const;
 
+  // With a cancel (common/cancel.hpp) both batches return early once it says stop, the rows
+  // not done left unspecified.
   // out[i] = 1 when no scene pair (and, with self, no self pair) is closer than margin.
-  void free(const double* q, std::size_t n, double margin, bool self, std::uint8_t* out) const;
+  void free(const double* q, std::size_t n, double margin, bool self, std::uint8_t* out,
+            Cancel* cancel = nullptr) const;
   // distance[i]: the smallest signed distance [m] over the scene pairs (and self pairs);
   // arm[i], other[i]: the pair (other >= 0: a scene shape; other < 0: arm shape -1 - other);
   // +inf and -1, -1 when there is no pair at all.
   void clearance(const double* q, std::size_t n, bool self, double* distance,
-                 std::int32_t* arm, std::int32_t* other) const;
+                 std::int32_t* arm, std::int32_t* other, Cancel* cancel = nullptr) const;
 
  private:
   std::unique_ptr<CheckerImpl> impl_;
