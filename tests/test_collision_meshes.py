@@ -300,3 +300,15 @@ def test_a_mimic_model_without_its_urdf_is_refused() -> None:
     bare._urdf = None
     with pytest.raises(ck.InvalidArgumentError, match=r"^arm: .*Arm.from_urdf.*mimic"):
         ck.CollisionChecker(bare, _row(), end_effector=NO_GRIPPER, package_dirs=[_share()])
+
+
+def test_a_mimic_arm_path_check_names_the_joint() -> None:
+    # The path check handed the core the arm's rows unexpanded: on the Panda (its second
+    # finger a mimic) the core's "q is (n, nq)" ValueError leaked out of check_segment.
+    arm = robot_arm("panda")
+    checker = ck.CollisionChecker(
+        arm, _row(), end_effector=NO_GRIPPER, package_dirs=[_share()], srdf=_srdf("panda")
+    )
+    q = np.random.default_rng(6).uniform(arm.lower, arm.upper, (2, arm.n))
+    with pytest.raises(ck.InvalidArgumentError, match="arm.*panda_finger_joint2"):
+        checker.check_segment(q[0], q[1])

@@ -181,9 +181,9 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
     return found
 
 
-# Two circles this test found beyond issue 24's list, through imports inside functions or
-# under TYPE_CHECKING: collision/_checker <-> _path, calibration/_json <-> _result (open).
-_OPEN_CIRCLES = {"collision", "calibration"}
+# A circle this test found beyond issue 24's list, through imports inside functions or
+# under TYPE_CHECKING: calibration/_json <-> _result (open).
+_OPEN_CIRCLES = {"calibration"}
 
 
 @pytest.mark.parametrize(

@@ -92,6 +92,25 @@ std::shared_ptr<coal::CollisionGeometry> make_mesh(const Shapes& shapes, const d
   return mesh;
 }
 
+// [m] added to the margin of the tests on hulls: GJK's answers are good to ~1e-6 m, and a
+// hull test must never call a pair apart that coal's test of the meshes would not.
+constexpr double kHullSlack = 1e-5;
+
+// The convex hull of a mesh's vertices (qhull, through coal), or nullptr when qhull fails
+// (a flat mesh): that mesh then goes to coal's mesh test directly.
+std::shared_ptr<coal::CollisionGeometry> hull_of(coal::CollisionGeometry& shape) {
+  auto& mesh = static_cast<coal::BVHModel<coal::OBBRSS>&>(shape);
+  try {
+    mesh.buildConvexHull(false, "Qt");
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+  if (!mesh.convex || mesh.convex->num_points < 4) return nullptr;
+  std::shared_ptr<coal::CollisionGeometry> hull = mesh.convex;
+  hull->computeLocalAABB();
+  return hull;
+}
+
 Transform3s placement(const double* m) {
   coal::Matrix3s r;
   r << m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8];
@@ -229,11 +248,13 @@ double segment_distance(const Segment& a, double ha, const Segment& b, double hb
 
 // 1: the pair is within the margin (a collision), 0: apart by more than it, -1: ask coal.
 // A slack of 1e-9 m leaves the borderline cases to coal.
+// `outer_distance`, when given, receives the outer capsules' distance [m].
 int bound_test(const Bound& ba, const Segment& sa, const Bound& bb, const Segment& sb,
-               double margin) {
+               double margin, double* outer_distance = nullptr) {
   constexpr double slack = 1e-9;
   const double outer = segment_distance(sa, ba.outer_half, sb, bb.outer_half) - ba.outer_radius -
                        bb.outer_radius;
+  if (outer_distance != nullptr) *outer_distance = outer;
   if (outer > margin + slack) return 0;
   if (ba.inner_radius < 0 || bb.inner_radius < 0) return -1;
   const double inner = segment_distance(sa, ba.inner_half, sb, bb.inner_half) - ba.inner_radius -
@@ -245,6 +266,7 @@ int bound_test(const Bound& ba, const Segment& sa, const Bound& bb, const Segmen
 // arm shape (-1 - other), with the count of meshes in it (the narrow phase's cost class).
 struct Candidate {
   std::int32_t arm = -1, other = -1, meshes = 0;
+  double outer = 0;  // the outer capsules' distance [m]: the deeper they overlap, the likelier
   bool operator==(const Candidate& c) const { return arm == c.arm && other == c.other; }
 };
 
@@ -262,13 +284,15 @@ struct Bounded : coal::CollisionCallBackBase {
   bool collide(CollisionObject* a, CollisionObject* b) override {
     const CollisionObject* other = a->getUserData() == nullptr ? b : a;
     const auto k = reinterpret_cast<std::uintptr_t>(other->getUserData()) - 1;
+    double outer = 0;
     const int known = bound_test(*query_bound, *query_segment, (*scene_bounds)[k],
-                                 (*scene_segments)[k], margin);
+                                 (*scene_segments)[k], margin, &outer);
     if (known == 1) {
       hit = true;
       return true;
     }
-    if (known < 0) candidates->push_back({query.arm, static_cast<std::int32_t>(k), query.meshes});
+    if (known < 0)
+      candidates->push_back({query.arm, static_cast<std::int32_t>(k), query.meshes, outer});
     return false;
   }
 };
@@ -317,6 +341,9 @@ struct CheckerImpl {
   std::vector<pn::JointIndex> arm_joints;
   std::vector<Bound> arm_bounds;
   std::vector<std::int32_t> arm_meshes;  // 1 for a mesh shape, 0 for a primitive
+  // A mesh's convex hull (nullptr for a primitive): hulls apart prove the meshes apart for
+  // a few GJK steps, where coal's test of the meshes walks their bounding volumes.
+  std::vector<std::shared_ptr<coal::CollisionGeometry>> arm_hulls;
   std::vector<std::unique_ptr<CollisionObject>> scene;  // user data: 1 + index
   std::vector<Bound> scene_bounds;
   std::vector<Segment> scene_segments;  // the scene's bounds, placed
@@ -376,12 +403,27 @@ struct CheckerImpl {
     }
   }
 
-  // Whether coal finds the pair within the request's margin.
+  // Whether coal finds the pair within the request's margin. With a mesh in it, the
+  // hulls first: they hold the meshes, so hulls apart by more than the margin (and a
+  // slack over GJK's tolerance) are a proof; only hulls that meet leave it to the meshes.
   bool narrow(Work& w, const Candidate& c, const coal::CollisionRequest& request) const {
-    const CollisionObject* other =
+    const CollisionObject* a = w.arm[c.arm];
+    const CollisionObject* b =
         c.other >= 0 ? scene[static_cast<std::size_t>(c.other)].get() : w.arm[-1 - c.other];
+    const coal::CollisionGeometry* hull_a = arm_hulls[c.arm].get();
+    const coal::CollisionGeometry* hull_b =
+        c.other >= 0 ? nullptr : arm_hulls[static_cast<std::size_t>(-1 - c.other)].get();
+    if (hull_a != nullptr || hull_b != nullptr) {
+      coal::CollisionRequest loose = request;
+      loose.security_margin += kHullSlack;
+      coal::CollisionResult result;
+      coal::collide(hull_a != nullptr ? hull_a : a->collisionGeometryPtr(), a->getTransform(),
+                    hull_b != nullptr ? hull_b : b->collisionGeometryPtr(), b->getTransform(),
+                    loose, result);
+      if (!result.isCollision()) return false;
+    }
     coal::CollisionResult result;
-    coal::collide(w.arm[c.arm], other, request, result);
+    coal::collide(a, b, request, result);
     return result.isCollision();
   }
 
@@ -396,10 +438,9 @@ struct CheckerImpl {
     return bound_test(arm_bounds[a], w.segments[a], arm_bounds[b], w.segments[b], margin);
   }
 
-  // The bounds decide most pairs; coal checks the rest, the cheapest first (no mesh, one,
-  // two), after the pair that collided last on this thread (neighbouring configurations of
-  // a path, and the poses a planner samples, often share it). Each pair's answer is exact,
-  // so the order changes the time only.
+  // The bounds decide most pairs; coal checks the rest, after the pair that collided last
+  // on this thread (neighbouring configurations of a path, and the poses a planner samples,
+  // often share it). Each pair's answer is exact, so the order changes the time only.
   bool free_one(Work& w, const double* q, double margin, bool self) const {
     if (!all_finite(q)) return false;
     place(w, q);
@@ -443,20 +484,28 @@ struct CheckerImpl {
         box.min_ -= grow;
         box.max_ += grow;
         if (!box.overlap(w.arm[b]->getAABB())) continue;
+        double outer = 0;
         const int known = bound_test(arm_bounds[a], w.segments[a], arm_bounds[b], w.segments[b],
-                                     margin);
+                                     margin, &outer);
         if (known == 1) return false;
         if (known < 0)
           w.candidates.push_back({static_cast<std::int32_t>(a), -1 - static_cast<std::int32_t>(b),
-                                  arm_meshes[a] + arm_meshes[b]});
+                                  arm_meshes[a] + arm_meshes[b], outer});
       }
     }
-    for (std::int32_t cost = 0; cost <= 2; ++cost)
-      for (const Candidate& c : w.candidates)
-        if (c.meshes == cost && !(c == tried) && narrow(w, c, request)) {
-          w.last = c;
-          return false;
-        }
+    // Pairs without a mesh first (cheap), then those with one, then two; in each class the
+    // deepest overlap of the outer capsules first: a folded arm's links overlap deeply,
+    // while a near miss (a wrist beside the gripper) costs coal the most and rarely collides.
+    const auto first_mesh = std::stable_partition(w.candidates.begin(), w.candidates.end(),
+                                                  [](const Candidate& c) { return c.meshes == 0; });
+    std::sort(first_mesh, w.candidates.end(), [](const Candidate& a, const Candidate& b) {
+      return a.meshes != b.meshes ? a.meshes < b.meshes : a.outer < b.outer;
+    });
+    for (const Candidate& c : w.candidates)
+      if (!(c == tried) && narrow(w, c, request)) {
+        w.last = c;
+        return false;
+      }
     return true;
   }
 
@@ -551,6 +600,7 @@ Checker::Checker(const std::string& model_text, const Shapes& arm, const Shapes&
       c.arm_bounds.push_back(bound_of(arm.kinds[g], arm.params + 3 * g, nullptr));
     }
     c.arm_meshes.push_back(arm.kinds[g] == SHAPE_MESH ? 1 : 0);
+    c.arm_hulls.push_back(arm.kinds[g] == SHAPE_MESH ? hull_of(*c.arm_shapes.back()) : nullptr);
     c.arm_shapes.back()->computeLocalAABB();
     c.arm_placements.push_back(placement(arm.placements + 12 * g));
     c.arm_joints.push_back(static_cast<pn::JointIndex>(arm.joints[g]));

@@ -210,8 +210,7 @@ class CollisionChecker:
     def _batch(self, q: ArrayLike) -> tuple[FloatArray, tuple[int, ...]]:
         values = self._arm._q(q)
         shape = values.shape[:-1]
-        flat = np.ascontiguousarray(values.reshape(-1, self._arm.n))
-        return self._core_model.expand(flat), shape
+        return np.ascontiguousarray(values.reshape(-1, self._arm.n)), shape
 
     def free(self, q: ArrayLike) -> BoolArray:
         """Whether each configuration keeps ``margin`` from the scene (and from itself).
@@ -227,17 +226,32 @@ class CollisionChecker:
             NonFiniteError: NaN or infinite entries.
         """
         flat, shape = self._batch(q)
-        out = np.empty(flat.shape[0], dtype=np.uint8)
-        self._core.free(flat, self._margin, self._self, out)
-        result: BoolArray = out.astype(bool).reshape(shape)
+        result: BoolArray = self._free(flat, self._margin).reshape(shape)
         return result
 
-    def _clearance(self, flat: FloatArray) -> tuple[FloatArray, Any, Any]:
-        n = flat.shape[0]
+    def _free(self, q: FloatArray, margin: float) -> BoolArray:
+        """Whether each row of ``q`` (B, n), validated, keeps ``margin`` [m] (the core's batch)."""
+        out = np.empty(q.shape[0], dtype=np.uint8)
+        self._core.free(self._core_model.expand(q), margin, self._self, out)
+        result: BoolArray = out.astype(bool)
+        return result
+
+    def _free_each(self, q: FloatArray, margin: FloatArray) -> BoolArray:
+        """Whether each row of ``q`` (B, n) keeps its own ``margin`` [m] (B,): a batch per value."""
+        out = np.empty(q.shape[0], dtype=bool)
+        values, which = np.unique(margin, return_inverse=True)
+        for k, value in enumerate(values):
+            rows = which == k
+            out[rows] = self._free(np.ascontiguousarray(q[rows]), float(value))
+        return out
+
+    def _clearance(self, q: FloatArray) -> tuple[FloatArray, Any, Any]:
+        """Clearance [m] of each row of ``q`` (B, n), validated, and its pair (the core's codes)."""
+        n = q.shape[0]
         distance = np.empty(n)
         arm = np.empty(n, dtype=np.int32)
         other = np.empty(n, dtype=np.int32)
-        self._core.clearance(flat, self._self, distance, arm, other)
+        self._core.clearance(self._core_model.expand(q), self._self, distance, arm, other)
         return distance, arm, other
 
     def clearance(self, q: ArrayLike) -> FloatArray:

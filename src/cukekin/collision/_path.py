@@ -10,39 +10,65 @@ collision-free throughout; any other is split at its midpoint (all splits of a
 round in one batch) until every piece is proven free, or a colliding
 configuration is found, or a piece is shorter than ``_MIN_STEP`` rad and still
 unproven (reported as a collision: the arm grazes the margin there).
+
+Clearances of meshes cost coal far more than yes/no checks, so before any
+split the intervals go through :func:`._sweep.sweep_free` with a slack of
+0.4 of their ends' smaller clearance (at most 1 cm, rounded down to a power of
+two of it): those it proves are done. The pieces' middles of the others are
+then checked at the margin itself (pieces of at least 2 mm of sweep), and the
+first that collides is a collision found; what is left is split as above.
 """
 
 from __future__ import annotations
-
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .._typing import FloatArray
 from ._report import CollisionReport
-
-if TYPE_CHECKING:
-    from ._checker import CollisionChecker
+from ._sweep import PathChecker, pieces, step_bounds, sweep_free
 
 __all__ = ["check_samples"]
 
+_SLACK = 0.01  # [m] the largest slack of the sweep test
+_MIN_SLACK = _SLACK * 2.0**-10  # [m] below this an interval goes to the splits directly
+_SEARCH = 1e-3  # [m] the smallest slack whose pieces' middles are searched for a collision
 _MIN_STEP = 1e-9  # [rad] an interval shorter than this and still unproven counts as a collision
 _MAX_ROUNDS = 64
 
 
-def _bounds(checker: CollisionChecker, delta: FloatArray) -> FloatArray:
-    """The largest displacement bound [m] of each interval's step ``delta`` (K, n)."""
-    weights = checker.motion_weights()
-    per_shape = np.abs(delta) @ weights.T  # (K, S)
-    bound = per_shape.max(axis=1) if per_shape.shape[1] else np.zeros(delta.shape[0])
-    a, b = checker._pair_columns
-    if checker.self_collision and a.size:
-        bound = np.maximum(bound, (per_shape[:, a] + per_shape[:, b]).max(axis=1))
-    result: FloatArray = bound
+def _slacks(clearance: FloatArray) -> FloatArray:
+    """The sweep test's slack [m] for intervals whose ends keep ``clearance`` over the margin.
+
+    0.4 of it, at most ``_SLACK``, rounded down to ``_SLACK`` over a power of two (few
+    distinct margins for the core), 0 below ``_MIN_SLACK`` (no test).
+    """
+    wanted = np.minimum(0.4 * clearance, _SLACK)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        halvings = np.ceil(np.log2(_SLACK / wanted))
+    slack = np.where(wanted >= _MIN_SLACK, _SLACK * 2.0 ** -np.nan_to_num(halvings), 0.0)
+    result: FloatArray = slack
     return result
 
 
-def check_samples(checker: CollisionChecker, q: FloatArray, t: FloatArray) -> CollisionReport:
+def _first_colliding_middle(
+    checker: PathChecker, qa: FloatArray, qb: FloatArray, slack: FloatArray
+) -> tuple[int, float, FloatArray] | None:
+    """The first piece middle (by interval, then along it) not free at the margin itself.
+
+    Returns:
+        ``(interval, fraction along it, configuration)``, or None.
+    """
+    if qa.shape[0] == 0:
+        return None
+    step, fraction, middles = pieces(checker, qa, qb, slack)
+    hit = np.flatnonzero(~checker._free(middles, checker.margin))
+    if hit.size == 0:
+        return None
+    k = int(hit[0])  # the pieces are in order of interval, then of fraction
+    return int(step[k]), float(fraction[k]), middles[k]
+
+
+def check_samples(checker: PathChecker, q: FloatArray, t: FloatArray) -> CollisionReport:
     """Check the straight joint-space path through the rows of ``q`` (N, n) at times ``t`` (N,)."""
     margin = checker.margin
     distance, arm, other = checker._clearance(np.ascontiguousarray(q))
@@ -61,10 +87,22 @@ def check_samples(checker: CollisionChecker, q: FloatArray, t: FloatArray) -> Co
     s0, s1 = np.zeros(count), np.ones(count)
     qa, qb = q[:count], q[1 : count + 1]
     da, db = distance[:count] - margin, distance[1 : count + 1] - margin
+    slack = _slacks(np.minimum(da, db))
+    keep = slack > 0.0
+    keep[keep] = ~sweep_free(checker, qa[keep], qb[keep], slack[keep])
+    index, s0, s1, qa, qb, da, db, slack = (x[keep] for x in (index, s0, s1, qa, qb, da, db, slack))
+    found = _first_colliding_middle(checker, qa, qb, np.maximum(slack, _SEARCH))
+    if found is not None:
+        j, fraction, qm = found
+        time = float(t[index[j]] + fraction * (t[index[j] + 1] - t[index[j]]))
+        if best is None or time < best[0]:
+            _, am, om = checker._clearance(qm[None])
+            best = (time, int(index[j]), True, checker.pair_names(int(am[0]), int(om[0])), qm)
+        evaluations += 1
     for _ in range(_MAX_ROUNDS):
         if index.size == 0:
             break
-        covered = da + db > _bounds(checker, qb - qa)
+        covered = da + db > step_bounds(checker, qb - qa)
         keep = ~covered
         if best is not None:  # only what could come before the collision found
             start = t[index] + s0 * (t[np.minimum(index + 1, t.size - 1)] - t[index])
@@ -106,6 +144,5 @@ def check_samples(checker: CollisionChecker, q: FloatArray, t: FloatArray) -> Co
     if best is None:
         return CollisionReport(True, min_clearance, None, None, False, None, None, evaluations)
     time, sample, between, pair, q_hit = best
-    q_copy = np.array(q_hit, dtype=np.float64)
-    q_copy.setflags(write=False)
-    return CollisionReport(False, min_clearance, sample, time, between, pair, q_copy, evaluations)
+    # The report keeps a read-only copy of q_hit.
+    return CollisionReport(False, min_clearance, sample, time, between, pair, q_hit, evaluations)

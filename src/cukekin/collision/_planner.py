@@ -7,6 +7,12 @@ computes all of its configurations toward the target in one batch. The random
 numbers come from ``numpy.random.default_rng(seed)`` and the loop counts
 iterations, so a seed gives the same path whenever the planner finishes
 within ``timeout``.
+
+With meshes on the arm, coal's distances cost far more than its yes/no
+checks (a mesh's distance visits most of its bounding volumes, a collision
+check stops at the first that is clear), so the planner proves its steps by
+checks with a slack instead (:func:`._sweep.sweep_free`, ``_SLACK``): no
+clearances at all, a little room given up near the obstacles.
 """
 
 from __future__ import annotations
@@ -20,11 +26,12 @@ from .._errors import InvalidArgumentError, PlanningFailed, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_int, describe, frozen
 from ._checker import CollisionChecker
-from ._path import _bounds
+from ._sweep import step_bounds, sweep_free
 
 __all__ = ["plan_path"]
 
 _WRAP = math.pi  # sampling range of a joint without limits: [-pi, pi]
+_SLACK = 0.01  # [m] of sweep_free's checks, for an arm with meshes (less near tight ends)
 
 
 class _Tree:
@@ -72,17 +79,29 @@ class _Planner:
         self.step = step
         self.deadline = deadline
         self.margin = checker.margin
+        self.sweep = any(shape.kind == "mesh" for shape in checker.shapes)
+        self.slack = _SLACK
 
     def clearance(self, q: FloatArray) -> FloatArray:
+        """Clearance minus the margin [m] of each row; +-inf (free or not) in sweep mode."""
+        if self.sweep:
+            free = self.checker._free(np.ascontiguousarray(q), self.margin)
+            return np.where(free, np.inf, -np.inf)
         d, _, _ = self.checker._clearance(np.ascontiguousarray(q))
         return d - self.margin
+
+    def segment_free(self, a: FloatArray, b: FloatArray) -> bool:
+        """Whether the straight segment from ``a`` to ``b`` is proven free."""
+        if self.sweep:
+            return bool(sweep_free(self.checker, a[None], b[None], self.slack)[0])
+        return self.checker.check_segment(a, b).ok
 
     def edge_free(self, a: FloatArray, b: FloatArray, da: float, db: float) -> bool:
         if not (da > 0.0 and db > 0.0):
             return False
-        if da + db > float(_bounds(self.checker, (b - a)[None])[0]):
+        if da + db > float(step_bounds(self.checker, (b - a)[None])[0]):
             return True
-        return self.checker.check_segment(a, b).ok
+        return self.segment_free(a, b)
 
     def extend(
         self, tree: _Tree, target: FloatArray, scale: FloatArray, limit: float
@@ -100,14 +119,19 @@ class _Planner:
         points = start + fractions[:, None] * delta
         if reach == length:
             points[-1] = target  # exactly: the trees meet on one configuration
-        d = self.clearance(points)
-        accepted = 0
-        previous, d_previous = start, float(tree.d[near])
-        for k in range(steps):
-            if not self.edge_free(previous, points[k], d_previous, float(d[k])):
-                break
-            previous, d_previous = points[k], float(d[k])
-            accepted += 1
+        if self.sweep:  # all the steps in one batch
+            d = np.full(steps, np.inf)
+            ok = sweep_free(self.checker, np.vstack([start[None], points[:-1]]), points, self.slack)
+            accepted = steps if ok.all() else int(np.argmin(ok))
+        else:
+            d = self.clearance(points)
+            accepted = 0
+            previous, d_previous = start, float(tree.d[near])
+            for k in range(steps):
+                if not self.edge_free(previous, points[k], d_previous, float(d[k])):
+                    break
+                previous, d_previous = points[k], float(d[k])
+                accepted += 1
         if accepted == 0:
             return near, False
         last = tree.add(points[:accepted], d[:accepted], near)
@@ -122,14 +146,14 @@ class _Planner:
             i, j = sorted(int(v) for v in rng.choice(len(path), size=2, replace=False))
             if j - i < 2:
                 continue
-            if self.checker.check_segment(path[i], path[j]).ok:
+            if self.segment_free(path[i], path[j]):
                 path = path[: i + 1] + path[j:]
         # Then a greedy pass: from each waypoint, the farthest one it sees.
         out = [path[0]]
         i = 0
         while i < len(path) - 1:
             j = len(path) - 1
-            while j > i + 1 and not self.checker.check_segment(path[i], path[j]).ok:
+            while j > i + 1 and not self.segment_free(path[i], path[j]):
                 j -= 1
             out.append(path[j])
             i = j
@@ -153,7 +177,9 @@ def plan_path(
     each other), then random shortcuts and a greedy pass that joins every
     waypoint to the farthest one it sees. Every segment of the result is
     proven free by the checker's between-samples bound
-    (:meth:`CollisionChecker.check_segment`). The straight segment is tried
+    (:meth:`CollisionChecker.check_segment`; with meshes on the arm, by checks
+    with a 1 cm slack at a resolution set by the shapes' sweep, which may give
+    up passages narrower than that). The straight segment is tried
     first.
 
     Args:
@@ -200,8 +226,11 @@ def plan_path(
                 pair,
                 argument=name,
             )
+    if planner.sweep:  # the pieces next to an end must pass with the slack: 0.4 of its room
+        room = float(checker._clearance(ends)[0].min()) - checker.margin
+        planner.slack = min(_SLACK, 0.4 * room)
     rng = np.random.default_rng(seed)
-    if checker.check_segment(start, goal).ok:
+    if planner.segment_free(start, goal):
         return _result([start, goal])
     lower = np.where(np.isfinite(arm.lower), arm.lower, -_WRAP)
     upper = np.where(np.isfinite(arm.upper), arm.upper, _WRAP)

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from .._typing import FloatArray
+from .._validate import frozen_copy
 
 __all__ = ["CollisionReport"]
 
@@ -43,9 +44,7 @@ class CollisionReport:
 
     def __post_init__(self) -> None:
         if self.q is not None:  # a read-only copy, never the caller's buffer
-            q = np.array(self.q, dtype=np.float64, copy=True)
-            q.setflags(write=False)
-            object.__setattr__(self, "q", q)
+            object.__setattr__(self, "q", frozen_copy(self.q, np.float64))
 
     def __reduce__(self) -> tuple[Any, ...]:
         # Through the constructor, so copies and pickles keep q read-only.

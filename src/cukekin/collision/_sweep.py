@@ -1,0 +1,104 @@
+"""What a path check needs of a checker, the sweep bound of a step, and steps proven by slack.
+
+A straight joint-space step ``dq`` moves no point of shape ``g`` farther than
+``M_g = W[g] @ |dq|`` (:mod:`._bound`); a self pair's shapes approach each
+other by at most ``M_a + M_b``. :func:`step_bounds` is the largest of these.
+
+:func:`sweep_free` proves steps free without distances: a step of bound ``M``
+is cut into ``ceil(M / (2 s))`` pieces and the middle of each is checked with
+the margin plus the slack ``s``. Every configuration of a piece lies within
+``s`` of its middle in how far any shape (or any self pair) moves, and a
+distance changes by no more than that, so each keeps the margin. A step that
+fails may still be free (it passes within ``s`` of the margin): the callers
+then decide with exact clearances (:mod:`._path`) or reject it (the planner).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol
+
+import numpy as np
+
+from .._typing import BoolArray, FloatArray
+
+__all__ = ["PathChecker", "pieces", "step_bounds", "sweep_free"]
+
+# [m] added to the slack: coal's yes/no answers come from GJK runs of ~1e-6 m tolerance.
+_GJK_SLACK = 1e-5
+
+
+class PathChecker(Protocol):
+    """What a path check needs of a checker (:class:`~cukekin.CollisionChecker` has it)."""
+
+    _pair_columns: tuple[Any, Any]
+
+    @property
+    def margin(self) -> float:
+        """Clearance [m] a free configuration keeps."""
+
+    @property
+    def self_collision(self) -> bool:
+        """Whether the arm's own pairs are checked."""
+
+    def motion_weights(self) -> FloatArray:
+        """Sweep bounds, shape ``(S, n)``: shape ``g`` moves at most ``W[g] @ |dq|`` [m]."""
+
+    def _clearance(self, q: FloatArray) -> tuple[FloatArray, Any, Any]:
+        """Clearance [m] of each row of ``q`` (B, n) and its pair (the core's codes)."""
+
+    def _free(self, q: FloatArray, margin: float) -> BoolArray:
+        """Whether each row of ``q`` (B, n) keeps ``margin`` [m]."""
+
+    def _free_each(self, q: FloatArray, margin: FloatArray) -> BoolArray:
+        """Whether each row of ``q`` (B, n) keeps its own ``margin`` [m] (B,)."""
+
+    def pair_names(self, arm: int, other: int) -> tuple[str, str]:
+        """Names of a pair in the core's codes."""
+
+
+def step_bounds(checker: PathChecker, delta: FloatArray) -> FloatArray:
+    """The largest displacement bound [m] of each step ``delta`` (K, n), shape ``(K,)``."""
+    weights = checker.motion_weights()
+    per_shape = np.abs(delta) @ weights.T  # (K, S)
+    bound = per_shape.max(axis=1) if per_shape.shape[1] else np.zeros(delta.shape[0])
+    a, b = checker._pair_columns
+    if checker.self_collision and a.size:
+        bound = np.maximum(bound, (per_shape[:, a] + per_shape[:, b]).max(axis=1))
+    result: FloatArray = bound
+    return result
+
+
+def pieces(
+    checker: PathChecker, qa: FloatArray, qb: FloatArray, slack: FloatArray | float
+) -> tuple[Any, FloatArray, FloatArray]:
+    """The middles of the pieces of each step ``qa[k] -> qb[k]`` (K, n) for ``slack`` [m] > 0.
+
+    Returns:
+        ``(step, fraction, middles)``: per piece, its step's index (ascending),
+        where its middle lies along the step (0 to 1) and its configuration.
+    """
+    bound = step_bounds(checker, qb - qa)
+    count = np.maximum(1, np.ceil(bound / (2.0 * np.asarray(slack)))).astype(np.int64)
+    step = np.repeat(np.arange(qa.shape[0]), count)
+    first = np.cumsum(count) - count
+    fraction = (np.arange(step.size) - first[step] + 0.5) / count[step]
+    middles = np.ascontiguousarray(qa[step] + fraction[:, None] * (qb - qa)[step])
+    return step, fraction, middles
+
+
+def sweep_free(
+    checker: PathChecker, qa: FloatArray, qb: FloatArray, slack: FloatArray | float
+) -> BoolArray:
+    """Whether each step ``qa[k] -> qb[k]`` (K, n) is proven free with ``slack`` [m] > 0.
+
+    All the steps' pieces go to the core in one batch. True proves the whole
+    step free (the margin kept); False says only that some piece's middle
+    comes within ``slack`` of the margin. ``slack``: a float or one per step.
+    """
+    if qa.shape[0] == 0:
+        return np.zeros(0, dtype=bool)
+    step, _, middles = pieces(checker, qa, qb, slack)
+    extra = (np.broadcast_to(np.asarray(slack, dtype=np.float64), qa.shape[:1]))[step]
+    free = checker._free_each(middles, checker.margin + extra + _GJK_SLACK)
+    result: BoolArray = np.logical_and.reduceat(free, np.flatnonzero(np.diff(step, prepend=-1)))
+    return result
