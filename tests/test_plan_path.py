@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import cukekin as ck
+from tests.robots import UR5_URDF, robot_arm, robot_file
 
 HOME = np.array([-1.5, 1.5, -1.5, 1.5])  # parked: turned along the row, wrist up
 DENSE = 0.002  # [rad]
@@ -99,3 +100,22 @@ def test_bad_input() -> None:
         ck.plan_path(checker, HOME, HOME, seed=-1)
     with pytest.raises(ck.JointLimitError, match="q_goal"):
         ck.plan_path(checker, HOME, HOME + 10.0)
+
+
+def test_the_ur5_with_its_meshes_goes_around_a_fruit() -> None:
+    # On meshes the planner proves its steps by checks with a slack (clearances of meshes
+    # made it time out): the base turns past a fruit that the straight line hits.
+    arm = robot_arm("ur5")
+    urdf = robot_file(UR5_URDF)
+    start = np.array([0.0, -1.2, 1.2, -1.57, -1.57, 0.0])
+    goal, middle = start.copy(), start.copy()
+    goal[0], middle[0] = 1.6, 0.8
+    scene = ck.Scene()
+    scene.add_sphere(arm.fk(middle)[:3, 3], 0.08, name="fruit")
+    checker = ck.CollisionChecker(
+        arm, scene, package_dirs=[urdf.parents[4]], srdf=urdf.parents[1] / "srdf" / "ur5.srdf"
+    )
+    assert not _dense_free(checker, np.stack([start, goal]))
+    path = ck.plan_path(checker, start, goal, timeout=5.0, seed=0)
+    np.testing.assert_array_equal(path[[0, -1]], np.stack([start, goal]))
+    assert _dense_free(checker, path) and checker.check_path(path).ok

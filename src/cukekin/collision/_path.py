@@ -25,29 +25,13 @@ import numpy as np
 
 from .._typing import FloatArray
 from ._report import CollisionReport
-from ._sweep import PathChecker, pieces, step_bounds, sweep_free
+from ._sweep import PathChecker, pieces, quantized_slacks, step_bounds, sweep_free
 
 __all__ = ["check_samples"]
 
-_SLACK = 0.01  # [m] the largest slack of the sweep test
-_MIN_SLACK = _SLACK * 2.0**-10  # [m] below this an interval goes to the splits directly
 _SEARCH = 1e-3  # [m] the smallest slack whose pieces' middles are searched for a collision
 _MIN_STEP = 1e-9  # [rad] an interval shorter than this and still unproven counts as a collision
 _MAX_ROUNDS = 64
-
-
-def _slacks(clearance: FloatArray) -> FloatArray:
-    """The sweep test's slack [m] for intervals whose ends keep ``clearance`` over the margin.
-
-    0.4 of it, at most ``_SLACK``, rounded down to ``_SLACK`` over a power of two (few
-    distinct margins for the core), 0 below ``_MIN_SLACK`` (no test).
-    """
-    wanted = np.minimum(0.4 * clearance, _SLACK)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        halvings = np.ceil(np.log2(_SLACK / wanted))
-    slack = np.where(wanted >= _MIN_SLACK, _SLACK * 2.0 ** -np.nan_to_num(halvings), 0.0)
-    result: FloatArray = slack
-    return result
 
 
 def _first_colliding_middle(
@@ -87,7 +71,7 @@ def check_samples(checker: PathChecker, q: FloatArray, t: FloatArray) -> Collisi
     s0, s1 = np.zeros(count), np.ones(count)
     qa, qb = q[:count], q[1 : count + 1]
     da, db = distance[:count] - margin, distance[1 : count + 1] - margin
-    slack = _slacks(np.minimum(da, db))
+    slack = quantized_slacks(0.4 * np.minimum(da, db))
     keep = slack > 0.0
     keep[keep] = ~sweep_free(checker, qa[keep], qb[keep], slack[keep])
     index, s0, s1, qa, qb, da, db, slack = (x[keep] for x in (index, s0, s1, qa, qb, da, db, slack))

@@ -11,7 +11,7 @@ within ``timeout``.
 With meshes on the arm, coal's distances cost far more than its yes/no
 checks (a mesh's distance visits most of its bounding volumes, a collision
 check stops at the first that is clear), so the planner proves its steps by
-checks with a slack instead (:func:`._sweep.sweep_free`, ``_SLACK``): no
+checks with a slack instead (:func:`._sweep.sweep_free`, 1 cm): no
 clearances at all, a little room given up near the obstacles.
 """
 
@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 import time
+from typing import Any
 
 import numpy as np
 
@@ -26,12 +27,11 @@ from .._errors import InvalidArgumentError, PlanningFailed, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_int, describe, frozen
 from ._checker import CollisionChecker
-from ._sweep import step_bounds, sweep_free
+from ._sweep import SLACK, quantized_slacks, step_bounds, sweep_free
 
 __all__ = ["plan_path"]
 
 _WRAP = math.pi  # sampling range of a joint without limits: [-pi, pi]
-_SLACK = 0.01  # [m] of sweep_free's checks, for an arm with meshes (less near tight ends)
 
 
 class _Tree:
@@ -80,7 +80,7 @@ class _Planner:
         self.deadline = deadline
         self.margin = checker.margin
         self.sweep = any(shape.kind == "mesh" for shape in checker.shapes)
-        self.slack = _SLACK
+        self.ends: list[tuple[FloatArray, float]] = []  # (start or goal, its slack)
 
     def clearance(self, q: FloatArray) -> FloatArray:
         """Clearance minus the margin [m] of each row; +-inf (free or not) in sweep mode."""
@@ -90,10 +90,22 @@ class _Planner:
         d, _, _ = self.checker._clearance(np.ascontiguousarray(q))
         return d - self.margin
 
+    def slacks(self, qa: FloatArray, qb: FloatArray) -> FloatArray:
+        """The sweep test's slack [m] per step: less on a step from or to a tight end."""
+        slack = np.full(qa.shape[0], SLACK)
+        for end, room in self.ends:
+            touches = (qa == end).all(axis=1) | (qb == end).all(axis=1)
+            slack[touches] = np.minimum(slack[touches], room)
+        return slack
+
+    def steps_free(self, qa: FloatArray, qb: FloatArray) -> Any:
+        """Whether each step ``qa[k] -> qb[k]`` is proven free (sweep mode)."""
+        return sweep_free(self.checker, qa, qb, self.slacks(qa, qb))
+
     def segment_free(self, a: FloatArray, b: FloatArray) -> bool:
         """Whether the straight segment from ``a`` to ``b`` is proven free."""
         if self.sweep:
-            return bool(sweep_free(self.checker, a[None], b[None], self.slack)[0])
+            return bool(self.steps_free(a[None], b[None])[0])
         return self.checker.check_segment(a, b).ok
 
     def edge_free(self, a: FloatArray, b: FloatArray, da: float, db: float) -> bool:
@@ -121,7 +133,7 @@ class _Planner:
             points[-1] = target  # exactly: the trees meet on one configuration
         if self.sweep:  # all the steps in one batch
             d = np.full(steps, np.inf)
-            ok = sweep_free(self.checker, np.vstack([start[None], points[:-1]]), points, self.slack)
+            ok = self.steps_free(np.vstack([start[None], points[:-1]]), points)
             accepted = steps if ok.all() else int(np.argmin(ok))
         else:
             d = self.clearance(points)
@@ -227,8 +239,8 @@ def plan_path(
                 argument=name,
             )
     if planner.sweep:  # the pieces next to an end must pass with the slack: 0.4 of its room
-        room = float(checker._clearance(ends)[0].min()) - checker.margin
-        planner.slack = min(_SLACK, 0.4 * room)
+        rooms = quantized_slacks(0.4 * (checker._clearance(ends)[0] - checker.margin))
+        planner.ends = [(start, float(rooms[0])), (goal, float(rooms[1]))]
     rng = np.random.default_rng(seed)
     if planner.segment_free(start, goal):
         return _result([start, goal])

@@ -21,10 +21,12 @@ import numpy as np
 
 from .._typing import BoolArray, FloatArray
 
-__all__ = ["PathChecker", "pieces", "step_bounds", "sweep_free"]
+__all__ = ["SLACK", "PathChecker", "pieces", "quantized_slacks", "step_bounds", "sweep_free"]
 
 # [m] added to the slack: coal's yes/no answers come from GJK runs of ~1e-6 m tolerance.
 _GJK_SLACK = 1e-5
+SLACK = 0.01  # [m] the largest slack of the sweep test
+_MIN_SLACK = SLACK * 2.0**-10  # [m] below this no test (0)
 
 
 class PathChecker(Protocol):
@@ -68,6 +70,19 @@ def step_bounds(checker: PathChecker, delta: FloatArray) -> FloatArray:
     return result
 
 
+def quantized_slacks(wanted: FloatArray) -> FloatArray:
+    """Slacks [m] at most ``wanted`` and ``SLACK``: ``SLACK`` over a power of two, or 0.
+
+    Few distinct values, so that the core's batches are few; 0 where ``wanted``
+    is below ``SLACK / 1024`` (or not a number): no test for that step.
+    """
+    capped = np.minimum(np.asarray(wanted, dtype=np.float64), SLACK)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        halvings = np.nan_to_num(np.ceil(np.log2(SLACK / capped)))
+    slack: FloatArray = np.where(capped >= _MIN_SLACK, SLACK * 2.0**-halvings, 0.0)
+    return slack
+
+
 def pieces(
     checker: PathChecker, qa: FloatArray, qb: FloatArray, slack: FloatArray | float
 ) -> tuple[Any, FloatArray, FloatArray]:
@@ -93,12 +108,16 @@ def sweep_free(
 
     All the steps' pieces go to the core in one batch. True proves the whole
     step free (the margin kept); False says only that some piece's middle
-    comes within ``slack`` of the margin. ``slack``: a float or one per step.
+    comes within ``slack`` of the margin (or its slack is 0). ``slack``: a
+    float or one per step.
     """
-    if qa.shape[0] == 0:
-        return np.zeros(0, dtype=bool)
-    step, _, middles = pieces(checker, qa, qb, slack)
-    extra = (np.broadcast_to(np.asarray(slack, dtype=np.float64), qa.shape[:1]))[step]
-    free = checker._free_each(middles, checker.margin + extra + _GJK_SLACK)
-    result: BoolArray = np.logical_and.reduceat(free, np.flatnonzero(np.diff(step, prepend=-1)))
+    slacks = np.broadcast_to(np.asarray(slack, dtype=np.float64), qa.shape[:1])
+    result: BoolArray = np.zeros(qa.shape[0], dtype=bool)
+    tested = slacks > 0.0  # no slack: nothing proven
+    if tested.any():
+        step, _, middles = pieces(checker, qa[tested], qb[tested], slacks[tested])
+        extra = slacks[tested][step]
+        free = checker._free_each(middles, checker.margin + extra + _GJK_SLACK)
+        starts = np.flatnonzero(np.diff(step, prepend=-1))
+        result[tested] = np.logical_and.reduceat(free, starts)
     return result
