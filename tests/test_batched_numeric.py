@@ -3,11 +3,6 @@
 from __future__ import annotations
 
 import inspect
-import signal
-import subprocess
-import sys
-import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,6 +11,7 @@ import cukekin as ck
 from cukekin import _pin_core
 from cukekin._validate import as_transform
 from tests.robots import robot_arm
+from tests.sigint import interrupt_script
 
 _OPTIONS = ("tolerance", "damping", "max_iterations", "restarts")
 
@@ -120,22 +116,8 @@ sys.exit(0)
 @pytest.mark.parametrize("rows", [1, 64])
 def test_ctrl_c_stops_a_batch_promptly(rows: int) -> None:
     """Issue 24 rel 8: the kernel never looked for an interrupt (2**20 restarts ran on)."""
-    child = subprocess.Popen(
-        [sys.executable, "-c", _SPIN.format(rows=rows)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        cwd=Path(__file__).parents[1],
-    )
-    try:
-        assert child.stdout is not None and child.stdout.readline() == "ready\n"
-        time.sleep(0.5)  # inside the kernel by now
-        child.send_signal(signal.SIGINT)
-        out, err = child.communicate(timeout=120)  # generous: a loaded machine or a sanitizer
-        assert child.returncode == 3, err
-        # From the handler (run by the kernel's poll) to the raise: the other threads stop
-        # within their current start.
-        assert out.startswith("interrupted") and float(out.split()[1]) < 2.0, out
-    finally:
-        child.kill()
-        child.wait()
+    code, out, err, _ = interrupt_script(_SPIN.format(rows=rows))
+    assert code == 3, err
+    # From the handler (run by the kernel's poll) to the raise: the other threads stop
+    # within their current start.
+    assert out.startswith("interrupted") and float(out.split()[1]) < 2.0, out

@@ -2,11 +2,6 @@
 
 from __future__ import annotations
 
-import signal
-import subprocess
-import sys
-import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -14,6 +9,7 @@ import pinocchio as pin
 import pytest
 
 import cukekin as ck
+from tests.sigint import interrupt_script
 
 
 def _scene() -> ck.Scene:
@@ -244,22 +240,7 @@ sys.exit(0)
 @pytest.mark.parametrize(("method", "repeat"), [("free", 2**17), ("clearance", 2**14)])
 def test_ctrl_c_stops_a_batch_promptly(method: str, repeat: int) -> None:
     # The batches never polled for signals: a big one ran to its end through Ctrl-C.
-    child = subprocess.Popen(
-        [sys.executable, "-c", _SPIN.format(method=method, repeat=repeat)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        cwd=Path(__file__).parents[1],
-    )
-    try:
-        assert child.stdout is not None and child.stdout.readline() == "ready\n"
-        time.sleep(0.5)  # inside the kernel by now (the batch takes seconds)
-        sent = time.monotonic()
-        child.send_signal(signal.SIGINT)
-        out, err = child.communicate(timeout=120)
-        assert child.returncode == 3, err
-        # CLOCK_MONOTONIC is the machine's: the child's time of the raise less the sending.
-        assert out.startswith("interrupted") and float(out.split()[1]) - sent < 1.0, out
-    finally:
-        child.kill()
-        child.wait()
+    code, out, err, sent = interrupt_script(_SPIN.format(method=method, repeat=repeat))
+    assert code == 3, err
+    # The child's time of the raise less the sending.
+    assert out.startswith("interrupted") and float(out.split()[1]) - sent < 1.0, out
