@@ -184,6 +184,14 @@ class CollisionChecker:
         return self._shapes
 
     @property
+    def _slow_clearance(self) -> bool:
+        """Whether clearances cost far more than ``free`` (meshes on the arm).
+
+        Path checks and the planner then prove steps by the sweep test first (:mod:`._sweep`).
+        """
+        return any(shape.kind == "mesh" for shape in self._shapes)
+
+    @property
     def self_pairs(self) -> tuple[tuple[str, str], ...]:
         """Names of the pairs of the arm's shapes checked against each other."""
         return tuple((self._shapes[a].name, self._shapes[b].name) for a, b in self._pairs)

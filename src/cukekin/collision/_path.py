@@ -11,8 +11,8 @@ round in one batch) until every piece is proven free, or a colliding
 configuration is found, or a piece is shorter than ``_MIN_STEP`` rad and still
 unproven (reported as a collision: the arm grazes the margin there).
 
-Clearances of meshes cost coal far more than yes/no checks, so before any
-split the intervals go through :func:`._sweep.sweep_free` with a slack of
+Clearances of meshes cost coal far more than yes/no checks, so on an arm with
+meshes, before any split, the intervals go through :func:`._sweep.sweep_free` with a slack of
 0.4 of their ends' smaller clearance (at most 1 cm, rounded down to a power of
 two of it): those it proves are done. The pieces' middles of the others are
 then checked at the margin itself (pieces of at least 2 mm of sweep), and the
@@ -71,11 +71,17 @@ def check_samples(checker: PathChecker, q: FloatArray, t: FloatArray) -> Collisi
     s0, s1 = np.zeros(count), np.ones(count)
     qa, qb = q[:count], q[1 : count + 1]
     da, db = distance[:count] - margin, distance[1 : count + 1] - margin
+    # With meshes, the sweep test first; elsewhere clearances are cheap and the splits quick.
     slack = quantized_slacks(0.4 * np.minimum(da, db))
-    keep = slack > 0.0
-    keep[keep] = ~sweep_free(checker, qa[keep], qb[keep], slack[keep])
+    if not checker._slow_clearance:
+        slack[:] = 0.0
+    tested = slack > 0.0  # the others (ends within 25 um of the margin) go to the splits
+    keep = np.ones(count, dtype=bool)
+    keep[tested] = ~sweep_free(checker, qa[tested], qb[tested], slack[tested])
     index, s0, s1, qa, qb, da, db, slack = (x[keep] for x in (index, s0, s1, qa, qb, da, db, slack))
-    found = _first_colliding_middle(checker, qa, qb, np.maximum(slack, _SEARCH))
+    found = None
+    if checker._slow_clearance:
+        found = _first_colliding_middle(checker, qa, qb, np.maximum(slack, _SEARCH))
     if found is not None:
         j, fraction, qm = found
         time = float(t[index[j]] + fraction * (t[index[j] + 1] - t[index[j]]))

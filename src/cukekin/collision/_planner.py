@@ -79,7 +79,7 @@ class _Planner:
         self.step = step
         self.deadline = deadline
         self.margin = checker.margin
-        self.sweep = any(shape.kind == "mesh" for shape in checker.shapes)
+        self.sweep = checker._slow_clearance
         self.ends: list[tuple[FloatArray, float]] = []  # (start or goal, its slack)
 
     def clearance(self, q: FloatArray) -> FloatArray:

@@ -42,6 +42,10 @@ class PathChecker(Protocol):
     def self_collision(self) -> bool:
         """Whether the arm's own pairs are checked."""
 
+    @property
+    def _slow_clearance(self) -> bool:
+        """Whether clearances cost far more than yes/no checks (meshes)."""
+
     def motion_weights(self) -> FloatArray:
         """Sweep bounds, shape ``(S, n)``: shape ``g`` moves at most ``W[g] @ |dq|`` [m]."""
 
