@@ -23,7 +23,9 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -93,6 +95,27 @@ class _Reference:
         return out
 
 
+def _one_thread_cpu_seconds(call: Callable[[], object], repeat: int = 5) -> float:
+    """Median CPU time [s] of ``call`` on one thread (CUKEKIN_NUM_THREADS=1).
+
+    CPU time moves less than wall time when other processes share the cores.
+    """
+    saved = os.environ.get("CUKEKIN_NUM_THREADS")
+    os.environ["CUKEKIN_NUM_THREADS"] = "1"
+    try:
+        times = []
+        for _ in range(repeat):
+            start = time.process_time()
+            call()
+            times.append(time.process_time() - start)
+    finally:
+        if saved is None:
+            del os.environ["CUKEKIN_NUM_THREADS"]
+        else:
+            os.environ["CUKEKIN_NUM_THREADS"] = saved
+    return float(np.median(times))
+
+
 BASELINE = {"row": 400, "row+1e3": 40, "ur5+row": 200}  # configurations of the Python loop
 
 
@@ -135,6 +158,17 @@ class CollisionFree:
         return loop / len(self.loop_q) / ours
 
     track_speedup_vs_pinocchio_loop.unit = "x"  # type: ignore[attr-defined]
+
+    def track_one_thread_cpu_speedup_vs_pinocchio_loop(self, scene: str) -> float:
+        """The same ratio in CPU time, free() on one thread (steadier on a loaded machine)."""
+        reference = self.reference
+        if reference is None:
+            return math.nan
+        ours = _one_thread_cpu_seconds(lambda: self.checker.free(self.q)) / BATCH
+        loop = _one_thread_cpu_seconds(lambda: reference.free(self.loop_q), 3)
+        return loop / len(self.loop_q) / ours
+
+    track_one_thread_cpu_speedup_vs_pinocchio_loop.unit = "x"  # type: ignore[attr-defined]
 
     def track_collision_free_percent(self, scene: str) -> float:
         return 100.0 * float(self.checker.free(self.q).mean())
