@@ -310,5 +310,5 @@ def test_a_mimic_arm_path_check_names_the_joint() -> None:
         arm, _row(), end_effector=NO_GRIPPER, package_dirs=[_share()], srdf=_srdf("panda")
     )
     q = np.random.default_rng(6).uniform(arm.lower, arm.upper, (2, arm.n))
-    with pytest.raises(ck.InvalidArgumentError, match="arm.*panda_finger_joint2"):
+    with pytest.raises(ck.InvalidArgumentError, match=r"arm.*panda_finger_joint2"):
         checker.check_segment(q[0], q[1])
