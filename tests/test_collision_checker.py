@@ -227,6 +227,8 @@ arm = ck.CucumberArm()
 checker = ck.CollisionChecker(arm, ck.plant_row(plants=4, fruit_per_plant=2, seed=1).scene)
 q = np.random.default_rng(0).uniform(arm.lower, arm.upper, (64, arm.n))
 q = np.tile(q[checker.free(q)], ({repeat}, 1))  # free rows: every pair is looked at
+# A shell's background job starts with SIGINT ignored, and Python then installs no handler.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 print("ready", flush=True)
 try:
     checker.{method}(q)
