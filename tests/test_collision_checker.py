@@ -9,6 +9,7 @@ import pinocchio as pin
 import pytest
 
 import cukekin as ck
+from tests.sigint import interrupt_script
 
 
 def _scene() -> ck.Scene:
@@ -218,3 +219,30 @@ def test_threads_share_a_checker() -> None:
     for (free_a, d_a), (free_b, d_b) in zip(alone, together, strict=True):
         np.testing.assert_array_equal(free_a, free_b)
         np.testing.assert_array_equal(d_a, d_b)
+
+
+_SPIN = """
+import signal, sys, time, numpy as np, cukekin as ck
+arm = ck.CucumberArm()
+checker = ck.CollisionChecker(arm, ck.plant_row(plants=4, fruit_per_plant=2, seed=1).scene)
+q = np.random.default_rng(0).uniform(arm.lower, arm.upper, (64, arm.n))
+q = np.tile(q[checker.free(q)], ({repeat}, 1))  # free rows: every pair is looked at
+# A shell's background job starts with SIGINT ignored, and Python then installs no handler.
+signal.signal(signal.SIGINT, signal.default_int_handler)
+print("ready", flush=True)
+try:
+    checker.{method}(q)
+except KeyboardInterrupt:
+    print(f"interrupted {{time.monotonic():.6f}}", flush=True)
+    sys.exit(3)
+sys.exit(0)
+"""
+
+
+@pytest.mark.parametrize(("method", "repeat"), [("free", 2**17), ("clearance", 2**14)])
+def test_ctrl_c_stops_a_batch_promptly(method: str, repeat: int) -> None:
+    # The batches never polled for signals: a big one ran to its end through Ctrl-C.
+    code, out, err, sent = interrupt_script(_SPIN.format(method=method, repeat=repeat))
+    assert code == 3, err
+    # The child's time of the raise less the sending.
+    assert out.startswith("interrupted") and float(out.split()[1]) - sent < 1.0, out

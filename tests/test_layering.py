@@ -181,21 +181,8 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
     return found
 
 
-# A circle this test found beyond issue 24's list, through imports inside functions or
-# under TYPE_CHECKING: collision/_checker <-> _path (open).
-_OPEN_CIRCLES = {"collision"}
-
-
-@pytest.mark.parametrize(
-    "package",
-    [
-        pytest.param(p, marks=pytest.mark.xfail(reason="issue 24 seam 12, open"))
-        if p in _OPEN_CIRCLES
-        else p
-        for p in LAYERS
-        if p
-    ],
-)
+# Every subpackage, imports inside functions and under TYPE_CHECKING included.
+@pytest.mark.parametrize("package", [p for p in LAYERS if p])
 def test_no_import_circles_inside_a_subpackage(package: str) -> None:
     assert _cycles(_import_graph(package)) == []
 
