@@ -42,57 +42,23 @@ list(APPEND CMAKE_PREFIX_PATH ${CUKEKIN_CMEEL_PREFIXES})
 set(CUKEKIN_CORE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/src/core")
 find_package(Threads REQUIRED)
 
-# cukekin_extension(<module> <sources>...): one extension module cukekin.<module>.
+# cukekin_extension(<module> <sources>...): one extension module cukekin.<module>, its
+# binding file linked against the one kernel library.
 function(cukekin_extension name)
   nanobind_add_module(${name} NOMINSIZE ${ARGN})
-  target_include_directories(${name} PRIVATE "${CUKEKIN_CORE_DIR}")
-  target_link_libraries(${name} PRIVATE Threads::Threads)
+  target_include_directories(${name} PRIVATE "${CUKEKIN_CORE_DIR}" "${CUKEKIN_NUMPY_INCLUDE}")
+  target_link_libraries(${name} PRIVATE cukekin_kernels)
   target_compile_options(${name} PRIVATE -O3 -Wall -Wextra)
   install(TARGETS ${name} LIBRARY DESTINATION cukekin)
 endfunction()
 
-# cukekin_link_pinocchio(<module>): link the pin wheel's C++ library; the module finds
-# libpinocchio_*.so beside the Python package at run time (site-packages/cmeel.prefix/lib).
+# cukekin_link_pinocchio(<module>): the module finds the pin wheel's libpinocchio_*.so (and
+# libcoal.so) beside the Python package at run time (site-packages/cmeel.prefix/lib).
 function(cukekin_link_pinocchio name)
-  find_package(pinocchio CONFIG REQUIRED)
   target_link_libraries(${name} PRIVATE pinocchio::pinocchio_default pinocchio::pinocchio_parsers)
   set_target_properties(${name} PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
 endfunction()
 
-# cukekin_link_coal(<module>): link the pin wheel's coal (libcoal.so beside Pinocchio's).
-function(cukekin_link_coal name)
-  find_package(coal CONFIG REQUIRED)
-  target_link_libraries(${name} PRIVATE coal::coal)
-endfunction()
-
-# The extension modules (each family adds its own line):
-cukekin_extension(_ik_core src/core/bindings/ik.cpp src/core/ik/closed_form.cpp)
-# No FMA contraction (the same bits on every SIMD width), sqrt without errno (vectorised).
-target_compile_options(_ik_core PRIVATE -ffp-contract=off -fno-math-errno)
-cukekin_extension(_pin_core src/core/bindings/pin.cpp src/core/pinocchio/arm.cpp
-                  src/core/pinocchio/load.cpp src/core/pinocchio/chain.cpp
-                  src/core/pinocchio/chain_of.cpp)
-cukekin_link_pinocchio(_pin_core)
-# Loading runs once per model, and Pinocchio's URDF parser and Boost serialization are the
-# slowest code of the build to optimise: -O1 there takes a quarter off its compile.
-set_source_files_properties(src/core/pinocchio/load.cpp PROPERTIES COMPILE_OPTIONS "-O1")
-# The chain kernels as _kin_core's: no FMA contraction (the same bits on every SIMD width,
-# a row alone or in a batch), sincos without errno (vectorised).
-set_source_files_properties(src/core/pinocchio/chain.cpp PROPERTIES
-                            COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
-cukekin_extension(_col_core src/core/bindings/collision.cpp src/core/collision/checker.cpp)
-cukekin_link_pinocchio(_col_core)
-cukekin_link_coal(_col_core)
-cukekin_extension(_kin_core src/core/bindings/kin.cpp src/core/kinematics/cucumber.cpp
-                  src/core/kinematics/dh.cpp src/core/motion/cycloid.cpp
-                  src/core/motion/topp.cpp)
-# -ffp-contract=off: no FMA contraction, so every SIMD clone and the single and batch
-# paths give the same bits. The single-configuration (and _ik_core's single-target)
-# entry points use numpy's C API.
-target_compile_options(_kin_core PRIVATE -ffp-contract=off -fno-math-errno)
-cukekin_extension(_motion_core src/core/bindings/motion.cpp src/core/motion/spline.cpp
-                  src/core/motion/path_law.cpp src/core/motion/via_plan.cpp
-                  src/core/motion/stop_profile.cpp src/core/motion/topp.cpp)
 execute_process(
   COMMAND "${Python_EXECUTABLE}" -c "import numpy; print(numpy.get_include())"
   OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE CUKEKIN_NUMPY_INCLUDE
@@ -101,8 +67,61 @@ if(NOT CUKEKIN_NUMPY_RESULT EQUAL 0)
   message(FATAL_ERROR "cukekin: numpy's headers are needed (numpy is a build requirement of "
                       "pyproject.toml): ${Python_EXECUTABLE} cannot import numpy")
 endif()
-target_include_directories(_kin_core PRIVATE "${CUKEKIN_NUMPY_INCLUDE}")
-# _ik_core's single target and _pin_core's single configuration (fk1, jacobian1) use
-# numpy's C API too.
-target_include_directories(_ik_core PRIVATE "${CUKEKIN_NUMPY_INCLUDE}")
-target_include_directories(_pin_core PRIVATE "${CUKEKIN_NUMPY_INCLUDE}")
+
+# The kernels, compiled once into one static library that every module links (a module
+# takes the objects it calls). Plain C++: no Python, no nanobind, no numpy.
+find_package(pinocchio CONFIG REQUIRED)
+find_package(coal CONFIG REQUIRED)
+set(CUKEKIN_KERNELS
+    src/core/ik/closed_form.cpp
+    src/core/kinematics/cucumber.cpp
+    src/core/kinematics/dh.cpp
+    src/core/motion/cycloid.cpp
+    src/core/motion/topp.cpp
+    src/core/motion/spline.cpp
+    src/core/motion/path_law.cpp
+    src/core/motion/via_plan.cpp
+    src/core/motion/stop_profile.cpp
+    src/core/pinocchio/arm.cpp
+    src/core/pinocchio/load.cpp
+    src/core/pinocchio/chain.cpp
+    src/core/pinocchio/chain_of.cpp
+    src/core/collision/checker.cpp)
+add_library(cukekin_kernels STATIC ${CUKEKIN_KERNELS})
+set_target_properties(cukekin_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(cukekin_kernels PUBLIC "${CUKEKIN_CORE_DIR}")
+target_compile_options(cukekin_kernels PRIVATE -O3 -Wall -Wextra)
+target_link_libraries(cukekin_kernels PUBLIC Threads::Threads)
+# Pinocchio's and coal's headers for the kernels that use them; their libraries are linked
+# by the modules that call those kernels (_pin_core, _col_core) only, so that no other
+# module records (and must find at run time) a library it does not call.
+foreach(dep pinocchio::pinocchio_default pinocchio::pinocchio_parsers coal::coal)
+  target_include_directories(cukekin_kernels SYSTEM PRIVATE
+                             $<TARGET_PROPERTY:${dep},INTERFACE_INCLUDE_DIRECTORIES>)
+  target_compile_definitions(cukekin_kernels PRIVATE
+                             $<TARGET_PROPERTY:${dep},INTERFACE_COMPILE_DEFINITIONS>)
+  target_compile_options(cukekin_kernels PRIVATE $<TARGET_PROPERTY:${dep},INTERFACE_COMPILE_OPTIONS>)
+endforeach()
+# -ffp-contract=off: no FMA contraction, so every SIMD clone and the single and batch
+# paths give the same bits; -fno-math-errno: sqrt and sincos vectorised. The binding
+# files of _ik_core and _kin_core inline kernel code too: they get the same options below.
+set(CUKEKIN_EXACT_OPTIONS -ffp-contract=off -fno-math-errno)
+set_source_files_properties(
+  src/core/ik/closed_form.cpp src/core/kinematics/cucumber.cpp src/core/kinematics/dh.cpp
+  src/core/motion/cycloid.cpp src/core/motion/topp.cpp src/core/pinocchio/chain.cpp
+  PROPERTIES COMPILE_OPTIONS "${CUKEKIN_EXACT_OPTIONS}")
+# Loading runs once per model, and Pinocchio's URDF parser and Boost serialization are the
+# slowest code of the build to optimise: -O1 there takes a quarter off its compile.
+set_source_files_properties(src/core/pinocchio/load.cpp PROPERTIES COMPILE_OPTIONS "-O1")
+
+# The extension modules: one binding file each (src/core/bindings/).
+cukekin_extension(_ik_core src/core/bindings/ik.cpp)
+target_compile_options(_ik_core PRIVATE ${CUKEKIN_EXACT_OPTIONS})
+cukekin_extension(_kin_core src/core/bindings/kin.cpp)
+target_compile_options(_kin_core PRIVATE ${CUKEKIN_EXACT_OPTIONS})
+cukekin_extension(_pin_core src/core/bindings/pin.cpp)
+cukekin_link_pinocchio(_pin_core)
+cukekin_extension(_col_core src/core/bindings/collision.cpp)
+cukekin_link_pinocchio(_col_core)
+target_link_libraries(_col_core PRIVATE coal::coal)
+cukekin_extension(_motion_core src/core/bindings/motion.cpp)

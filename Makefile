@@ -154,7 +154,8 @@ browser:
 # reported (the interpreter keeps its objects at exit). Optional: not part of `make test`.
 ASAN_DIR := build/asan
 ASAN_TESTS := $(SIMD_TESTS) tests/test_numeric_ik.py tests/test_batched_numeric.py \
-	tests/test_ik_solution.py tests/test_single_ik.py tests/test_any_urdf.py
+	tests/test_ik_solution.py tests/test_single_ik.py tests/test_any_urdf.py \
+	tests/test_motion_core.py tests/test_collision_checker.py
 # `make asan ASAN_MODULES="_ik_core _kin_core"` sanitizes only those (the others load as usual).
 ASAN_MODULES ?=
 ASAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import cukekin as ck
 from cukekin import _pin_core
@@ -72,6 +74,28 @@ def test_a_cost_never_finite_gives_the_same_status_alone_and_in_a_batch() -> Non
     assert alone.status[0] == batch.status[0] == batch.status[2]
     assert alone.status[0] in (ck.IKStatus.OUT_OF_REACH, ck.IKStatus.JOINT_LIMIT)
     assert np.isnan(alone.q).all()
+
+
+@settings(max_examples=15, deadline=None)
+@given(
+    row=st.integers(0, 5),
+    seed=st.integers(0, 2**64 - 1),
+    q=st.lists(st.floats(-1.2, 1.2), min_size=6, max_size=6),
+)
+def test_a_target_gets_the_same_answer_alone_and_at_any_row(
+    row: int, seed: int, q: list[float]
+) -> None:
+    """Issue 24 (from outside): the random starts hung on (seed, row), so batch != single."""
+    ur5 = robot_arm("ur5")
+    target = np.asarray(ur5.fk(np.array(q)))[:3, 3]
+    # A tight budget per start: the answer comes from the random starts.
+    options = {"max_iterations": 2, "restarts": 6, "seed": seed}
+    alone = ck.solve_ik(ur5, target, **options)  # type: ignore[arg-type]
+    others = np.array([[0.3, 0.2, 0.4], [5.0, 0.0, 0.0], [0.1, -0.4, 0.3]] * 2)
+    batch = ck.solve_ik(ur5, np.insert(others, row, target, axis=0), **options)  # type: ignore[arg-type]
+    assert batch.status[row] == alone.status
+    assert batch.attempts[row] == alone.attempts and batch.iterations[row] == alone.iterations
+    np.testing.assert_array_equal(batch.q[row], alone.q)  # the same bits (NaN where not OK)
 
 
 def test_one_rotation_tolerance_for_poses() -> None:

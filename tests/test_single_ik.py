@@ -1,9 +1,10 @@
-"""One target per call: the kernel builds the IKSolution, the same as the batch row."""
+"""One target per call: one kernel call, the same IKSolution as the batch row."""
 
 from __future__ import annotations
 
 import gc
 import math
+import pickle
 import sys
 import tracemalloc
 from typing import Any
@@ -133,20 +134,41 @@ def test_a_solution_is_collectable_and_keeps_its_referents(arm: ck.CucumberArm) 
     assert gc.is_tracked(solution)
 
 
-class _WithDict:
-    pass
+def test_the_kernel_returns_plain_numbers_of_the_batch_row(arm: ck.CucumberArm) -> None:
+    """Issue 24 seam 7: the kernel made IKSolution objects; now it returns numbers."""
+    assert not hasattr(_ik_core, "set_solution_type")
+    core = arm._ik._core
+    for point in TARGETS:
+        code, target, q = core.solve_point(list(point), 0.0)
+        assert type(code) is int and type(target) is tuple and type(q) is tuple
+        assert all(type(v) is float for v in (*target, *q))
+        row = core.solve_one(*point, 0.0)
+        assert code == row[4] and np.array_equal(q, row[:4], equal_nan=True)
+        assert np.array_equal(target, point, equal_nan=True)
+    assert core.solve_point([0.7, 0.2], 0.0) is None and core.solve_point(TARGETS[0], 1) is None
 
 
-class _OtherSlots:
-    __slots__ = ("a", "b", "c", "d", "e", "f", "g")
+def test_every_construction_goes_through_the_one_constructor(
+    arm: ck.CucumberArm, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from cukekin.ik import _solution
 
+    seen: list[int] = []
+    fill = _solution._fill
 
-def test_the_kernel_refuses_a_type_it_cannot_fill() -> None:
-    for bad in (_WithDict, _OtherSlots, 3, object):
-        with pytest.raises(TypeError, match="solution type"):
-            _ik_core.set_solution_type(bad)
-    _ik_core.set_solution_type(IKSolution)  # unchanged
-    assert type(ck.CucumberArm().ik([0.7, 0.2, 0.67])) is IKSolution
+    def counting(solution: IKSolution, code: int, *rest: Any) -> IKSolution:
+        seen.append(code)
+        return fill(solution, code, *rest)
+
+    monkeypatch.setattr(_solution, "_fill", counting)
+    one = arm.ik([0.7, 0.2, 0.67])  # the kernel's single-target path
+    batch = arm.ik(np.array(TARGETS))  # the batch path
+    copied = pickle.loads(pickle.dumps(one))
+    row = batch[2]
+    IKSolution((0.1, 0.2, 0.3), (0.0, 0.0, 0.0, 0.0), 0, 0.0)
+    assert seen == [0, -1, -1, -1, 0]  # one target, a batch, a pickle, a row, the class
+    assert type(one) is type(copied) is type(row) is IKSolution
+    assert np.array_equal(copied.q, one.q) and copied.status == one.status
 
 
 @pytest.mark.parametrize("form", ["array", "list", "float32", "empty"])

@@ -36,25 +36,24 @@ class Solver:
 
     def __init__(self, l1: float, l2: float, l3: float, l4: float, lower: Sequence[float], upper: Sequence[float]) -> None: ...
 
-    def solve(self, target: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], pitch: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], q_near: Annotated[NDArray[numpy.float64], dict(shape=(None, 4), order='C', device='cpu', writable=False)] | None, q: Annotated[NDArray[numpy.float64], dict(shape=(None, 4), order='C', device='cpu')], status: Annotated[NDArray[numpy.int8], dict(shape=(None,), order='C', device='cpu')], target_copy: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu')] | None) -> None:
+    def solve(self, target: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], pitch: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], q_near: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)] | None, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu')], status: Annotated[NDArray[numpy.int8], dict(shape=(None,), order='C', device='cpu')], target_copy: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu')] | None) -> None:
         """
         Solve rows of target (n, 3) [m] into q (n, 4) [rad] and status (n,); pitch and q_near
         hold one row for all or one per row; with q_near the nearest valid branch is chosen.
         target_copy (n, 3), if given, receives a copy of target in the same pass.
         """
 
-    def solve_all(self, target: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], pitch: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], q: Annotated[NDArray[numpy.float64], dict(shape=(None, 4, 4), order='C', device='cpu')], status: Annotated[NDArray[numpy.int8], dict(shape=(None, 4), order='C', device='cpu')]) -> None:
+    def solve_all(self, target: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], pitch: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], q: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')], status: Annotated[NDArray[numpy.int8], dict(shape=(None, None), order='C', device='cpu')]) -> None:
         """Every branch: q (n, 4, 4) [rad] (branch, joint) and status (n, 4)."""
 
     def solve_one(self, x: float, y: float, z: float, pitch: float) -> tuple[float, float, float, float, int]:
         """One target [m]: (q0, q1, q2, q3, status), the batch's row bits."""
 
-    def solve_point(self, fk_position: object | None, target: object | None, pitch: object | None) -> object | None:
+    def solve_point(self, target: object | None, pitch: object | None) -> tuple[int, tuple[float, float, float], tuple[float, float, float, float]] | None:
         """
         One target given plainly (3 floats in a list or tuple, or a float64 array of shape
-        (3,)) and a finite float pitch: its IKSolution (the type given to
-        set_solution_type, checked by fk_position), built here; None for any other
-        target or pitch.
+        (3,)) and a finite float pitch: (status, target, q) as Python numbers, the batch's
+        row bits; None for any other target or pitch.
         """
 
     def solve_one_near(self, x: float, y: float, z: float, pitch: float, n0: float, n1: float, n2: float, n3: float) -> tuple[float, float, float, float, int]:
@@ -62,9 +61,6 @@ class Solver:
 
 def atan2(y: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], x: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')]) -> None:
     """The kernel's polynomial atan2 [rad], for its accuracy test."""
-
-def set_solution_type(type: object) -> None:
-    """The IKSolution class whose single-target form solve_point builds."""
 
 def worker_count() -> int:
     """Threads a batch is split over."""

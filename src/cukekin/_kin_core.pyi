@@ -6,7 +6,6 @@ from collections.abc import Sequence
 from typing import Annotated, overload
 
 import numpy
-import numpy.typing
 from numpy.typing import NDArray
 
 
@@ -23,13 +22,13 @@ class CucumberKernel:
 
     def __init__(self, l1: float, l2: float, l3: float, l4: float) -> None: ...
 
-    def fk(self, q: numpy.typing.NDArray[numpy.float64], out: numpy.typing.NDArray[numpy.float64]) -> None:
+    def fk(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
         """Transforms of q (rows, 4) [rad] into out (rows, 4, 4)."""
 
-    def position(self, q: numpy.typing.NDArray[numpy.float64], out: numpy.typing.NDArray[numpy.float64]) -> None:
+    def position(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu')]) -> None:
         """Tool positions of q (rows, 4) [rad] into out (rows, 3) [m]."""
 
-    def jacobian(self, q: numpy.typing.NDArray[numpy.float64], out: numpy.typing.NDArray[numpy.float64]) -> None:
+    def jacobian(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
         """Jacobians of q (rows, 4) [rad] into out (rows, 6, 4)."""
 
     def fk1(self, q: object | None) -> NDArray[numpy.float64] | None:
@@ -51,10 +50,10 @@ class DHKernel:
     @property
     def n(self) -> int: ...
 
-    def fk(self, q: numpy.typing.NDArray[numpy.float64], out: numpy.typing.NDArray[numpy.float64]) -> None:
+    def fk(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
         """Transforms of q (rows, n) [rad] into out (rows, 4, 4)."""
 
-    def jacobian(self, q: numpy.typing.NDArray[numpy.float64], out: numpy.typing.NDArray[numpy.float64]) -> None:
+    def jacobian(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
         """Jacobians of q (rows, n) [rad] into out (rows, 6, n)."""
 
     def fk1(self, q: object | None) -> NDArray[numpy.float64] | None:
@@ -66,13 +65,13 @@ class DHKernel:
         """One Jacobian (6, n) of a plain q (n,), else None."""
 
 @overload
-def cycloid(t: numpy.typing.NDArray[numpy.float64], t0: numpy.typing.NDArray[numpy.float64], duration: numpy.typing.NDArray[numpy.float64], q0: numpy.typing.NDArray[numpy.float64], step: numpy.typing.NDArray[numpy.float64], qf: numpy.typing.NDArray[numpy.float64], rate: numpy.typing.NDArray[numpy.float64], accel: numpy.typing.NDArray[numpy.float64], q: numpy.typing.NDArray[numpy.float64], dq: numpy.typing.NDArray[numpy.float64], ddq: numpy.typing.NDArray[numpy.float64]) -> None:
+def cycloid(t: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], t0: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], duration: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], q0: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], step: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], qf: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], rate: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], accel: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], q: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')], dq: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')], ddq: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
     """
     Cycloidal samples of B moves x J joints at N times into (B, J, N) outputs.
     """
 
 @overload
-def cycloid(t: numpy.typing.NDArray[numpy.float64], t0: numpy.typing.NDArray[numpy.float64], duration: numpy.typing.NDArray[numpy.float64], q0: numpy.typing.NDArray[numpy.float64], step: numpy.typing.NDArray[numpy.float64], qf: numpy.typing.NDArray[numpy.float64], rate: numpy.typing.NDArray[numpy.float64], accel: numpy.typing.NDArray[numpy.float64], q: numpy.typing.NDArray[numpy.float32], dq: numpy.typing.NDArray[numpy.float32], ddq: numpy.typing.NDArray[numpy.float32]) -> None: ...
+def cycloid(t: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], t0: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], duration: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], q0: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], step: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], qf: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], rate: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], accel: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], q: Annotated[NDArray[numpy.float32], dict(shape=(None, None, None), order='C', device='cpu')], dq: Annotated[NDArray[numpy.float32], dict(shape=(None, None, None), order='C', device='cpu')], ddq: Annotated[NDArray[numpy.float32], dict(shape=(None, None, None), order='C', device='cpu')]) -> None: ...
 
 TOPP_OK: int = 0
 
@@ -80,7 +79,7 @@ TOPP_INFEASIBLE: int = 1
 
 TOPP_START_UNCONTROLLABLE: int = 2
 
-def topp(s: numpy.typing.NDArray[numpy.float64], q_s: numpy.typing.NDArray[numpy.float64], q_ss: numpy.typing.NDArray[numpy.float64], vmax: numpy.typing.NDArray[numpy.float64], amax: numpy.typing.NDArray[numpy.float64], x_start: float, x_end: float, x: numpy.typing.NDArray[numpy.float64]) -> int:
+def topp(s: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], q_s: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], q_ss: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], vmax: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], amax: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], x_start: float, x_end: float, x: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')]) -> int:
     """
     Time-optimal (ds/dt)^2 on a path grid under joint velocity and acceleration limits into x (N,); returns a TOPP_* status.
     """

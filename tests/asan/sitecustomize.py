@@ -17,7 +17,7 @@ from pathlib import Path
 from types import ModuleType
 
 _BUILD = Path(os.environ.get("CUKEKIN_ASAN_DIR", "build/asan"))
-_MODULES = ("_col_core", "_ik_core", "_kin_core", "_pin_core")
+_MODULES = ("_col_core", "_ik_core", "_kin_core", "_motion_core", "_pin_core")
 
 
 class _SanitizedCore:

@@ -23,6 +23,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "bindings/interrupt.hpp"
+#include "bindings/ndarray.hpp"
 #include "bindings/plain.hpp"
 #include "bindings/simd.hpp"
 #include "common/parallel.hpp"
@@ -43,52 +45,15 @@ using cukekin::DHChain;
 
 constexpr std::size_t kRowGrain = 8192;  // rows per thread at least
 
-using Mat = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+namespace cb = cukekin::bindings;
+using Mat = cb::In<double, 2>;
 
-}  // namespace
-
-// A C-contiguous, aligned, native-order numpy array of T with N dimensions, read
-// through numpy's C API: nanobind's ndarray goes through __dlpack__, which costs
-// microseconds per argument, more than a small batch's work.
-template <class T, int N, bool Writable>
-struct NpArray {
-  PyArrayObject* array = nullptr;
-  T* data() const { return static_cast<T*>(PyArray_DATA(array)); }
-  std::size_t shape(int i) const { return static_cast<std::size_t>(PyArray_DIM(array, i)); }
-};
-
-namespace nanobind::detail {
-template <class T, int N, bool Writable>
-struct type_caster<NpArray<T, N, Writable>> {
-  using Array = NpArray<T, N, Writable>;
-  NB_TYPE_CASTER(Array, (const_name<std::is_same_v<std::remove_const_t<T>, float>>(
-                            "numpy.typing.NDArray[numpy.float32]",
-                            "numpy.typing.NDArray[numpy.float64]")))
-  bool from_python(handle src, uint8_t, cleanup_list*) noexcept {
-    if (!PyArray_Check(src.ptr())) return false;
-    auto* a = reinterpret_cast<PyArrayObject*>(src.ptr());
-    constexpr int type = std::is_same_v<std::remove_const_t<T>, float> ? NPY_FLOAT : NPY_DOUBLE;
-    if (PyArray_TYPE(a) != type || PyArray_NDIM(a) != N || !PyArray_ISCARRAY_RO(a) ||
-        !PyArray_ISNOTSWAPPED(a) || (Writable && !PyArray_ISWRITEABLE(a))) {
-      return false;
-    }
-    value.array = a;
-    return true;
-  }
-  static handle from_cpp(const Array&, rv_policy, cleanup_list*) noexcept {
-    return handle();
-  }
-};
-}  // namespace nanobind::detail
-
-namespace {
-
-using Rows = NpArray<const double, 2, false>;
-using Out3 = NpArray<double, 3, true>;
-using Out2 = NpArray<double, 2, true>;
-using Vec = NpArray<const double, 1, false>;
-using Cols = NpArray<const double, 2, false>;
-using Out1 = NpArray<double, 1, true>;
+using Rows = cb::In<double, 2>;
+using Out3 = cb::Out<double, 3>;
+using Out2 = cb::Out<double, 2>;
+using Vec = cb::In<double, 1>;
+using Cols = cb::In<double, 2>;
+using Out1 = cb::Out<double, 1>;
 
 // One configuration through the batch kernel (rows = 1): bindings/plain.hpp's single;
 // None when q is not plain or not finite.
@@ -114,10 +79,15 @@ void batch(Kernel kernel, const Rows& q, std::size_t n, double* out, std::size_t
     kernel(in, rows, out, stream);  // (worker_count() reads /sys: microseconds)
     return;
   }
-  nb::gil_scoped_release release;
-  cukekin::parallel_for(rows, kRowGrain, [&](std::size_t lo, std::size_t hi) {
-    kernel(in + n * lo, hi - lo, out + per_row * lo, stream);
-  });
+  cukekin::bindings::Interrupt interrupt;  // Ctrl-C stops a big batch between chunks
+  {
+    nb::gil_scoped_release release;
+    cukekin::parallel_for(
+        rows, kRowGrain,
+        [&](std::size_t lo, std::size_t hi) { kernel(in + n * lo, hi - lo, out + per_row * lo, stream); },
+        &interrupt);
+  }
+  interrupt.raise_if_stopped();
 }
 
 void check_out(const Out3& out, std::size_t d1, std::size_t d2) {
@@ -168,7 +138,7 @@ void copy_rows3x4(const Mat& m, double* dst, const char* name) {
 
 template <class Out>
 void cycloid(Vec t, Vec t0, Vec duration, Cols q0, Cols step, Cols qf, Cols rate, Cols accel,
-             NpArray<Out, 3, true> q, NpArray<Out, 3, true> dq, NpArray<Out, 3, true> ddq) {
+             cb::Out<Out, 3> q, cb::Out<Out, 3> dq, cb::Out<Out, 3> ddq) {
   const std::size_t b = q0.shape(0), j = q0.shape(1), n = t.shape(0);
   const bool fits = t0.shape(0) == b && duration.shape(0) == b;
   bool same = true;

@@ -96,8 +96,12 @@ NB_MODULE(_pin_core, m) {
             const std::size_t n = q.size() / nq;
             require(q.size() == n * nq && out.size() == 16 * n, "fk: q is (n, nq), out (n, 4, 4)");
             checked_frame(self, frame);
-            nb::gil_scoped_release release;
-            self.fk(frame, q.data(), n, out.data());
+            cukekin::bindings::Interrupt interrupt;  // Ctrl-C stops a big batch
+            {
+              nb::gil_scoped_release release;
+              self.fk(frame, q.data(), n, out.data(), &interrupt);
+            }
+            interrupt.raise_if_stopped();
           },
           nb::arg("frame"), nb::arg("q"), nb::arg("out"),
           "Frame-to-base transforms of n configurations into out (n, 4, 4).")
@@ -110,8 +114,12 @@ NB_MODULE(_pin_core, m) {
             require(q.size() == n * nq && out.size() == 6 * nv * n,
                     "jacobian: q is (n, nq), out (n, 6, nv)");
             checked_frame(self, frame);
-            nb::gil_scoped_release release;
-            self.jacobian(frame, q.data(), n, out.data());
+            cukekin::bindings::Interrupt interrupt;  // Ctrl-C stops a big batch
+            {
+              nb::gil_scoped_release release;
+              self.jacobian(frame, q.data(), n, out.data(), &interrupt);
+            }
+            interrupt.raise_if_stopped();
           },
           nb::arg("frame"), nb::arg("q"), nb::arg("out"),
           "LOCAL_WORLD_ALIGNED frame Jacobians (rows [v; w]) into out (n, 6, nv).")

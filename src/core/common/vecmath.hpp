@@ -42,32 +42,32 @@ inline double atan_ratio(double num, double den) {
   return base + ((x * (z * p / q) + extra) + x);
 }
 
+inline constexpr double kPiHi = 3.14159265358979311600e+00, kPiLo = 1.22464679914735317720e-16;
+
+// The angle of (|x|, |y|), in [0, pi/2]: the polynomial of the smaller over the larger,
+// reflected about pi/4 when |y| > |x|. Both atan2 forms below start here.
+inline double atan2_first_quadrant(double y, double x) {
+  constexpr double PIO2_HI = 1.57079632679489655800e+00, PIO2_LO = 6.12323399573676603587e-17;
+  const double ax = std::fabs(x), ay = std::fabs(y);
+  const bool swap = ay > ax;
+  const double num = select(swap, ax, ay), den = select(swap, ay, ax);
+  const double a = atan_ratio(num, den);
+  return select(swap, (PIO2_HI - a) + PIO2_LO, a);
+}
+
 // atan2(y, x) for finite (y, x) not both zero; odd in y exactly (copysign), so
 // atan2(-y, x) == -atan2(y, x) bit for bit. Infinite or NaN arguments give some
 // value (NaN or a finite angle): callers mask such rows by status.
 inline double atan2(double y, double x) {
-  constexpr double PIO2_HI = 1.57079632679489655800e+00, PIO2_LO = 6.12323399573676603587e-17;
-  constexpr double PI_HI = 3.14159265358979311600e+00, PI_LO = 1.22464679914735317720e-16;
-  const double ax = std::fabs(x), ay = std::fabs(y);
-  const bool swap = ay > ax;
-  const double num = select(swap, ax, ay), den = select(swap, ay, ax);
-  double a = atan_ratio(num, den);
-  a = select(swap, (PIO2_HI - a) + PIO2_LO, a);
-  a = select(x < 0.0, (PI_HI - a) + PI_LO, a);
-  return std::copysign(a, y);
+  const double a = atan2_first_quadrant(y, x);
+  return std::copysign(select(x < 0.0, (kPiHi - a) + kPiLo, a), y);
 }
 
 // atan2(y, x) and atan2(-y, -x) (the angle plus pi, wrapped into (-pi, pi]) from one
 // polynomial: the two differ only in the quadrant fix. Same bits as atan2() above.
 inline void atan2_and_opposite(double y, double x, double& angle, double& opposite) {
-  constexpr double PIO2_HI = 1.57079632679489655800e+00, PIO2_LO = 6.12323399573676603587e-17;
-  constexpr double PI_HI = 3.14159265358979311600e+00, PI_LO = 1.22464679914735317720e-16;
-  const double ax = std::fabs(x), ay = std::fabs(y);
-  const bool swap = ay > ax;
-  const double num = select(swap, ax, ay), den = select(swap, ay, ax);
-  double a = atan_ratio(num, den);
-  a = select(swap, (PIO2_HI - a) + PIO2_LO, a);
-  const double flipped = (PI_HI - a) + PI_LO;
+  const double a = atan2_first_quadrant(y, x);
+  const double flipped = (kPiHi - a) + kPiLo;
   angle = std::copysign(select(x < 0.0, flipped, a), y);
   opposite = std::copysign(select(-x < 0.0, flipped, a), -y);
 }

@@ -337,13 +337,13 @@ void solve_range(const Solver& s, Mode mode, const Rows& rows, std::size_t lo, s
   }
 }
 
-void solve(const Solver& s, Mode mode, const Rows& rows, std::size_t n) {
+void solve(const Solver& s, Mode mode, const Rows& rows, std::size_t n, Cancel* cancel) {
   constexpr std::size_t grain = 16384;
-  if (n <= grain) {  // not worth a thread (nor the affinity query of worker_count)
+  if (n <= grain) {  // not worth a thread (nor the affinity query of worker_count), nor a poll
     solve_range(s, mode, rows, 0, n);
     return;
   }
-  parallel_for(n, grain, [&](std::size_t lo, std::size_t hi) { solve_range(s, mode, rows, lo, hi); });
+  parallel_for(n, grain, [&](std::size_t lo, std::size_t hi) { solve_range(s, mode, rows, lo, hi); }, cancel);
 }
 
 }  // namespace cukekin::ik

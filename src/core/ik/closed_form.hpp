@@ -25,6 +25,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "common/cancel.hpp"
 #include "common/status.hpp"
 
 namespace cukekin::ik {
@@ -83,6 +84,6 @@ struct Rows {
 void solve_range(const Solver& s, Mode mode, const Rows& rows, std::size_t lo, std::size_t hi);
 
 // All rows, split over the cores (cukekin::parallel_for).
-void solve(const Solver& s, Mode mode, const Rows& rows, std::size_t n);
+void solve(const Solver& s, Mode mode, const Rows& rows, std::size_t n, Cancel* cancel = nullptr);
 
 }  // namespace cukekin::ik

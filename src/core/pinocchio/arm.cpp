@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <thread>
@@ -98,7 +99,7 @@ void write_pose(const pn::SE3& m, double* out) {
   out[15] = 1.0;
 }
 
-// splitmix64: a small, fast, well-mixed generator; one stream per (seed, row).
+// splitmix64: a small, fast, well-mixed generator; one stream per (seed, target).
 struct SplitMix {
   std::uint64_t state;
   std::uint64_t next() {
@@ -109,6 +110,20 @@ struct SplitMix {
   }
   double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
 };
+
+// The random starts' seed of one target: (seed, the bits of its width values) through
+// splitmix64, so a target's answer does not depend on its row.
+std::uint64_t target_seed(std::uint64_t seed, const double* target, std::size_t width) {
+  SplitMix mix{seed};
+  std::uint64_t h = mix.next();
+  for (std::size_t k = 0; k < width; ++k) {
+    std::uint64_t bits;
+    std::memcpy(&bits, target + k, sizeof bits);
+    mix.state = h ^ bits;
+    h = mix.next();
+  }
+  return h;
+}
 
 // The IK problem of one target: error r(q) (6) and its Jacobian dr/dq (6 x nv).
 struct Task {
@@ -281,7 +296,7 @@ const pn::SE3& frame_placement(const pn::Model& model, pn::Data& data, pn::Frame
 // batches (no thread count to read), else split over the cores.
 template <class Kernel>
 void run_chain(const Chain& chain, Kernel kernel, const double* q, std::size_t n, double* out,
-               std::size_t per_row) {
+               std::size_t per_row, Cancel* cancel) {
   const bool stream = n * per_row * sizeof(double) >= kStreamBytes;
   if (n < 2 * kGrainChain) {
     kernel(chain, q, n, out, stream);
@@ -289,15 +304,15 @@ void run_chain(const Chain& chain, Kernel kernel, const double* q, std::size_t n
   }
   parallel_for(n, kGrainChain, [&](std::size_t lo, std::size_t hi) {
     kernel(chain, q + chain.nq * lo, hi - lo, out + per_row * lo, stream);
-  });
+  }, cancel);
 }
 
 }  // namespace
 
-void Model::fk(std::size_t frame, const double* q, std::size_t n, double* out) const {
+void Model::fk(std::size_t frame, const double* q, std::size_t n, double* out, Cancel* cancel) const {
   const ModelImpl& impl = *impl_;
   if (const Chain* chain = impl.chain(frame)) {
-    run_chain(*chain, chain_fk, q, n, out, 16);
+    run_chain(*chain, chain_fk, q, n, out, 16, cancel);
     return;
   }
   const auto nq = static_cast<std::size_t>(impl.model.nq);
@@ -307,13 +322,14 @@ void Model::fk(std::size_t frame, const double* q, std::size_t n, double* out) c
       const Eigen::Map<const VectorXd> qi(q + i * nq, static_cast<Index>(nq));
       write_pose(frame_placement(impl.model, data, frame, qi), out + 16 * i);
     }
-  });
+  }, cancel);
 }
 
-void Model::jacobian(std::size_t frame, const double* q, std::size_t n, double* out) const {
+void Model::jacobian(std::size_t frame, const double* q, std::size_t n, double* out,
+                     Cancel* cancel) const {
   const ModelImpl& impl = *impl_;
   if (const Chain* chain = impl.chain(frame)) {
-    run_chain(*chain, chain_jacobian, q, n, out, 6 * chain->nv);
+    run_chain(*chain, chain_jacobian, q, n, out, 6 * chain->nv, cancel);
     return;
   }
   const auto nq = static_cast<std::size_t>(impl.model.nq);
@@ -328,7 +344,7 @@ void Model::jacobian(std::size_t frame, const double* q, std::size_t n, double* 
       Eigen::Map<Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor>>(out + i * 6 * nv, 6,
                                                                             static_cast<Index>(nv)) = jac;
     }
-  });
+  }, cancel);
 }
 
 void Model::ik(std::size_t frame, const double* targets, std::size_t n, const double* seeds,
@@ -374,10 +390,10 @@ void Model::ik(std::size_t frame, const double* targets, std::size_t n, const do
         seed_q = Eigen::Map<const VectorXd>(s, static_cast<Index>(nq));
       else
         seed_q = impl.neutral;
-      // Each row's random starts depend on (seed, row) only: the same with any thread count.
-      SplitMix mix{options.seed ^ (0xD1B54A32D192ED03ull * (i + 1))};
+      // Each row's random starts depend on (seed, the target's bits) only: the same with any
+      // thread count, and the same for a target alone or anywhere in a batch.
       double norm = nan;
-      const Status code = solve_one(task, options, seed_q, mix.next(), q_best, norm,
+      const Status code = solve_one(task, options, seed_q, target_seed(options.seed, t, width), q_best, norm,
                                      iterations_out[i], attempts_out[i]);
       status_out[i] = code;
       error_out[i] = norm;

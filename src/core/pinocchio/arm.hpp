@@ -28,7 +28,7 @@ struct IKOptions {
   double damping = 1e-12;               // floor of the LM damping
   int max_iterations = 30;              // per start
   int restarts = 50;                    // random starts after the first
-  std::uint64_t seed = 0;               // random starts are a function of (seed, row)
+  std::uint64_t seed = 0;               // random starts are a function of (seed, the target)
   const double* eq_a = nullptr;         // eq_rows x nv, row-major: extra rows A q = b
   const double* eq_b = nullptr;         // (only on models with nq == nv)
   int eq_rows = 0;
@@ -60,9 +60,10 @@ class Model {
   std::string serialized() const;
 
   // out: n x 16 (row-major 4x4 of each frame-to-base transform).
-  void fk(std::size_t frame, const double* q, std::size_t n, double* out) const;
+  void fk(std::size_t frame, const double* q, std::size_t n, double* out, Cancel* cancel = nullptr) const;
   // out: n x 6 x nv, rows [v; w] in base axes at the frame's origin (LOCAL_WORLD_ALIGNED).
-  void jacobian(std::size_t frame, const double* q, std::size_t n, double* out) const;
+  void jacobian(std::size_t frame, const double* q, std::size_t n, double* out,
+                Cancel* cancel = nullptr) const;
   // targets: n x (16 or 3); seeds: n x nq (seed_rows == n) or 1 x nq (seed_rows == 1) or
   // nullptr (the neutral configuration, clamped). q_out: n x nq; error_out: n (the weighted
   // error norm at the best q, NaN q_out rows where not OK); iterations_out, attempts_out: n.

@@ -137,6 +137,7 @@ class CucumberArm(Arm):
         self._ik = ClosedFormIK(
             (l1, l2, l3, l4), lo, hi, functools.partial(_tool_positions, (l1, l2, l3, l4))
         )
+        self._ik_point = self._ik.solve_point  # Arm.ik's one-target path
 
     @property
     def approach_column(self) -> int:

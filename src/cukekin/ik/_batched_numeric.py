@@ -9,7 +9,7 @@ limit that the step pushes outward are held there; a step that does not lower
 the error grows ``mu`` tenfold, and a start that stalls (two accepted steps in a
 row that lower the squared error by less than 10 %, or ``mu`` past 1e8) gives way
 to a random one (uniform inside the limits, a function of ``seed`` and the
-target's row only).
+target's values only: a target alone and in a batch get the same answer).
 """
 
 from __future__ import annotations

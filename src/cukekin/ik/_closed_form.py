@@ -9,11 +9,10 @@ hands the kernel contiguous float64 buffers, wraps the outputs in an
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Callable
 from math import isfinite
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 
@@ -21,10 +20,10 @@ from .._errors import ShapeError, UnreachableTarget
 from .._ik_core import LIMIT_TOLERANCE as _LIMIT_TOLERANCE
 from .._ik_core import LIMIT_TOLERANCE_MAX as _LIMIT_TOLERANCE_MAX
 from .._ik_core import REACH_TOLERANCE as _REACH_TOLERANCE
-from .._ik_core import Solver, set_solution_type
+from .._ik_core import Solver
 from .._typing import FloatArray
 from .._validate import as_float, as_float_array, check_finite, frozen
-from ._solution import IKSolution, IKStatus
+from ._solution import IKSolution, IKStatus, point_solver
 
 __all__ = ["BRANCHES", "LIMIT_TOLERANCE", "LIMIT_TOLERANCE_MAX", "REACH_TOLERANCE", "ClosedFormIK"]
 
@@ -48,8 +47,6 @@ REACH_TOLERANCE: float = _REACH_TOLERANCE
 FKPosition = Callable[[FloatArray], FloatArray]
 """Tool positions [m], shape ``(..., 3)``, of joint angles ``(..., 4)`` [rad]."""
 
-# The kernel builds one target's IKSolution itself (its single-target slots): one call.
-set_solution_type(IKSolution)
 _ZERO_PITCH = np.zeros(1)
 _ZERO_PITCH.setflags(write=False)
 
@@ -90,14 +87,11 @@ class ClosedFormIK:
         self._core = Solver(*lengths, lower, upper)
         self._fk_position = fk_position
         self._wide: Solver | None = None
-        self.solve_point = cast(
-            "Callable[[Any, Any], IKSolution | None]",
-            functools.partial(self._core.solve_point, fk_position),
-        )
+        self.solve_point = point_solver(self._core.solve_point, fk_position)
         """``solve_point(target, pitch)``: the solution of one target given plainly (a
         list or tuple of 3 floats, or a float64 array of shape (3,)) with a finite
-        float pitch, built by the kernel in one call; None for anything else (then
-        :meth:`solve` validates it)."""
+        float pitch, one kernel call; None for anything else (then :meth:`solve`
+        validates it)."""
 
     def solve(self, target: Any, pitch: Any, q_near: Any) -> IKSolution:
         """Default-branch IK (or the branch nearest ``q_near``) of one target or a batch.
@@ -118,8 +112,8 @@ class ClosedFormIK:
                 ``q_near`` is not finite real numbers.
         """
         if q_near is None:
-            # One target given plainly and a float pitch: the kernel solves it and builds
-            # its IKSolution, one call with no array machinery.
+            # One target given plainly and a float pitch: one kernel call with no array
+            # machinery.
             one = self.solve_point(target, pitch)
             if one is not None:
                 return one

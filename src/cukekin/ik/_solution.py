@@ -20,7 +20,7 @@ from .._ik_core import (
 from .._typing import BoolArray, FloatArray, Int8Array
 from .._validate import as_float_array, describe, frozen
 
-__all__ = ["IKSolution", "IKStatus"]
+__all__ = ["IKSolution", "IKStatus", "point_solver"]
 
 
 class IKStatus(enum.IntEnum):
@@ -92,6 +92,62 @@ def _as_array(value: Any, name: str) -> np.ndarray:
         raise InvalidArgumentError(name, "integer IKStatus codes", describe(value)) from exc
 
 
+def _fill(
+    solution: IKSolution,
+    code: int,
+    target: Any,
+    q: Any,
+    status: Any,
+    pitch: Any,
+    fk_position: Callable[[FloatArray], FloatArray] | None,
+) -> IKSolution:
+    """The one place an :class:`IKSolution`'s slots are set: every construction ends here.
+
+    ``code`` is a single target's status (``target`` and ``q`` tuples of floats,
+    ``status`` None), or -1 for a batch (``target``, ``q`` and ``status`` sealed
+    arrays). The callers have checked the values (``__init__``) or made them
+    (the kernels' fronts).
+    """
+    solution._code = code
+    solution._target = target
+    solution._q = q
+    solution._status = status
+    solution._pitch = pitch
+    solution._fk_position = fk_position
+    solution._residual = None
+    return solution
+
+
+_new = object.__new__
+
+
+def point_solver(
+    kernel: Callable[[Any, Any], tuple[int, Any, Any] | None],
+    fk_position: Callable[[FloatArray], FloatArray] | None,
+) -> Callable[[Any, Any], IKSolution | None]:
+    """``solve_point(target, pitch)``: one plainly given target's solution, or None.
+
+    Args:
+        kernel: The closed form's ``Solver.solve_point``: ``(status, target, q)`` as
+            Python numbers for a target given plainly and a finite float pitch, else None.
+        fk_position: The arm's forward kinematics, for the residual.
+
+    Returns:
+        A function of ``(target, pitch)`` that builds the kernel's row into an
+        :class:`IKSolution` (through :func:`_fill`), or returns None (the caller then
+        validates the arguments on its general path).
+    """
+
+    def solve_point(target: Any, pitch: Any) -> IKSolution | None:
+        row = kernel(target, pitch)
+        if row is None:
+            return None
+        code, solved, q = row
+        return _fill(_new(IKSolution), code, solved, q, None, pitch, fk_position)
+
+    return solve_point
+
+
 class IKSolution:
     """Joint angles for a batch of tool targets, with per-target status.
 
@@ -114,6 +170,13 @@ class IKSolution:
     """
 
     __slots__ = ("_code", "_fk_position", "_pitch", "_q", "_residual", "_status", "_target")
+    _code: int  # a single target's status, or -1 for a batch
+    _target: Any  # a tuple of floats (one target, until first use) or a sealed array
+    _q: Any
+    _status: Any  # None (one target, until first use) or a sealed int8 array
+    _pitch: float | FloatArray
+    _fk_position: Callable[[FloatArray], FloatArray] | None
+    _residual: FloatArray | None
 
     def __init__(
         self,
@@ -123,8 +186,6 @@ class IKSolution:
         pitch: float | FloatArray = 0.0,
         fk_position: Callable[[FloatArray], FloatArray] | None = None,
     ) -> None:
-        self._fk_position = fk_position
-        self._residual: FloatArray | None = None
         if type(status) is int:
             # One target: plain floats, its arrays built on first use.
             if not (
@@ -140,23 +201,19 @@ class IKSolution:
                     "an int code only with target (3 floats), q (4 floats) and a float pitch",
                     repr(status),
                 )
-            self._code = status
-            self._pitch: float | FloatArray = pitch
-            self._target: Any = target
-            self._q: Any = q
-            self._status: Any = None
+            _fill(self, status, target, q, None, pitch, fk_position)
             return
-        self._pitch = pitch if type(pitch) is float else _frozen(pitch, "pitch", np.float64)
-        self._code = -1
-        self._target = _frozen(target, "target", np.float64)
-        self._q = _frozen(q, "q", np.float64)
-        self._status = _frozen(status, "status", np.int8)
+        kept = pitch if type(pitch) is float else _frozen(pitch, "pitch", np.float64)
+        points = _frozen(target, "target", np.float64)
+        angles = _frozen(q, "q", np.float64)
+        codes = _frozen(status, "status", np.int8)
         # One reduction: negative codes are >= 128 as uint8.
-        if self._status.size and int(self._status.view(np.uint8).max()) > _LAST_CODE:
-            raise InvalidArgumentError("status", "IKStatus codes", f"{self._status!r}")
+        if codes.size and int(codes.view(np.uint8).max()) > _LAST_CODE:
+            raise InvalidArgumentError("status", "IKStatus codes", f"{codes!r}")
+        _fill(self, -1, points, angles, codes, kept, fk_position)
         # Arrays a solver sealed (kept as they are) hold its own checked rows; anything
         # copied from a caller is checked here.
-        self._check_q(copied=self._q is not q or self._status is not status)
+        self._check_q(copied=angles is not q or codes is not status)
 
     @classmethod
     def _of_kernel(
@@ -176,15 +233,8 @@ class IKSolution:
         times a small batch's solve). ``target`` is kept if it is sealed so, else
         copied.
         """
-        self = object.__new__(cls)
-        self._fk_position = fk_position
-        self._residual = None
-        self._code = -1
-        self._pitch = pitch
-        self._target = target if _is_sealed(target) else frozen(np.array(target))
-        self._q = q
-        self._status = status
-        return self
+        kept = target if _is_sealed(target) else frozen(np.array(target))
+        return _fill(_new(cls), -1, kept, q, status, pitch, fk_position)
 
     def _check_q(self, *, copied: bool) -> None:
         """``q`` is ``(*status.shape, n)`` and, if ``copied``, finite in every solved row."""

@@ -10,6 +10,7 @@ from __future__ import annotations
 import functools
 import os
 import threading
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -62,6 +63,10 @@ class Arm:
     Raises:
         InvalidArgumentError: ``table`` is not a DHTable.
     """
+
+    _ik_point: Callable[[Any, Any], Any] | None = None
+    """An arm's one-target fast path: ``(target, pitch)`` -> the solution of one target
+    given plainly, or None (then :meth:`_solve_ik` runs); None: the arm has none."""
 
     def __init__(self, table: DHTable, name: str = "arm") -> None:
         if not isinstance(table, DHTable):
@@ -465,7 +470,12 @@ class Arm:
             and restarts is None
             and type(seed) is int
             and seed == 0
-        ):  # the common call: no dictionary to build (the closed form's single target: ~0.5 us)
+        ):  # the common call: no dictionary to build
+            point = self._ik_point
+            if point is not None and q_near is None and not strict:
+                one = point(target, pitch)  # one plain target: one kernel call, no other layer
+                if one is not None:
+                    return one
             return self._solve_ik(target, pitch, q_near, strict, _NO_OPTIONS)
         given = {
             "weights": weights,

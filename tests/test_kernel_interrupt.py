@@ -1,0 +1,89 @@
+"""Ctrl-C stops the batch kernels (FK, Jacobians, the closed-form IK, the D-H and URDF chains).
+
+Each case runs in a subprocess that sends itself SIGINT while a big batch runs in the
+core: the call must raise KeyboardInterrupt soon after Python's handler ran, with rows of
+its output still unwritten (the kernel stopped between chunks, not at the end).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+_SCRIPT = """
+import os, signal, sys, threading, time
+import numpy as np
+import cukekin as ck
+from tests.robots import robot_arm
+
+rows = {rows}
+arm = ck.CucumberArm()
+rng = np.random.default_rng(0)
+case = {case!r}
+if case == "ik":
+    target = np.tile([0.7, 0.2, 0.67], (rows, 1))
+    out = np.full((rows, 4), np.nan)
+    status = np.empty(rows, np.int8)
+    call = lambda: arm._ik._core.solve(target, np.zeros(1), None, out, status, None)
+elif case == "cucumber_jacobian":
+    q = rng.uniform(-1, 1, (rows, 4))
+    out = np.full((rows, 6, 4), np.nan)
+    from cukekin import _kin_core
+    kernel = _kin_core.CucumberKernel(*arm._ik.lengths)
+    call = lambda: kernel.jacobian(q, out)
+elif case == "dh_fk":
+    general = ck.Arm(arm.dh)
+    from cukekin.model._kinematics import dh_kernel
+    kernel = dh_kernel(general.dh)
+    q = rng.uniform(-1, 1, (rows, 4))
+    out = np.full((rows, 4, 4), np.nan)
+    call = lambda: kernel.fk(q, out)
+else:  # a URDF arm's chain kernel
+    ur5 = robot_arm("ur5")
+    q = rng.uniform(-1, 1, (rows, 6))
+    out = np.full((rows, 4, 4), np.nan)
+    call = lambda: ur5._core.fk(ur5._tool_id, q, out)
+handled = []
+def on_sigint(number, frame):
+    handled.append(time.monotonic())  # run by the kernel's poll
+    raise KeyboardInterrupt
+signal.signal(signal.SIGINT, on_sigint)
+threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT)).start()
+start = time.monotonic()
+try:
+    call()
+except KeyboardInterrupt:
+    left = int(np.isnan(out.reshape(rows, -1)[:, 0]).sum())
+    print(f"interrupted {{time.monotonic() - handled[0]:.3f}} {{left}}", flush=True)
+    sys.exit(3)
+print(f"finished {{time.monotonic() - start:.3f}}", flush=True)
+"""
+
+
+@pytest.mark.parametrize(
+    ("case", "rows"),
+    [
+        ("ik", 10_000_000),
+        ("cucumber_jacobian", 4_000_000),
+        ("dh_fk", 6_000_000),
+        ("ur5", 3_000_000),
+    ],
+)
+def test_ctrl_c_stops_a_big_batch_between_chunks(case: str, rows: int) -> None:
+    """Issue 24 (S1 brief 6): the FK, Jacobian and closed-form batches never polled."""
+    child = subprocess.run(
+        [sys.executable, "-c", _SCRIPT.format(rows=rows, case=case)],
+        capture_output=True,
+        text=True,
+        cwd=Path(__file__).parents[1],
+        timeout=120,
+        check=False,
+    )
+    assert child.returncode == 3, (child.stdout, child.stderr)
+    word, seconds, left = child.stdout.split()
+    assert word == "interrupted"
+    assert float(seconds) < 0.5  # from the handler to the raise (~0.1 s on a quiet machine)
+    assert int(left) > 0  # stopped between chunks, rows not done
