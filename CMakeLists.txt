@@ -72,21 +72,12 @@ endif()
 # takes the objects it calls). Plain C++: no Python, no nanobind, no numpy.
 find_package(pinocchio CONFIG REQUIRED)
 find_package(coal CONFIG REQUIRED)
-set(CUKEKIN_KERNELS
-    src/core/ik/closed_form.cpp
-    src/core/kinematics/cucumber.cpp
-    src/core/kinematics/dh.cpp
-    src/core/motion/cycloid.cpp
-    src/core/motion/topp.cpp
-    src/core/motion/spline.cpp
-    src/core/motion/path_law.cpp
-    src/core/motion/via_plan.cpp
-    src/core/motion/stop_profile.cpp
-    src/core/pinocchio/arm.cpp
-    src/core/pinocchio/load.cpp
-    src/core/pinocchio/chain.cpp
-    src/core/pinocchio/chain_of.cpp
-    src/core/collision/checker.cpp)
+set(CUKEKIN_KERNELS  # by family: ik, kinematics, motion, pinocchio, collision
+    src/core/ik/closed_form.cpp src/core/kinematics/cucumber.cpp src/core/kinematics/dh.cpp
+    src/core/motion/cycloid.cpp src/core/motion/topp.cpp src/core/motion/spline.cpp
+    src/core/motion/path_law.cpp src/core/motion/via_plan.cpp src/core/motion/stop_profile.cpp
+    src/core/pinocchio/arm.cpp src/core/pinocchio/load.cpp src/core/pinocchio/chain.cpp
+    src/core/pinocchio/chain_of.cpp src/core/collision/checker.cpp)
 add_library(cukekin_kernels STATIC ${CUKEKIN_KERNELS})
 set_target_properties(cukekin_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(cukekin_kernels PUBLIC "${CUKEKIN_CORE_DIR}")

@@ -296,6 +296,58 @@ class SingleIK:
                 raise AssertionError("single and batch disagree")
 
 
+class SingleIKLayers:
+    """One target, layer by layer: each / one ``pin.forwardKinematics`` call, alternately.
+
+    ``kernel``: ``Solver.solve_point`` alone (the kernel's numbers); ``front``: the
+    closed form's one-target path (the kernel and the ``IKSolution`` built in Python);
+    ``arm_ik``: ``CucumberArm.ik``, what a user calls.
+    """
+
+    params = [["kernel", "front", "arm_ik"]]
+    param_names = ["layer"]
+
+    def setup(self, layer: str) -> None:
+        self.arm = ck.CucumberArm()
+        self.points = _targets(self.arm, "mixed", 64, seed=2).tolist()
+        solver = self.arm._ik
+        self.call: Callable[[list[float]], object] = {
+            "kernel": lambda p: solver._core.solve_point(p, 0.0),
+            "front": lambda p: solver.solve_point(p, 0.0),
+            "arm_ik": self.arm.ik,
+        }[layer]
+
+    def _run(self) -> None:
+        call = self.call
+        for p in self.points:
+            call(p)
+
+    def track_ratio_to_pinocchio_fk_call(self, layer: str) -> float:
+        """Seconds per call / seconds per ``pin.forwardKinematics`` call, alternately."""
+        import pinocchio as pin
+
+        model = self.arm.model
+        data = model.createData()
+        q = np.zeros(model.nq)
+        points = self.points
+
+        def fk() -> None:
+            for _ in points:
+                pin.forwardKinematics(model, data, q)
+
+        mine, theirs = [], []
+        for _ in range(7):
+            mine.append(median_seconds(self._run, repeat=3))
+            theirs.append(median_seconds(fk, repeat=3))
+        return float(np.median(mine) / np.median(theirs))
+
+    track_ratio_to_pinocchio_fk_call.unit = "x"  # type: ignore[attr-defined]
+
+    def teardown(self, layer: str) -> None:
+        if self.call(self.points[0]) is None:
+            raise AssertionError("the one-target path refused a plain target")
+
+
 class NumericIK:
     """One numerical IK solve (Levenberg-Marquardt on Pinocchio), the old baseline."""
 
