@@ -139,10 +139,13 @@ def test_the_kernel_returns_plain_numbers_of_the_batch_row(arm: ck.CucumberArm) 
     assert not hasattr(_ik_core, "set_solution_type")
     core = arm._ik._core
     for point in TARGETS:
-        code, target, q = core.solve_point(list(point), 0.0)
+        solved = core.solve_point(list(point), 0.0)
+        assert solved is not None
+        code, target, q = solved
         assert type(code) is int and type(target) is tuple and type(q) is tuple
         assert all(type(v) is float for v in (*target, *q))
-        row = core.solve_one(*point, 0.0)
+        x, y, z = point
+        row = core.solve_one(x, y, z, 0.0)
         assert code == row[4] and np.array_equal(q, row[:4], equal_nan=True)
         assert np.array_equal(target, point, equal_nan=True)
     assert core.solve_point([0.7, 0.2], 0.0) is None and core.solve_point(TARGETS[0], 1) is None
