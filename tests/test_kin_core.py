@@ -220,3 +220,18 @@ def test_empty_batches() -> None:
     assert arm.fk(np.zeros((0, 4))).shape == (0, 4, 4)
     assert arm.jacobian(np.zeros((2, 0, 4))).shape == (2, 0, 6, 4)
     assert ck.Arm(arm.dh).fk(np.zeros((0, 4))).shape == (0, 4, 4)
+
+
+def test_the_one_array_reader_never_writes_a_converted_copy() -> None:
+    """bindings/ndarray.hpp: an output of another dtype is refused (its writes would be lost)."""
+    from cukekin import _ik_core
+
+    solver = _ik_core.Solver(0.1, 0.3, 0.3, 0.1, [-3.0] * 4, [3.0] * 4)
+    target = np.array([[0.4, 0.1, 0.3]])
+    q32 = np.zeros((1, 4), np.float32)
+    with pytest.raises(TypeError):  # nanobind's caster used to convert it: q32 stayed zero
+        solver.solve(target, np.zeros(1), None, q32, np.empty(1, np.int8), None)
+    assert not q32.any()
+    q = np.zeros((1, 4))
+    solver.solve(target.astype(np.float32), np.zeros(1), None, q, np.empty(1, np.int8), None)
+    assert np.isfinite(q).all() and q.any()  # an input of another dtype is converted

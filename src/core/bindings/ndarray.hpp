@@ -3,7 +3,8 @@
 // layer. A C-contiguous, aligned, native-order numpy array of T is read through numpy's C
 // API, in place: nanobind's ndarray import goes through __dlpack__, about a microsecond
 // an argument, more than a small batch's work. Anything else goes through nanobind's
-// ndarray caster (its conversions and its errors), so a binding sees one type either way.
+// ndarray caster (its conversions of an input, never of an output, and its errors), so a
+// binding sees one type either way.
 // In<T, N> and Out<T, N> also require N dimensions.
 #pragma once
 
@@ -121,8 +122,12 @@ struct type_caster<cukekin::bindings::Array<T, N>> {
   NB_TYPE_CASTER(Arr, NbCaster::Name)
   bool from_python(handle src, uint8_t flags, cleanup_list* cleanup) noexcept {
     if (cukekin::bindings::detail::numpy_ready() && value.read_numpy(src.ptr())) return true;
+    // An output is never a converted copy (the kernel's writes would be lost): no
+    // conversion for Out<T>, only for In<T>.
+    const auto convert = static_cast<uint8_t>(cast_flags::convert);
+    const uint8_t allowed = std::is_const_v<T> ? flags : static_cast<uint8_t>(flags & ~convert);
     NbCaster fallback;
-    if (!fallback.from_python(src, flags, cleanup)) return false;
+    if (!fallback.from_python(src, allowed, cleanup)) return false;
     value.read_nb(std::move(fallback.value));
     return true;
   }
