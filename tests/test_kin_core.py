@@ -230,7 +230,7 @@ def test_the_one_array_reader_never_writes_a_converted_copy() -> None:
     target = np.array([[0.4, 0.1, 0.3]])
     q32 = np.zeros((1, 4), np.float32)
     with pytest.raises(TypeError):  # nanobind's caster used to convert it: q32 stayed zero
-        solver.solve(target, np.zeros(1), None, q32, np.empty(1, np.int8), None)
+        solver.solve(target, np.zeros(1), None, q32, np.empty(1, np.int8), None)  # type: ignore[arg-type]
     assert not q32.any()
     q = np.zeros((1, 4))
     solver.solve(target.astype(np.float32), np.zeros(1), None, q, np.empty(1, np.int8), None)
