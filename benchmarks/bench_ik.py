@@ -222,6 +222,27 @@ class TinyBatchIK:
         _check(self.arm, self.targets, self.arm.ik(self.targets))
 
 
+def _ratio_to_fk_calls(
+    arm: ck.CucumberArm, calls: int, run: Callable[[], None], rounds: int
+) -> float:
+    """Median time of ``run`` / of ``calls`` ``pin.forwardKinematics`` calls, alternately."""
+    import pinocchio as pin
+
+    model = arm.model
+    data = model.createData()
+    q = np.zeros(model.nq)
+
+    def fk() -> None:
+        for _ in range(calls):
+            pin.forwardKinematics(model, data, q)
+
+    mine, theirs = [], []
+    for _ in range(rounds):
+        mine.append(median_seconds(run, repeat=3))
+        theirs.append(median_seconds(fk, repeat=3))
+    return float(np.median(mine) / np.median(theirs))
+
+
 class SingleIK:
     """One target per call, shape (3,) float64 array or a list of 3 floats."""
 
@@ -255,22 +276,7 @@ class SingleIK:
 
     def track_ratio_to_pinocchio_fk_call(self, targets: str, given_as: str) -> float:
         """Seconds per single IK / seconds per ``pin.forwardKinematics`` call, alternately."""
-        import pinocchio as pin
-
-        model = self.arm.model
-        data = model.createData()
-        q = np.zeros(model.nq)
-        points = self.points
-
-        def fk() -> None:
-            for _ in points:
-                pin.forwardKinematics(model, data, q)
-
-        mine, theirs = [], []
-        for _ in range(5):
-            mine.append(median_seconds(self._run, repeat=3))
-            theirs.append(median_seconds(fk, repeat=3))
-        return float(np.median(mine) / np.median(theirs))
+        return _ratio_to_fk_calls(self.arm, len(self.points), self._run, rounds=5)
 
     track_ratio_to_pinocchio_fk_call.unit = "x"  # type: ignore[attr-defined]
 
@@ -324,22 +330,7 @@ class SingleIKLayers:
 
     def track_ratio_to_pinocchio_fk_call(self, layer: str) -> float:
         """Seconds per call / seconds per ``pin.forwardKinematics`` call, alternately."""
-        import pinocchio as pin
-
-        model = self.arm.model
-        data = model.createData()
-        q = np.zeros(model.nq)
-        points = self.points
-
-        def fk() -> None:
-            for _ in points:
-                pin.forwardKinematics(model, data, q)
-
-        mine, theirs = [], []
-        for _ in range(7):
-            mine.append(median_seconds(self._run, repeat=3))
-            theirs.append(median_seconds(fk, repeat=3))
-        return float(np.median(mine) / np.median(theirs))
+        return _ratio_to_fk_calls(self.arm, len(self.points), self._run, rounds=7)
 
     track_ratio_to_pinocchio_fk_call.unit = "x"  # type: ignore[attr-defined]
 
