@@ -165,10 +165,13 @@ ASAN_TESTS := $(SIMD_TESTS) tests/test_numeric_ik.py tests/test_batched_numeric.
 	tests/test_motion_core.py tests/test_collision_checker.py
 # `make asan ASAN_MODULES="_ik_core _kin_core"` sanitizes only those (the others load as usual).
 ASAN_MODULES ?=
+# Eigen turns off its "malloc is already aligned" shortcut under ASan; the pin wheel's
+# uninstrumented libraries keep it, and a Model they allocate is freed by our code.
+ASAN_EIGEN := -DEIGEN_MALLOC_ALREADY_ALIGNED=1
 ASAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
 asan: $(STAMP)
 	cmake -S . -B $(ASAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	  -DPython_EXECUTABLE=$(abspath $(PY)) -DCMAKE_CXX_FLAGS="$(ASAN_FLAGS)" \
+	  -DPython_EXECUTABLE=$(abspath $(PY)) -DCMAKE_CXX_FLAGS="$(ASAN_FLAGS) $(ASAN_EIGEN)" \
 	  -DCMAKE_MODULE_LINKER_FLAGS="$(ASAN_FLAGS)" -DCMAKE_SHARED_LINKER_FLAGS="$(ASAN_FLAGS)"
 	cmake --build $(ASAN_DIR) $(if $(strip $(ASAN_MODULES)),--target $(ASAN_MODULES))
 	CUKEKIN_ASAN_DIR=$(abspath $(ASAN_DIR)) PYTHONPATH=$(abspath tests/asan) \

@@ -86,3 +86,64 @@ def test_numeric_rows_keep_their_effort(arm: ck.CucumberArm) -> None:
     assert type(row) is ck.NumericIKSolution
     assert row.attempts == solution.attempts[0] == 3
     assert row.iterations == solution.iterations[0] and row.error == solution.error[0]
+
+
+# The review of 18 Dec: a caller's arrays are copied and checked, however sealed they look.
+def _sealed_view(array: np.ndarray) -> np.ndarray:
+    array.flags.writeable = False
+    view = array.view()
+    view.flags.writeable = False
+    return view
+
+
+def test_a_callers_read_only_arrays_are_checked_and_copied() -> None:
+    status = _sealed_view(np.zeros(1, np.int8))
+    with pytest.raises(ck.NonFiniteError, match=r"^q: "):
+        ck.IKSolution(np.zeros((1, 3)), _sealed_view(np.full((1, 4), np.nan)), status)
+    owner = np.zeros((1, 4))
+    solution = ck.IKSolution(np.zeros((1, 3)), _sealed_view(owner), status.copy())
+    owner.flags.writeable = True
+    owner[0] = np.nan
+    assert np.isfinite(solution.q).all() and not np.shares_memory(solution.q, owner)
+
+
+def test_the_one_target_form_checks_its_numbers() -> None:
+    with pytest.raises(ck.NonFiniteError, match=r"^q: "):
+        ck.IKSolution((0.1, 0.2, 0.3), (float("nan"),) * 4, 0, 0.0)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^status: "):
+        ck.IKSolution(("a", "b", "c"), (1.0, 2.0, 3.0, 4.0), 0, 0.0)
+    unsolved = ck.IKSolution(
+        (0.1, 0.2, 0.3), (float("nan"),) * 4, int(ck.IKStatus.OUT_OF_REACH), 0.0
+    )
+    assert not unsolved.all_ok
+
+
+def test_pitch_and_target_must_fit_the_batch() -> None:
+    q, status = np.zeros((2, 4)), np.zeros(2, np.int8)
+    with pytest.raises(ck.ShapeError, match=r"^target: "):
+        ck.IKSolution(np.zeros((5, 3)), q, status)
+    with pytest.raises(ck.ShapeError, match=r"^pitch: "):
+        ck.IKSolution(np.zeros((2, 3)), q, status, pitch=np.zeros(1))
+    with pytest.raises(ck.NonFiniteError, match=r"^pitch: "):
+        ck.IKSolution(np.zeros((2, 3)), q, status, pitch=np.array([0.0, np.nan]))
+
+
+def test_ok_is_read_only() -> None:
+    arm = ck.CucumberArm()
+    for solution in (arm.ik([0.7, 0.2, 0.67]), arm.ik([[0.7, 0.2, 0.67], [5.0, 0.0, 0.0]])):
+        with pytest.raises(ValueError, match="read-only"):
+            np.asarray(solution.ok)[...] = False
+
+
+@pytest.mark.parametrize("arm", [None, "arm", 3, object()])
+def test_solve_ik_names_an_arm_that_is_none(arm: object) -> None:
+    with pytest.raises(ck.InvalidArgumentError, match=r"^arm: expected a cukekin\.Arm"):
+        ck.solve_ik(arm, [0.1, 0.1, 0.1])  # type: ignore[arg-type]
+
+
+def test_a_numpy_zero_is_the_default() -> None:
+    arm = ck.CucumberArm()
+    target = [0.7, 0.2, 0.67]
+    assert arm.ik(target, seed=np.int64(0)).all_ok
+    general = ck.Arm(arm.dh)
+    assert general.ik(target, pitch=np.float32(0.0), seed=np.uint8(0)).status.shape == ()

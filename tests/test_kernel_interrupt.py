@@ -1,4 +1,4 @@
-"""Ctrl-C stops the batch kernels (FK, Jacobians, the closed-form IK, the D-H and URDF chains).
+"""Ctrl-C stops the batch kernels (FK, Jacobians, closed-form IK, D-H and URDF chains, cycloids).
 
 Each case runs in a subprocess that sends itself SIGINT while a big batch runs in the
 core: the call must raise KeyboardInterrupt soon after Python's handler ran, with rows of
@@ -41,6 +41,15 @@ elif case == "dh_fk":
     q = rng.uniform(-1, 1, (rows, 4))
     out = np.full((rows, 4, 4), np.nan)
     call = lambda: kernel.fk(q, out)
+elif case == "cycloid":  # rows moves of 4 joints, 2000 samples each (float64 q, dq, ddq)
+    from cukekin import _kin_core
+    b, n = rows, 2000
+    t = np.linspace(0.0, 1.0, n)
+    ones, zeros = np.ones(b), np.zeros((b, 4))
+    out = np.full((b, 4, n), np.nan)
+    dq, ddq = np.empty_like(out), np.empty_like(out)
+    call = lambda: _kin_core.cycloid(t, np.zeros(b), ones, zeros, zeros + 1.0, zeros + 1.0,
+                                     zeros + 1.0, zeros + 1.0, out, dq, ddq)
 else:  # a URDF arm's chain kernel
     ur5 = robot_arm("ur5")
     q = rng.uniform(-1, 1, (rows, 6))
@@ -70,6 +79,7 @@ print(f"finished {{time.monotonic() - start:.3f}}", flush=True)
         ("cucumber_jacobian", 4_000_000),
         ("dh_fk", 6_000_000),
         ("ur5", 3_000_000),
+        ("cycloid", 20_000),
     ],
 )
 def test_ctrl_c_stops_a_big_batch_between_chunks(case: str, rows: int) -> None:

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -33,3 +36,19 @@ def test_over_rows_refuses_a_huge_output_naming_q() -> None:
     q = np.broadcast_to(np.zeros(1), (2**20, 1))
     with pytest.raises(ck.InvalidArgumentError, match="q"):
         over_rows(_double, q, (2**12, 2**12), 1.0)
+
+
+def test_a_batch_too_big_for_memory_gets_our_error_not_numpys() -> None:
+    """Review of 18 Dec: numpy's MemoryError leaked from a batch under MAX_ELEMENTS."""
+    code = (
+        "import resource, sys, numpy as np, cukekin as ck\n"
+        "arm = ck.CucumberArm()\n"
+        "resource.setrlimit(resource.RLIMIT_AS, (3 << 30, 3 << 30))\n"
+        "try:\n"
+        "    arm.fk(np.broadcast_to([0.1, 0.2, 0.3, 0.4], (2**25, 4)))\n"
+        "except ck.InvalidArgumentError as e:\n"
+        "    sys.exit(0 if 'memory' in str(e) and str(e).startswith('q: ') else 1)\n"
+        "sys.exit(2)\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr[-2000:]

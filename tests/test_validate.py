@@ -3,7 +3,11 @@
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
 from fractions import Fraction
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -331,3 +335,19 @@ def test_read_text_capped_reads_no_more_than_the_cap() -> None:
 def test_every_file_reader_names_its_cap(load: Any, cap_name: str) -> None:
     with pytest.raises(ck.InvalidArgumentError, match=cap_name):
         load("/dev/zero")
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no FIFOs here")
+def test_a_fifo_is_refused_at_once_not_waited_on(tmp_path: Path) -> None:
+    fifo = tmp_path / "arm.urdf"
+    os.mkfifo(fifo)
+    code = (
+        "import sys, cukekin as ck\n"
+        "try:\n"
+        f"    ck.Arm.from_urdf({str(fifo)!r}, 'tool')\n"
+        "except ck.InvalidArgumentError as e:\n"
+        "    sys.exit(0 if 'not a pipe' in str(e) else 1)\n"
+        "sys.exit(2)\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], timeout=60, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr

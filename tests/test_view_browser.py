@@ -71,11 +71,16 @@ def test_cukekin_view_serves_the_animated_harvest_scene(browser: Browser, served
     browser.open(served)
     first = browser.wait_for(drawn, timeout=WAIT)
     assert drawn(first), counts(first)
-    time.sleep(0.5)
-    second = browser.screenshot()
-    assert drawn(second), counts(second)
-    moved = masks(first)["arm"] ^ masks(second)["arm"]
-    assert moved.sum() > 100, "the arm did not move between two screenshots of the playback"
+    # The playback moves the arm; a loaded machine may draw few frames, so look a few times.
+    moved_pixels = 0
+    for _ in range(10):
+        time.sleep(0.5)
+        second = browser.screenshot()
+        assert drawn(second), counts(second)
+        moved_pixels = int((masks(first)["arm"] ^ masks(second)["arm"]).sum())
+        if moved_pixels > 100:
+            break
+    assert moved_pixels > 100, "the arm did not move between screenshots of the playback"
     browser.open("about:blank")  # the page's websocket closed before Ctrl-C stops the server
 
 

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
+import stat
 from typing import Any, TypeVar
 
 import numpy as np
@@ -112,10 +113,24 @@ def read_text_capped(path: object, argument: str, expected: str, *, cap: int, ca
     if ("\x00" if isinstance(name, str) else b"\x00") in name:
         raise InvalidArgumentError(argument, f"{expected} (a path without NUL bytes)", shown)
     try:
-        with open(name, "rb") as handle:
-            data = handle.read(cap + 1)
+        # Opened without blocking: a FIFO with no writer would wait forever in open().
+        fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
     except (OSError, ValueError) as exc:
         raise InvalidArgumentError(argument, expected, f"{shown} ({exc})") from None
+    try:
+        if stat.S_ISFIFO(os.fstat(fd).st_mode) or stat.S_ISSOCK(os.fstat(fd).st_mode):
+            raise InvalidArgumentError(
+                argument, f"{expected} (a file, not a pipe or socket)", f"{shown}"
+            )
+        os.set_blocking(fd, True)
+        with os.fdopen(fd, "rb") as handle:
+            fd = -1  # the handle closes it
+            data = handle.read(cap + 1)
+    except OSError as exc:
+        raise InvalidArgumentError(argument, expected, f"{shown} ({exc})") from None
+    finally:
+        if fd >= 0:
+            os.close(fd)
     if len(data) > cap:
         raise InvalidArgumentError(
             argument, f"{expected} of at most {cap_name} = {cap} bytes", f"a larger file {shown}"
@@ -490,7 +505,19 @@ def result_array(shape: tuple[int, ...], name: str = "q") -> FloatArray:
             f"a batch whose result fits in {MAX_ELEMENTS} numbers",
             f"a result of shape {shape} ({size} numbers)",
         )
-    return np.empty(shape)
+    try:
+        return np.empty(shape)
+    except MemoryError:
+        raise out_of_memory(name, shape) from None
+
+
+def out_of_memory(name: str, shape: tuple[int, ...]) -> InvalidArgumentError:
+    """The error of a batch whose arrays (shape ``shape``, float64) this machine cannot hold."""
+    return InvalidArgumentError(
+        name,
+        "a batch whose arrays fit in this machine's memory (split it)",
+        f"an array of shape {shape} ({8 * math.prod(shape)} bytes)",
+    )
 
 
 def as_float_array_or_bool(value: object, name: str) -> np.ndarray[Any, Any]:

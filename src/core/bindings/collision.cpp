@@ -19,9 +19,7 @@ namespace nb = nanobind;
 using cukekin::col::Checker;
 using cukekin::col::Shapes;
 
-using cukekin::bindings::In;
-using cukekin::bindings::Out;
-using cukekin::bindings::require;
+using namespace cukekin::bindings;  // In, Out, require, Interrupt
 
 namespace {
 

@@ -151,8 +151,12 @@ void cycloid(Vec t, Vec t0, Vec duration, Cols q0, Cols step, Cols qf, Cols rate
   Out* qp = q.data();
   Out* dqp = dq.data();
   Out* ddqp = ddq.data();
-  nb::gil_scoped_release release;
-  cukekin::cycloid_sample(moves, qp, dqp, ddqp);
+  cukekin::bindings::Interrupt interrupt;  // Ctrl-C stops a big call between chunks
+  {
+    nb::gil_scoped_release release;
+    cukekin::cycloid_sample(moves, qp, dqp, ddqp, &interrupt);
+  }
+  interrupt.raise_if_stopped();
 }
 
 }  // namespace

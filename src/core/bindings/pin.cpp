@@ -31,9 +31,7 @@ namespace nb = nanobind;
 using cukekin::pin::IKOptions;
 using cukekin::pin::Model;
 
-using cukekin::bindings::In;
-using cukekin::bindings::Out;
-using cukekin::bindings::require;
+using namespace cukekin::bindings;  // In, Out, require, Interrupt
 
 namespace {
 

@@ -1,8 +1,8 @@
 #include "kinematics/cucumber.hpp"
 
+#include "common/blocks.hpp"
 #include "common/simd.hpp"
 #include "common/sincos.hpp"
-#include "common/stream.hpp"
 
 namespace cukekin {
 namespace {
@@ -33,16 +33,24 @@ CUKEKIN_INLINE void angles(const double* q, int m, Angles& a) {
   }
 }
 
+// The kernels' block loop: each block's angles, then body(a, m, block) writes Width numbers
+// per row of the block.
+template <std::size_t Width, class Body>
+CUKEKIN_INLINE void over_angle_blocks(const double* q, std::size_t rows, double* out, bool stream,
+                                      const Body& body) {
+  alignas(64) double buf[kBlock * Width];
+  Angles a;
+  over_blocks<kBlock>(rows, Width, buf, out, stream, [&](std::size_t lo, int m) CUKEKIN_LAMBDA_INLINE {
+    angles(q + 4 * lo, m, a);
+    body(a, m, buf);
+  });
+}
+
 }  // namespace
 
 CUKEKIN_DISPATCH(cucumber_fk, (const CucumberGeometry& g, const double* q, std::size_t rows, double* out, bool stream),
                  (g, q, rows, out, stream)) {
-  alignas(64) double buf[kBlock * 16];
-  Angles a;
-  for (std::size_t lo = 0; lo < rows; lo += kBlock) {
-    const int m = static_cast<int>(rows - lo < kBlock ? rows - lo : kBlock);
-    angles(q + 4 * lo, m, a);
-    double* o = buf;
+  over_angle_blocks<16>(q, rows, out, stream, [&](const Angles& a, int m, double* o) CUKEKIN_LAMBDA_INLINE {
     for (int i = 0; i < m; ++i) {
       const double r = a.c2[i] * g.l2 + a.c23[i] * g.l3 + a.c234[i] * g.l4;
       const double z = a.s2[i] * g.l2 + a.s23[i] * g.l3 + a.s234[i] * g.l4 + g.l1;
@@ -64,38 +72,24 @@ CUKEKIN_DISPATCH(cucumber_fk, (const CucumberGeometry& g, const double* q, std::
       t[14] = 0.0;
       t[15] = 1.0;
     }
-    put(out + 16 * lo, buf, static_cast<std::size_t>(m) * 16, stream);
-  }
-  stream_fence(stream);
+  });
 }
 
 CUKEKIN_DISPATCH(cucumber_position, (const CucumberGeometry& g, const double* q, std::size_t rows, double* out, bool stream),
                  (g, q, rows, out, stream)) {
-  alignas(64) double buf[kBlock * 3];
-  Angles a;
-  for (std::size_t lo = 0; lo < rows; lo += kBlock) {
-    const int m = static_cast<int>(rows - lo < kBlock ? rows - lo : kBlock);
-    angles(q + 4 * lo, m, a);
-    double* o = buf;
+  over_angle_blocks<3>(q, rows, out, stream, [&](const Angles& a, int m, double* o) CUKEKIN_LAMBDA_INLINE {
     for (int i = 0; i < m; ++i) {
       const double r = a.c2[i] * g.l2 + a.c23[i] * g.l3 + a.c234[i] * g.l4;
       o[3 * i] = a.c1[i] * r;
       o[3 * i + 1] = a.s1[i] * r;
       o[3 * i + 2] = a.s2[i] * g.l2 + a.s23[i] * g.l3 + a.s234[i] * g.l4 + g.l1;
     }
-    put(out + 3 * lo, buf, static_cast<std::size_t>(m) * 3, stream);
-  }
-  stream_fence(stream);
+  });
 }
 
 CUKEKIN_DISPATCH(cucumber_jacobian, (const CucumberGeometry& g, const double* q, std::size_t rows, double* out, bool stream),
                  (g, q, rows, out, stream)) {
-  alignas(64) double buf[kBlock * 24];
-  Angles a;
-  for (std::size_t lo = 0; lo < rows; lo += kBlock) {
-    const int m = static_cast<int>(rows - lo < kBlock ? rows - lo : kBlock);
-    angles(q + 4 * lo, m, a);
-    double* o = buf;
+  over_angle_blocks<24>(q, rows, out, stream, [&](const Angles& a, int m, double* o) CUKEKIN_LAMBDA_INLINE {
     for (int i = 0; i < m; ++i) {
       const double rho4 = a.c234[i] * g.l4, h4 = a.s234[i] * g.l4;  // tool from the wrist
       const double rho3 = a.c23[i] * g.l3 + rho4, h3 = a.s23[i] * g.l3 + h4;  // from the elbow
@@ -118,9 +112,7 @@ CUKEKIN_DISPATCH(cucumber_jacobian, (const CucumberGeometry& g, const double* q,
         j[21 + k] = 0.0;
       }
     }
-    put(out + 24 * lo, buf, static_cast<std::size_t>(m) * 24, stream);
-  }
-  stream_fence(stream);
+  });
 }
 
 }  // namespace cukekin

@@ -1,18 +1,29 @@
 #include "kinematics/dh.hpp"
 
+#include "common/blocks.hpp"
 #include "common/simd.hpp"
 #include "common/sincos.hpp"
-#include "common/stream.hpp"
 
 namespace cukekin {
 namespace {
 
 constexpr int kBlock = 32;
 
-// A block's frames, structure of arrays: rotation columns x, y, z and origin p.
-struct Frames {
-  double x[3][kBlock], y[3][kBlock], z[3][kBlock], p[3][kBlock];
-};
+// A block's frames (common/blocks.hpp): column x of the rotation is r[3 k], y r[3 k + 1],
+// z r[3 k + 2] (k the base axis), origin p.
+using Frames = BlockFrames<kBlock>;
+
+// Joint i's point (its frame's origin) into rows 0-2 and its axis (the frame's z) into rows
+// 3-5 of the Jacobian column i of each row (n columns); the caller finishes the column.
+CUKEKIN_INLINE void record_axis(const Frames& f, int m, int n, int i, double* jac) {
+  for (int r = 0; r < m; ++r) {
+    double* col = jac + r * 6 * n + i;
+    for (int k = 0; k < 3; ++k) {
+      col[k * n] = f.p[k][r];
+      col[(3 + k) * n] = f.r[3 * k + 2][r];
+    }
+  }
+}
 
 // Walks the chain for m rows of q; with jac != nullptr writes each joint's axis into
 // rows 3-5 and its point into rows 0-2 of the Jacobian column (finished by the caller).
@@ -20,9 +31,9 @@ CUKEKIN_INLINE void walk(const DHChain& ch, const double* q, int m, Frames& f, d
   const int n = static_cast<int>(ch.n());
   for (int k = 0; k < 3; ++k) {
     for (int r = 0; r < m; ++r) {
-      f.x[k][r] = ch.base[4 * k];
-      f.y[k][r] = ch.base[4 * k + 1];
-      f.z[k][r] = ch.base[4 * k + 2];
+      f.r[3 * k][r] = ch.base[4 * k];
+      f.r[3 * k + 1][r] = ch.base[4 * k + 1];
+      f.r[3 * k + 2][r] = ch.base[4 * k + 2];
       f.p[k][r] = ch.base[4 * k + 3];
     }
   }
@@ -40,50 +51,34 @@ CUKEKIN_INLINE void walk(const DHChain& ch, const double* q, int m, Frames& f, d
     }
     const double a = ch.a[i], d = ch.d[i], ca = ch.cos_alpha[i], sa = ch.sin_alpha[i];
     if (!ch.modified) {
-      if (jac != nullptr) {
-        for (int r = 0; r < m; ++r) {
-          double* col = jac + r * 6 * n + i;
-          for (int k = 0; k < 3; ++k) {
-            col[k * n] = f.p[k][r];
-            col[(3 + k) * n] = f.z[k][r];
-          }
-        }
-      }
+      if (jac != nullptr) record_axis(f, m, n, i, jac);
       for (int k = 0; k < 3; ++k) {
         for (int r = 0; r < m; ++r) {
-          const double u = c[r] * f.x[k][r] + s[r] * f.y[k][r];
-          const double v = c[r] * f.y[k][r] - s[r] * f.x[k][r];
-          const double zk = f.z[k][r];
+          const double u = c[r] * f.r[3 * k][r] + s[r] * f.r[3 * k + 1][r];
+          const double v = c[r] * f.r[3 * k + 1][r] - s[r] * f.r[3 * k][r];
+          const double zk = f.r[3 * k + 2][r];
           f.p[k][r] = f.p[k][r] + a * u + d * zk;
-          f.x[k][r] = u;
-          f.y[k][r] = ca * v + sa * zk;
-          f.z[k][r] = ca * zk - sa * v;
+          f.r[3 * k][r] = u;
+          f.r[3 * k + 1][r] = ca * v + sa * zk;
+          f.r[3 * k + 2][r] = ca * zk - sa * v;
         }
       }
     } else {
       for (int k = 0; k < 3; ++k) {
         for (int r = 0; r < m; ++r) {
-          const double yk = f.y[k][r], zk = f.z[k][r];
-          f.p[k][r] = f.p[k][r] + a * f.x[k][r];
-          f.y[k][r] = ca * yk + sa * zk;
-          f.z[k][r] = ca * zk - sa * yk;
+          const double yk = f.r[3 * k + 1][r], zk = f.r[3 * k + 2][r];
+          f.p[k][r] = f.p[k][r] + a * f.r[3 * k][r];
+          f.r[3 * k + 1][r] = ca * yk + sa * zk;
+          f.r[3 * k + 2][r] = ca * zk - sa * yk;
         }
       }
-      if (jac != nullptr) {
-        for (int r = 0; r < m; ++r) {
-          double* col = jac + r * 6 * n + i;
-          for (int k = 0; k < 3; ++k) {
-            col[k * n] = f.p[k][r];
-            col[(3 + k) * n] = f.z[k][r];
-          }
-        }
-      }
+      if (jac != nullptr) record_axis(f, m, n, i, jac);
       for (int k = 0; k < 3; ++k) {
         for (int r = 0; r < m; ++r) {
-          const double xk = f.x[k][r], yk = f.y[k][r];
-          f.x[k][r] = c[r] * xk + s[r] * yk;
-          f.y[k][r] = c[r] * yk - s[r] * xk;
-          f.p[k][r] = f.p[k][r] + d * f.z[k][r];
+          const double xk = f.r[3 * k][r], yk = f.r[3 * k + 1][r];
+          f.r[3 * k][r] = c[r] * xk + s[r] * yk;
+          f.r[3 * k + 1][r] = c[r] * yk - s[r] * xk;
+          f.p[k][r] = f.p[k][r] + d * f.r[3 * k + 2][r];
         }
       }
     }
@@ -92,10 +87,10 @@ CUKEKIN_INLINE void walk(const DHChain& ch, const double* q, int m, Frames& f, d
   const double* t = ch.tool;
   for (int k = 0; k < 3; ++k) {
     for (int r = 0; r < m; ++r) {
-      const double xk = f.x[k][r], yk = f.y[k][r], zk = f.z[k][r];
-      f.x[k][r] = xk * t[0] + yk * t[4] + zk * t[8];
-      f.y[k][r] = xk * t[1] + yk * t[5] + zk * t[9];
-      f.z[k][r] = xk * t[2] + yk * t[6] + zk * t[10];
+      const double xk = f.r[3 * k][r], yk = f.r[3 * k + 1][r], zk = f.r[3 * k + 2][r];
+      f.r[3 * k][r] = xk * t[0] + yk * t[4] + zk * t[8];
+      f.r[3 * k + 1][r] = xk * t[1] + yk * t[5] + zk * t[9];
+      f.r[3 * k + 2][r] = xk * t[2] + yk * t[6] + zk * t[10];
       f.p[k][r] = f.p[k][r] + (xk * t[3] + yk * t[7] + zk * t[11]);
     }
   }
@@ -108,26 +103,10 @@ CUKEKIN_DISPATCH(dh_fk, (const DHChain& ch, const double* q, std::size_t rows, d
   const std::size_t n = ch.n();
   alignas(64) double buf[kBlock * 16];
   Frames f;
-  for (std::size_t lo = 0; lo < rows; lo += kBlock) {
-    const int m = static_cast<int>(rows - lo < kBlock ? rows - lo : kBlock);
+  over_blocks<kBlock>(rows, 16, buf, out, stream, [&](std::size_t lo, int m) CUKEKIN_LAMBDA_INLINE {
     walk(ch, q + n * lo, m, f, nullptr);
-    double* o = buf;
-    for (int r = 0; r < m; ++r) {
-      double* t = o + 16 * r;
-      for (int k = 0; k < 3; ++k) {
-        t[4 * k] = f.x[k][r];
-        t[4 * k + 1] = f.y[k][r];
-        t[4 * k + 2] = f.z[k][r];
-        t[4 * k + 3] = f.p[k][r];
-      }
-      t[12] = 0.0;
-      t[13] = 0.0;
-      t[14] = 0.0;
-      t[15] = 1.0;
-    }
-    put(out + 16 * lo, buf, static_cast<std::size_t>(m) * 16, stream);
-  }
-  stream_fence(stream);
+    put_transforms(f, m, buf);
+  });
 }
 
 CUKEKIN_DISPATCH(dh_jacobian, (const DHChain& ch, const double* q, std::size_t rows, double* out, bool stream),

@@ -96,25 +96,25 @@ namespace {
 
 // The work split over the threads, each range of units computed by `kernel`.
 template <class Out, class Kernel>
-void sample_units(const CycloidMoves& mv, Out* q, Out* dq, Out* ddq, Kernel kernel) {
+void sample_units(const CycloidMoves& mv, Out* q, Out* dq, Out* ddq, Kernel kernel, Cancel* cancel) {
   if (mv.joints == 0 || mv.samples == 0) return;
   const std::size_t count = unit_count(mv), per_thread = grain(mv);
   if (count < 2 * per_thread) {  // one thread's work: skip the thread count (it reads /sys)
     kernel(mv, 0, count, q, dq, ddq);
     return;
   }
-  parallel_for(count, per_thread,
-               [&](std::size_t lo, std::size_t hi) { kernel(mv, lo, hi, q, dq, ddq); });
+  parallel_for(
+      count, per_thread, [&](std::size_t lo, std::size_t hi) { kernel(mv, lo, hi, q, dq, ddq); }, cancel);
 }
 
 }  // namespace
 
-void cycloid_sample(const CycloidMoves& mv, double* q, double* dq, double* ddq) {
-  sample_units(mv, q, dq, ddq, units_f64);
+void cycloid_sample(const CycloidMoves& mv, double* q, double* dq, double* ddq, Cancel* cancel) {
+  sample_units(mv, q, dq, ddq, units_f64, cancel);
 }
 
-void cycloid_sample(const CycloidMoves& mv, float* q, float* dq, float* ddq) {
-  sample_units(mv, q, dq, ddq, units_f32);
+void cycloid_sample(const CycloidMoves& mv, float* q, float* dq, float* ddq, Cancel* cancel) {
+  sample_units(mv, q, dq, ddq, units_f32, cancel);
 }
 
 }  // namespace cukekin

@@ -12,6 +12,8 @@
 // computed in float64 and rounded once.
 #pragma once
 
+#include "common/cancel.hpp"
+
 #include <cstddef>
 
 namespace cukekin {
@@ -28,7 +30,9 @@ struct CycloidMoves {
   const double* accel;     // (B, J) [rad/s^2]
 };
 
-void cycloid_sample(const CycloidMoves& m, double* q, double* dq, double* ddq);
-void cycloid_sample(const CycloidMoves& m, float* q, float* dq, float* ddq);
+// cancel (common/cancel.hpp, may be nullptr): asked between chunks of a threaded call; once
+// it says stop, the samples not yet written are left as they were.
+void cycloid_sample(const CycloidMoves& m, double* q, double* dq, double* ddq, Cancel* cancel = nullptr);
+void cycloid_sample(const CycloidMoves& m, float* q, float* dq, float* ddq, Cancel* cancel = nullptr);
 
 }  // namespace cukekin

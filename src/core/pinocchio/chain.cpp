@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "common/blocks.hpp"
 #include "common/simd.hpp"
 #include "common/sincos.hpp"
 #include "common/stream.hpp"
@@ -16,11 +17,8 @@ namespace {
 
 constexpr int kBlock = 8;
 
-// The frames of a block: rotation r (row-major entries) and origin p [m], per row.
-struct Frames {
-  double r[9][kBlock];
-  double p[3][kBlock];
-};
+// The frames of a block (common/blocks.hpp): rotation r (row-major entries) and origin p [m].
+using Frames = BlockFrames<kBlock>;
 
 // Where a joint sits, per row, for the Jacobian: its axis w and its origin o in base axes.
 struct Axes {
@@ -207,26 +205,11 @@ CUKEKIN_DISPATCH(chain_fk, (const Chain& ch, const double* q, std::size_t rows, 
   const std::size_t angles = ch.joints.size() * kBlock;
   Scratch<double, 3 * kStackJoints * kBlock> scratch(3 * angles);
   Frames f;
-  for (std::size_t lo = 0; lo < rows; lo += kBlock) {
-    const int m = static_cast<int>(std::min<std::size_t>(rows - lo, kBlock));
+  over_blocks<kBlock>(rows, 16, buf, out, stream, [&](std::size_t lo, int m) CUKEKIN_LAMBDA_INLINE {
     double* angle = scratch.data();
     walk(ch, q + ch.nq * lo, m, f, nullptr, angle, angle + angles, angle + 2 * angles);
-    for (int r = 0; r < m; ++r) {
-      double* t = buf + 16 * r;
-      for (int i = 0; i < 3; ++i) {
-        t[4 * i] = f.r[3 * i][r];
-        t[4 * i + 1] = f.r[3 * i + 1][r];
-        t[4 * i + 2] = f.r[3 * i + 2][r];
-        t[4 * i + 3] = f.p[i][r];
-      }
-      t[12] = 0.0;
-      t[13] = 0.0;
-      t[14] = 0.0;
-      t[15] = 1.0;
-    }
-    put(out + 16 * lo, buf, static_cast<std::size_t>(m) * 16, stream);
-  }
-  stream_fence(stream);
+    put_transforms(f, m, buf);
+  });
 }
 
 CUKEKIN_DISPATCH(chain_jacobian, (const Chain& ch, const double* q, std::size_t rows, double* out, bool stream),
@@ -239,8 +222,7 @@ CUKEKIN_DISPATCH(chain_jacobian, (const Chain& ch, const double* q, std::size_t 
   // Zero once: the columns of the joints off the chain stay zero in every block.
   std::fill(buf, buf + kBlock * width, 0.0);
   Frames f;
-  for (std::size_t lo = 0; lo < rows; lo += kBlock) {
-    const int m = static_cast<int>(std::min<std::size_t>(rows - lo, kBlock));
+  over_blocks<kBlock>(rows, width, buf, out, stream, [&](std::size_t lo, int m) CUKEKIN_LAMBDA_INLINE {
     double* angle = scratch.data();
     walk(ch, q + ch.nq * lo, m, f, axes.data(), angle, angle + count * kBlock,
          angle + 2 * count * kBlock);
@@ -270,9 +252,7 @@ CUKEKIN_DISPATCH(chain_jacobian, (const Chain& ch, const double* q, std::size_t 
         }
       }
     }
-    put(out + width * lo, buf, static_cast<std::size_t>(m) * width, stream);
-  }
-  stream_fence(stream);
+  });
 }
 
 }  // namespace cukekin::pin

@@ -316,7 +316,9 @@ def solve_ik(
         NonFiniteError: ``q_near`` holds NaN or an infinity.
         IKNotConverged: with ``strict``, when a target was not solved.
     """
-    if isinstance(arm, Arm) and arm.n > MAX_IK_JOINTS:
+    if not isinstance(arm, Arm):
+        raise InvalidArgumentError("arm", "a cukekin.Arm (or CucumberArm)", describe(arm))
+    if arm.n > MAX_IK_JOINTS:
         raise InvalidArgumentError(
             "arm",
             f"an arm of at most {MAX_IK_JOINTS} joint coordinates for the numerical IK "

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import enum
+import math
 import operator
 from collections.abc import Callable, Iterator
 from typing import Any
@@ -18,7 +19,7 @@ from .._ik_core import (
     STATUS_SINGULAR,
 )
 from .._typing import BoolArray, FloatArray, Int8Array
-from .._validate import as_float_array, describe, frozen
+from .._validate import as_float_array, check_finite, describe, frozen
 
 __all__ = ["IKSolution", "IKStatus", "point_solver"]
 
@@ -65,15 +66,12 @@ def _is_sealed(value: Any) -> bool:
 
 
 def _frozen(value: Any, name: str, dtype: type) -> np.ndarray:
-    """``value`` as a read-only array no caller can write through.
+    """A read-only copy of ``value``: a result never aliases a caller's buffer.
 
-    An array the solver made (a read-only view of a read-only array that owns its
-    data) is kept as it is; anything else is copied first, so a result never
-    aliases a caller's buffer.
+    (A caller's read-only array is copied too: an array that owns its data can be
+    made writable again. The solvers' own arrays reach :func:`_fill` through
+    :meth:`IKSolution._of_kernel` instead, uncopied.)
     """
-    if _is_sealed(value) and value.dtype == dtype:
-        kept: np.ndarray = value
-        return kept
     if dtype is not np.int8:
         return frozen(np.array(as_float_array(value, name, finite=False)))
     # Status codes: integers only (a float, bool or string is never rounded into a code).
@@ -193,6 +191,7 @@ class IKSolution:
                 and type(q) is tuple
                 and len(target) == 3
                 and len(q) == 4
+                and all(type(v) is float for v in (*target, *q))
                 and type(pitch) is float
                 and 0 <= status <= _LAST_CODE
             ):
@@ -200,6 +199,10 @@ class IKSolution:
                     "status",
                     "an int code only with target (3 floats), q (4 floats) and a float pitch",
                     repr(status),
+                )
+            if status <= _SOLVED and not all(math.isfinite(v) for v in q):
+                raise NonFiniteError(
+                    "q", "finite angles when the status is OK or SINGULAR", repr(q)
                 )
             _fill(self, status, target, q, None, pitch, fk_position)
             return
@@ -210,10 +213,22 @@ class IKSolution:
         # One reduction: negative codes are >= 128 as uint8.
         if codes.size and int(codes.view(np.uint8).max()) > _LAST_CODE:
             raise InvalidArgumentError("status", "IKStatus codes", f"{codes!r}")
+        if points.shape[:-1] != codes.shape and not (
+            points.shape[-2:] == (4, 4) and points.shape[:-2] == codes.shape
+        ):  # positions or poses
+            raise ShapeError(
+                "target",
+                f"shape (*status.shape, 3) or (*status.shape, 4, 4), status {codes.shape}",
+                f"{points.shape}",
+            )  # fmt: skip
+        if type(kept) is not float:
+            if kept.shape not in (codes.shape, codes.shape[:-1]):  # per target, or per branch row
+                raise ShapeError(
+                    "pitch", f"a float or the status's shape {codes.shape}", f"{kept.shape}"
+                )
+            check_finite(kept, "pitch")
         _fill(self, -1, points, angles, codes, kept, fk_position)
-        # Arrays a solver sealed (kept as they are) hold its own checked rows; anything
-        # copied from a caller is checked here.
-        self._check_q(copied=angles is not q or codes is not status)
+        self._check_q(copied=True)
 
     @classmethod
     def _of_kernel(
@@ -293,8 +308,8 @@ class IKSolution:
     def ok(self) -> BoolArray:
         """Whether each target was solved (``OK`` or ``SINGULAR``), shape ``(...)``."""
         if self._code >= 0:
-            return np.asarray(self._code <= _SOLVED)
-        return np.asarray(self._status <= _SOLVED)
+            return frozen(np.asarray(self._code <= _SOLVED))
+        return frozen(self._status <= _SOLVED)
 
     @property
     def all_ok(self) -> bool:

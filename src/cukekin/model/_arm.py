@@ -496,7 +496,7 @@ class Arm:
             "damping": damping,
             "max_iterations": max_iterations,
             "restarts": restarts,
-            "seed": None if type(seed) is int and seed == 0 else seed,
+            "seed": None if _is_zero(seed) else seed,
         }
         options = {key: value for key, value in given.items() if value is not None}
         return self._solve_ik(target, pitch, q_near, strict, options)
@@ -505,7 +505,7 @@ class Arm:
         self, target: Any, pitch: Any, q_near: Any, strict: bool, options: dict[str, Any]
     ) -> Any:
         """:meth:`ik` of this kind of arm; ``options``: the numerical ones given (not None)."""
-        if not (isinstance(pitch, (int, float)) and float(pitch) == 0.0):
+        if not _is_zero(pitch):
             raise InvalidArgumentError(
                 "pitch", "0.0 for an arm other than the cucumber arm", describe(pitch)
             )
@@ -640,3 +640,12 @@ def _unaliased(values: FloatArray, given: Any) -> FloatArray:
         return values
     copy: FloatArray = np.array(values)
     return copy
+
+
+def _is_zero(value: Any) -> bool:
+    """Whether ``value`` is the number 0 (a Python or numpy int or float, not a bool)."""
+    return (
+        isinstance(value, (int, float, np.integer, np.floating))
+        and not isinstance(value, (bool, np.bool_))
+        and value == 0
+    )

@@ -15,7 +15,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from .._typing import FloatArray
-from .._validate import result_array
+from .._validate import out_of_memory, result_array
 
 __all__ = ["RowKernel", "over_rows"]
 
@@ -41,10 +41,15 @@ def over_rows(kernel: RowKernel, q: FloatArray, shape: tuple[int, ...], *args: A
         A new array of shape ``(..., *shape)``.
 
     Raises:
-        InvalidArgumentError: the output would exceed ``MAX_ELEMENTS`` (named ``q``).
+        InvalidArgumentError: the output would exceed ``MAX_ELEMENTS``, or the
+            arrays do not fit in memory (named ``q``).
     """
     n = q.shape[-1]
-    flat = np.ascontiguousarray(q.reshape(-1, n) if n else q.reshape(math.prod(q.shape[:-1]), 0))
-    out = result_array((flat.shape[0], *shape))
+    rows = math.prod(q.shape[:-1])
+    out = result_array((rows, *shape))  # refused before anything is copied
+    try:
+        flat = np.ascontiguousarray(q.reshape(rows, n))
+    except MemoryError:
+        raise out_of_memory("q", (rows, n)) from None
     kernel(*args, flat, out)
     return out.reshape(q.shape[:-1] + shape)
