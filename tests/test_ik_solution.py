@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import pickle
+from typing import Any
 
 import numpy as np
 import pytest
@@ -144,6 +145,8 @@ def test_solve_ik_names_an_arm_that_is_none(arm: object) -> None:
 def test_a_numpy_zero_is_the_default() -> None:
     arm = ck.CucumberArm()
     target = [0.7, 0.2, 0.67]
-    assert arm.ik(target, seed=np.int64(0)).all_ok
+    zero: Any = np.int64(0)  # what a loop over np.arange hands over
+    assert arm.ik(target, seed=zero).all_ok
     general = ck.Arm(arm.dh)
-    assert general.ik(target, pitch=np.float32(0.0), seed=np.uint8(0)).status.shape == ()
+    small_zero: Any = np.uint8(0)
+    assert general.ik(target, pitch=np.float32(0.0), seed=small_zero).status.shape == ()

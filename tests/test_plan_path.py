@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import time
 
 import numpy as np
 import pytest
@@ -119,3 +120,23 @@ def test_the_ur5_with_its_meshes_goes_around_a_fruit() -> None:
     path = ck.plan_path(checker, start, goal, timeout=5.0, seed=0)
     np.testing.assert_array_equal(path[[0, -1]], np.stack([start, goal]))
     assert _dense_free(checker, path) and checker.check_path(path).ok
+
+
+# The review of 18 Dec: a tiny step and a huge shortcut budget ran for minutes.
+_BLOCKED = (
+    np.array([1.14096023, 0.8505253, -1.10000999, -0.24288526]),
+    np.array([-1.48182746, 0.19522371, -0.51738196, 0.46240949]),
+)
+
+
+@pytest.mark.parametrize("options", [{"step": 1e-8}, {"step": 0.05, "shortcuts": 200_000}])
+def test_the_timeout_bounds_every_phase(options: dict[str, float]) -> None:
+    checker = ck.CollisionChecker(ck.CucumberArm(), ck.plant_row().scene)
+    started = time.perf_counter()
+    try:
+        path = ck.plan_path(checker, *_BLOCKED, timeout=0.5, **options)  # type: ignore[arg-type]
+    except ck.PlanningFailed:
+        pass
+    else:
+        assert _dense_free(checker, path)
+    assert time.perf_counter() - started < 10.0  # 0.5 s and one last step (was 269 s)

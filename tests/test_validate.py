@@ -351,3 +351,8 @@ def test_a_fifo_is_refused_at_once_not_waited_on(tmp_path: Path) -> None:
     )
     run = subprocess.run([sys.executable, "-c", code], timeout=60, capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
+
+
+def test_a_folder_is_named_as_one(tmp_path: Path) -> None:
+    with pytest.raises(ck.InvalidArgumentError, match="not a pipe, socket or folder"):
+        v.read_text_capped(tmp_path, "path", "a file", cap=1024, cap_name="MAX_X")

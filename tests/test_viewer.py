@@ -228,7 +228,10 @@ def test_a_urdf_without_visuals_is_drawn_as_a_skeleton(arm: ck.CucumberArm) -> N
     assert geometry.poses(np.zeros(4)).shape == (len(geometry.parts), 4, 4)
 
 
-@pytest.mark.parametrize("host", ["999.1.1.1", "no such host", "", 8080, None, "127.0.0.1\0"])
+@pytest.mark.parametrize(
+    "host",
+    ["999.1.1.1", "no such host", "", 8080, None, "127.0.0.1\0", "192.0.2.1", "fe80::1%nosuchif"],
+)
 def test_a_host_that_is_no_address_is_refused_at_once(arm: ck.CucumberArm, host: object) -> None:
     start = time.monotonic()
     with pytest.raises(ck.InvalidArgumentError, match="host"):

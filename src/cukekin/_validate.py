@@ -118,9 +118,10 @@ def read_text_capped(path: object, argument: str, expected: str, *, cap: int, ca
     except (OSError, ValueError) as exc:
         raise InvalidArgumentError(argument, expected, f"{shown} ({exc})") from None
     try:
-        if stat.S_ISFIFO(os.fstat(fd).st_mode) or stat.S_ISSOCK(os.fstat(fd).st_mode):
+        mode = os.fstat(fd).st_mode
+        if stat.S_ISFIFO(mode) or stat.S_ISSOCK(mode) or stat.S_ISDIR(mode):
             raise InvalidArgumentError(
-                argument, f"{expected} (a file, not a pipe or socket)", f"{shown}"
+                argument, f"{expected} (a file, not a pipe, socket or folder)", f"{shown}"
             )
         os.set_blocking(fd, True)
         with os.fdopen(fd, "rb") as handle:

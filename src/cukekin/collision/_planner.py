@@ -153,7 +153,7 @@ class _Planner:
         self, path: list[FloatArray], rng: np.random.Generator, attempts: int
     ) -> list[FloatArray]:
         for _ in range(attempts):
-            if len(path) <= 2:
+            if len(path) <= 2 or time.perf_counter() > self.deadline:
                 break
             i, j = sorted(int(v) for v in rng.choice(len(path), size=2, replace=False))
             if j - i < 2:
@@ -164,12 +164,19 @@ class _Planner:
         out = [path[0]]
         i = 0
         while i < len(path) - 1:
+            if time.perf_counter() > self.deadline:  # out of time: the rest as it is (free)
+                return out + path[i + 1 :]
             j = len(path) - 1
             while j > i + 1 and not self.segment_free(path[i], path[j]):
                 j -= 1
             out.append(path[j])
             i = j
         return out
+
+
+# A connect grows at most this many steps per iteration, so that one extension (its points
+# in one batch) stays bounded in time and memory whatever ``step`` is.
+_CONNECT_STEPS = 4096
 
 
 def plan_path(
@@ -186,9 +193,10 @@ def plan_path(
 
     RRT-Connect in joint space within the arm's limits (bidirectional trees
     grown by batched steps of ``step`` rad toward random samples and toward
-    each other), then random shortcuts and a greedy pass that joins every
-    waypoint to the farthest one it sees. Every segment of the result is
-    proven free by the checker's between-samples bound
+    each other, a connection at most 4096 steps per iteration), then random
+    shortcuts and a greedy pass that joins every waypoint to the farthest one
+    it sees; both stop at the timeout, keeping the path found (free, less
+    short). Every segment of the result is proven free by the checker's between-samples bound
     (:meth:`CollisionChecker.check_segment`; with meshes on the arm, by checks
     with a 1 cm slack at a resolution set by the shapes' sweep, which may give
     up passages narrower than that). The straight segment is tried
@@ -260,7 +268,7 @@ def plan_path(
         a, b = trees if iterations % 2 else trees[::-1]
         target = rng.uniform(lower, upper)
         node_a, _ = planner.extend(a, target, scale, limit)
-        node_b, reached = planner.extend(b, a.q[node_a], scale, math.inf)
+        node_b, reached = planner.extend(b, a.q[node_a], scale, _CONNECT_STEPS * step)
         if reached:
             path_a, path_b = a.branch(node_a), b.branch(node_b)
             if a is trees[1]:

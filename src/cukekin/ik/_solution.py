@@ -221,7 +221,7 @@ class IKSolution:
                 f"shape (*status.shape, 3) or (*status.shape, 4, 4), status {codes.shape}",
                 f"{points.shape}",
             )  # fmt: skip
-        if type(kept) is not float:
+        if isinstance(kept, np.ndarray):
             if kept.shape not in (codes.shape, codes.shape[:-1]):  # per target, or per branch row
                 raise ShapeError(
                     "pitch", f"a float or the status's shape {codes.shape}", f"{kept.shape}"

@@ -15,6 +15,7 @@ import io
 import ipaddress
 import math
 import os
+import socket
 import threading
 import time
 from collections.abc import Sequence
@@ -424,7 +425,23 @@ def _host(value: object) -> str:
         except ValueError:
             pass
         else:
+            _check_bindable(value)
             return value
     raise InvalidArgumentError(
         "host", "an IP address (127.0.0.1, 0.0.0.0, ::1) or 'localhost'", describe(value)
     )
+
+
+def _check_bindable(address: str) -> None:
+    """Refuse an address this machine cannot listen on.
+
+    viser's server thread would fail to bind it and leave its caller waiting forever.
+    """
+    family = socket.AF_INET6 if ":" in address else socket.AF_INET
+    try:
+        with socket.socket(family, socket.SOCK_STREAM) as probe:
+            probe.bind((address, 0))
+    except OSError as exc:
+        raise InvalidArgumentError(
+            "host", "an address of this machine to listen on", f"{address!r} ({exc})"
+        ) from None
