@@ -117,14 +117,14 @@ def test_no_reference_is_leaked(arm: ck.CucumberArm) -> None:
     gc.collect()
     before = (sys.getrefcount(fk), sys.getrefcount(pitch), sys.getrefcount(IKSolution))
     tracemalloc.start()
-    for _ in range(20_000):
+    for _ in range(4_000):  # a leaked solution or tuple per call: 400 kB and more
         arm.ik(point, pitch=pitch).residual  # noqa: B018 (built, used, dropped)
     gc.collect()
     current, _ = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     after = (sys.getrefcount(fk), sys.getrefcount(pitch), sys.getrefcount(IKSolution))
     assert after == before
-    assert current < 100_000  # bytes: nothing per call survives it
+    assert current < 60_000  # bytes: nothing per call survives it
 
 
 def test_a_solution_is_collectable_and_keeps_its_referents(arm: ck.CucumberArm) -> None:
