@@ -42,6 +42,7 @@ def test_a_scene_file_in_mm(tmp_path: Path) -> None:
     ]
     path.write_text(json.dumps({"units": "mm", "obstacles": records, "targets": [[700, 200, 670]]}))
     scene = load_scene(str(path))
+    assert isinstance(scene, dict)
     assert scene["obstacles"][0]["p1"] == [0.7, 0.27, 1.2]
     assert scene["obstacles"][0]["radius"] == pytest.approx(0.01)
     assert scene["obstacles"][0]["name"] == "stem"
@@ -56,10 +57,41 @@ def test_a_saved_collision_scene_is_a_scene_file(tmp_path: Path) -> None:
     path = tmp_path / "row.json"
     row.scene.save(path)
     scene = load_scene(str(path))
-    assert [o["name"] for o in scene["obstacles"]] == list(row.scene.names)
+    assert isinstance(scene, ck.Scene) and scene.names == row.scene.names
     with ck.Viewer(ck.CucumberArm(), row.scene, port=0) as viewer:  # a Scene object draws too
         assert viewer.port > 0
     assert main(["view", "--scene", str(path), "--html", str(tmp_path / "row.html")]) == 0
+
+
+def test_a_scene_file_with_a_mesh_by_its_path(tmp_path: Path) -> None:
+    corners = [[0, 0, 0], [100, 0, 0], [0, 100, 0], [0, 0, 100]]  # a tetrahedron [mm]
+    lines = [f"v {x} {y} {z}" for x, y, z in corners] + ["f 1 3 2", "f 1 2 4", "f 1 4 3", "f 2 3 4"]
+    (tmp_path / "pot.obj").write_text("\n".join(lines) + "\n")
+    scene = ck.Scene()
+    pose = np.eye(4)
+    pose[:3, 3] = (0.6, 0.0, 0.2)
+    scene.add_mesh(tmp_path / "pot.obj", scale=1e-3, pose=pose, name="pot")
+    path = tmp_path / "scene.json"
+    scene.save(path)
+    loaded = load_scene(str(path))
+    assert isinstance(loaded, ck.Scene) and loaded.names == ("pot",)
+    assert main(["view", "--scene", str(path), "--html", str(tmp_path / "pot.html")]) == 0
+    (tmp_path / "pot.obj").unlink()
+    assert main(["view", "--scene", str(path), "--html", str(tmp_path / "pot.html")]) == 2
+
+
+def test_a_mesh_record_in_mm_and_a_byte_order_mark(tmp_path: Path) -> None:
+    pose = [[1, 0, 0, 600], [0, 1, 0, 0], [0, 0, 1, 200], [0, 0, 0, 1]]
+    record = {"vertices": [[0, 0, 0], [100, 0, 0], [0, 100, 0]], "triangles": [[0, 1, 2]]}
+    path = tmp_path / "scene.json"
+    text = json.dumps({"units": "mm", "obstacles": [{**record, "pose": pose}]})
+    path.write_text(text, encoding="utf-8-sig")  # as a Windows editor saves it
+    scene = load_scene(str(path))
+    assert isinstance(scene, dict)
+    mesh = scene["obstacles"][0]
+    assert mesh["vertices"][1] == [0.1, 0.0, 0.0] and mesh["triangles"] == [[0, 1, 2]]
+    assert mesh["pose"][0] == [1, 0, 0, 0.6] and mesh["pose"][3] == [0, 0, 0, 1]
+    assert main(["view", "--scene", str(path), "--html", str(tmp_path / "x.html")]) == 0
 
 
 @pytest.mark.parametrize(
@@ -70,6 +102,7 @@ def test_a_saved_collision_scene_is_a_scene_file(tmp_path: Path) -> None:
         ('{"units": "in", "obstacles": []}', "units"),
         ('{"obstacles": [1]}', r"obstacles\[0\]"),
         ('{"obstacles": [{"radius": 1}]}', r"scene\[0\]"),
+        ('{"units": "mm", "obstacles": [{"vertices": [], "triangles": [], "pose": [1]}]}', "pose"),
     ],
 )
 def test_bad_scene_files_exit_2_naming_the_problem(

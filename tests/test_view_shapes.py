@@ -75,6 +75,31 @@ def test_records_of_every_kind() -> None:
     np.testing.assert_allclose(targets, [[0.7, 0.2, 0.67], [0.6, 0.0, 0.5]])
 
 
+def test_a_mesh_is_read_with_its_pose() -> None:
+    scene = ck.Scene()
+    pose = np.eye(4)
+    pose[:3, :3] = frame_of_axis(np.array([0.0, 1.0, 0.0]))
+    pose[:3, 3] = (0.5, 0.1, 0.2)
+    vertices = np.array([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.0]])
+    scene.add_mesh_arrays(vertices, [[0, 1, 2]], pose=pose, name="leaf")
+    (shape,), _ = read_scene(scene)
+    assert shape.kind == "mesh" and shape.name == "leaf"
+    np.testing.assert_allclose(shape.center, (0.5, 0.1, 0.2))
+    np.testing.assert_allclose(shape.rotation, pose[:3, :3])
+    np.testing.assert_array_equal(shape.points, vertices)
+    np.testing.assert_array_equal(shape.faces, [[0, 1, 2]])
+    record = {"vertices": vertices.tolist(), "triangles": [[0, 1, 2]]}  # no pose: the identity
+    np.testing.assert_allclose(read_shape(record).rotation, np.eye(3))
+    for bad, argument in [
+        ({**record, "triangles": [[0, 1, 3]]}, "scene[0].triangles"),
+        ({**record, "triangles": [[0.0, 1.0, 2.0]]}, "scene[0].triangles"),
+        ({**record, "pose": np.diag([1.0, 1.0, -1.0, 1.0]).tolist()}, "scene[0].pose"),
+    ]:
+        with pytest.raises(ck.CukekinError) as info:
+            read_shape(bad)
+        assert info.value.argument == argument  # type: ignore[attr-defined]
+
+
 def test_a_scene_may_be_none_one_obstacle_or_a_sequence() -> None:
     box = ck.KeepOutBox((0, 0, 0), (1, 1, 1))
     assert read_scene(None)[0] == []

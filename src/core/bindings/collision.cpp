@@ -70,7 +70,11 @@ NB_MODULE(_col_core, m) {
             arm.vertex_count = arm_vertices.size() / 3;
             arm.triangles = arm_triangles.data();
             arm.triangle_count = arm_triangles.size() / 3;
-            const Shapes scene = shapes(scene_kinds, scene_params, scene_placements, nullptr);
+            Shapes scene = shapes(scene_kinds, scene_params, scene_placements, nullptr);
+            scene.vertices = arm.vertices;  // the scene's meshes take the ones after the arm's
+            scene.vertex_count = arm.vertex_count;
+            scene.triangles = arm.triangles;
+            scene.triangle_count = arm.triangle_count;
             new (self) Checker(model_text, arm, scene, pairs.data(), pairs.size() / 2);
           },
           nb::arg("model_text"), nb::arg("arm_kinds"), nb::arg("arm_params"),
@@ -79,7 +83,8 @@ NB_MODULE(_col_core, m) {
           nb::arg("scene_params"), nb::arg("scene_placements"), nb::arg("pairs"),
           "Build from a serialized pinocchio.Model, the arm's shapes on its joints (a mesh "
           "shape takes the next of arm_vertices (V, 3) and arm_triangles (T, 3)), the "
-          "scene's shapes in the base frame and the self pairs (p, 2).")
+          "scene's shapes in the base frame (its meshes take the next ones after the arm's) "
+          "and the self pairs (p, 2).")
       .def_prop_ro("nq", &Checker::nq)
       .def_prop_ro("arm_count", &Checker::arm_count)
       .def_prop_ro("scene_count", &Checker::scene_count)

@@ -613,13 +613,18 @@ Checker::Checker(const std::string& model_text, const Shapes& arm, const Shapes&
   std::int32_t last_kind = -1;
   for (std::size_t k = 0; k < scene.n; ++k) {
     const double* p = scene.params + 3 * k;
-    if (!(last && last_kind == scene.kinds[k] && std::equal(p, p + 3, last_params))) {
+    const std::vector<Vec3s>* points = nullptr;
+    if (scene.kinds[k] == SHAPE_MESH) {  // the next vertices and triangles after the arm's
+      last = make_mesh(scene, p, vertex, triangle);
+      last_kind = -1;  // meshes of the same sizes differ: none is shared
+      points = static_cast<const coal::BVHModelBase&>(*last).vertices.get();
+    } else if (!(last && last_kind == scene.kinds[k] && std::equal(p, p + 3, last_params))) {
       last = make_shape(scene.kinds[k], p);
       last_kind = scene.kinds[k];
       std::copy(p, p + 3, last_params);
     }
     const Transform3s where = placement(scene.placements + 12 * k);
-    c.scene_bounds.push_back(bound_of(scene.kinds[k], p, nullptr));
+    c.scene_bounds.push_back(bound_of(scene.kinds[k], p, points));
     c.scene_segments.push_back(
         place_bound(c.scene_bounds.back(), where.getRotation(), where.getTranslation()));
     auto object = std::make_unique<CollisionObject>(last, where);

@@ -38,7 +38,8 @@ struct Shapes {           // n shapes, row-major
   const std::int32_t* joints = nullptr;    // n Pinocchio joint indices (arm only)
   std::size_t n = 0;
   // The meshes' vertices [m] in their shapes' frames and triangles (vertex indices within
-  // their mesh), concatenated in the order of the mesh shapes.
+  // their mesh), concatenated in the order of the mesh shapes. The scene's meshes take the
+  // ones after the arm's: its Shapes hold the same arrays as the arm's.
   const double* vertices = nullptr;        // vertex_count x 3
   std::size_t vertex_count = 0;
   const std::int32_t* triangles = nullptr;  // triangle_count x 3

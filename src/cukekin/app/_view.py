@@ -8,7 +8,7 @@ import webbrowser
 from pathlib import Path
 from typing import Any
 
-from .. import CucumberArm, Trajectory, Viewer, plan_cycle
+from .. import CucumberArm, CukekinError, Scene, Trajectory, Viewer, plan_cycle
 from ._units import CliError, Units
 from .demo_cycle import demo_scene, demo_waypoints
 
@@ -16,13 +16,36 @@ __all__ = ["cmd_view", "load_scene", "serve_cycle"]
 
 SCENE_UNITS = {"m": 1.0, "mm": 1e3}  # units per metre
 MAX_SCENE_BYTES = 64 * 1024 * 1024  # a larger --scene file is refused
-_LENGTHS = ("p0", "p1", "points", "center", "size", "lower", "upper", "offset", "radius")
+# Scaled from `units` to m (a mesh record's `pose` has its translation scaled too).
+_LENGTHS = (
+    "p0",
+    "p1",
+    "points",
+    "center",
+    "size",
+    "lower",
+    "upper",
+    "offset",
+    "radius",
+    "vertices",
+)
 
 
 def _scaled(record: Any, scale: float, where: str) -> Any:
     if not isinstance(record, dict):
         raise CliError(f"--scene: {where}: expected an object (a shape record), got {record!r}")
-    return {k: (_times(v, scale) if k in _LENGTHS else v) for k, v in record.items()}
+    scaled = {k: (_times(v, scale) if k in _LENGTHS else v) for k, v in record.items()}
+    if isinstance(record.get("pose"), list) and scale != 1.0:
+        scaled["pose"] = _scaled_pose(record["pose"], scale, where)
+    return scaled
+
+
+def _scaled_pose(pose: list[Any], scale: float, where: str) -> list[Any]:
+    """A 4x4 pose (nested or 16 values) with its translation divided by ``scale``."""
+    rows = pose if len(pose) == 4 else [pose[4 * r : 4 * r + 4] for r in range(len(pose) // 4)]
+    if len(rows) != 4 or not all(isinstance(row, list) and len(row) == 4 for row in rows):
+        raise CliError(f"--scene: {where}.pose: expected a 4x4 transform, got {pose!r}")
+    return [[*row[:3], _times(row[3], scale)] if r < 3 else row for r, row in enumerate(rows)]
 
 
 def _times(value: Any, scale: float) -> Any:
@@ -33,13 +56,16 @@ def _times(value: Any, scale: float) -> Any:
     return value  # left for the viewer to refuse, naming the field
 
 
-def load_scene(path: str) -> dict[str, Any]:
+def load_scene(path: str) -> dict[str, Any] | Scene:
     """A scene file: JSON ``{"units": "m" | "mm", "obstacles": [...], "targets": [...]}``.
 
     Each obstacle is a record the viewer reads by its keys (``p0``/``p1``/
     ``radius``, ``center``/``radius``, ``center``/``size``/``rotation``,
-    ``points``/``radius``, ``lower``/``upper``, ``normal``/``offset``); lengths
-    in ``units`` (default m).
+    ``points``/``radius``, ``lower``/``upper``, ``normal``/``offset``,
+    ``vertices``/``triangles``/``pose``); lengths in ``units`` (default m).
+    A :class:`~cukekin.Scene` file (``"format": "cukekin-scene"``, meshes by
+    their files too) is read by :meth:`~cukekin.Scene.load`. A UTF-8
+    byte-order mark before the JSON is skipped.
     """
     try:
         with Path(path).open("rb") as stream:
@@ -51,13 +77,18 @@ def load_scene(path: str) -> dict[str, Any]:
     if len(raw) > MAX_SCENE_BYTES:
         raise CliError(f"--scene: {path} is larger than {MAX_SCENE_BYTES} bytes")
     try:
-        data = json.loads(raw.decode("utf-8"))
+        data = json.loads(raw.decode("utf-8-sig"))  # -sig: a byte-order mark is skipped
     except RecursionError:
         raise CliError(f"--scene: {path}: JSON nested too deeply to read") from None
     except ValueError as error:  # UnicodeDecodeError and JSONDecodeError too
         raise CliError(f"--scene: {path} is not JSON: {error}") from None
     if not isinstance(data, dict):
         raise CliError(f"--scene: {path}: expected a JSON object with 'obstacles'")
+    if data.get("format") == "cukekin-scene":
+        try:
+            return Scene.load(path)
+        except CukekinError as error:
+            raise CliError(f"--scene: {error}") from None
     unit = data.get("units", "m")
     if not isinstance(unit, str) or unit not in SCENE_UNITS:
         raise CliError(f"--scene: units: expected 'm' or 'mm', got {unit!r}")

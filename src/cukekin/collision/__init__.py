@@ -2,7 +2,14 @@
 
 from ._checker import CollisionChecker, SampledPath
 from ._geometry import ArmShape, EndEffector, EndEffectorShape, default_end_effector
-from ._obstacles import BoxObstacle, CapsuleObstacle, Obstacle, PointsObstacle, SphereObstacle
+from ._obstacles import (
+    BoxObstacle,
+    CapsuleObstacle,
+    MeshObstacle,
+    Obstacle,
+    PointsObstacle,
+    SphereObstacle,
+)
 from ._planner import plan_path
 from ._plant_row import PlantRow, plant_row
 from ._report import CollisionReport
@@ -16,6 +23,7 @@ __all__ = [
     "CollisionReport",
     "EndEffector",
     "EndEffectorShape",
+    "MeshObstacle",
     "Obstacle",
     "PlantRow",
     "PointsObstacle",

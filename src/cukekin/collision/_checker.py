@@ -185,11 +185,13 @@ class CollisionChecker:
 
     @property
     def _slow_clearance(self) -> bool:
-        """Whether clearances cost far more than ``free`` (meshes on the arm).
+        """Whether clearances cost far more than ``free`` (meshes on the arm or in the scene).
 
         Path checks and the planner then prove steps by the sweep test first (:mod:`._sweep`).
         """
-        return any(shape.kind == "mesh" for shape in self._shapes)
+        return any(shape.kind == "mesh" for shape in self._shapes) or any(
+            obstacle.kind == "mesh" for obstacle in self._obstacles
+        )
 
     @property
     def self_pairs(self) -> tuple[tuple[str, str], ...]:
@@ -403,7 +405,7 @@ class CollisionChecker:
 
         model = pin.GeometryModel()
 
-        def mesh(shape: ArmShape) -> Any:
+        def mesh(shape: Any) -> Any:  # an ArmShape or a MeshObstacle
             assert shape.vertices is not None and shape.triangles is not None
             bvh = coal.BVHModelOBBRSS()
             bvh.beginModel(shape.triangles.shape[0], shape.vertices.shape[0])
@@ -437,12 +439,15 @@ class CollisionChecker:
         names = ("sphere", "box", "capsule", "cylinder")
         arm_count = len(self._shapes)
         for row in range(self._rows.kinds.shape[0]):
+            obstacle = self._obstacles[int(self._rows.owner[row])]
             obj = pin.GeometryObject(
                 f"scene/{row}",
                 0,
                 0,
                 pin.SE3(self._rows.placements[row]),
-                make(names[int(self._rows.kinds[row])], self._rows.params[row]),
+                mesh(obstacle)
+                if obstacle.kind == "mesh"
+                else make(names[int(self._rows.kinds[row])], self._rows.params[row]),
             )
             model.addGeometryObject(obj)
             for g in range(arm_count):

@@ -10,7 +10,14 @@ from .._col_core import Checker as CoreChecker
 from .._typing import FloatArray
 from ._geometry import KIND_CODES, ArmShape
 from ._mimic import CoreModel
-from ._obstacles import BoxObstacle, CapsuleObstacle, Obstacle, PointsObstacle, SphereObstacle
+from ._obstacles import (
+    BoxObstacle,
+    CapsuleObstacle,
+    MeshObstacle,
+    Obstacle,
+    PointsObstacle,
+    SphereObstacle,
+)
 
 __all__ = ["SceneArrays", "axis_frame", "core_checker", "scene_arrays"]
 
@@ -37,6 +44,10 @@ class SceneArrays:
         placements: Shape-to-base transforms, shape ``(E, 4, 4)``.
         owner: Index of the obstacle each row belongs to, shape ``(E,)``.
         first: Row of each obstacle's first shape, shape ``(O,)``.
+        vertices: The mesh rows' vertices [m] in their frames, concatenated in
+            row order, shape ``(V, 3)`` (a mesh row's params: its vertex and
+            triangle counts).
+        triangles: Their triangles (indices within their mesh), shape ``(T, 3)``.
     """
 
     def __init__(self, obstacles: tuple[Obstacle, ...]) -> None:
@@ -45,6 +56,7 @@ class SceneArrays:
         placements: list[FloatArray] = []
         owner: list[FloatArray] = []
         first = []
+        meshes: list[MeshObstacle] = []
         rows = 0
         for k, obstacle in enumerate(obstacles):
             first.append(rows)
@@ -53,6 +65,12 @@ class SceneArrays:
                 frames = np.broadcast_to(np.eye(4), (count, 4, 4)).copy()
                 frames[:, :3, 3] = obstacle.points
                 kind, size = KIND_CODES["sphere"], (obstacle.radius, 0.0, 0.0)
+            elif isinstance(obstacle, MeshObstacle):
+                count = 1
+                meshes.append(obstacle)
+                kind = KIND_CODES["mesh"]
+                size = (obstacle.vertices.shape[0], obstacle.triangles.shape[0], 0.0)
+                frames = obstacle.transform_mesh_to_base[None]
             else:
                 count = 1
                 kind, size, frame = _one(obstacle)
@@ -67,6 +85,10 @@ class SceneArrays:
         self.placements = np.concatenate(placements) if placements else np.zeros((0, 4, 4))
         self.owner = np.concatenate(owner).astype(np.int64) if owner else np.zeros(0, np.int64)
         self.first = np.array(first, dtype=np.int64)
+        self.vertices = np.concatenate([m.vertices for m in meshes]) if meshes else np.zeros((0, 3))
+        self.triangles = (
+            np.concatenate([m.triangles for m in meshes]) if meshes else np.zeros((0, 3), np.int64)
+        )
 
 
 def _one(obstacle: Obstacle) -> tuple[int, tuple[float, float, float], FloatArray]:
@@ -108,8 +130,9 @@ def core_checker(
     arm_joints = np.array([core.joint_map[s.joint] for s in shapes], dtype=np.int32)
     pair_array = np.array(pairs, dtype=np.int32).reshape(-1, 2)
     meshes = [s for s in shapes if s.vertices is not None and s.triangles is not None]
-    vertices = np.concatenate([s.vertices for s in meshes]) if meshes else np.zeros((0, 3))
-    triangles = np.concatenate([s.triangles for s in meshes]) if meshes else np.zeros((0, 3))
+    # The scene's meshes take the vertices and triangles after the arm's.
+    vertices = np.concatenate([*(s.vertices for s in meshes), scene.vertices])
+    triangles = np.concatenate([*(s.triangles for s in meshes), scene.triangles])
     return CoreChecker(
         model.saveToString(),
         arm_kinds,

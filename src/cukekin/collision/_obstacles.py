@@ -13,20 +13,30 @@ from typing import ClassVar, Literal
 import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError
-from .._typing import FloatArray
-from .._validate import MAX_LENGTH, as_float, as_float_array, describe, frozen_copy
+from .._typing import FloatArray, IntArray
+from .._validate import (
+    MAX_LENGTH,
+    as_float,
+    as_float_array,
+    as_transform,
+    describe,
+    frozen,
+    frozen_copy,
+)
+from ._meshes import MAX_MESH_TRIANGLES
 
 __all__ = [
     "MIN_SIZE",
     "BoxObstacle",
     "CapsuleObstacle",
+    "MeshObstacle",
     "Obstacle",
     "ObstacleKind",
     "PointsObstacle",
     "SphereObstacle",
 ]
 
-ObstacleKind = Literal["capsule", "box", "sphere", "points"]
+ObstacleKind = Literal["capsule", "box", "sphere", "points", "mesh"]
 
 MIN_SIZE = 1e-6
 """[m] Smallest radius, box side or capsule length accepted: one micrometre."""
@@ -198,5 +208,111 @@ class PointsObstacle:
         object.__setattr__(self, "radius", _size(self.radius, "radius"))
 
 
-Obstacle = CapsuleObstacle | BoxObstacle | SphereObstacle | PointsObstacle
+def _scale(value: object) -> tuple[float, float, float]:
+    array = as_float_array(value, "scale", expected="a factor > 0 or 3 of them (x, y, z)")
+    if array.shape == ():
+        array = np.repeat(array, 3)
+    if array.shape != (3,):
+        raise ShapeError("scale", "a factor or 3 of them, shape () or (3,)", f"{array.shape}")
+    if not ((array > 0.0) & (array <= MAX_LENGTH)).all():
+        raise InvalidArgumentError("scale", f"factors > 0 and <= {MAX_LENGTH:g}", repr(array))
+    return (float(array[0]), float(array[1]), float(array[2]))
+
+
+def _vertices(value: object) -> FloatArray:
+    vertices = as_float_array(value, "vertices", expected="positions [m] of shape (V, 3)")
+    if vertices.ndim != 2 or vertices.shape[1] != 3 or vertices.shape[0] < 3:
+        raise ShapeError("vertices", "positions [m] of shape (V, 3), V >= 3", f"{vertices.shape}")
+    if not (np.abs(vertices) <= MAX_LENGTH).all():
+        raise InvalidArgumentError("vertices", f"coordinates within {MAX_LENGTH:g} m", "larger")
+    return frozen_copy(vertices, np.float64)
+
+
+def _triangles(value: object, vertex_count: int) -> IntArray:
+    triangles = np.asarray(value)
+    if triangles.dtype == object or not (
+        np.issubdtype(triangles.dtype, np.integer) or triangles.size == 0
+    ):
+        raise InvalidArgumentError(
+            "triangles", "integer vertex indices", f"dtype {triangles.dtype}"
+        )
+    if triangles.ndim != 2 or triangles.shape[1] != 3 or triangles.shape[0] == 0:
+        raise ShapeError(
+            "triangles", "vertex indices of shape (T, 3), T >= 1", f"{triangles.shape}"
+        )
+    if triangles.shape[0] > MAX_MESH_TRIANGLES:
+        raise InvalidArgumentError(
+            "triangles",
+            f"at most {MAX_MESH_TRIANGLES} (MAX_MESH_TRIANGLES) triangles",
+            f"{triangles.shape[0]}",
+        )
+    if triangles.min() < 0 or triangles.max() >= vertex_count:
+        raise InvalidArgumentError(
+            "triangles", f"indices from 0 to {vertex_count - 1} (of vertices)", "out of range"
+        )
+    return frozen(np.array(triangles, dtype=np.int64, copy=True))
+
+
+@dataclass(frozen=True, eq=False)
+class MeshObstacle:
+    """A triangle mesh, placed in the base frame by ``pose``.
+
+    The checker takes it as coal's BVH of its triangles, as Pinocchio checks a
+    mesh (a surface: a shape wholly inside a closed mesh does not touch it).
+    Build one from a file with :meth:`~cukekin.Scene.add_mesh` (coal's assimp
+    loader: STL, OBJ, DAE...) or from arrays with
+    :meth:`~cukekin.Scene.add_mesh_arrays`.
+
+    Attributes:
+        name: Unique name in its scene.
+        vertices: Vertices [m] in the mesh's frame, ``scale`` applied, shape
+            ``(V, 3)`` (a read-only copy).
+        triangles: Vertex indices, shape ``(T, 3)``, ``1 <= T <= 200 000``
+            (a read-only copy).
+        pose: Mesh-to-base transform, 16 values, row-major (identity: the
+            mesh's frame is the base frame).
+        path: The absolute path of the file it was read from; None for arrays.
+        scale: The factors (x, y, z) that took the file's vertices to metres
+            (``1e-3`` for a file in mm); (1, 1, 1) for arrays.
+    """
+
+    kind: ClassVar[ObstacleKind] = "mesh"
+    name: str
+    vertices: FloatArray
+    triangles: IntArray
+    pose: tuple[float, ...] = tuple(float(v) for v in np.eye(4).reshape(-1))
+    path: str | None = None
+    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "name", _name(self.name))
+        vertices = _vertices(self.vertices)
+        object.__setattr__(self, "vertices", vertices)
+        object.__setattr__(self, "triangles", _triangles(self.triangles, vertices.shape[0]))
+        pose = as_float_array(self.pose, "pose", expected="a 4x4 mesh-to-base transform")
+        transform = as_transform(pose.reshape(4, 4) if pose.shape == (16,) else pose, "pose")
+        if not (np.abs(transform[:3, 3]) <= MAX_LENGTH).all():
+            raise InvalidArgumentError("pose", f"a translation within {MAX_LENGTH:g} m", "larger")
+        object.__setattr__(self, "pose", tuple(float(v) for v in transform.reshape(-1)))
+        if self.path is not None and not isinstance(self.path, str):
+            raise InvalidArgumentError(
+                "path", "the mesh file's path (str) or None", describe(self.path)
+            )
+        object.__setattr__(self, "scale", _scale(self.scale))
+
+    @property
+    def transform_mesh_to_base(self) -> FloatArray:
+        """The mesh-to-base transform, shape ``(4, 4)``."""
+        matrix: FloatArray = np.array(self.pose, dtype=np.float64).reshape(4, 4)
+        return matrix
+
+    @property
+    def vertices_in_base(self) -> FloatArray:
+        """The vertices [m] in the base frame, shape ``(V, 3)``."""
+        transform = self.transform_mesh_to_base
+        placed: FloatArray = self.vertices @ transform[:3, :3].T + transform[:3, 3]
+        return placed
+
+
+Obstacle = CapsuleObstacle | BoxObstacle | SphereObstacle | PointsObstacle | MeshObstacle
 """Any obstacle record."""

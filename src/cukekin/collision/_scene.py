@@ -13,12 +13,15 @@ import numpy as np
 from .._errors import CukekinError, InvalidArgumentError
 from .._typing import ArrayLike
 from .._validate import describe, read_text_capped
+from ._mesh_file import load_mesh_file, mesh_path
 from ._obstacles import (
     BoxObstacle,
     CapsuleObstacle,
+    MeshObstacle,
     Obstacle,
     PointsObstacle,
     SphereObstacle,
+    _scale,
 )
 
 __all__ = ["MAX_SCENE_BYTES", "Scene"]
@@ -33,7 +36,9 @@ _KINDS: dict[str, type[Any]] = {
     "box": BoxObstacle,
     "sphere": SphereObstacle,
     "points": PointsObstacle,
+    "mesh": MeshObstacle,
 }
+_BOM = "\ufeff"  # what a Windows editor puts before UTF-8 text
 
 
 class Scene:
@@ -105,7 +110,8 @@ class Scene:
 
         Args:
             obstacle: A :class:`CapsuleObstacle`, :class:`BoxObstacle`,
-                :class:`SphereObstacle` or :class:`PointsObstacle`.
+                :class:`SphereObstacle`, :class:`PointsObstacle` or
+                :class:`MeshObstacle`.
 
         Returns:
             Its name.
@@ -186,6 +192,67 @@ class Scene:
         """
         return self.add(PointsObstacle(self._name(name, "points"), points, radius))  # type: ignore[arg-type]
 
+    def add_mesh(
+        self,
+        path: str | os.PathLike[str],
+        *,
+        scale: float | ArrayLike = 1.0,
+        pose: ArrayLike | None = None,
+        name: str | None = None,
+    ) -> str:
+        """Add a triangle mesh read from a file by coal's loader (assimp: STL, OBJ, DAE...).
+
+        The checker takes the mesh's triangles as coal's BVH, as Pinocchio
+        does (exact triangle geometry, a surface: not its convex hull, and a
+        shape wholly inside a closed mesh does not touch it).
+
+        Args:
+            path: The mesh file; a relative path is taken from the working folder
+                (kept absolute in the record).
+            scale: Factor [m per file unit] > 0, or 3 of them (x, y, z); ``1e-3``
+                for a file in millimetres.
+            pose: Mesh-to-base transform, shape ``(4, 4)``; None for the identity.
+            name: Unique name; None for ``"mesh<k>"``.
+
+        Returns:
+            Its name.
+
+        Raises:
+            CukekinError: the file is missing, empty, larger than 64 MiB
+                (``MAX_MESH_BYTES``), not readable by assimp, or its mesh has no
+                triangles, more than 200 000 (``MAX_MESH_TRIANGLES``) or non-finite
+                vertices; the message names the file.
+            InvalidArgumentError: a bad ``scale``, ``pose`` or ``name``.
+        """
+        return self.add(_mesh_from_file(self._name(name, "mesh"), path, scale, pose, None))
+
+    def add_mesh_arrays(
+        self,
+        vertices: ArrayLike,
+        triangles: ArrayLike,
+        *,
+        pose: ArrayLike | None = None,
+        name: str | None = None,
+    ) -> str:
+        """Add a triangle mesh given as arrays (saved in the JSON with its arrays).
+
+        Args:
+            vertices: Vertices [m] in the mesh's frame, shape ``(V, 3)``, V >= 3.
+            triangles: Vertex indices (integers), shape ``(T, 3)``, 1 <= T <= 200 000.
+            pose: Mesh-to-base transform, shape ``(4, 4)``; None for the identity.
+            name: Unique name; None for ``"mesh<k>"``.
+
+        Returns:
+            Its name.
+        """
+        record = MeshObstacle(
+            self._name(name, "mesh"),
+            vertices,  # type: ignore[arg-type]
+            triangles,  # type: ignore[arg-type]
+            _IDENTITY if pose is None else pose,  # type: ignore[arg-type]
+        )
+        return self.add(record)
+
     def remove(self, name: str) -> None:
         """Remove the obstacle ``name``.
 
@@ -196,24 +263,47 @@ class Scene:
         del self._obstacles[name]
 
     def to_json(self) -> str:
-        """The scene as JSON text (``{"format": "cukekin-scene", "version": 1, ...}``)."""
+        """The scene as JSON text (``{"format": "cukekin-scene", "version": 1, ...}``).
+
+        A mesh read from a file is written by its absolute path, scale and
+        pose (its triangles are read again on loading); one from arrays with
+        its arrays.
+        """
+        return self._json(None)
+
+    def _json(self, folder: Path | None) -> str:
+        """The JSON, a mesh file under ``folder`` written relative to it."""
         items = []
         for obstacle in self._obstacles.values():
             item: dict[str, Any] = {"kind": obstacle.kind, "name": obstacle.name}
             for key, value in vars(obstacle).items():
                 if key != "name":
                     item[key] = value.tolist() if isinstance(value, np.ndarray) else value
+            if isinstance(obstacle, MeshObstacle):
+                _mesh_item(item, obstacle, folder)
             items.append(item)
         return json.dumps({"format": _FORMAT, "version": _VERSION, "obstacles": items})
 
     @classmethod
-    def from_json(cls, text: str) -> Scene:
-        """A scene from :meth:`to_json`'s text.
+    def from_json(cls, text: str, *, folder: str | os.PathLike[str] | None = None) -> Scene:
+        """A scene from :meth:`to_json`'s text (a leading UTF-8 byte-order mark is skipped).
+
+        Args:
+            text: The JSON text.
+            folder: Where a mesh's relative ``path`` is taken from; None for the
+                working folder (:meth:`load` passes the JSON file's folder).
 
         Raises:
             InvalidArgumentError: not such JSON, an unknown kind, a missing or
                 bad field (the message names it and the obstacle).
+            CukekinError: a mesh file that is missing or cannot be read (the
+                message names the file and the obstacle).
         """
+        if folder is not None:
+            _check_path(folder, "folder")
+        base = None if folder is None else Path(folder)
+        if isinstance(text, str) and text.startswith(_BOM):
+            text = text[len(_BOM) :]
         try:
             data = json.loads(text)
         except RecursionError as exc:
@@ -238,7 +328,10 @@ class Scene:
                 )
             fields = {key: value for key, value in item.items() if key != "kind"}
             try:
-                scene.add(_KINDS[kind](**fields))
+                if kind == "mesh" and fields.get("path") is not None:
+                    scene.add(_mesh_fields(fields, base, k))
+                else:
+                    scene.add(_KINDS[kind](**fields))
             except CukekinError:
                 raise
             except (TypeError, ValueError, RecursionError, OverflowError) as exc:
@@ -251,13 +344,16 @@ class Scene:
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write :meth:`to_json` to ``path``.
 
+        A mesh file in the JSON file's folder (or below it) is written by its
+        path relative to that folder, so the two move together.
+
         Raises:
             InvalidArgumentError: ``path`` is not a path, or the file cannot be
                 written.
         """
         _check_path(path)
         try:
-            Path(path).write_text(self.to_json())
+            Path(path).write_text(self._json(Path(os.path.abspath(path)).parent))
         except (OSError, ValueError) as exc:  # ValueError: a NUL in the path
             raise InvalidArgumentError("path", "a writable file", f"{path!s} ({exc})") from exc
 
@@ -265,16 +361,81 @@ class Scene:
     def load(cls, path: str | os.PathLike[str]) -> Scene:
         """Read a scene written by :meth:`save`.
 
+        A mesh's relative ``path`` is taken from the JSON file's folder; its
+        file is read again.
+
         Raises:
             InvalidArgumentError: ``path`` is not a path, the file cannot be
                 read, is larger than :data:`MAX_SCENE_BYTES` or is not a scene.
+            CukekinError: a mesh file that is missing or cannot be read (the
+                message names the file and the obstacle).
         """
         text = read_text_capped(
             path, "path", "a readable scene file", cap=MAX_SCENE_BYTES, cap_name="MAX_SCENE_BYTES"
         )
-        return cls.from_json(text)
+        return cls.from_json(text, folder=Path(os.path.abspath(os.fspath(path))).parent)
 
 
-def _check_path(path: object) -> None:
+_IDENTITY = tuple(float(v) for v in np.eye(4).reshape(-1))
+_MESH_FILE_FIELDS = frozenset({"name", "path", "scale", "pose"})
+
+
+def _check_path(path: object, argument: str = "path") -> None:
     if not isinstance(path, (str, os.PathLike)):
-        raise InvalidArgumentError("path", "a file path (str or os.PathLike)", describe(path))
+        raise InvalidArgumentError(argument, "a file path (str or os.PathLike)", describe(path))
+
+
+def _mesh_from_file(
+    name: str, path: object, scale: object, pose: object, folder: Path | None
+) -> MeshObstacle:
+    """A mesh obstacle read from ``path`` (relative: from ``folder``), ``scale`` applied."""
+    where = mesh_path(path, folder)
+    factors = _scale(scale)  # before the file is read
+    vertices, triangles = load_mesh_file(where)
+    return MeshObstacle(
+        name,
+        vertices * np.array(factors),
+        triangles,
+        _pose(pose),  # type: ignore[arg-type]
+        str(where),
+        factors,
+    )
+
+
+def _pose(pose: object) -> object:
+    return _IDENTITY if pose is None else pose
+
+
+def _mesh_fields(fields: dict[str, Any], folder: Path | None, index: int) -> MeshObstacle:
+    """A mesh obstacle from a JSON item that names its file."""
+    unknown = sorted(set(fields) - _MESH_FILE_FIELDS)
+    if unknown or "name" not in fields:
+        raise InvalidArgumentError(
+            f"obstacles[{index}]",
+            f"the fields of a mesh obstacle from a file ({sorted(_MESH_FILE_FIELDS)})",
+            f"{sorted(fields)}",
+        )
+    try:
+        return _mesh_from_file(
+            fields["name"],
+            fields["path"],
+            fields.get("scale", 1.0),
+            fields.get("pose"),
+            folder,
+        )
+    except CukekinError as exc:
+        if isinstance(exc, InvalidArgumentError):
+            raise
+        raise CukekinError(f"obstacles[{index}] ({fields['name']!r}): {exc}") from None
+
+
+def _mesh_item(item: dict[str, Any], obstacle: MeshObstacle, folder: Path | None) -> None:
+    """Write a mesh read from a file by its path, scale and pose (not its arrays)."""
+    if obstacle.path is None:
+        del item["path"], item["scale"]
+        return
+    del item["vertices"], item["triangles"]
+    if folder is not None:
+        relative = os.path.relpath(obstacle.path, folder)
+        if not relative.startswith(os.pardir):
+            item["path"] = relative

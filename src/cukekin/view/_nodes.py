@@ -52,6 +52,8 @@ def wxyz(rotation: FloatArray) -> FloatArray:
 
 
 def shape_mesh(shape: Shape) -> tuple[FloatArray, Any]:
+    if shape.kind == "mesh":
+        return shape.points, shape.faces
     if shape.kind == "box":
         return box_mesh(shape.size)
     if shape.kind == "capsule":

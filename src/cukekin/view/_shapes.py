@@ -6,37 +6,38 @@ them; or any object with an ``obstacles`` iterable (and, optionally, a
 (or keys, for a ``dict`` such as a JSON record with a ``"type"``), first match
 first:
 
-=====================================  ===========================================
-attributes (or keys)                   drawn as
-=====================================  ===========================================
+=======================================  =========================================
+attributes (or keys)                     drawn as
+=======================================  =========================================
+``vertices``, ``triangles`` [, ``pose``]  a triangle mesh, placed by a 4x4 ``pose``
 ``p0``, ``p1``, ``radius``             a capsule between two points
 ``points``, ``radius``                 a cloud of points of that radius
 ``center``, ``radius``                 a sphere
 ``center``, ``size`` [, ``rotation``]  a box of edge lengths ``size``, rotated
 ``lower``, ``upper``                   an axis-aligned box (:class:`~cukekin.KeepOutBox`)
 ``normal``, ``offset``                 a plane (:class:`~cukekin.KeepOutHalfSpace`)
-=====================================  ===========================================
+=======================================  =========================================
 
 Every value is in the base frame [m]. So the obstacles of a later
-``cukekin.Scene`` (capsules, boxes, spheres, point clouds) draw without this
+``cukekin.Scene`` (capsules, boxes, spheres, point clouds, meshes) draw without this
 module knowing their class, as long as they carry these names.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError
-from .._typing import FloatArray
+from .._typing import FloatArray, IntArray
 from .._validate import as_float, as_float_array, as_transform, as_vector, describe
 
 __all__ = ["Shape", "ShapeKind", "frame_of_axis", "read_scene", "read_shape"]
 
-ShapeKind = Literal["box", "sphere", "capsule", "points", "plane"]
+ShapeKind = Literal["box", "sphere", "capsule", "points", "plane", "mesh"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -51,8 +52,11 @@ class Shape:
         size: Box edge lengths; ``(r, r, length)`` of a capsule (``length``
             between the two sphere centres); ``(r, r, r)`` of a sphere or of
             each point of a cloud; zeros for a plane.
-        points: The cloud's points, shape ``(K, 3)``; ``(0, 3)`` otherwise.
+        points: The cloud's points, or a mesh's vertices in its own frame,
+            shape ``(K, 3)``; ``(0, 3)`` otherwise.
         name: A label.
+        faces: A mesh's triangles (indices of ``points``), shape ``(T, 3)``;
+            ``(0, 3)`` otherwise.
     """
 
     kind: ShapeKind
@@ -61,6 +65,7 @@ class Shape:
     size: FloatArray
     points: FloatArray
     name: str
+    faces: IntArray = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))
 
 
 def _get(obstacle: Any, key: str) -> Any:
@@ -111,6 +116,8 @@ def read_shape(obstacle: Any, index: int = 0, argument: str = "scene") -> Shape:
     """
     where = f"{argument}[{index}]"
     eye = np.eye(3)
+    if _has(obstacle, "vertices", "triangles"):
+        return _mesh(obstacle, where, _label(obstacle, index, "mesh"))
     if _has(obstacle, "p0", "p1", "radius"):
         p0 = as_vector(_get(obstacle, "p0"), f"{where}.p0", 3)
         p1 = as_vector(_get(obstacle, "p1"), f"{where}.p1", 3)
@@ -161,10 +168,31 @@ def read_shape(obstacle: Any, index: int = 0, argument: str = "scene") -> Shape:
         return _shape("plane", normal * offset, frame_of_axis(normal), np.zeros(3), name)
     raise InvalidArgumentError(
         where,
-        "an obstacle with p0/p1/radius (capsule), points/radius, center/radius (sphere), "
-        "center/size[/rotation] (box), lower/upper (box) or normal/offset (plane)",
+        "an obstacle with vertices/triangles[/pose] (mesh), p0/p1/radius (capsule), "
+        "points/radius, center/radius (sphere), center/size[/rotation] (box), lower/upper "
+        "(box) or normal/offset (plane)",
         describe(obstacle),
     )
+
+
+def _mesh(obstacle: Any, where: str, name: str) -> Shape:
+    vertices = as_float_array(_get(obstacle, "vertices"), f"{where}.vertices", last=3)
+    vertices = vertices.reshape(-1, 3)
+    faces = np.asarray(_get(obstacle, "triangles"))
+    if not np.issubdtype(faces.dtype, np.integer) or faces.ndim != 2 or faces.shape[1] != 3:
+        raise ShapeError(f"{where}.triangles", "integer indices of shape (T, 3)", f"{faces.shape}")
+    if faces.size and (faces.min() < 0 or faces.max() >= len(vertices)):
+        raise InvalidArgumentError(
+            f"{where}.triangles", f"indices from 0 to {len(vertices) - 1}", "out of range"
+        )
+    pose = _get(obstacle, "pose")
+    transform = np.eye(4)
+    if pose is not None:
+        matrix = as_float_array(pose, f"{where}.pose")
+        transform = as_transform(
+            matrix.reshape(4, 4) if matrix.size == 16 else matrix, f"{where}.pose"
+        )
+    return Shape("mesh", transform[:3, 3], transform[:3, :3], np.ones(3), vertices, name, faces)
 
 
 def _rotation(value: Any, name: str) -> FloatArray:
