@@ -91,20 +91,24 @@ def _reference(
         index = geometry.addGeometryObject(pin.GeometryObject(name, 0, 0, pin.SE3(pose), mesh))
         for g in range(arm_count):
             geometry.addCollisionPair(pin.CollisionPair(g, index))
+    return _pinocchio(checker, geometry, q)
+
+
+def _pinocchio(
+    checker: ck.CollisionChecker, geometry: pin.GeometryModel, q: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     model = checker.arm.model
-    data = model.createData()
-    gdata = pin.GeometryData(geometry)
-    for request in gdata.collisionRequests:
-        request.security_margin = checker.margin
-    for request in gdata.distanceRequests:
-        request.gjk_tolerance = checker.gjk_tolerance
-    distance = np.empty(len(q))
-    collides = np.empty(len(q), dtype=bool)
-    for i, row in enumerate(q):
+    data, gdata = model.createData(), pin.GeometryData(geometry)
+    for collision, distance in zip(gdata.collisionRequests, gdata.distanceRequests, strict=True):
+        collision.security_margin = checker.margin
+        distance.gjk_tolerance = checker.gjk_tolerance
+    rows = []
+    for row in q:
         pin.computeDistances(model, data, geometry, gdata, row)
-        distance[i] = min(r.min_distance for r in gdata.distanceResults)
-        collides[i] = pin.computeCollisions(model, data, geometry, gdata, row, False)
-    return distance, collides
+        collides = pin.computeCollisions(model, data, geometry, gdata, row, False)
+        rows.append((min(r.min_distance for r in gdata.distanceResults), collides))
+    nearest, collides = np.array(rows, dtype=np.float64).T
+    return nearest, collides.astype(bool)
 
 
 @pytest.mark.parametrize("margin", [0.0, 0.02])

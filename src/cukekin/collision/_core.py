@@ -8,16 +8,10 @@ import numpy as np
 
 from .._col_core import Checker as CoreChecker
 from .._typing import FloatArray
+from . import _obstacles as records
 from ._geometry import KIND_CODES, ArmShape
 from ._mimic import CoreModel
-from ._obstacles import (
-    BoxObstacle,
-    CapsuleObstacle,
-    MeshObstacle,
-    Obstacle,
-    PointsObstacle,
-    SphereObstacle,
-)
+from ._obstacles import Obstacle
 
 __all__ = ["SceneArrays", "axis_frame", "core_checker", "scene_arrays"]
 
@@ -56,16 +50,16 @@ class SceneArrays:
         placements: list[FloatArray] = []
         owner: list[FloatArray] = []
         first = []
-        meshes: list[MeshObstacle] = []
+        meshes: list[records.MeshObstacle] = []
         rows = 0
         for k, obstacle in enumerate(obstacles):
             first.append(rows)
-            if isinstance(obstacle, PointsObstacle):
+            if isinstance(obstacle, records.PointsObstacle):
                 count = obstacle.points.shape[0]
                 frames = np.broadcast_to(np.eye(4), (count, 4, 4)).copy()
                 frames[:, :3, 3] = obstacle.points
                 kind, size = KIND_CODES["sphere"], (obstacle.radius, 0.0, 0.0)
-            elif isinstance(obstacle, MeshObstacle):
+            elif isinstance(obstacle, records.MeshObstacle):
                 count = 1
                 meshes.append(obstacle)
                 kind = KIND_CODES["mesh"]
@@ -92,16 +86,16 @@ class SceneArrays:
 
 
 def _one(obstacle: Obstacle) -> tuple[int, tuple[float, float, float], FloatArray]:
-    if isinstance(obstacle, CapsuleObstacle):
+    if isinstance(obstacle, records.CapsuleObstacle):
         p0, p1 = np.array(obstacle.p0), np.array(obstacle.p1)
         size = (obstacle.radius, obstacle.length, 0.0)
         return KIND_CODES["capsule"], size, axis_frame(p0, p1)
     frame = np.eye(4)
-    if isinstance(obstacle, BoxObstacle):
+    if isinstance(obstacle, records.BoxObstacle):
         frame[:3, :3] = obstacle.rotation_matrix
         frame[:3, 3] = obstacle.center
         return KIND_CODES["box"], obstacle.size, frame
-    assert isinstance(obstacle, SphereObstacle)  # the union's last member
+    assert isinstance(obstacle, records.SphereObstacle)  # the union's last member
     frame[:3, 3] = obstacle.center
     return KIND_CODES["sphere"], (obstacle.radius, 0.0, 0.0), frame
 

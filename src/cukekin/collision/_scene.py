@@ -13,16 +13,9 @@ import numpy as np
 from .._errors import CukekinError, InvalidArgumentError
 from .._typing import ArrayLike
 from .._validate import describe, read_text_capped
+from . import _obstacles as records
 from ._mesh_file import load_mesh_file, mesh_path
-from ._obstacles import (
-    BoxObstacle,
-    CapsuleObstacle,
-    MeshObstacle,
-    Obstacle,
-    PointsObstacle,
-    SphereObstacle,
-    _scale,
-)
+from ._obstacles import MeshObstacle, Obstacle, _scale
 
 __all__ = ["MAX_SCENE_BYTES", "Scene"]
 
@@ -32,10 +25,10 @@ MAX_SCENE_BYTES = 64 * 1024 * 1024
 _FORMAT = "cukekin-scene"
 _VERSION = 1
 _KINDS: dict[str, type[Any]] = {
-    "capsule": CapsuleObstacle,
-    "box": BoxObstacle,
-    "sphere": SphereObstacle,
-    "points": PointsObstacle,
+    "capsule": records.CapsuleObstacle,
+    "box": records.BoxObstacle,
+    "sphere": records.SphereObstacle,
+    "points": records.PointsObstacle,
     "mesh": MeshObstacle,
 }
 _BOM = "\ufeff"  # what a Windows editor puts before UTF-8 text
@@ -139,7 +132,7 @@ class Scene:
         Returns:
             Its name.
         """
-        return self.add(CapsuleObstacle(self._name(name, "capsule"), p0, p1, radius))  # type: ignore[arg-type]
+        return self.add(records.CapsuleObstacle(self._name(name, "capsule"), p0, p1, radius))  # type: ignore[arg-type]
 
     def add_box(
         self,
@@ -160,7 +153,7 @@ class Scene:
         Returns:
             Its name.
         """
-        box = BoxObstacle(self._name(name, "box"), center, size, rotation)  # type: ignore[arg-type]
+        box = records.BoxObstacle(self._name(name, "box"), center, size, rotation)  # type: ignore[arg-type]
         return self.add(box)
 
     def add_sphere(self, center: ArrayLike, radius: float, name: str | None = None) -> str:
@@ -174,7 +167,7 @@ class Scene:
         Returns:
             Its name.
         """
-        return self.add(SphereObstacle(self._name(name, "sphere"), center, radius))  # type: ignore[arg-type]
+        return self.add(records.SphereObstacle(self._name(name, "sphere"), center, radius))  # type: ignore[arg-type]
 
     def add_points(self, points: ArrayLike, radius: float, name: str | None = None) -> str:
         """Add a point cloud: a ball of ``radius`` around each point.
@@ -190,7 +183,7 @@ class Scene:
         Returns:
             Its name.
         """
-        return self.add(PointsObstacle(self._name(name, "points"), points, radius))  # type: ignore[arg-type]
+        return self.add(records.PointsObstacle(self._name(name, "points"), points, radius))  # type: ignore[arg-type]
 
     def add_mesh(
         self,
