@@ -120,6 +120,25 @@ def test_a_scene_file_plans_around_it(capsys: Capture, tmp_path: Path) -> None:
     assert code == 2 and "--scene" in err
 
 
+def test_a_scene_file_with_a_mesh(capsys: Capture, tmp_path: Path) -> None:
+    corners = [[0, 0, 0], [100, 0, 0], [0, 100, 0], [0, 0, 100]]  # a tetrahedron [mm]
+    lines = [f"v {x} {y} {z}" for x, y, z in corners] + ["f 1 3 2", "f 1 2 4", "f 1 4 3", "f 2 3 4"]
+    mesh = tmp_path / "meshes" / "pot.obj"
+    mesh.parent.mkdir()
+    mesh.write_text("\n".join(lines) + "\n")
+    scene = ck.Scene()
+    pose = np.eye(4)
+    pose[:3, 3] = (-0.8, -0.8, 0.0)  # behind the arm, out of the move's way
+    scene.add_mesh(mesh, scale=1e-3, pose=pose, name="pot")
+    path = tmp_path / "scene.json"
+    scene.save(path)  # the mesh by its path relative to the JSON file's folder
+    code, _, data, _ = plan(capsys, "--scene", str(path), *MOVE_DEG)
+    assert code == 0 and data.shape[0] > 2
+    mesh.unlink()
+    code, _, _, err = plan(capsys, "--scene", str(path), *MOVE_DEG)
+    assert code == 2 and "--scene" in err and str(mesh) in err and "'pot'" in err
+
+
 def test_a_move_without_start_starts_where_the_cycle_does(capsys: Capture) -> None:
     _, _, cycle, _ = plan(capsys, "--cycle")
     code, _, data, err = plan(capsys, "--goal-xyz", "700", "200", "670")

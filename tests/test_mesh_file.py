@@ -221,6 +221,9 @@ def test_json_keeps_the_path_and_reads_the_file_again(tmp_path: Path) -> None:
     # from_json takes a relative path from `folder` (default: the working folder)
     text = saved.read_text()
     assert ck.Scene.from_json(text, folder=folder)["pot"].path == str(inside)  # type: ignore[union-attr]
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        ck.Scene.from_json(text, folder=3)  # type: ignore[arg-type]
+    assert info.value.argument == "folder"
 
 
 def test_a_mesh_file_missing_on_load_is_a_clear_error(tmp_path: Path) -> None:
