@@ -1006,6 +1006,13 @@ SPECS: tuple[Spec, ...] = (
         lambda points, radius: ck.Scene().add_points(points, radius),
         {"points": np.array([[0.9, 0.1, 0.5], [0.9, 0.12, 0.5]]), "radius": 0.01},
     ),
+    Spec(
+        "Scene.add_mesh_arrays",
+        lambda vertices, triangles, pose: ck.Scene().add_mesh_arrays(
+            vertices, triangles, pose=pose
+        ),
+        {"vertices": np.eye(3), "triangles": np.array([[0, 1, 2]]), "pose": np.eye(4)},
+    ),
     Spec("Scene", ck.Scene, {}),
     Spec(
         "CapsuleObstacle",
@@ -1024,6 +1031,11 @@ SPECS: tuple[Spec, ...] = (
         "PointsObstacle",
         ck.PointsObstacle,
         {"name": "a", "points": np.array([[0.0, 0.0, 0.0]]), "radius": 0.1},
+    ),
+    Spec(
+        "MeshObstacle",
+        ck.MeshObstacle,
+        {"name": "a", "vertices": np.eye(3), "triangles": np.array([[0, 1, 2]]), "pose": np.eye(4)},
     ),
     Spec(
         "plant_row",

@@ -175,15 +175,17 @@ def test_arrays(tmp_path: Path) -> None:
     assert isinstance(back, ck.MeshObstacle) and back.path is None
     np.testing.assert_array_equal(back.vertices, mesh.vertices)
     np.testing.assert_array_equal(back.triangles, mesh.triangles)
-    for vertices, triangles, argument in [
+    bad: list[tuple[object, object, str]] = [
         (_VERTICES[:2], _TRIANGLES[:1] % 2, "vertices"),
         (np.full((4, 3), np.nan), _TRIANGLES, "vertices"),
         (_VERTICES, _TRIANGLES + 1, "triangles"),
         (_VERTICES, _TRIANGLES * 1.0, "triangles"),
+        (_VERTICES, [[0, 1, 2], [0, 1]], "triangles"),
         (_VERTICES, np.zeros((0, 3), dtype=int), "triangles"),
-    ]:
+    ]
+    for vertices, triangles, argument in bad:
         with pytest.raises(ck.CukekinError) as info:
-            scene.add_mesh_arrays(vertices, triangles)
+            scene.add_mesh_arrays(vertices, triangles)  # type: ignore[arg-type]
         assert info.value.argument == argument  # type: ignore[attr-defined]
 
 

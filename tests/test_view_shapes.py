@@ -93,6 +93,7 @@ def test_a_mesh_is_read_with_its_pose() -> None:
     for bad, argument in [
         ({**record, "triangles": [[0, 1, 3]]}, "scene[0].triangles"),
         ({**record, "triangles": [[0.0, 1.0, 2.0]]}, "scene[0].triangles"),
+        ({**record, "triangles": [[0, 1, 2], [0, 1]]}, "scene[0].triangles"),
         ({**record, "pose": np.diag([1.0, 1.0, -1.0, 1.0]).tolist()}, "scene[0].pose"),
     ]:
         with pytest.raises(ck.CukekinError) as info:

@@ -229,7 +229,10 @@ def _vertices(value: object) -> FloatArray:
 
 
 def _triangles(value: object, vertex_count: int) -> IntArray:
-    triangles = np.asarray(value)
+    try:
+        triangles = np.asarray(value)
+    except (TypeError, ValueError, OverflowError, RecursionError) as exc:  # ragged, say
+        raise InvalidArgumentError("triangles", "integer vertex indices", describe(value)) from exc
     if triangles.dtype == object or not (
         np.issubdtype(triangles.dtype, np.integer) or triangles.size == 0
     ):

@@ -178,7 +178,10 @@ def read_shape(obstacle: Any, index: int = 0, argument: str = "scene") -> Shape:
 def _mesh(obstacle: Any, where: str, name: str) -> Shape:
     vertices = as_float_array(_get(obstacle, "vertices"), f"{where}.vertices", last=3)
     vertices = vertices.reshape(-1, 3)
-    faces = np.asarray(_get(obstacle, "triangles"))
+    try:
+        faces = np.asarray(_get(obstacle, "triangles"))
+    except (TypeError, ValueError, OverflowError, RecursionError):  # ragged, say
+        faces = np.zeros(0)
     if not np.issubdtype(faces.dtype, np.integer) or faces.ndim != 2 or faces.shape[1] != 3:
         raise ShapeError(f"{where}.triangles", "integer indices of shape (T, 3)", f"{faces.shape}")
     if faces.size and (faces.min() < 0 or faces.max() >= len(vertices)):
