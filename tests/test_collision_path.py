@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import cukekin as ck
+from tests.robots import UR5_URDF, robot_arm, robot_file
 
 DENSE = 0.002  # [rad] joint step of the dense reference check
 
@@ -44,6 +45,55 @@ def test_motion_weights_bound_every_point(checker: ck.CollisionChecker) -> None:
             positions.append(np.array(placed))
         moved = np.linalg.norm(positions[1] - positions[0], axis=1).reshape(-1, 2).max(axis=1)
         assert (moved <= weights @ np.abs(dq) + 1e-12).all()
+
+
+def _pair_distances(checker: ck.CollisionChecker, q: np.ndarray) -> np.ndarray:
+    """Pinocchio's distance [m] of each self pair (an empty scene: the pairs alone)."""
+    import pinocchio as pin
+
+    model, data = checker.arm.model, checker.arm.model.createData()
+    geometry = checker.geometry_model()
+    gdata = pin.GeometryData(geometry)
+    pin.computeDistances(model, data, geometry, gdata, q)
+    return np.array([r.min_distance for r in gdata.distanceResults])
+
+
+@pytest.mark.parametrize("robot", ["cucumber", "ur5"])
+def test_pair_weights_bound_how_fast_a_self_pair_approaches(robot: str) -> None:
+    if robot == "ur5":
+        arm = robot_arm("ur5")
+        urdf = robot_file(UR5_URDF)
+        pair_checker = ck.CollisionChecker(arm, ck.Scene(), package_dirs=[urdf.parents[4]])
+    else:
+        arm = ck.CucumberArm()
+        pair_checker = ck.CollisionChecker(arm, ck.Scene())
+    weights, pairs = pair_checker.motion_weights(), pair_checker._pair_weights()
+    a, b = pair_checker._pair_columns
+    assert pairs.shape == (a.size, arm.n) and (pairs <= weights[a] + weights[b]).all()
+    common = (pairs == 0.0) & (weights[a] > 0.0)  # left out: on both chains
+    assert common.any()
+    rng = np.random.default_rng(3)
+    lower, upper = np.maximum(arm.lower, -np.pi), np.minimum(arm.upper, np.pi)
+    for _ in range(8):
+        q = rng.uniform(lower, upper)
+        before = _pair_distances(pair_checker, q)
+        dq = rng.normal(size=arm.n) * 0.05
+        after = _pair_distances(pair_checker, q + dq)
+        assert (np.abs(after - before) <= pairs @ np.abs(dq) + 1e-6).all()
+        for p in np.flatnonzero(common.any(axis=1))[:6]:  # the common joints alone: rigid
+            moved = np.where(common[p], dq, 0.0)
+            np.testing.assert_allclose(
+                _pair_distances(pair_checker, q + moved)[p], before[p], atol=1e-6
+            )
+    if robot == "ur5":  # the gripper against wrist_1 moves with the two last joints only
+        names = [shape.name for shape in pair_checker.shapes]
+        gripper = [
+            k
+            for k, (i, j) in enumerate(zip(a, b, strict=True))
+            if names[i].startswith("wrist_1") and names[j].startswith("end_effector/")
+        ]
+        assert len(gripper) == 4  # palm, fingers, cutter
+        assert (pairs[gripper][:, :4] == 0.0).all() and (pairs[gripper][:, 4:] > 0.0).all()
 
 
 def test_a_collision_between_free_samples_is_found(checker: ck.CollisionChecker) -> None:
@@ -133,3 +183,19 @@ def test_bad_input(checker: ck.CollisionChecker) -> None:
         checker.check_segment(np.zeros(4), np.zeros(3))
     with pytest.raises(ck.ShapeError, match="q"):
         checker.check_path(np.zeros(4))
+
+
+def test_per_pair_margins_of_the_core(checker: ck.CollisionChecker) -> None:
+    arm = checker.arm
+    q = np.random.default_rng(4).uniform(arm.lower, arm.upper, (300, arm.n))
+    width = len(checker.shapes) + checker._pair_columns[0].size
+    for extra in (0.0, 0.01, 0.05):
+        same = np.full((q.shape[0], width), extra)
+        np.testing.assert_array_equal(
+            checker._free_extra(q, same), checker._free(q, checker.margin + extra)
+        )
+    # A margin on the self pairs alone is the self check's: scene pairs at -1 m never hit.
+    pairs_only = np.full((q.shape[0], width), -1.0)
+    pairs_only[:, len(checker.shapes) :] = 0.0
+    alone = ck.CollisionChecker(arm, ck.Scene())
+    np.testing.assert_array_equal(checker._free_extra(q, pairs_only), alone.free(q))

@@ -42,6 +42,14 @@ class Checker:
         1 per configuration (n, nq) with no pair closer than margin, into out (n,).
         """
 
+    @property
+    def pair_count(self) -> int: ...
+
+    def free_extra(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, extra: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.uint8], dict(order='C', device='cpu')]) -> None:
+        """
+        free with margins added per row (n, arm_count + pair_count): one per arm shape (its scene pairs), then one per self pair.
+        """
+
     def clearance(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], self_collision: bool, distance: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')], arm: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')], other: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')]) -> None:
         """
         Smallest signed distance [m] per configuration and its pair (arm shape; scene shape >= 0, or -1 - arm shape) into distance, arm, other (n,).

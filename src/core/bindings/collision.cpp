@@ -83,6 +83,7 @@ NB_MODULE(_col_core, m) {
       .def_prop_ro("nq", &Checker::nq)
       .def_prop_ro("arm_count", &Checker::arm_count)
       .def_prop_ro("scene_count", &Checker::scene_count)
+      .def_prop_ro("pair_count", &Checker::pair_count)
       .def(
           "free",
           [](const Checker& self, In<double> q, double margin, bool self_collision,
@@ -98,6 +99,26 @@ NB_MODULE(_col_core, m) {
           },
           nb::arg("q"), nb::arg("margin"), nb::arg("self_collision"), nb::arg("out"),
           "1 per configuration (n, nq) with no pair closer than margin, into out (n,).")
+      .def(
+          "free_extra",
+          [](const Checker& self, In<double> q, double margin, bool self_collision,
+             In<double> extra, Out<std::uint8_t> out) {
+            const std::size_t n = rows(self, q);
+            require(out.size() == n, "free_extra: out is (n,)");
+            require(extra.size() == n * (self.arm_count() + self.pair_count()),
+                    "free_extra: extra is (n, arm_count + pair_count)");
+            cukekin::bindings::Interrupt interrupt;
+            {
+              nb::gil_scoped_release release;
+              self.free(q.data(), n, margin, self_collision, out.data(), &interrupt,
+                        extra.data());
+            }
+            interrupt.raise_if_stopped();
+          },
+          nb::arg("q"), nb::arg("margin"), nb::arg("self_collision"), nb::arg("extra"),
+          nb::arg("out"),
+          "free with margins added per row (n, arm_count + pair_count): one per arm shape "
+          "(its scene pairs), then one per self pair.")
       .def(
           "clearance",
           [](const Checker& self, In<double> q, bool self_collision, Out<double> distance,

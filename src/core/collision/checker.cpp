@@ -266,6 +266,7 @@ int bound_test(const Bound& ba, const Segment& sa, const Bound& bb, const Segmen
 // arm shape (-1 - other), with the count of meshes in it (the narrow phase's cost class).
 struct Candidate {
   std::int32_t arm = -1, other = -1, meshes = 0;
+  std::int32_t pair = -1;  // a self pair's index (its margin), -1 for a scene pair
   double outer = 0;  // the outer capsules' distance [m]: the deeper they overlap, the likelier
   bool operator==(const Candidate& c) const { return arm == c.arm && other == c.other; }
 };
@@ -292,7 +293,7 @@ struct Bounded : coal::CollisionCallBackBase {
       return true;
     }
     if (known < 0)
-      candidates->push_back({query.arm, static_cast<std::int32_t>(k), query.meshes, outer});
+      candidates->push_back({query.arm, static_cast<std::int32_t>(k), query.meshes, -1, outer});
     return false;
   }
 };
@@ -441,30 +442,39 @@ struct CheckerImpl {
   // The bounds decide most pairs; coal checks the rest, after the pair that collided last
   // on this thread (neighbouring configurations of a path, and the poses a planner samples,
   // often share it). Each pair's answer is exact, so the order changes the time only.
-  bool free_one(Work& w, const double* q, double margin, bool self) const {
+  // `extra` (nullptr: none): this row's margins [m] added to `margin`, one per arm shape
+  // (its scene pairs) then one per self pair.
+  bool free_one(Work& w, const double* q, double margin, bool self, const double* extra) const {
     if (!all_finite(q)) return false;
     place(w, q);
+    const std::size_t shapes = arm_shapes.size();
+    const auto margin_of = [&](const Candidate& c) {
+      if (extra == nullptr) return margin;
+      return margin + (c.pair >= 0 ? extra[shapes + static_cast<std::size_t>(c.pair)]
+                                   : extra[static_cast<std::size_t>(c.arm)]);
+    };
     coal::CollisionRequest request;  // coal's own GJK tolerance: a yes/no answer
-    request.security_margin = margin;
     Candidate tried;
     if (w.last.arm >= 0 && (self || w.last.other >= 0)) {
-      const int known = bounded(w, w.last, margin);
+      const double m = margin_of(w.last);
+      const int known = bounded(w, w.last, m);
       if (known == 1) return false;
       if (known < 0) {
+        request.security_margin = m;
         if (narrow(w, w.last, request)) return false;
         tried = w.last;
       }
     }
     w.candidates.clear();
-    const Vec3s grow = Vec3s::Constant(std::max(0.0, margin));
     if (!scene.empty()) {
       Bounded hit;
-      hit.margin = margin;
       hit.scene_bounds = &scene_bounds;
       hit.scene_segments = &scene_segments;
       hit.candidates = &w.candidates;
       for (std::size_t g = w.arm.size(); g-- > 0;) {
         CollisionObject* object = w.arm[g];
+        hit.margin = extra == nullptr ? margin : margin + extra[g];
+        const Vec3s grow = Vec3s::Constant(std::max(0.0, hit.margin));
         coal::AABB& box = object->getAABB();
         const coal::AABB own = box;  // the self pairs below grow one box of each pair
         box.min_ -= grow;
@@ -478,19 +488,23 @@ struct CheckerImpl {
       }
     }
     if (self) {
-      for (const auto& [a, b] : pairs) {
+      for (std::size_t p = 0; p < pairs.size(); ++p) {
+        const auto [a, b] = pairs[p];
+        const double m = extra == nullptr ? margin : margin + extra[shapes + p];
         // Boxes apart by more than the margin: the shapes in them are too.
+        const Vec3s grow = Vec3s::Constant(std::max(0.0, m));
         coal::AABB box = w.arm[a]->getAABB();
         box.min_ -= grow;
         box.max_ += grow;
         if (!box.overlap(w.arm[b]->getAABB())) continue;
         double outer = 0;
-        const int known = bound_test(arm_bounds[a], w.segments[a], arm_bounds[b], w.segments[b],
-                                     margin, &outer);
+        const int known =
+            bound_test(arm_bounds[a], w.segments[a], arm_bounds[b], w.segments[b], m, &outer);
         if (known == 1) return false;
         if (known < 0)
           w.candidates.push_back({static_cast<std::int32_t>(a), -1 - static_cast<std::int32_t>(b),
-                                  arm_meshes[a] + arm_meshes[b], outer});
+                                  arm_meshes[a] + arm_meshes[b], static_cast<std::int32_t>(p),
+                                  outer});
       }
     }
     // Pairs without a mesh first (cheap), then those with one, then two; in each class the
@@ -501,11 +515,14 @@ struct CheckerImpl {
     std::sort(first_mesh, w.candidates.end(), [](const Candidate& a, const Candidate& b) {
       return a.meshes != b.meshes ? a.meshes < b.meshes : a.outer < b.outer;
     });
-    for (const Candidate& c : w.candidates)
-      if (!(c == tried) && narrow(w, c, request)) {
+    for (const Candidate& c : w.candidates) {
+      if (c == tried) continue;
+      request.security_margin = margin_of(c);
+      if (narrow(w, c, request)) {
         w.last = c;
         return false;
       }
+    }
     return true;
   }
 
@@ -647,19 +664,22 @@ Checker::Checker(Checker&&) noexcept = default;
 int Checker::nq() const { return impl_->model.nq; }
 std::size_t Checker::arm_count() const { return impl_->arm_shapes.size(); }
 std::size_t Checker::scene_count() const { return impl_->scene.size(); }
+std::size_t Checker::pair_count() const { return impl_->pairs.size(); }
 
 // A row costs from ~1 us to ~1 ms (meshes near each other): the rows ask `cancel` one by
 // one, so that a chunk of slow rows stops within the poll interval too.
 void Checker::free(const double* q, std::size_t n, double margin, bool self, std::uint8_t* out,
-                   Cancel* cancel) const {
+                   Cancel* cancel, const double* extra) const {
   const CheckerImpl& c = *impl_;
   const auto nq = static_cast<std::size_t>(c.model.nq);
+  const std::size_t width = c.arm_shapes.size() + c.pairs.size();
   parallel_for(
       n, 128,  // ~3 us a row: threads pay from ~100 rows
       [&](std::size_t lo, std::size_t hi) {
         std::unique_ptr<CheckerImpl::Work> work = c.take();
         for (std::size_t i = lo; i < hi && !cancel_requested(cancel); ++i)
-          out[i] = c.free_one(*work, q + i * nq, margin, self);
+          out[i] = c.free_one(*work, q + i * nq, margin, self,
+                              extra == nullptr ? nullptr : extra + i * width);
         c.give(std::move(work));
       },
       cancel);

@@ -64,8 +64,11 @@ class Checker {
   // With a cancel (common/cancel.hpp) both batches return early once it says stop, the rows
   // not done left unspecified.
   // out[i] = 1 when no scene pair (and, with self, no self pair) is closer than margin.
+  // extra (nullptr: none): n x (arm_count + pair_count) margins [m] added to margin, per row
+  // one per arm shape (its scene pairs), then one per self pair (the pairs' order).
   void free(const double* q, std::size_t n, double margin, bool self, std::uint8_t* out,
-            Cancel* cancel = nullptr) const;
+            Cancel* cancel = nullptr, const double* extra = nullptr) const;
+  std::size_t pair_count() const;
   // distance[i]: the smallest signed distance [m] over the scene pairs (and self pairs);
   // arm[i], other[i]: the pair (other >= 0: a scene shape; other < 0: arm shape -1 - other);
   // +inf and -1, -1 when there is no pair at all.

@@ -9,9 +9,14 @@ shape's joint, plus the shape's offset and its bounding radius (plus the
 travel of the prismatic joints in between). So no point of the shape travels
 farther than ``sum_i W[g, i] |dq_i|`` (triangle inequality), whatever the
 configuration.
+
+A self pair's distance does not change when a joint on both shapes' chains
+moves (it carries the two rigidly): :func:`pair_weights` leaves those out.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import numpy as np
 
@@ -20,7 +25,7 @@ from .._typing import FloatArray
 from ..model import Arm
 from ._geometry import ArmShape
 
-__all__ = ["motion_weights"]
+__all__ = ["motion_weights", "pair_weights"]
 
 
 def _kind(shortname: str) -> str:
@@ -72,3 +77,34 @@ def motion_weights(arm: Arm, shapes: tuple[ArmShape, ...]) -> FloatArray:
             reach += offsets[joint]
             joint = int(model.parents[joint])
     return weights
+
+
+def _chain_columns(arm: Arm, shape: ArmShape) -> dict[int, frozenset[int]]:
+    """Per column of ``q``, the joints on the shape's chain that it drives."""
+    model = arm.model
+    out: dict[int, set[int]] = {}
+    joint = shape.joint
+    while joint > 0:
+        out.setdefault(int(model.joints[joint].idx_q), set()).add(joint)
+        joint = int(model.parents[joint])
+    return {column: frozenset(joints) for column, joints in out.items()}
+
+
+def pair_weights(
+    arm: Arm, shapes: tuple[ArmShape, ...], weights: FloatArray, a: Any, b: Any
+) -> FloatArray:
+    """Sweep bounds of the self pairs ``(a[p], b[p])``, shape ``(P, n)``: ``W_p @ |dq|`` [m].
+
+    ``weights`` (S, n) from :func:`motion_weights`. A column that drives the
+    same joints on both shapes' chains (and no other joint of either) moves the
+    pair rigidly, their distance unchanged, and is left out; every other column
+    counts with both shapes' weights.
+    """
+    chains = [_chain_columns(arm, shape) for shape in shapes]
+    result = weights[a] + weights[b]
+    for p, (i, j) in enumerate(zip(np.asarray(a).tolist(), np.asarray(b).tolist(), strict=True)):
+        for column, joints in chains[i].items():
+            if chains[j].get(column) == joints:
+                result[p, column] = 0.0
+    out: FloatArray = result
+    return out

@@ -21,7 +21,7 @@ from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, BoolArray, FloatArray
 from .._validate import as_float, describe, frozen
 from ..model import Arm
-from ._bound import motion_weights
+from ._bound import motion_weights, pair_weights
 from ._core import SceneArrays, core_checker
 from ._geometry import ArmShape, EndEffector, arm_shapes, default_end_effector, self_pairs
 from ._meshes import package_directories
@@ -132,6 +132,7 @@ class CollisionChecker:
         self._core_model = core_model(arm)
         self._core = core_checker(self._core_model, self._shapes, self._rows, self._pairs)
         self._weights: FloatArray | None = None
+        self._pair_bounds: FloatArray | None = None
 
     def __reduce__(self) -> tuple[Any, ...]:
         # The compiled core cannot be pickled: rebuild from the arm, the scene and the
@@ -244,14 +245,16 @@ class CollisionChecker:
         result: BoolArray = out.astype(bool)
         return result
 
-    def _free_each(self, q: FloatArray, margin: FloatArray) -> BoolArray:
-        """Whether each row of ``q`` (B, n) keeps its own ``margin`` [m] (B,): a batch per value."""
-        out = np.empty(q.shape[0], dtype=bool)
-        values, which = np.unique(margin, return_inverse=True)
-        for k, value in enumerate(values):
-            rows = which == k
-            out[rows] = self._free(np.ascontiguousarray(q[rows]), float(value))
-        return out
+    def _free_extra(self, q: FloatArray, extra: FloatArray) -> BoolArray:
+        """Whether each row of ``q`` (B, n) keeps the margin plus ``extra`` (B, S + P) [m].
+
+        ``extra``: per row, one margin per arm shape (against the scene), then one per
+        self pair (the core's order).
+        """
+        out = np.empty(q.shape[0], dtype=np.uint8)
+        self._core.free_extra(self._core_model.expand(q), self._margin, self._self, extra, out)
+        result: BoolArray = out.astype(bool)
+        return result
 
     def _clearance(self, q: FloatArray) -> tuple[FloatArray, Any, Any]:
         """Clearance [m] of each row of ``q`` (B, n), validated, and its pair (the core's codes)."""
@@ -392,6 +395,14 @@ class CollisionChecker:
         if self._weights is None:
             self._weights = frozen(motion_weights(self._arm, self._shapes))
         return self._weights
+
+    def _pair_weights(self) -> FloatArray:
+        """Sweep bounds of the self pairs, shape ``(P, n)`` (:func:`._bound.pair_weights`)."""
+        if self._pair_bounds is None:
+            self._pair_bounds = frozen(
+                pair_weights(self._arm, self._shapes, self.motion_weights(), *self._pair_columns)
+            )
+        return self._pair_bounds
 
     def geometry_model(self) -> Any:
         """The same geometry as a ``pinocchio.GeometryModel`` with its collision pairs.

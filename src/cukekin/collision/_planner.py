@@ -32,6 +32,7 @@ from ._sweep import SLACK, quantized_slacks, step_bounds, sweep_free
 __all__ = ["plan_path"]
 
 _WRAP = math.pi  # sampling range of a joint without limits: [-pi, pi]
+_REFINE = 2  # finer sweep tests of a step the slack leaves unproven (1/8, 1/64 of it)
 
 
 class _Tree:
@@ -102,6 +103,31 @@ class _Planner:
         """Whether each step ``qa[k] -> qb[k]`` is proven free (sweep mode)."""
         return sweep_free(self.checker, qa, qb, self.slacks(qa, qb))
 
+    def chain_free(self, qa: FloatArray, qb: FloatArray) -> int:
+        """How many of the consecutive steps ``qa[k] -> qb[k]`` are proven free, from the first.
+
+        A step the slack does not prove is tried again with an eighth of it, then a
+        64th (eight and 64 times the pieces): a pair that stays within a few
+        millimetres (a gripper beside the wrist) passes on finer pieces. Only the
+        first unproven step is refined at a time.
+        """
+        slack = self.slacks(qa, qb)
+        free = sweep_free(self.checker, qa, qb, slack)
+        k = 0
+        while True:
+            unproven = np.flatnonzero(~free[k:])
+            if unproven.size == 0:
+                return int(free.size)
+            k += int(unproven[0])
+            finer = slack[k : k + 1]
+            for _ in range(_REFINE):
+                finer = finer / 8.0
+                if sweep_free(self.checker, qa[k : k + 1], qb[k : k + 1], finer)[0]:
+                    break
+            else:
+                return k
+            k += 1
+
     def segment_free(self, a: FloatArray, b: FloatArray) -> bool:
         """Whether the straight segment from ``a`` to ``b`` is proven free."""
         if self.sweep:
@@ -133,8 +159,7 @@ class _Planner:
             points[-1] = target  # exactly: the trees meet on one configuration
         if self.sweep:  # all the steps in one batch
             d = np.full(steps, np.inf)
-            ok = self.steps_free(np.vstack([start[None], points[:-1]]), points)
-            accepted = steps if ok.all() else int(np.argmin(ok))
+            accepted = self.chain_free(np.vstack([start[None], points[:-1]]), points)
         else:
             d = self.clearance(points)
             accepted = 0

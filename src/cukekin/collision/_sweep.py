@@ -1,16 +1,21 @@
-"""What a path check needs of a checker, the sweep bound of a step, and steps proven by slack.
+"""What a path check needs of a checker, the sweep bounds of a step, and steps proven by slack.
 
 A straight joint-space step ``dq`` moves no point of shape ``g`` farther than
-``M_g = W[g] @ |dq|`` (:mod:`._bound`); a self pair's shapes approach each
-other by at most ``M_a + M_b``. :func:`step_bounds` is the largest of these.
+``M_g = W[g] @ |dq|`` (:mod:`._bound`). A self pair's distance depends only on
+the joints on one of its two chains and not the other (a joint on both moves
+the two shapes rigidly together), so its shapes approach each other by at most
+``M_p = W_p @ |dq|``, ``W_p`` the two rows summed without those common joints
+(:func:`._bound.pair_weights`: the gripper against ``wrist_1_link`` moves with the two
+last wrist joints only). :func:`step_bounds` is the largest of these.
 
 :func:`sweep_free` proves steps free without distances: a step of bound ``M``
-is cut into ``ceil(M / (2 s))`` pieces and the middle of each is checked with
-the margin plus the slack ``s``. Every configuration of a piece lies within
-``s`` of its middle in how far any shape (or any self pair) moves, and a
-distance changes by no more than that, so each keeps the margin. A step that
-fails may still be free (it passes within ``s`` of the margin): the callers
-then decide with exact clearances (:mod:`._path`) or reject it (the planner).
+is cut into ``N = ceil(M / (2 s))`` pieces and the middle of each is checked
+with, for every pair, the margin plus its own slack ``M_pair / (2 N)`` (at most
+``s``). Every configuration of a piece lies within that slack of its middle in
+how far the pair approaches, and a distance changes by no more than that, so
+each pair keeps the margin. A step that fails may still be free (it passes
+within the slack of the margin): the callers then decide with exact clearances
+(:mod:`._path`) or reject it (the planner).
 """
 
 from __future__ import annotations
@@ -21,7 +26,14 @@ import numpy as np
 
 from .._typing import BoolArray, FloatArray
 
-__all__ = ["SLACK", "PathChecker", "pieces", "quantized_slacks", "step_bounds", "sweep_free"]
+__all__ = [
+    "SLACK",
+    "PathChecker",
+    "pieces",
+    "quantized_slacks",
+    "step_bounds",
+    "sweep_free",
+]
 
 # [m] added to the slack: coal's yes/no answers come from GJK runs of ~1e-6 m tolerance.
 _GJK_SLACK = 1e-5
@@ -49,28 +61,35 @@ class PathChecker(Protocol):
     def motion_weights(self) -> FloatArray:
         """Sweep bounds, shape ``(S, n)``: shape ``g`` moves at most ``W[g] @ |dq|`` [m]."""
 
+    def _pair_weights(self) -> FloatArray:
+        """Sweep bounds of the self pairs, shape ``(P, n)`` (:func:`._bound.pair_weights`)."""
+
     def _clearance(self, q: FloatArray) -> tuple[FloatArray, Any, Any]:
         """Clearance [m] of each row of ``q`` (B, n) and its pair (the core's codes)."""
 
     def _free(self, q: FloatArray, margin: float) -> BoolArray:
         """Whether each row of ``q`` (B, n) keeps ``margin`` [m]."""
 
-    def _free_each(self, q: FloatArray, margin: FloatArray) -> BoolArray:
-        """Whether each row of ``q`` (B, n) keeps its own ``margin`` [m] (B,)."""
+    def _free_extra(self, q: FloatArray, extra: FloatArray) -> BoolArray:
+        """Whether each row of ``q`` (B, n) keeps the margin plus ``extra`` (B, S + P) [m]."""
 
     def pair_names(self, arm: int, other: int) -> tuple[str, str]:
         """Names of a pair in the core's codes."""
 
 
+def _bounds(checker: PathChecker, delta: FloatArray) -> FloatArray:
+    """Per step ``delta`` (K, n): each shape's sweep, then each self pair's, shape (K, S + P)."""
+    moved = np.abs(delta)
+    per_shape = moved @ checker.motion_weights().T
+    if not checker.self_collision:
+        return np.hstack([per_shape, np.zeros((delta.shape[0], checker._pair_columns[0].size))])
+    return np.hstack([per_shape, moved @ checker._pair_weights().T])
+
+
 def step_bounds(checker: PathChecker, delta: FloatArray) -> FloatArray:
     """The largest displacement bound [m] of each step ``delta`` (K, n), shape ``(K,)``."""
-    weights = checker.motion_weights()
-    per_shape = np.abs(delta) @ weights.T  # (K, S)
-    bound = per_shape.max(axis=1) if per_shape.shape[1] else np.zeros(delta.shape[0])
-    a, b = checker._pair_columns
-    if checker.self_collision and a.size:
-        bound = np.maximum(bound, (per_shape[:, a] + per_shape[:, b]).max(axis=1))
-    result: FloatArray = bound
+    every = _bounds(checker, delta)
+    result: FloatArray = every.max(axis=1) if every.shape[1] else np.zeros(delta.shape[0])
     return result
 
 
@@ -96,13 +115,23 @@ def pieces(
         ``(step, fraction, middles)``: per piece, its step's index (ascending),
         where its middle lies along the step (0 to 1) and its configuration.
     """
-    bound = step_bounds(checker, qb - qa)
+    step, fraction, middles, _ = _pieces(checker, qa, qb, slack)
+    return step, fraction, middles
+
+
+def _pieces(
+    checker: PathChecker, qa: FloatArray, qb: FloatArray, slack: FloatArray | float
+) -> tuple[Any, FloatArray, FloatArray, FloatArray]:
+    """:func:`pieces` and each piece's slack per pair [m], shape ``(pieces, S + P)``."""
+    every = _bounds(checker, qb - qa)
+    bound = every.max(axis=1) if every.shape[1] else np.zeros(qa.shape[0])
     count = np.maximum(1, np.ceil(bound / (2.0 * np.asarray(slack)))).astype(np.int64)
     step = np.repeat(np.arange(qa.shape[0]), count)
     first = np.cumsum(count) - count
     fraction = (np.arange(step.size) - first[step] + 0.5) / count[step]
     middles = np.ascontiguousarray(qa[step] + fraction[:, None] * (qb - qa)[step])
-    return step, fraction, middles
+    own = every / (2.0 * count[:, None])  # a pair's sweep over half a piece
+    return step, fraction, middles, own[step]
 
 
 def sweep_free(
@@ -119,9 +148,8 @@ def sweep_free(
     result: BoolArray = np.zeros(qa.shape[0], dtype=bool)
     tested = slacks > 0.0  # no slack: nothing proven
     if tested.any():
-        step, _, middles = pieces(checker, qa[tested], qb[tested], slacks[tested])
-        extra = slacks[tested][step]
-        free = checker._free_each(middles, checker.margin + extra + _GJK_SLACK)
+        step, _, middles, own = _pieces(checker, qa[tested], qb[tested], slacks[tested])
+        free = checker._free_extra(middles, np.ascontiguousarray(own + _GJK_SLACK))
         starts = np.flatnonzero(np.diff(step, prepend=-1))
         result[tested] = np.logical_and.reduceat(free, starts)
     return result
