@@ -254,6 +254,31 @@ def problems(count: int = PROBLEMS) -> list[tuple[ck.CollisionChecker, np.ndarra
     return blocked + clear
 
 
+UR5_HOME = np.array([0.0, -1.57, 0.0, -1.57, 0.0, 0.0])  # upright
+UR5_PROBLEMS = 4
+
+
+def ur5_problems(count: int = UR5_PROBLEMS) -> list[tuple[ck.CollisionChecker, np.ndarray, bool]]:
+    """The UR5 with its meshes and the default gripper, from upright to 10 cm before a fruit.
+
+    ``plant_row(row_distance=0.45, plants=7, fruit_per_plant=3, seed=0)``; the tool's
+    z axis along +x (toward the fruit), the numerical IK from the home; the first
+    ``count`` fruit whose pre-grasp is free.
+    """
+    checker = _checker("ur5+row")
+    arm = checker.arm
+    row = ck.plant_row(row_distance=0.45, plants=7, fruit_per_plant=3, seed=0)
+    pose = np.eye(4)
+    pose[:3, :3] = [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]]
+    out: list[tuple[ck.CollisionChecker, np.ndarray, bool]] = []
+    for center in row.fruit_centers:
+        pose[:3, 3] = center - (0.1, 0.0, 0.0)
+        goal = np.asarray(arm.ik(pose, q_near=UR5_HOME).q)
+        if np.isfinite(goal).all() and checker.free(goal) and len(out) < count:
+            out.append((checker, goal, not checker.check_segment(UR5_HOME, goal).ok))
+    return out
+
+
 def dense_free(checker: ck.CollisionChecker, path: np.ndarray) -> bool:
     """Whether every configuration every 0.002 rad along the polyline is free."""
     for a, b in itertools.pairwise(path):
@@ -316,14 +341,22 @@ def _has_ompl() -> bool:
 
 
 class Planning:
-    """plan_path against OMPL's RRTConnect on plant-row problems (home to 10 cm before a fruit)."""
+    """plan_path against OMPL's RRTConnect on plant-row problems (home to 10 cm before a fruit).
 
-    params = ["blocked", "all"]
+    ``blocked`` and ``all``: the cucumber arm (:func:`problems`); ``ur5``: the UR5 with
+    its meshes (:func:`ur5_problems`).
+    """
+
+    params = ["blocked", "all", "ur5"]
     param_names = ["problems"]
 
     def setup(self, which: str) -> None:
-        every = problems()
-        self.problems = [p for p in every if p[2]] if which == "blocked" else every
+        if which == "ur5":
+            self.problems, self.home = ur5_problems(), UR5_HOME
+        else:
+            every = problems()
+            self.problems = [p for p in every if p[2]] if which == "blocked" else every
+            self.home = HOME
         self.ours: tuple[float, float] | None = None
         self.theirs: tuple[float, float] | None = None
 
@@ -334,11 +367,11 @@ class Planning:
             path: np.ndarray | None
             if planner == "ours":
                 try:
-                    path = ck.plan_path(checker, HOME, goal, timeout=PLAN_TIMEOUT, seed=k)
+                    path = ck.plan_path(checker, self.home, goal, timeout=PLAN_TIMEOUT, seed=k)
                 except ck.PlanningFailed:
                     path = None
             else:
-                path = ompl_plan(checker, HOME, goal, PLAN_TIMEOUT, k)
+                path = ompl_plan(checker, self.home, goal, PLAN_TIMEOUT, k)
             seconds.append(time.perf_counter() - start)
             if path is not None and dense_free(checker, path):
                 successes += 1

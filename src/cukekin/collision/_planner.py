@@ -109,7 +109,7 @@ class _Planner:
         A step the slack does not prove is tried again with an eighth of it, then a
         64th (eight and 64 times the pieces): a pair that stays within a few
         millimetres (a gripper beside the wrist) passes on finer pieces. Only the
-        first unproven step is refined at a time.
+        first unproven step is refined at a time, and none after the deadline.
         """
         slack = self.slacks(qa, qb)
         free = sweep_free(self.checker, qa, qb, slack)
@@ -119,6 +119,8 @@ class _Planner:
             if unproven.size == 0:
                 return int(free.size)
             k += int(unproven[0])
+            if time.perf_counter() > self.deadline:  # out of time: the steps proven so far
+                return k
             finer = slack[k : k + 1]
             for _ in range(_REFINE):
                 finer = finer / 8.0
