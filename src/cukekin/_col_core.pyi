@@ -37,13 +37,13 @@ class Checker:
     @property
     def scene_count(self) -> int: ...
 
+    @property
+    def pair_count(self) -> int: ...
+
     def free(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, out: Annotated[NDArray[numpy.uint8], dict(order='C', device='cpu')]) -> None:
         """
         1 per configuration (n, nq) with no pair closer than margin, into out (n,).
         """
-
-    @property
-    def pair_count(self) -> int: ...
 
     def free_extra(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, extra: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.uint8], dict(order='C', device='cpu')]) -> None:
         """
