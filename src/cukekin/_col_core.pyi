@@ -37,9 +37,17 @@ class Checker:
     @property
     def scene_count(self) -> int: ...
 
+    @property
+    def pair_count(self) -> int: ...
+
     def free(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, out: Annotated[NDArray[numpy.uint8], dict(order='C', device='cpu')]) -> None:
         """
         1 per configuration (n, nq) with no pair closer than margin, into out (n,).
+        """
+
+    def free_extra(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, extra: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.uint8], dict(order='C', device='cpu')]) -> None:
+        """
+        free with margins added per row (n, arm_count + pair_count): one per arm shape (its scene pairs), then one per self pair.
         """
 
     def clearance(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], self_collision: bool, distance: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')], arm: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')], other: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')]) -> None:
