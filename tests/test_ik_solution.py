@@ -69,11 +69,15 @@ def test_pickle_and_deepcopy_stay_sealed(arm: ck.CucumberArm, clone: object) -> 
     for solution in (
         arm.ik([[5.0, 0.0, 0.0], [0.7, 0.2, 0.67]]),
         arm.ik([0.7, 0.2, 0.67]),
+        arm.ik([[5.0, 0.0, 0.0], [0.7, 0.2, 0.67]])[1],  # a row: a 0-d batch
         ck.solve_ik(arm, [[5.0, 0.0, 0.0], [0.7, 0.2, 0.67]], restarts=1),
     ):
         data = pickle.dumps(solution) if clone is pickle.loads else solution
         again = clone(data)  # type: ignore[operator]
         assert type(again) is type(solution) and _readonly(again)
+        # The same form: one target's stays one target's (it came back a 0-d batch).
+        assert repr(again) == repr(solution) and again.pitch == solution.pitch
+        assert again.status.shape == solution.status.shape
         np.testing.assert_array_equal(again.q, solution.q)
         np.testing.assert_array_equal(again.status, solution.status)
         np.testing.assert_array_equal(again.residual, solution.residual)

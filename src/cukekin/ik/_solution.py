@@ -402,7 +402,13 @@ class IKSolution:
         residual = None if self._fk_position is None else self.residual
         if residual is None:
             residual = self._residual
-        state = (type(self), self.target, self.q, self.status, self._pitch, residual)
+        state: tuple[Any, ...]
+        if self._code >= 0:  # one target: its plain form, not a 0-d batch
+            target = tuple(float(v) for v in self._target)
+            q = tuple(float(v) for v in self._q)
+            state = (type(self), target, q, self._code, float(self._pitch), residual)
+        else:
+            state = (type(self), self.target, self.q, self.status, self._pitch, residual)
         return (_restored, state)
 
 
