@@ -70,3 +70,25 @@ def test_a_non_unit_free_flyer_quaternion_is_refused() -> None:
             arm.fk(bad)
     with pytest.raises(ck.InvalidArgumentError, match="q_near"):
         arm.check_q([0, 0, 0, 0, 0, 0, 2.0], "q_near")
+
+
+def test_a_float32_q_is_judged_by_its_own_rounding() -> None:
+    """float32 (cos, sin) pairs and quaternions were always refused (1e-9 < its rounding)."""
+    arm = _arm((pin.JointModelRUBZ(), "spin"), (pin.JointModelSpherical(), "ball"))
+    angle = np.linspace(-3.0, 3.0, 201)
+    quaternion = np.stack([np.sin(angle / 2) * 0.6, np.sin(angle / 2) * 0.8, 0 * angle], -1)
+    q64 = np.concatenate([np.cos(angle)[:, None], np.sin(angle)[:, None], quaternion], -1)
+    q64 = np.concatenate([q64, np.cos(angle / 2)[:, None]], -1)
+    q32 = q64.astype(np.float32)
+    assert np.abs(np.linalg.norm(q32.astype(np.float64)[:, :2], axis=-1) - 1).max() > 1e-9
+    np.testing.assert_allclose(arm.fk(q32), arm.fk(q64), atol=1e-6)
+    assert arm.check_q(q32[7]).shape == (6,)
+    with pytest.raises(ck.InvalidArgumentError, match="q") as info:  # float64: as before
+        arm.fk(q32.astype(np.float64))
+    assert "'spin'" in str(info.value)
+    for bad in ([0.6, 0.81], [0.6, 0.8 + 1e-4]):  # off the circle, in float32 too
+        wrong = q32[0].copy()
+        wrong[:2] = bad
+        with pytest.raises(ck.InvalidArgumentError, match="q") as info:
+            arm.fk(wrong)
+        assert "'spin'" in str(info.value) and "q[..., 0:2]" in str(info.value)

@@ -33,7 +33,7 @@ from ._pinocchio import (
 )
 from ._pinocchio import fk_se3 as _fk_se3
 from ._summary import summary
-from ._unit_joints import check_unit_spans, unit_spans
+from ._unit_joints import check_unit_spans, unit_spans, unit_tolerance
 from ._urdf import TOOL_FRAME, to_urdf
 from ._urdf_check import check_urdf
 from ._velocity import joint_velocity as _joint_velocity
@@ -310,8 +310,9 @@ class Arm:
             ShapeError: the last axis is not ``n`` long.
             InvalidArgumentError: not real numbers, or the ``(cos, sin)`` of a
                 continuous joint or a quaternion (free flyer, spherical joint)
-                whose norm is off 1 by more than ``UNIT_TOLERANCE`` (1e-9):
-                refused, never normalised (the message names the joint).
+                whose norm is off 1 by more than 1e-9 (float32 ``q``: 1.9e-6, its
+                rounding; see ``model._unit_joints.unit_tolerance``): refused, never
+                normalised (the message names the joint).
             NonFiniteError: NaN or infinite entries.
         """
         return _unaliased(self._q(q, name), q)
@@ -320,7 +321,7 @@ class Arm:
         """:meth:`check_q` without the copy: possibly a view of ``q`` (not to be kept)."""
         values = as_float_array(q, name, last=self.n)
         if self._units:
-            check_unit_spans(values, self._units, name)
+            check_unit_spans(values, self._units, name, unit_tolerance(getattr(q, "dtype", None)))
         return values
 
     def fk(self, q: Any) -> FloatArray:
