@@ -118,3 +118,17 @@ def test_another_delimiter_is_told(tmp_path: Path, delimiter: str) -> None:
     path.write_text(delimiter.join(["waist", "shoulder", "elbow", "wrist", "x", "y", "z"]) + "\n")
     with pytest.raises(ck.InvalidArgumentError, match=r"x, y, z \(comma-separated\)"):
         ck.read_measurements(path)
+
+
+def test_zero_configurations_name_q(tmp_path: Path) -> None:
+    """The fuzz found zero rows of q refused as a positions mismatch (q not named)."""
+    case = scenario()
+    for call in (
+        lambda: ck.Measurements(np.zeros((0, 4)), case.measured, ck.CucumberArm().joint_names),
+        lambda: ck.write_measurements(
+            tmp_path / "m.csv", np.zeros((0, 4)), case.measured, ck.CucumberArm().joint_names
+        ),
+    ):
+        with pytest.raises(ck.ShapeError, match=r"^q: .*N >= 1"):
+            call()
+    assert not (tmp_path / "m.csv").exists()

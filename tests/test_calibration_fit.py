@@ -170,3 +170,14 @@ def test_arms_from_urdf_cannot_be_calibrated() -> None:
     arm = ck.Arm.from_urdf(case.arm.urdf, "tool")
     with pytest.raises(ck.InvalidArgumentError, match="arm: expected an Arm built from a D-H"):
         ck.calibrate(arm, case.q, case.measured)
+
+
+def test_a_tight_max_condition_is_named_not_q() -> None:
+    """The fuzz found max_condition=3 refused as an ill-conditioned q: the limit is the cause."""
+    case = scenario()
+    with pytest.raises(ck.InvalidArgumentError, match=r"^max_condition: .*default") as info:
+        ck.calibrate(case.arm, case.q, case.measured, max_condition=np.array(3))  # type: ignore[arg-type]
+    assert info.value.argument == "max_condition"
+    alike = np.repeat(case.q[:1], 30, axis=0) + 1e-4 * np.arange(30)[:, None]  # q at fault
+    with pytest.raises(ck.InvalidArgumentError, match=r"^q: .*ill-conditioned"):
+        ck.calibrate(case.arm, alike, case.real.measure(alike, noise=0.0), max_condition=3.0)

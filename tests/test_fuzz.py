@@ -287,25 +287,7 @@ BASELINE_KNOWN: dict[str, str] = {}
 """Spec name -> why its valid call shares memory with an input."""
 
 _RAGGED = "any_ragged any_ragged_deep"
-KNOWN: dict[tuple[str, str], tuple[str, str]] = {
-    # Found by the pool widened in issue 24 (EVERYWHERE in fuzz_cases.py), in other areas.
-    ("NumericIKResult", "converged"): (
-        "any_bool",
-        "converged=False with a finite q is accepted; unconverged results carry NaN q (ik)",
-    ),
-    ("calibrate", "max_condition"): (
-        "any_zero_d_int",
-        "a 0-d max_condition of 3 is refused as an ill-conditioned q, not named (calibration)",
-    ),
-    ("Measurements", "q"): (
-        "any_zero_size_rows",
-        "zero configurations are refused naming positions, not q (calibration)",
-    ),
-    ("write_measurements", "q"): (
-        "any_zero_size_rows",
-        "zero configurations are refused naming positions, not q (calibration)",
-    ),
-}
+KNOWN: dict[tuple[str, str], tuple[str, str]] = {}
 """(spec name, parameter) -> (space-separated value ids, why they fail)."""
 
 

@@ -132,6 +132,9 @@ def test_result_validates_its_fields() -> None:
         ck.NumericIKResult(q, True, -1.0, 3, 1)
     with pytest.raises(ck.InvalidArgumentError, match=r"^iterations: "):
         ck.NumericIKResult(q, True, 1e-13, 3.0, 1)  # type: ignore[arg-type]
+    for angles in (q, [np.nan, 0.0, 0.0, 0.0]):  # unconverged: q all NaN (the fuzz found it)
+        with pytest.raises(ck.InvalidArgumentError, match=r"^converged: .*NaN"):
+            ck.NumericIKResult(np.array(angles), False, 1.0, 3, 1)
 
 
 def test_equality_rows_follow_the_pose_rows(arm: ck.CucumberArm) -> None:

@@ -202,7 +202,8 @@ def calibrate(
             radians?); positions whose spread is not the nominal model's (mm
             given as m, one point repeated); a frame translation beyond
             +-1e6 m; bad weights or options; or configurations too alike to
-            locate the tool and the instrument frame (an ill-conditioned set).
+            locate the tool and the instrument frame (an ill-conditioned set;
+            ``max_condition`` is named when the default limit would do).
         ShapeError: ``q``, ``positions``, ``weights`` or ``frame`` have the
             wrong shape.
         NonFiniteError: NaN or infinite angles, or positions with NaN rows
@@ -253,6 +254,15 @@ def calibrate(
     matrix = reduced_jacobian(initial, base, q_enc, loaded, root_w)
     selection = select(matrix, order, limit)
     core = [j for j in order[: (0 if known is not None else 6) + 3] if j in selection.fixed]
+    if core and limit < DEFAULT_MAX_CONDITION:
+        default = select(matrix, order, DEFAULT_MAX_CONDITION).fixed
+        if not any(j in default for j in core):  # the caller's tighter limit is the cause
+            raise InvalidArgumentError(
+                "max_condition",
+                f"a limit that leaves the tool and the instrument frame identifiable from "
+                f"these configurations (the default {DEFAULT_MAX_CONDITION:g} does)",
+                f"{limit:g}: {', '.join(all_names[j] for j in core)} not identifiable",
+            )
     if core:
         raise InvalidArgumentError(
             "q",

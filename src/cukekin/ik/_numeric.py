@@ -37,7 +37,8 @@ class NumericIKResult:
     """Outcome of :func:`numeric_ik`.
 
     Attributes:
-        q: The solution, shape ``(nq,)`` [rad]; NaN when not converged.
+        q: The solution, shape ``(nq,)`` [rad]; all NaN when not converged
+            (anything else is refused, naming ``converged``).
         converged: Whether ``residual <= tolerance``.
         residual: Norm of the task error at ``q`` ([m] for positions; [m] and
             [rad] mixed for SE3; equality rows in their own units).
@@ -62,6 +63,12 @@ class NumericIKResult:
             raise ShapeError("q", "shape (nq,)", f"shape {q.shape}")
         if converged and not np.isfinite(q).all():
             raise NonFiniteError("q", "finite angles in a converged result", repr(q.tolist()))
+        if not converged and not np.isnan(q).all():  # documented: no solution, no angles
+            raise InvalidArgumentError(
+                "converged",
+                "True for a q of angles (an unconverged result's q is all NaN)",
+                f"False with q {q.tolist()!r}",
+            )
         residual = self.residual
         if not (isinstance(residual, float) and residual == math.inf):  # inf: an overflow
             residual = as_float(residual, "residual", nonnegative=True)
