@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import math
 import os
+import uuid
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -60,6 +63,44 @@ def exported_page(tmp_path_factory: pytest.TempPathFactory) -> Path:
     page = tmp_path_factory.mktemp("view") / "cycle.html"
     assert main(["view", "--html", str(page)]) == 0
     return page
+
+
+# CAN: python-can's virtual bus on a channel of each test's own (the CAN test files share
+# these; python-can is imported only when a test asks for a bus).
+
+
+@pytest.fixture
+def channel() -> str:
+    """A virtual CAN channel that no other test uses."""
+    return f"test-{uuid.uuid4().hex}"
+
+
+@pytest.fixture
+def open_bus(channel: str) -> Iterator[Callable[[], Any]]:
+    """``open_bus()`` opens a virtual bus on ``channel``; each is shut down after the test."""
+    import can
+
+    buses: list[can.BusABC] = []
+
+    def open_one() -> can.BusABC:
+        buses.append(can.Bus(interface="virtual", channel=channel))
+        return buses[-1]
+
+    yield open_one
+    for bus in buses:
+        bus.shutdown()
+
+
+@pytest.fixture
+def bus(open_bus: Callable[[], Any]) -> Any:
+    """A virtual bus to stream on."""
+    return open_bus()
+
+
+@pytest.fixture
+def capture(open_bus: Callable[[], Any]) -> Any:
+    """A second virtual bus on the channel, that receives what ``bus`` sends."""
+    return open_bus()
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import math
 import time
-import uuid
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import can
@@ -18,11 +17,6 @@ from cukekin import canbus
 START = np.radians([0.0, 45.0, -60.0, 15.0])
 MODELS = [canbus.ServoModel(lag=0.03, dead_band=math.radians(p)) for p in (0.2, 0.5, 0.8, 0.3)]
 TARGETS = [[0.70, 0.20, 0.67], [0.55, -0.25, 0.80], [0.75, -0.15, 0.45]]
-
-
-@pytest.fixture
-def channel() -> str:
-    return f"test-{uuid.uuid4().hex}"
 
 
 @pytest.fixture
@@ -50,12 +44,11 @@ class FakeClock:
         self.now += seconds + (self.late if self.calls % 3 == 0 else 0.0)
 
 
-def test_absolute_deadlines_do_not_drift(channel: str) -> None:
-    bus = can.Bus(interface="virtual", channel=channel)
+def test_absolute_deadlines_do_not_drift(open_bus: Callable[[], Any]) -> None:
+    bus = open_bus()
     fake = FakeClock(late=0.004)
     streamer = canbus.SetpointStreamer(bus, period=0.01, clock=fake.clock, sleep=fake.sleep)
     report = streamer.stream(np.zeros((100, 4)))
-    bus.shutdown()
     assert report.completed and report.frames_sent == 100
     # every third wake-up is 4 ms late, yet no lateness carries over to the next frame
     assert report.max_deviation < 0.0045
@@ -63,9 +56,9 @@ def test_absolute_deadlines_do_not_drift(channel: str) -> None:
     assert abs(report.mean_period - 0.01) < 1e-4
 
 
-def test_frames_on_the_bus_decode_with_the_dbc(channel: str) -> None:
-    sender = can.Bus(interface="virtual", channel=channel)
-    capture = can.Bus(interface="virtual", channel=channel)
+def test_frames_on_the_bus_decode_with_the_dbc(open_bus: Callable[[], Any]) -> None:
+    sender = open_bus()
+    capture = open_bus()
     q = np.radians(np.linspace([0, 10, -20, 10], [15.95, 55.82, -33.48, -22.34], 7))
     fake = FakeClock(late=0.0)
     streamer = canbus.SetpointStreamer(  # seven coarse steps: the codec, not the limits
@@ -73,8 +66,6 @@ def test_frames_on_the_bus_decode_with_the_dbc(channel: str) -> None:
     )
     report = streamer.stream(q)
     frames = [capture.recv(timeout=1.0) for _ in range(7)]
-    sender.shutdown()
-    capture.shutdown()
     assert report.completed and report.frames_skipped == 0
     db: Any = canbus.Codec().db
     counters = []
@@ -88,16 +79,14 @@ def test_frames_on_the_bus_decode_with_the_dbc(channel: str) -> None:
     assert counters == list(range(7))
 
 
-def test_nothing_is_sent_when_a_setpoint_is_bad(channel: str) -> None:
-    sender = can.Bus(interface="virtual", channel=channel)
-    capture = can.Bus(interface="virtual", channel=channel)
+def test_nothing_is_sent_when_a_setpoint_is_bad(open_bus: Callable[[], Any]) -> None:
+    sender = open_bus()
+    capture = open_bus()
     q = np.zeros((20, 4))
     q[19, 2] = math.nan
     with pytest.raises(ck.FrameEncodeError):
         canbus.SetpointStreamer(sender, period=0.001).stream(q)
     assert capture.recv(timeout=0.05) is None
-    sender.shutdown()
-    capture.shutdown()
 
 
 class FailingBus(can.BusABC):
@@ -123,9 +112,9 @@ class FailingBus(can.BusABC):
         super().shutdown()
 
 
-def test_bus_error_mid_stream_stops_and_reports(channel: str) -> None:
+def test_bus_error_mid_stream_stops_and_reports(channel: str, open_bus: Callable[[], Any]) -> None:
     bus = FailingBus(channel, fail_after=12)
-    capture = can.Bus(interface="virtual", channel=channel)
+    capture = open_bus()
     fake = FakeClock(late=0.0)
     streamer = canbus.SetpointStreamer(bus, period=0.01, clock=fake.clock, sleep=fake.sleep)
     with pytest.raises(ck.BusError) as info:
@@ -139,29 +128,26 @@ def test_bus_error_mid_stream_stops_and_reports(channel: str) -> None:
         frames.append(frame)
     assert len(frames) == 12 and all(len(f.data) == 8 for f in frames)  # whole sets only
     bus.shutdown()
-    capture.shutdown()
 
 
-def test_stop_is_clean(channel: str) -> None:
-    bus = can.Bus(interface="virtual", channel=channel)
+def test_stop_is_clean(open_bus: Callable[[], Any]) -> None:
+    bus = open_bus()
     fake = FakeClock(late=0.0)
     streamer = canbus.SetpointStreamer(bus, period=0.01, clock=fake.clock, sleep=fake.sleep)
     report = streamer.stream(
         np.zeros((40, 4)), on_frame=lambda k: streamer.stop() if k == 9 else None
     )
-    bus.shutdown()
     assert report.frames_sent == 10 and not report.completed
     assert report.stop_reason == canbus.StopReason(canbus.StopKind.STOPPED)
 
 
-def test_the_whole_cycle(channel: str, joints: list[canbus.SimulatedJoint]) -> None:
-    bus = can.Bus(interface="virtual", channel=channel)
+def test_the_whole_cycle(open_bus: Callable[[], Any], joints: list[canbus.SimulatedJoint]) -> None:
+    bus = open_bus()
     arm = ck.CucumberArm()
     with canbus.UpperMonitor(bus, arm, vmax=1.0, amax=4.0, settle=0.3, watchdog=0.5) as monitor:
         np.testing.assert_allclose(monitor.report_angles(), START, atol=math.radians(0.005))
         results = monitor.run(TARGETS)
         stats = monitor.stats
-    bus.shutdown()
     assert len(results) == 3
     precision = np.array([m.dead_band for m in MODELS])
     for result, target in zip(results, TARGETS, strict=True):
@@ -176,7 +162,7 @@ def test_the_whole_cycle(channel: str, joints: list[canbus.SimulatedJoint]) -> N
         assert node.stats.counter_gaps == 0
 
 
-def test_silent_joint_is_named(channel: str) -> None:
+def test_silent_joint_is_named(channel: str, open_bus: Callable[[], Any]) -> None:
     models = [
         canbus.ServoModel(),
         canbus.ServoModel(silent=True),
@@ -184,7 +170,7 @@ def test_silent_joint_is_named(channel: str) -> None:
         canbus.ServoModel(silent=True),
     ]
     nodes = canbus.start_simulated_joints(START, models, channel=channel)
-    bus = can.Bus(interface="virtual", channel=channel)
+    bus = open_bus()
     try:
         with (
             canbus.UpperMonitor(bus, report_timeout=0.2) as monitor,
@@ -199,10 +185,10 @@ def test_silent_joint_is_named(channel: str) -> None:
 
 
 def test_corrupted_and_unexpected_frames_are_counted_not_fatal(
-    channel: str, joints: list[canbus.SimulatedJoint]
+    open_bus: Callable[[], Any], joints: list[canbus.SimulatedJoint]
 ) -> None:
-    bus = can.Bus(interface="virtual", channel=channel)
-    noise = can.Bus(interface="virtual", channel=channel)
+    bus = open_bus()
+    noise = open_bus()
     with canbus.UpperMonitor(bus, vmax=1.0, amax=4.0, watchdog=0.5) as monitor:
         noise.send(can.Message(arbitration_id=0x021, data=b"\x01\x02", is_extended_id=False))
         noise.send(can.Message(arbitration_id=0x7FF, data=b"\x00" * 8, is_extended_id=False))
@@ -215,8 +201,6 @@ def test_corrupted_and_unexpected_frames_are_counted_not_fatal(
     for node in joints:
         assert node.stats.malformed_frames == 1  # the 2-byte SETPOINT
         assert node.stats.unknown_frames == 2
-    noise.shutdown()
-    bus.shutdown()
 
 
 def test_fault_and_mid_stream_silence_stop_the_stream(channel: str) -> None:
@@ -273,9 +257,9 @@ def test_targets_from_csv(tmp_path: Any) -> None:
 
 
 def test_out_of_order_and_repeated_frames_are_counted(
-    channel: str, joints: list[canbus.SimulatedJoint]
+    open_bus: Callable[[], Any], joints: list[canbus.SimulatedJoint]
 ) -> None:
-    sender = can.Bus(interface="virtual", channel=channel)
+    sender = open_bus()
     codec = canbus.Codec()
     for counter in (0, 1, 3, 2, 2, 3):  # a reorder and a repeat
         data = codec.encode_setpoint(START, counter)
@@ -284,7 +268,6 @@ def test_out_of_order_and_repeated_frames_are_counted(
     start = time.perf_counter()
     while any(j.stats.setpoints < 6 for j in joints) and time.perf_counter() - start < deadline:
         time.sleep(0.01)
-    sender.shutdown()
     for node in joints:
         assert node.stats.setpoints == 6
         assert node.stats.counter_gaps == 3  # 1->3 (lost), 3->2 (reordered), 2->2 (repeated)
@@ -297,19 +280,17 @@ def test_a_bus_that_raises_on_send_is_reported(channel: str) -> None:
     bus.shutdown()
 
 
-def test_no_joints_at_all_times_out(channel: str) -> None:
-    bus = can.Bus(interface="virtual", channel=channel)
+def test_no_joints_at_all_times_out(open_bus: Callable[[], Any]) -> None:
+    bus = open_bus()
     with (
         canbus.UpperMonitor(bus, report_timeout=0.1) as monitor,
         pytest.raises(ck.JointsSilent) as info,
     ):
         monitor.report_angles()
     assert info.value.joints == canbus.JOINTS
-    bus.shutdown()
 
 
-def test_monitor_validates_its_limits(channel: str) -> None:
-    bus = can.Bus(interface="virtual", channel=channel)
+def test_monitor_validates_its_limits(open_bus: Callable[[], Any]) -> None:
+    bus = open_bus()
     with pytest.raises(ck.InvalidArgumentError, match="vmax"):
         canbus.UpperMonitor(bus, vmax=0.0)
-    bus.shutdown()

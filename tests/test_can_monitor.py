@@ -7,8 +7,7 @@ import math
 import subprocess
 import sys
 import threading
-import uuid
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -22,11 +21,6 @@ from cukekin import canbus
 START = np.radians([0.0, 45.0, -60.0, 15.0])
 TARGETS = [[0.70, 0.20, 0.67], [0.55, -0.25, 0.80], [0.75, -0.15, 0.45]]
 FAST = canbus.ServoModel(lag=0.01, dead_band=math.radians(0.2))
-
-
-@pytest.fixture
-def channel() -> str:
-    return f"test-{uuid.uuid4().hex}"
 
 
 class Capture:
@@ -69,11 +63,11 @@ def stop_all(nodes: list[canbus.SimulatedJoint]) -> None:
 
 
 def test_a_start_outside_the_limits_is_refused_and_nothing_is_sent(
-    channel: str, capture: Capture
+    channel: str, open_bus: Callable[[], Any], capture: Capture
 ) -> None:
     # a waist that powers up at 2.0 rad (its limits are +-90 deg)
     nodes = nodes_at([2.0, *START[1:]], channel)
-    bus = can.Bus(interface="virtual", channel=channel)
+    bus = open_bus()
     try:
         with (
             canbus.UpperMonitor(bus, watchdog=0.5) as monitor,
@@ -89,9 +83,11 @@ def test_a_start_outside_the_limits_is_refused_and_nothing_is_sent(
     assert capture.setpoints == []
 
 
-def test_every_setpoint_sent_is_within_the_limits(channel: str, capture: Capture) -> None:
+def test_every_setpoint_sent_is_within_the_limits(
+    channel: str, open_bus: Callable[[], Any], capture: Capture
+) -> None:
     nodes = nodes_at(START, channel)
-    bus = can.Bus(interface="virtual", channel=channel)
+    bus = open_bus()
     arm = ck.CucumberArm(vmax=2.0, amax=8.0)
     try:
         with canbus.UpperMonitor(bus, arm, settle=0.05, watchdog=0.5) as monitor:
@@ -105,8 +101,8 @@ def test_every_setpoint_sent_is_within_the_limits(channel: str, capture: Capture
     assert (sent >= arm.lower).all() and (sent <= arm.upper).all()
 
 
-def test_planning_limits_come_from_the_arm(channel: str) -> None:
-    bus = can.Bus(interface="virtual", channel=channel)
+def test_planning_limits_come_from_the_arm(open_bus: Callable[[], Any]) -> None:
+    bus = open_bus()
     arm = ck.CucumberArm(vmax=[0.1, 0.2, 0.3, 0.4], amax=3.0)
     try:
         with canbus.UpperMonitor(bus, arm) as monitor:
@@ -127,9 +123,11 @@ def test_the_monitor_does_not_import_the_planners_defaults() -> None:
                 assert not names & {"DEFAULT_VMAX", "DEFAULT_AMAX"}, path.name
 
 
-def test_a_stop_mid_move_ends_it_and_the_result_says_so(channel: str) -> None:
+def test_a_stop_mid_move_ends_it_and_the_result_says_so(
+    channel: str, open_bus: Callable[[], Any]
+) -> None:
     nodes = nodes_at(START, channel)
-    bus = can.Bus(interface="virtual", channel=channel)
+    bus = open_bus()
     try:
         with canbus.UpperMonitor(bus, vmax=0.5, amax=1.0, settle=0.05, watchdog=0.5) as monitor:
 
@@ -148,9 +146,9 @@ def test_a_stop_mid_move_ends_it_and_the_result_says_so(channel: str) -> None:
     assert results[0].reported.shape == (report.frames_sent, 4)
 
 
-def test_a_stop_between_moves_ends_the_run(channel: str) -> None:
+def test_a_stop_between_moves_ends_the_run(channel: str, open_bus: Callable[[], Any]) -> None:
     nodes = nodes_at(START, channel)
-    bus = can.Bus(interface="virtual", channel=channel)
+    bus = open_bus()
     try:
         with canbus.UpperMonitor(bus, vmax=2.0, amax=8.0, settle=0.05, watchdog=0.5) as monitor:
 
@@ -165,10 +163,12 @@ def test_a_stop_between_moves_ends_the_run(channel: str) -> None:
     assert len(results) == 1 and results[0].stream.completed
 
 
-def test_two_nodes_answering_as_one_joint_are_detected(channel: str, capture: Capture) -> None:
+def test_two_nodes_answering_as_one_joint_are_detected(
+    channel: str, open_bus: Callable[[], Any], capture: Capture
+) -> None:
     nodes = nodes_at(START, channel)
     twin = canbus.SimulatedJoint(0, 0.3, FAST, channel=channel).start()  # a second "waist"
-    bus = can.Bus(interface="virtual", channel=channel)
+    bus = open_bus()
     try:
         with canbus.UpperMonitor(bus, vmax=2.0, amax=8.0, watchdog=0.5) as monitor:
             with pytest.raises(canbus.DuplicateNode) as info:
@@ -182,10 +182,10 @@ def test_two_nodes_answering_as_one_joint_are_detected(channel: str, capture: Ca
     assert len(capture.setpoints) <= 10  # stopped within a few frames, not after the move
 
 
-def test_identical_twins_are_detected_too(channel: str) -> None:
+def test_identical_twins_are_detected_too(channel: str, open_bus: Callable[[], Any]) -> None:
     nodes = nodes_at(START, channel)
     twin = canbus.SimulatedJoint(2, START[2], FAST, channel=channel).start()
-    bus = can.Bus(interface="virtual", channel=channel)
+    bus = open_bus()
     try:
         with (
             canbus.UpperMonitor(bus, vmax=2.0, amax=8.0, watchdog=0.5) as monitor,
@@ -198,9 +198,11 @@ def test_identical_twins_are_detected_too(channel: str) -> None:
     assert info.value.joints == ("elbow",)
 
 
-def test_a_single_node_per_joint_is_never_a_duplicate(channel: str) -> None:
+def test_a_single_node_per_joint_is_never_a_duplicate(
+    channel: str, open_bus: Callable[[], Any]
+) -> None:
     nodes = nodes_at(START, channel)
-    bus = can.Bus(interface="virtual", channel=channel)
+    bus = open_bus()
     try:
         with canbus.UpperMonitor(bus, vmax=2.0, amax=8.0, settle=0.05, watchdog=0.5) as monitor:
             for _ in range(5):
@@ -229,8 +231,10 @@ def test_a_single_node_per_joint_is_never_a_duplicate(channel: str) -> None:
         ({"arm": ck.Arm}, "arm"),
     ],
 )
-def test_constructor_arguments(channel: str, kwargs: dict[str, Any], argument: str) -> None:
-    bus = can.Bus(interface="virtual", channel=channel)
+def test_constructor_arguments(
+    open_bus: Callable[[], Any], kwargs: dict[str, Any], argument: str
+) -> None:
+    bus = open_bus()
     threads = threading.active_count()
     try:
         with pytest.raises(ck.InvalidArgumentError) as info:
@@ -241,8 +245,8 @@ def test_constructor_arguments(channel: str, kwargs: dict[str, Any], argument: s
     assert threading.active_count() == threads  # no receive thread left behind
 
 
-def test_waits_are_bounded(channel: str) -> None:
-    bus = can.Bus(interface="virtual", channel=channel)
+def test_waits_are_bounded(open_bus: Callable[[], Any]) -> None:
+    bus = open_bus()
     try:
         with canbus.UpperMonitor(bus, report_timeout=0.05) as monitor:
             for bad in (1e300, math.inf, -1.0, 0.0, "1"):
@@ -258,9 +262,9 @@ def test_waits_are_bounded(channel: str) -> None:
         bus.shutdown()
 
 
-def test_the_cycle_result_validates_itself(channel: str) -> None:
+def test_the_cycle_result_validates_itself(channel: str, open_bus: Callable[[], Any]) -> None:
     nodes = nodes_at(START, channel)
-    bus = can.Bus(interface="virtual", channel=channel)
+    bus = open_bus()
     try:
         with canbus.UpperMonitor(bus, vmax=2.0, amax=8.0, settle=0.05, watchdog=0.5) as monitor:
             result = monitor.move(TARGETS[0], monitor.report_angles())
@@ -290,9 +294,11 @@ def test_the_cycle_result_validates_itself(channel: str) -> None:
         )
 
 
-def test_a_retarget_mid_move_switches_without_a_jump(channel: str, capture: Capture) -> None:
+def test_a_retarget_mid_move_switches_without_a_jump(
+    channel: str, open_bus: Callable[[], Any], capture: Capture
+) -> None:
     nodes = nodes_at(START, channel)
-    bus = can.Bus(interface="virtual", channel=channel)
+    bus = open_bus()
     vmax, amax, jmax = 0.5, 1.0, 10.0
     try:
         with canbus.UpperMonitor(
@@ -341,8 +347,10 @@ def test_a_retarget_mid_move_switches_without_a_jump(channel: str, capture: Capt
     np.testing.assert_allclose(sent, plan.q[result.stream.sent_index], atol=np.radians(0.01))
 
 
-def test_an_unreachable_retarget_is_refused_in_the_callers_thread(channel: str) -> None:
-    bus = can.Bus(interface="virtual", channel=channel)
+def test_an_unreachable_retarget_is_refused_in_the_callers_thread(
+    open_bus: Callable[[], Any],
+) -> None:
+    bus = open_bus()
     try:
         with canbus.UpperMonitor(bus) as monitor:
             with pytest.raises(ck.UnreachableTarget):
@@ -357,8 +365,10 @@ def test_an_unreachable_retarget_is_refused_in_the_callers_thread(channel: str) 
         bus.shutdown()
 
 
-def test_an_unreachable_target_gets_its_own_result_and_the_run_goes_on(channel: str) -> None:
-    bus = can.Bus(interface="virtual", channel=channel)
+def test_an_unreachable_target_gets_its_own_result_and_the_run_goes_on(
+    channel: str, open_bus: Callable[[], Any]
+) -> None:
+    bus = open_bus()
     nodes = nodes_at(START, channel)
     try:
         with canbus.UpperMonitor(bus, settle=0.05) as monitor:

@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import itertools
 import math
-import uuid
 import warnings
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import can
@@ -20,25 +19,6 @@ from tests.can_fakes import FakeClock, StallingBus
 ARM = ck.CucumberArm()
 START = np.radians([0.0, 45.0, -60.0, 15.0])
 TARGETS = [[0.70, 0.20, 0.67], [0.55, -0.25, 0.80], [0.75, -0.15, 0.45], [0.70, 0.20, 0.67]]
-
-
-@pytest.fixture
-def channel() -> str:
-    return f"test-{uuid.uuid4().hex}"
-
-
-@pytest.fixture
-def bus(channel: str) -> Iterator[can.BusABC]:
-    bus = can.Bus(interface="virtual", channel=channel)
-    yield bus
-    bus.shutdown()
-
-
-@pytest.fixture
-def capture(channel: str) -> Iterator[can.BusABC]:
-    bus = can.Bus(interface="virtual", channel=channel)
-    yield bus
-    bus.shutdown()
 
 
 def drain(bus: can.BusABC) -> list[np.ndarray]:
@@ -108,8 +88,10 @@ def test_a_replan_that_jumps_is_refused_and_the_stream_stops_before_it(
 # -- 2. the next move starts from the last set-point ---------------------------------
 
 
-def test_each_move_after_a_completed_one_starts_from_its_last_setpoint(channel: str) -> None:
-    bus = can.Bus(interface="virtual", channel=channel)
+def test_each_move_after_a_completed_one_starts_from_its_last_setpoint(
+    channel: str, open_bus: Callable[[], Any]
+) -> None:
+    bus = open_bus()
     noisy = canbus.ServoModel(lag=0.01, noise_std=math.radians(0.3))
     nodes = canbus.start_simulated_joints(START, noisy, channel=channel)
     try:
@@ -160,9 +142,9 @@ def test_a_stop_before_stream_latches_until_a_stream_acts_on_it(
     assert len(drain(capture)) == 5
 
 
-def test_a_stop_before_run_is_not_lost(channel: str) -> None:
-    capture = can.Bus(interface="virtual", channel=channel)
-    bus = can.Bus(interface="virtual", channel=channel)
+def test_a_stop_before_run_is_not_lost(channel: str, open_bus: Callable[[], Any]) -> None:
+    capture = open_bus()
+    bus = open_bus()
     nodes = canbus.start_simulated_joints(START, canbus.ServoModel(lag=0.01), channel=channel)
     try:
         with canbus.UpperMonitor(bus, vmax=2.0, amax=8.0, settle=0.05, watchdog=0.5) as monitor:
@@ -195,8 +177,8 @@ def test_a_start_just_beyond_a_limit_is_clamped_onto_it(bus: can.BusABC) -> None
     assert info.value.joint == "elbow"
 
 
-def test_a_noisy_arm_resting_on_a_limit_runs(channel: str) -> None:
-    bus = can.Bus(interface="virtual", channel=channel)
+def test_a_noisy_arm_resting_on_a_limit_runs(channel: str, open_bus: Callable[[], Any]) -> None:
+    bus = open_bus()
     noisy = canbus.ServoModel(noise_std=math.radians(0.3))
     nodes = canbus.start_simulated_joints([0.0, 0.0, 0.0, 0.0], noisy, channel=channel, seed=3)
     try:
@@ -249,8 +231,10 @@ def test_a_nan_replan_says_what_was_sent(bus: can.BusABC, capture: can.BusABC) -
 # -- 8. a failing target source keeps the results so far ----------------------------------
 
 
-def test_a_raising_generator_keeps_the_results_gathered(channel: str) -> None:
-    bus = can.Bus(interface="virtual", channel=channel)
+def test_a_raising_generator_keeps_the_results_gathered(
+    channel: str, open_bus: Callable[[], Any]
+) -> None:
+    bus = open_bus()
     nodes = canbus.start_simulated_joints(START, canbus.ServoModel(lag=0.01), channel=channel)
 
     def source() -> Iterator[list[float]]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import time
-import uuid
+from collections.abc import Callable
 from typing import Any
 
 import can
@@ -15,11 +15,6 @@ import cukekin as ck
 from cukekin import canbus
 
 CODEC = canbus.Codec()
-
-
-@pytest.fixture
-def channel() -> str:
-    return f"test-{uuid.uuid4().hex}"
 
 
 def ask(bus: can.BusABC, request: int) -> None:
@@ -44,12 +39,14 @@ def test_a_start_angle_the_status_frame_cannot_carry_is_refused(channel: str, an
     assert info.value.argument == "start_angle"
 
 
-def test_an_unencodable_reading_is_an_encoder_fault_not_silence(channel: str) -> None:
+def test_an_unencodable_reading_is_an_encoder_fault_not_silence(
+    channel: str, open_bus: Callable[[], Any]
+) -> None:
     # noise of 300 deg: sooner or later a reading beyond the frame's +-327.67 deg
     node = canbus.SimulatedJoint(
         1, 0.5, canbus.ServoModel(noise_std=math.radians(300.0)), channel=channel
     ).start()
-    bus = can.Bus(interface="virtual", channel=channel)
+    bus = open_bus()
     try:
         seen: list[canbus.JointStatus] = []
         for request in range(60):
@@ -68,10 +65,10 @@ def test_an_unencodable_reading_is_an_encoder_fault_not_silence(channel: str) ->
         node.stop()
 
 
-def test_a_node_answers_every_request_once(channel: str) -> None:
+def test_a_node_answers_every_request_once(channel: str, open_bus: Callable[[], Any]) -> None:
     seed: Any = np.int64(4)  # numpy integers are accepted
     node = canbus.SimulatedJoint(3, -0.25, channel=channel, seed=seed).start()
-    bus = can.Bus(interface="virtual", channel=channel)
+    bus = open_bus()
     try:
         for request in range(3):
             ask(bus, request)

@@ -5,8 +5,6 @@ from __future__ import annotations
 import math
 import threading
 import time
-import uuid
-from collections.abc import Iterator
 from typing import Any
 
 import can
@@ -21,25 +19,6 @@ from cukekin import canbus
 from tests.can_fakes import FakeClock, StallingBus
 
 ARM = ck.CucumberArm()
-
-
-@pytest.fixture
-def channel() -> str:
-    return f"test-{uuid.uuid4().hex}"
-
-
-@pytest.fixture
-def bus(channel: str) -> Iterator[can.BusABC]:
-    bus = can.Bus(interface="virtual", channel=channel)
-    yield bus
-    bus.shutdown()
-
-
-@pytest.fixture
-def capture(channel: str) -> Iterator[can.BusABC]:
-    bus = can.Bus(interface="virtual", channel=channel)
-    yield bus
-    bus.shutdown()
 
 
 def drain(bus: can.BusABC) -> list[can.Message]:
