@@ -405,3 +405,36 @@ def test_a_duration_the_clock_cannot_see_is_held_to_the_laws_peaks(
         ck.line_move(arm, q0, goal, duration=duration, period=period)
     move = ck.line_move(arm, q0, goal, duration=shortest)
     assert ck.check_limits(move, arm).ok
+
+
+@pytest.mark.parametrize("answer", ["raise", "shape", "ragged"])
+def test_the_cores_ik_callback_errors_come_back_as_ours_or_themselves(
+    arm: ck.CucumberArm, monkeypatch: pytest.MonkeyPatch, answer: str
+) -> None:
+    """The time-optimal law asks the line's IK from the core: a bad answer leaked its ValueError."""
+    from cukekin.motion import _line
+
+    real, calls = _line.path, []
+
+    def patched(*args: object) -> object:  # the grid's call is real, the core's are not
+        calls.append(answer)
+        q, q_s, q_ss, first, why = real(*args)  # type: ignore[arg-type]
+        if len(calls) == 1:
+            return q, q_s, q_ss, first, why
+        if answer == "raise":
+            raise ValueError("the patched IK's own error")
+        if answer == "shape":
+            return q[:, :2], q_s, q_ss, first, why
+        return q, [[0.0], [0.0, 1.0]], q_ss, first, why
+
+    monkeypatch.setattr(_line, "path", patched)
+    start, end = arm.ik([0.60, 0.0, 0.60]).q, [0.70, 0.20, 0.67]
+    if answer == "raise":
+        with pytest.raises(ValueError, match="the patched IK's own error") as info:
+            ck.line_move(arm, start, end, law="time-optimal")
+        assert not isinstance(info.value, ck.CukekinError)
+    else:
+        with pytest.raises(ck.CukekinError, match="^arm: ") as error:
+            ck.line_move(arm, start, end, law="time-optimal")
+        assert "_motion_core" not in str(error.value)
+    assert len(calls) >= 2

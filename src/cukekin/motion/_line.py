@@ -24,7 +24,7 @@ from typing import Any, Literal
 import numpy as np
 import pinocchio as pin
 
-from .._errors import InvalidArgumentError, PlanningFailed, UnreachableTarget
+from .._errors import InvalidArgumentError, PlanningFailed, ShapeError, UnreachableTarget
 from .._motion_core import PLAN_OK, PLAN_TOO_LONG, path_plan
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, as_transform, describe
@@ -432,11 +432,24 @@ def _time_optimal(seg: _Segment, j_lim: FloatArray | None) -> Trajectory:
         raise UnreachableTarget(seg.end.tolist(), "the line cannot be solved along its length")
 
     def along(s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        # Called by the core: what it gets is checked here, so that an IK answering
+        # the wrong shape is our error, not the core's bare size check.
         tool = seg.p0 + s[:, None] * seg.delta
         qj, qs, qss, bad, why = seg.solve(tool, s)
         if bad is not None:
             raise UnreachableTarget(tool[bad].tolist(), f"on the line: {why}")
-        return np.ascontiguousarray(qj), np.ascontiguousarray(qs), np.ascontiguousarray(qss)
+        shape = (s.shape[0], q_s.shape[1])
+        parts = []
+        for name, part in (("q", qj), ("q_s", qs), ("q_ss", qss)):
+            values = np.ascontiguousarray(as_float_array(part, "arm", finite=False))
+            if values.shape != shape:
+                raise ShapeError(
+                    "arm",
+                    f"an IK whose {name} along the line is of shape {shape}",
+                    f"shape {values.shape}",
+                )
+            parts.append(values)
+        return parts[0], parts[1], parts[2]
 
     status, s, q, dq, ddq = path_plan(
         grid,
