@@ -412,9 +412,9 @@ def test_the_cores_ik_callback_errors_come_back_as_ours_or_themselves(
     arm: ck.CucumberArm, monkeypatch: pytest.MonkeyPatch, answer: str
 ) -> None:
     """The time-optimal law asks the line's IK from the core: a bad answer leaked its ValueError."""
-    from cukekin.motion import _line
+    from cukekin.motion import _line, _line_path
 
-    real, calls = _line.path, []
+    real, calls = _line_path.path, []
 
     def patched(*args: object) -> object:  # the grid's call is real, the core's are not
         calls.append(answer)
@@ -434,7 +434,7 @@ def test_the_cores_ik_callback_errors_come_back_as_ours_or_themselves(
             ck.line_move(arm, start, end, law="time-optimal")
         assert not isinstance(info.value, ck.CukekinError)
     else:
-        with pytest.raises(ck.CukekinError, match="^arm: ") as error:
+        with pytest.raises(ck.CukekinError, match=r"^arm: ") as error:
             ck.line_move(arm, start, end, law="time-optimal")
         assert "_motion_core" not in str(error.value)
     assert len(calls) >= 2
