@@ -97,3 +97,45 @@ def test_ctrl_c_stops_a_big_batch_between_chunks(case: str, rows: int) -> None:
     assert word == "interrupted"
     assert float(seconds) < 0.5  # from the handler to the raise (~0.1 s on a quiet machine)
     assert int(left) > 0  # stopped between chunks, rows not done
+
+
+_PROMPT = """
+import os, signal, threading, time
+import numpy as np
+import cukekin as ck
+from cukekin import _kin_core
+
+rows = 16_000_000
+kernel = _kin_core.CucumberKernel(*ck.CucumberArm()._ik.lengths)
+q = np.zeros((rows, 4))  # untouched pages: no set-up time
+out = np.empty((rows, 4, 4))
+late = []
+for delay in (0.15, 0.3, 0.45):  # the worst of three: a chunk's end comes at any moment
+    sent = []
+    def fire():
+        sent.append(time.monotonic())
+        os.kill(os.getpid(), signal.SIGINT)
+    threading.Timer(delay, fire).start()
+    try:
+        kernel.fk(q, out)
+    except KeyboardInterrupt:
+        late.append(time.monotonic() - sent[0])
+    else:
+        raise SystemExit("finished before the signal")
+print(max(late), flush=True)
+"""
+
+
+def test_a_16m_row_batch_stops_within_a_tenth_of_a_second() -> None:
+    """The chunks were a 1/32 share of the rows: 16M FK rows stopped 0.1-0.4 s after SIGINT."""
+    child = subprocess.run(
+        [sys.executable, "-c", _PROMPT],
+        capture_output=True,
+        text=True,
+        cwd=Path(__file__).parents[1],
+        timeout=120,
+        check=False,
+    )
+    assert child.returncode == 0, (child.stdout, child.stderr)
+    # From the signal to the raise: ~0.02 s (the 10 ms poll, a 2 ms chunk); 0.1 s under load.
+    assert float(child.stdout) < 0.1, child.stdout

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <cstdlib>
 #include <thread>
@@ -39,10 +40,16 @@ inline std::size_t worker_count() {
 // status per row instead).
 inline constexpr std::size_t kChunksPerThread = 16;
 
-//
 // With a Cancel (common/cancel.hpp), each thread asks it before every chunk, and the call
 // returns early once it says stop (the rows not done are left as they were); the rows are
-// then chunked on one thread too, so that the caller polls while it works.
+// then chunked on one thread too, so that the caller polls while it works. A chunk is
+// then also kept to about kCancelChunk of work, whatever the batch's size: each thread
+// starts at `grain` rows and doubles its chunk while one takes less than half of that
+// (halving it when one takes more than twice), so Ctrl-C waits for at most a few such
+// chunks (a 16M-row batch's 1/32 share took 0.2-0.4 s). A clock read per chunk of
+// milliseconds costs nothing measurable.
+inline constexpr auto kCancelChunk = std::chrono::milliseconds(2);
+
 template <class Body>
 void parallel_for(std::size_t n, std::size_t grain, const Body& body, Cancel* cancel = nullptr) {
   if (n == 0) return;
@@ -52,14 +59,27 @@ void parallel_for(std::size_t n, std::size_t grain, const Body& body, Cancel* ca
     body(std::size_t{0}, n);
     return;
   }
-  const std::size_t chunk = std::max(grain, (n + pieces * kChunksPerThread - 1) / (pieces * kChunksPerThread));
+  const std::size_t most = std::max(grain, (n + pieces * kChunksPerThread - 1) / (pieces * kChunksPerThread));
   std::atomic<std::size_t> next{0};
-  const auto work = [&body, &next, n, chunk, cancel] {
+  const auto work = [&body, &next, n, grain, most, cancel] {
+    using Clock = std::chrono::steady_clock;
+    std::size_t chunk = cancel == nullptr ? most : grain;
     for (;;) {
       if (cancel_requested(cancel)) return;
       const std::size_t lo = next.fetch_add(chunk, std::memory_order_relaxed);
       if (lo >= n) return;
+      if (cancel == nullptr) {
+        body(lo, std::min(n, lo + chunk));
+        continue;
+      }
+      const auto start = Clock::now();
       body(lo, std::min(n, lo + chunk));
+      const auto took = Clock::now() - start;
+      if (took < kCancelChunk / 2) {
+        chunk = std::min(most, 2 * chunk);
+      } else if (took > 2 * kCancelChunk) {
+        chunk = std::max(grain, chunk / 2);
+      }
     }
   };
   std::vector<std::thread> threads;
