@@ -169,7 +169,7 @@ def test_every_construction_goes_through_the_one_constructor(
     copied = pickle.loads(pickle.dumps(one))
     row = batch[2]
     IKSolution((0.1, 0.2, 0.3), (0.0, 0.0, 0.0, 0.0), 0, 0.0)
-    assert seen == [0, -1, -1, -1, 0]  # one target, a batch, a pickle, a row, the class
+    assert seen == [0, -1, 0, -1, 0]  # one target, a batch, its pickle (one), a row, the class
     assert type(one) is type(copied) is type(row) is IKSolution
     assert np.array_equal(copied.q, one.q) and copied.status == one.status
 

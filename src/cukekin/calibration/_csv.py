@@ -51,8 +51,10 @@ class Measurements:
 
     def __post_init__(self) -> None:
         q = frozen_copy(as_float_array(self.q, "q"))
-        if q.ndim != 2 or q.shape[0] == 0 or q.shape[1] == 0:
-            raise ShapeError("q", "shape (N, n) with N >= 1 and n >= 1", f"shape {q.shape}")
+        if q.ndim != 2 or q.shape[1] == 0:
+            raise ShapeError("q", "shape (N, n) with n >= 1", f"shape {q.shape}")
+        if q.shape[0] == 0:
+            raise ShapeError("q", f"shape (N, {q.shape[1]}) with N >= 1", f"shape {q.shape}")
         positions = frozen_copy(as_float_array(self.positions, "positions", finite=False))
         if positions.shape != (q.shape[0], 3):
             raise ShapeError("positions", f"shape ({q.shape[0]}, 3)", f"shape {positions.shape}")
