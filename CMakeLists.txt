@@ -102,8 +102,10 @@ set_source_files_properties(
   src/core/motion/cycloid.cpp src/core/motion/topp.cpp src/core/pinocchio/chain.cpp
   PROPERTIES COMPILE_OPTIONS "${CUKEKIN_EXACT_OPTIONS}")
 # Loading runs once per model, and Pinocchio's URDF parser and Boost serialization are the
-# slowest code of the build to optimise: -O1 there takes a quarter off its compile.
-set_source_files_properties(src/core/pinocchio/load.cpp PROPERTIES COMPILE_OPTIONS "-O1")
+# slowest code of the build to optimise: -O1 there takes a quarter off its compile. The
+# chain read off a loaded model (chain_of.cpp, once per model too): a fifth (21 -> 17 CPU-s).
+set_source_files_properties(src/core/pinocchio/load.cpp src/core/pinocchio/chain_of.cpp
+                            PROPERTIES COMPILE_OPTIONS "-O1")
 
 # The extension modules: one binding file each (src/core/bindings/).
 cukekin_extension(_ik_core src/core/bindings/ik.cpp)

@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 PY := $(BIN)/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test install-check install-check-build install-check-test sdist wheel wheels repair lint typecheck pytest simd-paths bench urdf figures browser api install core stubs clean asan
+.PHONY: demo test durations install-check install-check-build install-check-test sdist wheel wheels repair lint typecheck pytest simd-paths bench urdf figures browser api install core stubs clean asan
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -40,8 +40,8 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy --strict src tests
 
-# The suite in $(PYTEST_SHARDS) processes at once (every n-th test per shard, see
-# tests/conftest.py), each shard's report printed when all are done.
+# The suite in $(PYTEST_SHARDS) processes at once (the tests dealt out by their cost in
+# tests/durations.json, see tests/conftest.py), each shard's report printed when all are done.
 PYTEST_SHARDS ?= 2
 pytest: $(STAMP)
 	@mkdir -p build; rc=0; pids=; \
@@ -53,6 +53,13 @@ pytest: $(STAMP)
 	for i in $$(seq 0 $$(($(PYTEST_SHARDS) - 1))); do echo "== pytest shard $$i/$(PYTEST_SHARDS)"; \
 	  if [ $$rc -eq 0 ]; then tail -n 12 build/pytest-$$i.log; else cat build/pytest-$$i.log; fi; \
 	done; exit $$rc
+
+# Measure each test's cost for the shards (tests/durations.json): the suite, sharded as
+# `make pytest` runs it, each process writing what it measured to build/durations/.
+durations: $(STAMP)
+	rm -rf build/durations
+	-CUKEKIN_TEST_DURATIONS=build/durations $(MAKE) --no-print-directory pytest
+	$(PY) -c "import json, pathlib, sys; d = {}; [d.update(json.loads(p.read_text())) for p in pathlib.Path('build/durations').glob('*.json')]; pathlib.Path('tests/durations.json').write_text(json.dumps(dict(sorted(d.items())), indent=0) + chr(10))"
 
 # The kernel tests once more under each SIMD path below the CPU's widest (CUKEKIN_SIMD,
 # read at import): what an AVX2-only or an older computer runs is tested here too.

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from pathlib import Path
@@ -62,12 +63,31 @@ def exported_page(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return page
 
 
-def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """Keep every n-th test from the i-th when ``CUKEKIN_TEST_SHARD=i/n`` is set (``make pytest``).
+# Each test's measured cost [s] (setup, call and teardown), by node id: `make durations`.
+DURATIONS = Path(__file__).with_name("durations.json")
 
-    Dealing the tests out one by one, rather than whole files, spreads the slow files (the
-    held-out URDFs, the single-target IK properties) over all shards, so ``n`` processes
-    share the cores evenly; a module's fixtures are then built once in each shard.
+
+def deal(nodeids: list[str], costs: dict[str, float], count: int) -> list[int]:
+    """The shard of each test: the costliest first, each to the least loaded shard so far.
+
+    A test missing from ``costs`` (new since ``make durations``) costs the median.
+    """
+    median = sorted(costs.values())[len(costs) // 2] if costs else 1.0
+    cost = [costs.get(n, median) for n in nodeids]
+    load, shard = [0.0] * count, [0] * len(nodeids)
+    for k in sorted(range(len(nodeids)), key=lambda k: (-cost[k], k)):
+        shard[k] = min(range(count), key=lambda j: (load[j], j))
+        load[shard[k]] += cost[k]
+    return shard
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Keep the i-th shard's tests when ``CUKEKIN_TEST_SHARD=i/n`` is set (``make pytest``).
+
+    The tests are dealt out one by one by their measured cost (tests/durations.json,
+    ``deal``), rather than whole files, so the slow files (the held-out URDFs, the
+    single-target IK properties) spread over all shards and ``n`` processes end together;
+    a module's fixtures are then built once in each shard. Collection order is kept.
     """
     shard = os.environ.get("CUKEKIN_TEST_SHARD", "").strip()
     if not shard:
@@ -75,6 +95,24 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     index, _, count = shard.partition("/")
     if not (index.isdigit() and count.isdigit() and int(index) < int(count)):
         raise pytest.UsageError(f"CUKEKIN_TEST_SHARD must be i/n with 0 <= i < n, got {shard!r}")
-    step, first = int(count), int(index)
-    config.hook.pytest_deselected(items=[t for k, t in enumerate(items) if k % step != first])
-    items[:] = items[first::step]
+    costs = json.loads(DURATIONS.read_text()) if DURATIONS.exists() else {}
+    dealt = deal([t.nodeid for t in items], costs, int(count))
+    mine = [d == int(index) for d in dealt]
+    config.hook.pytest_deselected(items=[t for t, m in zip(items, mine, strict=True) if not m])
+    items[:] = [t for t, m in zip(items, mine, strict=True) if m]
+
+
+_MEASURED: dict[str, float] = {}
+
+
+def pytest_runtest_logreport(report: pytest.TestReport) -> None:
+    """Sum each test's phases for ``make durations`` (``CUKEKIN_TEST_DURATIONS=folder``)."""
+    _MEASURED[report.nodeid] = _MEASURED.get(report.nodeid, 0.0) + report.duration
+
+
+def pytest_sessionfinish(session: pytest.Session) -> None:
+    folder = os.environ.get("CUKEKIN_TEST_DURATIONS")
+    if folder and _MEASURED:
+        Path(folder).mkdir(parents=True, exist_ok=True)
+        costs = {k: round(v, 2) for k, v in sorted(_MEASURED.items())}
+        (Path(folder) / f"durations-{os.getpid()}.json").write_text(json.dumps(costs, indent=0))

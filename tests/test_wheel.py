@@ -8,7 +8,8 @@ repairs the wheel with auditwheel, installs the sdist and the wheel into fresh
 venvs with pip's defaults (the wheel with no compiler on PATH) and then runs
 this module, which checks what the archives hold and runs the closed-form IK,
 ``Arm.from_urdf``, the codec, a streamed move on the virtual bus and the console
-script in each venv from a folder outside the tree. ``make test`` skips it.
+script in each venv from a folder outside the tree, feeds it unaligned arrays and
+stops a big FK batch with Ctrl-C. ``make test`` skips it.
 """
 
 from __future__ import annotations
@@ -92,6 +93,16 @@ CHECK = textwrap.dedent(
     frame = codec.encode_setpoint(goal, counter=3)
     assert np.abs(codec.decode_setpoint(frame)[0] - goal).max() < 1e-3
 
+    # Unaligned float64 input (an odd address): the aligned answer, bit for bit.
+    def unaligned(values):
+        array = np.ndarray(buffer=bytearray(8 * 13), offset=1, shape=(len(values),))
+        array[...] = values
+        assert not array.flags.aligned
+        return array
+    odd = arm.ik(unaligned([0.7, 0.2, 0.67]))
+    assert odd.ok and (odd.q == one.q).all(), odd
+    assert (arm.fk(unaligned(one.q)) == arm.fk(one.q)).all()
+
     channel = f"wheel-{uuid.uuid4().hex[:8]}"
     sender, listener = canbus.open_bus("virtual", channel), canbus.open_bus("virtual", channel)
     try:
@@ -109,6 +120,31 @@ CHECK = textwrap.dedent(
     reached = codec.decode_setpoint(frames[-1].data)[0]
     assert np.abs(reached - goal).max() < 1e-3
     print("wheel ok", ck.__version__, len(frames))
+    """
+)
+
+
+# Ctrl-C in a big FK batch of the installed core: KeyboardInterrupt soon after SIGINT.
+# The signal comes 0.5 s in, past the validation (~0.1 s) and well before the kernel's end
+# (seconds): a core that does not poll raises only when the batch is done, seconds late.
+INTERRUPT = textwrap.dedent(
+    """
+    import os, signal, threading, time
+    import numpy as np
+    import cukekin as ck
+    arm = ck.Arm(ck.CucumberArm().dh)
+    q = np.random.default_rng(0).uniform(-1.0, 1.0, (6_000_000, 4))
+    sent = []
+    def interrupt():
+        sent.append(time.monotonic())
+        os.kill(os.getpid(), signal.SIGINT)
+    threading.Timer(0.5, interrupt).start()
+    try:
+        arm.fk(q)
+    except KeyboardInterrupt:
+        print(f"interrupted {time.monotonic() - sent[0]:.3f}")
+    else:
+        print("finished")
     """
 )
 
@@ -191,3 +227,12 @@ def test_the_installed_package_solves_streams_and_runs_its_command(
     assert out.strip() == "15.95 55.82 -33.48 -22.34"
     out = _run([str(venv / "bin" / "cukekin"), "--version"], tmp_path, env)
     assert out.strip() == f"cukekin {cukekin.__version__}"
+
+
+@pytest.mark.parametrize("venv", VENVS, ids=[v.name for v in VENVS])
+def test_ctrl_c_stops_a_big_fk_batch_of_the_installed_core(venv: Path, tmp_path: Path) -> None:
+    script = tmp_path / "interrupt.py"
+    script.write_text(INTERRUPT)
+    out = _run([str(venv / "bin" / "python"), str(script)], tmp_path, _bare_env(venv)).split()
+    assert out[0] == "interrupted", "the batch ran to its end: SIGINT was not polled"
+    assert float(out[1]) < 1.0, out  # from the signal to the raise
