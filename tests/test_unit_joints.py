@@ -9,7 +9,7 @@ import pinocchio as pin
 import pytest
 
 import cukekin as ck
-from cukekin.model._unit_joints import UNIT_TOLERANCE, unit_spans
+from cukekin.model._unit_joints import UNIT_TOLERANCE, unit_spans, unit_tolerance
 
 
 def _arm(*joints: tuple[Any, str]) -> ck.Arm:
@@ -92,3 +92,15 @@ def test_a_float32_q_is_judged_by_its_own_rounding() -> None:
         with pytest.raises(ck.InvalidArgumentError, match="q") as info:
             arm.fk(wrong)
         assert "'spin'" in str(info.value) and "q[..., 0:2]" in str(info.value)
+
+
+def test_a_float16_pair_off_the_circle_is_refused() -> None:
+    """float16 was allowed 16 of its epsilons (1.6e-2): a pair 1.4% off the circle passed."""
+    arm = _arm((pin.JointModelRZ(), "plain"), (pin.JointModelRUBZ(), "spin"))
+    for bad in ([0.3, 1.0, 0.12], [0.3, 0.6, 0.8]):  # norm 1.0072; 0.9998 (float16's rounding)
+        with pytest.raises(ck.InvalidArgumentError, match="q") as info:
+            arm.fk(np.array(bad, np.float16))
+        assert "'spin'" in str(info.value) and "q[..., 1:3]" in str(info.value)
+    assert unit_tolerance(np.dtype(np.float16)) == unit_tolerance(np.dtype(np.float32))
+    exact = np.array([0.3, 0.0, 1.0], np.float16)  # a pair on the circle in float16 too
+    np.testing.assert_array_equal(arm.fk(exact), arm.fk(exact.astype(np.float64)))

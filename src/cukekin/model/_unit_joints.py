@@ -37,13 +37,17 @@ def unit_tolerance(dtype: Any) -> float:
 
     Returns:
         :data:`UNIT_TOLERANCE` (1e-9) for float64 and for anything not a float
-        array; for a narrower float, 16 of its epsilons (float32: 1.9e-6, far
-        below a real off-circle value), since its rounding alone exceeds 1e-9.
+        array; for float32, 16 of its epsilons (1.9e-6, far below a real
+        off-circle value), since its rounding alone exceeds 1e-9. A float
+        coarser than float32 (float16) gets float32's bound, not 16 of its own
+        epsilons (1.6e-2, which let a pair 1.4% off the circle through, its FK
+        no rotation): such a ``q`` is refused unless its pairs are that exact.
     """
     kind = getattr(dtype, "kind", None)
     if kind != "f":
         return UNIT_TOLERANCE
-    return max(UNIT_TOLERANCE, _ROUNDING_EPS * float(np.finfo(dtype).eps))
+    eps = min(float(np.finfo(dtype).eps), float(np.finfo(np.float32).eps))
+    return max(UNIT_TOLERANCE, _ROUNDING_EPS * eps)
 
 
 UnitSpan = tuple[int, int, str]
