@@ -139,3 +139,44 @@ def test_a_16m_row_batch_stops_within_a_tenth_of_a_second() -> None:
     assert child.returncode == 0, (child.stdout, child.stderr)
     # From the signal to the raise: ~0.02 s (the 10 ms poll, a 2 ms chunk); 0.1 s under load.
     assert float(child.stdout) < 0.1, child.stdout
+
+
+_AT_EXIT = """
+import threading, time
+import numpy as np
+import cukekin as ck
+from cukekin import _kin_core
+
+rows = 4_000_000
+kernel = _kin_core.CucumberKernel(*ck.CucumberArm()._ik.lengths)
+q = np.zeros((rows, 4))
+out = np.empty((rows, 4, 4))
+started = threading.Event()
+def run():
+    started.set()
+    while True:
+        kernel.fk(q, out)  # polls for Ctrl-C every ~10 ms, taking the GIL
+threading.Thread(target=run, daemon=True).start()
+started.wait()
+if {busy}:  # the GIL held to the end: the poll is waiting for it when the exit comes
+    end = time.monotonic() + 0.3
+    while time.monotonic() < end:
+        sum(range(1000))
+else:
+    time.sleep(0.1)
+print("exits", flush=True)
+"""
+
+
+def test_a_daemon_threads_batch_at_exit_does_not_abort_the_process() -> None:
+    """The poll took the GIL during shutdown: CPython's pthread_exit hit C++ (std::terminate)."""
+    for busy in (False, True, True):
+        child = subprocess.run(
+            [sys.executable, "-c", _AT_EXIT.format(busy=busy)],
+            capture_output=True,
+            text=True,
+            cwd=Path(__file__).parents[1],
+            timeout=60,
+            check=False,
+        )
+        assert (child.returncode, child.stdout, child.stderr) == (0, "exits\n", "")
