@@ -120,3 +120,31 @@ def test_bad_json(text: str, argument: str) -> None:
 def test_unreadable_file(tmp_path: Path) -> None:
     with pytest.raises(ck.InvalidArgumentError, match="path"):
         ck.Scene.load(tmp_path / "missing.json")
+
+
+@pytest.mark.parametrize("version", ["true", "1.0"])
+def test_a_version_that_only_equals_1_is_refused(version: str) -> None:
+    # Python's True == 1 and 1.0 == 1: "version": true was read as version 1.
+    text = f'{{"format": "cukekin-scene", "version": {version}, "obstacles": []}}'
+    with pytest.raises(ck.InvalidArgumentError, match=r"^text: expected version 1"):
+        ck.Scene.from_json(text)
+
+
+@pytest.mark.parametrize(
+    ("obstacles", "key"),
+    [
+        (
+            '[{"kind": "sphere", "name": "a", "center": [0, 0, 0], "radius": 0.1, "radius": 2}]',
+            "radius",
+        ),
+        (
+            '[], "obstacles": [{"kind": "sphere", "name": "a", "center": [0, 0, 0], "radius": 1}]',
+            "obstacles",
+        ),
+    ],
+)
+def test_a_repeated_key_is_refused_naming_it(obstacles: str, key: str) -> None:
+    # json keeps the last of a repeated key silently: a sphere's radius read as 2, not 0.1.
+    text = f'{{"format": "cukekin-scene", "version": 1, "obstacles": {obstacles}}}'
+    with pytest.raises(ck.InvalidArgumentError, match=rf"^text: .*repeated keys.*'{key}' twice"):
+        ck.Scene.from_json(text)

@@ -298,7 +298,11 @@ class Scene:
         if isinstance(text, str) and text.startswith(_BOM):
             text = text[len(_BOM) :]
         try:
-            data = json.loads(text)
+            data = json.loads(text, object_pairs_hook=_unique_keys)
+        except _DuplicateKeyError as exc:
+            raise InvalidArgumentError(
+                "text", "scene JSON without repeated keys", f"the key {exc.key!r} twice"
+            ) from None
         except RecursionError as exc:
             raise InvalidArgumentError(
                 "text", "scene JSON", "JSON nested too deeply to read"
@@ -307,8 +311,9 @@ class Scene:
             raise InvalidArgumentError("text", "scene JSON", f"{describe(text)} ({exc})") from exc
         if not isinstance(data, dict) or data.get("format") != _FORMAT:
             raise InvalidArgumentError("text", f'JSON with "format": "{_FORMAT}"', describe(data))
-        if data.get("version") != _VERSION:
-            raise InvalidArgumentError("text", f"version {_VERSION}", repr(data.get("version")))
+        version = data.get("version")
+        if type(version) is not int or version != _VERSION:  # true == 1 and 1.0 == 1 in Python
+            raise InvalidArgumentError("text", f"version {_VERSION}", repr(version))
         items = data.get("obstacles")
         if not isinstance(items, list):
             raise InvalidArgumentError("text", 'an "obstacles" list', describe(items))
@@ -371,6 +376,24 @@ class Scene:
 
 _IDENTITY = tuple(float(v) for v in np.eye(4).reshape(-1))
 _MESH_FILE_FIELDS = frozenset({"name", "path", "scale", "pose"})
+
+
+class _DuplicateKeyError(ValueError):
+    """A JSON object with a key twice (``json`` would keep the last silently)."""
+
+    def __init__(self, key: str) -> None:
+        super().__init__(key)
+        self.key = key
+
+
+def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """A JSON object's dict, refusing a repeated key."""
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise _DuplicateKeyError(key)
+        out[key] = value
+    return out
 
 
 def _check_path(path: object, argument: str = "path") -> None:
