@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -253,3 +255,19 @@ def test_a_byte_order_mark_is_skipped(tmp_path: Path) -> None:
     assert path.read_bytes().startswith(b"\xef\xbb\xbf")
     assert ck.Scene.load(path).names == ("fruit",)
     assert ck.Scene.from_json("\ufeff" + scene.to_json()).names == ("fruit",)
+
+
+def test_an_obj_whose_material_file_is_a_fifo_is_refused(tmp_path: Path) -> None:
+    # assimp opened the FIFO named by mtllib and blocked forever (Ctrl-C could not stop it).
+    os.mkfifo(tmp_path / "pipe")
+    mesh = tmp_path / "m.obj"
+    mesh.write_text("mtllib pipe\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    code = (
+        "import sys, cukekin as ck\n"
+        "try:\n    ck.Scene().add_mesh(sys.argv[1])\n"
+        "except ck.CukekinError as e:\n    print(e)\n"
+    )
+    run = subprocess.run(
+        [sys.executable, "-c", code, str(mesh)], capture_output=True, text=True, timeout=30
+    )
+    assert "material file" in run.stdout and "pipe" in run.stdout, run.stderr

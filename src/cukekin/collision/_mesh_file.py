@@ -12,6 +12,8 @@ whose message names the file.
 from __future__ import annotations
 
 import os
+import re
+import stat
 from pathlib import Path
 
 import numpy as np
@@ -73,6 +75,7 @@ def load_mesh_file(path: Path) -> tuple[FloatArray, IntArray]:
     if not os.access(path, os.R_OK):
         raise CukekinError(f"the mesh file {shown} cannot be read: permission denied")
     _check_binary_stl(path, status.st_size)
+    _check_material_files(path)
     import coal  # type: ignore[import-untyped]
 
     try:
@@ -92,6 +95,28 @@ def _reason(error: Exception) -> str:
         text = text.split("message:", 1)[1]
     lines = [line.strip() for line in text.splitlines() if line.strip()]
     return "; ".join(lines) or type(error).__name__
+
+
+_MTLLIB = re.compile(rb"^[ \t]*mtllib[ \t]+([^\r\n]*)", re.MULTILINE)
+
+
+def _check_material_files(path: Path) -> None:
+    """Refuse an OBJ whose ``mtllib`` names a FIFO, a device or a folder (assimp blocks on it)."""
+    with path.open("rb") as stream:
+        data = stream.read()
+    for match in _MTLLIB.finditer(data):
+        rest = match.group(1).decode("utf-8", "replace").strip()
+        for name in {rest, *rest.split()}:
+            where = path.parent / name
+            try:
+                mode = where.stat().st_mode
+            except (OSError, ValueError):
+                continue  # missing: assimp goes on without materials
+            if not stat.S_ISREG(mode):
+                raise CukekinError(
+                    f"the mesh file {str(path)!r} names the material file {str(where)!r}, "
+                    "which is not a regular file"
+                )
 
 
 def _check_binary_stl(path: Path, size: int) -> None:
