@@ -117,11 +117,10 @@ for delay in (0.15, 0.3, 0.45):  # the worst of three: a chunk's end comes at an
         os.kill(os.getpid(), signal.SIGINT)
     threading.Timer(delay, fire).start()
     try:
-        kernel.fk(q, out)
+        while True:  # batches until the signal: a fast machine ends one before the timer
+            kernel.fk(q, out)
     except KeyboardInterrupt:
         late.append(time.monotonic() - sent[0])
-    else:
-        raise SystemExit("finished before the signal")
 print(max(late), flush=True)
 """
 
