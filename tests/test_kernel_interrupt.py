@@ -105,6 +105,9 @@ import numpy as np
 import cukekin as ck
 from cukekin import _kin_core
 
+# `make pytest` runs the shards as background jobs, which start with SIGINT ignored, and a
+# child inherits that: without Python's own handler the signal would never arrive.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 rows = 16_000_000
 kernel = _kin_core.CucumberKernel(*ck.CucumberArm()._ik.lengths)
 q = np.zeros((rows, 4))  # untouched pages: no set-up time
@@ -125,12 +128,6 @@ print(max(late), flush=True)
 """
 
 
-@pytest.mark.xfail(
-    reason="open defect (issue 24): under load a SIGINT during these batches was lost twice "
-    "in CI runs (the loop ran on to the timeout); 8 of 8 runs stop in ~0.01 s on an idle "
-    "machine",
-    strict=False,
-)
 def test_a_16m_row_batch_stops_within_a_tenth_of_a_second() -> None:
     """The chunks were a 1/32 share of the rows: 16M FK rows stopped 0.1-0.4 s after SIGINT."""
     child = subprocess.run(
