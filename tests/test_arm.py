@@ -78,7 +78,8 @@ def test_batch_matches_pinocchio_for_any_table(n: int, convention: str, seed: in
 
 
 def _vee(m: np.ndarray) -> np.ndarray:
-    return np.array([m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]]) / 2.0
+    vee: np.ndarray = np.array([m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]]) / 2.0
+    return vee
 
 
 @given(st.integers(1, 7), st.integers(0, 2**32 - 1))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -443,11 +444,12 @@ def test_copies_and_pickles_stay_read_only(how: str) -> None:
 
     arm = ck.CucumberArm()
     move = ck.line_move(arm, np.array(arm.ik([0.6, 0.2, 0.67]).q), [0.65, 0.2, 0.67])
-    other = {
+    copies: dict[str, Callable[[Any], Any]] = {
         "pickle": lambda m: pickle.loads(pickle.dumps(m)),
         "deepcopy": copy.deepcopy,
         "copy": copy.copy,
-    }[how](move)
+    }
+    other = copies[how](move)
     assert type(other) is ck.Trajectory and other.joint_names == move.joint_names
     for name in ("t", "q", "dq", "ddq", "positions", "waypoint_times"):
         array = getattr(other, name)

@@ -71,7 +71,7 @@ def _start(args: argparse.Namespace, units: Units, arm: CucumberArm) -> np.ndarr
     """[rad] ``--start``, or the harvest cycle's home (what ``--cycle`` starts from)."""
     if args.start is None:
         return np.array(DEFAULT_START)
-    start = np.array(args.start) / units.radian
+    start: np.ndarray = np.array(args.start, dtype=float) / units.radian
     require_within(arm, start.tolist(), "start", units)
     return start
 

@@ -22,6 +22,7 @@ first that collides is a collision found; what is left is split as above.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .._typing import FloatArray
 from ._report import CollisionReport
@@ -67,8 +68,9 @@ def check_samples(checker: PathChecker, q: FloatArray, t: FloatArray) -> Collisi
         best = (float(t[k]), k, False, checker.pair_names(int(arm[k]), int(other[k])), q[k])
     # Intervals before the first colliding sample: (start sample, s0, s1, qa, qb, da, db).
     count = max(0, min(first_hit, q.shape[0] - 1))
-    index = np.arange(count)
-    s0, s1 = np.zeros(count), np.ones(count)
+    index: NDArray[np.intp] = np.arange(count)
+    s0: FloatArray = np.zeros(count)
+    s1: FloatArray = np.ones(count)
     qa, qb = q[:count], q[1 : count + 1]
     da, db = distance[:count] - margin, distance[1 : count + 1] - margin
     # With meshes, the sweep test first; elsewhere clearances are cheap and the splits quick.
@@ -78,7 +80,8 @@ def check_samples(checker: PathChecker, q: FloatArray, t: FloatArray) -> Collisi
     tested = slack > 0.0  # the others (ends within 25 um of the margin) go to the splits
     keep = np.ones(count, dtype=bool)
     keep[tested] = ~sweep_free(checker, qa[tested], qb[tested], slack[tested])
-    index, s0, s1, qa, qb, da, db, slack = (x[keep] for x in (index, s0, s1, qa, qb, da, db, slack))
+    index = index[keep]
+    s0, s1, qa, qb, da, db, slack = (x[keep] for x in (s0, s1, qa, qb, da, db, slack))
     found = None
     if checker._slow_clearance:
         found = _first_colliding_middle(checker, qa, qb, np.maximum(slack, _SEARCH))
@@ -97,7 +100,8 @@ def check_samples(checker: PathChecker, q: FloatArray, t: FloatArray) -> Collisi
         if best is not None:  # only what could come before the collision found
             start = t[index] + s0 * (t[np.minimum(index + 1, t.size - 1)] - t[index])
             keep &= start < best[0]
-        index, s0, s1, qa, qb, da, db = (x[keep] for x in (index, s0, s1, qa, qb, da, db))
+        index = index[keep]
+        s0, s1, qa, qb, da, db = (x[keep] for x in (s0, s1, qa, qb, da, db))
         if index.size == 0:
             break
         short = np.abs(qb - qa).max(axis=1) < _MIN_STEP

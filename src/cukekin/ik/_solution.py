@@ -308,8 +308,10 @@ class IKSolution:
     def ok(self) -> BoolArray:
         """Whether each target was solved (``OK`` or ``SINGULAR``), shape ``(...)``."""
         if self._code >= 0:
-            return frozen(np.asarray(self._code <= _SOLVED))
-        return frozen(self._status <= _SOLVED)
+            one: BoolArray = np.array(self._code <= _SOLVED, dtype=np.bool_)
+            return frozen(one)
+        status: Int8Array = self._status
+        return frozen(status <= _SOLVED)
 
     @property
     def all_ok(self) -> bool:
