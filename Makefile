@@ -1,34 +1,85 @@
 # The two entry points of the README: `make demo` and `make test`.
-# Both create .venv from a bare Python 3.11 (PYTHON=...) and install into it.
+# Both set up .venv from a bare Python 3.11 with pip (PYTHON=...): uv, bootstrapped by pip
+# from requirements/uv.txt, installs the locked tools of requirements/dev.txt (exact
+# versions and hashes: `make lock` writes them, `make upgrade-check` tries the newest),
+# then cukekin itself: the wheel `make wheel` builds from the sdist with pip's build
+# isolation (one compile serves .venv and `make install-check`), or, after `make develop`,
+# an editable install that `make core` rebuilds in place after a C++ change.
 
 PYTHON ?= python3
-VENV := .venv
+VENV ?= .venv
 BIN := $(VENV)/bin
 PY := $(BIN)/python
 STAMP := $(VENV)/.installed
+# The locks (requirements/*.txt); `make upgrade-check` points this at newer ones.
+LOCK ?= requirements
 
-.PHONY: demo test durations install-check install-check-build install-check-test sdist wheel wheels repair lint typecheck pytest simd-paths bench urdf figures browser api install core stubs clean asan
+.PHONY: demo test durations install-check install-check-build install-check-test sdist wheel wheel-build wheels repair lint typecheck pytest simd-paths bench urdf figures browser api install develop undevelop core stubs lock upgrade-check clean asan
 
-$(PY):
-	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
+# uv runs with this machine's pip settings (indexes, find-links, constraints: .ci/uv.py).
+UV_HOME := build/uv
+UV_BIN := $(UV_HOME)/bin/uv
+UV := $(UV_HOME)/bin/python .ci/uv.py $(abspath $(UV_BIN)) $(UV_HOME)/bin/python
+$(UV_BIN): requirements/uv.txt
+	rm -rf $(UV_HOME)
+	$(PYTHON) -m venv $(UV_HOME)
+	$(UV_HOME)/bin/python -m pip install --quiet --require-hashes --no-deps -r requirements/uv.txt
+	touch $@
 
-# The build requirements go into .venv itself, so the compiled core is built against the
-# pin that runs it, and `make core` rebuilds it in place after a C++ change.
-BUILD_REQS := 'scikit-build-core>=0.12' 'nanobind>=2.4' 'cmeel-eigen>=3.4' 'cmeel-urdfdom-headers>=1.1' 'pin==4.1.0'
-INSTALL := $(PY) -m pip install --quiet --no-build-isolation -e '.[test,can,plot]'
+# Resolve requirements/*.txt anew from requirements/*.in and pyproject.toml (.ci/lock).
+lock: | $(UV_BIN)
+	UV="$(UV)" bash .ci/lock $(if $(UPGRADE),--upgrade)
 
-# Reinstall (and rebuild the core) when the dependencies or the C++ change.
-$(STAMP): pyproject.toml CMakeLists.txt $(shell find src/core -type f 2>/dev/null) | $(PY)
-	$(PY) -m pip install --quiet $(BUILD_REQS)
-	$(INSTALL)
-	touch $(STAMP)
+# Newest versions within the ranges, in venvs of their own under build/upgrade: the whole
+# `make test` on them, then what changed against the lock (docs/install.md).
+upgrade-check: | $(UV_BIN)
+	UV="$(UV)" bash .ci/upgrade-check
 
-core: | $(PY)
-	$(INSTALL)
-	touch $(STAMP)
+$(PY): | $(UV_BIN)
+	$(PYTHON) -m venv --without-pip $(VENV)
+
+# What the core is built from: a change here rebuilds the wheel (or the editable build).
+CORE_SOURCES := pyproject.toml CMakeLists.txt $(shell find src -type f -not -path '*/__pycache__/*' 2>/dev/null)
+# `make develop` leaves this marker: .venv then holds an editable install.
+EDITABLE_MARK := $(VENV)/.editable
+EDITABLE := SKBUILD_BUILD_DIR=$(abspath $(VENV))/build $(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
+PYTAG := $(shell $(PYTHON) -c "import sys; print('cp%d%d' % sys.version_info[:2])" 2>/dev/null)
+# `make wheel`'s mark: the sdist, the wheel pip built from it and the repaired wheel in dist/.
+WHEEL_STAMP := dist/.wheel-$(PYTAG)
+
+# The locked tools first (uv pip sync: exactly the lock, nothing else), then cukekin: the
+# two run at once under `make -j2` (.ci/run), the compile beside the downloads.
+$(VENV)/.locked: $(LOCK)/dev.txt | $(PY)
+	$(UV) pip sync --quiet --python $(PY) --require-hashes $(LOCK)/dev.txt
+	touch $@
+
+ifeq ($(wildcard $(EDITABLE_MARK)),)
+$(STAMP): $(VENV)/.locked $(WHEEL_STAMP)
+	$(UV) pip install --quiet --python $(PY) --no-deps --reinstall \
+	  $$(ls dist/cukekin-*-$(PYTAG)-*manylinux*.whl)
+	touch $@
+else
+$(STAMP): $(VENV)/.locked $(CORE_SOURCES)
+	$(EDITABLE)
+	touch $@
+endif
 
 install: $(STAMP)
+
+# Switch .venv to an editable install (the build requirements are in the lock), built in
+# $(VENV)/build; `make undevelop` switches back to the wheel.
+develop: | $(PY)
+	touch $(EDITABLE_MARK)
+	rm -f $(STAMP)
+	$(MAKE) --no-print-directory install
+
+undevelop:
+	rm -f $(EDITABLE_MARK) $(STAMP)
+	$(MAKE) --no-print-directory install
+
+core: | $(PY)
+	$(EDITABLE)
+	touch $(EDITABLE_MARK) $(STAMP)
 
 demo: $(STAMP)
 	$(BIN)/cukekin demo --figure build/demo.png
@@ -87,22 +138,22 @@ test: lint
 	@$(MAKE) --no-print-directory simd-paths
 
 # What users install (docs/install.md). `make wheel` builds the sdist and, from it, the
-# wheel with pip's build isolation (as `pip install` does: nothing of .venv is used), then
+# wheel with pip's build isolation (as `pip install` does: nothing of .venv is used; the
+# build requirements pinned by requirements/build.txt through PIP_BUILD_CONSTRAINT), then
 # auditwheel repairs it to a manylinux tag. The pin wheel's libraries (Pinocchio, Boost,
 # urdfdom, coal: site-packages/cmeel.prefix/lib) are not vendored: cukekin depends on pin
-# and finds them beside itself at run time.
-# The packaging tools live in a venv of their own (build/tools), so `make install-check`
-# can build while `make install` fills .venv (.ci/run runs the two at once).
-WHEEL_TOOLS := 'scikit-build-core>=0.12' 'auditwheel>=6.1' 'patchelf>=0.17'
+# and finds them beside itself at run time. The wheel pip built (dist/raw/) is kept too:
+# it is what `pip install <sdist>` installs, and `make install-check` installs it so.
+# The packaging tools live in a venv of their own (build/tools, requirements/tools.txt).
 TOOLS := build/tools
 TOOLS_BIN := $(TOOLS)/bin
 WHEEL_PY ?= $(TOOLS_BIN)/python
 CMEEL_LIBS := 'libpinocchio_*' 'libboost_*' 'liburdfdom_*' 'libconsole_bridge*' \
 	'libtinyxml2*' 'libcoal*' 'liboctomap*' 'liboctomath*' 'libassimp*' 'libqhull*' 'libz.so*'
-$(TOOLS)/.installed:
-	$(PYTHON) -m venv $(TOOLS)
-	$(TOOLS_BIN)/python -m pip install --quiet --upgrade pip
-	$(TOOLS_BIN)/python -m pip install --quiet $(WHEEL_TOOLS)
+$(TOOLS)/.installed: $(LOCK)/tools.txt | $(UV_BIN)
+	rm -rf $(TOOLS)
+	$(PYTHON) -m venv --without-pip $(TOOLS)
+	$(UV) pip sync --quiet --python $(TOOLS_BIN)/python --require-hashes $(LOCK)/tools.txt
 	mkdir -p dist && touch $@
 
 # The sdist needs only the backend (an sdist compiles nothing): no isolated environment.
@@ -110,15 +161,25 @@ SDIST := $(TOOLS_BIN)/python -c "import sys; from scikit_build_core.build import
 sdist: $(TOOLS)/.installed
 	$(SDIST) dist
 
-wheel: $(TOOLS)/.installed
-	rm -rf build/wheelhouse
+wheel: $(WHEEL_STAMP)
+$(WHEEL_STAMP): $(TOOLS)/.installed $(LOCK)/build.txt $(CORE_SOURCES)
+	$(MAKE) --no-print-directory wheel-build
+	touch $@
+
+# scikit-build-core says what the compile is doing only when asked: VERBOSE=1 shows it.
+PIP_WHEEL_QUIET := $(if $(VERBOSE),-v,--quiet)
+wheel-build: $(TOOLS)/.installed
+	rm -rf build/wheelhouse && mkdir -p dist/raw
 	$(SDIST) build/wheelhouse
-	$(WHEEL_PY) -m pip wheel --quiet --no-deps --wheel-dir build/wheelhouse build/wheelhouse/cukekin-*.tar.gz
-	cp build/wheelhouse/cukekin-*.tar.gz dist/
-	$(MAKE) --no-print-directory repair RAW=$$(ls build/wheelhouse/cukekin-*.whl)
+	PIP_BUILD_CONSTRAINT=$(abspath $(LOCK)/build.txt) $(WHEEL_PY) -m pip wheel $(PIP_WHEEL_QUIET) \
+	  --no-deps --wheel-dir build/wheelhouse build/wheelhouse/cukekin-*.tar.gz
+	rm -f dist/cukekin-*.tar.gz && cp build/wheelhouse/cukekin-*.tar.gz dist/
+	raw=$$(ls build/wheelhouse/cukekin-*.whl) && rm -f dist/raw/$$(basename $$raw | cut -d- -f1-3)-* && \
+	  cp $$raw dist/raw/ && $(MAKE) --no-print-directory repair RAW=$$raw
 
 # auditwheel: the manylinux tag the wheel's libraries allow, Pinocchio & co. not vendored.
 repair: $(TOOLS)/.installed
+	rm -f dist/$$(basename $(RAW) | cut -d- -f1-4)-*manylinux*.whl
 	PATH="$(abspath $(TOOLS_BIN)):$$PATH" $(TOOLS_BIN)/auditwheel repair --wheel-dir dist $(addprefix --exclude ,$(CMEEL_LIBS)) $(RAW)
 	$(TOOLS_BIN)/auditwheel show dist/$$(basename $(RAW) | sed 's/linux_x86_64/*manylinux*/')
 
@@ -129,21 +190,22 @@ wheels: $(TOOLS)/.installed
 	  py=python$$v; $$py -c pass 2>/dev/null || \
 	    py=$$(PYENV_VERSION=$$(pyenv versions --bare | grep "^$$v" | tail -n 1) pyenv which python$$v) || \
 	    { echo "no python$$v: install it (pyenv install $$v) or set WHEEL_PYTHONS"; exit 1; }; \
-	  $(MAKE) --no-print-directory wheel WHEEL_PY=$$py || exit 1; \
+	  $(MAKE) --no-print-directory wheel-build WHEEL_PY=$$py || exit 1; \
 	done
 	ls -l dist/*.whl
 
 # The installs of docs/install.md, as a user makes them, each in a fresh venv and checked
-# from outside the tree (tests/test_wheel.py): the sdist with pip's build isolation, and
-# the repaired wheel with no compiler on PATH. .ci/run runs it after `make test`.
-# `install-check-build` makes the installs, `install-check-test` checks them (it needs .venv).
+# from outside the tree (tests/test_wheel.py): the wheel pip built from the sdist in its
+# build isolation, and the repaired wheel with no compiler on PATH. .ci/run runs it after
+# `make test`. `install-check-build` makes the installs from what `make wheel` built (no
+# second compile), `install-check-test` checks them (it needs .venv).
 INSTALL_CHECK_DIR := build/install-check
 install-check: install-check-build install-check-test
-install-check-build: $(TOOLS)/.installed
-	bash .ci/install-check $(INSTALL_CHECK_DIR)
+install-check-build: $(WHEEL_STAMP) | $(UV_BIN)
+	UV="$(UV)" LOCK=$(LOCK) PYTHON=$(PYTHON) bash .ci/install-check $(INSTALL_CHECK_DIR)
 install-check-test: $(STAMP)
 	CUKEKIN_WHEEL_TEST=1 CUKEKIN_SDIST="$$(ls $(abspath dist)/cukekin-*.tar.gz)" \
-	  CUKEKIN_WHEEL="$$(ls $(abspath dist)/cukekin-*manylinux*.whl)" \
+	  CUKEKIN_WHEEL="$$(ls $(abspath dist)/cukekin-*-$(PYTAG)-*manylinux*.whl)" \
 	  CUKEKIN_VENVS="$(abspath $(INSTALL_CHECK_DIR))/from-sdist $(abspath $(INSTALL_CHECK_DIR))/from-wheel" \
 	  $(PY) -m pytest -q -s -p no:cacheprovider tests/test_wheel.py
 
@@ -195,4 +257,4 @@ api: $(STAMP)
 	$(PY) docs/make_api.py
 
 clean:
-	rm -rf $(VENV) .mypy_cache .ruff_cache .pytest_cache .hypothesis build src/*.egg-info
+	rm -rf $(VENV) dist .mypy_cache .ruff_cache .pytest_cache .hypothesis build src/*.egg-info
