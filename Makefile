@@ -167,7 +167,7 @@ $(WHEEL_STAMP): $(TOOLS)/.installed $(LOCK)/build.txt $(CORE_SOURCES)
 	touch $@
 
 # scikit-build-core says what the compile is doing only when asked: VERBOSE=1 shows it.
-PIP_WHEEL_QUIET := $(if $(VERBOSE),-v,--quiet)
+PIP_WHEEL_QUIET := $(if $(VERBOSE),-v --config-settings=build.verbose=true,--quiet)
 wheel-build: $(TOOLS)/.installed
 	rm -rf build/wheelhouse && mkdir -p dist/raw
 	$(SDIST) build/wheelhouse

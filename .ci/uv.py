@@ -4,7 +4,8 @@ uv reads no pip configuration, and this project's locks and installs must see th
 indexes, find-links folders, constraints, certificate and timeout that ``pip`` sees here
 (pip.conf files and ``PIP_*`` variables: ``pip config list`` merges them, the variables
 first). Each is passed on in the ``UV_*`` variable of the same meaning, unless that
-variable is already set, and uv picks the best version across all indexes as pip does
+variable is already set (constraints only where a lock is made, not where one is
+installed with ``--require-hashes``), and uv picks the best version across all indexes as pip does
 (``unsafe-best-match``: uv's default would stop at the first index that has the name).
 
 UV is the uv executable, PIP the python whose ``pip config list`` is read.
@@ -72,7 +73,13 @@ def main() -> None:
     """Run ``UV args...`` with the pip settings of ``PIP`` (this script's two arguments)."""
     uv, python, *args = sys.argv[1:]
     env = dict(os.environ)
-    for variable, value in uv_environment(pip_settings(python)).items():
+    settings = uv_environment(pip_settings(python))
+    if "--require-hashes" in args:
+        # Installing a lock: its pins were resolved under these constraints already
+        # (`make lock`), and uv's hash mode takes no unpinned line such as a cap.
+        settings.pop("UV_CONSTRAINT", None)
+        settings.pop("UV_BUILD_CONSTRAINT", None)
+    for variable, value in settings.items():
         env.setdefault(variable, value)
     os.execve(uv, [uv, *args], env)
 
