@@ -51,6 +51,7 @@ WHEEL_STAMP := dist/.wheel-$(PYTAG)
 # two run at once under `make -j2` (.ci/run), the compile beside the downloads.
 $(VENV)/.locked: $(LOCK)/dev.txt | $(PY)
 	$(UV) pip sync --quiet --python $(PY) --require-hashes $(LOCK)/dev.txt
+	rm -f $(VENV)/.bench
 	touch $@
 
 ifeq ($(wildcard $(EDITABLE_MARK)),)
@@ -210,7 +211,13 @@ install-check-test: $(STAMP)
 	  $(PY) -m pytest -q -s -p no:cacheprovider tests/test_wheel.py
 
 # The benchmarks of benchmarks/, without asv building environments.
-bench: $(STAMP)
+# The baselines (roboticstoolbox, OMPL, asv, ...) from requirements/bench.txt, at dev.txt's
+# versions, added to .venv (the next sync of the lock takes them out again).
+$(VENV)/.bench: $(LOCK)/bench.txt $(STAMP)
+	$(UV) pip install --quiet --python $(PY) --require-hashes -r $(LOCK)/bench.txt
+	touch $@
+
+bench: $(STAMP) $(VENV)/.bench
 	$(PY) benchmarks/run.py
 
 # Regenerate the committed URDF and the docs' figures.

@@ -63,7 +63,11 @@ signal.signal(signal.SIGINT, on_sigint)
 threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT)).start()
 start = time.monotonic()
 try:
-    call()
+    # Batches until the signal lands: on a loaded machine the timer's thread may first run
+    # after a whole batch, and a signal polled only at a batch's end proves nothing.
+    while time.monotonic() - start < 60.0:
+        out.fill(np.nan)
+        call()
 except KeyboardInterrupt:
     left = int(np.isnan(out.reshape(rows, -1)[:, 0]).sum())
     print(f"interrupted {{time.monotonic() - handled[0]:.3f}} {{left}}", flush=True)

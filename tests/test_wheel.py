@@ -2,14 +2,15 @@
 
 An editable install reads package data from the source tree, so it hides files
 the wheel leaves out (the DBC once was), and a build that needs the Makefile's
-environment is broken for users. ``.ci/install-check`` (``make install-check``,
-run by ``.ci/run``) builds the sdist and the wheel with pip's build isolation,
-repairs the wheel with auditwheel, installs the sdist and the wheel into fresh
-venvs with pip's defaults (the wheel with no compiler on PATH) and then runs
-this module, which checks what the archives hold and runs the closed-form IK,
-``Arm.from_urdf``, the codec, a streamed move on the virtual bus and the console
-script in each venv from a folder outside the tree, feeds it unaligned arrays and
-stops a big FK batch with Ctrl-C. ``make test`` skips it.
+environment is broken for users. ``make wheel`` builds the sdist and, from it,
+the wheel with pip's build isolation (the build requirements pinned by the lock),
+and repairs it with auditwheel; ``.ci/install-check`` (``make install-check``, run
+by ``.ci/run``) installs the wheel pip built from the sdist (what ``pip install
+<sdist>`` installs) and the repaired wheel (with no compiler on PATH) into fresh
+venvs and then runs this module, which checks what the archives hold and runs the
+closed-form IK, ``Arm.from_urdf``, the codec, a streamed move on the virtual bus
+and the console script in each venv from a folder outside the tree, feeds it
+unaligned arrays and stops a big FK batch with Ctrl-C. ``make test`` skips it.
 """
 
 from __future__ import annotations

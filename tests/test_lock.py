@@ -1,0 +1,149 @@
+"""The locks of requirements/ (``make lock``) and the uv front of .ci/uv.py.
+
+A lock that no longer satisfies pyproject.toml's ranges, a pin without a hash, or a build
+constraint that misses a build requirement would let a fresh machine drift from the last
+green CI: these tests fail first. .ci/uv.py must say to uv what pip.conf says to pip.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import re
+import tomllib
+from pathlib import Path
+from types import ModuleType
+
+import pytest
+from packaging.requirements import Requirement
+from packaging.utils import canonicalize_name
+from packaging.version import Version
+
+ROOT = Path(__file__).resolve().parents[1]
+LOCKS = ROOT / "requirements"
+PIN = re.compile(r"^([A-Za-z0-9_.\-]+)(?:\[[^\]]*\])?==([^\s\\;]+)")
+PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
+ENVIRONMENT = {"python_version": "3.11", "sys_platform": "linux", "platform_system": "Linux"}
+
+
+def pins(name: str) -> dict[str, Version]:
+    found: dict[str, Version] = {}
+    for line in (LOCKS / name).read_text().splitlines():
+        match = PIN.match(line)
+        if match:
+            found[canonicalize_name(match.group(1))] = Version(match.group(2))
+    return found
+
+
+def requirements_of(*extras: str) -> list[Requirement]:
+    project = PYPROJECT["project"]
+    lines = list(project["dependencies"])
+    for extra in extras:
+        lines += project["optional-dependencies"][extra]
+    return [Requirement(line) for line in lines]
+
+
+def build_requirements() -> list[Requirement]:
+    return [Requirement(line) for line in PYPROJECT["build-system"]["requires"]]
+
+
+def assert_satisfied(lock: str, wanted: list[Requirement]) -> None:
+    locked = pins(lock)
+    for requirement in wanted:
+        if requirement.marker is not None and not requirement.marker.evaluate(ENVIRONMENT):
+            continue
+        name = canonicalize_name(requirement.name)
+        assert name in locked, f"{name} ({requirement}) is not in {lock}: run `make lock`"
+        assert requirement.specifier.contains(locked[name], prereleases=True), (
+            f"{lock} pins {name}=={locked[name]}, outside pyproject.toml's {requirement}: "
+            "run `make lock`"
+        )
+
+
+def test_dev_lock_satisfies_the_runtime_build_and_check_requirements() -> None:
+    assert_satisfied("dev.txt", requirements_of("test", "can", "plot", "view"))
+    assert_satisfied("dev.txt", build_requirements())
+
+
+def test_bench_lock_satisfies_the_bench_extra_at_the_dev_versions() -> None:
+    assert_satisfied("bench.txt", requirements_of("bench"))
+    dev, bench = pins("dev.txt"), pins("bench.txt")
+    differ = {n: (dev[n], bench[n]) for n in dev.keys() & bench.keys() if dev[n] != bench[n]}
+    assert not differ, f"bench.txt and dev.txt pin different versions: {differ}"
+
+
+def test_build_constraints_pin_every_build_requirement_as_dev_does() -> None:
+    assert_satisfied("build.txt", build_requirements())
+    dev = pins("dev.txt")
+    for name, version in pins("build.txt").items():
+        assert dev.get(name) == version, f"build.txt: {name}=={version}, dev.txt: {dev.get(name)}"
+
+
+@pytest.mark.parametrize("lock", ["dev.txt", "tools.txt", "bench.txt", "uv.txt"])
+def test_every_pin_is_exact_and_hashed(lock: str) -> None:
+    text = (LOCKS / lock).read_text()
+    entries = re.split(r"\n(?=[A-Za-z0-9])", text.split("\n", 2)[2])
+    named = [e for e in entries if PIN.match(e)]
+    assert named, f"{lock} pins nothing"
+    for entry in named:
+        assert "--hash=sha256:" in entry, f"{lock}: {entry.splitlines()[0]} has no hash"
+    lines = [line for line in text.splitlines() if re.match(r"^[A-Za-z0-9]", line)]
+    loose = [line for line in lines if not PIN.match(line)]
+    assert not loose, f"{lock} has requirements that are not exact pins: {loose}"
+
+
+def test_the_tools_that_judge_the_code_are_locked() -> None:
+    dev = pins("dev.txt")
+    for tool in ("mypy", "ruff", "pytest", "hypothesis", "nanobind", "scikit-build-core", "pip"):
+        assert canonicalize_name(tool) in dev, f"{tool} is not locked in dev.txt"
+    tools = pins("tools.txt")
+    for tool in ("auditwheel", "patchelf", "scikit-build-core", "pip"):
+        assert canonicalize_name(tool) in tools, f"{tool} is not locked in tools.txt"
+    assert "uv" in pins("uv.txt")
+
+
+def load_uv_front() -> ModuleType:
+    spec = importlib.util.spec_from_file_location("ci_uv", ROOT / ".ci" / "uv.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_uv_gets_what_pip_config_says() -> None:
+    uv = load_uv_front()
+    env = uv.uv_environment(
+        {
+            "index-url": "https://mirror.example/simple",
+            "extra-index-url": "file:///opt/a/simple file:///opt/b/simple",
+            "find-links": "/opt/wheels /srv/more",
+            "constraint": "/etc/c1.txt /etc/c2.txt",
+            "cert": "/etc/ssl/ca.pem",
+            "default-timeout": "180",
+            "no-index": "false",
+            "disable-pip-version-check": "1",
+        }
+    )
+    assert env == {
+        "UV_INDEX_STRATEGY": "unsafe-best-match",
+        "UV_DEFAULT_INDEX": "https://mirror.example/simple",
+        "UV_EXTRA_INDEX_URL": "file:///opt/a/simple file:///opt/b/simple",
+        "UV_FIND_LINKS": "/opt/wheels,/srv/more",
+        "UV_CONSTRAINT": "/etc/c1.txt /etc/c2.txt",
+        "SSL_CERT_FILE": "/etc/ssl/ca.pem",
+        "UV_HTTP_TIMEOUT": "180",
+    }
+    assert uv.uv_environment({"no-index": "true"})["UV_NO_INDEX"] == "1"
+
+
+def test_pip_settings_prefer_the_environment_to_the_files(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import sys
+
+    config = tmp_path / "pip.conf"
+    config.write_text("[global]\nfind-links = /from/file\nextra-index-url = file:///x y\n")
+    monkeypatch.setenv("PIP_CONFIG_FILE", str(config))
+    monkeypatch.setenv("PIP_FIND_LINKS", "/from/env")
+    settings = load_uv_front().pip_settings(sys.executable)
+    assert settings["find-links"] == "/from/env"
+    assert settings["extra-index-url"] == "file:///x y"
