@@ -86,11 +86,11 @@ demo: $(STAMP)
 	$(BIN)/cukekin demo --figure build/demo.png
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks docs
-	$(BIN)/ruff format --check src tests benchmarks docs
+	$(BIN)/ruff check src tests benchmarks docs .ci
+	$(BIN)/ruff format --check src tests benchmarks docs .ci
 
 typecheck: $(STAMP)
-	$(BIN)/mypy --strict src tests
+	$(BIN)/mypy --strict src tests .ci/uv.py .ci/lock_diff.py
 
 # The suite in $(PYTEST_SHARDS) processes at once (the tests dealt out by their cost in
 # tests/durations.json, see tests/conftest.py), each shard's report printed when all are done.

@@ -101,8 +101,8 @@ def test_the_tools_that_judge_the_code_are_locked() -> None:
     assert "uv" in pins("uv.txt")
 
 
-def load_uv_front() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("ci_uv", ROOT / ".ci" / "uv.py")
+def load_ci(name: str) -> ModuleType:
+    spec = importlib.util.spec_from_file_location(f"ci_{name}", ROOT / ".ci" / f"{name}.py")
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
@@ -110,7 +110,7 @@ def load_uv_front() -> ModuleType:
 
 
 def test_uv_gets_what_pip_config_says() -> None:
-    uv = load_uv_front()
+    uv = load_ci("uv")
     env = uv.uv_environment(
         {
             "index-url": "https://mirror.example/simple",
@@ -144,6 +144,20 @@ def test_pip_settings_prefer_the_environment_to_the_files(
     config.write_text("[global]\nfind-links = /from/file\nextra-index-url = file:///x y\n")
     monkeypatch.setenv("PIP_CONFIG_FILE", str(config))
     monkeypatch.setenv("PIP_FIND_LINKS", "/from/env")
-    settings = load_uv_front().pip_settings(sys.executable)
+    settings = load_ci("uv").pip_settings(sys.executable)
     assert settings["find-links"] == "/from/env"
     assert settings["extra-index-url"] == "file:///x y"
+
+
+def test_lock_diff_lists_added_removed_and_changed_pins(tmp_path: Path) -> None:
+    diff = load_ci("lock_diff")
+    old = tmp_path / "old.txt"
+    old.write_text("mypy==1.20.2 \\\n    --hash=sha256:00\nruff==0.6.0\nold-one==1.0\n")
+    new = tmp_path / "new.txt"
+    new.write_text("mypy==2.5.0 \\\n    --hash=sha256:11\nruff==0.6.0\nNew_One[x]==2.0\n")
+    assert diff.changes(diff.pins(old), diff.pins(new)) == [
+        ("mypy", "1.20.2", "2.5.0"),
+        ("new-one", "-", "2.0"),
+        ("old-one", "1.0", "-"),
+    ]
+    assert diff.pins(tmp_path / "absent.txt") == {}
