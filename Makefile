@@ -17,13 +17,13 @@ LOCK ?= requirements
 .PHONY: demo test durations install-check install-check-build install-check-test sdist wheel wheel-build wheels repair lint typecheck pytest simd-paths bench urdf figures browser api install develop undevelop core stubs lock upgrade-check clean asan
 
 # uv runs with this machine's pip settings (indexes, find-links, constraints: .ci/uv.py).
-UV_HOME := build/uv
+UV_HOME ?= build/uv
 UV_BIN := $(UV_HOME)/bin/uv
 UV := $(UV_HOME)/bin/python .ci/uv.py $(abspath $(UV_BIN)) $(UV_HOME)/bin/python
-$(UV_BIN): requirements/uv.txt
+$(UV_BIN): $(LOCK)/uv.txt
 	rm -rf $(UV_HOME)
 	$(PYTHON) -m venv $(UV_HOME)
-	$(UV_HOME)/bin/python -m pip install --quiet --require-hashes --no-deps -r requirements/uv.txt
+	$(UV_HOME)/bin/python -m pip install --quiet --require-hashes --no-deps -r $(LOCK)/uv.txt
 	touch $@
 
 # Resolve requirements/*.txt anew from requirements/*.in and pyproject.toml (.ci/lock).
@@ -40,27 +40,34 @@ $(PY): | $(UV_BIN)
 
 # What the core is built from: a change here rebuilds the wheel (or the editable build).
 CORE_SOURCES := pyproject.toml CMakeLists.txt $(shell find src -type f -not -path '*/__pycache__/*' 2>/dev/null)
+# What an editable install must rebuild for (it reads the Python files from src/).
+CPP_SOURCES := pyproject.toml CMakeLists.txt $(shell find src/core -type f 2>/dev/null)
 # `make develop` leaves this marker: .venv then holds an editable install.
 EDITABLE_MARK := $(VENV)/.editable
 EDITABLE := SKBUILD_BUILD_DIR=$(abspath $(VENV))/build $(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
 PYTAG := $(shell $(PYTHON) -c "import sys; print('cp%d%d' % sys.version_info[:2])" 2>/dev/null)
-# `make wheel`'s mark: the sdist, the wheel pip built from it and the repaired wheel in dist/.
-WHEEL_STAMP := dist/.wheel-$(PYTAG)
+VERSION := $(shell sed -n 's/^__version__ = "\(.*\)"/\1/p' src/cukekin/__init__.py)
+# Where `make wheel` writes (`make upgrade-check` points it elsewhere), and its mark: the
+# sdist, the wheel pip built from it (raw/) and the repaired wheel.
+DIST ?= dist
+WHEEL_STAMP := $(DIST)/.wheel-$(VERSION)-$(PYTAG)
+WHEEL := $(DIST)/cukekin-$(VERSION)-$(PYTAG)-$(PYTAG)-manylinux*.whl
 
 # The locked tools first (uv pip sync: exactly the lock, nothing else), then cukekin: the
 # two run at once under `make -j2` (.ci/run), the compile beside the downloads.
 $(VENV)/.locked: $(LOCK)/dev.txt | $(PY)
+	@[ "$(PYTAG)" = cp311 ] || [ "$(LOCK)" != requirements ] || { echo "requirements/ is locked \
+	for CPython 3.11 and $(PYTHON) is $(PYTAG): use python3.11, or lock for it (docs/install.md)"; exit 1; }
 	$(UV) pip sync --quiet --python $(PY) --require-hashes $(LOCK)/dev.txt
 	rm -f $(VENV)/.bench
 	touch $@
 
 ifeq ($(wildcard $(EDITABLE_MARK)),)
 $(STAMP): $(VENV)/.locked $(WHEEL_STAMP)
-	$(UV) pip install --quiet --python $(PY) --no-deps --reinstall \
-	  $$(ls dist/cukekin-*-$(PYTAG)-*manylinux*.whl)
+	$(UV) pip install --quiet --python $(PY) --no-deps --reinstall $$(ls $(WHEEL))
 	touch $@
 else
-$(STAMP): $(VENV)/.locked $(CORE_SOURCES)
+$(STAMP): $(VENV)/.locked $(CPP_SOURCES)
 	$(EDITABLE)
 	touch $@
 endif
@@ -78,7 +85,7 @@ undevelop:
 	rm -f $(EDITABLE_MARK) $(STAMP)
 	$(MAKE) --no-print-directory install
 
-core: | $(PY)
+core: $(VENV)/.locked
 	$(EDITABLE)
 	touch $(EDITABLE_MARK) $(STAMP)
 
@@ -146,7 +153,7 @@ test: lint
 # and finds them beside itself at run time. The wheel pip built (dist/raw/) is kept too:
 # it is what `pip install <sdist>` installs, and `make install-check` installs it so.
 # The packaging tools live in a venv of their own (build/tools, requirements/tools.txt).
-TOOLS := build/tools
+TOOLS ?= build/tools-$(PYTAG)
 TOOLS_BIN := $(TOOLS)/bin
 WHEEL_PY ?= $(TOOLS_BIN)/python
 CMEEL_LIBS := 'libpinocchio_*' 'libboost_*' 'liburdfdom_*' 'libconsole_bridge*' \
@@ -155,12 +162,12 @@ $(TOOLS)/.installed: $(LOCK)/tools.txt | $(UV_BIN)
 	rm -rf $(TOOLS)
 	$(PYTHON) -m venv --without-pip $(TOOLS)
 	$(UV) pip sync --quiet --python $(TOOLS_BIN)/python --require-hashes $(LOCK)/tools.txt
-	mkdir -p dist && touch $@
+	touch $@
 
 # The sdist needs only the backend (an sdist compiles nothing): no isolated environment.
 SDIST := $(TOOLS_BIN)/python -c "import sys; from scikit_build_core.build import build_sdist; print(build_sdist(sys.argv[1]))"
 sdist: $(TOOLS)/.installed
-	$(SDIST) dist
+	$(SDIST) $(DIST)
 
 wheel: $(WHEEL_STAMP)
 $(WHEEL_STAMP): $(TOOLS)/.installed $(LOCK)/build.txt $(CORE_SOURCES)
@@ -169,44 +176,51 @@ $(WHEEL_STAMP): $(TOOLS)/.installed $(LOCK)/build.txt $(CORE_SOURCES)
 
 # scikit-build-core says what the compile is doing only when asked: VERBOSE=1 shows it.
 PIP_WHEEL_QUIET := $(if $(VERBOSE),-v --config-settings=build.verbose=true,--quiet)
+# Older versions' and this Python's earlier wheels are removed first: one of each is left.
+HOUSE := build/wheelhouse-$(PYTAG)
 wheel-build: $(TOOLS)/.installed
-	rm -rf build/wheelhouse && mkdir -p dist/raw
-	$(SDIST) build/wheelhouse
+	rm -rf $(HOUSE) && mkdir -p $(DIST)/raw
+	rm -f $(DIST)/cukekin-*-$(PYTAG)-*.whl $(DIST)/raw/cukekin-*-$(PYTAG)-*.whl $(DIST)/.wheel-*-$(PYTAG)
+	find $(DIST) -name 'cukekin-*' -not -name 'cukekin-$(VERSION)[-.]*' -delete
+	$(SDIST) $(HOUSE)
 	PIP_BUILD_CONSTRAINT=$(abspath $(LOCK)/build.txt) $(WHEEL_PY) -m pip wheel $(PIP_WHEEL_QUIET) \
-	  --no-deps --wheel-dir build/wheelhouse build/wheelhouse/cukekin-*.tar.gz
-	rm -f dist/cukekin-*.tar.gz && cp build/wheelhouse/cukekin-*.tar.gz dist/
-	raw=$$(ls build/wheelhouse/cukekin-*.whl) && rm -f dist/raw/$$(basename $$raw | cut -d- -f1-3)-* && \
-	  cp $$raw dist/raw/ && $(MAKE) --no-print-directory repair RAW=$$raw
+	  --no-deps --wheel-dir $(HOUSE) $(HOUSE)/cukekin-*.tar.gz
+	cp $(HOUSE)/cukekin-*.tar.gz $(DIST)/
+	cp $(HOUSE)/cukekin-*.whl $(DIST)/raw/
+	$(MAKE) --no-print-directory repair RAW=$$(ls $(HOUSE)/cukekin-*.whl)
 
 # auditwheel: the manylinux tag the wheel's libraries allow, Pinocchio & co. not vendored.
 repair: $(TOOLS)/.installed
-	rm -f dist/$$(basename $(RAW) | cut -d- -f1-4)-*manylinux*.whl
-	PATH="$(abspath $(TOOLS_BIN)):$$PATH" $(TOOLS_BIN)/auditwheel repair --wheel-dir dist $(addprefix --exclude ,$(CMEEL_LIBS)) $(RAW)
-	$(TOOLS_BIN)/auditwheel show dist/$$(basename $(RAW) | sed 's/linux_x86_64/*manylinux*/')
+	rm -f $(DIST)/$$(basename $(RAW) | cut -d- -f1-4)-*manylinux*.whl
+	PATH="$(abspath $(TOOLS_BIN)):$$PATH" $(TOOLS_BIN)/auditwheel repair --wheel-dir $(DIST) $(addprefix --exclude ,$(CMEEL_LIBS)) $(RAW)
+	$(TOOLS_BIN)/auditwheel show $(DIST)/$$(basename $(RAW) | sed 's/linux_x86_64/*manylinux*/')
 
 # One repaired wheel for each Python that pin has wheels for (pyenv's 3.11, 3.12, 3.13).
 WHEEL_PYTHONS ?= 3.11 3.12 3.13
-wheels: $(TOOLS)/.installed
+wheels:
 	for v in $(WHEEL_PYTHONS); do \
 	  py=python$$v; $$py -c pass 2>/dev/null || \
 	    py=$$(PYENV_VERSION=$$(pyenv versions --bare | grep "^$$v" | tail -n 1) pyenv which python$$v) || \
 	    { echo "no python$$v: install it (pyenv install $$v) or set WHEEL_PYTHONS"; exit 1; }; \
-	  $(MAKE) --no-print-directory wheel-build WHEEL_PY=$$py || exit 1; \
+	  $(MAKE) --no-print-directory wheel PYTHON=$$py || exit 1; \
 	done
-	ls -l dist/*.whl
+	ls -l $(DIST)/*.whl
 
 # The installs of docs/install.md, as a user makes them, each in a fresh venv and checked
 # from outside the tree (tests/test_wheel.py): the wheel pip built from the sdist in its
 # build isolation, and the repaired wheel with no compiler on PATH. .ci/run runs it after
 # `make test`. `install-check-build` makes the installs from what `make wheel` built (no
 # second compile), `install-check-test` checks them (it needs .venv).
-INSTALL_CHECK_DIR := build/install-check
-install-check: install-check-build install-check-test
+INSTALL_CHECK_DIR ?= build/install-check
+install-check:
+	$(MAKE) --no-print-directory install-check-build
+	$(MAKE) --no-print-directory install-check-test
 install-check-build: $(WHEEL_STAMP) | $(UV_BIN)
-	UV="$(UV)" LOCK=$(LOCK) PYTHON=$(PYTHON) bash .ci/install-check $(INSTALL_CHECK_DIR)
+	UV="$(UV)" LOCK=$(LOCK) PYTHON=$(PYTHON) DIST=$(DIST) VERSION=$(VERSION) \
+	  bash .ci/install-check $(INSTALL_CHECK_DIR)
 install-check-test: $(STAMP)
-	CUKEKIN_WHEEL_TEST=1 CUKEKIN_SDIST="$$(ls $(abspath dist)/cukekin-*.tar.gz)" \
-	  CUKEKIN_WHEEL="$$(ls $(abspath dist)/cukekin-*-$(PYTAG)-*manylinux*.whl)" \
+	CUKEKIN_WHEEL_TEST=1 CUKEKIN_SDIST="$$(ls $(abspath $(DIST))/cukekin-$(VERSION).tar.gz)" \
+	  CUKEKIN_WHEEL="$$(ls $(abspath $(WHEEL)))" \
 	  CUKEKIN_VENVS="$(abspath $(INSTALL_CHECK_DIR))/from-sdist $(abspath $(INSTALL_CHECK_DIR))/from-wheel" \
 	  $(PY) -m pytest -q -s -p no:cacheprovider tests/test_wheel.py
 

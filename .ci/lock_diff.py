@@ -1,6 +1,6 @@
 """What changed between two folders of locks: ``python .ci/lock_diff.py OLD NEW``.
 
-Prints, for each ``*.txt`` lock of NEW, the packages whose pinned version differs from
+Prints, for each ``*.txt`` lock of OLD or NEW, the packages whose pinned version differs from
 OLD's (added, removed or changed), then the total (`make upgrade-check`).
 """
 
@@ -34,10 +34,12 @@ def main() -> int:
     """Print the changes from the OLD folder's locks to the NEW folder's."""
     old_dir, new_dir = (Path(a) for a in sys.argv[1:3])
     total = 0
-    for new in sorted(new_dir.glob("*.txt")):
-        rows = changes(pins(old_dir / new.name), pins(new))
+    names = sorted({p.name for p in (*old_dir.glob("*.txt"), *new_dir.glob("*.txt"))})
+    for name in names:
+        rows = changes(pins(old_dir / name), pins(new_dir / name))
         total += len(rows)
-        print(f"upgrade-check: {new.name}: {len(rows)} change(s)")
+        gone = "" if (new_dir / name).exists() else " (the lock is gone)"
+        print(f"upgrade-check: {name}: {len(rows)} change(s){gone}")
         for name, before, after in rows:
             print(f"  {name:32s} {before:>14s} -> {after}")
     print(f"upgrade-check: {total} change(s) against {old_dir}/")

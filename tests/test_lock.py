@@ -71,11 +71,70 @@ def test_bench_lock_satisfies_the_bench_extra_at_the_dev_versions() -> None:
     assert not differ, f"bench.txt and dev.txt pin different versions: {differ}"
 
 
+def requirements_in(name: str) -> list[Requirement]:
+    lines = (LOCKS / name).read_text().splitlines()
+    return [Requirement(line.split("#")[0]) for line in lines if line.split("#")[0].strip()]
+
+
+@pytest.mark.parametrize(
+    ("lock", "inputs"),
+    [
+        ("dev.txt", ["dev.in", "build-dynamic.in"]),
+        ("build.txt", ["build-dynamic.in"]),
+        ("tools.txt", ["tools.in"]),
+        ("uv.txt", ["uv.in"]),
+    ],
+)
+def test_each_lock_satisfies_its_inputs(lock: str, inputs: list[str]) -> None:
+    for name in inputs:
+        assert_satisfied(lock, requirements_in(name))
+
+
+@pytest.mark.parametrize("lock", ["tools.txt", "build.txt", "bench.txt"])
+def test_a_package_has_one_version_in_every_lock(lock: str) -> None:
+    dev = pins("dev.txt")
+    differ = {n: (str(v), str(dev[n])) for n, v in pins(lock).items() if n in dev and dev[n] != v}
+    assert not differ, f"{lock} and dev.txt pin different versions (name: theirs, dev's): {differ}"
+
+
 def test_build_constraints_pin_every_build_requirement_as_dev_does() -> None:
     assert_satisfied("build.txt", build_requirements())
     dev = pins("dev.txt")
     for name, version in pins("build.txt").items():
         assert dev.get(name) == version, f"build.txt: {name}=={version}, dev.txt: {dev.get(name)}"
+    lines = [line for line in (LOCKS / "build.txt").read_text().splitlines() if line[:1].isalnum()]
+    loose = [line for line in lines if not PIN.match(line)]
+    assert not loose, f"build.txt has requirements that are not exact pins: {loose}"
+    # The build's whole closure is pinned: the build requirements and, by dev.txt's "via"
+    # notes, every package that one of them (or one of theirs) pulls in.
+    closure: set[str] = {canonicalize_name(r.name) for r in build_requirements()}
+    closure |= {canonicalize_name(r.name) for r in requirements_in("build-dynamic.in")}
+    parents = via("dev.txt")
+    grown = True
+    while grown:
+        more = {n for n, ps in parents.items() if ps & closure} - closure
+        closure |= more
+        grown = bool(more)
+    missing = closure - set(pins("build.txt"))
+    assert not missing, f"build.txt leaves these build dependencies unpinned: {sorted(missing)}"
+
+
+def via(lock: str) -> dict[str, set[str]]:
+    """Each pinned package of a uv lock and the packages its "# via" note names."""
+    found: dict[str, set[str]] = {}
+    name = ""
+    for line in (LOCKS / lock).read_text().splitlines():
+        match = PIN.match(line)
+        if match:
+            name = canonicalize_name(match.group(1))
+            found[name] = set()
+        elif name and line.lstrip().startswith("#"):
+            words = line.strip().lstrip("#").split()
+            if words[:1] == ["via"]:
+                words = words[1:]
+            if len(words) == 1 and re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9._-]*", words[0]):
+                found[name].add(canonicalize_name(words[0]))
+    return found
 
 
 @pytest.mark.parametrize("lock", ["dev.txt", "tools.txt", "bench.txt", "uv.txt"])
@@ -161,3 +220,27 @@ def test_lock_diff_lists_added_removed_and_changed_pins(tmp_path: Path) -> None:
         ("old-one", "1.0", "-"),
     ]
     assert diff.pins(tmp_path / "absent.txt") == {}
+
+
+def test_several_line_and_quoted_pip_values_reach_uv_whole(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import sys
+
+    config = tmp_path / "pip.conf"
+    config.write_text(
+        "[global]\n"
+        "extra-index-url =\n    https://a.example/simple\n    https://b.example/simple\n"
+        "index-url = https://u:p'a\"ss@c.example/simple\n"
+        "only-binary = :all:\n"
+        "[install]\nrequire-hashes = true\n"
+    )
+    monkeypatch.setenv("PIP_CONFIG_FILE", str(config))
+    uv = load_ci("uv")
+    settings = uv.pip_settings(sys.executable)
+    env = uv.uv_environment(settings)
+    assert env["UV_EXTRA_INDEX_URL"] == "https://a.example/simple https://b.example/simple"
+    assert env["UV_DEFAULT_INDEX"] == "https://u:p'a\"ss@c.example/simple"
+    assert env["UV_REQUIRE_HASHES"] == "1"
+    assert uv.uv_flags(settings, ["pip", "install", "x"]) == ["--only-binary", ":all:"]
+    assert uv.uv_flags(settings, ["venv", "x"]) == []
