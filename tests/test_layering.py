@@ -29,7 +29,8 @@ LAYERS = {
     "calibration": 5,
     "canbus": 6,
     "view": 6,
-    "app": 7,
+    "vision": 7,
+    "app": 8,
 }
 
 

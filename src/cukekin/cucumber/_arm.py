@@ -7,10 +7,12 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
+
 from .._errors import InvalidArgumentError
 from .._kin_core import CucumberKernel
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float, as_length, as_vector
+from .._validate import as_float, as_length, as_vector, frozen
 from ..ik._closed_form import ClosedFormIK
 from ..ik._numeric import NumericIKResult, numeric_ik_on_arm
 from ..ik._solution import IKSolution
@@ -35,6 +37,10 @@ none; half a radian per second is a gentle speed for a PVC arm."""
 
 DEFAULT_AMAX = 1.0
 """[rad/s^2] The cucumber arm's joint acceleration limit unless given."""
+
+_PITCH_KEEPING = frozen(
+    np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, -1.0]])
+)
 
 JOINT_NAMES = ("waist", "shoulder", "elbow", "wrist")
 DEFAULT_LOWER = tuple(math.radians(v) for v in (-90.0, 0.0, -90.0, -90.0))
@@ -247,6 +253,16 @@ class CucumberArm(Arm):
     def ik_is_closed_form(self) -> bool:
         """True: :meth:`ik` is the paper's closed form (exact, each target on its own)."""
         return True
+
+    @property
+    def rate_basis(self) -> FloatArray:
+        """The joint rates that keep the wrist constraint, shape ``(4, 3)``.
+
+        Columns: the waist, the shoulder (the wrist turning back by as much)
+        and the elbow (likewise): every ``dq = rate_basis @ u`` keeps
+        theta2 + theta3 + theta4, so the wrist link stays at its pitch.
+        """
+        return _PITCH_KEEPING
 
     def pitch_of(self, q: Any) -> float:
         """The wrist pitch theta2 + theta3 + theta4 [rad] of one configuration.

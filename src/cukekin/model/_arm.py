@@ -526,6 +526,16 @@ class Arm:
         """
         return False
 
+    @property
+    def rate_basis(self) -> FloatArray:
+        """Columns spanning the joint rates a controller may command, shape ``(nv, m)``.
+
+        The identity here (every joint moves freely); the cucumber arm's keeps
+        its wrist constraint theta2 + theta3 + theta4 (its 3 columns). A servo
+        commands ``dq = rate_basis @ u``, ``u`` of ``m`` values.
+        """
+        return _identity(self.nv)
+
     def pitch_of(self, q: Any) -> float:
         """The wrist pitch [rad] that :meth:`ik` holds at one configuration.
 
@@ -563,6 +573,11 @@ class Arm:
         return (_from_model_text, (self._model.saveToString(), self._tool_frame))
 
     joint_velocity = _joint_velocity  # velocity IK (damped least squares), model/_velocity.py
+
+
+@functools.lru_cache(maxsize=16)
+def _identity(n: int) -> FloatArray:
+    return frozen(np.eye(n))
 
 
 def _check_model(model: Any) -> None:

@@ -1,0 +1,306 @@
+"""A pinhole camera with radial-tangential distortion, and one mounted on an arm's tool.
+
+Camera frame: OpenCV's (z along the optical axis, out of the lens; x to the
+right of the image, y down). Pixels: ``(u, v)``, ``u`` along the image's width;
+the centre of the top-left pixel is ``(0, 0)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._errors import InvalidArgumentError
+from .._typing import ArrayLike, BoolArray, FloatArray
+from .._validate import as_float, as_float_array, as_int, as_transform, describe
+from ..model import Arm
+from ._distortion import distort_normalized, distortion_jacobian, undistort_normalized
+from ._errors import BehindCameraError
+
+__all__ = ["MIN_DEPTH", "MountedCamera", "PinholeCamera"]
+
+MIN_DEPTH = 1e-4
+"""[m] Nearest depth a point may have to be projected (0.1 mm in front of the lens)."""
+
+
+def _depths(points: FloatArray, name: str) -> FloatArray:
+    z = points[..., 2]
+    bad = ~(z > MIN_DEPTH)
+    if bad.any():
+        index = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise BehindCameraError(name, index, float(z[index]), MIN_DEPTH)
+    return z
+
+
+@dataclass(frozen=True)
+class PinholeCamera:
+    """Pinhole intrinsics and OpenCV's five distortion coefficients.
+
+    Attributes:
+        fx: Focal length along u [px] > 0.
+        fy: Focal length along v [px] > 0.
+        cx: Principal point's u [px].
+        cy: Principal point's v [px].
+        width: Image width [px] >= 1.
+        height: Image height [px] >= 1.
+        distortion: ``(k1, k2, p1, p2, k3)`` (OpenCV's order), each within
+            +-1e3; zeros for an ideal lens.
+
+    Raises:
+        InvalidArgumentError: a focal length not > 0, a size not a positive
+            integer, a coefficient not finite or out of range, or a
+            distortion that folds over inside the image (no inverse there).
+    """
+
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    width: int
+    height: int
+    distortion: tuple[float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        values = {
+            "fx": as_float(self.fx, "fx", positive=True, maximum=1e7, unit="px"),
+            "fy": as_float(self.fy, "fy", positive=True, maximum=1e7, unit="px"),
+            "cx": as_float(self.cx, "cx", minimum=-1e7, maximum=1e7, unit="px"),
+            "cy": as_float(self.cy, "cy", minimum=-1e7, maximum=1e7, unit="px"),
+            "width": as_int(self.width, "width", minimum=1, maximum=1 << 20),
+            "height": as_int(self.height, "height", minimum=1, maximum=1 << 20),
+        }
+        for key, value in values.items():
+            object.__setattr__(self, key, value)
+        words = "5 coefficients (k1, k2, p1, p2, k3), each within +-1e3"
+        coeffs = as_float_array(self.distortion, "distortion", expected=words)
+        if coeffs.shape != (5,) or not (np.abs(coeffs) <= 1e3).all():
+            raise InvalidArgumentError("distortion", words, describe(self.distortion))
+        k1, k2, p1, p2, k3 = (float(c) for c in coeffs)
+        object.__setattr__(self, "distortion", (k1, k2, p1, p2, k3))
+        corners = np.array([[0, 0], [self.width - 1, 0], [0, self.height - 1]], np.float64)
+        corners = np.vstack([corners, [[self.width - 1, self.height - 1]]])
+        _, good = undistort_normalized(self._distorted_normalized(corners), self.coefficients)
+        if not good.all():
+            raise InvalidArgumentError(
+                "distortion",
+                "a distortion that can be inverted over the whole image (it folds over "
+                "at a corner: check the coefficients' signs and units)",
+                describe(self.distortion),
+            )
+
+    @property
+    def coefficients(self) -> FloatArray:
+        """``(k1, k2, p1, p2, k3)`` as an array, shape ``(5,)``."""
+        return np.array(self.distortion)
+
+    @property
+    def matrix(self) -> FloatArray:
+        """The intrinsic matrix K, shape ``(3, 3)`` (OpenCV's ``cameraMatrix``)."""
+        return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
+
+    def _distorted_normalized(self, pixels: FloatArray) -> FloatArray:
+        return np.stack(
+            [(pixels[..., 0] - self.cx) / self.fx, (pixels[..., 1] - self.cy) / self.fy], -1
+        )
+
+    def project(self, points: ArrayLike) -> FloatArray:
+        """Pixels of points given in the camera frame.
+
+        Args:
+            points: Points in the camera frame [m], shape ``(..., 3)``.
+
+        Returns:
+            Pixels ``(u, v)`` [px], shape ``(..., 2)`` (inside the image or not:
+            see :meth:`in_image`).
+
+        Raises:
+            BehindCameraError: a point's depth is not > :data:`MIN_DEPTH`
+                (the message names its index).
+            ShapeError, NonFiniteError, InvalidArgumentError: ``points`` is not
+                finite real numbers of shape ``(..., 3)``.
+        """
+        p = as_float_array(points, "points", last=3)
+        z = _depths(p, "points")
+        xy = distort_normalized(p[..., :2] / z[..., None], self.coefficients)
+        return np.stack([self.fx * xy[..., 0] + self.cx, self.fy * xy[..., 1] + self.cy], -1)
+
+    def project_jacobian(self, points: ArrayLike) -> FloatArray:
+        """Derivative of :meth:`project` by the point [px/m], shape ``(..., 2, 3)``.
+
+        Args:
+            points: Points in the camera frame [m], shape ``(..., 3)``.
+
+        Raises:
+            BehindCameraError: a point is not in front of the camera.
+        """
+        p = as_float_array(points, "points", last=3)
+        z = _depths(p, "points")
+        xy = p[..., :2] / z[..., None]
+        d_norm = np.zeros((*p.shape[:-1], 2, 3))
+        d_norm[..., 0, 0] = d_norm[..., 1, 1] = 1.0 / z
+        d_norm[..., :, 2] = -xy / z[..., None]
+        chain = distortion_jacobian(xy, self.coefficients) @ d_norm
+        out: FloatArray = np.array([[self.fx], [self.fy]]) * chain
+        return out
+
+    def normalized(self, pixels: ArrayLike) -> FloatArray:
+        """Ideal normalised coordinates ``(X/Z, Y/Z)`` of pixels (undistorted).
+
+        Args:
+            pixels: Pixels ``(u, v)`` [px], shape ``(..., 2)``.
+
+        Returns:
+            Shape ``(..., 2)``.
+
+        Raises:
+            InvalidArgumentError: a pixel where the distortion folds over (far
+                outside the image); the message names its index.
+        """
+        uv = as_float_array(pixels, "pixels", last=2)
+        xy, good = undistort_normalized(self._distorted_normalized(uv), self.coefficients)
+        if not good.all():
+            index = tuple(int(i) for i in np.argwhere(~good)[0])
+            raise InvalidArgumentError(
+                "pixels",
+                "pixels where the lens distortion can be inverted (within the image and "
+                "somewhat beyond)",
+                f"{uv[index].tolist()} at index {index}",
+            )
+        return xy
+
+    def rays(self, pixels: ArrayLike) -> FloatArray:
+        """Unit directions of the rays through pixels, in the camera frame, ``(..., 3)``.
+
+        Args:
+            pixels: Pixels ``(u, v)`` [px], shape ``(..., 2)``.
+        """
+        xy = self.normalized(pixels)
+        ray = np.concatenate([xy, np.ones((*xy.shape[:-1], 1))], axis=-1)
+        out: FloatArray = ray / np.linalg.norm(ray, axis=-1, keepdims=True)
+        return out
+
+    def back_project(self, pixels: ArrayLike, depth: ArrayLike) -> FloatArray:
+        """Points in the camera frame seen at pixels, at a depth along the optical axis.
+
+        Args:
+            pixels: Pixels ``(u, v)`` [px], shape ``(..., 2)``.
+            depth: Depth Z [m] (along the optical axis, not along the ray), > 0,
+                broadcast against ``pixels``' leading axes.
+
+        Returns:
+            Points [m], shape ``(..., 3)``.
+
+        Raises:
+            InvalidArgumentError: a depth not > :data:`MIN_DEPTH`.
+        """
+        xy = self.normalized(pixels)
+        z = as_float_array(depth, "depth")
+        if not (z > MIN_DEPTH).all():
+            raise InvalidArgumentError("depth", f"depths > {MIN_DEPTH:g} m", describe(depth))
+        xy, z = np.broadcast_arrays(xy, z[..., None])
+        return np.concatenate([xy * z, z[..., :1]], axis=-1)
+
+    def in_image(self, pixels: ArrayLike) -> BoolArray:
+        """Whether pixels lie inside the image (centres ``-0.5 .. width - 0.5``), ``(...)``.
+
+        Args:
+            pixels: Pixels ``(u, v)`` [px], shape ``(..., 2)``.
+        """
+        uv = as_float_array(pixels, "pixels", last=2, finite=False)
+        inside: BoolArray = (
+            (uv[..., 0] >= -0.5)
+            & (uv[..., 0] <= self.width - 0.5)
+            & (uv[..., 1] >= -0.5)
+            & (uv[..., 1] <= self.height - 0.5)
+        )
+        return inside
+
+
+@dataclass(frozen=True, eq=False)
+class MountedCamera:
+    """A camera on an arm's tool (eye-in-hand): its pose comes from the arm's FK.
+
+    Attributes:
+        camera: The intrinsics.
+        arm: Any :class:`~cukekin.Arm` (the :class:`~cukekin.CucumberArm` too).
+        transform_camera_to_tool: The hand-eye transform X, shape ``(4, 4)``:
+            maps camera-frame coordinates to tool-frame coordinates [m].
+    """
+
+    camera: PinholeCamera
+    arm: Arm
+    transform_camera_to_tool: FloatArray
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.camera, PinholeCamera):
+            raise InvalidArgumentError("camera", "a PinholeCamera", describe(self.camera))
+        if not isinstance(self.arm, Arm):
+            raise InvalidArgumentError(
+                "arm", "an Arm (e.g. cukekin.CucumberArm())", describe(self.arm)
+            )
+        x = as_transform(self.transform_camera_to_tool, "transform_camera_to_tool")
+        object.__setattr__(self, "transform_camera_to_tool", x)
+
+    def pose(self, q: ArrayLike) -> FloatArray:
+        """``transform_camera_to_base`` at joint angles ``q``: ``fk(q) @ X``.
+
+        Args:
+            q: Joint angles [rad], shape ``(n,)`` or ``(..., n)``.
+
+        Returns:
+            Shape ``(4, 4)`` or ``(..., 4, 4)``.
+        """
+        out: FloatArray = self.arm.fk(q) @ self.transform_camera_to_tool
+        return out
+
+    def to_camera(self, points: ArrayLike, q: ArrayLike) -> FloatArray:
+        """Base-frame points in the camera frame at ``q`` [m], ``(..., 3)`` (broadcast).
+
+        Args:
+            points: Points in the base frame [m], shape ``(..., 3)``.
+            q: Joint angles [rad], ``(n,)`` or ``(..., n)``.
+        """
+        p = as_float_array(points, "points", last=3)
+        pose = self.pose(q)
+        rotation, origin = pose[..., :3, :3], pose[..., :3, 3]
+        out: FloatArray = np.einsum("...ji,...j->...i", rotation, p - origin)
+        return out
+
+    def project(self, points: ArrayLike, q: ArrayLike) -> FloatArray:
+        """Pixels of base-frame points seen from the camera at ``q``, ``(..., 2)``.
+
+        Args:
+            points: Points in the base frame [m], shape ``(..., 3)``.
+            q: Joint angles [rad], ``(n,)`` or ``(..., n)`` (broadcast against the points).
+
+        Raises:
+            BehindCameraError: a point is not in front of the camera.
+        """
+        return self.camera.project(self.to_camera(points, q))
+
+    def in_view(self, points: ArrayLike, q: ArrayLike) -> BoolArray:
+        """Whether each point is in front of the camera and inside its image, ``(...)``.
+
+        Args:
+            points: Points in the base frame [m], shape ``(..., 3)``.
+            q: Joint angles [rad], ``(n,)`` or ``(..., n)``.
+        """
+        local = self.to_camera(points, q)
+        front = local[..., 2] > MIN_DEPTH
+        safe = np.where(front[..., None], local, [0.0, 0.0, 1.0])
+        inside: BoolArray = front & self.camera.in_image(self.camera.project(safe))
+        return inside
+
+    def back_project(self, pixels: ArrayLike, depth: ArrayLike, q: ArrayLike) -> FloatArray:
+        """Base-frame points seen at pixels with a depth, from the camera at ``q``, ``(..., 3)``.
+
+        Args:
+            pixels: Pixels [px], shape ``(..., 2)``.
+            depth: Depth along the optical axis [m] > 0, broadcast against the pixels.
+            q: Joint angles [rad], ``(n,)`` or ``(..., n)``.
+        """
+        local = self.camera.back_project(pixels, depth)
+        pose = self.pose(q)
+        out: FloatArray = np.einsum("...ij,...j->...i", pose[..., :3, :3], local) + pose[..., :3, 3]
+        return out

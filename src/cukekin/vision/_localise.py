@@ -1,0 +1,189 @@
+"""Where the fruit is in the base frame, with its uncertainty: pixel + depth, or two views.
+
+Both estimates carry a first-order covariance: the measurement noise mapped
+through the Jacobian of the estimate (pixel + depth), or the inverse of the
+Gauss-Newton normal matrix of the reprojection errors (triangulation).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._errors import InvalidArgumentError, ShapeError
+from .._typing import ArrayLike, FloatArray
+from .._validate import as_float, as_float_array, frozen_copy
+from ._camera import MountedCamera
+from ._distortion import distortion_jacobian
+from ._errors import BehindCameraError
+
+__all__ = ["MIN_PARALLAX", "FruitEstimate", "locate_fruit", "triangulate_fruit"]
+
+MIN_PARALLAX = np.radians(1.0)
+"""[rad] Smallest angle between two views' rays that triangulates (below: nearly parallel)."""
+GAUSS_NEWTON_STEPS = 10
+
+
+@dataclass(frozen=True)
+class FruitEstimate:
+    """A fruit's position in the base frame and its covariance.
+
+    Attributes:
+        position: ``(3,)`` [m].
+        covariance: ``(3, 3)`` [m^2], symmetric positive semi-definite.
+        reprojection_rms: RMS pixel error of the views [px] (0 for one view).
+    """
+
+    position: FloatArray
+    covariance: FloatArray
+    reprojection_rms: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "position", frozen_copy(self.position))
+        object.__setattr__(self, "covariance", frozen_copy(self.covariance))
+
+    @property
+    def std(self) -> FloatArray:
+        """Standard deviations of x, y, z [m], ``(3,)``."""
+        return np.sqrt(np.diag(self.covariance))
+
+
+def _pixel_jacobian(mounted: MountedCamera, local: FloatArray) -> FloatArray:
+    """d(normalised ideal xy)/d(u, v), ``(2, 2)``, at camera-frame point ``local``."""
+    cam = mounted.camera
+    xy = local[:2] / local[2]
+    d_distort = distortion_jacobian(xy, cam.coefficients)  # d xy_d / d xy
+    return np.linalg.inv(d_distort) @ np.diag([1.0 / cam.fx, 1.0 / cam.fy])
+
+
+def _point_jacobian_q(mounted: MountedCamera, q: FloatArray, point: FloatArray) -> FloatArray:
+    """d(point fixed in the camera, base frame)/dq, ``(3, n)``."""
+    jac = mounted.arm.jacobian(q)
+    lever = point - mounted.arm.fk(q)[:3, 3]
+    out: FloatArray = jac[:3] + np.cross(jac[3:].T, lever).T
+    return out
+
+
+def locate_fruit(
+    mounted: MountedCamera,
+    q: ArrayLike,
+    pixel: ArrayLike,
+    depth: float,
+    *,
+    pixel_std: float = 0.5,
+    depth_std: float = 1e-3,
+    q_std: ArrayLike = 0.0,
+) -> FruitEstimate:
+    """The fruit's position from one pixel and its depth (an RGB-D camera's reading).
+
+    Args:
+        mounted: The camera on the arm.
+        q: Joint angles of the view [rad], ``(n,)``.
+        pixel: The fruit's pixel ``(u, v)`` [px].
+        depth: Its depth along the optical axis [m] > 0.
+        pixel_std: Standard deviation of each pixel coordinate [px] >= 0.
+        depth_std: Standard deviation of the depth [m] >= 0.
+        q_std: Standard deviation of the joint angles [rad], a scalar or ``(n,)``, >= 0.
+
+    Returns:
+        A :class:`FruitEstimate`; the covariance is the pixel, depth and joint
+        noise mapped to first order.
+    """
+    angles = mounted.arm.check_q(q)
+    if angles.shape != (mounted.arm.n,):
+        raise ShapeError("q", f"one configuration ({mounted.arm.n},)", f"shape {angles.shape}")
+    uv = as_float_array(pixel, "pixel", last=2)
+    if uv.shape != (2,):
+        raise ShapeError("pixel", "one pixel (u, v)", f"shape {uv.shape}")
+    z = as_float(depth, "depth", positive=True, unit="m")
+    s_px = as_float(pixel_std, "pixel_std", nonnegative=True, unit="px")
+    s_z = as_float(depth_std, "depth_std", nonnegative=True, unit="m")
+    s_q = np.broadcast_to(as_float_array(q_std, "q_std"), angles.shape)
+    if not (s_q >= 0).all():
+        raise InvalidArgumentError("q_std", "standard deviations >= 0 [rad]", repr(s_q.tolist()))
+    local = mounted.camera.back_project(uv, z)
+    pose = mounted.pose(angles)
+    rotation = pose[:3, :3]
+    point = rotation @ local + pose[:3, 3]
+    d_local = np.empty((3, 3))
+    d_local[:2, :2] = z * _pixel_jacobian(mounted, local)
+    d_local[2, :2] = 0.0
+    d_local[:, 2] = local / z
+    jm = rotation @ d_local
+    jq = _point_jacobian_q(mounted, angles, point)
+    cov = jm @ np.diag([s_px**2, s_px**2, s_z**2]) @ jm.T + (jq * s_q**2) @ jq.T
+    return FruitEstimate(point, 0.5 * (cov + cov.T))
+
+
+def triangulate_fruit(
+    mounted: MountedCamera, q: ArrayLike, pixels: ArrayLike, *, pixel_std: float = 0.5
+) -> FruitEstimate:
+    """The fruit's position from two or more views of the moving camera.
+
+    The rays' closest point starts Gauss-Newton on the reprojection errors
+    (the maximum-likelihood point under Gaussian pixel noise).
+
+    Args:
+        mounted: The camera on the arm.
+        q: Joint angles of the views [rad], ``(N, n)``, N >= 2.
+        pixels: The fruit's pixel in each view [px], ``(N, 2)``.
+        pixel_std: Standard deviation of each pixel coordinate [px] > 0.
+
+    Returns:
+        A :class:`FruitEstimate` (covariance ``pixel_std^2 (J^T J)^-1``).
+
+    Raises:
+        ShapeError: not ``(N, n)`` and ``(N, 2)`` with the same N >= 2.
+        InvalidArgumentError: the rays are nearly parallel (the views' angle
+            under :data:`MIN_PARALLAX`): move the camera sideways between views.
+        BehindCameraError: the rays meet behind a camera.
+    """
+    angles = mounted.arm.check_q(q)
+    uv = as_float_array(pixels, "pixels", last=2)
+    if angles.ndim != 2 or uv.shape != (len(angles), 2) or len(angles) < 2:
+        raise ShapeError(
+            "pixels",
+            "(N, 2) pixels for (N, n) configurations, N >= 2",
+            f"shapes {uv.shape} and {angles.shape}",
+        )
+    s_px = as_float(pixel_std, "pixel_std", positive=True, unit="px")
+    poses = mounted.pose(angles)
+    centres = poses[:, :3, 3]
+    rays = np.einsum("nij,nj->ni", poses[:, :3, :3], mounted.camera.rays(uv))
+    cosines = np.clip(rays @ rays.T, -1.0, 1.0)
+    widest = float(np.arccos(cosines.min()))
+    if widest < MIN_PARALLAX:
+        raise InvalidArgumentError(
+            "q",
+            f"views whose rays to the fruit cross at {np.degrees(MIN_PARALLAX):g} deg or more "
+            "(move the camera sideways between them)",
+            f"rays within {np.degrees(widest):.3g} deg",
+        )
+    projector = np.eye(3) - rays[:, :, None] * rays[:, None, :]  # onto each ray's normal plane
+    point = np.linalg.solve(projector.sum(0), np.einsum("nij,nj->i", projector, centres))
+    for _ in range(GAUSS_NEWTON_STEPS):
+        jac, res = _reprojection(mounted, poses, point, uv)
+        step = np.linalg.lstsq(jac, -res, rcond=None)[0]
+        point = point + step
+        if np.linalg.norm(step) <= 1e-12 * (1.0 + np.linalg.norm(point)):
+            break
+    jac, res = _reprojection(mounted, poses, point, uv)
+    cov = s_px**2 * np.linalg.inv(jac.T @ jac)
+    rms = float(np.sqrt(np.mean(res**2)))
+    return FruitEstimate(point, 0.5 * (cov + cov.T), rms)
+
+
+def _reprojection(
+    mounted: MountedCamera, poses: FloatArray, point: FloatArray, uv: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Stacked d(pixel)/d(point) ``(2N, 3)`` and pixel residuals ``(2N,)``."""
+    rotation_t = np.swapaxes(poses[:, :3, :3], -1, -2)
+    local = np.einsum("nij,nj->ni", rotation_t, point - poses[:, :3, 3])
+    if not (local[:, 2] > 0).all():
+        k = int(np.argmin(local[:, 2]))
+        raise BehindCameraError("pixels", (k,), float(local[k, 2]), 0.0)
+    cam = mounted.camera
+    jac = cam.project_jacobian(local) @ rotation_t
+    res = cam.project(local) - uv
+    return jac.reshape(-1, 3), res.reshape(-1)

@@ -1,0 +1,161 @@
+"""The paper's open-loop error, staged for a camera: the scenario the docs, CLI and tests run.
+
+The real arm is the cucumber arm with every D-H parameter off (2 mm, 0.3 deg),
+its PVC joints sagging under gravity (:data:`cukekin.calibration._simulate.DEFAULT_COMPLIANCE`)
+and joint controllers that stop within a dead band of 0.4, 0.8, 0.3 and
+0.6 deg of their set-points (the paper's 0-1 deg single-joint precision, as
+in ``cukekin demo``). The camera looks along the wrist link from 120 mm behind
+and 60 mm above the tool point, tilted down 20 deg; the servo's model of
+that mount is off by ``hand_eye_error``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._typing import ArrayLike, FloatArray
+from .._validate import as_float, as_int, frozen_copy
+from ..calibration import SimulatedArm
+from ..cucumber import CucumberArm
+from ..model import Arm
+from ._camera import MountedCamera, PinholeCamera
+from ._features import ServoMode
+from ._rotation import exp_so3
+from ._servo import VisualServo
+from ._simulate import JointPlant, VisionWorld
+
+__all__ = ["DEAD_BANDS", "VisionScenario", "default_camera", "default_mount", "paper_scenario"]
+
+DEAD_BANDS = tuple(math.radians(v) for v in (0.4, 0.8, 0.3, 0.6))
+"""[rad] The simulated joints' dead bands (the demo's ``SERVO_PRECISION``)."""
+FRUIT = (0.70, 0.20, 0.67)  # [m], the paper's experiment 1
+
+
+def default_camera() -> PinholeCamera:
+    """A 640 x 480 camera with a 600 px focal length (56 deg across) and mild barrel distortion."""
+    return PinholeCamera(600.0, 600.0, 320.0, 240.0, 640, 480, (-0.12, 0.05, 1e-3, -5e-4, 0.0))
+
+
+def default_mount(
+    arm: Arm,
+    q: ArrayLike,
+    *,
+    back: float = 0.12,
+    up: float = 0.06,
+    tilt: float = math.radians(20.0),
+) -> FloatArray:
+    """``transform_camera_to_tool`` of a camera behind and above the tool point, looking ahead.
+
+    Args:
+        arm: The arm.
+        q: A configuration whose tool frame defines "forward" (its approach
+            axis) and "up" (the base's z) [rad].
+        back: How far behind the tool point along the approach [m].
+        up: How far above it [m].
+        tilt: How far the optical axis points down from the approach [rad].
+    """
+    tool = arm.fk(q)
+    forward = tool[:3, arm.approach_column]
+    above = np.array([0.0, 0.0, 1.0])
+    above = above - forward * (forward @ above)
+    above /= np.linalg.norm(above)
+    z = math.cos(tilt) * forward - math.sin(tilt) * above
+    y = -(math.sin(tilt) * forward + math.cos(tilt) * above)
+    camera_to_base = np.eye(4)
+    camera_to_base[:3, :3] = np.column_stack([np.cross(y, z), y, z])
+    camera_to_base[:3, 3] = tool[:3, 3] - back * forward + up * above
+    out: FloatArray = np.linalg.inv(tool) @ camera_to_base
+    return out
+
+
+def _offset(
+    transform: FloatArray, translation: float, rotation: float, rng: np.random.Generator
+) -> FloatArray:
+    """``transform`` moved by ``translation`` [m], turned by ``rotation`` [rad], randomly."""
+    direction = rng.normal(size=(2, 3))
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    delta = np.eye(4)
+    delta[:3, :3] = exp_so3(rotation * direction[0])
+    delta[:3, 3] = translation * direction[1]
+    out: FloatArray = transform @ delta
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class VisionScenario:
+    """A world, the servo's model of the camera, and the joints' behaviour.
+
+    Attributes:
+        world: The truth (real arm, real mount, fruit, noise).
+        mounted: The servo's model: the nominal arm and a hand-eye estimate.
+        dead_band: The joints' dead bands [rad], ``(n,)``.
+        lag: The joints' time constant [s].
+        grasp_point: Where the fruit is grasped, in the tool frame [m], ``(3,)``.
+    """
+
+    world: VisionWorld
+    mounted: MountedCamera
+    dead_band: FloatArray
+    lag: float = 0.04
+    grasp_point: FloatArray = field(default_factory=lambda: frozen_copy(np.zeros(3)))
+
+    def servo(self, mode: ServoMode = "pbvs", **options: float) -> VisualServo:
+        """The servo on the model camera (``options``: gain, damping, tolerance)."""
+        return VisualServo(self.mounted, mode, **options)
+
+    def goal(self, servo: VisualServo) -> FloatArray:
+        """The goal features, taught: the view of a fruit held at the grasp point."""
+        seen = self.world.teach(self.grasp_point)
+        return servo.features(seen.pixel, seen.depth)
+
+    def plant(self, q: ArrayLike) -> JointPlant:
+        """Joints at rest at ``q`` [rad] with the scenario's dead bands and lag."""
+        return JointPlant(q, self.dead_band, self.lag)
+
+
+def paper_scenario(
+    *,
+    fruit: ArrayLike = FRUIT,
+    hand_eye_error: tuple[float, float] = (3e-3, math.radians(2.0)),
+    pixel_std: float = 0.2,
+    depth_std: float = 2e-4,
+    fruit_velocity: ArrayLike = (0.0, 0.0, 0.0),
+    seed: int = 3,
+) -> VisionScenario:
+    """The cucumber arm with the paper's sources of error, a camera, and a fruit.
+
+    Args:
+        fruit: The fruit's true position [m].
+        hand_eye_error: How far the servo's hand-eye model is off: ``(metres, radians)``.
+        pixel_std: Pixel noise [px].
+        depth_std: Depth noise [m].
+        fruit_velocity: The fruit's drift [m/s].
+        seed: Seed of the arm's errors, the model's offset and the noise.
+
+    Returns:
+        A :class:`VisionScenario`.
+    """
+    seed = as_int(seed, "seed", minimum=0)
+    shift = as_float(hand_eye_error[0], "hand_eye_error", nonnegative=True, maximum=0.1, unit="m")
+    turn = as_float(hand_eye_error[1], "hand_eye_error", nonnegative=True, maximum=0.5, unit="rad")
+    arm = CucumberArm()
+    mount = default_mount(arm, arm.ik(FRUIT).q)
+    real = SimulatedArm.perturbed(arm, seed=seed)
+    world = VisionWorld(
+        default_camera(),
+        arm,
+        mount,
+        np.asarray(fruit, np.float64),
+        real,
+        pixel_std,
+        depth_std,
+        np.asarray(fruit_velocity, np.float64),
+        seed,
+    )
+    model = _offset(mount, shift, turn, np.random.default_rng(seed + 1))
+    return VisionScenario(
+        world, MountedCamera(default_camera(), arm, model), frozen_copy(np.array(DEAD_BANDS))
+    )
