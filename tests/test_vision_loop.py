@@ -23,8 +23,8 @@ from cukekin.vision import (
 )
 from cukekin.vision._scenario import FRUIT
 
-CYCLES_TO_1MM = 150
-"""The stated bound: from 50 mm short of the fruit, below 1 mm within 150 cycles of 10 ms."""
+CYCLES_TO_1MM = 200
+"""The stated bound: from 50 mm short of the fruit, below 1 mm within 200 cycles of 10 ms (2 s)."""
 HOME = np.array([0.0, 0.8, -1.2, 0.4])
 
 

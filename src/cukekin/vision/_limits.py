@@ -25,7 +25,10 @@ from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, describe, frozen_copy
 from ..model import Arm
 
-__all__ = ["SAFETY", "RateLimits"]
+__all__ = ["BRAKING", "SAFETY", "RateLimits"]
+
+BRAKING = 0.7
+"""Fraction of the stopping speed ``sqrt(2 amax d)`` a servo's rate may reach (margin for lag)."""
 
 SAFETY = 0.999
 """Fraction of each limit a command uses (the rest absorbs float rounding and the
@@ -91,6 +94,25 @@ class RateLimits:
     def check_start(self, q: FloatArray, name: str = "q_start") -> None:
         """Refuse a start outside the joint limits (a servo never drives from there)."""
         self.arm.require_within_limits(q, name)
+
+    def braking(self, wanted: FloatArray, gain: float) -> FloatArray:
+        """A servo's rate scaled so that it can still stop where its error ends (no overshoot).
+
+        A proportional servo asks for ``gain * d`` with ``d`` the joint distance
+        left; from ``|dq| > sqrt(2 amax |d|)`` the joints could not stop in
+        time at ``amax``, overshoot and reverse through their dead band (which
+        then hunts). The whole rate is scaled (its direction kept) so that each
+        joint's ``|dq| <= BRAKING * sqrt(2 amax |d|)``, ``d = dq / gain``.
+
+        Args:
+            wanted: The servo's rate [rad/s], ``(n,)``.
+            gain: Its gain [1/s] > 0.
+        """
+        rate = np.abs(np.where(np.isfinite(wanted), wanted, 0.0))
+        cap = BRAKING * np.sqrt(2.0 * self.amax * rate / gain)
+        scale = min(1.0, float(np.min(np.where(rate > cap, cap / np.maximum(rate, 1e-300), 1.0))))
+        out: FloatArray = wanted * scale
+        return out
 
     def next_setpoint(
         self, q: FloatArray, dq: FloatArray, wanted: FloatArray

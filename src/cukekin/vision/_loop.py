@@ -128,7 +128,9 @@ class ServoController:
         if self._settled >= SETTLE_CYCLES:
             self.status = ServoStatus.CONVERGED
             return None
-        self.q, self.dq = self.limits.next_setpoint(self.q, self.dq, wanted)
+        self.q, self.dq = self.limits.next_setpoint(
+            self.q, self.dq, self.limits.braking(wanted, self.servo.gain)
+        )
         return self.q.copy()
 
     def ramp(self) -> FloatArray:

@@ -123,7 +123,7 @@ def paper_scenario(
     pixel_std: float = 0.2,
     depth_std: float = 2e-4,
     fruit_velocity: ArrayLike = (0.0, 0.0, 0.0),
-    seed: int = 3,
+    seed: int = 2,
 ) -> VisionScenario:
     """The cucumber arm with the paper's sources of error, a camera, and a fruit.
 

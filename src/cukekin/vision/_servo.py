@@ -48,7 +48,7 @@ class VisualServo:
 
     mounted: MountedCamera
     mode: ServoMode = "pbvs"
-    gain: float = 4.0
+    gain: float = 8.0
     damping: float = 1e-3
     tolerance: float = 2e-4
 
