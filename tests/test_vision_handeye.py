@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -25,11 +27,11 @@ SETUPS = ("eye-in-hand", "eye-to-hand")
 @pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("setup", SETUPS)
 @pytest.mark.parametrize("refine", [False, True])
-def test_exact_data_gives_the_truth(method: str, setup: str, refine: bool) -> None:
+def test_exact_data_gives_the_truth(method: Any, setup: Any, refine: bool) -> None:
     case = hand_eye_case(0, 8, setup=setup)
     result = calibrate_hand_eye(
         case["tools"], case["targets"], setup=setup, method=method, refine_solution=refine
-    )  # type: ignore[arg-type]
+    )
     rot, trans = pose_errors(result.transform, case["x"])
     assert rot < 1e-10 and trans < 1e-10
     assert result.rotation_rms < 1e-10 and result.translation_rms < 1e-10

@@ -4,6 +4,7 @@ constraint, singularities, and every command within the joint, velocity and acce
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -31,7 +32,7 @@ MOUNTED = MountedCamera(default_camera(), ARM, default_mount(ARM, Q))
 
 
 @pytest.mark.parametrize("mode", ["pbvs", "ibvs"])
-def test_interaction_matrix_against_finite_differences(mode: str) -> None:
+def test_interaction_matrix_against_finite_differences(mode: Any) -> None:
     rng = np.random.default_rng(0)
     for _ in range(20):
         p = np.r_[rng.normal(size=2) * 0.05, rng.uniform(0.1, 1.0)]
@@ -40,12 +41,12 @@ def test_interaction_matrix_against_finite_differences(mode: str) -> None:
 
         def moved(t: float, p: np.ndarray = p, twist: np.ndarray = twist) -> np.ndarray:
             rotation = exp_so3(twist[3:] * t)  # the point seen from the camera moved by twist * t
-            return feature(mode, rotation.T @ (p - twist[:3] * t))  # type: ignore[arg-type]
+            return feature(mode, rotation.T @ (p - twist[:3] * t))
 
         numeric = (moved(h) - moved(-h)) / (2 * h)
         np.testing.assert_allclose(
             interaction_matrix(mode, p) @ twist, numeric, rtol=1e-6, atol=1e-7
-        )  # type: ignore[arg-type]
+        )
 
 
 @pytest.mark.parametrize("robot", ["cucumber", "ur5"])

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from cukekin.vision import PinholeCamera
 from cukekin.vision._rotation import exp_so3, log_so3
 
 
-def rigid(rotation_vector: np.ndarray, translation: np.ndarray) -> np.ndarray:
+def rigid(rotation_vector: Any, translation: Any) -> np.ndarray:
     out = np.zeros((*np.shape(rotation_vector)[:-1], 4, 4))
     out[..., :3, :3] = exp_so3(np.asarray(rotation_vector, np.float64))
     out[..., :3, 3] = translation
@@ -87,7 +89,7 @@ def opencv_hand_eye(
     import cv2
 
     g = tools if setup == "eye-in-hand" else np.linalg.inv(tools)
-    r, t = cv2.calibrateHandEye(
+    r, t = cv2.calibrateHandEye(  # type: ignore[call-overload]
         g[:, :3, :3], g[:, :3, 3], targets[:, :3, :3], targets[:, :3, 3], method=method
     )
     out = np.eye(4)

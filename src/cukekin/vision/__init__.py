@@ -18,7 +18,7 @@ from ._harvest import VisionHarvest, harvest_with_vision, open_loop_approach
 from ._limits import RateLimits
 from ._localise import FruitEstimate, locate_fruit, triangulate_fruit
 from ._loop import ServoController, ServoRun, ServoStatus, run_servo
-from ._scenario import VisionScenario, default_camera, default_mount, paper_scenario
+from ._scenario import VisionScenario, default_camera, default_mount, look_pose, paper_scenario
 from ._servo import VisualServo
 from ._simulate import JointPlant, Observation, VisionWorld
 
@@ -51,6 +51,7 @@ __all__ = [
     "harvest_with_vision",
     "interaction_matrix",
     "locate_fruit",
+    "look_pose",
     "open_loop_approach",
     "paper_scenario",
     "run_servo",

@@ -34,7 +34,7 @@ def translation_least_squares(a: FloatArray, b: FloatArray, rotation: FloatArray
     """
     lhs = (a[:, :3, :3] - np.eye(3)).reshape(-1, 3)
     rhs = (b[:, :3, 3] @ rotation.T - a[:, :3, 3]).reshape(-1)
-    solution: FloatArray = np.linalg.lstsq(lhs, rhs, rcond=None)[0]
+    solution = np.asarray(np.linalg.lstsq(lhs, rhs, rcond=None)[0], dtype=np.float64)
     return solution
 
 
@@ -63,7 +63,7 @@ def tsai_lenz(a: FloatArray, b: FloatArray) -> FloatArray:
     lhs = skew(pa + pb).reshape(-1, 3)
     rhs = (pb - pa).reshape(-1)
     prime = np.linalg.lstsq(lhs, rhs, rcond=None)[0]
-    p = 2.0 * prime / np.sqrt(1.0 + prime @ prime)
+    p: FloatArray = 2.0 * prime / np.sqrt(1.0 + prime @ prime)
     n2 = float(p @ p)
     rotation = (1.0 - n2 / 2.0) * np.eye(3) + 0.5 * (
         np.outer(p, p) + np.sqrt(max(4.0 - n2, 0.0)) * skew(p)
@@ -160,7 +160,7 @@ def refine(g: FloatArray, c: FloatArray, x: FloatArray, length: float) -> FloatA
             plus = _pose_residuals(g, c, _se3_exp(d[:6]) @ x, _se3_exp(d[6:]) @ y, length)
             minus = _pose_residuals(g, c, _se3_exp(-d[:6]) @ x, _se3_exp(-d[6:]) @ y, length)
             jac[:, k] = ((plus - minus) / (2 * h)).reshape(-1)
-        step = np.linalg.lstsq(jac, -res.reshape(-1), rcond=None)[0]
+        step = np.asarray(np.linalg.lstsq(jac, -res.reshape(-1), rcond=None)[0], dtype=np.float64)
         candidate = (_se3_exp(step[:6]) @ x, _se3_exp(step[6:]) @ y)
         res_new = _pose_residuals(g, c, *candidate, length)
         cost = float(np.sum(res_new**2))

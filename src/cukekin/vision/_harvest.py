@@ -16,7 +16,7 @@ import numpy as np
 from .._errors import InvalidArgumentError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_int, as_vector, describe, frozen_copy
-from ..motion import Trajectory, Waypoint, approach_axis, plan_cycle
+from ..motion import HarvestCycle, Waypoint, approach_axis, plan_cycle
 from ._features import ServoMode
 from ._localise import locate_fruit
 from ._loop import ServoRun, run_servo
@@ -41,7 +41,7 @@ class VisionHarvest:
         fruit_estimate: Where vision put the fruit before the move [m], ``(3,)``.
     """
 
-    move: Trajectory
+    move: HarvestCycle
     move_error: FloatArray
     servo: ServoRun | None
     fruit_estimate: FloatArray
@@ -65,7 +65,7 @@ class VisionHarvest:
 
 def open_loop_approach(
     scenario: VisionScenario, q_home: ArrayLike, target: ArrayLike, *, pitch: float = 0.0
-) -> tuple[Trajectory, FloatArray, JointPlant]:
+) -> tuple[HarvestCycle, FloatArray, JointPlant]:
     """Plan the move from ``q_home`` to ``target`` and run it open loop through the joints.
 
     Args:

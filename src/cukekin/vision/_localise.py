@@ -54,7 +54,8 @@ def _pixel_jacobian(mounted: MountedCamera, local: FloatArray) -> FloatArray:
     cam = mounted.camera
     xy = local[:2] / local[2]
     d_distort = distortion_jacobian(xy, cam.coefficients)  # d xy_d / d xy
-    return np.linalg.inv(d_distort) @ np.diag([1.0 / cam.fx, 1.0 / cam.fy])
+    out: FloatArray = np.linalg.inv(d_distort) @ np.diag([1.0 / cam.fx, 1.0 / cam.fy])
+    return out
 
 
 def _point_jacobian_q(mounted: MountedCamera, q: FloatArray, point: FloatArray) -> FloatArray:

@@ -17,17 +17,25 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float, as_int, frozen_copy
+from .._validate import as_float, as_int, as_vector, frozen_copy
 from ..calibration import SimulatedArm
 from ..cucumber import CucumberArm
 from ..model import Arm
+from ..motion import approach_axis
 from ._camera import MountedCamera, PinholeCamera
 from ._features import ServoMode
 from ._rotation import exp_so3
 from ._servo import VisualServo
 from ._simulate import JointPlant, VisionWorld
 
-__all__ = ["DEAD_BANDS", "VisionScenario", "default_camera", "default_mount", "paper_scenario"]
+__all__ = [
+    "DEAD_BANDS",
+    "VisionScenario",
+    "default_camera",
+    "default_mount",
+    "look_pose",
+    "paper_scenario",
+]
 
 DEAD_BANDS = tuple(math.radians(v) for v in (0.4, 0.8, 0.3, 0.6))
 """[rad] The simulated joints' dead bands (the demo's ``SERVO_PRECISION``)."""
@@ -69,6 +77,23 @@ def default_mount(
     camera_to_base[:3, 3] = tool[:3, 3] - back * forward + up * above
     out: FloatArray = np.linalg.inv(tool) @ camera_to_base
     return out
+
+
+def look_pose(arm: Arm, fruit: ArrayLike = FRUIT) -> FloatArray:
+    """Where the default camera sees ``fruit`` near the image centre, 0.26 m away [rad], ``(n,)``.
+
+    The tool 120 mm short of the fruit along the approach and 50 mm above it,
+    the wrist pitched down 10 deg: the start of :func:`cukekin.harvest_with_vision`
+    in the docs and the CLI.
+
+    Args:
+        arm: The cucumber arm.
+        fruit: The fruit [m], 3 values.
+    """
+    point = as_vector(fruit, "fruit", 3)
+    axis = approach_axis(arm, np.asarray(arm.ik(point, strict=True).q))
+    target = point - 0.12 * axis + np.array([0.0, 0.0, 0.05])
+    return np.array(arm.ik(target, pitch=math.radians(-10.0), strict=True).q)
 
 
 def _offset(

@@ -50,7 +50,7 @@ class VisualServo:
     mode: ServoMode = "pbvs"
     gain: float = 8.0
     damping: float = 1e-3
-    tolerance: float = 2e-4
+    tolerance: float = 5e-4
 
     def __post_init__(self) -> None:
         if not isinstance(self.mounted, MountedCamera):
