@@ -161,7 +161,7 @@ def test_version_and_bare_command_print_help(capsys: Capture) -> None:
     assert code == 0 and out.startswith("usage: cukekin") and "plan" in out and "Exit codes" in out
 
 
-@pytest.mark.parametrize("command", ["fk", "ik", "plan", "urdf", "demo", "bench"])
+@pytest.mark.parametrize("command", ["fk", "ik", "plan", "urdf", "demo", "bench", "servo"])
 def test_help_shows_units_and_no_rest_markup(capsys: Capture, command: str) -> None:
     code, out, _ = run(capsys, command, "--help")
     assert code == 0 and "``" not in out and ":func:" not in out and " T T " not in out

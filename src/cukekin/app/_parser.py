@@ -9,6 +9,7 @@ from typing import NoReturn
 
 from .. import CAN_PERIOD, CucumberArm
 from ._batch import MAX_LINE
+from ._servo import add_servo_parser
 from ._units import CliError, Units, decimal, number
 
 __all__ = ["build_parser", "finite", "port", "positive"]
@@ -269,6 +270,8 @@ def build_parser(units: Units) -> argparse.ArgumentParser:
     view.add_argument("--html", metavar="FILE", help="write a self-contained HTML page instead")
     scene = "obstacles and targets (JSON) instead of the demo plant; see docs/viewer.md"
     view.add_argument("--scene", metavar="FILE", help=scene)
+
+    add_servo_parser(sub, units)
 
     bench = sub.add_parser(
         "bench",

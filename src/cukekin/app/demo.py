@@ -152,10 +152,23 @@ def run_demo(figure: str | Path | None = "cukekin_demo.png", seed: int = 7) -> i
     )
     _cycle_times(arm)
     _among_the_plants(arm)
+    _with_a_camera()
     if figure is not None:
         path = plot_demo(arm, results, Path(figure))
         print(f"  figure: {path}")
     return 0
+
+
+def _with_a_camera() -> None:
+    """The paper's third remedy: a camera on the end-effector closes the loop (``cukekin servo``)."""
+    from ._servo import servo_report
+
+    report = servo_report("pbvs", 3e-3, math.radians(2.0), 2, False)
+    print(
+        f"  with a camera on the end-effector (simulated, cukekin servo): open loop "
+        f"{report['open_loop_error'] * 1e3:.1f} mm off; servoing the last 50 mm, "
+        f"{report['final_error'] * 1e3:.2f} mm after {report['servo_cycles']} cycles of 10 ms"
+    )
 
 
 def _cycle_times(arm: CucumberArm) -> None:
