@@ -160,7 +160,7 @@ def run_demo(figure: str | Path | None = "cukekin_demo.png", seed: int = 7) -> i
 
 
 def _with_a_camera() -> None:
-    """The paper's third remedy: a camera on the end-effector closes the loop (``cukekin servo``)."""
+    """The paper's third remedy: a camera on the end-effector closes the loop (cukekin servo)."""
     from ._servo import servo_report
 
     report = servo_report("pbvs", 3e-3, math.radians(2.0), 2, False)
