@@ -12,6 +12,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from make_vision_figures import vision_figure  # docs/, beside this script
 
 import cukekin as ck
 from cukekin.app.demo_cycle import demo_waypoints
@@ -422,6 +423,7 @@ FIGURES = {
     "calibration_residuals": calibration_residuals,
     "calibration_parameters": calibration_parameters,
     "viewer": viewer_figures,
+    "vision": vision_figure,
 }
 
 

@@ -15,7 +15,7 @@ from .._errors import InvalidArgumentError
 from .._typing import ArrayLike, BoolArray, FloatArray
 from .._validate import as_float, as_float_array, as_int, as_transform, describe
 from ..model import Arm
-from ._distortion import distort_normalized, distortion_jacobian, undistort_normalized
+from ._distortion import distort_xy, distortion_jacobian, undistort_normalized
 from ._errors import BehindCameraError
 
 __all__ = ["MIN_DEPTH", "MountedCamera", "PinholeCamera"]
@@ -122,8 +122,14 @@ class PinholeCamera:
         """
         p = as_float_array(points, "points", last=3)
         z = _depths(p, "points")
-        xy = distort_normalized(p[..., :2] / z[..., None], self.coefficients)
-        return np.stack([self.fx * xy[..., 0] + self.cx, self.fy * xy[..., 1] + self.cy], -1)
+        inverse = 1.0 / z
+        xd, yd = distort_xy(p[..., 0] * inverse, p[..., 1] * inverse, self.coefficients)
+        out = np.empty((*p.shape[:-1], 2))
+        np.multiply(xd, self.fx, out=out[..., 0])
+        np.multiply(yd, self.fy, out=out[..., 1])
+        out[..., 0] += self.cx
+        out[..., 1] += self.cy
+        return out
 
     def project_jacobian(self, points: ArrayLike) -> FloatArray:
         """Derivative of :meth:`project` by the point [px/m], shape ``(..., 2, 3)``.

@@ -16,10 +16,23 @@ import numpy as np
 
 from .._typing import BoolArray, FloatArray
 
-__all__ = ["distort_normalized", "distortion_jacobian", "undistort_normalized"]
+__all__ = ["distort_normalized", "distort_xy", "distortion_jacobian", "undistort_normalized"]
 
 NEWTON_ITERATIONS = 30
 """Most Newton steps of :func:`undistort_normalized` (it converges in 3-6 for usual lenses)."""
+
+
+def distort_xy(
+    x: FloatArray, y: FloatArray, coefficients: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """:func:`distort_normalized` on separate coordinate arrays (no stacking: the hot path)."""
+    k1, k2, p1, p2, k3 = (float(c) for c in coefficients)
+    xx, yy, xy = x * x, y * y, x * y
+    r2 = xx + yy
+    radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3))
+    xd = x * radial + 2.0 * p1 * xy + p2 * (r2 + 2.0 * xx)
+    yd = y * radial + p1 * (r2 + 2.0 * yy) + 2.0 * p2 * xy
+    return xd, yd
 
 
 def distort_normalized(xy: FloatArray, coefficients: FloatArray) -> FloatArray:
@@ -32,13 +45,9 @@ def distort_normalized(xy: FloatArray, coefficients: FloatArray) -> FloatArray:
     Returns:
         Distorted normalised coordinates, shape ``(..., 2)``.
     """
-    k1, k2, p1, p2, k3 = (float(c) for c in coefficients)
-    x, y = xy[..., 0], xy[..., 1]
-    r2 = x * x + y * y
-    radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3))
-    xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x)
-    yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y
-    return np.stack([xd, yd], axis=-1)
+    out = np.empty(xy.shape)
+    out[..., 0], out[..., 1] = distort_xy(xy[..., 0], xy[..., 1], coefficients)
+    return out
 
 
 def distortion_jacobian(xy: FloatArray, coefficients: FloatArray) -> FloatArray:
