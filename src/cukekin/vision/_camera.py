@@ -11,17 +11,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._errors import InvalidArgumentError
+from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, BoolArray, FloatArray
 from .._validate import as_float, as_float_array, as_int, as_transform, describe
 from ..model import Arm
 from ._distortion import distort_xy, distortion_jacobian, undistort_normalized
 from ._errors import BehindCameraError
 
-__all__ = ["MIN_DEPTH", "MountedCamera", "PinholeCamera"]
+__all__ = ["MAX_DEPTH", "MIN_DEPTH", "MountedCamera", "PinholeCamera"]
 
 MIN_DEPTH = 1e-4
 """[m] Nearest depth a point may have to be projected (0.1 mm in front of the lens)."""
+MAX_DEPTH = 1e4
+"""[m] Farthest depth a pixel is back-projected to (10 km: no camera of an arm sees farther)."""
 
 
 def _depths(points: FloatArray, name: str) -> FloatArray:
@@ -191,20 +193,29 @@ class PinholeCamera:
 
         Args:
             pixels: Pixels ``(u, v)`` [px], shape ``(..., 2)``.
-            depth: Depth Z [m] (along the optical axis, not along the ray), > 0,
-                broadcast against ``pixels``' leading axes.
+            depth: Depth Z [m] (along the optical axis, not along the ray), above
+                :data:`MIN_DEPTH` and at most :data:`MAX_DEPTH`, broadcast against
+                ``pixels``' leading axes.
 
         Returns:
             Points [m], shape ``(..., 3)``.
 
         Raises:
-            InvalidArgumentError: a depth not > :data:`MIN_DEPTH`.
+            InvalidArgumentError: a depth out of range.
+            ShapeError: depths that do not broadcast against the pixels.
         """
         xy = self.normalized(pixels)
         z = as_float_array(depth, "depth")
-        if not (z > MIN_DEPTH).all():
-            raise InvalidArgumentError("depth", f"depths > {MIN_DEPTH:g} m", describe(depth))
-        xy, z = np.broadcast_arrays(xy, z[..., None])
+        if not ((z > MIN_DEPTH) & (z <= MAX_DEPTH)).all():
+            raise InvalidArgumentError(
+                "depth", f"depths from {MIN_DEPTH:g} to {MAX_DEPTH:g} m", describe(depth)
+            )
+        try:
+            xy, z = np.broadcast_arrays(xy, z[..., None])
+        except ValueError:
+            raise ShapeError(
+                "depth", f"depths broadcastable to the pixels' {xy.shape[:-1]}", f"shape {z.shape}"
+            ) from None
         return np.concatenate([xy * z, z[..., :1]], axis=-1)
 
     def in_image(self, pixels: ArrayLike) -> BoolArray:

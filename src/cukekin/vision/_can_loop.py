@@ -63,6 +63,10 @@ def run_servo_over_can(
     """
     from ..canbus import SetpointStreamer, open_bus, start_simulated_joints
 
+    if not isinstance(servo, VisualServo):
+        raise InvalidArgumentError("servo", "a VisualServo", describe(servo))
+    if not isinstance(world, VisionWorld):
+        raise InvalidArgumentError("world", "a VisionWorld", describe(world))
     arm = servo.mounted.arm
     if arm.n != 4:
         raise InvalidArgumentError(

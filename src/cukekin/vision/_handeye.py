@@ -27,6 +27,7 @@ from ._handeye_methods import park_martin, refine, residuals, tsai_lenz
 from ._rotation import log_so3
 
 __all__ = [
+    "MAX_POSES",
     "MIN_ROTATION",
     "HandEyeCalibration",
     "HandEyeMethod",
@@ -41,6 +42,8 @@ HandEyeSetup = Literal["eye-in-hand", "eye-to-hand"]
 
 MIN_ROTATION = np.radians(2.0)
 """[rad] Smallest rotation between two poses that counts as a turn (below: a translation)."""
+MAX_POSES = 1000
+"""Most poses accepted (every pair is used: 1000 poses make half a million pairs)."""
 MIN_SPREAD = 0.05
 """Smallest ratio of the second to the first principal spread of the turns' axes."""
 
@@ -78,6 +81,8 @@ def _poses(value: ArrayLike, name: str) -> FloatArray:
     poses = as_float_array(value, name, expected="rigid transforms of shape (N, 4, 4)")
     if poses.ndim != 3 or poses.shape[1:] != (4, 4):
         raise ShapeError(name, "rigid transforms of shape (N, 4, 4)", f"shape {poses.shape}")
+    if len(poses) > MAX_POSES:
+        raise ShapeError(name, f"at most MAX_POSES = {MAX_POSES} poses", f"{len(poses)}")
     check_rotations(poses, name)
     return poses
 

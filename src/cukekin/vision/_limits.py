@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._errors import InvalidArgumentError
+from .._errors import InvalidArgumentError, NonFiniteError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, describe, frozen_copy
 from ..model import Arm
@@ -127,6 +127,8 @@ class RateLimits:
         Returns:
             ``(q_next, dq_next)``.
         """
+        if not (np.isfinite(q).all() and np.isfinite(dq).all()):
+            raise NonFiniteError("q", "a finite last set-point and rate", f"{q!r}, {dq!r}")
         h = self.period
         vmax, amax = SAFETY * self.vmax, SAFETY * self.amax
         v = np.where(np.isfinite(wanted), wanted, 0.0)

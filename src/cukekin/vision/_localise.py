@@ -14,7 +14,7 @@ import numpy as np
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, frozen_copy
-from ._camera import MountedCamera
+from ._camera import MAX_DEPTH, MountedCamera
 from ._distortion import distortion_jacobian
 from ._errors import BehindCameraError
 
@@ -97,10 +97,14 @@ def locate_fruit(
     uv = as_float_array(pixel, "pixel", last=2)
     if uv.shape != (2,):
         raise ShapeError("pixel", "one pixel (u, v)", f"shape {uv.shape}")
-    z = as_float(depth, "depth", positive=True, unit="m")
-    s_px = as_float(pixel_std, "pixel_std", nonnegative=True, unit="px")
-    s_z = as_float(depth_std, "depth_std", nonnegative=True, unit="m")
-    s_q = np.broadcast_to(as_float_array(q_std, "q_std"), angles.shape)
+    z = as_float(depth, "depth", positive=True, maximum=MAX_DEPTH, unit="m")
+    s_px = as_float(pixel_std, "pixel_std", nonnegative=True, maximum=1e4, unit="px")
+    s_z = as_float(depth_std, "depth_std", nonnegative=True, maximum=MAX_DEPTH, unit="m")
+    s_q = as_float_array(q_std, "q_std")
+    if s_q.shape not in ((), angles.shape):
+        raise ShapeError("q_std", f"a scalar or shape {angles.shape} [rad]", f"shape {s_q.shape}")
+    s_q = np.broadcast_to(s_q, angles.shape)
+    s_z = min(s_z, MAX_DEPTH)
     if not (s_q >= 0).all():
         raise InvalidArgumentError("q_std", "standard deviations >= 0 [rad]", repr(s_q.tolist()))
     local = mounted.camera.back_project(uv, z)

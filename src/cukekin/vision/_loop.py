@@ -14,13 +14,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._errors import InvalidArgumentError, ShapeError
+from .._errors import InvalidArgumentError
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float_array, as_int, describe, frozen_copy
+from .._validate import as_int, describe, frozen_copy
 from ..motion import CAN_PERIOD
 from ._errors import SingularInteractionError
 from ._limits import RateLimits
-from ._servo import VisualServo
+from ._servo import VisualServo, check_goal
 from ._simulate import JointPlant, Observation, VisionWorld
 
 __all__ = ["ServoController", "ServoRun", "ServoStatus", "run_servo"]
@@ -96,9 +96,7 @@ class ServoController:
             raise InvalidArgumentError("servo", "a VisualServo", describe(servo))
         if not isinstance(limits, RateLimits):
             raise InvalidArgumentError("limits", "a RateLimits", describe(limits))
-        self.goal = as_float_array(goal, "goal", last=3)
-        if self.goal.shape != (3,):
-            raise ShapeError("goal", "3 features", f"shape {self.goal.shape}")
+        self.goal = check_goal(goal)
         self.servo, self.limits = servo, limits
         self.q = np.array(servo.mounted.arm.require_within_limits(q_start, "q_start"))
         self.dq = np.zeros_like(self.q)
@@ -168,6 +166,12 @@ def run_servo(
     Returns:
         A :class:`ServoRun`.
     """
+    if not isinstance(world, VisionWorld):
+        raise InvalidArgumentError("world", "a VisionWorld", describe(world))
+    if not isinstance(plant, JointPlant):
+        raise InvalidArgumentError("plant", "a JointPlant", describe(plant))
+    if not isinstance(servo, VisualServo):
+        raise InvalidArgumentError("servo", "a VisualServo", describe(servo))
     arm = servo.mounted.arm
     limits = RateLimits.of(arm, CAN_PERIOD) if limits is None else limits
     cycles = as_int(max_cycles, "max_cycles", minimum=1)

@@ -16,8 +16,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._errors import ShapeError
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float, as_int, as_vector, frozen_copy
+from .._validate import as_float, as_float_array, as_int, as_vector, frozen_copy
 from ..calibration import SimulatedArm
 from ..cucumber import CucumberArm
 from ..model import Arm
@@ -164,8 +165,11 @@ def paper_scenario(
         A :class:`VisionScenario`.
     """
     seed = as_int(seed, "seed", minimum=0)
-    shift = as_float(hand_eye_error[0], "hand_eye_error", nonnegative=True, maximum=0.1, unit="m")
-    turn = as_float(hand_eye_error[1], "hand_eye_error", nonnegative=True, maximum=0.5, unit="rad")
+    pair = as_float_array(hand_eye_error, "hand_eye_error", expected="(metres, radians)")
+    if pair.shape != (2,):
+        raise ShapeError("hand_eye_error", "(metres, radians)", f"shape {pair.shape}")
+    shift = as_float(pair[0], "hand_eye_error", nonnegative=True, maximum=0.1, unit="m")
+    turn = as_float(pair[1], "hand_eye_error", nonnegative=True, maximum=0.5, unit="rad")
     arm = CucumberArm()
     mount = default_mount(arm, arm.ik(FRUIT).q)
     real = SimulatedArm.perturbed(arm, seed=seed)

@@ -26,7 +26,27 @@ from ._camera import MountedCamera
 from ._errors import SingularInteractionError
 from ._features import ServoMode, camera_jacobian, feature, interaction_matrix, point_of_feature
 
-__all__ = ["SINGULAR_RATIO", "VisualServo"]
+__all__ = ["MAX_FEATURE", "SINGULAR_RATIO", "VisualServo", "check_goal"]
+
+MAX_FEATURE = 1e4
+"""Largest goal feature accepted (metres for PBVS; ``x, y, log Z`` for IBVS)."""
+
+
+def check_goal(goal: ArrayLike) -> FloatArray:
+    """``goal`` as 3 finite features within :data:`MAX_FEATURE`, ``(3,)``.
+
+    Raises:
+        ShapeError: not 3 values.
+        InvalidArgumentError: a value beyond :data:`MAX_FEATURE` (or not real numbers).
+        NonFiniteError: NaN or infinite.
+    """
+    target = as_float_array(goal, "goal", last=3)
+    if target.shape != (3,):
+        raise ShapeError("goal", "3 features", f"shape {target.shape}")
+    if not (np.abs(target) <= MAX_FEATURE).all():
+        raise InvalidArgumentError("goal", f"features within +-{MAX_FEATURE:g}", describe(goal))
+    return target
+
 
 SINGULAR_RATIO = 1e-6
 """Smallest ratio of the feature Jacobian's singular values before it counts as singular."""
@@ -108,9 +128,7 @@ class VisualServo:
         angles = arm.check_q(q)
         if angles.shape != (arm.n,):
             raise ShapeError("q", f"one configuration ({arm.n},)", f"shape {angles.shape}")
-        target = as_float_array(goal, "goal", last=3)
-        if target.shape != (3,):
-            raise ShapeError("goal", "3 features", f"shape {target.shape}")
+        target = check_goal(goal)
         p = self.point(pixel, depth)
         basis = arm.rate_basis
         jac = interaction_matrix(self.mode, p) @ camera_jacobian(self.mounted, angles) @ basis

@@ -9,6 +9,7 @@ joint precision).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import NamedTuple
@@ -192,11 +193,22 @@ class JointPlant:
         target = as_float_array(setpoint, "setpoint")
         if target.shape != self._q.shape:
             raise ShapeError("setpoint", f"shape {self._q.shape}", f"shape {target.shape}")
-        steps = max(1, round(as_float(duration, "duration", nonnegative=True) / PLANT_STEP))
+        span = as_float(duration, "duration", nonnegative=True, maximum=3600.0, unit="s")
+        steps = max(1, round(span / PLANT_STEP))
         self._setpoint = target.copy()
-        dt = duration / steps
-        gain = 1.0 if self.lag == 0.0 else 1.0 - np.exp(-dt / self.lag)
-        for _ in range(steps):
-            error = target - self._q
-            moving = np.abs(error) > self.dead_band
-            self._q = np.where(moving, self._q + error * gain, self._q)
+        gain = 1.0 if self.lag == 0.0 else 1.0 - math.exp(-span / steps / self.lag)
+        # ``steps`` steps of e <- e (1 - gain) while |e| > dead band, in closed form: the
+        # error shrinks geometrically until the first step that lands it in the band
+        error = target - self._q
+        size = np.abs(error)
+        keep = 1.0 - gain
+        with np.errstate(divide="ignore", invalid="ignore"):
+            needed = np.where(
+                size > self.dead_band,
+                np.ceil(np.log(np.maximum(self.dead_band, 1e-300) / size) / np.log(keep))
+                if 0.0 < keep < 1.0
+                else 1.0,
+                0.0,
+            )
+        taken = np.minimum(np.maximum(needed, 0.0), steps)
+        self._q = target - error * keep**taken

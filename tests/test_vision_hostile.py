@@ -1,0 +1,128 @@
+"""Hostile input to the vision package: odd arrays, huge values, threads, Ctrl-C mid-loop."""
+
+from __future__ import annotations
+
+import math
+import threading
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+import cukekin as ck
+from cukekin.vision import (
+    JointPlant,
+    MountedCamera,
+    RateLimits,
+    VisualServo,
+    calibrate_hand_eye,
+    default_camera,
+    default_mount,
+    locate_fruit,
+    look_pose,
+    paper_scenario,
+    run_servo,
+    run_servo_over_can,
+)
+
+CAMERA = default_camera()
+ARM = ck.CucumberArm()
+Q = look_pose(ARM)
+MOUNTED = MountedCamera(CAMERA, ARM, default_mount(ARM, Q))
+
+
+def test_rate_basis_of_any_arm_is_the_identity_and_read_only() -> None:
+    from tests.robots import robot_arm
+
+    basis = robot_arm("ur5").rate_basis
+    np.testing.assert_array_equal(basis, np.eye(6))
+    assert not basis.flags.writeable
+    assert ARM.rate_basis.shape == (4, 3) and not ARM.rate_basis.flags.writeable
+    np.testing.assert_array_equal(np.array([0, 1, 1, 1]) @ ARM.rate_basis, np.zeros(3))
+
+
+def test_empty_batches_come_back_empty() -> None:
+    assert CAMERA.project(np.empty((0, 3))).shape == (0, 2)
+    assert CAMERA.normalized(np.empty((0, 2))).shape == (0, 2)
+    assert CAMERA.back_project(np.empty((0, 2)), np.empty(0)).shape == (0, 3)
+    assert MOUNTED.in_view(np.empty((0, 3)), Q).shape == (0,)
+
+
+def test_depths_that_do_not_fit_are_refused() -> None:
+    with pytest.raises(ck.ShapeError, match="depth"):
+        CAMERA.back_project(np.zeros((3, 2)) + 300, np.ones(2))
+    with pytest.raises(ck.InvalidArgumentError, match="depth"):
+        CAMERA.back_project([300.0, 200.0], 1e300)
+    with pytest.raises(ck.InvalidArgumentError, match="depth"):
+        locate_fruit(MOUNTED, Q, [320.0, 240.0], 1e300)
+    with pytest.raises(ck.ShapeError, match="q_std"):
+        locate_fruit(MOUNTED, Q, [320.0, 240.0], 0.2, q_std=[1e-3, 1e-3])
+
+
+def test_goals_and_states_that_would_overflow_are_refused() -> None:
+    servo = VisualServo(MOUNTED, "ibvs")
+    with pytest.raises(ck.InvalidArgumentError, match="goal"):
+        servo.rates(Q, [320.0, 240.0], 0.2, [0.0, 0.0, -1e308])
+    limits = RateLimits.of(ARM, 0.01)
+    with pytest.raises(ck.NonFiniteError):
+        limits.next_setpoint(np.full(4, np.nan), np.zeros(4), np.zeros(4))
+    with pytest.raises(ck.InvalidArgumentError, match="duration"):
+        JointPlant(np.zeros(4)).advance(np.zeros(4), 1e9)  # would take 1e12 steps
+    with pytest.raises(ck.ShapeError, match="hand_eye_error"):
+        paper_scenario(hand_eye_error=(1e-3,))  # type: ignore[arg-type]
+
+
+def test_too_many_hand_eye_poses_are_refused_before_any_work() -> None:
+    many = np.broadcast_to(np.eye(4), (2**20, 4, 4))
+    with pytest.raises(ck.ShapeError, match="MAX_POSES"):
+        calibrate_hand_eye(many, many)
+
+
+def test_wrong_types_are_named() -> None:
+    scenario = paper_scenario()
+    servo = scenario.servo()
+    with pytest.raises(ck.InvalidArgumentError, match="world"):
+        run_servo(servo, "world", JointPlant(Q), np.zeros(3))  # type: ignore[arg-type]
+    with pytest.raises(ck.InvalidArgumentError, match="plant"):
+        run_servo(servo, scenario.world, Q, np.zeros(3))  # type: ignore[arg-type]
+    with pytest.raises(ck.InvalidArgumentError, match="servo"):
+        run_servo_over_can(None, scenario.world, np.zeros(3), Q)  # type: ignore[arg-type]
+
+
+def test_threads_project_alike() -> None:
+    rng = np.random.default_rng(0)
+    points = CAMERA.back_project(
+        rng.uniform([0, 0], [639, 479], (20_000, 2)), rng.uniform(0.1, 2, 20_000)
+    )
+    expected = CAMERA.project(points)
+    with ThreadPoolExecutor(4) as pool:
+        for got in pool.map(lambda _: CAMERA.project(points), range(8)):
+            np.testing.assert_array_equal(got, expected)
+
+
+def test_ctrl_c_in_the_can_loop_leaves_no_joint_running(channel: str) -> None:
+    pytest.importorskip("can")
+    scenario = paper_scenario()
+    servo = scenario.servo()
+    world = scenario.world
+    calls = {"n": 0}
+    real_observe = world.observe
+
+    def observe(q: np.ndarray, t: float = 0.0) -> object:
+        calls["n"] += 1
+        if calls["n"] == 5:
+            raise KeyboardInterrupt
+        return real_observe(q, t)
+
+    object.__setattr__(world, "observe", observe)
+    before = {t.name for t in threading.enumerate()}
+    with pytest.raises(KeyboardInterrupt):
+        run_servo_over_can(servo, world, scenario.goal(servo), Q, channel=channel)
+    left = {t.name for t in threading.enumerate() if t.is_alive()} - before
+    assert not [name for name in left if name.startswith("sim-")]
+
+
+def test_nan_rate_requests_are_stops() -> None:
+    limits = RateLimits.of(ARM, 0.01)
+    q, dq = limits.next_setpoint(Q, np.zeros(4), np.array([math.nan, math.inf, -math.inf, 1.0]))
+    assert np.isfinite(q).all() and abs(dq[0]) == 0.0 and abs(dq[1]) == 0.0
