@@ -237,3 +237,29 @@ def test_a_host_that_is_no_address_is_refused_at_once(arm: ck.CucumberArm, host:
     with pytest.raises(ck.InvalidArgumentError, match="host"):
         ck.Viewer(arm, ck.Scene(), host=host)  # type: ignore[arg-type]
     assert time.monotonic() - start < 1.0  # 999.1.1.1 once waited on DNS
+
+
+def test_a_camera_frustum_rides_on_the_tool_with_its_image_error(viewer: ck.Viewer) -> None:
+    arm = ck.CucumberArm()
+    q = ck.look_pose(arm)
+    mounted = ck.MountedCamera(ck.default_camera(), arm, ck.default_mount(arm, q))
+    fov = mounted.camera.field_of_view[1]
+    assert fov == pytest.approx(2 * np.arctan(240 / 600))
+    viewer.add_camera(mounted.transform_camera_to_tool, fov=fov, aspect=mounted.camera.aspect)
+    handle = viewer._camera[0]  # type: ignore[index]
+    assert handle.name == "/tool/camera"
+    np.testing.assert_allclose(handle.position, mounted.transform_camera_to_tool[:3, 3])
+    seen = mounted.to_camera([0.70, 0.20, 0.67], q)
+    viewer.show(q)
+    viewer.show_image_error(seen, seen + np.array([0.01, 0.0, 0.0]))
+    with pytest.raises(ck.InvalidArgumentError, match="goal"):
+        viewer.show_image_error(seen, [0.0, 0.0, -1.0])
+    with pytest.raises(ck.InvalidArgumentError, match="fov"):
+        viewer.add_camera(np.eye(4), fov=4.0, aspect=1.0)
+    with pytest.raises(ck.InvalidArgumentError, match="transform_camera_to_tool"):
+        viewer.add_camera(np.ones((4, 4)), fov=1.0, aspect=1.0)
+
+
+def test_image_error_needs_a_camera(viewer: ck.Viewer) -> None:
+    with pytest.raises(ck.InvalidArgumentError, match="add_camera"):
+        viewer.show_image_error([0.0, 0.0, 1.0], [0.0, 0.0, 1.0])

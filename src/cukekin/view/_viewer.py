@@ -30,6 +30,7 @@ from .._validate import as_float, as_int, describe
 from ..model._arm import Arm
 from ..motion._trajectory import Trajectory
 from ._arm_geometry import ArmGeometry
+from ._camera import CAMERA_NODE, add_camera_frustum, image_error_segments
 from ._nodes import PATH_COLOR, add_scene, frame_camera, wxyz
 from ._shapes import read_scene
 
@@ -137,6 +138,7 @@ class Viewer:
             "/tool", axes_length=0.08, axes_radius=0.005, origin_radius=0.01
         )
         self._path: Any = None
+        self._camera: tuple[Any, float] | None = None  # the frustum's handle and its scale
         self._posed: dict[int, FloatArray] = {}
         self._q = np.clip(np.zeros(arm.n), arm.lower, arm.upper)
         finite = np.isfinite(arm.lower) & np.isfinite(arm.upper)
@@ -267,6 +269,44 @@ class Viewer:
                 self._set_playing(False)
             self._q = values.copy()
             self._draw(values)
+
+    def add_camera(
+        self, transform_camera_to_tool: Any, *, fov: float, aspect: float, scale: float = 0.06
+    ) -> None:
+        """Draw a camera's frustum on the tool; it moves with the arm.
+
+        Args:
+            transform_camera_to_tool: The hand-eye transform, ``(4, 4)`` (e.g. a
+                ``cukekin.MountedCamera``'s).
+            fov: Vertical field of view [rad] (``PinholeCamera.field_of_view[1]``).
+            aspect: Image width over height (``PinholeCamera.aspect``).
+            scale: Depth at which the image plane is drawn [m].
+
+        Raises:
+            InvalidArgumentError: not a rigid transform, or a field of view,
+                aspect or scale out of range.
+        """
+        with self._lock:
+            handle = add_camera_frustum(self._server, transform_camera_to_tool, fov, aspect, scale)
+            self._camera = (handle, float(scale))
+
+    def show_image_error(self, seen: Any, goal: Any) -> None:
+        """Draw the servo's image error in the frustum: rays to the fruit and to the goal.
+
+        Args:
+            seen: The fruit in the camera frame [m], 3 values (red).
+            goal: Where the servo's goal wants it, in the camera frame [m] (green).
+
+        Raises:
+            InvalidArgumentError: no camera added yet, or a point not in front of it.
+        """
+        with self._lock:
+            if self._camera is None:
+                raise InvalidArgumentError("seen", "a camera added first (add_camera)", "none")
+            points, colors = image_error_segments(seen, goal, self._camera[1])
+            self._server.scene.add_line_segments(
+                f"{CAMERA_NODE}/image_error", points, colors, thickness=0.002
+            )
 
     def _check_trajectory(self, trajectory: Any) -> Trajectory:
         if not isinstance(trajectory, Trajectory):

@@ -7,6 +7,7 @@ the centre of the top-left pixel is ``(0, 0)``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -95,6 +96,19 @@ class PinholeCamera:
     def coefficients(self) -> FloatArray:
         """``(k1, k2, p1, p2, k3)`` as an array, shape ``(5,)``."""
         return np.array(self.distortion)
+
+    @property
+    def field_of_view(self) -> tuple[float, float]:
+        """Horizontal and vertical field of view of the ideal pinhole [rad] (across the image)."""
+        return (
+            2.0 * math.atan(self.width / (2.0 * self.fx)),
+            2.0 * math.atan(self.height / (2.0 * self.fy)),
+        )
+
+    @property
+    def aspect(self) -> float:
+        """Image width over height."""
+        return self.width / self.height
 
     @property
     def matrix(self) -> FloatArray:
