@@ -106,6 +106,7 @@ from .motion import (
 )
 from .view import Viewer
 from .vision import (
+    MAX_DEPTH,
     MIN_DEPTH,
     BehindCameraError,
     DegenerateMotionError,
@@ -195,6 +196,7 @@ __all__ = [
     "KeepOutBox",
     "KeepOutHalfSpace",
     "LimitCheck",
+    "MAX_DEPTH",
     "MAX_LINK_LENGTH",
     "MAX_URDF_DEPTH",
     "MIN_DEPTH",

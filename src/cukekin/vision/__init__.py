@@ -9,7 +9,7 @@ loop in process (:func:`run_servo`) and over the CAN link
 harvest approach that uses it (:func:`harvest_with_vision`).
 """
 
-from ._camera import MIN_DEPTH, MountedCamera, PinholeCamera
+from ._camera import MAX_DEPTH, MIN_DEPTH, PinholeCamera
 from ._can_loop import run_servo_over_can
 from ._errors import BehindCameraError, DegenerateMotionError, SingularInteractionError
 from ._features import ServoMode, camera_jacobian, interaction_matrix
@@ -18,11 +18,13 @@ from ._harvest import VisionHarvest, harvest_with_vision, open_loop_approach
 from ._limits import RateLimits
 from ._localise import FruitEstimate, locate_fruit, triangulate_fruit
 from ._loop import ServoController, ServoRun, ServoStatus, run_servo
+from ._mounted import MountedCamera
 from ._scenario import VisionScenario, default_camera, default_mount, look_pose, paper_scenario
 from ._servo import VisualServo
 from ._simulate import JointPlant, Observation, VisionWorld
 
 __all__ = [
+    "MAX_DEPTH",
     "MIN_DEPTH",
     "BehindCameraError",
     "DegenerateMotionError",

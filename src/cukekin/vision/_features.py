@@ -20,7 +20,7 @@ from typing import Literal
 import numpy as np
 
 from .._typing import FloatArray
-from ._camera import MountedCamera
+from ._mounted import MountedCamera
 from ._rotation import skew
 
 __all__ = ["ServoMode", "camera_jacobian", "feature", "interaction_matrix", "point_of_feature"]

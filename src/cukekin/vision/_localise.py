@@ -14,9 +14,10 @@ import numpy as np
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, frozen_copy
-from ._camera import MAX_DEPTH, MountedCamera
+from ._camera import MAX_DEPTH
 from ._distortion import distortion_jacobian
 from ._errors import BehindCameraError
+from ._mounted import MountedCamera
 
 __all__ = ["MIN_PARALLAX", "FruitEstimate", "locate_fruit", "triangulate_fruit"]
 

@@ -23,8 +23,9 @@ from ..calibration import SimulatedArm
 from ..cucumber import CucumberArm
 from ..model import Arm
 from ..motion import approach_axis
-from ._camera import MountedCamera, PinholeCamera
+from ._camera import PinholeCamera
 from ._features import ServoMode
+from ._mounted import MountedCamera
 from ._rotation import exp_so3
 from ._servo import VisualServo
 from ._simulate import JointPlant, VisionWorld

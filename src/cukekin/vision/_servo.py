@@ -22,9 +22,9 @@ import numpy as np
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, describe
-from ._camera import MountedCamera
 from ._errors import SingularInteractionError
 from ._features import ServoMode, camera_jacobian, feature, interaction_matrix, point_of_feature
+from ._mounted import MountedCamera
 
 __all__ = ["MAX_FEATURE", "SINGULAR_RATIO", "VisualServo", "check_goal"]
 
