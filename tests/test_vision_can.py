@@ -54,3 +54,19 @@ def test_the_loop_over_can_needs_four_joints() -> None:
     scenario = paper_scenario()
     with pytest.raises(ck.InvalidArgumentError, match="4 joints"):
         run_servo_over_can(servo, scenario.world, np.zeros(3), np.zeros(6))
+
+
+def test_the_fruit_leaving_the_image_over_can_ramps_down(channel: str) -> None:
+    scenario = paper_scenario(fruit_velocity=(0.0, 0.0, -0.4))
+    arm = scenario.mounted.arm
+    axis = ck.approach_axis(arm, np.asarray(arm.ik(FRUIT).q))
+    _, _, plant = open_loop_approach(scenario, HOME, np.array(FRUIT) - 0.05 * axis)
+    start = plant.setpoint
+    servo = scenario.servo("ibvs")
+    run = run_servo_over_can(servo, scenario.world, scenario.goal(servo), start, channel=channel)
+    assert run.status is ServoStatus.FRUIT_LOST
+    assert run.servo_cycles < len(run.setpoints)  # the stop ramp went out as frames
+    rows = np.vstack([start, start, run.setpoints])
+    h = run.period
+    assert (np.abs(np.diff(rows, n=2, axis=0)) <= arm.acceleration_limit * h * h * (1 + 1e-6)).all()
+    np.testing.assert_allclose(rows[-1], rows[-2], atol=1e-12)  # at rest
