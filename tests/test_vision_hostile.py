@@ -126,3 +126,20 @@ def test_nan_rate_requests_are_stops() -> None:
     limits = RateLimits.of(ARM, 0.01)
     q, dq = limits.next_setpoint(Q, np.zeros(4), np.array([math.nan, math.inf, -math.inf, 1.0]))
     assert np.isfinite(q).all() and abs(dq[0]) == 0.0 and abs(dq[1]) == 0.0
+
+
+@pytest.mark.parametrize(
+    "cls",
+    [ck.vision.BehindCameraError, ck.vision.DegenerateMotionError, ck.SingularInteractionError],
+)
+def test_vision_errors_take_junk_and_pickle(cls: type[ck.CukekinError]) -> None:
+    import pickle
+
+    arity = {"BehindCameraError": 4, "DegenerateMotionError": 2, "SingularInteractionError": 2}
+    for junk in (None, object(), "x", math.nan, [1, 2], 2**1100):
+        error = cls(*([junk] * arity[cls.__name__]))
+        assert isinstance(str(error), str)
+    error = cls(*(["points", (1, 2), -0.5, 1e-4][: arity[cls.__name__]]))
+    again = pickle.loads(pickle.dumps(error))
+    assert type(again) is cls and str(again) == str(error)
+    assert issubclass(cls, ValueError) == issubclass(cls, ck.InvalidArgumentError)

@@ -108,8 +108,6 @@ from .view import Viewer
 from .vision import (
     MAX_DEPTH,
     MIN_DEPTH,
-    BehindCameraError,
-    DegenerateMotionError,
     FruitEstimate,
     HandEyeCalibration,
     HandEyeMethod,
@@ -158,7 +156,6 @@ __version__ = "0.1.0"
 __all__ = [
     "Arm",
     "BatchIndexError",
-    "BehindCameraError",
     "BoxObstacle",
     "BusError",
     "CAN_PERIOD",
@@ -173,7 +170,6 @@ __all__ = [
     "DEFAULT_VMAX",
     "DHLink",
     "DHTable",
-    "DegenerateMotionError",
     "EndEffector",
     "EndEffectorShape",
     "FrameEncodeError",

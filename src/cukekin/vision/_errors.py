@@ -1,4 +1,10 @@
-"""The vision side's own exceptions, refinements of cukekin's errors."""
+"""The vision side's own exceptions, refinements of cukekin's errors.
+
+Like ``cukekin.canbus``'s, the two bad-argument refinements (:class:`BehindCameraError`,
+:class:`DegenerateMotionError`, both :class:`~cukekin.InvalidArgumentError`, so
+``ValueError``) live in ``cukekin.vision`` only; :class:`SingularInteractionError`
+(a state of the arm, not a bad value) is in the flat namespace too.
+"""
 
 from __future__ import annotations
 
@@ -17,7 +23,10 @@ class BehindCameraError(InvalidArgumentError):
     """
 
     def __init__(self, argument: str, index: tuple[int, ...], depth: float, minimum: float) -> None:
-        self.index = tuple(_count(i) for i in index)
+        try:
+            self.index = tuple(_count(i) for i in index)
+        except TypeError:  # constructors never raise (cukekin._errors' policy)
+            self.index = ()
         self.depth = _real(depth)
         where = f" at index {self.index}" if self.index else ""
         super().__init__(

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._errors import InvalidArgumentError, NonFiniteError
+from .._errors import InvalidArgumentError, NonFiniteError, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, describe, frozen_copy
 from ..model import Arm
@@ -127,6 +127,13 @@ class RateLimits:
         Returns:
             ``(q_next, dq_next)``.
         """
+        n = self.arm.n
+        if np.shape(q) != (n,) or np.shape(dq) != (n,) or np.shape(wanted) != (n,):
+            raise ShapeError(
+                "q",
+                f"q, dq and wanted of shape ({n},)",
+                f"{np.shape(q)}, {np.shape(dq)}, {np.shape(wanted)}",
+            )
         if not (np.isfinite(q).all() and np.isfinite(dq).all()):
             raise NonFiniteError("q", "a finite last set-point and rate", f"{q!r}, {dq!r}")
         h = self.period

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._errors import InvalidArgumentError
+from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_int, describe, frozen_copy
 from ..motion import CAN_PERIOD
@@ -98,7 +98,10 @@ class ServoController:
             raise InvalidArgumentError("limits", "a RateLimits", describe(limits))
         self.goal = check_goal(goal)
         self.servo, self.limits = servo, limits
-        self.q = np.array(servo.mounted.arm.require_within_limits(q_start, "q_start"))
+        arm = servo.mounted.arm
+        self.q = np.array(arm.require_within_limits(q_start, "q_start"))
+        if self.q.shape != (arm.n,):
+            raise ShapeError("q_start", f"one configuration ({arm.n},)", f"shape {self.q.shape}")
         self.dq = np.zeros_like(self.q)
         self.status: ServoStatus | None = None
         self.error = np.nan
