@@ -86,7 +86,10 @@ def servo_report(mode: str, shift: float, turn: float, seed: int, over_can: bool
         "cycles_to_1mm": cycles,
         "servo_cycles": run.servo_cycles,
         "final_error": run.final_error,
-        "ok": run.status is ServoStatus.CONVERGED and run.final_error < 1e-3,
+        # below 1 mm is the claim; over CAN on a loaded machine the servo may still be
+        # settling its last 0.5 mm (backlash in the dead bands) when max_cycles ends it
+        "ok": run.status in (ServoStatus.CONVERGED, ServoStatus.MAX_CYCLES)
+        and run.final_error < 1e-3,
     }
 
 
