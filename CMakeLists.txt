@@ -72,12 +72,15 @@ endif()
 # takes the objects it calls). Plain C++: no Python, no nanobind, no numpy.
 find_package(pinocchio CONFIG REQUIRED)
 find_package(coal CONFIG REQUIRED)
+# assimp (coal's dependency, in the pin wheel's prefix): mesh files read through our IOSystem.
+find_package(assimp CONFIG REQUIRED)
 set(CUKEKIN_KERNELS  # by family: ik, kinematics, motion, pinocchio, collision
     src/core/ik/closed_form.cpp src/core/kinematics/cucumber.cpp src/core/kinematics/dh.cpp
     src/core/motion/cycloid.cpp src/core/motion/topp.cpp src/core/motion/spline.cpp
     src/core/motion/path_law.cpp src/core/motion/via_plan.cpp src/core/motion/stop_profile.cpp
     src/core/pinocchio/arm.cpp src/core/pinocchio/load.cpp src/core/pinocchio/chain.cpp
-    src/core/pinocchio/chain_of.cpp src/core/collision/checker.cpp)
+    src/core/pinocchio/chain_of.cpp src/core/collision/checker.cpp
+    src/core/collision/mesh_file.cpp)
 add_library(cukekin_kernels STATIC ${CUKEKIN_KERNELS})
 set_target_properties(cukekin_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(cukekin_kernels PUBLIC "${CUKEKIN_CORE_DIR}")
@@ -86,7 +89,7 @@ target_link_libraries(cukekin_kernels PUBLIC Threads::Threads)
 # Pinocchio's and coal's headers for the kernels that use them; their libraries are linked
 # by the modules that call those kernels (_pin_core, _col_core) only, so that no other
 # module records (and must find at run time) a library it does not call.
-foreach(dep pinocchio::pinocchio_default pinocchio::pinocchio_parsers coal::coal)
+foreach(dep pinocchio::pinocchio_default pinocchio::pinocchio_parsers coal::coal assimp::assimp)
   target_include_directories(cukekin_kernels SYSTEM PRIVATE
                              $<TARGET_PROPERTY:${dep},INTERFACE_INCLUDE_DIRECTORIES>)
   target_compile_definitions(cukekin_kernels PRIVATE
@@ -116,5 +119,5 @@ cukekin_extension(_pin_core src/core/bindings/pin.cpp)
 cukekin_link_pinocchio(_pin_core)
 cukekin_extension(_col_core src/core/bindings/collision.cpp)
 cukekin_link_pinocchio(_col_core)
-target_link_libraries(_col_core PRIVATE coal::coal)
+target_link_libraries(_col_core PRIVATE coal::coal assimp::assimp)
 cukekin_extension(_motion_core src/core/bindings/motion.cpp)

@@ -65,7 +65,10 @@ def _checker(scene: str) -> ck.CollisionChecker:
     arm = ck.Arm.from_urdf(urdf, "tool0")
     row = ck.plant_row(row_distance=0.45, plants=7, fruit_per_plant=3, seed=0).scene
     srdf = urdf.parents[1] / "srdf" / "ur5.srdf"
-    return ck.CollisionChecker(arm, row, package_dirs=[urdf.parents[4]], srdf=srdf)
+    gripper = ck.default_end_effector(arm)  # asked for (a UR5 gets none unasked): as measured
+    return ck.CollisionChecker(
+        arm, row, package_dirs=[urdf.parents[4]], srdf=srdf, end_effector=gripper
+    )
 
 
 def _configs(arm: ck.Arm, count: int, seed: int) -> np.ndarray:

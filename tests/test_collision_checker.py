@@ -246,3 +246,42 @@ def test_ctrl_c_stops_a_batch_promptly(method: str, repeat: int) -> None:
     assert code == 3, err
     # The child's time of the raise less the sending.
     assert out.startswith("interrupted") and float(out.split()[1]) - sent < 1.0, out
+
+
+_BUILD = """
+import signal, sys, time, numpy as np, cukekin as ck
+from cukekin.collision import _core
+arm = ck.CucumberArm()
+scene = ck.Scene()
+scene.add_points(np.random.default_rng(0).uniform(-1, 1, (ck.MAX_SCENE_POINTS, 3)), 0.004)
+built = {}
+core = _core.CoreChecker
+def keep(*args):  # the core's arguments, then one build timed
+    built["args"] = args
+    started = time.perf_counter()
+    checker = core(*args)
+    built["time"] = time.perf_counter() - started
+    return checker
+_core.CoreChecker = keep
+ck.CollisionChecker(arm, scene)
+signal.signal(signal.SIGINT, signal.default_int_handler)
+print("ready", flush=True)  # the arrays ready: the signal comes inside the C++ build
+try:
+    core(*built["args"])
+except KeyboardInterrupt:
+    print(f"interrupted {time.monotonic():.6f} {built['time']:.6f}", flush=True)
+    sys.exit(3)
+sys.exit(0)
+"""
+
+
+def test_ctrl_c_stops_building_a_checker_of_a_big_cloud() -> None:
+    # The core's constructor held the GIL and never polled: a cloud of 4e6 points took
+    # 16-27 s to build through Ctrl-C (the cap is now MAX_SCENE_POINTS).
+    code, out, err, sent = interrupt_script(_BUILD, delay=0.1)
+    assert code == 3, err
+    assert out.startswith("interrupted"), out
+    _, raised, build = out.split()
+    latency = float(raised) - sent
+    # Well within one build (a build without polls runs to its end first).
+    assert latency < 0.3 * float(build), (latency, build)

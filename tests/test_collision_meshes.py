@@ -225,8 +225,8 @@ def _huge(path: Path) -> None:
 _BAD: list[tuple[str, Any, str]] = [
     ("missing.stl", None, "not found"),
     ("empty.stl", lambda p: p.write_bytes(b""), "empty file"),
-    ("garbage.stl", _garbage, "could not load"),
-    ("garbage.dae", _garbage, "could not load"),
+    ("garbage.stl", _garbage, "could not be read"),
+    ("garbage.dae", _garbage, "could not be read"),
     ("no_facets.stl", lambda p: p.write_text("solid x\nendsolid x\n"), "garbage"),
     ("huge.stl", _huge, "bytes, more than"),
 ]
@@ -302,13 +302,76 @@ def test_a_mimic_model_without_its_urdf_is_refused() -> None:
         ck.CollisionChecker(bare, _row(), end_effector=NO_GRIPPER, package_dirs=[_share()])
 
 
-def test_a_mimic_arm_path_check_names_the_joint() -> None:
-    # The path check handed the core the arm's rows unexpanded: on the Panda (its second
-    # finger a mimic) the core's "q is (n, nq)" ValueError leaked out of check_segment.
-    arm = robot_arm("panda")
-    checker = ck.CollisionChecker(
-        arm, _row(), end_effector=NO_GRIPPER, package_dirs=[_share()], srdf=_srdf("panda")
+@pytest.fixture(scope="module")
+def panda() -> ck.CollisionChecker:
+    """The stock example-robot-data Panda (its second finger a mimic) before a plant row."""
+    return ck.CollisionChecker(
+        robot_arm("panda"), _row(), package_dirs=[_share()], srdf=_srdf("panda")
     )
-    q = np.random.default_rng(6).uniform(arm.lower, arm.upper, (2, arm.n))
-    with pytest.raises(ck.InvalidArgumentError, match=r"arm.*panda_finger_joint2"):
-        checker.check_segment(q[0], q[1])
+
+
+def test_a_mimic_arm_checks_paths(panda: ck.CollisionChecker) -> None:
+    # check_segment, check_path, check and plan_path raised "expected revolute or
+    # prismatic joints ... JointModelMimic" on the Panda (free and clearance worked).
+    arm = panda.arm
+    rng = np.random.default_rng(6)
+    q = rng.uniform(arm.lower, arm.upper, (200, arm.n))
+    free = q[panda.free(q)]
+    start = free[0]
+    near = start + 0.05 * (free[1] - start)
+    report = panda.check_segment(start, near)
+    assert report.ok == bool(panda.free(_dense(np.stack([start, near]))).all())
+    far = next(b for b in free[1:] if not panda.free(_dense(np.stack([start, b]))).all())
+    report = panda.check_segment(start, far)
+    assert not report.ok and report.pair is not None and report.q is not None
+    assert not panda.free(report.q)
+    assert panda.check_path(np.stack([start, near])).ok == panda.check_segment(start, near).ok
+    move = ck.sampled_cycloidal(start, near, duration=0.5)
+    assert panda.check(move).ok == bool(panda.free(_dense(move.q)).all())
+
+
+def test_a_mimic_arm_plans_free_paths(panda: ck.CollisionChecker) -> None:
+    arm = panda.arm
+    rng = np.random.default_rng(11)
+    q = rng.uniform(arm.lower, arm.upper, (400, arm.n))
+    free = q[panda.free(q)]
+    start = free[0]
+    goal = next(b for b in free[1:] if not panda.free(_dense(np.stack([start, b]))).all())
+    path = ck.plan_path(panda, start, goal, timeout=20.0, seed=0)
+    np.testing.assert_array_equal(path[[0, -1]], np.stack([start, goal]))
+    assert panda.free(_dense(path)).all()  # dense checks of the planned path
+    finger = arm.model.getJointId("panda_finger_joint1")
+    assert arm.model.joints[finger].idx_q < arm.n  # the fingers move with the path
+
+
+def test_the_mimic_finger_sweeps_with_its_primary(panda: ck.CollisionChecker) -> None:
+    # The follower finger's shapes move when the primary finger's coordinate moves.
+    arm = panda.arm
+    weights = panda.motion_weights()
+    column = int(arm.model.joints[arm.model.getJointId("panda_finger_joint1")].idx_q)
+    followers = [k for k, s in enumerate(panda.shapes) if s.link == "panda_rightfinger"]
+    leaders = [k for k, s in enumerate(panda.shapes) if s.link == "panda_leftfinger"]
+    assert followers and leaders
+    assert (weights[followers, column] >= 1.0).all() and (weights[leaders, column] >= 1.0).all()
+
+
+def test_an_arm_other_than_the_cucumber_arm_gets_no_gripper_unasked() -> None:
+    # A CollisionChecker on the UR5 attached the cucumber arm's gripper to tool0 silently.
+    ur5 = robot_arm("ur5")
+    plain = ck.CollisionChecker(ur5, ck.Scene(), package_dirs=[_share()])
+    assert plain.end_effector.shapes == ()
+    assert not any(s.name.startswith("end_effector/") for s in plain.shapes)
+    asked = ck.CollisionChecker(
+        ur5, ck.Scene(), package_dirs=[_share()], end_effector=ck.default_end_effector(ur5)
+    )
+    assert len(asked.shapes) == len(plain.shapes) + 4
+    cucumber = ck.CollisionChecker(ck.CucumberArm(), ck.Scene())
+    assert [s.name for s in cucumber.end_effector.shapes] == [
+        "palm",
+        "finger_left",
+        "finger_right",
+        "cutter",
+    ]
+    assert (
+        len(ck.CollisionChecker(ck.Arm(ck.CucumberArm().dh), ck.Scene()).end_effector.shapes) == 0
+    )

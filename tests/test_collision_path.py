@@ -63,7 +63,12 @@ def test_pair_weights_bound_how_fast_a_self_pair_approaches(robot: str) -> None:
     if robot == "ur5":
         arm = robot_arm("ur5")
         urdf = robot_file(UR5_URDF)
-        pair_checker = ck.CollisionChecker(arm, ck.Scene(), package_dirs=[urdf.parents[4]])
+        pair_checker = ck.CollisionChecker(
+            arm,
+            ck.Scene(),
+            package_dirs=[urdf.parents[4]],
+            end_effector=ck.default_end_effector(arm),  # asked for: a UR5 has none unasked
+        )
     else:
         arm = ck.CucumberArm()
         pair_checker = ck.CollisionChecker(arm, ck.Scene())
@@ -111,9 +116,33 @@ def test_a_collision_between_free_samples_is_found(checker: ck.CollisionChecker)
     report = narrow.check_segment(a, b)
     assert not report.ok and report.between and report.sample == 0
     assert report.pair is not None and report.pair[1] == "thin"
-    assert report.time is not None and 0.0 < report.time < 1.0
+    assert report.fraction is not None and 0.0 < report.fraction < 1.0
+    assert report.time is None  # an untimed segment
     assert report.q is not None and not narrow.free(report.q)
     assert not _dense(narrow, a, b).all()
+    # The clearance is the colliding configuration's, not the free samples' (was positive).
+    assert report.clearance is not None and report.clearance <= narrow.margin
+    assert report.min_clearance == report.clearance
+    np.testing.assert_allclose(report.clearance, narrow.clearance(report.q))
+    timed = narrow.check_segment(a, b, duration=2.5)
+    assert timed.time == pytest.approx(2.5 * report.fraction)  # seconds
+    with pytest.raises(ck.InvalidArgumentError, match=r"^duration"):
+        narrow.check_segment(a, b, duration=-1.0)
+
+
+def test_a_colliding_goal_is_at_the_end_of_the_segment(checker: ck.CollisionChecker) -> None:
+    arm = checker.arm
+    a = np.array([-1.5, 1.5, -1.5, 1.5])
+    b = np.array([0.0, 0.6, -0.9, 0.3])
+    scene = ck.Scene()
+    scene.add_sphere(arm.fk(b)[:3, 3], 0.02, name="fruit")
+    report = ck.CollisionChecker(arm, scene).check_segment(a, b, duration=3.0)
+    assert not report.ok and report.fraction is not None and report.time is not None
+    assert report.clearance is not None and report.clearance <= 0.0
+    if report.sample == 1:
+        assert report.fraction == 1.0 and report.time == 3.0
+    else:  # found on the way in, before the goal
+        assert 0.0 <= report.fraction <= 1.0 and report.time == pytest.approx(3 * report.fraction)
 
 
 def test_free_segments_are_free_when_sampled_densely(checker: ck.CollisionChecker) -> None:

@@ -95,7 +95,7 @@ def _refused(tmp_path: Path, case: str) -> Path:
 @pytest.mark.parametrize(
     ("case", "reason"),
     [
-        ("missing", "cannot be read"),
+        ("missing", "does not exist"),
         ("empty", "empty"),
         ("garbage", "assimp"),
         ("no-triangles", "assimp|no triangles"),
@@ -215,7 +215,9 @@ def test_json_keeps_the_path_and_reads_the_file_again(tmp_path: Path) -> None:
     items = json.loads(saved.read_text())["obstacles"]
     assert items[0]["path"] == os.path.join("meshes", "tet.stl")  # relative to the JSON's folder
     assert items[1]["path"] == str(outside)
-    back = ck.Scene.load(saved)
+    with pytest.raises(ck.InvalidArgumentError, match=r"obstacles\[1\]\.path.*allow_outside"):
+        ck.Scene.load(saved)  # the crate's file is outside the scene's folder
+    back = ck.Scene.load(saved, allow_outside=True)
     assert back.names == ("pot", "crate", "fruit")
     for name in ("pot", "crate"):
         a, b = back[name], scene[name]
@@ -224,7 +226,8 @@ def test_json_keeps_the_path_and_reads_the_file_again(tmp_path: Path) -> None:
         np.testing.assert_array_equal(a.vertices, b.vertices)
     # from_json takes a relative path from `folder` (default: the working folder)
     text = saved.read_text()
-    assert ck.Scene.from_json(text, folder=folder)["pot"].path == str(inside)  # type: ignore[union-attr]
+    back = ck.Scene.from_json(text, folder=folder, allow_outside=True)
+    assert back["pot"].path == str(inside)  # type: ignore[union-attr]
     with pytest.raises(ck.InvalidArgumentError) as info:
         ck.Scene.from_json(text, folder=3)  # type: ignore[arg-type]
     assert info.value.argument == "folder"
@@ -270,4 +273,4 @@ def test_an_obj_whose_material_file_is_a_fifo_is_refused(tmp_path: Path) -> None
     run = subprocess.run(
         [sys.executable, "-c", code, str(mesh)], capture_output=True, text=True, timeout=30
     )
-    assert "material file" in run.stdout and "pipe" in run.stdout, run.stderr
+    assert "not a regular file" in run.stdout and "pipe" in run.stdout, run.stderr

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import time
+from typing import Any
 
 import numpy as np
 import pytest
@@ -140,3 +141,64 @@ def test_the_timeout_bounds_every_phase(options: dict[str, float]) -> None:
     else:
         assert _dense_free(checker, path)
     assert time.perf_counter() - started < 10.0  # 0.5 s and one last step (was 269 s)
+
+
+def test_the_greedy_pass_stops_at_the_deadline(
+    problem: tuple[ck.CollisionChecker, np.ndarray], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # The greedy pass of shortcut() tried every later waypoint from each one without
+    # looking at the clock: on the UR5 with a gripper, timeout=4 returned after 9-21 s.
+    # Here each of its segment checks is made slow once the first path is found.
+    from cukekin.collision import _planner
+
+    checker, goal = problem
+    segment_free = _planner._Planner.segment_free
+    shortcut = _planner._Planner.shortcut
+
+    def slow(self: Any, a: np.ndarray, b: np.ndarray) -> bool:
+        if getattr(self, "found", False):
+            time.sleep(0.02)
+        return segment_free(self, a, b)
+
+    def marked(self: Any, path: list[np.ndarray], rng: Any, attempts: int) -> Any:
+        self.found = True
+        return shortcut(self, path, rng, attempts)
+
+    monkeypatch.setattr(_planner._Planner, "segment_free", slow)
+    monkeypatch.setattr(_planner._Planner, "shortcut", marked)
+    timeout = 1.5
+    started = time.perf_counter()
+    path = ck.plan_path(checker, HOME, goal, timeout=timeout, seed=1, step=0.01, shortcuts=0)
+    elapsed = time.perf_counter() - started
+    assert elapsed < timeout + 0.3, elapsed  # one slow check past the deadline at most
+    assert isinstance(path, ck.PlannedPath) and _dense_free(checker, path)
+    assert 0.0 < path.time_to_first_solution <= path.planning_time <= elapsed
+    assert path.iterations >= 1
+
+
+def test_the_result_says_how_long_the_first_path_took(
+    problem: tuple[ck.CollisionChecker, np.ndarray],
+) -> None:
+    checker, goal = problem
+    path = ck.plan_path(checker, HOME, goal, timeout=5.0, seed=1)
+    assert isinstance(path, np.ndarray) and isinstance(path, ck.PlannedPath)
+    assert 0.0 < path.time_to_first_solution <= path.planning_time < 5.0
+    assert path.iterations >= 1 and not path.flags.writeable
+    view = path[1:]
+    assert isinstance(view, ck.PlannedPath)  # views keep the attributes
+    assert view.time_to_first_solution == path.time_to_first_solution
+    straight = ck.plan_path(ck.CollisionChecker(ck.CucumberArm(), ck.Scene()), HOME, goal)
+    assert straight.iterations == 0 and straight.time_to_first_solution <= straight.planning_time
+
+
+def test_a_timeout_names_the_pair_that_blocks_and_that_the_ends_are_free(
+    problem: tuple[ck.CollisionChecker, np.ndarray],
+) -> None:
+    checker, goal = problem
+    with pytest.raises(ck.PlanningFailed, match="neither q_start nor q_goal") as info:
+        ck.plan_path(checker, HOME, goal, timeout=0.3, step=1e-3, seed=0)
+    assert info.value.argument is None
+    assert info.value.pair is not None  # the pair nearest where steps were refused
+    names = {shape.name for shape in checker.shapes} | set(checker.scene.names)
+    assert info.value.pair[0] in names and info.value.pair[1] in names
+    assert repr(info.value.pair[0]) in str(info.value)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from pathlib import Path
 
@@ -147,4 +148,48 @@ def test_a_repeated_key_is_refused_naming_it(obstacles: str, key: str) -> None:
     # json keeps the last of a repeated key silently: a sphere's radius read as 2, not 0.1.
     text = f'{{"format": "cukekin-scene", "version": 1, "obstacles": {obstacles}}}'
     with pytest.raises(ck.InvalidArgumentError, match=rf"^text: .*repeated keys.*'{key}' twice"):
+        ck.Scene.from_json(text)
+
+
+@pytest.mark.parametrize(
+    "add",
+    [
+        lambda s: s.add_sphere((0.5, 0.0, 0.5), 20),
+        lambda s: s.add_capsule((0, 0, 0), (0, 0, 1), 15.0),
+        lambda s: s.add_points([[0.5, 0.0, 0.5]], 30.0),
+    ],
+)
+def test_a_radius_in_millimetres_is_refused_as_a_unit_slip(add: object) -> None:
+    # add_sphere(c, 20) was a 20 m ball; CucumberArm(l4=200) was already refused.
+    with pytest.raises(ck.InvalidArgumentError, match=r"^radius: .*metres.*in mm, pass 0\.0"):
+        add(ck.Scene())  # type: ignore[operator]
+
+
+def test_big_boxes_and_long_capsules_stay_allowed() -> None:
+    scene = ck.Scene()
+    scene.add_box((0.0, 0.0, -0.05), (40.0, 40.0, 0.1), name="floor")
+    scene.add_capsule((0.0, -25.0, 1.5), (0.0, 25.0, 1.5), 0.003, name="wire")
+    scene.add_sphere((0.5, 0.0, 0.5), 10.0, name="dome")
+    assert len(scene) == 3
+
+
+def test_point_clouds_are_capped_by_name() -> None:
+    cap = ck.MAX_SCENE_POINTS
+    with pytest.raises(
+        ck.InvalidArgumentError, match=rf"^points: .*{cap} points \(MAX_SCENE_POINTS\)"
+    ):
+        ck.Scene().add_points(np.zeros((cap + 1, 3)), 0.01)
+    scene = ck.Scene()
+    scene.add_points(np.zeros((cap // 2 + 1, 3)), 0.01, name="a")
+    with pytest.raises(ck.InvalidArgumentError, match=r"MAX_SCENE_POINTS.*together") as info:
+        scene.add_points(np.zeros((cap // 2 + 1, 3)), 0.01, name="b")
+    assert "'b'" in str(info.value) and scene.names == ("a",)
+
+
+def test_a_scene_file_of_too_many_points_is_refused_before_reading_them() -> None:
+    cloud = {"kind": "points", "name": "c", "radius": 0.01, "points": [[0, 0, 0]] * 500_001}
+    text = json.dumps({"format": "cukekin-scene", "version": 1, "obstacles": [cloud]})
+    with pytest.raises(
+        ck.InvalidArgumentError, match=r"^obstacles\[0\]\.points: .*MAX_SCENE_POINTS"
+    ):
         ck.Scene.from_json(text)

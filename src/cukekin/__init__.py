@@ -29,6 +29,7 @@ from ._errors import (
     UnreachableTarget,
 )
 from ._simd import warn_if_capped as _warn_if_capped
+from ._threads import num_threads, set_num_threads
 from .calibration import (
     Calibration,
     CalibrationParameter,
@@ -46,6 +47,10 @@ from .calibration import (
     write_measurements,
 )
 from .collision import (
+    MAX_MESH_BYTES,
+    MAX_MESH_TRIANGLES,
+    MAX_SCENE_POINTS,
+    MESH_FORMATS,
     BoxObstacle,
     CapsuleObstacle,
     CollisionChecker,
@@ -53,10 +58,12 @@ from .collision import (
     EndEffectorShape,
     MeshObstacle,
     Obstacle,
+    PlannedPath,
     PointsObstacle,
     Scene,
     SphereObstacle,
     default_end_effector,
+    example_robot_data_folder,
     plan_path,
     plant_row,
 )
@@ -153,7 +160,11 @@ __all__ = [
     "KeepOutHalfSpace",
     "LimitCheck",
     "MAX_LINK_LENGTH",
+    "MAX_MESH_BYTES",
+    "MAX_MESH_TRIANGLES",
+    "MAX_SCENE_POINTS",
     "MAX_URDF_DEPTH",
+    "MESH_FORMATS",
     "Measurements",
     "MeshObstacle",
     "MissingDependency",
@@ -163,6 +174,7 @@ __all__ = [
     "Obstacle",
     "OffsetEstimate",
     "PathCheck",
+    "PlannedPath",
     "PlanningFailed",
     "PointsObstacle",
     "PoseError",
@@ -184,11 +196,13 @@ __all__ = [
     "cycloidal",
     "default_end_effector",
     "estimate_joint_offsets",
+    "example_robot_data_folder",
     "gravity_torque",
     "joint_domain",
     "line_move",
     "load_dh_table",
     "min_duration",
+    "num_threads",
     "numeric_ik",
     "observability_index",
     "plan_cycle",
@@ -199,6 +213,7 @@ __all__ = [
     "retarget",
     "sampled_cycloidal",
     "save_dh_table",
+    "set_num_threads",
     "simd_path",
     "solve_ik",
     "to_urdf",

@@ -20,6 +20,13 @@ SHAPE_CYLINDER: int = 3
 
 SHAPE_MESH: int = 4
 
+MESH_FORMATS: str = 'dae obj stl'
+
+def load_mesh_file(path: str, sx: float, sy: float, sz: float, max_bytes: int, max_triangles: int) -> tuple[NDArray[numpy.float64], NDArray[numpy.int32], list[str]]:
+    """
+    (vertices (V, 3), triangles (T, 3) int32, files read) of a mesh file read by assimp through checked opens (regular files, max_bytes in all; see mesh_file.hpp); ValueError naming the file otherwise.
+    """
+
 class Checker:
     """An arm's shapes and a scene's, held in C++ (read-only)."""
 

@@ -6,14 +6,18 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
+#include <nanobind/stl/vector.h>
 
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #include "bindings/interrupt.hpp"
 #include "bindings/ndarray.hpp"
 #include "collision/checker.hpp"
+#include "collision/mesh_file.hpp"
 
 namespace nb = nanobind;
 using cukekin::col::Checker;
@@ -53,6 +57,41 @@ NB_MODULE(_col_core, m) {
   m.attr("SHAPE_CAPSULE") = static_cast<int>(cukekin::col::SHAPE_CAPSULE);
   m.attr("SHAPE_CYLINDER") = static_cast<int>(cukekin::col::SHAPE_CYLINDER);
   m.attr("SHAPE_MESH") = static_cast<int>(cukekin::col::SHAPE_MESH);
+  m.attr("MESH_FORMATS") = cukekin::col::kMeshFormats;
+
+  m.def(
+      "load_mesh_file",
+      [](const std::string& path, double sx, double sy, double sz, std::uint64_t max_bytes,
+         std::uint64_t max_triangles) {
+        const double scale[3] = {sx, sy, sz};
+        cukekin::col::MeshData data;
+        std::string error;
+        {
+          nb::gil_scoped_release release;  // bounded by the caps: no Ctrl-C poll needed
+          try {
+            data = cukekin::col::load_mesh_file(path, scale, max_bytes, max_triangles);
+          } catch (const cukekin::col::MeshFileError& exc) {
+            error = exc.what();
+          } catch (const std::exception& exc) {  // assimp's own (bad_alloc...)
+            error = "the mesh file '" + path + "' could not be read: " + exc.what();
+          }
+        }
+        if (!error.empty()) throw nb::value_error(error.c_str());
+        const std::size_t v = data.vertices.size() / 3, t = data.triangles.size() / 3;
+        auto* vertices = new std::vector<double>(std::move(data.vertices));
+        auto* triangles = new std::vector<std::int32_t>(std::move(data.triangles));
+        nb::capsule own_v(vertices, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
+        nb::capsule own_t(triangles,
+                          [](void* p) noexcept { delete static_cast<std::vector<std::int32_t>*>(p); });
+        nb::ndarray<nb::numpy, double> va(vertices->data(), {v, 3}, own_v);
+        nb::ndarray<nb::numpy, std::int32_t> ta(triangles->data(), {t, 3}, own_t);
+        return std::make_tuple(va, ta, std::move(data.files));
+      },
+      nb::arg("path"), nb::arg("sx"), nb::arg("sy"), nb::arg("sz"), nb::arg("max_bytes"),
+      nb::arg("max_triangles"),
+      "(vertices (V, 3), triangles (T, 3) int32, files read) of a mesh file read by assimp "
+      "through checked opens (regular files, max_bytes in all; see mesh_file.hpp); "
+      "ValueError naming the file otherwise.");
 
   nb::class_<Checker>(m, "Checker", "An arm's shapes and a scene's, held in C++ (read-only).")
       .def(
@@ -75,7 +114,18 @@ NB_MODULE(_col_core, m) {
             scene.vertex_count = arm.vertex_count;
             scene.triangles = arm.triangles;
             scene.triangle_count = arm.triangle_count;
-            new (self) Checker(model_text, arm, scene, pairs.data(), pairs.size() / 2);
+            cukekin::bindings::Interrupt interrupt;
+            bool cancelled = false;
+            {
+              nb::gil_scoped_release release;  // a big cloud takes seconds: Ctrl-C stops it
+              try {
+                new (self) Checker(model_text, arm, scene, pairs.data(), pairs.size() / 2,
+                                   &interrupt);
+              } catch (const cukekin::col::Cancelled&) {
+                cancelled = true;
+              }
+            }
+            if (cancelled) interrupt.raise_if_stopped();
           },
           nb::arg("model_text"), nb::arg("arm_kinds"), nb::arg("arm_params"),
           nb::arg("arm_placements"), nb::arg("arm_joints"), nb::arg("arm_vertices"),

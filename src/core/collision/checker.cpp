@@ -2,11 +2,15 @@
 #include "collision/checker.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <mutex>
 #include <stdexcept>
+#include <system_error>
+#include <thread>
 #include <utility>
+#include <vector>
 
 #include <coal/BVH/BVH_model.h>
 #include <coal/broadphase/broadphase_dynamic_AABB_tree.h>
@@ -592,8 +596,63 @@ struct CheckerImpl {
   }
 };
 
+namespace {
+
+// What a tree build on its own thread shares with the constructor that waits for it.
+struct TreeBuild {
+  std::mutex mutex;
+  bool done = false;
+  std::unique_ptr<CheckerImpl> abandoned;  // the impl, when the constructor gave up waiting
+};
+
+// coal's tree build (half a second for 5e5 balls) cannot be polled: it runs on a thread of
+// its own while the constructor polls `cancel`. Stopped, the constructor leaves the impl to
+// that thread, which frees it once its build is done, and throws Cancelled.
+void build_tree(std::unique_ptr<CheckerImpl>& impl, std::vector<CollisionObject*> objects,
+                Cancel* cancel) {
+  CheckerImpl* c = impl.get();
+  if (cancel == nullptr) {
+    c->tree.registerObjects(objects);
+    c->tree.setup();
+    return;
+  }
+  auto state = std::make_shared<TreeBuild>();
+  std::thread builder;
+  try {
+    builder = std::thread([c, state, objects = std::move(objects)]() mutable {
+      c->tree.registerObjects(objects);
+      c->tree.setup();
+      std::lock_guard<std::mutex> lock(state->mutex);
+      state->done = true;
+      state->abandoned.reset();  // freed here when the constructor gave up
+    });
+  } catch (const std::system_error&) {  // no thread to be had: build here, unpolled
+    c->tree.registerObjects(objects);
+    c->tree.setup();
+    return;
+  }
+  for (;;) {
+    {
+      std::lock_guard<std::mutex> lock(state->mutex);
+      if (state->done) break;
+    }
+    if (cancel_requested(cancel)) {
+      {
+        std::lock_guard<std::mutex> lock(state->mutex);
+        if (!state->done) state->abandoned = std::move(impl);
+      }
+      builder.detach();
+      throw Cancelled{};
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  builder.join();
+}
+
+}  // namespace
+
 Checker::Checker(const std::string& model_text, const Shapes& arm, const Shapes& scene,
-                 const std::int32_t* pairs, std::size_t pair_count)
+                 const std::int32_t* pairs, std::size_t pair_count, Cancel* cancel)
     : impl_(std::make_unique<CheckerImpl>()) {
   CheckerImpl& c = *impl_;
   try {
@@ -603,6 +662,7 @@ Checker::Checker(const std::string& model_text, const Shapes& arm, const Shapes&
   }
   std::size_t vertex = 0, triangle = 0;
   for (std::size_t g = 0; g < arm.n; ++g) {
+    if (cancel_requested(cancel)) throw Cancelled{};
     if (arm.joints[g] < 0 || static_cast<std::size_t>(arm.joints[g]) >= c.model.joints.size())
       throw std::invalid_argument("arm shape joint index out of range");
     if (arm.kinds[g] == SHAPE_MESH) {
@@ -629,6 +689,7 @@ Checker::Checker(const std::string& model_text, const Shapes& arm, const Shapes&
   double last_params[3] = {0, 0, 0};
   std::int32_t last_kind = -1;
   for (std::size_t k = 0; k < scene.n; ++k) {
+    if (k % 1024 == 0 && cancel_requested(cancel)) throw Cancelled{};
     const double* p = scene.params + 3 * k;
     const std::vector<Vec3s>* points = nullptr;
     if (scene.kinds[k] == SHAPE_MESH) {  // the next vertices and triangles after the arm's
@@ -650,10 +711,8 @@ Checker::Checker(const std::string& model_text, const Shapes& arm, const Shapes&
     objects.push_back(object.get());
     c.scene.push_back(std::move(object));
   }
-  if (!objects.empty()) {
-    c.tree.registerObjects(objects);
-    c.tree.setup();
-  }
+  if (cancel_requested(cancel)) throw Cancelled{};
+  if (!objects.empty()) build_tree(impl_, std::move(objects), cancel);
   for (std::size_t k = 0; k < pair_count; ++k) {
     const std::int32_t a = pairs[2 * k], b = pairs[2 * k + 1];
     if (a < 0 || b < 0 || static_cast<std::size_t>(a) >= arm.n ||

@@ -48,13 +48,17 @@ struct Shapes {           // n shapes, row-major
 
 struct CheckerImpl;
 
+// Thrown by the constructor when its Cancel said stop.
+struct Cancelled {};
+
 class Checker {
  public:
   // model_text: pinocchio.Model.saveToString(); pairs: p x 2 arm-shape indices checked
   // against each other (self-collision). Throws std::invalid_argument on a bad model,
-  // shape or index (before any kernel runs).
+  // shape or index (before any kernel runs), and Cancelled once `cancel` (maybe nullptr)
+  // says stop: it is asked between shapes (a cloud of 10^6 balls takes seconds).
   Checker(const std::string& model_text, const Shapes& arm, const Shapes& scene,
-          const std::int32_t* pairs, std::size_t pair_count);
+          const std::int32_t* pairs, std::size_t pair_count, Cancel* cancel = nullptr);
   ~Checker();
   Checker(Checker&&) noexcept;
 

@@ -2,7 +2,12 @@
 
 from ._checker import CollisionChecker, SampledPath
 from ._geometry import ArmShape, EndEffector, EndEffectorShape, default_end_effector
+from ._mesh_file import MESH_FORMATS
+from ._meshes import MAX_MESH_BYTES, MAX_MESH_TRIANGLES, example_robot_data_folder
 from ._obstacles import (
+    MAX_MESH_SCALE,
+    MAX_SCENE_POINTS,
+    MIN_MESH_SCALE,
     BoxObstacle,
     CapsuleObstacle,
     MeshObstacle,
@@ -10,12 +15,18 @@ from ._obstacles import (
     PointsObstacle,
     SphereObstacle,
 )
-from ._planner import plan_path
+from ._planner import PlannedPath, plan_path
 from ._plant_row import PlantRow, plant_row
 from ._report import CollisionReport
 from ._scene import Scene
 
 __all__ = [
+    "MAX_MESH_BYTES",
+    "MAX_MESH_SCALE",
+    "MAX_MESH_TRIANGLES",
+    "MAX_SCENE_POINTS",
+    "MESH_FORMATS",
+    "MIN_MESH_SCALE",
     "ArmShape",
     "BoxObstacle",
     "CapsuleObstacle",
@@ -25,12 +36,14 @@ __all__ = [
     "EndEffectorShape",
     "MeshObstacle",
     "Obstacle",
+    "PlannedPath",
     "PlantRow",
     "PointsObstacle",
     "SampledPath",
     "Scene",
     "SphereObstacle",
     "default_end_effector",
+    "example_robot_data_folder",
     "plan_path",
     "plant_row",
 ]

@@ -21,9 +21,10 @@ from typing import Any
 import numpy as np
 
 from .._errors import InvalidArgumentError
-from .._typing import FloatArray
+from .._typing import FloatArray, IntArray
 from ..model import Arm
 from ._geometry import ArmShape
+from ._mimic import CoreModel
 
 __all__ = ["motion_weights", "pair_weights"]
 
@@ -38,22 +39,37 @@ def _kind(shortname: str) -> str:
     return "other"
 
 
-def motion_weights(arm: Arm, shapes: tuple[ArmShape, ...]) -> FloatArray:
+def _core_columns(core: CoreModel, arm: Arm) -> tuple[IntArray, FloatArray, FloatArray]:
+    """Per core coordinate: the arm coordinate it follows, its factor and its offset."""
+    nq = int(core.model.nq)
+    if core.source is None:
+        return np.arange(nq), np.ones(nq), np.zeros(nq)
+    assert core.scale is not None and core.shift is not None
+    return core.source, core.scale, core.shift
+
+
+def motion_weights(arm: Arm, shapes: tuple[ArmShape, ...], core: CoreModel) -> FloatArray:
     """``W`` of shape ``(S, n)``: shape ``g`` moves at most ``W[g] @ |dq|`` [m] on a step ``dq``.
+
+    The bound is taken on the core's model (``core``: the arm's, or its URDF without
+    mimic), whose coordinate ``c`` is ``scale[c] * q[source[c]] + shift[c]``: a mimic
+    joint moves ``|scale|`` times as far as its primary, and its column's weight goes
+    to the primary's, times ``|scale|`` (a joint that follows another adds to it).
 
     Raises:
         InvalidArgumentError: the arm has a joint other than a 1-dof revolute
             or prismatic one on a shape's chain, or a prismatic joint without
             finite limits.
     """
-    model = arm.model
+    model = core.model
+    source, scale, shift = _core_columns(core, arm)
     weights = np.zeros((len(shapes), arm.n))
     offsets = [
         float(np.linalg.norm(model.jointPlacements[j].translation)) for j in range(model.njoints)
     ]
     for g, shape in enumerate(shapes):
         reach = float(np.linalg.norm(shape.transform_shape_to_joint[:3, 3])) + shape.bounding_radius
-        joint = shape.joint
+        joint = int(core.joint_map[shape.joint])
         while joint > 0:
             info = model.joints[joint]
             kind = _kind(info.shortname())
@@ -63,12 +79,14 @@ def motion_weights(arm: Arm, shapes: tuple[ArmShape, ...]) -> FloatArray:
                     "revolute or prismatic joints (the path check bounds their sweep)",
                     f"joint {model.names[joint]!r} of type {info.shortname()}",
                 )
-            column = int(info.idx_q)
+            c = int(info.idx_q)
+            column, factor = int(source[c]), abs(float(scale[c]))
             if kind == "revolute":
-                weights[g, column] = reach
+                weights[g, column] += factor * reach
             else:
-                weights[g, column] = 1.0
-                travel = max(abs(float(arm.lower[column])), abs(float(arm.upper[column])))
+                weights[g, column] += factor
+                ends = scale[c] * np.array([arm.lower[column], arm.upper[column]]) + shift[c]
+                travel = float(np.abs(ends).max())
                 if not np.isfinite(travel):
                     raise InvalidArgumentError(
                         "arm", "prismatic joints with finite limits", repr(model.names[joint])
@@ -79,19 +97,25 @@ def motion_weights(arm: Arm, shapes: tuple[ArmShape, ...]) -> FloatArray:
     return weights
 
 
-def _chain_columns(arm: Arm, shape: ArmShape) -> dict[int, frozenset[int]]:
-    """Per column of ``q``, the joints on the shape's chain that it drives."""
-    model = arm.model
+def _chain_columns(core: CoreModel, arm: Arm, shape: ArmShape) -> dict[int, frozenset[int]]:
+    """Per column of ``q``, the joints (of the core's model) on the shape's chain that it drives."""
+    model = core.model
+    source, _, _ = _core_columns(core, arm)
     out: dict[int, set[int]] = {}
-    joint = shape.joint
+    joint = int(core.joint_map[shape.joint])
     while joint > 0:
-        out.setdefault(int(model.joints[joint].idx_q), set()).add(joint)
+        out.setdefault(int(source[int(model.joints[joint].idx_q)]), set()).add(joint)
         joint = int(model.parents[joint])
     return {column: frozenset(joints) for column, joints in out.items()}
 
 
 def pair_weights(
-    arm: Arm, shapes: tuple[ArmShape, ...], weights: FloatArray, a: Any, b: Any
+    arm: Arm,
+    shapes: tuple[ArmShape, ...],
+    weights: FloatArray,
+    a: Any,
+    b: Any,
+    core: CoreModel,
 ) -> FloatArray:
     """Sweep bounds of the self pairs ``(a[p], b[p])``, shape ``(P, n)``: ``W_p @ |dq|`` [m].
 
@@ -100,7 +124,7 @@ def pair_weights(
     pair rigidly, their distance unchanged, and is left out; every other column
     counts with both shapes' weights.
     """
-    chains = [_chain_columns(arm, shape) for shape in shapes]
+    chains = [_chain_columns(core, arm, shape) for shape in shapes]
     result = weights[a] + weights[b]
     for p, (i, j) in enumerate(zip(np.asarray(a).tolist(), np.asarray(b).tolist(), strict=True)):
         for column, joints in chains[i].items():

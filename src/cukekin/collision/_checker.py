@@ -9,6 +9,7 @@ over the cores.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Iterable
 from typing import Any, Protocol
@@ -71,8 +72,11 @@ class CollisionChecker:
             snapshot: later changes to the scene do not reach it.
         margin: Clearance [m] >= 0 a configuration must keep to be free.
         self_collision: Whether the arm's own non-adjacent pairs are checked.
-        end_effector: The gripper's shapes; None for
-            :func:`default_end_effector`.
+        end_effector: The gripper's shapes on the tool frame. None: the
+            paper's gripper and cutter (:func:`default_end_effector`) on a
+            :class:`~cukekin.CucumberArm`, none on any other arm (its own
+            geometry only; pass ``default_end_effector(arm)`` or an
+            :class:`EndEffector` of its own to add one).
         package_dirs: Folders where the URDF's collision meshes are found:
             ``package://PKG/rest`` is ``DIR/PKG/rest``, a relative name is
             ``DIR/name`` (pass the URDF's own folder); ``ROS_PACKAGE_PATH``'s
@@ -111,7 +115,7 @@ class CollisionChecker:
         if not isinstance(self_collision, (bool, np.bool_)):
             raise InvalidArgumentError("self_collision", "a bool", describe(self_collision))
         if end_effector is None:
-            end_effector = default_end_effector(arm)
+            end_effector = default_end_effector(arm) if arm._paper_gripper else EndEffector()
         elif not isinstance(end_effector, EndEffector):
             raise InvalidArgumentError(
                 "end_effector", "an EndEffector or None", describe(end_effector)
@@ -369,22 +373,45 @@ class CollisionChecker:
             raise ShapeError("q", f"waypoints of shape (K, {self._arm.n})", f"shape {values.shape}")
         return check_samples(self, values, np.arange(values.shape[0], dtype=np.float64))
 
-    def check_segment(self, q_start: ArrayLike, q_goal: ArrayLike) -> CollisionReport:
+    def check_segment(
+        self, q_start: ArrayLike, q_goal: ArrayLike, *, duration: float | None = None
+    ) -> CollisionReport:
         """Check the straight joint-space segment from ``q_start`` to ``q_goal``.
 
         Args:
             q_start: Configuration [rad], shape ``(n,)``.
             q_goal: Configuration [rad], shape ``(n,)``.
+            duration: The segment's duration [s] >= 0 when it is a timed move
+                (the joints moving on the segment); None: untimed.
 
         Returns:
-            A :class:`CollisionReport`; its ``time`` is the fraction of the segment.
+            A :class:`CollisionReport`: for a collision, ``fraction`` says where
+            on the segment (0 at ``q_start``, 1 at ``q_goal``), ``time`` is
+            ``fraction * duration`` [s] (None for an untimed segment), and
+            ``clearance`` and ``min_clearance`` are the colliding
+            configuration's (at most the margin).
+
+        Raises:
+            ShapeError: ``q_start`` or ``q_goal`` is not one configuration.
+            InvalidArgumentError: a bad ``duration``.
         """
         a = _path_q(self._arm._q(q_start, "q_start"), "q_start")
         b = _path_q(self._arm._q(q_goal, "q_goal"), "q_goal")
         for name, value in (("q_start", a), ("q_goal", b)):
             if value.shape != (self._arm.n,):
                 raise ShapeError(name, f"shape ({self._arm.n},)", f"shape {value.shape}")
-        return check_samples(self, np.stack([a, b]), np.array([0.0, 1.0]))
+        seconds = None if duration is None else as_float(duration, "duration", nonnegative=True)
+        report = check_samples(self, np.stack([a, b]), np.array([0.0, 1.0]))
+        if report.ok:
+            return report
+        fraction = 0.0 if report.fraction is None else report.fraction
+        if report.sample == 1:  # q_goal itself collides
+            fraction = 1.0
+        return dataclasses.replace(
+            report,
+            time=None if seconds is None else fraction * seconds,
+            fraction=fraction,
+        )
 
     def motion_weights(self) -> FloatArray:
         """Bounds on how far each shape moves per unit of each joint, shape ``(S, n)``.
@@ -395,14 +422,20 @@ class CollisionChecker:
         ``dq`` moves every point of shape ``g`` by at most ``W[g] @ |dq|``.
         """
         if self._weights is None:
-            self._weights = frozen(motion_weights(self._arm, self._shapes))
+            self._weights = frozen(motion_weights(self._arm, self._shapes, self._core_model))
         return self._weights
 
     def _pair_weights(self) -> FloatArray:
         """Sweep bounds of the self pairs, shape ``(P, n)`` (:func:`._bound.pair_weights`)."""
         if self._pair_bounds is None:
             self._pair_bounds = frozen(
-                pair_weights(self._arm, self._shapes, self.motion_weights(), *self._pair_columns)
+                pair_weights(
+                    self._arm,
+                    self._shapes,
+                    self.motion_weights(),
+                    *self._pair_columns,
+                    self._core_model,
+                )
             )
         return self._pair_bounds
 

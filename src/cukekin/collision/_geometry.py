@@ -27,7 +27,8 @@ from .._typing import FloatArray, IntArray
 from .._validate import as_float_array, as_transform, describe, frozen
 from ..model import Arm
 from ..model._urdf import segment_frame
-from ._meshes import mesh_arrays, package_directories, resolve_meshes
+from ._mesh_file import read_mesh
+from ._meshes import package_directories, resolve_meshes
 from ._obstacles import _name, _size
 
 __all__ = [
@@ -232,13 +233,37 @@ def _loader_message(exc: Exception) -> str:
     return " ".join(kept) or type(exc).__name__
 
 
+# A mesh's stand-in for Pinocchio: a sphere of radius _PLACEHOLDER + k for the k-th mesh, so
+# Pinocchio never opens a mesh file (ours are read through the core's checked opens).
+_PLACEHOLDER = float(2**40)
+
+
+def _read_meshes(urdf: str) -> tuple[str, list[tuple[FloatArray, IntArray]]]:
+    """The URDF with each collision mesh replaced by a stand-in, and the meshes read.
+
+    Each file (already resolved to an absolute path by :func:`resolve_meshes`) is
+    read by :func:`._mesh_file.read_mesh`, the URDF's ``scale`` applied.
+    """
+    root = ET.fromstring(urdf)
+    meshes: list[tuple[FloatArray, IntArray]] = []
+    for link in root.iter("link"):
+        for geometry in link.findall("collision/geometry"):
+            mesh = geometry.find("mesh")
+            if mesh is None:
+                continue
+            factors = [float(v) for v in (mesh.get("scale") or "1 1 1").split()]
+            what = f"the collision mesh {{path}} of link {link.get('name', '?')!r}"
+            path = Path(mesh.get("filename", ""))
+            meshes.append(read_mesh(path, (factors[0], factors[1], factors[2]), what))
+            geometry.remove(mesh)
+            ET.SubElement(geometry, "sphere", radius=repr(_PLACEHOLDER + len(meshes) - 1))
+    return ET.tostring(root, encoding="unicode"), meshes
+
+
 def _urdf_shapes(arm: Arm, folders: list[Path]) -> list[ArmShape]:
-    urdf = resolve_meshes(arm.urdf, folders)
-    dirs = [str(f) for f in folders]
+    urdf, meshes = _read_meshes(resolve_meshes(arm.urdf, folders))
     try:
-        geometry = pin.buildGeomFromUrdfString(
-            arm.model, urdf, pin.GeometryType.COLLISION, package_dirs=dirs
-        )
+        geometry = pin.buildGeomFromUrdfString(arm.model, urdf, pin.GeometryType.COLLISION)
     except Exception as exc:  # Boost.Python / std / assimp exceptions
         raise CukekinError(
             f"Pinocchio could not load the URDF's collision geometry: {_loader_message(exc)}"
@@ -252,9 +277,10 @@ def _urdf_shapes(arm: Arm, folders: list[Path]) -> list[ArmShape]:
     shapes = []
     for obj in geometry.geometryObjects:
         kind, params = _from_coal(obj.name, obj.geometry)
-        vertices, triangles = (
-            mesh_arrays(obj.name, obj.geometry) if kind == "mesh" else (None, None)
-        )
+        vertices, triangles = None, None
+        if kind == "sphere" and params[0] >= _PLACEHOLDER:
+            vertices, triangles = meshes[int(params[0] - _PLACEHOLDER)]
+            kind, params = "mesh", (float(len(vertices)), float(len(triangles)), 0.0)
         shapes.append(
             ArmShape(
                 obj.name,

@@ -1,30 +1,43 @@
-"""A mesh obstacle's file: checked, then read through coal's loader (assimp) into triangles.
+"""A mesh file: checked, then read by assimp through checked opens of ours into triangles.
 
-Whatever assimp reads goes (STL, OBJ, DAE, PLY...). The file is refused
-before assimp sees it when it is missing, not a regular file, empty or larger
-than :data:`~cukekin.collision._meshes.MAX_MESH_BYTES` (64 MiB); after
-loading, a mesh without triangles, with more than
-:data:`~cukekin.collision._meshes.MAX_MESH_TRIANGLES` (200 000) or with
-non-finite vertices is refused. Each error is a :class:`~cukekin.CukekinError`
-whose message names the file.
+Only the formats whose memory assimp bounds by their bytes are read
+(:data:`MESH_FORMATS`: STL, OBJ with its material files, COLLADA, by the file's
+extension); glTF, 3MF (a zip that inflates inside assimp), X3D and the others
+are refused. The file is refused before assimp sees it when it is missing,
+unreadable, not a regular file, empty or larger than
+:data:`~cukekin.collision._meshes.MAX_MESH_BYTES` (64 MiB). Assimp then opens
+every file through the compiled core's IOSystem (src/core/collision/mesh_file.cpp):
+the mesh file and each file it names (an OBJ's ``mtllib``) must be a regular
+file (a FIFO or a device is refused at once, never waited on), and all of them
+together within ``MAX_MESH_BYTES``. After loading, a mesh without triangles,
+with more than :data:`~cukekin.collision._meshes.MAX_MESH_TRIANGLES` (200 000,
+counted before they are copied) or with non-finite vertices is refused. Each
+error is a :class:`~cukekin.CukekinError` whose message names the file. The
+triangles are those coal's loader (``coal.MeshLoader``) gives for the same
+file: the same assimp options and node transforms.
 """
 
 from __future__ import annotations
 
+import errno
 import os
-import re
 import stat
 from pathlib import Path
 
 import numpy as np
 
+from .._col_core import MESH_FORMATS as _FORMATS
+from .._col_core import load_mesh_file as _core_load
 from .._errors import CukekinError, InvalidArgumentError
 from .._typing import FloatArray, IntArray
 from .._validate import describe
 from . import _meshes
-from ._meshes import MAX_MESH_BYTES, mesh_arrays
+from ._meshes import MAX_MESH_BYTES
 
-__all__ = ["load_mesh_file", "mesh_path"]
+__all__ = ["MESH_FORMATS", "load_mesh_file", "mesh_path", "read_mesh"]
+
+MESH_FORMATS: tuple[str, ...] = tuple(_FORMATS.split())
+"""The mesh file extensions read (lower case): ``("dae", "obj", "stl")``."""
 
 
 def mesh_path(path: object, folder: Path | None = None) -> Path:
@@ -45,7 +58,7 @@ def mesh_path(path: object, folder: Path | None = None) -> Path:
 
 
 def load_mesh_file(path: Path) -> tuple[FloatArray, IntArray]:
-    """The vertices [m] ``(V, 3)`` (in the file's units) and triangles ``(T, 3)`` of a mesh file.
+    """The vertices ``(V, 3)`` (in the file's units) and triangles ``(T, 3)`` of a mesh file.
 
     Args:
         path: An absolute path (:func:`mesh_path`).
@@ -54,81 +67,80 @@ def load_mesh_file(path: Path) -> tuple[FloatArray, IntArray]:
         The vertices and the triangles (indices of the vertices).
 
     Raises:
-        CukekinError: the file is missing, not a file, empty, too large,
-            unreadable by assimp, or holds no triangles, too many or
+        CukekinError: the file is missing, unreadable, not a regular file,
+            empty, too large, of a format not read, names a file that is refused,
+            is unreadable by assimp, or holds no triangles, too many or
             non-finite vertices (the message names ``path``).
     """
+    return read_mesh(path, (1.0, 1.0, 1.0), "the mesh file {path}")
+
+
+def read_mesh(
+    path: Path, scale: tuple[float, float, float], what: str
+) -> tuple[FloatArray, IntArray]:
+    """:func:`load_mesh_file` with ``scale`` applied as coal's loader applies it.
+
+    Args:
+        path: An absolute path.
+        scale: Factors (x, y, z) > 0 multiplied into the vertices.
+        what: How the messages name the file, ``{path}`` where its path goes
+            (``"the collision mesh {path} of link 'x'"``).
+
+    Returns:
+        The vertices ``(V, 3)`` (scaled) and the triangles ``(T, 3)``.
+
+    Raises:
+        CukekinError: as :func:`load_mesh_file`.
+    """
     shown = repr(str(path))
-    try:
-        status = path.stat()
-    except OSError as exc:
-        raise CukekinError(f"the mesh file {shown} cannot be read: {exc.strerror}") from None
-    if not path.is_file():
-        raise CukekinError(f"the mesh file {shown} is not a regular file")
-    if status.st_size == 0:
-        raise CukekinError(f"the mesh file {shown} is an empty file")
-    if status.st_size > MAX_MESH_BYTES:
+    name = what.format(path=shown)
+    suffix = path.suffix.lower().lstrip(".")
+    if suffix not in MESH_FORMATS:
         raise CukekinError(
-            f"the mesh file {shown} is {status.st_size} bytes, more than the "
-            f"{MAX_MESH_BYTES} (MAX_MESH_BYTES) a mesh obstacle may have: simplify it"
+            f"{name} is a {suffix or 'extension-less'} file: the formats read are "
+            f"{', '.join(MESH_FORMATS)} (others, such as glTF, 3MF or X3D, name or pack files "
+            "whose size is not bounded): convert it to STL or OBJ"
         )
-    if not os.access(path, os.R_OK):
-        raise CukekinError(f"the mesh file {shown} cannot be read: permission denied")
-    _check_binary_stl(path, status.st_size)
-    _check_material_files(path)
-    import coal  # type: ignore[import-untyped]
-
+    try:  # O_NONBLOCK: a FIFO put there is not waited on (fstat refuses it)
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC | os.O_NOCTTY)
+    except OSError as exc:
+        if exc.errno in (errno.ENOENT, errno.ENOTDIR):
+            raise CukekinError(f"{name} does not exist") from None
+        raise CukekinError(f"{name} exists but cannot be read: {exc.strerror}") from None
     try:
-        geometry = coal.MeshLoader().load(str(path))
-    except Exception as exc:  # Boost.Python re-raises coal's failure as a ValueError
-        raise CukekinError(
-            f"the mesh file {shown} could not be read by assimp (STL, OBJ, DAE...): {_reason(exc)}"
-        ) from None
-    vertices, triangles = mesh_arrays(str(path), geometry)
-    return np.ascontiguousarray(vertices), np.ascontiguousarray(triangles)
+        status = os.fstat(fd)
+        if not stat.S_ISREG(status.st_mode):
+            raise CukekinError(f"{name} is not a regular file")
+        if status.st_size == 0:
+            raise CukekinError(f"{name} is an empty file")
+        if status.st_size > MAX_MESH_BYTES:
+            raise CukekinError(
+                f"{name} is {status.st_size} bytes, more than the "
+                f"{MAX_MESH_BYTES} (MAX_MESH_BYTES) a mesh may have: simplify it"
+            )
+        if suffix == "stl":
+            _check_binary_stl(name, os.pread(fd, 84, 0), status.st_size)
+    finally:
+        os.close(fd)
+    try:
+        vertices, triangles, _ = _core_load(
+            str(path), *scale, MAX_MESH_BYTES, _meshes.MAX_MESH_TRIANGLES
+        )
+    except ValueError as exc:  # the core's message names the file
+        text = str(exc).removeprefix(f"the mesh file {shown}")
+        raise CukekinError(f"{name}{text}") from None
+    if not np.isfinite(vertices).all():
+        raise CukekinError(f"{name} has non-finite vertices")
+    return np.ascontiguousarray(vertices), np.ascontiguousarray(triangles, dtype=np.int64)
 
 
-def _reason(error: Exception) -> str:
-    """The message of coal's error without its source location: what assimp said."""
-    text = str(error)
-    if "message:" in text:
-        text = text.split("message:", 1)[1]
-    lines = [line.strip() for line in text.splitlines() if line.strip()]
-    return "; ".join(lines) or type(error).__name__
-
-
-_MTLLIB = re.compile(rb"^[ \t]*mtllib[ \t]+([^\r\n]*)", re.MULTILINE)
-
-
-def _check_material_files(path: Path) -> None:
-    """Refuse an OBJ whose ``mtllib`` names a FIFO, a device or a folder (assimp blocks on it)."""
-    with path.open("rb") as stream:
-        data = stream.read()
-    for match in _MTLLIB.finditer(data):
-        rest = match.group(1).decode("utf-8", "replace").strip()
-        for name in {rest, *rest.split()}:
-            where = path.parent / name
-            try:
-                mode = where.stat().st_mode
-            except (OSError, ValueError):
-                continue  # missing: assimp goes on without materials
-            if not stat.S_ISREG(mode):
-                raise CukekinError(
-                    f"the mesh file {str(path)!r} names the material file {str(where)!r}, "
-                    "which is not a regular file"
-                )
-
-
-def _check_binary_stl(path: Path, size: int) -> None:
+def _check_binary_stl(name: str, head: bytes, size: int) -> None:
     """Refuse a binary STL whose header counts too many triangles, before assimp loads them."""
-    if size < 84:
+    if len(head) < 84:
         return
-    with path.open("rb") as stream:
-        head = stream.read(84)
     count = int(np.frombuffer(head[80:84], dtype="<u4")[0])
     if size == 84 + 50 * count and count > _meshes.MAX_MESH_TRIANGLES:  # 50 bytes a triangle
         raise CukekinError(
-            f"the mesh file {str(path)!r} has {count} triangles, more than the "
-            f"{_meshes.MAX_MESH_TRIANGLES} (MAX_MESH_TRIANGLES) a mesh obstacle may have: "
-            "simplify it"
+            f"{name} has {count} triangles, more than the "
+            f"{_meshes.MAX_MESH_TRIANGLES} (MAX_MESH_TRIANGLES) a mesh may have: simplify it"
         )

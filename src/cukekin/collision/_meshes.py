@@ -27,6 +27,7 @@ from .._validate import describe
 
 __all__ = [
     "MAX_MESH_BYTES",
+    "example_robot_data_folder",
     "MAX_MESH_TRIANGLES",
     "mesh_arrays",
     "package_directories",
@@ -65,6 +66,45 @@ def package_directories(package_dirs: Iterable[str | os.PathLike[str]] | None) -
         if entry and Path(entry).is_dir():
             folders.append(Path(entry))
     return folders
+
+
+def example_robot_data_folder() -> Path:
+    """The folder that holds example-robot-data's package (pass it in ``package_dirs``).
+
+    Its ``example-robot-data/robots/`` has the URDFs and meshes of the arms
+    (``ur_description``, ``panda_description``...); their ``package://`` mesh
+    names are found from this folder.
+
+    Returns:
+        The folder (``.../site-packages/cmeel.prefix/share`` for the pip package).
+
+    Raises:
+        CukekinError: example-robot-data is not installed (``pip install
+            example-robot-data``).
+
+    Example:
+        >>> import cukekin
+        >>> share = cukekin.example_robot_data_folder()  # doctest: +SKIP
+        >>> robots = share / "example-robot-data/robots"  # doctest: +SKIP
+    """
+    import importlib.metadata
+
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        raise CukekinError(
+            "example-robot-data is not installed: install it with `pip install "
+            "example-robot-data` (or pass the folder of your robot's package in package_dirs)"
+        ) from None
+    marker = "example-robot-data/package.xml"
+    for file in dist.files or ():
+        if str(file).replace(os.sep, "/").endswith(marker):
+            package = Path(str(file.locate())).parent
+            if package.is_dir():
+                return Path(os.path.abspath(package.parent))
+    raise CukekinError(
+        f"example-robot-data {dist.version} is installed without its {marker}: reinstall it"
+    )
 
 
 def _find(filename: str, folders: list[Path]) -> Path | None:

@@ -23,9 +23,13 @@ from .._validate import (
     frozen,
     frozen_copy,
 )
+from ..model._units import check_length
 from ._meshes import MAX_MESH_TRIANGLES
 
 __all__ = [
+    "MAX_MESH_SCALE",
+    "MAX_SCENE_POINTS",
+    "MIN_MESH_SCALE",
     "MIN_SIZE",
     "BoxObstacle",
     "CapsuleObstacle",
@@ -40,6 +44,12 @@ ObstacleKind = Literal["capsule", "box", "sphere", "points", "mesh"]
 
 MIN_SIZE = 1e-6
 """[m] Smallest radius, box side or capsule length accepted: one micrometre."""
+MAX_SCENE_POINTS = 500_000
+"""The most points a scene's clouds may hold together (a checker holds ~1 kB a point)."""
+MIN_MESH_SCALE = 1e-6
+"""Smallest scale [m per file unit] of a mesh file: a file in micrometres."""
+MAX_MESH_SCALE = 1e3
+"""Largest scale [m per file unit] of a mesh file: a file in kilometres."""
 
 _ROTATION_TOLERANCE = 1e-9  # on max|R R^T - I| of a box's rotation
 
@@ -60,6 +70,11 @@ def _size(value: object, name: str) -> float:
             name, f"a size from {MIN_SIZE:g} to {MAX_LENGTH:g} m", repr(number)
         )
     return number
+
+
+def _radius(value: object) -> float:
+    """A radius [m]: a size, and at most 10 m (``MAX_LINK_LENGTH``: 20 is millimetres)."""
+    return check_length(_size(value, "radius"), "radius")
 
 
 def _name(value: object) -> str:
@@ -118,7 +133,7 @@ class CapsuleObstacle:
             )
         object.__setattr__(self, "p0", p0)
         object.__setattr__(self, "p1", p1)
-        object.__setattr__(self, "radius", _size(self.radius, "radius"))
+        object.__setattr__(self, "radius", _radius(self.radius))
 
     @property
     def length(self) -> float:
@@ -178,7 +193,7 @@ class SphereObstacle:
     def __post_init__(self) -> None:
         object.__setattr__(self, "name", _name(self.name))
         object.__setattr__(self, "center", _point(self.center, "center"))
-        object.__setattr__(self, "radius", _size(self.radius, "radius"))
+        object.__setattr__(self, "radius", _radius(self.radius))
 
 
 @dataclass(frozen=True, eq=False)
@@ -202,10 +217,17 @@ class PointsObstacle:
         points = as_float_array(self.points, "points", expected="positions [m] of shape (P, 3)")
         if points.ndim != 2 or points.shape[1] != 3 or points.shape[0] == 0:
             raise ShapeError("points", "positions [m] of shape (P, 3), P >= 1", f"{points.shape}")
+        if points.shape[0] > MAX_SCENE_POINTS:
+            raise InvalidArgumentError(
+                "points",
+                f"at most {MAX_SCENE_POINTS} points (MAX_SCENE_POINTS): thin the cloud "
+                "(a voxel grid of the ball radius keeps what the checker needs)",
+                f"{points.shape[0]} points",
+            )
         if not (np.abs(points) <= MAX_LENGTH).all():
             raise InvalidArgumentError("points", f"coordinates within {MAX_LENGTH:g} m", "larger")
         object.__setattr__(self, "points", frozen_copy(points, np.float64))
-        object.__setattr__(self, "radius", _size(self.radius, "radius"))
+        object.__setattr__(self, "radius", _radius(self.radius))
 
 
 def _scale(value: object) -> tuple[float, float, float]:
@@ -214,8 +236,12 @@ def _scale(value: object) -> tuple[float, float, float]:
         array = np.repeat(array, 3)
     if array.shape != (3,):
         raise ShapeError("scale", "a factor or 3 of them, shape () or (3,)", f"{array.shape}")
-    if not ((array > 0.0) & (array <= MAX_LENGTH)).all():
-        raise InvalidArgumentError("scale", f"factors > 0 and <= {MAX_LENGTH:g}", repr(array))
+    if not ((array >= MIN_MESH_SCALE) & (array <= MAX_MESH_SCALE)).all():
+        raise InvalidArgumentError(
+            "scale",
+            f"factors [m per file unit] from {MIN_MESH_SCALE:g} (um) to {MAX_MESH_SCALE:g} (km)",
+            repr(array),
+        )
     return (float(array[0]), float(array[1]), float(array[2]))
 
 
@@ -302,6 +328,12 @@ class MeshObstacle:
                 "path", "the mesh file's path (str) or None", describe(self.path)
             )
         object.__setattr__(self, "scale", _scale(self.scale))
+        if self.path is None and self.scale != (1.0, 1.0, 1.0):
+            raise InvalidArgumentError(
+                "scale",
+                "(1, 1, 1) for a mesh from arrays (its vertices are in metres: scale them)",
+                repr(self.scale),
+            )
 
     @property
     def transform_mesh_to_base(self) -> FloatArray:

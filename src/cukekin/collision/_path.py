@@ -21,6 +21,9 @@ first that collides is a collision found; what is left is split as above.
 
 from __future__ import annotations
 
+import time
+from dataclasses import dataclass
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -28,7 +31,12 @@ from .._typing import FloatArray
 from ._report import CollisionReport
 from ._sweep import PathChecker, pieces, quantized_slacks, step_bounds, sweep_free
 
-__all__ = ["check_samples"]
+__all__ = ["OutOfTime", "check_samples"]
+
+
+class OutOfTime(Exception):
+    """A path check given a deadline passed it before it was decided (the planner's)."""
+
 
 _SEARCH = 1e-3  # [m] the smallest slack whose pieces' middles are searched for a collision
 _MIN_STEP = 1e-9  # [rad] an interval shorter than this and still unproven counts as a collision
@@ -53,19 +61,32 @@ def _first_colliding_middle(
     return int(step[k]), float(fraction[k]), middles[k]
 
 
-def check_samples(checker: PathChecker, q: FloatArray, t: FloatArray) -> CollisionReport:
-    """Check the straight joint-space path through the rows of ``q`` (N, n) at times ``t`` (N,)."""
+def check_samples(
+    checker: PathChecker, q: FloatArray, t: FloatArray, deadline: float | None = None
+) -> CollisionReport:
+    """Check the straight joint-space path through the rows of ``q`` (N, n) at times ``t`` (N,).
+
+    Raises:
+        OutOfTime: ``deadline`` (a ``time.perf_counter()`` value) passed first.
+    """
+
+    def in_time() -> None:
+        if deadline is not None and time.perf_counter() > deadline:
+            raise OutOfTime
+
     margin = checker.margin
     distance, arm, other = checker._clearance(np.ascontiguousarray(q))
     evaluations = q.shape[0]
     min_clearance = float(distance.min())
     bad = np.flatnonzero(~(distance > margin))
     first_hit = int(bad[0]) if bad.size else q.shape[0]
-    # The earliest collision found so far: (time, sample, between, pair, q).
-    best: tuple[float, int, bool, tuple[str, str], FloatArray] | None = None
+    # The earliest collision found so far: its time, sample, whether between samples, pair,
+    # configuration, clearance [m] and fraction of its interval.
+    best: _Hit | None = None
     if bad.size:
         k = first_hit
-        best = (float(t[k]), k, False, checker.pair_names(int(arm[k]), int(other[k])), q[k])
+        pair = checker.pair_names(int(arm[k]), int(other[k]))
+        best = _Hit(float(t[k]), k, False, pair, q[k], float(distance[k]), 0.0)
     # Intervals before the first colliding sample: (start sample, s0, s1, qa, qb, da, db).
     count = max(0, min(first_hit, q.shape[0] - 1))
     index: NDArray[np.intp] = np.arange(count)
@@ -79,7 +100,8 @@ def check_samples(checker: PathChecker, q: FloatArray, t: FloatArray) -> Collisi
         slack[:] = 0.0
     tested = slack > 0.0  # the others (ends within 25 um of the margin) go to the splits
     keep = np.ones(count, dtype=bool)
-    keep[tested] = ~sweep_free(checker, qa[tested], qb[tested], slack[tested])
+    keep[tested] = ~sweep_free(checker, qa[tested], qb[tested], slack[tested], deadline)
+    in_time()
     index = index[keep]
     s0, s1, qa, qb, da, db, slack = (x[keep] for x in (s0, s1, qa, qb, da, db, slack))
     found = None
@@ -87,10 +109,11 @@ def check_samples(checker: PathChecker, q: FloatArray, t: FloatArray) -> Collisi
         found = _first_colliding_middle(checker, qa, qb, np.maximum(slack, _SEARCH))
     if found is not None:
         j, fraction, qm = found
-        time = float(t[index[j]] + fraction * (t[index[j] + 1] - t[index[j]]))
-        if best is None or time < best[0]:
-            _, am, om = checker._clearance(qm[None])
-            best = (time, int(index[j]), True, checker.pair_names(int(am[0]), int(om[0])), qm)
+        when = float(t[index[j]] + fraction * (t[index[j] + 1] - t[index[j]]))
+        if best is None or when < best.time:
+            dh, am, om = checker._clearance(qm[None])
+            pair = checker.pair_names(int(am[0]), int(om[0]))
+            best = _Hit(when, int(index[j]), True, pair, qm, float(dh[0]), fraction)
         evaluations += 1
     for _ in range(_MAX_ROUNDS):
         if index.size == 0:
@@ -99,11 +122,12 @@ def check_samples(checker: PathChecker, q: FloatArray, t: FloatArray) -> Collisi
         keep = ~covered
         if best is not None:  # only what could come before the collision found
             start = t[index] + s0 * (t[np.minimum(index + 1, t.size - 1)] - t[index])
-            keep &= start < best[0]
+            keep &= start < best.time
         index = index[keep]
         s0, s1, qa, qb, da, db = (x[keep] for x in (s0, s1, qa, qb, da, db))
         if index.size == 0:
             break
+        in_time()
         short = np.abs(qb - qa).max(axis=1) < _MIN_STEP
         qm = 0.5 * (qa + qb)
         dm, am, om = checker._clearance(np.ascontiguousarray(qm))
@@ -115,9 +139,17 @@ def check_samples(checker: PathChecker, q: FloatArray, t: FloatArray) -> Collisi
             times = t[index] + sm * (t[np.minimum(index + 1, t.size - 1)] - t[index])
             times = np.where(hit, times, np.inf)
             j = int(np.argmin(times))
-            if best is None or times[j] < best[0]:
+            if best is None or times[j] < best.time:
                 pair = checker.pair_names(int(am[j]), int(om[j]))
-                best = (float(times[j]), int(index[j]), True, pair, qm[j])
+                best = _Hit(
+                    float(times[j]),
+                    int(index[j]),
+                    True,
+                    pair,
+                    qm[j],
+                    float(dm[j] + margin),
+                    float(sm[j]),
+                )
         go = ~hit
         index = np.concatenate([index[go], index[go]])
         s0, s1 = np.concatenate([s0[go], sm[go]]), np.concatenate([sm[go], s1[go]])
@@ -126,17 +158,43 @@ def check_samples(checker: PathChecker, q: FloatArray, t: FloatArray) -> Collisi
     else:  # rounds exhausted with intervals left: conservatively, a collision at the first
         if index.size:
             j = int(np.argmin(index))
-            if best is None or t[index[j]] < best[0]:
-                _, a1, o1 = checker._clearance(np.ascontiguousarray(qa[j : j + 1]))
-                best = (
+            if best is None or t[index[j]] < best.time:
+                d1, a1, o1 = checker._clearance(np.ascontiguousarray(qa[j : j + 1]))
+                pair = checker.pair_names(int(a1[0]), int(o1[0]))
+                best = _Hit(
                     float(t[index[j]]),
                     int(index[j]),
                     True,
-                    checker.pair_names(int(a1[0]), int(o1[0])),
+                    pair,
                     qa[j],
+                    float(d1[0]),
+                    float(s0[j]),
                 )
     if best is None:
         return CollisionReport(True, min_clearance, None, None, False, None, None, evaluations)
-    time, sample, between, pair, q_hit = best
-    # The report keeps a read-only copy of q_hit.
-    return CollisionReport(False, min_clearance, sample, time, between, pair, q_hit, evaluations)
+    # The smallest clearance counts the colliding configuration (at or under the margin).
+    return CollisionReport(
+        False,
+        min(min_clearance, best.clearance),
+        best.sample,
+        best.time,
+        best.between,
+        best.pair,
+        best.q,  # the report keeps a read-only copy
+        evaluations,
+        clearance=best.clearance,
+        fraction=best.fraction,
+    )
+
+
+@dataclass(frozen=True)
+class _Hit:
+    """A collision found: time, sample, between samples, pair, q, clearance [m], fraction."""
+
+    time: float
+    sample: int
+    between: bool
+    pair: tuple[str, str]
+    q: FloatArray
+    clearance: float
+    fraction: float

@@ -27,10 +27,12 @@ from .._errors import InvalidArgumentError, PlanningFailed, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_int, describe, frozen
 from ._checker import CollisionChecker
+from ._path import OutOfTime, check_samples
 from ._sweep import SLACK, quantized_slacks, step_bounds, sweep_free
 
-__all__ = ["plan_path"]
+__all__ = ["PlannedPath", "plan_path"]
 
+_ENDS = np.array([0.0, 1.0])  # the sample times of one segment
 _WRAP = math.pi  # sampling range of a joint without limits: [-pi, pi]
 _REFINE = 2  # finer sweep tests of a step the slack leaves unproven (1/8, 1/64 of it)
 
@@ -82,6 +84,7 @@ class _Planner:
         self.margin = checker.margin
         self.sweep = checker._slow_clearance
         self.ends: list[tuple[FloatArray, float]] = []  # (start or goal, its slack)
+        self.refused: list[FloatArray] = []  # where steps were not proven (the newest last)
 
     def clearance(self, q: FloatArray) -> FloatArray:
         """Clearance minus the margin [m] of each row; +-inf (free or not) in sweep mode."""
@@ -100,8 +103,8 @@ class _Planner:
         return slack
 
     def steps_free(self, qa: FloatArray, qb: FloatArray) -> Any:
-        """Whether each step ``qa[k] -> qb[k]`` is proven free (sweep mode)."""
-        return sweep_free(self.checker, qa, qb, self.slacks(qa, qb))
+        """Whether each step ``qa[k] -> qb[k]`` is proven free (sweep mode, before the deadline)."""
+        return sweep_free(self.checker, qa, qb, self.slacks(qa, qb), self.deadline)
 
     def chain_free(self, qa: FloatArray, qb: FloatArray) -> int:
         """How many of the consecutive steps ``qa[k] -> qb[k]`` are proven free, from the first.
@@ -112,7 +115,7 @@ class _Planner:
         first unproven step is refined at a time, and none after the deadline.
         """
         slack = self.slacks(qa, qb)
-        free = sweep_free(self.checker, qa, qb, slack)
+        free = sweep_free(self.checker, qa, qb, slack, self.deadline)
         k = 0
         while True:
             unproven = np.flatnonzero(~free[k:])
@@ -124,17 +127,49 @@ class _Planner:
             finer = slack[k : k + 1]
             for _ in range(_REFINE):
                 finer = finer / 8.0
-                if sweep_free(self.checker, qa[k : k + 1], qb[k : k + 1], finer)[0]:
+                if sweep_free(self.checker, qa[k : k + 1], qb[k : k + 1], finer, self.deadline)[0]:
                     break
             else:
                 return k
             k += 1
 
     def segment_free(self, a: FloatArray, b: FloatArray) -> bool:
-        """Whether the straight segment from ``a`` to ``b`` is proven free."""
+        """Whether the straight segment from ``a`` to ``b`` is proven free (before the deadline)."""
         if self.sweep:
             return bool(self.steps_free(a[None], b[None])[0])
-        return self.checker.check_segment(a, b).ok
+        try:
+            report = check_samples(self.checker, np.stack([a, b]), _ENDS, self.deadline)
+        except OutOfTime:
+            return False
+        return report.ok
+
+    def note_refused(self, q: FloatArray) -> None:
+        """Keep (the last 64 of) the configurations where a step was not proven free."""
+        self.refused.append(q.copy())
+        if len(self.refused) > 64:
+            del self.refused[0]
+
+    def blocking_pair(self) -> tuple[tuple[str, str] | None, str]:
+        """The pair nearest most often where steps were refused, checked until the deadline."""
+        counts: dict[tuple[str, str], int] = {}
+        seen = 0
+        samples = self.refused[::-1]
+        for lo in range(0, len(samples), 8):  # newest first, 8 clearances a batch
+            if time.perf_counter() > self.deadline:
+                break
+            _, arm, other = self.checker._clearance(np.ascontiguousarray(samples[lo : lo + 8]))
+            for a, o in zip(arm.tolist(), other.tolist(), strict=True):
+                pair = self.checker.pair_names(int(a), int(o))
+                if pair != ("", ""):
+                    counts[pair] = counts.get(pair, 0) + 1
+                    seen += 1
+        if not counts:
+            return None, ""
+        pair = max(counts, key=lambda key: counts[key])
+        return pair, (
+            f"; the pair nearest where the trees' steps were refused, in {counts[pair]} of "
+            f"{seen} such configurations"
+        )
 
     def edge_free(self, a: FloatArray, b: FloatArray, da: float, db: float) -> bool:
         if not (da > 0.0 and db > 0.0):
@@ -171,6 +206,8 @@ class _Planner:
                     break
                 previous, d_previous = points[k], float(d[k])
                 accepted += 1
+        if accepted < steps:
+            self.note_refused(points[accepted])
         if accepted == 0:
             return near, False
         last = tree.add(points[:accepted], d[:accepted], near)
@@ -195,6 +232,8 @@ class _Planner:
                 return out + path[i + 1 :]
             j = len(path) - 1
             while j > i + 1 and not self.segment_free(path[i], path[j]):
+                if time.perf_counter() > self.deadline:
+                    return out + path[i + 1 :]
                 j -= 1
             out.append(path[j])
             i = j
@@ -215,7 +254,7 @@ def plan_path(
     seed: int = 0,
     step: float = 0.05,
     shortcuts: int = 50,
-) -> FloatArray:
+) -> PlannedPath:
     """A collision-free joint path from ``q_start`` to ``q_goal``.
 
     RRT-Connect in joint space within the arm's limits (bidirectional trees
@@ -240,12 +279,18 @@ def plan_path(
 
     Returns:
         Waypoints [rad], shape ``(K, n)``, K >= 2, first row ``q_start`` and
-        last row ``q_goal`` (read-only).
+        last row ``q_goal`` (read-only): a :class:`PlannedPath`, whose
+        ``time_to_first_solution`` and ``planning_time`` say how long it took.
+        Every phase (the straight segment, the trees, the shortcuts and the
+        greedy pass) stops at ``timeout``: the call returns within it, give
+        or take one batch of the core (a few milliseconds).
 
     Raises:
         PlanningFailed: ``q_start`` or ``q_goal`` collides (its ``pair`` and
             ``argument`` say which shapes and which end), or no path was found
-            within ``timeout``.
+            within ``timeout`` (its ``pair``: the pair nearest most often where
+            the trees' steps were refused; the message says that neither end
+            collides).
         JointLimitError: ``q_start`` or ``q_goal`` is outside the limits.
         InvalidArgumentError: a bad checker, timeout, seed or step.
     """
@@ -273,24 +318,31 @@ def plan_path(
                 pair,
                 argument=name,
             )
+    clear_ends = checker._clearance(ends)[0] if planner.sweep else d_ends + checker.margin
     if planner.sweep:  # the pieces next to an end must pass with the slack: 0.4 of its room
-        rooms = quantized_slacks(0.4 * (checker._clearance(ends)[0] - checker.margin))
+        rooms = quantized_slacks(0.4 * (clear_ends - checker.margin))
         planner.ends = [(start, float(rooms[0])), (goal, float(rooms[1]))]
     rng = np.random.default_rng(seed)
     if planner.segment_free(start, goal):
-        return _result([start, goal])
+        return _result([start, goal], started, time.perf_counter(), 0)
     lower = np.where(np.isfinite(arm.lower), arm.lower, -_WRAP)
     upper = np.where(np.isfinite(arm.upper), arm.upper, _WRAP)
     scale = np.ones(arm.n)
     trees = (_Tree(start, float(d_ends[0])), _Tree(goal, float(d_ends[1])))
     limit = 8.0 * step
     iterations = 0
+    # The search stops a little before the deadline, to name the pair that blocked it.
+    reserve = min(0.1 * timeout, 0.25)
     while True:
         iterations += 1
-        if time.perf_counter() > planner.deadline:
+        if time.perf_counter() > planner.deadline - reserve:
+            blocking, share = planner.blocking_pair()
             raise PlanningFailed(
                 f"no path found within the timeout of {timeout:g} s ({iterations} iterations, "
-                f"{trees[0].size + trees[1].size} nodes); raise timeout or margin-check the scene"
+                f"{trees[0].size + trees[1].size} nodes); neither q_start nor q_goal is in "
+                f"collision (clearances {clear_ends[0]:.4g} m and {clear_ends[1]:.4g} m)"
+                f"{share}; raise timeout, or lower the margin or move the obstacles",
+                blocking,
             )
         a, b = trees if iterations % 2 else trees[::-1]
         target = rng.uniform(lower, upper)
@@ -302,10 +354,37 @@ def plan_path(
                 path_a, path_b = path_b, path_a
             path = path_a[::-1] + path_b[1:]
             break
+    found = time.perf_counter()
     path = planner.shortcut(path, rng, shortcuts)
     path[0], path[-1] = start, goal
-    return _result(path)
+    return _result(path, started, found, iterations)
 
 
-def _result(path: list[FloatArray]) -> FloatArray:
-    return frozen(np.array(path, dtype=np.float64))
+class PlannedPath(np.ndarray[Any, np.dtype[np.float64]]):
+    """The waypoints [rad] of :func:`plan_path`, shape ``(K, n)`` (read-only), and its timing.
+
+    An ``ndarray`` in every other way (a slice or a view keeps the attributes).
+
+    Attributes:
+        time_to_first_solution: Seconds from the call to the first path found
+            (the straight segment, or the trees' connection), before shortcuts.
+        planning_time: Seconds from the call to the return.
+        iterations: RRT-Connect iterations (0: the straight segment was free).
+    """
+
+    time_to_first_solution: float
+    planning_time: float
+    iterations: int
+
+    def __array_finalize__(self, obj: Any) -> None:
+        self.time_to_first_solution = float(getattr(obj, "time_to_first_solution", math.nan))
+        self.planning_time = float(getattr(obj, "planning_time", math.nan))
+        self.iterations = int(getattr(obj, "iterations", 0))
+
+
+def _result(path: list[FloatArray], started: float, found: float, iterations: int) -> PlannedPath:
+    out = frozen(np.array(path, dtype=np.float64)).view(PlannedPath)
+    out.time_to_first_solution = found - started
+    out.planning_time = time.perf_counter() - started
+    out.iterations = iterations
+    return out

@@ -15,9 +15,9 @@ from .._typing import ArrayLike
 from .._validate import describe, read_text_capped
 from . import _obstacles as records
 from ._mesh_file import load_mesh_file, mesh_path
-from ._obstacles import MeshObstacle, Obstacle, _scale
+from ._obstacles import MAX_SCENE_POINTS, MeshObstacle, Obstacle, _scale
 
-__all__ = ["MAX_SCENE_BYTES", "Scene"]
+__all__ = ["MAX_SCENE_BYTES", "MAX_SCENE_POINTS", "Scene"]
 
 MAX_SCENE_BYTES = 64 * 1024 * 1024
 """A scene file larger than this [bytes] is refused by :meth:`Scene.load` (64 MiB)."""
@@ -115,6 +115,19 @@ class Scene:
         if not isinstance(obstacle, tuple(_KINDS.values())):
             raise InvalidArgumentError("obstacle", "an obstacle record", describe(obstacle))
         self._name(obstacle.name, obstacle.kind)
+        if isinstance(obstacle, records.PointsObstacle):
+            total = obstacle.points.shape[0] + sum(
+                o.points.shape[0]
+                for o in self._obstacles.values()
+                if isinstance(o, records.PointsObstacle)
+            )
+            if total > MAX_SCENE_POINTS:
+                raise InvalidArgumentError(
+                    "points",
+                    f"at most {MAX_SCENE_POINTS} points (MAX_SCENE_POINTS) in a scene's clouds "
+                    "together: thin the clouds",
+                    f"{total} with {obstacle.name!r}",
+                )
         self._obstacles[obstacle.name] = obstacle
         return obstacle.name
 
@@ -278,22 +291,36 @@ class Scene:
         return json.dumps({"format": _FORMAT, "version": _VERSION, "obstacles": items})
 
     @classmethod
-    def from_json(cls, text: str, *, folder: str | os.PathLike[str] | None = None) -> Scene:
+    def from_json(
+        cls,
+        text: str,
+        *,
+        folder: str | os.PathLike[str] | None = None,
+        allow_outside: bool = False,
+    ) -> Scene:
         """A scene from :meth:`to_json`'s text (a leading UTF-8 byte-order mark is skipped).
+
+        A mesh file must lie in ``folder`` or below it (its real path, symbolic
+        links followed): a scene file that names ``../../x.stl`` or
+        ``/home/x.stl`` is refused unless ``allow_outside`` is True.
 
         Args:
             text: The JSON text.
             folder: Where a mesh's relative ``path`` is taken from; None for the
                 working folder (:meth:`load` passes the JSON file's folder).
+            allow_outside: Whether mesh files outside ``folder`` are read.
 
         Raises:
             InvalidArgumentError: not such JSON, an unknown kind, a missing or
-                bad field (the message names it and the obstacle).
+                bad field (the message names it and the obstacle), or a mesh
+                path outside ``folder`` without ``allow_outside``.
             CukekinError: a mesh file that is missing or cannot be read (the
                 message names the file and the obstacle).
         """
         if folder is not None:
             _check_path(folder, "folder")
+        if not isinstance(allow_outside, bool):
+            raise InvalidArgumentError("allow_outside", "a bool", describe(allow_outside))
         base = None if folder is None else Path(folder)
         if isinstance(text, str) and text.startswith(_BOM):
             text = text[len(_BOM) :]
@@ -325,9 +352,16 @@ class Scene:
                     f"obstacles[{k}].kind", f"one of {sorted(_KINDS)}", describe(kind)
                 )
             fields = {key: value for key, value in item.items() if key != "kind"}
+            points = fields.get("points")
+            if kind == "points" and isinstance(points, list) and len(points) > MAX_SCENE_POINTS:
+                raise InvalidArgumentError(  # before numpy reads millions of lists
+                    f"obstacles[{k}].points",
+                    f"at most {MAX_SCENE_POINTS} points (MAX_SCENE_POINTS)",
+                    f"{len(points)} points",
+                )
             try:
                 if kind == "mesh" and fields.get("path") is not None:
-                    scene.add(_mesh_fields(fields, base, k))
+                    scene.add(_mesh_fields(fields, base, k, allow_outside))
                 else:
                     scene.add(_KINDS[kind](**fields))
             except CukekinError:
@@ -356,11 +390,16 @@ class Scene:
             raise InvalidArgumentError("path", "a writable file", f"{path!s} ({exc})") from exc
 
     @classmethod
-    def load(cls, path: str | os.PathLike[str]) -> Scene:
+    def load(cls, path: str | os.PathLike[str], *, allow_outside: bool = False) -> Scene:
         """Read a scene written by :meth:`save`.
 
         A mesh's relative ``path`` is taken from the JSON file's folder; its
-        file is read again.
+        file is read again. It must lie in that folder or below it, unless
+        ``allow_outside`` (see :meth:`from_json`).
+
+        Args:
+            path: The scene file.
+            allow_outside: Whether mesh files outside the scene file's folder are read.
 
         Raises:
             InvalidArgumentError: ``path`` is not a path, the file cannot be
@@ -371,7 +410,8 @@ class Scene:
         text = read_text_capped(
             path, "path", "a readable scene file", cap=MAX_SCENE_BYTES, cap_name="MAX_SCENE_BYTES"
         )
-        return cls.from_json(text, folder=Path(os.path.abspath(os.fspath(path))).parent)
+        folder = Path(os.path.abspath(os.fspath(path))).parent
+        return cls.from_json(text, folder=folder, allow_outside=allow_outside)
 
 
 _IDENTITY = tuple(float(v) for v in np.eye(4).reshape(-1))
@@ -422,8 +462,10 @@ def _pose(pose: object) -> object:
     return _IDENTITY if pose is None else pose
 
 
-def _mesh_fields(fields: dict[str, Any], folder: Path | None, index: int) -> MeshObstacle:
-    """A mesh obstacle from a JSON item that names its file."""
+def _mesh_fields(
+    fields: dict[str, Any], folder: Path | None, index: int, allow_outside: bool
+) -> MeshObstacle:
+    """A mesh obstacle from a JSON item that names its file (inside ``folder``, unless allowed)."""
     unknown = sorted(set(fields) - _MESH_FILE_FIELDS)
     if unknown or "name" not in fields:
         raise InvalidArgumentError(
@@ -431,6 +473,16 @@ def _mesh_fields(fields: dict[str, Any], folder: Path | None, index: int) -> Mes
             f"the fields of a mesh obstacle from a file ({sorted(_MESH_FILE_FIELDS)})",
             f"{sorted(fields)}",
         )
+    if not allow_outside:
+        base = os.path.realpath(Path.cwd() if folder is None else folder)
+        where = os.path.realpath(mesh_path(fields["path"], folder))
+        if os.path.commonpath([base, where]) != base:
+            raise InvalidArgumentError(
+                f"obstacles[{index}].path",
+                f"a mesh file in the scene's folder {base!r} or below it (pass "
+                "allow_outside=True to read others)",
+                repr(fields["path"]),
+            )
     try:
         return _mesh_from_file(
             fields["name"],

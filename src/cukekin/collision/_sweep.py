@@ -20,6 +20,7 @@ within the slack of the margin): the callers then decide with exact clearances
 
 from __future__ import annotations
 
+import time
 from typing import Any, Protocol
 
 import numpy as np
@@ -134,22 +135,45 @@ def _pieces(
     return step, fraction, middles, own[step]
 
 
+_CHUNK = 2048  # pieces per batch of the core when a deadline is given
+
+
 def sweep_free(
-    checker: PathChecker, qa: FloatArray, qb: FloatArray, slack: FloatArray | float
+    checker: PathChecker,
+    qa: FloatArray,
+    qb: FloatArray,
+    slack: FloatArray | float,
+    deadline: float | None = None,
 ) -> BoolArray:
     """Whether each step ``qa[k] -> qb[k]`` (K, n) is proven free with ``slack`` [m] > 0.
 
-    All the steps' pieces go to the core in one batch. True proves the whole
-    step free (the margin kept); False says only that some piece's middle
-    comes within ``slack`` of the margin (or its slack is 0). ``slack``: a
-    float or one per step.
+    All the steps' pieces go to the core in one batch (with a ``deadline``, in
+    batches of about 2048 pieces, and the steps not reached by then are not
+    proven). True proves the whole step free (the margin kept); False says
+    only that some piece's middle comes within ``slack`` of the margin (or
+    its slack is 0, or the deadline came first). ``slack``: a float or one
+    per step; ``deadline``: a ``time.perf_counter()`` value.
     """
     slacks = np.broadcast_to(np.asarray(slack, dtype=np.float64), qa.shape[:1])
     result: BoolArray = np.zeros(qa.shape[0], dtype=bool)
-    tested = slacks > 0.0  # no slack: nothing proven
-    if tested.any():
-        step, _, middles, own = _pieces(checker, qa[tested], qb[tested], slacks[tested])
+    tested = np.flatnonzero(slacks > 0.0)  # no slack: nothing proven
+    if tested.size == 0:
+        return result
+    step, _, middles, own = _pieces(checker, qa[tested], qb[tested], slacks[tested])
+    starts = np.flatnonzero(np.diff(step, prepend=-1))
+    if deadline is None:
         free = checker._free_extra(middles, np.ascontiguousarray(own + _GJK_SLACK))
-        starts = np.flatnonzero(np.diff(step, prepend=-1))
         result[tested] = np.logical_and.reduceat(free, starts)
+        return result
+    ends = np.append(starts[1:], step.size)
+    lo = 0  # the first step of the next batch
+    while lo < starts.size and time.perf_counter() <= deadline:
+        hi = int(np.searchsorted(starts, starts[lo] + _CHUNK, side="right"))
+        hi = max(hi, lo + 1)
+        a, b = int(starts[lo]), int(ends[hi - 1])
+        free = checker._free_extra(
+            np.ascontiguousarray(middles[a:b]), np.ascontiguousarray(own[a:b] + _GJK_SLACK)
+        )
+        result[tested[lo:hi]] = np.logical_and.reduceat(free, starts[lo:hi] - a)
+        lo = hi
     return result

@@ -88,6 +88,8 @@ class CucumberArm(Arm):
             ``l4=200`` is millimetres), or a limit pair is empty.
     """
 
+    _paper_gripper = True  # the checker's default end-effector is this arm's gripper
+
     def __init__(
         self,
         *,

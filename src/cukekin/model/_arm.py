@@ -65,6 +65,10 @@ class Arm:
         InvalidArgumentError: ``table`` is not a DHTable.
     """
 
+    _paper_gripper: bool = False
+    """Whether a collision checker gives the arm the paper's gripper and cutter when no
+    end-effector is asked for (the cucumber arm's); any other arm gets its own geometry."""
+
     _ik_point: Callable[[Any, Any], Any] | None = None
     """An arm's one-target fast path: ``(target, pitch)`` -> the solution of one target
     given plainly, or None (then :meth:`_solve_ik` runs); None: the arm has none."""

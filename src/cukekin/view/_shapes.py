@@ -33,7 +33,7 @@ import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import FloatArray, IntArray
-from .._validate import as_float, as_float_array, as_transform, as_vector, describe
+from .._validate import MAX_LENGTH, as_float, as_float_array, as_transform, as_vector, describe
 
 __all__ = ["Shape", "ShapeKind", "frame_of_axis", "read_scene", "read_shape"]
 
@@ -101,6 +101,37 @@ def _shape(
 def read_shape(obstacle: Any, index: int = 0, argument: str = "scene") -> Shape:
     """One obstacle as a :class:`Shape` (the table of the module docstring).
 
+    Every coordinate and size is within ``MAX_LENGTH`` (1e6 m), as a
+    ``cukekin.Scene`` keeps them: a 1e308 would overflow what the browser draws.
+
+    Args:
+        obstacle: The obstacle (an object or a mapping).
+        index: Its place in the scene, for its default name and messages.
+        argument: The argument it came in, for messages.
+
+    Returns:
+        The shape.
+
+    Raises:
+        InvalidArgumentError: nothing in it says what to draw, or a value is
+            not finite or beyond 1e6 m, a radius or size is not > 0.
+        ShapeError: a point or a size does not have 3 values.
+    """
+    shape = _read_shape(obstacle, index, argument)
+    for field_name in ("center", "size", "points"):
+        values = np.asarray(getattr(shape, field_name))
+        if not (np.abs(values) <= MAX_LENGTH).all():
+            raise InvalidArgumentError(
+                f"{argument}[{index}]",
+                f"coordinates and sizes within {MAX_LENGTH:g} m (as a Scene keeps them)",
+                f"a {shape.kind} whose {field_name} goes beyond",
+            )
+    return shape
+
+
+def _read_shape(obstacle: Any, index: int, argument: str) -> Shape:
+    """One obstacle as a :class:`Shape` (the table of the module docstring).
+
     Args:
         obstacle: The obstacle (an object or a mapping).
         index: Its place in the scene, for its default name and messages.
@@ -121,6 +152,8 @@ def read_shape(obstacle: Any, index: int = 0, argument: str = "scene") -> Shape:
     if _has(obstacle, "p0", "p1", "radius"):
         p0 = as_vector(_get(obstacle, "p0"), f"{where}.p0", 3)
         p1 = as_vector(_get(obstacle, "p1"), f"{where}.p1", 3)
+        if not (np.abs(np.concatenate([p0, p1])) <= MAX_LENGTH).all():  # before its length
+            raise InvalidArgumentError(where, f"coordinates within {MAX_LENGTH:g} m", "larger")
         radius = as_float(_get(obstacle, "radius"), f"{where}.radius", positive=True, unit="m")
         length = float(np.linalg.norm(p1 - p0))
         axis = (p1 - p0) / length if length > 0.0 else np.array([0.0, 0.0, 1.0])
@@ -242,5 +275,8 @@ def read_scene(scene: Any, targets: Any = None) -> tuple[list[Shape], FloatArray
     own = None if scene is None or isinstance(scene, (list, tuple)) else _get(scene, "targets")
     for value, name in ((own, "scene.targets"), (targets, "targets")):
         if value is not None:
-            rows.append(as_float_array(value, name, last=3).reshape(-1, 3))
+            points = as_float_array(value, name, last=3).reshape(-1, 3)
+            if not (np.abs(points) <= MAX_LENGTH).all():
+                raise InvalidArgumentError(name, f"points within {MAX_LENGTH:g} m", "larger ones")
+            rows.append(points)
     return shapes, np.concatenate(rows)
