@@ -333,3 +333,15 @@ def test_the_viewer_reads_no_coordinate_beyond_a_scene_s() -> None:
         read_scene([], targets=[[0, 0, 1e308]])
     shapes, _ = read_scene([{"center": [1e6, 0, 0], "radius": 0.1}])
     assert shapes[0].kind == "sphere"
+
+
+def test_a_file_name_that_is_not_utf8_is_read(tmp_path: Path) -> None:
+    # Its str holds a surrogate: the core gets the bytes (a nanobind TypeError leaked).
+    name = os.fsdecode(b"pot\xff.obj")
+    (tmp_path / name).write_text(_TET_OBJ)
+    scene = ck.Scene()
+    scene.add_mesh(tmp_path / name, name="pot")
+    assert scene["pot"].kind == "mesh"
+    with pytest.raises(ck.CukekinError, match="could not be read"):
+        (tmp_path / os.fsdecode(b"bad\xfe.stl")).write_text("solid x\nfacet\n")
+        ck.Scene().add_mesh(tmp_path / os.fsdecode(b"bad\xfe.stl"))

@@ -22,9 +22,9 @@ SHAPE_MESH: int = 4
 
 MESH_FORMATS: str = 'dae obj stl'
 
-def load_mesh_file(path: str, sx: float, sy: float, sz: float, max_bytes: int, max_triangles: int) -> tuple[NDArray[numpy.float64], NDArray[numpy.int32], list[str]]:
+def load_mesh_file(path: bytes, sx: float, sy: float, sz: float, max_bytes: int, max_triangles: int) -> tuple[NDArray[numpy.float64], NDArray[numpy.int32]]:
     """
-    (vertices (V, 3), triangles (T, 3) int32, files read) of a mesh file read by assimp through checked opens (regular files, max_bytes in all; see mesh_file.hpp); ValueError naming the file otherwise.
+    (vertices (V, 3), triangles (T, 3) int32) of a mesh file (its path as bytes) read by assimp through checked opens (regular files, max_bytes in all; see mesh_file.hpp); ValueError otherwise, its message what is wrong with the file.
     """
 
 class Checker:

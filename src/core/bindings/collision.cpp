@@ -7,7 +7,6 @@
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
-#include <nanobind/stl/vector.h>
 
 #include <cstdint>
 #include <stdexcept>
@@ -61,8 +60,9 @@ NB_MODULE(_col_core, m) {
 
   m.def(
       "load_mesh_file",
-      [](const std::string& path, double sx, double sy, double sz, std::uint64_t max_bytes,
+      [](nb::bytes path_bytes, double sx, double sy, double sz, std::uint64_t max_bytes,
          std::uint64_t max_triangles) {
+        const std::string path(path_bytes.c_str(), path_bytes.size());  // os.fsencode's bytes
         const double scale[3] = {sx, sy, sz};
         cukekin::col::MeshData data;
         std::string error;
@@ -73,10 +73,18 @@ NB_MODULE(_col_core, m) {
           } catch (const cukekin::col::MeshFileError& exc) {
             error = exc.what();
           } catch (const std::exception& exc) {  // assimp's own (bad_alloc...)
-            error = "the mesh file '" + path + "' could not be read: " + exc.what();
+            error = std::string("could not be read: ") + exc.what();
           }
         }
-        if (!error.empty()) throw nb::value_error(error.c_str());
+        if (!error.empty()) {  // file names need not be UTF-8: their bytes escaped
+          PyObject* text = PyUnicode_DecodeUTF8(error.data(), static_cast<Py_ssize_t>(error.size()),
+                                                "backslashreplace");
+          if (text != nullptr) {
+            PyErr_SetObject(PyExc_ValueError, text);
+            Py_DECREF(text);
+          }
+          throw nb::python_error();
+        }
         const std::size_t v = data.vertices.size() / 3, t = data.triangles.size() / 3;
         auto* vertices = new std::vector<double>(std::move(data.vertices));
         auto* triangles = new std::vector<std::int32_t>(std::move(data.triangles));
@@ -85,13 +93,13 @@ NB_MODULE(_col_core, m) {
                           [](void* p) noexcept { delete static_cast<std::vector<std::int32_t>*>(p); });
         nb::ndarray<nb::numpy, double> va(vertices->data(), {v, 3}, own_v);
         nb::ndarray<nb::numpy, std::int32_t> ta(triangles->data(), {t, 3}, own_t);
-        return std::make_tuple(va, ta, std::move(data.files));
+        return std::make_tuple(va, ta);
       },
       nb::arg("path"), nb::arg("sx"), nb::arg("sy"), nb::arg("sz"), nb::arg("max_bytes"),
       nb::arg("max_triangles"),
-      "(vertices (V, 3), triangles (T, 3) int32, files read) of a mesh file read by assimp "
-      "through checked opens (regular files, max_bytes in all; see mesh_file.hpp); "
-      "ValueError naming the file otherwise.");
+      "(vertices (V, 3), triangles (T, 3) int32) of a mesh file (its path as "
+      "bytes) read by assimp through checked opens (regular files, max_bytes in all; see "
+      "mesh_file.hpp); ValueError otherwise, its message what is wrong with the file.");
 
   nb::class_<Checker>(m, "Checker", "An arm's shapes and a scene's, held in C++ (read-only).")
       .def(

@@ -153,11 +153,10 @@ bool is_format(const std::string& ext) {
 
 MeshData load_mesh_file(const std::string& path, const double scale[3], std::uint64_t max_bytes,
                         std::uint64_t max_triangles) {
-  const std::string shown = quoted(path);
   const std::string ext = lower_extension(path);
   if (!is_format(ext))
-    throw MeshFileError("the mesh file " + shown + " is not one of the formats read (" +
-                        std::string(kMeshFormats) + " by extension): convert it to STL or OBJ");
+    throw MeshFileError("is not one of the formats read (" + std::string(kMeshFormats) +
+                        " by extension): convert it to STL or OBJ");
   Assimp::Importer importer;
   auto* io = new CheckedIO(max_bytes);  // the importer owns and deletes it
   importer.SetIOHandler(io);
@@ -174,16 +173,15 @@ MeshData load_mesh_file(const std::string& path, const double scale[3], std::uin
                         aiProcess_ImproveCacheLocality | aiProcess_FindDegenerates |
                         aiProcess_JoinIdenticalVertices);
   if (!io->refused().empty())
-    throw MeshFileError("the mesh file " + shown + " reads a file that is refused: " +
-                        io->refused());
+    throw MeshFileError("reads a file that is refused: " + io->refused());
   if (scene == nullptr)
-    throw MeshFileError("the mesh file " + shown + " could not be read by assimp: " +
+    throw MeshFileError(std::string("could not be read by assimp: ") +
                         importer.GetErrorString());
   const auto index = importer.GetPropertyInteger("importerIndex", -1);
   if (index < 0 || static_cast<std::size_t>(index) != importer.GetImporterIndex(ext.c_str()))
-    throw MeshFileError("the mesh file " + shown + " was not read as " + ext);
+    throw MeshFileError("was not read as " + ext);
   if (!scene->HasMeshes() || scene->mRootNode == nullptr)
-    throw MeshFileError("the mesh file " + shown + " has no meshes");
+    throw MeshFileError("has no meshes");
   // Count first: instances of one mesh in many nodes multiply its triangles.
   std::uint64_t triangles = 0, vertices = 0, depth_work = 0;
   std::vector<const aiNode*> stack{scene->mRootNode};
@@ -193,21 +191,21 @@ MeshData load_mesh_file(const std::string& path, const double scale[3], std::uin
     for (const aiNode* up = node->mParent; up != nullptr; up = up->mParent) ++depth_work;
     for (unsigned i = 0; i < node->mNumMeshes; ++i) {
       if (node->mMeshes[i] >= scene->mNumMeshes)
-        throw MeshFileError("the mesh file " + shown + " names a mesh it does not hold");
+        throw MeshFileError("names a mesh it does not hold");
       const aiMesh* mesh = scene->mMeshes[node->mMeshes[i]];
       triangles += mesh->mNumFaces;
       vertices += mesh->mNumVertices;
     }
     if (depth_work > 64 * max_triangles)  // placing the vertices walks up every node's parents
-      throw MeshFileError("the mesh file " + shown + " has its nodes nested too deeply");
+      throw MeshFileError("has its nodes nested too deeply");
     for (unsigned i = node->mNumChildren; i-- > 0;) stack.push_back(node->mChildren[i]);
   }
   if (triangles > max_triangles)
-    throw MeshFileError("the mesh file " + shown + " has " + std::to_string(triangles) +
+    throw MeshFileError("has " + std::to_string(triangles) +
                         " triangles, more than the " + std::to_string(max_triangles) +
                         " (MAX_MESH_TRIANGLES) a mesh may have: simplify it");
   if (triangles == 0 || vertices < 3)
-    throw MeshFileError("the mesh file " + shown + " has no triangles");
+    throw MeshFileError("has no triangles");
   MeshData data;
   data.vertices.reserve(3 * vertices);
   data.triangles.reserve(3 * triangles);
@@ -232,10 +230,10 @@ MeshData load_mesh_file(const std::string& path, const double scale[3], std::uin
       for (unsigned j = 0; j < mesh->mNumFaces; ++j) {
         const aiFace& face = mesh->mFaces[j];
         if (face.mNumIndices != 3)
-          throw MeshFileError("the mesh file " + shown + " has a face that is not a triangle");
+          throw MeshFileError("has a face that is not a triangle");
         for (unsigned k = 0; k < 3; ++k) {
           if (face.mIndices[k] >= mesh->mNumVertices)
-            throw MeshFileError("the mesh file " + shown + " has triangles of missing vertices");
+            throw MeshFileError("has triangles of missing vertices");
           data.triangles.push_back(static_cast<std::int32_t>(offset + face.mIndices[k]));
         }
       }

@@ -34,9 +34,10 @@ struct MeshData {
 };
 
 // Reads `path` (its extension one of kMeshFormats) with every vertex coordinate multiplied
-// by scale[0..2]. Throws MeshFileError with a message naming the file on a refused file
-// (not regular, missing, over max_bytes alone or with the others), a format not read, a
-// file assimp cannot read, no triangles or more than max_triangles.
+// by scale[0..2]. Throws MeshFileError on a refused file (not regular, missing, over
+// max_bytes alone or with the others), a format not read, a file assimp cannot read, no
+// triangles or more than max_triangles: its message is a predicate of the mesh file ("has
+// no triangles"), which the caller names; a file it names is in it, quoted.
 MeshData load_mesh_file(const std::string& path, const double scale[3], std::uint64_t max_bytes,
                         std::uint64_t max_triangles);
 

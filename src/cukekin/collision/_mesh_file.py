@@ -123,12 +123,11 @@ def read_mesh(
     finally:
         os.close(fd)
     try:
-        vertices, triangles, _ = _core_load(
-            str(path), *scale, MAX_MESH_BYTES, _meshes.MAX_MESH_TRIANGLES
+        vertices, triangles = _core_load(
+            os.fsencode(path), *scale, MAX_MESH_BYTES, _meshes.MAX_MESH_TRIANGLES
         )
-    except ValueError as exc:  # the core's message names the file
-        text = str(exc).removeprefix(f"the mesh file {shown}")
-        raise CukekinError(f"{name}{text}") from None
+    except ValueError as exc:  # what is wrong with the file ("has no triangles")
+        raise CukekinError(f"{name} {exc}") from None
     if not np.isfinite(vertices).all():
         raise CukekinError(f"{name} has non-finite vertices")
     return np.ascontiguousarray(vertices), np.ascontiguousarray(triangles, dtype=np.int64)
