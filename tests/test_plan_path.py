@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import pickle
 import time
 from typing import Any
 
@@ -184,6 +185,13 @@ def test_the_result_says_how_long_the_first_path_took(
     assert isinstance(path, np.ndarray) and isinstance(path, ck.PlannedPath)
     assert 0.0 < path.time_to_first_solution <= path.planning_time < 5.0
     assert path.iterations >= 1 and not path.flags.writeable
+    copy = pickle.loads(pickle.dumps(path))
+    assert isinstance(copy, ck.PlannedPath) and not copy.flags.writeable
+    np.testing.assert_array_equal(copy, path)
+    assert (copy.time_to_first_solution, copy.iterations) == (
+        path.time_to_first_solution,
+        path.iterations,
+    )
     view = path[1:]
     assert isinstance(view, ck.PlannedPath)  # views keep the attributes
     assert view.time_to_first_solution == path.time_to_first_solution

@@ -290,7 +290,8 @@ class PlanningFailed(CukekinError):
         reason: Why, in words (no path within the timeout, a start or goal
             in collision).
         pair: The two shapes in collision when the start or the goal
-            collides, else None.
+            collides; on a timeout, the pair nearest most often where the
+            planner's steps were refused (what blocks it), or None.
         argument: ``"q_start"`` or ``"q_goal"`` when that end collides, else None.
     """
 

@@ -376,6 +376,11 @@ class PlannedPath(np.ndarray[Any, np.dtype[np.float64]]):
     planning_time: float
     iterations: int
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # ndarray's own pickle drops the attributes: rebuild through _result's fields.
+        timing = (self.time_to_first_solution, self.planning_time, self.iterations)
+        return (_rebuild_path, (np.array(self), *timing))
+
     def __array_finalize__(self, obj: Any) -> None:
         self.time_to_first_solution = float(getattr(obj, "time_to_first_solution", math.nan))
         self.planning_time = float(getattr(obj, "planning_time", math.nan))
@@ -387,4 +392,11 @@ def _result(path: list[FloatArray], started: float, found: float, iterations: in
     out.time_to_first_solution = found - started
     out.planning_time = time.perf_counter() - started
     out.iterations = iterations
+    return out
+
+
+def _rebuild_path(q: FloatArray, first: float, total: float, iterations: int) -> PlannedPath:
+    """Unpickle a :class:`PlannedPath` (read-only, its timing kept)."""
+    out = frozen(np.array(q, dtype=np.float64)).view(PlannedPath)
+    out.time_to_first_solution, out.planning_time, out.iterations = first, total, iterations
     return out
