@@ -345,3 +345,34 @@ def test_a_file_name_that_is_not_utf8_is_read(tmp_path: Path) -> None:
     with pytest.raises(ck.CukekinError, match="could not be read"):
         (tmp_path / os.fsdecode(b"bad\xfe.stl")).write_text("solid x\nfacet\n")
         ck.Scene().add_mesh(tmp_path / os.fsdecode(b"bad\xfe.stl"))
+
+
+def test_the_viewer_reads_an_arm_s_visual_meshes_through_the_same_checks(
+    tmp_path: Path,
+) -> None:
+    # Pinocchio's loader opened a visual mesh's files itself: a FIFO hung the viewer.
+    os.mkfifo(tmp_path / "fifo.mtl")
+    (tmp_path / "bad.obj").write_text("mtllib fifo.mtl\n" + _TET_OBJ)
+    (tmp_path / "good.obj").write_text(_TET_OBJ)
+    for mesh, drawn in (("bad.obj", "skeleton"), ("good.obj", "mesh")):
+        urdf = tmp_path / f"arm_{mesh}.urdf"
+        urdf.write_text(
+            f"""<robot name="r"><link name="base"/><link name="l1"><visual><geometry>
+            <mesh filename="{mesh}" scale="2 2 2"/></geometry></visual></link>
+            <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+            <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+            </robot>"""
+        )
+        result = _child(
+            f"""
+            import cukekin as ck
+            from cukekin.view._arm_geometry import ArmGeometry
+            geometry = ArmGeometry(ck.Arm.from_urdf({str(urdf)!r}, "l1"), [{str(tmp_path)!r}])
+            part = geometry.parts[0]
+            print("mesh" if geometry._visual is not None else "skeleton", part.vertices.max())
+            """
+        )
+        assert result.returncode == 0, result.stderr
+        assert result.stdout.split()[0] == drawn, result.stdout
+        if drawn == "mesh":
+            assert float(result.stdout.split()[1]) == pytest.approx(0.2)  # the scale applied

@@ -238,8 +238,8 @@ def _loader_message(exc: Exception) -> str:
 _PLACEHOLDER = float(2**40)
 
 
-def _read_meshes(urdf: str) -> tuple[str, list[tuple[FloatArray, IntArray]]]:
-    """The URDF with each collision mesh replaced by a stand-in, and the meshes read.
+def _read_meshes(urdf: str, element: str) -> tuple[str, list[tuple[FloatArray, IntArray]]]:
+    """The URDF with each ``element`` mesh replaced by a stand-in, and the meshes read.
 
     Each file (already resolved to an absolute path by :func:`resolve_meshes`) is
     read by :func:`._mesh_file.read_mesh`, the URDF's ``scale`` applied.
@@ -247,12 +247,12 @@ def _read_meshes(urdf: str) -> tuple[str, list[tuple[FloatArray, IntArray]]]:
     root = ET.fromstring(urdf)
     meshes: list[tuple[FloatArray, IntArray]] = []
     for link in root.iter("link"):
-        for geometry in link.findall("collision/geometry"):
+        for geometry in link.findall(f"{element}/geometry"):
             mesh = geometry.find("mesh")
             if mesh is None:
                 continue
             factors = [float(v) for v in (mesh.get("scale") or "1 1 1").split()]
-            what = f"the collision mesh {{path}} of link {link.get('name', '?')!r}"
+            what = f"the {element} mesh {{path}} of link {link.get('name', '?')!r}"
             path = Path(mesh.get("filename", ""))
             meshes.append(read_mesh(path, (factors[0], factors[1], factors[2]), what))
             geometry.remove(mesh)
@@ -260,27 +260,62 @@ def _read_meshes(urdf: str) -> tuple[str, list[tuple[FloatArray, IntArray]]]:
     return ET.tostring(root, encoding="unicode"), meshes
 
 
-def _urdf_shapes(arm: Arm, folders: list[Path]) -> list[ArmShape]:
-    urdf, meshes = _read_meshes(resolve_meshes(arm.urdf, folders))
+def checked_geometry(
+    arm: Arm, visual: bool, folders: list[Path]
+) -> tuple[Any, dict[int, tuple[FloatArray, IntArray]]]:
+    """The URDF's collision (or visual) ``pinocchio.GeometryModel``, its meshes read by us.
+
+    Every mesh file is found in ``folders`` and read through the core's checked
+    opens (:mod:`._mesh_file`); Pinocchio gets a stand-in sphere for it and opens
+    no file. The model's placements are the URDF's.
+
+    Args:
+        arm: An arm with URDF text.
+        visual: The ``<visual>`` elements; False: the ``<collision>`` ones.
+        folders: Where ``package://`` and relative mesh names are found.
+
+    Returns:
+        The geometry model, and per index of its objects that is a mesh, the
+        mesh's vertices ``(V, 3)`` [m] (the URDF's scale applied) and triangles ``(T, 3)``.
+
+    Raises:
+        CukekinError: a mesh file that is missing, refused or unreadable, or a
+            geometry Pinocchio cannot load.
+    """
+    element = "visual" if visual else "collision"
+    urdf, meshes = _read_meshes(resolve_meshes(arm.urdf, folders, element), element)
+    kind = pin.GeometryType.VISUAL if visual else pin.GeometryType.COLLISION
     try:
-        geometry = pin.buildGeomFromUrdfString(arm.model, urdf, pin.GeometryType.COLLISION)
-    except Exception as exc:  # Boost.Python / std / assimp exceptions
+        geometry = pin.buildGeomFromUrdfString(arm.model, urdf, kind)
+    except Exception as exc:  # Boost.Python / std exceptions
         raise CukekinError(
-            f"Pinocchio could not load the URDF's collision geometry: {_loader_message(exc)}"
+            f"Pinocchio could not load the URDF's {element} geometry: {_loader_message(exc)}"
         ) from None
-    wanted = sum(1 for link in ET.fromstring(urdf).iter("link") for _ in link.findall("collision"))
+    found = {}
+    for k, obj in enumerate(geometry.geometryObjects):
+        shape = obj.geometry
+        if type(shape).__name__ == "Sphere" and float(shape.radius) >= _PLACEHOLDER:
+            found[k] = meshes[int(float(shape.radius) - _PLACEHOLDER)]
+    return geometry, found
+
+
+def _urdf_shapes(arm: Arm, folders: list[Path]) -> list[ArmShape]:
+    geometry, meshes = checked_geometry(arm, False, folders)
+    root = ET.fromstring(arm.urdf)
+    wanted = sum(1 for link in root.iter("link") for _ in link.findall("collision"))
     if len(geometry.geometryObjects) < wanted:
         raise CukekinError(
             f"Pinocchio loaded {len(geometry.geometryObjects)} of the URDF's {wanted} collision "
             "shapes: a <collision> it could not read would be lost"
         )
     shapes = []
-    for obj in geometry.geometryObjects:
-        kind, params = _from_coal(obj.name, obj.geometry)
-        vertices, triangles = None, None
-        if kind == "sphere" and params[0] >= _PLACEHOLDER:
-            vertices, triangles = meshes[int(params[0] - _PLACEHOLDER)]
-            kind, params = "mesh", (float(len(vertices)), float(len(triangles)), 0.0)
+    for k, obj in enumerate(geometry.geometryObjects):
+        vertices, triangles = meshes.get(k, (None, None))
+        if vertices is not None and triangles is not None:
+            kind: ArmShapeKindName = "mesh"
+            params = (float(len(vertices)), float(len(triangles)), 0.0)
+        else:
+            kind, params = _from_coal(obj.name, obj.geometry)
         shapes.append(
             ArmShape(
                 obj.name,

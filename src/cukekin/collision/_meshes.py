@@ -182,10 +182,11 @@ def _check_geometry(collision: ET.Element, link: str) -> None:
         _positive_numbers(shape.get("scale"), 3, f"the <mesh> 'scale' of link {link!r}")
 
 
-def resolve_meshes(urdf: str, package_dirs: list[Path]) -> str:
-    """The URDF text with each collision mesh's file name made an absolute, checked path.
+def resolve_meshes(urdf: str, package_dirs: list[Path], element: str = "collision") -> str:
+    """The URDF text with each ``element`` mesh's file name made an absolute, checked path.
 
-    Visual elements are dropped (the checker reads only collision geometry).
+    The other elements (``visual`` for ``"collision"``, and the other way) are dropped:
+    the checker reads only collision geometry, the viewer only visual geometry.
 
     Raises:
         CukekinError: a mesh file that is missing, empty or too large, a
@@ -198,12 +199,13 @@ def resolve_meshes(urdf: str, package_dirs: list[Path]) -> str:
         root = ET.fromstring(urdf)
     except ET.ParseError as exc:
         raise CukekinError(f"the arm's URDF is not valid XML: {exc}") from None
+    other = "visual" if element == "collision" else "collision"
     for link in root.iter("link"):
-        for visual in link.findall("visual"):
-            link.remove(visual)
-        for collision in link.findall("collision"):
-            _check_geometry(collision, link.get("name", "?"))
-        for mesh in link.findall("collision/geometry/mesh"):
+        for dropped in link.findall(other):
+            link.remove(dropped)
+        for kept in link.findall(element):
+            _check_geometry(kept, link.get("name", "?"))
+        for mesh in link.findall(f"{element}/geometry/mesh"):
             filename = mesh.get("filename", "")
             mesh.set("filename", str(_checked(filename, link.get("name", "?"), package_dirs)))
     return ET.tostring(root, encoding="unicode")

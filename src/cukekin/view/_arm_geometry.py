@@ -21,6 +21,8 @@ import pinocchio as pin
 
 from .._errors import CukekinError
 from .._typing import FloatArray, IntArray
+from ..collision._geometry import checked_geometry
+from ..collision._meshes import package_directories
 from ..model._arm import Arm
 from ._meshes import box_mesh, capsule_mesh, cylinder_mesh, sphere_mesh
 from ._shapes import frame_of_axis
@@ -92,17 +94,18 @@ class ArmGeometry:
         self._data = self._model.createData()
         self._visual: Any = None
         parts: list[Part] = []
+        meshes: dict[int, tuple[FloatArray, IntArray]] = {}
         try:
-            dirs = [str(Path(d)) for d in mesh_dirs]
-            visual = pin.buildGeomFromUrdfString(
-                self._model, arm.urdf, pin.GeometryType.VISUAL, package_dirs=dirs
-            )
-        except Exception:  # no URDF text, or a visual Pinocchio cannot load: a skeleton
+            # The mesh files are read through the collision layer's checked opens (a
+            # FIFO or a 3 GB file a visual names is refused, never waited on).
+            dirs = package_directories([d for d in mesh_dirs if Path(d).is_dir()])
+            visual, meshes = checked_geometry(arm, True, dirs)
+        except Exception:  # no URDF text, or a visual that cannot be loaded: a skeleton
             visual = None
         if visual is not None:
             try:
-                for obj in visual.geometryObjects:
-                    vertices, faces = _mesh_of(obj)
+                for k, obj in enumerate(visual.geometryObjects):
+                    vertices, faces = meshes[k] if k in meshes else _mesh_of(obj)
                     parts.append(Part(obj.name, vertices, faces, _color(obj.meshColor)))
                 if parts:  # a URDF without visuals is drawn as a skeleton too
                     self._visual = visual
