@@ -1,14 +1,14 @@
-"""A URDF's ``<collision>`` meshes: files found, checked and loaded as triangles.
+"""A URDF's ``<collision>`` (or ``<visual>``) meshes: files found and checked.
 
 Mesh file names are resolved here, not by Pinocchio, so that a missing,
 empty or oversized file gets a clear :class:`~cukekin.CukekinError` naming
 the file and the link before any loader reads it: ``package://PKG/rest`` is
 ``DIR/PKG/rest`` for the first of the package directories that holds it,
 ``file://`` and absolute paths are themselves, a relative path is looked up
-in the package directories (pass the URDF's folder there). Pinocchio
-(``buildGeomFromUrdfString``, coal's assimp loader, the URDF's ``scale``
-honoured) then reads the meshes into coal BVH models, whose vertices and
-triangles go to the compiled core.
+in the package directories (pass the URDF's folder there). The files are
+then read by :mod:`._mesh_file` (assimp through the core's checked opens, the
+URDF's ``scale`` applied), and Pinocchio builds the geometry model with a
+stand-in for each mesh (:func:`._geometry.checked_geometry`): it opens no mesh file.
 """
 
 from __future__ import annotations

@@ -288,8 +288,8 @@ class MeshObstacle:
 
     The checker takes it as coal's BVH of its triangles, as Pinocchio checks a
     mesh (a surface: a shape wholly inside a closed mesh does not touch it).
-    Build one from a file with :meth:`~cukekin.Scene.add_mesh` (coal's assimp
-    loader: STL, OBJ, DAE...) or from arrays with
+    Build one from a file with :meth:`~cukekin.Scene.add_mesh` (assimp through
+    checked opens: STL, OBJ, COLLADA) or from arrays with
     :meth:`~cukekin.Scene.add_mesh_arrays`.
 
     Attributes:

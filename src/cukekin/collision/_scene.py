@@ -206,8 +206,11 @@ class Scene:
         pose: ArrayLike | None = None,
         name: str | None = None,
     ) -> str:
-        """Add a triangle mesh read from a file by coal's loader (assimp: STL, OBJ, DAE...).
+        """Add a triangle mesh read from an STL, OBJ or COLLADA file (:data:`MESH_FORMATS`).
 
+        assimp reads it through the core's checked opens: the file and every
+        file it names (an OBJ's ``mtllib``) must be regular files, together
+        within ``MAX_MESH_BYTES``; the triangles are those coal's loader gives.
         The checker takes the mesh's triangles as coal's BVH, as Pinocchio
         does (exact triangle geometry, a surface: not its convex hull, and a
         shape wholly inside a closed mesh does not touch it).
@@ -215,8 +218,8 @@ class Scene:
         Args:
             path: The mesh file; a relative path is taken from the working folder
                 (kept absolute in the record).
-            scale: Factor [m per file unit] > 0, or 3 of them (x, y, z); ``1e-3``
-                for a file in millimetres.
+            scale: Factor [m per file unit] from 1e-6 to 1e3, or 3 of them (x, y,
+                z); ``1e-3`` for a file in millimetres.
             pose: Mesh-to-base transform, shape ``(4, 4)``; None for the identity.
             name: Unique name; None for ``"mesh<k>"``.
 
@@ -224,8 +227,10 @@ class Scene:
             Its name.
 
         Raises:
-            CukekinError: the file is missing, empty, larger than 64 MiB
-                (``MAX_MESH_BYTES``), not readable by assimp, or its mesh has no
+            CukekinError: the file does not exist or cannot be read, is not a
+                regular file, is empty, larger than 64 MiB (``MAX_MESH_BYTES``, with
+                the files it names), of another format, names a file that is not a
+                regular file, is not readable by assimp, or its mesh has no
                 triangles, more than 200 000 (``MAX_MESH_TRIANGLES``) or non-finite
                 vertices; the message names the file.
             InvalidArgumentError: a bad ``scale``, ``pose`` or ``name``.
