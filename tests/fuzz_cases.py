@@ -272,6 +272,13 @@ class Spec:
     free_fields: tuple[str, ...] = ()  # documented NaN or inf (not checked)
 
 
+def _set_lift(count: Any) -> None:
+    try:
+        ck.set_num_threads(count)
+    finally:
+        ck.set_num_threads(None)
+
+
 def _ik(target: Any, pitch: Any, q_near: Any) -> Any:
     return ARM.ik(target, pitch=pitch, q_near=q_near)
 
@@ -1060,6 +1067,8 @@ SPECS: tuple[Spec, ...] = (
         {"name": "probe"},
     ),
     Spec("default_end_effector", ck.default_end_effector, {"arm": ARM}),
+    # set and lifted again: the other cases keep every core
+    Spec("set_num_threads", lambda count: _set_lift(count), {"count": 2}),
     Spec(
         "CollisionChecker",
         lambda arm, margin: ck.CollisionChecker(arm, ck.Scene(), margin=margin),

@@ -354,8 +354,17 @@ def test_awkward_values_known_to_leak(key: tuple[str, str]) -> None:
 
 def test_the_table_covers_every_public_callable() -> None:
     covered = {spec.name.split(".")[0].split("(")[0] for spec in SPECS}
-    # Enums, and simd_path (it takes no argument: nothing to fuzz).
-    skipped = ("Convention", "IKStatus", "TimeLaw", "simd_path")
+    # Enums, the functions without arguments (nothing to fuzz), and PlannedPath (the
+    # result type of plan_path: an ndarray, built by the planner only).
+    skipped = (
+        "Convention",
+        "IKStatus",
+        "TimeLaw",
+        "simd_path",
+        "num_threads",
+        "example_robot_data_folder",
+        "PlannedPath",
+    )
     public = {name for name in ck.__all__ if callable(getattr(ck, name)) and name not in skipped}
     assert public <= covered, sorted(public - covered)
 
