@@ -148,8 +148,8 @@ def sweep_free(
     """Whether each step ``qa[k] -> qb[k]`` (K, n) is proven free with ``slack`` [m] > 0.
 
     All the steps' pieces go to the core in one batch (with a ``deadline``, in
-    batches of about 2048 pieces, and the steps not reached by then are not
-    proven). True proves the whole step free (the margin kept); False says
+    batches of 2048 pieces, and the steps whose pieces are not all reached by
+    then are not proven). True proves the whole step free (the margin kept); False says
     only that some piece's middle comes within ``slack`` of the margin (or
     its slack is 0, or the deadline came first). ``slack``: a float or one
     per step; ``deadline``: a ``time.perf_counter()`` value.
@@ -165,15 +165,14 @@ def sweep_free(
         free = checker._free_extra(middles, np.ascontiguousarray(own + _GJK_SLACK))
         result[tested] = np.logical_and.reduceat(free, starts)
         return result
-    ends = np.append(starts[1:], step.size)
-    lo = 0  # the first step of the next batch
-    while lo < starts.size and time.perf_counter() <= deadline:
-        hi = int(np.searchsorted(starts, starts[lo] + _CHUNK, side="right"))
-        hi = max(hi, lo + 1)
-        a, b = int(starts[lo]), int(ends[hi - 1])
-        free = checker._free_extra(
-            np.ascontiguousarray(middles[a:b]), np.ascontiguousarray(own[a:b] + _GJK_SLACK)
+    free = np.zeros(step.size, dtype=bool)  # the pieces not reached stay unproven
+    done = 0
+    while done < step.size and time.perf_counter() <= deadline:
+        end = min(step.size, done + _CHUNK)
+        free[done:end] = checker._free_extra(
+            np.ascontiguousarray(middles[done:end]),
+            np.ascontiguousarray(own[done:end] + _GJK_SLACK),
         )
-        result[tested[lo:hi]] = np.logical_and.reduceat(free, starts[lo:hi] - a)
-        lo = hi
+        done = end
+    result[tested] = np.logical_and.reduceat(free, starts)
     return result
