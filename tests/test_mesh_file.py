@@ -131,14 +131,34 @@ def test_too_many_triangles_are_refused_before_loading(tmp_path: Path) -> None:
 def test_too_many_triangles_are_refused_after_loading(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    # Any format: the loaded mesh's count (the cap lowered to 3 for a 4-triangle file).
-    monkeypatch.setattr("cukekin.collision._meshes.MAX_MESH_TRIANGLES", 3)
-    path = tmp_path / "tet.obj"
-    text = [f"v {x} {y} {z}" for x, y, z in _VERTICES]
-    path.write_text("\n".join([*text, *(f"f {a + 1} {b + 1} {c + 1}" for a, b, c in _TRIANGLES)]))
-    with pytest.raises(ck.CukekinError, match="4 triangles, more than the 3") as info:
+    # Any format: the loaded mesh's count (the cap lowered to 2 for two quads: 4 triangles,
+    # which the count of face lines before loading lets through).
+    monkeypatch.setattr("cukekin.collision._meshes.MAX_MESH_TRIANGLES", 2)
+    path = tmp_path / "quads.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nf 1 2 3 4\nf 1 2 5 4\n")
+    with pytest.raises(ck.CukekinError, match="4 triangles, more than the 2") as info:
         ck.Scene().add_mesh(path)
     assert str(path) in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("lines", "what"), [("f 1 2 3\n" * 11, "10 faces"), ("v 0 0 0\n" * 31, "30 vertices")]
+)
+def test_text_meshes_with_too_many_lines_are_refused_before_loading(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, lines: str, what: str
+) -> None:
+    # assimp's OBJ parser took 1.8 GB and 18 s for 60 MB of face lines before the count.
+    monkeypatch.setattr("cukekin.collision._meshes.MAX_MESH_TRIANGLES", 10)
+    path = tmp_path / "many.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n" + lines)
+    with pytest.raises(ck.CukekinError, match=f"more than {what}"):
+        ck.Scene().add_mesh(path)
+    stl = tmp_path / "many.stl"
+    corners = "vertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+    facet = f"facet normal 0 0 1\nouter loop\n{corners}endloop\nendfacet\n"
+    stl.write_text("solid s\n" + facet * 11 + "endsolid s\n")
+    with pytest.raises(ck.CukekinError, match="more than 10 faces"):
+        ck.Scene().add_mesh(stl)
 
 
 @pytest.mark.parametrize(

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import errno
 import os
+import re
 import stat
 from pathlib import Path
 
@@ -120,6 +121,8 @@ def read_mesh(
             )
         if suffix == "stl":
             _check_binary_stl(name, os.pread(fd, 84, 0), status.st_size)
+        if suffix in _LINE_COUNTS:
+            _check_lines(name, os.pread(fd, status.st_size, 0), suffix)
     finally:
         os.close(fd)
     try:
@@ -131,6 +134,32 @@ def read_mesh(
     if not np.isfinite(vertices).all():
         raise CukekinError(f"{name} has non-finite vertices")
     return np.ascontiguousarray(vertices), np.ascontiguousarray(triangles, dtype=np.int64)
+
+
+# A line per triangle (an OBJ face line gives one or more; an ASCII STL facet one) and per
+# vertex: counted before assimp parses the file (its OBJ parser takes ~30 bytes of memory
+# per byte of face lines: 60 MB of them took 1.8 GB).
+_LINE_COUNTS = {
+    "obj": (
+        (re.compile(rb"^[ \t]*f[ \t]", re.MULTILINE), 1),
+        (re.compile(rb"^[ \t]*v[ \t]", re.MULTILINE), 3),
+    ),
+    "stl": ((re.compile(rb"^[ \t]*facet[ \t]", re.MULTILINE), 1),),
+}
+
+
+def _check_lines(name: str, data: bytes, suffix: str) -> None:
+    """Refuse a text mesh whose face (or vertex) lines exceed what the triangle cap allows."""
+    cap = _meshes.MAX_MESH_TRIANGLES
+    for pattern, per_triangle in _LINE_COUNTS[suffix]:
+        most = per_triangle * cap
+        for count, _ in enumerate(pattern.finditer(data), start=1):
+            if count > most:  # stops at the cap: never counts millions
+                what = "faces" if per_triangle == 1 else "vertices"
+                raise CukekinError(
+                    f"{name} has more than {most} {what}: more triangles than the {cap} "
+                    "(MAX_MESH_TRIANGLES) a mesh may have: simplify it"
+                )
 
 
 def _check_binary_stl(name: str, head: bytes, size: int) -> None:
