@@ -147,7 +147,7 @@ def test_too_many_triangles_are_refused_after_loading(
 def test_text_meshes_with_too_many_lines_are_refused_before_loading(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, lines: str, what: str
 ) -> None:
-    # assimp's OBJ parser took 1.8 GB and 18 s for 60 MB of face lines before the count.
+    # assimp's OBJ parser holds many times the bytes of the face lines it reads.
     monkeypatch.setattr("cukekin.collision._meshes.MAX_MESH_TRIANGLES", 10)
     path = tmp_path / "many.obj"
     path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n" + lines)

@@ -137,8 +137,8 @@ def read_mesh(
 
 
 # A line per triangle (an OBJ face line gives one or more; an ASCII STL facet one) and per
-# vertex: counted before assimp parses the file (its OBJ parser takes ~30 bytes of memory
-# per byte of face lines: 60 MB of them took 1.8 GB).
+# vertex: counted before assimp parses the file (its OBJ parser holds many times the bytes
+# of the face lines it reads).
 _LINE_COUNTS = {
     "obj": (
         (re.compile(rb"^[ \t]*f[ \t]", re.MULTILINE), 1),
