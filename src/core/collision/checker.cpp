@@ -605,7 +605,7 @@ struct TreeBuild {
   std::unique_ptr<CheckerImpl> abandoned;  // the impl, when the constructor gave up waiting
 };
 
-// coal's tree build (half a second for 5e5 balls) cannot be polled: it runs on a thread of
+// coal's tree build (a big share of a big cloud's) cannot be polled: it runs on a thread of
 // its own while the constructor polls `cancel`. Stopped, the constructor leaves the impl to
 // that thread, which frees it once its build is done, and throws Cancelled.
 void build_tree(std::unique_ptr<CheckerImpl>& impl, std::vector<CollisionObject*> objects,

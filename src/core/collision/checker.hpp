@@ -56,7 +56,7 @@ class Checker {
   // model_text: pinocchio.Model.saveToString(); pairs: p x 2 arm-shape indices checked
   // against each other (self-collision). Throws std::invalid_argument on a bad model,
   // shape or index (before any kernel runs), and Cancelled once `cancel` (maybe nullptr)
-  // says stop: it is asked between shapes (a cloud of 10^6 balls takes seconds).
+  // says stop: it is asked between shapes and while coal's tree is built.
   Checker(const std::string& model_text, const Shapes& arm, const Shapes& scene,
           const std::int32_t* pairs, std::size_t pair_count, Cancel* cancel = nullptr);
   ~Checker();

@@ -45,7 +45,7 @@ ObstacleKind = Literal["capsule", "box", "sphere", "points", "mesh"]
 MIN_SIZE = 1e-6
 """[m] Smallest radius, box side or capsule length accepted: one micrometre."""
 MAX_SCENE_POINTS = 500_000
-"""The most points a scene's clouds may hold together (a checker holds ~1 kB a point)."""
+"""The most points a scene's clouds may hold together (a checker holds each as a ball)."""
 MIN_MESH_SCALE = 1e-6
 """Smallest scale [m per file unit] of a mesh file: a file in micrometres."""
 MAX_MESH_SCALE = 1e3
