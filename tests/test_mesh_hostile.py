@@ -376,3 +376,30 @@ def test_the_viewer_reads_an_arm_s_visual_meshes_through_the_same_checks(
         assert result.stdout.split()[0] == drawn, result.stdout
         if drawn == "mesh":
             assert float(result.stdout.split()[1]) == pytest.approx(0.2)  # the scale applied
+
+
+@pytest.mark.parametrize("case", ["gltf-fifo", "outside"])
+def test_the_cli_refuses_a_hostile_scene_file_at_once(tmp_path: Path, case: str) -> None:
+    # `cukekin plan --scene` on a glTF whose buffer is a FIFO blocked for ever.
+    folder = tmp_path / "scene"
+    folder.mkdir()
+    if case == "gltf-fifo":
+        os.mkfifo(folder / "fifo.bin")
+        _gltf(folder / "leaf.gltf", "fifo.bin")
+        path = _scene_file(folder, "leaf.gltf")
+    else:
+        (tmp_path / "pot.obj").write_text(_TET_OBJ)
+        path = _scene_file(folder, "../pot.obj")
+    move = ["--start", "0", "60", "-80", "20", "--goal", "-20", "60", "-80", "20"]
+    try:
+        result = subprocess.run(
+            [sys.executable, "-m", "cukekin", "plan", "--scene", str(path), *move],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+    except subprocess.TimeoutExpired:
+        pytest.fail("cukekin plan --scene hung")
+    assert result.returncode == 2, result.stdout + result.stderr
+    assert "--scene" in result.stderr
+    assert ("formats read" if case == "gltf-fifo" else "allow_outside") in result.stderr
