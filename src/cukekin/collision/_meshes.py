@@ -117,24 +117,36 @@ def _find(filename: str, folders: list[Path]) -> Path | None:
         candidates = [Path(filename)]
     else:
         candidates = [folder / filename for folder in folders]
-    return next((c for c in candidates if c.is_file()), None)
+    for candidate in candidates:
+        try:
+            if candidate.is_file():
+                return candidate
+        except OSError:  # there, but not to be looked at: read_mesh says it cannot be read
+            return candidate
+    return None
 
 
-def _checked(filename: str, link: str, folders: list[Path]) -> Path:
+def _checked(filename: str, link: str, folders: list[Path], element: str = "collision") -> Path:
     path = _find(filename, folders)
     if path is None:
         looked = ", ".join(str(f) for f in folders) or "no package_dirs given"
         raise CukekinError(
-            f"the collision mesh {filename!r} of link {link!r} was not found "
+            f"the {element} mesh {filename!r} of link {link!r} was not found "
             f"(looked in: {looked}); pass its package's parent folder in package_dirs"
         )
-    size = path.stat().st_size
+    try:
+        size = path.stat().st_size
+    except OSError as exc:
+        raise CukekinError(
+            f"the {element} mesh {str(path)!r} of link {link!r} exists but cannot be read: "
+            f"{exc.strerror}"
+        ) from None
     if size == 0:
-        raise CukekinError(f"the collision mesh {str(path)!r} of link {link!r} is an empty file")
+        raise CukekinError(f"the {element} mesh {str(path)!r} of link {link!r} is an empty file")
     if size > MAX_MESH_BYTES:
         raise CukekinError(
-            f"the collision mesh {str(path)!r} of link {link!r} is {size} bytes, more than "
-            f"the {MAX_MESH_BYTES} a collision mesh may have: simplify it"
+            f"the {element} mesh {str(path)!r} of link {link!r} is {size} bytes, more than "
+            f"the {MAX_MESH_BYTES} a mesh may have: simplify it"
         )
     return path.resolve()
 
@@ -207,7 +219,9 @@ def resolve_meshes(urdf: str, package_dirs: list[Path], element: str = "collisio
             _check_geometry(kept, link.get("name", "?"))
         for mesh in link.findall(f"{element}/geometry/mesh"):
             filename = mesh.get("filename", "")
-            mesh.set("filename", str(_checked(filename, link.get("name", "?"), package_dirs)))
+            mesh.set(
+                "filename", str(_checked(filename, link.get("name", "?"), package_dirs, element))
+            )
     return ET.tostring(root, encoding="unicode")
 
 
