@@ -167,7 +167,7 @@ def test_the_greedy_pass_stops_at_the_deadline(
 
     monkeypatch.setattr(_planner._Planner, "segment_free", slow)
     monkeypatch.setattr(_planner._Planner, "shortcut", marked)
-    timeout = 1.5
+    timeout = 3.0
     started = time.perf_counter()
     path = ck.plan_path(checker, HOME, goal, timeout=timeout, seed=1, step=0.01, shortcuts=0)
     elapsed = time.perf_counter() - started
