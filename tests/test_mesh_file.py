@@ -95,7 +95,7 @@ def _refused(tmp_path: Path, case: str) -> Path:
 @pytest.mark.parametrize(
     ("case", "reason"),
     [
-        ("missing", "cannot be read"),
+        ("missing", "does not exist"),
         ("empty", "empty"),
         ("garbage", "assimp"),
         ("no-triangles", "assimp|no triangles"),
@@ -131,14 +131,34 @@ def test_too_many_triangles_are_refused_before_loading(tmp_path: Path) -> None:
 def test_too_many_triangles_are_refused_after_loading(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    # Any format: the loaded mesh's count (the cap lowered to 3 for a 4-triangle file).
-    monkeypatch.setattr("cukekin.collision._meshes.MAX_MESH_TRIANGLES", 3)
-    path = tmp_path / "tet.obj"
-    text = [f"v {x} {y} {z}" for x, y, z in _VERTICES]
-    path.write_text("\n".join([*text, *(f"f {a + 1} {b + 1} {c + 1}" for a, b, c in _TRIANGLES)]))
-    with pytest.raises(ck.CukekinError, match="4 triangles, more than the 3") as info:
+    # Any format: the loaded mesh's count (the cap lowered to 2 for two quads: 4 triangles,
+    # which the count of face lines before loading lets through).
+    monkeypatch.setattr("cukekin.collision._meshes.MAX_MESH_TRIANGLES", 2)
+    path = tmp_path / "quads.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nf 1 2 3 4\nf 1 2 5 4\n")
+    with pytest.raises(ck.CukekinError, match="4 triangles, more than the 2") as info:
         ck.Scene().add_mesh(path)
     assert str(path) in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("lines", "what"), [("f 1 2 3\n" * 11, "10 faces"), ("v 0 0 0\n" * 31, "30 vertices")]
+)
+def test_text_meshes_with_too_many_lines_are_refused_before_loading(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, lines: str, what: str
+) -> None:
+    # assimp's OBJ parser holds many times the bytes of the face lines it reads.
+    monkeypatch.setattr("cukekin.collision._meshes.MAX_MESH_TRIANGLES", 10)
+    path = tmp_path / "many.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n" + lines)
+    with pytest.raises(ck.CukekinError, match=f"more than {what}"):
+        ck.Scene().add_mesh(path)
+    stl = tmp_path / "many.stl"
+    corners = "vertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+    facet = f"facet normal 0 0 1\nouter loop\n{corners}endloop\nendfacet\n"
+    stl.write_text("solid s\n" + facet * 11 + "endsolid s\n")
+    with pytest.raises(ck.CukekinError, match="more than 10 faces"):
+        ck.Scene().add_mesh(stl)
 
 
 @pytest.mark.parametrize(
@@ -215,7 +235,9 @@ def test_json_keeps_the_path_and_reads_the_file_again(tmp_path: Path) -> None:
     items = json.loads(saved.read_text())["obstacles"]
     assert items[0]["path"] == os.path.join("meshes", "tet.stl")  # relative to the JSON's folder
     assert items[1]["path"] == str(outside)
-    back = ck.Scene.load(saved)
+    with pytest.raises(ck.InvalidArgumentError, match=r"obstacles\[1\]\.path.*allow_outside"):
+        ck.Scene.load(saved)  # the crate's file is outside the scene's folder
+    back = ck.Scene.load(saved, allow_outside=True)
     assert back.names == ("pot", "crate", "fruit")
     for name in ("pot", "crate"):
         a, b = back[name], scene[name]
@@ -224,7 +246,8 @@ def test_json_keeps_the_path_and_reads_the_file_again(tmp_path: Path) -> None:
         np.testing.assert_array_equal(a.vertices, b.vertices)
     # from_json takes a relative path from `folder` (default: the working folder)
     text = saved.read_text()
-    assert ck.Scene.from_json(text, folder=folder)["pot"].path == str(inside)  # type: ignore[union-attr]
+    back = ck.Scene.from_json(text, folder=folder, allow_outside=True)
+    assert back["pot"].path == str(inside)  # type: ignore[union-attr]
     with pytest.raises(ck.InvalidArgumentError) as info:
         ck.Scene.from_json(text, folder=3)  # type: ignore[arg-type]
     assert info.value.argument == "folder"
@@ -270,4 +293,4 @@ def test_an_obj_whose_material_file_is_a_fifo_is_refused(tmp_path: Path) -> None
     run = subprocess.run(
         [sys.executable, "-c", code, str(mesh)], capture_output=True, text=True, timeout=30
     )
-    assert "material file" in run.stdout and "pipe" in run.stdout, run.stderr
+    assert "not a regular file" in run.stdout and "pipe" in run.stdout, run.stderr

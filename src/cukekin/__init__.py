@@ -29,6 +29,7 @@ from ._errors import (
     UnreachableTarget,
 )
 from ._simd import warn_if_capped as _warn_if_capped
+from ._threads import num_threads, set_num_threads
 from .calibration import (
     Calibration,
     CalibrationParameter,
@@ -46,6 +47,10 @@ from .calibration import (
     write_measurements,
 )
 from .collision import (
+    MAX_MESH_BYTES,
+    MAX_MESH_TRIANGLES,
+    MAX_SCENE_POINTS,
+    MESH_FORMATS,
     BoxObstacle,
     CapsuleObstacle,
     CollisionChecker,
@@ -53,10 +58,12 @@ from .collision import (
     EndEffectorShape,
     MeshObstacle,
     Obstacle,
+    PlannedPath,
     PointsObstacle,
     Scene,
     SphereObstacle,
     default_end_effector,
+    example_robot_data_folder,
     plan_path,
     plant_row,
 )
@@ -194,7 +201,11 @@ __all__ = [
     "LimitCheck",
     "MAX_DEPTH",
     "MAX_LINK_LENGTH",
+    "MAX_MESH_BYTES",
+    "MAX_MESH_TRIANGLES",
+    "MAX_SCENE_POINTS",
     "MAX_URDF_DEPTH",
+    "MESH_FORMATS",
     "MIN_DEPTH",
     "Measurements",
     "MeshObstacle",
@@ -208,6 +219,7 @@ __all__ = [
     "OffsetEstimate",
     "PathCheck",
     "PinholeCamera",
+    "PlannedPath",
     "PlanningFailed",
     "PointsObstacle",
     "PoseError",
@@ -243,6 +255,7 @@ __all__ = [
     "default_end_effector",
     "default_mount",
     "estimate_joint_offsets",
+    "example_robot_data_folder",
     "gravity_torque",
     "harvest_with_vision",
     "interaction_matrix",
@@ -252,6 +265,7 @@ __all__ = [
     "locate_fruit",
     "look_pose",
     "min_duration",
+    "num_threads",
     "numeric_ik",
     "observability_index",
     "open_loop_approach",
@@ -266,6 +280,7 @@ __all__ = [
     "run_servo_over_can",
     "sampled_cycloidal",
     "save_dh_table",
+    "set_num_threads",
     "simd_path",
     "solve_ik",
     "to_urdf",

@@ -20,6 +20,13 @@ SHAPE_CYLINDER: int = 3
 
 SHAPE_MESH: int = 4
 
+MESH_FORMATS: str = 'dae obj stl'
+
+def load_mesh_file(path: bytes, sx: float, sy: float, sz: float, max_bytes: int, max_triangles: int) -> tuple[NDArray[numpy.float64], NDArray[numpy.int32]]:
+    """
+    (vertices (V, 3), triangles (T, 3) int32) of a mesh file (its path as bytes) read by assimp through checked opens (regular files, max_bytes in all; see mesh_file.hpp); ValueError otherwise, its message what is wrong with the file.
+    """
+
 class Checker:
     """An arm's shapes and a scene's, held in C++ (read-only)."""
 

@@ -27,7 +27,8 @@ from .._typing import FloatArray, IntArray
 from .._validate import as_float_array, as_transform, describe, frozen
 from ..model import Arm
 from ..model._urdf import segment_frame
-from ._meshes import mesh_arrays, package_directories, resolve_meshes
+from ._mesh_file import read_mesh
+from ._meshes import package_directories, resolve_meshes
 from ._obstacles import _name, _size
 
 __all__ = [
@@ -232,29 +233,89 @@ def _loader_message(exc: Exception) -> str:
     return " ".join(kept) or type(exc).__name__
 
 
-def _urdf_shapes(arm: Arm, folders: list[Path]) -> list[ArmShape]:
-    urdf = resolve_meshes(arm.urdf, folders)
-    dirs = [str(f) for f in folders]
+# A mesh's stand-in for Pinocchio: a sphere of radius _PLACEHOLDER + k for the k-th mesh, so
+# Pinocchio never opens a mesh file (ours are read through the core's checked opens).
+_PLACEHOLDER = float(2**40)
+
+
+def _read_meshes(urdf: str, element: str) -> tuple[str, list[tuple[FloatArray, IntArray]]]:
+    """The URDF with each ``element`` mesh replaced by a stand-in, and the meshes read.
+
+    Each file (already resolved to an absolute path by :func:`resolve_meshes`) is
+    read by :func:`._mesh_file.read_mesh`, the URDF's ``scale`` applied.
+    """
+    root = ET.fromstring(urdf)
+    meshes: list[tuple[FloatArray, IntArray]] = []
+    for link in root.iter("link"):
+        for geometry in link.findall(f"{element}/geometry"):
+            mesh = geometry.find("mesh")
+            if mesh is None:
+                continue
+            factors = [float(v) for v in (mesh.get("scale") or "1 1 1").split()]
+            what = f"the {element} mesh {{path}} of link {link.get('name', '?')!r}"
+            path = Path(mesh.get("filename", ""))
+            meshes.append(read_mesh(path, (factors[0], factors[1], factors[2]), what))
+            geometry.remove(mesh)
+            ET.SubElement(geometry, "sphere", radius=repr(_PLACEHOLDER + len(meshes) - 1))
+    return ET.tostring(root, encoding="unicode"), meshes
+
+
+def checked_geometry(
+    arm: Arm, visual: bool, folders: list[Path]
+) -> tuple[Any, dict[int, tuple[FloatArray, IntArray]]]:
+    """The URDF's collision (or visual) ``pinocchio.GeometryModel``, its meshes read by us.
+
+    Every mesh file is found in ``folders`` and read through the core's checked
+    opens (:mod:`._mesh_file`); Pinocchio gets a stand-in sphere for it and opens
+    no file. The model's placements are the URDF's.
+
+    Args:
+        arm: An arm with URDF text.
+        visual: The ``<visual>`` elements; False: the ``<collision>`` ones.
+        folders: Where ``package://`` and relative mesh names are found.
+
+    Returns:
+        The geometry model, and per index of its objects that is a mesh, the
+        mesh's vertices ``(V, 3)`` [m] (the URDF's scale applied) and triangles ``(T, 3)``.
+
+    Raises:
+        CukekinError: a mesh file that is missing, refused or unreadable, or a
+            geometry Pinocchio cannot load.
+    """
+    element = "visual" if visual else "collision"
+    urdf, meshes = _read_meshes(resolve_meshes(arm.urdf, folders, element), element)
+    kind = pin.GeometryType.VISUAL if visual else pin.GeometryType.COLLISION
     try:
-        geometry = pin.buildGeomFromUrdfString(
-            arm.model, urdf, pin.GeometryType.COLLISION, package_dirs=dirs
-        )
-    except Exception as exc:  # Boost.Python / std / assimp exceptions
+        geometry = pin.buildGeomFromUrdfString(arm.model, urdf, kind)
+    except Exception as exc:  # Boost.Python / std exceptions
         raise CukekinError(
-            f"Pinocchio could not load the URDF's collision geometry: {_loader_message(exc)}"
+            f"Pinocchio could not load the URDF's {element} geometry: {_loader_message(exc)}"
         ) from None
-    wanted = sum(1 for link in ET.fromstring(urdf).iter("link") for _ in link.findall("collision"))
+    found = {}
+    for k, obj in enumerate(geometry.geometryObjects):
+        shape = obj.geometry
+        if type(shape).__name__ == "Sphere" and float(shape.radius) >= _PLACEHOLDER:
+            found[k] = meshes[int(float(shape.radius) - _PLACEHOLDER)]
+    return geometry, found
+
+
+def _urdf_shapes(arm: Arm, folders: list[Path]) -> list[ArmShape]:
+    geometry, meshes = checked_geometry(arm, False, folders)
+    root = ET.fromstring(arm.urdf)
+    wanted = sum(1 for link in root.iter("link") for _ in link.findall("collision"))
     if len(geometry.geometryObjects) < wanted:
         raise CukekinError(
             f"Pinocchio loaded {len(geometry.geometryObjects)} of the URDF's {wanted} collision "
             "shapes: a <collision> it could not read would be lost"
         )
     shapes = []
-    for obj in geometry.geometryObjects:
-        kind, params = _from_coal(obj.name, obj.geometry)
-        vertices, triangles = (
-            mesh_arrays(obj.name, obj.geometry) if kind == "mesh" else (None, None)
-        )
+    for k, obj in enumerate(geometry.geometryObjects):
+        vertices, triangles = meshes.get(k, (None, None))
+        if vertices is not None and triangles is not None:
+            kind: ArmShapeKindName = "mesh"
+            params = (float(len(vertices)), float(len(triangles)), 0.0)
+        else:
+            kind, params = _from_coal(obj.name, obj.geometry)
         shapes.append(
             ArmShape(
                 obj.name,

@@ -1,14 +1,14 @@
-"""A URDF's ``<collision>`` meshes: files found, checked and loaded as triangles.
+"""A URDF's ``<collision>`` (or ``<visual>``) meshes: files found and checked.
 
 Mesh file names are resolved here, not by Pinocchio, so that a missing,
 empty or oversized file gets a clear :class:`~cukekin.CukekinError` naming
 the file and the link before any loader reads it: ``package://PKG/rest`` is
 ``DIR/PKG/rest`` for the first of the package directories that holds it,
 ``file://`` and absolute paths are themselves, a relative path is looked up
-in the package directories (pass the URDF's folder there). Pinocchio
-(``buildGeomFromUrdfString``, coal's assimp loader, the URDF's ``scale``
-honoured) then reads the meshes into coal BVH models, whose vertices and
-triangles go to the compiled core.
+in the package directories (pass the URDF's folder there). The files are
+then read by :mod:`._mesh_file` (assimp through the core's checked opens, the
+URDF's ``scale`` applied), and Pinocchio builds the geometry model with a
+stand-in for each mesh (:func:`._geometry.checked_geometry`): it opens no mesh file.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ from .._validate import describe
 
 __all__ = [
     "MAX_MESH_BYTES",
+    "example_robot_data_folder",
     "MAX_MESH_TRIANGLES",
     "mesh_arrays",
     "package_directories",
@@ -67,6 +68,45 @@ def package_directories(package_dirs: Iterable[str | os.PathLike[str]] | None) -
     return folders
 
 
+def example_robot_data_folder() -> Path:
+    """The folder that holds example-robot-data's package (pass it in ``package_dirs``).
+
+    Its ``example-robot-data/robots/`` has the URDFs and meshes of the arms
+    (``ur_description``, ``panda_description``...); their ``package://`` mesh
+    names are found from this folder.
+
+    Returns:
+        The folder (``.../site-packages/cmeel.prefix/share`` for the pip package).
+
+    Raises:
+        CukekinError: example-robot-data is not installed (``pip install
+            example-robot-data``).
+
+    Example:
+        >>> import cukekin
+        >>> share = cukekin.example_robot_data_folder()  # doctest: +SKIP
+        >>> robots = share / "example-robot-data/robots"  # doctest: +SKIP
+    """
+    import importlib.metadata
+
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        raise CukekinError(
+            "example-robot-data is not installed: install it with `pip install "
+            "example-robot-data` (or pass the folder of your robot's package in package_dirs)"
+        ) from None
+    marker = "example-robot-data/package.xml"
+    for file in dist.files or ():
+        if str(file).replace(os.sep, "/").endswith(marker):
+            package = Path(str(file.locate())).parent
+            if package.is_dir():
+                return Path(os.path.abspath(package.parent))
+    raise CukekinError(
+        f"example-robot-data {dist.version} is installed without its {marker}: reinstall it"
+    )
+
+
 def _find(filename: str, folders: list[Path]) -> Path | None:
     if filename.startswith("package://"):
         rest = filename[len("package://") :]
@@ -77,24 +117,36 @@ def _find(filename: str, folders: list[Path]) -> Path | None:
         candidates = [Path(filename)]
     else:
         candidates = [folder / filename for folder in folders]
-    return next((c for c in candidates if c.is_file()), None)
+    for candidate in candidates:
+        try:
+            if candidate.is_file():
+                return candidate
+        except OSError:  # there, but not to be looked at: read_mesh says it cannot be read
+            return candidate
+    return None
 
 
-def _checked(filename: str, link: str, folders: list[Path]) -> Path:
+def _checked(filename: str, link: str, folders: list[Path], element: str = "collision") -> Path:
     path = _find(filename, folders)
     if path is None:
         looked = ", ".join(str(f) for f in folders) or "no package_dirs given"
         raise CukekinError(
-            f"the collision mesh {filename!r} of link {link!r} was not found "
+            f"the {element} mesh {filename!r} of link {link!r} was not found "
             f"(looked in: {looked}); pass its package's parent folder in package_dirs"
         )
-    size = path.stat().st_size
+    try:
+        size = path.stat().st_size
+    except OSError as exc:
+        raise CukekinError(
+            f"the {element} mesh {str(path)!r} of link {link!r} exists but cannot be read: "
+            f"{exc.strerror}"
+        ) from None
     if size == 0:
-        raise CukekinError(f"the collision mesh {str(path)!r} of link {link!r} is an empty file")
+        raise CukekinError(f"the {element} mesh {str(path)!r} of link {link!r} is an empty file")
     if size > MAX_MESH_BYTES:
         raise CukekinError(
-            f"the collision mesh {str(path)!r} of link {link!r} is {size} bytes, more than "
-            f"the {MAX_MESH_BYTES} a collision mesh may have: simplify it"
+            f"the {element} mesh {str(path)!r} of link {link!r} is {size} bytes, more than "
+            f"the {MAX_MESH_BYTES} a mesh may have: simplify it"
         )
     return path.resolve()
 
@@ -142,10 +194,11 @@ def _check_geometry(collision: ET.Element, link: str) -> None:
         _positive_numbers(shape.get("scale"), 3, f"the <mesh> 'scale' of link {link!r}")
 
 
-def resolve_meshes(urdf: str, package_dirs: list[Path]) -> str:
-    """The URDF text with each collision mesh's file name made an absolute, checked path.
+def resolve_meshes(urdf: str, package_dirs: list[Path], element: str = "collision") -> str:
+    """The URDF text with each ``element`` mesh's file name made an absolute, checked path.
 
-    Visual elements are dropped (the checker reads only collision geometry).
+    The other elements (``visual`` for ``"collision"``, and the other way) are dropped:
+    the checker reads only collision geometry, the viewer only visual geometry.
 
     Raises:
         CukekinError: a mesh file that is missing, empty or too large, a
@@ -158,14 +211,17 @@ def resolve_meshes(urdf: str, package_dirs: list[Path]) -> str:
         root = ET.fromstring(urdf)
     except ET.ParseError as exc:
         raise CukekinError(f"the arm's URDF is not valid XML: {exc}") from None
+    other = "visual" if element == "collision" else "collision"
     for link in root.iter("link"):
-        for visual in link.findall("visual"):
-            link.remove(visual)
-        for collision in link.findall("collision"):
-            _check_geometry(collision, link.get("name", "?"))
-        for mesh in link.findall("collision/geometry/mesh"):
+        for dropped in link.findall(other):
+            link.remove(dropped)
+        for kept in link.findall(element):
+            _check_geometry(kept, link.get("name", "?"))
+        for mesh in link.findall(f"{element}/geometry/mesh"):
             filename = mesh.get("filename", "")
-            mesh.set("filename", str(_checked(filename, link.get("name", "?"), package_dirs)))
+            mesh.set(
+                "filename", str(_checked(filename, link.get("name", "?"), package_dirs, element))
+            )
     return ET.tostring(root, encoding="unicode")
 
 
