@@ -29,6 +29,7 @@ LAYERS = {
     "calibration": 5,
     "canbus": 6,
     "view": 6,
+    "rail": 6,
     "app": 7,
 }
 

@@ -50,6 +50,11 @@ class Checker:
         free with margins added per row (n, arm_count + pair_count): one per arm shape (its scene pairs), then one per self pair.
         """
 
+    def free_skip(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, skip: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.uint8], dict(order='C', device='cpu')]) -> None:
+        """
+        free with, per row, the scene rows [skip[i, 0], skip[i, 1]) left out (n, 2): what the gripper may touch.
+        """
+
     def clearance(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], self_collision: bool, distance: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')], arm: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')], other: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')]) -> None:
         """
         Smallest signed distance [m] per configuration and its pair (arm shape; scene shape >= 0, or -1 - arm shape) into distance, arm, other (n,).

@@ -125,6 +125,30 @@ NB_MODULE(_col_core, m) {
           "free with margins added per row (n, arm_count + pair_count): one per arm shape "
           "(its scene pairs), then one per self pair.")
       .def(
+          "free_skip",
+          [](const Checker& self, In<double> q, double margin, bool self_collision,
+             In<std::int32_t> skip, Out<std::uint8_t> out) {
+            const std::size_t n = rows(self, q);
+            require(out.size() == n, "free_skip: out is (n,)");
+            require(skip.size() == 2 * n, "free_skip: skip is (n, 2)");
+            const std::int32_t* s = skip.data();
+            const auto count = static_cast<std::int64_t>(self.scene_count());
+            for (std::size_t i = 0; i < n; ++i)
+              require(s[2 * i] >= 0 && s[2 * i] <= s[2 * i + 1] && s[2 * i + 1] <= count,
+                      "free_skip: skip rows are 0 <= first <= end <= scene_count");
+            cukekin::bindings::Interrupt interrupt;
+            {
+              nb::gil_scoped_release release;
+              self.free(q.data(), n, margin, self_collision, out.data(), &interrupt, nullptr,
+                        s);
+            }
+            interrupt.raise_if_stopped();
+          },
+          nb::arg("q"), nb::arg("margin"), nb::arg("self_collision"), nb::arg("skip"),
+          nb::arg("out"),
+          "free with, per row, the scene rows [skip[i, 0], skip[i, 1]) left out (n, 2): what "
+          "the gripper may touch.")
+      .def(
           "clearance",
           [](const Checker& self, In<double> q, bool self_collision, Out<double> distance,
              Out<std::int32_t> arm, Out<std::int32_t> other) {

@@ -281,10 +281,12 @@ struct Bounded : coal::CollisionCallBackBase {
   const std::vector<Bound>* scene_bounds = nullptr;
   const std::vector<Segment>* scene_segments = nullptr;
   std::vector<Candidate>* candidates = nullptr;
+  std::size_t skip_lo = 0, skip_hi = 0;  // scene rows [lo, hi) left out (the grasped fruit)
   bool hit = false;
   bool collide(CollisionObject* a, CollisionObject* b) override {
     const CollisionObject* other = a->getUserData() == nullptr ? b : a;
     const auto k = reinterpret_cast<std::uintptr_t>(other->getUserData()) - 1;
+    if (k >= skip_lo && k < skip_hi) return false;
     double outer = 0;
     const int known = bound_test(*query_bound, *query_segment, (*scene_bounds)[k],
                                  (*scene_segments)[k], margin, &outer);
@@ -443,9 +445,17 @@ struct CheckerImpl {
   // on this thread (neighbouring configurations of a path, and the poses a planner samples,
   // often share it). Each pair's answer is exact, so the order changes the time only.
   // `extra` (nullptr: none): this row's margins [m] added to `margin`, one per arm shape
-  // (its scene pairs) then one per self pair.
-  bool free_one(Work& w, const double* q, double margin, bool self, const double* extra) const {
+  // (its scene pairs) then one per self pair. `skip` (nullptr: none): this row's scene rows
+  // [skip[0], skip[1]) left out (what the gripper may touch).
+  bool free_one(Work& w, const double* q, double margin, bool self, const double* extra,
+                const std::int32_t* skip = nullptr) const {
     if (!all_finite(q)) return false;
+    const std::size_t skip_lo = skip == nullptr ? 0 : static_cast<std::size_t>(skip[0]);
+    const std::size_t skip_hi = skip == nullptr ? 0 : static_cast<std::size_t>(skip[1]);
+    const auto skipped = [&](const Candidate& c) {
+      return c.other >= 0 && static_cast<std::size_t>(c.other) >= skip_lo &&
+             static_cast<std::size_t>(c.other) < skip_hi;
+    };
     place(w, q);
     const std::size_t shapes = arm_shapes.size();
     const auto margin_of = [&](const Candidate& c) {
@@ -455,7 +465,7 @@ struct CheckerImpl {
     };
     coal::CollisionRequest request;  // coal's own GJK tolerance: a yes/no answer
     Candidate tried;
-    if (w.last.arm >= 0 && (self || w.last.other >= 0)) {
+    if (w.last.arm >= 0 && (self || w.last.other >= 0) && !skipped(w.last)) {
       const double m = margin_of(w.last);
       const int known = bounded(w, w.last, m);
       if (known == 1) return false;
@@ -471,6 +481,8 @@ struct CheckerImpl {
       hit.scene_bounds = &scene_bounds;
       hit.scene_segments = &scene_segments;
       hit.candidates = &w.candidates;
+      hit.skip_lo = skip_lo;
+      hit.skip_hi = skip_hi;
       for (std::size_t g = w.arm.size(); g-- > 0;) {
         CollisionObject* object = w.arm[g];
         hit.margin = extra == nullptr ? margin : margin + extra[g];
@@ -674,7 +686,7 @@ std::size_t Checker::pair_count() const { return impl_->pairs.size(); }
 // A row costs from ~1 us to ~1 ms (meshes near each other): the rows ask `cancel` one by
 // one, so that a chunk of slow rows stops within the poll interval too.
 void Checker::free(const double* q, std::size_t n, double margin, bool self, std::uint8_t* out,
-                   Cancel* cancel, const double* extra) const {
+                   Cancel* cancel, const double* extra, const std::int32_t* skip) const {
   const CheckerImpl& c = *impl_;
   const auto nq = static_cast<std::size_t>(c.model.nq);
   const std::size_t width = c.arm_shapes.size() + c.pairs.size();
@@ -684,7 +696,8 @@ void Checker::free(const double* q, std::size_t n, double margin, bool self, std
         std::unique_ptr<CheckerImpl::Work> work = c.take();
         for (std::size_t i = lo; i < hi && !cancel_requested(cancel); ++i)
           out[i] = c.free_one(*work, q + i * nq, margin, self,
-                              extra == nullptr ? nullptr : extra + i * width);
+                              extra == nullptr ? nullptr : extra + i * width,
+                              skip == nullptr ? nullptr : skip + 2 * i);
         c.give(std::move(work));
       },
       cancel);

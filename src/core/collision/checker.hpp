@@ -67,8 +67,11 @@ class Checker {
   // out[i] = 1 when no scene pair (and, with self, no self pair) is closer than margin.
   // extra (nullptr: none): n x (arm_count + pair_count) margins [m] added to margin, per row
   // one per arm shape (its scene pairs), then one per self pair (the pairs' order).
+  // skip (nullptr: none): n x 2 scene rows [first, end) each row leaves out (0 <= first <=
+  // end <= scene_count, checked by the binding): the obstacle the gripper may touch.
   void free(const double* q, std::size_t n, double margin, bool self, std::uint8_t* out,
-            Cancel* cancel = nullptr, const double* extra = nullptr) const;
+            Cancel* cancel = nullptr, const double* extra = nullptr,
+            const std::int32_t* skip = nullptr) const;
   std::size_t pair_count() const;
   // distance[i]: the smallest signed distance [m] over the scene pairs (and self pairs);
   // arm[i], other[i]: the pair (other >= 0: a scene shape; other < 0: arm shape -1 - other);

@@ -270,6 +270,93 @@ def build_parser(units: Units) -> argparse.ArgumentParser:
     scene = "obstacles and targets (JSON) instead of the demo plant; see docs/viewer.md"
     view.add_argument("--scene", metavar="FILE", help=scene)
 
+    row = sub.add_parser(
+        "row",
+        help="where the vehicle stops along a plant row, what it picks there, in what order",
+        description=(
+            f"Plan a plant row's harvest from a rail: read the fruit (a CSV with a header of "
+            f"x, y, z [{length}], optionally name (the fruit's obstacle in --scene) and dx, dy, dz "
+            "(an approach direction)), check which candidate stop reaches which fruit (IK within "
+            "the limits, a straight approach and retreat free of the scene), choose the stops "
+            "(the least total time, or the fewest stops), order each stop's fruit, print the "
+            "plan and write it as JSON. The greenhouse frame is the scene's. Exit 0 if every "
+            "fruit is picked, 1 if some cannot be (each listed with its reason), 2 on bad input."
+        ),
+    )
+    _common(row, units, arm)
+    row.add_argument("fruit", metavar="FRUIT", help=f"the fruit (CSV, positions in {length})")
+    row.add_argument(
+        "--scene", metavar="FILE", help="the plant's obstacles (a cukekin scene JSON file, in m)"
+    )
+    row.add_argument(
+        "--rail",
+        type=finite,
+        nargs="+",
+        required=True,
+        metavar="X Y Z",
+        help=f"the rail's polyline, two or more points X Y Z [{length}] in the greenhouse frame",
+    )
+    row.add_argument(
+        "--output",
+        "-o",
+        default="row_plan.json",
+        metavar="FILE",
+        help="the plan to write (JSON; default row_plan.json in the current folder)",
+    )
+    row.add_argument(
+        "--objective",
+        choices=("time", "stops"),
+        default="time",
+        help="least total time (default) or fewest stops",
+    )
+    row.add_argument(
+        "--method",
+        choices=("auto", "exact", "greedy"),
+        default="auto",
+        help="exact (HiGHS, needs scipy: the rail extra), greedy, or auto (default)",
+    )
+    row.add_argument(
+        "--spacing",
+        type=positive,
+        default=0.25 * units.metre,
+        metavar="LENGTH",
+        help=f"candidate stops' spacing [{length}] (default {number(0.25 * units.metre)})",
+    )
+    row.add_argument(
+        "--approach",
+        type=positive,
+        default=0.1 * units.metre,
+        metavar="LENGTH",
+        help=f"approach and retreat line [{length}] (default {number(0.1 * units.metre)})",
+    )
+    row.add_argument(
+        "--margin",
+        type=finite,
+        default=0.0,
+        metavar="LENGTH",
+        help=f"clearance the checks keep [{length}] (default 0)",
+    )
+    row.add_argument(
+        "--speed",
+        type=positive,
+        default=0.3 * units.metre,
+        metavar="SPEED",
+        help=f"vehicle speed [{length}/s] (default {number(0.3 * units.metre)})",
+    )
+    row.add_argument(
+        "--stop-time",
+        type=finite,
+        default=3.0,
+        metavar="SECONDS",
+        help="cost of one stop [s]: brake, settle, start (default 3)",
+    )
+    row.add_argument(
+        "--law",
+        choices=("time-optimal", "cycloid"),
+        default="time-optimal",
+        help="time law of the arm's moves (default time-optimal)",
+    )
+
     bench = sub.add_parser(
         "bench",
         help="quick throughput figures with their baselines",

@@ -4,7 +4,7 @@
 stderr (and a JSON object on stdout under ``--json``) with its exit code:
 0 done, 1 a valid question whose answer is no, 2 bad input. The commands live
 in ``_commands`` (urdf, fk, ik, demo, bench), ``_batch`` (ik from stdin or a
-file), ``_plan``, ``_calibrate`` and ``_view``; the parser, with units and defaults in
+file), ``_plan``, ``_row``, ``_calibrate`` and ``_view``; the parser, with units and defaults in
 the active unit system, in ``_parser``.
 """
 
@@ -22,6 +22,7 @@ from ._commands import cmd_bench, cmd_demo, cmd_fk, cmd_ik, cmd_urdf
 from ._common import dump
 from ._parser import build_parser
 from ._plan import cmd_plan
+from ._row import cmd_row
 from ._units import CliError, Units
 from ._view import cmd_view
 
@@ -36,6 +37,7 @@ COMMANDS: dict[str, Callable[[argparse.Namespace, Units], int]] = {
     "demo": cmd_demo,
     "bench": cmd_bench,
     "view": cmd_view,
+    "row": cmd_row,
 }
 
 

@@ -240,6 +240,54 @@ class CollisionChecker:
         result: BoolArray = self._free(flat, self._margin).reshape(shape)
         return result
 
+    def free_touching(self, q: ArrayLike, touches: ArrayLike) -> BoolArray:
+        """:meth:`free` with, per configuration, one obstacle the gripper may touch left out.
+
+        The batch form of a harvest cycle's ``touches`` (the grasped fruit):
+        row ``i`` is checked against every obstacle but ``scene.names[touches[i]]``.
+
+        Args:
+            q: Joint values [rad], shape ``(n,)`` or ``(..., n)``.
+            touches: Obstacle indices (in the order of the scene's ``names``),
+                -1 for none, shape ``()`` or the batch shape ``(...)`` of ``q``.
+
+        Returns:
+            Booleans, shape ``()`` or ``(...)``.
+
+        Raises:
+            ShapeError: the last axis of ``q`` is not ``n`` long, or ``touches``
+                is not of its batch shape.
+            InvalidArgumentError: ``touches`` is not integers in ``[-1, obstacles)``.
+
+        Example:
+            >>> import cukekin
+            >>> row = cukekin.plant_row(plants=1, fruit_per_plant=1)
+            >>> checker = cukekin.CollisionChecker(cukekin.CucumberArm(), row.scene)
+            >>> checker.free_touching([0.0, 0.3, -0.6, 0.3], -1).tolist()
+            False
+        """
+        flat, shape = self._batch(q)
+        index = np.asarray(touches)
+        if index.dtype.kind not in "iu" and not (index.dtype.kind == "b" and index.size == 0):
+            raise InvalidArgumentError(
+                "touches", "obstacle indices (integers), -1 for none", describe(touches)
+            )
+        if index.shape != shape:
+            raise ShapeError("touches", f"the batch shape of q, {shape}", f"shape {index.shape}")
+        index = index.reshape(-1).astype(np.int64)
+        count = len(self._obstacles)
+        if index.size and not ((index >= -1) & (index < count)).all():
+            raise InvalidArgumentError("touches", f"indices in [-1, {count})", "others")
+        first = np.append(self._rows.first, self._rows.kinds.shape[0])
+        skip = np.zeros((index.size, 2), dtype=np.int32)
+        some = index >= 0
+        skip[some, 0] = first[index[some]]
+        skip[some, 1] = first[index[some] + 1]
+        out = np.empty(flat.shape[0], dtype=np.uint8)
+        self._core.free_skip(self._core_model.expand(flat), self._margin, self._self, skip, out)
+        result: BoolArray = out.astype(bool).reshape(shape)
+        return result
+
     def _free(self, q: FloatArray, margin: float) -> BoolArray:
         """Whether each row of ``q`` (B, n), validated, keeps ``margin`` [m] (the core's batch)."""
         out = np.empty(q.shape[0], dtype=np.uint8)

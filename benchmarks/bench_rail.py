@@ -1,0 +1,101 @@
+"""Reachability of a plant row from a rail: fruit x candidate stops, IK, lines and collisions.
+
+The target of issue 37: 1,000 fruit x 200 stops in <= 1 s on two cores. The row
+is :func:`cukekin.rail_row` (a real plant: stems, hanging fruit, the wire), so
+most pairs are out of reach and are pruned by the reach sphere, and the rest
+go through the batched IK and the batched collision checks. The baseline in
+the same run: the same table one stop at a time (per stop, the fruit in its
+base frame through :func:`cukekin.graspable` with a checker of that stop's own
+scene), the way a user without the batch would write it; timed on the first
+20 stops and scaled.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+import cukekin as ck
+
+from ._timing import median_seconds
+
+STOPS = 200
+BASELINE_STOPS = 20
+
+
+def _setup(fruit: int) -> tuple[ck.CucumberArm, ck.Rail, ck.PlantRow, np.ndarray]:
+    row, rail = ck.rail_row(fruit, seed=1)
+    stops = np.linspace(rail.s_min, rail.s_max, STOPS)
+    return ck.CucumberArm(), rail, row, stops
+
+
+class RowReach:
+    """``row_reach`` of N fruit x 200 stops with the plant row's scene."""
+
+    params = [100, 1000]
+    param_names = ["fruit"]
+
+    def setup(self, fruit: int) -> None:
+        self.arm, self.rail, self.row, self.stops = _setup(fruit)
+        self.fruit = self.row.fruit_centers
+        self.table = self._run()
+
+    def _run(self) -> ck.RowReach:
+        return ck.row_reach(
+            self.arm,
+            self.rail,
+            self.fruit,
+            stops=self.stops,
+            scene=self.row.scene,
+            names=self.row.fruit_names,
+        )
+
+    def time_row_reach(self, fruit: int) -> None:
+        self._run()
+
+    def track_pairs_per_second(self, fruit: int) -> float:
+        seconds = median_seconds(self._run, repeat=3)
+        return fruit * STOPS / seconds
+
+    def track_reachable_fruit(self, fruit: int) -> float:
+        return float((self.table.reasons() == ck.Reach.OK).sum())
+
+    def track_baseline_ratio(self, fruit: int) -> float:
+        """Per-stop loop (checker per stop) time over the batch's, both for all 200 stops."""
+        batch = median_seconds(self._run, repeat=3)
+        start = time.perf_counter()
+        for s in self.stops[:BASELINE_STOPS]:
+            frame = self.rail.base_to_greenhouse(s)
+            inverse = np.linalg.inv(frame)
+            local = self.fruit @ inverse[:3, :3].T + inverse[:3, 3]
+            scene = ck.Scene()
+            for obstacle in self.row.scene.obstacles:
+                scene.add(obstacle)
+            moved = _moved_scene(scene, inverse)
+            checker = ck.CollisionChecker(self.arm, moved)
+            ck.graspable(self.arm, local, checker=checker, touches=list(self.row.fruit_names))
+        loop = (time.perf_counter() - start) * STOPS / BASELINE_STOPS
+        return loop / batch
+
+    def teardown(self, fruit: int) -> None:
+        t = self.table
+        if t.status.shape != (self.fruit.shape[0], STOPS):
+            raise AssertionError("table of the wrong shape")
+        finite = np.isfinite(t.cycle_time)
+        if not np.array_equal(finite, t.reachable) or not (t.cycle_time[finite] > 0).all():
+            raise AssertionError("cycle times must be finite and > 0 exactly where reachable")
+        if (t.reasons() == ck.Reach.OK).sum() < 0.5 * self.fruit.shape[0]:
+            raise AssertionError("fewer than half of the generated row's fruit reachable")
+
+
+def _moved_scene(scene: ck.Scene, transform: np.ndarray) -> ck.Scene:
+    """The plant row's capsules in another frame (the baseline's per-stop scene)."""
+    out = ck.Scene()
+    r, t = transform[:3, :3], transform[:3, 3]
+    for obstacle in scene.obstacles:
+        assert isinstance(obstacle, ck.CapsuleObstacle)
+        p0 = r @ np.asarray(obstacle.p0) + t
+        p1 = r @ np.asarray(obstacle.p1) + t
+        out.add_capsule(p0, p1, obstacle.radius, obstacle.name)
+    return out

@@ -1,0 +1,268 @@
+"""Where to stop: the fewest stops that cover the reachable fruit, or the least total time.
+
+*Fewest stops* is set cover: stop ``j`` covers the fruit it reaches. Exactly,
+it is the integer program ``min sum x_j`` subject to ``sum_{j reaches i} x_j
+>= 1`` for every reachable fruit ``i``, ``x`` binary, solved by HiGHS through
+``scipy.optimize.milp`` (the ``rail`` extra). The greedy (take the stop that
+covers the most fruit not yet covered, until none is left) uses at most
+``H(d) * OPT <= (ln d + 1) * OPT`` stops, ``d`` the most fruit one stop covers
+and ``H`` the harmonic number (Johnson 1974, Chvatal 1979).
+
+*Least time* adds what a grower pays for: each stop costs ``stop_time`` (brake,
+settle, locate) and each fruit its cycle time from the stop that picks it. The
+travel along the row (from the rail's ``s_min`` to ``s_max`` at the vehicle's
+speed) is the same for every choice, and is added to the total. Exactly, it is
+the facility-location program ``min stop_time * sum x_j + sum c_ij y_ij``
+subject to ``sum_j y_ij = 1``, ``y_ij <= x_j``; greedily, the cheapest stop per
+newly covered fruit is taken until every fruit is covered, then each fruit goes
+to its cheapest chosen stop. The two differ where one more stop saves more
+cycle time than it costs.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+
+from .._errors import CukekinError, InvalidArgumentError, MissingDependency
+from .._typing import FloatArray, IntArray
+from .._validate import as_float, frozen
+from ._table import RowReach
+
+__all__ = [
+    "CoverMethod",
+    "CoverObjective",
+    "StopChoice",
+    "choose_stops",
+    "greedy_bound",
+    "harmonic",
+]
+
+CoverMethod = Literal["auto", "exact", "greedy"]
+CoverObjective = Literal["stops", "time"]
+EXACT_LIMIT = 200_000  # reachable pairs above which "auto" takes the greedy
+STOP_TIME = 3.0  # [s] default cost of one stop: brake, settle, locate the fruit, start again
+SPEED = 0.3  # [m/s] default vehicle speed on the rail
+
+
+def harmonic(d: int) -> float:
+    """The harmonic number ``H(d) = 1 + 1/2 + ... + 1/d`` (0 for d = 0): the greedy's factor."""
+    return float(sum(1.0 / k for k in range(1, d + 1)))
+
+
+def greedy_bound(d: int) -> float:
+    """The stated bound ``ln(d) + 1`` (>= ``H(d)``) on greedy / optimal stops, d >= 1."""
+    return math.log(d) + 1.0 if d >= 1 else 1.0
+
+
+@dataclass(frozen=True, eq=False)
+class StopChoice:
+    """The chosen stops and who picks each fruit.
+
+    Attributes:
+        stops: Indices of the chosen stops into the table's stops, increasing, shape ``(S,)``.
+        assignment: Per fruit, the chosen stop index (into the table's stops)
+            that picks it, -1 where no stop reaches it, shape ``(N,)``.
+        objective: ``"stops"`` or ``"time"``.
+        method: ``"exact"`` or ``"greedy"`` (what ran).
+        optimal: Whether the choice is proven optimal for its objective.
+        lower_bound: A lower bound on the optimal objective value (stops, or
+            seconds of stops and cycles): the exact optimum when ``optimal``,
+            else the greedy's value over its bound (stops) or the LP's.
+        harvest_time: Cycle times [s] summed plus ``stop_time`` per stop
+            (the travel excluded).
+        solve_time: Wall time of the solver [s].
+    """
+
+    stops: IntArray
+    assignment: IntArray
+    objective: str
+    method: str
+    optimal: bool
+    lower_bound: float
+    harvest_time: float
+    solve_time: float
+
+    def __repr__(self) -> str:
+        return (
+            f"StopChoice({self.stops.size} stops, {int((self.assignment >= 0).sum())} fruit, "
+            f"{self.method}{', optimal' if self.optimal else ''}, objective {self.objective})"
+        )
+
+
+def _milp() -> Any:
+    try:
+        from scipy.optimize import milp  # the `rail` extra: imported only for the exact cover
+    except ImportError:
+        raise MissingDependency("scipy", "rail") from None
+    return milp
+
+
+def _exact_stops(cover: np.ndarray) -> IntArray:
+    from scipy.optimize import Bounds, LinearConstraint
+    from scipy.sparse import csr_matrix
+
+    milp = _milp()
+    m = cover.shape[1]
+    result = milp(
+        c=np.ones(m),
+        constraints=LinearConstraint(csr_matrix(cover.astype(np.float64)), lb=1.0, ub=np.inf),
+        integrality=np.ones(m),
+        bounds=Bounds(0.0, 1.0),
+        options={"time_limit": 60.0},
+    )
+    if result.status != 0 or result.x is None:
+        raise CukekinError(f"the set-cover program was not solved: {result.message}")
+    out: IntArray = np.flatnonzero(result.x > 0.5).astype(np.int64)
+    return out
+
+
+def _exact_time(cost: FloatArray, stop_time: float) -> IntArray:
+    from scipy.optimize import Bounds, LinearConstraint
+    from scipy.sparse import coo_matrix
+
+    milp = _milp()
+    n, m = cost.shape
+    fi, sj = np.nonzero(np.isfinite(cost))
+    p = fi.size
+    # Variables: x (m stops), then y (p pairs).
+    c = np.concatenate([np.full(m, stop_time), cost[fi, sj]])
+    rows = np.arange(p)
+    assign = coo_matrix((np.ones(p), (fi, m + rows)), shape=(n, m + p))
+    link = coo_matrix(
+        (
+            np.concatenate([np.ones(p), -np.ones(p)]),
+            (np.concatenate([rows, rows]), np.concatenate([m + rows, sj])),
+        ),
+        shape=(p, m + p),
+    )
+    constraints = [
+        LinearConstraint(assign.tocsr(), lb=1.0, ub=1.0),
+        LinearConstraint(link.tocsr(), lb=-np.inf, ub=0.0),
+    ]
+    integrality = np.concatenate([np.ones(m), np.zeros(p)])  # y integral at the optimum given x
+    result = milp(
+        c=c,
+        constraints=constraints,
+        integrality=integrality,
+        bounds=Bounds(0.0, 1.0),
+        options={"time_limit": 60.0},
+    )
+    if result.status != 0 or result.x is None:
+        raise CukekinError(f"the least-time program was not solved: {result.message}")
+    out: IntArray = np.flatnonzero(result.x[:m] > 0.5).astype(np.int64)
+    return out
+
+
+def _greedy_stops(cover: np.ndarray) -> IntArray:
+    left = cover.copy()
+    chosen: list[int] = []
+    while left.any():
+        j = int(left.sum(axis=0).argmax())  # ties: the first (smallest s)
+        chosen.append(j)
+        left[left[:, j]] = False
+    return np.array(sorted(chosen), dtype=np.int64)
+
+
+def _greedy_time(cost: FloatArray, stop_time: float) -> IntArray:
+    finite = np.isfinite(cost)
+    left = np.asarray(finite.any(axis=1))
+    chosen: list[int] = []
+    best = np.full(cost.shape[0], np.inf)  # each fruit's cheapest chosen stop so far
+    while left.any():
+        # Per stop: fruit taken from it (not yet covered) at their costs, cheapest first;
+        # the stop's best ratio is (stop_time + sum of the k cheapest) / k over k.
+        c = np.where(finite & left[:, None], cost, np.inf)
+        c.sort(axis=0)
+        prefix = np.cumsum(np.where(np.isfinite(c), c, 0.0), axis=0)
+        k = np.arange(1, c.shape[0] + 1)[:, None]
+        ratio = np.where(np.isfinite(c), (stop_time + prefix) / k, np.inf)
+        j = int(np.unravel_index(np.argmin(ratio), ratio.shape)[1])
+        chosen.append(j)
+        best = np.minimum(best, cost[:, j])
+        left &= ~finite[:, j]
+    return np.array(sorted(set(chosen)), dtype=np.int64)
+
+
+def choose_stops(
+    table: RowReach,
+    *,
+    objective: CoverObjective = "stops",
+    method: CoverMethod = "auto",
+    stop_time: float = STOP_TIME,
+) -> StopChoice:
+    """Choose stops that harvest every reachable fruit of ``table``.
+
+    Args:
+        table: The row's :class:`RowReach`.
+        objective: ``"stops"`` (fewest stops; ties left to the solver) or
+            ``"time"`` (least ``stop_time`` per stop plus cycle times).
+        method: ``"exact"`` (HiGHS through ``scipy.optimize.milp``: needs the
+            ``rail`` extra), ``"greedy"``, or ``"auto"``: exact when scipy is
+            installed and the table has at most 200,000 reachable pairs.
+        stop_time: The cost [s] >= 0 of one stop (``objective="time"``).
+
+    Returns:
+        A :class:`StopChoice`; fruit no stop reaches have assignment -1 (see
+        :meth:`RowReach.unreachable` for why).
+
+    Raises:
+        InvalidArgumentError: a bad objective, method or stop time.
+        MissingDependency: ``method="exact"`` without scipy.
+        CukekinError: no fruit of the row is reachable from any stop.
+    """
+    if not isinstance(table, RowReach):
+        raise InvalidArgumentError("table", "a RowReach (cukekin.row_reach)", type(table).__name__)
+    if objective not in ("stops", "time"):
+        raise InvalidArgumentError("objective", "one of ['stops', 'time']", repr(objective))
+    if method not in ("auto", "exact", "greedy"):
+        raise InvalidArgumentError("method", "one of ['auto', 'exact', 'greedy']", repr(method))
+    cost_stop = as_float(stop_time, "stop_time", nonnegative=True, maximum=1e6, unit="s")
+    reach = table.reachable
+    covered = reach.any(axis=1)
+    if not covered.any():
+        raise CukekinError(
+            f"no fruit of the row is reachable from any of the {table.stops.size} stops: "
+            + "; ".join(f"fruit {i}: {why}" for i, why in list(table.unreachable().items())[:5])
+        )
+    cover = reach[covered]
+    cost = table.cycle_time[covered]
+    if method == "auto":
+        try:
+            _milp()
+            method = "exact" if int(cover.sum()) <= EXACT_LIMIT else "greedy"
+        except MissingDependency:
+            method = "greedy"
+    start = time.perf_counter()
+    if objective == "stops":
+        chosen = _exact_stops(cover) if method == "exact" else _greedy_stops(cover)
+    else:
+        chosen = (
+            _exact_time(cost, cost_stop) if method == "exact" else _greedy_time(cost, cost_stop)
+        )
+    elapsed = time.perf_counter() - start
+    sub = np.where(reach[:, chosen], table.cycle_time[:, chosen], np.inf)
+    assignment = np.where(covered, chosen[np.argmin(sub, axis=1)], -1).astype(np.int64)
+    used = np.unique(assignment[assignment >= 0])  # a chosen stop that picks nothing is dropped
+    harvest = float(cost_stop * used.size + table.cycle_time[covered, assignment[covered]].sum())
+    if method == "exact":
+        bound = float(used.size) if objective == "stops" else harvest
+    elif objective == "stops":
+        d = int(cover.sum(axis=0).max())
+        bound = float(math.ceil(used.size / harmonic(d) - 1e-9))
+    else:
+        bound = float(cost.min(axis=1).sum() + cost_stop)  # every fruit at its cheapest, one stop
+    return StopChoice(
+        stops=frozen(used.astype(np.int64)),
+        assignment=frozen(assignment),
+        objective=objective,
+        method=method,
+        optimal=method == "exact",
+        lower_bound=bound,
+        harvest_time=harvest,
+        solve_time=elapsed,
+    )

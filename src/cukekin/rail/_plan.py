@@ -1,0 +1,293 @@
+"""The row's plan: where the vehicle stops, which fruit each stop picks and in what order.
+
+The time of a plan is the travel along the rail (``s_min`` to ``s_max`` at the
+vehicle's speed), plus ``stop_time`` per stop, plus each stop's cycle: from
+home through every fruit's approach line, cut and retreat in the stop's
+order, and home again (move durations from :mod:`._timing`, the estimate the
+choice of stops used). At the end of each retreat the gripper lets the fruit
+go into the vehicle's tube, so the arm moves on from there to the next fruit's
+line. :meth:`RowPlan.trajectory` plans a stop's cycle on the controller
+clock with :func:`cukekin.plan_cycle` (its approach and retreat lines the same
+straight lines the table checked); :meth:`RowPlan.stream` sends them stop by
+stop through a :class:`cukekin.canbus.SetpointStreamer`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .._errors import InvalidArgumentError
+from .._typing import FloatArray, IntArray
+from .._validate import describe, frozen
+from ..model import Arm
+from ..motion import HarvestCycle, Waypoint, plan_cycle
+from ._order import EXACT_FRUIT, harvest_order, tour_cost
+from ._rail import Rail
+from ._table import RowReach
+from ._timing import MoveLaw, move_time
+
+__all__ = ["RowPlan", "StopPlan", "build_plan"]
+
+
+@dataclass(frozen=True, eq=False)
+class StopPlan:
+    """One stop of a plan.
+
+    Attributes:
+        s: Where the vehicle stands [m] along the rail.
+        fruit: The fruit indices it picks, in harvest order.
+        q_grasp: Joint values at each fruit [rad], shape ``(k, n)``, in that order.
+        q_pre: Joint values at each approach line's far end [rad], ``(k, n)``.
+        cycle_time: The stop's estimated cycle [s], home to home.
+    """
+
+    s: float
+    fruit: tuple[int, ...]
+    q_grasp: FloatArray
+    q_pre: FloatArray
+    cycle_time: float
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class RowPlan:
+    """A row's harvest: stops, fruit per stop, harvest order, times; trajectories on demand.
+
+    Attributes:
+        rail: The rail.
+        fruit: The row's fruit [m], greenhouse frame, shape ``(N, 3)``.
+        names: The fruit's obstacle names ("" where none).
+        stops: The stops in order of ``s``.
+        unreachable: ``{fruit index: reason}`` of the fruit no stop picks.
+        home: The arm's rest configuration [rad], shape ``(n,)``.
+        law: The moves' time law.
+        vmax: Joint velocity limits [rad/s], shape ``(n,)``.
+        amax: Joint acceleration limits [rad/s^2], shape ``(n,)``.
+        approach: The approach and retreat lines' length [m].
+        dwell: The cut's time at each fruit [s].
+        speed: The vehicle's speed on the rail [m/s].
+        stop_time: The cost of one stop [s] (brake, settle, start).
+        method: How the stops were chosen (``"exact"``, ``"greedy"``, ``"naive"``).
+        arm: The arm (not saved: :meth:`load` takes it), or None.
+    """
+
+    rail: Rail
+    fruit: FloatArray
+    names: tuple[str, ...]
+    stops: tuple[StopPlan, ...]
+    unreachable: dict[int, str]
+    home: FloatArray
+    law: MoveLaw
+    vmax: FloatArray
+    amax: FloatArray
+    approach: float
+    dwell: float
+    speed: float
+    stop_time: float
+    method: str
+    arm: Arm | None = field(default=None, compare=False)
+
+    @property
+    def travel_time(self) -> float:
+        """Driving the rail from ``s_min`` to ``s_max`` [s]."""
+        return (self.rail.s_max - self.rail.s_min) / self.speed
+
+    @property
+    def harvested(self) -> int:
+        """How many fruit the plan picks."""
+        return sum(len(stop.fruit) for stop in self.stops)
+
+    @property
+    def total_time(self) -> float:
+        """Travel, stops and cycles [s]."""
+        return self.travel_time + sum(self.stop_time + stop.cycle_time for stop in self.stops)
+
+    @property
+    def fruit_per_hour(self) -> float:
+        """Estimated throughput: fruit picked per hour of the whole row."""
+        return 3600.0 * self.harvested / self.total_time if self.total_time > 0 else 0.0
+
+    def trajectory(self, k: int) -> HarvestCycle:
+        """Stop ``k``'s cycle on the controller clock (:func:`cukekin.plan_cycle`, no checker).
+
+        Home, then for each fruit the joint move to its line, the straight
+        approach, the cut (``dwell``), the straight retreat; home again.
+
+        Raises:
+            InvalidArgumentError: no arm (a loaded plan takes one), or a bad ``k``.
+        """
+        if self.arm is None:
+            raise InvalidArgumentError("arm", "the plan's arm (RowPlan.load(path, arm))", "None")
+        if not isinstance(k, int) or not 0 <= k < len(self.stops):
+            raise InvalidArgumentError("k", f"a stop index in [0, {len(self.stops)})", repr(k))
+        return _cycle(self, k)
+
+    def stream(
+        self, streamer: Any, *, move_vehicle: Callable[[float], None] | None = None
+    ) -> list[Any]:
+        """Send the plan stop by stop through ``streamer``; ``move_vehicle(s)`` before each stop.
+
+        Args:
+            streamer: A :class:`cukekin.canbus.SetpointStreamer` (its arm's limits
+                check every set-point before the stop's first frame goes out).
+            move_vehicle: Called with the next stop's ``s`` [m]; it returns once
+                the vehicle stands there. None: the vehicle is moved elsewhere.
+
+        Returns:
+            One :class:`cukekin.canbus.StreamReport` per stop.
+        """
+        if move_vehicle is not None and not callable(move_vehicle):
+            raise InvalidArgumentError("move_vehicle", "a callable or None", describe(move_vehicle))
+        reports = []
+        for k, stop in enumerate(self.stops):
+            if move_vehicle is not None:
+                move_vehicle(stop.s)
+            reports.append(streamer.stream(self.trajectory(k)))
+        return reports
+
+    def summary(self) -> str:
+        """The plan in lines: totals, then one line per stop, then the unreachable fruit."""
+        lines = [
+            f"row plan ({self.method}): {len(self.stops)} stops, {self.harvested} of "
+            f"{self.fruit.shape[0]} fruit, {self.total_time:.1f} s "
+            f"(travel {self.travel_time:.1f} s at {self.speed:g} m/s, "
+            f"stops {len(self.stops) * self.stop_time:.1f} s, "
+            f"cycles {sum(s.cycle_time for s in self.stops):.1f} s), "
+            f"{self.fruit_per_hour:.0f} fruit/h",
+        ]
+        for k, stop in enumerate(self.stops):
+            lines.append(
+                f"  stop {k:>3} at s = {stop.s * 1000:9.1f} mm: {len(stop.fruit):>3} fruit in "
+                f"{stop.cycle_time:6.2f} s, order {list(stop.fruit)}"
+            )
+        for i, why in self.unreachable.items():
+            label = f" ({self.names[i]})" if self.names[i] else ""
+            lines.append(f"  unreachable: fruit {i}{label}: {why}")
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return (
+            f"RowPlan({len(self.stops)} stops, {self.harvested}/{self.fruit.shape[0]} fruit, "
+            f"{self.total_time:.1f} s, {self.fruit_per_hour:.0f} fruit/h, {self.method})"
+        )
+
+    def save(self, path: Any) -> None:
+        """Write the plan as JSON (``{"format": "cukekin-row-plan", "version": 1, ...}``)."""
+        from ._plan_json import save_plan
+
+        save_plan(self, path)
+
+    @classmethod
+    def load(cls, path: Any, arm: Arm | None = None) -> RowPlan:
+        """Read a plan :meth:`save` wrote (at most ``MAX_PLAN_BYTES``); ``arm`` plans its moves."""
+        from ._plan_json import load_plan
+
+        return load_plan(path, arm)
+
+
+def _cycle(plan: RowPlan, k: int) -> HarvestCycle:
+    arm = plan.arm
+    assert arm is not None
+    stop = plan.stops[k]
+    home = tuple(float(v) for v in plan.home)
+    waypoints = [Waypoint("home", q=home)]
+    for i, q in zip(stop.fruit, stop.q_grasp, strict=True):
+        touches = (plan.names[i],) if plan.names[i] else ()
+        grasp = tuple(float(v) for v in q)
+        waypoints.append(Waypoint(f"grasp{i}", q=grasp, approach=plan.approach, touches=touches))
+        waypoints.append(
+            Waypoint(
+                f"cut{i}",
+                q=grasp,
+                duration=plan.dwell if plan.dwell > 0 else None,
+                retreat=plan.approach,
+                touches=touches,
+            )
+        )
+    waypoints.append(Waypoint("home", q=home))
+    return plan_cycle(arm, waypoints, vmax=plan.vmax, amax=plan.amax, law=plan.law)
+
+
+def stop_order(
+    table: RowReach,
+    fruit: Sequence[int],
+    stop: int,
+    vmax: FloatArray,
+    amax: FloatArray,
+    law: MoveLaw,
+    dwell: float,
+    *,
+    by_s: FloatArray | None = None,
+) -> tuple[list[int], FloatArray, FloatArray, float]:
+    """The order of ``fruit`` at ``stop`` (shortest tour, or by ``by_s``) and the stop's cycle."""
+    rows = [table.pair_index(i, stop) for i in fruit]
+    q_pre = table.q_pre[rows]
+    nodes = np.concatenate([table.home[None], q_pre])
+    cost = move_time(nodes[:, None] - nodes[None], vmax, amax, law)
+    if by_s is None:
+        order = harvest_order(cost, exact_limit=EXACT_FRUIT)
+    else:
+        order = np.argsort(by_s[list(fruit)], kind="stable") + 1
+    lines = float((2.0 * table.line_time[rows] + dwell).sum())
+    time = tour_cost(cost, order) + lines
+    picked = [fruit[j - 1] for j in order]
+    chosen = [rows[j - 1] for j in order]
+    return picked, table.q_grasp[chosen], table.q_pre[chosen], time
+
+
+def build_plan(
+    arm: Arm | None,
+    rail: Rail,
+    table: RowReach,
+    assignment: IntArray,
+    *,
+    vmax: FloatArray,
+    amax: FloatArray,
+    law: MoveLaw,
+    approach: float,
+    dwell: float,
+    speed: float,
+    stop_time: float,
+    method: str,
+    order_by_s: bool = False,
+) -> RowPlan:
+    """The :class:`RowPlan` of ``assignment`` (per fruit, a stop index of ``table``, -1: none)."""
+    along = rail.project(table.fruit) if order_by_s else None
+    stops = []
+    for j in np.unique(assignment[assignment >= 0]):
+        fruit = [int(i) for i in np.flatnonzero(assignment == j)]
+        picked, qg, qp, time = stop_order(table, fruit, int(j), vmax, amax, law, dwell, by_s=along)
+        stops.append(
+            StopPlan(
+                float(table.stops[j]),
+                tuple(picked),
+                frozen(np.array(qg)),
+                frozen(np.array(qp)),
+                time,
+            )
+        )
+    reasons = table.unreachable()
+    missed = {
+        int(i): reasons.get(int(i), "not picked by this plan's stops")
+        for i in np.flatnonzero(assignment < 0)
+    }
+    return RowPlan(
+        rail=rail,
+        fruit=table.fruit,
+        names=table.names,
+        stops=tuple(stops),
+        unreachable=missed,
+        home=table.home,
+        law=law,
+        vmax=frozen(np.array(vmax)),
+        amax=frozen(np.array(amax)),
+        approach=approach,
+        dwell=dwell,
+        speed=speed,
+        stop_time=stop_time,
+        method=method,
+        arm=arm,
+    )

@@ -1,0 +1,162 @@
+"""Plan a row end to end: the table, the stops, the order; and the naive plan to compare with."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .._errors import CukekinError, InvalidArgumentError
+from .._typing import ArrayLike
+from .._validate import as_float, describe
+from ..model import Arm
+from ._cover import SPEED, STOP_TIME, CoverMethod, CoverObjective, choose_stops
+from ._grasp import APPROACH
+from ._plan import RowPlan, build_plan
+from ._rail import Rail
+from ._reach import DWELL, rate_limits, row_reach
+from ._table import RowReach
+
+__all__ = ["naive_plan", "plan_row"]
+
+
+def _options(arm: Arm, options: dict[str, Any]) -> tuple[Any, ...]:
+    v, a = rate_limits(arm, options.get("vmax"), options.get("amax"))
+    law = options.get("law", "time-optimal")
+    approach = as_float(options.get("approach", APPROACH), "approach", positive=True, unit="m")
+    dwell = as_float(options.get("dwell", DWELL), "dwell", nonnegative=True, unit="s")
+    return v, a, law, approach, dwell
+
+
+def _strict(plan: RowPlan, strict: bool) -> RowPlan:
+    if strict and plan.unreachable:
+        listed = "; ".join(f"fruit {i}: {why}" for i, why in list(plan.unreachable.items())[:10])
+        more = len(plan.unreachable) - 10
+        raise CukekinError(
+            f"{len(plan.unreachable)} of {plan.fruit.shape[0]} fruit cannot be picked: {listed}"
+            + (f"; and {more} more" if more > 0 else "")
+        )
+    return plan
+
+
+def plan_row(
+    arm: Arm,
+    rail: Rail,
+    fruit: ArrayLike,
+    *,
+    objective: CoverObjective = "time",
+    method: CoverMethod = "auto",
+    speed: float = SPEED,
+    stop_time: float = STOP_TIME,
+    table: RowReach | None = None,
+    strict: bool = False,
+    **reach: Any,
+) -> RowPlan:
+    """Plan a row's harvest: the stops (fewest, or least total time), each stop's order.
+
+    Args:
+        arm: The arm on the carriage.
+        rail: The rail.
+        fruit: Fruit positions [m], greenhouse frame, shape ``(N, 3)``.
+        objective: ``"stops"`` (fewest stops) or ``"time"`` (least total time).
+        method: ``"auto"``, ``"exact"`` or ``"greedy"`` (see :func:`choose_stops`).
+        speed: The vehicle's speed [m/s] > 0.
+        stop_time: The cost of one stop [s] >= 0.
+        table: A :func:`row_reach` table of these fruit already made, or None.
+        strict: Raise when a fruit cannot be picked (else the plan lists it
+            in :attr:`RowPlan.unreachable` with its reason).
+        **reach: The options of :func:`row_reach` (``scene``, ``names``,
+            ``stops``, ``spacing``, ``directions``, ``approach``, ``law``, ...).
+
+    Returns:
+        A :class:`RowPlan`.
+
+    Raises:
+        InvalidArgumentError: bad input (an empty row, a bad option).
+        CukekinError: no fruit reachable at all; with ``strict``, any fruit unreachable.
+    """
+    v = as_float(speed, "speed", positive=True, maximum=100.0, unit="m/s")
+    t_stop = as_float(stop_time, "stop_time", nonnegative=True, maximum=1e6, unit="s")
+    if table is None:
+        table = row_reach(arm, rail, fruit, **reach)
+    elif not isinstance(table, RowReach):
+        raise InvalidArgumentError("table", "a RowReach or None", describe(table))
+    elif table.fruit.shape != np.shape(fruit) or not np.array_equal(
+        table.fruit, np.asarray(fruit, dtype=np.float64)
+    ):
+        raise InvalidArgumentError("table", "the table of these fruit", "another row's")
+    vmax, amax, law, approach, dwell = _options(arm, reach)
+    choice = choose_stops(table, objective=objective, method=method, stop_time=t_stop)
+    plan = build_plan(
+        arm,
+        rail,
+        table,
+        choice.assignment,
+        vmax=vmax,
+        amax=amax,
+        law=law,
+        approach=approach,
+        dwell=dwell,
+        speed=v,
+        stop_time=t_stop,
+        method=choice.method,
+    )
+    return _strict(plan, strict)
+
+
+def naive_plan(
+    arm: Arm,
+    rail: Rail,
+    fruit: ArrayLike,
+    *,
+    interval: float,
+    speed: float = SPEED,
+    stop_time: float = STOP_TIME,
+    **reach: Any,
+) -> RowPlan:
+    """The plan a simple harvester follows: stop every ``interval``, pick in the order of ``s``.
+
+    Stops from ``s_min`` every ``interval`` [m]; at each, every fruit it can
+    harvest that an earlier stop did not, in the order of their position along
+    the rail. The fruit no naive stop reaches are listed as unreachable.
+
+    Args:
+        arm: The arm.
+        rail: The rail.
+        fruit: Fruit positions [m], greenhouse frame, shape ``(N, 3)``.
+        interval: Distance between stops [m] > 0.
+        speed: The vehicle's speed [m/s].
+        stop_time: The cost of one stop [s].
+        **reach: The options of :func:`row_reach` except ``stops`` and ``spacing``.
+
+    Returns:
+        A :class:`RowPlan` (method ``"naive"``).
+    """
+    gap = as_float(interval, "interval", positive=True, unit="m")
+    v = as_float(speed, "speed", positive=True, maximum=100.0, unit="m/s")
+    t_stop = as_float(stop_time, "stop_time", nonnegative=True, maximum=1e6, unit="s")
+    for key in ("stops", "spacing"):
+        if key in reach:
+            raise InvalidArgumentError(
+                key, "not given to naive_plan (it takes interval)", repr(reach[key])
+            )
+    stops = np.arange(rail.s_min, rail.s_max + 1e-9, gap)
+    table = row_reach(arm, rail, fruit, stops=stops, **reach)
+    reachable = table.reachable
+    first = np.where(reachable.any(axis=1), reachable.argmax(axis=1), -1).astype(np.int64)
+    vmax, amax, law, approach, dwell = _options(arm, reach)
+    return build_plan(
+        arm,
+        rail,
+        table,
+        first,
+        vmax=vmax,
+        amax=amax,
+        law=law,
+        approach=approach,
+        dwell=dwell,
+        speed=v,
+        stop_time=t_stop,
+        method="naive",
+        order_by_s=True,
+    )

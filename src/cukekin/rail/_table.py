@@ -1,0 +1,155 @@
+"""RowReach: which fruit of a row each stop can harvest, how, and how long it takes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._errors import InvalidArgumentError
+from .._typing import BoolArray, FloatArray, Int8Array, IntArray
+from ._grasp import Reach
+
+__all__ = ["FruitReason", "RowReach"]
+
+FruitReason = Reach
+"""A fruit's verdict over all stops: OK where some stop reaches it, else how far the best got."""
+
+_RANK = {
+    Reach.OUT_OF_REACH: 0,
+    Reach.OUT_OF_LIMITS: 1,
+    Reach.APPROACH_ANGLE: 2,
+    Reach.LINE_OUT_OF_REACH: 3,
+    Reach.APPROACH_BLOCKED: 4,
+    Reach.OK: 5,
+}
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class RowReach:
+    """The reachability table of a row: N fruit by M stops.
+
+    Attributes:
+        fruit: Fruit positions [m], greenhouse frame, shape ``(N, 3)``.
+        stops: Candidate stops along the rail [m], shape ``(M,)``, increasing.
+        status: :class:`Reach` code of each fruit from each stop, shape ``(N, M)``.
+        cycle_time: Estimated cycle [s] of the fruit alone from the stop (from
+            home to the line, in, the cut, out, home): ``inf`` where not OK,
+            shape ``(N, M)``.
+        pairs: The OK (fruit, stop) index pairs, row-major order, shape ``(P, 2)``.
+        q_grasp: Joint values at the fruit [rad] of each pair, shape ``(P, n)``.
+        q_pre: Joint values at the approach line's far end [rad], shape ``(P, n)``.
+        line_time: Estimated duration [s] of the approach line (the retreat
+            takes as long) of each pair, shape ``(P,)``.
+        pitch: The wrist pitch [rad] of each pair, shape ``(P,)``.
+        names: The fruit's obstacle names ("" where none), N of them.
+        beyond_rail: Whether each fruit lies beyond the rail's ends (its
+            nearest rail point is outside ``[s_min, s_max]``), shape ``(N,)``.
+        home: The arm's rest configuration between fruit [rad], shape ``(n,)``.
+    """
+
+    fruit: FloatArray
+    stops: FloatArray
+    status: Int8Array
+    cycle_time: FloatArray
+    pairs: IntArray
+    q_grasp: FloatArray
+    q_pre: FloatArray
+    line_time: FloatArray
+    pitch: FloatArray
+    names: tuple[str, ...]
+    beyond_rail: BoolArray
+    home: FloatArray
+
+    @property
+    def reachable(self) -> BoolArray:
+        """Whether each stop can harvest each fruit, shape ``(N, M)``."""
+        out: BoolArray = self.status == Reach.OK
+        return out
+
+    @property
+    def stops_reaching(self) -> IntArray:
+        """How many stops reach each fruit, shape ``(N,)`` (the viewer's colour)."""
+        out: IntArray = self.reachable.sum(axis=1).astype(np.int64)
+        return out
+
+    def reasons(self) -> Int8Array:
+        """Each fruit's verdict over all stops (:class:`Reach`), shape ``(N,)``.
+
+        OK where a stop reaches it; else the furthest any stop got
+        (APPROACH_BLOCKED beats LINE_OUT_OF_REACH beats APPROACH_ANGLE beats
+        OUT_OF_LIMITS beats OUT_OF_REACH).
+        """
+        rank = np.zeros(len(Reach), dtype=np.int8)
+        for reach, value in _RANK.items():
+            rank[reach] = value
+        by_rank = np.array(sorted(_RANK, key=_RANK.__getitem__), dtype=np.int8)
+        if self.status.shape[1] == 0:
+            return np.full(self.status.shape[0], Reach.OUT_OF_REACH, dtype=np.int8)
+        out: Int8Array = by_rank[rank[self.status].max(axis=1)]
+        return out
+
+    def unreachable(self) -> dict[int, str]:
+        """``{fruit index: reason}`` for every fruit no stop can harvest.
+
+        The reason is the :class:`Reach` name in words, with "beyond the rail's
+        ends" for an out-of-reach fruit that the rail does not pass.
+        """
+        out = {}
+        for i, code in enumerate(self.reasons()):
+            if code == Reach.OK:
+                continue
+            words = Reach(int(code)).name.lower().replace("_", " ")
+            if code == Reach.OUT_OF_REACH and self.beyond_rail[i]:
+                words += " (beyond the rail's ends: the rail is shorter than the row)"
+            out[i] = words
+        return out
+
+    def pair_index(self, fruit: int, stop: int) -> int:
+        """The row of ``(fruit, stop)`` in :attr:`pairs`.
+
+        Raises:
+            InvalidArgumentError: the stop does not reach the fruit.
+        """
+        key = fruit * self.stops.size + stop
+        flat = self.pairs[:, 0] * self.stops.size + self.pairs[:, 1]
+        k = int(np.searchsorted(flat, key))
+        if k >= flat.size or flat[k] != key:
+            raise InvalidArgumentError("stop", f"a stop that reaches fruit {fruit}", str(stop))
+        return k
+
+    def to_numpy(self) -> FloatArray:
+        """The cycle times [s], shape ``(N, M)``: ``inf`` where a stop cannot harvest a fruit."""
+        return np.array(self.cycle_time)
+
+    def summary(self) -> str:
+        """A few lines: sizes, counts per verdict, stops per fruit, cycle times."""
+        n, m = self.status.shape
+        reasons = self.reasons()
+        counts = np.bincount(reasons, minlength=len(Reach))
+        lines = [
+            f"row reachability: {n} fruit x {m} stops "
+            f"(s {self.stops.min():.3f} .. {self.stops.max():.3f} m)"
+            if m
+            else f"row reachability: {n} fruit x 0 stops",
+        ]
+        for reach in Reach:
+            if counts[reach]:
+                lines.append(f"  {reach.name.lower():<18} {counts[reach]:>6} fruit")
+        per = self.stops_reaching
+        if n:
+            lines.append(
+                f"  stops per fruit    min {per.min()}, median {np.median(per):g}, max {per.max()}"
+            )
+        finite = self.cycle_time[np.isfinite(self.cycle_time)]
+        if finite.size:
+            lines.append(
+                f"  cycle time         {finite.min():.2f} .. {finite.max():.2f} s "
+                f"(median {np.median(finite):.2f} s over {finite.size} pairs)"
+            )
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        n, m = self.status.shape
+        ok = int((self.reasons() == Reach.OK).sum())
+        return f"RowReach({n} fruit x {m} stops: {ok} reachable, {n - ok} not)"
