@@ -17,7 +17,8 @@ def _costs(seed: int, n: int, symmetric: bool) -> np.ndarray:
     rng = np.random.default_rng(seed)
     if symmetric:
         points = rng.random((n + 1, 3))
-        return np.abs(points[:, None] - points[None]).max(axis=2)  # joint-time-like (max norm)
+        out: np.ndarray = np.abs(points[:, None] - points[None]).max(axis=2)  # a max norm
+        return out
     cost = rng.uniform(0.1, 2.0, (n + 1, n + 1))
     np.fill_diagonal(cost, 0.0)
     return cost

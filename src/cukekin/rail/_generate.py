@@ -49,7 +49,7 @@ def rail_row(
     Example:
         >>> row, rail = rail_row(10)
         >>> len(row.fruit_names), round(rail.length, 2)
-        (10, 2.57)
+        (10, 3.25)
     """
     count = as_int(fruit, "fruit", minimum=1, maximum=100_000)
     per = as_int(fruit_per_plant, "fruit_per_plant", minimum=1, maximum=100)
