@@ -101,7 +101,7 @@ def _moved(scene: ck.Scene, transform: np.ndarray) -> ck.Scene:
 
 @pytest.mark.parametrize("polyline", [False, True])
 def test_row_reach_matches_a_checker_per_stop(polyline: bool) -> None:
-    """The table (one checker per segment, the arm behind a prismatic joint) against stop by stop."""
+    """The table (a checker per segment, the arm on a prismatic joint) against stop by stop."""
     row, rail = ck.rail_row(8, seed=2)
     if polyline:  # the line split in two, then bent a little: frames per segment
         half = rail.length / 2
