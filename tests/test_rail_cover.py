@@ -138,3 +138,18 @@ def test_bad_options(kwargs: dict[str, object], argument: str) -> None:
     with pytest.raises(ck.InvalidArgumentError) as info:
         ck.choose_stops(_table(np.ones((1, 1), bool)), **kwargs)  # type: ignore[arg-type]
     assert info.value.argument == argument
+
+
+def test_without_scipy_auto_is_greedy_and_exact_says_what_to_install(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from cukekin.rail import _cover
+
+    def missing() -> None:
+        raise ck.MissingDependency("scipy", "rail")
+
+    monkeypatch.setattr(_cover, "_milp", missing)
+    table = _table(np.array([[True, False], [False, True]]))
+    assert ck.choose_stops(table).method == "greedy"
+    with pytest.raises(ck.MissingDependency, match=r"cukekin\[rail\]"):
+        ck.choose_stops(table, method="exact")

@@ -186,3 +186,37 @@ def test_a_home_outside_the_limits_is_refused() -> None:
     rail = ck.Rail.line((0.0, -1.0, 0.0), (0.0, 1.0, 0.0))
     with pytest.raises(ck.JointLimitError, match="home"):
         ck.row_reach(ARM, rail, [[0.7, 0.0, 0.5]], home=[9.0, 0.0, 0.0, 0.0])
+
+
+def test_any_arm_and_odd_arrays() -> None:
+    row, rail = ck.rail_row(4, seed=1)
+    plain = ck.Arm(ARM.dh)  # the same geometry through the numerical IK, no pitch
+    table = ck.row_reach(plain, rail, row.fruit_centers, spacing=0.3)
+    assert table.reachable.any() and table.q_grasp.shape[1] == 4
+    odd = np.asfortranarray(row.fruit_centers.astype(np.float32))
+    a = ck.row_reach(ARM, rail, odd, spacing=0.3)
+    b = ck.row_reach(
+        ARM, rail, row.fruit_centers.astype(np.float32).astype(np.float64), spacing=0.3
+    )
+    np.testing.assert_array_equal(a.status, b.status)
+    huge = ck.graspable(ARM, [PAPER], directions=[[1e300, 3e299, 0.0]])  # normalised, no overflow
+    assert huge.ok.all()
+    with pytest.raises(ck.InvalidArgumentError, match="fruit x stops"):
+        ck.row_reach(ARM, rail, np.zeros((100_000, 3)), spacing=0.001)
+
+
+def test_a_polyline_rail_whose_limits_start_inside_a_segment() -> None:
+    row, _ = ck.rail_row(6, seed=2)
+    rail = ck.Rail(
+        np.array([[0.0, -2.0, 0.0], [0.0, 0.0, 0.0], [0.1, 2.0, 0.0]]), s_min=0.8, s_max=3.5
+    )
+    stops = np.linspace(0.8, 3.5, 10)
+    table = ck.row_reach(
+        ARM, rail, row.fruit_centers, stops=stops, scene=row.scene, names=row.fruit_names
+    )
+    for j, s in enumerate(stops):
+        inverse = np.linalg.inv(rail.base_to_greenhouse(s))
+        checker = ck.CollisionChecker(ARM, _moved(row.scene, inverse))
+        local = row.fruit_centers @ inverse[:3, :3].T + inverse[:3, 3]
+        alone = ck.graspable(ARM, local, checker=checker, touches=list(row.fruit_names))
+        np.testing.assert_array_equal(table.status[:, j], alone.status)

@@ -61,6 +61,7 @@ def read_fruit(path: str | os.PathLike[str], *, unit: Literal["mm", "m"] = "mm")
     text = read_text_capped(
         path, "path", "a readable fruit CSV file", cap=MAX_FRUIT_BYTES, cap_name="MAX_FRUIT_BYTES"
     )
+    text = text.removeprefix("\ufeff")  # a spreadsheet's byte-order mark
     shown = os.fspath(path)
     header: list[str] | None = None
     scale: dict[str, float] = {}

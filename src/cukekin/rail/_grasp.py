@@ -222,10 +222,11 @@ def unit_directions(
     d = as_float_array(directions, name, last=3)
     if d.shape != (count, 3):
         raise ShapeError(name, f"one direction per fruit, shape ({count}, 3)", f"shape {d.shape}")
-    norm = np.linalg.norm(d, axis=1)
-    if not (norm > 1e-9).all() or not (norm < 1e9).all():
-        raise InvalidArgumentError(name, "non-zero vectors", "a zero (or huge) one")
-    out: FloatArray = d / norm[:, None]
+    largest = np.abs(d).max(axis=1) if d.size else np.zeros(0)
+    if not (largest > 0.0).all():
+        raise InvalidArgumentError(name, "non-zero vectors", "a zero one")
+    scaled = d / largest[:, None]  # no overflow in the norm of a huge vector
+    out: FloatArray = scaled / np.linalg.norm(scaled, axis=1)[:, None]
     return out
 
 

@@ -30,7 +30,7 @@ __all__ = ["DWELL", "reach_radius", "rate_limits", "row_reach"]
 
 DWELL = 0.5
 """[s] Time at the fruit to cut its peduncle (the demo cycle's)."""
-MAX_PAIRS = 50_000_000  # fruit x stops beyond this are refused (memory)
+MAX_PAIRS = 10_000_000  # fruit x stops beyond this are refused (memory: 24 bytes a pair)
 
 
 def reach_radius(arm: Arm) -> float:
