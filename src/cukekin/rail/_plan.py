@@ -26,6 +26,7 @@ from .._validate import describe, frozen
 from ..model import Arm
 from ..motion import HarvestCycle, Waypoint, plan_cycle
 from ._order import EXACT_FRUIT, harvest_order, tour_cost
+from ._plan_json import load_plan, save_plan
 from ._rail import Rail
 from ._table import RowReach
 from ._timing import MoveLaw, move_time
@@ -176,16 +177,14 @@ class RowPlan:
 
     def save(self, path: Any) -> None:
         """Write the plan as JSON (``{"format": "cukekin-row-plan", "version": 1, ...}``)."""
-        from ._plan_json import save_plan
-
         save_plan(self, path)
 
     @classmethod
     def load(cls, path: Any, arm: Arm | None = None) -> RowPlan:
         """Read a plan :meth:`save` wrote (at most ``MAX_PLAN_BYTES``); ``arm`` plans its moves."""
-        from ._plan_json import load_plan
-
-        return load_plan(path, arm)
+        fields = load_plan(path, arm)
+        fields["stops"] = tuple(StopPlan(**stop) for stop in fields["stops"])
+        return cls(**fields)
 
 
 def _cycle(plan: RowPlan, k: int) -> HarvestCycle:

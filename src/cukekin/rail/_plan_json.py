@@ -18,7 +18,6 @@ import numpy as np
 from .._errors import CukekinError, InvalidArgumentError
 from .._validate import as_float, as_float_array, frozen, read_text_capped
 from ..model import Arm
-from ._plan import RowPlan, StopPlan
 from ._rail import Rail
 
 __all__ = ["MAX_PLAN_BYTES", "load_plan", "plan_from_json", "plan_to_json", "save_plan"]
@@ -29,8 +28,8 @@ _FORMAT = "cukekin-row-plan"
 _VERSION = 1
 
 
-def plan_to_json(plan: RowPlan) -> str:
-    """The plan as JSON text."""
+def plan_to_json(plan: Any) -> str:
+    """The plan (a :class:`~cukekin.RowPlan`) as JSON text."""
     rail = plan.rail
     data = {
         "format": _FORMAT,
@@ -67,7 +66,7 @@ def plan_to_json(plan: RowPlan) -> str:
     return json.dumps(data, allow_nan=False)
 
 
-def save_plan(plan: RowPlan, path: str | os.PathLike[str]) -> None:
+def save_plan(plan: Any, path: str | os.PathLike[str]) -> None:
     """Write :func:`plan_to_json` to ``path``."""
     if not isinstance(path, (str, os.PathLike)):
         raise InvalidArgumentError("path", "a file path (str or os.PathLike)", type(path).__name__)
@@ -109,8 +108,8 @@ def _number(data: dict[str, Any], key: str, **limits: Any) -> float:
     return as_float(_field(data, key, (int, float)), f"text.{key}", **limits)
 
 
-def plan_from_json(text: str, arm: Arm | None = None) -> RowPlan:
-    """A plan from :func:`plan_to_json`'s text.
+def plan_from_json(text: str, arm: Arm | None = None) -> dict[str, Any]:
+    """The fields of a plan from :func:`plan_to_json`'s text (``stops``: StopPlan fields).
 
     Raises:
         InvalidArgumentError: not such JSON, or a missing or bad field (named).
@@ -161,7 +160,7 @@ def plan_from_json(text: str, arm: Arm | None = None) -> RowPlan:
         if value.shape != (n,) or not (value > 0).all():
             raise InvalidArgumentError(f"text.{key}", f"{n} limits > 0", str(value.tolist())[:80])
         limits[key] = frozen(value)
-    stops = []
+    stops: list[dict[str, Any]] = []
     seen: set[int] = set()
     for k, item in enumerate(_field(data, "stops", list)):
         if not isinstance(item, dict):
@@ -190,7 +189,13 @@ def plan_from_json(text: str, arm: Arm | None = None) -> RowPlan:
             qs.append(frozen(q))
         s = _number(item, "s", minimum=rail.s_min, maximum=rail.s_max, unit="m")
         stops.append(
-            StopPlan(s, tuple(picked), qs[0], qs[1], _number(item, "cycle_time", nonnegative=True))
+            {
+                "s": s,
+                "fruit": tuple(picked),
+                "q_grasp": qs[0],
+                "q_pre": qs[1],
+                "cycle_time": _number(item, "cycle_time", nonnegative=True),
+            }
         )
     unreachable_items = _field(data, "unreachable", dict)
     unreachable = {}
@@ -212,7 +217,7 @@ def plan_from_json(text: str, arm: Arm | None = None) -> RowPlan:
             f"{count - len(seen) - len(unreachable)} fruit neither",
         )
     method = _field(data, "method", str)
-    return RowPlan(
+    return dict(
         rail=rail,
         fruit=frozen(np.array(fruit)),
         names=tuple(names),
@@ -236,8 +241,8 @@ def _no_constant(name: str) -> float:
     return math.nan  # pragma: no cover
 
 
-def load_plan(path: str | os.PathLike[str], arm: Arm | None = None) -> RowPlan:
-    """Read a plan file (at most :data:`MAX_PLAN_BYTES`, never a FIFO or a folder)."""
+def load_plan(path: str | os.PathLike[str], arm: Arm | None = None) -> dict[str, Any]:
+    """The fields of a plan file (at most :data:`MAX_PLAN_BYTES`, never a FIFO or a folder)."""
     text = read_text_capped(
         path, "path", "a readable row-plan file", cap=MAX_PLAN_BYTES, cap_name="MAX_PLAN_BYTES"
     )
