@@ -220,3 +220,44 @@ def test_bad_rows() -> None:
     with pytest.raises(ck.InvalidArgumentError) as info:
         ck.plan_row(ARM, rail, [[0.7, 0.2, 0.67]], speed=0.0)
     assert info.value.argument == "speed"
+
+
+def test_a_blocked_move_between_lines_goes_through_home(row: Any) -> None:
+    from dataclasses import replace
+
+    from cukekin.rail._plan import stop_order
+
+    plants, rail, table = row
+    plan = _plan(row)
+    stop = max(plan.stops, key=lambda s: len(s.fruit))
+    j = int(np.flatnonzero(table.stops == stop.s)[0])
+    args = (table, list(stop.fruit), j, plan.vmax, plan.amax, plan.law, plan.dwell)
+    _, _, _, free_time, free_via = stop_order(
+        *args, transit_free=lambda s, a, b: np.ones(len(a), bool)
+    )
+    picked, qg, qp, time, via = stop_order(
+        *args, transit_free=lambda s, a, b: np.zeros(len(a), bool)
+    )
+    assert not any(free_via) and via == (False,) + (True,) * (len(picked) - 1)
+    assert time >= free_time  # every move between lines now returns home first
+    blocked = replace(plan, stops=(ck.StopPlan(stop.s, tuple(picked), qg, qp, time, via),))
+    cycle = blocked.trajectory(0)
+    for i in picked[1:]:
+        k = cycle.sample_index(f"home{i}")
+        np.testing.assert_allclose(cycle.q[k], plan.home)
+    assert cycle.duration == pytest.approx(time, rel=0.05)
+
+
+def test_the_plan_of_a_row_is_free_of_the_plant_at_every_sample(row: Any) -> None:
+    plants, rail, table = row
+    plan = ck.plan_row(
+        ARM, rail, plants.fruit_centers, table=table, scene=plants.scene, names=plants.fruit_names
+    )
+    assert plan.check(plants.scene) == ()
+    post = ck.Scene()
+    for obstacle in plants.scene.obstacles:
+        post.add(obstacle)
+    base = rail.base_to_greenhouse(plan.stops[0].s)
+    post.add_sphere((base @ np.array([0.0, -0.4, 0.5, 1.0]))[:3], 0.2, "post")  # on home
+    found = plan.check(post)
+    assert found[0].stop == 0 and found[0].time == 0.0 and found[0].pair[1] == "post"

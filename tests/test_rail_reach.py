@@ -115,7 +115,9 @@ def test_row_reach_matches_a_checker_per_stop(polyline: bool) -> None:
         inverse = np.linalg.inv(rail.base_to_greenhouse(s))
         checker = ck.CollisionChecker(ARM, _moved(row.scene, inverse))
         local = row.fruit_centers @ inverse[:3, :3].T + inverse[:3, 3]
-        alone = ck.graspable(ARM, local, checker=checker, touches=list(row.fruit_names))
+        alone = ck.graspable(
+            ARM, local, checker=checker, touches=list(row.fruit_names), home=table.home
+        )
         np.testing.assert_array_equal(table.status[:, j], alone.status, err_msg=f"stop {j}")
     # Cycle times: finite and positive exactly where reachable; the pairs' grasps reach the fruit.
     assert np.array_equal(np.isfinite(table.cycle_time), table.reachable)
@@ -218,5 +220,7 @@ def test_a_polyline_rail_whose_limits_start_inside_a_segment() -> None:
         inverse = np.linalg.inv(rail.base_to_greenhouse(s))
         checker = ck.CollisionChecker(ARM, _moved(row.scene, inverse))
         local = row.fruit_centers @ inverse[:3, :3].T + inverse[:3, 3]
-        alone = ck.graspable(ARM, local, checker=checker, touches=list(row.fruit_names))
+        alone = ck.graspable(
+            ARM, local, checker=checker, touches=list(row.fruit_names), home=table.home
+        )
         np.testing.assert_array_equal(table.status[:, j], alone.status)

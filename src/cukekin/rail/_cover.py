@@ -9,14 +9,18 @@ covers the most fruit not yet covered, until none is left) uses at most
 and ``H`` the harmonic number (Johnson 1974, Chvatal 1979).
 
 *Least time* adds what a grower pays for: each stop costs ``stop_time`` (brake,
-settle, locate) and each fruit its cycle time from the stop that picks it. The
+settle, locate) plus the arm's trip from home to its nearest line and back
+(``f_j``), and each fruit its service there (the approach line, the cut, the
+retreat: ``c_ij``); the moves between a stop's lines are left out, so this is a
+lower bound of the stops' tours, which :func:`cukekin.plan_row` then orders
+(and where the fewest stops' plan turns out faster, keeps that one). The
 travel along the row (from the rail's ``s_min`` to ``s_max`` at the vehicle's
 speed) is the same for every choice, and is added to the total. Exactly, it is
-the facility-location program ``min stop_time * sum x_j + sum c_ij y_ij``
-subject to ``sum_j y_ij = 1``, ``y_ij <= x_j``; greedily, the cheapest stop per
+the facility-location program ``min sum f_j x_j + sum c_ij y_ij`` subject to
+``sum_j y_ij = 1``, ``y_ij <= x_j``; greedily, the stop with the least cost per
 newly covered fruit is taken until every fruit is covered, then each fruit goes
-to its cheapest chosen stop. The two differ where one more stop saves more
-cycle time than it costs.
+to its cheapest chosen stop. The two objectives differ where one more stop saves
+more time at the fruit than it costs.
 """
 
 from __future__ import annotations
@@ -73,8 +77,8 @@ class StopChoice:
         lower_bound: A lower bound on the optimal objective value (stops, or
             seconds of stops and cycles): the exact optimum when ``optimal``,
             else the greedy's value over its bound (stops) or the LP's.
-        harvest_time: Cycle times [s] summed plus ``stop_time`` per stop
-            (the travel excluded).
+        harvest_time: The least-time objective's value [s] of the choice:
+            ``f_j`` per stop plus each fruit's service (the travel excluded).
         solve_time: Wall time of the solver [s].
     """
 
@@ -121,7 +125,7 @@ def _exact_stops(cover: np.ndarray) -> IntArray:
     return out
 
 
-def _exact_time(cost: FloatArray, stop_time: float) -> IntArray:
+def _exact_time(cost: FloatArray, fixed: FloatArray) -> IntArray:
     from scipy.optimize import Bounds, LinearConstraint
     from scipy.sparse import coo_matrix
 
@@ -130,7 +134,7 @@ def _exact_time(cost: FloatArray, stop_time: float) -> IntArray:
     fi, sj = np.nonzero(np.isfinite(cost))
     p = fi.size
     # Variables: x (m stops), then y (p pairs).
-    c = np.concatenate([np.full(m, stop_time), cost[fi, sj]])
+    c = np.concatenate([fixed, cost[fi, sj]])
     rows = np.arange(p)
     assign = coo_matrix((np.ones(p), (fi, m + rows)), shape=(n, m + p))
     link = coo_matrix(
@@ -168,7 +172,7 @@ def _greedy_stops(cover: np.ndarray) -> IntArray:
     return np.array(sorted(chosen), dtype=np.int64)
 
 
-def _greedy_time(cost: FloatArray, stop_time: float) -> IntArray:
+def _greedy_time(cost: FloatArray, fixed: FloatArray) -> IntArray:
     finite = np.isfinite(cost)
     left = np.asarray(finite.any(axis=1))
     chosen: list[int] = []
@@ -180,7 +184,7 @@ def _greedy_time(cost: FloatArray, stop_time: float) -> IntArray:
         c.sort(axis=0)
         prefix = np.cumsum(np.where(np.isfinite(c), c, 0.0), axis=0)
         k = np.arange(1, c.shape[0] + 1)[:, None]
-        ratio = np.where(np.isfinite(c), (stop_time + prefix) / k, np.inf)
+        ratio = np.where(np.isfinite(c), (fixed[None, :] + prefix) / k, np.inf)
         j = int(np.unravel_index(np.argmin(ratio), ratio.shape)[1])
         chosen.append(j)
         best = np.minimum(best, cost[:, j])
@@ -230,7 +234,17 @@ def choose_stops(
             + "; ".join(f"fruit {i}: {why}" for i, why in list(table.unreachable().items())[:5])
         )
     cover = reach[covered]
-    cost = table.cycle_time[covered]
+    n, m = reach.shape
+    service = np.full((n, m), np.inf)
+    service[table.pairs[:, 0], table.pairs[:, 1]] = table.service_time
+    trip = np.full((n, m), np.inf)  # home to the line and back
+    trip[table.pairs[:, 0], table.pairs[:, 1]] = 2.0 * table.transit_time
+    # A stop pays its stop time and at least one trip from home and back (the tour's ends);
+    # each fruit its own service. Moves between a stop's lines are left out: a lower bound
+    # of the stop's tour, whose order plan_row then finds.
+    nearest = trip.min(axis=0)
+    fixed = cost_stop + np.where(np.isfinite(nearest), nearest, 0.0)
+    cost = service[covered]
     if method == "auto":
         try:
             _milp()
@@ -241,21 +255,19 @@ def choose_stops(
     if objective == "stops":
         chosen = _exact_stops(cover) if method == "exact" else _greedy_stops(cover)
     else:
-        chosen = (
-            _exact_time(cost, cost_stop) if method == "exact" else _greedy_time(cost, cost_stop)
-        )
+        chosen = _exact_time(cost, fixed) if method == "exact" else _greedy_time(cost, fixed)
     elapsed = time.perf_counter() - start
-    sub = np.where(reach[:, chosen], table.cycle_time[:, chosen], np.inf)
+    sub = np.where(reach[:, chosen], service[:, chosen], np.inf)
     assignment = np.where(covered, chosen[np.argmin(sub, axis=1)], -1).astype(np.int64)
     used = np.unique(assignment[assignment >= 0])  # a chosen stop that picks nothing is dropped
-    harvest = float(cost_stop * used.size + table.cycle_time[covered, assignment[covered]].sum())
+    harvest = float(fixed[used].sum() + service[covered, assignment[covered]].sum())
     if method == "exact":
         bound = float(used.size) if objective == "stops" else harvest
     elif objective == "stops":
         d = int(cover.sum(axis=0).max())
         bound = float(math.ceil(used.size / harmonic(d) - 1e-9))
     else:
-        bound = float(cost.min(axis=1).sum() + cost_stop)  # every fruit at its cheapest, one stop
+        bound = float(cost.min(axis=1).sum() + fixed.min())  # each fruit at its cheapest, one stop
     return StopChoice(
         stops=frozen(used.astype(np.int64)),
         assignment=frozen(assignment),

@@ -48,10 +48,35 @@ class Reach(enum.IntEnum):
     """The approach line leaves the reachable, in-limits workspace."""
     APPROACH_BLOCKED = 5
     """The approach or retreat line hits the plant (or the arm itself)."""
+    TRANSIT_BLOCKED = 6
+    """The joint move between home and the line's far end hits the plant."""
 
 
-Collide = Callable[[FloatArray, IntArray], BoolArray]
-"""``free(q (B, n), rows (B,))``: whether each configuration of target ``rows[b]`` is free."""
+Collide = Callable[[FloatArray, IntArray, bool], BoolArray]
+"""``free(q (B, n), rows (B,), touching)``: whether each configuration of target ``rows[b]``
+is free (with ``touching``, that target's fruit left out)."""
+TRANSIT_STEP = 0.01  # [rad] largest joint step between the samples of the move from home
+
+
+def transit_samples(a: FloatArray, b: FloatArray, step: float) -> tuple[FloatArray, IntArray]:
+    """Samples of the straight joint segments ``a[k] -> b[k]`` (ends excluded), each row's owner.
+
+    Args:
+        a: Start configurations, ``(K, n)``.
+        b: End configurations, ``(K, n)``.
+        step: Largest joint step between samples [rad].
+
+    Returns:
+        ``(q (S, n), owner (S,))``.
+    """
+    span = np.abs(b - a).max(axis=1) if a.size else np.zeros(0)
+    count = np.maximum(np.ceil(span / step).astype(np.int64) - 1, 0)  # inner samples
+    owner = np.repeat(np.arange(a.shape[0]), count)
+    first = np.cumsum(count) - count
+    k = np.arange(owner.size) - first[owner] + 1
+    fraction = k / (count[owner] + 1)
+    q = a[owner] + fraction[:, None] * (b[owner] - a[owner])
+    return np.ascontiguousarray(q), owner
 
 
 @dataclass(frozen=True, eq=False)
@@ -118,6 +143,7 @@ def grasp_rows(
     approach: float = APPROACH,
     step: float = _STEP,
     tolerance: float = float(_TOLERANCE),
+    home: FloatArray | None = None,
 ) -> GraspCheck:
     """The checks of :func:`graspable` on validated rows (targets in their own base frames).
 
@@ -129,6 +155,8 @@ def grasp_rows(
         approach: Line length [m] > 0.
         step: Largest spacing of the line's samples [m] > 0.
         tolerance: Largest angle [rad] between the approach axis and a direction.
+        home: With ``collide``, the rest configuration ``(n,)`` whose straight joint
+            move to each line's far end must be free too; None: not checked.
 
     Returns:
         A :class:`GraspCheck`.
@@ -170,17 +198,31 @@ def grasp_rows(
     status[rows[~line_ok]] = Reach.LINE_OUT_OF_REACH
     rows, line_q = rows[line_ok], line_q[line_ok]
     if collide is not None and rows.size:
-        both = collide(np.ascontiguousarray(line_q[:, [-1, 0]].reshape(-1, n)), np.repeat(rows, 2))
+        both = collide(
+            np.ascontiguousarray(line_q[:, [-1, 0]].reshape(-1, n)), np.repeat(rows, 2), True
+        )
         ends = np.asarray(both.reshape(-1, 2).all(axis=1))
         middle = line_q[:, 1:-1]
         if middle.shape[1] and ends.any():
             free = collide(
                 np.ascontiguousarray(middle[ends].reshape(-1, n)),
                 np.repeat(rows[ends], middle.shape[1]),
+                True,
             )
             ends[np.flatnonzero(ends)] = free.reshape(-1, middle.shape[1]).all(axis=1)
         status[rows[~ends]] = Reach.APPROACH_BLOCKED
         rows, line_q = rows[ends], line_q[ends]
+        if home is not None and rows.size:
+            starts = np.broadcast_to(home, line_q[:, 0].shape)
+            q_transit, owner = transit_samples(starts, line_q[:, 0], TRANSIT_STEP)
+            clear = np.ones(rows.size, dtype=bool)
+            if owner.size:
+                hit = ~collide(q_transit, rows[owner], False)
+                clear[np.unique(owner[hit])] = False
+            home_free = collide(np.ascontiguousarray(starts[:1]), rows[:1], False)
+            clear &= bool(home_free[0])
+            status[rows[~clear]] = Reach.TRANSIT_BLOCKED
+            rows, line_q = rows[clear], line_q[clear]
     status[rows] = Reach.OK
     q_grasp[rows], q_pre[rows] = line_q[:, -1], line_q[:, 0]
     travel[rows] = np.abs(np.diff(line_q, axis=1)).sum(axis=1)
@@ -240,6 +282,7 @@ def graspable(
     approach: float = APPROACH,
     step: float = _STEP,
     tolerance: float = float(_TOLERANCE),
+    home: ArrayLike | None = None,
 ) -> GraspCheck:
     """Which of these fruit can the arm grasp collision-free, in one batch.
 
@@ -257,6 +300,9 @@ def graspable(
         step: Largest spacing [m] of the line's collision samples (the check is
             of samples: keep ``step`` below the margin that matters).
         tolerance: Largest angle [rad] between the approach axis and a direction.
+        home: With a checker, the rest configuration [rad] ``(n,)``: the
+            straight joint move from it to each line (and back) must be free
+            too (sampled every 0.01 rad); None: not checked.
 
     Returns:
         A :class:`GraspCheck` (``status`` a :class:`Reach` per target).
@@ -293,9 +339,14 @@ def graspable(
             )
         index = _touch_indices(checker, touches, p.shape[0])
 
-        def collide(q: FloatArray, rows: IntArray) -> BoolArray:
-            return checker.free_touching(q, index[rows])
+        def collide(q: FloatArray, rows: IntArray, touching: bool) -> BoolArray:
+            return checker.free_touching(q, index[rows] if touching else np.full(rows.size, -1))
 
     elif touches is not None:
         raise InvalidArgumentError("touches", "None without a checker", describe(touches))
-    return grasp_rows(arm, p, d, collide, approach=length, step=spacing, tolerance=angle)
+    q_home = None if home is None else arm.require_within_limits(arm.check_q(home, "home"), "home")
+    if q_home is not None and q_home.shape != (arm.n,):
+        raise ShapeError("home", f"one configuration ({arm.n},)", f"shape {q_home.shape}")
+    return grasp_rows(
+        arm, p, d, collide, approach=length, step=spacing, tolerance=angle, home=q_home
+    )

@@ -21,8 +21,9 @@ from typing import Any
 import numpy as np
 
 from .._errors import InvalidArgumentError
-from .._typing import FloatArray, IntArray
+from .._typing import BoolArray, FloatArray, IntArray
 from .._validate import describe, frozen
+from ..collision import Scene
 from ..model import Arm
 from ..motion import HarvestCycle, Waypoint, plan_cycle
 from ._order import EXACT_FRUIT, harvest_order, tour_cost
@@ -31,7 +32,11 @@ from ._rail import Rail
 from ._table import RowReach
 from ._timing import MoveLaw, move_time
 
-__all__ = ["RowPlan", "StopPlan", "build_plan"]
+__all__ = ["RowPlan", "StopPlan", "TransitCheck", "build_plan"]
+
+TransitCheck = Callable[[float, FloatArray, FloatArray], BoolArray]
+"""``free(s, qa (K, n), qb (K, n))``: whether each straight joint move ``qa -> qb`` at stop ``s``
+is free of the plant."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,6 +49,9 @@ class StopPlan:
         q_grasp: Joint values at each fruit [rad], shape ``(k, n)``, in that order.
         q_pre: Joint values at each approach line's far end [rad], ``(k, n)``.
         cycle_time: The stop's estimated cycle [s], home to home.
+        via_home: Per fruit, whether the arm goes through home on its way to
+            that fruit's line from the one before (the direct move hits the
+            plant); the first is reached from home anyway.
     """
 
     s: float
@@ -51,6 +59,13 @@ class StopPlan:
     q_grasp: FloatArray
     q_pre: FloatArray
     cycle_time: float
+    via_home: tuple[bool, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not self.via_home:
+            object.__setattr__(self, "via_home", (False,) * len(self.fruit))
+        if len(self.via_home) != len(self.fruit):
+            raise InvalidArgumentError("via_home", f"{len(self.fruit)} flags", repr(self.via_home))
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -149,6 +164,22 @@ class RowPlan:
             reports.append(streamer.stream(self.trajectory(k)))
         return reports
 
+    def check(self, scene: Scene, *, margin: float = 0.0) -> tuple[Any, ...]:
+        """The first collision of each stop's cycle with ``scene``, at every clock sample.
+
+        A fruit's approach, cut and retreat leave that fruit out (its ``touches``).
+
+        Args:
+            scene: The plant, greenhouse frame.
+            margin: Clearance [m] the samples keep.
+
+        Returns:
+            One ``StopCollision(stop, time, pair)`` per colliding stop; empty when free.
+        """
+        from ._plan_check import check_plan
+
+        return check_plan(self, scene, margin=margin)
+
     def summary(self) -> str:
         """The plan in lines: totals, then one line per stop, then the unreachable fruit."""
         lines = [
@@ -193,9 +224,11 @@ def _cycle(plan: RowPlan, k: int) -> HarvestCycle:
     stop = plan.stops[k]
     home = tuple(float(v) for v in plan.home)
     waypoints = [Waypoint("home", q=home)]
-    for i, q in zip(stop.fruit, stop.q_grasp, strict=True):
+    for i, q, via in zip(stop.fruit, stop.q_grasp, stop.via_home, strict=True):
         touches = (plan.names[i],) if plan.names[i] else ()
         grasp = tuple(float(v) for v in q)
+        if via and len(waypoints) > 1:
+            waypoints.append(Waypoint(f"home{i}", q=home))
         waypoints.append(Waypoint(f"grasp{i}", q=grasp, approach=plan.approach, touches=touches))
         waypoints.append(
             Waypoint(
@@ -220,21 +253,35 @@ def stop_order(
     dwell: float,
     *,
     by_s: FloatArray | None = None,
-) -> tuple[list[int], FloatArray, FloatArray, float]:
-    """The order of ``fruit`` at ``stop`` (shortest tour, or by ``by_s``) and the stop's cycle."""
+    transit_free: TransitCheck | None = None,
+) -> tuple[list[int], FloatArray, FloatArray, float, tuple[bool, ...]]:
+    """The order of ``fruit`` at ``stop`` (shortest tour, or by ``by_s``), its cycle, via-homes.
+
+    With ``transit_free``, a direct move between two lines that hits the plant
+    costs (and takes) the way through home instead.
+    """
     rows = [table.pair_index(i, stop) for i in fruit]
     q_pre = table.q_pre[rows]
     nodes = np.concatenate([table.home[None], q_pre])
     cost = move_time(nodes[:, None] - nodes[None], vmax, amax, law)
+    blocked = np.zeros(cost.shape, dtype=bool)
+    if transit_free is not None and len(fruit) > 1:
+        a, b = np.triu_indices(len(fruit), 1)
+        free = transit_free(float(table.stops[stop]), q_pre[a], q_pre[b])
+        blocked[a[~free] + 1, b[~free] + 1] = blocked[b[~free] + 1, a[~free] + 1] = True
+        via = cost[:, :1] + cost[:1, :]
+        cost = np.where(blocked, via, cost)
     if by_s is None:
         order = harvest_order(cost, exact_limit=EXACT_FRUIT)
     else:
         order = np.argsort(by_s[list(fruit)], kind="stable") + 1
-    lines = float((2.0 * table.line_time[rows] + dwell).sum())
+    lines = float(table.service_time[rows].sum())
     time = tour_cost(cost, order) + lines
     picked = [fruit[j - 1] for j in order]
     chosen = [rows[j - 1] for j in order]
-    return picked, table.q_grasp[chosen], table.q_pre[chosen], time
+    path = [0, *order.tolist()]
+    via_home = tuple(bool(blocked[path[k], path[k + 1]]) for k in range(len(order)))
+    return picked, table.q_grasp[chosen], table.q_pre[chosen], time, via_home
 
 
 def build_plan(
@@ -252,13 +299,16 @@ def build_plan(
     stop_time: float,
     method: str,
     order_by_s: bool = False,
+    transit_free: TransitCheck | None = None,
 ) -> RowPlan:
     """The :class:`RowPlan` of ``assignment`` (per fruit, a stop index of ``table``, -1: none)."""
     along = rail.project(table.fruit) if order_by_s else None
     stops = []
     for j in np.unique(assignment[assignment >= 0]):
         fruit = [int(i) for i in np.flatnonzero(assignment == j)]
-        picked, qg, qp, time = stop_order(table, fruit, int(j), vmax, amax, law, dwell, by_s=along)
+        picked, qg, qp, time, via = stop_order(
+            table, fruit, int(j), vmax, amax, law, dwell, by_s=along, transit_free=transit_free
+        )
         stops.append(
             StopPlan(
                 float(table.stops[j]),
@@ -266,6 +316,7 @@ def build_plan(
                 frozen(np.array(qg)),
                 frozen(np.array(qp)),
                 time,
+                via,
             )
         )
     reasons = table.unreachable()

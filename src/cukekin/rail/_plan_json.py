@@ -49,6 +49,7 @@ def plan_to_json(plan: Any) -> str:
                 "q_grasp": stop.q_grasp.tolist(),
                 "q_pre": stop.q_pre.tolist(),
                 "cycle_time": stop.cycle_time,
+                "via_home": list(stop.via_home),
             }
             for stop in plan.stops
         ],
@@ -195,6 +196,7 @@ def plan_from_json(text: str, arm: Arm | None = None) -> dict[str, Any]:
                 "q_grasp": qs[0],
                 "q_pre": qs[1],
                 "cycle_time": _number(item, "cycle_time", nonnegative=True),
+                "via_home": _flags(item, len(picked), k),
             }
         )
     unreachable_items = _field(data, "unreachable", dict)
@@ -234,6 +236,15 @@ def plan_from_json(text: str, arm: Arm | None = None) -> dict[str, Any]:
         method=method,
         arm=arm,
     )
+
+
+def _flags(item: dict[str, Any], count: int, k: int) -> tuple[bool, ...]:
+    flags = _field(item, "via_home", list)
+    if len(flags) != count or not all(type(f) is bool for f in flags):
+        raise InvalidArgumentError(
+            f"text.stops[{k}].via_home", f"{count} booleans", repr(flags)[:80]
+        )
+    return tuple(flags)
 
 
 def _no_constant(name: str) -> float:

@@ -26,7 +26,7 @@ from ._rail import Rail
 from ._table import RowReach
 from ._timing import MoveLaw, move_time
 
-__all__ = ["DWELL", "reach_radius", "rate_limits", "row_reach"]
+__all__ = ["DWELL", "PARK", "park", "rate_limits", "reach_radius", "row_reach"]
 
 DWELL = 0.5
 """[s] Time at the fruit to cut its peduncle (the demo cycle's)."""
@@ -50,6 +50,24 @@ def reach_radius(arm: Arm) -> float:
             stroke = np.abs([model.lowerPositionLimit[k], model.upperPositionLimit[k]]).max()
             total += float(stroke)  # inf for an unbounded one: nothing is pruned
     return total
+
+
+PARK = (-1.5, 1.5, -1.5, 1.5)
+"""[rad] The cucumber arm's rest between fruit: turned along the rail, the forearm level and the
+wrist up, out of the row (the demo's ``ROW_HOME``)."""
+
+
+def park(arm: Arm) -> FloatArray:
+    """The default rest configuration, clipped to the joint limits.
+
+    :data:`PARK` for an arm that holds a wrist pitch (the cucumber arm), else
+    the middle of the joint limits (0 where unbounded).
+    """
+    lo, hi = arm.lower, arm.upper
+    middle = np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (lo + hi), 0.0)
+    wanted = np.array(PARK) if arm.takes_pitch and arm.n == len(PARK) else middle
+    out: FloatArray = np.clip(wanted, lo, hi)
+    return out
 
 
 def rate_limits(
@@ -142,8 +160,9 @@ def row_reach(
         margin: Clearance [m] the collision checks keep.
         end_effector: The gripper; None for the arm's default.
         package_dirs: Folders of the URDF's collision meshes.
-        home: The arm's rest configuration between fruit [rad], ``(n,)``;
-            None: the middle of the joint limits (0 where unbounded).
+        home: The arm's rest configuration between fruit [rad], ``(n,)``; its
+            straight joint moves to each line's far end and back are checked
+            too (with a scene). None: :func:`park`'s.
         law: Time law of the moves: ``"time-optimal"`` or ``"cycloid"``.
         vmax: Joint velocity limits [rad/s]; None: the arm's.
         amax: Joint acceleration limits [rad/s^2]; None: the arm's.
@@ -201,8 +220,7 @@ def row_reach(
         raise InvalidArgumentError("law", "one of ['time-optimal', 'cycloid']", repr(law))
     v_lim, a_lim = rate_limits(arm, vmax, amax)
     if home is None:
-        lo, hi = arm.lower, arm.upper
-        q_home = np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (lo + hi), 0.0)
+        q_home = park(arm)
     else:
         q_home = arm.require_within_limits(arm.check_q(home, "home"), "home")
 
@@ -231,17 +249,25 @@ def row_reach(
             [index.get(name, -1) if name else -1 for name in fruit_names], dtype=np.int64
         )
 
-        def collide(q: FloatArray, rows: IntArray) -> BoolArray:
+        def collide(q: FloatArray, rows: IntArray, touching: bool) -> BoolArray:
             free = np.zeros(rows.size, dtype=bool)
             for k, seg in checkers.items():
                 mine = np.flatnonzero(segment[rows] == k)
                 if mine.size:
                     q_aug = seg.q(s[sj[rows[mine]]], q[mine])
-                    free[mine] = seg.checker.free_touching(q_aug, touch[fi[rows[mine]]])
+                    skip = touch[fi[rows[mine]]] if touching else np.full(mine.size, -1)
+                    free[mine] = seg.checker.free_touching(q_aug, skip)
             return free
 
     check = grasp_rows(
-        arm, targets, dirs, collide, approach=length, step=spacing_line, tolerance=angle
+        arm,
+        targets,
+        dirs,
+        collide,
+        approach=length,
+        step=spacing_line,
+        tolerance=angle,
+        home=q_home,
     )
     status[fi, sj] = check.status
     ok = check.ok
@@ -259,7 +285,8 @@ def row_reach(
         pairs=frozen(pairs),
         q_grasp=frozen(np.array(check.q_grasp[ok])),
         q_pre=frozen(np.array(q_pre)),
-        line_time=frozen(line),
+        service_time=frozen(2.0 * line + rest),
+        transit_time=frozen(to_line),
         pitch=frozen(np.array(check.pitch[ok])),
         names=fruit_names,
         beyond_rail=frozen(_beyond(rail, p)),

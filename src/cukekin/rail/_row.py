@@ -7,12 +7,13 @@ from typing import Any
 import numpy as np
 
 from .._errors import CukekinError, InvalidArgumentError
-from .._typing import ArrayLike
+from .._typing import ArrayLike, BoolArray, FloatArray
 from .._validate import as_float, describe
 from ..model import Arm
 from ._cover import SPEED, STOP_TIME, CoverMethod, CoverObjective, choose_stops
-from ._grasp import APPROACH
-from ._plan import RowPlan, build_plan
+from ._grasp import APPROACH, TRANSIT_STEP, transit_samples
+from ._mounted import segment_checkers
+from ._plan import RowPlan, TransitCheck, build_plan
 from ._rail import Rail
 from ._reach import DWELL, rate_limits, row_reach
 from ._table import RowReach
@@ -26,6 +27,34 @@ def _options(arm: Arm, options: dict[str, Any]) -> tuple[Any, ...]:
     approach = as_float(options.get("approach", APPROACH), "approach", positive=True, unit="m")
     dwell = as_float(options.get("dwell", DWELL), "dwell", nonnegative=True, unit="s")
     return v, a, law, approach, dwell
+
+
+def _transit(arm: Arm, rail: Rail, reach: dict[str, Any]) -> TransitCheck | None:
+    """The straight joint moves between lines checked against ``reach``'s scene (or None)."""
+    scene = reach.get("scene")
+    if scene is None:
+        return None
+    checkers = segment_checkers(
+        arm,
+        rail,
+        scene,
+        margin=reach.get("margin", 0.0),
+        end_effector=reach.get("end_effector"),
+        package_dirs=reach.get("package_dirs"),
+    )
+
+    def free(s: float, qa: FloatArray, qb: FloatArray) -> BoolArray:
+        seg = checkers[int(rail.segment(s))]
+        q, owner = transit_samples(qa, qb, TRANSIT_STEP)
+        ok = np.ones(qa.shape[0], dtype=bool)
+        if owner.size:
+            hit = ~seg.checker.free_touching(
+                seg.q(np.full(owner.size, s), q), np.full(owner.size, -1)
+            )
+            ok[np.unique(owner[hit])] = False
+        return ok
+
+    return free
 
 
 def _strict(plan: RowPlan, strict: bool) -> RowPlan:
@@ -87,6 +116,7 @@ def plan_row(
         raise InvalidArgumentError("table", "the table of these fruit", "another row's")
     vmax, amax, law, approach, dwell = _options(arm, reach)
     choice = choose_stops(table, objective=objective, method=method, stop_time=t_stop)
+    transit = _transit(arm, rail, reach)
     plan = build_plan(
         arm,
         rail,
@@ -100,7 +130,27 @@ def plan_row(
         speed=v,
         stop_time=t_stop,
         method=choice.method,
+        transit_free=transit,
     )
+    if objective == "time":  # the program's tours are bounds: the fewest stops may be faster
+        fewest = choose_stops(table, objective="stops", method=method, stop_time=t_stop)
+        other = build_plan(
+            arm,
+            rail,
+            table,
+            fewest.assignment,
+            vmax=vmax,
+            amax=amax,
+            law=law,
+            approach=approach,
+            dwell=dwell,
+            speed=v,
+            stop_time=t_stop,
+            method=fewest.method,
+            transit_free=transit,
+        )
+        if other.total_time < plan.total_time:
+            plan = other
     return _strict(plan, strict)
 
 
@@ -159,4 +209,5 @@ def naive_plan(
         stop_time=t_stop,
         method="naive",
         order_by_s=True,
+        transit_free=_transit(arm, rail, reach),
     )

@@ -21,7 +21,8 @@ _RANK = {
     Reach.APPROACH_ANGLE: 2,
     Reach.LINE_OUT_OF_REACH: 3,
     Reach.APPROACH_BLOCKED: 4,
-    Reach.OK: 5,
+    Reach.TRANSIT_BLOCKED: 5,
+    Reach.OK: 6,
 }
 
 
@@ -39,8 +40,10 @@ class RowReach:
         pairs: The OK (fruit, stop) index pairs, row-major order, shape ``(P, 2)``.
         q_grasp: Joint values at the fruit [rad] of each pair, shape ``(P, n)``.
         q_pre: Joint values at the approach line's far end [rad], shape ``(P, n)``.
-        line_time: Estimated duration [s] of the approach line (the retreat
-            takes as long) of each pair, shape ``(P,)``.
+        service_time: Estimated time [s] of each pair at its fruit: the
+            approach line, the cut, the retreat, shape ``(P,)``.
+        transit_time: Estimated joint move [s] between home and each pair's
+            line, shape ``(P,)`` (a cycle is ``service + 2 transit``).
         pitch: The wrist pitch [rad] of each pair, shape ``(P,)``.
         names: The fruit's obstacle names ("" where none), N of them.
         beyond_rail: Whether each fruit lies beyond the rail's ends (its
@@ -55,7 +58,8 @@ class RowReach:
     pairs: IntArray
     q_grasp: FloatArray
     q_pre: FloatArray
-    line_time: FloatArray
+    service_time: FloatArray
+    transit_time: FloatArray
     pitch: FloatArray
     names: tuple[str, ...]
     beyond_rail: BoolArray
@@ -77,7 +81,7 @@ class RowReach:
         """Each fruit's verdict over all stops (:class:`Reach`), shape ``(N,)``.
 
         OK where a stop reaches it; else the furthest any stop got
-        (APPROACH_BLOCKED beats LINE_OUT_OF_REACH beats APPROACH_ANGLE beats
+        (TRANSIT_BLOCKED beats APPROACH_BLOCKED beats LINE_OUT_OF_REACH beats APPROACH_ANGLE beats
         OUT_OF_LIMITS beats OUT_OF_REACH).
         """
         rank = np.zeros(len(Reach), dtype=np.int8)
