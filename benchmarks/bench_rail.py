@@ -76,7 +76,13 @@ class RowReach:
                 scene.add(obstacle)
             moved = _moved_scene(scene, inverse)
             checker = ck.CollisionChecker(self.arm, moved)
-            ck.graspable(self.arm, local, checker=checker, touches=list(self.row.fruit_names))
+            ck.graspable(
+                self.arm,
+                local,
+                checker=checker,
+                touches=list(self.row.fruit_names),
+                home=self.table.home,
+            )
         loop = (time.perf_counter() - start) * STOPS / BASELINE_STOPS
         return loop / batch
 
