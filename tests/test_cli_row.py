@@ -128,3 +128,34 @@ def test_bad_rails_and_files(tmp_path: Path, capsys: Capture) -> None:
         main(["row", str(csv), "--rail", "0", "-1000", "0", "0", "1000", "0", "-o", str(out)]) == 0
     )
     assert out.exists()
+
+
+def test_check_plans_and_checks_every_stop(tmp_path: Path, capsys: Capture) -> None:
+    csv, scene, rail_mm, _ = _files(tmp_path, 6)
+    out = tmp_path / "p.json"
+    code = main(
+        ["row", str(csv), "--scene", str(scene), "--rail", *rail_mm, "-o", str(out), "--check"]
+    )
+    assert code == 0 and "checked: every stop's cycle is free" in capsys.readouterr().out
+    csv2 = tmp_path / "plain.csv"
+    csv2.write_text("x,y,z\n700,200,670\n")
+    assert (
+        main(
+            [
+                "row",
+                str(csv2),
+                "--rail",
+                "0",
+                "-1000",
+                "0",
+                "0",
+                "1000",
+                "0",
+                "--check",
+                "-o",
+                str(out),
+            ]
+        )
+        == 2
+    )
+    assert "--check needs a --scene" in capsys.readouterr().err

@@ -227,7 +227,7 @@ def test_a_blocked_move_between_lines_goes_through_home(row: Any) -> None:
 
     from cukekin.rail._plan import stop_order
 
-    plants, rail, table = row
+    _plants, _rail, table = row
     plan = _plan(row)
     stop = max(plan.stops, key=lambda s: len(s.fruit))
     j = int(np.flatnonzero(table.stops == stop.s)[0])

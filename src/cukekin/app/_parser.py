@@ -351,6 +351,12 @@ def build_parser(units: Units) -> argparse.ArgumentParser:
         help="cost of one stop [s]: brake, settle, start (default 3)",
     )
     row.add_argument(
+        "--check",
+        action="store_true",
+        help="also plan every stop's cycle on the 10 ms clock and check each sample against "
+        "the scene (exit 1 if one collides)",
+    )
+    row.add_argument(
         "--law",
         choices=("time-optimal", "cycloid"),
         default="time-optimal",

@@ -50,12 +50,27 @@ def cmd_row(args: argparse.Namespace, units: Units) -> int:
         stop_time=args.stop_time,
         **options,
     )
+    if args.check and scene is None:
+        raise CliError("--check needs a --scene to check against")
     plan.save(args.output)
+    collisions = plan.check(scene) if args.check and scene is not None else ()
     if args.json:
-        dump(_document(plan, units, args.output))
+        document = _document(plan, units, args.output)
+        document["collisions"] = [
+            {"stop": c.stop, "time": c.time, "pair": list(c.pair)} for c in collisions
+        ]
+        if collisions:
+            document["status"] = "COLLISION"
+        dump(document)
     else:
         _print(plan, units, args.output)
-    return 1 if plan.unreachable else 0
+        for c in collisions:
+            print(
+                f"collision: stop {c.stop} at {number(c.time, 4)} s: {c.pair[0]} meets {c.pair[1]}"
+            )
+        if args.check and not collisions:
+            print("checked: every stop's cycle is free of the scene at every 10 ms sample")
+    return 1 if plan.unreachable or collisions else 0
 
 
 def _document(plan: RowPlan, units: Units, output: str) -> dict[str, Any]:

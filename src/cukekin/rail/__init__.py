@@ -6,22 +6,25 @@ from ._generate import rail_row
 from ._grasp import GraspCheck, Reach, graspable
 from ._order import harvest_order
 from ._plan import RowPlan, StopPlan
+from ._plan_check import StopCollision
 from ._plan_json import MAX_PLAN_BYTES
 from ._rail import Rail
-from ._reach import row_reach
+from ._reach import PARK, park, row_reach
 from ._row import naive_plan, plan_row
 from ._table import RowReach
 
 __all__ = [
-    "MAX_FRUIT_BYTES",
     "FruitFile",
-    "MAX_PLAN_BYTES",
     "GraspCheck",
+    "MAX_FRUIT_BYTES",
+    "MAX_PLAN_BYTES",
+    "PARK",
     "Rail",
     "Reach",
     "RowPlan",
     "RowReach",
     "StopChoice",
+    "StopCollision",
     "StopPlan",
     "choose_stops",
     "graspable",
@@ -29,8 +32,9 @@ __all__ = [
     "harmonic",
     "harvest_order",
     "naive_plan",
+    "park",
     "plan_row",
-    "read_fruit",
     "rail_row",
+    "read_fruit",
     "row_reach",
 ]
