@@ -261,3 +261,21 @@ def test_the_plan_of_a_row_is_free_of_the_plant_at_every_sample(row: Any) -> Non
     post.add_sphere((base @ np.array([0.0, -0.4, 0.5, 1.0]))[:3], 0.2, "post")  # on home
     found = plan.check(post)
     assert found[0].stop == 0 and found[0].time == 0.0 and found[0].pair[1] == "post"
+
+
+def test_a_plan_validates_itself(row: Any) -> None:
+    from dataclasses import replace
+
+    plan = _plan(row)
+    for changes, argument in (
+        ({"speed": 0.0}, "speed"),
+        ({"law": "fast"}, "law"),
+        ({"rail": "rail"}, "rail"),
+        ({"stops": plan.stops + plan.stops[:1]}, "stops"),
+        ({"names": ()}, "stops"),
+    ):
+        with pytest.raises(ck.InvalidArgumentError) as info:
+            replace(plan, **changes)
+        assert info.value.argument == argument
+    with pytest.raises(TypeError):
+        plan.unreachable[0] = "x"  # type: ignore[index]

@@ -224,3 +224,25 @@ def test_a_polyline_rail_whose_limits_start_inside_a_segment() -> None:
             ARM, local, checker=checker, touches=list(row.fruit_names), home=table.home
         )
         np.testing.assert_array_equal(table.status[:, j], alone.status)
+
+
+def test_tables_built_on_threads_at_once_are_the_same() -> None:
+    import threading
+
+    row, rail = ck.rail_row(20, seed=3)
+    kwargs = {"scene": row.scene, "names": row.fruit_names, "spacing": 0.1}
+    reference = ck.row_reach(ARM, rail, row.fruit_centers, **kwargs)  # type: ignore[arg-type]
+    out: list[ck.RowReach] = []
+
+    def run() -> None:
+        out.append(ck.row_reach(ARM, rail, row.fruit_centers, **kwargs))  # type: ignore[arg-type]
+
+    threads = [threading.Thread(target=run) for _ in range(3)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert len(out) == 3
+    for table in out:
+        np.testing.assert_array_equal(table.status, reference.status)
+        np.testing.assert_array_equal(table.cycle_time, reference.cycle_time)

@@ -14,15 +14,16 @@ stop through a :class:`cukekin.canbus.SetpointStreamer`.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
 
 from .._errors import InvalidArgumentError
 from .._typing import BoolArray, FloatArray, IntArray
-from .._validate import describe, frozen
+from .._validate import as_float, describe, frozen
 from ..collision import Scene
 from ..model import Arm
 from ..motion import HarvestCycle, Waypoint, plan_cycle
@@ -94,7 +95,7 @@ class RowPlan:
     fruit: FloatArray
     names: tuple[str, ...]
     stops: tuple[StopPlan, ...]
-    unreachable: dict[int, str]
+    unreachable: Mapping[int, str]
     home: FloatArray
     law: MoveLaw
     vmax: FloatArray
@@ -105,6 +106,30 @@ class RowPlan:
     stop_time: float
     method: str
     arm: Arm | None = field(default=None, compare=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.rail, Rail):
+            raise InvalidArgumentError("rail", "a Rail", describe(self.rail))
+        if not isinstance(self.stops, tuple) or not all(
+            isinstance(s, StopPlan) for s in self.stops
+        ):
+            raise InvalidArgumentError("stops", "a tuple of StopPlan", describe(self.stops))
+        if self.arm is not None and not isinstance(self.arm, Arm):
+            raise InvalidArgumentError("arm", "an Arm or None", describe(self.arm))
+        if self.law not in ("time-optimal", "cycloid"):
+            raise InvalidArgumentError("law", "'time-optimal' or 'cycloid'", repr(self.law))
+        for name in ("approach", "speed"):
+            as_float(getattr(self, name), name, positive=True)
+        for name in ("dwell", "stop_time"):
+            as_float(getattr(self, name), name, nonnegative=True)
+        count = self.fruit.shape[0] if isinstance(self.fruit, np.ndarray) else -1
+        picked = [i for stop in self.stops for i in stop.fruit]
+        if len(self.names) != count or len(set(picked)) != len(picked):
+            raise InvalidArgumentError(
+                "stops", "each fruit picked once, a name per fruit", "others"
+            )
+        # A read-only view: the plan's record of what it cannot pick stays the plan's.
+        object.__setattr__(self, "unreachable", MappingProxyType(dict(self.unreachable)))
 
     @property
     def travel_time(self) -> float:
