@@ -67,6 +67,7 @@ def test_stops_cover_the_limits() -> None:
         ({"points": [[0, 0, 0], [0, 0, 1]]}, "points"),
         ({"points": [[0, 0, 0], [np.nan, 1, 0]]}, "points"),
         ({"points": [[0, 0, 0], [0, 2e6, 0]]}, "points"),
+        ({"points": np.c_[np.zeros(1001), np.arange(1001.0), np.zeros(1001)]}, "points"),
         ({"points": [[0, 0, 0], [0, 1, 0]], "s_min": -1.0}, "s_min"),
         ({"points": [[0, 0, 0], [0, 1, 0]], "s_max": 2.0}, "s_max"),
         ({"points": [[0, 0, 0], [0, 1, 0]], "s_min": 0.5, "s_max": 0.5}, "s_max"),

@@ -26,6 +26,7 @@ from ..model import Arm
 __all__ = ["DEFAULT_MOUNT", "Rail"]
 
 _MAX = 1e5  # [m] coordinates beyond this are a unit slip (millimetres)
+MAX_VERTICES = 1000  # a rail's polyline vertices at most (a greenhouse's rails are straight)
 _MIN_SEGMENT = 1e-6  # [m] shorter segments are repeated points
 
 
@@ -74,6 +75,10 @@ class Rail:
         if points.ndim != 2 or points.shape[1] != 3 or points.shape[0] < 2:
             raise ShapeError(
                 "points", "polyline vertices [m] of shape (K, 3), K >= 2", str(points.shape)
+            )
+        if points.shape[0] > MAX_VERTICES:
+            raise InvalidArgumentError(
+                "points", f"at most MAX_VERTICES = {MAX_VERTICES} vertices", str(points.shape[0])
             )
         if not (np.abs(points) <= _MAX).all():
             raise InvalidArgumentError(
@@ -263,17 +268,24 @@ class Rail:
             Shape ``(N,)``; below ``s_min`` or above ``s_max`` for points beyond the rail's ends.
         """
         p = np.atleast_2d(as_float_array(points, "points", last=3))
+        if p.ndim != 2:
+            raise ShapeError("points", "points [m] of shape (N, 3)", str(np.shape(points)))
         a, b = self.points[:-1], self.points[1:]
         step = b - a
         length = np.linalg.norm(step, axis=1)
-        t = np.einsum("nki,ki->nk", p[:, None] - a[None], step) / length**2
         low, high = np.zeros(step.shape[0]), np.ones(step.shape[0])
         low[0], high[-1] = -np.inf, np.inf  # the end segments go on past the ends
-        inner = np.clip(t, low, high)
-        nearest = a[None] + inner[..., None] * step[None]
-        distance = np.linalg.norm(p[:, None] - nearest, axis=2)
-        k = distance.argmin(axis=1)
-        out: FloatArray = self._starts[k] + inner[np.arange(p.shape[0]), k] * length[k]
+        out: FloatArray = np.empty(p.shape[0])
+        chunk = max(1, 2**20 // step.shape[0])  # (chunk, K, 3) arrays of a few MB
+        for first in range(0, p.shape[0], chunk):
+            q = p[first : first + chunk]
+            t = np.einsum("nki,ki->nk", q[:, None] - a[None], step) / length**2
+            inner = np.clip(t, low, high)
+            nearest = a[None] + inner[..., None] * step[None]
+            k = np.linalg.norm(q[:, None] - nearest, axis=2).argmin(axis=1)
+            out[first : first + chunk] = (
+                self._starts[k] + inner[np.arange(q.shape[0]), k] * length[k]
+            )
         return out
 
     def stops(self, spacing: float) -> FloatArray:

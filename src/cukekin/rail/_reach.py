@@ -30,7 +30,7 @@ __all__ = ["DWELL", "PARK", "park", "rate_limits", "reach_radius", "row_reach"]
 
 DWELL = 0.5
 """[s] Time at the fruit to cut its peduncle (the demo cycle's)."""
-MAX_PAIRS = 10_000_000  # fruit x stops beyond this are refused (memory: 24 bytes a pair)
+MAX_PAIRS = 4_000_000  # fruit x stops beyond this are refused (memory: ~50 bytes a pair)
 
 
 def reach_radius(arm: Arm) -> float:
