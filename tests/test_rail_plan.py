@@ -279,3 +279,15 @@ def test_a_plan_validates_itself(row: Any) -> None:
         assert info.value.argument == argument
     with pytest.raises(TypeError):
         plan.unreachable[0] = "x"  # type: ignore[index]
+
+
+def test_a_table_brings_its_own_options(row: Any) -> None:
+    plants, rail, table = row
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        ck.plan_row(ARM, rail, plants.fruit_centers, table=table, approach=0.05)
+    assert info.value.argument == "approach"
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        ck.plan_row(ARM, rail, plants.fruit_centers[:3], table=table)
+    assert info.value.argument == "table"
+    plan = _plan(row)
+    assert plan.approach == table.approach and plan.dwell == table.dwell and plan.law == table.law

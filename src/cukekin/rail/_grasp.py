@@ -333,7 +333,9 @@ def graspable(
         )
     collide: Collide | None = None
     if checker is not None:
-        if not isinstance(checker, CollisionChecker) or checker.arm is not arm:
+        if not isinstance(checker, CollisionChecker) or (
+            checker.arm is not arm and checker.arm.urdf != arm.urdf
+        ):
             raise InvalidArgumentError(
                 "checker", "a CollisionChecker of this arm", describe(checker)
             )

@@ -291,4 +291,9 @@ def row_reach(
         names=fruit_names,
         beyond_rail=frozen(_beyond(rail, p)),
         home=frozen(np.array(q_home, dtype=np.float64)),
+        approach=length,
+        dwell=rest,
+        law=law,
+        vmax=frozen(np.array(v_lim)),
+        amax=frozen(np.array(a_lim)),
     )

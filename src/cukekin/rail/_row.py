@@ -11,22 +11,26 @@ from .._typing import ArrayLike, BoolArray, FloatArray
 from .._validate import as_float, describe
 from ..model import Arm
 from ._cover import SPEED, STOP_TIME, CoverMethod, CoverObjective, choose_stops
-from ._grasp import APPROACH, TRANSIT_STEP, transit_samples
+from ._grasp import TRANSIT_STEP, transit_samples
 from ._mounted import segment_checkers
 from ._plan import RowPlan, TransitCheck, build_plan
 from ._rail import Rail
-from ._reach import DWELL, rate_limits, row_reach
+from ._reach import rate_limits, row_reach
 from ._table import RowReach
 
 __all__ = ["naive_plan", "plan_row"]
 
 
-def _options(arm: Arm, options: dict[str, Any]) -> tuple[Any, ...]:
-    v, a = rate_limits(arm, options.get("vmax"), options.get("amax"))
-    law = options.get("law", "time-optimal")
-    approach = as_float(options.get("approach", APPROACH), "approach", positive=True, unit="m")
-    dwell = as_float(options.get("dwell", DWELL), "dwell", nonnegative=True, unit="s")
-    return v, a, law, approach, dwell
+_COLLISION_OPTIONS = ("scene", "names", "margin", "end_effector", "package_dirs")
+
+
+def _options(arm: Arm, table: RowReach) -> tuple[Any, ...]:
+    """The moves' options the table's cycle times were estimated with."""
+    if table.vmax is None or table.amax is None:
+        v, a = rate_limits(arm, table.vmax, table.amax)
+    else:
+        v, a = table.vmax, table.amax
+    return v, a, table.law, table.approach, table.dwell
 
 
 def _transit(arm: Arm, rail: Rail, reach: dict[str, Any]) -> TransitCheck | None:
@@ -114,7 +118,13 @@ def plan_row(
         table.fruit, np.asarray(fruit, dtype=np.float64)
     ):
         raise InvalidArgumentError("table", "the table of these fruit", "another row's")
-    vmax, amax, law, approach, dwell = _options(arm, reach)
+    else:
+        for key in reach:
+            if key not in _COLLISION_OPTIONS:
+                raise InvalidArgumentError(
+                    key, "given to row_reach, not with a table (the table has its own)", "both"
+                )
+    vmax, amax, law, approach, dwell = _options(arm, table)
     choice = choose_stops(table, objective=objective, method=method, stop_time=t_stop)
     transit = _transit(arm, rail, reach)
     plan = build_plan(
@@ -194,7 +204,7 @@ def naive_plan(
     table = row_reach(arm, rail, fruit, stops=stops, **reach)
     reachable = table.reachable
     first = np.where(reachable.any(axis=1), reachable.argmax(axis=1), -1).astype(np.int64)
-    vmax, amax, law, approach, dwell = _options(arm, reach)
+    vmax, amax, law, approach, dwell = _options(arm, table)
     return build_plan(
         arm,
         rail,

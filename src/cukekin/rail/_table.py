@@ -49,6 +49,12 @@ class RowReach:
         beyond_rail: Whether each fruit lies beyond the rail's ends (its
             nearest rail point is outside ``[s_min, s_max]``), shape ``(N,)``.
         home: The arm's rest configuration between fruit [rad], shape ``(n,)``.
+        approach: The approach and retreat lines' length [m].
+        dwell: The cut's time at each fruit [s].
+        law: The moves' time law of the cycle times.
+        vmax: The joint velocity limits of the cycle times [rad/s], ``(n,)``,
+            or None (the arm's).
+        amax: The joint acceleration limits [rad/s^2], ``(n,)``, or None (the arm's).
     """
 
     fruit: FloatArray
@@ -64,6 +70,11 @@ class RowReach:
     names: tuple[str, ...]
     beyond_rail: BoolArray
     home: FloatArray
+    approach: float = 0.1
+    dwell: float = 0.5
+    law: str = "time-optimal"
+    vmax: FloatArray | None = None
+    amax: FloatArray | None = None
 
     @property
     def reachable(self) -> BoolArray:
