@@ -35,6 +35,7 @@ import numpy as np
 from .._errors import CukekinError, InvalidArgumentError, MissingDependency
 from .._typing import FloatArray, IntArray
 from .._validate import as_float, frozen
+from ._fields import integers
 from ._table import RowReach
 
 __all__ = [
@@ -90,6 +91,17 @@ class StopChoice:
     lower_bound: float
     harvest_time: float
     solve_time: float
+
+    def __post_init__(self) -> None:
+        integers(self, "stops", (None,), np.int64)
+        integers(self, "assignment", (None,), np.int64)
+        if self.objective not in ("stops", "time"):
+            raise InvalidArgumentError("objective", "'stops' or 'time'", repr(self.objective))
+        if self.method not in ("exact", "greedy"):
+            raise InvalidArgumentError("method", "'exact' or 'greedy'", repr(self.method))
+        object.__setattr__(self, "optimal", bool(self.optimal))
+        for name in ("lower_bound", "harvest_time", "solve_time"):
+            object.__setattr__(self, name, as_float(getattr(self, name), name, nonnegative=True))
 
     def __repr__(self) -> str:
         return (

@@ -24,6 +24,7 @@ from .._typing import ArrayLike, BoolArray, FloatArray, Int8Array, IntArray
 from .._validate import as_float, as_float_array, describe, frozen
 from ..collision import CollisionChecker
 from ..model import Arm
+from ._fields import floats, integers
 
 __all__ = ["APPROACH", "GraspCheck", "Reach", "graspable"]
 
@@ -96,6 +97,16 @@ class GraspCheck:
     q_pre: FloatArray
     line_travel: FloatArray
     pitch: FloatArray
+
+    def __post_init__(self) -> None:
+        status = integers(self, "status", (None,), np.int8)
+        if status.size and not ((status >= 0) & (status < len(Reach))).all():
+            raise InvalidArgumentError("status", "Reach codes", "others")
+        k = status.size
+        q = floats(self, "q_grasp", (k, None))
+        floats(self, "q_pre", (k, q.shape[1]))
+        floats(self, "line_travel", (k, q.shape[1]))
+        floats(self, "pitch", (k,))
 
     @property
     def ok(self) -> BoolArray:

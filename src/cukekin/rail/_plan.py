@@ -27,6 +27,7 @@ from .._validate import as_float, describe, frozen
 from ..collision import Scene
 from ..model import Arm
 from ..motion import HarvestCycle, Waypoint, plan_cycle
+from ._fields import floats, integers
 from ._order import EXACT_FRUIT, harvest_order, tour_cost
 from ._plan_json import load_plan, save_plan
 from ._rail import Rail
@@ -63,6 +64,20 @@ class StopPlan:
     via_home: tuple[bool, ...] = ()
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "s", as_float(self.s, "s", unit="m"))
+        fruit = integers(self, "fruit", (None,), np.int64)
+        if fruit.size and fruit.min() < 0:
+            raise InvalidArgumentError("fruit", "fruit indices >= 0", str(fruit.tolist()))
+        object.__setattr__(self, "fruit", tuple(int(i) for i in fruit))
+        q = floats(self, "q_grasp", (fruit.size, None))
+        floats(self, "q_pre", q.shape)
+        time = as_float(self.cycle_time, "cycle_time", nonnegative=True, unit="s")
+        object.__setattr__(self, "cycle_time", time)
+        if not isinstance(self.via_home, (tuple, list)) or not all(
+            isinstance(v, (bool, np.bool_)) for v in self.via_home
+        ):
+            raise InvalidArgumentError("via_home", "a tuple of bool", describe(self.via_home))
+        object.__setattr__(self, "via_home", tuple(bool(v) for v in self.via_home))
         if not self.via_home:
             object.__setattr__(self, "via_home", (False,) * len(self.fruit))
         if len(self.via_home) != len(self.fruit):
@@ -122,11 +137,31 @@ class RowPlan:
             as_float(getattr(self, name), name, positive=True)
         for name in ("dwell", "stop_time"):
             as_float(getattr(self, name), name, nonnegative=True)
-        count = self.fruit.shape[0] if isinstance(self.fruit, np.ndarray) else -1
+        count = floats(self, "fruit", (None, 3)).shape[0]
+        n = floats(self, "home", (None,)).size
+        for name in ("vmax", "amax"):
+            if not (floats(self, name, (n,)) > 0).all():
+                raise InvalidArgumentError(name, "limits > 0", str(getattr(self, name).tolist()))
+        if not isinstance(self.names, tuple) or not all(isinstance(s, str) for s in self.names):
+            raise InvalidArgumentError("names", "a tuple of str", describe(self.names))
+        if not isinstance(self.method, str):
+            raise InvalidArgumentError("method", "a str", describe(self.method))
         picked = [i for stop in self.stops for i in stop.fruit]
-        if len(self.names) != count or len(set(picked)) != len(picked):
+        if (
+            len(self.names) != count
+            or len(set(picked)) != len(picked)
+            or any(i >= count for i in picked)
+            or any(stop.q_grasp.shape[1] != n for stop in self.stops if stop.fruit)
+        ):
             raise InvalidArgumentError(
                 "stops", "each fruit picked once, a name per fruit", "others"
+            )
+        if not isinstance(self.unreachable, Mapping) or not all(
+            type(k) is int and 0 <= k < count and isinstance(v, str)
+            for k, v in self.unreachable.items()
+        ):
+            raise InvalidArgumentError(
+                "unreachable", "{fruit index: reason}", describe(self.unreachable)
             )
         # A read-only view: the plan's record of what it cannot pick stays the plan's.
         object.__setattr__(self, "unreachable", MappingProxyType(dict(self.unreachable)))
