@@ -51,6 +51,15 @@ ck.write_measurements(CAL_CSV, CAL_Q, CAL_P, ARM.joint_names)
 CAL_JSON = os.path.join(SCRATCH, "calibration.json")
 DH_JSON = str(ck.save_dh_table(ARM.dh, os.path.join(SCRATCH, "dh.json")))
 CALIBRATION.save(CAL_JSON)
+RAIL = ck.Rail.line((0.0, -1.0, 0.0), (0.0, 1.0, 0.0))
+ROW_FRUIT = np.array([[0.7, 0.2, 0.67], [0.7, -0.1, 0.6]])
+ROW_TABLE = ck.row_reach(ARM, RAIL, ROW_FRUIT, spacing=0.5)
+ROW_PLAN = ck.plan_row(ARM, RAIL, ROW_FRUIT, table=ROW_TABLE, method="greedy")
+ROW_CHOICE = ck.choose_stops(ROW_TABLE, method="greedy")
+GRASP = ck.graspable(ARM, [TARGET])
+FRUIT_CSV = os.path.join(SCRATCH, "fruit.csv")
+with open(FRUIT_CSV, "w") as _handle:
+    _handle.write("x,y,z\n700,200,670\n")
 BIG = 2**1100  # a Python int beyond float64's range
 MAX = 1.7976931348623157e308
 
@@ -1085,6 +1094,159 @@ SPECS: tuple[Spec, ...] = (
         ck.PlanningFailed,
         {"reason": "no path", "pair": ("a", "b"), "argument": "q_start"},
         never_raises=True,
+    ),
+    Spec(
+        "Rail",
+        ck.Rail,
+        {
+            "points": np.array([[0.0, -1.0, 0.0], [0.0, 1.0, 0.1]]),
+            "s_min": 0.1,
+            "s_max": 1.5,
+            "transform_base_to_carriage": np.eye(4),
+        },
+    ),
+    Spec(
+        "Rail.line",
+        ck.Rail.line,
+        {"start": np.zeros(3), "end": np.array([0.0, 2.0, 0.0])},
+        names=("points",),  # the rail the two ends make
+    ),
+    Spec(
+        "Rail.to_base",
+        RAIL.to_base,
+        {"s": np.array([0.5, 1.0]), "points": np.array([[0.7, 0.2, 0.6]])},
+    ),
+    Spec("Rail.base_to_greenhouse", RAIL.base_to_greenhouse, {"s": np.array([0.5, 1.0])}),
+    Spec("Rail.project", RAIL.project, {"points": np.array([[0.7, 0.2, 0.6]])}),
+    Spec("Rail.stops", RAIL.stops, {"spacing": 0.5}),
+    Spec(
+        "graspable",
+        lambda targets, directions, approach, step, tolerance, home: ck.graspable(
+            ARM,
+            targets,
+            checker=CHECKER,
+            directions=directions,
+            approach=approach,
+            step=step,
+            tolerance=tolerance,
+            home=home,
+        ),
+        {
+            "targets": np.array([TARGET]),
+            "directions": np.array([[0.96, 0.27, 0.0]]),
+            "approach": 0.1,
+            "step": 0.02,
+            "tolerance": 0.4,
+            "home": np.array([-1.5, 1.5, -1.5, 1.5]),
+        },
+    ),
+    Spec(
+        "row_reach",
+        lambda fruit, stops, approach, dwell, margin, tolerance: ck.row_reach(
+            ARM,
+            RAIL,
+            fruit,
+            stops=stops,
+            approach=approach,
+            dwell=dwell,
+            margin=margin,
+            tolerance=tolerance,
+        ),
+        {
+            "fruit": ROW_FRUIT,
+            "stops": np.array([0.8, 1.0, 1.2]),
+            "approach": 0.1,
+            "dwell": 0.5,
+            "margin": 0.0,
+            "tolerance": 0.4,
+        },
+        free_fields=("cycle_time",),  # inf: that stop does not reach that fruit
+    ),
+    Spec(
+        "RowReach",
+        lambda fruit, stops, home, approach: dataclasses.replace(
+            ROW_TABLE, fruit=fruit, stops=stops, home=home, approach=approach
+        ),
+        {
+            "fruit": np.array(ROW_TABLE.fruit),
+            "stops": np.array(ROW_TABLE.stops),
+            "home": np.array(ROW_TABLE.home),
+            "approach": 0.1,
+        },
+        names=("status", "q_grasp", "q_pre", "cycle_time", "beyond_rail", "vmax", "amax"),
+        free_fields=("cycle_time",),
+    ),
+    Spec(
+        "GraspCheck",
+        lambda status, q_grasp, pitch: dataclasses.replace(
+            GRASP, status=status, q_grasp=q_grasp, pitch=pitch
+        ),
+        {"status": np.zeros(1, np.int8), "q_grasp": np.array(GRASP.q_grasp), "pitch": np.zeros(1)},
+        names=("q_grasp", "q_pre", "line_travel", "pitch"),
+    ),
+    Spec(
+        "choose_stops",
+        lambda stop_time: ck.choose_stops(ROW_TABLE, objective="time", stop_time=stop_time),
+        {"stop_time": 3.0},
+    ),
+    Spec(
+        "StopChoice",
+        lambda stops, assignment, lower_bound: dataclasses.replace(
+            ROW_CHOICE, stops=stops, assignment=assignment, lower_bound=lower_bound
+        ),
+        {
+            "stops": np.array(ROW_CHOICE.stops),
+            "assignment": np.array(ROW_CHOICE.assignment),
+            "lower_bound": 1.0,
+        },
+    ),
+    Spec("harvest_order", ck.harvest_order, {"cost": np.ones((4, 4)), "exact_limit": 12}),
+    Spec(
+        "plan_row",
+        lambda fruit, speed, stop_time: ck.plan_row(
+            ARM, RAIL, fruit, spacing=0.5, speed=speed, stop_time=stop_time, method="greedy"
+        ),
+        {"fruit": ROW_FRUIT, "speed": 0.3, "stop_time": 3.0},
+    ),
+    Spec(
+        "naive_plan",
+        lambda fruit, interval, speed: ck.naive_plan(
+            ARM, RAIL, fruit, interval=interval, speed=speed
+        ),
+        {"fruit": ROW_FRUIT, "interval": 0.5, "speed": 0.3},
+    ),
+    Spec(
+        "StopPlan",
+        ck.StopPlan,
+        {
+            "s": 1.0,
+            "fruit": (0,),
+            "q_grasp": np.zeros((1, 4)),
+            "q_pre": np.zeros((1, 4)),
+            "cycle_time": 5.0,
+        },
+        names=("q_grasp", "q_pre", "via_home"),
+    ),
+    Spec(
+        "RowPlan",
+        lambda fruit, home, speed: dataclasses.replace(
+            ROW_PLAN, fruit=fruit, home=home, speed=speed
+        ),
+        {"fruit": np.array(ROW_PLAN.fruit), "home": np.array(ROW_PLAN.home), "speed": 0.3},
+        names=("vmax", "amax", "stops", "names", "unreachable"),
+    ),
+    Spec(
+        "rail_row",
+        lambda fruit, seed, plant_spacing, overhang: ck.rail_row(
+            fruit, seed=seed, plant_spacing=plant_spacing, overhang=overhang
+        ),
+        {"fruit": 3, "seed": 0, "plant_spacing": 0.25, "overhang": 0.5},
+    ),
+    Spec("read_fruit", ck.read_fruit, {"path": FRUIT_CSV, "unit": "mm"}),
+    Spec(
+        "FruitFile",
+        ck.FruitFile,
+        {"positions": np.array([TARGET]), "names": ("a",), "directions": np.array([[1.0, 0, 0]])},
     ),
 )
 

@@ -355,7 +355,7 @@ def test_awkward_values_known_to_leak(key: tuple[str, str]) -> None:
 def test_the_table_covers_every_public_callable() -> None:
     covered = {spec.name.split(".")[0].split("(")[0] for spec in SPECS}
     # Enums, and simd_path (it takes no argument: nothing to fuzz).
-    skipped = ("Convention", "IKStatus", "TimeLaw", "simd_path")
+    skipped = ("Convention", "IKStatus", "Reach", "TimeLaw", "simd_path")
     public = {name for name in ck.__all__ if callable(getattr(ck, name)) and name not in skipped}
     assert public <= covered, sorted(public - covered)
 

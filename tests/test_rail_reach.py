@@ -168,7 +168,7 @@ def test_the_table_reads_well_and_lists_reasons() -> None:
         ({"fruit": np.zeros((0, 3))}, "fruit"),
         ({"fruit": [[np.nan, 0.0, 0.5]]}, "fruit"),
         ({"fruit": [0.7, 0.0, 0.5]}, "fruit"),
-        ({"stops": [99.0]}, "s"),
+        ({"stops": [99.0]}, "stops"),
         ({"names": ["nope"]}, "names"),
         ({"directions": [[0.0, 0.0, 0.0]]}, "directions"),
         ({"law": "fast"}, "law"),

@@ -26,7 +26,8 @@ def _rail(values: list[float], units: Units) -> Rail:
 def cmd_row(args: argparse.Namespace, units: Units) -> int:
     """Plan the row, print the plan and write it (JSON); exit 1 if a fruit cannot be picked."""
     arm = make_arm(args, units)
-    fruit, names, directions = read_fruit(args.fruit, unit="m" if units.si else "mm")
+    read = read_fruit(args.fruit, unit="m" if units.si else "mm")
+    fruit, names, directions = read.positions, read.names, read.directions
     rail = _rail(args.rail, units)
     scene = Scene.load(args.scene) if args.scene else None
     if scene is None and any(names):

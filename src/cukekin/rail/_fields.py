@@ -24,7 +24,10 @@ def floats(
 def integers(record: Any, name: str, shape: tuple[int | None, ...], dtype: type) -> np.ndarray:
     """Field ``name`` of ``record`` as a private read-only integer array of ``shape``."""
     raw = getattr(record, name)
-    value = np.asarray(raw)
+    try:
+        value = np.asarray(raw)
+    except (ValueError, TypeError):  # ragged
+        raise InvalidArgumentError(name, "integers", describe(raw)) from None
     if value.dtype.kind not in "iu" and not (value.size == 0 and value.dtype.kind in "fb"):
         raise InvalidArgumentError(name, "integers", describe(raw))
     _shape(value, name, shape)

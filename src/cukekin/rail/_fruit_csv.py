@@ -5,13 +5,15 @@ from __future__ import annotations
 import math
 import os
 import re
-from typing import Literal, NamedTuple
+from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
 from .._errors import InvalidArgumentError
 from .._typing import FloatArray
-from .._validate import read_text_capped
+from .._validate import describe, read_text_capped
+from ._fields import floats
 
 __all__ = ["MAX_FRUIT_BYTES", "FruitFile", "read_fruit"]
 
@@ -22,7 +24,8 @@ _NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?", r
 _SCALE = {"m": 1.0, "mm": 1e-3}
 
 
-class FruitFile(NamedTuple):
+@dataclass(frozen=True, eq=False)
+class FruitFile:
     """What :func:`read_fruit` read.
 
     Attributes:
@@ -33,7 +36,16 @@ class FruitFile(NamedTuple):
 
     positions: FloatArray
     names: tuple[str, ...]
-    directions: FloatArray | None
+    directions: FloatArray | None = None
+
+    def __post_init__(self) -> None:
+        n = floats(self, "positions", (None, 3)).shape[0]
+        if not isinstance(self.names, tuple) or len(self.names) != n:
+            raise InvalidArgumentError("names", f"a tuple of {n} str", describe(self.names))
+        if not all(isinstance(name, str) for name in self.names):
+            raise InvalidArgumentError("names", "str", describe(self.names))
+        if self.directions is not None:
+            floats(self, "directions", (n, 3))
 
 
 def read_fruit(path: str | os.PathLike[str], *, unit: Literal["mm", "m"] = "mm") -> FruitFile:
@@ -56,7 +68,7 @@ def read_fruit(path: str | os.PathLike[str], *, unit: Literal["mm", "m"] = "mm")
         InvalidArgumentError: an unreadable file, a bad header, a bad line (the
             message names the line), or no fruit at all (an empty row).
     """
-    if unit not in _SCALE:
+    if not isinstance(unit, str) or unit not in _SCALE:
         raise InvalidArgumentError("unit", "'mm' or 'm'", repr(unit))
     text = read_text_capped(
         path, "path", "a readable fruit CSV file", cap=MAX_FRUIT_BYTES, cap_name="MAX_FRUIT_BYTES"

@@ -134,9 +134,9 @@ class RowPlan:
         if self.law not in ("time-optimal", "cycloid"):
             raise InvalidArgumentError("law", "'time-optimal' or 'cycloid'", repr(self.law))
         for name in ("approach", "speed"):
-            as_float(getattr(self, name), name, positive=True)
+            object.__setattr__(self, name, as_float(getattr(self, name), name, positive=True))
         for name in ("dwell", "stop_time"):
-            as_float(getattr(self, name), name, nonnegative=True)
+            object.__setattr__(self, name, as_float(getattr(self, name), name, nonnegative=True))
         count = floats(self, "fruit", (None, 3)).shape[0]
         n = floats(self, "home", (None,)).size
         for name in ("vmax", "amax"):

@@ -30,6 +30,16 @@ MAX_VERTICES = 1000  # a rail's polyline vertices at most (a greenhouse's rails 
 _MIN_SEGMENT = 1e-6  # [m] shorter segments are repeated points
 
 
+def _points(value: ArrayLike, name: str) -> FloatArray:
+    """Points [m] of shape ``(N, 3)`` (or one, ``(3,)``) within +-1e5 m, as ``(N, 3)``."""
+    p = np.atleast_2d(as_float_array(value, name, last=3))
+    if p.ndim != 2:
+        raise ShapeError(name, "points [m] of shape (N, 3)", str(np.shape(value)))
+    if not (np.abs(p) <= _MAX).all():
+        raise InvalidArgumentError(name, f"coordinates within +-{_MAX:g} m", "larger ones (mm?)")
+    return p
+
+
 def _default_mount() -> FloatArray:
     mount = np.eye(4)
     mount[:3, :3] = [[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]  # Rz(-90 deg)
@@ -94,11 +104,8 @@ class Rail:
         object.__setattr__(self, "points", frozen_copy(points))
         total = float(lengths.sum())
         low = as_float(self.s_min, "s_min", minimum=0.0, maximum=total, unit="m")
-        high = (
-            total
-            if self.s_max == math.inf
-            else as_float(self.s_max, "s_max", maximum=total, unit="m")
-        )
+        default = isinstance(self.s_max, float) and self.s_max == math.inf
+        high = total if default else as_float(self.s_max, "s_max", maximum=total, unit="m")
         if not low < high:
             raise InvalidArgumentError("s_max", f"a number > s_min ({low:g} m)", repr(high))
         object.__setattr__(self, "s_min", low)
@@ -125,7 +132,13 @@ class Rail:
         Returns:
             A :class:`Rail` with ``s`` from 0 to the distance between them.
         """
-        points = np.stack([as_float_array(start, "start"), as_float_array(end, "end")])
+        ends = []
+        for value, name in ((start, "start"), (end, "end")):
+            point = as_float_array(value, name, last=3)
+            if point.shape != (3,):
+                raise ShapeError(name, "a point [m], 3 values", f"shape {point.shape}")
+            ends.append(point)
+        points = np.stack(ends)
         mount = DEFAULT_MOUNT if transform_base_to_carriage is None else transform_base_to_carriage
         return cls(points, transform_base_to_carriage=np.asarray(mount, dtype=np.float64))
 
@@ -154,12 +167,12 @@ class Rail:
         index = np.searchsorted(starts, values, side="right") - 1
         return np.clip(index, 0, self.points.shape[0] - 2)
 
-    def _s(self, s: ArrayLike) -> FloatArray:
-        values = as_float_array(s, "s")
+    def _s(self, s: ArrayLike, name: str = "s") -> FloatArray:
+        values = as_float_array(s, name)
         slack = 1e-9 * max(1.0, self.length)
         if not ((values >= self.s_min - slack) & (values <= self.s_max + slack)).all():
             raise InvalidArgumentError(
-                "s",
+                name,
                 f"positions within the rail's limits [{self.s_min:g}, {self.s_max:g}] m",
                 "one outside them",
             )
@@ -214,10 +227,11 @@ class Rail:
             Shape ``(N, M, 3)`` (axes of size 1 dropped where ``s`` or
             ``points`` were single).
         """
-        frames = self.base_to_greenhouse(np.atleast_1d(self._s(s)))
-        p = np.atleast_2d(as_float_array(points, "points", last=3))
-        if p.ndim != 2:
-            raise ShapeError("points", "points [m] of shape (N, 3)", str(np.shape(points)))
+        where = self._s(s)
+        if where.ndim > 1:
+            raise ShapeError("s", "positions [m] of shape (M,)", f"shape {where.shape}")
+        frames = self.base_to_greenhouse(np.atleast_1d(where))
+        p = _points(points, "points")
         rotation, origin = frames[:, :3, :3], frames[:, :3, 3]
         local = np.einsum("mji,nmj->nmi", rotation, p[:, None, :] - origin[None])
         shape = (() if np.ndim(points) == 1 else (p.shape[0],)) + (
@@ -267,9 +281,7 @@ class Rail:
         Returns:
             Shape ``(N,)``; below ``s_min`` or above ``s_max`` for points beyond the rail's ends.
         """
-        p = np.atleast_2d(as_float_array(points, "points", last=3))
-        if p.ndim != 2:
-            raise ShapeError("points", "points [m] of shape (N, 3)", str(np.shape(points)))
+        p = _points(points, "points")
         a, b = self.points[:-1], self.points[1:]
         step = b - a
         length = np.linalg.norm(step, axis=1)
@@ -298,7 +310,10 @@ class Rail:
             Positions [m], shape ``(M,)``, both limits included.
         """
         gap = as_float(spacing, "spacing", positive=True, unit="m")
-        count = int(np.ceil((self.s_max - self.s_min) / gap - 1e-9)) + 1
+        steps = (self.s_max - self.s_min) / gap
+        if not steps < 1_000_000:
+            raise InvalidArgumentError("spacing", "at most 1e6 stops along the rail", f"{gap!r} m")
+        count = int(np.ceil(steps - 1e-9)) + 1
         if count > 1_000_000:
             raise InvalidArgumentError("spacing", "at most 1e6 stops along the rail", f"{gap!r} m")
         return np.linspace(self.s_min, self.s_max, max(count, 2))

@@ -194,10 +194,12 @@ def row_reach(
         raise ShapeError("fruit", "fruit positions [m] of shape (N, 3)", f"shape {p.shape}")
     if p.shape[0] == 0:
         raise InvalidArgumentError("fruit", "at least one fruit (the row is empty)", "none")
+    if not (np.abs(p) <= 1e5).all():
+        raise InvalidArgumentError("fruit", "coordinates within +-1e5 m", "larger ones (mm?)")
     s = (
         rail.stops(spacing)
         if stops is None
-        else np.unique(np.asarray(rail._s(stops), dtype=np.float64).reshape(-1))
+        else np.unique(np.asarray(rail._s(stops, "stops"), dtype=np.float64).reshape(-1))
     )
     if s.size == 0:
         raise InvalidArgumentError("stops", "at least one stop", "none")

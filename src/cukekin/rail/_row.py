@@ -200,6 +200,8 @@ def naive_plan(
             raise InvalidArgumentError(
                 key, "not given to naive_plan (it takes interval)", repr(reach[key])
             )
+    if not (rail.s_max - rail.s_min) / gap < 1e6:
+        raise InvalidArgumentError("interval", "at most 1e6 stops along the rail", f"{gap!r} m")
     stops = np.arange(rail.s_min, rail.s_max + 1e-9, gap)
     table = row_reach(arm, rail, fruit, stops=stops, **reach)
     reachable = table.reachable

@@ -8,6 +8,8 @@ import numpy as np
 
 from .._errors import InvalidArgumentError
 from .._typing import BoolArray, FloatArray, Int8Array, IntArray
+from .._validate import as_float, describe, frozen
+from ._fields import floats, integers
 from ._grasp import Reach
 
 __all__ = ["FruitReason", "RowReach"]
@@ -75,6 +77,39 @@ class RowReach:
     law: str = "time-optimal"
     vmax: FloatArray | None = None
     amax: FloatArray | None = None
+
+    def __post_init__(self) -> None:
+        n = floats(self, "fruit", (None, 3)).shape[0]
+        stops = floats(self, "stops", (None,))
+        m = stops.size
+        status = integers(self, "status", (n, m), np.int8)
+        if status.size and not ((status >= 0) & (status < len(Reach))).all():
+            raise InvalidArgumentError("status", "Reach codes", "others")
+        cycle = floats(self, "cycle_time", (n, m), finite=False)
+        pairs = integers(self, "pairs", (None, 2), np.int64)
+        p = pairs.shape[0]
+        if p and not ((pairs >= 0).all() and (pairs[:, 0] < n).all() and (pairs[:, 1] < m).all()):
+            raise InvalidArgumentError("pairs", f"(fruit < {n}, stop < {m}) index pairs", "others")
+        home = floats(self, "home", (None,))
+        floats(self, "q_grasp", (p, home.size))
+        floats(self, "q_pre", (p, home.size))
+        for name in ("service_time", "transit_time", "pitch"):
+            floats(self, name, (p,))
+        if np.isnan(cycle).any() or (cycle < 0).any():
+            raise InvalidArgumentError("cycle_time", "times >= 0 (inf: not reachable)", "others")
+        if not isinstance(self.names, tuple) or len(self.names) != n:
+            raise InvalidArgumentError("names", f"a tuple of {n} str", describe(self.names))
+        beyond = np.asarray(self.beyond_rail)
+        if beyond.dtype != np.bool_ or beyond.shape != (n,):
+            raise InvalidArgumentError("beyond_rail", f"{n} booleans", describe(self.beyond_rail))
+        object.__setattr__(self, "beyond_rail", frozen(beyond.copy()))
+        for name in ("vmax", "amax"):
+            if getattr(self, name) is not None:
+                floats(self, name, (home.size,))
+        object.__setattr__(self, "approach", as_float(self.approach, "approach", positive=True))
+        object.__setattr__(self, "dwell", as_float(self.dwell, "dwell", nonnegative=True))
+        if self.law not in ("time-optimal", "cycloid"):
+            raise InvalidArgumentError("law", "'time-optimal' or 'cycloid'", repr(self.law))
 
     @property
     def reachable(self) -> BoolArray:
