@@ -4,7 +4,8 @@ Generated rows of 50 to 500 fruit (:func:`cukekin.rail_row`, seeds 1-3); the
 planned harvest (:func:`cukekin.plan_row`, least total time, exact) against the
 naive one (:func:`cukekin.naive_plan`: a stop every ``NAIVE_INTERVAL`` m, fruit
 in the order of ``s``). Prints the table docs/rail.md shows and writes
-docs/figures/rail_comparison.png.
+docs/figures/rail_comparison.png and docs/figures/rail_row.png (a row's fruit
+coloured by the stops that reach them, with the plan's stops).
 
 Usage: python docs/make_rail_figure.py [--quick]
 """
@@ -23,6 +24,37 @@ SEEDS = (1, 2, 3)
 NAIVE_INTERVAL = 0.5  # [m] a stop every half metre, about the reach along the row
 SPACING = 0.1  # [m] candidate stops of the planner
 OUT = Path(__file__).parent / "figures" / "rail_comparison.png"
+ROW_OUT = Path(__file__).parent / "figures" / "rail_row.png"
+
+
+def draw_row(plt: object) -> None:
+    """A 40-fruit row seen from the aisle: fruit coloured by the stops that reach them, the plan."""
+    arm = ck.CucumberArm()
+    row, rail = ck.rail_row(40, seed=1)
+    options = {"scene": row.scene, "names": row.fruit_names}
+    table = ck.row_reach(arm, rail, row.fruit_centers, spacing=SPACING, **options)
+    plan = ck.plan_row(arm, rail, row.fruit_centers, table=table, **options)
+    fig, ax = plt.subplots(figsize=(12, 3.4))  # type: ignore[attr-defined]
+    along = rail.project(row.fruit_centers)
+    dots = ax.scatter(
+        along, row.fruit_centers[:, 2], c=table.stops_reaching, cmap="viridis", s=60, zorder=3
+    )
+    fig.colorbar(dots, ax=ax, label="candidate stops that reach it")
+    for k, stop in enumerate(plan.stops):
+        ax.axvline(stop.s, color="tab:orange", lw=1, alpha=0.7)
+        picked = list(stop.fruit)
+        ax.plot(along[picked], row.fruit_centers[picked, 2], "-", color="tab:orange", lw=1)
+        ax.text(stop.s, 0.76, str(k), ha="center", fontsize=7, color="tab:orange")
+    ax.set_xlabel("s along the rail [m]")
+    ax.set_ylabel("fruit height [m]")
+    ax.set_ylim(0.38, 0.79)
+    ax.set_title(
+        f"rail_row(40, seed=1): {len(plan.stops)} stops (orange, each joining its fruit in "
+        f"harvest order), {plan.fruit_per_hour:.0f} fruit/h"
+    )
+    fig.tight_layout()
+    fig.savefig(ROW_OUT, dpi=110)
+    print(f"wrote {ROW_OUT}")
 
 
 def compare(fruit: int, seed: int) -> dict[str, float]:
@@ -93,6 +125,7 @@ def main() -> None:
     OUT.parent.mkdir(exist_ok=True)
     fig.savefig(OUT, dpi=110)
     print(f"wrote {OUT}")
+    draw_row(plt)
 
 
 if __name__ == "__main__":
