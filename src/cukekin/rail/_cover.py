@@ -174,33 +174,73 @@ def _exact_time(cost: FloatArray, fixed: FloatArray) -> IntArray:
     return out
 
 
+def _lists(mask: np.ndarray) -> tuple[list[list[int]], list[list[int]]]:
+    """Per stop the fruit it reaches, per fruit the stops that reach it (sparse)."""
+    fi, sj = np.nonzero(mask)
+    by_stop: list[list[int]] = [[] for _ in range(mask.shape[1])]
+    by_fruit: list[list[int]] = [[] for _ in range(mask.shape[0])]
+    for i, j in zip(fi.tolist(), sj.tolist(), strict=True):
+        by_stop[j].append(i)
+        by_fruit[i].append(j)
+    return by_stop, by_fruit
+
+
 def _greedy_stops(cover: np.ndarray) -> IntArray:
-    left = cover.copy()
+    """Take the stop covering the most uncovered fruit (ties: the first) until none is left.
+
+    The counts are kept up to date per newly covered fruit: O(pairs) in all.
+    """
+    by_stop, by_fruit = _lists(cover)
+    count = np.array([len(f) for f in by_stop], dtype=np.int64)
+    left = np.asarray(cover.any(axis=1))
     chosen: list[int] = []
     while left.any():
-        j = int(left.sum(axis=0).argmax())  # ties: the first (smallest s)
+        j = int(count.argmax())
         chosen.append(j)
-        left[left[:, j]] = False
+        for i in by_stop[j]:
+            if left[i]:
+                left[i] = False
+                for k in by_fruit[i]:
+                    count[k] -= 1
     return np.array(sorted(chosen), dtype=np.int64)
 
 
+def _ratio(fixed: float, costs: list[float]) -> float:
+    """The least (fixed + sum of the k cheapest) / k over k: a stop's cost per fruit."""
+    best, total = np.inf, fixed
+    for k, c in enumerate(sorted(costs), start=1):
+        total += c
+        best = min(best, total / k)
+    return float(best)
+
+
 def _greedy_time(cost: FloatArray, fixed: FloatArray) -> IntArray:
+    """Take the stop of least cost per newly covered fruit until every fruit is covered.
+
+    A stop's ratio changes only when one of its fruit is covered: only those are priced again.
+    """
     finite = np.isfinite(cost)
+    by_stop, by_fruit = _lists(finite)
     left = np.asarray(finite.any(axis=1))
+    ratio = np.array(
+        [
+            _ratio(float(fixed[j]), [float(cost[i, j]) for i in f]) if f else np.inf
+            for j, f in enumerate(by_stop)
+        ]
+    )
     chosen: list[int] = []
-    best = np.full(cost.shape[0], np.inf)  # each fruit's cheapest chosen stop so far
     while left.any():
-        # Per stop: fruit taken from it (not yet covered) at their costs, cheapest first;
-        # the stop's best ratio is (stop_time + sum of the k cheapest) / k over k.
-        c = np.where(finite & left[:, None], cost, np.inf)
-        c.sort(axis=0)
-        prefix = np.cumsum(np.where(np.isfinite(c), c, 0.0), axis=0)
-        k = np.arange(1, c.shape[0] + 1)[:, None]
-        ratio = np.where(np.isfinite(c), (fixed[None, :] + prefix) / k, np.inf)
-        j = int(np.unravel_index(np.argmin(ratio), ratio.shape)[1])
+        j = int(np.argmin(ratio))
         chosen.append(j)
-        best = np.minimum(best, cost[:, j])
-        left &= ~finite[:, j]
+        touched: set[int] = set()
+        for i in by_stop[j]:
+            if left[i]:
+                left[i] = False
+                touched.update(by_fruit[i])
+        for k in touched:
+            rest = [float(cost[i, k]) for i in by_stop[k] if left[i]]
+            ratio[k] = _ratio(float(fixed[k]), rest) if rest else np.inf
+        ratio[j] = np.inf
     return np.array(sorted(set(chosen)), dtype=np.int64)
 
 
