@@ -107,3 +107,38 @@ def _moved_scene(scene: ck.Scene, transform: np.ndarray) -> ck.Scene:
         p1 = r @ np.asarray(obstacle.p1) + t
         out.add_capsule(p0, p1, obstacle.radius, obstacle.name)
     return out
+
+
+class ChooseStops:
+    """The stop choice on a 500-fruit row, candidate stops every 10 cm: exact against greedy."""
+
+    params = [["exact", "greedy"], ["stops", "time"]]
+    param_names = ["method", "objective"]
+
+    def setup(self, method: str, objective: str) -> None:
+        row, rail = ck.rail_row(500, seed=1)
+        self.table = ck.row_reach(
+            ck.CucumberArm(),
+            rail,
+            row.fruit_centers,
+            spacing=0.1,
+            scene=row.scene,
+            names=row.fruit_names,
+        )
+        self.choice = self._run(method, objective)
+
+    def _run(self, method: str, objective: str) -> ck.StopChoice:
+        return ck.choose_stops(self.table, method=method, objective=objective)  # type: ignore[arg-type]
+
+    def time_choose_stops(self, method: str, objective: str) -> None:
+        self._run(method, objective)
+
+    def track_stops(self, method: str, objective: str) -> float:
+        return float(self.choice.stops.size)
+
+    def teardown(self, method: str, objective: str) -> None:
+        picked = self.choice.assignment >= 0
+        if not np.array_equal(picked, self.table.reachable.any(axis=1)):
+            raise AssertionError("a reachable fruit left out, or an unreachable one assigned")
+        if not self.table.reachable[np.flatnonzero(picked), self.choice.assignment[picked]].all():
+            raise AssertionError("a fruit assigned to a stop that does not reach it")
