@@ -152,6 +152,9 @@ def row_reach(
         spacing: The candidate stops' spacing [m] when ``stops`` is None.
         scene: The plant's obstacles, greenhouse frame; None: no collision check.
         names: Per fruit, its obstacle in ``scene`` (the gripper may touch it), or "".
+            Give them with a scene that holds the fruit: the default gripper's
+            cutter meets the fruit it grasps, so without its name every
+            approach is blocked by its own fruit.
         directions: Approach directions (toward the fruit), greenhouse frame,
             shape ``(N, 3)``; None: the arm's own axis at the IK's solution.
         approach: The approach (and retreat) line's length [m].
