@@ -800,7 +800,7 @@ SPECS: tuple[Spec, ...] = (
     Spec("Calibration.predict(batch)", lambda q: CALIBRATION.predict(q), {"q": CAL_Q}),
     Spec(
         "Calibration.compensate",
-        lambda targets, pitch: CALIBRATION.compensate(targets, pitch=pitch),
+        lambda targets, pitch: CALIBRATION.compensate(targets, frame="instrument", pitch=pitch),
         {"targets": CAL_TARGET, "pitch": 0.0},
         nan_rows=True,
     ),

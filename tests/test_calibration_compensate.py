@@ -25,7 +25,7 @@ def test_compensated_targets_are_reached_within_0_05_mm(seed: int) -> None:
     case = scenario(seed)
     result = fitted(seed)
     targets = _targets(case.arm, case.real)
-    solution = result.compensate(targets)
+    solution = result.compensate(targets, frame="instrument")
     assert solution.all_ok and solution.q.shape == (4, 4)
     assert case.arm.within_limits(solution.q).all()
     reached = case.real.measure(solution.q, noise=0.0)
@@ -41,7 +41,7 @@ def test_the_wrist_is_level_on_the_deflected_links() -> None:
     case = scenario()
     result = fitted()
     for pitch in (0.0, 0.2):
-        solution = result.compensate(_targets(case.arm, case.real), pitch=pitch)
+        solution = result.compensate(_targets(case.arm, case.real), frame="instrument", pitch=pitch)
         links = np.array(result.table.links)
         theta = np.array([link.theta for link in links])
         from cukekin.calibration import _model
@@ -62,23 +62,49 @@ def test_a_status_per_target() -> None:
     far = frame[:3, :3] @ np.array([3.0, 0.0, 0.5]) + frame[:3, 3]
     behind = frame[:3, :3] @ np.array([-0.7, -0.2, 0.67]) + frame[:3, 3]  # waist out of range
     targets = np.array([[good, far], [behind, [np.nan, 0.0, 0.0]]])
-    solution = result.compensate(targets)
+    solution = result.compensate(targets, frame="instrument")
     assert solution.q.shape == (2, 2, 4) and solution.status.shape == (2, 2)
     assert solution.status_names.tolist() == [["OK", "OUT_OF_REACH"], ["JOINT_LIMIT", "NON_FINITE"]]
     assert np.isnan(solution.q[~solution.ok]).all() and np.isfinite(solution.q[solution.ok]).all()
-    one = result.compensate(good)
+    one = result.compensate(good, frame="instrument")
     assert one.q.shape == (4,) and bool(one.ok)
 
 
 def test_bad_arguments() -> None:
     result = fitted()
     with pytest.raises(ck.ShapeError, match="targets"):
-        result.compensate(np.zeros((2, 2)))
+        result.compensate(np.zeros((2, 2)), frame="base")
     with pytest.raises(ck.InvalidArgumentError, match="pitch"):
-        result.compensate(np.zeros(3), pitch=float("nan"))
+        result.compensate(np.zeros(3), frame="base", pitch=float("nan"))
     case = scenario()
     generic = ck.calibrate(ck.Arm(case.arm.dh), case.q, case.measured)
     with pytest.raises(
         ck.InvalidArgumentError, match="nominal: expected a calibration of a CucumberArm"
     ):
-        generic.compensate(np.zeros(3))
+        generic.compensate(np.zeros(3), frame="base")
+
+
+def test_the_frame_of_the_targets_must_be_said() -> None:
+    # was: targets silently taken in the instrument frame (base-frame targets, as
+    # Arm.ik takes them, gave commands metres off without a word)
+    result = fitted()
+    with pytest.raises(ck.InvalidArgumentError, match=r"^frame: expected the frame of the targets"):
+        result.compensate([0.7, 0.2, 0.67])
+    with pytest.raises(ck.InvalidArgumentError, match=r"^frame: .*got str 'world'"):
+        result.compensate([0.7, 0.2, 0.67], frame="world")  # type: ignore[arg-type]
+
+
+def test_base_and_instrument_targets_give_the_same_commands() -> None:
+    case = scenario()
+    result = fitted()
+    in_base = np.array([[0.70, 0.20, 0.67], [0.60, -0.30, 0.50]])
+    moved = result.transform_base_to_instrument
+    in_instrument = in_base @ moved[:3, :3].T + moved[:3, 3]
+    base = result.compensate(in_base, frame="base")
+    instrument = result.compensate(in_instrument, frame="instrument")
+    assert base.all_ok and instrument.all_ok
+    np.testing.assert_allclose(base.q, instrument.q, atol=1e-9)
+    np.testing.assert_array_equal(base.target, in_base)  # the targets as given
+    assert float(np.max(base.residual)) < 1e-8  # in the base frame
+    reached = case.real.measure(base.q, noise=0.0)
+    assert np.linalg.norm(reached - in_instrument, axis=1).max() < 0.05e-3

@@ -26,7 +26,8 @@ def test_csv_round_trip(tmp_path: Path) -> None:
     np.testing.assert_allclose(data.q, case.q, atol=np.radians(0.5e-4))  # 4 decimals of deg
     np.testing.assert_allclose(data.positions, case.measured, atol=0.5e-7)  # of mm
     si = ck.read_measurements(path, angle_unit="rad", length_unit="m")
-    np.testing.assert_allclose(si.q, np.degrees(case.q), atol=1e-4)
+    np.testing.assert_allclose(si.q, np.degrees(case.q), atol=1e-4)  # no unit in the header
+    np.testing.assert_allclose(si.positions, data.positions)  # "x [mm]": the header's unit
 
 
 def test_an_instrument_export_reads(tmp_path: Path) -> None:
@@ -132,3 +133,58 @@ def test_zero_configurations_name_q(tmp_path: Path) -> None:
         with pytest.raises(ck.ShapeError, match=r"^q: .*N >= 1"):
             call()
     assert not (tmp_path / "m.csv").exists()
+
+
+def _write(tmp_path: Path, header: str, row: str = "10,20,-30,10,0.7,0.2,0.67") -> Path:
+    path = tmp_path / "units.csv"
+    path.write_text(f"{header}\n{row}\n")
+    return path
+
+
+@pytest.mark.parametrize(
+    "header",
+    [
+        "waist,shoulder,elbow,wrist,x [m],y [m],z [m]",
+        "waist,shoulder,elbow,wrist,x (m),y (m),z (m)",
+        "waist,shoulder,elbow,wrist,x_m,y_m,z_m",
+        "waist,shoulder,elbow,wrist,X [M],Y [M],Z [M]",
+        "waist,shoulder,elbow,wrist,x [metres],y [meters],z [m]",
+    ],
+)
+def test_a_bracketed_metre_in_the_header_is_read_as_metres(tmp_path: Path, header: str) -> None:
+    # was: 'x [m]' read as millimetres anyway (0.7 mm), as docs/calibration.md promised not
+    data = ck.read_measurements(_write(tmp_path, header))
+    np.testing.assert_allclose(data.positions[0], [0.7, 0.2, 0.67])
+    assert data.joint_names == ("waist", "shoulder", "elbow", "wrist")
+
+
+def test_header_angle_units_are_read(tmp_path: Path) -> None:
+    header = "waist [rad],shoulder [rad],elbow [deg],wrist (degrees),x [mm],y [mm],z [mm]"
+    data = ck.read_measurements(_write(tmp_path, header, "0.1,0.2,-30,10,700,200,670"))
+    np.testing.assert_allclose(data.q[0], [0.1, 0.2, np.radians(-30), np.radians(10)])
+    np.testing.assert_allclose(data.positions[0], [0.7, 0.2, 0.67])
+    assert data.joint_names == ("waist", "shoulder", "elbow", "wrist")  # the unit is not a name
+
+
+def test_the_header_unit_wins_over_the_default_argument(tmp_path: Path) -> None:
+    # The arguments give the unit of the columns that state none.
+    path = _write(tmp_path, "j1 [deg],j2,j3,j4,x [m],y,z", "10,0.2,-0.3,0.1,0.7,200,670")
+    data = ck.read_measurements(path, angle_unit="rad", length_unit="mm")
+    np.testing.assert_allclose(data.q[0], [np.radians(10), 0.2, -0.3, 0.1])
+    np.testing.assert_allclose(data.positions[0], [0.7, 0.2, 0.67])
+
+
+@pytest.mark.parametrize(
+    ("header", "unit"),
+    [
+        ("waist,shoulder,elbow,wrist,x [in],y [in],z [in]", "'in'"),
+        ("waist [grad],shoulder,elbow,wrist,x,y,z", "'grad'"),
+        ("waist [mm],shoulder,elbow,wrist,x,y,z", "'mm'"),  # a length on an angle column
+    ],
+)
+def test_an_unknown_header_unit_is_refused(tmp_path: Path, header: str, unit: str) -> None:
+    with pytest.raises(
+        ck.InvalidArgumentError, match=r"^path: expected a (angle|length) unit"
+    ) as e:
+        ck.read_measurements(_write(tmp_path, header))
+    assert unit in str(e.value)

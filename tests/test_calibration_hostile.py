@@ -44,20 +44,23 @@ def test_angles_outside_the_joint_limits_are_refused(change: object, what: str) 
 
 
 @pytest.mark.parametrize(
-    ("change", "what"),
+    ("change", "hint"),
     [
-        (lambda p: p * 1e3, "millimetres given as metres"),
-        (lambda p: np.zeros_like(p), "all zero"),
+        (lambda p: p * 1e3, "millimetres given as metres? divide by 1000"),
+        (lambda p: np.zeros_like(p), "one point repeated"),
         (lambda p: np.tile(p[0], (len(p), 1)), "one point repeated"),
+        (lambda p: p * 1e-3, "metres given as millimetres? multiply by 1000"),
     ],
 )
-def test_positions_that_fit_no_rigid_motion_are_refused(change: object, what: str) -> None:
+def test_positions_that_fit_no_rigid_motion_are_refused(change: object, hint: str) -> None:
     # was: mm as m was "ill-conditioned q"; a repeated point was fitted to an RMS
-    # of 1e-15 m by shrinking the arm to nothing
+    # of 1e-15 m by shrinking the arm to nothing; then the hint said "metres, not
+    # millimetres?" whichever way the units were wrong (backwards for mm given as m)
     case = scenario()
     with pytest.raises(ck.InvalidArgumentError, match=r"^positions: .*spread") as info:
         ck.calibrate(case.arm, case.q, change(case.measured))  # type: ignore[operator]
-    assert "metres, not millimetres" in str(info.value), what
+    assert hint in str(info.value)
+    assert "metres, not millimetres" not in str(info.value)
 
 
 def test_a_frame_beyond_a_million_metres_is_refused() -> None:
@@ -85,7 +88,7 @@ def test_compensating_hostile_targets_gives_statuses_not_nan() -> None:
         [-1e308, 1e308, 1e308],
         [100.0, 100.0, 100.0],
     ]
-    solution = result.compensate(targets)
+    solution = result.compensate(targets, frame="instrument")
     assert not solution.ok.any()
     assert list(solution.status) == [
         ck.IKStatus.NON_FINITE,
@@ -95,7 +98,7 @@ def test_compensating_hostile_targets_gives_statuses_not_nan() -> None:
         ck.IKStatus.OUT_OF_REACH,
     ]
     assert np.isnan(solution.q).all()
-    assert result.compensate(np.zeros((0, 3))).q.shape == (0, 4)
+    assert result.compensate(np.zeros((0, 3)), frame="base").q.shape == (0, 4)
 
 
 def test_the_compliant_flag_must_be_a_bool() -> None:
@@ -146,3 +149,30 @@ def test_a_float32_frame_is_accepted() -> None:
     single = ck.calibrate(case.arm, case.q, case.measured, frame=frame.astype(np.float32))
     double = ck.calibrate(case.arm, case.q, case.measured, frame=frame)
     assert abs(single.rms - double.rms) < 1e-6
+
+
+def test_readings_pasted_again_are_refused_not_counted() -> None:
+    # was: the same 30 readings pasted 100 times gave standard errors 10x smaller
+    # (sqrt(100)), with no word: nothing had been measured again
+    case = scenario()
+    q, measured = np.tile(case.q, (100, 1)), np.tile(case.measured, (100, 1))
+    with pytest.raises(ck.InvalidArgumentError, match=r"^positions: expected one row per") as e:
+        ck.calibrate(case.arm, q, measured)
+    assert "2970 of 3000 rows repeat an earlier one" in str(e.value)
+    assert "row 30 is row 0" in str(e.value)
+    one = np.concatenate([case.q, case.q[5:6]]), np.concatenate([case.measured, case.measured[5:6]])
+    with pytest.raises(ck.InvalidArgumentError, match=r"rows 30; row 30 is row 5"):
+        ck.calibrate(case.arm, *one)
+
+
+def test_a_new_reading_of_a_pose_is_a_measurement() -> None:
+    # The same pose read again (other noise) is real data: accepted, and its
+    # standard errors shrink only as the readings' noise averages out.
+    case = scenario()
+    again = case.real.measure(case.q, noise=1.3e-5, seed=99)
+    both = ck.calibrate(
+        case.arm, np.concatenate([case.q, case.q]), np.concatenate([case.measured, again])
+    )
+    once = fitted(compliance=False)
+    ratio = both.parameter("a3").standard_error / once.parameter("a3").standard_error
+    assert 0.4 < ratio < 1.0  # about 1/sqrt(2), not the 1/10 of a copy pasted 100 times

@@ -24,7 +24,8 @@ def test_json_round_trip(tmp_path: Path) -> None:
     q = scenario().q_held
     np.testing.assert_array_equal(again.predict(q), result.predict(q))
     np.testing.assert_array_equal(
-        again.compensate([1.0, 1.0, 1.0]).status, result.compensate([1.0, 1.0, 1.0]).status
+        again.compensate([1.0, 1.0, 1.0], frame="base").status,
+        result.compensate([1.0, 1.0, 1.0], frame="base").status,
     )
 
 

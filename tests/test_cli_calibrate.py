@@ -22,7 +22,10 @@ def _copy(tmp_path: Path) -> Path:
     return path
 
 
-def test_calibrate_prints_the_table_and_writes_the_urdf(tmp_path: Path, capsys: Capture) -> None:
+def test_calibrate_prints_the_table_and_writes_the_urdf(
+    tmp_path: Path, capsys: Capture, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)  # the URDF goes to the current folder
     csv = _copy(tmp_path)
     code = main(["calibrate", str(csv), "--compliance", "--save", str(tmp_path / "c.json")])
     out, err = capsys.readouterr()
@@ -127,3 +130,69 @@ def test_the_measurements_are_never_overwritten(
     _, err = capsys.readouterr()
     assert code == 2 and f"error: {option}: " in err and "is the measurements file" in err
     assert csv.read_text() == before
+
+
+def test_the_urdf_goes_to_the_current_folder_not_beside_the_csv(
+    tmp_path: Path, capsys: Capture, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # was: written beside the input, into the source tree (docs/data/...)
+    source, work = tmp_path / "src", tmp_path / "work"
+    source.mkdir()
+    work.mkdir()
+    csv = _copy(source)
+    monkeypatch.chdir(work)
+    assert main(["calibrate", str(csv)]) == 0
+    assert (work / "measurements_calibrated.urdf").is_file()
+    assert not (source / "measurements_calibrated.urdf").exists()
+    out = tmp_path / "out"
+    out.mkdir()
+    assert main(["calibrate", str(csv), "--output", str(out)]) == 0
+    assert (out / "measurements_calibrated.urdf").is_file()
+    capsys.readouterr()
+    assert main(["calibrate", str(csv), "--output", str(tmp_path / "none")]) == 2
+    assert "--output: expected an existing folder" in capsys.readouterr().err
+
+
+def test_a_header_in_metres_is_read_in_metres(
+    tmp_path: Path, capsys: Capture, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # was: 'x [m]' read as mm, then "positions: ... (metres, not millimetres?)"
+    monkeypatch.chdir(tmp_path)
+    data = ck.read_measurements(EXAMPLE)
+    path = tmp_path / "metres.csv"
+    ck.write_measurements(path, data.q, data.positions, data.joint_names)
+    text = path.read_text().replace("[mm]", "[m]").splitlines()
+    rows = [text[0]] + [
+        ",".join(c if k < 4 else repr(float(c) / 1e3) for k, c in enumerate(line.split(",")))
+        for line in text[1:]
+    ]
+    path.write_text("\n".join(rows) + "\n")
+    code = main(["calibrate", str(path), "--json"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    assert main(["calibrate", str(_copy(tmp_path)), "--json"]) == 0
+    in_mm = json.loads(capsys.readouterr().out)
+    in_m = json.loads(out)
+    assert in_m["rms_before"] == pytest.approx(in_mm["rms_before"], rel=1e-6)  # the same fit
+    assert in_m["rms_after"] == pytest.approx(in_mm["rms_after"], rel=1e-3)
+
+
+def test_degrees_with_metres(
+    tmp_path: Path, capsys: Capture, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # was: --si switched both: degrees with metres could not be said
+    monkeypatch.chdir(tmp_path)
+    code = main(["calibrate", str(_copy(tmp_path)), "--length-unit", "m"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    a2 = next(line for line in out.splitlines() if line.startswith("a2 "))
+    assert a2.split()[1] == "0.2846000" and a2.split()[-1] == "m"
+    alpha1 = next(line for line in out.splitlines() if line.startswith("alpha1 "))
+    assert alpha1.split()[1] == "90.0000" and alpha1.split()[-1] == "deg"
+    code = main(
+        ["calibrate", str(_copy(tmp_path)), "--si", "--angle-unit=deg", "--json", "--compliance"]
+    )
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    units = {row["name"]: row["unit"] for row in json.loads(out)["parameters"]}
+    assert units["a2"] == "m" and units["alpha1"] == "deg" and units["c2"] == "deg/(N m)"

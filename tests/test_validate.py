@@ -69,7 +69,7 @@ def test_as_float_signs_and_ranges() -> None:
         v.as_float(0.0, "period", positive=True, unit="s")
     with pytest.raises(ck.InvalidArgumentError, match=">= 0"):
         v.as_float(-1e-300, "x", nonnegative=True)
-    with pytest.raises(ck.InvalidArgumentError, match=r"in \[1.0, 2.0\]"):
+    with pytest.raises(ck.InvalidArgumentError, match=r"in \[1, 2\]"):
         v.as_float(2.5, "x", minimum=1.0, maximum=2.0)
     assert v.as_float(5e-324, "x", positive=True) == 5e-324
     assert v.as_float(1.7976931348623157e308, "x") == 1.7976931348623157e308

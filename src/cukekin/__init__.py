@@ -30,6 +30,7 @@ from ._errors import (
 )
 from ._simd import warn_if_capped as _warn_if_capped
 from .calibration import (
+    CalibratedCucumberArm,
     Calibration,
     CalibrationParameter,
     Measurements,
@@ -124,6 +125,7 @@ __all__ = [
     "BoxObstacle",
     "BusError",
     "CAN_PERIOD",
+    "CalibratedCucumberArm",
     "Calibration",
     "CalibrationParameter",
     "CapsuleObstacle",

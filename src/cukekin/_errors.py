@@ -62,6 +62,8 @@ __all__ = [
     "ShapeError",
     "StreamReportLike",
     "UnreachableTarget",
+    "quantities",
+    "quantity",
 ]
 
 
@@ -92,6 +94,58 @@ def _shown(value: object, spec: str = "") -> str:
     except Exception:
         text = f"<unprintable {type(value).__name__}>"
     return text if len(text) <= 80 else text[:77] + "..."
+
+
+def quantity(value: object, unit: str = "", digits: int = 6) -> str:
+    """A number for a message: ``digits`` significant digits, no float noise, no ``-0``.
+
+    ``quantity(0.433 - 0.2846, "m")`` is ``"0.1484 m"``, not ``0.14839999999999998``;
+    infinities and NaN read ``inf``, ``-inf``, ``nan``; anything else is shown as
+    :func:`repr` would (never raises).
+
+    Args:
+        value: A real number.
+        unit: Its unit, appended after a space (``"m"``, ``"rad"``), or ``""``.
+        digits: Significant digits, 1 to 17.
+    """
+    if (
+        isinstance(value, (bool, np.bool_))
+        or not isinstance(value, (int, float, np.integer, np.floating))
+        or (isinstance(value, int) and value.bit_length() > 64)
+    ):
+        text = _shown(value)
+    elif isinstance(value, (int, np.integer)) and abs(int(value)) < 10**digits:
+        text = str(int(value))
+    else:
+        number = _real(value)
+        text = f"{number:.{digits}g}" if math.isfinite(number) else str(number)
+        if text in ("-0", "0"):
+            text = "0"
+    return f"{text} {unit}" if unit else text
+
+
+def quantities(values: object, unit: str = "", digits: int = 6) -> str:
+    """``(0.75, -0.7, 0) m``: numbers as :func:`quantity`, in parentheses, one unit.
+
+    Args:
+        values: Real numbers (a sequence or an array; flattened).
+        unit: Their unit, or ``""``.
+        digits: Significant digits of each.
+    """
+    try:
+        flat = np.asarray(values, dtype=np.float64).reshape(-1).tolist()
+    except Exception:
+        return _shown(values)
+    text = f"({', '.join(quantity(v, digits=digits) for v in flat)})"
+    return f"{text} {unit}" if unit else text
+
+
+def _apart(value: float, bound: float) -> int:
+    """The fewest significant digits (4 to 17) at which ``value`` and ``bound`` print apart."""
+    for digits in (4, 6, 9, 12, 17):
+        if quantity(value, digits=digits) != quantity(bound, digits=digits):
+            return digits
+    return 17
 
 
 def _text(value: object) -> str:
@@ -217,9 +271,31 @@ class JointLimitError(CukekinError):
         self.upper = _real(upper)
         self.argument = None if argument is None else _text(argument)
         head = "" if self.argument is None else f"{self.argument}: "
+        near = (
+            self.lower
+            if abs(self.value - self.lower) <= abs(self.value - self.upper)
+            else self.upper
+        )
+        digits = _apart(self.value, near) if math.isfinite(self.value) else 6
+        shown = (
+            quantity(value, digits=digits)
+            if isinstance(value, (int, float, np.integer, np.floating))
+            else _shown(value)
+        )
+        bounds = [
+            quantity(v, digits=digits)
+            if isinstance(v, (int, float, np.integer, np.floating))
+            else _shown(v)
+            for v in (lower, upper)
+        ]
+        degrees = (
+            f" ({quantity(math.degrees(self.value), 'deg', max(4, digits - 2))})"
+            if math.isfinite(self.value) and abs(self.value) < 1e6
+            else ""
+        )
         super().__init__(
-            f"{head}joint {self.joint!r}: {_shown(value)} rad is outside its limits "
-            f"[{_shown(lower)}, {_shown(upper)}] rad"
+            f"{head}joint {self.joint!r}: {shown} rad{degrees} is outside its limits "
+            f"[{bounds[0]}, {bounds[1]}] rad"
         )
 
 
@@ -246,7 +322,9 @@ class UnreachableTarget(CukekinError):
         self.joint = None if joint is None else _text(joint)
         pair = _reals(limit, size=2) if limit is not None else ()
         self.limit = (pair[0], pair[1]) if pair else None
-        shown = self.target if self.target else _shown(target)
+        shown = (
+            f"({', '.join(quantity(v) for v in self.target)})" if self.target else _shown(target)
+        )
         super().__init__(f"target {shown} m is unreachable: {self.reason}")
 
 

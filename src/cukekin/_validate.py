@@ -25,7 +25,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from ._errors import InvalidArgumentError, NonFiniteError, ShapeError
+from ._errors import InvalidArgumentError, NonFiniteError, ShapeError, quantity
 from ._typing import ArrayLike, FloatArray
 
 __all__ = [
@@ -45,6 +45,7 @@ __all__ = [
     "describe",
     "frozen",
     "frozen_copy",
+    "read_bytes_capped",
     "read_text_capped",
     "result_array",
     "rotation_tolerance",
@@ -85,11 +86,15 @@ def frozen_copy(value: ArrayLike, dtype: type[np.generic] | None = None) -> np.n
     return frozen(np.array(value, dtype=dtype, copy=True))
 
 
-def read_text_capped(path: object, argument: str, expected: str, *, cap: int, cap_name: str) -> str:
-    """The UTF-8 text of the file at ``path``, refused beyond ``cap`` bytes.
+def read_bytes_capped(
+    path: object, argument: str, expected: str, *, cap: int, cap_name: str
+) -> bytes:
+    """The bytes of the file at ``path``, refused beyond ``cap`` bytes: the one capped reader.
 
-    Reads at most ``cap + 1`` bytes, so ``/dev/zero`` or a huge file costs no
-    more than the cap.
+    Reads at most ``cap + 1`` bytes, so ``/dev/zero``, a huge or a sparse file
+    costs no more than the cap. The file is opened without blocking, and a FIFO,
+    a socket or a folder is refused at once (a FIFO with no writer would block
+    ``open`` and ``read`` forever, where Ctrl-C cannot stop it).
 
     Args:
         path: a ``str`` or ``os.PathLike`` naming the file.
@@ -99,12 +104,12 @@ def read_text_capped(path: object, argument: str, expected: str, *, cap: int, ca
         cap_name: the public constant that holds ``cap`` ("MAX_SCENE_BYTES").
 
     Returns:
-        The decoded text.
+        The file's bytes.
 
     Raises:
         InvalidArgumentError: ``path`` is no path or has a NUL byte, the file
-            cannot be read, is longer than ``cap`` or is not UTF-8; the message
-            names ``argument``, the file and (when too long) ``cap_name``.
+            cannot be read, is a FIFO, socket or folder, or is longer than ``cap``; the
+            message names ``argument``, the file and (when too long) ``cap_name``.
     """
     if not isinstance(path, (str, os.PathLike)):
         raise InvalidArgumentError(argument, f"{expected} (a str or os.PathLike)", describe(path))
@@ -136,9 +141,33 @@ def read_text_capped(path: object, argument: str, expected: str, *, cap: int, ca
         raise InvalidArgumentError(
             argument, f"{expected} of at most {cap_name} = {cap} bytes", f"a larger file {shown}"
         )
+    return data
+
+
+def read_text_capped(path: object, argument: str, expected: str, *, cap: int, cap_name: str) -> str:
+    """The UTF-8 text of the file at ``path``, refused beyond ``cap`` bytes.
+
+    :func:`read_bytes_capped`, then decoded (a UTF-8 byte-order mark is kept:
+    ``utf-8-sig`` callers strip it).
+
+    Args:
+        path: a ``str`` or ``os.PathLike`` naming the file.
+        argument: the caller's argument name, for the error.
+        expected: what the caller wanted, in a few words ("a readable scene file").
+        cap: the most bytes accepted.
+        cap_name: the public constant that holds ``cap`` ("MAX_SCENE_BYTES").
+
+    Returns:
+        The decoded text.
+
+    Raises:
+        InvalidArgumentError: as :func:`read_bytes_capped`, or the file is not UTF-8.
+    """
+    data = read_bytes_capped(path, argument, expected, cap=cap, cap_name=cap_name)
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
+        shown = repr(os.fspath(path)) if isinstance(path, (str, os.PathLike)) else describe(path)
         raise InvalidArgumentError(argument, f"{expected} in UTF-8", f"{shown} ({exc})") from None
 
 
@@ -433,7 +462,11 @@ def as_float(
     low = -math.inf if minimum is None else minimum
     high = math.inf if maximum is None else maximum
     if not low <= number <= high:
-        raise InvalidArgumentError(name, f"a number in [{low!r}, {high!r}]{suffix}", repr(number))
+        raise InvalidArgumentError(
+            name,
+            f"a number in [{quantity(low, digits=12)}, {quantity(high, digits=12)}]{suffix}",
+            repr(number),
+        )
     return number
 
 

@@ -20,10 +20,13 @@ from ._units import CliError, Units
 __all__ = ["cmd_calibrate", "default_urdf_path"]
 
 
-def default_urdf_path(csv: str) -> Path:
-    """``measurements.csv`` -> ``measurements_calibrated.urdf`` beside it."""
-    path = Path(csv)
-    return path.with_name(f"{path.stem}_calibrated.urdf")
+def default_urdf_path(csv: str, output: str | None = None) -> Path:
+    """``measurements.csv`` -> ``OUTPUT/measurements_calibrated.urdf`` (the working folder).
+
+    Never beside the measurements by default: they often sit in a source tree or
+    a read-only share.
+    """
+    return Path("." if output is None else output) / f"{Path(csv).stem}_calibrated.urdf"
 
 
 def _scale(parameter: CalibrationParameter, units: Units) -> tuple[float, str]:
@@ -36,6 +39,12 @@ def _scale(parameter: CalibrationParameter, units: Units) -> tuple[float, str]:
     return units.radian, f"{units.angle}/(N m)"
 
 
+def _decimals(unit: str) -> int:
+    """Decimals that show a standard error: 4 in mm and deg, 7 in m and rad (0.1 um)."""
+    places = 4 if unit.split("/")[0] in ("mm", "deg") else 7
+    return places + 2 if unit.endswith("/(N m)") else places
+
+
 def _table(calibration: Calibration, units: Units) -> list[str]:
     lines = [
         f"{'parameter':<10} {'nominal':>12} {'calibrated':>12} {'change':>10} "
@@ -45,12 +54,10 @@ def _table(calibration: Calibration, units: Units) -> list[str]:
         if not p.identified:
             continue
         factor, unit = _scale(p, units)
+        k = _decimals(unit)
         lines.append(
-            f"{p.name:<10} {p.nominal * factor:12.4f} {p.value * factor:12.4f} "
-            f"{p.change * factor:+10.4f} {p.standard_error * factor:10.4f}  {unit}"
-            if p.unit != "rad/(N m)"
-            else f"{p.name:<10} {p.nominal * factor:12.6f} {p.value * factor:12.6f} "
-            f"{p.change * factor:+10.6f} {p.standard_error * factor:10.6f}  {unit}"
+            f"{p.name:<10} {p.nominal * factor:12.{k}f} {p.value * factor:12.{k}f} "
+            f"{p.change * factor:+10.{k}f} {p.standard_error * factor:10.{k}f}  {unit}"
         )
     return lines
 
@@ -67,19 +74,18 @@ def cmd_calibrate(args: argparse.Namespace, units: Units) -> int:
     for option, value in (("--urdf", args.urdf), ("--save", args.save)):
         if value and _same_file(Path(value), Path(args.measurements)):
             raise CliError(f"{option}: {value} is the measurements file; give another path")
+    if args.output is not None and not Path(args.output).is_dir():
+        raise CliError(f"--output: expected an existing folder, got {args.output!r}")
     arm = make_arm(args, units)
-    data = read_measurements(
-        args.measurements,
-        angle_unit="rad" if units.si else "deg",
-        length_unit="m" if units.si else "mm",
-    )
+    # A unit the CSV's header states is read; the active units are those of the other columns.
+    data = read_measurements(args.measurements, angle_unit=units.angle, length_unit=units.length)
     if len(data.joint_names) != arm.n:
         raise CliError(
             f"{args.measurements}: expected {arm.n} joint columns "
             f"({', '.join(arm.joint_names)}) before x, y, z, got {len(data.joint_names)}"
         )
     result = calibrate(arm, data.q, data.positions, compliance=args.compliance)
-    urdf = Path(args.urdf) if args.urdf else default_urdf_path(args.measurements)
+    urdf = Path(args.urdf) if args.urdf else default_urdf_path(args.measurements, args.output)
     try:
         urdf.write_text(result.arm.urdf)
     except OSError as error:
@@ -126,7 +132,8 @@ def cmd_calibrate(args: argparse.Namespace, units: Units) -> int:
     )
     out.write("\n".join(_table(result, units)) + "\n")
     out.write(f"fixed (not identifiable from these data): {', '.join(result.fixed)}\n")
-    out.write(f"RMS before: {before:.4f} {units.length}   after: {after:.4f} {units.length}\n")
+    k = _decimals(units.length)
+    out.write(f"RMS before: {before:.{k}f} {units.length}   after: {after:.{k}f} {units.length}\n")
     out.write(f"wrote {urdf} (the calibrated geometry; the instrument frame")
     out.write(
         " and compliances are in --save's JSON)\n"

@@ -9,13 +9,14 @@ from typing import NoReturn
 
 from .. import CAN_PERIOD, CucumberArm
 from ._batch import MAX_LINE
-from ._units import CliError, Units, decimal, number
+from ._units import ANGLE_UNITS, LENGTH_UNITS, CliError, Units, decimal, number
 
 __all__ = ["build_parser", "finite", "port", "positive"]
 
 DESCRIPTION = (
     "Kinematics, inverse kinematics and cycloidal planning of the 4-DOF cucumber-harvesting "
-    "arm of Zhang et al. (2009). Lengths in mm and angles in deg, or in m and rad with --si."
+    "arm of Zhang et al. (2009). Lengths in mm and angles in deg, or in m and rad with --si; "
+    "--length-unit and --angle-unit set one of them (degrees with metres)."
 )
 EPILOG = (
     "Exit codes: 0 done; 1 a valid question whose answer is no (an unreachable target); "
@@ -71,9 +72,19 @@ def _version() -> str:
 def _common(
     parser: argparse.ArgumentParser, units: Units, arm: CucumberArm, json: bool = True
 ) -> None:
-    """``--si``, ``--json`` (unless the output is a document of its own) and the link lengths."""
+    """``--si``, the unit options, ``--json`` (unless the output is a document) and the lengths."""
     parser.add_argument(
         "--si", action="store_true", help="lengths in m and angles in rad (default: mm and deg)"
+    )
+    parser.add_argument(
+        "--length-unit",
+        choices=LENGTH_UNITS,
+        help="lengths in this unit, whatever --si says (e.g. m with degrees)",
+    )
+    parser.add_argument(
+        "--angle-unit",
+        choices=ANGLE_UNITS,
+        help="angles in this unit, whatever --si says (e.g. deg with metres)",
     )
     if json:
         parser.add_argument(
@@ -218,7 +229,8 @@ def build_parser(units: Units) -> argparse.ArgumentParser:
         description=(
             f"Calibrate from a CSV of measurements: a header of the joint names then x, y, z, "
             f"one row per measurement of the encoder angles [{angle}] and the tool position the "
-            f"instrument read [{length}], in its own frame. Prints the identified parameters "
+            f"instrument read [{length}], in its own frame; a unit in the header ('x [m]', "
+            "'waist [rad]') is the one read for its column. Prints the identified parameters "
             "with their standard errors and the RMS error before and after, and writes the "
             "calibrated URDF."
         ),
@@ -233,7 +245,12 @@ def build_parser(units: Units) -> argparse.ArgumentParser:
     calib.add_argument(
         "--urdf",
         metavar="FILE",
-        help="calibrated URDF to write (default: FILE's name with _calibrated.urdf)",
+        help="calibrated URDF to write (default: OUTPUT/NAME_calibrated.urdf, NAME the CSV's)",
+    )
+    calib.add_argument(
+        "--output",
+        metavar="FOLDER",
+        help="folder of the default URDF (default: the current folder, never the CSV's)",
     )
     calib.add_argument("--save", metavar="FILE", help="also write the whole calibration (JSON)")
 

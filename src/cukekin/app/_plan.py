@@ -177,7 +177,7 @@ def cmd_plan(args: argparse.Namespace, units: Units) -> int:
     arm = make_arm(args, units)
     _check_usable(arm, units, args)
     traj = _cycle(args, arm, units) if args.cycle else _move(args, arm, units)
-    angle: Literal["rad", "deg"] = "rad" if units.si else "deg"
+    angle: Literal["rad", "deg"] = units.angle
     if args.json:
         columns, unit_row, data = traj.csv_columns(angle)
         dump({"columns": columns, "units": unit_row, "rows": data})

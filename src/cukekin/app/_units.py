@@ -1,18 +1,26 @@
 """The command line's unit system, number formats and failures.
 
-Operators' units (mm, deg) unless ``--si`` (m, rad). Numbers go out in the
-active units: two decimals in operators' units (as the paper prints angles and
-millimetres), six significant digits in SI, and never ``-0``.
+Operators' units (mm, deg) unless ``--si`` (m, rad); ``--length-unit`` and
+``--angle-unit`` set one of the two on its own (degrees with metres, say), and
+win over ``--si``. Numbers go out in the active units: two decimals in
+operators' units (as the paper prints angles and millimetres), six significant
+digits when either unit is SI, and never ``-0``.
 """
 
 from __future__ import annotations
 
 import math
 import re
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import Literal
 
-__all__ = ["CliError", "Units", "decimal", "number"]
+__all__ = ["ANGLE_UNITS", "LENGTH_UNITS", "CliError", "Units", "decimal", "number"]
+
+LENGTH_UNITS = ("mm", "m")
+"""The choices of ``--length-unit``."""
+ANGLE_UNITS = ("deg", "rad")
+"""The choices of ``--angle-unit``."""
 
 _DECIMAL = re.compile(
     r"[+-]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|inf|infinity|nan)",
@@ -58,41 +66,79 @@ def number(value: float, digits: int = 6) -> str:
     return "0" if text in ("-0", "0") else text
 
 
+def _option(argv: Sequence[str], option: str, choices: tuple[str, ...]) -> str | None:
+    """The last valid value of ``option`` in ``argv`` (``--opt V`` or ``--opt=V``), or None."""
+    found = None
+    for k, arg in enumerate(argv):
+        value = None
+        if arg == option and k + 1 < len(argv):
+            value = argv[k + 1]
+        elif arg.startswith(option + "="):
+            value = arg[len(option) + 1 :]
+        if value in choices:
+            found = value
+    return found
+
+
 @dataclass(frozen=True)
 class Units:
     """The active unit system of one command line call.
 
     Attributes:
-        si: True for m and rad, False for mm and deg.
+        si: True for m and rad, False for mm and deg (each unless set below).
+        length_unit: ``"mm"`` or ``"m"`` whatever ``si`` says, or None.
+        angle_unit: ``"deg"`` or ``"rad"`` whatever ``si`` says, or None.
     """
 
     si: bool = False
+    length_unit: Literal["mm", "m"] | None = None
+    angle_unit: Literal["deg", "rad"] | None = None
+
+    @classmethod
+    def from_argv(cls, argv: Sequence[str]) -> Units:
+        """The units a command line asks for (read before parsing: the help is in them)."""
+        length = _option(argv, "--length-unit", LENGTH_UNITS)
+        angle = _option(argv, "--angle-unit", ANGLE_UNITS)
+        return cls(
+            si="--si" in argv,
+            length_unit="m" if length == "m" else "mm" if length == "mm" else None,
+            angle_unit="rad" if angle == "rad" else "deg" if angle == "deg" else None,
+        )
 
     @property
-    def length(self) -> str:
+    def length(self) -> Literal["mm", "m"]:
         """Name of the length unit."""
+        if self.length_unit is not None:
+            return self.length_unit
         return "m" if self.si else "mm"
 
     @property
-    def angle(self) -> str:
+    def angle(self) -> Literal["deg", "rad"]:
         """Name of the angle unit."""
+        if self.angle_unit is not None:
+            return self.angle_unit
         return "rad" if self.si else "deg"
+
+    @property
+    def operators(self) -> bool:
+        """True when both units are the operators' (mm and deg): numbers get two decimals."""
+        return self.length == "mm" and self.angle == "deg"
 
     @property
     def metre(self) -> float:
         """Length units per metre."""
-        return 1.0 if self.si else 1e3
+        return 1.0 if self.length == "m" else 1e3
 
     @property
     def radian(self) -> float:
         """Angle units per radian."""
-        return 1.0 if self.si else 180.0 / math.pi
+        return 1.0 if self.angle == "rad" else 180.0 / math.pi
 
     def fmt(self, value: float) -> str:
-        """One output number: two decimals (mm, deg) or 6 significant digits (SI)."""
+        """One output number: two decimals (mm and deg) or 6 significant digits (else)."""
         if not math.isfinite(value):
             return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
-        if self.si:
+        if not self.operators:
             return number(value)
         text = f"{value:.2f}"
         return "0.00" if text == "-0.00" else text

@@ -80,7 +80,7 @@ def _run(parser: argparse.ArgumentParser, argv: list[str], units: Units) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     args = list(sys.argv[1:] if argv is None else argv)
-    units = Units(si="--si" in args)
+    units = Units.from_argv(args)
     command = next((a for a in args if not a.startswith("-")), None)
     prefix = f"cukekin {command}" if command in COMMANDS else "cukekin"
     as_json = "--json" in args

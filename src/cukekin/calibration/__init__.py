@@ -7,6 +7,7 @@ measured tool positions; ``calibration_poses`` chooses where to measure;
 ``SimulatedArm`` is a "real" arm to rehearse on.
 """
 
+from ._arm import CalibratedCucumberArm
 from ._csv import Measurements, read_measurements, write_measurements
 from ._fit import calibrate
 from ._gravity import gravity_torque
@@ -16,6 +17,7 @@ from ._result import Calibration, CalibrationParameter
 from ._simulate import SimulatedArm
 
 __all__ = [
+    "CalibratedCucumberArm",
     "Calibration",
     "CalibrationParameter",
     "Measurements",

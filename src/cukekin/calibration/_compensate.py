@@ -65,8 +65,11 @@ def solve(
     shift_theta = params.theta - nominal_theta
     goal = targets[solved]
     converged = np.zeros(solved.size, dtype=bool)
+    rigid = not params.compliance.any()
     for _ in range(_ITERATIONS):
-        torque = deflected_torque(nominal, params, guess)
+        torque = (  # a rigid model (the calibrated arm's IK) needs no gravity
+            np.zeros_like(guess) if rigid else deflected_torque(nominal, params, guess)
+        )
         error = goal - positions(params, base, guess, torque)
         wrist = pitch - (guess + shift_theta + params.compliance * torque)[:, 1:].sum(axis=1)
         converged = np.linalg.norm(error, axis=1) <= TOLERANCE

@@ -1,8 +1,12 @@
 """Measurements as CSV, in degrees and millimetres, as an instrument exports them.
 
-The CSV has one header row of ``n`` joint names then ``x, y, z`` (a unit in
-brackets or after ``_`` is allowed: ``x [mm]``, ``x_mm``), then one row per
-measurement; blank lines and lines starting with ``#`` are skipped.
+The CSV has one header row of ``n`` joint names then ``x, y, z``, then one row
+per measurement; blank lines and lines starting with ``#`` are skipped. A column
+may state its unit, and a stated unit is the one read: in brackets or
+parentheses after any name (``x [mm]``, ``x (m)``, ``waist [deg]``,
+``waist [rad]``), or after ``_`` for x, y, z (``x_mm``). The file is read
+through the one capped reader (:func:`cukekin._validate.read_bytes_capped`): at
+most :data:`MAX_MEASUREMENT_BYTES`, and never a FIFO.
 """
 
 from __future__ import annotations
@@ -19,14 +23,40 @@ import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float_array, describe, frozen_copy
+from .._validate import as_float_array, describe, frozen_copy, read_text_capped
 
-__all__ = ["Measurements", "as_path", "read_measurements", "write_measurements"]
+__all__ = [
+    "MAX_MEASUREMENT_BYTES",
+    "Measurements",
+    "as_path",
+    "read_measurements",
+    "write_measurements",
+]
 
 AngleUnit = Literal["deg", "rad"]
 LengthUnit = Literal["mm", "m"]
 _ANGLE = {"deg": math.pi / 180.0, "rad": 1.0}
 _LENGTH = {"mm": 1e-3, "m": 1.0}
+
+MAX_MEASUREMENT_BYTES = 64 * 1024 * 1024
+"""The largest measurements CSV read [bytes] (about a million rows); a larger
+file, or an endless device such as ``/dev/zero``, is refused after reading this much."""
+
+_ALIASES = {
+    "millimetre": "mm",
+    "millimetres": "mm",
+    "millimeter": "mm",
+    "millimeters": "mm",
+    "metre": "m",
+    "metres": "m",
+    "meter": "m",
+    "meters": "m",
+    "degree": "deg",
+    "degrees": "deg",
+    "radian": "rad",
+    "radians": "rad",
+}
+_UNIT = re.compile(r"^(?P<name>.*?)\s*(?:\[\s*(?P<b>[^\]]*?)\s*\]|\(\s*(?P<p>[^)]*?)\s*\))\s*$")
 
 
 @dataclass(frozen=True, eq=False)
@@ -95,9 +125,23 @@ def _unit(value: object, name: str, table: dict[str, float]) -> float:
     return table[value]
 
 
+def _split_unit(cell: str, suffix: bool) -> tuple[str, str | None]:
+    """``'x [mm]'`` -> ``('x', 'mm')``; with ``suffix``, ``'X_mm'`` -> ``('X', 'mm')``."""
+    text = cell.strip()
+    match = _UNIT.match(text)
+    if match is not None and match.group("name"):
+        unit = match.group("b") if match.group("b") is not None else match.group("p")
+        return match.group("name"), (unit or "").lower()
+    if suffix:
+        parts = re.split(r"[\s_]+", text, maxsplit=1)
+        if len(parts) == 2 and parts[1]:
+            return parts[0], parts[1].strip().lower()
+    return text, None
+
+
 def _column(cell: str) -> str:
     """``'x [mm]'``, ``'X_mm'`` -> ``'x'``."""
-    return re.split(r"[\s\[(_]", cell.strip(), maxsplit=1)[0].lower()
+    return _split_unit(cell, suffix=True)[0].strip().lower()
 
 
 def _header(cells: list[str], number: int) -> list[str]:
@@ -110,11 +154,41 @@ def _header(cells: list[str], number: int) -> list[str]:
             f"a header of joint names then x, y, z{hint} (e.g. waist,shoulder,elbow,wrist,x,y,z)",
             f"line {number}: {line!r}",
         )
-    if not all(header[:-3]):
+    if not all(_split_unit(c, suffix=False)[0] for c in header[:-3]):
         raise InvalidArgumentError(
             "path", "a name for every joint column", f"line {number}: {','.join(cells)!r}"
         )
     return header
+
+
+def _scales(
+    header: list[str], angle_unit: str | None, length_unit: str | None
+) -> tuple[tuple[str, ...], list[float]]:
+    """The joint names and each column's factor to SI.
+
+    A unit the header states is the one read (the file says what it holds); the
+    arguments give the unit of the columns that state none.
+    """
+    names: list[str] = []
+    factors: list[float] = []
+    joints = len(header) - 3
+    for k, cell in enumerate(header):
+        is_joint = k < joints
+        name, stated = _split_unit(cell, suffix=not is_joint)
+        stated = _ALIASES.get(stated, stated) if stated is not None else None
+        table, given = (_ANGLE, angle_unit) if is_joint else (_LENGTH, length_unit)
+        kind = "angle" if is_joint else "length"
+        if stated is not None and stated not in table:
+            raise InvalidArgumentError(
+                "path",
+                f"a {kind} unit of {sorted(table)} in the header's column {cell!r}",
+                repr(stated),
+            )
+        unit = stated or given or ("deg" if is_joint else "mm")
+        factors.append(table[unit])
+        if is_joint:
+            names.append(name)
+    return tuple(names), factors
 
 
 def _row(cells: list[str], joints: int, number: int) -> list[float]:
@@ -157,42 +231,57 @@ def _parse(text: str) -> tuple[list[str] | None, list[list[float]]]:
 def read_measurements(
     path: str | os.PathLike[str],
     *,
-    angle_unit: AngleUnit = "deg",
-    length_unit: LengthUnit = "mm",
+    angle_unit: AngleUnit | None = None,
+    length_unit: LengthUnit | None = None,
 ) -> Measurements:
     """Read measurements from a CSV file (joint angles, then x, y, z).
 
+    A unit the header states for a column (``x [m]``, ``x_mm``, ``waist [rad]``;
+    also spelt out: ``[metres]``, ``[degrees]``) is the unit that column is read
+    in, whatever the arguments say; the columns that state none are in
+    ``angle_unit`` and ``length_unit``.
+
     Args:
-        path: The CSV file.
-        angle_unit: Unit of the joint columns, ``"deg"`` or ``"rad"``.
-        length_unit: Unit of x, y, z, ``"mm"`` or ``"m"``.
+        path: The CSV file (not a FIFO; at most :data:`MAX_MEASUREMENT_BYTES`).
+        angle_unit: Unit of the joint columns whose header states none,
+            ``"deg"`` or ``"rad"``; None: degrees.
+        length_unit: Unit of the x, y, z columns whose header states none,
+            ``"mm"`` or ``"m"``; None: millimetres.
 
     Returns:
         The :class:`Measurements`, in rad and m. Empty cells read as NaN (a
         failed reading; :func:`cukekin.calibrate` names its row).
 
     Raises:
-        InvalidArgumentError: the file cannot be read (or is not UTF-8
+        InvalidArgumentError: the file cannot be read (or is a FIFO, socket or
+            folder, larger than :data:`MAX_MEASUREMENT_BYTES`, or not UTF-8
             text); no header ending in x, y, z, or a joint column without a
-            name; a row of the wrong length, with a cell that is not a number,
-            a joint angle that is empty or not finite, or an infinite position
-            (``inf``, ``1e400``; the message gives the line); a bad unit.
+            name; a header unit that is not one of those above; a row of the
+            wrong length, with a cell that is not a number, a joint angle that
+            is empty or not finite, or an infinite position (``inf``, ``1e400``;
+            the message gives the line); a bad unit argument.
     """
-    angle = _unit(angle_unit, "angle_unit", _ANGLE)
-    length = _unit(length_unit, "length_unit", _LENGTH)
+    if angle_unit is not None:
+        _unit(angle_unit, "angle_unit", _ANGLE)
+    if length_unit is not None:
+        _unit(length_unit, "length_unit", _LENGTH)
     target = as_path(path)
-    try:
-        text = target.read_text(encoding="utf-8-sig")  # a spreadsheet's byte-order mark
-    except (OSError, UnicodeDecodeError) as error:
-        raise InvalidArgumentError("path", "a readable CSV file", f"{path!s} ({error})") from None
+    text = read_text_capped(
+        target,
+        "path",
+        "a readable CSV file",
+        cap=MAX_MEASUREMENT_BYTES,
+        cap_name="MAX_MEASUREMENT_BYTES",
+    ).removeprefix("\ufeff")  # a spreadsheet's byte-order mark
     try:
         header, rows = _parse(text)
     except csv.Error as error:  # a field beyond csv's limit, a NUL byte
         raise InvalidArgumentError("path", "a CSV file", f"{path!s} ({error})") from None
     if header is None:
         raise InvalidArgumentError("path", "a CSV file with a header row", "no rows")
-    data = np.array(rows, dtype=np.float64).reshape(len(rows), len(header))
-    return Measurements(data[:, :-3] * angle, data[:, -3:] * length, tuple(header[:-3]))
+    names, factors = _scales(header, angle_unit, length_unit)
+    data = np.array(rows, dtype=np.float64).reshape(len(rows), len(header)) * factors
+    return Measurements(data[:, :-3], data[:, -3:], names)
 
 
 def write_measurements(

@@ -115,7 +115,34 @@ def _measurements(arm: Arm, q: ArrayLike, positions_: ArrayLike) -> tuple[FloatA
         raise InvalidArgumentError(
             "q", "measurements at several configurations", "every row the same configuration"
         )
+    _check_copies(angles, points)
     return angles, points
+
+
+def _check_copies(angles: FloatArray, points: FloatArray) -> None:
+    """Refuse rows that repeat an earlier row exactly, angles and position alike.
+
+    A new reading of a pose differs from the last in the instrument's noise (a
+    FaroArm's 0.013 mm is hundreds of times the 0.1 um a CSV's 4 decimals keep);
+    an identical row is the same reading counted twice. The standard errors take
+    every row for an independent reading: 30 readings pasted 100 times made them
+    10 times smaller (sqrt(100)) with nothing measured again.
+    """
+    rows = np.concatenate([angles, points], axis=1)
+    _, first, inverse = np.unique(rows, axis=0, return_index=True, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    copies = np.flatnonzero(first[inverse] != np.arange(rows.shape[0]))
+    if copies.size:
+        row = int(copies[0])
+        shown = ", ".join(str(int(k)) for k in copies[:10]) + (", ..." if copies.size > 10 else "")
+        raise InvalidArgumentError(
+            "positions",
+            "one row per reading: a row that repeats another exactly, angles and position, "
+            "is the same reading counted again (it would shrink the standard errors with "
+            "nothing measured again): drop the copies",
+            f"{copies.size} of {rows.shape[0]} rows repeat an earlier one (rows {shown}; "
+            f"row {row} is row {int(first[inverse[row]])})",
+        )
 
 
 def _spread(points: FloatArray) -> float:
@@ -133,11 +160,26 @@ def _check_spread(model: FloatArray, measured: FloatArray) -> None:
     """
     expected, got = _spread(model), _spread(measured)
     if not expected / 2.0 <= got <= 2.0 * expected:
+        ratio = got / expected if expected > 0.0 else math.inf
+        if ratio > 2.0:
+            hint = (
+                f"{ratio:.3g} times wider: millimetres given as metres? divide by 1000, or "
+                "read_measurements(length_unit='mm')"
+                if 300.0 <= ratio <= 3000.0
+                else f"{ratio:.3g} times wider: other units, or positions of other angles?"
+            )
+        else:
+            hint = (
+                "one point repeated, or the positions of other angles?"
+                if got < 1e-9
+                else f"{1.0 / ratio:.3g} times narrower: metres given as millimetres? "
+                "multiply by 1000, or positions of other angles?"
+            )
         raise InvalidArgumentError(
             "positions",
             f"tool positions [m] spread about their mean like the nominal model's at q "
-            f"({expected:.4g} m RMS; metres, not millimetres?)",
-            f"a spread of {got:.4g} m RMS",
+            f"({expected * 1e3:.4g} mm RMS)",
+            f"a spread of {got * 1e3:.4g} mm RMS ({hint})",
         )
 
 
@@ -200,7 +242,9 @@ def calibrate(
             measurements for the parameters; every measurement at one
             configuration; angles outside the joint limits (degrees given as
             radians?); positions whose spread is not the nominal model's (mm
-            given as m, one point repeated); a frame translation beyond
+            given as m, one point repeated); rows that repeat an earlier row
+            exactly, angles and position (a reading pasted twice: it would
+            shrink the standard errors); a frame translation beyond
             +-1e6 m; bad weights or options; or configurations too alike to
             locate the tool and the instrument frame (an ill-conditioned set;
             ``max_condition`` is named when the default limit would do).

@@ -7,7 +7,7 @@ import functools
 import math
 import os
 from dataclasses import dataclass
-from typing import cast
+from typing import Literal, cast
 
 import numpy as np
 
@@ -22,7 +22,20 @@ from ._json import load_calibration, save_calibration
 from ._model import Parameters, deflected_torque, positions
 from ._parameter import CalibrationParameter, unit_of
 
-__all__ = ["Calibration", "CalibrationParameter", "unit_of"]
+__all__ = ["Calibration", "CalibrationParameter", "Frame", "unit_of"]
+
+Frame = Literal["base", "instrument"]
+"""The frame of :meth:`Calibration.compensate`'s targets."""
+_FRAMES = ("base", "instrument")
+
+
+def _shown(unit: str) -> tuple[float, str, int]:
+    """Factor, unit and decimals of an SI unit as :meth:`Calibration.summary` shows it."""
+    if unit == "m":
+        return 1e3, "mm", 4
+    if unit == "rad":
+        return 180.0 / math.pi, "deg", 4
+    return 180.0 / math.pi, "deg/(N m)", 6
 
 
 @dataclass(frozen=True, eq=False)
@@ -136,8 +149,63 @@ class Calibration:
 
     @functools.cached_property
     def arm(self) -> Arm:
-        """An :class:`Arm` on the calibrated table (rigid: the compliance is not in it)."""
+        """The calibrated arm (rigid: the compliance and the instrument frame are not in it).
+
+        For a calibration of a :class:`CucumberArm`, a
+        :class:`~cukekin.CalibratedCucumberArm`: a ``CucumberArm`` (the
+        gripper, the wrist pitch, planning) on the calibrated table, with the
+        nominal arm's joint, velocity and acceleration limits; otherwise an
+        :class:`Arm` on the calibrated table, with the table's limits.
+        """
+        if type(self.nominal) is CucumberArm:
+            from ._arm import CalibratedCucumberArm
+
+            return CalibratedCucumberArm(self.nominal, self.table)
         return Arm(self.table, name="calibrated_arm")
+
+    def __repr__(self) -> str:
+        """One line: the arm, the data, what was identified and the RMS before and after."""
+        return (
+            f"Calibration({type(self.nominal).__name__}, {self.q.shape[0]} measurements, "
+            f"{len(self.identified)} of {len(self.parameters)} parameters identified, "
+            f"RMS {self.rms_nominal * 1e3:.4g} -> {self.rms * 1e3:.4g} mm"
+            f"{', compliant' if self.compliant else ''})"
+        )
+
+    def __str__(self) -> str:
+        return self.summary()
+
+    def summary(self) -> str:
+        """The detail: every identified parameter with its standard error, in mm and deg.
+
+        Returns:
+            Lines of text: the data (measurements and distinct configurations),
+            the condition number, a table of the identified parameters (nominal,
+            calibrated, change, standard error, unit), the fixed ones, and the
+            RMS before and after.
+        """
+        count = self.q.shape[0]
+        distinct = int(np.unique(self.q, axis=0).shape[0])
+        lines = [
+            repr(self),
+            f"{count} measurements at {distinct} distinct configurations; condition "
+            f"{self.condition:.3g}, rank {self.rank}, {self.iterations} iterations",
+            f"{'parameter':<10} {'nominal':>12} {'calibrated':>12} {'change':>10} "
+            f"{'std error':>10}  unit",
+        ]
+        for p in self.parameters:
+            if not p.identified:
+                continue
+            factor, unit, k = _shown(p.unit)
+            lines.append(
+                f"{p.name:<10} {p.nominal * factor:12.{k}f} {p.value * factor:12.{k}f} "
+                f"{p.change * factor:+10.{k}f} {p.standard_error * factor:10.{k}f}  {unit}"
+            )
+        lines.append(f"fixed (not identifiable from these data): {', '.join(self.fixed) or '-'}")
+        lines.append(
+            f"RMS before: {self.rms_nominal * 1e3:.4f} mm   after: {self.rms * 1e3:.4f} mm"
+        )
+        return "\n".join(lines)
 
     def _model(self) -> Parameters:
         params = Parameters.of_table(self.table, self.transform_base_to_instrument)
@@ -163,8 +231,10 @@ class Calibration:
         result: FloatArray = out.reshape(*angles.shape[:-1], 3)
         return result
 
-    def compensate(self, targets: ArrayLike, *, pitch: float = 0.0) -> IKSolution:
-        """Commanded angles that put the real tool on targets given in the instrument frame.
+    def compensate(
+        self, targets: ArrayLike, *, frame: Frame | None = None, pitch: float = 0.0
+    ) -> IKSolution:
+        """Commanded angles that put the real tool on targets, in the frame named by ``frame``.
 
         Newton on the calibrated, compliant model, started from the paper's
         closed form on the nominal arm, with the wrist constraint
@@ -173,23 +243,35 @@ class Calibration:
         :class:`CucumberArm`.
 
         Args:
-            targets: Tool targets in the instrument frame [m], ``(3,)`` or
-                ``(..., 3)``; rows with NaN get status ``NON_FINITE``.
+            targets: Tool targets [m], ``(3,)`` or ``(..., 3)``, in ``frame``;
+                rows with NaN get status ``NON_FINITE``.
+            frame: The frame of ``targets``, no default: ``"base"`` (the arm's
+                base frame, as :meth:`Arm.ik` takes them) or ``"instrument"``
+                (the measuring instrument's, as the calibration's positions).
             pitch: theta2 + theta3 + theta4 [rad]; 0: the wrist level.
 
         Returns:
-            An :class:`IKSolution` whose ``target`` is in the instrument frame
-            and whose ``residual`` is the calibrated model's; ``q`` NaN and a
-            status other than OK where not solved (``OUT_OF_REACH``,
-            ``JOINT_LIMIT``: the commanded angles would leave the limits).
+            An :class:`IKSolution` whose ``target`` is the given one (in
+            ``frame``) and whose ``residual`` is the calibrated model's, in that
+            frame; ``q`` NaN and a status other than OK where not solved
+            (``OUT_OF_REACH``, ``JOINT_LIMIT``: the commanded angles would leave
+            the limits).
 
         Raises:
-            InvalidArgumentError: the nominal arm is not a CucumberArm, or
-                ``pitch`` is not a finite number.
+            InvalidArgumentError: ``frame`` is not given or not one of the two;
+                the nominal arm is not a CucumberArm; ``pitch`` is not a finite
+                number.
             ShapeError: ``targets`` is not ``(..., 3)``.
         """
         from ._compensate import solve
 
+        if frame not in _FRAMES:
+            raise InvalidArgumentError(
+                "frame",
+                "the frame of the targets, 'base' (the arm's base, as Arm.ik takes them) or "
+                "'instrument' (the measuring instrument's, as the calibration's positions)",
+                describe(frame),
+            )
         if not (self.nominal.takes_pitch and self.nominal.ik_is_closed_form):
             raise InvalidArgumentError(
                 "nominal",
@@ -199,9 +281,21 @@ class Calibration:
         angle = as_float(pitch, "pitch")
         points = np.array(as_float_array(targets, "targets", last=3, finite=False))
         flat = points.reshape(-1, 3)
+        moved = self.transform_base_to_instrument
+        predict = self.predict
+        if frame == "base":
+            with np.errstate(over="ignore", invalid="ignore"):  # huge targets: out of reach
+                flat = flat @ moved[:3, :3].T + moved[:3, 3]
+            predict = self._predict_in_base
         q, status = solve(cast(CucumberArm, self.nominal), self._model(), flat, angle)
         shape = points.shape[:-1]
-        return IKSolution(points, q.reshape(*shape, 4), status.reshape(shape), angle, self.predict)
+        return IKSolution(points, q.reshape(*shape, 4), status.reshape(shape), angle, predict)
+
+    def _predict_in_base(self, q: ArrayLike) -> FloatArray:
+        """:meth:`predict` in the arm's base frame [m]."""
+        moved = self.transform_base_to_instrument
+        out: FloatArray = (self.predict(q) - moved[:3, 3]) @ moved[:3, :3]
+        return out
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the calibration as JSON (SI units; :meth:`load` reads it back).

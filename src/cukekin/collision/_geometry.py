@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._col_core import SHAPE_BOX, SHAPE_CAPSULE, SHAPE_CYLINDER, SHAPE_MESH, SHAPE_SPHERE
-from .._errors import CukekinError, InvalidArgumentError
+from .._errors import CukekinError, InvalidArgumentError, quantities
 from .._typing import FloatArray, IntArray
 from .._validate import as_float_array, as_transform, describe, frozen
 from ..model import Arm
@@ -94,6 +94,19 @@ class EndEffectorShape:
         transform = as_transform(self.transform_shape_to_tool, "transform_shape_to_tool")
         object.__setattr__(self, "transform_shape_to_tool", transform)
 
+    def __repr__(self) -> str:
+        """One line: name, kind, sizes [mm] and where in the tool frame [mm]."""
+        origin = np.asarray(self.transform_shape_to_tool)[:3, 3] * 1e3
+        return (
+            f"EndEffectorShape({self.name!r}, {self.kind} "
+            f"{quantities(np.multiply(self.params, 1e3), 'mm')}, "
+            f"at {quantities(origin, 'mm')} in the tool frame)"
+        )
+
+    def summary(self) -> str:
+        """The detail: :func:`repr`, then the shape-to-tool transform (rows, translation in m)."""
+        return "\n".join([repr(self), _matrix(self.transform_shape_to_tool)])
+
 
 @dataclass(frozen=True, eq=False)
 class EndEffector:
@@ -113,6 +126,15 @@ class EndEffector:
         if len(set(names)) != len(names):
             raise InvalidArgumentError("shapes", "unique names", repr(names))
         object.__setattr__(self, "shapes", shapes)
+
+    def __repr__(self) -> str:
+        """One line: the shapes' names."""
+        names = ", ".join(s.name for s in self.shapes) or "-"
+        return f"EndEffector({len(self.shapes)} shapes: {names})"
+
+    def summary(self) -> str:
+        """The detail: one line per shape (:meth:`EndEffectorShape.summary` for its transform)."""
+        return "\n".join([repr(self), *(f"  {shape!r}" for shape in self.shapes)])
 
 
 def _box_at(
@@ -190,6 +212,25 @@ class ArmShape:
     vertices: FloatArray | None = field(default=None, repr=False)
     triangles: IntArray | None = field(default=None, repr=False)
 
+    def __repr__(self) -> str:
+        """One line: name, kind, sizes, joint, link and origin in the joint's frame [mm]."""
+        if self.kind == "mesh":
+            vertices, triangles = int(self.params[0]), int(self.params[1])
+            sizes = f"mesh of {vertices} vertices and {triangles} triangles"
+        else:
+            count = {"sphere": 1, "box": 3}.get(self.kind, 2)
+            sizes = f"{self.kind} {quantities(np.multiply(self.params[:count], 1e3), 'mm')}"
+        link = f", link {self.link!r}" if self.link else ""
+        origin = np.asarray(self.transform_shape_to_joint)[:3, 3] * 1e3
+        return (
+            f"ArmShape({self.name!r}, {sizes}, joint {self.joint}{link}, "
+            f"at {quantities(origin, 'mm')})"
+        )
+
+    def summary(self) -> str:
+        """The detail: :func:`repr`, then the shape-to-joint transform (translation in m)."""
+        return "\n".join([repr(self), _matrix(self.transform_shape_to_joint)])
+
     @property
     def bounding_radius(self) -> float:
         """Radius [m] of a ball about the shape's origin that holds it."""
@@ -203,6 +244,11 @@ class ArmShape:
         if self.kind == "capsule":
             return p[0] + 0.5 * p[1]
         return float(np.hypot(p[0], 0.5 * p[1]))
+
+
+def _matrix(transform: FloatArray) -> str:
+    """A 4x4 transform as four indented rows of 6 significant digits."""
+    return "\n".join(f"  [{' '.join(f'{v:>10.6g}' for v in row)}]" for row in np.asarray(transform))
 
 
 def _from_coal(name: str, geometry: Any) -> tuple[ArmShapeKindName, tuple[float, float, float]]:

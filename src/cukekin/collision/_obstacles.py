@@ -12,7 +12,7 @@ from typing import ClassVar, Literal
 
 import numpy as np
 
-from .._errors import InvalidArgumentError, ShapeError
+from .._errors import InvalidArgumentError, ShapeError, quantities, quantity
 from .._typing import FloatArray, IntArray
 from .._validate import (
     MAX_LENGTH,
@@ -207,6 +207,20 @@ class PointsObstacle:
         object.__setattr__(self, "points", frozen_copy(points, np.float64))
         object.__setattr__(self, "radius", _size(self.radius, "radius"))
 
+    def __repr__(self) -> str:
+        """One line: name, count, radius and bounding box [m] (:meth:`summary`: the points)."""
+        low, high = self.points.min(axis=0), self.points.max(axis=0)
+        return (
+            f"PointsObstacle({self.name!r}, {self.points.shape[0]} points, radius "
+            f"{quantity(self.radius, 'm')}, within {quantities(low)} .. {quantities(high, 'm')})"
+        )
+
+    def summary(self) -> str:
+        """The detail: :func:`repr`, then the first 5 points [m]."""
+        rows = [f"  {quantities(p, 'm')}" for p in self.points[:5]]
+        more = self.points.shape[0] - len(rows)
+        return "\n".join([repr(self), *rows, *([f"  ... {more} more"] if more > 0 else [])])
+
 
 def _scale(value: object) -> tuple[float, float, float]:
     array = as_float_array(value, "scale", expected="a factor > 0 or 3 of them (x, y, z)")
@@ -302,6 +316,32 @@ class MeshObstacle:
                 "path", "the mesh file's path (str) or None", describe(self.path)
             )
         object.__setattr__(self, "scale", _scale(self.scale))
+
+    def __repr__(self) -> str:
+        """One line: name, counts, the file and where the mesh's origin is [m]."""
+        source = f"from {self.path!r}" if self.path is not None else "from arrays"
+        origin = self.transform_mesh_to_base[:3, 3]
+        return (
+            f"MeshObstacle({self.name!r}, {self.vertices.shape[0]} vertices, "
+            f"{self.triangles.shape[0]} triangles, {source}, scale {quantities(self.scale)}, "
+            f"origin at {quantities(origin, 'm')})"
+        )
+
+    def summary(self) -> str:
+        """The detail: :func:`repr`, the bounding box in the base frame [m] and the pose."""
+        placed = self.vertices_in_base
+        rows = [
+            f"  [{' '.join(f'{v:>10.6g}' for v in row)}]" for row in self.transform_mesh_to_base
+        ]
+        return "\n".join(
+            [
+                repr(self),
+                f"  within {quantities(placed.min(axis=0))} .. "
+                f"{quantities(placed.max(axis=0), 'm')}"
+                " (base frame); mesh-to-base:",
+                *rows,
+            ]
+        )
 
     @property
     def transform_mesh_to_base(self) -> FloatArray:

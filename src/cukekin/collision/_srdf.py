@@ -12,9 +12,13 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 from .._errors import InvalidArgumentError
-from .._validate import describe
+from .._validate import describe, read_bytes_capped
 
-__all__ = ["disabled_pairs"]
+__all__ = ["MAX_SRDF_BYTES", "disabled_pairs"]
+
+MAX_SRDF_BYTES = 64 * 1024 * 1024
+"""The largest SRDF file read [bytes]: a bigger (or sparse, or endless) file is
+refused after reading this much, and a FIFO at once."""
 
 
 def disabled_pairs(srdf: str | os.PathLike[str]) -> frozenset[frozenset[str]]:
@@ -28,15 +32,19 @@ def disabled_pairs(srdf: str | os.PathLike[str]) -> frozenset[frozenset[str]]:
 
     Raises:
         InvalidArgumentError: ``srdf`` is neither SRDF text nor a readable
-            XML file, or a ``disable_collisions`` element lacks a link.
+            XML file (a FIFO, or a file larger than :data:`MAX_SRDF_BYTES`, is
+            refused), or a ``disable_collisions`` element lacks a link.
     """
     if isinstance(srdf, str) and srdf.lstrip().startswith("<"):
         text = srdf
     elif isinstance(srdf, (str, os.PathLike)):
         path = Path(srdf)
-        if not path.is_file():
+        if not path.exists():
             raise InvalidArgumentError("srdf", "an SRDF file or text", f"no file {str(path)!r}")
-        text = path.read_text(encoding="utf-8", errors="replace")
+        data = read_bytes_capped(
+            path, "srdf", "an SRDF file or text", cap=MAX_SRDF_BYTES, cap_name="MAX_SRDF_BYTES"
+        )
+        text = data.decode("utf-8", errors="replace")
     else:
         raise InvalidArgumentError("srdf", "an SRDF file's path or text", describe(srdf))
     try:

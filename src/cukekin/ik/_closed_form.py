@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import ShapeError, UnreachableTarget
+from .._errors import ShapeError, UnreachableTarget, quantity
 from .._ik_core import LIMIT_TOLERANCE as _LIMIT_TOLERANCE
 from .._ik_core import LIMIT_TOLERANCE_MAX as _LIMIT_TOLERANCE_MAX
 from .._ik_core import REACH_TOLERANCE as _REACH_TOLERANCE
@@ -204,8 +204,9 @@ class ClosedFormIK:
         if code == IKStatus.OUT_OF_REACH:
             return UnreachableTarget(
                 target,
-                f"the wrist point is outside the annulus {abs(l2 - l3)!r} .. "
-                f"{l2 + l3!r} m around the shoulder (pitch {pitch_row!r} rad)",
+                f"the wrist point is outside the annulus {quantity(abs(l2 - l3))} .. "
+                f"{quantity(l2 + l3, 'm')} around the shoulder "
+                f"(pitch {quantity(pitch_row, 'rad')})",
             )
         if self._wide is None:  # the paper's branch without limits
             self._wide = Solver(*self.lengths, (-math.inf,) * 4, (math.inf,) * 4)

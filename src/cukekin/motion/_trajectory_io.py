@@ -32,7 +32,7 @@ import numpy as np
 
 from .._errors import CukekinError, InvalidArgumentError, MissingDependency, ShapeError
 from .._typing import FloatArray
-from .._validate import describe
+from .._validate import describe, read_bytes_capped
 
 __all__ = [
     "MAX_CSV_BYTES",
@@ -187,14 +187,13 @@ def load(path: Any) -> dict[str, Any]:
     try:
         if where.suffix.lower() == ".npz":
             return _load_npz(where)
-        with where.open("rb") as stream:
-            data = stream.read(MAX_CSV_BYTES + 1)
-        if len(data) > MAX_CSV_BYTES:
-            raise InvalidArgumentError(
-                "path",
-                f"a CSV file of at most MAX_CSV_BYTES = {MAX_CSV_BYTES} bytes",
-                f"a larger file {str(where)!r}",
-            )
+        data = read_bytes_capped(  # a FIFO is refused, not waited on
+            where,
+            "path",
+            "a readable trajectory CSV file",
+            cap=MAX_CSV_BYTES,
+            cap_name="MAX_CSV_BYTES",
+        )
         return _load_csv(data.decode("utf-8"))
     except OSError as exc:
         raise CukekinError(f"path: cannot read {str(where)!r}: {exc}") from exc

@@ -1,0 +1,181 @@
+"""The cucumber arm on its calibrated D-H table: what :attr:`Calibration.arm` returns.
+
+A :class:`~cukekin.CucumberArm` in every way a planner, a checker or the viewer
+looks at (its gripper, the wrist pitch, the joint, velocity and acceleration
+limits of the nominal arm), with the calibrated geometry: forward kinematics,
+Jacobians, the URDF and the collision model are the calibrated table's, and the
+IK is the nominal closed form refined by Newton on that table (the rigid model:
+the instrument frame and the compliances are :meth:`Calibration.compensate`'s).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+from .._errors import InvalidArgumentError
+from .._typing import FloatArray
+from .._validate import as_float, as_float_array, describe
+from ..cucumber._arm import CucumberArm
+from ..ik._solution import IKSolution
+from ..model._arm import Arm
+from ..model._dh import DHTable
+from ..model._kinematics import batch_q
+from ._compensate import solve
+from ._model import Parameters
+
+__all__ = ["CalibratedCucumberArm"]
+
+
+class CalibratedCucumberArm(CucumberArm):
+    """A :class:`~cukekin.CucumberArm` whose geometry is a calibrated D-H table.
+
+    Built by :attr:`cukekin.Calibration.arm`. FK, Jacobians, URDF and collision
+    geometry come from ``table``; the limits from ``nominal``; :meth:`ik` holds
+    the wrist pitch on the calibrated links (Newton from the nominal closed form,
+    to 1e-9 m). :attr:`lengths` are the nominal arm's (those of the closed form
+    that seeds the IK). The IK takes one ``pitch`` for the whole batch and no
+    ``q_near``; :meth:`ik_all` is the nominal closed form's only, so it is refused.
+
+    Args:
+        nominal: The arm the calibration started from.
+        table: The calibrated table, with ``nominal``'s limits.
+
+    Raises:
+        InvalidArgumentError: ``nominal`` is not a plain CucumberArm, or
+            ``table`` is not a 4-link DHTable.
+    """
+
+    def __init__(self, nominal: CucumberArm, table: DHTable) -> None:
+        if type(nominal) is not CucumberArm:
+            raise InvalidArgumentError("nominal", "a CucumberArm", describe(nominal))
+        if not isinstance(table, DHTable) or table.n != 4 or table.convention != "standard":
+            raise InvalidArgumentError("table", "a standard D-H table of 4 links", describe(table))
+        super().__init__(**nominal._arguments)  # the closed form that seeds the IK
+        Arm.__init__(self, _with_limits(table, nominal.dh), name="calibrated_arm")
+        self._ik_point = None  # no closed-form fast path: every target is refined
+        self._nominal = nominal
+        self._params = Parameters.of_table(self.dh, np.eye(4))  # base frame, rigid
+
+    @property
+    def nominal(self) -> CucumberArm:
+        """The nominal arm the calibration started from."""
+        return self._nominal
+
+    def fk(self, q: Any) -> FloatArray:
+        """Base-to-tool transform on the calibrated table.
+
+        Args:
+            q: Joint values [rad], shape ``(4,)`` or ``(..., 4)``.
+
+        Returns:
+            ``transform_tool_to_base``: shape ``(4, 4)`` or ``(..., 4, 4)``.
+        """
+        return Arm.fk(self, q)
+
+    def jacobian(self, q: Any) -> FloatArray:
+        """Tool-point Jacobian in base-frame axes, on the calibrated table.
+
+        Args:
+            q: Joint values [rad], shape ``(4,)`` or ``(..., 4)``.
+
+        Returns:
+            ``jacobian_world_aligned``: shape ``(6, 4)`` or ``(..., 6, 4)``.
+        """
+        return Arm.jacobian(self, q)
+
+    def _batch_fk(self, q: FloatArray) -> FloatArray:
+        return Arm._batch_fk(self, q)
+
+    def _batch_jacobian(self, q: FloatArray) -> FloatArray:
+        return Arm._batch_jacobian(self, q)
+
+    def tool_position(self, q: Any) -> FloatArray:
+        """Tool-point positions in the base frame [m], shape ``(3,)`` or ``(..., 3)``.
+
+        Args:
+            q: Joint angles [rad], shape ``(4,)`` or ``(..., 4)``.
+        """
+        out: FloatArray = np.array(Arm.fk(self, batch_q(q, 4))[..., :3, 3])
+        return out
+
+    def _solve_ik(
+        self, target: Any, pitch: Any, q_near: Any, strict: bool, options: dict[str, Any]
+    ) -> IKSolution:
+        """Newton on the calibrated table from the nominal closed form (see the class)."""
+        for key, value in options.items():
+            raise InvalidArgumentError(
+                key, "None: the calibrated arm's IK takes no numerical option", repr(value)
+            )
+        if q_near is not None:
+            raise InvalidArgumentError(
+                "q_near",
+                "None: the calibrated arm's IK refines the nominal closed form's first branch",
+                describe(q_near),
+            )
+        angle = as_float(pitch, "pitch")
+        points = np.array(as_float_array(target, "target", last=3, finite=False))
+        q, status = solve(self._nominal, self._params, points.reshape(-1, 3), angle)
+        shape = points.shape[:-1]
+        solution = IKSolution(
+            points, q.reshape(*shape, 4), status.reshape(shape), angle, self.tool_position
+        )
+        if strict and not solution.all_ok:
+            raise self._ik.unreachable(solution)
+        return solution
+
+    @property
+    def ik_is_closed_form(self) -> bool:
+        """False: :meth:`ik` refines the nominal closed form numerically."""
+        return False
+
+    def ik_all(self, target: Any, *, pitch: float | Any = 0.0) -> IKSolution:
+        """Refused: the branches are the nominal closed form's (use :meth:`ik`).
+
+        Args:
+            target: Tool positions in the base frame [m].
+            pitch: theta2 + theta3 + theta4 [rad].
+
+        Raises:
+            InvalidArgumentError: always.
+        """
+        raise InvalidArgumentError(
+            "target",
+            "a call of ik(): the calibrated arm solves one branch (ik_all is the nominal "
+            "arm's closed form: calibration.nominal.ik_all)",
+            describe(target),
+        )
+
+    def _summary_head(self) -> str:
+        return (
+            f"{self!r}: the paper's 4 joints on a calibrated D-H table, "
+            f"tool frame {self.tool_frame!r}"
+        )
+
+    def __repr__(self) -> str:
+        l1, l2, l3, l4 = self.lengths
+        return f"CalibratedCucumberArm(nominal l1..l4 = {l1:.4g}, {l2:.4g}, {l3:.4g}, {l4:.4g} m)"
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickle as the nominal arm and the calibrated table."""
+        return (CalibratedCucumberArm, (self._nominal, self.dh))
+
+
+def _with_limits(table: DHTable, nominal: DHTable) -> DHTable:
+    """``table`` with ``nominal``'s joint, velocity, effort and acceleration limits."""
+    links = tuple(
+        dataclasses.replace(
+            link,
+            lower=limit.lower,
+            upper=limit.upper,
+            velocity=limit.velocity,
+            effort=limit.effort,
+            acceleration=limit.acceleration,
+        )
+        for link, limit in zip(table.links, nominal.links, strict=True)
+    )
+    return DHTable(
+        links, table.convention, table.transform_dh0_to_base, table.transform_tool_to_dhn
+    )

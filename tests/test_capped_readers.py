@@ -1,0 +1,121 @@
+"""Every reader of a user's file goes through the one capped reader (issue 34, item 7).
+
+Before: ``read_measurements`` (and so ``cukekin calibrate``) read ``/dev/zero`` to
+3.4 GB then raised a bare ``MemoryError``, and waited forever on a FIFO; the SRDF
+reader read an 8 GB sparse file whole; ``Trajectory.load`` of a ``.csv`` FIFO
+blocked. A hang is tested in a child process with a timeout.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tracemalloc
+from pathlib import Path
+
+import pytest
+
+import cukekin as ck
+from cukekin._validate import read_bytes_capped
+from cukekin.calibration._csv import MAX_MEASUREMENT_BYTES
+from cukekin.collision._srdf import MAX_SRDF_BYTES, disabled_pairs
+
+needs_fifo = pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no FIFOs here")
+needs_zero = pytest.mark.skipif(not Path("/dev/zero").exists(), reason="no /dev/zero")
+
+# Each reader as the child process calls it, on the file at PATH.
+READERS = {
+    "read_measurements": "ck.read_measurements(PATH)",
+    "cli calibrate": "sys.exit(main(['calibrate', PATH]))",
+    "srdf": "ck.CollisionChecker(ck.CucumberArm(), ck.Scene(), srdf=PATH)",
+    "trajectory csv": "ck.Trajectory.load(PATH)",
+}
+
+
+def _child(call: str, path: Path) -> subprocess.CompletedProcess[str]:
+    code = (
+        "import sys\n"
+        "import cukekin as ck\n"
+        "from cukekin.app.cli import main\n"
+        f"PATH = {str(path)!r}\n"
+        "try:\n"
+        f"    {call}\n"
+        "except ck.InvalidArgumentError as error:\n"
+        "    print(error)\n"
+        "    sys.exit(0)\n"
+        "sys.exit(5)  # read without an error\n"
+    )
+    return subprocess.run(
+        [sys.executable, "-c", code], timeout=60, capture_output=True, text=True, check=False
+    )
+
+
+@needs_fifo
+@pytest.mark.parametrize("reader", sorted(READERS))
+def test_a_fifo_is_refused_at_once(tmp_path: Path, reader: str) -> None:
+    fifo = tmp_path / "pipe.csv"
+    os.mkfifo(fifo)
+    run = _child(READERS[reader], fifo)  # was: blocked until the 60 s timeout
+    assert run.returncode in (0, 2), (run.returncode, run.stdout, run.stderr)
+    assert "not a pipe" in run.stdout + run.stderr
+
+
+@needs_zero
+def test_dev_zero_costs_no_more_than_the_cap(tmp_path: Path) -> None:
+    # was: 3.4 GB of zeros, then a raw MemoryError
+    link = tmp_path / "zero.csv"
+    link.symlink_to("/dev/zero")
+    tracemalloc.start()
+    try:
+        with pytest.raises(ck.InvalidArgumentError, match="MAX_MEASUREMENT_BYTES") as info:
+            ck.read_measurements(link)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert info.value.argument == "path"
+    assert peak < 3 * MAX_MEASUREMENT_BYTES
+
+
+def _sparse(path: Path, size: int) -> Path:
+    with path.open("wb") as stream:
+        stream.truncate(size)  # no disk blocks: a hole
+    return path
+
+
+def test_a_huge_sparse_csv_is_refused_by_the_cap(tmp_path: Path) -> None:
+    path = _sparse(tmp_path / "huge.csv", 8 * 1024**3)
+    with pytest.raises(ck.InvalidArgumentError, match="MAX_MEASUREMENT_BYTES"):
+        ck.read_measurements(path)
+
+
+def test_a_huge_sparse_srdf_is_refused_by_the_cap(tmp_path: Path) -> None:
+    # was: the 8 GB file was read whole
+    path = _sparse(tmp_path / "huge.srdf", 8 * 1024**3)
+    with pytest.raises(ck.InvalidArgumentError, match="MAX_SRDF_BYTES") as info:
+        disabled_pairs(path)
+    assert info.value.argument == "srdf"
+    assert MAX_SRDF_BYTES < 8 * 1024**3
+
+
+def test_a_file_just_under_the_cap_reads(tmp_path: Path) -> None:
+    path = tmp_path / "small.bin"
+    path.write_bytes(b"x" * 100)
+    assert read_bytes_capped(path, "p", "a file", cap=100, cap_name="CAP") == b"x" * 100
+    with pytest.raises(ck.InvalidArgumentError, match="at most CAP = 99 bytes"):
+        read_bytes_capped(path, "p", "a file", cap=99, cap_name="CAP")
+
+
+def test_cli_calibrate_on_dev_zero_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from cukekin.app.cli import main
+
+    if not Path("/dev/zero").exists():
+        pytest.skip("no /dev/zero")
+    link = tmp_path / "zero.csv"
+    link.symlink_to("/dev/zero")
+    code = main(["calibrate", str(link), "--urdf", str(tmp_path / "out.urdf")])
+    _, err = capsys.readouterr()
+    assert code == 2 and err.startswith("cukekin calibrate: error: path: ")
+    assert "MAX_MEASUREMENT_BYTES" in err and "Traceback" not in err
