@@ -329,12 +329,18 @@ def test_a_cycle_among_the_plants_stays_clear(arm: ck.CucumberArm) -> None:
 
 
 def test_a_line_into_another_fruit_is_refused(arm: ck.CucumberArm) -> None:
+    # A fruit hanging 5 cm beside the target, where a finger closes (plant_row's own
+    # fruit no longer overlap, as fruit2_0 and fruit2_1 of seed 0 once did).
     row = ck.plant_row(seed=0)
-    checker = ck.CollisionChecker(arm, row.scene)
     center = row.fruit_centers[row.fruit_names.index("fruit2_0")]
+    radial = np.array([center[0], center[1], 0.0]) / np.hypot(center[0], center[1])
+    beside = center + 0.05 * np.array([-radial[1], radial[0], 0.0])
+    half = np.array([0.0, 0.0, 0.125])
+    row.scene.add_capsule(beside - half, beside + half, 0.018, "beside")
+    checker = ck.CollisionChecker(arm, row.scene)
     with pytest.raises(ck.PlanningFailed, match="line collides") as info:
         _row_cycle(arm, checker, "fruit2_0", center)
-    assert info.value.pair is not None and info.value.pair[1] == "fruit2_1"
+    assert info.value.pair is not None and info.value.pair[1] == "beside"
 
 
 def test_touches_are_names() -> None:

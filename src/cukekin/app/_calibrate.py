@@ -89,7 +89,8 @@ def cmd_calibrate(args: argparse.Namespace, units: Units) -> int:
     try:
         urdf.write_text(result.arm.urdf)
     except OSError as error:
-        raise CliError(f"--urdf: cannot write {urdf}: {error.strerror}") from None
+        option = "--urdf" if args.urdf else "--output"  # the default folder: the current one
+        raise CliError(f"{option}: cannot write {urdf}: {error.strerror}") from None
     if args.save:
         try:
             result.save(args.save)

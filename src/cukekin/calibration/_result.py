@@ -265,7 +265,7 @@ class Calibration:
         """
         from ._compensate import solve
 
-        if frame not in _FRAMES:
+        if not isinstance(frame, str) or frame not in _FRAMES:
             raise InvalidArgumentError(
                 "frame",
                 "the frame of the targets, 'base' (the arm's base, as Arm.ik takes them) or "
