@@ -58,11 +58,14 @@ def test_big_obstacle_records_print_one_line() -> None:
     vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=float)
     scene.add_mesh_arrays(vertices, [[0, 1, 2]], name="tri")
     cloud, tri = scene["cloud"], scene["tri"]
+    assert isinstance(cloud, ck.PointsObstacle) and isinstance(tri, ck.MeshObstacle)
     assert "\n" not in repr(cloud) and len(repr(cloud)) < 200
     assert "10000 points, radius 0.01 m" in repr(cloud)
     assert len(cloud.summary().splitlines()) == 7  # the line, 5 points, "... 9995 more"
     assert repr(tri).startswith("MeshObstacle('tri', 3 vertices, 1 triangles, from arrays")
-    assert "\n" not in repr(tri)
+    assert "\n" not in repr(tri) and len(tri.summary().splitlines()) == 6
+    scene.add_sphere((0.5, 0.0, 0.5), 0.1, name="ball")
+    assert scene["ball"].summary() == repr(scene["ball"])  # every record has one
 
 
 def test_quantity_has_no_float_noise() -> None:

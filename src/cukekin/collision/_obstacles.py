@@ -120,6 +120,10 @@ class CapsuleObstacle:
         object.__setattr__(self, "p1", p1)
         object.__setattr__(self, "radius", _size(self.radius, "radius"))
 
+    def summary(self) -> str:
+        """The detail: for this small record, its one-line :func:`repr`."""
+        return repr(self)
+
     @property
     def length(self) -> float:
         """Length of the axis [m] (the capsule is this plus two radii long)."""
@@ -153,6 +157,10 @@ class BoxObstacle:
         object.__setattr__(self, "size", sides)
         object.__setattr__(self, "rotation", _rotation(self.rotation))
 
+    def summary(self) -> str:
+        """The detail: for this small record, its one-line :func:`repr`."""
+        return repr(self)
+
     @property
     def rotation_matrix(self) -> FloatArray:
         """Box-to-base rotation, shape ``(3, 3)``."""
@@ -179,6 +187,10 @@ class SphereObstacle:
         object.__setattr__(self, "name", _name(self.name))
         object.__setattr__(self, "center", _point(self.center, "center"))
         object.__setattr__(self, "radius", _size(self.radius, "radius"))
+
+    def summary(self) -> str:
+        """The detail: for this small record, its one-line :func:`repr`."""
+        return repr(self)
 
 
 @dataclass(frozen=True, eq=False)
