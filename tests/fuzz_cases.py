@@ -389,6 +389,18 @@ SPECS: tuple[Spec, ...] = (
     Spec("Arm", lambda table, name: ck.Arm(table, name=name), {"table": ARM.dh, "name": "arm"}),
     Spec("CucumberArm.ik", _ik, {"target": TARGET, "pitch": 0.0, "q_near": Q}, nan_rows=True),
     Spec(
+        "CalibratedCucumberArm",
+        lambda nominal, table: ck.CalibratedCucumberArm(nominal, table),
+        {"nominal": ARM, "table": CALIBRATION.table},
+    ),
+    Spec(
+        "CalibratedCucumberArm.ik",
+        lambda target, pitch: CALIBRATION.arm.ik(target, pitch=pitch),
+        {"target": TARGET, "pitch": 0.0},
+        nan_rows=True,
+    ),
+    Spec("CalibratedCucumberArm.fk", lambda q: CALIBRATION.arm.fk(q), {"q": Q}),
+    Spec(
         "CucumberArm.ik_all",
         lambda target, pitch: ARM.ik_all(target, pitch=pitch),
         {"target": TARGET, "pitch": 0.0},

@@ -107,10 +107,15 @@ def test_a_weight_counts_like_a_repeated_measurement() -> None:
     weights = np.ones(20)
     weights[3] = 2.0
     weighted = ck.calibrate(case.arm, q, p, weights=weights)
-    repeated = ck.calibrate(case.arm, np.vstack([q, q[3:4]]), np.vstack([p, p[3:4]]))
+    # A second reading of pose 3 (1e-12 m from the first: other noise); the same row
+    # pasted again is no reading, and is refused (test_calibration_hostile.py).
+    again = p[3:4] + 1e-12
+    repeated = ck.calibrate(case.arm, np.vstack([q, q[3:4]]), np.vstack([p, again]))
     np.testing.assert_allclose(
         weighted.predict(case.q_held), repeated.predict(case.q_held), atol=1e-9
     )
+    with pytest.raises(ck.InvalidArgumentError, match="one row per reading"):
+        ck.calibrate(case.arm, np.vstack([q, q[3:4]]), np.vstack([p, p[3:4]]))
 
 
 def test_results_are_read_only_copies() -> None:

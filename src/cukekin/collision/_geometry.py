@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._col_core import SHAPE_BOX, SHAPE_CAPSULE, SHAPE_CYLINDER, SHAPE_MESH, SHAPE_SPHERE
-from .._errors import CukekinError, InvalidArgumentError, quantities
+from .._errors import CukekinError, InvalidArgumentError, quantities, quantity
 from .._typing import FloatArray, IntArray
 from .._validate import as_float_array, as_transform, describe, frozen
 from ..model import Arm
@@ -96,10 +96,9 @@ class EndEffectorShape:
 
     def __repr__(self) -> str:
         """One line: name, kind, sizes [mm] and where in the tool frame [mm]."""
-        origin = np.asarray(self.transform_shape_to_tool)[:3, 3] * 1e3
+        origin = _mm(np.asarray(self.transform_shape_to_tool)[:3, 3])
         return (
-            f"EndEffectorShape({self.name!r}, {self.kind} "
-            f"{quantities(np.multiply(self.params, 1e3), 'mm')}, "
+            f"EndEffectorShape({self.name!r}, {_sizes(self.kind, self.params)}, "
             f"at {quantities(origin, 'mm')} in the tool frame)"
         )
 
@@ -218,10 +217,9 @@ class ArmShape:
             vertices, triangles = int(self.params[0]), int(self.params[1])
             sizes = f"mesh of {vertices} vertices and {triangles} triangles"
         else:
-            count = {"sphere": 1, "box": 3}.get(self.kind, 2)
-            sizes = f"{self.kind} {quantities(np.multiply(self.params[:count], 1e3), 'mm')}"
+            sizes = _sizes(self.kind, self.params)
         link = f", link {self.link!r}" if self.link else ""
-        origin = np.asarray(self.transform_shape_to_joint)[:3, 3] * 1e3
+        origin = _mm(np.asarray(self.transform_shape_to_joint)[:3, 3])
         return (
             f"ArmShape({self.name!r}, {sizes}, joint {self.joint}{link}, "
             f"at {quantities(origin, 'mm')})"
@@ -246,9 +244,26 @@ class ArmShape:
         return float(np.hypot(p[0], 0.5 * p[1]))
 
 
+def _mm(values: FloatArray) -> FloatArray:
+    """Metres to millimetres, rounded to the nanometre (no ``7.8e-15 mm`` of rounding noise)."""
+    out: FloatArray = np.round(np.asarray(values, dtype=np.float64) * 1e3, 6) + 0.0
+    return out
+
+
+def _sizes(kind: str, params: tuple[float, ...]) -> str:
+    """``box (40, 80, 50) mm``, ``cylinder radius 20 mm, length 270 mm``, ``sphere radius 5 mm``."""
+    sizes = _mm(np.array(params, dtype=np.float64))
+    if kind == "box":
+        return f"box {quantities(sizes[:3], 'mm')}"
+    if kind == "sphere":
+        return f"sphere radius {quantity(sizes[0], 'mm')}"
+    return f"{kind} radius {quantity(sizes[0], 'mm')}, length {quantity(sizes[1], 'mm')}"
+
+
 def _matrix(transform: FloatArray) -> str:
     """A 4x4 transform as four indented rows of 6 significant digits."""
-    return "\n".join(f"  [{' '.join(f'{v:>10.6g}' for v in row)}]" for row in np.asarray(transform))
+    rounded = np.round(np.asarray(transform, dtype=np.float64), 12) + 0.0  # no 2.2e-16 noise
+    return "\n".join(f"  [{' '.join(f'{v:>10.6g}' for v in row)}]" for row in rounded)
 
 
 def _from_coal(name: str, geometry: Any) -> tuple[ArmShapeKindName, tuple[float, float, float]]:
