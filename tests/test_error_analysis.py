@@ -158,7 +158,7 @@ def test_values_validate_themselves() -> None:
         ck.OffsetEstimate(np.zeros((2, 2)), 0.0, 1.0, 0)
     with pytest.raises(ck.NonFiniteError, match=r"^residual_rms"):
         ck.OffsetEstimate(np.zeros(4), math.nan, 1.0, 0)
-    with pytest.raises(ck.InvalidArgumentError, match=r"^condition: expected a number in \[1.0"):
+    with pytest.raises(ck.InvalidArgumentError, match=r"^condition: expected a number in \[1,"):
         ck.OffsetEstimate(np.zeros(4), 0.0, 0.5, 0)
     with pytest.raises(ck.InvalidArgumentError, match=r"^iterations"):
         ck.OffsetEstimate(np.zeros(4), 0.0, 1.0, -1)

@@ -18,6 +18,7 @@ from ..cucumber._arm import CucumberArm
 from ..ik._solution import IKSolution
 from ..model._arm import Arm
 from ..model._dh import DHTable
+from ._arm import CalibratedCucumberArm
 from ._json import load_calibration, save_calibration
 from ._model import Parameters, deflected_torque, positions
 from ._parameter import CalibrationParameter, unit_of
@@ -158,8 +159,6 @@ class Calibration:
         :class:`Arm` on the calibrated table, with the table's limits.
         """
         if type(self.nominal) is CucumberArm:
-            from ._arm import CalibratedCucumberArm
-
             return CalibratedCucumberArm(self.nominal, self.table)
         return Arm(self.table, name="calibrated_arm")
 
