@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from .. import (
+    CapsuleObstacle,
     CollisionChecker,
     CucumberArm,
     PlanningFailed,
@@ -177,10 +178,12 @@ def _among_the_plants(arm: CucumberArm) -> None:
     """Plan the harvest cycle in a plant row around the plants; print its clearance."""
     row = plant_row()
     checker = CollisionChecker(arm, row.scene)
+    stem = row.scene["stem0"]
+    row_distance = stem.p0[0] if isinstance(stem, CapsuleObstacle) else math.nan
     print()
     print(
         f"  among the plants: a row of {len(row.scene)} obstacles (stems, fruit, wire) at "
-        f"{row.fruit_centers[0, 0] * 1e3 + 50:.0f} mm, arm and gripper checked on coal"
+        f"{row_distance * 1e3:.0f} mm, arm and gripper checked on coal"
     )
     for name, center in zip(row.fruit_names, row.fruit_centers, strict=True):
         if not arm.ik(center).all_ok:

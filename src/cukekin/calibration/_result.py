@@ -180,8 +180,8 @@ class Calibration:
         Returns:
             Lines of text: the data (measurements and distinct configurations),
             the condition number, a table of the identified parameters (nominal,
-            calibrated, change, standard error, unit), the fixed ones, and the
-            RMS before and after.
+            calibrated, change, standard error, unit), the fixed ones, the
+            RMS before and after, and what the standard errors assume.
         """
         count = self.q.shape[0]
         distinct = int(np.unique(self.q, axis=0).shape[0])
@@ -203,6 +203,10 @@ class Calibration:
         lines.append(f"fixed (not identifiable from these data): {', '.join(self.fixed) or '-'}")
         lines.append(
             f"RMS before: {self.rms_nominal * 1e3:.4f} mm   after: {self.rms * 1e3:.4f} mm"
+        )
+        lines.append(
+            "(standard errors: the residuals' noise, every row an independent reading, the "
+            "model the arm's; docs/calibration.md)"
         )
         return "\n".join(lines)
 
