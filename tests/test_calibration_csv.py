@@ -188,3 +188,20 @@ def test_an_unknown_header_unit_is_refused(tmp_path: Path, header: str, unit: st
     ) as e:
         ck.read_measurements(_write(tmp_path, header))
     assert unit in str(e.value)
+
+
+def test_a_hostile_header_cell_is_read_in_linear_time(tmp_path: Path) -> None:
+    # A first version of the unit parser was a regex that backtracked quadratically:
+    # a 130 000-character cell of ' [' took minutes. Run in a child with a timeout.
+    import subprocess
+
+    path = tmp_path / "hostile.csv"
+    cell = "a" + " [" * 65_000 + "b"
+    path.write_text(f"{cell},j2,j3,j4,x,y,z\n1,2,-3,4,700,200,670\n")
+    code = (
+        "import cukekin as ck, sys\n"
+        f"data = ck.read_measurements({str(path)!r})\n"
+        "sys.exit(0 if data.joint_names[1] == 'j2' else 1)\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], timeout=60, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr[-2000:]

@@ -56,7 +56,6 @@ _ALIASES = {
     "radian": "rad",
     "radians": "rad",
 }
-_UNIT = re.compile(r"^(?P<name>.*?)\s*(?:\[\s*(?P<b>[^\]]*?)\s*\]|\(\s*(?P<p>[^)]*?)\s*\))\s*$")
 
 
 @dataclass(frozen=True, eq=False)
@@ -128,10 +127,10 @@ def _unit(value: object, name: str, table: dict[str, float]) -> float:
 def _split_unit(cell: str, suffix: bool) -> tuple[str, str | None]:
     """``'x [mm]'`` -> ``('x', 'mm')``; with ``suffix``, ``'X_mm'`` -> ``('X', 'mm')``."""
     text = cell.strip()
-    match = _UNIT.match(text)
-    if match is not None and match.group("name"):
-        unit = match.group("b") if match.group("b") is not None else match.group("p")
-        return match.group("name"), (unit or "").lower()
+    for opening, closing in (("[", "]"), ("(", ")")):  # linear: no regex backtracking
+        start = text.rfind(opening)
+        if text.endswith(closing) and start > 0 and text[:start].strip():
+            return text[:start].rstrip(), text[start + 1 : -1].strip().lower()
     if suffix:
         parts = re.split(r"[\s_]+", text, maxsplit=1)
         if len(parts) == 2 and parts[1]:
