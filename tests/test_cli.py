@@ -220,3 +220,16 @@ def test_two_decimals_and_no_negative_zero(capsys: Capture) -> None:
     assert out.strip() == "885.20 0.00 270.00"
     _, out, _ = run(capsys, "fk", "-0", "0", "0", "0", "--si")
     assert "-0" not in out.split()
+
+
+def test_metres_with_degrees_on_any_command(capsys: pytest.CaptureFixture[str]) -> None:
+    # was: --si switched both units; metres with degrees could not be said
+    assert main(["ik", "0.7", "0.2", "0.67", "--length-unit", "m"]) == 0
+    assert capsys.readouterr().out.split() == ["15.9454", "55.8159", "-33.4782", "-22.3377"]
+    assert main(["fk", "15.95", "55.82", "-33.48", "-22.34", "--length-unit=m"]) == 0
+    x, y, z = (float(v) for v in capsys.readouterr().out.split())
+    assert abs(x - 0.7) < 1e-3 and abs(y - 0.2) < 1e-3 and abs(z - 0.67) < 1e-3
+    assert main(["ik", "700", "200", "670", "--si", "--length-unit", "mm"]) == 0  # wins over --si
+    assert capsys.readouterr().out.split()[0] == "0.2783"  # rad
+    assert main(["fk", "1", "2", "3", "4", "--length-unit", "km"]) == 2
+    assert "invalid choice: 'km'" in capsys.readouterr().err
