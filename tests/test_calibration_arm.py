@@ -82,8 +82,30 @@ def test_ik_statuses_and_refusals() -> None:
         arm.ik([3.0, 0.0, 0.5], strict=True)
     with pytest.raises(ck.InvalidArgumentError, match=r"^q_near: "):
         arm.ik([0.7, 0.2, 0.67], q_near=np.zeros(4))
-    with pytest.raises(ck.InvalidArgumentError, match=r"^target: .*ik_all"):
-        arm.ik_all([0.7, 0.2, 0.67])
+    with pytest.raises(ck.InvalidArgumentError, match=r"^pitch: "):
+        arm.ik([0.7, 0.2, 0.67], pitch=float("nan"))
+
+
+def test_every_branch_and_a_pitch_per_target() -> None:
+    arm = _calibrated()
+    pitches = np.array([0.0, 0.2, -0.1])
+    q = np.array([[0.3, 0.9, -0.6, 0.0], [-0.4, 1.2, -1.3, 0.0], [0.1, 0.5, -0.3, 0.0]])
+    theta = np.array([link.theta for link in arm.dh.links])
+    q[:, 3] = pitches - (q[:, 1:3] + theta[1:3]).sum(axis=1) - theta[3]
+    assert arm.within_limits(q).all()
+    targets = arm.tool_position(q)
+    solution = arm.ik(targets, pitch=pitches)
+    assert solution.all_ok
+    np.testing.assert_allclose(arm.tool_position(solution.q), targets, atol=1e-8)
+    np.testing.assert_allclose((solution.q + theta)[:, 1:].sum(axis=1), pitches, atol=1e-9)
+    every = arm.ik_all(targets, pitch=pitches)
+    assert every.q.shape == (3, 4, 4) and every.status.shape == (3, 4)
+    ok = np.asarray(every.ok)
+    assert ok[:, 0].all()  # the paper's branch, elbow up: the one ik() returns here
+    np.testing.assert_allclose(every.q[:, 0], solution.q, atol=1e-9)
+    reached = arm.tool_position(every.q[ok])
+    np.testing.assert_allclose(reached, np.broadcast_to(targets[:, None], (3, 4, 3))[ok], atol=1e-8)
+    assert np.isnan(every.q[~ok]).all()
 
 
 def test_it_pickles_with_its_calibration() -> None:

@@ -108,3 +108,14 @@ def test_base_and_instrument_targets_give_the_same_commands() -> None:
     assert float(np.max(base.residual)) < 1e-8  # in the base frame
     reached = case.real.measure(base.q, noise=0.0)
     assert np.linalg.norm(reached - in_instrument, axis=1).max() < 0.05e-3
+
+
+def test_a_singular_newton_system_does_not_sink_the_batch() -> None:
+    # numpy.linalg.solve of a stack raises for all rows when one is singular (the waist's
+    # column vanishes on its axis); the step falls back to the pseudo-inverse.
+    from cukekin.calibration._compensate import _steps
+
+    system = np.stack([np.eye(4), np.diag([0.0, 1.0, 1.0, 1.0])])
+    rhs = np.array([[1.0, 2.0, 3.0, 4.0], [1.0, 2.0, 3.0, 4.0]])
+    steps = _steps(system, rhs)
+    np.testing.assert_allclose(steps, [[1.0, 2.0, 3.0, 4.0], [0.0, 2.0, 3.0, 4.0]])

@@ -16,14 +16,14 @@ from typing import Any
 import numpy as np
 
 from .._errors import InvalidArgumentError
-from .._typing import FloatArray
-from .._validate import as_float, as_float_array, describe
+from .._typing import ArrayLike, FloatArray
+from .._validate import describe
 from ..cucumber._arm import CucumberArm
 from ..ik._solution import IKSolution
 from ..model._arm import Arm
 from ..model._dh import DHTable
 from ..model._kinematics import batch_q
-from ._compensate import solve
+from ._compensate import refine
 from ._model import Parameters
 
 __all__ = ["CalibratedCucumberArm"]
@@ -33,11 +33,11 @@ class CalibratedCucumberArm(CucumberArm):
     """A :class:`~cukekin.CucumberArm` whose geometry is a calibrated D-H table.
 
     Built by :attr:`cukekin.Calibration.arm`. FK, Jacobians, URDF and collision
-    geometry come from ``table``; the limits from ``nominal``; :meth:`ik` holds
-    the wrist pitch on the calibrated links (Newton from the nominal closed form,
-    to 1e-9 m). :attr:`lengths` are the nominal arm's (those of the closed form
-    that seeds the IK). The IK takes one ``pitch`` for the whole batch and no
-    ``q_near``; :meth:`ik_all` is the nominal closed form's only, so it is refused.
+    geometry come from ``table``; the limits from ``nominal``; :meth:`ik` and
+    :meth:`ik_all` hold the wrist pitch on the calibrated links (Newton from the
+    nominal closed form's branches, to 1e-9 m). :attr:`lengths` are the nominal
+    arm's (those of the closed form that seeds the IK). :meth:`ik` takes no
+    ``q_near`` (it refines the first branch inside the limits).
 
     Args:
         nominal: The arm the calibration started from.
@@ -115,13 +115,8 @@ class CalibratedCucumberArm(CucumberArm):
                 "None: the calibrated arm's IK refines the nominal closed form's first branch",
                 describe(q_near),
             )
-        angle = as_float(pitch, "pitch")
-        points = np.array(as_float_array(target, "target", last=3, finite=False))
-        q, status = solve(self._nominal, self._params, points.reshape(-1, 3), angle)
-        shape = points.shape[:-1]
-        solution = IKSolution(
-            points, q.reshape(*shape, 4), status.reshape(shape), angle, self.tool_position
-        )
+        seed = self._nominal.ik(target, pitch=pitch)  # validates target and pitch
+        solution = self._refined(seed, np.asarray(seed.pitch, dtype=np.float64))
         if strict and not solution.all_ok:
             raise self._ik.unreachable(solution)
         return solution
@@ -131,21 +126,42 @@ class CalibratedCucumberArm(CucumberArm):
         """False: :meth:`ik` refines the nominal closed form numerically."""
         return False
 
-    def ik_all(self, target: Any, *, pitch: float | Any = 0.0) -> IKSolution:
-        """Refused: the branches are the nominal closed form's (use :meth:`ik`).
+    def ik_all(self, target: Any, *, pitch: float | ArrayLike = 0.0) -> IKSolution:
+        """Every branch of the nominal closed form, each refined on the calibrated table.
 
         Args:
-            target: Tool positions in the base frame [m].
-            pitch: theta2 + theta3 + theta4 [rad].
+            target: Tool positions in the base frame [m], shape ``(..., 3)``.
+            pitch: theta2 + theta3 + theta4 [rad] of the calibrated links, a float
+                or one per target.
 
-        Raises:
-            InvalidArgumentError: always.
+        Returns:
+            An :class:`IKSolution` with ``q`` of shape ``(..., 4, 4)`` (branch,
+            joint), ``status`` ``(..., 4)`` and ``target`` broadcast to
+            ``(..., 4, 3)``; branch ``k`` is :data:`cukekin.IK_BRANCHES` ``[k]``.
         """
-        raise InvalidArgumentError(
-            "target",
-            "a call of ik(): the calibrated arm solves one branch (ik_all is the nominal "
-            "arm's closed form: calibration.nominal.ik_all)",
-            describe(target),
+        seed = self._nominal.ik_all(target, pitch=pitch)
+        per_branch = np.asarray(seed.pitch, dtype=np.float64)[..., None]  # (...) -> (..., 1)
+        return self._refined(seed, per_branch)
+
+    def _refined(self, seed: IKSolution, pitch: FloatArray) -> IKSolution:
+        """``seed`` (a nominal solution, any shape) refined by Newton where it is solved.
+
+        ``pitch`` broadcasts to the solution's rows (the targets' shape, and the
+        branch axis of :meth:`ik_all`).
+        """
+        targets = np.asarray(seed.target, dtype=np.float64)
+        shape = targets.shape[:-1]
+        goal = targets.reshape(-1, 3)
+        status = np.array(seed.status, dtype=np.int8).reshape(-1)
+        pitches = np.broadcast_to(pitch, shape).reshape(-1)
+        q = np.full((goal.shape[0], 4), np.nan)
+        rows = np.flatnonzero(np.asarray(seed.ok).reshape(-1))
+        guess = np.asarray(seed.q).reshape(-1, 4)[rows]
+        refined, failed = refine(self._nominal, self._params, goal[rows], guess, pitches[rows])
+        q[rows] = refined
+        status[rows[failed >= 0]] = failed[failed >= 0]
+        return IKSolution(
+            targets, q.reshape(*shape, 4), status.reshape(shape), seed.pitch, self.tool_position
         )
 
     def _summary_head(self) -> str:

@@ -23,7 +23,7 @@ from ..cucumber._arm import CucumberArm
 from ..ik._solution import IKStatus
 from ._model import Parameters, deflected_torque, jacobian, positions
 
-__all__ = ["TOLERANCE", "solve"]
+__all__ = ["TOLERANCE", "refine", "solve"]
 
 TOLERANCE = 1e-9
 """[m] Position residual of the model at which Newton stops (a nanometre: far
@@ -60,13 +60,37 @@ def solve(
     if solved.size == 0:
         return q, status
     guess = np.array(seed.q)[np.asarray(seed.ok)]
+    refined, failed = refine(nominal, params, targets[solved], guess, np.full(solved.size, pitch))
+    status[solved[failed >= 0]] = failed[failed >= 0]
+    q[solved] = refined
+    return q, status
+
+
+def refine(
+    nominal: CucumberArm, params: Parameters, goal: FloatArray, guess: FloatArray, pitch: FloatArray
+) -> tuple[FloatArray, Int8Array]:
+    """Newton from the seeds ``guess`` ``(M, 4)`` to the targets ``goal`` ``(M, 3)``.
+
+    Args:
+        nominal: The nominal arm (limits, masses).
+        params: The model, in the frame of ``goal``.
+        goal: Tool targets [m], ``(M, 3)``, finite.
+        guess: Seeds [rad], ``(M, 4)``, finite.
+        pitch: theta2 + theta3 + theta4 [rad] of the (deflected) links, ``(M,)``.
+
+    Returns:
+        The commanded angles ``(M, 4)``, NaN where not solved, and per row -1
+        (solved) or the status code of the failure (``OUT_OF_REACH``: Newton did
+        not converge; ``JOINT_LIMIT``: it did, outside the limits).
+    """
+    count = goal.shape[0]
     base = nominal.dh.transform_dh0_to_base
     nominal_theta = np.array([link.theta for link in nominal.dh.links])
     shift_theta = params.theta - nominal_theta
-    goal = targets[solved]
-    converged = np.zeros(solved.size, dtype=bool)
+    converged = np.zeros(count, dtype=bool)
     rigid = not params.compliance.any()
-    for _ in range(_ITERATIONS):
+    guess = np.array(guess, dtype=np.float64)
+    for _ in range(_ITERATIONS if count else 0):
         torque = (  # a rigid model (the calibrated arm's IK) needs no gravity
             np.zeros_like(guess) if rigid else deflected_torque(nominal, params, guess)
         )
@@ -76,14 +100,28 @@ def solve(
         if converged.all():
             break
         jac = jacobian(params, base, guess, torque)[:, :, 6 : 6 + 16 : 4]  # the theta columns
-        system = np.concatenate(
-            [jac, np.broadcast_to([[[0.0, 1.0, 1.0, 1.0]]], (solved.size, 1, 4))], 1
-        )
+        system = np.concatenate([jac, np.broadcast_to([[[0.0, 1.0, 1.0, 1.0]]], (count, 1, 4))], 1)
         rhs = np.concatenate([error, wrist[:, None]], axis=1)
-        guess = guess + np.linalg.solve(system, rhs[..., None])[..., 0]
-    inside = nominal.within_limits(guess)
+        guess = guess + _steps(system, rhs)
+    inside = nominal.within_limits(guess) if count else np.zeros(0, dtype=bool)
     good = converged & inside & np.isfinite(guess).all(axis=1)
-    status[solved[~converged]] = int(IKStatus.OUT_OF_REACH)
-    status[solved[converged & ~inside]] = int(IKStatus.JOINT_LIMIT)
-    q[solved[good]] = guess[good]
-    return q, status
+    failed = np.full(count, -1, dtype=np.int8)
+    failed[~converged] = int(IKStatus.OUT_OF_REACH)
+    failed[converged & ~inside] = int(IKStatus.JOINT_LIMIT)
+    q = np.full((count, 4), np.nan)
+    q[good] = guess[good]
+    return q, failed
+
+
+def _steps(system: FloatArray, rhs: FloatArray) -> FloatArray:
+    """Newton steps ``(M, 4)``: ``solve``, or the pseudo-inverse when a row's system is singular.
+
+    (On the waist axis the waist's column vanishes: ``numpy.linalg.solve`` of the
+    stack would raise for every row.)
+    """
+    try:
+        raw = np.linalg.solve(system, rhs[..., None])
+    except np.linalg.LinAlgError:
+        raw = np.linalg.pinv(system) @ rhs[..., None]
+    steps: FloatArray = np.asarray(raw[..., 0], dtype=np.float64)
+    return steps
