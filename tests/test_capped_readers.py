@@ -119,3 +119,55 @@ def test_cli_calibrate_on_dev_zero_is_one_line(
     _, err = capsys.readouterr()
     assert code == 2 and err.startswith("cukekin calibrate: error: path: ")
     assert "MAX_MEASUREMENT_BYTES" in err and "Traceback" not in err
+
+
+# The writers of the calibration files: into a FIFO with no reader, a write blocked for ever.
+WRITERS = {
+    "Calibration.save": (
+        "from tests.calibration_cases import fitted\nfitted(compliance=False).save(PATH)"
+    ),
+    "write_measurements": (
+        "ck.write_measurements(PATH, [[0.1, 0.2, -0.3, 0.1]], [[0.7, 0.2, 0.67]], "
+        "('waist', 'shoulder', 'elbow', 'wrist'))"
+    ),
+    "cli calibrate --urdf": (
+        "sys.exit(main(['calibrate', 'docs/data/measurements.csv', '--urdf', PATH]))"
+    ),
+}
+
+
+@needs_fifo
+@pytest.mark.parametrize("writer", sorted(WRITERS))
+def test_a_fifo_is_not_written_into(tmp_path: Path, writer: str) -> None:
+    fifo = tmp_path / "out.json"
+    os.mkfifo(fifo)
+    body = "\n".join(f"    {line}" for line in WRITERS[writer].splitlines())
+    code = (
+        "import sys\n"
+        "import cukekin as ck\n"
+        "from cukekin.app.cli import main\n"
+        f"PATH = {str(fifo)!r}\n"
+        "try:\n"
+        f"{body}\n"
+        "except ck.InvalidArgumentError as error:\n"
+        "    print(error)\n"
+        "    sys.exit(0)\n"
+        "sys.exit(5)\n"
+    )
+    root = Path(__file__).resolve().parents[1]
+    run = subprocess.run(
+        [sys.executable, "-c", code], timeout=120, capture_output=True, text=True, cwd=root
+    )
+    assert run.returncode in (0, 2), (run.returncode, run.stdout, run.stderr[-2000:])
+    assert "not a regular file" in run.stdout + run.stderr or "not a pipe" in run.stdout
+
+
+def test_a_save_replaces_the_file_whole(tmp_path: Path) -> None:
+    path = tmp_path / "m.csv"
+    path.write_text("old")
+    link = tmp_path / "link.csv"
+    link.symlink_to(path)
+    ck.write_measurements(link, [[0.1, 0.2, -0.3, 0.1]], [[0.7, 0.2, 0.67]], ("a", "b", "c", "d"))
+    assert path.read_text() == "old"  # the symlink is replaced, its target left alone
+    assert not link.is_symlink() and ck.read_measurements(link).joint_names == ("a", "b", "c", "d")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link.csv", "m.csv"]  # no temporary left

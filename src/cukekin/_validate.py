@@ -17,10 +17,12 @@ view of the caller's buffer, so functions that keep an argument use
 
 from __future__ import annotations
 
+import contextlib
 import math
 import numbers
 import os
 import stat
+import tempfile
 from typing import Any, TypeVar
 
 import numpy as np
@@ -49,6 +51,7 @@ __all__ = [
     "read_text_capped",
     "result_array",
     "rotation_tolerance",
+    "write_text_atomic",
 ]
 
 MIN_LENGTH = 1e-6
@@ -169,6 +172,55 @@ def read_text_capped(path: object, argument: str, expected: str, *, cap: int, ca
     except UnicodeDecodeError as exc:
         shown = repr(os.fspath(path)) if isinstance(path, (str, os.PathLike)) else describe(path)
         raise InvalidArgumentError(argument, f"{expected} in UTF-8", f"{shown} ({exc})") from None
+
+
+def write_text_atomic(path: object, text: str, argument: str, expected: str) -> None:
+    """Write ``text`` (UTF-8) to ``path`` whole or not at all, never into a FIFO or device.
+
+    The text goes to a temporary file in the same folder, which then replaces
+    ``path`` (``os.replace``: a reader sees the old file or the new one, never half
+    of one; a symlink at ``path`` is replaced, its target left alone). An existing
+    FIFO, socket, device or folder at ``path`` is refused (writing into a FIFO with
+    no reader would block for ever).
+
+    Args:
+        path: a ``str`` or ``os.PathLike`` naming the file.
+        text: What to write.
+        argument: the caller's argument name, for the error.
+        expected: what the caller wanted, in a few words ("a writable file").
+
+    Raises:
+        InvalidArgumentError: ``path`` is no path, is something other than a
+            regular file, or cannot be written (the message names ``argument``).
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise InvalidArgumentError(argument, f"{expected} (a str or os.PathLike)", describe(path))
+    name = os.fspath(path)
+    shown = repr(name)
+    try:
+        mode = os.stat(name).st_mode
+    except FileNotFoundError:
+        mode = None
+    except (OSError, ValueError) as exc:
+        raise InvalidArgumentError(argument, expected, f"{shown} ({exc})") from None
+    if mode is not None and not stat.S_ISREG(mode):
+        raise InvalidArgumentError(
+            argument, f"{expected} (a regular file, not a pipe, socket, device or folder)", shown
+        )
+    folder = os.path.dirname(os.path.abspath(name))
+    temporary = None
+    try:
+        fd, temporary = tempfile.mkstemp(prefix=".cukekin-", suffix=".tmp", dir=folder)
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+        os.replace(temporary, name)
+        temporary = None
+    except (OSError, ValueError) as exc:
+        raise InvalidArgumentError(argument, expected, f"{shown} ({exc})") from None
+    finally:
+        if temporary is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(temporary)
 
 
 def describe(value: object) -> str:

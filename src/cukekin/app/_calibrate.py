@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
+import stat
 import sys
 from pathlib import Path
 
@@ -62,6 +64,14 @@ def _table(calibration: Calibration, units: Units) -> list[str]:
     return lines
 
 
+def _special(path: Path) -> bool:
+    """Whether ``path`` exists and is no regular file (a FIFO, socket, device or folder)."""
+    try:
+        return not stat.S_ISREG(os.stat(path).st_mode)
+    except OSError:  # missing (it will be created) or unreadable (the write says why)
+        return False
+
+
 def _same_file(one: Path, other: Path) -> bool:
     try:
         return one.resolve() == other.resolve()
@@ -86,6 +96,11 @@ def cmd_calibrate(args: argparse.Namespace, units: Units) -> int:
         )
     result = calibrate(arm, data.q, data.positions, compliance=args.compliance)
     urdf = Path(args.urdf) if args.urdf else default_urdf_path(args.measurements, args.output)
+    if _special(urdf):  # a FIFO with no reader would block the write for ever
+        option = "--urdf" if args.urdf else "--output"
+        raise CliError(
+            f"{option}: cannot write {urdf}: not a regular file (a folder, pipe, socket or device)"
+        )
     try:
         urdf.write_text(result.arm.urdf)
     except OSError as error:

@@ -23,7 +23,13 @@ import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float_array, describe, frozen_copy, read_text_capped
+from .._validate import (
+    as_float_array,
+    describe,
+    frozen_copy,
+    read_text_capped,
+    write_text_atomic,
+)
 
 __all__ = [
     "MAX_MEASUREMENT_BYTES",
@@ -322,7 +328,4 @@ def write_measurements(
         lines.append(
             ",".join(f"{v:.4f}" for v in angles) + "," + ",".join(f"{v:.4f}" for v in point)
         )
-    try:
-        target.write_text("\n".join(lines) + "\n")
-    except OSError as error:
-        raise InvalidArgumentError("path", "a writable file", f"{path!s} ({error})") from None
+    write_text_atomic(target, "\n".join(lines) + "\n", "path", "a writable file")

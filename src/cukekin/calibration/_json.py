@@ -16,7 +16,7 @@ from typing import Any, TypeVar
 import numpy as np
 
 from .._errors import CukekinError, InvalidArgumentError
-from .._validate import describe, read_text_capped
+from .._validate import describe, read_text_capped, write_text_atomic
 from ..cucumber._arm import CucumberArm
 from ..model._arm import Arm
 from ..model._dh import DHLink, DHTable
@@ -135,10 +135,7 @@ def save_calibration(calibration: Mapping[str, Any], path: str | os.PathLike[str
         "iterations": calibration["iterations"],
         "rms": calibration["rms"],
     }
-    try:
-        target.write_text(json.dumps(document, indent=1) + "\n")
-    except OSError as error:
-        raise InvalidArgumentError("path", "a writable file", f"{path!s} ({error})") from None
+    write_text_atomic(target, json.dumps(document, indent=1) + "\n", "path", "a writable file")
 
 
 def _check_counts(document: dict[str, Any]) -> None:
