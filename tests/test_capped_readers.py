@@ -171,3 +171,15 @@ def test_a_save_replaces_the_file_whole(tmp_path: Path) -> None:
     assert path.read_text() == "old"  # the symlink is replaced, its target left alone
     assert not link.is_symlink() and ck.read_measurements(link).joint_names == ("a", "b", "c", "d")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["link.csv", "m.csv"]  # no temporary left
+
+
+def test_a_saved_file_gets_the_mode_a_plain_write_gives(tmp_path: Path) -> None:
+    # mkstemp's temporary is 0600: the saved file must not become private
+    fresh = tmp_path / "fresh.csv"
+    plain = tmp_path / "plain.txt"
+    plain.write_text("x")
+    ck.write_measurements(fresh, [[0.1, 0.2, -0.3, 0.1]], [[0.7, 0.2, 0.67]], ("a", "b", "c", "d"))
+    assert fresh.stat().st_mode & 0o777 == plain.stat().st_mode & 0o777
+    os.chmod(fresh, 0o640)
+    ck.write_measurements(fresh, [[0.1, 0.2, -0.3, 0.1]], [[0.7, 0.2, 0.67]], ("a", "b", "c", "d"))
+    assert fresh.stat().st_mode & 0o777 == 0o640  # an existing file keeps its mode

@@ -174,6 +174,18 @@ def read_text_capped(path: object, argument: str, expected: str, *, cap: int, ca
         raise InvalidArgumentError(argument, f"{expected} in UTF-8", f"{shown} ({exc})") from None
 
 
+def _new_file_mode() -> int:
+    """``0o666`` less the process's umask (read from /proc: ``os.umask`` would set it)."""
+    try:
+        with open("/proc/self/status", encoding="ascii", errors="replace") as status:
+            for line in status:
+                if line.startswith("Umask:"):
+                    return 0o666 & ~int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    return 0o644
+
+
 def write_text_atomic(path: object, text: str, argument: str, expected: str) -> None:
     """Write ``text`` (UTF-8) to ``path`` whole or not at all, never into a FIFO or device.
 
@@ -211,6 +223,8 @@ def write_text_atomic(path: object, text: str, argument: str, expected: str) -> 
     temporary = None
     try:
         fd, temporary = tempfile.mkstemp(prefix=".cukekin-", suffix=".tmp", dir=folder)
+        # mkstemp makes the file 0600: give it the mode a plain write would (the old file's).
+        os.fchmod(fd, stat.S_IMODE(mode) if mode is not None else _new_file_mode())
         with os.fdopen(fd, "w", encoding="utf-8") as handle:
             handle.write(text)
         os.replace(temporary, name)
