@@ -31,6 +31,7 @@ from ._errors import (
 from ._simd import warn_if_capped as _warn_if_capped
 from ._threads import num_threads, set_num_threads
 from .calibration import (
+    CalibratedCucumberArm,
     Calibration,
     CalibrationParameter,
     Measurements,
@@ -186,6 +187,7 @@ __all__ = [
     "BoxObstacle",
     "BusError",
     "CAN_PERIOD",
+    "CalibratedCucumberArm",
     "Calibration",
     "CalibrationParameter",
     "CapsuleObstacle",

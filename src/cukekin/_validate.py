@@ -17,15 +17,17 @@ view of the caller's buffer, so functions that keep an argument use
 
 from __future__ import annotations
 
+import contextlib
 import math
 import numbers
 import os
 import stat
+import tempfile
 from typing import Any, TypeVar
 
 import numpy as np
 
-from ._errors import InvalidArgumentError, NonFiniteError, ShapeError
+from ._errors import InvalidArgumentError, NonFiniteError, ShapeError, quantity
 from ._typing import ArrayLike, FloatArray
 
 __all__ = [
@@ -45,9 +47,11 @@ __all__ = [
     "describe",
     "frozen",
     "frozen_copy",
+    "read_bytes_capped",
     "read_text_capped",
     "result_array",
     "rotation_tolerance",
+    "write_text_atomic",
 ]
 
 MIN_LENGTH = 1e-6
@@ -85,11 +89,15 @@ def frozen_copy(value: ArrayLike, dtype: type[np.generic] | None = None) -> np.n
     return frozen(np.array(value, dtype=dtype, copy=True))
 
 
-def read_text_capped(path: object, argument: str, expected: str, *, cap: int, cap_name: str) -> str:
-    """The UTF-8 text of the file at ``path``, refused beyond ``cap`` bytes.
+def read_bytes_capped(
+    path: object, argument: str, expected: str, *, cap: int, cap_name: str
+) -> bytes:
+    """The bytes of the file at ``path``, refused beyond ``cap`` bytes: the one capped reader.
 
-    Reads at most ``cap + 1`` bytes, so ``/dev/zero`` or a huge file costs no
-    more than the cap.
+    Reads at most ``cap + 1`` bytes, so ``/dev/zero``, a huge or a sparse file
+    costs no more than the cap. The file is opened without blocking, and a FIFO,
+    a socket or a folder is refused at once (a FIFO with no writer would block
+    ``open`` and ``read`` forever, where Ctrl-C cannot stop it).
 
     Args:
         path: a ``str`` or ``os.PathLike`` naming the file.
@@ -99,12 +107,12 @@ def read_text_capped(path: object, argument: str, expected: str, *, cap: int, ca
         cap_name: the public constant that holds ``cap`` ("MAX_SCENE_BYTES").
 
     Returns:
-        The decoded text.
+        The file's bytes.
 
     Raises:
         InvalidArgumentError: ``path`` is no path or has a NUL byte, the file
-            cannot be read, is longer than ``cap`` or is not UTF-8; the message
-            names ``argument``, the file and (when too long) ``cap_name``.
+            cannot be read, is a FIFO, socket or folder, or is longer than ``cap``; the
+            message names ``argument``, the file and (when too long) ``cap_name``.
     """
     if not isinstance(path, (str, os.PathLike)):
         raise InvalidArgumentError(argument, f"{expected} (a str or os.PathLike)", describe(path))
@@ -136,10 +144,97 @@ def read_text_capped(path: object, argument: str, expected: str, *, cap: int, ca
         raise InvalidArgumentError(
             argument, f"{expected} of at most {cap_name} = {cap} bytes", f"a larger file {shown}"
         )
+    return data
+
+
+def read_text_capped(path: object, argument: str, expected: str, *, cap: int, cap_name: str) -> str:
+    """The UTF-8 text of the file at ``path``, refused beyond ``cap`` bytes.
+
+    :func:`read_bytes_capped`, then decoded (a UTF-8 byte-order mark is kept:
+    ``utf-8-sig`` callers strip it).
+
+    Args:
+        path: a ``str`` or ``os.PathLike`` naming the file.
+        argument: the caller's argument name, for the error.
+        expected: what the caller wanted, in a few words ("a readable scene file").
+        cap: the most bytes accepted.
+        cap_name: the public constant that holds ``cap`` ("MAX_SCENE_BYTES").
+
+    Returns:
+        The decoded text.
+
+    Raises:
+        InvalidArgumentError: as :func:`read_bytes_capped`, or the file is not UTF-8.
+    """
+    data = read_bytes_capped(path, argument, expected, cap=cap, cap_name=cap_name)
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
+        shown = repr(os.fspath(path)) if isinstance(path, (str, os.PathLike)) else describe(path)
         raise InvalidArgumentError(argument, f"{expected} in UTF-8", f"{shown} ({exc})") from None
+
+
+def _new_file_mode() -> int:
+    """``0o666`` less the process's umask (read from /proc: ``os.umask`` would set it)."""
+    try:
+        with open("/proc/self/status", encoding="ascii", errors="replace") as status:
+            for line in status:
+                if line.startswith("Umask:"):
+                    return 0o666 & ~int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    return 0o644
+
+
+def write_text_atomic(path: object, text: str, argument: str, expected: str) -> None:
+    """Write ``text`` (UTF-8) to ``path`` whole or not at all, never into a FIFO or device.
+
+    The text goes to a temporary file in the same folder, which then replaces
+    ``path`` (``os.replace``: a reader sees the old file or the new one, never half
+    of one; a symlink at ``path`` is replaced, its target left alone). An existing
+    FIFO, socket, device or folder at ``path`` is refused (writing into a FIFO with
+    no reader would block for ever).
+
+    Args:
+        path: a ``str`` or ``os.PathLike`` naming the file.
+        text: What to write.
+        argument: the caller's argument name, for the error.
+        expected: what the caller wanted, in a few words ("a writable file").
+
+    Raises:
+        InvalidArgumentError: ``path`` is no path, is something other than a
+            regular file, or cannot be written (the message names ``argument``).
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise InvalidArgumentError(argument, f"{expected} (a str or os.PathLike)", describe(path))
+    name = os.fspath(path)
+    shown = repr(name)
+    try:
+        mode = os.stat(name).st_mode
+    except FileNotFoundError:
+        mode = None
+    except (OSError, ValueError) as exc:
+        raise InvalidArgumentError(argument, expected, f"{shown} ({exc})") from None
+    if mode is not None and not stat.S_ISREG(mode):
+        raise InvalidArgumentError(
+            argument, f"{expected} (a regular file, not a pipe, socket, device or folder)", shown
+        )
+    folder = os.path.dirname(os.path.abspath(name))
+    temporary = None
+    try:
+        fd, temporary = tempfile.mkstemp(prefix=".cukekin-", suffix=".tmp", dir=folder)
+        # mkstemp makes the file 0600: give it the mode a plain write would (the old file's).
+        os.fchmod(fd, stat.S_IMODE(mode) if mode is not None else _new_file_mode())
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+        os.replace(temporary, name)
+        temporary = None
+    except (OSError, ValueError) as exc:
+        raise InvalidArgumentError(argument, expected, f"{shown} ({exc})") from None
+    finally:
+        if temporary is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(temporary)
 
 
 def describe(value: object) -> str:
@@ -433,7 +528,11 @@ def as_float(
     low = -math.inf if minimum is None else minimum
     high = math.inf if maximum is None else maximum
     if not low <= number <= high:
-        raise InvalidArgumentError(name, f"a number in [{low!r}, {high!r}]{suffix}", repr(number))
+        raise InvalidArgumentError(
+            name,
+            f"a number in [{quantity(low, digits=12)}, {quantity(high, digits=12)}]{suffix}",
+            repr(number),
+        )
     return number
 
 

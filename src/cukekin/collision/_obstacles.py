@@ -12,7 +12,7 @@ from typing import ClassVar, Literal
 
 import numpy as np
 
-from .._errors import InvalidArgumentError, ShapeError
+from .._errors import InvalidArgumentError, ShapeError, quantities, quantity
 from .._typing import FloatArray, IntArray
 from .._validate import (
     MAX_LENGTH,
@@ -135,6 +135,10 @@ class CapsuleObstacle:
         object.__setattr__(self, "p1", p1)
         object.__setattr__(self, "radius", _radius(self.radius))
 
+    def summary(self) -> str:
+        """The detail: for this small record, its one-line :func:`repr`."""
+        return repr(self)
+
     @property
     def length(self) -> float:
         """Length of the axis [m] (the capsule is this plus two radii long)."""
@@ -168,6 +172,10 @@ class BoxObstacle:
         object.__setattr__(self, "size", sides)
         object.__setattr__(self, "rotation", _rotation(self.rotation))
 
+    def summary(self) -> str:
+        """The detail: for this small record, its one-line :func:`repr`."""
+        return repr(self)
+
     @property
     def rotation_matrix(self) -> FloatArray:
         """Box-to-base rotation, shape ``(3, 3)``."""
@@ -194,6 +202,10 @@ class SphereObstacle:
         object.__setattr__(self, "name", _name(self.name))
         object.__setattr__(self, "center", _point(self.center, "center"))
         object.__setattr__(self, "radius", _radius(self.radius))
+
+    def summary(self) -> str:
+        """The detail: for this small record, its one-line :func:`repr`."""
+        return repr(self)
 
 
 @dataclass(frozen=True, eq=False)
@@ -228,6 +240,20 @@ class PointsObstacle:
             raise InvalidArgumentError("points", f"coordinates within {MAX_LENGTH:g} m", "larger")
         object.__setattr__(self, "points", frozen_copy(points, np.float64))
         object.__setattr__(self, "radius", _radius(self.radius))
+
+    def __repr__(self) -> str:
+        """One line: name, count, radius and bounding box [m] (:meth:`summary`: the points)."""
+        low, high = self.points.min(axis=0), self.points.max(axis=0)
+        return (
+            f"PointsObstacle({self.name!r}, {self.points.shape[0]} points, radius "
+            f"{quantity(self.radius, 'm')}, within {quantities(low)} .. {quantities(high, 'm')})"
+        )
+
+    def summary(self) -> str:
+        """The detail: :func:`repr`, then the first 5 points [m]."""
+        rows = [f"  {quantities(p, 'm')}" for p in self.points[:5]]
+        more = self.points.shape[0] - len(rows)
+        return "\n".join([repr(self), *rows, *([f"  ... {more} more"] if more > 0 else [])])
 
 
 def _scale(value: object) -> tuple[float, float, float]:
@@ -334,6 +360,32 @@ class MeshObstacle:
                 "(1, 1, 1) for a mesh from arrays (its vertices are in metres: scale them)",
                 repr(self.scale),
             )
+
+    def __repr__(self) -> str:
+        """One line: name, counts, the file and where the mesh's origin is [m]."""
+        source = f"from {self.path!r}" if self.path is not None else "from arrays"
+        origin = self.transform_mesh_to_base[:3, 3]
+        return (
+            f"MeshObstacle({self.name!r}, {self.vertices.shape[0]} vertices, "
+            f"{self.triangles.shape[0]} triangles, {source}, scale {quantities(self.scale)}, "
+            f"origin at {quantities(origin, 'm')})"
+        )
+
+    def summary(self) -> str:
+        """The detail: :func:`repr`, the bounding box in the base frame [m] and the pose."""
+        placed = self.vertices_in_base
+        rows = [
+            f"  [{' '.join(f'{v:>10.6g}' for v in row)}]" for row in self.transform_mesh_to_base
+        ]
+        return "\n".join(
+            [
+                repr(self),
+                f"  within {quantities(placed.min(axis=0))} .. "
+                f"{quantities(placed.max(axis=0), 'm')}"
+                " (base frame); mesh-to-base:",
+                *rows,
+            ]
+        )
 
     @property
     def transform_mesh_to_base(self) -> FloatArray:
