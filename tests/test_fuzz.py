@@ -354,7 +354,7 @@ def test_awkward_values_known_to_leak(key: tuple[str, str]) -> None:
 
 def test_the_table_covers_every_public_callable() -> None:
     covered = {spec.name.split(".")[0].split("(")[0] for spec in SPECS}
-    # Enums (Reach among them), the functions without arguments (nothing to fuzz), and PlannedPath (the
+    # Enums (Reach too), the functions without arguments (nothing to fuzz), and PlannedPath (the
     # result type of plan_path: an ndarray, built by the planner only).
     skipped = (
         "Convention",

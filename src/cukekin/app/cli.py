@@ -4,8 +4,8 @@
 stderr (and a JSON object on stdout under ``--json``) with its exit code:
 0 done, 1 a valid question whose answer is no, 2 bad input. The commands live
 in ``_commands`` (urdf, fk, ik, demo, bench), ``_batch`` (ik from stdin or a
-file), ``_plan``, ``_row``, ``_calibrate``, ``_view`` and ``_servo``; the parser, with units and defaults in
-the active unit system, in ``_parser``.
+file), ``_plan``, ``_row``, ``_calibrate``, ``_view`` and ``_servo``; the parser, with
+units and defaults in the active unit system, in ``_parser``.
 """
 
 from __future__ import annotations
@@ -22,8 +22,8 @@ from ._commands import cmd_bench, cmd_demo, cmd_fk, cmd_ik, cmd_urdf
 from ._common import dump
 from ._parser import build_parser
 from ._plan import cmd_plan
-from ._servo import cmd_servo
 from ._row import cmd_row
+from ._servo import cmd_servo
 from ._units import CliError, Units
 from ._view import cmd_view
 
