@@ -155,7 +155,9 @@ class _Planner:
         seen = 0
         samples = self.refused[::-1]
         for lo in range(0, len(samples), 8):  # newest first, 8 clearances a batch
-            if time.perf_counter() > self.deadline:
+            # The first batch always (microseconds): a loaded machine may reach the
+            # report's deadline before it, and the report would then name no pair.
+            if lo and time.perf_counter() > self.deadline:
                 break
             _, arm, other = self.checker._clearance(np.ascontiguousarray(samples[lo : lo + 8]))
             for a, o in zip(arm.tolist(), other.tolist(), strict=True):

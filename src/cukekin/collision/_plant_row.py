@@ -145,7 +145,9 @@ def plant_row(
     stem_bottoms = np.array([b for b, _ in stems]).reshape(-1, 3)
     stem_tops = np.array([t for _, t in stems]).reshape(-1, 3)
     # Only plants this close (in indices) can hold a fruit or stem within reach of a fruit.
-    near = int(min(count, math.ceil((2.0 * _FRUIT_OFFSET + 2.0 * _FRUIT_RADIUS + _GAP) / spacing)))
+    # How many neighbours a fruit can touch (a subnormal spacing gives inf: every plant).
+    reach_in_plants = (2.0 * _FRUIT_OFFSET + 2.0 * _FRUIT_RADIUS + _GAP) / spacing
+    near = count if reach_in_plants >= count else math.ceil(reach_in_plants)
     fruit: list[FloatArray] = []  # the centres, plant by plant
     first: list[int] = []  # index of each plant's first fruit in ``fruit``
     names: list[str] = []
