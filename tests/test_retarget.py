@@ -97,7 +97,7 @@ def test_a_braking_joint_overshoots_and_comes_back() -> None:
         ({"jmax": 0.0}, "jmax", ck.InvalidArgumentError),
         ({"jmax": -1.0}, "jmax", ck.InvalidArgumentError),
         ({"vmax": [1.0, 2.0]}, "vmax", ck.ShapeError),
-        ({"amax": math.inf}, "amax", ck.InvalidArgumentError),
+        ({"amax": math.nan}, "amax", ck.InvalidArgumentError),  # inf is "no limit"
         ({"q": [math.nan]}, "q", ck.NonFiniteError),
         ({"period": 0.0}, "period", ck.InvalidArgumentError),
     ],

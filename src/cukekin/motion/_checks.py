@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -117,12 +117,15 @@ class LimitCheck:
         acceleration_ratio: Peak |ddq| / amax per joint (NaN likewise).
         position_ok: Whether every sample is inside [lower, upper], shape
             ``(..., J)`` (True where positions were not checked).
+        jerk_ratio: Peak |diff(ddq) / dt| / jmax per joint, shape ``(..., J)``
+            (NaN when the jerk was not checked; an empty array given: not checked).
     """
 
     ok: bool
     velocity_ratio: FloatArray
     acceleration_ratio: FloatArray
     position_ok: BoolArray
+    jerk_ratio: FloatArray = field(default_factory=lambda: np.zeros(0))
 
     def __post_init__(self) -> None:
         if not isinstance(self.ok, (bool, np.bool_)):
@@ -146,11 +149,23 @@ class LimitCheck:
         object.__setattr__(self, "velocity_ratio", v)
         object.__setattr__(self, "acceleration_ratio", a)
         object.__setattr__(self, "position_ok", frozen_copy(inside, np.bool_))
+        j = frozen_copy(as_float_array(self.jerk_ratio, "jerk_ratio", finite=False), np.float64)
+        if j.size == 0 and v.size != 0:  # not given: not checked
+            j = frozen_copy(np.full(v.shape, np.nan), np.float64)
+        if j.shape != v.shape:
+            raise ShapeError("jerk_ratio", f"the shape of velocity_ratio {v.shape}", f"{j.shape}")
+        object.__setattr__(self, "jerk_ratio", j)
 
     def __reduce__(self) -> tuple[Any, ...]:
         # Through the constructor, so copies and pickles stay read-only (numpy pickles
         # an array without its read-only flag).
-        fields = (self.ok, self.velocity_ratio, self.acceleration_ratio, self.position_ok)
+        fields = (
+            self.ok,
+            self.velocity_ratio,
+            self.acceleration_ratio,
+            self.position_ok,
+            self.jerk_ratio,
+        )
         return (LimitCheck, fields)
 
 
@@ -176,6 +191,7 @@ def check_limits(
     amax: ArrayLike | None = None,
     lower: ArrayLike | None = None,
     upper: ArrayLike | None = None,
+    jmax: ArrayLike | None = None,
     rtol: float = 1e-9,
 ) -> LimitCheck:
     """Check a sampled trajectory against joint limits, sample by sample.
@@ -197,6 +213,10 @@ def check_limits(
         amax: Acceleration limits [rad/s^2] > 0, scalar or ``(J,)``, or None.
         lower: Lower position limits [rad], scalar or ``(J,)``, or None.
         upper: Upper position limits [rad], scalar or ``(J,)``, or None.
+        jmax: Jerk limits [rad/s^3] > 0, scalar or ``(J,)``, or None (an arm
+            has none: only a given one is checked). The jerk is the finite
+            difference of the sampled accelerations, ``diff(ddq) / diff(t)``,
+            as the time-optimal laws keep it.
         rtol: Relative slack on the rate limits, in [0, 1e-3] (a trajectory
             timed by :func:`min_duration` touches them).
 
@@ -219,30 +239,43 @@ def check_limits(
         amax = arm.acceleration_limit if amax is None else amax
         lower = arm.lower if lower is None else lower
         upper = arm.upper if upper is None else upper
-    if vmax is None and amax is None and lower is None and upper is None:
+    if vmax is None and amax is None and lower is None and upper is None and jmax is None:
         raise InvalidArgumentError(
-            "arm", "an Arm, or at least one of vmax, amax, lower, upper", "no limits to check"
+            "arm", "an Arm, or at least one of vmax, amax, jmax, lower, upper", "no limits to check"
         )
     rtol = as_float(rtol, "rtol", nonnegative=True)
     if rtol > 1e-3:
         raise InvalidArgumentError("rtol", "a relative slack in [0, 1e-3]", repr(rtol))
     v, a = _limit(vmax, "vmax", joints, True), _limit(amax, "amax", joints, True)
     lo, hi = _limit(lower, "lower", joints, False), _limit(upper, "upper", joints, False)
+    j = _limit(jmax, "jmax", joints, True)
     nan = np.full((*trajectory.q.shape[:-2], joints), np.nan)
     v_peak, a_peak = _peak_rates(trajectory)
     with np.errstate(over="ignore"):  # inf: a limit too tiny for the motion (documented)
         v_ratio = nan if v is None else v_peak / v
         a_ratio = nan if a is None else a_peak / a
+        j_ratio = nan if j is None else _peak_jerk(trajectory) / j
     inside = np.ones_like(nan, dtype=bool)
     if lo is not None:
         inside &= (trajectory.q >= lo).all(axis=-2)
     if hi is not None:
         inside &= (trajectory.q <= hi).all(axis=-2)
     ok = bool(inside.all())
-    for limit, ratio in ((v, v_ratio), (a, a_ratio)):
+    for limit, ratio in ((v, v_ratio), (a, a_ratio), (j, j_ratio)):
         if limit is not None:
             ok = ok and bool((ratio <= 1.0 + rtol).all())
-    return LimitCheck(ok, np.asarray(v_ratio), np.asarray(a_ratio), inside)
+    return LimitCheck(ok, np.asarray(v_ratio), np.asarray(a_ratio), inside, np.asarray(j_ratio))
+
+
+def _peak_jerk(trajectory: Trajectory) -> FloatArray:
+    """The largest ``|diff(ddq) / diff(t)|`` per joint (0 for fewer than two samples)."""
+    ddq = trajectory.ddq
+    shape = (*ddq.shape[:-2], ddq.shape[-1])
+    if ddq.shape[-2] < 2:
+        return np.zeros(shape)
+    h = np.diff(np.asarray(trajectory.t, dtype=np.float64))[:, None]
+    with np.errstate(over="ignore", invalid="ignore"):
+        return np.asarray((np.abs(np.diff(ddq, axis=-2)) / h).max(axis=-2))
 
 
 def _peak_rates(trajectory: Trajectory) -> tuple[FloatArray, FloatArray]:

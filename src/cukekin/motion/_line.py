@@ -347,6 +347,13 @@ def _line_move(
     v_lim, a_lim = rate_limits(arm, vmax, amax)
     if law not in TIME_LAWS:
         raise InvalidArgumentError("law", f"one of {list(TIME_LAWS)}", repr(law))
+    if law == "cycloid" and jmax is not None:
+        # The cycloid's jerk is set by its duration alone: a jmax it ignored would be a lie.
+        raise InvalidArgumentError(
+            "jmax",
+            "None with law='cycloid' (pass law='time-optimal' to limit the jerk)",
+            repr(jmax),
+        )
     j_lim = None if jmax is None else limits(jmax, "jmax", arm.n)
     if law == "time-optimal" and duration is not None:
         raise InvalidArgumentError(
@@ -382,7 +389,7 @@ def _line_move(
         return _time_optimal(seg, j_lim)
     if duration is None:
         require_rate_bound(v_lim, a_lim, "the shortest duration", both=False)
-        duration = _shortest(seg)
+        return _sampled(seg, _shortest(seg), False)
     return _sampled(seg, duration, True)
 
 
@@ -466,7 +473,9 @@ def _time_optimal(seg: _Segment, j_lim: FloatArray | None) -> Trajectory:
         raise clock_overrun("more than the clock's samples")
     if status != PLAN_OK:
         raise InvalidArgumentError(
-            "vmax", "limits that admit a motion along the path", "none (a joint's rate unbounded)"
+            "vmax",
+            "limits that admit a motion along the line, within float64's range",
+            f"none found with vmax = {seg.v_lim.tolist()!r}, amax = {seg.a_lim.tolist()!r}",
         )
     q[0], dq[[0, -1]] = seg.start, 0.0
     return seg.trajectory(seg.period * np.arange(s.size, dtype=np.float64), q, dq, ddq, s)

@@ -21,12 +21,12 @@ import numpy as np
 
 from .._typing import FloatArray
 
-__all__ = ["Profile", "rest_profile"]
+__all__ = ["Profile", "advance", "rest_profile", "velocity_change"]
 
 Segment = tuple[float, float, float]
 
 
-def _velocity_change(v: float, a: float, target: float, amax: float, jmax: float) -> list[Segment]:
+def velocity_change(v: float, a: float, target: float, amax: float, jmax: float) -> list[Segment]:
     """The fastest change from ``(v, a)`` to ``(target, 0)``, ``|a| <= amax``, ``|j| <= jmax``."""
     infinite = math.isinf(jmax)
     v_stop = v if infinite else v + a * abs(a) / (2.0 * jmax)
@@ -49,7 +49,7 @@ def _velocity_change(v: float, a: float, target: float, amax: float, jmax: float
     ]
 
 
-def _advance(p: float, v: float, a: float, segments: list[Segment]) -> tuple[float, float, float]:
+def advance(p: float, v: float, a: float, segments: list[Segment]) -> tuple[float, float, float]:
     """The state after ``segments`` from ``(p, v, a)``."""
     for duration, a_start, jerk in segments:
         a = a_start
@@ -76,7 +76,7 @@ class Profile:
         self.goal = goal
         starts = [(p0, v0, a0)]
         for seg in self.segments:
-            starts.append(_advance(*starts[-1], [seg]))
+            starts.append(advance(*starts[-1], [seg]))
         self._starts = starts
         self._times = np.concatenate([[0.0], np.cumsum([s[0] for s in self.segments])])
         self.duration = float(self._times[-1])
@@ -175,8 +175,8 @@ def rest_profile(
         peak = _rest_duration(distance, limit, amax, jmax)[1]
     if distance == 0.0:
         return Profile(p0, 0.0, 0.0, [], goal)
-    up = _velocity_change(0.0, 0.0, sign * peak, amax, jmax)
-    down = _velocity_change(sign * peak, 0.0, 0.0, amax, jmax)
+    up = velocity_change(0.0, 0.0, sign * peak, amax, jmax)
+    down = velocity_change(sign * peak, 0.0, 0.0, amax, jmax)
     ramps = 2.0 * _ramp_time(peak, amax, jmax)
     cruise = (distance - peak * ramps / 2.0) / peak if peak > 0.0 else 0.0
     middle = [(cruise, 0.0, 0.0)] if cruise > 0.0 else []

@@ -230,6 +230,9 @@ def _stop_at_each(knots: FloatArray, plan: _Plan) -> Trajectory:
 def _smooth(knots: FloatArray, plan: _Plan) -> Trajectory:
     """Time-optimal along the clamped cubic spline through ``knots`` (K >= 2), in the core."""
     size = int(np.clip(_GRID_PER_SEGMENT * (knots.shape[0] - 1), _GRID_MIN, _GRID_MAX))
+    # Limits so small that the motion cannot fit the clock are named before the kernel
+    # runs: its scale of the time law underflows with them (vmax = 1e-300 found no plan).
+    _fits_the_clock(knots, plan.vmax, plan.amax, plan.jmax, plan.period)
     status, q, dq, ddq, marks = via_plan(
         np.ascontiguousarray(knots),
         plan.vmax,
@@ -248,7 +251,9 @@ def _smooth(knots: FloatArray, plan: _Plan) -> Trajectory:
         raise clock_overrun("more than the clock's samples")
     if status != PLAN_OK:
         raise InvalidArgumentError(
-            "vmax", "limits that admit a motion along the path", "none (a joint's rate unbounded)"
+            "vmax",
+            "limits that admit a motion along the path, within float64's range",
+            f"none found with vmax = {plan.vmax.tolist()!r}, amax = {plan.amax.tolist()!r}",
         )
     t = plan.period * np.arange(q.shape[0], dtype=np.float64)
     return Trajectory(t, q, dq, ddq, joint_names=plan.joint_names, waypoint_times=marks)
