@@ -70,7 +70,8 @@ def test_a_urdf_arms_meshes_are_drawn() -> None:
     assert geometry.parts[1].name == "panda_link1_0"
     assert all(len(part.faces) > 100 for part in geometry.parts)  # the visual meshes
     assert np.asarray(geometry.poses(np.zeros(arm.n))).shape == (len(geometry.parts), 4, 4)
-    assert ArmGeometry(arm).parts[0].name.startswith("link_")  # meshes not found: a skeleton
+    with pytest.warns(UserWarning, match="skeleton"):  # meshes not found: a skeleton, said
+        assert ArmGeometry(arm).parts[0].name.startswith("link_")
 
 
 def test_an_arm_without_urdf_is_drawn_as_a_skeleton() -> None:

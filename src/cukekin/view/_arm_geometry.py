@@ -11,6 +11,7 @@ skeleton: a capsule from each joint's origin to the next and to the tool.
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,13 +22,15 @@ import pinocchio as pin
 
 from .._errors import CukekinError
 from .._typing import FloatArray, IntArray
+from ..collision import EndEffector
 from ..model._arm import Arm
 from ._meshes import box_mesh, capsule_mesh, cylinder_mesh, sphere_mesh
 from ._shapes import frame_of_axis
 
-__all__ = ["ARM_COLOR", "ArmGeometry", "Part"]
+__all__ = ["ARM_COLOR", "END_EFFECTOR_COLOR", "ArmGeometry", "Part"]
 
 ARM_COLOR = (235, 120, 20)  # [RGB] orange: the arm, where its URDF gives no colour
+END_EFFECTOR_COLOR = (70, 70, 80)  # [RGB] dark grey: the gripper and cutter the checker checks
 SKELETON_RADIUS = 0.02  # [m]
 _DEFAULT_PIN_COLOR = (0.9, 0.9, 0.9, 1.0)  # what Pinocchio gives a visual with no material
 
@@ -77,16 +80,59 @@ def _mesh_of(obj: Any) -> tuple[FloatArray, IntArray]:
     raise CukekinError(f"cannot draw a visual of type {kind} ({obj.name})")
 
 
+def _end_effector_part(shape: Any) -> Part:
+    """One end-effector shape (:class:`cukekin.EndEffectorShape`) as a mesh in its own frame."""
+    params = shape.params
+    if shape.kind == "sphere":
+        vertices, faces = sphere_mesh(params[0])
+    elif shape.kind == "box":
+        vertices, faces = box_mesh(np.asarray(params))
+    elif shape.kind == "capsule":
+        vertices, faces = capsule_mesh(params[0], params[1])
+    else:
+        vertices, faces = cylinder_mesh(params[0], params[1])
+    return Part(f"end_effector_{shape.name}", vertices, faces, END_EFFECTOR_COLOR)
+
+
+def _warn_meshes(arm: Arm, error: Exception) -> None:
+    """Warn that a URDF's meshes were not drawn (a silent stick figure misleads)."""
+    try:
+        text = arm.urdf
+    except CukekinError:  # an arm from a Pinocchio model: no visuals to miss
+        return
+    if "<mesh" in text:
+        warnings.warn(
+            f"the arm's visual meshes could not be loaded ({error}): it is drawn as a "
+            "skeleton; pass mesh_dirs=[the folder that holds its package folder]",
+            UserWarning,
+            stacklevel=4,
+        )
+
+
 class ArmGeometry:
     """The arm's visual parts and their placements in the base frame.
+
+    The parts are the URDF's visuals (or the skeleton), then the
+    end-effector's shapes, each placed in the tool frame, as a
+    :class:`cukekin.CollisionChecker` checks them.
 
     Args:
         arm: The arm.
         mesh_dirs: Folders in which the URDF's ``package://`` mesh paths are
             found (a package's parent folder), besides ``ROS_PACKAGE_PATH``.
+        end_effector: The end-effector to draw on the tool frame, or None.
+
+    Warns:
+        UserWarning: the URDF names meshes that were not found (the arm is
+            drawn as a skeleton: pass ``mesh_dirs``).
     """
 
-    def __init__(self, arm: Arm, mesh_dirs: Sequence[str | os.PathLike[str]] = ()) -> None:
+    def __init__(
+        self,
+        arm: Arm,
+        mesh_dirs: Sequence[str | os.PathLike[str]] = (),
+        end_effector: EndEffector | None = None,
+    ) -> None:
         self._arm = arm
         self._model = arm.model
         self._data = self._model.createData()
@@ -97,8 +143,9 @@ class ArmGeometry:
             visual = pin.buildGeomFromUrdfString(
                 self._model, arm.urdf, pin.GeometryType.VISUAL, package_dirs=dirs
             )
-        except Exception:  # no URDF text, or a visual Pinocchio cannot load: a skeleton
+        except Exception as error:  # no URDF text, or a visual Pinocchio cannot load
             visual = None
+            _warn_meshes(arm, error)
         if visual is not None:
             try:
                 for obj in visual.geometryObjects:
@@ -107,10 +154,15 @@ class ArmGeometry:
                 if parts:  # a URDF without visuals is drawn as a skeleton too
                     self._visual = visual
                     self._visual_data = pin.GeometryData(visual)
-            except Exception:  # a shape coal gives no triangles of
+            except Exception as error:  # a shape coal gives no triangles of
                 parts = []
+                _warn_meshes(arm, error)
         if not parts:
             parts = self._skeleton_parts()
+        self._links = len(parts)
+        tool_shapes = () if end_effector is None else end_effector.shapes
+        self._tool_placements = [np.asarray(s.transform_shape_to_tool) for s in tool_shapes]
+        parts += [_end_effector_part(s) for s in tool_shapes]
         self.parts: tuple[Part, ...] = tuple(parts)
 
     def _origins(self) -> list[FloatArray]:
@@ -155,9 +207,15 @@ class ArmGeometry:
         model, data = self._model, self._data
         pin.framesForwardKinematics(model, data, np.asarray(q, dtype=np.float64))
         if self._visual is None:
-            return self._skeleton_poses()
-        pin.updateGeometryPlacements(model, data, self._visual, self._visual_data)
-        return np.array([np.asarray(m.homogeneous) for m in self._visual_data.oMg])
+            links = self._skeleton_poses()
+        else:
+            pin.updateGeometryPlacements(model, data, self._visual, self._visual_data)
+            links = np.array([np.asarray(m.homogeneous) for m in self._visual_data.oMg])
+        if not self._tool_placements:
+            return links
+        tool = np.asarray(data.oMf[self._arm.tool_frame_id].homogeneous)
+        tools = np.array([tool @ placement for placement in self._tool_placements])
+        return np.concatenate([links.reshape(-1, 4, 4), tools])
 
     def tool(self, q: FloatArray) -> FloatArray:
         """The tool-to-base transform of a configuration, shape ``(4, 4)``.

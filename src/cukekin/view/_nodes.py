@@ -8,21 +8,30 @@ from typing import Any
 import numpy as np
 
 from .._typing import FloatArray
+from ._arm_geometry import END_EFFECTOR_COLOR
 from ._meshes import box_mesh, capsule_mesh, sphere_mesh
 from ._shapes import Shape
 
 __all__ = [
+    "FRUIT_COLOR",
     "OBSTACLE_COLOR",
     "PATH_COLOR",
+    "STEM_COLOR",
     "TARGET_COLOR",
+    "WIRE_COLOR",
     "add_scene",
+    "legend",
+    "shape_color",
     "frame_camera",
     "shape_mesh",
     "shape_points",
     "wxyz",
 ]
 
-OBSTACLE_COLOR = (40, 150, 60)  # [RGB] green: the plant
+OBSTACLE_COLOR = (40, 150, 60)  # [RGB] green: the plant (leaves, and any obstacle not named)
+FRUIT_COLOR = (175, 205, 40)  # [RGB] yellow-green: a fruit obstacle (named "fruit...")
+STEM_COLOR = (120, 95, 60)  # [RGB] brown-grey: a stem ("stem...")
+WIRE_COLOR = (150, 150, 160)  # [RGB] grey: the support wire, posts, the crate ("wire...")
 PLANE_COLOR = (120, 200, 120)
 TARGET_COLOR = (220, 30, 30)  # red: the fruit to pick
 PATH_COLOR = (30, 90, 220)  # blue: where the tool goes
@@ -49,6 +58,61 @@ def wxyz(rotation: FloatArray) -> FloatArray:
         q = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, s / 4]
     quat = np.array(q, dtype=np.float64)
     return np.asarray(quat / np.linalg.norm(quat), dtype=np.float64)
+
+
+_KINDS = (  # (name prefixes, what the legend calls them, colour), first match first
+    (("fruit", "cucumber"), "fruit (obstacle)", FRUIT_COLOR),
+    (("stem",), "stems", STEM_COLOR),
+    (("leaf", "leaves"), "leaves", OBSTACLE_COLOR),
+    (("wire", "post", "crate"), "wires, posts, crates", WIRE_COLOR),
+)
+
+
+def _kind(shape: Shape) -> tuple[str, tuple[int, int, int]]:
+    name = shape.name.lower()
+    if shape.kind == "plane":
+        return "keep-out planes", PLANE_COLOR
+    for prefixes, label, color in _KINDS:
+        if name.startswith(prefixes):
+            return label, color
+    return "plant, other obstacles", OBSTACLE_COLOR
+
+
+def shape_color(shape: Shape) -> tuple[int, int, int]:
+    """An obstacle's colour [RGB], by its name: fruit, stems, leaves, wires, the rest."""
+    return _kind(shape)[1]
+
+
+def _swatch(color: tuple[int, int, int]) -> str:
+    r, g, b = color
+    return (
+        f'<span style="display:inline-block;width:0.9em;height:0.9em;margin-right:0.4em;'
+        f'vertical-align:middle;background:rgb({r},{g},{b})"></span>'
+    )
+
+
+def legend(shapes: list[Shape], targets: int, arm_color: tuple[int, int, int], tool: bool) -> str:
+    """The panel's legend: one swatch per colour on the page (HTML).
+
+    Args:
+        shapes: The obstacles drawn.
+        targets: How many target points are drawn.
+        arm_color: The arm's colour [RGB].
+        tool: Whether an end-effector is drawn.
+    """
+    rows = [("arm", arm_color)]
+    if tool:
+        rows.append(("gripper and cutter (checked)", END_EFFECTOR_COLOR))
+    seen: dict[str, tuple[int, int, int]] = {}
+    for shape in shapes:
+        label, color = _kind(shape)
+        seen.setdefault(label, color)
+    rows += list(seen.items())
+    if targets:
+        rows.append(("targets", TARGET_COLOR))
+    rows.append(("tool path", PATH_COLOR))
+    lines = "".join(f"<div>{_swatch(color)}{label}</div>" for label, color in rows)
+    return f'<div style="font-size:0.85em;line-height:1.5">{lines}</div>'
 
 
 def shape_mesh(shape: Shape) -> tuple[FloatArray, Any]:
@@ -93,7 +157,7 @@ def add_scene(server: Any, shapes: list[Shape], targets: FloatArray) -> FloatArr
         name = f"/scene/{k}_{shape.name}"
         if shape.kind == "points":
             scene.add_point_cloud(
-                name, shape.points, colors=OBSTACLE_COLOR, point_size=2 * float(shape.size[0])
+                name, shape.points, colors=shape_color(shape), point_size=2 * float(shape.size[0])
             )
         else:
             vertices, faces = shape_mesh(shape)
@@ -102,7 +166,7 @@ def add_scene(server: Any, shapes: list[Shape], targets: FloatArray) -> FloatArr
                 name,
                 vertices,
                 faces,
-                color=PLANE_COLOR if plane else OBSTACLE_COLOR,
+                color=shape_color(shape),
                 opacity=0.35 if plane else None,
                 side="double" if plane else "front",
                 position=shape.center,

@@ -16,6 +16,8 @@ import ipaddress
 import math
 import os
 import socket
+import stat
+import tempfile
 import threading
 import time
 from collections.abc import Sequence
@@ -27,15 +29,19 @@ import numpy as np
 from .._errors import InvalidArgumentError, MissingDependency, ShapeError
 from .._typing import FloatArray
 from .._validate import as_float, as_int, describe
+from ..collision import CollisionChecker, EndEffector
+from ..collision._geometry import default_end_effector
 from ..model._arm import Arm
 from ..motion._trajectory import Trajectory
-from ._arm_geometry import ArmGeometry
-from ._nodes import PATH_COLOR, add_scene, frame_camera, wxyz
+from ._arm_geometry import ARM_COLOR, ArmGeometry
+from ._nodes import PATH_COLOR, add_scene, frame_camera, legend, wxyz
+from ._origin import guard_origin
 from ._shapes import read_scene
 
 __all__ = ["Viewer"]
 
 FRAME_RATE = 30.0  # [1/s] of the playback thread
+SPEED_MIN, SPEED_MAX = 0.01, 100.0  # the panel's playback speeds [x real time]
 EXPORT_RATE = 20.0  # [1/s] of an exported animation (each frame costs the page's size and time)
 
 
@@ -71,14 +77,30 @@ class Viewer:
         host: Address to listen on (the default, loopback only, is what an
             SSH port forward reaches; ``"0.0.0.0"`` opens it to the network):
             an IP address or ``"localhost"``, refused at once otherwise (a
-            name such as ``999.1.1.1`` would wait on DNS).
+            name such as ``999.1.1.1`` would wait on DNS). On a loopback
+            address the page's websocket is refused to any other web page
+            (a cross-origin ``Origin``, or a ``Host`` that is not loopback:
+            DNS rebinding); an address open to the network takes any page.
         mesh_dirs: Folders where the URDF's ``package://`` meshes are found
-            (each the parent of a package folder).
+            (each the parent of a package folder). A URDF whose meshes are
+            not found is drawn as a skeleton, with a warning.
+        checker: A :class:`~cukekin.CollisionChecker` of ``arm``, or None:
+            its end-effector is drawn on the tool frame (and, without a
+            ``scene``, its scene), so the page shows every shape the checker
+            checks.
+        end_effector: The :class:`~cukekin.EndEffector` to draw without a
+            checker; None for the one a checker of this arm takes by default
+            (the paper's gripper and cutter on the cucumber arm, none on
+            another arm).
 
     Raises:
         MissingDependency: viser is not installed (``pip install cukekin[view]``).
         InvalidArgumentError: not an Arm, a bad port or host, or an obstacle that
-            cannot be drawn (the message names its place in ``scene``).
+            cannot be drawn (the message names its place in ``scene``); a
+            checker of another arm, or both a checker and an end_effector.
+
+    Warns:
+        UserWarning: the arm's URDF names meshes that were not found.
     """
 
     def __init__(
@@ -90,9 +112,14 @@ class Viewer:
         port: int = 8080,
         host: str = "127.0.0.1",
         mesh_dirs: Sequence[str | os.PathLike[str]] = (),
+        checker: CollisionChecker | None = None,
+        end_effector: EndEffector | None = None,
     ) -> None:
         if not isinstance(arm, Arm):
             raise InvalidArgumentError("arm", "an Arm", describe(arm))
+        end_effector = _end_effector(arm, checker, end_effector)
+        if checker is not None and scene is None:
+            scene = checker.scene
         port = as_int(port, "port", minimum=0, maximum=65535)
         host = _host(host)
         shapes, target_points = read_scene(scene, targets)
@@ -100,15 +127,18 @@ class Viewer:
         self._arm = arm
         if isinstance(mesh_dirs, (str, os.PathLike)):
             mesh_dirs = [mesh_dirs]
-        self._geometry = ArmGeometry(arm, mesh_dirs)
+        self._geometry = ArmGeometry(arm, mesh_dirs, end_effector)
         self._lock = threading.RLock()
         self._trajectory: Trajectory | None = None
         self._time = 0.0
         self._playing = False
         self._speed = 1.0
+        self._loop = False
+        self._errors: list[str] = []  # what the playback thread survived (the last 10)
         self._closed = False
         with contextlib.redirect_stdout(io.StringIO()):  # viser's banner: we print our own
             self._server = viser.ViserServer(host=host, port=port, verbose=False)
+        guard_origin(self._server, open_to_all=not _is_loopback(host))
         self._server.scene.set_up_direction("+z")
         # Shadows cost most of a frame in software WebGL (a browser without a GPU, over SSH).
         self._server.scene.configure_default_lights(cast_shadow=False)
@@ -122,6 +152,7 @@ class Viewer:
         )
         self._server.gui.configure_theme(show_share_button=False)  # sharing needs the internet
         self._scene_points = add_scene(self._server, shapes, target_points)
+        self._legend = legend(shapes, len(target_points), ARM_COLOR, end_effector is not None)
         self._parts = [
             self._server.scene.add_mesh_simple(
                 f"/arm/{k}_{part.name}",
@@ -144,8 +175,12 @@ class Viewer:
         self._draw(self._q)
         self._gui()
         frame_camera(self._server, self._arm_points(self._q[None, :]))
-        self._thread = threading.Thread(target=self._run, name="cukekin-viewer", daemon=True)
-        self._thread.start()
+        self._thread = self._start_thread()
+
+    def _start_thread(self) -> threading.Thread:
+        thread = threading.Thread(target=self._run, name="cukekin-viewer", daemon=True)
+        thread.start()
+        return thread
 
     # --- the scene -------------------------------------------------------------------------
 
@@ -175,29 +210,83 @@ class Viewer:
             "time [s]", min=0.0, max=1.0, step=0.01, initial_value=0.0, disabled=True
         )
         self._button = gui.add_button("Play", disabled=True)
-        self._speed_box = gui.add_number("speed", initial_value=1.0, min=0.01, max=100.0)
+        self._speed_box = gui.add_number(
+            "speed [x real time]", initial_value=1.0, min=SPEED_MIN, max=SPEED_MAX
+        )
         self._loop_box = gui.add_checkbox("loop", initial_value=False)
+        # The time with its unit (a slider's own box shows a bare number): written, not read.
+        self._clock = gui.add_markdown(self._clock_text())
+        with gui.add_folder("legend"):
+            gui.add_html(self._legend)
 
         self._slider.on_update(self._on_slider)
         self._button.on_click(self._on_button)
         self._speed_box.on_update(self._on_speed)
+        self._loop_box.on_update(self._on_loop)
+
+    # A page may send any value (NaN, 1e308, a string cast to True) and any property (min,
+    # max, disabled) of any control: the server holds the truth and writes it back.
+
+    def _enforce_slider(self) -> None:
+        top = max(self._trajectory.duration, 1e-3) if self._trajectory is not None else 1.0
+        props = {"min": 0.0, "max": top, "disabled": self._trajectory is None}
+        for name, value in props.items():
+            if getattr(self._slider, name) != value:
+                setattr(self._slider, name, value)
 
     def _on_slider(self, _: Any) -> None:
         with self._lock:
-            if self._trajectory is not None and abs(self._slider.value - self._time) > 1e-6:
-                self._time = float(self._slider.value)  # the user scrubs
+            self._enforce_slider()
+            value = _number(self._slider.value)
+            if self._trajectory is None or value is None:
+                self._slider.value = min(self._time, self._slider.max)
+                return
+            value = min(max(value, 0.0), float(self._slider.max))
+            if value != self._slider.value:
+                self._slider.value = value
+            if abs(value - self._time) > 1e-6:
+                self._time = value  # the user scrubs
                 self._draw(self._sample(self._time))
+                self._show_clock()
 
     def _on_button(self, _: Any) -> None:
         with self._lock:
             if self._trajectory is None:
+                self._button.disabled = True
                 return
             if not self._playing and self._time >= self._trajectory.duration:
                 self._time = 0.0
             self._set_playing(not self._playing)
 
     def _on_speed(self, _: Any) -> None:
-        self._speed = float(self._speed_box.value)
+        with self._lock:
+            for name, bound in (("min", SPEED_MIN), ("max", SPEED_MAX)):
+                if getattr(self._speed_box, name) != bound:
+                    setattr(self._speed_box, name, bound)
+            value = _number(self._speed_box.value)
+            if value is None:  # NaN, inf or not a number: the speed stays
+                self._speed_box.value = self._speed
+                return
+            self._speed = min(max(value, SPEED_MIN), SPEED_MAX)
+            if self._speed != self._speed_box.value:
+                self._speed_box.value = self._speed
+
+    def _on_loop(self, _: Any) -> None:
+        with self._lock:
+            value = self._loop_box.value
+            if not isinstance(value, bool):
+                self._loop_box.value = bool(self._loop)
+            else:
+                self._loop = value
+
+    def _clock_text(self) -> str:
+        total = 0.0 if self._trajectory is None else self._trajectory.duration
+        return f"t = {self._time:.2f} s of {total:.2f} s"
+
+    def _show_clock(self) -> None:
+        text = self._clock_text()
+        if self._clock.content != text:
+            self._clock.content = text
 
     def _set_playing(self, playing: bool) -> None:
         self._playing = playing
@@ -220,21 +309,35 @@ class Viewer:
         while not self._closed:
             time.sleep(1.0 / FRAME_RATE)
             now = time.monotonic()
-            with self._lock:
-                if self._closed:
-                    return
-                if self._playing and self._trajectory is not None:
-                    duration = self._trajectory.duration
-                    self._time += (now - last) * self._speed
-                    if self._time >= duration:
-                        if self._loop_box.value and duration > 0.0:
-                            self._time %= duration
-                        else:
-                            self._time = duration
-                            self._set_playing(False)
-                    self._draw(self._sample(self._time))
-                    self._slider.value = min(self._time, self._slider.max)
+            try:
+                self._tick(now - last)
+            except Exception as error:
+                # Whatever a page sent, playback stops and the thread goes on.
+                self._playing = False
+                self._errors.append(repr(error))
+                del self._errors[:-10]
             last = now
+
+    def _tick(self, elapsed: float) -> None:
+        with self._lock:
+            if self._closed or not self._playing or self._trajectory is None:
+                return
+            duration = self._trajectory.duration
+            step = elapsed * self._speed
+            if not math.isfinite(step) or step < 0.0:  # never: the callbacks clamp the speed
+                step = 0.0
+            self._time += step
+            if not math.isfinite(self._time):
+                self._time = 0.0
+            if self._time >= duration:
+                if self._loop and duration > 0.0:
+                    self._time %= duration
+                else:
+                    self._time = duration
+                    self._set_playing(False)
+            self._draw(self._sample(self._time))
+            self._slider.value = min(self._time, self._slider.max)
+            self._show_clock()
 
     # --- the public face ------------------------------------------------------------------
 
@@ -245,9 +348,10 @@ class Viewer:
 
     @property
     def url(self) -> str:
-        """The page's address, e.g. ``http://127.0.0.1:8080``."""
+        """The page's address, e.g. ``http://127.0.0.1:8080`` (``http://[::1]:8080`` for IPv6)."""
         host = self._server.get_host()
-        return f"http://{'127.0.0.1' if host in ('0.0.0.0', '::') else host}:{self.port}"
+        host = {"0.0.0.0": "127.0.0.1", "::": "::1"}.get(host, host)
+        return f"http://{f'[{host}]' if ':' in host else host}:{self.port}"
 
     def show(self, q: Any) -> None:
         """Draw the arm at one configuration (pauses any playback).
@@ -313,7 +417,7 @@ class Viewer:
 
         Args:
             trajectory: One move or cycle, ``q`` of shape ``(N, n)``.
-            speed: Playback speed, > 0 (1: real time).
+            speed: Playback speed, > 0 (1: real time), held to [0.01, 100].
             loop: Whether to start again at the end.
 
         Raises:
@@ -326,13 +430,17 @@ class Viewer:
         if not isinstance(loop, bool):
             raise InvalidArgumentError("loop", "a bool", describe(loop))
         with self._lock:
+            if not self._closed and not self._thread.is_alive():  # never, but play() revives it
+                self._thread = self._start_thread()
             self._set_trajectory(trajectory)
-            self._speed = speed
-            self._speed_box.value = min(max(speed, 0.01), 100.0)
+            self._speed = min(max(speed, SPEED_MIN), SPEED_MAX)
+            self._speed_box.value = self._speed
+            self._loop = loop
             self._loop_box.value = loop
             self._time = 0.0
             self._slider.value = 0.0
             self._draw(self._sample(0.0))
+            self._show_clock()
             self._set_playing(True)
 
     @property
@@ -358,28 +466,36 @@ class Viewer:
         Returns:
             The path written.
 
+        The page is written to a temporary file in the same folder and renamed
+        onto ``path`` once complete, so a reader never sees half a page and an
+        interrupted export leaves the old file as it was.
+
         Raises:
-            InvalidArgumentError: not a Trajectory of the arm's joint count.
+            InvalidArgumentError: not a Trajectory of the arm's joint count; a
+                ``path`` that exists and is not a regular file (a FIFO, a
+                device, a folder, a symbolic link: its target is never written).
             ShapeError: a batch of moves.
             OSError: the file cannot be written.
         """
         if trajectory is not None:
             trajectory = self._check_trajectory(trajectory)
         target = Path(path)
-        with target.open("w", encoding="utf-8") as file, self._lock:  # unwritable: fails first
+        with _AtomicFile(target) as file, self._lock:  # unwritable or not a file: fails first
             was_playing = self._playing
             self._playing = False
-            if trajectory is not None:
-                self._set_trajectory(trajectory)
-                self._draw(self._sample(0.0))
-            serializer = self._server.get_scene_serializer()
-            if trajectory is not None:
-                frames = max(1, math.ceil(trajectory.duration * EXPORT_RATE))
-                for k in range(frames + 1):
-                    self._draw(self._sample(min(k / EXPORT_RATE, trajectory.duration)))
-                    serializer.insert_sleep(1.0 / EXPORT_RATE)
-            file.write(serializer.as_html())
-            self._playing = was_playing and trajectory is None
+            try:
+                if trajectory is not None:
+                    self._set_trajectory(trajectory)
+                    self._draw(self._sample(0.0))
+                serializer = self._server.get_scene_serializer()
+                if trajectory is not None:
+                    frames = max(1, math.ceil(trajectory.duration * EXPORT_RATE))
+                    for k in range(frames + 1):
+                        self._draw(self._sample(min(k / EXPORT_RATE, trajectory.duration)))
+                        serializer.insert_sleep(1.0 / EXPORT_RATE)
+                file.write(serializer.as_html())
+            finally:
+                self._playing = was_playing and trajectory is None
         return target
 
     def wait(self, timeout: float | None = None) -> None:
@@ -415,6 +531,80 @@ class Viewer:
         return f"Viewer({self._arm!r}, url={self.url!r})"
 
 
+class _AtomicFile:
+    """A text file written beside ``target`` and renamed onto it when the block succeeds."""
+
+    def __init__(self, target: Path) -> None:
+        try:
+            info = os.lstat(target)
+        except FileNotFoundError:
+            self._mode: int | None = None
+        else:
+            if not stat.S_ISREG(info.st_mode):
+                kind = "a symbolic link" if stat.S_ISLNK(info.st_mode) else "not a regular file"
+                raise InvalidArgumentError(
+                    "path",
+                    "a regular file or a new name to write the page to",
+                    f"{target} ({kind})",
+                )
+            self._mode = stat.S_IMODE(info.st_mode)
+        self._target = target
+        folder = target.parent
+        handle, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+        self._temp = Path(name)
+        self._file = os.fdopen(handle, "w", encoding="utf-8")
+
+    def __enter__(self) -> io.TextIOWrapper:
+        return self._file
+
+    def __exit__(self, kind: type[BaseException] | None, *_: object) -> None:
+        try:
+            if kind is None:
+                self._file.flush()
+                os.fsync(self._file.fileno())
+            self._file.close()
+            if kind is None:
+                if self._mode is None:
+                    umask = os.umask(0)
+                    os.umask(umask)
+                    self._mode = 0o666 & ~umask
+                os.chmod(self._temp, self._mode)
+                os.replace(self._temp, self._target)
+        finally:
+            self._temp.unlink(missing_ok=True)
+
+
+def _end_effector(
+    arm: Arm, checker: CollisionChecker | None, end_effector: EndEffector | None
+) -> EndEffector | None:
+    """What to draw on the tool frame: the checker's end-effector, the given one or the default."""
+    if checker is not None:
+        if not isinstance(checker, CollisionChecker):
+            raise InvalidArgumentError("checker", "a CollisionChecker or None", describe(checker))
+        if checker.arm is not arm:
+            raise InvalidArgumentError("checker", "a CollisionChecker of this arm", repr(checker))
+        if end_effector is not None:
+            raise InvalidArgumentError(
+                "end_effector", "None with a checker (its own is drawn)", describe(end_effector)
+            )
+        return checker.end_effector
+    if end_effector is not None:
+        if not isinstance(end_effector, EndEffector):
+            raise InvalidArgumentError(
+                "end_effector", "an EndEffector or None", describe(end_effector)
+            )
+        return end_effector
+    return default_end_effector(arm) if arm.takes_pitch else None
+
+
+def _number(value: object) -> float | None:
+    """A finite float from a control's value, or None (NaN, inf, not a number)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    number = float(value)
+    return number if math.isfinite(number) else None
+
+
 def _host(value: object) -> str:
     """``value`` if it is an IP address or ``localhost``: a name would wait on DNS."""
     if isinstance(value, str):
@@ -430,6 +620,10 @@ def _host(value: object) -> str:
     raise InvalidArgumentError(
         "host", "an IP address (127.0.0.1, 0.0.0.0, ::1) or 'localhost'", describe(value)
     )
+
+
+def _is_loopback(host: str) -> bool:
+    return host == "localhost" or ipaddress.ip_address(host).is_loopback
 
 
 def _check_bindable(address: str) -> None:
