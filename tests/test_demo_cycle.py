@@ -22,5 +22,8 @@ def test_the_demo_cycle_among_the_plants_keeps_positive_clearance() -> None:
     np.testing.assert_array_equal(cycle.q_waypoints[0], ROW_HOME)
     np.testing.assert_allclose(arm.fk(cycle.q_waypoints[1])[:3, 3], center, atol=1e-9)
     assert ck.check_limits(cycle.trajectory, arm).ok
-    # Only the grasped fruit is touched: with it in the scene the cycle is not free.
-    assert not checker.check(cycle.trajectory).ok
+    # Only the grasped fruit is touched: the cycle says where (its legs' touches), and the
+    # check honours it; the bare motion, without them, touches the fruit.
+    assert checker.check(cycle).ok
+    bare = ck.Trajectory(cycle.t, cycle.q, cycle.dq, cycle.ddq)
+    assert not checker.check(bare).ok

@@ -9,8 +9,9 @@ over the cores.
 
 from __future__ import annotations
 
+import dataclasses
 import os
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from typing import Any, Protocol
 
 import numpy as np
@@ -349,7 +350,58 @@ class CollisionChecker:
                 f"q of shape {q.shape}",
             )
         values = _path_q(np.asarray(q, dtype=np.float64), "trajectory")
-        return check_samples(self, values, np.asarray(t, dtype=np.float64))
+        times = np.asarray(t, dtype=np.float64)
+        spans = getattr(trajectory, "allowed_contacts", ())
+        if not spans:
+            return check_samples(self, values, times)
+        return self._check_spans(values, times, spans)
+
+    def _check_spans(
+        self, q: FloatArray, t: FloatArray, spans: Sequence[tuple[int, int, tuple[str, ...]]]
+    ) -> CollisionReport:
+        """Check a trajectory piece by piece: each span without what it may touch.
+
+        A sample that ends one span and starts the next is checked in both; the
+        samples outside every span are checked against the whole scene.
+        """
+        count = q.shape[0]
+        pieces: list[tuple[int, int, CollisionChecker]] = []
+        covered = np.zeros(count, dtype=bool)
+        segment_covered = np.zeros(max(count - 1, 0), dtype=bool)
+        known = {o.name for o in self._obstacles}
+        for first, last, names in spans:
+            first, last = max(0, int(first)), min(count - 1, int(last))
+            if first > last:
+                continue
+            present = [n for n in dict.fromkeys(names) if n in known]
+            pieces.append((first, last, self.without(*present) if present else self))
+            covered[first : last + 1] = True
+            segment_covered[first:last] = True
+        if count == 1 and not covered[0]:
+            pieces.append((0, 0, self))
+        k = 0
+        while k < count - 1:  # the runs of segments no span covers, against the whole scene
+            if segment_covered[k]:
+                k += 1
+                continue
+            end = k
+            while end + 1 < count - 1 and not segment_covered[end + 1]:
+                end += 1
+            pieces.append((k, end + 1, self))
+            k = end + 1
+        reports = []
+        for first, last, checker in sorted(pieces, key=lambda p: p[0]):
+            report = check_samples(checker, q[first : last + 1], t[first : last + 1])
+            if report.sample is not None:
+                report = dataclasses.replace(report, sample=report.sample + first)
+            reports.append(report)
+        failed = [r for r in reports if not r.ok]
+        evaluations = sum(r.evaluations for r in reports)
+        if failed:
+            first_failure = min(failed, key=lambda r: r.time if r.time is not None else 0.0)
+            return dataclasses.replace(first_failure, evaluations=evaluations)
+        best = min(reports, key=lambda r: r.min_clearance)
+        return dataclasses.replace(best, evaluations=evaluations)
 
     def check_path(self, q: ArrayLike) -> CollisionReport:
         """Check the joint-space polyline through the rows of ``q``, between them too.

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from typing import Any, Literal, NamedTuple
 
 import numpy as np
+import pinocchio as pin
 
 from .._errors import (
     CukekinError,
@@ -17,7 +18,7 @@ from .._errors import (
     UnreachableTarget,
 )
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float, as_float_array, as_int, describe, frozen_copy
+from .._validate import as_float, as_float_array, as_int, as_transform, describe, frozen_copy
 from ..collision import CollisionChecker, plan_path
 from ..model import Arm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, whole_ticks
@@ -40,12 +41,18 @@ __all__ = ["CycleLeg", "HarvestCycle", "Leg", "Waypoint", "approach_axis", "plan
 
 @dataclass(frozen=True)
 class Waypoint:
-    """A rest point of a cycle: joint angles, or a tool position to solve by IK.
+    """A rest point of a cycle: joint angles, or a tool position or pose to solve by IK.
 
     Attributes:
         name: A label ("home", "grasp", ...).
         q: Joint angles [rad], one per joint of the arm; or None.
         position: Tool position in the base frame [m], 3 values; or None.
+        pose: Tool pose in the base frame (``transform_tool_to_base``), a
+            4x4 transform [m] or a ``pinocchio.SE3``, for an arm of 6 or more
+            joints; or None. Its approach axis (the tool frame's z column for
+            such an arm, :func:`approach_axis`) is the direction of the
+            ``approach`` and ``retreat`` lines, and the tool keeps the pose's
+            orientation along them. Kept as 16 values, row by row.
         pitch: The cucumber arm's wrist constraint theta2 + theta3 + theta4
             [rad] for ``position`` (0 for any other arm).
         duration: Duration of the joint move that arrives here [s] > 0; None
@@ -68,14 +75,23 @@ class Waypoint:
     approach: float | None = None
     retreat: float | None = None
     touches: tuple[str, ...] = ()
+    pose: Any = None  # a 4x4 or SE3 given; kept as a tuple of 16 floats
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
             raise InvalidArgumentError("name", "a non-empty string", describe(self.name))
-        if (self.q is None) == (self.position is None):
+        given = [v is not None for v in (self.q, self.position, self.pose)]
+        if sum(given) != 1:
             raise InvalidArgumentError(
-                "q", "exactly one of q and position", f"waypoint {self.name!r}"
+                "q", "exactly one of q, position and pose", f"waypoint {self.name!r}"
             )
+        if self.pose is not None:
+            pose = self.pose.homogeneous if isinstance(self.pose, pin.SE3) else self.pose
+            values = as_float_array(pose, "pose", expected="a 4x4 transform or a pinocchio.SE3")
+            if values.shape == (16,):  # the stored form: a copy or a pickle of a Waypoint
+                values = values.reshape(4, 4)
+            matrix = as_transform(values, "pose")
+            object.__setattr__(self, "pose", tuple(float(v) for v in matrix.ravel()))
         if self.q is not None:
             q = as_float_array(self.q, "q")
             if q.ndim != 1 or q.shape[0] == 0:
@@ -147,12 +163,16 @@ class Leg(NamedTuple):
         leg: Which leg (see :data:`CycleLeg`).
         start: When it starts [s].
         end: When it ends [s].
+        touches: Names of the obstacles the gripper may touch on this leg
+            (the fruit it grasps, from the waypoints' ``touches``): a
+            collision check of the cycle leaves them out here.
     """
 
     waypoint: str
     leg: str
     start: float
     end: float
+    touches: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True, eq=False, repr=False, init=False)
@@ -170,7 +190,9 @@ class HarvestCycle(Trajectory):
             (0 for the first).
         period: The clock period [s].
         legs: The legs of the cycle in order (:class:`Leg`: waypoint, leg,
-            start and end times); ``()`` when not given.
+            start and end times, and what the gripper may touch on it);
+            ``()`` when not given. ``checker.check(cycle)`` honours their
+            ``touches`` (see :attr:`allowed_contacts`).
 
     The arrays are read-only copies owned by the cycle.
 
@@ -239,6 +261,20 @@ class HarvestCycle(Trajectory):
 
     def __repr__(self) -> str:
         return f"<HarvestCycle of {len(self.names)} waypoints: {self._summary()}>"
+
+    @property
+    def allowed_contacts(self) -> tuple[tuple[int, int, tuple[str, ...]], ...]:
+        """Where the gripper may touch what: ``(first sample, last sample, names)`` per leg.
+
+        :meth:`cukekin.CollisionChecker.check` reads it: the samples of a leg
+        (both ends included) are checked without the leg's ``touches``; the
+        others against the whole scene.
+        """
+        return tuple(
+            (round(leg.start / self.period), round(leg.end / self.period), leg.touches)
+            for leg in self.legs
+            if leg.touches
+        )
 
     def sample_index(self, name: str) -> int:
         """Index of the sample at which waypoint ``name`` is reached."""
@@ -407,10 +443,39 @@ class _Builder:
         )
 
 
+def _pose(wp: Waypoint) -> FloatArray | None:
+    """A waypoint's pose, 4x4 [m], or None."""
+    return None if wp.pose is None else np.array(wp.pose).reshape(4, 4)
+
+
+def _require_pose_arm(arm: Arm, wp: Waypoint) -> None:
+    if wp.pose is not None and (arm.n < 6 or arm.takes_pitch):
+        raise InvalidArgumentError(
+            "pose",
+            f"a waypoint pose on an arm of 6 or more joints (this one has {arm.n}: "
+            "give its position, and the pitch for the cucumber arm)",
+            f"waypoint {wp.name!r}",
+        )
+
+
 def _resolve(arm: Arm, wp: Waypoint, near: FloatArray | None) -> FloatArray:
     if wp.q is not None:
         return arm.require_within_limits(np.array(wp.q), "q")
+    pose = _pose(wp)
+    if pose is not None:
+        return _solve_pose(arm, pose, near)
     return _solve(arm, np.array(wp.position), wp.pitch, near)
+
+
+def _solve_pose(arm: Arm, pose: FloatArray, near: FloatArray | None) -> FloatArray:
+    """IK of one tool pose, seeded by ``near`` (the numerical IK of an arm of 6+ joints)."""
+    try:
+        return np.array(arm.ik(pose, q_near=near, strict=True).q)
+    except IKNotConverged as exc:
+        raise UnreachableTarget(
+            pose[:3, 3].tolist(),
+            f"the numerical IK did not converge on the pose (residual {exc.residual:.3e})",
+        ) from exc
 
 
 def plan_cycle(
@@ -492,6 +557,8 @@ def plan_cycle(
         raise InvalidArgumentError(
             "waypoints", "no approach on the first waypoint (the start)", waypoints[0].name
         )
+    for wp in waypoints:
+        _require_pose_arm(arm, wp)
     period = as_float(period, "period", positive=True)
     check_checker(checker, arm)
     timeout = as_float(timeout, "timeout", positive=True)
@@ -500,7 +567,11 @@ def plan_cycle(
     if law not in TIME_LAWS:
         raise InvalidArgumentError("law", f"one of {list(TIME_LAWS)}", repr(law))
     if law == "cycloid" and jmax is not None:
-        raise InvalidArgumentError("jmax", "None with law='cycloid'", repr(jmax))
+        raise InvalidArgumentError(
+            "jmax",
+            "None with law='cycloid' (pass law='time-optimal' to limit the jerk)",
+            repr(jmax),
+        )
     j_lim = None if jmax is None else limits(jmax, "jmax", arm.n)
     if law == "time-optimal":
         require_rate_bound(v_lim, a_lim, "law='time-optimal'", both=True)
@@ -514,8 +585,9 @@ def plan_cycle(
     ticks = [0]
     legs: list[Leg] = []
 
-    def leg(name: str, kind: CycleLeg, begun: int) -> None:
-        legs.append(Leg(name, kind, begun * period, build.ticks * period))
+    def leg(name: str, kind: CycleLeg, begun: int, touches: tuple[str, ...] = ()) -> None:
+        touched = tuple(dict.fromkeys(touches))
+        legs.append(Leg(name, kind, begun * period, build.ticks * period, touched))
 
     for k in range(1, len(waypoints)):
         before, wp = waypoints[k - 1], waypoints[k]
@@ -526,7 +598,7 @@ def plan_cycle(
                 here = np.array(arm.fk(build.current)[:3, 3])
                 axis = approach_axis(arm, build.current)
                 build.line(here - before.retreat * axis, before.touches)
-            leg(before.name, "retreat", begun)
+            leg(before.name, "retreat", begun, before.touches)
             leaving = ()
         with _leg(wp.name, "waypoint"):
             q = _resolve(arm, wp, build.current)
@@ -534,17 +606,24 @@ def plan_cycle(
         if wp.approach is None:
             with _leg(wp.name, "joint move"):
                 build.planned_move(q, wp.duration, leaving + wp.touches)
-            leg(wp.name, "joint move", begun)
+            leg(wp.name, "joint move", begun, leaving + wp.touches)
         else:
             goal = np.array(arm.fk(q)[:3, 3]) if wp.position is None else np.array(wp.position)
+            pose = _pose(wp)
             with _leg(wp.name, "approach start"):
-                pre = _solve(arm, goal - wp.approach * approach_axis(arm, q), _pitch(arm, q), q)
+                start_point = goal - wp.approach * approach_axis(arm, q)
+                if pose is not None:  # the same orientation, back along the pose's axis
+                    before_pose = pose.copy()
+                    before_pose[:3, 3] = start_point
+                    pre = _solve_pose(arm, before_pose, q)
+                else:
+                    pre = _solve(arm, start_point, _pitch(arm, q), q)
                 build.planned_move(pre, wp.duration, leaving)
-            leg(wp.name, "approach start", begun)
+            leg(wp.name, "approach start", begun, leaving)
             begun = build.ticks
             with _leg(wp.name, "approach"):
                 build.line(goal, wp.touches)
-            leg(wp.name, "approach", begun)
+            leg(wp.name, "approach", begun, wp.touches)
         q_way.append(build.current)
         ticks.append(build.ticks)
     arrival = np.array(ticks, dtype=np.float64) * period
