@@ -181,6 +181,31 @@ def build_parser(units: Units) -> argparse.ArgumentParser:
         ),
     )
     plan.add_argument(
+        "--touch",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help=(
+            "an obstacle of --scene the gripper may touch at the goal (the fruit it grasps; "
+            "with --cycle at the grasp and the cut); repeat for several"
+        ),
+    )
+    plan.add_argument(
+        "--law",
+        choices=("cycloid", "time-optimal"),
+        default="cycloid",
+        help=(
+            "time law: the paper's cycloid (default) or the fastest within the limits "
+            "(every joint on its time-optimal profile, jerk-limited with --jmax)"
+        ),
+    )
+    plan.add_argument(
+        "--jmax",
+        type=positive,
+        metavar="JERK",
+        help=f"joint jerk limit [{angle}/s^3], every joint, with --law time-optimal (default none)",
+    )
+    plan.add_argument(
         "--duration",
         type=positive,
         metavar="SECONDS",
@@ -267,6 +292,14 @@ def build_parser(units: Units) -> argparse.ArgumentParser:
     )
     view.add_argument("--no-open", action="store_true", help="do not open a browser")
     view.add_argument("--html", metavar="FILE", help="write a self-contained HTML page instead")
+    view.add_argument(
+        "--trajectory",
+        metavar="FILE",
+        help=(
+            "play this trajectory of the cucumber arm (a CSV as `cukekin plan` writes it, or "
+            "an .npz of Trajectory.save) instead of the demo cycle"
+        ),
+    )
     scene = "obstacles and targets (JSON) instead of the demo plant; see docs/viewer.md"
     view.add_argument("--scene", metavar="FILE", help=scene)
 

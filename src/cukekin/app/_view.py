@@ -1,9 +1,11 @@
-"""``cukekin view``: the demo harvest cycle in the 3-D viewer, live or as one HTML page."""
+"""``cukekin view``: the demo cycle (or a trajectory file) in the 3-D viewer, live or as a page."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import stat
 import webbrowser
 from pathlib import Path
 from typing import Any
@@ -12,7 +14,7 @@ from .. import CucumberArm, CukekinError, Scene, Trajectory, Viewer, plan_cycle
 from ._units import CliError, Units
 from .demo_cycle import demo_scene, demo_waypoints
 
-__all__ = ["cmd_view", "load_scene", "serve_cycle"]
+__all__ = ["cmd_view", "load_scene", "load_trajectory", "serve_cycle"]
 
 SCENE_UNITS = {"m": 1.0, "mm": 1e3}  # units per metre
 MAX_SCENE_BYTES = 64 * 1024 * 1024  # a larger --scene file is refused
@@ -107,12 +109,39 @@ def _cycle(arm: CucumberArm) -> Trajectory:
     return plan_cycle(arm, demo_waypoints(), vmax=vmax, amax=amax).trajectory
 
 
-def serve_cycle(port: int, open_page: bool, scene_file: str | None, host: str) -> int:
-    """Serve the demo harvest cycle, animated in a loop, until Ctrl-C."""
+def load_trajectory(path: str, arm: CucumberArm) -> Trajectory:
+    """``--trajectory FILE``: a regular file holding one move of the arm's joints."""
+    try:
+        info = os.stat(path)
+    except OSError as error:
+        raise CliError(f"--trajectory: cannot read {path}: {error.strerror}") from None
+    except ValueError as error:  # a NUL in the path
+        raise CliError(f"--trajectory: cannot read {path!r}: {error}") from None
+    if not stat.S_ISREG(info.st_mode):  # a FIFO or a device would block or never end
+        raise CliError(f"--trajectory: {path} is not a regular file")
+    try:
+        move = Trajectory.load(path)
+    except CukekinError as error:
+        raise CliError(f"--trajectory: {error}") from None
+    if move.q.ndim != 2 or move.n_joints != arm.n:
+        raise CliError(
+            f"--trajectory: expected one move of the arm's {arm.n} joints, "
+            f"got q of shape {move.q.shape}"
+        )
+    if move.q.shape[0] == 0:
+        raise CliError(f"--trajectory: {path} holds no samples")
+    return move
+
+
+def serve_cycle(
+    port: int, open_page: bool, scene_file: str | None, host: str, trajectory: str | None = None
+) -> int:
+    """Serve the demo harvest cycle (or ``trajectory``), animated in a loop, until Ctrl-C."""
     arm = CucumberArm()
     scene = demo_scene() if scene_file is None else load_scene(scene_file)
+    move = _cycle(arm) if trajectory is None else load_trajectory(trajectory, arm)
     with Viewer(arm, scene, port=port, host=host) as viewer:
-        viewer.play(_cycle(arm), loop=True)
+        viewer.play(move, loop=True)
         print(f"cukekin view: {viewer.url} (Ctrl-C to stop)", flush=True)
         if port and viewer.port != port:
             print(f"  (port {port} was taken: serving on {viewer.port})", flush=True)
@@ -124,14 +153,20 @@ def serve_cycle(port: int, open_page: bool, scene_file: str | None, host: str) -
 
 def cmd_view(args: argparse.Namespace, units: Units) -> int:
     """Serve the demo cycle (``--port``, ``--no-open``), or write it as a page (``--html``)."""
+    trajectory = getattr(args, "trajectory", None)
     if args.html is None:
-        return serve_cycle(args.port, not args.no_open, args.scene, args.host)
+        return serve_cycle(args.port, not args.no_open, args.scene, args.host, trajectory)
     arm = CucumberArm()
     scene = demo_scene() if args.scene is None else load_scene(args.scene)
+    move = _cycle(arm) if trajectory is None else load_trajectory(trajectory, arm)
     with Viewer(arm, scene, port=0) as viewer:
         try:
-            path = viewer.save_html(args.html, _cycle(arm))
+            path = viewer.save_html(args.html, move)
         except OSError as error:
-            raise CliError(f"cannot write {args.html}: {error.strerror}", 1, "ERROR") from None
+            raise CliError(
+                f"--html: cannot write {args.html}: {error.strerror}", 1, "ERROR"
+            ) from None
+        except CukekinError as error:  # a FIFO, a device, a symbolic link
+            raise CliError(f"--html: {error}") from None
     print(f"cukekin view: wrote {path} ({path.stat().st_size / 1e6:.1f} MB)")
     return 0
