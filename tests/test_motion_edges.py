@@ -184,3 +184,26 @@ def test_check_limits_takes_jmax() -> None:
     again = pickle.loads(pickle.dumps(low))
     np.testing.assert_array_equal(again.jerk_ratio, low.jerk_ratio)
     assert not again.jerk_ratio.flags.writeable
+
+
+def test_retarget_refuses_a_distance_past_float64() -> None:
+    # Found attacking the fix: a jump of 2e308 rad in one tick with vmax = 1e300.
+    with pytest.raises(ck.InvalidArgumentError, match=r"^q_goal"):
+        ck.retarget([1e308, 0.0], [0.0, 0.0], [0.0, 0.0], [-1e308, 1.0], vmax=1e300, amax=1, jmax=1)
+
+
+def test_retarget_never_returns_a_motion_past_its_limits(monkeypatch: pytest.MonkeyPatch) -> None:
+    import cukekin.motion._retarget as module
+
+    real = getattr(module, "stop_profiles")  # noqa: B009 - the module's own import, replaced
+
+    def jumping(*args: object) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+        status, q, dq, ddq = real(*args)
+        q = q.copy()
+        q[1] += 1.0  # a kernel that jumps
+        return status, q, dq, ddq
+
+    monkeypatch.setattr(module, "stop_profiles", jumping)
+    q, v, a, goal = STATE
+    with pytest.raises(ck.InvalidArgumentError, match=r"^vmax"):
+        ck.retarget(q, v, a, goal, vmax=VMAX, amax=AMAX, jmax=JMAX)

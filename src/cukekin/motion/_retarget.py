@@ -336,6 +336,11 @@ def _retarget(
     j_lim = limits(jmax, "jmax", joints, infinite=True)
     period = as_float(period, "period", positive=True)
     slack = 1.0 + _STATE_TOLERANCE
+    with np.errstate(over="ignore"):
+        if not np.isfinite(goal - q0).all():  # 1e308 to -1e308: no step can be told
+            raise InvalidArgumentError(
+                "q_goal", "a goal whose distance from q fits in float64 [rad]", repr(goal.tolist())
+            )
     with np.errstate(over="ignore", invalid="ignore"):  # near float64's range: inf compares right
         _check_state(v0, a0, v_lim, a_lim, j_lim, slack)
         v_work, a_work, j_work = _working_limits(q0, v0, a0, goal, (v_lim, a_lim, j_lim), period)
@@ -350,6 +355,7 @@ def _retarget(
     if status != PLAN_OK:  # too long for the clock: name what to blame
         _fits_the_clock(q0, goal, v_lim, a_lim, j_lim, period)
         raise clock_overrun("a motion longer than the clock's samples")
+    _require_within(q_out, dq_out, ddq_out, (v_lim, a_lim, j_lim), period)
     t = period * np.arange(q_out.shape[0], dtype=np.float64)
     return Trajectory(
         t,
@@ -359,3 +365,34 @@ def _retarget(
         joint_names=joint_names,
         waypoint_times=np.array([0.0, t[-1]]),
     )
+
+
+def _require_within(
+    q: FloatArray,
+    dq: FloatArray,
+    ddq: FloatArray,
+    limits_in: tuple[FloatArray, FloatArray, FloatArray],
+    period: float,
+) -> None:
+    """The last guard before a motion goes out: its samples keep the limits, or it is refused.
+
+    The kernel's profiles keep them by construction; this catches what float64 cannot
+    represent (a state or goal near its range), so nothing past a limit reaches the arm.
+    """
+    v_lim, a_lim, j_lim = limits_in
+    slack = 1.0 + 1e-6
+    with np.errstate(over="ignore", invalid="ignore"):
+        steps = (
+            (np.abs(np.diff(q, axis=0)) / period, v_lim, "vmax"),
+            (np.abs(dq), v_lim, "vmax"),
+            (np.abs(np.diff(dq, axis=0)) / period, a_lim, "amax"),
+            (np.abs(ddq), a_lim, "amax"),
+            (np.abs(np.diff(ddq, axis=0)) / period, j_lim, "jmax"),
+        )
+        for rate, limit, name in steps:
+            if not (np.isfinite(q).all() and (rate <= limit * slack + 1e-300).all()):
+                raise InvalidArgumentError(
+                    name,
+                    "limits and a state whose motion float64 can sample within them",
+                    f"{name} = {limit.tolist()!r} (check the units of q, q_goal and the limits)",
+                )
