@@ -10,6 +10,7 @@ import pinocchio as pin
 import pytest
 
 import cukekin as ck
+from cukekin.motion import Leg
 
 from .robots import robot_arm
 
@@ -150,3 +151,17 @@ def test_retarget_refuses_a_stop_that_collides() -> None:
         )
     with pytest.raises(ck.InvalidArgumentError, match=r"^checker"):
         ck.retarget(q0, np.zeros(4), np.zeros(4), q0, vmax=1, amax=2, jmax=20, checker=arm)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    "leg",
+    [
+        Leg("a", "joint move", float("nan"), 1.0),
+        Leg("a", "joint move", 0.0, 1.0, "fruit"),  # type: ignore[arg-type]
+        Leg("a", "joint move", 2.0, 1.0),
+    ],
+)
+def test_a_cycles_legs_are_checked(leg: ck.Leg) -> None:
+    move = ck.sampled_cycloidal(np.zeros(4), np.full(4, 0.1), duration=1.0)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^legs"):
+        ck.HarvestCycle(move, ("a", "b"), np.zeros((2, 4)), np.array([0.0, 1.0]), 0.01, (leg,))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -238,6 +239,15 @@ class HarvestCycle(Trajectory):
             )
         if not isinstance(legs, (tuple, list)) or not all(isinstance(g, Leg) for g in legs):
             raise InvalidArgumentError("legs", "a tuple of Leg", describe(legs))
+        for g in legs:
+            touches = g.touches
+            if isinstance(touches, str) or not all(isinstance(t, str) for t in touches):
+                raise InvalidArgumentError(
+                    "legs", "legs whose touches are a tuple of obstacle names", repr(g)
+                )
+            if not (math.isfinite(g.start) and math.isfinite(g.end) and g.start <= g.end):
+                raise InvalidArgumentError("legs", "legs with finite start <= end [s]", repr(g))
+        legs = [g._replace(touches=tuple(g.touches)) for g in legs]
         object.__setattr__(self, "names", tuple(str(n) for n in names))
         object.__setattr__(self, "q_waypoints", q)
         object.__setattr__(self, "arrival_times", times)

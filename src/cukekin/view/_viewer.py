@@ -539,6 +539,10 @@ class _AtomicFile:
             info = os.lstat(target)
         except FileNotFoundError:
             self._mode: int | None = None
+        except ValueError as error:  # a NUL in the path
+            raise InvalidArgumentError(
+                "path", "a file path", f"{str(target)!r} ({error})"
+            ) from None
         else:
             if not stat.S_ISREG(info.st_mode):
                 kind = "a symbolic link" if stat.S_ISLNK(info.st_mode) else "not a regular file"
