@@ -520,7 +520,7 @@ SPECS: tuple[Spec, ...] = (
             "acceleration_ratio": np.array([0.5, 0.2]),
             "position_ok": np.array([True, True]),
         },
-        free_fields=("velocity_ratio", "acceleration_ratio"),  # NaN: that limit not checked
+        free_fields=("velocity_ratio", "acceleration_ratio", "jerk_ratio"),  # NaN: not checked
     ),
     Spec(
         "PathCheck",
@@ -671,6 +671,11 @@ SPECS: tuple[Spec, ...] = (
         {"position": (0.7, 0.2, 0.67)},
     ),
     Spec(
+        "Waypoint(pose)",
+        lambda pose: ck.Waypoint("w", pose=pose),
+        {"pose": np.eye(4)},
+    ),
+    Spec(
         "check_limits",
         _check_limits,
         {
@@ -679,9 +684,10 @@ SPECS: tuple[Spec, ...] = (
             "amax": np.full(4, 1.0),
             "lower": np.array(ARM.lower),
             "upper": np.array(ARM.upper),
+            "jmax": np.full(4, 100.0),
             "rtol": 1e-9,
         },
-        free_fields=("velocity_ratio", "acceleration_ratio"),  # NaN: no limit; inf: tiny one
+        free_fields=("velocity_ratio", "acceleration_ratio", "jerk_ratio"),  # NaN: no limit
     ),
     Spec(
         "check_path",
