@@ -22,9 +22,9 @@ import pinocchio as pin
 
 from .._errors import CukekinError
 from .._typing import FloatArray, IntArray
+from ..collision import EndEffector
 from ..collision._geometry import checked_geometry
 from ..collision._meshes import package_directories
-from ..collision import EndEffector
 from ..model._arm import Arm
 from ._meshes import box_mesh, capsule_mesh, cylinder_mesh, sphere_mesh
 from ._shapes import frame_of_axis
