@@ -337,7 +337,9 @@ def test_a_mimic_arm_plans_free_paths(panda: ck.CollisionChecker) -> None:
     free = q[panda.free(q)]
     start = free[0]
     goal = next(b for b in free[1:] if not panda.free(_dense(np.stack([start, b]))).all())
-    path = ck.plan_path(panda, start, goal, timeout=20.0, seed=0)
+    # 551 iterations, 8 s on a quiet machine; the seed fixes the path whatever the load, so
+    # the timeout only has to outlast a loaded machine (20 s did not, at load 8).
+    path = ck.plan_path(panda, start, goal, timeout=90.0, seed=0)
     np.testing.assert_array_equal(path[[0, -1]], np.stack([start, goal]))
     assert panda.free(_dense(path)).all()  # dense checks of the planned path
     finger = arm.model.getJointId("panda_finger_joint1")
