@@ -154,3 +154,18 @@ def test_without_scipy_auto_is_greedy_and_exact_says_what_to_install(
     assert ck.choose_stops(table).method == "greedy"
     with pytest.raises(ck.MissingDependency, match=r"cukekin\[rail\]"):
         ck.choose_stops(table, method="exact")
+
+
+@pytest.mark.parametrize("objective", ["stops", "time"])
+def test_exact_without_scipy_importable_raises_missing_dependency(
+    monkeypatch: pytest.MonkeyPatch, objective: str
+) -> None:
+    # Not _milp patched: scipy itself unimportable, as in an install without the rail extra.
+    import sys
+
+    for name in ("scipy", "scipy.optimize", "scipy.sparse"):
+        monkeypatch.setitem(sys.modules, name, None)
+    table = _table(np.array([[True, False], [False, True]]))
+    assert ck.choose_stops(table, objective=objective).method == "greedy"  # type: ignore[arg-type]
+    with pytest.raises(ck.MissingDependency, match=r"cukekin\[rail\]"):
+        ck.choose_stops(table, objective=objective, method="exact")  # type: ignore[arg-type]

@@ -177,6 +177,52 @@ def test_hostile_plan_files(tmp_path: Path, row: Any) -> None:
         ck.RowPlan.load(twice)
 
 
+@pytest.mark.parametrize(
+    ("edit", "argument"),
+    [
+        (lambda d: d["stops"][0].update(q_grasp=[1.0, 2.0, 3.0]), "text.stops[0].q_grasp"),
+        (lambda d: d["unreachable"].update({"\u00b3": "x"}), "text.unreachable"),
+        (lambda d: d.update(vmax=[v * 1000 for v in d["vmax"]]), "text.vmax"),
+        (lambda d: d.update(amax=[a * 1000 for a in d["amax"]]), "text.amax"),
+        (lambda d: d["stops"][0]["q_grasp"][0].__setitem__(1, 10.0), "text.stops[0].q_grasp"),
+        (lambda d: d["stops"][0]["q_grasp"][0].__setitem__(0, 0.2), "text.stops[0].q_grasp"),
+        (lambda d: d["home"].__setitem__(0, 10.0), "text.home"),
+    ],
+)
+def test_hostile_plan_edits_name_the_field(
+    row: Any, tmp_path: Path, edit: Any, argument: str
+) -> None:
+    """Wrong sizes and keys raise ours; with the arm, rates, joints and grasps are checked."""
+    path = tmp_path / "plan.json"
+    _plan(row).save(path)
+    data = json.loads(path.read_text())
+    edit(data)
+    path.write_text(json.dumps(data))
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        ck.RowPlan.load(path, ARM)
+    assert info.value.argument == argument
+
+
+def test_stream_plans_every_stop_before_the_vehicle_moves(row: Any) -> None:
+    import dataclasses
+
+    plan = _plan(row)
+    assert len(plan.stops) >= 2
+    last = plan.stops[-1]
+    bad = dataclasses.replace(last, q_grasp=np.full(last.q_grasp.shape, 10.0))
+    broken = dataclasses.replace(plan, stops=(*plan.stops[:-1], bad))
+    moves: list[float] = []
+    sent: list[Any] = []
+
+    class Streamer:
+        def stream(self, q: Any) -> None:
+            sent.append(q)
+
+    with pytest.raises(ck.JointLimitError):
+        broken.stream(Streamer(), move_vehicle=moves.append)
+    assert moves == [] and sent == []
+
+
 def test_streamed_stop_by_stop_through_the_can_link(row: Any) -> None:
     can = pytest.importorskip("can")
     from cukekin import canbus

@@ -85,6 +85,17 @@ def test_free_touching_refuses_bad_indices() -> None:
         assert info.value.argument == argument
 
 
+def test_free_touching_refuses_a_uint64_index_that_wraps_to_minus_one() -> None:
+    checker = ck.CollisionChecker(ARM, ck.plant_row(plants=1).scene)
+    q = np.zeros((2, 4))
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        checker.free_touching(q, np.array([0, 2**64 - 1], dtype=np.uint64))
+    assert info.value.argument == "touches"
+    ok = checker.free_touching(q, np.array([0, 1], dtype=np.uint64))
+    np.testing.assert_array_equal(ok, checker.free_touching(q, np.array([0, 1])))
+    assert checker.free_touching(np.zeros((0, 4)), []).shape == (0,)  # an empty batch, a list
+
+
 def _moved(scene: ck.Scene, transform: np.ndarray) -> ck.Scene:
     out = ck.Scene()
     r, t = transform[:3, :3], transform[:3, 3]

@@ -272,16 +272,18 @@ class CollisionChecker:
         """
         flat, shape = self._batch(q)
         index = np.asarray(touches)
-        if index.dtype.kind not in "iu" and not (index.dtype.kind == "b" and index.size == 0):
+        if index.dtype.kind not in "iu" and not (index.dtype.kind in "bf" and index.size == 0):
             raise InvalidArgumentError(
                 "touches", "obstacle indices (integers), -1 for none", describe(touches)
             )
         if index.shape != shape:
             raise ShapeError("touches", f"the batch shape of q, {shape}", f"shape {index.shape}")
-        index = index.reshape(-1).astype(np.int64)
         count = len(self._obstacles)
-        if index.size and not ((index >= -1) & (index < count)).all():
+        # Compared before the cast: a uint64 2**64 - 1 would wrap to -1 ("none") in int64.
+        low = np.zeros(index.shape, bool) if index.dtype.kind == "u" else index < -1
+        if index.size and (low | (index >= count)).any():
             raise InvalidArgumentError("touches", f"indices in [-1, {count})", "others")
+        index = index.reshape(-1).astype(np.int64)
         first = np.append(self._rows.first, self._rows.kinds.shape[0])
         skip = np.zeros((index.size, 2), dtype=np.int32)
         some = index >= 0

@@ -119,10 +119,10 @@ def _milp() -> Any:
 
 
 def _exact_stops(cover: np.ndarray) -> IntArray:
+    milp = _milp()  # first: without scipy, MissingDependency rather than an ImportError
     from scipy.optimize import Bounds, LinearConstraint
     from scipy.sparse import csr_matrix
 
-    milp = _milp()
     m = cover.shape[1]
     result = milp(
         c=np.ones(m),
@@ -138,10 +138,10 @@ def _exact_stops(cover: np.ndarray) -> IntArray:
 
 
 def _exact_time(cost: FloatArray, fixed: FloatArray) -> IntArray:
+    milp = _milp()  # first: without scipy, MissingDependency rather than an ImportError
     from scipy.optimize import Bounds, LinearConstraint
     from scipy.sparse import coo_matrix
 
-    milp = _milp()
     n, m = cost.shape
     fi, sj = np.nonzero(np.isfinite(cost))
     p = fi.size

@@ -214,14 +214,27 @@ class RowPlan:
 
         Returns:
             One :class:`cukekin.canbus.StreamReport` per stop.
+
+        Raises:
+            CukekinError: a stop's cycle cannot be planned, or the streamer
+                refuses its set-points (limits, steps); every stop is planned
+                and checked before the vehicle moves, so nothing was sent.
         """
         if move_vehicle is not None and not callable(move_vehicle):
             raise InvalidArgumentError("move_vehicle", "a callable or None", describe(move_vehicle))
+        # Plan and check the whole row first: a bad stop found half way would leave the row
+        # half harvested, the vehicle somewhere along it.
+        cycles = [self.trajectory(k) for k in range(len(self.stops))]
+        for cycle in cycles:
+            if callable(getattr(streamer, "setpoint_counts", None)):
+                streamer.setpoint_counts(cycle)  # the joint limits (and the period)
+            if callable(getattr(streamer, "check_steps", None)):
+                streamer.check_steps(np.asarray(cycle.q))  # the velocity and acceleration
         reports = []
-        for k, stop in enumerate(self.stops):
+        for stop, cycle in zip(self.stops, cycles, strict=True):
             if move_vehicle is not None:
                 move_vehicle(stop.s)
-            reports.append(streamer.stream(self.trajectory(k)))
+            reports.append(streamer.stream(cycle))
         return reports
 
     def check(self, scene: Scene, *, margin: float = 0.0) -> tuple[Any, ...]:

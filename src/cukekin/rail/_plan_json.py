@@ -24,6 +24,8 @@ __all__ = ["MAX_PLAN_BYTES", "load_plan", "plan_from_json", "plan_to_json", "sav
 
 MAX_PLAN_BYTES = 64 * 1024 * 1024
 """The largest plan file :meth:`RowPlan.load` reads [bytes]."""
+GRASP_TOLERANCE = 1e-3
+"""How far [m] a loaded plan's grasp may put the tool from its fruit (with an arm given)."""
 _FORMAT = "cukekin-row-plan"
 _VERSION = 1
 
@@ -113,7 +115,9 @@ def plan_from_json(text: str, arm: Arm | None = None) -> dict[str, Any]:
     """The fields of a plan from :func:`plan_to_json`'s text (``stops``: StopPlan fields).
 
     Raises:
-        InvalidArgumentError: not such JSON, or a missing or bad field (named).
+        InvalidArgumentError: not such JSON, or a missing or bad field (named); with
+            ``arm``, rates above its limits, joint values outside them, or a grasp
+            more than :data:`GRASP_TOLERANCE` from its fruit.
     """
     try:
         data = json.loads(text, object_pairs_hook=_unique, parse_constant=_no_constant)
@@ -179,7 +183,7 @@ def plan_from_json(text: str, arm: Arm | None = None) -> dict[str, Any]:
         qs = []
         for key in ("q_grasp", "q_pre"):
             q = (
-                as_float_array(_field(item, key, list), f"text.stops[{k}].{key}").reshape(-1, n)
+                as_float_array(_field(item, key, list), f"text.stops[{k}].{key}")
                 if picked
                 else np.zeros((0, n))
             )
@@ -203,7 +207,7 @@ def plan_from_json(text: str, arm: Arm | None = None) -> dict[str, Any]:
     unreachable = {}
     for key, why in unreachable_items.items():
         if (
-            not key.isdigit()
+            not (key.isascii() and key.isdigit())
             or not 0 <= int(key) < count
             or int(key) in seen
             or not isinstance(why, str)
@@ -219,6 +223,8 @@ def plan_from_json(text: str, arm: Arm | None = None) -> dict[str, Any]:
             f"{count - len(seen) - len(unreachable)} fruit neither",
         )
     method = _field(data, "method", str)
+    if arm is not None:
+        _check_arm(arm, rail, fruit, stops, home, limits)
     return dict(
         rail=rail,
         fruit=frozen(np.array(fruit)),
@@ -236,6 +242,47 @@ def plan_from_json(text: str, arm: Arm | None = None) -> dict[str, Any]:
         method=method,
         arm=arm,
     )
+
+
+def _check_arm(
+    arm: Arm,
+    rail: Rail,
+    fruit: np.ndarray,
+    stops: list[dict[str, Any]],
+    home: np.ndarray,
+    limits: dict[str, np.ndarray],
+) -> None:
+    """Refuse a plan this arm must not run (a file edited by hand, or another arm's plan).
+
+    Rates above its limits, joints outside them, or grasps that miss their fruit.
+    """
+    slack = 1.0 + 1e-9
+    for key, own in (("vmax", arm.velocity_limit), ("amax", arm.acceleration_limit)):
+        if not (limits[key] <= np.asarray(own) * slack).all():
+            raise InvalidArgumentError(
+                f"text.{key}",
+                f"limits within the arm's {np.asarray(own).tolist()}",
+                str(limits[key].tolist())[:80],
+            )
+    lower, upper = arm.lower, arm.upper
+    for k, stop in enumerate(stops):
+        for key in ("q_grasp", "q_pre"):
+            q = stop[key]
+            if q.size and not ((q >= lower - 1e-9) & (q <= upper + 1e-9)).all():
+                raise InvalidArgumentError(
+                    f"text.stops[{k}].{key}", "joint values within the arm's limits", "others"
+                )
+        if stop["fruit"]:
+            tool = rail.tool_to_greenhouse(arm, stop["s"], stop["q_grasp"])[..., :3, 3]
+            miss = np.linalg.norm(tool - fruit[list(stop["fruit"])], axis=-1)
+            if not (miss <= GRASP_TOLERANCE).all():
+                raise InvalidArgumentError(
+                    f"text.stops[{k}].q_grasp",
+                    f"grasps within {GRASP_TOLERANCE * 1e3:g} mm of their fruit",
+                    f"one {float(miss.max()) * 1e3:.4g} mm off",
+                )
+    if not ((home >= lower - 1e-9) & (home <= upper + 1e-9)).all():
+        raise InvalidArgumentError("text.home", "joint values within the arm's limits", "others")
 
 
 def _flags(item: dict[str, Any], count: int, k: int) -> tuple[bool, ...]:
