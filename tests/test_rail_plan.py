@@ -203,6 +203,19 @@ def test_hostile_plan_edits_name_the_field(
     assert info.value.argument == argument
 
 
+def test_a_plan_pickles_and_copies(row: Any) -> None:
+    import copy
+    import pickle
+
+    plan = _plan(row)
+    for other in (pickle.loads(pickle.dumps(plan)), copy.deepcopy(plan)):
+        assert isinstance(other, ck.RowPlan) and other.summary() == plan.summary()
+        assert dict(other.unreachable) == dict(plan.unreachable)
+        assert (
+            other.arm is not None and other.trajectory(0).n_samples == plan.trajectory(0).n_samples
+        )
+
+
 def test_stream_plans_every_stop_before_the_vehicle_moves(row: Any) -> None:
     import dataclasses
 

@@ -15,7 +15,7 @@ stop through a :class:`cukekin.canbus.SetpointStreamer`.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from types import MappingProxyType
 from typing import Any
 
@@ -165,6 +165,12 @@ class RowPlan:
             )
         # A read-only view: the plan's record of what it cannot pick stays the plan's.
         object.__setattr__(self, "unreachable", MappingProxyType(dict(self.unreachable)))
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # The read-only view of `unreachable` does not pickle: rebuild from a plain dict.
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        values["unreachable"] = dict(self.unreachable)
+        return (type(self), tuple(values.values()))
 
     @property
     def travel_time(self) -> float:
