@@ -159,3 +159,19 @@ def test_check_plans_and_checks_every_stop(tmp_path: Path, capsys: Capture) -> N
         == 2
     )
     assert "--check needs a --scene" in capsys.readouterr().err
+
+
+def test_check_without_scene_is_refused_before_planning(
+    tmp_path: Path, capsys: Capture, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from cukekin.app import _row
+
+    def no_planning(*args: object, **kwargs: object) -> None:
+        raise AssertionError("planned before the options were checked")
+
+    monkeypatch.setattr(_row, "plan_row", no_planning)
+    csv = tmp_path / "plain.csv"
+    csv.write_text("x,y,z\n700,200,670\n")
+    rail = ["0", "-1000", "0", "0", "1000", "0"]
+    assert main(["row", str(csv), "--rail", *rail, "--check", "-o", str(tmp_path / "o")]) == 2
+    assert "--check needs a --scene" in capsys.readouterr().err

@@ -32,6 +32,8 @@ def cmd_row(args: argparse.Namespace, units: Units) -> int:
     scene = Scene.load(args.scene) if args.scene else None
     if scene is None and any(names):
         raise CliError("FRUIT names fruit obstacles but no --scene was given")
+    if args.check and scene is None:  # before the planning, which can take a while
+        raise CliError("--check needs a --scene to check against")
     options: dict[str, Any] = {
         "scene": scene,
         "names": names if scene is not None else None,
@@ -51,8 +53,6 @@ def cmd_row(args: argparse.Namespace, units: Units) -> int:
         stop_time=args.stop_time,
         **options,
     )
-    if args.check and scene is None:
-        raise CliError("--check needs a --scene to check against")
     plan.save(args.output)
     collisions = plan.check(scene) if args.check and scene is not None else ()
     if args.json:
