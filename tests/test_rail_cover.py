@@ -169,3 +169,16 @@ def test_exact_without_scipy_importable_raises_missing_dependency(
     assert ck.choose_stops(table, objective=objective).method == "greedy"  # type: ignore[arg-type]
     with pytest.raises(ck.MissingDependency, match=r"cukekin\[rail\]"):
         ck.choose_stops(table, objective=objective, method="exact")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("chosen", [[], [0]])
+def test_a_cover_that_misses_a_reachable_fruit_is_an_error(
+    monkeypatch: pytest.MonkeyPatch, chosen: list[int]
+) -> None:
+    from cukekin.rail import _cover
+
+    monkeypatch.setattr(_cover, "_greedy_stops", lambda cover: np.array(chosen, dtype=np.int64))
+    table = _table(np.array([[True, False], [False, True]]))
+    with pytest.raises(ck.CukekinError, match="uncovered") as info:
+        ck.choose_stops(table, objective="stops", method="greedy")
+    assert not isinstance(info.value, ck.InvalidArgumentError)

@@ -309,6 +309,12 @@ def choose_stops(
     else:
         chosen = _exact_time(cost, fixed) if method == "exact" else _greedy_time(cost, fixed)
     elapsed = time.perf_counter() - start
+    missed = np.flatnonzero(covered & ~reach[:, chosen].any(axis=1))
+    if missed.size:  # a solver's answer checked, never a plan that silently skips fruit
+        raise CukekinError(
+            f"the {method} choice of stops leaves {missed.size} reachable fruit uncovered "
+            f"(fruit {missed[:10].tolist()}): the solver failed"
+        )
     sub = np.where(reach[:, chosen], service[:, chosen], np.inf)
     assignment = np.where(covered, chosen[np.argmin(sub, axis=1)], -1).astype(np.int64)
     used = np.unique(assignment[assignment >= 0])  # a chosen stop that picks nothing is dropped
