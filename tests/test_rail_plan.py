@@ -236,6 +236,28 @@ def test_stream_plans_every_stop_before_the_vehicle_moves(row: Any) -> None:
     assert moves == [] and sent == []
 
 
+def test_a_plan_faster_than_the_arm_sends_nothing(row: Any) -> None:
+    import dataclasses
+
+    can = pytest.importorskip("can")
+    from cukekin import canbus
+
+    plan = _plan(row)
+    fast = dataclasses.replace(plan, vmax=plan.vmax * 1000, amax=plan.amax * 1000)
+    moves: list[float] = []
+    with (
+        can.Bus(interface="virtual", channel="rail-fast") as bus,
+        can.Bus(interface="virtual", channel="rail-fast") as listener,
+    ):
+        streamer = canbus.SetpointStreamer(
+            bus, period=0.01, clock=_Clock().clock, sleep=_Clock.sleep_for
+        )
+        with pytest.raises(canbus.SetpointStepError):
+            fast.stream(streamer, move_vehicle=moves.append)
+        assert listener.recv(timeout=0.05) is None
+    assert moves == []
+
+
 def test_streamed_stop_by_stop_through_the_can_link(row: Any) -> None:
     can = pytest.importorskip("can")
     from cukekin import canbus
