@@ -154,3 +154,31 @@ def test_without_scipy_auto_is_greedy_and_exact_says_what_to_install(
     assert ck.choose_stops(table).method == "greedy"
     with pytest.raises(ck.MissingDependency, match=r"cukekin\[rail\]"):
         ck.choose_stops(table, method="exact")
+
+
+@pytest.mark.parametrize("objective", ["stops", "time"])
+def test_exact_without_scipy_importable_raises_missing_dependency(
+    monkeypatch: pytest.MonkeyPatch, objective: str
+) -> None:
+    # Not _milp patched: scipy itself unimportable, as in an install without the rail extra.
+    import sys
+
+    for name in ("scipy", "scipy.optimize", "scipy.sparse"):
+        monkeypatch.setitem(sys.modules, name, None)
+    table = _table(np.array([[True, False], [False, True]]))
+    assert ck.choose_stops(table, objective=objective).method == "greedy"  # type: ignore[arg-type]
+    with pytest.raises(ck.MissingDependency, match=r"cukekin\[rail\]"):
+        ck.choose_stops(table, objective=objective, method="exact")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("chosen", [[], [0]])
+def test_a_cover_that_misses_a_reachable_fruit_is_an_error(
+    monkeypatch: pytest.MonkeyPatch, chosen: list[int]
+) -> None:
+    from cukekin.rail import _cover
+
+    monkeypatch.setattr(_cover, "_greedy_stops", lambda cover: np.array(chosen, dtype=np.int64))
+    table = _table(np.array([[True, False], [False, True]]))
+    with pytest.raises(ck.CukekinError, match="uncovered") as info:
+        ck.choose_stops(table, objective="stops", method="greedy")
+    assert not isinstance(info.value, ck.InvalidArgumentError)

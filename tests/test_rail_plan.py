@@ -177,6 +177,87 @@ def test_hostile_plan_files(tmp_path: Path, row: Any) -> None:
         ck.RowPlan.load(twice)
 
 
+@pytest.mark.parametrize(
+    ("edit", "argument"),
+    [
+        (lambda d: d["stops"][0].update(q_grasp=[1.0, 2.0, 3.0]), "text.stops[0].q_grasp"),
+        (lambda d: d["unreachable"].update({"\u00b3": "x"}), "text.unreachable"),
+        (lambda d: d.update(vmax=[v * 1000 for v in d["vmax"]]), "text.vmax"),
+        (lambda d: d.update(amax=[a * 1000 for a in d["amax"]]), "text.amax"),
+        (lambda d: d["stops"][0]["q_grasp"][0].__setitem__(1, 10.0), "text.stops[0].q_grasp"),
+        (lambda d: d["stops"][0]["q_grasp"][0].__setitem__(0, 0.2), "text.stops[0].q_grasp"),
+        (lambda d: d["home"].__setitem__(0, 10.0), "text.home"),
+    ],
+)
+def test_hostile_plan_edits_name_the_field(
+    row: Any, tmp_path: Path, edit: Any, argument: str
+) -> None:
+    """Wrong sizes and keys raise ours; with the arm, rates, joints and grasps are checked."""
+    path = tmp_path / "plan.json"
+    _plan(row).save(path)
+    data = json.loads(path.read_text())
+    edit(data)
+    path.write_text(json.dumps(data))
+    with pytest.raises(ck.InvalidArgumentError) as info:
+        ck.RowPlan.load(path, ARM)
+    assert info.value.argument == argument
+
+
+def test_a_plan_pickles_and_copies(row: Any) -> None:
+    import copy
+    import pickle
+
+    plan = _plan(row)
+    for other in (pickle.loads(pickle.dumps(plan)), copy.deepcopy(plan)):
+        assert isinstance(other, ck.RowPlan) and other.summary() == plan.summary()
+        assert dict(other.unreachable) == dict(plan.unreachable)
+        assert (
+            other.arm is not None and other.trajectory(0).n_samples == plan.trajectory(0).n_samples
+        )
+
+
+def test_stream_plans_every_stop_before_the_vehicle_moves(row: Any) -> None:
+    import dataclasses
+
+    plan = _plan(row)
+    assert len(plan.stops) >= 2
+    last = plan.stops[-1]
+    bad = dataclasses.replace(last, q_grasp=np.full(last.q_grasp.shape, 10.0))
+    broken = dataclasses.replace(plan, stops=(*plan.stops[:-1], bad))
+    moves: list[float] = []
+    sent: list[Any] = []
+
+    class Streamer:
+        def stream(self, q: Any) -> None:
+            sent.append(q)
+
+    with pytest.raises(ck.JointLimitError):
+        broken.stream(Streamer(), move_vehicle=moves.append)
+    assert moves == [] and sent == []
+
+
+def test_a_plan_faster_than_the_arm_sends_nothing(row: Any) -> None:
+    import dataclasses
+
+    can = pytest.importorskip("can")
+    from cukekin import canbus
+
+    plan = _plan(row)
+    fast = dataclasses.replace(plan, vmax=plan.vmax * 1000, amax=plan.amax * 1000)
+    moves: list[float] = []
+    with (
+        can.Bus(interface="virtual", channel="rail-fast") as bus,
+        can.Bus(interface="virtual", channel="rail-fast") as listener,
+    ):
+        streamer = canbus.SetpointStreamer(
+            bus, period=0.01, clock=_Clock().clock, sleep=_Clock.sleep_for
+        )
+        with pytest.raises(canbus.SetpointStepError):
+            fast.stream(streamer, move_vehicle=moves.append)
+        assert listener.recv(timeout=0.05) is None
+    assert moves == []
+
+
 def test_streamed_stop_by_stop_through_the_can_link(row: Any) -> None:
     can = pytest.importorskip("can")
     from cukekin import canbus

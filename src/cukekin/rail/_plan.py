@@ -15,7 +15,7 @@ stop through a :class:`cukekin.canbus.SetpointStreamer`.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from types import MappingProxyType
 from typing import Any
 
@@ -166,6 +166,12 @@ class RowPlan:
         # A read-only view: the plan's record of what it cannot pick stays the plan's.
         object.__setattr__(self, "unreachable", MappingProxyType(dict(self.unreachable)))
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # The read-only view of `unreachable` does not pickle: rebuild from a plain dict.
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        values["unreachable"] = dict(self.unreachable)
+        return (type(self), tuple(values.values()))
+
     @property
     def travel_time(self) -> float:
         """Driving the rail from ``s_min`` to ``s_max`` [s]."""
@@ -214,14 +220,27 @@ class RowPlan:
 
         Returns:
             One :class:`cukekin.canbus.StreamReport` per stop.
+
+        Raises:
+            CukekinError: a stop's cycle cannot be planned, or the streamer
+                refuses its set-points (limits, steps); every stop is planned
+                and checked before the vehicle moves, so nothing was sent.
         """
         if move_vehicle is not None and not callable(move_vehicle):
             raise InvalidArgumentError("move_vehicle", "a callable or None", describe(move_vehicle))
+        # Plan and check the whole row first: a bad stop found half way would leave the row
+        # half harvested, the vehicle somewhere along it.
+        cycles = [self.trajectory(k) for k in range(len(self.stops))]
+        for cycle in cycles:
+            if callable(getattr(streamer, "setpoint_counts", None)):
+                streamer.setpoint_counts(cycle)  # the joint limits (and the period)
+            if callable(getattr(streamer, "check_steps", None)):
+                streamer.check_steps(np.asarray(cycle.q))  # the velocity and acceleration
         reports = []
-        for k, stop in enumerate(self.stops):
+        for stop, cycle in zip(self.stops, cycles, strict=True):
             if move_vehicle is not None:
                 move_vehicle(stop.s)
-            reports.append(streamer.stream(self.trajectory(k)))
+            reports.append(streamer.stream(cycle))
         return reports
 
     def check(self, scene: Scene, *, margin: float = 0.0) -> tuple[Any, ...]:
