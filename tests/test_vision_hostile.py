@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 import threading
 from concurrent.futures import ThreadPoolExecutor
 
@@ -143,3 +145,94 @@ def test_vision_errors_take_junk_and_pickle(cls: type[ck.CukekinError]) -> None:
     again = pickle.loads(pickle.dumps(error))
     assert type(again) is cls and str(again) == str(error)
     assert issubclass(cls, ValueError) == issubclass(cls, ck.InvalidArgumentError)
+
+
+def _run_python(code: str) -> subprocess.CompletedProcess[str]:
+    """``code`` in a fresh interpreter with a timeout (a hang fails, it does not block)."""
+    return subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False
+    )
+
+
+@pytest.mark.parametrize("rate", ["math.nan", "math.inf", "1e300"])
+def test_a_stop_ramp_from_a_bad_rate_is_refused_not_a_hang(rate: str) -> None:
+    """It looped forever: each step took amax h off a rate that never reached 0."""
+    done = _run_python(
+        "import math, numpy as np, cukekin as ck\n"
+        "from cukekin.vision import RateLimits, look_pose\n"
+        "arm = ck.CucumberArm()\n"
+        "limits = RateLimits.of(arm, 0.01)\n"
+        "try:\n"
+        f"    limits.stop_ramp(look_pose(arm), np.array([{rate}, 0.0, 0.0, 0.0]))\n"
+        "except ck.InvalidArgumentError as error:\n"
+        "    assert 'dq' in str(error), error\n"
+        "    print('refused')\n"
+    )
+    assert done.stdout.strip() == "refused", done.stderr
+
+
+def test_limits_too_slow_to_stop_are_refused() -> None:
+    """amax = 1e-9 made every stop ramp 5e10 rows long (a hang, then out of memory)."""
+    with pytest.raises(ck.InvalidArgumentError, match="amax"):
+        RateLimits.of(ARM, 0.01, amax=1e-9)
+    with pytest.raises(ck.InvalidArgumentError, match="vmax"):  # built directly: checked too
+        RateLimits(ARM, np.full(4, -1.0), np.ones(4), 0.01)
+
+
+def test_a_set_point_from_outside_the_limits_is_refused() -> None:
+    """From q outside its limits the next set-point jumped to the limit: 843 rad/s."""
+    limits = RateLimits.of(ARM, 0.01)
+    with pytest.raises(ck.JointLimitError, match="waist"):
+        limits.next_setpoint(np.array([10.0, 1.0, -1.0, 0.0]), np.zeros(4), np.ones(4))
+    with pytest.raises(ck.InvalidArgumentError, match="dq"):
+        limits.next_setpoint(Q, np.full(4, 100.0), np.zeros(4))
+    q, dq = limits.next_setpoint(list(Q), [0.0] * 4, [1.0] * 4)  # lists: no TypeError
+    assert np.isfinite(q).all() and (np.abs(dq) <= limits.vmax).all()
+
+
+def test_points_far_off_axis_are_refused_not_nan() -> None:
+    """The distortion polynomial overflowed: project returned NaN pixels for a finite point."""
+    with pytest.raises(ck.InvalidArgumentError, match="points"):
+        CAMERA.project([[0.0, 0.0, 1.0], [1e200, 0.0, 1.0]])
+    with pytest.raises(ck.InvalidArgumentError, match="points"):
+        CAMERA.project_jacobian([1e200, 0.0, 1.0])
+    assert not CAMERA.in_view([1e200, 0.0, 1.0])
+
+
+def test_a_ghost_beyond_the_lens_fold_is_not_in_view() -> None:
+    """58 deg off axis (the half field is 28 deg), a strong barrel lens images it at u = 543."""
+    barrel = ck.vision.PinholeCamera(600.0, 600.0, 320.0, 240.0, 640, 480, (-0.3, 0, 0, 0, 0))
+    ghost, real = np.array([1.6, 0.0, 1.0]), np.array([0.3, 0.1, 1.0])
+    assert barrel.in_image(barrel.project(ghost))  # the pixel is inside the image...
+    np.testing.assert_array_equal(barrel.in_view([ghost, real]), [False, True])  # ...not in view
+    mounted = MountedCamera(barrel, ARM, np.eye(4))
+    pose = mounted.pose(Q)
+    assert not mounted.in_view(pose[:3, :3] @ ghost + pose[:3, 3], Q)
+    world = ck.vision.VisionWorld(barrel, ARM, np.eye(4), pose[:3, :3] @ ghost + pose[:3, 3])
+    assert world.observe(Q) is None
+
+
+def test_a_pbvs_goal_behind_the_camera_is_refused() -> None:
+    """It was accepted: the servo then drove the fruit towards behind the lens."""
+    servo = VisualServo(MOUNTED, "pbvs")
+    for goal in ([0.0, 0.0, -0.2], [0.0, 0.0, 0.0]):
+        with pytest.raises(ck.vision.BehindCameraError, match="goal"):
+            servo.rates(Q, [320.0, 240.0], 0.25, goal)
+        with pytest.raises(ck.vision.BehindCameraError, match="goal"):
+            ck.vision.ServoController(servo, goal, RateLimits.of(ARM, 0.01), Q)
+    ibvs = VisualServo(MOUNTED, "ibvs")  # log Z < 0 is a depth under 1 m: fine
+    assert np.isfinite(ibvs.rates(Q, [320.0, 240.0], 0.25, [0.0, 0.0, -1.6])).all()
+
+
+def test_odd_sizes_are_named_not_raw_errors() -> None:
+    with pytest.raises(ck.InvalidArgumentError, match="damping"):  # was a raw OverflowError
+        VisualServo(MOUNTED, damping=1e300)
+    with pytest.raises(ck.ShapeError, match="dead_band"):  # was a raw broadcast ValueError
+        JointPlant(Q, [0.1, 0.2])
+    many = np.repeat(Q[None], 2000, axis=0)  # was a 2000 x 2000 matrix: 200k views took 298 GiB
+    with pytest.raises(ck.ShapeError, match="MAX_VIEWS"):
+        ck.triangulate_fruit(MOUNTED, many, np.full((2000, 2), 320.0))
+    poses = np.repeat(np.eye(4)[None], 3, axis=0)
+    poses[:, 0, 3] = 1e300  # the residuals' squares overflowed to an infinite RMS
+    with pytest.raises(ck.InvalidArgumentError, match="transforms_tool_to_base"):
+        calibrate_hand_eye(poses, np.repeat(np.eye(4)[None], 3, axis=0))

@@ -35,6 +35,20 @@ def _depths(points: FloatArray, name: str) -> FloatArray:
     return z
 
 
+def _require_finite(values: FloatArray, trailing: int, expected: str) -> None:
+    """Refuse a result that overflowed (points far off the optical axis), naming the index.
+
+    Args:
+        values: Per-point results, ``(..., *item)`` with ``trailing`` item axes.
+        trailing: How many trailing axes one point's result has.
+        expected: What the points should be, in words.
+    """
+    bad = ~np.isfinite(values).all(axis=tuple(range(-trailing, 0)))
+    if bad.any():
+        index = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise InvalidArgumentError("points", expected, f"a point at index {index}")
+
+
 @dataclass(frozen=True)
 class PinholeCamera:
     """Pinhole intrinsics and OpenCV's five distortion coefficients.
@@ -133,15 +147,22 @@ class PinholeCamera:
             BehindCameraError: a point's depth is not > :data:`MIN_DEPTH`
                 (the message names its index).
             ShapeError, NonFiniteError, InvalidArgumentError: ``points`` is not
-                finite real numbers of shape ``(..., 3)``.
+                finite real numbers of shape ``(..., 3)``, or a point so far off
+                the optical axis that its pixel overflows.
         """
         p = as_float_array(points, "points", last=3)
-        z = _depths(p, "points")
+        out = self._project(p, _depths(p, "points"))
+        _require_finite(out, 1, "points the lens model can project (its pixels overflow)")
+        return out
+
+    def _project(self, p: FloatArray, z: FloatArray) -> FloatArray:
+        """:meth:`project` of points in front (``z`` their depths), unchecked: inf or NaN far out."""
         inverse = 1.0 / z
-        xd, yd = distort_xy(p[..., 0] * inverse, p[..., 1] * inverse, self.coefficients)
-        out = np.empty((*p.shape[:-1], 2))
-        np.multiply(xd, self.fx, out=out[..., 0])
-        np.multiply(yd, self.fy, out=out[..., 1])
+        with np.errstate(over="ignore", invalid="ignore"):  # far off axis: refused or masked
+            xd, yd = distort_xy(p[..., 0] * inverse, p[..., 1] * inverse, self.coefficients)
+            out = np.empty((*p.shape[:-1], 2))
+            np.multiply(xd, self.fx, out=out[..., 0])
+            np.multiply(yd, self.fy, out=out[..., 1])
         out[..., 0] += self.cx
         out[..., 1] += self.cy
         return out
@@ -157,12 +178,14 @@ class PinholeCamera:
         """
         p = as_float_array(points, "points", last=3)
         z = _depths(p, "points")
-        xy = p[..., :2] / z[..., None]
-        d_norm = np.zeros((*p.shape[:-1], 2, 3))
-        d_norm[..., 0, 0] = d_norm[..., 1, 1] = 1.0 / z
-        d_norm[..., :, 2] = -xy / z[..., None]
-        chain = distortion_jacobian(xy, self.coefficients) @ d_norm
-        out: FloatArray = np.array([[self.fx], [self.fy]]) * chain
+        with np.errstate(over="ignore", invalid="ignore"):
+            xy = p[..., :2] / z[..., None]
+            d_norm = np.zeros((*p.shape[:-1], 2, 3))
+            d_norm[..., 0, 0] = d_norm[..., 1, 1] = 1.0 / z
+            d_norm[..., :, 2] = -xy / z[..., None]
+            chain = distortion_jacobian(xy, self.coefficients) @ d_norm
+            out: FloatArray = np.array([[self.fx], [self.fy]]) * chain
+        _require_finite(out, 2, "points whose projection's derivative is finite (not far off axis)")
         return out
 
     def normalized(self, pixels: ArrayLike) -> FloatArray:
@@ -230,6 +253,32 @@ class PinholeCamera:
                 "depth", f"depths broadcastable to the pixels' {xy.shape[:-1]}", f"shape {z.shape}"
             ) from None
         return np.concatenate([xy * z, z[..., :1]], axis=-1)
+
+    def in_view(self, points: ArrayLike) -> BoolArray:
+        """Whether camera-frame points are in front of the camera and imaged inside it, ``(...)``.
+
+        A point far off the optical axis, beyond where the distortion folds
+        over, can project into the image (a ghost): it counts as out of view,
+        like every point whose pixel does not back-project onto its own ray.
+
+        Args:
+            points: Points in the camera frame [m], shape ``(..., 3)``.
+        """
+        local = as_float_array(points, "points", last=3)
+        front = local[..., 2] > MIN_DEPTH
+        safe = np.where(front[..., None], local, [0.0, 0.0, 1.0])
+        pixels = self._project(safe, safe[..., 2])
+        inside: BoolArray = np.array(front & self.in_image(pixels))
+        flat = inside.reshape(-1)  # a view, 0-d included
+        if flat.any() and np.any(self.coefficients):
+            seen = safe.reshape(-1, 3)[flat]
+            ideal = seen[:, :2] / seen[:, 2:]
+            back, good = undistort_normalized(
+                self._distorted_normalized(pixels.reshape(-1, 2)[flat]), self.coefficients
+            )
+            scale = 1.0 + np.abs(ideal).max(axis=-1)
+            flat[flat] = good & (np.abs(back - ideal).max(axis=-1) <= 1e-9 * scale)
+        return inside if inside.ndim else inside[()]
 
     def in_image(self, pixels: ArrayLike) -> BoolArray:
         """Whether pixels lie inside the image (centres ``-0.5 .. width - 0.5``), ``(...)``.

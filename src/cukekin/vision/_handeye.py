@@ -28,6 +28,7 @@ from ._rotation import log_so3
 
 __all__ = [
     "MAX_POSES",
+    "MAX_TRANSLATION",
     "MIN_ROTATION",
     "HandEyeCalibration",
     "HandEyeMethod",
@@ -44,6 +45,8 @@ MIN_ROTATION = np.radians(2.0)
 """[rad] Smallest rotation between two poses that counts as a turn (below: a translation)."""
 MAX_POSES = 1000
 """Most poses accepted (every pair is used: 1000 poses make half a million pairs)."""
+MAX_TRANSLATION = 1e4
+"""[m] Largest translation a pose may have (beyond it the residuals' squares overflow)."""
 MIN_SPREAD = 0.05
 """Smallest ratio of the second to the first principal spread of the turns' axes."""
 
@@ -84,6 +87,14 @@ def _poses(value: ArrayLike, name: str) -> FloatArray:
     if len(poses) > MAX_POSES:
         raise ShapeError(name, f"at most MAX_POSES = {MAX_POSES} poses", f"{len(poses)}")
     check_rotations(poses, name)
+    far = np.abs(poses[:, :3, 3]).max(axis=-1) > MAX_TRANSLATION
+    if far.any():
+        k = int(np.argmax(far))
+        raise InvalidArgumentError(
+            name,
+            f"translations within +-{MAX_TRANSLATION:g} m (poses in metres)",
+            f"{poses[k, :3, 3].tolist()} at index {k}",
+        )
     return poses
 
 
@@ -155,7 +166,8 @@ def calibrate_hand_eye(
 
     Raises:
         ShapeError: not two stacks of ``(N, 4, 4)`` transforms of the same N.
-        InvalidArgumentError: a transform that is not rigid, an unknown setup
+        InvalidArgumentError: a transform that is not rigid or translates by
+            more than :data:`MAX_TRANSLATION`, an unknown setup
             or method, or motions of the tool and the target that do not match.
         DegenerateMotionError: fewer than 3 poses, pure translations, or
             turns all about parallel axes.

@@ -25,14 +25,18 @@ from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, describe, frozen_copy
 from ..model import Arm
 
-__all__ = ["BRAKING", "SAFETY", "RateLimits"]
+__all__ = ["BRAKING", "MAX_STOP_CYCLES", "SAFETY", "RateLimits"]
 
 BRAKING = 0.7
 """Fraction of the stopping speed ``sqrt(2 amax d)`` a servo's rate may reach (margin for lag)."""
 
 SAFETY = 0.999
-"""Fraction of each limit a command uses (the rest absorbs float rounding and the
-DBC's 0.01 deg quantisation of the wire value)."""
+"""Fraction of each limit a command uses (the rest absorbs float rounding; the
+streamer checks the set-points before it rounds them to the DBC's 0.01 deg)."""
+
+MAX_STOP_CYCLES = 100_000
+"""Most clock periods a stop from ``vmax`` at ``amax`` may take (1000 s on the 10 ms
+clock): slower limits are refused, so a stop ramp is always a bounded array."""
 
 
 def _per_joint(value: ArrayLike | None, default: FloatArray, name: str, n: int) -> FloatArray:
@@ -55,15 +59,63 @@ class RateLimits:
 
     Attributes:
         arm: The arm (its position limits and joint names).
-        vmax: Velocity limits [rad/s], ``(n,)``.
-        amax: Acceleration limits [rad/s^2], ``(n,)``.
-        period: The clock period [s].
+        vmax: Velocity limits [rad/s], ``(n,)`` (a scalar: every joint's; None: the arm's).
+        amax: Acceleration limits [rad/s^2], ``(n,)`` (likewise).
+        period: The clock period [s], 0 to 1.
+
+    Raises:
+        InvalidArgumentError: a limit not finite and > 0, or limits so slow that a
+            stop from ``vmax`` takes more than :data:`MAX_STOP_CYCLES` periods.
     """
 
     arm: Arm
     vmax: FloatArray
     amax: FloatArray
     period: float
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.arm, Arm):
+            raise InvalidArgumentError("arm", "an Arm", describe(self.arm))
+        if self.arm.n != self.arm.nv:
+            raise InvalidArgumentError(
+                "arm",
+                "an arm whose joints are all revolute or prismatic (nq == nv)",
+                describe(self.arm),
+            )
+        n = self.arm.n
+        period = as_float(self.period, "period", positive=True, maximum=1.0, unit="s")
+        vmax = _per_joint(self.vmax, self.arm.velocity_limit, "vmax", n)
+        amax = _per_joint(self.amax, self.arm.acceleration_limit, "amax", n)
+        cycles = float(np.max(vmax / (amax * period)))
+        if not cycles <= MAX_STOP_CYCLES:
+            raise InvalidArgumentError(
+                "amax",
+                f"limits that stop from vmax within MAX_STOP_CYCLES = {MAX_STOP_CYCLES} "
+                "periods (amax >= vmax / (period * MAX_STOP_CYCLES))",
+                f"a stop of {cycles:.3g} periods",
+            )
+        object.__setattr__(self, "period", period)
+        object.__setattr__(self, "vmax", vmax)
+        object.__setattr__(self, "amax", amax)
+
+    def _state(self, q: ArrayLike, dq: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """``q`` and ``dq`` as float arrays ``(n,)``: finite, within the limits and ``vmax``."""
+        n = self.arm.n
+        angles = as_float_array(q, "q")
+        rate = as_float_array(dq, "dq")
+        if angles.shape != (n,) or rate.shape != (n,):
+            raise ShapeError(
+                "q", f"q and dq of shape ({n},)", f"{np.shape(angles)}, {np.shape(rate)}"
+            )
+        angles = self.arm.require_within_limits(angles, "q")
+        if not (np.abs(rate) <= self.vmax * (1.0 + 1e-6)).all():
+            j = int(np.argmax(np.abs(rate) / self.vmax))
+            raise InvalidArgumentError(
+                "dq",
+                "a last rate within vmax [rad/s] (the last set-point's step)",
+                f"{rate[j]:g} rad/s at joint {j} (vmax {self.vmax[j]:g})",
+            )
+        return angles, np.array(rate, dtype=np.float64)
 
     @classmethod
     def of(
@@ -77,19 +129,7 @@ class RateLimits:
             vmax: Velocity limits [rad/s], a scalar or ``(n,)``; the arm's if None.
             amax: Acceleration limits [rad/s^2]; the arm's if None (must be finite).
         """
-        if not isinstance(arm, Arm):
-            raise InvalidArgumentError("arm", "an Arm", describe(arm))
-        if arm.n != arm.nv:
-            raise InvalidArgumentError(
-                "arm", "an arm whose joints are all revolute or prismatic (nq == nv)", describe(arm)
-            )
-        n = arm.n
-        return cls(
-            arm,
-            _per_joint(vmax, arm.velocity_limit, "vmax", n),
-            _per_joint(amax, arm.acceleration_limit, "amax", n),
-            as_float(period, "period", positive=True, maximum=1.0, unit="s"),
-        )
+        return cls(arm, vmax, amax, period)  # type: ignore[arg-type]  # None: the arm's
 
     def check_start(self, q: FloatArray, name: str = "q_start") -> None:
         """Refuse a start outside the joint limits (a servo never drives from there)."""
@@ -126,6 +166,11 @@ class RateLimits:
 
         Returns:
             ``(q_next, dq_next)``.
+
+        Raises:
+            ShapeError, NonFiniteError: not finite values of shape ``(n,)``.
+            JointLimitError: ``q`` outside the joint limits.
+            InvalidArgumentError: ``dq`` beyond ``vmax``.
         """
         n = self.arm.n
         if np.shape(q) != (n,) or np.shape(dq) != (n,) or np.shape(wanted) != (n,):
@@ -136,6 +181,8 @@ class RateLimits:
             )
         if not (np.isfinite(q).all() and np.isfinite(dq).all()):
             raise NonFiniteError("q", "a finite last set-point and rate", f"{q!r}, {dq!r}")
+        q, dq = self._state(q, dq)
+        wanted = as_float_array(wanted, "wanted", finite=False)
         h = self.period
         vmax, amax = SAFETY * self.vmax, SAFETY * self.amax
         v = np.where(np.isfinite(wanted), wanted, 0.0)
@@ -160,12 +207,17 @@ class RateLimits:
         Each joint slows by at most ``amax * period`` per period; ``M = 0`` when at rest.
 
         Args:
-            q: The last set-point [rad], ``(n,)``.
-            dq: Its rate [rad/s], ``(n,)``.
+            q: The last set-point [rad], ``(n,)``, within the joint limits.
+            dq: Its rate [rad/s], ``(n,)``, within ``vmax``.
+
+        Raises:
+            ShapeError, NonFiniteError: not finite values of shape ``(n,)``.
+            JointLimitError: ``q`` outside the joint limits.
+            InvalidArgumentError: ``dq`` beyond ``vmax``.
         """
+        here, v = self._state(q, dq)
         h, ah = self.period, SAFETY * self.amax * self.period
         rows = []
-        v, here = np.array(dq, np.float64), np.array(q, np.float64)
         while np.any(v != 0.0):
             v = np.sign(v) * np.maximum(np.abs(v) - ah, 0.0)
             here = np.clip(here + v * h, self.arm.lower, self.arm.upper)

@@ -19,11 +19,13 @@ from ._distortion import distortion_jacobian
 from ._errors import BehindCameraError
 from ._mounted import MountedCamera
 
-__all__ = ["MIN_PARALLAX", "FruitEstimate", "locate_fruit", "triangulate_fruit"]
+__all__ = ["MAX_VIEWS", "MIN_PARALLAX", "FruitEstimate", "locate_fruit", "triangulate_fruit"]
 
 MIN_PARALLAX = np.radians(1.0)
 """[rad] Smallest angle between two views' rays that triangulates (below: nearly parallel)."""
 GAUSS_NEWTON_STEPS = 10
+MAX_VIEWS = 1000
+"""Most views :func:`triangulate_fruit` takes (it compares every pair's rays)."""
 
 
 @dataclass(frozen=True)
@@ -132,7 +134,7 @@ def triangulate_fruit(
 
     Args:
         mounted: The camera on the arm.
-        q: Joint angles of the views [rad], ``(N, n)``, N >= 2.
+        q: Joint angles of the views [rad], ``(N, n)``, 2 <= N <= :data:`MAX_VIEWS`.
         pixels: The fruit's pixel in each view [px], ``(N, 2)``.
         pixel_std: Standard deviation of each pixel coordinate [px] > 0.
 
@@ -140,17 +142,17 @@ def triangulate_fruit(
         A :class:`FruitEstimate` (covariance ``pixel_std^2 (J^T J)^-1``).
 
     Raises:
-        ShapeError: not ``(N, n)`` and ``(N, 2)`` with the same N >= 2.
+        ShapeError: not ``(N, n)`` and ``(N, 2)`` with the same N, 2 to :data:`MAX_VIEWS`.
         InvalidArgumentError: the rays are nearly parallel (the views' angle
             under :data:`MIN_PARALLAX`): move the camera sideways between views.
         BehindCameraError: the rays meet behind a camera.
     """
     angles = mounted.arm.check_q(q)
     uv = as_float_array(pixels, "pixels", last=2)
-    if angles.ndim != 2 or uv.shape != (len(angles), 2) or len(angles) < 2:
+    if angles.ndim != 2 or uv.shape != (len(angles), 2) or not 2 <= len(angles) <= MAX_VIEWS:
         raise ShapeError(
             "pixels",
-            "(N, 2) pixels for (N, n) configurations, N >= 2",
+            f"(N, 2) pixels for (N, n) configurations, 2 <= N <= MAX_VIEWS = {MAX_VIEWS}",
             f"shapes {uv.shape} and {angles.shape}",
         )
     s_px = as_float(pixel_std, "pixel_std", positive=True, unit="px")

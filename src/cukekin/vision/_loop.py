@@ -96,8 +96,8 @@ class ServoController:
             raise InvalidArgumentError("servo", "a VisualServo", describe(servo))
         if not isinstance(limits, RateLimits):
             raise InvalidArgumentError("limits", "a RateLimits", describe(limits))
-        self.goal = check_goal(goal)
         self.servo, self.limits = servo, limits
+        self.goal = check_goal(goal, servo.mode)
         arm = servo.mounted.arm
         self.q = np.array(arm.require_within_limits(q_start, "q_start"))
         if self.q.shape != (arm.n,):

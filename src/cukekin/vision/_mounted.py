@@ -10,7 +10,7 @@ from .._errors import InvalidArgumentError
 from .._typing import ArrayLike, BoolArray, FloatArray
 from .._validate import as_float_array, as_transform, describe
 from ..model import Arm
-from ._camera import MIN_DEPTH, PinholeCamera
+from ._camera import PinholeCamera
 
 __all__ = ["MountedCamera"]
 
@@ -84,11 +84,7 @@ class MountedCamera:
             points: Points in the base frame [m], shape ``(..., 3)``.
             q: Joint angles [rad], ``(n,)`` or ``(..., n)``.
         """
-        local = self.to_camera(points, q)
-        front = local[..., 2] > MIN_DEPTH
-        safe = np.where(front[..., None], local, [0.0, 0.0, 1.0])
-        inside: BoolArray = front & self.camera.in_image(self.camera.project(safe))
-        return inside
+        return self.camera.in_view(self.to_camera(points, q))
 
     def back_project(self, pixels: ArrayLike, depth: ArrayLike, q: ArrayLike) -> FloatArray:
         """Base-frame points seen at pixels with a depth, from the camera at ``q``, ``(..., 3)``.

@@ -22,7 +22,8 @@ import numpy as np
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, describe
-from ._errors import SingularInteractionError
+from ._camera import MIN_DEPTH
+from ._errors import BehindCameraError, SingularInteractionError
 from ._features import ServoMode, camera_jacobian, feature, interaction_matrix, point_of_feature
 from ._mounted import MountedCamera
 
@@ -32,19 +33,27 @@ MAX_FEATURE = 1e4
 """Largest goal feature accepted (metres for PBVS; ``x, y, log Z`` for IBVS)."""
 
 
-def check_goal(goal: ArrayLike) -> FloatArray:
+def check_goal(goal: ArrayLike, mode: ServoMode) -> FloatArray:
     """``goal`` as 3 finite features within :data:`MAX_FEATURE`, ``(3,)``.
+
+    Args:
+        goal: The goal features.
+        mode: Their kind: a PBVS goal is a point, which must lie in front of the camera.
 
     Raises:
         ShapeError: not 3 values.
         InvalidArgumentError: a value beyond :data:`MAX_FEATURE` (or not real numbers).
         NonFiniteError: NaN or infinite.
+        BehindCameraError: a PBVS goal at a depth not above :data:`~cukekin.vision.MIN_DEPTH`
+            (the camera could never see the fruit there).
     """
     target = as_float_array(goal, "goal", last=3)
     if target.shape != (3,):
         raise ShapeError("goal", "3 features", f"shape {target.shape}")
     if not (np.abs(target) <= MAX_FEATURE).all():
         raise InvalidArgumentError("goal", f"features within +-{MAX_FEATURE:g}", describe(goal))
+    if mode == "pbvs" and not target[2] > MIN_DEPTH:
+        raise BehindCameraError("goal", (), float(target[2]), MIN_DEPTH)
     return target
 
 
@@ -61,7 +70,7 @@ class VisualServo:
             estimate: the servo is meant to work with one off by millimetres).
         mode: ``"pbvs"`` or ``"ibvs"`` (:data:`~cukekin.vision.ServoMode`).
         gain: lambda, the error's decay rate [1/s] > 0.
-        damping: mu of the damped least squares [feature units per rad] >= 0.
+        damping: mu of the damped least squares [feature units per rad], 0 to 1e3.
         tolerance: Converged when the estimated position error stays below
             this [m] > 0.
     """
@@ -80,7 +89,9 @@ class VisualServo:
         object.__setattr__(
             self, "gain", as_float(self.gain, "gain", positive=True, maximum=1e3, unit="1/s")
         )
-        object.__setattr__(self, "damping", as_float(self.damping, "damping", nonnegative=True))
+        object.__setattr__(
+            self, "damping", as_float(self.damping, "damping", minimum=0.0, maximum=1e3)
+        )
         object.__setattr__(
             self, "tolerance", as_float(self.tolerance, "tolerance", positive=True, unit="m")
         )
@@ -123,12 +134,13 @@ class VisualServo:
 
         Raises:
             SingularInteractionError: the feature Jacobian is singular here.
+            BehindCameraError: a PBVS goal behind the camera.
         """
         arm = self.mounted.arm
         angles = arm.check_q(q)
         if angles.shape != (arm.n,):
             raise ShapeError("q", f"one configuration ({arm.n},)", f"shape {angles.shape}")
-        target = check_goal(goal)
+        target = check_goal(goal, self.mode)
         p = self.point(pixel, depth)
         basis = arm.rate_basis
         jac = interaction_matrix(self.mode, p) @ camera_jacobian(self.mounted, angles) @ basis

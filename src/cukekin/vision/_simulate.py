@@ -109,7 +109,7 @@ class VisionWorld:
         """
         pose = self.real_tool(q) @ self.transform_camera_to_tool
         local = pose[:3, :3].T @ (self.fruit_at(t) - pose[:3, 3])
-        if not local[2] > MIN_DEPTH:
+        if not self.camera.in_view(local):  # behind, outside, or a ghost beyond the lens's fold
             return None
         pixel = self.camera.project(local)
         rng: np.random.Generator = self.__dict__["_rng"]
@@ -166,7 +166,12 @@ class JointPlant:
         self._q = np.array(as_float_array(q, "q"), dtype=np.float64)
         if self._q.ndim != 1:
             raise ShapeError("q", "start angles (n,)", f"shape {self._q.shape}")
-        band = np.broadcast_to(as_float_array(dead_band, "dead_band"), self._q.shape)
+        band = as_float_array(dead_band, "dead_band")
+        if band.shape not in ((), self._q.shape):
+            raise ShapeError(
+                "dead_band", f"a scalar or shape {self._q.shape} [rad]", f"shape {band.shape}"
+            )
+        band = np.broadcast_to(band, self._q.shape)
         if not (band >= 0).all():
             raise InvalidArgumentError("dead_band", "angles >= 0 [rad]", describe(dead_band))
         self.dead_band = band.copy()
