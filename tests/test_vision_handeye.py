@@ -39,6 +39,21 @@ def test_exact_data_gives_the_truth(method: Any, setup: Any, refine: bool) -> No
     assert not result.transform.flags.writeable
 
 
+@pytest.mark.parametrize("axis", [(0.0, 0.0, 1.0), (1.0, 0.0, 0.0), (0.6, 0.0, 0.8)])
+def test_tsai_lenz_with_a_camera_turned_half_round(axis: tuple[float, float, float]) -> None:
+    """A camera upside down on the tool (X turned 180 deg): Tsai-Lenz's P' = tan(90 deg) axis.
+
+    The closed form (OpenCV's too) returned a rotation up to 2 off in its entries.
+    """
+    tools = hand_eye_case(0, 8)["tools"]
+    flip = rigid(np.pi * np.array(axis), [0.03, -0.02, 0.05])
+    board = rigid(np.array([0.1, 0.2, 0.3]), [0.6, 0.0, 0.0])
+    targets = np.linalg.inv(flip) @ np.linalg.inv(tools) @ board  # G X C = the board, fixed
+    result = calibrate_hand_eye(tools, targets, method="tsai-lenz", refine_solution=False)
+    rot, trans = pose_errors(result.transform, flip)
+    assert rot < 1e-9 and trans < 1e-9, (rot, trans)
+
+
 def _trial_errors(seed: int, pixel: bool) -> dict[str, tuple[float, float]]:
     case = hand_eye_case(seed, 20)
     rng = np.random.default_rng(100 + seed)

@@ -38,19 +38,8 @@ def translation_least_squares(a: FloatArray, b: FloatArray, rotation: FloatArray
     return solution
 
 
-def tsai_lenz(a: FloatArray, b: FloatArray) -> FloatArray:
-    """Tsai and Lenz (1989): the rotation from modified Rodrigues vectors ``2 sin(t/2) axis``.
-
-    ``[P_A + P_B]x P' = P_B - P_A`` by least squares, then
-    ``P = 2 P' / sqrt(1 + |P'|^2)`` and ``R_X`` from ``P`` (their Eq. 10-12).
-
-    Args:
-        a: Tool motions, ``(M, 4, 4)``.
-        b: Camera motions, ``(M, 4, 4)``.
-
-    Returns:
-        X, ``(4, 4)``.
-    """
+def _tsai_lenz_rotation(ra: FloatArray, rb: FloatArray) -> FloatArray:
+    """Tsai and Lenz's ``R_X`` from the pairs' rotations ``(M, 3, 3)`` (singular at 180 deg)."""
 
     def modified(rotation: FloatArray) -> FloatArray:
         w = log_so3(rotation)
@@ -59,7 +48,7 @@ def tsai_lenz(a: FloatArray, b: FloatArray) -> FloatArray:
         out: FloatArray = scale * w
         return out
 
-    pa, pb = modified(a[:, :3, :3]), modified(b[:, :3, :3])
+    pa, pb = modified(ra), modified(rb)
     lhs = skew(pa + pb).reshape(-1, 3)
     rhs = (pb - pa).reshape(-1)
     prime = np.linalg.lstsq(lhs, rhs, rcond=None)[0]
@@ -69,7 +58,35 @@ def tsai_lenz(a: FloatArray, b: FloatArray) -> FloatArray:
         np.outer(p, p) + np.sqrt(max(4.0 - n2, 0.0)) * skew(p)
     )
     u, _, vt = np.linalg.svd(rotation)  # remove the rounding of the closed form
-    rotation = u @ vt
+    out: FloatArray = u @ vt
+    return out
+
+
+def tsai_lenz(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Tsai and Lenz (1989): the rotation from modified Rodrigues vectors ``2 sin(t/2) axis``.
+
+    ``[P_A + P_B]x P' = P_B - P_A`` by least squares, then
+    ``P = 2 P' / sqrt(1 + |P'|^2)`` and ``R_X`` from ``P`` (their Eq. 10-12).
+    ``P' = tan(t/2) axis`` is infinite for a camera turned 180 deg on the
+    tool (mounted upside down, say), where the closed form (OpenCV's too)
+    returns a wrong rotation; so it is solved for ``X R0^T`` too (``B``
+    turned into ``R0 B R0^T``), ``R0`` a quarter turn about each axis in
+    turn, and the rotation that best fits every pair is kept (one of the
+    four is at least 48 deg from the singularity).
+
+    Args:
+        a: Tool motions, ``(M, 4, 4)``.
+        b: Camera motions, ``(M, 4, 4)``.
+
+    Returns:
+        X, ``(4, 4)``.
+    """
+    ra, rb = a[:, :3, :3], b[:, :3, :3]
+    candidates = [_tsai_lenz_rotation(ra, rb)]
+    for r0 in exp_so3(0.5 * np.pi * np.eye(3)):
+        candidates.append(_tsai_lenz_rotation(ra, r0 @ rb @ r0.T) @ r0)
+    fits = [np.sum(log_so3(ra @ r @ np.swapaxes(r @ rb, -1, -2)) ** 2) for r in candidates]
+    rotation = candidates[int(np.argmin(fits))]
     return _transform(rotation, translation_least_squares(a, b, rotation))
 
 
