@@ -156,7 +156,7 @@ class PinholeCamera:
         return out
 
     def _project(self, p: FloatArray, z: FloatArray) -> FloatArray:
-        """:meth:`project` of points in front (``z`` their depths), unchecked: inf or NaN far out."""
+        """:meth:`project` of points in front, ``z`` their depths; unchecked (inf far off axis)."""
         inverse = 1.0 / z
         with np.errstate(over="ignore", invalid="ignore"):  # far off axis: refused or masked
             xd, yd = distort_xy(p[..., 0] * inverse, p[..., 1] * inverse, self.coefficients)

@@ -155,7 +155,7 @@ class RateLimits:
         return out
 
     def next_setpoint(
-        self, q: FloatArray, dq: FloatArray, wanted: FloatArray
+        self, q: ArrayLike, dq: ArrayLike, wanted: ArrayLike
     ) -> tuple[FloatArray, FloatArray]:
         """The next set-point and its rate, from the last ones and the rate a servo asks for.
 
@@ -181,27 +181,27 @@ class RateLimits:
             )
         if not (np.isfinite(q).all() and np.isfinite(dq).all()):
             raise NonFiniteError("q", "a finite last set-point and rate", f"{q!r}, {dq!r}")
-        q, dq = self._state(q, dq)
-        wanted = as_float_array(wanted, "wanted", finite=False)
+        here, rate = self._state(q, dq)
+        request = as_float_array(wanted, "wanted", finite=False)
         h = self.period
         vmax, amax = SAFETY * self.vmax, SAFETY * self.amax
-        v = np.where(np.isfinite(wanted), wanted, 0.0)
+        v = np.where(np.isfinite(request), request, 0.0)
         v = v * min(1.0, float(np.min(vmax / np.maximum(np.abs(v), 1e-300))))
-        change = v - dq
-        v = dq + change * min(1.0, float(np.min(amax * h / np.maximum(np.abs(change), 1e-300))))
+        change = v - rate
+        v = rate + change * min(1.0, float(np.min(amax * h / np.maximum(np.abs(change), 1e-300))))
         ah = amax * h
         lower, upper = self.arm.lower, self.arm.upper
-        room_up = np.maximum(upper - q, 0.0)
-        room_down = np.maximum(q - lower, 0.0)
+        room_up = np.maximum(upper - here, 0.0)
+        room_down = np.maximum(here - lower, 0.0)
         brake_up = -ah + np.sqrt(ah * ah + 2.0 * amax * room_up)
         brake_down = -ah + np.sqrt(ah * ah + 2.0 * amax * room_down)
-        up = np.maximum(brake_up, dq - ah)
-        down = np.maximum(brake_down, -dq - ah)
+        up = np.maximum(brake_up, rate - ah)
+        down = np.maximum(brake_down, -rate - ah)
         v = np.clip(v, -down, up)
-        q_next = np.clip(q + v * h, lower, upper)
-        return q_next, (q_next - q) / h
+        q_next = np.clip(here + v * h, lower, upper)
+        return q_next, (q_next - here) / h
 
-    def stop_ramp(self, q: FloatArray, dq: FloatArray) -> FloatArray:
+    def stop_ramp(self, q: ArrayLike, dq: ArrayLike) -> FloatArray:
         """Set-points that bring the joints from ``(q, dq)`` to rest within the limits, ``(M, n)``.
 
         Each joint slows by at most ``amax * period`` per period; ``M = 0`` when at rest.
@@ -222,4 +222,4 @@ class RateLimits:
             v = np.sign(v) * np.maximum(np.abs(v) - ah, 0.0)
             here = np.clip(here + v * h, self.arm.lower, self.arm.upper)
             rows.append(here.copy())
-        return np.array(rows, dtype=np.float64).reshape(-1, len(q))
+        return np.array(rows, dtype=np.float64).reshape(-1, self.arm.n)
