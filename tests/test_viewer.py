@@ -263,3 +263,13 @@ def test_a_camera_frustum_rides_on_the_tool_with_its_image_error(viewer: ck.View
 def test_image_error_needs_a_camera(viewer: ck.Viewer) -> None:
     with pytest.raises(ck.InvalidArgumentError, match="add_camera"):
         viewer.show_image_error([0.0, 0.0, 1.0], [0.0, 0.0, 1.0])
+
+
+def test_a_grazing_image_error_point_is_refused_not_drawn_at_infinity() -> None:
+    """z = 1e-300 in front of the lens: its ray met the image plane at inf (an overflow)."""
+    from cukekin.view._camera import image_error_segments
+
+    with pytest.raises(ck.InvalidArgumentError, match="seen"):
+        image_error_segments([1e10, 0.0, 1e-300], [0.0, 0.0, 1.0], 0.06)
+    points, _ = image_error_segments([0.02, 0.0, 0.2], [0.0, 0.01, 0.2], 0.06)
+    assert np.isfinite(points).all()

@@ -23,6 +23,8 @@ CAMERA_NODE = "/tool/camera"
 """The frustum's scene node (a child of the tool frame)."""
 SEEN_COLOR = (230, 60, 40)  # where the fruit is in the image
 GOAL_COLOR = (40, 160, 60)  # where the goal wants it
+GRAZING = math.cos(math.radians(89.9))
+"""Smallest ``z / |p|`` of a point drawn (its ray then meets the image plane within 573 scales)."""
 
 
 def add_camera_frustum(
@@ -74,9 +76,11 @@ def image_error_segments(seen: Any, goal: Any, scale: float) -> tuple[FloatArray
         p = as_float_array(value, name, last=3)
         if p.shape != (3,):
             raise ShapeError(name, "a point in the camera frame [m], 3 values", f"shape {p.shape}")
-        if not p[2] > 0.0:
+        if not p[2] > GRAZING * np.linalg.norm(p):  # a grazing ray meets the plane at infinity
             raise InvalidArgumentError(
-                name, "a point in front of the camera (z > 0)", describe(value)
+                name,
+                "a point in front of the camera, within 89.9 deg of its axis (z > 0)",
+                describe(value),
             )
         ends.append(p * (scale / p[2]))
     origin = np.zeros(3)

@@ -101,8 +101,8 @@ def locate_fruit(
     if uv.shape != (2,):
         raise ShapeError("pixel", "one pixel (u, v)", f"shape {uv.shape}")
     z = as_float(depth, "depth", positive=True, maximum=MAX_DEPTH, unit="m")
-    s_px = as_float(pixel_std, "pixel_std", nonnegative=True, maximum=1e4, unit="px")
-    s_z = as_float(depth_std, "depth_std", nonnegative=True, maximum=MAX_DEPTH, unit="m")
+    s_px = as_float(pixel_std, "pixel_std", minimum=0.0, maximum=1e4, unit="px")
+    s_z = as_float(depth_std, "depth_std", minimum=0.0, maximum=MAX_DEPTH, unit="m")
     s_q = as_float_array(q_std, "q_std")
     if s_q.shape not in ((), angles.shape):
         raise ShapeError("q_std", f"a scalar or shape {angles.shape} [rad]", f"shape {s_q.shape}")

@@ -169,8 +169,8 @@ def paper_scenario(
     pair = as_float_array(hand_eye_error, "hand_eye_error", expected="(metres, radians)")
     if pair.shape != (2,):
         raise ShapeError("hand_eye_error", "(metres, radians)", f"shape {pair.shape}")
-    shift = as_float(pair[0], "hand_eye_error", nonnegative=True, maximum=0.1, unit="m")
-    turn = as_float(pair[1], "hand_eye_error", nonnegative=True, maximum=0.5, unit="rad")
+    shift = as_float(pair[0], "hand_eye_error", minimum=0.0, maximum=0.1, unit="m")
+    turn = as_float(pair[1], "hand_eye_error", minimum=0.0, maximum=0.5, unit="rad")
     arm = CucumberArm()
     mount = default_mount(arm, arm.ik(FRUIT).q)
     real = SimulatedArm.perturbed(arm, seed=seed)

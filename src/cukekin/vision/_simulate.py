@@ -198,7 +198,7 @@ class JointPlant:
         target = as_float_array(setpoint, "setpoint")
         if target.shape != self._q.shape:
             raise ShapeError("setpoint", f"shape {self._q.shape}", f"shape {target.shape}")
-        span = as_float(duration, "duration", nonnegative=True, maximum=3600.0, unit="s")
+        span = as_float(duration, "duration", minimum=0.0, maximum=3600.0, unit="s")
         steps = max(1, round(span / PLANT_STEP))
         self._setpoint = target.copy()
         gain = 1.0 if self.lag == 0.0 else 1.0 - math.exp(-span / steps / self.lag)
