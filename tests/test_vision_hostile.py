@@ -222,6 +222,8 @@ def test_a_pbvs_goal_behind_the_camera_is_refused() -> None:
             ck.vision.ServoController(servo, goal, RateLimits.of(ARM, 0.01), Q)
     ibvs = VisualServo(MOUNTED, "ibvs")  # log Z < 0 is a depth under 1 m: fine
     assert np.isfinite(ibvs.rates(Q, [320.0, 240.0], 0.25, [0.0, 0.0, -1.6])).all()
+    with pytest.raises(ck.InvalidArgumentError, match="log Z"):  # exp(1e4): a NaN error
+        ibvs.rates(Q, [320.0, 240.0], 0.25, [0.0, 0.0, 1e4])
 
 
 def test_odd_sizes_are_named_not_raw_errors() -> None:

@@ -22,7 +22,7 @@ import numpy as np
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, describe
-from ._camera import MIN_DEPTH
+from ._camera import MAX_DEPTH, MIN_DEPTH
 from ._errors import BehindCameraError, SingularInteractionError
 from ._features import ServoMode, camera_jacobian, feature, interaction_matrix, point_of_feature
 from ._mounted import MountedCamera
@@ -45,7 +45,8 @@ def check_goal(goal: ArrayLike, mode: ServoMode) -> FloatArray:
         InvalidArgumentError: a value beyond :data:`MAX_FEATURE` (or not real numbers).
         NonFiniteError: NaN or infinite.
         BehindCameraError: a PBVS goal at a depth not above :data:`~cukekin.vision.MIN_DEPTH`
-            (the camera could never see the fruit there).
+            (the camera could never see the fruit there); an IBVS goal's log depth
+            outside ``(log MIN_DEPTH, log MAX_DEPTH]`` is an InvalidArgumentError.
     """
     target = as_float_array(goal, "goal", last=3)
     if target.shape != (3,):
@@ -54,6 +55,14 @@ def check_goal(goal: ArrayLike, mode: ServoMode) -> FloatArray:
         raise InvalidArgumentError("goal", f"features within +-{MAX_FEATURE:g}", describe(goal))
     if mode == "pbvs" and not target[2] > MIN_DEPTH:
         raise BehindCameraError("goal", (), float(target[2]), MIN_DEPTH)
+    low, high = np.log(MIN_DEPTH), np.log(MAX_DEPTH)
+    if mode == "ibvs" and not low < target[2] <= high:  # exp(log Z) overflowed to NaN errors
+        raise InvalidArgumentError(
+            "goal",
+            f"an IBVS goal (x, y, log Z) with log Z in ({low:.3g}, {high:.3g}] "
+            f"(a depth from MIN_DEPTH to MAX_DEPTH)",
+            describe(goal),
+        )
     return target
 
 
