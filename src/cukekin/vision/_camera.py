@@ -43,6 +43,8 @@ def _require_finite(values: FloatArray, trailing: int, expected: str) -> None:
         trailing: How many trailing axes one point's result has.
         expected: What the points should be, in words.
     """
+    if np.isfinite(values.sum()):  # one pass, no mask: the common case
+        return
     bad = ~np.isfinite(values).all(axis=tuple(range(-trailing, 0)))
     if bad.any():
         index = tuple(int(i) for i in np.argwhere(bad)[0])
