@@ -149,3 +149,25 @@ def test_run_summary_helpers() -> None:
     assert run.cycles_to(1e-9) is None
     assert run.cycles_to(1.0) == 1
     assert not run.setpoints.flags.writeable
+
+
+def test_an_observation_the_servo_cannot_use_stops_by_the_ramp() -> None:
+    """A depth beyond MAX_DEPTH mid-run raised out of the loop: no stop ramp, the arm moving."""
+    scenario = paper_scenario()
+    _, _, plant = _pregrasp(scenario)
+    start = plant.setpoint
+    servo = scenario.servo("pbvs")
+    world = scenario.world
+    calls = {"n": 0}
+    real_observe = world.observe
+
+    def observe(q: np.ndarray, t: float = 0.0) -> object:
+        calls["n"] += 1
+        seen = real_observe(q, t)
+        return seen if calls["n"] < 30 or seen is None else seen._replace(depth=2e4)
+
+    object.__setattr__(world, "observe", observe)
+    run = run_servo(servo, world, plant, scenario.goal(servo))
+    assert run.status is ServoStatus.FAILED and run.servo_cycles == 29
+    assert run.servo_cycles < len(run.setpoints)  # a stop ramp followed
+    _check_limits(run, start)

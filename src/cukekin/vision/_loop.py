@@ -4,7 +4,8 @@ Each cycle the camera reports the fruit (or that it is out of view), the
 servo asks for joint rates, :class:`~cukekin.vision.RateLimits` turns them into the
 next set-point, and the joints follow it. The loop ends with a stop ramp
 within the limits: when the servo has converged, when the fruit leaves the
-image, at a singular configuration, or after ``max_cycles``.
+image, at a singular configuration, when an observation cannot be used (a
+depth beyond ``MAX_DEPTH``, say: ``FAILED``), or after ``max_cycles``.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._errors import InvalidArgumentError, ShapeError
+from .._errors import CukekinError, InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_int, describe, frozen_copy
 from ..motion import CAN_PERIOD
@@ -36,6 +37,8 @@ class ServoStatus(enum.Enum):
     FRUIT_LOST = "fruit lost"
     SINGULAR = "singular"
     MAX_CYCLES = "max cycles"
+    FAILED = "failed"
+    """The camera's report could not be used (a depth or pixel out of range): stopped."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -104,6 +107,8 @@ class ServoController:
             raise ShapeError("q_start", f"one configuration ({arm.n},)", f"shape {self.q.shape}")
         self.dq = np.zeros_like(self.q)
         self.status: ServoStatus | None = None
+        self.failure: CukekinError | None = None
+        """Why the run ended :attr:`ServoStatus.FAILED` (an observation's error)."""
         self.error = np.nan
         self._settled = 0
 
@@ -119,12 +124,15 @@ class ServoController:
             return None
         try:
             wanted = self.servo.rates(self.q, seen.pixel, seen.depth, self.goal)
+            self.error = self.servo.position_error(
+                self.servo.features(seen.pixel, seen.depth), self.goal
+            )
         except SingularInteractionError:
             self.status = ServoStatus.SINGULAR
             return None
-        self.error = self.servo.position_error(
-            self.servo.features(seen.pixel, seen.depth), self.goal
-        )
+        except CukekinError as error:  # the arm is moving: stop it by the ramp, then report
+            self.status, self.failure = ServoStatus.FAILED, error
+            return None
         self._settled = self._settled + 1 if self.error < self.servo.tolerance else 0
         if self._settled >= SETTLE_CYCLES:
             self.status = ServoStatus.CONVERGED
