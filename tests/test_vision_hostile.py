@@ -238,3 +238,15 @@ def test_odd_sizes_are_named_not_raw_errors() -> None:
     poses[:, 0, 3] = 1e300  # the residuals' squares overflowed to an infinite RMS
     with pytest.raises(ck.InvalidArgumentError, match="transforms_tool_to_base"):
         calibrate_hand_eye(poses, np.repeat(np.eye(4)[None], 3, axis=0))
+
+
+def test_batches_that_do_not_broadcast_against_the_configurations_are_named() -> None:
+    """5 points against 4 configurations: a raw numpy broadcast ValueError."""
+    qs = np.stack([Q] * 4)
+    with pytest.raises(ck.ShapeError, match="points"):
+        MOUNTED.to_camera(np.zeros((5, 3)), qs)
+    with pytest.raises(ck.ShapeError, match="points"):
+        MOUNTED.in_view(np.zeros((5, 3)), qs)
+    with pytest.raises(ck.ShapeError, match="pixels"):
+        MOUNTED.back_project(np.full((5, 2), 300.0), 0.3, qs)
+    assert MOUNTED.project(np.zeros((4, 3)) + [0.70, 0.20, 0.67], qs).shape == (4, 2)

@@ -6,13 +6,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._errors import InvalidArgumentError
+from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, BoolArray, FloatArray
 from .._validate import as_float_array, as_transform, describe
 from ..model import Arm
 from ._camera import PinholeCamera
 
 __all__ = ["MountedCamera"]
+
+
+def _broadcast(batch: tuple[int, ...], configurations: tuple[int, ...], name: str) -> None:
+    """Refuse a batch that does not broadcast against the configurations' batch."""
+    try:
+        np.broadcast_shapes(batch, configurations)
+    except ValueError:
+        raise ShapeError(
+            name,
+            f"a batch that broadcasts against the configurations' {configurations}",
+            f"batch shape {batch}",
+        ) from None
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,6 +73,7 @@ class MountedCamera:
         """
         p = as_float_array(points, "points", last=3)
         pose = self.pose(q)
+        _broadcast(p.shape[:-1], pose.shape[:-2], "points")
         rotation, origin = pose[..., :3, :3], pose[..., :3, 3]
         out: FloatArray = np.einsum("...ji,...j->...i", rotation, p - origin)
         return out
@@ -96,5 +109,6 @@ class MountedCamera:
         """
         local = self.camera.back_project(pixels, depth)
         pose = self.pose(q)
+        _broadcast(local.shape[:-1], pose.shape[:-2], "pixels")
         out: FloatArray = np.einsum("...ij,...j->...i", pose[..., :3, :3], local) + pose[..., :3, 3]
         return out
