@@ -249,4 +249,4 @@ def test_batches_that_do_not_broadcast_against_the_configurations_are_named() ->
         MOUNTED.in_view(np.zeros((5, 3)), qs)
     with pytest.raises(ck.ShapeError, match="pixels"):
         MOUNTED.back_project(np.full((5, 2), 300.0), 0.3, qs)
-    assert MOUNTED.project(np.zeros((4, 3)) + [0.70, 0.20, 0.67], qs).shape == (4, 2)
+    assert MOUNTED.project(np.tile([0.70, 0.20, 0.67], (4, 1)), qs).shape == (4, 2)
