@@ -6,13 +6,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._errors import InvalidArgumentError
+from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, BoolArray, FloatArray
 from .._validate import as_float_array, as_transform, describe
 from ..model import Arm
-from ._camera import MIN_DEPTH, PinholeCamera
+from ._camera import PinholeCamera
 
 __all__ = ["MountedCamera"]
+
+
+def _broadcast(batch: tuple[int, ...], configurations: tuple[int, ...], name: str) -> None:
+    """Refuse a batch that does not broadcast against the configurations' batch."""
+    try:
+        np.broadcast_shapes(batch, configurations)
+    except ValueError:
+        raise ShapeError(
+            name,
+            f"a batch that broadcasts against the configurations' {configurations}",
+            f"batch shape {batch}",
+        ) from None
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,6 +73,7 @@ class MountedCamera:
         """
         p = as_float_array(points, "points", last=3)
         pose = self.pose(q)
+        _broadcast(p.shape[:-1], pose.shape[:-2], "points")
         rotation, origin = pose[..., :3, :3], pose[..., :3, 3]
         out: FloatArray = np.einsum("...ji,...j->...i", rotation, p - origin)
         return out
@@ -84,11 +97,7 @@ class MountedCamera:
             points: Points in the base frame [m], shape ``(..., 3)``.
             q: Joint angles [rad], ``(n,)`` or ``(..., n)``.
         """
-        local = self.to_camera(points, q)
-        front = local[..., 2] > MIN_DEPTH
-        safe = np.where(front[..., None], local, [0.0, 0.0, 1.0])
-        inside: BoolArray = front & self.camera.in_image(self.camera.project(safe))
-        return inside
+        return self.camera.in_view(self.to_camera(points, q))
 
     def back_project(self, pixels: ArrayLike, depth: ArrayLike, q: ArrayLike) -> FloatArray:
         """Base-frame points seen at pixels with a depth, from the camera at ``q``, ``(..., 3)``.
@@ -100,5 +109,6 @@ class MountedCamera:
         """
         local = self.camera.back_project(pixels, depth)
         pose = self.pose(q)
+        _broadcast(local.shape[:-1], pose.shape[:-2], "pixels")
         out: FloatArray = np.einsum("...ij,...j->...i", pose[..., :3, :3], local) + pose[..., :3, 3]
         return out
