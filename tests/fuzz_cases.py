@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 import cukekin as ck
+from tests.vision_cases import hand_eye_case
 
 ARM = ck.CucumberArm()
 Q = np.radians([15.95, 55.82, -33.48, -22.34])
@@ -391,6 +392,73 @@ def _viewer_play(trajectory: Any, speed: Any, loop: Any) -> Any:
     viewer.play(trajectory, speed=speed, loop=loop)
     viewer.show(Q)  # pauses: the next case starts from rest
     return viewer.time
+
+
+# The vision side (cukekin.vision): one scenario, camera and servo shared by its cases.
+VIS = ck.paper_scenario()
+VIS_CAMERA = ck.default_camera()
+VIS_Q = ck.look_pose(ARM)
+VIS_X = np.array(VIS.mounted.transform_camera_to_tool)
+VIS_FRUIT = np.array(VIS.world.fruit)
+VIS_SERVO = VIS.servo()
+VIS_GOAL = np.array(VIS.goal(VIS_SERVO))
+VIS_LIMITS = ck.RateLimits.of(ARM, 0.01)
+VIS_VIEWS = np.array([VIS_Q, VIS_Q + np.radians([6.0, 0.0, 0.0, 0.0])])
+VIS_PIXELS = np.array(VIS.mounted.project(VIS_FRUIT, VIS_VIEWS))
+_HE = hand_eye_case(0, n=6)
+HE_TOOL, HE_TARGET = _HE["tools"], _HE["targets"]
+HE_CAL = ck.calibrate_hand_eye(HE_TOOL, HE_TARGET)
+VIS_RUN = ck.run_servo(VIS_SERVO, VIS.world, VIS.plant(VIS_Q), VIS_GOAL, max_cycles=3)
+VIS_HARVEST = ck.harvest_with_vision(VIS, VIS_Q, max_cycles=3)
+
+
+def _plant(plant: Any) -> Any:
+    """A fresh plant at the same set-point (a run moves its plant): the stand-in as it is."""
+    if isinstance(plant, ck.JointPlant):
+        return ck.JointPlant(plant.setpoint, plant.dead_band, plant.lag)
+    return plant
+
+
+def _run_servo(
+    servo: Any,
+    world: Any,
+    plant: Any,
+    goal: Any,
+    grasp_point: Any,
+    limits: Any,
+    max_cycles: Any,
+    t0: Any,
+) -> Any:
+    return ck.run_servo(
+        servo,
+        world,
+        _plant(plant),
+        goal,
+        grasp_point=grasp_point,
+        limits=limits,
+        max_cycles=max_cycles,
+        t0=t0,
+    )
+
+
+def _harvest(
+    scenario: Any,
+    q_home: Any,
+    mode: Any,
+    approach: Any,
+    closed_loop: Any,
+    max_cycles: Any,
+    fruit_estimate: Any,
+) -> Any:
+    return ck.harvest_with_vision(
+        scenario,
+        q_home,
+        mode=mode,
+        approach=approach,
+        closed_loop=closed_loop,
+        max_cycles=max_cycles,
+        fruit_estimate=fruit_estimate,
+    )
 
 
 SPECS: tuple[Spec, ...] = (
@@ -1274,6 +1342,265 @@ SPECS: tuple[Spec, ...] = (
         "FruitFile",
         ck.FruitFile,
         {"positions": np.array([TARGET]), "names": ("a",), "directions": np.array([[1.0, 0, 0]])},
+    ),
+    # cukekin.vision
+    Spec(
+        "PinholeCamera",
+        ck.PinholeCamera,
+        {
+            "fx": 600.0,
+            "fy": 600.0,
+            "cx": 320.0,
+            "cy": 240.0,
+            "width": 640,
+            "height": 480,
+            "distortion": (-0.12, 0.05, 1e-3, -5e-4, 0.0),
+        },
+        names=("distortion",),  # a focal length so short that the lens folds over
+    ),
+    Spec("PinholeCamera.project", VIS_CAMERA.project, {"points": np.array([[0.01, 0.02, 0.5]])}),
+    Spec(
+        "PinholeCamera.back_project",
+        VIS_CAMERA.back_project,
+        {"pixels": np.array([[300.0, 200.0]]), "depth": np.array([0.5])},
+    ),
+    Spec("default_camera", ck.default_camera, {}),
+    Spec(
+        "MountedCamera",
+        ck.MountedCamera,
+        {"camera": VIS_CAMERA, "arm": ARM, "transform_camera_to_tool": VIS_X},
+    ),
+    Spec(
+        "MountedCamera.project",
+        VIS.mounted.project,
+        {"points": VIS_FRUIT, "q": VIS_Q},
+        names=("points",),  # behind the camera from that pose
+    ),
+    Spec(
+        "default_mount",
+        lambda arm, q, back, up, tilt: ck.default_mount(arm, q, back=back, up=up, tilt=tilt),
+        {"arm": ARM, "q": VIS_Q, "back": 0.12, "up": 0.06, "tilt": 0.35},
+    ),
+    Spec(
+        "look_pose",
+        ck.look_pose,
+        {"arm": ARM, "fruit": VIS_FRUIT},
+        names=("target",),  # UnreachableTarget: the fruit out of reach
+    ),
+    Spec(
+        "VisionWorld",
+        lambda **kwargs: ck.VisionWorld(arm=ARM, real=None, **kwargs),
+        {
+            "camera": VIS_CAMERA,
+            "transform_camera_to_tool": VIS_X,
+            "fruit": VIS_FRUIT,
+            "pixel_std": 0.2,
+            "depth_std": 2e-4,
+            "fruit_velocity": np.zeros(3),
+            "seed": 0,
+        },
+    ),
+    Spec("VisionWorld.observe", VIS.world.observe, {"q": VIS_Q, "t": 0.0}),
+    Spec(
+        "Observation",
+        lambda pixel, depth: VIS_SERVO.features(*ck.Observation(pixel, depth)),
+        {"pixel": np.array(VIS_PIXELS[0]), "depth": 0.26},
+    ),
+    Spec(
+        "paper_scenario",
+        ck.paper_scenario,
+        {
+            "fruit": VIS_FRUIT,
+            "hand_eye_error": (3e-3, 0.035),
+            "pixel_std": 0.2,
+            "depth_std": 2e-4,
+            "fruit_velocity": np.zeros(3),
+            "seed": 2,
+        },
+    ),
+    Spec(
+        "VisionScenario",
+        lambda world, mounted, dead_band, lag, grasp_point: ck.VisionScenario(
+            world, mounted, dead_band, lag, grasp_point
+        ),
+        {
+            "world": VIS.world,
+            "mounted": VIS.mounted,
+            "dead_band": np.array(VIS.dead_band),
+            "lag": 0.04,
+            "grasp_point": np.zeros(3),
+        },
+    ),
+    Spec(
+        "VisualServo",
+        ck.VisualServo,
+        {"mounted": VIS.mounted, "mode": "pbvs", "gain": 8.0, "damping": 1e-3, "tolerance": 5e-4},
+    ),
+    Spec(
+        "VisualServo.rates",
+        VIS_SERVO.rates,
+        {"q": VIS_Q, "pixel": np.array(VIS_PIXELS[0]), "depth": 0.26, "goal": VIS_GOAL},
+        names=("singular",),  # SingularInteractionError: a state of the arm there
+    ),
+    Spec(
+        "interaction_matrix",
+        ck.interaction_matrix,
+        {"mode": "ibvs", "point_camera": np.array([0.01, 0.02, 0.3])},
+    ),
+    Spec("camera_jacobian", ck.camera_jacobian, {"mounted": VIS.mounted, "q": VIS_Q}),
+    Spec(
+        "calibrate_hand_eye",
+        ck.calibrate_hand_eye,
+        {
+            "transforms_tool_to_base": HE_TOOL,
+            "transforms_target_to_camera": HE_TARGET,
+            "setup": "eye-in-hand",
+            "method": "park-martin",
+            "refine_solution": True,
+        },
+    ),
+    Spec(
+        "HandEyeCalibration",
+        lambda transform, rotation_rms, translation_rms, pairs: dataclasses.replace(
+            HE_CAL,
+            transform=transform,
+            rotation_rms=rotation_rms,
+            translation_rms=translation_rms,
+            pairs=pairs,
+        ),
+        {
+            "transform": np.array(HE_CAL.transform),
+            "rotation_rms": 0.0,
+            "translation_rms": 0.0,
+            "pairs": 15,
+        },
+    ),
+    Spec(
+        "locate_fruit",
+        ck.locate_fruit,
+        {
+            "mounted": VIS.mounted,
+            "q": VIS_Q,
+            "pixel": np.array(VIS_PIXELS[0]),
+            "depth": 0.26,
+            "pixel_std": 0.5,
+            "depth_std": 1e-3,
+            "q_std": 0.0,
+        },
+    ),
+    Spec(
+        "triangulate_fruit",
+        ck.triangulate_fruit,
+        {"mounted": VIS.mounted, "q": VIS_VIEWS, "pixels": VIS_PIXELS, "pixel_std": 0.5},
+        names=("pixels",),  # views that do not see the fruit there, or the wrong count
+    ),
+    Spec(
+        "FruitEstimate",
+        ck.FruitEstimate,
+        {"position": VIS_FRUIT, "covariance": np.eye(3) * 1e-6, "reprojection_rms": 0.0},
+    ),
+    Spec(
+        "RateLimits.of",
+        ck.RateLimits.of,
+        {"arm": ARM, "period": 0.01, "vmax": np.full(4, 1.0), "amax": np.full(4, 5.0)},
+    ),
+    Spec(
+        "RateLimits",
+        ck.RateLimits,
+        {"arm": ARM, "vmax": np.full(4, 1.0), "amax": np.full(4, 5.0), "period": 0.01},
+    ),
+    Spec("JointPlant", ck.JointPlant, {"q": VIS_Q, "dead_band": np.full(4, 0.01), "lag": 0.04}),
+    Spec(
+        "JointPlant.advance",
+        lambda setpoint, duration: VIS.plant(VIS_Q).advance(setpoint, duration),
+        {"setpoint": VIS_Q + 0.01, "duration": 0.01},
+    ),
+    Spec(
+        "ServoController",
+        ck.ServoController,
+        {"servo": VIS_SERVO, "goal": VIS_GOAL, "limits": VIS_LIMITS, "q_start": VIS_Q},
+    ),
+    Spec(
+        "run_servo",
+        _run_servo,
+        {
+            "servo": VIS_SERVO,
+            "world": VIS.world,
+            "plant": VIS.plant(VIS_Q),
+            "goal": VIS_GOAL,
+            "grasp_point": np.zeros(3),
+            "limits": VIS_LIMITS,
+            "max_cycles": 3,
+            "t0": 0.0,
+        },
+        free_fields=("estimated_error",),  # NaN on the stop ramp's cycles (documented)
+    ),
+    Spec(
+        "ServoRun",
+        lambda setpoints, q, tool_error, period, servo_cycles: dataclasses.replace(
+            VIS_RUN,
+            setpoints=setpoints,
+            q=q,
+            tool_error=tool_error,
+            period=period,
+            servo_cycles=servo_cycles,
+        ),
+        {
+            "setpoints": np.array(VIS_RUN.setpoints),
+            "q": np.array(VIS_RUN.q),
+            "tool_error": np.array(VIS_RUN.tool_error),
+            "period": 0.01,
+            "servo_cycles": VIS_RUN.servo_cycles,
+        },
+        names=("setpoints", "q", "estimated_error", "tool_error"),
+        free_fields=("estimated_error",),
+    ),
+    Spec(
+        "run_servo_over_can",
+        lambda goal, q_start, max_cycles: ck.run_servo_over_can(
+            VIS_SERVO, VIS.world, goal, q_start, max_cycles=max_cycles
+        ),
+        {"goal": VIS_GOAL, "q_start": VIS_Q, "max_cycles": 2},
+        free_fields=("estimated_error",),
+    ),
+    Spec(
+        "open_loop_approach",
+        lambda scenario, q_home, target, pitch: ck.open_loop_approach(
+            scenario, q_home, target, pitch=pitch
+        ),
+        {"scenario": VIS, "q_home": VIS_Q, "target": VIS_FRUIT - [0.05, 0.0, 0.0], "pitch": 0.0},
+        names=("waypoint",),  # UnreachableTarget: no solution at that pitch
+    ),
+    Spec(
+        "harvest_with_vision",
+        _harvest,
+        {
+            "scenario": VIS,
+            "q_home": VIS_Q,
+            "mode": "pbvs",
+            "approach": 0.05,
+            "closed_loop": True,
+            "max_cycles": 3,
+            "fruit_estimate": None,
+        },
+        free_fields=("estimated_error",),
+    ),
+    Spec(
+        "VisionHarvest",
+        lambda move_error, fruit_estimate: dataclasses.replace(
+            VIS_HARVEST, move_error=move_error, fruit_estimate=fruit_estimate
+        ),
+        {
+            "move_error": np.array(VIS_HARVEST.move_error),
+            "fruit_estimate": np.array(VIS_HARVEST.fruit_estimate),
+        },
+        free_fields=("estimated_error",),
+    ),
+    Spec(
+        "SingularInteractionError",
+        ck.SingularInteractionError,
+        {"sigma_min": 1e-9, "threshold": 1e-6},
+        never_raises=True,
     ),
 )
 

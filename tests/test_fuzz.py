@@ -365,6 +365,11 @@ def test_the_table_covers_every_public_callable() -> None:
         "example_robot_data_folder",
         "PlannedPath",
         "Reach",
+        # the vision side's enum and Literal aliases (HandEyeSetup is one too)
+        "ServoStatus",
+        "ServoMode",
+        "HandEyeMethod",
+        "HandEyeSetup",
     )
     public = {name for name in ck.__all__ if callable(getattr(ck, name)) and name not in skipped}
     assert public <= covered, sorted(public - covered)

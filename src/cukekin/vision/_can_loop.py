@@ -22,7 +22,7 @@ from .._typing import ArrayLike, FloatArray
 from .._validate import as_int, describe
 from ..motion import CAN_PERIOD
 from ._limits import RateLimits
-from ._loop import ServoController, ServoRun, ServoStatus
+from ._loop import MAX_CYCLES, ServoController, ServoRun, ServoStatus, check_grasp_point
 from ._servo import VisualServo
 from ._simulate import VisionWorld
 
@@ -72,7 +72,8 @@ def run_servo_over_can(
         raise InvalidArgumentError(
             "servo", "a servo of a 4-joint arm (the bus has 4 joints)", describe(arm)
         )
-    cycles = as_int(max_cycles, "max_cycles", minimum=1)
+    cycles = as_int(max_cycles, "max_cycles", minimum=1, maximum=MAX_CYCLES)
+    grasp_point = check_grasp_point(grasp_point)
     limits = RateLimits.of(arm, CAN_PERIOD)
     controller = ServoController(servo, goal, limits, q_start)
     name = channel if channel is not None else f"vision-{uuid.uuid4().hex[:8]}"

@@ -19,7 +19,11 @@ from typing import Literal
 
 import numpy as np
 
-from .._typing import FloatArray
+from .._errors import InvalidArgumentError, ShapeError
+from .._typing import ArrayLike, FloatArray
+from .._validate import as_vector, describe
+from ._camera import MIN_DEPTH
+from ._errors import BehindCameraError
 from ._mounted import MountedCamera
 from ._rotation import skew
 
@@ -55,7 +59,7 @@ def point_of_feature(mode: ServoMode, s: FloatArray) -> FloatArray:
     return np.array([s[0] * z, s[1] * z, z])
 
 
-def interaction_matrix(mode: ServoMode, point_camera: FloatArray) -> FloatArray:
+def interaction_matrix(mode: ServoMode, point_camera: ArrayLike) -> FloatArray:
     """``L``, the feature's rate per camera twist ``(v, w)``, shape ``(3, 6)``.
 
     Args:
@@ -63,7 +67,11 @@ def interaction_matrix(mode: ServoMode, point_camera: FloatArray) -> FloatArray:
         point_camera: The point in the camera frame [m], ``(3,)`` (for IBVS its
             depth may be an estimate: it only scales the translation columns).
     """
-    p = np.asarray(point_camera, dtype=np.float64)
+    if not isinstance(mode, str) or mode not in ("pbvs", "ibvs"):
+        raise InvalidArgumentError("mode", "'pbvs' or 'ibvs'", describe(mode))
+    p = as_vector(point_camera, "point_camera", 3, expected="a point in the camera frame [m]")
+    if not p[2] > MIN_DEPTH:
+        raise BehindCameraError("point_camera", (), float(p[2]), MIN_DEPTH)
     if mode == "pbvs":
         return np.hstack([-np.eye(3), skew(p)])
     x, y, z = p[0] / p[2], p[1] / p[2], p[2]
@@ -76,7 +84,7 @@ def interaction_matrix(mode: ServoMode, point_camera: FloatArray) -> FloatArray:
     )
 
 
-def camera_jacobian(mounted: MountedCamera, q: FloatArray) -> FloatArray:
+def camera_jacobian(mounted: MountedCamera, q: ArrayLike) -> FloatArray:
     """The camera's twist in camera axes per joint rate, shape ``(6, nv)``.
 
     From the tool-point Jacobian in base axes (``arm.jacobian``): the camera's
@@ -87,8 +95,13 @@ def camera_jacobian(mounted: MountedCamera, q: FloatArray) -> FloatArray:
         mounted: The camera on the arm (its hand-eye transform: a model, it may be off).
         q: Joint angles [rad], ``(n,)``.
     """
-    jac = mounted.arm.jacobian(q)
-    tool = mounted.arm.fk(q)
+    if not isinstance(mounted, MountedCamera):
+        raise InvalidArgumentError("mounted", "a MountedCamera", describe(mounted))
+    angles = mounted.arm.check_q(q)
+    if angles.shape != (mounted.arm.n,):
+        raise ShapeError("q", f"one configuration ({mounted.arm.n},)", f"shape {angles.shape}")
+    jac = mounted.arm.jacobian(angles)
+    tool = mounted.arm.fk(angles)
     pose = tool @ mounted.transform_camera_to_tool
     lever = pose[:3, 3] - tool[:3, 3]
     linear = jac[:3] + np.cross(jac[3:].T, lever).T

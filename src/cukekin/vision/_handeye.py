@@ -21,7 +21,14 @@ import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float_array, check_rotations, describe, frozen_copy
+from .._validate import (
+    as_float,
+    as_float_array,
+    as_int,
+    as_transform,
+    check_rotations,
+    describe,
+)
 from ._errors import DegenerateMotionError
 from ._handeye_methods import park_martin, refine, residuals, tsai_lenz
 from ._rotation import log_so3
@@ -77,7 +84,25 @@ class HandEyeCalibration:
     pairs: int
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "transform", frozen_copy(self.transform))
+        if not isinstance(self.setup, str) or self.setup not in ("eye-in-hand", "eye-to-hand"):
+            raise InvalidArgumentError(
+                "setup", "'eye-in-hand' or 'eye-to-hand'", describe(self.setup)
+            )
+        if not isinstance(self.method, str) or self.method not in _METHODS:
+            raise InvalidArgumentError(
+                "method", "one of " + ", ".join(map(repr, _METHODS)), describe(self.method)
+            )
+        if not isinstance(self.refined, (bool, np.bool_)):
+            raise InvalidArgumentError("refined", "True or False", describe(self.refined))
+        values = {
+            "transform": as_transform(self.transform, "transform"),
+            "refined": bool(self.refined),
+            "rotation_rms": as_float(self.rotation_rms, "rotation_rms", nonnegative=True),
+            "translation_rms": as_float(self.translation_rms, "translation_rms", nonnegative=True),
+            "pairs": as_int(self.pairs, "pairs", minimum=0),
+        }
+        for key, value in values.items():
+            object.__setattr__(self, key, value)
 
 
 def _poses(value: ArrayLike, name: str) -> FloatArray:
@@ -172,12 +197,14 @@ def calibrate_hand_eye(
         DegenerateMotionError: fewer than 3 poses, pure translations, or
             turns all about parallel axes.
     """
-    if setup not in ("eye-in-hand", "eye-to-hand"):
+    if not isinstance(setup, str) or setup not in ("eye-in-hand", "eye-to-hand"):
         raise InvalidArgumentError("setup", "'eye-in-hand' or 'eye-to-hand'", describe(setup))
-    if method not in _METHODS:
+    if not isinstance(method, str) or method not in _METHODS:
         raise InvalidArgumentError(
             "method", "one of " + ", ".join(map(repr, _METHODS)), describe(method)
         )
+    if not isinstance(refine_solution, (bool, np.bool_)):
+        raise InvalidArgumentError("refine_solution", "True or False", describe(refine_solution))
     tool = _poses(transforms_tool_to_base, "transforms_tool_to_base")
     target = _poses(transforms_target_to_camera, "transforms_target_to_camera")
     if tool.shape != target.shape:

@@ -13,13 +13,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._errors import InvalidArgumentError
+from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float, as_int, as_vector, describe, frozen_copy
+from .._validate import as_float, as_float_array, as_int, as_vector, describe, frozen_copy
 from ..motion import HarvestCycle, Waypoint, approach_axis, plan_cycle
 from ._features import ServoMode
 from ._localise import locate_fruit
-from ._loop import ServoRun, run_servo
+from ._loop import MAX_CYCLES, ServoRun, run_servo
 from ._scenario import VisionScenario
 from ._simulate import JointPlant
 
@@ -47,8 +47,17 @@ class VisionHarvest:
     fruit_estimate: FloatArray
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "move_error", frozen_copy(self.move_error))
-        object.__setattr__(self, "fruit_estimate", frozen_copy(self.fruit_estimate))
+        if not isinstance(self.move, HarvestCycle):
+            raise InvalidArgumentError("move", "a HarvestCycle", describe(self.move))
+        if self.servo is not None and not isinstance(self.servo, ServoRun):
+            raise InvalidArgumentError("servo", "a ServoRun or None", describe(self.servo))
+        errors = as_float_array(self.move_error, "move_error", expected="tool errors (K,) [m]")
+        if errors.ndim != 1:
+            raise ShapeError("move_error", "tool errors (K,) [m]", f"shape {errors.shape}")
+        object.__setattr__(self, "move_error", frozen_copy(errors))
+        object.__setattr__(
+            self, "fruit_estimate", as_vector(self.fruit_estimate, "fruit_estimate", 3)
+        )
 
     @property
     def tool_error(self) -> FloatArray:
@@ -78,9 +87,14 @@ def open_loop_approach(
         ``(move, tool_error, plant)``: the planned move, the tool error after
         each of its cycles and of the hold [m], and the joints where it left them.
     """
+    if not isinstance(scenario, VisionScenario):
+        raise InvalidArgumentError("scenario", "a VisionScenario", describe(scenario))
     arm = scenario.mounted.arm
     start = arm.require_within_limits(q_home, "q_home")
+    if start.shape != (arm.n,):
+        raise ShapeError("q_home", f"one configuration ({arm.n},)", f"shape {start.shape}")
     point = as_vector(target, "target", 3)
+    pitch = as_float(pitch, "pitch", minimum=-np.pi, maximum=np.pi, unit="rad")
     move = plan_cycle(
         arm,
         [
@@ -131,12 +145,18 @@ def harvest_with_vision(
             estimate was given), or a bad argument.
         UnreachableTarget: the pre-grasp point is out of the arm's reach.
     """
-    if mode not in ("pbvs", "ibvs"):
+    if not isinstance(mode, str) or mode not in ("pbvs", "ibvs"):
         raise InvalidArgumentError("mode", "'pbvs' or 'ibvs'", describe(mode))
     short = as_float(approach, "approach", minimum=0.0, maximum=0.3, unit="m")
-    cycles = as_int(max_cycles, "max_cycles", minimum=1)
+    cycles = as_int(max_cycles, "max_cycles", minimum=1, maximum=MAX_CYCLES)
+    if not isinstance(scenario, VisionScenario):
+        raise InvalidArgumentError("scenario", "a VisionScenario", describe(scenario))
+    if not isinstance(closed_loop, (bool, np.bool_)):
+        raise InvalidArgumentError("closed_loop", "True or False", describe(closed_loop))
     arm = scenario.mounted.arm
     home = arm.require_within_limits(q_home, "q_home")
+    if home.shape != (arm.n,):
+        raise ShapeError("q_home", f"one configuration ({arm.n},)", f"shape {home.shape}")
     if fruit_estimate is None:
         seen = scenario.world.observe(home)
         if seen is None:

@@ -13,8 +13,8 @@ import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float, as_float_array, frozen_copy
-from ._camera import MAX_DEPTH
+from .._validate import as_float, as_float_array, as_vector, describe, frozen_copy
+from ._camera import MAX_DEPTH, MIN_DEPTH
 from ._distortion import distortion_jacobian
 from ._errors import BehindCameraError
 from ._mounted import MountedCamera
@@ -43,8 +43,16 @@ class FruitEstimate:
     reprojection_rms: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "position", frozen_copy(self.position))
-        object.__setattr__(self, "covariance", frozen_copy(self.covariance))
+        object.__setattr__(self, "position", as_vector(self.position, "position", 3))
+        words = "a symmetric positive semi-definite (3, 3) matrix [m^2]"
+        cov = as_float_array(self.covariance, "covariance", expected=words)
+        if cov.shape != (3, 3):
+            raise ShapeError("covariance", words, f"shape {cov.shape}")
+        if not (np.allclose(cov, cov.T, rtol=1e-9, atol=0.0) and (np.diag(cov) >= 0).all()):
+            raise InvalidArgumentError("covariance", words, describe(self.covariance))
+        object.__setattr__(self, "covariance", frozen_copy(cov))
+        rms = as_float(self.reprojection_rms, "reprojection_rms", nonnegative=True, unit="px")
+        object.__setattr__(self, "reprojection_rms", rms)
 
     @property
     def std(self) -> FloatArray:
@@ -94,6 +102,8 @@ def locate_fruit(
         A :class:`FruitEstimate`; the covariance is the pixel, depth and joint
         noise mapped to first order.
     """
+    if not isinstance(mounted, MountedCamera):
+        raise InvalidArgumentError("mounted", "a MountedCamera", describe(mounted))
     angles = mounted.arm.check_q(q)
     if angles.shape != (mounted.arm.n,):
         raise ShapeError("q", f"one configuration ({mounted.arm.n},)", f"shape {angles.shape}")
@@ -108,8 +118,10 @@ def locate_fruit(
         raise ShapeError("q_std", f"a scalar or shape {angles.shape} [rad]", f"shape {s_q.shape}")
     s_q = np.broadcast_to(s_q, angles.shape)
     s_z = min(s_z, MAX_DEPTH)
-    if not (s_q >= 0).all():
-        raise InvalidArgumentError("q_std", "standard deviations >= 0 [rad]", repr(s_q.tolist()))
+    if not ((s_q >= 0) & (s_q <= 2 * np.pi)).all():
+        raise InvalidArgumentError(
+            "q_std", "standard deviations from 0 to 2 pi [rad]", repr(s_q.tolist())
+        )
     local = mounted.camera.back_project(uv, z)
     pose = mounted.pose(angles)
     rotation = pose[:3, :3]
@@ -147,6 +159,8 @@ def triangulate_fruit(
             under :data:`MIN_PARALLAX`): move the camera sideways between views.
         BehindCameraError: the rays meet behind a camera.
     """
+    if not isinstance(mounted, MountedCamera):
+        raise InvalidArgumentError("mounted", "a MountedCamera", describe(mounted))
     angles = mounted.arm.check_q(q)
     uv = as_float_array(pixels, "pixels", last=2)
     if angles.ndim != 2 or uv.shape != (len(angles), 2) or not 2 <= len(angles) <= MAX_VIEWS:
@@ -155,7 +169,7 @@ def triangulate_fruit(
             f"(N, 2) pixels for (N, n) configurations, 2 <= N <= MAX_VIEWS = {MAX_VIEWS}",
             f"shapes {uv.shape} and {angles.shape}",
         )
-    s_px = as_float(pixel_std, "pixel_std", positive=True, unit="px")
+    s_px = as_float(pixel_std, "pixel_std", positive=True, maximum=1e4, unit="px")
     poses = mounted.pose(angles)
     centres = poses[:, :3, 3]
     rays = np.einsum("nij,nj->ni", poses[:, :3, :3], mounted.camera.rays(uv))
@@ -188,9 +202,9 @@ def _reprojection(
     """Stacked d(pixel)/d(point) ``(2N, 3)`` and pixel residuals ``(2N,)``."""
     rotation_t = np.swapaxes(poses[:, :3, :3], -1, -2)
     local = np.einsum("nij,nj->ni", rotation_t, point - poses[:, :3, 3])
-    if not (local[:, 2] > 0).all():
+    if not (local[:, 2] > MIN_DEPTH).all():
         k = int(np.argmin(local[:, 2]))
-        raise BehindCameraError("pixels", (k,), float(local[k, 2]), 0.0)
+        raise BehindCameraError("pixels", (k,), float(local[k, 2]), MIN_DEPTH)
     cam = mounted.camera
     jac = cam.project_jacobian(local) @ rotation_t
     res = cam.project(local) - uv

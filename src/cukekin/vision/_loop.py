@@ -15,19 +15,31 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._errors import CukekinError, InvalidArgumentError, ShapeError
+from .._errors import CukekinError, InvalidArgumentError, NonFiniteError, ShapeError
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_int, describe, frozen_copy
+from .._validate import as_float, as_float_array, as_int, as_vector, describe, frozen_copy
 from ..motion import CAN_PERIOD
 from ._errors import SingularInteractionError
 from ._limits import RateLimits
 from ._servo import VisualServo, check_goal
 from ._simulate import JointPlant, Observation, VisionWorld
 
-__all__ = ["ServoController", "ServoRun", "ServoStatus", "run_servo"]
+__all__ = ["MAX_CYCLES", "ServoController", "ServoRun", "ServoStatus", "run_servo"]
 
+MAX_CYCLES = 1_000_000
+"""Most cycles a servo run may be given (10 000 s, nearly 3 h, on the 10 ms clock)."""
 SETTLE_CYCLES = 5
 """Cycles the estimated error must stay under the servo's tolerance to count as converged."""
+
+
+def check_grasp_point(value: ArrayLike) -> FloatArray:
+    """A grasp point in the tool frame: 3 finite values within 10 m [m], ``(3,)``."""
+    point = as_vector(value, "grasp_point", 3)
+    if not (np.abs(point) <= 10.0).all():
+        raise InvalidArgumentError(
+            "grasp_point", "a point within 10 m of the tool [m]", describe(value)
+        )
+    return point
 
 
 class ServoStatus(enum.Enum):
@@ -66,8 +78,23 @@ class ServoRun:
     servo_cycles: int
 
     def __post_init__(self) -> None:
+        if not isinstance(self.status, ServoStatus):
+            raise InvalidArgumentError("status", "a ServoStatus", describe(self.status))
+        rows = as_float_array(self.setpoints, "setpoints", expected="set-points (K, n) [rad]")
+        if rows.ndim != 2:
+            raise ShapeError("setpoints", "set-points (K, n) [rad]", f"shape {rows.shape}")
         for name in ("setpoints", "q", "estimated_error", "tool_error"):
-            object.__setattr__(self, name, frozen_copy(getattr(self, name)))
+            want = rows.shape if name in ("setpoints", "q") else rows.shape[:1]
+            value = as_float_array(getattr(self, name), name, finite=name != "estimated_error")
+            if np.isinf(value).any():  # NaN in estimated_error: the ramp's cycles
+                raise NonFiniteError(name, "finite errors or NaN [m]", describe(value))
+            if value.shape != want:
+                raise ShapeError(name, f"shape {want}", f"shape {value.shape}")
+            object.__setattr__(self, name, frozen_copy(value))
+        period = as_float(self.period, "period", positive=True, maximum=1.0, unit="s")
+        object.__setattr__(self, "period", period)
+        cycles = as_int(self.servo_cycles, "servo_cycles", minimum=0, maximum=len(rows))
+        object.__setattr__(self, "servo_cycles", cycles)
 
     def cycles_to(self, threshold: float) -> int | None:
         """The first cycle (from 1) after which the tool error stays under ``threshold`` [m]."""
@@ -185,7 +212,11 @@ def run_servo(
         raise InvalidArgumentError("servo", "a VisualServo", describe(servo))
     arm = servo.mounted.arm
     limits = RateLimits.of(arm, CAN_PERIOD) if limits is None else limits
-    cycles = as_int(max_cycles, "max_cycles", minimum=1)
+    if not isinstance(limits, RateLimits):
+        raise InvalidArgumentError("limits", "a RateLimits or None", describe(limits))
+    cycles = as_int(max_cycles, "max_cycles", minimum=1, maximum=MAX_CYCLES)
+    grasp_point = check_grasp_point(grasp_point)
+    t0 = as_float(t0, "t0", minimum=-1e9, maximum=1e9, unit="s")
     controller = ServoController(servo, goal, limits, plant.setpoint)
     setpoints, angles, estimated, truth = [], [], [], []
     h = limits.period

@@ -16,9 +16,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._errors import ShapeError
+from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float, as_float_array, as_int, as_vector, frozen_copy
+from .._validate import as_float, as_float_array, as_int, as_vector, describe, frozen_copy
 from ..calibration import SimulatedArm
 from ..cucumber import CucumberArm
 from ..model import Arm
@@ -67,7 +67,15 @@ def default_mount(
         up: How far above it [m].
         tilt: How far the optical axis points down from the approach [rad].
     """
-    tool = arm.fk(q)
+    if not isinstance(arm, Arm):
+        raise InvalidArgumentError("arm", "an Arm (e.g. cukekin.CucumberArm())", describe(arm))
+    angles = arm.check_q(q)
+    if angles.shape != (arm.n,):
+        raise ShapeError("q", f"one configuration ({arm.n},)", f"shape {angles.shape}")
+    back = as_float(back, "back", minimum=-1.0, maximum=1.0, unit="m")
+    up = as_float(up, "up", minimum=-1.0, maximum=1.0, unit="m")
+    tilt = as_float(tilt, "tilt", minimum=-math.pi / 2, maximum=math.pi / 2, unit="rad")
+    tool = arm.fk(angles)
     forward = tool[:3, arm.approach_column]
     above = np.array([0.0, 0.0, 1.0])
     above = above - forward * (forward @ above)
@@ -92,6 +100,8 @@ def look_pose(arm: Arm, fruit: ArrayLike = FRUIT) -> FloatArray:
         arm: The cucumber arm.
         fruit: The fruit [m], 3 values.
     """
+    if not isinstance(arm, CucumberArm):
+        raise InvalidArgumentError("arm", "a CucumberArm (its wrist pitch)", describe(arm))
     point = as_vector(fruit, "fruit", 3)
     axis = approach_axis(arm, np.asarray(arm.ik(point, strict=True).q))
     target = point - 0.12 * axis + np.array([0.0, 0.0, 0.05])
@@ -128,6 +138,19 @@ class VisionScenario:
     dead_band: FloatArray
     lag: float = 0.04
     grasp_point: FloatArray = field(default_factory=lambda: frozen_copy(np.zeros(3)))
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.world, VisionWorld):
+            raise InvalidArgumentError("world", "a VisionWorld", describe(self.world))
+        if not isinstance(self.mounted, MountedCamera):
+            raise InvalidArgumentError("mounted", "a MountedCamera", describe(self.mounted))
+        n = self.mounted.arm.n
+        band = as_float_array(self.dead_band, "dead_band", expected=f"{n} angles >= 0 [rad]")
+        if band.shape != (n,) or not (band >= 0).all():
+            raise InvalidArgumentError("dead_band", f"{n} angles >= 0 [rad]", describe(band))
+        object.__setattr__(self, "dead_band", frozen_copy(band))
+        object.__setattr__(self, "lag", as_float(self.lag, "lag", nonnegative=True, unit="s"))
+        object.__setattr__(self, "grasp_point", as_vector(self.grasp_point, "grasp_point", 3))
 
     def servo(self, mode: ServoMode = "pbvs", **options: float) -> VisualServo:
         """The servo on the model camera (``options``: gain, damping, tolerance)."""
@@ -166,6 +189,8 @@ def paper_scenario(
         A :class:`VisionScenario`.
     """
     seed = as_int(seed, "seed", minimum=0)
+    fruit = as_vector(fruit, "fruit", 3, expected="a point [m], 3 values")
+    fruit_velocity = as_vector(fruit_velocity, "fruit_velocity", 3)
     pair = as_float_array(hand_eye_error, "hand_eye_error", expected="(metres, radians)")
     if pair.shape != (2,):
         raise ShapeError("hand_eye_error", "(metres, radians)", f"shape {pair.shape}")
@@ -178,11 +203,11 @@ def paper_scenario(
         default_camera(),
         arm,
         mount,
-        np.asarray(fruit, np.float64),
+        fruit,
         real,
         pixel_std,
         depth_std,
-        np.asarray(fruit_velocity, np.float64),
+        fruit_velocity,
         seed,
     )
     model = _offset(mount, shift, turn, np.random.default_rng(seed + 1))

@@ -93,7 +93,7 @@ class VisualServo:
     def __post_init__(self) -> None:
         if not isinstance(self.mounted, MountedCamera):
             raise InvalidArgumentError("mounted", "a MountedCamera", describe(self.mounted))
-        if self.mode not in ("pbvs", "ibvs"):
+        if not isinstance(self.mode, str) or self.mode not in ("pbvs", "ibvs"):
             raise InvalidArgumentError("mode", "'pbvs' or 'ibvs'", describe(self.mode))
         object.__setattr__(
             self, "gain", as_float(self.gain, "gain", positive=True, maximum=1e3, unit="1/s")

@@ -90,6 +90,8 @@ class VisionWorld:
     def real_tool(self, q: ArrayLike) -> FloatArray:
         """The real ``transform_tool_to_base`` at encoder angles ``q`` [rad], ``(4, 4)``."""
         angles = self.arm.check_q(q)
+        if angles.shape != (self.arm.n,):
+            raise ShapeError("q", f"one configuration ({self.arm.n},)", f"shape {angles.shape}")
         if self.real is None:
             return self.arm.fk(angles)
         out: FloatArray = self.real.arm.fk(self.real.joint_angles(angles[None])[0])
@@ -97,7 +99,8 @@ class VisionWorld:
 
     def fruit_at(self, t: float) -> FloatArray:
         """The fruit's position at time ``t`` [s], ``(3,)``."""
-        out: FloatArray = self.fruit + self.fruit_velocity * float(t)
+        time = as_float(t, "t", minimum=-1e9, maximum=1e9, unit="s")
+        out: FloatArray = self.fruit + self.fruit_velocity * time
         return out
 
     def observe(self, q: ArrayLike, t: float = 0.0) -> Observation | None:
@@ -141,8 +144,9 @@ class VisionWorld:
             point_tool: The grasp point in the tool frame [m], 3 values.
             t: Time [s].
         """
+        point = as_vector(point_tool, "point_tool", 3)
         tool = self.real_tool(q)
-        grasp = tool[:3, :3] @ np.asarray(point_tool, np.float64) + tool[:3, 3]
+        grasp = tool[:3, :3] @ point + tool[:3, 3]
         return float(np.linalg.norm(grasp - self.fruit_at(t)))
 
 
@@ -164,7 +168,7 @@ class JointPlant:
         self, q: ArrayLike, dead_band: ArrayLike | Sequence[float] = 0.0, lag: float = 0.05
     ) -> None:
         self._q = np.array(as_float_array(q, "q"), dtype=np.float64)
-        if self._q.ndim != 1:
+        if self._q.ndim != 1 or not self._q.size:
             raise ShapeError("q", "start angles (n,)", f"shape {self._q.shape}")
         band = as_float_array(dead_band, "dead_band")
         if band.shape not in ((), self._q.shape):
