@@ -1509,7 +1509,12 @@ SPECS: tuple[Spec, ...] = (
         ck.RateLimits,
         {"arm": ARM, "vmax": np.full(4, 1.0), "amax": np.full(4, 5.0), "period": 0.01},
     ),
-    Spec("JointPlant", ck.JointPlant, {"q": VIS_Q, "dead_band": np.full(4, 0.01), "lag": 0.04}),
+    Spec(
+        "JointPlant",
+        ck.JointPlant,
+        {"q": VIS_Q, "dead_band": np.full(4, 0.01), "lag": 0.04},
+        names=("dead_band",),  # q of another length than the dead bands
+    ),
     Spec(
         "JointPlant.advance",
         lambda setpoint, duration: VIS.plant(VIS_Q).advance(setpoint, duration),
