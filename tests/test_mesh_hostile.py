@@ -403,3 +403,151 @@ def test_the_cli_refuses_a_hostile_scene_file_at_once(tmp_path: Path, case: str)
     assert result.returncode == 2, result.stdout + result.stderr
     assert "--scene" in result.stderr
     assert ("formats read" if case == "gltf-fifo" else "allow_outside") in result.stderr
+
+
+_TRIANGLE_DAE_HEAD = (
+    '<?xml version="1.0"?><COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" '
+    'version="1.4.1"><asset><unit meter="1"/><up_axis>Z_UP</up_axis></asset>'
+    '<library_geometries><geometry id="g"><mesh><source id="p">'
+    '<float_array id="pa" count="9">0 0 0 1 0 0 0 1 0</float_array>'
+    '<technique_common><accessor source="#pa" count="3" stride="3">'
+    '<param name="X" type="float"/><param name="Y" type="float"/>'
+    '<param name="Z" type="float"/></accessor></technique_common></source>'
+    '<vertices id="v"><input semantic="POSITION" source="#p"/></vertices>'
+    '<triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/>'
+    "<p>0 1 2</p></triangles></mesh></geometry></library_geometries>"
+)
+
+
+def _dae(path: Path, library: str, scene: str) -> Path:
+    path.write_text(
+        f"{_TRIANGLE_DAE_HEAD}<library_nodes>{library}</library_nodes>"
+        f'<library_visual_scenes><visual_scene id="s">{scene}</visual_scene>'
+        '</library_visual_scenes><scene><instance_visual_scene url="#s"/></scene></COLLADA>'
+    )
+    return path
+
+
+def _add_mesh_in_small_child(path: Path) -> str:
+    """``_add_mesh_in_child`` within 2 GB of address space: a bomb fails, not the machine."""
+    result = _child(
+        f"""
+        import resource
+        resource.setrlimit(resource.RLIMIT_AS, (2_000_000_000, 2_000_000_000))
+        import cukekin as ck
+        try:
+            ck.Scene().add_mesh({str(path)!r})
+        except ck.CukekinError as exc:
+            print("refused:", exc)
+        else:
+            print("loaded")
+        """
+    )
+    assert result.returncode == 0, f"the child died ({result.returncode}): {result.stderr[-2000:]}"
+    return result.stdout.strip()
+
+
+@pytest.mark.parametrize(
+    ("library", "scene"),
+    [
+        ('<node id="a"><instance_node url="#a"/><instance_geometry url="#g"/></node>', "a"),
+        (
+            '<node id="a"><instance_node url="#b"/><instance_geometry url="#g"/></node>'
+            '<node id="b"><instance_node url="#a"/></node>',
+            "a",
+        ),
+    ],
+    ids=["itself", "two"],
+)
+def test_collada_nodes_instancing_in_a_cycle_are_refused_not_a_crash(
+    tmp_path: Path, library: str, scene: str
+) -> None:
+    # Before: assimp recursed for ever and the interpreter died of a segmentation fault.
+    path = _dae(tmp_path / "m.dae", library, f'<node id="r"><instance_node url="#{scene}"/></node>')
+    out = _add_mesh_in_small_child(path)
+    assert out.startswith("refused:") and "cycle" in out and "m.dae" in out, out
+
+
+def test_collada_nodes_nested_too_deeply_are_refused_not_a_crash(tmp_path: Path) -> None:
+    depth = 100_000  # before: a segmentation fault in assimp's recursion
+    nested = "<node>" * depth + '<instance_geometry url="#g"/>' + "</node>" * depth
+    out = _add_mesh_in_small_child(_dae(tmp_path / "m.dae", "", nested))
+    assert out.startswith("refused:") and "MAX_COLLADA_DEPTH" in out, out
+
+
+def test_a_collada_instance_chain_deeper_than_the_cap_is_refused(tmp_path: Path) -> None:
+    chain = "".join(f'<node id="n{k}"><instance_node url="#n{k + 1}"/></node>' for k in range(5000))
+    library = chain + '<node id="n5000"><instance_geometry url="#g"/></node>'
+    out = _add_mesh_in_small_child(
+        _dae(tmp_path / "m.dae", library, '<node id="r"><instance_node url="#n0"/></node>')
+    )
+    assert out.startswith("refused:") and "MAX_COLLADA_DEPTH" in out, out
+
+
+def test_a_collada_instance_bomb_is_refused_before_assimp_builds_it(tmp_path: Path) -> None:
+    # 3.6 KB asking for 10**10 nodes: before, std::bad_alloc at the address-space limit.
+    library = "".join(
+        f'<node id="n{k}">' + f'<instance_node url="#n{k + 1}"/>' * 10 + "</node>" for k in range(9)
+    )
+    library += '<node id="n9"><instance_geometry url="#g"/></node>'
+    out = _add_mesh_in_small_child(
+        _dae(tmp_path / "m.dae", library, '<node id="r"><instance_node url="#n0"/></node>')
+    )
+    assert out.startswith("refused:") and "MAX_COLLADA_NODES" in out, out
+
+
+def test_collada_instances_within_the_caps_are_read(tmp_path: Path) -> None:
+    library = '<node id="leaf"><instance_geometry url="#g"/></node>' + "".join(
+        f'<node id="n{k}">' + '<instance_node url="#leaf"/>' * 3 + "</node>" for k in range(2)
+    )
+    scene = '<node id="r"><instance_node url="#n0"/><instance_node url="#n1"/></node>'
+    vertices, triangles = ck.collision._mesh_file.load_mesh_file(
+        _dae(tmp_path / "m.dae", library, scene)
+    )
+    assert triangles.shape == (6, 3) and vertices.shape == (18, 3)
+
+
+@pytest.mark.parametrize("statement", ["usemtl m{}", "o o{}", "g g{}", "newmtl m{}"])
+def test_obj_statements_that_each_make_a_material_or_group_are_capped(
+    tmp_path: Path, statement: str
+) -> None:
+    # Before: 200 000 unique usemtl lines (2.9 MB) ran past a minute and 1.3 GB, a
+    # 2.9 MB material file of newmtl lines hit std::bad_alloc at 4 GB.
+    lines = "".join(statement.format(k) + "\n" for k in range(1025))
+    obj = tmp_path / "m.obj"
+    if statement.startswith("newmtl"):
+        (tmp_path / "lib.mtl").write_text(lines)
+        obj.write_text("mtllib lib.mtl\n" + _TET_OBJ)
+    else:
+        obj.write_text(_TET_OBJ + lines)
+    out = _add_mesh_in_small_child(obj)
+    assert out.startswith("refused:") and "more than the 1024" in out, out
+
+
+def test_obj_statements_within_the_cap_are_read(tmp_path: Path) -> None:
+    (tmp_path / "m.mtl").write_text("".join(f"newmtl m{k}\n" for k in range(300)))
+    body = "".join(f"g g{k}\nusemtl m{k}\nf 1 2 3\n" for k in range(300))
+    obj = tmp_path / "m.obj"
+    obj.write_text("mtllib m.mtl\n" + _TET_OBJ + body)
+    ck.Scene().add_mesh(obj)
+
+
+@pytest.mark.parametrize(
+    ("body", "what"),
+    [
+        ("p" + " 1" * 2_000_000 + "\n", "indices in its f, l and p lines"),
+        ("l" + " 1 2" * 1_000_000 + "\n", "indices in its f, l and p lines"),
+        ("f" + " \\\n".join(f" {1 + k % 4}" for k in range(100_000)) + "\n", "MAX_FACE_VERTICES"),
+        ("f" + " 1 2 3 4" * 3000 + "\n", "MAX_FACE_VERTICES"),
+    ],
+    ids=["points", "lines", "continued", "polygon"],
+)
+def test_obj_index_lists_are_capped_before_assimp_reads_them(
+    tmp_path: Path, body: str, what: str
+) -> None:
+    # Before: one p line of 10**7 points took 740 MB; one face of 9 * 10**6 vertices ran
+    # past a minute in assimp's triangulation.
+    obj = tmp_path / "many.obj"
+    obj.write_text(_TET_OBJ + body)
+    out = _add_mesh_in_small_child(obj)
+    assert out.startswith("refused:") and what in out, out

@@ -13,7 +13,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <set>
+#include <map>
 #include <sstream>
 #include <utility>
 
@@ -23,49 +23,79 @@ namespace {
 
 std::string quoted(const std::string& text) { return "'" + text + "'"; }
 
-// A regular file opened read-only, read within the size it had when opened.
+// A regular file's bytes, read once when it was opened: what assimp parses is what was
+// counted, whatever is written to the file meanwhile.
 class FileStream final : public Assimp::IOStream {
  public:
-  FileStream(int fd, std::size_t size) : fd_(fd), size_(size) {}
-  ~FileStream() override { ::close(fd_); }
+  explicit FileStream(std::vector<char> bytes) : bytes_(std::move(bytes)) {}
 
   std::size_t Read(void* buffer, std::size_t size, std::size_t count) override {
     if (size == 0 || count == 0) return 0;
-    const std::size_t left = size_ - std::min(position_, size_);
+    const std::size_t left = bytes_.size() - std::min(position_, bytes_.size());
     const std::size_t whole = std::min(count, left / size);  // items that fit before the end
-    std::size_t want = whole * size, done = 0;
-    auto* out = static_cast<char*>(buffer);
-    while (done < want) {
-      const ssize_t got = ::pread(fd_, out + done, want - done, static_cast<off_t>(position_ + done));
-      if (got < 0 && errno == EINTR) continue;
-      if (got <= 0) break;  // the file shrank: what was read
-      done += static_cast<std::size_t>(got);
-    }
-    position_ += done;
-    return done / size;
+    std::memcpy(buffer, bytes_.data() + position_, whole * size);
+    position_ += whole * size;
+    return whole;
   }
   std::size_t Write(const void*, std::size_t, std::size_t) override { return 0; }
   aiReturn Seek(std::size_t offset, aiOrigin origin) override {
-    std::size_t base = origin == aiOrigin_SET ? 0 : origin == aiOrigin_CUR ? position_ : size_;
-    if (offset > size_ || base + offset > size_) return aiReturn_FAILURE;
+    const std::size_t size = bytes_.size();
+    std::size_t base = origin == aiOrigin_SET ? 0 : origin == aiOrigin_CUR ? position_ : size;
+    if (offset > size || base + offset > size) return aiReturn_FAILURE;
     position_ = base + offset;
     return aiReturn_SUCCESS;
   }
   std::size_t Tell() const override { return position_; }
-  std::size_t FileSize() const override { return size_; }
+  std::size_t FileSize() const override { return bytes_.size(); }
   void Flush() override {}
 
  private:
-  int fd_;
-  std::size_t size_;
+  std::vector<char> bytes_;
   std::size_t position_ = 0;
 };
+
+// The bytes of an open file, at most `size` (fewer when it shrank).
+std::vector<char> read_all(int fd, std::size_t size) {
+  std::vector<char> bytes(size);
+  std::size_t done = 0;
+  while (done < size) {
+    const ssize_t got = ::pread(fd, bytes.data() + done, size - done, static_cast<off_t>(done));
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) break;
+    done += static_cast<std::size_t>(got);
+  }
+  bytes.resize(done);
+  return bytes;
+}
+
+// The OBJ and MTL statements that each make a material, a mesh or a group in assimp (~25 KB
+// for a material, and a linear search through them all): lines starting with one.
+std::uint64_t named_statements(const std::vector<char>& bytes) {
+  static const char* const kNamed[] = {"usemtl", "newmtl", "mtllib", "o", "g"};
+  std::uint64_t count = 0;
+  std::size_t i = 0;
+  const std::size_t n = bytes.size();
+  while (i < n) {
+    while (i < n && (bytes[i] == ' ' || bytes[i] == '\t')) ++i;
+    std::size_t end = i;
+    while (end < n && bytes[end] != ' ' && bytes[end] != '\t' && bytes[end] != '\n' &&
+           bytes[end] != '\r')
+      ++end;
+    const std::string word(bytes.data() + i, end - i);
+    for (const char* named : kNamed)
+      if (word == named) ++count;
+    const void* newline = std::memchr(bytes.data() + end, '\n', n - end);
+    if (newline == nullptr) break;
+    i = static_cast<std::size_t>(static_cast<const char*>(newline) - bytes.data()) + 1;
+  }
+  return count;
+}
 
 // Opens regular files only, each and all together within the byte budget; the first refusal
 // that is not a missing file is kept (assimp would go on without a material file).
 class CheckedIO final : public Assimp::IOSystem {
  public:
-  explicit CheckedIO(std::uint64_t budget) : budget_(budget) {}
+  CheckedIO(std::uint64_t budget, std::uint64_t max_named) : budget_(budget), max_named_(max_named) {}
 
   bool Exists(const char* file) const override {
     struct stat status;
@@ -96,23 +126,35 @@ class CheckedIO final : public Assimp::IOSystem {
       return nullptr;
     }
     const auto size = static_cast<std::uint64_t>(status.st_size);
+    if (size > budget_) {
+      ::close(fd);
+      refuse_size(name, size, 0);
+      return nullptr;
+    }
+    std::vector<char> bytes = read_all(fd, static_cast<std::size_t>(size));
+    ::close(fd);
+    // A file opened again counts once, at the most it held (it may have grown meanwhile).
     const auto id = std::make_pair(static_cast<std::uint64_t>(status.st_dev),
                                    static_cast<std::uint64_t>(status.st_ino));
-    if (seen_.count(id) == 0) {
-      if (size > budget_ || used_ + size > budget_) {
-        ::close(fd);
-        std::ostringstream text;
-        text << quoted(name) << " is " << size << " bytes";
-        if (used_ > 0) text << ", with the " << used_ << " of the files read before it";
-        text << " more than the " << budget_ << " (MAX_MESH_BYTES) a mesh may read";
-        refuse(text.str());
-        return nullptr;
-      }
-      seen_.insert(id);
-      used_ += size;
+    auto& before = seen_[id];
+    const std::uint64_t named = max_named_ > 0 ? named_statements(bytes) : 0;
+    const std::uint64_t more_bytes = bytes.size() > before.first ? bytes.size() - before.first : 0;
+    const std::uint64_t more_named = named > before.second ? named - before.second : 0;
+    if (used_ + more_bytes > budget_) {
+      refuse_size(name, bytes.size(), used_ - std::min<std::uint64_t>(used_, before.first));
+      return nullptr;
     }
+    if (max_named_ > 0 && named_ + more_named > max_named_) {
+      refuse(quoted(name) + " brings the usemtl, newmtl, mtllib, o and g lines read to " +
+             std::to_string(named_ + more_named) + ", more than the " + std::to_string(max_named_) +
+             " a mesh may have: join its groups and materials");
+      return nullptr;
+    }
+    used_ += more_bytes;
+    named_ += more_named;
+    before = {std::max<std::uint64_t>(before.first, bytes.size()), std::max(before.second, named)};
     files_.push_back(name);
-    return new FileStream(fd, static_cast<std::size_t>(size));
+    return new FileStream(std::move(bytes));
   }
   void Close(Assimp::IOStream* stream) override { delete stream; }
 
@@ -123,9 +165,18 @@ class CheckedIO final : public Assimp::IOSystem {
   void refuse(const std::string& why) {
     if (refused_.empty()) refused_ = why;
   }
+  void refuse_size(const std::string& name, std::uint64_t size, std::uint64_t others) {
+    std::ostringstream text;
+    text << quoted(name) << " is " << size << " bytes";
+    if (others > 0) text << ", with the " << others << " of the files read before it";
+    text << " more than the " << budget_ << " (MAX_MESH_BYTES) a mesh may read";
+    refuse(text.str());
+  }
   std::uint64_t budget_;
+  std::uint64_t max_named_;  // 0: not counted (not an OBJ)
   std::uint64_t used_ = 0;
-  std::set<std::pair<std::uint64_t, std::uint64_t>> seen_;
+  std::uint64_t named_ = 0;
+  std::map<std::pair<std::uint64_t, std::uint64_t>, std::pair<std::uint64_t, std::uint64_t>> seen_;
   std::string refused_;
   std::vector<std::string> files_;
   std::vector<std::string> missing_;
@@ -158,7 +209,8 @@ MeshData load_mesh_file(const std::string& path, const double scale[3], std::uin
     throw MeshFileError("is not one of the formats read (" + std::string(kMeshFormats) +
                         " by extension): convert it to STL or OBJ");
   Assimp::Importer importer;
-  auto* io = new CheckedIO(max_bytes);  // the importer owns and deletes it
+  // the importer owns and deletes it
+  auto* io = new CheckedIO(max_bytes, ext == "obj" ? kMaxObjNamed : 0);
   importer.SetIOHandler(io);
   // What coal's loader sets: only positions and triangles are kept.
   importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS,

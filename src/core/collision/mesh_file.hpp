@@ -2,8 +2,9 @@
 //
 // Assimp opens every file through our IOSystem: the mesh file and whatever it names (an
 // OBJ's mtllib...). Only regular files are opened (a FIFO or a device is refused without
-// blocking), each no larger than the byte budget, and all the distinct files together
-// within it. Only the formats whose memory is bounded by their bytes are read (kFormats:
+// blocking), each read once when opened (assimp parses the bytes that were checked) and
+// no larger than the byte budget, and all the distinct files together within it; an OBJ
+// and the files it names hold at most kMaxObjNamed usemtl/newmtl/mtllib/o/g lines. Only the formats whose memory is bounded by their bytes are read (kFormats:
 // STL, OBJ with its material files, COLLADA): no zip container (3MF, ZAE) inflates
 // inside assimp, no glTF accessor allocates what its buffers do not hold. The triangles
 // are counted before they are copied (a COLLADA node tree can instance one mesh many
@@ -22,6 +23,10 @@ namespace cukekin::col {
 
 // The file extensions read (lower case, without the dot), space-separated.
 inline constexpr const char* kMeshFormats = "dae obj stl";
+
+// The most usemtl, newmtl, mtllib, o and g lines an OBJ and the files it names may hold
+// together: each makes a material (~25 KB), a mesh or a group, found by a linear search.
+inline constexpr std::uint64_t kMaxObjNamed = 1024;
 
 struct MeshFileError : std::runtime_error {
   using std::runtime_error::runtime_error;

@@ -9,7 +9,11 @@ unreadable, not a regular file, empty or larger than
 every file through the compiled core's IOSystem (src/core/collision/mesh_file.cpp):
 the mesh file and each file it names (an OBJ's ``mtllib``) must be a regular
 file (a FIFO or a device is refused at once, never waited on), and all of them
-together within ``MAX_MESH_BYTES``. After loading, a mesh without triangles,
+together within ``MAX_MESH_BYTES``; an OBJ's face, line and point lines and
+the numbers in them are capped before assimp parses it, its and its material
+files' ``usemtl``/``newmtl``/``mtllib``/``o``/``g`` lines by the core, and a
+COLLADA node tree is checked first by :mod:`._collada_check` (cycles, depth,
+instances). After loading, a mesh without triangles,
 with more than :data:`~cukekin.collision._meshes.MAX_MESH_TRIANGLES` (200 000,
 counted before they are copied) or with non-finite vertices is refused. Each
 error is a :class:`~cukekin.CukekinError` whose message names the file. The
@@ -33,6 +37,7 @@ from .._errors import CukekinError, InvalidArgumentError
 from .._typing import FloatArray, IntArray
 from .._validate import describe
 from . import _meshes
+from ._collada_check import check_collada
 from ._meshes import MAX_MESH_BYTES
 
 __all__ = ["MESH_FORMATS", "load_mesh_file", "mesh_path", "read_mesh"]
@@ -122,7 +127,12 @@ def read_mesh(
         if suffix == "stl":
             _check_binary_stl(name, os.pread(fd, 84, 0), status.st_size)
         if suffix in _LINE_COUNTS:
-            _check_lines(name, os.pread(fd, status.st_size, 0), suffix)
+            data = os.pread(fd, status.st_size, 0)
+            _check_lines(name, data, suffix)
+            if suffix == "obj":
+                _check_obj_indices(name, data)
+        elif suffix == "dae":
+            check_collada(name, os.pread(fd, status.st_size, 0))
     finally:
         os.close(fd)
     try:
@@ -141,7 +151,7 @@ def read_mesh(
 # of the face lines it reads).
 _LINE_COUNTS = {
     "obj": (
-        (re.compile(rb"^[ \t]*f[ \t]", re.MULTILINE), 1),
+        (re.compile(rb"^[ \t]*[fpl][ \t]", re.MULTILINE), 1),  # a face object each, kept
         (re.compile(rb"^[ \t]*v[ \t]", re.MULTILINE), 3),
     ),
     "stl": ((re.compile(rb"^[ \t]*facet[ \t]", re.MULTILINE), 1),),
@@ -160,6 +170,46 @@ def _check_lines(name: str, data: bytes, suffix: str) -> None:
                     f"{name} has more than {most} {what}: more triangles than the {cap} "
                     "(MAX_MESH_TRIANGLES) a mesh may have: simplify it"
                 )
+
+
+MAX_FACE_VERTICES = 1000
+"""The most vertices an OBJ face may have (assimp's triangulation of one face is quadratic)."""
+_OBJ_INDEXED = re.compile(rb"^[ \t]*([fpl])[ \t]([^\n]*)", re.MULTILINE)
+_NUMBER = re.compile(rb"[0-9]+")
+
+
+def _numbers(text: bytes) -> int:
+    """The runs of digits in ``text`` (assimp reads an index from each)."""
+    if len(text) < 4096:
+        return len(_NUMBER.findall(text))
+    digit = np.frombuffer(text, dtype=np.uint8) - ord("0") < 10
+    return int(digit[0]) + int(np.count_nonzero(digit[1:] & ~digit[:-1]))
+
+
+def _check_obj_indices(name: str, data: bytes) -> None:
+    """Refuse an OBJ whose face, line and point statements name more indices than the cap.
+
+    Assimp keeps a face for each point of a ``p`` line and each segment of an
+    ``l`` line (dropped only after loading), and triangulates a face of n
+    vertices in O(n^2): one line of a million indices costs gigabytes or hours.
+    A line ending in a backslash goes on on the next, as assimp reads it.
+    """
+    cap = _meshes.MAX_MESH_TRIANGLES
+    most = 9 * cap  # v/vt/vn: three numbers a vertex, three vertices a triangle
+    total = 0
+    for match in _OBJ_INDEXED.finditer(re.sub(rb"\\\r?\n", b" ", data)):
+        count = _numbers(match.group(2))
+        if match.group(1) == b"f" and count > 3 * MAX_FACE_VERTICES:
+            raise CukekinError(
+                f"{name} has a face of more than {MAX_FACE_VERTICES} (MAX_FACE_VERTICES) "
+                "vertices: triangulate it"
+            )
+        total += count
+        if total > most:
+            raise CukekinError(
+                f"{name} has more than {most} indices in its f, l and p lines: more than "
+                f"the {cap} (MAX_MESH_TRIANGLES) triangles a mesh may have: simplify it"
+            )
 
 
 def _check_binary_stl(name: str, head: bytes, size: int) -> None:
