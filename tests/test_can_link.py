@@ -294,3 +294,27 @@ def test_monitor_validates_its_limits(open_bus: Callable[[], Any]) -> None:
     bus = open_bus()
     with pytest.raises(ck.InvalidArgumentError, match="vmax"):
         canbus.UpperMonitor(bus, vmax=0.0)
+
+
+def test_targets_from_a_huge_sparse_file_are_refused_at_the_first_long_line(tmp_path: Any) -> None:
+    # Before: a 3 GB sparse file was read as one line, then a raw MemoryError (3.3 GB, 20 s).
+    import os
+    import subprocess
+    import sys
+
+    path = tmp_path / "sparse.csv"
+    with path.open("wb") as file:
+        file.truncate(3 * 1024**3)
+    script = (
+        "import resource; resource.setrlimit(resource.RLIMIT_AS, (1_500_000_000,) * 2)\n"
+        "from cukekin import canbus\n"
+        "try:\n"
+        f"    next(iter(canbus.targets_from_csv({str(path)!r})))\n"
+        "except Exception as exc:\n"
+        "    print(type(exc).__name__, exc)\n"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=60, cwd=os.getcwd()
+    )
+    assert result.stdout.startswith("InvalidArgumentError path:"), result.stdout + result.stderr
+    assert "4096 characters" in result.stdout

@@ -170,3 +170,27 @@ def test_view_refuses_a_bad_address_at_once(option: str, value: str) -> None:
         check=False,
     )
     assert done.returncode == 2 and option.lstrip("-") in done.stderr
+
+
+def test_a_scene_that_is_a_fifo_is_refused_at_once(tmp_path: Path) -> None:
+    # Before: `cukekin view --scene FIFO` waited in open() for a writer for ever.
+    import os
+
+    fifo = tmp_path / "scene.json"
+    os.mkfifo(fifo)
+    script = (
+        "from cukekin.app._view import load_scene\n"
+        "from cukekin.app._units import CliError\n"
+        "try:\n"
+        f"    load_scene({str(fifo)!r})\n"
+        "except CliError as exc:\n"
+        "    print('refused:', exc)\n"
+    )
+    try:
+        result = subprocess.run(
+            [sys.executable, "-c", script], capture_output=True, text=True, timeout=30
+        )
+    except subprocess.TimeoutExpired:
+        pytest.fail("load_scene waited on the FIFO")
+    assert result.stdout.startswith("refused: --scene:"), result.stdout + result.stderr
+    assert "not a regular file" in result.stdout

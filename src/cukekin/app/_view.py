@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import stat
 import webbrowser
-from pathlib import Path
 from typing import Any
 
 from .. import CucumberArm, CukekinError, Scene, Trajectory, Viewer, plan_cycle
@@ -67,8 +68,11 @@ def load_scene(path: str) -> dict[str, Any] | Scene:
     their files too) is read by :meth:`~cukekin.Scene.load`. A UTF-8
     byte-order mark before the JSON is skipped.
     """
-    try:
-        with Path(path).open("rb") as stream:
+    try:  # without blocking: open() of a FIFO waited for a writer for ever
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC | os.O_NOCTTY)
+        with os.fdopen(fd, "rb") as stream:
+            if not stat.S_ISREG(os.fstat(stream.fileno()).st_mode):
+                raise CliError(f"--scene: {path} is not a regular file (a pipe, device or folder)")
             raw = stream.read(MAX_SCENE_BYTES + 1)
     except OSError as error:
         raise CliError(f"--scene: cannot read {path}: {error.strerror}") from None

@@ -49,7 +49,7 @@ def _rows(file: Path, scale: float) -> Iterator[FloatArray]:
     try:
         with file.open(newline="") as handle:
             first = True
-            for line, row in enumerate(csv.reader(handle), 1):
+            for line, row in enumerate(csv.reader(_lines(handle, file)), 1):
                 if not row or not "".join(row).strip() or row[0].strip().startswith("#"):
                     continue
                 values = _numbers(row)
@@ -65,6 +65,20 @@ def _rows(file: Path, scale: float) -> Iterator[FloatArray]:
                 yield target * scale
     except (OSError, UnicodeDecodeError, csv.Error) as exc:
         raise InvalidArgumentError("path", "a readable CSV file", f"{file}: {exc}") from exc
+
+
+MAX_LINE_CHARS = 4096
+"""A longer line of a targets file is refused (a huge or sparse file is never read whole)."""
+
+
+def _lines(handle: Any, file: Path) -> Iterator[str]:
+    """The lines of ``handle``, each read within :data:`MAX_LINE_CHARS` characters."""
+    while line := handle.readline(MAX_LINE_CHARS + 1):
+        if len(line) > MAX_LINE_CHARS:
+            raise InvalidArgumentError(
+                "path", f"a CSV file of lines of at most {MAX_LINE_CHARS} characters", str(file)
+            )
+        yield line
 
 
 def _numbers(row: list[str]) -> list[float] | None:
