@@ -551,3 +551,15 @@ def test_obj_index_lists_are_capped_before_assimp_reads_them(
     obj.write_text(_TET_OBJ + body)
     out = _add_mesh_in_small_child(obj)
     assert out.startswith("refused:") and what in out, out
+
+
+def test_an_ascii_stl_s_vertex_lines_are_capped_before_assimp_reads_them(tmp_path: Path) -> None:
+    # Before: one facet of 3 * 10**6 vertex lines (39 MB) was parsed whole (210 MB).
+    stl = tmp_path / "m.stl"
+    stl.write_text(
+        "solid x\nfacet normal 0 0 1\nouter loop\n"
+        + "vertex 0 0 0\n" * 600_003
+        + "endloop\nendfacet\nendsolid x\n"
+    )
+    out = _add_mesh_in_small_child(stl)
+    assert out.startswith("refused:") and "more than 600000 vertices" in out, out

@@ -154,7 +154,10 @@ _LINE_COUNTS = {
         (re.compile(rb"^[ \t]*[fpl][ \t]", re.MULTILINE), 1),  # a face object each, kept
         (re.compile(rb"^[ \t]*v[ \t]", re.MULTILINE), 3),
     ),
-    "stl": ((re.compile(rb"^[ \t]*facet[ \t]", re.MULTILINE), 1),),
+    "stl": (
+        (re.compile(rb"^[ \t]*facet[ \t]", re.MULTILINE), 1),
+        (re.compile(rb"^[ \t]*vertex[ \t]", re.MULTILINE), 3),
+    ),
 }
 
 
