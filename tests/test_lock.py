@@ -244,3 +244,15 @@ def test_several_line_and_quoted_pip_values_reach_uv_whole(
     assert env["UV_REQUIRE_HASHES"] == "1"
     assert uv.uv_flags(settings, ["pip", "install", "x"]) == ["--only-binary", ":all:"]
     assert uv.uv_flags(settings, ["venv", "x"]) == []
+
+
+@pytest.mark.parametrize("script", ["run", "lock", "install-check", "upgrade-check"])
+def test_ci_scripts_parse(script: str) -> None:
+    # .ci/install-check once had an apostrophe in a ${VAR:?message}: a quote that bash
+    # read to the end of the file, so CI failed at its last phase.
+    import subprocess
+
+    checked = subprocess.run(
+        ["bash", "-n", str(ROOT / ".ci" / script)], capture_output=True, text=True, check=False
+    )
+    assert checked.returncode == 0, checked.stderr
