@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import html
 import math
 from typing import Any
 
@@ -21,6 +22,8 @@ __all__ = [
     "WIRE_COLOR",
     "add_scene",
     "legend",
+    "legend_html",
+    "legend_rows",
     "shape_color",
     "frame_camera",
     "shape_mesh",
@@ -92,7 +95,14 @@ def _swatch(color: tuple[int, int, int]) -> str:
 
 
 def legend(shapes: list[Shape], targets: int, arm_color: tuple[int, int, int], tool: bool) -> str:
-    """The panel's legend: one swatch per colour on the page (HTML).
+    """The panel's legend: one swatch per colour on the page (HTML); see :func:`legend_rows`."""
+    return legend_html(legend_rows(shapes, targets, arm_color, tool))
+
+
+def legend_rows(
+    shapes: list[Shape], targets: int, arm_color: tuple[int, int, int], tool: bool
+) -> list[tuple[str, tuple[int, int, int]]]:
+    """The legend's ``(label, colour)`` rows: one per colour on the page.
 
     Args:
         shapes: The obstacles drawn.
@@ -111,7 +121,12 @@ def legend(shapes: list[Shape], targets: int, arm_color: tuple[int, int, int], t
     if targets:
         rows.append(("targets", TARGET_COLOR))
     rows.append(("tool path", PATH_COLOR))
-    lines = "".join(f"<div>{_swatch(color)}{label}</div>" for label, color in rows)
+    return rows
+
+
+def legend_html(rows: list[tuple[str, tuple[int, int, int]]]) -> str:
+    """A legend of ``(label, colour [RGB])`` rows, one swatch each (HTML; labels escaped)."""
+    lines = "".join(f"<div>{_swatch(color)}{html.escape(label)}</div>" for label, color in rows)
     return f'<div style="font-size:0.85em;line-height:1.5">{lines}</div>'
 
 

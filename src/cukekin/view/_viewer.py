@@ -35,8 +35,9 @@ from ..model._arm import Arm
 from ..motion._trajectory import Trajectory
 from ._arm_geometry import ARM_COLOR, ArmGeometry
 from ._camera import CAMERA_NODE, add_camera_frustum, image_error_segments
-from ._nodes import PATH_COLOR, add_scene, frame_camera, legend, wxyz
+from ._nodes import PATH_COLOR, add_scene, frame_camera, legend_html, legend_rows, wxyz
 from ._origin import guard_origin
+from ._row import RowDrawing, add_row, plan_drawing, reach_drawing
 from ._shapes import read_scene
 
 __all__ = ["Viewer"]
@@ -153,7 +154,10 @@ class Viewer:
         )
         self._server.gui.configure_theme(show_share_button=False)  # sharing needs the internet
         self._scene_points = add_scene(self._server, shapes, target_points)
-        self._legend = legend(shapes, len(target_points), ARM_COLOR, end_effector is not None)
+        self._legend_rows = legend_rows(
+            shapes, len(target_points), ARM_COLOR, end_effector is not None
+        )
+        self._legend = legend_html(self._legend_rows)
         self._parts = [
             self._server.scene.add_mesh_simple(
                 f"/arm/{k}_{part.name}",
@@ -169,6 +173,8 @@ class Viewer:
             "/tool", axes_length=0.08, axes_radius=0.005, origin_radius=0.01
         )
         self._path: Any = None
+        self._row: list[Any] = []  # the rail row's nodes (show_reach, show_row_plan)
+        self._row_drawing: RowDrawing | None = None
         self._camera: tuple[Any, float] | None = None  # the frustum's handle and its scale
         self._posed: dict[int, FloatArray] = {}
         self._q = np.clip(np.zeros(arm.n), arm.lower, arm.upper)
@@ -219,7 +225,7 @@ class Viewer:
         # The time with its unit (a slider's own box shows a bare number): written, not read.
         self._clock = gui.add_markdown(self._clock_text())
         with gui.add_folder("legend"):
-            gui.add_html(self._legend)
+            self._legend_box = gui.add_html(self._legend)
 
         self._slider.on_update(self._on_slider)
         self._button.on_click(self._on_button)
@@ -482,6 +488,77 @@ class Viewer:
             self._draw(self._sample(0.0))
             self._show_clock()
             self._set_playing(True)
+
+    def show_reach(self, table: Any, rail: Any, *, s: float | None = None) -> RowDrawing:
+        """Draw a row's reachability: the fruit coloured by how many stops reach them.
+
+        The rail is a grey polyline with the candidate stops on it; each fruit
+        is a sphere from orange (one stop reaches it) to blue (the most stops
+        of the row), magenta where no stop does; the legend lists the counts.
+        Everything is drawn in the arm's base frame at stop ``s``, so the arm
+        stands where the vehicle would put it. A later call replaces the row.
+
+        Args:
+            table: A :class:`~cukekin.RowReach` (read by its ``fruit``,
+                ``stops`` and ``stops_reaching``).
+            rail: The table's :class:`~cukekin.Rail`.
+            s: Where the arm stands on the rail [m]; None: the middle candidate stop.
+
+        Returns:
+            What was drawn (positions in the base frame at ``s``, colours, legend).
+
+        Raises:
+            InvalidArgumentError: not a table or a rail, an empty table, or an
+                ``s`` outside the rail's limits.
+        """
+        return self._show_row(reach_drawing(table, rail, s))
+
+    def show_row_plan(
+        self, plan: Any, *, stop: int = 0, play: bool = False, speed: float = 1.0
+    ) -> RowDrawing:
+        """Draw a row's plan: the rail, its stops, each stop's fruit in the stop's colour.
+
+        Fruit that no stop picks are magenta; the legend lists the stops. The
+        arm stands at stop ``stop`` (everything is drawn in its base frame
+        there) and, with ``play``, plays that stop's cycle. A later call
+        replaces the row.
+
+        Args:
+            plan: A :class:`~cukekin.RowPlan` (read by its ``rail``, ``fruit``
+                and ``stops``; ``trajectory(k)`` to play).
+            stop: The stop the arm stands at, an index into ``plan.stops``.
+            play: Whether to play that stop's cycle (a plan with its arm).
+            speed: The playback speed, > 0 (see :meth:`play`).
+
+        Returns:
+            What was drawn (positions in the base frame at the stop, colours, legend).
+
+        Raises:
+            InvalidArgumentError: not a plan, a plan without stops, a bad
+                ``stop``, or ``play`` with a plan that has no arm.
+        """
+        if not isinstance(play, bool):
+            raise InvalidArgumentError("play", "a bool", describe(play))
+        speed = as_float(speed, "speed", positive=True)
+        drawing = plan_drawing(plan, stop)
+        cycle = plan.trajectory(int(stop)) if play else None
+        drawn = self._show_row(drawing)
+        if cycle is not None:
+            self.play(cycle, speed=speed)
+        return drawn
+
+    def _show_row(self, drawing: RowDrawing) -> RowDrawing:
+        with self._lock:
+            for handle in self._row:
+                handle.remove()
+            self._row = add_row(self._server, drawing)
+            self._row_drawing = drawing
+            self._legend = legend_html([*self._legend_rows, *drawing.legend])
+            self._legend_box.content = self._legend
+            arm = self._arm_points(self._q[None, :])
+            points = np.concatenate([drawing.rail, drawing.fruit, arm])
+            frame_camera(self._server, points, clients=True)
+        return drawing
 
     @property
     def playing(self) -> bool:
