@@ -3,6 +3,7 @@ reach them, and a plan's stops with each stop's fruit in its colour."""
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Iterator
 from types import SimpleNamespace
 from typing import Any
@@ -72,7 +73,9 @@ def test_the_arm_stands_at_the_chosen_stop(row: Any, viewer: ck.Viewer) -> None:
     s = float(table.stops[0])
     viewer.show_reach(table, rail, s=s)
     (first,) = [h for h in viewer._row if h.name == "/row/stops/0"]
-    np.testing.assert_allclose(first.position, _base(rail, s, rail.carriage_to_greenhouse(s)[:3, 3]))
+    np.testing.assert_allclose(
+        first.position, _base(rail, s, rail.carriage_to_greenhouse(s)[:3, 3])
+    )
     with pytest.raises(ck.InvalidArgumentError):
         viewer.show_reach(table, rail, s=rail.s_max + 1.0)
 
@@ -109,16 +112,24 @@ def test_a_plan_plays_its_stops_cycle(row: Any, viewer: ck.Viewer) -> None:
 
 def test_bad_input_names_the_argument(row: Any, viewer: ck.Viewer) -> None:
     rail, table, plan = row
+    yes: Any = "yes"
+    far = SimpleNamespace(rail=rail, fruit=plan.fruit, stops=(SimpleNamespace(s=1e9, fruit=(0,)),))
+    bare = SimpleNamespace(rail=rail, fruit=plan.fruit, stops=(plan.stops[0],))
+    other = SimpleNamespace(fruit=table.fruit, stops=table.stops + 1e3, stops_reaching=np.ones(7))
+    no_stops = dataclasses.replace(plan, stops=())  # a RowPlan that picks nothing
     cases: list[tuple[str, Any]] = [
         ("table", lambda: viewer.show_reach("a table", rail)),
         ("table", lambda: viewer.show_reach(plan, rail)),  # a plan has no stops_reaching
         ("rail", lambda: viewer.show_reach(table, "a rail")),
         ("plan", lambda: viewer.show_row_plan(table)),
-        ("plan", lambda: viewer.show_row_plan(SimpleNamespace(rail=rail, fruit=plan.fruit, stops=()))),
+        ("plan", lambda: viewer.show_row_plan(no_stops)),
         ("stop", lambda: viewer.show_row_plan(plan, stop=len(plan.stops))),
         ("stop", lambda: viewer.show_row_plan(plan, stop=True)),
-        ("play", lambda: viewer.show_row_plan(plan, play="yes")),
+        ("play", lambda: viewer.show_row_plan(plan, play=yes)),
         ("speed", lambda: viewer.show_row_plan(plan, play=True, speed=float("nan"))),
+        ("plan", lambda: viewer.show_row_plan(far)),  # a stop off its rail
+        ("plan", lambda: viewer.show_row_plan(bare, play=True)),  # no trajectory(k)
+        ("table", lambda: viewer.show_reach(other, rail, s=rail.s_min)),  # another rail's table
     ]
     for argument, call in cases:
         with pytest.raises(ck.CukekinError) as caught:

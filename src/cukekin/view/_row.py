@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import InvalidArgumentError
+from .._errors import CukekinError, InvalidArgumentError
 from .._typing import FloatArray
 from .._validate import describe
 
@@ -103,10 +103,16 @@ def _apply(transform: FloatArray, points: FloatArray) -> FloatArray:
     return out
 
 
-def _on_rail(rail: Any, s: FloatArray, transform: FloatArray) -> FloatArray:
+def _on_rail(rail: Any, s: FloatArray, transform: FloatArray, argument: str) -> FloatArray:
+    """The carriage's origin at each stop ``s``, in the base frame ``transform`` maps to."""
     if s.size == 0:
         return np.zeros((0, 3))
-    origins = np.asarray(rail.carriage_to_greenhouse(s), dtype=np.float64)[..., :3, 3]
+    try:
+        origins = np.asarray(rail.carriage_to_greenhouse(s), dtype=np.float64)[..., :3, 3]
+    except CukekinError as error:  # stops of another rail
+        raise InvalidArgumentError(
+            argument, "stops within the rail's limits (the same rail)", str(error)
+        ) from None
     return _apply(transform, origins.reshape(-1, 3))
 
 
@@ -128,8 +134,9 @@ def _count_legend(counts: np.ndarray) -> list[tuple[str, tuple[int, int, int]]]:
     if len(present) > LEGEND_ROWS:  # a few, evenly, the ends kept
         picks = np.linspace(0, len(present) - 1, LEGEND_ROWS).round().astype(int)
         present = sorted({present[k] for k in picks})
-    rows = [(f"fruit: {c} stop{'s' if c != 1 else ''} reach it", count_color(c, most))
-            for c in present]
+    rows = [
+        (f"fruit: {c} stop{'s' if c != 1 else ''} reach it", count_color(c, most)) for c in present
+    ]
     if (counts == 0).any():
         rows.insert(0, ("fruit: no stop reaches it", UNREACHABLE_COLOR))
     return [("rail", RAIL_COLOR), *rows]
@@ -160,7 +167,7 @@ def reach_drawing(table: Any, rail: Any, s: Any = None) -> RowDrawing:
     return RowDrawing(
         s=float(s),
         rail=_apply(transform, polyline),
-        stops=_on_rail(rail, stops, transform),
+        stops=_on_rail(rail, stops, transform, "table"),
         stop_colors=(RAIL_COLOR,) * stops.size,
         fruit=_apply(transform, fruit),
         fruit_colors=tuple(count_color(int(c), most) for c in counts),
@@ -190,7 +197,12 @@ def plan_drawing(plan: Any, stop: int = 0) -> RowDrawing:
     if not 0 <= stop < len(stops):
         raise InvalidArgumentError("stop", f"a stop index in [0, {len(stops)})", repr(stop))
     s = np.array([float(x.s) for x in stops])
-    polyline, transform = _frame(rail, float(s[stop]), "plan")
+    try:
+        polyline, transform = _frame(rail, float(s[stop]), "plan")
+    except CukekinError as error:
+        if getattr(error, "argument", None) == "plan":
+            raise
+        raise InvalidArgumentError("plan", "stops within its rail's limits", str(error)) from None
     colors = [UNREACHABLE_COLOR] * fruit.shape[0]
     for k, x in enumerate(stops):
         for i in x.fruit:
@@ -208,7 +220,7 @@ def plan_drawing(plan: Any, stop: int = 0) -> RowDrawing:
     return RowDrawing(
         s=float(s[stop]),
         rail=_apply(transform, polyline),
-        stops=_on_rail(rail, s, transform),
+        stops=_on_rail(rail, s, transform, "plan"),
         stop_colors=tuple(STOP_COLORS[k % len(STOP_COLORS)] for k in range(len(stops))),
         fruit=_apply(transform, fruit),
         fruit_colors=tuple(colors),

@@ -541,6 +541,8 @@ class Viewer:
             raise InvalidArgumentError("play", "a bool", describe(play))
         speed = as_float(speed, "speed", positive=True)
         drawing = plan_drawing(plan, stop)
+        if play and not callable(getattr(plan, "trajectory", None)):
+            raise InvalidArgumentError("plan", "a RowPlan (trajectory(k) to play)", describe(plan))
         cycle = plan.trajectory(int(stop)) if play else None
         drawn = self._show_row(drawing)
         if cycle is not None:
