@@ -47,7 +47,9 @@ def test_the_fruit_are_coloured_by_the_stops_that_reach_them(row: Any, viewer: c
     rail, table, _ = row
     counts = table.stops_reaching
     assert counts[-1] == 0 and counts.max() > 0
-    drawing = viewer.show_reach(table, rail)
+    viewer.show_reach(table, rail)
+    drawing = viewer._row_drawing
+    assert drawing is not None
     s = float(table.stops[table.stops.size // 2])
     assert drawing.s == s
     fruit = _nodes(viewer, "/row/fruit/")
@@ -84,7 +86,9 @@ def test_a_plan_colours_each_stops_fruit_and_marks_the_stops(row: Any, viewer: c
     rail, _, plan = row
     assert plan.stops and 6 in plan.unreachable
     viewer.show_reach(row[1], rail)  # replaced, not added to
-    drawing = viewer.show_row_plan(plan, stop=len(plan.stops) - 1)
+    viewer.show_row_plan(plan, stop=len(plan.stops) - 1)
+    drawing = viewer._row_drawing
+    assert drawing is not None
     s = plan.stops[-1].s
     assert drawing.s == s
     fruit = _nodes(viewer, "/row/fruit/")

@@ -489,7 +489,7 @@ class Viewer:
             self._show_clock()
             self._set_playing(True)
 
-    def show_reach(self, table: Any, rail: Any, *, s: float | None = None) -> RowDrawing:
+    def show_reach(self, table: Any, rail: Any, *, s: float | None = None) -> None:
         """Draw a row's reachability: the fruit coloured by how many stops reach them.
 
         The rail is a grey polyline with the candidate stops on it; each fruit
@@ -504,18 +504,15 @@ class Viewer:
             rail: The table's :class:`~cukekin.Rail`.
             s: Where the arm stands on the rail [m]; None: the middle candidate stop.
 
-        Returns:
-            What was drawn (positions in the base frame at ``s``, colours, legend).
-
         Raises:
             InvalidArgumentError: not a table or a rail, an empty table, or an
                 ``s`` outside the rail's limits.
         """
-        return self._show_row(reach_drawing(table, rail, s))
+        self._show_row(reach_drawing(table, rail, s))
 
     def show_row_plan(
         self, plan: Any, *, stop: int = 0, play: bool = False, speed: float = 1.0
-    ) -> RowDrawing:
+    ) -> None:
         """Draw a row's plan: the rail, its stops, each stop's fruit in the stop's colour.
 
         Fruit that no stop picks are magenta; the legend lists the stops. The
@@ -530,9 +527,6 @@ class Viewer:
             play: Whether to play that stop's cycle (a plan with its arm).
             speed: The playback speed, > 0 (see :meth:`play`).
 
-        Returns:
-            What was drawn (positions in the base frame at the stop, colours, legend).
-
         Raises:
             InvalidArgumentError: not a plan, a plan without stops, a bad
                 ``stop``, or ``play`` with a plan that has no arm.
@@ -544,12 +538,11 @@ class Viewer:
         if play and not callable(getattr(plan, "trajectory", None)):
             raise InvalidArgumentError("plan", "a RowPlan (trajectory(k) to play)", describe(plan))
         cycle = plan.trajectory(int(stop)) if play else None
-        drawn = self._show_row(drawing)
+        self._show_row(drawing)
         if cycle is not None:
             self.play(cycle, speed=speed)
-        return drawn
 
-    def _show_row(self, drawing: RowDrawing) -> RowDrawing:
+    def _show_row(self, drawing: RowDrawing) -> None:
         with self._lock:
             for handle in self._row:
                 handle.remove()
@@ -560,7 +553,6 @@ class Viewer:
             arm = self._arm_points(self._q[None, :])
             points = np.concatenate([drawing.rail, drawing.fruit, arm])
             frame_camera(self._server, points, clients=True)
-        return drawing
 
     @property
     def playing(self) -> bool:
