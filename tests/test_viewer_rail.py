@@ -120,6 +120,10 @@ def test_bad_input_names_the_argument(row: Any, viewer: ck.Viewer) -> None:
     far = SimpleNamespace(rail=rail, fruit=plan.fruit, stops=(SimpleNamespace(s=1e9, fruit=(0,)),))
     bare = SimpleNamespace(rail=rail, fruit=plan.fruit, stops=(plan.stops[0],))
     other = SimpleNamespace(fruit=table.fruit, stops=table.stops + 1e3, stops_reaching=np.ones(7))
+    two = ck.sampled_cycloidal(np.zeros(2), np.ones(2), duration=1.0)
+    other_arm = SimpleNamespace(
+        rail=rail, fruit=plan.fruit, stops=plan.stops, trajectory=lambda k: two
+    )
     no_stops = dataclasses.replace(plan, stops=())  # a RowPlan that picks nothing
     cases: list[tuple[str, Any]] = [
         ("table", lambda: viewer.show_reach("a table", rail)),
@@ -134,6 +138,7 @@ def test_bad_input_names_the_argument(row: Any, viewer: ck.Viewer) -> None:
         ("plan", lambda: viewer.show_row_plan(far)),  # a stop off its rail
         ("plan", lambda: viewer.show_row_plan(bare, play=True)),  # no trajectory(k)
         ("table", lambda: viewer.show_reach(other, rail, s=rail.s_min)),  # another rail's table
+        ("trajectory", lambda: viewer.show_row_plan(other_arm, play=True)),  # 2 joints, not 4
     ]
     for argument, call in cases:
         with pytest.raises(ck.CukekinError) as caught:

@@ -23,7 +23,16 @@ from .._errors import CukekinError, InvalidArgumentError
 from .._typing import FloatArray
 from .._validate import describe
 
-__all__ = ["RAIL_COLOR", "STOP_COLORS", "UNREACHABLE_COLOR", "RowDrawing", "plan_drawing"]
+__all__ = [
+    "RAIL_COLOR",
+    "STOP_COLORS",
+    "UNREACHABLE_COLOR",
+    "RowDrawing",
+    "add_row",
+    "count_color",
+    "plan_drawing",
+    "reach_drawing",
+]
 
 RAIL_COLOR = (90, 90, 100)  # [RGB] dark grey: the rail's polyline
 UNREACHABLE_COLOR = (200, 40, 200)  # [RGB] magenta: no stop reaches the fruit (not on any scale)

@@ -537,7 +537,7 @@ class Viewer:
         drawing = plan_drawing(plan, stop)
         if play and not callable(getattr(plan, "trajectory", None)):
             raise InvalidArgumentError("plan", "a RowPlan (trajectory(k) to play)", describe(plan))
-        cycle = plan.trajectory(int(stop)) if play else None
+        cycle = self._check_trajectory(plan.trajectory(int(stop))) if play else None
         self._show_row(drawing)
         if cycle is not None:
             self.play(cycle, speed=speed)
