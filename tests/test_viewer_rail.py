@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import cukekin as ck
-from cukekin.view._row import RAIL_COLOR, STOP_COLORS, UNREACHABLE_COLOR, count_color
+from cukekin.view._row import MAX_SPHERES, RAIL_COLOR, STOP_COLORS, UNREACHABLE_COLOR, count_color
 
 pytest.importorskip("viser")
 pytest.importorskip("scipy")
@@ -148,3 +148,21 @@ def test_bad_input_names_the_argument(row: Any, viewer: ck.Viewer) -> None:
     with pytest.raises(ck.InvalidArgumentError, match=r"^table"):
         viewer.show_reach(empty, rail)
     assert viewer._row == []  # nothing drawn by a refused call
+
+
+def test_a_large_row_is_one_point_cloud_of_the_same_colours(viewer: ck.Viewer) -> None:
+    rail = ck.Rail.line((0.0, -50.0, 0.0), (0.0, 50.0, 0.0))
+    n = MAX_SPHERES + 1
+    counts = np.arange(n) % 4
+    table = SimpleNamespace(
+        fruit=np.random.default_rng(0).uniform(-1, 1, (n, 3)) * (1.0, 50.0, 1.0),
+        stops=np.linspace(1.0, 99.0, 50),
+        stops_reaching=counts,
+    )
+    viewer.show_reach(table, rail)
+    (cloud,) = _nodes(viewer, "/row/fruit")
+    assert cloud.name == "/row/fruit"
+    s = float(table.stops[25])  # the middle candidate
+    np.testing.assert_allclose(cloud.points, _base(rail, s, table.fruit), atol=1e-5)
+    expected = np.array([count_color(int(c), 3) for c in counts], dtype=np.uint8)
+    np.testing.assert_array_equal(cloud.colors, expected)

@@ -51,6 +51,7 @@ STOP_COLORS = (  # [RGB] one per stop of a plan, in turn (none is magenta, the u
 FRUIT_RADIUS = 0.025  # [m]
 STOP_RADIUS = 0.04  # [m]
 LEGEND_ROWS = 8  # the most count or stop entries the legend lists
+MAX_SPHERES = 2000  # more fruit are one point cloud (a node each costs the page ~1 ms a frame)
 
 
 @dataclass(frozen=True, eq=False)
@@ -258,6 +259,19 @@ def add_row(server: Any, drawing: RowDrawing) -> list[Any]:
                 receive_shadow=False,
             )
         )
+    if len(drawing.fruit) > MAX_SPHERES:
+        colors = np.array(drawing.fruit_colors, dtype=np.uint8).reshape(-1, 3)
+        handles.append(
+            scene.add_point_cloud(
+                "/row/fruit",
+                drawing.fruit,
+                colors=colors,
+                point_size=2 * FRUIT_RADIUS,
+                point_shape="circle",
+                precision="float32",  # float16 is 3 cm off 50 m down the row
+            )
+        )
+        return handles
     for i, (point, color) in enumerate(zip(drawing.fruit, drawing.fruit_colors, strict=True)):
         handles.append(
             scene.add_icosphere(
