@@ -166,3 +166,13 @@ def test_a_large_row_is_one_point_cloud_of_the_same_colours(viewer: ck.Viewer) -
     np.testing.assert_allclose(cloud.points, _base(rail, s, table.fruit), atol=1e-5)
     expected = np.array([count_color(int(c), 3) for c in counts], dtype=np.uint8)
     np.testing.assert_array_equal(cloud.colors, expected)
+
+
+def test_the_drawn_arm_reaches_each_fruit_of_its_stop(row: Any, viewer: ck.Viewer) -> None:
+    _, _, plan = row
+    for k, stop in enumerate(plan.stops):
+        viewer.show_row_plan(plan, stop=k)
+        drawing = viewer._row_drawing
+        assert drawing is not None
+        for q, i in zip(stop.q_grasp, stop.fruit, strict=True):
+            np.testing.assert_allclose(ARM.fk(q)[:3, 3], drawing.fruit[i], atol=1e-9)
