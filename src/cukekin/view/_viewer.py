@@ -505,8 +505,9 @@ class Viewer:
             s: Where the arm stands on the rail [m]; None: the middle candidate stop.
 
         Raises:
-            InvalidArgumentError: not a table or a rail, an empty table, or an
-                ``s`` outside the rail's limits.
+            InvalidArgumentError: not a table or a rail, an empty table, stops
+                off the rail, or an ``s`` outside the rail's limits.
+            NonFiniteError: ``s`` is NaN or infinite.
         """
         self._show_row(reach_drawing(table, rail, s))
 
@@ -529,7 +530,8 @@ class Viewer:
 
         Raises:
             InvalidArgumentError: not a plan, a plan without stops, a bad
-                ``stop``, or ``play`` with a plan that has no arm.
+                ``stop``, ``play`` or ``speed``, or ``play`` with a plan that has
+                no arm or whose cycle is not of this viewer's arm; nothing is drawn.
         """
         if not isinstance(play, bool):
             raise InvalidArgumentError("play", "a bool", describe(play))
