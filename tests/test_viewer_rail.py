@@ -12,7 +12,9 @@ import numpy as np
 import pytest
 
 import cukekin as ck
+from cukekin.view._nodes import shape_color
 from cukekin.view._row import MAX_SPHERES, RAIL_COLOR, STOP_COLORS, UNREACHABLE_COLOR, count_color
+from cukekin.view._shapes import read_scene
 
 pytest.importorskip("viser")
 pytest.importorskip("scipy")
@@ -176,3 +178,26 @@ def test_the_drawn_arm_reaches_each_fruit_of_its_stop(row: Any, viewer: ck.Viewe
         assert drawing is not None
         for q, i in zip(stop.q_grasp, stop.fruit, strict=True):
             np.testing.assert_allclose(ARM.fk(q)[:3, 3], drawing.fruit[i], atol=1e-9)
+
+
+def test_the_plant_is_drawn_in_the_same_frame_as_the_row(row: Any, viewer: ck.Viewer) -> None:
+    rail, table, plan = row
+    plants, _ = ck.rail_row(6, seed=4)
+    shapes, _ = read_scene(plants.scene)
+    for which in ("reach", "plan"):
+        if which == "reach":
+            viewer.show_reach(table, rail, scene=plants.scene)
+        else:
+            viewer.show_row_plan(plan, scene=plants.scene)
+        drawing = viewer._row_drawing
+        assert drawing is not None
+        drawn = _nodes(viewer, "/row/scene/")
+        assert [h.name for h in drawn] == [f"/row/scene/{k}_{s.name}" for k, s in enumerate(shapes)]
+        for handle, shape in zip(drawn, shapes, strict=True):
+            np.testing.assert_allclose(
+                handle.position, _base(rail, drawing.s, shape.center), atol=1e-6
+            )
+            assert tuple(handle.color) == shape_color(shape)
+        assert "stems" in viewer._legend and "fruit (obstacle)" in viewer._legend
+    with pytest.raises(ck.InvalidArgumentError, match=r"^scene"):
+        viewer.show_reach(table, rail, scene=[{"center": [0, 0, 0], "radius": -1.0}])

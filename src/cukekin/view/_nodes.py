@@ -21,6 +21,8 @@ __all__ = [
     "TARGET_COLOR",
     "WIRE_COLOR",
     "add_scene",
+    "add_shapes",
+    "kind_rows",
     "legend",
     "legend_html",
     "legend_rows",
@@ -113,11 +115,7 @@ def legend_rows(
     rows = [("arm", arm_color)]
     if tool:
         rows.append(("gripper and cutter (checked)", END_EFFECTOR_COLOR))
-    seen: dict[str, tuple[int, int, int]] = {}
-    for shape in shapes:
-        label, color = _kind(shape)
-        seen.setdefault(label, color)
-    rows += list(seen.items())
+    rows += kind_rows(shapes)
     if targets:
         rows.append(("targets", TARGET_COLOR))
     rows.append(("tool path", PATH_COLOR))
@@ -128,6 +126,15 @@ def legend_html(rows: list[tuple[str, tuple[int, int, int]]]) -> str:
     """A legend of ``(label, colour [RGB])`` rows, one swatch each (HTML; labels escaped)."""
     lines = "".join(f"<div>{_swatch(color)}{html.escape(label)}</div>" for label, color in rows)
     return f'<div style="font-size:0.85em;line-height:1.5">{lines}</div>'
+
+
+def kind_rows(shapes: list[Shape]) -> list[tuple[str, tuple[int, int, int]]]:
+    """The legend's ``(label, colour)`` rows of the obstacles' kinds, in order of appearance."""
+    seen: dict[str, tuple[int, int, int]] = {}
+    for shape in shapes:
+        label, color = _kind(shape)
+        seen.setdefault(label, color)
+    return list(seen.items())
 
 
 def shape_mesh(shape: Shape) -> tuple[FloatArray, Any]:
@@ -167,17 +174,37 @@ def add_scene(server: Any, shapes: list[Shape], targets: FloatArray) -> FloatArr
     """
     scene = server.scene
     scene.add_grid("/ground", width=2.0, height=2.0, cell_size=0.1, section_size=0.5)
-    points = [np.zeros((1, 3)), targets]
+    points = [np.zeros((1, 3)), targets, *add_shapes(server, shapes, "/scene")[1]]
+    for k, target in enumerate(targets):
+        scene.add_icosphere(
+            f"/targets/{k}",
+            radius=TARGET_RADIUS,
+            color=TARGET_COLOR,
+            position=target,
+            cast_shadow=False,
+            receive_shadow=False,
+        )
+    return np.concatenate(points)
+
+
+def add_shapes(server: Any, shapes: list[Shape], prefix: str) -> tuple[list[Any], list[FloatArray]]:
+    """Add obstacles as ``{prefix}/{k}_{name}`` nodes, coloured by kind.
+
+    Returns:
+        Their handles, and the points that bound each one [m].
+    """
+    scene = server.scene
+    handles, points = [], []
     for k, shape in enumerate(shapes):
-        name = f"/scene/{k}_{shape.name}"
+        name = f"{prefix}/{k}_{shape.name}"
         if shape.kind == "points":
-            scene.add_point_cloud(
+            handle = scene.add_point_cloud(
                 name, shape.points, colors=shape_color(shape), point_size=2 * float(shape.size[0])
             )
         else:
             vertices, faces = shape_mesh(shape)
             plane = shape.kind == "plane"
-            scene.add_mesh_simple(
+            handle = scene.add_mesh_simple(
                 name,
                 vertices,
                 faces,
@@ -189,17 +216,9 @@ def add_scene(server: Any, shapes: list[Shape], targets: FloatArray) -> FloatArr
                 cast_shadow=False,
                 receive_shadow=False,
             )
+        handles.append(handle)
         points.append(shape_points(shape))
-    for k, target in enumerate(targets):
-        scene.add_icosphere(
-            f"/targets/{k}",
-            radius=TARGET_RADIUS,
-            color=TARGET_COLOR,
-            position=target,
-            cast_shadow=False,
-            receive_shadow=False,
-        )
-    return np.concatenate(points)
+    return handles, points
 
 
 def frame_camera(server: Any, points: FloatArray, clients: bool = False) -> None:

@@ -14,7 +14,7 @@ and a stop's trajectory plays in place.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -22,6 +22,8 @@ import numpy as np
 from .._errors import CukekinError, InvalidArgumentError
 from .._typing import FloatArray
 from .._validate import describe
+from ._nodes import add_shapes, kind_rows
+from ._shapes import Shape, read_scene
 
 __all__ = [
     "RAIL_COLOR",
@@ -66,6 +68,7 @@ class RowDrawing:
         fruit: The fruit [m], shape ``(N, 3)``.
         fruit_colors: Their colours [RGB], ``N`` of them.
         legend: ``(label, colour)`` rows for the panel's legend.
+        shapes: The plant's obstacles, in the same frame.
     """
 
     s: float
@@ -75,6 +78,25 @@ class RowDrawing:
     fruit: FloatArray
     fruit_colors: tuple[tuple[int, int, int], ...]
     legend: tuple[tuple[str, tuple[int, int, int]], ...]
+    shapes: tuple[Shape, ...] = ()
+
+
+def _moved(scene: Any, transform: FloatArray) -> tuple[Shape, ...]:
+    """The obstacles of ``scene`` (greenhouse frame), moved by ``transform``."""
+    shapes, _ = read_scene(scene)
+    rotation, offset = transform[:3, :3], transform[:3, 3]
+    out = []
+    for shape in shapes:
+        points = _apply(transform, shape.points) if shape.kind == "points" else shape.points
+        out.append(
+            replace(
+                shape,
+                center=rotation @ shape.center + offset,
+                rotation=rotation @ shape.rotation,
+                points=points,
+            )
+        )
+    return tuple(out)
 
 
 def _attribute(value: Any, name: str, argument: str, expected: str) -> Any:
@@ -152,7 +174,7 @@ def _count_legend(counts: np.ndarray) -> list[tuple[str, tuple[int, int, int]]]:
     return [("rail", RAIL_COLOR), *rows]
 
 
-def reach_drawing(table: Any, rail: Any, s: Any = None) -> RowDrawing:
+def reach_drawing(table: Any, rail: Any, s: Any = None, scene: Any = None) -> RowDrawing:
     """What :meth:`cukekin.Viewer.show_reach` draws of a reachability table.
 
     Raises:
@@ -174,6 +196,7 @@ def reach_drawing(table: Any, rail: Any, s: Any = None) -> RowDrawing:
         s = float(stops[stops.size // 2]) if stops.size else getattr(rail, "s_min", 0.0)
     polyline, transform = _frame(rail, s, "rail")
     most = int(counts.max(initial=0))
+    shapes = _moved(scene, transform)
     return RowDrawing(
         s=float(s),
         rail=_apply(transform, polyline),
@@ -181,11 +204,12 @@ def reach_drawing(table: Any, rail: Any, s: Any = None) -> RowDrawing:
         stop_colors=(RAIL_COLOR,) * stops.size,
         fruit=_apply(transform, fruit),
         fruit_colors=tuple(count_color(int(c), most) for c in counts),
-        legend=tuple(_count_legend(counts)),
+        legend=(*_count_legend(counts), *kind_rows(list(shapes))),
+        shapes=shapes,
     )
 
 
-def plan_drawing(plan: Any, stop: int = 0) -> RowDrawing:
+def plan_drawing(plan: Any, stop: int = 0, scene: Any = None) -> RowDrawing:
     """What :meth:`cukekin.Viewer.show_row_plan` draws of a plan, in stop ``stop``'s base frame.
 
     Raises:
@@ -227,6 +251,7 @@ def plan_drawing(plan: Any, stop: int = 0) -> RowDrawing:
         rows.append((f"... {len(stops) - LEGEND_ROWS} more stops, colours in turn", RAIL_COLOR))
     if UNREACHABLE_COLOR in colors:
         rows.append(("fruit no stop picks", UNREACHABLE_COLOR))
+    shapes = _moved(scene, transform)
     return RowDrawing(
         s=float(s[stop]),
         rail=_apply(transform, polyline),
@@ -234,14 +259,15 @@ def plan_drawing(plan: Any, stop: int = 0) -> RowDrawing:
         stop_colors=tuple(STOP_COLORS[k % len(STOP_COLORS)] for k in range(len(stops))),
         fruit=_apply(transform, fruit),
         fruit_colors=tuple(colors),
-        legend=tuple(rows),
+        legend=(*rows, *kind_rows(list(shapes))),
+        shapes=shapes,
     )
 
 
 def add_row(server: Any, drawing: RowDrawing) -> list[Any]:
     """Add a row's nodes under ``/row`` to a viser server; returns their handles."""
     scene = server.scene
-    handles = []
+    handles = add_shapes(server, list(drawing.shapes), "/row/scene")[0]
     segments = np.stack([drawing.rail[:-1], drawing.rail[1:]], axis=1)
     handles.append(
         scene.add_line_segments(

@@ -489,7 +489,9 @@ class Viewer:
             self._show_clock()
             self._set_playing(True)
 
-    def show_reach(self, table: Any, rail: Any, *, s: float | None = None) -> None:
+    def show_reach(
+        self, table: Any, rail: Any, *, s: float | None = None, scene: Any = None
+    ) -> None:
         """Draw a row's reachability: the fruit coloured by how many stops reach them.
 
         The rail is a grey polyline with the candidate stops on it; each fruit
@@ -503,16 +505,25 @@ class Viewer:
                 ``stops`` and ``stops_reaching``).
             rail: The table's :class:`~cukekin.Rail`.
             s: Where the arm stands on the rail [m]; None: the middle candidate stop.
+            scene: The plant's obstacles in the greenhouse frame (the ``scene``
+                given to :func:`~cukekin.row_reach`; any the viewer's own
+                ``scene`` takes), or None.
 
         Raises:
             InvalidArgumentError: not a table or a rail, an empty table, stops
                 off the rail, or an ``s`` outside the rail's limits.
             NonFiniteError: ``s`` is NaN or infinite.
         """
-        self._show_row(reach_drawing(table, rail, s))
+        self._show_row(reach_drawing(table, rail, s, scene))
 
     def show_row_plan(
-        self, plan: Any, *, stop: int = 0, play: bool = False, speed: float = 1.0
+        self,
+        plan: Any,
+        *,
+        stop: int = 0,
+        scene: Any = None,
+        play: bool = False,
+        speed: float = 1.0,
     ) -> None:
         """Draw a row's plan: the rail, its stops, each stop's fruit in the stop's colour.
 
@@ -525,6 +536,7 @@ class Viewer:
             plan: A :class:`~cukekin.RowPlan` (read by its ``rail``, ``fruit``
                 and ``stops``; ``trajectory(k)`` to play).
             stop: The stop the arm stands at, an index into ``plan.stops``.
+            scene: The plant's obstacles in the greenhouse frame, or None.
             play: Whether to play that stop's cycle (a plan with its arm).
             speed: The playback speed, > 0 (see :meth:`play`).
 
@@ -536,7 +548,7 @@ class Viewer:
         if not isinstance(play, bool):
             raise InvalidArgumentError("play", "a bool", describe(play))
         speed = as_float(speed, "speed", positive=True)
-        drawing = plan_drawing(plan, stop)
+        drawing = plan_drawing(plan, stop, scene)
         if play and not callable(getattr(plan, "trajectory", None)):
             raise InvalidArgumentError("plan", "a RowPlan (trajectory(k) to play)", describe(plan))
         cycle = self._check_trajectory(plan.trajectory(int(stop))) if play else None
