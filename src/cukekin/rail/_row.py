@@ -127,28 +127,13 @@ def plan_row(
     vmax, amax, law, approach, dwell = _options(arm, table)
     choice = choose_stops(table, objective=objective, method=method, stop_time=t_stop)
     transit = _transit(arm, rail, reach)
-    plan = build_plan(
-        arm,
-        rail,
-        table,
-        choice.assignment,
-        vmax=vmax,
-        amax=amax,
-        law=law,
-        approach=approach,
-        dwell=dwell,
-        speed=v,
-        stop_time=t_stop,
-        method=choice.method,
-        transit_free=transit,
-    )
-    if objective == "time":  # the program's tours are bounds: the fewest stops may be faster
-        fewest = choose_stops(table, objective="stops", method=method, stop_time=t_stop)
-        other = build_plan(
+
+    def planned(chosen: Any) -> RowPlan:
+        return build_plan(
             arm,
             rail,
             table,
-            fewest.assignment,
+            chosen.assignment,
             vmax=vmax,
             amax=amax,
             law=law,
@@ -156,9 +141,14 @@ def plan_row(
             dwell=dwell,
             speed=v,
             stop_time=t_stop,
-            method=fewest.method,
+            method=chosen.method,
             transit_free=transit,
         )
+
+    plan = planned(choice)
+    if objective == "time":  # the program's tours are bounds: the fewest stops may be faster
+        fewest = choose_stops(table, objective="stops", method=method, stop_time=t_stop)
+        other = planned(fewest)
         if other.total_time < plan.total_time:
             plan = other
     return _strict(plan, strict)

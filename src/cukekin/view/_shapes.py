@@ -130,21 +130,7 @@ def read_shape(obstacle: Any, index: int = 0, argument: str = "scene") -> Shape:
 
 
 def _read_shape(obstacle: Any, index: int, argument: str) -> Shape:
-    """One obstacle as a :class:`Shape` (the table of the module docstring).
-
-    Args:
-        obstacle: The obstacle (an object or a mapping).
-        index: Its place in the scene, for its default name and messages.
-        argument: The argument it came in, for messages.
-
-    Returns:
-        The shape.
-
-    Raises:
-        InvalidArgumentError: nothing in it says what to draw, or a value is
-            not finite, a radius or size is not > 0.
-        ShapeError: a point or a size does not have 3 values.
-    """
+    """:func:`read_shape` before its bound on coordinates and sizes."""
     where = f"{argument}[{index}]"
     eye = np.eye(3)
     if _has(obstacle, "vertices", "triangles"):
