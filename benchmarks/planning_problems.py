@@ -23,12 +23,11 @@ a copy of the URDF whose two finger joints are fixed at the opening
 from __future__ import annotations
 
 import functools
-import itertools
 import importlib.metadata
+import itertools
 import math
 import re
 import tempfile
-from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -108,11 +107,11 @@ def ur5_srdf() -> Path:
 def panda_scene(seed: int) -> ck.Scene:
     """A table, a 7-box shelf, 6 vertical stems and 6 fruit around the Panda's base.
 
-    The table's top is 5 mm below the base; the shelf (two sides, a back, four
-    boards: three 30 cm compartments) stands 0.55-0.85 m in front; three stems
-    stand on each side (y = +-0.62 m), each with a fruit hanging beside it, all
-    apart from each other. The seed moves the shelf (+-5 cm) and the plants
-    (+-5-8 cm).
+    The table's top is 4 cm below the base (VAMP's base sphere reaches 3 cm
+    below it); the shelf (two sides, a back, four boards: three 30 cm
+    compartments) stands 0.55-0.85 m in front; three stems stand on each side
+    (y = +-0.62 m), each with a fruit hanging beside it, all apart from each
+    other. The seed moves the shelf (+-5 cm) and the plants (+-5-8 cm).
 
     Args:
         seed: Seed of the displacements.
@@ -122,7 +121,7 @@ def panda_scene(seed: int) -> ck.Scene:
     """
     rng = np.random.default_rng(seed)
     scene = ck.Scene()
-    scene.add_box((0.3, 0.0, -0.025), (1.6, 1.6, 0.04), name="table")
+    scene.add_box((0.3, 0.0, -0.06), (1.6, 1.6, 0.04), name="table")
     sx, sy = 0.7 + rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05)
     depth, width, height, wall = 0.3, 0.8, 0.9, 0.02
     scene.add_box((sx, sy - width / 2, height / 2), (depth, wall, height), name="shelf_left")
@@ -328,7 +327,7 @@ class ExactChecker:
         return True
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # compared by identity (it holds arrays)
 class Problem:
     """One start/goal pair, the checker to plan with and the exact checker to judge with."""
 
@@ -404,10 +403,10 @@ def ur5_problems(count: int = 4, seed: int = 0) -> list[Problem]:
     for center in row.fruit_centers:
         pose[:3, 3] = center - (0.1, 0.0, 0.0)
         goal = np.asarray(arm.ik(pose, q_near=UR5_HOME).q)
-        if len(out) < count and np.isfinite(goal).all() and exact.free(goal):
-            if bool(checker.free(goal)):
-                collides = not _line_free(exact, UR5_HOME, goal)
-                out.append(Problem("ur5", checker, exact, UR5_HOME, goal, collides, urdf, srdf))
+        usable = len(out) < count and np.isfinite(goal).all()
+        if usable and exact.free(goal) and bool(checker.free(goal)):
+            collides = not _line_free(exact, UR5_HOME, goal)
+            out.append(Problem("ur5", checker, exact, UR5_HOME, goal, collides, urdf, srdf))
     return out
 
 
