@@ -424,6 +424,28 @@ def table(rows: Sequence[Row]) -> str:
     return "\n".join(lines)
 
 
+def cross_check(problems: Sequence[pp.Problem], count: int, seed: int = 0) -> tuple[int, int]:
+    """The exact check's filter against coal on every pair, and cukekin against both.
+
+    Args:
+        problems: A set (its first problem's checkers are used).
+        count: Random configurations within the limits.
+        seed: Their seed.
+
+    Returns:
+        (configurations where the filtered and unfiltered exact checks differ,
+        configurations where cukekin's ``free()`` differs from the exact check).
+    """
+    exact, checker = problems[0].exact, problems[0].checker
+    q = np.random.default_rng(seed).uniform(
+        checker.arm.lower, checker.arm.upper, (count, checker.arm.n)
+    )
+    filtered = np.array([exact.free(x) for x in q])
+    every = np.array([exact.free_all_pairs(x) for x in q])
+    ours = checker.free(q)
+    return int((filtered != every).sum()), int((ours != filtered).sum())
+
+
 def problem_sets(quick: bool, held_out: bool) -> dict[str, Callable[[], list[pp.Problem]]]:
     """The sets by name: the benchmark's (seed 0) and, with ``held_out``, seed 1's."""
     if quick:
@@ -452,6 +474,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--tools", default=",".join(TOOLS), help="comma-separated tools")
     parser.add_argument("--sets", default="", help="comma-separated problem sets (all: empty)")
     parser.add_argument("--held-out", action="store_true", help="also the held-out sets")
+    parser.add_argument(
+        "--cross-check",
+        type=int,
+        default=None,
+        help="random configurations per set on which the exact check's filter is checked "
+        "against coal on every pair (default: 200 with --quick, else 0)",
+    )
     args = parser.parse_args(argv)
     tools = [t for t in args.tools.split(",") if t]
     unknown = [t for t in tools if t not in PLANNERS]
@@ -472,6 +501,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         robot = problems[0].robot if problems else ""
         blocked = sum(p.line_collides for p in problems)
         print(f"# {name}: {len(problems)} problems, {blocked} with a colliding straight line")
+        checks = args.cross_check if args.cross_check is not None else 200 * args.quick
+        if checks and problems:
+            filter_wrong, ours_wrong = cross_check(problems, checks)
+            print(
+                f"# {name}: on {checks} configurations the exact check differs from coal on "
+                f"every pair at {filter_wrong}, cukekin's free() from it at {ours_wrong}",
+                flush=True,
+            )
+            if filter_wrong:
+                raise AssertionError("the exact check's filter changed an answer")
         for tool in tools:
             if installed(tool) and robot in APPLIES.get(tool, {robot}):
                 try:
