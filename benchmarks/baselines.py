@@ -18,8 +18,10 @@ Every tool gets 1 s per problem for planning and its simplification together;
 a path returned later counts as unsolved. Every returned path (raw and
 simplified) is checked every 0.005 rad by :class:`~benchmarks.planning_problems.ExactChecker`
 (Pinocchio + coal on the meshes, not cukekin's checker). The table gives the
-solved count, the median and 90th-percentile time over the solved problems and
-the paths that collide under that check.
+solved count (a path returned in time, free or not), the median and
+90th-percentile time over the solved problems, the paths that collide under
+that check, and the returned paths that leave the URDF's joint limits (VAMP's
+own Panda limits are wider: by 0.07 rad at every joint, 0.16 rad at joint 4's upper).
 
 Usage::
 
@@ -374,6 +376,7 @@ class Row:
     outcomes: list[Outcome]
     raw_colliding: int | None  # None: the tool returns no raw path
     colliding: int
+    outside_limits: int  # returned paths leaving the URDF's joint limits
 
     def cells(self) -> list[str]:
         """The cells: set, tool, solved, median and p90 [ms], colliding raw and returned paths."""
@@ -389,6 +392,7 @@ class Row:
             p90,
             raw,
             str(self.colliding),
+            str(self.outside_limits),
         ]
 
 
@@ -396,14 +400,15 @@ def run(name: str, problems: Sequence[pp.Problem], tool: str) -> Row:
     """Plan every problem with one tool and check every returned path exactly."""
     plan = PLANNERS[tool](problems)
     outcomes = [plan(p) for p in problems]
-    raw_colliding, colliding, has_raw = 0, 0, False
+    raw_colliding, colliding, outside, has_raw = 0, 0, 0, False
     for problem, outcome in zip(problems, outcomes, strict=True):
         if outcome.raw is not None:
             has_raw = True
             raw_colliding += not problem.exact.path_free(outcome.raw)
         if outcome.simplified is not None:
             colliding += not problem.exact.path_free(outcome.simplified)
-    return Row(name, tool, outcomes, raw_colliding if has_raw else None, colliding)
+            outside += not problem.exact.path_within_limits(outcome.simplified)
+    return Row(name, tool, outcomes, raw_colliding if has_raw else None, colliding, outside)
 
 
 HEADER = [
@@ -414,6 +419,7 @@ HEADER = [
     "p90 [ms]",
     "raw paths colliding",
     "returned paths colliding",
+    "returned paths outside the limits",
 ]
 
 

@@ -307,15 +307,33 @@ class ExactChecker:
         """The same answer as :meth:`free` from every pair through coal (no filter)."""
         return not pin.computeCollisions(self.model, self.data, self.geometry, self.gdata, q, True)
 
+    def path_within_limits(self, path: np.ndarray, tolerance: float = 1e-5) -> bool:
+        """Whether every waypoint [rad], shape ``(K, n)``, is within the URDF's joint limits.
+
+        A polyline's segments stay within the limits when its waypoints do. The
+        tolerance [rad] absorbs a float32 copy of a configuration (VAMP plans in float32).
+        """
+        path = np.asarray(path, dtype=np.float64)
+        if path.ndim != 2 or path.shape[1] != self.model.nq or not len(path):
+            return False
+        low = self.model.lowerPositionLimit - tolerance
+        high = self.model.upperPositionLimit + tolerance
+        return bool(((path >= low) & (path <= high)).all())
+
     def path_free(self, path: np.ndarray, step: float = DENSE) -> bool:
         """Whether every configuration at most ``step`` [rad] apart along the polyline is free.
 
         Args:
             path: Waypoints [rad], shape ``(K, n)``, K >= 1.
             step: Largest joint step [rad] between checked configurations.
+
+        Returns:
+            False also for a path that is not one: empty, of another width, not finite.
         """
         path = np.asarray(path, dtype=np.float64)
-        if path.ndim != 2 or path.shape[1] != self.model.nq or not np.isfinite(path).all():
+        if path.ndim != 2 or path.shape[1] != self.model.nq or not len(path):
+            return False
+        if not np.isfinite(path).all():
             return False
         if not self.free(path[0]):
             return False

@@ -48,9 +48,11 @@ def test_quick_run_cukekin_and_ompl() -> None:
     assert len(checks) == 2, out  # the Panda set and the cucumber set
     assert all(f == "0" and c == "0" for f, c in checks), out
     rows = re.findall(
-        r"^\| (\w+) \| (\w+) \| (\d+)/(\d+) \| [^|]+ \| [^|]+ \| [^|]+ \| (\d+) \|$", out, re.M
+        r"^\| (\w+) \| (\w+) \| (\d+)/(\d+) \| [^|]+ \| [^|]+ \| [^|]+ \| (\d+) \| (\d+) \|$",
+        out,
+        re.M,
     )
-    table = {(s, t): (int(k), int(n), int(bad)) for s, t, k, n, bad in rows}
+    table = {(s, t): (int(k), int(n), int(bad) + int(lim)) for s, t, k, n, bad, lim in rows}
     assert set(table) == {(s, t) for s in ("panda", "cucumber") for t in ("cukekin", "ompl")}, out
     assert table["panda", "cukekin"][1] == 4 and table["cucumber", "cukekin"][1] == 2
     assert table["panda", "cukekin"][2] == 0 and table["cucumber", "cukekin"][2] == 0, out
