@@ -19,7 +19,9 @@ a path returned later counts as unsolved. Every returned path (raw and
 simplified) is checked every 0.005 rad by :class:`~benchmarks.planning_problems.ExactChecker`
 (Pinocchio + coal on the meshes, not cukekin's checker). The table gives the
 solved count (a path returned in time, free or not), the median and
-90th-percentile time over the solved problems, the paths that collide under
+90th-percentile wall time over the solved problems, the median CPU time
+(this process's: nearer the unloaded wall time when other processes share the
+cores), the paths that collide under
 that check, and the returned paths that leave the URDF's joint limits (VAMP's
 own Panda limits are wider: by 0.07 rad at every joint, 0.16 rad at joint 4's upper).
 
@@ -90,7 +92,8 @@ class Outcome:
     """One tool on one problem."""
 
     solved: bool
-    seconds: float  # planning and simplification [s]
+    seconds: float  # planning and simplification [s], wall clock
+    cpu_seconds: float  # the same in this process's CPU time [s] (steadier under load)
     raw: np.ndarray | None = None  # the planner's path before simplification, where it gives it
     simplified: np.ndarray | None = None  # the returned path
 
@@ -99,14 +102,14 @@ Planner = Callable[[pp.Problem], Outcome]
 
 
 def _timed(call: Callable[[], tuple[np.ndarray | None, np.ndarray | None]]) -> Outcome:
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     try:
         raw, simplified = call()
     except (ck.PlanningFailed, RuntimeError):
-        return Outcome(False, time.perf_counter() - start)
-    seconds = time.perf_counter() - start
+        return Outcome(False, time.perf_counter() - start, time.process_time() - cpu)
+    seconds, cpu_seconds = time.perf_counter() - start, time.process_time() - cpu
     solved = simplified is not None and seconds <= TIMEOUT
-    return Outcome(solved, seconds, raw, simplified)
+    return Outcome(solved, seconds, cpu_seconds, raw, simplified)
 
 
 # --- VAMP ---------------------------------------------------------------------------------
@@ -379,10 +382,12 @@ class Row:
     outside_limits: int  # returned paths leaving the URDF's joint limits
 
     def cells(self) -> list[str]:
-        """The cells: set, tool, solved, median and p90 [ms], colliding raw and returned paths."""
+        """The cells: set, tool, solved, times [ms], colliding paths, paths off the limits."""
         solved = [o.seconds for o in self.outcomes if o.solved]
+        cpu = [o.cpu_seconds for o in self.outcomes if o.solved]
         median = f"{1e3 * float(np.median(solved)):.3g}" if solved else "-"
         p90 = f"{1e3 * float(np.percentile(solved, 90)):.3g}" if solved else "-"
+        median_cpu = f"{1e3 * float(np.median(cpu)):.3g}" if cpu else "-"
         raw = "-" if self.raw_colliding is None else str(self.raw_colliding)
         return [
             self.problems,
@@ -390,6 +395,7 @@ class Row:
             f"{len(solved)}/{len(self.outcomes)}",
             median,
             p90,
+            median_cpu,
             raw,
             str(self.colliding),
             str(self.outside_limits),
@@ -417,6 +423,7 @@ HEADER = [
     "solved",
     "median [ms]",
     "p90 [ms]",
+    "median CPU [ms]",
     "raw paths colliding",
     "returned paths colliding",
     "returned paths outside the limits",

@@ -48,7 +48,7 @@ def test_quick_run_cukekin_and_ompl() -> None:
     assert len(checks) == 2, out  # the Panda set and the cucumber set
     assert all(f == "0" and c == "0" for f, c in checks), out
     rows = re.findall(
-        r"^\| (\w+) \| (\w+) \| (\d+)/(\d+) \| [^|]+ \| [^|]+ \| [^|]+ \| (\d+) \| (\d+) \|$",
+        r"^\| (\w+) \| (\w+) \| (\d+)/(\d+) \|(?: [^|]+ \|){4} (\d+) \| (\d+) \|$",
         out,
         re.M,
     )
