@@ -510,10 +510,17 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"# {tool}: not installed, skipped (see this module's docstring)")
     rows: list[Row] = []
     for name in wanted:
-        problems = sets[name]()
+        try:
+            problems = sets[name]()
+        except Exception as error:  # one set's failure must not hide the others'
+            print(f"# {name}: no problems: {type(error).__name__}: {error}", flush=True)
+            continue
         robot = problems[0].robot if problems else ""
         blocked = sum(p.line_collides for p in problems)
-        print(f"# {name}: {len(problems)} problems, {blocked} with a colliding straight line")
+        print(
+            f"# {name}: {len(problems)} problems, {blocked} with a colliding straight line",
+            flush=True,
+        )
         checks = args.cross_check if args.cross_check is not None else 200 * args.quick
         if checks and problems:
             filter_wrong, ours_wrong = cross_check(problems, checks)
