@@ -22,12 +22,15 @@ a copy of the URDF whose two finger joints are fixed at the opening
 
 from __future__ import annotations
 
+import atexit
 import functools
 import importlib.metadata
 import itertools
 import math
 import re
+import shutil
 import tempfile
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -64,7 +67,7 @@ def panda_urdf(opening: float = FINGER_OPENING) -> Path:
 
     The fixed joint's origin is the prismatic joint's origin moved ``opening``
     along its axis; the meshes stay where the original's ``package://`` paths
-    point. Written once per process into a temporary folder.
+    point. Written once per process into a temporary folder, removed at exit.
     """
     source = (_robots_dir() / "panda_description/urdf/panda.urdf").read_text()
     for joint, sign in (("panda_finger_joint1", 1.0), ("panda_finger_joint2", -1.0)):
@@ -84,7 +87,9 @@ def panda_urdf(opening: float = FINGER_OPENING) -> Path:
             f'<parent link="{parent.group(1)}"/><child link="{child.group(1)}"/></joint>'
         )
         source = source[: match.start()] + fixed + source[match.end() :]
-    path = Path(tempfile.mkdtemp(prefix="cukekin-panda-")) / "panda_held.urdf"
+    folder = tempfile.mkdtemp(prefix="cukekin-panda-")
+    atexit.register(shutil.rmtree, folder, ignore_errors=True)
+    path = Path(folder) / "panda_held.urdf"
     path.write_text(source)
     return path
 
@@ -188,12 +193,14 @@ class ExactChecker:
     def from_urdf(cls, urdf: Path, srdf: Path, scene: ck.Scene) -> ExactChecker:
         """From the URDF's collision meshes and the SRDF's disabled pairs."""
         model = pin.buildModelFromUrdf(str(urdf))
-        geometry = pin.buildGeomFromUrdf(
-            model,
-            str(urdf),
-            pin.GeometryType.COLLISION,
-            package_dirs=[str(d) for d in package_dirs()],
-        )
+        with warnings.catch_warnings():  # Pinocchio 4.1 warns about its own default argument
+            warnings.simplefilter("ignore", UserWarning)
+            geometry = pin.buildGeomFromUrdf(
+                model,
+                str(urdf),
+                pin.GeometryType.COLLISION,
+                package_dirs=[str(d) for d in package_dirs()],
+            )
         geometry.addAllCollisionPairs()  # the pairs on different joints
         pin.removeCollisionPairs(model, geometry, str(srdf))
         return cls(model, geometry, scene)
