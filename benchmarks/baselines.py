@@ -496,6 +496,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         "against coal on every pair (default: 200 with --quick, else 0)",
     )
     args = parser.parse_args(argv)
+    if args.cross_check is not None and args.cross_check < 0:
+        parser.error(f"--cross-check: a count >= 0 expected, got {args.cross_check}")
     tools = [t for t in args.tools.split(",") if t]
     unknown = [t for t in tools if t not in PLANNERS]
     if unknown:

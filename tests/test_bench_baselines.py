@@ -58,8 +58,10 @@ def test_quick_run_cukekin_and_ompl() -> None:
     assert table["panda", "cukekin"][2] == 0 and table["cucumber", "cukekin"][2] == 0, out
 
 
-def test_unknown_tool_and_set_are_refused() -> None:
+def test_unknown_tool_set_and_a_negative_count_are_refused() -> None:
     result = _run("--tools", "cukekin,moveit")
     assert result.returncode == 2 and "moveit" in result.stderr and "vamp" in result.stderr
     result = _run("--quick", "--sets", "mars")
     assert result.returncode == 2 and "mars" in result.stderr and "panda" in result.stderr
+    result = _run("--quick", "--cross-check", "-5")
+    assert result.returncode == 2 and "--cross-check" in result.stderr and "-5" in result.stderr
