@@ -179,17 +179,18 @@ def vamp_planner(problems: Sequence[pp.Problem]) -> Planner:
     return plan
 
 
-def vamp_refused(problems: Sequence[pp.Problem]) -> int:
-    """How many problems have a start or goal that VAMP's sphere model calls colliding."""
+def vamp_refused(problems: Sequence[pp.Problem]) -> list[str]:
+    """The ends that VAMP's sphere model calls colliding, as "k: start" or "k: goal"."""
     import vamp
 
     envs: dict[int, Any] = {}
-    count = 0
-    for p in problems:
+    out = []
+    for k, p in enumerate(problems):
         env = envs.setdefault(id(p.checker), _vamp_environment(p.checker.scene))
-        ends = (p.start.astype(np.float32), p.goal.astype(np.float32))
-        count += not all(vamp.panda.validate(q, env) for q in ends)
-    return count
+        for end, q in (("start", p.start), ("goal", p.goal)):
+            if not vamp.panda.validate(q.astype(np.float32), env):
+                out.append(f"{k}: {end}")
+    return out
 
 
 # --- roboplan -----------------------------------------------------------------------------
@@ -543,9 +544,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                     continue
                 print("| " + " | ".join(rows[-1].cells()) + " |", flush=True)
                 if tool == "vamp":
+                    solved = [k for k, o in enumerate(rows[-1].outcomes) if o.solved]
+                    refused = vamp_refused(problems)
                     print(
-                        f"# vamp: {vamp_refused(problems)} problems with an end that its "
-                        "spheres call colliding (free on the meshes)",
+                        f"# vamp: ends its spheres call colliding (free on the meshes): "
+                        f"{', '.join(refused) or 'none'}; solved: {solved}",
                         flush=True,
                     )
     print()
