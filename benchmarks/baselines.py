@@ -31,10 +31,8 @@ Usage::
     python -m benchmarks.baselines --quick    # a smoke run: 4 Panda and 2 cucumber problems
     python -m benchmarks.baselines --tools cukekin,ompl --sets panda
 
-Installing the baselines (not in the lock; into the project's .venv; roboplan is the
-``baselines`` extra)::
-
-    .venv/bin/python -m pip install roboplan==0.7.0 roboplan-rrt==0.7.0
+Installing the baselines: roboplan is in the ``bench`` extra and its lock
+(``make bench`` installs requirements/bench.txt into .venv).
 
 VAMP 0.6.4 from PyPI's sdist, built offline: its CMake fetches CPM.cmake and,
 through CPM, nigh, pdqsort, SIMDxorshift and nanobind (with its robin_map
