@@ -4,8 +4,10 @@ A screenshot proves the scene is drawn: the arm's orange, the plant's green and
 the fruit's red are on it (an empty canvas, or the panel alone, has none of
 them); two screenshots apart in time prove the live page is animated; the
 exported page draws with the network switched off and requests nothing but its
-own file and data: URLs. Skipped only when no Chromium can be had (``make
-browser`` installs it with apt). One browser serves both tests.
+own file and data: URLs, and it runs under virtual time: ``chromium --headless
+--virtual-time-budget`` ends on it and draws it, as the project's driver does.
+Skipped only when no Chromium can be had (``make browser`` installs it with
+apt). One browser serves the tests in real time; virtual time gets its own.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from pathlib import Path
 
 import pytest
 
-from cukekin.view._browser import Browser, find_chromium
+from cukekin.view._browser import FLAGS, Browser, find_chromium
 
 from .pixels import counts, drawn, masks
 
@@ -32,6 +34,8 @@ pytestmark = pytest.mark.skipif(
     "or set CUKEKIN_CHROMIUM",
 )
 WAIT = 40.0  # [s] at most for the first frame: software WebGL on a busy 2-core machine is slow
+BUDGET = 10_000  # [ms] of virtual time, more than the page takes to start in real time
+LIMIT = 150.0  # [s] of real time for it; about 10 s on an idle 2-core machine, never before
 
 
 @pytest.fixture(scope="module")
@@ -92,3 +96,62 @@ def test_exported_page_draws_offline(browser: Browser, exported_page: Path) -> N
     assert drawn(png), counts(png)
     requests = list(browser.requests)
     assert requests and all(re.match(r"(file|data|blob):", url) for url in requests), requests
+
+
+def _scene_drawn(png: bytes) -> bool:
+    """The arm and the plant are on it (the fruit may be in the gripper, under the arm)."""
+    found = counts(png)
+    return found["arm"] >= 400 and found["plant"] >= 400
+
+
+def test_chromium_virtual_time_budget_ends_on_the_exported_page(
+    exported_page: Path, tmp_path: Path
+) -> None:
+    chromium = find_chromium()
+    assert chromium is not None
+    png = tmp_path / "page.png"
+    process = subprocess.Popen(
+        [
+            chromium,
+            *FLAGS,
+            f"--user-data-dir={tmp_path / 'profile'}",
+            "--window-size=800,500",
+            f"--virtual-time-budget={BUDGET}",
+            f"--screenshot={png}",
+            exported_page.as_uri(),
+        ],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,  # its renderer and GPU processes go with it on a timeout
+    )
+    try:
+        code = process.wait(timeout=LIMIT)
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.wait()
+        pytest.fail(f"--virtual-time-budget={BUDGET} did not end in {LIMIT:g} s")
+    assert code == 0
+    shot = png.read_bytes()
+    assert _scene_drawn(shot), counts(shot)
+
+
+def test_the_driver_runs_the_exported_page_in_virtual_time(exported_page: Path) -> None:
+    with Browser(width=800, height=500, offline=True) as own:
+        own.open(exported_page.as_uri())
+        # The page's player ticks by animation frames; every other interval is the browser's.
+        ids = own.evaluate(
+            "(() => { const a = setInterval(() => {}, 1000 / 120), b = setInterval(() => {}, 8);"
+            " clearInterval(a); clearInterval(b); return [a, b]; })()"
+        )
+        assert ids[0] < 0 < ids[1], ids
+        own.advance_virtual_time(BUDGET, timeout=LIMIT)
+        first = own.screenshot()
+        assert _scene_drawn(first), counts(first)
+        time.sleep(1.0)  # virtual time stays paused after the budget: the page holds still
+        second = own.screenshot()
+        assert int((masks(first)["arm"] ^ masks(second)["arm"]).sum()) == 0
+        own.advance_virtual_time(BUDGET, timeout=LIMIT)  # and plays on when it runs again
+        third = own.screenshot()
+        assert _scene_drawn(third), counts(third)
+        assert int((masks(first)["arm"] ^ masks(third)["arm"]).sum()) > 100

@@ -119,6 +119,7 @@ class Browser:
         self._buffer = b""
         self._next_id = 0
         self._loaded = False
+        self._budgets_expired = 0
         try:
             self._attach()
         except BaseException:
@@ -175,6 +176,8 @@ class Browser:
             self.requests.append(str(answer["params"]["request"]["url"]))
         elif method == "Page.loadEventFired":
             self._loaded = True
+        elif method == "Emulation.virtualTimeBudgetExpired":
+            self._budgets_expired += 1
         return answer
 
     def send(
@@ -221,6 +224,42 @@ class Browser:
         deadline = time.monotonic() + timeout
         while not self._loaded:
             self._read(max(deadline - time.monotonic(), 0.0))
+
+    def advance_virtual_time(self, budget: float, timeout: float = 60.0) -> None:
+        """Run the page for ``budget`` of virtual time, as ``--virtual-time-budget`` does.
+
+        Virtual time waits for pending network fetches and jumps from timer to
+        timer while the page is idle; afterwards it stays paused, so later
+        screenshots show the page at that instant.
+
+        Args:
+            budget: Virtual time to run [ms].
+            timeout: How long to wait for it [s] of real time.
+
+        Raises:
+            CukekinError: the budget did not run out in time (a page that keeps
+                its main thread busy on every timer tick).
+        """
+        expired = self._budgets_expired
+        self.send(
+            "Emulation.setVirtualTimePolicy",
+            policy="pauseIfNetworkFetchesPending",
+            budget=budget,
+            maxVirtualTimeTaskStarvationCount=9999,  # as Chromium's own flag sets it
+            session=True,
+        )
+        deadline = time.monotonic() + timeout
+        while self._budgets_expired == expired:
+            left = deadline - time.monotonic()
+            if left <= 0.0:
+                raise CukekinError(
+                    f"{budget:g} ms of virtual time did not run out in {timeout:g} s"
+                )
+            try:
+                self._read(min(left, 1.0))
+            except CukekinError as error:
+                if self._process.poll() is not None or "did not answer" not in str(error):
+                    raise
 
     def screenshot(self, attempts: int = 20) -> bytes:
         """A PNG of the viewport as it is now.

@@ -37,6 +37,7 @@ from ._arm_geometry import ARM_COLOR, ArmGeometry
 from ._camera import CAMERA_NODE, add_camera_frustum, image_error_segments
 from ._nodes import PATH_COLOR, add_scene, frame_camera, legend_html, legend_rows, wxyz
 from ._origin import guard_origin
+from ._page import frame_ticked
 from ._row import RowDrawing, add_row, plan_drawing, reach_drawing
 from ._shapes import read_scene
 
@@ -582,7 +583,9 @@ class Viewer:
         """Write a self-contained HTML page of the scene: it draws offline, from the file alone.
 
         With a trajectory, the page plays it (looping, with its own slider,
-        play/pause and speed), recorded at 20 frames per second.
+        play/pause and speed), recorded at 20 frames per second. Its player
+        ticks once per animation frame (:mod:`._page`), so the page also runs
+        under a headless browser's virtual time (``--virtual-time-budget``).
 
         Args:
             path: The file to write.
@@ -618,7 +621,7 @@ class Viewer:
                     for k in range(frames + 1):
                         self._draw(self._sample(min(k / EXPORT_RATE, trajectory.duration)))
                         serializer.insert_sleep(1.0 / EXPORT_RATE)
-                file.write(serializer.as_html())
+                file.write(frame_ticked(serializer.as_html()))
             finally:
                 self._playing = was_playing and trajectory is None
         return target
