@@ -94,6 +94,14 @@ def test_exported_page_draws_offline(browser: Browser, exported_page: Path) -> N
     browser.open(exported_page.as_uri())
     png = browser.wait_for(drawn, timeout=WAIT)
     assert drawn(png), counts(png)
+    moved_pixels = 0  # in real time it plays, its player ticked by animation frames
+    for _ in range(10):
+        time.sleep(0.5)
+        later = browser.screenshot()
+        moved_pixels = int((masks(png)["arm"] ^ masks(later)["arm"]).sum())
+        if moved_pixels > 100:
+            break
+    assert moved_pixels > 100, "the exported page's arm did not move between screenshots"
     requests = list(browser.requests)
     assert requests and all(re.match(r"(file|data|blob):", url) for url in requests), requests
 

@@ -45,7 +45,7 @@ FRAME_TICKER = (
 
 
 def frame_ticked(html: str) -> str:
-    """viser's exported page with :data:`FRAME_TICKER` before its first script.
+    """The page viser exported, with :data:`FRAME_TICKER` before its first script.
 
     Args:
         html: The page from viser's ``StateSerializer.as_html``.
@@ -57,12 +57,12 @@ def frame_ticked(html: str) -> str:
         CukekinError: the page has no script (not a viser page: viser changed
             how it writes one, and the ticker would come after its client).
     """
+    if FRAME_TICKER in html:
+        return html
     first = html.find("<script")
     if first < 0:
         raise CukekinError(
             "viser's exported page has no <script>: this viser writes pages that cukekin "
-            "does not know; pin the viser version in the `view` extra"
+            "does not know (install a viser that `pip install cukekin[view]` accepts)"
         )
-    if FRAME_TICKER in html[:first]:
-        return html
     return html[:first] + FRAME_TICKER + html[first:]
