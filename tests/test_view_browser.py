@@ -106,6 +106,25 @@ def test_exported_page_draws_offline(browser: Browser, exported_page: Path) -> N
     assert requests and all(re.match(r"(file|data|blob):", url) for url in requests), requests
 
 
+TICKS = """(async () => {
+  const frames = (n) => new Promise((done) => {
+    const step = () => (n-- > 0 ? requestAnimationFrame(step) : done());
+    step();
+  });
+  let ticks = 0;
+  const ticker = setInterval(() => { ticks++; throw new Error("a tick that throws"); }, 1000 / 120);
+  const other = setInterval(() => {}, 8);
+  clearInterval(other);
+  clearTimeout(-1);  // what code keeps for "no timer" (viser's colour scheme clears it)
+  clearInterval(0);
+  await frames(6);
+  const seen = ticks;
+  clearTimeout(ticker);
+  await frames(3);
+  return [ticker, other, seen, ticks];
+})()"""
+
+
 def _scene_drawn(png: bytes) -> bool:
     """The arm and the plant are on it (the fruit may be in the gripper, under the arm)."""
     found = counts(png)
@@ -147,12 +166,17 @@ def test_chromium_virtual_time_budget_ends_on_the_exported_page(
 def test_the_driver_runs_the_exported_page_in_virtual_time(exported_page: Path) -> None:
     with Browser(width=800, height=500, offline=True) as own:
         own.open(exported_page.as_uri())
-        # The page's player ticks by animation frames; every other interval is the browser's.
-        ids = own.evaluate(
-            "(() => { const a = setInterval(() => {}, 1000 / 120), b = setInterval(() => {}, 8);"
-            " clearInterval(a); clearInterval(b); return [a, b]; })()"
+        # The player's interval ticks by animation frames, through a tick that throws, until
+        # clearTimeout stops it; every other interval is the browser's.
+        answer = own.send(
+            "Runtime.evaluate",
+            expression=TICKS,
+            awaitPromise=True,
+            returnByValue=True,
+            session=True,
         )
-        assert ids[0] < 0 < ids[1], ids
+        ticker, other, ticks, after = answer["result"]["value"]
+        assert ticker < 0 < other and ticks >= 3 and after == ticks, answer
         own.advance_virtual_time(BUDGET, timeout=LIMIT)
         first = own.screenshot()
         assert _scene_drawn(first), counts(first)

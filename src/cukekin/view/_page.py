@@ -27,19 +27,22 @@ from .._errors import CukekinError
 
 __all__ = ["FRAME_TICKER", "frame_ticked"]
 
-# viser's FilePlayback/PlaybackFromEmbedData tick; its ids are negative, so they never meet the
-# browser's own (positive) ones in clearInterval.
+# viser's PlaybackFromEmbedData tick. Its ids count down from -2**32: never the browser's own
+# (positive 32-bit) ones, nor the -1 or 0 that code keeps for "no timer" (Mantine's colour
+# scheme clears -1). clearInterval and clearTimeout stop it, as they stop an interval. A tick
+# that throws does not stop the next one, as with setInterval.
 FRAME_TICKER = (
     "<script>/* cukekin: viser's 120 Hz playback interval, ticked by animation frames */"
-    "(()=>{const TICK=1e3/120,own=window.setInterval.bind(window),"
-    "unown=window.clearInterval.bind(window),loops=new Map();let next=-1;"
+    "(()=>{const TICK=1e3/120,own=window.setInterval.bind(window),loops=new Map();"
+    "let next=-(2**32);"
     "window.setInterval=function(handler,delay,...args){"
     'if(delay!==TICK||typeof handler!=="function")return own(handler,delay,...args);'
     "const id=next--;const step=()=>{if(!loops.has(id))return;"
-    "loops.set(id,requestAnimationFrame(step));handler(...args)};"
+    "loops.set(id,requestAnimationFrame(step));handler.apply(window,args)};"
     "loops.set(id,requestAnimationFrame(step));return id};"
-    "window.clearInterval=function(id){if(loops.has(id)){"
-    "cancelAnimationFrame(loops.get(id));loops.delete(id);return}return unown(id)}})();"
+    'for(const name of["clearInterval","clearTimeout"]){const clear=window[name].bind(window);'
+    "window[name]=function(id){if(!loops.has(id))return clear(id);"
+    "cancelAnimationFrame(loops.get(id));loops.delete(id)}}})();"
     "</script>"
 )
 
