@@ -5,9 +5,9 @@ viser's embedded player advances its recording from
 when a recorded frame is due, the scene. A headless browser's virtual time
 (``chromium --headless --virtual-time-budget``, DevTools'
 ``Emulation.setVirtualTimePolicy``) moves only from one timer to the next while
-the page is idle, so that interval made the page render once per 8.3 ms of
-virtual time, each frame a fraction of a second in software WebGL: virtual
-time fell ever further behind real time and never ran the budget out. Once
+the page is idle, so every 8.3 ms of virtual time cost a tick's real work (a
+drawn frame takes a fraction of a second in software WebGL): virtual time fell
+ever further behind real time and never ran the budget out. Once
 the budget is spent, Chromium's compositor waits for the renderer's clock
 (virtual, then paused) to reach the next frame's deadline (real time), so a
 page whose virtual clock lags draws no frame again and the screenshot never
