@@ -4,8 +4,10 @@ A screenshot proves the scene is drawn: the arm's orange, the plant's green and
 the fruit's red are on it (an empty canvas, or the panel alone, has none of
 them); two screenshots apart in time prove the live page is animated; the
 exported page draws with the network switched off and requests nothing but its
-own file and data: URLs. Skipped only when no Chromium can be had (``make
-browser`` installs it with apt). One browser serves both tests.
+own file and data: URLs, and it runs under virtual time: ``chromium --headless
+--virtual-time-budget`` ends on it and draws it, as the project's driver does.
+Skipped only when no Chromium can be had (``make browser`` installs it with
+apt). One browser serves the tests in real time; virtual time gets its own.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from pathlib import Path
 
 import pytest
 
-from cukekin.view._browser import Browser, find_chromium
+from cukekin.view._browser import FLAGS, Browser, find_chromium
 
 from .pixels import counts, drawn, masks
 
@@ -32,6 +34,8 @@ pytestmark = pytest.mark.skipif(
     "or set CUKEKIN_CHROMIUM",
 )
 WAIT = 40.0  # [s] at most for the first frame: software WebGL on a busy 2-core machine is slow
+BUDGET = 10_000  # [ms] of virtual time, more than the page takes to start in real time
+LIMIT = 150.0  # [s] of real time for it; about 10 s on an idle 2-core machine, never before
 
 
 @pytest.fixture(scope="module")
@@ -90,5 +94,96 @@ def test_exported_page_draws_offline(browser: Browser, exported_page: Path) -> N
     browser.open(exported_page.as_uri())
     png = browser.wait_for(drawn, timeout=WAIT)
     assert drawn(png), counts(png)
+    moved_pixels = 0  # in real time it plays, its player ticked by animation frames
+    for _ in range(10):
+        time.sleep(0.5)
+        later = browser.screenshot()
+        moved_pixels = int((masks(png)["arm"] ^ masks(later)["arm"]).sum())
+        if moved_pixels > 100:
+            break
+    assert moved_pixels > 100, "the exported page's arm did not move between screenshots"
     requests = list(browser.requests)
     assert requests and all(re.match(r"(file|data|blob):", url) for url in requests), requests
+
+
+TICKS = """(async () => {
+  const frames = (n) => new Promise((done) => {
+    const step = () => (n-- > 0 ? requestAnimationFrame(step) : done());
+    step();
+  });
+  let ticks = 0;
+  const ticker = setInterval(() => { ticks++; throw new Error("a tick that throws"); }, 1000 / 120);
+  const other = setInterval(() => {}, 8);
+  clearInterval(other);
+  clearTimeout(-1);  // what code keeps for "no timer" (viser's colour scheme clears it)
+  clearInterval(0);
+  await frames(6);
+  const seen = ticks;
+  clearTimeout(ticker);
+  await frames(3);
+  return [ticker, other, seen, ticks];
+})()"""
+
+
+def _scene_drawn(png: bytes) -> bool:
+    """The arm and the plant are on it (the fruit may be in the gripper, under the arm)."""
+    found = counts(png)
+    return found["arm"] >= 400 and found["plant"] >= 400
+
+
+def test_chromium_virtual_time_budget_ends_on_the_exported_page(
+    exported_page: Path, tmp_path: Path
+) -> None:
+    chromium = find_chromium()
+    assert chromium is not None
+    png = tmp_path / "page.png"
+    process = subprocess.Popen(
+        [
+            chromium,
+            *FLAGS,
+            f"--user-data-dir={tmp_path / 'profile'}",
+            "--window-size=800,500",
+            f"--virtual-time-budget={BUDGET}",
+            f"--screenshot={png}",
+            exported_page.as_uri(),
+        ],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,  # its renderer and GPU processes go with it on a timeout
+    )
+    try:
+        code = process.wait(timeout=LIMIT)
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.wait()
+        pytest.fail(f"--virtual-time-budget={BUDGET} did not end in {LIMIT:g} s")
+    assert code == 0
+    shot = png.read_bytes()
+    assert _scene_drawn(shot), counts(shot)
+
+
+def test_the_driver_runs_the_exported_page_in_virtual_time(exported_page: Path) -> None:
+    with Browser(width=800, height=500, offline=True) as own:
+        own.open(exported_page.as_uri())
+        # The player's interval ticks by animation frames, through a tick that throws, until
+        # clearTimeout stops it; every other interval is the browser's.
+        answer = own.send(
+            "Runtime.evaluate",
+            expression=TICKS,
+            awaitPromise=True,
+            returnByValue=True,
+            session=True,
+        )
+        ticker, other, ticks, after = answer["result"]["value"]
+        assert ticker < 0 < other and ticks >= 3 and after == ticks, answer
+        own.advance_virtual_time(BUDGET, timeout=LIMIT)
+        first = own.screenshot()
+        assert _scene_drawn(first), counts(first)
+        time.sleep(1.0)  # virtual time stays paused after the budget: the page holds still
+        second = own.screenshot()
+        assert int((masks(first)["arm"] ^ masks(second)["arm"]).sum()) == 0
+        own.advance_virtual_time(BUDGET, timeout=LIMIT)  # and plays on when it runs again
+        third = own.screenshot()
+        assert _scene_drawn(third), counts(third)
+        assert int((masks(first)["arm"] ^ masks(third)["arm"]).sum()) > 100
