@@ -68,7 +68,7 @@ if(NOT CUKEKIN_NUMPY_RESULT EQUAL 0)
                       "pyproject.toml): ${Python_EXECUTABLE} cannot import numpy")
 endif()
 
-# The kernels, compiled once into one static library that every module links (a module
+# The kernels (plan: the planner on the collision checker), compiled once into one static library that every module links (a module
 # takes the objects it calls). Plain C++: no Python, no nanobind, no numpy.
 find_package(pinocchio CONFIG REQUIRED)
 find_package(coal CONFIG REQUIRED)
@@ -80,7 +80,8 @@ set(CUKEKIN_KERNELS  # by family: ik, kinematics, motion, pinocchio, collision
     src/core/motion/path_law.cpp src/core/motion/via_plan.cpp src/core/motion/stop_profile.cpp
     src/core/pinocchio/arm.cpp src/core/pinocchio/load.cpp src/core/pinocchio/chain.cpp
     src/core/pinocchio/chain_of.cpp src/core/collision/checker.cpp
-    src/core/collision/mesh_file.cpp)
+    src/core/collision/mesh_file.cpp src/core/plan/motion.cpp src/core/plan/rrt_connect.cpp
+    src/core/plan/shortcut.cpp)
 add_library(cukekin_kernels STATIC ${CUKEKIN_KERNELS})
 set_target_properties(cukekin_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(cukekin_kernels PUBLIC "${CUKEKIN_CORE_DIR}")
@@ -117,7 +118,7 @@ cukekin_extension(_kin_core src/core/bindings/kin.cpp)
 target_compile_options(_kin_core PRIVATE ${CUKEKIN_EXACT_OPTIONS})
 cukekin_extension(_pin_core src/core/bindings/pin.cpp)
 cukekin_link_pinocchio(_pin_core)
-cukekin_extension(_col_core src/core/bindings/collision.cpp)
+cukekin_extension(_col_core src/core/bindings/collision.cpp src/core/bindings/plan.cpp)
 cukekin_link_pinocchio(_col_core)
 target_link_libraries(_col_core PRIVATE coal::coal assimp::assimp)
 cukekin_extension(_motion_core src/core/bindings/motion.cpp)

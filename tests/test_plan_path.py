@@ -149,8 +149,10 @@ def test_the_greedy_pass_stops_at_the_deadline(
 ) -> None:
     # The greedy pass of shortcut() tried every later waypoint from each one without
     # looking at the clock: on the UR5 with a gripper, timeout=4 returned after 9-21 s.
-    # Here each of its segment checks is made slow once the first path is found.
-    from cukekin.collision import _planner
+    # Here each of its segment checks is made slow once the first path is found. The
+    # Python planner (kept for the benchmarks; the compiled one's deadline is tested in
+    # tests/test_plan_core.py).
+    from cukekin.collision import _planner_py as _planner
 
     checker, goal = problem
     segment_free = _planner._Planner.segment_free
@@ -169,7 +171,9 @@ def test_the_greedy_pass_stops_at_the_deadline(
     monkeypatch.setattr(_planner._Planner, "shortcut", marked)
     timeout = 3.0
     started = time.perf_counter()
-    path = ck.plan_path(checker, HOME, goal, timeout=timeout, seed=1, step=0.01, shortcuts=0)
+    path = _planner.plan_path_python(
+        checker, HOME, goal, timeout=timeout, seed=1, step=0.01, shortcuts=0
+    )
     elapsed = time.perf_counter() - started
     assert elapsed < timeout + 0.3, elapsed  # one slow check past the deadline at most
     assert isinstance(path, ck.PlannedPath) and _dense_free(checker, path)

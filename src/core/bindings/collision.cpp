@@ -15,6 +15,7 @@
 
 #include "bindings/interrupt.hpp"
 #include "bindings/ndarray.hpp"
+#include "bindings/plan.hpp"
 #include "collision/checker.hpp"
 #include "collision/mesh_file.hpp"
 
@@ -225,4 +226,5 @@ NB_MODULE(_col_core, m) {
           nb::arg("other"),
           "Smallest signed distance [m] per configuration and its pair (arm shape; scene "
           "shape >= 0, or -1 - arm shape) into distance, arm, other (n,).");
+  cukekin::bindings::bind_plan(m);
 }

@@ -762,6 +762,14 @@ void Checker::free(const double* q, std::size_t n, double margin, bool self, std
       cancel);
 }
 
+bool Checker::free_one(const double* q, double margin, bool self, const double* extra) const {
+  const CheckerImpl& c = *impl_;
+  std::unique_ptr<CheckerImpl::Work> work = c.take();
+  const bool free = c.free_one(*work, q, margin, self, extra);
+  c.give(std::move(work));
+  return free;
+}
+
 void Checker::clearance(const double* q, std::size_t n, bool self, double* distance,
                         std::int32_t* arm, std::int32_t* other, Cancel* cancel) const {
   const CheckerImpl& c = *impl_;

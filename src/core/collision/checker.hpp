@@ -77,6 +77,9 @@ class Checker {
             Cancel* cancel = nullptr, const double* extra = nullptr,
             const std::int32_t* skip = nullptr) const;
   std::size_t pair_count() const;
+  // free for one configuration, on the calling thread (no thread count read, no threads
+  // started): the planner's call, a few microseconds each.
+  bool free_one(const double* q, double margin, bool self, const double* extra = nullptr) const;
   // distance[i]: the smallest signed distance [m] over the scene pairs (and self pairs);
   // arm[i], other[i]: the pair (other >= 0: a scene shape; other < 0: arm shape -1 - other);
   // +inf and -1, -1 when there is no pair at all.

@@ -1,18 +1,18 @@
-"""plan_path: collision-free joint paths by RRT-Connect on batched checks, then shortcuts.
+"""plan_path: collision-free joint paths by RRT-Connect and shortcuts, in one compiled call.
 
-Every tree node keeps its clearance, so an edge is proven free by one batched
-clearance of its new end (``d(a) + d(b) > M``, the bound of :mod:`._path`),
-and only edges that fail that test are split further. A connection step
-computes all of its configurations toward the target in one batch. The random
-numbers come from ``numpy.random.default_rng(seed)`` and the loop counts
-iterations, so a seed gives the same path whenever the planner finishes
+The planner runs in the core (``src/core/plan/``) without the GIL: two trees
+grown by steps toward random samples and toward each other, every step proven
+free before the next is tried, then random shortcuts, a greedy pass and a final
+verification of every segment. A motion is proven free by the sweep bound of
+:mod:`._bound` (no point of a pair's shapes approaches the other by more than
+``W_p @ |dq|``): it is cut into pieces of at most 8 cm of sweep, each checked
+at its middle with the margin plus half its sweep per pair (the checker's
+``free_extra``), the pieces in bit-reversed order (the middle first), so that a
+collision is met early and ends the check. A piece that fails is checked at
+the margin itself (a collision: the motion is refused) and otherwise cut in
+halves, down to 1/16384 of it: near a tight end, or beside an obstacle
+closer than the slack. A seed gives the same path whenever the call finishes
 within ``timeout``.
-
-With meshes on the arm, coal's distances cost far more than its yes/no
-checks (a mesh's distance visits most of its bounding volumes, a collision
-check stops at the first that is clear), so the planner proves its steps by
-checks with a slack instead (:func:`._sweep.sweep_free`, 1 cm): no
-clearances at all, a little room given up near the obstacles.
 """
 
 from __future__ import annotations
@@ -23,228 +23,18 @@ from typing import Any
 
 import numpy as np
 
+from .._col_core import plan_path as _core_plan
 from .._errors import InvalidArgumentError, PlanningFailed, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_int, describe, frozen
 from ._checker import CollisionChecker
-from ._path import OutOfTime, check_samples
-from ._sweep import SLACK, quantized_slacks, step_bounds, sweep_free
 
 __all__ = ["PlannedPath", "plan_path"]
 
-_ENDS = np.array([0.0, 1.0])  # the sample times of one segment
 _WRAP = math.pi  # sampling range of a joint without limits: [-pi, pi]
-_REFINE = 2  # finer sweep tests of a step the slack leaves unproven (1/8, 1/64 of it)
-
-
-class _Tree:
-    """Nodes, their parents and clearances (minus the margin), grown in place."""
-
-    def __init__(self, root: FloatArray, clearance: float) -> None:
-        self.q = np.empty((1024, root.size))
-        self.d = np.empty(1024)
-        self.parent = np.empty(1024, dtype=np.int64)
-        self.q[0], self.d[0], self.parent[0] = root, clearance, -1
-        self.size = 1
-
-    def add(self, q: FloatArray, d: FloatArray, parent: int) -> int:
-        """Append a chain of nodes (each the child of the one before); return the last index."""
-        count = q.shape[0]
-        while self.size + count > self.q.shape[0]:
-            grow = self.q.shape[0]
-            self.q = np.concatenate([self.q, np.empty_like(self.q[:grow])])
-            self.d = np.concatenate([self.d, np.empty(grow)])
-            self.parent = np.concatenate([self.parent, np.empty(grow, dtype=np.int64)])
-        lo = self.size
-        self.q[lo : lo + count] = q
-        self.d[lo : lo + count] = d
-        self.parent[lo] = parent
-        self.parent[lo + 1 : lo + count] = np.arange(lo, lo + count - 1)
-        self.size += count
-        return int(lo + count - 1)
-
-    def nearest(self, q: FloatArray, scale: FloatArray) -> int:
-        diff = (self.q[: self.size] - q) * scale
-        squared: FloatArray = np.einsum("ij,ij->i", diff, diff)
-        return int(np.argmin(squared))
-
-    def branch(self, node: int) -> list[FloatArray]:
-        out = []
-        while node >= 0:
-            out.append(self.q[node].copy())
-            node = int(self.parent[node])
-        return out
-
-
-class _Planner:
-    def __init__(self, checker: CollisionChecker, step: float, deadline: float) -> None:
-        self.checker = checker
-        self.step = step
-        self.deadline = deadline
-        self.margin = checker.margin
-        self.sweep = checker._slow_clearance
-        self.ends: list[tuple[FloatArray, float]] = []  # (start or goal, its slack)
-        self.refused: list[FloatArray] = []  # where steps were not proven (the newest last)
-
-    def clearance(self, q: FloatArray) -> FloatArray:
-        """Clearance minus the margin [m] of each row; +-inf (free or not) in sweep mode."""
-        if self.sweep:
-            free = self.checker._free(np.ascontiguousarray(q), self.margin)
-            return np.where(free, np.inf, -np.inf)
-        d, _, _ = self.checker._clearance(np.ascontiguousarray(q))
-        return d - self.margin
-
-    def slacks(self, qa: FloatArray, qb: FloatArray) -> FloatArray:
-        """The sweep test's slack [m] per step: less on a step from or to a tight end."""
-        slack = np.full(qa.shape[0], SLACK)
-        for end, room in self.ends:
-            touches = (qa == end).all(axis=1) | (qb == end).all(axis=1)
-            slack[touches] = np.minimum(slack[touches], room)
-        return slack
-
-    def steps_free(self, qa: FloatArray, qb: FloatArray) -> Any:
-        """Whether each step ``qa[k] -> qb[k]`` is proven free (sweep mode, before the deadline)."""
-        return sweep_free(self.checker, qa, qb, self.slacks(qa, qb), self.deadline)
-
-    def chain_free(self, qa: FloatArray, qb: FloatArray) -> int:
-        """How many of the consecutive steps ``qa[k] -> qb[k]`` are proven free, from the first.
-
-        A step the slack does not prove is tried again with an eighth of it, then a
-        64th (eight and 64 times the pieces): a pair that stays within a few
-        millimetres (a gripper beside the wrist) passes on finer pieces. Only the
-        first unproven step is refined at a time, and none after the deadline.
-        """
-        slack = self.slacks(qa, qb)
-        free = sweep_free(self.checker, qa, qb, slack, self.deadline)
-        k = 0
-        while True:
-            unproven = np.flatnonzero(~free[k:])
-            if unproven.size == 0:
-                return int(free.size)
-            k += int(unproven[0])
-            if time.perf_counter() > self.deadline:  # out of time: the steps proven so far
-                return k
-            finer = slack[k : k + 1]
-            for _ in range(_REFINE):
-                finer = finer / 8.0
-                if sweep_free(self.checker, qa[k : k + 1], qb[k : k + 1], finer, self.deadline)[0]:
-                    break
-            else:
-                return k
-            k += 1
-
-    def segment_free(self, a: FloatArray, b: FloatArray) -> bool:
-        """Whether the straight segment from ``a`` to ``b`` is proven free (before the deadline)."""
-        if self.sweep:
-            return bool(self.steps_free(a[None], b[None])[0])
-        try:
-            report = check_samples(self.checker, np.stack([a, b]), _ENDS, self.deadline)
-        except OutOfTime:
-            return False
-        return report.ok
-
-    def note_refused(self, q: FloatArray) -> None:
-        """Keep (the last 64 of) the configurations where a step was not proven free."""
-        self.refused.append(q.copy())
-        if len(self.refused) > 64:
-            del self.refused[0]
-
-    def blocking_pair(self) -> tuple[tuple[str, str] | None, str]:
-        """The pair nearest most often where steps were refused, checked until the deadline."""
-        counts: dict[tuple[str, str], int] = {}
-        seen = 0
-        samples = self.refused[::-1]
-        for lo in range(0, len(samples), 8):  # newest first, 8 clearances a batch
-            # The first batch always (microseconds): a loaded machine may reach the
-            # report's deadline before it, and the report would then name no pair.
-            if lo and time.perf_counter() > self.deadline:
-                break
-            _, arm, other = self.checker._clearance(np.ascontiguousarray(samples[lo : lo + 8]))
-            for a, o in zip(arm.tolist(), other.tolist(), strict=True):
-                pair = self.checker.pair_names(int(a), int(o))
-                if pair != ("", ""):
-                    counts[pair] = counts.get(pair, 0) + 1
-                    seen += 1
-        if not counts:
-            return None, ""
-        pair = max(counts, key=lambda key: counts[key])
-        return pair, (
-            f"; the pair nearest where the trees' steps were refused, in {counts[pair]} of "
-            f"{seen} such configurations"
-        )
-
-    def edge_free(self, a: FloatArray, b: FloatArray, da: float, db: float) -> bool:
-        if not (da > 0.0 and db > 0.0):
-            return False
-        if da + db > float(step_bounds(self.checker, (b - a)[None])[0]):
-            return True
-        return self.segment_free(a, b)
-
-    def extend(
-        self, tree: _Tree, target: FloatArray, scale: FloatArray, limit: float
-    ) -> tuple[int, bool]:
-        """Grow ``tree`` toward ``target`` by steps, at most ``limit`` rad; (last node, reached)."""
-        near = tree.nearest(target, scale)
-        start = tree.q[near]
-        delta = target - start
-        length = float(np.linalg.norm(delta))
-        if length == 0.0:
-            return near, True
-        reach = min(length, limit)
-        steps = max(1, math.ceil(reach / self.step))
-        fractions = np.arange(1, steps + 1) * (reach / length / steps)
-        points = start + fractions[:, None] * delta
-        if reach == length:
-            points[-1] = target  # exactly: the trees meet on one configuration
-        if self.sweep:  # all the steps in one batch
-            d = np.full(steps, np.inf)
-            accepted = self.chain_free(np.vstack([start[None], points[:-1]]), points)
-        else:
-            d = self.clearance(points)
-            accepted = 0
-            previous, d_previous = start, float(tree.d[near])
-            for k in range(steps):
-                if not self.edge_free(previous, points[k], d_previous, float(d[k])):
-                    break
-                previous, d_previous = points[k], float(d[k])
-                accepted += 1
-        if accepted < steps:
-            self.note_refused(points[accepted])
-        if accepted == 0:
-            return near, False
-        last = tree.add(points[:accepted], d[:accepted], near)
-        return last, accepted == steps and reach == length
-
-    def shortcut(
-        self, path: list[FloatArray], rng: np.random.Generator, attempts: int
-    ) -> list[FloatArray]:
-        for _ in range(attempts):
-            if len(path) <= 2 or time.perf_counter() > self.deadline:
-                break
-            i, j = sorted(int(v) for v in rng.choice(len(path), size=2, replace=False))
-            if j - i < 2:
-                continue
-            if self.segment_free(path[i], path[j]):
-                path = path[: i + 1] + path[j:]
-        # Then a greedy pass: from each waypoint, the farthest one it sees.
-        out = [path[0]]
-        i = 0
-        while i < len(path) - 1:
-            if time.perf_counter() > self.deadline:  # out of time: the rest as it is (free)
-                return out + path[i + 1 :]
-            j = len(path) - 1
-            while j > i + 1 and not self.segment_free(path[i], path[j]):
-                if time.perf_counter() > self.deadline:
-                    return out + path[i + 1 :]
-                j -= 1
-            out.append(path[j])
-            i = j
-        return out
-
-
-# A connect grows at most this many steps per iteration, so that one extension (its points
-# in one batch) stays bounded in time and memory whatever ``step`` is.
-_CONNECT_STEPS = 4096
+_SEED_LIMIT = 2**64  # the core's seed is a 64-bit word
+_STATUS_NO_PATH, _STATUS_CANCELLED, _STATUS_UNVERIFIED = 1, 2, 3
+_STATUS_COLLIDES = {4: "q_start", 5: "q_goal"}
 
 
 def plan_path(
@@ -259,33 +49,43 @@ def plan_path(
 ) -> PlannedPath:
     """A collision-free joint path from ``q_start`` to ``q_goal``.
 
-    RRT-Connect in joint space within the arm's limits (bidirectional trees
-    grown by batched steps of ``step`` rad toward random samples and toward
-    each other, a connection at most 4096 steps per iteration), then random
-    shortcuts and a greedy pass that joins every waypoint to the farthest one
-    it sees; both stop at the timeout, keeping the path found (free, less
-    short). Every segment of the result is proven free by the checker's between-samples bound
-    (:meth:`CollisionChecker.check_segment`; with meshes on the arm, by checks
-    with a 1 cm slack at a resolution set by the shapes' sweep, which may give
-    up passages narrower than that). The straight segment is tried
-    first.
+    RRT-Connect in joint space within the arm's limits (joints without
+    limits sampled in [-pi, pi]): two trees grown by steps of at most
+    ``step`` rad, one up to 40 steps toward a random sample, the other then
+    up to 4096 steps toward the first one's new node; then ``shortcuts``
+    random shortcuts, a greedy pass that joins every waypoint to the
+    farthest one it sees, and a verification of every segment. The
+    straight segment is tried first. All of it runs in the compiled core,
+    on the threads that :func:`cukekin.set_num_threads` allows (for
+    motions of 256 pieces or more; the search itself is sequential, so
+    that a seed gives one path).
+
+    Every segment of the result is proven free on the exact geometry by
+    the checker's sweep bounds (:meth:`CollisionChecker.motion_weights`):
+    pieces of at most 8 cm of sweep checked with the margin plus half their
+    own sweep, halved down to 1/16384 of that where a piece is not proven
+    (see the module); a passage narrower than that (about 2.4 um of room)
+    is given up.
 
     Args:
         checker: The collision checker (arm, scene, margin, self-collision).
         q_start: Start configuration [rad], shape ``(n,)``, inside the limits.
         q_goal: Goal configuration [rad], shape ``(n,)``, inside the limits.
         timeout: Planning time limit [s] > 0.
-        seed: Seed of the random samples (the same seed, the same path).
+        seed: Seed of the random samples, 0 <= seed < 2**64 (the same seed,
+            the same path, when the call finishes within ``timeout``).
         step: Largest joint-space step [rad] > 0 between tree nodes (L2).
         shortcuts: Random shortcut attempts, >= 0.
 
     Returns:
         Waypoints [rad], shape ``(K, n)``, K >= 2, first row ``q_start`` and
-        last row ``q_goal`` (read-only): a :class:`PlannedPath`, whose
-        ``time_to_first_solution`` and ``planning_time`` say how long it took.
-        Every phase (the straight segment, the trees, the shortcuts and the
-        greedy pass) stops at ``timeout``: the call returns within it, give
-        or take one batch of the core (a few milliseconds).
+        last row ``q_goal`` (read-only): a :class:`PlannedPath`, with its
+        statistics (time to the first path, iterations, checks, time in
+        shortcutting). Every phase (the straight segment, the trees, the
+        shortcuts and the verification) stops at ``timeout``: the call
+        returns within it, give or take one configuration's check. A path
+        found but not re-verified before the deadline is returned too (its
+        segments were proven as they were added): ``verified`` says which.
 
     Raises:
         PlanningFailed: ``q_start`` or ``q_goal`` collides (its ``pair`` and
@@ -294,7 +94,8 @@ def plan_path(
             the trees' steps were refused; the message says that neither end
             collides).
         JointLimitError: ``q_start`` or ``q_goal`` is outside the limits.
-        InvalidArgumentError: a bad checker, timeout, seed or step.
+        InvalidArgumentError: a bad checker, timeout, seed, step or shortcuts.
+        KeyboardInterrupt: Ctrl-C (the core stops within about 10 ms).
     """
     started = time.perf_counter()
     if not isinstance(checker, CollisionChecker):
@@ -305,65 +106,127 @@ def plan_path(
     for name, value in (("q_start", start), ("q_goal", goal)):
         if value.shape != (arm.n,):
             raise ShapeError(name, f"shape ({arm.n},)", f"shape {value.shape}")
+    ends = np.ascontiguousarray(np.stack([start, goal]), dtype=np.float64)
+    if not (np.abs(ends) <= 1e6).all():
+        raise InvalidArgumentError("q_start", "joint values within +-1e+06", "larger ones")
     timeout = as_float(timeout, "timeout", positive=True, unit="s")
     seed = as_int(seed, "seed", minimum=0)
+    if seed >= _SEED_LIMIT:
+        raise InvalidArgumentError("seed", "an integer in [0, 2**64)", str(seed))
     step = as_float(step, "step", positive=True, unit="rad")
     shortcuts = as_int(shortcuts, "shortcuts", minimum=0)
-    planner = _Planner(checker, step, started + timeout)
-    ends = np.stack([start, goal])
-    d_ends = planner.clearance(ends)
-    for k, name in enumerate(("q_start", "q_goal")):
-        if not d_ends[k] > 0.0:
-            distance, pair = checker.nearest(ends[k])
-            raise PlanningFailed(
-                f"{name} is in collision (clearance {distance:.4g} m, margin {checker.margin:g} m)",
-                pair,
-                argument=name,
-            )
-    clear_ends = checker._clearance(ends)[0] if planner.sweep else d_ends + checker.margin
-    if planner.sweep:  # the pieces next to an end must pass with the slack: 0.4 of its room
-        rooms = quantized_slacks(0.4 * (clear_ends - checker.margin))
-        planner.ends = [(start, float(rooms[0])), (goal, float(rooms[1]))]
-    rng = np.random.default_rng(seed)
-    if planner.segment_free(start, goal):
-        return _result([start, goal], started, time.perf_counter(), 0)
-    lower = np.where(np.isfinite(arm.lower), arm.lower, -_WRAP)
-    upper = np.where(np.isfinite(arm.upper), arm.upper, _WRAP)
-    scale = np.ones(arm.n)
-    trees = (_Tree(start, float(d_ends[0])), _Tree(goal, float(d_ends[1])))
-    limit = 8.0 * step
-    iterations = 0
     # The search stops a little before the deadline, to name the pair that blocked it.
     reserve = min(0.1 * timeout, 0.25)
-    while True:
-        iterations += 1
-        if time.perf_counter() > planner.deadline - reserve:
-            blocking, share = planner.blocking_pair()
-            raise PlanningFailed(
-                f"no path found within the timeout of {timeout:g} s ({iterations} iterations, "
-                f"{trees[0].size + trees[1].size} nodes); neither q_start nor q_goal is in "
-                f"collision (clearances {clear_ends[0]:.4g} m and {clear_ends[1]:.4g} m)"
-                f"{share}; raise timeout, or lower the margin or move the obstacles",
-                blocking,
-            )
-        a, b = trees if iterations % 2 else trees[::-1]
-        target = rng.uniform(lower, upper)
-        node_a, _ = planner.extend(a, target, scale, limit)
-        node_b, reached = planner.extend(b, a.q[node_a], scale, _CONNECT_STEPS * step)
-        if reached:
-            path_a, path_b = a.branch(node_a), b.branch(node_b)
-            if a is trees[1]:
-                path_a, path_b = path_b, path_a
-            path = path_a[::-1] + path_b[1:]
+    spent = time.perf_counter() - started
+    status, path, refused, stats = _core_plan(
+        checker._core,
+        ends[0],
+        ends[1],
+        *_arrays(checker),
+        checker.margin,
+        checker.self_collision,
+        seed,
+        step,
+        shortcuts,
+        max(0.0, timeout - reserve - spent),
+        max(0.0, timeout - spent),
+    )
+    if status in _STATUS_COLLIDES:
+        name = _STATUS_COLLIDES[status]
+        distance, pair = checker.nearest(ends[0 if name == "q_start" else 1])
+        raise PlanningFailed(
+            f"{name} is in collision (clearance {distance:.4g} m, margin {checker.margin:g} m)",
+            pair,
+            argument=name,
+        )
+    if status == _STATUS_CANCELLED:  # Ctrl-C raised in the core; another signal's handler did not
+        raise KeyboardInterrupt
+    if status == _STATUS_UNVERIFIED:
+        raise PlanningFailed(
+            "the path found failed its final verification (a defect of the planner: please "
+            "report it with the problem)",
+            None,
+        )
+    if status == _STATUS_NO_PATH:
+        clearances = checker._clearance(ends)[0]
+        blocking, share = _blocking_pair(checker, refused, started + timeout)
+        raise PlanningFailed(
+            f"no path found within the timeout of {timeout:g} s ({stats[4]} iterations, "
+            f"{stats[6]} nodes); neither q_start nor q_goal is in "
+            f"collision (clearances {clearances[0]:.4g} m and {clearances[1]:.4g} m)"
+            f"{share}; raise timeout, or lower the margin or move the obstacles",
+            blocking,
+        )
+    return _result(path, started, stats, spent)
+
+
+def _arrays(checker: CollisionChecker) -> tuple[Any, ...]:
+    """The core's arrays of a checker's problem (kept on it: they cost more than a plan).
+
+    (lower, upper, weights, source, scale, shift): the sampling box, the sweep bounds
+    and the core's coordinates from the arm's.
+    """
+    arrays: tuple[Any, ...] | None = getattr(checker, "_plan_arrays", None)
+    if arrays is None:
+        arm = checker.arm
+        lower = np.ascontiguousarray(np.where(np.isfinite(arm.lower), arm.lower, -_WRAP))
+        upper = np.ascontiguousarray(np.where(np.isfinite(arm.upper), arm.upper, _WRAP))
+        arrays = (lower, upper, _weights(checker), *_expansion(checker))
+        checker._plan_arrays = arrays
+    return arrays
+
+
+def _weights(checker: CollisionChecker) -> FloatArray:
+    """The sweep bounds per pair, shape ``(S + P, n)``: shapes' rows, then self pairs'."""
+    shapes = checker.motion_weights()
+    pairs = checker._pair_weights()
+    if not checker.self_collision:  # the self pairs are not checked: they set no piece count
+        pairs = np.zeros_like(pairs)
+    return np.ascontiguousarray(np.vstack([shapes, pairs]), dtype=np.float64)
+
+
+def _expansion(checker: CollisionChecker) -> tuple[Any, FloatArray, FloatArray]:
+    """(source, scale, shift) of the core's coordinates from the arm's (empty: the same)."""
+    core = checker._core_model
+    if core.source is None:
+        return np.empty(0, np.int32), np.empty(0), np.empty(0)
+    assert core.scale is not None and core.shift is not None
+    return (
+        np.ascontiguousarray(core.source, dtype=np.int32),
+        np.ascontiguousarray(core.scale, dtype=np.float64),
+        np.ascontiguousarray(core.shift, dtype=np.float64),
+    )
+
+
+def _blocking_pair(
+    checker: CollisionChecker, refused: FloatArray, deadline: float
+) -> tuple[tuple[str, str] | None, str]:
+    """The pair nearest most often where steps were refused, checked until the deadline."""
+    counts: dict[tuple[str, str], int] = {}
+    seen = 0
+    samples = refused[::-1]
+    for lo in range(0, len(samples), 8):  # newest first, 8 clearances a batch
+        # The first batch always (microseconds): a loaded machine may reach the
+        # report's deadline before it, and the report would then name no pair.
+        if lo and time.perf_counter() > deadline:
             break
-    found = time.perf_counter()
-    path = planner.shortcut(path, rng, shortcuts)
-    path[0], path[-1] = start, goal
-    return _result(path, started, found, iterations)
+        _, arm, other = checker._clearance(np.ascontiguousarray(samples[lo : lo + 8]))
+        for a, o in zip(arm.tolist(), other.tolist(), strict=True):
+            pair = checker.pair_names(int(a), int(o))
+            if pair != ("", ""):
+                counts[pair] = counts.get(pair, 0) + 1
+                seen += 1
+    if not counts:
+        return None, ""
+    pair = max(counts, key=lambda key: counts[key])
+    return pair, (
+        f"; the pair nearest where the trees' steps were refused, in {counts[pair]} of "
+        f"{seen} such configurations"
+    )
 
 
 class PlannedPath(np.ndarray[Any, np.dtype[np.float64]]):
-    """The waypoints [rad] of :func:`plan_path`, shape ``(K, n)`` (read-only), and its timing.
+    """The waypoints [rad] of :func:`plan_path`, shape ``(K, n)`` (read-only), and its statistics.
 
     An ``ndarray`` in every other way (a slice or a view keeps the attributes).
 
@@ -372,33 +235,64 @@ class PlannedPath(np.ndarray[Any, np.dtype[np.float64]]):
             (the straight segment, or the trees' connection), before shortcuts.
         planning_time: Seconds from the call to the return.
         iterations: RRT-Connect iterations (0: the straight segment was free).
+        checks: Configurations the checker was asked about (every piece of
+            every motion tried, its refinements included).
+        nodes: Nodes of the two trees (2: the straight segment was free).
+        shortcut_time: Seconds spent shortcutting (random shortcuts and the
+            greedy pass).
+        verified: Whether every segment was proven free once more, as it is
+            returned, before the deadline (each was proven as it was added).
     """
 
     time_to_first_solution: float
     planning_time: float
     iterations: int
+    checks: int
+    nodes: int
+    shortcut_time: float
+    verified: bool
 
     def __reduce__(self) -> tuple[Any, ...]:
-        # ndarray's own pickle drops the attributes: rebuild through _result's fields.
-        timing = (self.time_to_first_solution, self.planning_time, self.iterations)
-        return (_rebuild_path, (np.array(self), *timing))
+        # ndarray's own pickle drops the attributes: rebuild through _rebuild_path.
+        return (_rebuild_path, (np.array(self), self._fields()))
+
+    def _fields(self) -> dict[str, Any]:
+        return {name: getattr(self, name) for name in _FIELDS}
 
     def __array_finalize__(self, obj: Any) -> None:
-        self.time_to_first_solution = float(getattr(obj, "time_to_first_solution", math.nan))
-        self.planning_time = float(getattr(obj, "planning_time", math.nan))
-        self.iterations = int(getattr(obj, "iterations", 0))
+        for name, (kind, default) in _FIELDS.items():
+            setattr(self, name, kind(getattr(obj, name, default)))
 
 
-def _result(path: list[FloatArray], started: float, found: float, iterations: int) -> PlannedPath:
+_FIELDS: dict[str, tuple[Any, Any]] = {
+    "time_to_first_solution": (float, math.nan),
+    "planning_time": (float, math.nan),
+    "iterations": (int, 0),
+    "checks": (int, 0),
+    "nodes": (int, 0),
+    "shortcut_time": (float, 0.0),
+    "verified": (bool, False),
+}
+
+
+def _result(path: FloatArray, started: float, stats: Any, spent: float) -> PlannedPath:
+    """A :class:`PlannedPath` of the core's path and statistics (``spent``: seconds before it)."""
+    first, _, shortcut_seconds, _, iterations, checks, nodes, verified = stats
     out = frozen(np.array(path, dtype=np.float64)).view(PlannedPath)
-    out.time_to_first_solution = found - started
+    out.time_to_first_solution = spent + float(first)
     out.planning_time = time.perf_counter() - started
-    out.iterations = iterations
+    out.iterations = int(iterations)
+    out.checks = int(checks)
+    out.nodes = int(nodes)
+    out.shortcut_time = float(shortcut_seconds)
+    out.verified = bool(verified)
     return out
 
 
-def _rebuild_path(q: FloatArray, first: float, total: float, iterations: int) -> PlannedPath:
-    """Unpickle a :class:`PlannedPath` (read-only, its timing kept)."""
+def _rebuild_path(q: FloatArray, fields: dict[str, Any]) -> PlannedPath:
+    """Unpickle a :class:`PlannedPath` (read-only, its statistics kept)."""
     out = frozen(np.array(q, dtype=np.float64)).view(PlannedPath)
-    out.time_to_first_solution, out.planning_time, out.iterations = first, total, iterations
+    for name, value in fields.items():
+        if name in _FIELDS:
+            setattr(out, name, _FIELDS[name][0](value))
     return out

@@ -1,0 +1,110 @@
+// cukekin._col_core.plan_path: RRT-Connect and shortcutting in one compiled call.
+//
+// Thin: the Python layer (cukekin.collision._planner) validates the problem and builds
+// the arrays; this file checks their sizes. The GIL is released for the whole plan, which
+// stops on Ctrl-C (bindings/interrupt.hpp) and at its deadline.
+#include "bindings/plan.hpp"
+
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/tuple.h>
+
+#include <cstdint>
+#include <tuple>
+#include <vector>
+
+#include "bindings/interrupt.hpp"
+#include "bindings/ndarray.hpp"
+#include "collision/checker.hpp"
+#include "common/parallel.hpp"
+#include "plan/planner.hpp"
+
+namespace nb = nanobind;
+
+namespace cukekin::bindings {
+
+namespace {
+
+using Array = nb::ndarray<nb::numpy, double>;
+
+// A (rows, n) array that owns `values` (moved in).
+Array matrix(std::vector<double>&& values, std::size_t n) {
+  auto* owned = new std::vector<double>(std::move(values));
+  nb::capsule own(owned, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
+  const std::size_t rows = n == 0 ? 0 : owned->size() / n;
+  return Array(owned->data(), {rows, n}, own);
+}
+
+}  // namespace
+
+void bind_plan(nb::module_& m) {
+  m.def(
+      "plan_path",
+      [](const col::Checker& checker, In<double> start, In<double> goal, In<double> lower,
+         In<double> upper, In<double> weights, In<std::int32_t> source, In<double> scale,
+         In<double> shift, double margin, bool self_collision, std::uint64_t seed, double step,
+         std::size_t shortcuts, double search_seconds, double seconds) {
+        const std::size_t n = start.size();
+        const auto nq = static_cast<std::size_t>(checker.nq());
+        require(n > 0 && goal.size() == n && lower.size() == n && upper.size() == n,
+                "plan_path: start, goal, lower, upper are (n,)");
+        require(weights.size() == (checker.arm_count() + checker.pair_count()) * n,
+                "plan_path: weights is (arm_count + pair_count, n)");
+        require(source.size() == 0 || (source.size() == nq && scale.size() == nq &&
+                                       shift.size() == nq),
+                "plan_path: source, scale, shift are (nq,) or empty");
+        require(source.size() != 0 || n == nq, "plan_path: n == nq without source");
+        for (std::size_t c = 0; c < source.size(); ++c)
+          require(source.data()[c] >= 0 && static_cast<std::size_t>(source.data()[c]) < n,
+                  "plan_path: source indices in [0, n)");
+        require(step > 0 && search_seconds >= 0 && seconds >= search_seconds,
+                "plan_path: step > 0, 0 <= search_seconds <= seconds");
+        plan::Problem problem;
+        problem.checker = &checker;
+        problem.n = n;
+        if (source.size() != 0) {
+          problem.source = source.data();
+          problem.scale = scale.data();
+          problem.shift = shift.data();
+        }
+        problem.weights = weights.data();
+        problem.margin = margin;
+        problem.self = self_collision;
+        problem.lower = lower.data();
+        problem.upper = upper.data();
+        problem.start = start.data();
+        problem.goal = goal.data();
+        plan::Options options;
+        options.seed = seed;
+        options.step = step;
+        options.shortcuts = shortcuts;
+        options.search_seconds = search_seconds;
+        options.seconds = seconds;
+        options.threads = worker_count();
+        Interrupt interrupt;
+        plan::Result result;
+        {
+          nb::gil_scoped_release release;
+          result = plan::plan(problem, options, &interrupt);
+        }
+        interrupt.raise_if_stopped();
+        const plan::Stats& s = result.stats;
+        auto stats = std::make_tuple(s.first_solution, s.seconds, s.shortcut_seconds,
+                                     s.verify_seconds, s.iterations, s.checks, s.nodes,
+                                     s.verified);
+        return std::make_tuple(static_cast<int>(result.status), matrix(std::move(result.path), n),
+                               matrix(std::move(result.refused), n), stats);
+      },
+      nb::arg("checker"), nb::arg("start"), nb::arg("goal"), nb::arg("lower"), nb::arg("upper"),
+      nb::arg("weights"), nb::arg("source"), nb::arg("scale"), nb::arg("shift"),
+      nb::arg("margin"), nb::arg("self_collision"), nb::arg("seed"), nb::arg("step"),
+      nb::arg("shortcuts"), nb::arg("search_seconds"), nb::arg("seconds"),
+      "RRT-Connect from start to goal (n,) in the box [lower, upper], then shortcuts: "
+      "(status 0 solved / 1 no path / 2 cancelled / 3 unverified / 4 start collides / 5 "
+      "goal collides, path (K, n), refused "
+      "(R, n), (first_solution, seconds, shortcut_seconds, verify_seconds, iterations, "
+      "checks, nodes, verified)). weights (arm_count + pair_count, n): the sweep bounds; "
+      "source, scale, shift (nq,) or empty: the checker's coordinates from the arm's.");
+}
+
+}  // namespace cukekin::bindings

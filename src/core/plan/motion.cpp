@@ -1,0 +1,157 @@
+// Straight motions proven free piece by piece, the likeliest collision first (motion.hpp).
+#include "plan/motion.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <thread>
+
+namespace cukekin::plan {
+
+Motion::Motion(const Problem& problem, Clock::time_point deadline, std::size_t threads,
+               Cancel* cancel)
+    : p_(problem), deadline_(deadline), threads_(std::max<std::size_t>(1, threads)),
+      cancel_(cancel) {
+  width_ = p_.checker->arm_count() + p_.checker->pair_count();
+  bound_.assign(width_, 0.0);
+  delta_.assign(p_.n, 0.0);
+  main_.q.assign(p_.n, 0.0);
+  main_.core.assign(static_cast<std::size_t>(p_.checker->nq()), 0.0);
+  main_.extra.assign(width_, 0.0);
+}
+
+int Motion::test(Scratch& s, const double* a, const double* delta, double t, double half,
+                 bool plain) {
+  if (Clock::now() > deadline_ || cancel_requested(cancel_)) return -1;
+  for (std::size_t i = 0; i < p_.n; ++i) s.q[i] = a[i] + t * delta[i];
+  const double* q = s.q.data();
+  if (p_.source != nullptr) {
+    for (std::size_t c = 0; c < s.core.size(); ++c)
+      s.core[c] = p_.scale[c] * s.q[static_cast<std::size_t>(p_.source[c])] + p_.shift[c];
+    q = s.core.data();
+  }
+  ++s.checks;
+  if (plain) return p_.checker->free_one(q, p_.margin, p_.self) ? 1 : 0;
+  for (std::size_t j = 0; j < width_; ++j) s.extra[j] = bound_[j] * half + kGJKSlack;
+  return p_.checker->free_one(q, p_.margin, p_.self, s.extra.data()) ? 1 : 0;
+}
+
+Verdict Motion::piece(Scratch& s, const double* a, const double* delta, double t0, double width,
+                      int level, int refine) {
+  const double middle = t0 + 0.5 * width;
+  const int swept = test(s, a, delta, middle, 0.5 * width, false);
+  if (swept < 0) return Verdict::out_of_time;
+  if (swept == 1) return Verdict::free;
+  // Not proven: a collision at the middle itself ends the motion, else its two halves.
+  const int at = test(s, a, delta, middle, 0.0, true);
+  if (at < 0) return Verdict::out_of_time;
+  if (at == 0) return Verdict::blocked;
+  if (level >= refine) return Verdict::unproven;
+  const double half = 0.5 * width;
+  const Verdict v = piece(s, a, delta, t0, half, level + 1, refine);
+  if (v != Verdict::free) return v;
+  return piece(s, a, delta, middle, half, level + 1, refine);
+}
+
+bool Motion::at_margin(const double* q) {
+  std::vector<double>& core = main_.core;
+  const double* values = q;
+  if (p_.source != nullptr) {
+    for (std::size_t c = 0; c < core.size(); ++c)
+      core[c] = p_.scale[c] * q[static_cast<std::size_t>(p_.source[c])] + p_.shift[c];
+    values = core.data();
+  }
+  ++checks_;
+  return p_.checker->free_one(values, p_.margin, p_.self);
+}
+
+void Motion::refuse(const Scratch& s) {
+  if (refused_.size() == 64) refused_.erase(refused_.begin());
+  refused_.push_back(s.q);
+}
+
+Verdict Motion::check(const double* a, const double* b, int refine) {
+  double most = 0;
+  for (std::size_t i = 0; i < p_.n; ++i) delta_[i] = b[i] - a[i];
+  for (std::size_t j = 0; j < width_; ++j) {
+    const double* w = p_.weights + j * p_.n;
+    double sum = 0;
+    for (std::size_t i = 0; i < p_.n; ++i) sum += w[i] * std::abs(delta_[i]);
+    bound_[j] = sum;
+    most = std::max(most, sum);
+  }
+  const double wanted = std::ceil(most / (2.0 * kSlack));
+  // A motion of a joint value's size (1e6 rad, checked by the Python layer) stays countable.
+  const std::size_t count = static_cast<std::size_t>(std::clamp(wanted, 1.0, 1e9));
+  const double width = 1.0 / static_cast<double>(count);
+  int bits = 0;
+  while ((std::size_t{1} << bits) < count) ++bits;
+  const std::size_t size = std::size_t{1} << bits;
+  // The k-th piece of the raked order is the bit reversal of k (k = size: piece 0, last),
+  // computed as it goes: a motion of many pieces needs no list of them.
+  const auto reversed = [bits, size](std::size_t k) {
+    const std::size_t key = k & (size - 1);
+    std::size_t r = 0;
+    for (int i = 0; i < bits; ++i) r |= ((key >> i) & 1U) << (bits - 1 - i);
+    return r;
+  };
+  if (count < kParallelPieces || threads_ <= 1) {
+    const std::size_t before = main_.checks;
+    for (std::size_t k = 1; k <= size; ++k) {
+      const std::size_t r = reversed(k);
+      if (r >= count) continue;
+      const Verdict v = piece(main_, a, delta_.data(), r * width, width, 0, refine);
+      if (v != Verdict::free) {
+        checks_ += main_.checks - before;
+        if (v != Verdict::out_of_time) refuse(main_);
+        return v;
+      }
+    }
+    checks_ += main_.checks - before;
+    return Verdict::free;
+  }
+  // Many pieces: the threads take the raked order in turn, and stop at the first failure
+  // any of them finds (the verdict is the same; only which failure is kept may differ).
+  const std::size_t workers = std::min(threads_, count / (kParallelPieces / 4));
+  std::atomic<int> failed{static_cast<int>(Verdict::free)};
+  std::vector<Scratch> scratch(workers, main_);
+  for (auto& s : scratch) s.checks = 0;
+  const auto work = [&](std::size_t t) {
+    Scratch& s = scratch[t];
+    for (std::size_t k = 1 + t; k <= size; k += workers) {
+      const std::size_t r = reversed(k);
+      if (r >= count) continue;
+      if (failed.load(std::memory_order_relaxed) != static_cast<int>(Verdict::free)) return;
+      const Verdict v = piece(s, a, delta_.data(), r * width, width, 0, refine);
+      if (v != Verdict::free) {
+        int expected = static_cast<int>(Verdict::free);
+        failed.compare_exchange_strong(expected, static_cast<int>(v));
+        return;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < workers; ++t) {
+    try {
+      pool.emplace_back(work, t);
+    } catch (...) {  // no thread to be had: this one takes the rest below
+      break;
+    }
+  }
+  // The caller's thread: its own share, then the shares of the threads that did not start.
+  for (std::size_t t = 0; t < workers; ++t)
+    if (t == 0 || t > pool.size()) work(t);
+  for (auto& thread : pool) thread.join();
+  for (const auto& s : scratch) checks_ += s.checks;
+  const auto verdict = static_cast<Verdict>(failed.load());
+  if (verdict == Verdict::blocked || verdict == Verdict::unproven) {
+    for (const auto& s : scratch)
+      if (s.checks != 0) {
+        refuse(s);
+        break;
+      }
+  }
+  return verdict;
+}
+
+}  // namespace cukekin::plan

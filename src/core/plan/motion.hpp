@@ -1,0 +1,72 @@
+// Straight joint-space motions proven free on the exact geometry, with early exit.
+//
+// A motion a -> b moves the shapes of pair j (an arm shape and the scene, or a self pair)
+// toward each other by at most B_j = W_j . |b - a| (plan/planner.hpp's weights). A piece
+// [t0, t0 + w] of it whose middle keeps the margin plus B_j w / 2 for every pair j keeps
+// the margin throughout: every configuration of it lies within w / 2 of the middle. The
+// motion is cut into pieces of about 2 slack of sweep, checked in bit-reversed order (the
+// middle first, then the quarters, ...: VAMP's rake, for one configuration at a time),
+// which meets a collision early. A piece whose test fails has its middle checked at the
+// margin itself (a collision: the motion is blocked, stop) and is otherwise cut in halves,
+// down to kRefine levels: near a tight end, or beside an obstacle within the slack.
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "plan/planner.hpp"
+
+namespace cukekin::plan {
+
+using Clock = std::chrono::steady_clock;
+
+enum class Verdict { free, blocked, unproven, out_of_time };
+
+class Motion {
+ public:
+  static constexpr double kSlack = 0.04;      // [m] the coarse pieces' half sweep
+  static constexpr double kGJKSlack = 1e-5;   // [m] coal's yes/no answers: GJK's tolerance
+  static constexpr int kRefine = 14;          // levels of halves (1/16384 of the slack)
+  static constexpr std::size_t kParallelPieces = 256;  // pieces worth threads
+
+  Motion(const Problem& problem, Clock::time_point deadline, std::size_t threads,
+         Cancel* cancel);
+
+  // Whether the motion a -> b (n each) is proven free; `refine`: levels of halves.
+  Verdict check(const double* a, const double* b, int refine = kRefine);
+  // Whether the configuration q (n) keeps the margin (a check, counted; no deadline).
+  bool at_margin(const double* q);
+  void set_deadline(Clock::time_point deadline) { deadline_ = deadline; }
+  bool stopped() { return Clock::now() > deadline_ || cancelled(); }
+  bool cancelled() { return cancel_requested(cancel_); }
+  std::size_t checks() const { return checks_; }
+  // The configurations where motions failed (the newest last, 64 at most).
+  const std::vector<std::vector<double>>& refused() const { return refused_; }
+
+ private:
+  struct Scratch {  // one thread's buffers
+    std::vector<double> q, core, extra;
+    std::size_t checks = 0;
+  };
+  // 1: the configuration at t keeps the margin plus bound * half + GJK slack; 0: not;
+  // -1: out of time or cancelled.
+  int test(Scratch& s, const double* a, const double* delta, double t, double half,
+           bool plain);
+  Verdict piece(Scratch& s, const double* a, const double* delta, double t0, double width,
+                int level, int refine);
+  void refuse(const Scratch& s);
+
+  const Problem& p_;
+  Clock::time_point deadline_;
+  std::size_t threads_;
+  Cancel* cancel_;
+  std::size_t width_ = 0;  // arm_count + pair_count
+  std::vector<double> bound_, delta_;
+  Scratch main_;
+  std::size_t checks_ = 0;
+  std::vector<std::vector<double>> refused_;
+};
+
+}  // namespace cukekin::plan

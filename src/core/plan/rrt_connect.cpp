@@ -1,0 +1,218 @@
+// RRT-Connect (Kuffner and LaValle 2000) on proven motions, then shortcuts (planner.hpp).
+//
+// Two trees, from the start and from the goal, take turns: one grows a few steps toward a
+// random sample, the other then grows toward the first one's new node until it meets it
+// or is stopped. A tree's nodes lie at most `step` apart; the steps of one growth are
+// proven in order and the growth stops at the first that is not (motion.hpp), so nothing
+// is computed past it. Nodes of one growth lie on one line: the path keeps only the
+// corners, each segment the union of proven steps.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "plan/motion.hpp"
+#include "plan/planner.hpp"
+#include "plan/rng.hpp"
+#include "plan/shortcut.hpp"
+
+namespace cukekin::plan {
+
+namespace {
+
+struct Tree {
+  std::size_t n;
+  std::vector<double> q;             // nodes x n
+  std::vector<std::int64_t> parent;  // -1: the root
+  std::vector<std::int64_t> growth;  // the growth that added the node (its line)
+
+  Tree(std::size_t n_, const double* root) : n(n_), q(root, root + n_), parent{-1}, growth{-1} {}
+  std::size_t size() const { return parent.size(); }
+  const double* at(std::size_t k) const { return &q[k * n]; }
+
+  std::size_t nearest(const double* target) const {
+    std::size_t best = 0;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < size(); ++k) {
+      const double* x = at(k);
+      double d = 0;
+      for (std::size_t i = 0; i < n; ++i) d += (x[i] - target[i]) * (x[i] - target[i]);
+      if (d < best_d) {
+        best_d = d;
+        best = k;
+      }
+    }
+    return best;
+  }
+
+  // The nodes from `node` to the root, each a corner (the interior nodes of one growth's
+  // line left out).
+  std::vector<std::size_t> branch(std::size_t node) const {
+    std::vector<std::size_t> out{node};
+    std::int64_t child_growth = growth[node];
+    for (std::int64_t k = parent[node]; k >= 0; k = parent[static_cast<std::size_t>(k)]) {
+      const auto u = static_cast<std::size_t>(k);
+      if (parent[u] >= 0 && growth[u] == child_growth) continue;  // on the child's line
+      out.push_back(u);
+      child_growth = growth[u];
+    }
+    return out;
+  }
+};
+
+class Planner {
+ public:
+  Planner(const Problem& p, const Options& o, Cancel* cancel, Clock::time_point started)
+      : p_(p), o_(o), started_(started),
+        search_end_(started + to_duration(o.search_seconds)),
+        end_(started + to_duration(o.seconds)),
+        motion_(p, search_end_, o.threads, cancel), rng_(o.seed) {}
+
+  Result run() {
+    Result r;
+    const std::size_t n = p_.n;
+    if (!motion_.at_margin(p_.start) || !motion_.at_margin(p_.goal)) {
+      r.status = motion_.at_margin(p_.start) ? Status::goal_collides : Status::start_collides;
+      finish(r);
+      return r;
+    }
+    bool solved = motion_.check(p_.start, p_.goal) == Verdict::free;
+    std::vector<double> path;
+    if (solved) {
+      path.assign(p_.start, p_.start + n);
+      path.insert(path.end(), p_.goal, p_.goal + n);
+    } else {
+      solved = search(path, r.stats);
+    }
+    r.stats.nodes = trees_size_;
+    if (!solved) {
+      r.status = motion_.cancelled() ? Status::cancelled : Status::no_path;
+      finish(r);
+      return r;
+    }
+    r.stats.first_solution = seconds_since(started_);
+    motion_.set_deadline(end_);
+    // The straight line was proven as one motion; a tree's path as steps.
+    std::vector<bool> whole(path.size() / n - 1, r.stats.iterations == 0);
+    if (r.stats.iterations > 0) {
+      const auto t0 = Clock::now();
+      shortcut(path, n, motion_, rng_, o_.shortcuts, whole);
+      r.stats.shortcut_seconds = seconds_since(t0);
+    }
+    const auto t1 = Clock::now();
+    bool blocked = false;
+    r.stats.verified = verify(path, n, motion_, whole, blocked);
+    r.stats.verify_seconds = seconds_since(t1);
+    if (motion_.cancelled()) {
+      r.status = Status::cancelled;
+    } else if (blocked) {
+      r.status = Status::unverified;
+    } else {
+      r.status = Status::solved;
+      std::copy(p_.start, p_.start + n, path.begin());  // the ends exactly
+      std::copy(p_.goal, p_.goal + n, path.end() - static_cast<std::ptrdiff_t>(n));
+      r.path = std::move(path);
+    }
+    finish(r);
+    return r;
+  }
+
+ private:
+  static Clock::duration to_duration(double seconds) {
+    return std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(std::min(seconds, 1e9)));
+  }
+  static double seconds_since(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+  }
+
+  void finish(Result& r) {
+    r.stats.checks = motion_.checks();
+    r.stats.seconds = seconds_since(started_);
+    for (const auto& q : motion_.refused()) r.refused.insert(r.refused.end(), q.begin(), q.end());
+  }
+
+  // Grows `tree` toward `target` by steps, at most `steps` of them: (last node, reached).
+  std::pair<std::size_t, bool> grow(Tree& tree, const double* target, double steps) {
+    const std::size_t n = p_.n;
+    const std::size_t near = tree.nearest(target);
+    const double* from = tree.at(near);
+    double length = 0;
+    for (std::size_t i = 0; i < n; ++i) length += (target[i] - from[i]) * (target[i] - from[i]);
+    length = std::sqrt(length);
+    if (length == 0.0) return {near, true};
+    const double reach = std::min(length, steps * o_.step);
+    const auto count = static_cast<std::size_t>(std::max(1.0, std::ceil(reach / o_.step)));
+    const double scale = reach / length / static_cast<double>(count);
+    const std::int64_t id = growths_++;
+    std::size_t last = near;
+    std::vector<double>& point = point_;
+    point.resize(n);
+    for (std::size_t k = 1; k <= count; ++k) {
+      const bool end = k == count && reach == length;
+      // `from` may move as the tree grows: the base is read again through `near`.
+      const double* base = tree.at(near);
+      for (std::size_t i = 0; i < n; ++i)
+        point[i] = end ? target[i] : base[i] + static_cast<double>(k) * scale * (target[i] - base[i]);
+      if (motion_.check(tree.at(last), point.data()) != Verdict::free) return {last, false};
+      tree.q.insert(tree.q.end(), point.begin(), point.end());
+      tree.parent.push_back(static_cast<std::int64_t>(last));
+      tree.growth.push_back(id);
+      last = tree.size() - 1;
+      ++trees_size_;
+    }
+    return {last, reach == length};
+  }
+
+  bool search(std::vector<double>& path, Stats& stats) {
+    const std::size_t n = p_.n;
+    Tree trees[2] = {Tree(n, p_.start), Tree(n, p_.goal)};
+    trees_size_ = 2;
+    std::vector<double> target(n);
+    for (;;) {
+      if (motion_.stopped()) return false;
+      ++stats.iterations;
+      const bool forward = stats.iterations % 2 == 1;
+      Tree& a = trees[forward ? 0 : 1];
+      Tree& b = trees[forward ? 1 : 0];
+      for (std::size_t i = 0; i < n; ++i)
+        target[i] = p_.lower[i] + rng_.uniform() * (p_.upper[i] - p_.lower[i]);
+      const std::size_t node_a = grow(a, target.data(), o_.extend_steps).first;
+      const std::vector<double> meet(a.at(node_a), a.at(node_a) + n);
+      const auto [node_b, reached] =
+          grow(b, meet.data(), static_cast<double>(o_.connect_steps));
+      if (!reached) continue;
+      std::vector<std::size_t> from_a = a.branch(node_a), from_b = b.branch(node_b);
+      // The start's tree's branch runs from its meeting node to the start: reversed.
+      std::vector<std::size_t>& start_side = forward ? from_a : from_b;
+      std::vector<std::size_t>& goal_side = forward ? from_b : from_a;
+      const Tree& start_tree = trees[0];
+      const Tree& goal_tree = trees[1];
+      path.clear();
+      for (auto it = start_side.rbegin(); it != start_side.rend(); ++it)
+        path.insert(path.end(), start_tree.at(*it), start_tree.at(*it) + n);
+      for (std::size_t k = 1; k < goal_side.size(); ++k)  // the meeting node once
+        path.insert(path.end(), goal_tree.at(goal_side[k]), goal_tree.at(goal_side[k]) + n);
+      return true;
+    }
+  }
+
+  const Problem& p_;
+  const Options& o_;
+  Clock::time_point started_, search_end_, end_;
+  Motion motion_;
+  Rng rng_;
+  std::vector<double> point_;
+  std::int64_t growths_ = 0;
+  std::size_t trees_size_ = 0;
+};
+
+}  // namespace
+
+Result plan(const Problem& problem, const Options& options, Cancel* cancel) {
+  Planner planner(problem, options, cancel, Clock::now());
+  return planner.run();
+}
+
+}  // namespace cukekin::plan
