@@ -207,8 +207,10 @@ def test_a_timeout_names_the_pair_that_blocks_and_that_the_ends_are_free(
     problem: tuple[ck.CollisionChecker, np.ndarray],
 ) -> None:
     checker, goal = problem
+    # Steps of 1e-7 rad cannot cross the 2 rad between the ends in 0.3 s (1 mm steps did
+    # while the planner was Python); the straight line's collision is refused first.
     with pytest.raises(ck.PlanningFailed, match="neither q_start nor q_goal") as info:
-        ck.plan_path(checker, HOME, goal, timeout=0.3, step=1e-3, seed=0)
+        ck.plan_path(checker, HOME, goal, timeout=0.3, step=1e-7, seed=0)
     assert info.value.argument is None
     assert info.value.pair is not None  # the pair nearest where steps were refused
     names = {shape.name for shape in checker.shapes} | set(checker.scene.names)

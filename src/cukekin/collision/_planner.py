@@ -75,7 +75,7 @@ def plan_path(
         seed: Seed of the random samples, 0 <= seed < 2**64 (the same seed,
             the same path, when the call finishes within ``timeout``).
         step: Largest joint-space step [rad] > 0 between tree nodes (L2).
-        shortcuts: Random shortcut attempts, >= 0.
+        shortcuts: Random shortcut attempts, 0 <= shortcuts < 2**63.
 
     Returns:
         Waypoints [rad], shape ``(K, n)``, K >= 2, first row ``q_start`` and
@@ -110,11 +110,9 @@ def plan_path(
     if not (np.abs(ends) <= 1e6).all():
         raise InvalidArgumentError("q_start", "joint values within +-1e+06", "larger ones")
     timeout = as_float(timeout, "timeout", positive=True, unit="s")
-    seed = as_int(seed, "seed", minimum=0)
-    if seed >= _SEED_LIMIT:
-        raise InvalidArgumentError("seed", "an integer in [0, 2**64)", str(seed))
+    seed = as_int(seed, "seed", minimum=0, maximum=_SEED_LIMIT - 1)
     step = as_float(step, "step", positive=True, unit="rad")
-    shortcuts = as_int(shortcuts, "shortcuts", minimum=0)
+    shortcuts = as_int(shortcuts, "shortcuts", minimum=0, maximum=2**63 - 1)
     # The search stops a little before the deadline, to name the pair that blocked it.
     reserve = min(0.1 * timeout, 0.25)
     spent = time.perf_counter() - started

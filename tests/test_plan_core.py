@@ -1,0 +1,256 @@
+"""The compiled planner behind plan_path: seeds, deadlines, Ctrl-C, exact paths, any arm."""
+
+from __future__ import annotations
+
+import itertools
+import math
+import re
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cukekin as ck
+from tests.robots import PANDA_URDF, robot_arm, robot_file
+from tests.sigint import interrupt_script
+
+DENSE = 0.002  # [rad] the dense exact check of every returned path
+HOME = np.array([-1.5, 1.5, -1.5, 1.5])
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def dense_free(checker: ck.CollisionChecker, path: np.ndarray) -> bool:
+    """Every configuration every 0.002 rad along the polyline is free (the checker's ``free``)."""
+    for a, b in itertools.pairwise(path):
+        steps = max(2, math.ceil(float(np.abs(b - a).max()) / DENSE) + 1)
+        s = np.linspace(0.0, 1.0, steps)[:, None]
+        if not checker.free(a + s * (b - a)).all():
+            return False
+    return True
+
+
+def _panda_scene() -> ck.Scene:
+    """A table under the Panda and a shelf of boards in front of it, a fruit on a board."""
+    scene = ck.Scene()
+    scene.add_box((0.45, 0.0, -0.03), (1.3, 1.6, 0.04), name="table")
+    scene.add_box((0.77, -0.4, 0.45), (0.3, 0.02, 0.9), name="shelf_left")
+    scene.add_box((0.77, 0.4, 0.45), (0.3, 0.02, 0.9), name="shelf_right")
+    scene.add_box((0.92, 0.0, 0.45), (0.02, 0.8, 0.9), name="shelf_back")
+    for k, z in enumerate((0.1, 0.4, 0.65)):
+        scene.add_box((0.77, 0.0, z), (0.3, 0.8, 0.02), name=f"board{k}")
+    scene.add_sphere((0.74, 0.1, 0.45), 0.03, name="fruit")
+    return scene
+
+
+def _panda(arm: ck.Arm | None = None) -> ck.CollisionChecker:
+    urdf = robot_file(PANDA_URDF)
+    return ck.CollisionChecker(
+        arm if arm is not None else robot_arm("panda"),
+        _panda_scene(),
+        package_dirs=[urdf.parents[4]],
+        srdf=urdf.parents[1] / "srdf" / "panda.srdf",
+    )
+
+
+def _blocked_pairs(checker: ck.CollisionChecker, count: int, seed: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """``count`` free start/goal pairs whose straight segment collides."""
+    arm = checker.arm
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(arm.lower, arm.upper, (400, arm.n))
+    free = q[checker.free(q)]
+    out = []
+    for a, b in itertools.pairwise(free[::2]):
+        if len(out) == count:
+            break
+        if not checker.check_segment(a, b).ok:
+            out.append((a, b))
+    assert len(out) == count
+    return out
+
+
+@pytest.fixture(scope="module")
+def panda() -> ck.CollisionChecker:
+    return _panda()
+
+
+@pytest.fixture(scope="module")
+def row_problem() -> tuple[ck.CollisionChecker, np.ndarray]:
+    """The cucumber arm from its home to before a fruit behind another: the line collides."""
+    arm = ck.CucumberArm()
+    row = ck.plant_row(seed=5)
+    checker = ck.CollisionChecker(arm, row.scene)
+    for center in row.fruit_centers:
+        goal = np.asarray(arm.ik(center - (0.1, 0.0, 0.0)).q)
+        if np.isfinite(goal).all() and checker.free(goal) and not checker.check_segment(HOME, goal).ok:
+            return checker, goal
+    raise AssertionError("no fruit whose straight approach collides")
+
+
+def test_the_same_seed_gives_the_same_path_and_statistics(panda: ck.CollisionChecker) -> None:
+    for k, (a, b) in enumerate(_blocked_pairs(panda, 3, seed=1)):
+        first = ck.plan_path(panda, a, b, timeout=30.0, seed=k)
+        again = ck.plan_path(panda, a, b, timeout=30.0, seed=k)
+        np.testing.assert_array_equal(first, again)
+        assert (first.iterations, first.checks, first.nodes) == (
+            again.iterations,
+            again.checks,
+            again.nodes,
+        )
+        assert first.iterations >= 1 and first.checks > 0 and first.nodes >= 3
+
+
+def test_every_path_passes_the_dense_exact_check_on_the_mimic_panda(
+    panda: ck.CollisionChecker,
+) -> None:
+    # The example-robot-data Panda: meshes, its SRDF, and panda_finger_joint2 mimicking
+    # joint1 (the planner expands each configuration onto the core's mimic-free model).
+    assert panda.arm.n == 8
+    for k, (a, b) in enumerate(_blocked_pairs(panda, 4, seed=2)):
+        path = ck.plan_path(panda, a, b, timeout=30.0, seed=k)
+        np.testing.assert_array_equal(path[[0, -1]], np.stack([a, b]))
+        assert path.verified and dense_free(panda, path), k
+        assert panda.arm.within_limits(path).all()
+
+
+def test_the_statistics_add_up(row_problem: tuple[ck.CollisionChecker, np.ndarray]) -> None:
+    checker, goal = row_problem
+    path = ck.plan_path(checker, HOME, goal, timeout=30.0, seed=0)
+    assert 0.0 < path.time_to_first_solution <= path.planning_time
+    assert 0.0 <= path.shortcut_time <= path.planning_time
+    assert path.iterations >= 1 and path.checks >= path.iterations and path.nodes >= 3
+    assert dense_free(checker, path)
+    straight = ck.plan_path(ck.CollisionChecker(ck.CucumberArm(), ck.Scene()), HOME, goal)
+    assert (straight.iterations, straight.nodes, straight.shortcut_time) == (0, 0, 0.0)
+    assert straight.verified and straight.checks >= 3  # the two ends and the line's pieces
+
+
+def test_a_locked_finger_panda_plans() -> None:
+    # The fingers fixed in the URDF (what locking a joint leaves in the model): 7 joints.
+    urdf = robot_file(PANDA_URDF)
+    text = urdf.read_text()
+    for joint in ("panda_finger_joint1", "panda_finger_joint2"):
+        text = re.sub(
+            rf'(<joint name="{joint}" )type="prismatic"', r'\1type="fixed"', text
+        )
+    text = re.sub(r"\s*<mimic [^>]*/>", "", text)
+    arm = ck.Arm.from_urdf(text, tool_frame="panda_hand")
+    assert arm.n == 7
+    checker = _panda(arm)
+    for k, (a, b) in enumerate(_blocked_pairs(checker, 2, seed=3)):
+        path = ck.plan_path(checker, a, b, timeout=30.0, seed=k)
+        assert path.shape[1] == 7 and dense_free(checker, path)
+
+
+def test_the_timeout_holds_whatever_phase_it_falls_in(
+    row_problem: tuple[ck.CollisionChecker, np.ndarray],
+) -> None:
+    # Timeouts from 10 us to 0.1 s end the search, the shortcuts or the verification: the
+    # call returns within its timeout (and a little Python around the core), and what it
+    # returns is free.
+    checker, goal = row_problem
+    for timeout in np.geomspace(1e-5, 0.1, 13):
+        started = time.perf_counter()
+        try:
+            path = ck.plan_path(checker, HOME, goal, timeout=float(timeout), seed=3, step=0.01)
+        except ck.PlanningFailed as failure:
+            assert "timeout" in str(failure)
+        else:
+            assert dense_free(checker, path)
+        assert time.perf_counter() - started < timeout + 0.05, timeout
+
+
+def _run(script: str) -> str:
+    done = subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(script)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=ROOT,
+    )
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+def test_a_problem_it_cannot_solve_stops_at_a_tiny_timeout() -> None:
+    # Steps of 1e-9 rad cannot cross the 2 rad between the ends: the trees grow until the
+    # deadline (in a fresh process: no warm caches); each call must end within its timeout.
+    out = _run(
+        """
+        import time
+        import numpy as np
+        import cukekin as ck
+        arm = ck.CucumberArm()
+        row = ck.plant_row(seed=5)
+        checker = ck.CollisionChecker(arm, row.scene)
+        start = np.array([-1.5, 1.5, -1.5, 1.5])
+        goals = [arm.ik(center - (0.1, 0.0, 0.0)).q for center in row.fruit_centers]
+        goal = next(
+            g for g in goals
+            if np.isfinite(g).all() and checker.free(g) and not checker.check_segment(start, g).ok
+        )
+        for timeout in (1e-4, 1e-3, 0.01, 0.05):
+            started = time.perf_counter()
+            try:
+                ck.plan_path(checker, start, goal, timeout=timeout, step=1e-9)
+            except ck.PlanningFailed as failure:
+                print("failed", failure.argument, timeout, time.perf_counter() - started)
+        """
+    )
+    lines = [line.split() for line in out.splitlines()]
+    assert len(lines) == 4, out
+    for word, argument, timeout, elapsed in lines:
+        assert (word, argument) == ("failed", "None")
+        assert float(elapsed) < float(timeout) + 0.03, out
+
+
+def test_ctrl_c_stops_the_planner() -> None:
+    code, out, err, sent = interrupt_script(
+        textwrap.dedent(
+            """
+            import time
+            import numpy as np
+            import cukekin as ck
+            arm = ck.CucumberArm()
+            row = ck.plant_row(seed=5)
+            checker = ck.CollisionChecker(arm, row.scene)
+            start = np.array([-1.5, 1.5, -1.5, 1.5])
+            goals = [arm.ik(center - (0.1, 0.0, 0.0)).q for center in row.fruit_centers]
+            goal = next(
+                g for g in goals
+                if np.isfinite(g).all() and checker.free(g)
+                and not checker.check_segment(start, g).ok
+            )
+            print("ready", flush=True)
+            try:
+                ck.plan_path(checker, start, goal, timeout=60.0, step=1e-9)
+            except KeyboardInterrupt:
+                print("interrupted", time.monotonic(), flush=True)
+            """
+        )
+    )
+    assert code == 0, err
+    word, when = out.split()
+    assert word == "interrupted" and float(when) - sent < 1.0
+
+
+def test_bad_options_name_the_argument(row_problem: tuple[ck.CollisionChecker, np.ndarray]) -> None:
+    checker, goal = row_problem
+    with pytest.raises(ck.InvalidArgumentError, match="seed"):
+        ck.plan_path(checker, HOME, goal, seed=2**64)
+    with pytest.raises(ck.InvalidArgumentError, match="shortcuts"):
+        ck.plan_path(checker, HOME, goal, shortcuts=2**70)
+    for name in ("step", "timeout"):
+        for value in (math.nan, -1.0, 0.0):
+            with pytest.raises(ck.CukekinError, match=name):
+                ck.plan_path(checker, HOME, goal, **{name: value})
+    with pytest.raises(ck.CukekinError, match="q_start"):
+        ck.plan_path(checker, np.full(4, np.nan), goal)
+    with pytest.raises(ck.CukekinError, match="q_goal"):
+        ck.plan_path(checker, HOME, goal[:3])
+    # A huge step is fine: one long growth toward each sample, the usual path.
+    path = ck.plan_path(checker, HOME, goal, step=1e3, timeout=60.0, seed=1)
+    assert dense_free(checker, path)
