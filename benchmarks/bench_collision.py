@@ -343,79 +343,175 @@ def _has_ompl() -> bool:
     return True
 
 
-class Planning:
-    """plan_path against OMPL's RRTConnect on plant-row problems (home to 10 cm before a fruit).
+PANDA_PROBLEMS = 12
 
-    ``blocked`` and ``all``: the cucumber arm (:func:`problems`); ``ur5``: the UR5 with
-    its meshes (:func:`ur5_problems`).
+
+def panda_scene() -> ck.Scene:
+    """A table, a 7-box shelf, 6 vertical stems and 6 fruit before the Panda (its base at 0)."""
+    scene = ck.Scene()
+    scene.add_box((0.45, 0.0, -0.03), (1.3, 1.6, 0.04), name="table")
+    x, depth, width, height = 0.62, 0.3, 0.8, 0.9
+    scene.add_box((x + depth / 2, -width / 2, height / 2), (depth, 0.02, height), name="left")
+    scene.add_box((x + depth / 2, width / 2, height / 2), (depth, 0.02, height), name="right")
+    scene.add_box((x + depth, 0.0, height / 2), (0.02, width, height), name="back")
+    for k, z in enumerate((0.1, 0.4, 0.65, height)):
+        scene.add_box((x + depth / 2, 0.0, z), (depth, width, 0.02), name=f"board{k}")
+    for k in range(6):
+        y = -0.55 + 0.22 * k
+        scene.add_capsule((0.4, y, 0.0), (0.4, y, 0.8), 0.01, name=f"stem{k}")
+        scene.add_sphere((x + 0.12, -0.3 + 0.12 * k, 0.5 + 0.05 * (k % 2)), 0.03, name=f"fruit{k}")
+    return scene
+
+
+def panda_problems(
+    count: int = PANDA_PROBLEMS,
+) -> list[tuple[ck.CollisionChecker, np.ndarray, np.ndarray, bool]]:
+    """(checker, start, goal, straight line collides) on the example-robot-data Panda.
+
+    Its meshes, its SRDF and its mimic finger, among :func:`panda_scene`; seeded free
+    start/goal pairs, three quarters of them with a colliding straight line.
+    """
+    urdf = _urdf_path("panda")
+    arm = ck.Arm.from_urdf(urdf, "panda_hand")
+    checker = ck.CollisionChecker(
+        arm,
+        panda_scene(),
+        package_dirs=[urdf.parents[4]],
+        srdf=urdf.parents[1] / "srdf" / "panda.srdf",
+    )
+    rng = np.random.default_rng(0)
+    q = rng.uniform(arm.lower, arm.upper, (40 * count, arm.n))
+    free = q[checker.free(q)]
+    blocked_count = 3 * count // 4
+    blocked: list[tuple[ck.CollisionChecker, np.ndarray, np.ndarray, bool]] = []
+    clear: list[tuple[ck.CollisionChecker, np.ndarray, np.ndarray, bool]] = []
+    for k in range(0, free.shape[0] - 1, 2):
+        a, b = free[k], free[k + 1]
+        collides = not checker.check_segment(a, b).ok
+        bucket, limit = (blocked, blocked_count) if collides else (clear, count - blocked_count)
+        if len(bucket) < limit:
+            bucket.append((checker, a, b, collides))
+        if len(blocked) + len(clear) == count:
+            break
+    return blocked + clear
+
+
+PLANNERS = ("ours", "python", "ompl")
+
+
+class Planning:
+    """plan_path against its Python predecessor and OMPL's RRTConnect, in the same run.
+
+    ``blocked`` and ``all``: the cucumber arm from its home to 10 cm before a fruit of a
+    plant row (:func:`problems`); ``ur5``: the UR5 with its meshes and the default gripper
+    (:func:`ur5_problems`); ``panda``: the example-robot-data Panda among a shelf and a
+    table (:func:`panda_problems`). Per planner: success (a path that passes the dense
+    check), median and 90th percentile time, and paths returned that fail the dense check.
     """
 
-    params = ["blocked", "all", "ur5"]
+    params = ["blocked", "all", "ur5", "panda"]
     param_names = ["problems"]
 
     def setup(self, which: str) -> None:
-        if which == "ur5":
-            self.problems, self.home = ur5_problems(), UR5_HOME
+        self.problems: list[tuple[ck.CollisionChecker, np.ndarray, np.ndarray, bool]]
+        if which == "panda":
+            self.problems = panda_problems()
+        elif which == "ur5":
+            self.problems = [(c, UR5_HOME, g, b) for c, g, b in ur5_problems()]
         else:
             every = problems()
-            self.problems = [p for p in every if p[2]] if which == "blocked" else every
-            self.home = HOME
-        self.ours: tuple[float, float] | None = None
-        self.theirs: tuple[float, float] | None = None
+            chosen = [p for p in every if p[2]] if which == "blocked" else every
+            self.problems = [(c, HOME, g, b) for c, g, b in chosen]
+        self.results: dict[str, tuple[float, float, float, int]] = {}
 
-    def _run(self, planner: str) -> tuple[float, float]:
-        successes, seconds = 0, []
-        for k, (checker, goal, _) in enumerate(self.problems):
-            start = time.perf_counter()
+    def _run(self, planner: str) -> tuple[float, float, float, int]:
+        """(success [%], median [s], 90th percentile [s], returned paths that collide)."""
+        from cukekin.collision._planner_py import plan_path_python
+
+        successes, colliding, seconds = 0, 0, []
+        for k, (checker, start, goal, _) in enumerate(self.problems):
+            begin = time.perf_counter()
             path: np.ndarray | None
-            if planner == "ours":
+            if planner == "ompl":
+                path = ompl_plan(checker, start, goal, PLAN_TIMEOUT, k)
+            else:
+                plan = ck.plan_path if planner == "ours" else plan_path_python
                 try:
-                    path = ck.plan_path(checker, self.home, goal, timeout=PLAN_TIMEOUT, seed=k)
+                    path = plan(checker, start, goal, timeout=PLAN_TIMEOUT, seed=k)
                 except ck.PlanningFailed:
                     path = None
-            else:
-                path = ompl_plan(checker, self.home, goal, PLAN_TIMEOUT, k)
-            seconds.append(time.perf_counter() - start)
-            if path is not None and dense_free(checker, path):
-                successes += 1
-        return 100.0 * successes / len(self.problems), float(np.median(seconds))
+            seconds.append(time.perf_counter() - begin)
+            if path is not None:
+                if dense_free(checker, path):
+                    successes += 1
+                else:
+                    colliding += 1
+        return (
+            100.0 * successes / len(self.problems),
+            float(np.median(seconds)),
+            float(np.percentile(seconds, 90)),
+            colliding,
+        )
 
-    def _measure(self) -> None:
-        if self.ours is None:
-            self.ours = self._run("ours")
-            self.theirs = self._run("ompl") if _has_ompl() else (math.nan, math.nan)
+    def _measure(self, planner: str) -> tuple[float, float, float, int]:
+        if planner not in self.results:
+            if planner == "ompl" and not _has_ompl():
+                self.results[planner] = (math.nan, math.nan, math.nan, 0)
+            else:
+                self.results[planner] = self._run(planner)
+        return self.results[planner]
 
     def track_success_percent(self, which: str) -> float:
-        self._measure()
-        assert self.ours is not None
-        return self.ours[0]
+        return self._measure("ours")[0]
 
     track_success_percent.unit = "%"  # type: ignore[attr-defined]
 
     def track_median_seconds(self, which: str) -> float:
-        self._measure()
-        assert self.ours is not None
-        return self.ours[1]
+        return self._measure("ours")[1]
 
     track_median_seconds.unit = "s"  # type: ignore[attr-defined]
 
+    def track_p90_seconds(self, which: str) -> float:
+        return self._measure("ours")[2]
+
+    track_p90_seconds.unit = "s"  # type: ignore[attr-defined]
+
+    def track_colliding_paths(self, which: str) -> float:
+        return float(self._measure("ours")[3])
+
+    track_colliding_paths.unit = "paths"  # type: ignore[attr-defined]
+
+    def track_python_success_percent(self, which: str) -> float:
+        return self._measure("python")[0]
+
+    track_python_success_percent.unit = "%"  # type: ignore[attr-defined]
+
+    def track_python_median_seconds(self, which: str) -> float:
+        return self._measure("python")[1]
+
+    track_python_median_seconds.unit = "s"  # type: ignore[attr-defined]
+
+    def track_python_p90_seconds(self, which: str) -> float:
+        return self._measure("python")[2]
+
+    track_python_p90_seconds.unit = "s"  # type: ignore[attr-defined]
+
     def track_ompl_success_percent(self, which: str) -> float:
-        self._measure()
-        assert self.theirs is not None
-        return self.theirs[0]
+        return self._measure("ompl")[0]
 
     track_ompl_success_percent.unit = "%"  # type: ignore[attr-defined]
 
     def track_ompl_median_seconds(self, which: str) -> float:
-        self._measure()
-        assert self.theirs is not None
-        return self.theirs[1]
+        return self._measure("ompl")[1]
 
     track_ompl_median_seconds.unit = "s"  # type: ignore[attr-defined]
 
+    def track_time_ratio_vs_python(self, which: str) -> float:
+        return self._measure("ours")[1] / self._measure("python")[1]
+
+    track_time_ratio_vs_python.unit = "x"  # type: ignore[attr-defined]
+
     def track_time_ratio_vs_ompl(self, which: str) -> float:
-        self._measure()
-        assert self.ours is not None and self.theirs is not None
-        return self.ours[1] / self.theirs[1]
+        return self._measure("ours")[1] / self._measure("ompl")[1]
 
     track_time_ratio_vs_ompl.unit = "x"  # type: ignore[attr-defined]

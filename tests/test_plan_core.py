@@ -56,13 +56,15 @@ def _panda(arm: ck.Arm | None = None) -> ck.CollisionChecker:
     )
 
 
-def _blocked_pairs(checker: ck.CollisionChecker, count: int, seed: int) -> list[tuple[np.ndarray, np.ndarray]]:
+def _blocked_pairs(
+    checker: ck.CollisionChecker, count: int, seed: int
+) -> list[tuple[np.ndarray, np.ndarray]]:
     """``count`` free start/goal pairs whose straight segment collides."""
     arm = checker.arm
     rng = np.random.default_rng(seed)
     q = rng.uniform(arm.lower, arm.upper, (400, arm.n))
     free = q[checker.free(q)]
-    out = []
+    out: list[tuple[np.ndarray, np.ndarray]] = []
     for a, b in itertools.pairwise(free[::2]):
         if len(out) == count:
             break
@@ -85,7 +87,11 @@ def row_problem() -> tuple[ck.CollisionChecker, np.ndarray]:
     checker = ck.CollisionChecker(arm, row.scene)
     for center in row.fruit_centers:
         goal = np.asarray(arm.ik(center - (0.1, 0.0, 0.0)).q)
-        if np.isfinite(goal).all() and checker.free(goal) and not checker.check_segment(HOME, goal).ok:
+        if (
+            np.isfinite(goal).all()
+            and checker.free(goal)
+            and not checker.check_segment(HOME, goal).ok
+        ):
             return checker, goal
     raise AssertionError("no fruit whose straight approach collides")
 
@@ -133,9 +139,7 @@ def test_a_locked_finger_panda_plans() -> None:
     urdf = robot_file(PANDA_URDF)
     text = urdf.read_text()
     for joint in ("panda_finger_joint1", "panda_finger_joint2"):
-        text = re.sub(
-            rf'(<joint name="{joint}" )type="prismatic"', r'\1type="fixed"', text
-        )
+        text = re.sub(rf'(<joint name="{joint}" )type="prismatic"', r'\1type="fixed"', text)
     text = re.sub(r"\s*<mimic [^>]*/>", "", text)
     arm = ck.Arm.from_urdf(text, tool_frame="panda_hand")
     assert arm.n == 7
@@ -246,7 +250,7 @@ def test_bad_options_name_the_argument(row_problem: tuple[ck.CollisionChecker, n
     for name in ("step", "timeout"):
         for value in (math.nan, -1.0, 0.0):
             with pytest.raises(ck.CukekinError, match=name):
-                ck.plan_path(checker, HOME, goal, **{name: value})
+                ck.plan_path(checker, HOME, goal, **{name: value})  # type: ignore[arg-type]
     with pytest.raises(ck.CukekinError, match="q_start"):
         ck.plan_path(checker, np.full(4, np.nan), goal)
     with pytest.raises(ck.CukekinError, match="q_goal"):

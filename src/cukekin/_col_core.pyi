@@ -66,3 +66,8 @@ class Checker:
         """
         Smallest signed distance [m] per configuration and its pair (arm shape; scene shape >= 0, or -1 - arm shape) into distance, arm, other (n,).
         """
+
+def plan_path(checker: Checker, start: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], goal: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], lower: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], upper: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], weights: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], source: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scale: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], shift: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, seed: int, step: float, shortcuts: int, search_seconds: float, seconds: float) -> tuple[int, NDArray[numpy.float64], NDArray[numpy.float64], tuple[float, float, float, float, int, int, int, bool]]:
+    """
+    RRT-Connect from start to goal (n,) in the box [lower, upper], then shortcuts: (status 0 solved / 1 no path / 2 cancelled / 3 unverified / 4 start collides / 5 goal collides, path (K, n), refused (R, n), (first_solution, seconds, shortcut_seconds, verify_seconds, iterations, checks, nodes, verified)). weights (arm_count + pair_count, n): the sweep bounds; source, scale, shift (nq,) or empty: the checker's coordinates from the arm's.
+    """

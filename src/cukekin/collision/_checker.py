@@ -137,7 +137,7 @@ class CollisionChecker:
         self._core = core_checker(self._core_model, self._shapes, self._rows, self._pairs)
         self._weights: FloatArray | None = None
         self._pair_bounds: FloatArray | None = None
-        self._plan_arrays: tuple[Any, ...] | None = None  # plan_path's (see _planner._arrays)
+        self._plan_arrays: Any = None  # plan_path's arrays (see _planner._arrays)
 
     def __reduce__(self) -> tuple[Any, ...]:
         # The compiled core cannot be pickled: rebuild from the arm, the scene and the

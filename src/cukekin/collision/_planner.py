@@ -116,11 +116,17 @@ def plan_path(
     # The search stops a little before the deadline, to name the pair that blocked it.
     reserve = min(0.1 * timeout, 0.25)
     spent = time.perf_counter() - started
+    lower, upper, weights, source, scale, shift = _arrays(checker)
     status, path, refused, stats = _core_plan(
         checker._core,
         ends[0],
         ends[1],
-        *_arrays(checker),
+        lower,
+        upper,
+        weights,
+        source,
+        scale,
+        shift,
         checker.margin,
         checker.self_collision,
         seed,
@@ -158,13 +164,16 @@ def plan_path(
     return _result(path, started, stats, spent)
 
 
-def _arrays(checker: CollisionChecker) -> tuple[Any, ...]:
+_Arrays = tuple[FloatArray, FloatArray, FloatArray, Any, FloatArray, FloatArray]
+
+
+def _arrays(checker: CollisionChecker) -> _Arrays:
     """The core's arrays of a checker's problem (kept on it: they cost more than a plan).
 
     (lower, upper, weights, source, scale, shift): the sampling box, the sweep bounds
     and the core's coordinates from the arm's.
     """
-    arrays: tuple[Any, ...] | None = getattr(checker, "_plan_arrays", None)
+    arrays: _Arrays | None = checker._plan_arrays
     if arrays is None:
         arm = checker.arm
         lower = np.ascontiguousarray(np.where(np.isfinite(arm.lower), arm.lower, -_WRAP))

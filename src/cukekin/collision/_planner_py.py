@@ -33,8 +33,8 @@ from .._errors import InvalidArgumentError, PlanningFailed, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_int, describe, frozen
 from ._checker import CollisionChecker
-from ._planner import PlannedPath
 from ._path import OutOfTime, check_samples
+from ._planner import PlannedPath
 from ._sweep import SLACK, quantized_slacks, step_bounds, sweep_free
 
 __all__ = ["plan_path_python"]
@@ -367,7 +367,6 @@ def plan_path_python(
     path = planner.shortcut(path, rng, shortcuts)
     path[0], path[-1] = start, goal
     return _result(path, started, found, iterations)
-
 
 
 def _result(path: list[FloatArray], started: float, found: float, iterations: int) -> PlannedPath:
