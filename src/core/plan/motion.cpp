@@ -70,7 +70,7 @@ void Motion::refuse(const Scratch& s) {
   refused_.push_back(s.q);
 }
 
-Verdict Motion::check(const double* a, const double* b, int refine) {
+std::size_t Motion::cut(const double* a, const double* b) {
   double most = 0;
   for (std::size_t i = 0; i < p_.n; ++i) delta_[i] = b[i] - a[i];
   for (std::size_t j = 0; j < width_; ++j) {
@@ -82,7 +82,27 @@ Verdict Motion::check(const double* a, const double* b, int refine) {
   }
   const double wanted = std::ceil(most / (2.0 * kSlack));
   // A motion of a joint value's size (1e6 rad, checked by the Python layer) stays countable.
-  const std::size_t count = static_cast<std::size_t>(std::clamp(wanted, 1.0, 1e9));
+  return static_cast<std::size_t>(std::clamp(wanted, 1.0, 1e9));
+}
+
+Verdict Motion::prefix(const double* a, const double* b, double& proven) {
+  const std::size_t count = cut(a, b);
+  const double width = 1.0 / static_cast<double>(count);
+  const std::size_t before = main_.checks;
+  proven = 0.0;
+  Verdict verdict = Verdict::free;
+  for (std::size_t k = 0; k < count; ++k) {
+    verdict = piece(main_, a, delta_.data(), static_cast<double>(k) * width, width, 0, kRefine);
+    if (verdict != Verdict::free) break;
+    proven = k + 1 == count ? 1.0 : static_cast<double>(k + 1) * width;
+  }
+  checks_ += main_.checks - before;
+  if (verdict == Verdict::blocked || verdict == Verdict::unproven) refuse(main_);
+  return verdict;
+}
+
+Verdict Motion::check(const double* a, const double* b, int refine) {
+  const std::size_t count = cut(a, b);
   const double width = 1.0 / static_cast<double>(count);
   int bits = 0;
   while ((std::size_t{1} << bits) < count) ++bits;

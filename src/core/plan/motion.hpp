@@ -36,6 +36,9 @@ class Motion {
 
   // Whether the motion a -> b (n each) is proven free; `refine`: levels of halves.
   Verdict check(const double* a, const double* b, int refine = kRefine);
+  // The pieces of a -> b from a, in order, up to the first not proven: `proven` is the
+  // fraction of the motion proven free from a (1: all of it); the verdict of that piece.
+  Verdict prefix(const double* a, const double* b, double& proven);
   // Whether the configuration q (n) keeps the margin (a check, counted; no deadline).
   bool at_margin(const double* q);
   void set_deadline(Clock::time_point deadline) { deadline_ = deadline; }
@@ -54,6 +57,8 @@ class Motion {
   // -1: out of time or cancelled.
   int test(Scratch& s, const double* a, const double* delta, double t, double half,
            bool plain);
+  // The bounds of a -> b into bound_ and delta_; the count of its pieces.
+  std::size_t cut(const double* a, const double* b);
   Verdict piece(Scratch& s, const double* a, const double* delta, double t0, double width,
                 int level, int refine);
   void refuse(const Scratch& s);

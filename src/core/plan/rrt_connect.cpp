@@ -133,8 +133,8 @@ class Planner {
     for (const auto& q : motion_.refused()) r.refused.insert(r.refused.end(), q.begin(), q.end());
   }
 
-  // Grows `tree` toward `target` by steps, at most `steps` of them: (last node, reached).
-  std::pair<std::size_t, bool> grow(Tree& tree, const double* target, double steps) {
+  // Grows `tree` toward `target` by steps, at most `most_steps` of them: (last node, reached).
+  std::pair<std::size_t, bool> grow(Tree& tree, const double* target, double most_steps) {
     const std::size_t n = p_.n;
     const std::size_t near = tree.nearest(target);
     const double* from = tree.at(near);
@@ -142,26 +142,36 @@ class Planner {
     for (std::size_t i = 0; i < n; ++i) length += (target[i] - from[i]) * (target[i] - from[i]);
     length = std::sqrt(length);
     if (length == 0.0) return {near, true};
-    const double reach = std::min(length, steps * o_.step);
+    const double reach = std::min(length, most_steps * o_.step);
     const auto count = static_cast<std::size_t>(std::max(1.0, std::ceil(reach / o_.step)));
     const double scale = reach / length / static_cast<double>(count);
     const std::int64_t id = growths_++;
-    std::size_t last = near;
+    // The growth's end, and how much of the way to it is proven (its pieces in order).
     std::vector<double>& point = point_;
     point.resize(n);
-    for (std::size_t k = 1; k <= count; ++k) {
-      const bool end = k == count && reach == length;
-      // `from` may move as the tree grows: the base is read again through `near`.
-      const double* base = tree.at(near);
+    const bool whole = reach == length;
+    for (std::size_t i = 0; i < n; ++i)
+      point[i] = whole ? target[i] : from[i] + reach / length * (target[i] - from[i]);
+    double proven = 0;
+    motion_.prefix(from, point.data(), proven);
+    // The steps inside the proven part become nodes, on the line from the base.
+    const auto steps = proven >= 1.0 ? count
+                                     : static_cast<std::size_t>(std::floor(
+                                           proven * static_cast<double>(count) * (1 - 1e-12)));
+    std::size_t last = near;
+    for (std::size_t k = 1; k <= steps; ++k) {
+      const double* base = tree.at(near);  // read again: the tree's storage moves as it grows
       for (std::size_t i = 0; i < n; ++i)
-        point[i] = end ? target[i] : base[i] + static_cast<double>(k) * scale * (target[i] - base[i]);
-      if (motion_.check(tree.at(last), point.data()) != Verdict::free) return {last, false};
+        point[i] = k == count && whole
+                       ? target[i]
+                       : base[i] + static_cast<double>(k) * scale * (target[i] - base[i]);
       tree.q.insert(tree.q.end(), point.begin(), point.end());
       tree.parent.push_back(static_cast<std::int64_t>(last));
       tree.growth.push_back(id);
       last = tree.size() - 1;
       ++trees_size_;
     }
+    if (steps < count) return {last, false};
     return {last, reach == length};
   }
 
