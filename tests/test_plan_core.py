@@ -258,3 +258,80 @@ def test_bad_options_name_the_argument(row_problem: tuple[ck.CollisionChecker, n
     # A huge step is fine: one long growth toward each sample, the usual path.
     path = ck.plan_path(checker, HOME, goal, step=1e3, timeout=60.0, seed=1)
     assert dense_free(checker, path)
+
+
+def test_threads_change_the_time_not_the_path() -> None:
+    # A UR5 (a capsule per link) from -6 to +6 rad on every joint: its motions sweep tens
+    # of metres, 256 pieces and more, which the threads share; the verdicts, and so the
+    # path, are the same on one thread and on two.
+    from tests.robots import ur5_model
+
+    arm = ck.Arm.from_model(ur5_model(), "tool0")
+    scene = ck.Scene()
+    scene.add_sphere((0.45, 0.2, 0.3), 0.1, name="ball")
+    checker = ck.CollisionChecker(arm, scene)
+    start, goal = np.full(6, -6.0), np.full(6, 6.0)
+    start[2], goal[2] = -1.0, 1.0
+    assert checker.free(start) and checker.free(goal)
+    sweep = float((checker.motion_weights() @ np.abs(goal - start)).max())
+    assert sweep / 0.08 >= 256  # [m] over the 8 cm pieces: the straight line is shared
+    paths = []
+    try:
+        for threads in (1, 2):
+            ck.set_num_threads(threads)
+            paths.append(ck.plan_path(checker, start, goal, timeout=60.0, seed=4))
+    finally:
+        ck.set_num_threads(None)
+    np.testing.assert_array_equal(paths[0], paths[1])
+    assert paths[0].iterations == paths[1].iterations and dense_free(checker, paths[0])
+
+
+def test_plans_on_python_threads_at_once_match_one_at_a_time(
+    row_problem: tuple[ck.CollisionChecker, np.ndarray],
+) -> None:
+    from concurrent.futures import ThreadPoolExecutor
+
+    checker, goal = row_problem
+    alone = [ck.plan_path(checker, HOME, goal, timeout=60.0, seed=k) for k in range(6)]
+    with ThreadPoolExecutor(3) as pool:
+        together = list(
+            pool.map(lambda k: ck.plan_path(checker, HOME, goal, timeout=60.0, seed=k), range(6))
+        )
+    for a, b in zip(alone, together, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_odd_arrays_are_read_as_configurations(
+    row_problem: tuple[ck.CollisionChecker, np.ndarray],
+) -> None:
+    checker, goal = row_problem
+    wide = np.zeros((4, 2))
+    wide[:, 0] = HOME  # a strided view
+    path = ck.plan_path(checker, wide[:, 0], list(goal), timeout=60.0, seed=0)
+    np.testing.assert_array_equal(path, ck.plan_path(checker, HOME, goal, timeout=60.0, seed=0))
+    with pytest.raises(ck.CukekinError, match="q_start"):
+        ck.plan_path(checker, np.array([np.inf, 1.5, -1.5, 1.5]), goal)
+    with pytest.raises(ck.CukekinError, match="q_start"):
+        ck.plan_path(checker, "home", goal)  # type: ignore[arg-type]
+
+
+def test_a_pickled_path_keeps_its_statistics(
+    row_problem: tuple[ck.CollisionChecker, np.ndarray],
+) -> None:
+    import pickle
+
+    checker, goal = row_problem
+    path = ck.plan_path(checker, HOME, goal, timeout=60.0, seed=2)
+    copy = pickle.loads(pickle.dumps(path))
+    np.testing.assert_array_equal(copy, path)
+    for name in ("iterations", "checks", "nodes", "shortcut_time", "verified"):
+        assert getattr(copy, name) == getattr(path, name)
+    assert not copy.flags.writeable
+
+
+def test_a_path_pickled_before_the_statistics_still_loads() -> None:
+    from cukekin.collision._planner import _rebuild_path
+
+    old = _rebuild_path(np.stack([HOME, HOME]), 0.01, 0.02, 3)  # (first, total, iterations)
+    assert (old.time_to_first_solution, old.planning_time, old.iterations) == (0.01, 0.02, 3)
+    assert old.checks == 0 and not old.verified and not old.flags.writeable

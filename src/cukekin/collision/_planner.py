@@ -296,10 +296,18 @@ def _result(path: FloatArray, started: float, stats: Any, spent: float) -> Plann
     return out
 
 
-def _rebuild_path(q: FloatArray, fields: dict[str, Any]) -> PlannedPath:
-    """Unpickle a :class:`PlannedPath` (read-only, its statistics kept)."""
+def _rebuild_path(q: FloatArray, *fields: Any) -> PlannedPath:
+    """Unpickle a :class:`PlannedPath` (read-only, its statistics kept).
+
+    ``fields``: a dict of the attributes, or (an older pickle) the time to the first
+    solution, the planning time and the iterations.
+    """
     out = frozen(np.array(q, dtype=np.float64)).view(PlannedPath)
-    for name, value in fields.items():
+    values = fields[0] if len(fields) == 1 and isinstance(fields[0], dict) else {}
+    if not values:
+        names = ("time_to_first_solution", "planning_time", "iterations")
+        values = dict(zip(names, fields, strict=False))
+    for name, value in values.items():
         if name in _FIELDS:
             setattr(out, name, _FIELDS[name][0](value))
     return out
