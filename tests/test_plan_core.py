@@ -312,7 +312,7 @@ def test_odd_arrays_are_read_as_configurations(
     with pytest.raises(ck.CukekinError, match="q_start"):
         ck.plan_path(checker, np.array([np.inf, 1.5, -1.5, 1.5]), goal)
     with pytest.raises(ck.CukekinError, match="q_start"):
-        ck.plan_path(checker, "home", goal)  # type: ignore[arg-type]
+        ck.plan_path(checker, "home", goal)
 
 
 def test_a_pickled_path_keeps_its_statistics(
