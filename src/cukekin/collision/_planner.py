@@ -32,6 +32,7 @@ from ._checker import CollisionChecker
 __all__ = ["PlannedPath", "plan_path"]
 
 _WRAP = math.pi  # sampling range of a joint without limits: [-pi, pi]
+_MAX_JOINT = 1e6  # [rad or m] the largest joint value planned from or to
 _SEED_LIMIT = 2**64  # the core's seed is a 64-bit word
 _STATUS_NO_PATH, _STATUS_CANCELLED, _STATUS_UNVERIFIED = 1, 2, 3
 _STATUS_COLLIDES = {4: "q_start", 5: "q_goal"}
@@ -106,9 +107,11 @@ def plan_path(
     for name, value in (("q_start", start), ("q_goal", goal)):
         if value.shape != (arm.n,):
             raise ShapeError(name, f"shape ({arm.n},)", f"shape {value.shape}")
-    ends = np.ascontiguousarray(np.stack([start, goal]), dtype=np.float64)
-    if not (np.abs(ends) <= 1e6).all():
-        raise InvalidArgumentError("q_start", "joint values within +-1e+06", "larger ones")
+    ends = np.empty((2, arm.n))
+    ends[0], ends[1] = start, goal
+    for k, name in enumerate(("q_start", "q_goal")):
+        if not np.abs(ends[k]).max() <= _MAX_JOINT:  # a unit mistake: steps stay finite
+            raise InvalidArgumentError(name, f"joint values within +-{_MAX_JOINT:g}", "larger ones")
     timeout = as_float(timeout, "timeout", positive=True, unit="s")
     seed = as_int(seed, "seed", minimum=0, maximum=_SEED_LIMIT - 1)
     step = as_float(step, "step", positive=True, unit="rad")
