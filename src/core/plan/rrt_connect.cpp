@@ -61,6 +61,10 @@ struct Tree {
   }
 };
 
+// The trees' coordinates at most (64 MiB): steps of nanoradians and a long timeout would
+// otherwise fill the memory with nodes.
+constexpr std::size_t kMaxValues = std::size_t{1} << 23;
+
 class Planner {
  public:
   Planner(const Problem& p, const Options& o, Cancel* cancel, Clock::time_point started)
@@ -182,6 +186,7 @@ class Planner {
     std::vector<double> target(n);
     for (;;) {
       if (motion_.stopped()) return false;
+      if (trees_size_ * n > kMaxValues) return false;  // tiny steps: the trees are full
       ++stats.iterations;
       const bool forward = stats.iterations % 2 == 1;
       Tree& a = trees[forward ? 0 : 1];
