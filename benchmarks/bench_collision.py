@@ -11,12 +11,16 @@
   objects take over ten minutes to add), their results checked for consistency
   and against the nearest point of the cloud instead.
 * ``CollisionClearance``: batched ``clearance`` against ``computeDistances``.
-* ``Planning``: ``plan_path`` against OMPL's RRTConnect (the ``bench`` extra,
-  with a Python validity checker calling the same checker one state at a time)
-  on plant-row problems from a home configuration to 10 cm in front of a fruit,
-  half of them chosen where the straight joint-space line collides. A plan
-  counts as a success when it is collision-free on a dense check (joint steps
-  of 0.002 rad).
+* ``Planning``: ``plan_path`` (the compiled planner) against the Python planner it
+  replaced (``cukekin.collision._planner_py``) and OMPL's RRTConnect (the ``bench``
+  extra, with a Python validity checker calling the same checker one state at a time),
+  each problem 2 s: the cucumber arm on plant-row problems from a home configuration to
+  10 cm in front of a fruit (half of them where the straight joint-space line collides),
+  the UR5 with its meshes and the default gripper before a plant row, and the
+  example-robot-data Panda (meshes, SRDF, mimic finger) among a table and a shelf
+  between seeded free configurations. Per planner: success (a path that is
+  collision-free on a dense check, joint steps of 0.002 rad), median and 90th
+  percentile time, and the paths returned that fail the dense check.
 """
 
 from __future__ import annotations
