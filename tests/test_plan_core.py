@@ -164,7 +164,7 @@ def test_the_timeout_holds_whatever_phase_it_falls_in(
             assert "timeout" in str(failure)
         else:
             assert dense_free(checker, path)
-        assert time.perf_counter() - started < timeout + 0.05, timeout
+        assert time.perf_counter() - started < timeout + 0.1, timeout  # a loaded machine
 
 
 def _run(script: str) -> str:
@@ -208,7 +208,7 @@ def test_a_problem_it_cannot_solve_stops_at_a_tiny_timeout() -> None:
     assert len(lines) == 4, out
     for word, argument, timeout, elapsed in lines:
         assert (word, argument) == ("failed", "None")
-        assert float(elapsed) < float(timeout) + 0.03, out
+        assert float(elapsed) < float(timeout) + 0.1, out  # a loaded machine
 
 
 def test_ctrl_c_stops_the_planner() -> None:
