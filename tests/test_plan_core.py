@@ -179,31 +179,43 @@ def _run(script: str) -> str:
     return done.stdout
 
 
-def test_a_problem_it_cannot_solve_stops_at_a_tiny_timeout() -> None:
-    # Steps of 1e-9 rad cannot cross the 2 rad between the ends: the trees grow until the
-    # deadline (in a fresh process: no warm caches); each call must end within its timeout.
-    out = _run(
-        """
-        import time
-        import numpy as np
-        import cukekin as ck
-        arm = ck.CucumberArm()
-        row = ck.plant_row(seed=5)
-        checker = ck.CollisionChecker(arm, row.scene)
-        start = np.array([-1.5, 1.5, -1.5, 1.5])
-        goals = [arm.ik(center - (0.1, 0.0, 0.0)).q for center in row.fruit_centers]
-        goal = next(
-            g for g in goals
-            if np.isfinite(g).all() and checker.free(g) and not checker.check_segment(start, g).ok
-        )
+# A one-joint stick whose only way from -0.8 to 0.8 rad passes through a post at 0 rad:
+# no path exists, whatever the step.
+_STICK = textwrap.dedent(
+    """
+    import time
+    import numpy as np
+    import cukekin as ck
+    URDF = (
+        '<robot name="stick"><link name="base"/><link name="arm"><collision>'
+        '<origin xyz="0.25 0 0"/><geometry><box size="0.5 0.04 0.04"/></geometry>'
+        '</collision></link><joint name="turn" type="revolute"><parent link="base"/>'
+        '<child link="arm"/><axis xyz="0 0 1"/>'
+        '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>'
+    )
+    arm = ck.Arm.from_urdf(URDF, tool_frame="arm")
+    scene = ck.Scene()
+    scene.add_sphere((0.4, 0.0, 0.0), 0.05, name="post")
+    checker = ck.CollisionChecker(arm, scene)
+    assert checker.free([-0.8]) and checker.free([0.8]) and not checker.free([0.0])
+    """
+)
+
+
+@pytest.mark.parametrize("step", [1e-9, 0.05, 50.0])
+def test_an_impossible_problem_stops_at_a_tiny_timeout(step: float) -> None:
+    # In a fresh process (no warm caches): each call ends within its timeout.
+    script = _STICK + textwrap.dedent(
+        f"""
         for timeout in (1e-4, 1e-3, 0.01, 0.05):
             started = time.perf_counter()
             try:
-                ck.plan_path(checker, start, goal, timeout=timeout, step=1e-9)
+                ck.plan_path(checker, [-0.8], [0.8], timeout=timeout, step={step})
             except ck.PlanningFailed as failure:
                 print("failed", failure.argument, timeout, time.perf_counter() - started)
         """
     )
+    out = _run(script)
     lines = [line.split() for line in out.splitlines()]
     assert len(lines) == 4, out
     for word, argument, timeout, elapsed in lines:
@@ -212,30 +224,16 @@ def test_a_problem_it_cannot_solve_stops_at_a_tiny_timeout() -> None:
 
 
 def test_ctrl_c_stops_the_planner() -> None:
-    code, out, err, sent = interrupt_script(
-        textwrap.dedent(
-            """
-            import time
-            import numpy as np
-            import cukekin as ck
-            arm = ck.CucumberArm()
-            row = ck.plant_row(seed=5)
-            checker = ck.CollisionChecker(arm, row.scene)
-            start = np.array([-1.5, 1.5, -1.5, 1.5])
-            goals = [arm.ik(center - (0.1, 0.0, 0.0)).q for center in row.fruit_centers]
-            goal = next(
-                g for g in goals
-                if np.isfinite(g).all() and checker.free(g)
-                and not checker.check_segment(start, g).ok
-            )
-            print("ready", flush=True)
-            try:
-                ck.plan_path(checker, start, goal, timeout=60.0, step=1e-9)
-            except KeyboardInterrupt:
-                print("interrupted", time.monotonic(), flush=True)
-            """
-        )
+    script = _STICK + textwrap.dedent(
+        """
+        print("ready", flush=True)
+        try:
+            ck.plan_path(checker, [-0.8], [0.8], timeout=60.0)
+        except KeyboardInterrupt:
+            print("interrupted", time.monotonic(), flush=True)
+        """
     )
+    code, out, err, sent = interrupt_script(script)
     assert code == 0, err
     word, when = out.split()
     assert word == "interrupted" and float(when) - sent < 1.0

@@ -248,7 +248,7 @@ class PlannedPath(np.ndarray[Any, np.dtype[np.float64]]):
         iterations: RRT-Connect iterations (0: the straight segment was free).
         checks: Configurations the checker was asked about (every piece of
             every motion tried, its refinements included).
-        nodes: Nodes of the two trees (2: the straight segment was free).
+        nodes: Nodes of the two trees (0: the straight segment was free).
         shortcut_time: Seconds spent shortcutting (random shortcuts and the
             greedy pass).
         verified: Whether every segment was proven free once more, as it is
