@@ -134,6 +134,7 @@ Verdict Motion::check(const double* a, const double* b, int refine) {
   // any of them finds (the verdict is the same; only which failure is kept may differ).
   const std::size_t workers = std::min(threads_, count / (kParallelPieces / 4));
   std::atomic<int> failed{static_cast<int>(Verdict::free)};
+  std::atomic<std::size_t> failer{0};  // the thread whose failure is kept
   std::vector<Scratch> scratch(workers, main_);
   for (auto& s : scratch) s.checks = 0;
   const auto work = [&](std::size_t t) {
@@ -145,7 +146,7 @@ Verdict Motion::check(const double* a, const double* b, int refine) {
       const Verdict v = piece(s, a, delta_.data(), r * width, width, 0, refine);
       if (v != Verdict::free) {
         int expected = static_cast<int>(Verdict::free);
-        failed.compare_exchange_strong(expected, static_cast<int>(v));
+        if (failed.compare_exchange_strong(expected, static_cast<int>(v))) failer.store(t);
         return;
       }
     }
@@ -164,13 +165,7 @@ Verdict Motion::check(const double* a, const double* b, int refine) {
   for (auto& thread : pool) thread.join();
   for (const auto& s : scratch) checks_ += s.checks;
   const auto verdict = static_cast<Verdict>(failed.load());
-  if (verdict == Verdict::blocked || verdict == Verdict::unproven) {
-    for (const auto& s : scratch)
-      if (s.checks != 0) {
-        refuse(s);
-        break;
-      }
-  }
+  if (verdict == Verdict::blocked || verdict == Verdict::unproven) refuse(scratch[failer.load()]);
   return verdict;
 }
 
