@@ -1,7 +1,8 @@
-# The compiled core of cukekin: nanobind extension modules, built by scikit-build-core.
+# The compiled core of cukekin: one nanobind extension module, cukekin._core, built by
+# scikit-build-core.
 #
 # Kernels are plain C++17 loops over spans (src/core/<family>/), the bindings are one
-# thin file per extension module (src/core/bindings/). Nothing here may use
+# thin file per submodule of the extension module (src/core/bindings/). Nothing here may use
 # -march=native: SIMD paths are chosen at run time (see src/core/common/simd.hpp).
 cmake_minimum_required(VERSION 3.18...3.31)
 project(cukekin_core LANGUAGES CXX)
@@ -42,23 +43,6 @@ list(APPEND CMAKE_PREFIX_PATH ${CUKEKIN_CMEEL_PREFIXES})
 set(CUKEKIN_CORE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/src/core")
 find_package(Threads REQUIRED)
 
-# cukekin_extension(<module> <sources>...): one extension module cukekin.<module>, its
-# binding file linked against the one kernel library.
-function(cukekin_extension name)
-  nanobind_add_module(${name} NOMINSIZE ${ARGN})
-  target_include_directories(${name} PRIVATE "${CUKEKIN_CORE_DIR}" "${CUKEKIN_NUMPY_INCLUDE}")
-  target_link_libraries(${name} PRIVATE cukekin_kernels)
-  target_compile_options(${name} PRIVATE -O3 -Wall -Wextra)
-  install(TARGETS ${name} LIBRARY DESTINATION cukekin)
-endfunction()
-
-# cukekin_link_pinocchio(<module>): the module finds the pin wheel's libpinocchio_*.so (and
-# libcoal.so) beside the Python package at run time (site-packages/cmeel.prefix/lib).
-function(cukekin_link_pinocchio name)
-  target_link_libraries(${name} PRIVATE pinocchio::pinocchio_default pinocchio::pinocchio_parsers)
-  set_target_properties(${name} PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
-endfunction()
-
 execute_process(
   COMMAND "${Python_EXECUTABLE}" -c "import numpy; print(numpy.get_include())"
   OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE CUKEKIN_NUMPY_INCLUDE
@@ -68,8 +52,7 @@ if(NOT CUKEKIN_NUMPY_RESULT EQUAL 0)
                       "pyproject.toml): ${Python_EXECUTABLE} cannot import numpy")
 endif()
 
-# The kernels, compiled once into one static library that every module links (a module
-# takes the objects it calls). Plain C++: no Python, no nanobind, no numpy.
+# The kernels, compiled once into one static library that the extension module links. Plain C++: no Python, no nanobind, no numpy.
 find_package(pinocchio CONFIG REQUIRED)
 find_package(coal CONFIG REQUIRED)
 # assimp (coal's dependency, in the pin wheel's prefix): mesh files read through our IOSystem.
@@ -87,8 +70,7 @@ target_include_directories(cukekin_kernels PUBLIC "${CUKEKIN_CORE_DIR}")
 target_compile_options(cukekin_kernels PRIVATE -O3 -Wall -Wextra)
 target_link_libraries(cukekin_kernels PUBLIC Threads::Threads)
 # Pinocchio's and coal's headers for the kernels that use them; their libraries are linked
-# by the modules that call those kernels (_pin_core, _col_core) only, so that no other
-# module records (and must find at run time) a library it does not call.
+# by the extension module.
 foreach(dep pinocchio::pinocchio_default pinocchio::pinocchio_parsers coal::coal assimp::assimp)
   target_include_directories(cukekin_kernels SYSTEM PRIVATE
                              $<TARGET_PROPERTY:${dep},INTERFACE_INCLUDE_DIRECTORIES>)
@@ -98,11 +80,12 @@ foreach(dep pinocchio::pinocchio_default pinocchio::pinocchio_parsers coal::coal
 endforeach()
 # -ffp-contract=off: no FMA contraction, so every SIMD clone and the single and batch
 # paths give the same bits; -fno-math-errno: sqrt and sincos vectorised. The binding
-# files of _ik_core and _kin_core inline kernel code too: they get the same options below.
+# files of the ik and kin submodules inline kernel code too: they get the same options.
 set(CUKEKIN_EXACT_OPTIONS -ffp-contract=off -fno-math-errno)
 set_source_files_properties(
   src/core/ik/closed_form.cpp src/core/kinematics/cucumber.cpp src/core/kinematics/dh.cpp
   src/core/motion/cycloid.cpp src/core/motion/topp.cpp src/core/pinocchio/chain.cpp
+  src/core/bindings/ik.cpp src/core/bindings/kin.cpp
   PROPERTIES COMPILE_OPTIONS "${CUKEKIN_EXACT_OPTIONS}")
 # Loading runs once per model, and Pinocchio's URDF parser and Boost serialization are the
 # slowest code of the build to optimise: -O1 there takes a quarter off its compile. The
@@ -110,14 +93,15 @@ set_source_files_properties(
 set_source_files_properties(src/core/pinocchio/load.cpp src/core/pinocchio/chain_of.cpp
                             PROPERTIES COMPILE_OPTIONS "-O1")
 
-# The extension modules: one binding file each (src/core/bindings/).
-cukekin_extension(_ik_core src/core/bindings/ik.cpp)
-target_compile_options(_ik_core PRIVATE ${CUKEKIN_EXACT_OPTIONS})
-cukekin_extension(_kin_core src/core/bindings/kin.cpp)
-target_compile_options(_kin_core PRIVATE ${CUKEKIN_EXACT_OPTIONS})
-cukekin_extension(_pin_core src/core/bindings/pin.cpp)
-cukekin_link_pinocchio(_pin_core)
-cukekin_extension(_col_core src/core/bindings/collision.cpp)
-cukekin_link_pinocchio(_col_core)
-target_link_libraries(_col_core PRIVATE coal::coal assimp::assimp)
-cukekin_extension(_motion_core src/core/bindings/motion.cpp)
+# The extension module: one submodule per binding file (src/core/bindings/core.cpp holds
+# the NB_MODULE). It finds the pin wheel's libpinocchio_*.so, libcoal.so and libassimp.so
+# beside the Python package at run time (site-packages/cmeel.prefix/lib).
+nanobind_add_module(_core NOMINSIZE
+  src/core/bindings/core.cpp src/core/bindings/ik.cpp src/core/bindings/kin.cpp
+  src/core/bindings/robot.cpp src/core/bindings/collision.cpp src/core/bindings/motion.cpp)
+target_include_directories(_core PRIVATE "${CUKEKIN_CORE_DIR}" "${CUKEKIN_NUMPY_INCLUDE}")
+target_link_libraries(_core PRIVATE cukekin_kernels pinocchio::pinocchio_default
+                      pinocchio::pinocchio_parsers coal::coal assimp::assimp)
+target_compile_options(_core PRIVATE -O3 -Wall -Wextra)
+set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
+install(TARGETS _core LIBRARY DESTINATION cukekin)

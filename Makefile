@@ -253,8 +253,6 @@ ASAN_DIR := build/asan
 ASAN_TESTS := $(SIMD_TESTS) tests/test_numeric_ik.py tests/test_batched_numeric.py \
 	tests/test_ik_solution.py tests/test_single_ik.py tests/test_any_urdf.py \
 	tests/test_motion_core.py tests/test_collision_checker.py
-# `make asan ASAN_MODULES="_ik_core _kin_core"` sanitizes only those (the others load as usual).
-ASAN_MODULES ?=
 # Eigen turns off its "malloc is already aligned" shortcut under ASan; the pin wheel's
 # uninstrumented libraries keep it, and a Model they allocate is freed by our code.
 ASAN_EIGEN := -DEIGEN_MALLOC_ALREADY_ALIGNED=1
@@ -263,16 +261,17 @@ asan: $(STAMP)
 	cmake -S . -B $(ASAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DPython_EXECUTABLE=$(abspath $(PY)) -DCMAKE_CXX_FLAGS="$(ASAN_FLAGS) $(ASAN_EIGEN)" \
 	  -DCMAKE_MODULE_LINKER_FLAGS="$(ASAN_FLAGS)" -DCMAKE_SHARED_LINKER_FLAGS="$(ASAN_FLAGS)"
-	cmake --build $(ASAN_DIR) $(if $(strip $(ASAN_MODULES)),--target $(ASAN_MODULES))
+	cmake --build $(ASAN_DIR) --target _core
 	CUKEKIN_ASAN_DIR=$(abspath $(ASAN_DIR)) PYTHONPATH=$(abspath tests/asan) \
 	  ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 \
 	  LD_PRELOAD="$$($(CXX) -print-file-name=libasan.so) $$($(CXX) -print-file-name=libubsan.so)" \
 	  $(PY) -m pytest -q -p no:cacheprovider $(ASAN_TESTS)
 
-# Type stubs of the compiled extension modules (tests/test_stubs.py checks they are current).
-CORE_MODULES := _col_core _ik_core _kin_core _motion_core _pin_core
+# Type stubs of the compiled extension module and its submodules, one tree
+# src/cukekin/_core/ (tests/test_stubs.py checks they are current).
 stubs: $(STAMP)
-	for m in $(CORE_MODULES); do $(PY) -m nanobind.stubgen -q -m cukekin.$$m -o src/cukekin/$$m.pyi; done
+	rm -rf src/cukekin/_core
+	$(PY) -m nanobind.stubgen -q -r -m cukekin._core -O src/cukekin
 
 api: $(STAMP)
 	$(PY) docs/make_api.py

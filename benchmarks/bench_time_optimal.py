@@ -17,7 +17,7 @@ import toppra
 from toppra import algorithm, constraint
 
 import cukekin as ck
-from cukekin._motion_core import stop_profiles, via_plan
+from cukekin._core.motion import stop_profiles, via_plan
 
 from .bench_motion import SWEEP, ZIGZAG
 

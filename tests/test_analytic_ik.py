@@ -11,7 +11,7 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 
 import cukekin as ck
-from cukekin import _ik_core
+from cukekin import _core
 from cukekin.ik._closed_form import LIMIT_TOLERANCE_MAX
 from tests import reference_ik
 from tests.conftest import LOWER, UPPER, constrained_q
@@ -315,7 +315,7 @@ def test_kernel_atan2_is_within_two_ulp_of_libm() -> None:
     y[1000:1010], x[1000:1010] = 0.0, [1, -1, 2, -2, 1e-300, -1e-300, 5e-324, -5e-324, 3, -3]
     y[1005:1010] *= -1.0
     out = np.empty(n)
-    _ik_core.atan2(y, x, out)
+    _core.ik.atan2(y, x, out)
     exact = np.array([math.atan2(a, b) for a, b in zip(y.tolist(), x.tolist(), strict=True)])
     ulps = np.abs(out - exact) / np.spacing(np.abs(exact))
     assert ulps.max() <= 2.0

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import multiprocessing
-import os
 from typing import Any
 
 import numpy as np
@@ -297,7 +296,7 @@ def test_a_pin_other_than_the_one_built_against_is_refused(
 
 def test_pin_version_is_the_build_one() -> None:
     assert pin.__version__ == _pinocchio.pin_core.PINOCCHIO_VERSION
-    assert os.path.basename(_pinocchio.pin_core.__file__).startswith("_pin_core")
+    assert _pinocchio.pin_core.__name__ == "cukekin._core.robot"
 
 
 def test_a_dh_arm_gets_the_numerical_ik(arm: ck.CucumberArm) -> None:

@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import cukekin as ck
-from cukekin import _pin_core
+from cukekin import _core
 from cukekin._validate import as_transform
 from tests.robots import robot_arm
 from tests.sigint import interrupt_script
@@ -19,7 +19,9 @@ _OPTIONS = ("tolerance", "damping", "max_iterations", "restarts")
 
 
 def test_defaults_are_the_cores_and_read_only() -> None:
-    exported = {k[3:].lower(): getattr(_pin_core, k) for k in dir(_pin_core) if k.startswith("IK_")}
+    exported = {
+        k[3:].lower(): getattr(_core.robot, k) for k in dir(_core.robot) if k.startswith("IK_")
+    }
     assert dict(ck.IK_DEFAULTS) == exported
     assert ck.IK_DEFAULTS["max_iterations"] == 30 and ck.IK_DEFAULTS["restarts"] == 50
     for name in _OPTIONS:  # None: the default, read from the core at the call

@@ -275,31 +275,36 @@ def test_ur5_path_checks_among_a_plant_row() -> None:
 
 
 def test_mimic_fingers_follow_their_primary() -> None:
-    # Pinocchio loads the serialized text of a mimic model back broken (the core crashed on
-    # the Panda, whose second finger mimics the first): the core checks the URDF without
-    # mimic, each configuration expanded by the <mimic> rule.
+    # The Checker takes the arm's q (the Panda's second finger mimics the first and takes no
+    # entry) and places the follower's shapes by the <mimic> rule in C++: its clearance is
+    # that of a Pinocchio GeometryModel on the same mimic model.
     arm = robot_arm("panda")
     assert any("Mimic" in j.shortname() for j in arm.model.joints)
     checker = ck.CollisionChecker(
         arm, _row(), end_effector=NO_GRIPPER, package_dirs=[_share()], srdf=_srdf("panda")
     )
-    core = checker._core_model
-    q = np.random.default_rng(5).uniform(arm.lower, arm.upper, (3, arm.n))
-    expanded = core.expand(q)
-    assert expanded.shape == (3, core.model.nq) and core.model.nq == arm.n + 1
-    finger = arm.model.joints[arm.model.getJointId("panda_finger_joint1")].idx_q
-    follower = core.model.joints[core.model.getJointId("panda_finger_joint2")].idx_q
-    np.testing.assert_array_equal(expanded[:, follower], q[:, finger])  # multiplier 1
-    assert np.isfinite(checker.clearance(q)).all()
-
-
-def test_a_mimic_model_without_its_urdf_is_refused() -> None:
-    arm = robot_arm("panda")
-    bare = ck.Arm.__new__(ck.Arm)  # what a mimic arm without URDF text would look like
-    bare.__dict__.update(arm.__dict__)
-    bare._urdf = None
-    with pytest.raises(ck.InvalidArgumentError, match=r"^arm: .*Arm.from_urdf.*mimic"):
-        ck.CollisionChecker(bare, _row(), end_effector=NO_GRIPPER, package_dirs=[_share()])
+    reads = arm._ik_core().joint_reads()
+    finger = arm.model.getJointId("panda_finger_joint1")
+    follower = arm.model.getJointId("panda_finger_joint2")
+    # It reads the primary's entry and moves as a prismatic joint (Pinocchio holds the joint a
+    # mimic copies in its unaligned form).
+    assert reads[follower][:3] == ("JointModelPrismaticUnaligned", reads[finger][1], 1)
+    assert reads[follower][3:] == (1.0, 0.0)  # multiplier 1, offset 0
+    q = np.random.default_rng(5).uniform(arm.lower, arm.upper, (40, arm.n))
+    # Pinocchio's own distances and collisions on the same mimic model (a Python loop).
+    geometry = checker.geometry_model()
+    data, gdata = arm.model.createData(), pin.GeometryData(geometry)
+    for request in gdata.distanceRequests:
+        request.gjk_tolerance = checker.gjk_tolerance
+    reference, collides = np.empty(len(q)), np.empty(len(q), dtype=bool)
+    for i, row in enumerate(q):
+        pin.computeDistances(arm.model, data, geometry, gdata, row)
+        reference[i] = min(r.min_distance for r in gdata.distanceResults)
+        collides[i] = pin.computeCollisions(arm.model, data, geometry, gdata, row, False)
+    positive = reference > 0.0
+    assert positive.sum() > 5 and collides.sum() > 5  # both cases are exercised
+    np.testing.assert_allclose(checker.clearance(q)[positive], reference[positive], atol=1e-6)
+    np.testing.assert_array_equal(checker.free(q), ~collides)
 
 
 @pytest.fixture(scope="module")

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 import cukekin as ck
-from cukekin import _ik_core
+from cukekin import _core
 
 
 def test_status_codes_are_the_cores() -> None:
-    exported = {k[7:]: getattr(_ik_core, k) for k in dir(_ik_core) if k.startswith("STATUS_")}
+    exported = {k[7:]: getattr(_core.ik, k) for k in dir(_core.ik) if k.startswith("STATUS_")}
     assert {code.name: int(code) for code in ck.IKStatus} == exported
 
 

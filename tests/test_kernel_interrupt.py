@@ -31,8 +31,8 @@ if case == "ik":
 elif case == "cucumber_jacobian":
     q = rng.uniform(-1, 1, (rows, 4))
     out = np.full((rows, 6, 4), np.nan)
-    from cukekin import _kin_core
-    kernel = _kin_core.CucumberKernel(*arm._ik.lengths)
+    from cukekin import _core
+    kernel = _core.kin.CucumberKernel(*arm._ik.lengths)
     call = lambda: kernel.jacobian(q, out)
 elif case == "dh_fk":
     general = ck.Arm(arm.dh)
@@ -42,13 +42,13 @@ elif case == "dh_fk":
     out = np.full((rows, 4, 4), np.nan)
     call = lambda: kernel.fk(q, out)
 elif case == "cycloid":  # rows moves of 4 joints, 2000 samples each (float64 q, dq, ddq)
-    from cukekin import _kin_core
+    from cukekin import _core
     b, n = rows, 2000
     t = np.linspace(0.0, 1.0, n)
     ones, zeros = np.ones(b), np.zeros((b, 4))
     out = np.full((b, 4, n), np.nan)
     dq, ddq = np.empty_like(out), np.empty_like(out)
-    call = lambda: _kin_core.cycloid(t, np.zeros(b), ones, zeros, zeros + 1.0, zeros + 1.0,
+    call = lambda: _core.kin.cycloid(t, np.zeros(b), ones, zeros, zeros + 1.0, zeros + 1.0,
                                      zeros + 1.0, zeros + 1.0, out, dq, ddq)
 else:  # a URDF arm's chain kernel
     ur5 = robot_arm("ur5")
@@ -107,13 +107,13 @@ _PROMPT = """
 import os, signal, threading, time
 import numpy as np
 import cukekin as ck
-from cukekin import _kin_core
+from cukekin import _core
 
 # `make pytest` runs the shards as background jobs, which start with SIGINT ignored, and a
 # child inherits that: without Python's own handler the signal would never arrive.
 signal.signal(signal.SIGINT, signal.default_int_handler)
 rows = 16_000_000
-kernel = _kin_core.CucumberKernel(*ck.CucumberArm()._ik.lengths)
+kernel = _core.kin.CucumberKernel(*ck.CucumberArm()._ik.lengths)
 q = np.zeros((rows, 4))  # untouched pages: no set-up time
 out = np.empty((rows, 4, 4))
 start = time.monotonic()
@@ -157,10 +157,10 @@ _AT_EXIT = """
 import threading, time
 import numpy as np
 import cukekin as ck
-from cukekin import _kin_core
+from cukekin import _core
 
 rows = 4_000_000
-kernel = _kin_core.CucumberKernel(*ck.CucumberArm()._ik.lengths)
+kernel = _core.kin.CucumberKernel(*ck.CucumberArm()._ik.lengths)
 q = np.zeros((rows, 4))
 out = np.empty((rows, 4, 4))
 started = threading.Event()

@@ -1,4 +1,4 @@
-"""The compiled FK/Jacobian kernels (cukekin._kin_core) against the numpy oracle and Pinocchio.
+"""The compiled FK/Jacobian kernels (cukekin._core.kin) against the numpy oracle and Pinocchio.
 
 Contract: sines and cosines within 2 ulp of 1 of libm's for |q| <= 2^20 rad and
 libm's own beyond; FK and Jacobians within a few ulp of the tool's reach of the
@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import cukekin as ck
-from cukekin import _kin_core
+from cukekin import _core
 from tests import reference_kinematics as ref
 from tests.reference import random_table
 
@@ -57,7 +57,7 @@ def test_sincos_is_libms_beyond_the_bound(x: np.ndarray) -> None:
     t = _one_joint().fk(x[:, None])
     np.testing.assert_array_equal(t[:, 0, 0], [math.cos(v) for v in x])
     np.testing.assert_array_equal(t[:, 1, 0], [math.sin(v) for v in x])
-    assert _kin_core.SINCOS_VECTOR_BOUND == 2.0**20
+    assert _core.kin.SINCOS_VECTOR_BOUND == 2.0**20
 
 
 def test_sincos_exact_points() -> None:
@@ -224,9 +224,9 @@ def test_empty_batches() -> None:
 
 def test_the_one_array_reader_never_writes_a_converted_copy() -> None:
     """bindings/ndarray.hpp: an output of another dtype is refused (its writes would be lost)."""
-    from cukekin import _ik_core
+    from cukekin import _core
 
-    solver = _ik_core.Solver(0.1, 0.3, 0.3, 0.1, [-3.0] * 4, [3.0] * 4)
+    solver = _core.ik.Solver(0.1, 0.3, 0.3, 0.1, [-3.0] * 4, [3.0] * 4)
     target = np.array([[0.4, 0.1, 0.3]])
     q32 = np.zeros((1, 4), np.float32)
     with pytest.raises(TypeError):  # nanobind's caster used to convert it: q32 stayed zero

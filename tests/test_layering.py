@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import ast
 import re
+from inspect import ismodule
 from pathlib import Path
 
 import pytest
@@ -117,6 +118,37 @@ def test_nothing_imports_app() -> None:
             continue
         for target, _ in _imports(path):
             assert not target.startswith("cukekin.app"), f"{module} imports {target}"
+
+
+def _core_imports(path: Path, text: str | None = None) -> list[str]:
+    """What a file imports of the compiled core that is not one of its submodules."""
+    from cukekin import _core
+
+    allowed = {f"cukekin._core.{name}" for name, v in vars(_core).items() if ismodule(v)}
+    found = []
+    for target, names in _imports(path, text):
+        if target == "cukekin._core":
+            found += [f"{target}.{n}" for n in names if not hasattr(_core, n)]
+        elif target.startswith("cukekin._core.") and target not in allowed:
+            found.append(target)
+        elif re.fullmatch(r"cukekin\._\w+_core", target) or (
+            target == "cukekin" and any(re.fullmatch(r"_\w+_core", n) for n in names)
+        ):
+            found.append(target)  # the five modules before cukekin._core
+    return found
+
+
+@pytest.mark.parametrize("path", SOURCES, ids=lambda p: str(p.relative_to(SRC)))
+def test_the_compiled_core_is_one_module_imported_by_its_submodules(path: Path) -> None:
+    assert _core_imports(path) == []
+
+
+def test_the_core_rule_catches_an_old_module_name() -> None:
+    path = SRC / "model" / "_kinematics.py"
+    assert _core_imports(path, path.read_text() + "\nfrom .._kin_core import DHKernel\n")
+    assert _core_imports(path, path.read_text() + "\nfrom .._core.pin import Model\n")
+    assert _core_imports(path, path.read_text() + "\nfrom .._core import pin\n")
+    assert _core_imports(path) == []
 
 
 def test_the_rule_catches_an_upward_import() -> None:

@@ -436,5 +436,5 @@ def test_the_cores_ik_callback_errors_come_back_as_ours_or_themselves(
     else:
         with pytest.raises(ck.CukekinError, match=r"^arm: ") as error:
             ck.line_move(arm, start, end, law="time-optimal")
-        assert "_motion_core" not in str(error.value)
+        assert "_core.motion" not in str(error.value)
     assert len(calls) >= 2

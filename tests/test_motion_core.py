@@ -1,4 +1,4 @@
-"""cukekin._motion_core: the compiled via-point planner and retarget kernel, called directly."""
+"""cukekin._core.motion: the compiled via-point planner and retarget kernel, called directly."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cukekin import _motion_core as core
+from cukekin._core import motion as core
 
 KNOTS = np.array([[0.0, 0.8, -1.2, 0.4], [0.2, 0.7, -0.9, 0.2], [0.8, 0.45, -0.5, 0.05]])
 ONES = np.ones(4)

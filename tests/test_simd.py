@@ -12,16 +12,16 @@ import os
 import subprocess
 import sys
 import textwrap
+import types
 
 import numpy as np
 import pytest
 
 import cukekin as ck
-from cukekin import _ik_core, _kin_core
-from cukekin.model import _pinocchio
+from cukekin import _core
 
 ORDER = ["scalar", "avx2", "avx512"]
-CPU = _kin_core.simd_cpu()
+CPU = _core.simd_cpu()
 PATHS = ORDER[: ORDER.index(CPU) + 1]
 
 # Outputs of every dispatched kernel on inputs that reach their vector loops, block
@@ -50,8 +50,7 @@ KERNELS = textwrap.dedent(
         "targets": targets, "ik_q": sol.q, "ik_status": sol.status, "ik_one": arm.ik(targets[5]).q,
         "cycloid_q": move.q, "cycloid_dq": move.dq, "cycloid_ddq": move.ddq,
     }
-    paths = {ck.simd_path(), ck._ik_core.simd_path(),
-             ck.model._pinocchio.pin_core.simd_path()}
+    paths = {ck.simd_path(), ck._core.simd_path()}
     assert paths == {ck.simd_path()}, paths
     np.savez(sys.argv[1], path=ck.simd_path(), **out)
     """
@@ -68,10 +67,13 @@ def _python(code: str, *args: str, simd: str | None) -> subprocess.CompletedProc
     )
 
 
-def test_every_module_runs_the_same_path_and_it_is_the_one_asked_for() -> None:
+def test_the_core_runs_one_path_and_it_is_the_one_asked_for() -> None:
     path = ck.simd_path()
     assert path in ORDER
-    assert _ik_core.simd_path() == _pinocchio.pin_core.simd_path() == path
+    assert _core.simd_path() == path
+    # One extension module, one path: no submodule chooses its own.
+    submodules = [v for v in vars(_core).values() if isinstance(v, types.ModuleType)]
+    assert len(submodules) == 5 and not any(hasattr(sub, "simd_path") for sub in submodules)
     asked = os.environ.get("CUKEKIN_SIMD", "auto")
     # Under `make simd-paths` this proves the kernel tests really ran the forced path.
     assert path == (CPU if asked == "auto" else ORDER[min(ORDER.index(asked), ORDER.index(CPU))])
@@ -126,8 +128,8 @@ def test_an_unknown_value_is_refused_at_import_naming_the_variable() -> None:
 def test_the_variable_is_read_once_at_import() -> None:
     code = (
         "import os, cukekin as ck; before = ck.simd_path(); os.environ['CUKEKIN_SIMD'] = "
-        "'scalar'; from cukekin import _pin_core; print(before, ck.simd_path(), "
-        "_pin_core.simd_path())"
+        "'scalar'; from cukekin import _core; print(before, ck.simd_path(), "
+        "_core.simd_path())"
     )
     run = _python(code, simd=None)
     assert run.returncode == 0, run.stderr
@@ -142,14 +144,14 @@ def test_case_and_blanks_are_forgiven() -> None:
 
 def test_blanks_around_the_value_are_read_alike_by_python_and_the_core() -> None:
     code = (
-        "import cukekin as ck; from cukekin import _ik_core, _pin_core, _simd; "
-        "print(_simd.REQUESTED, ck.simd_path(), _ik_core.simd_path(), _pin_core.simd_path())"
+        "import cukekin as ck; from cukekin import _core, _simd; "
+        "print(_simd.REQUESTED, ck.simd_path(), _core.simd_path())"
     )
     for value in ("\nscalar", "\n avx2\r\n", "\tScalar\f"):
         run = _python(code, simd=value)
         assert run.returncode == 0, run.stderr
         asked = value.strip().lower()
-        assert run.stdout.split() == [asked, asked, asked, asked], repr(value)
+        assert run.stdout.split() == [asked, asked, asked], repr(value)
 
 
 def test_without_pinocchio_the_import_names_the_pin_to_install() -> None:

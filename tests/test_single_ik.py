@@ -15,7 +15,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import cukekin as ck
-from cukekin import _ik_core
+from cukekin import _core
 from cukekin.ik._solution import IKSolution
 
 TARGETS = [
@@ -136,7 +136,7 @@ def test_a_solution_is_collectable_and_keeps_its_referents(arm: ck.CucumberArm) 
 
 def test_the_kernel_returns_plain_numbers_of_the_batch_row(arm: ck.CucumberArm) -> None:
     """Issue 24 seam 7: the kernel made IKSolution objects; now it returns numbers."""
-    assert not hasattr(_ik_core, "set_solution_type")
+    assert not hasattr(_core.ik, "set_solution_type")
     core = arm._ik._core
     for point in TARGETS:
         solved = core.solve_point(list(point), 0.0)

@@ -1,6 +1,7 @@
 """The checked-in type stubs of the compiled core are what nanobind's stubgen makes now.
 
-Regenerate them with ``make stubs`` after changing a binding.
+One tree, ``src/cukekin/_core/``: ``__init__.pyi`` and one stub per submodule.
+Regenerate it with ``make stubs`` after changing a binding.
 """
 
 from __future__ import annotations
@@ -8,17 +9,27 @@ from __future__ import annotations
 import subprocess
 import sys
 from pathlib import Path
-
-import pytest
+from types import ModuleType
 
 import cukekin
+from cukekin import _core
 
-STUBS = sorted(Path(cukekin.__file__).parent.glob("_*_core.pyi"))
+STUBS = Path(cukekin.__file__).parent / "_core"
+SUBMODULES = sorted(name for name, value in vars(_core).items() if isinstance(value, ModuleType))
 
 
-@pytest.mark.parametrize("stub", STUBS, ids=lambda p: p.stem)
-def test_stub_matches_the_module(stub: Path, tmp_path: Path) -> None:
-    fresh = tmp_path / stub.name
-    command = [sys.executable, "-m", "nanobind.stubgen", "-q", "-m", f"cukekin.{stub.stem}"]
-    subprocess.run([*command, "-o", str(fresh)], check=True)
-    assert fresh.read_text() == stub.read_text(), f"{stub.name} is stale: run `make stubs`"
+def test_the_core_has_one_submodule_per_family() -> None:
+    assert SUBMODULES == ["col", "ik", "kin", "motion", "robot"]
+    for name in SUBMODULES:  # importable by name, as a package's modules are
+        assert sys.modules[f"cukekin._core.{name}"] is getattr(_core, name)
+
+
+def test_the_stub_tree_matches_the_module(tmp_path: Path) -> None:
+    command = [sys.executable, "-m", "nanobind.stubgen", "-q", "-r", "-m", "cukekin._core"]
+    subprocess.run([*command, "-O", str(tmp_path)], check=True)
+    fresh = {p.relative_to(tmp_path / "_core"): p.read_text() for p in tmp_path.rglob("*.pyi")}
+    kept = {p.relative_to(STUBS): p.read_text() for p in STUBS.rglob("*.pyi")}
+    assert sorted(map(str, fresh)) == sorted(["__init__.pyi", *(f"{m}.pyi" for m in SUBMODULES)])
+    assert sorted(kept) == sorted(fresh), "the stub files differ: run `make stubs`"
+    for name, text in fresh.items():
+        assert kept[name] == text, f"_core/{name} is stale: run `make stubs`"

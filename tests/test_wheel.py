@@ -38,8 +38,13 @@ SDIST = Path(os.environ.get("CUKEKIN_SDIST", "missing.tar.gz"))
 WHEEL = Path(os.environ.get("CUKEKIN_WHEEL", "missing.whl"))
 VENVS = [Path(v) for v in os.environ.get("CUKEKIN_VENVS", "").split()]
 
-# Compiled modules have a checked-in stub src/cukekin/<name>.pyi (tests/test_stubs.py).
-CORE_MODULES = sorted(p.stem for p in (ROOT / "src" / "cukekin").glob("*.pyi"))
+# The one compiled module, cukekin._core, and its checked-in stub tree src/cukekin/_core/
+# (tests/test_stubs.py): its __init__.pyi and one stub per submodule.
+CORE_MODULES = ["_core"]
+CORE_STUBS = sorted(
+    f"cukekin/{p.relative_to(ROOT / 'src' / 'cukekin').as_posix()}"
+    for p in (ROOT / "src" / "cukekin" / "_core").glob("*.pyi")
+)
 
 CHECK = textwrap.dedent(
     """
@@ -191,8 +196,8 @@ def test_wheel_is_manylinux_and_leaves_pinocchio_to_the_pin_wheel() -> None:
         metadata = archive.read(info).decode()
     assert {"cukekin/canbus/cukekin.dbc", "cukekin/py.typed", "cukekin/__init__.py"} <= names
     compiled = {Path(n).name.split(".")[0] for n in names if re.match(r"cukekin/[^/]+\.so$", n)}
-    assert compiled == set(CORE_MODULES), "each compiled module ships with its stub"
-    assert {f"cukekin/{m}.pyi" for m in CORE_MODULES} <= names
+    assert compiled == set(CORE_MODULES), "one compiled module, with its stub tree"
+    assert "cukekin/_core/__init__.pyi" in CORE_STUBS and set(CORE_STUBS) <= names
     vendored = [n for n in names if ".libs/" in n]
     assert not any(re.search(r"pinocchio|boost|coal|urdfdom", n) for n in vendored), vendored
     assert f"Version: {cukekin.__version__}\n" in metadata

@@ -58,14 +58,14 @@ def simd_path() -> str:
 
     Chosen once, when cukekin was imported, from the CPU and ``CUKEKIN_SIMD``.
     """
-    from ._kin_core import simd_path as kernel_path
+    from ._core import simd_path as kernel_path
 
     return kernel_path()
 
 
 def warn_if_capped() -> None:
     """Warn when ``CUKEKIN_SIMD`` asked for a path wider than the CPU has."""
-    from ._kin_core import simd_cpu, simd_path
+    from ._core import simd_cpu, simd_path
 
     ran, cpu = simd_path(), simd_cpu()
     if REQUESTED != "auto" and _ORDER[REQUESTED] > _ORDER[cpu]:

@@ -1,9 +1,9 @@
 """`make asan`: import the compiled core from the sanitized build in $CUKEKIN_ASAN_DIR.
 
 Python runs this after the .pth files of site-packages (the editable install's finder),
-so the finder below comes first: ``cukekin._ik_core`` and the other extension modules
-load from the sanitized build (a module not built there, with ``ASAN_MODULES``, loads as
-usual, and says so), the Python package from the checkout as usual.
+so the finder below comes first: the extension module ``cukekin._core`` (every submodule)
+loads from the sanitized build (when it is not built there it loads as usual, and says so),
+the Python package from the checkout as usual.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from pathlib import Path
 from types import ModuleType
 
 _BUILD = Path(os.environ.get("CUKEKIN_ASAN_DIR", "build/asan"))
-_MODULES = ("_col_core", "_ik_core", "_kin_core", "_motion_core", "_pin_core")
+_MODULES = ("_core",)
 
 
 class _SanitizedCore:

@@ -1,4 +1,4 @@
-// cukekin._col_core: batched collision checks of an arm against a scene, on coal.
+// cukekin._core.col: batched collision checks of a Robot against a scene, on coal.
 //
 // Thin bindings: the Python layer (cukekin.collision._checker) validates shapes, dtypes
 // and values and builds the arrays; this file checks sizes only. The GIL is released
@@ -13,6 +13,7 @@
 #include <string>
 #include <tuple>
 
+#include "bindings/modules.hpp"
 #include "bindings/interrupt.hpp"
 #include "bindings/ndarray.hpp"
 #include "collision/checker.hpp"
@@ -48,7 +49,11 @@ std::size_t rows(const Checker& self, const In<double>& q) {
 
 }  // namespace
 
-NB_MODULE(_col_core, m) {
+namespace {
+
+// bind_col's body, in this file's anonymous namespace: its helpers are found before the
+// kernels' names of namespace cukekin (via_plan, single...), as at global scope.
+void bind(nb::module_& m) {
   m.doc() = "Batched collision checks of an arm against a scene and itself (coal's C++ library).";
   m.attr("GJK_TOLERANCE") = cukekin::col::kGJKTolerance;
   m.attr("SHAPE_SPHERE") = static_cast<int>(cukekin::col::SHAPE_SPHERE);
@@ -104,7 +109,7 @@ NB_MODULE(_col_core, m) {
   nb::class_<Checker>(m, "Checker", "An arm's shapes and a scene's, held in C++ (read-only).")
       .def(
           "__init__",
-          [](Checker* self, const std::string& model_text, In<std::int32_t> arm_kinds,
+          [](Checker* self, const cukekin::pin::Robot& robot, In<std::int32_t> arm_kinds,
              In<double> arm_params, In<double> arm_placements, In<std::int32_t> arm_joints,
              In<double> arm_vertices, In<std::int32_t> arm_triangles, In<std::int32_t> scene_kinds, In<double> scene_params, In<double> scene_placements,
              In<std::int32_t> pairs) {
@@ -127,7 +132,7 @@ NB_MODULE(_col_core, m) {
             {
               nb::gil_scoped_release release;  // a big cloud takes seconds: Ctrl-C stops it
               try {
-                new (self) Checker(model_text, arm, scene, pairs.data(), pairs.size() / 2,
+                new (self) Checker(robot, arm, scene, pairs.data(), pairs.size() / 2,
                                    &interrupt);
               } catch (const cukekin::col::Cancelled&) {
                 cancelled = true;
@@ -135,11 +140,11 @@ NB_MODULE(_col_core, m) {
             }
             if (cancelled) interrupt.raise_if_stopped();
           },
-          nb::arg("model_text"), nb::arg("arm_kinds"), nb::arg("arm_params"),
+          nb::arg("robot"), nb::arg("arm_kinds"), nb::arg("arm_params"),
           nb::arg("arm_placements"), nb::arg("arm_joints"), nb::arg("arm_vertices"),
           nb::arg("arm_triangles"), nb::arg("scene_kinds"),
           nb::arg("scene_params"), nb::arg("scene_placements"), nb::arg("pairs"),
-          "Build from a serialized pinocchio.Model, the arm's shapes on its joints (a mesh "
+          "Build from the arm's Robot (its q: the robot's, mimic joints expanded here), the arm's shapes on its joints (a mesh "
           "shape takes the next of arm_vertices (V, 3) and arm_triangles (T, 3)), the "
           "scene's shapes in the base frame (its meshes take the next ones after the arm's) "
           "and the self pairs (p, 2).")
@@ -226,3 +231,7 @@ NB_MODULE(_col_core, m) {
           "Smallest signed distance [m] per configuration and its pair (arm shape; scene "
           "shape >= 0, or -1 - arm shape) into distance, arm, other (n,).");
 }
+
+}  // namespace
+
+void cukekin::bindings::bind_col(nb::module_& m) { bind(m); }

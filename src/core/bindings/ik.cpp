@@ -1,4 +1,4 @@
-// cukekin._ik_core: the cucumber arm's closed-form IK (src/core/ik/closed_form.hpp).
+// cukekin._core.ik: the cucumber arm's closed-form IK (src/core/ik/closed_form.hpp).
 //
 // Thin: the Python front (cukekin/ik/_closed_form.py) validates, broadcasts and
 // allocates; these functions check only what would otherwise corrupt memory.
@@ -20,10 +20,10 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "bindings/modules.hpp"
 #include "bindings/interrupt.hpp"
 #include "bindings/ndarray.hpp"
 #include "bindings/plain.hpp"
-#include "bindings/simd.hpp"
 #include "common/parallel.hpp"
 #include "common/vecmath.hpp"
 #include "ik/closed_form.hpp"
@@ -118,13 +118,13 @@ nb::object point_row(const double* p, const One& one) {
 
 }  // namespace
 
-NB_MODULE(_ik_core, m) {
+namespace {
+
+// bind_ik's body, in this file's anonymous namespace: its helpers are found before the
+// kernels' names of namespace cukekin (via_plan, single...), as at global scope.
+void bind(nb::module_& m) {
   m.doc() = "The cucumber arm's closed-form IK: the compiled kernel behind cukekin.CucumberArm.ik.";
-  // Solvers held by module-level objects (an arm in a global) live until the
-  // interpreter's last moments, after nanobind's leak check: not leaks.
-  nb::set_leak_warnings(false);
   if (_import_array() < 0) throw nb::python_error();
-  cukekin::bindings::add_simd(m);
   // The status codes of every solver (common/status.hpp), as STATUS_<NAME>: cukekin.IKStatus
   // reads them.
   for (int code = 0; code < cukekin::kStatusCount; ++code)
@@ -234,3 +234,7 @@ NB_MODULE(_ik_core, m) {
       "y"_a, "x"_a, "out"_a, "The kernel's polynomial atan2 [rad], for its accuracy test.");
   m.def("worker_count", &cukekin::worker_count, "Threads a batch is split over.");
 }
+
+}  // namespace
+
+void cukekin::bindings::bind_ik(nb::module_& m) { bind(m); }

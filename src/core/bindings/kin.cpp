@@ -1,4 +1,4 @@
-// cukekin._kin_core: forward kinematics, Jacobians and cycloidal trajectories.
+// cukekin._core.kin: forward kinematics, Jacobians and cycloidal trajectories.
 //
 // Thin bindings over src/core/kinematics and src/core/motion. The batch entry points
 // take C-contiguous float64 arrays and preallocated outputs (the Python layer validates
@@ -23,10 +23,10 @@
 #include <stdexcept>
 #include <vector>
 
+#include "bindings/modules.hpp"
 #include "bindings/interrupt.hpp"
 #include "bindings/ndarray.hpp"
 #include "bindings/plain.hpp"
-#include "bindings/simd.hpp"
 #include "common/parallel.hpp"
 #include "kinematics/cucumber.hpp"
 #include "kinematics/dh.hpp"
@@ -68,7 +68,7 @@ template <class Kernel>
 void batch(Kernel kernel, const Rows& q, std::size_t n, double* out, std::size_t per_row,
            std::size_t out_rows) {
   if (q.shape(1) != n || out_rows != q.shape(0)) {
-    throw std::invalid_argument("_kin_core: q and out do not match the chain");
+    throw std::invalid_argument("_core.kin: q and out do not match the chain");
   }
   const double* in = q.data();
   const bool stream = q.shape(0) * per_row * sizeof(double) >= cukekin::kStreamBytes;
@@ -90,7 +90,7 @@ void batch(Kernel kernel, const Rows& q, std::size_t n, double* out, std::size_t
 
 void check_out(const Out3& out, std::size_t d1, std::size_t d2) {
   if (out.shape(1) != d1 || out.shape(2) != d2) {
-    throw std::invalid_argument("_kin_core: out has the wrong shape");
+    throw std::invalid_argument("_core.kin: out has the wrong shape");
   }
 }
 
@@ -129,7 +129,7 @@ struct DH {
 
 void copy_rows3x4(const Mat& m, double* dst, const char* name) {
   if (m.shape(0) != 4 || m.shape(1) != 4) {
-    throw std::invalid_argument(std::string("_kin_core: ") + name + " must be 4x4");
+    throw std::invalid_argument(std::string("_core.kin: ") + name + " must be 4x4");
   }
   for (std::size_t i = 0; i < 12; ++i) dst[i] = m.data()[i];
 }
@@ -144,7 +144,7 @@ void cycloid(Vec t, Vec t0, Vec duration, Cols q0, Cols step, Cols qf, Cols rate
   for (const auto* o : {&q, &dq, &ddq}) {
     same &= o->shape(0) == b && o->shape(1) == j && o->shape(2) == n;
   }
-  if (!fits || !same) throw std::invalid_argument("_kin_core.cycloid: shapes do not match");
+  if (!fits || !same) throw std::invalid_argument("_core.kin.cycloid: shapes do not match");
   const cukekin::CycloidMoves moves{b,          j,           n,         t.data(),
                                     t0.data(),  duration.data(), q0.data(), step.data(),
                                     qf.data(),  rate.data(), accel.data()};
@@ -161,11 +161,12 @@ void cycloid(Vec t, Vec t0, Vec duration, Cols q0, Cols step, Cols qf, Cols rate
 
 }  // namespace
 
-NB_MODULE(_kin_core, m) {
+namespace {
+
+// bind_kin's body, in this file's anonymous namespace: its helpers are found before the
+// kernels' names of namespace cukekin (via_plan, single...), as at global scope.
+void bind(nb::module_& m) {
   if (_import_array() < 0) throw nb::python_error();
-  cukekin::bindings::add_simd(m);
-  // Kernels cached by the Python layer live until the interpreter's teardown.
-  nb::set_leak_warnings(false);
   m.doc() = "Compiled forward kinematics, Jacobians and cycloidal trajectories of cukekin.";
   m.attr("SINCOS_VECTOR_BOUND") = cukekin::kSinCosVectorBound;
 
@@ -187,7 +188,7 @@ NB_MODULE(_kin_core, m) {
       .def(
           "position",
           [](const Cucumber& self, const Rows& q, Out2 out) {
-            if (out.shape(1) != 3) throw std::invalid_argument("_kin_core: out must be (rows, 3)");
+            if (out.shape(1) != 3) throw std::invalid_argument("_core.kin: out must be (rows, 3)");
             batch(self.position_kernel(), q, 4, out.data(), 3, out.shape(0));
           },
           "q"_a, "out"_a, "Tool positions of q (rows, 4) [rad] into out (rows, 3) [m].")
@@ -224,9 +225,9 @@ NB_MODULE(_kin_core, m) {
              const Mat& tool) {
             const std::size_t n = a.size();
             for (const auto* v : {&d, &cos_alpha, &sin_alpha, &cos_theta, &sin_theta}) {
-              if (v->size() != n) throw std::invalid_argument("_kin_core: one value per joint");
+              if (v->size() != n) throw std::invalid_argument("_core.kin: one value per joint");
             }
-            if (n == 0) throw std::invalid_argument("_kin_core: a chain needs a joint");
+            if (n == 0) throw std::invalid_argument("_core.kin: a chain needs a joint");
             new (self) DH{};
             self->chain.modified = modified;
             self->chain.a = std::move(a);
@@ -276,3 +277,7 @@ NB_MODULE(_kin_core, m) {
   m.def("cycloid", &cycloid<float>, "t"_a, "t0"_a, "duration"_a, "q0"_a, "step"_a, "qf"_a,
         "rate"_a, "accel"_a, "q"_a, "dq"_a, "ddq"_a);
 }
+
+}  // namespace
+
+void cukekin::bindings::bind_kin(nb::module_& m) { bind(m); }

@@ -1,4 +1,4 @@
-// cukekin._motion_core: whole time-optimal motions in one call (via-point plans, paths
+// cukekin._core.motion: whole time-optimal motions in one call (via-point plans, paths
 // given by samples, retargets).
 //
 // Thin bindings over src/core/motion: C-contiguous float64 inputs (the Python layer
@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "bindings/modules.hpp"
 #include "bindings/interrupt.hpp"
 #include "bindings/ndarray.hpp"
 #include "motion/path_law.hpp"
@@ -48,11 +49,11 @@ std::tuple<int, Array, Array, Array, Array> via_plan(In<double> knots, In<double
                                                     std::optional<In<double>> jmax,
                                                     double period, std::size_t grid_points,
                                                     double max_samples) {
-  require(knots.ndim() == 2 && knots.shape(0) >= 2, "_motion_core.via_plan: knots (K >= 2, J)");
+  require(knots.ndim() == 2 && knots.shape(0) >= 2, "_core.motion.via_plan: knots (K >= 2, J)");
   const std::size_t K = knots.shape(0), J = knots.shape(1);
   const auto is_vec = [J](const In<double>& v) { return v.ndim() == 1 && v.shape(0) == J; };
   require(is_vec(vmax) && is_vec(amax) && (!jmax || is_vec(*jmax)),
-          "_motion_core.via_plan: limits of shape (J,)");
+          "_core.motion.via_plan: limits of shape (J,)");
   const cukekin::ViaProblem problem{knots.data(), K,      J,           vmax.data(),
                                     amax.data(),  jmax ? jmax->data() : nullptr,
                                     period,       grid_points, max_samples};
@@ -89,7 +90,7 @@ cukekin::PathJoints python_joints(const nb::callable& joints, std::size_t J) {
     const Rows* from[3] = {&std::get<0>(parts), &std::get<1>(parts), &std::get<2>(parts)};
     for (int k = 0; k < 3; ++k) {
       require(from[k]->ndim() == 2 && from[k]->shape(0) == n && from[k]->shape(1) == J,
-              "_motion_core.path_plan: joints(s) returns (q, q_s, q_ss), each (n, J)");
+              "_core.motion.path_plan: joints(s) returns (q, q_s, q_ss), each (n, J)");
       std::copy(from[k]->data(), from[k]->data() + n * J, dest[k]);
     }
   };
@@ -104,12 +105,12 @@ std::tuple<int, Array, Array, Array, Array> path_plan(In<double> s, In<double> q
                                                      double period, double max_samples,
                                                      const JointsOfPath& joints) {
   require(s.ndim() == 1 && s.shape(0) >= 2 && q_s.ndim() == 2 && q_s.shape(0) == s.shape(0),
-          "_motion_core.path_plan: s (N >= 2,), q_s (N, J)");
+          "_core.motion.path_plan: s (N >= 2,), q_s (N, J)");
   const std::size_t N = s.shape(0), J = q_s.shape(1);
   const auto is_vec = [J](const In<double>& v) { return v.ndim() == 1 && v.shape(0) == J; };
   require(q_ss.ndim() == 2 && q_ss.shape(0) == N && q_ss.shape(1) == J && is_vec(vmax) &&
               is_vec(amax) && (!jmax || is_vec(*jmax)),
-          "_motion_core.path_plan: q_ss (N, J), limits of shape (J,)");
+          "_core.motion.path_plan: q_ss (N, J), limits of shape (J,)");
   const cukekin::ToppProblem topp{N,           J,           s.data(), q_s.data(), q_ss.data(),
                                   vmax.data(), amax.data(), 0.0,      0.0};
   const cukekin::PathJoints path = python_joints(joints, J);
@@ -146,7 +147,7 @@ std::tuple<int, Array, Array, Array> stop_profiles(In<double> q0, In<double> v0,
   const auto is_vec = [J](const In<double>& v) { return v.ndim() == 1 && v.shape(0) == J; };
   require(q0.ndim() == 1 && is_vec(v0) && is_vec(a0) && is_vec(goal) && is_vec(vmax) &&
               is_vec(amax) && is_vec(jmax),
-          "_motion_core.stop_profiles: every argument of shape (J,)");
+          "_core.motion.stop_profiles: every argument of shape (J,)");
   std::vector<std::vector<cukekin::Segment>> profiles(J), fastest(J);
   std::vector<double> q, dq, ddq;
   std::size_t n = 0;
@@ -193,7 +194,11 @@ std::tuple<int, Array, Array, Array> stop_profiles(In<double> q0, In<double> v0,
 
 }  // namespace
 
-NB_MODULE(_motion_core, m) {
+namespace {
+
+// bind_motion's body, in this file's anonymous namespace: its helpers are found before the
+// kernels' names of namespace cukekin (via_plan, single...), as at global scope.
+void bind(nb::module_& m) {
   m.doc() = "Compiled time-optimal motions of cukekin: via-point plans, paths, retargets.";
   m.attr("PLAN_OK") = static_cast<int>(cukekin::PlanStatus::kOk);
   m.attr("PLAN_INFEASIBLE") = static_cast<int>(cukekin::PlanStatus::kInfeasible);
@@ -215,3 +220,7 @@ NB_MODULE(_motion_core, m) {
         "Every joint on its time-optimal jerk-limited stop at goal (J,), sampled on the clock: "
         "(status, q, dq, ddq (N, J)); a PLAN_* status.");
 }
+
+}  // namespace
+
+void cukekin::bindings::bind_motion(nb::module_& m) { bind(m); }

@@ -1,5 +1,5 @@
 // The SIMD path of a module, chosen when it is imported (common/simd.hpp) and read back
-// by cukekin/_simd.py. Every extension module's init calls add_simd(m).
+// by cukekin/_simd.py. The one extension module (bindings/core.cpp) calls add_simd(m).
 #pragma once
 
 #include <nanobind/nanobind.h>
@@ -12,7 +12,7 @@ inline void add_simd(nanobind::module_& m) {
   simd::level();  // read CUKEKIN_SIMD now, once, at import
   m.def(
       "simd_path", [] { return simd::name(simd::level()); },
-      "The SIMD path this module's kernels run: 'avx512', 'avx2' or 'scalar'.");
+      "The SIMD path the compiled kernels run: 'avx512', 'avx2' or 'scalar'.");
   m.def(
       "simd_cpu", [] { return simd::name(simd::cpu_level()); },
       "The widest SIMD path this CPU supports.");

@@ -23,9 +23,9 @@
 #include "common/parallel.hpp"
 #include "pinocchio/algorithm/joint-configuration.hpp"
 #include "pinocchio/algorithm/kinematics.hpp"
+#include "pinocchio/model_impl.hpp"
 #include "pinocchio/multibody/data.hpp"
 #include "pinocchio/multibody/model.hpp"
-#include "pinocchio/serialization.hpp"
 
 namespace cukekin::col {
 
@@ -663,15 +663,11 @@ void build_tree(std::unique_ptr<CheckerImpl>& impl, std::vector<CollisionObject*
 
 }  // namespace
 
-Checker::Checker(const std::string& model_text, const Shapes& arm, const Shapes& scene,
+Checker::Checker(const pin::Robot& robot, const Shapes& arm, const Shapes& scene,
                  const std::int32_t* pairs, std::size_t pair_count, Cancel* cancel)
     : impl_(std::make_unique<CheckerImpl>()) {
   CheckerImpl& c = *impl_;
-  try {
-    c.model.loadFromString(model_text);
-  } catch (const std::exception& exc) {
-    throw std::invalid_argument(exc.what());
-  }
+  c.model = robot.impl().model;  // checked for consistency when the Robot was made
   std::size_t vertex = 0, triangle = 0;
   for (std::size_t g = 0; g < arm.n; ++g) {
     if (cancel_requested(cancel)) throw Cancelled{};

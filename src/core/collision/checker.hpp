@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "common/cancel.hpp"
+#include "pinocchio/arm.hpp"
 
 namespace cukekin::col {
 
@@ -53,11 +54,13 @@ struct Cancelled {};
 
 class Checker {
  public:
-  // model_text: pinocchio.Model.saveToString(); pairs: p x 2 arm-shape indices checked
-  // against each other (self-collision). Throws std::invalid_argument on a bad model,
-  // shape or index (before any kernel runs), and Cancelled once `cancel` (maybe nullptr)
-  // says stop: it is asked between shapes and while coal's tree is built.
-  Checker(const std::string& model_text, const Shapes& arm, const Shapes& scene,
+  // robot: the arm (its model is copied, in memory: the Checker outlives no Robot it needs);
+  // the arm's shapes ride on its joints and q is the robot's own (nq: a mimic joint takes no
+  // entry, Pinocchio's kinematics expand it). pairs: p x 2 arm-shape indices checked against
+  // each other (self-collision). Throws std::invalid_argument on a bad shape or index
+  // (before any kernel runs), and Cancelled once `cancel` (maybe nullptr) says stop: it is
+  // asked between shapes and while coal's tree is built.
+  Checker(const pin::Robot& robot, const Shapes& arm, const Shapes& scene,
           const std::int32_t* pairs, std::size_t pair_count, Cancel* cancel = nullptr);
   ~Checker();
   Checker(Checker&&) noexcept;

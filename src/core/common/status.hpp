@@ -1,5 +1,5 @@
 // The one set of per-row IK status codes of the core, for every solver (the closed form
-// of ik/ and the numerical IK of pinocchio/). The bindings export them (_ik_core.STATUS_<NAME>)
+// of ik/ and the numerical IK of pinocchio/). The bindings export them (_core.ik.STATUS_<NAME>)
 // and cukekin.IKStatus reads its values from there: nothing else defines them.
 #pragma once
 

@@ -7,7 +7,7 @@
 //
 // Accuracy: atan2 within 2 ulp of libm's over finite arguments from 1e-300 to 1e300
 // except (0, 0), which the kernels never pass (they substitute their own value on the
-// base axis); tested through `_ik_core.atan2` by
+// base axis); tested through `_core.ik.atan2` by
 // tests/test_analytic_ik.py::test_kernel_atan2_is_within_two_ulp_of_libm.
 #pragma once
 

@@ -33,20 +33,20 @@ using Eigen::VectorXd;
 using Matrix6x = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 
-int Model::nq() const { return impl_->model.nq; }
-int Model::nv() const { return impl_->model.nv; }
+int Robot::nq() const { return impl_->model.nq; }
+int Robot::nv() const { return impl_->model.nv; }
 
-std::size_t Model::frame_count() const { return impl_->model.frames.size(); }
+std::size_t Robot::frame_count() const { return impl_->model.frames.size(); }
 
-bool Model::has_chain(std::size_t frame) const { return impl_->chain(frame) != nullptr; }
+bool Robot::has_chain(std::size_t frame) const { return impl_->chain(frame) != nullptr; }
 
-std::vector<std::string> Model::frame_names() const {
+std::vector<std::string> Robot::frame_names() const {
   std::vector<std::string> names;
   for (const auto& frame : impl_->model.frames) names.push_back(frame.name);
   return names;
 }
 
-std::vector<std::string> Model::joint_names() const {
+std::vector<std::string> Robot::joint_names() const {
   std::vector<std::string> names;
   const auto& m = impl_->model;
   for (std::size_t j = 1; j < m.joints.size(); ++j)
@@ -56,11 +56,11 @@ std::vector<std::string> Model::joint_names() const {
 
 static std::vector<double> to_vector(const VectorXd& v) { return {v.data(), v.data() + v.size()}; }
 
-std::vector<double> Model::lower() const { return to_vector(impl_->lower); }
-std::vector<double> Model::upper() const { return to_vector(impl_->upper); }
-std::vector<double> Model::velocity_limit() const { return to_vector(impl_->model.velocityLimit); }
-std::vector<double> Model::neutral() const { return to_vector(impl_->neutral); }
-std::vector<std::uint8_t> Model::bounded() const { return impl_->bounded; }
+std::vector<double> Robot::lower() const { return to_vector(impl_->lower); }
+std::vector<double> Robot::upper() const { return to_vector(impl_->upper); }
+std::vector<double> Robot::velocity_limit() const { return to_vector(impl_->model.velocityLimit); }
+std::vector<double> Robot::neutral() const { return to_vector(impl_->neutral); }
+std::vector<std::uint8_t> Robot::bounded() const { return impl_->bounded; }
 
 namespace {
 
@@ -309,7 +309,7 @@ void run_chain(const Chain& chain, Kernel kernel, const double* q, std::size_t n
 
 }  // namespace
 
-void Model::fk(std::size_t frame, const double* q, std::size_t n, double* out, Cancel* cancel) const {
+void Robot::fk(std::size_t frame, const double* q, std::size_t n, double* out, Cancel* cancel) const {
   const ModelImpl& impl = *impl_;
   if (const Chain* chain = impl.chain(frame)) {
     run_chain(*chain, chain_fk, q, n, out, 16, cancel);
@@ -325,7 +325,7 @@ void Model::fk(std::size_t frame, const double* q, std::size_t n, double* out, C
   }, cancel);
 }
 
-void Model::jacobian(std::size_t frame, const double* q, std::size_t n, double* out,
+void Robot::jacobian(std::size_t frame, const double* q, std::size_t n, double* out,
                      Cancel* cancel) const {
   const ModelImpl& impl = *impl_;
   if (const Chain* chain = impl.chain(frame)) {
@@ -347,7 +347,7 @@ void Model::jacobian(std::size_t frame, const double* q, std::size_t n, double* 
   }, cancel);
 }
 
-void Model::ik(std::size_t frame, const double* targets, std::size_t n, const double* seeds,
+void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const double* seeds,
                std::size_t seed_rows, const IKOptions& options, double* q_out,
                std::int8_t* status_out, double* error_out, std::int32_t* iterations_out,
                std::int32_t* attempts_out) const {

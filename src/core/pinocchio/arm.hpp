@@ -1,5 +1,7 @@
-// Batched kinematics and numerical IK of any Pinocchio model, behind an opaque handle.
+// The Robot: a Pinocchio model held once in C++, with its batched kinematics and numerical IK.
 //
+// Every kernel that needs the robot takes a Robot (the collision Checker, collision/checker.hpp,
+// is built from one): the model is parsed once and never crosses as text between them.
 // This header is free of Pinocchio: the bindings include it without compiling Pinocchio's
 // templates. Every kernel takes row-major spans, fills outputs the caller allocated, and
 // reports per row (a status code) instead of throwing inside its loop.
@@ -20,7 +22,7 @@ namespace cukekin::pin {
 struct ModelImpl;  // a pinocchio::Model and what the kernels need of it
 
 // The options of the numerical IK. These defaults are the library's only ones: the
-// binding exports them (_pin_core.IK_TOLERANCE...) and cukekin.IK_DEFAULTS reads them there.
+// binding exports them (_core.robot.IK_TOLERANCE...) and cukekin.IK_DEFAULTS reads them there.
 struct IKOptions {
   bool pose = true;                     // targets are 4x4 poses (16 values) or positions (3)
   std::array<double, 6> weights{};      // position (base axes), rotation (tool axes)
@@ -38,11 +40,26 @@ struct IKOptions {
   Cancel* cancel = nullptr;
 };
 
-class Model {
+// How a joint reads q: the motion of the joint it moves as (a mimic joint's: the joint it
+// copies, Pinocchio's JointModelMimic), the first q entry and how many it reads, and the
+// factor and offset applied (1 and 0 except for mimic joints: value = scaling q[q] + offset).
+struct JointRead {
+  std::string kind;  // Pinocchio's shortname: "JointModelRZ", "JointModelPY"...
+  int q = -1;        // -1 for the universe
+  int nq = 0;
+  double scaling = 1.0;
+  double offset = 0.0;
+};
+
+class Robot {
  public:
   // Throws std::runtime_error with the parser's message when the text is not a model.
-  static Model from_urdf_xml(const std::string& xml);
-  static Model from_serialized(const std::string& text);
+  // mimic: honour <mimic> (a mimic joint follows its primary and takes no q entry of its
+  // own); false: every joint its own coordinate (for the URDFs whose mimic Pinocchio refuses).
+  static Robot from_urdf_xml(const std::string& xml, bool mimic = true);
+  // The text of pinocchio.Model.saveToString(): the one way in for a model built in
+  // Python (Arm.from_model), whose C++ object another extension module holds.
+  static Robot from_serialized(const std::string& text);
 
   int nq() const;
   int nv() const;
@@ -57,7 +74,7 @@ class Model {
   std::vector<double> velocity_limit() const;    // nv
   std::vector<double> neutral() const;
   std::vector<std::uint8_t> bounded() const;     // whether each q entry has a limit (nq)
-  std::string serialized() const;
+  std::vector<JointRead> joint_reads() const;    // njoints, the universe first
 
   // out: n x 16 (row-major 4x4 of each frame-to-base transform).
   void fk(std::size_t frame, const double* q, std::size_t n, double* out, Cancel* cancel = nullptr) const;
@@ -72,8 +89,12 @@ class Model {
           double* error_out, std::int32_t* iterations_out,
           std::int32_t* attempts_out) const;
 
+  // The model and its tables, for the kernels of this library that take a Robot (the
+  // collision Checker); model_impl.hpp defines it.
+  const ModelImpl& impl() const { return *impl_; }
+
  private:
-  explicit Model(std::shared_ptr<const ModelImpl> impl) : impl_(std::move(impl)) {}
+  explicit Robot(std::shared_ptr<const ModelImpl> impl) : impl_(std::move(impl)) {}
   std::shared_ptr<const ModelImpl> impl_;
 };
 

@@ -1,8 +1,10 @@
 // Loading a Pinocchio model from URDF text or from its serialized form (Boost
-// serialization: a translation unit of its own, as it is the slow one to compile).
+// serialization: a translation unit of its own, as it is the slow one to compile), and
+// what the Python layer reads of its joints once per model.
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "pinocchio/arm.hpp"
 #include "pinocchio/model_impl.hpp"
@@ -11,29 +13,49 @@
 
 namespace cukekin::pin {
 
-// URDF <mimic> joints are honoured (mimic = true): a mimic joint follows its primary and
-// takes no configuration entry of its own, as yourdfpy and ROS read it.
-Model Model::from_urdf_xml(const std::string& xml) {
+// URDF <mimic> joints are honoured with mimic = true: a mimic joint follows its primary and
+// takes no configuration entry of its own, as yourdfpy and ROS read it. Pinocchio's own
+// algorithms (forwardKinematics) expand q: no caller expands it.
+Robot Robot::from_urdf_xml(const std::string& xml, bool mimic) {
   pn::Model model;
   try {
-    pn::urdf::buildModelFromXML(xml, model, /*verbose=*/false, /*mimic=*/true);
+    pn::urdf::buildModelFromXML(xml, model, /*verbose=*/false, mimic);
   } catch (const std::exception& exc) {
     throw std::runtime_error(exc.what());
   }
-  return Model(std::make_shared<const ModelImpl>(std::move(model)));
+  return Robot(std::make_shared<const ModelImpl>(std::move(model)));
 }
 
 // A model whose indices do not fit together throws std::invalid_argument (ModelImpl).
-Model Model::from_serialized(const std::string& text) {
+Robot Robot::from_serialized(const std::string& text) {
   pn::Model model;
   try {
     model.loadFromString(text);
   } catch (const std::exception& exc) {
     throw std::runtime_error(exc.what());
   }
-  return Model(std::make_shared<const ModelImpl>(std::move(model)));
+  return Robot(std::make_shared<const ModelImpl>(std::move(model)));
 }
 
-std::string Model::serialized() const { return impl_->model.saveToString(); }
+std::vector<JointRead> Robot::joint_reads() const {
+  const pn::Model& model = impl_->model;
+  std::vector<JointRead> out(model.joints.size());
+  for (std::size_t j = 1; j < model.joints.size(); ++j) {
+    const pn::JointModel& joint = model.joints[j];
+    JointRead& read = out[j];
+    read.q = joint.idx_q();
+    if (const auto* mimic = boost::get<pn::JointCollectionDefault::JointModelMimic>(&joint.toVariant())) {
+      // idx_q of a mimic joint is its primary's; it reads as many entries as the joint it copies
+      read.kind = mimic->jmodel().shortname();
+      read.nq = mimic->jmodel().nq();
+      read.scaling = mimic->scaling();
+      read.offset = mimic->offset();
+    } else {
+      read.kind = joint.shortname();
+      read.nq = joint.nq();
+    }
+  }
+  return out;
+}
 
 }  // namespace cukekin::pin

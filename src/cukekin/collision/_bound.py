@@ -12,6 +12,10 @@ configuration.
 
 A self pair's distance does not change when a joint on both shapes' chains
 moves (it carries the two rigidly): :func:`pair_weights` leaves those out.
+
+How each joint reads ``q`` comes from the arm's compiled Robot (``joint_reads``):
+a mimic joint reads its primary's coordinate, times its multiplier, plus its
+offset, and moves as the joint type it copies.
 """
 
 from __future__ import annotations
@@ -21,12 +25,17 @@ from typing import Any
 import numpy as np
 
 from .._errors import InvalidArgumentError
-from .._typing import FloatArray, IntArray
+from .._typing import FloatArray
 from ..model import Arm
 from ._geometry import ArmShape
-from ._mimic import CoreModel
 
-__all__ = ["motion_weights", "pair_weights"]
+__all__ = ["JointReads", "motion_weights", "pair_weights"]
+
+JointReads = list[tuple[str, int, int, float, float]]
+"""Per joint of the arm's model (the universe first), as the compiled Robot's
+``joint_reads()`` gives them: the shortname of the joint's motion (a mimic
+joint's: that of the joint it copies), its first ``q`` entry, how many entries it
+reads, and the factor and offset of that read."""
 
 
 def _kind(shortname: str) -> str:
@@ -39,53 +48,42 @@ def _kind(shortname: str) -> str:
     return "other"
 
 
-def _core_columns(core: CoreModel, arm: Arm) -> tuple[IntArray, FloatArray, FloatArray]:
-    """Per core coordinate: the arm coordinate it follows, its factor and its offset."""
-    nq = int(core.model.nq)
-    if core.source is None:
-        return np.arange(nq), np.ones(nq), np.zeros(nq)
-    assert core.scale is not None and core.shift is not None
-    return core.source, core.scale, core.shift
-
-
-def motion_weights(arm: Arm, shapes: tuple[ArmShape, ...], core: CoreModel) -> FloatArray:
+def motion_weights(arm: Arm, shapes: tuple[ArmShape, ...], reads: JointReads) -> FloatArray:
     """``W`` of shape ``(S, n)``: shape ``g`` moves at most ``W[g] @ |dq|`` [m] on a step ``dq``.
 
-    The bound is taken on the core's model (``core``: the arm's, or its URDF without
-    mimic), whose coordinate ``c`` is ``scale[c] * q[source[c]] + shift[c]``: a mimic
-    joint moves ``|scale|`` times as far as its primary, and its column's weight goes
-    to the primary's, times ``|scale|`` (a joint that follows another adds to it).
+    ``reads``: how each joint reads ``q`` (:data:`JointReads`). A mimic joint's value
+    is ``scaling * q[c] + offset`` of its primary's coordinate ``c``: it moves
+    ``|scaling|`` times as far as its primary, and its weight goes to the primary's
+    column, times ``|scaling|`` (a joint that follows another adds to it).
 
     Raises:
         InvalidArgumentError: the arm has a joint other than a 1-dof revolute
             or prismatic one on a shape's chain, or a prismatic joint without
             finite limits.
     """
-    model = core.model
-    source, scale, shift = _core_columns(core, arm)
+    model = arm.model
     weights = np.zeros((len(shapes), arm.n))
     offsets = [
         float(np.linalg.norm(model.jointPlacements[j].translation)) for j in range(model.njoints)
     ]
     for g, shape in enumerate(shapes):
         reach = float(np.linalg.norm(shape.transform_shape_to_joint[:3, 3])) + shape.bounding_radius
-        joint = int(core.joint_map[shape.joint])
+        joint = int(shape.joint)
         while joint > 0:
-            info = model.joints[joint]
-            kind = _kind(info.shortname())
-            if kind == "other" or info.nq != 1:
+            motion, column, count, scaling, offset = reads[joint]
+            kind = _kind(motion)
+            if kind == "other" or count != 1:
                 raise InvalidArgumentError(
                     "arm",
                     "revolute or prismatic joints (the path check bounds their sweep)",
-                    f"joint {model.names[joint]!r} of type {info.shortname()}",
+                    f"joint {model.names[joint]!r} of type {motion}",
                 )
-            c = int(info.idx_q)
-            column, factor = int(source[c]), abs(float(scale[c]))
+            factor = abs(scaling)
             if kind == "revolute":
                 weights[g, column] += factor * reach
             else:
                 weights[g, column] += factor
-                ends = scale[c] * np.array([arm.lower[column], arm.upper[column]]) + shift[c]
+                ends = scaling * np.array([arm.lower[column], arm.upper[column]]) + offset
                 travel = float(np.abs(ends).max())
                 if not np.isfinite(travel):
                     raise InvalidArgumentError(
@@ -97,14 +95,13 @@ def motion_weights(arm: Arm, shapes: tuple[ArmShape, ...], core: CoreModel) -> F
     return weights
 
 
-def _chain_columns(core: CoreModel, arm: Arm, shape: ArmShape) -> dict[int, frozenset[int]]:
-    """Per column of ``q``, the joints (of the core's model) on the shape's chain that it drives."""
-    model = core.model
-    source, _, _ = _core_columns(core, arm)
+def _chain_columns(arm: Arm, shape: ArmShape, reads: JointReads) -> dict[int, frozenset[int]]:
+    """Per column of ``q``, the joints on the shape's chain that it drives."""
+    model = arm.model
     out: dict[int, set[int]] = {}
-    joint = int(core.joint_map[shape.joint])
+    joint = int(shape.joint)
     while joint > 0:
-        out.setdefault(int(source[int(model.joints[joint].idx_q)]), set()).add(joint)
+        out.setdefault(reads[joint][1], set()).add(joint)
         joint = int(model.parents[joint])
     return {column: frozenset(joints) for column, joints in out.items()}
 
@@ -115,7 +112,7 @@ def pair_weights(
     weights: FloatArray,
     a: Any,
     b: Any,
-    core: CoreModel,
+    reads: JointReads,
 ) -> FloatArray:
     """Sweep bounds of the self pairs ``(a[p], b[p])``, shape ``(P, n)``: ``W_p @ |dq|`` [m].
 
@@ -124,7 +121,7 @@ def pair_weights(
     pair rigidly, their distance unchanged, and is left out; every other column
     counts with both shapes' weights.
     """
-    chains = [_chain_columns(core, arm, shape) for shape in shapes]
+    chains = [_chain_columns(arm, shape, reads) for shape in shapes]
     result = weights[a] + weights[b]
     for p, (i, j) in enumerate(zip(np.asarray(a).tolist(), np.asarray(b).tolist(), strict=True)):
         for column, joints in chains[i].items():

@@ -1,6 +1,6 @@
 """CollisionChecker: batched collision checks of an arm against a scene and itself.
 
-The batches run in the compiled core (``cukekin._col_core``): Pinocchio places
+The batches run in the compiled core (``cukekin._core.col``): Pinocchio places
 the arm's shapes, coal's narrow phase checks each pair, and coal's dynamic AABB
 tree culls the scene's shapes (10^4 obstacles, 10^5 points) so that a link
 meets only the obstacles near it. The GIL is released and the batch is split
@@ -17,16 +17,15 @@ from typing import Any, Protocol
 import numpy as np
 import pinocchio as pin
 
-from .._col_core import GJK_TOLERANCE
+from .._core.col import GJK_TOLERANCE
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, BoolArray, FloatArray
 from .._validate import as_float, describe, frozen
 from ..model import Arm
-from ._bound import motion_weights, pair_weights
+from ._bound import JointReads, motion_weights, pair_weights
 from ._core import SceneArrays, core_checker
 from ._geometry import ArmShape, EndEffector, arm_shapes, default_end_effector, self_pairs
 from ._meshes import package_directories
-from ._mimic import core_model
 from ._path import check_samples
 from ._report import CollisionReport
 from ._scene import Scene
@@ -133,8 +132,9 @@ class CollisionChecker:
         pairs = np.array(self._pairs, dtype=np.int64).reshape(-1, 2)
         self._pair_columns = (pairs[:, 0].copy(), pairs[:, 1].copy())
         self._rows = SceneArrays(self._obstacles)
-        self._core_model = core_model(arm)
-        self._core = core_checker(self._core_model, self._shapes, self._rows, self._pairs)
+        robot = arm._ik_core()  # the arm's compiled Robot, shared with its kinematics and IK
+        self._reads: JointReads = robot.joint_reads()
+        self._core = core_checker(robot, self._shapes, self._rows, self._pairs)
         self._weights: FloatArray | None = None
         self._pair_bounds: FloatArray | None = None
 
@@ -290,14 +290,14 @@ class CollisionChecker:
         skip[some, 0] = first[index[some]]
         skip[some, 1] = first[index[some] + 1]
         out = np.empty(flat.shape[0], dtype=np.uint8)
-        self._core.free_skip(self._core_model.expand(flat), self._margin, self._self, skip, out)
+        self._core.free_skip(flat, self._margin, self._self, skip, out)
         result: BoolArray = out.astype(bool).reshape(shape)
         return result
 
     def _free(self, q: FloatArray, margin: float) -> BoolArray:
         """Whether each row of ``q`` (B, n), validated, keeps ``margin`` [m] (the core's batch)."""
         out = np.empty(q.shape[0], dtype=np.uint8)
-        self._core.free(self._core_model.expand(q), margin, self._self, out)
+        self._core.free(q, margin, self._self, out)
         result: BoolArray = out.astype(bool)
         return result
 
@@ -308,7 +308,7 @@ class CollisionChecker:
         self pair (the core's order).
         """
         out = np.empty(q.shape[0], dtype=np.uint8)
-        self._core.free_extra(self._core_model.expand(q), self._margin, self._self, extra, out)
+        self._core.free_extra(q, self._margin, self._self, extra, out)
         result: BoolArray = out.astype(bool)
         return result
 
@@ -318,7 +318,7 @@ class CollisionChecker:
         distance = np.empty(n)
         arm = np.empty(n, dtype=np.int32)
         other = np.empty(n, dtype=np.int32)
-        self._core.clearance(self._core_model.expand(q), self._self, distance, arm, other)
+        self._core.clearance(q, self._self, distance, arm, other)
         return distance, arm, other
 
     def clearance(self, q: ArrayLike) -> FloatArray:
@@ -523,7 +523,7 @@ class CollisionChecker:
         ``dq`` moves every point of shape ``g`` by at most ``W[g] @ |dq|``.
         """
         if self._weights is None:
-            self._weights = frozen(motion_weights(self._arm, self._shapes, self._core_model))
+            self._weights = frozen(motion_weights(self._arm, self._shapes, self._reads))
         return self._weights
 
     def _pair_weights(self) -> FloatArray:
@@ -535,7 +535,7 @@ class CollisionChecker:
                     self._shapes,
                     self.motion_weights(),
                     *self._pair_columns,
-                    self._core_model,
+                    self._reads,
                 )
             )
         return self._pair_bounds

@@ -1,4 +1,4 @@
-"""The scene and the arm as the compiled core's arrays (``cukekin._col_core``)."""
+"""The scene and the arm as the compiled core's arrays (``cukekin._core.col``)."""
 
 from __future__ import annotations
 
@@ -6,11 +6,10 @@ from typing import Any
 
 import numpy as np
 
-from .._col_core import Checker as CoreChecker
+from .._core.col import Checker as CoreChecker
 from .._typing import FloatArray
 from . import _obstacles as records
 from ._geometry import KIND_CODES, ArmShape
-from ._mimic import CoreModel
 from ._obstacles import Obstacle
 
 __all__ = ["SceneArrays", "axis_frame", "core_checker", "scene_arrays"]
@@ -114,21 +113,24 @@ def _rows12(transforms: FloatArray) -> FloatArray:
 
 
 def core_checker(
-    core: CoreModel, shapes: tuple[ArmShape, ...], scene: SceneArrays, pairs: list[tuple[int, int]]
+    robot: Any, shapes: tuple[ArmShape, ...], scene: SceneArrays, pairs: list[tuple[int, int]]
 ) -> Any:
-    """A ``_col_core.Checker`` of the arm's shapes, the scene's and the self pairs."""
-    model = core.model
+    """A ``_core.col.Checker`` of the arm's shapes, the scene's and the self pairs.
+
+    ``robot`` is the arm's ``_core.robot.Robot``: the Checker copies its model in C++
+    (nothing crosses as text) and takes the arm's ``q``, mimic joints expanded there.
+    """
     arm_kinds = np.array([KIND_CODES[s.kind] for s in shapes], dtype=np.int32)
     arm_params = np.array([s.params for s in shapes], dtype=np.float64).reshape(-1, 3)
     arm_frames = np.array([s.transform_shape_to_joint for s in shapes]).reshape(-1, 4, 4)
-    arm_joints = np.array([core.joint_map[s.joint] for s in shapes], dtype=np.int32)
+    arm_joints = np.array([s.joint for s in shapes], dtype=np.int32)
     pair_array = np.array(pairs, dtype=np.int32).reshape(-1, 2)
     meshes = [s for s in shapes if s.vertices is not None and s.triangles is not None]
     # The scene's meshes take the vertices and triangles after the arm's.
     vertices = np.concatenate([*(s.vertices for s in meshes), scene.vertices])
     triangles = np.concatenate([*(s.triangles for s in meshes), scene.triangles])
     return CoreChecker(
-        model.saveToString(),
+        robot,
         arm_kinds,
         np.ascontiguousarray(arm_params),
         _rows12(arm_frames),

@@ -21,7 +21,7 @@ from typing import Any, Literal
 import numpy as np
 import pinocchio as pin
 
-from .._col_core import SHAPE_BOX, SHAPE_CAPSULE, SHAPE_CYLINDER, SHAPE_MESH, SHAPE_SPHERE
+from .._core.col import SHAPE_BOX, SHAPE_CAPSULE, SHAPE_CYLINDER, SHAPE_MESH, SHAPE_SPHERE
 from .._errors import CukekinError, InvalidArgumentError, quantities, quantity
 from .._typing import FloatArray, IntArray
 from .._validate import as_float_array, as_transform, describe, frozen

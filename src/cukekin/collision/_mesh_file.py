@@ -31,8 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .._col_core import MESH_FORMATS as _FORMATS
-from .._col_core import load_mesh_file as _core_load
+from .._core.col import MESH_FORMATS as _FORMATS
+from .._core.col import load_mesh_file as _core_load
 from .._errors import CukekinError, InvalidArgumentError
 from .._typing import FloatArray, IntArray
 from .._validate import describe

@@ -9,8 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from .._core.kin import CucumberKernel
 from .._errors import InvalidArgumentError
-from .._kin_core import CucumberKernel
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_length, as_vector, frozen
 from ..ik._closed_form import ClosedFormIK

@@ -1,4 +1,4 @@
-"""Closed-form FK and Jacobian of the cucumber arm, compiled (``cukekin._kin_core``).
+"""Closed-form FK and Jacobian of the cucumber arm, compiled (``cukekin._core.kin``).
 
 The paper's arm has alpha = (90, 0, 0, -90) deg and no offsets, so its
 shoulder, elbow and wrist form a planar chain in the plane of the waist angle:
@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import functools
 
-from .._kin_core import CucumberKernel
+from .._core.kin import CucumberKernel
 from .._typing import FloatArray
 from ..model._rows import over_rows
 

@@ -22,8 +22,8 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from .._core.robot import IK_DAMPING, IK_MAX_ITERATIONS, IK_RESTARTS, IK_TOLERANCE
 from .._errors import IKNotConverged, InvalidArgumentError, ShapeError
-from .._pin_core import IK_DAMPING, IK_MAX_ITERATIONS, IK_RESTARTS, IK_TOLERANCE
 from .._typing import FloatArray
 from .._validate import (
     as_float,
@@ -60,7 +60,7 @@ IK_DEFAULTS: Mapping[str, float | int] = MappingProxyType(
     }
 )
 """The numerical IK's defaults, read from the compiled core (``IKOptions``,
-src/core/pinocchio/arm.hpp, exported as ``_pin_core.IK_<NAME>``), the only place
+src/core/pinocchio/arm.hpp, exported as ``_core.robot.IK_<NAME>``), the only place
 they are written: ``tolerance`` [m, rad], ``damping``, ``max_iterations`` (per
 start; a target's budget is this times 1 + ``restarts``) and ``restarts``
 (random starts after the first). An option passed as None takes its value from

@@ -1,6 +1,6 @@
 """The paper's closed-form IK: the Python front of the compiled kernel.
 
-The kernel (``cukekin._ik_core``, src/core/ik/closed_form.hpp) holds the one
+The kernel (``cukekin._core.ik``, src/core/ik/closed_form.hpp) holds the one
 formulation of the closed form, the limit tolerance and the clipping rule, the
 branch choice and the base-axis rule; this module validates the arguments,
 hands the kernel contiguous float64 buffers, wraps the outputs in an
@@ -16,11 +16,11 @@ from typing import Any
 
 import numpy as np
 
+from .._core.ik import LIMIT_TOLERANCE as _LIMIT_TOLERANCE
+from .._core.ik import LIMIT_TOLERANCE_MAX as _LIMIT_TOLERANCE_MAX
+from .._core.ik import REACH_TOLERANCE as _REACH_TOLERANCE
+from .._core.ik import Solver
 from .._errors import ShapeError, UnreachableTarget, quantity
-from .._ik_core import LIMIT_TOLERANCE as _LIMIT_TOLERANCE
-from .._ik_core import LIMIT_TOLERANCE_MAX as _LIMIT_TOLERANCE_MAX
-from .._ik_core import REACH_TOLERANCE as _REACH_TOLERANCE
-from .._ik_core import Solver
 from .._typing import FloatArray
 from .._validate import as_float, as_float_array, check_finite, frozen
 from ._solution import IKSolution, IKStatus, point_solver

@@ -10,14 +10,14 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import BatchIndexError, InvalidArgumentError, NonFiniteError, ShapeError
-from .._ik_core import (
+from .._core.ik import (
     STATUS_JOINT_LIMIT,
     STATUS_NON_FINITE,
     STATUS_OK,
     STATUS_OUT_OF_REACH,
     STATUS_SINGULAR,
 )
+from .._errors import BatchIndexError, InvalidArgumentError, NonFiniteError, ShapeError
 from .._typing import BoolArray, FloatArray, Int8Array
 from .._validate import as_float_array, check_finite, describe, frozen
 
@@ -29,7 +29,7 @@ class IKStatus(enum.IntEnum):
 
     ``OK`` and ``SINGULAR`` are solutions (``ok`` is True); the others are not,
     and their ``q`` rows are NaN. The codes are the compiled core's
-    (src/core/common/status.hpp, exported as ``_ik_core.STATUS_<NAME>``): defined once,
+    (src/core/common/status.hpp, exported as ``_core.ik.STATUS_<NAME>``): defined once,
     in C++, and read here.
     """
 

@@ -1,7 +1,7 @@
 """A serial arm on any Pinocchio model (a D-H table, a URDF, a model): FK, Jacobian, IK.
 
 It holds a ``pinocchio.Model`` and its copy in the compiled core
-(``cukekin._pin_core``), which serves one configuration and batches ``(..., nq)``
+(``cukekin._core.robot``), which serves one configuration and batches ``(..., nq)``
 over the cores.
 """
 
@@ -16,8 +16,8 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from .._core.kin import DHKernel
 from .._errors import CukekinError, FrameNotFound, InvalidArgumentError, JointLimitError
-from .._kin_core import DHKernel
 from .._typing import ArrayLike, BoolArray, FloatArray
 from .._validate import as_float_array, describe, frozen
 from ._dh import DHTable

@@ -1,4 +1,4 @@
-"""Forward kinematics and Jacobians of a D-H table, compiled (``cukekin._kin_core``).
+"""Forward kinematics and Jacobians of a D-H table, compiled (``cukekin._core.kin``).
 
 The batch and single-configuration paths of :class:`cukekin.Arm`: one C++
 kernel per table serves both (src/core/kinematics/dh.cpp). The table's twists
@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from .._kin_core import DHKernel
+from .._core.kin import DHKernel
 from .._typing import FloatArray
 from .._validate import as_float_array, check_finite
 from ._dh import DHTable, exact_cos_sin

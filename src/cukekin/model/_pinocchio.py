@@ -1,6 +1,6 @@
-"""The compiled Pinocchio core (``cukekin._pin_core``), loaded with its version checked.
+"""The compiled Pinocchio core (``cukekin._core.robot``), loaded with its version checked.
 
-``_pin_core`` links the C++ library of the ``pin`` wheel it was built against; a
+``_core.robot`` links the C++ library of the ``pin`` wheel it was built against; a
 different ``pin`` at run time would mix two ABIs. The check happens once, here,
 at import, and says what to reinstall.
 """
@@ -39,9 +39,9 @@ __all__ = [
 
 
 def _load() -> Any:
-    """The ``cukekin._pin_core`` module, once its Pinocchio is known to be the running one."""
+    """The ``cukekin._core.robot`` module, once its Pinocchio is known to be the running one."""
     try:
-        import cukekin._pin_core as core
+        from cukekin._core import robot as core
     except ImportError as exc:  # not built, or a pin with other libraries
         raise CukekinError(
             f"cukekin's compiled Pinocchio core cannot be loaded ({exc}). It links the C++ "
@@ -65,20 +65,28 @@ def _load() -> Any:
 pin_core = _load()
 
 
-def core_model_from_urdf(text: str) -> Any:
-    """Parse URDF text into a ``_pin_core.Model`` (pinocchio::urdf::buildModelFromXML).
+def core_model_from_urdf(text: str, *, mimic: bool = True) -> Any:
+    """Parse URDF text into a ``_core.robot.Robot`` (pinocchio::urdf::buildModelFromXML).
+
+    Args:
+        text: The URDF.
+        mimic: Honour ``<mimic>`` (a mimic joint takes no entry of ``q``); False: every
+            joint its own coordinate.
 
     Raises:
         CukekinError: Pinocchio's parser refused the text (its message is kept).
     """
     try:
-        return pin_core.Model.from_urdf_xml(text)
+        return pin_core.Robot.from_urdf_xml(text, mimic)
     except (RuntimeError, ValueError) as exc:
         raise CukekinError(f"Pinocchio could not parse the URDF: {exc}") from exc
 
 
 def core_model_from_pinocchio(model: Any) -> Any:
-    """Copy a ``pinocchio.Model`` into a ``_pin_core.Model`` through its serialized text.
+    """Copy a ``pinocchio.Model`` into a ``_core.robot.Robot`` through its serialized text.
+
+    The one place a model crosses as text: a model built in Python (:meth:`Arm.from_model`)
+    lives in Pinocchio's own extension module, whose C++ object ours cannot take.
 
     Raises:
         InvalidArgumentError: the model has mimic joints, whose serialized text
@@ -95,7 +103,7 @@ def core_model_from_pinocchio(model: Any) -> Any:
             f"mimic joints {mimic}",
         )
     try:
-        return pin_core.Model.from_serialized(model.saveToString())
+        return pin_core.Robot.from_serialized(model.saveToString())
     except ValueError as exc:  # std::invalid_argument: the indices do not fit together
         raise InvalidArgumentError(
             "model", "a consistent pinocchio.Model (every index inside the model)", str(exc)
@@ -194,7 +202,7 @@ def _parse(text: str) -> tuple[Any, Any]:
 
 
 def load_urdf_models(text: str) -> tuple[Any, Any]:
-    """The ``pinocchio.Model`` and the ``_pin_core.Model`` of URDF text.
+    """The ``pinocchio.Model`` and the ``_core.robot.Robot`` of URDF text.
 
     ``<mimic>`` is honoured (Pinocchio's ``mimic=True``: a mimic joint follows
     its primary and takes no entry of ``q``). Where Pinocchio refuses the mimic
@@ -211,7 +219,7 @@ def load_urdf_models(text: str) -> tuple[Any, Any]:
         model, refused = _parse(text)
         if refused is None:
             return model, core_model_from_urdf(text), None
-        return model, core_model_from_pinocchio(model), refused
+        return model, core_model_from_urdf(text, mimic=False), refused
 
     model, core, refused = on_big_stack(build)
     if refused is not None:

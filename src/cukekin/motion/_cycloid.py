@@ -12,7 +12,7 @@ once per sample, not per joint; the outputs are filled joint-major, each
 joint's time series contiguous, so the kernel's inner loops run over the long
 time axis instead of the 4 joints. ``Trajectory.q`` is therefore a view of
 shape ``(..., N, J)`` whose memory order is ``(..., J, N)``. The sampling is
-compiled (src/core/motion/cycloid.cpp, via ``cukekin._kin_core``): blocks of
+compiled (src/core/motion/cycloid.cpp, via ``cukekin._core.kin``): blocks of
 256 samples of one move, spread over the cores; this module validates and
 computes the per-move scales. The numpy generator it replaced is the tests'
 oracle (tests/reference_cycloid.py).
@@ -29,8 +29,8 @@ from typing import Any
 
 import numpy as np
 
+from .._core.kin import cycloid as cycloid_kernel
 from .._errors import InvalidArgumentError, NonFiniteError, ShapeError
-from .._kin_core import cycloid as cycloid_kernel
 from .._typing import BoolArray, FloatArray
 from .._validate import as_float, as_float_array, describe, frozen, frozen_copy
 from ..model import Arm

@@ -24,8 +24,8 @@ from typing import Any, Literal
 import numpy as np
 import pinocchio as pin
 
+from .._core.motion import PLAN_OK, PLAN_TOO_LONG, path_plan
 from .._errors import InvalidArgumentError, PlanningFailed, ShapeError, UnreachableTarget
-from .._motion_core import PLAN_OK, PLAN_TOO_LONG, path_plan
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, as_transform, describe
 from ..collision import CollisionChecker

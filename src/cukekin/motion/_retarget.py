@@ -18,8 +18,8 @@ import math
 
 import numpy as np
 
+from .._core.motion import PLAN_OK, stop_profiles
 from .._errors import InvalidArgumentError, PlanningFailed, ShapeError
-from .._motion_core import PLAN_OK, stop_profiles
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, as_int, describe
 from ..collision import CollisionChecker, plan_path

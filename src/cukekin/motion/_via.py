@@ -22,8 +22,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .._core.motion import PLAN_OK, PLAN_OVERFLOW, PLAN_TOO_LONG, via_plan
 from .._errors import InvalidArgumentError, ShapeError
-from .._motion_core import PLAN_OK, PLAN_OVERFLOW, PLAN_TOO_LONG, via_plan
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, describe
 from ..model import Arm

@@ -9,12 +9,6 @@ import numpy
 from numpy.typing import NDArray
 
 
-def simd_path() -> str:
-    """The SIMD path this module's kernels run: 'avx512', 'avx2' or 'scalar'."""
-
-def simd_cpu() -> str:
-    """The widest SIMD path this CPU supports."""
-
 STATUS_OK: int = 0
 
 STATUS_SINGULAR: int = 1

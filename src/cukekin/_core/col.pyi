@@ -7,6 +7,8 @@ from typing import Annotated
 import numpy
 from numpy.typing import NDArray
 
+import cukekin._core.robot
+
 
 GJK_TOLERANCE: float = 1e-08
 
@@ -30,9 +32,9 @@ def load_mesh_file(path: bytes, sx: float, sy: float, sz: float, max_bytes: int,
 class Checker:
     """An arm's shapes and a scene's, held in C++ (read-only)."""
 
-    def __init__(self, model_text: str, arm_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], arm_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_joints: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], arm_vertices: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_triangles: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], scene_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], pairs: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)]) -> None:
+    def __init__(self, robot: cukekin._core.robot.Robot, arm_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], arm_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_joints: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], arm_vertices: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_triangles: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], scene_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], pairs: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)]) -> None:
         """
-        Build from a serialized pinocchio.Model, the arm's shapes on its joints (a mesh shape takes the next of arm_vertices (V, 3) and arm_triangles (T, 3)), the scene's shapes in the base frame (its meshes take the next ones after the arm's) and the self pairs (p, 2).
+        Build from the arm's Robot (its q: the robot's, mimic joints expanded here), the arm's shapes on its joints (a mesh shape takes the next of arm_vertices (V, 3) and arm_triangles (T, 3)), the scene's shapes in the base frame (its meshes take the next ones after the arm's) and the self pairs (p, 2).
         """
 
     @property

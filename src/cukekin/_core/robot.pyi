@@ -8,12 +8,6 @@ import numpy
 from numpy.typing import NDArray
 
 
-def simd_path() -> str:
-    """The SIMD path this module's kernels run: 'avx512', 'avx2' or 'scalar'."""
-
-def simd_cpu() -> str:
-    """The widest SIMD path this CPU supports."""
-
 PINOCCHIO_VERSION: str = '4.1.0'
 
 IK_TOLERANCE: float = 1e-12
@@ -24,16 +18,22 @@ IK_MAX_ITERATIONS: int = 30
 
 IK_RESTARTS: int = 50
 
-class Model:
-    """A Pinocchio model held in C++ (read-only, shared by threads)."""
+class Robot:
+    """
+    A Pinocchio model held in C++ (read-only, shared by threads): the one copy that the kinematics, the numerical IK and the collision Checker share.
+    """
 
     @staticmethod
-    def from_urdf_xml(xml: str) -> Model:
-        """Parse URDF text with pinocchio::urdf::buildModelFromXML."""
+    def from_urdf_xml(xml: str, mimic: bool = True) -> Robot:
+        """
+        Parse URDF text with pinocchio::urdf::buildModelFromXML (mimic: honour <mimic>).
+        """
 
     @staticmethod
-    def from_serialized(text: str) -> Model:
-        """Load the text of pinocchio.Model.saveToString()."""
+    def from_serialized(text: str) -> Robot:
+        """
+        Load the text of pinocchio.Model.saveToString() (a model built in Python).
+        """
 
     @property
     def nq(self) -> int: ...
@@ -60,7 +60,10 @@ class Model:
 
     def bounded(self) -> list[int]: ...
 
-    def serialized(self) -> str: ...
+    def joint_reads(self) -> list[tuple[str, int, int, float, float]]:
+        """
+        Per joint, the universe first: (the shortname of its motion, a mimic joint's that of the joint it copies; its first q entry; how many; scaling; offset): the joint's value is scaling * q[first] + offset.
+        """
 
     def fk(self, frame: int, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')]) -> None:
         """Frame-to-base transforms of n configurations into out (n, 4, 4)."""

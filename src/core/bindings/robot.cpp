@@ -1,4 +1,4 @@
-// cukekin._pin_core: batched kinematics and numerical IK of any Pinocchio model.
+// cukekin._core.robot: batched kinematics and numerical IK of any Pinocchio model.
 //
 // Thin bindings: the Python layer (cukekin.model._pinocchio) validates shapes, dtypes and
 // values and turns the exceptions raised here into CukekinErrors. The GIL is released
@@ -20,22 +20,22 @@
 #include <stdexcept>
 #include <string>
 
+#include "bindings/modules.hpp"
 #include "bindings/interrupt.hpp"
 #include "bindings/ndarray.hpp"
 #include "bindings/plain.hpp"
-#include "bindings/simd.hpp"
 #include "pinocchio/arm.hpp"
 #include "pinocchio/config.hpp"
 
 namespace nb = nanobind;
 using cukekin::pin::IKOptions;
-using cukekin::pin::Model;
+using cukekin::pin::Robot;
 
 using namespace cukekin::bindings;  // In, Out, require, Interrupt
 
 namespace {
 
-std::size_t checked_frame(const Model& model, std::size_t frame) {
+std::size_t checked_frame(const Robot& model, std::size_t frame) {
   require(frame < model.frame_count(), "frame index out of range");
   return frame;
 }
@@ -43,7 +43,7 @@ std::size_t checked_frame(const Model& model, std::size_t frame) {
 // One configuration through the batch kernel (n = 1): bindings/plain.hpp's single, into
 // a new float64 array of shape (d0, d1); None when q is not plain or not finite.
 template <class Kernel>
-nb::object single(const Model& model, std::size_t frame, nb::handle q, npy_intp d0,
+nb::object single_frame(const Robot& model, std::size_t frame, nb::handle q, npy_intp d0,
                   npy_intp d1, Kernel kernel) {
   checked_frame(model, frame);
   PyObject* out = cukekin::bindings::single(q.ptr(), static_cast<std::size_t>(model.nq()), 2,
@@ -53,9 +53,12 @@ nb::object single(const Model& model, std::size_t frame, nb::handle q, npy_intp 
 
 }  // namespace
 
-NB_MODULE(_pin_core, m) {
+namespace {
+
+// bind_robot's body, in this file's anonymous namespace: its helpers are found before the
+// kernels' names of namespace cukekin (via_plan, single...), as at global scope.
+void bind(nb::module_& m) {
   if (_import_array() < 0) throw nb::python_error();
-  cukekin::bindings::add_simd(m);
   m.doc() = "Batched kinematics and numerical IK of any Pinocchio model (Pinocchio's C++ library).";
   m.attr("PINOCCHIO_VERSION") = PINOCCHIO_VERSION;
   // The numerical IK's defaults: IKOptions' (arm.hpp), the only ones (cukekin.IK_DEFAULTS).
@@ -65,31 +68,44 @@ NB_MODULE(_pin_core, m) {
   m.attr("IK_MAX_ITERATIONS") = defaults.max_iterations;
   m.attr("IK_RESTARTS") = defaults.restarts;
 
-  nb::class_<Model>(m, "Model", "A Pinocchio model held in C++ (read-only, shared by threads).")
-      .def_static("from_urdf_xml", &Model::from_urdf_xml, nb::arg("xml"),
-                  "Parse URDF text with pinocchio::urdf::buildModelFromXML.")
-      .def_static("from_serialized", &Model::from_serialized, nb::arg("text"),
-                  "Load the text of pinocchio.Model.saveToString().")
-      .def_prop_ro("nq", &Model::nq)
-      .def_prop_ro("nv", &Model::nv)
-      .def("frame_names", &Model::frame_names)
+  nb::class_<Robot>(m, "Robot",
+                    "A Pinocchio model held in C++ (read-only, shared by threads): the one "
+                    "copy that the kinematics, the numerical IK and the collision Checker share.")
+      .def_static("from_urdf_xml", &Robot::from_urdf_xml, nb::arg("xml"), nb::arg("mimic") = true,
+                  "Parse URDF text with pinocchio::urdf::buildModelFromXML (mimic: honour <mimic>).")
+      .def_static("from_serialized", &Robot::from_serialized, nb::arg("text"),
+                  "Load the text of pinocchio.Model.saveToString() (a model built in Python).")
+      .def_prop_ro("nq", &Robot::nq)
+      .def_prop_ro("nv", &Robot::nv)
+      .def("frame_names", &Robot::frame_names)
       .def(
           "has_chain",
-          [](const Model& self, std::size_t frame) {
+          [](const Robot& self, std::size_t frame) {
             return self.has_chain(checked_frame(self, frame));
           },
           nb::arg("frame"),
           "Whether fk and jacobian of the frame run the chain kernels, not Pinocchio's.")
-      .def("joint_names", &Model::joint_names)
-      .def("lower", &Model::lower)
-      .def("upper", &Model::upper)
-      .def("velocity_limit", &Model::velocity_limit)
-      .def("neutral", &Model::neutral)
-      .def("bounded", &Model::bounded)
-      .def("serialized", &Model::serialized)
+      .def("joint_names", &Robot::joint_names)
+      .def("lower", &Robot::lower)
+      .def("upper", &Robot::upper)
+      .def("velocity_limit", &Robot::velocity_limit)
+      .def("neutral", &Robot::neutral)
+      .def("bounded", &Robot::bounded)
+      .def(
+          "joint_reads",
+          [](const Robot& self) {
+            nb::list out;
+            for (const auto& r : self.joint_reads())
+              out.append(nb::make_tuple(r.kind, r.q, r.nq, r.scaling, r.offset));
+            return out;
+          },
+          nb::sig("def joint_reads(self) -> list[tuple[str, int, int, float, float]]"),
+          "Per joint, the universe first: (the shortname of its motion, a mimic joint's that of "
+          "the joint it copies; its first q entry; how many; scaling; offset): the joint's "
+          "value is scaling * q[first] + offset.")
       .def(
           "fk",
-          [](const Model& self, std::size_t frame, In<double> q, Out<double> out) {
+          [](const Robot& self, std::size_t frame, In<double> q, Out<double> out) {
             const auto nq = static_cast<std::size_t>(self.nq());
             const std::size_t n = q.size() / nq;
             require(q.size() == n * nq && out.size() == 16 * n, "fk: q is (n, nq), out (n, 4, 4)");
@@ -105,7 +121,7 @@ NB_MODULE(_pin_core, m) {
           "Frame-to-base transforms of n configurations into out (n, 4, 4).")
       .def(
           "jacobian",
-          [](const Model& self, std::size_t frame, In<double> q, Out<double> out) {
+          [](const Robot& self, std::size_t frame, In<double> q, Out<double> out) {
             const auto nq = static_cast<std::size_t>(self.nq());
             const auto nv = static_cast<std::size_t>(self.nv());
             const std::size_t n = q.size() / nq;
@@ -123,8 +139,8 @@ NB_MODULE(_pin_core, m) {
           "LOCAL_WORLD_ALIGNED frame Jacobians (rows [v; w]) into out (n, 6, nv).")
       .def(
           "fk1",
-          [](const Model& self, std::size_t frame, nb::handle q) {
-            return single(self, frame, q, 4, 4, [&](const double* v, double* out) {
+          [](const Robot& self, std::size_t frame, nb::handle q) {
+            return single_frame(self, frame, q, 4, 4, [&](const double* v, double* out) {
               self.fk(frame, v, 1, out);
             });
           },
@@ -133,8 +149,8 @@ NB_MODULE(_pin_core, m) {
           "One transform (4, 4) of a plain q (nq,); None if q is not plain or not finite.")
       .def(
           "jacobian1",
-          [](const Model& self, std::size_t frame, nb::handle q) {
-            return single(self, frame, q, 6, self.nv(), [&](const double* v, double* out) {
+          [](const Robot& self, std::size_t frame, nb::handle q) {
+            return single_frame(self, frame, q, 6, self.nv(), [&](const double* v, double* out) {
               self.jacobian(frame, v, 1, out);
             });
           },
@@ -143,7 +159,7 @@ NB_MODULE(_pin_core, m) {
           "One Jacobian (6, nv) of a plain q (nq,); None if q is not plain or not finite.")
       .def(
           "ik",
-          [](const Model& self, std::size_t frame, In<double> targets, bool pose,
+          [](const Robot& self, std::size_t frame, In<double> targets, bool pose,
              nb::object seeds_obj, In<double> weights, double tolerance, double damping,
              int max_iterations, int restarts, std::uint64_t seed, In<double> eq_a,
              In<double> eq_b, Out<double> q_out,
@@ -199,3 +215,7 @@ NB_MODULE(_pin_core, m) {
           nb::arg("error"), nb::arg("iterations"), nb::arg("attempts"),
           "Batched Levenberg-Marquardt IK into q_out (n, nq), status, error, iterations, attempts (n).");
 }
+
+}  // namespace
+
+void cukekin::bindings::bind_robot(nb::module_& m) { bind(m); }
