@@ -283,7 +283,7 @@ def test_mimic_fingers_follow_their_primary() -> None:
     checker = ck.CollisionChecker(
         arm, _row(), end_effector=NO_GRIPPER, package_dirs=[_share()], srdf=_srdf("panda")
     )
-    reads = arm._ik_core().joint_reads()
+    reads = arm._robot().joint_reads()
     finger = arm.model.getJointId("panda_finger_joint1")
     follower = arm.model.getJointId("panda_finger_joint2")
     # It reads the primary's entry and moves as a prismatic joint (Pinocchio holds the joint a
@@ -381,4 +381,58 @@ def test_an_arm_other_than_the_cucumber_arm_gets_no_gripper_unasked() -> None:
     ]
     assert (
         len(ck.CollisionChecker(ck.Arm(ck.CucumberArm().dh), ck.Scene()).end_effector.shapes) == 0
+    )
+
+
+def _mimic_urdf(mimic: bool) -> str:
+    """Two revolute joints and a third that mimics the first (multiplier -2, offset 0.1) or not."""
+    rule = '<mimic joint="j0" multiplier="-2" offset="0.1"/>' if mimic else ""
+
+    def link(name: str) -> str:
+        return (
+            f'<link name="{name}"><collision><origin xyz="0.15 0 0"/><geometry>'
+            '<box size="0.3 0.05 0.05"/></geometry></collision></link>'
+        )
+
+    def joint(name: str, parent: str, child: str, extra: str = "") -> str:
+        return (
+            f'<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+            '<origin xyz="0.3 0 0"/><axis xyz="0 0 1"/>'
+            f'<limit lower="-1" upper="1" velocity="1" effort="1"/>{extra}</joint>'
+        )
+
+    return (
+        '<robot name="m"><link name="base"/>'
+        + link("a")
+        + link("b")
+        + link("c")
+        + '<joint name="j0" type="revolute"><parent link="base"/><child link="a"/>'
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint>'
+        + joint("j1", "a", "b")
+        + joint("j2", "b", "c", rule)
+        + "</robot>"
+    )
+
+
+def test_a_mimic_rule_with_multiplier_and_offset_matches_the_expanded_free_arm() -> None:
+    # The oracle is the arm without mimic at q expanded by the URDF's rule in numpy (what
+    # collision/_mimic.py did on every batch before the Checker took the arm's q itself).
+    mimic, free = ck.Arm.from_urdf(_mimic_urdf(True)), ck.Arm.from_urdf(_mimic_urdf(False))
+    assert (mimic.n, free.n) == (2, 3)
+    scene = ck.Scene()
+    rng = np.random.default_rng(3)
+    scene.add_points(rng.uniform((-0.2, -0.9, -0.1), (0.9, 0.9, 0.1), (60, 3)), 0.02, name="cloud")
+    options: dict[str, Any] = {"end_effector": NO_GRIPPER, "self_collision": False}
+    ours = ck.CollisionChecker(mimic, scene, **options)
+    oracle = ck.CollisionChecker(free, scene, **options)
+    q = rng.uniform(mimic.lower, mimic.upper, (300, 2))
+    expanded = np.column_stack([q, -2.0 * q[:, 0] + 0.1])
+    np.testing.assert_allclose(ours.clearance(q), oracle.clearance(expanded), atol=1e-9)
+    np.testing.assert_array_equal(ours.free(q), oracle.free(expanded))
+    assert 0 < ours.free(q).sum() < len(q)  # both answers occur
+    # The follower's sweep goes to its primary's column, times |multiplier|.
+    weights = ours.motion_weights()
+    assert weights.shape == (len(ours.shapes), 2)
+    np.testing.assert_allclose(
+        weights[:, 0], oracle.motion_weights()[:, 0] + 2.0 * oracle.motion_weights()[:, 2]
     )

@@ -132,7 +132,7 @@ class CollisionChecker:
         pairs = np.array(self._pairs, dtype=np.int64).reshape(-1, 2)
         self._pair_columns = (pairs[:, 0].copy(), pairs[:, 1].copy())
         self._rows = SceneArrays(self._obstacles)
-        robot = arm._ik_core()  # the arm's compiled Robot, shared with its kinematics and IK
+        robot = arm._robot()  # the arm's compiled Robot, shared with its kinematics and IK
         self._reads: JointReads = robot.joint_reads()
         self._core = core_checker(robot, self._shapes, self._rows, self._pairs)
         self._weights: FloatArray | None = None

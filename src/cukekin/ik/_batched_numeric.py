@@ -348,7 +348,7 @@ def solve_ik(
     error = np.empty(rows)
     iterations = np.empty(rows, np.int32)
     attempts = np.empty(rows, np.int32)
-    arm._ik_core().ik(
+    arm._robot().ik(
         arm.tool_frame_id, flat, pose, seeds, w, tolerance, damping, iterations_per_start,
         restarts, seed, eq_a, eq_b, q, status, error, iterations, attempts,
     )  # fmt: skip

@@ -552,7 +552,7 @@ class Arm:
         self._q(q)
         return 0.0
 
-    def _ik_core(self) -> Any:  # the compiled model the numerical IK runs on
+    def _robot(self) -> Any:  # the compiled Robot (_core.robot): kinematics, IK, collisions
         return self._core
 
     def __repr__(self) -> str:
