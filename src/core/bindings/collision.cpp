@@ -13,8 +13,8 @@
 #include <string>
 #include <tuple>
 
-#include "bindings/modules.hpp"
 #include "bindings/interrupt.hpp"
+#include "bindings/modules.hpp"
 #include "bindings/ndarray.hpp"
 #include "collision/checker.hpp"
 #include "collision/mesh_file.hpp"
@@ -46,10 +46,6 @@ std::size_t rows(const Checker& self, const In<double>& q) {
   require(q.size() == n * nq, "q is (n, nq)");
   return n;
 }
-
-}  // namespace
-
-namespace {
 
 // bind_col's body, in this file's anonymous namespace: its helpers are found before the
 // kernels' names of namespace cukekin (via_plan, single...), as at global scope.
@@ -144,7 +140,8 @@ void bind(nb::module_& m) {
           nb::arg("arm_placements"), nb::arg("arm_joints"), nb::arg("arm_vertices"),
           nb::arg("arm_triangles"), nb::arg("scene_kinds"),
           nb::arg("scene_params"), nb::arg("scene_placements"), nb::arg("pairs"),
-          "Build from the arm's Robot (its q: the robot's, mimic joints expanded here), the arm's shapes on its joints (a mesh "
+          "Build from the arm's Robot (q is the robot's; its mimic joints are expanded here), "
+          "the arm's shapes on its joints (a mesh "
           "shape takes the next of arm_vertices (V, 3) and arm_triangles (T, 3)), the "
           "scene's shapes in the base frame (its meshes take the next ones after the arm's) "
           "and the self pairs (p, 2).")

@@ -5,6 +5,7 @@
 #include <nanobind/nanobind.h>
 
 #include <string>
+#include <utility>
 
 #include "bindings/modules.hpp"
 #include "bindings/simd.hpp"
@@ -17,20 +18,18 @@ NB_MODULE(_core, m) {
   // until the interpreter's last moments, after nanobind's leak check: not leaks.
   nb::set_leak_warnings(false);
   cukekin::bindings::add_simd(m);
-  // robot before col: the Checker's constructor names robot.Robot in its signature.
-  nb::module_ ik = m.def_submodule("ik", "The cucumber arm's closed-form IK and the status codes.");
-  cukekin::bindings::bind_ik(ik);
-  nb::module_ kin = m.def_submodule("kin", "Forward kinematics, Jacobians and cycloidal trajectories.");
-  cukekin::bindings::bind_kin(kin);
-  nb::module_ robot = m.def_submodule("robot", "The Robot: a Pinocchio model, its batched kinematics and IK.");
-  cukekin::bindings::bind_robot(robot);
-  nb::module_ col = m.def_submodule("col", "Batched collision checks of a Robot against a scene, on coal.");
-  cukekin::bindings::bind_col(col);
-  nb::module_ motion = m.def_submodule("motion", "Time-optimal motions: via-point plans, paths, retargets.");
-  cukekin::bindings::bind_motion(motion);
-  const char* names[] = {"ik", "kin", "robot", "col", "motion"};
-  // Importable by name (`from cukekin._core.col import Checker`, stubgen -m), as a package's
-  // modules are: the import system finds them in sys.modules.
+  // robot before col: the Checker's constructor names robot.Robot in its signature. Each
+  // submodule is entered in sys.modules, so that it imports by name as a package's module
+  // would (`from cukekin._core.col import Checker`, stubgen -m).
+  using Bind = void (*)(nb::module_&);
+  const std::pair<const char*, Bind> families[] = {
+      {"ik", cukekin::bindings::bind_ik},       {"kin", cukekin::bindings::bind_kin},
+      {"robot", cukekin::bindings::bind_robot}, {"col", cukekin::bindings::bind_col},
+      {"motion", cukekin::bindings::bind_motion}};
   nb::dict modules = nb::module_::import_("sys").attr("modules");
-  for (const char* name : names) modules[(std::string("cukekin._core.") + name).c_str()] = m.attr(name);
+  for (const auto& [name, bind] : families) {
+    nb::module_ sub = m.def_submodule(name);
+    bind(sub);
+    modules[(std::string("cukekin._core.") + name).c_str()] = sub;
+  }
 }

@@ -20,8 +20,8 @@
 #include <stdexcept>
 #include <tuple>
 
-#include "bindings/modules.hpp"
 #include "bindings/interrupt.hpp"
+#include "bindings/modules.hpp"
 #include "bindings/ndarray.hpp"
 #include "bindings/plain.hpp"
 #include "common/parallel.hpp"
@@ -115,10 +115,6 @@ nb::object point_row(const double* p, const One& one) {
   if (!ok) throw nb::python_error();
   return out;
 }
-
-}  // namespace
-
-namespace {
 
 // bind_ik's body, in this file's anonymous namespace: its helpers are found before the
 // kernels' names of namespace cukekin (via_plan, single...), as at global scope.

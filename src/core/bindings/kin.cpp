@@ -23,8 +23,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "bindings/modules.hpp"
 #include "bindings/interrupt.hpp"
+#include "bindings/modules.hpp"
 #include "bindings/ndarray.hpp"
 #include "bindings/plain.hpp"
 #include "common/parallel.hpp"
@@ -158,10 +158,6 @@ void cycloid(Vec t, Vec t0, Vec duration, Cols q0, Cols step, Cols qf, Cols rate
   }
   interrupt.raise_if_stopped();
 }
-
-}  // namespace
-
-namespace {
 
 // bind_kin's body, in this file's anonymous namespace: its helpers are found before the
 // kernels' names of namespace cukekin (via_plan, single...), as at global scope.

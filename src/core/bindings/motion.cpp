@@ -19,8 +19,8 @@
 #include <utility>
 #include <vector>
 
-#include "bindings/modules.hpp"
 #include "bindings/interrupt.hpp"
+#include "bindings/modules.hpp"
 #include "bindings/ndarray.hpp"
 #include "motion/path_law.hpp"
 #include "motion/stop_profile.hpp"
@@ -191,10 +191,6 @@ std::tuple<int, Array, Array, Array> stop_profiles(In<double> q0, In<double> v0,
   return {status, to_numpy(std::move(q), n, J), to_numpy(std::move(dq), n, J),
           to_numpy(std::move(ddq), n, J)};
 }
-
-}  // namespace
-
-namespace {
 
 // bind_motion's body, in this file's anonymous namespace: its helpers are found before the
 // kernels' names of namespace cukekin (via_plan, single...), as at global scope.

@@ -20,8 +20,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "bindings/modules.hpp"
 #include "bindings/interrupt.hpp"
+#include "bindings/modules.hpp"
 #include "bindings/ndarray.hpp"
 #include "bindings/plain.hpp"
 #include "pinocchio/arm.hpp"
@@ -50,10 +50,6 @@ nb::object single_frame(const Robot& model, std::size_t frame, nb::handle q, npy
                                             d0, d1, kernel);
   return out == nullptr ? nb::none() : nb::steal(out);
 }
-
-}  // namespace
-
-namespace {
 
 // bind_robot's body, in this file's anonymous namespace: its helpers are found before the
 // kernels' names of namespace cukekin (via_plan, single...), as at global scope.

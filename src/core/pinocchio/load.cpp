@@ -44,7 +44,8 @@ std::vector<JointRead> Robot::joint_reads() const {
     const pn::JointModel& joint = model.joints[j];
     JointRead& read = out[j];
     read.q = joint.idx_q();
-    if (const auto* mimic = boost::get<pn::JointCollectionDefault::JointModelMimic>(&joint.toVariant())) {
+    using Mimic = pn::JointCollectionDefault::JointModelMimic;
+    if (const auto* mimic = boost::get<Mimic>(&joint.toVariant())) {
       // idx_q of a mimic joint is its primary's; it reads as many entries as the joint it copies
       read.kind = mimic->jmodel().shortname();
       read.nq = mimic->jmodel().nq();

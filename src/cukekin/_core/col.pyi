@@ -34,7 +34,7 @@ class Checker:
 
     def __init__(self, robot: cukekin._core.robot.Robot, arm_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], arm_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_joints: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], arm_vertices: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_triangles: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], scene_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], pairs: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)]) -> None:
         """
-        Build from the arm's Robot (its q: the robot's, mimic joints expanded here), the arm's shapes on its joints (a mesh shape takes the next of arm_vertices (V, 3) and arm_triangles (T, 3)), the scene's shapes in the base frame (its meshes take the next ones after the arm's) and the self pairs (p, 2).
+        Build from the arm's Robot (q is the robot's; its mimic joints are expanded here), the arm's shapes on its joints (a mesh shape takes the next of arm_vertices (V, 3) and arm_triangles (T, 3)), the scene's shapes in the base frame (its meshes take the next ones after the arm's) and the self pairs (p, 2).
         """
 
     @property
