@@ -16,7 +16,6 @@ Motion::Motion(const Problem& problem, Clock::time_point deadline, std::size_t t
   bound_.assign(width_, 0.0);
   delta_.assign(p_.n, 0.0);
   main_.q.assign(p_.n, 0.0);
-  main_.core.assign(static_cast<std::size_t>(p_.checker->nq()), 0.0);
   main_.extra.assign(width_, 0.0);
 }
 
@@ -25,11 +24,6 @@ int Motion::test(Scratch& s, const double* a, const double* delta, double t, dou
   if (Clock::now() > deadline_ || cancel_requested(cancel_)) return -1;
   for (std::size_t i = 0; i < p_.n; ++i) s.q[i] = a[i] + t * delta[i];
   const double* q = s.q.data();
-  if (p_.source != nullptr) {
-    for (std::size_t c = 0; c < s.core.size(); ++c)
-      s.core[c] = p_.scale[c] * s.q[static_cast<std::size_t>(p_.source[c])] + p_.shift[c];
-    q = s.core.data();
-  }
   ++s.checks;
   if (plain) return p_.checker->free_one(q, p_.margin, p_.self) ? 1 : 0;
   for (std::size_t j = 0; j < width_; ++j) s.extra[j] = bound_[j] * half + kGJKSlack;
@@ -54,15 +48,8 @@ Verdict Motion::piece(Scratch& s, const double* a, const double* delta, double t
 }
 
 bool Motion::at_margin(const double* q) {
-  std::vector<double>& core = main_.core;
-  const double* values = q;
-  if (p_.source != nullptr) {
-    for (std::size_t c = 0; c < core.size(); ++c)
-      core[c] = p_.scale[c] * q[static_cast<std::size_t>(p_.source[c])] + p_.shift[c];
-    values = core.data();
-  }
   ++checks_;
-  return p_.checker->free_one(values, p_.margin, p_.self);
+  return p_.checker->free_one(q, p_.margin, p_.self);
 }
 
 void Motion::refuse(const Scratch& s) {

@@ -50,7 +50,7 @@ class Motion {
 
  private:
   struct Scratch {  // one thread's buffers
-    std::vector<double> q, core, extra;
+    std::vector<double> q, extra;
     std::size_t checks = 0;
   };
   // 1: the configuration at t keeps the margin plus bound * half + GJK slack; 0: not;

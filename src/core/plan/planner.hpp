@@ -16,14 +16,11 @@
 namespace cukekin::plan {
 
 // The arm and what a motion check needs of it; every pointer is the caller's and outlives
-// the call. Configurations are the arm's n coordinates; the checker's model may have more
-// (mimic joints): core coordinate c is scale[c] * q[source[c]] + shift[c].
+// the call. Configurations are the arm's n == checker->nq() coordinates (the checker expands
+// mimic joints itself).
 struct Problem {
   const col::Checker* checker = nullptr;
   std::size_t n = 0;
-  const std::int32_t* source = nullptr;  // checker->nq() entries, or nullptr: the identity
-  const double* scale = nullptr;         // checker->nq() (with source)
-  const double* shift = nullptr;         // checker->nq() (with source)
   // (arm_count + pair_count) x n: row j bounds how far pair j's shapes approach per unit of
   // each joint (an arm shape against the scene, then the self pairs), as _bound.py gives.
   const double* weights = nullptr;

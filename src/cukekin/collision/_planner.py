@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .._col_core import plan_path as _core_plan
+from .._core.plan import plan_path as _core_plan
 from .._errors import InvalidArgumentError, PlanningFailed, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_int, describe, frozen
@@ -120,7 +120,7 @@ def plan_path(
     # The search stops a little before the deadline, to name the pair that blocked it.
     reserve = min(0.1 * timeout, 0.25)
     spent = time.perf_counter() - started
-    lower, upper, weights, source, scale, shift = _arrays(checker)
+    lower, upper, weights = _arrays(checker)
     status, path, refused, stats = _core_plan(
         checker._core,
         ends[0],
@@ -128,9 +128,6 @@ def plan_path(
         lower,
         upper,
         weights,
-        source,
-        scale,
-        shift,
         checker.margin,
         checker.self_collision,
         seed,
@@ -168,21 +165,21 @@ def plan_path(
     return _result(path, started, stats, spent)
 
 
-_Arrays = tuple[FloatArray, FloatArray, FloatArray, Any, FloatArray, FloatArray]
+_Arrays = tuple[FloatArray, FloatArray, FloatArray]
 
 
 def _arrays(checker: CollisionChecker) -> _Arrays:
     """The core's arrays of a checker's problem (kept on it: they cost more than a plan).
 
-    (lower, upper, weights, source, scale, shift): the sampling box, the sweep bounds
-    and the core's coordinates from the arm's.
+    (lower, upper, weights): the sampling box and the sweep bounds (the checker
+    expands mimic joints itself).
     """
     arrays: _Arrays | None = checker._plan_arrays
     if arrays is None:
         arm = checker.arm
         lower = np.ascontiguousarray(np.where(np.isfinite(arm.lower), arm.lower, -_WRAP))
         upper = np.ascontiguousarray(np.where(np.isfinite(arm.upper), arm.upper, _WRAP))
-        arrays = (lower, upper, _weights(checker), *_expansion(checker))
+        arrays = (lower, upper, _weights(checker))
         checker._plan_arrays = arrays
     return arrays
 
@@ -195,18 +192,6 @@ def _weights(checker: CollisionChecker) -> FloatArray:
         pairs = np.zeros_like(pairs)
     return np.ascontiguousarray(np.vstack([shapes, pairs]), dtype=np.float64)
 
-
-def _expansion(checker: CollisionChecker) -> tuple[Any, FloatArray, FloatArray]:
-    """(source, scale, shift) of the core's coordinates from the arm's (empty: the same)."""
-    core = checker._core_model
-    if core.source is None:
-        return np.empty(0, np.int32), np.empty(0), np.empty(0)
-    assert core.scale is not None and core.shift is not None
-    return (
-        np.ascontiguousarray(core.source, dtype=np.int32),
-        np.ascontiguousarray(core.scale, dtype=np.float64),
-        np.ascontiguousarray(core.shift, dtype=np.float64),
-    )
 
 
 def _blocking_pair(

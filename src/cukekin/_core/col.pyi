@@ -7,6 +7,8 @@ from typing import Annotated
 import numpy
 from numpy.typing import NDArray
 
+import cukekin._core.robot
+
 
 GJK_TOLERANCE: float = 1e-08
 
@@ -30,9 +32,9 @@ def load_mesh_file(path: bytes, sx: float, sy: float, sz: float, max_bytes: int,
 class Checker:
     """An arm's shapes and a scene's, held in C++ (read-only)."""
 
-    def __init__(self, model_text: str, arm_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], arm_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_joints: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], arm_vertices: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_triangles: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], scene_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], pairs: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)]) -> None:
+    def __init__(self, robot: cukekin._core.robot.Robot, arm_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], arm_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_joints: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], arm_vertices: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_triangles: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], scene_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], pairs: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)]) -> None:
         """
-        Build from a serialized pinocchio.Model, the arm's shapes on its joints (a mesh shape takes the next of arm_vertices (V, 3) and arm_triangles (T, 3)), the scene's shapes in the base frame (its meshes take the next ones after the arm's) and the self pairs (p, 2).
+        Build from the arm's Robot (q is the robot's; its mimic joints are expanded here), the arm's shapes on its joints (a mesh shape takes the next of arm_vertices (V, 3) and arm_triangles (T, 3)), the scene's shapes in the base frame (its meshes take the next ones after the arm's) and the self pairs (p, 2).
         """
 
     @property
@@ -66,8 +68,3 @@ class Checker:
         """
         Smallest signed distance [m] per configuration and its pair (arm shape; scene shape >= 0, or -1 - arm shape) into distance, arm, other (n,).
         """
-
-def plan_path(checker: Checker, start: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], goal: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], lower: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], upper: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], weights: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], source: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scale: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], shift: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, seed: int, step: float, shortcuts: int, search_seconds: float, seconds: float) -> tuple[int, NDArray[numpy.float64], NDArray[numpy.float64], tuple[float, float, float, float, int, int, int, bool]]:
-    """
-    RRT-Connect from start to goal (n,) in the box [lower, upper], then shortcuts: (status 0 solved / 1 no path / 2 cancelled / 3 unverified / 4 start collides / 5 goal collides, path (K, n), refused (R, n), (first_solution, seconds, shortcut_seconds, verify_seconds, iterations, checks, nodes, verified)). weights (arm_count + pair_count, n): the sweep bounds; source, scale, shift (nq,) or empty: the checker's coordinates from the arm's.
-    """
