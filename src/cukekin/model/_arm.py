@@ -10,7 +10,7 @@ from __future__ import annotations
 import functools
 import os
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -577,6 +577,45 @@ class Arm:
         return (_from_model_text, (self._model.saveToString(), self._tool_frame))
 
     joint_velocity = _joint_velocity  # velocity IK (damped least squares), model/_velocity.py
+
+    def locked(self, joints: Mapping[str, float]) -> Arm:
+        """A new arm with ``joints`` held at the given values and removed from ``q``.
+
+        The held joints become fixed in the model (as Pinocchio's
+        ``buildReducedModel`` does; here on the URDF text, so the collision
+        geometry, the viewer's visuals, frames and pickling follow), and a
+        ``<mimic>`` joint whose primary is held is held too, at
+        ``multiplier * value + offset``. FK, Jacobians, IK, limits, collision
+        checks and planning all run on the remaining joints; the limits,
+        velocity and acceleration limits of those are this arm's.
+        :meth:`LockedArm.parent_q` maps its configurations back to this arm's.
+
+        Args:
+            joints: Joint name -> held value [rad, or m for a prismatic joint],
+                e.g. ``{"panda_finger_joint1": 0.04}``; each a revolute,
+                continuous or prismatic joint of :attr:`joint_names`, the
+                value finite and inside the joint's limits.
+
+        Returns:
+            A :class:`~cukekin.LockedArm` with ``n`` reduced by the joints held.
+
+        Raises:
+            InvalidArgumentError: ``joints`` is not a mapping, is empty, names a
+                joint that is not a moving joint of the arm (a mimic joint: lock
+                its primary), a joint with more than one coordinate, a value that
+                is not a number, or every joint.
+            NonFiniteError: a value is NaN or infinite.
+            JointLimitError: a value is outside its joint's limits.
+
+        Example:
+            >>> import cukekin
+            >>> arm = cukekin.CucumberArm().locked({"wrist": 0.0})
+            >>> arm.n, arm.joint_names
+            (3, ('waist', 'shoulder', 'elbow'))
+        """
+        from ._locked import locked_arm
+
+        return locked_arm(self, joints)
 
 
 @functools.lru_cache(maxsize=16)

@@ -1,0 +1,289 @@
+"""An arm with some joints locked: held at given values, removed from ``q``.
+
+Pinocchio's ``buildReducedModel`` turns each locked joint into a fixed one whose
+placement is the joint's placement times its motion at the held value, and moves
+the geometry and frames onto the joint left above it. The same reduction is done
+here on the arm's URDF text (a locked joint becomes ``type="fixed"`` with that
+placement as its ``<origin>``), so that everything which reads the URDF (the
+collision geometry and its meshes, the viewer's visuals, pickling, a rail mount)
+follows with no second path; the tests check the poses against
+``buildReducedModel``. An arm built from a bare ``pinocchio.Model`` (no URDF)
+is reduced by ``buildReducedModel`` itself. A ``<mimic>`` joint whose primary is
+locked is held at ``multiplier * value + offset``.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Mapping
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from .._errors import InvalidArgumentError, JointLimitError, NonFiniteError
+from .._typing import FloatArray
+from .._validate import describe, frozen
+from ._arm import Arm
+
+__all__ = ["LOCKABLE_TYPES", "locked_arm", "locked_urdf"]
+
+LOCKABLE_TYPES = ("revolute", "continuous", "prismatic")
+"""URDF joint types that can be locked (one value each: an angle [rad] or a length [m])."""
+
+
+def _vector(text: str | None, default: tuple[float, float, float]) -> FloatArray:
+    if text is None:
+        return np.array(default)
+    return np.array([float(v) for v in text.split()], dtype=np.float64)
+
+
+def _origin(joint: ET.Element) -> FloatArray:
+    """The joint's ``<origin>`` as ``transform_child_to_parent``, ``(4, 4)``."""
+    element = joint.find("origin")
+    out = np.eye(4)
+    if element is not None:
+        out[:3, :3] = pin.rpy.rpyToMatrix(_vector(element.get("rpy"), (0.0, 0.0, 0.0)))
+        out[:3, 3] = _vector(element.get("xyz"), (0.0, 0.0, 0.0))
+    return out
+
+
+def _motion(kind: str, axis: FloatArray, value: float) -> FloatArray:
+    """The joint's own motion at ``value``: a rotation about ``axis`` or a shift along it."""
+    out = np.eye(4)
+    if kind == "prismatic":
+        out[:3, 3] = value * axis
+    else:
+        out[:3, :3] = pin.exp3(value * axis)
+    return out
+
+
+def _text(values: FloatArray) -> str:
+    return " ".join(repr(float(v)) for v in values)
+
+
+def _mimic_values(joints: dict[str, ET.Element], held: dict[str, float]) -> dict[str, float]:
+    """``held`` and every mimic joint whose primary is held, at its mimic value."""
+    out = dict(held)
+    grew = True
+    while grew:  # a mimic of a mimic follows too
+        grew = False
+        for name, joint in joints.items():
+            rule = joint.find("mimic")
+            if name in out or rule is None or rule.get("joint") not in out:
+                continue
+            multiplier = float(rule.get("multiplier", "1"))
+            offset = float(rule.get("offset", "0"))
+            out[name] = multiplier * out[str(rule.get("joint"))] + offset
+            grew = True
+    return out
+
+
+def locked_urdf(urdf: str, values: Mapping[str, float]) -> str:
+    """The URDF with the joints of ``values`` (and their mimic joints) fixed at those values.
+
+    Args:
+        urdf: URDF text whose joint axes have unit length (an arm's :attr:`Arm.urdf`).
+        values: Joint name -> held value [rad or m], already checked.
+
+    Returns:
+        The URDF text: each held joint ``type="fixed"``, its ``<origin>`` its
+        placement times its motion at the value, its axis, limits and mimic gone.
+    """
+    root = ET.fromstring(urdf)
+    joints = {str(j.get("name")): j for j in root.iter("joint")}
+    for name, value in _mimic_values(joints, dict(values)).items():
+        joint = joints[name]
+        kind = joint.get("type", "")
+        if kind not in LOCKABLE_TYPES:
+            continue  # a mimic rule on a fixed joint: nothing moves
+        element = joint.find("axis")
+        axis = _vector(None if element is None else element.get("xyz"), (1.0, 0.0, 0.0))
+        placement = _origin(joint) @ _motion(kind, axis, value)
+        for tag in ("origin", "axis", "limit", "mimic", "dynamics", "safety_controller"):
+            for element in joint.findall(tag):
+                joint.remove(element)
+        joint.set("type", "fixed")
+        rpy = pin.rpy.matrixToRpy(placement[:3, :3])
+        origin = ET.Element("origin", xyz=_text(placement[:3, 3]), rpy=_text(rpy))
+        joint.insert(0, origin)
+    return ET.tostring(root, encoding="unicode")
+
+
+def _check_values(arm: Arm, joints: Any) -> dict[str, float]:
+    """``joints`` as ``{name: value}``, every name a lockable joint of ``arm`` and in its limits."""
+    if not isinstance(joints, Mapping):
+        raise InvalidArgumentError(
+            "joints", "a mapping of joint names to values [rad or m]", describe(joints)
+        )
+    if not joints:
+        raise InvalidArgumentError("joints", "at least one joint to lock", "an empty mapping")
+    model = arm.model
+    names = arm.joint_names
+    out: dict[str, float] = {}
+    for name, value in joints.items():
+        if not isinstance(name, str) or name not in names or not model.existJointName(name):
+            raise InvalidArgumentError(
+                "joints",
+                f"names of the arm's moving joints (one of {list(names)}; a mimic joint "
+                "follows its primary: lock the primary)",
+                repr(name),
+            )
+        joint = model.joints[model.getJointId(name)]
+        kind = joint.shortname()
+        if int(joint.nv) != 1 or "Mimic" in kind:
+            raise InvalidArgumentError(
+                "joints", "revolute, continuous or prismatic joints", f"{name!r} ({kind})"
+            )
+        if isinstance(value, (bool, np.bool_)) or not isinstance(
+            value, (int, float, np.integer, np.floating)
+        ):
+            raise InvalidArgumentError(
+                "joints", f"a number [rad or m] for joint {name!r}", describe(value)
+            )
+        number = float(value)
+        if not math.isfinite(number):
+            raise NonFiniteError("joints", f"a finite value for joint {name!r}", repr(number))
+        k = int(joint.idx_q)
+        if int(joint.nq) == 1:  # a continuous joint (cos, sin) has no limits
+            lower, upper = float(arm.lower[k]), float(arm.upper[k])
+            if not lower <= number <= upper:
+                raise JointLimitError(name, number, lower, upper, argument="joints")
+        out[name] = number
+    if len(out) == len(names):
+        raise InvalidArgumentError(
+            "joints", "at least one joint left moving", f"every joint locked ({sorted(out)})"
+        )
+    return out
+
+
+def _spans(arm: Arm) -> dict[str, tuple[int, int, int]]:
+    """Joint name -> (first q index, nq, v index) in ``arm``'s model."""
+    model = arm.model
+    return {
+        str(model.names[j]): (
+            int(model.joints[j].idx_q),
+            int(model.joints[j].nq),
+            int(model.joints[j].idx_v),
+        )
+        for j in range(1, model.njoints)
+        if "Mimic" not in model.joints[j].shortname()
+    }
+
+
+def _reduced_model(arm: Arm, values: Mapping[str, float]) -> Any:
+    """``buildReducedModel`` of a model without URDF text (and so without mimic joints)."""
+    model = arm.model
+    q = pin.neutral(model)
+    ids = []
+    for name, value in values.items():
+        j = model.getJointId(name)
+        joint = model.joints[j]
+        if int(joint.nq) == 2:
+            q[joint.idx_q : joint.idx_q + 2] = (math.cos(value), math.sin(value))
+        else:
+            q[joint.idx_q] = value
+        ids.append(j)
+    return pin.buildReducedModel(model, sorted(ids), q)
+
+
+def locked_arm(arm: Arm, joints: Any) -> Arm:
+    """:meth:`Arm.locked`: a new arm with ``joints`` held (see there)."""
+    values = _check_values(arm, joints)
+    urdf = getattr(arm, "_urdf", None)
+    out = LockedArm.__new__(LockedArm)
+    if urdf is not None:
+        out._init_from(Arm.from_urdf(locked_urdf(urdf, values), tool_frame=arm.tool_frame))
+    else:
+        out._init_from(Arm.from_model(_reduced_model(arm, values), arm.tool_frame))
+    out._adopt(arm, values)
+    return out
+
+
+def _relock(parent: Arm, values: dict[str, float]) -> Arm:
+    """Unpickle a :class:`LockedArm`: its parent locked again."""
+    return parent.locked(values)
+
+
+class LockedArm(Arm):
+    """An arm with some joints held at fixed values (:meth:`Arm.locked` builds it).
+
+    Its ``q`` is the parent's without the locked joints (and without the
+    mimic joints that follow them); its limits are the parent's for the
+    joints left. It keeps the parent's tool frame, approach column and
+    default end-effector rule (a locked :class:`~cukekin.CucumberArm` still
+    gets the paper's gripper in a collision checker), but its FK, Jacobian
+    and IK are the generic arm's (the numerical IK, no closed form).
+    """
+
+    _parent: Arm
+    _held: Mapping[str, float]
+    _free_q: Any
+    _approach: int
+
+    def _init_from(self, built: Arm) -> None:
+        self.__dict__.update(built.__dict__)
+
+    def _adopt(self, parent: Arm, values: dict[str, float]) -> None:
+        self._parent = parent
+        self._held = MappingProxyType(dict(values))
+        self._paper_gripper = parent._paper_gripper
+        self._approach = parent.approach_column
+        ours, theirs = _spans(self), _spans(parent)
+        q_index = np.zeros(self.n, dtype=np.int64)
+        v_index = np.zeros(self.nv, dtype=np.int64)
+        for name, (k, count, v) in ours.items():
+            pk, _, pv = theirs[name]
+            q_index[k : k + count] = np.arange(pk, pk + count)
+            v_index[v] = pv
+        self._free_q = frozen(q_index)
+        self._lower = frozen(np.array(parent.lower[q_index]))
+        self._upper = frozen(np.array(parent.upper[q_index]))
+        self._velocity = frozen(np.array(parent.velocity_limit[v_index]))
+        self._acceleration = frozen(np.array(parent.acceleration_limit[v_index]))
+        self._names = tuple(name for name in parent.joint_names if name not in values)
+        held_q = pin.neutral(parent.model)
+        for name, value in values.items():
+            k, count, _ = theirs[name]
+            held_q[k : k + count] = (math.cos(value), math.sin(value)) if count == 2 else value
+        self._held_q = frozen(held_q)
+
+    @property
+    def parent(self) -> Arm:
+        """The arm whose joints were locked."""
+        return self._parent
+
+    @property
+    def locked_joints(self) -> Mapping[str, float]:
+        """Joint name -> held value [rad or m] (read-only; mimic joints that follow not listed)."""
+        return self._held
+
+    @property
+    def approach_column(self) -> int:
+        """The parent's :attr:`Arm.approach_column`."""
+        return self._approach
+
+    def parent_q(self, q: Any) -> FloatArray:
+        """The parent arm's configurations of this arm's ``q`` (the locked joints filled in).
+
+        Args:
+            q: Joint values of this arm, shape ``(n,)`` or ``(..., n)``.
+
+        Returns:
+            Joint values of :attr:`parent`, shape ``(parent.n,)`` or ``(..., parent.n)``.
+        """
+        values = self._q(q)
+        out = np.broadcast_to(self._held_q, (*values.shape[:-1], self._held_q.shape[0])).copy()
+        out[..., self._free_q] = values
+        result: FloatArray = out
+        return result
+
+    def _summary_head(self) -> str:
+        held = ", ".join(f"{name}={value:g}" for name, value in self._held.items())
+        return f"{self!r}: {self.n} joints of {self._parent!r} with {held} locked"
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickle as the parent and the held values (the parent pickles as itself)."""
+        return (_relock, (self._parent, dict(self._held)))
