@@ -19,21 +19,24 @@ from ._planner import PlannedPath, plan_path
 from ._plant_row import PlantRow, plant_row
 from ._report import CollisionReport
 from ._scene import Scene
+from ._self_pairs import DisabledPair, DisableReason, SelfCollisionPairs, self_collision_pairs
 
 __all__ = [
+    "ArmShape",
+    "BoxObstacle",
+    "CapsuleObstacle",
+    "CollisionChecker",
+    "CollisionReport",
+    "DisableReason",
+    "DisabledPair",
+    "EndEffector",
+    "EndEffectorShape",
     "MAX_MESH_BYTES",
     "MAX_MESH_SCALE",
     "MAX_MESH_TRIANGLES",
     "MAX_SCENE_POINTS",
     "MESH_FORMATS",
     "MIN_MESH_SCALE",
-    "ArmShape",
-    "BoxObstacle",
-    "CapsuleObstacle",
-    "CollisionChecker",
-    "CollisionReport",
-    "EndEffector",
-    "EndEffectorShape",
     "MeshObstacle",
     "Obstacle",
     "PlannedPath",
@@ -41,9 +44,11 @@ __all__ = [
     "PointsObstacle",
     "SampledPath",
     "Scene",
+    "SelfCollisionPairs",
     "SphereObstacle",
     "default_end_effector",
     "example_robot_data_folder",
     "plan_path",
     "plant_row",
+    "self_collision_pairs",
 ]

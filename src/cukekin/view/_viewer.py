@@ -92,8 +92,9 @@ class Viewer:
             checks.
         end_effector: The :class:`~cukekin.EndEffector` to draw without a
             checker; None for the one a checker of this arm takes by default
-            (the paper's gripper and cutter on the cucumber arm, none on
-            another arm).
+            (the paper's gripper and cutter on the cucumber arm and on an arm
+            locked from it, none on another arm: a UR5 is drawn without a
+            cucumber gripper unless one is given).
 
     Raises:
         MissingDependency: viser is not installed (``pip install cukekin[view]``).
@@ -723,7 +724,8 @@ def _end_effector(
                 "end_effector", "an EndEffector or None", describe(end_effector)
             )
         return end_effector
-    return default_end_effector(arm) if arm.takes_pitch else None
+    # The rule CollisionChecker applies with end_effector=None: the paper's arm's gripper only.
+    return default_end_effector(arm) if arm._paper_gripper else None
 
 
 def _number(value: object) -> float | None:

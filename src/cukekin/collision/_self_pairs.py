@@ -1,0 +1,307 @@
+"""Self-collision pairs to disable, found by sampling (what MoveIt's setup assistant does).
+
+Without an SRDF a self-collision check tests every pair of non-adjacent links,
+including pairs that can never meet (a cost on every check) and pairs that
+always touch by design (a configuration never free). The setup assistant of
+MoveIt finds these by sampling; :func:`self_collision_pairs` does the same:
+
+1. ``Adjacent``: links whose bodies are the same or parent and child (a joint
+   between them, fixed joints merged): the pairs :class:`CollisionChecker` never
+   tests;
+2. ``Default``: pairs in collision at the default configuration (the neutral
+   one, clipped into the limits);
+3. ``Always``: pairs in collision in at least ``always_fraction`` of the first
+   ``min(samples, 1000)`` random configurations;
+4. ``Never``: pairs in collision in none of the ``samples`` random
+   configurations (uniform inside the limits; a joint without limits over
+   [-pi, pi]; seeded).
+
+The compiled checker's batched :meth:`CollisionChecker.free` finds which
+samples collide at all (with the pairs of steps 1-3 left out, through the SRDF
+text they make, read back by the SRDF reader, ``collision/_srdf.py``); only those samples are
+checked pair by pair, by Pinocchio's ``computeCollisions`` on the same shapes
+(the compiled checker reports a configuration, not its pairs).
+"""
+
+from __future__ import annotations
+
+import os
+import xml.etree.ElementTree as ET
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import pinocchio as pin
+
+from .._errors import InvalidArgumentError
+from .._typing import BoolArray, FloatArray
+from .._validate import as_float, as_int, describe, write_text_atomic
+from ..model import Arm
+from ._checker import CollisionChecker
+from ._geometry import EndEffector
+from ._scene import Scene
+
+__all__ = ["DisableReason", "DisabledPair", "SelfCollisionPairs", "self_collision_pairs"]
+
+DisableReason = Literal["Adjacent", "Default", "Always", "Never"]
+_ALWAYS_SAMPLES = 1000  # the first samples that decide "Always"
+_MAX_SAMPLES = 10_000_000  # a bigger count is a unit mistake (hours of checks)
+
+
+@dataclass(frozen=True)
+class DisabledPair:
+    """A pair of links a self-collision check leaves out, and why.
+
+    Attributes:
+        link1: One link's name.
+        link2: The other's.
+        reason: ``"Adjacent"``, ``"Default"``, ``"Always"`` or ``"Never"``
+            (the SRDF's ``reason`` attribute, as MoveIt writes it).
+    """
+
+    link1: str
+    link2: str
+    reason: DisableReason
+
+
+@dataclass(frozen=True)
+class SelfCollisionPairs:
+    """The result of :func:`self_collision_pairs`: pairs to disable and pairs left to check.
+
+    Attributes:
+        robot: The robot's name (the URDF's ``<robot name>``).
+        disabled: The pairs to leave out, by reason then by name.
+        checked: The link pairs still checked (seen in collision in some sample
+            but not always), each ``(link1, link2)``.
+        samples: The random configurations drawn.
+        seed: Their seed.
+    """
+
+    robot: str
+    disabled: tuple[DisabledPair, ...]
+    checked: tuple[tuple[str, str], ...]
+    samples: int
+    seed: int
+
+    def pairs(self) -> frozenset[frozenset[str]]:
+        """The disabled pairs as :func:`disabled_pairs` reads them from an SRDF."""
+        return frozenset(frozenset((p.link1, p.link2)) for p in self.disabled)
+
+    def to_srdf(self) -> str:
+        """The SRDF text: one ``<disable_collisions link1= link2= reason=/>`` per pair.
+
+        Pass it as :class:`CollisionChecker`'s ``srdf`` (text is accepted), or
+        :meth:`save` it.
+        """
+        root = ET.Element("robot", name=self.robot)
+        root.append(
+            ET.Comment(
+                f" disabled self-collision pairs, found by cukekin.self_collision_pairs "
+                f"(samples={self.samples}, seed={self.seed}) "
+            )
+        )
+        for pair in self.disabled:
+            ET.SubElement(
+                root, "disable_collisions", link1=pair.link1, link2=pair.link2, reason=pair.reason
+            )
+        ET.indent(root)
+        return '<?xml version="1.0"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write :meth:`to_srdf` to ``path`` (whole or not at all; never into a FIFO).
+
+        Args:
+            path: The SRDF file to write.
+
+        Returns:
+            The path written.
+
+        Raises:
+            InvalidArgumentError: ``path`` is not a path, or names a folder, FIFO
+                or device, or cannot be written.
+        """
+        write_text_atomic(path, self.to_srdf(), "path", "a writable SRDF file")
+        return Path(os.fspath(path))
+
+
+def _sample(arm: Arm, count: int, rng: np.random.Generator) -> FloatArray:
+    """``count`` configurations uniform inside the limits ([-pi, pi] where unbounded)."""
+    model = arm.model
+    low = np.where(np.isfinite(arm.lower), arm.lower, -np.pi)
+    high = np.where(np.isfinite(arm.upper), arm.upper, np.pi)
+    if model.nq == model.nv:
+        out: FloatArray = rng.uniform(low, high, (count, arm.n))
+        return out
+    # (cos, sin) pairs or quaternions: draw in the tangent space, map by Pinocchio's integrate
+    v_low, v_high = np.full(model.nv, -np.pi), np.full(model.nv, np.pi)
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        if int(joint.nq) == int(joint.nv):
+            q0, v0 = int(joint.idx_q), int(joint.idx_v)
+            v_low[v0 : v0 + joint.nv] = low[q0 : q0 + joint.nq]
+            v_high[v0 : v0 + joint.nv] = high[q0 : q0 + joint.nq]
+    neutral = pin.neutral(model)
+    tangent = rng.uniform(v_low, v_high, (count, model.nv))
+    return np.array([pin.integrate(model, neutral, v) for v in tangent])
+
+
+class _PairTester:
+    """Pinocchio's ``computeCollisions`` over the checker's shapes, one link pair at a time."""
+
+    def __init__(self, checker: CollisionChecker, pairs: list[tuple[str, str]]) -> None:
+        shapes = checker.shapes
+        geometry = checker.geometry_model()  # an empty scene: only the self pairs
+        geometry.removeAllCollisionPairs()
+        self._links: list[tuple[str, str]] = []
+        wanted = {frozenset(p): p for p in pairs}
+        for a, b in checker._pairs:
+            key = frozenset((shapes[a].link, shapes[b].link))
+            if key in wanted:
+                geometry.addCollisionPair(pin.CollisionPair(a, b))
+                self._links.append(wanted[key])
+        self._order = list(dict.fromkeys(self._links))
+        self._column = np.array([self._order.index(p) for p in self._links], dtype=np.int64)
+        self._model = checker.arm.model
+        self._data = self._model.createData()
+        self._geometry = geometry
+        self._geometry_data = pin.GeometryData(geometry)
+
+    @property
+    def order(self) -> list[tuple[str, str]]:
+        """The link pairs, in the columns of :meth:`hits`."""
+        return self._order
+
+    def hits(self, q: FloatArray) -> BoolArray:
+        """Whether each link pair collides in each configuration, shape ``(B, pairs)``."""
+        out = np.zeros((q.shape[0], len(self._order)), dtype=bool)
+        results = self._geometry_data.collisionResults
+        for row, values in enumerate(q):
+            pin.computeCollisions(
+                self._model, self._data, self._geometry, self._geometry_data, values, False
+            )
+            colliding = np.array([r.isCollision() for r in results], dtype=bool)
+            if colliding.any():
+                out[row, self._column[colliding]] = True
+        return out
+
+
+def _srdf_text(robot: str, disabled: Iterable[DisabledPair]) -> str:
+    return SelfCollisionPairs(robot, tuple(disabled), (), 0, 0).to_srdf()
+
+
+def self_collision_pairs(
+    arm: Arm,
+    *,
+    samples: int = 10_000,
+    seed: int = 0,
+    always_fraction: float = 0.95,
+    package_dirs: Iterable[str | os.PathLike[str]] | None = None,
+) -> SelfCollisionPairs:
+    """The self-collision pairs of ``arm`` to disable, found by sampling (no SRDF needed).
+
+    As MoveIt's setup assistant: adjacent links, pairs in collision at the
+    default configuration, pairs almost always in collision, and pairs never
+    in collision over ``samples`` seeded random configurations (the module
+    docstring gives each rule). The arm's own ``<collision>`` geometry is used
+    (no end-effector: an SRDF names links). More samples make "Never" surer and
+    cost time linearly (10,000 on the Panda: about a second).
+
+    Args:
+        arm: The arm (its URDF's collision shapes; a capsule per link for an
+            arm from a bare model).
+        samples: Random configurations drawn, >= 1 (MoveIt's default: 10,000).
+        seed: Their seed (the same seed, the same pairs).
+        always_fraction: The share of the first ``min(samples, 1000)`` samples
+            in which a pair must collide to be disabled as ``"Always"``, in
+            (0, 1].
+        package_dirs: Folders of the URDF's collision meshes (as
+            :class:`CollisionChecker` takes them).
+
+    Returns:
+        A :class:`SelfCollisionPairs`; :meth:`SelfCollisionPairs.to_srdf` is its
+        SRDF, which :class:`CollisionChecker` (``srdf=``) reads back.
+
+    Raises:
+        InvalidArgumentError: ``arm`` is not an Arm, ``samples``, ``seed`` or
+            ``always_fraction`` out of range.
+        CukekinError: a collision mesh that cannot be read.
+
+    Example:
+        >>> import cukekin
+        >>> found = cukekin.self_collision_pairs(cukekin.CucumberArm(), samples=200)
+        >>> sorted({p.reason for p in found.disabled})
+        ['Adjacent', 'Never']
+    """
+    if not isinstance(arm, Arm):
+        raise InvalidArgumentError("arm", "an Arm", describe(arm))
+    samples = as_int(samples, "samples", minimum=1, maximum=_MAX_SAMPLES)
+    seed = as_int(seed, "seed", minimum=0)
+    fraction = as_float(always_fraction, "always_fraction", unit="")
+    if not 0.0 < fraction <= 1.0:
+        raise InvalidArgumentError("always_fraction", "a share in (0, 1]", describe(fraction))
+    dirs = None if package_dirs is None else list(package_dirs)
+    checker = CollisionChecker(arm, Scene(), end_effector=EndEffector(), package_dirs=dirs)
+    robot = _robot_name(arm)
+    links = list(dict.fromkeys(s.link for s in checker.shapes if s.link))
+    tested = {
+        frozenset((checker.shapes[a].link, checker.shapes[b].link)) for a, b in checker._pairs
+    }
+    disabled: list[DisabledPair] = []
+    candidates: list[tuple[str, str]] = []
+    for i, first in enumerate(links):
+        for second in links[i + 1 :]:
+            if frozenset((first, second)) in tested:
+                candidates.append((first, second))
+            else:
+                disabled.append(DisabledPair(first, second, "Adjacent"))
+    rng = np.random.default_rng(seed)
+    default = np.clip(pin.neutral(arm.model), arm.lower, arm.upper)[None, :]
+    drawn = _sample(arm, samples, rng)
+    if candidates:
+        tester = _PairTester(checker, candidates)
+        at_default = tester.hits(default)[0]
+        first = drawn[: min(samples, _ALWAYS_SAMPLES)]
+        share = tester.hits(first).mean(axis=0)
+        remaining = []
+        for k, pair in enumerate(tester.order):
+            if at_default[k]:
+                disabled.append(DisabledPair(*pair, "Default"))
+            elif share[k] >= fraction:
+                disabled.append(DisabledPair(*pair, "Always"))
+            else:
+                remaining.append(pair)
+        candidates = remaining
+    checked: list[tuple[str, str]] = []
+    if candidates:
+        # The batched compiled check with the pairs so far left out: only the samples in
+        # collision are then checked pair by pair.
+        rest = CollisionChecker(
+            arm,
+            Scene(),
+            end_effector=EndEffector(),
+            package_dirs=dirs,
+            srdf=_srdf_text(robot, disabled),
+        )
+        colliding = drawn[~rest.free(drawn)]
+        tester = _PairTester(checker, candidates)
+        seen = tester.hits(colliding).any(axis=0)
+        for k, pair in enumerate(tester.order):
+            if seen[k]:
+                checked.append(pair)
+            else:
+                disabled.append(DisabledPair(*pair, "Never"))
+    order = {"Adjacent": 0, "Default": 1, "Always": 2, "Never": 3}
+    disabled.sort(key=lambda p: (order[p.reason], p.link1, p.link2))
+    return SelfCollisionPairs(robot, tuple(disabled), tuple(sorted(checked)), samples, seed)
+
+
+def _robot_name(arm: Arm) -> str:
+    text = getattr(arm, "_urdf", None)
+    if text is None:
+        return "robot"
+    try:
+        return str(ET.fromstring(text).get("name", "robot"))
+    except ET.ParseError:  # pragma: no cover - the arm's URDF was parsed when it was built
+        return "robot"
