@@ -41,6 +41,7 @@ from .._validate import as_float, as_int, describe, write_text_atomic
 from ..model import Arm
 from ._checker import CollisionChecker
 from ._geometry import EndEffector
+from ._meshes import package_directories
 from ._scene import Scene
 
 __all__ = ["DisableReason", "DisabledPair", "SelfCollisionPairs", "self_collision_pairs"]
@@ -209,8 +210,7 @@ def self_collision_pairs(
     cost time linearly (10,000 on the Panda: about a second).
 
     Args:
-        arm: The arm (its URDF's collision shapes; a capsule per link for an
-            arm from a bare model).
+        arm: The arm (its URDF's collision shapes).
         samples: Random configurations drawn, >= 1 (MoveIt's default: 10,000).
         seed: Their seed (the same seed, the same pairs).
         always_fraction: The share of the first ``min(samples, 1000)`` samples
@@ -224,8 +224,10 @@ def self_collision_pairs(
         SRDF, which :class:`CollisionChecker` (``srdf=``) reads back.
 
     Raises:
-        InvalidArgumentError: ``arm`` is not an Arm, ``samples``, ``seed`` or
-            ``always_fraction`` out of range.
+        InvalidArgumentError: ``arm`` is not an Arm or has no URDF (an
+            :meth:`Arm.from_model` arm: its shapes belong to no link),
+            ``samples``, ``seed``, ``always_fraction`` or ``package_dirs`` out
+            of range or of the wrong type.
         CukekinError: a collision mesh that cannot be read.
 
     Example:
@@ -241,7 +243,13 @@ def self_collision_pairs(
     fraction = as_float(always_fraction, "always_fraction", unit="")
     if not 0.0 < fraction <= 1.0:
         raise InvalidArgumentError("always_fraction", "a share in (0, 1]", describe(fraction))
-    dirs = None if package_dirs is None else list(package_dirs)
+    if getattr(arm, "_urdf", None) is None:
+        raise InvalidArgumentError(
+            "arm",
+            "an arm with a URDF (an SRDF names links; a bare model's capsules have none)",
+            repr(arm),
+        )
+    dirs = package_directories(package_dirs)
     checker = CollisionChecker(arm, Scene(), end_effector=EndEffector(), package_dirs=dirs)
     robot = _robot_name(arm)
     links = list(dict.fromkeys(s.link for s in checker.shapes if s.link))
@@ -298,10 +306,4 @@ def self_collision_pairs(
 
 
 def _robot_name(arm: Arm) -> str:
-    text = getattr(arm, "_urdf", None)
-    if text is None:
-        return "robot"
-    try:
-        return str(ET.fromstring(text).get("name", "robot"))
-    except ET.ParseError:  # pragma: no cover - the arm's URDF was parsed when it was built
-        return "robot"
+    return str(ET.fromstring(arm.urdf).get("name", "robot"))
