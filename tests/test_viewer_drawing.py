@@ -1,5 +1,6 @@
-"""What the viewer draws and writes (issue 34 item 13, issue 35 items 2 and 10): the
-checker's end-effector, a warning for missing meshes, colours by kind with a legend, the
+"""What the viewer draws and writes (issue 34 item 13, issue 35 items 2 and 10, issue 33
+items 4 and 5): the checker's end-effector (none on a UR5 unless given), the Panda's mimic
+finger, a warning for missing meshes, colours by kind with a legend, the
 time with its unit, an atomic export that refuses FIFOs and symbolic links, IPv6 URLs."""
 
 from __future__ import annotations
@@ -7,16 +8,21 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import types
 from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import cukekin as ck
+from cukekin.collision._geometry import checked_geometry
+from cukekin.collision._meshes import package_directories
 from cukekin.view._arm_geometry import END_EFFECTOR_COLOR, ArmGeometry
 from cukekin.view._nodes import FRUIT_COLOR, OBSTACLE_COLOR, STEM_COLOR, shape_color
 from cukekin.view._shapes import read_shape
+from cukekin.view._viewer import _end_effector
 
 from .robots import ROBOTS, robot_file
 
@@ -151,3 +157,59 @@ def test_an_ipv6_url_has_brackets() -> None:
         pytest.skip("no IPv6 loopback on this machine")
     with opened as viewer:
         assert viewer.url == f"http://[::1]:{viewer.port}"
+
+
+def _packages() -> Path:
+    return robot_file("ur_description/urdf/ur5_robot.urdf").parents[4]
+
+
+def test_the_pandas_mimic_finger_follows_the_first() -> None:
+    # example-robot-data's Panda: panda_finger_joint2 mimics panda_finger_joint1 (issue 33)
+    arm = ck.Arm.from_urdf(robot_file(ROBOTS["panda"][0]), "panda_hand")
+    geometry = ArmGeometry(arm, [_packages()])
+    names = [p.name for p in geometry.parts]
+    # the reference: the URDF without mimic, the second finger given the first's value
+    free = pin.buildModelFromXML(arm.urdf)
+    visual, _ = checked_geometry(
+        types.SimpleNamespace(urdf=arm.urdf, model=free),  # type: ignore[arg-type]
+        True,
+        package_directories([_packages()]),
+    )
+    data, visual_data = free.createData(), pin.GeometryData(visual)
+    right = names.index("panda_rightfinger_0")
+    moved = []
+    for finger in (0.0, 0.02, 0.04):
+        q = np.array([0.1, -0.3, 0.2, -1.5, 0.3, 1.2, 0.4, finger])
+        poses = geometry.poses(q)
+        pin.framesForwardKinematics(free, data, np.append(q, finger))
+        pin.updateGeometryPlacements(free, data, visual, visual_data)
+        for k, obj in enumerate(visual.geometryObjects):
+            np.testing.assert_allclose(
+                poses[names.index(obj.name)], visual_data.oMg[k].homogeneous, atol=1e-12
+            )
+        moved.append(poses[right][:3, 3])
+    hand = arm.fk(np.array([0.1, -0.3, 0.2, -1.5, 0.3, 1.2, 0.4, 0.0]))
+    # the right finger slides along the hand's -y by the first finger's value
+    np.testing.assert_allclose(hand[:3, :3].T @ (moved[2] - moved[0]), [0, -0.04, 0], atol=1e-12)
+
+
+def test_the_viewer_draws_the_checkers_rule_for_the_end_effector() -> None:
+    ur5 = ck.Arm.from_urdf(robot_file(ROBOTS["ur5"][0]), "tool0")
+    assert _end_effector(ur5, None, None) is None  # no cucumber gripper on a UR5
+    checker = ck.CollisionChecker(ur5, ck.Scene(), package_dirs=[_packages()])
+    assert _end_effector(ur5, checker, None) is checker.end_effector
+    assert (
+        not ArmGeometry(ur5, [_packages()], checker.end_effector)
+        .parts[-1]
+        .name.startswith("end_effector_")
+    )
+    gripper = ck.default_end_effector(ur5)
+    assert _end_effector(ur5, None, gripper) is gripper
+    locked = ck.CucumberArm().locked({"waist": 0.0})  # still the paper's arm: its gripper
+    drawn = _end_effector(locked, None, None)
+    assert drawn is not None
+    assert [s.name for s in drawn.shapes] == [
+        s.name for s in ck.CollisionChecker(locked, ck.Scene()).end_effector.shapes
+    ]
+    with ck.Viewer(ur5, port=0, mesh_dirs=[_packages()]) as viewer:
+        assert not any(p.name.startswith("end_effector_") for p in viewer._geometry.parts)
