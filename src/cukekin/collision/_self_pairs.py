@@ -270,8 +270,8 @@ def self_collision_pairs(
     if candidates:
         tester = _PairTester(checker, candidates)
         at_default = tester.hits(default)[0]
-        first = drawn[: min(samples, _ALWAYS_SAMPLES)]
-        share = tester.hits(first).mean(axis=0)
+        opening = drawn[: min(samples, _ALWAYS_SAMPLES)]
+        share = tester.hits(opening).mean(axis=0)
         remaining = []
         for k, pair in enumerate(tester.order):
             if at_default[k]:
@@ -294,7 +294,7 @@ def self_collision_pairs(
         )
         colliding = drawn[~rest.free(drawn)]
         tester = _PairTester(checker, candidates)
-        seen = tester.hits(colliding).any(axis=0)
+        seen: BoolArray = np.any(tester.hits(colliding), axis=0)
         for k, pair in enumerate(tester.order):
             if seen[k]:
                 checked.append(pair)

@@ -11,14 +11,14 @@ import functools
 import os
 import threading
 from collections.abc import Callable, Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
 
 from .._errors import CukekinError, FrameNotFound, InvalidArgumentError, JointLimitError
 from .._kin_core import DHKernel
-from .._typing import ArrayLike, BoolArray, FloatArray
+from .._typing import ArrayLike, BoolArray, FloatArray, RealLike
 from .._validate import as_float_array, describe, frozen
 from ._dh import DHTable
 from ._dh_json import dh_table_from_dict, dh_table_to_dict, load_dh_table
@@ -38,6 +38,9 @@ from ._urdf import TOOL_FRAME, to_urdf
 from ._urdf_check import check_urdf
 from ._velocity import joint_velocity as _joint_velocity
 from ._yourdfpy import as_yourdfpy as _as_yourdfpy
+
+if TYPE_CHECKING:  # _locked subclasses Arm: imported when called
+    from ._locked import LockedArm
 
 __all__ = ["Arm"]
 
@@ -578,7 +581,7 @@ class Arm:
 
     joint_velocity = _joint_velocity  # velocity IK (damped least squares), model/_velocity.py
 
-    def locked(self, joints: Mapping[str, float]) -> Arm:
+    def locked(self, joints: Mapping[str, RealLike]) -> LockedArm:
         """A new arm with ``joints`` held at the given values and removed from ``q``.
 
         The held joints become fixed in the model (as Pinocchio's

@@ -189,7 +189,7 @@ def _reduced_model(arm: Arm, values: Mapping[str, float]) -> Any:
     return pin.buildReducedModel(model, sorted(ids), q)
 
 
-def locked_arm(arm: Arm, joints: Any) -> Arm:
+def locked_arm(arm: Arm, joints: Any) -> LockedArm:
     """:meth:`Arm.locked`: a new arm with ``joints`` held (see there)."""
     values = _check_values(arm, joints)
     urdf = getattr(arm, "_urdf", None)
