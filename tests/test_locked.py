@@ -308,3 +308,17 @@ def test_numpy_values_and_the_limits_themselves_are_accepted(panda: ck.Arm) -> N
     locked = panda.locked({FINGER: np.float32(upper), "panda_joint1": np.int64(0)})
     assert locked.locked_joints[FINGER] == pytest.approx(upper)
     assert isinstance(locked.locked_joints["panda_joint1"], float)
+
+
+def test_a_locked_arm_is_made_only_by_locking() -> None:
+    arm = ck.CucumberArm()
+    with pytest.raises(ck.CukekinError, match=r"Arm\.locked"):
+        ck.LockedArm(arm.dh)
+    with pytest.raises(ck.CukekinError, match=r"Arm\.locked"):
+        ck.LockedArm.from_urdf(arm.urdf)
+    with pytest.raises(ck.CukekinError, match=r"Arm\.locked"):
+        ck.LockedArm.from_model(arm.model, "tool")
+    with pytest.raises(ck.CukekinError, match=r"Arm\.locked"):
+        ck.LockedArm.from_dh_json("arm.json")
+    with pytest.raises(ck.ShapeError, match=r"^q"):
+        arm.locked({"waist": 0.0}).parent_q(np.zeros(4))

@@ -141,14 +141,14 @@ def test_seeded_and_the_same_every_time() -> None:
     assert (one.samples, one.seed, one.robot) == (300, 4, "cucumber_arm")
 
 
-def _swing_urdf() -> str:
+def _swing_urdf(kind: str = "revolute") -> str:
     """A sphere swinging round a box that fills the half-space x < 0: in contact ~47 % of turns."""
     return (
         '<robot name="swing"><link name="base"><collision><origin xyz="-1 0 0"/><geometry>'
         '<box size="2 2 2"/></geometry></collision></link><link name="hub"/>'
         '<link name="bob"><collision><origin xyz="0.5 0 0"/><geometry><sphere radius="0.05"/>'
         "</geometry></collision></link>"
-        '<joint name="turn" type="revolute"><parent link="base"/><child link="hub"/>'
+        f'<joint name="turn" type="{kind}"><parent link="base"/><child link="hub"/>'
         '<origin xyz="0 0 1.5"/><axis xyz="0 0 1"/>'
         '<limit lower="-3.14159" upper="3.14159" effort="1" velocity="1"/></joint>'
         '<joint name="lift" type="prismatic"><parent link="hub"/><child link="bob"/>'
@@ -157,8 +157,10 @@ def _swing_urdf() -> str:
     )
 
 
-def test_always_and_checked_follow_the_fraction() -> None:
-    arm = ck.Arm.from_urdf(_swing_urdf(), tool_frame="bob")
+@pytest.mark.parametrize("kind", ["revolute", "continuous"])  # continuous: (cos, sin) in q
+def test_always_and_checked_follow_the_fraction(kind: str) -> None:
+    arm = ck.Arm.from_urdf(_swing_urdf(kind), tool_frame="bob")
+    assert arm.n == (3 if kind == "continuous" else 2)
     often = ck.self_collision_pairs(arm, samples=2000, always_fraction=0.4)
     assert [(p.link1, p.link2, p.reason) for p in often.disabled] == [("base", "bob", "Always")]
     rarely = ck.self_collision_pairs(arm, samples=2000)  # 0.95: not always
@@ -172,7 +174,7 @@ def test_always_and_checked_follow_the_fraction() -> None:
         ({"samples": -3}, "samples"),
         ({"samples": 1.5}, "samples"),
         ({"samples": True}, "samples"),
-        ({"samples": 10**9}, "samples"),
+        ({"samples": 10**6 + 1}, "samples"),
         ({"seed": -1}, "seed"),
         ({"seed": "1"}, "seed"),
         ({"always_fraction": 0.0}, "always_fraction"),

@@ -48,7 +48,7 @@ __all__ = ["DisableReason", "DisabledPair", "SelfCollisionPairs", "self_collisio
 
 DisableReason = Literal["Adjacent", "Default", "Always", "Never"]
 _ALWAYS_SAMPLES = 1000  # the first samples that decide "Always"
-_MAX_SAMPLES = 10_000_000  # a bigger count is a unit mistake (hours of checks)
+_MAX_SAMPLES = 1_000_000  # a bigger count is a mistake (hours of checks, gigabytes of q)
 
 
 @dataclass(frozen=True)
@@ -211,7 +211,8 @@ def self_collision_pairs(
 
     Args:
         arm: The arm (its URDF's collision shapes).
-        samples: Random configurations drawn, >= 1 (MoveIt's default: 10,000).
+        samples: Random configurations drawn, 1 to 1,000,000 (MoveIt's default:
+            10,000).
         seed: Their seed (the same seed, the same pairs).
         always_fraction: The share of the first ``min(samples, 1000)`` samples
             in which a pair must collide to be disabled as ``"Always"``, in

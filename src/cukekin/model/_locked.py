@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .._errors import InvalidArgumentError, JointLimitError, NonFiniteError
+from .._errors import CukekinError, InvalidArgumentError, JointLimitError, NonFiniteError
 from .._typing import FloatArray
 from .._validate import describe, frozen
 from ._arm import Arm
@@ -222,6 +222,36 @@ class LockedArm(Arm):
     _held: Mapping[str, float]
     _free_q: Any
     _approach: int
+
+    def __init__(self, *_: Any, **__: Any) -> None:
+        raise CukekinError("a LockedArm is made by Arm.locked({joint: value}), not directly")
+
+    @classmethod
+    def from_urdf(cls, *_: Any, **__: Any) -> LockedArm:
+        """Refused: lock the joints of an :class:`Arm` (:meth:`Arm.locked`).
+
+        Raises:
+            CukekinError: always.
+        """
+        raise CukekinError("a LockedArm is made by Arm.locked({joint: value}), not from a URDF")
+
+    @classmethod
+    def from_model(cls, *_: Any, **__: Any) -> LockedArm:
+        """Refused: lock the joints of an :class:`Arm` (:meth:`Arm.locked`).
+
+        Raises:
+            CukekinError: always.
+        """
+        raise CukekinError("a LockedArm is made by Arm.locked({joint: value}), not from a model")
+
+    @classmethod
+    def from_dh_json(cls, *_: Any, **__: Any) -> LockedArm:
+        """Refused: lock the joints of an :class:`Arm` (:meth:`Arm.locked`).
+
+        Raises:
+            CukekinError: always.
+        """
+        raise CukekinError("a LockedArm is made by Arm.locked({joint: value}), not from a table")
 
     def _init_from(self, built: Arm) -> None:
         self.__dict__.update(built.__dict__)
