@@ -7,8 +7,10 @@ separate example-robot-data-loaders, which the tests do not need.
 from __future__ import annotations
 
 import importlib.metadata
+import itertools
 from pathlib import Path
 
+import numpy as np
 import pinocchio as pin
 
 import cukekin
@@ -38,3 +40,12 @@ def robot_arm(name: str) -> cukekin.Arm:
     """A cukekin.Arm of one of :data:`ROBOTS` (read from example-robot-data's URDF)."""
     path, frame = ROBOTS[name]
     return cukekin.Arm.from_urdf(robot_file(path), tool_frame=frame)
+
+
+def dense(waypoints: np.ndarray, step: float = 0.005) -> np.ndarray:
+    """The path through ``waypoints`` sampled so that no joint moves more than ``step``."""
+    parts = [
+        np.linspace(a, b, max(2, int(np.ceil(np.abs(b - a).max() / step)) + 1))
+        for a, b in itertools.pairwise(np.asarray(waypoints))
+    ]
+    return np.concatenate(parts)

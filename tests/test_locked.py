@@ -7,7 +7,6 @@ against an independent implementation of the same operation.
 
 from __future__ import annotations
 
-import itertools
 import math
 import pickle
 from pathlib import Path
@@ -24,7 +23,7 @@ from cukekin.rail._mounted import mounted_urdf
 from cukekin.view._arm_geometry import ArmGeometry
 
 from .robots import robot_arm, robot_file, ur5_model
-from .test_any_urdf import random_urdfs
+from .urdf_cases import random_urdfs
 
 FINGER = "panda_finger_joint1"
 
@@ -57,15 +56,6 @@ def _frames(model: Any, q: np.ndarray) -> dict[str, np.ndarray]:
     pin.framesForwardKinematics(model, data, q)
     frames = enumerate(model.frames)
     return {f"{f.name}/{f.type}": np.asarray(data.oMf[k].homogeneous) for k, f in frames}
-
-
-def dense(waypoints: np.ndarray, step: float = 0.005) -> np.ndarray:
-    """The path through ``waypoints`` sampled so that no joint moves more than ``step``."""
-    parts = [
-        np.linspace(a, b, max(2, int(np.ceil(np.abs(b - a).max() / step)) + 1))
-        for a, b in itertools.pairwise(np.asarray(waypoints))
-    ]
-    return np.concatenate(parts)
 
 
 @pytest.fixture(scope="module")
@@ -108,7 +98,7 @@ def test_random_chains_locked_match_build_reduced_model(urdf: str, seed: int) ->
         k = int(arm.model.joints[arm.model.getJointId(name)].idx_q)
         low, high = arm.lower[k], arm.upper[k]
         values[name] = float(rng.uniform(low, high)) if np.isfinite(low) else float(rng.normal())
-    locked = arm.locked(values)
+    locked = ck.LockedArm(arm, values)
     reference = _reduced(arm.urdf, values)
     assert locked.n == reference.nq and locked.nv == reference.nv
     q = np.array([pin.randomConfiguration(reference) for _ in range(3)])
@@ -126,7 +116,7 @@ def test_random_chains_locked_match_build_reduced_model(urdf: str, seed: int) ->
 
 def test_limits_and_names_are_the_parents() -> None:
     arm = ck.CucumberArm()
-    locked = arm.locked({"shoulder": 0.5})
+    locked = ck.LockedArm(arm, {"shoulder": 0.5})
     assert locked.joint_names == ("waist", "elbow", "wrist")
     keep = [0, 2, 3]
     for ours, theirs in (
@@ -149,7 +139,7 @@ def test_limits_and_names_are_the_parents() -> None:
 
 
 def test_ik_on_a_locked_arm(panda: ck.Arm) -> None:
-    locked = panda.locked({FINGER: 0.0, "panda_joint7": 0.3})
+    locked = ck.LockedArm(panda, {FINGER: 0.0, "panda_joint7": 0.3})
     rng = np.random.default_rng(2)
     q = rng.uniform(locked.lower, locked.upper, (6, locked.n))
     solution = locked.ik(locked.fk(q)[:, :3, 3])
@@ -167,19 +157,19 @@ def test_a_continuous_joint_is_locked_at_an_angle() -> None:
         '<limit lower="0" upper="0.5" effort="1" velocity="1"/></joint></robot>'
     )
     arm = ck.Arm.from_urdf(urdf, tool_frame="tool")
-    spin = arm.locked({"spin": 4.0})  # a continuous joint has no limits
+    spin = ck.LockedArm(arm, {"spin": 4.0})  # a continuous joint has no limits
     assert spin.n == 1
     np.testing.assert_allclose(
         spin.fk([0.2]), arm.fk([math.cos(4.0), math.sin(4.0), 0.2]), atol=1e-12
     )
-    slide = arm.locked({"arm": 0.25})
+    slide = ck.LockedArm(arm, {"arm": 0.25})
     assert (slide.n, slide.nv) == (2, 1)
     np.testing.assert_array_equal(slide.parent_q([0.0, 1.0]), [0.0, 1.0, 0.25])
 
 
 def test_an_arm_from_a_bare_model_is_reduced_by_pinocchio() -> None:
     arm = ck.Arm.from_model(ur5_model(), "tool0")
-    locked = arm.locked({"wrist_3_joint": 1.0, "shoulder_pan_joint": -0.5})
+    locked = ck.LockedArm(arm, {"wrist_3_joint": 1.0, "shoulder_pan_joint": -0.5})
     assert locked.n == 4
     q = np.random.default_rng(3).uniform(locked.lower, locked.upper, (4, 4))
     np.testing.assert_allclose(locked.fk(q), arm.fk(locked.parent_q(q)), atol=1e-12)
@@ -188,8 +178,8 @@ def test_an_arm_from_a_bare_model_is_reduced_by_pinocchio() -> None:
 
 
 def test_pickling_and_locking_twice(panda: ck.Arm) -> None:
-    once = panda.locked({FINGER: 0.02})
-    twice = once.locked({"panda_joint1": 0.4})
+    once = ck.LockedArm(panda, {FINGER: 0.02})
+    twice = ck.LockedArm(once, {"panda_joint1": 0.4})
     for arm in (once, twice):
         again = pickle.loads(pickle.dumps(arm))
         assert type(again) is ck.LockedArm and again.joint_names == arm.joint_names
@@ -202,7 +192,7 @@ def test_pickling_and_locking_twice(panda: ck.Arm) -> None:
 
 def test_a_locked_cucumber_arm_keeps_its_gripper_in_the_checker() -> None:
     arm = ck.CucumberArm()
-    locked = arm.locked({"waist": 0.0})
+    locked = ck.LockedArm(arm, {"waist": 0.0})
     assert locked.approach_column == arm.approach_column == 0
     checker = ck.CollisionChecker(locked, ck.plant_row().scene)
     names = [s.name for s in ck.default_end_effector(arm).shapes]
@@ -216,7 +206,7 @@ def test_a_locked_cucumber_arm_keeps_its_gripper_in_the_checker() -> None:
 
 
 def test_the_locked_panda_checks_and_plans(panda: ck.Arm) -> None:
-    locked = panda.locked({FINGER: 0.035})
+    locked = ck.LockedArm(panda, {FINGER: 0.035})
     srdf = robot_file("panda_description/srdf/panda.srdf")
     scene = ck.plant_row(row_distance=0.45, plants=4, fruit_per_plant=2, seed=3).scene
     checker = ck.CollisionChecker(locked, scene, package_dirs=[_share()], srdf=srdf)
@@ -235,7 +225,7 @@ def test_the_locked_panda_checks_and_plans(panda: ck.Arm) -> None:
 
 
 def test_a_locked_arm_is_drawn_as_its_parent(panda: ck.Arm) -> None:
-    locked = panda.locked({FINGER: 0.01})
+    locked = ck.LockedArm(panda, {FINGER: 0.01})
     ours, theirs = ArmGeometry(locked, [_share()]), ArmGeometry(panda, [_share()])
     assert [p.name for p in ours.parts] == [p.name for p in theirs.parts]
     q = np.random.default_rng(7).uniform(locked.lower, locked.upper, locked.n)
@@ -261,7 +251,7 @@ def test_a_rail_axis_locked_puts_the_base_there(s: float, u: list[float], yaw: f
     frame[:3, 3] = (1.0, -0.5, 0.2)
     axis = np.array([1.0, 0.0, 0.0])
     mounted = ck.Arm.from_urdf(mounted_urdf(arm, frame, axis, 2.0), tool_frame=arm.tool_frame)
-    locked = mounted.locked({"rail": s})
+    locked = ck.LockedArm(mounted, {"rail": s})
     q = arm.lower + np.asarray(u) * (arm.upper - arm.lower)
     base = frame @ _translation(s * axis)  # the base moved s along the rail
     np.testing.assert_allclose(locked.fk(q), base @ arm.fk(q), atol=1e-12)
@@ -297,7 +287,9 @@ def test_locking_every_joint_is_refused() -> None:
     arm = ck.CucumberArm()
     with pytest.raises(ck.InvalidArgumentError, match=r"^joints: .*at least one joint left"):
         arm.locked(dict.fromkeys(arm.joint_names, 0.0))
-    locked = arm.locked({"waist": 0.0, "shoulder": 0.1, "elbow": -0.1})  # three of four: fine
+    locked = ck.LockedArm(
+        arm, {"waist": 0.0, "shoulder": 0.1, "elbow": -0.1}
+    )  # three of four: fine
     assert locked.n == 1
     with pytest.raises(ck.InvalidArgumentError, match=r"^joints: .*at least one joint left"):
         locked.locked({"wrist": 0.0})
@@ -305,20 +297,20 @@ def test_locking_every_joint_is_refused() -> None:
 
 def test_numpy_values_and_the_limits_themselves_are_accepted(panda: ck.Arm) -> None:
     upper = float(panda.upper[panda.joint_names.index(FINGER)])
-    locked = panda.locked({FINGER: np.float32(upper), "panda_joint1": np.int64(0)})
+    locked = ck.LockedArm(panda, {FINGER: np.float32(upper), "panda_joint1": np.int64(0)})
     assert locked.locked_joints[FINGER] == pytest.approx(upper)
     assert isinstance(locked.locked_joints["panda_joint1"], float)
 
 
-def test_a_locked_arm_is_made_only_by_locking() -> None:
+def test_a_locked_arm_is_made_only_of_an_arm() -> None:
     arm = ck.CucumberArm()
-    with pytest.raises(ck.CukekinError, match=r"Arm\.locked"):
-        ck.LockedArm(arm.dh)
-    with pytest.raises(ck.CukekinError, match=r"Arm\.locked"):
+    with pytest.raises(ck.InvalidArgumentError, match=r"^arm: expected an Arm"):
+        ck.LockedArm(arm.dh, {"waist": 0.0})  # type: ignore[arg-type]
+    with pytest.raises(ck.CukekinError, match=r"LockedArm\(arm, joints\)"):
         ck.LockedArm.from_urdf(arm.urdf)
-    with pytest.raises(ck.CukekinError, match=r"Arm\.locked"):
+    with pytest.raises(ck.CukekinError, match=r"LockedArm\(arm, joints\)"):
         ck.LockedArm.from_model(arm.model, "tool")
-    with pytest.raises(ck.CukekinError, match=r"Arm\.locked"):
+    with pytest.raises(ck.CukekinError, match=r"LockedArm\(arm, joints\)"):
         ck.LockedArm.from_dh_json("arm.json")
     with pytest.raises(ck.ShapeError, match=r"^q"):
-        arm.locked({"waist": 0.0}).parent_q(np.zeros(4))
+        ck.LockedArm(arm, {"waist": 0.0}).parent_q(np.zeros(4))

@@ -16,8 +16,7 @@ import pytest
 
 import cukekin as ck
 
-from .robots import UR5_URDF, robot_arm, robot_file
-from .test_locked import dense
+from .robots import UR5_URDF, dense, robot_arm, robot_file
 
 
 def _share() -> Path:

@@ -11,7 +11,7 @@ import functools
 import os
 import threading
 from collections.abc import Callable, Mapping
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -39,12 +39,15 @@ from ._urdf_check import check_urdf
 from ._velocity import joint_velocity as _joint_velocity
 from ._yourdfpy import as_yourdfpy as _as_yourdfpy
 
-if TYPE_CHECKING:  # _locked subclasses Arm: imported when called
-    from ._locked import LockedArm
-
 __all__ = ["Arm"]
 
 _NO_OPTIONS: dict[str, Any] = {}  # read only: no numerical option given to Arm.ik
+_LOCKER: list[Callable[[Any, Any], Any]] = []  # LockedArm, installed by model/_locked.py
+
+
+def register_locker(locker: Callable[[Any, Any], Any]) -> None:
+    """Install what :meth:`Arm.locked` calls (``model._locked`` subclasses Arm: no circle)."""
+    _LOCKER[:] = [locker]
 
 
 class Arm:
@@ -581,7 +584,7 @@ class Arm:
 
     joint_velocity = _joint_velocity  # velocity IK (damped least squares), model/_velocity.py
 
-    def locked(self, joints: Mapping[str, RealLike]) -> LockedArm:
+    def locked(self, joints: Mapping[str, RealLike]) -> Arm:
         """A new arm with ``joints`` held at the given values and removed from ``q``.
 
         The held joints become fixed in the model (as Pinocchio's
@@ -600,7 +603,10 @@ class Arm:
                 value finite and inside the joint's limits.
 
         Returns:
-            A :class:`~cukekin.LockedArm` with ``n`` reduced by the joints held.
+            ``LockedArm(self, joints)``: a :class:`~cukekin.LockedArm` with ``n``
+            reduced by the joints held (typed as :class:`Arm` here, as
+            ``model._locked`` subclasses this module's class; call
+            :class:`~cukekin.LockedArm` itself for its type).
 
         Raises:
             InvalidArgumentError: ``joints`` is not a mapping, is empty, names a
@@ -616,9 +622,10 @@ class Arm:
             >>> arm.n, arm.joint_names
             (3, ('waist', 'shoulder', 'elbow'))
         """
-        from ._locked import locked_arm
-
-        return locked_arm(self, joints)
+        if not _LOCKER:
+            raise CukekinError("locked joints are not loaded: import cukekin")
+        out: Arm = _LOCKER[0](self, joints)
+        return out
 
 
 @functools.lru_cache(maxsize=16)

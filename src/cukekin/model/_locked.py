@@ -24,11 +24,11 @@ import numpy as np
 import pinocchio as pin
 
 from .._errors import CukekinError, InvalidArgumentError, JointLimitError, NonFiniteError
-from .._typing import FloatArray
+from .._typing import FloatArray, RealLike
 from .._validate import describe, frozen
-from ._arm import Arm
+from ._arm import Arm, register_locker
 
-__all__ = ["LOCKABLE_TYPES", "locked_arm", "locked_urdf"]
+__all__ = ["LOCKABLE_TYPES", "LockedArm", "locked_urdf"]
 
 LOCKABLE_TYPES = ("revolute", "continuous", "prismatic")
 """URDF joint types that can be locked (one value each: an angle [rad] or a length [m])."""
@@ -189,26 +189,8 @@ def _reduced_model(arm: Arm, values: Mapping[str, float]) -> Any:
     return pin.buildReducedModel(model, sorted(ids), q)
 
 
-def locked_arm(arm: Arm, joints: Any) -> LockedArm:
-    """:meth:`Arm.locked`: a new arm with ``joints`` held (see there)."""
-    values = _check_values(arm, joints)
-    urdf = getattr(arm, "_urdf", None)
-    out = LockedArm.__new__(LockedArm)
-    if urdf is not None:
-        out._init_from(Arm.from_urdf(locked_urdf(urdf, values), tool_frame=arm.tool_frame))
-    else:
-        out._init_from(Arm.from_model(_reduced_model(arm, values), arm.tool_frame))
-    out._adopt(arm, values)
-    return out
-
-
-def _relock(parent: Arm, values: dict[str, float]) -> Arm:
-    """Unpickle a :class:`LockedArm`: its parent locked again."""
-    return parent.locked(values)
-
-
 class LockedArm(Arm):
-    """An arm with some joints held at fixed values (:meth:`Arm.locked` builds it).
+    """An arm with some joints held at fixed values: ``LockedArm(arm, joints)`` or ``arm.locked``.
 
     Its ``q`` is the parent's without the locked joints (and without the
     mimic joints that follow them); its limits are the parent's for the
@@ -216,6 +198,19 @@ class LockedArm(Arm):
     default end-effector rule (a locked :class:`~cukekin.CucumberArm` still
     gets the paper's gripper in a collision checker), but its FK, Jacobian
     and IK are the generic arm's (the numerical IK, no closed form).
+    :meth:`Arm.locked` documents the reduction.
+
+    Args:
+        arm: The arm whose joints are held (its :attr:`parent`).
+        joints: Joint name -> held value [rad, or m for a prismatic joint].
+
+    Raises:
+        InvalidArgumentError: ``arm`` is not an Arm, or ``joints`` is not a
+            mapping, is empty, names a joint that is not a moving joint of the
+            arm (a mimic joint: lock its primary), a joint with more than one
+            coordinate, a value that is not a number, or every joint.
+        NonFiniteError: a value is NaN or infinite.
+        JointLimitError: a value is outside its joint's limits.
     """
 
     _parent: Arm
@@ -223,8 +218,17 @@ class LockedArm(Arm):
     _free_q: Any
     _approach: int
 
-    def __init__(self, *_: Any, **__: Any) -> None:
-        raise CukekinError("a LockedArm is made by Arm.locked({joint: value}), not directly")
+    def __init__(self, arm: Arm, joints: Mapping[str, RealLike]) -> None:
+        if not isinstance(arm, Arm):
+            raise InvalidArgumentError("arm", "an Arm", describe(arm))
+        values = _check_values(arm, joints)
+        urdf = getattr(arm, "_urdf", None)
+        if urdf is not None:
+            built = Arm.from_urdf(locked_urdf(urdf, values), tool_frame=arm.tool_frame)
+        else:
+            built = Arm.from_model(_reduced_model(arm, values), arm.tool_frame)
+        self.__dict__.update(built.__dict__)
+        self._adopt(arm, values)
 
     @classmethod
     def from_urdf(cls, *_: Any, **__: Any) -> LockedArm:
@@ -233,7 +237,7 @@ class LockedArm(Arm):
         Raises:
             CukekinError: always.
         """
-        raise CukekinError("a LockedArm is made by Arm.locked({joint: value}), not from a URDF")
+        raise CukekinError("a LockedArm is made by LockedArm(arm, joints), not from a URDF")
 
     @classmethod
     def from_model(cls, *_: Any, **__: Any) -> LockedArm:
@@ -242,7 +246,7 @@ class LockedArm(Arm):
         Raises:
             CukekinError: always.
         """
-        raise CukekinError("a LockedArm is made by Arm.locked({joint: value}), not from a model")
+        raise CukekinError("a LockedArm is made by LockedArm(arm, joints), not from a model")
 
     @classmethod
     def from_dh_json(cls, *_: Any, **__: Any) -> LockedArm:
@@ -251,10 +255,7 @@ class LockedArm(Arm):
         Raises:
             CukekinError: always.
         """
-        raise CukekinError("a LockedArm is made by Arm.locked({joint: value}), not from a table")
-
-    def _init_from(self, built: Arm) -> None:
-        self.__dict__.update(built.__dict__)
+        raise CukekinError("a LockedArm is made by LockedArm(arm, joints), not from a table")
 
     def _adopt(self, parent: Arm, values: dict[str, float]) -> None:
         self._parent = parent
@@ -316,4 +317,7 @@ class LockedArm(Arm):
 
     def __reduce__(self) -> tuple[Any, ...]:
         """Pickle as the parent and the held values (the parent pickles as itself)."""
-        return (_relock, (self._parent, dict(self._held)))
+        return (LockedArm, (self._parent, dict(self._held)))
+
+
+register_locker(LockedArm)
