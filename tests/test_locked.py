@@ -22,7 +22,7 @@ import cukekin as ck
 from cukekin.rail._mounted import mounted_urdf
 from cukekin.view._arm_geometry import ArmGeometry
 
-from .robots import robot_arm, robot_file, ur5_model
+from .robots import dense, robot_arm, robot_file, ur5_model
 from .urdf_cases import random_urdfs
 
 FINGER = "panda_finger_joint1"
