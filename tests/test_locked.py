@@ -314,3 +314,14 @@ def test_a_locked_arm_is_made_only_of_an_arm() -> None:
         ck.LockedArm.from_dh_json("arm.json")
     with pytest.raises(ck.ShapeError, match=r"^q"):
         ck.LockedArm(arm, {"waist": 0.0}).parent_q(np.zeros(4))
+
+
+def test_a_zero_d_array_value_is_a_number() -> None:
+    arm = ck.CucumberArm()
+    locked = ck.LockedArm(arm, {"waist": np.array(0.25)})
+    assert locked.locked_joints["waist"] == 0.25
+    checker = ck.CollisionChecker(locked, ck.plant_row().scene)
+    again = pickle.loads(pickle.dumps(checker))  # a checker of a locked arm crosses processes
+    q = np.array([[0.3, -0.6, 0.3], [1.5, -1.5, 1.5]])
+    assert again.free(q).tolist() == checker.free(q).tolist()
+    assert type(again.arm) is ck.LockedArm

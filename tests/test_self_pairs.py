@@ -201,3 +201,32 @@ def test_a_locked_arm_and_a_bare_model() -> None:
         "ur_description/urdf/ur5_robot.urdf"))), "tool0")  # fmt: skip
     with pytest.raises(ck.InvalidArgumentError, match=r"^arm: .*names links"):
         ck.self_collision_pairs(bare, samples=300)  # its capsules belong to no link
+
+
+@pytest.mark.parametrize(
+    ("arguments", "name"),
+    [
+        (("a", "a", "Never"), "link2"),
+        (("", "b", "Never"), "link1"),
+        (("a", "b\x00", "Never"), "link2"),
+        (("a", 3, "Never"), "link2"),
+        (("a", "b", "Sometimes"), "reason"),
+    ],
+)
+def test_a_disabled_pair_checks_itself(arguments: tuple[Any, ...], name: str) -> None:
+    with pytest.raises(ck.InvalidArgumentError, match=rf"^{name}"):
+        ck.DisabledPair(*arguments)
+
+
+def test_results_check_themselves() -> None:
+    pair = ck.DisabledPair("a", "b", "Never")
+    with pytest.raises(ck.InvalidArgumentError, match=r"^disabled"):
+        ck.SelfCollisionPairs("r", [pair], (), 1, 0)  # type: ignore[arg-type]
+    with pytest.raises(ck.InvalidArgumentError, match=r"^checked"):
+        ck.SelfCollisionPairs("r", (pair,), (("a",),), 1, 0)  # type: ignore[arg-type]
+    with pytest.raises(ck.InvalidArgumentError, match=r"^samples"):
+        ck.SelfCollisionPairs("r", (pair,), (), -1, 0)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^robot"):
+        ck.SelfCollisionPairs("", (pair,), (), 1, 0)
+    odd = ck.SelfCollisionPairs('r"<&>', (ck.DisabledPair("a&<", 'b"', "Never"),), (), 1, 0)
+    assert disabled_pairs(odd.to_srdf()) == {frozenset(("a&<", 'b"'))}  # escaped, read back

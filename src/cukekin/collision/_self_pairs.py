@@ -47,6 +47,7 @@ from ._scene import Scene
 __all__ = ["DisableReason", "DisabledPair", "SelfCollisionPairs", "self_collision_pairs"]
 
 DisableReason = Literal["Adjacent", "Default", "Always", "Never"]
+_REASONS = ("Adjacent", "Default", "Always", "Never")
 _ALWAYS_SAMPLES = 1000  # the first samples that decide "Always"
 _MAX_SAMPLES = 1_000_000  # a bigger count is a mistake (hours of checks, gigabytes of q)
 
@@ -66,6 +67,22 @@ class DisabledPair:
     link2: str
     reason: DisableReason
 
+    def __post_init__(self) -> None:
+        for name in ("link1", "link2"):
+            _check_link(getattr(self, name), name)
+        if self.link1 == self.link2:
+            raise InvalidArgumentError("link2", "a link other than link1", repr(self.link2))
+        if self.reason not in _REASONS:
+            raise InvalidArgumentError("reason", f"one of {list(_REASONS)}", repr(self.reason))
+
+
+def _check_link(name: object, argument: str) -> None:
+    """A link name an SRDF can hold: a non-empty str without control characters."""
+    if not isinstance(name, str) or not name or any(ord(c) < 0x20 for c in name):
+        raise InvalidArgumentError(
+            argument, "a link name (a non-empty str without control characters)", repr(name)
+        )
+
 
 @dataclass(frozen=True)
 class SelfCollisionPairs:
@@ -76,7 +93,7 @@ class SelfCollisionPairs:
         disabled: The pairs to leave out, by reason then by name.
         checked: The link pairs still checked (seen in collision in some sample
             but not always), each ``(link1, link2)``.
-        samples: The random configurations drawn.
+        samples: The random configurations drawn (0 for pairs from elsewhere).
         seed: Their seed.
     """
 
@@ -85,6 +102,24 @@ class SelfCollisionPairs:
     checked: tuple[tuple[str, str], ...]
     samples: int
     seed: int
+
+    def __post_init__(self) -> None:
+        _check_link(self.robot, "robot")
+        if not isinstance(self.disabled, tuple) or not all(
+            isinstance(p, DisabledPair) for p in self.disabled
+        ):
+            raise InvalidArgumentError(
+                "disabled", "a tuple of DisabledPair", describe(self.disabled)
+            )
+        if not isinstance(self.checked, tuple):
+            raise InvalidArgumentError("checked", "a tuple of link pairs", describe(self.checked))
+        for pair in self.checked:
+            if not isinstance(pair, tuple) or len(pair) != 2:
+                raise InvalidArgumentError("checked", "pairs (link1, link2)", repr(pair))
+            _check_link(pair[0], "checked")
+            _check_link(pair[1], "checked")
+        as_int(self.samples, "samples", minimum=0)
+        as_int(self.seed, "seed", minimum=0)
 
     def pairs(self) -> frozenset[frozenset[str]]:
         """The disabled pairs as :func:`disabled_pairs` reads them from an SRDF."""
@@ -301,8 +336,7 @@ def self_collision_pairs(
                 checked.append(pair)
             else:
                 disabled.append(DisabledPair(*pair, "Never"))
-    order = {"Adjacent": 0, "Default": 1, "Always": 2, "Never": 3}
-    disabled.sort(key=lambda p: (order[p.reason], p.link1, p.link2))
+    disabled.sort(key=lambda p: (_REASONS.index(p.reason), p.link1, p.link2))
     return SelfCollisionPairs(robot, tuple(disabled), tuple(sorted(checked)), samples, seed)
 
 

@@ -30,6 +30,9 @@ from ._arm import Arm, register_locker
 
 __all__ = ["LOCKABLE_TYPES", "LockedArm", "locked_urdf"]
 
+_MOVING_TAGS = ("origin", "axis", "limit", "mimic", "dynamics", "safety_controller", "calibration")
+"""A locked joint's elements that describe its motion: replaced by one fixed ``<origin>``."""
+
 LOCKABLE_TYPES = ("revolute", "continuous", "prismatic")
 """URDF joint types that can be locked (one value each: an angle [rad] or a length [m])."""
 
@@ -102,7 +105,16 @@ def locked_urdf(urdf: str, values: Mapping[str, float]) -> str:
         element = joint.find("axis")
         axis = _vector(None if element is None else element.get("xyz"), (1.0, 0.0, 0.0))
         placement = _origin(joint) @ _motion(kind, axis, value)
-        for tag in ("origin", "axis", "limit", "mimic", "dynamics", "safety_controller"):
+        moving = (
+            "origin",
+            "axis",
+            "limit",
+            "mimic",
+            "dynamics",
+            "safety_controller",
+            "calibration",
+        )
+        for tag in moving:
             for element in joint.findall(tag):
                 joint.remove(element)
         joint.set("type", "fixed")
@@ -137,6 +149,8 @@ def _check_values(arm: Arm, joints: Any) -> dict[str, float]:
             raise InvalidArgumentError(
                 "joints", "revolute, continuous or prismatic joints", f"{name!r} ({kind})"
             )
+        if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "fiu":
+            value = value[()]  # a 0-d array of a real number
         if isinstance(value, (bool, np.bool_)) or not isinstance(
             value, (int, float, np.integer, np.floating)
         ):
