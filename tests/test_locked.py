@@ -318,7 +318,7 @@ def test_a_locked_arm_is_made_only_of_an_arm() -> None:
 
 def test_a_zero_d_array_value_is_a_number() -> None:
     arm = ck.CucumberArm()
-    locked = ck.LockedArm(arm, {"waist": np.array(0.25)})
+    locked = ck.LockedArm(arm, {"waist": np.array(0.25)})  # type: ignore[dict-item]
     assert locked.locked_joints["waist"] == 0.25
     checker = ck.CollisionChecker(locked, ck.plant_row().scene)
     again = pickle.loads(pickle.dumps(checker))  # a checker of a locked arm crosses processes
