@@ -16,11 +16,14 @@ MoveIt finds these by sampling; :func:`self_collision_pairs` does the same:
    configurations (uniform inside the limits; a joint without limits over
    [-pi, pi]; seeded).
 
-The compiled checker's batched :meth:`CollisionChecker.free` finds which
-samples collide at all (with the pairs of steps 1-3 left out, through the SRDF
-text they make, read back by the SRDF reader, ``collision/_srdf.py``); only those samples are
-checked pair by pair, by Pinocchio's ``computeCollisions`` on the same shapes
-(the compiled checker reports a configuration, not its pairs).
+The first ``min(samples, 1000)`` samples are checked pair by pair, by
+Pinocchio's ``computeCollisions`` on the same shapes (the compiled checker
+reports a configuration, not its pairs): that decides "Always" and finds the
+pairs that touch often. The compiled checker's batched
+:meth:`CollisionChecker.free` then checks every sample against the pairs still
+undecided only (every other pair left out through the SRDF text they make, read
+back by the SRDF reader, ``collision/_srdf.py``), and only the few samples it
+finds in collision are checked pair by pair.
 """
 
 from __future__ import annotations
@@ -303,32 +306,37 @@ def self_collision_pairs(
     rng = np.random.default_rng(seed)
     default = np.clip(pin.neutral(arm.model), arm.lower, arm.upper)[None, :]
     drawn = _sample(arm, samples, rng)
+    checked: list[tuple[str, str]] = []
     if candidates:
         tester = _PairTester(checker, candidates)
         at_default = tester.hits(default)[0]
-        opening = drawn[: min(samples, _ALWAYS_SAMPLES)]
-        share = tester.hits(opening).mean(axis=0)
+        opening = tester.hits(drawn[: min(samples, _ALWAYS_SAMPLES)])
+        share = opening.mean(axis=0)
         remaining = []
         for k, pair in enumerate(tester.order):
             if at_default[k]:
                 disabled.append(DisabledPair(*pair, "Default"))
             elif share[k] >= fraction:
                 disabled.append(DisabledPair(*pair, "Always"))
+            elif share[k] > 0.0:
+                checked.append(pair)  # seen touching: checked, whatever the other samples say
             else:
                 remaining.append(pair)
         candidates = remaining
-    checked: list[tuple[str, str]] = []
     if candidates:
-        # The batched compiled check with the pairs so far left out: only the samples in
-        # collision are then checked pair by pair.
+        # The batched compiled check of the undecided pairs only (every other pair left out
+        # through the SRDF text): only the samples it finds in collision, few, are then
+        # checked pair by pair.
+        others = [DisabledPair(*pair, "Never") for pair in checked]
         rest = CollisionChecker(
             arm,
             Scene(),
             end_effector=EndEffector(),
             package_dirs=dirs,
-            srdf=_srdf_text(robot, disabled),
+            srdf=_srdf_text(robot, [*disabled, *others]),
         )
-        colliding = drawn[~rest.free(drawn)]
+        later = drawn[min(samples, _ALWAYS_SAMPLES) :]  # the first ones were checked above
+        colliding = later[~rest.free(later)]
         tester = _PairTester(checker, candidates)
         seen: BoolArray = np.any(tester.hits(colliding), axis=0)
         for k, pair in enumerate(tester.order):
