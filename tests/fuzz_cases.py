@@ -1169,6 +1169,27 @@ SPECS: tuple[Spec, ...] = (
         lambda arm, margin: ck.CollisionChecker(arm, ck.Scene(), margin=margin),
         {"arm": ARM, "margin": 0.01},
     ),
+    Spec("LockedArm", ck.LockedArm, {"arm": ARM, "joints": {"waist": 0.1}}),
+    Spec("Arm.locked", lambda joints: ARM.locked(joints), {"joints": {"wrist": -0.2}}),
+    Spec("DisabledPair", ck.DisabledPair, {"link1": "a", "link2": "b", "reason": "Never"}),
+    Spec(
+        "SelfCollisionPairs",
+        ck.SelfCollisionPairs,
+        {
+            "robot": "r",
+            "disabled": (ck.DisabledPair("a", "b", "Adjacent"),),
+            "checked": (("a", "c"),),
+            "samples": 10,
+            "seed": 0,
+        },
+    ),
+    Spec(
+        "self_collision_pairs",
+        lambda arm, samples, seed, always_fraction: ck.self_collision_pairs(
+            arm, samples=samples, seed=seed, always_fraction=always_fraction
+        ),
+        {"arm": ARM, "samples": 20, "seed": 0, "always_fraction": 0.95},
+    ),
     Spec("CollisionChecker.free", lambda q: CHECKER.free(q), {"q": Q}),
     Spec("CollisionChecker.clearance", lambda q: CHECKER.clearance(q), {"q": Q}),
     Spec(

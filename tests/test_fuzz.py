@@ -370,6 +370,7 @@ def test_the_table_covers_every_public_callable() -> None:
         "ServoMode",
         "HandEyeMethod",
         "HandEyeSetup",
+        "DisableReason",  # the Literal of a DisabledPair's reason
     )
     public = {name for name in ck.__all__ if callable(getattr(ck, name)) and name not in skipped}
     assert public <= covered, sorted(public - covered)

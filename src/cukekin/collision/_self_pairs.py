@@ -75,7 +75,7 @@ class DisabledPair:
             _check_link(getattr(self, name), name)
         if self.link1 == self.link2:
             raise InvalidArgumentError("link2", "a link other than link1", repr(self.link2))
-        if self.reason not in _REASONS:
+        if not isinstance(self.reason, str) or self.reason not in _REASONS:
             raise InvalidArgumentError("reason", f"one of {list(_REASONS)}", repr(self.reason))
 
 
@@ -121,8 +121,8 @@ class SelfCollisionPairs:
                 raise InvalidArgumentError("checked", "pairs (link1, link2)", repr(pair))
             _check_link(pair[0], "checked")
             _check_link(pair[1], "checked")
-        as_int(self.samples, "samples", minimum=0)
-        as_int(self.seed, "seed", minimum=0)
+        object.__setattr__(self, "samples", as_int(self.samples, "samples", minimum=0))
+        object.__setattr__(self, "seed", as_int(self.seed, "seed", minimum=0))
 
     def pairs(self) -> frozenset[frozenset[str]]:
         """The disabled pairs as :func:`disabled_pairs` reads them from an SRDF."""
