@@ -80,10 +80,21 @@ class DisabledPair:
 
 
 def _check_link(name: object, argument: str) -> None:
-    """A link name an SRDF can hold: a non-empty str without control characters."""
-    if not isinstance(name, str) or not name or any(ord(c) < 0x20 for c in name):
+    """A link name an SRDF can hold: a non-empty str of characters XML 1.0 allows.
+
+    Control characters, lone surrogates (no UTF-8 for them) and U+FFFE, U+FFFF
+    would make an SRDF that no XML parser, :func:`disabled_pairs` included, reads.
+    """
+    if (
+        not isinstance(name, str)
+        or not name
+        or any(ord(c) < 0x20 or 0xD800 <= ord(c) <= 0xDFFF or c in "\ufffe\uffff" for c in name)
+    ):
         raise InvalidArgumentError(
-            argument, "a link name (a non-empty str without control characters)", repr(name)
+            argument,
+            "a link name (a non-empty str without control characters, lone surrogates, "
+            "U+FFFE or U+FFFF)",
+            repr(name),
         )
 
 

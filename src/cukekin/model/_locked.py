@@ -28,7 +28,7 @@ from .._typing import FloatArray, RealLike
 from .._validate import describe, frozen
 from ._arm import Arm, register_locker
 
-__all__ = ["LOCKABLE_TYPES", "LockedArm", "locked_urdf"]
+__all__ = ["LOCKABLE_TYPES", "LockedArm", "held_values", "locked_urdf"]
 
 _MOVING_TAGS = ("origin", "axis", "limit", "mimic", "dynamics", "safety_controller", "calibration")
 """A locked joint's elements that describe its motion: replaced by one fixed ``<origin>``."""
@@ -84,6 +84,28 @@ def _mimic_values(joints: dict[str, ET.Element], held: dict[str, float]) -> dict
     return out
 
 
+def _joints(root: ET.Element) -> dict[str, ET.Element]:
+    """The URDF's ``<joint>`` elements by name: the robot's children only.
+
+    A ``<transmission>`` names its joints in ``<joint>`` elements of its own,
+    which are no joints (Pinocchio reads the robot's children only).
+    """
+    return {str(j.get("name")): j for j in root.findall("joint")}
+
+
+def held_values(urdf: str, values: Mapping[str, float]) -> dict[str, float]:
+    """``values`` and the value of every ``<mimic>`` joint that follows one of them.
+
+    Args:
+        urdf: URDF text.
+        values: Joint name -> held value [rad or m].
+
+    Returns:
+        Joint name -> held value, the mimic joints (of mimic joints, too) added.
+    """
+    return _mimic_values(_joints(ET.fromstring(urdf)), dict(values))
+
+
 def locked_urdf(urdf: str, values: Mapping[str, float]) -> str:
     """The URDF with the joints of ``values`` (and their mimic joints) fixed at those values.
 
@@ -96,7 +118,7 @@ def locked_urdf(urdf: str, values: Mapping[str, float]) -> str:
         placement times its motion at the value, its axis, limits and mimic gone.
     """
     root = ET.fromstring(urdf)
-    joints = {str(j.get("name")): j for j in root.iter("joint")}
+    joints = _joints(root)
     for name, value in _mimic_values(joints, dict(values)).items():
         joint = joints[name]
         kind = joint.get("type", "")
@@ -157,7 +179,12 @@ def _check_values(arm: Arm, joints: Any) -> dict[str, float]:
             raise InvalidArgumentError(
                 "joints", f"a number [rad or m] for joint {name!r}", describe(value)
             )
-        number = float(value)
+        try:
+            number = float(value)
+        except OverflowError:  # an int past float's range: no joint reaches it
+            raise InvalidArgumentError(
+                "joints", f"a number [rad or m] for joint {name!r} in float range", describe(value)
+            ) from None
         if not math.isfinite(number):
             raise NonFiniteError("joints", f"a finite value for joint {name!r}", repr(number))
         k = int(joint.idx_q)
@@ -239,10 +266,12 @@ class LockedArm(Arm):
         urdf = getattr(arm, "_urdf", None)
         if urdf is not None:
             built = Arm.from_urdf(locked_urdf(urdf, values), tool_frame=arm.tool_frame)
+            followed = held_values(urdf, values)
         else:
             built = Arm.from_model(_reduced_model(arm, values), arm.tool_frame)
+            followed = dict(values)
         self.__dict__.update(built.__dict__)
-        self._adopt(arm, values)
+        self._adopt(arm, values, followed)
 
     @classmethod
     def from_urdf(cls, *_: Any, **__: Any) -> LockedArm:
@@ -271,7 +300,7 @@ class LockedArm(Arm):
         """
         raise CukekinError("a LockedArm is made by LockedArm(arm, joints), not from a table")
 
-    def _adopt(self, parent: Arm, values: dict[str, float]) -> None:
+    def _adopt(self, parent: Arm, values: dict[str, float], followed: dict[str, float]) -> None:
         self._parent = parent
         self._held = MappingProxyType(dict(values))
         self._paper_gripper = parent._paper_gripper
@@ -288,10 +317,17 @@ class LockedArm(Arm):
         self._upper = frozen(np.array(parent.upper[q_index]))
         self._velocity = frozen(np.array(parent.velocity_limit[v_index]))
         self._acceleration = frozen(np.array(parent.acceleration_limit[v_index]))
-        self._names = tuple(name for name in parent.joint_names if name not in values)
+        # followed: the held joints and their mimic joints, which a parent loaded without
+        # mimic (Pinocchio refused it) has as free coordinates of its own q.
+        self._names = tuple(name for name in parent.joint_names if name not in followed)
         held_q = pin.neutral(parent.model)
-        for name, value in values.items():
+        for name, value in followed.items():
+            if name not in theirs:
+                continue  # a mimic joint of the parent's model: it follows by itself
             k, count, _ = theirs[name]
+            lower, upper = float(parent.lower[k]), float(parent.upper[k])
+            if count == 1 and not lower <= value <= upper:
+                raise JointLimitError(name, value, lower, upper, argument="joints")
             held_q[k : k + count] = (math.cos(value), math.sin(value)) if count == 2 else value
         self._held_q = frozen(held_q)
 

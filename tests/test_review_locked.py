@@ -1,0 +1,72 @@
+"""The review of locked joints and sampled self pairs: each defect found, fixed and kept fixed."""
+
+from __future__ import annotations
+
+import warnings
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import cukekin as ck
+from cukekin.collision._srdf import disabled_pairs
+
+from .robots import robot_arm, robot_file
+
+
+def test_a_ur5_with_transmissions_locks_its_joint() -> None:
+    # The UR5's <transmission> elements hold <joint name=...> of their own: they hid the real
+    # joint, which stayed moving (n 6, five names, the FK of a 6-vector).
+    ur5 = robot_arm("ur5")
+    assert ET.fromstring(ur5.urdf).find("transmission/joint") is not None
+    locked = ck.LockedArm(ur5, {"shoulder_pan_joint": 0.7})
+    assert locked.n == 5
+    assert locked.joint_names == ur5.joint_names[1:]
+    q = np.array([-0.4, 0.3, -0.2, 0.5, 0.1])
+    np.testing.assert_allclose(locked.fk(q), ur5.fk(locked.parent_q(q)), atol=1e-12)
+    reduced = pin.buildReducedModel(
+        ur5.model, [ur5.model.getJointId("shoulder_pan_joint")],
+        np.array([0.7, 0, 0, 0, 0, 0]),
+    )  # fmt: skip
+    data = reduced.createData()
+    pin.framesForwardKinematics(reduced, data, q)
+    expected = data.oMf[reduced.getFrameId("tool0")].homogeneous
+    np.testing.assert_allclose(locked.fk(q), expected, atol=1e-12)
+
+
+def test_a_locked_primary_of_a_parent_loaded_without_mimic() -> None:
+    # Romeo's <mimic> is refused by Pinocchio: its finger joints are free coordinates of the
+    # parent. Locking their primary fixes them too; joint_names kept listing them (54 names
+    # for 43 joints) and parent_q left them at 0 (the parent's FK then differed).
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        arm = ck.Arm.from_urdf(robot_file("romeo_description/urdf/romeo.urdf"))
+        locked = ck.LockedArm(arm, {"LHand": 0.5})
+    root = ET.fromstring(arm.urdf)
+    followers = {
+        j.get("name") for j in root.findall("joint") if j.find("mimic[@joint='LHand']") is not None
+    }
+    assert followers and followers <= set(arm.joint_names)
+    assert len(locked.joint_names) == locked.n
+    assert not followers & set(locked.joint_names)
+    q = np.clip(np.full(locked.n, 0.05), locked.lower, locked.upper)
+    np.testing.assert_allclose(locked.fk(q), arm.fk(locked.parent_q(q)), atol=1e-12)
+
+
+def test_an_int_past_float_range_is_refused_as_ours() -> None:
+    # float(10**400) raised a bare OverflowError.
+    with pytest.raises(ck.InvalidArgumentError, match=r"^joints: .*float range"):
+        ck.CucumberArm().locked({"waist": 10**400})
+
+
+@pytest.mark.parametrize("name", ["a\ud800", "a\ufffe", "\uffff"])
+def test_a_link_name_no_xml_can_hold_is_refused(name: str) -> None:
+    # A lone surrogate or U+FFFE/U+FFFF was taken: to_srdf then wrote text its own reader
+    # refused, and save failed naming ``path``.
+    with pytest.raises(ck.InvalidArgumentError, match=r"^link1"):
+        ck.DisabledPair(name, "b", "Never")
+    with pytest.raises(ck.InvalidArgumentError, match=r"^robot"):
+        ck.SelfCollisionPairs(name, (), (), 0, 0)
+    fine = ck.SelfCollisionPairs("r", (ck.DisabledPair("ünï 𝄞\x7f", "b", "Never"),), (), 0, 0)
+    assert disabled_pairs(fine.to_srdf()) == fine.pairs()
