@@ -70,3 +70,29 @@ def test_a_link_name_no_xml_can_hold_is_refused(name: str) -> None:
         ck.SelfCollisionPairs(name, (), (), 0, 0)
     fine = ck.SelfCollisionPairs("r", (ck.DisabledPair("ünï 𝄞\x7f", "b", "Never"),), (), 0, 0)
     assert disabled_pairs(fine.to_srdf()) == fine.pairs()
+
+
+def _two_boxes(robot: str, link: str) -> str:
+    box = '<collision><geometry><box size="0.05 0.05 0.12"/></geometry></collision>'
+    joint = (
+        '<joint name="{0}" type="revolute"><parent link="{1}"/><child link="{2}"/>'
+        '<origin xyz="0 0 0.12"/><axis xyz="0 1 0"/>'
+        '<limit lower="-2" upper="2" effort="1" velocity="1"/></joint>'
+    )
+    links = "".join(f'<link name="{n}">{box}</link>' for n in ("b", link, "d"))
+    joints = joint.format("j", "b", link) + joint.format("k", link, "d")
+    return f'<robot name="{robot}">{links}{joints}</robot>'
+
+
+def test_an_empty_robot_name_gets_its_pairs() -> None:
+    # <robot name=""> (Pinocchio loads it) failed with "robot: expected a link name".
+    found = ck.self_collision_pairs(ck.Arm.from_urdf(_two_boxes("", "c")), samples=50)
+    assert found.robot == "robot"
+    assert disabled_pairs(found.to_srdf()) == found.pairs()
+
+
+def test_a_link_name_no_srdf_holds_names_the_arm() -> None:
+    # A tab in a link name failed naming "link2", no argument of self_collision_pairs.
+    arm = ck.Arm.from_urdf(_two_boxes("r", "c&#9;"))
+    with pytest.raises(ck.InvalidArgumentError, match=r"^arm: .*link name"):
+        ck.self_collision_pairs(arm, samples=50)

@@ -274,9 +274,9 @@ def self_collision_pairs(
         SRDF, which :class:`CollisionChecker` (``srdf=``) reads back.
 
     Raises:
-        InvalidArgumentError: ``arm`` is not an Arm or has no URDF (an
-            :meth:`Arm.from_model` arm: its shapes belong to no link),
-            ``samples``, ``seed``, ``always_fraction`` or ``package_dirs`` out
+        InvalidArgumentError: ``arm`` is not an Arm, has no URDF (an
+            :meth:`Arm.from_model` arm: its shapes belong to no link) or has a
+            link name an SRDF cannot hold (a control character), ``samples``, ``seed``, ``always_fraction`` or ``package_dirs`` out
             of range or of the wrong type.
         CukekinError: a collision mesh that cannot be read.
 
@@ -303,6 +303,8 @@ def self_collision_pairs(
     checker = CollisionChecker(arm, Scene(), end_effector=EndEffector(), package_dirs=dirs)
     robot = _robot_name(arm)
     links = list(dict.fromkeys(s.link for s in checker.shapes if s.link))
+    for name in (robot, *links):
+        _check_link(name, "arm")  # a name its SRDF could not hold: the URDF's, not ours
     tested = {
         frozenset((checker.shapes[a].link, checker.shapes[b].link)) for a, b in checker._pairs
     }
@@ -360,4 +362,5 @@ def self_collision_pairs(
 
 
 def _robot_name(arm: Arm) -> str:
-    return str(ET.fromstring(arm.urdf).get("name", "robot"))
+    """The URDF's ``<robot name>``; ``"robot"`` where it is empty (Pinocchio takes that)."""
+    return str(ET.fromstring(arm.urdf).get("name") or "robot")
