@@ -276,8 +276,9 @@ def self_collision_pairs(
     Raises:
         InvalidArgumentError: ``arm`` is not an Arm, has no URDF (an
             :meth:`Arm.from_model` arm: its shapes belong to no link) or has a
-            link name an SRDF cannot hold (a control character), ``samples``, ``seed``, ``always_fraction`` or ``package_dirs`` out
-            of range or of the wrong type.
+            link name an SRDF cannot hold (a control character); ``samples``,
+            ``seed``, ``always_fraction`` or ``package_dirs`` out of range or of
+            the wrong type.
         CukekinError: a collision mesh that cannot be read.
 
     Example:
