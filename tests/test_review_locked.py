@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import os
 import warnings
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -96,3 +98,20 @@ def test_a_link_name_no_srdf_holds_names_the_arm() -> None:
     arm = ck.Arm.from_urdf(_two_boxes("r", "c&#9;"))
     with pytest.raises(ck.InvalidArgumentError, match=r"^arm: .*link name"):
         ck.self_collision_pairs(arm, samples=50)
+
+
+class _BytesPath(os.PathLike[bytes]):
+    def __init__(self, path: bytes) -> None:
+        self.path = path
+
+    def __fspath__(self) -> bytes:
+        return self.path
+
+
+def test_saving_to_a_path_of_bytes_is_refused_as_ours(tmp_path: Path) -> None:
+    # An os.PathLike whose __fspath__ gives bytes leaked a bare TypeError from tempfile.
+    found = ck.SelfCollisionPairs("r", (ck.DisabledPair("a", "b", "Never"),), (), 0, 0)
+    target = _BytesPath(os.fsencode(tmp_path / "x.srdf"))
+    with pytest.raises(ck.InvalidArgumentError, match=r"^path: .*a str path"):
+        found.save(target)  # type: ignore[arg-type]
+    assert not list(tmp_path.iterdir())

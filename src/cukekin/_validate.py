@@ -208,6 +208,8 @@ def write_text_atomic(path: object, text: str, argument: str, expected: str) -> 
     if not isinstance(path, (str, os.PathLike)):
         raise InvalidArgumentError(argument, f"{expected} (a str or os.PathLike)", describe(path))
     name = os.fspath(path)
+    if not isinstance(name, str):  # an os.PathLike of bytes: mkstemp's str prefix cannot join it
+        raise InvalidArgumentError(argument, f"{expected} (a str path)", describe(name))
     shown = repr(name)
     try:
         mode = os.stat(name).st_mode
