@@ -115,3 +115,37 @@ def test_saving_to_a_path_of_bytes_is_refused_as_ours(tmp_path: Path) -> None:
     with pytest.raises(ck.InvalidArgumentError, match=r"^path: .*a str path"):
         found.save(target)  # type: ignore[arg-type]
     assert not list(tmp_path.iterdir())
+
+
+def _refused_mimic(extra: str) -> str:
+    """A URDF whose <mimic> Pinocchio refuses: ja mimics jz, on a branch before jz's."""
+    joint = (
+        '<joint name="{0}" type="revolute"><parent link="base"/><child link="{1}"/>'
+        '<origin xyz="0 0.1 0"/><axis xyz="0 0 1"/>'
+        '<limit lower="-1" upper="1" effort="1" velocity="1"/>{2}</joint>'
+    )
+    mimic = '<mimic joint="jz" multiplier="2" offset="0.1"/>'
+    links = '<link name="base"/><link name="a"/><link name="z"/>'
+    joints = joint.format("ja", "a", mimic) + joint.format("jz", "z", "")
+    if extra:
+        links += '<link name="m"/>'
+        joints += joint.format("jm", "m", "")
+    return f'<robot name="r">{links}{joints}</robot>'
+
+
+def test_locking_a_refused_mimics_primary_checks_what_follows() -> None:
+    # Loaded without mimic, ja is a free coordinate: locking jz held ja too, and left no
+    # joint ("model: expected a model with a moving joint"), or held ja outside its limits.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        alone = ck.Arm.from_urdf(_refused_mimic(""), tool_frame="z")
+        three = ck.Arm.from_urdf(_refused_mimic("jm"), tool_frame="z")
+        assert alone.joint_names == ("ja", "jz")
+        with pytest.raises(ck.InvalidArgumentError, match=r"^joints: .*at least one joint left"):
+            alone.locked({"jz": 0.2})
+        with pytest.raises(ck.JointLimitError, match=r"^joints: joint 'ja'"):
+            three.locked({"jz": 0.5})  # ja = 2 * 0.5 + 0.1 = 1.1 > 1
+        locked = ck.LockedArm(three, {"jz": 0.2})
+    assert locked.joint_names == ("jm",)
+    values = dict(zip(three.joint_names, locked.parent_q(np.array([0.3])).tolist(), strict=True))
+    assert values == pytest.approx({"ja": 0.5, "jz": 0.2, "jm": 0.3})

@@ -200,6 +200,30 @@ def _check_values(arm: Arm, joints: Any) -> dict[str, float]:
     return out
 
 
+def _check_followers(arm: Arm, values: dict[str, float], followed: dict[str, float]) -> None:
+    """The mimic joints held with ``values`` that ``arm`` has as free coordinates, checked.
+
+    A parent loaded without mimic (Pinocchio refused it) has them in its ``q``:
+    held at ``multiplier * value + offset``, they must be inside its limits,
+    and some joint must still move.
+    """
+    names = arm.joint_names
+    if all(name in followed for name in names):
+        raise InvalidArgumentError(
+            "joints",
+            "at least one joint left moving",
+            f"every joint locked ({sorted(values)} and the mimic joints that follow them)",
+        )
+    spans = _spans(arm)
+    for name, value in followed.items():
+        if name in values or name not in spans or spans[name][1] != 1:
+            continue
+        k = spans[name][0]
+        lower, upper = float(arm.lower[k]), float(arm.upper[k])
+        if not lower <= value <= upper:
+            raise JointLimitError(name, value, lower, upper, argument="joints")
+
+
 def _spans(arm: Arm) -> dict[str, tuple[int, int, int]]:
     """Joint name -> (first q index, nq, v index) in ``arm``'s model."""
     model = arm.model
@@ -265,8 +289,9 @@ class LockedArm(Arm):
         values = _check_values(arm, joints)
         urdf = getattr(arm, "_urdf", None)
         if urdf is not None:
-            built = Arm.from_urdf(locked_urdf(urdf, values), tool_frame=arm.tool_frame)
             followed = held_values(urdf, values)
+            _check_followers(arm, values, followed)
+            built = Arm.from_urdf(locked_urdf(urdf, values), tool_frame=arm.tool_frame)
         else:
             built = Arm.from_model(_reduced_model(arm, values), arm.tool_frame)
             followed = dict(values)
@@ -325,9 +350,6 @@ class LockedArm(Arm):
             if name not in theirs:
                 continue  # a mimic joint of the parent's model: it follows by itself
             k, count, _ = theirs[name]
-            lower, upper = float(parent.lower[k]), float(parent.upper[k])
-            if count == 1 and not lower <= value <= upper:
-                raise JointLimitError(name, value, lower, upper, argument="joints")
             held_q[k : k + count] = (math.cos(value), math.sin(value)) if count == 2 else value
         self._held_q = frozen(held_q)
 
