@@ -275,7 +275,8 @@ class LockedArm(Arm):
             arm (a mimic joint: lock its primary), a joint with more than one
             coordinate, a value that is not a number, or every joint.
         NonFiniteError: a value is NaN or infinite.
-        JointLimitError: a value is outside its joint's limits.
+        JointLimitError: a value is outside its joint's limits (on an arm
+            loaded without mimic, also a mimic joint's held value).
     """
 
     _parent: Arm
