@@ -149,3 +149,32 @@ def test_locking_a_refused_mimics_primary_checks_what_follows() -> None:
     assert locked.joint_names == ("jm",)
     values = dict(zip(three.joint_names, locked.parent_q(np.array([0.3])).tolist(), strict=True))
     assert values == pytest.approx({"ja": 0.5, "jz": 0.2, "jm": 0.3})
+
+
+_CONTINUOUS = (
+    '<robot name="r"><link name="b"/><link name="c"/><link name="d"/><link name="e"/>'
+    '<joint name="j" type="continuous"><parent link="b"/><child link="c"/>'
+    '<axis xyz="0 0.6 0.8"/><origin xyz="0 0 0.1"/></joint>'
+    '<joint name="k" type="revolute"><parent link="c"/><child link="d"/><axis xyz="1 0 0"/>'
+    '<origin xyz="0.1 0 0.1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+    '<joint name="p" type="prismatic"><parent link="b"/><child link="e"/><axis xyz="1 0 0"/>'
+    '<limit lower="-1e308" upper="1e308" effort="1" velocity="1"/>'
+    '<mimic joint="k" multiplier="1e308" offset="1e308"/></joint></robot>'
+)
+
+
+@pytest.mark.parametrize("angle", [1e155, 1e200, 1.7e308, -1e300])
+def test_a_continuous_joint_locked_at_a_huge_angle(angle: float) -> None:
+    # angle * axis overflowed exp3's norm: a NaN <origin>, and Pinocchio's "could not load
+    # the URDF" (no argument named, its parser's errors on stderr).
+    arm = ck.Arm.from_urdf(_CONTINUOUS, tool_frame="d")
+    locked = ck.LockedArm(arm, {"j": angle})
+    q = np.array([0.2])
+    np.testing.assert_allclose(locked.fk(q), arm.fk(locked.parent_q(q)), atol=1e-12)
+
+
+def test_a_mimic_value_past_float_range_is_refused() -> None:
+    arm = ck.Arm.from_urdf(_CONTINUOUS, tool_frame="d")
+    with pytest.raises(ck.NonFiniteError, match=r"^joints: .*mimic joint 'p'"):
+        arm.locked({"k": 1.0})  # p = 1e308 * 1.0 + 1e308: inf
+    assert ck.LockedArm(arm, {"k": 1e-300}).n == 2

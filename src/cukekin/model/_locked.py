@@ -126,6 +126,11 @@ def locked_urdf(urdf: str, values: Mapping[str, float]) -> str:
             continue  # a mimic rule on a fixed joint: nothing moves
         element = joint.find("axis")
         axis = _vector(None if element is None else element.get("xyz"), (1.0, 0.0, 0.0))
+        if kind != "prismatic":
+            # the same rotation in (-pi, pi]: value * axis of a huge angle (1e200 on a
+            # continuous joint) overflows exp3's norm into a NaN origin. sin and cos reduce
+            # exactly, as parent_q's (cos, sin) do.
+            value = math.atan2(math.sin(value), math.cos(value))
         placement = _origin(joint) @ _motion(kind, axis, value)
         moving = (
             "origin",
@@ -207,6 +212,11 @@ def _check_followers(arm: Arm, values: dict[str, float], followed: dict[str, flo
     held at ``multiplier * value + offset``, they must be inside its limits,
     and some joint must still move.
     """
+    for name, value in followed.items():
+        if not math.isfinite(value):  # multiplier * value + offset past float's range
+            raise NonFiniteError(
+                "joints", f"a held value of mimic joint {name!r} in float range", repr(value)
+            )
     names = arm.joint_names
     if all(name in followed for name in names):
         raise InvalidArgumentError(
