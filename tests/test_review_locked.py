@@ -12,6 +12,7 @@ import pinocchio as pin
 import pytest
 
 import cukekin as ck
+from cukekin.collision._self_pairs import _sample, _uniform
 from cukekin.collision._srdf import disabled_pairs
 
 from .robots import robot_arm, robot_file
@@ -178,3 +179,28 @@ def test_a_mimic_value_past_float_range_is_refused() -> None:
     with pytest.raises(ck.NonFiniteError, match=r"^joints: .*mimic joint 'p'"):
         arm.locked({"k": 1.0})  # p = 1e308 * 1.0 + 1e308: inf
     assert ck.LockedArm(arm, {"k": 1e-300}).n == 2
+
+
+def test_sampling_a_joint_range_past_float_range() -> None:
+    # A prismatic joint within +-1e308: numpy's uniform raised a bare OverflowError
+    # ("Range exceeds valid bounds").
+    box = '<collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision>'
+    text = (
+        f'<robot name="r"><link name="b">{box}</link><link name="c">{box}</link>'
+        f'<link name="d">{box}</link><joint name="p" type="prismatic"><parent link="b"/>'
+        '<child link="c"/><axis xyz="1 0 0"/>'
+        '<limit lower="-1e308" upper="1e308" effort="1" velocity="1"/></joint>'
+        '<joint name="k" type="revolute"><parent link="c"/><child link="d"/>'
+        '<axis xyz="0 0 1"/><origin xyz="0.2 0 0"/>'
+        '<limit lower="-3" upper="3" effort="1" velocity="1"/></joint></robot>'
+    )
+    arm = ck.Arm.from_urdf(text)
+    drawn = _sample(arm, 2000, np.random.default_rng(0))
+    assert np.isfinite(drawn).all() and (drawn >= arm.lower).all() and (drawn <= arm.upper).all()
+    assert drawn[:, 0].max() > 1e307 and drawn[:, 0].min() < -1e307
+    found = ck.self_collision_pairs(arm, samples=200)
+    assert found.samples == 200
+    # where the range fits, the draws are numpy's own (the same seed, the same pairs as before)
+    low, high = np.array([-2.9, 0.0]), np.array([2.9, 0.04])
+    expected = np.random.default_rng(5).uniform(low, high, (100, 2))
+    np.testing.assert_array_equal(_uniform(np.random.default_rng(5), low, high, 100), expected)

@@ -176,14 +176,26 @@ class SelfCollisionPairs:
         return Path(os.fspath(path))
 
 
+def _uniform(rng: np.random.Generator, low: FloatArray, high: FloatArray, count: int) -> FloatArray:
+    """``rng.uniform(low, high, (count, len(low)))``, also where ``high - low`` overflows.
+
+    numpy refuses a range past float's (a prismatic joint within +-1e308); the same
+    draws then take ``(1 - u) * low + u * high``, which cannot overflow.
+    """
+    with np.errstate(over="ignore"):
+        span = high - low
+    u = rng.random((count, low.shape[0]))
+    out: FloatArray = np.where(np.isfinite(span), low + span * u, (1.0 - u) * low + u * high)
+    return out
+
+
 def _sample(arm: Arm, count: int, rng: np.random.Generator) -> FloatArray:
     """``count`` configurations uniform inside the limits ([-pi, pi] where unbounded)."""
     model = arm.model
     low = np.where(np.isfinite(arm.lower), arm.lower, -np.pi)
     high = np.where(np.isfinite(arm.upper), arm.upper, np.pi)
     if model.nq == model.nv:
-        out: FloatArray = rng.uniform(low, high, (count, arm.n))
-        return out
+        return _uniform(rng, low, high, count)
     # (cos, sin) pairs or quaternions: draw in the tangent space, map by Pinocchio's integrate
     v_low, v_high = np.full(model.nv, -np.pi), np.full(model.nv, np.pi)
     for j in range(1, model.njoints):
@@ -193,7 +205,7 @@ def _sample(arm: Arm, count: int, rng: np.random.Generator) -> FloatArray:
             v_low[v0 : v0 + joint.nv] = low[q0 : q0 + joint.nq]
             v_high[v0 : v0 + joint.nv] = high[q0 : q0 + joint.nq]
     neutral = pin.neutral(model)
-    tangent = rng.uniform(v_low, v_high, (count, model.nv))
+    tangent = _uniform(rng, v_low, v_high, count)
     return np.array([pin.integrate(model, neutral, v) for v in tangent])
 
 
