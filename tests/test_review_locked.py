@@ -204,3 +204,30 @@ def test_sampling_a_joint_range_past_float_range() -> None:
     low, high = np.array([-2.9, 0.0]), np.array([2.9, 0.04])
     expected = np.random.default_rng(5).uniform(low, high, (100, 2))
     np.testing.assert_array_equal(_uniform(np.random.default_rng(5), low, high, 100), expected)
+
+
+def test_locking_the_refused_mimic_keeps_the_others_free_coordinates() -> None:
+    # The parent was loaded without mimic (ja's refused): with ja locked Pinocchio took jc's
+    # <mimic> and dropped jc from q, while joint_names and parent_q kept it (FK off 0.19 m).
+    joint = (
+        '<joint name="{0}" type="revolute"><parent link="{1}"/><child link="{2}"/>'
+        '<origin xyz="0 0.1 0.1"/><axis xyz="0 0 1"/>'
+        '<limit lower="-1" upper="1" effort="1" velocity="1"/>{3}</joint>'
+    )
+    text = (
+        '<robot name="r"><link name="base"/><link name="a"/><link name="z"/><link name="b"/>'
+        '<link name="c"/>'
+        + joint.format("ja", "base", "a", '<mimic joint="jz" multiplier="0.5"/>')
+        + joint.format("jz", "base", "z", "")
+        + joint.format("jb", "z", "b", "")
+        + joint.format("jc", "b", "c", '<mimic joint="jb" multiplier="0.5" offset="0.1"/>')
+        + "</robot>"
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        arm = ck.Arm.from_urdf(text, tool_frame="c")
+    assert arm.joint_names == ("ja", "jz", "jb", "jc")  # every one a coordinate
+    locked = ck.LockedArm(arm, {"ja": 0.2})
+    assert locked.joint_names == ("jz", "jb", "jc") and locked.n == 3
+    q = np.array([0.3, -0.4, 0.5])
+    np.testing.assert_allclose(locked.fk(q), arm.fk(locked.parent_q(q)), atol=1e-12)

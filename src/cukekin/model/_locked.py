@@ -106,12 +106,16 @@ def held_values(urdf: str, values: Mapping[str, float]) -> dict[str, float]:
     return _mimic_values(_joints(ET.fromstring(urdf)), dict(values))
 
 
-def locked_urdf(urdf: str, values: Mapping[str, float]) -> str:
+def locked_urdf(urdf: str, values: Mapping[str, float], *, keep_mimic: bool = True) -> str:
     """The URDF with the joints of ``values`` (and their mimic joints) fixed at those values.
 
     Args:
         urdf: URDF text whose joint axes have unit length (an arm's :attr:`Arm.urdf`).
         values: Joint name -> held value [rad or m], already checked.
+        keep_mimic: False for an arm loaded without mimic (Pinocchio refused it):
+            the ``<mimic>`` of the joints left is dropped too, so that they stay
+            free coordinates as in that arm (with the refused one fixed,
+            Pinocchio could accept the others and take them out of ``q``).
 
     Returns:
         The URDF text: each held joint ``type="fixed"``, its ``<origin>`` its
@@ -148,6 +152,10 @@ def locked_urdf(urdf: str, values: Mapping[str, float]) -> str:
         rpy = pin.rpy.matrixToRpy(placement[:3, :3])
         origin = ET.Element("origin", xyz=_text(placement[:3, 3]), rpy=_text(rpy))
         joint.insert(0, origin)
+    if not keep_mimic:
+        for joint in joints.values():
+            for element in joint.findall("mimic"):
+                joint.remove(element)
     return ET.tostring(root, encoding="unicode")
 
 
@@ -234,6 +242,13 @@ def _check_followers(arm: Arm, values: dict[str, float], followed: dict[str, flo
             raise JointLimitError(name, value, lower, upper, argument="joints")
 
 
+def _mimic_free(arm: Arm, urdf: str) -> bool:
+    """Whether ``arm`` was loaded without mimic: a ``<mimic>`` joint is a coordinate of its q."""
+    names = set(arm.joint_names)
+    joints = _joints(ET.fromstring(urdf))
+    return any(j.find("mimic") is not None for n, j in joints.items() if n in names)
+
+
 def _spans(arm: Arm) -> dict[str, tuple[int, int, int]]:
     """Joint name -> (first q index, nq, v index) in ``arm``'s model."""
     model = arm.model
@@ -302,7 +317,9 @@ class LockedArm(Arm):
         if urdf is not None:
             followed = held_values(urdf, values)
             _check_followers(arm, values, followed)
-            built = Arm.from_urdf(locked_urdf(urdf, values), tool_frame=arm.tool_frame)
+            keep = not _mimic_free(arm, urdf)
+            text = locked_urdf(urdf, values, keep_mimic=keep)
+            built = Arm.from_urdf(text, tool_frame=arm.tool_frame)
         else:
             built = Arm.from_model(_reduced_model(arm, values), arm.tool_frame)
             followed = dict(values)
