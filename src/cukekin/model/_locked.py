@@ -373,6 +373,11 @@ class LockedArm(Arm):
         # followed: the held joints and their mimic joints, which a parent loaded without
         # mimic (Pinocchio refused it) has as free coordinates of its own q.
         self._names = tuple(name for name in parent.joint_names if name not in followed)
+        if set(self._names) != set(ours):  # the reduced URDF moves other joints than meant
+            raise CukekinError(
+                f"locking {sorted(values)} left the joints {sorted(ours)} moving, not "
+                f"{list(self._names)} (a URDF this reduction does not understand)"
+            )
         held_q = pin.neutral(parent.model)
         for name, value in followed.items():
             if name not in theirs:
