@@ -231,3 +231,13 @@ def test_locking_the_refused_mimic_keeps_the_others_free_coordinates() -> None:
     assert locked.joint_names == ("jz", "jb", "jc") and locked.n == 3
     q = np.array([0.3, -0.4, 0.5])
     np.testing.assert_allclose(locked.fk(q), arm.fk(locked.parent_q(q)), atol=1e-12)
+
+
+def test_a_reduction_that_misses_its_joint_is_refused(monkeypatch: pytest.MonkeyPatch) -> None:
+    # The guard behind the transmission defect: a reduced URDF that leaves the joint moving
+    # is an error, not an arm whose joint_names and q disagree.
+    from cukekin.model import _locked
+
+    monkeypatch.setattr(_locked, "locked_urdf", lambda urdf, values, keep_mimic=True: urdf)
+    with pytest.raises(ck.CukekinError, match=r"left the joints .* moving"):
+        ck.LockedArm(ck.CucumberArm(), {"waist": 0.0})
