@@ -80,6 +80,8 @@ set(CUKEKIN_KERNELS  # by family: ik, kinematics, motion, pinocchio, collision
     src/core/motion/path_law.cpp src/core/motion/via_plan.cpp src/core/motion/stop_profile.cpp
     src/core/pinocchio/arm.cpp src/core/pinocchio/load.cpp src/core/pinocchio/chain.cpp
     src/core/pinocchio/chain_of.cpp src/core/collision/checker.cpp
+    src/core/collision/shapes.cpp src/core/collision/bounds.cpp src/core/collision/spheres.cpp
+    src/core/collision/queries.cpp src/core/collision/pairs.cpp
     src/core/collision/mesh_file.cpp)
 add_library(cukekin_kernels STATIC ${CUKEKIN_KERNELS})
 set_target_properties(cukekin_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)

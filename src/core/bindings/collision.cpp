@@ -2,11 +2,19 @@
 //
 // Thin bindings: the Python layer (cukekin.collision._checker) validates shapes, dtypes
 // and values and builds the arrays; this file checks sizes only. The GIL is released
-// around every batch kernel, which stops on Ctrl-C (bindings/interrupt.hpp).
+// around every batch kernel, which stops on Ctrl-C (bindings/interrupt.hpp). The
+// single-configuration entry point (free1) reads a plain float64 array or a list of floats
+// through numpy's C API (plain.hpp), keeps the GIL (one check costs about what releasing it
+// does) and returns None when q is not plain or not finite, so that the caller takes its
+// general path, which validates and raises.
+#define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
+#include <numpy/arrayobject.h>
+
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
+#include <nanobind/stl/vector.h>
 
 #include <cstdint>
 #include <stdexcept>
@@ -15,11 +23,13 @@
 
 #include "bindings/interrupt.hpp"
 #include "bindings/ndarray.hpp"
+#include "bindings/plain.hpp"
 #include "collision/checker.hpp"
 #include "collision/mesh_file.hpp"
 
 namespace nb = nanobind;
 using cukekin::col::Checker;
+using cukekin::col::Prune;
 using cukekin::col::Shapes;
 
 using namespace cukekin::bindings;  // In, Out, require, Interrupt
@@ -50,6 +60,10 @@ std::size_t rows(const Checker& self, const In<double>& q) {
 
 NB_MODULE(_col_core, m) {
   m.doc() = "Batched collision checks of an arm against a scene and itself (coal's C++ library).";
+  if (_import_array() < 0) throw nb::python_error();
+  m.attr("PRUNE_SPHERES") = static_cast<int>(Prune::spheres);
+  m.attr("PRUNE_CAPSULES") = static_cast<int>(Prune::capsules);
+  m.attr("PRUNE_NONE") = static_cast<int>(Prune::none);
   m.attr("GJK_TOLERANCE") = cukekin::col::kGJKTolerance;
   m.attr("SHAPE_SPHERE") = static_cast<int>(cukekin::col::SHAPE_SPHERE);
   m.attr("SHAPE_BOX") = static_cast<int>(cukekin::col::SHAPE_BOX);
@@ -150,18 +164,65 @@ NB_MODULE(_col_core, m) {
       .def(
           "free",
           [](const Checker& self, In<double> q, double margin, bool self_collision,
-             Out<std::uint8_t> out) {
+             Out<std::uint8_t> out, int prune) {
             const std::size_t n = rows(self, q);
             require(out.size() == n, "free: out is (n,)");
+            require(prune >= 0 && prune <= 2, "free: prune is PRUNE_SPHERES, _CAPSULES or _NONE");
             cukekin::bindings::Interrupt interrupt;
             {
               nb::gil_scoped_release release;
-              self.free(q.data(), n, margin, self_collision, out.data(), &interrupt);
+              self.free(q.data(), n, margin, self_collision, out.data(), &interrupt, nullptr,
+                        nullptr, static_cast<Prune>(prune));
             }
             interrupt.raise_if_stopped();
           },
           nb::arg("q"), nb::arg("margin"), nb::arg("self_collision"), nb::arg("out"),
-          "1 per configuration (n, nq) with no pair closer than margin, into out (n,).")
+          nb::arg("prune") = 0,
+          "1 per configuration (n, nq) with no pair closer than margin, into out (n,); "
+          "prune: how pairs are pruned before coal (PRUNE_*: the same answers).")
+      .def(
+          "free1",
+          [](const Checker& self, nb::handle q, double margin, bool self_collision) -> nb::object {
+            const auto n = static_cast<std::size_t>(self.arm_nq());
+            double scratch[kMaxJoints];
+            const double* values = n <= kMaxJoints ? plain_row(q.ptr(), n, scratch) : nullptr;
+            if (values == nullptr || !all_finite(values, n)) return nb::none();
+            return nb::bool_(self.free1(values, margin, self_collision));
+          },
+          nb::arg("q").none(), nb::arg("margin"), nb::arg("self_collision"),
+          nb::sig("def free1(self, q: object | None, margin: float, self_collision: bool) -> bool | None"),
+          "free of one plain configuration (arm_nq,) on this thread; None if q is not plain "
+          "or not finite.")
+      .def(
+          "set_coordinates",
+          [](Checker& self, In<std::int32_t> source, In<double> scale, In<double> shift,
+             int arm_nq) {
+            const auto nq = static_cast<std::size_t>(self.nq());
+            require(source.size() == nq && scale.size() == nq && shift.size() == nq,
+                    "set_coordinates: source, scale, shift are (nq,)");
+            self.set_coordinates(source.data(), scale.data(), shift.data(), arm_nq);
+          },
+          nb::arg("source"), nb::arg("scale"), nb::arg("shift"), nb::arg("arm_nq"),
+          "Map free1's arm coordinates (arm_nq,) onto the model's: q[i] = arm_q[source[i]] * "
+          "scale[i] + shift[i] (mimic joints).")
+      .def_prop_ro("arm_nq", &Checker::arm_nq)
+      .def(
+          "balls",
+          [](const Checker& self, std::size_t shape, bool fine) {
+            require(shape < self.arm_count(), "balls: shape < arm_count");
+            return self.balls(shape, fine);
+          },
+          nb::arg("shape"), nb::arg("fine"),
+          "Arm shape's coarse or fine balls as a flat list of (x, y, z, radius) [m] rows in "
+          "its frame.")
+      .def(
+          "ball_groups",
+          [](const Checker& self, std::size_t shape) {
+            require(shape < self.arm_count(), "ball_groups: shape < arm_count");
+            return self.ball_groups(shape);
+          },
+          nb::arg("shape"),
+          "first (coarse + 1,): coarse ball i's fine balls are [first[i], first[i + 1]).")
       .def(
           "free_extra",
           [](const Checker& self, In<double> q, double margin, bool self_collision,

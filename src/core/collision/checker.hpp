@@ -48,6 +48,12 @@ struct Shapes {           // n shapes, row-major
 
 struct CheckerImpl;
 
+// How free() prunes before coal's exact test of a pair (every choice gives coal's answer):
+// spheres: boxes, capsule bounds and the sphere models (spheres.hpp); capsules: the AABB
+// tree and capsule bounds only (the checker before the sphere models); none: coal on every
+// pair (the reference the tests compare with).
+enum class Prune : std::int32_t { spheres = 0, capsules = 1, none = 2 };
+
 // Thrown by the constructor when its Cancel said stop.
 struct Cancelled {};
 
@@ -75,7 +81,21 @@ class Checker {
   // end <= scene_count, checked by the binding): the obstacle the gripper may touch.
   void free(const double* q, std::size_t n, double margin, bool self, std::uint8_t* out,
             Cancel* cancel = nullptr, const double* extra = nullptr,
-            const std::int32_t* skip = nullptr) const;
+            const std::int32_t* skip = nullptr, Prune prune = Prune::spheres) const;
+  // One configuration on the calling thread (no threads, no cancel: ~1 us to ~1 ms); q
+  // holds arm_nq() values, mapped through the coordinate map when one is set.
+  bool free1(const double* q, double margin, bool self) const;
+  // The arm's coordinates mapped onto the model's (mimic joints): model q[i] =
+  // arm q[source[i]] * scale[i] + shift[i], i < nq(); source values checked < arm_nq.
+  // Throws std::invalid_argument for an index out of range.
+  void set_coordinates(const std::int32_t* source, const double* scale, const double* shift,
+                       int arm_nq);
+  int arm_nq() const;
+  // The sphere model of arm shape g (spheres.hpp): balls as rows (x, y, z, radius) [m] in
+  // the shape's frame, coarse then fine, and the fine balls' groups ([first[i], first[i+1])
+  // under coarse ball i).
+  std::vector<double> balls(std::size_t g, bool fine) const;
+  std::vector<std::uint32_t> ball_groups(std::size_t g) const;
   std::size_t pair_count() const;
   // distance[i]: the smallest signed distance [m] over the scene pairs (and self pairs);
   // arm[i], other[i]: the pair (other >= 0: a scene shape; other < 0: arm shape -1 - other);

@@ -1,0 +1,110 @@
+// What a Checker holds (checker.hpp's CheckerImpl) and what one thread's queries need.
+// Internal to the collision kernels: it includes Pinocchio and coal.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <utility>
+#include <vector>
+
+#include <coal/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <coal/collision_object.h>
+
+#include "collision/bounds.hpp"
+#include "collision/checker.hpp"
+#include "collision/spheres.hpp"
+#include "pinocchio/multibody/data.hpp"
+#include "pinocchio/multibody/model.hpp"
+
+namespace cukekin::col {
+
+// Scenes of up to this many rows are scanned row by row (boxes, then bounds, then balls);
+// larger ones (clouds) through coal's AABB tree.
+inline constexpr std::size_t kScanRows = 64;
+
+// The most model coordinates a coordinate map (Checker::set_coordinates) maps onto.
+inline constexpr std::size_t kMaxCoordinates = 256;
+
+// The self pairs (count x 2 arm-shape indices) checked: throws std::invalid_argument for an
+// index out of [0, arm_count) or a shape paired with itself (pairs.cpp).
+std::vector<std::pair<std::size_t, std::size_t>> self_pairs(const std::int32_t* pairs,
+                                                            std::size_t count,
+                                                            std::size_t arm_count);
+
+// A pair the bounds left to coal: an arm shape and a scene shape (other >= 0) or another
+// arm shape (-1 - other), with the count of meshes in it (the narrow phase's cost class).
+struct Candidate {
+  std::int32_t arm = -1, other = -1, meshes = 0;
+  std::int32_t pair = -1;  // a self pair's index (its margin), -1 for a scene pair
+  double outer = 0;  // the outer capsules' distance [m]: the deeper they overlap, the likelier
+  bool operator==(const Candidate& c) const { return arm == c.arm && other == c.other; }
+};
+
+struct CheckerImpl {
+  ::pinocchio::Model model;
+  std::vector<std::shared_ptr<coal::CollisionGeometry>> arm_shapes;
+  std::vector<coal::Transform3s> arm_placements;
+  std::vector<::pinocchio::JointIndex> arm_joints;
+  std::vector<Bound> arm_bounds;
+  std::vector<SphereModel> arm_spheres;
+  // Each arm shape's local box (coal's aabb_local, grown by 1e-9 m against rounding).
+  std::vector<Vec3s> box_center, box_half;
+  std::vector<std::size_t> coarse_first, fine_first;  // each shape's balls in Work's arrays
+  std::vector<std::int32_t> arm_meshes;  // 1 for a mesh shape, 0 for a primitive
+  // A mesh's convex hull (nullptr for a primitive): hulls apart prove the meshes apart for
+  // a few GJK steps, where coal's test of the meshes walks their bounding volumes.
+  std::vector<std::shared_ptr<coal::CollisionGeometry>> arm_hulls;
+  std::vector<std::unique_ptr<coal::CollisionObject>> scene;  // user data: 1 + index
+  std::vector<Bound> scene_bounds;
+  std::vector<Segment> scene_segments;  // the scene's bounds, placed
+  std::vector<SceneShape> scene_shapes;
+  coal::DynamicAABBTreeCollisionManager tree;
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  // The arm's coordinates onto the model's (Checker::set_coordinates); empty: the same.
+  std::vector<std::int32_t> source;
+  std::vector<double> scale, shift;
+  int arm_nq = 0;
+
+  // What one thread needs: its Data and the arm's shapes placed at its configuration.
+  struct Work {
+    ::pinocchio::Data data;
+    std::vector<std::unique_ptr<coal::CollisionObject>> objects;
+    std::vector<coal::CollisionObject*> arm;
+    std::vector<coal::Transform3s> world;  // each arm shape's placement in the base frame
+    std::vector<Segment> segments;         // the arm's bounds, placed
+    std::vector<Vec3s> lo, hi;             // boxes about the arm's shapes [m], base frame
+    std::vector<Ball> coarse, fine;        // the arm's balls, placed (fine: when asked)
+    std::vector<char> fine_placed;
+    std::vector<Candidate> candidates;
+    Candidate last;  // the pair that collided last on this thread (arm < 0: none)
+    explicit Work(const CheckerImpl& c);
+  };
+
+  // Works kept between calls (a pinocchio::Data and the arm's objects cost ~50 us to
+  // build, more than a configuration's check): taken for a chunk, given back after it.
+  mutable std::mutex pool_mutex;
+  mutable std::vector<std::unique_ptr<Work>> pool;
+  std::unique_ptr<Work> take() const;
+  void give(std::unique_ptr<Work> w) const;
+
+  // Forward kinematics and the arm's shapes placed: transforms, capsules, boxes, coarse
+  // balls; with `objects`, coal's objects and their boxes too (the tree and clearance).
+  void place(Work& w, const double* q, bool objects) const;
+  const Ball* fine_of(Work& w, std::size_t g) const;
+  bool all_finite(const double* q) const;
+
+  // Whether coal finds the pair within the request's margin (queries.cpp).
+  bool narrow(Work& w, const Candidate& c, const coal::CollisionRequest& request) const;
+  // The capsule and ball tests of a pair: 1 within the margin, 0 apart, -1 ask coal.
+  int bounded(Work& w, const Candidate& c, double margin, Prune prune) const;
+  bool free_one(Work& w, const double* q, double margin, bool self, const double* extra,
+                const std::int32_t* skip, Prune prune) const;
+  bool free_exact(Work& w, const double* q, double margin, bool self, const double* extra,
+                  const std::int32_t* skip) const;
+  void clearance_one(Work& w, const double* q, bool self, double* distance, std::int32_t* arm,
+                     std::int32_t* other) const;
+};
+
+}  // namespace cukekin::col

@@ -1,0 +1,267 @@
+// Conservative sphere models and the tests on them (see spheres.hpp).
+#include "collision/spheres.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+namespace cukekin::col {
+
+namespace {
+
+// Rounded up: a ball about points computed in floating point still holds them.
+double rounded_up(double radius) { return radius * (1 + 1e-12) + 1e-12; }
+
+// The smaller of two balls about the points: centred on their box's middle or on their mean.
+Ball ball_about(const std::vector<Vec3s>& points) {
+  Vec3s lo = Vec3s::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  Vec3s mean = Vec3s::Zero();
+  for (const Vec3s& v : points) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+    mean += v;
+  }
+  mean /= static_cast<double>(points.size());
+  Ball best;
+  best.radius = std::numeric_limits<double>::infinity();
+  for (const Vec3s& c : {Vec3s(0.5 * (lo + hi)), mean}) {
+    double r = 0;
+    for (const Vec3s& v : points) r = std::max(r, (v - c).norm());
+    if (r < best.radius) best = Ball{c, r};
+  }
+  best.radius = rounded_up(best.radius);
+  return best;
+}
+
+// Triangles split at the median of their centroids along the centroids' longest extent,
+// `depth` times (a part of one triangle is not split).
+void split(std::vector<std::size_t> part, int depth, const std::vector<Vec3s>& centroid,
+           std::vector<std::vector<std::size_t>>& out) {
+  if (depth == 0 || part.size() < 2) {
+    out.push_back(std::move(part));
+    return;
+  }
+  Vec3s lo = Vec3s::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (std::size_t t : part) {
+    lo = lo.cwiseMin(centroid[t]);
+    hi = hi.cwiseMax(centroid[t]);
+  }
+  int axis = 0;
+  (hi - lo).maxCoeff(&axis);
+  const auto middle = part.begin() + static_cast<std::ptrdiff_t>(part.size() / 2);
+  std::nth_element(part.begin(), middle, part.end(), [&](std::size_t a, std::size_t b) {
+    return centroid[a][axis] < centroid[b][axis];
+  });
+  std::vector<std::size_t> upper(middle, part.end());
+  part.erase(middle, part.end());
+  split(std::move(part), depth - 1, centroid, out);
+  split(std::move(upper), depth - 1, centroid, out);
+}
+
+// A mesh: its triangles in up to 4 coarse parts, each in up to 4 fine ones; a ball about
+// each part's vertices holds its triangles (a ball is convex). A vertex on no triangle
+// (coal never tests it) goes into the first balls too.
+SphereModel mesh_spheres(const double* vertices, std::size_t nv, const std::int32_t* triangles,
+                         std::size_t nt) {
+  const auto vertex = [&](std::size_t k) {
+    return Vec3s(vertices[3 * k], vertices[3 * k + 1], vertices[3 * k + 2]);
+  };
+  std::vector<Vec3s> centroid(nt);
+  std::vector<char> used(nv, 0);
+  for (std::size_t t = 0; t < nt; ++t) {
+    centroid[t] = Vec3s::Zero();
+    for (int i = 0; i < 3; ++i) {
+      const auto k = static_cast<std::size_t>(triangles[3 * t + i]);
+      centroid[t] += vertex(k) / 3.0;
+      used[k] = 1;
+    }
+  }
+  std::vector<Vec3s> loose;
+  for (std::size_t k = 0; k < nv; ++k)
+    if (!used[k]) loose.push_back(vertex(k));
+  const auto points_of = [&](const std::vector<std::size_t>& part, bool with_loose) {
+    std::vector<Vec3s> points;
+    for (std::size_t t : part)
+      for (int i = 0; i < 3; ++i) points.push_back(vertex(static_cast<std::size_t>(triangles[3 * t + i])));
+    if (with_loose) points.insert(points.end(), loose.begin(), loose.end());
+    return points;
+  };
+  std::vector<std::size_t> all(nt);
+  std::iota(all.begin(), all.end(), std::size_t{0});
+  std::vector<std::vector<std::size_t>> coarse;
+  split(std::move(all), 2, centroid, coarse);
+  SphereModel m;
+  m.first.push_back(0);
+  for (std::size_t i = 0; i < coarse.size(); ++i) {
+    m.coarse.push_back(ball_about(points_of(coarse[i], i == 0)));
+    std::vector<std::vector<std::size_t>> fine;
+    split(coarse[i], 2, centroid, fine);
+    for (std::size_t j = 0; j < fine.size(); ++j)
+      m.fine.push_back(ball_about(points_of(fine[j], i == 0 && j == 0)));
+    m.first.push_back(static_cast<std::uint32_t>(m.fine.size()));
+  }
+  return m;
+}
+
+// A capsule (capped: true) or cylinder of radius r along z over [-half, half]: `count`
+// slabs of the axis, each held by a ball on its middle. A cylinder's slab of half-length h
+// lies within sqrt(r^2 + h^2) of it; a capsule's end slab, with its cap, within h + r.
+std::vector<Ball> slab_balls(double r, double lo, double hi, int count, bool capped,
+                             double half) {
+  std::vector<Ball> out;
+  const double step = (hi - lo) / count;
+  for (int k = 0; k < count; ++k) {
+    const double a = lo + k * step, b = k + 1 == count ? hi : lo + (k + 1) * step;
+    const double h = 0.5 * (b - a);
+    const bool end = capped && (a <= -half || b >= half);
+    out.push_back(Ball{Vec3s(0, 0, 0.5 * (a + b)), rounded_up(end ? h + r : std::hypot(r, h))});
+  }
+  return out;
+}
+
+SphereModel axial_spheres(double r, double length, bool capped) {
+  const double half = 0.5 * length;
+  const int coarse = std::clamp(static_cast<int>(std::ceil(length / (2 * r))), 1, 4);
+  SphereModel m;
+  m.coarse = slab_balls(r, -half, half, coarse, capped, half);
+  m.first.push_back(0);
+  const double step = length / coarse;
+  for (int k = 0; k < coarse; ++k) {
+    const double a = -half + k * step, b = k + 1 == coarse ? half : -half + (k + 1) * step;
+    const int fine = std::clamp(static_cast<int>(std::ceil(2 * (b - a) / r)), 1, 4);
+    for (const Ball& ball : slab_balls(r, a, b, fine, capped, half)) m.fine.push_back(ball);
+    m.first.push_back(static_cast<std::uint32_t>(m.fine.size()));
+  }
+  return m;
+}
+
+// A box of full sides s: its longest side cut into up to 4 coarse pieces, each piece's
+// sides of at least half its longest cut in two (up to 8 fine pieces); a piece lies within
+// its half-diagonal of its middle.
+SphereModel box_spheres(const double* s) {
+  int k = 0;
+  for (int i = 1; i < 3; ++i)
+    if (s[i] > s[k]) k = i;
+  const double mid = std::max(s[(k + 1) % 3], s[(k + 2) % 3]);
+  const int coarse = std::clamp(static_cast<int>(std::lround(s[k] / mid)), 1, 4);
+  const auto ball = [](const Vec3s& lo, const Vec3s& hi) {
+    return Ball{0.5 * (lo + hi), rounded_up(0.5 * (hi - lo).norm())};
+  };
+  SphereModel m;
+  m.first.push_back(0);
+  const Vec3s half(0.5 * s[0], 0.5 * s[1], 0.5 * s[2]);
+  for (int c = 0; c < coarse; ++c) {
+    Vec3s lo = -half, hi = half;
+    lo[k] = -half[k] + s[k] * c / coarse;
+    hi[k] = c + 1 == coarse ? half[k] : -half[k] + s[k] * (c + 1) / coarse;
+    m.coarse.push_back(ball(lo, hi));
+    const Vec3s side = hi - lo;
+    int cuts[3];
+    for (int i = 0; i < 3; ++i) cuts[i] = side[i] >= 0.5 * side.maxCoeff() ? 2 : 1;
+    for (int i = 0; i < cuts[0]; ++i)
+      for (int j = 0; j < cuts[1]; ++j)
+        for (int l = 0; l < cuts[2]; ++l) {
+          const Vec3s a = lo + Vec3s(side[0] * i / cuts[0], side[1] * j / cuts[1],
+                                     side[2] * l / cuts[2]);
+          const Vec3s b(i + 1 == cuts[0] ? hi[0] : lo[0] + side[0] * (i + 1) / cuts[0],
+                        j + 1 == cuts[1] ? hi[1] : lo[1] + side[1] * (j + 1) / cuts[1],
+                        l + 1 == cuts[2] ? hi[2] : lo[2] + side[2] * (l + 1) / cuts[2]);
+          m.fine.push_back(ball(a, b));
+        }
+    m.first.push_back(static_cast<std::uint32_t>(m.fine.size()));
+  }
+  return m;
+}
+
+bool apart(const Ball& a, const Ball& b, double margin) {
+  return (a.center - b.center).norm() - a.radius - b.radius > margin + kBallSlack;
+}
+
+}  // namespace
+
+SphereModel spheres_of(std::int32_t kind, const double* p, const double* vertices,
+                       std::size_t nv, const std::int32_t* triangles, std::size_t nt) {
+  switch (kind) {
+    case SHAPE_SPHERE: {
+      SphereModel m;
+      m.coarse = m.fine = {Ball{Vec3s::Zero(), p[0]}};
+      m.first = {0, 1};
+      return m;
+    }
+    case SHAPE_CAPSULE:
+      return axial_spheres(p[0], p[1], true);
+    case SHAPE_CYLINDER:
+      return axial_spheres(p[0], p[1], false);
+    case SHAPE_BOX:
+      return box_spheres(p);
+    default:
+      return mesh_spheres(vertices, nv, triangles, nt);
+  }
+}
+
+SceneShape scene_shape(std::int32_t kind, const double* p, const coal::Matrix3s& rotation,
+                       const Vec3s& translation, const Bound& bound, const Vec3s& lo,
+                       const Vec3s& hi) {
+  SceneShape s;
+  s.kind = kind;
+  s.rotation = rotation;
+  s.translation = translation;
+  std::copy(p, p + 3, s.p);
+  s.bound = bound;
+  s.segment = place_bound(bound, rotation, translation);
+  s.lo = lo;
+  s.hi = hi;
+  return s;
+}
+
+double distance_below(const SceneShape& s, const Vec3s& point) {
+  const Vec3s x = s.rotation.transpose() * (point - s.translation);  // in the shape's frame
+  switch (s.kind) {
+    case SHAPE_SPHERE:
+      return x.norm() - s.p[0];
+    case SHAPE_BOX: {
+      const Vec3s out = (x.cwiseAbs() - 0.5 * Vec3s(s.p[0], s.p[1], s.p[2])).cwiseMax(0.0);
+      return out.norm();
+    }
+    case SHAPE_CAPSULE: {
+      const double z = std::clamp(x[2], -0.5 * s.p[1], 0.5 * s.p[1]);
+      return (x - Vec3s(0, 0, z)).norm() - s.p[0];
+    }
+    case SHAPE_CYLINDER: {
+      const double radial = std::max(std::hypot(x[0], x[1]) - s.p[0], 0.0);
+      const double axial = std::max(std::abs(x[2]) - 0.5 * s.p[1], 0.0);
+      return std::hypot(radial, axial);
+    }
+    default: {  // a mesh: its outer capsule
+      const Segment at{point, Vec3s::UnitZ()};
+      return segment_distance(at, 0.0, s.segment, s.bound.outer_half) - s.bound.outer_radius;
+    }
+  }
+}
+
+bool balls_apart(const SphereModel& m, const Ball* coarse, const Ball* fine,
+                 const SceneShape& s, double margin) {
+  const double limit = margin + kBallSlack;
+  for (std::size_t i = 0; i < m.coarse.size(); ++i) {
+    if (distance_below(s, coarse[i].center) - coarse[i].radius > limit) continue;
+    for (std::uint32_t j = m.first[i]; j < m.first[i + 1]; ++j)
+      if (!(distance_below(s, fine[j].center) - fine[j].radius > limit)) return false;
+  }
+  return true;
+}
+
+bool balls_apart(const SphereModel& ma, const Ball* coarse_a, const Ball* fine_a,
+                 const SphereModel& mb, const Ball* coarse_b, const Ball* fine_b,
+                 double margin) {
+  for (std::size_t i = 0; i < ma.coarse.size(); ++i)
+    for (std::size_t k = 0; k < mb.coarse.size(); ++k) {
+      if (apart(coarse_a[i], coarse_b[k], margin)) continue;
+      for (std::uint32_t j = ma.first[i]; j < ma.first[i + 1]; ++j)
+        for (std::uint32_t l = mb.first[k]; l < mb.first[k + 1]; ++l)
+          if (!apart(fine_a[j], fine_b[l], margin)) return false;
+    }
+  return true;
+}
+
+}  // namespace cukekin::col
