@@ -2,7 +2,7 @@
 
 * ``CollisionFree``: batched ``CollisionChecker.free`` against a Python loop over
   ``pinocchio.computeCollisions`` (stopping at the first collision, as ``free``
-  does) on the same geometry (``CollisionChecker.geometry_model()``), on a plant
+  does) on the same geometry (``tests.collision_oracle.geometry_model``), on a plant
   row, a plant row with 10^3 extra obstacles (leaves, as spheres) and the UR5 of
   example-robot-data (its collision meshes, the SRDF's disabled pairs, the default
   gripper) before a plant row; a plant row
@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from tests.collision_oracle import geometry_model
 
 import cukekin as ck
 
@@ -81,7 +82,7 @@ class _Reference:
     def __init__(self, checker: ck.CollisionChecker) -> None:
         self.model = checker.arm.model
         self.data = self.model.createData()
-        self.geometry = checker.geometry_model()
+        self.geometry = geometry_model(checker)
         self.gdata = pin.GeometryData(self.geometry)
         for request in self.gdata.distanceRequests:
             request.gjk_tolerance = checker.gjk_tolerance

@@ -27,12 +27,11 @@ def panda_scene() -> ck.Scene:
     for k, z in enumerate((0.01, 0.3, 0.6, height)):
         scene.add_box((x, 0.0, z), (depth, width, 0.02), name=f"shelf_board{k}")
     for k in range(6):  # stems to the robot's left and right, a fruit hanging from each
-        angle = np.pi / 2 + (k - 2.5) * 0.45 + (np.pi if k >= 3 else 0.0) * 0.0
         side = -1.0 if k % 2 else 1.0
         stem = np.array([0.1 + 0.08 * k, side * (0.45 + 0.03 * k), 0.0])
-        scene.add_capsule(stem, stem + (0.0, 0.0, 1.2), 0.008, name=f"stem{k}")
-        fruit = stem + (0.04 * np.cos(angle), -side * 0.04, 0.4 + 0.1 * k)
-        scene.add_capsule(fruit, fruit - (0.0, 0.0, 0.12), 0.02, name=f"fruit{k}")
+        scene.add_capsule(stem, stem + np.array([0.0, 0.0, 1.2]), 0.008, name=f"stem{k}")
+        fruit = stem + np.array([0.0, -side * 0.04, 0.4 + 0.1 * k])
+        scene.add_capsule(fruit, fruit - np.array([0.0, 0.0, 0.12]), 0.02, name=f"fruit{k}")
     return scene
 
 
@@ -42,5 +41,9 @@ def panda_checker(**options: object) -> ck.CollisionChecker:
     urdf = robot_file(PANDA_URDF)
     srdf = robot_file("panda_description/srdf/panda.srdf")
     return ck.CollisionChecker(
-        arm, panda_scene(), package_dirs=[urdf.parents[4]], srdf=srdf, **options  # type: ignore[arg-type]
+        arm,
+        panda_scene(),
+        package_dirs=[urdf.parents[4]],
+        srdf=srdf,
+        **options,  # type: ignore[arg-type]
     )

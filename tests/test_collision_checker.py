@@ -9,6 +9,7 @@ import pinocchio as pin
 import pytest
 
 import cukekin as ck
+from tests.collision_oracle import geometry_model
 from tests.sigint import interrupt_script
 
 
@@ -32,7 +33,7 @@ def _reference(checker: ck.CollisionChecker, q: np.ndarray) -> tuple[np.ndarray,
     """Pinocchio's minimum distance and collision flag per configuration (a Python loop)."""
     model = checker.arm.model
     data = model.createData()
-    geometry = checker.geometry_model()
+    geometry = geometry_model(checker)
     gdata = pin.GeometryData(geometry)
     for request in gdata.collisionRequests:
         request.security_margin = checker.margin

@@ -19,6 +19,7 @@ import pytest
 
 import cukekin as ck
 from cukekin.collision._meshes import MAX_MESH_BYTES
+from tests.collision_oracle import geometry_model
 from tests.robots import PANDA_URDF, UR5_URDF, robot_arm, robot_file
 
 NO_GRIPPER = ck.EndEffector(())
@@ -55,7 +56,7 @@ def _reference(
         model, str(urdf), pin.GeometryType.COLLISION, package_dirs=[str(_share())]
     )
     assert [o.name for o in geometry.geometryObjects] == [s.name for s in checker.shapes]
-    ours = checker.geometry_model()
+    ours = geometry_model(checker)
     links = geometry.ngeoms
     for k in range(links, ours.ngeoms):  # the scene's shapes, as the checker built them
         geometry.addGeometryObject(ours.geometryObjects[k])

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import cukekin as ck
+from tests.collision_oracle import geometry_model
 from tests.robots import UR5_URDF, robot_arm, robot_file
 
 DENSE = 0.002  # [rad] joint step of the dense reference check
@@ -52,7 +53,7 @@ def _pair_distances(checker: ck.CollisionChecker, q: np.ndarray) -> np.ndarray:
     import pinocchio as pin
 
     model, data = checker.arm.model, checker.arm.model.createData()
-    geometry = checker.geometry_model()
+    geometry = geometry_model(checker)
     gdata = pin.GeometryData(geometry)
     pin.computeDistances(model, data, geometry, gdata, q)
     return np.array([r.min_distance for r in gdata.distanceResults])

@@ -16,6 +16,7 @@ import pinocchio as pin
 import pytest
 
 import cukekin as ck
+from tests.collision_oracle import geometry_model
 
 
 def _sheet_stl(path: Path) -> Path:
@@ -79,7 +80,7 @@ def _reference(
     plain = ck.CollisionChecker(
         checker.arm, _scene(tmp_path, meshes=False), margin=checker.margin, self_collision=False
     )
-    geometry = plain.geometry_model()
+    geometry = geometry_model(plain)
     arm_count = len(plain.shapes)
     sheet, crate, small = _poses()
     for name, scale, pose in (

@@ -185,7 +185,7 @@ SphereModel spheres_of(std::int32_t kind, const double* p, const double* vertice
   switch (kind) {
     case SHAPE_SPHERE: {
       SphereModel m;
-      m.coarse = m.fine = {Ball{Vec3s::Zero(), p[0]}};
+      m.coarse = m.fine = {Ball{Vec3s::Zero(), rounded_up(p[0])}};
       m.first = {0, 1};
       return m;
     }

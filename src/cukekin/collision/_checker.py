@@ -1,10 +1,13 @@
 """CollisionChecker: batched collision checks of an arm against a scene and itself.
 
 The batches run in the compiled core (``cukekin._col_core``): Pinocchio places
-the arm's shapes, coal's narrow phase checks each pair, and coal's dynamic AABB
-tree culls the scene's shapes (10^4 obstacles, 10^5 points) so that a link
-meets only the obstacles near it. The GIL is released and the batch is split
-over the cores.
+the arm's shapes, boxes, capsule bounds and conservative sphere models of the
+arm's shapes prove most pairs apart, and coal's narrow phase checks the rest
+(the answer is coal's: see docs/collisions.md). A scene of up to 64 shapes is
+scanned shape by shape; a larger one (10^4 obstacles, 10^5 points) goes
+through coal's dynamic AABB tree, so that a link meets only the obstacles near
+it. The GIL is released and the batch is split over the cores; one plain
+configuration takes a fast path on the calling thread.
 """
 
 from __future__ import annotations
@@ -15,9 +18,8 @@ from collections.abc import Iterable, Sequence
 from typing import Any, Protocol
 
 import numpy as np
-import pinocchio as pin
 
-from .._col_core import GJK_TOLERANCE
+from .._col_core import GJK_TOLERANCE, PRUNE_SPHERES
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, BoolArray, FloatArray
 from .._validate import as_float, describe, frozen
@@ -36,6 +38,16 @@ __all__ = ["CollisionChecker", "SampledPath"]
 
 
 _MAX_JOINT = 1e6  # [rad or m] a path check refuses joint values beyond this (a unit mistake)
+
+
+def _frozen_bool(value: bool) -> BoolArray:
+    """A read-only 0-d boolean array (what ``free`` returns for one configuration)."""
+    out = np.array(value)
+    out.flags.writeable = False
+    return out
+
+
+_FREE, _NOT_FREE = _frozen_bool(True), _frozen_bool(False)
 
 
 def _path_q(values: FloatArray, name: str) -> FloatArray:
@@ -135,6 +147,17 @@ class CollisionChecker:
         self._rows = SceneArrays(self._obstacles)
         self._core_model = core_model(arm)
         self._core = core_checker(self._core_model, self._shapes, self._rows, self._pairs)
+        model = self._core_model
+        if model.source is not None and model.scale is not None and model.shift is not None:
+            self._core.set_coordinates(
+                np.ascontiguousarray(model.source, dtype=np.int32),
+                np.ascontiguousarray(model.scale, dtype=np.float64),
+                np.ascontiguousarray(model.shift, dtype=np.float64),
+                arm.n,
+            )
+        # One plain configuration goes straight to the core (free1) unless joint values
+        # need checks of their own (unit-circle pairs).
+        self._free1 = None if arm._units else self._core.free1
         self._weights: FloatArray | None = None
         self._pair_bounds: FloatArray | None = None
 
@@ -234,13 +257,22 @@ class CollisionChecker:
             q: Joint values [rad], shape ``(n,)`` or ``(..., n)``.
 
         Returns:
-            Booleans, shape ``()`` or ``(...)``.
+            Booleans, shape ``()`` or ``(...)``. For one configuration, a
+            read-only 0-d array (shared between calls).
 
         Raises:
             ShapeError: the last axis is not ``n`` long.
             NonFiniteError: NaN or infinite entries.
         """
+        # One plain configuration (a contiguous float64 (n,) array, or a list of n floats):
+        # checked on this thread, about 1 us beyond the check itself.
+        if self._free1 is not None:
+            one = self._free1(q, self._margin, self._self)
+            if one is not None:
+                return _FREE if one else _NOT_FREE
         flat, shape = self._batch(q)
+        if shape == ():
+            return _FREE if self._free(flat, self._margin)[0] else _NOT_FREE
         result: BoolArray = self._free(flat, self._margin).reshape(shape)
         return result
 
@@ -294,10 +326,14 @@ class CollisionChecker:
         result: BoolArray = out.astype(bool).reshape(shape)
         return result
 
-    def _free(self, q: FloatArray, margin: float) -> BoolArray:
-        """Whether each row of ``q`` (B, n), validated, keeps ``margin`` [m] (the core's batch)."""
+    def _free(self, q: FloatArray, margin: float, prune: int = PRUNE_SPHERES) -> BoolArray:
+        """Whether each row of ``q`` (B, n), validated, keeps ``margin`` [m] (the core's batch).
+
+        ``prune``: how the core prunes pairs before coal (``_col_core.PRUNE_*``: the same
+        answers; the tests and benchmarks compare them).
+        """
         out = np.empty(q.shape[0], dtype=np.uint8)
-        self._core.free(self._core_model.expand(q), margin, self._self, out)
+        self._core.free(self._core_model.expand(q), margin, self._self, out, prune)
         result: BoolArray = out.astype(bool)
         return result
 
@@ -539,68 +575,6 @@ class CollisionChecker:
                 )
             )
         return self._pair_bounds
-
-    def geometry_model(self) -> Any:
-        """The same geometry as a ``pinocchio.GeometryModel`` with its collision pairs.
-
-        The reference the tests and benchmarks compare with: every arm shape
-        against every scene shape, and the self pairs when ``self_collision``.
-        """
-        import coal  # type: ignore[import-untyped]
-
-        model = pin.GeometryModel()
-
-        def mesh(shape: Any) -> Any:  # an ArmShape or a MeshObstacle
-            assert shape.vertices is not None and shape.triangles is not None
-            bvh = coal.BVHModelOBBRSS()
-            bvh.beginModel(shape.triangles.shape[0], shape.vertices.shape[0])
-            bvh.addVertices(np.asarray(shape.vertices))
-            bvh.addTriangles(np.asarray(shape.triangles))
-            bvh.endModel()
-            return bvh
-
-        def make(kind: str, p: Any) -> Any:
-            if kind == "sphere":
-                return coal.Sphere(p[0])
-            if kind == "box":
-                return coal.Box(p[0], p[1], p[2])
-            if kind == "capsule":
-                return coal.Capsule(p[0], p[1])
-            return coal.Cylinder(p[0], p[1])
-
-        frames = self._arm.model.frames
-        for shape in self._shapes:
-            parent_frame = next(
-                (k for k, f in enumerate(frames) if int(f.parentJoint) == shape.joint), 0
-            )
-            obj = pin.GeometryObject(
-                shape.name,
-                shape.joint,
-                parent_frame,
-                pin.SE3(np.asarray(shape.transform_shape_to_joint)),
-                mesh(shape) if shape.kind == "mesh" else make(shape.kind, shape.params),
-            )
-            model.addGeometryObject(obj)
-        names = ("sphere", "box", "capsule", "cylinder")
-        arm_count = len(self._shapes)
-        for row in range(self._rows.kinds.shape[0]):
-            obstacle = self._obstacles[int(self._rows.owner[row])]
-            obj = pin.GeometryObject(
-                f"scene/{row}",
-                0,
-                0,
-                pin.SE3(self._rows.placements[row]),
-                mesh(obstacle)
-                if obstacle.kind == "mesh"
-                else make(names[int(self._rows.kinds[row])], self._rows.params[row]),
-            )
-            model.addGeometryObject(obj)
-            for g in range(arm_count):
-                model.addCollisionPair(pin.CollisionPair(g, arm_count + row))
-        if self._self:
-            for a, b in self._pairs:
-                model.addCollisionPair(pin.CollisionPair(a, b))
-        return model
 
     def __repr__(self) -> str:
         return (

@@ -1,0 +1,108 @@
+"""A Pinocchio + coal oracle of a CollisionChecker's geometry (test code, not the library's).
+
+:func:`geometry_model` rebuilds the checker's shapes as a ``pinocchio.GeometryModel``
+with its collision pairs (every arm shape against every scene shape, and the self
+pairs when the checker checks them); :func:`oracle_free` is Pinocchio's own loop over
+it (``computeCollisions``, stopping at the first collision as ``free`` does). The tests
+and the benchmarks compare the checker with them.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import coal  # type: ignore[import-untyped]
+import numpy as np
+import pinocchio as pin
+
+import cukekin as ck
+
+__all__ = ["Oracle", "geometry_model"]
+
+
+def geometry_model(checker: ck.CollisionChecker) -> Any:
+    """The same geometry as a ``pinocchio.GeometryModel`` with its collision pairs.
+
+    Every arm shape against every scene shape, and the self pairs when the checker
+    checks self-collision.
+    """
+    model = pin.GeometryModel()
+
+    def mesh(shape: Any) -> Any:  # an ArmShape or a MeshObstacle
+        assert shape.vertices is not None and shape.triangles is not None
+        bvh = coal.BVHModelOBBRSS()
+        bvh.beginModel(shape.triangles.shape[0], shape.vertices.shape[0])
+        bvh.addVertices(np.asarray(shape.vertices))
+        bvh.addTriangles(np.asarray(shape.triangles))
+        bvh.endModel()
+        return bvh
+
+    def make(kind: str, p: Any) -> Any:
+        if kind == "sphere":
+            return coal.Sphere(p[0])
+        if kind == "box":
+            return coal.Box(p[0], p[1], p[2])
+        if kind == "capsule":
+            return coal.Capsule(p[0], p[1])
+        return coal.Cylinder(p[0], p[1])
+
+    frames = checker._arm.model.frames
+    for shape in checker._shapes:
+        parent_frame = next(
+            (k for k, f in enumerate(frames) if int(f.parentJoint) == shape.joint), 0
+        )
+        obj = pin.GeometryObject(
+            shape.name,
+            shape.joint,
+            parent_frame,
+            pin.SE3(np.asarray(shape.transform_shape_to_joint)),
+            mesh(shape) if shape.kind == "mesh" else make(shape.kind, shape.params),
+        )
+        model.addGeometryObject(obj)
+    names = ("sphere", "box", "capsule", "cylinder")
+    arm_count = len(checker._shapes)
+    for row in range(checker._rows.kinds.shape[0]):
+        obstacle = checker._obstacles[int(checker._rows.owner[row])]
+        obj = pin.GeometryObject(
+            f"scene/{row}",
+            0,
+            0,
+            pin.SE3(checker._rows.placements[row]),
+            mesh(obstacle)
+            if obstacle.kind == "mesh"
+            else make(names[int(checker._rows.kinds[row])], checker._rows.params[row]),
+        )
+        model.addGeometryObject(obj)
+        for g in range(arm_count):
+            model.addCollisionPair(pin.CollisionPair(g, arm_count + row))
+    if checker._self:
+        for a, b in checker._pairs:
+            model.addCollisionPair(pin.CollisionPair(a, b))
+    return model
+
+
+class Oracle:
+    """Pinocchio's own loop over a checker's geometry (:func:`geometry_model`)."""
+
+    def __init__(self, checker: ck.CollisionChecker) -> None:
+        self.model = checker.arm.model
+        self.data = self.model.createData()
+        self.geometry = geometry_model(checker)
+        self.gdata = pin.GeometryData(self.geometry)
+        for request in self.gdata.collisionRequests:
+            request.security_margin = checker.margin
+        for request in self.gdata.distanceRequests:
+            request.gjk_tolerance = checker.gjk_tolerance
+
+    def free(self, q: np.ndarray) -> np.ndarray:
+        """Whether each row of ``q`` (B, n) is free: no pair within the margin."""
+        m, d, g, gd = self.model, self.data, self.geometry, self.gdata
+        return np.array([not pin.computeCollisions(m, d, g, gd, row, True) for row in q], bool)
+
+    def clearance(self, q: np.ndarray) -> np.ndarray:
+        """The smallest distance [m] over the pairs, per row of ``q`` (B, n)."""
+        out = np.empty(len(q))
+        for i, row in enumerate(q):
+            pin.computeDistances(self.model, self.data, self.geometry, self.gdata, row)
+            out[i] = min(r.min_distance for r in self.gdata.distanceResults)
+        return out

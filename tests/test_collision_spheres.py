@@ -1,0 +1,251 @@
+"""The checker's sphere models (spheres.cpp) and the queries that prune with them.
+
+Containment: every point of a primitive arm shape, and every vertex and triangle point
+of a mesh, lies in a coarse ball and in a fine ball of that coarse ball's group. The
+answers: ``free`` equals coal on every pair (``PRUNE_NONE``), the checker before the
+spheres (``PRUNE_CAPSULES``) and Pinocchio + coal (tests/collision_oracle.py), on 10^4
+random configurations of the Panda scene and the cucumber arm among plants.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import cukekin as ck
+from cukekin._col_core import PRUNE_CAPSULES, PRUNE_NONE, PRUNE_SPHERES
+from tests.collision_oracle import Oracle
+from tests.panda_scene import panda_checker
+
+CONFIGS = 10_000
+
+
+@cache
+def _panda() -> ck.CollisionChecker:
+    return panda_checker()
+
+
+@cache
+def _cucumber() -> ck.CollisionChecker:
+    return ck.CollisionChecker(
+        ck.CucumberArm(), ck.plant_row(plants=7, fruit_per_plant=3, seed=0).scene
+    )
+
+
+def _configs(checker: ck.CollisionChecker, count: int, seed: int = 0) -> np.ndarray:
+    arm = checker.arm
+    return np.random.default_rng(seed).uniform(arm.lower, arm.upper, (count, arm.n))
+
+
+def _balls(checker: ck.CollisionChecker, g: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    core = checker._core
+    coarse = np.array(core.balls(g, False)).reshape(-1, 4)
+    fine = np.array(core.balls(g, True)).reshape(-1, 4)
+    return coarse, fine, np.array(core.ball_groups(g))
+
+
+def _covered(points: np.ndarray, checker: ck.CollisionChecker, g: int) -> np.ndarray:
+    """Whether each point (P, 3), in shape g's frame, is in a coarse ball and its group's."""
+    coarse, fine, first = _balls(checker, g)
+    assert first[0] == 0 and first[-1] == len(fine) and len(first) == len(coarse) + 1
+    assert (np.diff(first) > 0).all()
+
+    def inside(balls: np.ndarray) -> np.ndarray:
+        d = np.linalg.norm(points[:, None, :] - balls[None, :, :3], axis=2)
+        return d <= balls[None, :, 3]
+
+    in_coarse, in_fine = inside(coarse), inside(fine)
+    ok = np.zeros(len(points), bool)
+    for i in range(len(coarse)):
+        ok |= in_coarse[:, i] & in_fine[:, first[i] : first[i + 1]].any(axis=1)
+    return ok
+
+
+def _primitive_points(kind: str, p: tuple[float, ...], rng: np.random.Generator) -> np.ndarray:
+    """Points inside and on the boundary of a primitive (its extreme points among them)."""
+    n = 4000
+    direction = rng.normal(size=(n, 3))
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    if kind == "sphere":
+        return np.concatenate([direction * p[0], direction * p[0] * rng.uniform(size=(n, 1))])
+    if kind == "box":
+        half = 0.5 * np.array(p[:3])
+        inner = rng.uniform(-half, half, (n, 3))
+        surface = inner.copy()
+        axis = rng.integers(0, 3, n)
+        surface[np.arange(n), axis] = np.sign(rng.normal(size=n)) * half[axis]
+        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+        return np.concatenate([inner, surface, corners * half])
+    radius, half_length = p[0], 0.5 * p[1]
+    z = rng.uniform(-half_length, half_length, n)
+    angle = rng.uniform(0, 2 * np.pi, n)
+    rim = np.column_stack([radius * np.cos(angle), radius * np.sin(angle), z])
+    inner = rim * np.array([1, 1, 0]) * np.sqrt(rng.uniform(size=(n, 1))) + np.column_stack(
+        [0 * z, 0 * z, z]
+    )
+    if kind == "cylinder":
+        edges = rim.copy()
+        edges[:, 2] = np.sign(rng.normal(size=n)) * half_length
+        caps = inner.copy()
+        caps[:, 2] = edges[:, 2]
+        return np.concatenate([rim, inner, edges, caps])
+    ends = np.sign(rng.normal(size=(n, 1))) * np.array([0.0, 0.0, half_length])
+    return np.concatenate([rim, inner, ends + direction * radius, ends + 0.5 * direction * radius])
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    kind=st.sampled_from(["sphere", "box", "capsule", "cylinder"]),
+    sizes=st.tuples(*(st.floats(1e-3, 1.0) for _ in range(3))),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_primitive_shapes_lie_in_their_balls(
+    kind: str, sizes: tuple[float, float, float], seed: int
+) -> None:
+    params = {"sphere": sizes[:1], "box": sizes, "capsule": sizes[:2], "cylinder": sizes[:2]}
+    shape = ck.EndEffectorShape("probe", kind, params[kind])  # type: ignore[arg-type]
+    checker = ck.CollisionChecker(
+        ck.CucumberArm(), ck.Scene(), end_effector=ck.EndEffector((shape,))
+    )
+    g = [s.name for s in checker.shapes].index("end_effector/probe")
+    points = _primitive_points(kind, params[kind], np.random.default_rng(seed))
+    assert _covered(points, checker, g).all()
+
+
+def test_the_arms_primitives_lie_in_their_balls() -> None:
+    checker = _cucumber()
+    rng = np.random.default_rng(0)
+    for g, shape in enumerate(checker.shapes):
+        points = _primitive_points(shape.kind, tuple(shape.params), rng)
+        assert _covered(points, checker, g).all(), shape.name
+
+
+def test_every_mesh_vertex_and_triangle_lies_in_its_balls() -> None:
+    checker = _panda()
+    rng = np.random.default_rng(0)
+    meshes = 0
+    for g, shape in enumerate(checker.shapes):
+        if shape.kind != "mesh":
+            points = _primitive_points(shape.kind, tuple(shape.params), rng)
+            assert _covered(points, checker, g).all(), shape.name
+            continue
+        meshes += 1
+        assert shape.vertices is not None and shape.triangles is not None
+        vertices, triangles = np.asarray(shape.vertices), np.asarray(shape.triangles)
+        weights = rng.dirichlet((1.0, 1.0, 1.0), size=len(triangles))
+        on_triangles = np.einsum("tk,tkd->td", weights, vertices[triangles])
+        assert _covered(vertices, checker, g).all(), shape.name
+        assert _covered(on_triangles, checker, g).all(), shape.name
+        coarse, fine, _ = _balls(checker, g)
+        assert 1 <= len(coarse) <= 4 and len(coarse) <= len(fine) <= 16
+    assert meshes == 9
+
+
+def _modes(checker: ck.CollisionChecker, q: np.ndarray) -> dict[int, np.ndarray]:
+    return {
+        p: checker._free(q, checker.margin, p) for p in (PRUNE_SPHERES, PRUNE_CAPSULES, PRUNE_NONE)
+    }
+
+
+@pytest.mark.parametrize("scene", ["panda", "cucumber"])
+def test_pruned_free_equals_coal_on_every_pair_and_pinocchio(scene: str) -> None:
+    checker = _panda() if scene == "panda" else _cucumber()
+    q = _configs(checker, CONFIGS)
+    modes = _modes(checker, q)
+    assert np.array_equal(modes[PRUNE_SPHERES], modes[PRUNE_NONE])
+    assert np.array_equal(modes[PRUNE_CAPSULES], modes[PRUNE_NONE])
+    assert np.array_equal(checker.free(q), modes[PRUNE_NONE])
+    assert np.array_equal(Oracle(checker).free(q), modes[PRUNE_NONE])
+    assert 0.05 < modes[PRUNE_NONE].mean() < 0.98  # both kinds of answer are tested
+
+
+def test_margins_and_large_scenes_prune_to_the_same_answers() -> None:
+    # A margin grows every test; 200 extra leaves take the scene through coal's tree.
+    scene = ck.plant_row(plants=7, fruit_per_plant=3, seed=0).scene
+    for k, c in enumerate(np.random.default_rng(1).uniform((0.5, -1, 0), (1.5, 1, 1.5), (200, 3))):
+        scene.add_sphere(c, 0.02, name=f"leaf{k}")
+    for checker in (
+        ck.CollisionChecker(ck.CucumberArm(), scene),
+        ck.CollisionChecker(ck.CucumberArm(), _cucumber().scene, margin=0.03),
+        panda_checker(margin=0.02),
+    ):
+        q = _configs(checker, 1500, seed=2)
+        modes = _modes(checker, q)
+        assert np.array_equal(modes[PRUNE_SPHERES], modes[PRUNE_NONE])
+        assert np.array_equal(modes[PRUNE_CAPSULES], modes[PRUNE_NONE])
+
+
+def test_free_touching_equals_the_checker_without_that_obstacle() -> None:
+    checker = _cucumber()
+    q = _configs(checker, 1000, seed=3)
+    name = checker.scene.names[-1]
+    touches = np.full(len(q), len(checker.scene.names) - 1)
+    without = checker.without(name)
+    assert np.array_equal(
+        checker.free_touching(q, touches), without._free(q, checker.margin, PRUNE_NONE)
+    )
+
+
+def test_thread_counts_give_the_same_answers(monkeypatch: pytest.MonkeyPatch) -> None:
+    checker = _panda()
+    q = _configs(checker, 2000, seed=4)
+    every = checker.free(q)
+    monkeypatch.setenv("CUKEKIN_NUM_THREADS", "1")
+    assert np.array_equal(checker.free(q), every)
+
+
+@pytest.mark.parametrize("scene", ["panda", "cucumber"])
+def test_one_configuration_equals_the_batch(scene: str) -> None:
+    checker = _panda() if scene == "panda" else _cucumber()
+    q = _configs(checker, 1000, seed=5)
+    batch = checker.free(q)
+    one = np.array([bool(checker.free(row)) for row in q])
+    assert np.array_equal(one, batch)
+    lists = np.array([bool(checker.free([float(v) for v in row])) for row in q[:50]])
+    assert np.array_equal(lists, batch[:50])
+    result = checker.free(q[0])
+    assert result.shape == () and result.dtype == bool and not result.flags.writeable
+
+
+def test_one_configuration_of_odd_input() -> None:
+    checker = _panda()
+    n = checker.arm.n
+    q = _configs(checker, 1, seed=6)[0]
+    expected = bool(checker.free(q[None])[0])
+    wide = np.zeros(2 * n)
+    wide[::2] = q
+    assert bool(checker.free(wide[::2])) == expected  # strided: the general path
+    assert bool(checker.free(q.astype(np.float32))) == bool(
+        checker.free(q.astype(np.float32)[None])[0]
+    )
+    assert bool(checker.free(tuple(q))) == expected
+    for bad in (np.nan, np.inf, -np.inf):
+        row = q.copy()
+        row[3] = bad
+        with pytest.raises(ck.NonFiniteError, match="q"):
+            checker.free(row)
+    with pytest.raises(ck.ShapeError, match="q"):
+        checker.free(q[:-1])
+    with pytest.raises(ck.ShapeError, match="q"):
+        checker.free(np.zeros(0))
+    with pytest.raises(ck.InvalidArgumentError, match="q"):
+        checker.free(["a"] * n)
+    huge = np.full(n, 1e300)  # finite: checked, whatever the joints' wrap
+    assert bool(checker.free(huge)) == bool(checker.free(huge[None])[0])
+
+
+def test_the_core_refuses_bad_prune_and_coordinates() -> None:
+    core = _cucumber()._core
+    out = np.empty(1, np.uint8)
+    with pytest.raises(ValueError, match="prune"):
+        core.free(np.zeros((1, core.nq)), 0.0, True, out, 7)
+    source = np.full(core.nq, core.nq + 5, np.int32)
+    with pytest.raises(ValueError, match="source"):
+        core.set_coordinates(source, np.ones(core.nq), np.zeros(core.nq), core.nq)
+    assert core.free1(np.zeros(core.nq + 1), 0.0, True) is None
+    assert core.free1("text", 0.0, True) is None
+    assert core.free1(None, 0.0, True) is None
