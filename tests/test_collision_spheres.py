@@ -56,7 +56,8 @@ def _covered(points: np.ndarray, checker: ck.CollisionChecker, g: int) -> np.nda
 
     def inside(balls: np.ndarray) -> np.ndarray:
         d = np.linalg.norm(points[:, None, :] - balls[None, :, :3], axis=2)
-        return d <= balls[None, :, 3]
+        within: np.ndarray = d <= balls[None, :, 3]
+        return within
 
     in_coarse, in_fine = inside(coarse), inside(fine)
     ok = np.zeros(len(points), bool)

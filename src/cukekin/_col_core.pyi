@@ -8,6 +8,12 @@ import numpy
 from numpy.typing import NDArray
 
 
+PRUNE_SPHERES: int = 0
+
+PRUNE_CAPSULES: int = 1
+
+PRUNE_NONE: int = 2
+
 GJK_TOLERANCE: float = 1e-08
 
 SHAPE_SPHERE: int = 0
@@ -47,9 +53,32 @@ class Checker:
     @property
     def pair_count(self) -> int: ...
 
-    def free(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, out: Annotated[NDArray[numpy.uint8], dict(order='C', device='cpu')]) -> None:
+    def free(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, out: Annotated[NDArray[numpy.uint8], dict(order='C', device='cpu')], prune: int = 0) -> None:
         """
-        1 per configuration (n, nq) with no pair closer than margin, into out (n,).
+        1 per configuration (n, nq) with no pair closer than margin, into out (n,); prune: how pairs are pruned before coal (PRUNE_*: the same answers).
+        """
+
+    def free1(self, q: object | None, margin: float, self_collision: bool) -> bool | None:
+        """
+        free of one plain configuration (arm_nq,) on this thread; None if q is not plain or not finite.
+        """
+
+    def set_coordinates(self, source: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scale: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], shift: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_nq: int) -> None:
+        """
+        Map free1's arm coordinates (arm_nq,) onto the model's: q[i] = arm_q[source[i]] * scale[i] + shift[i] (mimic joints).
+        """
+
+    @property
+    def arm_nq(self) -> int: ...
+
+    def balls(self, shape: int, fine: bool) -> list[float]:
+        """
+        Arm shape's coarse or fine balls as a flat list of (x, y, z, radius) [m] rows in its frame.
+        """
+
+    def ball_groups(self, shape: int) -> list[int]:
+        """
+        first (coarse + 1,): coarse ball i's fine balls are [first[i], first[i + 1]).
         """
 
     def free_extra(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, extra: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.uint8], dict(order='C', device='cpu')]) -> None:
