@@ -21,6 +21,9 @@
 namespace cukekin::col {
 
 namespace pn = ::pinocchio;
+
+// Witness vertices per arm mesh: a few more checked cost less than one coal call.
+constexpr std::size_t kWitnesses = 48;
 using coal::CollisionObject;
 using coal::Transform3s;
 
@@ -32,7 +35,9 @@ CheckerImpl::Work::Work(const CheckerImpl& c)
       hi(c.arm_shapes.size()),
       coarse(c.coarse_first.empty() ? 0 : c.coarse_first.back()),
       fine(c.fine_first.empty() ? 0 : c.fine_first.back()),
-      fine_placed(c.arm_shapes.size(), 0) {
+      fine_placed(c.arm_shapes.size(), 0),
+      witnesses(c.witnesses.size()),
+      witnesses_placed(c.arm_shapes.size(), 0) {
   for (const auto& shape : c.arm_shapes) {
     // The shapes' local boxes were computed once by the Checker: threads only read them.
     objects.push_back(std::make_unique<CollisionObject>(shape, false));
@@ -137,12 +142,20 @@ Checker::Checker(const std::string& model_text, const Shapes& arm, const Shapes&
                                          arm.vertices + 3 * first, vertex - first,
                                          arm.triangles + 3 * first_triangle,
                                          triangle - first_triangle));
+      for (const Vec3s& v : witnesses_of(arm.vertices + 3 * first, vertex - first,
+                                         arm.triangles + 3 * first_triangle,
+                                         triangle - first_triangle, kWitnesses))
+        c.witnesses.push_back(v);
     } else {
       c.arm_shapes.push_back(make_shape(arm.kinds[g], arm.params + 3 * g));
       c.arm_bounds.push_back(bound_of(arm.kinds[g], arm.params + 3 * g, nullptr));
       c.arm_spheres.push_back(spheres_of(arm.kinds[g], arm.params + 3 * g, nullptr, 0, nullptr, 0));
     }
 
+    c.witness_first.push_back(c.witnesses.size());
+    c.arm_solids.push_back(scene_shape(arm.kinds[g], arm.params + 3 * g,
+                                       coal::Matrix3s::Identity(), Vec3s::Zero(),
+                                       c.arm_bounds.back(), Vec3s::Zero(), Vec3s::Zero()));
     c.arm_meshes.push_back(arm.kinds[g] == SHAPE_MESH ? 1 : 0);
     c.arm_hulls.push_back(arm.kinds[g] == SHAPE_MESH ? hull_of(*c.arm_shapes.back()) : nullptr);
     c.arm_shapes.back()->computeLocalAABB();
@@ -152,6 +165,7 @@ Checker::Checker(const std::string& model_text, const Shapes& arm, const Shapes&
     c.arm_placements.push_back(placement(arm.placements + 12 * g));
     c.arm_joints.push_back(static_cast<pn::JointIndex>(arm.joints[g]));
   }
+  c.witness_first.insert(c.witness_first.begin(), 0);
   // Where shape g's balls start in a Work's arrays (the last entries: the totals).
   c.coarse_first.assign(arm.n + 1, 0);
   c.fine_first.assign(arm.n + 1, 0);

@@ -49,6 +49,12 @@ struct CheckerImpl {
   std::vector<::pinocchio::JointIndex> arm_joints;
   std::vector<Bound> arm_bounds;
   std::vector<SphereModel> arm_spheres;
+  // A mesh's witness vertices (spheres.hpp) in its frame: shape g's are
+  // [witness_first[g], witness_first[g + 1]); none for a primitive.
+  std::vector<Vec3s> witnesses;
+  std::vector<std::size_t> witness_first;
+  // Each arm primitive as the witness tests see it (its placement set per configuration).
+  std::vector<SceneShape> arm_solids;
   // Each arm shape's local box (coal's aabb_local, grown by 1e-9 m against rounding).
   std::vector<Vec3s> box_center, box_half;
   std::vector<std::size_t> coarse_first, fine_first;  // each shape's balls in Work's arrays
@@ -77,6 +83,8 @@ struct CheckerImpl {
     std::vector<Vec3s> lo, hi;             // boxes about the arm's shapes [m], base frame
     std::vector<Ball> coarse, fine;        // the arm's balls, placed (fine: when asked)
     std::vector<char> fine_placed;
+    std::vector<Vec3s> witnesses;  // placed, when asked
+    std::vector<char> witnesses_placed;
     std::vector<Candidate> candidates;
     Candidate last;  // the pair that collided last on this thread (arm < 0: none)
     explicit Work(const CheckerImpl& c);
@@ -93,6 +101,9 @@ struct CheckerImpl {
   // balls; with `objects`, coal's objects and their boxes too (the tree and clearance).
   void place(Work& w, const double* q, bool objects) const;
   const Ball* fine_of(Work& w, std::size_t g) const;
+  // Whether a witness vertex of mesh g lies deeper than kWitnessDepth beyond the margin
+  // inside the solid primitive s: a collision coal is sure to report.
+  bool witnessed(Work& w, std::size_t g, const SceneShape& s, double margin) const;
   bool all_finite(const double* q) const;
 
   // Whether coal finds the pair within the request's margin (queries.cpp).

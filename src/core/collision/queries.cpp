@@ -103,6 +103,7 @@ void CheckerImpl::place(Work& w, const double* q, bool objects) const {
   const Eigen::Map<const Eigen::VectorXd> values(q, model.nq);
   pn::forwardKinematics(model, w.data, values);
   std::fill(w.fine_placed.begin(), w.fine_placed.end(), 0);
+  std::fill(w.witnesses_placed.begin(), w.witnesses_placed.end(), 0);
   for (std::size_t g = 0; g < arm_shapes.size(); ++g) {
     const pn::SE3& joint = w.data.oMi[arm_joints[g]];
     const Transform3s& local = arm_placements[g];
@@ -142,6 +143,21 @@ const Ball* CheckerImpl::fine_of(Work& w, std::size_t g) const {
     w.fine_placed[g] = 1;
   }
   return fine;
+}
+
+bool CheckerImpl::witnessed(Work& w, std::size_t g, const SceneShape& s, double margin) const {
+  const std::size_t lo = witness_first[g], hi = witness_first[g + 1];
+  if (lo == hi || s.kind == SHAPE_MESH) return false;
+  if (!w.witnesses_placed[g]) {
+    const coal::Matrix3s& r = w.world[g].getRotation();
+    const Vec3s& t = w.world[g].getTranslation();
+    for (std::size_t k = lo; k < hi; ++k) w.witnesses[k] = r * witnesses[k] + t;
+    w.witnesses_placed[g] = 1;
+  }
+  const double limit = std::min(margin, 0.0) - kWitnessDepth;
+  for (std::size_t k = lo; k < hi; ++k)
+    if (signed_distance(s, w.witnesses[k]) < limit) return true;
+  return false;
 }
 
 bool CheckerImpl::all_finite(const double* q) const {
@@ -261,6 +277,7 @@ bool CheckerImpl::free_one(Work& w, const double* q, double margin, bool self,
         if (known == 0) continue;
         if (fine == nullptr) fine = fine_of(w, g);
         if (balls_apart(arm_spheres[g], coarse, fine, s, m)) continue;
+        if (witnessed(w, g, s, m)) return false;
         w.candidates.push_back(
             {static_cast<std::int32_t>(g), static_cast<std::int32_t>(k), arm_meshes[g], -1, outer});
       }
@@ -314,6 +331,13 @@ bool CheckerImpl::free_one(Work& w, const double* q, double margin, bool self,
           balls_apart(arm_spheres[a], &w.coarse[coarse_first[a]], fine_of(w, a), arm_spheres[b],
                       &w.coarse[coarse_first[b]], fine_of(w, b), m))
         continue;
+      if (prune == Prune::spheres && arm_meshes[a] + arm_meshes[b] == 1) {
+        const std::size_t mesh = arm_meshes[a] ? a : b, solid = arm_meshes[a] ? b : a;
+        SceneShape placed = arm_solids[solid];
+        placed.rotation = w.world[solid].getRotation();
+        placed.translation = w.world[solid].getTranslation();
+        if (witnessed(w, mesh, placed, m)) return false;
+      }
       w.candidates.push_back({static_cast<std::int32_t>(a), -1 - static_cast<std::int32_t>(b),
                               arm_meshes[a] + arm_meshes[b], static_cast<std::int32_t>(p), outer});
     }

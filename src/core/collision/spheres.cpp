@@ -240,6 +240,47 @@ double distance_below(const SceneShape& s, const Vec3s& point) {
   }
 }
 
+double signed_distance(const SceneShape& s, const Vec3s& point) {
+  const Vec3s x = s.rotation.transpose() * (point - s.translation);
+  switch (s.kind) {
+    case SHAPE_SPHERE:
+      return x.norm() - s.p[0];
+    case SHAPE_BOX: {
+      const Vec3s d = x.cwiseAbs() - 0.5 * Vec3s(s.p[0], s.p[1], s.p[2]);
+      return d.maxCoeff() > 0 ? d.cwiseMax(0.0).norm() : d.maxCoeff();
+    }
+    case SHAPE_CAPSULE: {
+      const double z = std::clamp(x[2], -0.5 * s.p[1], 0.5 * s.p[1]);
+      return (x - Vec3s(0, 0, z)).norm() - s.p[0];
+    }
+    case SHAPE_CYLINDER: {
+      const double radial = std::hypot(x[0], x[1]) - s.p[0];
+      const double axial = std::abs(x[2]) - 0.5 * s.p[1];
+      if (radial > 0 || axial > 0) return std::hypot(std::max(radial, 0.0), std::max(axial, 0.0));
+      return std::max(radial, axial);
+    }
+    default:
+      return std::numeric_limits<double>::infinity();
+  }
+}
+
+std::vector<Vec3s> witnesses_of(const double* vertices, std::size_t nv,
+                                const std::int32_t* triangles, std::size_t nt,
+                                std::size_t count) {
+  std::vector<char> used(nv, 0);
+  for (std::size_t k = 0; k < 3 * nt; ++k) used[static_cast<std::size_t>(triangles[k])] = 1;
+  std::vector<std::size_t> on;
+  for (std::size_t k = 0; k < nv; ++k)
+    if (used[k]) on.push_back(k);
+  std::vector<Vec3s> out;
+  const std::size_t step = std::max<std::size_t>(1, on.size() / count);
+  for (std::size_t i = 0; i < on.size() && out.size() < count; i += step) {
+    const std::size_t k = on[i];
+    out.emplace_back(vertices[3 * k], vertices[3 * k + 1], vertices[3 * k + 2]);
+  }
+  return out;
+}
+
 bool balls_apart(const SphereModel& m, const Ball* coarse, const Ball* fine,
                  const SceneShape& s, double margin) {
   const double limit = margin + kBallSlack;

@@ -63,6 +63,20 @@ SceneShape scene_shape(std::int32_t kind, const double* p, const coal::Matrix3s&
 // A lower bound [m] on the distance from `point` (base frame) to the shape; <= 0 inside.
 double distance_below(const SceneShape& s, const Vec3s& point);
 
+// The signed distance [m] from `point` (base frame) to a primitive (negative inside, exact
+// to rounding); +inf for a mesh (no proof from it).
+double signed_distance(const SceneShape& s, const Vec3s& point);
+
+// [m] how deep a mesh vertex must lie inside a solid primitive to prove a collision without
+// coal: far beyond GJK's tolerance (1e-6 m), so that coal's test of the vertex's triangles
+// against the primitive is sure to report it.
+inline constexpr double kWitnessDepth = 1e-4;
+
+// Up to `count` vertices of a mesh (those on its triangles, evenly through the list): the
+// witnesses a collision is proven by when one lies deep inside a solid primitive.
+std::vector<Vec3s> witnesses_of(const double* vertices, std::size_t nv,
+                                const std::int32_t* triangles, std::size_t nt, std::size_t count);
+
 // The model placed: `coarse`, `fine` receive the balls in the base frame.
 inline void place_balls(const std::vector<Ball>& local, const coal::Matrix3s& rotation,
                         const Vec3s& translation, Ball* out) {
