@@ -10,6 +10,12 @@
   (Pinocchio's ``addGeometryObject`` is quadratic in the object count: 10^4
   objects take over ten minutes to add), their results checked for consistency
   and against the nearest point of the cloud instead.
+* ``CollisionFreeSpheres``: ``free`` with the sphere models (spheres.cpp) against the
+  checker before them (``PRUNE_CAPSULES``: the AABB tree and capsule bounds only) in
+  the same run, batched and one configuration at a time, on the Panda scene
+  (tests/panda_scene.py: example-robot-data's Panda with its meshes and SRDF, a
+  table, a 7-box shelf, 6 stems, 6 fruit) and the cucumber arm among a plant row;
+  and the fixed cost of a one-configuration call beyond its check.
 * ``CollisionClearance``: batched ``clearance`` against ``computeDistances``.
 * ``Planning``: ``plan_path`` against OMPL's RRTConnect (the ``bench`` extra,
   with a Python validity checker calling the same checker one state at a time)
@@ -31,8 +37,10 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 from tests.collision_oracle import geometry_model
+from tests.panda_scene import panda_checker
 
 import cukekin as ck
+from cukekin._col_core import PRUNE_CAPSULES
 
 from ._timing import median_seconds
 from .bench_any_urdf import _urdf_path
@@ -59,7 +67,9 @@ def _scene(name: str) -> ck.Scene:
 
 
 def _checker(scene: str) -> ck.CollisionChecker:
-    """The cucumber arm among the scene, or the UR5 with its meshes before a plant row."""
+    """The cucumber arm among the scene, the Panda scene, or the UR5 before a plant row."""
+    if scene == "panda":
+        return panda_checker()
     if scene != "ur5+row":
         return ck.CollisionChecker(ck.CucumberArm(), _scene(scene))
     urdf = _urdf_path("ur5")
@@ -120,13 +130,18 @@ def _one_thread_cpu_seconds(call: Callable[[], object], repeat: int = 5) -> floa
     return float(np.median(times))
 
 
-BASELINE = {"row": 400, "row+1e3": 40, "ur5+row": 200}  # configurations of the Python loop
+BASELINE = {
+    "row": 400,
+    "row+1e3": 40,
+    "ur5+row": 200,
+    "panda": 100,
+}  # configurations of the Python loop
 
 
 class CollisionFree:
     """Batched free() against a Python loop over pinocchio.computeCollisions."""
 
-    params = ["row", "row+1e3", "row+1e4", "cloud1e5", "ur5+row"]
+    params = ["row", "row+1e3", "row+1e4", "cloud1e5", "ur5+row", "panda"]
     param_names = ["scene"]
 
     def setup(self, scene: str) -> None:
@@ -200,6 +215,104 @@ class CollisionFree:
         nearest = np.array([np.linalg.norm(points - tip, axis=1).min() for tip in tips])
         if not (clearance <= nearest + 1e-9).all():  # the tool point is on the arm
             raise AssertionError(f"{scene}: clearance above the tool point's distance")
+
+
+SINGLE = 2000  # configurations checked one call each
+
+
+def _before_single(checker: ck.CollisionChecker, row: np.ndarray) -> bool:
+    """One configuration as free() checked it before the fast path and the spheres.
+
+    Validation, a batch of one through the thread pool, the capsule-and-tree pruning.
+    """
+    flat, _ = checker._batch(row)
+    return bool(checker._free(flat, checker.margin, PRUNE_CAPSULES)[0])
+
+
+class CollisionFreeSpheres:
+    """free() with the sphere models against the checker before them, in the same run."""
+
+    params = ["panda", "row"]
+    param_names = ["scene"]
+
+    def setup(self, scene: str) -> None:
+        self.checker = _checker(scene)
+        self.q = _configs(self.checker.arm, BATCH, 0)
+        self.rows = list(self.q[:SINGLE])
+        free = self.checker.free(self.q)
+        self.x = self.q[int(np.argmax(free))]  # a free configuration: every pair tested
+        self.repeated = np.repeat(self.x[None], BATCH, axis=0)
+
+    def time_free_batch(self, scene: str) -> None:
+        self.checker.free(self.q)
+
+    def time_free_single(self, scene: str) -> None:
+        for row in self.rows:
+            self.checker.free(row)
+
+    def track_batch_checks_per_second(self, scene: str) -> float:
+        return BATCH / median_seconds(lambda: self.checker.free(self.q))
+
+    track_batch_checks_per_second.unit = "checks/s"  # type: ignore[attr-defined]
+
+    def track_batch_checks_per_second_before(self, scene: str) -> float:
+        checker = self.checker
+        return BATCH / median_seconds(lambda: checker._free(self.q, checker.margin, PRUNE_CAPSULES))
+
+    track_batch_checks_per_second_before.unit = "checks/s"  # type: ignore[attr-defined]
+
+    def track_single_checks_per_second(self, scene: str) -> float:
+        free = self.checker.free
+        return SINGLE / median_seconds(lambda: [free(row) for row in self.rows], repeat=3)
+
+    track_single_checks_per_second.unit = "checks/s"  # type: ignore[attr-defined]
+
+    def track_single_checks_per_second_before(self, scene: str) -> float:
+        checker = self.checker
+        return SINGLE / median_seconds(
+            lambda: [_before_single(checker, row) for row in self.rows], repeat=3
+        )
+
+    track_single_checks_per_second_before.unit = "checks/s"  # type: ignore[attr-defined]
+
+    def track_single_fixed_cost_us(self, scene: str) -> float:
+        """A one-configuration call less its check (the same row in a batch) [us], CPU time.
+
+        Both on one thread, in CPU time (steadier than wall time on a loaded machine).
+        """
+        free, x = self.checker.free, self.x
+        single = _one_thread_cpu_seconds(lambda: [free(x) for _ in range(SINGLE)]) / SINGLE
+        check = _one_thread_cpu_seconds(lambda: free(self.repeated)) / BATCH
+        return 1e6 * (single - check)
+
+    track_single_fixed_cost_us.unit = "us"  # type: ignore[attr-defined]
+
+    def track_single_fixed_cost_us_before(self, scene: str) -> float:
+        checker, x = self.checker, self.x
+        single = (
+            _one_thread_cpu_seconds(lambda: [_before_single(checker, x) for _ in range(SINGLE)])
+            / SINGLE
+        )
+        check = (
+            _one_thread_cpu_seconds(
+                lambda: checker._free(self.repeated, checker.margin, PRUNE_CAPSULES)
+            )
+            / BATCH
+        )
+        return 1e6 * (single - check)
+
+    track_single_fixed_cost_us_before.unit = "us"  # type: ignore[attr-defined]
+
+    def teardown(self, scene: str) -> None:
+        checker = self.checker
+        ours = np.array([bool(checker.free(row)) for row in self.rows])
+        before = checker._free(self.q[:SINGLE], checker.margin, PRUNE_CAPSULES)
+        if not (
+            np.array_equal(ours, before) and np.array_equal(checker.free(self.q[:SINGLE]), ours)
+        ):
+            raise AssertionError(
+                f"{scene}: the sphere-pruned free() disagrees with the checker before"
+            )
 
 
 class CollisionClearance:
