@@ -250,3 +250,14 @@ def test_the_core_refuses_bad_prune_and_coordinates() -> None:
     assert core.free1(np.zeros(core.nq + 1), 0.0, True) is None
     assert core.free1("text", 0.0, True) is None
     assert core.free1(None, 0.0, True) is None
+
+
+def test_per_shape_margins_prune_to_the_same_answers() -> None:
+    # free_extra (the path checks' sweep margins) with one extra margin everywhere is free
+    # at the larger margin, which coal on every pair decides.
+    checker = _panda()
+    q = _configs(checker, 1500, seed=7)
+    width = len(checker.shapes) + len(checker.self_pairs)
+    for extra in (0.0, 0.01, 0.05):
+        grown = checker._free_extra(q, np.full((len(q), width), extra))
+        assert np.array_equal(grown, checker._free(q, checker.margin + extra, PRUNE_NONE))
