@@ -3,7 +3,7 @@
 ``SelfCollisionPairs`` times ``self_collision_pairs`` (10,000 samples, seed 0) on the Panda and
 the UR5 of example-robot-data (their collision meshes), and in the same run the direct way:
 a Python loop over ``pinocchio.computeCollisions`` on every candidate pair of every sample
-(``CollisionChecker.geometry_model()`` of an empty scene). The teardown checks that both find
+(``tests.collision_oracle.geometry_model`` of an empty scene). The teardown checks that both find
 the same "Never" pairs.
 """
 
@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 import pinocchio as pin
+from tests.collision_oracle import geometry_model
 
 import cukekin as ck
 from cukekin.collision._self_pairs import _sample
@@ -26,7 +27,7 @@ SAMPLES = 10_000
 def _loop_never(arm: ck.Arm, found: ck.SelfCollisionPairs) -> set[frozenset[str]]:
     """The pairs neither "Adjacent", "Default" nor "Always" that no sample has in collision."""
     checker = ck.CollisionChecker(arm, ck.Scene(), package_dirs=[ck.example_robot_data_folder()])
-    geometry = checker.geometry_model()
+    geometry = geometry_model(checker)
     data, geometry_data = arm.model.createData(), pin.GeometryData(geometry)
     shapes = checker.shapes
     links = [

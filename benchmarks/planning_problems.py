@@ -12,7 +12,7 @@
   10 cm before a fruit; the row's seed picks the set.
 * :class:`ExactChecker`: Pinocchio + coal on the arm's own meshes (built from the
   URDF and SRDF, not from cukekin's checker; for the cucumber arm, whose shapes
-  only cukekin makes, on ``CollisionChecker.geometry_model()``), used to check
+  only cukekin makes, on ``tests.collision_oracle.geometry_model``), used to check
   every returned path every 0.005 rad (:meth:`ExactChecker.path_free`).
 
 Arm.locked does not exist yet (issue 33 item 4): the Panda's fingers are held by
@@ -37,6 +37,7 @@ from pathlib import Path
 import coal
 import numpy as np
 import pinocchio as pin
+from tests.collision_oracle import geometry_model
 
 import cukekin as ck
 
@@ -209,10 +210,10 @@ class ExactChecker:
     def from_checker(cls, checker: ck.CollisionChecker) -> ExactChecker:
         """On the arm's shapes of the checker (an arm whose shapes only cukekin makes).
 
-        The arm's shapes and self pairs come from ``geometry_model()``; its
+        The arm's shapes and self pairs come from ``tests.collision_oracle.geometry_model``; its
         obstacles are left out and added again from the scene's records.
         """
-        source = checker.geometry_model()
+        source = geometry_model(checker)
         keep = [k for k, o in enumerate(source.geometryObjects) if not o.name.startswith("scene/")]
         index = {old: new for new, old in enumerate(keep)}
         geometry = pin.GeometryModel()

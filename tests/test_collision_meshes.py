@@ -19,6 +19,7 @@ import pytest
 
 import cukekin as ck
 from cukekin.collision._meshes import MAX_MESH_BYTES
+from tests.collision_oracle import geometry_model
 from tests.robots import PANDA_URDF, UR5_URDF, robot_arm, robot_file
 
 NO_GRIPPER = ck.EndEffector(())
@@ -55,7 +56,7 @@ def _reference(
         model, str(urdf), pin.GeometryType.COLLISION, package_dirs=[str(_share())]
     )
     assert [o.name for o in geometry.geometryObjects] == [s.name for s in checker.shapes]
-    ours = checker.geometry_model()
+    ours = geometry_model(checker)
     links = geometry.ngeoms
     for k in range(links, ours.ngeoms):  # the scene's shapes, as the checker built them
         geometry.addGeometryObject(ours.geometryObjects[k])
@@ -292,7 +293,7 @@ def test_mimic_fingers_follow_their_primary() -> None:
     assert reads[follower][3:] == (1.0, 0.0)  # multiplier 1, offset 0
     q = np.random.default_rng(5).uniform(arm.lower, arm.upper, (40, arm.n))
     # Pinocchio's own distances and collisions on the same mimic model (a Python loop).
-    geometry = checker.geometry_model()
+    geometry = geometry_model(checker)
     data, gdata = arm.model.createData(), pin.GeometryData(geometry)
     for request in gdata.distanceRequests:
         request.gjk_tolerance = checker.gjk_tolerance

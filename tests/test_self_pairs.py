@@ -17,6 +17,7 @@ import pytest
 import cukekin as ck
 from cukekin.collision._self_pairs import _sample
 from cukekin.collision._srdf import disabled_pairs
+from tests.collision_oracle import geometry_model
 
 from .robots import robot_arm, robot_file
 
@@ -41,7 +42,7 @@ class _Hits:
     def __init__(self, arm: ck.Arm) -> None:
         checker = ck.CollisionChecker(arm, ck.Scene(), package_dirs=[_share()])
         self.arm, self.shapes = arm, checker.shapes
-        self.geometry = checker.geometry_model()
+        self.geometry = geometry_model(checker)
         self.data, self.geometry_data = arm.model.createData(), pin.GeometryData(self.geometry)
 
     def __call__(self, q: np.ndarray) -> set[frozenset[str]]:
@@ -230,3 +231,20 @@ def test_results_check_themselves() -> None:
         ck.SelfCollisionPairs("", (pair,), (), 1, 0)
     odd = ck.SelfCollisionPairs('r"<&>', (ck.DisabledPair("a&<", 'b"', "Never"),), (), 1, 0)
     assert disabled_pairs(odd.to_srdf()) == {frozenset(("a&<", 'b"'))}  # escaped, read back
+
+
+@pytest.mark.parametrize("robot", ["panda", "ur5"])
+def test_the_compiled_per_pair_test_equals_pinocchio_pair_by_pair(robot: str) -> None:
+    arm = robot_arm(robot)
+    checker = ck.CollisionChecker(arm, ck.Scene(), package_dirs=[_share()])
+    geometry = geometry_model(checker)
+    data, geometry_data = arm.model.createData(), pin.GeometryData(geometry)
+    q = _sample(arm, 300, np.random.default_rng(7))
+    flags = np.empty((q.shape[0], checker._core.pair_count), dtype=np.uint8)
+    checker._core.self_hits(q, flags)
+    assert len(geometry.collisionPairs) == checker._core.pair_count
+    assert 0 < flags.sum() < flags.size  # some pairs touch, most do not: the test can fail
+    for row, values in enumerate(q):
+        pin.computeCollisions(arm.model, data, geometry, geometry_data, values, False)
+        expected = [r.isCollision() for r in geometry_data.collisionResults]
+        assert flags[row].astype(bool).tolist() == expected

@@ -15,6 +15,7 @@ import pinocchio as pin
 import pytest
 
 import cukekin as ck
+from tests.collision_oracle import geometry_model
 
 from .robots import UR5_URDF, dense, robot_arm, robot_file
 
@@ -46,7 +47,7 @@ def _independent(checker: ck.CollisionChecker, srdf: str) -> tuple[Any, Any]:
     links = len(geometry.geometryObjects)
     geometry.addAllCollisionPairs()  # every link pair, then the SRDF's (adjacent ones too) out
     pin.removeCollisionPairsFromXML(arm.model, geometry, srdf, False)
-    ours = checker.geometry_model()
+    ours = geometry_model(checker)
     for obj in ours.geometryObjects:
         if obj.name.startswith("scene/"):
             k = geometry.addGeometryObject(obj)

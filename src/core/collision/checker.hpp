@@ -49,6 +49,12 @@ struct Shapes {           // n shapes, row-major
 
 struct CheckerImpl;
 
+// How free() prunes before coal's exact test of a pair (every choice gives coal's answer):
+// spheres: boxes, capsule bounds and the sphere models (spheres.hpp); capsules: the AABB
+// tree and capsule bounds only (the checker before the sphere models); none: coal on every
+// pair (the reference the tests compare with).
+enum class Prune : std::int32_t { spheres = 0, capsules = 1, none = 2 };
+
 // Thrown by the constructor when its Cancel said stop.
 struct Cancelled {};
 
@@ -78,11 +84,21 @@ class Checker {
   // end <= scene_count, checked by the binding): the obstacle the gripper may touch.
   void free(const double* q, std::size_t n, double margin, bool self, std::uint8_t* out,
             Cancel* cancel = nullptr, const double* extra = nullptr,
-            const std::int32_t* skip = nullptr) const;
+            const std::int32_t* skip = nullptr, Prune prune = Prune::spheres) const;
+  // The sphere model of arm shape g (spheres.hpp): balls as rows (x, y, z, radius) [m] in
+  // the shape's frame, coarse then fine, and the fine balls' groups ([first[i], first[i+1])
+  // under coarse ball i).
+  std::vector<double> balls(std::size_t g, bool fine) const;
+  std::vector<std::uint32_t> ball_groups(std::size_t g) const;
   std::size_t pair_count() const;
-  // free for one configuration, on the calling thread (no thread count read, no threads
-  // started): the planner's call, a few microseconds each.
+  // free for one configuration (nq values), on the calling thread (no thread count read, no
+  // threads started, no cancel: ~1 us to ~1 ms): the planner's call and free(q) of one q.
+  // extra (nullptr: none): the arm_count + pair_count margins of free's rows.
   bool free_one(const double* q, double margin, bool self, const double* extra = nullptr) const;
+  // out[i * pair_count + p] = 1 when self pair p of configuration i (n x nq) is in contact:
+  // coal's exact check of the two shapes, no margin, nothing pruned (the per-pair answers
+  // that sampling self-collision pairs needs; free stops at the first).
+  void self_hits(const double* q, std::size_t n, std::uint8_t* out, Cancel* cancel = nullptr) const;
   // distance[i]: the smallest signed distance [m] over the scene pairs (and self pairs);
   // arm[i], other[i]: the pair (other >= 0: a scene shape; other < 0: arm shape -1 - other);
   // +inf and -1, -1 when there is no pair at all.

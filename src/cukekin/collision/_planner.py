@@ -193,7 +193,6 @@ def _weights(checker: CollisionChecker) -> FloatArray:
     return np.ascontiguousarray(np.vstack([shapes, pairs]), dtype=np.float64)
 
 
-
 def _blocking_pair(
     checker: CollisionChecker, refused: FloatArray, deadline: float
 ) -> tuple[tuple[str, str] | None, str]:

@@ -16,9 +16,9 @@ MoveIt finds these by sampling; :func:`self_collision_pairs` does the same:
    configurations (uniform inside the limits; a joint without limits over
    [-pi, pi]; seeded).
 
-The first ``min(samples, 1000)`` samples are checked pair by pair, by
-Pinocchio's ``computeCollisions`` on the same shapes (the compiled checker
-reports a configuration, not its pairs): that decides "Always" and finds the
+The first ``min(samples, 1000)`` samples are checked pair by pair, by the
+compiled checker's exact test of each self pair (coal on the two shapes, no
+margin, nothing pruned): that decides "Always" and finds the
 pairs that touch often. The compiled checker's batched
 :meth:`CollisionChecker.free` then checks every sample against the pairs still
 undecided only (every other pair left out through the SRDF text they make, read
@@ -210,25 +210,23 @@ def _sample(arm: Arm, count: int, rng: np.random.Generator) -> FloatArray:
 
 
 class _PairTester:
-    """Pinocchio's ``computeCollisions`` over the checker's shapes, one link pair at a time."""
+    """The compiled checker's exact contact test of its self pairs, one link pair a column."""
 
     def __init__(self, checker: CollisionChecker, pairs: list[tuple[str, str]]) -> None:
         shapes = checker.shapes
-        geometry = checker.geometry_model()  # an empty scene: only the self pairs
-        geometry.removeAllCollisionPairs()
-        self._links: list[tuple[str, str]] = []
         wanted = {frozenset(p): p for p in pairs}
-        for a, b in checker._pairs:
+        index: list[int] = []
+        links: list[tuple[str, str]] = []
+        for k, (a, b) in enumerate(checker._pairs):
             key = frozenset((shapes[a].link, shapes[b].link))
             if key in wanted:
-                geometry.addCollisionPair(pin.CollisionPair(a, b))
-                self._links.append(wanted[key])
-        self._order = list(dict.fromkeys(self._links))
-        self._column = np.array([self._order.index(p) for p in self._links], dtype=np.int64)
-        self._model = checker.arm.model
-        self._data = self._model.createData()
-        self._geometry = geometry
-        self._geometry_data = pin.GeometryData(geometry)
+                index.append(k)
+                links.append(wanted[key])
+        self._order = list(dict.fromkeys(links))
+        self._index = np.array(index, dtype=np.int64)
+        self._column = np.array([self._order.index(p) for p in links], dtype=np.int64)
+        self._core = checker._core
+        self._count = int(self._core.pair_count)
 
     @property
     def order(self) -> list[tuple[str, str]]:
@@ -237,15 +235,11 @@ class _PairTester:
 
     def hits(self, q: FloatArray) -> BoolArray:
         """Whether each link pair collides in each configuration, shape ``(B, pairs)``."""
+        flags = np.empty((q.shape[0], self._count), dtype=np.uint8)
+        self._core.self_hits(np.ascontiguousarray(q, dtype=np.float64), flags)
+        rows, cols = np.nonzero(flags[:, self._index])
         out = np.zeros((q.shape[0], len(self._order)), dtype=bool)
-        results = self._geometry_data.collisionResults
-        for row, values in enumerate(q):
-            pin.computeCollisions(
-                self._model, self._data, self._geometry, self._geometry_data, values, False
-            )
-            colliding = np.array([r.isCollision() for r in results], dtype=bool)
-            if colliding.any():
-                out[row, self._column[colliding]] = True
+        out[rows, self._column[cols]] = True
         return out
 
 
