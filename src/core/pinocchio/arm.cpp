@@ -276,6 +276,246 @@ Status solve_one(Task& task, const IKOptions& opt, const VectorXd& seed_q, std::
   return OUT_OF_REACH;
 }
 
+// The IK of a frame carried by a chain of the chain kernels (chain.hpp) whose joints all
+// have one coordinate (revolute with limits or prismatic: q + dq is the integration), with
+// no equality rows: the same Levenberg-Marquardt as solve_one, on the chain's columns only
+// (the others are zero in J, so their step is zero there too), in storage of the chain's
+// size: one chain_point per evaluation instead of Pinocchio's frame Jacobian over the
+// whole model, a Cholesky of the small system instead of a dynamic LDLT, and the sizes
+// of the common arms (6 and 7 joints) fixed at compile time, so that Eigen unrolls them.
+bool chain_ik_fits(const Chain* chain, const IKOptions& opt) {
+  if (chain == nullptr || opt.eq_rows != 0 || chain->joints.empty() ||
+      chain->joints.size() > kChainPointJoints)
+    return false;
+  for (const ChainJoint& j : chain->joints)
+    if (j.motion >= Motion::kUnboundedX && j.motion <= Motion::kUnboundedAxis) return false;
+  return true;
+}
+
+// log3(r) and its angle, for a rotation r (r_goal^T R of two rotations). Pinocchio's log3
+// evaluates every case (three near-pi candidates, acos, sin) to stay branch-free for its
+// code generators; here the common case costs one atan2, and an angle within 1e-4 of pi
+// takes Pinocchio's own. r is first re-orthonormalised, as Pinocchio does.
+Vector3d rotation_log(const Matrix3d& r, double& theta) {
+  Matrix3d m;
+  m.col(0) = r.col(0) / r.col(0).norm();
+  m.col(1) = r.col(1) / r.col(1).norm();
+  m.col(2) = m.col(0).cross(m.col(1));
+  m.col(0) = m.col(1).cross(m.col(2));
+  const double cos_value = 0.5 * (m.trace() - 1.0);
+  if (!(cos_value > -1.0 + 1e-8)) return pn::log3(r, theta);  // near pi (or not finite)
+  // sin(theta) axis = the antisymmetric part of m.
+  const Vector3d a(0.5 * (m(2, 1) - m(1, 2)), 0.5 * (m(0, 2) - m(2, 0)), 0.5 * (m(1, 0) - m(0, 1)));
+  const double a2 = a.squaredNorm();
+  const double sin_value = std::sqrt(a2);
+  theta = std::atan2(sin_value, cos_value);
+  // theta / sin(theta): its series near 0, where the quotient loses its digits.
+  const double scale = a2 < 1e-8 ? 1.0 + a2 / 6.0 + a2 * a2 * (3.0 / 40.0) : theta / sin_value;
+  return scale * a;
+}
+
+constexpr int kChainDof = static_cast<int>(kChainPointJoints);
+
+template <int N>
+struct ChainSolver {
+  using Matrix = Eigen::Matrix<double, N, N, 0, N == Eigen::Dynamic ? kChainDof : N,
+                               N == Eigen::Dynamic ? kChainDof : N>;
+  using Vector = Eigen::Matrix<double, N, 1, 0, N == Eigen::Dynamic ? kChainDof : N, 1>;
+  using Jacobian = Eigen::Matrix<double, 6, N, 0, 6, N == Eigen::Dynamic ? kChainDof : N>;
+
+  const Chain& chain;
+  bool pose;
+  Vector3d p_goal;
+  Matrix3d r_goal;
+  Vector6 sqrt_w;
+  double columns[6 * kChainPointJoints];
+
+  // As Task::evaluate: the weighted error (6) and Jacobian (6 x joints) at q (nq values).
+  double evaluate(const VectorXd& q, Vector6& err, Jacobian& jac) {
+    Eigen::Matrix<double, 3, 3, Eigen::RowMajor> rot;
+    Vector3d p;
+    chain_point(chain, q.data(), rot.data(), p.data(), columns);
+    const Eigen::Map<const Jacobian> cols(columns, 6, jac.cols());
+    err.head<3>() = p - p_goal;
+    jac.template topRows<3>() = cols.template topRows<3>();
+    if (pose) {
+      const Matrix3d rotation = rot;
+      double theta;
+      const Vector3d log = rotation_log(r_goal.transpose() * rotation, theta);
+      Matrix3d jlog;
+      pn::Jlog3(theta, log, jlog);
+      err.tail<3>() = log;
+      jac.template bottomRows<3>().noalias() =
+          (jlog * rotation.transpose()) * cols.template bottomRows<3>();
+    } else {
+      err.tail<3>().setZero();
+      jac.template bottomRows<3>().setZero();
+    }
+    err.array() *= sqrt_w.array();
+    jac = sqrt_w.asDiagonal() * jac;
+    return err.squaredNorm();
+  }
+
+  // step = -h^-1 g by Cholesky (h is J^T J plus a positive damping: positive definite),
+  // or Eigen's LDLT of h where rounding leaves a pivot that is not positive.
+  static void solve(const Matrix& h, const Vector& g, Vector& step) {
+    const Index n = h.rows();
+    Matrix l = h;
+    for (Index j = 0; j < n; ++j) {
+      double d = l(j, j);
+      for (Index k = 0; k < j; ++k) d -= l(j, k) * l(j, k);
+      if (!(d > 0.0)) {
+        step = -Eigen::LDLT<Matrix>(h).solve(g);
+        return;
+      }
+      d = std::sqrt(d);
+      l(j, j) = d;
+      for (Index i = j + 1; i < n; ++i) {
+        double v = l(i, j);
+        for (Index k = 0; k < j; ++k) v -= l(i, k) * l(j, k);
+        l(i, j) = v / d;
+      }
+    }
+    for (Index i = 0; i < n; ++i) {  // L y = g, then L^T x = y; step = -x
+      double v = g[i];
+      for (Index k = 0; k < i; ++k) v -= l(i, k) * step[k];
+      step[i] = v / l(i, i);
+    }
+    for (Index i = n - 1; i >= 0; --i) {
+      double v = step[i];
+      for (Index k = i + 1; k < n; ++k) v -= l(k, i) * step[k];
+      step[i] = v / l(i, i);
+    }
+    step = -step;
+  }
+
+  Status run(const ModelImpl& impl, const IKOptions& opt, const VectorXd& seed_q,
+             std::uint64_t row_seed, VectorXd& q_best, double& best_norm,
+             std::int32_t& iterations, std::int32_t& attempts) {
+    const pn::Model& model = impl.model;
+    const Index nv = model.nv;
+    const Index n = static_cast<Index>(chain.joints.size());
+    Index iq[kChainPointJoints];
+    bool limited[kChainPointJoints];
+    for (Index k = 0; k < n; ++k) {
+      iq[k] = static_cast<Index>(chain.joints[static_cast<std::size_t>(k)].iq);
+      limited[k] = impl.bounded[static_cast<std::size_t>(iq[k])] != 0;
+    }
+    SplitMix rng{row_seed};
+    Vector6 err, err_trial;
+    Jacobian jac(6, n), jac_trial(6, n);
+    Matrix hessian(n, n);
+    Vector gradient(n), step(n);
+    VectorXd q(model.nq), q_trial(model.nq), tangent(nv);
+    const double tol2 = opt.tolerance * opt.tolerance;
+    double best = std::numeric_limits<double>::infinity();
+    iterations = 0;
+    attempts = 0;
+    for (int attempt = 0; attempt <= opt.restarts; ++attempt) {
+      ++attempts;
+      if (attempt == 0) {
+        q = seed_q;
+      } else {  // the same starts as solve_one's
+        for (Index i = 0; i < nv; ++i) tangent[i] = (2.0 * rng.uniform() - 1.0) * M_PI;
+        pn::integrate(model, impl.neutral, tangent, q);
+        for (Index i = 0; i < model.nq; ++i)
+          if (impl.bounded[static_cast<std::size_t>(i)])
+            q[i] = impl.lower[i] + rng.uniform() * (impl.upper[i] - impl.lower[i]);
+      }
+      impl.clamp(q);
+      q_trial = q;
+      double cost = evaluate(q, err, jac);
+      double mu = kMuStart;
+      int stalls = 0;
+      for (int it = 0; it < opt.max_iterations && cost > tol2 && std::isfinite(cost); ++it) {
+        if ((it & 63) == 63 && cancel_requested(opt.cancel)) break;
+        ++iterations;
+        hessian.noalias() = jac.transpose() * jac;
+        gradient.noalias() = jac.transpose() * err;
+        hessian.diagonal().array() += opt.damping + mu * cost;
+        solve(hessian, gradient, step);
+        bool held = false;  // solve_one's active set
+        for (Index k = 0; k < n; ++k) {
+          if (!limited[k]) continue;
+          const double qk = q[iq[k]];
+          if ((qk <= impl.lower[iq[k]] && step[k] < 0.0) || (qk >= impl.upper[iq[k]] && step[k] > 0.0)) {
+            hessian.row(k).setZero();
+            hessian.col(k).setZero();
+            hessian(k, k) = 1.0;
+            gradient[k] = 0.0;
+            held = true;
+          }
+        }
+        if (held) solve(hessian, gradient, step);
+        for (Index k = 0; k < n; ++k) {  // q + step, clamped: the joints' own integration
+          double v = q[iq[k]] + step[k];
+          if (limited[k]) v = std::min(impl.upper[iq[k]], std::max(impl.lower[iq[k]], v));
+          q_trial[iq[k]] = v;
+        }
+        const double trial = evaluate(q_trial, err_trial, jac_trial);
+        if (trial < cost) {
+          stalls = (trial > kStallRatio * cost && cost > kStallFloor) ? stalls + 1 : 0;
+          q.swap(q_trial);
+          err = err_trial;
+          jac = jac_trial;
+          cost = trial;
+          mu = std::max(mu * 0.1, 1e-8);
+          for (Index k = 0; k < n; ++k) q_trial[iq[k]] = q[iq[k]];
+          if (stalls >= kStallSteps) break;
+        } else {
+          mu *= 10.0;
+          if (mu > 1e8) break;
+        }
+      }
+      if (attempt == 0 || cost < best) {
+        best = cost;
+        q_best = q;
+      }
+      if (best <= tol2 || cancel_requested(opt.cancel)) break;
+    }
+    best_norm = std::sqrt(best);
+    if (best <= tol2) return OK;
+    for (Index i = 0; i < model.nq; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (impl.bounded[k] && (q_best[i] <= impl.lower[i] || q_best[i] >= impl.upper[i]))
+        return JOINT_LIMIT;
+    }
+    return OUT_OF_REACH;
+  }
+};
+
+// One thread's chain solver, of the chain's size.
+class ChainIK {
+ public:
+  ChainIK(const Chain& chain, const IKOptions& opt, const Vector6& sqrt_w) {
+    const std::size_t n = chain.joints.size();
+    if (n == 6)
+      six_.reset(new ChainSolver<6>{chain, opt.pose, Vector3d::Zero(), Matrix3d::Identity(), sqrt_w, {}});
+    else if (n == 7)
+      seven_.reset(new ChainSolver<7>{chain, opt.pose, Vector3d::Zero(), Matrix3d::Identity(), sqrt_w, {}});
+    else
+      any_.reset(new ChainSolver<Eigen::Dynamic>{chain, opt.pose, Vector3d::Zero(),
+                                                 Matrix3d::Identity(), sqrt_w, {}});
+  }
+
+  Status solve(const Vector3d& p_goal, const Matrix3d& r_goal, const ModelImpl& impl,
+               const IKOptions& opt, const VectorXd& seed_q, std::uint64_t row_seed,
+               VectorXd& q_best, double& best_norm, std::int32_t& iterations,
+               std::int32_t& attempts) {
+    const auto run = [&](auto& solver) {
+      solver.p_goal = p_goal;
+      solver.r_goal = r_goal;
+      return solver.run(impl, opt, seed_q, row_seed, q_best, best_norm, iterations, attempts);
+    };
+    return six_ ? run(*six_) : seven_ ? run(*seven_) : run(*any_);
+  }
+
+ private:
+  std::unique_ptr<ChainSolver<6>> six_;
+  std::unique_ptr<ChainSolver<7>> seven_;
+  std::unique_ptr<ChainSolver<Eigen::Dynamic>> any_;
+};
+
 // The frame's placement from the joints that carry it only (a hand's fingers, a second
 // arm cost nothing), by the step of Pinocchio's forwardKinematics, inlined here.
 const pn::SE3& frame_placement(const pn::Model& model, pn::Data& data, pn::FrameIndex frame,
@@ -355,12 +595,16 @@ void Model::ik(std::size_t frame, const double* targets, std::size_t n, const do
   const auto nq = static_cast<std::size_t>(impl.model.nq);
   const std::size_t width = options.pose ? 16 : 3;
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  const Chain* chain = impl.chain(frame);
+  const bool on_chain = chain_ik_fits(chain, options);
   parallel_for(n, kGrainIK, [&](std::size_t lo, std::size_t hi) {
     pn::Data& data = thread_data(impl);
     Task task{impl, data, frame, options.pose, Vector3d::Zero(), Matrix3d::Identity(),
               Vector6::Zero(), Matrix6x::Zero(6, impl.model.nv), options.eq_a, options.eq_b,
               options.eq_rows};
     for (int k = 0; k < 6; ++k) task.sqrt_w[k] = std::sqrt(options.weights[static_cast<std::size_t>(k)]);
+    std::unique_ptr<ChainIK> fast;
+    if (on_chain) fast = std::make_unique<ChainIK>(*chain, options, task.sqrt_w);
     // A position target has no rotation rows (Task::evaluate zeroes them): no weights to clear.
     VectorXd seed_q(static_cast<Index>(nq)), q_best(static_cast<Index>(nq));
     for (std::size_t i = lo; i < hi; ++i) {
@@ -393,8 +637,12 @@ void Model::ik(std::size_t frame, const double* targets, std::size_t n, const do
       // Each row's random starts depend on (seed, the target's bits) only: the same with any
       // thread count, and the same for a target alone or anywhere in a batch.
       double norm = nan;
-      const Status code = solve_one(task, options, seed_q, target_seed(options.seed, t, width), q_best, norm,
-                                     iterations_out[i], attempts_out[i]);
+      const std::uint64_t row_seed = target_seed(options.seed, t, width);
+      const Status code =
+          fast ? fast->solve(task.p_goal, task.r_goal, impl, options, seed_q, row_seed, q_best, norm,
+                             iterations_out[i], attempts_out[i])
+               : solve_one(task, options, seed_q, row_seed, q_best, norm, iterations_out[i],
+                           attempts_out[i]);
       status_out[i] = code;
       error_out[i] = norm;
       if (code == OK)

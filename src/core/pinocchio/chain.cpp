@@ -255,4 +255,34 @@ CUKEKIN_DISPATCH(chain_jacobian, (const Chain& ch, const double* q, std::size_t 
   });
 }
 
+void chain_point(const Chain& ch, const double* q, double* r, double* p, double* columns) {
+  const std::size_t count = ch.joints.size();
+  Axes axes[kChainPointJoints];
+  double angle[3 * kChainPointJoints];
+  Frames f;
+  // m = 1 is a constant once walk is inlined: its row loops fold away.
+  walk(ch, q, 1, f, axes, angle, angle + count, angle + 2 * count);
+  for (int k = 0; k < 9; ++k) r[k] = f.r[k][0];
+  for (int k = 0; k < 3; ++k) p[k] = f.p[k][0];
+  const double p0 = f.p[0][0], p1 = f.p[1][0], p2 = f.p[2][0];
+  for (std::size_t k = 0; k < count; ++k, columns += 6) {
+    const Axes& a = axes[k];
+    const double w0 = a.w[0][0], w1 = a.w[1][0], w2 = a.w[2][0];
+    if (prismatic(ch.joints[k].motion)) {
+      columns[0] = w0;
+      columns[1] = w1;
+      columns[2] = w2;
+      columns[3] = columns[4] = columns[5] = 0.0;
+    } else {  // as chain_jacobian: [w x (p - o); w]
+      const double d0 = p0 - a.o[0][0], d1 = p1 - a.o[1][0], d2 = p2 - a.o[2][0];
+      columns[0] = w1 * d2 - w2 * d1;
+      columns[1] = w2 * d0 - w0 * d2;
+      columns[2] = w0 * d1 - w1 * d0;
+      columns[3] = w0;
+      columns[4] = w1;
+      columns[5] = w2;
+    }
+  }
+}
+
 }  // namespace cukekin::pin

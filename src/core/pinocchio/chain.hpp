@@ -73,4 +73,14 @@ void chain_fk(const Chain& chain, const double* q, std::size_t rows, double* out
 void chain_jacobian(const Chain& chain, const double* q, std::size_t rows, double* out,
                     bool stream);
 
+// The most joints chain_point takes (its scratch memory is on the stack).
+constexpr std::size_t kChainPointJoints = 16;
+
+// One configuration q (nq values) of a chain of at most kChainPointJoints joints: the
+// frame's rotation r (row-major 3x3) and origin p [m], and the Jacobian's column of each
+// joint of the chain, base to tip, 6 numbers [v; w] each (columns: joints x 6), for the
+// numerical IK. The same operations in the same order as chain_fk and chain_jacobian (the
+// same bits), on this thread, without their block loop.
+void chain_point(const Chain& chain, const double* q, double* r, double* p, double* columns);
+
 }  // namespace cukekin::pin
