@@ -260,3 +260,54 @@ def test_a_model_with_mimic_joints_is_refused_not_crashed_on() -> None:
     frame = arm.tool_frame_id
     pin.updateFramePlacement(arm.model, data, frame)
     np.testing.assert_allclose(arm.fk(q), data.oMf[frame].homogeneous, rtol=0, atol=1e-12)
+
+
+def _near_start(arm: ck.Arm, q: np.ndarray, seed: int) -> np.ndarray:
+    """Starts 0.02 (rad or m) from q, inside the limits: one nearby solution to converge to."""
+    rng = np.random.default_rng(seed)
+    start = q + rng.uniform(-0.02, 0.02, q.shape)
+    return np.clip(start, arm.lower, arm.upper)
+
+
+@settings(max_examples=40, deadline=None)
+@given(branched_urdfs(), st.integers(0, 2**32 - 1), st.sampled_from(["pose", "position"]))
+def test_ik_on_the_chain_matches_the_pinocchio_path(urdf: str, seed: int, target: str) -> None:
+    """The IK of a chain of 1-dof joints (its own frame and Jacobian, fixed-size LM) against
+    the path on Pinocchio's frame Jacobian, which an equality row (0 q = 0) selects.
+
+    From a start near an in-limit configuration both converge to the same solution, each
+    reaching the target by Pinocchio's FK; a wrong Jacobian column (a prismatic or unaligned
+    joint, a side branch's column) would not converge, or not in as few iterations.
+    """
+    model = pin.buildModelFromXML(urdf)
+    if model.nq == 0 or model.nq != model.nv:
+        return  # no arm, or a continuous joint (the chain IK takes 1-dof joints only)
+    arm = ck.Arm.from_urdf(urdf, tool_frame="tool")
+    q = model_configurations(model, 6, seed)
+    poses = arm.fk(q)
+    goal = poses if target == "pose" else poses[:, :3, 3].copy()
+    start = _near_start(arm, q, seed)
+    chain = arm.ik(goal, q_near=start, restarts=0, max_iterations=60)
+    zero_row = (np.zeros((1, arm.nv)), np.zeros(1))
+    generic = arm.ik(goal, q_near=start, restarts=0, max_iterations=60, equality=zero_row)
+    np.testing.assert_array_equal(np.asarray(chain.status), np.asarray(generic.status))
+    ok = np.asarray(chain.ok)
+    np.testing.assert_allclose(np.asarray(chain.q)[ok], np.asarray(generic.q)[ok], atol=1e-8)
+    reached = pinocchio_fk_jacobian(model, np.asarray(chain.q)[ok], arm.tool_frame_id)[0]
+    np.testing.assert_allclose(reached[:, :3, 3], poses[ok, :3, 3], atol=1e-9)
+    if target == "pose":
+        np.testing.assert_allclose(reached[:, :3, :3], poses[ok, :3, :3], atol=1e-9)
+    assert np.all(np.abs(np.asarray(chain.iterations) - np.asarray(generic.iterations)) <= 2)
+
+
+def test_ik_on_the_chain_with_a_joint_held_at_its_limit() -> None:
+    """A target whose solution has a joint on its limit: the active set holds it there."""
+    arm = robot_arm("ur5")
+    q = np.array([0.3, -1.0, 1.2, -0.4, 0.8, 0.1])
+    q[1] = arm.lower[1]  # the shoulder on its lower limit
+    goal = arm.fk(q)
+    start = np.clip(q + 0.05, arm.lower, arm.upper)
+    solution = arm.ik(goal, q_near=start, restarts=0)
+    assert solution.all_ok
+    np.testing.assert_allclose(np.asarray(solution.q), q, atol=1e-8)
+    assert arm.within_limits(np.asarray(solution.q))

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstring>
 
 #include "common/simd.hpp"
 #include "common/stream.hpp"
@@ -54,6 +55,48 @@ CUKEKIN_INLINE void put_transforms(const BlockFrames<Block>& f, int m, double* t
     t[14] = 0.0;
     t[15] = 1.0;
   }
+}
+
+// Rows of a block written from its columns: row r of `dst` (stride numbers apart) gets
+// cols[k][r] at k, for k < width and r < m. Where the AVX-512 kernels run, full groups of
+// 8 rows are transposed 8 columns at a time in registers (GCC's vector extension: three
+// rounds of two-source shuffles, 24 a group) and stored as whole vectors, instead of one
+// scalar store per number; elsewhere, and for the last rows, one number at a time. The
+// numbers are moved, never computed: every path writes the same bits.
+template <int Block>
+CUKEKIN_INLINE void put_rows(const double (*cols)[Block], int width, int m, double* dst,
+                             std::size_t stride) {
+  int r = 0;
+#if defined(CUKEKIN_HAS_DISPATCH)
+  if (simd::level() == simd::kAvx512 && width % 8 == 0) {
+    typedef double V8 __attribute__((vector_size(64)));
+    typedef long long M8 __attribute__((vector_size(64)));
+    for (; r + 8 <= m; r += 8) {
+      for (int k0 = 0; k0 < width; k0 += 8) {
+        V8 a[8], b[8];
+        for (int k = 0; k < 8; ++k) std::memcpy(&a[k], cols[k0 + k] + r, sizeof(V8));
+        for (int k = 0; k < 8; k += 2) {  // pairs of rows: (a_k[i], a_k+1[i]) side by side
+          b[k] = __builtin_shuffle(a[k], a[k + 1], M8{0, 8, 2, 10, 4, 12, 6, 14});
+          b[k + 1] = __builtin_shuffle(a[k], a[k + 1], M8{1, 9, 3, 11, 5, 13, 7, 15});
+        }
+        for (int k = 0; k < 8; k += 4) {  // quads
+          for (int j = 0; j < 2; ++j) {
+            a[k + j] = __builtin_shuffle(b[k + j], b[k + j + 2], M8{0, 1, 8, 9, 4, 5, 12, 13});
+            a[k + j + 2] = __builtin_shuffle(b[k + j], b[k + j + 2], M8{2, 3, 10, 11, 6, 7, 14, 15});
+          }
+        }
+        for (int j = 0; j < 4; ++j) {  // halves: row j and row j + 4
+          b[j] = __builtin_shuffle(a[j], a[j + 4], M8{0, 1, 2, 3, 8, 9, 10, 11});
+          b[j + 4] = __builtin_shuffle(a[j], a[j + 4], M8{4, 5, 6, 7, 12, 13, 14, 15});
+        }
+        for (int j = 0; j < 8; ++j)  // b[j]: row r + j
+          std::memcpy(dst + (r + j) * stride + k0, &b[j], sizeof(V8));
+      }
+    }
+  }
+#endif
+  for (; r < m; ++r)
+    for (int k = 0; k < width; ++k) dst[r * stride + k] = cols[k][r];
 }
 
 }  // namespace cukekin

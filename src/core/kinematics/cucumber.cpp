@@ -48,30 +48,32 @@ CUKEKIN_INLINE void over_angle_blocks(const double* q, std::size_t rows, double*
 
 }  // namespace
 
+// The transforms' and Jacobians' numbers are computed column by column (vector loops over
+// the block's rows) and then written row by row (put_rows, common/blocks.hpp).
 CUKEKIN_DISPATCH(cucumber_fk, (const CucumberGeometry& g, const double* q, std::size_t rows, double* out, bool stream),
                  (g, q, rows, out, stream)) {
+  alignas(64) double cols[16][kBlock];
+  for (int i = 0; i < kBlock; ++i) {  // the constant entries, once
+    cols[9][i] = cols[12][i] = cols[13][i] = cols[14][i] = 0.0;
+    cols[15][i] = 1.0;
+  }
   over_angle_blocks<16>(q, rows, out, stream, [&](const Angles& a, int m, double* o) CUKEKIN_LAMBDA_INLINE {
     for (int i = 0; i < m; ++i) {
       const double r = a.c2[i] * g.l2 + a.c23[i] * g.l3 + a.c234[i] * g.l4;
       const double z = a.s2[i] * g.l2 + a.s23[i] * g.l3 + a.s234[i] * g.l4 + g.l1;
-      double* t = o + 16 * i;
-      t[0] = a.c1[i] * a.c234[i];
-      t[1] = -a.s1[i];
-      t[2] = -(a.c1[i] * a.s234[i]);
-      t[3] = a.c1[i] * r;
-      t[4] = a.s1[i] * a.c234[i];
-      t[5] = a.c1[i];
-      t[6] = -(a.s1[i] * a.s234[i]);
-      t[7] = a.s1[i] * r;
-      t[8] = a.s234[i];
-      t[9] = 0.0;
-      t[10] = a.c234[i];
-      t[11] = z;
-      t[12] = 0.0;
-      t[13] = 0.0;
-      t[14] = 0.0;
-      t[15] = 1.0;
+      cols[0][i] = a.c1[i] * a.c234[i];
+      cols[1][i] = -a.s1[i];
+      cols[2][i] = -(a.c1[i] * a.s234[i]);
+      cols[3][i] = a.c1[i] * r;
+      cols[4][i] = a.s1[i] * a.c234[i];
+      cols[5][i] = a.c1[i];
+      cols[6][i] = -(a.s1[i] * a.s234[i]);
+      cols[7][i] = a.s1[i] * r;
+      cols[8][i] = a.s234[i];
+      cols[10][i] = a.c234[i];
+      cols[11][i] = z;
     }
+    put_rows<kBlock>(cols, 16, m, o, 16);
   });
 }
 
@@ -89,29 +91,30 @@ CUKEKIN_DISPATCH(cucumber_position, (const CucumberGeometry& g, const double* q,
 
 CUKEKIN_DISPATCH(cucumber_jacobian, (const CucumberGeometry& g, const double* q, std::size_t rows, double* out, bool stream),
                  (g, q, rows, out, stream)) {
+  alignas(64) double cols[24][kBlock];  // (6, 4) row-major: column 4 r + c is J[r][c]
+  for (int i = 0; i < kBlock; ++i) {  // the constant entries, once
+    cols[8][i] = cols[12][i] = cols[16][i] = 0.0;
+    cols[20][i] = 1.0;
+    cols[21][i] = cols[22][i] = cols[23][i] = 0.0;
+  }
   over_angle_blocks<24>(q, rows, out, stream, [&](const Angles& a, int m, double* o) CUKEKIN_LAMBDA_INLINE {
     for (int i = 0; i < m; ++i) {
       const double rho4 = a.c234[i] * g.l4, h4 = a.s234[i] * g.l4;  // tool from the wrist
       const double rho3 = a.c23[i] * g.l3 + rho4, h3 = a.s23[i] * g.l3 + h4;  // from the elbow
       const double rho2 = a.c2[i] * g.l2 + rho3, h2 = a.s2[i] * g.l2 + h3;  // from the shoulder
       const double c1 = a.c1[i], s1 = a.s1[i];
-      double* j = o + 24 * i;  // (6, 4) row-major
-      j[0] = -(s1 * rho2);  // z0 x p = (-y, x, 0)
-      j[4] = c1 * rho2;
-      j[8] = 0.0;
-      j[12] = 0.0;
-      j[16] = 0.0;
-      j[20] = 1.0;
+      cols[0][i] = -(s1 * rho2);  // z0 x p = (-y, x, 0)
+      cols[4][i] = c1 * rho2;
       const double rho[3] = {rho2, rho3, rho4}, h[3] = {h2, h3, h4};
       for (int k = 0; k < 3; ++k) {
-        j[1 + k] = -(c1 * h[k]);
-        j[5 + k] = -(s1 * h[k]);
-        j[9 + k] = rho[k];
-        j[13 + k] = s1;  // z1 = (s1, -c1, 0)
-        j[17 + k] = -c1;
-        j[21 + k] = 0.0;
+        cols[1 + k][i] = -(c1 * h[k]);
+        cols[5 + k][i] = -(s1 * h[k]);
+        cols[9 + k][i] = rho[k];
+        cols[13 + k][i] = s1;  // z1 = (s1, -c1, 0)
+        cols[17 + k][i] = -c1;
       }
     }
+    put_rows<kBlock>(cols, 24, m, o, 24);
   });
 }
 
