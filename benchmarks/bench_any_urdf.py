@@ -155,6 +155,7 @@ class AnyUrdfIK:
         self.targets = self.goal[:, :3, 3].copy() if self.position_only else self.goal
         self.ets = _rtb_ets(robot)
         self.rtb_measured: tuple[float, float] | None = None
+        self.rtb_cpu_seconds = math.nan  # per solve, set with rtb_measured
 
     def _solve(self) -> ck.IKSolution:
         return self.arm.ik(self.targets, max_iterations=BUDGET[0], restarts=BUDGET[1])
@@ -180,12 +181,13 @@ class AnyUrdfIK:
         if self.rtb_measured is None:
             mask = [1, 1, 1, 0, 0, 0] if self.position_only else [1, 1, 1, 1, 1, 1]
             qs = np.full((IK_TARGETS, self.arm.n), np.nan)
-            start = time.perf_counter()
+            start, cpu = time.perf_counter(), time.process_time()
             for i, pose in enumerate(self.goal):
                 solution = self.ets.ik_LM(pose, tol=RTB_TOLERANCE, mask=mask, joint_limits=True)
                 if solution.success:
                     qs[i, : self.ets.n] = solution.q
             seconds = time.perf_counter() - start
+            self.rtb_cpu_seconds = (time.process_time() - cpu) / IK_TARGETS
             qs[:, self.ets.n :] = np.where(np.isfinite(qs[:, :1]), 0.0, np.nan)  # fingers
             success = _success(self.arm, qs, self.goal, self.position_only)
             self.rtb_measured = (100.0 * float(success.mean()), IK_TARGETS / seconds)
@@ -205,6 +207,17 @@ class AnyUrdfIK:
         return self.track_solves_per_second(robot, target) / self._rtb()[1]
 
     track_speedup_vs_rtb.unit = "x"  # type: ignore[attr-defined]
+
+    def track_cpu_speedup_vs_rtb(self, robot: str, target: str) -> float:
+        """The CPU seconds of rtb per solve over ours (both of our threads charged): the work."""
+        self._rtb()
+        start = time.process_time()
+        for _ in range(3):
+            self._solve()
+        ours = (time.process_time() - start) / (3 * IK_TARGETS)
+        return self.rtb_cpu_seconds / ours
+
+    track_cpu_speedup_vs_rtb.unit = "x"  # type: ignore[attr-defined]
 
     def teardown(self, robot: str, target: str) -> None:
         solution = self._solve()

@@ -42,6 +42,26 @@ def paired_ratio(
     return statistics.median(ratios)
 
 
+def paired_cpu_ratio(
+    fn: Callable[[], object], baseline: Callable[[], object], repeat: int = 9
+) -> float:
+    """As :func:`paired_ratio`, in the process's CPU seconds (every thread's, the system's too).
+
+    On a shared machine a busy core stretches the wall-clock times of both calls at random;
+    CPU time counts the work each call did: a kernel on two threads is charged for both.
+    """
+    fn(), baseline()
+    ratios = []
+    for _ in range(repeat):
+        start = time.process_time()
+        fn()
+        middle = time.process_time()
+        baseline()
+        end = time.process_time()
+        ratios.append((middle - start) / max(end - middle, 1e-9))
+    return statistics.median(ratios)
+
+
 def fill(shape: tuple[int, ...]) -> Callable[[], object]:
     """The floor: allocate a float64 array of ``shape`` and write every element."""
     return lambda: np.empty(shape).fill(1.0)
@@ -115,6 +135,16 @@ class CucumberFK:
         return paired_ratio(lambda: self.arm.jacobian(self.q), fill((batch, 6, 4)))
 
     track_jacobian_ratio_to_fill.unit = "x"  # type: ignore[attr-defined]
+
+    def track_fk_cpu_ratio_to_fill(self, batch: int) -> float:
+        return paired_cpu_ratio(lambda: self.arm.fk(self.q), fill((batch, 4, 4)))
+
+    track_fk_cpu_ratio_to_fill.unit = "x"  # type: ignore[attr-defined]
+
+    def track_jacobian_cpu_ratio_to_fill(self, batch: int) -> float:
+        return paired_cpu_ratio(lambda: self.arm.jacobian(self.q), fill((batch, 6, 4)))
+
+    track_jacobian_cpu_ratio_to_fill.unit = "x"  # type: ignore[attr-defined]
 
     def track_tool_position_ratio_to_fill(self, batch: int) -> float:
         return paired_ratio(lambda: self.arm.tool_position(self.q), fill((batch, 3)))
@@ -259,6 +289,11 @@ class SixJointFK:
         return paired_ratio(lambda: self.arm.jacobian(self.q), fill((batch, 6, 6)))
 
     track_jacobian_ratio_to_fill.unit = "x"  # type: ignore[attr-defined]
+
+    def track_fk_cpu_ratio_to_fill(self, batch: int) -> float:
+        return paired_cpu_ratio(lambda: self.arm.fk(self.q), fill((batch, 4, 4)))
+
+    track_fk_cpu_ratio_to_fill.unit = "x"  # type: ignore[attr-defined]
 
     def teardown(self, batch: int) -> None:
         picks = self.q[:: batch // 20]

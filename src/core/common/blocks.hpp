@@ -40,23 +40,6 @@ struct BlockFrames {
   double p[3][Block];
 };
 
-// Rows 0 .. m of f as 4 x 4 row-major transforms, 16 numbers per row into t.
-template <int Block>
-CUKEKIN_INLINE void put_transforms(const BlockFrames<Block>& f, int m, double* t) {
-  for (int row = 0; row < m; ++row, t += 16) {
-    for (int i = 0; i < 3; ++i) {
-      t[4 * i] = f.r[3 * i][row];
-      t[4 * i + 1] = f.r[3 * i + 1][row];
-      t[4 * i + 2] = f.r[3 * i + 2][row];
-      t[4 * i + 3] = f.p[i][row];
-    }
-    t[12] = 0.0;
-    t[13] = 0.0;
-    t[14] = 0.0;
-    t[15] = 1.0;
-  }
-}
-
 // Rows of a block written from its columns: row r of `dst` (stride numbers apart) gets
 // cols[k][r] at k, for k < width and r < m. Where the AVX-512 kernels run, full groups of
 // 8 rows are transposed 8 columns at a time in registers (GCC's vector extension: three
@@ -64,7 +47,7 @@ CUKEKIN_INLINE void put_transforms(const BlockFrames<Block>& f, int m, double* t
 // scalar store per number; elsewhere, and for the last rows, one number at a time. The
 // numbers are moved, never computed: every path writes the same bits.
 template <int Block>
-CUKEKIN_INLINE void put_rows(const double (*cols)[Block], int width, int m, double* dst,
+CUKEKIN_INLINE void put_rows(const double* const* cols, int width, int m, double* dst,
                              std::size_t stride) {
   int r = 0;
 #if defined(CUKEKIN_HAS_DISPATCH)
@@ -97,6 +80,53 @@ CUKEKIN_INLINE void put_rows(const double (*cols)[Block], int width, int m, doub
 #endif
   for (; r < m; ++r)
     for (int k = 0; k < width; ++k) dst[r * stride + k] = cols[k][r];
+}
+
+// Rows 0 .. m of f as 4 x 4 row-major transforms, 16 numbers per row into t.
+template <int Block>
+struct BlockConstants {
+  alignas(64) double zeros[Block];
+  alignas(64) double ones[Block];
+};
+
+template <int Block>
+constexpr BlockConstants<Block> block_constants() {
+  BlockConstants<Block> c{};
+  for (int i = 0; i < Block; ++i) {
+    c.zeros[i] = 0.0;
+    c.ones[i] = 1.0;
+  }
+  return c;
+}
+
+template <int Block>
+inline constexpr BlockConstants<Block> kBlockConstants = block_constants<Block>();
+
+template <int Block>
+CUKEKIN_INLINE void put_transforms(const BlockFrames<Block>& f, int m, double* t) {
+  const double* zero = kBlockConstants<Block>.zeros;
+  const double* const cols[16] = {f.r[0], f.r[1], f.r[2], f.p[0], f.r[3], f.r[4], f.r[5], f.p[1],
+                                  f.r[6], f.r[7], f.r[8], f.p[2], zero, zero, zero,
+                                  kBlockConstants<Block>.ones};
+#if defined(CUKEKIN_HAS_DISPATCH)
+  if (simd::level() == simd::kAvx512) {
+    put_rows<Block>(cols, 16, m, t, 16);
+    return;
+  }
+#endif
+  (void)cols;
+  for (int row = 0; row < m; ++row, t += 16) {  // the narrower paths: one number at a time
+    for (int i = 0; i < 3; ++i) {
+      t[4 * i] = f.r[3 * i][row];
+      t[4 * i + 1] = f.r[3 * i + 1][row];
+      t[4 * i + 2] = f.r[3 * i + 2][row];
+      t[4 * i + 3] = f.p[i][row];
+    }
+    t[12] = 0.0;
+    t[13] = 0.0;
+    t[14] = 0.0;
+    t[15] = 1.0;
+  }
 }
 
 }  // namespace cukekin

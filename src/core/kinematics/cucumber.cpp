@@ -57,6 +57,8 @@ CUKEKIN_DISPATCH(cucumber_fk, (const CucumberGeometry& g, const double* q, std::
     cols[9][i] = cols[12][i] = cols[13][i] = cols[14][i] = 0.0;
     cols[15][i] = 1.0;
   }
+  const double* table[16];
+  for (int k = 0; k < 16; ++k) table[k] = cols[k];
   over_angle_blocks<16>(q, rows, out, stream, [&](const Angles& a, int m, double* o) CUKEKIN_LAMBDA_INLINE {
     for (int i = 0; i < m; ++i) {
       const double r = a.c2[i] * g.l2 + a.c23[i] * g.l3 + a.c234[i] * g.l4;
@@ -73,7 +75,7 @@ CUKEKIN_DISPATCH(cucumber_fk, (const CucumberGeometry& g, const double* q, std::
       cols[10][i] = a.c234[i];
       cols[11][i] = z;
     }
-    put_rows<kBlock>(cols, 16, m, o, 16);
+    put_rows<kBlock>(table, 16, m, o, 16);
   });
 }
 
@@ -97,6 +99,8 @@ CUKEKIN_DISPATCH(cucumber_jacobian, (const CucumberGeometry& g, const double* q,
     cols[20][i] = 1.0;
     cols[21][i] = cols[22][i] = cols[23][i] = 0.0;
   }
+  const double* table[24];
+  for (int k = 0; k < 24; ++k) table[k] = cols[k];
   over_angle_blocks<24>(q, rows, out, stream, [&](const Angles& a, int m, double* o) CUKEKIN_LAMBDA_INLINE {
     for (int i = 0; i < m; ++i) {
       const double rho4 = a.c234[i] * g.l4, h4 = a.s234[i] * g.l4;  // tool from the wrist
@@ -114,7 +118,7 @@ CUKEKIN_DISPATCH(cucumber_jacobian, (const CucumberGeometry& g, const double* q,
         cols[17 + k][i] = -c1;
       }
     }
-    put_rows<kBlock>(cols, 24, m, o, 24);
+    put_rows<kBlock>(table, 24, m, o, 24);
   });
 }
 
