@@ -311,3 +311,38 @@ def test_ik_on_the_chain_with_a_joint_held_at_its_limit() -> None:
     assert solution.all_ok
     np.testing.assert_allclose(np.asarray(solution.q), q, atol=1e-8)
     assert arm.within_limits(np.asarray(solution.q))
+
+
+def _long_chain_urdf(count: int) -> str:
+    """A chain of ``count`` joints: revolute about x, y and z in turn, every fifth prismatic."""
+    links = "".join(f'<link name="l{k}"/>' for k in range(count + 1))
+    joints = "".join(
+        f'<joint name="j{k}" type="{"prismatic" if k % 5 == 4 else "revolute"}">'
+        f'<parent link="l{k}"/><child link="l{k + 1}"/>'
+        f'<origin xyz="0 0.1 0.05" rpy="0.3 0.2 0.1"/>'
+        f'<axis xyz="{("0 0 1", "0 1 0", "1 0 0")[k % 3]}"/>'
+        f'<limit lower="-2" upper="2" effort="1" velocity="1"/></joint>'
+        for k in range(count)
+    )
+    return f'<robot name="long">{links}{joints}</robot>'
+
+
+@pytest.mark.parametrize("count", [8, 16, 17])
+def test_ik_of_long_chains_and_hostile_targets(count: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    """8 and 16 joints take the chain IK of any size, 17 Pinocchio's path: all solve their
+    FK images, the same bits on one thread as on all; a target 1e300 m away is out of reach
+    (within its budget), an infinite one NON_FINITE."""
+    arm = ck.Arm.from_urdf(_long_chain_urdf(count), tool_frame=f"l{count}")
+    q = np.random.default_rng(count).uniform(arm.lower, arm.upper, (12, arm.n))
+    goal = arm.fk(q)
+    goal[0, 0, 3] = 1e300
+    goal[1, :3, 3] = np.inf
+    solution = arm.ik(goal)
+    status = np.asarray(solution.status)
+    assert status[0] == ck.IKStatus.OUT_OF_REACH and status[1] == ck.IKStatus.NON_FINITE
+    assert np.all(status[2:] == ck.IKStatus.OK)
+    assert int(np.max(solution.iterations)) <= 30 * 51
+    reached = arm.fk(np.asarray(solution.q)[2:])
+    np.testing.assert_allclose(reached, goal[2:], atol=1e-9)
+    monkeypatch.setenv("CUKEKIN_NUM_THREADS", "1")
+    np.testing.assert_array_equal(np.asarray(arm.ik(goal).q), np.asarray(solution.q))
