@@ -208,14 +208,22 @@ class AnyUrdfIK:
 
     track_speedup_vs_rtb.unit = "x"  # type: ignore[attr-defined]
 
-    def track_cpu_speedup_vs_rtb(self, robot: str, target: str) -> float:
-        """The CPU seconds of rtb per solve over ours (both of our threads charged): the work."""
-        self._rtb()
+    def _cpu_seconds_per_solve(self) -> float:
+        """Our CPU seconds per solve, every thread's (the process's CPU time over 3 calls)."""
         start = time.process_time()
         for _ in range(3):
             self._solve()
-        ours = (time.process_time() - start) / (3 * IK_TARGETS)
-        return self.rtb_cpu_seconds / ours
+        return (time.process_time() - start) / (3 * IK_TARGETS)
+
+    def track_cpu_us_per_solve(self, robot: str, target: str) -> float:
+        return 1e6 * self._cpu_seconds_per_solve()
+
+    track_cpu_us_per_solve.unit = "us"  # type: ignore[attr-defined]
+
+    def track_cpu_speedup_vs_rtb(self, robot: str, target: str) -> float:
+        """The CPU seconds of rtb per solve over ours (both of our threads charged): the work."""
+        self._rtb()
+        return self.rtb_cpu_seconds / self._cpu_seconds_per_solve()
 
     track_cpu_speedup_vs_rtb.unit = "x"  # type: ignore[attr-defined]
 
