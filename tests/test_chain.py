@@ -265,8 +265,8 @@ def test_a_model_with_mimic_joints_is_refused_not_crashed_on() -> None:
 def _near_start(arm: ck.Arm, q: np.ndarray, seed: int) -> np.ndarray:
     """Starts 0.02 (rad or m) from q, inside the limits: one nearby solution to converge to."""
     rng = np.random.default_rng(seed)
-    start = q + rng.uniform(-0.02, 0.02, q.shape)
-    return np.clip(start, arm.lower, arm.upper)
+    start: np.ndarray = np.clip(q + rng.uniform(-0.02, 0.02, q.shape), arm.lower, arm.upper)
+    return start
 
 
 @settings(max_examples=40, deadline=None)
