@@ -294,7 +294,7 @@ bool chain_ik_fits(const Chain* chain, const IKOptions& opt) {
 
 // log3(r) and its angle, for a rotation r (r_goal^T R of two rotations). Pinocchio's log3
 // evaluates every case (three near-pi candidates, acos, sin) to stay branch-free for its
-// code generators; here the common case costs one atan2, and an angle within 1e-4 of pi
+// code generators; here the common case costs one atan2, and an angle within 1.4e-4 rad of pi
 // takes Pinocchio's own. r is first re-orthonormalised, as Pinocchio does.
 Vector3d rotation_log(const Matrix3d& r, double& theta) {
   Matrix3d m;
