@@ -260,3 +260,89 @@ def test_a_model_with_mimic_joints_is_refused_not_crashed_on() -> None:
     frame = arm.tool_frame_id
     pin.updateFramePlacement(arm.model, data, frame)
     np.testing.assert_allclose(arm.fk(q), data.oMf[frame].homogeneous, rtol=0, atol=1e-12)
+
+
+def _near_start(arm: ck.Arm, q: np.ndarray, seed: int) -> np.ndarray:
+    """Starts 0.02 (rad or m) from q, inside the limits: one nearby solution to converge to."""
+    rng = np.random.default_rng(seed)
+    start: np.ndarray = np.clip(q + rng.uniform(-0.02, 0.02, q.shape), arm.lower, arm.upper)
+    return start
+
+
+@settings(max_examples=40, deadline=None)
+@given(branched_urdfs(), st.integers(0, 2**32 - 1), st.sampled_from(["pose", "position"]))
+def test_ik_on_the_chain_matches_the_pinocchio_path(urdf: str, seed: int, target: str) -> None:
+    """The IK of a chain of 1-dof joints (its own frame and Jacobian, fixed-size LM) against
+    the path on Pinocchio's frame Jacobian, which an equality row (0 q = 0) selects.
+
+    From a start near an in-limit configuration both converge to the same solution, each
+    reaching the target by Pinocchio's FK; a wrong Jacobian column (a prismatic or unaligned
+    joint, a side branch's column) would not converge, or not in as few iterations.
+    """
+    model = pin.buildModelFromXML(urdf)
+    if model.nq == 0 or model.nq != model.nv:
+        return  # no arm, or a continuous joint (the chain IK takes 1-dof joints only)
+    arm = ck.Arm.from_urdf(urdf, tool_frame="tool")
+    q = model_configurations(model, 6, seed)
+    poses = arm.fk(q)
+    goal = poses if target == "pose" else poses[:, :3, 3].copy()
+    start = _near_start(arm, q, seed)
+    chain = arm.ik(goal, q_near=start, restarts=0, max_iterations=60)
+    zero_row = (np.zeros((1, arm.nv)), np.zeros(1))
+    generic = arm.ik(goal, q_near=start, restarts=0, max_iterations=60, equality=zero_row)
+    np.testing.assert_array_equal(np.asarray(chain.status), np.asarray(generic.status))
+    ok = np.asarray(chain.ok)
+    np.testing.assert_allclose(np.asarray(chain.q)[ok], np.asarray(generic.q)[ok], atol=1e-8)
+    reached = pinocchio_fk_jacobian(model, np.asarray(chain.q)[ok], arm.tool_frame_id)[0]
+    np.testing.assert_allclose(reached[:, :3, 3], poses[ok, :3, 3], atol=1e-9)
+    if target == "pose":
+        np.testing.assert_allclose(reached[:, :3, :3], poses[ok, :3, :3], atol=1e-9)
+    assert np.all(np.abs(np.asarray(chain.iterations) - np.asarray(generic.iterations)) <= 2)
+
+
+def test_ik_on_the_chain_with_a_joint_held_at_its_limit() -> None:
+    """A target whose solution has a joint on its limit: the active set holds it there."""
+    arm = robot_arm("ur5")
+    q = np.array([0.3, -1.0, 1.2, -0.4, 0.8, 0.1])
+    q[1] = arm.lower[1]  # the shoulder on its lower limit
+    goal = arm.fk(q)
+    start = np.clip(q + 0.05, arm.lower, arm.upper)
+    solution = arm.ik(goal, q_near=start, restarts=0)
+    assert solution.all_ok
+    np.testing.assert_allclose(np.asarray(solution.q), q, atol=1e-8)
+    assert arm.within_limits(np.asarray(solution.q))
+
+
+def _long_chain_urdf(count: int) -> str:
+    """A chain of ``count`` joints: revolute about x, y and z in turn, every fifth prismatic."""
+    links = "".join(f'<link name="l{k}"/>' for k in range(count + 1))
+    joints = "".join(
+        f'<joint name="j{k}" type="{"prismatic" if k % 5 == 4 else "revolute"}">'
+        f'<parent link="l{k}"/><child link="l{k + 1}"/>'
+        f'<origin xyz="0 0.1 0.05" rpy="0.3 0.2 0.1"/>'
+        f'<axis xyz="{("0 0 1", "0 1 0", "1 0 0")[k % 3]}"/>'
+        f'<limit lower="-2" upper="2" effort="1" velocity="1"/></joint>'
+        for k in range(count)
+    )
+    return f'<robot name="long">{links}{joints}</robot>'
+
+
+@pytest.mark.parametrize("count", [8, 16, 17])
+def test_ik_of_long_chains_and_hostile_targets(count: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    """8 and 16 joints take the chain IK of any size, 17 Pinocchio's path: all solve their
+    FK images, the same bits on one thread as on all; a target 1e300 m away is out of reach
+    (within its budget), an infinite one NON_FINITE."""
+    arm = ck.Arm.from_urdf(_long_chain_urdf(count), tool_frame=f"l{count}")
+    q = np.random.default_rng(count).uniform(arm.lower, arm.upper, (12, arm.n))
+    goal = arm.fk(q)
+    goal[0, 0, 3] = 1e300
+    goal[1, :3, 3] = np.inf
+    solution = arm.ik(goal)
+    status = np.asarray(solution.status)
+    assert status[0] == ck.IKStatus.OUT_OF_REACH and status[1] == ck.IKStatus.NON_FINITE
+    assert np.all(status[2:] == ck.IKStatus.OK)
+    assert int(np.max(solution.iterations)) <= 30 * 51
+    reached = arm.fk(np.asarray(solution.q)[2:])
+    np.testing.assert_allclose(reached, goal[2:], atol=1e-9)
+    monkeypatch.setenv("CUKEKIN_NUM_THREADS", "1")
+    np.testing.assert_array_equal(np.asarray(arm.ik(goal).q), np.asarray(solution.q))
