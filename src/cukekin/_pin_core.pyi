@@ -2,6 +2,7 @@
 Batched kinematics and numerical IK of any Pinocchio model (Pinocchio's C++ library).
 """
 
+from collections.abc import Sequence
 from typing import Annotated
 
 import numpy
@@ -23,6 +24,53 @@ IK_DAMPING: float = 1e-12
 IK_MAX_ITERATIONS: int = 30
 
 IK_RESTARTS: int = 50
+
+class IKOptions:
+    """The numerical IK's options (src/core/pinocchio/arm.hpp)."""
+
+    def __init__(self) -> None: ...
+
+    @property
+    def weights(self) -> list[float]:
+        """Six weights of the error rows [v; w]."""
+
+    @weights.setter
+    def weights(self, arg: Sequence[float], /) -> None: ...
+
+    @property
+    def tolerance(self) -> float:
+        """On the weighted error norm [m, rad]."""
+
+    @tolerance.setter
+    def tolerance(self, arg: float, /) -> None: ...
+
+    @property
+    def damping(self) -> float:
+        """Floor of the LM damping."""
+
+    @damping.setter
+    def damping(self, arg: float, /) -> None: ...
+
+    @property
+    def max_iterations(self) -> int:
+        """Iterations per start."""
+
+    @max_iterations.setter
+    def max_iterations(self, arg: int, /) -> None: ...
+
+    @property
+    def restarts(self) -> int:
+        """Random starts after the first."""
+
+    @restarts.setter
+    def restarts(self, arg: int, /) -> None: ...
+
+    @property
+    def seed(self) -> int:
+        """Seed of the random starts."""
+
+    @seed.setter
+    def seed(self, arg: int, /) -> None: ...
 
 class Model:
     """A Pinocchio model held in C++ (read-only, shared by threads)."""
@@ -78,7 +126,8 @@ class Model:
         One Jacobian (6, nv) of a plain q (nq,); None if q is not plain or not finite.
         """
 
-    def ik(self, frame: int, targets: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], pose: bool, seeds: object | None, weights: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], tolerance: float, damping: float, max_iterations: int, restarts: int, seed: int, eq_a: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], eq_b: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], q_out: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')], status: Annotated[NDArray[numpy.int8], dict(order='C', device='cpu')], error: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')], iterations: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')], attempts: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')]) -> None:
+    def ik(self, frame: int, targets: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], pose: bool, seeds: object | None, options: IKOptions, eq_a: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], eq_b: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], q_out: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')], status: Annotated[NDArray[numpy.int8], dict(order='C', device='cpu')], error: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')], iterations: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')], attempts: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')]) -> None:
         """
-        Batched Levenberg-Marquardt IK into q_out (n, nq), status, error, iterations, attempts (n).
+        Batched Levenberg-Marquardt IK with options (an IKOptions) into q_out (n, nq),
+        status, error, iterations, attempts (n); pose: targets are (n, 4, 4), else (n, 3).
         """

@@ -12,6 +12,7 @@
 
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
+#include <nanobind/stl/array.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
@@ -64,6 +65,19 @@ NB_MODULE(_pin_core, m) {
   m.attr("IK_DAMPING") = defaults.damping;
   m.attr("IK_MAX_ITERATIONS") = defaults.max_iterations;
   m.attr("IK_RESTARTS") = defaults.restarts;
+
+  // The numerical IK's options, bound as they are (ruckig's InputParameter): the Python
+  // IKOptions (cukekin.ik._options) validates the values and fills one of these once per
+  // solver; its defaults are this struct's. pose, the equality rows and cancel are the
+  // call's (Model.ik sets them on its own copy).
+  nb::class_<IKOptions>(m, "IKOptions", "The numerical IK's options (src/core/pinocchio/arm.hpp).")
+      .def(nb::init<>())
+      .def_rw("weights", &IKOptions::weights, "Six weights of the error rows [v; w].")
+      .def_rw("tolerance", &IKOptions::tolerance, "On the weighted error norm [m, rad].")
+      .def_rw("damping", &IKOptions::damping, "Floor of the LM damping.")
+      .def_rw("max_iterations", &IKOptions::max_iterations, "Iterations per start.")
+      .def_rw("restarts", &IKOptions::restarts, "Random starts after the first.")
+      .def_rw("seed", &IKOptions::seed, "Seed of the random starts.");
 
   nb::class_<Model>(m, "Model", "A Pinocchio model held in C++ (read-only, shared by threads).")
       .def_static("from_urdf_xml", &Model::from_urdf_xml, nb::arg("xml"),
@@ -144,11 +158,9 @@ NB_MODULE(_pin_core, m) {
       .def(
           "ik",
           [](const Model& self, std::size_t frame, In<double> targets, bool pose,
-             nb::object seeds_obj, In<double> weights, double tolerance, double damping,
-             int max_iterations, int restarts, std::uint64_t seed, In<double> eq_a,
-             In<double> eq_b, Out<double> q_out,
-             Out<std::int8_t> status, Out<double> error, Out<std::int32_t> iterations,
-             Out<std::int32_t> attempts) {
+             nb::object seeds_obj, const IKOptions& given, In<double> eq_a, In<double> eq_b,
+             Out<double> q_out, Out<std::int8_t> status, Out<double> error,
+             Out<std::int32_t> iterations, Out<std::int32_t> attempts) {
             const auto nq = static_cast<std::size_t>(self.nq());
             const std::size_t width = pose ? 16 : 3;
             const std::size_t n = targets.size() / width;
@@ -156,16 +168,9 @@ NB_MODULE(_pin_core, m) {
             require(q_out.size() == n * nq && status.size() == n && error.size() == n &&
                         iterations.size() == n && attempts.size() == n,
                     "ik: outputs of n rows");
-            require(weights.size() == 6, "ik: weights has 6 entries");
             checked_frame(self, frame);
-            IKOptions options;
+            IKOptions options = given;  // a copy: the bound object is shared, the call's own
             options.pose = pose;
-            for (std::size_t k = 0; k < 6; ++k) options.weights[k] = weights.data()[k];
-            options.tolerance = tolerance;
-            options.damping = damping;
-            options.max_iterations = max_iterations;
-            options.restarts = restarts;
-            options.seed = seed;
             const auto nv = static_cast<std::size_t>(self.nv());
             const std::size_t k = eq_b.size();
             // Sizes only (the values, the budgets and k <= 64 are the Python layer's checks).
@@ -194,8 +199,8 @@ NB_MODULE(_pin_core, m) {
             interrupt.raise_if_stopped();
           },
           nb::arg("frame"), nb::arg("targets"), nb::arg("pose"), nb::arg("seeds").none(),
-          nb::arg("weights"), nb::arg("tolerance"), nb::arg("damping"), nb::arg("max_iterations"),
-          nb::arg("restarts"), nb::arg("seed"), nb::arg("eq_a"), nb::arg("eq_b"), nb::arg("q_out"), nb::arg("status"),
-          nb::arg("error"), nb::arg("iterations"), nb::arg("attempts"),
-          "Batched Levenberg-Marquardt IK into q_out (n, nq), status, error, iterations, attempts (n).");
+          nb::arg("options"), nb::arg("eq_a"), nb::arg("eq_b"), nb::arg("q_out"),
+          nb::arg("status"), nb::arg("error"), nb::arg("iterations"), nb::arg("attempts"),
+          "Batched Levenberg-Marquardt IK with options (an IKOptions) into q_out (n, nq),\n"
+          "status, error, iterations, attempts (n); pose: targets are (n, 4, 4), else (n, 3).");
 }

@@ -11,22 +11,129 @@ the instrument frame and the compliances are :meth:`Calibration.compensate`'s).
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
 from .._errors import InvalidArgumentError
-from .._typing import ArrayLike, FloatArray
+from .._typing import FloatArray
 from .._validate import describe
 from ..cucumber._arm import CucumberArm
-from ..ik._solution import IKSolution
-from ..model._arm import Arm
+from ..ik._solution import CucumberIKSolution
+from ..model._arm import Arm, Kinematics
 from ..model._dh import DHTable
 from ..model._kinematics import batch_q
 from ._compensate import refine
 from ._model import Parameters
 
-__all__ = ["CalibratedCucumberArm"]
+__all__ = ["CalibratedCucumberArm", "CalibratedIK"]
+
+
+class CalibratedIK:
+    """The calibrated arm's IK solver: the nominal closed form, refined by Newton.
+
+    Newton on the calibrated table from the nominal closed form's branches, to
+    1e-9 m (:func:`cukekin.calibration._compensate.refine`); what
+    :attr:`CalibratedCucumberArm.ik_solver` is.
+
+    Args:
+        nominal: The arm the calibration started from (its closed form seeds).
+        params: The calibrated table's parameters.
+        tool_position: The calibrated arm's tool positions [m] of joint angles
+            ``(..., 4)``, for the residual.
+    """
+
+    __slots__ = ("_nominal", "_params", "_tool_position")
+
+    closed_form = False
+    """Whether the solver is a closed form: no (a closed form refined numerically)."""
+
+    def __init__(
+        self, nominal: CucumberArm, params: Parameters, tool_position: Callable[[Any], FloatArray]
+    ) -> None:
+        self._nominal = nominal
+        self._params = params
+        self._tool_position = tool_position
+
+    @property
+    def lengths(self) -> tuple[float, float, float, float]:
+        """The nominal arm's ``(l1, l2, l3, l4)`` [m] (those of the seeding closed form)."""
+        return self._nominal.lengths
+
+    def solve(
+        self, target: Any, pitch: Any = 0.0, q_near: Any = None, *, strict: bool = False
+    ) -> CucumberIKSolution:
+        """The nominal closed form's first branch inside the limits, refined.
+
+        Args:
+            target: Tool positions in the base frame [m], shape ``(..., 3)``.
+            pitch: theta2 + theta3 + theta4 [rad] of the calibrated links, a float
+                or one per target.
+            q_near: None only (the first valid branch is refined).
+            strict: Raise :class:`UnreachableTarget` for the first unsolved target.
+
+        Returns:
+            A :class:`CucumberIKSolution`.
+
+        Raises:
+            InvalidArgumentError: ``q_near`` is given.
+            UnreachableTarget: with ``strict``, for an unsolved target.
+        """
+        if q_near is not None:
+            raise InvalidArgumentError(
+                "q_near",
+                "None: the calibrated arm's IK refines the nominal closed form's first branch",
+                describe(q_near),
+            )
+        seed = self._nominal.ik(target, pitch=pitch)  # validates target and pitch
+        solution = self._refined(seed, np.asarray(seed.pitch, dtype=np.float64))
+        if strict and not solution.all_ok:
+            raise self._nominal.ik_solver.unreachable(solution)
+        return solution
+
+    def solve_all(self, target: Any, pitch: Any = 0.0) -> CucumberIKSolution:
+        """Every branch of the nominal closed form, each refined on the calibrated table.
+
+        Args:
+            target: Tool positions in the base frame [m], shape ``(..., 3)``.
+            pitch: theta2 + theta3 + theta4 [rad] of the calibrated links, a float
+                or one per target.
+
+        Returns:
+            A :class:`CucumberIKSolution` with ``q`` of shape ``(..., 4, 4)``
+            (branch, joint), ``status`` ``(..., 4)`` and ``target`` broadcast to
+            ``(..., 4, 3)``; branch ``k`` is :data:`cukekin.IK_BRANCHES` ``[k]``.
+        """
+        seed = self._nominal.ik_all(target, pitch=pitch)
+        per_branch = np.asarray(seed.pitch, dtype=np.float64)[..., None]  # (...) -> (..., 1)
+        return self._refined(seed, per_branch)
+
+    def _refined(self, seed: CucumberIKSolution, pitch: FloatArray) -> CucumberIKSolution:
+        """``seed`` (a nominal solution, any shape) refined by Newton where it is solved.
+
+        ``pitch`` broadcasts to the solution's rows (the targets' shape, and the
+        branch axis of :meth:`solve_all`).
+        """
+        targets = np.asarray(seed.target, dtype=np.float64)
+        shape = targets.shape[:-1]
+        goal = targets.reshape(-1, 3)
+        status = np.array(seed.status, dtype=np.int8).reshape(-1)
+        pitches = np.broadcast_to(pitch, shape).reshape(-1)
+        q = np.full((goal.shape[0], 4), np.nan)
+        rows = np.flatnonzero(np.asarray(seed.ok).reshape(-1))
+        guess = np.asarray(seed.q).reshape(-1, 4)[rows]
+        refined, failed = refine(self._nominal, self._params, goal[rows], guess, pitches[rows])
+        q[rows] = refined
+        status[rows[failed >= 0]] = failed[failed >= 0]
+        return CucumberIKSolution(
+            targets, q.reshape(*shape, 4), status.reshape(shape), seed.pitch, self._tool_position
+        )
+
+
+def _no_point(target: Any, pitch: Any) -> None:
+    """No one-target fast path: every target is refined."""
+    return None
 
 
 class CalibratedCucumberArm(CucumberArm):
@@ -34,10 +141,11 @@ class CalibratedCucumberArm(CucumberArm):
 
     Built by :attr:`cukekin.Calibration.arm`. FK, Jacobians, URDF and collision
     geometry come from ``table``; the limits from ``nominal``; :meth:`ik` and
-    :meth:`ik_all` hold the wrist pitch on the calibrated links (Newton from the
-    nominal closed form's branches, to 1e-9 m). :attr:`lengths` are the nominal
-    arm's (those of the closed form that seeds the IK). :meth:`ik` takes no
-    ``q_near`` (it refines the first branch inside the limits).
+    :meth:`ik_all` hold the wrist pitch on the calibrated links (its
+    :attr:`ik_solver`, a :class:`CalibratedIK`: Newton from the nominal closed
+    form's branches, to 1e-9 m). :attr:`lengths` are the nominal arm's (those of
+    the closed form that seeds the IK). :meth:`ik` takes no ``q_near`` (it
+    refines the first branch inside the limits).
 
     Args:
         nominal: The arm the calibration started from.
@@ -53,44 +161,26 @@ class CalibratedCucumberArm(CucumberArm):
             raise InvalidArgumentError("nominal", "a CucumberArm", describe(nominal))
         if not isinstance(table, DHTable) or table.n != 4 or table.convention != "standard":
             raise InvalidArgumentError("table", "a standard D-H table of 4 links", describe(table))
-        super().__init__(**nominal._arguments)  # the closed form that seeds the IK
+        super().__init__(**nominal._arguments)  # the nominal lengths and limits
         Arm.__init__(self, _with_limits(table, nominal.dh), name="calibrated_arm")
-        self._ik_point = None  # no closed-form fast path: every target is refined
         self._nominal = nominal
-        self._params = Parameters.of_table(self.dh, np.eye(4))  # base frame, rigid
+        params = Parameters.of_table(self.dh, np.eye(4))  # base frame, rigid
+        self._calibrated = CalibratedIK(nominal, params, self.tool_position)
+        self._point = _no_point
 
     @property
     def nominal(self) -> CucumberArm:
         """The nominal arm the calibration started from."""
         return self._nominal
 
-    def fk(self, q: Any) -> FloatArray:
-        """Base-to-tool transform on the calibrated table.
+    @property
+    def ik_solver(self) -> CalibratedIK:  # type: ignore[override]
+        """The solver :meth:`ik` forwards to: the nominal closed form, refined."""
+        return self._calibrated
 
-        Args:
-            q: Joint values [rad], shape ``(4,)`` or ``(..., 4)``.
-
-        Returns:
-            ``transform_tool_to_base``: shape ``(4, 4)`` or ``(..., 4, 4)``.
-        """
-        return Arm.fk(self, q)
-
-    def jacobian(self, q: Any) -> FloatArray:
-        """Tool-point Jacobian in base-frame axes, on the calibrated table.
-
-        Args:
-            q: Joint values [rad], shape ``(4,)`` or ``(..., 4)``.
-
-        Returns:
-            ``jacobian_world_aligned``: shape ``(6, 4)`` or ``(..., 6, 4)``.
-        """
-        return Arm.jacobian(self, q)
-
-    def _batch_fk(self, q: FloatArray) -> FloatArray:
-        return Arm._batch_fk(self, q)
-
-    def _batch_jacobian(self, q: FloatArray) -> FloatArray:
-        return Arm._batch_jacobian(self, q)
+    def _choose_kinematics(self) -> Kinematics:
+        """The calibrated table's compiled D-H product (not the nominal closed form)."""
+        return Arm._choose_kinematics(self)
 
     def tool_position(self, q: Any) -> FloatArray:
         """Tool-point positions in the base frame [m], shape ``(3,)`` or ``(..., 3)``.
@@ -100,69 +190,6 @@ class CalibratedCucumberArm(CucumberArm):
         """
         out: FloatArray = np.array(Arm.fk(self, batch_q(q, 4))[..., :3, 3])
         return out
-
-    def _solve_ik(
-        self, target: Any, pitch: Any, q_near: Any, strict: bool, options: dict[str, Any]
-    ) -> IKSolution:
-        """Newton on the calibrated table from the nominal closed form (see the class)."""
-        for key, value in options.items():
-            raise InvalidArgumentError(
-                key, "None: the calibrated arm's IK takes no numerical option", repr(value)
-            )
-        if q_near is not None:
-            raise InvalidArgumentError(
-                "q_near",
-                "None: the calibrated arm's IK refines the nominal closed form's first branch",
-                describe(q_near),
-            )
-        seed = self._nominal.ik(target, pitch=pitch)  # validates target and pitch
-        solution = self._refined(seed, np.asarray(seed.pitch, dtype=np.float64))
-        if strict and not solution.all_ok:
-            raise self._ik.unreachable(solution)
-        return solution
-
-    @property
-    def ik_is_closed_form(self) -> bool:
-        """False: :meth:`ik` refines the nominal closed form numerically."""
-        return False
-
-    def ik_all(self, target: Any, *, pitch: float | ArrayLike = 0.0) -> IKSolution:
-        """Every branch of the nominal closed form, each refined on the calibrated table.
-
-        Args:
-            target: Tool positions in the base frame [m], shape ``(..., 3)``.
-            pitch: theta2 + theta3 + theta4 [rad] of the calibrated links, a float
-                or one per target.
-
-        Returns:
-            An :class:`IKSolution` with ``q`` of shape ``(..., 4, 4)`` (branch,
-            joint), ``status`` ``(..., 4)`` and ``target`` broadcast to
-            ``(..., 4, 3)``; branch ``k`` is :data:`cukekin.IK_BRANCHES` ``[k]``.
-        """
-        seed = self._nominal.ik_all(target, pitch=pitch)
-        per_branch = np.asarray(seed.pitch, dtype=np.float64)[..., None]  # (...) -> (..., 1)
-        return self._refined(seed, per_branch)
-
-    def _refined(self, seed: IKSolution, pitch: FloatArray) -> IKSolution:
-        """``seed`` (a nominal solution, any shape) refined by Newton where it is solved.
-
-        ``pitch`` broadcasts to the solution's rows (the targets' shape, and the
-        branch axis of :meth:`ik_all`).
-        """
-        targets = np.asarray(seed.target, dtype=np.float64)
-        shape = targets.shape[:-1]
-        goal = targets.reshape(-1, 3)
-        status = np.array(seed.status, dtype=np.int8).reshape(-1)
-        pitches = np.broadcast_to(pitch, shape).reshape(-1)
-        q = np.full((goal.shape[0], 4), np.nan)
-        rows = np.flatnonzero(np.asarray(seed.ok).reshape(-1))
-        guess = np.asarray(seed.q).reshape(-1, 4)[rows]
-        refined, failed = refine(self._nominal, self._params, goal[rows], guess, pitches[rows])
-        q[rows] = refined
-        status[rows[failed >= 0]] = failed[failed >= 0]
-        return IKSolution(
-            targets, q.reshape(*shape, 4), status.reshape(shape), seed.pitch, self.tool_position
-        )
 
     def _summary_head(self) -> str:
         return (

@@ -67,7 +67,7 @@ def _table_of(document: dict[str, Any]) -> DHTable:
 
 def _nominal_json(arm: Arm) -> dict[str, Any]:
     return {
-        "kind": "cucumber" if arm.takes_pitch else "dh",  # the wrist-pitch arm: the paper's
+        "kind": "cucumber" if isinstance(arm, CucumberArm) else "dh",  # the paper's arm
         "table": _table_json(arm.dh),
     }
 

@@ -275,7 +275,7 @@ class Calibration:
                 "'instrument' (the measuring instrument's, as the calibration's positions)",
                 describe(frame),
             )
-        if not (self.nominal.takes_pitch and self.nominal.ik_is_closed_form):
+        if not (isinstance(self.nominal, CucumberArm) and self.nominal.ik_solver.closed_form):
             raise InvalidArgumentError(
                 "nominal",
                 "a calibration of a CucumberArm (its closed form seeds the solve)",

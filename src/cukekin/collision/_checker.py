@@ -115,7 +115,7 @@ class CollisionChecker:
         if not isinstance(self_collision, (bool, np.bool_)):
             raise InvalidArgumentError("self_collision", "a bool", describe(self_collision))
         if end_effector is None:
-            end_effector = default_end_effector(arm) if arm._paper_gripper else EndEffector()
+            end_effector = default_end_effector(arm) if arm.paper_gripper else EndEffector()
         elif not isinstance(end_effector, EndEffector):
             raise InvalidArgumentError(
                 "end_effector", "an EndEffector or None", describe(end_effector)
@@ -223,7 +223,7 @@ class CollisionChecker:
         )
 
     def _batch(self, q: ArrayLike) -> tuple[FloatArray, tuple[int, ...]]:
-        values = self._arm._q(q)
+        values = self._arm.check_q(q)
         shape = values.shape[:-1]
         return np.ascontiguousarray(values.reshape(-1, self._arm.n)), shape
 
@@ -469,7 +469,7 @@ class CollisionChecker:
         Raises:
             ShapeError: not of shape ``(K, n)``.
         """
-        values = _path_q(np.array(self._arm._q(q, "q"), dtype=np.float64), "q")
+        values = _path_q(np.array(self._arm.check_q(q, "q"), dtype=np.float64), "q")
         if values.ndim != 2 or values.shape[0] == 0:
             raise ShapeError("q", f"waypoints of shape (K, {self._arm.n})", f"shape {values.shape}")
         return check_samples(self, values, np.arange(values.shape[0], dtype=np.float64))
@@ -496,8 +496,8 @@ class CollisionChecker:
             ShapeError: ``q_start`` or ``q_goal`` is not one configuration.
             InvalidArgumentError: a bad ``duration``.
         """
-        a = _path_q(self._arm._q(q_start, "q_start"), "q_start")
-        b = _path_q(self._arm._q(q_goal, "q_goal"), "q_goal")
+        a = _path_q(self._arm.check_q(q_start, "q_start"), "q_start")
+        b = _path_q(self._arm.check_q(q_goal, "q_goal"), "q_goal")
         for name, value in (("q_start", a), ("q_goal", b)):
             if value.shape != (self._arm.n,):
                 raise ShapeError(name, f"shape ({self._arm.n},)", f"shape {value.shape}")

@@ -25,6 +25,7 @@ from .._col_core import SHAPE_BOX, SHAPE_CAPSULE, SHAPE_CYLINDER, SHAPE_MESH, SH
 from .._errors import CukekinError, InvalidArgumentError, quantities, quantity
 from .._typing import FloatArray, IntArray
 from .._validate import as_float_array, as_transform, describe, frozen
+from ..cucumber import approach_column
 from ..model import Arm
 from ..model._urdf import segment_frame
 from ._mesh_file import read_mesh
@@ -151,7 +152,7 @@ def default_end_effector(arm: Arm) -> EndEffector:
     """The default gripper with its cutter, sized like the paper's PVC prototype.
 
     In the tool frame, with ``a`` the approach axis (the arm's
-    :attr:`~cukekin.Arm.approach_column`: the wrist direction for the cucumber
+    :func:`~cukekin.approach_column`: the wrist direction for the cucumber
     arm, z otherwise), ``w`` the next axis (the fingers' opening) and ``h``
     the third:
 
@@ -171,7 +172,7 @@ def default_end_effector(arm: Arm) -> EndEffector:
     """
     if not isinstance(arm, Arm):
         raise InvalidArgumentError("arm", "an Arm", describe(arm))
-    c = arm.approach_column
+    c = approach_column(arm)
     a, w, h = np.eye(3)[c], np.eye(3)[(c + 1) % 3], np.eye(3)[(c + 2) % 3]
     axes = np.column_stack([a, w, h])  # box x along a, y along w, z along h
     return EndEffector(

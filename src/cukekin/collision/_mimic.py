@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .._errors import InvalidArgumentError
+from .._errors import CukekinError, InvalidArgumentError
 from .._typing import FloatArray, IntArray
 from ..model import Arm
 from ..model._pinocchio import on_big_stack
@@ -65,7 +65,10 @@ def core_model(arm: Arm) -> CoreModel:
     mimic = [j for j in range(model.njoints) if _is_mimic(model.joints[j])]
     if not mimic:
         return CoreModel(model, np.arange(model.njoints))
-    urdf = getattr(arm, "_urdf", None)
+    try:
+        urdf: str | None = arm.urdf
+    except CukekinError:  # an Arm.from_model arm: no URDF text
+        urdf = None
     if urdf is None:
         names = [model.names[j] for j in mimic]
         raise InvalidArgumentError(

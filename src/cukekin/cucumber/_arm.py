@@ -15,20 +15,22 @@ from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_length, as_vector, frozen
 from ..ik._closed_form import ClosedFormIK
 from ..ik._numeric import NumericIKResult, numeric_ik_on_arm
-from ..ik._solution import IKSolution
-from ..model._arm import Arm
+from ..ik._solution import CucumberIKSolution
+from ..model._arm import Arm, Kinematics
 from ..model._dh import DHLink, DHTable
 from ..model._kinematics import batch_q
 from ..model._units import check_length
 from ._kinematics import cucumber_fk, cucumber_jacobian, cucumber_kernel, cucumber_position
 
 __all__ = [
+    "APPROACH_COLUMN",
     "DEFAULT_AMAX",
     "DEFAULT_LOWER",
     "DEFAULT_UPPER",
     "DEFAULT_VMAX",
     "JOINT_NAMES",
     "CucumberArm",
+    "approach_column",
 ]
 
 DEFAULT_VMAX = 0.5
@@ -41,6 +43,11 @@ DEFAULT_AMAX = 1.0
 _PITCH_KEEPING = frozen(
     np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, -1.0]])
 )
+
+APPROACH_COLUMN = 2
+"""Column of a tool frame's rotation along which the tool approaches a target: the
+tool's z axis, the flange normal of the usual D-H and URDF conventions (the
+cucumber arm's is 0, its wrist link; :func:`approach_column`)."""
 
 JOINT_NAMES = ("waist", "shoulder", "elbow", "wrist")
 DEFAULT_LOWER = tuple(math.radians(v) for v in (-90.0, 0.0, -90.0, -90.0))
@@ -94,7 +101,7 @@ class CucumberArm(Arm):
             ``l4=200`` is millimetres), or a limit pair is empty.
     """
 
-    _paper_gripper = True  # the checker's default end-effector is this arm's gripper
+    paper_gripper = True  # the checker's default end-effector is this arm's gripper
 
     def __init__(
         self,
@@ -130,6 +137,7 @@ class CucumberArm(Arm):
             )
             for i in range(4)
         )
+        self._lengths: tuple[float, float, float, float] = lengths  # before the kinematics
         super().__init__(DHTable(links), name="cucumber_arm")
         self._arguments: dict[str, Any] = {
             "l1": lengths[0],
@@ -145,7 +153,7 @@ class CucumberArm(Arm):
         self._ik = ClosedFormIK(
             (l1, l2, l3, l4), lo, hi, functools.partial(_tool_positions, (l1, l2, l3, l4))
         )
-        self._ik_point = self._ik.solve_point  # Arm.ik's one-target path
+        self._point = self._ik.solve_point  # ik's one-target path: one kernel call
 
     @property
     def approach_column(self) -> int:
@@ -155,42 +163,24 @@ class CucumberArm(Arm):
     @property
     def lengths(self) -> tuple[float, float, float, float]:
         """``(l1, l2, l3, l4)`` [m]."""
-        return self._ik.lengths
+        return self._lengths
 
-    def fk(self, q: Any) -> FloatArray:
-        """Base-to-tool transform (the closed form, compiled).
+    @property
+    def ik_solver(self) -> ClosedFormIK:
+        """The solver :meth:`ik` forwards to: the paper's closed form of this geometry."""
+        return self._ik
 
-        Args:
-            q: Joint values [rad], shape ``(4,)`` or ``(..., 4)``.
-
-        Returns:
-            ``transform_tool_to_base``: shape ``(4, 4)`` or ``(..., 4, 4)``.
-        """
-        out: FloatArray | None = self._kin.fk1(q)  # a plain (4,) float64: ~0.3 us
-        if out is None:
-            out = cucumber_fk(self.lengths, batch_q(q, 4))
-        return out
-
-    def jacobian(self, q: Any) -> FloatArray:
-        """Tool-point Jacobian in base-frame axes (the closed form, compiled).
-
-        Args:
-            q: Joint values [rad], shape ``(4,)`` or ``(..., 4)``.
-
-        Returns:
-            ``jacobian_world_aligned``: shape ``(6, 4)`` or ``(..., 6, 4)``,
-            rows [v; w] in base-frame axes (Pinocchio's LOCAL_WORLD_ALIGNED).
-        """
-        out: FloatArray | None = self._kin.jacobian1(q)
-        if out is None:
-            out = cucumber_jacobian(self.lengths, batch_q(q, 4))
-        return out
-
-    def _batch_fk(self, q: FloatArray) -> FloatArray:
-        return cucumber_fk(self.lengths, q)
-
-    def _batch_jacobian(self, q: FloatArray) -> FloatArray:
-        return cucumber_jacobian(self.lengths, q)
+    def _choose_kinematics(self) -> Kinematics:
+        """The closed-form FK and Jacobian of the paper's arm, compiled."""
+        kernel = cucumber_kernel(self._lengths)
+        lengths = self._lengths
+        return Kinematics(
+            kernel.fk1,
+            kernel.jacobian1,
+            lambda q: batch_q(q, 4),
+            functools.partial(cucumber_fk, lengths),
+            functools.partial(cucumber_jacobian, lengths),
+        )
 
     @functools.cached_property
     def _kin(self) -> CucumberKernel:
@@ -208,20 +198,36 @@ class CucumberArm(Arm):
             out = cucumber_position(self.lengths, batch_q(q, 4))
         return out
 
-    def _solve_ik(
-        self, target: Any, pitch: Any, q_near: Any, strict: bool, options: dict[str, Any]
-    ) -> IKSolution:
-        """The closed form behind :meth:`Arm.ik <cukekin.Arm.ik>`.
+    def ik(
+        self,
+        target: Any,
+        *,
+        pitch: float | ArrayLike = 0.0,
+        q_near: Any = None,
+        strict: bool = False,
+        **options: Any,
+    ) -> CucumberIKSolution:
+        """Joint angles that put the tool point on ``target``: the paper's closed form.
 
-        Solves the paper's closed form with theta2 + theta3 + theta4 = pitch.
-        Of the four branches (waist theta1 or theta1 + pi, elbow up or down)
-        it returns, per target, the first inside the joint limits in the order
-        of :data:`cukekin.IK_BRANCHES` (the paper's, elbow up, comes first),
-        or with ``q_near`` the valid one nearest it (Euclidean in joint
-        space). On the base axis (x = y = 0) theta1 is free: it is
-        ``q_near[..., 0]`` clipped to the limits, else 0, and the status is
-        ``SINGULAR``. Targets: tool positions [m], ``(..., 3)``; non-finite
-        rows get status ``NON_FINITE``; ``pitch`` broadcasts to ``(...)``.
+        Forwards to :attr:`ik_solver` (:meth:`ClosedFormIK.solve
+        <cukekin.ClosedFormIK.solve>` documents the branch choice and the base
+        axis), which solves theta2 + theta3 + theta4 = ``pitch``. One target given
+        plainly (3 floats in a list or tuple, or a float64 array of shape ``(3,)``)
+        with a float pitch takes one kernel call; anything else goes straight to
+        the batch kernel.
+
+        Args:
+            target: Tool positions in the base frame [m], shape ``(..., 3)``.
+            pitch: The wrist pitch [rad], a float or one per target.
+            q_near: None, or configurations [rad] broadcastable to ``(..., 4)``:
+                the valid branch nearest it is chosen.
+            strict: Raise for the first target not solved.
+            **options: Numerical IK options: refused (the closed form takes none;
+                None, and ``seed=0``, are accepted as "not given").
+
+        Returns:
+            A :class:`CucumberIKSolution` with per-target status, residual and
+            pitch; ``q`` is NaN where not ok.
 
         Raises:
             ShapeError: ``target`` is not ``(..., 3)``, or ``pitch`` or
@@ -230,30 +236,17 @@ class CucumberArm(Arm):
                 ``q_near`` is not finite numbers, or a numerical option is set.
             UnreachableTarget: with ``strict``, for an unsolved target.
         """
-        for key, value in options.items():
-            raise InvalidArgumentError(
-                key,
-                f"{'0' if key == 'seed' else 'None'}: the closed form takes no such option "
-                "(numeric_ik runs the numerical IK)",
-                repr(value),
-            )
-        if q_near is None and not strict:
-            one = self._ik.solve_point(target, pitch)  # one plain target: one kernel call
+        if options:
+            _refuse_options(options)
+        elif q_near is None and not strict:
+            one = self._point(target, pitch)
             if one is not None:
                 return one
-        solution = self._ik.solve(target, pitch, q_near)
-        if strict and not solution.all_ok:
-            raise self._ik.unreachable(solution)
-        return solution
+        return self.ik_solver.solve(target, pitch, q_near, strict=strict)
 
     @property
     def takes_pitch(self) -> bool:
         """True: :meth:`ik` holds the wrist pitch theta2 + theta3 + theta4."""
-        return True
-
-    @property
-    def ik_is_closed_form(self) -> bool:
-        """True: :meth:`ik` is the paper's closed form (exact, each target on its own)."""
         return True
 
     @property
@@ -275,7 +268,7 @@ class CucumberArm(Arm):
         Returns:
             ``q[1] + q[2] + q[3]``.
         """
-        values = self._q(q)
+        values = self.check_q(q)
         return float(values[..., 1] + values[..., 2] + values[..., 3])
 
     def _summary_head(self) -> str:
@@ -293,7 +286,7 @@ class CucumberArm(Arm):
         """Pickle as the constructor's arguments."""
         return (_rebuild, (self._arguments,))
 
-    def ik_all(self, target: Any, *, pitch: float | ArrayLike = 0.0) -> IKSolution:
+    def ik_all(self, target: Any, *, pitch: float | ArrayLike = 0.0) -> CucumberIKSolution:
         """Every branch of the closed form, each with its own status.
 
         Args:
@@ -301,12 +294,12 @@ class CucumberArm(Arm):
             pitch: theta2 + theta3 + theta4 [rad], a float or one per target.
 
         Returns:
-            An :class:`IKSolution` with ``q`` of shape ``(..., 4, 4)`` (branch,
+            A :class:`CucumberIKSolution` with ``q`` of shape ``(..., 4, 4)`` (branch,
             joint), ``status`` of shape ``(..., 4)`` and ``target`` broadcast
             to ``(..., 4, 3)``; branch ``k`` is :data:`cukekin.IK_BRANCHES`
             ``[k]``.
         """
-        return self._ik.solve_all(target, pitch)
+        return self.ik_solver.solve_all(target, pitch)
 
     def reachable(self, target: Any, *, pitch: float | ArrayLike = 0.0) -> Any:
         """Whether each target can be reached inside the joint limits.
@@ -345,3 +338,38 @@ class CucumberArm(Arm):
 def _rebuild(arguments: dict[str, Any]) -> CucumberArm:
     """The arm of pickled constructor arguments (:meth:`CucumberArm.__reduce__`)."""
     return CucumberArm(**arguments)
+
+
+def _refuse_options(options: dict[str, Any]) -> None:
+    """Refuse a numerical option given to the closed form (None and seed 0 are not given)."""
+    for key, value in options.items():
+        if value is None or (key == "seed" and _is_zero(value)):
+            continue
+        raise InvalidArgumentError(
+            key,
+            f"{'0' if key == 'seed' else 'None'}: the closed form takes no such option "
+            "(numeric_ik runs the numerical IK)",
+            repr(value),
+        )
+
+
+def _is_zero(value: Any) -> bool:
+    """Whether ``value`` is the number 0 (a Python or numpy int or float, not a bool)."""
+    return (
+        isinstance(value, (int, float, np.integer, np.floating))
+        and not isinstance(value, (bool, np.bool_))
+        and value == 0
+    )
+
+
+def approach_column(arm: Arm) -> int:
+    """Column of the arm's tool rotation along which its tool approaches a target.
+
+    Args:
+        arm: Any arm.
+
+    Returns:
+        0 for the cucumber arm (its wrist link, :attr:`CucumberArm.approach_column`),
+        :data:`APPROACH_COLUMN` (2, the tool's z axis) for any other.
+    """
+    return arm.approach_column if isinstance(arm, CucumberArm) else APPROACH_COLUMN

@@ -15,59 +15,32 @@ target's values only: a target alone and in a batch get the same answer).
 from __future__ import annotations
 
 import functools
-from collections.abc import Mapping
-from types import MappingProxyType
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
 from .._errors import IKNotConverged, InvalidArgumentError, ShapeError
-from .._pin_core import IK_DAMPING, IK_MAX_ITERATIONS, IK_RESTARTS, IK_TOLERANCE
 from .._typing import FloatArray
-from .._validate import (
-    as_float,
-    as_float_array,
-    as_float_array_or_bool,
-    as_int,
-    check_rotations,
-    describe,
-    frozen_copy,
-)
+from .._validate import as_float_array, check_rotations, describe, frozen_copy
 from ..model._arm import Arm
-from ..model._ik_hook import register_ik_solver
+from ..model._ik_hook import register_default_solver
+from ._options import IK_DEFAULTS, MAX_IK_TOLERANCE, MAX_WEIGHT_RATIO, IKOptions
 from ._solution import IKSolution, IKStatus
 
-__all__ = ["MAX_IK_JOINTS", "MAX_IK_TOLERANCE", "MAX_WEIGHT_RATIO", "NumericIKSolution", "solve_ik"]
+__all__ = [
+    "IK_DEFAULTS",
+    "MAX_IK_JOINTS",
+    "MAX_IK_TOLERANCE",
+    "MAX_WEIGHT_RATIO",
+    "NumericIK",
+    "NumericIKSolution",
+    "solve_ik",
+]
 
 MAX_IK_JOINTS = 128
 """The most configuration entries (``arm.n``) the numerical IK takes: its memory grows
 about cubically with the chain (400 joints take 2 GB for one call)."""
-
-MAX_IK_TOLERANCE = 1e-3
-"""The largest ``tolerance`` accepted [m, rad]: a looser one would report a miss as OK."""
-
-MAX_WEIGHT_RATIO = 1e6
-"""Weights: the largest is in [1e-6, 1e6], and every non-zero one is at least
-1e-6 times the largest (a tinier weight hides the error it weighs)."""
-
-IK_DEFAULTS: Mapping[str, float | int] = MappingProxyType(
-    {
-        "tolerance": IK_TOLERANCE,
-        "damping": IK_DAMPING,
-        "max_iterations": IK_MAX_ITERATIONS,
-        "restarts": IK_RESTARTS,
-    }
-)
-"""The numerical IK's defaults, read from the compiled core (``IKOptions``,
-src/core/pinocchio/arm.hpp, exported as ``_pin_core.IK_<NAME>``), the only place
-they are written: ``tolerance`` [m, rad], ``damping``, ``max_iterations`` (per
-start; a target's budget is this times 1 + ``restarts``) and ``restarts``
-(random starts after the first). An option passed as None takes its value from
-here."""
-
-_MAX_BUDGET = 2**20
-"""Largest ``max_iterations`` and ``restarts`` accepted."""
 
 
 def _per_target(
@@ -188,38 +161,6 @@ def _targets(target: Any) -> tuple[FloatArray, bool]:
     raise ShapeError("target", want, f"shape {array.shape}")
 
 
-def _weights(weights: Any, pose: bool) -> FloatArray:
-    if weights is None:
-        return np.ones(6)
-    array = (
-        weights if isinstance(weights, np.ndarray) else as_float_array_or_bool(weights, "weights")
-    )
-    if array.dtype == np.bool_:
-        array = array.astype(np.float64)
-    values = np.array(as_float_array(array, "weights"))
-    if values.shape == (3,) and not pose:
-        values = np.concatenate([values, np.zeros(3)])
-    if values.shape != (6,):
-        raise ShapeError(
-            "weights", "6 entries (x, y, z, rx, ry, rz), or 3 for positions", f"{values.shape}"
-        )
-    if (values < 0.0).any() or not (values > 0.0).any():
-        raise InvalidArgumentError("weights", "entries >= 0, one of them > 0", f"{values.tolist()}")
-    largest = float(values.max())
-    nonzero = values[values > 0.0]
-    if (
-        not 1.0 / MAX_WEIGHT_RATIO <= largest <= MAX_WEIGHT_RATIO
-        or (nonzero < largest / MAX_WEIGHT_RATIO).any()
-    ):
-        raise InvalidArgumentError(
-            "weights",
-            f"the largest entry in [{1.0 / MAX_WEIGHT_RATIO:g}, {MAX_WEIGHT_RATIO:g}] and every "
-            f"other either 0 or at least {1.0 / MAX_WEIGHT_RATIO:g} times the largest",
-            f"{values.tolist()}",
-        )
-    return values
-
-
 def _seeds(arm: Arm, q_near: Any, batch: tuple[int, ...]) -> FloatArray | None:
     if q_near is None:
         return None
@@ -235,140 +176,208 @@ def _seeds(arm: Arm, q_near: Any, batch: tuple[int, ...]) -> FloatArray | None:
     return np.ascontiguousarray(spread.reshape(-1, arm.n))
 
 
-def _equality(arm: Arm, equality: Any) -> tuple[FloatArray, FloatArray]:
+def _equality(arm: Arm, options: IKOptions) -> tuple[FloatArray, FloatArray]:
+    """The kernel's equality operands: ``options.equality`` checked against the arm."""
     nv = arm.nv
-    if equality is None:
+    if options.equality is None:
         return np.zeros((0, nv)), np.zeros(0)
+    a, b = options.equality
     expected = f"(A, b) of shapes (k, {nv}) and (k,), k <= 64, on a model with nq == nv"
-    if not isinstance(equality, (tuple, list)) or len(equality) != 2:
-        raise InvalidArgumentError("equality", expected, describe(equality))
-    a = np.ascontiguousarray(as_float_array(equality[0], "equality[0]"))
-    b = np.ascontiguousarray(as_float_array(equality[1], "equality[1]"))
-    if a.ndim != 2 or a.shape[1] != nv or b.shape != (a.shape[0],) or a.shape[0] > 64:
+    if a.shape[1] != nv:
         raise ShapeError("equality", expected, f"shapes {a.shape} and {b.shape}")
     if arm.n != nv:
         raise InvalidArgumentError("equality", expected, f"a model with nq = {arm.n}, nv = {nv}")
-    return a, b
+    return np.ascontiguousarray(a), np.ascontiguousarray(b)
+
+
+class NumericIK:
+    """The numerical IK of an arm's tool frame, with its options bound once.
+
+    Levenberg-Marquardt in the compiled core (the module docstring), over any
+    batch of targets. The options are checked against the arm and turned into the
+    core's option struct when the solver is made, so a solve passes only arrays.
+    What :meth:`cukekin.Arm.ik` runs on every arm but the cucumber arm.
+
+    Args:
+        arm: The arm (any :class:`cukekin.Arm`).
+        options: The options; None: the defaults (:data:`IK_DEFAULTS`).
+
+    Raises:
+        InvalidArgumentError: ``arm`` is not an Arm, or has more than
+            :data:`MAX_IK_JOINTS` configuration entries (the numerical IK's memory
+            grows cubically); ``options`` is not an :class:`IKOptions`; its
+            ``equality`` needs a model with nq == nv.
+        ShapeError: ``options.equality``'s ``A`` is not ``nv`` columns wide.
+
+    Example:
+        >>> import cukekin
+        >>> arm = cukekin.Arm(cukekin.CucumberArm().dh)
+        >>> solver = cukekin.NumericIK(arm, cukekin.IKOptions(restarts=5))
+        >>> bool(solver.solve([0.7, 0.2, 0.67]).all_ok)
+        True
+    """
+
+    __slots__ = ("_arm", "_core", "_eq", "_options", "_pose_core")
+
+    closed_form = False
+    """Whether the solver is a closed form (exact, each target on its own): no."""
+
+    def __init__(self, arm: Arm, options: IKOptions | None = None) -> None:
+        if not isinstance(arm, Arm):
+            raise InvalidArgumentError("arm", "a cukekin.Arm (or CucumberArm)", describe(arm))
+        if arm.n > MAX_IK_JOINTS:
+            raise InvalidArgumentError(
+                "arm",
+                f"an arm of at most {MAX_IK_JOINTS} joint coordinates for the numerical IK "
+                "(its memory grows cubically with the chain)",
+                f"{arm.n} coordinates",
+            )
+        if options is None:
+            options = _DEFAULT_OPTIONS
+        elif not isinstance(options, IKOptions):
+            raise InvalidArgumentError("options", "a cukekin.IKOptions", describe(options))
+        self._arm = arm
+        self._options = options
+        self._eq = _equality(arm, options)
+        self._core = options.core(False) if options.weights.shape == (6,) else None
+        self._pose_core: Any = None
+
+    @property
+    def arm(self) -> Arm:
+        """The arm whose tool frame is solved for."""
+        return self._arm
+
+    @property
+    def options(self) -> IKOptions:
+        """The options bound to this solver."""
+        return self._options
+
+    def replace(self, **changes: Any) -> NumericIK:
+        """This solver with some options changed (:meth:`IKOptions.replace`).
+
+        Args:
+            **changes: Option names and their new values.
+
+        Returns:
+            A new :class:`NumericIK` on the same arm.
+        """
+        return NumericIK(self._arm, self._options.replace(**changes))
+
+    def _core_options(self, pose: bool) -> Any:
+        """The bound C++ options for position or pose targets (made once each)."""
+        if pose:
+            if self._pose_core is None:
+                self._pose_core = self._options.core(True)
+            return self._pose_core
+        if self._core is None:
+            self._core = self._options.core(False)
+        return self._core
+
+    def solve(self, target: Any, *, q_near: Any = None, strict: bool = False) -> NumericIKSolution:
+        """Configurations that put the arm's tool frame on each target.
+
+        Args:
+            target: Tool positions in the base frame [m], shape ``(..., 3)``; tool
+                poses (``transform_tool_to_base``), shape ``(..., 4, 4)``; a
+                ``pinocchio.SE3`` or a list of them. Non-finite rows get status
+                ``NON_FINITE``.
+            q_near: First start(s) [rad], broadcastable to ``(..., n)``, finite (it
+                may lie outside the joint limits: it is only where the search
+                starts, and every ok row is inside the limits); the model's neutral
+                configuration (clamped into the limits) when None.
+            strict: Raise :class:`IKNotConverged` (an :class:`UnreachableTarget`)
+                if any target is not solved.
+
+        Returns:
+            A :class:`NumericIKSolution`: per target ``q`` (NaN where not ok),
+            status and the residual; every ok row is inside the limits. The
+            statuses: ``OK``; ``OUT_OF_REACH``, the budget was spent without
+            reaching the tolerance; ``JOINT_LIMIT``, the same, with the best start
+            ending on a joint limit; ``NON_FINITE``, the target holds NaN or an
+            infinity. Ctrl-C stops a batch within about 10 ms and raises
+            ``KeyboardInterrupt``.
+
+        Raises:
+            ShapeError: ``target`` or ``q_near`` has a wrong shape, or 3 weights
+                were given for pose targets.
+            InvalidArgumentError: a bad target (a non-rigid transform, not numbers).
+            NonFiniteError: ``q_near`` holds NaN or an infinity.
+            IKNotConverged: with ``strict``, when a target was not solved.
+        """
+        arm = self._arm
+        targets, pose = _targets(target)
+        batch = targets.shape[:-2] if pose else targets.shape[:-1]
+        core = self._core_options(pose)
+        seeds = _seeds(arm, q_near, batch)
+        eq_a, eq_b = self._eq
+        flat = np.ascontiguousarray(targets.reshape(-1, 16 if pose else 3))
+        rows = flat.shape[0]
+        q = np.empty((rows, arm.n))
+        status = np.empty(rows, np.int8)
+        error = np.empty(rows)
+        iterations = np.empty(rows, np.int32)
+        attempts = np.empty(rows, np.int32)
+        arm.core.ik(
+            arm.tool_frame_id, flat, pose, seeds, core, eq_a, eq_b, q, status, error,
+            iterations, attempts,
+        )  # fmt: skip
+        solution = NumericIKSolution(
+            targets,
+            q.reshape(*batch, arm.n),
+            status.reshape(batch),
+            error=error.reshape(batch),
+            iterations=iterations.reshape(batch),
+            attempts=attempts.reshape(batch),
+        )
+        if strict and not solution.all_ok:
+            row = int(np.argmax(status != IKStatus.OK))
+            raise IKNotConverged(float(error[row]), int(iterations[row]), flat[row])
+        return solution
+
+    def __repr__(self) -> str:
+        return f"NumericIK({self._arm!r}, {self._options!r})"
+
+
+_DEFAULT_OPTIONS = IKOptions()
 
 
 def solve_ik(
-    arm: Arm,
-    target: Any,
-    *,
-    q_near: Any = None,
-    weights: Any = None,
-    equality: Any = None,
-    tolerance: float | None = None,
-    damping: float | None = None,
-    max_iterations: int | None = None,
-    restarts: int | None = None,
-    seed: int = 0,
-    strict: bool = False,
+    arm: Arm, target: Any, *, q_near: Any = None, strict: bool = False, **options: Any
 ) -> NumericIKSolution:
-    """Configurations that put the arm's tool frame on each target (what :meth:`Arm.ik` runs).
+    """Configurations that put the arm's tool frame on each target (:class:`NumericIK`).
+
+    ``solve_ik(arm, target, **options)`` is
+    ``NumericIK(arm, IKOptions(**options)).solve(target, q_near=q_near, strict=strict)``:
+    the options are :class:`IKOptions`' fields (``weights``, ``equality``,
+    ``tolerance``, ``damping``, ``max_iterations``, ``restarts``, ``seed``), each
+    None for its default (:data:`IK_DEFAULTS`).
 
     Args:
         arm: The arm.
         target: Tool positions in the base frame [m], shape ``(..., 3)``; tool
             poses (``transform_tool_to_base``), shape ``(..., 4, 4)``; a
-            ``pinocchio.SE3`` or a list of them. Non-finite rows get status
-            ``NON_FINITE``.
-        q_near: First start(s) [rad], broadcastable to ``(..., n)``, finite
-            (it may lie outside the joint limits: it is only where the search
-            starts, and every ok row is inside the limits); the model's neutral
-            configuration (clamped into the limits) when None.
-        weights: Per-axis weights ``(x, y, z, rx, ry, rz)`` >= 0 (booleans
-            make a mask): position in base axes, rotation in tool axes; e.g.
-            ``(1, 1, 1, 1, 1, 0)`` asks for a position and the approach
-            direction (tool z) with the roll about it free. All ones if None.
-            The largest weight is in [1e-6, 1e6] and every non-zero one at
-            least 1e-6 times the largest (:data:`MAX_WEIGHT_RATIO`).
-        equality: Optional ``(A, b)``: extra rows ``A q = b``, ``A`` of shape
-            ``(k, nv)`` (models with nq == nv).
-        tolerance: Success when the weighted error norm is <= this [m, rad],
-            in (0, :data:`MAX_IK_TOLERANCE`] (1e-3);
-            None: :data:`IK_DEFAULTS` (as for the three options below).
-        damping: Floor of the LM damping lambda (> 0).
-        max_iterations: Iterations per start, in [0, 2**20].
-        restarts: Random starts after the first, in [0, 2**20].
-        seed: Seed of the random starts (an integer in [0, 2**64)).
-        strict: Raise :class:`IKNotConverged` (an :class:`UnreachableTarget`)
-            if any target is not solved.
+            ``pinocchio.SE3`` or a list of them.
+        q_near: First start(s) [rad], broadcastable to ``(..., n)``
+            (:meth:`NumericIK.solve`).
+        strict: Raise :class:`IKNotConverged` if any target is not solved.
+        **options: :class:`IKOptions` fields.
 
     Returns:
-        A :class:`NumericIKSolution` (an :class:`IKSolution`): per target
-        ``q`` (NaN where not ok), status and the residual. Every ok row is
-        inside the limits. The statuses: ``OK``; ``OUT_OF_REACH``, the
-        budget was spent without reaching the tolerance (an unreachable
-        target always ends here); ``JOINT_LIMIT``, the same, with the best
-        start ending on a joint limit; ``NON_FINITE``, the target holds NaN
-        or an infinity (a non-finite ``q_near`` is a bad argument: it raises).
-        Ctrl-C stops a batch within about 10 ms and raises
-        ``KeyboardInterrupt``.
+        A :class:`NumericIKSolution` (:meth:`NumericIK.solve`).
 
     Raises:
         ShapeError: ``target``, ``q_near``, ``weights`` or ``equality`` has a
             wrong shape.
-        InvalidArgumentError: a bad value (a non-rigid transform, a negative
-            weight or seed, a tolerance <= 0 or over :data:`MAX_IK_TOLERANCE`...),
-            the argument named; ``arm`` with more than :data:`MAX_IK_JOINTS`
-            configuration entries (the numerical IK's memory grows cubically).
+        InvalidArgumentError: a bad value or an unknown option name, the argument
+            named; ``arm`` with more than :data:`MAX_IK_JOINTS` configuration
+            entries (the numerical IK's memory grows cubically).
         NonFiniteError: ``q_near`` holds NaN or an infinity.
         IKNotConverged: with ``strict``, when a target was not solved.
     """
     if not isinstance(arm, Arm):
         raise InvalidArgumentError("arm", "a cukekin.Arm (or CucumberArm)", describe(arm))
-    if arm.n > MAX_IK_JOINTS:
-        raise InvalidArgumentError(
-            "arm",
-            f"an arm of at most {MAX_IK_JOINTS} joint coordinates for the numerical IK "
-            "(its memory grows cubically with the chain)",
-            f"{arm.n} coordinates",
-        )
-    targets, pose = _targets(target)
-    batch = targets.shape[:-2] if pose else targets.shape[:-1]
-    w = _weights(weights, pose)
-    seeds = _seeds(arm, q_near, batch)
-    eq_a, eq_b = _equality(arm, equality)
-    tolerance = as_float(_default(tolerance, "tolerance"), "tolerance", positive=True)
-    if tolerance > MAX_IK_TOLERANCE:
-        raise InvalidArgumentError(
-            "tolerance", f"a tolerance in (0, {MAX_IK_TOLERANCE:g}] [m, rad]", f"{tolerance!r}"
-        )
-    damping = as_float(_default(damping, "damping"), "damping", positive=True)
-    iterations_per_start = as_int(
-        _default(max_iterations, "max_iterations"), "max_iterations", minimum=0, maximum=_MAX_BUDGET
-    )
-    restarts = as_int(_default(restarts, "restarts"), "restarts", minimum=0, maximum=_MAX_BUDGET)
-    seed = as_int(seed, "seed", minimum=0, maximum=2**64 - 1)
-    flat = np.ascontiguousarray(targets.reshape(-1, 16 if pose else 3))
-    rows = flat.shape[0]
-    q = np.empty((rows, arm.n))
-    status = np.empty(rows, np.int8)
-    error = np.empty(rows)
-    iterations = np.empty(rows, np.int32)
-    attempts = np.empty(rows, np.int32)
-    arm._ik_core().ik(
-        arm.tool_frame_id, flat, pose, seeds, w, tolerance, damping, iterations_per_start,
-        restarts, seed, eq_a, eq_b, q, status, error, iterations, attempts,
-    )  # fmt: skip
-    solution = NumericIKSolution(
-        targets,
-        q.reshape(*batch, arm.n),
-        status.reshape(batch),
-        error=error.reshape(batch),
-        iterations=iterations.reshape(batch),
-        attempts=attempts.reshape(batch),
-    )
-    if strict and not solution.all_ok:
-        row = int(np.argmax(status != IKStatus.OK))
-        raise IKNotConverged(float(error[row]), int(iterations[row]), flat[row])
-    return solution
+    solver = NumericIK(arm, IKOptions.of(options) if options else None)
+    return solver.solve(target, q_near=q_near, strict=strict)
 
 
-def _default(value: Any, name: str) -> Any:
-    """``value``, or the compiled core's default for ``name`` when it is None."""
-    return IK_DEFAULTS[name] if value is None else value
-
-
-register_ik_solver(solve_ik)
+register_default_solver(NumericIK)

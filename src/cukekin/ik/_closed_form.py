@@ -1,10 +1,12 @@
-"""The paper's closed-form IK: the Python front of the compiled kernel.
+"""The paper's closed-form IK: the cucumber arm's solver object, the front of the kernel.
 
 The kernel (``cukekin._ik_core``, src/core/ik/closed_form.hpp) holds the one
 formulation of the closed form, the limit tolerance and the clipping rule, the
 branch choice and the base-axis rule; this module validates the arguments,
-hands the kernel contiguous float64 buffers, wraps the outputs in an
-:class:`IKSolution`, and explains failures.
+hands the kernel contiguous float64 buffers, wraps the outputs in a
+:class:`CucumberIKSolution`, and explains failures. Three kernel entry points
+serve it: ``solve_point`` (one plain target), ``solve`` (every batch, and one
+target given any other way) and ``solve_all`` (every branch).
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from .._ik_core import REACH_TOLERANCE as _REACH_TOLERANCE
 from .._ik_core import Solver
 from .._typing import FloatArray
 from .._validate import as_float, as_float_array, check_finite, frozen
-from ._solution import IKSolution, IKStatus, point_solver
+from ._solution import CucumberIKSolution, IKSolution, IKStatus, point_solver
 
 __all__ = ["BRANCHES", "LIMIT_TOLERANCE", "LIMIT_TOLERANCE_MAX", "REACH_TOLERANCE", "ClosedFormIK"]
 
@@ -51,17 +53,13 @@ _ZERO_PITCH = np.zeros(1)
 _ZERO_PITCH.setflags(write=False)
 
 
-def _point(target: Any) -> tuple[float, float, float] | None:
-    """``(x, y, z)`` of one target of shape (3,), or None to take the batch path."""
-    array = as_float_array(target, "target", last=3, finite=False)
-    if array.shape != (3,):
-        return None
-    x, y, z = array.tolist()
-    return x, y, z
-
-
 class ClosedFormIK:
-    """The closed-form solver of one cucumber-arm geometry, and its failure diagnosis.
+    """The paper's closed form: the cucumber arm's IK solver, and its failure diagnosis.
+
+    Solves theta2 + theta3 + theta4 = ``pitch`` (the wrist pitch it carries into
+    each solution, :class:`CucumberIKSolution`) for one target or a batch, in the
+    compiled kernel. :attr:`cukekin.CucumberArm.ik_solver` is one; most callers
+    use :meth:`cukekin.CucumberArm.ik`, which forwards here.
 
     Args:
         lengths: ``(l1, l2, l3, l4)`` [m], each > 0.
@@ -73,6 +71,9 @@ class ClosedFormIK:
     """
 
     __slots__ = ("_core", "_fk_position", "_wide", "lengths", "lower", "solve_point", "upper")
+
+    closed_form = True
+    """Whether the solver is a closed form (exact, each target on its own): yes."""
 
     def __init__(
         self,
@@ -93,43 +94,39 @@ class ClosedFormIK:
         float pitch, one kernel call; None for anything else (then :meth:`solve`
         validates it)."""
 
-    def solve(self, target: Any, pitch: Any, q_near: Any) -> IKSolution:
+    def solve(
+        self, target: Any, pitch: Any = 0.0, q_near: Any = None, *, strict: bool = False
+    ) -> CucumberIKSolution:
         """Default-branch IK (or the branch nearest ``q_near``) of one target or a batch.
+
+        Of the four branches (waist theta1 or theta1 + pi, elbow up or down) it
+        returns, per target, the first inside the joint limits in the order of
+        :data:`cukekin.IK_BRANCHES` (the paper's, elbow up, comes first), or with
+        ``q_near`` the valid one nearest it (Euclidean in joint space). On the base
+        axis (x = y = 0) theta1 is free: it is ``q_near[..., 0]`` clipped to the
+        limits, else 0, and the status is ``SINGULAR``. Non-finite rows get status
+        ``NON_FINITE``. Every call but :attr:`solve_point`'s one plain target takes
+        the batch kernel once (a single target is a batch of shape ``()``).
 
         Args:
             target: Tool positions [m], shape ``(3,)`` or ``(..., 3)``; any values.
-            pitch: theta2 + theta3 + theta4 [rad]: a float, or one per target
+            pitch: theta2 + theta3 + theta4 [rad]: a number, or one per target
                 (broadcastable to ``(...)``).
             q_near: None, or configurations [rad] broadcastable to ``(..., 4)``.
+            strict: Raise :class:`UnreachableTarget` for the first target not solved.
 
         Returns:
-            The :class:`IKSolution`.
+            The :class:`CucumberIKSolution`.
 
         Raises:
             ShapeError: ``target`` is not ``(..., 3)``, or ``pitch`` or ``q_near``
                 does not broadcast to the batch.
             InvalidArgumentError: ``target`` is not real numbers, ``pitch`` or
                 ``q_near`` is not finite real numbers.
+            UnreachableTarget: with ``strict``, for an unsolved target.
         """
-        if q_near is None:
-            # One target given plainly and a float pitch: one kernel call with no array
-            # machinery.
-            one = self.solve_point(target, pitch)
-            if one is not None:
-                return one
         if type(pitch) is not float or not isfinite(pitch):
             pitch = _pitch(pitch)
-        if type(pitch) is float:
-            if q_near is None:
-                one = self.solve_point(target, pitch)  # the pitch was a number of another type
-                if one is not None:
-                    return one
-            elif type(target) is list or type(target) is tuple or np.shape(target) == (3,):
-                point = _point(target)
-                if point is not None:
-                    x, y, z = point
-                    row = self._core.solve_one_near(x, y, z, pitch, *_near_one(q_near))
-                    return IKSolution(point, row[:4], row[4], pitch, self._fk_position)
         points = as_float_array(target, "target", last=3, finite=False)
         batch = points.shape[:-1]
         rows = np.ascontiguousarray(points.reshape(-1, 3))
@@ -142,15 +139,30 @@ class ClosedFormIK:
         # reading them, unless the conversion above already made a new array.
         copy = np.empty((n, 3)) if np.may_share_memory(rows, target) else None
         self._core.solve(rows, pitches, near_rows, q, status, copy)
-        return IKSolution._of_kernel(
+        solution = CucumberIKSolution._of_kernel(
             frozen(rows if copy is None else copy).reshape((*batch, 3)),
             frozen(q).reshape((*batch, 4)),
             frozen(status).reshape(batch),
             pitch_value,
             self._fk_position,
         )
+        if strict and not solution.all_ok:
+            raise self.unreachable(solution)
+        return solution
 
-    def solve_all(self, target: Any, pitch: Any) -> IKSolution:
+    def pitch_of(self, q: FloatArray) -> float | FloatArray:
+        """The wrist pitch theta2 + theta3 + theta4 [rad] of checked joint angles.
+
+        Args:
+            q: Joint angles [rad], shape ``(..., 4)``.
+
+        Returns:
+            ``q[..., 1] + q[..., 2] + q[..., 3]``: a float for one configuration.
+        """
+        pitch = q[..., 1] + q[..., 2] + q[..., 3]
+        return float(pitch) if pitch.ndim == 0 else np.asarray(pitch)
+
+    def solve_all(self, target: Any, pitch: Any = 0.0) -> CucumberIKSolution:
         """Every branch, each with its own status.
 
         Args:
@@ -172,7 +184,7 @@ class ClosedFormIK:
         status = np.empty((n, 4), np.int8)
         self._core.solve_all(flat, pitches, q, status)
         spread = np.broadcast_to(frozen(flat).reshape((*batch, 1, 3)), (*batch, 4, 3))
-        return IKSolution(
+        return CucumberIKSolution(
             spread,
             frozen(q).reshape((*batch, 4, 4)),
             frozen(status).reshape((*batch, 4)),
@@ -196,7 +208,7 @@ class ClosedFormIK:
         row = int(np.argmax(status > IKStatus.SINGULAR))
         code = IKStatus(int(status[row]))
         target = targets[row]
-        pitch = solution.pitch
+        pitch = solution._pitch
         pitch_row = pitch if type(pitch) is float else float(np.asarray(pitch).reshape(-1)[row])
         if code == IKStatus.NON_FINITE:
             return UnreachableTarget(target, "it is not finite")
@@ -210,8 +222,16 @@ class ClosedFormIK:
             )
         if self._wide is None:  # the paper's branch without limits
             self._wide = Solver(*self.lengths, (-math.inf,) * 4, (math.inf,) * 4)
-        x, y, z = (float(v) for v in target)
-        raw = np.array(self._wide.solve_one(x, y, z, pitch_row)[:4])
+        raw = np.empty((1, 4))
+        self._wide.solve(
+            np.array([target], dtype=np.float64),
+            np.array([pitch_row]),
+            None,
+            raw,
+            np.empty(1, np.int8),
+            None,
+        )
+        raw = raw[0]
         lower, upper = np.array(self.lower), np.array(self.upper)
         excess = np.maximum(lower - raw, raw - upper)
         j = int(np.argmax(excess))
@@ -252,15 +272,6 @@ def _pitch_rows(pitch: float | FloatArray, batch: tuple[int, ...]) -> tuple[Floa
         ) from None
     rows = np.array(spread.reshape(-1))  # owned: the solution keeps it
     return (rows if rows.size else _ZERO_PITCH), frozen(rows).reshape(batch)
-
-
-def _near_one(q_near: Any) -> tuple[float, float, float, float]:
-    """One finite configuration [rad] for a single target."""
-    near = as_float_array(q_near, "q_near", last=4)
-    if near.size != 4:
-        raise ShapeError("q_near", "shape (4,) for one target", f"shape {near.shape}")
-    a, b, c, d = near.reshape(4).tolist()
-    return a, b, c, d
 
 
 def _near_rows(q_near: Any, batch: tuple[int, ...]) -> FloatArray:

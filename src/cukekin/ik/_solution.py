@@ -5,6 +5,7 @@ from __future__ import annotations
 import enum
 import math
 import operator
+import warnings
 from collections.abc import Callable, Iterator
 from typing import Any
 
@@ -21,7 +22,7 @@ from .._ik_core import (
 from .._typing import BoolArray, FloatArray, Int8Array
 from .._validate import as_float_array, check_finite, describe, frozen
 
-__all__ = ["IKSolution", "IKStatus", "point_solver"]
+__all__ = ["CucumberIKSolution", "IKSolution", "IKStatus", "point_solver"]
 
 
 class IKStatus(enum.IntEnum):
@@ -122,7 +123,7 @@ _new = object.__new__
 def point_solver(
     kernel: Callable[[Any, Any], tuple[int, Any, Any] | None],
     fk_position: Callable[[FloatArray], FloatArray] | None,
-) -> Callable[[Any, Any], IKSolution | None]:
+) -> Callable[[Any, Any], CucumberIKSolution | None]:
     """``solve_point(target, pitch)``: one plainly given target's solution, or None.
 
     Args:
@@ -132,16 +133,16 @@ def point_solver(
 
     Returns:
         A function of ``(target, pitch)`` that builds the kernel's row into an
-        :class:`IKSolution` (through :func:`_fill`), or returns None (the caller then
-        validates the arguments on its general path).
+        :class:`CucumberIKSolution` (through :func:`_fill`), or returns None (the
+        caller then validates the arguments on its general path).
     """
 
-    def solve_point(target: Any, pitch: Any) -> IKSolution | None:
+    def solve_point(target: Any, pitch: Any) -> CucumberIKSolution | None:
         row = kernel(target, pitch)
         if row is None:
             return None
         code, solved, q = row
-        return _fill(_new(IKSolution), code, solved, q, None, pitch, fk_position)
+        return _fill(_new(CucumberIKSolution), code, solved, q, None, pitch, fk_position)
 
     return solve_point
 
@@ -158,8 +159,9 @@ class IKSolution:
         target: Tool positions in the base frame [m], shape ``(..., 3)``.
         q: Joint angles [rad], shape ``(..., n)``; NaN where not ``ok``.
         status: :class:`IKStatus` codes, shape ``(...)`` (an int for one target).
-        pitch: The wrist constraint theta2 + theta3 + theta4 [rad] solved for:
-            a float, or one per target (shape ``(...)``).
+        pitch: The cucumber arm's wrist constraint theta2 + theta3 + theta4 [rad]
+            solved for, a float or one per target (shape ``(...)``): read it from a
+            :class:`CucumberIKSolution` (:attr:`pitch` here is deprecated).
         fk_position: Tool positions [m] of joint angles, the arm's independent
             forward kinematics for :attr:`residual`; None: no residual.
 
@@ -295,7 +297,17 @@ class IKSolution:
 
     @property
     def pitch(self) -> float | FloatArray:
-        """The wrist constraint theta2 + theta3 + theta4 [rad], a float or shape ``(...)``."""
+        """Deprecated: the cucumber arm's wrist pitch; read it from a :class:`CucumberIKSolution`.
+
+        (What the cucumber arm's :meth:`~cukekin.CucumberArm.ik` returns; any other
+        solver's pitch is 0.0.)
+        """
+        warnings.warn(
+            "IKSolution.pitch is deprecated: the wrist pitch is the cucumber arm's, read it "
+            "from the CucumberIKSolution its ik returns",
+            DeprecationWarning,
+            stacklevel=2,
+        )
         return self._pitch
 
     @property
@@ -427,3 +439,18 @@ def _restored(
     if residual is not None:
         solution._residual = _frozen(residual, "residual", np.float64)
     return solution
+
+
+class CucumberIKSolution(IKSolution):
+    """The cucumber arm's IK solution: an :class:`IKSolution` with the wrist pitch it held.
+
+    What :meth:`cukekin.CucumberArm.ik`, :meth:`~cukekin.CucumberArm.ik_all` and
+    :class:`cukekin.ClosedFormIK` return; the arguments are :class:`IKSolution`'s.
+    """
+
+    __slots__ = ()
+
+    @property
+    def pitch(self) -> float | FloatArray:
+        """The wrist constraint theta2 + theta3 + theta4 [rad], a float or shape ``(...)``."""
+        return self._pitch

@@ -10,19 +10,25 @@ from __future__ import annotations
 import functools
 import os
 import threading
+import warnings
 from collections.abc import Callable
-from typing import Any
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
-from .._errors import CukekinError, FrameNotFound, InvalidArgumentError, JointLimitError
-from .._kin_core import DHKernel
+from .._errors import (
+    CukekinError,
+    FrameNotFound,
+    InvalidArgumentError,
+    JointLimitError,
+    ShapeError,
+)
 from .._typing import ArrayLike, BoolArray, FloatArray
 from .._validate import as_float_array, describe, frozen
 from ._dh import DHTable
 from ._dh_json import dh_table_from_dict, dh_table_to_dict, load_dh_table
-from ._ik_hook import ik_solver
+from ._ik_hook import default_solver
 from ._kinematics import batch_fk, batch_jacobian, batch_q, dh_kernel
 from ._pinocchio import (
     core_fk,
@@ -31,7 +37,6 @@ from ._pinocchio import (
     load_urdf_models,
     read_urdf,
 )
-from ._pinocchio import fk_se3 as _fk_se3
 from ._summary import summary
 from ._unit_joints import check_unit_spans, unit_spans, unit_tolerance
 from ._urdf import TOOL_FRAME, to_urdf
@@ -39,9 +44,39 @@ from ._urdf_check import check_urdf
 from ._velocity import joint_velocity as _joint_velocity
 from ._yourdfpy import as_yourdfpy as _as_yourdfpy
 
-__all__ = ["Arm"]
+__all__ = ["Arm", "Kinematics"]
 
-_NO_OPTIONS: dict[str, Any] = {}  # read only: no numerical option given to Arm.ik
+
+def _no_single(q: Any) -> None:
+    """The single-configuration path of an arm that has none: always the batch path."""
+    return None
+
+
+class Kinematics(NamedTuple):
+    """An arm's FK and Jacobian kernels, chosen once when the arm is made.
+
+    Attributes:
+        fk1: One tool transform ``(4, 4)`` of a plain ``q`` ``(n,)``, or None
+            (then :attr:`rows` and :attr:`fk` run).
+        jacobian1: One Jacobian ``(6, nv)`` of a plain ``q``, or None.
+        rows: Validates joint values ``(..., n)`` for the two batch kernels.
+        fk: Tool transforms ``(..., 4, 4)`` of validated rows.
+        jacobian: Jacobians ``(..., 6, nv)`` of validated rows.
+    """
+
+    fk1: Callable[[Any], FloatArray | None]
+    jacobian1: Callable[[Any], FloatArray | None]
+    rows: Callable[[Any], FloatArray]
+    fk: Callable[[FloatArray], FloatArray]
+    jacobian: Callable[[FloatArray], FloatArray]
+
+
+def _deprecated(name: str, instead: str) -> None:
+    warnings.warn(
+        f"Arm.{name} is deprecated (the cucumber arm's notion, not every arm's): {instead}",
+        DeprecationWarning,
+        stacklevel=3,
+    )
 
 
 class Arm:
@@ -65,13 +100,10 @@ class Arm:
         InvalidArgumentError: ``table`` is not a DHTable.
     """
 
-    _paper_gripper: bool = False
-    """Whether a collision checker gives the arm the paper's gripper and cutter when no
-    end-effector is asked for (the cucumber arm's); any other arm gets its own geometry."""
-
-    _ik_point: Callable[[Any, Any], Any] | None = None
-    """An arm's one-target fast path: ``(target, pitch)`` -> the solution of one target
-    given plainly, or None (then :meth:`_solve_ik` runs); None: the arm has none."""
+    paper_gripper: ClassVar[bool] = False
+    """The collision checker's hook: whether :class:`cukekin.CollisionChecker` gives the
+    arm the paper's gripper and cutter when no end-effector is asked for (True for the
+    cucumber arm); any other arm gets no end-effector geometry of its own."""
 
     def __init__(self, table: DHTable, name: str = "arm") -> None:
         if not isinstance(table, DHTable):
@@ -208,6 +240,36 @@ class Arm:
         self._names: tuple[str, ...] = names
         self._velocity: FloatArray = velocity
         self._acceleration: FloatArray = acceleration
+        self._kinematics: Kinematics = self._choose_kinematics()
+
+    def _choose_kinematics(self) -> Kinematics:
+        """The FK and Jacobian kernels of this arm (subclasses give their own closed form).
+
+        A D-H arm: the compiled D-H product; an arm with unit-norm joints ((cos, sin)
+        pairs, quaternions): the compiled chain, always through the checks of
+        :meth:`check_q`; any other: the compiled chain of the tool frame.
+        """
+        table, core, tool = self._dh, self._core, self._tool_id
+        if table is not None:
+            kernel = dh_kernel(table)
+            n = table.n
+            return Kinematics(
+                kernel.fk1,
+                kernel.jacobian1,
+                lambda q: batch_q(q, n),
+                functools.partial(batch_fk, table),
+                functools.partial(batch_jacobian, table),
+            )
+        nv = self.nv
+        fk1 = functools.partial(core.fk1, tool)
+        jacobian1 = functools.partial(core.jacobian1, tool)
+        return Kinematics(
+            _no_single if self._units else fk1,
+            _no_single if self._units else jacobian1,
+            self._q,
+            functools.partial(core_fk, core, tool),
+            lambda q: core_jacobian(core, tool, q, nv),
+        )
 
     @property
     def dh(self) -> DHTable:
@@ -277,12 +339,22 @@ class Arm:
         return self._tool_frame
 
     @property
+    def core(self) -> Any:
+        """The arm's compiled model (``cukekin._pin_core.Model``), which its kernels share.
+
+        Read-only and shared between threads; what :class:`cukekin.NumericIK` and the
+        collision checker run on.
+        """
+        return self._core
+
+    @property
     def approach_column(self) -> int:
-        """Column of the tool frame's rotation along which the tool approaches a target.
+        """Deprecated: the cucumber arm's notion; see :func:`cukekin.approach_column`.
 
         2 (the tool's z axis, the flange normal of the usual D-H and URDF
-        conventions); the cucumber arm overrides it with 0 (its wrist link).
+        conventions).
         """
+        _deprecated("approach_column", "use cukekin.approach_column(arm)")
         return 2
 
     @property
@@ -290,7 +362,27 @@ class Arm:
         """Pinocchio frame index of the tool frame."""
         return self._tool_id
 
-    as_yourdfpy = _as_yourdfpy  # the URDF as a yourdfpy scene graph, model/_yourdfpy.py
+    def as_yourdfpy(self, q: Any = None) -> Any:
+        """The arm as a ``yourdfpy.URDF``, for its scene graph and viewers.
+
+        ``urdf.show()`` draws the links' cylinders (with trimesh's viewer);
+        ``urdf.scene`` exports to any format trimesh writes.
+
+        Args:
+            q: Joint values [rad], shape ``(n,)``, to pose it at; zeros if None.
+
+        Returns:
+            A ``yourdfpy.URDF`` parsed from :attr:`urdf` (no meshes to load).
+
+        Raises:
+            InvalidArgumentError: ``q`` is not one configuration.
+        """
+        values = None
+        if q is not None:
+            values = self.check_q(q)
+            if values.shape != (self.n,):
+                raise InvalidArgumentError("q", f"shape ({self.n},)", f"shape {values.shape}")
+        return _as_yourdfpy(self.urdf, values)
 
     def data(self) -> Any:
         """This thread's ``pinocchio.Data`` for :attr:`model`."""
@@ -338,15 +430,26 @@ class Arm:
             ``transform_tool_to_base``: shape ``(4, 4)`` or ``(..., 4, 4)``;
             maps tool-frame coordinates to base-frame coordinates [m].
         """
-        if self._dh is not None:
-            out: FloatArray | None = self._kin_dh.fk1(q)  # a plain (n,) float64: ~0.3 us
-            return self._batch_fk(batch_q(q, self._dh.n)) if out is None else out
-        if self._units:  # (cos, sin) pairs or quaternions: checked in _q
-            return self._batch_fk(self._q(q))
-        single: FloatArray | None = self._core.fk1(self._tool_id, q)  # a plain (n,): ~0.5 us
-        return self._batch_fk(self._q(q)) if single is None else single
+        kin = self._kinematics
+        out = kin.fk1(q)  # a plain (n,) float64: one kernel call
+        return kin.fk(kin.rows(q)) if out is None else out
 
-    fk_se3 = _fk_se3  # one tool pose as a pinocchio.SE3, model/_pinocchio.py
+    def fk_se3(self, q: Any) -> Any:
+        """The tool pose of one configuration as a ``pinocchio.SE3``.
+
+        Args:
+            q: Joint values, shape ``(n,)``.
+
+        Returns:
+            ``pinocchio.SE3(fk(q))``, the tool-to-base transform.
+
+        Raises:
+            ShapeError: ``q`` is not one configuration.
+        """
+        values = self.check_q(q)
+        if values.shape != (self.n,):
+            raise ShapeError("q", f"shape ({self.n},)", f"shape {values.shape}")
+        return pin.SE3(self.fk(values))
 
     def jacobian(self, q: Any) -> FloatArray:
         """Tool-point Jacobian in base-frame axes.
@@ -360,30 +463,9 @@ class Arm:
             rows 3-5 the angular velocity [rad/s per rad/s], in base-frame
             axes (Pinocchio's LOCAL_WORLD_ALIGNED).
         """
-        if self._dh is not None:
-            out: FloatArray | None = self._kin_dh.jacobian1(q)
-            return self._batch_jacobian(batch_q(q, self._dh.n)) if out is None else out
-        if self._units:
-            return self._batch_jacobian(self._q(q))
-        single: FloatArray | None = self._core.jacobian1(self._tool_id, q)
-        return self._batch_jacobian(self._q(q)) if single is None else single
-
-    @functools.cached_property
-    def _kin_dh(self) -> DHKernel:
-        """The compiled kernel of the D-H table (looked up once, then an attribute)."""
-        return dh_kernel(self.dh)
-
-    def _batch_fk(self, q: FloatArray) -> FloatArray:
-        """FK of a validated batch (subclasses and the D-H kernels may specialise)."""
-        if self._dh is not None:
-            return batch_fk(self._dh, q)
-        return core_fk(self._core, self._tool_id, q)
-
-    def _batch_jacobian(self, q: FloatArray) -> FloatArray:
-        """Jacobian of a validated batch (subclasses and the D-H kernels may specialise)."""
-        if self._dh is not None:
-            return batch_jacobian(self._dh, q)
-        return core_jacobian(self._core, self._tool_id, q, self.nv)
+        kin = self._kinematics
+        out = kin.jacobian1(q)
+        return kin.jacobian(kin.rows(q)) if out is None else out
 
     def within_limits(self, q: Any) -> BoolArray:
         """Whether each configuration lies inside the joint limits (inclusive).
@@ -429,106 +511,66 @@ class Arm:
         *,
         pitch: float | ArrayLike = 0.0,
         q_near: Any = None,
-        weights: Any = None,
-        equality: Any = None,
-        tolerance: float | None = None,
-        damping: float | None = None,
-        max_iterations: int | None = None,
-        restarts: int | None = None,
-        seed: int = 0,
         strict: bool = False,
+        **options: Any,
     ) -> Any:
-        """Joint values that put the tool frame on ``target``: the arm's own IK.
+        """Joint values that put the tool frame on ``target``: the arm's own solver.
 
-        One front for every arm; the solver is the arm's (:meth:`_solve_ik`).
-        Here, the numerical IK of the tool frame, batched in the compiled core:
-        Levenberg-Marquardt with a damping floor, steps projected onto the
-        joint limits and seeded random restarts (:func:`cukekin.solve_ik`
-        documents every option). The cucumber arm solves the paper's closed
-        form with theta2 + theta3 + theta4 = ``pitch`` (see
-        :meth:`cukekin.CucumberArm.ik_all` and ``docs/ik.md``): it takes
-        ``pitch``, ``q_near`` and ``strict`` and refuses the numerical options
-        (its ``numeric_ik`` runs the numerical IK).
+        Forwards to :attr:`ik_solver`: here a :class:`cukekin.NumericIK`, the
+        numerical IK of the tool frame, batched in the compiled core
+        (Levenberg-Marquardt with a damping floor, steps projected onto the joint
+        limits and seeded random restarts). The cucumber arm's is the paper's
+        closed form (:meth:`cukekin.CucumberArm.ik`).
 
         Args:
-            target: Tool positions [m], shape ``(..., 3)``; for the numerical
-                IK also tool poses (``transform_tool_to_base``), shape
-                ``(..., 4, 4)``, a ``pinocchio.SE3`` or a list of them.
-            pitch: The wrist pitch [rad] of an arm whose IK holds one
-                (:attr:`takes_pitch`), a float or one per target; 0.0 (the only
-                value) for the others.
-            q_near: Seed or current configuration(s) [rad], ``(nq,)`` or
-                ``(..., nq)``: the numerical IK starts there, the closed form
-                picks the branch nearest it.
-            weights: Six weights of the error rows [v; w], or None.
-            equality: Extra task rows ``(A, b)`` with ``A q = b``, or None.
-            tolerance: On the weighted error norm [m, rad]; None: the default.
-            damping: Floor of the damping; None: the default.
-            max_iterations: Per start; None: the default.
-            restarts: Random starts after the first; None: the default.
-            seed: Of the random starts.
+            target: Tool positions [m], shape ``(..., 3)``, or tool poses
+                (``transform_tool_to_base``), shape ``(..., 4, 4)``, a
+                ``pinocchio.SE3`` or a list of them.
+            pitch: 0.0, the only value an arm other than the cucumber arm takes
+                (kept so that one call serves every arm).
+            q_near: Seed configuration(s) [rad], ``(nq,)`` or ``(..., nq)``.
             strict: Raise for the first target not solved.
+            **options: :class:`cukekin.IKOptions` fields (``weights``,
+                ``equality``, ``tolerance``, ``damping``, ``max_iterations``,
+                ``restarts``, ``seed``), each None for its default.
 
         Returns:
-            An :class:`IKSolution` with per-target status and residual; ``q``
-            is NaN where not ok.
+            A :class:`NumericIKSolution` with per-target status and residual;
+            ``q`` is NaN where not ok.
 
         Raises:
-            InvalidArgumentError: ``pitch`` is not 0.0 on an arm without one,
-                a numerical option given to a closed form, or a bad option.
+            InvalidArgumentError: ``pitch`` is not 0.0, or a bad option.
             UnreachableTarget: with ``strict``, for an unsolved target.
         """
-        if (
-            weights is None
-            and equality is None
-            and tolerance is None
-            and damping is None
-            and max_iterations is None
-            and restarts is None
-            and type(seed) is int
-            and seed == 0
-        ):  # the common call: no dictionary to build
-            point = self._ik_point
-            if point is not None and q_near is None and not strict:
-                one = point(target, pitch)  # one plain target: one kernel call, no other layer
-                if one is not None:
-                    return one
-            return self._solve_ik(target, pitch, q_near, strict, _NO_OPTIONS)
-        given = {
-            "weights": weights,
-            "equality": equality,
-            "tolerance": tolerance,
-            "damping": damping,
-            "max_iterations": max_iterations,
-            "restarts": restarts,
-            "seed": None if _is_zero(seed) else seed,
-        }
-        options = {key: value for key, value in given.items() if value is not None}
-        return self._solve_ik(target, pitch, q_near, strict, options)
-
-    def _solve_ik(
-        self, target: Any, pitch: Any, q_near: Any, strict: bool, options: dict[str, Any]
-    ) -> Any:
-        """:meth:`ik` of this kind of arm; ``options``: the numerical ones given (not None)."""
-        if not _is_zero(pitch):
+        if not (type(pitch) is float and pitch == 0.0) and not _is_zero(pitch):
             raise InvalidArgumentError(
                 "pitch", "0.0 for an arm other than the cucumber arm", describe(pitch)
             )
-        return ik_solver()(self, target, q_near=q_near, strict=strict, **options)
+        solver = self.ik_solver.replace(**options) if options else self.ik_solver
+        return solver.solve(target, q_near=q_near, strict=strict)
+
+    @functools.cached_property
+    def ik_solver(self) -> Any:
+        """The solver :meth:`ik` forwards to: a :class:`cukekin.NumericIK` of the defaults.
+
+        (The cucumber arm's is its closed form, :class:`cukekin.ClosedFormIK`.)
+        """
+        return default_solver()(self)
 
     @property
     def takes_pitch(self) -> bool:
-        """Whether :meth:`ik` holds a wrist pitch (the cucumber arm): False here."""
+        """Deprecated: whether :meth:`ik` holds a wrist pitch; False here.
+
+        Ask ``isinstance(arm, cukekin.CucumberArm)`` (the paper's arm holds one).
+        """
+        _deprecated("takes_pitch", "ask isinstance(arm, cukekin.CucumberArm)")
         return False
 
     @property
     def ik_is_closed_form(self) -> bool:
-        """Whether :meth:`ik` is a closed form: False here (numerical, seeded).
-
-        A closed form is exact and solves each target on its own (no seed
-        needed); the cucumber arm's is.
-        """
-        return False
+        """Deprecated: whether :meth:`ik` is a closed form; read ``arm.ik_solver.closed_form``."""
+        _deprecated("ik_is_closed_form", "read arm.ik_solver.closed_form")
+        return bool(self.ik_solver.closed_form)
 
     @property
     def rate_basis(self) -> FloatArray:
@@ -541,19 +583,17 @@ class Arm:
         return _identity(self.nv)
 
     def pitch_of(self, q: Any) -> float:
-        """The wrist pitch [rad] that :meth:`ik` holds at one configuration.
+        """Deprecated: the wrist pitch [rad] :meth:`ik` holds; 0.0 here (the cucumber arm's).
 
         Args:
             q: Joint values, shape ``(n,)``.
 
         Returns:
-            0.0 for an arm whose IK takes no pitch (:attr:`takes_pitch`).
+            0.0.
         """
+        _deprecated("pitch_of", "CucumberArm.pitch_of holds the paper's wrist pitch")
         self._q(q)
         return 0.0
-
-    def _ik_core(self) -> Any:  # the compiled model the numerical IK runs on
-        return self._core
 
     def __repr__(self) -> str:
         if self._dh is not None:
@@ -561,7 +601,15 @@ class Arm:
         return f"{type(self).__name__}(n={self.n}, tool_frame={self._tool_frame!r})"
 
     def __str__(self) -> str:
-        return summary(self, self._summary_head())
+        return summary(
+            self._summary_head(),
+            self._model,
+            self._names,
+            self._lower,
+            self._upper,
+            self._velocity,
+            self._acceleration,
+        )
 
     def _summary_head(self) -> str:
         """The first line of :meth:`__str__` (subclasses add their geometry)."""
@@ -576,7 +624,40 @@ class Arm:
             return (Arm.from_urdf, (self._urdf, self._tool_frame))
         return (_from_model_text, (self._model.saveToString(), self._tool_frame))
 
-    joint_velocity = _joint_velocity  # velocity IK (damped least squares), model/_velocity.py
+    def joint_velocity(
+        self,
+        q: ArrayLike,
+        twist: ArrayLike,
+        *,
+        mask: ArrayLike | None = None,
+        damping: float = 1e-4,
+    ) -> FloatArray:
+        """Joint rates that give the tool ``twist`` at ``q`` (damped least squares).
+
+        ``dq = (J^T W J + lambda^2 I)^-1 J^T W twist`` (``cukekin.model._velocity``).
+
+        Args:
+            q: Joint angles [rad], shape ``(n,)`` or ``(..., n)``.
+            twist: Tool twist ``[v; w]`` in base-frame axes, shape ``(6,)`` or
+                ``(..., 6)``: v the tool point's velocity [m/s], w the angular
+                velocity [rad/s]; broadcast against ``q``.
+            mask: Which rows to follow: 6 booleans, or 6 weights >= 0 (units: a
+                weight of 1 on [m/s] rows and on [rad/s] rows treats 1 m/s like
+                1 rad/s); None for all six.
+            damping: lambda [m/s per rad/s] >= 0; 0 inverts exactly and fails at
+                a singularity.
+
+        Returns:
+            Joint rates [rad/s], shape ``(..., nv)``.
+
+        Raises:
+            ShapeError: ``q``, ``twist`` or ``mask`` of the wrong shape or not
+                broadcastable.
+            InvalidArgumentError: a negative damping, a bad mask, or (damping 0)
+                a singular configuration.
+            NonFiniteError: NaN or infinite input.
+        """
+        return _joint_velocity(self.jacobian, self.check_q(q), twist, mask=mask, damping=damping)
 
 
 @functools.lru_cache(maxsize=16)

@@ -16,14 +16,12 @@ from typing import Any, TypeVar
 
 import pinocchio as pin
 
-from .._errors import CukekinError, InvalidArgumentError, ShapeError
+from .._errors import CukekinError, InvalidArgumentError
 from .._typing import FloatArray
 from .._validate import describe, read_text_capped
-from ._arm_like import ArmLike
 from ._rows import over_rows
 
 __all__ = [
-    "fk_se3",
     "core_fk",
     "core_jacobian",
     "core_model_from_pinocchio",
@@ -232,22 +230,3 @@ def core_fk(core: Any, tool_id: int, q: FloatArray) -> FloatArray:
 def core_jacobian(core: Any, tool_id: int, q: FloatArray, nv: int) -> FloatArray:
     """Tool Jacobians of a validated batch ``(..., nq)`` in the compiled core, ``(..., 6, nv)``."""
     return over_rows(core.jacobian, q, (6, nv), tool_id)
-
-
-def fk_se3(arm: ArmLike, q: Any) -> Any:
-    """The tool pose of one configuration as a ``pinocchio.SE3``.
-
-    Args:
-        arm: The arm.
-        q: Joint values, shape ``(n,)``.
-
-    Returns:
-        ``pinocchio.SE3(fk(q))``, the tool-to-base transform.
-
-    Raises:
-        ShapeError: ``q`` is not one configuration.
-    """
-    values = arm.check_q(q)
-    if values.shape != (arm.n,):
-        raise ShapeError("q", f"shape ({arm.n},)", f"shape {values.shape}")
-    return pin.SE3(arm.fk(values))

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
-from ._arm_like import ArmLike
+from .._typing import FloatArray
 
 __all__ = ["summary"]
 
@@ -17,29 +18,39 @@ def _number(value: float, scale: float) -> str:
     return f"{value * scale:.4g}"
 
 
-def summary(arm: ArmLike, head: str) -> str:
+def summary(
+    head: str,
+    model: Any,
+    joint_names: tuple[str, ...],
+    lower: FloatArray,
+    upper: FloatArray,
+    vmax: FloatArray,
+    amax: FloatArray,
+) -> str:
     """``head``, then one line per joint: its name, kind, limits and rate limits.
 
     Revolute joints are shown in degrees, prismatic ones in metres (the values
     the arm holds are SI: rad and m); an unbounded joint shows ``-inf``/``inf``.
 
     Args:
-        arm: The arm.
         head: The first line.
+        model: The arm's ``pinocchio.Model``.
+        joint_names: The moving joints' names.
+        lower: Lower position limits [rad or m], shape ``(nq,)``.
+        upper: Upper position limits [rad or m], shape ``(nq,)``.
+        vmax: Velocity limits [rad/s or m/s], shape ``(nv,)``.
+        amax: Acceleration limits [rad/s^2 or m/s^2], shape ``(nv,)``.
 
     Returns:
         The text, lines joined by newlines (no trailing newline).
     """
-    model = arm.model
-    width = max([16, *(len(name) for name in arm.joint_names)])  # the longest name fits
+    width = max([16, *(len(name) for name in joint_names)])  # the longest name fits
     kinds = "kind"
     rows = [
         head,
         f"  {'joint':<{width}} {kinds:<10} {'lower':>9} {'upper':>9} {'vmax/s':>9} {'amax/s2':>9}",
     ]
-    lower, upper = arm.lower, arm.upper
-    vmax, amax = arm.velocity_limit, arm.acceleration_limit
-    names = set(arm.joint_names)
+    names = set(joint_names)
     for j, joint in enumerate(model.joints):
         if j == 0 or joint.nq == 0 or model.names[j] not in names:
             continue

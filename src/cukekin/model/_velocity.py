@@ -22,12 +22,13 @@ gives the smallest joint rates, which let the pitch drift.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, as_float_array_or_bool
-from ._arm_like import ArmLike
 
 __all__ = ["joint_velocity"]
 
@@ -49,38 +50,25 @@ def _weights(mask: ArrayLike | None) -> FloatArray:
 
 
 def joint_velocity(
-    arm: ArmLike,
-    q: ArrayLike,
+    jacobian: Callable[[FloatArray], FloatArray],
+    angles: FloatArray,
     twist: ArrayLike,
     *,
-    mask: ArrayLike | None = None,
-    damping: float = 1e-4,
+    mask: ArrayLike | None,
+    damping: float,
 ) -> FloatArray:
-    """Joint rates that give the tool ``twist`` at ``q`` (damped least squares).
+    """What :meth:`cukekin.Arm.joint_velocity` returns (it documents the arguments).
 
     Args:
-        arm: The arm.
-        q: Joint angles [rad], shape ``(n,)`` or ``(..., n)``.
-        twist: Tool twist ``[v; w]`` in base-frame axes, shape ``(6,)`` or
-            ``(..., 6)``: v the tool point's velocity [m/s], w the angular
-            velocity [rad/s]; broadcast against ``q``.
-        mask: Which rows to follow: 6 booleans, or 6 weights >= 0 (units: a
-            weight of 1 on [m/s] rows and on [rad/s] rows treats 1 m/s like
-            1 rad/s); None for all six.
-        damping: lambda [m/s per rad/s] >= 0; 0 inverts exactly and fails at
-            a singularity.
+        jacobian: The arm's Jacobian of checked joint values (``Arm.jacobian``).
+        angles: Checked joint values [rad], shape ``(..., n)``.
+        twist: Tool twist ``[v; w]`` in base-frame axes, shape ``(..., 6)``.
+        mask: 6 booleans or weights >= 0, or None.
+        damping: lambda >= 0.
 
     Returns:
         Joint rates [rad/s], shape ``(..., n)``.
-
-    Raises:
-        ShapeError: ``q``, ``twist`` or ``mask`` of the wrong shape or not
-            broadcastable.
-        InvalidArgumentError: a negative damping, a bad mask, or (damping 0)
-            a singular configuration.
-        NonFiniteError: NaN or infinite input.
     """
-    angles = arm.check_q(q)
     velocity = as_float_array(twist, "twist", last=6)
     weights = _weights(mask)
     lam = as_float(damping, "damping", nonnegative=True, maximum=1e150)  # lambda^2 finite
@@ -90,11 +78,13 @@ def joint_velocity(
         raise ShapeError(
             "twist", f"a shape broadcastable with q {angles.shape}", f"shape {velocity.shape}"
         ) from None
-    jac = np.broadcast_to(arm.jacobian(angles), (*batch, 6, arm.n))
+    raw = jacobian(angles)
+    n = raw.shape[-1]  # nv: rates have one entry per velocity
+    jac = np.broadcast_to(raw, (*batch, 6, n))
     with np.errstate(over="ignore", invalid="ignore"):  # huge inputs: refused below
         weighted = jac * weights[:, None]
         normal = np.swapaxes(jac, -1, -2) @ weighted  # J^T W J
-        normal = normal + (lam * lam) * np.eye(arm.n)
+        normal = normal + (lam * lam) * np.eye(n)
         rhs = np.swapaxes(weighted, -1, -2) @ np.broadcast_to(velocity, (*batch, 6))[..., None]
     if lam == 0.0 and normal.size and not (np.linalg.cond(normal) < 1e12).all():
         raise InvalidArgumentError(

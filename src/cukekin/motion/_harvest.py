@@ -21,6 +21,7 @@ from .._errors import (
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, as_int, as_transform, describe, frozen_copy
 from ..collision import CollisionChecker, plan_path
+from ..cucumber import CucumberArm, approach_column
 from ..model import Arm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, whole_ticks
 from ._cycloid import cycloidal, min_duration
@@ -140,7 +141,7 @@ def approach_axis(arm: Arm, q: FloatArray) -> FloatArray:
     transform = arm.fk(q)
     if transform.shape != (4, 4):
         raise ShapeError("q", f"one configuration, shape ({arm.n},)", f"shape {np.shape(q)}")
-    axis: FloatArray = np.array(transform[:3, arm.approach_column])
+    axis: FloatArray = np.array(transform[:3, approach_column(arm)])
     return axis
 
 
@@ -306,7 +307,7 @@ def _solve(arm: Arm, position: FloatArray, pitch: float, near: FloatArray | None
 
 def _pitch(arm: Arm, q: FloatArray) -> float:
     """The pitch a line from ``q`` holds: the cucumber arm's theta2 + theta3 + theta4, else 0."""
-    return arm.pitch_of(q)
+    return arm.pitch_of(q) if isinstance(arm, CucumberArm) else 0.0
 
 
 class _Builder:
@@ -459,7 +460,7 @@ def _pose(wp: Waypoint) -> FloatArray | None:
 
 
 def _require_pose_arm(arm: Arm, wp: Waypoint) -> None:
-    if wp.pose is not None and (arm.n < 6 or arm.takes_pitch):
+    if wp.pose is not None and (arm.n < 6 or isinstance(arm, CucumberArm)):
         raise InvalidArgumentError(
             "pose",
             f"a waypoint pose on an arm of 6 or more joints (this one has {arm.n}: "

@@ -29,6 +29,7 @@ from .._motion_core import PLAN_OK, PLAN_TOO_LONG, path_plan
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, as_transform, describe
 from ..collision import CollisionChecker
+from ..cucumber import CucumberArm
 from ..model import Arm
 from ._clock import CAN_PERIOD, MAX_CLOCK_SAMPLES, clock_overrun, controller_clock, whole_ticks
 from ._cycloid import cycloidal
@@ -359,7 +360,7 @@ def _line_move(
         raise InvalidArgumentError(
             "duration", "None with law='time-optimal' (it takes the shortest)", repr(duration)
         )
-    if arm.takes_pitch:
+    if isinstance(arm, CucumberArm):
         own = arm.pitch_of(start)
         if abs(own - pitch) > _PITCH_TOLERANCE:
             raise InvalidArgumentError(
@@ -412,7 +413,7 @@ def _needed(seg: _Segment) -> float:
     q, q_s, q_ss, first, why = seg.solve_continuous(points, law.q[:, 0])
     if first is not None:
         fraction = float(law.q[first, 0])
-        if why == "ik" and first > 0 and seg.arm.ik_is_closed_form:
+        if why == "ik" and first > 0 and seg.arm.ik_solver.closed_form:
             before = float(law.q[first - 1, 0])
             fraction, point = _boundary(seg.arm, seg.p0, seg.delta, before, fraction, seg.pitch)
             points = points.copy()
@@ -565,7 +566,7 @@ def _raise_at(
         "" if sample is None else f", sample {sample} (t = {time!r} s)"
     )
     point = points[first]
-    if why == "ik" and arm.ik_is_closed_form:
+    if why == "ik" and arm.ik_solver.closed_form:
         near = q[first - 1] if first > 0 and np.isfinite(q[first - 1]).all() else None
         try:
             arm.ik(point, pitch=pitch, q_near=near, strict=True)

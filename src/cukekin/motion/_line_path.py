@@ -9,13 +9,11 @@ solved (or None) with the reason.
 
 from __future__ import annotations
 
-from typing import cast
-
 import numpy as np
 
 from .._typing import FloatArray
-from ..cucumber import CucumberArm
 from ..ik import solve_ik
+from ..ik._closed_form import ClosedFormIK
 from ..model import Arm
 
 __all__ = ["PathSamples", "branch_jump", "path", "turned"]
@@ -38,7 +36,7 @@ def turned(turn: tuple[FloatArray, FloatArray], s: FloatArray) -> FloatArray:
 
 
 def _cucumber_path(
-    arm: CucumberArm, points: FloatArray, delta: FloatArray, q_start: FloatArray, pitch: float
+    solver: ClosedFormIK, points: FloatArray, delta: FloatArray, q_start: FloatArray, pitch: float
 ) -> tuple[FloatArray, FloatArray, FloatArray, int | None, str]:
     """Batch IK of the samples and the path derivatives in closed form.
 
@@ -54,12 +52,12 @@ def _cucumber_path(
     """
     # The default branch order is the fast path; it is q_start's branch when its first
     # sample is q_start. Otherwise the nearest branch to q_start is asked for.
-    solution = arm.ik(points, pitch=pitch)
+    solution = solver.solve(points, pitch)
     if not (solution.ok[0] and np.abs(solution.q[0] - q_start).max() <= 1e-9):
-        solution = arm.ik(points, pitch=pitch, q_near=q_start)
+        solution = solver.solve(points, pitch, q_start)
     bad = ~np.asarray(solution.ok)
     q = np.array(solution.q)
-    _, l2, l3, _ = arm.lengths
+    _, l2, l3, _ = solver.lengths
     x, y = points[:, 0], points[:, 1]
     dx, dy, dz = (float(v) for v in delta)
     t1, t2, t3 = q[:, 0], q[:, 1], q[:, 2]
@@ -191,8 +189,9 @@ def path(
     ``turn`` (``(R0, w)``, any arm but the cucumber arm) turns the tool's
     orientation along the line (see :func:`turned`).
     """
-    if arm.ik_is_closed_form:  # the cucumber arm: its closed form differentiated
-        return _cucumber_path(cast(CucumberArm, arm), points, delta, q_start, pitch)
+    solver = arm.ik_solver
+    if isinstance(solver, ClosedFormIK):  # the paper's closed form, differentiated
+        return _cucumber_path(solver, points, delta, q_start, pitch)
     return _generic_path(arm, points, s, q_start, turn)
 
 

@@ -23,6 +23,7 @@ from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, BoolArray, FloatArray, Int8Array, IntArray
 from .._validate import as_float, as_float_array, describe, frozen
 from ..collision import CollisionChecker
+from ..cucumber import CucumberArm, approach_column
 from ..model import Arm
 from ._fields import floats, integers
 
@@ -121,7 +122,7 @@ class GraspCheck:
 
 
 def _pitches(arm: Arm, directions: FloatArray | None, count: int) -> FloatArray:
-    if directions is None or not arm.takes_pitch:
+    if directions is None or not isinstance(arm, CucumberArm):
         return np.zeros(count)
     # The cucumber arm's approach axis is tilted up by the pitch (its x axis).
     out: FloatArray = np.arcsin(np.clip(directions[:, 2], -1.0, 1.0))
@@ -133,7 +134,7 @@ def _ik(
 ) -> tuple[BoolArray, FloatArray, Int8Array]:
     if targets.shape[0] == 0:
         return np.zeros(0, bool), np.zeros((0, arm.n)), np.zeros(0, np.int8)
-    if arm.takes_pitch:
+    if isinstance(arm, CucumberArm):
         solution = arm.ik(targets, pitch=pitch, q_near=near)
     else:
         solution = arm.ik(targets, q_near=near)
@@ -186,7 +187,7 @@ def grasp_rows(
     if rows.size == 0:
         return _result(status, q_grasp, q_pre, travel, pitch)
     q_rows = q[rows]
-    axis = np.asarray(arm.fk(q_rows))[..., :3, arm.approach_column].reshape(-1, 3)
+    axis = np.asarray(arm.fk(q_rows))[..., :3, approach_column(arm)].reshape(-1, 3)
     if directions is not None:
         cosine = np.einsum("ki,ki->k", axis, directions[rows])
         aligned = cosine >= np.cos(tolerance)

@@ -19,6 +19,7 @@ from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, BoolArray, FloatArray, IntArray
 from .._validate import as_float, as_float_array, describe, frozen
 from ..collision import EndEffector, Scene
+from ..cucumber import CucumberArm
 from ..model import Arm
 from ._grasp import APPROACH, Reach, grasp_rows, unit_directions
 from ._mounted import segment_checkers
@@ -65,7 +66,7 @@ def park(arm: Arm) -> FloatArray:
     """
     lo, hi = arm.lower, arm.upper
     middle = np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (lo + hi), 0.0)
-    wanted = np.array(PARK) if arm.takes_pitch and arm.n == len(PARK) else middle
+    wanted = np.array(PARK) if isinstance(arm, CucumberArm) else middle
     out: FloatArray = np.clip(wanted, lo, hi)
     return out
 

@@ -723,7 +723,7 @@ def _end_effector(
                 "end_effector", "an EndEffector or None", describe(end_effector)
             )
         return end_effector
-    return default_end_effector(arm) if arm.takes_pitch else None
+    return default_end_effector(arm) if arm.paper_gripper else None
 
 
 def _number(value: object) -> float | None:

@@ -20,7 +20,7 @@ from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, as_int, as_vector, describe, frozen_copy
 from ..calibration import SimulatedArm
-from ..cucumber import CucumberArm
+from ..cucumber import CucumberArm, approach_column
 from ..model import Arm
 from ..motion import approach_axis
 from ._camera import PinholeCamera
@@ -76,7 +76,7 @@ def default_mount(
     up = as_float(up, "up", minimum=-1.0, maximum=1.0, unit="m")
     tilt = as_float(tilt, "tilt", minimum=-math.pi / 2, maximum=math.pi / 2, unit="rad")
     tool = arm.fk(angles)
-    forward = tool[:3, arm.approach_column]
+    forward = tool[:3, approach_column(arm)]
     above = np.array([0.0, 0.0, 1.0])
     above = above - forward * (forward @ above)
     above /= np.linalg.norm(above)
