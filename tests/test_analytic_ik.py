@@ -217,7 +217,7 @@ def test_solution_is_read_only(arm: ck.CucumberArm) -> None:
     with pytest.raises(ValueError, match="read-only"):
         solution.q[0, 0] = 1.0
     with pytest.raises(AttributeError):
-        solution.pitch = 1.0
+        solution.pitch = 1.0  # type: ignore[misc]
 
 
 @pytest.mark.parametrize(
@@ -396,7 +396,7 @@ def test_per_target_pitch_equals_each_scalar_pitch(arm: ck.CucumberArm) -> None:
     targets = rng.uniform((0.3, -0.5, 0.0), (0.9, 0.5, 0.9), (500, 3))
     pitches = rng.uniform(-0.5, 0.5, 500)
     batch = arm.ik(targets, pitch=pitches)
-    assert batch.pitch.shape == (500,)
+    assert np.shape(batch.pitch) == (500,)
     for i in range(0, 500, 7):
         one = arm.ik(targets[i], pitch=float(pitches[i]))
         assert one.status == batch.status[i]

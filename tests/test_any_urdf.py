@@ -280,7 +280,7 @@ def test_bad_input() -> None:
     with pytest.raises(ck.InvalidArgumentError, match="seed"):
         arm.ik(pose, seed=-1)
     with pytest.raises(ck.InvalidArgumentError, match="max_iterations"):
-        arm.ik(pose, max_iterations=1.5)  # type: ignore[arg-type]
+        arm.ik(pose, max_iterations=1.5)
     with pytest.raises(ck.InvalidArgumentError, match="tolerance"):
         arm.ik(pose, tolerance=0)
     with pytest.raises(TypeError, match="positional"):  # the options are keyword-only

@@ -138,8 +138,9 @@ def test_both_arms_take_the_same_ik_keywords() -> None:
     assert all(
         p.kind is inspect.Parameter.KEYWORD_ONLY
         for name, p in generic.parameters.items()
-        if name not in ("self", "target")
+        if name not in ("self", "target", "options")
     )
+    assert generic.parameters["options"].kind is inspect.Parameter.VAR_KEYWORD
     with pytest.raises(ck.InvalidArgumentError, match=r"^restarts:"):
         ck.CucumberArm().ik([0.7, 0.2, 0.67], restarts=3)
     ur5 = ck.Arm.from_urdf(robot_file(UR5_URDF), "tool0")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import inspect
+import dataclasses
 
 import numpy as np
 import pytest
@@ -22,8 +22,11 @@ def test_defaults_are_the_cores_and_read_only() -> None:
     exported = {k[3:].lower(): getattr(_pin_core, k) for k in dir(_pin_core) if k.startswith("IK_")}
     assert dict(ck.IK_DEFAULTS) == exported
     assert ck.IK_DEFAULTS["max_iterations"] == 30 and ck.IK_DEFAULTS["restarts"] == 50
-    for name in _OPTIONS:  # None: the default, read from the core at the call
-        assert inspect.signature(ck.solve_ik).parameters[name].default is None
+    fields = {f.name: f.default for f in dataclasses.fields(ck.IKOptions)}
+    for name in _OPTIONS:  # None: the default, read from the core when the options are made
+        assert fields[name] is None
+        assert getattr(ck.IKOptions(), name) == ck.IK_DEFAULTS[name]
+        assert getattr(ck.IKOptions(**{name: None}), name) == ck.IK_DEFAULTS[name]
     with pytest.raises(TypeError):
         ck.IK_DEFAULTS["restarts"] = 1  # type: ignore[index]
 
@@ -41,7 +44,7 @@ def test_budgets_are_checked_once_in_python(arm: ck.CucumberArm) -> None:
         with pytest.raises(ck.InvalidArgumentError, match=rf"^{name}: expected an integer"):
             ck.solve_ik(arm, [0.7, 0.2, 0.67], **{name: bad})  # type: ignore[arg-type]
     with pytest.raises(ck.InvalidArgumentError, match=r"^restarts"):
-        ck.solve_ik(arm, [0.7, 0.2, 0.67], restarts=1.0)  # type: ignore[arg-type]
+        ck.solve_ik(arm, [0.7, 0.2, 0.67], restarts=1.0)
 
 
 def test_strict_failure_is_an_unreachable_target() -> None:

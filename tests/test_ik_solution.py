@@ -24,7 +24,7 @@ def test_len_and_rows_of_a_batch(arm: ck.CucumberArm) -> None:
     assert len(solution) == 3
     for k in range(3):
         row = solution[k]
-        assert type(row) is ck.IKSolution
+        assert type(row) is ck.CucumberIKSolution
         np.testing.assert_array_equal(row.q, solution.q[k])
         np.testing.assert_array_equal(row.target, targets[k])
         assert row.status == solution.status[k]
@@ -46,7 +46,7 @@ def test_bad_indices_name_the_argument(arm: ck.CucumberArm) -> None:
     with pytest.raises(IndexError):  # the protocol's exception too
         solution[-3]
     with pytest.raises(ck.InvalidArgumentError, match=r"^index"):
-        solution[0.5]
+        solution[0.5]  # type: ignore[index]
     with pytest.raises(ck.InvalidArgumentError, match=r"^index"):
         solution[True]
     with pytest.raises(TypeError, match="single target"):
@@ -54,7 +54,7 @@ def test_bad_indices_name_the_argument(arm: ck.CucumberArm) -> None:
 
 
 def test_repr_names_its_class(arm: ck.CucumberArm) -> None:
-    assert repr(arm.ik([0.7, 0.2, 0.67])).startswith("IKSolution(status=OK")
+    assert repr(arm.ik([0.7, 0.2, 0.67])).startswith("CucumberIKSolution(status=OK")
     numeric = ck.solve_ik(arm, [0.7, 0.2, 0.67])
     assert repr(numeric).startswith("NumericIKSolution(status=")
     assert repr(ck.solve_ik(arm, [[0.7, 0.2, 0.67]])).startswith("NumericIKSolution(status=[")
@@ -76,7 +76,7 @@ def test_pickle_and_deepcopy_stay_sealed(arm: ck.CucumberArm, clone: object) -> 
         again = clone(data)  # type: ignore[operator]
         assert type(again) is type(solution) and _readonly(again)
         # The same form: one target's stays one target's (it came back a 0-d batch).
-        assert repr(again) == repr(solution) and again.pitch == solution.pitch
+        assert repr(again) == repr(solution) and again._pitch == solution._pitch
         assert again.status.shape == solution.status.shape
         np.testing.assert_array_equal(again.q, solution.q)
         np.testing.assert_array_equal(again.status, solution.status)

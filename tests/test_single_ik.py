@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 import cukekin as ck
 from cukekin import _ik_core
-from cukekin.ik._solution import IKSolution
+from cukekin.ik._solution import CucumberIKSolution, IKSolution
 
 TARGETS = [
     [0.7, 0.2, 0.67],  # the paper's, OK
@@ -48,7 +48,7 @@ def _other_forms(point: list[float]) -> list[Any]:
 
 def _same(one: ck.IKSolution, row: ck.IKSolution) -> None:
     """Every public attribute of a single solution equals the batch row's."""
-    assert type(one) is IKSolution
+    assert type(one) is CucumberIKSolution
     assert one.q.shape == (4,) and one.target.shape == (3,) and one.status.shape == ()
     np.testing.assert_array_equal(one.q, row.q[0])  # bit for bit, NaN rows included
     np.testing.assert_array_equal(one.target, row.target[0])
@@ -85,7 +85,7 @@ def test_kernel_built_equals_python_built(point: list[float], pitch: float) -> N
     row = arm.ik(np.array([point]), pitch=pitch)
     _same(one, row)
     # The same object the constructor makes from the kernel's numbers.
-    built = IKSolution(tuple(point), tuple(one.q.tolist()), int(one.status), pitch)
+    built = CucumberIKSolution(tuple(point), tuple(one.q.tolist()), int(one.status), pitch)
     assert repr(built) == repr(one)
 
 
@@ -168,9 +168,9 @@ def test_every_construction_goes_through_the_one_constructor(
     batch = arm.ik(np.array(TARGETS))  # the batch path
     copied = pickle.loads(pickle.dumps(one))
     row = batch[2]
-    IKSolution((0.1, 0.2, 0.3), (0.0, 0.0, 0.0, 0.0), 0, 0.0)
+    CucumberIKSolution((0.1, 0.2, 0.3), (0.0, 0.0, 0.0, 0.0), 0, 0.0)
     assert seen == [0, -1, 0, -1, 0]  # one target, a batch, its pickle (one), a row, the class
-    assert type(one) is type(copied) is type(row) is IKSolution
+    assert type(one) is type(copied) is type(row) is CucumberIKSolution
     assert np.array_equal(copied.q, one.q) and copied.status == one.status
 
 

@@ -7,7 +7,7 @@ import functools
 import math
 import os
 from dataclasses import dataclass
-from typing import Literal, cast
+from typing import Literal
 
 import numpy as np
 
@@ -15,7 +15,7 @@ from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, as_int, as_transform, describe, frozen_copy
 from ..cucumber._arm import CucumberArm
-from ..ik._solution import IKSolution
+from ..ik._solution import CucumberIKSolution
 from ..model._arm import Arm
 from ..model._dh import DHTable
 from ._arm import CalibratedCucumberArm
@@ -236,7 +236,7 @@ class Calibration:
 
     def compensate(
         self, targets: ArrayLike, *, frame: Frame | None = None, pitch: float = 0.0
-    ) -> IKSolution:
+    ) -> CucumberIKSolution:
         """Commanded angles that put the real tool on targets, in the frame named by ``frame``.
 
         Newton on the calibrated, compliant model, started from the paper's
@@ -254,7 +254,7 @@ class Calibration:
             pitch: theta2 + theta3 + theta4 [rad]; 0: the wrist level.
 
         Returns:
-            An :class:`IKSolution` whose ``target`` is the given one (in
+            A :class:`CucumberIKSolution` whose ``target`` is the given one (in
             ``frame``) and whose ``residual`` is the calibrated model's, in that
             frame; ``q`` NaN and a status other than OK where not solved
             (``OUT_OF_REACH``, ``JOINT_LIMIT``: the commanded angles would leave
@@ -290,9 +290,11 @@ class Calibration:
             with np.errstate(over="ignore", invalid="ignore"):  # huge targets: out of reach
                 flat = flat @ moved[:3, :3].T + moved[:3, 3]
             predict = self._predict_in_base
-        q, status = solve(cast(CucumberArm, self.nominal), self._model(), flat, angle)
+        q, status = solve(self.nominal, self._model(), flat, angle)
         shape = points.shape[:-1]
-        return IKSolution(points, q.reshape(*shape, 4), status.reshape(shape), angle, predict)
+        return CucumberIKSolution(
+            points, q.reshape(*shape, 4), status.reshape(shape), angle, predict
+        )
 
     def _predict_in_base(self, q: ArrayLike) -> FloatArray:
         """:meth:`predict` in the arm's base frame [m]."""

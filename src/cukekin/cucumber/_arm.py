@@ -137,7 +137,8 @@ class CucumberArm(Arm):
             )
             for i in range(4)
         )
-        self._lengths: tuple[float, float, float, float] = lengths  # before the kinematics
+        l1, l2, l3, l4 = lengths
+        self._lengths = (l1, l2, l3, l4)  # before the kinematics: _choose_kinematics reads it
         super().__init__(DHTable(links), name="cucumber_arm")
         self._arguments: dict[str, Any] = {
             "l1": lengths[0],

@@ -1,5 +1,4 @@
-"""Inverse kinematics: the result values, the solver objects (the paper's closed form,
-the numerical IK) and the numerical IK's options."""
+"""Inverse kinematics: results, solver objects (closed form, numerical) and options."""
 
 from ._batched_numeric import NumericIK, NumericIKSolution, solve_ik
 from ._closed_form import BRANCHES as IK_BRANCHES

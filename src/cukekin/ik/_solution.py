@@ -7,7 +7,7 @@ import math
 import operator
 import warnings
 from collections.abc import Callable, Iterator
-from typing import Any
+from typing import Any, Self, TypeVar
 
 import numpy as np
 
@@ -91,15 +91,18 @@ def _as_array(value: Any, name: str) -> np.ndarray:
         raise InvalidArgumentError(name, "integer IKStatus codes", describe(value)) from exc
 
 
+_S = TypeVar("_S", bound="IKSolution")
+
+
 def _fill(
-    solution: IKSolution,
+    solution: _S,
     code: int,
     target: Any,
     q: Any,
     status: Any,
     pitch: Any,
     fk_position: Callable[[FloatArray], FloatArray] | None,
-) -> IKSolution:
+) -> _S:
     """The one place an :class:`IKSolution`'s slots are set: every construction ends here.
 
     ``code`` is a single target's status (``target`` and ``q`` tuples of floats,
@@ -234,13 +237,13 @@ class IKSolution:
 
     @classmethod
     def _of_kernel(
-        cls,
+        cls: type[Self],
         target: FloatArray,
         q: FloatArray,
         status: Int8Array,
         pitch: float | FloatArray,
         fk_position: Callable[[FloatArray], FloatArray] | None,
-    ) -> IKSolution:
+    ) -> Self:
         """A batch solution of the arrays the closed-form kernel has just written.
 
         ``q`` and ``status`` must be new arrays that nothing else holds, sealed as
