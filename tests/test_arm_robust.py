@@ -153,8 +153,9 @@ def test_both_arms_take_the_same_ik_keywords() -> None:
 
 def test_arm_behaviour_the_planners_read() -> None:
     cucumber, ur5 = ck.CucumberArm(), ck.Arm.from_urdf(robot_file(UR5_URDF), "tool0")
-    assert cucumber.takes_pitch and cucumber.ik_is_closed_form
-    assert not ur5.takes_pitch and not ur5.ik_is_closed_form
+    assert cucumber.takes_pitch and cucumber.ik_solver.closed_form
+    assert not ur5.ik_solver.closed_form
     assert cucumber.pitch_of([0.1, 0.5, -0.2, 0.05]) == pytest.approx(0.35, abs=1e-15)
-    assert ur5.pitch_of(np.zeros(6)) == 0.0
-    assert (cucumber.approach_column, ur5.approach_column) == (0, 2)
+    assert (cucumber.approach_column, ck.approach_column(ur5)) == (0, 2)
+    assert ck.approach_column(cucumber) == 0
+    assert cucumber.paper_gripper and not ur5.paper_gripper

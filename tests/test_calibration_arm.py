@@ -26,7 +26,7 @@ def test_the_calibrated_arm_is_a_cucumber_arm_with_the_same_limits() -> None:
     arm = result.arm
     nominal = result.nominal
     assert isinstance(arm, ck.CucumberArm) and isinstance(arm, ck.CalibratedCucumberArm)
-    assert arm.takes_pitch and not arm.ik_is_closed_form
+    assert arm.takes_pitch and not arm.ik_solver.closed_form
     for name in ("lower", "upper", "velocity_limit", "acceleration_limit"):
         np.testing.assert_array_equal(getattr(arm, name), getattr(nominal, name), err_msg=name)
     assert np.isfinite(arm.acceleration_limit).all()
