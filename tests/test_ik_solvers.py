@@ -7,6 +7,7 @@ and the single-call IK path (each form reaches the batch kernel without re-probi
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import inspect
 import math
@@ -106,18 +107,18 @@ def test_bad_options_name_the_field(name: str, bad: Any) -> None:
 
 
 def test_wrong_shapes_are_shape_errors() -> None:
-    with pytest.raises(ck.ShapeError, match="^weights"):
+    with pytest.raises(ck.ShapeError, match=r"^weights"):
         ck.IKOptions(weights=np.ones(5))
-    with pytest.raises(ck.ShapeError, match="^equality"):
+    with pytest.raises(ck.ShapeError, match=r"^equality"):
         ck.IKOptions(equality=([0.0, 1.0, 1.0, 1.0], [0.0]))
-    with pytest.raises(ck.ShapeError, match="^equality"):
+    with pytest.raises(ck.ShapeError, match=r"^equality"):
         ck.IKOptions(equality=([[0.0, 1.0, 1.0, 1.0]], [0.0, 1.0]))
 
 
 def test_an_unknown_option_is_named(ur5: ck.Arm) -> None:
-    with pytest.raises(ck.InvalidArgumentError, match="^restart: expected a numerical IK option"):
+    with pytest.raises(ck.InvalidArgumentError, match=r"^restart: expected a numerical IK option"):
         ck.solve_ik(ur5, [0.3, 0.2, 0.4], restart=3)
-    with pytest.raises(ck.InvalidArgumentError, match="^tolerence"):
+    with pytest.raises(ck.InvalidArgumentError, match=r"^tolerence"):
         ur5.ik([0.3, 0.2, 0.4], tolerence=1e-9)
 
 
@@ -152,13 +153,13 @@ def test_numeric_ik_is_what_solve_ik_and_arm_ik_run(ur5: ck.Arm) -> None:
 
 
 def test_numeric_ik_checks_its_arguments(ur5: ck.Arm, arm: ck.CucumberArm) -> None:
-    with pytest.raises(ck.InvalidArgumentError, match="^arm"):
+    with pytest.raises(ck.InvalidArgumentError, match=r"^arm"):
         ck.NumericIK("ur5")  # type: ignore[arg-type]
-    with pytest.raises(ck.InvalidArgumentError, match="^options"):
+    with pytest.raises(ck.InvalidArgumentError, match=r"^options"):
         ck.NumericIK(ur5, {"restarts": 3})  # type: ignore[arg-type]
-    with pytest.raises(ck.ShapeError, match="^equality"):
+    with pytest.raises(ck.ShapeError, match=r"^equality"):
         ck.NumericIK(ur5, ck.IKOptions(equality=([[0.0, 1.0, 1.0, 1.0]], [0.0])))
-    with pytest.raises(ck.ShapeError, match="^weights"):
+    with pytest.raises(ck.ShapeError, match=r"^weights"):
         ck.NumericIK(ur5, ck.IKOptions(weights=[1, 1, 1])).solve(np.eye(4))
     # 3 weights suit positions: the rotation rows get 0.
     solved = ck.NumericIK(arm, ck.IKOptions(weights=[1, 1, 1])).solve(POINT)
@@ -176,7 +177,7 @@ def test_numeric_ik_takes_odd_arrays(ur5: ck.Arm) -> None:
     np.testing.assert_array_equal(solver.solve(strided).q, solver.solve([[0.3, 0.2, 0.4]]).q)
     as32 = np.array([[0.3, 0.2, 0.4]], np.float32)
     np.testing.assert_array_equal(solver.solve(as32).q, solver.solve(as32.astype(float)).q)
-    with pytest.raises(ck.ShapeError, match="^target"):
+    with pytest.raises(ck.ShapeError, match=r"^target"):
         solver.solve(np.zeros((2, 5)))
 
 
@@ -357,10 +358,8 @@ def test_the_closed_form_uses_three_kernel_entry_points() -> None:
         lambda: arm.ik_all(POINT),
         lambda: arm.ik([0.6, 0.1, 0.4], strict=True),
     ):
-        try:
+        with contextlib.suppress(ck.UnreachableTarget):
             call()
-        except ck.UnreachableTarget:
-            pass
     wide = arm.ik_solver._wide
     assert isinstance(wide, _Counting)
     assert set(counting.calls) | set(wide.calls) <= {"solve_point", "solve", "solve_all"}
