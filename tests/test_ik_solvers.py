@@ -12,6 +12,7 @@ import dataclasses
 import inspect
 import math
 import pickle
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -21,6 +22,7 @@ from hypothesis import strategies as st
 
 import cukekin as ck
 from cukekin import _pin_core
+from cukekin.ik._solution import point_solver
 from tests.robots import UR5_URDF, robot_file
 
 POINT = [0.7, 0.2, 0.67]
@@ -215,7 +217,7 @@ def test_the_cucumber_arm_forwards_to_its_closed_form(arm: ck.CucumberArm) -> No
 def test_numerical_options_are_refused_by_the_closed_form(arm: ck.CucumberArm) -> None:
     for name, value in (("restarts", 3), ("tolerance", 1e-9), ("seed", 2), ("weights", [1] * 6)):
         with pytest.raises(ck.InvalidArgumentError, match=rf"^{name}: .*closed form"):
-            arm.ik(POINT, **{name: value})
+            arm.ik(POINT, **{name: value})  # type: ignore[arg-type]
     # None and seed 0 are "not given", as before.
     assert arm.ik(POINT, restarts=None, seed=0).all_ok
 
@@ -337,8 +339,8 @@ class _Counting:
 def test_each_form_reaches_the_kernel_once(form: Any, pitch: Any, near: Any) -> None:
     arm = ck.CucumberArm()
     counting = _Counting(arm.ik_solver._core)
-    arm.ik_solver._core = counting
-    arm._point = ck.ik._closed_form.point_solver(counting.solve_point, arm.ik_solver._fk_position)
+    arm.ik_solver._core = counting  # type: ignore[assignment]
+    arm._point = point_solver(counting.solve_point, arm.ik_solver._fk_position)
     solution = arm.ik(form, pitch=pitch, q_near=near)
     assert counting.calls.count("solve_point") <= 1
     assert counting.calls[-1] == "solve" and counting.calls.count("solve") == 1
@@ -350,14 +352,16 @@ def test_each_form_reaches_the_kernel_once(form: Any, pitch: Any, near: Any) -> 
 def test_the_closed_form_uses_three_kernel_entry_points() -> None:
     arm = ck.CucumberArm()
     counting = _Counting(arm.ik_solver._core)
-    arm.ik_solver._core = counting
-    arm.ik_solver._wide = _Counting(ck._ik_core.Solver(*arm.lengths, (-9.0,) * 4, (9.0,) * 4))
-    for call in (
+    arm.ik_solver._core = counting  # type: ignore[assignment]
+    wide_solver = ck._ik_core.Solver(*arm.lengths, (-9.0,) * 4, (9.0,) * 4)
+    arm.ik_solver._wide = _Counting(wide_solver)  # type: ignore[assignment]
+    calls: list[Callable[[], object]] = [
         lambda: arm.ik(np.array([POINT])),
         lambda: arm.ik(POINT, q_near=np.zeros(4)),
         lambda: arm.ik_all(POINT),
         lambda: arm.ik([0.6, 0.1, 0.4], strict=True),
-    ):
+    ]
+    for call in calls:
         with contextlib.suppress(ck.UnreachableTarget):
             call()
     wide = arm.ik_solver._wide

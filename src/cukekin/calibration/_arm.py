@@ -21,9 +21,9 @@ from .._typing import FloatArray
 from .._validate import describe
 from ..cucumber._arm import CucumberArm
 from ..ik._solution import CucumberIKSolution
-from ..model._arm import Arm, Kinematics
+from ..model._arm import Arm
 from ..model._dh import DHTable
-from ..model._kinematics import batch_q
+from ..model._kinematics import Kinematics, batch_q
 from ._compensate import refine
 from ._model import Parameters
 

@@ -16,9 +16,9 @@ from .._validate import as_float, as_length, as_vector, frozen
 from ..ik._closed_form import ClosedFormIK
 from ..ik._numeric import NumericIKResult, numeric_ik_on_arm
 from ..ik._solution import CucumberIKSolution
-from ..model._arm import Arm, Kinematics
+from ..model._arm import Arm
 from ..model._dh import DHLink, DHTable
-from ..model._kinematics import batch_q
+from ..model._kinematics import Kinematics, batch_q
 from ..model._units import check_length
 from ._kinematics import cucumber_fk, cucumber_jacobian, cucumber_kernel, cucumber_position
 

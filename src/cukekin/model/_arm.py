@@ -11,8 +11,7 @@ import functools
 import os
 import threading
 import warnings
-from collections.abc import Callable
-from typing import Any, ClassVar, NamedTuple
+from typing import Any, ClassVar
 
 import numpy as np
 import pinocchio as pin
@@ -29,11 +28,11 @@ from .._validate import as_float_array, describe, frozen
 from ._dh import DHTable
 from ._dh_json import dh_table_from_dict, dh_table_to_dict, load_dh_table
 from ._ik_hook import default_solver
-from ._kinematics import batch_fk, batch_jacobian, batch_q, dh_kernel
+from ._kinematics import Kinematics, choose_kinematics
 from ._pinocchio import (
-    core_fk,
-    core_jacobian,
+    check_model,
     core_model_from_pinocchio,
+    frame_id,
     load_urdf_models,
     read_urdf,
 )
@@ -44,31 +43,7 @@ from ._urdf_check import check_urdf
 from ._velocity import joint_velocity as _joint_velocity
 from ._yourdfpy import as_yourdfpy as _as_yourdfpy
 
-__all__ = ["Arm", "Kinematics"]
-
-
-def _no_single(q: Any) -> None:
-    """The single-configuration path of an arm that has none: always the batch path."""
-    return None
-
-
-class Kinematics(NamedTuple):
-    """An arm's FK and Jacobian kernels, chosen once when the arm is made.
-
-    Attributes:
-        fk1: One tool transform ``(4, 4)`` of a plain ``q`` ``(n,)``, or None
-            (then :attr:`rows` and :attr:`fk` run).
-        jacobian1: One Jacobian ``(6, nv)`` of a plain ``q``, or None.
-        rows: Validates joint values ``(..., n)`` for the two batch kernels.
-        fk: Tool transforms ``(..., 4, 4)`` of validated rows.
-        jacobian: Jacobians ``(..., 6, nv)`` of validated rows.
-    """
-
-    fk1: Callable[[Any], FloatArray | None]
-    jacobian1: Callable[[Any], FloatArray | None]
-    rows: Callable[[Any], FloatArray]
-    fk: Callable[[FloatArray], FloatArray]
-    jacobian: Callable[[FloatArray], FloatArray]
+__all__ = ["Arm"]
 
 
 def _deprecated(name: str, instead: str) -> None:
@@ -198,7 +173,7 @@ class Arm:
         if not isinstance(tool_frame, str):
             raise InvalidArgumentError("tool_frame", "a frame name (str)", describe(tool_frame))
         core = core_model_from_pinocchio(model)  # first: it checks the indices
-        _check_model(model)
+        check_model(model)
         arm = cls.__new__(cls)
         Arm._setup(arm, pin.Model(model), core, tool_frame, None, None)
         return arm
@@ -218,7 +193,7 @@ class Arm:
         self._dh = table
         self._urdf = urdf
         self._tool_frame = tool_frame
-        self._tool_id = _frame_id(model, tool_frame)
+        self._tool_id = frame_id(model, tool_frame)
         self._units = unit_spans(model)
         self._local = threading.local()
         bounded = np.array(core.bounded(), dtype=bool)
@@ -245,31 +220,9 @@ class Arm:
     def _choose_kinematics(self) -> Kinematics:
         """The FK and Jacobian kernels of this arm (subclasses give their own closed form).
 
-        A D-H arm: the compiled D-H product; an arm with unit-norm joints ((cos, sin)
-        pairs, quaternions): the compiled chain, always through the checks of
-        :meth:`check_q`; any other: the compiled chain of the tool frame.
+        :func:`cukekin.model._kinematics.choose_kinematics` says which.
         """
-        table, core, tool = self._dh, self._core, self._tool_id
-        if table is not None:
-            kernel = dh_kernel(table)
-            n = table.n
-            return Kinematics(
-                kernel.fk1,
-                kernel.jacobian1,
-                lambda q: batch_q(q, n),
-                functools.partial(batch_fk, table),
-                functools.partial(batch_jacobian, table),
-            )
-        nv = self.nv
-        fk1 = functools.partial(core.fk1, tool)
-        jacobian1 = functools.partial(core.jacobian1, tool)
-        return Kinematics(
-            _no_single if self._units else fk1,
-            _no_single if self._units else jacobian1,
-            self._q,
-            functools.partial(core_fk, core, tool),
-            lambda q: core_jacobian(core, tool, q, nv),
-        )
+        return choose_kinematics(self._dh, self._core, self._tool_id, bool(self._units), self._q)
 
     @property
     def dh(self) -> DHTable:
@@ -663,61 +616,6 @@ class Arm:
 @functools.lru_cache(maxsize=16)
 def _identity(n: int) -> FloatArray:
     return frozen(np.eye(n))
-
-
-def _check_model(model: Any) -> None:
-    """Refuse a model whose joint placements or limits are not a robot's (the joint named)."""
-    lower = np.asarray(model.lowerPositionLimit, dtype=np.float64)
-    upper = np.asarray(model.upperPositionLimit, dtype=np.float64)
-    velocity = np.asarray(model.velocityLimit, dtype=np.float64)
-    for j in range(1, model.njoints):
-        name = model.names[j]
-        placement = np.asarray(model.jointPlacements[j].homogeneous, dtype=np.float64)
-        rotation = placement[:3, :3]
-        if not np.isfinite(placement).all():
-            raise InvalidArgumentError(
-                "model", f"finite joint placements (joint {name!r})", repr(placement.tolist())
-            )
-        if (
-            not np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-9)
-            or np.linalg.det(rotation) <= 0.0
-        ):
-            raise InvalidArgumentError(
-                "model",
-                f"a rotation matrix in each joint placement (joint {name!r})",
-                repr(rotation.tolist()),
-            )
-        joint = model.joints[j]
-        q_span = slice(joint.idx_q, joint.idx_q + joint.nq)
-        v_span = slice(joint.idx_v, joint.idx_v + joint.nv)
-        low, high = lower[q_span], upper[q_span]
-        if (low > high).any() or np.isnan(low).any() or np.isnan(high).any():
-            raise InvalidArgumentError(
-                "model",
-                f"lowerPositionLimit <= upperPositionLimit (joint {name!r})",
-                f"lower {low.tolist()}, upper {high.tolist()}",
-            )
-        speed = velocity[v_span]
-        if (np.isnan(speed) | (speed < 0.0)).any():
-            raise InvalidArgumentError(
-                "model", f"velocityLimit >= 0 (joint {name!r})", repr(speed.tolist())
-            )
-
-
-def _frame_id(model: Any, name: str) -> int:
-    """The index of frame ``name``; where a link and a joint share it, the link's (BODY) frame."""
-    matches = [i for i, frame in enumerate(model.frames) if frame.name == name]
-    if len(matches) == 1:
-        return matches[0]
-    bodies = [i for i in matches if model.frames[i].type == pin.FrameType.BODY]
-    if len(bodies) == 1:
-        return bodies[0]
-    kinds = [str(model.frames[i].type) for i in matches]
-    raise InvalidArgumentError(
-        "tool_frame",
-        "a frame name that names one frame (or one link among them)",
-        f"{name!r}, {kinds}",
-    )
 
 
 def _from_dh_dict(table: dict[str, Any], name: str) -> Arm:

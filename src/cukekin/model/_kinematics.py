@@ -11,9 +11,11 @@ The numpy implementation it replaced is the tests' oracle
 
 from __future__ import annotations
 
+import functools
 import math
 import weakref
-from typing import Any
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -21,9 +23,10 @@ from .._kin_core import DHKernel
 from .._typing import FloatArray
 from .._validate import as_float_array, check_finite
 from ._dh import DHTable, exact_cos_sin
+from ._pinocchio import core_fk, core_jacobian
 from ._rows import over_rows
 
-__all__ = ["batch_fk", "batch_jacobian", "batch_q", "dh_kernel"]
+__all__ = ["Kinematics", "batch_fk", "batch_jacobian", "batch_q", "choose_kinematics", "dh_kernel"]
 
 _KERNELS: weakref.WeakKeyDictionary[DHTable, DHKernel] = weakref.WeakKeyDictionary()
 
@@ -108,3 +111,71 @@ def batch_jacobian(table: DHTable, q: FloatArray) -> FloatArray:
         (Pinocchio's LOCAL_WORLD_ALIGNED).
     """
     return over_rows(dh_kernel(table).jacobian, q, (6, table.n))
+
+
+def _no_single(q: Any) -> None:
+    """The single-configuration path of an arm that has none: always the batch path."""
+    return None
+
+
+class Kinematics(NamedTuple):
+    """An arm's FK and Jacobian kernels, chosen once when the arm is made.
+
+    Attributes:
+        fk1: One tool transform ``(4, 4)`` of a plain ``q`` ``(n,)``, or None
+            (then :attr:`rows` and :attr:`fk` run).
+        jacobian1: One Jacobian ``(6, nv)`` of a plain ``q``, or None.
+        rows: Validates joint values ``(..., n)`` for the two batch kernels.
+        fk: Tool transforms ``(..., 4, 4)`` of validated rows.
+        jacobian: Jacobians ``(..., 6, nv)`` of validated rows.
+    """
+
+    fk1: Callable[[Any], FloatArray | None]
+    jacobian1: Callable[[Any], FloatArray | None]
+    rows: Callable[[Any], FloatArray]
+    fk: Callable[[FloatArray], FloatArray]
+    jacobian: Callable[[FloatArray], FloatArray]
+
+
+def choose_kinematics(
+    table: DHTable | None,
+    core: Any,
+    tool_id: int,
+    unit_joints: bool,
+    check_q: Callable[[Any], FloatArray],
+) -> Kinematics:
+    """The FK and Jacobian kernels of an arm, chosen once when it is made.
+
+    A D-H arm: the compiled D-H product; an arm with unit-norm joints ((cos, sin)
+    pairs, quaternions): the compiled chain, always through ``check_q`` (no
+    single-configuration entry skips those checks); any other: the compiled chain of
+    the tool frame.
+
+    Args:
+        table: The arm's D-H table, or None.
+        core: The arm's compiled model (``_pin_core.Model``).
+        tool_id: The tool frame's index.
+        unit_joints: Whether a joint's configuration is a unit vector.
+        check_q: The arm's validation of joint values ``(..., nq)``.
+
+    Returns:
+        The :class:`Kinematics`.
+    """
+    if table is not None:
+        kernel = dh_kernel(table)
+        n = table.n
+        return Kinematics(
+            kernel.fk1,
+            kernel.jacobian1,
+            lambda q: batch_q(q, n),
+            functools.partial(batch_fk, table),
+            functools.partial(batch_jacobian, table),
+        )
+    nv = int(core.nv)
+    return Kinematics(
+        _no_single if unit_joints else functools.partial(core.fk1, tool_id),
+        _no_single if unit_joints else functools.partial(core.jacobian1, tool_id),
+        check_q,
+        functools.partial(core_fk, core, tool_id),
+        lambda q: core_jacobian(core, tool_id, q, nv),
+    )

@@ -14,6 +14,7 @@ import warnings
 from collections.abc import Callable
 from typing import Any, TypeVar
 
+import numpy as np
 import pinocchio as pin
 
 from .._errors import CukekinError, InvalidArgumentError
@@ -22,6 +23,8 @@ from .._validate import describe, read_text_capped
 from ._rows import over_rows
 
 __all__ = [
+    "check_model",
+    "frame_id",
     "core_fk",
     "core_jacobian",
     "core_model_from_pinocchio",
@@ -230,3 +233,58 @@ def core_fk(core: Any, tool_id: int, q: FloatArray) -> FloatArray:
 def core_jacobian(core: Any, tool_id: int, q: FloatArray, nv: int) -> FloatArray:
     """Tool Jacobians of a validated batch ``(..., nq)`` in the compiled core, ``(..., 6, nv)``."""
     return over_rows(core.jacobian, q, (6, nv), tool_id)
+
+
+def check_model(model: Any) -> None:
+    """Refuse a model whose joint placements or limits are not a robot's (the joint named)."""
+    lower = np.asarray(model.lowerPositionLimit, dtype=np.float64)
+    upper = np.asarray(model.upperPositionLimit, dtype=np.float64)
+    velocity = np.asarray(model.velocityLimit, dtype=np.float64)
+    for j in range(1, model.njoints):
+        name = model.names[j]
+        placement = np.asarray(model.jointPlacements[j].homogeneous, dtype=np.float64)
+        rotation = placement[:3, :3]
+        if not np.isfinite(placement).all():
+            raise InvalidArgumentError(
+                "model", f"finite joint placements (joint {name!r})", repr(placement.tolist())
+            )
+        if (
+            not np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-9)
+            or np.linalg.det(rotation) <= 0.0
+        ):
+            raise InvalidArgumentError(
+                "model",
+                f"a rotation matrix in each joint placement (joint {name!r})",
+                repr(rotation.tolist()),
+            )
+        joint = model.joints[j]
+        q_span = slice(joint.idx_q, joint.idx_q + joint.nq)
+        v_span = slice(joint.idx_v, joint.idx_v + joint.nv)
+        low, high = lower[q_span], upper[q_span]
+        if (low > high).any() or np.isnan(low).any() or np.isnan(high).any():
+            raise InvalidArgumentError(
+                "model",
+                f"lowerPositionLimit <= upperPositionLimit (joint {name!r})",
+                f"lower {low.tolist()}, upper {high.tolist()}",
+            )
+        speed = velocity[v_span]
+        if (np.isnan(speed) | (speed < 0.0)).any():
+            raise InvalidArgumentError(
+                "model", f"velocityLimit >= 0 (joint {name!r})", repr(speed.tolist())
+            )
+
+
+def frame_id(model: Any, name: str) -> int:
+    """The index of frame ``name``; where a link and a joint share it, the link's (BODY) frame."""
+    matches = [i for i, frame in enumerate(model.frames) if frame.name == name]
+    if len(matches) == 1:
+        return matches[0]
+    bodies = [i for i in matches if model.frames[i].type == pin.FrameType.BODY]
+    if len(bodies) == 1:
+        return bodies[0]
+    kinds = [str(model.frames[i].type) for i in matches]
+    raise InvalidArgumentError(
+        "tool_frame",
+        "a frame name that names one frame (or one link among them)",
+        f"{name!r}, {kinds}",
+    )
