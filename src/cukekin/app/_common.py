@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import CucumberArm, IKSolution, IKStatus, UnreachableTarget
+from .. import CucumberArm, CucumberIKSolution, IKStatus, UnreachableTarget
 from ._units import CliError, Units, number
 
 __all__ = ["MAX_LENGTH", "dump", "make_arm", "require_within", "unreachable"]
@@ -69,7 +69,7 @@ def dump(document: Any) -> None:
     sys.stdout.write(json.dumps(_strict(document), allow_nan=False) + "\n")
 
 
-def unreachable(arm: CucumberArm, solution: IKSolution, units: Units) -> str:
+def unreachable(arm: CucumberArm, solution: CucumberIKSolution, units: Units) -> str:
     """Why the single target of ``solution`` has no solution, in the user's units."""
     target = np.asarray(solution.target, dtype=float).reshape(-1)
     where = f"target {units.lengths(target)}"
