@@ -161,7 +161,7 @@ class CalibratedCucumberArm(CucumberArm):
             raise InvalidArgumentError("nominal", "a CucumberArm", describe(nominal))
         if not isinstance(table, DHTable) or table.n != 4 or table.convention != "standard":
             raise InvalidArgumentError("table", "a standard D-H table of 4 links", describe(table))
-        super().__init__(**nominal._arguments)  # the nominal lengths and limits
+        super().__init__(**nominal.arguments)  # the nominal lengths and limits
         Arm.__init__(self, _with_limits(table, nominal.dh), name="calibrated_arm")
         self._nominal = nominal
         params = Parameters.of_table(self.dh, np.eye(4))  # base frame, rigid

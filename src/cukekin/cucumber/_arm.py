@@ -162,6 +162,13 @@ class CucumberArm(Arm):
         return 0
 
     @property
+    def arguments(self) -> dict[str, Any]:
+        """The constructor's keyword arguments (a new dict): ``CucumberArm(**arm.arguments)``
+        builds the same arm.
+        """
+        return dict(self._arguments)
+
+    @property
     def lengths(self) -> tuple[float, float, float, float]:
         """``(l1, l2, l3, l4)`` [m]."""
         return self._lengths

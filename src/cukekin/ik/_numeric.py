@@ -154,17 +154,7 @@ def numeric_ik(model: Any, target: Any, frame: str | int, **options: Any) -> Num
 
 
 def numeric_ik_on_arm(
-    arm: Arm,
-    target: Any,
-    *,
-    q0: Any = None,
-    equality: tuple[Any, Any] | None = None,
-    tolerance: float | None = None,
-    max_iterations: int | None = None,
-    damping: float | None = None,
-    restarts: int | None = None,
-    seed: int = 0,
-    strict: bool = False,
+    arm: Arm, target: Any, *, q0: Any = None, strict: bool = False, **options: Any
 ) -> NumericIKResult:
     """:func:`numeric_ik` on an arm's tool frame (no copy of the model).
 
@@ -174,17 +164,11 @@ def numeric_ik_on_arm(
             (``pinocchio.SE3`` or a 4x4 transform) of the tool frame.
         q0: First start, shape ``(nq,)``; the model's neutral configuration
             (clamped into the limits) when None.
-        equality: Optional ``(A, b)``, extra task rows ``A q = b`` with ``A`` of
-            shape ``(k, nv)`` and ``b`` of shape ``(k,)`` (models with nq == nv).
-        tolerance: Stop when the task error norm is below this; None: the
-            default of :data:`cukekin.IK_DEFAULTS`, as for the next three.
-        max_iterations: Iterations per start.
-        damping: Floor of the LM damping (> 0).
-        restarts: Further starts, uniform inside the finite limits, a function of
-            ``seed``.
-        seed: Seed of the restarts, an integer in [0, 2**64).
         strict: Raise :class:`IKNotConverged` (an :class:`UnreachableTarget`)
             instead of returning an unconverged result.
+        **options: :class:`cukekin.IKOptions` fields (``equality``,
+            ``tolerance``, ``max_iterations``, ``damping``, ``restarts``,
+            ``seed``, ``weights``); None takes the default.
 
     Returns:
         A :class:`NumericIKResult`.
@@ -193,12 +177,7 @@ def numeric_ik_on_arm(
         arm,
         _single_target(target),
         q_near=_start(arm, q0),
-        equality=equality,
-        tolerance=tolerance,
-        damping=damping,
-        max_iterations=max_iterations,
-        restarts=restarts,
-        seed=seed,
+        **options,
     )
     result = _result(solution, arm)
     if strict and not result.converged:
