@@ -163,9 +163,7 @@ class CucumberArm(Arm):
 
     @property
     def arguments(self) -> dict[str, Any]:
-        """The constructor's keyword arguments (a new dict): ``CucumberArm(**arm.arguments)``
-        builds the same arm.
-        """
+        """The constructor's keyword arguments: ``CucumberArm(**arm.arguments)`` is this arm."""
         return dict(self._arguments)
 
     @property
