@@ -542,6 +542,46 @@ SPECS: tuple[Spec, ...] = (
     Spec("DHTable.link_transform", lambda i, q: ARM.dh.link_transform(i, q), {"i": 1, "q": 0.3}),
     Spec("to_urdf", ck.to_urdf, {"table": ARM.dh, "name": "arm"}),
     Spec(
+        "CucumberIKSolution",
+        lambda target, q, status, pitch: ck.CucumberIKSolution(target, q, status, pitch),
+        {"target": TARGET, "q": Q, "status": np.array(0, dtype=np.int8), "pitch": 0.0},
+        nan_rows=True,
+    ),
+    Spec(
+        "ClosedFormIK.solve",
+        lambda target, pitch, q_near: ARM.ik_solver.solve(target, pitch, q_near),
+        {"target": TARGET, "pitch": 0.0, "q_near": Q},
+        nan_rows=True,
+    ),
+    Spec(
+        "IKOptions",
+        lambda weights, tolerance, damping, max_iterations, restarts, seed: ck.IKOptions(
+            weights=weights,
+            tolerance=tolerance,
+            damping=damping,
+            max_iterations=max_iterations,
+            restarts=restarts,
+            seed=seed,
+        ),
+        {
+            "weights": np.ones(6),
+            "tolerance": 1e-12,
+            "damping": 1e-12,
+            "max_iterations": 30,
+            "restarts": 2,
+            "seed": 0,
+        },
+    ),
+    Spec(
+        "NumericIK.solve",
+        lambda target, q_near: ck.NumericIK(DH_ARM, ck.IKOptions(restarts=2)).solve(
+            target, q_near=q_near
+        ),
+        {"target": TARGET, "q_near": Q},
+        nan_rows=True,
+    ),
+    Spec("approach_column", lambda arm: ck.approach_column(arm), {"arm": ARM}),
+    Spec(
         "IKSolution",
         lambda target, q, status, pitch: ck.IKSolution(target, q, status, pitch),
         {"target": TARGET, "q": Q, "status": np.array(0, dtype=np.int8), "pitch": 0.0},

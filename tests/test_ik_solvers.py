@@ -270,6 +270,8 @@ def test_the_checker_hook_is_public(arm: ck.CucumberArm, ur5: ck.Arm) -> None:
     assert ck.CucumberArm.paper_gripper and not ck.Arm.paper_gripper
     assert arm.paper_gripper and not ur5.paper_gripper
     assert ck.approach_column(ur5) == 2
+    with pytest.raises(ck.InvalidArgumentError, match=r"^arm"):
+        ck.approach_column("ur5")  # type: ignore[arg-type]
 
 
 # --- Arm is one class, its kernels chosen once ---------------------------------------

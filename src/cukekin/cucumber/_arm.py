@@ -12,7 +12,7 @@ import numpy as np
 from .._errors import InvalidArgumentError
 from .._kin_core import CucumberKernel
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float, as_length, as_vector, frozen
+from .._validate import as_float, as_length, as_vector, describe, frozen
 from ..ik._closed_form import ClosedFormIK
 from ..ik._numeric import NumericIKResult, numeric_ik_on_arm
 from ..ik._solution import CucumberIKSolution
@@ -377,5 +377,12 @@ def approach_column(arm: Arm) -> int:
     Returns:
         0 for the cucumber arm (its wrist link, :attr:`CucumberArm.approach_column`),
         :data:`APPROACH_COLUMN` (2, the tool's z axis) for any other.
+
+    Raises:
+        InvalidArgumentError: ``arm`` is not an Arm.
     """
-    return arm.approach_column if isinstance(arm, CucumberArm) else APPROACH_COLUMN
+    if isinstance(arm, CucumberArm):
+        return arm.approach_column
+    if not isinstance(arm, Arm):
+        raise InvalidArgumentError("arm", "a cukekin.Arm", describe(arm))
+    return APPROACH_COLUMN
