@@ -345,10 +345,23 @@ def test_each_form_reaches_the_kernel_once(form: Any, pitch: Any, near: Any) -> 
     arm._point = point_solver(counting.solve_point, arm.ik_solver._fk_position)
     solution = arm.ik(form, pitch=pitch, q_near=near)
     assert counting.calls.count("solve_point") <= 1
-    assert counting.calls[-1] == "solve" and counting.calls.count("solve") == 1
+    if form is POINT and near is None:  # a plain point (an int pitch too): one kernel call
+        assert counting.calls == ["solve_point"]
+    else:
+        assert counting.calls[-1] == "solve" and counting.calls.count("solve") == 1
     reference = ck.CucumberArm().ik(np.reshape(np.asarray(form, float), (-1, 3)), pitch=pitch)
     if near is None:
         np.testing.assert_array_equal(np.reshape(solution.q, (-1, 4)), reference.q)
+
+
+def test_an_int_pitch_takes_the_one_target_path(arm: ck.CucumberArm) -> None:
+    one = arm.ik(POINT, pitch=1)
+    assert type(one.pitch) is float and one.pitch == 1.0
+    assert one._code >= 0  # the one-target form: built of the kernel's numbers
+    np.testing.assert_array_equal(one.q, arm.ik(np.array([POINT]), pitch=1.0).q[0])
+    with pytest.raises(ck.InvalidArgumentError, match=r"^pitch"):
+        arm.ik(POINT, pitch=10**400)
+    assert not arm.ik(POINT, pitch=2**60).ok  # a huge int: the checked path, no solution
 
 
 def test_the_closed_form_uses_three_kernel_entry_points() -> None:

@@ -245,6 +245,8 @@ class CucumberArm(Arm):
         if options:
             _refuse_options(options)
         elif q_near is None and not strict:
+            if type(pitch) is int and -(1 << 53) <= pitch <= 1 << 53:
+                pitch = float(pitch)  # exactly: an int pitch takes the one-target path too
             one = self._point(target, pitch)
             if one is not None:
                 return one
