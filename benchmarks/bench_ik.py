@@ -316,7 +316,7 @@ class SingleIKLayers:
     def setup(self, layer: str) -> None:
         self.arm = ck.CucumberArm()
         self.points = _targets(self.arm, "mixed", 64, seed=2).tolist()
-        solver = self.arm._ik
+        solver = self.arm.ik_solver
         self.call: Callable[[list[float]], object] = {
             "kernel": lambda p: solver._core.solve_point(p, 0.0),
             "front": lambda p: solver.solve_point(p, 0.0),

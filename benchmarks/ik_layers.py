@@ -31,8 +31,8 @@ def main() -> None:
 
     cases: dict[str, Callable[[], object]] = {
         "pinocchio fk + frame": fk,
-        "kernel solve_point": lambda: arm._ik._core.solve_point(point, 0.0),
-        "front solve_point": lambda: arm._ik.solve_point(point, 0.0),
+        "kernel solve_point": lambda: arm.ik_solver._core.solve_point(point, 0.0),
+        "front solve_point": lambda: arm.ik_solver.solve_point(point, 0.0),
         "arm._solve_ik": lambda: arm._solve_ik(point, 0.0, None, False, {}),
         "arm.ik(list)": lambda: arm.ik(point),
         "arm.ik(array)": lambda: arm.ik(array),
