@@ -183,6 +183,14 @@ def test_numeric_ik_takes_odd_arrays(ur5: ck.Arm) -> None:
         solver.solve(np.zeros((2, 5)))
 
 
+def test_a_solver_pickles(ur5: ck.Arm) -> None:
+    solver = ck.NumericIK(ur5, ck.IKOptions(restarts=2, weights=[1, 1, 1, 0, 0, 0]))
+    again = pickle.loads(pickle.dumps(solver))
+    target = [[0.3, 0.2, 0.4]]
+    np.testing.assert_array_equal(again.solve(target).q, solver.solve(target).q)
+    np.testing.assert_array_equal(again.options.weights, solver.options.weights)
+
+
 def test_a_solver_is_shared_by_threads(ur5: ck.Arm) -> None:
     from concurrent.futures import ThreadPoolExecutor
 

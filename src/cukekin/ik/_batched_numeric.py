@@ -337,6 +337,10 @@ class NumericIK:
     def __repr__(self) -> str:
         return f"NumericIK({self._arm!r}, {self._options!r})"
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickle as the arm and the options (the C++ structs are made again)."""
+        return (NumericIK, (self._arm, self._options))
+
 
 _DEFAULT_OPTIONS = IKOptions()
 
