@@ -317,11 +317,12 @@ class SingleIKLayers:
         self.arm = ck.CucumberArm()
         self.points = _targets(self.arm, "mixed", 64, seed=2).tolist()
         solver = self.arm.ik_solver
-        self.call: Callable[[list[float]], object] = {
+        calls: dict[str, Callable[[list[float]], object]] = {
             "kernel": lambda p: solver._core.solve_point(p, 0.0),
             "front": lambda p: solver.solve_point(p, 0.0),
             "arm_ik": self.arm.ik,
-        }[layer]
+        }
+        self.call = calls[layer]
 
     def _run(self) -> None:
         call = self.call
