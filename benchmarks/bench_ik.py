@@ -316,12 +316,13 @@ class SingleIKLayers:
     def setup(self, layer: str) -> None:
         self.arm = ck.CucumberArm()
         self.points = _targets(self.arm, "mixed", 64, seed=2).tolist()
-        solver = self.arm._ik
-        self.call: Callable[[list[float]], object] = {
+        solver = self.arm.ik_solver
+        calls: dict[str, Callable[[list[float]], object]] = {
             "kernel": lambda p: solver._core.solve_point(p, 0.0),
             "front": lambda p: solver.solve_point(p, 0.0),
             "arm_ik": self.arm.ik,
-        }[layer]
+        }
+        self.call = calls[layer]
 
     def _run(self) -> None:
         call = self.call

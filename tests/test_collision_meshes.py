@@ -284,7 +284,7 @@ def test_mimic_fingers_follow_their_primary() -> None:
     checker = ck.CollisionChecker(
         arm, _row(), end_effector=NO_GRIPPER, package_dirs=[_share()], srdf=_srdf("panda")
     )
-    reads = arm._robot().joint_reads()
+    reads = arm.core.joint_reads()
     finger = arm.model.getJointId("panda_finger_joint1")
     follower = arm.model.getJointId("panda_finger_joint2")
     # It reads the primary's entry and moves as a prismatic joint (Pinocchio holds the joint a

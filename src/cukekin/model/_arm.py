@@ -10,28 +10,33 @@ from __future__ import annotations
 import functools
 import os
 import threading
+import warnings
 from collections.abc import Callable, Mapping
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import pinocchio as pin
 
-from .._core.kin import DHKernel
-from .._errors import CukekinError, FrameNotFound, InvalidArgumentError, JointLimitError
+from .._errors import (
+    CukekinError,
+    FrameNotFound,
+    InvalidArgumentError,
+    JointLimitError,
+    ShapeError,
+)
 from .._typing import ArrayLike, BoolArray, FloatArray, RealLike
 from .._validate import as_float_array, describe, frozen
 from ._dh import DHTable
 from ._dh_json import dh_table_from_dict, dh_table_to_dict, load_dh_table
-from ._ik_hook import ik_solver
-from ._kinematics import batch_fk, batch_jacobian, batch_q, dh_kernel
+from ._ik_hook import default_solver
+from ._kinematics import Kinematics, choose_kinematics
 from ._pinocchio import (
-    core_fk,
-    core_jacobian,
+    check_model,
     core_model_from_pinocchio,
+    frame_id,
     load_urdf_models,
     read_urdf,
 )
-from ._pinocchio import fk_se3 as _fk_se3
 from ._summary import summary
 from ._unit_joints import check_unit_spans, unit_spans, unit_tolerance
 from ._urdf import TOOL_FRAME, to_urdf
@@ -41,13 +46,20 @@ from ._yourdfpy import as_yourdfpy as _as_yourdfpy
 
 __all__ = ["Arm"]
 
-_NO_OPTIONS: dict[str, Any] = {}  # read only: no numerical option given to Arm.ik
 _LOCKER: list[Callable[[Any, Any], Any]] = []  # LockedArm, installed by model/_locked.py
 
 
 def register_locker(locker: Callable[[Any, Any], Any]) -> None:
     """Install what :meth:`Arm.locked` calls (``model._locked`` subclasses Arm: no circle)."""
     _LOCKER[:] = [locker]
+
+
+def _deprecated(name: str, instead: str) -> None:
+    warnings.warn(
+        f"Arm.{name} is deprecated (the cucumber arm's notion, not every arm's): {instead}",
+        DeprecationWarning,
+        stacklevel=3,
+    )
 
 
 class Arm:
@@ -71,13 +83,7 @@ class Arm:
         InvalidArgumentError: ``table`` is not a DHTable.
     """
 
-    _paper_gripper: bool = False
-    """Whether a collision checker gives the arm the paper's gripper and cutter when no
-    end-effector is asked for (the cucumber arm's); any other arm gets its own geometry."""
-
-    _ik_point: Callable[[Any, Any], Any] | None = None
-    """An arm's one-target fast path: ``(target, pitch)`` -> the solution of one target
-    given plainly, or None (then :meth:`_solve_ik` runs); None: the arm has none."""
+    _paper_gripper: ClassVar[bool] = False  # CucumberArm: True
 
     def __init__(self, table: DHTable, name: str = "arm") -> None:
         if not isinstance(table, DHTable):
@@ -172,7 +178,7 @@ class Arm:
         if not isinstance(tool_frame, str):
             raise InvalidArgumentError("tool_frame", "a frame name (str)", describe(tool_frame))
         core = core_model_from_pinocchio(model)  # first: it checks the indices
-        _check_model(model)
+        check_model(model)
         arm = cls.__new__(cls)
         Arm._setup(arm, pin.Model(model), core, tool_frame, None, None)
         return arm
@@ -192,7 +198,7 @@ class Arm:
         self._dh = table
         self._urdf = urdf
         self._tool_frame = tool_frame
-        self._tool_id = _frame_id(model, tool_frame)
+        self._tool_id = frame_id(model, tool_frame)
         self._units = unit_spans(model)
         self._local = threading.local()
         bounded = np.array(core.bounded(), dtype=bool)
@@ -214,6 +220,14 @@ class Arm:
         self._names: tuple[str, ...] = names
         self._velocity: FloatArray = velocity
         self._acceleration: FloatArray = acceleration
+        self._kinematics: Kinematics = self._choose_kinematics()
+
+    def _choose_kinematics(self) -> Kinematics:
+        """The FK and Jacobian kernels of this arm (subclasses give their own closed form).
+
+        :func:`cukekin.model._kinematics.choose_kinematics` says which.
+        """
+        return choose_kinematics(self._dh, self._core, self._tool_id, bool(self._units), self._q)
 
     @property
     def dh(self) -> DHTable:
@@ -283,12 +297,32 @@ class Arm:
         return self._tool_frame
 
     @property
+    def paper_gripper(self) -> bool:
+        """Whether :class:`cukekin.CollisionChecker` gives the arm the paper's gripper.
+
+        The checker's hook: the paper's gripper and cutter when no end-effector is asked
+        for (True for the cucumber arm and an arm locked from it); any other arm gets no
+        end-effector geometry of its own.
+        """
+        return self._paper_gripper
+
+    @property
+    def core(self) -> Any:
+        """The arm's compiled model (``cukekin._core.robot.Robot``), which its kernels share.
+
+        Read-only and shared between threads; what :class:`cukekin.NumericIK` and the
+        collision checker run on.
+        """
+        return self._core
+
+    @property
     def approach_column(self) -> int:
-        """Column of the tool frame's rotation along which the tool approaches a target.
+        """Deprecated: the cucumber arm's notion; see :func:`cukekin.approach_column`.
 
         2 (the tool's z axis, the flange normal of the usual D-H and URDF
-        conventions); the cucumber arm overrides it with 0 (its wrist link).
+        conventions).
         """
+        _deprecated("approach_column", "use cukekin.approach_column(arm)")
         return 2
 
     @property
@@ -296,7 +330,27 @@ class Arm:
         """Pinocchio frame index of the tool frame."""
         return self._tool_id
 
-    as_yourdfpy = _as_yourdfpy  # the URDF as a yourdfpy scene graph, model/_yourdfpy.py
+    def as_yourdfpy(self, q: Any = None) -> Any:
+        """The arm as a ``yourdfpy.URDF``, for its scene graph and viewers.
+
+        ``urdf.show()`` draws the links' cylinders (with trimesh's viewer);
+        ``urdf.scene`` exports to any format trimesh writes.
+
+        Args:
+            q: Joint values [rad], shape ``(n,)``, to pose it at; zeros if None.
+
+        Returns:
+            A ``yourdfpy.URDF`` parsed from :attr:`urdf` (no meshes to load).
+
+        Raises:
+            InvalidArgumentError: ``q`` is not one configuration.
+        """
+        values = None
+        if q is not None:
+            values = self.check_q(q)
+            if values.shape != (self.n,):
+                raise InvalidArgumentError("q", f"shape ({self.n},)", f"shape {values.shape}")
+        return _as_yourdfpy(self.urdf, values)
 
     def data(self) -> Any:
         """This thread's ``pinocchio.Data`` for :attr:`model`."""
@@ -344,15 +398,26 @@ class Arm:
             ``transform_tool_to_base``: shape ``(4, 4)`` or ``(..., 4, 4)``;
             maps tool-frame coordinates to base-frame coordinates [m].
         """
-        if self._dh is not None:
-            out: FloatArray | None = self._kin_dh.fk1(q)  # a plain (n,) float64: ~0.3 us
-            return self._batch_fk(batch_q(q, self._dh.n)) if out is None else out
-        if self._units:  # (cos, sin) pairs or quaternions: checked in _q
-            return self._batch_fk(self._q(q))
-        single: FloatArray | None = self._core.fk1(self._tool_id, q)  # a plain (n,): ~0.5 us
-        return self._batch_fk(self._q(q)) if single is None else single
+        kin = self._kinematics
+        out = kin.fk1(q)  # a plain (n,) float64: one kernel call
+        return kin.fk(kin.rows(q)) if out is None else out
 
-    fk_se3 = _fk_se3  # one tool pose as a pinocchio.SE3, model/_pinocchio.py
+    def fk_se3(self, q: Any) -> Any:
+        """The tool pose of one configuration as a ``pinocchio.SE3``.
+
+        Args:
+            q: Joint values, shape ``(n,)``.
+
+        Returns:
+            ``pinocchio.SE3(fk(q))``, the tool-to-base transform.
+
+        Raises:
+            ShapeError: ``q`` is not one configuration.
+        """
+        values = self.check_q(q)
+        if values.shape != (self.n,):
+            raise ShapeError("q", f"shape ({self.n},)", f"shape {values.shape}")
+        return pin.SE3(self.fk(values))
 
     def jacobian(self, q: Any) -> FloatArray:
         """Tool-point Jacobian in base-frame axes.
@@ -366,30 +431,9 @@ class Arm:
             rows 3-5 the angular velocity [rad/s per rad/s], in base-frame
             axes (Pinocchio's LOCAL_WORLD_ALIGNED).
         """
-        if self._dh is not None:
-            out: FloatArray | None = self._kin_dh.jacobian1(q)
-            return self._batch_jacobian(batch_q(q, self._dh.n)) if out is None else out
-        if self._units:
-            return self._batch_jacobian(self._q(q))
-        single: FloatArray | None = self._core.jacobian1(self._tool_id, q)
-        return self._batch_jacobian(self._q(q)) if single is None else single
-
-    @functools.cached_property
-    def _kin_dh(self) -> DHKernel:
-        """The compiled kernel of the D-H table (looked up once, then an attribute)."""
-        return dh_kernel(self.dh)
-
-    def _batch_fk(self, q: FloatArray) -> FloatArray:
-        """FK of a validated batch (subclasses and the D-H kernels may specialise)."""
-        if self._dh is not None:
-            return batch_fk(self._dh, q)
-        return core_fk(self._core, self._tool_id, q)
-
-    def _batch_jacobian(self, q: FloatArray) -> FloatArray:
-        """Jacobian of a validated batch (subclasses and the D-H kernels may specialise)."""
-        if self._dh is not None:
-            return batch_jacobian(self._dh, q)
-        return core_jacobian(self._core, self._tool_id, q, self.nv)
+        kin = self._kinematics
+        out = kin.jacobian1(q)
+        return kin.jacobian(kin.rows(q)) if out is None else out
 
     def within_limits(self, q: Any) -> BoolArray:
         """Whether each configuration lies inside the joint limits (inclusive).
@@ -435,106 +479,66 @@ class Arm:
         *,
         pitch: float | ArrayLike = 0.0,
         q_near: Any = None,
-        weights: Any = None,
-        equality: Any = None,
-        tolerance: float | None = None,
-        damping: float | None = None,
-        max_iterations: int | None = None,
-        restarts: int | None = None,
-        seed: int = 0,
         strict: bool = False,
+        **options: Any,
     ) -> Any:
-        """Joint values that put the tool frame on ``target``: the arm's own IK.
+        """Joint values that put the tool frame on ``target``: the arm's own solver.
 
-        One front for every arm; the solver is the arm's (:meth:`_solve_ik`).
-        Here, the numerical IK of the tool frame, batched in the compiled core:
-        Levenberg-Marquardt with a damping floor, steps projected onto the
-        joint limits and seeded random restarts (:func:`cukekin.solve_ik`
-        documents every option). The cucumber arm solves the paper's closed
-        form with theta2 + theta3 + theta4 = ``pitch`` (see
-        :meth:`cukekin.CucumberArm.ik_all` and ``docs/ik.md``): it takes
-        ``pitch``, ``q_near`` and ``strict`` and refuses the numerical options
-        (its ``numeric_ik`` runs the numerical IK).
+        Forwards to :attr:`ik_solver`: here a :class:`cukekin.NumericIK`, the
+        numerical IK of the tool frame, batched in the compiled core
+        (Levenberg-Marquardt with a damping floor, steps projected onto the joint
+        limits and seeded random restarts). The cucumber arm's is the paper's
+        closed form (:meth:`cukekin.CucumberArm.ik`).
 
         Args:
-            target: Tool positions [m], shape ``(..., 3)``; for the numerical
-                IK also tool poses (``transform_tool_to_base``), shape
-                ``(..., 4, 4)``, a ``pinocchio.SE3`` or a list of them.
-            pitch: The wrist pitch [rad] of an arm whose IK holds one
-                (:attr:`takes_pitch`), a float or one per target; 0.0 (the only
-                value) for the others.
-            q_near: Seed or current configuration(s) [rad], ``(nq,)`` or
-                ``(..., nq)``: the numerical IK starts there, the closed form
-                picks the branch nearest it.
-            weights: Six weights of the error rows [v; w], or None.
-            equality: Extra task rows ``(A, b)`` with ``A q = b``, or None.
-            tolerance: On the weighted error norm [m, rad]; None: the default.
-            damping: Floor of the damping; None: the default.
-            max_iterations: Per start; None: the default.
-            restarts: Random starts after the first; None: the default.
-            seed: Of the random starts.
+            target: Tool positions [m], shape ``(..., 3)``, or tool poses
+                (``transform_tool_to_base``), shape ``(..., 4, 4)``, a
+                ``pinocchio.SE3`` or a list of them.
+            pitch: 0.0, the only value an arm other than the cucumber arm takes
+                (kept so that one call serves every arm).
+            q_near: Seed configuration(s) [rad], ``(nq,)`` or ``(..., nq)``.
             strict: Raise for the first target not solved.
+            **options: :class:`cukekin.IKOptions` fields (``weights``,
+                ``equality``, ``tolerance``, ``damping``, ``max_iterations``,
+                ``restarts``, ``seed``), each None for its default.
 
         Returns:
-            An :class:`IKSolution` with per-target status and residual; ``q``
-            is NaN where not ok.
+            A :class:`NumericIKSolution` with per-target status and residual;
+            ``q`` is NaN where not ok.
 
         Raises:
-            InvalidArgumentError: ``pitch`` is not 0.0 on an arm without one,
-                a numerical option given to a closed form, or a bad option.
+            InvalidArgumentError: ``pitch`` is not 0.0, or a bad option.
             UnreachableTarget: with ``strict``, for an unsolved target.
         """
-        if (
-            weights is None
-            and equality is None
-            and tolerance is None
-            and damping is None
-            and max_iterations is None
-            and restarts is None
-            and type(seed) is int
-            and seed == 0
-        ):  # the common call: no dictionary to build
-            point = self._ik_point
-            if point is not None and q_near is None and not strict:
-                one = point(target, pitch)  # one plain target: one kernel call, no other layer
-                if one is not None:
-                    return one
-            return self._solve_ik(target, pitch, q_near, strict, _NO_OPTIONS)
-        given = {
-            "weights": weights,
-            "equality": equality,
-            "tolerance": tolerance,
-            "damping": damping,
-            "max_iterations": max_iterations,
-            "restarts": restarts,
-            "seed": None if _is_zero(seed) else seed,
-        }
-        options = {key: value for key, value in given.items() if value is not None}
-        return self._solve_ik(target, pitch, q_near, strict, options)
-
-    def _solve_ik(
-        self, target: Any, pitch: Any, q_near: Any, strict: bool, options: dict[str, Any]
-    ) -> Any:
-        """:meth:`ik` of this kind of arm; ``options``: the numerical ones given (not None)."""
-        if not _is_zero(pitch):
+        if not (type(pitch) is float and pitch == 0.0) and not _is_zero(pitch):
             raise InvalidArgumentError(
                 "pitch", "0.0 for an arm other than the cucumber arm", describe(pitch)
             )
-        return ik_solver()(self, target, q_near=q_near, strict=strict, **options)
+        solver = self.ik_solver.replace(**options) if options else self.ik_solver
+        return solver.solve(target, q_near=q_near, strict=strict)
+
+    @functools.cached_property
+    def ik_solver(self) -> Any:
+        """The solver :meth:`ik` forwards to: a :class:`cukekin.NumericIK` of the defaults.
+
+        (The cucumber arm's is its closed form, :class:`cukekin.ClosedFormIK`.)
+        """
+        return default_solver()(self)
 
     @property
     def takes_pitch(self) -> bool:
-        """Whether :meth:`ik` holds a wrist pitch (the cucumber arm): False here."""
+        """Deprecated: whether :meth:`ik` holds a wrist pitch; False here.
+
+        Ask ``isinstance(arm, cukekin.CucumberArm)`` (the paper's arm holds one).
+        """
+        _deprecated("takes_pitch", "ask isinstance(arm, cukekin.CucumberArm)")
         return False
 
     @property
     def ik_is_closed_form(self) -> bool:
-        """Whether :meth:`ik` is a closed form: False here (numerical, seeded).
-
-        A closed form is exact and solves each target on its own (no seed
-        needed); the cucumber arm's is.
-        """
-        return False
+        """Deprecated: whether :meth:`ik` is a closed form; read ``arm.ik_solver.closed_form``."""
+        _deprecated("ik_is_closed_form", "read arm.ik_solver.closed_form")
+        return bool(self.ik_solver.closed_form)
 
     @property
     def rate_basis(self) -> FloatArray:
@@ -547,19 +551,17 @@ class Arm:
         return _identity(self.nv)
 
     def pitch_of(self, q: Any) -> float:
-        """The wrist pitch [rad] that :meth:`ik` holds at one configuration.
+        """Deprecated: the wrist pitch [rad] :meth:`ik` holds; 0.0 here (the cucumber arm's).
 
         Args:
             q: Joint values, shape ``(n,)``.
 
         Returns:
-            0.0 for an arm whose IK takes no pitch (:attr:`takes_pitch`).
+            0.0.
         """
+        _deprecated("pitch_of", "CucumberArm.pitch_of holds the paper's wrist pitch")
         self._q(q)
         return 0.0
-
-    def _robot(self) -> Any:  # the compiled Robot (_core.robot): kinematics, IK, collisions
-        return self._core
 
     def __repr__(self) -> str:
         if self._dh is not None:
@@ -567,7 +569,15 @@ class Arm:
         return f"{type(self).__name__}(n={self.n}, tool_frame={self._tool_frame!r})"
 
     def __str__(self) -> str:
-        return summary(self, self._summary_head())
+        return summary(
+            self._summary_head(),
+            self._model,
+            self._names,
+            self._lower,
+            self._upper,
+            self._velocity,
+            self._acceleration,
+        )
 
     def _summary_head(self) -> str:
         """The first line of :meth:`__str__` (subclasses add their geometry)."""
@@ -582,7 +592,40 @@ class Arm:
             return (Arm.from_urdf, (self._urdf, self._tool_frame))
         return (_from_model_text, (self._model.saveToString(), self._tool_frame))
 
-    joint_velocity = _joint_velocity  # velocity IK (damped least squares), model/_velocity.py
+    def joint_velocity(
+        self,
+        q: ArrayLike,
+        twist: ArrayLike,
+        *,
+        mask: ArrayLike | None = None,
+        damping: float = 1e-4,
+    ) -> FloatArray:
+        """Joint rates that give the tool ``twist`` at ``q`` (damped least squares).
+
+        ``dq = (J^T W J + lambda^2 I)^-1 J^T W twist`` (``cukekin.model._velocity``).
+
+        Args:
+            q: Joint angles [rad], shape ``(n,)`` or ``(..., n)``.
+            twist: Tool twist ``[v; w]`` in base-frame axes, shape ``(6,)`` or
+                ``(..., 6)``: v the tool point's velocity [m/s], w the angular
+                velocity [rad/s]; broadcast against ``q``.
+            mask: Which rows to follow: 6 booleans, or 6 weights >= 0 (units: a
+                weight of 1 on [m/s] rows and on [rad/s] rows treats 1 m/s like
+                1 rad/s); None for all six.
+            damping: lambda [m/s per rad/s] >= 0; 0 inverts exactly and fails at
+                a singularity.
+
+        Returns:
+            Joint rates [rad/s], shape ``(..., nv)``.
+
+        Raises:
+            ShapeError: ``q``, ``twist`` or ``mask`` of the wrong shape or not
+                broadcastable.
+            InvalidArgumentError: a negative damping, a bad mask, or (damping 0)
+                a singular configuration.
+            NonFiniteError: NaN or infinite input.
+        """
+        return _joint_velocity(self.jacobian, self.check_q(q), twist, mask=mask, damping=damping)
 
     def locked(self, joints: Mapping[str, RealLike]) -> Arm:
         """A new arm with ``joints`` held at the given values and removed from ``q``.
@@ -632,61 +675,6 @@ class Arm:
 @functools.lru_cache(maxsize=16)
 def _identity(n: int) -> FloatArray:
     return frozen(np.eye(n))
-
-
-def _check_model(model: Any) -> None:
-    """Refuse a model whose joint placements or limits are not a robot's (the joint named)."""
-    lower = np.asarray(model.lowerPositionLimit, dtype=np.float64)
-    upper = np.asarray(model.upperPositionLimit, dtype=np.float64)
-    velocity = np.asarray(model.velocityLimit, dtype=np.float64)
-    for j in range(1, model.njoints):
-        name = model.names[j]
-        placement = np.asarray(model.jointPlacements[j].homogeneous, dtype=np.float64)
-        rotation = placement[:3, :3]
-        if not np.isfinite(placement).all():
-            raise InvalidArgumentError(
-                "model", f"finite joint placements (joint {name!r})", repr(placement.tolist())
-            )
-        if (
-            not np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-9)
-            or np.linalg.det(rotation) <= 0.0
-        ):
-            raise InvalidArgumentError(
-                "model",
-                f"a rotation matrix in each joint placement (joint {name!r})",
-                repr(rotation.tolist()),
-            )
-        joint = model.joints[j]
-        q_span = slice(joint.idx_q, joint.idx_q + joint.nq)
-        v_span = slice(joint.idx_v, joint.idx_v + joint.nv)
-        low, high = lower[q_span], upper[q_span]
-        if (low > high).any() or np.isnan(low).any() or np.isnan(high).any():
-            raise InvalidArgumentError(
-                "model",
-                f"lowerPositionLimit <= upperPositionLimit (joint {name!r})",
-                f"lower {low.tolist()}, upper {high.tolist()}",
-            )
-        speed = velocity[v_span]
-        if (np.isnan(speed) | (speed < 0.0)).any():
-            raise InvalidArgumentError(
-                "model", f"velocityLimit >= 0 (joint {name!r})", repr(speed.tolist())
-            )
-
-
-def _frame_id(model: Any, name: str) -> int:
-    """The index of frame ``name``; where a link and a joint share it, the link's (BODY) frame."""
-    matches = [i for i, frame in enumerate(model.frames) if frame.name == name]
-    if len(matches) == 1:
-        return matches[0]
-    bodies = [i for i in matches if model.frames[i].type == pin.FrameType.BODY]
-    if len(bodies) == 1:
-        return bodies[0]
-    kinds = [str(model.frames[i].type) for i in matches]
-    raise InvalidArgumentError(
-        "tool_frame",
-        "a frame name that names one frame (or one link among them)",
-        f"{name!r}, {kinds}",
-    )
 
 
 def _from_dh_dict(table: dict[str, Any], name: str) -> Arm:

@@ -15,6 +15,7 @@ locked is held at ``multiplier * value + offset``.
 from __future__ import annotations
 
 import math
+import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from types import MappingProxyType
@@ -308,6 +309,7 @@ class LockedArm(Arm):
     _held: Mapping[str, float]
     _free_q: Any
     _approach: int
+    _gripper: bool
 
     def __init__(self, arm: Arm, joints: Mapping[str, RealLike]) -> None:
         if not isinstance(arm, Arm):
@@ -356,8 +358,10 @@ class LockedArm(Arm):
     def _adopt(self, parent: Arm, values: dict[str, float], followed: dict[str, float]) -> None:
         self._parent = parent
         self._held = MappingProxyType(dict(values))
-        self._paper_gripper = parent._paper_gripper
-        self._approach = parent.approach_column
+        self._gripper = parent.paper_gripper
+        with warnings.catch_warnings():  # deprecated on Arm (2), the cucumber arm's own (0)
+            warnings.simplefilter("ignore", DeprecationWarning)
+            self._approach = parent.approach_column
         ours, theirs = _spans(self), _spans(parent)
         q_index = np.zeros(self.n, dtype=np.int64)
         v_index = np.zeros(self.nv, dtype=np.int64)
@@ -395,6 +399,11 @@ class LockedArm(Arm):
     def locked_joints(self) -> Mapping[str, float]:
         """Joint name -> held value [rad or m] (read-only; mimic joints that follow not listed)."""
         return self._held
+
+    @property
+    def paper_gripper(self) -> bool:
+        """The parent's :attr:`Arm.paper_gripper`."""
+        return self._gripper
 
     @property
     def approach_column(self) -> int:

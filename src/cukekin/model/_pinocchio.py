@@ -14,16 +14,17 @@ import warnings
 from collections.abc import Callable
 from typing import Any, TypeVar
 
+import numpy as np
 import pinocchio as pin
 
-from .._errors import CukekinError, InvalidArgumentError, ShapeError
+from .._errors import CukekinError, InvalidArgumentError
 from .._typing import FloatArray
 from .._validate import describe, read_text_capped
-from ._arm_like import ArmLike
 from ._rows import over_rows
 
 __all__ = [
-    "fk_se3",
+    "check_model",
+    "frame_id",
     "core_fk",
     "core_jacobian",
     "core_model_from_pinocchio",
@@ -242,20 +243,56 @@ def core_jacobian(core: Any, tool_id: int, q: FloatArray, nv: int) -> FloatArray
     return over_rows(core.jacobian, q, (6, nv), tool_id)
 
 
-def fk_se3(arm: ArmLike, q: Any) -> Any:
-    """The tool pose of one configuration as a ``pinocchio.SE3``.
+def check_model(model: Any) -> None:
+    """Refuse a model whose joint placements or limits are not a robot's (the joint named)."""
+    lower = np.asarray(model.lowerPositionLimit, dtype=np.float64)
+    upper = np.asarray(model.upperPositionLimit, dtype=np.float64)
+    velocity = np.asarray(model.velocityLimit, dtype=np.float64)
+    for j in range(1, model.njoints):
+        name = model.names[j]
+        placement = np.asarray(model.jointPlacements[j].homogeneous, dtype=np.float64)
+        rotation = placement[:3, :3]
+        if not np.isfinite(placement).all():
+            raise InvalidArgumentError(
+                "model", f"finite joint placements (joint {name!r})", repr(placement.tolist())
+            )
+        if (
+            not np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-9)
+            or np.linalg.det(rotation) <= 0.0
+        ):
+            raise InvalidArgumentError(
+                "model",
+                f"a rotation matrix in each joint placement (joint {name!r})",
+                repr(rotation.tolist()),
+            )
+        joint = model.joints[j]
+        q_span = slice(joint.idx_q, joint.idx_q + joint.nq)
+        v_span = slice(joint.idx_v, joint.idx_v + joint.nv)
+        low, high = lower[q_span], upper[q_span]
+        if (low > high).any() or np.isnan(low).any() or np.isnan(high).any():
+            raise InvalidArgumentError(
+                "model",
+                f"lowerPositionLimit <= upperPositionLimit (joint {name!r})",
+                f"lower {low.tolist()}, upper {high.tolist()}",
+            )
+        speed = velocity[v_span]
+        if (np.isnan(speed) | (speed < 0.0)).any():
+            raise InvalidArgumentError(
+                "model", f"velocityLimit >= 0 (joint {name!r})", repr(speed.tolist())
+            )
 
-    Args:
-        arm: The arm.
-        q: Joint values, shape ``(n,)``.
 
-    Returns:
-        ``pinocchio.SE3(fk(q))``, the tool-to-base transform.
-
-    Raises:
-        ShapeError: ``q`` is not one configuration.
-    """
-    values = arm.check_q(q)
-    if values.shape != (arm.n,):
-        raise ShapeError("q", f"shape ({arm.n},)", f"shape {values.shape}")
-    return pin.SE3(arm.fk(values))
+def frame_id(model: Any, name: str) -> int:
+    """The index of frame ``name``; where a link and a joint share it, the link's (BODY) frame."""
+    matches = [i for i, frame in enumerate(model.frames) if frame.name == name]
+    if len(matches) == 1:
+        return matches[0]
+    bodies = [i for i in matches if model.frames[i].type == pin.FrameType.BODY]
+    if len(bodies) == 1:
+        return bodies[0]
+    kinds = [str(model.frames[i].type) for i in matches]
+    raise InvalidArgumentError(
+        "tool_frame",
+        "a frame name that names one frame (or one link among them)",
+        f"{name!r}, {kinds}",
+    )

@@ -728,7 +728,7 @@ def _end_effector(
             )
         return end_effector
     # The rule CollisionChecker applies with end_effector=None: the paper's arm's gripper only.
-    return default_end_effector(arm) if arm._paper_gripper else None
+    return default_end_effector(arm) if arm.paper_gripper else None
 
 
 def _number(value: object) -> float | None:
