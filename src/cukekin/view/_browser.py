@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .._errors import CukekinError
+from .._validate import as_float
 
 __all__ = ["BROWSERS", "Browser", "find_chromium"]
 
@@ -43,6 +44,7 @@ FLAGS = (
     "--mute-audio",
     "--hide-scrollbars",
 )
+MAX_BUDGET = 86_400_000.0  # [ms] of virtual time in one advance_virtual_time: a day
 
 
 def find_chromium() -> str | None:
@@ -233,13 +235,19 @@ class Browser:
         screenshots show the page at that instant.
 
         Args:
-            budget: Virtual time to run [ms].
-            timeout: How long to wait for it [s] of real time.
+            budget: Virtual time to run [ms], more than 0 and at most a day.
+            timeout: How long to wait for it [s] of real time, more than 0.
 
         Raises:
+            InvalidArgumentError: ``budget`` or ``timeout`` is not a number in
+                its range (NaN reached Chromium as invalid JSON and hung the
+                call; 0 or less never ran out).
+            NonFiniteError: ``budget`` or ``timeout`` is NaN or infinite.
             CukekinError: the budget did not run out in time (a page that keeps
                 its main thread busy on every timer tick).
         """
+        budget = as_float(budget, "budget", positive=True, maximum=MAX_BUDGET, unit="ms")
+        timeout = as_float(timeout, "timeout", positive=True, unit="s")
         expired = self._budgets_expired
         self.send(
             "Emulation.setVirtualTimePolicy",
