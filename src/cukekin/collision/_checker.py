@@ -40,9 +40,12 @@ _MAX_JOINT = 1e6  # [rad or m] a path check refuses joint values beyond this (a 
 
 
 def _frozen_bool(value: bool) -> BoolArray:
-    """A read-only 0-d boolean array (what ``free`` returns for one configuration)."""
-    out = np.array(value)
-    out.flags.writeable = False
+    """A read-only 0-d boolean array (what ``free`` returns for one configuration).
+
+    A view of immutable bytes: shared between calls, so that no caller may make it
+    writeable again (``flags.writeable = True`` raises) and change later answers.
+    """
+    out: BoolArray = np.frombuffer(bytes([bool(value)]), dtype=np.bool_).reshape(())
     return out
 
 

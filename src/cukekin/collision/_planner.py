@@ -51,7 +51,8 @@ def plan_path(
     """A collision-free joint path from ``q_start`` to ``q_goal``.
 
     RRT-Connect in joint space within the arm's limits (joints without
-    limits sampled in [-pi, pi]): two trees grown by steps of at most
+    limits, or with limits beyond +-1e6, sampled in [-pi, pi], or over one
+    turn from their one limit): two trees grown by steps of at most
     ``step`` rad, one up to 40 steps toward a random sample, the other then
     up to 4096 steps toward the first one's new node; then ``shortcuts``
     random shortcuts, a greedy pass that joins every waypoint to the
@@ -176,12 +177,26 @@ def _arrays(checker: CollisionChecker) -> _Arrays:
     """
     arrays: _Arrays | None = checker._plan_arrays
     if arrays is None:
-        arm = checker.arm
-        lower = np.ascontiguousarray(np.where(np.isfinite(arm.lower), arm.lower, -_WRAP))
-        upper = np.ascontiguousarray(np.where(np.isfinite(arm.upper), arm.upper, _WRAP))
+        lower, upper = _box(checker.arm.lower, checker.arm.upper)
         arrays = (lower, upper, _weights(checker))
         checker._plan_arrays = arrays
     return arrays
+
+
+def _box(lower: FloatArray, upper: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The sampling box of limits ``lower``, ``upper`` (n,), inside them.
+
+    A limit beyond +-1e6 is none (Pinocchio's +-DBL_MAX of a joint without limits: its
+    width would overflow to inf and every sample be NaN): a joint without limits is sampled
+    in [-pi, pi], one with a single limit over one turn (2 pi) from it.
+    """
+    low = np.where(np.abs(lower) <= _MAX_JOINT, lower, np.nan)
+    high = np.where(np.abs(upper) <= _MAX_JOINT, upper, np.nan)
+    none = np.isnan(low) & np.isnan(high)
+    low, high = np.where(none, -_WRAP, low), np.where(none, _WRAP, high)
+    low = np.where(np.isnan(low), high - 2 * _WRAP, low)
+    high = np.where(np.isnan(high), low + 2 * _WRAP, high)
+    return np.ascontiguousarray(low, dtype=np.float64), np.ascontiguousarray(high, dtype=np.float64)
 
 
 def _weights(checker: CollisionChecker) -> FloatArray:

@@ -1,0 +1,64 @@
+"""Review of plan_path and the single-configuration free (task rev-plan): regressions."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import cukekin as ck
+
+
+def _planar(limit: float | None) -> ck.Arm:
+    """Three revolute z joints 10 cm apart; ``limit``: +-limit, None: Pinocchio's default."""
+    model = pin.Model()
+    parent = 0
+    for name in ("j1", "j2", "j3"):
+        placement = pin.SE3(np.eye(3), np.array([0.1, 0.0, 0.0]))
+        parent = model.addJoint(parent, pin.JointModelRZ(), placement, name)
+        model.appendBodyToJoint(parent, pin.Inertia.Identity(), pin.SE3.Identity())
+    if limit is not None:
+        model.lowerPositionLimit[:] = -limit
+        model.upperPositionLimit[:] = limit
+    tool = pin.SE3(np.eye(3), np.array([0.1, 0.0, 0.0]))
+    model.addFrame(pin.Frame("tool", parent, 0, tool, pin.FrameType.OP_FRAME))
+    return ck.Arm.from_model(model, "tool")
+
+
+@pytest.mark.parametrize("limit", [None, 1e300, np.pi])
+def test_plan_path_samples_joints_whose_limits_are_none_or_huge_in_one_turn(
+    limit: float | None,
+) -> None:
+    # Pinocchio's joints without limits have +-DBL_MAX: the sampling box's width was inf
+    # and every sample NaN (1e300: samples 1e300 away), so an easy detour was never found.
+    scene = ck.Scene()
+    scene.add_sphere([0.3, 0.12, 0.0], 0.01)
+    checker = ck.CollisionChecker(_planar(limit), scene, self_collision=False)
+    start, goal = np.zeros(3), np.array([1.0, 0.0, 0.0])
+    assert not checker.check_segment(start, goal).ok
+    path = ck.plan_path(checker, start, goal, timeout=5.0, seed=0)
+    assert checker.free(path).all()
+
+
+def test_box_of_one_sided_limits_stays_inside_them() -> None:
+    from cukekin.collision._planner import _box
+
+    lower = np.array([-np.inf, -1.0, -np.finfo(float).max, -2.0, -1e300])
+    upper = np.array([-4.0, np.inf, np.finfo(float).max, 2.0, 0.5])
+    low, high = _box(lower, upper)
+    np.testing.assert_allclose(low, [-4.0 - 2 * np.pi, -1.0, -np.pi, -2.0, 0.5 - 2 * np.pi])
+    np.testing.assert_allclose(high, [-4.0, -1.0 + 2 * np.pi, np.pi, 2.0, 0.5])
+    assert (low >= lower).all() and (high <= upper).all() and (low < high).all()
+
+
+def test_the_shared_single_result_of_free_cannot_be_made_writeable() -> None:
+    # free(q) of one configuration returns one of two shared 0-d arrays: a caller that set
+    # flags.writeable = True and wrote to it changed every later answer of every checker.
+    checker = ck.CollisionChecker(ck.CucumberArm(), ck.plant_row(plants=1).scene)
+    blocked = np.array([0.0, 0.3, -0.6, 0.3])
+    result = checker.free(blocked)
+    assert not result and not result.flags.writeable
+    with pytest.raises(ValueError, match="WRITEABLE"):
+        result.flags.writeable = True
+    assert not checker.free(blocked)
+    assert not checker.free(blocked.tolist())
