@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -62,3 +64,16 @@ def test_the_shared_single_result_of_free_cannot_be_made_writeable() -> None:
         result.flags.writeable = True
     assert not checker.free(blocked)
     assert not checker.free(blocked.tolist())
+
+
+def test_a_search_stopped_by_full_trees_says_so_not_the_timeout() -> None:
+    # Steps of nanoradians fill the trees' 2**23 coordinates in seconds: the message said
+    # "no path found within the timeout of 60 s" after 3 s, and advised a longer timeout.
+    scene = ck.Scene()
+    scene.add_sphere([0.3, 0.12, 0.0], 0.01)
+    checker = ck.CollisionChecker(_planar(np.pi), scene, self_collision=False)
+    started = time.perf_counter()
+    with pytest.raises(ck.PlanningFailed, match="filled their 8388608 coordinates") as info:
+        ck.plan_path(checker, np.zeros(3), [1.0, 0.0, 0.0], timeout=60.0, step=1e-9)
+    assert time.perf_counter() - started < 50.0
+    assert "raise step" in str(info.value) and "timeout of" not in str(info.value)

@@ -34,6 +34,7 @@ __all__ = ["PlannedPath", "plan_path"]
 _WRAP = math.pi  # sampling range of a joint without limits: [-pi, pi]
 _MAX_JOINT = 1e6  # [rad or m] the largest joint value planned from or to
 _SEED_LIMIT = 2**64  # the core's seed is a 64-bit word
+_MAX_VALUES = 2**23  # the core's trees' coordinates at most (rrt_connect.cpp's kMaxValues)
 _STATUS_NO_PATH, _STATUS_CANCELLED, _STATUS_UNVERIFIED = 1, 2, 3
 _STATUS_COLLIDES = {4: "q_start", 5: "q_goal"}
 
@@ -156,11 +157,19 @@ def plan_path(
     if status == _STATUS_NO_PATH:
         clearances = checker._clearance(ends)[0]
         blocking, share = _blocking_pair(checker, refused, started + timeout)
+        # The core stops at 2**23 coordinates of nodes well before a long timeout.
+        full = stats[6] * arm.n > _MAX_VALUES
+        why = (
+            f"before the trees filled their {_MAX_VALUES} coordinates (steps of {step:g} rad) "
+            if full
+            else f"within the timeout of {timeout:g} s "
+        )
         raise PlanningFailed(
-            f"no path found within the timeout of {timeout:g} s ({stats[4]} iterations, "
+            f"no path found {why}({stats[4]} iterations, "
             f"{stats[6]} nodes); neither q_start nor q_goal is in "
             f"collision (clearances {clearances[0]:.4g} m and {clearances[1]:.4g} m)"
-            f"{share}; raise timeout, or lower the margin or move the obstacles",
+            f"{share}; {'raise step' if full else 'raise timeout'}, or lower the margin or move "
+            "the obstacles",
             blocking,
         )
     return _result(path, started, stats, spent)
