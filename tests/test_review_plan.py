@@ -77,3 +77,27 @@ def test_a_search_stopped_by_full_trees_says_so_not_the_timeout() -> None:
         ck.plan_path(checker, np.zeros(3), [1.0, 0.0, 0.0], timeout=60.0, step=1e-9)
     assert time.perf_counter() - started < 50.0
     assert "raise step" in str(info.value) and "timeout of" not in str(info.value)
+
+
+def test_the_failure_report_past_the_deadline_computes_one_clearance(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # The report's first batch of 8 clearances ran after the deadline ("microseconds"):
+    # on the Panda's meshes 44 ms, so timeout=0.01 returned after 50-70 ms.
+    from cukekin.collision import _planner
+
+    checker = ck.CollisionChecker(ck.CucumberArm(), ck.plant_row(plants=1).scene)
+    rows: list[int] = []
+    clearance = checker._clearance
+
+    def counted(q: np.ndarray) -> object:
+        rows.append(len(q))
+        return clearance(q)
+
+    monkeypatch.setattr(checker, "_clearance", counted)
+    refused = np.tile([0.0, 0.3, -0.6, 0.3], (64, 1))
+    pair, share = _planner._blocking_pair(checker, refused, time.perf_counter() - 1.0)
+    assert rows == [1] and pair is not None and "in 1 of 1" in share
+    rows.clear()
+    _planner._blocking_pair(checker, refused, time.perf_counter() + 60.0)
+    assert rows == [8] * 8

@@ -155,8 +155,13 @@ def plan_path(
             None,
         )
     if status == _STATUS_NO_PATH:
-        clearances = checker._clearance(ends)[0]
-        blocking, share = _blocking_pair(checker, refused, started + timeout)
+        # The report's clearances cost milliseconds on meshes: only before the deadline.
+        deadline = started + timeout
+        free_ends = "neither q_start nor q_goal is in collision"
+        if time.perf_counter() < deadline:
+            clearances = checker._clearance(ends)[0]
+            free_ends += f" (clearances {clearances[0]:.4g} m and {clearances[1]:.4g} m)"
+        blocking, share = _blocking_pair(checker, refused, deadline)
         # The core stops at 2**23 coordinates of nodes well before a long timeout.
         full = stats[6] * arm.n > _MAX_VALUES
         why = (
@@ -166,9 +171,7 @@ def plan_path(
         )
         raise PlanningFailed(
             f"no path found {why}({stats[4]} iterations, "
-            f"{stats[6]} nodes); neither q_start nor q_goal is in "
-            f"collision (clearances {clearances[0]:.4g} m and {clearances[1]:.4g} m)"
-            f"{share}; {'raise step' if full else 'raise timeout'}, or lower the margin or move "
+            f"{stats[6]} nodes); {free_ends}{share}; {'raise step' if full else 'raise timeout'}, or lower the margin or move "
             "the obstacles",
             blocking,
         )
@@ -224,12 +227,17 @@ def _blocking_pair(
     counts: dict[tuple[str, str], int] = {}
     seen = 0
     samples = refused[::-1]
-    for lo in range(0, len(samples), 8):  # newest first, 8 clearances a batch
-        # The first batch always (microseconds): a loaded machine may reach the
-        # report's deadline before it, and the report would then name no pair.
-        if lo and time.perf_counter() > deadline:
+    lo = 0
+    while lo < len(samples):  # newest first, 8 clearances a batch
+        # The newest always (a loaded machine may reach the report's deadline before
+        # it, and the report would then name no pair), alone once past the deadline:
+        # a mesh's clearance costs milliseconds.
+        late = time.perf_counter() > deadline
+        if lo and late:
             break
-        _, arm, other = checker._clearance(np.ascontiguousarray(samples[lo : lo + 8]))
+        size = 1 if late else 8
+        _, arm, other = checker._clearance(np.ascontiguousarray(samples[lo : lo + size]))
+        lo += size
         for a, o in zip(arm.tolist(), other.tolist(), strict=True):
             pair = checker.pair_names(int(a), int(o))
             if pair != ("", ""):
