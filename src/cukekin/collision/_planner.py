@@ -171,8 +171,8 @@ def plan_path(
         )
         raise PlanningFailed(
             f"no path found {why}({stats[4]} iterations, "
-            f"{stats[6]} nodes); {free_ends}{share}; {'raise step' if full else 'raise timeout'}, or lower the margin or move "
-            "the obstacles",
+            f"{stats[6]} nodes); {free_ends}{share}; raise {'step' if full else 'timeout'}, "
+            "or lower the margin or move the obstacles",
             blocking,
         )
     return _result(path, started, stats, spent)
