@@ -267,8 +267,9 @@ class PlannedPath(np.ndarray[Any, np.dtype[np.float64]]):
         nodes: Nodes of the two trees (0: the straight segment was free).
         shortcut_time: Seconds spent shortcutting (random shortcuts and the
             greedy pass).
-        verified: Whether every segment was proven free once more, as it is
-            returned, before the deadline (each was proven as it was added).
+        verified: Whether every segment that was not proven as one motion (a
+            tree's chain of steps) was proven free once more, as it is returned,
+            before the deadline (each was proven as it was added).
     """
 
     time_to_first_solution: float
