@@ -93,8 +93,9 @@ def plan_path(
     Raises:
         PlanningFailed: ``q_start`` or ``q_goal`` collides (its ``pair`` and
             ``argument`` say which shapes and which end), or no path was found
-            within ``timeout`` (or before the trees held 2**23 coordinates, 64 MiB:
-            steps of nanoradians) (its ``pair``: the pair nearest most often where
+            within ``timeout`` (or before the trees held 2**23 coordinates, 64 MiB,
+            about 170 MiB with their links and spare room: steps of nanoradians)
+            (its ``pair``: the pair nearest most often where
             the trees' steps were refused; the message says that neither end
             collides).
         JointLimitError: ``q_start`` or ``q_goal`` is outside the limits.
