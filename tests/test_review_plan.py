@@ -101,3 +101,24 @@ def test_the_failure_report_past_the_deadline_computes_one_clearance(
     rows.clear()
     _planner._blocking_pair(checker, refused, time.perf_counter() + 60.0)
     assert rows == [8] * 8
+
+
+def test_plan_path_refuses_an_arm_with_a_continuous_joint() -> None:
+    # A continuous joint that moves no shape passed the sweep bounds' check: its (cos, sin)
+    # were sampled in [-pi, pi]^2 and interpolated, and the path held waypoints of norm 0.83
+    # that the arm itself refuses.
+    model = pin.Model()
+    parent = 0
+    joints = ((pin.JointModelRZ(), "a"), (pin.JointModelRZ(), "b"), (pin.JointModelRUBZ(), "spin"))
+    for joint, name in joints:
+        parent = model.addJoint(parent, joint, pin.SE3(np.eye(3), np.array([0.1, 0, 0])), name)
+        model.appendBodyToJoint(parent, pin.Inertia.Identity(), pin.SE3.Identity())
+    model.lowerPositionLimit[:2] = -np.pi
+    model.upperPositionLimit[:2] = np.pi
+    tool = pin.SE3(np.eye(3), np.array([0.1, 0.0, 0.0]))
+    model.addFrame(pin.Frame("tool", parent, 0, tool, pin.FrameType.OP_FRAME))
+    scene = ck.Scene()
+    scene.add_sphere([0.3, 0.12, 0.0], 0.01)
+    checker = ck.CollisionChecker(ck.Arm.from_model(model, "tool"), scene, self_collision=False)
+    with pytest.raises(ck.InvalidArgumentError, match="checker.*'spin'"):
+        ck.plan_path(checker, [0.0, 0.0, 1.0, 0.0], [1.0, 0.0, 0.0, 1.0], timeout=2.0)

@@ -99,13 +99,23 @@ def plan_path(
             the trees' steps were refused; the message says that neither end
             collides).
         JointLimitError: ``q_start`` or ``q_goal`` is outside the limits.
-        InvalidArgumentError: a bad checker, timeout, seed, step or shortcuts.
+        InvalidArgumentError: a bad checker (or one whose arm has a continuous,
+            spherical or free-flyer joint: ``(cos, sin)`` or quaternion coordinates),
+            timeout, seed, step or shortcuts.
         KeyboardInterrupt: Ctrl-C (the core stops within about 10 ms).
     """
     started = time.perf_counter()
     if not isinstance(checker, CollisionChecker):
         raise InvalidArgumentError("checker", "a CollisionChecker", describe(checker))
     arm = checker.arm
+    if arm._units:  # (cos, sin) or quaternion coordinates: samples and lines leave the circle
+        _, _, joint = arm._units[0]
+        raise InvalidArgumentError(
+            "checker",
+            "an arm of revolute and prismatic joints (plan_path samples and interpolates q "
+            "linearly)",
+            f"its arm's unit-vector joint {joint!r}",
+        )
     start = arm.require_within_limits(q_start, "q_start")
     goal = arm.require_within_limits(q_goal, "q_goal")
     for name, value in (("q_start", start), ("q_goal", goal)):
