@@ -120,5 +120,5 @@ def test_plan_path_refuses_an_arm_with_a_continuous_joint() -> None:
     scene = ck.Scene()
     scene.add_sphere([0.3, 0.12, 0.0], 0.01)
     checker = ck.CollisionChecker(ck.Arm.from_model(model, "tool"), scene, self_collision=False)
-    with pytest.raises(ck.InvalidArgumentError, match="checker.*'spin'"):
+    with pytest.raises(ck.InvalidArgumentError, match=r"checker.*'spin'"):
         ck.plan_path(checker, [0.0, 0.0, 1.0, 0.0], [1.0, 0.0, 0.0, 1.0], timeout=2.0)
