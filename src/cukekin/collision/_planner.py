@@ -34,6 +34,7 @@ __all__ = ["PlannedPath", "plan_path"]
 _WRAP = math.pi  # sampling range of a joint without limits: [-pi, pi]
 _MAX_JOINT = 1e6  # [rad or m] the largest joint value planned from or to
 _SEED_LIMIT = 2**64  # the core's seed is a 64-bit word
+_MAX_VALUES = 2**23  # the core's trees' coordinates at most (rrt_connect.cpp's kMaxValues)
 _STATUS_NO_PATH, _STATUS_CANCELLED, _STATUS_UNVERIFIED = 1, 2, 3
 _STATUS_COLLIDES = {4: "q_start", 5: "q_goal"}
 
@@ -51,7 +52,8 @@ def plan_path(
     """A collision-free joint path from ``q_start`` to ``q_goal``.
 
     RRT-Connect in joint space within the arm's limits (joints without
-    limits sampled in [-pi, pi]): two trees grown by steps of at most
+    limits, or with limits beyond +-1e6, sampled in [-pi, pi], or over one
+    turn from their one limit): two trees grown by steps of at most
     ``step`` rad, one up to 40 steps toward a random sample, the other then
     up to 4096 steps toward the first one's new node; then ``shortcuts``
     random shortcuts, a greedy pass that joins every waypoint to the
@@ -91,18 +93,29 @@ def plan_path(
     Raises:
         PlanningFailed: ``q_start`` or ``q_goal`` collides (its ``pair`` and
             ``argument`` say which shapes and which end), or no path was found
-            within ``timeout`` (or before the trees held 2**23 coordinates, 64 MiB:
-            steps of nanoradians) (its ``pair``: the pair nearest most often where
+            within ``timeout`` (or before the trees held 2**23 coordinates, 64 MiB,
+            about 170 MiB with their links and spare room: steps of nanoradians)
+            (its ``pair``: the pair nearest most often where
             the trees' steps were refused; the message says that neither end
             collides).
         JointLimitError: ``q_start`` or ``q_goal`` is outside the limits.
-        InvalidArgumentError: a bad checker, timeout, seed, step or shortcuts.
+        InvalidArgumentError: a bad checker (or one whose arm has a continuous,
+            spherical or free-flyer joint: ``(cos, sin)`` or quaternion coordinates),
+            timeout, seed, step or shortcuts.
         KeyboardInterrupt: Ctrl-C (the core stops within about 10 ms).
     """
     started = time.perf_counter()
     if not isinstance(checker, CollisionChecker):
         raise InvalidArgumentError("checker", "a CollisionChecker", describe(checker))
     arm = checker.arm
+    if arm._units:  # (cos, sin) or quaternion coordinates: samples and lines leave the circle
+        _, _, joint = arm._units[0]
+        raise InvalidArgumentError(
+            "checker",
+            "an arm of revolute and prismatic joints (plan_path samples and interpolates q "
+            "linearly)",
+            f"its arm's unit-vector joint {joint!r}",
+        )
     start = arm.require_within_limits(q_start, "q_start")
     goal = arm.require_within_limits(q_goal, "q_goal")
     for name, value in (("q_start", start), ("q_goal", goal)):
@@ -153,13 +166,24 @@ def plan_path(
             None,
         )
     if status == _STATUS_NO_PATH:
-        clearances = checker._clearance(ends)[0]
-        blocking, share = _blocking_pair(checker, refused, started + timeout)
+        # The report's clearances cost milliseconds on meshes: only before the deadline.
+        deadline = started + timeout
+        free_ends = "neither q_start nor q_goal is in collision"
+        if time.perf_counter() < deadline:
+            clearances = checker._clearance(ends)[0]
+            free_ends += f" (clearances {clearances[0]:.4g} m and {clearances[1]:.4g} m)"
+        blocking, share = _blocking_pair(checker, refused, deadline)
+        # The core stops at 2**23 coordinates of nodes well before a long timeout.
+        full = stats[6] * arm.n > _MAX_VALUES
+        why = (
+            f"before the trees filled their {_MAX_VALUES} coordinates (steps of {step:g} rad) "
+            if full
+            else f"within the timeout of {timeout:g} s "
+        )
         raise PlanningFailed(
-            f"no path found within the timeout of {timeout:g} s ({stats[4]} iterations, "
-            f"{stats[6]} nodes); neither q_start nor q_goal is in "
-            f"collision (clearances {clearances[0]:.4g} m and {clearances[1]:.4g} m)"
-            f"{share}; raise timeout, or lower the margin or move the obstacles",
+            f"no path found {why}({stats[4]} iterations, "
+            f"{stats[6]} nodes); {free_ends}{share}; raise {'step' if full else 'timeout'}, "
+            "or lower the margin or move the obstacles",
             blocking,
         )
     return _result(path, started, stats, spent)
@@ -176,12 +200,26 @@ def _arrays(checker: CollisionChecker) -> _Arrays:
     """
     arrays: _Arrays | None = checker._plan_arrays
     if arrays is None:
-        arm = checker.arm
-        lower = np.ascontiguousarray(np.where(np.isfinite(arm.lower), arm.lower, -_WRAP))
-        upper = np.ascontiguousarray(np.where(np.isfinite(arm.upper), arm.upper, _WRAP))
+        lower, upper = _box(checker.arm.lower, checker.arm.upper)
         arrays = (lower, upper, _weights(checker))
         checker._plan_arrays = arrays
     return arrays
+
+
+def _box(lower: FloatArray, upper: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The sampling box of limits ``lower``, ``upper`` (n,), inside them.
+
+    A limit beyond +-1e6 is none (Pinocchio's +-DBL_MAX of a joint without limits: its
+    width would overflow to inf and every sample be NaN): a joint without limits is sampled
+    in [-pi, pi], one with a single limit over one turn (2 pi) from it.
+    """
+    low = np.where(np.abs(lower) <= _MAX_JOINT, lower, np.nan)
+    high = np.where(np.abs(upper) <= _MAX_JOINT, upper, np.nan)
+    none = np.isnan(low) & np.isnan(high)
+    low, high = np.where(none, -_WRAP, low), np.where(none, _WRAP, high)
+    low = np.where(np.isnan(low), high - 2 * _WRAP, low)
+    high = np.where(np.isnan(high), low + 2 * _WRAP, high)
+    return np.ascontiguousarray(low, dtype=np.float64), np.ascontiguousarray(high, dtype=np.float64)
 
 
 def _weights(checker: CollisionChecker) -> FloatArray:
@@ -200,12 +238,17 @@ def _blocking_pair(
     counts: dict[tuple[str, str], int] = {}
     seen = 0
     samples = refused[::-1]
-    for lo in range(0, len(samples), 8):  # newest first, 8 clearances a batch
-        # The first batch always (microseconds): a loaded machine may reach the
-        # report's deadline before it, and the report would then name no pair.
-        if lo and time.perf_counter() > deadline:
+    lo = 0
+    while lo < len(samples):  # newest first, 8 clearances a batch
+        # The newest always (a loaded machine may reach the report's deadline before
+        # it, and the report would then name no pair), alone once past the deadline:
+        # a mesh's clearance costs milliseconds.
+        late = time.perf_counter() > deadline
+        if lo and late:
             break
-        _, arm, other = checker._clearance(np.ascontiguousarray(samples[lo : lo + 8]))
+        size = 1 if late else 8
+        _, arm, other = checker._clearance(np.ascontiguousarray(samples[lo : lo + size]))
+        lo += size
         for a, o in zip(arm.tolist(), other.tolist(), strict=True):
             pair = checker.pair_names(int(a), int(o))
             if pair != ("", ""):
@@ -235,8 +278,9 @@ class PlannedPath(np.ndarray[Any, np.dtype[np.float64]]):
         nodes: Nodes of the two trees (0: the straight segment was free).
         shortcut_time: Seconds spent shortcutting (random shortcuts and the
             greedy pass).
-        verified: Whether every segment was proven free once more, as it is
-            returned, before the deadline (each was proven as it was added).
+        verified: Whether every segment that was not proven as one motion (a
+            tree's chain of steps) was proven free once more, as it is returned,
+            before the deadline (each was proven as it was added).
     """
 
     time_to_first_solution: float
