@@ -6,6 +6,7 @@ Regenerate it with ``make stubs`` after changing a binding.
 
 from __future__ import annotations
 
+import importlib.util
 import subprocess
 import sys
 from pathlib import Path
@@ -22,6 +23,15 @@ def test_the_core_has_one_submodule_per_family() -> None:
     assert SUBMODULES == ["col", "ik", "kin", "motion", "plan", "robot"]
     for name in SUBMODULES:  # importable by name, as a package's modules are
         assert sys.modules[f"cukekin._core.{name}"] is getattr(_core, name)
+
+
+def test_each_submodule_has_a_module_spec() -> None:
+    # importlib.util.find_spec raises ValueError for a module in sys.modules whose __spec__
+    # is None: the submodules (made by the extension, not by an import) carry their own.
+    for name in SUBMODULES:
+        spec = importlib.util.find_spec(f"cukekin._core.{name}")
+        assert spec is not None
+        assert (spec.name, spec.parent) == (f"cukekin._core.{name}", "cukekin._core")
 
 
 def test_the_stub_tree_matches_the_module(tmp_path: Path) -> None:

@@ -26,10 +26,16 @@ NB_MODULE(_core, m) {
       {"ik", cukekin::bindings::bind_ik},       {"kin", cukekin::bindings::bind_kin},
       {"robot", cukekin::bindings::bind_robot}, {"col", cukekin::bindings::bind_col},
       {"motion", cukekin::bindings::bind_motion}, {"plan", cukekin::bindings::bind_plan}};
+  // Each also gets a module spec (no loader: it is made here, with its parent), as an
+  // imported module has one: importlib.util.find_spec("cukekin._core.col") raises
+  // ValueError on a module in sys.modules whose __spec__ is None.
   nb::dict modules = nb::module_::import_("sys").attr("modules");
+  nb::object module_spec = nb::module_::import_("importlib.machinery").attr("ModuleSpec");
   for (const auto& [name, bind] : families) {
     nb::module_ sub = m.def_submodule(name);
     bind(sub);
-    modules[(std::string("cukekin._core.") + name).c_str()] = sub;
+    const std::string full = std::string("cukekin._core.") + name;
+    sub.attr("__spec__") = module_spec(nb::str(full.c_str()), nb::none());
+    modules[full.c_str()] = sub;
   }
 }
