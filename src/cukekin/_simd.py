@@ -1,7 +1,8 @@
 """The SIMD path of the compiled kernels, chosen once when cukekin is imported.
 
 Every kernel of the core is compiled for AVX-512F, AVX2 and baseline x86-64 (SSE2),
-and each extension module picks one when it is imported (``src/core/common/simd.hpp``).
+and the one extension module ``cukekin._core`` picks one when it is imported
+(``src/core/common/simd.hpp``).
 The environment variable ``CUKEKIN_SIMD`` forces a path, so that the code an AVX2-only
 or an older computer runs can be tested on a newer one:
 

@@ -1,7 +1,7 @@
 // One plain row of Python input, read without nanobind's ndarray machinery (which goes
 // through __dlpack__: microseconds a call, more than a single row's work). Shared by the
-// single-target and single-configuration entry points of the three extension modules;
-// each module's init calls numpy's import_array.
+// single-target and single-configuration entry points of the submodules of cukekin._core;
+// each submodule's bind function calls numpy's import_array.
 #pragma once
 
 #ifndef NPY_NO_DEPRECATED_API

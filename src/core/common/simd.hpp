@@ -2,7 +2,7 @@
 //
 // A kernel written with CUKEKIN_DISPATCH(name, (params), (args)) { body } is compiled
 // three times: for AVX-512F, for AVX2 and for baseline x86-64 (SSE2). Which one runs
-// is decided once per extension module, when it is imported (simd::level()):
+// is decided once, when the extension module cukekin._core is imported (simd::level()):
 //
 //   CUKEKIN_SIMD=auto (or unset)   the widest the CPU and the OS support
 //   CUKEKIN_SIMD=avx512|avx2       that width, or the widest below it the CPU has
