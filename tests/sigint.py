@@ -8,7 +8,6 @@ import sys
 import time
 from pathlib import Path
 
-
 # A shell without job control starts background commands with SIGINT ignored (`make
 # pytest`'s shards), and Python installs no KeyboardInterrupt handler where SIGINT starts
 # ignored: the child gets the handler a terminal's Python has, whoever started the suite.
