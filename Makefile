@@ -125,7 +125,7 @@ durations: $(STAMP)
 # Of tests/test_simd.py only the check of the path asked for: its other tests start
 # interpreters with CUKEKIN_SIMD set themselves, and `make pytest` runs them.
 SIMD_TESTS := tests/test_kin_core.py tests/test_analytic_ik.py tests/test_chain.py \
-	tests/test_simd.py::test_every_module_runs_the_same_path_and_it_is_the_one_asked_for
+	tests/test_simd.py::test_the_core_runs_one_path_and_it_is_the_one_asked_for
 simd-paths: $(STAMP)
 	@mkdir -p build; rc=0; pids=; \
 	for path in avx2 scalar; do \

@@ -13,6 +13,7 @@ import subprocess
 import sys
 import textwrap
 import types
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -158,3 +159,18 @@ def test_without_pinocchio_the_import_names_the_pin_to_install() -> None:
     run = _python("import sys; sys.modules['pinocchio'] = None; import cukekin", simd=None)
     assert run.returncode != 0
     assert "MissingDependency" in run.stderr and "pip install pin==4.1.0" in run.stderr
+
+
+def test_the_makefiles_simd_tests_name_tests_that_exist() -> None:
+    # `make simd-paths` (and `make asan`) run these node ids under each forced path: a
+    # renamed test would leave them running nothing ("not found") and fail `make test`.
+    root = Path(__file__).parents[1]
+    text = (root / "Makefile").read_text().replace("\\\n", " ")
+    line = next(row for row in text.splitlines() if row.startswith("SIMD_TESTS :="))
+    ids = line.split(":=", 1)[1].split()
+    assert ids
+    for node in ids:
+        path, _, name = node.partition("::")
+        assert (root / path).is_file(), node
+        if name:
+            assert f"\ndef {name}(" in (root / path).read_text(), node
