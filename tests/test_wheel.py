@@ -61,10 +61,10 @@ CHECK = textwrap.dedent(
         module = importlib.import_module(f"cukekin.{name}")
         assert prefix in Path(module.__file__).resolve().parents, module.__file__
 
-    # The single-target IK (the kernel builds the IKSolution) equals the batch row.
+    # The single-target IK (the kernel builds the CucumberIKSolution) equals the batch row.
     arm = ck.CucumberArm()
     one, rows = arm.ik([0.7, 0.2, 0.67]), arm.ik(np.array([[0.7, 0.2, 0.67]]))
-    assert type(one) is ck.IKSolution and one.ok and (one.q == rows.q[0]).all(), one
+    assert type(one) is ck.CucumberIKSolution and one.ok and (one.q == rows.q[0]).all(), one
     assert np.abs(np.degrees(one.q) - [15.95, 55.82, -33.48, -22.34]).max() < 0.005
     rng = np.random.default_rng(0)
     batch = arm.ik(rng.uniform([0.3, -0.5, 0.2], [0.9, 0.5, 0.9], (1000, 3)))
