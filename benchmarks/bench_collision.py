@@ -39,8 +39,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
-from tests.collision_oracle import geometry_model
+from tests.collision_oracle import Oracle
 from tests.panda_scene import panda_checker
 
 import cukekin as ck
@@ -90,29 +89,6 @@ def _configs(arm: ck.Arm, count: int, seed: int) -> np.ndarray:
     return np.random.default_rng(seed).uniform(arm.lower, arm.upper, (count, arm.n))
 
 
-class _Reference:
-    """Pinocchio's own loop over the checker's geometry."""
-
-    def __init__(self, checker: ck.CollisionChecker) -> None:
-        self.model = checker.arm.model
-        self.data = self.model.createData()
-        self.geometry = geometry_model(checker)
-        self.gdata = pin.GeometryData(self.geometry)
-        for request in self.gdata.distanceRequests:
-            request.gjk_tolerance = checker.gjk_tolerance
-
-    def free(self, q: np.ndarray) -> np.ndarray:
-        m, d, g, gd = self.model, self.data, self.geometry, self.gdata
-        return np.array([not pin.computeCollisions(m, d, g, gd, row, True) for row in q])
-
-    def clearance(self, q: np.ndarray) -> np.ndarray:
-        out = np.empty(len(q))
-        for i, row in enumerate(q):
-            pin.computeDistances(self.model, self.data, self.geometry, self.gdata, row)
-            out[i] = min(r.min_distance for r in self.gdata.distanceResults)
-        return out
-
-
 def _one_thread_cpu_seconds(call: Callable[[], object], repeat: int = 5) -> float:
     """Median CPU time [s] of ``call`` on one thread (CUKEKIN_NUM_THREADS=1).
 
@@ -154,7 +130,7 @@ class CollisionFree:
         self.scene = self.checker.scene
         self.q = _configs(self.arm, BATCH, 0)
         self.loop_q = self.q[: BASELINE.get(scene, 0)]
-        self.reference = _Reference(self.checker) if scene in BASELINE else None
+        self.reference = Oracle(self.checker) if scene in BASELINE else None
 
     def time_free(self, scene: str) -> None:
         self.checker.free(self.q)
@@ -330,7 +306,7 @@ class CollisionClearance:
         self.checker = ck.CollisionChecker(self.arm, _scene(scene))
         self.q = _configs(self.arm, BATCH, 1)
         self.loop_q = self.q[: {"row": 200, "row+1e3": 20}[scene]]
-        self.reference = _Reference(self.checker)
+        self.reference = Oracle(self.checker)
 
     def time_clearance(self, scene: str) -> None:
         self.checker.clearance(self.q)
