@@ -82,7 +82,7 @@ void bind(nb::module_& m) {
         cukekin::col::MeshData data;
         std::string error;
         {
-          nb::gil_scoped_release release;  // bounded by the caps: no Ctrl-C poll needed
+          cukekin::bindings::Released release;  // bounded by the caps: no Ctrl-C poll needed
           try {
             data = cukekin::col::load_mesh_file(path, scale, max_bytes, max_triangles);
           } catch (const cukekin::col::MeshFileError& exc) {
@@ -140,7 +140,7 @@ void bind(nb::module_& m) {
             cukekin::bindings::Interrupt interrupt;
             bool cancelled = false;
             {
-              nb::gil_scoped_release release;  // a big cloud takes seconds: Ctrl-C stops it
+              cukekin::bindings::Released release;  // a big cloud takes seconds: Ctrl-C stops it
               try {
                 new (self) Checker(robot, arm, scene, pairs.data(), pairs.size() / 2,
                                    &interrupt);
@@ -172,7 +172,7 @@ void bind(nb::module_& m) {
             require(prune >= 0 && prune <= 2, "free: prune is PRUNE_SPHERES, _CAPSULES or _NONE");
             cukekin::bindings::Interrupt interrupt;
             {
-              nb::gil_scoped_release release;
+              cukekin::bindings::Released release;
               self.free(q.data(), n, margin, self_collision, out.data(), &interrupt, nullptr,
                         nullptr, static_cast<Prune>(prune));
             }
@@ -189,7 +189,7 @@ void bind(nb::module_& m) {
             require(out.size() == n * self.pair_count(), "self_hits: out is (n, pair_count)");
             cukekin::bindings::Interrupt interrupt;
             {
-              nb::gil_scoped_release release;
+              cukekin::bindings::Released release;
               self.self_hits(q.data(), n, out.data(), &interrupt);
             }
             interrupt.raise_if_stopped();
@@ -237,7 +237,7 @@ void bind(nb::module_& m) {
                     "free_extra: extra is (n, arm_count + pair_count)");
             cukekin::bindings::Interrupt interrupt;
             {
-              nb::gil_scoped_release release;
+              cukekin::bindings::Released release;
               self.free(q.data(), n, margin, self_collision, out.data(), &interrupt,
                         extra.data());
             }
@@ -261,7 +261,7 @@ void bind(nb::module_& m) {
                       "free_skip: skip rows are 0 <= first <= end <= scene_count");
             cukekin::bindings::Interrupt interrupt;
             {
-              nb::gil_scoped_release release;
+              cukekin::bindings::Released release;
               self.free(q.data(), n, margin, self_collision, out.data(), &interrupt, nullptr,
                         s);
             }
@@ -280,7 +280,7 @@ void bind(nb::module_& m) {
                     "clearance: outputs are (n,)");
             cukekin::bindings::Interrupt interrupt;
             {
-              nb::gil_scoped_release release;
+              cukekin::bindings::Released release;
               self.clearance(q.data(), n, self_collision, distance.data(), arm.data(),
                              other.data(), &interrupt);
             }

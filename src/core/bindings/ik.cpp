@@ -152,7 +152,7 @@ void bind(nb::module_& m) {
             }
             cukekin::bindings::Interrupt interrupt;  // Ctrl-C stops a big batch
             {
-              nb::gil_scoped_release release;
+              cukekin::bindings::Released release;
               ik::solve(s, q_near ? ik::Mode::nearest : ik::Mode::first_valid, r, n, &interrupt);
             }
             interrupt.raise_if_stopped();
@@ -173,7 +173,7 @@ void bind(nb::module_& m) {
             r.status = status.data();
             cukekin::bindings::Interrupt interrupt;  // Ctrl-C stops a big batch
             {
-              nb::gil_scoped_release release;
+              cukekin::bindings::Released release;
               ik::solve(s, ik::Mode::all, r, n, &interrupt);
             }
             interrupt.raise_if_stopped();
@@ -224,7 +224,7 @@ void bind(nb::module_& m) {
         const double* py = y.data();
         const double* px = x.data();
         double* po = out.data();
-        nb::gil_scoped_release release;
+        cukekin::bindings::Released release;
         for (std::size_t i = 0; i < n; ++i) po[i] = cukekin::vm::atan2(py[i], px[i]);
       },
       "y"_a, "x"_a, "out"_a, "The kernel's polynomial atan2 [rad], for its accuracy test.");

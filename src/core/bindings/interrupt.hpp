@@ -68,6 +68,31 @@ inline void watch_exit() {
   (void)registered;
 }
 
+// nanobind::gil_scoped_release whose end keeps the exit protocol of the polls: a kernel that
+// returns on another thread once the interpreter is exiting would take the GIL while it
+// finalizes (CPython's pthread_exit through these frames: std::terminate), so it waits there
+// for ever instead; one that started taking it before the exit is waited for by
+// stop_polls_at_exit, as a poll is.
+class Released {
+ public:
+  Released() : state_(PyEval_SaveThread()) {}
+  Released(const Released&) = delete;
+  Released& operator=(const Released&) = delete;
+  ~Released() {
+    ExitWatch& w = exit_watch();
+    w.polls.fetch_add(1);
+    if (w.exiting.load() && w.exit_thread.load() != std::this_thread::get_id()) {
+      w.polls.fetch_sub(1);
+      for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
+    }
+    PyEval_RestoreThread(state_);
+    w.polls.fetch_sub(1);
+  }
+
+ private:
+  PyThreadState* state_;
+};
+
 struct Interrupt : Cancel {
   Interrupt() {
     watch_exit();

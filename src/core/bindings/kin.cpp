@@ -79,7 +79,7 @@ void batch(Kernel kernel, const Rows& q, std::size_t n, double* out, std::size_t
   }
   cukekin::bindings::Interrupt interrupt;  // Ctrl-C stops a big batch between chunks
   {
-    nb::gil_scoped_release release;
+    cukekin::bindings::Released release;
     cukekin::parallel_for(
         rows, kRowGrain,
         [&](std::size_t lo, std::size_t hi) { kernel(in + n * lo, hi - lo, out + per_row * lo, stream); },
@@ -153,7 +153,7 @@ void cycloid(Vec t, Vec t0, Vec duration, Cols q0, Cols step, Cols qf, Cols rate
   Out* ddqp = ddq.data();
   cukekin::bindings::Interrupt interrupt;  // Ctrl-C stops a big call between chunks
   {
-    nb::gil_scoped_release release;
+    cukekin::bindings::Released release;
     cukekin::cycloid_sample(moves, qp, dqp, ddqp, &interrupt);
   }
   interrupt.raise_if_stopped();

@@ -61,7 +61,7 @@ std::tuple<int, Array, Array, Array, Array> via_plan(In<double> knots, In<double
   cukekin::PlanStatus status;
   cukekin::bindings::Interrupt interrupt;
   {
-    nb::gil_scoped_release release;
+    cukekin::bindings::Released release;
     status = cukekin::via_plan(problem, plan, &interrupt);
   }
   interrupt.raise_if_stopped();
@@ -120,7 +120,7 @@ std::tuple<int, Array, Array, Array, Array> path_plan(In<double> s, In<double> q
   cukekin::SampledPlan plan;
   cukekin::PlanStatus status = cukekin::PlanStatus::kInfeasible;
   {
-    nb::gil_scoped_release release;
+    cukekin::bindings::Released release;
     std::vector<double> x(N);
     if (cukekin::topp_reachability(topp, x.data()) == cukekin::ToppStatus::kOk) {
       const cukekin::PathLaw law(std::vector<double>(s.data(), s.data() + N), x);
@@ -153,7 +153,7 @@ std::tuple<int, Array, Array, Array> stop_profiles(In<double> q0, In<double> v0,
   std::size_t n = 0;
   int status = 0;
   {
-    nb::gil_scoped_release release;
+    cukekin::bindings::Released release;
     double longest = 0.0;
     for (std::size_t j = 0; j < J; ++j) {
       fastest[j] = cukekin::stop_profile(v0.data()[j], a0.data()[j],

@@ -72,7 +72,7 @@ void bind_plan(nb::module_& m) {
         Interrupt interrupt;
         plan::Result result;
         {
-          nb::gil_scoped_release release;
+          cukekin::bindings::Released release;
           result = plan::plan(problem, options, &interrupt);
         }
         interrupt.raise_if_stopped();

@@ -122,7 +122,7 @@ void bind(nb::module_& m) {
             checked_frame(self, frame);
             cukekin::bindings::Interrupt interrupt;  // Ctrl-C stops a big batch
             {
-              nb::gil_scoped_release release;
+              cukekin::bindings::Released release;
               self.fk(frame, q.data(), n, out.data(), &interrupt);
             }
             interrupt.raise_if_stopped();
@@ -140,7 +140,7 @@ void bind(nb::module_& m) {
             checked_frame(self, frame);
             cukekin::bindings::Interrupt interrupt;  // Ctrl-C stops a big batch
             {
-              nb::gil_scoped_release release;
+              cukekin::bindings::Released release;
               self.jacobian(frame, q.data(), n, out.data(), &interrupt);
             }
             interrupt.raise_if_stopped();
@@ -204,7 +204,7 @@ void bind(nb::module_& m) {
             cukekin::bindings::Interrupt interrupt;
             options.cancel = &interrupt;
             {
-              nb::gil_scoped_release release;
+              cukekin::bindings::Released release;
               self.ik(frame, targets.data(), n, seeds, seed_rows, options, q_out.data(),
                       status.data(), error.data(), iterations.data(), attempts.data());
             }
