@@ -82,10 +82,9 @@ def _probe() -> ck.EndEffector:
     turn = np.eye(4)
     turn[:3, :3] = pin.rpy.rpyToMatrix(0.4, -0.7, 1.1)
     shapes = []
-    for k, (kind, params) in enumerate(
-        (("sphere", (0.03,)), ("box", (0.08, 0.03, 0.05)), ("capsule", (0.02, 0.1)))
-        + (("cylinder", (0.025, 0.07)),)
-    ):
+    kinds = {"sphere": (0.03,), "box": (0.08, 0.03, 0.05), "capsule": (0.02, 0.1)}
+    kinds["cylinder"] = (0.025, 0.07)
+    for k, (kind, params) in enumerate(kinds.items()):
         placement = turn.copy()
         placement[:3, 3] = (0.05 * k, -0.03, 0.04 + 0.02 * k)
         shapes.append(ck.EndEffectorShape(f"probe{k}", kind, params, placement))  # type: ignore[arg-type]
@@ -110,9 +109,7 @@ def _checker(name: str) -> ck.CollisionChecker:
         return panda_checker()
     if name == "panda-locked":  # the finger held holds its mimic too
         arm = robot_arm("panda").locked({"panda_joint3": 0.4, "panda_finger_joint1": 0.02})
-        return ck.CollisionChecker(
-            arm, ck.Scene(), package_dirs=[_share()], srdf=robot_file(srdf)
-        )
+        return ck.CollisionChecker(arm, ck.Scene(), package_dirs=[_share()], srdf=robot_file(srdf))
     if name == "ur5":
         ur5 = robot_arm("ur5")
         return ck.CollisionChecker(

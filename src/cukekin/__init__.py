@@ -28,6 +28,7 @@ from ._errors import (
     ShapeError,
     UnreachableTarget,
 )
+from ._reload import install as _install_reload
 from ._simd import warn_if_capped as _warn_if_capped
 from ._threads import num_threads, set_num_threads
 from .calibration import (
@@ -186,6 +187,7 @@ from .vision import (
 )
 
 _warn_if_capped()
+_install_reload()  # importlib.reload(cukekin._core.ik) keeps the module (see _reload)
 
 
 def __getattr__(name: str) -> _Any:
