@@ -228,13 +228,19 @@ arm = ck.CucumberArm()
 checker = ck.CollisionChecker(arm, ck.plant_row(plants=4, fruit_per_plant=2, seed=1).scene)
 q = np.random.default_rng(0).uniform(arm.lower, arm.upper, (64, arm.n))
 q = np.tile(q[checker.free(q)], ({repeat}, 1))  # free rows: every pair is looked at
+# The whole batch's time at this moment's load, from 1/128 of it (the batch itself takes
+# 7-15 s, too long to run twice).
+part = q[: len(q) // 128]
+start = time.monotonic()
+checker.{method}(part)
+whole = 128 * (time.monotonic() - start)
 # A shell's background job starts with SIGINT ignored, and Python then installs no handler.
 signal.signal(signal.SIGINT, signal.default_int_handler)
 print("ready", flush=True)
 try:
     checker.{method}(q)
 except KeyboardInterrupt:
-    print(f"interrupted {{time.monotonic():.6f}}", flush=True)
+    print(f"interrupted {{time.monotonic():.6f}} {{whole:.6f}}", flush=True)
     sys.exit(3)
 sys.exit(0)
 """
@@ -245,8 +251,13 @@ def test_ctrl_c_stops_a_batch_promptly(method: str, repeat: int) -> None:
     # The batches never polled for signals: a big one ran to its end through Ctrl-C.
     code, out, err, sent = interrupt_script(_SPIN.format(method=method, repeat=repeat))
     assert code == 3, err
-    # The child's time of the raise less the sending.
-    assert out.startswith("interrupted") and float(out.split()[1]) - sent < 1.0, out
+    assert out.startswith("interrupted"), out
+    raised, whole = (float(word) for word in out.split()[1:])
+    # The child's time of the raise less the sending: ~0.1 s on a quiet machine; under load
+    # (1.16 s at load 7 failed a fixed 1 s) within a tenth of the whole batch's time then,
+    # which a batch that ran on to its end (0.5 s sent after its start) could not keep.
+    latency = raised - sent
+    assert latency < max(1.0, whole / 10), (latency, whole)
 
 
 _BUILD = """
