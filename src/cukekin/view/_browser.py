@@ -12,6 +12,7 @@ import base64
 import contextlib
 import fcntl
 import json
+import math
 import os
 import select
 import shutil
@@ -22,8 +23,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from .._errors import CukekinError
-from .._validate import as_float
+from .._errors import CukekinError, InvalidArgumentError, NonFiniteError
+from .._validate import as_float, describe
 
 __all__ = ["BROWSERS", "Browser", "find_chromium"]
 
@@ -190,20 +191,32 @@ class Browser:
         Args:
             method: The command, e.g. ``"Page.navigate"``.
             session: Whether it goes to the page (else to the browser).
-            timeout: How long to wait [s].
-            **params: Its parameters.
+            timeout: How long to wait [s], more than 0.
+            **params: Its parameters: JSON values (dicts with str keys, lists,
+                tuples, str, bool, None, int and finite float).
 
         Returns:
             The command's result.
 
         Raises:
+            InvalidArgumentError: ``method`` is not a str, ``timeout`` is not a
+                positive number, or a parameter is not a JSON value (the error
+                names it, e.g. ``params['clip']['x']``).
+            NonFiniteError: a parameter holds NaN or an infinity (JSON has none:
+                ``json.dumps`` wrote ``NaN``, which Chromium refuses).
             CukekinError: an error answer, or no answer in time.
         """
-        self._next_id += 1
-        message: dict[str, Any] = {"id": self._next_id, "method": method, "params": params}
+        if not isinstance(method, str):
+            raise InvalidArgumentError("method", "a DevTools command name (str)", describe(method))
+        timeout = as_float(timeout, "timeout", positive=True, unit="s")
+        for name, value in params.items():
+            _check_json(value, f"params[{name!r}]")
+        message: dict[str, Any] = {"id": self._next_id + 1, "method": method, "params": params}
         if session:
             message["sessionId"] = self._session
-        self._out.write(json.dumps(message).encode() + b"\0")
+        encoded = json.dumps(message, allow_nan=False).encode() + b"\0"
+        self._next_id += 1
+        self._out.write(encoded)
         while True:
             answer = self._read(timeout)
             if answer.get("id") == self._next_id:
@@ -341,3 +354,41 @@ class Browser:
         for stream in (self._out, self._in):
             stream.close()
         self._profile.cleanup()
+
+
+def _check_json(value: object, name: str, depth: int = 0) -> None:
+    """Raise unless ``value`` is a JSON value :func:`json.dumps` writes as valid JSON.
+
+    Args:
+        value: A command parameter, or a part of one.
+        name: Where it is, for the message (``params['clip']['x']``).
+        depth: How deep in the parameter it is (a cycle or a very deep nesting stops at 64).
+
+    Raises:
+        InvalidArgumentError: a value of another type, a dict key that is not a
+            str, or nesting deeper than 64.
+        NonFiniteError: a float NaN or infinity.
+    """
+    if depth > 64:
+        raise InvalidArgumentError(
+            name, "JSON nested at most 64 deep", "a deeper (or cyclic) value"
+        )
+    if value is None or isinstance(value, (str, bool, int)):
+        return
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise NonFiniteError(name, "a finite number (JSON has no NaN or infinity)", repr(value))
+        return
+    if isinstance(value, dict):
+        for key, item in value.items():
+            if not isinstance(key, str):
+                raise InvalidArgumentError(name, "a dict with str keys", f"key {describe(key)}")
+            _check_json(item, f"{name}[{key!r}]", depth + 1)
+        return
+    if isinstance(value, (list, tuple)):
+        for k, item in enumerate(value):
+            _check_json(item, f"{name}[{k}]", depth + 1)
+        return
+    raise InvalidArgumentError(
+        name, "a JSON value (dict, list, tuple, str, bool, None, int, float)", describe(value)
+    )
