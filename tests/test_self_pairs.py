@@ -233,6 +233,33 @@ def test_results_check_themselves() -> None:
     assert disabled_pairs(odd.to_srdf()) == {frozenset(("a&<", 'b"'))}  # escaped, read back
 
 
+@pytest.mark.parametrize(
+    ("disabled", "checked", "found"),
+    [
+        ((), (("a", "a"),), "two different links"),  # a link with itself was accepted
+        ((), (("a", "b"), ("a", "b")), "twice"),
+        ((), (("a", "b"), ("b", "a")), "twice"),
+        ((("a", "b", "Never"),), (("b", "a"),), "disabled pair too"),
+        ((("a", "b", "Never"), ("a", "b", "Always")), (), "twice"),
+        ((("a", "b", "Never"), ("b", "a", "Never")), (), "twice"),
+    ],
+)
+def test_a_result_holds_each_pair_once(
+    disabled: tuple[tuple[str, str, str], ...], checked: tuple[tuple[str, str], ...], found: str
+) -> None:
+    pairs = tuple(ck.DisabledPair(*p) for p in disabled)  # type: ignore[arg-type]
+    name = "disabled" if len(disabled) > 1 else "checked"
+    with pytest.raises(ck.InvalidArgumentError, match=rf"^{name}: .*{found}"):
+        ck.SelfCollisionPairs("r", pairs, checked, 1, 0)
+
+
+def test_distinct_pairs_of_shared_links_are_kept() -> None:
+    disabled = (ck.DisabledPair("a", "b", "Never"), ck.DisabledPair("a", "c", "Adjacent"))
+    result = ck.SelfCollisionPairs("r", disabled, (("b", "c"), ("c", "d")), 1, 0)
+    assert result.pairs() == {frozenset("ab"), frozenset("ac")}
+    assert disabled_pairs(result.to_srdf()) == result.pairs()
+
+
 @pytest.mark.parametrize("robot", ["panda", "ur5"])
 def test_the_compiled_per_pair_test_equals_pinocchio_pair_by_pair(robot: str) -> None:
     arm = robot_arm(robot)

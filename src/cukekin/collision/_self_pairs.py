@@ -127,11 +127,35 @@ class SelfCollisionPairs:
             )
         if not isinstance(self.checked, tuple):
             raise InvalidArgumentError("checked", "a tuple of link pairs", describe(self.checked))
+        # A pair is disabled or checked, once: a repeat or a pair both ways (an SRDF with
+        # it twice, a count of checked pairs too high) is a mistake of whoever built it.
+        seen: set[frozenset[str]] = set()
+        for disabled in self.disabled:
+            key = frozenset((disabled.link1, disabled.link2))
+            if key in seen:
+                raise InvalidArgumentError(
+                    "disabled",
+                    "each pair of links once (in either order)",
+                    f"({disabled.link1!r}, {disabled.link2!r}) twice",
+                )
+            seen.add(key)
+        disabled_keys = frozenset(seen)
         for pair in self.checked:
             if not isinstance(pair, tuple) or len(pair) != 2:
                 raise InvalidArgumentError("checked", "pairs (link1, link2)", repr(pair))
             _check_link(pair[0], "checked")
             _check_link(pair[1], "checked")
+            if pair[0] == pair[1]:
+                raise InvalidArgumentError("checked", "pairs of two different links", repr(pair))
+            key = frozenset(pair)
+            if key in seen:
+                where = "a disabled pair too" if key in disabled_keys else "twice"
+                raise InvalidArgumentError(
+                    "checked",
+                    "each pair once (in either order), none of them disabled",
+                    f"{pair!r}, {where}",
+                )
+            seen.add(key)
         object.__setattr__(self, "samples", as_int(self.samples, "samples", minimum=0))
         object.__setattr__(self, "seed", as_int(self.seed, "seed", minimum=0))
 
