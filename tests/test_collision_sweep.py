@@ -17,8 +17,10 @@ when, at every configuration of the piece,
 Checked on every mesh vertex, and on random interior and surface points (with the
 extreme points) of the primitive shapes, of the Panda (its meshes, its mimic finger),
 the UR5 with the cucumber gripper, the cucumber arm with its gripper and with an
-end-effector of every primitive kind, locked arms and a mimic joint of multiplier -2,
-over random motions, piece widths from 1e-3 to 1, and 17 configurations per piece.
+end-effector of every primitive kind, locked arms, a mimic joint of multiplier -2 and
+an arm with prismatic joints mid-chain (one a mimic), over random motions, piece widths
+from 1e-3 to 1, and 17 configurations per piece. The bounds are tight too: 0.9 W breaks
+the containment on every one of these arms.
 """
 
 from __future__ import annotations
@@ -77,6 +79,37 @@ def _mimic_urdf() -> str:
     )
 
 
+def _prismatic_urdf() -> str:
+    """A revolute joint, a prismatic one on an oblique axis mid-chain, a revolute joint on it,
+    and a prismatic joint that mimics the first (multiplier 1.5, offset -0.05)."""
+    box = '<geometry><box size="0.2 0.04 0.06"/></geometry>'
+    limit = '<limit lower="{}" upper="{}" velocity="1" effort="1"/>'
+
+    def link(name: str) -> str:
+        return f'<link name="{name}"><collision><origin xyz="0.1 0.02 0"/>{box}</collision></link>'
+
+    def joint(
+        name: str, kind: str, parent: str, child: str, axis: str, lo: float, hi: float
+    ) -> str:
+        return (
+            f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
+            f'<origin xyz="0.25 0.05 0.1" rpy="0.2 0.1 0"/><axis xyz="{axis}"/>'
+            + limit.format(lo, hi)
+            + ('<mimic joint="p1" multiplier="1.5" offset="-0.05"/>' if name == "p3" else "")
+            + "</joint>"
+        )
+
+    return (
+        '<robot name="p"><link name="base"/>'
+        + "".join(link(n) for n in "abcd")
+        + joint("r0", "revolute", "base", "a", "0 0 1", -2.0, 2.0)
+        + joint("p1", "prismatic", "a", "b", "1 1 0.3", -0.2, 0.4)
+        + joint("r2", "revolute", "b", "c", "1 0 0", -1.5, 1.5)
+        + joint("p3", "prismatic", "c", "d", "0 1 1", -0.3, 0.3)
+        + "</robot>"
+    )
+
+
 def _probe() -> ck.EndEffector:
     """One shape of every primitive kind, turned and off the tool's origin."""
     turn = np.eye(4)
@@ -99,6 +132,7 @@ CHECKERS = (
     "cucumber-probe",
     "cucumber-locked",
     "mimic",
+    "prismatic",
 )
 
 
@@ -126,6 +160,8 @@ def _checker(name: str) -> ck.CollisionChecker:
     if name == "cucumber-locked":
         arm = ck.CucumberArm().locked({"shoulder": 0.5})
         return ck.CollisionChecker(arm, ck.Scene(), end_effector=ck.default_end_effector(arm))
+    if name == "prismatic":
+        return ck.CollisionChecker(ck.Arm.from_urdf(_prismatic_urdf()), ck.Scene())
     assert name == "mimic"
     return ck.CollisionChecker(ck.Arm.from_urdf(_mimic_urdf()), ck.Scene())
 
@@ -329,10 +365,14 @@ def test_the_setups_exercise_what_they_name(name: str) -> None:
         assert {s.kind for s in ends} == {"sphere", "box", "capsule", "cylinder"}
     if name.endswith("locked"):
         assert isinstance(arm.checker.arm, ck.LockedArm)
-    if name == "mimic":
+    if name in ("mimic", "prismatic"):
         reads = arm.checker.arm.core.joint_reads()
-        assert any(r[3] == -2.0 and r[4] == 0.1 for r in reads)
+        rule = (-2.0, 0.1) if name == "mimic" else (1.5, -0.05)
+        assert any(r[3:] == rule for r in reads)
         assert len(arm.pairs) >= 1
+    if name == "prismatic":
+        assert arm.checker.arm.n == 3
+        assert sum("Prismatic" in r[0] for r in reads) == 2
     assert all(len(p) for p in arm.points)
 
 
@@ -342,6 +382,15 @@ def test_a_bound_too_small_is_caught(name: str) -> None:
     # pieces breaks the containment on every arm (6 to 40 of them, measured).
     arm = _arm(name)
     assert any(_sweep_violations(arm, seed, scale=0.9) for seed in range(40))
+
+
+@pytest.mark.parametrize("name", ["panda", "cucumber"])
+def test_the_planner_takes_these_bounds(name: str) -> None:
+    # What the tests above prove is what plan_path hands the C++ motion checks.
+    from cukekin.collision._planner import _weights
+
+    arm = _arm(name)
+    np.testing.assert_array_equal(_weights(arm.checker), np.vstack([arm.weights, arm.pair_weights]))
 
 
 def test_the_pair_bound_leaves_out_joints_that_carry_both_shapes() -> None:
