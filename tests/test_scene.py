@@ -98,6 +98,34 @@ def test_json_round_trip(tmp_path: Path) -> None:
     assert ck.Scene.load(path).names == scene.names
 
 
+def test_save_refuses_a_fifo_and_replaces_a_file_whole(tmp_path: Path) -> None:
+    # Scene.save opened a FIFO at `path` and blocked for ever, waiting for a reader.
+    import os
+
+    scene = _scene()
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^path: .*not a pipe"):
+        scene.save(fifo)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^path"):
+        scene.save(tmp_path)  # a folder
+    with pytest.raises(ck.InvalidArgumentError, match=r"^path"):
+        scene.save(tmp_path / "missing" / "scene.json")
+    with pytest.raises(ck.InvalidArgumentError, match=r"^path"):
+        scene.save(os.fsencode(tmp_path / "b.json"))  # type: ignore[arg-type]
+    with pytest.raises(ck.InvalidArgumentError, match=r"^path"):
+        scene.save(str(tmp_path / "a\0b.json"))
+    # A symlink at the path is replaced by the file; its target is left alone.
+    target = tmp_path / "target.json"
+    target.write_text("keep")
+    link = tmp_path / "link.json"
+    link.symlink_to(target)
+    scene.save(link)
+    assert target.read_text() == "keep" and not link.is_symlink()
+    assert ck.Scene.load(link).names == scene.names
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fifo", "link.json", "target.json"]
+
+
 _HEAD = '{"format": "cukekin-scene", "version": 1, "obstacles": '
 
 

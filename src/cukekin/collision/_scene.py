@@ -12,7 +12,7 @@ import numpy as np
 
 from .._errors import CukekinError, InvalidArgumentError
 from .._typing import ArrayLike
-from .._validate import describe, read_text_capped
+from .._validate import describe, read_text_capped, write_text_atomic
 from . import _obstacles as records
 from ._mesh_file import load_mesh_file, mesh_path
 from ._obstacles import MAX_SCENE_POINTS, MeshObstacle, Obstacle, _scale
@@ -379,20 +379,30 @@ class Scene:
         return scene
 
     def save(self, path: str | os.PathLike[str]) -> None:
-        """Write :meth:`to_json` to ``path``.
+        """Write :meth:`to_json` to ``path``, whole or not at all.
 
         A mesh file in the JSON file's folder (or below it) is written by its
-        path relative to that folder, so the two move together.
+        path relative to that folder, so the two move together. The text goes
+        to a temporary file that then replaces ``path`` (a reader never sees
+        half a scene); a FIFO, socket, device or folder at ``path`` is refused
+        (writing into a FIFO without a reader blocked for ever).
+
+        Args:
+            path: The scene file (a str path or ``os.PathLike``).
 
         Raises:
-            InvalidArgumentError: ``path`` is not a path, or the file cannot be
-                written.
+            InvalidArgumentError: ``path`` is not a path, names something other
+                than a regular file, or the file cannot be written.
         """
         _check_path(path)
+        name = os.fspath(path)
+        if not isinstance(name, str):
+            raise InvalidArgumentError("path", "a writable file (a str path)", describe(name))
         try:
-            Path(path).write_text(self._json(Path(os.path.abspath(path)).parent))
-        except (OSError, ValueError) as exc:  # ValueError: a NUL in the path
-            raise InvalidArgumentError("path", "a writable file", f"{path!s} ({exc})") from exc
+            folder = Path(os.path.abspath(name)).parent
+        except ValueError as exc:  # a NUL in the path
+            raise InvalidArgumentError("path", "a writable file", f"{name!r} ({exc})") from exc
+        write_text_atomic(name, self._json(folder), "path", "a writable scene file")
 
     @classmethod
     def load(cls, path: str | os.PathLike[str], *, allow_outside: bool = False) -> Scene:
