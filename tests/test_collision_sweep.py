@@ -405,3 +405,55 @@ def test_the_pair_bound_leaves_out_joints_that_carry_both_shapes() -> None:
     assert moving.sum() > 5 and (~moving).sum() > 0
     assert (arm.pair_weights[moving, 0] == 0.0).all()
     assert (arm.pair_weights[~moving, 0] > 0.0).all()  # the base's shapes against the rest
+
+
+@cache
+def _scene_checker(name: str) -> ck.CollisionChecker:
+    if name == "panda":  # at 1 cm of margin its hand and fingers are never free
+        return panda_checker()
+    row = ck.plant_row(plants=5, fruit_per_plant=3, seed=2).scene
+    if name == "ur5":
+        ur5 = robot_arm("ur5")
+        return ck.CollisionChecker(
+            ur5, row, package_dirs=[_share()], end_effector=ck.default_end_effector(ur5)
+        )
+    return ck.CollisionChecker(ck.CucumberArm(), row, margin=0.01)
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5", "cucumber"])
+def test_a_piece_proven_at_its_middle_is_free_throughout(name: str) -> None:
+    # End to end, as motion.cpp tests a piece: for random motions and middles, the widest
+    # piece whose middle keeps the margin plus B_j w / 2 + 1e-5 (free_extra, found by
+    # bisection) is free at the margin at 33 configurations across it (coal on every
+    # pair, nothing pruned), self pairs included. The pair bounds are worst cases over
+    # every direction: this end-to-end check finds collisions with B shrunk to a fifth
+    # (measured on all three), not at a half; the containment tests above are the tight ones.
+    from cukekin._core.col import PRUNE_NONE
+    from cukekin.collision._planner import _weights
+
+    checker = _scene_checker(name)
+    arm = checker.arm
+    rng = np.random.default_rng(11)
+    count = 96
+    low, high = np.maximum(arm.lower, -np.pi), np.minimum(arm.upper, np.pi)
+    a, b = rng.uniform(low, high, (2, count, arm.n))
+    middle = rng.uniform(0.0, 1.0, count)
+    q_mid = a + middle[:, None] * (b - a)
+    sweep = np.abs(b - a) @ _weights(checker).T  # (count, S + P): B_j per motion
+
+    def proven(half: np.ndarray) -> np.ndarray:
+        return checker._free_extra(q_mid, sweep * half[:, None] + 1e-5)
+
+    start = proven(np.zeros(count))
+    lo, hi = np.zeros(count), np.ones(count)
+    for _ in range(30):
+        half = 0.5 * (lo + hi)
+        ok = proven(half)
+        lo, hi = np.where(ok, half, lo), np.where(ok, hi, half)
+    assert (proven(lo) == start).all()
+    t = middle[start, None] + lo[start, None] * np.linspace(-1.0, 1.0, 33)
+    q = a[start, None] + t[..., None] * (b - a)[start, None]
+    free = checker._free(q.reshape(-1, arm.n), checker.margin, PRUNE_NONE)
+    assert free.all(), q.reshape(-1, arm.n)[~free][:3]
+    assert start.sum() > count // 4  # many proven pieces, most of them cut short by obstacles
+    assert (lo[start] < 0.25).mean() > 0.5
