@@ -57,6 +57,8 @@ def test_non_finite_numbers_are_refused_naming_the_parameter(
         ({"x": {1: 2}}, r"params\['x'\]"),
         ({"x": {1.5, 2.5}}, r"params\['x'\]"),
         ({"x": object()}, r"params\['x'\]"),
+        ({"x": [10**5000]}, r"params\['x'\]\[0\]"),  # json.dumps raised a bare ValueError
+        ({"x": 2**53}, r"params\['x'\]"),  # a double cannot hold it exactly
     ],
 )
 def test_values_that_are_not_json_are_refused(params: dict[str, Any], where: str) -> None:
@@ -83,7 +85,7 @@ def test_a_cycle_and_odd_arguments_are_refused() -> None:
 _JSON = st.recursive(
     st.none()
     | st.booleans()
-    | st.integers()
+    | st.integers(-(2**53) + 1, 2**53 - 1)
     | st.floats(allow_nan=False, allow_infinity=False)
     | st.text(max_size=8),
     lambda inner: (

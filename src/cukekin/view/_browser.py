@@ -45,6 +45,7 @@ FLAGS = (
     "--mute-audio",
     "--hide-scrollbars",
 )
+_SAFE_INTEGER = 2**53 - 1  # Number.MAX_SAFE_INTEGER
 MAX_BUDGET = 86_400_000.0  # [ms] of virtual time in one advance_virtual_time: a day
 
 
@@ -193,7 +194,7 @@ class Browser:
             session: Whether it goes to the page (else to the browser).
             timeout: How long to wait [s], more than 0.
             **params: Its parameters: JSON values (dicts with str keys, lists,
-                tuples, str, bool, None, int and finite float).
+                tuples, str, bool, None, int within +-(2**53 - 1) and finite float).
 
         Returns:
             The command's result.
@@ -373,7 +374,15 @@ def _check_json(value: object, name: str, depth: int = 0) -> None:
         raise InvalidArgumentError(
             name, "JSON nested at most 64 deep", "a deeper (or cyclic) value"
         )
-    if value is None or isinstance(value, (str, bool, int)):
+    if value is None or isinstance(value, (str, bool)):
+        return
+    if isinstance(value, int):  # JavaScript reads numbers as doubles: exact within 2**53
+        if abs(value) > _SAFE_INTEGER:
+            raise InvalidArgumentError(
+                name,
+                "an integer within +-(2**53 - 1) (JavaScript's safe integers)",
+                describe(value),
+            )
         return
     if isinstance(value, float):
         if not math.isfinite(value):
