@@ -409,7 +409,7 @@ def test_the_pair_bound_leaves_out_joints_that_carry_both_shapes() -> None:
 
 @cache
 def _scene_checker(name: str) -> ck.CollisionChecker:
-    if name == "panda":  # at 1 cm of margin its hand and fingers are never free
+    if name == "panda":  # its base is 1 cm above the table: a margin of 1 cm is never kept
         return panda_checker()
     row = ck.plant_row(plants=5, fruit_per_plant=3, seed=2).scene
     if name == "ur5":
