@@ -109,6 +109,10 @@ class SelfCollisionPairs:
             but not always), each ``(link1, link2)``.
         samples: The random configurations drawn (0 for pairs from elsewhere).
         seed: Their seed.
+
+    Each pair of two different links appears once (in either order), disabled or
+    checked: a repeat, a link paired with itself or a pair both disabled and checked
+    raises :class:`InvalidArgumentError` naming ``disabled`` or ``checked``.
     """
 
     robot: str
