@@ -21,6 +21,7 @@
 #include <string>
 #include <tuple>
 
+#include "bindings/geometry.hpp"
 #include "bindings/interrupt.hpp"
 #include "bindings/modules.hpp"
 #include "bindings/ndarray.hpp"
@@ -159,6 +160,46 @@ void bind(nb::module_& m) {
           "shape takes the next of arm_vertices (V, 3) and arm_triangles (T, 3)), the "
           "scene's shapes in the base frame (its meshes take the next ones after the arm's) "
           "and the self pairs (p, 2).")
+      .def(
+          "__init__",
+          [](Checker* self, const cukekin::pin::Robot& robot,
+             const cukekin::bindings::GeometryHandle& links, In<std::int32_t> tool_kinds,
+             In<double> tool_params, In<double> tool_placements, In<std::int32_t> tool_joints,
+             In<std::int32_t> scene_kinds, In<double> scene_params, In<double> scene_placements,
+             In<double> scene_vertices, In<std::int32_t> scene_triangles,
+             In<std::int32_t> pairs) {
+            require(tool_joints.size() == tool_kinds.size(), "tool_joints: one per tool shape");
+            require(pairs.size() % 2 == 0, "pairs is (p, 2)");
+            require(scene_vertices.size() % 3 == 0 && scene_triangles.size() % 3 == 0,
+                    "scene_vertices is (V, 3), scene_triangles (T, 3)");
+            Shapes tool = shapes(tool_kinds, tool_params, tool_placements, tool_joints.data());
+            Shapes scene = shapes(scene_kinds, scene_params, scene_placements, nullptr);
+            scene.vertices = scene_vertices.data();
+            scene.vertex_count = scene_vertices.size() / 3;
+            scene.triangles = scene_triangles.data();
+            scene.triangle_count = scene_triangles.size() / 3;
+            cukekin::bindings::Interrupt interrupt;
+            bool cancelled = false;
+            {
+              cukekin::bindings::Released release;  // a big cloud takes seconds: Ctrl-C stops it
+              try {
+                new (self) Checker(robot, *links.shapes, tool, scene, pairs.data(),
+                                   pairs.size() / 2, &interrupt);
+              } catch (const cukekin::col::Cancelled&) {
+                cancelled = true;
+              }
+            }
+            if (cancelled) interrupt.raise_if_stopped();
+          },
+          nb::arg("robot"), nb::arg("links"), nb::arg("tool_kinds"), nb::arg("tool_params"),
+          nb::arg("tool_placements"), nb::arg("tool_joints"), nb::arg("scene_kinds"),
+          nb::arg("scene_params"), nb::arg("scene_placements"), nb::arg("scene_vertices"),
+          nb::arg("scene_triangles"), nb::arg("pairs"),
+          "Build from the arm's Robot and the collision geometry it keeps (links: "
+          "Robot.keep_geometry's, shared by the arm's checkers), the end-effector's primitives "
+          "on the robot's joints (tool_...), the scene's shapes in the base frame (a mesh takes "
+          "the next of scene_vertices (V, 3) and scene_triangles (T, 3)) and the self pairs "
+          "(p, 2), which index the links' shapes, then the tool's.")
       .def_prop_ro("nq", &Checker::nq)
       .def_prop_ro("arm_count", &Checker::arm_count)
       .def_prop_ro("scene_count", &Checker::scene_count)

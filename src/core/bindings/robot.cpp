@@ -13,14 +13,19 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/array.h>
+#include <nanobind/stl/optional.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "bindings/geometry.hpp"
 #include "bindings/interrupt.hpp"
 #include "bindings/modules.hpp"
 #include "bindings/ndarray.hpp"
@@ -29,6 +34,8 @@
 #include "pinocchio/config.hpp"
 
 namespace nb = nanobind;
+using cukekin::bindings::GeometryHandle;
+using cukekin::pin::ArmGeometry;
 using cukekin::pin::IKOptions;
 using cukekin::pin::Robot;
 
@@ -50,6 +57,14 @@ nb::object single_frame(const Robot& model, std::size_t frame, nb::handle q, npy
   PyObject* out = cukekin::bindings::single(q.ptr(), static_cast<std::size_t>(model.nq()), 2,
                                             d0, d1, kernel);
   return out == nullptr ? nb::none() : nb::steal(out);
+}
+
+// A new numpy array (rows, cols) holding a copy of values (rows * cols of them).
+template <class T>
+nb::ndarray<nb::numpy, T> array_copy(const std::vector<T>& values, std::size_t cols) {
+  auto* held = new std::vector<T>(values);
+  nb::capsule owner(held, [](void* p) noexcept { delete static_cast<std::vector<T>*>(p); });
+  return nb::ndarray<nb::numpy, T>(held->data(), {held->size() / cols, cols}, owner);
 }
 
 // bind_robot's body, in this file's anonymous namespace: its helpers are found before the
@@ -78,6 +93,30 @@ void bind(nb::module_& m) {
       .def_rw("restarts", &IKOptions::restarts, "Random starts after the first.")
       .def_rw("seed", &IKOptions::seed, "Seed of the random starts.");
 
+  nb::class_<GeometryHandle>(
+      m, "Geometry",
+      "The arm's collision shapes that its Robot keeps (Robot.keep_geometry): read-only, "
+      "shared by every CollisionChecker of the arm. The arrays are new copies.")
+      .def_prop_ro("count", [](const GeometryHandle& g) { return g.shapes->size(); })
+      .def_prop_ro("names", [](const GeometryHandle& g) { return g.shapes->names; })
+      .def_prop_ro("links", [](const GeometryHandle& g) { return g.shapes->links; })
+      .def_prop_ro("kinds", [](const GeometryHandle& g) { return array_copy(g.shapes->kinds, 1); }, nb::rv_policy::move,
+                   "Shape codes (n, 1) (_core.col.SHAPE_...).")
+      .def_prop_ro("params",
+                   [](const GeometryHandle& g) { return array_copy(g.shapes->params, 3); }, nb::rv_policy::move,
+                   "Sizes [m] (n, 3); a mesh's: its vertex and triangle counts, 0.")
+      .def_prop_ro("placements",
+                   [](const GeometryHandle& g) { return array_copy(g.shapes->placements, 12); }, nb::rv_policy::move,
+                   "Shape-to-joint placements (n, 12): the rotation row-major, the translation.")
+      .def_prop_ro("joints", [](const GeometryHandle& g) { return array_copy(g.shapes->joints, 1); }, nb::rv_policy::move,
+                   "Pinocchio joint indices (n, 1).")
+      .def_prop_ro("vertices",
+                   [](const GeometryHandle& g) { return array_copy(g.shapes->vertices, 3); }, nb::rv_policy::move,
+                   "The mesh shapes' vertices [m] (V, 3), in the order of the mesh shapes.")
+      .def_prop_ro("triangles",
+                   [](const GeometryHandle& g) { return array_copy(g.shapes->triangles, 3); }, nb::rv_policy::move,
+                   "Their triangles (T, 3), vertex indices within their mesh.");
+
   nb::class_<Robot>(m, "Robot",
                     "A Pinocchio model held in C++ (read-only, shared by threads): the one "
                     "copy that the kinematics, the numerical IK and the collision Checker share.")
@@ -85,6 +124,38 @@ void bind(nb::module_& m) {
                   "Parse URDF text with pinocchio::urdf::buildModelFromXML (mimic: honour <mimic>).")
       .def_static("from_serialized", &Robot::from_serialized, nb::arg("text"),
                   "Load the text of pinocchio.Model.saveToString() (a model built in Python).")
+      .def(
+          "geometry",
+          [](const Robot& self, const std::string& key) -> std::optional<GeometryHandle> {
+            auto shapes = self.geometry(key);
+            if (!shapes) return std::nullopt;
+            return GeometryHandle{std::move(shapes)};
+          },
+          nb::arg("key"), "The collision geometry kept under key, or None.")
+      .def(
+          "keep_geometry",
+          [](const Robot& self, const std::string& key, std::vector<std::string> names,
+             std::vector<std::string> links, In<std::int32_t> kinds, In<double> params,
+             In<double> placements, In<std::int32_t> joints, In<double> vertices,
+             In<std::int32_t> triangles) {
+            ArmGeometry shapes;
+            shapes.names = std::move(names);
+            shapes.links = std::move(links);
+            shapes.kinds.assign(kinds.data(), kinds.data() + kinds.size());
+            shapes.params.assign(params.data(), params.data() + params.size());
+            shapes.placements.assign(placements.data(), placements.data() + placements.size());
+            shapes.joints.assign(joints.data(), joints.data() + joints.size());
+            shapes.vertices.assign(vertices.data(), vertices.data() + vertices.size());
+            shapes.triangles.assign(triangles.data(), triangles.data() + triangles.size());
+            return GeometryHandle{self.keep_geometry(key, std::move(shapes))};  // ValueError
+          },
+          nb::arg("key"), nb::arg("names"), nb::arg("links"), nb::arg("kinds"),
+          nb::arg("params"), nb::arg("placements"), nb::arg("joints"), nb::arg("vertices"),
+          nb::arg("triangles"),
+          "Keep the arm's collision shapes under key (names, links, kinds, joints (n,), params "
+          "(n, 3), placements (n, 12), vertices (V, 3), triangles (T, 3)) unless some are kept "
+          "there already; returns the Geometry kept (the first wins). ValueError for sizes "
+          "that do not fit or a joint that is not the model's.")
       .def_prop_ro("nq", &Robot::nq)
       .def_prop_ro("nv", &Robot::nv)
       .def("frame_names", &Robot::frame_names)

@@ -211,6 +211,63 @@ Checker::Checker(const pin::Robot& robot, const Shapes& arm, const Shapes& scene
   c.pairs = self_pairs(pairs, pair_count, arm.n);
 }
 
+static_assert(pin::ArmGeometry::kMeshKind == SHAPE_MESH, "one mesh code");
+
+// The arrays the first constructor reads: the arm's shapes (the Robot's links, then the
+// tool's) and, after their meshes' vertices and triangles, the scene's.
+struct Checker::Joined {
+  std::vector<std::int32_t> kinds, joints, triangles;
+  std::vector<double> params, placements, vertices;
+  Shapes arm, scene;
+
+  Joined(const pin::Robot& robot, const pin::ArmGeometry& links, const Shapes& tool,
+         const Shapes& scene_in) {
+    if (links.serial != robot.serial())
+      throw std::invalid_argument("the arm geometry was kept by another robot's model");
+    if (!pin::meshes_take(tool.kinds, tool.params, tool.n, tool.vertex_count, tool.triangle_count))
+      throw std::invalid_argument(
+          "tool: the mesh shapes' vertex and triangle counts are not the arrays' sizes");
+    kinds = links.kinds;
+    kinds.insert(kinds.end(), tool.kinds, tool.kinds + tool.n);
+    joints = links.joints;
+    joints.insert(joints.end(), tool.joints, tool.joints + tool.n);
+    params = links.params;
+    params.insert(params.end(), tool.params, tool.params + 3 * tool.n);
+    placements = links.placements;
+    placements.insert(placements.end(), tool.placements, tool.placements + 12 * tool.n);
+    vertices = links.vertices;
+    vertices.insert(vertices.end(), tool.vertices, tool.vertices + 3 * tool.vertex_count);
+    vertices.insert(vertices.end(), scene_in.vertices, scene_in.vertices + 3 * scene_in.vertex_count);
+    triangles = links.triangles;
+    triangles.insert(triangles.end(), tool.triangles, tool.triangles + 3 * tool.triangle_count);
+    triangles.insert(triangles.end(), scene_in.triangles,
+                     scene_in.triangles + 3 * scene_in.triangle_count);
+    arm.n = kinds.size();
+    arm.kinds = kinds.data();
+    arm.params = params.data();
+    arm.placements = placements.data();
+    arm.joints = joints.data();
+    scene = scene_in;
+    for (Shapes* s : {&arm, &scene}) {  // the scene's meshes take the ones after the arm's
+      s->vertices = vertices.data();
+      s->vertex_count = vertices.size() / 3;
+      s->triangles = triangles.data();
+      s->triangle_count = triangles.size() / 3;
+    }
+  }
+  Joined(const Joined&) = delete;
+  Joined& operator=(const Joined&) = delete;
+};
+
+Checker::Checker(const pin::Robot& robot, const pin::ArmGeometry& links, const Shapes& tool,
+                 const Shapes& scene, const std::int32_t* pairs, std::size_t pair_count,
+                 Cancel* cancel)
+    : Checker(robot, Joined(robot, links, tool, scene), pairs, pair_count, cancel) {}
+
+Checker::Checker(const pin::Robot& robot, const Joined& joined, const std::int32_t* pairs,
+                 std::size_t pair_count, Cancel* cancel)
+    : Checker(robot, joined.arm, joined.scene, pairs, pair_count, cancel) {}
+
 Checker::~Checker() = default;
 Checker::Checker(Checker&&) noexcept = default;
 

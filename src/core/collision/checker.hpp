@@ -68,6 +68,15 @@ class Checker {
   // asked between shapes and while coal's tree is built.
   Checker(const pin::Robot& robot, const Shapes& arm, const Shapes& scene,
           const std::int32_t* pairs, std::size_t pair_count, Cancel* cancel = nullptr);
+  // The arm's shapes from the Robot: `links`, its collision geometry (Robot::keep_geometry,
+  // built once per arm and shared by its checkers), then `tool`'s (the end-effector's, on
+  // the robot's joints; a tool mesh reads the tool Shapes' own vertices and triangles), and
+  // the scene's (its meshes read the scene Shapes' own arrays). pairs index the arm's
+  // shapes in that order. Throws as the constructor above, and std::invalid_argument when
+  // `links` was kept by another model than robot's.
+  Checker(const pin::Robot& robot, const pin::ArmGeometry& links, const Shapes& tool,
+          const Shapes& scene, const std::int32_t* pairs, std::size_t pair_count,
+          Cancel* cancel = nullptr);
   ~Checker();
   Checker(Checker&&) noexcept;
 
@@ -106,6 +115,9 @@ class Checker {
                  std::int32_t* arm, std::int32_t* other, Cancel* cancel = nullptr) const;
 
  private:
+  struct Joined;  // the Robot's shapes, the tool's and the scene's in one set of arrays
+  Checker(const pin::Robot& robot, const Joined& joined, const std::int32_t* pairs,
+          std::size_t pair_count, Cancel* cancel);
   std::unique_ptr<CheckerImpl> impl_;
 };
 

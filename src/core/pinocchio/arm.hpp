@@ -11,7 +11,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/cancel.hpp"
@@ -50,6 +52,33 @@ struct JointRead {
   double scaling = 1.0;
   double offset = 0.0;
 };
+
+// The arm's own collision shapes, owned: what collision/checker.hpp's Shapes points at
+// (kinds and their three parameters, a placement in the joint's frame as 12 values: the
+// rotation row-major, then the translation; the joint; a mesh shape's vertices [m] and
+// triangles, concatenated in the order of the mesh shapes), with each shape's name and link.
+// Built once per arm by the Python layer (cukekin.collision._geometry: the URDF's
+// <collision> elements, read with Pinocchio's parser and our checked mesh reader) and kept
+// by the Robot (Robot::keep_geometry), so that every Checker of the arm takes the same one.
+// Immutable once kept: shared by checkers and threads.
+struct ArmGeometry {
+  std::vector<std::string> names, links;  // n each
+  std::vector<std::int32_t> kinds;        // n (col::ShapeKind)
+  std::vector<double> params;             // n x 3
+  std::vector<double> placements;         // n x 12
+  std::vector<std::int32_t> joints;       // n Pinocchio joint indices
+  std::vector<double> vertices;           // V x 3
+  std::vector<std::int32_t> triangles;    // T x 3
+  std::uint64_t serial = 0;               // the model's (ModelImpl::serial) it was kept by
+  std::size_t size() const { return kinds.size(); }
+  static constexpr std::int32_t kMeshKind = 4;  // col::SHAPE_MESH (checker.cpp asserts it)
+};
+
+// Whether the mesh shapes among n (kinds, params n x 3: a mesh's are its vertex and
+// triangle counts) take exactly `vertices` vertices and `triangles` triangles, each count
+// a whole number >= 0: then a set of shapes reads no vertex of the next one's.
+bool meshes_take(const std::int32_t* kinds, const double* params, std::size_t n,
+                 std::size_t vertices, std::size_t triangles);
 
 class Robot {
  public:
@@ -92,10 +121,27 @@ class Robot {
   // The model and its tables, for the kernels of this library that take a Robot (the
   // collision Checker); model_impl.hpp defines it.
   const ModelImpl& impl() const { return *impl_; }
+  std::uint64_t serial() const;  // unique per model in this process (never 0)
+
+  // The collision geometry kept under `key` (the Python layer's: the mesh folders it was
+  // read with), or nullptr. Thread-safe; every copy of this Robot shares the same store.
+  std::shared_ptr<const ArmGeometry> geometry(const std::string& key) const;
+  // Keeps `shapes` under `key` unless one is kept there already, and returns the one kept
+  // (the first wins: checkers built at once on threads share it). Past kMaxGeometries keys
+  // it is returned but not kept. Throws std::invalid_argument when the arrays' sizes do
+  // not fit together or a joint index is not one of the model's (the values, meshes
+  // included, are the Checker's to check).
+  std::shared_ptr<const ArmGeometry> keep_geometry(const std::string& key, ArmGeometry shapes) const;
+  static constexpr std::size_t kMaxGeometries = 16;
 
  private:
-  explicit Robot(std::shared_ptr<const ModelImpl> impl) : impl_(std::move(impl)) {}
+  struct GeometryStore {
+    std::mutex mutex;
+    std::vector<std::pair<std::string, std::shared_ptr<const ArmGeometry>>> kept;
+  };
+  explicit Robot(std::shared_ptr<const ModelImpl> impl);
   std::shared_ptr<const ModelImpl> impl_;
+  std::shared_ptr<GeometryStore> geometry_;  // shared by copies: the arm's, not the handle's
 };
 
 }  // namespace cukekin::pin

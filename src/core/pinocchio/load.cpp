@@ -1,9 +1,12 @@
 // Loading a Pinocchio model from URDF text or from its serialized form (Boost
 // serialization: a translation unit of its own, as it is the slow one to compile), and
 // what the Python layer reads of its joints once per model.
+#include <cmath>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pinocchio/arm.hpp"
@@ -12,6 +15,59 @@
 #include "pinocchio/serialization.hpp"
 
 namespace cukekin::pin {
+
+Robot::Robot(std::shared_ptr<const ModelImpl> impl)
+    : impl_(std::move(impl)), geometry_(std::make_shared<GeometryStore>()) {}
+
+std::uint64_t Robot::serial() const { return impl_->serial; }
+
+std::shared_ptr<const ArmGeometry> Robot::geometry(const std::string& key) const {
+  const std::lock_guard<std::mutex> lock(geometry_->mutex);
+  for (const auto& [k, shapes] : geometry_->kept)
+    if (k == key) return shapes;
+  return nullptr;
+}
+
+bool meshes_take(const std::int32_t* kinds, const double* params, std::size_t n,
+                 std::size_t vertices, std::size_t triangles) {
+  double v = 0, t = 0;  // exact: whole numbers far below 2^53
+  for (std::size_t g = 0; g < n; ++g) {
+    if (kinds[g] != ArmGeometry::kMeshKind) continue;
+    const double nv = params[3 * g], nt = params[3 * g + 1];
+    if (!(nv >= 0 && nt >= 0 && nv < 2147483648.0 && nt < 2147483648.0) ||
+        nv != std::floor(nv) || nt != std::floor(nt))
+      return false;
+    v += nv;
+    t += nt;
+  }
+  return v == static_cast<double>(vertices) && t == static_cast<double>(triangles);
+}
+
+std::shared_ptr<const ArmGeometry> Robot::keep_geometry(const std::string& key,
+                                                        ArmGeometry shapes) const {
+  const std::size_t n = shapes.size();
+  if (shapes.names.size() != n || shapes.links.size() != n || shapes.params.size() != 3 * n ||
+      shapes.placements.size() != 12 * n || shapes.joints.size() != n ||
+      shapes.vertices.size() % 3 != 0 || shapes.triangles.size() % 3 != 0)
+    throw std::invalid_argument(
+        "geometry: names, links, kinds, joints (n,), params (n, 3), placements (n, 12), "
+        "vertices (V, 3), triangles (T, 3)");
+  if (!meshes_take(shapes.kinds.data(), shapes.params.data(), n, shapes.vertices.size() / 3,
+                   shapes.triangles.size() / 3))
+    throw std::invalid_argument(
+        "geometry: the mesh shapes' vertex and triangle counts are not the arrays' sizes");
+  const auto njoints = impl_->model.joints.size();
+  for (const std::int32_t joint : shapes.joints)
+    if (joint < 0 || static_cast<std::size_t>(joint) >= njoints)
+      throw std::invalid_argument("geometry: a joint index out of range");
+  shapes.serial = impl_->serial;
+  auto made = std::make_shared<const ArmGeometry>(std::move(shapes));
+  const std::lock_guard<std::mutex> lock(geometry_->mutex);
+  for (const auto& [k, kept] : geometry_->kept)
+    if (k == key) return kept;
+  if (geometry_->kept.size() < kMaxGeometries) geometry_->kept.emplace_back(key, made);
+  return made;
+}
 
 // URDF <mimic> joints are honoured with mimic = true: a mimic joint follows its primary and
 // takes no configuration entry of its own, as yourdfpy and ROS read it. Pinocchio's own

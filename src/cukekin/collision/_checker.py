@@ -26,7 +26,15 @@ from .._validate import as_float, describe, frozen
 from ..model import Arm
 from ._bound import JointReads, motion_weights, pair_weights
 from ._core import SceneArrays, core_checker
-from ._geometry import ArmShape, EndEffector, arm_shapes, default_end_effector, self_pairs
+from ._geometry import (
+    ArmShape,
+    EndEffector,
+    default_end_effector,
+    link_geometry,
+    link_shapes,
+    self_pairs,
+    tool_shapes,
+)
 from ._meshes import package_directories
 from ._path import check_samples
 from ._report import CollisionReport
@@ -142,14 +150,18 @@ class CollisionChecker:
         self._package_dirs = package_directories(package_dirs)
         self._srdf = srdf
         disabled = frozenset() if srdf is None else disabled_pairs(srdf)
-        self._shapes = arm_shapes(arm, end_effector, self._package_dirs)
+        # The links' shapes are built once per arm and kept by its Robot (shared by its
+        # checkers); the end-effector's are this checker's.
+        links = link_geometry(arm, self._package_dirs)
+        tool = tool_shapes(arm, end_effector)
+        self._shapes = (*link_shapes(links), *tool)
         self._pairs = self_pairs(arm.model, self._shapes, disabled)
         pairs = np.array(self._pairs, dtype=np.int64).reshape(-1, 2)
         self._pair_columns = (pairs[:, 0].copy(), pairs[:, 1].copy())
         self._rows = SceneArrays(self._obstacles)
         robot = arm.core  # the arm's compiled Robot, shared with its kinematics and IK
         self._reads: JointReads = robot.joint_reads()
-        self._core = core_checker(robot, self._shapes, self._rows, self._pairs)
+        self._core = core_checker(robot, links, tool, self._rows, self._pairs)
         # One plain configuration goes straight to the core (free_one) unless joint values
         # need checks of their own (unit-circle pairs).
         self._free1 = None if arm._units else self._core.free_one

@@ -9,7 +9,7 @@ import numpy as np
 from .._core.col import Checker as CoreChecker
 from .._typing import FloatArray
 from . import _obstacles as records
-from ._geometry import KIND_CODES, ArmShape
+from ._geometry import KIND_CODES, ArmShape, rows12
 from ._obstacles import Obstacle
 
 __all__ = ["SceneArrays", "axis_frame", "core_checker", "scene_arrays"]
@@ -104,41 +104,36 @@ def scene_arrays(obstacles: tuple[Obstacle, ...]) -> SceneArrays:
     return SceneArrays(obstacles)
 
 
-def _rows12(transforms: FloatArray) -> FloatArray:
-    """(E, 4, 4) -> (E, 12): the rotation row-major, then the translation."""
-    flat = np.empty((transforms.shape[0], 12))
-    flat[:, :9] = transforms[:, :3, :3].reshape(-1, 9)
-    flat[:, 9:] = transforms[:, :3, 3]
-    return np.ascontiguousarray(flat)
-
-
 def core_checker(
-    robot: Any, shapes: tuple[ArmShape, ...], scene: SceneArrays, pairs: list[tuple[int, int]]
+    robot: Any,
+    links: Any,
+    tool: list[ArmShape],
+    scene: SceneArrays,
+    pairs: list[tuple[int, int]],
 ) -> Any:
     """A ``_core.col.Checker`` of the arm's shapes, the scene's and the self pairs.
 
-    ``robot`` is the arm's ``_core.robot.Robot``: the Checker copies its model in C++
-    (nothing crosses as text) and takes the arm's ``q``, mimic joints expanded there.
+    ``robot`` is the arm's ``_core.robot.Robot`` and ``links`` the collision geometry it
+    keeps (:func:`._geometry.link_geometry`): the Checker takes the arm's model and its
+    links' shapes there, in C++ (nothing crosses as text or as arrays again), and the arm's
+    ``q``, mimic joints expanded there. ``tool``: the end-effector's primitives, after the
+    links' (the self pairs index both in that order).
     """
-    arm_kinds = np.array([KIND_CODES[s.kind] for s in shapes], dtype=np.int32)
-    arm_params = np.array([s.params for s in shapes], dtype=np.float64).reshape(-1, 3)
-    arm_frames = np.array([s.transform_shape_to_joint for s in shapes]).reshape(-1, 4, 4)
-    arm_joints = np.array([s.joint for s in shapes], dtype=np.int32)
-    pair_array = np.array(pairs, dtype=np.int32).reshape(-1, 2)
-    meshes = [s for s in shapes if s.vertices is not None and s.triangles is not None]
-    # The scene's meshes take the vertices and triangles after the arm's.
-    vertices = np.concatenate([*(s.vertices for s in meshes), scene.vertices])
-    triangles = np.concatenate([*(s.triangles for s in meshes), scene.triangles])
+    tool_kinds = np.array([KIND_CODES[s.kind] for s in tool], dtype=np.int32)
+    tool_params = np.array([s.params for s in tool], dtype=np.float64).reshape(-1, 3)
+    tool_frames = np.array([s.transform_shape_to_joint for s in tool]).reshape(-1, 4, 4)
+    tool_joints = np.array([s.joint for s in tool], dtype=np.int32)
     return CoreChecker(
         robot,
-        arm_kinds,
-        np.ascontiguousarray(arm_params),
-        _rows12(arm_frames),
-        arm_joints,
-        np.ascontiguousarray(vertices, dtype=np.float64),
-        np.ascontiguousarray(triangles, dtype=np.int32),
+        links,
+        tool_kinds,
+        np.ascontiguousarray(tool_params),
+        rows12(tool_frames),
+        tool_joints,
         np.ascontiguousarray(scene.kinds),
         np.ascontiguousarray(scene.params, dtype=np.float64),
-        _rows12(scene.placements),
-        pair_array,
+        rows12(scene.placements),
+        np.ascontiguousarray(scene.vertices, dtype=np.float64),
+        np.ascontiguousarray(scene.triangles, dtype=np.int32),
+        np.array(pairs, dtype=np.int32).reshape(-1, 2),
     )

@@ -41,7 +41,11 @@ __all__ = [
     "ShapeKindName",
     "arm_shapes",
     "default_end_effector",
+    "link_geometry",
+    "link_shapes",
+    "rows12",
     "self_pairs",
+    "tool_shapes",
 ]
 
 ShapeKindName = Literal["sphere", "box", "capsule", "cylinder"]
@@ -410,6 +414,133 @@ def _chain_shapes(model: Any) -> list[ArmShape]:
     return shapes
 
 
+def rows12(transforms: FloatArray) -> FloatArray:
+    """``(E, 4, 4) -> (E, 12)``: the rotation row-major, then the translation (the core's rows)."""
+    flat = np.empty((transforms.shape[0], 12))
+    flat[:, :9] = transforms[:, :3, :3].reshape(-1, 9)
+    flat[:, 9:] = transforms[:, :3, 3]
+    return np.ascontiguousarray(flat)
+
+
+def _transforms(rows: FloatArray) -> FloatArray:
+    """``(E, 12) -> (E, 4, 4)``: :func:`rows12` undone."""
+    out = np.broadcast_to(np.eye(4), (rows.shape[0], 4, 4)).copy()
+    out[:, :3, :3] = rows[:, :9].reshape(-1, 3, 3)
+    out[:, :3, 3] = rows[:, 9:]
+    return out
+
+
+def _geometry_key(folders: list[Path]) -> str:
+    """The mesh folders as the key the Robot keeps the geometry under (any path, any bytes)."""
+    return repr([os.fspath(folder) for folder in folders])
+
+
+def link_geometry(arm: Arm, folders: list[Path]) -> Any:
+    """The arm's own shapes (its links', not the end-effector's) as its Robot keeps them.
+
+    Built on the first call for an arm and mesh folders (its URDF's
+    ``<collision>`` elements, meshes read from ``folders``; a bare model's
+    capsules) and kept by the arm's compiled Robot (:attr:`Arm.core`): every
+    later checker of the arm with the same folders takes the same shapes in
+    C++, with no URDF parsed and no mesh file read again (a mesh file changed
+    since is not read again either: a new Arm reads it).
+
+    Args:
+        arm: The arm.
+        folders: Where ``package://`` and relative mesh names are found
+            (:func:`._meshes.package_directories`'s list).
+
+    Returns:
+        The ``cukekin._core.robot.Geometry`` kept.
+
+    Raises:
+        CukekinError: a mesh file that is missing, empty, too large or not a
+            mesh, or a geometry Pinocchio cannot load.
+    """
+    robot = arm.core
+    key = _geometry_key(folders)
+    kept = robot.geometry(key)
+    if kept is not None:
+        return kept
+    try:
+        urdf: str | None = arm.urdf
+    except CukekinError:
+        urdf = None
+    shapes = _urdf_shapes(arm, folders) if urdf is not None else _chain_shapes(arm.model)
+    meshes = [s for s in shapes if s.vertices is not None and s.triangles is not None]
+    placements = np.array([s.transform_shape_to_joint for s in shapes]).reshape(-1, 4, 4)
+    vertices = [s.vertices for s in meshes if s.vertices is not None]
+    triangles = [s.triangles for s in meshes if s.triangles is not None]
+    return robot.keep_geometry(
+        key,
+        [s.name for s in shapes],
+        [s.link for s in shapes],
+        np.array([KIND_CODES[s.kind] for s in shapes], dtype=np.int32),
+        np.array([s.params for s in shapes], dtype=np.float64).reshape(-1, 3),
+        rows12(placements),
+        np.array([s.joint for s in shapes], dtype=np.int32),
+        np.ascontiguousarray(np.concatenate([*vertices, np.zeros((0, 3))]), dtype=np.float64),
+        np.ascontiguousarray(np.concatenate([*triangles, np.zeros((0, 3), np.int64)]), np.int32),
+    )
+
+
+_KIND_NAMES: dict[int, ArmShapeKindName] = {
+    int(SHAPE_SPHERE): "sphere",
+    int(SHAPE_BOX): "box",
+    int(SHAPE_CAPSULE): "capsule",
+    int(SHAPE_CYLINDER): "cylinder",
+    int(SHAPE_MESH): "mesh",
+}
+
+
+def link_shapes(geometry: Any) -> list[ArmShape]:
+    """The :class:`ArmShape` records of a kept geometry (:func:`link_geometry`), in its order."""
+    kinds, params = geometry.kinds.reshape(-1), geometry.params
+    placements = _transforms(geometry.placements)
+    joints = geometry.joints.reshape(-1)
+    vertices, triangles = geometry.vertices, geometry.triangles
+    shapes = []
+    vertex = triangle = 0
+    for k, (name, link) in enumerate(zip(geometry.names, geometry.links, strict=True)):
+        kind = _KIND_NAMES[int(kinds[k])]
+        size = (float(params[k, 0]), float(params[k, 1]), float(params[k, 2]))
+        mesh_vertices = mesh_triangles = None
+        if kind == "mesh":
+            nv, nt = int(size[0]), int(size[1])
+            mesh_vertices = frozen(vertices[vertex : vertex + nv].copy())
+            mesh_triangles = frozen(triangles[triangle : triangle + nt].astype(np.int64))
+            vertex, triangle = vertex + nv, triangle + nt
+        shapes.append(
+            ArmShape(
+                name,
+                kind,
+                size,
+                int(joints[k]),
+                frozen(placements[k]),
+                link=link,
+                vertices=mesh_vertices,
+                triangles=mesh_triangles,
+            )
+        )
+    return shapes
+
+
+def tool_shapes(arm: Arm, end_effector: EndEffector) -> list[ArmShape]:
+    """The end-effector's shapes on the tool frame's joint, named ``end_effector/<name>``."""
+    frame = arm.model.frames[arm.tool_frame_id]
+    tool_to_joint = np.asarray(frame.placement.homogeneous, dtype=np.float64)
+    return [
+        ArmShape(
+            f"end_effector/{shape.name}",
+            shape.kind,
+            shape.params,  # type: ignore[arg-type]
+            int(frame.parentJoint),
+            frozen(tool_to_joint @ np.asarray(shape.transform_shape_to_tool)),
+        )
+        for shape in end_effector.shapes
+    ]
+
+
 def arm_shapes(
     arm: Arm,
     end_effector: EndEffector,
@@ -433,25 +564,7 @@ def arm_shapes(
         InvalidArgumentError: ``package_dirs`` is not a sequence of folders.
     """
     folders = package_directories(package_dirs)
-    try:
-        urdf: str | None = arm.urdf
-    except CukekinError:
-        urdf = None
-    shapes = _urdf_shapes(arm, folders) if urdf is not None else _chain_shapes(arm.model)
-    frame = arm.model.frames[arm.tool_frame_id]
-    tool_to_joint = np.asarray(frame.placement.homogeneous, dtype=np.float64)
-    for shape in end_effector.shapes:
-        placement = tool_to_joint @ np.asarray(shape.transform_shape_to_tool)
-        shapes.append(
-            ArmShape(
-                f"end_effector/{shape.name}",
-                shape.kind,
-                shape.params,  # type: ignore[arg-type]
-                int(frame.parentJoint),
-                frozen(placement),
-            )
-        )
-    return tuple(shapes)
+    return (*link_shapes(link_geometry(arm, folders)), *tool_shapes(arm, end_effector))
 
 
 def self_pairs(
