@@ -59,11 +59,12 @@ nb::object single_frame(const Robot& model, std::size_t frame, nb::handle q, npy
   return out == nullptr ? nb::none() : nb::steal(out);
 }
 
-// A new numpy array (rows, cols) holding a copy of values (rows * cols of them).
+// A new numpy array holding a copy of values: (rows, cols), or (rows,) for cols == 0.
 template <class T>
 nb::ndarray<nb::numpy, T> array_copy(const std::vector<T>& values, std::size_t cols) {
   auto* held = new std::vector<T>(values);
   nb::capsule owner(held, [](void* p) noexcept { delete static_cast<std::vector<T>*>(p); });
+  if (cols == 0) return nb::ndarray<nb::numpy, T>(held->data(), {held->size()}, owner);
   return nb::ndarray<nb::numpy, T>(held->data(), {held->size() / cols, cols}, owner);
 }
 
@@ -100,16 +101,16 @@ void bind(nb::module_& m) {
       .def_prop_ro("count", [](const GeometryHandle& g) { return g.shapes->size(); })
       .def_prop_ro("names", [](const GeometryHandle& g) { return g.shapes->names; })
       .def_prop_ro("links", [](const GeometryHandle& g) { return g.shapes->links; })
-      .def_prop_ro("kinds", [](const GeometryHandle& g) { return array_copy(g.shapes->kinds, 1); }, nb::rv_policy::move,
-                   "Shape codes (n, 1) (_core.col.SHAPE_...).")
+      .def_prop_ro("kinds", [](const GeometryHandle& g) { return array_copy(g.shapes->kinds, 0); }, nb::rv_policy::move,
+                   "Shape codes (n,) (_core.col.SHAPE_...).")
       .def_prop_ro("params",
                    [](const GeometryHandle& g) { return array_copy(g.shapes->params, 3); }, nb::rv_policy::move,
                    "Sizes [m] (n, 3); a mesh's: its vertex and triangle counts, 0.")
       .def_prop_ro("placements",
                    [](const GeometryHandle& g) { return array_copy(g.shapes->placements, 12); }, nb::rv_policy::move,
                    "Shape-to-joint placements (n, 12): the rotation row-major, the translation.")
-      .def_prop_ro("joints", [](const GeometryHandle& g) { return array_copy(g.shapes->joints, 1); }, nb::rv_policy::move,
-                   "Pinocchio joint indices (n, 1).")
+      .def_prop_ro("joints", [](const GeometryHandle& g) { return array_copy(g.shapes->joints, 0); }, nb::rv_policy::move,
+                   "Pinocchio joint indices (n,).")
       .def_prop_ro("vertices",
                    [](const GeometryHandle& g) { return array_copy(g.shapes->vertices, 3); }, nb::rv_policy::move,
                    "The mesh shapes' vertices [m] (V, 3), in the order of the mesh shapes.")

@@ -2,7 +2,7 @@
 Batched collision checks of an arm against a scene and itself (coal's C++ library).
 """
 
-from typing import Annotated
+from typing import Annotated, overload
 
 import numpy
 from numpy.typing import NDArray
@@ -38,9 +38,16 @@ def load_mesh_file(path: bytes, sx: float, sy: float, sz: float, max_bytes: int,
 class Checker:
     """An arm's shapes and a scene's, held in C++ (read-only)."""
 
+    @overload
     def __init__(self, robot: cukekin._core.robot.Robot, arm_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], arm_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_joints: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], arm_vertices: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], arm_triangles: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], scene_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], pairs: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)]) -> None:
         """
         Build from the arm's Robot (q is the robot's; its mimic joints are expanded here), the arm's shapes on its joints (a mesh shape takes the next of arm_vertices (V, 3) and arm_triangles (T, 3)), the scene's shapes in the base frame (its meshes take the next ones after the arm's) and the self pairs (p, 2).
+        """
+
+    @overload
+    def __init__(self, robot: cukekin._core.robot.Robot, links: cukekin._core.robot.Geometry, tool_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], tool_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], tool_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], tool_joints: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], scene_params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], scene_placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], scene_vertices: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], scene_triangles: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], pairs: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)]) -> None:
+        """
+        Build from the arm's Robot and the collision geometry it keeps (links: Robot.keep_geometry's, shared by the arm's checkers), the end-effector's primitives on the robot's joints (tool_...), the scene's shapes in the base frame (a mesh takes the next of scene_vertices (V, 3) and scene_triangles (T, 3)) and the self pairs (p, 2), which index the links' shapes, then the tool's.
         """
 
     @property

@@ -66,6 +66,46 @@ class IKOptions:
     @seed.setter
     def seed(self, arg: int, /) -> None: ...
 
+class Geometry:
+    """
+    The arm's collision shapes that its Robot keeps (Robot.keep_geometry): read-only, shared by every CollisionChecker of the arm. The arrays are new copies.
+    """
+
+    @property
+    def count(self) -> int: ...
+
+    @property
+    def names(self) -> list[str]: ...
+
+    @property
+    def links(self) -> list[str]: ...
+
+    @property
+    def kinds(self) -> NDArray[numpy.int32]:
+        """Shape codes (n,) (_core.col.SHAPE_...)."""
+
+    @property
+    def params(self) -> NDArray[numpy.float64]:
+        """Sizes [m] (n, 3); a mesh's: its vertex and triangle counts, 0."""
+
+    @property
+    def placements(self) -> NDArray[numpy.float64]:
+        """
+        Shape-to-joint placements (n, 12): the rotation row-major, the translation.
+        """
+
+    @property
+    def joints(self) -> NDArray[numpy.int32]:
+        """Pinocchio joint indices (n,)."""
+
+    @property
+    def vertices(self) -> NDArray[numpy.float64]:
+        """The mesh shapes' vertices [m] (V, 3), in the order of the mesh shapes."""
+
+    @property
+    def triangles(self) -> NDArray[numpy.int32]:
+        """Their triangles (T, 3), vertex indices within their mesh."""
+
 class Robot:
     """
     A Pinocchio model held in C++ (read-only, shared by threads): the one copy that the kinematics, the numerical IK and the collision Checker share.
@@ -81,6 +121,14 @@ class Robot:
     def from_serialized(text: str) -> Robot:
         """
         Load the text of pinocchio.Model.saveToString() (a model built in Python).
+        """
+
+    def geometry(self, key: str) -> Geometry | None:
+        """The collision geometry kept under key, or None."""
+
+    def keep_geometry(self, key: str, names: Sequence[str], links: Sequence[str], kinds: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], params: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], placements: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], joints: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], vertices: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], triangles: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)]) -> Geometry:
+        """
+        Keep the arm's collision shapes under key (names, links, kinds, joints (n,), params (n, 3), placements (n, 12), vertices (V, 3), triangles (T, 3)) unless some are kept there already; returns the Geometry kept (the first wins). ValueError for sizes that do not fit or a joint that is not the model's.
         """
 
     @property

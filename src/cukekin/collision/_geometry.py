@@ -495,9 +495,9 @@ _KIND_NAMES: dict[int, ArmShapeKindName] = {
 
 def link_shapes(geometry: Any) -> list[ArmShape]:
     """The :class:`ArmShape` records of a kept geometry (:func:`link_geometry`), in its order."""
-    kinds, params = geometry.kinds.reshape(-1), geometry.params
+    kinds, params = geometry.kinds, geometry.params
     placements = _transforms(geometry.placements)
-    joints = geometry.joints.reshape(-1)
+    joints = geometry.joints
     vertices, triangles = geometry.vertices, geometry.triangles
     shapes = []
     vertex = triangle = 0
