@@ -164,7 +164,7 @@ class CollisionChecker:
         self._core = core_checker(robot, links, tool, self._rows, self._pairs)
         # One plain configuration goes straight to the core (free_one) unless joint values
         # need checks of their own (unit-circle pairs).
-        self._free1 = None if arm._units else self._core.free_one
+        self._free1 = None if arm.unit_spans else self._core.free_one
         self._weights: FloatArray | None = None
         self._pair_bounds: FloatArray | None = None
         self._plan_arrays: Any = None  # plan_path's arrays (see _planner._arrays)

@@ -108,8 +108,8 @@ def plan_path(
     if not isinstance(checker, CollisionChecker):
         raise InvalidArgumentError("checker", "a CollisionChecker", describe(checker))
     arm = checker.arm
-    if arm._units:  # (cos, sin) or quaternion coordinates: samples and lines leave the circle
-        _, _, joint = arm._units[0]
+    if arm.unit_spans:  # (cos, sin) or quaternion coordinates: samples and lines leave the circle
+        _, _, joint = arm.unit_spans[0]
         raise InvalidArgumentError(
             "checker",
             "an arm of revolute and prismatic joints (plan_path samples and interpolates q "

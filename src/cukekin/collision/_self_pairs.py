@@ -300,7 +300,7 @@ def self_collision_pairs(
     fraction = as_float(always_fraction, "always_fraction", unit="")
     if not 0.0 < fraction <= 1.0:
         raise InvalidArgumentError("always_fraction", "a share in (0, 1]", describe(fraction))
-    if getattr(arm, "_urdf", None) is None:
+    if not arm.has_urdf:
         raise InvalidArgumentError(
             "arm",
             "an arm with a URDF (an SRDF names links; a bare model's capsules have none)",

@@ -38,7 +38,7 @@ from ._pinocchio import (
     read_urdf,
 )
 from ._summary import summary
-from ._unit_joints import check_unit_spans, unit_spans, unit_tolerance
+from ._unit_joints import UnitSpan, check_unit_spans, unit_spans, unit_tolerance
 from ._urdf import TOOL_FRAME, to_urdf
 from ._urdf_check import check_urdf
 from ._velocity import joint_velocity as _joint_velocity
@@ -305,6 +305,22 @@ class Arm:
         end-effector geometry of its own.
         """
         return self._paper_gripper
+
+    @property
+    def unit_spans(self) -> tuple[UnitSpan, ...]:
+        """The slices of ``q`` that must be unit vectors, ``(start, stop, joint)`` each.
+
+        A continuous joint's ``(cos, sin)``, a spherical joint's or a free
+        flyer's quaternion (:meth:`check_q` refuses a ``q`` whose slice is off
+        the unit norm); empty for an arm of revolute and prismatic joints, the
+        only kind whose ``q`` may be sampled and interpolated linearly.
+        """
+        return self._units
+
+    @property
+    def has_urdf(self) -> bool:
+        """Whether the arm has URDF text (:attr:`urdf`): False for :meth:`from_model`'s."""
+        return self._urdf is not None
 
     @property
     def core(self) -> Any:

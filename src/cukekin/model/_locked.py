@@ -315,7 +315,7 @@ class LockedArm(Arm):
         if not isinstance(arm, Arm):
             raise InvalidArgumentError("arm", "an Arm", describe(arm))
         values = _check_values(arm, joints)
-        urdf = getattr(arm, "_urdf", None)
+        urdf = arm.urdf if arm.has_urdf else None
         if urdf is not None:
             followed = held_values(urdf, values)
             _check_followers(arm, values, followed)
