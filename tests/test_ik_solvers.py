@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 
 import cukekin as ck
 from cukekin._core import robot as _pin_core
-from cukekin.ik._solution import point_solver
+from cukekin.model._ik_solution import point_solver
 from tests.robots import UR5_URDF, robot_file
 
 POINT = [0.7, 0.2, 0.67]

@@ -215,17 +215,72 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
     return found
 
 
+# Imports inside a function that close a circle on purpose: a base class naming what is
+# built on it, with no registry between them (a registry once dodged each). Arm.locked
+# returns a LockedArm, a subclass of Arm; Arm.ik_solver the NumericIK that solves for an Arm.
+# Sound because the import runs at call time, when both modules are loaded, while at import
+# time the edges point one way (the subclass and the solver import _arm); every other import
+# of the pair's modules, and any other circle, deferred or not, still fails.
+SANCTIONED_DEFERRED = {
+    ("cukekin.model._arm", "cukekin.model._locked"),
+    ("cukekin.model._arm", "cukekin.model._numeric_ik"),
+}
+
+
+def _placed_imports(path: Path) -> tuple[set[str], set[str]]:
+    """The same-package modules a file imports at module level, and inside functions."""
+    tree = ast.parse(path.read_text())
+    deferred_nodes = {
+        id(node)
+        for function in ast.walk(tree)
+        if isinstance(function, (ast.FunctionDef, ast.AsyncFunctionDef))
+        for node in ast.walk(function)
+        if isinstance(node, (ast.Import, ast.ImportFrom))
+    }
+    module = _module_name(path)
+    base = module.split(".")[:-1] if path.name != "__init__.py" else module.split(".")
+    top: set[str] = set()
+    deferred: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.level:
+            anchor = base[: len(base) - node.level + 1]
+            target = ".".join(anchor + ([node.module] if node.module else []))
+            (deferred if id(node) in deferred_nodes else top).add(target)
+    return top, deferred
+
+
+def _without_sanctioned(graph: dict[str, set[str]]) -> dict[str, set[str]]:
+    return {
+        m: {t for t in targets if (m, t) not in SANCTIONED_DEFERRED} for m, targets in graph.items()
+    }
+
+
 # Every subpackage, imports inside functions and under TYPE_CHECKING included.
 @pytest.mark.parametrize("package", [p for p in LAYERS if p])
 def test_no_import_circles_inside_a_subpackage(package: str) -> None:
-    assert _cycles(_import_graph(package)) == []
+    assert _cycles(_without_sanctioned(_import_graph(package))) == []
+
+
+@pytest.mark.parametrize("edge", sorted(SANCTIONED_DEFERRED), ids=str)
+def test_a_sanctioned_edge_is_only_ever_a_deferred_import(edge: tuple[str, str]) -> None:
+    importer, target = edge
+    path = SRC / Path(*importer.split(".")[1:]).with_suffix(".py")
+    top, deferred = _placed_imports(path)
+    assert target in deferred and target not in top
+    # and it does close a circle (else it needs no sanction: drop it from the list)
+    assert importer in _import_graph(_package_of(target))[target]
+
+
+def test_the_circle_rule_still_catches_a_deferred_circle() -> None:
+    inject = {"cukekin.model._dh": "\ndef f():\n    from ._urdf import to_urdf\n"}
+    assert _cycles(_without_sanctioned(_import_graph("model", inject)))
 
 
 def test_the_circle_rule_catches_a_circle() -> None:
     # _dh.py is imported by _urdf.py: an import back from _dh closes a circle.
     graph = _import_graph("model", {"cukekin.model._dh": "\nfrom ._urdf import to_urdf\n"})
     assert ["cukekin.model._dh", "cukekin.model._urdf"] in _cycles(graph)
-    assert _cycles(_import_graph("model")) == []
+    assert _cycles(_without_sanctioned(_import_graph("model"))) == []
 
 
 def test_every_file_the_source_cites_exists() -> None:

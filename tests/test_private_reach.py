@@ -86,7 +86,9 @@ def _violations(path: Path, text: str | None = None) -> list[str]:
     for line, source, name in _reaches(tree):
         if name in DEFINED[own]:
             continue
-        owners = sorted(p or "cukekin" for p, names in DEFINED.items() if p != own and name in names)
+        owners = sorted(
+            p or "cukekin" for p, names in DEFINED.items() if p != own and name in names
+        )
         if owners:
             bad.append(f"{path.relative_to(SRC)}:{line}: {source} (private to {', '.join(owners)})")
     return bad

@@ -14,8 +14,8 @@ import pinocchio as pin
 import pytest
 
 import cukekin as ck
-from cukekin.ik._batched_numeric import MAX_IK_JOINTS, MAX_IK_TOLERANCE
 from cukekin.model._dh_json import dh_table_to_dict
+from cukekin.model._numeric_ik import MAX_IK_JOINTS, MAX_IK_TOLERANCE
 from tests.robots import UR5_URDF, robot_file, ur5_model
 
 

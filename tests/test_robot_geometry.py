@@ -45,7 +45,9 @@ def _cube_stl(path: Path) -> None:
 _MESH_ARM = textwrap.dedent(
     """\
     <robot name="cube_arm">
-      <link name="base"><collision><geometry><box size="0.2 0.2 0.05"/></geometry></collision></link>
+      <link name="base">
+        <collision><geometry><box size="0.2 0.2 0.05"/></geometry></collision>
+      </link>
       <link name="arm">
         <collision><origin xyz="0 0 0.5"/>
           <geometry><mesh filename="package://cubes/cube.stl"/></geometry></collision>
@@ -111,7 +113,13 @@ def test_the_kept_shapes_are_the_built_ones(mesh_arm: tuple[ck.Arm, Path]) -> No
     kept = _geometry.link_shapes(_geometry.link_geometry(arm, folders))
     assert [s.kind for s in kept] == ["box", "mesh", "sphere"]
     for a, b in zip(built, kept, strict=True):
-        assert (a.name, a.kind, a.params, a.joint, a.link) == (b.name, b.kind, b.params, b.joint, b.link)
+        assert (a.name, a.kind, a.params, a.joint, a.link) == (
+            b.name,
+            b.kind,
+            b.params,
+            b.joint,
+            b.link,
+        )
         np.testing.assert_array_equal(a.transform_shape_to_joint, b.transform_shape_to_joint)
         if a.vertices is None:
             assert b.vertices is None and b.triangles is None

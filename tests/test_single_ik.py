@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 import cukekin as ck
 from cukekin import _core
-from cukekin.ik._solution import CucumberIKSolution, IKSolution
+from cukekin.model._ik_solution import CucumberIKSolution, IKSolution
 
 TARGETS = [
     [0.7, 0.2, 0.67],  # the paper's, OK
@@ -154,7 +154,7 @@ def test_the_kernel_returns_plain_numbers_of_the_batch_row(arm: ck.CucumberArm) 
 def test_every_construction_goes_through_the_one_constructor(
     arm: ck.CucumberArm, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from cukekin.ik import _solution
+    from cukekin.model import _ik_solution as _solution
 
     seen: list[int] = []
     fill = _solution._fill

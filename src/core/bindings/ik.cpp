@@ -83,7 +83,7 @@ One solve_one(const ik::Solver& s, ik::Mode mode, double x, double y, double z, 
 }
 
 // One target's row as Python numbers: (status, (x, y, z), (q0, q1, q2, q3)), the values
-// solved and the batch's row bits; cukekin.ik._solution builds the IKSolution of it.
+// solved and the batch's row bits; cukekin.model._ik_solution builds the IKSolution of it.
 nb::object point_row(const double* p, const One& one) {
   PyObject* code = PyLong_FromLong(std::get<4>(one));
   PyObject* target = PyTuple_New(3);

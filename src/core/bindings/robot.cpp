@@ -82,7 +82,7 @@ void bind(nb::module_& m) {
   m.attr("IK_RESTARTS") = defaults.restarts;
 
   // The numerical IK's options, bound as they are (ruckig's InputParameter): the Python
-  // IKOptions (cukekin.ik._options) validates the values and fills one of these once per
+  // IKOptions (cukekin.model._ik_options) validates the values and fills one of these once per
   // solver; its defaults are this struct's. pose, the equality rows and cancel are the
   // call's (Robot.ik sets them on its own copy).
   nb::class_<IKOptions>(m, "IKOptions", "The numerical IK's options (src/core/pinocchio/arm.hpp).")

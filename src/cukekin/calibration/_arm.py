@@ -20,9 +20,9 @@ from .._errors import InvalidArgumentError
 from .._typing import FloatArray
 from .._validate import describe
 from ..cucumber._arm import CucumberArm
-from ..ik._solution import CucumberIKSolution
 from ..model._arm import Arm
 from ..model._dh import DHTable
+from ..model._ik_solution import CucumberIKSolution
 from ..model._kinematics import Kinematics, batch_q
 from ._compensate import refine
 from ._model import Parameters

@@ -20,7 +20,7 @@ import numpy as np
 
 from .._typing import FloatArray, Int8Array
 from ..cucumber._arm import CucumberArm
-from ..ik._solution import IKStatus
+from ..model._ik_solution import IKStatus
 from ._model import Parameters, deflected_torque, jacobian, positions
 
 __all__ = ["TOLERANCE", "refine", "solve"]

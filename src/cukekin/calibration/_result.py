@@ -15,9 +15,9 @@ from .._errors import InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_float_array, as_int, as_transform, describe, frozen_copy
 from ..cucumber._arm import CucumberArm
-from ..ik._solution import CucumberIKSolution
 from ..model._arm import Arm
 from ..model._dh import DHTable
+from ..model._ik_solution import CucumberIKSolution
 from ._arm import CalibratedCucumberArm
 from ._json import load_calibration, save_calibration
 from ._model import Parameters, deflected_torque, positions

@@ -15,9 +15,9 @@ from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_length, as_vector, describe, frozen
 from ..ik._closed_form import ClosedFormIK
 from ..ik._numeric import NumericIKResult, numeric_ik_on_arm
-from ..ik._solution import CucumberIKSolution
 from ..model._arm import Arm
 from ..model._dh import DHLink, DHTable
+from ..model._ik_solution import CucumberIKSolution
 from ..model._kinematics import Kinematics, batch_q
 from ..model._units import check_length
 from ._kinematics import cucumber_fk, cucumber_jacobian, cucumber_kernel, cucumber_position

@@ -12,6 +12,7 @@ target given any other way) and ``solve_all`` (every branch).
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable
 from math import isfinite
 from typing import Any
@@ -25,7 +26,7 @@ from .._core.ik import Solver
 from .._errors import ShapeError, UnreachableTarget, quantity
 from .._typing import FloatArray
 from .._validate import as_float, as_float_array, check_finite, frozen
-from ._solution import CucumberIKSolution, IKSolution, IKStatus, point_solver
+from ..model._ik_solution import CucumberIKSolution, IKSolution, IKStatus, point_solver
 
 __all__ = ["BRANCHES", "LIMIT_TOLERANCE", "LIMIT_TOLERANCE_MAX", "REACH_TOLERANCE", "ClosedFormIK"]
 
@@ -139,7 +140,7 @@ class ClosedFormIK:
         # reading them, unless the conversion above already made a new array.
         copy = np.empty((n, 3)) if np.may_share_memory(rows, target) else None
         self._core.solve(rows, pitches, near_rows, q, status, copy)
-        solution = CucumberIKSolution._of_kernel(
+        solution = CucumberIKSolution.of_kernel(
             frozen(rows if copy is None else copy).reshape((*batch, 3)),
             frozen(q).reshape((*batch, 4)),
             frozen(status).reshape(batch),
@@ -208,7 +209,12 @@ class ClosedFormIK:
         row = int(np.argmax(status > IKStatus.SINGULAR))
         code = IKStatus(int(status[row]))
         target = targets[row]
-        pitch = solution._pitch
+        if isinstance(solution, CucumberIKSolution):
+            pitch = solution.pitch
+        else:  # a generic solution's pitch: deprecated, still honoured here
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", DeprecationWarning)
+                pitch = solution.pitch
         pitch_row = pitch if type(pitch) is float else float(np.asarray(pitch).reshape(-1)[row])
         if code == IKStatus.NON_FINITE:
             return UnreachableTarget(target, "it is not finite")

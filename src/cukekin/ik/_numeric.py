@@ -27,7 +27,7 @@ from .._errors import (
 from .._typing import FloatArray
 from .._validate import as_float, as_float_array, as_int, describe, frozen_copy
 from ..model._arm import Arm
-from ._batched_numeric import solve_ik
+from ..model._numeric_ik import solve_ik
 
 __all__ = ["NumericIKResult", "numeric_ik", "numeric_ik_on_arm"]
 

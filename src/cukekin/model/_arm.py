@@ -11,7 +11,7 @@ import functools
 import os
 import threading
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from typing import Any, ClassVar
 
 import numpy as np
@@ -28,7 +28,6 @@ from .._typing import ArrayLike, BoolArray, FloatArray, RealLike
 from .._validate import as_float_array, describe, frozen
 from ._dh import DHTable
 from ._dh_json import dh_table_from_dict, dh_table_to_dict, load_dh_table
-from ._ik_hook import default_solver
 from ._kinematics import Kinematics, choose_kinematics
 from ._pinocchio import (
     check_model,
@@ -45,13 +44,6 @@ from ._velocity import joint_velocity as _joint_velocity
 from ._yourdfpy import as_yourdfpy as _as_yourdfpy
 
 __all__ = ["Arm"]
-
-_LOCKER: list[Callable[[Any, Any], Any]] = []  # LockedArm, installed by model/_locked.py
-
-
-def register_locker(locker: Callable[[Any, Any], Any]) -> None:
-    """Install what :meth:`Arm.locked` calls (``model._locked`` subclasses Arm: no circle)."""
-    _LOCKER[:] = [locker]
 
 
 def _deprecated(name: str, instead: str) -> None:
@@ -539,7 +531,11 @@ class Arm:
 
         (The cucumber arm's is its closed form, :class:`cukekin.ClosedFormIK`.)
         """
-        return default_solver()(self)
+        # Imported here: NumericIK solves for an Arm (it imports this module), and the base
+        # class names its default solver (tests/test_layering.py: a sanctioned deferred edge).
+        from ._numeric_ik import NumericIK
+
+        return NumericIK(self)
 
     @property
     def takes_pitch(self) -> bool:
@@ -682,10 +678,11 @@ class Arm:
             >>> arm.n, arm.joint_names
             (3, ('waist', 'shoulder', 'elbow'))
         """
-        if not _LOCKER:
-            raise CukekinError("locked joints are not loaded: import cukekin")
-        out: Arm = _LOCKER[0](self, joints)
-        return out
+        # Imported here: LockedArm subclasses Arm (tests/test_layering.py: a sanctioned
+        # deferred edge, the base class's factory of its subclass).
+        from ._locked import LockedArm
+
+        return LockedArm(self, joints)
 
 
 @functools.lru_cache(maxsize=16)

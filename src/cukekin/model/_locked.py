@@ -27,7 +27,7 @@ import pinocchio as pin
 from .._errors import CukekinError, InvalidArgumentError, JointLimitError, NonFiniteError
 from .._typing import FloatArray, RealLike
 from .._validate import describe, frozen
-from ._arm import Arm, register_locker
+from ._arm import Arm
 
 __all__ = ["LOCKABLE_TYPES", "LockedArm", "held_values", "locked_urdf"]
 
@@ -432,6 +432,3 @@ class LockedArm(Arm):
     def __reduce__(self) -> tuple[Any, ...]:
         """Pickle as the parent and the held values (the parent pickles as itself)."""
         return (LockedArm, (self._parent, dict(self._held)))
-
-
-register_locker(LockedArm)

@@ -23,10 +23,9 @@ import pinocchio as pin
 from .._errors import IKNotConverged, InvalidArgumentError, ShapeError
 from .._typing import FloatArray
 from .._validate import as_float_array, check_rotations, describe, frozen_copy
-from ..model._arm import Arm
-from ..model._ik_hook import register_default_solver
-from ._options import IK_DEFAULTS, MAX_IK_TOLERANCE, MAX_WEIGHT_RATIO, IKOptions
-from ._solution import IKSolution, IKStatus
+from ._arm import Arm
+from ._ik_options import IK_DEFAULTS, MAX_IK_TOLERANCE, MAX_WEIGHT_RATIO, IKOptions
+from ._ik_solution import IKSolution, IKStatus
 
 __all__ = [
     "IK_DEFAULTS",
@@ -382,6 +381,3 @@ def solve_ik(
         raise InvalidArgumentError("arm", "a cukekin.Arm (or CucumberArm)", describe(arm))
     solver = NumericIK(arm, IKOptions.of(options) if options else None)
     return solver.solve(target, q_near=q_near, strict=strict)
-
-
-register_default_solver(NumericIK)

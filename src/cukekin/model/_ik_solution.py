@@ -71,7 +71,7 @@ def _frozen(value: Any, name: str, dtype: type) -> np.ndarray:
 
     (A caller's read-only array is copied too: an array that owns its data can be
     made writable again. The solvers' own arrays reach :func:`_fill` through
-    :meth:`IKSolution._of_kernel` instead, uncopied.)
+    :meth:`IKSolution.of_kernel` instead, uncopied.)
     """
     if dtype is not np.int8:
         return frozen(np.array(as_float_array(value, name, finite=False)))
@@ -236,7 +236,7 @@ class IKSolution:
         self._check_q(copied=True)
 
     @classmethod
-    def _of_kernel(
+    def of_kernel(
         cls: type[Self],
         target: FloatArray,
         q: FloatArray,
@@ -245,6 +245,10 @@ class IKSolution:
         fk_position: Callable[[FloatArray], FloatArray] | None,
     ) -> Self:
         """A batch solution of the arrays the closed-form kernel has just written.
+
+        Semi-public: the constructor of the library's own solvers (``cukekin.ik``'s
+        closed form), which vouch for the arrays; anything else builds an
+        :class:`IKSolution` by its constructor, which checks them.
 
         ``q`` and ``status`` must be new arrays that nothing else holds, sealed as
         ``_seal`` does, their shapes agreeing, the codes valid and ``q`` finite in
