@@ -69,7 +69,7 @@ def _reaches(tree: ast.Module) -> list[tuple[int, str, str]]:
         ):
             name = node.args[1].value
         if name is not None:
-            found.append((node.lineno, ast.unparse(node), name))
+            found.append((int(getattr(node, "lineno", 0)), ast.unparse(node), name))
     return found
 
 
