@@ -8,10 +8,10 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -135,9 +135,22 @@ class Robot {
   static constexpr std::size_t kMaxGeometries = 16;
 
  private:
+  // Lock-free, like ModelImpl's chain cache, so that a fork never inherits a held lock:
+  // a slot, once filled, is never changed (the entries are freed with the store).
+  struct GeometryEntry {
+    std::string key;
+    std::shared_ptr<const ArmGeometry> shapes;
+  };
   struct GeometryStore {
-    std::mutex mutex;
-    std::vector<std::pair<std::string, std::shared_ptr<const ArmGeometry>>> kept;
+    std::array<std::atomic<const GeometryEntry*>, kMaxGeometries> slots{};
+    GeometryStore() {
+      for (auto& slot : slots) slot.store(nullptr);
+    }
+    GeometryStore(const GeometryStore&) = delete;
+    GeometryStore& operator=(const GeometryStore&) = delete;
+    ~GeometryStore() {
+      for (auto& slot : slots) delete slot.load();
+    }
   };
   explicit Robot(std::shared_ptr<const ModelImpl> impl);
   std::shared_ptr<const ModelImpl> impl_;

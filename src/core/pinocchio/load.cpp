@@ -3,7 +3,6 @@
 // what the Python layer reads of its joints once per model.
 #include <cmath>
 #include <memory>
-#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -22,9 +21,11 @@ Robot::Robot(std::shared_ptr<const ModelImpl> impl)
 std::uint64_t Robot::serial() const { return impl_->serial; }
 
 std::shared_ptr<const ArmGeometry> Robot::geometry(const std::string& key) const {
-  const std::lock_guard<std::mutex> lock(geometry_->mutex);
-  for (const auto& [k, shapes] : geometry_->kept)
-    if (k == key) return shapes;
+  for (const auto& slot : geometry_->slots) {
+    const GeometryEntry* entry = slot.load(std::memory_order_acquire);
+    if (entry == nullptr) break;  // slots fill in order
+    if (entry->key == key) return entry->shapes;
+  }
   return nullptr;
 }
 
@@ -61,12 +62,18 @@ std::shared_ptr<const ArmGeometry> Robot::keep_geometry(const std::string& key,
     if (joint < 0 || static_cast<std::size_t>(joint) >= njoints)
       throw std::invalid_argument("geometry: a joint index out of range");
   shapes.serial = impl_->serial;
-  auto made = std::make_shared<const ArmGeometry>(std::move(shapes));
-  const std::lock_guard<std::mutex> lock(geometry_->mutex);
-  for (const auto& [k, kept] : geometry_->kept)
-    if (k == key) return kept;
-  if (geometry_->kept.size() < kMaxGeometries) geometry_->kept.emplace_back(key, made);
-  return made;
+  auto mine = std::make_unique<const GeometryEntry>(
+      GeometryEntry{key, std::make_shared<const ArmGeometry>(std::move(shapes))});
+  for (auto& slot : geometry_->slots) {
+    const GeometryEntry* entry = slot.load(std::memory_order_acquire);
+    if (entry == nullptr) {
+      if (slot.compare_exchange_strong(entry, mine.get(), std::memory_order_acq_rel)) {
+        return mine.release()->shapes;  // owned by the store now
+      }  // else another thread filled this slot first: `entry` holds its entry
+    }
+    if (entry->key == key) return entry->shapes;  // the first kept wins
+  }
+  return mine->shapes;  // every slot taken by other keys: returned, not kept
 }
 
 // URDF <mimic> joints are honoured with mimic = true: a mimic joint follows its primary and
