@@ -8,6 +8,7 @@ shapes staying the checker's own argument.
 
 from __future__ import annotations
 
+import os
 import textwrap
 import threading
 from pathlib import Path
@@ -253,3 +254,20 @@ def test_a_tool_mesh_without_its_vertices_is_refused() -> None:
     mesh = _geometry.ArmShape("m", "mesh", (3.0, 1.0, 0.0), 1, np.eye(4))
     with pytest.raises(ValueError, match="tool"):
         core_checker(arm.core, links, [mesh], SceneArrays(()), [])
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="no fork")
+def test_a_forked_child_takes_the_kept_geometry(monkeypatch: pytest.MonkeyPatch) -> None:
+    arm = ck.CucumberArm()
+    ck.CollisionChecker(arm, ck.Scene())  # kept in the parent
+    builds = _count_builds(monkeypatch)
+    pid = os.fork()
+    if pid == 0:  # the child: no lock to inherit, the parent's shapes kept
+        code = 1
+        try:
+            checker = ck.CollisionChecker(arm, ck.Scene())
+            code = 0 if not builds and bool(checker.free(np.zeros(4))) else 2
+        finally:
+            os._exit(code)
+    _, status = os.waitpid(pid, 0)
+    assert os.waitstatus_to_exitcode(status) == 0
