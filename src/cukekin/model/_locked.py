@@ -27,7 +27,7 @@ import pinocchio as pin
 from .._errors import CukekinError, InvalidArgumentError, JointLimitError, NonFiniteError
 from .._typing import FloatArray, RealLike
 from .._validate import describe, frozen
-from ._arm import Arm, register_locker
+from ._arm import Arm
 
 __all__ = ["LOCKABLE_TYPES", "LockedArm", "held_values", "locked_urdf"]
 
@@ -315,7 +315,7 @@ class LockedArm(Arm):
         if not isinstance(arm, Arm):
             raise InvalidArgumentError("arm", "an Arm", describe(arm))
         values = _check_values(arm, joints)
-        urdf = getattr(arm, "_urdf", None)
+        urdf = arm.urdf if arm.has_urdf else None
         if urdf is not None:
             followed = held_values(urdf, values)
             _check_followers(arm, values, followed)
@@ -432,6 +432,3 @@ class LockedArm(Arm):
     def __reduce__(self) -> tuple[Any, ...]:
         """Pickle as the parent and the held values (the parent pickles as itself)."""
         return (LockedArm, (self._parent, dict(self._held)))
-
-
-register_locker(LockedArm)
