@@ -272,6 +272,21 @@ void bind(nb::module_& m) {
           "free with, per row, the scene rows [skip[i, 0], skip[i, 1]) left out (n, 2): what "
           "the gripper may touch.")
       .def(
+          "first_not_free",
+          [](const Checker& self, In<double> q, double margin, bool self_collision,
+             In<double> extra) {
+            const std::size_t n = rows(self, q);
+            require(extra.size() == 0 || extra.size() == n * (self.arm_count() + self.pair_count()),
+                    "first_not_free: extra is empty or (n, arm_count + pair_count)");
+            cukekin::bindings::Released release;
+            return self.first_not_free(q.data(), n, margin, self_collision,
+                                       extra.size() == 0 ? nullptr : extra.data());
+          },
+          nb::arg("q"), nb::arg("margin"), nb::arg("self_collision"), nb::arg("extra"),
+          "Index of the first configuration (n, nq) of an edge that is not free (n: all "
+          "free), on this thread; extra: empty or margins (n, arm_count + pair_count) as "
+          "free_extra's.")
+      .def(
           "clearance",
           [](const Checker& self, In<double> q, bool self_collision, Out<double> distance,
              Out<std::int32_t> arm, Out<std::int32_t> other) {

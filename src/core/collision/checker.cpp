@@ -271,6 +271,21 @@ bool Checker::free_one(const double* q, double margin, bool self, const double* 
   return free;
 }
 
+std::size_t Checker::first_not_free(const double* q, std::size_t n, double margin, bool self,
+                                    const double* extra) const {
+  const CheckerImpl& c = *impl_;
+  const auto nq = static_cast<std::size_t>(c.model.nq);
+  const std::size_t width = c.arm_shapes.size() + c.pairs.size();
+  std::unique_ptr<CheckerImpl::Work> work = c.take();
+  std::size_t i = 0;
+  for (; i < n; ++i)
+    if (!c.free_one(*work, q + i * nq, margin, self, extra == nullptr ? nullptr : extra + i * width,
+                    nullptr, Prune::spheres))
+      break;
+  c.give(std::move(work));
+  return i;
+}
+
 std::vector<double> Checker::balls(std::size_t g, bool fine) const {
   const SphereModel& m = impl_->arm_spheres.at(g);
   std::vector<double> out;

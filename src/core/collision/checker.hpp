@@ -95,6 +95,12 @@ class Checker {
   // threads started, no cancel: ~1 us to ~1 ms): the planner's call and free(q) of one q.
   // extra (nullptr: none): the arm_count + pair_count margins of free's rows.
   bool free_one(const double* q, double margin, bool self, const double* extra = nullptr) const;
+  // The rows of an edge in order (n x nq, on the calling thread, as free_one): the index of
+  // the first row not free, n when all are. extra (nullptr: none): n x (arm_count +
+  // pair_count) margins, free_one's per row. The rows after the first not free are not
+  // checked (the planner's early exit along an edge).
+  std::size_t first_not_free(const double* q, std::size_t n, double margin, bool self,
+                             const double* extra = nullptr) const;
   // out[i * pair_count + p] = 1 when self pair p of configuration i (n x nq) is in contact:
   // coal's exact check of the two shapes, no margin, nothing pruned (the per-pair answers
   // that sampling self-collision pairs needs; free stops at the first).

@@ -90,6 +90,11 @@ class Checker:
         free with, per row, the scene rows [skip[i, 0], skip[i, 1]) left out (n, 2): what the gripper may touch.
         """
 
+    def first_not_free(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, extra: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)]) -> int:
+        """
+        Index of the first configuration (n, nq) of an edge that is not free (n: all free), on this thread; extra: empty or margins (n, arm_count + pair_count) as free_extra's.
+        """
+
     def clearance(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], self_collision: bool, distance: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')], arm: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')], other: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')]) -> None:
         """
         Smallest signed distance [m] per configuration and its pair (arm shape; scene shape >= 0, or -1 - arm shape) into distance, arm, other (n,).

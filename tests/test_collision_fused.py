@@ -1,0 +1,134 @@
+"""The checker's edge entry (``first_not_free``) and its fused kernel.
+
+``first_not_free`` over the rows of an edge returns the index of the first row that
+``free_one`` finds not free (n when all are), whatever the margins, the per-row extra
+margins and the SIMD path; every answer equals coal on every pair (``PRUNE_NONE``).
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import cukekin as ck
+from cukekin._core.col import PRUNE_NONE
+from tests.panda_scene import panda_checker
+
+CONFIGS = 10_000
+
+
+@cache
+def _panda() -> ck.CollisionChecker:
+    return panda_checker()
+
+
+@cache
+def _cucumber() -> ck.CollisionChecker:
+    return ck.CollisionChecker(
+        ck.CucumberArm(), ck.plant_row(plants=7, fruit_per_plant=3, seed=0).scene
+    )
+
+
+def _checker(scene: str) -> ck.CollisionChecker:
+    return _panda() if scene == "panda" else _cucumber()
+
+
+def _configs(checker: ck.CollisionChecker, count: int, seed: int = 0) -> np.ndarray:
+    arm = checker.arm
+    return np.random.default_rng(seed).uniform(arm.lower, arm.upper, (count, arm.n))
+
+
+def _none(checker: ck.CollisionChecker, q: np.ndarray, margin: float) -> np.ndarray:
+    return checker._free(q, margin, PRUNE_NONE)
+
+
+def _first(answers: np.ndarray) -> int:
+    """The index of the first False in ``answers`` (its length when there is none)."""
+    bad = np.flatnonzero(~answers)
+    return int(bad[0]) if len(bad) else len(answers)
+
+
+def _empty() -> np.ndarray:
+    return np.zeros(0)
+
+
+@pytest.mark.parametrize("scene", ["panda", "cucumber"])
+def test_first_not_free_of_single_rows_equals_coal(scene: str) -> None:
+    checker = _checker(scene)
+    q = _configs(checker, CONFIGS, seed=11)
+    expected = _none(checker, q, checker.margin)
+    core = checker._core
+    got = np.array(
+        [
+            core.first_not_free(row[None], checker.margin, checker.self_collision, _empty()) == 1
+            for row in q
+        ]
+    )
+    assert np.array_equal(got, expected)
+    assert 0.05 < expected.mean() < 0.98
+
+
+@pytest.mark.parametrize("scene", ["panda", "cucumber"])
+@pytest.mark.parametrize("margin", [0.0, 0.02])
+def test_first_not_free_along_edges_is_the_first_row_coal_finds_not_free(
+    scene: str, margin: float
+) -> None:
+    checker = _checker(scene)
+    rng = np.random.default_rng(12)
+    ends = _configs(checker, 2 * 150, seed=13).reshape(150, 2, -1)
+    core = checker._core
+    for a, b in ends:
+        n = int(rng.integers(1, 40))
+        t = np.linspace(0.0, 1.0, n)[:, None]
+        q = np.ascontiguousarray(a + t * (b - a))
+        expected = _first(_none(checker, q, margin))
+        assert core.first_not_free(q, margin, checker.self_collision, _empty()) == expected
+
+
+@pytest.mark.parametrize("scene", ["panda", "cucumber"])
+def test_first_not_free_with_extra_margins_equals_free_extra(scene: str) -> None:
+    checker = _checker(scene)
+    q = _configs(checker, 3000, seed=14)
+    width = len(checker.shapes) + len(checker.self_pairs)
+    extra = np.random.default_rng(15).uniform(0.0, 0.04, (len(q), width))
+    expected = checker._free_extra(q, extra)
+    core = checker._core
+    for lo in range(0, len(q), 25):
+        block = slice(lo, lo + 25)
+        got = core.first_not_free(q[block], checker.margin, checker.self_collision, extra[block])
+        assert got == _first(expected[block])
+    # One extra margin everywhere: coal on every pair at the larger margin decides.
+    grown = _none(checker, q[:512], checker.margin + 0.03)
+    for lo in range(0, 512, 8):
+        rows = q[lo : lo + 8]
+        got = core.first_not_free(
+            rows, checker.margin, checker.self_collision, np.full((len(rows), width), 0.03)
+        )
+        assert got == _first(grown[lo : lo + 8])
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(0, 20), bad=st.integers(0, 19))
+def test_first_not_free_stops_at_a_non_finite_row(seed: int, n: int, bad: int) -> None:
+    checker = _panda()
+    q = _configs(checker, n, seed=seed)
+    expected = _first(_none(checker, q, checker.margin)) if n else 0
+    core = checker._core
+    assert core.first_not_free(q, checker.margin, True, _empty()) == expected
+    if n:
+        q[bad % n, 0] = np.nan
+        got = core.first_not_free(q, checker.margin, True, _empty())
+        assert got == min(expected, bad % n)
+
+
+def test_first_not_free_refuses_bad_sizes() -> None:
+    core = _cucumber()._core
+    with pytest.raises(ValueError, match="q"):
+        core.first_not_free(np.zeros(core.nq + 1), 0.0, True, _empty())
+    with pytest.raises(ValueError, match="extra"):
+        core.first_not_free(np.zeros((2, core.nq)), 0.0, True, np.zeros(3))
+    assert core.first_not_free(np.zeros((0, core.nq)), 0.0, True, _empty()) == 0
