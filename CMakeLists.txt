@@ -65,6 +65,7 @@ set(CUKEKIN_KERNELS  # by family: ik, kinematics, motion, pinocchio, collision
     src/core/pinocchio/chain_of.cpp src/core/collision/checker.cpp
     src/core/collision/shapes.cpp src/core/collision/bounds.cpp src/core/collision/spheres.cpp
     src/core/collision/queries.cpp src/core/collision/pairs.cpp
+    src/core/collision/fused.cpp src/core/collision/fused_of.cpp
     src/core/collision/mesh_file.cpp src/core/plan/motion.cpp src/core/plan/rrt_connect.cpp
     src/core/plan/shortcut.cpp)
 add_library(cukekin_kernels STATIC ${CUKEKIN_KERNELS})
@@ -88,6 +89,7 @@ set(CUKEKIN_EXACT_OPTIONS -ffp-contract=off -fno-math-errno)
 set_source_files_properties(
   src/core/ik/closed_form.cpp src/core/kinematics/cucumber.cpp src/core/kinematics/dh.cpp
   src/core/motion/cycloid.cpp src/core/motion/topp.cpp src/core/pinocchio/chain.cpp
+  src/core/collision/fused.cpp
   src/core/bindings/ik.cpp src/core/bindings/kin.cpp
   PROPERTIES COMPILE_OPTIONS "${CUKEKIN_EXACT_OPTIONS}")
 # Loading runs once per model, and Pinocchio's URDF parser and Boost serialization are the

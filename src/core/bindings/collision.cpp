@@ -26,6 +26,7 @@
 #include "bindings/ndarray.hpp"
 #include "bindings/plain.hpp"
 #include "collision/checker.hpp"
+#include "collision/fused.hpp"
 #include "collision/mesh_file.hpp"
 
 namespace nb = nanobind;
@@ -57,6 +58,15 @@ std::size_t rows(const Checker& self, const In<double>& q) {
   return n;
 }
 
+// Margins [m] must be >= 0 (NaN is not): coal refuses a negative one on a mesh, by an
+// exception that a worker thread could not pass on.
+bool all_at_least_zero(const In<double>& values) {
+  const double* v = values.data();
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (!(v[i] >= 0)) return false;
+  return true;
+}
+
 // bind_col's body, in this file's anonymous namespace: its helpers are found before the
 // kernels' names of namespace cukekin (via_plan, single...), as at global scope.
 void bind(nb::module_& m) {
@@ -65,6 +75,8 @@ void bind(nb::module_& m) {
   m.attr("PRUNE_SPHERES") = static_cast<int>(Prune::spheres);
   m.attr("PRUNE_CAPSULES") = static_cast<int>(Prune::capsules);
   m.attr("PRUNE_NONE") = static_cast<int>(Prune::none);
+  m.attr("PRUNE_UNFUSED") = static_cast<int>(Prune::unfused);
+  m.attr("FUSED_LANES") = cukekin::col::kLanes;
   m.attr("GJK_TOLERANCE") = cukekin::col::kGJKTolerance;
   m.attr("SHAPE_SPHERE") = static_cast<int>(cukekin::col::SHAPE_SPHERE);
   m.attr("SHAPE_BOX") = static_cast<int>(cukekin::col::SHAPE_BOX);
@@ -163,13 +175,15 @@ void bind(nb::module_& m) {
       .def_prop_ro("arm_count", &Checker::arm_count)
       .def_prop_ro("scene_count", &Checker::scene_count)
       .def_prop_ro("pair_count", &Checker::pair_count)
+      .def_prop_ro("fused", &Checker::fused)
       .def(
           "free",
           [](const Checker& self, In<double> q, double margin, bool self_collision,
              Out<std::uint8_t> out, int prune) {
             const std::size_t n = rows(self, q);
             require(out.size() == n, "free: out is (n,)");
-            require(prune >= 0 && prune <= 2, "free: prune is PRUNE_SPHERES, _CAPSULES or _NONE");
+            require(prune >= 0 && prune <= 3,
+                    "free: prune is PRUNE_SPHERES, _CAPSULES, _NONE or _UNFUSED");
             cukekin::bindings::Interrupt interrupt;
             {
               cukekin::bindings::Released release;
@@ -235,6 +249,7 @@ void bind(nb::module_& m) {
             require(out.size() == n, "free_extra: out is (n,)");
             require(extra.size() == n * (self.arm_count() + self.pair_count()),
                     "free_extra: extra is (n, arm_count + pair_count)");
+            require(margin >= 0 && all_at_least_zero(extra), "free_extra: margin and extra are >= 0");
             cukekin::bindings::Interrupt interrupt;
             {
               cukekin::bindings::Released release;
@@ -278,6 +293,8 @@ void bind(nb::module_& m) {
             const std::size_t n = rows(self, q);
             require(extra.size() == 0 || extra.size() == n * (self.arm_count() + self.pair_count()),
                     "first_not_free: extra is empty or (n, arm_count + pair_count)");
+            require(margin >= 0 && all_at_least_zero(extra),
+                    "first_not_free: margin and extra are >= 0");
             cukekin::bindings::Released release;
             return self.first_not_free(q.data(), n, margin, self_collision,
                                        extra.size() == 0 ? nullptr : extra.data());

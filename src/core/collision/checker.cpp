@@ -43,6 +43,7 @@ CheckerImpl::Work::Work(const CheckerImpl& c)
       fine_placed(c.arm_shapes.size(), 0),
       witnesses(c.witnesses.size()),
       witnesses_placed(c.arm_shapes.size(), 0) {
+  if (c.fused.usable) fused_scratch(c.fused, lanes);
   for (const auto& shape : c.arm_shapes) {
     // The shapes' local boxes were computed once by the Checker: threads only read them.
     objects.push_back(std::make_unique<CollisionObject>(shape, false));
@@ -209,6 +210,7 @@ Checker::Checker(const pin::Robot& robot, const Shapes& arm, const Shapes& scene
   if (cancel_requested(cancel)) throw Cancelled{};
   if (!objects.empty()) build_tree(impl_, std::move(objects), cancel);
   c.pairs = self_pairs(pairs, pair_count, arm.n);
+  c.fused = fused_of(c);
 }
 
 Checker::~Checker() = default;
@@ -218,6 +220,7 @@ int Checker::nq() const { return impl_->model.nq; }
 std::size_t Checker::arm_count() const { return impl_->arm_shapes.size(); }
 std::size_t Checker::scene_count() const { return impl_->scene.size(); }
 std::size_t Checker::pair_count() const { return impl_->pairs.size(); }
+bool Checker::fused() const { return impl_->fused.usable; }
 
 // A row costs from ~1 us to ~1 ms (meshes near each other): the rows ask `cancel` one by
 // one, so that a chunk of slow rows stops within the poll interval too.
@@ -231,13 +234,46 @@ void Checker::free(const double* q, std::size_t n, double margin, bool self, std
       n, 128,  // ~3 us a row: threads pay from ~100 rows
       [&](std::size_t lo, std::size_t hi) {
         std::unique_ptr<CheckerImpl::Work> work = c.take();
-        for (std::size_t i = lo; i < hi && !cancel_requested(cancel); ++i)
-          out[i] = c.free_one(*work, q + i * nq, margin, self,
-                              extra == nullptr ? nullptr : extra + i * width,
-                              skip == nullptr ? nullptr : skip + 2 * i, prune);
+        if (skip == nullptr && prune == Prune::spheres && c.fused.usable) {
+          for (std::size_t i = lo; i < hi && !cancel_requested(cancel); i += kLanes)
+            c.free_rows(*work, q + i * nq, std::min(kLanes, hi - i), margin, self,
+                        extra == nullptr ? nullptr : extra + i * width, out + i, false);
+        } else {
+          const Prune rows = prune == Prune::unfused ? Prune::spheres : prune;
+          for (std::size_t i = lo; i < hi && !cancel_requested(cancel); ++i)
+            out[i] = c.free_one(*work, q + i * nq, margin, self,
+                                extra == nullptr ? nullptr : extra + i * width,
+                                skip == nullptr ? nullptr : skip + 2 * i, rows);
+        }
         c.give(std::move(work));
       },
       cancel);
+}
+
+std::size_t CheckerImpl::free_rows(Work& w, const double* q, std::size_t n, double margin,
+                                   bool self, const double* extra, std::uint8_t* out,
+                                   bool stop) const {
+  const auto nq = static_cast<std::size_t>(model.nq);
+  const std::size_t width = arm_shapes.size() + pairs.size();
+  std::size_t first = n;
+  for (std::size_t lo = 0; lo < n; lo += kLanes) {
+    const std::size_t count = std::min(kLanes, n - lo);
+    const double* rows = q + lo * nq;
+    const double* margins = extra == nullptr ? nullptr : extra + lo * width;
+    fused_block(fused, w.lanes, rows, count, margin, self, margins, w.undecided);
+    for (std::size_t l = 0; l < count; ++l) {
+      const bool free =
+          !w.undecided[l] ||
+          free_one(w, rows + l * nq, margin, self,
+                   margins == nullptr ? nullptr : margins + l * width, nullptr, Prune::spheres);
+      if (out != nullptr) out[lo + l] = free ? 1 : 0;
+      if (!free && first == n) {
+        first = lo + l;
+        if (stop) return first;
+      }
+    }
+  }
+  return first;
 }
 
 void Checker::self_hits(const double* q, std::size_t n, std::uint8_t* out, Cancel* cancel) const {
@@ -266,7 +302,9 @@ void Checker::self_hits(const double* q, std::size_t n, std::uint8_t* out, Cance
 bool Checker::free_one(const double* q, double margin, bool self, const double* extra) const {
   const CheckerImpl& c = *impl_;
   std::unique_ptr<CheckerImpl::Work> work = c.take();
-  const bool free = c.free_one(*work, q, margin, self, extra, nullptr, Prune::spheres);
+  const bool free = c.fused.usable
+                        ? c.free_rows(*work, q, 1, margin, self, extra, nullptr, true) == 1
+                        : c.free_one(*work, q, margin, self, extra, nullptr, Prune::spheres);
   c.give(std::move(work));
   return free;
 }
@@ -278,10 +316,14 @@ std::size_t Checker::first_not_free(const double* q, std::size_t n, double margi
   const std::size_t width = c.arm_shapes.size() + c.pairs.size();
   std::unique_ptr<CheckerImpl::Work> work = c.take();
   std::size_t i = 0;
-  for (; i < n; ++i)
-    if (!c.free_one(*work, q + i * nq, margin, self, extra == nullptr ? nullptr : extra + i * width,
-                    nullptr, Prune::spheres))
-      break;
+  if (c.fused.usable) {
+    i = c.free_rows(*work, q, n, margin, self, extra, nullptr, true);
+  } else {
+    for (; i < n; ++i)
+      if (!c.free_one(*work, q + i * nq, margin, self,
+                      extra == nullptr ? nullptr : extra + i * width, nullptr, Prune::spheres))
+        break;
+  }
   c.give(std::move(work));
   return i;
 }

@@ -52,8 +52,9 @@ struct CheckerImpl;
 // How free() prunes before coal's exact test of a pair (every choice gives coal's answer):
 // spheres: boxes, capsule bounds and the sphere models (spheres.hpp); capsules: the AABB
 // tree and capsule bounds only (the checker before the sphere models); none: coal on every
-// pair (the reference the tests compare with).
-enum class Prune : std::int32_t { spheres = 0, capsules = 1, none = 2 };
+// pair (the reference the tests compare with); unfused: spheres without the fused kernel
+// (fused.hpp) in front, one configuration at a time (the path before it, for benchmarks).
+enum class Prune : std::int32_t { spheres = 0, capsules = 1, none = 2, unfused = 3 };
 
 // Thrown by the constructor when its Cancel said stop.
 struct Cancelled {};
@@ -91,6 +92,9 @@ class Checker {
   std::vector<double> balls(std::size_t g, bool fine) const;
   std::vector<std::uint32_t> ball_groups(std::size_t g) const;
   std::size_t pair_count() const;
+  // Whether the fused kernel (fused.hpp) runs in front of free's exact path: every joint of
+  // the model is revolute or prismatic (or a mimic of one).
+  bool fused() const;
   // free for one configuration (nq values), on the calling thread (no thread count read, no
   // threads started, no cancel: ~1 us to ~1 ms): the planner's call and free(q) of one q.
   // extra (nullptr: none): the arm_count + pair_count margins of free's rows.

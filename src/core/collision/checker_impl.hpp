@@ -14,6 +14,7 @@
 
 #include "collision/bounds.hpp"
 #include "collision/checker.hpp"
+#include "collision/fused.hpp"
 #include "collision/spheres.hpp"
 #include "pinocchio/multibody/data.hpp"
 #include "pinocchio/multibody/model.hpp"
@@ -29,6 +30,10 @@ inline constexpr std::size_t kScanRows = 64;
 std::vector<std::pair<std::size_t, std::size_t>> self_pairs(const std::int32_t* pairs,
                                                             std::size_t count,
                                                             std::size_t arm_count);
+
+struct CheckerImpl;
+// The fused kernel's tables of a built Checker (fused_of.cpp).
+Fused fused_of(const CheckerImpl& c);
 
 // A pair the bounds left to coal: an arm shape and a scene shape (other >= 0) or another
 // arm shape (-1 - other), with the count of meshes in it (the narrow phase's cost class).
@@ -65,6 +70,7 @@ struct CheckerImpl {
   std::vector<SceneShape> scene_shapes;
   coal::DynamicAABBTreeCollisionManager tree;
   std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  Fused fused;  // the fused kernel's tables (fused.hpp); unusable: the exact path only
 
   // What one thread needs: its Data and the arm's shapes placed at its configuration.
   struct Work {
@@ -80,6 +86,8 @@ struct CheckerImpl {
     std::vector<char> witnesses_placed;
     std::vector<Candidate> candidates;
     Candidate last;  // the pair that collided last on this thread (arm < 0: none)
+    FusedScratch lanes;
+    std::uint8_t undecided[kLanes] = {};
     explicit Work(const CheckerImpl& c);
   };
 
@@ -105,6 +113,12 @@ struct CheckerImpl {
   int bounded(Work& w, const Candidate& c, double margin, Prune prune) const;
   bool free_one(Work& w, const double* q, double margin, bool self, const double* extra,
                 const std::int32_t* skip, Prune prune) const;
+  // Rows [0, n) of an edge or a batch (n x nq) through the fused kernel, then the exact
+  // path for the rows it leaves undecided, in order: out[i] (nullptr: none) = 1 for a free
+  // row. Returns the index of the first row not free (n: none), and with `stop` returns
+  // there (the rows after it left unset).
+  std::size_t free_rows(Work& w, const double* q, std::size_t n, double margin, bool self,
+                        const double* extra, std::uint8_t* out, bool stop) const;
   bool free_exact(Work& w, const double* q, double margin, bool self, const double* extra,
                   const std::int32_t* skip) const;
   void clearance_one(Work& w, const double* q, bool self, double* distance, std::int32_t* arm,

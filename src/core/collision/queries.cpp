@@ -270,6 +270,8 @@ bool CheckerImpl::free_one(Work& w, const double* q, double margin, bool self,
         const SceneShape& s = scene_shapes[k];
         if (!overlap(w.lo[g], w.hi[g], s.lo, s.hi, grow) || (k >= skip_lo && k < skip_hi))
           continue;
+        // A fixed shape: coal's distance, computed once (fused_of.cpp), proves it apart.
+        if (!fused.fixed_gap.empty() && fused.fixed_gap[g * scene_shapes.size() + k] > m) continue;
         double outer = 0;
         const int known =
             bound_test(arm_bounds[g], w.segments[g], scene_bounds[k], scene_segments[k], m, &outer);

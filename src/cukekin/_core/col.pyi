@@ -16,6 +16,10 @@ PRUNE_CAPSULES: int = 1
 
 PRUNE_NONE: int = 2
 
+PRUNE_UNFUSED: int = 3
+
+FUSED_LANES: int = 8
+
 GJK_TOLERANCE: float = 1e-08
 
 SHAPE_SPHERE: int = 0
@@ -54,6 +58,9 @@ class Checker:
 
     @property
     def pair_count(self) -> int: ...
+
+    @property
+    def fused(self) -> bool: ...
 
     def free(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, out: Annotated[NDArray[numpy.uint8], dict(order='C', device='cpu')], prune: int = 0) -> None:
         """

@@ -1,0 +1,368 @@
+// The fused FK + sphere kernel (fused.hpp): lanes across configurations.
+#include "collision/fused.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "common/simd.hpp"
+#include "common/sincos.hpp"
+
+namespace cukekin::col {
+
+namespace {
+
+// [m] as spheres.hpp's kBallSlack (that header pulls in coal: this file stays free of it).
+constexpr double kSlack = 1e-9;
+constexpr double kHuge = 1e300;
+
+// Near (not proven apart) unless d > limit: NaN is near, so a non-finite row is never
+// proven free.
+CUKEKIN_INLINE bool near(double d, double limit) { return !(d > limit); }
+
+// d[l]: a lower bound [m] on the distance from point (x, y, z)[l] to obstacle o (<= 0
+// inside): spheres.cpp's distance_below, lane by lane.
+template <std::size_t L>
+CUKEKIN_INLINE void below(const FusedObstacle& o, const double* x, const double* y,
+                          const double* z, double* d) {
+  if (o.kind == 4) {  // a mesh: its outer capsule, in the base frame
+    for (std::size_t l = 0; l < L; ++l) {
+      const double u = x[l] - o.center[0], v = y[l] - o.center[1], w = z[l] - o.center[2];
+      double a = u * o.axis[0] + v * o.axis[1] + w * o.axis[2];
+      a = std::min(std::max(a, -o.half), o.half);
+      const double du = u - a * o.axis[0], dv = v - a * o.axis[1], dw = w - a * o.axis[2];
+      d[l] = std::sqrt(du * du + dv * dv + dw * dw) - o.radius;
+    }
+    return;
+  }
+  double lx[L], ly[L], lz[L];  // in the obstacle's frame
+  for (std::size_t l = 0; l < L; ++l) {
+    const double u = x[l] - o.t[0], v = y[l] - o.t[1], w = z[l] - o.t[2];
+    lx[l] = o.rt[0] * u + o.rt[1] * v + o.rt[2] * w;
+    ly[l] = o.rt[3] * u + o.rt[4] * v + o.rt[5] * w;
+    lz[l] = o.rt[6] * u + o.rt[7] * v + o.rt[8] * w;
+  }
+  switch (o.kind) {
+    case 0:  // sphere
+      for (std::size_t l = 0; l < L; ++l)
+        d[l] = std::sqrt(lx[l] * lx[l] + ly[l] * ly[l] + lz[l] * lz[l]) - o.p[0];
+      return;
+    case 1: {  // box: full sides p
+      const double hx = 0.5 * o.p[0], hy = 0.5 * o.p[1], hz = 0.5 * o.p[2];
+      for (std::size_t l = 0; l < L; ++l) {
+        const double u = std::max(std::fabs(lx[l]) - hx, 0.0);
+        const double v = std::max(std::fabs(ly[l]) - hy, 0.0);
+        const double w = std::max(std::fabs(lz[l]) - hz, 0.0);
+        d[l] = std::sqrt(u * u + v * v + w * w);
+      }
+      return;
+    }
+    case 2: {  // capsule: radius, length along z
+      const double h = 0.5 * o.p[1];
+      for (std::size_t l = 0; l < L; ++l) {
+        const double w = lz[l] - std::min(std::max(lz[l], -h), h);
+        d[l] = std::sqrt(lx[l] * lx[l] + ly[l] * ly[l] + w * w) - o.p[0];
+      }
+      return;
+    }
+    default: {  // cylinder: radius, length along z
+      const double h = 0.5 * o.p[1];
+      for (std::size_t l = 0; l < L; ++l) {
+        const double radial = std::max(std::sqrt(lx[l] * lx[l] + ly[l] * ly[l]) - o.p[0], 0.0);
+        const double axial = std::max(std::fabs(lz[l]) - h, 0.0);
+        d[l] = std::sqrt(radial * radial + axial * axial);
+      }
+      return;
+    }
+  }
+}
+
+// out = the placed point c (shape frame) of the placements W (12 x L: r row-major, p).
+template <std::size_t L>
+CUKEKIN_INLINE void place(const double* W, const double* c, double* out) {
+  for (std::size_t r = 0; r < 3; ++r)
+    for (std::size_t l = 0; l < L; ++l)
+      out[r * L + l] = W[(3 * r) * L + l] * c[0] + W[(3 * r + 1) * L + l] * c[1] +
+                       W[(3 * r + 2) * L + l] * c[2] + W[(9 + r) * L + l];
+}
+
+// A = P * (r, p): both 12 x L placements, (r, p) the same in every lane.
+template <std::size_t L>
+CUKEKIN_INLINE void compose(const double* P, const double* r, const double* p, double* A) {
+  for (std::size_t i = 0; i < 3; ++i) {
+    for (std::size_t c = 0; c < 3; ++c)
+      for (std::size_t l = 0; l < L; ++l)
+        A[(3 * i + c) * L + l] = P[(3 * i) * L + l] * r[c] + P[(3 * i + 1) * L + l] * r[3 + c] +
+                                 P[(3 * i + 2) * L + l] * r[6 + c];
+    for (std::size_t l = 0; l < L; ++l)
+      A[(9 + i) * L + l] = P[(3 * i) * L + l] * p[0] + P[(3 * i + 1) * L + l] * p[1] +
+                           P[(3 * i + 2) * L + l] * p[2] + P[(9 + i) * L + l];
+  }
+}
+
+// The joints' placements (12 x L each) of the lanes' configurations.
+template <std::size_t L>
+CUKEKIN_INLINE void kinematics(const Fused& f, const double* q, std::size_t n, double* T) {
+  for (std::size_t k = 0; k < 12; ++k)
+    for (std::size_t l = 0; l < L; ++l) T[k * L + l] = (k == 0 || k == 4 || k == 8) ? 1.0 : 0.0;
+  for (std::size_t j = 1; j < f.joints.size(); ++j) {
+    const FusedJoint& J = f.joints[j];
+    double* A = T + j * 12 * L;
+    compose<L>(T + J.parent * 12 * L, J.r, J.p, A);
+    double x[L], c[L], s[L];
+    for (std::size_t l = 0; l < L; ++l)
+      x[l] = J.scaling * q[std::min(l, n - 1) * f.nq + J.iq] + J.offset;
+    const double a0 = J.axis[0], a1 = J.axis[1], a2 = J.axis[2];
+    if (J.motion == FusedMotion::kPrismatic) {
+      for (std::size_t i = 0; i < 3; ++i)
+        for (std::size_t l = 0; l < L; ++l)
+          A[(9 + i) * L + l] += A[(3 * i) * L + l] * (a0 * x[l]) +
+                                A[(3 * i + 1) * L + l] * (a1 * x[l]) +
+                                A[(3 * i + 2) * L + l] * (a2 * x[l]);
+      continue;
+    }
+    if (J.motion == FusedMotion::kUnbounded) {
+      for (std::size_t l = 0; l < L; ++l) {
+        c[l] = q[std::min(l, n - 1) * f.nq + J.iq];
+        s[l] = q[std::min(l, n - 1) * f.nq + J.iq + 1];
+      }
+    } else {
+      sincos_array(x, c, s, static_cast<int>(L));
+    }
+    // Rot(a, c, s) = c I + s [a]x + (1 - c) a a^T, then A.r = A.r * Rot.
+    double m[9][L];
+    for (std::size_t l = 0; l < L; ++l) {
+      const double v = 1.0 - c[l];
+      m[0][l] = c[l] + v * a0 * a0;
+      m[1][l] = v * a0 * a1 - s[l] * a2;
+      m[2][l] = v * a0 * a2 + s[l] * a1;
+      m[3][l] = v * a1 * a0 + s[l] * a2;
+      m[4][l] = c[l] + v * a1 * a1;
+      m[5][l] = v * a1 * a2 - s[l] * a0;
+      m[6][l] = v * a2 * a0 - s[l] * a1;
+      m[7][l] = v * a2 * a1 + s[l] * a0;
+      m[8][l] = c[l] + v * a2 * a2;
+    }
+    for (std::size_t i = 0; i < 3; ++i) {
+      double row[3][L];
+      for (std::size_t k = 0; k < 3; ++k)
+        for (std::size_t l = 0; l < L; ++l) row[k][l] = A[(3 * i + k) * L + l];
+      for (std::size_t k = 0; k < 3; ++k)
+        for (std::size_t l = 0; l < L; ++l)
+          A[(3 * i + k) * L + l] =
+              row[0][l] * m[k][l] + row[1][l] * m[3 + k][l] + row[2][l] * m[6 + k][l];
+    }
+  }
+}
+
+template <std::size_t L>
+CUKEKIN_INLINE bool all_set(const std::uint8_t* u) {
+  int all = 1;
+  for (std::size_t l = 0; l < L; ++l) all &= u[l];
+  return all != 0;
+}
+
+// Whether some lane not yet undecided is near: near[l] & !u[l].
+template <std::size_t L>
+CUKEKIN_INLINE bool any_open(const std::uint8_t* nearby, const std::uint8_t* u) {
+  int any = 0;
+  for (std::size_t l = 0; l < L; ++l) any |= nearby[l] & (1 - u[l]);
+  return any != 0;
+}
+
+template <std::size_t L>
+struct Lanes {
+  const Fused& f;
+  FusedScratch& s;
+  // Shape g's coarse balls placed (3 x L each, in s.coarse at the ball's index).
+  const double* coarse(std::size_t g) {
+    const FusedShape& shape = f.shapes[g];
+    if (!s.coarse_placed[g]) {
+      const double* W = s.shapes.data() + g * 12 * L;
+      for (std::size_t i = shape.coarse_first; i < shape.coarse_end; ++i)
+        place<L>(W, &f.coarse[4 * i], s.coarse.data() + i * 3 * L);
+      s.coarse_placed[g] = 1;
+    }
+    return s.coarse.data();
+  }
+  // Coarse ball i's (of shape g) fine balls placed.
+  const double* fine(std::size_t g, std::size_t i) {
+    if (!s.fine_placed[i]) {
+      const double* W = s.shapes.data() + g * 12 * L;
+      for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1]; ++j)
+        place<L>(W, &f.fine[4 * j], s.fine.data() + j * 3 * L);
+      s.fine_placed[i] = 1;
+    }
+    return s.fine.data();
+  }
+};
+
+template <std::size_t L>
+CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
+                               double margin, bool self, const double* extra,
+                               std::uint8_t* undecided) {
+  std::uint8_t u[L];
+  for (std::size_t l = 0; l < L; ++l) u[l] = 0;
+  kinematics<L>(f, q, n, s.joints.data());
+  const std::size_t shapes = f.shapes.size(), width = shapes + f.pair_a.size();
+  for (std::size_t g = 0; g < shapes; ++g) {
+    const FusedShape& shape = f.shapes[g];
+    double* W = s.shapes.data() + g * 12 * L;
+    compose<L>(s.joints.data() + shape.joint * 12 * L, shape.r, shape.p, W);
+    place<L>(W, shape.center, s.bound.data() + g * 3 * L);
+  }
+  std::fill(s.coarse_placed.begin(), s.coarse_placed.end(), 0);
+  std::fill(s.fine_placed.begin(), s.fine_placed.end(), 0);
+  Lanes<L> lanes{f, s};
+  const auto limit_of = [&](std::size_t column, double* limit) {
+    for (std::size_t l = 0; l < L; ++l)
+      limit[l] = (extra == nullptr ? margin : margin + extra[std::min(l, n - 1) * width + column]) +
+                 kSlack;
+  };
+  double limit[L], d[L];
+  std::uint8_t nearby[L], fine_near[L];
+  // The box [m] about each shape's bounding balls over the lanes (lo, hi: 3 each), and
+  // the largest limit of a column: boxes apart by more than it on an axis are apart in
+  // every lane (NaN limits: +inf, nothing skipped).
+  std::vector<double>& boxes = s.boxes;
+  for (std::size_t g = 0; g < shapes; ++g) {
+    const double* b = s.bound.data() + g * 3 * L;
+    const double r = f.shapes[g].radius;
+    for (std::size_t k = 0; k < 3; ++k) {
+      double lo = b[k * L], hi = b[k * L];
+      for (std::size_t l = 1; l < L; ++l) {
+        lo = std::min(lo, b[k * L + l]);
+        hi = std::max(hi, b[k * L + l]);
+      }
+      // A NaN centre: a box that meets everything.
+      const bool nan = !(lo == lo) || !(hi == hi);
+      boxes[6 * g + k] = nan ? -kHuge : lo - r;
+      boxes[6 * g + 3 + k] = nan ? kHuge : hi + r;
+    }
+  }
+  const auto largest = [&](const double* limits) {
+    double most = limits[0];
+    bool nan = false;
+    for (std::size_t l = 0; l < L; ++l) {
+      most = std::max(most, limits[l]);
+      nan |= !(limits[l] == limits[l]);
+    }
+    return nan ? kHuge : most;
+  };
+  const auto apart_boxes = [](const double* alo, const double* ahi, const double* blo,
+                              const double* bhi, double grow) {
+    return alo[0] - grow > bhi[0] || blo[0] - grow > ahi[0] || alo[1] - grow > bhi[1] ||
+           blo[1] - grow > ahi[1] || alo[2] - grow > bhi[2] || blo[2] - grow > ahi[2];
+  };
+  for (std::size_t g = shapes; g-- > 0;) {  // the end-effector (last) first: likeliest near
+    const FusedShape& shape = f.shapes[g];
+    limit_of(g, limit);
+    const double* b = s.bound.data() + g * 3 * L;
+    if (shape.fixed) {  // coal's distance, once: the balls cannot do better
+      for (std::size_t k = 0; k < f.scene.size(); ++k) {
+        const double gap = f.fixed_gap[g * f.scene.size() + k];
+        for (std::size_t l = 0; l < L; ++l) u[l] |= near(gap, limit[l]);
+      }
+      if (all_set<L>(u)) break;
+      continue;
+    }
+    const double grow = largest(limit);
+    for (const FusedObstacle& o : f.scene) {
+      if (apart_boxes(&boxes[6 * g], &boxes[6 * g + 3], o.lo, o.hi, grow)) continue;
+      below<L>(o, b, b + L, b + 2 * L, d);
+      for (std::size_t l = 0; l < L; ++l) nearby[l] = near(d[l] - shape.radius, limit[l]);
+      if (!any_open<L>(nearby, u)) continue;
+      const double* coarse = lanes.coarse(g);
+      for (std::size_t i = shape.coarse_first; i < shape.coarse_end; ++i) {
+        const double* c = coarse + i * 3 * L;
+        below<L>(o, c, c + L, c + 2 * L, d);
+        for (std::size_t l = 0; l < L; ++l) nearby[l] = near(d[l] - f.coarse[4 * i + 3], limit[l]);
+        if (!any_open<L>(nearby, u)) continue;
+        const double* fine = lanes.fine(g, i);
+        for (std::size_t l = 0; l < L; ++l) fine_near[l] = 0;
+        for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1]; ++j) {
+          const double* e = fine + j * 3 * L;
+          below<L>(o, e, e + L, e + 2 * L, d);
+          for (std::size_t l = 0; l < L; ++l)
+            fine_near[l] |= near(d[l] - f.fine[4 * j + 3], limit[l]);
+        }
+        for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
+        if (all_set<L>(u)) break;
+      }
+      if (all_set<L>(u)) break;
+    }
+    if (all_set<L>(u)) break;
+  }
+  // The distance of two placed balls' centres (3 x L each) less their radii.
+  const auto gap = [&](const double* a, const double* c, double ra, double rc, double* out) {
+    for (std::size_t l = 0; l < L; ++l) {
+      const double x = a[l] - c[l], y = a[L + l] - c[L + l], z = a[2 * L + l] - c[2 * L + l];
+      out[l] = std::sqrt(x * x + y * y + z * z) - ra - rc;
+    }
+  };
+  for (std::size_t p = 0; self && !all_set<L>(u) && p < f.pair_a.size(); ++p) {
+    const std::size_t ga = f.pair_a[p], gb = f.pair_b[p];
+    const FusedShape &sa = f.shapes[ga], &sb = f.shapes[gb];
+    limit_of(shapes + p, limit);
+    if (apart_boxes(&boxes[6 * ga], &boxes[6 * ga + 3], &boxes[6 * gb], &boxes[6 * gb + 3],
+                    largest(limit)))
+      continue;
+    gap(s.bound.data() + ga * 3 * L, s.bound.data() + gb * 3 * L, sa.radius, sb.radius, d);
+    for (std::size_t l = 0; l < L; ++l) nearby[l] = near(d[l], limit[l]);
+    if (!any_open<L>(nearby, u)) continue;
+    const double* ca = lanes.coarse(ga);
+    const double* cb = lanes.coarse(gb);
+    for (std::size_t i = sa.coarse_first; i < sa.coarse_end && !all_set<L>(u); ++i)
+      for (std::size_t k = sb.coarse_first; k < sb.coarse_end; ++k) {
+        gap(ca + i * 3 * L, cb + k * 3 * L, f.coarse[4 * i + 3], f.coarse[4 * k + 3], d);
+        for (std::size_t l = 0; l < L; ++l) nearby[l] = near(d[l], limit[l]);
+        if (!any_open<L>(nearby, u)) continue;
+        const double* fa = lanes.fine(ga, i);
+        const double* fb = lanes.fine(gb, k);
+        for (std::size_t l = 0; l < L; ++l) fine_near[l] = 0;
+        for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1]; ++j)
+          for (std::size_t m = f.fine_first[k]; m < f.fine_first[k + 1]; ++m) {
+            gap(fa + j * 3 * L, fb + m * 3 * L, f.fine[4 * j + 3], f.fine[4 * m + 3], d);
+            for (std::size_t l = 0; l < L; ++l) fine_near[l] |= near(d[l], limit[l]);
+          }
+        for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
+        if (all_set<L>(u)) break;
+      }
+  }
+  for (std::size_t l = 0; l < n; ++l) undecided[l] = u[l];
+}
+
+}  // namespace
+
+// The block of kLanes rows and the single row (one lane: nothing to gain from width).
+CUKEKIN_DISPATCH(fused_lanes,
+                 (const Fused& f, FusedScratch& s, const double* q, std::size_t n, double margin,
+                  bool self, const double* extra, std::uint8_t* undecided),
+                 (f, s, q, n, margin, self, extra, undecided)) {
+  if (n == 1)
+    lanes_body<1>(f, s, q, n, margin, self, extra, undecided);
+  else
+    lanes_body<kLanes>(f, s, q, n, margin, self, extra, undecided);
+}
+
+void fused_scratch(const Fused& f, FusedScratch& s) {
+  s.joints.assign(f.joints.size() * 12 * kLanes, 0.0);
+  s.shapes.assign(f.shapes.size() * 12 * kLanes, 0.0);
+  s.bound.assign(f.shapes.size() * 3 * kLanes, 0.0);
+  s.coarse.assign(f.coarse.size() / 4 * 3 * kLanes, 0.0);
+  s.fine.assign(f.fine.size() / 4 * 3 * kLanes, 0.0);
+  s.boxes.assign(f.shapes.size() * 6, 0.0);
+  s.coarse_placed.assign(f.shapes.size(), 0);
+  s.fine_placed.assign(f.coarse.size() / 4, 0);
+}
+
+std::size_t fused_block(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
+                        double margin, bool self, const double* extra, std::uint8_t* undecided) {
+  if (n == 0) return 0;
+  fused_lanes(f, s, q, std::min(n, kLanes), margin, self, extra, undecided);
+  std::size_t count = 0;
+  for (std::size_t l = 0; l < std::min(n, kLanes); ++l) count += undecided[l];
+  return count;
+}
+
+}  // namespace cukekin::col

@@ -1,0 +1,96 @@
+// The fused kernel: forward kinematics of the arm's joints and the sphere tests of up to
+// kLanes configurations at once, lanes across configurations (structure of arrays).
+//
+// For each block of rows it computes every joint's placement (Pinocchio's
+// oMi[j] = oMi[parent] * jointPlacements[j] * M_j(q), written out for revolute and
+// prismatic joints and their mimics), places each arm shape's bounding ball, coarse balls
+// and, where a coarse ball meets an obstacle, its fine balls (spheres.hpp), and tests them
+// against the scene's shapes (distance_below, a lower bound) and against the other shape
+// of each self pair. A row whose balls all lie apart by more than its margin (and
+// kBallSlack) is proven free; any other row is left undecided for the exact path
+// (CheckerImpl::free_one: capsule bounds, witness vertices, coal). The balls never prove a
+// collision, so the answers stay coal's whatever this kernel says, and it only saves time.
+//
+// Free of Pinocchio, coal and Eigen (the builder, fused_of in fused_of.cpp, reads the
+// model): plain loops over lanes that vectorise in each build of CUKEKIN_DISPATCH
+// (common/simd.hpp), compiled with -ffp-contract=off, so every SIMD path gives the same
+// bits. A lane stops mattering once it is undecided; a block returns once all are.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace cukekin::col {
+
+// Configurations per block: 8 doubles fill one AVX-512 register, two AVX2 ones.
+inline constexpr std::size_t kLanes = 8;
+
+// A joint's motion in the fused FK (the types it covers; any other leaves fused_of unusable).
+enum class FusedMotion : std::uint8_t { kRevolute, kUnbounded, kPrismatic };
+
+struct FusedJoint {
+  std::size_t parent = 0;  // a joint before it (0: the universe, placed at the identity)
+  FusedMotion motion = FusedMotion::kRevolute;
+  std::size_t iq = 0;      // its (or its primary's, for a mimic) first q entry
+  double scaling = 1, offset = 0;  // a mimic's angle: scaling * q + offset
+  double axis[3] = {0, 0, 1};      // unit, in the joint's frame
+  double r[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, p[3] = {0, 0, 0};  // jointPlacements[j]
+};
+
+// An arm shape: its joint, placement in the joint's frame, a ball that holds all its
+// coarse balls (in the shape's frame) and its balls' ranges in Fused's arrays.
+struct FusedShape {
+  std::size_t joint = 0;
+  double r[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, p[3] = {0, 0, 0};
+  double center[3] = {0, 0, 0}, radius = 0;  // the bounding ball
+  std::size_t coarse_first = 0, coarse_end = 0;
+  bool fixed = false;  // on the universe: the same placement in every configuration
+};
+
+// A scene shape as the kernel tests it: x = rt * (point - t) in its frame (rt: the
+// rotation's transpose, row-major). A mesh by its outer capsule, in the base frame.
+struct FusedObstacle {
+  std::int32_t kind = 0;  // checker.hpp's SHAPE_* codes
+  double rt[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, t[3] = {0, 0, 0};
+  double p[3] = {0, 0, 0};
+  double center[3] = {0, 0, 0}, axis[3] = {0, 0, 1}, half = 0, radius = 0;  // a mesh's capsule
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // its box [m], base frame
+};
+
+// [m] a fixed shape's distance is lowered by: far above GJK's tolerance of the distance
+// query (kGJKTolerance), so that "gap > margin" proves coal's collision test apart.
+inline constexpr double kFixedSlack = 1e-6;
+
+struct Fused {
+  bool usable = false;  // every joint and shape is covered: the kernel may run
+  std::size_t nq = 0;
+  std::vector<FusedJoint> joints;  // the model's, joints[0] the universe (unused)
+  std::vector<FusedShape> shapes;
+  // Balls (x, y, z, radius) [m] in their shapes' frames: coarse ball i's fine balls are
+  // [fine_first[i], fine_first[i + 1]).
+  std::vector<double> coarse, fine;
+  std::vector<std::size_t> fine_first;
+  std::vector<FusedObstacle> scene;
+  // A fixed shape's (FusedShape::fixed) distance [m] to each scene shape, less kFixedSlack:
+  // coal's, computed once (shapes x scene, row-major; -inf where it is not fixed).
+  std::vector<double> fixed_gap;
+  std::vector<std::size_t> pair_a, pair_b;  // the self pairs' shapes
+};
+
+// A thread's scratch memory for the kernel (sized by fused_scratch).
+struct FusedScratch {
+  std::vector<double> joints, shapes, bound, coarse, fine, boxes;
+  std::vector<std::uint8_t> coarse_placed, fine_placed;
+};
+void fused_scratch(const Fused& f, FusedScratch& s);
+
+// Rows [0, n) of q (n x nq, 1 <= n <= kLanes): undecided[l] = 1 when row l's balls leave it
+// undecided (its exact check must run), 0 when they prove it free. margin: as free's;
+// extra (nullptr: none): n x (shapes + pairs) margins added per row, free's. The rows must
+// be finite (the caller's exact path decides the others). Returns how many rows are
+// undecided.
+std::size_t fused_block(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
+                        double margin, bool self, const double* extra, std::uint8_t* undecided);
+
+}  // namespace cukekin::col
