@@ -16,6 +16,13 @@
   (tests/panda_scene.py: example-robot-data's Panda with its meshes and SRDF, a
   table, a 7-box shelf, 6 stems, 6 fruit) and the cucumber arm among a plant row;
   and the fixed cost of a one-configuration call beyond its check.
+* ``CollisionFused``: the fused kernel (collision/fused.cpp: FK and sphere tests of 8
+  configurations at once) in front of the exact path, against the same checker without
+  it (``PRUNE_UNFUSED``) and a Python loop over ``computeCollisions``, in the same run, on
+  one thread in CPU time: batches, the compiled single-configuration loop (the rows of
+  ``first_not_free`` over free rows, no Python per row), the Python single call, and
+  edges of 32 rows stopped at their first colliding row (``first_not_free``) against
+  ``free`` of every row; and the share of rows the balls alone decide.
 * ``CollisionClearance``: batched ``clearance`` against ``computeDistances``.
 * ``Planning``: ``plan_path`` (the compiled planner) against the Python planner it
   replaced (``cukekin.collision._planner_py``) and OMPL's RRTConnect (the ``bench``
@@ -43,7 +50,7 @@ from tests.collision_oracle import Oracle
 from tests.panda_scene import panda_checker
 
 import cukekin as ck
-from cukekin._core.col import PRUNE_CAPSULES
+from cukekin._core.col import PRUNE_CAPSULES, PRUNE_SPHERES, PRUNE_UNFUSED
 
 from ._timing import median_seconds
 from .bench_any_urdf import _urdf_path
@@ -293,6 +300,101 @@ class CollisionFreeSpheres:
             raise AssertionError(
                 f"{scene}: the sphere-pruned free() disagrees with the checker before"
             )
+
+
+EDGE = 32  # rows of an edge (straight joint-space line)
+EDGES = 128
+
+
+class CollisionFused:
+    """The fused kernel against the path without it and a Python loop, one thread, CPU time."""
+
+    params = ["panda", "row"]
+    param_names = ["scene"]
+
+    def setup(self, scene: str) -> None:
+        self.checker = checker = _checker(scene)
+        self.core = checker._core
+        self.q = _configs(checker.arm, BATCH, 0)
+        free = checker.free(self.q)
+        self.free_rows = np.ascontiguousarray(self.q[free])
+        ends = _configs(checker.arm, 2 * EDGES, 1).reshape(EDGES, 2, -1)
+        t = np.linspace(0.0, 1.0, EDGE)[:, None]
+        self.edges = [np.ascontiguousarray(a + t * (b - a)) for a, b in ends]
+        self.loop_q = self.q[: BASELINE[scene]]
+        self.reference = Oracle(checker)
+
+    def _batch(self, prune: int) -> float:
+        checker = self.checker
+        return BATCH / _one_thread_cpu_seconds(lambda: checker._free(self.q, checker.margin, prune))
+
+    def time_free_batch(self, scene: str) -> None:
+        self.checker.free(self.q)
+
+    def track_batch_checks_per_second(self, scene: str) -> float:
+        return self._batch(PRUNE_SPHERES)
+
+    track_batch_checks_per_second.unit = "checks/s"  # type: ignore[attr-defined]
+
+    def track_batch_checks_per_second_unfused(self, scene: str) -> float:
+        return self._batch(PRUNE_UNFUSED)
+
+    track_batch_checks_per_second_unfused.unit = "checks/s"  # type: ignore[attr-defined]
+
+    def track_batch_speedup_vs_pinocchio_loop(self, scene: str) -> float:
+        loop = _one_thread_cpu_seconds(lambda: self.reference.free(self.loop_q), 3)
+        return self._batch(PRUNE_SPHERES) * loop / len(self.loop_q)
+
+    track_batch_speedup_vs_pinocchio_loop.unit = "x"  # type: ignore[attr-defined]
+
+    def track_compiled_single_free_rows_per_second(self, scene: str) -> float:
+        """Free rows one at a time on the calling thread (first_not_free), no Python per row."""
+        core, rows, margin = self.core, self.free_rows, self.checker.margin
+        empty = np.zeros(0)
+        seconds = _one_thread_cpu_seconds(lambda: core.first_not_free(rows, margin, True, empty))
+        return len(rows) / seconds
+
+    track_compiled_single_free_rows_per_second.unit = "checks/s"  # type: ignore[attr-defined]
+
+    def track_python_single_checks_per_second(self, scene: str) -> float:
+        free = self.checker.free
+        rows = list(self.q[:SINGLE])
+        return SINGLE / _one_thread_cpu_seconds(lambda: [free(row) for row in rows], 3)
+
+    track_python_single_checks_per_second.unit = "checks/s"  # type: ignore[attr-defined]
+
+    def track_edge_rows_per_second(self, scene: str) -> float:
+        """Edge rows per second of first_not_free (rows after the first collision skipped)."""
+        core, margin = self.core, self.checker.margin
+        empty = np.zeros(0)
+        seconds = _one_thread_cpu_seconds(
+            lambda: [core.first_not_free(e, margin, True, empty) for e in self.edges]
+        )
+        return EDGES * EDGE / seconds
+
+    track_edge_rows_per_second.unit = "rows/s"  # type: ignore[attr-defined]
+
+    def track_edge_rows_per_second_free_every_row(self, scene: str) -> float:
+        checker = self.checker
+        seconds = _one_thread_cpu_seconds(
+            lambda: [checker._free(e, checker.margin, PRUNE_UNFUSED) for e in self.edges]
+        )
+        return EDGES * EDGE / seconds
+
+    track_edge_rows_per_second_free_every_row.unit = "rows/s"  # type: ignore[attr-defined]
+
+    def teardown(self, scene: str) -> None:
+        checker, core = self.checker, self.core
+        fused = checker._free(self.q, checker.margin, PRUNE_SPHERES)
+        if not np.array_equal(fused, checker._free(self.q, checker.margin, PRUNE_UNFUSED)):
+            raise AssertionError(f"{scene}: the fused free() disagrees with the unfused path")
+        if not np.array_equal(fused[: len(self.loop_q)], self.reference.free(self.loop_q)):
+            raise AssertionError(f"{scene}: the fused free() disagrees with computeCollisions")
+        for e in self.edges:
+            row = checker._free(e, checker.margin, PRUNE_UNFUSED)
+            first = int(np.argmin(row)) if not row.all() else len(row)
+            if core.first_not_free(e, checker.margin, True, np.zeros(0)) != first:
+                raise AssertionError(f"{scene}: first_not_free disagrees with free()")
 
 
 class CollisionClearance:

@@ -23,7 +23,13 @@ from hypothesis import strategies as st
 
 import cukekin as ck
 from cukekin import _core
-from cukekin._core.col import FUSED_LANES, PRUNE_NONE, PRUNE_SPHERES, PRUNE_UNFUSED
+from cukekin._core.col import (
+    FUSED_LANES,
+    PRUNE_FUSED,
+    PRUNE_NONE,
+    PRUNE_SPHERES,
+    PRUNE_UNFUSED,
+)
 from tests.panda_scene import panda_checker
 
 CONFIGS = 10_000
@@ -159,9 +165,10 @@ def test_the_fused_batch_equals_coal_and_the_unfused_path(scene: str) -> None:
     checker = _checker(scene)
     assert checker._core.fused and FUSED_LANES == 8
     q = _configs(checker, CONFIGS + 3, seed=21)  # a block tail of 3 rows
-    fused = checker._free(q, checker.margin, PRUNE_SPHERES)
+    fused = checker._free(q, checker.margin, PRUNE_FUSED)  # the kernel on every block
     assert np.array_equal(fused, _none(checker, q, checker.margin))
     assert np.array_equal(fused, checker._free(q, checker.margin, PRUNE_UNFUSED))
+    assert np.array_equal(fused, checker._free(q, checker.margin, PRUNE_SPHERES))
     one = np.array([checker._core.free_one(row, checker.margin, True) for row in q[:2000]])
     assert np.array_equal(one, fused[:2000])
 
@@ -170,7 +177,7 @@ def test_the_fused_batch_equals_coal_and_the_unfused_path(scene: str) -> None:
 def test_the_fused_batch_with_margins_equals_coal(margin: float) -> None:
     for checker in (_panda(), _cucumber()):
         q = _configs(checker, 1500, seed=22)
-        fused = checker._free(q, margin, PRUNE_SPHERES)
+        fused = checker._free(q, margin, PRUNE_FUSED)
         assert np.array_equal(fused, _none(checker, q, margin))
         width = len(checker.shapes) + len(checker.self_pairs)
         extra = np.random.default_rng(23).uniform(0.0, 0.03, (len(q), width))
@@ -192,7 +199,7 @@ def test_non_finite_rows_of_a_batch_are_not_free() -> None:
         rows = q.copy()
         rows[::5, 2] = bad
         out = np.empty(len(rows), np.uint8)
-        checker._core.free(rows, checker.margin, True, out, PRUNE_SPHERES)
+        checker._core.free(rows, checker.margin, True, out, PRUNE_FUSED)
         want = expected.copy()
         if not np.isfinite(bad):
             want[::5] = False
@@ -217,8 +224,8 @@ PATHS_SCRIPT = textwrap.dedent(
     ):
         arm = checker.arm
         q = np.random.default_rng(31).uniform(arm.lower, arm.upper, (3001, arm.n))
-        out[name] = checker._free(q, checker.margin, 0)
-        out[name + "_margin"] = checker._free(q, 0.03, 0)
+        out[name] = checker._free(q, checker.margin, 4)  # PRUNE_FUSED
+        out[name + "_margin"] = checker._free(q, 0.03, 4)
         t = np.linspace(0.0, 1.0, 23)[:, None]
         out[name + "_edges"] = np.array([
             checker._core.first_not_free(

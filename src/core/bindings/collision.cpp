@@ -76,6 +76,7 @@ void bind(nb::module_& m) {
   m.attr("PRUNE_CAPSULES") = static_cast<int>(Prune::capsules);
   m.attr("PRUNE_NONE") = static_cast<int>(Prune::none);
   m.attr("PRUNE_UNFUSED") = static_cast<int>(Prune::unfused);
+  m.attr("PRUNE_FUSED") = static_cast<int>(Prune::fused);
   m.attr("FUSED_LANES") = cukekin::col::kLanes;
   m.attr("GJK_TOLERANCE") = cukekin::col::kGJKTolerance;
   m.attr("SHAPE_SPHERE") = static_cast<int>(cukekin::col::SHAPE_SPHERE);
@@ -182,8 +183,8 @@ void bind(nb::module_& m) {
              Out<std::uint8_t> out, int prune) {
             const std::size_t n = rows(self, q);
             require(out.size() == n, "free: out is (n,)");
-            require(prune >= 0 && prune <= 3,
-                    "free: prune is PRUNE_SPHERES, _CAPSULES, _NONE or _UNFUSED");
+            require(prune >= 0 && prune <= 4,
+                    "free: prune is PRUNE_SPHERES, _CAPSULES, _NONE, _UNFUSED or _FUSED");
             cukekin::bindings::Interrupt interrupt;
             {
               cukekin::bindings::Released release;

@@ -27,6 +27,12 @@ namespace cukekin::col {
 
 namespace pn = ::pinocchio;
 
+// The fused kernel's verdict (CheckerImpl::Work): after this many rows it ran on, it sits
+// out the next kFusedPause rows if it left over a quarter of them undecided (measured on
+// the Panda scene: 63 % undecided, the kernel then costs more than it saves; benchmarks/
+// bench_collision.py's CollisionFused). The answers never depend on it.
+constexpr std::size_t kFusedVerdict = 64, kFusedPause = 1024;
+
 // Witness vertices per arm mesh: a few more checked cost less than one coal call.
 constexpr std::size_t kWitnesses = 48;
 using coal::CollisionObject;
@@ -234,12 +240,15 @@ void Checker::free(const double* q, std::size_t n, double margin, bool self, std
       n, 128,  // ~3 us a row: threads pay from ~100 rows
       [&](std::size_t lo, std::size_t hi) {
         std::unique_ptr<CheckerImpl::Work> work = c.take();
-        if (skip == nullptr && prune == Prune::spheres && c.fused.usable) {
+        if (skip == nullptr && (prune == Prune::spheres || prune == Prune::fused) &&
+            c.fused.usable) {
           for (std::size_t i = lo; i < hi && !cancel_requested(cancel); i += kLanes)
             c.free_rows(*work, q + i * nq, std::min(kLanes, hi - i), margin, self,
-                        extra == nullptr ? nullptr : extra + i * width, out + i, false);
+                        extra == nullptr ? nullptr : extra + i * width, out + i, false,
+                        prune == Prune::fused);
         } else {
-          const Prune rows = prune == Prune::unfused ? Prune::spheres : prune;
+          const Prune rows =
+              prune == Prune::unfused || prune == Prune::fused ? Prune::spheres : prune;
           for (std::size_t i = lo; i < hi && !cancel_requested(cancel); ++i)
             out[i] = c.free_one(*work, q + i * nq, margin, self,
                                 extra == nullptr ? nullptr : extra + i * width,
@@ -252,7 +261,7 @@ void Checker::free(const double* q, std::size_t n, double margin, bool self, std
 
 std::size_t CheckerImpl::free_rows(Work& w, const double* q, std::size_t n, double margin,
                                    bool self, const double* extra, std::uint8_t* out,
-                                   bool stop) const {
+                                   bool stop, bool always) const {
   const auto nq = static_cast<std::size_t>(model.nq);
   const std::size_t width = arm_shapes.size() + pairs.size();
   std::size_t first = n;
@@ -260,7 +269,17 @@ std::size_t CheckerImpl::free_rows(Work& w, const double* q, std::size_t n, doub
     const std::size_t count = std::min(kLanes, n - lo);
     const double* rows = q + lo * nq;
     const double* margins = extra == nullptr ? nullptr : extra + lo * width;
-    fused_block(fused, w.lanes, rows, count, margin, self, margins, w.undecided);
+    if (w.fused_off > 0 && !always) {  // sitting out: every row to the exact path
+      w.fused_off -= std::min(w.fused_off, count);
+      std::fill(w.undecided, w.undecided + count, 1);
+    } else {
+      w.fused_open += fused_block(fused, w.lanes, rows, count, margin, self, margins, w.undecided);
+      w.fused_rows += count;
+      if (w.fused_rows >= kFusedVerdict) {  // undecided over a quarter: sit out a while
+        if (4 * w.fused_open > w.fused_rows) w.fused_off = kFusedPause;
+        w.fused_rows = w.fused_open = 0;
+      }
+    }
     for (std::size_t l = 0; l < count; ++l) {
       const bool free =
           !w.undecided[l] ||

@@ -53,8 +53,10 @@ struct CheckerImpl;
 // spheres: boxes, capsule bounds and the sphere models (spheres.hpp); capsules: the AABB
 // tree and capsule bounds only (the checker before the sphere models); none: coal on every
 // pair (the reference the tests compare with); unfused: spheres without the fused kernel
-// (fused.hpp) in front, one configuration at a time (the path before it, for benchmarks).
-enum class Prune : std::int32_t { spheres = 0, capsules = 1, none = 2, unfused = 3 };
+// (fused.hpp) in front, one configuration at a time (the path before it, for benchmarks);
+// fused: spheres with the fused kernel on every block (spheres lets it sit out where it
+// decides few rows: the tests' way to run it everywhere).
+enum class Prune : std::int32_t { spheres = 0, capsules = 1, none = 2, unfused = 3, fused = 4 };
 
 // Thrown by the constructor when its Cancel said stop.
 struct Cancelled {};

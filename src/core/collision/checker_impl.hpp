@@ -88,6 +88,10 @@ struct CheckerImpl {
     Candidate last;  // the pair that collided last on this thread (arm < 0: none)
     FusedScratch lanes;
     std::uint8_t undecided[kLanes] = {};
+    // The kernel pays where the balls decide most rows (the cucumber arm among plants: 94 %)
+    // and costs where they leave most to the exact path (the Panda's self pairs: 63 %):
+    // rows it ran on and left undecided since the last verdict, and rows it sits out.
+    std::size_t fused_rows = 0, fused_open = 0, fused_off = 0;
     explicit Work(const CheckerImpl& c);
   };
 
@@ -116,9 +120,10 @@ struct CheckerImpl {
   // Rows [0, n) of an edge or a batch (n x nq) through the fused kernel, then the exact
   // path for the rows it leaves undecided, in order: out[i] (nullptr: none) = 1 for a free
   // row. Returns the index of the first row not free (n: none), and with `stop` returns
-  // there (the rows after it left unset).
+  // there (the rows after it left unset). `always`: the kernel on every block (no sitting out).
   std::size_t free_rows(Work& w, const double* q, std::size_t n, double margin, bool self,
-                        const double* extra, std::uint8_t* out, bool stop) const;
+                        const double* extra, std::uint8_t* out, bool stop,
+                        bool always = false) const;
   bool free_exact(Work& w, const double* q, double margin, bool self, const double* extra,
                   const std::int32_t* skip) const;
   void clearance_one(Work& w, const double* q, bool self, double* distance, std::int32_t* arm,

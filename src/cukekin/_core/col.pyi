@@ -18,6 +18,8 @@ PRUNE_NONE: int = 2
 
 PRUNE_UNFUSED: int = 3
 
+PRUNE_FUSED: int = 4
+
 FUSED_LANES: int = 8
 
 GJK_TOLERANCE: float = 1e-08
