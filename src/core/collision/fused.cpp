@@ -170,6 +170,15 @@ CUKEKIN_INLINE bool any_open(const std::uint8_t* nearby, const std::uint8_t* u) 
   return any != 0;
 }
 
+// Whether every open lane that is near already has a fine ball near (nothing left to learn).
+template <std::size_t L>
+CUKEKIN_INLINE bool settled(const std::uint8_t* nearby, const std::uint8_t* fine_near,
+                            const std::uint8_t* u) {
+  int open = 0;
+  for (std::size_t l = 0; l < L; ++l) open |= nearby[l] & (1 - u[l]) & (1 - fine_near[l]);
+  return open == 0;
+}
+
 template <std::size_t L>
 struct Lanes {
   const Fused& f;
@@ -269,6 +278,15 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     const double grow = largest(limit);
     for (const FusedObstacle& o : f.scene) {
       if (apart_boxes(&boxes[6 * g], &boxes[6 * g + 3], o.lo, o.hi, grow)) continue;
+      // Lane by lane, the bounding ball's box against the obstacle's (cheaper than below).
+      for (std::size_t l = 0; l < L; ++l) {
+        const double reach = shape.radius + limit[l];
+        const bool apart = b[l] - reach > o.hi[0] || o.lo[0] - reach > b[l] ||
+                           b[L + l] - reach > o.hi[1] || o.lo[1] - reach > b[L + l] ||
+                           b[2 * L + l] - reach > o.hi[2] || o.lo[2] - reach > b[2 * L + l];
+        nearby[l] = apart ? 0 : 1;
+      }
+      if (!any_open<L>(nearby, u)) continue;
       below<L>(o, b, b + L, b + 2 * L, d);
       for (std::size_t l = 0; l < L; ++l) nearby[l] = near(d[l] - shape.radius, limit[l]);
       if (!any_open<L>(nearby, u)) continue;
@@ -285,6 +303,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
           below<L>(o, e, e + L, e + 2 * L, d);
           for (std::size_t l = 0; l < L; ++l)
             fine_near[l] |= near(d[l] - f.fine[4 * j + 3], limit[l]);
+          if (settled<L>(nearby, fine_near, u)) break;
         }
         for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
         if (all_set<L>(u)) break;
@@ -320,11 +339,13 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
         const double* fa = lanes.fine(ga, i);
         const double* fb = lanes.fine(gb, k);
         for (std::size_t l = 0; l < L; ++l) fine_near[l] = 0;
-        for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1]; ++j)
+        for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1]; ++j) {
           for (std::size_t m = f.fine_first[k]; m < f.fine_first[k + 1]; ++m) {
             gap(fa + j * 3 * L, fb + m * 3 * L, f.fine[4 * j + 3], f.fine[4 * m + 3], d);
             for (std::size_t l = 0; l < L; ++l) fine_near[l] |= near(d[l], limit[l]);
           }
+          if (settled<L>(nearby, fine_near, u)) break;
+        }
         for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
         if (all_set<L>(u)) break;
       }
