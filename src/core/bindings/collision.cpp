@@ -58,12 +58,17 @@ std::size_t rows(const Checker& self, const In<double>& q) {
   return n;
 }
 
-// Margins [m] must be >= 0 (NaN is not): coal refuses a negative one on a mesh, by an
-// exception that a worker thread could not pass on.
-bool all_at_least_zero(const In<double>& values) {
+// Margins [m] are numbers, and >= 0 where the checker has a mesh: coal refuses a negative
+// one on a mesh, by an exception that a worker thread could not pass on. (A negative
+// margin on primitives asks for a penetration deeper than it: the path checks use -1 m to
+// leave a shape's scene pairs out.)
+bool margins_ok(const Checker& self, double margin, const In<double>& values) {
+  const bool meshes = self.meshes();
+  const auto ok = [meshes](double m) { return m == m && (!meshes || m >= 0); };
+  if (!ok(margin)) return false;
   const double* v = values.data();
   for (std::size_t i = 0; i < values.size(); ++i)
-    if (!(v[i] >= 0)) return false;
+    if (!ok(margin + v[i])) return false;
   return true;
 }
 
@@ -250,7 +255,8 @@ void bind(nb::module_& m) {
             require(out.size() == n, "free_extra: out is (n,)");
             require(extra.size() == n * (self.arm_count() + self.pair_count()),
                     "free_extra: extra is (n, arm_count + pair_count)");
-            require(margin >= 0 && all_at_least_zero(extra), "free_extra: margin and extra are >= 0");
+            require(margins_ok(self, margin, extra),
+                    "free_extra: margin + extra are numbers, >= 0 where there are meshes");
             cukekin::bindings::Interrupt interrupt;
             {
               cukekin::bindings::Released release;
@@ -294,11 +300,17 @@ void bind(nb::module_& m) {
             const std::size_t n = rows(self, q);
             require(extra.size() == 0 || extra.size() == n * (self.arm_count() + self.pair_count()),
                     "first_not_free: extra is empty or (n, arm_count + pair_count)");
-            require(margin >= 0 && all_at_least_zero(extra),
-                    "first_not_free: margin and extra are >= 0");
-            cukekin::bindings::Released release;
-            return self.first_not_free(q.data(), n, margin, self_collision,
-                                       extra.size() == 0 ? nullptr : extra.data());
+            require(margins_ok(self, margin, extra),
+                    "first_not_free: margin + extra are numbers, >= 0 where there are meshes");
+            cukekin::bindings::Interrupt interrupt;
+            std::size_t first = 0;
+            {
+              cukekin::bindings::Released release;
+              first = self.first_not_free(q.data(), n, margin, self_collision,
+                                          extra.size() == 0 ? nullptr : extra.data(), &interrupt);
+            }
+            interrupt.raise_if_stopped();
+            return first;
           },
           nb::arg("q"), nb::arg("margin"), nb::arg("self_collision"), nb::arg("extra"),
           "Index of the first configuration (n, nq) of an edge that is not free (n: all "

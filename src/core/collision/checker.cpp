@@ -227,6 +227,13 @@ std::size_t Checker::arm_count() const { return impl_->arm_shapes.size(); }
 std::size_t Checker::scene_count() const { return impl_->scene.size(); }
 std::size_t Checker::pair_count() const { return impl_->pairs.size(); }
 bool Checker::fused() const { return impl_->fused.usable; }
+bool Checker::meshes() const {
+  const CheckerImpl& c = *impl_;
+  if (std::any_of(c.arm_meshes.begin(), c.arm_meshes.end(), [](std::int32_t m) { return m != 0; }))
+    return true;
+  return std::any_of(c.scene_shapes.begin(), c.scene_shapes.end(),
+                     [](const SceneShape& s) { return s.kind == SHAPE_MESH; });
+}
 
 // A row costs from ~1 us to ~1 ms (meshes near each other): the rows ask `cancel` one by
 // one, so that a chunk of slow rows stops within the poll interval too.
@@ -261,11 +268,12 @@ void Checker::free(const double* q, std::size_t n, double margin, bool self, std
 
 std::size_t CheckerImpl::free_rows(Work& w, const double* q, std::size_t n, double margin,
                                    bool self, const double* extra, std::uint8_t* out,
-                                   bool stop, bool always) const {
+                                   bool stop, bool always, Cancel* cancel) const {
   const auto nq = static_cast<std::size_t>(model.nq);
   const std::size_t width = arm_shapes.size() + pairs.size();
   std::size_t first = n;
   for (std::size_t lo = 0; lo < n; lo += kLanes) {
+    if (cancel_requested(cancel)) return n;
     const std::size_t count = std::min(kLanes, n - lo);
     const double* rows = q + lo * nq;
     const double* margins = extra == nullptr ? nullptr : extra + lo * width;
@@ -329,16 +337,16 @@ bool Checker::free_one(const double* q, double margin, bool self, const double* 
 }
 
 std::size_t Checker::first_not_free(const double* q, std::size_t n, double margin, bool self,
-                                    const double* extra) const {
+                                    const double* extra, Cancel* cancel) const {
   const CheckerImpl& c = *impl_;
   const auto nq = static_cast<std::size_t>(c.model.nq);
   const std::size_t width = c.arm_shapes.size() + c.pairs.size();
   std::unique_ptr<CheckerImpl::Work> work = c.take();
   std::size_t i = 0;
   if (c.fused.usable) {
-    i = c.free_rows(*work, q, n, margin, self, extra, nullptr, true);
+    i = c.free_rows(*work, q, n, margin, self, extra, nullptr, true, false, cancel);
   } else {
-    for (; i < n; ++i)
+    for (; i < n && !cancel_requested(cancel); ++i)
       if (!c.free_one(*work, q + i * nq, margin, self,
                       extra == nullptr ? nullptr : extra + i * width, nullptr, Prune::spheres))
         break;

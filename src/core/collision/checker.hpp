@@ -97,6 +97,8 @@ class Checker {
   // Whether the fused kernel (fused.hpp) runs in front of free's exact path: every joint of
   // the model is revolute or prismatic (or a mimic of one).
   bool fused() const;
+  // Whether an arm or scene shape is a mesh (coal takes no negative margin on one).
+  bool meshes() const;
   // free for one configuration (nq values), on the calling thread (no thread count read, no
   // threads started, no cancel: ~1 us to ~1 ms): the planner's call and free(q) of one q.
   // extra (nullptr: none): the arm_count + pair_count margins of free's rows.
@@ -104,9 +106,10 @@ class Checker {
   // The rows of an edge in order (n x nq, on the calling thread, as free_one): the index of
   // the first row not free, n when all are. extra (nullptr: none): n x (arm_count +
   // pair_count) margins, free_one's per row. The rows after the first not free are not
-  // checked (the planner's early exit along an edge).
+  // checked (the planner's early exit along an edge). With a cancel that says stop it
+  // returns early, its answer unspecified (the binding raises).
   std::size_t first_not_free(const double* q, std::size_t n, double margin, bool self,
-                             const double* extra = nullptr) const;
+                             const double* extra = nullptr, Cancel* cancel = nullptr) const;
   // out[i * pair_count + p] = 1 when self pair p of configuration i (n x nq) is in contact:
   // coal's exact check of the two shapes, no margin, nothing pruned (the per-pair answers
   // that sampling self-collision pairs needs; free stops at the first).

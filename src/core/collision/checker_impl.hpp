@@ -121,9 +121,10 @@ struct CheckerImpl {
   // path for the rows it leaves undecided, in order: out[i] (nullptr: none) = 1 for a free
   // row. Returns the index of the first row not free (n: none), and with `stop` returns
   // there (the rows after it left unset). `always`: the kernel on every block (no sitting out).
+  // `cancel` is asked between blocks: stopped, it returns n (the answer unspecified).
   std::size_t free_rows(Work& w, const double* q, std::size_t n, double margin, bool self,
                         const double* extra, std::uint8_t* out, bool stop,
-                        bool always = false) const;
+                        bool always = false, Cancel* cancel = nullptr) const;
   bool free_exact(Work& w, const double* q, double margin, bool self, const double* extra,
                   const std::int32_t* skip) const;
   void clearance_one(Work& w, const double* q, bool self, double* distance, std::int32_t* arm,
