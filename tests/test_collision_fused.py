@@ -174,6 +174,100 @@ def test_first_not_free_refuses_bad_sizes() -> None:
     assert np.array_equal(got, expected)
 
 
+@pytest.mark.parametrize("scene", ["panda", "cucumber"])
+def test_the_fused_batch_equals_coal_and_the_unfused_path(scene: str) -> None:
+    checker = _checker(scene)
+    assert checker._core.fused and FUSED_LANES == 8
+    q = _configs(checker, CONFIGS + 3, seed=21)  # a block tail of 3 rows
+    fused = checker._free(q, checker.margin, PRUNE_FUSED)  # the kernel on every block
+    assert np.array_equal(fused, _none(checker, q, checker.margin))
+    assert np.array_equal(fused, checker._free(q, checker.margin, PRUNE_UNFUSED))
+    assert np.array_equal(fused, checker._free(q, checker.margin, PRUNE_SPHERES))
+    one = np.array([checker._core.free_one(row, checker.margin, True) for row in q[:2000]])
+    assert np.array_equal(one, fused[:2000])
+
+
+@pytest.mark.parametrize("margin", [0.01, 0.05])
+def test_the_fused_batch_with_margins_equals_coal(margin: float) -> None:
+    for checker in (_panda(), _cucumber()):
+        q = _configs(checker, 1500, seed=22)
+        fused = checker._free(q, margin, PRUNE_FUSED)
+        assert np.array_equal(fused, _none(checker, q, margin))
+        width = len(checker.shapes) + len(checker.self_pairs)
+        extra = np.random.default_rng(23).uniform(0.0, 0.03, (len(q), width))
+        grown = checker._free_extra(q, extra)
+        unfused = np.array(
+            [
+                checker._core.first_not_free(row[None], 0.0, True, e[None]) == 1
+                for row, e in zip(q, extra, strict=True)
+            ]
+        )
+        assert np.array_equal(grown, unfused)
+
+
+def test_non_finite_rows_of_a_batch_are_not_free() -> None:
+    checker = _panda()
+    q = _configs(checker, 40, seed=24)
+    expected = _none(checker, q, checker.margin)
+    for bad in (np.nan, np.inf, -np.inf, 1e300):
+        rows = q.copy()
+        rows[::5, 2] = bad
+        out = np.empty(len(rows), np.uint8)
+        checker._core.free(rows, checker.margin, True, out, PRUNE_FUSED)
+        want = expected.copy()
+        if not np.isfinite(bad):
+            want[::5] = False
+        else:  # finite: checked, whatever the joints' wrap
+            want[::5] = _none(checker, rows[::5], checker.margin)
+        assert np.array_equal(out.astype(bool), want)
+        assert checker._core.first_not_free(rows, checker.margin, True, _empty()) == _first(want)
+
+
+PATHS_SCRIPT = textwrap.dedent(
+    """
+    import sys
+    import numpy as np
+    sys.path.insert(0, sys.argv[2])
+    import cukekin as ck
+    from tests.panda_scene import panda_checker
+    out = {}
+    for name, checker in (
+        ("panda", panda_checker()),
+        ("cucumber", ck.CollisionChecker(
+            ck.CucumberArm(), ck.plant_row(plants=7, fruit_per_plant=3, seed=0).scene)),
+    ):
+        arm = checker.arm
+        q = np.random.default_rng(31).uniform(arm.lower, arm.upper, (3001, arm.n))
+        out[name] = checker._free(q, checker.margin, 4)  # PRUNE_FUSED
+        out[name + "_margin"] = checker._free(q, 0.03, 4)
+        t = np.linspace(0.0, 1.0, 23)[:, None]
+        out[name + "_edges"] = np.array([
+            checker._core.first_not_free(
+                np.ascontiguousarray(a + t * (b - a)), checker.margin, True, np.zeros(0))
+            for a, b in q[:600].reshape(300, 2, -1)
+        ])
+    np.savez(sys.argv[1], path=ck.simd_path(), **out)
+    """
+)
+
+
+def test_every_simd_path_gives_the_same_answers(tmp_path: Path) -> None:
+    order = ["scalar", "avx2", "avx512"]
+    paths = order[: order.index(_core.simd_cpu()) + 1]
+    root = str(Path(__file__).resolve().parents[1])
+    results = {}
+    for path in paths:
+        target = tmp_path / f"{path}.npz"
+        env = {**os.environ, "CUKEKIN_SIMD": path}
+        subprocess.run([sys.executable, "-c", PATHS_SCRIPT, str(target), root], env=env, check=True)
+        results[path] = dict(np.load(target))
+        assert str(results[path].pop("path")) == path
+    first = results[paths[0]]
+    for path in paths[1:]:
+        for key, value in first.items():
+            assert np.array_equal(results[path][key], value), (path, key)
+
+
 def test_threads_share_a_checker_with_the_same_answers() -> None:
     checker = _panda()
     core = checker._core
