@@ -383,6 +383,17 @@ class CollisionFused:
 
     track_edge_rows_per_second_free_every_row.unit = "rows/s"  # type: ignore[attr-defined]
 
+    def track_rows_the_balls_decide_percent(self, scene: str) -> float:
+        decided = self.core.fused_decided(self.q, self.checker.margin, True)
+        return 100.0 * decided / len(self.q)
+
+    track_rows_the_balls_decide_percent.unit = "%"  # type: ignore[attr-defined]
+
+    def track_collision_free_percent(self, scene: str) -> float:
+        return 100.0 * float(self.checker.free(self.q).mean())
+
+    track_collision_free_percent.unit = "%"  # type: ignore[attr-defined]
+
     def teardown(self, scene: str) -> None:
         checker, core = self.checker, self.core
         fused = checker._free(self.q, checker.margin, PRUNE_SPHERES)

@@ -185,6 +185,8 @@ def test_the_fused_batch_equals_coal_and_the_unfused_path(scene: str) -> None:
     assert np.array_equal(fused, checker._free(q, checker.margin, PRUNE_SPHERES))
     one = np.array([checker._core.free_one(row, checker.margin, True) for row in q[:2000]])
     assert np.array_equal(one, fused[:2000])
+    decided = checker._core.fused_decided(q, checker.margin, True)
+    assert 0 < decided <= fused.sum()  # the balls clear only free rows
 
 
 @pytest.mark.parametrize("margin", [0.01, 0.05])

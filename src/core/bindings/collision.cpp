@@ -294,6 +294,15 @@ void bind(nb::module_& m) {
           "free with, per row, the scene rows [skip[i, 0], skip[i, 1]) left out (n, 2): what "
           "the gripper may touch.")
       .def(
+          "fused_decided",
+          [](const Checker& self, In<double> q, double margin, bool self_collision) {
+            const std::size_t n = rows(self, q);
+            cukekin::bindings::Released release;
+            return self.fused_decided(q.data(), n, margin, self_collision);
+          },
+          nb::arg("q"), nb::arg("margin"), nb::arg("self_collision"),
+          "How many configurations (n, nq) the fused kernel's balls alone prove free.")
+      .def(
           "first_not_free",
           [](const Checker& self, In<double> q, double margin, bool self_collision,
              In<double> extra) {

@@ -227,6 +227,22 @@ std::size_t Checker::arm_count() const { return impl_->arm_shapes.size(); }
 std::size_t Checker::scene_count() const { return impl_->scene.size(); }
 std::size_t Checker::pair_count() const { return impl_->pairs.size(); }
 bool Checker::fused() const { return impl_->fused.usable; }
+std::size_t Checker::fused_decided(const double* q, std::size_t n, double margin,
+                                   bool self) const {
+  const CheckerImpl& c = *impl_;
+  if (!c.fused.usable) return 0;
+  const auto nq = static_cast<std::size_t>(c.model.nq);
+  std::unique_ptr<CheckerImpl::Work> work = c.take();
+  std::size_t decided = 0;
+  for (std::size_t lo = 0; lo < n; lo += kLanes) {
+    const std::size_t count = std::min(kLanes, n - lo);
+    decided += count - fused_block(c.fused, work->lanes, q + lo * nq, count, margin, self,
+                                   nullptr, work->undecided);
+  }
+  c.give(std::move(work));
+  return decided;
+}
+
 bool Checker::meshes() const {
   const CheckerImpl& c = *impl_;
   if (std::any_of(c.arm_meshes.begin(), c.arm_meshes.end(), [](std::int32_t m) { return m != 0; }))

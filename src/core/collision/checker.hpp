@@ -97,6 +97,9 @@ class Checker {
   // Whether the fused kernel (fused.hpp) runs in front of free's exact path: every joint of
   // the model is revolute or prismatic (or a mimic of one).
   bool fused() const;
+  // How many rows of q (n x nq) the fused kernel alone proves free (the rest go to the
+  // exact path): what the benchmarks report as its share. 0 when it is unusable.
+  std::size_t fused_decided(const double* q, std::size_t n, double margin, bool self) const;
   // Whether an arm or scene shape is a mesh (coal takes no negative margin on one).
   bool meshes() const;
   // free for one configuration (nq values), on the calling thread (no thread count read, no

@@ -89,7 +89,8 @@ struct CheckerImpl {
     FusedScratch lanes;
     std::uint8_t undecided[kLanes] = {};
     // The kernel pays where the balls decide most rows (the cucumber arm among plants: 94 %)
-    // and costs where they leave most to the exact path (the Panda's self pairs: 63 %):
+    // and costs where they leave most to the exact path (the Panda's self pairs: 63 %;
+    // benchmarks/bench_collision.py's CollisionFused.track_rows_the_balls_decide_percent):
     // rows it ran on and left undecided since the last verdict, and rows it sits out.
     std::size_t fused_rows = 0, fused_open = 0, fused_off = 0;
     explicit Work(const CheckerImpl& c);

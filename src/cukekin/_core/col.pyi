@@ -99,6 +99,11 @@ class Checker:
         free with, per row, the scene rows [skip[i, 0], skip[i, 1]) left out (n, 2): what the gripper may touch.
         """
 
+    def fused_decided(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool) -> int:
+        """
+        How many configurations (n, nq) the fused kernel's balls alone prove free.
+        """
+
     def first_not_free(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, extra: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)]) -> int:
         """
         Index of the first configuration (n, nq) of an edge that is not free (n: all free), on this thread; extra: empty or margins (n, arm_count + pair_count) as free_extra's.
