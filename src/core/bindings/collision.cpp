@@ -27,6 +27,7 @@
 #include "bindings/ndarray.hpp"
 #include "bindings/plain.hpp"
 #include "collision/checker.hpp"
+#include "collision/fused.hpp"
 #include "collision/mesh_file.hpp"
 
 namespace nb = nanobind;
@@ -58,6 +59,20 @@ std::size_t rows(const Checker& self, const In<double>& q) {
   return n;
 }
 
+// Margins [m] are numbers, and >= 0 where the checker has a mesh: coal refuses a negative
+// one on a mesh, by an exception that a worker thread could not pass on. (A negative
+// margin on primitives asks for a penetration deeper than it: the path checks use -1 m to
+// leave a shape's scene pairs out.)
+bool margins_ok(const Checker& self, double margin, const In<double>& values) {
+  const bool meshes = self.meshes();
+  const auto ok = [meshes](double m) { return m == m && (!meshes || m >= 0); };
+  if (!ok(margin)) return false;
+  const double* v = values.data();
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (!ok(margin + v[i])) return false;
+  return true;
+}
+
 // bind_col's body, in this file's anonymous namespace: its helpers are found before the
 // kernels' names of namespace cukekin (via_plan, single...), as at global scope.
 void bind(nb::module_& m) {
@@ -66,6 +81,9 @@ void bind(nb::module_& m) {
   m.attr("PRUNE_SPHERES") = static_cast<int>(Prune::spheres);
   m.attr("PRUNE_CAPSULES") = static_cast<int>(Prune::capsules);
   m.attr("PRUNE_NONE") = static_cast<int>(Prune::none);
+  m.attr("PRUNE_UNFUSED") = static_cast<int>(Prune::unfused);
+  m.attr("PRUNE_FUSED") = static_cast<int>(Prune::fused);
+  m.attr("FUSED_LANES") = cukekin::col::kLanes;
   m.attr("GJK_TOLERANCE") = cukekin::col::kGJKTolerance;
   m.attr("SHAPE_SPHERE") = static_cast<int>(cukekin::col::SHAPE_SPHERE);
   m.attr("SHAPE_BOX") = static_cast<int>(cukekin::col::SHAPE_BOX);
@@ -204,13 +222,15 @@ void bind(nb::module_& m) {
       .def_prop_ro("arm_count", &Checker::arm_count)
       .def_prop_ro("scene_count", &Checker::scene_count)
       .def_prop_ro("pair_count", &Checker::pair_count)
+      .def_prop_ro("fused", &Checker::fused)
       .def(
           "free",
           [](const Checker& self, In<double> q, double margin, bool self_collision,
              Out<std::uint8_t> out, int prune) {
             const std::size_t n = rows(self, q);
             require(out.size() == n, "free: out is (n,)");
-            require(prune >= 0 && prune <= 2, "free: prune is PRUNE_SPHERES, _CAPSULES or _NONE");
+            require(prune >= 0 && prune <= 4,
+                    "free: prune is PRUNE_SPHERES, _CAPSULES, _NONE, _UNFUSED or _FUSED");
             cukekin::bindings::Interrupt interrupt;
             {
               cukekin::bindings::Released release;
@@ -276,6 +296,8 @@ void bind(nb::module_& m) {
             require(out.size() == n, "free_extra: out is (n,)");
             require(extra.size() == n * (self.arm_count() + self.pair_count()),
                     "free_extra: extra is (n, arm_count + pair_count)");
+            require(margins_ok(self, margin, extra),
+                    "free_extra: margin + extra are numbers, >= 0 where there are meshes");
             cukekin::bindings::Interrupt interrupt;
             {
               cukekin::bindings::Released release;
@@ -312,6 +334,38 @@ void bind(nb::module_& m) {
           nb::arg("out"),
           "free with, per row, the scene rows [skip[i, 0], skip[i, 1]) left out (n, 2): what "
           "the gripper may touch.")
+      .def(
+          "fused_decided",
+          [](const Checker& self, In<double> q, double margin, bool self_collision) {
+            const std::size_t n = rows(self, q);
+            cukekin::bindings::Released release;
+            return self.fused_decided(q.data(), n, margin, self_collision);
+          },
+          nb::arg("q"), nb::arg("margin"), nb::arg("self_collision"),
+          "How many configurations (n, nq) the fused kernel's balls alone prove free.")
+      .def(
+          "first_not_free",
+          [](const Checker& self, In<double> q, double margin, bool self_collision,
+             In<double> extra) {
+            const std::size_t n = rows(self, q);
+            require(extra.size() == 0 || extra.size() == n * (self.arm_count() + self.pair_count()),
+                    "first_not_free: extra is empty or (n, arm_count + pair_count)");
+            require(margins_ok(self, margin, extra),
+                    "first_not_free: margin + extra are numbers, >= 0 where there are meshes");
+            cukekin::bindings::Interrupt interrupt;
+            std::size_t first = 0;
+            {
+              cukekin::bindings::Released release;
+              first = self.first_not_free(q.data(), n, margin, self_collision,
+                                          extra.size() == 0 ? nullptr : extra.data(), &interrupt);
+            }
+            interrupt.raise_if_stopped();
+            return first;
+          },
+          nb::arg("q"), nb::arg("margin"), nb::arg("self_collision"), nb::arg("extra"),
+          "Index of the first configuration (n, nq) of an edge that is not free (n: all "
+          "free), on this thread; extra: empty or margins (n, arm_count + pair_count) as "
+          "free_extra's.")
       .def(
           "clearance",
           [](const Checker& self, In<double> q, bool self_collision, Out<double> distance,

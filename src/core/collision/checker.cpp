@@ -27,6 +27,12 @@ namespace cukekin::col {
 
 namespace pn = ::pinocchio;
 
+// The fused kernel's verdict (CheckerImpl::Work): after this many rows it ran on, it sits
+// out the next kFusedPause rows if it left over a quarter of them undecided (measured on
+// the Panda scene: 63 % undecided, the kernel then costs more than it saves; benchmarks/
+// bench_collision.py's CollisionFused). The answers never depend on it.
+constexpr std::size_t kFusedVerdict = 64, kFusedPause = 1024;
+
 // Witness vertices per arm mesh: a few more checked cost less than one coal call.
 constexpr std::size_t kWitnesses = 48;
 using coal::CollisionObject;
@@ -43,6 +49,7 @@ CheckerImpl::Work::Work(const CheckerImpl& c)
       fine_placed(c.arm_shapes.size(), 0),
       witnesses(c.witnesses.size()),
       witnesses_placed(c.arm_shapes.size(), 0) {
+  if (c.fused.usable) fused_scratch(c.fused, lanes);
   for (const auto& shape : c.arm_shapes) {
     // The shapes' local boxes were computed once by the Checker: threads only read them.
     objects.push_back(std::make_unique<CollisionObject>(shape, false));
@@ -209,6 +216,7 @@ Checker::Checker(const pin::Robot& robot, const Shapes& arm, const Shapes& scene
   if (cancel_requested(cancel)) throw Cancelled{};
   if (!objects.empty()) build_tree(impl_, std::move(objects), cancel);
   c.pairs = self_pairs(pairs, pair_count, arm.n);
+  c.fused = fused_of(c);
 }
 
 static_assert(pin::ArmGeometry::kMeshKind == SHAPE_MESH, "one mesh code");
@@ -275,6 +283,30 @@ int Checker::nq() const { return impl_->model.nq; }
 std::size_t Checker::arm_count() const { return impl_->arm_shapes.size(); }
 std::size_t Checker::scene_count() const { return impl_->scene.size(); }
 std::size_t Checker::pair_count() const { return impl_->pairs.size(); }
+bool Checker::fused() const { return impl_->fused.usable; }
+std::size_t Checker::fused_decided(const double* q, std::size_t n, double margin,
+                                   bool self) const {
+  const CheckerImpl& c = *impl_;
+  if (!c.fused.usable) return 0;
+  const auto nq = static_cast<std::size_t>(c.model.nq);
+  std::unique_ptr<CheckerImpl::Work> work = c.take();
+  std::size_t decided = 0;
+  for (std::size_t lo = 0; lo < n; lo += kLanes) {
+    const std::size_t count = std::min(kLanes, n - lo);
+    decided += count - fused_block(c.fused, work->lanes, q + lo * nq, count, margin, self,
+                                   nullptr, work->undecided);
+  }
+  c.give(std::move(work));
+  return decided;
+}
+
+bool Checker::meshes() const {
+  const CheckerImpl& c = *impl_;
+  if (std::any_of(c.arm_meshes.begin(), c.arm_meshes.end(), [](std::int32_t m) { return m != 0; }))
+    return true;
+  return std::any_of(c.scene_shapes.begin(), c.scene_shapes.end(),
+                     [](const SceneShape& s) { return s.kind == SHAPE_MESH; });
+}
 
 // A row costs from ~1 us to ~1 ms (meshes near each other): the rows ask `cancel` one by
 // one, so that a chunk of slow rows stops within the poll interval too.
@@ -288,13 +320,60 @@ void Checker::free(const double* q, std::size_t n, double margin, bool self, std
       n, 128,  // ~3 us a row: threads pay from ~100 rows
       [&](std::size_t lo, std::size_t hi) {
         std::unique_ptr<CheckerImpl::Work> work = c.take();
-        for (std::size_t i = lo; i < hi && !cancel_requested(cancel); ++i)
-          out[i] = c.free_one(*work, q + i * nq, margin, self,
-                              extra == nullptr ? nullptr : extra + i * width,
-                              skip == nullptr ? nullptr : skip + 2 * i, prune);
+        if (skip == nullptr && (prune == Prune::spheres || prune == Prune::fused) &&
+            c.fused.usable) {
+          for (std::size_t i = lo; i < hi && !cancel_requested(cancel); i += kLanes)
+            c.free_rows(*work, q + i * nq, std::min(kLanes, hi - i), margin, self,
+                        extra == nullptr ? nullptr : extra + i * width, out + i, false,
+                        prune == Prune::fused);
+        } else {
+          const Prune rows =
+              prune == Prune::unfused || prune == Prune::fused ? Prune::spheres : prune;
+          for (std::size_t i = lo; i < hi && !cancel_requested(cancel); ++i)
+            out[i] = c.free_one(*work, q + i * nq, margin, self,
+                                extra == nullptr ? nullptr : extra + i * width,
+                                skip == nullptr ? nullptr : skip + 2 * i, rows);
+        }
         c.give(std::move(work));
       },
       cancel);
+}
+
+std::size_t CheckerImpl::free_rows(Work& w, const double* q, std::size_t n, double margin,
+                                   bool self, const double* extra, std::uint8_t* out,
+                                   bool stop, bool always, Cancel* cancel) const {
+  const auto nq = static_cast<std::size_t>(model.nq);
+  const std::size_t width = arm_shapes.size() + pairs.size();
+  std::size_t first = n;
+  for (std::size_t lo = 0; lo < n; lo += kLanes) {
+    if (cancel_requested(cancel)) return n;
+    const std::size_t count = std::min(kLanes, n - lo);
+    const double* rows = q + lo * nq;
+    const double* margins = extra == nullptr ? nullptr : extra + lo * width;
+    if (w.fused_off > 0 && !always) {  // sitting out: every row to the exact path
+      w.fused_off -= std::min(w.fused_off, count);
+      std::fill(w.undecided, w.undecided + count, 1);
+    } else {
+      w.fused_open += fused_block(fused, w.lanes, rows, count, margin, self, margins, w.undecided);
+      w.fused_rows += count;
+      if (w.fused_rows >= kFusedVerdict) {  // undecided over a quarter: sit out a while
+        if (4 * w.fused_open > w.fused_rows) w.fused_off = kFusedPause;
+        w.fused_rows = w.fused_open = 0;
+      }
+    }
+    for (std::size_t l = 0; l < count; ++l) {
+      const bool free =
+          !w.undecided[l] ||
+          free_one(w, rows + l * nq, margin, self,
+                   margins == nullptr ? nullptr : margins + l * width, nullptr, Prune::spheres);
+      if (out != nullptr) out[lo + l] = free ? 1 : 0;
+      if (!free && first == n) {
+        first = lo + l;
+        if (stop) return first;
+      }
+    }
+  }
+  return first;
 }
 
 void Checker::self_hits(const double* q, std::size_t n, std::uint8_t* out, Cancel* cancel) const {
@@ -323,9 +402,30 @@ void Checker::self_hits(const double* q, std::size_t n, std::uint8_t* out, Cance
 bool Checker::free_one(const double* q, double margin, bool self, const double* extra) const {
   const CheckerImpl& c = *impl_;
   std::unique_ptr<CheckerImpl::Work> work = c.take();
-  const bool free = c.free_one(*work, q, margin, self, extra, nullptr, Prune::spheres);
+  const bool free = c.fused.usable
+                        ? c.free_rows(*work, q, 1, margin, self, extra, nullptr, true) == 1
+                        : c.free_one(*work, q, margin, self, extra, nullptr, Prune::spheres);
   c.give(std::move(work));
   return free;
+}
+
+std::size_t Checker::first_not_free(const double* q, std::size_t n, double margin, bool self,
+                                    const double* extra, Cancel* cancel) const {
+  const CheckerImpl& c = *impl_;
+  const auto nq = static_cast<std::size_t>(c.model.nq);
+  const std::size_t width = c.arm_shapes.size() + c.pairs.size();
+  std::unique_ptr<CheckerImpl::Work> work = c.take();
+  std::size_t i = 0;
+  if (c.fused.usable) {
+    i = c.free_rows(*work, q, n, margin, self, extra, nullptr, true, false, cancel);
+  } else {
+    for (; i < n && !cancel_requested(cancel); ++i)
+      if (!c.free_one(*work, q + i * nq, margin, self,
+                      extra == nullptr ? nullptr : extra + i * width, nullptr, Prune::spheres))
+        break;
+  }
+  c.give(std::move(work));
+  return i;
 }
 
 std::vector<double> Checker::balls(std::size_t g, bool fine) const {

@@ -16,6 +16,12 @@ PRUNE_CAPSULES: int = 1
 
 PRUNE_NONE: int = 2
 
+PRUNE_UNFUSED: int = 3
+
+PRUNE_FUSED: int = 4
+
+FUSED_LANES: int = 8
+
 GJK_TOLERANCE: float = 1e-08
 
 SHAPE_SPHERE: int = 0
@@ -62,6 +68,9 @@ class Checker:
     @property
     def pair_count(self) -> int: ...
 
+    @property
+    def fused(self) -> bool: ...
+
     def free(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, out: Annotated[NDArray[numpy.uint8], dict(order='C', device='cpu')], prune: int = 0) -> None:
         """
         1 per configuration (n, nq) with no pair closer than margin, into out (n,); prune: how pairs are pruned before coal (PRUNE_*: the same answers).
@@ -95,6 +104,16 @@ class Checker:
     def free_skip(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, skip: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.uint8], dict(order='C', device='cpu')]) -> None:
         """
         free with, per row, the scene rows [skip[i, 0], skip[i, 1]) left out (n, 2): what the gripper may touch.
+        """
+
+    def fused_decided(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool) -> int:
+        """
+        How many configurations (n, nq) the fused kernel's balls alone prove free.
+        """
+
+    def first_not_free(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, extra: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)]) -> int:
+        """
+        Index of the first configuration (n, nq) of an edge that is not free (n: all free), on this thread; extra: empty or margins (n, arm_count + pair_count) as free_extra's.
         """
 
     def clearance(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], self_collision: bool, distance: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')], arm: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')], other: Annotated[NDArray[numpy.int32], dict(order='C', device='cpu')]) -> None:
