@@ -7,6 +7,7 @@ its output still unwritten (the kernel stopped between chunks, not at the end).
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -192,3 +193,52 @@ def test_a_daemon_threads_batch_at_exit_does_not_abort_the_process() -> None:
             check=False,
         )
         assert (child.returncode, child.stdout, child.stderr) == (0, "exits\n", "")
+
+
+_NUMERIC = """
+import os, signal, threading, time
+import numpy as np
+from tests.robots import robot_arm
+
+signal.signal(signal.SIGINT, signal.default_int_handler)  # see _PROMPT
+ur5 = robot_arm("ur5")
+rows, slow = 128_000, 4_000
+# Rows that end at once (not finite) and, last, rows out of reach (every restart runs to
+# its end, ~0.25 ms a row): the last chunk is slow, and one thread alone holds it.
+targets = np.full((rows, 3), np.nan)
+targets[-slow:] = (5.0, 0.0, 0.0)
+start = time.monotonic()
+ur5.ik(targets)
+whole = time.monotonic() - start
+late = []
+for _ in range(3):  # the worst of three: which thread takes the slow chunk is chance
+    sent = []
+    def fire():
+        sent.append(time.monotonic())
+        os.kill(os.getpid(), signal.SIGINT)
+    threading.Timer(whole / 2, fire).start()
+    try:
+        while True:
+            ur5.ik(targets)
+    except KeyboardInterrupt:
+        late.append(time.monotonic() - sent[0])
+print(max(late), whole, flush=True)
+"""
+
+
+def test_ctrl_c_stops_a_threaded_numeric_ik_batch_whose_other_thread_is_busy() -> None:
+    """Robot.ik split its rows without its Cancel: the caller, its share done, waited unpolled."""
+    child = subprocess.run(
+        [sys.executable, "-c", _NUMERIC],
+        capture_output=True,
+        text=True,
+        cwd=Path(__file__).parents[1],
+        env={**os.environ, "CUKEKIN_NUM_THREADS": "2"},
+        timeout=120,
+        check=False,
+    )
+    assert child.returncode == 0, (child.stdout, child.stderr)
+    late, whole = (float(word) for word in child.stdout.split())
+    # From the signal to the raise: the 10 ms poll and one row (~0.25 ms) with the fix; the
+    # rest of the other thread's slow chunk (about half the batch) without it.
+    assert late < max(0.1, whole / 5), (late, whole)

@@ -7,8 +7,10 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstddef>
 #include <cstdlib>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -47,7 +49,9 @@ inline constexpr std::size_t kChunksPerThread = 16;
 // starts at `grain` rows and doubles its chunk while one takes less than half of that
 // (halving it when one takes more than twice), so Ctrl-C waits for at most a few such
 // chunks (a 16M-row batch's 1/32 share took 0.2-0.4 s). A clock read per chunk of
-// milliseconds costs nothing measurable.
+// milliseconds costs nothing measurable. Once the calling thread has no chunk left it
+// keeps polling while it waits for the others (only it may poll: the others only read the
+// flag), so a slow last chunk on another thread does not hide Ctrl-C until it ends.
 inline constexpr auto kCancelChunk = std::chrono::milliseconds(2);
 
 template <class Body>
@@ -82,16 +86,41 @@ void parallel_for(std::size_t n, std::size_t grain, const Body& body, Cancel* ca
       }
     }
   };
+  std::mutex mutex;
+  std::condition_variable done;
+  std::size_t running = 0;  // guarded by mutex
+  const auto worker = [&work, &mutex, &done, &running] {
+    work();
+    {
+      const std::lock_guard<std::mutex> lock(mutex);
+      --running;
+    }
+    done.notify_one();
+  };
   std::vector<std::thread> threads;
   threads.reserve(pieces - 1);
   for (std::size_t k = 1; k < pieces; ++k) {
     try {
-      threads.emplace_back(work);
+      {
+        const std::lock_guard<std::mutex> lock(mutex);
+        ++running;
+      }
+      threads.emplace_back(worker);
     } catch (...) {  // no thread to be had (limits): the others take its chunks
+      const std::lock_guard<std::mutex> lock(mutex);
+      --running;
       break;
     }
   }
   work();
+  if (cancel != nullptr) {
+    std::unique_lock<std::mutex> lock(mutex);
+    while (!done.wait_for(lock, Cancel::kPollInterval, [&running] { return running == 0; })) {
+      lock.unlock();
+      cancel->requested();  // the caller's poll; the others see its flag before their next row
+      lock.lock();
+    }
+  }
   for (auto& t : threads) t.join();
 }
 

@@ -650,7 +650,7 @@ void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const do
       else
         std::fill(qi, qi + nq, nan);
     }
-  });
+  }, options.cancel);  // the caller polls while the other threads end their chunks
 }
 
 }  // namespace cukekin::pin
