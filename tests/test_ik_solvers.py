@@ -354,6 +354,8 @@ def test_each_form_reaches_the_kernel_once(form: Any, pitch: Any, near: Any) -> 
     assert counting.calls.count("solve_point") <= 1
     if form is POINT and near is None:  # a plain point (an int pitch too): one kernel call
         assert counting.calls == ["solve_point"]
+    elif type(pitch) is float and near is None and getattr(form, "dtype", None) == np.float64:
+        assert counting.calls == ["solve_point", "solve_plain"]  # a plain batch: one call
     else:
         assert counting.calls[-1] == "solve" and counting.calls.count("solve") == 1
     reference = ck.CucumberArm().ik(np.reshape(np.asarray(form, float), (-1, 3)), pitch=pitch)
@@ -371,7 +373,7 @@ def test_an_int_pitch_takes_the_one_target_path(arm: ck.CucumberArm) -> None:
     assert not arm.ik(POINT, pitch=2**60).ok  # a huge int: the checked path, no solution
 
 
-def test_the_closed_form_uses_three_kernel_entry_points() -> None:
+def test_the_closed_form_uses_four_kernel_entry_points() -> None:
     arm = ck.CucumberArm()
     counting = _Counting(arm.ik_solver._core)
     arm.ik_solver._core = counting  # type: ignore[assignment]
@@ -388,7 +390,12 @@ def test_the_closed_form_uses_three_kernel_entry_points() -> None:
             call()
     wide = arm.ik_solver._wide
     assert isinstance(wide, _Counting)
-    assert set(counting.calls) | set(wide.calls) <= {"solve_point", "solve", "solve_all"}
+    assert set(counting.calls) | set(wide.calls) <= {
+        "solve_point",
+        "solve_plain",
+        "solve",
+        "solve_all",
+    }
 
 
 @settings(deadline=None, max_examples=40)

@@ -144,9 +144,9 @@ def test_the_kernel_returns_plain_numbers_of_the_batch_row(arm: ck.CucumberArm) 
         code, target, q = solved
         assert type(code) is int and type(target) is tuple and type(q) is tuple
         assert all(type(v) is float for v in (*target, *q))
-        x, y, z = point
-        row = core.solve_one(x, y, z, 0.0)
-        assert code == row[4] and np.array_equal(q, row[:4], equal_nan=True)
+        row_q, row_status = np.empty((1, 4)), np.empty(1, np.int8)
+        core.solve(np.array([point]), np.zeros(1), None, row_q, row_status, None)
+        assert code == row_status[0] and np.array_equal(q, row_q[0], equal_nan=True)
         assert np.array_equal(target, point, equal_nan=True)
     assert core.solve_point([0.7, 0.2], 0.0) is None and core.solve_point(TARGETS[0], 1) is None
 

@@ -116,6 +116,75 @@ nb::object point_row(const double* p, const One& one) {
   return out;
 }
 
+// Rows beyond which a plain batch is handed to ik::solve with the GIL released (threads,
+// Ctrl-C polled); below, the calling thread solves it holding the GIL, as ik::solve would
+// on one thread without a poll.
+constexpr std::size_t kPlainBatchOnThread = 16384;
+constexpr npy_intp kMaxElements = npy_intp{1} << 32;  // cukekin._validate.MAX_ELEMENTS
+
+// A new C-contiguous array of `ndim` dimensions (`dims`), or python_error.
+nb::object new_array(int ndim, npy_intp* dims, int type) {
+  PyObject* a = PyArray_SimpleNew(ndim, dims, type);
+  if (a == nullptr) throw nb::python_error();
+  return nb::steal(a);
+}
+
+PyArrayObject* as_array(const nb::object& o) { return reinterpret_cast<PyArrayObject*>(o.ptr()); }
+
+// `base` made read-only, and a read-only view of it (cukekin.ik._solution's sealed form:
+// nobody can make the view writable again, since its owner is not).
+nb::object sealed(const nb::object& base) {
+  PyArray_CLEARFLAGS(as_array(base), NPY_ARRAY_WRITEABLE);
+  PyObject* view = PyArray_View(as_array(base), nullptr, nullptr);
+  if (view == nullptr) throw nb::python_error();
+  PyArray_CLEARFLAGS(reinterpret_cast<PyArrayObject*>(view), NPY_ARRAY_WRITEABLE);
+  return nb::steal(view);
+}
+
+// A batch given plainly: an exact, aligned, native, C-contiguous float64 ndarray of shape
+// (..., 3) with at least one leading axis and one row, and a finite float pitch, solved in
+// one call into new arrays: (target, q, status) of shapes (..., 3), (..., 4), (...), each
+// sealed; None for anything else (the Python front then validates it).
+nb::object plain_batch(const ik::Solver& s, PyObject* target_obj, PyObject* pitch_obj) {
+  if (!PyFloat_CheckExact(pitch_obj) || !std::isfinite(PyFloat_AS_DOUBLE(pitch_obj)) ||
+      !PyArray_CheckExact(target_obj))
+    return nb::none();
+  auto* t = reinterpret_cast<PyArrayObject*>(target_obj);
+  const int ndim = PyArray_NDIM(t);
+  if (PyArray_TYPE(t) != NPY_DOUBLE || ndim < 2 || PyArray_DIM(t, ndim - 1) != 3 ||
+      !PyArray_IS_C_CONTIGUOUS(t) || !PyArray_ISALIGNED(t) || !PyArray_ISNOTSWAPPED(t))
+    return nb::none();
+  const npy_intp size = PyArray_SIZE(t);
+  if (size == 0 || size > kMaxElements) return nb::none();
+  const auto n = static_cast<std::size_t>(size / 3);
+  npy_intp dims[NPY_MAXDIMS];
+  std::copy(PyArray_DIMS(t), PyArray_DIMS(t) + ndim, dims);
+  const nb::object copy = new_array(ndim, dims, NPY_DOUBLE);
+  dims[ndim - 1] = 4;
+  const nb::object q = new_array(ndim, dims, NPY_DOUBLE);
+  const nb::object status = new_array(ndim - 1, dims, NPY_INT8);
+  const double pitch = PyFloat_AS_DOUBLE(pitch_obj);
+  const ik::Rows r{static_cast<const double*>(PyArray_DATA(t)),
+                   &pitch,
+                   0,
+                   nullptr,
+                   0,
+                   static_cast<double*>(PyArray_DATA(as_array(q))),
+                   static_cast<std::int8_t*>(PyArray_DATA(as_array(status))),
+                   static_cast<double*>(PyArray_DATA(as_array(copy)))};
+  if (n <= kPlainBatchOnThread) {
+    ik::solve_range(s, ik::Mode::first_valid, r, 0, n);
+  } else {
+    cukekin::bindings::Interrupt interrupt;  // Ctrl-C stops a big batch
+    {
+      cukekin::bindings::Released release;
+      ik::solve(s, ik::Mode::first_valid, r, n, &interrupt);
+    }
+    interrupt.raise_if_stopped();
+  }
+  return nb::make_tuple(sealed(copy), sealed(q), sealed(status));
+}
+
 // bind_ik's body, in this file's anonymous namespace: its helpers are found before the
 // kernels' names of namespace cukekin (via_plan, single...), as at global scope.
 void bind(nb::module_& m) {
@@ -181,12 +250,6 @@ void bind(nb::module_& m) {
           "target"_a, "pitch"_a, "q"_a, "status"_a,
           "Every branch: q (n, 4, 4) [rad] (branch, joint) and status (n, 4).")
       .def(
-          "solve_one",
-          [](const ik::Solver& s, double x, double y, double z, double pitch) {
-            return solve_one(s, ik::Mode::first_valid, x, y, z, pitch, nullptr);
-          },
-          "x"_a, "y"_a, "z"_a, "pitch"_a, "One target [m]: (q0, q1, q2, q3, status), the batch's row bits.")
-      .def(
           "solve_point",
           [](const ik::Solver& s, nb::handle target, nb::handle pitch) -> nb::object {
             double scratch[3];
@@ -207,14 +270,18 @@ void bind(nb::module_& m) {
           "(3,)) and a finite float pitch: (status, target, q) as Python numbers, the batch's\n"
           "row bits; None for any other target or pitch.")
       .def(
-          "solve_one_near",
-          [](const ik::Solver& s, double x, double y, double z, double pitch, double n0, double n1, double n2,
-             double n3) {
-            const double near[4] = {n0, n1, n2, n3};
-            return solve_one(s, ik::Mode::nearest, x, y, z, pitch, near);
+          "solve_plain",
+          [](const ik::Solver& s, nb::handle target, nb::handle pitch) -> nb::object {
+            return plain_batch(s, target.ptr(), pitch.ptr());
           },
-          "x"_a, "y"_a, "z"_a, "pitch"_a, "n0"_a, "n1"_a, "n2"_a, "n3"_a,
-          "One target [m], the valid branch nearest (n0, n1, n2, n3) [rad].");
+          "target"_a.none(), "pitch"_a.none(),
+          nb::sig("def solve_plain(self, target: object | None, pitch: object | None) -> "
+                  "tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], "
+                  "numpy.typing.NDArray[numpy.int8]] | None"),
+          "A batch given plainly (a C-contiguous float64 array of shape (..., 3), one row or\n"
+          "more) and a finite float pitch, in one call: (target, q, status), new read-only\n"
+          "arrays of shapes (..., 3) [m], (..., 4) [rad] and (...), the rows of solve; None for\n"
+          "any other target or pitch.");
 
   m.def(
       "atan2",

@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from typing import Annotated
 
 import numpy
+import numpy.typing
 from numpy.typing import NDArray
 
 
@@ -40,9 +41,6 @@ class Solver:
     def solve_all(self, target: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], pitch: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], q: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')], status: Annotated[NDArray[numpy.int8], dict(shape=(None, None), order='C', device='cpu')]) -> None:
         """Every branch: q (n, 4, 4) [rad] (branch, joint) and status (n, 4)."""
 
-    def solve_one(self, x: float, y: float, z: float, pitch: float) -> tuple[float, float, float, float, int]:
-        """One target [m]: (q0, q1, q2, q3, status), the batch's row bits."""
-
     def solve_point(self, target: object | None, pitch: object | None) -> tuple[int, tuple[float, float, float], tuple[float, float, float, float]] | None:
         """
         One target given plainly (3 floats in a list or tuple, or a float64 array of shape
@@ -50,8 +48,13 @@ class Solver:
         row bits; None for any other target or pitch.
         """
 
-    def solve_one_near(self, x: float, y: float, z: float, pitch: float, n0: float, n1: float, n2: float, n3: float) -> tuple[float, float, float, float, int]:
-        """One target [m], the valid branch nearest (n0, n1, n2, n3) [rad]."""
+    def solve_plain(self, target: object | None, pitch: object | None) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.int8]] | None:
+        """
+        A batch given plainly (a C-contiguous float64 array of shape (..., 3), one row or
+        more) and a finite float pitch, in one call: (target, q, status), new read-only
+        arrays of shapes (..., 3) [m], (..., 4) [rad] and (...), the rows of solve; None for
+        any other target or pitch.
+        """
 
 def atan2(y: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], x: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')]) -> None:
     """The kernel's polynomial atan2 [rad], for its accuracy test."""

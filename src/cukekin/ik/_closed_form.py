@@ -4,9 +4,11 @@ The kernel (``cukekin._core.ik``, src/core/ik/closed_form.hpp) holds the one
 formulation of the closed form, the limit tolerance and the clipping rule, the
 branch choice and the base-axis rule; this module validates the arguments,
 hands the kernel contiguous float64 buffers, wraps the outputs in a
-:class:`CucumberIKSolution`, and explains failures. Three kernel entry points
-serve it: ``solve_point`` (one plain target), ``solve`` (every batch, and one
-target given any other way) and ``solve_all`` (every branch).
+:class:`CucumberIKSolution`, and explains failures. Four kernel entry points
+serve it: ``solve_point`` (one plain target), ``solve_plain`` (a plain batch: a
+C-contiguous float64 array and a float pitch, its result arrays made by the
+kernel), ``solve`` (every other batch, and one target given any other way) and
+``solve_all`` (every branch).
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from .._core.ik import Solver
 from .._errors import ShapeError, UnreachableTarget, quantity
 from .._typing import FloatArray
 from .._validate import as_float, as_float_array, check_finite, frozen
-from ._solution import CucumberIKSolution, IKSolution, IKStatus, point_solver
+from ._solution import CucumberIKSolution, IKSolution, IKStatus, plain_batch, point_solver
 
 __all__ = ["BRANCHES", "LIMIT_TOLERANCE", "LIMIT_TOLERANCE_MAX", "REACH_TOLERANCE", "ClosedFormIK"]
 
@@ -106,7 +108,9 @@ class ClosedFormIK:
         axis (x = y = 0) theta1 is free: it is ``q_near[..., 0]`` clipped to the
         limits, else 0, and the status is ``SINGULAR``. Non-finite rows get status
         ``NON_FINITE``. Every call but :attr:`solve_point`'s one plain target takes
-        the batch kernel once (a single target is a batch of shape ``()``).
+        the batch kernel once (a single target is a batch of shape ``()``); a plain
+        batch (a C-contiguous float64 array, a float pitch, no ``q_near``) takes its
+        one-call entry, which also makes the solution's arrays.
 
         Args:
             target: Tool positions [m], shape ``(3,)`` or ``(..., 3)``; any values.
@@ -125,6 +129,15 @@ class ClosedFormIK:
                 ``q_near`` is not finite real numbers.
             UnreachableTarget: with ``strict``, for an unsolved target.
         """
+        if q_near is None:
+            # A plain batch (a C-contiguous float64 array, a float pitch): one kernel call
+            # that also makes the sealed arrays; None for anything else.
+            plain = self._core.solve_plain(target, pitch)
+            if plain is not None:
+                solution = plain_batch(plain, pitch, self._fk_position)
+                if strict and not solution.all_ok:
+                    raise self.unreachable(solution)
+                return solution
         if type(pitch) is not float or not isfinite(pitch):
             pitch = _pitch(pitch)
         points = as_float_array(target, "target", last=3, finite=False)

@@ -22,7 +22,7 @@ from .._errors import BatchIndexError, InvalidArgumentError, NonFiniteError, Sha
 from .._typing import BoolArray, FloatArray, Int8Array
 from .._validate import as_float_array, check_finite, describe, frozen
 
-__all__ = ["CucumberIKSolution", "IKSolution", "IKStatus", "point_solver"]
+__all__ = ["CucumberIKSolution", "IKSolution", "IKStatus", "plain_batch", "point_solver"]
 
 
 class IKStatus(enum.IntEnum):
@@ -121,6 +121,26 @@ def _fill(
 
 
 _new = object.__new__
+
+
+def plain_batch(
+    arrays: tuple[FloatArray, FloatArray, Int8Array],
+    pitch: float,
+    fk_position: Callable[[FloatArray], FloatArray] | None,
+) -> CucumberIKSolution:
+    """The batch solution of the arrays the closed form's ``Solver.solve_plain`` made.
+
+    Args:
+        arrays: ``(target, q, status)``: new sealed arrays of shapes ``(..., 3)`` [m],
+            ``(..., 4)`` [rad] and ``(...)``, as the kernel makes them (kept, not checked).
+        pitch: The float pitch [rad] they were solved for.
+        fk_position: The arm's forward kinematics, for the residual.
+
+    Returns:
+        The :class:`CucumberIKSolution`, built through :func:`_fill`.
+    """
+    target, q, status = arrays
+    return _fill(_new(CucumberIKSolution), -1, target, q, status, pitch, fk_position)
 
 
 def point_solver(
