@@ -302,3 +302,119 @@ class SixJointFK:
         jac = _pinocchio_loop_jacobian(self.arm, picks)
         if np.abs(self.arm.jacobian(picks) - jac).max() > 1e-12:
             raise AssertionError("batch Jacobian disagrees with Pinocchio")
+
+
+KERNELS = [
+    "cucumber closed form",
+    "cucumber dh",
+    "cucumber chain",
+    "six-joint dh",
+    "six-joint chain",
+]
+"""Each kernel family on one arm: the paper's closed form (kinematics/cucumber.cpp), the
+D-H product (kinematics/dh.cpp) and the chain of the same arm's URDF (pinocchio/chain.cpp)."""
+
+
+def kernel_arm(kernel: str) -> ck.Arm:
+    """The arm whose FK and Jacobian run on ``kernel`` (one of :data:`KERNELS`)."""
+    geometry, family = kernel.split(" ", 1)
+    table = ck.CucumberArm().dh if geometry == "cucumber" else six_joint_table()
+    if family == "closed form":
+        return ck.CucumberArm()
+    dh_arm = ck.Arm(table)
+    if family == "dh":
+        return dh_arm
+    return ck.Arm.from_urdf(dh_arm.urdf, tool_frame=dh_arm.tool_frame)
+
+
+class KernelFamilies:
+    """The D-H and closed-form kernels beside the chain kernel, on the same arm, same run.
+
+    ``*_ratio_to_chain`` is the kernel's CPU time over the chain kernel's on the same
+    configurations through the same public call (``arm.fk``, ``arm.jacobian``), timed
+    alternately (below 1: the separate kernel is faster than the chain); the chain's own
+    case gives about 1. ``*_ratio_to_fill`` is wall-clock time over the fill's.
+    docs/architecture.md decides from these whether a kernel keeps its own file.
+    """
+
+    params = [KERNELS, [1, 16, 1_000_000]]
+    param_names = ["kernel", "batch"]
+
+    def setup(self, kernel: str, batch: int) -> None:
+        self.arm = kernel_arm(kernel)
+        self.chain = kernel_arm(kernel.split(" ", 1)[0] + " chain")
+        lower, upper = np.asarray(self.arm.lower), np.asarray(self.arm.upper)
+        q = np.random.default_rng(0).uniform(
+            np.maximum(lower, -3.0), np.minimum(upper, 3.0), (batch, self.arm.n)
+        )
+        self.q = q
+
+    def _paired(
+        self,
+        fn: Callable[[], object],
+        baseline: Callable[[], object],
+        batch: int,
+        *,
+        cpu: bool = False,
+    ) -> float:
+        ratio = paired_cpu_ratio if cpu else paired_ratio
+        if batch >= 100_000:
+            return ratio(fn, baseline)
+        calls = 500  # a tiny batch's call is microseconds: time many, alternately
+
+        def many(call: Callable[[], object]) -> Callable[[], None]:
+            def run() -> None:
+                for _ in range(calls):
+                    call()
+
+            return run
+
+        return ratio(many(fn), many(baseline), repeat=31)
+
+    def time_fk(self, kernel: str, batch: int) -> None:
+        self.arm.fk(self.q)
+
+    def time_jacobian(self, kernel: str, batch: int) -> None:
+        self.arm.jacobian(self.q)
+
+    def track_fk_ratio_to_chain(self, kernel: str, batch: int) -> float:
+        """In CPU seconds (every thread's): the work, not the wait for a shared core."""
+        return self._paired(
+            lambda: self.arm.fk(self.q), lambda: self.chain.fk(self.q), batch, cpu=True
+        )
+
+    track_fk_ratio_to_chain.unit = "x"  # type: ignore[attr-defined]
+
+    def track_jacobian_ratio_to_chain(self, kernel: str, batch: int) -> float:
+        """In CPU seconds, as :meth:`track_fk_ratio_to_chain`."""
+        return self._paired(
+            lambda: self.arm.jacobian(self.q),
+            lambda: self.chain.jacobian(self.q),
+            batch,
+            cpu=True,
+        )
+
+    track_jacobian_ratio_to_chain.unit = "x"  # type: ignore[attr-defined]
+
+    def track_fk_ratio_to_fill(self, kernel: str, batch: int) -> float:
+        return self._paired(lambda: self.arm.fk(self.q), fill((batch, 4, 4)), batch)
+
+    track_fk_ratio_to_fill.unit = "x"  # type: ignore[attr-defined]
+
+    def track_jacobian_ratio_to_fill(self, kernel: str, batch: int) -> float:
+        shape = (batch, 6, self.arm.n)
+        return self._paired(lambda: self.arm.jacobian(self.q), fill(shape), batch)
+
+    track_jacobian_ratio_to_fill.unit = "x"  # type: ignore[attr-defined]
+
+    def track_fk_seconds_per_call(self, kernel: str, batch: int) -> float:
+        return median_seconds(lambda: self.arm.fk(self.q))
+
+    track_fk_seconds_per_call.unit = "s"  # type: ignore[attr-defined]
+
+    def teardown(self, kernel: str, batch: int) -> None:
+        picks = self.q[:: max(1, batch // 20)]
+        if np.abs(self.arm.fk(picks) - self.chain.fk(picks)).max() > 1e-12:
+            raise AssertionError(f"{kernel}: FK disagrees with the chain kernel")
+        if np.abs(self.arm.jacobian(picks) - self.chain.jacobian(picks)).max() > 1e-12:
+            raise AssertionError(f"{kernel}: the Jacobian disagrees with the chain kernel")
