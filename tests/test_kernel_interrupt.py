@@ -29,6 +29,10 @@ if case == "ik":
     out = np.full((rows, 4), np.nan)
     status = np.empty(rows, np.int8)
     call = lambda: arm._ik._core.solve(target, np.zeros(1), None, out, status, None)
+elif case == "ik_plain":  # Solver.solve_plain: it makes its outputs, so none to look at
+    target = np.tile([0.7, 0.2, 0.67], (rows, 1))
+    out = np.full((rows, 1), np.nan)
+    call = lambda: arm.ik(target)
 elif case == "cucumber_jacobian":
     q = rng.uniform(-1, 1, (rows, 4))
     out = np.full((rows, 6, 4), np.nan)
@@ -81,6 +85,7 @@ print(f"finished {{time.monotonic() - start:.3f}}", flush=True)
     ("case", "rows"),
     [
         ("ik", 10_000_000),
+        ("ik_plain", 10_000_000),
         ("cucumber_jacobian", 4_000_000),
         ("dh_fk", 6_000_000),
         ("ur5", 3_000_000),
