@@ -42,13 +42,17 @@ elif case == "arm.ik(list)":
     ik = arm.ik
     for _ in range(n):
         ik(point)
+elif case == "arm.ik(8 targets)":
+    ik, batch = arm.ik, np.array([point] * 8)
+    for _ in range(n):
+        ik(batch)
 elif case == "arm.fk(q)":
     fk = arm.fk
     for _ in range(n):
         fk(q)
 """
 
-CASES = ("loop", "pinocchio fk + frame", "arm.ik(list)", "arm.fk(q)")
+CASES = ("loop", "pinocchio fk + frame", "arm.ik(list)", "arm.ik(8 targets)", "arm.fk(q)")
 
 
 def _count(python: str, case: str, calls: int) -> int:

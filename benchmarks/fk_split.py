@@ -1,0 +1,99 @@
+"""Where the time of a 1e6-row batch FK and Jacobian goes, against the fill of its output.
+
+    python benchmarks/fk_split.py            # the cucumber arm; --rows N, --rounds R
+
+Times, alternately in each round (median over the rounds, milliseconds):
+
+* ``fill``: ``np.empty(shape).fill(1.0)``, the floor of ``CucumberFK``'s ratios (fresh
+  pages: the kernel's page faults and its writes);
+* ``refill``: ``out.fill(1.0)`` on an array already written (the writes alone);
+* ``kernel, warm out``: the compiled kernel into that array (its arithmetic and stores,
+  no page faults);
+* ``kernel, fresh out``: ``np.empty`` and the kernel (what the public call costs, less
+  its Python front);
+* ``arm.fk`` / ``arm.jacobian``: the public call;
+* ``one thread``: the kernel, warm out, with ``CUKEKIN_NUM_THREADS=1``.
+
+docs/performance.md quotes it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+import cukekin as ck
+from cukekin import _core
+
+
+def _one_thread(call: Callable[[], object]) -> Callable[[], object]:
+    def run() -> object:
+        before = os.environ.get("CUKEKIN_NUM_THREADS")
+        os.environ["CUKEKIN_NUM_THREADS"] = "1"  # read by the core at each call
+        try:
+            return call()
+        finally:
+            if before is None:
+                del os.environ["CUKEKIN_NUM_THREADS"]
+            else:
+                os.environ["CUKEKIN_NUM_THREADS"] = before
+
+    return run
+
+
+def main() -> int:
+    """Print the split of both calls."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rows", type=int, default=1_000_000)
+    parser.add_argument("--rounds", type=int, default=9)
+    args = parser.parse_args()
+    arm = ck.CucumberArm()
+    kernel = _core.kin.CucumberKernel(*arm.lengths)
+    q = np.random.default_rng(0).uniform(arm.dh.lower, arm.dh.upper, (args.rows, 4))
+    for name, shape, run, public in (
+        ("fk", (args.rows, 4, 4), kernel.fk, arm.fk),
+        ("jacobian", (args.rows, 6, 4), kernel.jacobian, arm.jacobian),
+    ):
+        warm = np.empty(shape)
+        warm.fill(0.0)
+
+        def fresh(run: Callable[..., object] = run, shape: tuple[int, ...] = shape) -> object:
+            out = np.empty(shape)
+            run(q, out)
+            return out
+
+        cases: dict[str, Callable[[], object]] = {
+            "fill": lambda shape=shape: np.empty(shape).fill(1.0),
+            "refill": lambda warm=warm: warm.fill(1.0),
+            "kernel, warm out": lambda run=run, warm=warm: run(q, warm),
+            "kernel, fresh out": fresh,
+            f"arm.{name}": lambda public=public: public(q),
+            "one thread, warm out": _one_thread(lambda run=run, warm=warm: run(q, warm)),
+        }
+        seconds: dict[str, list[float]] = {case: [] for case in cases}
+        for call in cases.values():
+            call()
+        for _ in range(args.rounds):
+            for case, call in cases.items():
+                start = time.perf_counter()
+                call()
+                seconds[case].append(time.perf_counter() - start)
+        floor = statistics.median(seconds["fill"])
+        print(f"{name} of {args.rows} rows, output {np.prod(shape) * 8 / 1e6:.0f} MB")
+        for case, times in seconds.items():
+            median = statistics.median(times)
+            print(f"  {case:22s} {median * 1e3:8.2f} ms  {median / floor:5.2f}x the fill")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
