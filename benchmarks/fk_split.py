@@ -12,6 +12,8 @@ Times, alternately in each round (median over the rounds, milliseconds):
 * ``kernel, fresh out``: ``np.empty`` and the kernel (what the public call costs, less
   its Python front);
 * ``arm.fk`` / ``arm.jacobian``: the public call;
+* ``front's finite sum``: the one pass over ``q`` by which the Python front proves it
+  finite (``model/_kinematics.batch_q``);
 * ``one thread``: the kernel, warm out, with ``CUKEKIN_NUM_THREADS=1``.
 
 docs/performance.md quotes it.
@@ -77,6 +79,7 @@ def main() -> int:
             "kernel, warm out": lambda run=run, warm=warm: run(q, warm),
             "kernel, fresh out": fresh,
             f"arm.{name}": lambda public=public: public(q),
+            "front's finite sum": lambda: np.add.reduce(q, axis=None),
             "one thread, warm out": _one_thread(lambda run=run, warm=warm: run(q, warm)),
         }
         seconds: dict[str, list[float]] = {case: [] for case in cases}
