@@ -7,6 +7,7 @@ instructions one call executes (the loop's own ~340 included).
 
     python benchmarks/instructions.py                      # this interpreter's build
     python benchmarks/instructions.py --python OTHER/bin/python  # another build, same cases
+    python benchmarks/instructions.py --layers             # the single call's layers
 
 docs/performance.md quotes it (the 14 Dec build against today's). Needs ``valgrind``.
 """
@@ -46,6 +47,23 @@ elif case == "arm.ik(8 targets)":
     ik, batch = arm.ik, np.array([point] * 8)
     for _ in range(n):
         ik(batch)
+elif case == "layer: solve_point":  # the kernel's one-target entry alone
+    solve = arm.ik_solver._core.solve_point
+    for _ in range(n):
+        solve(point, 0.0)
+elif case == "layer: solve_point -> None":  # its dispatch: an int pitch returns at once
+    solve = arm.ik_solver._core.solve_point
+    for _ in range(n):
+        solve(point, 1)
+elif case == "layer: object.__new__":
+    from cukekin.ik._solution import CucumberIKSolution
+    new = object.__new__
+    for _ in range(n):
+        new(CucumberIKSolution)
+elif case == "layer: arm._point":  # the kernel, object.__new__ and _fill, no front
+    solve = arm._point
+    for _ in range(n):
+        solve(point, 0.0)
 elif case == "arm.fk(q)":
     fk = arm.fk
     for _ in range(n):
@@ -53,6 +71,12 @@ elif case == "arm.fk(q)":
 """
 
 CASES = ("loop", "pinocchio fk + frame", "arm.ik(list)", "arm.ik(8 targets)", "arm.fk(q)")
+LAYERS = (
+    "layer: solve_point",
+    "layer: solve_point -> None",
+    "layer: object.__new__",
+    "layer: arm._point",
+)
 
 
 def _count(python: str, case: str, calls: int) -> int:
@@ -83,12 +107,16 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--python", default=sys.executable, help="the interpreter to count")
     parser.add_argument("--calls", type=int, default=20_000)
+    parser.add_argument(
+        "--layers", action="store_true", help="the single IK call and its layers instead"
+    )
     args = parser.parse_args()
     if shutil.which("valgrind") is None:
         print("valgrind is not installed (apt install valgrind)", file=sys.stderr)
         return 2
     per_call = {}
-    for case in CASES:
+    cases = ("pinocchio fk + frame", "arm.ik(list)", *LAYERS) if args.layers else CASES
+    for case in cases:
         total = _count(args.python, case, args.calls) - _count(args.python, case, 0)
         per_call[case] = total / args.calls
     base = per_call["pinocchio fk + frame"]
