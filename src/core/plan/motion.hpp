@@ -7,8 +7,12 @@
 // motion is cut into pieces of about 2 slack of sweep, checked in bit-reversed order (the
 // middle first, then the quarters, ...: VAMP's rake, for one configuration at a time),
 // which meets a collision early. A piece whose test fails has its middle checked at the
-// margin itself (a collision: the motion is blocked, stop) and is otherwise cut in halves,
-// down to kRefine levels: near a tight end, or beside an obstacle within the slack.
+// margin itself (a collision: the motion is blocked, stop) and is otherwise cut in halves:
+// down to kRefine levels where a half touches an end of the motion (a tree node or an end
+// of the problem, free but perhaps within micrometres of an obstacle: one chain of halves,
+// about three checks a level), and down to kShallow levels elsewhere (a motion that runs
+// beside an obstacle within 1/4 of the slack is refused: halving it to the end cost most
+// of the planner's checks, and the trees find another way).
 #pragma once
 
 #include <chrono>
@@ -29,6 +33,7 @@ class Motion {
   static constexpr double kSlack = 0.04;      // [m] the coarse pieces' half sweep
   static constexpr double kGJKSlack = 1e-5;   // [m] coal's yes/no answers: GJK's tolerance
   static constexpr int kRefine = 14;          // levels of halves (1/16384 of the slack)
+  static constexpr int kShallow = 2;          // levels of a piece that touches neither end
   static constexpr std::size_t kParallelPieces = 256;  // pieces worth threads
 
   Motion(const Problem& problem, Clock::time_point deadline, std::size_t threads,
@@ -39,6 +44,10 @@ class Motion {
   // The pieces of a -> b from a, in order, up to the first not proven: `proven` is the
   // fraction of the motion proven free from a (1: all of it); the verdict of that piece.
   Verdict prefix(const double* a, const double* b, double& proven);
+  // The pieces of a -> b that prefix() proved to cover its fractions [0, upto], proven once
+  // more exactly as prefix() proved them (the same cut, the same refinement): free unless
+  // the checker's answers changed.
+  Verdict replay(const double* a, const double* b, double upto);
   // Whether the configuration q (n) keeps the margin (a check, counted; no deadline).
   bool at_margin(const double* q);
   void set_deadline(Clock::time_point deadline) { deadline_ = deadline; }
@@ -59,8 +68,13 @@ class Motion {
            bool plain);
   // The bounds of a -> b into bound_ and delta_; the count of its pieces.
   std::size_t cut(const double* a, const double* b);
+  // ends: kAtStart / kAtEnd where the piece touches the motion's t = 0 / t = 1.
+  static constexpr unsigned kAtStart = 1, kAtEnd = 2;
+  static unsigned ends_of(std::size_t k, std::size_t count) {
+    return (k == 0 ? kAtStart : 0U) | (k + 1 == count ? kAtEnd : 0U);
+  }
   Verdict piece(Scratch& s, const double* a, const double* delta, double t0, double width,
-                int level, int refine);
+                int level, int refine, unsigned ends);
   void refuse(const Scratch& s);
 
   const Problem& p_;

@@ -18,16 +18,19 @@
 #include "plan/shortcut.hpp"
 
 namespace cukekin::plan {
-
 namespace {
 
 struct Tree {
   std::size_t n;
   std::vector<double> q;             // nodes x n
   std::vector<std::int64_t> parent;  // -1: the root
-  std::vector<std::int64_t> growth;  // the growth that added the node (its line)
+  std::vector<std::int64_t> line;    // the growth that added the node (its line; -1: the root)
+  std::vector<double> fraction;      // the node's place on its line's motion, in [0, 1]
+  std::vector<std::size_t> base;     // per line: the node it grew from
+  std::vector<double> to;            // per line: the end of its motion (n each)
 
-  Tree(std::size_t n_, const double* root) : n(n_), q(root, root + n_), parent{-1}, growth{-1} {}
+  Tree(std::size_t n_, const double* root)
+      : n(n_), q(root, root + n_), parent{-1}, line{-1}, fraction{0} {}
   std::size_t size() const { return parent.size(); }
   const double* at(std::size_t k) const { return &q[k * n]; }
 
@@ -47,17 +50,27 @@ struct Tree {
   }
 
   // The nodes from `node` to the root, each a corner (the interior nodes of one growth's
-  // line left out).
+  // line left out): corner k + 1 is the base of corner k's line.
   std::vector<std::size_t> branch(std::size_t node) const {
     std::vector<std::size_t> out{node};
-    std::int64_t child_growth = growth[node];
+    std::int64_t child_line = line[node];
     for (std::int64_t k = parent[node]; k >= 0; k = parent[static_cast<std::size_t>(k)]) {
       const auto u = static_cast<std::size_t>(k);
-      if (parent[u] >= 0 && growth[u] == child_growth) continue;  // on the child's line
+      if (parent[u] >= 0 && line[u] == child_line) continue;  // on the child's line
       out.push_back(u);
-      child_growth = growth[u];
+      child_line = line[u];
     }
     return out;
+  }
+
+  // How the segment from corner `node` to its line's base was proven (prefix's pieces).
+  Proof proof(std::size_t node) const {
+    const auto l = static_cast<std::size_t>(line[node]);
+    const double* from = at(base[l]);
+    return Proof{false, std::vector<double>(from, from + n),
+                 std::vector<double>(to.begin() + static_cast<std::ptrdiff_t>(l * n),
+                                     to.begin() + static_cast<std::ptrdiff_t>((l + 1) * n)),
+                 fraction[node]};
   }
 };
 
@@ -97,16 +110,16 @@ class Planner {
     }
     r.stats.first_solution = seconds_since(started_);
     motion_.set_deadline(end_);
-    // The straight line was proven as one motion; a tree's path as steps.
-    std::vector<bool> whole(path.size() / n - 1, r.stats.iterations == 0);
+    // The straight line was proven as one motion; a tree's path as steps of its growths.
+    if (r.stats.iterations == 0) proofs_.assign(1, Proof{true, {}, {}, 1});
     if (r.stats.iterations > 0) {
       const auto t0 = Clock::now();
-      shortcut(path, n, motion_, rng_, o_.shortcuts, whole);
+      shortcut(path, n, motion_, rng_, o_.shortcuts, proofs_);
       r.stats.shortcut_seconds = seconds_since(t0);
     }
     const auto t1 = Clock::now();
     bool blocked = false;
-    r.stats.verified = verify(path, n, motion_, whole, blocked);
+    r.stats.verified = verify(path, n, motion_, proofs_, blocked);
     r.stats.verify_seconds = seconds_since(t1);
     if (motion_.cancelled()) {
       r.status = Status::cancelled;
@@ -149,10 +162,10 @@ class Planner {
     const double reach = std::min(length, most_steps * o_.step);
     const auto count = static_cast<std::size_t>(std::max(1.0, std::ceil(reach / o_.step)));
     const double scale = reach / length / static_cast<double>(count);
-    const std::int64_t id = growths_++;
     // The growth's end, and how much of the way to it is proven (its pieces in order).
     std::vector<double>& point = point_;
     point.resize(n);
+    node_.resize(n);
     const bool whole = reach == length;
     for (std::size_t i = 0; i < n; ++i)
       point[i] = whole ? target[i] : from[i] + reach / length * (target[i] - from[i]);
@@ -163,15 +176,21 @@ class Planner {
                                      : static_cast<std::size_t>(std::floor(
                                            proven * static_cast<double>(count) * (1 - 1e-12)));
     std::size_t last = near;
+    const auto id = static_cast<std::int64_t>(tree.base.size());
+    if (steps > 0) {
+      tree.base.push_back(near);
+      tree.to.insert(tree.to.end(), point.begin(), point.end());
+    }
     for (std::size_t k = 1; k <= steps; ++k) {
       const double* base = tree.at(near);  // read again: the tree's storage moves as it grows
       for (std::size_t i = 0; i < n; ++i)
-        point[i] = k == count && whole
+        node_[i] = k == count && whole
                        ? target[i]
                        : base[i] + static_cast<double>(k) * scale * (target[i] - base[i]);
-      tree.q.insert(tree.q.end(), point.begin(), point.end());
+      tree.q.insert(tree.q.end(), node_.begin(), node_.end());
       tree.parent.push_back(static_cast<std::int64_t>(last));
-      tree.growth.push_back(id);
+      tree.line.push_back(id);
+      tree.fraction.push_back(static_cast<double>(k) / static_cast<double>(count));
       last = tree.size() - 1;
       ++trees_size_;
     }
@@ -205,10 +224,16 @@ class Planner {
       const Tree& start_tree = trees[0];
       const Tree& goal_tree = trees[1];
       path.clear();
-      for (auto it = start_side.rbegin(); it != start_side.rend(); ++it)
+      proofs_.clear();
+      for (auto it = start_side.rbegin(); it != start_side.rend(); ++it) {
         path.insert(path.end(), start_tree.at(*it), start_tree.at(*it) + n);
-      for (std::size_t k = 1; k < goal_side.size(); ++k)  // the meeting node once
+        // The segment to this corner: the corner's line, grown from the previous one.
+        if (it != start_side.rbegin()) proofs_.push_back(start_tree.proof(*it));
+      }
+      for (std::size_t k = 1; k < goal_side.size(); ++k) {  // the meeting node once
         path.insert(path.end(), goal_tree.at(goal_side[k]), goal_tree.at(goal_side[k]) + n);
+        proofs_.push_back(goal_tree.proof(goal_side[k - 1]));
+      }
       return true;
     }
   }
@@ -218,8 +243,8 @@ class Planner {
   Clock::time_point started_, search_end_, end_;
   Motion motion_;
   Rng rng_;
-  std::vector<double> point_;
-  std::int64_t growths_ = 0;
+  std::vector<double> point_, node_;
+  std::vector<Proof> proofs_;  // how each segment of the path was proven
   std::size_t trees_size_ = 0;
 };
 

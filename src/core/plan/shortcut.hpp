@@ -9,19 +9,28 @@
 
 namespace cukekin::plan {
 
-// `path`: K x n waypoints whose segments are proven free. `attempts` random pairs (i, j)
-// are joined when the straight motion between them is proven free, then each waypoint is
-// joined to the farthest later one it reaches. Stops at the Motion's deadline, the path
-// as it is then (still free). `whole` (K - 1 on return): whether each segment was proven
-// free as one motion (the others are unions of proven steps of the trees).
-void shortcut(std::vector<double>& path, std::size_t n, Motion& motion, Rng& rng,
-              std::size_t attempts, std::vector<bool>& whole);
+// How one segment of a path was proven free: as one motion (`whole`: the straight line, a
+// shortcut) or as the first pieces of a tree's growth `from -> to` (n each) that cover its
+// fractions [0, upto] (the segment runs from `from` to the node at `upto`, on that line).
+struct Proof {
+  bool whole = false;
+  std::vector<double> from, to;
+  double upto = 1;
+};
 
-// Proves the segments of `path` (K x n) that `whole` does not say were proven as one
-// motion; one that is not (the steps of a tree's growth, proven one by one) is split at its
-// middle, down to 1/1024 of it. True when all are proven before the deadline; `blocked`
-// set when one is not (never expected: each is a union of proven steps).
-bool verify(std::vector<double>& path, std::size_t n, Motion& motion,
-            const std::vector<bool>& whole, bool& blocked);
+// `path`: K x n waypoints whose segments are proven free (`proofs`, K - 1 of them, kept in
+// step with the path). `attempts` random pairs (i, j) are joined when the straight motion
+// between them is proven free, then each waypoint is joined to the farthest later one it
+// reaches. Stops at the Motion's deadline, the path as it is then (still free).
+void shortcut(std::vector<double>& path, std::size_t n, Motion& motion, Rng& rng,
+              std::size_t attempts, std::vector<Proof>& proofs);
+
+// Proves once more the segments of `path` (K x n) that were not proven as one motion: each
+// by the very pieces of its growth that proved it, at the planner's own refinement
+// (Motion::replay), so that a tight segment the planner proved is never reported as a
+// defect. True when all are proven before the deadline; `blocked` set when one is not
+// (never expected).
+bool verify(const std::vector<double>& path, std::size_t n, Motion& motion,
+            const std::vector<Proof>& proofs, bool& blocked);
 
 }  // namespace cukekin::plan
