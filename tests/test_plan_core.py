@@ -134,6 +134,55 @@ def test_the_statistics_add_up(row_problem: tuple[ck.CollisionChecker, np.ndarra
     assert straight.verified and straight.checks >= 3  # the two ends and the line's pieces
 
 
+def _tight(loose: ck.CollisionChecker, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The configuration of ``a -> b`` where ``loose`` stops calling it free, on ``a``'s side.
+
+    ``a`` is free for ``loose``, ``b`` is not: 50 halvings put the result within about
+    1e-15 of the boundary, that is within nanometres of ``loose``'s margin.
+    """
+    lo, hi = 0.0, 1.0
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        if loose.free(a + mid * (b - a)):
+            lo = mid
+        else:
+            hi = mid
+    tight: np.ndarray = a + lo * (b - a)
+    return tight
+
+
+def test_a_path_between_tight_ends_is_verified(panda: ck.CollisionChecker) -> None:
+    # Both ends 30 um from an obstacle (the margin of `loose`, above the 10 um of GJK's slack
+    # that every piece keeps): the trees' first steps are proven down to micrometres. The
+    # final verification re-proves each tree segment by the very pieces its growth proved,
+    # so a tight path is verified, never reported as a defect of the planner.
+    loose = ck.CollisionChecker(
+        panda.arm,
+        panda.scene,
+        margin=3e-5,
+        package_dirs=[robot_file(PANDA_URDF).parents[4]],
+        srdf=robot_file(PANDA_URDF).parents[1] / "srdf" / "panda.srdf",
+    )
+    rng = np.random.default_rng(7)
+    q = rng.uniform(panda.arm.lower, panda.arm.upper, (200, panda.arm.n))
+    hits = q[~loose.free(q)]
+    solved = 0
+    for k, (a, b) in enumerate(_blocked_pairs(loose, 3, seed=5)):
+        ends = []
+        for end, hit in ((a, hits[2 * k]), (b, hits[2 * k + 1])):
+            tight = _tight(loose, end, hit)
+            assert panda.free(tight) and not loose.free(tight + 1e-9 * (hit - end))
+            ends.append(tight)
+        try:
+            path = ck.plan_path(panda, ends[0], ends[1], timeout=30.0, seed=k)
+        except ck.PlanningFailed as error:  # a defect would raise here too: say which
+            assert "verification" not in str(error), k
+            continue
+        assert path.verified and dense_free(panda, path), k
+        solved += 1
+    assert solved >= 2
+
+
 def test_a_locked_finger_panda_plans() -> None:
     # The fingers fixed in the URDF (what locking a joint leaves in the model): 7 joints.
     urdf = robot_file(PANDA_URDF)

@@ -31,7 +31,7 @@ int Motion::test(Scratch& s, const double* a, const double* delta, double t, dou
 }
 
 Verdict Motion::piece(Scratch& s, const double* a, const double* delta, double t0, double width,
-                      int level, int refine, unsigned ends) {
+                      int level, int refine) {
   const double middle = t0 + 0.5 * width;
   const int swept = test(s, a, delta, middle, 0.5 * width, false);
   if (swept < 0) return Verdict::out_of_time;
@@ -40,11 +40,13 @@ Verdict Motion::piece(Scratch& s, const double* a, const double* delta, double t
   const int at = test(s, a, delta, middle, 0.0, true);
   if (at < 0) return Verdict::out_of_time;
   if (at == 0) return Verdict::blocked;
-  if (level >= (ends != 0 ? refine : std::min(refine, kShallow))) return Verdict::unproven;
+  // Near an end of the motion (within kNear of its own widths), every level; else kShallow.
+  const double gap = std::min(t0, 1.0 - (t0 + width)) / width;
+  if (level >= (gap <= kNear ? refine : std::min(refine, kShallow))) return Verdict::unproven;
   const double half = 0.5 * width;
-  const Verdict v = piece(s, a, delta, t0, half, level + 1, refine, ends & kAtStart);
+  const Verdict v = piece(s, a, delta, t0, half, level + 1, refine);
   if (v != Verdict::free) return v;
-  return piece(s, a, delta, middle, half, level + 1, refine, ends & kAtEnd);
+  return piece(s, a, delta, middle, half, level + 1, refine);
 }
 
 bool Motion::at_margin(const double* q) {
@@ -79,8 +81,7 @@ Verdict Motion::prefix(const double* a, const double* b, double& proven) {
   proven = 0.0;
   Verdict verdict = Verdict::free;
   for (std::size_t k = 0; k < count; ++k) {
-    verdict = piece(main_, a, delta_.data(), static_cast<double>(k) * width, width, 0, kRefine,
-                    ends_of(k, count));
+    verdict = piece(main_, a, delta_.data(), static_cast<double>(k) * width, width, 0, kRefine);
     if (verdict != Verdict::free) break;
     proven = k + 1 == count ? 1.0 : static_cast<double>(k + 1) * width;
   }
@@ -98,8 +99,7 @@ Verdict Motion::replay(const double* a, const double* b, double upto) {
   const std::size_t before = main_.checks;
   Verdict verdict = Verdict::free;
   for (std::size_t k = 0; k <= last && verdict == Verdict::free; ++k)
-    verdict = piece(main_, a, delta_.data(), static_cast<double>(k) * width, width, 0, kRefine,
-                    ends_of(k, count));
+    verdict = piece(main_, a, delta_.data(), static_cast<double>(k) * width, width, 0, kRefine);
   checks_ += main_.checks - before;
   if (verdict == Verdict::blocked || verdict == Verdict::unproven) refuse(main_);
   return verdict;
@@ -124,7 +124,7 @@ Verdict Motion::check(const double* a, const double* b, int refine) {
     for (std::size_t k = 1; k <= size; ++k) {
       const std::size_t r = reversed(k);
       if (r >= count) continue;
-      const Verdict v = piece(main_, a, delta_.data(), r * width, width, 0, refine, ends_of(r, count));
+      const Verdict v = piece(main_, a, delta_.data(), r * width, width, 0, refine);
       if (v != Verdict::free) {
         checks_ += main_.checks - before;
         if (v != Verdict::out_of_time) refuse(main_);
@@ -147,7 +147,7 @@ Verdict Motion::check(const double* a, const double* b, int refine) {
       const std::size_t r = reversed(k);
       if (r >= count) continue;
       if (failed.load(std::memory_order_relaxed) != static_cast<int>(Verdict::free)) return;
-      const Verdict v = piece(s, a, delta_.data(), r * width, width, 0, refine, ends_of(r, count));
+      const Verdict v = piece(s, a, delta_.data(), r * width, width, 0, refine);
       if (v != Verdict::free) {
         int expected = static_cast<int>(Verdict::free);
         if (failed.compare_exchange_strong(expected, static_cast<int>(v))) failer.store(t);

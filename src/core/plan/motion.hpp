@@ -8,11 +8,12 @@
 // middle first, then the quarters, ...: VAMP's rake, for one configuration at a time),
 // which meets a collision early. A piece whose test fails has its middle checked at the
 // margin itself (a collision: the motion is blocked, stop) and is otherwise cut in halves:
-// down to kRefine levels where a half touches an end of the motion (a tree node or an end
-// of the problem, free but perhaps within micrometres of an obstacle: one chain of halves,
-// about three checks a level), and down to kShallow levels elsewhere (a motion that runs
-// beside an obstacle within 1/4 of the slack is refused: halving it to the end cost most
-// of the planner's checks, and the trees find another way).
+// down to kRefine levels (1/16384 of the slack) for a piece within kNear of its own widths
+// of an end of the motion (a tree node or an end of the problem: free, but perhaps within
+// micrometres of an obstacle, so that the pieces beside it must shrink with their distance
+// to it), and down to kShallow levels elsewhere: a motion that runs beside an obstacle
+// closer than a quarter of the slack is refused there (halving such a stretch to the end
+// cost most of the planner's checks; the trees find another way).
 #pragma once
 
 #include <chrono>
@@ -33,7 +34,8 @@ class Motion {
   static constexpr double kSlack = 0.04;      // [m] the coarse pieces' half sweep
   static constexpr double kGJKSlack = 1e-5;   // [m] coal's yes/no answers: GJK's tolerance
   static constexpr int kRefine = 14;          // levels of halves (1/16384 of the slack)
-  static constexpr int kShallow = 2;          // levels of a piece that touches neither end
+  static constexpr int kShallow = 2;          // levels of a piece far from both ends
+  static constexpr double kNear = 4;          // [its own widths] near an end: kRefine levels
   static constexpr std::size_t kParallelPieces = 256;  // pieces worth threads
 
   Motion(const Problem& problem, Clock::time_point deadline, std::size_t threads,
@@ -68,13 +70,8 @@ class Motion {
            bool plain);
   // The bounds of a -> b into bound_ and delta_; the count of its pieces.
   std::size_t cut(const double* a, const double* b);
-  // ends: kAtStart / kAtEnd where the piece touches the motion's t = 0 / t = 1.
-  static constexpr unsigned kAtStart = 1, kAtEnd = 2;
-  static unsigned ends_of(std::size_t k, std::size_t count) {
-    return (k == 0 ? kAtStart : 0U) | (k + 1 == count ? kAtEnd : 0U);
-  }
   Verdict piece(Scratch& s, const double* a, const double* delta, double t0, double width,
-                int level, int refine, unsigned ends);
+                int level, int refine);
   void refuse(const Scratch& s);
 
   const Problem& p_;

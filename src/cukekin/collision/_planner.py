@@ -27,6 +27,7 @@ from .._core.plan import plan_path as _core_plan
 from .._errors import InvalidArgumentError, PlanningFailed, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_int, describe, frozen
+from ..model import Arm
 from ._checker import CollisionChecker
 
 __all__ = ["PlannedPath", "plan_path"]
@@ -116,20 +117,17 @@ def plan_path(
             "linearly)",
             f"its arm's unit-vector joint {joint!r}",
         )
-    start = arm.require_within_limits(q_start, "q_start")
-    goal = arm.require_within_limits(q_goal, "q_goal")
-    for name, value in (("q_start", start), ("q_goal", goal)):
-        if value.shape != (arm.n,):
-            raise ShapeError(name, f"shape ({arm.n},)", f"shape {value.shape}")
-    ends = np.empty((2, arm.n))
-    ends[0], ends[1] = start, goal
-    for k, name in enumerate(("q_start", "q_goal")):
-        if not np.abs(ends[k]).max() <= _MAX_JOINT:  # a unit mistake: steps stay finite
-            raise InvalidArgumentError(name, f"joint values within +-{_MAX_JOINT:g}", "larger ones")
-    timeout = as_float(timeout, "timeout", positive=True, unit="s")
-    seed = as_int(seed, "seed", minimum=0, maximum=_SEED_LIMIT - 1)
-    step = as_float(step, "step", positive=True, unit="rad")
-    shortcuts = as_int(shortcuts, "shortcuts", minimum=0, maximum=2**63 - 1)
+    ends = _plain_ends(arm, q_start, q_goal)
+    if ends is None:  # the full checks, which name the argument at fault
+        ends = _checked_ends(arm, q_start, q_goal)
+    if not (type(timeout) is float and 0.0 < timeout < math.inf):
+        timeout = as_float(timeout, "timeout", positive=True, unit="s")
+    if not (type(seed) is int and 0 <= seed < _SEED_LIMIT):
+        seed = as_int(seed, "seed", minimum=0, maximum=_SEED_LIMIT - 1)
+    if not (type(step) is float and 0.0 < step < math.inf):
+        step = as_float(step, "step", positive=True, unit="rad")
+    if not (type(shortcuts) is int and 0 <= shortcuts < 2**63):
+        shortcuts = as_int(shortcuts, "shortcuts", minimum=0, maximum=2**63 - 1)
     # The search stops a little before the deadline, to name the pair that blocked it.
     reserve = min(0.1 * timeout, 0.25)
     spent = time.perf_counter() - started
@@ -187,6 +185,44 @@ def plan_path(
             blocking,
         )
     return _result(path, started, stats, spent)
+
+
+def _plain_ends(arm: Arm, q_start: object, q_goal: object) -> FloatArray | None:
+    """The ends as a ``(2, n)`` array of their own when both are plain, else None.
+
+    Plain: float64 ndarrays of shape ``(n,)``, inside the limits and within
+    +-1e6 (a NaN fails both); the common case, checked in a few microseconds.
+    Anything else goes to :func:`_checked_ends`, whose errors name the argument.
+    """
+    n = arm.n
+    if type(q_start) is not np.ndarray or type(q_goal) is not np.ndarray:
+        return None
+    if q_start.dtype != np.float64 or q_goal.dtype != np.float64:
+        return None
+    if q_start.shape != (n,) or q_goal.shape != (n,):
+        return None
+    ends = np.empty((2, n))
+    ends[0], ends[1] = q_start, q_goal
+    lower, upper = arm._lower, arm._upper
+    inside = bool(((ends >= lower) & (ends <= upper)).all())
+    if not inside or not np.abs(ends).max() <= _MAX_JOINT:
+        return None
+    return ends
+
+
+def _checked_ends(arm: Arm, q_start: object, q_goal: object) -> FloatArray:
+    """The ends as a ``(2, n)`` array, every check with the argument's name in its error."""
+    start = arm.require_within_limits(q_start, "q_start")
+    goal = arm.require_within_limits(q_goal, "q_goal")
+    for name, value in (("q_start", start), ("q_goal", goal)):
+        if value.shape != (arm.n,):
+            raise ShapeError(name, f"shape ({arm.n},)", f"shape {value.shape}")
+    ends = np.empty((2, arm.n))
+    ends[0], ends[1] = start, goal
+    for k, name in enumerate(("q_start", "q_goal")):
+        if not np.abs(ends[k]).max() <= _MAX_JOINT:  # a unit mistake: steps stay finite
+            raise InvalidArgumentError(name, f"joint values within +-{_MAX_JOINT:g}", "larger ones")
+    return ends
 
 
 _Arrays = tuple[FloatArray, FloatArray, FloatArray]
@@ -317,7 +353,7 @@ _FIELDS: dict[str, tuple[Any, Any]] = {
 def _result(path: FloatArray, started: float, stats: Any, spent: float) -> PlannedPath:
     """A :class:`PlannedPath` of the core's path and statistics (``spent``: seconds before it)."""
     first, _, shortcut_seconds, _, iterations, checks, nodes, verified = stats
-    out = frozen(np.array(path, dtype=np.float64)).view(PlannedPath)
+    out = frozen(path).view(PlannedPath)  # the core's own array: no one else holds it
     out.time_to_first_solution = spent + float(first)
     out.planning_time = time.perf_counter() - started
     out.iterations = int(iterations)
