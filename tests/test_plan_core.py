@@ -362,6 +362,33 @@ def test_odd_arrays_are_read_as_configurations(
         ck.plan_path(checker, "home", goal)
 
 
+def test_plain_ends_are_refused_as_the_full_checks_refuse_them(
+    row_problem: tuple[ck.CollisionChecker, np.ndarray],
+) -> None:
+    # Plain float64 (n,) ends take plan_path's one-pass check; whatever it does not pass
+    # goes to the full checks, whose errors name the argument.
+    checker, goal = row_problem
+    arm = checker.arm
+    outside = goal.copy()
+    outside[1] = arm.upper[1] + 1e-3
+    with pytest.raises(ck.JointLimitError, match="q_goal"):
+        ck.plan_path(checker, HOME, outside)
+    for bad in (np.nan, np.inf, -np.inf):
+        q = HOME.copy()
+        q[2] = bad
+        with pytest.raises(ck.CukekinError, match="q_start"):
+            ck.plan_path(checker, q, goal)
+    with pytest.raises(ck.InvalidArgumentError, match="seed"):
+        ck.plan_path(checker, HOME, goal, seed=True)  # a bool is no seed
+    path = ck.plan_path(checker, HOME.astype(np.float32), goal, timeout=60.0, seed=0)
+    np.testing.assert_array_equal(path[0], HOME.astype(np.float32).astype(np.float64))
+    same = ck.plan_path(checker, HOME, goal, timeout=60.0, seed=0, step=0.05, shortcuts=50)
+    np.testing.assert_array_equal(same, ck.plan_path(checker, HOME, goal, timeout=60, seed=0))
+    assert not same.flags.writeable and not np.shares_memory(same, goal)
+    with pytest.raises(ValueError, match="read-only"):
+        same[0, 0] = 1.0
+
+
 def test_a_pickled_path_keeps_its_statistics(
     row_problem: tuple[ck.CollisionChecker, np.ndarray],
 ) -> None:
