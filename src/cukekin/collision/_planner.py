@@ -10,9 +10,11 @@ at its middle with the margin plus half its sweep per pair (the checker's
 ``free_extra``), the pieces in bit-reversed order (the middle first), so that a
 collision is met early and ends the check. A piece that fails is checked at
 the margin itself (a collision: the motion is refused) and otherwise cut in
-halves, down to 1/16384 of it: near a tight end, or beside an obstacle
-closer than the slack. A seed gives the same path whenever the call finishes
-within ``timeout``.
+halves: down to 1/16384 of it within 4 of its own widths of an end of the
+motion (a tight end), down to 1/4 of it elsewhere (a motion beside an
+obstacle closer than a quarter of the slack is refused there). The final
+verification re-proves each tree segment by the pieces its growth proved it
+with. A seed gives the same path whenever the call finishes within ``timeout``.
 """
 
 from __future__ import annotations
@@ -67,9 +69,10 @@ def plan_path(
     Every segment of the result is proven free on the exact geometry by
     the checker's sweep bounds (:meth:`CollisionChecker.motion_weights`):
     pieces of at most 8 cm of sweep checked with the margin plus half their
-    own sweep, halved down to 1/16384 of that where a piece is not proven
-    (see the module); a passage narrower than that (about 2.4 um of room)
-    is given up.
+    own sweep, halved where a piece is not proven: down to 1/16384 of it
+    near an end of the motion (about 2.4 um of room), to 1/4 of it elsewhere
+    (see the module); a narrower passage is given up, and an end within
+    10 um of the margin cannot be left (GJK's slack).
 
     Args:
         checker: The collision checker (arm, scene, margin, self-collision).
