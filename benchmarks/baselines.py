@@ -12,7 +12,9 @@ Tools (each where it applies; a tool that is not installed is reported and skipp
   ``CollisionChecker.free`` one state at a time (motions checked every 0.005 rad),
   then ``simplifySolution``.
 * ``cukekin``: ``cukekin.plan_path`` (its own shortcuts; the raw tree path is
-  not returned, so only the returned path is checked).
+  not returned, so only the returned path is checked). A line after its row gives
+  its checks and iterations per plan (``PlannedPath.checks``): counts that do not
+  depend on the machine's load.
 
 Every tool gets 1 s per problem for planning and its simplification together;
 a path returned later counts as unsolved. Every returned path (raw and
@@ -342,7 +344,7 @@ def cukekin_planner(problems: Sequence[pp.Problem]) -> Planner:
             path = ck.plan_path(
                 problem.checker, problem.start, problem.goal, timeout=TIMEOUT, seed=seed
             )
-            return None, np.asarray(path)
+            return None, path  # a PlannedPath: its statistics stay on it
 
         return _timed(call)
 
@@ -400,6 +402,24 @@ class Row:
             str(self.colliding),
             str(self.outside_limits),
         ]
+
+
+def plan_statistics(row: Row) -> str:
+    """The counts of `plan_path` over a row's solved problems: checks and iterations per plan.
+
+    The checks (configurations the checker was asked about) do not depend on the
+    machine's load: they compare two versions of the planner where times cannot.
+    """
+    paths = [o.simplified for o in row.outcomes if isinstance(o.simplified, ck.PlannedPath)]
+    if not paths:
+        return f"# cukekin on {row.problems}: no path"
+    checks = np.array([p.checks for p in paths])
+    iterations = np.array([p.iterations for p in paths])
+    return (
+        f"# cukekin on {row.problems}: checks per plan median {np.median(checks):.0f}, "
+        f"p90 {np.percentile(checks, 90):.0f}, total {checks.sum()}; iterations median "
+        f"{np.median(iterations):.0f}, total {iterations.sum()}"
+    )
 
 
 def run(name: str, problems: Sequence[pp.Problem], tool: str) -> Row:
@@ -541,6 +561,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                     print(f"# {tool} on {name}: {type(error).__name__}: {error}", flush=True)
                     continue
                 print("| " + " | ".join(rows[-1].cells()) + " |", flush=True)
+                if tool == "cukekin":
+                    print(plan_statistics(rows[-1]), flush=True)
                 if tool == "vamp":
                     solved = [k for k, o in enumerate(rows[-1].outcomes) if o.solved]
                     refused = vamp_refused(problems)

@@ -56,6 +56,11 @@ def test_quick_run_cukekin_and_ompl() -> None:
     assert set(table) == {(s, t) for s in ("panda", "cucumber") for t in ("cukekin", "ompl")}, out
     assert table["panda", "cukekin"][1] == 4 and table["cucumber", "cukekin"][1] == 2
     assert table["panda", "cukekin"][2] == 0 and table["cucumber", "cukekin"][2] == 0, out
+    counts = re.findall(
+        r"^# cukekin on (\w+): checks per plan median (\d+), .* total (\d+);", out, re.M
+    )
+    assert [name for name, _, _ in counts] == ["panda", "cucumber"], out
+    assert all(0 < int(median) <= int(total) for _, median, total in counts), out
 
 
 def test_unknown_tool_set_and_a_negative_count_are_refused() -> None:
