@@ -206,7 +206,7 @@ def _plain_ends(arm: Arm, q_start: object, q_goal: object) -> FloatArray | None:
         return None
     ends = np.empty((2, n))
     ends[0], ends[1] = q_start, q_goal
-    lower, upper = arm._lower, arm._upper
+    lower, upper = arm.lower, arm.upper
     inside = bool(((ends >= lower) & (ends <= upper)).all())
     if not inside or not np.abs(ends).max() <= _MAX_JOINT:
         return None
