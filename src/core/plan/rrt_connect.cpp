@@ -25,12 +25,13 @@ struct Tree {
   std::vector<double> q;             // nodes x n
   std::vector<std::int64_t> parent;  // -1: the root
   std::vector<std::int64_t> line;    // the growth that added the node (its line; -1: the root)
-  std::vector<double> fraction;      // the node's place on its line's motion, in [0, 1]
+  std::vector<std::uint32_t> step;   // the node's step on its line (k of the line's steps)
   std::vector<std::size_t> base;     // per line: the node it grew from
+  std::vector<std::uint32_t> steps;  // per line: the steps its motion was cut into
   std::vector<double> to;            // per line: the end of its motion (n each)
 
   Tree(std::size_t n_, const double* root)
-      : n(n_), q(root, root + n_), parent{-1}, line{-1}, fraction{0} {}
+      : n(n_), q(root, root + n_), parent{-1}, line{-1}, step{0} {}
   std::size_t size() const { return parent.size(); }
   const double* at(std::size_t k) const { return &q[k * n]; }
 
@@ -70,7 +71,7 @@ struct Tree {
     return Proof{false, std::vector<double>(from, from + n),
                  std::vector<double>(to.begin() + static_cast<std::ptrdiff_t>(l * n),
                                      to.begin() + static_cast<std::ptrdiff_t>((l + 1) * n)),
-                 fraction[node]};
+                 static_cast<double>(step[node]) / static_cast<double>(steps[l])};
   }
 };
 
@@ -179,6 +180,7 @@ class Planner {
     const auto id = static_cast<std::int64_t>(tree.base.size());
     if (steps > 0) {
       tree.base.push_back(near);
+      tree.steps.push_back(static_cast<std::uint32_t>(count));
       tree.to.insert(tree.to.end(), point.begin(), point.end());
     }
     for (std::size_t k = 1; k <= steps; ++k) {
@@ -190,7 +192,7 @@ class Planner {
       tree.q.insert(tree.q.end(), node_.begin(), node_.end());
       tree.parent.push_back(static_cast<std::int64_t>(last));
       tree.line.push_back(id);
-      tree.fraction.push_back(static_cast<double>(k) / static_cast<double>(count));
+      tree.step.push_back(static_cast<std::uint32_t>(k));
       last = tree.size() - 1;
       ++trees_size_;
     }

@@ -98,7 +98,7 @@ def plan_path(
         PlanningFailed: ``q_start`` or ``q_goal`` collides (its ``pair`` and
             ``argument`` say which shapes and which end), or no path was found
             within ``timeout`` (or before the trees held 2**23 coordinates, 64 MiB,
-            about 170 MiB with their links and spare room: steps of nanoradians)
+            about 200 MiB with their links, their lines' ends and spare room: steps of nanoradians)
             (its ``pair``: the pair nearest most often where
             the trees' steps were refused; the message says that neither end
             collides).
