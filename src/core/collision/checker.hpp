@@ -52,8 +52,11 @@ struct CheckerImpl;
 // How free() prunes before coal's exact test of a pair (every choice gives coal's answer):
 // spheres: boxes, capsule bounds and the sphere models (spheres.hpp); capsules: the AABB
 // tree and capsule bounds only (the checker before the sphere models); none: coal on every
-// pair (the reference the tests compare with).
-enum class Prune : std::int32_t { spheres = 0, capsules = 1, none = 2 };
+// pair (the reference the tests compare with); unfused: spheres without the fused kernel
+// (fused.hpp) in front, one configuration at a time (the path before it, for benchmarks);
+// fused: spheres with the fused kernel on every block (spheres lets it sit out where it
+// decides few rows: the tests' way to run it everywhere).
+enum class Prune : std::int32_t { spheres = 0, capsules = 1, none = 2, unfused = 3, fused = 4 };
 
 // Thrown by the constructor when its Cancel said stop.
 struct Cancelled {};
@@ -91,10 +94,19 @@ class Checker {
   std::vector<double> balls(std::size_t g, bool fine) const;
   std::vector<std::uint32_t> ball_groups(std::size_t g) const;
   std::size_t pair_count() const;
+  // Whether the fused kernel (fused.hpp) runs in front of free's exact path: every joint of
+  // the model is revolute or prismatic (or a mimic of one).
+  bool fused() const;
   // free for one configuration (nq values), on the calling thread (no thread count read, no
   // threads started, no cancel: ~1 us to ~1 ms): the planner's call and free(q) of one q.
   // extra (nullptr: none): the arm_count + pair_count margins of free's rows.
   bool free_one(const double* q, double margin, bool self, const double* extra = nullptr) const;
+  // The rows of an edge in order (n x nq, on the calling thread, as free_one): the index of
+  // the first row not free, n when all are. extra (nullptr: none): n x (arm_count +
+  // pair_count) margins, free_one's per row. The rows after the first not free are not
+  // checked (the planner's early exit along an edge).
+  std::size_t first_not_free(const double* q, std::size_t n, double margin, bool self,
+                             const double* extra = nullptr) const;
   // out[i * pair_count + p] = 1 when self pair p of configuration i (n x nq) is in contact:
   // coal's exact check of the two shapes, no margin, nothing pruned (the per-pair answers
   // that sampling self-collision pairs needs; free stops at the first).
