@@ -17,6 +17,27 @@ Motion::Motion(const Problem& problem, Clock::time_point deadline, std::size_t t
   delta_.assign(p_.n, 0.0);
   main_.q.assign(p_.n, 0.0);
   main_.extra.assign(width_, 0.0);
+  main_.rows.assign(kBatch * p_.n, 0.0);
+  main_.extras.assign(kBatch * width_, 0.0);
+}
+
+std::ptrdiff_t Motion::batch(Scratch& s, const double* a, const double* delta,
+                             const std::size_t* pieces, std::size_t m, double width) {
+  if (Clock::now() > deadline_ || cancel_requested(cancel_)) return -1;
+  const double half = 0.5 * width;
+  for (std::size_t r = 0; r < m; ++r) {
+    // The middle exactly as piece() and test() compute it: replay() gets the same rows.
+    const double t = static_cast<double>(pieces[r]) * width + 0.5 * width;
+    double* q = &s.rows[r * p_.n];
+    for (std::size_t i = 0; i < p_.n; ++i) q[i] = a[i] + t * delta[i];
+    double* extra = &s.extras[r * width_];
+    for (std::size_t j = 0; j < width_; ++j) extra[j] = bound_[j] * half + kGJKSlack;
+  }
+  const std::size_t first =
+      p_.checker->first_not_free(s.rows.data(), m, p_.margin, p_.self, s.extras.data());
+  s.checks += std::min(first + 1, m);  // the rows after the first not free are not checked
+  if (first < m) std::copy_n(&s.rows[first * p_.n], p_.n, s.q.begin());
+  return static_cast<std::ptrdiff_t>(first);
 }
 
 int Motion::test(Scratch& s, const double* a, const double* delta, double t, double half,
@@ -36,6 +57,12 @@ Verdict Motion::piece(Scratch& s, const double* a, const double* delta, double t
   const int swept = test(s, a, delta, middle, 0.5 * width, false);
   if (swept < 0) return Verdict::out_of_time;
   if (swept == 1) return Verdict::free;
+  return unproven(s, a, delta, t0, width, level, refine);
+}
+
+Verdict Motion::unproven(Scratch& s, const double* a, const double* delta, double t0,
+                         double width, int level, int refine) {
+  const double middle = t0 + 0.5 * width;
   // Not proven: a collision at the middle itself ends the motion, else its two halves.
   const int at = test(s, a, delta, middle, 0.0, true);
   if (at < 0) return Verdict::out_of_time;
@@ -80,10 +107,23 @@ Verdict Motion::prefix(const double* a, const double* b, double& proven) {
   const std::size_t before = main_.checks;
   proven = 0.0;
   Verdict verdict = Verdict::free;
-  for (std::size_t k = 0; k < count; ++k) {
-    verdict = piece(main_, a, delta_.data(), static_cast<double>(k) * width, width, 0, kRefine);
+  std::size_t pieces[kBatch];
+  for (std::size_t k = 0; k < count;) {
+    const std::size_t m = std::min(kBatch, count - k);
+    for (std::size_t r = 0; r < m; ++r) pieces[r] = k + r;
+    const std::ptrdiff_t first = batch(main_, a, delta_.data(), pieces, m, width);
+    if (first < 0) {
+      verdict = Verdict::out_of_time;
+      break;
+    }
+    k += static_cast<std::size_t>(first);  // the pieces before it are proven
+    proven = k == count ? 1.0 : static_cast<double>(k) * width;
+    if (k == count || static_cast<std::size_t>(first) == m) continue;
+    verdict = unproven(main_, a, delta_.data(), static_cast<double>(k) * width, width, 0,
+                       kRefine);
     if (verdict != Verdict::free) break;
-    proven = k + 1 == count ? 1.0 : static_cast<double>(k + 1) * width;
+    ++k;
+    proven = k == count ? 1.0 : static_cast<double>(k) * width;
   }
   checks_ += main_.checks - before;
   if (verdict == Verdict::blocked || verdict == Verdict::unproven) refuse(main_);
@@ -121,15 +161,34 @@ Verdict Motion::check(const double* a, const double* b, int refine) {
   };
   if (count < kParallelPieces || threads_ <= 1) {
     const std::size_t before = main_.checks;
-    for (std::size_t k = 1; k <= size; ++k) {
-      const std::size_t r = reversed(k);
-      if (r >= count) continue;
-      const Verdict v = piece(main_, a, delta_.data(), r * width, width, 0, refine);
+    // The raked order kBatch pieces at a time; a piece not proven is refined alone and
+    // the batch goes on after it.
+    std::size_t pending[kBatch];
+    std::size_t m = 0;
+    std::size_t k = 1;
+    for (;;) {
+      for (; m < kBatch && k <= size; ++k) {
+        const std::size_t r = reversed(k);
+        if (r < count) pending[m++] = r;
+      }
+      if (m == 0) break;
+      const std::ptrdiff_t first = batch(main_, a, delta_.data(), pending, m, width);
+      Verdict v = Verdict::free;
+      std::size_t done = m;
+      if (first < 0) {
+        v = Verdict::out_of_time;
+      } else if (static_cast<std::size_t>(first) < m) {
+        const std::size_t r = pending[first];
+        v = unproven(main_, a, delta_.data(), static_cast<double>(r) * width, width, 0, refine);
+        done = static_cast<std::size_t>(first) + 1;
+      }
       if (v != Verdict::free) {
         checks_ += main_.checks - before;
         if (v != Verdict::out_of_time) refuse(main_);
         return v;
       }
+      std::copy(pending + done, pending + m, pending);
+      m -= done;
     }
     checks_ += main_.checks - before;
     return Verdict::free;

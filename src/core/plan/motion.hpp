@@ -62,8 +62,15 @@ class Motion {
  private:
   struct Scratch {  // one thread's buffers
     std::vector<double> q, extra;
+    std::vector<double> rows, extras;  // kBatch configurations and their margins
     std::size_t checks = 0;
   };
+  static constexpr std::size_t kBatch = 8;  // pieces' middles per checker call
+  // The swept tests of the pieces pieces[0, m) of width `width` (m <= kBatch), in order, in
+  // one call of the checker's first_not_free (the same answers as test's, row by row): the
+  // index of the first not proven (m: all), or -1 out of time or cancelled.
+  std::ptrdiff_t batch(Scratch& s, const double* a, const double* delta,
+                       const std::size_t* pieces, std::size_t m, double width);
   // 1: the configuration at t keeps the margin plus bound * half + GJK slack; 0: not;
   // -1: out of time or cancelled.
   int test(Scratch& s, const double* a, const double* delta, double t, double half,
@@ -72,6 +79,9 @@ class Motion {
   std::size_t cut(const double* a, const double* b);
   Verdict piece(Scratch& s, const double* a, const double* delta, double t0, double width,
                 int level, int refine);
+  // piece() once its swept test has failed: the middle at the margin, then the halves.
+  Verdict unproven(Scratch& s, const double* a, const double* delta, double t0, double width,
+                   int level, int refine);
   void refuse(const Scratch& s);
 
   const Problem& p_;
