@@ -6,7 +6,8 @@
 // the margin throughout: every configuration of it lies within w / 2 of the middle. The
 // motion is cut into pieces of about 2 slack of sweep, checked in bit-reversed order (the
 // middle first, then the quarters, ...: VAMP's rake, for one configuration at a time),
-// which meets a collision early. A piece whose test fails has its middle checked at the
+// which meets a collision early; their middles go to the checker 8 at a time
+// (first_not_free: the same answers as one at a time, up to the first not proven). A piece whose test fails has its middle checked at the
 // margin itself (a collision: the motion is blocked, stop) and is otherwise cut in halves:
 // down to kRefine levels (1/16384 of the slack) for a piece within kNear of its own widths
 // of an end of the motion (a tree node or an end of the problem: free, but perhaps within
