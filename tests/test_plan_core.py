@@ -134,6 +134,55 @@ def test_the_statistics_add_up(row_problem: tuple[ck.CollisionChecker, np.ndarra
     assert straight.verified and straight.checks >= 3  # the two ends and the line's pieces
 
 
+def _tight(loose: ck.CollisionChecker, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The configuration of ``a -> b`` where ``loose`` stops calling it free, on ``a``'s side.
+
+    ``a`` is free for ``loose``, ``b`` is not: 50 halvings put the result within about
+    1e-15 of the boundary, that is within nanometres of ``loose``'s margin.
+    """
+    lo, hi = 0.0, 1.0
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        if loose.free(a + mid * (b - a)):
+            lo = mid
+        else:
+            hi = mid
+    tight: np.ndarray = a + lo * (b - a)
+    return tight
+
+
+def test_a_path_between_tight_ends_is_verified(panda: ck.CollisionChecker) -> None:
+    # Both ends 30 um from an obstacle (the margin of `loose`, above the 10 um of GJK's slack
+    # that every piece keeps): the trees' first steps are proven down to micrometres. The
+    # final verification re-proves each tree segment by the very pieces its growth proved,
+    # so a tight path is verified, never reported as a defect of the planner.
+    loose = ck.CollisionChecker(
+        panda.arm,
+        panda.scene,
+        margin=3e-5,
+        package_dirs=[robot_file(PANDA_URDF).parents[4]],
+        srdf=robot_file(PANDA_URDF).parents[1] / "srdf" / "panda.srdf",
+    )
+    rng = np.random.default_rng(7)
+    q = rng.uniform(panda.arm.lower, panda.arm.upper, (200, panda.arm.n))
+    hits = q[~loose.free(q)]
+    solved = 0
+    for k, (a, b) in enumerate(_blocked_pairs(loose, 3, seed=5)):
+        ends = []
+        for end, hit in ((a, hits[2 * k]), (b, hits[2 * k + 1])):
+            tight = _tight(loose, end, hit)
+            assert panda.free(tight) and not loose.free(tight + 1e-9 * (hit - end))
+            ends.append(tight)
+        try:
+            path = ck.plan_path(panda, ends[0], ends[1], timeout=30.0, seed=k)
+        except ck.PlanningFailed as error:  # a defect would raise here too: say which
+            assert "verification" not in str(error), k
+            continue
+        assert path.verified and dense_free(panda, path), k
+        solved += 1
+    assert solved >= 2
+
+
 def test_a_locked_finger_panda_plans() -> None:
     # The fingers fixed in the URDF (what locking a joint leaves in the model): 7 joints.
     urdf = robot_file(PANDA_URDF)
@@ -311,6 +360,33 @@ def test_odd_arrays_are_read_as_configurations(
         ck.plan_path(checker, np.array([np.inf, 1.5, -1.5, 1.5]), goal)
     with pytest.raises(ck.CukekinError, match="q_start"):
         ck.plan_path(checker, "home", goal)
+
+
+def test_plain_ends_are_refused_as_the_full_checks_refuse_them(
+    row_problem: tuple[ck.CollisionChecker, np.ndarray],
+) -> None:
+    # Plain float64 (n,) ends take plan_path's one-pass check; whatever it does not pass
+    # goes to the full checks, whose errors name the argument.
+    checker, goal = row_problem
+    arm = checker.arm
+    outside = goal.copy()
+    outside[1] = arm.upper[1] + 1e-3
+    with pytest.raises(ck.JointLimitError, match="q_goal"):
+        ck.plan_path(checker, HOME, outside)
+    for bad in (np.nan, np.inf, -np.inf):
+        q = HOME.copy()
+        q[2] = bad
+        with pytest.raises(ck.CukekinError, match="q_start"):
+            ck.plan_path(checker, q, goal)
+    with pytest.raises(ck.InvalidArgumentError, match="seed"):
+        ck.plan_path(checker, HOME, goal, seed=True)  # a bool is no seed
+    path = ck.plan_path(checker, HOME.astype(np.float32), goal, timeout=60.0, seed=0)
+    np.testing.assert_array_equal(path[0], HOME.astype(np.float32).astype(np.float64))
+    same = ck.plan_path(checker, HOME, goal, timeout=60.0, seed=0, step=0.05, shortcuts=50)
+    np.testing.assert_array_equal(same, ck.plan_path(checker, HOME, goal, timeout=60, seed=0))
+    assert not same.flags.writeable and not np.shares_memory(same, goal)
+    with pytest.raises(ValueError, match="read-only"):
+        same[0, 0] = 1.0
 
 
 def test_a_pickled_path_keeps_its_statistics(

@@ -6,9 +6,15 @@
 // the margin throughout: every configuration of it lies within w / 2 of the middle. The
 // motion is cut into pieces of about 2 slack of sweep, checked in bit-reversed order (the
 // middle first, then the quarters, ...: VAMP's rake, for one configuration at a time),
-// which meets a collision early. A piece whose test fails has its middle checked at the
-// margin itself (a collision: the motion is blocked, stop) and is otherwise cut in halves,
-// down to kRefine levels: near a tight end, or beside an obstacle within the slack.
+// which meets a collision early; their middles go to the checker 8 at a time
+// (first_not_free: the same answers as one at a time, up to the first not proven). A piece whose test fails has its middle checked at the
+// margin itself (a collision: the motion is blocked, stop) and is otherwise cut in halves:
+// down to kRefine levels (1/16384 of the slack) for a piece within kNear of its own widths
+// of an end of the motion (a tree node or an end of the problem: free, but perhaps within
+// micrometres of an obstacle, so that the pieces beside it must shrink with their distance
+// to it), and down to kShallow levels elsewhere: a motion that runs beside an obstacle
+// closer than a quarter of the slack is refused there (halving such a stretch to the end
+// cost most of the planner's checks; the trees find another way).
 #pragma once
 
 #include <chrono>
@@ -29,6 +35,8 @@ class Motion {
   static constexpr double kSlack = 0.04;      // [m] the coarse pieces' half sweep
   static constexpr double kGJKSlack = 1e-5;   // [m] coal's yes/no answers: GJK's tolerance
   static constexpr int kRefine = 14;          // levels of halves (1/16384 of the slack)
+  static constexpr int kShallow = 2;          // levels of a piece far from both ends
+  static constexpr double kNear = 4;          // [its own widths] near an end: kRefine levels
   static constexpr std::size_t kParallelPieces = 256;  // pieces worth threads
 
   Motion(const Problem& problem, Clock::time_point deadline, std::size_t threads,
@@ -39,6 +47,10 @@ class Motion {
   // The pieces of a -> b from a, in order, up to the first not proven: `proven` is the
   // fraction of the motion proven free from a (1: all of it); the verdict of that piece.
   Verdict prefix(const double* a, const double* b, double& proven);
+  // The pieces of a -> b that prefix() proved to cover its fractions [0, upto], proven once
+  // more exactly as prefix() proved them (the same cut, the same refinement): free unless
+  // the checker's answers changed.
+  Verdict replay(const double* a, const double* b, double upto);
   // Whether the configuration q (n) keeps the margin (a check, counted; no deadline).
   bool at_margin(const double* q);
   void set_deadline(Clock::time_point deadline) { deadline_ = deadline; }
@@ -51,8 +63,15 @@ class Motion {
  private:
   struct Scratch {  // one thread's buffers
     std::vector<double> q, extra;
+    std::vector<double> rows, extras;  // kBatch configurations and their margins
     std::size_t checks = 0;
   };
+  static constexpr std::size_t kBatch = 8;  // pieces' middles per checker call
+  // The swept tests of the pieces pieces[0, m) of width `width` (m <= kBatch), in order, in
+  // one call of the checker's first_not_free (the same answers as test's, row by row): the
+  // index of the first not proven (m: all), or -1 out of time or cancelled.
+  std::ptrdiff_t batch(Scratch& s, const double* a, const double* delta,
+                       const std::size_t* pieces, std::size_t m, double width);
   // 1: the configuration at t keeps the margin plus bound * half + GJK slack; 0: not;
   // -1: out of time or cancelled.
   int test(Scratch& s, const double* a, const double* delta, double t, double half,
@@ -61,6 +80,9 @@ class Motion {
   std::size_t cut(const double* a, const double* b);
   Verdict piece(Scratch& s, const double* a, const double* delta, double t0, double width,
                 int level, int refine);
+  // piece() once its swept test has failed: the middle at the margin, then the halves.
+  Verdict unproven(Scratch& s, const double* a, const double* delta, double t0, double width,
+                   int level, int refine);
   void refuse(const Scratch& s);
 
   const Problem& p_;

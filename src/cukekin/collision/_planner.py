@@ -10,9 +10,11 @@ at its middle with the margin plus half its sweep per pair (the checker's
 ``free_extra``), the pieces in bit-reversed order (the middle first), so that a
 collision is met early and ends the check. A piece that fails is checked at
 the margin itself (a collision: the motion is refused) and otherwise cut in
-halves, down to 1/16384 of it: near a tight end, or beside an obstacle
-closer than the slack. A seed gives the same path whenever the call finishes
-within ``timeout``.
+halves: down to 1/16384 of it within 4 of its own widths of an end of the
+motion (a tight end), down to 1/4 of it elsewhere (a motion beside an
+obstacle closer than a quarter of the slack is refused there). The final
+verification re-proves each tree segment by the pieces its growth proved it
+with. A seed gives the same path whenever the call finishes within ``timeout``.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from .._core.plan import plan_path as _core_plan
 from .._errors import InvalidArgumentError, PlanningFailed, ShapeError
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float, as_int, describe, frozen
+from ..model import Arm
 from ._checker import CollisionChecker
 
 __all__ = ["PlannedPath", "plan_path"]
@@ -66,9 +69,10 @@ def plan_path(
     Every segment of the result is proven free on the exact geometry by
     the checker's sweep bounds (:meth:`CollisionChecker.motion_weights`):
     pieces of at most 8 cm of sweep checked with the margin plus half their
-    own sweep, halved down to 1/16384 of that where a piece is not proven
-    (see the module); a passage narrower than that (about 2.4 um of room)
-    is given up.
+    own sweep, halved where a piece is not proven: down to 1/16384 of it
+    near an end of the motion (about 2.4 um of room), to 1/4 of it elsewhere
+    (see the module); a narrower passage is given up, and an end within
+    10 um of the margin cannot be left (GJK's slack).
 
     Args:
         checker: The collision checker (arm, scene, margin, self-collision).
@@ -94,7 +98,7 @@ def plan_path(
         PlanningFailed: ``q_start`` or ``q_goal`` collides (its ``pair`` and
             ``argument`` say which shapes and which end), or no path was found
             within ``timeout`` (or before the trees held 2**23 coordinates, 64 MiB,
-            about 170 MiB with their links and spare room: steps of nanoradians)
+            about 200 MiB with their links, their lines' ends and spare room: steps of nanoradians)
             (its ``pair``: the pair nearest most often where
             the trees' steps were refused; the message says that neither end
             collides).
@@ -116,20 +120,17 @@ def plan_path(
             "linearly)",
             f"its arm's unit-vector joint {joint!r}",
         )
-    start = arm.require_within_limits(q_start, "q_start")
-    goal = arm.require_within_limits(q_goal, "q_goal")
-    for name, value in (("q_start", start), ("q_goal", goal)):
-        if value.shape != (arm.n,):
-            raise ShapeError(name, f"shape ({arm.n},)", f"shape {value.shape}")
-    ends = np.empty((2, arm.n))
-    ends[0], ends[1] = start, goal
-    for k, name in enumerate(("q_start", "q_goal")):
-        if not np.abs(ends[k]).max() <= _MAX_JOINT:  # a unit mistake: steps stay finite
-            raise InvalidArgumentError(name, f"joint values within +-{_MAX_JOINT:g}", "larger ones")
-    timeout = as_float(timeout, "timeout", positive=True, unit="s")
-    seed = as_int(seed, "seed", minimum=0, maximum=_SEED_LIMIT - 1)
-    step = as_float(step, "step", positive=True, unit="rad")
-    shortcuts = as_int(shortcuts, "shortcuts", minimum=0, maximum=2**63 - 1)
+    ends = _plain_ends(arm, q_start, q_goal)
+    if ends is None:  # the full checks, which name the argument at fault
+        ends = _checked_ends(arm, q_start, q_goal)
+    if not (type(timeout) is float and 0.0 < timeout < math.inf):
+        timeout = as_float(timeout, "timeout", positive=True, unit="s")
+    if not (type(seed) is int and 0 <= seed < _SEED_LIMIT):
+        seed = as_int(seed, "seed", minimum=0, maximum=_SEED_LIMIT - 1)
+    if not (type(step) is float and 0.0 < step < math.inf):
+        step = as_float(step, "step", positive=True, unit="rad")
+    if not (type(shortcuts) is int and 0 <= shortcuts < 2**63):
+        shortcuts = as_int(shortcuts, "shortcuts", minimum=0, maximum=2**63 - 1)
     # The search stops a little before the deadline, to name the pair that blocked it.
     reserve = min(0.1 * timeout, 0.25)
     spent = time.perf_counter() - started
@@ -187,6 +188,44 @@ def plan_path(
             blocking,
         )
     return _result(path, started, stats, spent)
+
+
+def _plain_ends(arm: Arm, q_start: object, q_goal: object) -> FloatArray | None:
+    """The ends as a ``(2, n)`` array of their own when both are plain, else None.
+
+    Plain: float64 ndarrays of shape ``(n,)``, inside the limits and within
+    +-1e6 (a NaN fails both); the common case, checked in a few microseconds.
+    Anything else goes to :func:`_checked_ends`, whose errors name the argument.
+    """
+    n = arm.n
+    if type(q_start) is not np.ndarray or type(q_goal) is not np.ndarray:
+        return None
+    if q_start.dtype != np.float64 or q_goal.dtype != np.float64:
+        return None
+    if q_start.shape != (n,) or q_goal.shape != (n,):
+        return None
+    ends = np.empty((2, n))
+    ends[0], ends[1] = q_start, q_goal
+    lower, upper = arm.lower, arm.upper
+    inside = bool(((ends >= lower) & (ends <= upper)).all())
+    if not inside or not np.abs(ends).max() <= _MAX_JOINT:
+        return None
+    return ends
+
+
+def _checked_ends(arm: Arm, q_start: object, q_goal: object) -> FloatArray:
+    """The ends as a ``(2, n)`` array, every check with the argument's name in its error."""
+    start = arm.require_within_limits(q_start, "q_start")
+    goal = arm.require_within_limits(q_goal, "q_goal")
+    for name, value in (("q_start", start), ("q_goal", goal)):
+        if value.shape != (arm.n,):
+            raise ShapeError(name, f"shape ({arm.n},)", f"shape {value.shape}")
+    ends = np.empty((2, arm.n))
+    ends[0], ends[1] = start, goal
+    for k, name in enumerate(("q_start", "q_goal")):
+        if not np.abs(ends[k]).max() <= _MAX_JOINT:  # a unit mistake: steps stay finite
+            raise InvalidArgumentError(name, f"joint values within +-{_MAX_JOINT:g}", "larger ones")
+    return ends
 
 
 _Arrays = tuple[FloatArray, FloatArray, FloatArray]
@@ -317,7 +356,7 @@ _FIELDS: dict[str, tuple[Any, Any]] = {
 def _result(path: FloatArray, started: float, stats: Any, spent: float) -> PlannedPath:
     """A :class:`PlannedPath` of the core's path and statistics (``spent``: seconds before it)."""
     first, _, shortcut_seconds, _, iterations, checks, nodes, verified = stats
-    out = frozen(np.array(path, dtype=np.float64)).view(PlannedPath)
+    out = frozen(path).view(PlannedPath)  # the core's own array: no one else holds it
     out.time_to_first_solution = spent + float(first)
     out.planning_time = time.perf_counter() - started
     out.iterations = int(iterations)
