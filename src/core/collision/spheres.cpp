@@ -2,6 +2,7 @@
 #include "collision/spheres.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -13,8 +14,11 @@ namespace {
 // Rounded up: a ball about points computed in floating point still holds them.
 double rounded_up(double radius) { return radius * (1 + 1e-12) + 1e-12; }
 
-// The smaller of two balls about the points: centred on their box's middle or on their mean.
+// The smallest of three balls about the points: centred on their box's middle, on their
+// mean, or where Badoiu and Clarkson's iteration (a step towards the farthest point, of
+// 1 / (k + 1)) leaves it. The radius is the farthest point's distance, whatever the centre.
 Ball ball_about(const std::vector<Vec3s>& points) {
+  if (points.empty()) return Ball{Vec3s::Zero(), rounded_up(0)};
   Vec3s lo = Vec3s::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   Vec3s mean = Vec3s::Zero();
   for (const Vec3s& v : points) {
@@ -23,15 +27,62 @@ Ball ball_about(const std::vector<Vec3s>& points) {
     mean += v;
   }
   mean /= static_cast<double>(points.size());
+  const auto farthest = [&](const Vec3s& c) {
+    std::size_t best = 0;
+    double r = -1;
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const double d = (points[k] - c).squaredNorm();
+      if (d > r) {
+        r = d;
+        best = k;
+      }
+    }
+    return best;
+  };
+  Vec3s iterated = 0.5 * (lo + hi);
+  for (int k = 1; k <= 64; ++k) iterated += (points[farthest(iterated)] - iterated) / (k + 1.0);
   Ball best;
   best.radius = std::numeric_limits<double>::infinity();
-  for (const Vec3s& c : {Vec3s(0.5 * (lo + hi)), mean}) {
-    double r = 0;
-    for (const Vec3s& v : points) r = std::max(r, (v - c).norm());
+  for (const Vec3s& c : {Vec3s(0.5 * (lo + hi)), mean, iterated}) {
+    const double r = (points[farthest(c)] - c).norm();
     if (r < best.radius) best = Ball{c, r};
   }
   best.radius = rounded_up(best.radius);
   return best;
+}
+
+// A triangle as its three corners.
+using Triangle = std::array<Vec3s, 3>;
+
+// The triangles cut at their longest edge's midpoint until no edge is longer than `edge`
+// [m]: the pieces cover exactly the triangle's points, so balls about the pieces' corners
+// hold the triangle, and a long thin triangle (a link's side, from one joint to the next)
+// no longer drags one ball over the whole link. Returns false (out unspecified) past
+// `budget` pieces.
+bool cut(const Triangle& t, double edge, std::size_t budget, std::vector<Triangle>& out) {
+  std::vector<Triangle> stack{t};
+  while (!stack.empty()) {
+    const Triangle a = stack.back();
+    stack.pop_back();
+    int k = 0;
+    double longest = -1;
+    for (int i = 0; i < 3; ++i) {
+      const double e = (a[(i + 1) % 3] - a[i]).norm();
+      if (e > longest) {
+        longest = e;
+        k = i;
+      }
+    }
+    if (!(longest > edge)) {  // NaN corners are kept whole
+      if (out.size() >= budget) return false;
+      out.push_back(a);
+      continue;
+    }
+    const Vec3s m = 0.5 * (a[k] + a[(k + 1) % 3]);
+    stack.push_back(Triangle{a[k], m, a[(k + 2) % 3]});
+    stack.push_back(Triangle{m, a[(k + 1) % 3], a[(k + 2) % 3]});
+  }
+  return true;
 }
 
 // Triangles split at the median of their centroids along the centroids' longest extent,
@@ -59,35 +110,60 @@ void split(std::vector<std::size_t> part, int depth, const std::vector<Vec3s>& c
   split(std::move(upper), depth - 1, centroid, out);
 }
 
-// A mesh: its triangles in up to 4 coarse parts, each in up to 4 fine ones; a ball about
-// each part's vertices holds its triangles (a ball is convex). A vertex on no triangle
-// (coal never tests it) goes into the first balls too.
+// [m] the pieces' longest edge, as a fraction of the mesh's longest extent; and the most
+// pieces a mesh is cut into (past it, the edge doubles).
+constexpr double kPieceEdge = 1.0 / 32;
+constexpr std::size_t kPieceBudget = 1 << 17;
+
+// A mesh: its triangles, cut into pieces (cut), in up to 4 coarse parts, each in up to 4
+// fine ones; a ball about each part's corners holds its pieces, so the triangles (a ball is
+// convex). A vertex on no triangle (coal never tests it) goes into the first balls too.
 SphereModel mesh_spheres(const double* vertices, std::size_t nv, const std::int32_t* triangles,
                          std::size_t nt) {
   const auto vertex = [&](std::size_t k) {
     return Vec3s(vertices[3 * k], vertices[3 * k + 1], vertices[3 * k + 2]);
   };
-  std::vector<Vec3s> centroid(nt);
   std::vector<char> used(nv, 0);
-  for (std::size_t t = 0; t < nt; ++t) {
-    centroid[t] = Vec3s::Zero();
-    for (int i = 0; i < 3; ++i) {
-      const auto k = static_cast<std::size_t>(triangles[3 * t + i]);
-      centroid[t] += vertex(k) / 3.0;
-      used[k] = 1;
-    }
+  Vec3s lo = Vec3s::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (std::size_t k = 0; k < 3 * nt; ++k) {
+    const auto v = static_cast<std::size_t>(triangles[k]);
+    used[v] = 1;
+    lo = lo.cwiseMin(vertex(v));
+    hi = hi.cwiseMax(vertex(v));
   }
+  std::vector<Triangle> pieces;
+  const auto corners = [&](std::size_t t) {
+    return Triangle{vertex(static_cast<std::size_t>(triangles[3 * t])),
+                    vertex(static_cast<std::size_t>(triangles[3 * t + 1])),
+                    vertex(static_cast<std::size_t>(triangles[3 * t + 2]))};
+  };
+  // Too many pieces (a huge mesh, or a tiny edge): twice the edge; no edge is longer than
+  // sqrt(3) extents, so at two nothing is cut. A non-finite extent: the triangles whole.
+  const double extent = (hi - lo).maxCoeff();
+  bool done = false;
+  if (nt <= kPieceBudget && std::isfinite(extent) && extent > 0)
+    for (double edge = kPieceEdge * extent; !done && edge <= 2 * extent; edge *= 2) {
+      pieces.clear();
+      done = true;
+      for (std::size_t t = 0; done && t < nt; ++t) done = cut(corners(t), edge, kPieceBudget, pieces);
+    }
+  if (!done) {
+    pieces.clear();
+    for (std::size_t t = 0; t < nt; ++t) pieces.push_back(corners(t));
+  }
+  std::vector<Vec3s> centroid(pieces.size());
+  for (std::size_t t = 0; t < pieces.size(); ++t)
+    centroid[t] = (pieces[t][0] + pieces[t][1] + pieces[t][2]) / 3.0;
   std::vector<Vec3s> loose;
   for (std::size_t k = 0; k < nv; ++k)
     if (!used[k]) loose.push_back(vertex(k));
   const auto points_of = [&](const std::vector<std::size_t>& part, bool with_loose) {
     std::vector<Vec3s> points;
-    for (std::size_t t : part)
-      for (int i = 0; i < 3; ++i) points.push_back(vertex(static_cast<std::size_t>(triangles[3 * t + i])));
+    for (std::size_t t : part) points.insert(points.end(), pieces[t].begin(), pieces[t].end());
     if (with_loose) points.insert(points.end(), loose.begin(), loose.end());
     return points;
   };
-  std::vector<std::size_t> all(nt);
+  std::vector<std::size_t> all(pieces.size());
   std::iota(all.begin(), all.end(), std::size_t{0});
   std::vector<std::vector<std::size_t>> coarse;
   split(std::move(all), 2, centroid, coarse);
