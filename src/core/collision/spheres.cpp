@@ -15,7 +15,7 @@ namespace {
 double rounded_up(double radius) { return radius * (1 + 1e-12) + 1e-12; }
 
 // The smallest of three balls about the points: centred on their box's middle, on their
-// mean, or where Badoiu and Clarkson's iteration (a step towards the farthest point, of
+// mean, or where Badoiu and Clarkson's iteration (32 steps towards the farthest point, of
 // 1 / (k + 1)) leaves it. The radius is the farthest point's distance, whatever the centre.
 Ball ball_about(const std::vector<Vec3s>& points) {
   if (points.empty()) return Ball{Vec3s::Zero(), rounded_up(0)};
@@ -40,7 +40,7 @@ Ball ball_about(const std::vector<Vec3s>& points) {
     return best;
   };
   Vec3s iterated = 0.5 * (lo + hi);
-  for (int k = 1; k <= 64; ++k) iterated += (points[farthest(iterated)] - iterated) / (k + 1.0);
+  for (int k = 1; k <= 32; ++k) iterated += (points[farthest(iterated)] - iterated) / (k + 1.0);
   Ball best;
   best.radius = std::numeric_limits<double>::infinity();
   for (const Vec3s& c : {Vec3s(0.5 * (lo + hi)), mean, iterated}) {
@@ -112,7 +112,7 @@ void split(std::vector<std::size_t> part, int depth, const std::vector<Vec3s>& c
 
 // [m] the pieces' longest edge, as a fraction of the mesh's longest extent; and the most
 // pieces a mesh is cut into (past it, the edge doubles).
-constexpr double kPieceEdge = 1.0 / 32;
+constexpr double kPieceEdge = 1.0 / 16;
 constexpr std::size_t kPieceBudget = 1 << 17;
 
 // A mesh: its triangles, cut into pieces (cut), in up to 4 coarse parts, each in up to 4
