@@ -9,7 +9,10 @@ random configurations of the Panda scene and the cucumber arm among plants.
 
 from __future__ import annotations
 
+import tempfile
+import textwrap
 from functools import cache
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -144,6 +147,104 @@ def test_every_mesh_vertex_and_triangle_lies_in_its_balls() -> None:
         coarse, fine, _ = _balls(checker, g)
         assert 1 <= len(coarse) <= 4 and len(coarse) <= len(fine) <= 16
     assert meshes == 9
+
+
+def _mesh_checker(
+    tmp_path: Path, vertices: np.ndarray, triangles: np.ndarray
+) -> ck.CollisionChecker:
+    """A one-joint arm whose only shape is the mesh (an ASCII STL), no gripper."""
+    lines = ["solid probe"]
+    for a, b, c in triangles:
+        lines += ["facet normal 0 0 0", "outer loop"]
+        lines += [f"vertex {x:.17g} {y:.17g} {z:.17g}" for x, y, z in vertices[[a, b, c]]]
+        lines += ["endloop", "endfacet"]
+    (tmp_path / "probe.stl").write_text("\n".join([*lines, "endsolid probe", ""]))
+    urdf = textwrap.dedent(
+        """\
+        <robot name="probe_arm">
+          <link name="base"/>
+          <link name="arm"><collision><geometry><mesh filename="probe.stl"/></geometry></collision>
+          </link>
+          <link name="tool"/>
+          <joint name="turn" type="revolute"><parent link="base"/><child link="arm"/>
+            <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+          <joint name="tip" type="fixed"><parent link="arm"/><child link="tool"/></joint>
+        </robot>
+        """
+    )
+    arm = ck.Arm.from_urdf(urdf, "tool")
+    return ck.CollisionChecker(
+        arm, ck.Scene(), end_effector=ck.EndEffector(()), package_dirs=[tmp_path]
+    )
+
+
+def _tube(length: float, width: float, sides: int) -> tuple[np.ndarray, np.ndarray]:
+    """A closed prism along x whose sides are each two triangles the whole length long."""
+    angle = 2 * np.pi * np.arange(sides) / sides
+    ring = 0.5 * width * np.column_stack([np.cos(angle), np.sin(angle)])
+    vertices = np.concatenate(
+        [np.column_stack([np.full(sides, x), ring]) for x in (0.0, length)]
+        + [np.array([[0.0, 0.0, 0.0], [length, 0.0, 0.0]])]
+    )
+    triangles = []
+    for k in range(sides):
+        a, b = k, (k + 1) % sides
+        triangles += [(a, b, sides + b), (a, sides + b, sides + a)]
+        triangles += [(2 * sides, b, a), (2 * sides + 1, sides + a, sides + b)]
+    return vertices, np.array(triangles)
+
+
+def _assert_mesh_in_balls(checker: ck.CollisionChecker, rng: np.random.Generator) -> None:
+    (shape,) = checker.shapes
+    assert shape.vertices is not None and shape.triangles is not None
+    vertices, triangles = np.asarray(shape.vertices), np.asarray(shape.triangles)
+    weights = rng.dirichlet((1.0, 1.0, 1.0), size=(8, len(triangles)))
+    on_triangles = np.einsum("stk,tkd->std", weights, vertices[triangles]).reshape(-1, 3)
+    edges = vertices[triangles] * 0.5 + vertices[np.roll(triangles, 1, axis=1)] * 0.5
+    points = np.concatenate([vertices, on_triangles, edges.reshape(-1, 3)])
+    assert _covered(points, checker, 0).all()
+
+
+def test_long_thin_triangles_are_cut_so_the_fine_balls_stay_small(tmp_path: Path) -> None:
+    # A 1 m rod 4 cm wide of 64 triangles, each side a full-length strip: before the
+    # triangles were cut, every ball held some strip's both ends (radius ~0.5 m).
+    vertices, triangles = _tube(1.0, 0.04, 8)
+    checker = _mesh_checker(tmp_path, vertices, triangles)
+    _assert_mesh_in_balls(checker, np.random.default_rng(1))
+    coarse, fine, _ = _balls(checker, 0)
+    assert coarse[:, 3].max() < 0.2 and fine[:, 3].max() < 0.07
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    count=st.integers(4, 40),
+    scale=st.sampled_from([1e-3, 1.0, 50.0]),
+    repeat=st.booleans(),
+)
+def test_drawn_meshes_lie_in_their_balls(seed: int, count: int, scale: float, repeat: bool) -> None:
+    rng = np.random.default_rng(seed)
+    vertices = rng.normal(size=(count + 2, 3)) * scale * rng.uniform(0.01, 1.0, 3)
+    triangles = rng.integers(0, len(vertices), (count, 3))
+    if repeat:  # degenerate triangles: a corner twice, or all three the same
+        triangles[0, 1] = triangles[0, 0]
+        triangles[1] = triangles[1, 0]
+    with tempfile.TemporaryDirectory() as folder:
+        checker = _mesh_checker(Path(folder), vertices, triangles)
+    _assert_mesh_in_balls(checker, rng)
+
+
+def test_a_mesh_too_big_to_cut_finely_still_lies_in_its_balls(tmp_path: Path) -> None:
+    # 4096 triangles, each as long as the mesh: cut to 1/16 of it, they would pass the
+    # piece budget, so the cut edge doubles until they fit.
+    rng = np.random.default_rng(2)
+    vertices = rng.uniform(-0.5, 0.5, (3000, 3))
+    vertices[:, 1:] *= 0.05
+    vertices[::2, 0] = -0.5
+    vertices[1::2, 0] = 0.5
+    triangles = rng.integers(0, len(vertices), (4096, 3))
+    checker = _mesh_checker(tmp_path, vertices, triangles)
+    _assert_mesh_in_balls(checker, rng)
 
 
 def _modes(checker: ck.CollisionChecker, q: np.ndarray) -> dict[int, np.ndarray]:
