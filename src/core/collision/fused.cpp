@@ -15,6 +15,7 @@ namespace {
 // [m] as spheres.hpp's kBallSlack (that header pulls in coal: this file stays free of it).
 constexpr double kSlack = 1e-9;
 constexpr double kHuge = 1e300;
+constexpr std::int32_t kMeshKind = 4;  // checker.hpp's SHAPE_MESH
 
 // Near (not proven apart) unless d > limit: NaN is near, so a non-finite row is never
 // proven free.
@@ -69,6 +70,54 @@ CUKEKIN_INLINE void below(const FusedObstacle& o, const double* x, const double*
       const double h = 0.5 * o.p[1];
       for (std::size_t l = 0; l < L; ++l) {
         const double radial = std::max(std::sqrt(lx[l] * lx[l] + ly[l] * ly[l]) - o.p[0], 0.0);
+        const double axial = std::max(std::fabs(lz[l]) - h, 0.0);
+        d[l] = std::sqrt(radial * radial + axial * axial);
+      }
+      return;
+    }
+  }
+}
+
+// d[l]: a lower bound [m] on the distance from point (x, y, z)[l] to the arm primitive of
+// kind `kind`, sizes p, placed by W (12 x L: r row-major, then t) in lane l: below's
+// formulas in the shape's frame, x = r^T (point - t).
+template <std::size_t L>
+CUKEKIN_INLINE void solid_below(std::int32_t kind, const double* p, const double* W,
+                                const double* x, const double* y, const double* z, double* d) {
+  double lx[L], ly[L], lz[L];
+  for (std::size_t l = 0; l < L; ++l) {
+    const double u = x[l] - W[9 * L + l], v = y[l] - W[10 * L + l], w = z[l] - W[11 * L + l];
+    lx[l] = W[l] * u + W[3 * L + l] * v + W[6 * L + l] * w;
+    ly[l] = W[L + l] * u + W[4 * L + l] * v + W[7 * L + l] * w;
+    lz[l] = W[2 * L + l] * u + W[5 * L + l] * v + W[8 * L + l] * w;
+  }
+  switch (kind) {
+    case 0:  // sphere
+      for (std::size_t l = 0; l < L; ++l)
+        d[l] = std::sqrt(lx[l] * lx[l] + ly[l] * ly[l] + lz[l] * lz[l]) - p[0];
+      return;
+    case 1: {  // box: full sides p
+      const double hx = 0.5 * p[0], hy = 0.5 * p[1], hz = 0.5 * p[2];
+      for (std::size_t l = 0; l < L; ++l) {
+        const double u = std::max(std::fabs(lx[l]) - hx, 0.0);
+        const double v = std::max(std::fabs(ly[l]) - hy, 0.0);
+        const double w = std::max(std::fabs(lz[l]) - hz, 0.0);
+        d[l] = std::sqrt(u * u + v * v + w * w);
+      }
+      return;
+    }
+    case 2: {  // capsule: radius, length along z
+      const double h = 0.5 * p[1];
+      for (std::size_t l = 0; l < L; ++l) {
+        const double w = lz[l] - std::min(std::max(lz[l], -h), h);
+        d[l] = std::sqrt(lx[l] * lx[l] + ly[l] * ly[l] + w * w) - p[0];
+      }
+      return;
+    }
+    default: {  // cylinder: radius, length along z
+      const double h = 0.5 * p[1];
+      for (std::size_t l = 0; l < L; ++l) {
+        const double radial = std::max(std::sqrt(lx[l] * lx[l] + ly[l] * ly[l]) - p[0], 0.0);
         const double axial = std::max(std::fabs(lz[l]) - h, 0.0);
         d[l] = std::sqrt(radial * radial + axial * axial);
       }
@@ -329,6 +378,32 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     gap(s.bound.data() + ga * 3 * L, s.bound.data() + gb * 3 * L, sa.radius, sb.radius, d);
     for (std::size_t l = 0; l < L; ++l) nearby[l] = near(d[l], limit[l]);
     if (!any_open<L>(nearby, u)) continue;
+    if (sa.kind != kMeshKind || sb.kind != kMeshKind) {
+      // A primitive in the pair: the other shape's balls against it exactly (at least as
+      // tight as its balls: it lies inside them).
+      const std::size_t gm = sb.kind != kMeshKind ? ga : gb, gs = gm == ga ? gb : ga;
+      const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
+      const double* W = s.shapes.data() + gs * 12 * L;
+      const double* cm = lanes.coarse(gm);
+      for (std::size_t i = sm.coarse_first; i < sm.coarse_end; ++i) {
+        const double* c = cm + i * 3 * L;
+        solid_below<L>(ss.kind, ss.size, W, c, c + L, c + 2 * L, d);
+        for (std::size_t l = 0; l < L; ++l) nearby[l] = near(d[l] - f.coarse[4 * i + 3], limit[l]);
+        if (!any_open<L>(nearby, u)) continue;
+        const double* fm = lanes.fine(gm, i);
+        for (std::size_t l = 0; l < L; ++l) fine_near[l] = 0;
+        for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1]; ++j) {
+          const double* e = fm + j * 3 * L;
+          solid_below<L>(ss.kind, ss.size, W, e, e + L, e + 2 * L, d);
+          for (std::size_t l = 0; l < L; ++l)
+            fine_near[l] |= near(d[l] - f.fine[4 * j + 3], limit[l]);
+          if (settled<L>(nearby, fine_near, u)) break;
+        }
+        for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
+        if (all_set<L>(u)) break;
+      }
+      continue;
+    }
     const double* ca = lanes.coarse(ga);
     const double* cb = lanes.coarse(gb);
     for (std::size_t i = sa.coarse_first; i < sa.coarse_end && !all_set<L>(u); ++i)

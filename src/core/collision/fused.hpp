@@ -46,6 +46,10 @@ struct FusedShape {
   double center[3] = {0, 0, 0}, radius = 0;  // the bounding ball
   std::size_t coarse_first = 0, coarse_end = 0;
   bool fixed = false;  // on the universe: the same placement in every configuration
+  // Its kind and parameters (checker.hpp's SHAPE_* codes): a primitive's exact distance
+  // replaces its balls in a self pair with a shape of the other kind.
+  std::int32_t kind = 4;
+  double size[3] = {0, 0, 0};
 };
 
 // A scene shape as the kernel tests it: x = rt * (point - t) in its frame (rt: the

@@ -93,6 +93,9 @@ Fused fused_of(const CheckerImpl& c) {
     FusedShape s;
     s.joint = c.arm_joints[g];
     s.fixed = s.joint == 0;
+    if (g >= c.arm_solids.size()) return Fused{};
+    s.kind = c.arm_solids[g].kind;
+    std::copy(c.arm_solids[g].p, c.arm_solids[g].p + 3, s.size);
     copy_rigid(c.arm_placements[g].getRotation(), c.arm_placements[g].getTranslation(), s.r, s.p);
     const SphereModel& m = c.arm_spheres[g];
     if (m.coarse.empty() || m.first.size() != m.coarse.size() + 1) return Fused{};
