@@ -127,6 +127,30 @@ def test_first_not_free_with_extra_margins_equals_free_extra(scene: str) -> None
         assert got == _first(grown[lo : lo + 8])
 
 
+def test_negative_margins_on_primitives_equal_coal() -> None:
+    # A negative margin on primitives is a penetration depth. The balls bound a shape's
+    # distance but not its penetration (each ball may need a different way out): before
+    # they counted a negative margin as 0, hundreds of these rows were free by the balls
+    # and colliding by coal (the test fails on that build).
+    scene = ck.Scene()
+    scene.add_box((0.5, 0.0, 0.4), (0.6, 0.6, 0.6))
+    scene.add_sphere((0.3, -0.4, 0.5), 0.2)
+    scene.add_capsule((0.2, 0.5, 0.0), (0.4, 0.5, 0.9), 0.1)
+    checker = ck.CollisionChecker(ck.CucumberArm(), scene)
+    q = _configs(checker, 4000, seed=21)
+    width = len(checker.shapes) + len(checker.self_pairs)
+    for margin in (-0.2, -0.05, -0.01, -1e-4):
+        coal = _none(checker, q, margin)
+        assert 0.05 < coal.mean() < 0.95
+        for prune in (PRUNE_SPHERES, PRUNE_UNFUSED, PRUNE_FUSED):
+            assert np.array_equal(checker._free(q, margin, prune), coal), (margin, prune)
+        core = checker._core
+        for lo in range(0, 800, 8):
+            rows = q[lo : lo + 8]
+            got = core.first_not_free(rows, 0.0, True, np.full((len(rows), width), margin))
+            assert got == _first(coal[lo : lo + 8])
+
+
 @settings(max_examples=60, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), n=st.integers(0, 20), bad=st.integers(0, 19))
 def test_first_not_free_stops_at_a_non_finite_row(seed: int, n: int, bad: int) -> None:

@@ -272,9 +272,14 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   std::fill(s.coarse_placed.begin(), s.coarse_placed.end(), 0);
   std::fill(s.fine_placed.begin(), s.fine_placed.end(), 0);
   Lanes<L> lanes{f, s};
+  // A negative margin (a penetration depth, on primitives) counts as 0: a shape's
+  // penetration is not bounded by its balls' (each may need a different way out), while
+  // balls apart do prove it apart. std::max keeps a NaN margin (never apart).
   const auto limit_of = [&](std::size_t column, double* limit) {
     for (std::size_t l = 0; l < L; ++l)
-      limit[l] = (extra == nullptr ? margin : margin + extra[std::min(l, n - 1) * width + column]) +
+      limit[l] = std::max(extra == nullptr ? margin
+                                           : margin + extra[std::min(l, n - 1) * width + column],
+                          0.0) +
                  kSlack;
   };
   double limit[L], d[L];

@@ -250,8 +250,11 @@ SphereModel box_spheres(const double* s) {
   return m;
 }
 
+// A negative margin counts as 0 (spheres.hpp: balls bound distances, not penetrations).
+double ball_limit(double margin) { return std::max(margin, 0.0) + kBallSlack; }
+
 bool apart(const Ball& a, const Ball& b, double margin) {
-  return (a.center - b.center).norm() - a.radius - b.radius > margin + kBallSlack;
+  return (a.center - b.center).norm() - a.radius - b.radius > ball_limit(margin);
 }
 
 }  // namespace
@@ -359,7 +362,7 @@ std::vector<Vec3s> witnesses_of(const double* vertices, std::size_t nv,
 
 bool balls_apart(const SphereModel& m, const Ball* coarse, const Ball* fine,
                  const SceneShape& s, double margin) {
-  const double limit = margin + kBallSlack;
+  const double limit = ball_limit(margin);
   for (std::size_t i = 0; i < m.coarse.size(); ++i) {
     if (distance_below(s, coarse[i].center) - coarse[i].radius > limit) continue;
     for (std::uint32_t j = m.first[i]; j < m.first[i + 1]; ++j)

@@ -84,7 +84,10 @@ inline void place_balls(const std::vector<Ball>& local, const coal::Matrix3s& ro
     out[i] = Ball{rotation * local[i].center + translation, local[i].radius};
 }
 
-// Whether the placed balls prove the shape apart from `s` by more than `margin`.
+// Whether the placed balls prove the shape apart from `s` by more than `margin`. A
+// negative margin (a penetration depth, on primitives) counts as 0: the balls bound the
+// shape's distance, not its penetration (each ball may need a different way out), so
+// balls apart prove only the shapes apart.
 bool balls_apart(const SphereModel& m, const Ball* coarse, const Ball* fine,
                  const SceneShape& s, double margin);
 
