@@ -96,11 +96,11 @@ def test_the_failure_report_past_the_deadline_computes_one_clearance(
 
     monkeypatch.setattr(checker, "_clearance", counted)
     refused = np.tile([0.0, 0.3, -0.6, 0.3], (64, 1))
-    pair, share = _planner._blocking_pair(checker, refused, time.perf_counter() - 1.0)
+    pair, share, _ = _planner._blocking_pair(checker, refused, time.perf_counter() - 1.0)
     assert rows == [1] and pair is not None and "in 1 of 1" in share
     rows.clear()
     _planner._blocking_pair(checker, refused, time.perf_counter() + 60.0)
-    assert rows == [8] * 8
+    assert rows == [1] + [8] * 7 + [7]  # the newest alone (its cost measured), then batches
 
 
 def test_plan_path_refuses_an_arm_with_a_continuous_joint() -> None:

@@ -167,13 +167,12 @@ def plan_path(
             None,
         )
     if status == _STATUS_NO_PATH:
-        # The report's clearances cost milliseconds on meshes: only before the deadline.
+        # The report's clearances cost milliseconds on meshes: the blocking pair's newest
+        # one always, the rest only where their measured cost ends before the deadline.
         deadline = started + timeout
         free_ends = "neither q_start nor q_goal is in collision"
-        if time.perf_counter() < deadline:
-            clearances = checker._clearance(ends)[0]
-            free_ends += f" (clearances {clearances[0]:.4g} m and {clearances[1]:.4g} m)"
-        blocking, share = _blocking_pair(checker, refused, deadline)
+        blocking, share, per_row = _blocking_pair(checker, refused, deadline)
+        free_ends += _end_clearances(checker, ends, deadline, per_row)
         # The core stops at 2**23 coordinates of nodes well before a long timeout.
         full = stats[6] * arm.n > _MAX_VALUES
         why = (
@@ -270,23 +269,55 @@ def _weights(checker: CollisionChecker) -> FloatArray:
     return np.ascontiguousarray(np.vstack([shapes, pairs]), dtype=np.float64)
 
 
+def _end_clearances(
+    checker: CollisionChecker, ends: FloatArray, deadline: float, per_row: float
+) -> str:
+    """The report's words on the ends' clearances, those whose cost ends before the deadline.
+
+    ``per_row``: the measured seconds of one clearance (0.0: none measured yet, then the
+    start's is measured alone first, if there is time at all).
+    """
+    now = time.perf_counter()
+    if per_row > 0.0 and now + 2 * per_row < deadline:
+        both = checker._clearance(ends)[0]
+        return f" (clearances {both[0]:.4g} m and {both[1]:.4g} m)"
+    if per_row > 0.0 or now >= deadline:
+        return ""
+    start = float(checker._clearance(ends[:1])[0][0])
+    cost = time.perf_counter() - now
+    if time.perf_counter() + cost >= deadline:
+        return f" (clearance of q_start {start:.4g} m)"
+    goal = float(checker._clearance(ends[1:])[0][0])
+    return f" (clearances {start:.4g} m and {goal:.4g} m)"
+
+
 def _blocking_pair(
     checker: CollisionChecker, refused: FloatArray, deadline: float
-) -> tuple[tuple[str, str] | None, str]:
-    """The pair nearest most often where steps were refused, checked until the deadline."""
+) -> tuple[tuple[str, str] | None, str, float]:
+    """The pair nearest most often where steps were refused, checked until the deadline.
+
+    Returns:
+        The pair (None: none), the report's words on it, and the measured seconds of one
+        configuration's clearance (0.0: none measured).
+    """
     counts: dict[tuple[str, str], int] = {}
     seen = 0
     samples = refused[::-1]
     lo = 0
-    while lo < len(samples):  # newest first, 8 clearances a batch
-        # The newest always (a loaded machine may reach the report's deadline before
-        # it, and the report would then name no pair), alone once past the deadline:
-        # a mesh's clearance costs milliseconds.
-        late = time.perf_counter() > deadline
-        if lo and late:
+    per_row = 0.0  # [s] one clearance, measured on the first
+    while lo < len(samples):  # newest first, up to 8 clearances a batch
+        # The newest always, alone (a loaded machine may reach the report's deadline
+        # before it, and the report would then name no pair); then batches whose measured
+        # cost ends before the deadline: a mesh's clearance costs milliseconds, a batch of
+        # 8 begun just before the deadline ran 50 ms past it on the UR5.
+        now = time.perf_counter()
+        size = 1 if lo == 0 else min(8, int((deadline - now) / per_row) if per_row > 0 else 8)
+        if size <= 0 or (lo and now > deadline):
             break
-        size = 1 if late else 8
+        began = time.perf_counter()
         _, arm, other = checker._clearance(np.ascontiguousarray(samples[lo : lo + size]))
+        if lo == 0:
+            per_row = time.perf_counter() - began
         lo += size
         for a, o in zip(arm.tolist(), other.tolist(), strict=True):
             pair = checker.pair_names(int(a), int(o))
@@ -294,11 +325,13 @@ def _blocking_pair(
                 counts[pair] = counts.get(pair, 0) + 1
                 seen += 1
     if not counts:
-        return None, ""
+        return None, "", per_row
     pair = max(counts, key=lambda key: counts[key])
-    return pair, (
+    return (
+        pair,
         f"; the pair nearest where the trees' steps were refused, in {counts[pair]} of "
-        f"{seen} such configurations"
+        f"{seen} such configurations",
+        per_row,
     )
 
 
