@@ -410,7 +410,10 @@ def plan_statistics(row: Row) -> str:
     The checks (configurations the checker was asked about) do not depend on the
     machine's load: they compare two versions of the planner where times cannot.
     """
-    paths = [o.simplified for o in row.outcomes if isinstance(o.simplified, ck.PlannedPath)]
+    # A path returned past the timeout is unsolved (``_timed``): its counts are left out.
+    paths = [
+        o.simplified for o in row.outcomes if o.solved and isinstance(o.simplified, ck.PlannedPath)
+    ]
     if not paths:
         return f"# cukekin on {row.problems}: no path"
     checks = np.array([p.checks for p in paths])

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import time
 from typing import Any
 
@@ -93,3 +94,29 @@ def test_the_ends_clearances_are_measured_one_at_a_time_when_nothing_was(
     assert _planner._end_clearances(checker, ends, time.perf_counter() + 1.0, 0.6) == ""
     assert _planner._end_clearances(checker, ends, time.perf_counter() + 5.0, 0.1) != ""
     assert [rows for rows, _ in calls] == [2]
+
+
+def test_the_benchmarks_statistics_line_counts_only_solved_plans(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # A path returned past the 1 s timeout is unsolved in the row, yet its checks and
+    # iterations went into the line that says they are the solved plans' counts.
+    import os
+
+    for name in ("CUKEKIN_NUM_THREADS", "OMP_NUM_THREADS"):  # set by the module's import
+        monkeypatch.setenv(name, os.environ.get(name, "1"))
+    # Imported by name: mypy would check the benchmark's optional tools' imports too.
+    baselines: Any = importlib.import_module("benchmarks.baselines")
+
+    checker = ck.CollisionChecker(ck.CucumberArm(), ck.Scene())
+    path = ck.plan_path(checker, HOME, np.zeros(4))
+    late = ck.plan_path(checker, HOME, np.zeros(4)).view(ck.PlannedPath)
+    late.checks, late.iterations = 10**6, 10**6
+    outcomes = [
+        baselines.Outcome(True, 0.01, 0.01, None, path),
+        baselines.Outcome(False, 2.0, 2.0, None, late),  # past the timeout
+    ]
+    line = baselines.plan_statistics(baselines.Row("set", "cukekin", outcomes, None, 0, 0))
+    assert f"total {path.checks};" in line and f"total {path.iterations}" in line
+    only_late = baselines.Row("set", "cukekin", outcomes[1:], None, 0, 0)
+    assert baselines.plan_statistics(only_late).endswith("no path")
