@@ -120,3 +120,23 @@ def test_the_benchmarks_statistics_line_counts_only_solved_plans(
     assert f"total {path.checks};" in line and f"total {path.iterations}" in line
     only_late = baselines.Row("set", "cukekin", outcomes[1:], None, 0, 0)
     assert baselines.plan_statistics(only_late).endswith("no path")
+
+
+def test_a_planned_path_cannot_be_made_writeable(
+    blocked: tuple[ck.CollisionChecker, np.ndarray],
+) -> None:
+    # The path was a view of the core's array, whose owner is a writable buffer: numpy let
+    # `path.flags.writeable = True` through, and the documented read-only path was edited.
+    checker, goal = blocked
+    straight = ck.plan_path(ck.CollisionChecker(ck.CucumberArm(), ck.Scene()), HOME, goal)
+    tree = ck.plan_path(checker, HOME, goal, timeout=30.0, seed=0)
+    for path in (straight, tree):
+        views = [path, path[1:], path[:, ::2], path.view(np.ndarray)]
+        base = path.base
+        while isinstance(base, np.ndarray) and not base.flags.owndata:  # views, not the owner
+            views.append(base)
+            base = base.base
+        for view in views:
+            with pytest.raises(ValueError, match="WRITEABLE"):
+                view.flags.writeable = True
+        np.testing.assert_array_equal(path[[0, -1]], np.stack([HOME, goal]))

@@ -389,7 +389,9 @@ _FIELDS: dict[str, tuple[Any, Any]] = {
 def _result(path: FloatArray, started: float, stats: Any, spent: float) -> PlannedPath:
     """A :class:`PlannedPath` of the core's path and statistics (``spent``: seconds before it)."""
     first, _, shortcut_seconds, _, iterations, checks, nodes, verified = stats
-    out = frozen(path).view(PlannedPath)  # the core's own array: no one else holds it
+    # A copy that owns its data (K x n, a microsecond): numpy lets any view of the core's
+    # array (whose owner is a writable buffer, not an ndarray) be made writeable again.
+    out = frozen(np.array(path, dtype=np.float64)).view(PlannedPath)
     out.time_to_first_solution = spent + float(first)
     out.planning_time = time.perf_counter() - started
     out.iterations = int(iterations)
