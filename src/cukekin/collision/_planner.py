@@ -346,7 +346,8 @@ class PlannedPath(np.ndarray[Any, np.dtype[np.float64]]):
         planning_time: Seconds from the call to the return.
         iterations: RRT-Connect iterations (0: the straight segment was free).
         checks: Configurations the checker was asked about (every piece of
-            every motion tried, its refinements included).
+            every motion tried, its refinements included; on more than one thread
+            it may vary from run to run by the pieces checked past a failure).
         nodes: Nodes of the two trees (0: the straight segment was free).
         shortcut_time: Seconds spent shortcutting (random shortcuts and the
             greedy pass).
