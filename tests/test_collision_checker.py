@@ -297,3 +297,30 @@ def test_ctrl_c_stops_building_a_checker_of_a_big_cloud() -> None:
     latency = float(raised) - sent
     # Well within one build (a build without polls runs to its end first).
     assert latency < 0.3 * float(build), (latency, build)
+
+
+def test_pair_names_refuses_indices_outside_the_shapes_and_rows() -> None:
+    arm = ck.CucumberArm()
+    checker = ck.CollisionChecker(arm, _scene())
+    shapes, rows = len(checker.shapes), int(checker._rows.owner.shape[0])
+    assert checker.pair_names(-1, -1) == ("", "")
+    assert checker.pair_names(0, -1) == (checker.shapes[0].name, checker.shapes[0].name)
+    assert checker.pair_names(shapes - 1, rows - 1)[0] == checker.shapes[-1].name
+    bad = [(99, 99), (-1, 0), (0, -1 - shapes), (shapes, 0), (0, rows), (-2, -1), (-1, 5)]
+    for a, o in bad:
+        with pytest.raises(ck.BatchIndexError) as info:
+            checker.pair_names(a, o)
+        assert info.value.argument in {"arm", "other"}
+        assert isinstance(info.value, IndexError)  # as a Python index was
+    for a, o in ((True, 0), (0, 1.0), (0, "1")):
+        with pytest.raises(ck.BatchIndexError, match="an integer index"):
+            checker.pair_names(a, o)  # type: ignore[arg-type]
+    assert checker.pair_names(np.int32(0), np.int64(0))[0] == checker.shapes[0].name
+
+
+def test_nearest_of_a_batch_is_a_shape_error_showing_its_shape() -> None:
+    checker = ck.CollisionChecker(ck.CucumberArm(), _scene())
+    for q in (np.zeros((2, 4)), np.zeros((3, 1, 4))):
+        with pytest.raises(ck.ShapeError, match="q") as info:
+            checker.nearest(q)
+        assert info.value.got == f"shape {q.shape}"

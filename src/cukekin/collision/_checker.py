@@ -20,7 +20,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from .._core.col import GJK_TOLERANCE, PRUNE_SPHERES
-from .._errors import InvalidArgumentError, ShapeError
+from .._errors import BatchIndexError, InvalidArgumentError, ShapeError
 from .._typing import ArrayLike, BoolArray, FloatArray
 from .._validate import as_float, describe, frozen
 from ..model import Arm
@@ -398,16 +398,43 @@ class CollisionChecker:
         """
         flat, shape = self._batch(q)
         if shape != ():
-            raise InvalidArgumentError(
-                "q", f"one configuration, shape ({self._arm.n},)", f"{shape}"
+            raise ShapeError(
+                "q", f"one configuration, shape ({self._arm.n},)", f"shape {(*shape, self._arm.n)}"
             )
         distance, arm, other = self._clearance(flat)
         return float(distance[0]), self.pair_names(int(arm[0]), int(other[0]))
 
     def pair_names(self, arm: int, other: int) -> tuple[str, str]:
-        """Names of a pair as the core reports it (an arm shape; a scene row or ``-1 - shape``)."""
-        if arm < 0:
+        """Names of a pair as the core reports it.
+
+        Args:
+            arm: Index of an arm shape in :attr:`shapes`, or -1 (with ``other``
+                -1) for "nothing near".
+            other: A scene row (a point of a cloud is a row of its own), or
+                ``-1 - shape`` for the arm shape ``shape``.
+
+        Returns:
+            ``(arm shape, obstacle or arm shape)``; ``("", "")`` for ``(-1, -1)``.
+
+        Raises:
+            BatchIndexError: ``arm`` or ``other`` is not an integer index of a
+                shape or a scene row (or only one of them is -1).
+        """
+        shapes, rows = len(self._shapes), int(self._rows.owner.shape[0])
+        for name, value in (("arm", arm), ("other", other)):
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+                raise BatchIndexError(name, "an integer index", describe(value))
+        arm, other = int(arm), int(other)
+        if arm == -1 and other == -1:
             return ("", "")
+        if not 0 <= arm < shapes:
+            raise BatchIndexError("arm", f"an arm shape's index in [0, {shapes})", f"{arm}")
+        if not -shapes <= other < rows:
+            raise BatchIndexError(
+                "other",
+                f"a scene row in [0, {rows}) or -1 - an arm shape's index, in [{-shapes}, -1]",
+                f"{other}",
+            )
         if other < 0:
             return (self._shapes[arm].name, self._shapes[-1 - other].name)
         owner = int(self._rows.owner[other])
