@@ -312,10 +312,12 @@ def test_pair_names_refuses_indices_outside_the_shapes_and_rows() -> None:
             checker.pair_names(a, o)
         assert info.value.argument in {"arm", "other"}
         assert isinstance(info.value, IndexError)  # as a Python index was
-    for a, o in ((True, 0), (0, 1.0), (0, "1")):
+    odd: list[tuple[Any, Any]] = [(True, 0), (0, 1.0), (0, "1")]
+    for a, o in odd:
         with pytest.raises(ck.BatchIndexError, match="an integer index"):
-            checker.pair_names(a, o)  # type: ignore[arg-type]
-    assert checker.pair_names(np.int32(0), np.int64(0))[0] == checker.shapes[0].name
+            checker.pair_names(a, o)
+    index: Any = np.int32(0)  # what the core's int32 arrays hold
+    assert checker.pair_names(index, np.int64(0).item())[0] == checker.shapes[0].name
 
 
 def test_nearest_of_a_batch_is_a_shape_error_showing_its_shape() -> None:

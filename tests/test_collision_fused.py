@@ -26,6 +26,7 @@ import cukekin as ck
 from cukekin import _core
 from cukekin._core.col import (
     FUSED_LANES,
+    PRUNE_CAPSULES,
     PRUNE_FUSED,
     PRUNE_NONE,
     PRUNE_SPHERES,
@@ -309,3 +310,26 @@ def test_ctrl_c_stops_an_edge_promptly() -> None:
     code, out, err, sent = interrupt_script(_SPIN)
     assert code == 3, err
     assert out.startswith("interrupted") and float(out.split()[1]) - sent < 1.0, out
+
+
+@pytest.mark.parametrize("scale", [1e3, 1e8, 1e155, 1e200, 1e300])
+def test_shapes_placed_far_away_are_coal_s_answer(scale: float) -> None:
+    # A prismatic joint at 1e155 m and beyond: the balls' and bounds' squares overflow to
+    # inf (read as apart) and their rounding exceeds their slack; coal decides there.
+    from tests.test_collision_sweep import _prismatic_urdf
+
+    arm = ck.Arm.from_urdf(_prismatic_urdf())
+    scene = ck.Scene()
+    scene.add_sphere((0.3, 0.1, 0.2), 0.05, name="ball")
+    checker = ck.CollisionChecker(arm, scene)
+    q = np.random.default_rng(51).uniform(arm.lower, arm.upper, (64, arm.n))
+    q[:, 1] = np.linspace(-1.0, 1.0, len(q)) * scale  # the prismatic joint p1
+    expected = _none(checker, q, checker.margin)
+    for prune in (PRUNE_FUSED, PRUNE_UNFUSED, PRUNE_SPHERES, PRUNE_CAPSULES):
+        assert np.array_equal(checker._free(q, checker.margin, prune), expected), prune
+    assert np.array_equal(checker.free(q), expected)
+    assert [bool(checker.free(row)) for row in q] == expected.tolist()
+    core = checker._core
+    got = [core.first_not_free(row[None], checker.margin, True, _empty()) == 1 for row in q]
+    assert got == expected.tolist()
+    assert core.first_not_free(q, checker.margin, True, _empty()) == _first(expected)

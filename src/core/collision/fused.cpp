@@ -218,7 +218,10 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     const FusedShape& shape = f.shapes[g];
     double* W = s.shapes.data() + g * 12 * L;
     compose<L>(s.joints.data() + shape.joint * 12 * L, shape.r, shape.p, W);
-    place<L>(W, shape.center, s.bound.data() + g * 3 * L);
+    double* b = s.bound.data() + g * 3 * L;
+    place<L>(W, shape.center, b);
+    for (std::size_t k = 0; k < 3; ++k)
+      for (std::size_t l = 0; l < L; ++l) u[l] |= !(std::fabs(b[k * L + l]) <= kFarPlaced);
   }
   std::fill(s.coarse_placed.begin(), s.coarse_placed.end(), 0);
   std::fill(s.fine_placed.begin(), s.fine_placed.end(), 0);

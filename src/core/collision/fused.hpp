@@ -62,6 +62,13 @@ struct FusedObstacle {
 // query (kGJKTolerance), so that "gap > margin" proves coal's collision test apart.
 inline constexpr double kFixedSlack = 1e-6;
 
+// [m] an arm shape placed beyond this on an axis (a prismatic joint at 1e155 m, say) is
+// left to coal on every pair, by the kernel (its lane undecided) and by the exact path's
+// bounds (CheckerImpl::free_one): there their arithmetic loses more than its slack to
+// rounding, and squares overflow to inf, which reads as apart. Below it a placement's
+// rounding stays under 1e-10 m.
+inline constexpr double kFarPlaced = 1e4;
+
 struct Fused {
   bool usable = false;  // every joint and shape is covered: the kernel may run
   std::size_t nq = 0;

@@ -241,6 +241,9 @@ bool CheckerImpl::free_one(Work& w, const double* q, double margin, bool self,
   // Small scenes are scanned row by row on the boxes computed here; the tree needs coal's.
   const bool scan = prune == Prune::spheres && scene.size() <= kScanRows;
   place(w, q, !scan);
+  for (const Transform3s& placed : w.world)  // beyond kFarPlaced the bounds round off: coal
+    if (!(placed.getTranslation().cwiseAbs().maxCoeff() <= kFarPlaced))
+      return free_exact(w, q, margin, self, extra, skip);
   const std::size_t shapes = arm_shapes.size();
   const auto margin_of = [&](const Candidate& c) {
     if (extra == nullptr) return margin;
