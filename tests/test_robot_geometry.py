@@ -271,3 +271,35 @@ def test_a_forked_child_takes_the_kept_geometry(monkeypatch: pytest.MonkeyPatch)
             os._exit(code)
     _, status = os.waitpid(pid, 0)
     assert os.waitstatus_to_exitcode(status) == 0
+
+
+def test_a_relative_mesh_folder_is_keyed_by_where_it_points(
+    mesh_arm: tuple[ck.Arm, Path],
+    tmp_path_factory: pytest.TempPathFactory,
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # The same relative name from two working folders names two folders: the second
+    # checker reads its own cube, not the first's kept one.
+    arm, folder = mesh_arm
+    other = tmp_path_factory.mktemp("other")
+    (other / "cubes").mkdir()
+    _cube_stl(other / "cubes" / "cube.stl")
+    text = (other / "cubes" / "cube.stl").read_text()
+    (other / "cubes" / "cube.stl").write_text(text.replace("0.05", "0.1"))  # twice as big
+    scene = ck.Scene()
+    scene.add_sphere((0.2, 0.0, 0.5), 0.05, name="ball")  # 0.1 m from the cube, 0.05 from the big
+    monkeypatch.chdir(folder)
+    small = ck.CollisionChecker(arm, scene, end_effector=NO_GRIPPER, package_dirs=["."])
+    monkeypatch.chdir(other)
+    big = ck.CollisionChecker(arm, scene, end_effector=NO_GRIPPER, package_dirs=["."])
+    assert small.shapes[1].bounding_radius == pytest.approx(CUBE / 2 * np.sqrt(3))
+    assert big.shapes[1].bounding_radius == pytest.approx(CUBE * np.sqrt(3))
+    assert float(small.clearance([0.0])) == pytest.approx(0.1, abs=1e-6)
+    assert float(big.clearance([0.0])) == pytest.approx(0.05, abs=1e-6)
+    # Back in the first folder the first geometry is kept, not built again.
+    monkeypatch.chdir(folder)
+    again = ck.CollisionChecker(arm, scene, end_effector=NO_GRIPPER, package_dirs=["."])
+    assert again.shapes[1].bounding_radius == small.shapes[1].bounding_radius
+    # A checker keeps where its folders pointed: without() from elsewhere reads the same cube.
+    monkeypatch.chdir(other)
+    assert small.without().shapes[1].bounding_radius == small.shapes[1].bounding_radius

@@ -46,7 +46,9 @@ def _folder(entry: object) -> Path:
     folder = Path(entry)
     if not folder.is_dir():
         raise InvalidArgumentError("package_dirs", "existing folders", repr(str(folder)))
-    return folder
+    # Absolute: the folder meant now, whatever the working folder when a later checker
+    # (without(), a pickled copy) or the Robot's kept geometry (keyed by it) reads it.
+    return Path(os.path.abspath(folder))
 
 
 def package_directories(package_dirs: Iterable[str | os.PathLike[str]] | None) -> list[Path]:
@@ -64,7 +66,7 @@ def package_directories(package_dirs: Iterable[str | os.PathLike[str]] | None) -
     folders = [_folder(entry) for entry in (() if package_dirs is None else package_dirs)]
     for entry in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep):
         if entry and Path(entry).is_dir():
-            folders.append(Path(entry))
+            folders.append(Path(os.path.abspath(entry)))
     return folders
 
 
