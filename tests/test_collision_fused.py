@@ -16,6 +16,7 @@ import textwrap
 from concurrent.futures import ThreadPoolExecutor
 from functools import cache
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -333,3 +334,177 @@ def test_shapes_placed_far_away_are_coal_s_answer(scale: float) -> None:
     got = [core.first_not_free(row[None], checker.margin, True, _empty()) == 1 for row in q]
     assert got == expected.tolist()
     assert core.first_not_free(q, checker.margin, True, _empty()) == _first(expected)
+
+
+def _continuous_urdf() -> str:
+    """Two continuous joints (one on an oblique axis) between two revolute ones."""
+    box = '<geometry><box size="0.25 0.05 0.04"/></geometry>'
+
+    def link(name: str) -> str:
+        return (
+            f'<link name="{name}"><collision><origin xyz="0.12 0 0.01" rpy="0.1 0.2 0"/>'
+            f"{box}</collision></link>"
+        )
+
+    def joint(name: str, kind: str, parent: str, child: str, axis: str) -> str:
+        bounds = 'lower="-1.5" upper="1.5" ' if kind == "revolute" else ""
+        return (
+            f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
+            f'<origin xyz="0.25 0.03 0.05" rpy="0.1 0 0.2"/><axis xyz="{axis}"/>'
+            f'<limit {bounds}velocity="1" effort="1"/></joint>'
+        )
+
+    return (
+        '<robot name="c"><link name="base"/>'
+        + "".join(link(n) for n in "abcd")
+        + joint("c0", "continuous", "base", "a", "0 0 1")
+        + joint("r1", "revolute", "a", "b", "0 1 0")
+        + joint("c2", "continuous", "b", "c", "1 1 0")
+        + joint("r3", "revolute", "c", "d", "0 1 1")
+        + "</robot>"
+    )
+
+
+NEAR_ARMS = ("mimic", "prismatic", "continuous", "cucumber-locked")
+
+
+def _angles(arm: ck.Arm, rng: np.random.Generator, count: int) -> np.ndarray:
+    """Random joint values, a continuous joint's angle in its cos column (see _q)."""
+    lo = np.where(np.isfinite(arm.lower), arm.lower, -np.pi)
+    hi = np.where(np.isfinite(arm.upper), arm.upper, np.pi)
+    return rng.uniform(lo, hi, (count, arm.n))
+
+
+def _q(arm: ck.Arm, x: np.ndarray) -> np.ndarray:
+    """The configurations of _angles' rows: a continuous joint's (cos, sin) of its angle."""
+    q = np.array(x, dtype=np.float64).reshape(-1, arm.n)
+    for start, _, _ in arm.unit_spans:
+        angle = q[:, start].copy()
+        q[:, start], q[:, start + 1] = np.cos(angle), np.sin(angle)
+    return np.ascontiguousarray(q)
+
+
+def near_checker(name: str, margin: float) -> ck.CollisionChecker:
+    """An arm of NEAR_ARMS among 12 obstacles of every kind placed where it reaches."""
+    from tests.test_collision_sweep import _mimic_urdf, _prismatic_urdf
+
+    urdf = {"mimic": _mimic_urdf, "prismatic": _prismatic_urdf, "continuous": _continuous_urdf}
+    if name == "cucumber-locked":
+        arm: ck.Arm = ck.CucumberArm().locked({"shoulder": 0.5})
+    else:
+        arm = ck.Arm.from_urdf(urdf[name]())
+    rng = np.random.default_rng(NEAR_ARMS.index(name))
+    reach = np.array([arm.fk(row)[:3, 3] for row in _q(arm, _angles(arm, rng, 30))])
+    scene = ck.Scene()
+    for k in range(12):
+        c = reach[rng.integers(len(reach))] + rng.normal(0.0, 0.05, 3)
+        if k % 4 == 0:
+            scene.add_sphere(c, 0.03, name=f"s{k}")
+        elif k % 4 == 1:
+            scene.add_box(c, (0.05, 0.08, 0.04), np.eye(3), name=f"b{k}")
+        elif k % 4 == 2:
+            scene.add_capsule(c, c + rng.normal(0.0, 0.1, 3), 0.02, name=f"c{k}")
+        else:
+            scene.add_points(c + rng.normal(0.0, 0.03, (20, 3)), 0.01, name=f"p{k}")
+    end_effector = ck.default_end_effector(arm) if name == "cucumber-locked" else None
+    return ck.CollisionChecker(arm, scene, margin=margin, end_effector=end_effector)
+
+
+def _near_contact(checker: ck.CollisionChecker, pairs: int = 16) -> np.ndarray:
+    """Configurations about coal's free/not-free boundary: bisected, then 1e-13 to 1e-3 off."""
+    arm, margin = checker.arm, checker.margin
+    rng = np.random.default_rng(61)
+    a, b = _angles(arm, rng, 300), _angles(arm, rng, 300)
+    free_a, free_b = (_none(checker, _q(arm, x), margin) for x in (a, b))
+    rows = []
+    for i in np.flatnonzero(free_a != free_b)[:pairs]:
+        lo, hi = (a[i], b[i]) if free_a[i] else (b[i], a[i])
+        for _ in range(44):
+            mid = 0.5 * (lo + hi)
+            if _none(checker, _q(arm, mid), margin)[0]:
+                lo = mid
+            else:
+                hi = mid
+        step = (hi - lo) / np.linalg.norm(hi - lo)
+        rows += [lo + t * step for t in (-1e-3, -1e-6, -1e-9, 0.0, 1e-13, 1e-9, 1e-6, 1e-3)]
+    return _q(arm, np.array(rows))
+
+
+def near_answers(checker: ck.CollisionChecker, q: np.ndarray) -> dict[str, np.ndarray]:
+    """free on every pruning, free_one, first_not_free row by row and along q, with extra."""
+    core, margin = checker._core, checker.margin
+    extra = np.random.default_rng(62).uniform(0.0, 0.01, (len(q), core.arm_count + core.pair_count))
+    prunes = {"fused": PRUNE_FUSED, "unfused": PRUNE_UNFUSED, "spheres": PRUNE_SPHERES}
+    out = {key: checker._free(q, margin, prune) for key, prune in prunes.items()}
+    out["one"] = np.array([core.free_one(row, margin, True) for row in q], dtype=bool)
+    out["first"] = np.array(
+        [core.first_not_free(row[None], margin, True, _empty()) == 1 for row in q]
+    )
+    out["edges"] = np.array(
+        [core.first_not_free(q[k : k + 8], margin, True, _empty()) for k in range(0, len(q), 8)]
+    )
+    out["extra"] = checker._free_extra(q, extra)
+    out["first_extra"] = np.array(
+        [
+            core.first_not_free(r[None], margin, True, e[None]) == 1
+            for r, e in zip(q, extra, strict=True)
+        ]
+    )
+    return out
+
+
+NEAR_SCRIPT = textwrap.dedent(
+    """
+    import sys
+    import numpy as np
+    sys.path.insert(0, sys.argv[3])
+    import cukekin as ck
+    from tests.test_collision_fused import near_answers, near_checker
+    rows = dict(np.load(sys.argv[2]))
+    out = {}
+    for key, q in rows.items():
+        name, margin = key.rsplit("@", 1)
+        for part, value in near_answers(near_checker(name, float(margin)), q).items():
+            out[key + "/" + part] = value
+    np.savez(sys.argv[1], path=ck.simd_path(), **out)
+    """
+)
+
+
+def test_near_contact_every_path_and_simd_path_gives_coal_s_answers(tmp_path: Path) -> None:
+    # Mimic, prismatic and continuous joints, a locked arm; margins 0 and 15 mm.
+    rows: dict[str, Any] = {}
+    here: dict[str, np.ndarray] = {}
+    for name in NEAR_ARMS:
+        for margin in (0.0, 0.015):
+            checker = near_checker(name, margin)
+            q = _near_contact(checker)
+            assert len(q) >= 8 * 8, name
+            key = f"{name}@{margin}"
+            rows[key] = q
+            answers = near_answers(checker, q)
+            for part in ("unfused", "spheres", "one", "first"):
+                assert np.array_equal(answers[part], answers["fused"]), (key, part)
+            assert np.array_equal(answers["first_extra"], answers["extra"]), key
+            want = [_first(answers["fused"][k : k + 8]) for k in range(0, len(q), 8)]
+            assert answers["edges"].tolist() == want, key
+            # Coal on every pair differs only where a pair lies within GJK's 1e-6 m of the
+            # margin (collide's tolerance, where the bounds are exact: docs/collisions.md).
+            differ = answers["fused"] != _none(checker, q, margin)
+            if differ.any():
+                distance, _, _ = checker._clearance(np.ascontiguousarray(q[differ]))
+                assert (np.abs(distance - margin) <= 1.1e-6).all(), key
+            here.update({f"{key}/{part}": value for part, value in answers.items()})
+    np.savez(tmp_path / "rows.npz", **rows)
+    order = ["scalar", "avx2", "avx512"]
+    root = str(Path(__file__).resolve().parents[1])
+    for path in order[: order.index(_core.simd_cpu()) + 1]:
+        target = tmp_path / f"{path}.npz"
+        env = {**os.environ, "CUKEKIN_SIMD": path}
+        script = [sys.executable, "-c", NEAR_SCRIPT, str(target), str(tmp_path / "rows.npz"), root]
+        subprocess.run(script, env=env, check=True)
+        got = dict(np.load(target))
+        assert str(got.pop("path")) == path
+        assert got.keys() == here.keys()
+        for key, value in here.items():
+            assert np.array_equal(got[key], value), (path, key)
