@@ -508,3 +508,27 @@ def test_near_contact_every_path_and_simd_path_gives_coal_s_answers(tmp_path: Pa
         assert got.keys() == here.keys()
         for key, value in here.items():
             assert np.array_equal(got[key], value), (path, key)
+
+
+@pytest.mark.parametrize("margin", [-0.5, -1.0, -3.0])
+def test_negative_margins_inside_a_box_are_coal_s_answer(margin: float) -> None:
+    # Inside a box the balls' distance bound was 0 (no lower bound for a negative
+    # margin, a penetration depth): the kernel called free what coal finds 3.8 m deep.
+    from tests.test_collision_sweep import _prismatic_urdf
+
+    arm = ck.Arm.from_urdf(_prismatic_urdf())
+    scene = ck.Scene()
+    scene.add_box((0.3, 0.0, 0.4), (8.0, 8.0, 8.0), np.eye(3), name="room")
+    checker = ck.CollisionChecker(arm, scene, self_collision=False)
+    q = np.random.default_rng(71).uniform(arm.lower, arm.upper, (64, arm.n))
+    core = checker._core
+    expected = _none(checker, q, margin)
+    assert not expected.any()  # every shape lies deeper than 3 m
+    for prune in (PRUNE_FUSED, PRUNE_UNFUSED, PRUNE_SPHERES, PRUNE_CAPSULES):
+        assert np.array_equal(checker._free(q, margin, prune), expected), prune
+    assert core.first_not_free(q, margin, False, _empty()) == 0
+    extra = np.full((len(q), core.arm_count + core.pair_count), margin)
+    assert not checker._free_extra(q, extra).any()
+    assert core.fused_decided(q, margin, False) == 0
+    # Deeper than every shape lies: free, on every path.
+    assert checker._free(q, -4.5, PRUNE_FUSED).all() and _none(checker, q, -4.5).all()

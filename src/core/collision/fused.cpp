@@ -47,13 +47,13 @@ CUKEKIN_INLINE void below(const FusedObstacle& o, const double* x, const double*
       for (std::size_t l = 0; l < L; ++l)
         d[l] = std::sqrt(lx[l] * lx[l] + ly[l] * ly[l] + lz[l] * lz[l]) - o.p[0];
       return;
-    case 1: {  // box: full sides p
+    case 1: {  // box: full sides p; signed inside (spheres.cpp: negative margins)
       const double hx = 0.5 * o.p[0], hy = 0.5 * o.p[1], hz = 0.5 * o.p[2];
       for (std::size_t l = 0; l < L; ++l) {
-        const double u = std::max(std::fabs(lx[l]) - hx, 0.0);
-        const double v = std::max(std::fabs(ly[l]) - hy, 0.0);
-        const double w = std::max(std::fabs(lz[l]) - hz, 0.0);
-        d[l] = std::sqrt(u * u + v * v + w * w);
+        const double ex = std::fabs(lx[l]) - hx, ey = std::fabs(ly[l]) - hy,
+                     ez = std::fabs(lz[l]) - hz;
+        const double u = std::max(ex, 0.0), v = std::max(ey, 0.0), w = std::max(ez, 0.0);
+        d[l] = std::sqrt(u * u + v * v + w * w) + std::min(std::max(std::max(ex, ey), ez), 0.0);
       }
       return;
     }
@@ -65,12 +65,13 @@ CUKEKIN_INLINE void below(const FusedObstacle& o, const double* x, const double*
       }
       return;
     }
-    default: {  // cylinder: radius, length along z
+    default: {  // cylinder: radius, length along z; signed inside
       const double h = 0.5 * o.p[1];
       for (std::size_t l = 0; l < L; ++l) {
-        const double radial = std::max(std::sqrt(lx[l] * lx[l] + ly[l] * ly[l]) - o.p[0], 0.0);
-        const double axial = std::max(std::fabs(lz[l]) - h, 0.0);
-        d[l] = std::sqrt(radial * radial + axial * axial);
+        const double radial = std::sqrt(lx[l] * lx[l] + ly[l] * ly[l]) - o.p[0];
+        const double axial = std::fabs(lz[l]) - h;
+        const double u = std::max(radial, 0.0), w = std::max(axial, 0.0);
+        d[l] = std::sqrt(u * u + w * w) + std::min(std::max(radial, axial), 0.0);
       }
       return;
     }

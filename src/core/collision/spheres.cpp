@@ -220,18 +220,21 @@ double distance_below(const SceneShape& s, const Vec3s& point) {
   switch (s.kind) {
     case SHAPE_SPHERE:
       return x.norm() - s.p[0];
+    // Signed inside a box or a cylinder (minus the depth to its nearest face): a negative
+    // margin asks for a penetration deeper than it, so 0 inside was no lower bound there.
     case SHAPE_BOX: {
-      const Vec3s out = (x.cwiseAbs() - 0.5 * Vec3s(s.p[0], s.p[1], s.p[2])).cwiseMax(0.0);
-      return out.norm();
+      const Vec3s d = x.cwiseAbs() - 0.5 * Vec3s(s.p[0], s.p[1], s.p[2]);
+      return d.cwiseMax(0.0).norm() + std::min(d.maxCoeff(), 0.0);
     }
     case SHAPE_CAPSULE: {
       const double z = std::clamp(x[2], -0.5 * s.p[1], 0.5 * s.p[1]);
       return (x - Vec3s(0, 0, z)).norm() - s.p[0];
     }
     case SHAPE_CYLINDER: {
-      const double radial = std::max(std::hypot(x[0], x[1]) - s.p[0], 0.0);
-      const double axial = std::max(std::abs(x[2]) - 0.5 * s.p[1], 0.0);
-      return std::hypot(radial, axial);
+      const double radial = std::hypot(x[0], x[1]) - s.p[0];
+      const double axial = std::abs(x[2]) - 0.5 * s.p[1];
+      return std::hypot(std::max(radial, 0.0), std::max(axial, 0.0)) +
+             std::min(std::max(radial, axial), 0.0);
     }
     default: {  // a mesh: its outer capsule
       const Segment at{point, Vec3s::UnitZ()};
