@@ -20,7 +20,7 @@ constexpr double kHuge = 1e300;
 // proven free.
 CUKEKIN_INLINE bool near(double d, double limit) { return !(d > limit); }
 
-// d[l]: a lower bound [m] on the distance from point (x, y, z)[l] to obstacle o (<= 0
+// d[l]: a lower bound [m] on the signed distance from point (x, y, z)[l] to obstacle o (< 0
 // inside): spheres.cpp's distance_below, lane by lane.
 template <std::size_t L>
 CUKEKIN_INLINE void below(const FusedObstacle& o, const double* x, const double* y,

@@ -60,7 +60,8 @@ SceneShape scene_shape(std::int32_t kind, const double* p, const coal::Matrix3s&
                        const Vec3s& translation, const Bound& bound, const Vec3s& lo,
                        const Vec3s& hi);
 
-// A lower bound [m] on the distance from `point` (base frame) to the shape; <= 0 inside.
+// A lower bound [m] on the signed distance from `point` (base frame) to the shape: minus
+// at least the depth inside a primitive (exact for one), so that it bounds negative margins.
 double distance_below(const SceneShape& s, const Vec3s& point);
 
 // The signed distance [m] from `point` (base frame) to a primitive (negative inside, exact
