@@ -405,7 +405,7 @@ class CollisionChecker:
         return float(distance[0]), self.pair_names(int(arm[0]), int(other[0]))
 
     def pair_names(self, arm: int, other: int) -> tuple[str, str]:
-        """Names of a pair as the core reports it.
+        """Names of a pair as the core reports it (an arm shape; a scene row or ``-1 - shape``).
 
         Args:
             arm: Index of an arm shape in :attr:`shapes`, or -1 (with ``other``
