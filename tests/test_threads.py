@@ -59,3 +59,19 @@ print(time.process_time() - cpu, time.perf_counter() - wall)
     cpu, wall = (float(v) for v in result.stdout.split())
     if len(os.sched_getaffinity(0)) > 1:
         assert cpu < 1.3 * wall + 0.05, (cpu, wall)  # two threads would give about twice
+
+
+@pytest.mark.parametrize(
+    "value", ["1", " 1", "+1", "1x", "\t1", "\u00a01", "\u20001", "\u0661", "1\u0661", "-1", "0x1"]
+)
+def test_num_threads_reads_the_variable_as_the_core_does(
+    value: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # strtol takes ASCII white space and digits only: a no-break space or an Arabic-Indic
+    # digit leaves the core on every core, and num_threads must say so.
+    from cukekin._core.ik import worker_count
+
+    if len(os.sched_getaffinity(0)) < 2:
+        pytest.skip("one core: a cap of 1 and no cap look alike")
+    monkeypatch.setenv("CUKEKIN_NUM_THREADS", value)
+    assert ck.num_threads() == worker_count()

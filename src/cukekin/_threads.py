@@ -61,6 +61,8 @@ def num_threads() -> int:
         is not a positive integer is ignored).
     """
     cores = _cores()
-    leading = re.match(r"\s*[+-]?\d+", os.environ.get(_VARIABLE, ""))  # as strtol reads it
+    # As strtol reads it in the C locale: ASCII white space and digits only (Python's \s
+    # and \d also take "\u00a02" or "\u0662", which the core ignores).
+    leading = re.match(r"[ \t\n\v\f\r]*[+-]?[0-9]+", os.environ.get(_VARIABLE, ""))
     cap = int(leading.group()) if leading else 0
     return min(cores, cap) if cap > 0 else cores
