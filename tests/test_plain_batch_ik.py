@@ -157,3 +157,38 @@ def test_no_reference_is_leaked() -> None:
     assert plain is not None
     assert [sys.getrefcount(plain[k]) for k in range(3)] == [2, 2, 2]  # the tuple's, the call's
     assert [sys.getrefcount(plain[k].base) for k in range(3)] == [2, 2, 2]  # the view's, the call's
+
+
+def _make_writable(array: np.ndarray) -> bool:
+    """Whether ``array`` or any array it is a view of can be switched back to writable."""
+    node: Any = array
+    while isinstance(node, np.ndarray):
+        try:
+            node.setflags(write=True)
+        except ValueError:
+            node = node.base
+            continue
+        return True
+    return False
+
+
+@pytest.mark.parametrize("shape", [(2, 3), (5, 2, 3), (20_000, 3)])  # on this thread and threaded
+def test_no_route_writes_into_a_plain_solution(shape: tuple[int, ...]) -> None:
+    # The arrays' owners were read-only ndarrays that owned their data: .base.setflags(
+    # write=True) made them writable again, and a write changed the solution's q and status.
+    target = np.full(shape, 0.5)
+    solution = ARM.ik(target)
+    arrays = (solution.target, solution.q, solution.status)
+    before = [a.copy() for a in arrays]
+    plain = CORE.solve_plain(target, 0.0)
+    assert plain is not None
+    made: tuple[np.ndarray, ...] = (*arrays, *plain)
+    for array in made:
+        assert not _make_writable(array)
+        assert memoryview(array.data).readonly and _is_sealed(array)
+        with pytest.raises(ValueError, match="read-only"):
+            array[...] = 0
+    for kept, old in zip(arrays, before, strict=True):
+        np.testing.assert_array_equal(kept, old)
+    assert solution.ok.all() and float(np.max(solution.residual)) < 1e-9
+    np.testing.assert_array_equal(ARM.ik(np.asfortranarray(target)).q, solution.q)

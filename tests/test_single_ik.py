@@ -190,7 +190,8 @@ def test_batch_solution_of_the_kernel_equals_the_checked_constructor(
         assert not values.flags.writeable
         with pytest.raises(ValueError, match="WRITEABLE"):
             values.setflags(write=True)
-        assert values.base is None or not values.base.flags.writeable
+        base: Any = values.base  # a plain batch's arrays lie in bytes (never writable)
+        assert base is None or type(base) is bytes or not base.flags.writeable
     if isinstance(given, np.ndarray):
         assert not np.shares_memory(kernel.target, given)
         assert given.flags.writeable  # the caller's array is left as it was

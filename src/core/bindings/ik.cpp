@@ -122,29 +122,37 @@ nb::object point_row(const double* p, const One& one) {
 constexpr std::size_t kPlainBatchOnThread = 16384;
 constexpr npy_intp kMaxElements = npy_intp{1} << 32;  // cukekin._validate.MAX_ELEMENTS
 
-// A new C-contiguous array of `ndim` dimensions (`dims`), or python_error.
-nb::object new_array(int ndim, npy_intp* dims, int type) {
-  PyObject* a = PyArray_SimpleNew(ndim, dims, type);
-  if (a == nullptr) throw nb::python_error();
-  return nb::steal(a);
-}
-
 PyArrayObject* as_array(const nb::object& o) { return reinterpret_cast<PyArrayObject*>(o.ptr()); }
 
-// `base` made read-only, and a read-only view of it (cukekin.model._ik_solution's sealed form:
-// nobody can make the view writable again, since its owner is not).
-nb::object sealed(const nb::object& base) {
-  PyArray_CLEARFLAGS(as_array(base), NPY_ARRAY_WRITEABLE);
-  PyObject* view = PyArray_View(as_array(base), nullptr, nullptr);
-  if (view == nullptr) throw nb::python_error();
-  PyArray_CLEARFLAGS(reinterpret_cast<PyArrayObject*>(view), NPY_ARRAY_WRITEABLE);
-  return nb::steal(view);
+// A new read-only C-contiguous array of `ndim` dimensions (`dims`) whose memory is a new bytes
+// object (its base), or python_error; the kernel fills it through PyArray_DATA before anyone
+// sees it (a bytes object made empty may be written until it is shared). Sealed: numpy lets
+// an array be made writable again only if it owns its data or its base is writable, and an
+// ndarray owner (cukekin._validate.frozen's) is reached by `.base` and made writable again,
+// while bytes never are (cukekin.model._ik_solution._is_sealed).
+nb::object sealed_array(int ndim, npy_intp* dims, int type) {
+  PyArray_Descr* descr = PyArray_DescrFromType(type);
+  if (descr == nullptr) throw nb::python_error();
+  npy_intp bytes = PyDataType_ELSIZE(descr);
+  for (int k = 0; k < ndim; ++k) bytes *= dims[k];
+  const nb::object owner = nb::steal(PyBytes_FromStringAndSize(nullptr, bytes));
+  if (!owner.is_valid()) {
+    Py_DECREF(descr);
+    throw nb::python_error();
+  }
+  // Steals descr; flags 0: read-only, C order (no strides given).
+  PyObject* a = PyArray_NewFromDescr(&PyArray_Type, descr, ndim, dims, nullptr,
+                                     PyBytes_AS_STRING(owner.ptr()), 0, nullptr);
+  if (a == nullptr) throw nb::python_error();
+  const nb::object array = nb::steal(a);
+  if (PyArray_SetBaseObject(as_array(array), owner.inc_ref().ptr()) != 0) throw nb::python_error();
+  return array;
 }
 
 // A batch given plainly: an exact, aligned, native, C-contiguous float64 ndarray of shape
 // (..., 3) with at least one leading axis and one row, and a finite float pitch, solved in
 // one call into new arrays: (target, q, status) of shapes (..., 3), (..., 4), (...), each
-// sealed; None for anything else (the Python front then validates it).
+// sealed (sealed_array); None for anything else (the Python front then validates it).
 nb::object plain_batch(const ik::Solver& s, PyObject* target_obj, PyObject* pitch_obj) {
   if (!PyFloat_CheckExact(pitch_obj) || !std::isfinite(PyFloat_AS_DOUBLE(pitch_obj)) ||
       !PyArray_CheckExact(target_obj))
@@ -159,10 +167,10 @@ nb::object plain_batch(const ik::Solver& s, PyObject* target_obj, PyObject* pitc
   const auto n = static_cast<std::size_t>(size / 3);
   npy_intp dims[NPY_MAXDIMS];
   std::copy(PyArray_DIMS(t), PyArray_DIMS(t) + ndim, dims);
-  const nb::object copy = new_array(ndim, dims, NPY_DOUBLE);
+  const nb::object copy = sealed_array(ndim, dims, NPY_DOUBLE);
   dims[ndim - 1] = 4;
-  const nb::object q = new_array(ndim, dims, NPY_DOUBLE);
-  const nb::object status = new_array(ndim - 1, dims, NPY_INT8);
+  const nb::object q = sealed_array(ndim, dims, NPY_DOUBLE);
+  const nb::object status = sealed_array(ndim - 1, dims, NPY_INT8);
   const double pitch = PyFloat_AS_DOUBLE(pitch_obj);
   const ik::Rows r{static_cast<const double*>(PyArray_DATA(t)),
                    &pitch,
@@ -182,7 +190,7 @@ nb::object plain_batch(const ik::Solver& s, PyObject* target_obj, PyObject* pitc
     }
     interrupt.raise_if_stopped();
   }
-  return nb::make_tuple(sealed(copy), sealed(q), sealed(status));
+  return nb::make_tuple(copy, q, status);
 }
 
 // bind_ik's body, in this file's anonymous namespace: its helpers are found before the

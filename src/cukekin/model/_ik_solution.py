@@ -56,14 +56,20 @@ _SOLVED = int(IKStatus.SINGULAR)  # codes up to this one are solutions
 
 
 def _is_sealed(value: Any) -> bool:
-    """Whether ``value`` is a read-only view of a read-only array that owns its data."""
-    base = value.base if type(value) is np.ndarray else None
-    return (
-        type(base) is np.ndarray
-        and base.base is None
-        and not base.flags.writeable
-        and not value.flags.writeable
-    )
+    """Whether ``value`` is a read-only array that nothing can make writable again.
+
+    A read-only array over a ``bytes`` object (the closed form's plain batch makes
+    its arrays so: numpy never makes such an array writable, and bytes are
+    immutable), or a read-only view of a read-only array that owns its data (that
+    owner can be made writable again through ``value.base``: sealed against a
+    ``setflags`` of the view only).
+    """
+    if type(value) is not np.ndarray or value.flags.writeable:
+        return False
+    base: object = value.base
+    if type(base) is bytes:
+        return True
+    return type(base) is np.ndarray and base.base is None and not base.flags.writeable
 
 
 def _frozen(value: Any, name: str, dtype: type) -> np.ndarray:
