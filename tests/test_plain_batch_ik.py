@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import sys
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
@@ -192,3 +193,15 @@ def test_no_route_writes_into_a_plain_solution(shape: tuple[int, ...]) -> None:
         np.testing.assert_array_equal(kept, old)
     assert solution.ok.all() and float(np.max(solution.residual)) < 1e-9
     np.testing.assert_array_equal(ARM.ik(np.asfortranarray(target)).q, solution.q)
+
+
+@pytest.mark.parametrize("pitch", [Fraction(1, 3), np.float32(0.25), 1, np.array(-0.125)])
+def test_a_real_scalar_pitch_of_any_type_is_one_float(pitch: Any) -> None:
+    # A Fraction (a numbers.Real that is no int, float or numpy scalar) became an array of
+    # per-target pitches, where an int or a 0-d array gives the float.
+    target = np.array([[0.7, 0.2, 0.67], [0.6, 0.1, 0.5]])
+    solution = ARM.ik(target, pitch=pitch)
+    assert type(solution.pitch) is float and solution.pitch == float(pitch)
+    reference = ARM.ik(target, pitch=float(pitch))
+    np.testing.assert_array_equal(solution.q, reference.q)
+    assert type(solution[0].pitch) is float and type(ARM.ik(target[0], pitch=pitch).pitch) is float

@@ -278,6 +278,8 @@ def _pitch(pitch: Any) -> float | FloatArray:
     ):
         return as_float(pitch, "pitch")
     values = as_float_array(pitch, "pitch", finite=False)
+    if values.ndim == 0:  # a real number of another type (a Fraction): a float, as any scalar
+        return as_float(values, "pitch")
     check_finite(values, "pitch")
     return values
 
