@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 import signal
+import warnings
+from typing import Any
 
 import numpy as np
 import pytest
@@ -527,3 +529,44 @@ def test_the_target_recorded_is_the_one_solved_while_another_thread_writes(
     finally:
         done.set()
         writer.join()
+
+
+def test_unreachable_refuses_what_it_cannot_explain() -> None:
+    # A solved solution got a made-up reason (the elbow's -33.48 deg "outside [-90, 0]"), an
+    # empty one numpy's ValueError, anything else an AttributeError.
+    solver = ck.CucumberArm().ik_solver
+    solved = solver.solve(np.array([[0.7, 0.2, 0.67]]), 0.0)
+    for unsolved_none in (solved, solved[0], solver.solve(np.empty((0, 3)), 0.0)):
+        with pytest.raises(ck.InvalidArgumentError, match=r"^solution: .*unsolved target"):
+            solver.unreachable(unsolved_none)
+    with pytest.raises(ck.InvalidArgumentError, match=r"^solution: expected an IKSolution"):
+        solver.unreachable("not a solution")  # type: ignore[arg-type]
+
+
+def test_a_joint_limit_row_out_of_reach_is_explained_by_the_annulus() -> None:
+    # A generic solution may say JOINT_LIMIT for a target out of reach: the paper's branch
+    # without limits has no angles there (the reason read "waist = nan deg").
+    solver = ck.CucumberArm().ik_solver
+    claimed = ck.IKSolution(
+        np.array([[5.0, 0.0, 0.0]]), np.full((1, 4), np.nan), np.array([ck.IKStatus.JOINT_LIMIT])
+    )
+    reason = str(solver.unreachable(claimed))
+    assert "annulus" in reason and "nan" not in reason
+
+
+def test_unreachable_leaves_the_warning_filters_alone() -> None:
+    # It read a generic solution's deprecated pitch inside warnings.catch_warnings, which
+    # changes the process's filters (every thread's) while it runs.
+    seen: list[list[Any]] = []
+
+    class Spy(ck.IKSolution):
+        @property
+        def pitch(self) -> Any:
+            seen.append(list(warnings.filters))
+            return 0.0
+
+    before = list(warnings.filters)
+    spy = Spy(np.array([[5.0, 0.0, 0.0]]), np.full((1, 4), np.nan), np.array([2]))
+    assert "annulus" in str(ck.CucumberArm().ik_solver.unreachable(spy))
+    assert all(filters == before for filters in seen)
+    assert list(warnings.filters) == before

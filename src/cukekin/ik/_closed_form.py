@@ -14,7 +14,6 @@ kernel), ``solve`` (every other batch, and one target given any other way) and
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Callable
 from math import isfinite
 from typing import Any
@@ -25,13 +24,14 @@ from .._core.ik import LIMIT_TOLERANCE as _LIMIT_TOLERANCE
 from .._core.ik import LIMIT_TOLERANCE_MAX as _LIMIT_TOLERANCE_MAX
 from .._core.ik import REACH_TOLERANCE as _REACH_TOLERANCE
 from .._core.ik import Solver
-from .._errors import ShapeError, UnreachableTarget, quantity
+from .._errors import InvalidArgumentError, ShapeError, UnreachableTarget, quantity
 from .._typing import FloatArray
-from .._validate import as_float, as_float_array, check_finite, frozen
+from .._validate import as_float, as_float_array, check_finite, describe, frozen
 from ..model._ik_solution import (
     CucumberIKSolution,
     IKSolution,
     IKStatus,
+    pitch_of,
     plain_batch,
     point_solver,
 )
@@ -220,42 +220,49 @@ class ClosedFormIK:
 
         Returns:
             The :class:`UnreachableTarget` to raise: the annulus for
-            ``OUT_OF_REACH``, the joint and limit the paper's branch violates
-            most for ``JOINT_LIMIT``.
+            ``OUT_OF_REACH`` (and for a ``JOINT_LIMIT`` row whose target is out of
+            reach), the joint and limit the paper's branch violates most for
+            ``JOINT_LIMIT``.
+
+        Raises:
+            InvalidArgumentError: ``solution`` is no :class:`IKSolution`, or every
+                target of it is solved (nothing to explain).
         """
+        if not isinstance(solution, IKSolution):
+            raise InvalidArgumentError("solution", "an IKSolution", describe(solution))
         status = np.asarray(solution.status).reshape(-1)
         targets = np.asarray(solution.target).reshape(-1, 3)
-        row = int(np.argmax(status > IKStatus.SINGULAR))
+        unsolved = status > IKStatus.SINGULAR
+        if not unsolved.any():
+            raise InvalidArgumentError(
+                "solution",
+                "a solution with an unsolved target",
+                f"{status.size} target(s), none unsolved",
+            )
+        row = int(np.argmax(unsolved))
         code = IKStatus(int(status[row]))
         target = targets[row]
-        if isinstance(solution, CucumberIKSolution):
-            pitch = solution.pitch
-        else:  # a generic solution's pitch: deprecated, still honoured here
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", DeprecationWarning)
-                pitch = solution.pitch
+        pitch = pitch_of(solution)  # a generic solution's too (its .pitch is deprecated)
         pitch_row = pitch if type(pitch) is float else float(np.asarray(pitch).reshape(-1)[row])
         if code == IKStatus.NON_FINITE:
             return UnreachableTarget(target, "it is not finite")
         _, l2, l3, _ = self.lengths
+        annulus = UnreachableTarget(
+            target,
+            f"the wrist point is outside the annulus {quantity(abs(l2 - l3))} .. "
+            f"{quantity(l2 + l3, 'm')} around the shoulder "
+            f"(pitch {quantity(pitch_row, 'rad')})",
+        )
         if code == IKStatus.OUT_OF_REACH:
-            return UnreachableTarget(
-                target,
-                f"the wrist point is outside the annulus {quantity(abs(l2 - l3))} .. "
-                f"{quantity(l2 + l3, 'm')} around the shoulder "
-                f"(pitch {quantity(pitch_row, 'rad')})",
-            )
+            return annulus
         if self._wide is None:  # the paper's branch without limits
             self._wide = Solver(*self.lengths, (-math.inf,) * 4, (math.inf,) * 4)
-        raw = np.empty((1, 4))
+        raw, wide = np.empty((1, 4)), np.empty(1, np.int8)
         self._wide.solve(
-            np.array([target], dtype=np.float64),
-            np.array([pitch_row]),
-            None,
-            raw,
-            np.empty(1, np.int8),
-            None,
+            np.array([target], dtype=np.float64), np.array([pitch_row]), None, raw, wide, None
         )
+        if wide[0] > IKStatus.SINGULAR:  # a row said JOINT_LIMIT of a target out of reach
+            return annulus
         raw = raw[0]
         lower, upper = np.array(self.lower), np.array(self.upper)
         excess = np.maximum(lower - raw, raw - upper)

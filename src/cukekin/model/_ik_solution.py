@@ -22,7 +22,14 @@ from .._errors import BatchIndexError, InvalidArgumentError, NonFiniteError, Sha
 from .._typing import BoolArray, FloatArray, Int8Array
 from .._validate import as_float_array, check_finite, describe, frozen
 
-__all__ = ["CucumberIKSolution", "IKSolution", "IKStatus", "plain_batch", "point_solver"]
+__all__ = [
+    "CucumberIKSolution",
+    "IKSolution",
+    "IKStatus",
+    "pitch_of",
+    "plain_batch",
+    "point_solver",
+]
 
 
 class IKStatus(enum.IntEnum):
@@ -127,6 +134,19 @@ def _fill(
 
 
 _new = object.__new__
+
+
+def pitch_of(solution: IKSolution) -> Any:
+    """The pitch [rad] ``solution`` was solved for (a float, or an array of the batch's shape).
+
+    Without :attr:`IKSolution.pitch`'s deprecation warning, for the closed form's
+    explanation of a generic solution: silencing it with ``warnings.catch_warnings``
+    would change every thread's warning filters for the while.
+
+    Args:
+        solution: Any IKSolution.
+    """
+    return solution._pitch
 
 
 def plain_batch(
