@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import pickle
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -325,3 +326,27 @@ def test_a_zero_d_array_value_is_a_number() -> None:
     q = np.array([[0.3, -0.6, 0.3], [1.5, -1.5, 1.5]])
     assert again.free(q).tolist() == checker.free(q).tolist()
     assert type(again.arm) is ck.LockedArm
+
+
+def test_locking_leaves_the_warning_filters_alone() -> None:
+    # Locking read the parent's deprecated Arm.approach_column inside
+    # warnings.catch_warnings, which changes the process's filters (every thread's) while it
+    # runs: two threads locking at once could leave DeprecationWarning ignored for good.
+    silenced = ("ignore", None, DeprecationWarning, None, 0)  # what simplefilter put first
+    seen: list[Any] = []
+
+    class Spy(ck.Arm):
+        @property
+        def approach_column(self) -> int:
+            seen.append(warnings.filters[0])
+            return 1
+
+    arm = Spy.from_urdf(ck.CucumberArm().urdf)
+    with warnings.catch_warnings():
+        warnings.simplefilter("default")  # a first filter of the test's own
+        locked = arm.locked({arm.joint_names[0]: 0.1})
+    assert locked.approach_column == 1 and seen  # a subclass's own column is read
+    assert silenced not in seen
+    generic = ck.Arm.from_urdf(ck.CucumberArm().urdf).locked({arm.joint_names[0]: 0.1})
+    assert generic.approach_column == 2
+    assert ck.CucumberArm().locked({arm.joint_names[0]: 0.1}).approach_column == 0

@@ -43,7 +43,9 @@ from ._urdf_check import check_urdf
 from ._velocity import joint_velocity as _joint_velocity
 from ._yourdfpy import as_yourdfpy as _as_yourdfpy
 
-__all__ = ["Arm"]
+__all__ = ["TOOL_Z_COLUMN", "Arm"]
+
+TOOL_Z_COLUMN = 2  # Arm.approach_column: the tool's z axis (every arm's but the cucumber arm's)
 
 
 def _deprecated(name: str, instead: str) -> None:
@@ -331,7 +333,7 @@ class Arm:
         conventions).
         """
         _deprecated("approach_column", "use cukekin.approach_column(arm)")
-        return 2
+        return TOOL_Z_COLUMN
 
     @property
     def tool_frame_id(self) -> int:

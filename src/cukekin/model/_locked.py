@@ -15,7 +15,6 @@ locked is held at ``multiplier * value + offset``.
 from __future__ import annotations
 
 import math
-import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from types import MappingProxyType
@@ -27,7 +26,7 @@ import pinocchio as pin
 from .._errors import CukekinError, InvalidArgumentError, JointLimitError, NonFiniteError
 from .._typing import FloatArray, RealLike
 from .._validate import describe, frozen
-from ._arm import Arm
+from ._arm import TOOL_Z_COLUMN, Arm
 
 __all__ = ["LOCKABLE_TYPES", "LockedArm", "held_values", "locked_urdf"]
 
@@ -359,9 +358,11 @@ class LockedArm(Arm):
         self._parent = parent
         self._held = MappingProxyType(dict(values))
         self._gripper = parent.paper_gripper
-        with warnings.catch_warnings():  # deprecated on Arm (2), the cucumber arm's own (0)
-            warnings.simplefilter("ignore", DeprecationWarning)
-            self._approach = parent.approach_column
+        # Deprecated on Arm (2), a subclass's own (the cucumber arm's 0) read: no
+        # warnings.catch_warnings, which changes every thread's filters while it runs (two
+        # threads locking at once could leave DeprecationWarning ignored for good).
+        own = type(parent).approach_column is not Arm.approach_column
+        self._approach = parent.approach_column if own else TOOL_Z_COLUMN
         ours, theirs = _spans(self), _spans(parent)
         q_index = np.zeros(self.n, dtype=np.int64)
         v_index = np.zeros(self.nv, dtype=np.int64)
