@@ -22,7 +22,14 @@ from .._errors import BatchIndexError, InvalidArgumentError, NonFiniteError, Sha
 from .._typing import BoolArray, FloatArray, Int8Array
 from .._validate import as_float_array, check_finite, describe, frozen
 
-__all__ = ["CucumberIKSolution", "IKSolution", "IKStatus", "plain_batch", "point_solver"]
+__all__ = [
+    "CucumberIKSolution",
+    "IKSolution",
+    "IKStatus",
+    "pitch_of",
+    "plain_batch",
+    "point_solver",
+]
 
 
 class IKStatus(enum.IntEnum):
@@ -56,14 +63,20 @@ _SOLVED = int(IKStatus.SINGULAR)  # codes up to this one are solutions
 
 
 def _is_sealed(value: Any) -> bool:
-    """Whether ``value`` is a read-only view of a read-only array that owns its data."""
-    base = value.base if type(value) is np.ndarray else None
-    return (
-        type(base) is np.ndarray
-        and base.base is None
-        and not base.flags.writeable
-        and not value.flags.writeable
-    )
+    """Whether ``value`` is a read-only array that nothing can make writable again.
+
+    A read-only array over a ``bytes`` object (the closed form's plain batch makes
+    its arrays so: numpy never makes such an array writable, and bytes are
+    immutable), or a read-only view of a read-only array that owns its data (that
+    owner can be made writable again through ``value.base``: sealed against a
+    ``setflags`` of the view only).
+    """
+    if type(value) is not np.ndarray or value.flags.writeable:
+        return False
+    base: object = value.base
+    if type(base) is bytes:
+        return True
+    return type(base) is np.ndarray and base.base is None and not base.flags.writeable
 
 
 def _frozen(value: Any, name: str, dtype: type) -> np.ndarray:
@@ -121,6 +134,19 @@ def _fill(
 
 
 _new = object.__new__
+
+
+def pitch_of(solution: IKSolution) -> Any:
+    """The pitch [rad] ``solution`` was solved for (a float, or an array of the batch's shape).
+
+    Without :attr:`IKSolution.pitch`'s deprecation warning, for the closed form's
+    explanation of a generic solution: silencing it with ``warnings.catch_warnings``
+    would change every thread's warning filters for the while.
+
+    Args:
+        solution: Any IKSolution.
+    """
+    return solution._pitch
 
 
 def plain_batch(
