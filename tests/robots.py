@@ -49,3 +49,65 @@ def dense(waypoints: np.ndarray, step: float = 0.005) -> np.ndarray:
         for a, b in itertools.pairwise(np.asarray(waypoints))
     ]
     return np.concatenate(parts)
+
+
+def mimic_urdf() -> str:
+    """Two revolute joints and a third that mimics the first (multiplier -2, offset 0.1)."""
+
+    def link(name: str) -> str:
+        return (
+            f'<link name="{name}"><collision><origin xyz="0.15 0 0.02" rpy="0.3 0 0"/>'
+            '<geometry><box size="0.3 0.05 0.05"/></geometry></collision></link>'
+        )
+
+    def joint(name: str, parent: str, child: str, extra: str = "") -> str:
+        return (
+            f'<joint name="{name}" type="revolute"><parent link="{parent}"/>'
+            f'<child link="{child}"/><origin xyz="0.3 0 0.1"/><axis xyz="0 1 1"/>'
+            f'<limit lower="-1" upper="1" velocity="1" effort="1"/>{extra}</joint>'
+        )
+
+    return (
+        '<robot name="m"><link name="base"/>'
+        + link("a")
+        + link("b")
+        + link("c")
+        + link("d")
+        + '<joint name="j0" type="revolute"><parent link="base"/><child link="a"/>'
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint>'
+        + joint("j1", "a", "b")
+        + joint("j2", "b", "c", '<mimic joint="j0" multiplier="-2" offset="0.1"/>')
+        + joint("j3", "c", "d")
+        + "</robot>"
+    )
+
+
+def prismatic_urdf() -> str:
+    """A revolute joint, a prismatic one on an oblique axis mid-chain, a revolute joint on it,
+    and a prismatic joint that mimics the first (multiplier 1.5, offset -0.05)."""
+    box = '<geometry><box size="0.2 0.04 0.06"/></geometry>'
+    limit = '<limit lower="{}" upper="{}" velocity="1" effort="1"/>'
+
+    def link(name: str) -> str:
+        return f'<link name="{name}"><collision><origin xyz="0.1 0.02 0"/>{box}</collision></link>'
+
+    def joint(
+        name: str, kind: str, parent: str, child: str, axis: str, lo: float, hi: float
+    ) -> str:
+        return (
+            f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
+            f'<origin xyz="0.25 0.05 0.1" rpy="0.2 0.1 0"/><axis xyz="{axis}"/>'
+            + limit.format(lo, hi)
+            + ('<mimic joint="p1" multiplier="1.5" offset="-0.05"/>' if name == "p3" else "")
+            + "</joint>"
+        )
+
+    return (
+        '<robot name="p"><link name="base"/>'
+        + "".join(link(n) for n in "abcd")
+        + joint("r0", "revolute", "base", "a", "0 0 1", -2.0, 2.0)
+        + joint("p1", "prismatic", "a", "b", "1 1 0.3", -0.2, 0.4)
+        + joint("r2", "revolute", "b", "c", "1 0 0", -1.5, 1.5)
+        + joint("p3", "prismatic", "c", "d", "0 1 1", -0.3, 0.3)
+        + "</robot>"
+    )

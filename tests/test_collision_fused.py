@@ -341,9 +341,9 @@ def test_ctrl_c_stops_an_edge_promptly() -> None:
 def test_shapes_placed_far_away_are_coal_s_answer(scale: float) -> None:
     # A prismatic joint at 1e155 m and beyond: the balls' and bounds' squares overflow to
     # inf (read as apart) and their rounding exceeds their slack; coal decides there.
-    from tests.test_collision_sweep import _prismatic_urdf
+    from tests.robots import prismatic_urdf
 
-    arm = ck.Arm.from_urdf(_prismatic_urdf())
+    arm = ck.Arm.from_urdf(prismatic_urdf())
     scene = ck.Scene()
     scene.add_sphere((0.3, 0.1, 0.2), 0.05, name="ball")
     checker = ck.CollisionChecker(arm, scene)
@@ -410,9 +410,9 @@ def _q(arm: ck.Arm, x: np.ndarray) -> np.ndarray:
 
 def near_checker(name: str, margin: float) -> ck.CollisionChecker:
     """An arm of NEAR_ARMS among 12 obstacles of every kind placed where it reaches."""
-    from tests.test_collision_sweep import _mimic_urdf, _prismatic_urdf
+    from tests.robots import mimic_urdf, prismatic_urdf
 
-    urdf = {"mimic": _mimic_urdf, "prismatic": _prismatic_urdf, "continuous": _continuous_urdf}
+    urdf = {"mimic": mimic_urdf, "prismatic": prismatic_urdf, "continuous": _continuous_urdf}
     if name == "cucumber-locked":
         arm: ck.Arm = ck.CucumberArm().locked({"shoulder": 0.5})
     else:
@@ -538,9 +538,9 @@ def test_near_contact_every_path_and_simd_path_gives_coal_s_answers(tmp_path: Pa
 def test_negative_margins_inside_a_box_are_coal_s_answer(margin: float) -> None:
     # Inside a box the balls' distance bound was 0 (no lower bound for a negative
     # margin, a penetration depth): the kernel called free what coal finds 3.8 m deep.
-    from tests.test_collision_sweep import _prismatic_urdf
+    from tests.robots import prismatic_urdf
 
-    arm = ck.Arm.from_urdf(_prismatic_urdf())
+    arm = ck.Arm.from_urdf(prismatic_urdf())
     scene = ck.Scene()
     scene.add_box((0.3, 0.0, 0.4), (8.0, 8.0, 8.0), np.eye(3), name="room")
     checker = ck.CollisionChecker(arm, scene, self_collision=False)

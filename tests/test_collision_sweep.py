@@ -37,7 +37,7 @@ from hypothesis import strategies as st
 
 import cukekin as ck
 from tests.panda_scene import panda_checker
-from tests.robots import robot_arm, robot_file
+from tests.robots import mimic_urdf, prismatic_urdf, robot_arm, robot_file
 
 DENSE = 17  # configurations per piece, its ends and middle among them
 PAIR_POINTS = 48  # points per shape in the self pairs' distance checks
@@ -46,68 +46,6 @@ ATOL = 1e-9  # [m] float rounding of the transforms (the arms are about 1 m)
 
 def _share() -> str:
     return str(robot_file("ur_description/urdf/ur5_robot.urdf").parents[4])
-
-
-def _mimic_urdf() -> str:
-    """Two revolute joints and a third that mimics the first (multiplier -2, offset 0.1)."""
-
-    def link(name: str) -> str:
-        return (
-            f'<link name="{name}"><collision><origin xyz="0.15 0 0.02" rpy="0.3 0 0"/>'
-            '<geometry><box size="0.3 0.05 0.05"/></geometry></collision></link>'
-        )
-
-    def joint(name: str, parent: str, child: str, extra: str = "") -> str:
-        return (
-            f'<joint name="{name}" type="revolute"><parent link="{parent}"/>'
-            f'<child link="{child}"/><origin xyz="0.3 0 0.1"/><axis xyz="0 1 1"/>'
-            f'<limit lower="-1" upper="1" velocity="1" effort="1"/>{extra}</joint>'
-        )
-
-    return (
-        '<robot name="m"><link name="base"/>'
-        + link("a")
-        + link("b")
-        + link("c")
-        + link("d")
-        + '<joint name="j0" type="revolute"><parent link="base"/><child link="a"/>'
-        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint>'
-        + joint("j1", "a", "b")
-        + joint("j2", "b", "c", '<mimic joint="j0" multiplier="-2" offset="0.1"/>')
-        + joint("j3", "c", "d")
-        + "</robot>"
-    )
-
-
-def _prismatic_urdf() -> str:
-    """A revolute joint, a prismatic one on an oblique axis mid-chain, a revolute joint on it,
-    and a prismatic joint that mimics the first (multiplier 1.5, offset -0.05)."""
-    box = '<geometry><box size="0.2 0.04 0.06"/></geometry>'
-    limit = '<limit lower="{}" upper="{}" velocity="1" effort="1"/>'
-
-    def link(name: str) -> str:
-        return f'<link name="{name}"><collision><origin xyz="0.1 0.02 0"/>{box}</collision></link>'
-
-    def joint(
-        name: str, kind: str, parent: str, child: str, axis: str, lo: float, hi: float
-    ) -> str:
-        return (
-            f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
-            f'<origin xyz="0.25 0.05 0.1" rpy="0.2 0.1 0"/><axis xyz="{axis}"/>'
-            + limit.format(lo, hi)
-            + ('<mimic joint="p1" multiplier="1.5" offset="-0.05"/>' if name == "p3" else "")
-            + "</joint>"
-        )
-
-    return (
-        '<robot name="p"><link name="base"/>'
-        + "".join(link(n) for n in "abcd")
-        + joint("r0", "revolute", "base", "a", "0 0 1", -2.0, 2.0)
-        + joint("p1", "prismatic", "a", "b", "1 1 0.3", -0.2, 0.4)
-        + joint("r2", "revolute", "b", "c", "1 0 0", -1.5, 1.5)
-        + joint("p3", "prismatic", "c", "d", "0 1 1", -0.3, 0.3)
-        + "</robot>"
-    )
 
 
 def _probe() -> ck.EndEffector:
@@ -161,9 +99,9 @@ def _checker(name: str) -> ck.CollisionChecker:
         arm = ck.CucumberArm().locked({"shoulder": 0.5})
         return ck.CollisionChecker(arm, ck.Scene(), end_effector=ck.default_end_effector(arm))
     if name == "prismatic":
-        return ck.CollisionChecker(ck.Arm.from_urdf(_prismatic_urdf()), ck.Scene())
+        return ck.CollisionChecker(ck.Arm.from_urdf(prismatic_urdf()), ck.Scene())
     assert name == "mimic"
-    return ck.CollisionChecker(ck.Arm.from_urdf(_mimic_urdf()), ck.Scene())
+    return ck.CollisionChecker(ck.Arm.from_urdf(mimic_urdf()), ck.Scene())
 
 
 def _primitive_points(kind: str, p: tuple[float, ...], rng: np.random.Generator) -> np.ndarray:
