@@ -115,7 +115,7 @@ class Planner {
     if (r.stats.iterations == 0) proofs_.assign(1, Proof{true, {}, {}, 1});
     if (r.stats.iterations > 0) {
       const auto t0 = Clock::now();
-      shortcut(path, n, motion_, rng_, o_.shortcuts, proofs_);
+      shortcut(path, n, motion_, rng_, o_.shortcuts, proofs_, true);
       r.stats.shortcut_seconds = seconds_since(t0);
     }
     const auto t1 = Clock::now();

@@ -19,11 +19,14 @@ struct Proof {
 };
 
 // `path`: K x n waypoints whose segments are proven free (`proofs`, K - 1 of them, kept in
-// step with the path). `attempts` random pairs (i, j) are joined when the straight motion
-// between them is proven free, then each waypoint is joined to the farthest later one it
-// reaches. Stops at the Motion's deadline, the path as it is then (still free).
+// step with the path). Each waypoint is joined to the farthest later one it reaches (the
+// greedy pass), then `attempts` random pairs (i, j) of what is left are joined when the
+// straight motion between them is proven free, then, if they joined any, the greedy pass
+// once more. A pair refused is not tried again until the path changes; `line_refused`: the
+// motion between the path's ends is known refused (the planner's straight line), never
+// tried. Stops at the Motion's deadline, the path as it is then (still free).
 void shortcut(std::vector<double>& path, std::size_t n, Motion& motion, Rng& rng,
-              std::size_t attempts, std::vector<Proof>& proofs);
+              std::size_t attempts, std::vector<Proof>& proofs, bool line_refused);
 
 // Proves once more the segments of `path` (K x n) that were not proven as one motion: each
 // by the very pieces of its growth that proved it, at the planner's own refinement
