@@ -409,3 +409,70 @@ def test_a_path_pickled_before_the_statistics_still_loads() -> None:
     old = _rebuild_path(np.stack([HOME, HOME]), 0.01, 0.02, 3)  # (first, total, iterations)
     assert (old.time_to_first_solution, old.planning_time, old.iterations) == (0.01, 0.02, 3)
     assert old.checks == 0 and not old.verified and not old.flags.writeable
+
+
+def test_the_core_refuses_ends_outside_the_limits_before_planning(
+    row_problem: tuple[ck.CollisionChecker, np.ndarray],
+) -> None:
+    # plan_path hands plain float64 ends to the core unchecked: the core checks them against
+    # the limits (status 6, nothing planned) on its own copy, and plan_path's full checks
+    # then name the argument.
+    from cukekin._core.plan import plan_path as core_plan
+    from cukekin.collision import _planner
+
+    checker, goal = row_problem
+    arrays = _planner._arrays(checker)
+    arm = checker.arm
+
+    def status(start: np.ndarray, end: np.ndarray) -> tuple[int, int]:
+        code, path, _, _ = core_plan(
+            checker._core, start, end, *arrays, checker.margin, True, 0, 0.05, 50, 1.0, 1.0
+        )
+        return code, path.shape[0]
+
+    assert status(HOME, goal)[0] == 0
+    for k in range(arm.n):
+        for bad in (arm.lower[k] - 1e-9, arm.upper[k] + 1e-9, np.nan, np.inf, -np.inf):
+            q = HOME.copy()
+            q[k] = bad
+            assert status(q, goal) == (6, 0)
+            assert status(HOME, q) == (6, 0)
+            with pytest.raises(ck.CukekinError, match="q_goal"):
+                ck.plan_path(checker, HOME, q)
+    # On the limits themselves: accepted (as the full checks accept them).
+    for k in range(arm.n):
+        for limit in (arm.lower[k], arm.upper[k]):
+            q = HOME.copy()
+            q[k] = limit
+            assert status(q, q)[0] in (0, 4)  # planned: free, or it collides
+
+
+def test_the_path_keeps_the_ends_the_call_began_with(
+    row_problem: tuple[ck.CollisionChecker, np.ndarray],
+) -> None:
+    # The core copies the ends before the GIL is released: another thread writing the
+    # caller's arrays during the plan cannot make the path start where it was not checked.
+    import threading
+
+    checker, goal = row_problem
+    start = HOME.copy()
+    stop = threading.Event()
+
+    def scribble() -> None:
+        while not stop.is_set():
+            start[0] = 9.0  # outside the limits, and back
+            start[0] = HOME[0]
+
+    thread = threading.Thread(target=scribble)
+    thread.start()
+    try:
+        for seed in range(20):
+            try:
+                path = ck.plan_path(checker, start, goal, timeout=60.0, seed=seed)
+            except ck.JointLimitError:
+                continue  # read while written: refused, as it should be
+            np.testing.assert_array_equal(path[0], HOME)
+            assert dense_free(checker, path)
+    finally:
+        stop.set()
+        thread.join()

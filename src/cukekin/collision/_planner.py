@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any
+from typing import Any, TypeGuard
 
 import numpy as np
 
@@ -40,6 +40,7 @@ _SEED_LIMIT = 2**64  # the core's seed is a 64-bit word
 _MAX_VALUES = 2**23  # the core's trees' coordinates at most (rrt_connect.cpp's kMaxValues)
 _STATUS_NO_PATH, _STATUS_CANCELLED, _STATUS_UNVERIFIED = 1, 2, 3
 _STATUS_COLLIDES = {4: "q_start", 5: "q_goal"}
+_STATUS_OUTSIDE = 6  # an end outside the limits, non-finite or beyond +-1e6 (the core checks)
 
 
 def plan_path(
@@ -120,9 +121,11 @@ def plan_path(
             "linearly)",
             f"its arm's unit-vector joint {joint!r}",
         )
-    ends = _plain_ends(arm, q_start, q_goal)
-    if ends is None:  # the full checks, which name the argument at fault
-        ends = _checked_ends(arm, q_start, q_goal)
+    n = arm.n
+    if _plain(q_start, n) and _plain(q_goal, n):  # the core checks them against the limits
+        start, goal = q_start, q_goal
+    else:  # the full checks, which name the argument at fault
+        start, goal = _checked_ends(arm, q_start, q_goal)
     if not (type(timeout) is float and 0.0 < timeout < math.inf):
         timeout = as_float(timeout, "timeout", positive=True, unit="s")
     if not (type(seed) is int and 0 <= seed < _SEED_LIMIT):
@@ -133,26 +136,33 @@ def plan_path(
         shortcuts = as_int(shortcuts, "shortcuts", minimum=0, maximum=2**63 - 1)
     # The search stops a little before the deadline, to name the pair that blocked it.
     reserve = min(0.1 * timeout, 0.25)
-    spent = time.perf_counter() - started
-    lower, upper, weights = _arrays(checker)
-    status, path, refused, stats = _core_plan(
-        checker._core,
-        ends[0],
-        ends[1],
-        lower,
-        upper,
-        weights,
-        checker.margin,
-        checker.self_collision,
-        seed,
-        step,
-        shortcuts,
-        max(0.0, timeout - reserve - spent),
-        max(0.0, timeout - spent),
-    )
+    arrays = _arrays(checker)
+    for _ in range(2):
+        spent = time.perf_counter() - started
+        status, path, refused, stats = _core_plan(
+            checker._core,
+            start,
+            goal,
+            *arrays,
+            checker.margin,
+            checker.self_collision,
+            seed,
+            step,
+            shortcuts,
+            max(0.0, timeout - reserve - spent),
+            max(0.0, timeout - spent),
+        )
+        if status != _STATUS_OUTSIDE:
+            break
+        # An end outside the limits, non-finite or beyond +-1e6: the full checks raise.
+        start, goal = _checked_ends(arm, q_start, q_goal)
+    else:  # never expected: the full checks passed ends that the core refused
+        raise InvalidArgumentError(
+            "q_start", f"joint values inside the limits and within +-{_MAX_JOINT:g}", "others"
+        )
     if status in _STATUS_COLLIDES:
         name = _STATUS_COLLIDES[status]
-        distance, pair = checker.nearest(ends[0 if name == "q_start" else 1])
+        distance, pair = checker.nearest(np.array(start if name == "q_start" else goal))
         raise PlanningFailed(
             f"{name} is in collision (clearance {distance:.4g} m, margin {checker.margin:g} m)",
             pair,
@@ -171,7 +181,7 @@ def plan_path(
         deadline = started + timeout
         free_ends = "neither q_start nor q_goal is in collision"
         if time.perf_counter() < deadline:
-            clearances = checker._clearance(ends)[0]
+            clearances = checker._clearance(np.array([start, goal], dtype=np.float64))[0]
             free_ends += f" (clearances {clearances[0]:.4g} m and {clearances[1]:.4g} m)"
         blocking, share = _blocking_pair(checker, refused, deadline)
         # The core stops at 2**23 coordinates of nodes well before a long timeout.
@@ -190,27 +200,16 @@ def plan_path(
     return _result(path, started, stats, spent)
 
 
-def _plain_ends(arm: Arm, q_start: object, q_goal: object) -> FloatArray | None:
-    """The ends as a ``(2, n)`` array of their own when both are plain, else None.
+def _plain(q: object, n: int) -> TypeGuard[FloatArray]:
+    """Whether ``q`` is a plain end: a float64 ndarray of shape ``(n,)``, C-contiguous.
 
-    Plain: float64 ndarrays of shape ``(n,)``, inside the limits and within
-    +-1e6 (a NaN fails both); the common case, checked in a few microseconds.
+    Its values (inside the limits, within +-1e6) are the core's to check, in a pass
+    over a copy of its own (``_core.plan.plan_path``: status 6 when they are not).
     Anything else goes to :func:`_checked_ends`, whose errors name the argument.
     """
-    n = arm.n
-    if type(q_start) is not np.ndarray or type(q_goal) is not np.ndarray:
-        return None
-    if q_start.dtype != np.float64 or q_goal.dtype != np.float64:
-        return None
-    if q_start.shape != (n,) or q_goal.shape != (n,):
-        return None
-    ends = np.empty((2, n))
-    ends[0], ends[1] = q_start, q_goal
-    lower, upper = arm.lower, arm.upper
-    inside = bool(((ends >= lower) & (ends <= upper)).all())
-    if not inside or not np.abs(ends).max() <= _MAX_JOINT:
-        return None
-    return ends
+    return (
+        type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (n,) and q.flags.c_contiguous
+    )
 
 
 def _checked_ends(arm: Arm, q_start: object, q_goal: object) -> FloatArray:
@@ -228,19 +227,25 @@ def _checked_ends(arm: Arm, q_start: object, q_goal: object) -> FloatArray:
     return ends
 
 
-_Arrays = tuple[FloatArray, FloatArray, FloatArray]
+_Arrays = tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
 
 
 def _arrays(checker: CollisionChecker) -> _Arrays:
     """The core's arrays of a checker's problem (kept on it: they cost more than a plan).
 
-    (lower, upper, weights): the sampling box and the sweep bounds (the checker
-    expands mimic joints itself).
+    (limit_lower, limit_upper, lower, upper, weights): the joint limits the ends are
+    checked against, the sampling box and the sweep bounds (the checker expands mimic
+    joints itself).
     """
     arrays: _Arrays | None = checker._plan_arrays
     if arrays is None:
-        lower, upper = _box(checker.arm.lower, checker.arm.upper)
-        arrays = (lower, upper, _weights(checker))
+        arm = checker.arm
+        lower, upper = _box(arm.lower, arm.upper)
+        limits = (
+            np.ascontiguousarray(arm.lower, dtype=np.float64),
+            np.ascontiguousarray(arm.upper, dtype=np.float64),
+        )
+        arrays = (*limits, lower, upper, _weights(checker))
         checker._plan_arrays = arrays
     return arrays
 
