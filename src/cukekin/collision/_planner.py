@@ -2,11 +2,12 @@
 
 The planner runs in the core (``src/core/plan/``) without the GIL: two trees
 grown by steps toward random samples and toward each other, every step proven
-free before the next is tried, then random shortcuts, a greedy pass and a final
-verification of every segment. A motion is proven free by the sweep bound of
-:mod:`._bound` (no point of a pair's shapes approaches the other by more than
-``W_p @ |dq|``): it is cut into pieces of at most 8 cm of sweep, each checked
-at its middle with the margin plus half its sweep per pair (the checker's
+free before the next is tried, then a greedy pass, random shortcuts (the greedy
+pass again if they joined any) and a final verification of every segment. A
+motion is proven free by the sweep bound of :mod:`._bound` (no point of a
+pair's shapes approaches the other by more than ``W_p @ |dq|``): it is cut
+into pieces of at most 8 cm of sweep, each checked at its middle with the
+margin plus half its sweep per pair (the checker's
 ``free_extra``), the pieces in bit-reversed order (the middle first), so that a
 collision is met early and ends the check. A piece that fails is checked at
 the margin itself (a collision: the motion is refused) and otherwise cut in
@@ -59,9 +60,10 @@ def plan_path(
     limits, or with limits beyond +-1e6, sampled in [-pi, pi], or over one
     turn from their one limit): two trees grown by steps of at most
     ``step`` rad, one up to 40 steps toward a random sample, the other then
-    up to 4096 steps toward the first one's new node; then ``shortcuts``
-    random shortcuts, a greedy pass that joins every waypoint to the
-    farthest one it sees, and a verification of every segment. The
+    up to 4096 steps toward the first one's new node; then a greedy pass
+    that joins every waypoint to the farthest one it sees, ``shortcuts``
+    random shortcuts on what it left (and the greedy pass again if they
+    joined any), and a verification of every segment. The
     straight segment is tried first. All of it runs in the compiled core,
     on the threads that :func:`cukekin.set_num_threads` allows (for
     motions of 256 pieces or more; the search itself is sequential, so
