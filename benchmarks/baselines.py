@@ -337,9 +337,9 @@ def ompl_planner(problems: Sequence[pp.Problem]) -> Planner:
 def cukekin_planner(problems: Sequence[pp.Problem]) -> Planner:
     """``cukekin.plan_path`` with the 1 s timeout, seeded by the problem's index.
 
-    A checker's one-time setup for planning (its sweep bounds, 0.3-0.6 ms on the
-    cucumber arm, computed by its first ``plan_path``) is done before the timing, by a
-    plan from the start to itself, as VAMP's environment is built before its timing.
+    A checker's one-time setup for planning (its sweep bounds, computed by its first
+    ``plan_path``) is done before the timing, by a plan from the start to itself, as
+    VAMP's environment is built before its timing.
     """
     ready: set[int] = set()
 
