@@ -111,3 +111,22 @@ def prismatic_urdf() -> str:
         + joint("p3", "prismatic", "c", "d", "0 1 1", -0.3, 0.3)
         + "</robot>"
     )
+
+
+CUBE = 0.1  # [m] side of the test mesh
+
+
+def cube_stl(path: Path) -> None:
+    """An ASCII STL of a cube of side CUBE centred on its origin (12 triangles)."""
+    h = CUBE / 2
+    corners = np.array([[x, y, z] for x in (-h, h) for y in (-h, h) for z in (-h, h)])
+    faces = [
+        (0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5), (0, 4, 5), (0, 5, 1),
+        (2, 3, 7), (2, 7, 6), (0, 2, 6), (0, 6, 4), (1, 5, 7), (1, 7, 3),
+    ]  # fmt: skip
+    lines = ["solid cube"]
+    for a, b, c in faces:
+        lines += ["facet normal 0 0 0", "outer loop"]
+        lines += [f"vertex {p[0]} {p[1]} {p[2]}" for p in corners[[a, b, c]]]
+        lines += ["endloop", "endfacet"]
+    path.write_text("\n".join([*lines, "endsolid cube", ""]))

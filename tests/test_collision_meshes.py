@@ -20,7 +20,7 @@ import pytest
 import cukekin as ck
 from cukekin.collision._meshes import MAX_MESH_BYTES
 from tests.collision_oracle import geometry_model
-from tests.robots import PANDA_URDF, UR5_URDF, robot_arm, robot_file
+from tests.robots import CUBE, PANDA_URDF, UR5_URDF, cube_stl, robot_arm, robot_file
 
 NO_GRIPPER = ck.EndEffector(())
 
@@ -129,25 +129,6 @@ def test_srdf_errors_name_the_argument(tmp_path: Path) -> None:
         assert info.value.argument == "package_dirs"
 
 
-CUBE = 0.1  # [m] side of the test mesh
-
-
-def _cube_stl(path: Path) -> None:
-    """An ASCII STL of a cube of side CUBE centred on its origin (12 triangles)."""
-    h = CUBE / 2
-    corners = np.array([[x, y, z] for x in (-h, h) for y in (-h, h) for z in (-h, h)])
-    faces = [
-        (0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5), (0, 4, 5), (0, 5, 1),
-        (2, 3, 7), (2, 7, 6), (0, 2, 6), (0, 6, 4), (1, 5, 7), (1, 7, 3),
-    ]  # fmt: skip
-    lines = ["solid cube"]
-    for a, b, c in faces:
-        lines += ["facet normal 0 0 0", "outer loop"]
-        lines += [f"vertex {p[0]} {p[1]} {p[2]}" for p in corners[[a, b, c]]]
-        lines += ["endloop", "endfacet"]
-    path.write_text("\n".join([*lines, "endsolid cube", ""]))
-
-
 def _urdf(filename: str, scale: str = "1 1 1") -> str:
     """A one-joint arm whose link carries the mesh 0.5 m up its z axis."""
     return textwrap.dedent(
@@ -177,8 +158,8 @@ def _urdf(filename: str, scale: str = "1 1 1") -> str:
 def test_package_and_relative_names_and_the_scale(tmp_path: Path, filename: str) -> None:
     (tmp_path / "cubes").mkdir()
     (tmp_path / "meshes").mkdir()
-    _cube_stl(tmp_path / "cubes" / "cube.stl")
-    _cube_stl(tmp_path / "meshes" / "cube.stl")
+    cube_stl(tmp_path / "cubes" / "cube.stl")
+    cube_stl(tmp_path / "meshes" / "cube.stl")
     scene = ck.Scene()
     scene.add_sphere((0.0, 0.0, 0.5 + 0.2), 0.05)  # above the mesh's centre
     for scale in (1.0, 2.0):

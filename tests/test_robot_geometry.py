@@ -22,25 +22,9 @@ from cukekin._core.col import Checker as CoreChecker
 from cukekin.collision import _geometry
 from cukekin.collision._core import SceneArrays, core_checker
 from cukekin.collision._meshes import package_directories
+from tests.robots import CUBE, cube_stl
 
 NO_GRIPPER = ck.EndEffector()
-CUBE = 0.1  # [m] side of the test mesh
-
-
-def _cube_stl(path: Path) -> None:
-    """An ASCII STL of a cube of side CUBE centred on its origin (12 triangles)."""
-    h = CUBE / 2
-    corners = np.array([[x, y, z] for x in (-h, h) for y in (-h, h) for z in (-h, h)])
-    faces = [
-        (0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5), (0, 4, 5), (0, 5, 1),
-        (2, 3, 7), (2, 7, 6), (0, 2, 6), (0, 6, 4), (1, 5, 7), (1, 7, 3),
-    ]  # fmt: skip
-    lines = ["solid cube"]
-    for a, b, c in faces:
-        lines += ["facet normal 0 0 0", "outer loop"]
-        lines += [f"vertex {p[0]} {p[1]} {p[2]}" for p in corners[[a, b, c]]]
-        lines += ["endloop", "endfacet"]
-    path.write_text("\n".join([*lines, "endsolid cube", ""]))
 
 
 _MESH_ARM = textwrap.dedent(
@@ -69,7 +53,7 @@ _MESH_ARM = textwrap.dedent(
 @pytest.fixture
 def mesh_arm(tmp_path: Path) -> tuple[ck.Arm, Path]:
     (tmp_path / "cubes").mkdir()
-    _cube_stl(tmp_path / "cubes" / "cube.stl")
+    cube_stl(tmp_path / "cubes" / "cube.stl")
     return ck.Arm.from_urdf(_MESH_ARM, "tool"), tmp_path
 
 
@@ -153,7 +137,7 @@ def test_other_mesh_folders_build_their_own(
     arm, folder = mesh_arm
     other = tmp_path_factory.mktemp("other")
     (other / "cubes").mkdir()
-    _cube_stl(other / "cubes" / "cube.stl")
+    cube_stl(other / "cubes" / "cube.stl")
     text = (other / "cubes" / "cube.stl").read_text()
     (other / "cubes" / "cube.stl").write_text(text.replace("0.05", "0.1"))  # a cube twice as big
     small = ck.CollisionChecker(arm, ck.Scene(), end_effector=NO_GRIPPER, package_dirs=[folder])
@@ -283,7 +267,7 @@ def test_a_relative_mesh_folder_is_keyed_by_where_it_points(
     arm, folder = mesh_arm
     other = tmp_path_factory.mktemp("other")
     (other / "cubes").mkdir()
-    _cube_stl(other / "cubes" / "cube.stl")
+    cube_stl(other / "cubes" / "cube.stl")
     text = (other / "cubes" / "cube.stl").read_text()
     (other / "cubes" / "cube.stl").write_text(text.replace("0.05", "0.1"))  # twice as big
     scene = ck.Scene()
