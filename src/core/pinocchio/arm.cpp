@@ -180,6 +180,18 @@ bool finite_row(const double* values, std::size_t count) {
   return true;
 }
 
+// The status of a solve whose best squared error is `best`: OK under the tolerance, else
+// JOINT_LIMIT when the best start ended against a bounded joint's limit, else OUT_OF_REACH.
+Status final_status(const ModelImpl& impl, const VectorXd& q_best, double best, double tol2) {
+  if (best <= tol2) return OK;
+  for (Index i = 0; i < impl.model.nq; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (impl.bounded[k] && (q_best[i] <= impl.lower[i] || q_best[i] >= impl.upper[i]))
+      return JOINT_LIMIT;
+  }
+  return OUT_OF_REACH;
+}
+
 // One target: Levenberg-Marquardt from the seed, then from random starts, until the error
 // norm is under the tolerance or the budget is spent. Returns the status; q holds the best.
 Status solve_one(Task& task, const IKOptions& opt, const VectorXd& seed_q, std::uint64_t row_seed,
@@ -267,13 +279,7 @@ Status solve_one(Task& task, const IKOptions& opt, const VectorXd& seed_q, std::
     if (best <= tol2 || cancel_requested(opt.cancel)) break;
   }
   best_norm = std::sqrt(best);
-  if (best <= tol2) return OK;
-  for (Index i = 0; i < model.nq; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    if (impl.bounded[k] && (q_best[i] <= impl.lower[i] || q_best[i] >= impl.upper[i]))
-      return JOINT_LIMIT;  // the best start ended against a limit
-  }
-  return OUT_OF_REACH;
+  return final_status(impl, q_best, best, tol2);
 }
 
 // The IK of a frame carried by a chain of the chain kernels (chain.hpp) whose joints all
@@ -474,13 +480,7 @@ struct ChainSolver {
       if (best <= tol2 || cancel_requested(opt.cancel)) break;
     }
     best_norm = std::sqrt(best);
-    if (best <= tol2) return OK;
-    for (Index i = 0; i < model.nq; ++i) {
-      const auto k = static_cast<std::size_t>(i);
-      if (impl.bounded[k] && (q_best[i] <= impl.lower[i] || q_best[i] >= impl.upper[i]))
-        return JOINT_LIMIT;
-    }
-    return OUT_OF_REACH;
+    return final_status(impl, q_best, best, tol2);
   }
 };
 
