@@ -317,7 +317,7 @@ def test_the_setups_exercise_what_they_name(name: str) -> None:
 @pytest.mark.parametrize("name", CHECKERS)
 def test_a_bound_too_small_is_caught(name: str) -> None:
     # The check can fail, and the bounds are tight: with W shrunk by 10 %, some of 40
-    # pieces breaks the containment on every arm (6 to 40 of them, measured).
+    # pieces breaks the containment on every arm (this test asserts it).
     arm = _arm(name)
     assert any(_sweep_violations(arm, seed, scale=0.9) for seed in range(40))
 
@@ -364,8 +364,8 @@ def test_a_piece_proven_at_its_middle_is_free_throughout(name: str) -> None:
     # piece whose middle keeps the margin plus B_j w / 2 + 1e-5 (free_extra, found by
     # bisection) is free at the margin at 33 configurations across it (coal on every
     # pair, nothing pruned), self pairs included. The pair bounds are worst cases over
-    # every direction: this end-to-end check finds collisions with B shrunk to a fifth
-    # (measured on all three), not at a half; the containment tests above are the tight ones.
+    # every direction, so this end-to-end check is looser than the containment tests
+    # above, which are the tight ones.
     from cukekin._core.col import PRUNE_NONE
     from cukekin.collision._planner import _weights
 
