@@ -125,6 +125,28 @@ CHECK = textwrap.dedent(
     assert report.completed and report.frames_sent == len(move.q) == len(frames), report
     reached = codec.decode_setpoint(frames[-1].data)[0]
     assert np.abs(reached - goal).max() < 1e-3
+
+    # The compiled checker and planner (fused kernel, coal, the core's RRT-Connect) among
+    # a plant row: a batch agrees with one configuration at a time, and a plan around a
+    # plant whose straight approach collides is free when resampled every 2 mrad.
+    row = ck.plant_row(seed=5)
+    checker = ck.CollisionChecker(arm, row.scene)
+    lo, hi = arm.lower, arm.upper
+    samples = rng.uniform(lo, hi, (300, 4))
+    batch_free = checker.free(samples)
+    assert 0 < batch_free.sum() < len(samples), batch_free.sum()
+    assert [bool(checker.free(s)) for s in samples] == batch_free.tolist()
+    home = np.array([-1.5, 1.5, -1.5, 1.5])
+    blocked = [
+        g for g in (arm.ik(c - (0.1, 0.0, 0.0)).q for c in row.fruit_centers)
+        if np.isfinite(g).all() and checker.free(g) and not checker.check_segment(home, g).ok
+    ]
+    assert blocked, "no fruit whose straight approach collides"
+    path = ck.plan_path(checker, home, blocked[0], timeout=5.0, seed=1)
+    assert (path[0] == home).all() and (path[-1] == blocked[0]).all() and len(path) >= 3
+    for a, b in zip(path[:-1], path[1:]):
+        s = np.linspace(0.0, 1.0, max(2, int(np.abs(b - a).max() / 0.002) + 2))[:, None]
+        assert checker.free(a + s * (b - a)).all()
     print("wheel ok", ck.__version__, len(frames))
     """
 )
