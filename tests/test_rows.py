@@ -7,15 +7,29 @@ import sys
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import cukekin as ck
-from cukekin.model._rows import over_rows
+from cukekin._validate import check_finite
+from cukekin.model._rows import RowKernel, over_rows
 
 
-def _double(scale: float, rows: np.ndarray, out: np.ndarray) -> None:
+def _double(scale: float, rows: np.ndarray, out: np.ndarray) -> int:
     assert rows.flags.c_contiguous and rows.dtype == np.float64 and rows.ndim == 2
     assert out.shape[0] == rows.shape[0]
     out[...] = scale * rows.sum(axis=1)[:, None, None]
+    return -1  # a kernel's report: no non-finite row
+
+
+def _reports(row: int) -> RowKernel:
+    """A kernel that says ``row`` is the first non-finite row, whatever the rows hold."""
+
+    def kernel(rows: np.ndarray, out: np.ndarray) -> int:
+        out[...] = 0.0
+        return row
+
+    return kernel
 
 
 @pytest.mark.parametrize("batch", [(), (1,), (3, 5), (0,), (2, 0, 3)])
@@ -52,3 +66,43 @@ def test_a_batch_too_big_for_memory_gets_our_error_not_numpys() -> None:
     )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr[-2000:]
+
+
+def test_the_kernels_report_raises_naming_the_argument_and_the_entry() -> None:
+    q = np.zeros((2, 3, 4))
+    q[1, 0, 2] = -np.inf
+    with pytest.raises(ck.NonFiniteError, match=r"^angles: .*got -inf at index \(1, 0, 2\)$"):
+        over_rows(_reports(3), q, (2,), name="angles")
+
+
+def test_a_report_numpy_cannot_confirm_is_still_refused() -> None:
+    with pytest.raises(ck.NonFiniteError, match=r"^q: .*non-finite row 1"):
+        over_rows(_reports(1), np.zeros((2, 4)), (2,))
+
+
+def test_with_no_name_the_report_is_ignored_and_the_rows_come_back() -> None:
+    out = over_rows(_reports(0), np.full((2, 4), np.nan), (2,), name=None)
+    assert out.shape == (2, 2)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    batch=st.lists(st.integers(1, 4), min_size=0, max_size=3),
+    n=st.integers(1, 5),
+    data=st.data(),
+)
+def test_the_error_is_check_finites_for_the_same_array(
+    batch: list[int], n: int, data: st.DataObject
+) -> None:
+    """The kernel's first bad row gives the words ``check_finite`` gives the whole array."""
+    size = int(np.prod(batch, dtype=int)) * n
+    q = np.zeros(size)
+    for index in data.draw(st.sets(st.integers(0, size - 1), min_size=1, max_size=4)):
+        q[index] = data.draw(st.sampled_from([np.nan, np.inf, -np.inf]))
+    q = q.reshape(*batch, n)
+    first = int(np.flatnonzero(~np.isfinite(q.reshape(-1, n)).all(axis=1))[0])
+    with pytest.raises(ck.NonFiniteError) as expected:
+        check_finite(q, "q")
+    with pytest.raises(ck.NonFiniteError) as got:
+        over_rows(_reports(first), q, (1,))
+    assert str(got.value) == str(expected.value)

@@ -51,6 +51,19 @@ KERNELS = textwrap.dedent(
         "targets": targets, "ik_q": sol.q, "ik_status": sol.status, "ik_one": arm.ik(targets[5]).q,
         "cycloid_q": move.q, "cycloid_dq": move.dq, "cycloid_ddq": move.ddq,
     }
+    # The kernels' finiteness reports (the first non-finite row), on every path alike.
+    bad = q.copy()
+    bad[[700, 333, 64], [1, 3, 0]] = [np.inf, np.nan, -np.inf]
+    frame = urdf.tool_frame_id
+    dh_kernel = ck.model._kinematics.dh_kernel(dh.dh)
+    out["first_bad"] = np.array([
+        arm._kin.fk(bad, np.empty((1001, 4, 4))), arm._kin.jacobian(bad, np.empty((1001, 6, 4))),
+        arm._kin.position(bad, np.empty((1001, 3))), dh_kernel.fk(bad, np.empty((1001, 4, 4))),
+        dh_kernel.jacobian(bad, np.empty((1001, 6, 4))),
+        urdf._core.fk(frame, bad, np.empty((1001, 4, 4))),
+        urdf._core.jacobian(frame, bad, np.empty((1001, 6, 4))),
+        arm._kin.fk(q, np.empty((1001, 4, 4))),
+    ])
     paths = {ck.simd_path(), ck._core.simd_path()}
     assert paths == {ck.simd_path()}, paths
     np.savez(sys.argv[1], path=ck.simd_path(), **out)
@@ -117,6 +130,7 @@ def test_the_forced_path_is_finite_and_right(outputs: dict[str, dict[str, np.nda
         assert np.abs(arm.tool_position(got["ik_q"][ok]) - got["targets"][ok]).max() < 1e-9
         assert np.isfinite(got["fk"]).all() and np.isfinite(got["chain_jacobian"]).all()
         assert np.abs(got["chain_fk"] - got["fk"]).max() < 1e-6
+        assert got["first_bad"].tolist() == [64] * 7 + [-1]
 
 
 def test_an_unknown_value_is_refused_at_import_naming_the_variable() -> None:

@@ -3,7 +3,9 @@
 // Thin bindings over src/core/kinematics and src/core/motion. The batch entry points
 // take C-contiguous float64 arrays and preallocated outputs (the Python layer validates
 // and allocates), release the GIL and split the rows over the cores with
-// cukekin::parallel_for. The single-configuration entry points (fk1, position1,
+// cukekin::parallel_for; the kinematics' return the first row of q holding a NaN or an
+// infinity, or -1 (the kernel's own pass over q is the finiteness proof: the Python layer
+// raises NonFiniteError from it, with no pass of its own). The single-configuration entry points (fk1, position1,
 // jacobian1) read a plain float64 array or a list of
 // floats directly and make their output with numpy's C API instead of nanobind's
 // ndarray machinery, keep the GIL (the work is ~0.1 us, less than releasing it
@@ -27,6 +29,7 @@
 #include "bindings/modules.hpp"
 #include "bindings/ndarray.hpp"
 #include "bindings/plain.hpp"
+#include "common/blocks.hpp"
 #include "common/parallel.hpp"
 #include "kinematics/cucumber.hpp"
 #include "kinematics/dh.hpp"
@@ -60,13 +63,15 @@ nb::object single(Kernel kernel, nb::handle q, std::size_t n, int ndim, npy_intp
                   npy_intp d1) {
   PyObject* out = cukekin::bindings::single(
       q.ptr(), n, ndim, d0, d1,
-      [&](const double* values, double* rows) { kernel(values, std::size_t{1}, rows); });
+      [&](const double* values, double* rows) { (void)kernel(values, std::size_t{1}, rows); });
   return out == nullptr ? nb::none() : nb::steal(out);
 }
 
+// The kernel over q's rows into out, split over the cores for big batches; returns the
+// first row of q holding a NaN or an infinity, or -1 (bindings/ndarray.hpp's row_or_none).
 template <class Kernel>
-void batch(Kernel kernel, const Rows& q, std::size_t n, double* out, std::size_t per_row,
-           std::size_t out_rows) {
+long long batch(Kernel kernel, const Rows& q, std::size_t n, double* out, std::size_t per_row,
+                std::size_t out_rows) {
   if (q.shape(1) != n || out_rows != q.shape(0)) {
     throw std::invalid_argument("_core.kin: q and out do not match the chain");
   }
@@ -74,18 +79,22 @@ void batch(Kernel kernel, const Rows& q, std::size_t n, double* out, std::size_t
   const bool stream = q.shape(0) * per_row * sizeof(double) >= cukekin::kStreamBytes;
   const std::size_t rows = q.shape(0);
   if (rows < 2 * kRowGrain) {  // one thread's work: no GIL release, no thread count
-    kernel(in, rows, out, stream);  // (worker_count() reads /sys: microseconds)
-    return;
+    return cb::row_or_none(kernel(in, rows, out, stream), rows);  // (worker_count() reads /sys)
   }
+  cukekin::FirstRow bad(rows);
   cukekin::bindings::Interrupt interrupt;  // Ctrl-C stops a big batch between chunks
   {
     cukekin::bindings::Released release;
     cukekin::parallel_for(
         rows, kRowGrain,
-        [&](std::size_t lo, std::size_t hi) { kernel(in + n * lo, hi - lo, out + per_row * lo, stream); },
+        [&](std::size_t lo, std::size_t hi) {
+          const std::size_t row = kernel(in + n * lo, hi - lo, out + per_row * lo, stream);
+          if (row < hi - lo) bad.report(lo + row);
+        },
         &interrupt);
   }
   interrupt.raise_if_stopped();
+  return cb::row_or_none(bad.get(), rows);
 }
 
 void check_out(const Out3& out, std::size_t d1, std::size_t d2) {
@@ -98,17 +107,17 @@ struct Cucumber {
   CucumberGeometry g;
   auto fk_kernel() const {
     return [this](const double* q, std::size_t r, double* o, bool stream = false) {
-      cukekin::cucumber_fk(g, q, r, o, stream);
+      return cukekin::cucumber_fk(g, q, r, o, stream);
     };
   }
   auto position_kernel() const {
     return [this](const double* q, std::size_t r, double* o, bool stream = false) {
-      cukekin::cucumber_position(g, q, r, o, stream);
+      return cukekin::cucumber_position(g, q, r, o, stream);
     };
   }
   auto jacobian_kernel() const {
     return [this](const double* q, std::size_t r, double* o, bool stream = false) {
-      cukekin::cucumber_jacobian(g, q, r, o, stream);
+      return cukekin::cucumber_jacobian(g, q, r, o, stream);
     };
   }
 };
@@ -117,12 +126,12 @@ struct DH {
   DHChain chain;
   auto fk_kernel() const {
     return [this](const double* q, std::size_t r, double* o, bool stream = false) {
-      cukekin::dh_fk(chain, q, r, o, stream);
+      return cukekin::dh_fk(chain, q, r, o, stream);
     };
   }
   auto jacobian_kernel() const {
     return [this](const double* q, std::size_t r, double* o, bool stream = false) {
-      cukekin::dh_jacobian(chain, q, r, o, stream);
+      return cukekin::dh_jacobian(chain, q, r, o, stream);
     };
   }
 };
@@ -178,23 +187,23 @@ void bind(nb::module_& m) {
           "fk",
           [](const Cucumber& self, const Rows& q, Out3 out) {
             check_out(out, 4, 4);
-            batch(self.fk_kernel(), q, 4, out.data(), 16, out.shape(0));
+            return batch(self.fk_kernel(), q, 4, out.data(), 16, out.shape(0));
           },
-          "q"_a, "out"_a, "Transforms of q (rows, 4) [rad] into out (rows, 4, 4).")
+          "q"_a, "out"_a, "Transforms of q (rows, 4) [rad] into out (rows, 4, 4); the first non-finite row of q, or -1.")
       .def(
           "position",
           [](const Cucumber& self, const Rows& q, Out2 out) {
             if (out.shape(1) != 3) throw std::invalid_argument("_core.kin: out must be (rows, 3)");
-            batch(self.position_kernel(), q, 4, out.data(), 3, out.shape(0));
+            return batch(self.position_kernel(), q, 4, out.data(), 3, out.shape(0));
           },
-          "q"_a, "out"_a, "Tool positions of q (rows, 4) [rad] into out (rows, 3) [m].")
+          "q"_a, "out"_a, "Tool positions of q (rows, 4) [rad] into out (rows, 3) [m]; the first non-finite row, or -1.")
       .def(
           "jacobian",
           [](const Cucumber& self, const Rows& q, Out3 out) {
             check_out(out, 6, 4);
-            batch(self.jacobian_kernel(), q, 4, out.data(), 24, out.shape(0));
+            return batch(self.jacobian_kernel(), q, 4, out.data(), 24, out.shape(0));
           },
-          "q"_a, "out"_a, "Jacobians of q (rows, 4) [rad] into out (rows, 6, 4).")
+          "q"_a, "out"_a, "Jacobians of q (rows, 4) [rad] into out (rows, 6, 4); the first non-finite row, or -1.")
       .def(
           "fk1",
           [](const Cucumber& self, nb::handle q) { return single(self.fk_kernel(), q, 4, 2, 4, 4); },
@@ -242,17 +251,17 @@ void bind(nb::module_& m) {
           "fk",
           [](const DH& self, const Rows& q, Out3 out) {
             check_out(out, 4, 4);
-            batch(self.fk_kernel(), q, self.chain.n(), out.data(), 16, out.shape(0));
+            return batch(self.fk_kernel(), q, self.chain.n(), out.data(), 16, out.shape(0));
           },
-          "q"_a, "out"_a, "Transforms of q (rows, n) [rad] into out (rows, 4, 4).")
+          "q"_a, "out"_a, "Transforms of q (rows, n) [rad] into out (rows, 4, 4); the first non-finite row, or -1.")
       .def(
           "jacobian",
           [](const DH& self, const Rows& q, Out3 out) {
             const std::size_t n = self.chain.n();
             check_out(out, 6, n);
-            batch(self.jacobian_kernel(), q, n, out.data(), 6 * n, out.shape(0));
+            return batch(self.jacobian_kernel(), q, n, out.data(), 6 * n, out.shape(0));
           },
-          "q"_a, "out"_a, "Jacobians of q (rows, n) [rad] into out (rows, 6, n).")
+          "q"_a, "out"_a, "Jacobians of q (rows, n) [rad] into out (rows, 6, n); the first non-finite row, or -1.")
       .def(
           "fk1",
           [](const DH& self, nb::handle q) {

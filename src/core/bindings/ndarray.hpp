@@ -107,6 +107,12 @@ using In = Array<const T, N>;
 template <class T, int N = -1>
 using Out = Array<T, N>;
 
+// What a row kernel's binding returns: the first row of its q holding a NaN or an infinity
+// (the kernel's finiteness proof, `row` < rows), or -1 when every number is finite.
+inline long long row_or_none(std::size_t row, std::size_t rows) {
+  return row < rows ? static_cast<long long>(row) : -1;
+}
+
 // A size the caller got wrong: ValueError, with what was expected.
 inline void require(bool ok, const char* what) {
   if (!ok) throw std::invalid_argument(what);

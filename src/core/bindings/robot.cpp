@@ -193,14 +193,17 @@ void bind(nb::module_& m) {
             require(q.size() == n * nq && out.size() == 16 * n, "fk: q is (n, nq), out (n, 4, 4)");
             checked_frame(self, frame);
             cukekin::bindings::Interrupt interrupt;  // Ctrl-C stops a big batch
+            std::size_t bad = n;
             {
               cukekin::bindings::Released release;
-              self.fk(frame, q.data(), n, out.data(), &interrupt);
+              bad = self.fk(frame, q.data(), n, out.data(), &interrupt);
             }
             interrupt.raise_if_stopped();
+            return cukekin::bindings::row_or_none(bad, n);
           },
           nb::arg("frame"), nb::arg("q"), nb::arg("out"),
-          "Frame-to-base transforms of n configurations into out (n, 4, 4).")
+          "Frame-to-base transforms of n configurations into out (n, 4, 4); returns the first "
+          "row of q holding a NaN or an infinity, or -1.")
       .def(
           "jacobian",
           [](const Robot& self, std::size_t frame, In<double> q, Out<double> out) {
@@ -211,14 +214,17 @@ void bind(nb::module_& m) {
                     "jacobian: q is (n, nq), out (n, 6, nv)");
             checked_frame(self, frame);
             cukekin::bindings::Interrupt interrupt;  // Ctrl-C stops a big batch
+            std::size_t bad = n;
             {
               cukekin::bindings::Released release;
-              self.jacobian(frame, q.data(), n, out.data(), &interrupt);
+              bad = self.jacobian(frame, q.data(), n, out.data(), &interrupt);
             }
             interrupt.raise_if_stopped();
+            return cukekin::bindings::row_or_none(bad, n);
           },
           nb::arg("frame"), nb::arg("q"), nb::arg("out"),
-          "LOCAL_WORLD_ALIGNED frame Jacobians (rows [v; w]) into out (n, 6, nv).")
+          "LOCAL_WORLD_ALIGNED frame Jacobians (rows [v; w]) into out (n, 6, nv); returns the "
+          "first row of q holding a NaN or an infinity, or -1.")
       .def(
           "fk1",
           [](const Robot& self, std::size_t frame, nb::handle q) {

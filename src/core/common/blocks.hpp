@@ -1,10 +1,14 @@
 // The block loop the row kernels share (kinematics/cucumber.cpp, dh.cpp, pinocchio/chain.cpp):
 // rows taken Block at a time into a small buffer that stays in L1, each finished block put into
-// the output (streamed when asked, common/stream.hpp); and the frames of a block of rows,
-// structure of arrays, with their 4 x 4 row-major form.
+// the output (streamed when asked, common/stream.hpp); the frames of a block of rows,
+// structure of arrays, with their 4 x 4 row-major form; and the finiteness proof of a block's
+// input, which the kernels report as the first row holding a NaN or an infinity (so that the
+// caller refuses the batch without a second pass over it).
 #pragma once
 
+#include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 
 #include "common/simd.hpp"
@@ -19,6 +23,44 @@
 #endif
 
 namespace cukekin {
+
+// Whether the n numbers at x are all finite. x - x is +0 for a finite x and NaN for NaN
+// and the infinities, so the or of its bits is zero exactly when every x is finite: an
+// integer or-reduction, which vectorises (a bool's does not), over numbers the kernel has
+// just read (in L1). Not folded away: the kernels are built without -ffinite-math-only.
+CUKEKIN_INLINE bool all_finite(const double* x, std::size_t n) {
+  std::uint64_t bits = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = x[i] - x[i];
+    std::uint64_t u;
+    std::memcpy(&u, &d, sizeof u);
+    bits |= u;
+  }
+  return bits == 0;
+}
+
+// The first of m rows (width numbers each, contiguous) holding a non-finite number, or m.
+inline std::size_t first_nonfinite_row(const double* x, std::size_t m, std::size_t width) {
+  for (std::size_t r = 0; r < m; ++r)
+    if (!all_finite(x + r * width, width)) return r;
+  return m;
+}
+
+// The lowest of the rows that threads report non-finite (`none` until one does): each
+// piece of a split batch reports its own first, and the call returns the least.
+class FirstRow {
+ public:
+  explicit FirstRow(std::size_t none) : row_(none) {}
+  void report(std::size_t row) {
+    std::size_t seen = row_.load(std::memory_order_relaxed);
+    while (row < seen && !row_.compare_exchange_weak(seen, row, std::memory_order_relaxed)) {
+    }
+  }
+  std::size_t get() const { return row_.load(std::memory_order_relaxed); }
+
+ private:
+  std::atomic<std::size_t> row_;
+};
 
 // body(lo, m) fills rows lo .. lo + m of the output, `width` numbers each, into `block`
 // (Block * width numbers); then they are put into out.

@@ -86,24 +86,27 @@ inline const char* name(int l) {
 }  // namespace cukekin::simd
 
 #ifdef CUKEKIN_HAS_DISPATCH
-// Declares `void name params` and its three builds; the braces that follow the macro
-// are the body, inlined into each build.
-#define CUKEKIN_DISPATCH(name, params, args)                                             \
-  static CUKEKIN_INLINE void name##_body params;                                         \
-  __attribute__((target("avx512f"))) static void name##_avx512 params { name##_body args; } \
-  __attribute__((target("avx2"))) static void name##_avx2 params { name##_body args; }   \
-  static void name##_scalar params { name##_body args; }                                 \
-  void name params {                                                                     \
-    switch (::cukekin::simd::level()) {                                                  \
-      case ::cukekin::simd::kAvx512:                                                     \
-        return name##_avx512 args;                                                       \
-      case ::cukekin::simd::kAvx2:                                                       \
-        return name##_avx2 args;                                                         \
-      default:                                                                           \
-        return name##_scalar args;                                                       \
-    }                                                                                    \
-  }                                                                                      \
-  static CUKEKIN_INLINE void name##_body params
+// Declares `type name params` and its three builds; the braces that follow the macro
+// are the body, inlined into each build. CUKEKIN_DISPATCH is the void form.
+#define CUKEKIN_DISPATCH_RETURNING(type, name, params, args)                              \
+  static CUKEKIN_INLINE type name##_body params;                                           \
+  __attribute__((target("avx512f"))) static type name##_avx512 params {                    \
+    return name##_body args;                                                               \
+  }                                                                                        \
+  __attribute__((target("avx2"))) static type name##_avx2 params { return name##_body args; } \
+  static type name##_scalar params { return name##_body args; }                            \
+  type name params {                                                                       \
+    switch (::cukekin::simd::level()) {                                                    \
+      case ::cukekin::simd::kAvx512:                                                       \
+        return name##_avx512 args;                                                         \
+      case ::cukekin::simd::kAvx2:                                                         \
+        return name##_avx2 args;                                                           \
+      default:                                                                             \
+        return name##_scalar args;                                                         \
+    }                                                                                      \
+  }                                                                                        \
+  static CUKEKIN_INLINE type name##_body params
 #else
-#define CUKEKIN_DISPATCH(name, params, args) void name params
+#define CUKEKIN_DISPATCH_RETURNING(type, name, params, args) type name params
 #endif
+#define CUKEKIN_DISPATCH(name, params, args) CUKEKIN_DISPATCH_RETURNING(void, name, params, args)

@@ -34,23 +34,28 @@ CUKEKIN_INLINE void angles(const double* q, int m, Angles& a) {
 }
 
 // The kernels' block loop: each block's angles, then body(a, m, block) writes Width numbers
-// per row of the block.
+// per row of the block. Returns the first row of q holding a non-finite number, or rows.
 template <std::size_t Width, class Body>
-CUKEKIN_INLINE void over_angle_blocks(const double* q, std::size_t rows, double* out, bool stream,
-                                      const Body& body) {
+CUKEKIN_INLINE std::size_t over_angle_blocks(const double* q, std::size_t rows, double* out,
+                                             bool stream, const Body& body) {
   alignas(64) double buf[kBlock * Width];
   Angles a;
+  std::size_t bad = rows;
   over_blocks<kBlock>(rows, Width, buf, out, stream, [&](std::size_t lo, int m) CUKEKIN_LAMBDA_INLINE {
-    angles(q + 4 * lo, m, a);
+    const double* qb = q + 4 * lo;
+    if (!all_finite(qb, 4 * static_cast<std::size_t>(m)) && bad == rows)
+      bad = lo + first_nonfinite_row(qb, static_cast<std::size_t>(m), 4);
+    angles(qb, m, a);
     body(a, m, buf);
   });
+  return bad;
 }
 
 }  // namespace
 
 // The transforms' and Jacobians' numbers are computed column by column (vector loops over
 // the block's rows) and then written row by row (put_rows, common/blocks.hpp).
-CUKEKIN_DISPATCH(cucumber_fk, (const CucumberGeometry& g, const double* q, std::size_t rows, double* out, bool stream),
+CUKEKIN_DISPATCH_RETURNING(std::size_t, cucumber_fk, (const CucumberGeometry& g, const double* q, std::size_t rows, double* out, bool stream),
                  (g, q, rows, out, stream)) {
   alignas(64) double cols[16][kBlock];
   for (int i = 0; i < kBlock; ++i) {  // the constant entries, once
@@ -59,7 +64,7 @@ CUKEKIN_DISPATCH(cucumber_fk, (const CucumberGeometry& g, const double* q, std::
   }
   const double* table[16];
   for (int k = 0; k < 16; ++k) table[k] = cols[k];
-  over_angle_blocks<16>(q, rows, out, stream, [&](const Angles& a, int m, double* o) CUKEKIN_LAMBDA_INLINE {
+  return over_angle_blocks<16>(q, rows, out, stream, [&](const Angles& a, int m, double* o) CUKEKIN_LAMBDA_INLINE {
     for (int i = 0; i < m; ++i) {
       const double r = a.c2[i] * g.l2 + a.c23[i] * g.l3 + a.c234[i] * g.l4;
       const double z = a.s2[i] * g.l2 + a.s23[i] * g.l3 + a.s234[i] * g.l4 + g.l1;
@@ -79,9 +84,9 @@ CUKEKIN_DISPATCH(cucumber_fk, (const CucumberGeometry& g, const double* q, std::
   });
 }
 
-CUKEKIN_DISPATCH(cucumber_position, (const CucumberGeometry& g, const double* q, std::size_t rows, double* out, bool stream),
+CUKEKIN_DISPATCH_RETURNING(std::size_t, cucumber_position, (const CucumberGeometry& g, const double* q, std::size_t rows, double* out, bool stream),
                  (g, q, rows, out, stream)) {
-  over_angle_blocks<3>(q, rows, out, stream, [&](const Angles& a, int m, double* o) CUKEKIN_LAMBDA_INLINE {
+  return over_angle_blocks<3>(q, rows, out, stream, [&](const Angles& a, int m, double* o) CUKEKIN_LAMBDA_INLINE {
     for (int i = 0; i < m; ++i) {
       const double r = a.c2[i] * g.l2 + a.c23[i] * g.l3 + a.c234[i] * g.l4;
       o[3 * i] = a.c1[i] * r;
@@ -91,7 +96,7 @@ CUKEKIN_DISPATCH(cucumber_position, (const CucumberGeometry& g, const double* q,
   });
 }
 
-CUKEKIN_DISPATCH(cucumber_jacobian, (const CucumberGeometry& g, const double* q, std::size_t rows, double* out, bool stream),
+CUKEKIN_DISPATCH_RETURNING(std::size_t, cucumber_jacobian, (const CucumberGeometry& g, const double* q, std::size_t rows, double* out, bool stream),
                  (g, q, rows, out, stream)) {
   alignas(64) double cols[24][kBlock];  // (6, 4) row-major: column 4 r + c is J[r][c]
   for (int i = 0; i < kBlock; ++i) {  // the constant entries, once
@@ -101,7 +106,7 @@ CUKEKIN_DISPATCH(cucumber_jacobian, (const CucumberGeometry& g, const double* q,
   }
   const double* table[24];
   for (int k = 0; k < 24; ++k) table[k] = cols[k];
-  over_angle_blocks<24>(q, rows, out, stream, [&](const Angles& a, int m, double* o) CUKEKIN_LAMBDA_INLINE {
+  return over_angle_blocks<24>(q, rows, out, stream, [&](const Angles& a, int m, double* o) CUKEKIN_LAMBDA_INLINE {
     for (int i = 0; i < m; ++i) {
       const double rho4 = a.c234[i] * g.l4, h4 = a.s234[i] * g.l4;  // tool from the wrist
       const double rho3 = a.c23[i] * g.l3 + rho4, h3 = a.s23[i] * g.l3 + h4;  // from the elbow

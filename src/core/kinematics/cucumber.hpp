@@ -15,7 +15,8 @@
 // preallocated: transforms (rows, 4, 4), positions (rows, 3), Jacobians (rows, 6, 4)
 // with rows [v; w] in base-frame axes. `stream`: write with non-temporal stores (large
 // outputs; see stream.hpp). A non-finite row gives non-finite output in
-// that row only.
+// that row only. Each returns the first row of q holding a NaN or an infinity, or rows when
+// every number is finite (the same on every SIMD path): the caller's finiteness proof.
 #pragma once
 
 #include <cstddef>
@@ -26,11 +27,11 @@ struct CucumberGeometry {
   double l1, l2, l3, l4;  // [m]
 };
 
-void cucumber_fk(const CucumberGeometry& g, const double* q, std::size_t rows, double* out,
-                bool stream = false);
-void cucumber_position(const CucumberGeometry& g, const double* q, std::size_t rows, double* out,
-                      bool stream = false);
-void cucumber_jacobian(const CucumberGeometry& g, const double* q, std::size_t rows, double* out,
-                      bool stream = false);
+std::size_t cucumber_fk(const CucumberGeometry& g, const double* q, std::size_t rows, double* out,
+                        bool stream = false);
+std::size_t cucumber_position(const CucumberGeometry& g, const double* q, std::size_t rows,
+                              double* out, bool stream = false);
+std::size_t cucumber_jacobian(const CucumberGeometry& g, const double* q, std::size_t rows,
+                              double* out, bool stream = false);
 
 }  // namespace cukekin

@@ -96,29 +96,41 @@ CUKEKIN_INLINE void walk(const DHChain& ch, const double* q, int m, Frames& f, d
   }
 }
 
+// The first row of block lo (m rows of n) holding a non-finite number, if none was seen yet.
+CUKEKIN_INLINE void note_nonfinite(const double* qb, std::size_t lo, int m, std::size_t n,
+                                   std::size_t rows, std::size_t& bad) {
+  if (!all_finite(qb, n * static_cast<std::size_t>(m)) && bad == rows)
+    bad = lo + first_nonfinite_row(qb, static_cast<std::size_t>(m), n);
+}
+
 }  // namespace
 
-CUKEKIN_DISPATCH(dh_fk, (const DHChain& ch, const double* q, std::size_t rows, double* out, bool stream),
+CUKEKIN_DISPATCH_RETURNING(std::size_t, dh_fk, (const DHChain& ch, const double* q, std::size_t rows, double* out, bool stream),
                  (ch, q, rows, out, stream)) {
   const std::size_t n = ch.n();
   alignas(64) double buf[kBlock * 16];
   Frames f;
+  std::size_t bad = rows;
   over_blocks<kBlock>(rows, 16, buf, out, stream, [&](std::size_t lo, int m) CUKEKIN_LAMBDA_INLINE {
+    note_nonfinite(q + n * lo, lo, m, n, rows, bad);
     walk(ch, q + n * lo, m, f, nullptr);
     put_transforms(f, m, buf);
   });
+  return bad;
 }
 
-CUKEKIN_DISPATCH(dh_jacobian, (const DHChain& ch, const double* q, std::size_t rows, double* out, bool stream),
+CUKEKIN_DISPATCH_RETURNING(std::size_t, dh_jacobian, (const DHChain& ch, const double* q, std::size_t rows, double* out, bool stream),
                  (ch, q, rows, out, stream)) {
   const std::size_t n = ch.n();
   constexpr std::size_t kBufJoints = 16;  // longer chains write straight into the output
   alignas(64) double buf[kBlock * 6 * kBufJoints];
   const bool buffered = n <= kBufJoints;
   Frames f;
+  std::size_t bad = rows;
   for (std::size_t lo = 0; lo < rows; lo += kBlock) {
     const int m = static_cast<int>(rows - lo < kBlock ? rows - lo : kBlock);
     double* o = buffered ? buf : out + 6 * n * lo;
+    note_nonfinite(q + n * lo, lo, m, n, rows, bad);
     walk(ch, q + n * lo, m, f, o);
     for (int r = 0; r < m; ++r) {
       double* jr = o + 6 * n * r;
@@ -135,6 +147,7 @@ CUKEKIN_DISPATCH(dh_jacobian, (const DHChain& ch, const double* q, std::size_t r
     if (buffered) put(out + 6 * n * lo, buf, static_cast<std::size_t>(m) * 6 * n, stream);
   }
   stream_fence(stream);
+  return bad;
 }
 
 }  // namespace cukekin

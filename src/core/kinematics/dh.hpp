@@ -11,7 +11,8 @@
 //
 // q is row-major (rows, n) [rad]; transforms (rows, 4, 4); Jacobians (rows, 6, n),
 // rows [v; w] of the tool point in base-frame axes (LOCAL_WORLD_ALIGNED). `stream`:
-// non-temporal stores for large outputs (stream.hpp).
+// non-temporal stores for large outputs (stream.hpp). Each returns the first row of q
+// holding a NaN or an infinity, or rows when every number is finite.
 #pragma once
 
 #include <cstddef>
@@ -27,9 +28,9 @@ struct DHChain {
   std::size_t n() const { return a.size(); }
 };
 
-void dh_fk(const DHChain& chain, const double* q, std::size_t rows, double* out,
-           bool stream = false);
-void dh_jacobian(const DHChain& chain, const double* q, std::size_t rows, double* out,
-                 bool stream = false);
+std::size_t dh_fk(const DHChain& chain, const double* q, std::size_t rows, double* out,
+                  bool stream = false);
+std::size_t dh_jacobian(const DHChain& chain, const double* q, std::size_t rows, double* out,
+                        bool stream = false);
 
 }  // namespace cukekin

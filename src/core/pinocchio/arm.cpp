@@ -12,6 +12,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "common/blocks.hpp"
 #include "common/parallel.hpp"
 #include "common/stream.hpp"
 #include "pinocchio/algorithm/frames.hpp"
@@ -533,51 +534,53 @@ const pn::SE3& frame_placement(const pn::Model& model, pn::Data& data, pn::Frame
 }
 
 // A chain kernel over n rows (per_row outputs each): on this thread alone for small
-// batches (no thread count to read), else split over the cores.
+// batches (no thread count to read), else split over the cores. Returns the first row
+// holding a non-finite number, or n (each piece reports its own first, the least is kept).
 template <class Kernel>
-void run_chain(const Chain& chain, Kernel kernel, const double* q, std::size_t n, double* out,
-               std::size_t per_row, Cancel* cancel) {
+std::size_t run_chain(const Chain& chain, Kernel kernel, const double* q, std::size_t n,
+                      double* out, std::size_t per_row, Cancel* cancel) {
   const bool stream = n * per_row * sizeof(double) >= kStreamBytes;
-  if (n < 2 * kGrainChain) {
-    kernel(chain, q, n, out, stream);
-    return;
-  }
+  if (n < 2 * kGrainChain) return kernel(chain, q, n, out, stream);
+  FirstRow bad(n);
   parallel_for(n, kGrainChain, [&](std::size_t lo, std::size_t hi) {
-    kernel(chain, q + chain.nq * lo, hi - lo, out + per_row * lo, stream);
+    const std::size_t row = kernel(chain, q + chain.nq * lo, hi - lo, out + per_row * lo, stream);
+    if (row < hi - lo) bad.report(lo + row);
   }, cancel);
+  return bad.get();
 }
 
 }  // namespace
 
-void Robot::fk(std::size_t frame, const double* q, std::size_t n, double* out, Cancel* cancel) const {
+std::size_t Robot::fk(std::size_t frame, const double* q, std::size_t n, double* out,
+                      Cancel* cancel) const {
   const ModelImpl& impl = *impl_;
-  if (const Chain* chain = impl.chain(frame)) {
-    run_chain(*chain, chain_fk, q, n, out, 16, cancel);
-    return;
-  }
+  if (const Chain* chain = impl.chain(frame)) return run_chain(*chain, chain_fk, q, n, out, 16, cancel);
   const auto nq = static_cast<std::size_t>(impl.model.nq);
+  FirstRow bad(n);
   parallel_for(n, kGrainKinematics, [&](std::size_t lo, std::size_t hi) {
     pn::Data& data = thread_data(impl);
     for (std::size_t i = lo; i < hi; ++i) {
+      if (!all_finite(q + i * nq, nq)) bad.report(i);
       const Eigen::Map<const VectorXd> qi(q + i * nq, static_cast<Index>(nq));
       write_pose(frame_placement(impl.model, data, frame, qi), out + 16 * i);
     }
   }, cancel);
+  return bad.get();
 }
 
-void Robot::jacobian(std::size_t frame, const double* q, std::size_t n, double* out,
-                     Cancel* cancel) const {
+std::size_t Robot::jacobian(std::size_t frame, const double* q, std::size_t n, double* out,
+                            Cancel* cancel) const {
   const ModelImpl& impl = *impl_;
-  if (const Chain* chain = impl.chain(frame)) {
-    run_chain(*chain, chain_jacobian, q, n, out, 6 * chain->nv, cancel);
-    return;
-  }
+  if (const Chain* chain = impl.chain(frame))
+    return run_chain(*chain, chain_jacobian, q, n, out, 6 * chain->nv, cancel);
   const auto nq = static_cast<std::size_t>(impl.model.nq);
   const auto nv = static_cast<std::size_t>(impl.model.nv);
+  FirstRow bad(n);
   parallel_for(n, kGrainKinematics, [&](std::size_t lo, std::size_t hi) {
     pn::Data& data = thread_data(impl);
     Matrix6x jac(6, static_cast<Index>(nv));
     for (std::size_t i = lo; i < hi; ++i) {
+      if (!all_finite(q + i * nq, nq)) bad.report(i);
       const Eigen::Map<const VectorXd> qi(q + i * nq, static_cast<Index>(nq));
       jac.setZero();
       pn::computeFrameJacobian(impl.model, data, qi, frame, pn::LOCAL_WORLD_ALIGNED, jac);
@@ -585,6 +588,7 @@ void Robot::jacobian(std::size_t frame, const double* q, std::size_t n, double* 
                                                                             static_cast<Index>(nv)) = jac;
     }
   }, cancel);
+  return bad.get();
 }
 
 void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const double* seeds,

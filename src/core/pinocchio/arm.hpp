@@ -105,11 +105,13 @@ class Robot {
   std::vector<std::uint8_t> bounded() const;     // whether each q entry has a limit (nq)
   std::vector<JointRead> joint_reads() const;    // njoints, the universe first
 
-  // out: n x 16 (row-major 4x4 of each frame-to-base transform).
-  void fk(std::size_t frame, const double* q, std::size_t n, double* out, Cancel* cancel = nullptr) const;
+  // out: n x 16 (row-major 4x4 of each frame-to-base transform). fk and jacobian return the
+  // first row of q holding a NaN or an infinity, or n when every number is finite.
+  std::size_t fk(std::size_t frame, const double* q, std::size_t n, double* out,
+                 Cancel* cancel = nullptr) const;
   // out: n x 6 x nv, rows [v; w] in base axes at the frame's origin (LOCAL_WORLD_ALIGNED).
-  void jacobian(std::size_t frame, const double* q, std::size_t n, double* out,
-                Cancel* cancel = nullptr) const;
+  std::size_t jacobian(std::size_t frame, const double* q, std::size_t n, double* out,
+                       Cancel* cancel = nullptr) const;
   // targets: n x (16 or 3); seeds: n x nq (seed_rows == n) or 1 x nq (seed_rows == 1) or
   // nullptr (the neutral configuration, clamped). q_out: n x nq; error_out: n (the weighted
   // error norm at the best q, NaN q_out rows where not OK); iterations_out, attempts_out: n.

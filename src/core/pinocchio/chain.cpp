@@ -197,22 +197,34 @@ CUKEKIN_INLINE void walk(const Chain& ch, const double* q, int m, Frames& f, Axe
   place(f, ch.frame, m);
 }
 
+// Every q entry of block lo (m rows of nq), the entries of joints off the chain and the
+// (cos, sin) pairs too: the first row holding a non-finite number, if none was seen yet.
+CUKEKIN_INLINE void note_nonfinite(const Chain& ch, const double* q, std::size_t lo, int m,
+                                   std::size_t rows, std::size_t& bad) {
+  const double* qb = q + ch.nq * lo;
+  if (!all_finite(qb, ch.nq * static_cast<std::size_t>(m)) && bad == rows)
+    bad = lo + first_nonfinite_row(qb, static_cast<std::size_t>(m), ch.nq);
+}
+
 }  // namespace
 
-CUKEKIN_DISPATCH(chain_fk, (const Chain& ch, const double* q, std::size_t rows, double* out, bool stream),
+CUKEKIN_DISPATCH_RETURNING(std::size_t, chain_fk, (const Chain& ch, const double* q, std::size_t rows, double* out, bool stream),
                  (ch, q, rows, out, stream)) {
   alignas(64) double buf[kBlock * 16];
   const std::size_t angles = ch.joints.size() * kBlock;
   Scratch<double, 3 * kStackJoints * kBlock> scratch(3 * angles);
   Frames f;
+  std::size_t bad = rows;
   over_blocks<kBlock>(rows, 16, buf, out, stream, [&](std::size_t lo, int m) CUKEKIN_LAMBDA_INLINE {
+    note_nonfinite(ch, q, lo, m, rows, bad);
     double* angle = scratch.data();
     walk(ch, q + ch.nq * lo, m, f, nullptr, angle, angle + angles, angle + 2 * angles);
     put_transforms(f, m, buf);
   });
+  return bad;
 }
 
-CUKEKIN_DISPATCH(chain_jacobian, (const Chain& ch, const double* q, std::size_t rows, double* out, bool stream),
+CUKEKIN_DISPATCH_RETURNING(std::size_t, chain_jacobian, (const Chain& ch, const double* q, std::size_t rows, double* out, bool stream),
                  (ch, q, rows, out, stream)) {
   const std::size_t nv = ch.nv, width = 6 * ch.nv, count = ch.joints.size();
   Scratch<Axes, kStackJoints> axes(count);
@@ -222,7 +234,9 @@ CUKEKIN_DISPATCH(chain_jacobian, (const Chain& ch, const double* q, std::size_t 
   // Zero once: the columns of the joints off the chain stay zero in every block.
   std::fill(buf, buf + kBlock * width, 0.0);
   Frames f;
+  std::size_t bad = rows;
   over_blocks<kBlock>(rows, width, buf, out, stream, [&](std::size_t lo, int m) CUKEKIN_LAMBDA_INLINE {
+    note_nonfinite(ch, q, lo, m, rows, bad);
     double* angle = scratch.data();
     walk(ch, q + ch.nq * lo, m, f, axes.data(), angle, angle + count * kBlock,
          angle + 2 * count * kBlock);
@@ -253,6 +267,7 @@ CUKEKIN_DISPATCH(chain_jacobian, (const Chain& ch, const double* q, std::size_t 
       }
     }
   });
+  return bad;
 }
 
 void chain_point(const Chain& ch, const double* q, double* r, double* p, double* columns) {

@@ -67,11 +67,13 @@ struct Chain {
   std::size_t nq = 0, nv = 0;      // the model's
 };
 
-// out: rows x 16. `stream`: non-temporal stores (common/stream.hpp).
-void chain_fk(const Chain& chain, const double* q, std::size_t rows, double* out, bool stream);
+// out: rows x 16. `stream`: non-temporal stores (common/stream.hpp). Both return the first
+// row of q holding a NaN or an infinity in any of its nq entries, or rows when all are finite.
+std::size_t chain_fk(const Chain& chain, const double* q, std::size_t rows, double* out,
+                     bool stream);
 // out: rows x 6 x nv.
-void chain_jacobian(const Chain& chain, const double* q, std::size_t rows, double* out,
-                    bool stream);
+std::size_t chain_jacobian(const Chain& chain, const double* q, std::size_t rows, double* out,
+                           bool stream);
 
 // The most joints chain_point takes (its scratch memory is on the stack).
 constexpr std::size_t kChainPointJoints = 16;

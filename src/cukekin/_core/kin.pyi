@@ -16,14 +16,20 @@ class CucumberKernel:
 
     def __init__(self, l1: float, l2: float, l3: float, l4: float) -> None: ...
 
-    def fk(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
-        """Transforms of q (rows, 4) [rad] into out (rows, 4, 4)."""
+    def fk(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> int:
+        """
+        Transforms of q (rows, 4) [rad] into out (rows, 4, 4); the first non-finite row of q, or -1.
+        """
 
-    def position(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu')]) -> None:
-        """Tool positions of q (rows, 4) [rad] into out (rows, 3) [m]."""
+    def position(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu')]) -> int:
+        """
+        Tool positions of q (rows, 4) [rad] into out (rows, 3) [m]; the first non-finite row, or -1.
+        """
 
-    def jacobian(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
-        """Jacobians of q (rows, 4) [rad] into out (rows, 6, 4)."""
+    def jacobian(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> int:
+        """
+        Jacobians of q (rows, 4) [rad] into out (rows, 6, 4); the first non-finite row, or -1.
+        """
 
     def fk1(self, q: object | None) -> NDArray[numpy.float64] | None:
         """
@@ -44,11 +50,15 @@ class DHKernel:
     @property
     def n(self) -> int: ...
 
-    def fk(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
-        """Transforms of q (rows, n) [rad] into out (rows, 4, 4)."""
+    def fk(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> int:
+        """
+        Transforms of q (rows, n) [rad] into out (rows, 4, 4); the first non-finite row, or -1.
+        """
 
-    def jacobian(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> None:
-        """Jacobians of q (rows, n) [rad] into out (rows, 6, n)."""
+    def jacobian(self, q: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')]) -> int:
+        """
+        Jacobians of q (rows, n) [rad] into out (rows, 6, n); the first non-finite row, or -1.
+        """
 
     def fk1(self, q: object | None) -> NDArray[numpy.float64] | None:
         """

@@ -161,11 +161,15 @@ class Robot:
         Per joint, the universe first: (the shortname of its motion, a mimic joint's that of the joint it copies; its first q entry; how many; scaling; offset): the joint's value is scaling * q[first] + offset.
         """
 
-    def fk(self, frame: int, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')]) -> None:
-        """Frame-to-base transforms of n configurations into out (n, 4, 4)."""
+    def fk(self, frame: int, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')]) -> int:
+        """
+        Frame-to-base transforms of n configurations into out (n, 4, 4); returns the first row of q holding a NaN or an infinity, or -1.
+        """
 
-    def jacobian(self, frame: int, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')]) -> None:
-        """LOCAL_WORLD_ALIGNED frame Jacobians (rows [v; w]) into out (n, 6, nv)."""
+    def jacobian(self, frame: int, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], out: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')]) -> int:
+        """
+        LOCAL_WORLD_ALIGNED frame Jacobians (rows [v; w]) into out (n, 6, nv); returns the first row of q holding a NaN or an infinity, or -1.
+        """
 
     def fk1(self, frame: int, q: object | None) -> NDArray[numpy.float64] | None:
         """

@@ -66,8 +66,8 @@ def _four(value: Any, name: str, rate: str = "") -> tuple[float, float, float, f
 
 
 def _tool_positions(lengths: tuple[float, float, float, float], q: FloatArray) -> FloatArray:
-    """Tool positions [m] of solver output ``q`` ``(..., 4)``: the residual's FK."""
-    return cucumber_position(lengths, q)
+    """Tool positions [m] of solver output ``q`` ``(..., 4)``: the residual's FK (NaN rows kept)."""
+    return cucumber_position(lengths, q, name=None)
 
 
 class CucumberArm(Arm):

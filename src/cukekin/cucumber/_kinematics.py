@@ -33,15 +33,29 @@ def cucumber_kernel(lengths: Lengths) -> CucumberKernel:
 
 
 def cucumber_fk(lengths: Lengths, q: FloatArray) -> FloatArray:
-    """Base-to-tool transforms, shape ``(..., 4, 4)``, of ``q`` ``(..., 4)`` [rad]."""
+    """Base-to-tool transforms, shape ``(..., 4, 4)``, of ``q`` ``(..., 4)`` [rad].
+
+    Raises:
+        NonFiniteError: ``q`` holds NaN or an infinity (the kernel's report).
+    """
     return over_rows(cucumber_kernel(lengths).fk, q, (4, 4))
 
 
-def cucumber_position(lengths: Lengths, q: FloatArray) -> FloatArray:
-    """Tool-point positions [m], shape ``(..., 3)``, of ``q`` ``(..., 4)`` [rad]."""
-    return over_rows(cucumber_kernel(lengths).position, q, (3,))
+def cucumber_position(lengths: Lengths, q: FloatArray, *, name: str | None = "q") -> FloatArray:
+    """Tool-point positions [m], shape ``(..., 3)``, of ``q`` ``(..., 4)`` [rad].
+
+    ``name``: as :func:`~cukekin.model._rows.over_rows`' (None: NaN rows give NaN).
+
+    Raises:
+        NonFiniteError: ``q`` holds NaN or an infinity and ``name`` is not None.
+    """
+    return over_rows(cucumber_kernel(lengths).position, q, (3,), name=name)
 
 
 def cucumber_jacobian(lengths: Lengths, q: FloatArray) -> FloatArray:
-    """Tool-point Jacobians, shape ``(..., 6, 4)``, rows [v; w] in base-frame axes."""
+    """Tool-point Jacobians, shape ``(..., 6, 4)``, rows [v; w] in base-frame axes.
+
+    Raises:
+        NonFiniteError: ``q`` holds NaN or an infinity (the kernel's report).
+    """
     return over_rows(cucumber_kernel(lengths).jacobian, q, (6, 4))

@@ -12,7 +12,6 @@ The numpy implementation it replaced is the tests' oracle
 from __future__ import annotations
 
 import functools
-import math
 import weakref
 from collections.abc import Callable
 from typing import Any, NamedTuple
@@ -21,7 +20,7 @@ import numpy as np
 
 from .._core.kin import DHKernel
 from .._typing import FloatArray
-from .._validate import as_float_array, check_finite
+from .._validate import as_float_array
 from ._dh import DHTable, exact_cos_sin
 from ._pinocchio import core_fk, core_jacobian
 from ._rows import over_rows
@@ -60,12 +59,13 @@ def dh_kernel(table: DHTable) -> DHKernel:
 
 
 def batch_q(q: Any, n: int) -> FloatArray:
-    """Validate joint values for the kernels, like :meth:`cukekin.Arm.check_q`.
+    """Validate joint values for the kernels, like :meth:`cukekin.Arm.check_q` but finiteness.
 
-    The same checks and errors, with the finiteness test done as one sum
-    (NaN and infinities propagate through it, and it allocates nothing); only
-    a non-finite sum, from a bad entry or an overflow of finite ones, takes
-    the element-wise check that names the entry.
+    The same checks and errors, less the finiteness test: the kernels prove it in
+    their own pass over the rows (:func:`cukekin.model._rows.over_rows` raises the
+    same :class:`~cukekin.NonFiniteError`), so a batch is read once, not twice.
+    Only for ``q`` that goes on to a checking kernel (:func:`batch_fk`,
+    :func:`batch_jacobian`, the cucumber arm's).
 
     Args:
         q: Joint values [rad], shape ``(..., n)``.
@@ -75,14 +75,9 @@ def batch_q(q: Any, n: int) -> FloatArray:
         ``q`` as a float64 array (a view when no conversion was needed).
 
     Raises:
-        ShapeError, InvalidArgumentError, NonFiniteError: as ``check_q``.
+        ShapeError, InvalidArgumentError: as ``check_q``.
     """
-    array = as_float_array(q, "q", last=n, finite=False)
-    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is checked below
-        total = float(np.add.reduce(array, axis=None))
-    if not math.isfinite(total):
-        check_finite(array, "q")
-    return array
+    return as_float_array(q, "q", last=n, finite=False)
 
 
 def batch_fk(table: DHTable, q: FloatArray) -> FloatArray:
@@ -90,10 +85,13 @@ def batch_fk(table: DHTable, q: FloatArray) -> FloatArray:
 
     Args:
         table: The arm.
-        q: Joint values [rad], shape ``(..., n)``, validated and finite.
+        q: Joint values [rad], shape ``(..., n)``, validated (:func:`batch_q`).
 
     Returns:
         Transforms, shape ``(..., 4, 4)``, a new array.
+
+    Raises:
+        NonFiniteError: ``q`` holds NaN or an infinity (the kernel's report).
     """
     return over_rows(dh_kernel(table).fk, q, (4, 4))
 
@@ -103,12 +101,15 @@ def batch_jacobian(table: DHTable, q: FloatArray) -> FloatArray:
 
     Args:
         table: The arm.
-        q: Joint values [rad], shape ``(..., n)``, validated and finite.
+        q: Joint values [rad], shape ``(..., n)``, validated (:func:`batch_q`).
 
     Returns:
         Jacobians, shape ``(..., 6, n)``: rows are the linear velocity of the
         tool point, then the angular velocity, both in base-frame axes
         (Pinocchio's LOCAL_WORLD_ALIGNED).
+
+    Raises:
+        NonFiniteError: ``q`` holds NaN or an infinity (the kernel's report).
     """
     return over_rows(dh_kernel(table).jacobian, q, (6, table.n))
 
@@ -149,7 +150,8 @@ def choose_kinematics(
     A D-H arm: the compiled D-H product; an arm with unit-norm joints ((cos, sin)
     pairs, quaternions): the compiled chain, always through ``check_q`` (no
     single-configuration entry skips those checks); any other: the compiled chain of
-    the tool frame.
+    the tool frame (or Pinocchio's algorithms), through :func:`batch_q`. Every batch
+    kernel proves ``q`` finite in its own pass (:func:`cukekin.model._rows.over_rows`).
 
     Args:
         table: The arm's D-H table, or None.
@@ -171,11 +173,11 @@ def choose_kinematics(
             functools.partial(batch_fk, table),
             functools.partial(batch_jacobian, table),
         )
-    nv = int(core.nv)
+    nv, nq = int(core.nv), int(core.nq)
     return Kinematics(
         _no_single if unit_joints else functools.partial(core.fk1, tool_id),
         _no_single if unit_joints else functools.partial(core.jacobian1, tool_id),
-        check_q,
+        check_q if unit_joints else lambda q: batch_q(q, nq),
         functools.partial(core_fk, core, tool_id),
         lambda q: core_jacobian(core, tool_id, q, nv),
     )

@@ -2,9 +2,13 @@
 
 Every batch path of the compiled kinematics (a D-H table's, the cucumber arm's,
 a URDF arm's) hands its kernel C-contiguous float64 rows and a fresh output,
-and gives the caller the output with the batch axes put back. The
-single-configuration paths (``fk1``, ``position1``, ``jacobian1``) do not come
-here: they skip the reshapes.
+and gives the caller the output with the batch axes put back. The kernel's own
+pass over the rows is the finiteness proof: it returns the first row holding a
+NaN or an infinity (or -1), and :func:`over_rows` raises the
+:class:`~cukekin.NonFiniteError` that :func:`cukekin._validate.check_finite`
+raises for the same array, so the front makes no pass of its own over ``q``.
+The single-configuration paths (``fk1``, ``position1``, ``jacobian1``) do not
+come here: they skip the reshapes.
 """
 
 from __future__ import annotations
@@ -14,28 +18,42 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from .._errors import NonFiniteError
 from .._typing import FloatArray
 from .._validate import out_of_memory, result_array
 
-__all__ = ["RowKernel", "over_rows"]
+__all__ = ["RowKernel", "non_finite_row", "over_rows"]
 
 
 class RowKernel(Protocol):
-    """A compiled kernel ``kernel(*args, rows, out)`` that fills ``out`` row by row."""
+    """A compiled kernel ``kernel(*args, rows, out)`` that fills ``out`` row by row.
 
-    def __call__(self, *args: Any) -> Any:
+    It returns the first row of ``rows`` holding a NaN or an infinity, or -1.
+    """
+
+    def __call__(self, *args: Any) -> int:
         """Fill ``out`` (``(m, ...)``) from ``rows`` (``(m, n)``), both the last arguments."""
 
 
-def over_rows(kernel: RowKernel, q: FloatArray, shape: tuple[int, ...], *args: Any) -> FloatArray:
+def over_rows(
+    kernel: RowKernel,
+    q: FloatArray,
+    shape: tuple[int, ...],
+    *args: Any,
+    name: str | None = "q",
+) -> FloatArray:
     """``kernel(*args, rows, out)`` over a batch, with the batch axes put back.
 
     Args:
         kernel: The compiled kernel; it writes row ``i`` of ``out`` from row
-            ``i`` of ``rows``.
-        q: Validated, finite float64 joint values, shape ``(..., n)``.
+            ``i`` of ``rows`` and returns the first non-finite row, or -1.
+        q: Validated float64 joint values, shape ``(..., n)``; their
+            finiteness is the kernel's to prove.
         shape: The shape of one output, e.g. ``(4, 4)`` for a transform.
         *args: Leading arguments of ``kernel`` (a tool frame's index).
+        name: The argument's name in the error for a non-finite ``q``; None
+            to accept non-finite rows (their outputs are then non-finite:
+            the residual of an IK result whose failed rows are NaN).
 
     Returns:
         A new array of shape ``(..., *shape)``.
@@ -43,6 +61,7 @@ def over_rows(kernel: RowKernel, q: FloatArray, shape: tuple[int, ...], *args: A
     Raises:
         InvalidArgumentError: the output would exceed ``MAX_ELEMENTS``, or the
             arrays do not fit in memory (named ``q``).
+        NonFiniteError: ``q`` holds NaN or an infinity (with ``name``).
     """
     n = q.shape[-1]
     rows = math.prod(q.shape[:-1])
@@ -51,5 +70,29 @@ def over_rows(kernel: RowKernel, q: FloatArray, shape: tuple[int, ...], *args: A
         flat = np.ascontiguousarray(q.reshape(rows, n))
     except MemoryError:
         raise out_of_memory("q", (rows, n)) from None
-    kernel(*args, flat, out)
+    bad = kernel(*args, flat, out)
+    if bad >= 0 and name is not None:
+        raise non_finite_row(flat, q.shape[:-1], bad, name)
     return out.reshape(q.shape[:-1] + shape)
+
+
+def non_finite_row(rows: FloatArray, batch: tuple[int, ...], row: int, name: str) -> NonFiniteError:
+    """The error for the first non-finite entry of ``rows[row]``, as ``check_finite`` words it.
+
+    Args:
+        rows: The flattened values, shape ``(m, n)``.
+        batch: The batch shape ``rows`` was flattened from (``m`` values in all).
+        row: The first row holding a NaN or an infinity (the kernel's report).
+        name: The argument's name.
+
+    Returns:
+        The :class:`~cukekin.NonFiniteError` naming the entry's full index,
+        e.g. ``q: expected finite numbers, got nan at index (5, 0)``.
+    """
+    values = rows[row]
+    bad = np.flatnonzero(~np.isfinite(values))
+    if bad.size == 0:  # the kernel's report and numpy disagree: name the row, never accept it
+        return NonFiniteError(name, "finite numbers", f"a non-finite row {row}")
+    column = int(bad[0])
+    where = (*(int(i) for i in np.unravel_index(row, batch)), column)
+    return NonFiniteError(name, "finite numbers", f"{float(values[column])!r} at index {where}")
