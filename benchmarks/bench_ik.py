@@ -305,12 +305,12 @@ class SingleIK:
 class SingleIKLayers:
     """One target, layer by layer: each / one ``pin.forwardKinematics`` call, alternately.
 
-    ``kernel``: ``Solver.solve_point`` alone (the kernel's numbers); ``front``: the
-    closed form's one-target path (the kernel and the ``IKSolution`` built in Python);
-    ``arm_ik``: ``CucumberArm.ik``, what a user calls.
+    ``point``: the closed form's one-target entry (``ClosedFormIK.solve_point``: the
+    kernel and the ``CucumberIKSolution`` made in C, one builtin call); ``arm_ik``:
+    ``CucumberArm.ik``, what a user calls (its Python front and that call).
     """
 
-    params = [["kernel", "front", "arm_ik"]]
+    params = [["point", "arm_ik"]]
     param_names = ["layer"]
 
     def setup(self, layer: str) -> None:
@@ -318,8 +318,7 @@ class SingleIKLayers:
         self.points = _targets(self.arm, "mixed", 64, seed=2).tolist()
         solver = self.arm.ik_solver
         calls: dict[str, Callable[[list[float]], object]] = {
-            "kernel": lambda p: solver._core.solve_point(p, 0.0),
-            "front": lambda p: solver.solve_point(p, 0.0),
+            "point": lambda p: solver.solve_point(p, 0.0),
             "arm_ik": self.arm.ik,
         }
         self.call = calls[layer]

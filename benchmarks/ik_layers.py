@@ -31,9 +31,7 @@ def main() -> None:
 
     cases: dict[str, Callable[[], object]] = {
         "pinocchio fk + frame": fk,
-        "kernel solve_point": lambda: arm.ik_solver._core.solve_point(point, 0.0),
-        "front solve_point": lambda: arm.ik_solver.solve_point(point, 0.0),
-        "arm._solve_ik": lambda: arm._solve_ik(point, 0.0, None, False, {}),
+        "solve_point (kernel + object in C)": lambda: arm.ik_solver.solve_point(point, 0.0),
         "arm.ik(list)": lambda: arm.ik(point),
         "arm.ik(array)": lambda: arm.ik(array),
         "arm.ik(batch of 1)": lambda: arm.ik(batch),

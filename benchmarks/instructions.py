@@ -47,23 +47,19 @@ elif case == "arm.ik(8 targets)":
     ik, batch = arm.ik, np.array([point] * 8)
     for _ in range(n):
         ik(batch)
-elif case == "layer: solve_point":  # the kernel's one-target entry alone
-    solve = arm.ik_solver._core.solve_point
+elif case == "layer: solve_point":  # the one-target entry: the kernel, the object made in C
+    solve = arm.ik_solver.solve_point
     for _ in range(n):
         solve(point, 0.0)
-elif case == "layer: solve_point -> None":  # its dispatch: an int pitch returns at once
-    solve = arm.ik_solver._core.solve_point
+elif case == "layer: solve_point -> None":  # its dispatch: a float32 pitch returns at once
+    solve, pitch = arm.ik_solver.solve_point, np.float32(0.0)
     for _ in range(n):
-        solve(point, 1)
-elif case == "layer: object.__new__":
+        solve(point, pitch)
+elif case == "layer: object.__new__":  # what making the object in Python cost (main's path)
     from cukekin.model._ik_solution import CucumberIKSolution
     new = object.__new__
     for _ in range(n):
         new(CucumberIKSolution)
-elif case == "layer: arm._point":  # the kernel, object.__new__ and _fill, no front
-    solve = arm._point
-    for _ in range(n):
-        solve(point, 0.0)
 elif case == "arm.fk(q)":
     fk = arm.fk
     for _ in range(n):
@@ -75,7 +71,6 @@ LAYERS = (
     "layer: solve_point",
     "layer: solve_point -> None",
     "layer: object.__new__",
-    "layer: arm._point",
 )
 
 

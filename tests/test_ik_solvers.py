@@ -22,7 +22,6 @@ from hypothesis import strategies as st
 
 import cukekin as ck
 from cukekin._core import robot as _pin_core
-from cukekin.model._ik_solution import point_solver
 from tests.robots import UR5_URDF, robot_file
 
 POINT = [0.7, 0.2, 0.67]
@@ -349,7 +348,13 @@ def test_each_form_reaches_the_kernel_once(form: Any, pitch: Any, near: Any) -> 
     arm = ck.CucumberArm()
     counting = _Counting(arm.ik_solver._core)
     arm.ik_solver._core = counting  # type: ignore[assignment]
-    arm._point = point_solver(counting.solve_point, arm.ik_solver._fk_position)
+    point = arm.ik_solver.solve_point
+
+    def counted_point(target: Any, pitch: Any) -> Any:
+        counting.calls.append("solve_point")  # the point function: one kernel call
+        return point(target, pitch)
+
+    arm._point = counted_point
     solution = arm.ik(form, pitch=pitch, q_near=near)
     assert counting.calls.count("solve_point") <= 1
     if form is POINT and near is None:  # a plain point (an int pitch too): one kernel call
@@ -391,7 +396,7 @@ def test_the_closed_form_uses_four_kernel_entry_points() -> None:
     wide = arm.ik_solver._wide
     assert isinstance(wide, _Counting)
     assert set(counting.calls) | set(wide.calls) <= {
-        "solve_point",
+        "point_function",
         "solve_plain",
         "solve",
         "solve_all",

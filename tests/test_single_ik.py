@@ -1,4 +1,4 @@
-"""One target per call: one kernel call, the same IKSolution as the batch row."""
+"""One target per call: one kernel call that makes the IKSolution, the batch row's."""
 
 from __future__ import annotations
 
@@ -15,7 +15,6 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import cukekin as ck
-from cukekin import _core
 from cukekin.model._ik_solution import CucumberIKSolution, IKSolution
 
 TARGETS = [
@@ -134,21 +133,90 @@ def test_a_solution_is_collectable_and_keeps_its_referents(arm: ck.CucumberArm) 
     assert gc.is_tracked(solution)
 
 
-def test_the_kernel_returns_plain_numbers_of_the_batch_row(arm: ck.CucumberArm) -> None:
-    """Issue 24 seam 7: the kernel made IKSolution objects; now it returns numbers."""
-    assert not hasattr(_core.ik, "set_solution_type")
-    core = arm._ik._core
-    for point in TARGETS:
-        solved = core.solve_point(list(point), 0.0)
-        assert solved is not None
-        code, target, q = solved
-        assert type(code) is int and type(target) is tuple and type(q) is tuple
-        assert all(type(v) is float for v in (*target, *q))
+_SLOTS = ("_code", "_target", "_q", "_status", "_pitch", "_fk_position", "_residual")
+
+
+@pytest.mark.parametrize("pitch", [0.0, -0.3, 1, -(2**53)])
+def test_the_point_function_makes_the_object_fill_makes_of_the_batch_row(
+    arm: ck.CucumberArm, pitch: float
+) -> None:
+    """The one-target entry builds its CucumberIKSolution in C: slot for slot _fill's."""
+    from cukekin.model._ik_solution import _fill
+
+    core, fk = arm._ik._core, arm._ik._fk_position
+    point = arm._ik.solve_point
+    for target in TARGETS:
+        one = point(list(target), pitch)
+        assert type(one) is CucumberIKSolution and gc.is_tracked(one)
         row_q, row_status = np.empty((1, 4)), np.empty(1, np.int8)
-        core.solve(np.array([point]), np.zeros(1), None, row_q, row_status, None)
-        assert code == row_status[0] and np.array_equal(q, row_q[0], equal_nan=True)
-        assert np.array_equal(target, point, equal_nan=True)
-    assert core.solve_point([0.7, 0.2], 0.0) is None and core.solve_point(TARGETS[0], 1) is None
+        core.solve(np.array([target]), np.full(1, float(pitch)), None, row_q, row_status, None)
+        made = _fill(
+            object.__new__(CucumberIKSolution),
+            int(row_status[0]),
+            tuple(target),
+            tuple(row_q[0].tolist()),
+            None,
+            float(pitch),
+            fk,
+        )
+        for slot in _SLOTS:
+            got, want = getattr(one, slot), getattr(made, slot)
+            assert type(got) is type(want), slot
+            if slot in ("_target", "_q"):
+                assert all(type(v) is float for v in got)
+                assert np.array_equal(got, want, equal_nan=True), slot  # the batch row's bits
+            else:
+                assert got is want or got == want, slot
+        assert one._fk_position is fk and type(one._pitch) is float
+        assert repr(one) == repr(made) and pickle.loads(pickle.dumps(one)).status == one.status
+
+
+def test_the_point_function_declines_what_it_does_not_read(arm: ck.CucumberArm) -> None:
+    point = arm._ik.solve_point
+    for target, pitch in (
+        ([0.7, 0.2], 0.0),
+        ([0.7, 0.2, 0.67, 0.0], 0.0),
+        ([0.7, 0.2, 1], 0.0),  # an int entry: the checked path converts it
+        (np.array([0.7, 0.2, 0.67], np.float32), 0.0),
+        ("abc", 0.0),
+        (None, 0.0),
+        (TARGETS[0], True),  # a bool is no pitch here
+        (TARGETS[0], np.float64(0.1)),
+        (TARGETS[0], math.nan),
+        (TARGETS[0], -math.inf),
+        (TARGETS[0], 2**53 + 1),  # no float holds it exactly
+        (TARGETS[0], 10**400),
+        (TARGETS[0], None),
+    ):
+        assert point(target, pitch) is None, (target, pitch)
+    with pytest.raises(TypeError, match="2 arguments"):
+        point(TARGETS[0])  # type: ignore[call-arg]
+    with pytest.raises(TypeError):
+        point(TARGETS[0], 0.0, pitch=0.0)  # type: ignore[call-arg]
+
+
+def test_a_point_function_needs_a_class_with_the_slots() -> None:
+    core = ck.CucumberArm()._ik._core
+
+    class NoSlots:
+        pass
+
+    for cls in (NoSlots, int, "CucumberIKSolution"):
+        with pytest.raises(ValueError, match="point_function"):
+            core.point_function(cls, None)  # type: ignore[arg-type]
+
+
+def test_point_functions_of_many_threads_agree(arm: ck.CucumberArm) -> None:
+    import concurrent.futures
+
+    expected = [repr(arm.ik(t)) for t in TARGETS]
+
+    def work(_: int) -> list[str]:
+        return [repr(arm.ik(t)) for t in TARGETS for _ in range(200)][::200]
+
+    with concurrent.futures.ThreadPoolExecutor(4) as pool:
+        for got in pool.map(work, range(8)):
+            assert got == expected
 
 
 def test_every_construction_goes_through_the_one_constructor(
@@ -164,12 +232,12 @@ def test_every_construction_goes_through_the_one_constructor(
         return fill(solution, code, *rest)
 
     monkeypatch.setattr(_solution, "_fill", counting)
-    one = arm.ik([0.7, 0.2, 0.67])  # the kernel's single-target path
+    one = arm.ik([0.7, 0.2, 0.67])  # the kernel's single-target path: made in C, no _fill
     batch = arm.ik(np.array(TARGETS))  # the batch path
     copied = pickle.loads(pickle.dumps(one))
     row = batch[2]
     CucumberIKSolution((0.1, 0.2, 0.3), (0.0, 0.0, 0.0, 0.0), 0, 0.0)
-    assert seen == [0, -1, 0, -1, 0]  # one target, a batch, its pickle (one), a row, the class
+    assert seen == [-1, 0, -1, 0]  # a batch, the one target's pickle, a row, the class
     assert type(one) is type(copied) is type(row) is CucumberIKSolution
     assert np.array_equal(copied.q, one.q) and copied.status == one.status
 
@@ -195,3 +263,57 @@ def test_batch_solution_of_the_kernel_equals_the_checked_constructor(
     if isinstance(given, np.ndarray):
         assert not np.shares_memory(kernel.target, given)
         assert given.flags.writeable  # the caller's array is left as it was
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "name"),
+    [
+        ({"tolerance": 1e-3}, ck.InvalidArgumentError, "tolerance"),
+        ({"seed": 1}, ck.InvalidArgumentError, "seed"),
+        ({"seed": True}, ck.InvalidArgumentError, "seed"),
+        ({"pitch": math.nan}, ck.InvalidArgumentError, "pitch"),
+        ({"pitch": "0.1"}, ck.InvalidArgumentError, "pitch"),
+        ({"pitch": 10**400}, ck.InvalidArgumentError, "pitch"),
+        ({"pitch": [0.1, 0.2]}, ck.ShapeError, "pitch"),
+        ({"q_near": [0.0, 0.0]}, ck.ShapeError, "q_near"),
+        ({"q_near": [math.nan] * 4}, ck.InvalidArgumentError, "q_near"),
+    ],
+)
+def test_the_fronts_refusals_name_the_argument(
+    arm: ck.CucumberArm, kwargs: dict[str, Any], error: type[Exception], name: str
+) -> None:
+    with pytest.raises(error, match=rf"^{name}\b"):
+        arm.ik([0.7, 0.2, 0.67], **kwargs)
+
+
+@pytest.mark.parametrize(
+    ("target", "error"),
+    [
+        ([0.7, 0.2], ck.ShapeError),
+        ("abc", ck.InvalidArgumentError),
+        (None, ck.InvalidArgumentError),
+        ([0.7, 0.2, 1j], ck.InvalidArgumentError),
+    ],
+)
+def test_a_target_that_is_not_one_is_refused_naming_it(
+    arm: ck.CucumberArm, target: Any, error: type[Exception]
+) -> None:
+    with pytest.raises(error, match=r"^target\b"):
+        arm.ik(target)
+
+
+def test_the_fronts_signature_and_accepted_non_options_stay(arm: ck.CucumberArm) -> None:
+    import inspect
+
+    params = inspect.signature(ck.CucumberArm.ik).parameters
+    assert list(params) == ["self", "target", "pitch", "q_near", "strict", "options"]
+    assert [p.kind.name for p in params.values()][2:] == ["KEYWORD_ONLY"] * 3 + ["VAR_KEYWORD"]
+    reference = arm.ik([0.7, 0.2, 0.67])
+    for kwargs in ({"seed": 0}, {"tolerance": None}, {"strict": False}, {"q_near": None}):
+        got = arm.ik([0.7, 0.2, 0.67], **kwargs)
+        assert np.array_equal(got.q, reference.q) and got.status == reference.status, kwargs
+    assert repr(arm.ik(target=[0.7, 0.2, 0.67])) == repr(reference)
+    with pytest.raises(TypeError):
+        arm.ik([0.7, 0.2, 0.67], 0.0)  # type: ignore[call-arg]  # pitch is keyword-only
+    with pytest.raises(ck.UnreachableTarget):
+        arm.ik([2.0, 0.0, 0.3], strict=True)

@@ -10,6 +10,7 @@
 
 #define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
 #include <numpy/arrayobject.h>
+#include <structmember.h>
 
 #include <algorithm>
 #include <array>
@@ -45,7 +46,6 @@ using QAllOut = cb::Out<double, 3>;
 using StatusOut = cb::Out<std::int8_t, 1>;
 using StatusAllOut = cb::Out<std::int8_t, 2>;
 using VOut = cb::Out<double, 1>;
-using One = std::tuple<double, double, double, double, int>;
 
 ik::Geometry geometry(double l1, double l2, double l3, double l4, const std::array<double, 4>& lower,
                       const std::array<double, 4>& upper) {
@@ -72,49 +72,114 @@ ik::Rows rows(const Targets& target, const Values& pitch, const std::optional<Ne
   return r;
 }
 
-One solve_one(const ik::Solver& s, ik::Mode mode, double x, double y, double z, double pitch,
-              const double* near) {
-  const double target[3] = {x, y, z};
-  double q[4];
-  std::int8_t status;
-  const ik::Rows r{target, &pitch, 0, near, 0, q, &status};
-  ik::solve_range(s, mode, r, 0, 1);
-  return {q[0], q[1], q[2], q[3], status};
+// The one-target entry: a builtin function point(target, pitch) (CPython's METH_FASTCALL,
+// no nanobind dispatch) that solves a target given plainly and returns the result object
+// itself, made here: an instance of `cls` (cukekin's CucumberIKSolution) allocated by its
+// type's tp_alloc, its slots written as cukekin.model._ik_solution._fill writes them
+// (_code: the status; _target and _q: tuples of floats, the values solved and the batch's
+// row bits; _status and _residual: None; _pitch: the float pitch; _fk_position), or None
+// for any other target or pitch (the Python front then validates them).
+constexpr const char* kSlotNames[7] = {"_code",   "_target",       "_q",       "_status",
+                                       "_pitch",  "_fk_position",  "_residual"};
+enum Slot { kCode, kTarget, kQ, kStatus, kPitch, kFk, kResidual };
+
+struct Point {
+  const ik::Solver* solver;  // the Solver object below owns it
+  nb::object owner;          // that Solver, kept alive
+  nb::object cls, fk;        // the result type and the arm's FK (its residual)
+  Py_ssize_t offset[7];      // of each slot in an instance of cls
+};
+
+// Where an instance of cls keeps the slot `name`: a writable object member that cls has
+// (a __slots__ entry of it or of a base), else invalid_argument.
+Py_ssize_t slot_offset(PyTypeObject* cls, const char* name) {
+  PyObject* descr = _PyType_Lookup(cls, nb::str(name).ptr());  // borrowed
+  if (descr == nullptr || Py_TYPE(descr) != &PyMemberDescr_Type)
+    throw std::invalid_argument(std::string("point_function: cls has no slot ") + name);
+  const PyMemberDef* def = reinterpret_cast<PyMemberDescrObject*>(descr)->d_member;
+  if (def->type != T_OBJECT_EX || (def->flags & READONLY) != 0)
+    throw std::invalid_argument(std::string("point_function: ") + name + " is not a writable object slot");
+  return def->offset;
 }
 
-// One target's row as Python numbers: (status, (x, y, z), (q0, q1, q2, q3)), the values
-// solved and the batch's row bits; cukekin.model._ik_solution builds the IKSolution of it.
-nb::object point_row(const double* p, const One& one) {
-  PyObject* code = PyLong_FromLong(std::get<4>(one));
+PyObject* point_call(PyObject* self, PyObject* const* args, Py_ssize_t nargs) noexcept {
+  if (nargs != 2) {
+    PyErr_SetString(PyExc_TypeError, "point(target, pitch) takes 2 arguments");
+    return nullptr;
+  }
+  const Point& st = *nb::inst_ptr<Point>(self);
+  PyObject* pitch_obj = args[1];
+  double pitch;
+  if (PyFloat_CheckExact(pitch_obj)) {
+    pitch = PyFloat_AS_DOUBLE(pitch_obj);
+    Py_INCREF(pitch_obj);
+  } else if (PyLong_CheckExact(pitch_obj)) {  // an int pitch, exactly a float: as float(pitch)
+    int overflow = 0;
+    const long long v = PyLong_AsLongLongAndOverflow(pitch_obj, &overflow);
+    constexpr long long kExact = 1LL << 53;
+    if (overflow != 0 || v < -kExact || v > kExact) Py_RETURN_NONE;
+    pitch = static_cast<double>(v);
+    pitch_obj = PyFloat_FromDouble(pitch);
+    if (pitch_obj == nullptr) return nullptr;
+  } else {
+    Py_RETURN_NONE;
+  }
+  double scratch[3];
+  const double* given = std::isfinite(pitch) ? cb::plain_row(args[0], 3, scratch, true) : nullptr;
+  if (given == nullptr) {
+    Py_DECREF(pitch_obj);
+    Py_RETURN_NONE;
+  }
+  const double p[3] = {given[0], given[1], given[2]};  // read once: the values solved
+  double q[4];
+  std::int8_t status;
+  const ik::Rows r{p, &pitch, 0, nullptr, 0, q, &status};
+  ik::solve_range(*st.solver, ik::Mode::first_valid, r, 0, 1);
+  PyObject* code = PyLong_FromLong(status);
   PyObject* target = PyTuple_New(3);
-  PyObject* q = PyTuple_New(4);
-  PyObject* row = PyTuple_New(3);
-  if (code == nullptr || target == nullptr || q == nullptr || row == nullptr) {
+  PyObject* angles = PyTuple_New(4);
+  bool ok = code != nullptr && target != nullptr && angles != nullptr;
+  for (int k = 0; ok && k < 3; ++k) {
+    PyObject* v = PyFloat_FromDouble(p[k]);
+    ok = v != nullptr;
+    if (ok) PyTuple_SET_ITEM(target, k, v);
+  }
+  for (int k = 0; ok && k < 4; ++k) {
+    PyObject* v = PyFloat_FromDouble(q[k]);
+    ok = v != nullptr;
+    if (ok) PyTuple_SET_ITEM(angles, k, v);
+  }
+  auto* type = reinterpret_cast<PyTypeObject*>(st.cls.ptr());
+  PyObject* out = ok ? type->tp_alloc(type, 0) : nullptr;
+  if (out == nullptr) {
     Py_XDECREF(code);
     Py_XDECREF(target);
-    Py_XDECREF(q);
-    Py_XDECREF(row);
-    throw nb::python_error();
+    Py_XDECREF(angles);
+    Py_DECREF(pitch_obj);
+    return nullptr;
   }
-  const double qv[4] = {std::get<0>(one), std::get<1>(one), std::get<2>(one), std::get<3>(one)};
-  bool ok = true;
-  for (int k = 0; k < 3; ++k) {
-    PyObject* v = PyFloat_FromDouble(p[k]);
-    ok &= v != nullptr;
-    PyTuple_SET_ITEM(target, k, v);
-  }
-  for (int k = 0; k < 4; ++k) {
-    PyObject* v = PyFloat_FromDouble(qv[k]);
-    ok &= v != nullptr;
-    PyTuple_SET_ITEM(q, k, v);
-  }
-  PyTuple_SET_ITEM(row, 0, code);
-  PyTuple_SET_ITEM(row, 1, target);
-  PyTuple_SET_ITEM(row, 2, q);
-  nb::object out = nb::steal(row);
-  if (!ok) throw nb::python_error();
+  // A new instance's slots are NULL: each takes the reference made above (as a slot's
+  // assignment would, without its descriptor lookup).
+  char* base = reinterpret_cast<char*>(out);
+  const auto put = [&](Slot slot, PyObject* v) {
+    *reinterpret_cast<PyObject**>(base + st.offset[slot]) = v;
+  };
+  put(kCode, code);
+  put(kTarget, target);
+  put(kQ, angles);
+  put(kStatus, Py_NewRef(Py_None));
+  put(kPitch, pitch_obj);
+  put(kFk, Py_NewRef(st.fk.ptr()));
+  put(kResidual, Py_NewRef(Py_None));
   return out;
 }
+
+PyMethodDef kPointDef = {
+    "point", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&point_call)), METH_FASTCALL,
+    "point(target, pitch)\n--\n\n"
+    "The solution of one target given plainly (3 floats in a list or tuple, or a float64\n"
+    "array of shape (3,)) with a finite float pitch (or an int that a float holds exactly),\n"
+    "made in one call; None for any other target or pitch."};
 
 // Rows beyond which a plain batch is handed to ik::solve with the GIL released (threads,
 // Ctrl-C polled); below, the calling thread solves it holding the GIL, as ik::solve would
@@ -206,6 +271,9 @@ void bind(nb::module_& m) {
   m.attr("LIMIT_TOLERANCE_MAX") = ik::kLimitToleranceMax;
   m.attr("REACH_TOLERANCE") = ik::kReachTolerance;
 
+  nb::class_<Point>(m, "PointState",
+                    "What a Solver's point function holds: the Solver, the result class, its FK.");
+
   nb::class_<ik::Solver>(m, "Solver", "Closed-form IK of one geometry (lengths [m], limits [rad]).")
       .def(
           "__init__",
@@ -258,25 +326,25 @@ void bind(nb::module_& m) {
           "target"_a, "pitch"_a, "q"_a, "status"_a,
           "Every branch: q (n, 4, 4) [rad] (branch, joint) and status (n, 4).")
       .def(
-          "solve_point",
-          [](const ik::Solver& s, nb::handle target, nb::handle pitch) -> nb::object {
-            double scratch[3];
-            const PyObject* pitch_obj = pitch.ptr();
-            if (!PyFloat_CheckExact(pitch_obj) || !std::isfinite(PyFloat_AS_DOUBLE(pitch_obj)))
-              return nb::none();
-            const double* given = cukekin::bindings::plain_row(target.ptr(), 3, scratch, true);
-            if (given == nullptr) return nb::none();
-            const double p[3] = {given[0], given[1], given[2]};  // read once: the values solved
-            const One one = solve_one(s, ik::Mode::first_valid, p[0], p[1], p[2], PyFloat_AS_DOUBLE(pitch_obj),
-                                      nullptr);
-            return point_row(p, one);
+          "point_function",
+          [](const ik::Solver& s, nb::handle cls, nb::object fk) -> nb::object {
+            if (!PyType_Check(cls.ptr())) throw std::invalid_argument("point_function: cls is a class");
+            auto* type = reinterpret_cast<PyTypeObject*>(cls.ptr());
+            Point point{&s, nb::find(&s), nb::borrow(cls), std::move(fk), {}};
+            if (!point.owner.is_valid()) throw std::invalid_argument("point_function: no Solver object");
+            for (int k = 0; k < 7; ++k) point.offset[k] = slot_offset(type, kSlotNames[k]);
+            nb::object state = nb::cast(std::move(point));
+            PyObject* f = PyCFunction_New(&kPointDef, state.ptr());
+            if (f == nullptr) throw nb::python_error();
+            return nb::steal(f);
           },
-          "target"_a.none(), "pitch"_a.none(),
-          nb::sig("def solve_point(self, target: object | None, pitch: object | None) -> "
-                  "tuple[int, tuple[float, float, float], tuple[float, float, float, float]] | None"),
-          "One target given plainly (3 floats in a list or tuple, or a float64 array of shape\n"
-          "(3,)) and a finite float pitch: (status, target, q) as Python numbers, the batch's\n"
-          "row bits; None for any other target or pitch.")
+          "cls"_a, "fk_position"_a.none(),
+          nb::sig("def point_function(self, cls: type, fk_position: object) -> "
+                  "collections.abc.Callable[[object, object], object | None]"),
+          "The one-target entry: point(target, pitch), a builtin function that returns a new\n"
+          "instance of cls (an IKSolution class: its slots set as _fill sets them, fk_position\n"
+          "its residual's FK) for a target given plainly and a finite float (or exact int)\n"
+          "pitch, the batch's row bits; None for any other target or pitch.")
       .def(
           "solve_plain",
           [](const ik::Solver& s, nb::handle target, nb::handle pitch) -> nb::object {

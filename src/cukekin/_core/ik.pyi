@@ -2,7 +2,7 @@
 The cucumber arm's closed-form IK: the compiled kernel behind cukekin.CucumberArm.ik.
 """
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Annotated
 
 import numpy
@@ -26,6 +26,11 @@ LIMIT_TOLERANCE_MAX: float = 9.313225746154785e-10
 
 REACH_TOLERANCE: float = 1.7763568394002505e-15
 
+class PointState:
+    """
+    What a Solver's point function holds: the Solver, the result class, its FK.
+    """
+
 class Solver:
     """Closed-form IK of one geometry (lengths [m], limits [rad])."""
 
@@ -41,11 +46,12 @@ class Solver:
     def solve_all(self, target: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], pitch: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], q: Annotated[NDArray[numpy.float64], dict(shape=(None, None, None), order='C', device='cpu')], status: Annotated[NDArray[numpy.int8], dict(shape=(None, None), order='C', device='cpu')]) -> None:
         """Every branch: q (n, 4, 4) [rad] (branch, joint) and status (n, 4)."""
 
-    def solve_point(self, target: object | None, pitch: object | None) -> tuple[int, tuple[float, float, float], tuple[float, float, float, float]] | None:
+    def point_function(self, cls: type, fk_position: object) -> Callable[[object, object], object | None]:
         """
-        One target given plainly (3 floats in a list or tuple, or a float64 array of shape
-        (3,)) and a finite float pitch: (status, target, q) as Python numbers, the batch's
-        row bits; None for any other target or pitch.
+        The one-target entry: point(target, pitch), a builtin function that returns a new
+        instance of cls (an IKSolution class: its slots set as _fill sets them, fk_position
+        its residual's FK) for a target given plainly and a finite float (or exact int)
+        pitch, the batch's row bits; None for any other target or pitch.
         """
 
     def solve_plain(self, target: object | None, pitch: object | None) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.int8]] | None:

@@ -242,14 +242,14 @@ class CucumberArm(Arm):
                 ``q_near`` is not finite numbers, or a numerical option is set.
             UnreachableTarget: with ``strict``, for an unsolved target.
         """
-        if options:
-            _refuse_options(options)
-        elif q_near is None and not strict:
-            if type(pitch) is int and -(1 << 53) <= pitch <= 1 << 53:
-                pitch = float(pitch)  # exactly: an int pitch takes the one-target path too
-            one = self._point(target, pitch)
+        if q_near is None and not (strict or options):
+            one = self._point(target, pitch)  # a plain target: one call (an exact int pitch too)
             if one is not None:
                 return one
+            if type(pitch) is int and -(1 << 53) <= pitch <= 1 << 53:
+                pitch = float(pitch)  # exactly, as the one-target path takes it
+        elif options:
+            _refuse_options(options)
         return self.ik_solver.solve(target, pitch, q_near, strict=strict)
 
     @property

@@ -5,7 +5,8 @@ formulation of the closed form, the limit tolerance and the clipping rule, the
 branch choice and the base-axis rule; this module validates the arguments,
 hands the kernel contiguous float64 buffers, wraps the outputs in a
 :class:`CucumberIKSolution`, and explains failures. Four kernel entry points
-serve it: ``solve_point`` (one plain target), ``solve_plain`` (a plain batch: a
+serve it: ``point_function`` (one plain target: a builtin function that makes the
+:class:`CucumberIKSolution` itself, in C), ``solve_plain`` (a plain batch: a
 C-contiguous float64 array and a float pitch, its result arrays made by the
 kernel), ``solve`` (every other batch, and one target given any other way) and
 ``solve_all`` (every branch).
@@ -16,7 +17,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from math import isfinite
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -33,7 +34,6 @@ from ..model._ik_solution import (
     IKStatus,
     pitch_of,
     plain_batch,
-    point_solver,
 )
 
 __all__ = ["BRANCHES", "LIMIT_TOLERANCE", "LIMIT_TOLERANCE_MAX", "REACH_TOLERANCE", "ClosedFormIK"]
@@ -97,11 +97,16 @@ class ClosedFormIK:
         self._core = Solver(*lengths, lower, upper)
         self._fk_position = fk_position
         self._wide: Solver | None = None
-        self.solve_point = point_solver(self._core.solve_point, fk_position)
+        self.solve_point: Callable[[Any, Any], CucumberIKSolution | None] = cast(
+            "Callable[[Any, Any], CucumberIKSolution | None]",
+            self._core.point_function(CucumberIKSolution, fk_position),
+        )
         """``solve_point(target, pitch)``: the solution of one target given plainly (a
         list or tuple of 3 floats, or a float64 array of shape (3,)) with a finite
-        float pitch, one kernel call; None for anything else (then :meth:`solve`
-        validates it)."""
+        float pitch (or an int a float holds exactly, taken as ``float(pitch)``), one
+        call of a builtin function that makes the :class:`CucumberIKSolution` in C
+        (its slots as :func:`cukekin.model._ik_solution._fill` sets them); None for
+        anything else (then :meth:`solve` validates it)."""
 
     def solve(
         self, target: Any, pitch: Any = 0.0, q_near: Any = None, *, strict: bool = False

@@ -28,7 +28,6 @@ __all__ = [
     "IKStatus",
     "pitch_of",
     "plain_batch",
-    "point_solver",
 ]
 
 
@@ -116,7 +115,12 @@ def _fill(
     pitch: Any,
     fk_position: Callable[[FloatArray], FloatArray] | None,
 ) -> _S:
-    """The one place an :class:`IKSolution`'s slots are set: every construction ends here.
+    """The one place in Python an :class:`IKSolution`'s slots are set: every construction ends here.
+
+    (But one: the closed form's one-target entry, ``Solver.point_function``
+    (src/core/bindings/ik.cpp), makes its :class:`CucumberIKSolution` in C and sets
+    these slots as this does for a single target: tests/test_single_ik.py holds the two
+    to the same objects.)
 
     ``code`` is a single target's status (``target`` and ``q`` tuples of floats,
     ``status`` None), or -1 for a batch (``target``, ``q`` and ``status`` sealed
@@ -167,33 +171,6 @@ def plain_batch(
     """
     target, q, status = arrays
     return _fill(_new(CucumberIKSolution), -1, target, q, status, pitch, fk_position)
-
-
-def point_solver(
-    kernel: Callable[[Any, Any], tuple[int, Any, Any] | None],
-    fk_position: Callable[[FloatArray], FloatArray] | None,
-) -> Callable[[Any, Any], CucumberIKSolution | None]:
-    """``solve_point(target, pitch)``: one plainly given target's solution, or None.
-
-    Args:
-        kernel: The closed form's ``Solver.solve_point``: ``(status, target, q)`` as
-            Python numbers for a target given plainly and a finite float pitch, else None.
-        fk_position: The arm's forward kinematics, for the residual.
-
-    Returns:
-        A function of ``(target, pitch)`` that builds the kernel's row into an
-        :class:`CucumberIKSolution` (through :func:`_fill`), or returns None (the
-        caller then validates the arguments on its general path).
-    """
-
-    def solve_point(target: Any, pitch: Any) -> CucumberIKSolution | None:
-        row = kernel(target, pitch)
-        if row is None:
-            return None
-        code, solved, q = row
-        return _fill(_new(CucumberIKSolution), code, solved, q, None, pitch, fk_position)
-
-    return solve_point
 
 
 class IKSolution:
