@@ -11,9 +11,11 @@ Times, alternately in each round (median over the rounds, milliseconds):
   no page faults);
 * ``kernel, fresh out``: ``np.empty`` and the kernel (what the public call costs, less
   its Python front);
-* ``arm.fk`` / ``arm.jacobian``: the public call;
-* ``front's finite sum``: the one pass over ``q`` by which the Python front proves it
-  finite (``model/_kinematics.batch_q``);
+* ``arm.fk`` / ``arm.jacobian``: the public call (its kernel proves ``q`` finite in
+  its own pass: there is no front pass over ``q`` since branch ``fkfinite``);
+* ``front's finite sum``: the one pass over ``q`` by which the Python front proved it
+  finite before (``np.add.reduce``, what an older build's ``arm.fk`` adds: run this file
+  with that build's interpreter to see it inside its ``arm.fk``);
 * ``one thread``: the kernel, warm out, with ``CUKEKIN_NUM_THREADS=1``.
 
 docs/performance.md quotes it.
