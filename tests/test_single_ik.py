@@ -108,10 +108,13 @@ def test_strict_and_q_near_still_checked(arm: ck.CucumberArm) -> None:
     np.testing.assert_array_equal(near.q, arm.ik([0.7, 0.2, 0.67]).q)
 
 
-def test_no_reference_is_leaked(arm: ck.CucumberArm) -> None:
-    point = [0.7, 0.2, 0.67]
+@pytest.mark.parametrize(
+    ("point", "pitch"),
+    [([0.7, 0.2, 0.67], 0.25), ([0.7, 0.2, 0.67], 3), ([0.7, 0.2, 1], 3), ([0.7, 0.2, 1], 0.25)],
+    ids=["float-pitch", "int-pitch", "declined-int-pitch", "declined"],
+)
+def test_no_reference_is_leaked(arm: ck.CucumberArm, point: list[float], pitch: float) -> None:
     fk = arm._ik._fk_position
-    pitch = 0.25
     arm.ik(point, pitch=pitch)
     gc.collect()
     before = (sys.getrefcount(fk), sys.getrefcount(pitch), sys.getrefcount(IKSolution))
