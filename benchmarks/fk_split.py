@@ -16,7 +16,11 @@ Times, alternately in each round (median over the rounds, milliseconds):
 * ``front's finite sum``: the one pass over ``q`` by which the Python front proved it
   finite before (``np.add.reduce``, what an older build's ``arm.fk`` adds: run this file
   with that build's interpreter to see it inside its ``arm.fk``);
-* ``one thread``: the kernel, warm out, with ``CUKEKIN_NUM_THREADS=1``.
+* ``one thread``: the kernel, warm out, with ``CUKEKIN_NUM_THREADS=1``;
+
+and, steadier on a loaded machine than any ratio of medians, the public call over
+``kernel, fresh out`` of the same round (the median of the rounds' ratios): what the
+Python front adds to the kernel.
 
 docs/performance.md quotes it.
 """
@@ -97,6 +101,12 @@ def main() -> int:
         for case, times in seconds.items():
             median = statistics.median(times)
             print(f"  {case:22s} {median * 1e3:8.2f} ms  {median / floor:5.2f}x the fill")
+        paired = [
+            a / b for a, b in zip(seconds[f"arm.{name}"], seconds["kernel, fresh out"], strict=True)
+        ]
+        print(
+            f"  arm.{name} / kernel, fresh out, paired per round: {statistics.median(paired):.3f}"
+        )
     return 0
 
 
