@@ -93,10 +93,13 @@ struct Point {
 // Where an instance of cls keeps the slot `name`: a writable object member that cls has
 // (a __slots__ entry of it or of a base), else invalid_argument.
 Py_ssize_t slot_offset(PyTypeObject* cls, const char* name) {
-  PyObject* descr = _PyType_Lookup(cls, nb::str(name).ptr());  // borrowed
-  if (descr == nullptr || Py_TYPE(descr) != &PyMemberDescr_Type)
+  // A member descriptor read from its class is the descriptor itself.
+  const nb::object descr = nb::steal(PyObject_GetAttrString(reinterpret_cast<PyObject*>(cls), name));
+  if (!descr.is_valid()) PyErr_Clear();
+  if (!descr.is_valid() || Py_TYPE(descr.ptr()) != &PyMemberDescr_Type ||
+      !PyType_IsSubtype(cls, PyDescr_TYPE(descr.ptr())))
     throw std::invalid_argument(std::string("point_function: cls has no slot ") + name);
-  const PyMemberDef* def = reinterpret_cast<PyMemberDescrObject*>(descr)->d_member;
+  const PyMemberDef* def = reinterpret_cast<PyMemberDescrObject*>(descr.ptr())->d_member;
   if (def->type != T_OBJECT_EX || (def->flags & READONLY) != 0)
     throw std::invalid_argument(std::string("point_function: ") + name + " is not a writable object slot");
   return def->offset;
