@@ -11,10 +11,16 @@ Times, alternately in each round (median over the rounds, milliseconds):
   no page faults);
 * ``kernel, fresh out``: ``np.empty`` and the kernel (what the public call costs, less
   its Python front);
-* ``arm.fk`` / ``arm.jacobian``: the public call;
-* ``front's finite sum``: the one pass over ``q`` by which the Python front proves it
-  finite (``model/_kinematics.batch_q``);
-* ``one thread``: the kernel, warm out, with ``CUKEKIN_NUM_THREADS=1``.
+* ``arm.fk`` / ``arm.jacobian``: the public call (its kernel proves ``q`` finite in
+  its own pass: there is no front pass over ``q`` since branch ``fkfinite``);
+* ``front's finite sum``: the one pass over ``q`` by which the Python front proved it
+  finite before (``np.add.reduce``, what an older build's ``arm.fk`` adds: run this file
+  with that build's interpreter to see it inside its ``arm.fk``);
+* ``one thread``: the kernel, warm out, with ``CUKEKIN_NUM_THREADS=1``;
+
+and, steadier on a loaded machine than any ratio of medians, the public call over
+``kernel, fresh out`` of the same round (the median of the rounds' ratios): what the
+Python front adds to the kernel.
 
 docs/performance.md quotes it.
 """
@@ -95,6 +101,12 @@ def main() -> int:
         for case, times in seconds.items():
             median = statistics.median(times)
             print(f"  {case:22s} {median * 1e3:8.2f} ms  {median / floor:5.2f}x the fill")
+        paired = [
+            a / b for a, b in zip(seconds[f"arm.{name}"], seconds["kernel, fresh out"], strict=True)
+        ]
+        print(
+            f"  arm.{name} / kernel, fresh out, paired per round: {statistics.median(paired):.3f}"
+        )
     return 0
 
 

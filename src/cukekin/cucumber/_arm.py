@@ -66,8 +66,8 @@ def _four(value: Any, name: str, rate: str = "") -> tuple[float, float, float, f
 
 
 def _tool_positions(lengths: tuple[float, float, float, float], q: FloatArray) -> FloatArray:
-    """Tool positions [m] of solver output ``q`` ``(..., 4)``: the residual's FK."""
-    return cucumber_position(lengths, q)
+    """Tool positions [m] of solver output ``q`` ``(..., 4)``: the residual's FK (NaN rows kept)."""
+    return cucumber_position(lengths, q, name=None)
 
 
 class CucumberArm(Arm):
@@ -242,14 +242,14 @@ class CucumberArm(Arm):
                 ``q_near`` is not finite numbers, or a numerical option is set.
             UnreachableTarget: with ``strict``, for an unsolved target.
         """
-        if options:
-            _refuse_options(options)
-        elif q_near is None and not strict:
-            if type(pitch) is int and -(1 << 53) <= pitch <= 1 << 53:
-                pitch = float(pitch)  # exactly: an int pitch takes the one-target path too
-            one = self._point(target, pitch)
+        if q_near is None and not (strict or options):
+            one = self._point(target, pitch)  # a plain target: one call (an exact int pitch too)
             if one is not None:
                 return one
+            if type(pitch) is int and -(1 << 53) <= pitch <= 1 << 53:
+                pitch = float(pitch)  # exactly, as the one-target path takes it
+        elif options:
+            _refuse_options(options)
         return self.ik_solver.solve(target, pitch, q_near, strict=strict)
 
     @property
