@@ -96,10 +96,13 @@ def row_problem() -> tuple[ck.CollisionChecker, np.ndarray]:
     raise AssertionError("no fruit whose straight approach collides")
 
 
-def test_the_same_seed_gives_the_same_path_and_statistics(panda: ck.CollisionChecker) -> None:
+@pytest.mark.parametrize("lazy", [False, True])
+def test_the_same_seed_gives_the_same_path_and_statistics(
+    panda: ck.CollisionChecker, lazy: bool
+) -> None:
     for k, (a, b) in enumerate(_blocked_pairs(panda, 3, seed=1)):
-        first = ck.plan_path(panda, a, b, timeout=30.0, seed=k)
-        again = ck.plan_path(panda, a, b, timeout=30.0, seed=k)
+        first = ck.plan_path(panda, a, b, timeout=30.0, seed=k, lazy=lazy)
+        again = ck.plan_path(panda, a, b, timeout=30.0, seed=k, lazy=lazy)
         np.testing.assert_array_equal(first, again)
         assert (first.iterations, first.checks, first.nodes) == (
             again.iterations,
@@ -109,17 +112,43 @@ def test_the_same_seed_gives_the_same_path_and_statistics(panda: ck.CollisionChe
         assert first.iterations >= 1 and first.checks > 0 and first.nodes >= 3
 
 
+@pytest.mark.parametrize("lazy", [False, True])
 def test_every_path_passes_the_dense_exact_check_on_the_mimic_panda(
-    panda: ck.CollisionChecker,
+    panda: ck.CollisionChecker, lazy: bool
 ) -> None:
     # The example-robot-data Panda: meshes, its SRDF, and panda_finger_joint2 mimicking
     # joint1 (the planner expands each configuration onto the core's mimic-free model).
     assert panda.arm.n == 8
     for k, (a, b) in enumerate(_blocked_pairs(panda, 4, seed=2)):
-        path = ck.plan_path(panda, a, b, timeout=30.0, seed=k)
+        path = ck.plan_path(panda, a, b, timeout=30.0, seed=k, lazy=lazy)
         np.testing.assert_array_equal(path[[0, -1]], np.stack([a, b]))
         assert path.verified and dense_free(panda, path), k
         assert panda.arm.within_limits(path).all()
+
+
+def test_lazy_trees_give_free_paths_among_a_row_and_differ_from_eager_ones(
+    row_problem: tuple[ck.CollisionChecker, np.ndarray],
+) -> None:
+    # The lazy search checks its nodes only, cuts a tree where a found path's proof fails
+    # and goes on: its paths must pass the dense exact check as the eager search's do, and
+    # it must ask other configurations than the eager search (it is not the same search).
+    checker, goal = row_problem
+    row = ck.plant_row(seed=5)
+    arm = checker.arm
+    differs = 0
+    for k, center in enumerate(row.fruit_centers):
+        end = np.asarray(arm.ik(center - (0.1, 0.0, 0.0)).q)
+        if not (np.isfinite(end).all() and checker.free(end)):
+            continue
+        lazy = ck.plan_path(checker, HOME, end, timeout=30.0, seed=k, lazy=True)
+        eager = ck.plan_path(checker, HOME, end, timeout=30.0, seed=k)
+        np.testing.assert_array_equal(lazy[[0, -1]], np.stack([HOME, end]))
+        assert lazy.verified and dense_free(checker, lazy), k
+        assert arm.within_limits(lazy).all()
+        differs += lazy.iterations > 0 and lazy.checks != eager.checks
+    assert differs >= 1
+    with pytest.raises(ck.InvalidArgumentError, match="lazy"):
+        ck.plan_path(checker, HOME, goal, lazy=1)  # type: ignore[arg-type]
 
 
 def test_the_statistics_add_up(row_problem: tuple[ck.CollisionChecker, np.ndarray]) -> None:
@@ -426,7 +455,7 @@ def test_the_core_refuses_ends_outside_the_limits_before_planning(
 
     def status(start: np.ndarray, end: np.ndarray) -> tuple[int, int]:
         code, path, _, _ = core_plan(
-            checker._core, start, end, *arrays, checker.margin, True, 0, 0.05, 50, 1.0, 1.0
+            checker._core, start, end, *arrays, checker.margin, True, 0, 0.05, 50, 1.0, 1.0, False
         )
         return code, path.shape[0]
 

@@ -50,7 +50,7 @@ void bind_plan(nb::module_& m) {
       "plan_path",
       [](const col::Checker& checker, In<double> start, In<double> goal, In<double> limit_lower,
          In<double> limit_upper, In<double> lower, In<double> upper, In<double> weights, double margin, bool self_collision, std::uint64_t seed, double step,
-         std::size_t shortcuts, double search_seconds, double seconds) {
+         std::size_t shortcuts, double search_seconds, double seconds, bool lazy) {
         const std::size_t n = start.size();
         const auto nq = static_cast<std::size_t>(checker.nq());
         require(n > 0 && goal.size() == n && lower.size() == n && upper.size() == n &&
@@ -89,6 +89,7 @@ void bind_plan(nb::module_& m) {
         options.search_seconds = search_seconds;
         options.seconds = seconds;
         options.threads = worker_count();
+        options.lazy = lazy;
         Interrupt interrupt;
         plan::Result result;
         {
@@ -107,12 +108,13 @@ void bind_plan(nb::module_& m) {
       nb::arg("limit_upper"), nb::arg("lower"), nb::arg("upper"),
       nb::arg("weights"),
       nb::arg("margin"), nb::arg("self_collision"), nb::arg("seed"), nb::arg("step"),
-      nb::arg("shortcuts"), nb::arg("search_seconds"), nb::arg("seconds"),
+      nb::arg("shortcuts"), nb::arg("search_seconds"), nb::arg("seconds"), nb::arg("lazy"),
       "RRT-Connect from start to goal (n,) in the box [lower, upper], then shortcuts: "
       "(status 0 solved / 1 no path / 2 cancelled / 3 unverified / 4 start collides / 5 "
       "goal collides / 6 an end outside [limit_lower, limit_upper] or +-1e6, path (K, n), refused "
       "(R, n), (first_solution, seconds, shortcut_seconds, verify_seconds, iterations, "
-      "checks, nodes, verified)). weights (arm_count + pair_count, n): the sweep bounds.");
+      "checks, nodes, verified)). weights (arm_count + pair_count, n): the sweep bounds; lazy: "
+      "the trees check nodes only and a path's segments are proven once found.");
 }
 
 }  // namespace cukekin::bindings

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <thread>
 
 namespace cukekin::plan {
@@ -67,8 +68,12 @@ Verdict Motion::unproven(Scratch& s, const double* a, const double* delta, doubl
   const int at = test(s, a, delta, middle, 0.0, true);
   if (at < 0) return Verdict::out_of_time;
   if (at == 0) return Verdict::blocked;
-  // Near an end of the motion (within kNear of its own widths), every level; else kShallow.
-  const double gap = std::min(t0, 1.0 - (t0 + width)) / width;
+  // Near a tight end of the motion (within kNear of its own widths), every level; else
+  // kShallow.
+  constexpr double kFar = std::numeric_limits<double>::infinity();
+  const double gap = std::min((tight_ & kStart) != 0 ? t0 : kFar,
+                              (tight_ & kEnd) != 0 ? 1.0 - (t0 + width) : kFar) /
+                     width;
   if (level >= (gap <= kNear ? refine : std::min(refine, kShallow))) return Verdict::unproven;
   const double half = 0.5 * width;
   const Verdict v = piece(s, a, delta, t0, half, level + 1, refine);
@@ -79,6 +84,23 @@ Verdict Motion::unproven(Scratch& s, const double* a, const double* delta, doubl
 bool Motion::at_margin(const double* q) {
   ++checks_;
   return p_.checker->free_one(q, p_.margin, p_.self);
+}
+
+std::ptrdiff_t Motion::first_colliding(const double* q, std::size_t m) {
+  const std::size_t n = p_.n;
+  for (std::size_t k = 0; k < m; k += kBatch) {
+    if (Clock::now() > deadline_ || cancel_requested(cancel_)) return -1;
+    const std::size_t rows = std::min(kBatch, m - k);
+    const std::size_t first =
+        p_.checker->first_not_free(q + k * n, rows, p_.margin, p_.self, nullptr);
+    checks_ += std::min(first + 1, rows);
+    if (first < rows) {
+      std::copy_n(q + (k + first) * n, n, main_.q.begin());
+      refuse(main_);
+      return static_cast<std::ptrdiff_t>(k + first);
+    }
+  }
+  return static_cast<std::ptrdiff_t>(m);
 }
 
 void Motion::refuse(const Scratch& s) {
@@ -101,7 +123,8 @@ std::size_t Motion::cut(const double* a, const double* b) {
   return static_cast<std::size_t>(std::clamp(wanted, 1.0, 1e9));
 }
 
-Verdict Motion::prefix(const double* a, const double* b, double& proven) {
+Verdict Motion::prefix(const double* a, const double* b, double& proven, int tight) {
+  tight_ = tight;
   const std::size_t count = cut(a, b);
   const double width = 1.0 / static_cast<double>(count);
   const std::size_t before = main_.checks;
@@ -125,6 +148,7 @@ Verdict Motion::prefix(const double* a, const double* b, double& proven) {
     ++k;
     proven = k == count ? 1.0 : static_cast<double>(k) * width;
   }
+  tight_ = kStart | kEnd;
   checks_ += main_.checks - before;
   if (verdict == Verdict::blocked || verdict == Verdict::unproven) refuse(main_);
   return verdict;
@@ -138,8 +162,21 @@ Verdict Motion::replay(const double* a, const double* b, double upto) {
       std::min(static_cast<double>(count - 1), std::floor(upto * static_cast<double>(count))));
   const std::size_t before = main_.checks;
   Verdict verdict = Verdict::free;
-  for (std::size_t k = 0; k <= last && verdict == Verdict::free; ++k)
-    verdict = piece(main_, a, delta_.data(), static_cast<double>(k) * width, width, 0, kRefine);
+  std::size_t pieces[kBatch];
+  for (std::size_t k = 0; k <= last && verdict == Verdict::free;) {
+    const std::size_t m = std::min(kBatch, last + 1 - k);
+    for (std::size_t r = 0; r < m; ++r) pieces[r] = k + r;
+    const std::ptrdiff_t first = batch(main_, a, delta_.data(), pieces, m, width);
+    if (first < 0) {
+      verdict = Verdict::out_of_time;
+      break;
+    }
+    k += static_cast<std::size_t>(first);
+    if (static_cast<std::size_t>(first) == m) continue;
+    verdict = unproven(main_, a, delta_.data(), static_cast<double>(k) * width, width, 0,
+                       kRefine);
+    ++k;
+  }
   checks_ += main_.checks - before;
   if (verdict == Verdict::blocked || verdict == Verdict::unproven) refuse(main_);
   return verdict;
@@ -180,6 +217,7 @@ Verdict Motion::check(const double* a, const double* b, int refine) {
       } else if (static_cast<std::size_t>(first) < m) {
         const std::size_t r = pending[first];
         v = unproven(main_, a, delta_.data(), static_cast<double>(r) * width, width, 0, refine);
+        failed_at_ = static_cast<double>(r) * width;
         done = static_cast<std::size_t>(first) + 1;
       }
       if (v != Verdict::free) {
@@ -208,6 +246,7 @@ Verdict Motion::check(const double* a, const double* b, int refine) {
       if (failed.load(std::memory_order_relaxed) != static_cast<int>(Verdict::free)) return;
       const Verdict v = piece(s, a, delta_.data(), r * width, width, 0, refine);
       if (v != Verdict::free) {
+        s.failed_at = static_cast<double>(r) * width;
         int expected = static_cast<int>(Verdict::free);
         if (failed.compare_exchange_strong(expected, static_cast<int>(v))) failer.store(t);
         return;
@@ -228,6 +267,7 @@ Verdict Motion::check(const double* a, const double* b, int refine) {
   for (auto& thread : pool) thread.join();
   for (const auto& s : scratch) checks_ += s.checks;
   const auto verdict = static_cast<Verdict>(failed.load());
+  if (verdict != Verdict::free) failed_at_ = scratch[failer.load()].failed_at;
   if (verdict == Verdict::blocked || verdict == Verdict::unproven) refuse(scratch[failer.load()]);
   return verdict;
 }

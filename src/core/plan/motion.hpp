@@ -38,6 +38,7 @@ class Motion {
   static constexpr int kShallow = 2;          // levels of a piece far from both ends
   static constexpr double kNear = 4;          // [its own widths] near an end: kRefine levels
   static constexpr std::size_t kParallelPieces = 256;  // pieces worth threads
+  static constexpr int kStart = 1, kEnd = 2;  // prefix()'s tight ends
 
   Motion(const Problem& problem, Clock::time_point deadline, std::size_t threads,
          Cancel* cancel);
@@ -46,13 +47,22 @@ class Motion {
   Verdict check(const double* a, const double* b, int refine = kRefine);
   // The pieces of a -> b from a, in order, up to the first not proven: `proven` is the
   // fraction of the motion proven free from a (1: all of it); the verdict of that piece.
-  Verdict prefix(const double* a, const double* b, double& proven);
+  // `tight`: the ends (kStart, kEnd) near which a piece is halved to every level; elsewhere
+  // kShallow levels (a tree node the search grew is not tight: the trees grow around it).
+  Verdict prefix(const double* a, const double* b, double& proven, int tight = kStart | kEnd);
   // The pieces of a -> b that prefix() proved to cover its fractions [0, upto], proven once
-  // more exactly as prefix() proved them (the same cut, the same refinement): free unless
-  // the checker's answers changed.
+  // more as prefix() proved them (the same cut, the same tests, 8 middles to a checker call,
+  // both ends tight: a refinement prefix() stopped short of is never needed, and one it
+  // took follows the same tests): free unless the checker's answers changed.
   Verdict replay(const double* a, const double* b, double upto);
+  // The fraction of a -> b where the last check() that failed found its first piece not
+  // proven (the start of that piece, in [0, 1)): what the lazy search cuts a tree's line at.
+  double failed_at() const { return failed_at_; }
   // Whether the configuration q (n) keeps the margin (a check, counted; no deadline).
   bool at_margin(const double* q);
+  // The rows q[0, m) (m x n) at the margin, in order, kBatch to a checker call: the index of
+  // the first not free (m: all), or -1 out of time or cancelled (the lazy trees' nodes).
+  std::ptrdiff_t first_colliding(const double* q, std::size_t m);
   void set_deadline(Clock::time_point deadline) { deadline_ = deadline; }
   bool stopped() { return Clock::now() > deadline_ || cancelled(); }
   bool cancelled() { return cancel_requested(cancel_); }
@@ -65,6 +75,7 @@ class Motion {
     std::vector<double> q, extra;
     std::vector<double> rows, extras;  // kBatch configurations and their margins
     std::size_t checks = 0;
+    double failed_at = 1;  // check(): the start of the first piece not proven
   };
   static constexpr std::size_t kBatch = 8;  // pieces' middles per checker call
   // The swept tests of the pieces pieces[0, m) of width `width` (m <= kBatch), in order, in
@@ -94,6 +105,8 @@ class Motion {
   Scratch main_;
   std::size_t checks_ = 0;
   std::vector<std::vector<double>> refused_;
+  double failed_at_ = 1;
+  int tight_ = kStart | kEnd;  // prefix()'s, for unproven()
 };
 
 }  // namespace cukekin::plan

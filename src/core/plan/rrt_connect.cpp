@@ -29,9 +29,15 @@ struct Tree {
   std::vector<std::size_t> base;     // per line: the node it grew from
   std::vector<std::uint32_t> steps;  // per line: the steps its motion was cut into
   std::vector<double> to;            // per line: the end of its motion (n each)
+  // The lazy search's: per node, whether it was cut off (a failed proof on its branch);
+  // per line, its first node and the steps from its base proven free as one motion.
+  std::vector<std::uint8_t> dead;
+  std::vector<std::size_t> first;
+  std::vector<std::uint32_t> proven;
+  std::vector<std::uint8_t> eager;  // per line: proven as it grew (prefix's pieces)
 
   Tree(std::size_t n_, const double* root)
-      : n(n_), q(root, root + n_), parent{-1}, line{-1}, step{0} {}
+      : n(n_), q(root, root + n_), parent{-1}, line{-1}, step{0}, dead{0} {}
   std::size_t size() const { return parent.size(); }
   const double* at(std::size_t k) const { return &q[k * n]; }
 
@@ -39,6 +45,7 @@ struct Tree {
     std::size_t best = 0;
     double best_d = std::numeric_limits<double>::infinity();
     for (std::size_t k = 0; k < size(); ++k) {
+      if (dead[k]) continue;
       const double* x = at(k);
       double d = 0;
       for (std::size_t i = 0; i < n; ++i) d += (x[i] - target[i]) * (x[i] - target[i]);
@@ -64,9 +71,24 @@ struct Tree {
     return out;
   }
 
+  // The lazy search's cut: the nodes of `node`'s line from its step `keep + 1` on, and
+  // every node below them, leave the tree (a line's nodes are contiguous, and a node's
+  // parent comes before it).
+  void cut(std::size_t node, std::uint32_t keep) {
+    const auto l = static_cast<std::size_t>(line[node]);
+    const std::size_t from = first[l] + keep;
+    for (std::size_t k = from; k < size(); ++k)
+      if (k < first[l] + steps_of(l) || dead[static_cast<std::size_t>(parent[k])]) dead[k] = 1;
+  }
+  // The nodes line l holds (those after its first up to the next line's or the end).
+  std::size_t steps_of(std::size_t l) const {
+    return (l + 1 < first.size() ? first[l + 1] : size()) - first[l];
+  }
+
   // How the segment from corner `node` to its line's base was proven (prefix's pieces).
   Proof proof(std::size_t node) const {
     const auto l = static_cast<std::size_t>(line[node]);
+    if (!eager[l]) return Proof{true, {}, {}, 1};  // proven by the lazy search, as one motion
     const double* from = at(base[l]);
     return Proof{false, std::vector<double>(from, from + n),
                  std::vector<double>(to.begin() + static_cast<std::ptrdiff_t>(l * n),
@@ -78,6 +100,11 @@ struct Tree {
 // The trees' coordinates at most (64 MiB): steps of nanoradians and a long timeout would
 // otherwise fill the memory with nodes.
 constexpr std::size_t kMaxValues = std::size_t{1} << 23;
+// The lazy search: every kLazyEvery-th node of a growth checked (and its last), and the
+// trees proven as they grow after kLazyFailures paths whose proof failed (a narrow
+// passage the nodes' checks miss would otherwise be crossed again and again).
+constexpr std::size_t kLazyEvery = 4;
+constexpr std::size_t kLazyFailures = 4;
 
 class Planner {
  public:
@@ -152,7 +179,8 @@ class Planner {
   }
 
   // Grows `tree` toward `target` by steps, at most `most_steps` of them: (last node, reached).
-  std::pair<std::size_t, bool> grow(Tree& tree, const double* target, double most_steps) {
+  std::pair<std::size_t, bool> grow(Tree& tree, const double* target, double most_steps,
+                                    bool target_root) {
     const std::size_t n = p_.n;
     const std::size_t near = tree.nearest(target);
     const double* from = tree.at(near);
@@ -166,30 +194,53 @@ class Planner {
     // The growth's end, and how much of the way to it is proven (its pieces in order).
     std::vector<double>& point = point_;
     point.resize(n);
-    node_.resize(n);
     const bool whole = reach == length;
     for (std::size_t i = 0; i < n; ++i)
       point[i] = whole ? target[i] : from[i] + reach / length * (target[i] - from[i]);
-    double proven = 0;
-    motion_.prefix(from, point.data(), proven);
-    // The steps inside the proven part become nodes, on the line from the base.
-    const auto steps = proven >= 1.0 ? count
-                                     : static_cast<std::size_t>(std::floor(
-                                           proven * static_cast<double>(count) * (1 - 1e-12)));
+    // Step k's node (1 <= k <= count), on the line from the base.
+    const auto node = [&](std::size_t k, double* row) {
+      const double* base = tree.at(near);  // read again: the tree's storage moves as it grows
+      for (std::size_t i = 0; i < n; ++i)
+        row[i] = k == count && whole
+                     ? target[i]
+                     : base[i] + static_cast<double>(k) * scale * (target[i] - base[i]);
+    };
+    std::size_t steps = 0;
+    // Lazy: not from a root (an end of the problem, perhaps tight: proven as it grows, at
+    // every level near it), and no more after kLazyFailures failed proofs.
+    const bool lazy = o_.lazy && failures_ < kLazyFailures && near != 0;
+    if (lazy) {  // every kLazyEvery-th node and the last, up to the first that collides
+      const std::size_t m = (count + kLazyEvery - 1) / kLazyEvery;
+      rows_.resize(m * n);
+      for (std::size_t r = 0; r < m; ++r)
+        node(std::min((r + 1) * kLazyEvery, count), &rows_[r * n]);
+      const std::ptrdiff_t free = motion_.first_colliding(rows_.data(), m);
+      steps = free <= 0 ? 0 : std::min(static_cast<std::size_t>(free) * kLazyEvery, count);
+    } else {  // the steps inside the proven part of the motion
+      double proven = 0;
+      // Deep refinement only at a root, or toward the other tree's root (motion.hpp).
+      const int tight =
+          (near == 0 ? Motion::kStart : 0) | (whole && target_root ? Motion::kEnd : 0);
+      motion_.prefix(from, point.data(), proven, tight);
+      steps = proven >= 1.0 ? count
+                            : static_cast<std::size_t>(std::floor(
+                                  proven * static_cast<double>(count) * (1 - 1e-12)));
+    }
     std::size_t last = near;
     const auto id = static_cast<std::int64_t>(tree.base.size());
     if (steps > 0) {
       tree.base.push_back(near);
       tree.steps.push_back(static_cast<std::uint32_t>(count));
       tree.to.insert(tree.to.end(), point.begin(), point.end());
+      tree.first.push_back(tree.size());
+      tree.proven.push_back(lazy ? 0 : static_cast<std::uint32_t>(steps));
+      tree.eager.push_back(!lazy);
     }
+    rows_.resize(n);
     for (std::size_t k = 1; k <= steps; ++k) {
-      const double* base = tree.at(near);  // read again: the tree's storage moves as it grows
-      for (std::size_t i = 0; i < n; ++i)
-        node_[i] = k == count && whole
-                       ? target[i]
-                       : base[i] + static_cast<double>(k) * scale * (target[i] - base[i]);
-      tree.q.insert(tree.q.end(), node_.begin(), node_.end());
+      node(k, rows_.data());
+      tree.q.insert(tree.q.end(), rows_.begin(), rows_.end());
+      tree.dead.push_back(0);
       tree.parent.push_back(static_cast<std::int64_t>(last));
       tree.line.push_back(id);
       tree.step.push_back(static_cast<std::uint32_t>(k));
@@ -214,12 +265,17 @@ class Planner {
       Tree& b = trees[forward ? 1 : 0];
       for (std::size_t i = 0; i < n; ++i)
         target[i] = p_.lower[i] + rng_.uniform() * (p_.upper[i] - p_.lower[i]);
-      const std::size_t node_a = grow(a, target.data(), o_.extend_steps).first;
+      const std::size_t node_a = grow(a, target.data(), o_.extend_steps, false).first;
       const std::vector<double> meet(a.at(node_a), a.at(node_a) + n);
       const auto [node_b, reached] =
-          grow(b, meet.data(), static_cast<double>(o_.connect_steps));
+          grow(b, meet.data(), static_cast<double>(o_.connect_steps), node_a == 0);
       if (!reached) continue;
       std::vector<std::size_t> from_a = a.branch(node_a), from_b = b.branch(node_b);
+      if (o_.lazy) {
+        const int proof = prove(a, from_a, b, from_b);
+        if (proof < 0) return false;  // out of time or cancelled
+        if (proof == 0) continue;     // a segment failed: its tree was cut there
+      }
       // The start's tree's branch runs from its meeting node to the start: reversed.
       std::vector<std::size_t>& start_side = forward ? from_a : from_b;
       std::vector<std::size_t>& goal_side = forward ? from_b : from_a;
@@ -240,14 +296,46 @@ class Planner {
     }
   }
 
+  // The lazy search's proof of a path through the trees: each segment of the branches
+  // (corners, meeting node first) not yet proven is proven as one motion, the newest ones
+  // (nearest the meeting node) first. 1: all proven; 0: one failed, and its tree lost the
+  // nodes from the failure on (its line's, and every node below them); -1: out of time.
+  int prove(Tree& a, const std::vector<std::size_t>& from_a, Tree& b,
+            const std::vector<std::size_t>& from_b) {
+    for (std::size_t k = 0; k + 1 < std::max(from_a.size(), from_b.size()); ++k) {
+      for (int side = 0; side < 2; ++side) {
+        Tree& tree = side == 0 ? a : b;
+        const std::vector<std::size_t>& corners = side == 0 ? from_a : from_b;
+        if (k + 1 >= corners.size()) continue;
+        const std::size_t corner = corners[k];
+        const auto l = static_cast<std::size_t>(tree.line[corner]);
+        const std::uint32_t s = tree.step[corner];
+        if (tree.proven[l] >= s) continue;  // proven as it grew, or a part of a segment proven
+        const Verdict v = motion_.check(tree.at(tree.base[l]), tree.at(corner));
+        if (v == Verdict::free) {
+          tree.proven[l] = s;
+          continue;
+        }
+        if (v == Verdict::out_of_time) return -1;
+        // The nodes at or past the first piece not proven leave (the corner at least).
+        const double keep = std::ceil(motion_.failed_at() * static_cast<double>(s)) - 1;
+        tree.cut(corner, static_cast<std::uint32_t>(std::max(0.0, keep)));
+        ++failures_;
+        return 0;
+      }
+    }
+    return 1;
+  }
+
   const Problem& p_;
   const Options& o_;
   Clock::time_point started_, search_end_, end_;
   Motion motion_;
   Rng rng_;
-  std::vector<double> point_, node_;
+  std::vector<double> point_, rows_;
   std::vector<Proof> proofs_;  // how each segment of the path was proven
   std::size_t trees_size_ = 0;
+  std::size_t failures_ = 0;  // the lazy search's failed proofs
 };
 
 }  // namespace

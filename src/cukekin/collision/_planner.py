@@ -53,6 +53,7 @@ def plan_path(
     seed: int = 0,
     step: float = 0.05,
     shortcuts: int = 50,
+    lazy: bool = False,
 ) -> PlannedPath:
     """A collision-free joint path from ``q_start`` to ``q_goal``.
 
@@ -86,6 +87,14 @@ def plan_path(
             the same path, when the call finishes within ``timeout``).
         step: Largest joint-space step [rad] > 0 between tree nodes (L2).
         shortcuts: Random shortcut attempts, 0 <= shortcuts < 2**63.
+        lazy: Lazy trees: a growth checks every 4th node (and its last) at the
+            margin instead of proving its steps, and a path through the trees
+            has its segments proven once it is found (one that fails cuts its
+            tree there, and the search goes on); growths from ``q_start`` and
+            ``q_goal``, and every growth after 4 failed proofs, are proven as
+            they grow. The guarantee is the same; on the benchmarks' sets it
+            asks fewer checks for the median Panda plan and more in all
+            (docs/performance.md), so it is off by default.
 
     Returns:
         Waypoints [rad], shape ``(K, n)``, K >= 2, first row ``q_start`` and
@@ -136,6 +145,8 @@ def plan_path(
         step = as_float(step, "step", positive=True, unit="rad")
     if not (type(shortcuts) is int and 0 <= shortcuts < 2**63):
         shortcuts = as_int(shortcuts, "shortcuts", minimum=0, maximum=2**63 - 1)
+    if type(lazy) is not bool:
+        raise InvalidArgumentError("lazy", "True or False", describe(lazy))
     # The search stops a little before the deadline, to name the pair that blocked it.
     reserve = min(0.1 * timeout, 0.25)
     arrays = _arrays(checker)
@@ -153,6 +164,7 @@ def plan_path(
             shortcuts,
             max(0.0, timeout - reserve - spent),
             max(0.0, timeout - spent),
+            lazy,
         )
         if status != _STATUS_OUTSIDE:
             break
