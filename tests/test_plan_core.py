@@ -227,8 +227,9 @@ def test_a_locked_finger_panda_plans() -> None:
         assert path.shape[1] == 7 and dense_free(checker, path)
 
 
+@pytest.mark.parametrize("lazy", [False, True])
 def test_the_timeout_holds_whatever_phase_it_falls_in(
-    row_problem: tuple[ck.CollisionChecker, np.ndarray],
+    row_problem: tuple[ck.CollisionChecker, np.ndarray], lazy: bool
 ) -> None:
     # Timeouts from 10 us to 0.1 s end the search, the shortcuts or the verification: the
     # call returns within its timeout (and a little Python around the core), and what it
@@ -237,7 +238,9 @@ def test_the_timeout_holds_whatever_phase_it_falls_in(
     for timeout in np.geomspace(1e-5, 0.1, 13):
         started = time.perf_counter()
         try:
-            path = ck.plan_path(checker, HOME, goal, timeout=float(timeout), seed=3, step=0.01)
+            path = ck.plan_path(
+                checker, HOME, goal, timeout=float(timeout), seed=3, step=0.01, lazy=lazy
+            )
         except ck.PlanningFailed as failure:
             assert "timeout" in str(failure)
         else:
@@ -280,15 +283,17 @@ _STICK = textwrap.dedent(
 )
 
 
-@pytest.mark.parametrize("step", [1e-9, 0.05, 50.0])
-def test_an_impossible_problem_stops_at_a_tiny_timeout(step: float) -> None:
+@pytest.mark.parametrize(
+    ("step", "lazy"), [(1e-9, False), (0.05, False), (50.0, False), (0.05, True), (50.0, True)]
+)
+def test_an_impossible_problem_stops_at_a_tiny_timeout(step: float, lazy: bool) -> None:
     # In a fresh process (no warm caches): each call ends within its timeout.
     script = _STICK + textwrap.dedent(
         f"""
         for timeout in (1e-4, 1e-3, 0.01, 0.05):
             started = time.perf_counter()
             try:
-                ck.plan_path(checker, [-0.8], [0.8], timeout=timeout, step={step})
+                ck.plan_path(checker, [-0.8], [0.8], timeout=timeout, step={step}, lazy={lazy})
             except ck.PlanningFailed as failure:
                 print("failed", failure.argument, timeout, time.perf_counter() - started)
         """

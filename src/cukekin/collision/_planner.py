@@ -392,8 +392,12 @@ class PlannedPath(np.ndarray[Any, np.dtype[np.float64]]):
         return {name: getattr(self, name) for name in _FIELDS}
 
     def __array_finalize__(self, obj: Any) -> None:
-        for name, (kind, default) in _FIELDS.items():
-            setattr(self, name, kind(getattr(obj, name, default)))
+        # A view of a plain array gets the defaults; a view of a path, its statistics.
+        fields = getattr(obj, "__dict__", None) if isinstance(obj, PlannedPath) else None
+        if fields is None:
+            self.__dict__.update(_DEFAULTS)
+        else:
+            self.__dict__.update({name: fields.get(name, _DEFAULTS[name]) for name in _FIELDS})
 
 
 _FIELDS: dict[str, tuple[Any, Any]] = {
@@ -405,6 +409,7 @@ _FIELDS: dict[str, tuple[Any, Any]] = {
     "shortcut_time": (float, 0.0),
     "verified": (bool, False),
 }
+_DEFAULTS = {name: default for name, (_, default) in _FIELDS.items()}
 
 
 def _result(path: FloatArray, started: float, stats: Any, spent: float) -> PlannedPath:
@@ -413,13 +418,16 @@ def _result(path: FloatArray, started: float, stats: Any, spent: float) -> Plann
     # A copy that owns its data (K x n, a microsecond): numpy lets any view of the core's
     # array (whose owner is a writable buffer, not an ndarray) be made writeable again.
     out = frozen(np.array(path, dtype=np.float64)).view(PlannedPath)
-    out.time_to_first_solution = spent + float(first)
-    out.planning_time = time.perf_counter() - started
-    out.iterations = int(iterations)
-    out.checks = int(checks)
-    out.nodes = int(nodes)
-    out.shortcut_time = float(shortcut_seconds)
-    out.verified = bool(verified)
+    # The core's tuple holds Python floats, ints and a bool already: no conversions.
+    out.__dict__.update(
+        time_to_first_solution=spent + first,
+        iterations=iterations,
+        checks=checks,
+        nodes=nodes,
+        shortcut_time=shortcut_seconds,
+        verified=verified,
+        planning_time=time.perf_counter() - started,
+    )
     return out
 
 
