@@ -334,6 +334,9 @@ def ompl_planner(problems: Sequence[pp.Problem]) -> Planner:
 # --- cukekin ------------------------------------------------------------------------------
 
 
+LAZY: dict[str, bool] = {}  # plan_path's lazy keyword where --lazy or --no-lazy set it
+
+
 def cukekin_planner(problems: Sequence[pp.Problem]) -> Planner:
     """``cukekin.plan_path`` with the 1 s timeout, seeded by the problem's index.
 
@@ -351,7 +354,7 @@ def cukekin_planner(problems: Sequence[pp.Problem]) -> Planner:
 
         def call() -> tuple[np.ndarray | None, np.ndarray | None]:
             path = ck.plan_path(
-                problem.checker, problem.start, problem.goal, timeout=TIMEOUT, seed=seed
+                problem.checker, problem.start, problem.goal, timeout=TIMEOUT, seed=seed, **LAZY
             )
             return None, path  # a PlannedPath: its statistics stay on it
 
@@ -526,7 +529,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         help="random configurations per set on which the exact check's filter is checked "
         "against coal on every pair (default: 200 with --quick, else 0)",
     )
+    parser.add_argument(
+        "--lazy",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="cukekin's lazy trees on or off (default: plan_path's default)",
+    )
     args = parser.parse_args(argv)
+    LAZY.clear()
+    if args.lazy is not None:
+        LAZY["lazy"] = args.lazy
     if args.cross_check is not None and args.cross_check < 0:
         parser.error(f"--cross-check: a count >= 0 expected, got {args.cross_check}")
     tools = [t for t in args.tools.split(",") if t]
@@ -538,7 +550,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     missing = [s for s in wanted if s not in sets]
     if missing:
         parser.error(f"unknown sets {missing}; choose from {list(sets)}")
-    print(f"# {platform.machine()}, Python {platform.python_version()}, one thread, {TIMEOUT} s")
+    print(
+        f"# {platform.machine()}, Python {platform.python_version()}, one thread, {TIMEOUT} s"
+        + (f", lazy={args.lazy}" if args.lazy is not None else "")
+    )
     for tool in tools:
         if not installed(tool):
             print(f"# {tool}: not installed, skipped (see this module's docstring)")

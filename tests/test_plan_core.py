@@ -141,7 +141,7 @@ def test_lazy_trees_give_free_paths_among_a_row_and_differ_from_eager_ones(
         if not (np.isfinite(end).all() and checker.free(end)):
             continue
         lazy = ck.plan_path(checker, HOME, end, timeout=30.0, seed=k, lazy=True)
-        eager = ck.plan_path(checker, HOME, end, timeout=30.0, seed=k)
+        eager = ck.plan_path(checker, HOME, end, timeout=30.0, seed=k, lazy=False)
         np.testing.assert_array_equal(lazy[[0, -1]], np.stack([HOME, end]))
         assert lazy.verified and dense_free(checker, lazy), k
         assert arm.within_limits(lazy).all()

@@ -41,10 +41,11 @@ struct Options {
   double search_seconds = 1;    // from the call: the trees stop then
   double seconds = 1;           // from the call: every phase stops then
   std::size_t threads = 1;      // for edges of many pieces (plan/motion.cpp)
-  // Lazy trees: a growth checks its nodes only, and the segments of a path through the
-  // trees are proven once it is found (a failed one cuts its tree there, and the search
-  // goes on); else every step is proven as it is added.
-  bool lazy = false;
+  // Lazy trees: a growth checks some of its nodes only, and the segments of a path
+  // through the trees are proven once it is found (a failed one cuts its tree there, the
+  // unproven nodes leave, and the search goes on eagerly: rrt_connect.cpp); else every
+  // step is proven as it is added.
+  bool lazy = true;
 };
 
 enum class Status : int {

@@ -6,6 +6,14 @@
 // proven in order and the growth stops at the first that is not (motion.hpp), so nothing
 // is computed past it. Nodes of one growth lie on one line: the path keeps only the
 // corners, each segment the union of proven steps.
+//
+// Lazy trees (Options::lazy, Bohlin and Kavraki's lazy PRM applied to RRT-Connect): a
+// growth from a node that is not a root checks only every kLazyEvery-th node and its last
+// at the margin, up to the first that collides; a path found through the trees then has
+// each segment (corner to corner) proven as one motion, the nearest the meeting node
+// first, reusing what earlier proofs proved of a line. A failed proof cuts its line at the
+// first piece not proven; after kLazyFailures of them every node on no proven motion
+// leaves the trees and the search goes on eagerly.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -80,6 +88,13 @@ struct Tree {
     for (std::size_t k = from; k < size(); ++k)
       if (k < first[l] + steps_of(l) || dead[static_cast<std::size_t>(parent[k])]) dead[k] = 1;
   }
+  // The nodes on no proven motion from the root leave the tree (the lazy search gives up).
+  void drop_unproven() {
+    for (std::size_t k = 1; k < size(); ++k) {
+      const auto l = static_cast<std::size_t>(line[k]);
+      if (step[k] > proven[l] || dead[static_cast<std::size_t>(parent[k])]) dead[k] = 1;
+    }
+  }
   // The nodes line l holds (those after its first up to the next line's or the end).
   std::size_t steps_of(std::size_t l) const {
     return (l + 1 < first.size() ? first[l + 1] : size()) - first[l];
@@ -100,11 +115,13 @@ struct Tree {
 // The trees' coordinates at most (64 MiB): steps of nanoradians and a long timeout would
 // otherwise fill the memory with nodes.
 constexpr std::size_t kMaxValues = std::size_t{1} << 23;
-// The lazy search: every kLazyEvery-th node of a growth checked (and its last), and the
-// trees proven as they grow after kLazyFailures paths whose proof failed (a narrow
-// passage the nodes' checks miss would otherwise be crossed again and again).
-constexpr std::size_t kLazyEvery = 4;
-constexpr std::size_t kLazyFailures = 4;
+// The lazy search: every kLazyEvery-th node of a growth checked (and its last); after
+// kLazyFailures paths whose proof failed, the nodes on no proven motion leave the trees
+// and they are proven as they grow (a narrow passage that the nodes' checks miss would
+// otherwise be crossed again and again: measured, 8 and 1 asked the fewest checks on the
+// benchmarks' sets, docs/performance.md).
+constexpr std::size_t kLazyEvery = 8;
+constexpr std::size_t kLazyFailures = 1;
 
 class Planner {
  public:
@@ -320,7 +337,10 @@ class Planner {
         // The nodes at or past the first piece not proven leave (the corner at least).
         const double keep = std::ceil(motion_.failed_at() * static_cast<double>(s)) - 1;
         tree.cut(corner, static_cast<std::uint32_t>(std::max(0.0, keep)));
-        ++failures_;
+        if (++failures_ == kLazyFailures) {
+          a.drop_unproven();
+          b.drop_unproven();
+        }
         return 0;
       }
     }

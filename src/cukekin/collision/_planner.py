@@ -1,8 +1,10 @@
 """plan_path: collision-free joint paths by RRT-Connect and shortcuts, in one compiled call.
 
 The planner runs in the core (``src/core/plan/``) without the GIL: two trees
-grown by steps toward random samples and toward each other, every step proven
-free before the next is tried, then a greedy pass, random shortcuts (the greedy
+grown by steps toward random samples and toward each other (lazily by default:
+a growth checks some of its nodes, and a path found through the trees has its
+segments proven before it is kept; else every step proven free before the next
+is tried), then a greedy pass, random shortcuts (the greedy
 pass again if they joined any) and a final verification of every segment. A
 motion is proven free by the sweep bound of :mod:`._bound` (no point of a
 pair's shapes approaches the other by more than ``W_p @ |dq|``): it is cut
@@ -53,7 +55,7 @@ def plan_path(
     seed: int = 0,
     step: float = 0.05,
     shortcuts: int = 50,
-    lazy: bool = False,
+    lazy: bool = True,
 ) -> PlannedPath:
     """A collision-free joint path from ``q_start`` to ``q_goal``.
 
@@ -87,14 +89,15 @@ def plan_path(
             the same path, when the call finishes within ``timeout``).
         step: Largest joint-space step [rad] > 0 between tree nodes (L2).
         shortcuts: Random shortcut attempts, 0 <= shortcuts < 2**63.
-        lazy: Lazy trees: a growth checks every 4th node (and its last) at the
-            margin instead of proving its steps, and a path through the trees
-            has its segments proven once it is found (one that fails cuts its
-            tree there, and the search goes on); growths from ``q_start`` and
-            ``q_goal``, and every growth after 4 failed proofs, are proven as
-            they grow. The guarantee is the same; on the benchmarks' sets it
-            asks fewer checks for the median Panda plan and more in all
-            (docs/performance.md), so it is off by default.
+        lazy: Lazy trees (the default): a growth checks every 8th node (and
+            its last) at the margin instead of proving its steps, and a path
+            through the trees has its segments proven once it is found, each
+            as one motion. When one fails, its tree is cut there, the nodes on
+            no proven motion leave both trees and the search goes on as with
+            ``lazy=False``, every step proven as it is added. Growths from
+            ``q_start`` and ``q_goal`` are always proven as they grow. The
+            guarantee is the same either way; lazy trees ask 20-26 % fewer
+            checks for the median Panda plan (docs/performance.md).
 
     Returns:
         Waypoints [rad], shape ``(K, n)``, K >= 2, first row ``q_start`` and
