@@ -147,8 +147,11 @@ def test_lazy_trees_give_free_paths_among_a_row_and_differ_from_eager_ones(
         assert arm.within_limits(lazy).all()
         differs += lazy.iterations > 0 and lazy.checks != eager.checks
     assert differs >= 1
-    with pytest.raises(ck.InvalidArgumentError, match="lazy"):
-        ck.plan_path(checker, HOME, goal, lazy=1)  # type: ignore[arg-type]
+    for bad in (1, "yes", None, np.array([True])):
+        with pytest.raises(ck.InvalidArgumentError, match="lazy"):
+            ck.plan_path(checker, HOME, goal, lazy=bad)  # type: ignore[arg-type]
+    flag = ck.plan_path(checker, HOME, goal, seed=1, lazy=np.bool_(False))  # type: ignore[arg-type]
+    np.testing.assert_array_equal(flag, ck.plan_path(checker, HOME, goal, seed=1, lazy=False))
 
 
 def test_the_statistics_add_up(row_problem: tuple[ck.CollisionChecker, np.ndarray]) -> None:

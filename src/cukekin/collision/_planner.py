@@ -149,7 +149,9 @@ def plan_path(
     if not (type(shortcuts) is int and 0 <= shortcuts < 2**63):
         shortcuts = as_int(shortcuts, "shortcuts", minimum=0, maximum=2**63 - 1)
     if type(lazy) is not bool:
-        raise InvalidArgumentError("lazy", "True or False", describe(lazy))
+        if not isinstance(lazy, np.bool_):  # 1, "yes", None: a mistake, not a flag
+            raise InvalidArgumentError("lazy", "True or False", describe(lazy))
+        lazy = bool(lazy)
     # The search stops a little before the deadline, to name the pair that blocked it.
     reserve = min(0.1 * timeout, 0.25)
     arrays = _arrays(checker)
