@@ -368,6 +368,19 @@ def test_threads_change_the_time_not_the_path() -> None:
         ck.set_num_threads(None)
     np.testing.assert_array_equal(paths[0], paths[1])
     assert paths[0].iterations == paths[1].iterations and dense_free(checker, paths[0])
+    # The lazy trees' proofs cut a tree where they fail: serial, so the cut, and the path,
+    # are the same on two threads (many seeds: a failed proof of 256 pieces or more).
+    for seed in range(6):
+        runs = []
+        try:
+            for threads in (1, 2):
+                ck.set_num_threads(threads)
+                runs.append(ck.plan_path(checker, start, goal, timeout=60.0, seed=seed))
+        finally:
+            ck.set_num_threads(None)
+        np.testing.assert_array_equal(runs[0], runs[1])
+        # (the checks may differ: the shortcuts' threads check pieces past a failure)
+        assert (runs[0].iterations, runs[0].nodes) == (runs[1].iterations, runs[1].nodes)
 
 
 def test_plans_on_python_threads_at_once_match_one_at_a_time(

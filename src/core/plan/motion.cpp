@@ -182,7 +182,7 @@ Verdict Motion::replay(const double* a, const double* b, double upto) {
   return verdict;
 }
 
-Verdict Motion::check(const double* a, const double* b, int refine) {
+Verdict Motion::check(const double* a, const double* b, int refine, bool serial) {
   const std::size_t count = cut(a, b);
   const double width = 1.0 / static_cast<double>(count);
   int bits = 0;
@@ -196,7 +196,7 @@ Verdict Motion::check(const double* a, const double* b, int refine) {
     for (int i = 0; i < bits; ++i) r |= ((key >> i) & 1U) << (bits - 1 - i);
     return r;
   };
-  if (count < kParallelPieces || threads_ <= 1) {
+  if (count < kParallelPieces || threads_ <= 1 || serial) {
     const std::size_t before = main_.checks;
     // The raked order kBatch pieces at a time; a piece not proven is refined alone and
     // the batch goes on after it.

@@ -44,7 +44,9 @@ class Motion {
          Cancel* cancel);
 
   // Whether the motion a -> b (n each) is proven free; `refine`: levels of halves.
-  Verdict check(const double* a, const double* b, int refine = kRefine);
+  // `serial`: on the calling thread alone, so that failed_at() is the same on every run
+  // (on threads, which failure is kept may differ).
+  Verdict check(const double* a, const double* b, int refine = kRefine, bool serial = false);
   // The pieces of a -> b from a, in order, up to the first not proven: `proven` is the
   // fraction of the motion proven free from a (1: all of it); the verdict of that piece.
   // `tight`: the ends (kStart, kEnd) near which a piece is halved to every level; elsewhere

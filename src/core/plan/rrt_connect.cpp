@@ -328,7 +328,9 @@ class Planner {
         const auto l = static_cast<std::size_t>(tree.line[corner]);
         const std::uint32_t s = tree.step[corner];
         if (tree.proven[l] >= s) continue;  // proven as it grew, or a part of a segment proven
-        const Verdict v = motion_.check(tree.at(tree.base[l]), tree.at(corner));
+        // Serial: where it fails decides the cut, so it must not depend on the threads.
+        const Verdict v =
+            motion_.check(tree.at(tree.base[l]), tree.at(corner), Motion::kRefine, true);
         if (v == Verdict::free) {
           tree.proven[l] = s;
           continue;
