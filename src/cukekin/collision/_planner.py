@@ -96,7 +96,7 @@ def plan_path(
             no proven motion leave both trees and the search goes on as with
             ``lazy=False``, every step proven as it is added. Growths from
             ``q_start`` and ``q_goal`` are always proven as they grow. The
-            guarantee is the same either way; lazy trees ask 20-26 % fewer
+            guarantee is the same either way; lazy trees ask 27-30 % fewer
             checks for the median Panda plan (docs/performance.md).
 
     Returns:
