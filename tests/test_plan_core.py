@@ -287,7 +287,8 @@ _STICK = textwrap.dedent(
 
 
 @pytest.mark.parametrize(
-    ("step", "lazy"), [(1e-9, False), (0.05, False), (50.0, False), (0.05, True), (50.0, True)]
+    ("step", "lazy"),
+    [(1e-9, False), (0.05, False), (50.0, False), (1e-9, True), (0.05, True), (50.0, True)],
 )
 def test_an_impossible_problem_stops_at_a_tiny_timeout(step: float, lazy: bool) -> None:
     # In a fresh process (no warm caches): each call ends within its timeout.
