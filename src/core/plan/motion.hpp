@@ -10,11 +10,12 @@
 // (first_not_free: the same answers as one at a time, up to the first not proven). A piece whose test fails has its middle checked at the
 // margin itself (a collision: the motion is blocked, stop) and is otherwise cut in halves:
 // down to kRefine levels (1/16384 of the slack) for a piece within kNear of its own widths
-// of an end of the motion (a tree node or an end of the problem: free, but perhaps within
-// micrometres of an obstacle, so that the pieces beside it must shrink with their distance
-// to it), and down to kShallow levels elsewhere: a motion that runs beside an obstacle
-// closer than a quarter of the slack is refused there (halving such a stretch to the end
-// cost most of the planner's checks; the trees find another way).
+// of a tight end of the motion (free, but perhaps within micrometres of an obstacle, so
+// that the pieces beside it must shrink with their distance to it: both ends of check()
+// and replay(), the ends prefix() is told are, which the search gives only for the
+// problem's ends), and down to kShallow levels elsewhere: a motion that runs beside an
+// obstacle closer than a quarter of the slack is refused there (halving such a stretch to
+// the end cost most of the planner's checks; the trees find another way).
 #pragma once
 
 #include <chrono>
