@@ -63,7 +63,8 @@ def plan_path(
     limits, or with limits beyond +-1e6, sampled in [-pi, pi], or over one
     turn from their one limit): two trees grown by steps of at most
     ``step`` rad, one up to 40 steps toward a random sample, the other then
-    up to 4096 steps toward the first one's new node; then a greedy pass
+    up to 4096 steps toward the first one's new node (lazily by default:
+    see ``lazy``); then a greedy pass
     that joins every waypoint to the farthest one it sees, ``shortcuts``
     random shortcuts on what it left (and the greedy pass again if they
     joined any), and a verification of every segment. The
@@ -76,7 +77,8 @@ def plan_path(
     the checker's sweep bounds (:meth:`CollisionChecker.motion_weights`):
     pieces of at most 8 cm of sweep checked with the margin plus half their
     own sweep, halved where a piece is not proven: down to 1/16384 of it
-    near an end of the motion (about 2.4 um of room), to 1/4 of it elsewhere
+    near an end of the motion (about 2.4 um of room; in an eager growth, only
+    near ``q_start`` or ``q_goal``), to 1/4 of it elsewhere
     (see the module); a narrower passage is given up, and an end within
     10 um of the margin cannot be left (GJK's slack).
 
