@@ -96,10 +96,13 @@ def row_problem() -> tuple[ck.CollisionChecker, np.ndarray]:
     raise AssertionError("no fruit whose straight approach collides")
 
 
-def test_the_same_seed_gives_the_same_path_and_statistics(panda: ck.CollisionChecker) -> None:
+@pytest.mark.parametrize("lazy", [False, True])
+def test_the_same_seed_gives_the_same_path_and_statistics(
+    panda: ck.CollisionChecker, lazy: bool
+) -> None:
     for k, (a, b) in enumerate(_blocked_pairs(panda, 3, seed=1)):
-        first = ck.plan_path(panda, a, b, timeout=30.0, seed=k)
-        again = ck.plan_path(panda, a, b, timeout=30.0, seed=k)
+        first = ck.plan_path(panda, a, b, timeout=30.0, seed=k, lazy=lazy)
+        again = ck.plan_path(panda, a, b, timeout=30.0, seed=k, lazy=lazy)
         np.testing.assert_array_equal(first, again)
         assert (first.iterations, first.checks, first.nodes) == (
             again.iterations,
@@ -109,17 +112,46 @@ def test_the_same_seed_gives_the_same_path_and_statistics(panda: ck.CollisionChe
         assert first.iterations >= 1 and first.checks > 0 and first.nodes >= 3
 
 
+@pytest.mark.parametrize("lazy", [False, True])
 def test_every_path_passes_the_dense_exact_check_on_the_mimic_panda(
-    panda: ck.CollisionChecker,
+    panda: ck.CollisionChecker, lazy: bool
 ) -> None:
     # The example-robot-data Panda: meshes, its SRDF, and panda_finger_joint2 mimicking
     # joint1 (the planner expands each configuration onto the core's mimic-free model).
     assert panda.arm.n == 8
     for k, (a, b) in enumerate(_blocked_pairs(panda, 4, seed=2)):
-        path = ck.plan_path(panda, a, b, timeout=30.0, seed=k)
+        path = ck.plan_path(panda, a, b, timeout=30.0, seed=k, lazy=lazy)
         np.testing.assert_array_equal(path[[0, -1]], np.stack([a, b]))
         assert path.verified and dense_free(panda, path), k
         assert panda.arm.within_limits(path).all()
+
+
+def test_lazy_trees_give_free_paths_among_a_row_and_differ_from_eager_ones(
+    row_problem: tuple[ck.CollisionChecker, np.ndarray],
+) -> None:
+    # The lazy search checks its nodes only, cuts a tree where a found path's proof fails
+    # and goes on: its paths must pass the dense exact check as the eager search's do, and
+    # it must ask other configurations than the eager search (it is not the same search).
+    checker, goal = row_problem
+    row = ck.plant_row(seed=5)
+    arm = checker.arm
+    differs = 0
+    for k, center in enumerate(row.fruit_centers):
+        end = np.asarray(arm.ik(center - (0.1, 0.0, 0.0)).q)
+        if not (np.isfinite(end).all() and checker.free(end)):
+            continue
+        lazy = ck.plan_path(checker, HOME, end, timeout=30.0, seed=k, lazy=True)
+        eager = ck.plan_path(checker, HOME, end, timeout=30.0, seed=k, lazy=False)
+        np.testing.assert_array_equal(lazy[[0, -1]], np.stack([HOME, end]))
+        assert lazy.verified and dense_free(checker, lazy), k
+        assert arm.within_limits(lazy).all()
+        differs += lazy.iterations > 0 and lazy.checks != eager.checks
+    assert differs >= 1
+    for bad in (1, "yes", None, np.array([True])):
+        with pytest.raises(ck.InvalidArgumentError, match="lazy"):
+            ck.plan_path(checker, HOME, goal, lazy=bad)  # type: ignore[arg-type]
+    flag = ck.plan_path(checker, HOME, goal, seed=1, lazy=np.bool_(False))  # type: ignore[arg-type]
+    np.testing.assert_array_equal(flag, ck.plan_path(checker, HOME, goal, seed=1, lazy=False))
 
 
 def test_the_statistics_add_up(row_problem: tuple[ck.CollisionChecker, np.ndarray]) -> None:
@@ -198,8 +230,9 @@ def test_a_locked_finger_panda_plans() -> None:
         assert path.shape[1] == 7 and dense_free(checker, path)
 
 
+@pytest.mark.parametrize("lazy", [False, True])
 def test_the_timeout_holds_whatever_phase_it_falls_in(
-    row_problem: tuple[ck.CollisionChecker, np.ndarray],
+    row_problem: tuple[ck.CollisionChecker, np.ndarray], lazy: bool
 ) -> None:
     # Timeouts from 10 us to 0.1 s end the search, the shortcuts or the verification: the
     # call returns within its timeout (and a little Python around the core), and what it
@@ -208,7 +241,9 @@ def test_the_timeout_holds_whatever_phase_it_falls_in(
     for timeout in np.geomspace(1e-5, 0.1, 13):
         started = time.perf_counter()
         try:
-            path = ck.plan_path(checker, HOME, goal, timeout=float(timeout), seed=3, step=0.01)
+            path = ck.plan_path(
+                checker, HOME, goal, timeout=float(timeout), seed=3, step=0.01, lazy=lazy
+            )
         except ck.PlanningFailed as failure:
             assert "timeout" in str(failure)
         else:
@@ -251,15 +286,18 @@ _STICK = textwrap.dedent(
 )
 
 
-@pytest.mark.parametrize("step", [1e-9, 0.05, 50.0])
-def test_an_impossible_problem_stops_at_a_tiny_timeout(step: float) -> None:
+@pytest.mark.parametrize(
+    ("step", "lazy"),
+    [(1e-9, False), (0.05, False), (50.0, False), (1e-9, True), (0.05, True), (50.0, True)],
+)
+def test_an_impossible_problem_stops_at_a_tiny_timeout(step: float, lazy: bool) -> None:
     # In a fresh process (no warm caches): each call ends within its timeout.
     script = _STICK + textwrap.dedent(
         f"""
         for timeout in (1e-4, 1e-3, 0.01, 0.05):
             started = time.perf_counter()
             try:
-                ck.plan_path(checker, [-0.8], [0.8], timeout=timeout, step={step})
+                ck.plan_path(checker, [-0.8], [0.8], timeout=timeout, step={step}, lazy={lazy})
             except ck.PlanningFailed as failure:
                 print("failed", failure.argument, timeout, time.perf_counter() - started)
         """
@@ -331,6 +369,19 @@ def test_threads_change_the_time_not_the_path() -> None:
         ck.set_num_threads(None)
     np.testing.assert_array_equal(paths[0], paths[1])
     assert paths[0].iterations == paths[1].iterations and dense_free(checker, paths[0])
+    # The lazy trees' proofs cut a tree where they fail: serial, so the cut, and the path,
+    # are the same on two threads (many seeds: a failed proof of 256 pieces or more).
+    for seed in range(6):
+        runs = []
+        try:
+            for threads in (1, 2):
+                ck.set_num_threads(threads)
+                runs.append(ck.plan_path(checker, start, goal, timeout=60.0, seed=seed))
+        finally:
+            ck.set_num_threads(None)
+        np.testing.assert_array_equal(runs[0], runs[1])
+        # (the checks may differ: the shortcuts' threads check pieces past a failure)
+        assert (runs[0].iterations, runs[0].nodes) == (runs[1].iterations, runs[1].nodes)
 
 
 def test_plans_on_python_threads_at_once_match_one_at_a_time(
@@ -426,7 +477,7 @@ def test_the_core_refuses_ends_outside_the_limits_before_planning(
 
     def status(start: np.ndarray, end: np.ndarray) -> tuple[int, int]:
         code, path, _, _ = core_plan(
-            checker._core, start, end, *arrays, checker.margin, True, 0, 0.05, 50, 1.0, 1.0
+            checker._core, start, end, *arrays, checker.margin, True, 0, 0.05, 50, 1.0, 1.0, False
         )
         return code, path.shape[0]
 

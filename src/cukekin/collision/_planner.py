@@ -1,8 +1,10 @@
 """plan_path: collision-free joint paths by RRT-Connect and shortcuts, in one compiled call.
 
 The planner runs in the core (``src/core/plan/``) without the GIL: two trees
-grown by steps toward random samples and toward each other, every step proven
-free before the next is tried, then a greedy pass, random shortcuts (the greedy
+grown by steps toward random samples and toward each other (lazily by default:
+a growth checks some of its nodes, and a path found through the trees has its
+segments proven before it is kept; else every step proven free before the next
+is tried), then a greedy pass, random shortcuts (the greedy
 pass again if they joined any) and a final verification of every segment. A
 motion is proven free by the sweep bound of :mod:`._bound` (no point of a
 pair's shapes approaches the other by more than ``W_p @ |dq|``): it is cut
@@ -53,6 +55,7 @@ def plan_path(
     seed: int = 0,
     step: float = 0.05,
     shortcuts: int = 50,
+    lazy: bool = True,
 ) -> PlannedPath:
     """A collision-free joint path from ``q_start`` to ``q_goal``.
 
@@ -60,7 +63,8 @@ def plan_path(
     limits, or with limits beyond +-1e6, sampled in [-pi, pi], or over one
     turn from their one limit): two trees grown by steps of at most
     ``step`` rad, one up to 40 steps toward a random sample, the other then
-    up to 4096 steps toward the first one's new node; then a greedy pass
+    up to 4096 steps toward the first one's new node (lazily by default:
+    see ``lazy``); then a greedy pass
     that joins every waypoint to the farthest one it sees, ``shortcuts``
     random shortcuts on what it left (and the greedy pass again if they
     joined any), and a verification of every segment. The
@@ -73,7 +77,8 @@ def plan_path(
     the checker's sweep bounds (:meth:`CollisionChecker.motion_weights`):
     pieces of at most 8 cm of sweep checked with the margin plus half their
     own sweep, halved where a piece is not proven: down to 1/16384 of it
-    near an end of the motion (about 2.4 um of room), to 1/4 of it elsewhere
+    near an end of the motion (about 2.4 um of room; in an eager growth, only
+    near ``q_start`` or ``q_goal``), to 1/4 of it elsewhere
     (see the module); a narrower passage is given up, and an end within
     10 um of the margin cannot be left (GJK's slack).
 
@@ -86,6 +91,15 @@ def plan_path(
             the same path, when the call finishes within ``timeout``).
         step: Largest joint-space step [rad] > 0 between tree nodes (L2).
         shortcuts: Random shortcut attempts, 0 <= shortcuts < 2**63.
+        lazy: Lazy trees (the default): a growth checks every 8th node (and
+            its last) at the margin instead of proving its steps, and a path
+            through the trees has its segments proven once it is found, each
+            as one motion. When one fails, its tree is cut there, the nodes on
+            no proven motion leave both trees and the search goes on as with
+            ``lazy=False``, every step proven as it is added. Growths from
+            ``q_start`` and ``q_goal`` are always proven as they grow. The
+            guarantee is the same either way; lazy trees ask 27-30 % fewer
+            checks for the median Panda plan (docs/performance.md).
 
     Returns:
         Waypoints [rad], shape ``(K, n)``, K >= 2, first row ``q_start`` and
@@ -136,6 +150,10 @@ def plan_path(
         step = as_float(step, "step", positive=True, unit="rad")
     if not (type(shortcuts) is int and 0 <= shortcuts < 2**63):
         shortcuts = as_int(shortcuts, "shortcuts", minimum=0, maximum=2**63 - 1)
+    if type(lazy) is not bool:
+        if not isinstance(lazy, np.bool_):  # 1, "yes", None: a mistake, not a flag
+            raise InvalidArgumentError("lazy", "True or False", describe(lazy))
+        lazy = bool(lazy)
     # The search stops a little before the deadline, to name the pair that blocked it.
     reserve = min(0.1 * timeout, 0.25)
     arrays = _arrays(checker)
@@ -153,6 +171,7 @@ def plan_path(
             shortcuts,
             max(0.0, timeout - reserve - spent),
             max(0.0, timeout - spent),
+            lazy,
         )
         if status != _STATUS_OUTSIDE:
             break
@@ -380,8 +399,12 @@ class PlannedPath(np.ndarray[Any, np.dtype[np.float64]]):
         return {name: getattr(self, name) for name in _FIELDS}
 
     def __array_finalize__(self, obj: Any) -> None:
-        for name, (kind, default) in _FIELDS.items():
-            setattr(self, name, kind(getattr(obj, name, default)))
+        # A view of a plain array gets the defaults; a view of a path, its statistics.
+        fields = getattr(obj, "__dict__", None) if isinstance(obj, PlannedPath) else None
+        if fields is None:
+            self.__dict__.update(_DEFAULTS)
+        else:
+            self.__dict__.update({name: fields.get(name, _DEFAULTS[name]) for name in _FIELDS})
 
 
 _FIELDS: dict[str, tuple[Any, Any]] = {
@@ -393,6 +416,7 @@ _FIELDS: dict[str, tuple[Any, Any]] = {
     "shortcut_time": (float, 0.0),
     "verified": (bool, False),
 }
+_DEFAULTS = {name: default for name, (_, default) in _FIELDS.items()}
 
 
 def _result(path: FloatArray, started: float, stats: Any, spent: float) -> PlannedPath:
@@ -401,13 +425,16 @@ def _result(path: FloatArray, started: float, stats: Any, spent: float) -> Plann
     # A copy that owns its data (K x n, a microsecond): numpy lets any view of the core's
     # array (whose owner is a writable buffer, not an ndarray) be made writeable again.
     out = frozen(np.array(path, dtype=np.float64)).view(PlannedPath)
-    out.time_to_first_solution = spent + float(first)
-    out.planning_time = time.perf_counter() - started
-    out.iterations = int(iterations)
-    out.checks = int(checks)
-    out.nodes = int(nodes)
-    out.shortcut_time = float(shortcut_seconds)
-    out.verified = bool(verified)
+    # The core's tuple holds Python floats, ints and a bool already: no conversions.
+    out.__dict__.update(
+        time_to_first_solution=spent + first,
+        iterations=iterations,
+        checks=checks,
+        nodes=nodes,
+        shortcut_time=shortcut_seconds,
+        verified=verified,
+        planning_time=time.perf_counter() - started,
+    )
     return out
 
 
