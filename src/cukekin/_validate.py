@@ -47,6 +47,7 @@ __all__ = [
     "describe",
     "frozen",
     "frozen_copy",
+    "sealed",
     "read_bytes_capped",
     "read_text_capped",
     "result_array",
@@ -74,14 +75,34 @@ _ArrayT = TypeVar("_ArrayT", bound=np.ndarray)
 def frozen(array: _ArrayT) -> _ArrayT:
     """Lock an array this module allocated and return a read-only view of it.
 
-    The array itself is made read-only, so nobody can switch the view back to
-    writable (numpy allows that only while the owner is writable). Never pass
-    a caller's array here: it would be locked too; use :func:`frozen_copy`.
-    These two are the house's only read-only helpers.
+    The array itself is made read-only, so the view cannot be switched back to
+    writable (numpy allows that only while the owner is writable); but the owner,
+    reached through ``view.base``, owns its data and takes
+    ``setflags(write=True)`` again. For an array that must stay what it is (a
+    result's certificate), use :func:`sealed`. Never pass a caller's array here:
+    it would be locked too; use :func:`frozen_copy`. These three are the house's
+    only read-only helpers.
     """
     array.setflags(write=False)
     view = array.view()
     return view
+
+
+def sealed(array: np.ndarray) -> np.ndarray:
+    """A read-only copy of ``array`` whose data an immutable ``bytes`` object owns.
+
+    Nothing along its ``.base`` chain can be made writable again (numpy refuses
+    ``setflags(write=True)`` on an array over a read-only buffer), unlike
+    :func:`frozen`'s owner. Costs one copy of the data.
+
+    Args:
+        array: Any array of a plain dtype (numbers, bools, strings), any layout.
+
+    Returns:
+        A C-contiguous read-only array of ``array``'s shape, dtype and values.
+    """
+    data = array.tobytes()  # C order, a copy
+    return np.frombuffer(data, dtype=array.dtype).reshape(array.shape)
 
 
 def frozen_copy(value: ArrayLike, dtype: type[np.generic] | None = None) -> np.ndarray:

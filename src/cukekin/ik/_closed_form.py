@@ -27,7 +27,7 @@ from .._core.ik import REACH_TOLERANCE as _REACH_TOLERANCE
 from .._core.ik import Solver
 from .._errors import InvalidArgumentError, ShapeError, UnreachableTarget, quantity
 from .._typing import FloatArray
-from .._validate import as_float, as_float_array, check_finite, describe, frozen
+from .._validate import as_float, as_float_array, check_finite, describe, sealed
 from ..model._ik_solution import (
     CucumberIKSolution,
     IKSolution,
@@ -165,9 +165,9 @@ class ClosedFormIK:
         copy = np.empty((n, 3)) if np.may_share_memory(rows, target) else None
         self._core.solve(rows, pitches, near_rows, q, status, copy)
         solution = CucumberIKSolution.of_kernel(
-            frozen(rows if copy is None else copy).reshape((*batch, 3)),
-            frozen(q).reshape((*batch, 4)),
-            frozen(status).reshape(batch),
+            sealed((rows if copy is None else copy).reshape((*batch, 3))),
+            sealed(q.reshape((*batch, 4))),
+            sealed(status.reshape(batch)),
             pitch_value,
             self._fk_position,
         )
@@ -208,11 +208,11 @@ class ClosedFormIK:
         q = np.empty((n, 4, 4))
         status = np.empty((n, 4), np.int8)
         self._core.solve_all(flat, pitches, q, status)
-        spread = np.broadcast_to(frozen(flat).reshape((*batch, 1, 3)), (*batch, 4, 3))
-        return CucumberIKSolution(
+        spread = np.broadcast_to(flat.reshape((*batch, 1, 3)), (*batch, 4, 3))
+        return CucumberIKSolution(  # the constructor seals its own copies
             spread,
-            frozen(q).reshape((*batch, 4, 4)),
-            frozen(status).reshape((*batch, 4)),
+            q.reshape((*batch, 4, 4)),
+            status.reshape((*batch, 4)),
             pitch_value,
             self._fk_position,
         )
@@ -310,7 +310,7 @@ def _pitch_rows(pitch: float | FloatArray, batch: tuple[int, ...]) -> tuple[Floa
             "pitch", f"a float or a shape that broadcasts to {batch}", f"shape {array.shape}"
         ) from None
     rows = np.array(spread.reshape(-1))  # owned: the solution keeps it
-    return (rows if rows.size else _ZERO_PITCH), frozen(rows).reshape(batch)
+    return (rows if rows.size else _ZERO_PITCH), sealed(rows.reshape(batch))
 
 
 def _near_rows(q_near: Any, batch: tuple[int, ...]) -> FloatArray:

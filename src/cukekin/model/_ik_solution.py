@@ -20,7 +20,7 @@ from .._core.ik import (
 )
 from .._errors import BatchIndexError, InvalidArgumentError, NonFiniteError, ShapeError
 from .._typing import BoolArray, FloatArray, Int8Array
-from .._validate import as_float_array, check_finite, describe, frozen
+from .._validate import as_float_array, check_finite, describe, sealed
 
 __all__ = [
     "CucumberIKSolution",
@@ -64,36 +64,36 @@ _SOLVED = int(IKStatus.SINGULAR)  # codes up to this one are solutions
 def _is_sealed(value: Any) -> bool:
     """Whether ``value`` is a read-only array that nothing can make writable again.
 
-    A read-only array over a ``bytes`` object (the closed form's plain batch makes
-    its arrays so: numpy never makes such an array writable, and bytes are
-    immutable), or a read-only view of a read-only array that owns its data (that
-    owner can be made writable again through ``value.base``: sealed against a
-    ``setflags`` of the view only).
+    A read-only array over a ``bytes`` object, or a read-only view (of a view...)
+    of one: the closed form's plain batch makes its arrays so, and
+    :func:`cukekin._validate.sealed` does (numpy never makes an array over an
+    immutable buffer writable). A view of a read-only array that owns its data is
+    not: that owner takes ``setflags(write=True)`` through ``value.base``.
     """
-    if type(value) is not np.ndarray or value.flags.writeable:
-        return False
-    base: object = value.base
-    if type(base) is bytes:
-        return True
-    return type(base) is np.ndarray and base.base is None and not base.flags.writeable
+    link: object = value
+    while type(link) is np.ndarray:
+        if link.flags.writeable:
+            return False
+        link = link.base
+    return type(link) is bytes and link is not value
 
 
 def _frozen(value: Any, name: str, dtype: type) -> np.ndarray:
-    """A read-only copy of ``value``: a result never aliases a caller's buffer.
+    """A sealed copy of ``value``: a result never aliases a caller's buffer.
 
     (A caller's read-only array is copied too: an array that owns its data can be
     made writable again. The solvers' own arrays reach :func:`_fill` through
     :meth:`IKSolution.of_kernel` instead, uncopied.)
     """
     if dtype is not np.int8:
-        return frozen(np.array(as_float_array(value, name, finite=False)))
+        return sealed(as_float_array(value, name, finite=False))
     # Status codes: integers only (a float, bool or string is never rounded into a code).
     codes = value if isinstance(value, np.ndarray) else _as_array(value, name)
     if codes.dtype.kind not in "iu":
         raise InvalidArgumentError(name, "integer IKStatus codes", describe(value))
     if codes.size and not (int(codes.min()) >= 0 and int(codes.max()) <= _LAST_CODE):
         raise InvalidArgumentError(name, "IKStatus codes", describe(value))
-    return frozen(np.array(codes, dtype=np.int8))
+    return sealed(np.asarray(codes, dtype=np.int8))
 
 
 def _as_array(value: Any, name: str) -> np.ndarray:
@@ -274,13 +274,13 @@ class IKSolution:
         :class:`IKSolution` by its constructor, which checks them.
 
         ``q`` and ``status`` must be new arrays that nothing else holds, sealed as
-        ``_seal`` does, their shapes agreeing, the codes valid and ``q`` finite in
-        exactly the solved rows, as the kernel makes them; an array ``pitch`` the
-        same. They are kept as they are, not checked again (the checks cost several
-        times a small batch's solve). ``target`` is kept if it is sealed so, else
-        copied.
+        :func:`cukekin._validate.sealed` does, their shapes agreeing, the codes
+        valid and ``q`` finite in exactly the solved rows, as the kernel makes
+        them; an array ``pitch`` the same. They are kept as they are, not checked
+        again (the checks cost several times a small batch's solve). ``target`` is
+        kept if it is sealed so, else copied.
         """
-        kept = target if _is_sealed(target) else frozen(np.array(target))
+        kept = target if _is_sealed(target) else sealed(np.asarray(target))
         return _fill(_new(cls), -1, kept, q, status, pitch, fk_position)
 
     def _check_q(self, *, copied: bool) -> None:
@@ -305,7 +305,7 @@ class IKSolution:
     def target(self) -> FloatArray:
         """Tool positions in the base frame [m], shape ``(..., 3)``."""
         if type(self._target) is tuple:
-            self._target = frozen(np.array(self._target))
+            self._target = sealed(np.array(self._target))
         result: FloatArray = self._target
         return result
 
@@ -313,7 +313,7 @@ class IKSolution:
     def q(self) -> FloatArray:
         """Joint angles [rad], shape ``(..., n)``; NaN where not ``ok``."""
         if type(self._q) is tuple:
-            self._q = frozen(np.array(self._q))
+            self._q = sealed(np.array(self._q))
         result: FloatArray = self._q
         return result
 
@@ -321,7 +321,7 @@ class IKSolution:
     def status(self) -> Int8Array:
         """:class:`IKStatus` codes, int8, shape ``(...)``."""
         if self._status is None:
-            self._status = frozen(np.array(self._code, dtype=np.int8))
+            self._status = sealed(np.array(self._code, dtype=np.int8))
         result: Int8Array = self._status
         return result
 
@@ -343,7 +343,7 @@ class IKSolution:
     @property
     def status_names(self) -> np.ndarray:
         """The statuses by name (``"OK"``, ``"OUT_OF_REACH"``, ...), str, shape ``(...)``."""
-        names: np.ndarray = frozen(_NAMES[self.status])
+        names: np.ndarray = sealed(_NAMES[self.status])
         return names
 
     @property
@@ -351,9 +351,9 @@ class IKSolution:
         """Whether each target was solved (``OK`` or ``SINGULAR``), shape ``(...)``."""
         if self._code >= 0:
             one: BoolArray = np.array(self._code <= _SOLVED, dtype=np.bool_)
-            return frozen(one)
+            return sealed(one)
         status: Int8Array = self._status
-        return frozen(status <= _SOLVED)
+        return sealed(status <= _SOLVED)
 
     @property
     def all_ok(self) -> bool:
@@ -379,7 +379,7 @@ class IKSolution:
             position = self._fk_position(np.where(ok[..., None], self.q, 0.0))
             with np.errstate(over="ignore", invalid="ignore"):  # rows not ok: inf or NaN
                 error = np.linalg.norm(position - self.target, axis=-1)
-            self._residual = frozen(np.asarray(np.where(ok, error, np.nan)))
+            self._residual = sealed(np.asarray(np.where(ok, error, np.nan)))
         return self._residual
 
     def __repr__(self) -> str:
