@@ -35,6 +35,7 @@ __all__ = [
     "MAX_LENGTH",
     "MIN_LENGTH",
     "TRANSFORM_EPS_FACTOR",
+    "as_flag",
     "as_float",
     "as_float_array",
     "as_float_array_or_bool",
@@ -86,6 +87,26 @@ def frozen(array: _ArrayT) -> _ArrayT:
     array.setflags(write=False)
     view = array.view()
     return view
+
+
+def as_flag(value: Any, name: str) -> bool:
+    """A flag argument: ``True`` or ``False`` (numpy's bool too), else refused.
+
+    ``1``, ``"yes"``, ``None`` or an array are mistakes, not flags (an array's
+    truth value would raise numpy's ``ValueError``, a string's be always true).
+
+    Args:
+        value: What the caller passed.
+        name: The argument's name, for the error.
+
+    Raises:
+        InvalidArgumentError: ``value`` is not a bool.
+    """
+    if type(value) is bool:
+        return value
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise InvalidArgumentError(name, "True or False", describe(value))
 
 
 def sealed(array: np.ndarray) -> np.ndarray:

@@ -12,7 +12,7 @@ import numpy as np
 from .._core.kin import CucumberKernel
 from .._errors import InvalidArgumentError
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float, as_length, as_vector, describe, frozen
+from .._validate import as_flag, as_float, as_length, as_vector, describe, frozen
 from ..ik._closed_form import ClosedFormIK
 from ..ik._numeric import NumericIKResult, numeric_ik_on_arm
 from ..model._arm import Arm
@@ -239,9 +239,12 @@ class CucumberArm(Arm):
             ShapeError: ``target`` is not ``(..., 3)``, or ``pitch`` or
                 ``q_near`` does not broadcast to the batch ``(...)``.
             InvalidArgumentError: ``target`` is not real numbers, ``pitch`` or
-                ``q_near`` is not finite numbers, or a numerical option is set.
+                ``q_near`` is not finite numbers, ``strict`` is not a bool, or a
+                numerical option is set.
             UnreachableTarget: with ``strict``, for an unsolved target.
         """
+        if type(strict) is not bool:
+            strict = as_flag(strict, "strict")
         if q_near is None and not (strict or options):
             one = self._point(target, pitch)  # a plain target: one call (an exact int pitch too)
             if one is not None:

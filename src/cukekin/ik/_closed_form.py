@@ -27,7 +27,7 @@ from .._core.ik import REACH_TOLERANCE as _REACH_TOLERANCE
 from .._core.ik import Solver
 from .._errors import InvalidArgumentError, ShapeError, UnreachableTarget, quantity
 from .._typing import FloatArray
-from .._validate import as_float, as_float_array, check_finite, describe, sealed
+from .._validate import as_flag, as_float, as_float_array, check_finite, describe, sealed
 from ..model._ik_solution import (
     CucumberIKSolution,
     IKSolution,
@@ -138,9 +138,11 @@ class ClosedFormIK:
             ShapeError: ``target`` is not ``(..., 3)``, or ``pitch`` or ``q_near``
                 does not broadcast to the batch.
             InvalidArgumentError: ``target`` is not real numbers, ``pitch`` or
-                ``q_near`` is not finite real numbers.
+                ``q_near`` is not finite real numbers, or ``strict`` is not a bool.
             UnreachableTarget: with ``strict``, for an unsolved target.
         """
+        if type(strict) is not bool:
+            strict = as_flag(strict, "strict")
         if q_near is None:
             # A plain batch (a C-contiguous float64 array, a float pitch): one kernel call
             # that also makes the sealed arrays; None for anything else.
