@@ -6,12 +6,15 @@ CukekinError, no argument named) and ``"no"`` or ``1`` meant ``True``.
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from typing import Any
 
 import numpy as np
 import pytest
 
 import cukekin as ck
+from cukekin._validate import MAX_ELEMENTS
 
 ARM = ck.CucumberArm()
 TARGETS: list[Any] = [
@@ -48,3 +51,44 @@ def test_bools_and_numpys_bools_are_flags(target: Any, strict: Any) -> None:
         np.testing.assert_array_equal(ARM.ik(target, strict=strict).q, solved.q)
     reached = ARM.ik(ARM.tool_position([0.2, 0.5, 0.6, -0.9]), pitch=0.2, strict=strict)
     assert reached.all_ok
+
+
+# A batch the input cap passes whose angles exceed MAX_ELEMENTS (4 per 3 numbers), or every
+# branch's (16 per 3): refused before anything is allocated (a broadcast view costs nothing).
+@pytest.mark.parametrize("solve", ["ik", "ik_all"])
+def test_a_batch_whose_angles_exceed_the_cap_is_refused_before_allocation(solve: str) -> None:
+    rows = MAX_ELEMENTS // 3 - 1
+    target = np.broadcast_to(np.array([0.3, 0.1, 0.4]), (rows, 3))
+    with pytest.raises(ck.InvalidArgumentError, match=r"^target: expected a batch whose result"):
+        getattr(ARM, solve)(target)
+
+
+# Under a 2.5 GB address-space limit: the plain batch (its arrays made in C), the general
+# path (q_near; a broadcast view) and every branch each run out of memory: our error, named.
+_MEMORY = (
+    "import resource, sys, numpy as np, cukekin as ck\n"
+    "arm = ck.CucumberArm()\n"
+    "plain = np.zeros((50_000_000, 3))\n"
+    "view = np.broadcast_to(np.zeros(3), (100_000_000, 3))\n"
+    "resource.setrlimit(resource.RLIMIT_AS, (2500 << 20, 2500 << 20))\n"
+    "calls = [lambda: arm.ik(plain), lambda: arm.ik(plain, q_near=np.zeros(4)),\n"
+    "         lambda: arm.ik(view), lambda: arm.ik_all(view),\n"
+    "         lambda: arm.ik_solver.solve(plain)]\n"
+    "for k, call in enumerate(calls):\n"
+    "    try:\n"
+    "        call()\n"
+    "    except ck.InvalidArgumentError as e:\n"
+    "        if not (str(e).startswith('target: ') and 'memory' in str(e)):\n"
+    "            sys.exit(f'{k}: {e}')\n"
+    "    except MemoryError as e:\n"
+    "        sys.exit(f'{k}: MemoryError {e}')\n"
+    "    else:\n"
+    "        sys.exit(f'{k}: solved')\n"
+)
+
+
+def test_a_batch_too_big_for_memory_gets_our_error_naming_target() -> None:
+    run = subprocess.run(
+        [sys.executable, "-c", _MEMORY], capture_output=True, text=True, timeout=300
+    )
+    assert run.returncode == 0, (run.stdout + run.stderr)[-2000:]

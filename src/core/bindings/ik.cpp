@@ -231,7 +231,8 @@ nb::object plain_batch(const ik::Solver& s, PyObject* target_obj, PyObject* pitc
       !PyArray_IS_C_CONTIGUOUS(t) || !PyArray_ISALIGNED(t) || !PyArray_ISNOTSWAPPED(t))
     return nb::none();
   const npy_intp size = PyArray_SIZE(t);
-  if (size == 0 || size > kMaxElements) return nb::none();
+  // The angles' cap (4 per 3 target numbers): beyond it the Python front refuses the batch.
+  if (size == 0 || size / 3 * 4 > kMaxElements) return nb::none();
   const auto n = static_cast<std::size_t>(size / 3);
   npy_intp dims[NPY_MAXDIMS];
   std::copy(PyArray_DIMS(t), PyArray_DIMS(t) + ndim, dims);

@@ -27,7 +27,16 @@ from .._core.ik import REACH_TOLERANCE as _REACH_TOLERANCE
 from .._core.ik import Solver
 from .._errors import InvalidArgumentError, ShapeError, UnreachableTarget, quantity
 from .._typing import FloatArray
-from .._validate import as_flag, as_float, as_float_array, check_finite, describe, sealed
+from .._validate import (
+    as_flag,
+    as_float,
+    as_float_array,
+    check_finite,
+    describe,
+    out_of_memory,
+    result_array,
+    sealed,
+)
 from ..model._ik_solution import (
     CucumberIKSolution,
     IKSolution,
@@ -138,7 +147,9 @@ class ClosedFormIK:
             ShapeError: ``target`` is not ``(..., 3)``, or ``pitch`` or ``q_near``
                 does not broadcast to the batch.
             InvalidArgumentError: ``target`` is not real numbers, ``pitch`` or
-                ``q_near`` is not finite real numbers, or ``strict`` is not a bool.
+                ``q_near`` is not finite real numbers, or ``strict`` is not a bool;
+                the batch's angles would exceed ``MAX_ELEMENTS`` numbers or this
+                machine's memory (named ``target``).
             UnreachableTarget: with ``strict``, for an unsolved target.
         """
         if type(strict) is not bool:
@@ -146,7 +157,10 @@ class ClosedFormIK:
         if q_near is None:
             # A plain batch (a C-contiguous float64 array, a float pitch): one kernel call
             # that also makes the sealed arrays; None for anything else.
-            plain = self._core.solve_plain(target, pitch)
+            try:
+                plain = self._core.solve_plain(target, pitch)
+            except MemoryError:  # only an ndarray target gets this far
+                raise out_of_memory("target", (*target.shape[:-1], 4)) from None
             if plain is not None:
                 solution = plain_batch(plain, pitch, self._fk_position)
                 if strict and not solution.all_ok:
@@ -156,23 +170,28 @@ class ClosedFormIK:
             pitch = _pitch(pitch)
         points = as_float_array(target, "target", last=3, finite=False)
         batch = points.shape[:-1]
-        rows = np.ascontiguousarray(points.reshape(-1, 3))
-        n = rows.shape[0]
-        pitches, pitch_value = _pitch_rows(pitch, batch)
-        near_rows = None if q_near is None else _near_rows(q_near, batch)
-        q = np.empty((n, 4))
-        status = np.empty((n,), np.int8)
-        # The solution keeps its own copy of the targets: the kernel makes it while
-        # reading them, unless the conversion above already made a new array.
-        copy = np.empty((n, 3)) if np.may_share_memory(rows, target) else None
-        self._core.solve(rows, pitches, near_rows, q, status, copy)
-        solution = CucumberIKSolution.of_kernel(
-            sealed((rows if copy is None else copy).reshape((*batch, 3))),
-            sealed(q.reshape((*batch, 4))),
-            sealed(status.reshape(batch)),
-            pitch_value,
-            self._fk_position,
-        )
+        n = math.prod(batch)
+        # The angles' cap (MAX_ELEMENTS) before anything is allocated: a broadcast view
+        # passes the input's cap with 4/3 as many angles; then no MemoryError escapes.
+        q = result_array((n, 4), "target")
+        try:
+            rows = np.ascontiguousarray(points.reshape(-1, 3))
+            pitches, pitch_value = _pitch_rows(pitch, batch)
+            near_rows = None if q_near is None else _near_rows(q_near, batch)
+            status = np.empty((n,), np.int8)
+            # The solution keeps its own copy of the targets: the kernel makes it while
+            # reading them, unless the conversion above already made a new array.
+            copy = np.empty((n, 3)) if np.may_share_memory(rows, target) else None
+            self._core.solve(rows, pitches, near_rows, q, status, copy)
+            solution = CucumberIKSolution.of_kernel(
+                sealed((rows if copy is None else copy).reshape((*batch, 3))),
+                sealed(q.reshape((*batch, 4))),
+                sealed(status.reshape(batch)),
+                pitch_value,
+                self._fk_position,
+            )
+        except MemoryError:
+            raise out_of_memory("target", (*batch, 4)) from None
         if strict and not solution.all_ok:
             raise self.unreachable(solution)
         return solution
@@ -204,20 +223,23 @@ class ClosedFormIK:
             pitch = _pitch(pitch)
         points = as_float_array(target, "target", last=3, finite=False)
         batch = points.shape[:-1]
-        flat = np.array(points.reshape(-1, 3))
-        n = flat.shape[0]
-        pitches, pitch_value = _pitch_rows(pitch, batch)
-        q = np.empty((n, 4, 4))
-        status = np.empty((n, 4), np.int8)
-        self._core.solve_all(flat, pitches, q, status)
-        spread = np.broadcast_to(flat.reshape((*batch, 1, 3)), (*batch, 4, 3))
-        return CucumberIKSolution(  # the constructor seals its own copies
-            spread,
-            q.reshape((*batch, 4, 4)),
-            status.reshape((*batch, 4)),
-            pitch_value,
-            self._fk_position,
-        )
+        n = math.prod(batch)
+        q = result_array((n, 4, 4), "target")  # capped before anything is allocated
+        try:
+            flat = np.array(points.reshape(-1, 3))
+            pitches, pitch_value = _pitch_rows(pitch, batch)
+            status = np.empty((n, 4), np.int8)
+            self._core.solve_all(flat, pitches, q, status)
+            spread = np.broadcast_to(flat.reshape((*batch, 1, 3)), (*batch, 4, 3))
+            return CucumberIKSolution(  # the constructor seals its own copies
+                spread,
+                q.reshape((*batch, 4, 4)),
+                status.reshape((*batch, 4)),
+                pitch_value,
+                self._fk_position,
+            )
+        except MemoryError:
+            raise out_of_memory("target", (*batch, 4, 4)) from None
 
     def unreachable(self, solution: IKSolution) -> UnreachableTarget:
         """Why the first unsolved target of ``solution`` has no solution.
