@@ -92,3 +92,39 @@ def test_a_batch_too_big_for_memory_gets_our_error_naming_target() -> None:
         [sys.executable, "-c", _MEMORY], capture_output=True, text=True, timeout=300
     )
     assert run.returncode == 0, (run.stdout + run.stderr)[-2000:]
+
+
+class _WideSolverArm(ck.CucumberArm):
+    """A subclass that brings its own solver: the same lengths, wider limits."""
+
+    @property
+    def ik_solver(self) -> ck.ClosedFormIK:
+        return _WIDE.ik_solver
+
+
+_WIDE = ck.CucumberArm(lower=[-3.0] * 4, upper=[3.0] * 4)
+
+
+@pytest.mark.parametrize(
+    "target",
+    [[0.3, 0.1, 0.4], (0.3, 0.1, 0.4), np.array([0.3, 0.1, 0.4]), [[0.3, 0.1, 0.4]]],
+)
+def test_a_subclass_solver_answers_every_form_of_target(target: Any) -> None:
+    """Review: a plain single target took the base arm's solver, a batch the subclass's."""
+    arm = _WideSolverArm()
+    assert not ARM.ik([0.3, 0.1, 0.4]).all_ok  # the base limits refuse it
+    wide = _WIDE.ik(target)
+    assert wide.all_ok
+    for pitch in (0.0, 0):
+        got = arm.ik(target, pitch=pitch)
+        np.testing.assert_array_equal(got.q, wide.q)
+        assert got.all_ok
+
+
+def test_a_subclass_that_keeps_the_solver_keeps_the_one_call_path() -> None:
+    class Plain(ck.CucumberArm):
+        pass
+
+    arm = Plain()
+    assert arm._point == arm.ik_solver.solve_point
+    np.testing.assert_array_equal(arm.ik([0.5, 0.1, 0.6]).q, ARM.ik([0.5, 0.1, 0.6]).q)

@@ -154,7 +154,10 @@ class CucumberArm(Arm):
         self._ik = ClosedFormIK(
             (l1, l2, l3, l4), lo, hi, functools.partial(_tool_positions, (l1, l2, l3, l4))
         )
-        self._point = self._ik.solve_point  # ik's one-target path: one kernel call
+        # ik's one-target path: one kernel call, of this arm's own solver; a subclass
+        # that brings its own ik_solver gets every call forwarded to it instead.
+        own = type(self).ik_solver is CucumberArm.ik_solver
+        self._point = self._ik.solve_point if own else _no_point
 
     @property
     def approach_column(self) -> int:
@@ -349,6 +352,11 @@ class CucumberArm(Arm):
 def _rebuild(arguments: dict[str, Any]) -> CucumberArm:
     """The arm of pickled constructor arguments (:meth:`CucumberArm.__reduce__`)."""
     return CucumberArm(**arguments)
+
+
+def _no_point(target: Any, pitch: Any) -> None:
+    """The one-target path of an arm whose ``ik_solver`` is a subclass's: never taken."""
+    return None
 
 
 def _refuse_options(options: dict[str, Any]) -> None:
