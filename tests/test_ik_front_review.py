@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -29,11 +30,12 @@ TARGETS: list[Any] = [
     "strict", [np.array([True, False]), np.array(True), "no", 1, 0, None, 1.0, [True]]
 )
 def test_a_strict_that_is_not_a_bool_is_refused_by_name(target: Any, strict: Any) -> None:
-    for call in (
+    calls: list[Callable[[], object]] = [
         lambda: ARM.ik(target, strict=strict),
         lambda: ARM.ik_solver.solve(target, strict=strict),
         lambda: ARM.ik(target, strict=strict, q_near=np.zeros(4)),
-    ):
+    ]
+    for call in calls:
         with pytest.raises(ck.InvalidArgumentError, match=r"^strict: expected True or False"):
             call()
 
