@@ -67,7 +67,18 @@ SOLUTIONS: dict[str, Callable[[], IKSolution]] = {
     "pickled point": lambda: pickle.loads(pickle.dumps(ARM.ik(TARGET, pitch=PITCH))),
     "deep-copied batch": lambda: copy.deepcopy(ARM.ik(np.array([TARGET, FAR]), pitch=PITCH)),
 }
+_DH = ck.Arm(ARM.dh)
+
+
+def _numeric() -> IKSolution:
+    return ck.solve_ik(_DH, np.array([TARGET, FAR]), max_iterations=5, restarts=1)
+
+
+SOLUTIONS["numeric"] = _numeric
+SOLUTIONS["numeric row"] = lambda: _numeric()[0]
+SOLUTIONS["numeric pickled"] = lambda: pickle.loads(pickle.dumps(_numeric()))
 ATTRIBUTES = ["target", "q", "status", "residual"]
+NUMERIC_ATTRIBUTES = ["error", "iterations", "attempts", "residual"]
 
 
 @pytest.mark.parametrize("attribute", ATTRIBUTES)
@@ -100,3 +111,13 @@ def test_sealed_arrays_keep_values_shapes_and_dtypes() -> None:
     batch = ARM.ik(np.zeros((0, 3)))
     assert batch.q.shape == (0, 4) and batch.residual.shape == (0,)
     assert _reopenable(batch.q) == [] and _reopenable(batch.residual) == []
+
+
+@pytest.mark.parametrize("attribute", NUMERIC_ATTRIBUTES)
+@pytest.mark.parametrize("made", ["numeric", "numeric row", "numeric pickled"])
+def test_no_array_of_a_numeric_result_can_be_reopened(made: str, attribute: str) -> None:
+    """The error per target is the numerical result's certificate (its residual)."""
+    solution = SOLUTIONS[made]()
+    array = getattr(solution, attribute)
+    assert not array.flags.writeable
+    assert _reopenable(array) == []

@@ -22,7 +22,7 @@ import pinocchio as pin
 
 from .._errors import IKNotConverged, InvalidArgumentError, ShapeError
 from .._typing import FloatArray
-from .._validate import as_float_array, check_rotations, describe, frozen_copy
+from .._validate import as_float_array, check_rotations, describe, sealed
 from ._arm import Arm
 from ._ik_options import IK_DEFAULTS, MAX_IK_TOLERANCE, MAX_WEIGHT_RATIO, IKOptions
 from ._ik_solution import IKSolution, IKStatus
@@ -50,7 +50,7 @@ def _per_target(
     unsolved: np.ndarray | None = None,
     integer: bool = False,
 ) -> np.ndarray:
-    """A locked copy of one value per target: counts >= 0, or errors >= 0.
+    """A sealed copy of one value per target: counts >= 0, or errors >= 0.
 
     An error may be inf (an overflow), and NaN in the ``unsolved`` rows (a
     target that is not finite has no error).
@@ -63,13 +63,13 @@ def _per_target(
             raise InvalidArgumentError(name, "whole numbers", describe(value))
         if not ((values >= 0) & (values < 2**31)).all():
             raise InvalidArgumentError(name, "counts from 0 to 2**31 - 1", describe(value))
-        return frozen_copy(values, np.int32)
+        return sealed(np.asarray(values, dtype=np.int32))
     nan = np.isnan(values)
     if (values < 0.0).any() or (nan.any() and (unsolved is None or (nan & ~unsolved).any())):
         raise InvalidArgumentError(
             name, "error norms >= 0 (inf allowed; NaN only where not ok)", describe(value)
         )
-    return frozen_copy(values)
+    return sealed(values)
 
 
 class NumericIKSolution(IKSolution):
@@ -124,7 +124,7 @@ class NumericIKSolution(IKSolution):
     @property
     def residual(self) -> FloatArray:
         """Weighted error norm at ``q`` ([m] and [rad]), shape ``(...)``, NaN where not ok."""
-        result: FloatArray = frozen_copy(np.where(self.ok, self._error, np.nan))
+        result: FloatArray = sealed(np.where(self.ok, self._error, np.nan))
         return result
 
     def _row(self, row: int) -> NumericIKSolution:
