@@ -65,7 +65,7 @@ set(CUKEKIN_KERNELS  # by family: ik, kinematics, motion, pinocchio, collision
     src/core/pinocchio/chain_of.cpp src/core/collision/checker.cpp
     src/core/collision/shapes.cpp src/core/collision/bounds.cpp src/core/collision/spheres.cpp
     src/core/collision/queries.cpp src/core/collision/pairs.cpp
-    src/core/collision/fused.cpp src/core/collision/fused_of.cpp
+    src/core/collision/fused.cpp src/core/collision/fused_of.cpp src/core/collision/inner.cpp
     src/core/collision/mesh_file.cpp src/core/plan/motion.cpp src/core/plan/rrt_connect.cpp
     src/core/plan/shortcut.cpp)
 add_library(cukekin_kernels STATIC ${CUKEKIN_KERNELS})

@@ -26,6 +26,8 @@ from hypothesis import strategies as st
 import cukekin as ck
 from cukekin import _core
 from cukekin._core.col import (
+    FUSED_FREE,
+    FUSED_HIT,
     FUSED_LANES,
     PRUNE_CAPSULES,
     PRUNE_FUSED,
@@ -72,6 +74,15 @@ def _first(answers: np.ndarray) -> int:
 
 def _empty() -> np.ndarray:
     return np.zeros(0)
+
+
+def _verdicts(
+    checker: ck.CollisionChecker, q: np.ndarray, margin: float, self: bool = True
+) -> np.ndarray:
+    """The fused kernel's verdict of each row of ``q`` (FUSED_FREE, FUSED_OPEN, FUSED_HIT)."""
+    out = np.empty(len(q), np.uint8)
+    checker._core.fused_verdicts(np.ascontiguousarray(q), margin, self, out)
+    return out
 
 
 @pytest.mark.parametrize("scene", ["panda", "cucumber"])
@@ -211,8 +222,10 @@ def test_the_fused_batch_equals_coal_and_the_unfused_path(scene: str) -> None:
     assert np.array_equal(fused, checker._free(q, checker.margin, PRUNE_SPHERES))
     one = np.array([checker._core.free_one(row, checker.margin, True) for row in q[:2000]])
     assert np.array_equal(one, fused[:2000])
-    decided = checker._core.fused_decided(q, checker.margin, True)
-    assert 0 < decided <= fused.sum()  # the balls clear only free rows
+    verdicts = _verdicts(checker, q, checker.margin)
+    # The balls clear only free rows and prove only colliding ones, and do both.
+    assert fused[verdicts == FUSED_FREE].all() and not fused[verdicts == FUSED_HIT].any()
+    assert (verdicts == FUSED_FREE).any() and (verdicts == FUSED_HIT).any()
 
 
 @pytest.mark.parametrize("margin", [0.01, 0.05])
@@ -553,6 +566,7 @@ def test_negative_margins_inside_a_box_are_coal_s_answer(margin: float) -> None:
     assert core.first_not_free(q, margin, False, _empty()) == 0
     extra = np.full((len(q), core.arm_count + core.pair_count), margin)
     assert not checker._free_extra(q, extra).any()
-    assert core.fused_decided(q, margin, False) == 0
+    verdicts = _verdicts(checker, q, margin, False)
+    assert not (verdicts == FUSED_FREE).any() and (verdicts == FUSED_HIT).any()
     # Deeper than every shape lies: free, on every path.
     assert checker._free(q, -4.5, PRUNE_FUSED).all() and _none(checker, q, -4.5).all()

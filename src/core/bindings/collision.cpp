@@ -84,6 +84,10 @@ void bind(nb::module_& m) {
   m.attr("PRUNE_UNFUSED") = static_cast<int>(Prune::unfused);
   m.attr("PRUNE_FUSED") = static_cast<int>(Prune::fused);
   m.attr("FUSED_LANES") = cukekin::col::kLanes;
+  m.attr("FUSED_FREE") = static_cast<int>(cukekin::col::kFusedFree);
+  m.attr("FUSED_OPEN") = static_cast<int>(cukekin::col::kFusedOpen);
+  m.attr("FUSED_HIT") = static_cast<int>(cukekin::col::kFusedHit);
+  m.attr("INNER_DEPTH") = cukekin::col::kInnerDepth;
   m.attr("GJK_TOLERANCE") = cukekin::col::kGJKTolerance;
   m.attr("SHAPE_SPHERE") = static_cast<int>(cukekin::col::SHAPE_SPHERE);
   m.attr("SHAPE_BOX") = static_cast<int>(cukekin::col::SHAPE_BOX);
@@ -281,6 +285,15 @@ void bind(nb::module_& m) {
           "Arm shape's coarse or fine balls as a flat list of (x, y, z, radius) [m] rows in "
           "its frame.")
       .def(
+          "inner_balls",
+          [](const Checker& self, std::size_t shape) {
+            require(shape < self.arm_count(), "inner_balls: shape < arm_count");
+            return self.inner_balls(shape);
+          },
+          nb::arg("shape"),
+          "Arm shape's inner balls (inside its solid; none for a mesh that does not close) as "
+          "a flat list of (x, y, z, radius) [m] rows in its frame.")
+      .def(
           "ball_groups",
           [](const Checker& self, std::size_t shape) {
             require(shape < self.arm_count(), "ball_groups: shape < arm_count");
@@ -335,14 +348,18 @@ void bind(nb::module_& m) {
           "free with, per row, the scene rows [skip[i, 0], skip[i, 1]) left out (n, 2): what "
           "the gripper may touch.")
       .def(
-          "fused_decided",
-          [](const Checker& self, In<double> q, double margin, bool self_collision) {
+          "fused_verdicts",
+          [](const Checker& self, In<double> q, double margin, bool self_collision,
+             Out<std::uint8_t> out) {
             const std::size_t n = rows(self, q);
+            require(out.size() == n, "fused_verdicts: out is (n,)");
             cukekin::bindings::Released release;
-            return self.fused_decided(q.data(), n, margin, self_collision);
+            self.fused_verdicts(q.data(), n, margin, self_collision, out.data());
           },
-          nb::arg("q"), nb::arg("margin"), nb::arg("self_collision"),
-          "How many configurations (n, nq) the fused kernel's balls alone prove free.")
+          nb::arg("q"), nb::arg("margin"), nb::arg("self_collision"), nb::arg("out"),
+          "What the fused kernel's balls alone say of each configuration (n, nq): out[i] = "
+          "FUSED_FREE (proven free), FUSED_OPEN (left to the exact path) or FUSED_HIT "
+          "(proven colliding).")
       .def(
           "first_not_free",
           [](const Checker& self, In<double> q, double margin, bool self_collision,

@@ -15,6 +15,7 @@
 #include <coal/collision.h>
 
 #include "collision/checker_impl.hpp"
+#include "collision/inner.hpp"
 #include "collision/shapes.hpp"
 #include "common/parallel.hpp"
 #include "pinocchio/algorithm/joint-configuration.hpp"
@@ -27,9 +28,9 @@ namespace cukekin::col {
 
 namespace pn = ::pinocchio;
 
-// The fused kernel's verdict (CheckerImpl::Work): after this many rows it ran on, it sits
-// out the next kFusedPause rows if it left over a quarter of them undecided (measured on
-// the Panda scene: 63 % undecided, the kernel then costs more than it saves; benchmarks/
+// The fused kernel's check on itself (CheckerImpl::Work): after this many rows it ran on,
+// it sits out the next kFusedPause rows if it left over a quarter of them open (proven
+// neither free nor colliding: then it costs more than it saves; benchmarks/
 // bench_collision.py's CollisionFused). The answers never depend on it.
 constexpr std::size_t kFusedVerdict = 64, kFusedPause = 1024;
 
@@ -154,10 +155,14 @@ Checker::Checker(const pin::Robot& robot, const Shapes& arm, const Shapes& scene
                                          arm.triangles + 3 * first_triangle,
                                          triangle - first_triangle, kWitnesses))
         c.witnesses.push_back(v);
+      c.arm_inner.push_back(col::inner_balls(SHAPE_MESH, arm.params + 3 * g, arm.vertices + 3 * first,
+                                        vertex - first, arm.triangles + 3 * first_triangle,
+                                        triangle - first_triangle));
     } else {
       c.arm_shapes.push_back(make_shape(arm.kinds[g], arm.params + 3 * g));
       c.arm_bounds.push_back(bound_of(arm.kinds[g], arm.params + 3 * g, nullptr));
       c.arm_spheres.push_back(spheres_of(arm.kinds[g], arm.params + 3 * g, nullptr, 0, nullptr, 0));
+      c.arm_inner.push_back(col::inner_balls(arm.kinds[g], arm.params + 3 * g, nullptr, 0, nullptr, 0));
     }
 
     c.witness_first.push_back(c.witnesses.size());
@@ -284,20 +289,19 @@ std::size_t Checker::arm_count() const { return impl_->arm_shapes.size(); }
 std::size_t Checker::scene_count() const { return impl_->scene.size(); }
 std::size_t Checker::pair_count() const { return impl_->pairs.size(); }
 bool Checker::fused() const { return impl_->fused.usable; }
-std::size_t Checker::fused_decided(const double* q, std::size_t n, double margin,
-                                   bool self) const {
+void Checker::fused_verdicts(const double* q, std::size_t n, double margin, bool self,
+                             std::uint8_t* out) const {
   const CheckerImpl& c = *impl_;
-  if (!c.fused.usable) return 0;
+  if (!c.fused.usable) {
+    std::fill(out, out + n, kFusedOpen);
+    return;
+  }
   const auto nq = static_cast<std::size_t>(c.model.nq);
   std::unique_ptr<CheckerImpl::Work> work = c.take();
-  std::size_t decided = 0;
-  for (std::size_t lo = 0; lo < n; lo += kLanes) {
-    const std::size_t count = std::min(kLanes, n - lo);
-    decided += count - fused_block(c.fused, work->lanes, q + lo * nq, count, margin, self,
-                                   nullptr, work->undecided);
-  }
+  for (std::size_t lo = 0; lo < n; lo += kLanes)
+    fused_block(c.fused, work->lanes, q + lo * nq, std::min(kLanes, n - lo), margin, self,
+                nullptr, out + lo);
   c.give(std::move(work));
-  return decided;
 }
 
 bool Checker::meshes() const {
@@ -352,20 +356,21 @@ std::size_t CheckerImpl::free_rows(Work& w, const double* q, std::size_t n, doub
     const double* margins = extra == nullptr ? nullptr : extra + lo * width;
     if (w.fused_off > 0 && !always) {  // sitting out: every row to the exact path
       w.fused_off -= std::min(w.fused_off, count);
-      std::fill(w.undecided, w.undecided + count, 1);
+      std::fill(w.verdict, w.verdict + count, kFusedOpen);
     } else {
-      w.fused_open += fused_block(fused, w.lanes, rows, count, margin, self, margins, w.undecided);
+      w.fused_open += fused_block(fused, w.lanes, rows, count, margin, self, margins, w.verdict);
       w.fused_rows += count;
-      if (w.fused_rows >= kFusedVerdict) {  // undecided over a quarter: sit out a while
+      if (w.fused_rows >= kFusedVerdict) {  // open over a quarter: sit out a while
         if (4 * w.fused_open > w.fused_rows) w.fused_off = kFusedPause;
         w.fused_rows = w.fused_open = 0;
       }
     }
     for (std::size_t l = 0; l < count; ++l) {
       const bool free =
-          !w.undecided[l] ||
-          free_one(w, rows + l * nq, margin, self,
-                   margins == nullptr ? nullptr : margins + l * width, nullptr, Prune::spheres);
+          w.verdict[l] == kFusedFree ||
+          (w.verdict[l] == kFusedOpen &&
+           free_one(w, rows + l * nq, margin, self,
+                    margins == nullptr ? nullptr : margins + l * width, nullptr, Prune::spheres));
       if (out != nullptr) out[lo + l] = free ? 1 : 0;
       if (!free && first == n) {
         first = lo + l;
@@ -432,6 +437,13 @@ std::vector<double> Checker::balls(std::size_t g, bool fine) const {
   const SphereModel& m = impl_->arm_spheres.at(g);
   std::vector<double> out;
   for (const Ball& b : fine ? m.fine : m.coarse)
+    out.insert(out.end(), {b.center[0], b.center[1], b.center[2], b.radius});
+  return out;
+}
+
+std::vector<double> Checker::inner_balls(std::size_t g) const {
+  std::vector<double> out;
+  for (const Ball& b : impl_->arm_inner.at(g))
     out.insert(out.end(), {b.center[0], b.center[1], b.center[2], b.radius});
   return out;
 }

@@ -102,13 +102,19 @@ class Checker {
   // under coarse ball i).
   std::vector<double> balls(std::size_t g, bool fine) const;
   std::vector<std::uint32_t> ball_groups(std::size_t g) const;
+  // Arm shape g's inner balls (inner.hpp: inside its solid, none for a mesh that does not
+  // close) as rows (x, y, z, radius) [m] in the shape's frame.
+  std::vector<double> inner_balls(std::size_t g) const;
   std::size_t pair_count() const;
   // Whether the fused kernel (fused.hpp) runs in front of free's exact path: every joint of
   // the model is revolute or prismatic (or a mimic of one).
   bool fused() const;
-  // How many rows of q (n x nq) the fused kernel alone proves free (the rest go to the
-  // exact path): what the benchmarks report as its share. 0 when it is unusable.
-  std::size_t fused_decided(const double* q, std::size_t n, double margin, bool self) const;
+  // What the fused kernel alone says of each row of q (n x nq): out[i] = 0 proven free,
+  // 1 open (left to the exact path), 2 proven colliding (fused.hpp's FusedVerdict); all 1
+  // when it is unusable. What the benchmarks report as its share, and what the tests hold
+  // to coal's answers.
+  void fused_verdicts(const double* q, std::size_t n, double margin, bool self,
+                      std::uint8_t* out) const;
   // Whether an arm or scene shape is a mesh (coal takes no negative margin on one).
   bool meshes() const;
   // free for one configuration (nq values), on the calling thread (no thread count read, no

@@ -51,6 +51,8 @@ struct CheckerImpl {
   std::vector<::pinocchio::JointIndex> arm_joints;
   std::vector<Bound> arm_bounds;
   std::vector<SphereModel> arm_spheres;
+  // Balls inside each arm shape (inner.hpp; none for a mesh that does not close), its frame.
+  std::vector<std::vector<Ball>> arm_inner;
   // A mesh's witness vertices (spheres.hpp) in its frame: shape g's are
   // [witness_first[g], witness_first[g + 1]); none for a primitive.
   std::vector<Vec3s> witnesses;
@@ -87,11 +89,11 @@ struct CheckerImpl {
     std::vector<Candidate> candidates;
     Candidate last;  // the pair that collided last on this thread (arm < 0: none)
     FusedScratch lanes;
-    std::uint8_t undecided[kLanes] = {};
-    // The kernel pays where the balls decide most rows (the cucumber arm among plants: 94 %)
-    // and costs where they leave most to the exact path (the Panda's self pairs: 63 %;
-    // benchmarks/bench_collision.py's CollisionFused.track_rows_the_balls_decide_percent):
-    // rows it ran on and left undecided since the last verdict, and rows it sits out.
+    std::uint8_t verdict[kLanes] = {};  // the kernel's FusedVerdicts of a block
+    // The kernel pays where the balls decide most rows and costs where they leave most to
+    // the exact path (benchmarks/bench_collision.py's CollisionFused, its
+    // track_rows_the_balls_decide_percent): rows it ran on and left open since the last
+    // check (kFusedVerdict), and rows it sits out.
     std::size_t fused_rows = 0, fused_open = 0, fused_off = 0;
     explicit Work(const CheckerImpl& c);
   };
@@ -119,7 +121,7 @@ struct CheckerImpl {
   bool free_one(Work& w, const double* q, double margin, bool self, const double* extra,
                 const std::int32_t* skip, Prune prune) const;
   // Rows [0, n) of an edge or a batch (n x nq) through the fused kernel, then the exact
-  // path for the rows it leaves undecided, in order: out[i] (nullptr: none) = 1 for a free
+  // path for the rows it leaves open (neither proven free nor colliding), in order: out[i] (nullptr: none) = 1 for a free
   // row. Returns the index of the first row not free (n: none), and with `stop` returns
   // there (the rows after it left unset). `always`: the kernel on every block (no sitting out).
   // `cancel` is asked between blocks: stopped, it returns n (the answer unspecified).

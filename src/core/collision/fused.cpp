@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "common/simd.hpp"
 #include "common/sincos.hpp"
@@ -15,6 +16,7 @@ namespace {
 // [m] as spheres.hpp's kBallSlack (that header pulls in coal: this file stays free of it).
 constexpr double kSlack = 1e-9;
 constexpr double kHuge = 1e300;
+constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::int32_t kMeshKind = 4;  // checker.hpp's SHAPE_MESH
 
 // Near (not proven apart) unless d > limit: NaN is near, so a non-finite row is never
@@ -229,6 +231,112 @@ CUKEKIN_INLINE bool settled(const std::uint8_t* nearby, const std::uint8_t* fine
   return open == 0;
 }
 
+// (lx, ly, lz)[l]: the points (x, y, z)[l] in scene primitive o's frame, x = rt (p - t).
+template <std::size_t L>
+CUKEKIN_INLINE void to_frame(const FusedObstacle& o, const double* x, const double* y,
+                             const double* z, double* lx, double* ly, double* lz) {
+  for (std::size_t l = 0; l < L; ++l) {
+    const double u = x[l] - o.t[0], v = y[l] - o.t[1], w = z[l] - o.t[2];
+    lx[l] = o.rt[0] * u + o.rt[1] * v + o.rt[2] * w;
+    ly[l] = o.rt[3] * u + o.rt[4] * v + o.rt[5] * w;
+    lz[l] = o.rt[6] * u + o.rt[7] * v + o.rt[8] * w;
+  }
+}
+
+// d[l]: the signed distance [m] from (lx, ly, lz)[l] (in the primitive's frame) to the
+// level set {sd <= s[l]} of a primitive of kind `kind` and sizes p, its signed distance
+// function sd: the primitive grown by s (s > 0) or shrunk by -s. Exact to rounding (a
+// sphere or capsule shrinks to a smaller one, a box or cylinder to one of smaller sides);
+// +inf where the set is empty or s is NaN (no hit can come of it).
+template <std::size_t L>
+CUKEKIN_INLINE void level_distance(std::int32_t kind, const double* p, const double* s,
+                                   const double* lx, const double* ly, const double* lz,
+                                   double* d) {
+  switch (kind) {
+    case 0:  // sphere
+      for (std::size_t l = 0; l < L; ++l) {
+        const double r = p[0] + s[l];
+        const double v = std::sqrt(lx[l] * lx[l] + ly[l] * ly[l] + lz[l] * lz[l]) - r;
+        d[l] = r > 0 ? v : kInf;
+      }
+      return;
+    case 1:  // box: full sides p
+      for (std::size_t l = 0; l < L; ++l) {
+        const double e = std::min(s[l], 0.0), g = std::max(s[l], 0.0);
+        const double hx = 0.5 * p[0] + e, hy = 0.5 * p[1] + e, hz = 0.5 * p[2] + e;
+        const double ex = std::fabs(lx[l]) - hx, ey = std::fabs(ly[l]) - hy,
+                     ez = std::fabs(lz[l]) - hz;
+        const double u = std::max(ex, 0.0), v = std::max(ey, 0.0), w = std::max(ez, 0.0);
+        const double sd =
+            std::sqrt(u * u + v * v + w * w) + std::min(std::max(std::max(ex, ey), ez), 0.0) - g;
+        d[l] = std::min(std::min(hx, hy), hz) > 0 ? sd : kInf;
+      }
+      return;
+    case 2:  // capsule: radius, length along z
+      for (std::size_t l = 0; l < L; ++l) {
+        const double h = 0.5 * p[1], r = p[0] + s[l];
+        const double w = lz[l] - std::min(std::max(lz[l], -h), h);
+        const double v = std::sqrt(lx[l] * lx[l] + ly[l] * ly[l] + w * w) - r;
+        d[l] = r > 0 ? v : kInf;
+      }
+      return;
+    default:  // cylinder: radius, length along z
+      for (std::size_t l = 0; l < L; ++l) {
+        const double e = std::min(s[l], 0.0), g = std::max(s[l], 0.0);
+        const double r = p[0] + e, h = 0.5 * p[1] + e;
+        const double radial = std::sqrt(lx[l] * lx[l] + ly[l] * ly[l]) - r;
+        const double axial = std::fabs(lz[l]) - h;
+        const double u = std::max(radial, 0.0), w = std::max(axial, 0.0);
+        const double sd = std::sqrt(u * u + w * w) + std::min(std::max(radial, axial), 0.0) - g;
+        d[l] = std::min(r, h) > 0 ? sd : kInf;
+      }
+      return;
+  }
+}
+
+// Whether the level set {sd <= s} of a primitive (kind, sizes p; rt: the base-to-its-frame
+// rotation, row-major; t: its centre [m]) reaches beyond the box [lo, hi] of a mesh placed
+// at rotation r (mesh to base, row-major) and origin o: it then holds a point outside the
+// mesh, where the winding number is 0. Its support along each of the mesh's axes, exact.
+// One lane (only the lanes about to be proven colliding ask).
+inline bool reaches_out(std::int32_t kind, const double* p, double s, const double* rt,
+                        const double* t, const double* r, const double* o, const double* lo,
+                        const double* hi) {
+  const double e = std::min(s, 0.0), g = std::max(s, 0.0);
+  for (int k = 0; k < 3; ++k) {
+    double m[3];  // the primitive's axes along the mesh's axis k
+    for (int i = 0; i < 3; ++i)
+      m[i] = rt[3 * i] * r[k] + rt[3 * i + 1] * r[3 + k] + rt[3 * i + 2] * r[6 + k];
+    const double centre = r[k] * (t[0] - o[0]) + r[3 + k] * (t[1] - o[1]) + r[6 + k] * (t[2] - o[2]);
+    double support;
+    switch (kind) {
+      case 0:
+        support = p[0] + s;
+        break;
+      case 1:
+        support = (0.5 * p[0] + e) * std::fabs(m[0]) + (0.5 * p[1] + e) * std::fabs(m[1]) +
+                  (0.5 * p[2] + e) * std::fabs(m[2]) + g;
+        break;
+      case 2:
+        support = 0.5 * p[1] * std::fabs(m[2]) + p[0] + s;
+        break;
+      default:
+        support = (0.5 * p[1] + e) * std::fabs(m[2]) +
+                  (p[0] + e) * std::sqrt(std::max(0.0, 1.0 - m[2] * m[2])) + g;
+        break;
+    }
+    if (centre + support > hi[k] + kSlack || centre - support < lo[k] - kSlack) return true;
+  }
+  return false;
+}
+
+// Lane l's rotation (row-major) and translation of the placements W (12 x L).
+template <std::size_t L>
+CUKEKIN_INLINE void lane_of(const double* W, std::size_t l, double* r, double* t) {
+  for (std::size_t k = 0; k < 9; ++k) r[k] = W[k * L + l];
+  for (std::size_t k = 0; k < 3; ++k) t[k] = W[(9 + k) * L + l];
+}
+
 template <std::size_t L>
 struct Lanes {
   const Fused& f;
@@ -254,14 +362,27 @@ struct Lanes {
     }
     return s.fine.data();
   }
+  // Shape g's inner balls placed.
+  const double* inner(std::size_t g) {
+    const FusedShape& shape = f.shapes[g];
+    if (!s.inner_placed[g]) {
+      const double* W = s.shapes.data() + g * 12 * L;
+      for (std::size_t i = shape.inner_first; i < shape.inner_end; ++i)
+        place<L>(W, &f.inner[4 * i], s.inner.data() + i * 3 * L);
+      s.inner_placed[g] = 1;
+    }
+    return s.inner.data();
+  }
 };
 
 template <std::size_t L>
 CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
                                double margin, bool self, const double* extra,
-                               std::uint8_t* undecided) {
-  std::uint8_t u[L];
-  for (std::size_t l = 0; l < L; ++l) u[l] = 0;
+                               std::uint8_t* verdict) {
+  // u[l]: lane l is not proven free; h[l]: proven colliding (then u[l] too); far[l]: a shape
+  // placed beyond kFarPlaced (never proven either way).
+  std::uint8_t u[L], h[L], far[L];
+  for (std::size_t l = 0; l < L; ++l) u[l] = h[l] = far[l] = 0;
   kinematics<L>(f, q, n, s.joints.data());
   const std::size_t shapes = f.shapes.size(), width = shapes + f.pair_a.size();
   for (std::size_t g = 0; g < shapes; ++g) {
@@ -271,10 +392,12 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     double* b = s.bound.data() + g * 3 * L;
     place<L>(W, shape.center, b);
     for (std::size_t k = 0; k < 3; ++k)
-      for (std::size_t l = 0; l < L; ++l) u[l] |= !(std::fabs(b[k * L + l]) <= kFarPlaced);
+      for (std::size_t l = 0; l < L; ++l) far[l] |= !(std::fabs(b[k * L + l]) <= kFarPlaced);
   }
+  for (std::size_t l = 0; l < L; ++l) u[l] = far[l];
   std::fill(s.coarse_placed.begin(), s.coarse_placed.end(), 0);
   std::fill(s.fine_placed.begin(), s.fine_placed.end(), 0);
+  std::fill(s.inner_placed.begin(), s.inner_placed.end(), 0);
   Lanes<L> lanes{f, s};
   // A negative margin (a penetration depth, on primitives) counts as 0: a shape's
   // penetration is not bounded by its balls' (each may need a different way out), while
@@ -286,8 +409,30 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
                           0.0) +
                  kSlack;
   };
-  double limit[L], d[L];
-  std::uint8_t nearby[L], fine_near[L];
+  // An inner ball proves a hit where it meets the level set {sd <= margin - kInnerDepth}
+  // of the other shape: signed margins, a penetration bounded below (the ball lies inside).
+  const auto level_of = [&](std::size_t column, double* level) {
+    for (std::size_t l = 0; l < L; ++l)
+      level[l] = (extra == nullptr ? margin : margin + extra[std::min(l, n - 1) * width + column]) -
+                 kInnerDepth;
+  };
+  double limit[L], level[L], d[L];
+  std::uint8_t nearby[L], fine_near[L], near_bound[L], want[L], hit[L];
+  // The lanes an inner ball may still prove colliding: near, not free, not yet hit.
+  const auto hunt = [&](const std::uint8_t* near_lanes) {
+    int any = 0;
+    for (std::size_t l = 0; l < L; ++l) {
+      want[l] = near_lanes[l] & u[l] & (1 - h[l]) & (1 - far[l]);
+      any |= want[l];
+    }
+    return any != 0;
+  };
+  // Whether every lane that `want`s has a hit (nothing left to learn from more balls).
+  const auto all_hit = [&]() {
+    int open = 0;
+    for (std::size_t l = 0; l < L; ++l) open |= want[l] & (1 - hit[l]);
+    return open == 0;
+  };
   // The box [m] about each shape's bounding balls over the lanes (lo, hi: 3 each), and
   // the largest limit of a column: boxes apart by more than it on an axis are apart in
   // every lane (NaN limits: +inf, nothing skipped).
@@ -321,18 +466,72 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     return alo[0] - grow > bhi[0] || blo[0] - grow > ahi[0] || alo[1] - grow > bhi[1] ||
            blo[1] - grow > ahi[1] || alo[2] - grow > bhi[2] || blo[2] - grow > ahi[2];
   };
-  for (std::size_t g = shapes; g-- > 0;) {  // the end-effector (last) first: likeliest near
+  // Shape g's coarse and fine balls against scene shape o: u[l] for the lanes they leave
+  // near (nearby: the lanes its bounding ball left near).
+  const auto scene_free = [&](std::size_t g, const FusedObstacle& o) {
+    const FusedShape& shape = f.shapes[g];
+    const double* coarse = lanes.coarse(g);
+    for (std::size_t i = shape.coarse_first; i < shape.coarse_end; ++i) {
+      const double* c = coarse + i * 3 * L;
+      below<L>(o, c, c + L, c + 2 * L, d);
+      for (std::size_t l = 0; l < L; ++l) nearby[l] = near(d[l] - f.coarse[4 * i + 3], limit[l]);
+      if (!any_open<L>(nearby, u)) continue;
+      const double* fine = lanes.fine(g, i);
+      for (std::size_t l = 0; l < L; ++l) fine_near[l] = 0;
+      for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1]; ++j) {
+        const double* e = fine + j * 3 * L;
+        below<L>(o, e, e + L, e + 2 * L, d);
+        for (std::size_t l = 0; l < L; ++l)
+          fine_near[l] |= near(d[l] - f.fine[4 * j + 3], limit[l]);
+        if (settled<L>(nearby, fine_near, u)) break;
+      }
+      for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
+      if (all_set<L>(u)) return;
+    }
+  };
+  // Shape g's inner balls against scene primitive o, for the lanes that `want`: h[l].
+  const auto scene_hits = [&](std::size_t g, const FusedObstacle& o) {
+    const FusedShape& shape = f.shapes[g];
+    const double* inner = lanes.inner(g);
+    double lx[L], ly[L], lz[L];
+    for (std::size_t l = 0; l < L; ++l) hit[l] = 0;
+    for (std::size_t i = shape.inner_first; i < shape.inner_end; ++i) {
+      const double* c = inner + i * 3 * L;
+      to_frame<L>(o, c, c + L, c + 2 * L, lx, ly, lz);
+      level_distance<L>(o.kind, o.p, level, lx, ly, lz, d);
+      for (std::size_t l = 0; l < L; ++l) hit[l] |= d[l] < f.inner[4 * i + 3];
+      if (all_hit()) break;
+    }
+    const double* W = s.shapes.data() + g * 12 * L;
+    for (std::size_t l = 0; l < L; ++l) {
+      if (!(want[l] & hit[l])) continue;
+      if (shape.kind == kMeshKind) {
+        double r[9], t[3];
+        lane_of<L>(W, l, r, t);
+        if (!reaches_out(o.kind, o.p, level[l], o.rt, o.t, r, t, shape.box_lo, shape.box_hi))
+          continue;
+      }
+      h[l] = 1;
+    }
+  };
+  for (std::size_t g = shapes; g-- > 0 && !all_set<L>(h);) {  // the end-effector (last) first
     const FusedShape& shape = f.shapes[g];
     limit_of(g, limit);
     const double* b = s.bound.data() + g * 3 * L;
     if (shape.fixed) {  // coal's distance, once: the balls cannot do better
+      level_of(g, level);
       for (std::size_t k = 0; k < f.scene.size(); ++k) {
         const double gap = f.fixed_gap[g * f.scene.size() + k];
-        for (std::size_t l = 0; l < L; ++l) u[l] |= near(gap, limit[l]);
+        const double distance = f.fixed_distance[g * f.scene.size() + k];
+        for (std::size_t l = 0; l < L; ++l) {
+          u[l] |= near(gap, limit[l]);
+          h[l] |= (distance < level[l]) & u[l] & (1 - far[l]);
+        }
       }
-      if (all_set<L>(u)) break;
       continue;
     }
+    const bool inner = shape.inner_end > shape.inner_first;
+    if (inner) level_of(g, level);
     const double grow = largest(limit);
     for (const FusedObstacle& o : f.scene) {
       if (apart_boxes(&boxes[6 * g], &boxes[6 * g + 3], o.lo, o.hi, grow)) continue;
@@ -344,31 +543,17 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
                            b[2 * L + l] - reach > o.hi[2] || o.lo[2] - reach > b[2 * L + l];
         nearby[l] = apart ? 0 : 1;
       }
-      if (!any_open<L>(nearby, u)) continue;
+      if (!any_open<L>(nearby, h)) continue;
       below<L>(o, b, b + L, b + 2 * L, d);
-      for (std::size_t l = 0; l < L; ++l) nearby[l] = near(d[l] - shape.radius, limit[l]);
-      if (!any_open<L>(nearby, u)) continue;
-      const double* coarse = lanes.coarse(g);
-      for (std::size_t i = shape.coarse_first; i < shape.coarse_end; ++i) {
-        const double* c = coarse + i * 3 * L;
-        below<L>(o, c, c + L, c + 2 * L, d);
-        for (std::size_t l = 0; l < L; ++l) nearby[l] = near(d[l] - f.coarse[4 * i + 3], limit[l]);
-        if (!any_open<L>(nearby, u)) continue;
-        const double* fine = lanes.fine(g, i);
-        for (std::size_t l = 0; l < L; ++l) fine_near[l] = 0;
-        for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1]; ++j) {
-          const double* e = fine + j * 3 * L;
-          below<L>(o, e, e + L, e + 2 * L, d);
-          for (std::size_t l = 0; l < L; ++l)
-            fine_near[l] |= near(d[l] - f.fine[4 * j + 3], limit[l]);
-          if (settled<L>(nearby, fine_near, u)) break;
-        }
-        for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
-        if (all_set<L>(u)) break;
+      for (std::size_t l = 0; l < L; ++l) near_bound[l] = near(d[l] - shape.radius, limit[l]);
+      if (!any_open<L>(near_bound, h)) continue;
+      std::copy(near_bound, near_bound + L, nearby);
+      if (any_open<L>(nearby, u)) scene_free(g, o);
+      if (inner && o.kind != kMeshKind && hunt(near_bound)) {
+        scene_hits(g, o);
+        if (all_set<L>(h)) break;
       }
-      if (all_set<L>(u)) break;
     }
-    if (all_set<L>(u)) break;
   }
   // The distance of two placed balls' centres (3 x L each) less their radii.
   const auto gap = [&](const double* a, const double* c, double ra, double rc, double* out) {
@@ -377,7 +562,42 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       out[l] = std::sqrt(x * x + y * y + z * z) - ra - rc;
     }
   };
-  for (std::size_t p = 0; self && !all_set<L>(u) && p < f.pair_a.size(); ++p) {
+  // Shape gm's inner balls against arm primitive gs, for the lanes that `want`: h[l].
+  const auto pair_hits = [&](std::size_t gm, std::size_t gs) {
+    const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
+    const double* Ws = s.shapes.data() + gs * 12 * L;
+    const double* inner = lanes.inner(gm);
+    double lx[L], ly[L], lz[L];
+    for (std::size_t l = 0; l < L; ++l) hit[l] = 0;
+    for (std::size_t i = sm.inner_first; i < sm.inner_end; ++i) {
+      const double* c = inner + i * 3 * L;
+      for (std::size_t l = 0; l < L; ++l) {  // x = r^T (c - t), in gs's frame
+        const double u0 = c[l] - Ws[9 * L + l], v0 = c[L + l] - Ws[10 * L + l],
+                     w0 = c[2 * L + l] - Ws[11 * L + l];
+        lx[l] = Ws[l] * u0 + Ws[3 * L + l] * v0 + Ws[6 * L + l] * w0;
+        ly[l] = Ws[L + l] * u0 + Ws[4 * L + l] * v0 + Ws[7 * L + l] * w0;
+        lz[l] = Ws[2 * L + l] * u0 + Ws[5 * L + l] * v0 + Ws[8 * L + l] * w0;
+      }
+      level_distance<L>(ss.kind, ss.size, level, lx, ly, lz, d);
+      for (std::size_t l = 0; l < L; ++l) hit[l] |= d[l] < f.inner[4 * i + 3];
+      if (all_hit()) break;
+    }
+    const double* Wm = s.shapes.data() + gm * 12 * L;
+    for (std::size_t l = 0; l < L; ++l) {
+      if (!(want[l] & hit[l])) continue;
+      if (sm.kind == kMeshKind) {
+        double r[9], t[3], rs[9], ts[3], rt[9];
+        lane_of<L>(Wm, l, r, t);
+        lane_of<L>(Ws, l, rs, ts);
+        for (int i = 0; i < 3; ++i)
+          for (int k = 0; k < 3; ++k) rt[3 * i + k] = rs[3 * k + i];
+        if (!reaches_out(ss.kind, ss.size, level[l], rt, ts, r, t, sm.box_lo, sm.box_hi))
+          continue;
+      }
+      h[l] = 1;
+    }
+  };
+  for (std::size_t p = 0; self && !all_set<L>(h) && p < f.pair_a.size(); ++p) {
     const std::size_t ga = f.pair_a[p], gb = f.pair_b[p];
     const FusedShape &sa = f.shapes[ga], &sb = f.shapes[gb];
     limit_of(shapes + p, limit);
@@ -385,34 +605,44 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
                     largest(limit)))
       continue;
     gap(s.bound.data() + ga * 3 * L, s.bound.data() + gb * 3 * L, sa.radius, sb.radius, d);
-    for (std::size_t l = 0; l < L; ++l) nearby[l] = near(d[l], limit[l]);
-    if (!any_open<L>(nearby, u)) continue;
+    for (std::size_t l = 0; l < L; ++l) near_bound[l] = near(d[l], limit[l]);
+    if (!any_open<L>(near_bound, h)) continue;
+    std::copy(near_bound, near_bound + L, nearby);
     if (sa.kind != kMeshKind || sb.kind != kMeshKind) {
       // A primitive in the pair: the other shape's balls against it exactly (at least as
-      // tight as its balls: it lies inside them).
+      // tight as its balls: it lies inside them), and its inner balls for a hit.
       const std::size_t gm = sb.kind != kMeshKind ? ga : gb, gs = gm == ga ? gb : ga;
       const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
-      const double* W = s.shapes.data() + gs * 12 * L;
-      const double* cm = lanes.coarse(gm);
-      for (std::size_t i = sm.coarse_first; i < sm.coarse_end; ++i) {
-        const double* c = cm + i * 3 * L;
-        solid_below<L>(ss.kind, ss.size, W, c, c + L, c + 2 * L, d);
-        for (std::size_t l = 0; l < L; ++l) nearby[l] = near(d[l] - f.coarse[4 * i + 3], limit[l]);
-        if (!any_open<L>(nearby, u)) continue;
-        const double* fm = lanes.fine(gm, i);
-        for (std::size_t l = 0; l < L; ++l) fine_near[l] = 0;
-        for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1]; ++j) {
-          const double* e = fm + j * 3 * L;
-          solid_below<L>(ss.kind, ss.size, W, e, e + L, e + 2 * L, d);
+      if (any_open<L>(nearby, u)) {
+        const double* W = s.shapes.data() + gs * 12 * L;
+        const double* cm = lanes.coarse(gm);
+        for (std::size_t i = sm.coarse_first; i < sm.coarse_end; ++i) {
+          const double* c = cm + i * 3 * L;
+          solid_below<L>(ss.kind, ss.size, W, c, c + L, c + 2 * L, d);
           for (std::size_t l = 0; l < L; ++l)
-            fine_near[l] |= near(d[l] - f.fine[4 * j + 3], limit[l]);
-          if (settled<L>(nearby, fine_near, u)) break;
+            nearby[l] = near(d[l] - f.coarse[4 * i + 3], limit[l]);
+          if (!any_open<L>(nearby, u)) continue;
+          const double* fm = lanes.fine(gm, i);
+          for (std::size_t l = 0; l < L; ++l) fine_near[l] = 0;
+          for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1]; ++j) {
+            const double* e = fm + j * 3 * L;
+            solid_below<L>(ss.kind, ss.size, W, e, e + L, e + 2 * L, d);
+            for (std::size_t l = 0; l < L; ++l)
+              fine_near[l] |= near(d[l] - f.fine[4 * j + 3], limit[l]);
+            if (settled<L>(nearby, fine_near, u)) break;
+          }
+          for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
+          if (all_set<L>(u)) break;
         }
-        for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
-        if (all_set<L>(u)) break;
+      }
+      if (sm.inner_end > sm.inner_first && hunt(near_bound)) {
+        level_of(shapes + p, level);
+        pair_hits(gm, gs);
       }
       continue;
     }
+    // Two meshes: their balls prove them apart; nothing proves their surfaces meet.
+    if (!any_open<L>(nearby, u)) continue;
     const double* ca = lanes.coarse(ga);
     const double* cb = lanes.coarse(gb);
     for (std::size_t i = sa.coarse_first; i < sa.coarse_end && !all_set<L>(u); ++i)
@@ -434,7 +664,8 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
         if (all_set<L>(u)) break;
       }
   }
-  for (std::size_t l = 0; l < n; ++l) undecided[l] = u[l];
+  for (std::size_t l = 0; l < n; ++l)
+    verdict[l] = h[l] ? kFusedHit : u[l] ? kFusedOpen : kFusedFree;
 }
 
 }  // namespace
@@ -442,12 +673,12 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
 // The block of kLanes rows and the single row (one lane: nothing to gain from width).
 CUKEKIN_DISPATCH(fused_lanes,
                  (const Fused& f, FusedScratch& s, const double* q, std::size_t n, double margin,
-                  bool self, const double* extra, std::uint8_t* undecided),
-                 (f, s, q, n, margin, self, extra, undecided)) {
+                  bool self, const double* extra, std::uint8_t* verdict),
+                 (f, s, q, n, margin, self, extra, verdict)) {
   if (n == 1)
-    lanes_body<1>(f, s, q, n, margin, self, extra, undecided);
+    lanes_body<1>(f, s, q, n, margin, self, extra, verdict);
   else
-    lanes_body<kLanes>(f, s, q, n, margin, self, extra, undecided);
+    lanes_body<kLanes>(f, s, q, n, margin, self, extra, verdict);
 }
 
 void fused_scratch(const Fused& f, FusedScratch& s) {
@@ -456,17 +687,19 @@ void fused_scratch(const Fused& f, FusedScratch& s) {
   s.bound.assign(f.shapes.size() * 3 * kLanes, 0.0);
   s.coarse.assign(f.coarse.size() / 4 * 3 * kLanes, 0.0);
   s.fine.assign(f.fine.size() / 4 * 3 * kLanes, 0.0);
+  s.inner.assign(f.inner.size() / 4 * 3 * kLanes, 0.0);
   s.boxes.assign(f.shapes.size() * 6, 0.0);
   s.coarse_placed.assign(f.shapes.size(), 0);
   s.fine_placed.assign(f.coarse.size() / 4, 0);
+  s.inner_placed.assign(f.shapes.size(), 0);
 }
 
 std::size_t fused_block(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
-                        double margin, bool self, const double* extra, std::uint8_t* undecided) {
+                        double margin, bool self, const double* extra, std::uint8_t* verdict) {
   if (n == 0) return 0;
-  fused_lanes(f, s, q, std::min(n, kLanes), margin, self, extra, undecided);
+  fused_lanes(f, s, q, std::min(n, kLanes), margin, self, extra, verdict);
   std::size_t count = 0;
-  for (std::size_t l = 0; l < std::min(n, kLanes); ++l) count += undecided[l];
+  for (std::size_t l = 0; l < std::min(n, kLanes); ++l) count += verdict[l] == kFusedOpen;
   return count;
 }
 

@@ -7,14 +7,19 @@
 // and, where a coarse ball meets an obstacle, its fine balls (spheres.hpp), and tests them
 // against the scene's shapes (distance_below, a lower bound) and against the other shape
 // of each self pair. A row whose balls all lie apart by more than its margin (and
-// kBallSlack) is proven free; any other row is left undecided for the exact path
-// (CheckerImpl::free_one: capsule bounds, witness vertices, coal). The balls never prove a
-// collision, so the answers stay coal's whatever this kernel says, and it only saves time.
+// kBallSlack) is proven free. Where the outer balls do not prove a pair apart, the
+// shape's inner balls (inner.hpp: inside its solid) are tested against the other shape if
+// it is a primitive (a scene primitive, or the primitive of a self pair): one reaching
+// past the margin into it by kInnerDepth proves the row colliding (a mesh's ball counts
+// only when the primitive also reaches outside the mesh's box: coal tests a mesh's
+// triangles, so a shape wholly inside it is free). Any other row is left open for the
+// exact path (CheckerImpl::free_one: capsule bounds, witness vertices, coal). Both proofs
+// hold for coal's test, so the answers stay coal's whatever this kernel says.
 //
 // Free of Pinocchio, coal and Eigen (the builder, fused_of in fused_of.cpp, reads the
 // model): plain loops over lanes that vectorise in each build of CUKEKIN_DISPATCH
 // (common/simd.hpp), compiled with -ffp-contract=off, so every SIMD path gives the same
-// bits. A lane stops mattering once it is undecided; a block returns once all are.
+// bits. A lane stops mattering once it is proven colliding; a block returns once all are.
 #pragma once
 
 #include <cstddef>
@@ -50,6 +55,10 @@ struct FusedShape {
   // replaces its balls in a self pair with a shape of the other kind.
   std::int32_t kind = 4;
   double size[3] = {0, 0, 0};
+  std::size_t inner_first = 0, inner_end = 0;  // its inner balls (inner.hpp) in Fused::inner
+  // A mesh's box [m] in its frame (coal's, grown by 1e-9 m): a primitive reaching outside
+  // it is not wholly inside the mesh.
+  double box_lo[3] = {0, 0, 0}, box_hi[3] = {0, 0, 0};
 };
 
 // A scene shape as the kernel tests it: x = rt * (point - t) in its frame (rt: the
@@ -73,6 +82,10 @@ inline constexpr double kFixedSlack = 1e-6;
 // rounding stays under 1e-10 m.
 inline constexpr double kFarPlaced = 1e4;
 
+// [m] how far past the margin an inner ball must reach into a shape for a hit: far beyond
+// GJK's and EPA's tolerances (1e-6 m) and the placements' rounding (~1e-12 m).
+inline constexpr double kInnerDepth = 1e-4;
+
 struct Fused {
   bool usable = false;  // every joint and shape is covered: the kernel may run
   std::size_t nq = 0;
@@ -82,26 +95,37 @@ struct Fused {
   // [fine_first[i], fine_first[i + 1]).
   std::vector<double> coarse, fine;
   std::vector<std::size_t> fine_first;
+  std::vector<double> inner;  // the shapes' inner balls (x, y, z, radius) [m], their frames
   std::vector<FusedObstacle> scene;
   // A fixed shape's (FusedShape::fixed) distance [m] to each scene shape, less kFixedSlack:
   // coal's, computed once (shapes x scene, row-major; -inf where it is not fixed).
   std::vector<double> fixed_gap;
+  // And coal's distance itself (+inf where not fixed or not finite): below the margin by
+  // kInnerDepth, it proves the pair colliding (GJK's distance is never below the true one
+  // by more than its tolerance).
+  std::vector<double> fixed_distance;
   std::vector<std::size_t> pair_a, pair_b;  // the self pairs' shapes
 };
 
 // A thread's scratch memory for the kernel (sized by fused_scratch).
 struct FusedScratch {
-  std::vector<double> joints, shapes, bound, coarse, fine, boxes;
-  std::vector<std::uint8_t> coarse_placed, fine_placed;
+  std::vector<double> joints, shapes, bound, coarse, fine, inner, boxes;
+  std::vector<std::uint8_t> coarse_placed, fine_placed, inner_placed;
 };
 void fused_scratch(const Fused& f, FusedScratch& s);
 
-// Rows [0, n) of q (n x nq, 1 <= n <= kLanes): undecided[l] = 1 when row l's balls leave it
-// undecided (its exact check must run), 0 when they prove it free. margin: as free's;
-// extra (nullptr: none): n x (shapes + pairs) margins added per row, free's. The rows must
-// be finite (the caller's exact path decides the others). Returns how many rows are
-// undecided.
+// What the balls say of a row.
+enum FusedVerdict : std::uint8_t {
+  kFusedFree = 0,  // every pair apart: free
+  kFusedOpen = 1,  // undecided: its exact check must run
+  kFusedHit = 2,   // an inner ball reaches into a shape: colliding
+};
+
+// Rows [0, n) of q (n x nq, 1 <= n <= kLanes): verdict[l], row l's FusedVerdict. margin:
+// as free's; extra (nullptr: none): n x (shapes + pairs) margins added per row, free's.
+// A row that is not finite is left open (the caller's exact path decides it). Returns how
+// many rows are open.
 std::size_t fused_block(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
-                        double margin, bool self, const double* extra, std::uint8_t* undecided);
+                        double margin, bool self, const double* extra, std::uint8_t* verdict);
 
 }  // namespace cukekin::col

@@ -115,6 +115,16 @@ Fused fused_of(const CheckerImpl& c) {
     for (std::size_t i = 0; i < m.coarse.size(); ++i) f.fine_first.push_back(base + m.first[i]);
     for (const Ball& b : m.fine)
       f.fine.insert(f.fine.end(), {b.center[0], b.center[1], b.center[2], b.radius});
+    if (g < c.arm_inner.size()) {
+      s.inner_first = f.inner.size() / 4;
+      for (const Ball& b : c.arm_inner[g])
+        f.inner.insert(f.inner.end(), {b.center[0], b.center[1], b.center[2], b.radius});
+      s.inner_end = f.inner.size() / 4;
+    }
+    for (int k = 0; k < 3; ++k) {
+      s.box_lo[k] = c.box_center[g][k] - c.box_half[g][k];
+      s.box_hi[k] = c.box_center[g][k] + c.box_half[g][k];
+    }
     f.shapes.push_back(s);
   }
   f.fine_first.push_back(f.fine.size() / 4);
@@ -135,6 +145,7 @@ Fused fused_of(const CheckerImpl& c) {
     f.scene.push_back(o);
   }
   f.fixed_gap.assign(f.shapes.size() * f.scene.size(), -std::numeric_limits<double>::infinity());
+  f.fixed_distance.assign(f.fixed_gap.size(), std::numeric_limits<double>::infinity());
   coal::DistanceRequest request;
   request.gjk_tolerance = kGJKTolerance;
   for (std::size_t g = 0; g < f.shapes.size(); ++g) {
@@ -144,7 +155,10 @@ Fused fused_of(const CheckerImpl& c) {
       coal::distance(c.arm_shapes[g].get(), c.arm_placements[g], c.scene[k]->collisionGeometryPtr(),
                      c.scene[k]->getTransform(), request, result);
       const double d = result.min_distance - kFixedSlack;
-      if (std::isfinite(d)) f.fixed_gap[g * c.scene.size() + k] = d;
+      if (std::isfinite(d)) {
+        f.fixed_gap[g * c.scene.size() + k] = d;
+        f.fixed_distance[g * c.scene.size() + k] = result.min_distance;
+      }
     }
   }
   for (const auto& [a, b] : c.pairs) {

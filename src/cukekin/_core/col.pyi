@@ -22,6 +22,14 @@ PRUNE_FUSED: int = 4
 
 FUSED_LANES: int = 8
 
+FUSED_FREE: int = 0
+
+FUSED_OPEN: int = 1
+
+FUSED_HIT: int = 2
+
+INNER_DEPTH: float = 0.0001
+
 GJK_TOLERANCE: float = 1e-08
 
 SHAPE_SPHERE: int = 0
@@ -91,6 +99,11 @@ class Checker:
         Arm shape's coarse or fine balls as a flat list of (x, y, z, radius) [m] rows in its frame.
         """
 
+    def inner_balls(self, shape: int) -> list[float]:
+        """
+        Arm shape's inner balls (inside its solid; none for a mesh that does not close) as a flat list of (x, y, z, radius) [m] rows in its frame.
+        """
+
     def ball_groups(self, shape: int) -> list[int]:
         """
         first (coarse + 1,): coarse ball i's fine balls are [first[i], first[i + 1]).
@@ -106,9 +119,9 @@ class Checker:
         free with, per row, the scene rows [skip[i, 0], skip[i, 1]) left out (n, 2): what the gripper may touch.
         """
 
-    def fused_decided(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool) -> int:
+    def fused_verdicts(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, out: Annotated[NDArray[numpy.uint8], dict(order='C', device='cpu')]) -> None:
         """
-        How many configurations (n, nq) the fused kernel's balls alone prove free.
+        What the fused kernel's balls alone say of each configuration (n, nq): out[i] = FUSED_FREE (proven free), FUSED_OPEN (left to the exact path) or FUSED_HIT (proven colliding).
         """
 
     def first_not_free(self, q: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)], margin: float, self_collision: bool, extra: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu', writable=False)]) -> int:
