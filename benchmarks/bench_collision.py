@@ -22,7 +22,8 @@
   one thread in CPU time: batches, the compiled single-configuration loop (the rows of
   ``first_not_free`` over free rows, no Python per row), the Python single call, and
   edges of 32 rows stopped at their first colliding row (``first_not_free``) against
-  ``free`` of every row; and the share of rows the balls alone decide.
+  ``free`` of every row; and the share of rows the balls alone decide: proven free by
+  the outer balls, proven colliding by the inner ones (collision/inner.hpp).
 * ``CollisionClearance``: batched ``clearance`` against ``computeDistances``.
 * ``Planning``: ``plan_path`` (the compiled planner) against the Python planner it
   replaced (``cukekin.collision._planner_py``) and OMPL's RRTConnect (the ``bench``
@@ -50,6 +51,7 @@ from tests.collision_oracle import Oracle
 from tests.panda_scene import panda_checker
 
 import cukekin as ck
+from cukekin._core import col
 from cukekin._core.col import PRUNE_CAPSULES, PRUNE_SPHERES, PRUNE_UNFUSED
 
 from ._timing import median_seconds
@@ -383,11 +385,38 @@ class CollisionFused:
 
     track_edge_rows_per_second_free_every_row.unit = "rows/s"  # type: ignore[attr-defined]
 
+    def _verdicts(self) -> np.ndarray:
+        out = np.empty(len(self.q), np.uint8)
+        self.core.fused_verdicts(self.q, self.checker.margin, True, out)
+        return out
+
     def track_rows_the_balls_decide_percent(self, scene: str) -> float:
-        decided = self.core.fused_decided(self.q, self.checker.margin, True)
-        return 100.0 * decided / len(self.q)
+        """Rows the fused kernel's balls alone decide, free or colliding (the rest: coal)."""
+        return 100.0 * float((self._verdicts() != col.FUSED_OPEN).mean())
 
     track_rows_the_balls_decide_percent.unit = "%"  # type: ignore[attr-defined]
+
+    def track_rows_the_balls_prove_free_percent(self, scene: str) -> float:
+        return 100.0 * float((self._verdicts() == col.FUSED_FREE).mean())
+
+    track_rows_the_balls_prove_free_percent.unit = "%"  # type: ignore[attr-defined]
+
+    def track_rows_the_inner_balls_prove_colliding_percent(self, scene: str) -> float:
+        return 100.0 * float((self._verdicts() == col.FUSED_HIT).mean())
+
+    track_rows_the_inner_balls_prove_colliding_percent.unit = "%"  # type: ignore[attr-defined]
+
+    def track_compiled_single_rows_per_second(self, scene: str) -> float:
+        """Every row (free and colliding) one at a time on the calling thread, no Python."""
+        core, margin = self.core, self.checker.margin
+        rows = [np.ascontiguousarray(row[None]) for row in self.q[:SINGLE]]
+        empty = np.zeros(0)
+        seconds = _one_thread_cpu_seconds(
+            lambda: [core.first_not_free(row, margin, True, empty) for row in rows], 3
+        )
+        return len(rows) / seconds
+
+    track_compiled_single_rows_per_second.unit = "checks/s"  # type: ignore[attr-defined]
 
     def track_collision_free_percent(self, scene: str) -> float:
         return 100.0 * float(self.checker.free(self.q).mean())
