@@ -29,6 +29,7 @@ from cukekin._core.col import (
     FUSED_FREE,
     FUSED_HIT,
     FUSED_LANES,
+    FUSED_OPEN,
     PRUNE_CAPSULES,
     PRUNE_FUSED,
     PRUNE_NONE,
@@ -281,6 +282,10 @@ PATHS_SCRIPT = textwrap.dedent(
         q = np.random.default_rng(31).uniform(arm.lower, arm.upper, (3001, arm.n))
         out[name] = checker._free(q, checker.margin, 4)  # PRUNE_FUSED
         out[name + "_margin"] = checker._free(q, 0.03, 4)
+        for margin in (0.0, 0.003, 0.03):  # the kernel's own verdicts (free, open, hit)
+            verdicts = np.empty(len(q), np.uint8)
+            checker._core.fused_verdicts(q, margin, True, verdicts)
+            out[f"{name}_verdicts_{margin}"] = verdicts
         t = np.linspace(0.0, 1.0, 23)[:, None]
         out[name + "_edges"] = np.array([
             checker._core.first_not_free(
@@ -366,6 +371,11 @@ def test_shapes_placed_far_away_are_coal_s_answer(scale: float) -> None:
     for prune in (PRUNE_FUSED, PRUNE_UNFUSED, PRUNE_SPHERES, PRUNE_CAPSULES):
         assert np.array_equal(checker._free(q, checker.margin, prune), expected), prune
     assert np.array_equal(checker.free(q), expected)
+    # Beyond kFarPlaced (1e4 m) the kernel proves nothing either way: coal decides.
+    verdicts = _verdicts(checker, q, checker.margin)
+    far = np.abs(q[:, 1]) > 1e5  # its shapes beyond 1e4 m on some axis
+    assert (verdicts[far] == FUSED_OPEN).all()
+    assert expected[verdicts == FUSED_FREE].all() and not expected[verdicts == FUSED_HIT].any()
     assert [bool(checker.free(row)) for row in q] == expected.tolist()
     core = checker._core
     got = [core.first_not_free(row[None], checker.margin, True, _empty()) == 1 for row in q]
@@ -481,6 +491,8 @@ def near_answers(checker: ck.CollisionChecker, q: np.ndarray) -> dict[str, np.nd
         [core.first_not_free(q[k : k + 8], margin, True, _empty()) for k in range(0, len(q), 8)]
     )
     out["extra"] = checker._free_extra(q, extra)
+    out["verdicts"] = np.empty(len(q), np.uint8)
+    core.fused_verdicts(q, margin, True, out["verdicts"])
     out["first_extra"] = np.array(
         [
             core.first_not_free(r[None], margin, True, e[None]) == 1
@@ -522,6 +534,10 @@ def test_near_contact_every_path_and_simd_path_gives_coal_s_answers(tmp_path: Pa
             answers = near_answers(checker, q)
             for part in ("unfused", "spheres", "one", "first"):
                 assert np.array_equal(answers[part], answers["fused"]), (key, part)
+            # About contact the kernel proves rows either way only as coal decides them.
+            verdicts = answers["verdicts"]
+            assert answers["fused"][verdicts == FUSED_FREE].all(), key
+            assert not answers["fused"][verdicts == FUSED_HIT].any(), key
             assert np.array_equal(answers["first_extra"], answers["extra"]), key
             want = [_first(answers["fused"][k : k + 8]) for k in range(0, len(q), 8)]
             assert answers["edges"].tolist() == want, key
