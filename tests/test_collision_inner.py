@@ -86,19 +86,21 @@ def _panda_among(scene: ck.Scene, self_collision: bool = True) -> ck.CollisionCh
 
 def _signed_distance(kind: str, params: tuple[float, ...], x: np.ndarray) -> np.ndarray:
     """The signed distance [m] of points x (n, 3) to a primitive in its frame (numpy)."""
+    out: np.ndarray
     if kind == "sphere":
-        return np.linalg.norm(x, axis=1) - params[0]
-    if kind == "box":
+        out = np.linalg.norm(x, axis=1) - params[0]
+    elif kind == "box":
         d = np.abs(x) - 0.5 * np.asarray(params)
-        return np.linalg.norm(np.maximum(d, 0.0), axis=1) + np.minimum(d.max(axis=1), 0.0)
-    r, length = params[0], params[1]
-    if kind == "capsule":
-        z = np.clip(x[:, 2], -0.5 * length, 0.5 * length)
-        return np.linalg.norm(x - np.c_[0 * z, 0 * z, z], axis=1) - r
-    radial = np.hypot(x[:, 0], x[:, 1]) - r
-    axial = np.abs(x[:, 2]) - 0.5 * length
-    outside = np.hypot(np.maximum(radial, 0), np.maximum(axial, 0))
-    return outside + np.minimum(np.maximum(radial, axial), 0.0)
+        out = np.linalg.norm(np.maximum(d, 0.0), axis=1) + np.minimum(d.max(axis=1), 0.0)
+    elif kind == "capsule":
+        z = np.clip(x[:, 2], -0.5 * params[1], 0.5 * params[1])
+        out = np.linalg.norm(x - np.c_[0 * z, 0 * z, z], axis=1) - params[0]
+    else:
+        radial = np.hypot(x[:, 0], x[:, 1]) - params[0]
+        axial = np.abs(x[:, 2]) - 0.5 * params[1]
+        outside = np.hypot(np.maximum(radial, 0), np.maximum(axial, 0))
+        out = outside + np.minimum(np.maximum(radial, axial), 0.0)
+    return np.asarray(out, dtype=float)
 
 
 def _tool(kind: str, params: tuple[float, ...]) -> ck.CollisionChecker:
