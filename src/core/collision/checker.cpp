@@ -358,7 +358,8 @@ std::size_t CheckerImpl::free_rows(Work& w, const double* q, std::size_t n, doub
       w.fused_off -= std::min(w.fused_off, count);
       std::fill(w.verdict, w.verdict + count, kFusedOpen);
     } else {
-      w.fused_open += fused_block(fused, w.lanes, rows, count, margin, self, margins, w.verdict);
+      w.fused_open +=
+          fused_block(fused, w.lanes, rows, count, margin, self, margins, w.verdict, stop);
       w.fused_rows += count;
       if (w.fused_rows >= kFusedVerdict) {  // open over a quarter: sit out a while
         if (4 * w.fused_open > w.fused_rows) w.fused_off = kFusedPause;

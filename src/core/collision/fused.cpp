@@ -377,7 +377,7 @@ struct Lanes {
 
 template <std::size_t L>
 CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
-                               double margin, bool self, const double* extra,
+                               double margin, bool self, const double* extra, bool first,
                                std::uint8_t* verdict) {
   // u[l]: lane l is not proven free; h[l]: proven colliding (then u[l] too); far[l]: a shape
   // placed beyond kFarPlaced (never proven either way).
@@ -395,6 +395,18 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       for (std::size_t l = 0; l < L; ++l) far[l] |= !(std::fabs(b[k * L + l]) <= kFarPlaced);
   }
   for (std::size_t l = 0; l < L; ++l) u[l] = far[l];
+  // x[l]: lane l needs no more work: hit, or (an edge's rows, `first`) after a hit lane:
+  // the edge's first row not free is no later, so those lanes are left open.
+  std::uint8_t x[L];
+  for (std::size_t l = 0; l < L; ++l) x[l] = 0;
+  const auto settle = [&]() {
+    bool after = false;
+    for (std::size_t l = 0; l < L; ++l) {
+      if (after) u[l] = x[l] = 1;
+      x[l] |= h[l];
+      after |= first && h[l];
+    }
+  };
   std::fill(s.coarse_placed.begin(), s.coarse_placed.end(), 0);
   std::fill(s.fine_placed.begin(), s.fine_placed.end(), 0);
   std::fill(s.inner_placed.begin(), s.inner_placed.end(), 0);
@@ -422,7 +434,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   const auto hunt = [&](const std::uint8_t* near_lanes) {
     int any = 0;
     for (std::size_t l = 0; l < L; ++l) {
-      want[l] = near_lanes[l] & u[l] & (1 - h[l]) & (1 - far[l]);
+      want[l] = near_lanes[l] & u[l] & (1 - x[l]) & (1 - far[l]);
       any |= want[l];
     }
     return any != 0;
@@ -513,8 +525,9 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       }
       h[l] = 1;
     }
+    settle();
   };
-  for (std::size_t g = shapes; g-- > 0 && !all_set<L>(h);) {  // the end-effector (last) first
+  for (std::size_t g = shapes; g-- > 0 && !all_set<L>(x);) {  // the end-effector (last) first
     const FusedShape& shape = f.shapes[g];
     limit_of(g, limit);
     const double* b = s.bound.data() + g * 3 * L;
@@ -528,6 +541,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
           h[l] |= (distance < level[l]) & u[l] & (1 - far[l]);
         }
       }
+      settle();
       continue;
     }
     const bool inner = shape.inner_end > shape.inner_first;
@@ -543,15 +557,15 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
                            b[2 * L + l] - reach > o.hi[2] || o.lo[2] - reach > b[2 * L + l];
         nearby[l] = apart ? 0 : 1;
       }
-      if (!any_open<L>(nearby, h)) continue;
+      if (!any_open<L>(nearby, x)) continue;
       below<L>(o, b, b + L, b + 2 * L, d);
       for (std::size_t l = 0; l < L; ++l) near_bound[l] = near(d[l] - shape.radius, limit[l]);
-      if (!any_open<L>(near_bound, h)) continue;
+      if (!any_open<L>(near_bound, x)) continue;
       std::copy(near_bound, near_bound + L, nearby);
       if (any_open<L>(nearby, u)) scene_free(g, o);
       if (inner && o.kind != kMeshKind && hunt(near_bound)) {
         scene_hits(g, o);
-        if (all_set<L>(h)) break;
+        if (all_set<L>(x)) break;
       }
     }
   }
@@ -596,8 +610,9 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       }
       h[l] = 1;
     }
+    settle();
   };
-  for (std::size_t p = 0; self && !all_set<L>(h) && p < f.pair_a.size(); ++p) {
+  for (std::size_t p = 0; self && !all_set<L>(x) && p < f.pair_a.size(); ++p) {
     const std::size_t ga = f.pair_a[p], gb = f.pair_b[p];
     const FusedShape &sa = f.shapes[ga], &sb = f.shapes[gb];
     limit_of(shapes + p, limit);
@@ -606,7 +621,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       continue;
     gap(s.bound.data() + ga * 3 * L, s.bound.data() + gb * 3 * L, sa.radius, sb.radius, d);
     for (std::size_t l = 0; l < L; ++l) near_bound[l] = near(d[l], limit[l]);
-    if (!any_open<L>(near_bound, h)) continue;
+    if (!any_open<L>(near_bound, x)) continue;
     std::copy(near_bound, near_bound + L, nearby);
     if (sa.kind != kMeshKind || sb.kind != kMeshKind) {
       // A primitive in the pair: the other shape's balls against it exactly (at least as
@@ -673,12 +688,12 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
 // The block of kLanes rows and the single row (one lane: nothing to gain from width).
 CUKEKIN_DISPATCH(fused_lanes,
                  (const Fused& f, FusedScratch& s, const double* q, std::size_t n, double margin,
-                  bool self, const double* extra, std::uint8_t* verdict),
-                 (f, s, q, n, margin, self, extra, verdict)) {
+                  bool self, const double* extra, bool first, std::uint8_t* verdict),
+                 (f, s, q, n, margin, self, extra, first, verdict)) {
   if (n == 1)
-    lanes_body<1>(f, s, q, n, margin, self, extra, verdict);
+    lanes_body<1>(f, s, q, n, margin, self, extra, first, verdict);
   else
-    lanes_body<kLanes>(f, s, q, n, margin, self, extra, verdict);
+    lanes_body<kLanes>(f, s, q, n, margin, self, extra, first, verdict);
 }
 
 void fused_scratch(const Fused& f, FusedScratch& s) {
@@ -695,11 +710,13 @@ void fused_scratch(const Fused& f, FusedScratch& s) {
 }
 
 std::size_t fused_block(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
-                        double margin, bool self, const double* extra, std::uint8_t* verdict) {
+                        double margin, bool self, const double* extra, std::uint8_t* verdict,
+                        bool first) {
   if (n == 0) return 0;
-  fused_lanes(f, s, q, std::min(n, kLanes), margin, self, extra, verdict);
-  std::size_t count = 0;
-  for (std::size_t l = 0; l < std::min(n, kLanes); ++l) count += verdict[l] == kFusedOpen;
+  fused_lanes(f, s, q, std::min(n, kLanes), margin, self, extra, first, verdict);
+  std::size_t count = 0;  // an edge's rows: those before its first proven colliding
+  for (std::size_t l = 0; l < std::min(n, kLanes) && !(first && verdict[l] == kFusedHit); ++l)
+    count += verdict[l] == kFusedOpen;
   return count;
 }
 

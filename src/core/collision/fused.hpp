@@ -123,9 +123,11 @@ enum FusedVerdict : std::uint8_t {
 
 // Rows [0, n) of q (n x nq, 1 <= n <= kLanes): verdict[l], row l's FusedVerdict. margin:
 // as free's; extra (nullptr: none): n x (shapes + pairs) margins added per row, free's.
-// A row that is not finite is left open (the caller's exact path decides it). Returns how
-// many rows are open.
+// A row that is not finite is left open (the caller's exact path decides it). first: the
+// rows are an edge's and only its first row not free matters: the rows after one proven
+// colliding are left open, unchecked. Returns how many rows are open.
 std::size_t fused_block(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
-                        double margin, bool self, const double* extra, std::uint8_t* verdict);
+                        double margin, bool self, const double* extra, std::uint8_t* verdict,
+                        bool first = false);
 
 }  // namespace cukekin::col
