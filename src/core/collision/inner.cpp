@@ -121,18 +121,39 @@ double solid_angle(const Vec3s& p, const Vec3s& a, const Vec3s& b, const Vec3s& 
 
 using Triangle = std::array<Vec3s, 3>;
 
-// Where a point is as a ball centre: its distance to the triangles, 0 when it is not
-// inside (its winding number, rounded, is 0, or not near an integer).
-double clearance(const std::vector<Triangle>& mesh, const Vec3s& p) {
-  double d = std::numeric_limits<double>::infinity(), angle = 0;
-  for (const Triangle& t : mesh) {
-    d = std::min(d, triangle_distance(p, t[0], t[1], t[2]));
-    angle += solid_angle(p, t[0], t[1], t[2]);
+// A ball about each triangle (centre: its corners' mean): no nearer than its distance
+// less its radius, so most triangles are skipped.
+struct Bounds {
+  std::vector<Vec3s> centre;
+  std::vector<double> radius;
+  explicit Bounds(const std::vector<Triangle>& mesh) {
+    for (const Triangle& t : mesh) {
+      const Vec3s c = (t[0] + t[1] + t[2]) / 3.0;
+      centre.push_back(c);
+      radius.push_back(std::max({(t[0] - c).norm(), (t[1] - c).norm(), (t[2] - c).norm()}));
+    }
   }
+};
+
+// The distance from p to the nearest triangle.
+double surface_distance(const std::vector<Triangle>& mesh, const Bounds& bounds, const Vec3s& p) {
+  double d = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < mesh.size(); ++k) {
+    if ((p - bounds.centre[k]).norm() - bounds.radius[k] >= d) continue;
+    const Triangle& t = mesh[k];
+    d = std::min(d, triangle_distance(p, t[0], t[1], t[2]));
+  }
+  return d;
+}
+
+// Whether p (off the surface) is inside: its winding number, rounded, is not 0 (and the sum
+// is near that integer, as it is for a closed surface).
+bool inside(const std::vector<Triangle>& mesh, const Vec3s& p) {
+  double angle = 0;
+  for (const Triangle& t : mesh) angle += solid_angle(p, t[0], t[1], t[2]);
   const double winding = angle / (4 * kPi);
   const double whole = std::round(winding);
-  if (!(d > 0) || whole == 0 || !(std::abs(winding - whole) < 0.25)) return 0;
-  return d;
+  return whole != 0 && std::abs(winding - whole) < 0.25;
 }
 
 std::vector<Ball> mesh_inner(const double* vertices, const std::int32_t* triangles,
@@ -148,17 +169,20 @@ std::vector<Ball> mesh_inner(const double* vertices, const std::int32_t* triangl
     }
   if (!(lo.allFinite() && hi.allFinite()) || !((hi - lo).minCoeff() > 0)) return {};
   // A grid of candidate centres, then climbs from the best: kInnerWork point-triangle
-  // distances at most (a big mesh gets a coarser grid and shorter climbs).
+  // distances at most (a big mesh gets a coarser grid and shorter climbs). Only the
+  // candidates taken need their winding number: a step shorter than the clearance stays
+  // in the ball about the point, inside with it.
   const double calls = std::max(64.0, kInnerWork / static_cast<double>(nt));
-  const int grid = std::clamp(static_cast<int>(std::cbrt(0.5 * calls)), 3, 7);
+  const int grid = std::clamp(static_cast<int>(std::cbrt(0.5 * calls)), 3, 6);
   auto budget = static_cast<std::ptrdiff_t>(calls) - grid * grid * grid;
   const Vec3s cell = (hi - lo) / grid;
+  const Bounds bounds(mesh);
   std::vector<std::pair<double, Vec3s>> found;
   for (int i = 0; i < grid; ++i)
     for (int j = 0; j < grid; ++j)
       for (int k = 0; k < grid; ++k) {
         const Vec3s c = lo + Vec3s((i + 0.5) * cell[0], (j + 0.5) * cell[1], (k + 0.5) * cell[2]);
-        const double d = clearance(mesh, c);
+        const double d = surface_distance(mesh, bounds, c);
         if (d > 0) found.emplace_back(d, c);
       }
   std::stable_sort(found.begin(), found.end(),
@@ -168,20 +192,23 @@ std::vector<Ball> mesh_inner(const double* vertices, const std::int32_t* triangl
     return std::any_of(out.begin(), out.end(),
                        [&](const Ball& b) { return (c - b.center).norm() < b.radius; });
   };
+  int asks = 128;  // winding numbers of candidates (each: an atan2 per triangle)
   for (auto [d, c] : found) {
-    if (out.size() >= kInnerBalls) break;
+    if (out.size() >= kInnerBalls || asks <= 0) break;
     if (covered(c)) continue;
+    --asks;
+    if (!inside(mesh, c)) continue;
     // Climb away from the surface: the ball grows towards the medial axis.
     double step = 0.5 * cell.minCoeff();
-    for (int round = 0; round < 12 && budget > 0; ++round) {
+    for (int round = 0; round < 10 && budget > 0; ++round) {
       bool moved = false;
       for (int axis = 0; axis < 3 && !moved; ++axis)
         for (const double sign : {1.0, -1.0}) {
           Vec3s next = c;
           next[axis] += sign * step;
-          const double e = clearance(mesh, next);
+          const double e = surface_distance(mesh, bounds, next);
           --budget;
-          if (e > d) {
+          if (e > d && (step < 0.5 * d || inside(mesh, next))) {
             c = next;
             d = e;
             moved = true;
