@@ -191,13 +191,18 @@ _MESH_URDF = """
 """
 
 
-def _cube_checker(tmp_path: Path, scene: ck.Scene, *, open_face: bool) -> ck.CollisionChecker:
-    """A revolute joint at 0.5 m carrying a cube of side CUBE (one face left out if asked)."""
-    path = tmp_path / ("open.stl" if open_face else "cube.stl")
+def _cube_checker(
+    tmp_path: Path, scene: ck.Scene, *, open_face: bool, flipped: bool = False
+) -> ck.CollisionChecker:
+    """A revolute joint at 0.5 m carrying a cube of side CUBE (one facet left out or turned)."""
+    path = tmp_path / ("open.stl" if open_face else "flipped.stl" if flipped else "cube.stl")
     cube_stl(path)
+    lines = path.read_text().splitlines()
     if open_face:  # the last facet (7 lines) removed
-        lines = path.read_text().splitlines()
         path.write_text("\n".join([*lines[:-8], lines[-1], ""]))
+    if flipped:  # the last facet's corners in the other order: the edges no longer cancel
+        lines[-5], lines[-4] = lines[-4], lines[-5]
+        path.write_text("\n".join([*lines, ""]))
     arm = ck.Arm.from_urdf(_MESH_URDF.format(file=str(path)), "tool")
     return ck.CollisionChecker(arm, scene, end_effector=NO_GRIPPER)
 
@@ -210,6 +215,9 @@ def test_an_open_mesh_gets_no_inner_balls_and_a_closed_one_does(tmp_path: Path) 
     balls = _inner(closed, 0)
     assert len(balls) >= 1 and balls[:, 3].max() == pytest.approx(CUBE / 2, rel=1e-6)
     assert len(_inner(opened, 0)) == 0
+    flipped = _cube_checker(tmp_path, ck.Scene(), open_face=False, flipped=True)
+    assert flipped.shapes[0].triangles is not None and len(flipped.shapes[0].triangles) == 12
+    assert len(_inner(flipped, 0)) == 0
 
 
 # --- a shape inside a mesh is free to coal -----------------------------------------------

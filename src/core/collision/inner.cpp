@@ -160,10 +160,12 @@ std::vector<Ball> mesh_inner(const double* vertices, const std::int32_t* triangl
                              std::size_t nt) {
   std::vector<Triangle> mesh(nt);
   Vec3s lo = Vec3s::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  Vec3s centroid = Vec3s::Zero();  // of the triangles' corners
   for (std::size_t t = 0; t < nt; ++t)
     for (int i = 0; i < 3; ++i) {
       const double* v = vertices + 3 * static_cast<std::size_t>(triangles[3 * t + i]);
       mesh[t][i] = Vec3s(v[0], v[1], v[2]);
+      centroid += mesh[t][i] / (3.0 * static_cast<double>(nt));
       lo = lo.cwiseMin(mesh[t][i]);
       hi = hi.cwiseMax(mesh[t][i]);
     }
@@ -185,6 +187,10 @@ std::vector<Ball> mesh_inner(const double* vertices, const std::int32_t* triangl
         const double d = surface_distance(mesh, bounds, c);
         if (d > 0) found.emplace_back(d, c);
       }
+  for (const Vec3s& c : {Vec3s(0.5 * (lo + hi)), centroid}) {  // the middles too
+    const double d = surface_distance(mesh, bounds, c);
+    if (d > 0) found.emplace_back(d, c);
+  }
   std::stable_sort(found.begin(), found.end(),
                    [](const auto& a, const auto& b) { return a.first > b.first; });
   std::vector<Ball> out;
