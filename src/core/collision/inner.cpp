@@ -198,7 +198,9 @@ std::vector<Ball> mesh_inner(const double* vertices, const std::int32_t* triangl
     return std::any_of(out.begin(), out.end(),
                        [&](const Ball& b) { return (c - b.center).norm() < b.radius; });
   };
-  int asks = 128;  // winding numbers of candidates (each: an atan2 per triangle)
+  // Winding numbers (an atan2 per triangle each) asked, of candidates and of climbs.
+  auto asks = static_cast<std::ptrdiff_t>(
+      std::clamp(kInnerWork / 4 / static_cast<double>(nt), 8.0, 128.0));
   for (auto [d, c] : found) {
     if (out.size() >= kInnerBalls || asks <= 0) break;
     if (covered(c)) continue;
@@ -214,7 +216,7 @@ std::vector<Ball> mesh_inner(const double* vertices, const std::int32_t* triangl
           next[axis] += sign * step;
           const double e = surface_distance(mesh, bounds, next);
           --budget;
-          if (e > d && (step < 0.5 * d || inside(mesh, next))) {
+          if (e > d && (step < 0.5 * d || (asks-- > 0 && inside(mesh, next)))) {
             c = next;
             d = e;
             moved = true;

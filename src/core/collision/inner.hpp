@@ -37,9 +37,10 @@ std::vector<Ball> inner_balls(std::int32_t kind, const double* p, const double* 
                               std::size_t nv, const std::int32_t* triangles, std::size_t nt);
 
 // The most triangles a mesh may have for its inner balls to be searched, and the most
-// point-triangle distances the search computes (~0.1 s, once per Checker).
+// point-triangle distances the search computes (a quarter of that in winding numbers),
+// once per Checker.
 inline constexpr std::size_t kInnerTriangles = 1 << 15;
-inline constexpr double kInnerWork = 4e6;
+inline constexpr double kInnerWork = 5e5;
 
 // Whether the triangles close: each undirected edge (vertices matched by their coordinates)
 // is used as often in one direction as in the other.
