@@ -9,7 +9,8 @@
 // in floating point never leaves a point outside.
 //
 // A pair whose balls are apart by more than the margin (and a slack of 1e-9 m that leaves
-// the borderline cases to coal) is proven free; the tests never prove a collision, so the
+// the borderline cases to coal) is proven free; these tests never prove a collision (the
+// fused kernel's inner balls do, inner.hpp), so the
 // checker's answer is coal's exact one whatever they say.
 #pragma once
 
