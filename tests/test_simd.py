@@ -51,14 +51,14 @@ KERNELS = textwrap.dedent(
         "targets": targets, "ik_q": sol.q, "ik_status": sol.status, "ik_one": arm.ik(targets[5]).q,
         "cycloid_q": move.q, "cycloid_dq": move.dq, "cycloid_ddq": move.ddq,
     }
+    paths = {ck.simd_path(), ck._core.simd_path()}
+    assert paths == {ck.simd_path()}, paths
     checker = ck.CollisionChecker(arm, ck.plant_row(plants=4, fruit_per_plant=2, seed=3).scene)
     rows = np.ascontiguousarray(np.concatenate([inside, q[:200]]))
     for margin in (0.0, 0.02):  # the fused kernel's verdicts: free, open, proven colliding
         verdicts = np.empty(len(rows), np.uint8)
         checker._core.fused_verdicts(rows, margin, True, verdicts)
         out[f"verdicts_{margin}"] = verdicts
-    paths = {ck.simd_path(), ck._core.simd_path()}
-    assert paths == {ck.simd_path()}, paths
     np.savez(sys.argv[1], path=ck.simd_path(), **out)
     """
 )
@@ -123,7 +123,6 @@ def test_the_forced_path_is_finite_and_right(outputs: dict[str, dict[str, np.nda
         assert np.abs(arm.tool_position(got["ik_q"][ok]) - got["targets"][ok]).max() < 1e-9
         assert np.isfinite(got["fk"]).all() and np.isfinite(got["chain_jacobian"]).all()
         assert np.abs(got["chain_fk"] - got["fk"]).max() < 1e-6
-        assert {0, 2} <= set(got["verdicts_0.0"].tolist()) <= {0, 1, 2}
 
 
 def test_an_unknown_value_is_refused_at_import_naming_the_variable() -> None:
@@ -181,3 +180,10 @@ def test_the_makefiles_simd_tests_name_tests_that_exist() -> None:
         assert (root / path).is_file(), node
         if name:
             assert f"\ndef {name}(" in (root / path).read_text(), node
+
+
+def test_the_fused_kernel_proves_rows_both_ways_on_every_path(
+    outputs: dict[str, dict[str, np.ndarray]],
+) -> None:
+    for got in outputs.values():  # FUSED_FREE and FUSED_HIT among them, nothing else
+        assert {0, 2} <= set(got["verdicts_0.0"].tolist()) <= {0, 1, 2}
