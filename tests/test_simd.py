@@ -66,6 +66,12 @@ KERNELS = textwrap.dedent(
     ])
     paths = {ck.simd_path(), ck._core.simd_path()}
     assert paths == {ck.simd_path()}, paths
+    checker = ck.CollisionChecker(arm, ck.plant_row(plants=4, fruit_per_plant=2, seed=3).scene)
+    rows = np.ascontiguousarray(np.concatenate([inside, q[:200]]))
+    for margin in (0.0, 0.02):  # the fused kernel's verdicts: free, open, proven colliding
+        verdicts = np.empty(len(rows), np.uint8)
+        checker._core.fused_verdicts(rows, margin, True, verdicts)
+        out[f"verdicts_{margin}"] = verdicts
     np.savez(sys.argv[1], path=ck.simd_path(), **out)
     """
 )
@@ -188,3 +194,10 @@ def test_the_makefiles_simd_tests_name_tests_that_exist() -> None:
         assert (root / path).is_file(), node
         if name:
             assert f"\ndef {name}(" in (root / path).read_text(), node
+
+
+def test_the_fused_kernel_proves_rows_both_ways_on_every_path(
+    outputs: dict[str, dict[str, np.ndarray]],
+) -> None:
+    for got in outputs.values():  # FUSED_FREE and FUSED_HIT among them, nothing else
+        assert {0, 2} <= set(got["verdicts_0.0"].tolist()) <= {0, 1, 2}
