@@ -174,6 +174,21 @@ class AnyUrdfIK:
 
     track_solves_per_second.unit = "solves/s"  # type: ignore[attr-defined]
 
+    def track_iterations_per_target(self, robot: str, target: str) -> float:
+        """Mean Levenberg-Marquardt iterations a target, over all its starts."""
+        return float(np.mean(self._solve().iterations))
+
+    track_iterations_per_target.unit = "iterations"  # type: ignore[attr-defined]
+
+    def track_iterations_per_target_without_bank(self, robot: str, target: str) -> float:
+        """The same with ``seed_bank=0``: the neutral first start, random restarts."""
+        solution = self.arm.ik(
+            self.targets, max_iterations=BUDGET[0], restarts=BUDGET[1], seed_bank=0
+        )
+        return float(np.mean(solution.iterations))
+
+    track_iterations_per_target_without_bank.unit = "iterations"  # type: ignore[attr-defined]
+
     def _rtb(self) -> tuple[float, float]:
         """(success %, solves/s) of rtb's ik_LM on the same targets, one call per target."""
         if self.ets is None:
@@ -252,6 +267,17 @@ class AnyUrdfIKHard:
 
     def time_single_pose(self, robot: str) -> None:
         self.arm.ik(self.one)
+
+    def track_seed_bank_build_ms(self, robot: str) -> float:
+        """A fresh arm's first solve of one pose less its second: building the bank."""
+        arm = _arm(robot)
+        start = time.perf_counter()
+        arm.ik(self.one)
+        first = time.perf_counter() - start
+        second = median_seconds(lambda: arm.ik(self.one), repeat=5)
+        return 1e3 * (first - second)
+
+    track_seed_bank_build_ms.unit = "ms"  # type: ignore[attr-defined]
 
     def track_unreachable_ms_per_target(self, robot: str) -> float:
         seconds = median_seconds(

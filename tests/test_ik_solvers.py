@@ -66,6 +66,7 @@ def test_options_are_frozen_and_listed_once() -> None:
         "max_iterations",
         "restarts",
         "seed",
+        "seed_bank",
     ]
     # solve_ik and Arm.ik take them as keywords, not as a second list of parameters.
     assert "restarts" not in inspect.signature(ck.solve_ik).parameters

@@ -80,6 +80,8 @@ void bind(nb::module_& m) {
   m.attr("IK_DAMPING") = defaults.damping;
   m.attr("IK_MAX_ITERATIONS") = defaults.max_iterations;
   m.attr("IK_RESTARTS") = defaults.restarts;
+  m.attr("IK_SEED_BANK") = defaults.seed_bank;
+  m.attr("SEED_BANK_STARTS") = IKOptions::kBankStarts;  // not an option: no IK_ prefix
 
   // The numerical IK's options, bound as they are (ruckig's InputParameter): the Python
   // IKOptions (cukekin.model._ik_options) validates the values and fills one of these once per
@@ -92,7 +94,9 @@ void bind(nb::module_& m) {
       .def_rw("damping", &IKOptions::damping, "Floor of the LM damping.")
       .def_rw("max_iterations", &IKOptions::max_iterations, "Iterations per start.")
       .def_rw("restarts", &IKOptions::restarts, "Random starts after the first.")
-      .def_rw("seed", &IKOptions::seed, "Seed of the random starts.");
+      .def_rw("seed", &IKOptions::seed, "Seed of the random starts and of the seed bank.")
+      .def_rw("seed_bank", &IKOptions::seed_bank,
+              "Configurations in the seed bank whose nearest poses start a target (0: none).");
 
   nb::class_<GeometryHandle>(
       m, "Geometry",

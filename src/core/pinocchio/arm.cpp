@@ -19,6 +19,7 @@
 #include "pinocchio/algorithm/kinematics.hpp"
 #include "pinocchio/chain.hpp"
 #include "pinocchio/model_impl.hpp"
+#include "pinocchio/seed_bank.hpp"
 #include "pinocchio/multibody/data.hpp"
 #include "pinocchio/spatial/explog.hpp"
 
@@ -125,6 +126,62 @@ std::uint64_t target_seed(std::uint64_t seed, const double* target, std::size_t 
   return h;
 }
 
+// Where the starts of one target begin: the caller's seed first (when given; without a
+// bank, the neutral configuration), then the bank's picks nearest the target, nearest
+// first, then random configurations (uniform inside the limits, a function of the row's
+// seed). Each is clamped into the limits by the caller.
+struct Starts {
+  const ModelImpl& impl;
+  const VectorXd* seed;         // nullptr: the first start is the bank's nearest
+  const SeedBank* bank;         // nullptr: no bank
+  std::int32_t* picks;          // entries of the bank, nearest first (kMostPicks of room)
+  int picked;                   // found so far
+  int wanted;                   // the bank starts this target may take
+  const double* position;       // the target, for the bank's second search
+  const double* rotation;       // row-major 3x3, nullptr for a position target
+  const BankMetric* metric;
+  SplitMix rng;
+
+  // Most targets converge from the first bank start (about 3 in 4 on the UR5 and the
+  // Panda): the search first asks for kFirstPicks entries, and for the rest of `wanted`
+  // only once those are spent (the entries already tried are not tried again).
+  static constexpr int kFirstPicks = 4;
+
+  void at(int attempt, VectorXd& q, VectorXd& tangent) {
+    const int k = seed != nullptr ? attempt - 1 : attempt;
+    if (k >= picked && k < wanted && bank != nullptr && picked < wanted) more();
+    if (k < 0) {
+      q = *seed;
+    } else if (k < picked) {
+      const auto nq = static_cast<Index>(bank->nq);
+      q = Eigen::Map<const VectorXd>(bank->q.data() + static_cast<std::size_t>(picks[k]) * bank->nq, nq);
+    } else {
+      random_configuration(impl, rng, q, tangent);
+    }
+  }
+
+  // The second search: `wanted` entries, of which those not tried yet follow the first.
+  void more() {
+    std::int32_t found[SeedBank::kMostPicks];
+    const int count = bank->nearest(position, rotation, *metric, wanted, found);
+    const int tried = picked;
+    for (int j = 0; j < count && picked < wanted; ++j)
+      if (std::find(picks, picks + tried, found[j]) == picks + tried) picks[picked++] = found[j];
+    wanted = picked;  // no third search
+  }
+
+  // A random configuration: the unbounded coordinates from the neutral one by a tangent
+  // uniform in [-pi, pi], the bounded ones uniform inside their limits.
+  static void random_configuration(const ModelImpl& impl, SplitMix& rng, VectorXd& q, VectorXd& tangent) {
+    const pn::Model& model = impl.model;
+    for (Index i = 0; i < model.nv; ++i) tangent[i] = (2.0 * rng.uniform() - 1.0) * M_PI;
+    pn::integrate(model, impl.neutral, tangent, q);
+    for (Index i = 0; i < model.nq; ++i)
+      if (impl.bounded[static_cast<std::size_t>(i)])
+        q[i] = impl.lower[i] + rng.uniform() * (impl.upper[i] - impl.lower[i]);
+  }
+};
+
 // The IK problem of one target: error r(q) (6) and its Jacobian dr/dq (6 x nv).
 struct Task {
   const ModelImpl& impl;
@@ -194,13 +251,11 @@ Status final_status(const ModelImpl& impl, const VectorXd& q_best, double best, 
 
 // One target: Levenberg-Marquardt from the seed, then from random starts, until the error
 // norm is under the tolerance or the budget is spent. Returns the status; q holds the best.
-Status solve_one(Task& task, const IKOptions& opt, const VectorXd& seed_q, std::uint64_t row_seed,
-                 VectorXd& q_best, double& best_norm, std::int32_t& iterations,
-                 std::int32_t& attempts) {
+Status solve_one(Task& task, const IKOptions& opt, Starts& starts, VectorXd& q_best, double& best_norm,
+                 std::int32_t& iterations, std::int32_t& attempts) {
   const ModelImpl& impl = task.impl;
   const pn::Model& model = impl.model;
   const Index nv = model.nv;
-  SplitMix rng{row_seed};
   const Index rows = 6 + task.eq_rows;
   VectorXd err(rows), err_trial(rows);
   MatrixXd jac(rows, nv), jac_trial(rows, nv);
@@ -213,15 +268,7 @@ Status solve_one(Task& task, const IKOptions& opt, const VectorXd& seed_q, std::
   attempts = 0;
   for (int attempt = 0; attempt <= opt.restarts; ++attempt) {
     ++attempts;
-    if (attempt == 0) {
-      q = seed_q;
-    } else {
-      for (Index i = 0; i < nv; ++i) tangent[i] = (2.0 * rng.uniform() - 1.0) * M_PI;
-      pn::integrate(model, impl.neutral, tangent, q);
-      for (Index i = 0; i < model.nq; ++i)
-        if (impl.bounded[static_cast<std::size_t>(i)])
-          q[i] = impl.lower[i] + rng.uniform() * (impl.upper[i] - impl.lower[i]);
-    }
+    starts.at(attempt, q, tangent);
     impl.clamp(q);
     double cost = task.evaluate(q, err, jac);
     double mu = kMuStart;
@@ -395,9 +442,8 @@ struct ChainSolver {
     step = -step;
   }
 
-  Status run(const ModelImpl& impl, const IKOptions& opt, const VectorXd& seed_q,
-             std::uint64_t row_seed, VectorXd& q_best, double& best_norm,
-             std::int32_t& iterations, std::int32_t& attempts) {
+  Status run(const ModelImpl& impl, const IKOptions& opt, Starts& starts, VectorXd& q_best,
+             double& best_norm, std::int32_t& iterations, std::int32_t& attempts) {
     const pn::Model& model = impl.model;
     const Index nv = model.nv;
     const Index n = static_cast<Index>(chain.joints.size());
@@ -407,7 +453,6 @@ struct ChainSolver {
       iq[k] = static_cast<Index>(chain.joints[static_cast<std::size_t>(k)].iq);
       limited[k] = impl.bounded[static_cast<std::size_t>(iq[k])] != 0;
     }
-    SplitMix rng{row_seed};
     Vector6 err, err_trial;
     Jacobian jac(6, n), jac_trial(6, n);
     Matrix hessian(n, n);
@@ -419,15 +464,7 @@ struct ChainSolver {
     attempts = 0;
     for (int attempt = 0; attempt <= opt.restarts; ++attempt) {
       ++attempts;
-      if (attempt == 0) {
-        q = seed_q;
-      } else {  // the same starts as solve_one's
-        for (Index i = 0; i < nv; ++i) tangent[i] = (2.0 * rng.uniform() - 1.0) * M_PI;
-        pn::integrate(model, impl.neutral, tangent, q);
-        for (Index i = 0; i < model.nq; ++i)
-          if (impl.bounded[static_cast<std::size_t>(i)])
-            q[i] = impl.lower[i] + rng.uniform() * (impl.upper[i] - impl.lower[i]);
-      }
+      starts.at(attempt, q, tangent);  // the same starts as solve_one's
       impl.clamp(q);
       q_trial = q;
       double cost = evaluate(q, err, jac);
@@ -499,13 +536,12 @@ class ChainIK {
   }
 
   Status solve(const Vector3d& p_goal, const Matrix3d& r_goal, const ModelImpl& impl,
-               const IKOptions& opt, const VectorXd& seed_q, std::uint64_t row_seed,
-               VectorXd& q_best, double& best_norm, std::int32_t& iterations,
-               std::int32_t& attempts) {
+               const IKOptions& opt, Starts& starts, VectorXd& q_best, double& best_norm,
+               std::int32_t& iterations, std::int32_t& attempts) {
     const auto run = [&](auto& solver) {
       solver.p_goal = p_goal;
       solver.r_goal = r_goal;
-      return solver.run(impl, opt, seed_q, row_seed, q_best, best_norm, iterations, attempts);
+      return solver.run(impl, opt, starts, q_best, best_norm, iterations, attempts);
     };
     return six_ ? run(*six_) : seven_ ? run(*seven_) : run(*any_);
   }
@@ -587,6 +623,69 @@ void Robot::jacobian(std::size_t frame, const double* q, std::size_t n, double* 
   }, cancel);
 }
 
+std::shared_ptr<const SeedBank> Robot::seed_bank(std::size_t frame, std::size_t size,
+                                                 std::uint64_t seed) const {
+  for (const auto& slot : banks_->slots) {
+    const BankEntry* entry = slot.load(std::memory_order_acquire);
+    if (entry != nullptr && entry->frame == frame && entry->size == size && entry->seed == seed)
+      return entry->bank;
+  }
+  const ModelImpl& impl = *impl_;
+  const auto nq = static_cast<std::size_t>(impl.model.nq);
+  // The random starts' sampling, from a stream of its own: (seed, a constant) through splitmix64.
+  SplitMix rng{seed ^ 0x5EEDBA4C5EEDBA4Cull};
+  std::vector<double> q(size * nq), poses(size * 16);
+  VectorXd one(static_cast<Index>(nq)), tangent(impl.model.nv);
+  for (std::size_t i = 0; i < size; ++i) {
+    Starts::random_configuration(impl, rng, one, tangent);
+    impl.clamp(one);
+    std::copy(one.data(), one.data() + nq, &q[i * nq]);
+  }
+  fk(frame, q.data(), size, poses.data());
+  auto bank = std::make_shared<const SeedBank>(SeedBank::make(q, poses, size, nq));
+  auto* mine = new BankEntry{frame, size, seed, bank};
+  for (auto& slot : banks_->slots) {
+    const BankEntry* expected = nullptr;
+    if (slot.compare_exchange_strong(expected, mine, std::memory_order_acq_rel)) return bank;
+    // Another thread kept one here first: its bank if it is the same (the same bits).
+    if (expected->frame == frame && expected->size == size && expected->seed == seed) {
+      delete mine;
+      return expected->bank;
+    }
+  }
+  delete mine;  // every slot is taken: this call's own
+  return bank;
+}
+
+namespace {
+
+// The starts a target has after the caller's seed (when it gave one): 1 + restarts less it.
+int opt_starts(const IKOptions& options, bool seeded) {
+  const long long total = 1LL + std::max(0, options.restarts) - (seeded ? 1 : 0);
+  return static_cast<int>(std::min<long long>(total, SeedBank::kMostPicks));
+}
+
+// The seed bank's metric (seed_bank.hpp) for these options.
+BankMetric bank_metric(const SeedBank& bank, const IKOptions& options) {
+  BankMetric m;
+  const auto& w = options.weights;
+  double largest = 0.0;
+  for (int k = 0; k < (options.pose ? 6 : 3); ++k) largest = std::max(largest, w[static_cast<std::size_t>(k)]);
+  if (!(largest > 0.0)) largest = 1.0;
+  m.grid = true;
+  for (std::size_t a = 0; a < 3; ++a) {
+    m.position[a] = w[a] / largest * bank.inv_reach2;
+    m.grid = m.grid && w[a] > 0.0;
+  }
+  if (options.pose) {
+    const double half = 0.5 * (w[3] + w[4] + w[5]);
+    for (std::size_t c = 0; c < 3; ++c) m.column[c] = std::max(0.0, half - w[3 + c]) / largest / 8.0;
+  }
+  return m;
+}
+
+}  // namespace
+
 void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const double* seeds,
                std::size_t seed_rows, const IKOptions& options, double* q_out,
                std::int8_t* status_out, double* error_out, std::int32_t* iterations_out,
@@ -597,6 +696,12 @@ void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const do
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const Chain* chain = impl.chain(frame);
   const bool on_chain = chain_ik_fits(chain, options);
+  // Built (or found) here, before the threads start: they only read it.
+  const std::shared_ptr<const SeedBank> bank =
+      options.seed_bank > 0 && n > 0 ? seed_bank(frame, static_cast<std::size_t>(options.seed_bank), options.seed)
+                                     : nullptr;
+  const BankMetric metric = bank ? bank_metric(*bank, options) : BankMetric{};
+  const int bank_starts = std::min(IKOptions::kBankStarts, SeedBank::kMostPicks);
   parallel_for(n, kGrainIK, [&](std::size_t lo, std::size_t hi) {
     pn::Data& data = thread_data(impl);
     Task task{impl, data, frame, options.pose, Vector3d::Zero(), Matrix3d::Identity(),
@@ -607,6 +712,7 @@ void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const do
     if (on_chain) fast = std::make_unique<ChainIK>(*chain, options, task.sqrt_w);
     // A position target has no rotation rows (Task::evaluate zeroes them): no weights to clear.
     VectorXd seed_q(static_cast<Index>(nq)), q_best(static_cast<Index>(nq));
+    std::int32_t picks[SeedBank::kMostPicks];
     for (std::size_t i = lo; i < hi; ++i) {
       if (cancel_requested(options.cancel)) return;  // the binding raises: these rows are dropped
       const double* t = targets + i * width;
@@ -634,15 +740,29 @@ void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const do
         seed_q = Eigen::Map<const VectorXd>(s, static_cast<Index>(nq));
       else
         seed_q = impl.neutral;
-      // Each row's random starts depend on (seed, the target's bits) only: the same with any
-      // thread count, and the same for a target alone or anywhere in a batch.
+      // Each row's starts depend on (seed, the bank, the target's bits) only: the same with
+      // any thread count, and the same for a target alone or anywhere in a batch.
+      int picked = 0, wanted = 0;
+      double rotation[9];
+      const double position[3] = {task.p_goal[0], task.p_goal[1], task.p_goal[2]};
+      if (bank) {
+        // Only as many as there are starts after the caller's seed.
+        wanted = std::min(bank_starts, opt_starts(options, s != nullptr));
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) rotation[3 * r + c] = task.r_goal(r, c);
+        picked = bank->nearest(position, options.pose ? rotation : nullptr, metric,
+                               std::min(wanted, Starts::kFirstPicks), picks);
+      }
+      Starts starts{impl,      s != nullptr || picked == 0 ? &seed_q : nullptr,
+                    bank.get(), picks,
+                    picked,    wanted,
+                    position,  options.pose ? rotation : nullptr,
+                    &metric,   SplitMix{target_seed(options.seed, t, width)}};
       double norm = nan;
-      const std::uint64_t row_seed = target_seed(options.seed, t, width);
       const Status code =
-          fast ? fast->solve(task.p_goal, task.r_goal, impl, options, seed_q, row_seed, q_best, norm,
+          fast ? fast->solve(task.p_goal, task.r_goal, impl, options, starts, q_best, norm,
                              iterations_out[i], attempts_out[i])
-               : solve_one(task, options, seed_q, row_seed, q_best, norm, iterations_out[i],
-                           attempts_out[i]);
+               : solve_one(task, options, starts, q_best, norm, iterations_out[i], attempts_out[i]);
       status_out[i] = code;
       error_out[i] = norm;
       if (code == OK)

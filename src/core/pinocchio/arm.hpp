@@ -22,6 +22,7 @@
 namespace cukekin::pin {
 
 struct ModelImpl;  // a pinocchio::Model and what the kernels need of it
+struct SeedBank;   // the numerical IK's seed bank (seed_bank.hpp)
 
 // The options of the numerical IK. These defaults are the library's only ones: the
 // binding exports them (_core.robot.IK_TOLERANCE...) and cukekin.IK_DEFAULTS reads them there.
@@ -31,8 +32,15 @@ struct IKOptions {
   double tolerance = 1e-12;             // on the weighted error norm [m, rad]
   double damping = 1e-12;               // floor of the LM damping
   int max_iterations = 30;              // per start
-  int restarts = 50;                    // random starts after the first
+  int restarts = 50;                    // starts after the first
   std::uint64_t seed = 0;               // random starts are a function of (seed, the target)
+  // Configurations sampled inside the limits (a function of seed) whose tool poses the IK
+  // keeps (seed_bank.hpp, built once per Robot, frame, size and seed): a target's first
+  // start (unless the caller gave seeds) and its next kBankStarts - 1 restarts begin at the
+  // kBankStarts entries whose poses are nearest it, the others at random. 0: no bank (the
+  // first start at the neutral configuration, the restarts random).
+  int seed_bank = 16384;
+  static constexpr int kBankStarts = 16;
   const double* eq_a = nullptr;         // eq_rows x nv, row-major: extra rows A q = b
   const double* eq_b = nullptr;         // (only on models with nq == nv)
   int eq_rows = 0;
@@ -134,6 +142,12 @@ class Robot {
   std::shared_ptr<const ArmGeometry> keep_geometry(const std::string& key, ArmGeometry shapes) const;
   static constexpr std::size_t kMaxGeometries = 16;
 
+  // The numerical IK's seed bank of a frame: `size` configurations (a function of seed),
+  // built on first use and kept (past kMaxBanks banks, built for each call instead).
+  // Thread-safe and lock-free; every copy of this Robot shares the same banks.
+  std::shared_ptr<const SeedBank> seed_bank(std::size_t frame, std::size_t size, std::uint64_t seed) const;
+  static constexpr std::size_t kMaxBanks = 8;
+
  private:
   // Lock-free, like ModelImpl's chain cache, so that a fork never inherits a held lock:
   // a slot, once filled, is never changed (the entries are freed with the store).
@@ -152,9 +166,26 @@ class Robot {
       for (auto& slot : slots) delete slot.load();
     }
   };
+  struct BankEntry {
+    std::size_t frame, size;
+    std::uint64_t seed;
+    std::shared_ptr<const SeedBank> bank;
+  };
+  struct BankStore {  // as GeometryStore: a slot, once filled, is never changed
+    std::array<std::atomic<const BankEntry*>, kMaxBanks> slots{};
+    BankStore() {
+      for (auto& slot : slots) slot.store(nullptr);
+    }
+    BankStore(const BankStore&) = delete;
+    BankStore& operator=(const BankStore&) = delete;
+    ~BankStore() {
+      for (auto& slot : slots) delete slot.load();
+    }
+  };
   explicit Robot(std::shared_ptr<const ModelImpl> impl);
   std::shared_ptr<const ModelImpl> impl_;
   std::shared_ptr<GeometryStore> geometry_;  // shared by copies: the arm's, not the handle's
+  std::shared_ptr<BankStore> banks_ = std::make_shared<BankStore>();  // the same
 };
 
 }  // namespace cukekin::pin

@@ -19,6 +19,10 @@ IK_MAX_ITERATIONS: int = 30
 
 IK_RESTARTS: int = 50
 
+IK_SEED_BANK: int = 16384
+
+SEED_BANK_STARTS: int = 16
+
 class IKOptions:
     """The numerical IK's options (src/core/pinocchio/arm.hpp)."""
 
@@ -61,10 +65,19 @@ class IKOptions:
 
     @property
     def seed(self) -> int:
-        """Seed of the random starts."""
+        """Seed of the random starts and of the seed bank."""
 
     @seed.setter
     def seed(self, arg: int, /) -> None: ...
+
+    @property
+    def seed_bank(self) -> int:
+        """
+        Configurations in the seed bank whose nearest poses start a target (0: none).
+        """
+
+    @seed_bank.setter
+    def seed_bank(self, arg: int, /) -> None: ...
 
 class Geometry:
     """

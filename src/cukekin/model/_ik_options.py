@@ -21,7 +21,7 @@ from .._errors import InvalidArgumentError, ShapeError
 from .._typing import FloatArray
 from .._validate import as_float, as_float_array, as_float_array_or_bool, as_int, describe, frozen
 
-__all__ = ["IK_DEFAULTS", "MAX_IK_TOLERANCE", "MAX_WEIGHT_RATIO", "IKOptions"]
+__all__ = ["IK_DEFAULTS", "MAX_IK_TOLERANCE", "MAX_SEED_BANK", "MAX_WEIGHT_RATIO", "IKOptions"]
 
 MAX_IK_TOLERANCE = 1e-3
 """The largest ``tolerance`` accepted [m, rad]: a looser one would report a miss as OK."""
@@ -36,6 +36,11 @@ MAX_EQUALITY_ROWS = 64
 _MAX_BUDGET = 2**20
 """Largest ``max_iterations`` and ``restarts`` accepted."""
 
+MAX_SEED_BANK = 2**20
+"""The most configurations a seed bank holds: ``(nq + 12) * 8`` bytes each (150 MB for
+a 6-joint arm at this size; the default, :data:`IK_DEFAULTS` ``["seed_bank"]``, takes
+2.4 MB)."""
+
 _CORE = _CoreOptions()  # the compiled core's defaults, read once
 
 IK_DEFAULTS: Mapping[str, float | int] = MappingProxyType(
@@ -44,13 +49,15 @@ IK_DEFAULTS: Mapping[str, float | int] = MappingProxyType(
         "damping": float(_CORE.damping),
         "max_iterations": int(_CORE.max_iterations),
         "restarts": int(_CORE.restarts),
+        "seed_bank": int(_CORE.seed_bank),
     }
 )
 """The numerical IK's defaults, read from the compiled core (``IKOptions``,
 src/core/pinocchio/arm.hpp), the only place they are written: ``tolerance`` [m, rad],
 ``damping``, ``max_iterations`` (per start; a target's budget is this times 1 +
-``restarts``) and ``restarts`` (random starts after the first). An option passed as
-None takes its value from here; :class:`IKOptions` holds them as its defaults."""
+``restarts``), ``restarts`` (starts after the first) and ``seed_bank`` (the
+configurations of the seed bank). An option passed as None takes its value from
+here; :class:`IKOptions` holds them as its defaults."""
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -58,7 +65,7 @@ class IKOptions:
     """Options of the numerical IK (:class:`cukekin.NumericIK`), validated on creation.
 
     Every field may be given as None, which takes the default (:data:`IK_DEFAULTS`
-    for the four numbers, the compiled core's). The arm-dependent checks (the
+    for the five numbers, the compiled core's). The arm-dependent checks (the
     equality rows' width, 3 weights only for position targets) are the solver's.
 
     Attributes:
@@ -75,8 +82,18 @@ class IKOptions:
             (0, :data:`MAX_IK_TOLERANCE`].
         damping: Floor of the Levenberg-Marquardt damping (> 0).
         max_iterations: Iterations per start, in [0, 2**20].
-        restarts: Random starts after the first, in [0, 2**20].
-        seed: Seed of the random starts, an integer in [0, 2**64).
+        restarts: Starts after the first, in [0, 2**20].
+        seed: Seed of the random starts and of the seed bank, an integer in
+            [0, 2**64).
+        seed_bank: Configurations sampled inside the limits (a function of
+            ``seed``) whose tool poses the solver keeps, in [0,
+            :data:`MAX_SEED_BANK`]; 0 turns the bank off. A target's first start
+            (when no ``q_near`` is given) and its next restarts, up to 16 starts,
+            begin at the bank's configurations whose poses are nearest the target
+            (position first, then orientation, by the weights), the others at
+            random ones. Built on the arm's first solve with these ``seed`` and
+            size and kept with the arm (up to 8 banks an arm): ``(nq + 12) * 8``
+            bytes an entry, 2.4 MB and about 4 ms for the default on the UR5.
 
     Raises:
         InvalidArgumentError: a bad value (the field named: a negative weight or
@@ -92,6 +109,7 @@ class IKOptions:
     max_iterations: Any = None
     restarts: Any = None
     seed: Any = None
+    seed_bank: Any = None
 
     def __post_init__(self) -> None:
         tolerance = as_float(_given(self.tolerance, "tolerance"), "tolerance", positive=True)
@@ -115,6 +133,9 @@ class IKOptions:
             ),
             "seed": as_int(
                 0 if self.seed is None else self.seed, "seed", minimum=0, maximum=2**64 - 1
+            ),
+            "seed_bank": as_int(
+                _given(self.seed_bank, "seed_bank"), "seed_bank", minimum=0, maximum=MAX_SEED_BANK
             ),
         }
         for name, value in fields.items():
@@ -183,6 +204,7 @@ class IKOptions:
         out.max_iterations = self.max_iterations
         out.restarts = self.restarts
         out.seed = self.seed
+        out.seed_bank = self.seed_bank
         return out
 
     def __repr__(self) -> str:
@@ -191,7 +213,7 @@ class IKOptions:
         return (
             f"IKOptions(weights={weights}, equality={rows} rows, tolerance={self.tolerance!r}, "
             f"damping={self.damping!r}, max_iterations={self.max_iterations}, "
-            f"restarts={self.restarts}, seed={self.seed})"
+            f"restarts={self.restarts}, seed={self.seed}, seed_bank={self.seed_bank})"
         )
 
 

@@ -8,8 +8,16 @@ the Jacobian's rank. A step is projected onto the joint limits, and joints on a
 limit that the step pushes outward are held there; a step that does not lower
 the error grows ``mu`` tenfold, and a start that stalls (two accepted steps in a
 row that lower the squared error by less than 10 %, or ``mu`` past 1e8) gives way
-to a random one (uniform inside the limits, a function of ``seed`` and the
-target's values only: a target alone and in a batch get the same answer).
+to the next.
+
+The starts: ``q_near`` when given; then the configurations of the seed bank
+(``IKOptions.seed_bank`` of them, sampled inside the limits once per arm, ``seed``
+and size, with their tool poses) whose poses are nearest the target, nearest
+first, up to 16 starts (src/core/pinocchio/seed_bank.hpp); then random ones
+(uniform inside the limits). Every start is a function of ``seed``, the bank and
+the target's values only: a target alone and in a batch, on one thread or many,
+get the same answer. With ``seed_bank=0`` the first start is the neutral
+configuration (clamped) and every restart random.
 """
 
 from __future__ import annotations
@@ -282,8 +290,10 @@ class NumericIK:
                 ``NON_FINITE``.
             q_near: First start(s) [rad], broadcastable to ``(..., n)``, finite (it
                 may lie outside the joint limits: it is only where the search
-                starts, and every ok row is inside the limits); the model's neutral
-                configuration (clamped into the limits) when None.
+                starts, and every ok row is inside the limits); when None, the seed
+                bank's configuration whose pose is nearest the target (the model's
+                neutral configuration, clamped into the limits, with
+                ``seed_bank=0``).
             strict: Raise :class:`IKNotConverged` (an :class:`UnreachableTarget`)
                 if any target is not solved.
 
@@ -352,8 +362,8 @@ def solve_ik(
     ``solve_ik(arm, target, **options)`` is
     ``NumericIK(arm, IKOptions(**options)).solve(target, q_near=q_near, strict=strict)``:
     the options are :class:`IKOptions`' fields (``weights``, ``equality``,
-    ``tolerance``, ``damping``, ``max_iterations``, ``restarts``, ``seed``), each
-    None for its default (:data:`IK_DEFAULTS`).
+    ``tolerance``, ``damping``, ``max_iterations``, ``restarts``, ``seed``,
+    ``seed_bank``), each None for its default (:data:`IK_DEFAULTS`).
 
     Args:
         arm: The arm.

@@ -1,0 +1,202 @@
+"""The numerical IK's seed bank (IKOptions.seed_bank, src/core/pinocchio/seed_bank.hpp).
+
+The bank changes where the starts begin, never what a result means: every ok row
+meets the tolerance inside the limits, the statuses keep their meaning, and a
+target's answer is a function of (seed, bank size, the target) alone.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import cukekin as ck
+from tests.robots import robot_arm
+
+
+@pytest.fixture(scope="module", params=["ur5", "panda"])
+def arm(request: pytest.FixtureRequest) -> ck.Arm:
+    return robot_arm(request.param)
+
+
+def _goals(arm: ck.Arm, count: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return np.asarray(arm.fk(rng.uniform(arm.lower, arm.upper, (count, arm.n))))
+
+
+def _pose_error(arm: ck.Arm, q: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    reached = np.asarray(arm.fk(q))
+    position = np.linalg.norm(reached[:, :3, 3] - goal[:, :3, 3], axis=-1)
+    relative = np.swapaxes(goal[:, :3, :3], -1, -2) @ reached[:, :3, :3]
+    cos = (np.trace(relative, axis1=-2, axis2=-1) - 1.0) / 2.0
+    skew = relative - np.swapaxes(relative, -1, -2)
+    sin = 0.5 * np.linalg.norm([skew[:, 2, 1], skew[:, 0, 2], skew[:, 1, 0]], axis=0)
+    angle: np.ndarray = np.arctan2(sin, cos)  # atan2: exact near 0, unlike acos
+    return np.maximum(position, angle)
+
+
+def _check_ok_rows(arm: ck.Arm, solution: ck.IKSolution, goal: np.ndarray) -> None:
+    ok = np.asarray(solution.ok)
+    q = np.asarray(solution.q)
+    assert np.isfinite(q[ok]).all() and np.isnan(q[~ok]).all()
+    assert arm.within_limits(q[ok]).all()
+    assert (_pose_error(arm, q[ok], goal[ok]) < 1e-9).all()
+
+
+def test_the_bank_is_on_by_default_and_can_be_sized_or_turned_off() -> None:
+    assert ck.IK_DEFAULTS["seed_bank"] == ck.IKOptions().seed_bank > 0
+    assert ck.IKOptions(seed_bank=0).seed_bank == 0
+    assert ck.IKOptions(seed_bank=100).core(True).seed_bank == 100
+    assert "seed_bank=100" in repr(ck.IKOptions(seed_bank=100))
+
+
+@pytest.mark.parametrize("bad", [-1, 2**20 + 1, 1.5, "many", True])
+def test_a_bad_bank_size_is_refused_naming_it(bad: object) -> None:
+    with pytest.raises(ck.InvalidArgumentError, match="seed_bank"):
+        ck.IKOptions(seed_bank=bad)
+
+
+def test_bank_starts_solve_with_fewer_iterations(arm: ck.Arm) -> None:
+    goal = _goals(arm, 300, 11)
+    banked = arm.ik(goal)
+    plain = arm.ik(goal, seed_bank=0)
+    _check_ok_rows(arm, banked, goal)
+    _check_ok_rows(arm, plain, goal)
+    assert banked.ok.mean() >= plain.ok.mean() - 0.005
+    # About half the iterations on both arms (docs/performance.md); 0.8 leaves room.
+    assert banked.iterations.mean() < 0.8 * plain.iterations.mean()
+
+
+def test_without_a_bank_the_first_start_is_the_neutral_configuration(arm: ck.Arm) -> None:
+    q0 = np.clip(pin.neutral(arm.model), arm.lower, arm.upper)
+    goal = np.asarray(arm.fk(q0))[None]
+    solution = arm.ik(goal, seed_bank=0)
+    assert solution.iterations[0] == 0 and solution.attempts[0] == 1  # already there
+
+
+def test_the_caller_seed_comes_first(arm: ck.Arm) -> None:
+    q = np.random.default_rng(3).uniform(arm.lower, arm.upper, (5, arm.n))
+    goal = np.asarray(arm.fk(q))
+    solution = arm.ik(goal, q_near=q)
+    assert (solution.iterations == 0).all() and (solution.attempts == 1).all()
+
+
+def test_one_start_is_the_banks_nearest(arm: ck.Arm) -> None:
+    goal = _goals(arm, 50, 5)
+    solution = arm.ik(goal, restarts=0)
+    assert (solution.attempts == 1).all()
+    _check_ok_rows(arm, solution, goal)
+    assert solution.ok.mean() > 0.5  # a near start mostly converges alone
+
+
+def test_same_seed_same_bits_alone_in_a_batch_and_on_one_thread(
+    arm: ck.Arm, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    goal = _goals(arm, 64, 7)
+    batch = arm.ik(goal, seed=5)
+    np.testing.assert_array_equal(arm.ik(goal, seed=5).q, batch.q)
+    for row in (0, 31, 63):
+        one = arm.ik(goal[row : row + 1], seed=5)
+        np.testing.assert_array_equal(one.q[0], batch.q[row])
+        assert one.iterations[0] == batch.iterations[row]
+    monkeypatch.setenv("CUKEKIN_NUM_THREADS", "1")
+    single = arm.ik(goal, seed=5)
+    np.testing.assert_array_equal(single.q, batch.q)
+    np.testing.assert_array_equal(single.iterations, batch.iterations)
+
+
+def test_a_fresh_arm_builds_the_same_bank(arm: ck.Arm) -> None:
+    goal = _goals(arm, 20, 8)
+    name = "ur5" if arm.n == 6 else "panda"
+    fresh = robot_arm(name)  # a new Robot: its bank is built again
+    np.testing.assert_array_equal(fresh.ik(goal).q, arm.ik(goal).q)
+    np.testing.assert_array_equal(fresh.ik(goal).iterations, arm.ik(goal).iterations)
+
+
+@pytest.mark.parametrize("size", [1, 2, 17, 1000])
+def test_any_bank_size_gives_valid_results(arm: ck.Arm, size: int) -> None:
+    goal = _goals(arm, 30, 9)
+    solution = arm.ik(goal, seed_bank=size)
+    _check_ok_rows(arm, solution, goal)
+    assert solution.ok.mean() > 0.9
+
+
+def test_seeds_and_sizes_get_their_own_banks(arm: ck.Arm) -> None:
+    goal = _goals(arm, 40, 10)
+    for seed in range(10):  # more than the banks an arm keeps (8)
+        solution = arm.ik(goal, seed=seed, seed_bank=500 + seed)
+        _check_ok_rows(arm, solution, goal)
+        again = arm.ik(goal, seed=seed, seed_bank=500 + seed)
+        np.testing.assert_array_equal(again.q, solution.q)
+
+
+def test_unreachable_targets_spend_their_budget_and_report(arm: ck.Arm) -> None:
+    goal = _goals(arm, 10, 12)
+    far = goal[:, :3, 3] * 10.0
+    solution = arm.ik(far, max_iterations=30, restarts=20)
+    assert not np.asarray(solution.ok).any()
+    assert np.isnan(np.asarray(solution.q)).all()
+    assert (solution.iterations <= 30 * 21).all() and (solution.attempts <= 21).all()
+    assert set(np.asarray(solution.status).tolist()) <= {
+        int(ck.IKStatus.OUT_OF_REACH),
+        int(ck.IKStatus.JOINT_LIMIT),
+    }
+
+
+def test_targets_with_joints_on_their_limits(arm: ck.Arm) -> None:
+    rng = np.random.default_rng(13)
+    q = rng.uniform(arm.lower, arm.upper, (40, arm.n))
+    q[:, ::2] = np.where(rng.random((40, q[:, ::2].shape[1])) < 0.5, arm.lower[::2], arm.upper[::2])
+    goal = np.asarray(arm.fk(q))
+    solution = arm.ik(goal)
+    _check_ok_rows(arm, solution, goal)
+    assert solution.ok.mean() > 0.9
+
+
+def test_position_targets_and_masked_rotation(arm: ck.Arm) -> None:
+    goal = _goals(arm, 40, 14)
+    points = goal[:, :3, 3].copy()
+    solution = arm.ik(points)
+    assert solution.all_ok
+    reached = np.asarray(arm.fk(np.asarray(solution.q)))[:, :3, 3]
+    assert np.abs(reached - points).max() < 1e-9
+    # The tool's own z free: the bank's metric leaves the columns that z turns.
+    masked = arm.ik(goal, weights=[1, 1, 1, 1, 1, 0])
+    assert masked.ok.mean() > 0.9
+    q = np.asarray(masked.q)[np.asarray(masked.ok)]
+    reached_pose = np.asarray(arm.fk(q))
+    kept = goal[np.asarray(masked.ok)]
+    assert np.abs(reached_pose[:, :3, 3] - kept[:, :3, 3]).max() < 1e-9
+    assert np.abs(reached_pose[:, :3, 2] - kept[:, :3, 2]).max() < 1e-9
+
+
+def test_non_finite_rows_beside_banked_ones(arm: ck.Arm) -> None:
+    goal = _goals(arm, 4, 15)
+    goal[1, 0, 3] = np.nan
+    goal[2, 1, 3] = np.inf
+    solution = arm.ik(goal)
+    status = np.asarray(solution.status)
+    assert status[1] == ck.IKStatus.NON_FINITE and status[2] == ck.IKStatus.NON_FINITE
+    assert status[0] == ck.IKStatus.OK and status[3] == ck.IKStatus.OK
+
+
+def test_the_cucumber_arm_numeric_ik_uses_a_bank() -> None:
+    arm = ck.Arm(ck.CucumberArm().dh)
+    q = np.radians([[15.95, 55.82, -33.48, -22.34], [0.0, 30.0, -30.0, 0.0]])
+    points = np.asarray(arm.fk(q))[:, :3, 3]
+    for size in (0, 64, 16384):
+        solution = ck.solve_ik(arm, points, seed_bank=size)
+        assert solution.all_ok
+        assert arm.within_limits(np.asarray(solution.q)).all()
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 2**64 - 1), st.integers(1, 3000))
+def test_any_seed_and_size_keep_the_result_contract(seed: int, size: int) -> None:
+    arm = robot_arm("ur5")
+    goal = _goals(arm, 6, seed % 1000)
+    solution = arm.ik(goal, seed=seed, seed_bank=size, restarts=5)
+    _check_ok_rows(arm, solution, goal)
