@@ -35,7 +35,8 @@ def _pose_error(arm: ck.Arm, q: np.ndarray, goal: np.ndarray) -> np.ndarray:
     skew = relative - np.swapaxes(relative, -1, -2)
     sin = 0.5 * np.linalg.norm([skew[:, 2, 1], skew[:, 0, 2], skew[:, 1, 0]], axis=0)
     angle: np.ndarray = np.arctan2(sin, cos)  # atan2: exact near 0, unlike acos
-    return np.maximum(position, angle)
+    error: np.ndarray = np.maximum(position, angle)
+    return error
 
 
 def _check_ok_rows(arm: ck.Arm, solution: ck.IKSolution, goal: np.ndarray) -> None:
