@@ -201,3 +201,57 @@ def test_any_seed_and_size_keep_the_result_contract(seed: int, size: int) -> Non
     goal = _goals(arm, 6, seed % 1000)
     solution = arm.ik(goal, seed=seed, seed_bank=size, restarts=5)
     _check_ok_rows(arm, solution, goal)
+
+
+def test_threads_racing_to_build_a_bank_get_the_same_bits() -> None:
+    import threading
+
+    arm = robot_arm("ur5")  # a fresh Robot: no bank yet
+    goal = _goals(arm, 200, 16)
+    results: list[np.ndarray] = []
+    lock = threading.Lock()
+
+    def solve() -> None:
+        q = np.asarray(arm.ik(goal, seed=3, seed_bank=3000).q)
+        with lock:
+            results.append(q)
+
+    threads = [threading.Thread(target=solve) for _ in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert len(results) == 4
+    for q in results[1:]:
+        np.testing.assert_array_equal(q, results[0])
+
+
+def test_a_planar_arm_gives_its_flat_bank_a_grid() -> None:
+    def link(name: str) -> str:
+        return f'<link name="{name}"/>'
+
+    def joint(name: str, parent: str, child: str, x: float) -> str:
+        return (
+            f'<joint name="{name}" type="revolute"><parent link="{parent}"/>'
+            f'<child link="{child}"/><origin xyz="{x} 0 0"/><axis xyz="0 0 1"/>'
+            '<limit lower="-2.5" upper="2.5" effort="1" velocity="1"/></joint>'
+        )
+
+    urdf = (
+        '<robot name="planar">'
+        + "".join(link(n) for n in ("base", "a", "b", "tool"))
+        + joint("j1", "base", "a", 0.0)
+        + joint("j2", "a", "b", 0.4)
+        + '<joint name="fix" type="fixed"><parent link="b"/><child link="tool"/>'
+        '<origin xyz="0.3 0 0"/></joint></robot>'
+    )
+    arm = ck.Arm.from_urdf(urdf, tool_frame="tool")
+    q = np.random.default_rng(17).uniform(arm.lower, arm.upper, (50, arm.n))
+    points = np.asarray(arm.fk(q))[:, :3, 3]
+    solution = arm.ik(points)
+    assert solution.all_ok
+    reached = np.asarray(arm.fk(np.asarray(solution.q)))[:, :3, 3]
+    assert np.abs(reached - points).max() < 1e-9
+    off_plane = points + np.array([0.0, 0.0, 0.5])  # out of its plane: never OK
+    missed = arm.ik(off_plane, restarts=3)
+    assert not np.asarray(missed.ok).any()

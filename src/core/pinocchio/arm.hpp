@@ -39,7 +39,7 @@ struct IKOptions {
   // start (unless the caller gave seeds) and its next kBankStarts - 1 restarts begin at the
   // kBankStarts entries whose poses are nearest it, the others at random. 0: no bank (the
   // first start at the neutral configuration, the restarts random).
-  int seed_bank = 16384;
+  int seed_bank = 4096;
   static constexpr int kBankStarts = 16;
   const double* eq_a = nullptr;         // eq_rows x nv, row-major: extra rows A q = b
   const double* eq_b = nullptr;         // (only on models with nq == nv)

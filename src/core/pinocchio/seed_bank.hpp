@@ -42,7 +42,7 @@ struct SeedBank {
   // kMostCellsPerEntry cells an entry): the search looks at the cells around the target's.
   // The positions of random configurations crowd the middle of the workspace, where most
   // targets are too: there a cell holds several times the mean, so a 3x3x3 cube of cells
-  // holds about 70 entries on the UR5 (16384 entries: 3 us a search on a loaded core).
+  // holds about 70 entries on the UR5 (1-2 us a search of 4 or 16 entries).
   std::array<double, 3> lo{};
   double inv_cell = 0.0;
   std::array<std::int64_t, 3> dims{1, 1, 1};

@@ -39,7 +39,7 @@ _MAX_BUDGET = 2**20
 MAX_SEED_BANK = 2**20
 """The most configurations a seed bank holds: ``(nq + 12) * 8`` bytes each (150 MB for
 a 6-joint arm at this size; the default, :data:`IK_DEFAULTS` ``["seed_bank"]``, takes
-2.4 MB)."""
+0.6 MB)."""
 
 _CORE = _CoreOptions()  # the compiled core's defaults, read once
 
@@ -93,7 +93,8 @@ class IKOptions:
             (position first, then orientation, by the weights), the others at
             random ones. Built on the arm's first solve with these ``seed`` and
             size and kept with the arm (up to 8 banks an arm): ``(nq + 12) * 8``
-            bytes an entry, 2.4 MB and about 4 ms for the default on the UR5.
+            bytes an entry and its grid, 0.6 MB for the default on the UR5
+            (docs/performance.md gives the time to build it).
 
     Raises:
         InvalidArgumentError: a bad value (the field named: a negative weight or
