@@ -54,7 +54,7 @@ def test_the_bank_is_on_by_default_and_can_be_sized_or_turned_off() -> None:
     assert "seed_bank=100" in repr(ck.IKOptions(seed_bank=100))
 
 
-@pytest.mark.parametrize("bad", [-1, 2**20 + 1, 1.5, "many", True])
+@pytest.mark.parametrize("bad", [-1, 2**18 + 1, 1.5, "many", True])
 def test_a_bad_bank_size_is_refused_naming_it(bad: object) -> None:
     with pytest.raises(ck.InvalidArgumentError, match="seed_bank"):
         ck.IKOptions(seed_bank=bad)
@@ -255,3 +255,53 @@ def test_a_planar_arm_gives_its_flat_bank_a_grid() -> None:
     off_plane = points + np.array([0.0, 0.0, 0.5])  # out of its plane: never OK
     missed = arm.ik(off_plane, restarts=3)
     assert not np.asarray(missed.ok).any()
+
+
+_CTRL_C_WHILE_BUILDING = """
+import os, signal, threading, time
+import numpy as np
+from tests.robots import robot_arm
+
+signal.signal(signal.SIGINT, signal.default_int_handler)
+arm = robot_arm("ur5")
+goal = arm.fk(np.zeros(6))[None]
+start = time.monotonic()
+robot_arm("ur5").ik(goal, seed_bank=2**18)  # how long a whole build takes here
+whole = time.monotonic() - start
+sent = []
+def fire():
+    sent.append(time.monotonic())
+    os.kill(os.getpid(), signal.SIGINT)
+threading.Timer(whole / 4, fire).start()
+try:
+    arm.ik(goal, seed_bank=2**18)
+    late = -1.0
+except KeyboardInterrupt:
+    late = time.monotonic() - sent[0]
+after = arm.ik(goal, seed_bank=2**18)  # built again, whole: not the stopped one
+fresh = robot_arm("ur5").ik(goal, seed_bank=2**18)
+same = bool(np.array_equal(after.q, fresh.q))
+print(late, whole, same, flush=True)
+"""
+
+
+def test_ctrl_c_stops_building_a_large_bank_and_keeps_nothing() -> None:
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    child = subprocess.run(
+        [sys.executable, "-c", _CTRL_C_WHILE_BUILDING],
+        capture_output=True,
+        text=True,
+        cwd=Path(__file__).parents[1],
+        env=dict(os.environ),
+        timeout=120,
+        check=False,
+    )
+    assert child.returncode == 0, (child.stdout, child.stderr)
+    late, whole, same = child.stdout.split()
+    assert same == "True"
+    # From the signal to the raise: the 10 ms poll and 4096 entries' sampling.
+    assert 0.0 <= float(late) < max(0.15, float(whole) / 3), (late, whole)

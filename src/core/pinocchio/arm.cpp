@@ -624,7 +624,7 @@ void Robot::jacobian(std::size_t frame, const double* q, std::size_t n, double* 
 }
 
 std::shared_ptr<const SeedBank> Robot::seed_bank(std::size_t frame, std::size_t size,
-                                                 std::uint64_t seed) const {
+                                                 std::uint64_t seed, Cancel* cancel) const {
   for (const auto& slot : banks_->slots) {
     const BankEntry* entry = slot.load(std::memory_order_acquire);
     if (entry != nullptr && entry->frame == frame && entry->size == size && entry->seed == seed)
@@ -637,11 +637,14 @@ std::shared_ptr<const SeedBank> Robot::seed_bank(std::size_t frame, std::size_t 
   std::vector<double> q(size * nq), poses(size * 16);
   VectorXd one(static_cast<Index>(nq)), tangent(impl.model.nv);
   for (std::size_t i = 0; i < size; ++i) {
+    // A large bank takes a second or more: Ctrl-C stops it (about every 4096 entries).
+    if ((i & 4095) == 4095 && cancel_requested(cancel)) return nullptr;
     Starts::random_configuration(impl, rng, one, tangent);
     impl.clamp(one);
     std::copy(one.data(), one.data() + nq, &q[i * nq]);
   }
-  fk(frame, q.data(), size, poses.data());
+  fk(frame, q.data(), size, poses.data(), cancel);
+  if (cancel_requested(cancel)) return nullptr;  // the poses are not all there
   auto bank = std::make_shared<const SeedBank>(SeedBank::make(q, poses, size, nq));
   auto* mine = new BankEntry{frame, size, seed, bank};
   for (auto& slot : banks_->slots) {
@@ -698,8 +701,10 @@ void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const do
   const bool on_chain = chain_ik_fits(chain, options);
   // Built (or found) here, before the threads start: they only read it.
   const std::shared_ptr<const SeedBank> bank =
-      options.seed_bank > 0 && n > 0 ? seed_bank(frame, static_cast<std::size_t>(options.seed_bank), options.seed)
-                                     : nullptr;
+      options.seed_bank > 0 && n > 0
+          ? seed_bank(frame, static_cast<std::size_t>(options.seed_bank), options.seed, options.cancel)
+          : nullptr;
+  if (options.seed_bank > 0 && n > 0 && !bank) return;  // cancelled: the binding raises
   const BankMetric metric = bank ? bank_metric(*bank, options) : BankMetric{};
   const int bank_starts = std::min(IKOptions::kBankStarts, SeedBank::kMostPicks);
   parallel_for(n, kGrainIK, [&](std::size_t lo, std::size_t hi) {

@@ -144,8 +144,10 @@ class Robot {
 
   // The numerical IK's seed bank of a frame: `size` configurations (a function of seed),
   // built on first use and kept (past kMaxBanks banks, built for each call instead).
-  // Thread-safe and lock-free; every copy of this Robot shares the same banks.
-  std::shared_ptr<const SeedBank> seed_bank(std::size_t frame, std::size_t size, std::uint64_t seed) const;
+  // Thread-safe and lock-free; every copy of this Robot shares the same banks. nullptr
+  // when cancel stops the building (nothing is kept then).
+  std::shared_ptr<const SeedBank> seed_bank(std::size_t frame, std::size_t size, std::uint64_t seed,
+                                            Cancel* cancel = nullptr) const;
   static constexpr std::size_t kMaxBanks = 8;
 
  private:

@@ -36,10 +36,10 @@ MAX_EQUALITY_ROWS = 64
 _MAX_BUDGET = 2**20
 """Largest ``max_iterations`` and ``restarts`` accepted."""
 
-MAX_SEED_BANK = 2**20
-"""The most configurations a seed bank holds: ``(nq + 12) * 8`` bytes each (150 MB for
-a 6-joint arm at this size; the default, :data:`IK_DEFAULTS` ``["seed_bank"]``, takes
-0.6 MB)."""
+MAX_SEED_BANK = 2**18
+"""The most configurations a seed bank holds: ``(nq + 12) * 8`` bytes each and its grid
+(40 MB for a 6-joint arm at this size, twice that while it is built, in about a second;
+the default, :data:`IK_DEFAULTS` ``["seed_bank"]``, takes 0.66 MB)."""
 
 _CORE = _CoreOptions()  # the compiled core's defaults, read once
 
@@ -93,8 +93,9 @@ class IKOptions:
             (position first, then orientation, by the weights), the others at
             random ones. Built on the arm's first solve with these ``seed`` and
             size and kept with the arm (up to 8 banks an arm): ``(nq + 12) * 8``
-            bytes an entry and its grid, 0.6 MB for the default on the UR5
-            (docs/performance.md gives the time to build it).
+            bytes an entry and its grid, 0.66 MB for the default on the UR5
+            (docs/performance.md gives the time to build it); Ctrl-C stops the
+            building, and nothing is kept then.
 
     Raises:
         InvalidArgumentError: a bad value (the field named: a negative weight or
