@@ -305,3 +305,49 @@ def test_ctrl_c_stops_building_a_large_bank_and_keeps_nothing() -> None:
     assert same == "True"
     # From the signal to the raise: the 10 ms poll and 4096 entries' sampling.
     assert 0.0 <= float(late) < max(0.15, float(whole) / 3), (late, whole)
+
+
+_NO_BANK_WHEN_SEEDED = """
+import resource
+import numpy as np
+from tests.robots import robot_arm
+
+def peak_mb():
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+arm = robot_arm("ur5")
+q = np.random.default_rng(18).uniform(arm.lower, arm.upper, (3, arm.n))
+goal = arm.fk(q)
+arm.ik(goal, q_near=q, restarts=0, seed_bank=0)
+before = peak_mb()
+seeded = arm.ik(goal, q_near=q, restarts=0, seed_bank=2**18)
+after_seeded = peak_mb()
+arm.ik(goal, q_near=q, restarts=1, seed_bank=2**18)  # a restart may take a bank start
+after_restart = peak_mb()
+print(after_seeded - before, after_restart - after_seeded, bool(seeded.all_ok), flush=True)
+"""
+
+
+def test_seeded_calls_without_restarts_build_no_bank() -> None:
+    """A tracking loop's call (q_near, no restarts) never pays for a bank it cannot use."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    child = subprocess.run(
+        [sys.executable, "-c", _NO_BANK_WHEN_SEEDED],
+        capture_output=True,
+        text=True,
+        cwd=Path(__file__).parents[1],
+        env=dict(os.environ),
+        timeout=120,
+        check=False,
+    )
+    assert child.returncode == 0, (child.stdout, child.stderr)
+    seeded, restarted, ok = child.stdout.split()
+    assert ok == "True"
+    # Building a bank of 2**18 entries peaks at about 80 MB (its arrays and their sorted
+    # copy); the seeded call adds nothing of the sort, the call with a restart does.
+    assert float(seeded) < 10.0, (seeded, restarted)
+    assert float(restarted) > 40.0, (seeded, restarted)

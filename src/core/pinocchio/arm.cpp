@@ -700,11 +700,13 @@ void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const do
   const Chain* chain = impl.chain(frame);
   const bool on_chain = chain_ik_fits(chain, options);
   // Built (or found) here, before the threads start: they only read it.
+  // None when no row takes a bank start (the caller's seeds and no restarts: a tracking
+  // loop's), so that such a call never pays for building one.
+  const bool banked = options.seed_bank > 0 && n > 0 && opt_starts(options, seeds != nullptr) > 0;
   const std::shared_ptr<const SeedBank> bank =
-      options.seed_bank > 0 && n > 0
-          ? seed_bank(frame, static_cast<std::size_t>(options.seed_bank), options.seed, options.cancel)
-          : nullptr;
-  if (options.seed_bank > 0 && n > 0 && !bank) return;  // cancelled: the binding raises
+      banked ? seed_bank(frame, static_cast<std::size_t>(options.seed_bank), options.seed, options.cancel)
+             : nullptr;
+  if (banked && !bank) return;  // cancelled: the binding raises
   const BankMetric metric = bank ? bank_metric(*bank, options) : BankMetric{};
   const int bank_starts = std::min(IKOptions::kBankStarts, SeedBank::kMostPicks);
   parallel_for(n, kGrainIK, [&](std::size_t lo, std::size_t hi) {

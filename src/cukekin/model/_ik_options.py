@@ -95,7 +95,9 @@ class IKOptions:
             size and kept with the arm (up to 8 banks an arm): ``(nq + 12) * 8``
             bytes an entry and its grid, 0.66 MB for the default on the UR5
             (docs/performance.md gives the time to build it); Ctrl-C stops the
-            building, and nothing is kept then.
+            building, and nothing is kept then. A solve with ``q_near`` and
+            ``restarts=0`` (a tracking loop's) has no start to give the bank and
+            never builds one.
 
     Raises:
         InvalidArgumentError: a bad value (the field named: a negative weight or
