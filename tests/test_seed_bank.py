@@ -7,6 +7,8 @@ target's answer is a function of (seed, bank size, the target) alone.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -308,26 +310,28 @@ def test_ctrl_c_stops_building_a_large_bank_and_keeps_nothing() -> None:
 
 
 _NO_BANK_WHEN_SEEDED = """
-import resource
+import os
 import numpy as np
 from tests.robots import robot_arm
 
-def peak_mb():
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+def resident_mb():  # now, not the peak: a kept bank stays resident
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
 
 arm = robot_arm("ur5")
 q = np.random.default_rng(18).uniform(arm.lower, arm.upper, (3, arm.n))
 goal = arm.fk(q)
 arm.ik(goal, q_near=q, restarts=0, seed_bank=0)
-before = peak_mb()
+before = resident_mb()
 seeded = arm.ik(goal, q_near=q, restarts=0, seed_bank=2**18)
-after_seeded = peak_mb()
+after_seeded = resident_mb()
 arm.ik(goal, q_near=q, restarts=1, seed_bank=2**18)  # a restart may take a bank start
-after_restart = peak_mb()
+after_restart = resident_mb()
 print(after_seeded - before, after_restart - after_seeded, bool(seeded.all_ok), flush=True)
 """
 
 
+@pytest.mark.skipif(not os.path.exists("/proc/self/statm"), reason="reads Linux's /proc")
 def test_seeded_calls_without_restarts_build_no_bank() -> None:
     """A tracking loop's call (q_near, no restarts) never pays for a bank it cannot use."""
     import os
@@ -347,7 +351,7 @@ def test_seeded_calls_without_restarts_build_no_bank() -> None:
     assert child.returncode == 0, (child.stdout, child.stderr)
     seeded, restarted, ok = child.stdout.split()
     assert ok == "True"
-    # Building a bank of 2**18 entries peaks at about 80 MB (its arrays and their sorted
-    # copy); the seeded call adds nothing of the sort, the call with a restart does.
+    # A bank of 2**18 entries keeps 2**18 * (6 + 12) * 8 bytes (38 MB) and its grid
+    # resident; the seeded call adds nothing of the sort, the call with a restart does.
     assert float(seeded) < 10.0, (seeded, restarted)
-    assert float(restarted) > 40.0, (seeded, restarted)
+    assert float(restarted) > 30.0, (seeded, restarted)
