@@ -172,15 +172,31 @@ struct Starts {
   }
 
   // A random configuration: the unbounded coordinates from the neutral one by a tangent
-  // uniform in [-pi, pi], the bounded ones uniform inside their limits.
-  static void random_configuration(const ModelImpl& impl, SplitMix& rng, VectorXd& q, VectorXd& tangent) {
+  // uniform in [-pi, pi], the bounded ones uniform inside their limits, or (`span` > 0)
+  // inside their limits' part within `span` of the neutral configuration.
+  static void random_configuration(const ModelImpl& impl, SplitMix& rng, VectorXd& q, VectorXd& tangent,
+                                   double span = 0.0) {
     const pn::Model& model = impl.model;
     for (Index i = 0; i < model.nv; ++i) tangent[i] = (2.0 * rng.uniform() - 1.0) * M_PI;
     pn::integrate(model, impl.neutral, tangent, q);
     for (Index i = 0; i < model.nq; ++i)
-      if (impl.bounded[static_cast<std::size_t>(i)])
-        q[i] = impl.lower[i] + rng.uniform() * (impl.upper[i] - impl.lower[i]);
+      if (impl.bounded[static_cast<std::size_t>(i)]) {
+        double lo = impl.lower[i], hi = impl.upper[i];
+        if (span > 0.0) {
+          const double middle = std::min(hi, std::max(lo, impl.neutral[i]));
+          lo = std::max(lo, middle - span);
+          hi = std::min(hi, middle + span);
+        }
+        q[i] = lo + rng.uniform() * (hi - lo);
+      }
   }
+
+  // The bank's sampling span [rad or m] about the neutral configuration: wider than any
+  // real joint's range (every real arm's bank samples its whole limits), narrow enough that
+  // a joint given limits of +-1e10 (or +-1e308: "unlimited") is sampled where a start can
+  // converge (a coordinate of 1e10 holds no more than 1e-6 of precision, far from the
+  // tolerance) and where its poses are near the targets, instead of every bank start.
+  static constexpr double kBankSpan = 1e3;
 };
 
 // The IK problem of one target: error r(q) (6) and its Jacobian dr/dq (6 x nv).
@@ -643,7 +659,7 @@ std::shared_ptr<const SeedBank> Robot::seed_bank(std::size_t frame, std::size_t 
   for (std::size_t i = 0; i < size; ++i) {
     // A large bank takes a second or more: Ctrl-C stops it (about every 4096 entries).
     if ((i & 4095) == 4095 && cancel_requested(cancel)) return nullptr;
-    Starts::random_configuration(impl, rng, one, tangent);
+    Starts::random_configuration(impl, rng, one, tangent, Starts::kBankSpan);
     impl.clamp(one);
     std::copy(one.data(), one.data() + nq, &q[i * nq]);
   }
