@@ -130,3 +130,43 @@ def test_a_subclass_that_keeps_the_solver_keeps_the_one_call_path() -> None:
     arm = Plain()
     assert arm._point == arm.ik_solver.solve_point
     np.testing.assert_array_equal(arm.ik([0.5, 0.1, 0.6]).q, ARM.ik([0.5, 0.1, 0.6]).q)
+
+
+def _numeric_arm() -> ck.Arm:
+    return ck.Arm(ARM.dh)
+
+
+@pytest.mark.parametrize("strict", [np.array([True, False]), "no", 1, None])
+def test_the_numerical_ik_refuses_a_strict_that_is_not_a_bool(strict: Any) -> None:
+    arm = _numeric_arm()
+    calls: list[Callable[[], object]] = [
+        lambda: ck.solve_ik(arm, [5.0, 0.0, 0.0], strict=strict, max_iterations=1),
+        lambda: arm.ik([5.0, 0.0, 0.0], strict=strict, max_iterations=1),
+        lambda: ck.NumericIK(arm).solve([5.0, 0.0, 0.0], strict=strict),
+    ]
+    for call in calls:
+        with pytest.raises(ck.InvalidArgumentError, match=r"^strict: expected True or False"):
+            call()
+
+
+def test_a_numerical_batch_whose_joint_values_exceed_the_cap_is_refused() -> None:
+    """4 joint values per 3 target numbers: a broadcast view passes the input's cap.
+
+    Under a 6 GB address-space limit (the targets' copy alone would take 34 GB).
+    """
+    rows = MAX_ELEMENTS // 3 - 1  # in a child: on a build without the cap it allocates
+    code = (
+        "import resource, sys, numpy as np, cukekin as ck\n"
+        "arm = ck.Arm(ck.CucumberArm().dh)\n"
+        "resource.setrlimit(resource.RLIMIT_AS, (6 << 30, 6 << 30))\n"
+        f"t = np.broadcast_to(np.array([5.0, 0.0, 0.0]), ({rows}, 3))\n"
+        "try:\n"
+        "    ck.solve_ik(arm, t)\n"
+        "except ck.InvalidArgumentError as e:\n"
+        "    sys.exit(0 if str(e).startswith('target: expected a batch whose') else str(e))\n"
+        "except MemoryError as e:\n"
+        "    sys.exit(f'MemoryError {e}')\n"
+        "sys.exit('solved')\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, (run.stdout + run.stderr)[-2000:]

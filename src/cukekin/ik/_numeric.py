@@ -25,7 +25,7 @@ from .._errors import (
     ShapeError,
 )
 from .._typing import FloatArray
-from .._validate import as_float, as_float_array, as_int, describe, frozen_copy
+from .._validate import as_flag, as_float, as_float_array, as_int, describe, frozen_copy
 from ..model._arm import Arm
 from ..model._numeric_ik import solve_ik
 
@@ -173,6 +173,8 @@ def numeric_ik_on_arm(
     Returns:
         A :class:`NumericIKResult`.
     """
+    if type(strict) is not bool:
+        strict = as_flag(strict, "strict")
     solution = solve_ik(
         arm,
         _single_target(target),

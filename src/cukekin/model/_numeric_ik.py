@@ -30,7 +30,16 @@ import pinocchio as pin
 
 from .._errors import IKNotConverged, InvalidArgumentError, ShapeError
 from .._typing import FloatArray
-from .._validate import as_float_array, check_rotations, describe, sealed
+from .._validate import (
+    MAX_ELEMENTS,
+    as_flag,
+    as_float_array,
+    check_rotations,
+    describe,
+    out_of_memory,
+    result_array,
+    sealed,
+)
 from ._arm import Arm
 from ._ik_options import IK_DEFAULTS, MAX_IK_TOLERANCE, MAX_WEIGHT_RATIO, IKOptions
 from ._ik_solution import IKSolution, IKStatus
@@ -151,14 +160,31 @@ class NumericIKSolution(IKSolution):
         return (functools.partial(NumericIKSolution, **options), (self.target, self.q, self.status))
 
 
-def _targets(target: Any) -> tuple[FloatArray, bool]:
-    """``(targets, is_pose)``: positions ``(..., 3)`` or poses ``(..., 4, 4)``, copied."""
+def _targets(target: Any, n: int) -> tuple[FloatArray, bool]:
+    """``(targets, is_pose)``: positions ``(..., 3)`` or poses ``(..., 4, 4)``, copied.
+
+    A batch whose ``n`` joint values per target would exceed ``MAX_ELEMENTS`` is refused
+    before the copy (a broadcast view passes the input's cap with up to 128 / 3 as many
+    joint values), and one this machine cannot hold gets our error, not numpy's.
+    """
     if isinstance(target, pin.SE3):
         return np.array(target.homogeneous, dtype=np.float64), True
     if isinstance(target, (list, tuple)) and target and all(isinstance(t, pin.SE3) for t in target):
         return np.array([t.homogeneous for t in target], dtype=np.float64), True
     want = "positions (..., 3), poses (..., 4, 4) or pinocchio.SE3"
-    array = np.array(as_float_array(target, "target", finite=False, expected=want))
+    view = as_float_array(target, "target", finite=False, expected=want)
+    each = 16 if view.ndim >= 2 and view.shape[-2:] == (4, 4) else 3
+    rows = view.size // each if view.ndim else 1
+    if rows * n > MAX_ELEMENTS:
+        raise InvalidArgumentError(
+            "target",
+            f"a batch whose result fits in {MAX_ELEMENTS} numbers",
+            f"{rows} targets of {n} joint values ({rows * n} numbers)",
+        )
+    try:
+        array = np.array(view)
+    except MemoryError:
+        raise out_of_memory("target", (rows, n)) from None
     if array.ndim >= 2 and array.shape[-2:] == (4, 4):
         source = target.dtype if isinstance(target, np.ndarray) else np.float64
         check_rotations(array, "target", source)
@@ -309,23 +335,31 @@ class NumericIK:
         Raises:
             ShapeError: ``target`` or ``q_near`` has a wrong shape, or 3 weights
                 were given for pose targets.
-            InvalidArgumentError: a bad target (a non-rigid transform, not numbers).
+            InvalidArgumentError: a bad target (a non-rigid transform, not numbers),
+                or one whose joint values would exceed ``MAX_ELEMENTS`` numbers or
+                this machine's memory; ``strict`` is not a bool.
             NonFiniteError: ``q_near`` holds NaN or an infinity.
             IKNotConverged: with ``strict``, when a target was not solved.
         """
+        if type(strict) is not bool:
+            strict = as_flag(strict, "strict")
         arm = self._arm
-        targets, pose = _targets(target)
+        targets, pose = _targets(target, arm.n)
         batch = targets.shape[:-2] if pose else targets.shape[:-1]
         core = self._core_options(pose)
         seeds = _seeds(arm, q_near, batch)
         eq_a, eq_b = self._eq
         flat = np.ascontiguousarray(targets.reshape(-1, 16 if pose else 3))
         rows = flat.shape[0]
-        q = np.empty((rows, arm.n))
-        status = np.empty(rows, np.int8)
-        error = np.empty(rows)
-        iterations = np.empty(rows, np.int32)
-        attempts = np.empty(rows, np.int32)
+        # The joint values' cap (MAX_ELEMENTS): n per target, up to 128 per 3 numbers given.
+        q = result_array((rows, arm.n), "target")
+        try:
+            status = np.empty(rows, np.int8)
+            error = np.empty(rows)
+            iterations = np.empty(rows, np.int32)
+            attempts = np.empty(rows, np.int32)
+        except MemoryError:
+            raise out_of_memory("target", (rows, arm.n)) from None
         arm.core.ik(
             arm.tool_frame_id, flat, pose, seeds, core, eq_a, eq_b, q, status, error,
             iterations, attempts,
