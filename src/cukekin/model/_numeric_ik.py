@@ -11,13 +11,14 @@ row that lower the squared error by less than 10 %, or ``mu`` past 1e8) gives wa
 to the next.
 
 The starts: ``q_near`` when given; then the configurations of the seed bank
-(``IKOptions.seed_bank`` of them, sampled inside the limits once per arm, ``seed``
-and size, with their tool poses) whose poses are nearest the target, nearest
-first, up to 16 starts (src/core/pinocchio/seed_bank.hpp); then random ones
-(uniform inside the limits). Every start is a function of ``seed``, the bank and
-the target's values only: a target alone and in a batch, on one thread or many,
-get the same answer. With ``seed_bank=0`` the first start is the neutral
-configuration (clamped) and every restart random.
+(``IKOptions.seed_bank`` of them, sampled inside the limits within 1e3 of the
+neutral configuration, once per arm, ``seed`` and size, with their tool poses)
+whose poses are nearest the target, nearest first, up to 16 starts
+(src/core/pinocchio/seed_bank.hpp); then random ones (uniform inside the limits).
+Every start is a function of ``seed``, the bank and the target's values only: a
+target alone and in a batch, on one thread or many, get the same answer. With
+``seed_bank=0`` the first start is the neutral configuration (clamped) and every
+restart random.
 """
 
 from __future__ import annotations
