@@ -259,6 +259,25 @@ def test_a_planar_arm_gives_its_flat_bank_a_grid() -> None:
     assert not np.asarray(missed.ok).any()
 
 
+def _child_says(script: str) -> list[str]:
+    """The words a fresh interpreter running ``script`` (from the repository) prints."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    child = subprocess.run(
+        [sys.executable, "-c", script],
+        capture_output=True,
+        text=True,
+        cwd=Path(__file__).parents[1],
+        env=dict(os.environ),
+        timeout=120,
+        check=False,
+    )
+    assert child.returncode == 0, (child.stdout, child.stderr)
+    return child.stdout.split()
+
+
 _CTRL_C_WHILE_BUILDING = """
 import os, signal, threading, time
 import numpy as np
@@ -288,22 +307,7 @@ print(late, whole, same, flush=True)
 
 
 def test_ctrl_c_stops_building_a_large_bank_and_keeps_nothing() -> None:
-    import os
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    child = subprocess.run(
-        [sys.executable, "-c", _CTRL_C_WHILE_BUILDING],
-        capture_output=True,
-        text=True,
-        cwd=Path(__file__).parents[1],
-        env=dict(os.environ),
-        timeout=120,
-        check=False,
-    )
-    assert child.returncode == 0, (child.stdout, child.stderr)
-    late, whole, same = child.stdout.split()
+    late, whole, same = _child_says(_CTRL_C_WHILE_BUILDING)
     assert same == "True"
     # From the signal to the raise: the 10 ms poll and 4096 entries' sampling.
     assert 0.0 <= float(late) < max(0.15, float(whole) / 3), (late, whole)
@@ -334,22 +338,7 @@ print(after_seeded - before, after_restart - after_seeded, bool(seeded.all_ok), 
 @pytest.mark.skipif(not os.path.exists("/proc/self/statm"), reason="reads Linux's /proc")
 def test_seeded_calls_without_restarts_build_no_bank() -> None:
     """A tracking loop's call (q_near, no restarts) never pays for a bank it cannot use."""
-    import os
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    child = subprocess.run(
-        [sys.executable, "-c", _NO_BANK_WHEN_SEEDED],
-        capture_output=True,
-        text=True,
-        cwd=Path(__file__).parents[1],
-        env=dict(os.environ),
-        timeout=120,
-        check=False,
-    )
-    assert child.returncode == 0, (child.stdout, child.stderr)
-    seeded, restarted, ok = child.stdout.split()
+    seeded, restarted, ok = _child_says(_NO_BANK_WHEN_SEEDED)
     assert ok == "True"
     # A bank of 2**18 entries keeps 2**18 * (6 + 12) * 8 bytes (38 MB) and its grid
     # resident; the seeded call adds nothing of the sort, the call with a restart does.
