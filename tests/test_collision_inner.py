@@ -362,3 +362,37 @@ def test_panda_verdicts_among_random_primitives_hold_to_coal(seed: int, margin: 
     arm = _panda().arm
     checker = _panda_among(_near_scene(arm, rng, 5))
     _assert_coal_agrees(checker, _configs(arm, 200, seed), margin)
+
+
+def test_a_fixed_shape_s_hit_needs_coal_s_collision_test_to_agree() -> None:
+    # The cucumber arm's base link (fixed) 0.8 m from a cable 120 km long: coal's GJK at
+    # the checker's tolerance (1e-8) stops at 0 m for that pair, a distance its collision
+    # test does not share. A hit from that distance called every row colliding at a 1 cm
+    # margin; only a distance that coal's collision test confirms proves a collision.
+    # (Coal's collision test itself errs on so long a capsule, calling a few free rows
+    # colliding: the reference is a 200 m piece of the same cable.)
+    p0 = np.array([-18359.41105184343, -46256.40334242318, 20929.959820316737])
+    p1 = np.array([22658.93338193909, 57083.71315297025, -25828.9652297083])
+    axis = (p1 - p0) / np.linalg.norm(p1 - p0)
+    near = p0 - (p0 @ axis) * axis  # the cable's point nearest the base
+    checkers = []
+    for a, b in ((p0, p1), (near - 100.0 * axis, near + 100.0 * axis)):
+        scene = ck.Scene()
+        scene.add_capsule(a, b, 0.02964148892871176, name="cable")
+        checkers.append(
+            ck.CollisionChecker(ck.CucumberArm(), scene, margin=0.01, self_collision=False)
+        )
+    checker, piece = checkers
+    q = _configs(checker.arm, 200, seed=141)
+    reference = piece._free(q, 0.01, PRUNE_NONE)
+    exact = checker._free(q, 0.01, PRUNE_NONE)
+    assert reference.sum() >= 150 and (reference & exact).sum() >= 100
+    verdicts = _assert_coal_agrees(checker, q, 0.01)
+    assert (verdicts[reference] != FUSED_HIT).all()
+    assert checker.free(q)[reference & exact].all()
+    # A cable through the base is still proven colliding (the distance confirmed).
+    through = ck.Scene()
+    through.add_capsule((-1.0, 0.0, -0.015), (1.0, 0.0, -0.015), 0.005, name="cable")
+    checker = ck.CollisionChecker(ck.CucumberArm(), through, margin=0.01, self_collision=False)
+    assert not checker._free(q, 0.01, PRUNE_NONE).any()
+    assert (_assert_coal_agrees(checker, q, 0.01) == FUSED_HIT).all()

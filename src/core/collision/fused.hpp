@@ -100,9 +100,10 @@ struct Fused {
   // A fixed shape's (FusedShape::fixed) distance [m] to each scene shape, less kFixedSlack:
   // coal's, computed once (shapes x scene, row-major; -inf where it is not fixed).
   std::vector<double> fixed_gap;
-  // And coal's distance itself (+inf where not fixed or not finite): below the margin by
-  // kInnerDepth, it proves the pair colliding (GJK's distance is never below the true one
-  // by more than its tolerance).
+  // And coal's distance itself (+inf where not fixed, not finite, or where coal's
+  // collision test at that distance plus kInnerDepth / 2 finds the pair apart: GJK can
+  // stop below the true distance): below the margin by kInnerDepth, it proves the pair
+  // colliding.
   std::vector<double> fixed_distance;
   std::vector<std::size_t> pair_a, pair_b;  // the self pairs' shapes
 };

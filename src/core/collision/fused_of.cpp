@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include <coal/collision.h>
 #include <coal/distance.h>
 
 #include "collision/checker_impl.hpp"
@@ -155,10 +156,18 @@ Fused fused_of(const CheckerImpl& c) {
       coal::distance(c.arm_shapes[g].get(), c.arm_placements[g], c.scene[k]->collisionGeometryPtr(),
                      c.scene[k]->getTransform(), request, result);
       const double d = result.min_distance - kFixedSlack;
-      if (std::isfinite(d)) {
-        f.fixed_gap[g * c.scene.size() + k] = d;
-        f.fixed_distance[g * c.scene.size() + k] = result.min_distance;
-      }
+      if (!std::isfinite(d)) continue;
+      f.fixed_gap[g * c.scene.size() + k] = d;
+      // A proof of a collision only where coal's collision test (the exact path's) agrees
+      // at a margin below every one the kernel calls a hit at: GJK at kGJKTolerance can
+      // stop far below the true distance (a capsule 1e5 m long at 0.8 m: 0), and a hit
+      // from that would call a free row colliding.
+      coal::CollisionRequest confirm;
+      confirm.security_margin = result.min_distance + 0.5 * kInnerDepth;
+      coal::CollisionResult hit;
+      coal::collide(c.arm_shapes[g].get(), c.arm_placements[g],
+                    c.scene[k]->collisionGeometryPtr(), c.scene[k]->getTransform(), confirm, hit);
+      if (hit.isCollision()) f.fixed_distance[g * c.scene.size() + k] = result.min_distance;
     }
   }
   for (const auto& [a, b] : c.pairs) {
