@@ -396,3 +396,21 @@ def test_a_fixed_shape_s_hit_needs_coal_s_collision_test_to_agree() -> None:
     checker = ck.CollisionChecker(ck.CucumberArm(), through, margin=0.01, self_collision=False)
     assert not checker._free(q, 0.01, PRUNE_NONE).any()
     assert (_assert_coal_agrees(checker, q, 0.01) == FUSED_HIT).all()
+
+
+def test_a_fixed_link_mesh_through_a_scene_shape_is_proven_colliding() -> None:
+    # The Panda's link0 (a fixed mesh) through a ball and a box: coal's distance is
+    # negative there, and the confirmation asks coal's collision test at margin 0 (it
+    # takes no negative margin with a mesh): the checker builds, every row collides.
+    base = _panda()
+    g = next(k for k, s in enumerate(base.shapes) if s.kind == "mesh" and s.joint == 0)
+    x, y, z, r = _inner(base, g)[0]
+    centre = np.asarray(base.shapes[g].transform_shape_to_joint)[:3] @ np.array([x, y, z, 1.0])
+    scene = ck.Scene()
+    scene.add_sphere(centre + (0.3, 0.0, 0.0), 0.3, name="ball")
+    scene.add_box(centre, (0.02, 0.02, 1.0), name="post")
+    checker = _panda_among(scene, self_collision=False)
+    q = _configs(checker.arm, 64, seed=3)
+    assert not checker._free(q, 0.0, PRUNE_NONE).any()
+    for margin in (0.0, 0.01):
+        assert (_assert_coal_agrees(checker, q, margin) == FUSED_HIT).all()

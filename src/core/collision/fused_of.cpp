@@ -4,6 +4,7 @@
 // universal, translation, ellipsoid, composite, or a mimic of one of these).
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
 
 #include <coal/collision.h>
@@ -162,11 +163,19 @@ Fused fused_of(const CheckerImpl& c) {
       // at a margin below every one the kernel calls a hit at: GJK at kGJKTolerance can
       // stop far below the true distance (a capsule 1e5 m long at 0.8 m: 0), and a hit
       // from that would call a free row colliding.
+      // (Coal takes no negative margin with a mesh: 0 there, below every margin it takes.)
+      const coal::CollisionGeometry* other = c.scene[k]->collisionGeometryPtr();
+      const bool mesh = c.arm_meshes[g] != 0 || other->getObjectType() == coal::OT_BVH;
       coal::CollisionRequest confirm;
       confirm.security_margin = result.min_distance + 0.5 * kInnerDepth;
+      if (mesh) confirm.security_margin = std::max(confirm.security_margin, 0.0);
       coal::CollisionResult hit;
-      coal::collide(c.arm_shapes[g].get(), c.arm_placements[g],
-                    c.scene[k]->collisionGeometryPtr(), c.scene[k]->getTransform(), confirm, hit);
+      try {
+        coal::collide(c.arm_shapes[g].get(), c.arm_placements[g], other,
+                      c.scene[k]->getTransform(), confirm, hit);
+      } catch (const std::exception&) {
+        continue;  // no confirmation: no hit
+      }
       if (hit.isCollision()) f.fixed_distance[g * c.scene.size() + k] = result.min_distance;
     }
   }
