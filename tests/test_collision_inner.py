@@ -404,10 +404,10 @@ def test_a_fixed_link_mesh_through_a_scene_shape_is_proven_colliding() -> None:
     # takes no negative margin with a mesh): the checker builds, every row collides.
     base = _panda()
     g = next(k for k, s in enumerate(base.shapes) if s.kind == "mesh" and s.joint == 0)
-    x, y, z, r = _inner(base, g)[0]
+    x, y, z, _ = _inner(base, g)[0]
     centre = np.asarray(base.shapes[g].transform_shape_to_joint)[:3] @ np.array([x, y, z, 1.0])
     scene = ck.Scene()
-    scene.add_sphere(centre + (0.3, 0.0, 0.0), 0.3, name="ball")
+    scene.add_sphere(centre + np.array([0.3, 0.0, 0.0]), 0.3, name="ball")
     scene.add_box(centre, (0.02, 0.02, 1.0), name="post")
     checker = _panda_among(scene, self_collision=False)
     q = _configs(checker.arm, 64, seed=3)
