@@ -229,11 +229,14 @@ checker = ck.CollisionChecker(arm, ck.plant_row(plants=4, fruit_per_plant=2, see
 q = np.random.default_rng(0).uniform(arm.lower, arm.upper, (64, arm.n))
 q = np.tile(q[checker.free(q)], ({repeat}, 1))  # free rows: every pair is looked at
 # The whole batch's time at this moment's load, from 1/128 of it (the batch itself takes
-# 7-15 s, too long to run twice).
+# 2-4 s with the fused kernel, more under load: too long to run twice).
 part = q[: len(q) // 128]
 start = time.monotonic()
 checker.{method}(part)
 whole = 128 * (time.monotonic() - start)
+# The front's checks of q (numpy, holding the GIL: a signal waits for them) once before,
+# so that their temporaries' memory is the allocator's already: ~0.15 s then, not ~0.85.
+arm.check_q(q)
 # A shell's background job starts with SIGINT ignored, and Python then installs no handler.
 signal.signal(signal.SIGINT, signal.default_int_handler)
 print("ready", flush=True)
@@ -249,7 +252,10 @@ sys.exit(0)
 @pytest.mark.parametrize(("method", "repeat"), [("free", 2**17), ("clearance", 2**14)])
 def test_ctrl_c_stops_a_batch_promptly(method: str, repeat: int) -> None:
     # The batches never polled for signals: a big one ran to its end through Ctrl-C.
-    code, out, err, sent = interrupt_script(_SPIN.format(method=method, repeat=repeat))
+    # The signal 1 s in: past the front's checks of q, well before the batch's end (2-4 s
+    # quiet, the free rows decided by the fused kernel).
+    script = _SPIN.format(method=method, repeat=repeat)
+    code, out, err, sent = interrupt_script(script, delay=1.0)
     assert code == 3, err
     assert out.startswith("interrupted"), out
     raised, whole = (float(word) for word in out.split()[1:])
