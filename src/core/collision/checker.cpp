@@ -128,6 +128,16 @@ void build_tree(std::unique_ptr<CheckerImpl>& impl, std::vector<CollisionObject*
   builder.join();
 }
 
+// Balls from rows of x, y, z, radius (Shapes::inner's).
+std::vector<Ball> balls_of_rows(const std::vector<double>& rows) {
+  std::vector<Ball> balls(rows.size() / 4);
+  for (std::size_t i = 0; i < balls.size(); ++i) {
+    balls[i].center = Vec3s(rows[4 * i], rows[4 * i + 1], rows[4 * i + 2]);
+    balls[i].radius = rows[4 * i + 3];
+  }
+  return balls;
+}
+
 }  // namespace
 
 Checker::Checker(const pin::Robot& robot, const Shapes& arm, const Shapes& scene,
@@ -155,14 +165,19 @@ Checker::Checker(const pin::Robot& robot, const Shapes& arm, const Shapes& scene
                                          arm.triangles + 3 * first_triangle,
                                          triangle - first_triangle, kWitnesses))
         c.witnesses.push_back(v);
-      c.arm_inner.push_back(col::inner_balls(SHAPE_MESH, arm.params + 3 * g, arm.vertices + 3 * first,
-                                        vertex - first, arm.triangles + 3 * first_triangle,
-                                        triangle - first_triangle));
+      c.arm_inner.push_back(g < arm.inner_count
+                                ? balls_of_rows(arm.inner[g])
+                                : col::inner_balls(SHAPE_MESH, arm.params + 3 * g,
+                                                   arm.vertices + 3 * first, vertex - first,
+                                                   arm.triangles + 3 * first_triangle,
+                                                   triangle - first_triangle));
     } else {
       c.arm_shapes.push_back(make_shape(arm.kinds[g], arm.params + 3 * g));
       c.arm_bounds.push_back(bound_of(arm.kinds[g], arm.params + 3 * g, nullptr));
       c.arm_spheres.push_back(spheres_of(arm.kinds[g], arm.params + 3 * g, nullptr, 0, nullptr, 0));
-      c.arm_inner.push_back(col::inner_balls(arm.kinds[g], arm.params + 3 * g, nullptr, 0, nullptr, 0));
+      c.arm_inner.push_back(g < arm.inner_count ? balls_of_rows(arm.inner[g])
+                                                : col::inner_balls(arm.kinds[g], arm.params + 3 * g,
+                                                                   nullptr, 0, nullptr, 0));
     }
 
     c.witness_first.push_back(c.witnesses.size());
@@ -226,6 +241,41 @@ Checker::Checker(const pin::Robot& robot, const Shapes& arm, const Shapes& scene
 
 static_assert(pin::ArmGeometry::kMeshKind == SHAPE_MESH, "one mesh code");
 
+namespace {
+
+// The inner balls of the Robot's links (rows x, y, z, radius per shape), computed by the
+// first Checker of the arm that asks and kept with its geometry: the search (a grid of
+// candidates against a mesh's triangles) is the slowest part of building a Checker on an
+// arm with meshes, and its answer depends on the links' shapes alone.
+const std::vector<std::vector<double>>& links_inner(const pin::ArmGeometry& links) {
+  std::atomic<const std::vector<std::vector<double>>*>& slot = links.derived->inner;
+  if (const auto* kept = slot.load(std::memory_order_acquire)) return *kept;
+  auto mine = std::make_unique<std::vector<std::vector<double>>>();
+  std::size_t vertex = 0, triangle = 0;
+  for (std::size_t g = 0; g < links.size(); ++g) {
+    const double* p = links.params.data() + 3 * g;
+    std::vector<Ball> balls;
+    if (links.kinds[g] == SHAPE_MESH) {  // counts checked by keep_geometry (meshes_take)
+      const auto nv = static_cast<std::size_t>(p[0]), nt = static_cast<std::size_t>(p[1]);
+      balls = col::inner_balls(SHAPE_MESH, p, links.vertices.data() + 3 * vertex, nv,
+                               links.triangles.data() + 3 * triangle, nt);
+      vertex += nv;
+      triangle += nt;
+    } else {
+      balls = col::inner_balls(links.kinds[g], p, nullptr, 0, nullptr, 0);
+    }
+    std::vector<double>& rows = mine->emplace_back();
+    for (const Ball& b : balls)
+      rows.insert(rows.end(), {b.center[0], b.center[1], b.center[2], b.radius});
+  }
+  const std::vector<std::vector<double>>* expected = nullptr;
+  if (slot.compare_exchange_strong(expected, mine.get(), std::memory_order_acq_rel))
+    return *mine.release();  // owned by the geometry now
+  return *expected;  // another Checker kept its own first: the same values
+}
+
+}  // namespace
+
 // The arrays the first constructor reads: the arm's shapes (the Robot's links, then the
 // tool's) and, after their meshes' vertices and triangles, the scene's.
 struct Checker::Joined {
@@ -260,6 +310,9 @@ struct Checker::Joined {
     arm.params = params.data();
     arm.placements = placements.data();
     arm.joints = joints.data();
+    const std::vector<std::vector<double>>& inner = links_inner(links);
+    arm.inner = inner.data();
+    arm.inner_count = inner.size();
     scene = scene_in;
     for (Shapes* s : {&arm, &scene}) {  // the scene's meshes take the ones after the arm's
       s->vertices = vertices.data();

@@ -45,6 +45,10 @@ struct Shapes {           // n shapes, row-major
   std::size_t vertex_count = 0;
   const std::int32_t* triangles = nullptr;  // triangle_count x 3
   std::size_t triangle_count = 0;
+  // The inner balls (inner.hpp) of shapes [0, inner_count), already computed (the Robot's
+  // links: pin::ArmGeometry::Derived), as rows x, y, z, radius [m]; the rest are computed.
+  const std::vector<double>* inner = nullptr;
+  std::size_t inner_count = 0;
 };
 
 struct CheckerImpl;

@@ -71,6 +71,18 @@ struct ArmGeometry {
   std::vector<std::int32_t> triangles;    // T x 3
   std::uint64_t serial = 0;               // the model's (ModelImpl::serial) it was kept by
   std::size_t size() const { return kinds.size(); }
+  // What the collision Checker derives from these shapes once per arm (its inner balls:
+  // collision/inner.hpp, per shape rows of x, y, z, radius [m]), filled by the first Checker
+  // that needs it and read by every later one. Lock-free like the store (a fork never
+  // inherits a held lock): set once, never changed, freed with the geometry.
+  struct Derived {
+    std::atomic<const std::vector<std::vector<double>>*> inner{nullptr};
+    Derived() = default;
+    Derived(const Derived&) = delete;
+    Derived& operator=(const Derived&) = delete;
+    ~Derived() { delete inner.load(); }
+  };
+  std::unique_ptr<Derived> derived = std::make_unique<Derived>();
   static constexpr std::int32_t kMeshKind = 4;  // col::SHAPE_MESH (checker.cpp asserts it)
 };
 
