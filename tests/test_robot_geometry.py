@@ -287,3 +287,21 @@ def test_a_relative_mesh_folder_is_keyed_by_where_it_points(
     # A checker keeps where its folders pointed: without() from elsewhere reads the same cube.
     monkeypatch.chdir(other)
     assert small.without().shapes[1].bounding_radius == small.shapes[1].bounding_radius
+
+
+def test_the_links_inner_balls_are_computed_once_and_reused(
+    mesh_arm: tuple[ck.Arm, Path],
+) -> None:
+    arm, folder = mesh_arm
+    geometry = _geometry.link_geometry(arm, package_directories([folder]))
+    assert geometry.inner_balls is None  # no checker yet: nothing searched
+    first = ck.CollisionChecker(arm, ck.Scene(), end_effector=NO_GRIPPER, package_dirs=[folder])
+    kept = geometry.inner_balls
+    assert kept is not None and len(kept) == geometry.count
+    assert len(kept[1]) > 0 and len(kept[1]) % 4 == 0  # the closed cube mesh has some
+    second = ck.CollisionChecker(arm, ck.Scene(), end_effector=NO_GRIPPER, package_dirs=[folder])
+    assert geometry.inner_balls == kept  # kept once: the second checker did not replace it
+    for checker in (first, second):
+        for g in range(geometry.count):
+            got = np.asarray(checker._core.inner_balls(g), dtype=np.float64)
+            np.testing.assert_array_equal(got, np.asarray(kept[g], dtype=np.float64))

@@ -116,7 +116,16 @@ void bind(nb::module_& m) {
                    "The mesh shapes' vertices [m] (V, 3), in the order of the mesh shapes.")
       .def_prop_ro("triangles",
                    [](const GeometryHandle& g) { return array_copy(g.shapes->triangles, 3); }, nb::rv_policy::move,
-                   "Their triangles (T, 3), vertex indices within their mesh.");
+                   "Their triangles (T, 3), vertex indices within their mesh.")
+      .def_prop_ro(
+          "inner_balls",
+          [](const GeometryHandle& g) -> std::optional<std::vector<std::vector<double>>> {
+            const auto* kept = g.shapes->derived->inner.load(std::memory_order_acquire);
+            if (kept == nullptr) return std::nullopt;
+            return *kept;
+          },
+          "The links' inner balls (rows x, y, z, radius [m] per shape, in its frame) that the "
+          "arm's first CollisionChecker computed and every later one reuses; None before.");
 
   nb::class_<Robot>(m, "Robot",
                     "A Pinocchio model held in C++ (read-only, shared by threads): the one "

@@ -106,6 +106,12 @@ class Geometry:
     def triangles(self) -> NDArray[numpy.int32]:
         """Their triangles (T, 3), vertex indices within their mesh."""
 
+    @property
+    def inner_balls(self) -> list[list[float]] | None:
+        """
+        The links' inner balls (rows x, y, z, radius [m] per shape, in its frame) that the arm's first CollisionChecker computed and every later one reuses; None before.
+        """
+
 class Robot:
     """
     A Pinocchio model held in C++ (read-only, shared by threads): the one copy that the kinematics, the numerical IK and the collision Checker share.
