@@ -410,6 +410,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   std::fill(s.coarse_placed.begin(), s.coarse_placed.end(), 0);
   std::fill(s.fine_placed.begin(), s.fine_placed.end(), 0);
   std::fill(s.inner_placed.begin(), s.inner_placed.end(), 0);
+  s.later.clear();
   Lanes<L> lanes{f, s};
   // A negative margin (a penetration depth, on primitives) counts as 0: a shape's
   // penetration is not bounded by its balls' (each may need a different way out), while
@@ -438,6 +439,28 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       any |= want[l];
     }
     return any != 0;
+  };
+  // reach[l]: lane l's other shape may meet the inner balls of `shape`: near (near_lanes)
+  // and, d[l] being its distance bound from the shape's centre, within inner_reach of it
+  // past the level (a NaN: may).
+  std::uint8_t reach[L], before[L], opened[L];
+  const auto reach_of = [&](const FusedShape& shape, const std::uint8_t* near_lanes,
+                            std::uint8_t* out) {
+    for (std::size_t l = 0; l < L; ++l)
+      out[l] = near_lanes[l] & (d[l] >= shape.inner_reach + std::max(level[l], 0.0) ? 0 : 1);
+  };
+  // After a pair's outer test: whether to test its inner balls now (`want`: the lanes its
+  // own balls left open, where a hit is likeliest: an edge's block may then stop early);
+  // the lanes open before it (its balls skipped them) wait in s.later for the end of the
+  // outer tests, and are tested only if still open then. Free lanes are never tested.
+  const auto now_or_later = [&](std::uint32_t a, std::uint32_t b, bool scene) {
+    std::uint8_t lanes = 0;
+    for (std::size_t l = 0; l < L; ++l) {
+      opened[l] = reach[l] & u[l] & (1 - before[l]);
+      lanes |= static_cast<std::uint8_t>((reach[l] & before[l] & (1 - x[l]) & (1 - far[l])) << l);
+    }
+    if (lanes != 0) s.later.push_back(FusedLater{a, b, lanes, scene});
+    return hunt(opened);
   };
   // Whether every lane that `want`s has a hit (nothing left to learn from more balls).
   const auto all_hit = [&]() {
@@ -547,7 +570,8 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     const bool inner = shape.inner_end > shape.inner_first;
     if (inner) level_of(g, level);
     const double grow = largest(limit);
-    for (const FusedObstacle& o : f.scene) {
+    for (std::size_t k = 0; k < f.scene.size(); ++k) {
+      const FusedObstacle& o = f.scene[k];
       if (apart_boxes(&boxes[6 * g], &boxes[6 * g + 3], o.lo, o.hi, grow)) continue;
       // Lane by lane, the bounding ball's box against the obstacle's (cheaper than below).
       for (std::size_t l = 0; l < L; ++l) {
@@ -561,9 +585,12 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       below<L>(o, b, b + L, b + 2 * L, d);
       for (std::size_t l = 0; l < L; ++l) near_bound[l] = near(d[l] - shape.radius, limit[l]);
       if (!any_open<L>(near_bound, x)) continue;
+      const bool hunting = inner && o.kind != kMeshKind;
+      if (hunting) reach_of(shape, near_bound, reach);
+      std::copy(u, u + L, before);
       std::copy(near_bound, near_bound + L, nearby);
       if (any_open<L>(nearby, u)) scene_free(g, o);
-      if (inner && o.kind != kMeshKind && hunt(near_bound)) {
+      if (hunting && now_or_later(static_cast<std::uint32_t>(g), static_cast<std::uint32_t>(k), true)) {
         scene_hits(g, o);
         if (all_set<L>(x)) break;
       }
@@ -628,6 +655,13 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       // tight as its balls: it lies inside them), and its inner balls for a hit.
       const std::size_t gm = sb.kind != kMeshKind ? ga : gb, gs = gm == ga ? gb : ga;
       const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
+      const bool hunting = sm.inner_end > sm.inner_first;
+      if (hunting) {  // d: the bounding balls' gap; gm's inner balls lie within inner_reach
+        level_of(shapes + p, level);
+        for (std::size_t l = 0; l < L; ++l) d[l] += sm.radius;
+        reach_of(sm, near_bound, reach);
+      }
+      std::copy(u, u + L, before);
       if (any_open<L>(nearby, u)) {
         const double* W = s.shapes.data() + gs * 12 * L;
         const double* cm = lanes.coarse(gm);
@@ -650,8 +684,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
           if (all_set<L>(u)) break;
         }
       }
-      if (sm.inner_end > sm.inner_first && hunt(near_bound)) {
-        level_of(shapes + p, level);
+      if (hunting && now_or_later(static_cast<std::uint32_t>(p), 0, false)) {
         pair_hits(gm, gs);
       }
       continue;
@@ -678,6 +711,24 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
         for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
         if (all_set<L>(u)) break;
       }
+  }
+  // The pairs left for later, for the lanes still open after every outer test, until
+  // each has a hit: a block whose rows the outer balls proved free never gets here.
+  for (const FusedLater& c : s.later) {
+    int open = 0;
+    for (std::size_t l = 0; l < L; ++l) open |= u[l] & (1 - x[l]) & (1 - far[l]);
+    if (open == 0) break;
+    for (std::size_t l = 0; l < L; ++l) reach[l] = (c.lanes >> l) & 1;
+    if (!hunt(reach)) continue;
+    if (c.scene) {
+      level_of(c.a, level);
+      scene_hits(c.a, f.scene[c.b]);
+    } else {
+      const std::size_t ga = f.pair_a[c.a], gb = f.pair_b[c.a];
+      const std::size_t gm = f.shapes[gb].kind != kMeshKind ? ga : gb, gs = gm == ga ? gb : ga;
+      level_of(shapes + c.a, level);
+      pair_hits(gm, gs);
+    }
   }
   for (std::size_t l = 0; l < n; ++l)
     verdict[l] = h[l] ? kFusedHit : u[l] ? kFusedOpen : kFusedFree;
@@ -707,6 +758,8 @@ void fused_scratch(const Fused& f, FusedScratch& s) {
   s.coarse_placed.assign(f.shapes.size(), 0);
   s.fine_placed.assign(f.coarse.size() / 4, 0);
   s.inner_placed.assign(f.shapes.size(), 0);
+  s.later.clear();
+  s.later.reserve(std::min<std::size_t>(1024, f.shapes.size() * f.scene.size() + f.pair_a.size()));
 }
 
 std::size_t fused_block(const Fused& f, FusedScratch& s, const double* q, std::size_t n,

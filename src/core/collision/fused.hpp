@@ -56,6 +56,10 @@ struct FusedShape {
   std::int32_t kind = 4;
   double size[3] = {0, 0, 0};
   std::size_t inner_first = 0, inner_end = 0;  // its inner balls (inner.hpp) in Fused::inner
+  // [m] from `center`, the farthest point of its inner balls (rounded up): a shape farther
+  // than that from the centre (past the margin) meets none of them, and the kernel skips
+  // their test.
+  double inner_reach = 0;
   // A mesh's box [m] in its frame (coal's, grown by 1e-9 m): a primitive reaching outside
   // it is not wholly inside the mesh.
   double box_lo[3] = {0, 0, 0}, box_hi[3] = {0, 0, 0};
@@ -107,8 +111,17 @@ struct Fused {
   std::vector<std::size_t> pair_a, pair_b;  // the self pairs' shapes
 };
 
+// A pair whose inner balls' test waits for the end of a block's outer tests (fused.cpp):
+// a shape and a scene shape, or a self pair; the lanes it may prove colliding (bit l).
+struct FusedLater {
+  std::uint32_t a = 0, b = 0;  // the arm shape and the scene shape, or the pair and 0
+  std::uint8_t lanes = 0;
+  bool scene = false;
+};
+
 // A thread's scratch memory for the kernel (sized by fused_scratch).
 struct FusedScratch {
+  std::vector<FusedLater> later;
   std::vector<double> joints, shapes, bound, coarse, fine, inner, boxes;
   std::vector<std::uint8_t> coarse_placed, fine_placed, inner_placed;
 };

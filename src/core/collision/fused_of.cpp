@@ -117,9 +117,13 @@ Fused fused_of(const CheckerImpl& c) {
       f.fine.insert(f.fine.end(), {b.center[0], b.center[1], b.center[2], b.radius});
     if (g < c.arm_inner.size()) {
       s.inner_first = f.inner.size() / 4;
-      for (const Ball& b : c.arm_inner[g])
+      double reach = 0;
+      for (const Ball& b : c.arm_inner[g]) {
+        reach = std::max(reach, (b.center - center).norm() + b.radius);
         f.inner.insert(f.inner.end(), {b.center[0], b.center[1], b.center[2], b.radius});
+      }
       s.inner_end = f.inner.size() / 4;
+      s.inner_reach = up(reach) + 1e-9;
     }
     for (int k = 0; k < 3; ++k) {
       s.box_lo[k] = c.box_center[g][k] - c.box_half[g][k];
