@@ -390,6 +390,24 @@ class CollisionFused:
         self.core.fused_verdicts(self.q, self.checker.margin, True, out)
         return out
 
+    def _kernel_rows_per_second(self, q: np.ndarray) -> float:
+        out = np.empty(len(q), np.uint8)
+        core, margin = self.core, self.checker.margin
+        return len(q) / _one_thread_cpu_seconds(lambda: core.fused_verdicts(q, margin, True, out))
+
+    def track_rows_per_second_kernel_alone(self, scene: str) -> float:
+        """The fused kernel alone (its verdicts, no exact path) on every row, blocks of 8."""
+        return self._kernel_rows_per_second(self.q)
+
+    track_rows_per_second_kernel_alone.unit = "rows/s"  # type: ignore[attr-defined]
+
+    def track_rows_per_second_kernel_alone_proven_free(self, scene: str) -> float:
+        """The kernel alone on the rows it proves free: what a free row costs it."""
+        proven = np.ascontiguousarray(self.q[self._verdicts() == col.FUSED_FREE])
+        return self._kernel_rows_per_second(proven)
+
+    track_rows_per_second_kernel_alone_proven_free.unit = "rows/s"  # type: ignore[attr-defined]
+
     def track_rows_the_balls_decide_percent(self, scene: str) -> float:
         """Rows the fused kernel's balls alone decide, free or colliding (the rest: coal)."""
         return 100.0 * float((self._verdicts() != col.FUSED_OPEN).mean())
