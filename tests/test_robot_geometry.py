@@ -305,3 +305,36 @@ def test_the_links_inner_balls_are_computed_once_and_reused(
         for g in range(geometry.count):
             got = np.asarray(checker._core.inner_balls(g), dtype=np.float64)
             np.testing.assert_array_equal(got, np.asarray(kept[g], dtype=np.float64))
+
+
+@pytest.mark.parametrize("index", [3, -1, 2**31 - 1])
+def test_a_kept_mesh_with_a_triangle_out_of_range_is_refused_by_the_checker(index: int) -> None:
+    # keep_geometry checks sizes, not values: the checker must refuse the mesh before its
+    # inner balls are searched (which read the vertices the triangles name).
+    arm = ck.CucumberArm()
+    triangles = np.array([[0, 1, 2], [0, 2, index]], np.int32)
+    links = arm.core.keep_geometry(
+        "hostile",
+        **{
+            **_geometry_args(),
+            "kinds": np.array([4], np.int32),
+            "params": np.array([[3.0, 2.0, 0.0]]),
+            "vertices": np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]),
+            "triangles": triangles,
+        },
+    )
+    for _ in range(2):  # the first checker, and one after it
+        with pytest.raises(ValueError, match="triangle index out of range"):
+            core_checker(arm.core, links, [], SceneArrays(()), [])
+    assert links.inner_balls is None
+
+
+def test_a_kept_empty_mesh_is_refused_by_the_checker() -> None:
+    arm = ck.CucumberArm()
+    links = arm.core.keep_geometry(
+        "empty",
+        **{**_geometry_args(), "kinds": np.array([4], np.int32), "params": np.zeros((1, 3))},
+    )
+    with pytest.raises(ValueError, match="3 vertices and 1 triangle"):
+        core_checker(arm.core, links, [], SceneArrays(()), [])
+    assert links.inner_balls is None

@@ -247,15 +247,33 @@ namespace {
 // first Checker of the arm that asks and kept with its geometry: the search (a grid of
 // candidates against a mesh's triangles) is the slowest part of building a Checker on an
 // arm with meshes, and its answer depends on the links' shapes alone.
+// None kept: the Checker computes each shape's (after checking it, make_mesh).
+const std::vector<std::vector<double>> kNoInner;
+
 const std::vector<std::vector<double>>& links_inner(const pin::ArmGeometry& links) {
   std::atomic<const std::vector<std::vector<double>>*>& slot = links.derived->inner;
   if (const auto* kept = slot.load(std::memory_order_acquire)) return *kept;
+  // keep_geometry checked the counts (meshes_take), not the values: a triangle naming a
+  // vertex outside its mesh would be read by the search. Such a geometry keeps nothing,
+  // and the Checker refuses it.
+  std::size_t triangle = 0;
+  for (std::size_t g = 0; g < links.size(); ++g) {
+    if (links.kinds[g] != SHAPE_MESH) continue;
+    const double* p = links.params.data() + 3 * g;
+    if (!(p[0] >= 3 && p[1] >= 1)) return kNoInner;  // make_mesh's refusal
+    const auto nv = static_cast<std::size_t>(p[0]), nt = static_cast<std::size_t>(p[1]);
+    for (std::size_t k = 3 * triangle; k < 3 * (triangle + nt); ++k)
+      if (links.triangles[k] < 0 || static_cast<std::size_t>(links.triangles[k]) >= nv)
+        return kNoInner;
+    triangle += nt;
+  }
   auto mine = std::make_unique<std::vector<std::vector<double>>>();
-  std::size_t vertex = 0, triangle = 0;
+  std::size_t vertex = 0;
+  triangle = 0;
   for (std::size_t g = 0; g < links.size(); ++g) {
     const double* p = links.params.data() + 3 * g;
     std::vector<Ball> balls;
-    if (links.kinds[g] == SHAPE_MESH) {  // counts checked by keep_geometry (meshes_take)
+    if (links.kinds[g] == SHAPE_MESH) {
       const auto nv = static_cast<std::size_t>(p[0]), nt = static_cast<std::size_t>(p[1]);
       balls = col::inner_balls(SHAPE_MESH, p, links.vertices.data() + 3 * vertex, nv,
                                links.triangles.data() + 3 * triangle, nt);
