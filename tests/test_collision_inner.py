@@ -362,3 +362,19 @@ def test_panda_verdicts_among_random_primitives_hold_to_coal(seed: int, margin: 
     arm = _panda().arm
     checker = _panda_among(_near_scene(arm, rng, 5))
     _assert_coal_agrees(checker, _configs(arm, 200, seed), margin)
+
+
+@pytest.mark.parametrize("scene", ["panda", "cucumber"])
+def test_a_row_s_verdict_is_the_same_alone_and_among_any_rows(scene: str) -> None:
+    # The inner balls' test waits per lane (for the lanes still open after the outer
+    # tests), so a row's verdict never depends on the rows of its block of 8.
+    checker = _panda() if scene == "panda" else _cucumber()
+    q = _configs(checker.arm, 400, seed=11)
+    together = _verdicts(checker, q, 0.0)
+    alone = np.concatenate([_verdicts(checker, row[None], 0.0) for row in q])
+    shuffled = np.random.default_rng(0).permutation(len(q))
+    mixed = np.empty_like(together)
+    mixed[shuffled] = _verdicts(checker, q[shuffled], 0.0)
+    np.testing.assert_array_equal(together, alone)
+    np.testing.assert_array_equal(together, mixed)
+    assert (together == FUSED_HIT).any() and (together == FUSED_OPEN).any()

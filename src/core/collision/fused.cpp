@@ -18,6 +18,7 @@ constexpr double kSlack = 1e-9;
 constexpr double kHuge = 1e300;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::int32_t kMeshKind = 4;  // checker.hpp's SHAPE_MESH
+constexpr std::uint32_t kLaterPerLane = 256;
 
 // Near (not proven apart) unless d > limit: NaN is near, so a non-finite row is never
 // proven free.
@@ -453,11 +454,19 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   // own balls left open, where a hit is likeliest: an edge's block may then stop early);
   // the lanes open before it (its balls skipped them) wait in s.later for the end of the
   // outer tests, and are tested only if still open then. Free lanes are never tested.
+  // At most kLaterPerLane pairs wait per lane (a dense cloud about an open row would
+  // otherwise hold every near point): counted per lane, so a row's verdict never depends
+  // on the rows of its block.
+  std::uint32_t waiting[L];
+  for (std::size_t l = 0; l < L; ++l) waiting[l] = 0;
   const auto now_or_later = [&](std::uint32_t a, std::uint32_t b, bool scene) {
     std::uint8_t lanes = 0;
     for (std::size_t l = 0; l < L; ++l) {
       opened[l] = reach[l] & u[l] & (1 - before[l]);
-      lanes |= static_cast<std::uint8_t>((reach[l] & before[l] & (1 - x[l]) & (1 - far[l])) << l);
+      const std::uint8_t wait = reach[l] & before[l] & (1 - x[l]) & (1 - far[l]) &
+                                (waiting[l] < kLaterPerLane ? 1 : 0);
+      waiting[l] += wait;
+      lanes |= static_cast<std::uint8_t>(wait << l);
     }
     if (lanes != 0) s.later.push_back(FusedLater{a, b, lanes, scene});
     return hunt(opened);
@@ -759,7 +768,8 @@ void fused_scratch(const Fused& f, FusedScratch& s) {
   s.fine_placed.assign(f.coarse.size() / 4, 0);
   s.inner_placed.assign(f.shapes.size(), 0);
   s.later.clear();
-  s.later.reserve(std::min<std::size_t>(1024, f.shapes.size() * f.scene.size() + f.pair_a.size()));
+  s.later.reserve(std::min<std::size_t>(kLaterPerLane * kLanes,
+                                        f.shapes.size() * f.scene.size() + f.pair_a.size()));
 }
 
 std::size_t fused_block(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
