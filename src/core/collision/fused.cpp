@@ -442,13 +442,22 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     return any != 0;
   };
   // reach[l]: lane l's other shape may meet the inner balls of `shape`: near (near_lanes)
-  // and, d[l] being its distance bound from the shape's centre, within inner_reach of it
+  // and, centre[l] being its distance bound from the shape's centre, within inner_reach of it
   // past the level (a NaN: may).
   std::uint8_t reach[L], before[L], opened[L];
+  double centre[L];  // the distance bound of the other shape from the shape's centre
   const auto reach_of = [&](const FusedShape& shape, const std::uint8_t* near_lanes,
                             std::uint8_t* out) {
     for (std::size_t l = 0; l < L; ++l)
-      out[l] = near_lanes[l] & (d[l] >= shape.inner_reach + std::max(level[l], 0.0) ? 0 : 1);
+      out[l] =
+          near_lanes[l] & (centre[l] >= shape.inner_reach + std::max(level[l], 0.0) ? 0 : 1);
+  };
+  // Whether a lane near the pair is open after its outer test (else nothing to search:
+  // a block of free rows never computes more than this).
+  const auto open_near = [&](const std::uint8_t* near_lanes) {
+    int any = 0;
+    for (std::size_t l = 0; l < L; ++l) any |= near_lanes[l] & u[l] & (1 - x[l]) & (1 - far[l]);
+    return any != 0;
   };
   // After a pair's outer test: whether to test its inner balls now (`want`: the lanes its
   // own balls left open, where a hit is likeliest: an edge's block may then stop early);
@@ -595,13 +604,18 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       for (std::size_t l = 0; l < L; ++l) near_bound[l] = near(d[l] - shape.radius, limit[l]);
       if (!any_open<L>(near_bound, x)) continue;
       const bool hunting = inner && o.kind != kMeshKind;
-      if (hunting) reach_of(shape, near_bound, reach);
-      std::copy(u, u + L, before);
+      if (hunting) {
+        std::copy(d, d + L, centre);
+        std::copy(u, u + L, before);
+      }
       std::copy(near_bound, near_bound + L, nearby);
       if (any_open<L>(nearby, u)) scene_free(g, o);
-      if (hunting && now_or_later(static_cast<std::uint32_t>(g), static_cast<std::uint32_t>(k), true)) {
-        scene_hits(g, o);
-        if (all_set<L>(x)) break;
+      if (hunting && open_near(near_bound)) {
+        reach_of(shape, near_bound, reach);
+        if (now_or_later(static_cast<std::uint32_t>(g), static_cast<std::uint32_t>(k), true)) {
+          scene_hits(g, o);
+          if (all_set<L>(x)) break;
+        }
       }
     }
   }
@@ -666,11 +680,9 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
       const bool hunting = sm.inner_end > sm.inner_first;
       if (hunting) {  // d: the bounding balls' gap; gm's inner balls lie within inner_reach
-        level_of(shapes + p, level);
-        for (std::size_t l = 0; l < L; ++l) d[l] += sm.radius;
-        reach_of(sm, near_bound, reach);
+        for (std::size_t l = 0; l < L; ++l) centre[l] = d[l] + sm.radius;
+        std::copy(u, u + L, before);
       }
-      std::copy(u, u + L, before);
       if (any_open<L>(nearby, u)) {
         const double* W = s.shapes.data() + gs * 12 * L;
         const double* cm = lanes.coarse(gm);
@@ -693,8 +705,10 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
           if (all_set<L>(u)) break;
         }
       }
-      if (hunting && now_or_later(static_cast<std::uint32_t>(p), 0, false)) {
-        pair_hits(gm, gs);
+      if (hunting && open_near(near_bound)) {
+        level_of(shapes + p, level);
+        reach_of(sm, near_bound, reach);
+        if (now_or_later(static_cast<std::uint32_t>(p), 0, false)) pair_hits(gm, gs);
       }
       continue;
     }
