@@ -604,13 +604,11 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       for (std::size_t l = 0; l < L; ++l) near_bound[l] = near(d[l] - shape.radius, limit[l]);
       if (!any_open<L>(near_bound, x)) continue;
       const bool hunting = inner && o.kind != kMeshKind;
-      if (hunting) {
-        std::copy(d, d + L, centre);
-        std::copy(u, u + L, before);
-      }
+      if (hunting) std::copy(u, u + L, before);
       std::copy(near_bound, near_bound + L, nearby);
       if (any_open<L>(nearby, u)) scene_free(g, o);
       if (hunting && open_near(near_bound)) {
+        below<L>(o, b, b + L, b + 2 * L, centre);  // d's again (scene_free reused d)
         reach_of(shape, near_bound, reach);
         if (now_or_later(static_cast<std::uint32_t>(g), static_cast<std::uint32_t>(k), true)) {
           scene_hits(g, o);
@@ -679,10 +677,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       const std::size_t gm = sb.kind != kMeshKind ? ga : gb, gs = gm == ga ? gb : ga;
       const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
       const bool hunting = sm.inner_end > sm.inner_first;
-      if (hunting) {  // d: the bounding balls' gap; gm's inner balls lie within inner_reach
-        for (std::size_t l = 0; l < L; ++l) centre[l] = d[l] + sm.radius;
-        std::copy(u, u + L, before);
-      }
+      if (hunting) std::copy(u, u + L, before);
       if (any_open<L>(nearby, u)) {
         const double* W = s.shapes.data() + gs * 12 * L;
         const double* cm = lanes.coarse(gm);
@@ -706,6 +701,11 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
         }
       }
       if (hunting && open_near(near_bound)) {
+        // The bounding balls' gap again, plus gm's radius: gs's distance bound from gm's
+        // centre (gm's inner balls lie within inner_reach of it).
+        gap(s.bound.data() + ga * 3 * L, s.bound.data() + gb * 3 * L, sa.radius, sb.radius,
+            centre);
+        for (std::size_t l = 0; l < L; ++l) centre[l] += sm.radius;
         level_of(shapes + p, level);
         reach_of(sm, near_bound, reach);
         if (now_or_later(static_cast<std::uint32_t>(p), 0, false)) pair_hits(gm, gs);
