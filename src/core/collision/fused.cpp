@@ -18,7 +18,6 @@ constexpr double kSlack = 1e-9;
 constexpr double kHuge = 1e300;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::int32_t kMeshKind = 4;  // checker.hpp's SHAPE_MESH
-constexpr std::uint32_t kLaterPerLane = 256;
 
 // Near (not proven apart) unless d > limit: NaN is near, so a non-finite row is never
 // proven free.
@@ -411,7 +410,6 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   std::fill(s.coarse_placed.begin(), s.coarse_placed.end(), 0);
   std::fill(s.fine_placed.begin(), s.fine_placed.end(), 0);
   std::fill(s.inner_placed.begin(), s.inner_placed.end(), 0);
-  s.later.clear();
   Lanes<L> lanes{f, s};
   // A negative margin (a penetration depth, on primitives) counts as 0: a shape's
   // penetration is not bounded by its balls' (each may need a different way out), while
@@ -444,7 +442,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   // reach[l]: lane l's other shape may meet the inner balls of `shape`: near (near_lanes)
   // and, centre[l] being its distance bound from the shape's centre, within inner_reach of it
   // past the level (a NaN: may).
-  std::uint8_t reach[L], before[L], opened[L];
+  std::uint8_t reach[L];
   double centre[L];  // the distance bound of the other shape from the shape's centre
   const auto reach_of = [&](const FusedShape& shape, const std::uint8_t* near_lanes,
                             std::uint8_t* out) {
@@ -458,27 +456,6 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     int any = 0;
     for (std::size_t l = 0; l < L; ++l) any |= near_lanes[l] & u[l] & (1 - x[l]) & (1 - far[l]);
     return any != 0;
-  };
-  // After a pair's outer test: whether to test its inner balls now (`want`: the lanes its
-  // own balls left open, where a hit is likeliest: an edge's block may then stop early);
-  // the lanes open before it (its balls skipped them) wait in s.later for the end of the
-  // outer tests, and are tested only if still open then. Free lanes are never tested.
-  // At most kLaterPerLane pairs wait per lane (a dense cloud about an open row would
-  // otherwise hold every near point): counted per lane, so a row's verdict never depends
-  // on the rows of its block.
-  std::uint32_t waiting[L];
-  for (std::size_t l = 0; l < L; ++l) waiting[l] = 0;
-  const auto now_or_later = [&](std::uint32_t a, std::uint32_t b, bool scene) {
-    std::uint8_t lanes = 0;
-    for (std::size_t l = 0; l < L; ++l) {
-      opened[l] = reach[l] & u[l] & (1 - before[l]);
-      const std::uint8_t wait = reach[l] & before[l] & (1 - x[l]) & (1 - far[l]) &
-                                (waiting[l] < kLaterPerLane ? 1 : 0);
-      waiting[l] += wait;
-      lanes |= static_cast<std::uint8_t>(wait << l);
-    }
-    if (lanes != 0) s.later.push_back(FusedLater{a, b, lanes, scene});
-    return hunt(opened);
   };
   // Whether every lane that `want`s has a hit (nothing left to learn from more balls).
   const auto all_hit = [&]() {
@@ -604,13 +581,12 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       for (std::size_t l = 0; l < L; ++l) near_bound[l] = near(d[l] - shape.radius, limit[l]);
       if (!any_open<L>(near_bound, x)) continue;
       const bool hunting = inner && o.kind != kMeshKind;
-      if (hunting) std::copy(u, u + L, before);
       std::copy(near_bound, near_bound + L, nearby);
       if (any_open<L>(nearby, u)) scene_free(g, o);
       if (hunting && open_near(near_bound)) {
         below<L>(o, b, b + L, b + 2 * L, centre);  // d's again (scene_free reused d)
         reach_of(shape, near_bound, reach);
-        if (now_or_later(static_cast<std::uint32_t>(g), static_cast<std::uint32_t>(k), true)) {
+        if (hunt(reach)) {
           scene_hits(g, o);
           if (all_set<L>(x)) break;
         }
@@ -677,7 +653,6 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       const std::size_t gm = sb.kind != kMeshKind ? ga : gb, gs = gm == ga ? gb : ga;
       const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
       const bool hunting = sm.inner_end > sm.inner_first;
-      if (hunting) std::copy(u, u + L, before);
       if (any_open<L>(nearby, u)) {
         const double* W = s.shapes.data() + gs * 12 * L;
         const double* cm = lanes.coarse(gm);
@@ -708,7 +683,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
         for (std::size_t l = 0; l < L; ++l) centre[l] += sm.radius;
         level_of(shapes + p, level);
         reach_of(sm, near_bound, reach);
-        if (now_or_later(static_cast<std::uint32_t>(p), 0, false)) pair_hits(gm, gs);
+        if (hunt(reach)) pair_hits(gm, gs);
       }
       continue;
     }
@@ -734,24 +709,6 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
         for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
         if (all_set<L>(u)) break;
       }
-  }
-  // The pairs left for later, for the lanes still open after every outer test, until
-  // each has a hit: a block whose rows the outer balls proved free never gets here.
-  for (const FusedLater& c : s.later) {
-    int open = 0;
-    for (std::size_t l = 0; l < L; ++l) open |= u[l] & (1 - x[l]) & (1 - far[l]);
-    if (open == 0) break;
-    for (std::size_t l = 0; l < L; ++l) reach[l] = (c.lanes >> l) & 1;
-    if (!hunt(reach)) continue;
-    if (c.scene) {
-      level_of(c.a, level);
-      scene_hits(c.a, f.scene[c.b]);
-    } else {
-      const std::size_t ga = f.pair_a[c.a], gb = f.pair_b[c.a];
-      const std::size_t gm = f.shapes[gb].kind != kMeshKind ? ga : gb, gs = gm == ga ? gb : ga;
-      level_of(shapes + c.a, level);
-      pair_hits(gm, gs);
-    }
   }
   for (std::size_t l = 0; l < n; ++l)
     verdict[l] = h[l] ? kFusedHit : u[l] ? kFusedOpen : kFusedFree;
@@ -781,9 +738,6 @@ void fused_scratch(const Fused& f, FusedScratch& s) {
   s.coarse_placed.assign(f.shapes.size(), 0);
   s.fine_placed.assign(f.coarse.size() / 4, 0);
   s.inner_placed.assign(f.shapes.size(), 0);
-  s.later.clear();
-  s.later.reserve(std::min<std::size_t>(kLaterPerLane * kLanes,
-                                        f.shapes.size() * f.scene.size() + f.pair_a.size()));
 }
 
 std::size_t fused_block(const Fused& f, FusedScratch& s, const double* q, std::size_t n,

@@ -111,17 +111,8 @@ struct Fused {
   std::vector<std::size_t> pair_a, pair_b;  // the self pairs' shapes
 };
 
-// A pair whose inner balls' test waits for the end of a block's outer tests (fused.cpp):
-// a shape and a scene shape, or a self pair; the lanes it may prove colliding (bit l).
-struct FusedLater {
-  std::uint32_t a = 0, b = 0;  // the arm shape and the scene shape, or the pair and 0
-  std::uint8_t lanes = 0;
-  bool scene = false;
-};
-
 // A thread's scratch memory for the kernel (sized by fused_scratch).
 struct FusedScratch {
-  std::vector<FusedLater> later;
   std::vector<double> joints, shapes, bound, coarse, fine, inner, boxes;
   std::vector<std::uint8_t> coarse_placed, fine_placed, inner_placed;
 };
