@@ -366,8 +366,8 @@ def test_panda_verdicts_among_random_primitives_hold_to_coal(seed: int, margin: 
 
 @pytest.mark.parametrize("scene", ["panda", "cucumber"])
 def test_a_row_s_verdict_is_the_same_alone_and_among_any_rows(scene: str) -> None:
-    # The inner balls' test waits per lane (for the lanes still open after the outer
-    # tests), so a row's verdict never depends on the rows of its block of 8.
+    # The inner balls are tested per lane (the lanes open after a pair's outer test, the
+    # pair within their reach), so a row's verdict never depends on the rows of its block.
     checker = _panda() if scene == "panda" else _cucumber()
     q = _configs(checker.arm, 400, seed=11)
     together = _verdicts(checker, q, 0.0)
