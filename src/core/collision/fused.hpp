@@ -7,9 +7,10 @@
 // and, where a coarse ball meets an obstacle, its fine balls (spheres.hpp), and tests them
 // against the scene's shapes (distance_below, a lower bound) and against the other shape
 // of each self pair. A row whose balls all lie apart by more than its margin (and
-// kBallSlack) is proven free. Where the outer balls do not prove a pair apart, the
-// shape's inner balls (inner.hpp: inside its solid) are tested against the other shape if
-// it is a primitive (a scene primitive, or the primitive of a self pair): one reaching
+// kBallSlack) is proven free. Where the outer balls leave a row open on a pair, and the
+// other shape comes within the shape's inner_reach, the shape's inner balls (inner.hpp:
+// inside its solid) are tested against the other shape if it is a primitive (a scene
+// primitive, or the primitive of a self pair; a row proven free never is): one reaching
 // past the margin into it by kInnerDepth proves the row colliding (a mesh's ball counts
 // only when the primitive also reaches outside the mesh's box: coal tests a mesh's
 // triangles, so a shape wholly inside it is free). Any other row is left open for the
