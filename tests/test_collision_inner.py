@@ -414,3 +414,19 @@ def test_a_fixed_link_mesh_through_a_scene_shape_is_proven_colliding() -> None:
     assert not checker._free(q, 0.0, PRUNE_NONE).any()
     for margin in (0.0, 0.01):
         assert (_assert_coal_agrees(checker, q, margin) == FUSED_HIT).all()
+
+
+@pytest.mark.parametrize("scene", ["panda", "cucumber"])
+def test_a_row_s_verdict_is_the_same_alone_and_among_any_rows(scene: str) -> None:
+    # The inner balls are tested per lane (the lanes open after a pair's outer test, the
+    # pair within their reach), so a row's verdict never depends on the rows of its block.
+    checker = _panda() if scene == "panda" else _cucumber()
+    q = _configs(checker.arm, 400, seed=11)
+    together = _verdicts(checker, q, 0.0)
+    alone = np.concatenate([_verdicts(checker, row[None], 0.0) for row in q])
+    shuffled = np.random.default_rng(0).permutation(len(q))
+    mixed = np.empty_like(together)
+    mixed[shuffled] = _verdicts(checker, q[shuffled], 0.0)
+    np.testing.assert_array_equal(together, alone)
+    np.testing.assert_array_equal(together, mixed)
+    assert (together == FUSED_HIT).any() and (together == FUSED_OPEN).any()

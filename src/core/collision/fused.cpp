@@ -439,6 +439,24 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     }
     return any != 0;
   };
+  // reach[l]: lane l's other shape may meet the inner balls of `shape`: near (near_lanes)
+  // and, centre[l] being its distance bound from the shape's centre, within inner_reach of it
+  // past the level (a NaN: may).
+  std::uint8_t reach[L];
+  double centre[L];  // the distance bound of the other shape from the shape's centre
+  const auto reach_of = [&](const FusedShape& shape, const std::uint8_t* near_lanes,
+                            std::uint8_t* out) {
+    for (std::size_t l = 0; l < L; ++l)
+      out[l] =
+          near_lanes[l] & (centre[l] >= shape.inner_reach + std::max(level[l], 0.0) ? 0 : 1);
+  };
+  // Whether a lane near the pair is open after its outer test (else nothing to search:
+  // a block of free rows never computes more than this).
+  const auto open_near = [&](const std::uint8_t* near_lanes) {
+    int any = 0;
+    for (std::size_t l = 0; l < L; ++l) any |= near_lanes[l] & u[l] & (1 - x[l]) & (1 - far[l]);
+    return any != 0;
+  };
   // Whether every lane that `want`s has a hit (nothing left to learn from more balls).
   const auto all_hit = [&]() {
     int open = 0;
@@ -547,7 +565,8 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     const bool inner = shape.inner_end > shape.inner_first;
     if (inner) level_of(g, level);
     const double grow = largest(limit);
-    for (const FusedObstacle& o : f.scene) {
+    for (std::size_t k = 0; k < f.scene.size(); ++k) {
+      const FusedObstacle& o = f.scene[k];
       if (apart_boxes(&boxes[6 * g], &boxes[6 * g + 3], o.lo, o.hi, grow)) continue;
       // Lane by lane, the bounding ball's box against the obstacle's (cheaper than below).
       for (std::size_t l = 0; l < L; ++l) {
@@ -561,11 +580,16 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       below<L>(o, b, b + L, b + 2 * L, d);
       for (std::size_t l = 0; l < L; ++l) near_bound[l] = near(d[l] - shape.radius, limit[l]);
       if (!any_open<L>(near_bound, x)) continue;
+      const bool hunting = inner && o.kind != kMeshKind;
       std::copy(near_bound, near_bound + L, nearby);
       if (any_open<L>(nearby, u)) scene_free(g, o);
-      if (inner && o.kind != kMeshKind && hunt(near_bound)) {
-        scene_hits(g, o);
-        if (all_set<L>(x)) break;
+      if (hunting && open_near(near_bound)) {
+        below<L>(o, b, b + L, b + 2 * L, centre);  // d's again (scene_free reused d)
+        reach_of(shape, near_bound, reach);
+        if (hunt(reach)) {
+          scene_hits(g, o);
+          if (all_set<L>(x)) break;
+        }
       }
     }
   }
@@ -628,6 +652,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       // tight as its balls: it lies inside them), and its inner balls for a hit.
       const std::size_t gm = sb.kind != kMeshKind ? ga : gb, gs = gm == ga ? gb : ga;
       const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
+      const bool hunting = sm.inner_end > sm.inner_first;
       if (any_open<L>(nearby, u)) {
         const double* W = s.shapes.data() + gs * 12 * L;
         const double* cm = lanes.coarse(gm);
@@ -650,9 +675,15 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
           if (all_set<L>(u)) break;
         }
       }
-      if (sm.inner_end > sm.inner_first && hunt(near_bound)) {
+      if (hunting && open_near(near_bound)) {
+        // The bounding balls' gap again, plus gm's radius: gs's distance bound from gm's
+        // centre (gm's inner balls lie within inner_reach of it).
+        gap(s.bound.data() + ga * 3 * L, s.bound.data() + gb * 3 * L, sa.radius, sb.radius,
+            centre);
+        for (std::size_t l = 0; l < L; ++l) centre[l] += sm.radius;
         level_of(shapes + p, level);
-        pair_hits(gm, gs);
+        reach_of(sm, near_bound, reach);
+        if (hunt(reach)) pair_hits(gm, gs);
       }
       continue;
     }
