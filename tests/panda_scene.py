@@ -7,12 +7,14 @@ mimic of the first, no extra gripper) on a table, with a 7-box shelf in front of
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 
 import cukekin as ck
 from tests.robots import PANDA_URDF, robot_arm, robot_file
 
-__all__ = ["panda_checker", "panda_scene"]
+__all__ = ["panda_checker", "panda_scene", "shared_panda_checker", "shared_row_checker"]
 
 
 def panda_scene() -> ck.Scene:
@@ -46,4 +48,18 @@ def panda_checker(**options: object) -> ck.CollisionChecker:
         package_dirs=[urdf.parents[4]],
         srdf=srdf,
         **options,  # type: ignore[arg-type]
+    )
+
+
+@cache
+def shared_panda_checker() -> ck.CollisionChecker:
+    """One :func:`panda_checker` for the whole session (checkers are immutable)."""
+    return panda_checker()
+
+
+@cache
+def shared_row_checker() -> ck.CollisionChecker:
+    """The cucumber arm among a row of 7 plants, 3 fruit each (seed 0), for the session."""
+    return ck.CollisionChecker(
+        ck.CucumberArm(), ck.plant_row(plants=7, fruit_per_plant=3, seed=0).scene
     )

@@ -14,7 +14,6 @@ import subprocess
 import sys
 import textwrap
 from concurrent.futures import ThreadPoolExecutor
-from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -36,22 +35,13 @@ from cukekin._core.col import (
     PRUNE_SPHERES,
     PRUNE_UNFUSED,
 )
-from tests.panda_scene import panda_checker
+from tests.panda_scene import shared_panda_checker, shared_row_checker
 from tests.sigint import interrupt_script
 
 CONFIGS = 10_000
 
 
-@cache
-def _panda() -> ck.CollisionChecker:
-    return panda_checker()
-
-
-@cache
-def _cucumber() -> ck.CollisionChecker:
-    return ck.CollisionChecker(
-        ck.CucumberArm(), ck.plant_row(plants=7, fruit_per_plant=3, seed=0).scene
-    )
+_panda, _cucumber = shared_panda_checker, shared_row_checker
 
 
 def _checker(scene: str) -> ck.CollisionChecker:

@@ -11,7 +11,6 @@ a collision.
 
 from __future__ import annotations
 
-from functools import cache
 from pathlib import Path
 
 import coal  # type: ignore[import-untyped]
@@ -24,22 +23,13 @@ from hypothesis import strategies as st
 import cukekin as ck
 from cukekin._core.col import FUSED_FREE, FUSED_HIT, FUSED_OPEN, PRUNE_NONE
 from tests.collision_oracle import geometry_model
-from tests.panda_scene import panda_checker
+from tests.panda_scene import shared_panda_checker, shared_row_checker
 from tests.robots import CUBE, PANDA_URDF, cube_stl, robot_arm, robot_file
 
 NO_GRIPPER = ck.EndEffector()
 
 
-@cache
-def _panda() -> ck.CollisionChecker:
-    return panda_checker()
-
-
-@cache
-def _cucumber() -> ck.CollisionChecker:
-    return ck.CollisionChecker(
-        ck.CucumberArm(), ck.plant_row(plants=7, fruit_per_plant=3, seed=0).scene
-    )
+_panda, _cucumber = shared_panda_checker, shared_row_checker
 
 
 def _inner(checker: ck.CollisionChecker, g: int) -> np.ndarray:

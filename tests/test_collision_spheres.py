@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import tempfile
 import textwrap
-from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -22,21 +21,12 @@ from hypothesis import strategies as st
 import cukekin as ck
 from cukekin._core.col import PRUNE_CAPSULES, PRUNE_NONE, PRUNE_SPHERES
 from tests.collision_oracle import Oracle
-from tests.panda_scene import panda_checker
+from tests.panda_scene import panda_checker, shared_panda_checker, shared_row_checker
 
 CONFIGS = 10_000
 
 
-@cache
-def _panda() -> ck.CollisionChecker:
-    return panda_checker()
-
-
-@cache
-def _cucumber() -> ck.CollisionChecker:
-    return ck.CollisionChecker(
-        ck.CucumberArm(), ck.plant_row(plants=7, fruit_per_plant=3, seed=0).scene
-    )
+_panda, _cucumber = shared_panda_checker, shared_row_checker
 
 
 def _configs(checker: ck.CollisionChecker, count: int, seed: int = 0) -> np.ndarray:
