@@ -17,7 +17,7 @@ import pinocchio as pin
 
 import cukekin as ck
 
-__all__ = ["Oracle", "geometry_model"]
+__all__ = ["Oracle", "geometry_model", "in_balls"]
 
 
 def geometry_model(checker: ck.CollisionChecker) -> Any:
@@ -106,3 +106,25 @@ class Oracle:
             pin.computeDistances(self.model, self.data, self.geometry, self.gdata, row)
             out[i] = min(r.min_distance for r in self.gdata.distanceResults)
         return out
+
+
+def in_balls(
+    points: np.ndarray, balls: tuple[np.ndarray, np.ndarray, np.ndarray], grow: float = 0.0
+) -> np.ndarray:
+    """Whether each point (N, 3) is in a coarse ball grown by ``grow`` and one of its fine ones.
+
+    ``balls``: a shape's coarse and fine balls (x, y, z, radius) [m] and the fine balls'
+    group starts (``Checker.balls`` / ``ball_groups``); a fine ball is grown by ``grow`` too.
+    """
+    coarse, fine, first = balls
+
+    def inside(b: np.ndarray) -> np.ndarray:
+        d = np.linalg.norm(points[:, None, :] - b[None, :, :3], axis=2)
+        within: np.ndarray = d <= b[None, :, 3] + grow
+        return within
+
+    in_coarse, in_fine = inside(coarse), inside(fine)
+    ok = np.zeros(len(points), bool)
+    for i in range(len(coarse)):
+        ok |= in_coarse[:, i] & in_fine[:, first[i] : first[i + 1]].any(axis=1)
+    return ok

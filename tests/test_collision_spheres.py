@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 
 import cukekin as ck
 from cukekin._core.col import PRUNE_CAPSULES, PRUNE_NONE, PRUNE_SPHERES
-from tests.collision_oracle import Oracle
+from tests.collision_oracle import Oracle, in_balls
 from tests.panda_scene import panda_checker, shared_panda_checker, shared_row_checker
 
 CONFIGS = 10_000
@@ -46,17 +46,7 @@ def _covered(points: np.ndarray, checker: ck.CollisionChecker, g: int) -> np.nda
     coarse, fine, first = _balls(checker, g)
     assert first[0] == 0 and first[-1] == len(fine) and len(first) == len(coarse) + 1
     assert (np.diff(first) > 0).all()
-
-    def inside(balls: np.ndarray) -> np.ndarray:
-        d = np.linalg.norm(points[:, None, :] - balls[None, :, :3], axis=2)
-        within: np.ndarray = d <= balls[None, :, 3]
-        return within
-
-    in_coarse, in_fine = inside(coarse), inside(fine)
-    ok = np.zeros(len(points), bool)
-    for i in range(len(coarse)):
-        ok |= in_coarse[:, i] & in_fine[:, first[i] : first[i + 1]].any(axis=1)
-    return ok
+    return in_balls(points, (coarse, fine, first))
 
 
 def _primitive_points(kind: str, p: tuple[float, ...], rng: np.random.Generator) -> np.ndarray:

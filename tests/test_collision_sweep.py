@@ -36,6 +36,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import cukekin as ck
+from tests.collision_oracle import in_balls
 from tests.panda_scene import panda_checker
 from tests.robots import mimic_urdf, prismatic_urdf, robot_arm, robot_file
 
@@ -214,24 +215,6 @@ def _world(m: np.ndarray, points: np.ndarray) -> np.ndarray:
     return out
 
 
-def _in_balls(
-    points: np.ndarray, balls: tuple[np.ndarray, np.ndarray, np.ndarray], grow: float
-) -> np.ndarray:
-    """Whether each point (N, 3) is in a coarse ball grown by ``grow`` and its group's."""
-    coarse, fine, first = balls
-
-    def inside(b: np.ndarray) -> np.ndarray:
-        d = np.linalg.norm(points[:, None, :] - b[None, :, :3], axis=2)
-        within: np.ndarray = d <= b[None, :, 3] + grow
-        return within
-
-    in_coarse, in_fine = inside(coarse), inside(fine)
-    ok = np.zeros(len(points), bool)
-    for i in range(len(coarse)):
-        ok |= in_coarse[:, i] & in_fine[:, first[i] : first[i + 1]].any(axis=1)
-    return ok
-
-
 def _world_balls(m: np.ndarray, balls: np.ndarray) -> np.ndarray:
     """Balls (B, 4) in a shape's frame, moved by its transform ``m`` (4, 4)."""
     return np.column_stack([_world(m, balls[:, :3]), balls[:, 3]])
@@ -257,7 +240,7 @@ def _sweep_violations(arm: _Arm, seed: int, scale: float = 1.0) -> list[str]:
             _world_balls(middle[g], b) if b.ndim == 2 else b
             for b in (arm.coarse[g], arm.fine[g], arm.groups[g])
         )
-        outside = ~_in_balls(moved.reshape(-1, 3), balls, grow)  # type: ignore[arg-type]
+        outside = ~in_balls(moved.reshape(-1, 3), balls, grow)  # type: ignore[arg-type]
         if outside.any():
             found.append(f"{shape.name}: {outside.sum()} points outside the grown balls")
     rng = np.random.default_rng(seed)

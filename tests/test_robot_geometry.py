@@ -131,15 +131,21 @@ def test_a_checker_of_kept_shapes_gives_the_answers_of_one_of_fresh_shapes(
     assert float(first.clearance([0.0])) == pytest.approx(0.15 - CUBE / 2, abs=1e-6)
 
 
-def test_other_mesh_folders_build_their_own(
-    mesh_arm: tuple[ck.Arm, Path], tmp_path_factory: pytest.TempPathFactory
-) -> None:
-    arm, folder = mesh_arm
+def _bigger_cube_folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A new package folder whose cubes/cube.stl is a cube twice as big as ``cube_stl``'s."""
     other = tmp_path_factory.mktemp("other")
     (other / "cubes").mkdir()
     cube_stl(other / "cubes" / "cube.stl")
     text = (other / "cubes" / "cube.stl").read_text()
-    (other / "cubes" / "cube.stl").write_text(text.replace("0.05", "0.1"))  # a cube twice as big
+    (other / "cubes" / "cube.stl").write_text(text.replace("0.05", "0.1"))
+    return other
+
+
+def test_other_mesh_folders_build_their_own(
+    mesh_arm: tuple[ck.Arm, Path], tmp_path_factory: pytest.TempPathFactory
+) -> None:
+    arm, folder = mesh_arm
+    other = _bigger_cube_folder(tmp_path_factory)
     small = ck.CollisionChecker(arm, ck.Scene(), end_effector=NO_GRIPPER, package_dirs=[folder])
     big = ck.CollisionChecker(arm, ck.Scene(), end_effector=NO_GRIPPER, package_dirs=[other])
     assert small.shapes[1].bounding_radius == pytest.approx(CUBE / 2 * np.sqrt(3))
@@ -265,11 +271,7 @@ def test_a_relative_mesh_folder_is_keyed_by_where_it_points(
     # The same relative name from two working folders names two folders: the second
     # checker reads its own cube, not the first's kept one.
     arm, folder = mesh_arm
-    other = tmp_path_factory.mktemp("other")
-    (other / "cubes").mkdir()
-    cube_stl(other / "cubes" / "cube.stl")
-    text = (other / "cubes" / "cube.stl").read_text()
-    (other / "cubes" / "cube.stl").write_text(text.replace("0.05", "0.1"))  # twice as big
+    other = _bigger_cube_folder(tmp_path_factory)
     scene = ck.Scene()
     scene.add_sphere((0.2, 0.0, 0.5), 0.05, name="ball")  # 0.1 m from the cube, 0.05 from the big
     monkeypatch.chdir(folder)
