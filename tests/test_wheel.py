@@ -93,6 +93,9 @@ CHECK = textwrap.dedent(
     expected = pin.updateFramePlacement(model, data, model.getFrameId("tool")).homogeneous
     assert np.abs(any_arm.fk(q[0]) - expected).max() < 1e-12
     assert (any_arm.fk(q)[0] == any_arm.fk(q[0])).all()
+    # The numerical IK (its seed bank built in the installed core) reaches FK images.
+    solved = any_arm.ik(any_arm.fk(q))
+    assert solved.all_ok and np.abs(any_arm.fk(solved.q) - any_arm.fk(q)).max() < 1e-6, solved
 
     codec = canbus.Codec()
     goal = np.radians([15.95, 55.82, -33.48, -22.34])
