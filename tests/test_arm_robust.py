@@ -8,6 +8,7 @@ import pickle
 import subprocess
 import sys
 import textwrap
+from copy import deepcopy
 
 import numpy as np
 import pytest
@@ -159,3 +160,56 @@ def test_arm_behaviour_the_planners_read() -> None:
     assert (cucumber.approach_column, ck.approach_column(ur5)) == (0, 2)
     assert ck.approach_column(cucumber) == 0
     assert cucumber.paper_gripper and not ur5.paper_gripper
+
+
+class _TaggedCucumberArm(ck.CucumberArm):
+    """A user's subclass: its own constructor signature, attribute and solver."""
+
+    def __init__(self, tag: str) -> None:
+        super().__init__(l1=0.3)
+        self.tag = tag
+
+    def describe(self) -> str:
+        return f"{self.tag}: {self.lengths[0]}"
+
+
+class _TaggedArm(ck.Arm):
+    """A user's subclass of the generic arm, with an attribute of its own."""
+
+
+def _subclassed_arms() -> list[ck.Arm]:
+    cucumber = _TaggedCucumberArm("left")
+    dh = _TaggedArm(ck.CucumberArm().dh)
+    urdf = _TaggedArm.from_urdf(robot_file(UR5_URDF), "tool0")
+    model = _TaggedArm.from_model(ur5_model(), "tool0")
+    for k, arm in enumerate([dh, urdf, model]):
+        arm.tag = f"arm{k}"  # type: ignore[attr-defined]
+    return [cucumber, dh, urdf, model]
+
+
+@pytest.mark.parametrize("index", range(4))
+@pytest.mark.parametrize("how", ["pickle", "deepcopy"])
+def test_a_subclass_pickles_and_copies_as_itself_with_its_attributes(index: int, how: str) -> None:
+    arm = _subclassed_arms()[index]
+    _fk(arm)  # the cached kernels and solvers are the library's: rebuilt, not copied
+    copy = pickle.loads(pickle.dumps(arm)) if how == "pickle" else deepcopy(arm)
+    assert type(copy) is type(arm)
+    assert copy.tag == arm.tag  # type: ignore[attr-defined]
+    assert repr(copy) == repr(arm) and copy.tool_frame == arm.tool_frame
+    np.testing.assert_array_equal(_fk(copy), _fk(arm))
+    if isinstance(copy, _TaggedCucumberArm):
+        assert copy.describe() == "left: 0.3"
+        np.testing.assert_array_equal(copy.ik([0.7, 0.2, 0.67]).q, arm.ik([0.7, 0.2, 0.67]).q)
+
+
+@pytest.mark.parametrize("index", range(4))
+def test_the_library_declares_every_attribute_it_sets(index: int) -> None:
+    # A plain arm pickles none of its attributes; a subclass pickles those outside
+    # _LIBRARY_STATE, so an attribute the library adds must be declared there.
+    arm = _arms()[index]
+    _fk(arm)
+    arm.jacobian(np.clip(np.full(arm.n, 0.3), arm.lower, arm.upper))
+    pose = arm.fk(np.clip(np.full(arm.n, 0.3), arm.lower, arm.upper))
+    arm.ik(pose[:3, 3] if isinstance(arm, ck.CucumberArm) else pose)
+    assert arm.ik_solver is not None
+    assert set(vars(arm)) <= type(arm)._LIBRARY_STATE

@@ -5,7 +5,7 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -15,7 +15,7 @@ from .._typing import ArrayLike, FloatArray
 from .._validate import as_flag, as_float, as_length, as_vector, describe, frozen
 from ..ik._closed_form import ClosedFormIK
 from ..ik._numeric import NumericIKResult, numeric_ik_on_arm
-from ..model._arm import Arm
+from ..model._arm import Arm, subclass_state
 from ..model._dh import DHLink, DHTable
 from ..model._ik_solution import CucumberIKSolution
 from ..model._kinematics import Kinematics, batch_q
@@ -102,6 +102,13 @@ class CucumberArm(Arm):
     """
 
     _paper_gripper = True  # the checker's default end-effector is this arm's gripper
+    _LIBRARY_STATE: ClassVar[frozenset[str]] = Arm._LIBRARY_STATE | {
+        "_arguments",
+        "_ik",
+        "_kin",
+        "_lengths",
+        "_point",
+    }
 
     def __init__(
         self,
@@ -297,8 +304,15 @@ class CucumberArm(Arm):
         return f"CucumberArm(l1={l1!r}, l2={l2!r}, l3={l3!r}, l4={l4!r})"
 
     def __reduce__(self) -> tuple[Any, ...]:
-        """Pickle as the constructor's arguments."""
-        return (_rebuild, (self._arguments,))
+        """Pickle as the constructor's arguments.
+
+        A subclass's instance rebuilds as that subclass (its ``__init__`` is not
+        called), with its own attributes (those the library does not set).
+        """
+        cls = type(self)
+        if cls is CucumberArm:
+            return (_rebuild, (self._arguments,))
+        return (_rebuild, (self._arguments, cls), subclass_state(self))
 
     def ik_all(self, target: Any, *, pitch: float | ArrayLike = 0.0) -> CucumberIKSolution:
         """Every branch of the closed form, each with its own status.
@@ -349,9 +363,11 @@ class CucumberArm(Arm):
         )
 
 
-def _rebuild(arguments: dict[str, Any]) -> CucumberArm:
-    """The arm of pickled constructor arguments (:meth:`CucumberArm.__reduce__`)."""
-    return CucumberArm(**arguments)
+def _rebuild(arguments: dict[str, Any], cls: type[CucumberArm] = CucumberArm) -> CucumberArm:
+    """The arm of pickled constructor arguments (:meth:`CucumberArm.__reduce__`), as ``cls``."""
+    arm = cls.__new__(cls)
+    CucumberArm.__init__(arm, **arguments)
+    return arm
 
 
 def _no_point(target: Any, pitch: Any) -> None:

@@ -78,6 +78,28 @@ class Arm:
     """
 
     _paper_gripper: ClassVar[bool] = False  # CucumberArm: True
+    # The instance attributes the library sets (in its constructors, or cached on first
+    # use); a subclass's own attributes are the others, and they pickle with it.
+    _LIBRARY_STATE: ClassVar[frozenset[str]] = frozenset(
+        {
+            "_acceleration",
+            "_core",
+            "_dh",
+            "_kinematics",
+            "_local",
+            "_lower",
+            "_model",
+            "_name",
+            "_names",
+            "_tool_frame",
+            "_tool_id",
+            "_units",
+            "_upper",
+            "_urdf",
+            "_velocity",
+            "ik_solver",
+        }
+    )
 
     def __init__(self, table: DHTable, name: str = "arm") -> None:
         if not isinstance(table, DHTable):
@@ -599,12 +621,20 @@ class Arm:
         return f"{self!r}: {self.n} joints from {source}, tool frame {self._tool_frame!r}"
 
     def __reduce__(self) -> tuple[Any, ...]:
-        """Pickle as what rebuilds the arm: its D-H table, URDF text or model text."""
+        """Pickle as what rebuilds the arm: its D-H table, URDF text or model text.
+
+        A subclass's instance rebuilds as that subclass (its ``__init__`` is not
+        called), with its own attributes (those the library does not set).
+        """
+        cls = type(self)
         if self._dh is not None:  # a fresh, validated table (read-only arrays again)
-            return (_from_dh_dict, (dh_table_to_dict(self._dh), getattr(self, "_name", "arm")))
-        if self._urdf is not None:
-            return (Arm.from_urdf, (self._urdf, self._tool_frame))
-        return (_from_model_text, (self._model.saveToString(), self._tool_frame))
+            name = getattr(self, "_name", "arm")
+            rebuild: tuple[Any, ...] = (_from_dh_dict, (dh_table_to_dict(self._dh), name, cls))
+        elif self._urdf is not None:
+            rebuild = (_from_urdf, (self._urdf, self._tool_frame, cls))
+        else:
+            rebuild = (_from_model_text, (self._model.saveToString(), self._tool_frame, cls))
+        return rebuild if cls is Arm else (*rebuild, subclass_state(self))
 
     def joint_velocity(
         self,
@@ -692,16 +722,31 @@ def _identity(n: int) -> FloatArray:
     return frozen(np.eye(n))
 
 
-def _from_dh_dict(table: dict[str, Any], name: str) -> Arm:
+def _from_dh_dict(table: dict[str, Any], name: str, cls: type[Arm] = Arm) -> Arm:
     """An arm of a pickled D-H arm (its table as :func:`dh_table_to_dict` writes it)."""
-    return Arm(dh_table_from_dict(table), name=name)
+    arm = cls.__new__(cls)
+    Arm.__init__(arm, dh_table_from_dict(table), name=name)
+    return arm
 
 
-def _from_model_text(text: str, tool_frame: str) -> Arm:
+def _from_urdf(urdf: str, tool_frame: str, cls: type[Arm] = Arm) -> Arm:
+    """An arm of a pickled :meth:`Arm.from_urdf` arm, as ``cls``."""
+    arm: Arm = Arm.from_urdf.__func__(cls, urdf, tool_frame)  # type: ignore[attr-defined]
+    return arm
+
+
+def _from_model_text(text: str, tool_frame: str, cls: type[Arm] = Arm) -> Arm:
     """An arm of a pickled :meth:`Arm.from_model` arm (its model's serialized text)."""
     model = pin.Model()
     model.loadFromString(text)
-    return Arm.from_model(model, tool_frame)
+    arm: Arm = Arm.from_model.__func__(cls, model, tool_frame)  # type: ignore[attr-defined]
+    return arm
+
+
+def subclass_state(arm: Arm) -> dict[str, Any]:
+    """The attributes of ``arm`` that its library class does not set (a subclass's own)."""
+    library = type(arm)._LIBRARY_STATE
+    return {key: value for key, value in vars(arm).items() if key not in library}
 
 
 def _unaliased(values: FloatArray, given: Any) -> FloatArray:
