@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import cukekin as ck
@@ -75,3 +76,22 @@ def test_num_threads_reads_the_variable_as_the_core_does(
         pytest.skip("one core: a cap of 1 and no cap look alike")
     monkeypatch.setenv("CUKEKIN_NUM_THREADS", value)
     assert ck.num_threads() == worker_count()
+
+
+@pytest.mark.parametrize("where", ["first", "middle", "last"])
+def test_an_exception_in_a_worker_thread_reaches_the_caller(where: str) -> None:
+    # parallel_for's threads run kernels that report per row; should a body throw all the
+    # same (a library it calls, std::bad_alloc), the exception must reach the caller as a
+    # Python exception: leaving a std::thread, it ended the process (std::terminate).
+    from cukekin._core.ik import parallel_rows, worker_count
+
+    n = 200_000
+    fail_row = {"first": 0, "middle": n // 2, "last": n - 1}[where]
+    for _ in range(5):  # the failing chunk lands on another thread in some of the runs
+        out = np.full(n, -1.0)
+        with pytest.raises(RuntimeError, match=f"row {fail_row} failed"):
+            parallel_rows(out, fail_row)
+    out = np.full(n, -1.0)
+    parallel_rows(out, -1)
+    np.testing.assert_array_equal(out, np.arange(n, dtype=np.float64))
+    assert worker_count() >= 1

@@ -376,6 +376,24 @@ void bind(nb::module_& m) {
       },
       "y"_a, "x"_a, "out"_a, "The kernel's polynomial atan2 [rad], for its accuracy test.");
   m.def("worker_count", &cukekin::worker_count, "Threads a batch is split over.");
+  m.def(
+      "parallel_rows",
+      [](VOut& out, std::int64_t fail_row) {
+        const std::size_t n = out.shape(0);
+        double* po = out.data();
+        cukekin::bindings::Released release;
+        cukekin::parallel_for(n, 1, [po, fail_row](std::size_t lo, std::size_t hi) {
+          for (std::size_t i = lo; i < hi; ++i) {
+            if (static_cast<std::int64_t>(i) == fail_row) {
+              throw std::runtime_error("row " + std::to_string(i) + " failed");
+            }
+            po[i] = static_cast<double>(i);
+          }
+        });
+      },
+      "out"_a, "fail_row"_a,
+      "Writes each row's index into out over worker_count() threads, row fail_row throwing "
+      "(the test of parallel_for's exception path).");
 }
 
 }  // namespace

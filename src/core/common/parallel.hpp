@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <cstddef>
 #include <cstdlib>
+#include <exception>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -38,8 +39,10 @@ inline std::size_t worker_count() {
 // in order from a shared counter (about kChunksPerThread per thread), so a thread
 // that a busy core holds back, or rows that cost more than others (an IK target out
 // of reach), leave their share to the others instead of holding the call up. A row's
-// result must depend on that row alone. The body must not throw (kernels report a
-// status per row instead).
+// result must depend on that row alone. Kernels report a status per row instead of
+// throwing; should a body throw all the same (a library it calls, std::bad_alloc), the
+// first exception stops the handing out of chunks, every thread is joined, and it is
+// rethrown on the calling thread (an exception leaving a std::thread would end the process).
 inline constexpr std::size_t kChunksPerThread = 16;
 
 // With a Cancel (common/cancel.hpp), each thread asks it before every chunk, and the call
@@ -88,9 +91,19 @@ void parallel_for(std::size_t n, std::size_t grain, const Body& body, Cancel* ca
   };
   std::mutex mutex;
   std::condition_variable done;
-  std::size_t running = 0;  // guarded by mutex
-  const auto worker = [&work, &mutex, &done, &running] {
-    work();
+  std::size_t running = 0;      // guarded by mutex
+  std::exception_ptr failure;  // the first exception a body threw; guarded by mutex
+  const auto guarded = [&work, &mutex, &failure, &next, n] {
+    try {
+      work();
+    } catch (...) {
+      next.store(n, std::memory_order_relaxed);  // no further chunk for anyone
+      const std::lock_guard<std::mutex> lock(mutex);
+      if (!failure) failure = std::current_exception();
+    }
+  };
+  const auto worker = [&guarded, &mutex, &done, &running] {
+    guarded();
     {
       const std::lock_guard<std::mutex> lock(mutex);
       --running;
@@ -112,7 +125,7 @@ void parallel_for(std::size_t n, std::size_t grain, const Body& body, Cancel* ca
       break;
     }
   }
-  work();
+  guarded();
   if (cancel != nullptr) {
     std::unique_lock<std::mutex> lock(mutex);
     while (!done.wait_for(lock, Cancel::kPollInterval, [&running] { return running == 0; })) {
@@ -122,6 +135,7 @@ void parallel_for(std::size_t n, std::size_t grain, const Body& body, Cancel* ca
     }
   }
   for (auto& t : threads) t.join();
+  if (failure) std::rethrow_exception(failure);
 }
 
 }  // namespace cukekin

@@ -67,3 +67,8 @@ def atan2(y: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', de
 
 def worker_count() -> int:
     """Threads a batch is split over."""
+
+def parallel_rows(out: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')], fail_row: int) -> None:
+    """
+    Writes each row's index into out over worker_count() threads, row fail_row throwing (the test of parallel_for's exception path).
+    """
