@@ -8,6 +8,7 @@
 #include <limits>
 #include <memory>
 #include <thread>
+#include <type_traits>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -83,7 +84,6 @@ pn::Data& thread_data(const ModelImpl& impl) {
 constexpr std::size_t kGrainKinematics = 256;  // Pinocchio's path: ~0.5 us a row
 constexpr std::size_t kGrainChain = 4096;       // the chain kernels: ~0.05 us a row
 constexpr std::size_t kGrainIK = 4;
-constexpr double kMuStart = 1.0;  // damping lambda = floor + mu |r|^2 (Sugihara's choice)
 // A start whose accepted steps lower the squared error by less than 10 % twice in a row
 // (while it is above kStallFloor) is creeping into a local minimum or towards a target
 // out of reach: the next start is cheaper. Tuned on the UR5 and Panda benchmarks: it
@@ -91,6 +91,49 @@ constexpr double kMuStart = 1.0;  // damping lambda = floor + mu |r|^2 (Sugihara
 constexpr double kStallRatio = 0.9;
 constexpr int kStallSteps = 2;
 constexpr double kStallFloor = 1e-10;
+
+// The Levenberg-Marquardt damping of both loops (solve_one and ChainSolver::run):
+// lambda = floor + mu |r|^2, proportional to the squared error as Sugihara's
+// (lambda = E + w_n; the floor is w_n), with mu adapted by Nielsen's rule (H. B. Nielsen,
+// "Damping parameter in Marquardt's method", IMM-REP-1999-05): after an accepted step mu is
+// scaled by max(1/3, 1 - (2 rho - 1)^3), rho the gain ratio (the error's actual decrease
+// over the decrease the linear model predicted), and after a rejected one by nu, which
+// doubles with each rejection in a row. Before, mu was divided by 10 on every accepted
+// step and multiplied by 10 on every rejected one, from mu = 1: a good step (rho near 1)
+// still lost a factor of 10, a poor one (rho near 0) gained as much. The rule and the start
+// (mu = 0.01: a step from a bank start is mostly Gauss-Newton's) were chosen on the UR5 and
+// Panda with their own targets (benchmarks/ik_starts.py) and checked on the benchmark's:
+// 12-20 % fewer iterations on FK images and on targets with joints on their limits.
+struct Damping {
+  static constexpr double kStart = 1e-2;
+  static constexpr double kFloor = 1e-8;    // mu's least value
+  static constexpr double kCeiling = 1e8;   // past it, the start has stalled: the next one
+  double mu = kStart;
+  double nu = 2.0;
+
+  double lambda(double floor, double cost) const { return floor + mu * cost; }
+
+  // The gain ratio of a step that solved (J^T J + lambda I) step = -gradient on the joints
+  // it moved (the held joints' step and gradient entries are zero): the linear model's
+  // decrease of |r|^2 is step . (lambda step - gradient), positive for a nonzero step.
+  template <class Vector>
+  static double gain(double cost, double trial, const Vector& step, const Vector& gradient,
+                     double lambda) {
+    const double predicted = step.dot(lambda * step - gradient);
+    return predicted > 0.0 ? (cost - trial) / predicted : 1.0;  // rounding: a full step
+  }
+  void accepted(double rho) {
+    const double t = 2.0 * rho - 1.0;
+    mu = std::max(mu * std::max(1.0 / 3.0, 1.0 - t * t * t), kFloor);
+    nu = 2.0;
+  }
+  // Whether the start goes on (false: mu passed kCeiling, a local minimum or a limit corner).
+  bool rejected() {
+    mu *= nu;
+    nu *= 2.0;
+    return mu <= kCeiling;
+  }
+};
 
 void write_pose(const pn::SE3& m, double* out) {
   for (int r = 0; r < 3; ++r) {
@@ -288,7 +331,7 @@ Status solve_one(Task& task, const IKOptions& opt, Starts& starts, VectorXd& q_b
     starts.at(attempt, q, tangent);
     impl.clamp(q);
     double cost = task.evaluate(q, err, jac);
-    double mu = kMuStart;
+    Damping damping;
     int stalls = 0;
     for (int it = 0; it < opt.max_iterations && cost > tol2 && std::isfinite(cost); ++it) {
       if ((it & 63) == 63 && cancel_requested(opt.cancel)) break;  // a long start is cancelled too
@@ -296,7 +339,8 @@ Status solve_one(Task& task, const IKOptions& opt, Starts& starts, VectorXd& q_b
       hessian.noalias() = jac.transpose() * jac;
       gradient.noalias() = jac.transpose() * err;
       // The floor keeps J^T W J + lambda I positive definite whatever J's rank.
-      hessian.diagonal().array() += opt.damping + mu * cost;
+      const double lambda = damping.lambda(opt.damping, cost);
+      hessian.diagonal().array() += lambda;
       ldlt.compute(hessian);
       step = -ldlt.solve(gradient);
       // Joints on a limit that the step pushes outward are held there (an active set), so
@@ -326,12 +370,11 @@ Status solve_one(Task& task, const IKOptions& opt, Starts& starts, VectorXd& q_b
         q.swap(q_trial);
         err = err_trial;
         jac.swap(jac_trial);
+        damping.accepted(Damping::gain(cost, trial, step, gradient, lambda));
         cost = trial;
-        mu = std::max(mu * 0.1, 1e-8);
         if (stalls >= kStallSteps) break;
-      } else {
-        mu *= 10.0;
-        if (mu > 1e8) break;  // stalled (a local minimum or a limit corner): restart
+      } else if (!damping.rejected()) {
+        break;  // stalled (a local minimum or a limit corner): restart
       }
     }
     // The first start always sets q_best: a cost that is never finite (a target near
@@ -398,32 +441,64 @@ struct ChainSolver {
   Vector3d p_goal;
   Matrix3d r_goal;
   Vector6 sqrt_w;
-  double columns[6 * kChainPointJoints];
+  // The reach bound (reach_bound): no q puts the frame's origin farther than reach_radius
+  // [m] from reach_center; infinite when a weight is zero or a prismatic joint is unbounded.
+  Vector3d reach_center = Vector3d::Zero();
+  double reach_radius = std::numeric_limits<double>::infinity();
+  double reach_weight = 0.0;  // sqrt of the least position weight
 
-  // As Task::evaluate: the weighted error (6) and Jacobian (6 x joints) at q (nq values).
-  double evaluate(const VectorXd& q, Vector6& err, Jacobian& jac) {
+  // What one chain_point gives at a configuration, and the rotation error's log3 and
+  // angle: the error at once, the Jacobian later from the same numbers (jacobian), only for
+  // a configuration the loop keeps. A rejected trial and a start's last point (the one that
+  // meets the tolerance) need no Jacobian: their Jlog3 and products are not computed.
+  struct Point {
+    Matrix3d rotation;
+    Vector3d log;
+    double theta = 0.0;
+    double columns[6 * kChainPointJoints];
+  };
+
+  // The weighted error (6) at q (nq values), as Task::evaluate's; returns its squared norm.
+  double error(const VectorXd& q, Point& at, Vector6& err) const {
     Eigen::Matrix<double, 3, 3, Eigen::RowMajor> rot;
     Vector3d p;
-    chain_point(chain, q.data(), rot.data(), p.data(), columns);
-    const Eigen::Map<const Jacobian> cols(columns, 6, jac.cols());
+    chain_point(chain, q.data(), rot.data(), p.data(), at.columns);
     err.head<3>() = p - p_goal;
-    jac.template topRows<3>() = cols.template topRows<3>();
     if (pose) {
-      const Matrix3d rotation = rot;
-      double theta;
-      const Vector3d log = rotation_log(r_goal.transpose() * rotation, theta);
-      Matrix3d jlog;
-      pn::Jlog3(theta, log, jlog);
-      err.tail<3>() = log;
-      jac.template bottomRows<3>().noalias() =
-          (jlog * rotation.transpose()) * cols.template bottomRows<3>();
+      at.rotation = rot;
+      at.log = rotation_log(r_goal.transpose() * at.rotation, at.theta);
+      err.tail<3>() = at.log;
     } else {
       err.tail<3>().setZero();
-      jac.template bottomRows<3>().setZero();
     }
     err.array() *= sqrt_w.array();
-    jac = sqrt_w.asDiagonal() * jac;
     return err.squaredNorm();
+  }
+
+  // The weighted Jacobian (6 x joints) of error's point, as Task::evaluate's.
+  void jacobian(const Point& at, Jacobian& jac) const {
+    const Eigen::Map<const Jacobian> cols(at.columns, 6, jac.cols());
+    jac.template topRows<3>() = cols.template topRows<3>();
+    if (pose) {
+      Matrix3d jlog;
+      pn::Jlog3(at.theta, at.log, jlog);
+      jac.template bottomRows<3>().noalias() =
+          (jlog * at.rotation.transpose()) * cols.template bottomRows<3>();
+    } else {
+      jac.template bottomRows<3>().setZero();
+    }
+    jac = sqrt_w.asDiagonal() * jac;
+  }
+
+  // Whether the goal's position lies provably beyond the reach bound: every q then has a
+  // weighted error above the tolerance (each position row weighs at least reach_weight).
+  // The margin covers the rounding of the chain's products (a relative 1e3 epsilon).
+  bool beyond_reach(double tolerance) const {
+    if (!std::isfinite(reach_radius)) return false;
+    const double distance = (p_goal - reach_center).norm();
+    const double margin =
+        1e3 * std::numeric_limits<double>::epsilon() * (reach_center.norm() + reach_radius + 1.0);
+    return reach_weight * (distance - reach_radius - margin) > tolerance;
   }
 
   // step = -h^-1 g by Cholesky (h is J^T J plus a positive damping: positive definite),
@@ -471,7 +546,10 @@ struct ChainSolver {
       limited[k] = impl.bounded[static_cast<std::size_t>(iq[k])] != 0;
     }
     Vector6 err, err_trial;
-    Jacobian jac(6, n), jac_trial(6, n);
+    Jacobian jac(6, n);
+    Point points[2];  // at q and at q_trial, swapped by pointer
+    Point* here = &points[0];
+    Point* there = &points[1];
     Matrix hessian(n, n);
     Vector gradient(n), step(n);
     VectorXd q(model.nq), q_trial(model.nq), tangent(nv);
@@ -479,20 +557,31 @@ struct ChainSolver {
     double best = std::numeric_limits<double>::infinity();
     iterations = 0;
     attempts = 0;
-    for (int attempt = 0; attempt <= opt.restarts; ++attempt) {
+    // A goal beyond the reach bound is out of reach whatever the start: its first start's
+    // error is reported, and no iteration is spent on it.
+    const bool beyond = beyond_reach(opt.tolerance);
+    const int restarts = beyond ? 0 : opt.restarts;
+    const int max_iterations = beyond ? 0 : opt.max_iterations;
+    for (int attempt = 0; attempt <= restarts; ++attempt) {
       ++attempts;
       starts.at(attempt, q, tangent);  // the same starts as solve_one's
       impl.clamp(q);
       q_trial = q;
-      double cost = evaluate(q, err, jac);
-      double mu = kMuStart;
+      double cost = error(q, *here, err);
+      bool stale = true;  // jac is not yet here's
+      Damping damping;
       int stalls = 0;
-      for (int it = 0; it < opt.max_iterations && cost > tol2 && std::isfinite(cost); ++it) {
+      for (int it = 0; it < max_iterations && cost > tol2 && std::isfinite(cost); ++it) {
         if ((it & 63) == 63 && cancel_requested(opt.cancel)) break;
         ++iterations;
+        if (stale) {
+          jacobian(*here, jac);
+          stale = false;
+        }
         hessian.noalias() = jac.transpose() * jac;
         gradient.noalias() = jac.transpose() * err;
-        hessian.diagonal().array() += opt.damping + mu * cost;
+        const double lambda = damping.lambda(opt.damping, cost);
+        hessian.diagonal().array() += lambda;
         solve(hessian, gradient, step);
         bool held = false;  // solve_one's active set
         for (Index k = 0; k < n; ++k) {
@@ -512,19 +601,19 @@ struct ChainSolver {
           if (limited[k]) v = std::min(impl.upper[iq[k]], std::max(impl.lower[iq[k]], v));
           q_trial[iq[k]] = v;
         }
-        const double trial = evaluate(q_trial, err_trial, jac_trial);
+        const double trial = error(q_trial, *there, err_trial);
         if (trial < cost) {
           stalls = (trial > kStallRatio * cost && cost > kStallFloor) ? stalls + 1 : 0;
           q.swap(q_trial);
           err = err_trial;
-          jac = jac_trial;
+          std::swap(here, there);
+          stale = true;
+          damping.accepted(Damping::gain(cost, trial, step, gradient, lambda));
           cost = trial;
-          mu = std::max(mu * 0.1, 1e-8);
           for (Index k = 0; k < n; ++k) q_trial[iq[k]] = q[iq[k]];
           if (stalls >= kStallSteps) break;
-        } else {
-          mu *= 10.0;
-          if (mu > 1e8) break;
+        } else if (!damping.rejected()) {
+          break;
         }
       }
       if (attempt == 0 || cost < best) {
@@ -534,6 +623,7 @@ struct ChainSolver {
       if (best <= tol2 || cancel_requested(opt.cancel)) break;
     }
     best_norm = std::sqrt(best);
+    if (beyond) return OUT_OF_REACH;  // even where the start rests on a limit
     return final_status(impl, q_best, best, tol2);
   }
 };
@@ -541,15 +631,46 @@ struct ChainSolver {
 // One thread's chain solver, of the chain's size.
 class ChainIK {
  public:
-  ChainIK(const Chain& chain, const IKOptions& opt, const Vector6& sqrt_w) {
+  ChainIK(const Chain& chain, const ModelImpl& impl, const IKOptions& opt, const Vector6& sqrt_w) {
     const std::size_t n = chain.joints.size();
+    const auto make = [&](auto& solver) {
+      using Solver = typename std::decay_t<decltype(solver)>::element_type;
+      solver.reset(new Solver{chain, opt.pose, Vector3d::Zero(), Matrix3d::Identity(), sqrt_w});
+      reach_bound(chain, impl, solver->reach_center, solver->reach_radius);
+      solver->reach_weight = std::min({sqrt_w[0], sqrt_w[1], sqrt_w[2]});
+      if (!(solver->reach_weight > 0.0)) solver->reach_radius = std::numeric_limits<double>::infinity();
+    };
     if (n == 6)
-      six_.reset(new ChainSolver<6>{chain, opt.pose, Vector3d::Zero(), Matrix3d::Identity(), sqrt_w, {}});
+      make(six_);
     else if (n == 7)
-      seven_.reset(new ChainSolver<7>{chain, opt.pose, Vector3d::Zero(), Matrix3d::Identity(), sqrt_w, {}});
+      make(seven_);
     else
-      any_.reset(new ChainSolver<Eigen::Dynamic>{chain, opt.pose, Vector3d::Zero(),
-                                                 Matrix3d::Identity(), sqrt_w, {}});
+      make(any_);
+  }
+
+  // A sphere that holds the frame's origin for every q inside the limits: the chain's
+  // origin is t_1 + R_1 M_1(q_1) (t_2 + R_2 M_2(q_2) (... t_f)) with t_k, R_k the joints'
+  // placements and t_f the frame's; a revolute motion keeps lengths, a prismatic one adds at
+  // most its largest |q|. So |origin - t_1| <= sum_{k >= 2} |t_k| + |t_f| + the prismatic
+  // joints' largest |q| (infinite for one without limits).
+  static void reach_bound(const Chain& chain, const ModelImpl& impl, Vector3d& center, double& radius) {
+    const auto length = [](const double* p) { return std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]); };
+    const double* first = chain.joints.front().placement.p;
+    center = Vector3d(first[0], first[1], first[2]);
+    radius = length(chain.frame.p);
+    for (std::size_t k = 0; k < chain.joints.size(); ++k) {
+      const ChainJoint& joint = chain.joints[k];
+      if (k > 0) radius += length(joint.placement.p);
+      if (joint.motion >= Motion::kPrismaticX) {
+        const auto i = static_cast<Index>(joint.iq);
+        if (!impl.bounded[joint.iq]) {
+          radius = std::numeric_limits<double>::infinity();
+          return;
+        }
+        radius += std::max(std::abs(impl.lower[i]), std::abs(impl.upper[i]));
+      }
+    }
+    if (!std::isfinite(radius)) radius = std::numeric_limits<double>::infinity();
   }
 
   Status solve(const Vector3d& p_goal, const Matrix3d& r_goal, const ModelImpl& impl,
@@ -736,7 +857,7 @@ void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const do
               options.eq_rows};
     for (int k = 0; k < 6; ++k) task.sqrt_w[k] = std::sqrt(options.weights[static_cast<std::size_t>(k)]);
     std::unique_ptr<ChainIK> fast;
-    if (on_chain) fast = std::make_unique<ChainIK>(*chain, options, task.sqrt_w);
+    if (on_chain) fast = std::make_unique<ChainIK>(*chain, impl, options, task.sqrt_w);
     // A position target has no rotation rows (Task::evaluate zeroes them): no weights to clear.
     VectorXd seed_q(static_cast<Index>(nq)), q_best(static_cast<Index>(nq));
     std::int32_t picks[SeedBank::kMostPicks];
