@@ -123,7 +123,9 @@ def test_position_plus_approach_direction_mask() -> None:
 
 def test_unreachable_costs_at_most_the_budget() -> None:
     arm = robot_arm("ur5")
-    targets = np.array([[3.0, 0.0, 0.0], [0.3, 0.2, 0.4], [np.nan, 0.0, 0.0]])
+    # Out of reach (the arm reaches about 0.95 m from its shoulder) but inside the chain's
+    # reach bound (1.24 m: test_a_target_beyond_the_reach_bound_spends_no_iteration).
+    targets = np.array([[1.05, 0.0, 0.3], [0.3, 0.2, 0.4], [np.nan, 0.0, 0.0]])
     # Without the seed bank: the neutral first start, random restarts.
     solution = arm.ik(targets, max_iterations=12, restarts=4, seed_bank=0)
     assert list(solution.status) == [
@@ -133,14 +135,14 @@ def test_unreachable_costs_at_most_the_budget() -> None:
     ]
     assert solution.iterations[0] <= 12 * 5 and solution.attempts[0] == 5
     assert np.isnan(solution.q[0]).all() and np.isnan(solution.q[2]).all()
-    assert np.isnan(solution.residual[0]) and solution.error[0] > 2.0
+    assert np.isnan(solution.residual[0]) and solution.error[0] > 0.05
     # With it (the default) the same budget and meanings; which start ends best, and so
     # whether that start rests on a limit (JOINT_LIMIT), depends on where the starts begin.
     banked = arm.ik(targets, max_iterations=12, restarts=4)
     assert banked.status[0] in (ck.IKStatus.OUT_OF_REACH, ck.IKStatus.JOINT_LIMIT)
     assert list(banked.status[1:]) == [ck.IKStatus.OK, ck.IKStatus.NON_FINITE]
     assert banked.iterations[0] <= 12 * 5 and banked.attempts[0] == 5
-    assert np.isnan(banked.q[0]).all() and banked.error[0] > 2.0
+    assert np.isnan(banked.q[0]).all() and banked.error[0] > 0.05
     with pytest.raises(ck.IKNotConverged):
         arm.ik(targets[:1], max_iterations=5, restarts=0, strict=True)
 

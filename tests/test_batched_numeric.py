@@ -34,10 +34,12 @@ def test_defaults_are_the_cores_and_read_only() -> None:
 
 
 def test_an_unreachable_target_spends_the_default_budget(arm: ck.CucumberArm) -> None:
-    solution = ck.solve_ik(arm, [[3.0, 0.0, 0.0]])
+    # Out of reach (0.95 m from the shoulder, whose reach is 0.885 m) but inside the chain's
+    # reach bound: a target beyond the bound spends nothing (test_any_urdf.py).
+    solution = ck.solve_ik(arm, [[0.95, 0.0, 0.27]])
     assert solution.attempts[0] == 1 + ck.IK_DEFAULTS["restarts"]
     assert 0 < solution.iterations[0] <= solution.attempts[0] * ck.IK_DEFAULTS["max_iterations"]
-    explicit = ck.solve_ik(arm, [[3.0, 0.0, 0.0]], restarts=2, max_iterations=5)
+    explicit = ck.solve_ik(arm, [[0.95, 0.0, 0.27]], restarts=2, max_iterations=5)
     assert explicit.attempts[0] == 3 and explicit.iterations[0] <= 15
 
 
@@ -52,11 +54,14 @@ def test_budgets_are_checked_once_in_python(arm: ck.CucumberArm) -> None:
 def test_strict_failure_is_an_unreachable_target() -> None:
     ur5 = robot_arm("ur5")
     with pytest.raises(ck.UnreachableTarget) as info:  # what the quickstart catches
-        ur5.ik([5.0, 0.0, 0.0], strict=True, restarts=1)
+        ur5.ik([1.05, 0.0, 0.3], strict=True, restarts=1)  # out of reach, inside the bound
     error = info.value
     assert isinstance(error, ck.IKNotConverged)
-    assert error.target == (5.0, 0.0, 0.0) and error.iterations > 0 and error.residual > 3.0
-    assert "did not converge" in str(error) and "(5.0, 0.0, 0.0)" in str(error)
+    assert error.target == (1.05, 0.0, 0.3) and error.iterations > 0 and error.residual > 0.05
+    assert "did not converge" in str(error) and "(1.05, 0.0, 0.3)" in str(error)
+    with pytest.raises(ck.UnreachableTarget) as beyond:  # beyond the bound: no iteration
+        ur5.ik([5.0, 0.0, 0.0], strict=True, restarts=1)
+    assert isinstance(beyond.value, ck.IKNotConverged) and beyond.value.residual > 3.0
 
 
 def test_non_finite_is_a_status_of_targets_and_an_error_of_seeds(arm: ck.CucumberArm) -> None:
@@ -126,7 +131,7 @@ _SPIN = """
 import signal, sys, time, numpy as np, cukekin as ck
 from tests.robots import robot_arm
 arm = robot_arm("ur5")
-targets = np.tile([5.0, 0.0, 0.0], ({rows}, 1))
+targets = np.tile([1.05, 0.0, 0.3], ({rows}, 1))  # out of reach, inside the reach bound
 handled = []
 def on_sigint(number, frame):
     handled.append(time.monotonic())  # the kernel's poll ran Python's handler

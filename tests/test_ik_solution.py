@@ -86,7 +86,8 @@ def test_pickle_and_deepcopy_stay_sealed(arm: ck.CucumberArm, clone: object) -> 
 
 
 def test_numeric_rows_keep_their_effort(arm: ck.CucumberArm) -> None:
-    solution = ck.solve_ik(arm, [[5.0, 0.0, 0.0], [0.7, 0.2, 0.67]], restarts=2)
+    # Out of reach but inside the reach bound: every start runs.
+    solution = ck.solve_ik(arm, [[0.95, 0.0, 0.27], [0.7, 0.2, 0.67]], restarts=2)
     row = solution[0]
     assert type(row) is ck.NumericIKSolution
     assert row.attempts == solution.attempts[0] == 3

@@ -208,10 +208,11 @@ from tests.robots import robot_arm
 signal.signal(signal.SIGINT, signal.default_int_handler)  # see _PROMPT
 ur5 = robot_arm("ur5")
 rows, slow = 128_000, 4_000
-# Rows that end at once (not finite) and, last, rows out of reach (every restart runs to
-# its end, ~0.25 ms a row): the last chunk is slow, and one thread alone holds it.
+# Rows that end at once (not finite) and, last, rows out of reach but inside the reach
+# bound (every restart runs to its end, ~0.25 ms a row; a target beyond the bound would end
+# at once): the last chunk is slow, and one thread alone holds it.
 targets = np.full((rows, 3), np.nan)
-targets[-slow:] = (5.0, 0.0, 0.0)
+targets[-slow:] = (1.05, 0.0, 0.3)
 start = time.monotonic()
 ur5.ik(targets)
 whole = time.monotonic() - start
