@@ -502,7 +502,8 @@ struct ChainSolver {
   }
 
   // step = -h^-1 g by Cholesky (h is J^T J plus a positive damping: positive definite),
-  // or Eigen's LDLT of h where rounding leaves a pivot that is not positive.
+  // or Eigen's LDLT of h where rounding leaves a pivot that is not positive. Reads h's
+  // lower triangle only (Eigen's LDLT too: its default is Lower).
   static void solve(const Matrix& h, const Vector& g, Vector& step) {
     const Index n = h.rows();
     Matrix l = h;
@@ -550,7 +551,7 @@ struct ChainSolver {
     Point points[2];  // at q and at q_trial, swapped by pointer
     Point* here = &points[0];
     Point* there = &points[1];
-    Matrix hessian(n, n);
+    Matrix hessian = Matrix::Zero(n, n);  // the upper triangle is never read
     Vector gradient(n), step(n);
     VectorXd q(model.nq), q_trial(model.nq), tangent(nv);
     const double tol2 = opt.tolerance * opt.tolerance;
@@ -578,8 +579,11 @@ struct ChainSolver {
           jacobian(*here, jac);
           stale = false;
         }
-        hessian.noalias() = jac.transpose() * jac;
-        gradient.noalias() = jac.transpose() * err;
+        // J^T J's lower triangle only: solve (and its LDLT fallback) reads no other entry.
+        for (Index j = 0; j < n; ++j) {
+          for (Index i = j; i < n; ++i) hessian(i, j) = jac.col(i).dot(jac.col(j));
+          gradient[j] = jac.col(j).dot(err);
+        }
         const double lambda = damping.lambda(opt.damping, cost);
         hessian.diagonal().array() += lambda;
         solve(hessian, gradient, step);

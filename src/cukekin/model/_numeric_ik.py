@@ -328,10 +328,11 @@ class NumericIK:
             A :class:`NumericIKSolution`: per target ``q`` (NaN where not ok),
             status and the residual; every ok row is inside the limits. The
             statuses: ``OK``; ``OUT_OF_REACH``, the budget was spent without
-            reaching the tolerance; ``JOINT_LIMIT``, the same, with the best start
-            ending on a joint limit; ``NON_FINITE``, the target holds NaN or an
-            infinity. Ctrl-C stops a batch within about 10 ms and raises
-            ``KeyboardInterrupt``.
+            reaching the tolerance, or (no iteration spent) the target's position
+            lies beyond the chain's reach bound; ``JOINT_LIMIT``, the budget was
+            spent, with the best start ending on a joint limit; ``NON_FINITE``, the
+            target holds NaN or an infinity. Ctrl-C stops a batch within about
+            10 ms and raises ``KeyboardInterrupt``.
 
         Raises:
             ShapeError: ``target`` or ``q_near`` has a wrong shape, or 3 weights
