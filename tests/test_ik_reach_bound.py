@@ -17,7 +17,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import cukekin as ck
+from tests.reference_kinematics import model_configurations
 from tests.robots import robot_arm
+from tests.urdf_cases import random_urdfs
 
 
 def _bound(arm: ck.Arm) -> tuple[np.ndarray, float]:
@@ -70,7 +72,7 @@ def test_a_goal_beyond_the_bound_spends_no_iteration(
     # The error reported is the first start's: at least the distance past the bound.
     assert solution.error[0] >= np.linalg.norm(position - centre) - radius - 1e-9
     with pytest.raises(ck.UnreachableTarget):
-        arm.ik(goal, strict=True, **options)  # type: ignore[arg-type]
+        arm.ik(goal, strict=True, **options)
 
 
 def test_a_goal_inside_the_bound_still_spends_its_budget(arm: ck.Arm) -> None:
@@ -101,3 +103,53 @@ def test_pinocchio_agrees_on_the_first_starts_error(arm: ck.Arm) -> None:
     q0 = np.clip(pin.neutral(arm.model), arm.lower, arm.upper)
     reached = np.asarray(arm.fk(q0))[:3, 3]
     np.testing.assert_allclose(solution.error[0], np.linalg.norm(reached - goal), rtol=1e-12)
+
+
+def _model_bound(model: pin.Model, frame_id: int) -> tuple[np.ndarray, float, bool]:
+    """(centre, radius, whether the chain IK runs) of a random chain, prismatic included."""
+    frame = model.frames[frame_id]
+    support = list(model.supports[frame.parentJoint])[1:]
+    centre = np.asarray(model.jointPlacements[support[0]].translation)
+    radius = float(np.linalg.norm(frame.placement.translation))
+    chain = True
+    for k, j in enumerate(support):
+        name = model.joints[j].shortname()
+        if k > 0:
+            radius += float(np.linalg.norm(model.jointPlacements[j].translation))
+        if (
+            "RUB" in name or "Unbounded" in name
+        ):  # continuous: Pinocchio's generic loop, which has no bound
+            chain = False
+        elif "JointModelP" in name:
+            i = model.joints[j].idx_q
+            radius += max(abs(model.lowerPositionLimit[i]), abs(model.upperPositionLimit[i]))
+    return centre, radius, chain
+
+
+@settings(max_examples=40, deadline=None)
+@given(random_urdfs(), st.integers(0, 2**32 - 1))
+def test_random_chains_are_inside_their_bound_and_beyond_it_spend_nothing(
+    urdf: str, seed: int
+) -> None:
+    model = pin.buildModelFromXML(urdf)
+    if model.nq == 0:
+        return
+    arm = ck.Arm.from_urdf(urdf, tool_frame="tool")
+    centre, radius, chain = _model_bound(model, model.getFrameId("tool"))
+    q = model_configurations(model, 200, seed)
+    reach = np.linalg.norm(np.asarray(arm.fk(q))[:, :3, 3] - centre, axis=-1)
+    assert reach.max() <= radius * (1 + 1e-12) + 1e-12
+    goal = centre + np.array([0.0, 0.0, 2.0 * radius + 1.0])
+    solution = arm.ik(goal[None], restarts=2, max_iterations=10)
+    assert solution.status[0] in (ck.IKStatus.OUT_OF_REACH, ck.IKStatus.JOINT_LIMIT)
+    if chain:
+        assert solution.status[0] == ck.IKStatus.OUT_OF_REACH
+        assert solution.iterations[0] == 0 and solution.attempts[0] == 1
+
+
+def test_a_goal_near_the_largest_double_is_out_of_reach_at_once(arm: ck.Arm) -> None:
+    """Its distance overflows to infinity: still beyond, still no iteration, no NaN q."""
+    goal = np.array([[1e308, -1e308, 1e308], [1e300, 0.0, 0.0]])
+    solution = arm.ik(goal)
+    assert list(solution.status) == [ck.IKStatus.OUT_OF_REACH] * 2
+    assert list(solution.iterations) == [0, 0] and np.isnan(solution.q).all()
