@@ -259,8 +259,19 @@ class AnyUrdfIKHard:
     def setup(self, robot: str) -> None:
         self.arm = _arm(robot)
         goal = self.arm.fk(_in_limit_q(self.arm, 100, 3))
-        self.unreachable = goal[:, :3, 3] * 10.0  # 10x the reach
+        self.unreachable = goal[:, :3, 3] * 10.0  # 10x the reach: beyond the reach bound
         self.one = goal[0]
+        # Out of reach but inside the IK's reach bound (which ends a target beyond it at
+        # once): the goals' directions from the first joint at 1.1x the largest distance of
+        # 4000 sampled configurations (the bound is 1.3x it on both arms), so that every
+        # start runs to its end.
+        model, frame = self.arm.model, self.arm.model.frames[self.arm.tool_frame_id]
+        first = model.supports[frame.parentJoint][1]
+        centre = np.asarray(model.jointPlacements[first].translation)
+        sampled = self.arm.fk(_in_limit_q(self.arm, 4000, 4))[:, :3, 3] - centre
+        offsets = goal[:, :3, 3] - centre
+        radius = 1.1 * float(np.linalg.norm(sampled, axis=-1).max())
+        self.outside = centre + radius * offsets / np.linalg.norm(offsets, axis=-1)[:, None]
 
     def time_unreachable_100(self, robot: str) -> None:
         self.arm.ik(self.unreachable, max_iterations=BUDGET[0], restarts=BUDGET[1])
@@ -288,8 +299,21 @@ class AnyUrdfIKHard:
 
     track_unreachable_ms_per_target.unit = "ms"  # type: ignore[attr-defined]
 
+    def track_unreachable_inside_bound_ms_per_target(self, robot: str) -> float:
+        """Targets out of reach inside the reach bound: the whole budget each."""
+        seconds = median_seconds(
+            lambda: self.arm.ik(self.outside, max_iterations=BUDGET[0], restarts=BUDGET[1]),
+            repeat=3,
+        )
+        return 1e3 * seconds / self.outside.shape[0]
+
+    track_unreachable_inside_bound_ms_per_target.unit = "ms"  # type: ignore[attr-defined]
+
     def teardown(self, robot: str) -> None:
-        solution = self.arm.ik(self.unreachable, max_iterations=BUDGET[0], restarts=BUDGET[1])
         budget = BUDGET[0] * (BUDGET[1] + 1)
-        if np.asarray(solution.ok).any() or int(np.max(solution.iterations)) > budget:
-            raise AssertionError(f"{robot}: an unreachable target was OK or overran its budget")
+        for targets in (self.unreachable, self.outside):
+            solution = self.arm.ik(targets, max_iterations=BUDGET[0], restarts=BUDGET[1])
+            if targets is self.outside and np.asarray(solution.ok).any():
+                raise AssertionError(f"{robot}: a target outside the sampled reach was OK")
+            if int(np.max(solution.iterations)) > budget:
+                raise AssertionError(f"{robot}: an unreachable target overran its budget")
