@@ -76,7 +76,7 @@ long long batch(Kernel kernel, const Rows& q, std::size_t n, double* out, std::s
     throw std::invalid_argument("_core.kin: q and out do not match the chain");
   }
   const double* in = q.data();
-  const bool stream = q.shape(0) * per_row * sizeof(double) >= cukekin::kStreamBytes;
+  const bool stream = cukekin::stream_into(out, q.shape(0) * per_row);
   const std::size_t rows = q.shape(0);
   if (rows < 2 * kRowGrain) {  // one thread's work: no GIL release, no thread count
     return cb::row_or_none(kernel(in, rows, out, stream), rows);  // (worker_count() reads /sys)

@@ -33,21 +33,31 @@ CUKEKIN_INLINE void angles(const double* q, int m, Angles& a) {
   }
 }
 
-// The kernels' block loop: each block's angles, then body(a, m, block) writes Width numbers
-// per row of the block. Returns the first row of q holding a non-finite number, or rows.
+// The kernels' block loop: each block's angles, then body(a, m, dst) writes Width numbers
+// per row of the block to dst: straight into the output when it is not streamed, else
+// into a buffer in L1 that is then streamed out (stream.hpp). Returns the first row of q
+// holding a non-finite number, or rows.
 template <std::size_t Width, class Body>
 CUKEKIN_INLINE std::size_t over_angle_blocks(const double* q, std::size_t rows, double* out,
                                              bool stream, const Body& body) {
   alignas(64) double buf[kBlock * Width];
   Angles a;
   std::size_t bad = rows;
-  over_blocks<kBlock>(rows, Width, buf, out, stream, [&](std::size_t lo, int m) CUKEKIN_LAMBDA_INLINE {
+  for (std::size_t lo = 0; lo < rows; lo += kBlock) {
+    const int m = static_cast<int>(rows - lo < kBlock ? rows - lo : kBlock);
     const double* qb = q + 4 * lo;
     if (!all_finite(qb, 4 * static_cast<std::size_t>(m)) && bad == rows)
       bad = lo + first_nonfinite_row(qb, static_cast<std::size_t>(m), 4);
     angles(qb, m, a);
+    double* dst = out + Width * lo;
+    if (!stream) {
+      body(a, m, dst);
+      continue;
+    }
     body(a, m, buf);
-  });
+    put(dst, buf, static_cast<std::size_t>(m) * Width, true);
+  }
+  stream_fence(stream);
   return bad;
 }
 
