@@ -174,6 +174,13 @@ void bind(nb::module_& m) {
   if (_import_array() < 0) throw nb::python_error();
   m.doc() = "Compiled forward kinematics, Jacobians and cycloidal trajectories of cukekin.";
   m.attr("SINCOS_VECTOR_BOUND") = cukekin::kSinCosVectorBound;
+  m.attr("STREAM_BYTES") = cukekin::kStreamBytes;
+  m.def(
+      "streams_into",
+      [](cb::Out<double, -1> out) { return cukekin::stream_into(out.data(), out.size()); },
+      "out"_a,
+      "Whether a batch kernel writes out with streaming stores: at least STREAM_BYTES, and "
+      "memory written before (a fresh array takes ordinary stores; common/stream.hpp).");
 
   nb::class_<Cucumber>(m, "CucumberKernel",
                        "The cucumber arm's closed-form FK and Jacobian (lengths l1..l4 [m]).")

@@ -11,6 +11,13 @@ from numpy.typing import NDArray
 
 SINCOS_VECTOR_BOUND: float = 1048576.0
 
+STREAM_BYTES: int = 8388608
+
+def streams_into(out: Annotated[NDArray[numpy.float64], dict(order='C', device='cpu')]) -> bool:
+    """
+    Whether a batch kernel writes out with streaming stores: at least STREAM_BYTES, and memory written before (a fresh array takes ordinary stores; common/stream.hpp).
+    """
+
 class CucumberKernel:
     """The cucumber arm's closed-form FK and Jacobian (lengths l1..l4 [m])."""
 

@@ -1,0 +1,116 @@
+"""Large outputs of the batch kernels (src/core/common/stream.hpp): how they are stored.
+
+An output of at least ``STREAM_BYTES`` whose memory was written before is written with
+streaming stores (64-byte ones on the AVX-512 path, 16-byte ones at a misaligned head
+and tail); a fresh one, and a small one, with ordinary stores. The stores move numbers,
+never compute them: every way gives the bits of the small, unstreamed batches, on every
+SIMD path, at every alignment of the output; the public calls' results stay ordinary
+numpy arrays.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import cukekin as ck
+from cukekin import _core
+
+ORDER = ["scalar", "avx2", "avx512"]
+PATHS = ORDER[: ORDER.index(_core.simd_cpu()) + 1]
+
+# Each big-batch kernel into a fresh output, a written one and written ones at each
+# 8-byte offset within a cache line, checked against the same rows in small batches
+# (never streamed); prints one hash of all the outputs for the comparison across paths.
+CHECK = textwrap.dedent(
+    """
+    import hashlib
+    import numpy as np
+    import cukekin as ck
+    from cukekin import _core
+    from cukekin.model._kinematics import dh_kernel
+
+    arm = ck.CucumberArm()
+    rows = 70_001  # FK's 128 bytes a row: 9 MB, over STREAM_BYTES
+    q = np.random.default_rng(11).uniform(-3.0, 3.0, (rows, 4))
+    q[::4099] *= 1e7  # beyond the vectorised sine's bound
+    dh = dh_kernel(ck.Arm(arm.dh).dh)
+    kernels = {
+        "fk": (arm._kin.fk, (4, 4)), "jacobian": (arm._kin.jacobian, (6, 4)),
+        "dh_fk": (dh.fk, (4, 4)), "dh_jacobian": (dh.jacobian, (6, 4)),
+    }
+    def in_small_batches(kernel, shape):
+        parts = []
+        for part in np.array_split(q, 100):  # 700 rows: far below STREAM_BYTES
+            parts.append(np.empty((len(part), *shape)))
+            assert kernel(part, parts[-1]) == -1
+        return np.concatenate(parts)
+
+    digest = hashlib.sha256()
+    for name, (kernel, shape) in kernels.items():
+        small = in_small_batches(kernel, shape)
+        fresh = np.empty((rows, *shape))  # untouched, or heap memory that malloc reuses
+        assert kernel(q, fresh) == -1
+        assert fresh.tobytes() == small.tobytes(), (name, "fresh")
+        size = rows * int(np.prod(shape))
+        raw = np.full(size + 64, np.pi)
+        skip = (-raw.ctypes.data % 64) // 8
+        for offset in range(8):
+            out = raw[skip + offset : skip + offset + size].reshape(rows, *shape)
+            assert _core.kin.streams_into(out), (name, offset)
+            assert kernel(q, out) == -1
+            assert out.tobytes() == small.tobytes(), (name, offset)
+            raw.fill(np.pi)  # written again: the next offset streams too
+        assert (raw[: skip] == np.pi).all() and (raw[skip + 8 + size :] == np.pi).all()
+        digest.update(small.tobytes())
+    print(ck.simd_path(), digest.hexdigest())
+    """
+)
+
+
+def _run(simd: str) -> str:
+    env = dict(os.environ, CUKEKIN_SIMD=simd)
+    run = subprocess.run(
+        [sys.executable, "-c", CHECK], env=env, capture_output=True, text=True, check=False
+    )
+    assert run.returncode == 0, run.stderr
+    return run.stdout.split()[-1] if run.stdout.startswith(simd) else run.stdout
+
+
+def test_streamed_fresh_and_misaligned_outputs_give_the_same_bits_on_every_path() -> None:
+    hashes = {path: _run(path) for path in PATHS}
+    assert len(set(hashes.values())) == 1, hashes
+
+
+# Over glibc's largest mmap threshold (32 MB), so that np.empty maps fresh pages.
+@pytest.mark.parametrize("shape", [(1, 6, 4), (40_000, 6, 4), (400_000, 4, 4)])
+def test_streaming_is_for_big_outputs_written_before(shape: tuple[int, ...]) -> None:
+    big = np.prod(shape) * 8 >= _core.kin.STREAM_BYTES
+    out = np.empty(shape)
+    if big:
+        assert not _core.kin.streams_into(out)  # fresh pages: ordinary stores
+    out.fill(0.0)
+    assert _core.kin.streams_into(out) == big
+    assert not _core.kin.streams_into(np.empty(0))
+    assert not _core.kin.streams_into(out[:1])
+
+
+@pytest.mark.parametrize("rows", [1, 8, 64, 100_000])
+@pytest.mark.parametrize("call", ["fk", "jacobian", "tool_position"])
+def test_the_public_results_stay_ordinary_arrays(rows: int, call: str) -> None:
+    arm = ck.CucumberArm()
+    q = np.random.default_rng(rows).uniform(arm.dh.lower, arm.dh.upper, (rows, 4))
+    got = getattr(arm, call)(q)
+    tail = {"fk": (4, 4), "jacobian": (6, 4), "tool_position": (3,)}[call]
+    assert got.shape == (rows, *tail) and got.dtype == np.float64
+    assert got.strides == np.empty((rows, *tail)).strides
+    assert got.flags.c_contiguous and got.flags.writeable and got.flags.aligned
+    assert not got.flags.owndata and got.base is not None and got.base.flags.owndata
+    assert got.base.nbytes == got.nbytes
+    got[...] = 0.0  # writeable, and no other result shares its memory
+    assert not np.shares_memory(got, getattr(arm, call)(q))
