@@ -20,7 +20,16 @@ Times, alternately in each round (median over the rounds, milliseconds):
 
 and, steadier on a loaded machine than any ratio of medians, the public call over
 ``kernel, fresh out`` of the same round (the median of the rounds' ratios): what the
-Python front adds to the kernel.
+Python front adds to the kernel. Beside each wall time, the CPU time of the process over
+the call (``time.process_time``: every thread's, the page faults' kernel time included)
+over the fill's: on a machine whose cores other work holds, the wall times measure the
+scheduler, while the CPU times still compare the work each call does.
+
+The fill is numpy's own: ``np.empty`` maps fresh pages (glibc's ``mmap`` for arrays over
+32 MB, made huge-page eligible by numpy's ``madvise``), and ``fill`` writes them on one
+thread, paying their first-touch faults (the kernel's zeroing of each page) as it goes.
+The public call's output is allocated the same way (``np.empty``), so both pay the same
+faults; the kernel's threads take theirs in parallel.
 
 docs/performance.md quotes it.
 """
@@ -89,18 +98,26 @@ def main() -> int:
             "one thread, warm out": _one_thread(lambda run=run, warm=warm: run(q, warm)),
         }
         seconds: dict[str, list[float]] = {case: [] for case in cases}
+        cpu: dict[str, list[float]] = {case: [] for case in cases}
         for call in cases.values():
             call()
         for _ in range(args.rounds):
             for case, call in cases.items():
+                start_cpu = time.process_time()
                 start = time.perf_counter()
                 call()
                 seconds[case].append(time.perf_counter() - start)
+                cpu[case].append(time.process_time() - start_cpu)
         floor = statistics.median(seconds["fill"])
+        cpu_floor = statistics.median(cpu["fill"])
         print(f"{name} of {args.rows} rows, output {np.prod(shape) * 8 / 1e6:.0f} MB")
         for case, times in seconds.items():
             median = statistics.median(times)
-            print(f"  {case:22s} {median * 1e3:8.2f} ms  {median / floor:5.2f}x the fill")
+            work = statistics.median(cpu[case])
+            print(
+                f"  {case:22s} {median * 1e3:8.2f} ms  {median / floor:5.2f}x the fill"
+                f"  | CPU {work * 1e3:7.2f} ms {work / cpu_floor:5.2f}x"
+            )
         paired = [
             a / b for a, b in zip(seconds[f"arm.{name}"], seconds["kernel, fresh out"], strict=True)
         ]

@@ -11,15 +11,18 @@ numpy arrays.
 from __future__ import annotations
 
 import os
+import resource
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import cukekin as ck
 from cukekin import _core
+from cukekin.model._rows import HUGE_PAGE, output_array
 
 ORDER = ["scalar", "avx2", "avx512"]
 PATHS = ORDER[: ORDER.index(_core.simd_cpu()) + 1]
@@ -100,7 +103,7 @@ def test_streaming_is_for_big_outputs_written_before(shape: tuple[int, ...]) -> 
     assert not _core.kin.streams_into(out[:1])
 
 
-@pytest.mark.parametrize("rows", [1, 8, 64, 100_000])
+@pytest.mark.parametrize("rows", [1, 8, 64, 100_000, 1_000_001])
 @pytest.mark.parametrize("call", ["fk", "jacobian", "tool_position"])
 def test_the_public_results_stay_ordinary_arrays(rows: int, call: str) -> None:
     arm = ck.CucumberArm()
@@ -111,6 +114,44 @@ def test_the_public_results_stay_ordinary_arrays(rows: int, call: str) -> None:
     assert got.strides == np.empty((rows, *tail)).strides
     assert got.flags.c_contiguous and got.flags.writeable and got.flags.aligned
     assert not got.flags.owndata and got.base is not None and got.base.flags.owndata
-    assert got.base.nbytes == got.nbytes
+    if got.nbytes >= _core.kin.STREAM_BYTES:  # a huge-page-aligned view (model/_rows.py)
+        assert got.ctypes.data % HUGE_PAGE == 0
+        assert got.base.nbytes == got.nbytes + 2 * HUGE_PAGE
+    else:
+        assert got.base.nbytes == got.nbytes
     got[...] = 0.0  # writeable, and no other result shares its memory
     assert not np.shares_memory(got, getattr(arm, call)(q))
+
+
+def _huge_pages_on() -> bool:
+    try:
+        mode = Path("/sys/kernel/mm/transparent_hugepage/enabled").read_text()
+    except OSError:
+        return False
+    return "[never]" not in mode
+
+
+@pytest.mark.parametrize("rows", [43_690, 43_691, 200_000, 1_000_001])
+def test_large_outputs_start_on_a_huge_page(rows: int) -> None:
+    out = output_array((rows, 6, 4))
+    big = out.nbytes >= _core.kin.STREAM_BYTES
+    if big:
+        assert out.ctypes.data % HUGE_PAGE == 0
+    else:
+        assert out.base is None or out.base.nbytes == out.nbytes
+    assert out.flags.c_contiguous and out.flags.writeable and out.shape == (rows, 6, 4)
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+    out.fill(1.0)
+    faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before
+    # Over glibc's largest mmap threshold (32 MB) the memory is a fresh mapping: one fault
+    # a huge page where the system gives them (numpy asks for them, madvise), not ~500 4 kB
+    # ones for the unaligned head and tail (tests/test_kin_stream.py's docstring).
+    if out.nbytes > 32 << 20 and _huge_pages_on():
+        assert faults <= -(-out.nbytes // HUGE_PAGE) + 8, faults
+
+
+def test_a_refused_output_names_q_and_allocates_nothing() -> None:
+    from cukekin._validate import MAX_ELEMENTS
+
+    with pytest.raises(ck.InvalidArgumentError, match="q"):
+        output_array((MAX_ELEMENTS // 24 + 1, 6, 4))

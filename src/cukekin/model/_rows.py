@@ -9,6 +9,15 @@ NaN or an infinity (or -1), and :func:`over_rows` raises the
 raises for the same array, so the front makes no pass of its own over ``q``.
 The single-configuration paths (``fk1``, ``position1``, ``jacobian1``) do not
 come here: they skip the reshapes.
+
+A large output (:data:`~cukekin._core.kin.STREAM_BYTES` or more) starts on a 2 MB
+boundary (:func:`output_array`): numpy's ``np.empty`` returns an address 16 bytes past
+glibc's mapping, itself not 2 MB aligned, so that the output's first and last 2 MB are
+faulted in as 4 kB pages (about 500 faults, each zeroing a page and filling a page table
+entry: 3 to 10 ms of kernel time for a 192 MB Jacobian batch on the 2-core VM, a fifth to
+a half of the fill's own time), where an aligned output takes one huge-page fault per
+2 MB. The kernel's threads then touch the pages first, each its own rows, with ordinary
+stores (common/stream.hpp says why not streaming ones).
 """
 
 from __future__ import annotations
@@ -18,11 +27,45 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from .._core.kin import STREAM_BYTES
 from .._errors import NonFiniteError
 from .._typing import FloatArray
-from .._validate import out_of_memory, result_array
+from .._validate import MAX_ELEMENTS, out_of_memory, result_array
 
-__all__ = ["RowKernel", "non_finite_row", "over_rows"]
+__all__ = ["RowKernel", "non_finite_row", "output_array", "over_rows"]
+
+HUGE_PAGE = 2 << 20
+"""The transparent huge page's size on x86-64 [bytes]: large outputs start on a multiple."""
+
+
+def output_array(shape: tuple[int, ...]) -> FloatArray:
+    """A fresh float64 output of ``shape``; a large one starts on a :data:`HUGE_PAGE` boundary.
+
+    An output of :data:`~cukekin._core.kin.STREAM_BYTES` or more is a C-contiguous view,
+    2 MB aligned, into an array 4 MB longer (the extra is never touched, so it takes no
+    memory, only address space): its pages are then all huge pages.
+
+    Args:
+        shape: The output's shape.
+
+    Returns:
+        An uninitialised C-contiguous float64 array of ``shape``, writeable, not owning its
+        data (as a reshaped ``np.empty``: the public calls' results always were views).
+
+    Raises:
+        InvalidArgumentError: it would exceed ``MAX_ELEMENTS`` numbers, or this machine's
+            memory (named ``q``).
+    """
+    size = math.prod(shape)
+    if size * 8 < STREAM_BYTES or size > MAX_ELEMENTS:
+        return result_array(shape)  # (refuses a size over MAX_ELEMENTS)
+    pad = 2 * HUGE_PAGE // 8  # the head up to the first boundary, and a whole last huge page
+    try:
+        raw = np.empty(size + pad)
+    except MemoryError:
+        raise out_of_memory("q", shape) from None
+    skip = (-raw.ctypes.data % HUGE_PAGE) // 8
+    return raw[skip : skip + size].reshape(shape)
 
 
 class RowKernel(Protocol):
@@ -65,7 +108,7 @@ def over_rows(
     """
     n = q.shape[-1]
     rows = math.prod(q.shape[:-1])
-    out = result_array((rows, *shape))  # refused before anything is copied
+    out = output_array((rows, *shape))  # refused before anything is copied
     try:
         flat = np.ascontiguousarray(q.reshape(rows, n))
     except MemoryError:
