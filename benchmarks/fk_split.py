@@ -25,11 +25,16 @@ the call (``time.process_time``: every thread's, the page faults' kernel time in
 over the fill's: on a machine whose cores other work holds, the wall times measure the
 scheduler, while the CPU times still compare the work each call does.
 
+``fill, aligned out``: ``fill`` into the output that the public calls allocate (2 MB aligned:
+one huge-page fault per 2 MB, model/_rows.py), to show what of their lead is the allocation.
+
 The fill is numpy's own: ``np.empty`` maps fresh pages (glibc's ``mmap`` for arrays over
 32 MB, made huge-page eligible by numpy's ``madvise``), and ``fill`` writes them on one
 thread, paying their first-touch faults (the kernel's zeroing of each page) as it goes.
-The public call's output is allocated the same way (``np.empty``), so both pay the same
-faults; the kernel's threads take theirs in parallel.
+The public call's output is ``np.empty``'s too, but started on a 2 MB boundary, so that it
+takes no 4 kB faults at its head and tail (the fill takes about 500); the kernel's threads
+take their faults in parallel, each on its own rows, and write a fresh output with ordinary
+stores (common/stream.hpp).
 
 docs/performance.md quotes it.
 """
@@ -67,6 +72,15 @@ def _one_thread(call: Callable[[], object]) -> Callable[[], object]:
     return run
 
 
+def _aligned(shape: tuple[int, ...]) -> np.ndarray:
+    """The public calls' own output (2 MB aligned), where this build makes one."""
+    try:
+        from cukekin.model._rows import output_array
+    except ImportError:  # an older build: numpy's
+        return np.empty(shape)
+    return output_array(shape)
+
+
 def main() -> int:
     """Print the split of both calls."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -90,6 +104,7 @@ def main() -> int:
 
         cases: dict[str, Callable[[], object]] = {
             "fill": lambda shape=shape: np.empty(shape).fill(1.0),
+            "fill, aligned out": lambda shape=shape: _aligned(shape).fill(1.0),
             "refill": lambda warm=warm: warm.fill(1.0),
             "kernel, warm out": lambda run=run, warm=warm: run(q, warm),
             "kernel, fresh out": fresh,
