@@ -155,3 +155,17 @@ def test_a_refused_output_names_q_and_allocates_nothing() -> None:
 
     with pytest.raises(ck.InvalidArgumentError, match="q"):
         output_array((MAX_ELEMENTS // 24 + 1, 6, 4))
+
+
+def test_a_streamed_cycloid_gives_the_bits_of_small_ones() -> None:
+    # 2000 moves x 4 joints x 301 samples x 3 arrays x 8 bytes: 58 MB, streamed (its
+    # 64-byte stores on the AVX-512 path) where its pieces of 20 moves are not.
+    rng = np.random.default_rng(5)
+    qf = rng.uniform(-1.0, 1.0, (2000, 4))
+    t = np.linspace(0.0, 2.0, 301)
+    big = ck.cycloidal(np.zeros(4), qf, 2.0, t)
+    for lo in range(0, 2000, 20):
+        part = ck.cycloidal(np.zeros(4), qf[lo : lo + 20], 2.0, t)
+        for name in ("q", "dq", "ddq"):
+            whole = getattr(big, name)[lo : lo + 20]
+            assert whole.tobytes() == getattr(part, name).tobytes(), (name, lo)
