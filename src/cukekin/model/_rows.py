@@ -13,11 +13,11 @@ come here: they skip the reshapes.
 A large output (:data:`~cukekin._core.kin.STREAM_BYTES` or more) starts on a 2 MB
 boundary (:func:`output_array`): numpy's ``np.empty`` returns an address 16 bytes past
 glibc's mapping, itself not 2 MB aligned, so that the output's first and last 2 MB are
-faulted in as 4 kB pages (about 500 faults, each zeroing a page and filling a page table
-entry: 3 to 10 ms of kernel time for a 192 MB Jacobian batch on the 2-core VM, a fifth to
-a half of the fill's own time), where an aligned output takes one huge-page fault per
-2 MB. The kernel's threads then touch the pages first, each its own rows, with ordinary
-stores (common/stream.hpp says why not streaming ones).
+faulted in as 4 kB pages (about 500 faults, each zeroing a page and filling a page-table
+entry; 4 to 15 ms more kernel time a 192 MB call than into an aligned output, in a loop of
+40 on the loaded 2-core VM: docs/performance.md), where an aligned output takes one
+huge-page fault per 2 MB. The kernel's threads then touch the pages first, each its own
+rows, with ordinary stores (common/stream.hpp says why not streaming ones).
 """
 
 from __future__ import annotations
