@@ -76,7 +76,7 @@ long long batch(Kernel kernel, const Rows& q, std::size_t n, double* out, std::s
     throw std::invalid_argument("_core.kin: q and out do not match the chain");
   }
   const double* in = q.data();
-  const bool stream = q.shape(0) * per_row * sizeof(double) >= cukekin::kStreamBytes;
+  const bool stream = cukekin::stream_into(out, q.shape(0) * per_row);
   const std::size_t rows = q.shape(0);
   if (rows < 2 * kRowGrain) {  // one thread's work: no GIL release, no thread count
     return cb::row_or_none(kernel(in, rows, out, stream), rows);  // (worker_count() reads /sys)
@@ -174,6 +174,13 @@ void bind(nb::module_& m) {
   if (_import_array() < 0) throw nb::python_error();
   m.doc() = "Compiled forward kinematics, Jacobians and cycloidal trajectories of cukekin.";
   m.attr("SINCOS_VECTOR_BOUND") = cukekin::kSinCosVectorBound;
+  m.attr("STREAM_BYTES") = cukekin::kStreamBytes;
+  m.def(
+      "streams_into",
+      [](cb::Out<double, -1> out) { return cukekin::stream_into(out.data(), out.size()); },
+      "out"_a,
+      "Whether a batch kernel writes out with streaming stores: at least STREAM_BYTES, and "
+      "memory written before (a fresh array takes ordinary stores; common/stream.hpp).");
 
   nb::class_<Cucumber>(m, "CucumberKernel",
                        "The cucumber arm's closed-form FK and Jacobian (lengths l1..l4 [m]).")
