@@ -8,12 +8,14 @@
 // corners, each segment the union of proven steps.
 //
 // Lazy trees (Options::lazy, Bohlin and Kavraki's lazy PRM applied to RRT-Connect): a
-// growth from a node that is not a root checks only every kLazyEvery-th node and its last
-// at the margin, up to the first that collides; a path found through the trees then has
-// each segment (corner to corner) proven as one motion, the nearest the meeting node
-// first, reusing what earlier proofs proved of a line. A failed proof cuts its line at the
-// first piece not proven; after kLazyFailures of them every node on no proven motion
-// leaves the trees and the search goes on eagerly.
+// growth checks only every kLazyEvery-th node and its last at the margin, up to the first
+// that collides; a path found through the trees is then proven by the greedy pass of
+// shortcut.hpp at once: from each corner the farthest later corner a straight motion
+// proven free reaches, else the tree's segment to the next corner, proven as one motion
+// (reusing what earlier proofs proved of a line). The segments a shortcut skips are never
+// proven. A failed proof of a tree's segment cuts its line at the first piece not proven;
+// after kLazyFailures of them every node on no proven motion leaves the trees and the
+// search goes on eagerly.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -118,10 +120,10 @@ constexpr std::size_t kMaxValues = std::size_t{1} << 23;
 // The lazy search: every kLazyEvery-th node of a growth checked (and its last); after
 // kLazyFailures paths whose proof failed, the nodes on no proven motion leave the trees
 // and they are proven as they grow (a narrow passage that the nodes' checks miss would
-// otherwise be crossed again and again: measured, 8 and 1 asked the fewest checks on the
-// benchmarks' sets, docs/performance.md).
+// otherwise be crossed again and again: measured, 8 and 3 asked the fewest checks on the
+// benchmarks' sets with the greedy proof, docs/performance.md).
 constexpr std::size_t kLazyEvery = 8;
-constexpr std::size_t kLazyFailures = 1;
+constexpr std::size_t kLazyFailures = 3;
 
 class Planner {
  public:
@@ -159,8 +161,9 @@ class Planner {
     if (r.stats.iterations == 0) proofs_.assign(1, Proof{true, {}, {}, 1});
     if (r.stats.iterations > 0) {
       const auto t0 = Clock::now();
-      shortcut(path, n, motion_, rng_, o_.shortcuts, proofs_, true);
-      r.stats.shortcut_seconds = seconds_since(t0);
+      shortcut(path, n, motion_, rng_, o_.shortcuts, proofs_, true,
+               o_.lazy ? &greedy_refused_ : nullptr);
+      r.stats.shortcut_seconds = seconds_since(t0) + greedy_seconds_;
     }
     const auto t1 = Clock::now();
     bool blocked = false;
@@ -223,9 +226,10 @@ class Planner {
                      : base[i] + static_cast<double>(k) * scale * (target[i] - base[i]);
     };
     std::size_t steps = 0;
-    // Lazy: not from a root (an end of the problem, perhaps tight: proven as it grows, at
-    // every level near it), and no more after kLazyFailures failed proofs.
-    const bool lazy = o_.lazy && failures_ < kLazyFailures && near != 0;
+    // Lazy, from a root too (its proof, Motion::check, halves to every level near both
+    // ends: a tight end of the problem is proven as deep as an eager growth would), and no
+    // more after kLazyFailures failed proofs.
+    const bool lazy = o_.lazy && failures_ < kLazyFailures;
     if (lazy) {  // every kLazyEvery-th node and the last, up to the first that collides
       const std::size_t m = (count + kLazyEvery - 1) / kLazyEvery;
       rows_.resize(m * n);
@@ -288,64 +292,107 @@ class Planner {
           grow(b, meet.data(), static_cast<double>(o_.connect_steps), node_a == 0);
       if (!reached) continue;
       std::vector<std::size_t> from_a = a.branch(node_a), from_b = b.branch(node_b);
-      if (o_.lazy) {
-        const int proof = prove(a, from_a, b, from_b);
-        if (proof < 0) return false;  // out of time or cancelled
-        if (proof == 0) continue;     // a segment failed: its tree was cut there
-      }
       // The start's tree's branch runs from its meeting node to the start: reversed.
-      std::vector<std::size_t>& start_side = forward ? from_a : from_b;
-      std::vector<std::size_t>& goal_side = forward ? from_b : from_a;
-      const Tree& start_tree = trees[0];
-      const Tree& goal_tree = trees[1];
-      path.clear();
-      proofs_.clear();
+      const std::vector<std::size_t>& start_side = forward ? from_a : from_b;
+      const std::vector<std::size_t>& goal_side = forward ? from_b : from_a;
+      Tree& start_tree = trees[0];
+      Tree& goal_tree = trees[1];
+      // The corners from the start to the goal, and the segment before each (after the
+      // first): its tree and the corner at its far end from that tree's root.
+      corners_.clear();
+      owners_.clear();
       for (auto it = start_side.rbegin(); it != start_side.rend(); ++it) {
-        path.insert(path.end(), start_tree.at(*it), start_tree.at(*it) + n);
-        // The segment to this corner: the corner's line, grown from the previous one.
-        if (it != start_side.rbegin()) proofs_.push_back(start_tree.proof(*it));
+        corners_.push_back(start_tree.at(*it));
+        if (it != start_side.rbegin()) owners_.emplace_back(&start_tree, *it);
       }
       for (std::size_t k = 1; k < goal_side.size(); ++k) {  // the meeting node once
-        path.insert(path.end(), goal_tree.at(goal_side[k]), goal_tree.at(goal_side[k]) + n);
-        proofs_.push_back(goal_tree.proof(goal_side[k - 1]));
+        corners_.push_back(goal_tree.at(goal_side[k]));
+        owners_.emplace_back(&goal_tree, goal_side[k - 1]);
+      }
+      path.clear();
+      proofs_.clear();
+      if (o_.lazy) {
+        const int proof = prove(path);
+        if (proof < 0) return false;  // out of time or cancelled
+        if (proof == 0) {             // a segment failed: its tree was cut there
+          if (failures_ == kLazyFailures) {
+            trees[0].drop_unproven();
+            trees[1].drop_unproven();
+          }
+          continue;
+        }
+        return true;
+      }
+      for (std::size_t k = 0; k < corners_.size(); ++k) {
+        path.insert(path.end(), corners_[k], corners_[k] + n);
+        if (k > 0) proofs_.push_back(owners_[k - 1].first->proof(owners_[k - 1].second));
       }
       return true;
     }
   }
 
-  // The lazy search's proof of a path through the trees: each segment of the branches
-  // (corners, meeting node first) not yet proven is proven as one motion, the newest ones
-  // (nearest the meeting node) first. 1: all proven; 0: one failed, and its tree lost the
-  // nodes from the failure on (its line's, and every node below them); -1: out of time.
-  int prove(Tree& a, const std::vector<std::size_t>& from_a, Tree& b,
-            const std::vector<std::size_t>& from_b) {
-    for (std::size_t k = 0; k + 1 < std::max(from_a.size(), from_b.size()); ++k) {
-      for (int side = 0; side < 2; ++side) {
-        Tree& tree = side == 0 ? a : b;
-        const std::vector<std::size_t>& corners = side == 0 ? from_a : from_b;
-        if (k + 1 >= corners.size()) continue;
-        const std::size_t corner = corners[k];
-        const auto l = static_cast<std::size_t>(tree.line[corner]);
-        const std::uint32_t s = tree.step[corner];
-        if (tree.proven[l] >= s) continue;  // proven as it grew, or a part of a segment proven
-        // Serial: where it fails decides the cut, so it must not depend on the threads.
-        const Verdict v =
-            motion_.check(tree.at(tree.base[l]), tree.at(corner), Motion::kRefine, true);
-        if (v == Verdict::free) {
-          tree.proven[l] = s;
-          continue;
-        }
+  // The lazy search's proof of the path through the trees (corners_, owners_), which is the
+  // greedy pass of shortcut.hpp at once: from each corner, the farthest later one that a
+  // straight motion proven free reaches (the start to the goal, refused by the straight
+  // line, not tried), else the segment of the tree to the next corner, proven as one motion
+  // unless a proof of its line covers it already. The segments a shortcut skips are never
+  // proven. 1: `path` and proofs_ set, greedy_refused_ the pairs refused (in the path's
+  // indices); 0: a tree's segment failed, and its tree lost the nodes from the failure on
+  // (its line's, and every node below them); -1: out of time or cancelled.
+  int prove(std::vector<double>& path) {
+    const std::size_t n = p_.n;
+    const std::size_t count = corners_.size();
+    Pairs refused;
+    std::vector<std::size_t> kept{0};
+    std::vector<Proof> proofs;
+    for (std::size_t i = 0; i + 1 < count;) {
+      std::size_t j = count - 1;
+      for (; j > i + 1; --j) {
+        if (i == 0 && j == count - 1) continue;  // the straight line: refused
+        const auto t0 = Clock::now();
+        const Verdict v = motion_.check(corners_[i], corners_[j]);
+        greedy_seconds_ += seconds_since(t0);
+        if (v == Verdict::free) break;
         if (v == Verdict::out_of_time) return -1;
-        // The nodes at or past the first piece not proven leave (the corner at least).
-        const double keep = std::ceil(motion_.failed_at() * static_cast<double>(s)) - 1;
-        tree.cut(corner, static_cast<std::uint32_t>(std::max(0.0, keep)));
-        if (++failures_ == kLazyFailures) {
-          a.drop_unproven();
-          b.drop_unproven();
-        }
-        return 0;
+        refused.emplace_back(i, j);
       }
+      if (j > i + 1) {
+        proofs.push_back(Proof{true, {}, {}, 1});
+      } else {
+        auto [tree, corner] = owners_[i];
+        const auto l = static_cast<std::size_t>(tree->line[corner]);
+        const std::uint32_t s = tree->step[corner];
+        if (tree->proven[l] < s) {  // not proven as it grew, nor as a part of a proven segment
+          // Serial: where it fails decides the cut, so it must not depend on the threads.
+          const Verdict v =
+              motion_.check(tree->at(tree->base[l]), tree->at(corner), Motion::kRefine, true);
+          if (v == Verdict::out_of_time) return -1;
+          if (v != Verdict::free) {
+            // The nodes at or past the first piece not proven leave (the corner at least).
+            const double keep = std::ceil(motion_.failed_at() * static_cast<double>(s)) - 1;
+            tree->cut(corner, static_cast<std::uint32_t>(std::max(0.0, keep)));
+            ++failures_;
+            return 0;
+          }
+          tree->proven[l] = s;
+        }
+        proofs.push_back(tree->proof(corner));
+      }
+      i = j;
+      kept.push_back(j);
     }
+    // The refused pairs between corners kept, in the path's indices.
+    greedy_refused_.clear();
+    for (const auto& [a, b] : refused) {
+      const auto ia = std::find(kept.begin(), kept.end(), a);
+      const auto ib = std::find(kept.begin(), kept.end(), b);
+      if (ia != kept.end() && ib != kept.end())
+        greedy_refused_.emplace_back(static_cast<std::size_t>(ia - kept.begin()),
+                                     static_cast<std::size_t>(ib - kept.begin()));
+    }
+    if (kept.size() >= 3) greedy_refused_.emplace_back(0, kept.size() - 1);
+    for (const std::size_t k : kept) path.insert(path.end(), corners_[k], corners_[k] + n);
+    proofs_ = std::move(proofs);
     return 1;
   }
 
@@ -356,6 +403,10 @@ class Planner {
   Rng rng_;
   std::vector<double> point_, rows_;
   std::vector<Proof> proofs_;  // how each segment of the path was proven
+  std::vector<const double*> corners_;  // the path through the trees (search, prove)
+  std::vector<std::pair<Tree*, std::size_t>> owners_;  // per segment: its tree, its far corner
+  Pairs greedy_refused_;  // the lazy proof's refused pairs (prove)
+  double greedy_seconds_ = 0;  // [s] in the lazy proof's shortcuts (prove)
   std::size_t trees_size_ = 0;
   std::size_t failures_ = 0;  // the lazy search's failed proofs
 };

@@ -8,8 +8,6 @@ namespace cukekin::plan {
 
 namespace {
 
-using Pairs = std::vector<std::pair<std::size_t, std::size_t>>;
-
 std::size_t count_of(const std::vector<double>& path, std::size_t n) { return path.size() / n; }
 
 bool known(const Pairs& refused, std::size_t i, std::size_t j) {
@@ -79,12 +77,13 @@ bool greedy(std::vector<double>& path, std::size_t n, Motion& motion, std::vecto
 }  // namespace
 
 void shortcut(std::vector<double>& path, std::size_t n, Motion& motion, Rng& rng,
-              std::size_t attempts, std::vector<Proof>& proofs, bool line_refused) {
+              std::size_t attempts, std::vector<Proof>& proofs, bool line_refused,
+              const Pairs* greedy_done) {
   // The pairs (i, j) refused since the path last changed: not tried again.
-  Pairs refused = fresh(count_of(path, n), line_refused);
+  Pairs refused = greedy_done != nullptr ? *greedy_done : fresh(count_of(path, n), line_refused);
   // The greedy pass first: the random attempts then work on a path of few waypoints, where
   // they are few and cheap (each success on the long tree path cost a whole motion).
-  if (!greedy(path, n, motion, proofs, refused)) return;
+  if (greedy_done == nullptr && !greedy(path, n, motion, proofs, refused)) return;
   bool changed = false;
   for (std::size_t attempt = 0; attempt < attempts; ++attempt) {
     const std::size_t k = count_of(path, n);
