@@ -126,32 +126,75 @@ def test_every_path_passes_the_dense_exact_check_on_the_mimic_panda(
         assert panda.arm.within_limits(path).all()
 
 
-def test_lazy_trees_give_free_paths_among_a_row_and_differ_from_eager_ones(
+def test_lazy_trees_give_free_paths_among_a_row(
     row_problem: tuple[ck.CollisionChecker, np.ndarray],
 ) -> None:
     # The lazy search checks its nodes only, cuts a tree where a found path's proof fails
-    # and goes on: its paths must pass the dense exact check as the eager search's do, and
-    # it must ask other configurations than the eager search (it is not the same search).
+    # and goes on: its paths must pass the dense exact check as the eager search's do
+    # (that it asks other configurations than the eager search, and fewer: the Panda's
+    # test_the_lazy_proof_asks_fewer_checks_than_the_eager_search; among this row most
+    # plans pass through one via before any tree grows).
     checker, goal = row_problem
     row = ck.plant_row(seed=5)
     arm = checker.arm
-    differs = 0
     for k, center in enumerate(row.fruit_centers):
         end = np.asarray(arm.ik(center - (0.1, 0.0, 0.0)).q)
         if not (np.isfinite(end).all() and checker.free(end)):
             continue
-        lazy = ck.plan_path(checker, HOME, end, timeout=30.0, seed=k, lazy=True)
-        eager = ck.plan_path(checker, HOME, end, timeout=30.0, seed=k, lazy=False)
-        np.testing.assert_array_equal(lazy[[0, -1]], np.stack([HOME, end]))
-        assert lazy.verified and dense_free(checker, lazy), k
-        assert arm.within_limits(lazy).all()
-        differs += lazy.iterations > 0 and lazy.checks != eager.checks
-    assert differs >= 1
+        for lazy_flag in (True, False):
+            path = ck.plan_path(checker, HOME, end, timeout=30.0, seed=k, lazy=lazy_flag)
+            np.testing.assert_array_equal(path[[0, -1]], np.stack([HOME, end]))
+            assert path.verified and dense_free(checker, path), k
+            assert arm.within_limits(path).all()
     for bad in (1, "yes", None, np.array([True])):
         with pytest.raises(ck.InvalidArgumentError, match="lazy"):
             ck.plan_path(checker, HOME, goal, lazy=bad)  # type: ignore[arg-type]
     flag = ck.plan_path(checker, HOME, goal, seed=1, lazy=np.bool_(False))  # type: ignore[arg-type]
     np.testing.assert_array_equal(flag, ck.plan_path(checker, HOME, goal, seed=1, lazy=False))
+
+
+def test_the_lazy_proof_asks_fewer_checks_than_the_eager_search(
+    panda: ck.CollisionChecker,
+) -> None:
+    # The lazy search proves a found path by the greedy pass (the tree segments a shortcut
+    # skips are never proven) and grows from the roots lazily too: over blocked Panda
+    # problems it must ask fewer configurations than proving every step as it grows, and
+    # its paths must still pass the dense exact check with their ends kept exactly.
+    lazy_checks = eager_checks = 0
+    for k, (a, b) in enumerate(_blocked_pairs(panda, 6, seed=3)):
+        lazy = ck.plan_path(panda, a, b, timeout=30.0, seed=k)
+        eager = ck.plan_path(panda, a, b, timeout=30.0, seed=k, lazy=False)
+        assert lazy.verified and dense_free(panda, lazy), k
+        np.testing.assert_array_equal(lazy[[0, -1]], np.stack([a, b]))
+        lazy_checks += lazy.checks
+        eager_checks += eager.checks
+    assert lazy_checks < eager_checks
+
+
+def test_a_line_blocked_in_a_row_is_passed_through_one_via() -> None:
+    # Before the trees, the planner tries the ends' middle with the first joint moved up
+    # and down: among a plant row most blocked approaches pass so, as a path of 3
+    # waypoints and 3 nodes (the ends and the via), which must be free on the dense
+    # check and inside the limits like any other, the same for the same seed.
+    arm = ck.CucumberArm()
+    row = ck.plant_row(seed=5)
+    checker = ck.CollisionChecker(arm, row.scene)
+    through_via = 0
+    for k, center in enumerate(row.fruit_centers):
+        end = np.asarray(arm.ik(center - (0.1, 0.0, 0.0)).q)
+        if not (np.isfinite(end).all() and checker.free(end)):
+            continue
+        if checker.check_segment(HOME, end).ok:
+            continue
+        path = ck.plan_path(checker, HOME, end, timeout=30.0, seed=k)
+        assert path.verified and dense_free(checker, path), k
+        assert arm.within_limits(path).all()
+        assert path.iterations >= 1
+        if path.nodes == 3:
+            through_via += 1
+            assert len(path) == 3 and path.iterations <= 4
+            np.testing.assert_array_equal(path, ck.plan_path(checker, HOME, end, seed=k))
+    assert through_via >= 1
 
 
 def test_the_statistics_add_up(row_problem: tuple[ck.CollisionChecker, np.ndarray]) -> None:

@@ -203,12 +203,34 @@ def test_the_result_says_how_long_the_first_path_took(
     assert straight.iterations == 0 and straight.time_to_first_solution <= straight.planning_time
 
 
+def _without_vias(
+    checker: ck.CollisionChecker, goal: np.ndarray
+) -> tuple[ck.CollisionChecker, np.ndarray]:
+    """The problem with a ball at the tool of each via the planner tries before its trees.
+
+    The vias: the ends' middle with the first joint moved by 1/6 and 2/6 of its range,
+    up and down (src/core/plan/rrt_connect.cpp); with them blocked, only the trees remain.
+    """
+    arm = checker.arm
+    scene = ck.plant_row(seed=5).scene
+    middle = 0.5 * (HOME + goal)
+    span = arm.upper[0] - arm.lower[0]
+    for reach in (1 / 6, -1 / 6, 2 / 6, -2 / 6):
+        via = middle.copy()
+        via[0] = np.clip(via[0] + reach * span, arm.lower[0], arm.upper[0])
+        scene.add_sphere(np.asarray(arm.fk(via))[:3, 3], 0.03)
+    blocked = ck.CollisionChecker(arm, scene)
+    assert blocked.free(np.stack([HOME, goal])).all()
+    return blocked, goal
+
+
 def test_a_timeout_names_the_pair_that_blocks_and_that_the_ends_are_free(
     problem: tuple[ck.CollisionChecker, np.ndarray],
 ) -> None:
-    checker, goal = problem
+    checker, goal = _without_vias(*problem)
     # Steps of 1e-7 rad cannot cross the 2 rad between the ends in 0.3 s (1 mm steps did
-    # while the planner was Python); the straight line's collision is refused first.
+    # while the planner was Python); the straight line's collision is refused first, and
+    # the vias tried before the trees collide.
     with pytest.raises(ck.PlanningFailed, match="neither q_start nor q_goal") as info:
         ck.plan_path(checker, HOME, goal, timeout=0.3, step=1e-7, seed=0)
     assert info.value.argument is None

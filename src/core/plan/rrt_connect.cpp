@@ -122,6 +122,12 @@ constexpr std::size_t kMaxValues = std::size_t{1} << 23;
 // and they are proven as they grow (a narrow passage that the nodes' checks miss would
 // otherwise be crossed again and again: measured, 8 and 3 asked the fewest checks on the
 // benchmarks' sets with the greedy proof, docs/performance.md).
+// The vias tried before the trees (Planner::vias): the first joint moved by 1/6 of its
+// sampling range up and down, then by 2/6 (measured on the benchmarks' sets: 4 such vias
+// cut the cucumber arm's checks by half or more and left the Panda's and the UR5's median
+// as it was or lower, docs/performance.md).
+constexpr std::size_t kVias = 4;
+constexpr double kViaReach = 1.0 / 6.0;
 constexpr std::size_t kLazyEvery = 8;
 constexpr std::size_t kLazyFailures = 3;
 
@@ -147,7 +153,7 @@ class Planner {
       path.assign(p_.start, p_.start + n);
       path.insert(path.end(), p_.goal, p_.goal + n);
     } else {
-      solved = search(path, r.stats);
+      solved = vias(path, r.stats) || search(path, r.stats);
     }
     r.stats.nodes = trees_size_;
     if (!solved) {
@@ -272,16 +278,50 @@ class Planner {
     return {last, reach == length};
   }
 
+  // Before the trees: the path through one via, the ends' middle with the first joint (the
+  // base's, which swings the arm around upright obstacles) moved by kViaReach of its
+  // sampling range up, then down, then twice as far; each leg proven as one motion. A
+  // blocked line beside one obstacle is often passed so for two motions' checks, where
+  // the trees ask for more. Each via tried counts as an iteration (the trees' turns do
+  // not depend on them); a path found so has 3 nodes (the ends and the via).
+  bool vias(std::vector<double>& path, Stats& stats) {
+    const std::size_t n = p_.n;
+    if (n == 0) return false;  // never blocked: its one configuration is free
+    std::vector<double> via(n);
+    for (std::size_t c = 0; c < kVias; ++c) {
+      if (motion_.stopped()) return false;
+      ++stats.iterations;
+      for (std::size_t i = 0; i < n; ++i) via[i] = 0.5 * (p_.start[i] + p_.goal[i]);
+      const double reach = (c % 2 == 0 ? 1.0 : -1.0) * kViaReach *
+                           static_cast<double>(c / 2 + 1) * (p_.upper[0] - p_.lower[0]);
+      via[0] = std::clamp(via[0] + reach, p_.lower[0], p_.upper[0]);
+      if (!motion_.at_margin(via.data())) continue;
+      Verdict v = motion_.check(p_.start, via.data());
+      if (v == Verdict::free) v = motion_.check(via.data(), p_.goal);
+      if (v == Verdict::out_of_time) return false;
+      if (v != Verdict::free) continue;
+      path.assign(p_.start, p_.start + n);
+      path.insert(path.end(), via.begin(), via.end());
+      path.insert(path.end(), p_.goal, p_.goal + n);
+      proofs_.assign(2, Proof{true, {}, {}, 1});
+      greedy_refused_.assign(1, {0, 2});  // the straight line
+      trees_size_ = 3;
+      return true;
+    }
+    return false;
+  }
+
   bool search(std::vector<double>& path, Stats& stats) {
     const std::size_t n = p_.n;
     Tree trees[2] = {Tree(n, p_.start), Tree(n, p_.goal)};
     trees_size_ = 2;
     std::vector<double> target(n);
+    std::size_t turns = 0;
     for (;;) {
       if (motion_.stopped()) return false;
       if (trees_size_ * n > kMaxValues) return false;  // tiny steps: the trees are full
       ++stats.iterations;
-      const bool forward = stats.iterations % 2 == 1;
+      const bool forward = ++turns % 2 == 1;  // the vias' iterations do not count here
       Tree& a = trees[forward ? 0 : 1];
       Tree& b = trees[forward ? 1 : 0];
       for (std::size_t i = 0; i < n; ++i)
