@@ -41,9 +41,10 @@ struct Options {
   double search_seconds = 1;    // from the call: the trees stop then
   double seconds = 1;           // from the call: every phase stops then
   std::size_t threads = 1;      // for edges of many pieces (plan/motion.cpp)
-  // Lazy trees: a growth checks some of its nodes only, and the segments of a path
-  // through the trees are proven once it is found (a failed one cuts its tree there, the
-  // unproven nodes leave, and the search goes on eagerly: rrt_connect.cpp); else every
+  // Lazy trees: a growth checks some of its nodes only, and a path through the trees is
+  // proven once it is found, by the greedy pass (the segments it skips are never proven;
+  // a tree's segment that fails cuts its tree there, and after a few failures the
+  // unproven nodes leave and the search goes on eagerly: rrt_connect.cpp); else every
   // step is proven as it is added.
   bool lazy = true;
 };
@@ -60,11 +61,12 @@ enum class Status : int {
 struct Stats {
   double first_solution = -1;  // [s] from the call to the first path (-1: none)
   double seconds = 0;          // [s] the whole call
-  double shortcut_seconds = 0;  // [s] in shortcutting (random, then greedy)
+  double shortcut_seconds = 0;  // [s] in shortcutting (greedy, random; lazy: the greedy
+                                // pass proves the first path, its time is here too)
   double verify_seconds = 0;   // [s] in the final verification
-  std::size_t iterations = 0;  // RRT-Connect iterations (0: the straight line was free)
+  std::size_t iterations = 0;  // vias tried and RRT-Connect iterations (0: the line was free)
   std::size_t checks = 0;      // configurations the checker was asked about
-  std::size_t nodes = 0;       // tree nodes, both trees
+  std::size_t nodes = 0;       // tree nodes, both trees (3: through a via, no tree)
   bool verified = false;       // every segment re-proven before the deadline
 };
 

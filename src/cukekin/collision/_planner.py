@@ -1,11 +1,13 @@
 """plan_path: collision-free joint paths by RRT-Connect and shortcuts, in one compiled call.
 
-The planner runs in the core (``src/core/plan/``) without the GIL: two trees
-grown by steps toward random samples and toward each other (lazily by default:
-a growth checks some of its nodes, and a path found through the trees has its
-segments proven before it is kept; else every step proven free before the next
-is tried), then a greedy pass, random shortcuts (the greedy
-pass again if they joined any) and a final verification of every segment. A
+The planner runs in the core (``src/core/plan/``) without the GIL: the
+straight segment, four vias (the ends' middle with the first joint moved up and
+down), then two trees grown by steps toward random samples and toward each other
+(lazily by default: a growth checks some of its nodes, and a path found through
+the trees is proven by the greedy pass, the tree segments it skips never
+proven; else every step proven free before the next is tried, and the greedy
+pass follows), random shortcuts (the greedy pass again if they joined any) and
+a final verification of every segment not proven as one motion. A
 motion is proven free by the sweep bound of :mod:`._bound` (no point of a
 pair's shapes approaches the other by more than ``W_p @ |dq|``): it is cut
 into pieces of at most 8 cm of sweep, each checked at its middle with the
@@ -59,6 +61,9 @@ def plan_path(
 ) -> PlannedPath:
     """A collision-free joint path from ``q_start`` to ``q_goal``.
 
+    The straight segment first, then four vias (the ends' middle with the
+    first joint moved by 1/6 and 2/6 of its range, up and down: a path of
+    3 waypoints when both legs are proven free), then
     RRT-Connect in joint space within the arm's limits (joints without
     limits, or with limits beyond +-1e6, sampled in [-pi, pi], or over one
     turn from their one limit): two trees grown by steps of at most
@@ -67,8 +72,8 @@ def plan_path(
     see ``lazy``); then a greedy pass
     that joins every waypoint to the farthest one it sees, ``shortcuts``
     random shortcuts on what it left (and the greedy pass again if they
-    joined any), and a verification of every segment. The
-    straight segment is tried first. All of it runs in the compiled core,
+    joined any), and a verification of every segment. All of it runs in
+    the compiled core,
     on the threads that :func:`cukekin.set_num_threads` allows (for
     motions of 256 pieces or more; the search itself is sequential, so
     that a seed gives one path).
@@ -91,15 +96,17 @@ def plan_path(
             the same path, when the call finishes within ``timeout``).
         step: Largest joint-space step [rad] > 0 between tree nodes (L2).
         shortcuts: Random shortcut attempts, 0 <= shortcuts < 2**63.
-        lazy: Lazy trees (the default): a growth checks every 8th node (and
-            its last) at the margin instead of proving its steps, and a path
-            through the trees has its segments proven once it is found, each
-            as one motion. When one fails, its tree is cut there, the nodes on
-            no proven motion leave both trees and the search goes on as with
-            ``lazy=False``, every step proven as it is added. Growths from
-            ``q_start`` and ``q_goal`` are always proven as they grow. The
-            guarantee is the same either way; lazy trees ask 27-30 % fewer
-            checks for the median Panda plan (docs/performance.md).
+        lazy: Lazy trees (the default): a growth (from ``q_start`` and
+            ``q_goal`` too) checks every 8th node (and its last) at the
+            margin instead of proving its steps, and a path through the trees
+            is proven once it is found by the greedy pass: shortcuts proven as
+            motions, the tree segments they leave each proven as one motion,
+            those they skip never. When a tree segment fails, its tree is cut
+            there; after 3 failures the nodes on no proven motion leave both
+            trees and the search goes on as with ``lazy=False``, every step
+            proven as it is added. The guarantee is the same either way; lazy
+            trees ask about half the checks for the median Panda plan
+            (docs/performance.md).
 
     Returns:
         Waypoints [rad], shape ``(K, n)``, K >= 2, first row ``q_start`` and
@@ -371,13 +378,16 @@ class PlannedPath(np.ndarray[Any, np.dtype[np.float64]]):
         time_to_first_solution: Seconds from the call to the first path found
             (the straight segment, or the trees' connection), before shortcuts.
         planning_time: Seconds from the call to the return.
-        iterations: RRT-Connect iterations (0: the straight segment was free).
+        iterations: Vias tried and RRT-Connect iterations (0: the straight
+            segment was free).
         checks: Configurations the checker was asked about (every piece of
             every motion tried, its refinements included; on more than one thread
             it may vary from run to run by the pieces checked past a failure).
-        nodes: Nodes of the two trees (0: the straight segment was free).
+        nodes: Nodes of the two trees (0: the straight segment was free; 3:
+            the path through a via, before any tree).
         shortcut_time: Seconds spent shortcutting (random shortcuts and the
-            greedy pass).
+            greedy pass; with lazy trees the greedy pass proves the first path,
+            and its time is in ``time_to_first_solution`` too).
         verified: Whether every segment that was not proven as one motion (a
             tree's chain of steps) was proven free once more, as it is returned,
             before the deadline (each was proven as it was added).
