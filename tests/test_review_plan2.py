@@ -35,7 +35,12 @@ def _slow_clearance(
 
 @pytest.fixture(scope="module")
 def blocked() -> tuple[ck.CollisionChecker, np.ndarray]:
-    """The cucumber arm from home to before a fruit whose straight line collides."""
+    """The cucumber arm from home to before a fruit whose straight line collides.
+
+    A ball sits at the tool of each via the planner tries before its trees (the ends'
+    middle with the first joint moved by 1/6 and 2/6 of its range, up and down), so that
+    only the trees, with their steps of 1e-7 rad, remain.
+    """
     arm = ck.CucumberArm()
     row = ck.plant_row(seed=5)
     checker = ck.CollisionChecker(arm, row.scene)
@@ -43,6 +48,14 @@ def blocked() -> tuple[ck.CollisionChecker, np.ndarray]:
         goal = np.asarray(arm.ik(center - (0.1, 0.0, 0.0)).q)
         ok = np.isfinite(goal).all() and checker.free(goal)
         if ok and not checker.check_segment(HOME, goal).ok:
+            scene = ck.plant_row(seed=5).scene
+            span = arm.upper[0] - arm.lower[0]
+            for reach in (1 / 6, -1 / 6, 2 / 6, -2 / 6):
+                via = 0.5 * (HOME + goal)
+                via[0] = np.clip(via[0] + reach * span, arm.lower[0], arm.upper[0])
+                scene.add_sphere(np.asarray(arm.fk(via))[:3, 3], 0.03)
+            checker = ck.CollisionChecker(arm, scene)
+            assert checker.free(np.stack([HOME, goal])).all()
             return checker, goal
     raise AssertionError("no fruit whose straight approach collides")
 
