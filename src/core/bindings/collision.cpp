@@ -294,6 +294,16 @@ void bind(nb::module_& m) {
           "Arm shape's inner balls (inside its solid; none for a mesh that does not close) as "
           "a flat list of (x, y, z, radius) [m] rows in its frame.")
       .def(
+          "deep_hull",
+          [](const Checker& self, std::size_t shape) {
+            require(shape < self.arm_count(), "deep_hull: shape < arm_count");
+            return self.deep_hull(shape);
+          },
+          nb::arg("shape"),
+          "Arm shape's deep hull (a convex solid inside a closed mesh's solid; none for a "
+          "primitive or another mesh) as a flat list of (nx, ny, nz, offset) rows in its "
+          "frame: x is inside when n . x < offset for every row.")
+      .def(
           "ball_groups",
           [](const Checker& self, std::size_t shape) {
             require(shape < self.arm_count(), "ball_groups: shape < arm_count");

@@ -150,8 +150,8 @@ Checker::Checker(const pin::Robot& robot, const Shapes& arm, const Shapes& scene
     if (cancel_requested(cancel)) throw Cancelled{};
     if (arm.joints[g] < 0 || static_cast<std::size_t>(arm.joints[g]) >= c.model.joints.size())
       throw std::invalid_argument("arm shape joint index out of range");
+    const std::size_t first = vertex, first_triangle = triangle;  // a mesh's arrays
     if (arm.kinds[g] == SHAPE_MESH) {
-      const std::size_t first = vertex, first_triangle = triangle;
       c.arm_shapes.push_back(make_mesh(arm, arm.params + 3 * g, vertex, triangle));
       std::vector<Vec3s> points;
       for (std::size_t k = first; k < vertex; ++k)
@@ -186,6 +186,11 @@ Checker::Checker(const pin::Robot& robot, const Shapes& arm, const Shapes& scene
                                        c.arm_bounds.back(), Vec3s::Zero(), Vec3s::Zero()));
     c.arm_meshes.push_back(arm.kinds[g] == SHAPE_MESH ? 1 : 0);
     c.arm_hulls.push_back(arm.kinds[g] == SHAPE_MESH ? hull_of(*c.arm_shapes.back()) : nullptr);
+    c.arm_deep.push_back(arm.kinds[g] == SHAPE_MESH
+                             ? deep_hull_of(c.arm_hulls.back().get(), arm.vertices + 3 * first,
+                                            vertex - first, arm.triangles + 3 * first_triangle,
+                                            triangle - first_triangle, c.arm_inner.back())
+                             : DeepHull{});
     c.arm_shapes.back()->computeLocalAABB();
     const coal::AABB& local = c.arm_shapes.back()->aabb_local;
     c.box_center.push_back(local.center());
@@ -457,7 +462,7 @@ void Checker::self_hits(const double* q, std::size_t n, std::uint8_t* out, Cance
   const CheckerImpl& c = *impl_;
   const auto nq = static_cast<std::size_t>(c.model.nq);
   const std::size_t count = c.pairs.size();
-  const coal::CollisionRequest request;  // exact contact: no margin, nothing pruned
+  const coal::CollisionRequest request = yes_no_request();  // no margin, nothing pruned
   parallel_for(
       n, 16,  // every pair through coal: ~10-100 us a row
       [&](std::size_t lo, std::size_t hi) {
@@ -517,6 +522,16 @@ std::vector<double> Checker::inner_balls(std::size_t g) const {
   std::vector<double> out;
   for (const Ball& b : impl_->arm_inner.at(g))
     out.insert(out.end(), {b.center[0], b.center[1], b.center[2], b.radius});
+  return out;
+}
+
+std::vector<double> Checker::deep_hull(std::size_t g) const {
+  const DeepHull& deep = impl_->arm_deep.at(g);
+  std::vector<double> out;
+  for (std::size_t k = 0; k < deep.normals.size(); ++k) {
+    const Vec3s& n = deep.normals[k];
+    out.insert(out.end(), {n[0], n[1], n[2], deep.offsets[k]});
+  }
   return out;
 }
 

@@ -109,6 +109,10 @@ class Checker {
   // Arm shape g's inner balls (inner.hpp: inside its solid, none for a mesh that does not
   // close) as rows (x, y, z, radius) [m] in the shape's frame.
   std::vector<double> inner_balls(std::size_t g) const;
+  // Arm shape g's deep hull (shapes.hpp's DeepHull: a convex solid inside a closed mesh) as
+  // rows (nx, ny, nz, offset) in the shape's frame, x inside when n . x < offset for every
+  // row; none for a primitive or a mesh without one.
+  std::vector<double> deep_hull(std::size_t g) const;
   std::size_t pair_count() const;
   // Whether the fused kernel (fused.hpp) runs in front of free's exact path: every joint of
   // the model is revolute or prismatic (or a mimic of one).

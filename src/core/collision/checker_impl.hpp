@@ -15,6 +15,7 @@
 #include "collision/bounds.hpp"
 #include "collision/checker.hpp"
 #include "collision/fused.hpp"
+#include "collision/shapes.hpp"
 #include "collision/spheres.hpp"
 #include "pinocchio/multibody/data.hpp"
 #include "pinocchio/multibody/model.hpp"
@@ -66,6 +67,9 @@ struct CheckerImpl {
   // A mesh's convex hull (nullptr for a primitive): hulls apart prove the meshes apart for
   // a few GJK steps, where coal's test of the meshes walks their bounding volumes.
   std::vector<std::shared_ptr<coal::CollisionGeometry>> arm_hulls;
+  // A mesh's deep hull (shapes.hpp: a convex solid inside a closed mesh) and probes; empty
+  // for a primitive.
+  std::vector<DeepHull> arm_deep;
   std::vector<std::unique_ptr<coal::CollisionObject>> scene;  // user data: 1 + index
   std::vector<Bound> scene_bounds;
   std::vector<Segment> scene_segments;  // the scene's bounds, placed
@@ -114,6 +118,10 @@ struct CheckerImpl {
   bool witnessed(Work& w, std::size_t g, const SceneShape& s, double margin) const;
   bool all_finite(const double* q) const;
 
+  // Whether arm mesh b's surface crosses arm mesh a's at the placements of w: a probe of b in
+  // a's deep hull and one outside a's box (shapes.hpp's DeepHull), a collision coal's test
+  // of the two meshes reports at any margin >= 0 (queries.cpp).
+  bool crossed(const Work& w, std::size_t a, std::size_t b) const;
   // Whether coal finds the pair within the request's margin (queries.cpp).
   bool narrow(Work& w, const Candidate& c, const coal::CollisionRequest& request) const;
   // The capsule and ball tests of a pair: 1 within the margin, 0 apart, -1 ask coal.

@@ -166,6 +166,32 @@ bool CheckerImpl::all_finite(const double* q) const {
   return finite;
 }
 
+bool CheckerImpl::crossed(const Work& w, std::size_t a, std::size_t b) const {
+  const DeepHull& deep = arm_deep[a];
+  const std::vector<Vec3s>& probes = arm_deep[b].probes;
+  if (deep.normals.empty() || probes.empty()) return false;
+  // b's probes in a's frame: x_a = R_a^T (R_b p + t_b - t_a).
+  const coal::Matrix3s ra = w.world[a].getRotation().transpose();
+  const coal::Matrix3s r = ra * w.world[b].getRotation();
+  const Vec3s t = ra * (w.world[b].getTranslation() - w.world[a].getTranslation());
+  const Vec3s& center = box_center[a];
+  const Vec3s& half = box_half[a];  // a's vertices' box, grown by 1e-9 m: holds a's solid
+  bool inside = false, outside = false;
+  for (const Vec3s& p : probes) {
+    const Vec3s x = r * p + t;
+    if (!outside && ((x - center).cwiseAbs() - half).maxCoeff() > 0) {
+      outside = true;
+    } else if (!inside) {
+      bool in = true;
+      for (std::size_t k = 0; k < deep.normals.size() && in; ++k)
+        in = deep.normals[k].dot(x) < deep.offsets[k];
+      inside = in;
+    }
+    if (inside && outside) return true;
+  }
+  return false;
+}
+
 // With a mesh in the pair, the hulls first: they hold the meshes, so hulls apart by more
 // than the margin (and a slack over GJK's tolerance) are a proof; only hulls that meet
 // leave it to the meshes.
@@ -190,13 +216,22 @@ bool CheckerImpl::narrow(Work& w, const Candidate& c, const coal::CollisionReque
   if (hull_a != nullptr || hull_b != nullptr) {
     coal::CollisionRequest loose = request;
     loose.security_margin += kHullSlack;
+    loose.distance_upper_bound = early_break(loose.security_margin);
     coal::CollisionResult result;
     coal::collide(hull_a != nullptr ? hull_a : shape_a, at, hull_b != nullptr ? hull_b : shape_b,
                   *bt, loose, result);
     if (!result.isCollision()) return false;
+    // Two arm meshes whose surfaces cross: coal's collision, without its traversal of
+    // triangle pairs (~70 us where the meshes overlap deeply).
+    if (hull_a != nullptr && hull_b != nullptr && request.security_margin >= 0) {
+      const auto b = static_cast<std::size_t>(-1 - c.other);
+      if (crossed(w, a, b) || crossed(w, b, a)) return true;
+    }
   }
+  coal::CollisionRequest exact = request;
+  exact.distance_upper_bound = early_break(request.security_margin);
   coal::CollisionResult result;
-  coal::collide(shape_a, at, shape_b, *bt, request, result);
+  coal::collide(shape_a, at, shape_b, *bt, exact, result);
   return result.isCollision();
 }
 
@@ -250,7 +285,7 @@ bool CheckerImpl::free_one(Work& w, const double* q, double margin, bool self,
     return margin + (c.pair >= 0 ? extra[shapes + static_cast<std::size_t>(c.pair)]
                                  : extra[static_cast<std::size_t>(c.arm)]);
   };
-  coal::CollisionRequest request;  // coal's own GJK tolerance: a yes/no answer
+  coal::CollisionRequest request = yes_no_request();  // coal's own GJK tolerance
   Candidate tried;
   if (w.last.arm >= 0 && (self || w.last.other >= 0) && !skipped(w.last)) {
     const double m = margin_of(w.last);
@@ -371,7 +406,7 @@ bool CheckerImpl::free_exact(Work& w, const double* q, double margin, bool self,
                              const double* extra, const std::int32_t* skip) const {
   place(w, q, true);
   const std::size_t shapes = arm_shapes.size();
-  coal::CollisionRequest request;
+  coal::CollisionRequest request = yes_no_request();
   for (std::size_t g = 0; g < shapes; ++g) {
     request.security_margin = extra == nullptr ? margin : margin + extra[g];
     for (std::size_t k = 0; k < scene.size(); ++k) {

@@ -1,12 +1,16 @@
 // Building coal's shapes from the checker's arrays (see shapes.hpp).
 #include "collision/shapes.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numeric>
 #include <exception>
 #include <stdexcept>
 #include <vector>
 
 #include <coal/BVH/BVH_model.h>
+#include <coal/shape/convex.h>
 #include <coal/shape/geometric_shapes.h>
 
 namespace cukekin::col {
@@ -78,7 +82,7 @@ std::shared_ptr<coal::CollisionGeometry> make_mesh(const Shapes& shapes, const d
 std::shared_ptr<coal::CollisionGeometry> hull_of(coal::CollisionGeometry& shape) {
   auto& mesh = static_cast<coal::BVHModel<coal::OBBRSS>&>(shape);
   try {
-    mesh.buildConvexHull(false, "Qt");
+    mesh.buildConvexHull(true, "Qt");  // the facets kept: deep_hull_of's planes
   } catch (const std::exception&) {
     return nullptr;
   }
@@ -86,6 +90,96 @@ std::shared_ptr<coal::CollisionGeometry> hull_of(coal::CollisionGeometry& shape)
   std::shared_ptr<coal::CollisionGeometry> hull = mesh.convex;
   hull->computeLocalAABB();
   return hull;
+}
+
+namespace {
+
+// The vertices of the largest part of the mesh that triangles sharing vertex indices join.
+std::vector<Vec3s> largest_part(const double* vertices, std::size_t nv,
+                                const std::int32_t* triangles, std::size_t nt) {
+  std::vector<std::size_t> root(nv);
+  std::iota(root.begin(), root.end(), 0);
+  const auto find = [&](std::size_t k) {
+    while (root[k] != k) k = root[k] = root[root[k]];
+    return k;
+  };
+  std::vector<char> used(nv, 0);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const std::int32_t* f = triangles + 3 * t;
+    for (int i = 0; i < 3; ++i) used[static_cast<std::size_t>(f[i])] = 1;
+    for (int i = 1; i < 3; ++i)
+      root[find(static_cast<std::size_t>(f[i]))] = find(static_cast<std::size_t>(f[0]));
+  }
+  std::vector<std::size_t> size(nv, 0);
+  for (std::size_t k = 0; k < nv; ++k)
+    if (used[k]) ++size[find(k)];
+  const std::size_t big =
+      static_cast<std::size_t>(std::max_element(size.begin(), size.end()) - size.begin());
+  std::vector<Vec3s> out;
+  for (std::size_t k = 0; k < nv; ++k)
+    if (used[k] && find(k) == big)
+      out.emplace_back(vertices[3 * k], vertices[3 * k + 1], vertices[3 * k + 2]);
+  return out;
+}
+
+}  // namespace
+
+// See shapes.hpp.
+DeepHull deep_hull_of(const coal::CollisionGeometry* hull, const double* vertices,
+                      std::size_t nv, const std::int32_t* triangles, std::size_t nt,
+                      const std::vector<Ball>& inner) {
+  DeepHull out;
+  out.probes = largest_part(vertices, nv, triangles, nt);
+  const auto* convex = dynamic_cast<const coal::Convex<coal::Triangle>*>(hull);
+  if (convex == nullptr || inner.empty() || !convex->polygons || !convex->points) return out;
+  const std::vector<Vec3s>& corners = *convex->points;
+  const auto vertex = [&](std::size_t k) {
+    return Vec3s(vertices[3 * k], vertices[3 * k + 1], vertices[3 * k + 2]);
+  };
+  std::vector<Vec3s> normals;
+  std::vector<double> offsets;
+  double scale = 0;  // the largest coordinate [m]: the rounding's scale
+  for (std::size_t k = 0; k < nv; ++k) scale = std::max(scale, vertex(k).cwiseAbs().maxCoeff());
+  for (unsigned int f = 0; f < convex->num_polygons; ++f) {
+    const coal::Triangle& t = (*convex->polygons)[f];
+    const Vec3s a = corners[t[0]], b = corners[t[1]], c = corners[t[2]];
+    Vec3s n = (b - a).cross(c - a);
+    if (!(n.norm() > 0)) continue;
+    n.normalize();
+    double o = -std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < nv; ++k)  // every vertex on the inner side, whatever qhull said
+      o = std::max(o, n.dot(vertex(k)));
+    normals.push_back(n);
+    offsets.push_back(o);
+  }
+  if (normals.size() < 4) return out;
+  double depth = 0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    const std::int32_t* f = triangles + 3 * t;
+    const Vec3s a = vertex(static_cast<std::size_t>(f[0])), b = vertex(static_cast<std::size_t>(f[1])),
+                c = vertex(static_cast<std::size_t>(f[2]));
+    double bound = std::numeric_limits<double>::infinity();
+    for (std::size_t p = 0; p < normals.size() && bound > depth; ++p) {
+      const Vec3s& n = normals[p];
+      bound = std::min(bound, offsets[p] - std::min({n.dot(a), n.dot(b), n.dot(c)}));
+    }
+    depth = std::max(depth, bound);
+  }
+  // Rounded up past the rounding of the dot products (~1e-16 of the coordinates), then
+  // kWitnessDepth deeper, as the other proofs of a collision ask.
+  depth += 1e-12 * (1 + scale) + 1e-12;
+  for (double& o : offsets) o -= depth + kWitnessDepth;
+  const auto in_d = [&](const Vec3s& x) {
+    for (std::size_t p = 0; p < normals.size(); ++p)
+      if (!(normals[p].dot(x) < offsets[p])) return false;
+    return true;
+  };
+  if (!std::any_of(inner.begin(), inner.end(), [&](const Ball& b) { return in_d(b.center); }))
+    return out;
+  out.normals = std::move(normals);
+  out.offsets = std::move(offsets);
+  out.depth = depth;
+  return out;
 }
 
 Transform3s placement(const double* m) {

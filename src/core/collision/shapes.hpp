@@ -4,12 +4,15 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <algorithm>
 #include <memory>
 
+#include <coal/collision_data.h>
 #include <coal/collision_object.h>
 #include <coal/math/transform.h>
 
 #include "collision/checker.hpp"
+#include "collision/spheres.hpp"
 
 namespace cukekin::col {
 
@@ -27,9 +30,56 @@ std::shared_ptr<coal::CollisionGeometry> make_mesh(const Shapes& shapes, const d
 // hull test must never call a pair apart that coal's test of the meshes would not.
 inline constexpr double kHullSlack = 1e-5;
 
-// The convex hull of a mesh's vertices (qhull, through coal), or nullptr when qhull fails
-// (a flat mesh): that mesh then goes to coal's mesh test directly.
+// A yes/no collision request, as Pinocchio's GeometryData makes them (coal::NO_REQUEST): no
+// contact asked, so coal runs no EPA after GJK finds an overlap (with a margin >= 0; a
+// negative margin needs the depth, and coal computes it anyway).
+inline coal::CollisionRequest yes_no_request() {
+  coal::CollisionRequest request(coal::NO_REQUEST, 1);
+  return request;
+}
+
+// GJK's early stop for a test within `margin` [m]: GJK ends as soon as it proves the
+// shapes farther apart than this (a separating plane: a lower bound on the distance), where
+// it would go on to converge on the distance itself. A distance proven above it is above
+// the margin, so the answer is the one GJK gives when it converges: only its time changes.
+// (coal's early-stopped distance is that lower bound, net of the shapes' swept radii.)
+inline double early_break(double margin) { return std::max(margin, 0.0) + 1e-9; }
+
+// The convex hull of a mesh's vertices (qhull, through coal, its facets kept: a
+// coal::Convex<Triangle>), or nullptr when qhull fails (a flat mesh): that mesh then goes
+// to coal's mesh test directly.
 std::shared_ptr<coal::CollisionGeometry> hull_of(coal::CollisionGeometry& shape);
+
+// A mesh's deep hull: a convex solid inside the mesh's solid, and the mesh's probes.
+//
+// Planes n . x <= o (n a unit normal of a hull facet, o the most any vertex reaches along
+// it) hold the mesh; depth(x) = min over them of o - n . x. On a triangle T of the mesh,
+// depth is at most H_T = min over planes of the most o - n . v over T's corners (each
+// plane's term is affine, so largest at a corner), so the whole surface lies within
+// H = max H_T (rounded up) of depth 0: the set D = {depth > H} is convex, misses every
+// triangle, and the mesh's winding number is one value on it. An inner ball's centre
+// (inner.hpp: a point of non-zero winding number) in D makes that value non-zero: D lies
+// in the mesh's solid. For a convex mesh H is ~0 and D its hull; for the Panda's links
+// (vertices up to 1 mm outside their neighbours' planes) H is a few mm.
+//
+// The proof it serves (CheckerImpl::crossed): a connected surface with a point in D (so
+// inside the closed mesh) and a point outside the mesh's box (so outside it) crosses the
+// mesh's triangles, so some pair of triangles meets: coal's test of the two meshes reports
+// a collision, as it does for any margin >= 0.
+struct DeepHull {
+  std::vector<Vec3s> normals;   // unit, the mesh's frame; empty: no D (not closed, flat...)
+  std::vector<double> offsets;  // x is in D (kWitnessDepth deep) when n . x < offset for all
+  // The probes: the vertices of the mesh's largest connected part (triangles sharing a
+  // vertex index), the mesh's frame: a path along its edges joins any two of them.
+  std::vector<Vec3s> probes;
+  double depth = 0;  // H [m]
+};
+
+// The deep hull of a mesh (its vertices nv x 3 and triangles nt x 3, indices checked by
+// the caller) from its hull (hull_of; nullptr: no D) and inner balls.
+DeepHull deep_hull_of(const coal::CollisionGeometry* hull, const double* vertices,
+                      std::size_t nv, const std::int32_t* triangles, std::size_t nt,
+                      const std::vector<Ball>& inner);
 
 // A row of 12 (rotation row-major, then translation) as a coal transform.
 coal::Transform3s placement(const double* m);

@@ -104,6 +104,11 @@ class Checker:
         Arm shape's inner balls (inside its solid; none for a mesh that does not close) as a flat list of (x, y, z, radius) [m] rows in its frame.
         """
 
+    def deep_hull(self, shape: int) -> list[float]:
+        """
+        Arm shape's deep hull (a convex solid inside a closed mesh's solid; none for a primitive or another mesh) as a flat list of (nx, ny, nz, offset) rows in its frame: x is inside when n . x < offset for every row.
+        """
+
     def ball_groups(self, shape: int) -> list[int]:
         """
         first (coarse + 1,): coarse ball i's fine balls are [first[i], first[i + 1]).

@@ -1,0 +1,216 @@
+"""Deep hulls (collision/shapes.hpp's DeepHull) and the proof of crossed mesh surfaces.
+
+A closed mesh's deep hull is a convex solid inside the mesh's solid: its hull's facet
+planes moved in past the deepest any triangle reaches (winding number non-zero there,
+every triangle farther than 1e-4 m). Two arm meshes of a self pair whose hulls meet are
+proven colliding, without coal's traversal of their triangle pairs, when one's surface has
+a vertex in the other's deep hull and another outside the other's box: the surfaces cross.
+The answers stay coal's (``PRUNE_NONE``) and Pinocchio's (``collision_oracle.Oracle``):
+on the Panda's random and near-contact rows, and on a small cube wholly inside a big one
+(free to coal, whose meshes are surfaces) as well as through it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import coal  # type: ignore[import-untyped]
+import numpy as np
+import pytest
+
+import cukekin as ck
+from cukekin._core.col import PRUNE_FUSED, PRUNE_NONE, PRUNE_SPHERES
+from tests.collision_oracle import Oracle
+from tests.panda_scene import shared_panda_checker
+from tests.robots import CUBE, cube_stl
+from tests.test_collision_inner import _winding
+
+NO_GRIPPER = ck.EndEffector()
+WITNESS_DEPTH = 1e-4  # spheres.hpp's kWitnessDepth: how deep a proof's point must lie
+
+
+def _deep(checker: ck.CollisionChecker, g: int) -> np.ndarray:
+    return np.array(checker._core.deep_hull(g), dtype=float).reshape(-1, 4)
+
+
+def _mesh(vertices: np.ndarray, triangles: np.ndarray) -> object:
+    mesh = coal.BVHModelOBBRSS()
+    mesh.beginModel(len(triangles), len(vertices))
+    mesh.addVertices(np.asarray(vertices, dtype=float))
+    mesh.addTriangles(np.asarray(triangles))
+    mesh.endModel()
+    return mesh
+
+
+def _distance_to(mesh: object, point: np.ndarray) -> float:
+    request, result = coal.DistanceRequest(), coal.DistanceResult()
+    where = coal.Transform3s(np.eye(3), point)
+    coal.distance(coal.Sphere(1e-12), where, mesh, coal.Transform3s(), request, result)
+    return float(result.min_distance)
+
+
+# --- the deep hulls ----------------------------------------------------------------------
+
+
+def test_the_panda_s_deep_hulls_lie_inside_its_link_meshes() -> None:
+    checker = shared_panda_checker()
+    rng = np.random.default_rng(5)
+    meshes = [g for g, s in enumerate(checker.shapes) if s.kind == "mesh"]
+    assert len(meshes) == 9
+    for g in meshes:
+        shape = checker.shapes[g]
+        assert shape.vertices is not None and shape.triangles is not None
+        vertices, triangles = np.asarray(shape.vertices), np.asarray(shape.triangles)
+        planes = _deep(checker, g)
+        assert len(planes) >= 4, shape.name  # every Panda link gets one
+        assert np.allclose(np.linalg.norm(planes[:, :3], axis=1), 1.0)
+        # Random points of the vertices' box that lie in the deep hull...
+        lo, hi = vertices.min(axis=0), vertices.max(axis=0)
+        points = rng.uniform(lo, hi, (4000, 3))
+        inside = points[(points @ planes[:, :3].T < planes[:, 3]).all(axis=1)][:60]
+        assert len(inside) >= 20, shape.name  # the deep hull is most of the link
+        corners = vertices[triangles]
+        mesh = _mesh(vertices, triangles)
+        for x in inside:
+            # ... are inside the mesh (winding number 1) and away from every triangle.
+            assert abs(abs(_winding(x, corners)) - 1.0) < 1e-6, shape.name
+            assert _distance_to(mesh, x) > WITNESS_DEPTH - 1e-9, shape.name
+        # And the deep hull is tight: the links lie within 2 mm of their hulls.
+        reach = vertices @ planes[:, :3].T
+        assert (reach.max(axis=0) - planes[:, 3] < 2e-3 + WITNESS_DEPTH).all(), shape.name
+
+
+_TWO_MESHES = """
+<robot name="two">
+  <link name="base"/>
+  <link name="big"><collision><origin xyz="0.3 0 0"/>
+    <geometry><mesh filename="{big}"/></geometry></collision></link>
+  <link name="middle"/>
+  <link name="small"><collision>
+    <geometry><mesh filename="{small}" scale="{scale} {scale} {scale}"/></geometry></collision>
+  </link>
+  <link name="tool"/>
+  <joint name="turn" type="revolute"><parent link="base"/><child link="big"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="1" effort="1"/></joint>
+  <joint name="swing" type="revolute"><parent link="big"/><child link="middle"/>
+    <axis xyz="0 0 1"/><limit lower="-0.6" upper="0.6" velocity="1" effort="1"/></joint>
+  <joint name="slide" type="prismatic"><parent link="middle"/><child link="small"/>
+    <axis xyz="1 0 0"/><limit lower="0.15" upper="0.45" velocity="1" effort="1"/></joint>
+  <joint name="tip" type="fixed"><parent link="small"/><child link="tool"/></joint>
+</robot>
+"""
+
+
+def _hollow_stl(path: Path) -> None:
+    """A closed mesh with a cavity: the cube of side CUBE and, turned inward, one of CUBE/2."""
+    cube_stl(path)
+    outer = path.read_text().splitlines()[1:-2]
+    inner = []
+    for line in outer:
+        if line.startswith("vertex"):
+            inner.append("vertex " + " ".join(str(0.5 * float(v)) for v in line.split()[1:]))
+        else:
+            inner.append(line)
+    # Each facet's corners in the other order: the cavity's faces point into it.
+    for k in range(0, len(inner), 7):
+        inner[k + 3], inner[k + 4] = inner[k + 4], inner[k + 3]
+    path.write_text("\n".join(["solid hollow", *outer, *inner, "endsolid hollow", ""]))
+
+
+def _two_meshes(tmp_path: Path, scale: float, hollow: bool = False) -> ck.CollisionChecker:
+    big, small = tmp_path / ("hollow.stl" if hollow else "big.stl"), tmp_path / "small.stl"
+    if hollow:
+        _hollow_stl(big)
+    else:
+        cube_stl(big)
+    cube_stl(small)
+    urdf = _TWO_MESHES.format(big=big, small=small, scale=scale)
+    arm = ck.Arm.from_urdf(urdf, "tool")
+    return ck.CollisionChecker(arm, ck.Scene(), end_effector=NO_GRIPPER)
+
+
+def test_a_closed_cube_s_deep_hull_is_the_cube_and_a_hollow_one_gets_none(
+    tmp_path: Path,
+) -> None:
+    checker = _two_meshes(tmp_path, 0.5)
+    planes = _deep(checker, 0)
+    # Its faces' planes, 1e-4 m in: the cube's triangles are its hull's.
+    assert len(planes) == 12
+    assert np.allclose(planes[:, 3], CUBE / 2 - WITNESS_DEPTH, atol=1e-9)
+    hollow = _two_meshes(tmp_path, 0.5, hollow=True)
+    assert hollow.shapes[0].triangles is not None and len(hollow.shapes[0].triangles) == 24
+    # The cavity's walls lie CUBE/4 deep in the hull: what is deeper is the cavity, outside
+    # the solid, and no inner ball lies there, so the mesh gets no deep hull.
+    assert len(_inner_balls(hollow, 0)) >= 1
+    assert len(_deep(hollow, 0)) == 0
+
+
+def _inner_balls(checker: ck.CollisionChecker, g: int) -> np.ndarray:
+    return np.array(checker._core.inner_balls(g), dtype=float).reshape(-1, 4)
+
+
+def _all_answers(checker: ck.CollisionChecker, q: np.ndarray, margin: float) -> np.ndarray:
+    """free on every pruning and Pinocchio's loop, checked equal; the answers."""
+    q = np.ascontiguousarray(q, dtype=float)
+    exact = checker._free(q, margin, PRUNE_NONE)
+    for prune in (PRUNE_SPHERES, PRUNE_FUSED):
+        assert np.array_equal(checker._free(q, margin, prune), exact), prune
+    one = np.array([checker._core.free_one(row, margin, True) for row in q], dtype=bool)
+    assert np.array_equal(one, exact)
+    oracle = Oracle(checker)
+    for request in oracle.gdata.collisionRequests:
+        request.security_margin = margin
+    assert np.array_equal(oracle.free(q), exact)
+    return exact
+
+
+@pytest.mark.parametrize("margin", [0.0, 0.004])
+@pytest.mark.parametrize("hollow", [False, True])
+def test_a_cube_inside_or_through_another_is_coal_s_answer(
+    tmp_path: Path, margin: float, hollow: bool
+) -> None:
+    checker = _two_meshes(tmp_path, 0.3, hollow=hollow)
+    assert checker._core.pair_count == 1  # big against small: not parent and child
+    turn, swing = np.meshgrid(np.linspace(-0.3, 0.3, 5), np.linspace(-0.6, 0.6, 9))
+    slide = np.linspace(0.15, 0.45, 61)
+    q = np.array(
+        [[a, b, s] for a, b in zip(turn.ravel(), swing.ravel(), strict=True) for s in slide]
+    )
+    free = _all_answers(checker, q, margin)
+    assert free.any() and not free.all()
+    # Wholly inside the solid cube, or inside the hollow one's cavity (side CUBE/2), the
+    # small cube (side 0.3 CUBE) touches no triangle: free to coal.
+    inside = np.array([[0.0, 0.0, 0.3], [0.1, 0.0, 0.3], [0.0, 0.0, 0.303], [0.0, 0.01, 0.3]])
+    assert _all_answers(checker, inside, margin).all()
+    # Half out of it, the small cube crosses the big one's faces: colliding.
+    through = np.array([[0.0, 0.0, 0.35], [0.2, 0.0, 0.26], [0.0, 0.0, 0.25]])
+    assert not _all_answers(checker, through, margin).any()
+
+
+def test_the_panda_s_rows_are_coal_s_answers_random_and_near_contact() -> None:
+    checker = shared_panda_checker()
+    arm = checker.arm
+    rng = np.random.default_rng(11)
+    q = rng.uniform(arm.lower, arm.upper, (1500, arm.n))
+    for margin in (0.0, 0.005):  # the table lies 1 cm below the base
+        free = _all_answers(checker, q, margin)
+        assert 0.1 < free.mean() < 0.9
+    # Rows about the boundary: bisected between a free row and a colliding one, 1e-3 to
+    # 1e-9 rad either side of it.
+    a = rng.uniform(arm.lower, arm.upper, (200, arm.n))
+    b = rng.uniform(arm.lower, arm.upper, (200, arm.n))
+    fa, fb = (checker._free(np.ascontiguousarray(x), 0.0, PRUNE_NONE) for x in (a, b))
+    rows = []
+    for i in np.flatnonzero(fa != fb)[:24]:
+        lo, hi = (a[i], b[i]) if fa[i] else (b[i], a[i])
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            if checker._free(mid[None], 0.0, PRUNE_NONE)[0]:
+                lo = mid
+            else:
+                hi = mid
+        step = (hi - lo) / np.linalg.norm(hi - lo)
+        rows += [lo + t * step for t in (-1e-3, -1e-6, -1e-9, 0.0, 1e-9, 1e-6, 1e-3)]
+    near = np.clip(np.array(rows), arm.lower, arm.upper)
+    free = _all_answers(checker, near, 0.0)
+    assert free.any() and not free.all()
