@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import cukekin as ck
-from cukekin._core.col import PRUNE_FUSED, PRUNE_NONE, PRUNE_SPHERES
+from cukekin._core.col import PRUNE_FUSED, PRUNE_NONE, PRUNE_SPHERES, PRUNE_UNFUSED
 from tests.collision_oracle import Oracle
 from tests.panda_scene import shared_panda_checker
 from tests.robots import CUBE, cube_stl
@@ -86,9 +86,7 @@ _TWO_MESHES = """
   <link name="big"><collision><origin xyz="0.3 0 0"/>
     <geometry><mesh filename="{big}"/></geometry></collision></link>
   <link name="middle"/>
-  <link name="small"><collision>
-    <geometry><mesh filename="{small}" scale="{scale} {scale} {scale}"/></geometry></collision>
-  </link>
+  <link name="small"><collision><geometry>{small}</geometry></collision></link>
   <link name="tool"/>
   <joint name="turn" type="revolute"><parent link="base"/><child link="big"/>
     <axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="1" effort="1"/></joint>
@@ -117,27 +115,39 @@ def _hollow_stl(path: Path) -> None:
     path.write_text("\n".join(["solid hollow", *outer, *inner, "endsolid hollow", ""]))
 
 
-def _two_meshes(tmp_path: Path, scale: float, hollow: bool = False) -> ck.CollisionChecker:
-    big, small = tmp_path / ("hollow.stl" if hollow else "big.stl"), tmp_path / "small.stl"
+# The small link's shape: a cube mesh of side 0.3 CUBE, or a primitive about as big.
+SMALL = {
+    "mesh": '<mesh filename="{file}" scale="0.3 0.3 0.3"/>',
+    "box": '<box size="0.03 0.02 0.025"/>',
+    "sphere": '<sphere radius="0.015"/>',
+    "cylinder": '<cylinder radius="0.012" length="0.03"/>',
+}
+
+
+def _two_meshes(
+    tmp_path: Path, small: str = "mesh", hollow: bool = False, scene: ck.Scene | None = None
+) -> ck.CollisionChecker:
+    """A cube mesh (or a hollow one) on a turning link, a smaller shape sliding past it."""
+    big, file = tmp_path / ("hollow.stl" if hollow else "big.stl"), tmp_path / "small.stl"
     if hollow:
         _hollow_stl(big)
     else:
         cube_stl(big)
-    cube_stl(small)
-    urdf = _TWO_MESHES.format(big=big, small=small, scale=scale)
+    cube_stl(file)
+    urdf = _TWO_MESHES.format(big=big, small=SMALL[small].format(file=file))
     arm = ck.Arm.from_urdf(urdf, "tool")
-    return ck.CollisionChecker(arm, ck.Scene(), end_effector=NO_GRIPPER)
+    return ck.CollisionChecker(arm, scene or ck.Scene(), end_effector=NO_GRIPPER)
 
 
 def test_a_closed_cube_s_deep_hull_is_the_cube_and_a_hollow_one_gets_none(
     tmp_path: Path,
 ) -> None:
-    checker = _two_meshes(tmp_path, 0.5)
+    checker = _two_meshes(tmp_path)
     planes = _deep(checker, 0)
     # Its faces' planes, 1e-4 m in: the cube's triangles are its hull's.
     assert len(planes) == 12
     assert np.allclose(planes[:, 3], CUBE / 2 - WITNESS_DEPTH, atol=1e-9)
-    hollow = _two_meshes(tmp_path, 0.5, hollow=True)
+    hollow = _two_meshes(tmp_path, hollow=True)
     assert hollow.shapes[0].triangles is not None and len(hollow.shapes[0].triangles) == 24
     # The cavity's walls lie CUBE/4 deep in the hull: what is deeper is the cavity, outside
     # the solid, and no inner ball lies there, so the mesh gets no deep hull.
@@ -153,7 +163,7 @@ def _all_answers(checker: ck.CollisionChecker, q: np.ndarray, margin: float) -> 
     """free on every pruning and Pinocchio's loop, checked equal; the answers."""
     q = np.ascontiguousarray(q, dtype=float)
     exact = checker._free(q, margin, PRUNE_NONE)
-    for prune in (PRUNE_SPHERES, PRUNE_FUSED):
+    for prune in (PRUNE_SPHERES, PRUNE_FUSED, PRUNE_UNFUSED):  # unfused: the exact path alone
         assert np.array_equal(checker._free(q, margin, prune), exact), prune
     one = np.array([checker._core.free_one(row, margin, True) for row in q], dtype=bool)
     assert np.array_equal(one, exact)
@@ -165,14 +175,23 @@ def _all_answers(checker: ck.CollisionChecker, q: np.ndarray, margin: float) -> 
 
 
 @pytest.mark.parametrize("margin", [0.0, 0.004])
+@pytest.mark.parametrize("small", list(SMALL))
 @pytest.mark.parametrize("hollow", [False, True])
-def test_a_cube_inside_or_through_another_is_coal_s_answer(
-    tmp_path: Path, margin: float, hollow: bool
+def test_a_shape_inside_or_through_a_cube_is_coal_s_answer(
+    tmp_path: Path, margin: float, small: str, hollow: bool
 ) -> None:
-    checker = _two_meshes(tmp_path, 0.3, hollow=hollow)
+    # Inside, through and beside the cube, and among scene shapes inside it and through it.
+    scene = ck.Scene()
+    scene.add_sphere((0.3, 0.0, 0.0), 0.012, name="ball")
+    scene.add_box((0.29, 0.0, 0.01), (0.02, 0.03, 0.015), np.eye(3), name="box")
+    scene.add_capsule((0.3, 0.0, -0.01), (0.31, 0.01, -0.01), 0.005, name="pill")
+    rod = 0.3 * np.array([np.cos(0.35), np.sin(0.35), 0.0])  # the cube's centre at turn 0.35
+    up = np.array([0.0, 0.0, 0.2])
+    scene.add_capsule(rod - up, rod + up, 0.004, name="rod")
+    checker = _two_meshes(tmp_path, small, hollow=hollow)
     assert checker._core.pair_count == 1  # big against small: not parent and child
     turn, swing = np.meshgrid(np.linspace(-0.3, 0.3, 5), np.linspace(-0.6, 0.6, 9))
-    slide = np.linspace(0.15, 0.45, 61)
+    slide = np.linspace(0.15, 0.44, 59) + 1.3e-3  # no face flush with another: no 0 distance
     q = np.array(
         [[a, b, s] for a, b in zip(turn.ravel(), swing.ravel(), strict=True) for s in slide]
     )
@@ -182,8 +201,18 @@ def test_a_cube_inside_or_through_another_is_coal_s_answer(
     # small cube (side 0.3 CUBE) touches no triangle: free to coal.
     inside = np.array([[0.0, 0.0, 0.3], [0.1, 0.0, 0.3], [0.0, 0.0, 0.303], [0.0, 0.01, 0.3]])
     assert _all_answers(checker, inside, margin).all()
-    # Half out of it, the small cube crosses the big one's faces: colliding.
-    through = np.array([[0.0, 0.0, 0.35], [0.2, 0.0, 0.26], [0.0, 0.0, 0.25]])
+    # The scene's ball, box and pill lie in the cube at turn 0 (in its cavity when hollow),
+    # the rod crosses it about turn 0.35.
+    among = _two_meshes(tmp_path, small, hollow=hollow, scene=scene)
+    turns = np.linspace(-0.5, 0.5, 41)
+    rows = np.array([[t, 0.6, 0.45] for t in turns])  # the small shape far off
+    free = _all_answers(among, rows, margin)
+    assert free[np.abs(turns) < 0.01].all() and not free[np.abs(turns - 0.35) < 0.05].any()
+    _all_answers(among, q, margin)
+    # Half out of it, the small cube crosses the big one's faces: colliding. (Off the exact
+    # middle of a face: Pinocchio's first GJK call, from its default guess along x,
+    # calls a box centred on a face free, and its second call on the same row does not.)
+    through = np.array([[0.0, 0.0013, 0.3513], [0.2, 0.0, 0.2613], [0.0, 0.0, 0.2513]])
     assert not _all_answers(checker, through, margin).any()
 
 

@@ -118,10 +118,12 @@ struct CheckerImpl {
   bool witnessed(Work& w, std::size_t g, const SceneShape& s, double margin) const;
   bool all_finite(const double* q) const;
 
-  // Whether arm mesh b's surface crosses arm mesh a's at the placements of w: a probe of b in
-  // a's deep hull and one outside a's box (shapes.hpp's DeepHull), a collision coal's test
-  // of the two meshes reports at any margin >= 0 (queries.cpp).
-  bool crossed(const Work& w, std::size_t a, std::size_t b) const;
+  // Whether points (n, on one connected surface or in one convex solid, placed by rotation
+  // and translation into the base frame) cross arm mesh a's surface at the placements of w:
+  // one in a's deep hull, one outside a's box (shapes.hpp's DeepHull). A collision coal's
+  // test of a reports at any margin >= 0 (queries.cpp).
+  bool crossed(const Work& w, std::size_t a, const Vec3s* probes, std::size_t n,
+               const coal::Matrix3s& rotation, const Vec3s& translation) const;
   // Whether coal finds the pair within the request's margin (queries.cpp).
   bool narrow(Work& w, const Candidate& c, const coal::CollisionRequest& request) const;
   // The capsule and ball tests of a pair: 1 within the margin, 0 apart, -1 ask coal.

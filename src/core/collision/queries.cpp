@@ -166,19 +166,16 @@ bool CheckerImpl::all_finite(const double* q) const {
   return finite;
 }
 
-bool CheckerImpl::crossed(const Work& w, std::size_t a, std::size_t b) const {
-  const DeepHull& deep = arm_deep[a];
-  const std::vector<Vec3s>& probes = arm_deep[b].probes;
-  if (deep.normals.empty() || probes.empty()) return false;
-  // b's probes in a's frame: x_a = R_a^T (R_b p + t_b - t_a).
-  const coal::Matrix3s ra = w.world[a].getRotation().transpose();
-  const coal::Matrix3s r = ra * w.world[b].getRotation();
-  const Vec3s t = ra * (w.world[b].getTranslation() - w.world[a].getTranslation());
-  const Vec3s& center = box_center[a];
-  const Vec3s& half = box_half[a];  // a's vertices' box, grown by 1e-9 m: holds a's solid
+namespace {
+
+// Whether points p (n of them, on one connected surface or in one convex solid), placed in a
+// mesh's frame by x = r p + t, cross the mesh's surface: one in its deep hull, one outside
+// its box (center, half: its vertices' box grown by 1e-9 m, which holds its solid).
+bool crosses(const DeepHull& deep, const Vec3s& center, const Vec3s& half, const Vec3s* p,
+             std::size_t n, const coal::Matrix3s& r, const Vec3s& t) {
   bool inside = false, outside = false;
-  for (const Vec3s& p : probes) {
-    const Vec3s x = r * p + t;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3s x = r * p[i] + t;
     if (!outside && ((x - center).cwiseAbs() - half).maxCoeff() > 0) {
       outside = true;
     } else if (!inside) {
@@ -190,6 +187,18 @@ bool CheckerImpl::crossed(const Work& w, std::size_t a, std::size_t b) const {
     if (inside && outside) return true;
   }
   return false;
+}
+
+}  // namespace
+
+bool CheckerImpl::crossed(const Work& w, std::size_t a, const Vec3s* probes, std::size_t n,
+                          const coal::Matrix3s& rotation, const Vec3s& translation) const {
+  const DeepHull& deep = arm_deep[a];
+  if (deep.normals.empty() || n == 0) return false;
+  // The probes in a's frame: x_a = R_a^T (R p + t - t_a).
+  const coal::Matrix3s ra = w.world[a].getRotation().transpose();
+  return crosses(deep, box_center[a], box_half[a], probes, n, ra * rotation,
+                 ra * (translation - w.world[a].getTranslation()));
 }
 
 // With a mesh in the pair, the hulls first: they hold the meshes, so hulls apart by more
@@ -221,11 +230,27 @@ bool CheckerImpl::narrow(Work& w, const Candidate& c, const coal::CollisionReque
     coal::collide(hull_a != nullptr ? hull_a : shape_a, at, hull_b != nullptr ? hull_b : shape_b,
                   *bt, loose, result);
     if (!result.isCollision()) return false;
-    // Two arm meshes whose surfaces cross: coal's collision, without its traversal of
-    // triangle pairs (~70 us where the meshes overlap deeply).
-    if (hull_a != nullptr && hull_b != nullptr && request.security_margin >= 0) {
-      const auto b = static_cast<std::size_t>(-1 - c.other);
-      if (crossed(w, a, b) || crossed(w, b, a)) return true;
+    // Surfaces that cross (two arm meshes, or an arm mesh and a primitive's solid): coal's
+    // collision, without its traversal of the triangles (~70 us where meshes overlap deeply).
+    if (request.security_margin >= 0) {
+      Vec3s points[kPrimitivePoints];
+      if (c.other >= 0) {  // arm mesh a, scene primitive k
+        const SceneShape& k = scene_shapes[static_cast<std::size_t>(c.other)];
+        if (k.kind != SHAPE_MESH &&
+            crossed(w, a, points, primitive_points(k.kind, k.p, points), k.rotation, k.translation))
+          return true;
+      } else {
+        const auto b = static_cast<std::size_t>(-1 - c.other);
+        for (const auto& [m, o] : {std::pair{a, b}, std::pair{b, a}}) {  // m's deep hull, o's points
+          if (arm_deep[m].normals.empty()) continue;
+          const Transform3s& placed = w.world[o];
+          const std::size_t n =
+              arm_meshes[o] ? arm_deep[o].probes.size()
+                            : primitive_points(arm_solids[o].kind, arm_solids[o].p, points);
+          const Vec3s* from = arm_meshes[o] ? arm_deep[o].probes.data() : points;
+          if (crossed(w, m, from, n, placed.getRotation(), placed.getTranslation())) return true;
+        }
+      }
     }
   }
   coal::CollisionRequest exact = request;

@@ -182,6 +182,32 @@ DeepHull deep_hull_of(const coal::CollisionGeometry* hull, const double* vertice
   return out;
 }
 
+std::size_t primitive_points(std::int32_t kind, const double* p, Vec3s* out) {
+  std::size_t n = 0;
+  switch (kind) {
+    case SHAPE_SPHERE:
+      out[n++] = Vec3s::Zero();
+      for (int k = 0; k < 3; ++k)
+        for (const double s : {-p[0], p[0]}) out[n++] = s * Vec3s::Unit(k);
+      break;
+    case SHAPE_BOX:
+      out[n++] = Vec3s::Zero();
+      for (int k = 0; k < 8; ++k)
+        out[n++] = 0.5 * Vec3s((k & 1) ? p[0] : -p[0], (k & 2) ? p[1] : -p[1],
+                               (k & 4) ? p[2] : -p[2]);
+      break;
+    case SHAPE_CAPSULE:
+    case SHAPE_CYLINDER:  // the axis, end to end (a capsule's: its caps' tips too)
+      for (int k = 0; k <= 8; ++k) out[n++] = Vec3s(0, 0, p[1] * (k / 8.0 - 0.5));
+      if (kind == SHAPE_CAPSULE)
+        for (const double s : {-1.0, 1.0}) out[n++] = Vec3s(0, 0, s * (0.5 * p[1] + p[0]));
+      break;
+    default:
+      break;
+  }
+  return n;
+}
+
 Transform3s placement(const double* m) {
   coal::Matrix3s r;
   r << m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8];

@@ -75,6 +75,12 @@ struct DeepHull {
   double depth = 0;  // H [m]
 };
 
+// Points of a primitive's solid (kind and parameters p, checker.hpp's codes) in its frame,
+// written to out (kPrimitivePoints at most): its centre, a box's corners, points along a
+// capsule's or cylinder's axis, a sphere's poles. Returns how many.
+inline constexpr std::size_t kPrimitivePoints = 16;
+std::size_t primitive_points(std::int32_t kind, const double* p, Vec3s* out);
+
 // The deep hull of a mesh (its vertices nv x 3 and triangles nt x 3, indices checked by
 // the caller) from its hull (hull_of; nullptr: no D) and inner balls.
 DeepHull deep_hull_of(const coal::CollisionGeometry* hull, const double* vertices,
