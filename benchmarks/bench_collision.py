@@ -52,7 +52,7 @@ from tests.panda_scene import panda_checker
 
 import cukekin as ck
 from cukekin._core import col
-from cukekin._core.col import PRUNE_CAPSULES, PRUNE_SPHERES, PRUNE_UNFUSED
+from cukekin._core.col import PRUNE_CAPSULES, PRUNE_FUSED, PRUNE_SPHERES, PRUNE_UNFUSED
 
 from ._timing import median_seconds
 from .bench_any_urdf import _urdf_path
@@ -423,6 +423,16 @@ class CollisionFused:
         return 100.0 * float((self._verdicts() == col.FUSED_HIT).mean())
 
     track_rows_the_inner_balls_prove_colliding_percent.unit = "%"  # type: ignore[attr-defined]
+
+    def track_open_rows_per_second(self, scene: str) -> float:
+        """The rows the balls leave open alone, through the exact path (coal's share)."""
+        core, margin = self.core, self.checker.margin
+        rows = np.ascontiguousarray(self.q[self._verdicts() == col.FUSED_OPEN])
+        out = np.empty(len(rows), np.uint8)
+        seconds = _one_thread_cpu_seconds(lambda: core.free(rows, margin, True, out, PRUNE_FUSED))
+        return len(rows) / seconds
+
+    track_open_rows_per_second.unit = "rows/s"  # type: ignore[attr-defined]
 
     def track_compiled_single_rows_per_second(self, scene: str) -> float:
         """Every row (free and colliding) one at a time on the calling thread, no Python."""

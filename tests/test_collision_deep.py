@@ -75,9 +75,25 @@ def test_the_panda_s_deep_hulls_lie_inside_its_link_meshes() -> None:
             # ... are inside the mesh (winding number 1) and away from every triangle.
             assert abs(abs(_winding(x, corners)) - 1.0) < 1e-6, shape.name
             assert _distance_to(mesh, x) > WITNESS_DEPTH - 1e-9, shape.name
-        # And the deep hull is tight: the links lie within 2 mm of their hulls.
-        reach = vertices @ planes[:, :3].T
-        assert (reach.max(axis=0) - planes[:, 3] < 2e-3 + WITNESS_DEPTH).all(), shape.name
+        # And the deep hull is tight: every plane lies H + 1e-4 m in, H 0.05 to 1 mm.
+        depth = (vertices @ planes[:, :3].T).max(axis=0) - planes[:, 3] - WITNESS_DEPTH
+        assert np.ptp(depth) < 1e-12 and 5e-5 < depth[0] < 1e-3, shape.name
+
+
+def test_the_panda_s_link_meshes_are_not_convex() -> None:
+    # Each has a vertex 0.3 to 1.1 mm outside the plane of one of its own triangles: not
+    # the solid of its hull (coal's Convex would call a near miss in the dent a collision).
+    checker = shared_panda_checker()
+    for shape in checker.shapes:
+        if shape.kind != "mesh":
+            continue
+        assert shape.vertices is not None and shape.triangles is not None
+        vertices, triangles = np.asarray(shape.vertices), np.asarray(shape.triangles)
+        a, b, c = (vertices[triangles[:, k]] for k in range(3))
+        normals = np.cross(b - a, c - a)
+        normals /= np.linalg.norm(normals, axis=1)[:, None]
+        outside = vertices @ normals.T - np.einsum("ij,ij->i", normals, a)
+        assert 3e-4 < outside.max() < 1.1e-3, shape.name
 
 
 _TWO_MESHES = """
