@@ -171,6 +171,52 @@ def test_a_closed_cube_s_deep_hull_is_the_cube_and_a_hollow_one_gets_none(
     assert len(_deep(hollow, 0)) == 0
 
 
+def _ball_stl(path: Path, radius: float, rings: int, sectors: int) -> None:
+    """An ASCII STL of a closed UV sphere: 2 * sectors * (rings - 1) triangles."""
+    points = [np.array([0.0, 0.0, radius])]
+    for i in range(1, rings):
+        t = np.pi * i / rings
+        for j in range(sectors):
+            f = 2 * np.pi * j / sectors
+            points.append(
+                radius * np.array([np.sin(t) * np.cos(f), np.sin(t) * np.sin(f), np.cos(t)])
+            )
+    points.append(np.array([0.0, 0.0, -radius]))
+    last = len(points) - 1
+    ring = lambda i, j: 1 + (i - 1) * sectors + j % sectors  # noqa: E731
+    faces = []
+    for j in range(sectors):
+        faces.append((0, ring(1, j), ring(1, j + 1)))
+        faces.append((last, ring(rings - 1, j + 1), ring(rings - 1, j)))
+        for i in range(1, rings - 1):
+            a, b, c, d = ring(i, j), ring(i + 1, j), ring(i + 1, j + 1), ring(i, j + 1)
+            faces += [(a, b, c), (a, c, d)]
+    lines = ["solid ball"]
+    for face in faces:
+        lines += ["facet normal 0 0 0", "outer loop"]
+        lines += ["vertex {} {} {}".format(*points[k]) for k in face]
+        lines += ["endloop", "endfacet"]
+    path.write_text("\n".join([*lines, "endsolid ball", ""]))
+
+
+def test_a_mesh_of_many_hull_facets_gets_no_deep_hull(tmp_path: Path) -> None:
+    # Each probe's test reads every plane: a hull of over 512 facets is left to coal.
+    fine, coarse = tmp_path / "fine.stl", tmp_path / "coarse.stl"
+    _ball_stl(fine, 0.05, 20, 24)  # 912 triangles, all on the hull
+    _ball_stl(coarse, 0.05, 8, 12)  # 168
+    small = SMALL["sphere"]
+    for path, planes in ((fine, 0), (coarse, 168)):
+        urdf = _TWO_MESHES.format(big=path, small=small)
+        checker = ck.CollisionChecker(
+            ck.Arm.from_urdf(urdf, "tool"), ck.Scene(), end_effector=NO_GRIPPER
+        )
+        assert len(_inner_balls(checker, 0)) >= 1
+        assert len(_deep(checker, 0)) == planes
+        q = np.array([[0.0, s, 0.3 + d] for s in (0.0, 0.2) for d in np.linspace(-0.09, 0.09, 37)])
+        free = _all_answers(checker, q + 1.3e-3, 0.0)
+        assert free.any() and not free.all()
+
+
 def _inner_balls(checker: ck.CollisionChecker, g: int) -> np.ndarray:
     return np.array(checker._core.inner_balls(g), dtype=float).reshape(-1, 4)
 

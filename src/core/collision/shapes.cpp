@@ -94,7 +94,8 @@ std::shared_ptr<coal::CollisionGeometry> hull_of(coal::CollisionGeometry& shape)
 
 namespace {
 
-// The vertices of the largest part of the mesh that triangles sharing vertex indices join.
+// The vertices of the largest part of the mesh that triangles sharing vertex indices join
+// (kDeepProbes of them at most, evenly through the part).
 std::vector<Vec3s> largest_part(const double* vertices, std::size_t nv,
                                 const std::int32_t* triangles, std::size_t nt) {
   std::vector<std::size_t> root(nv);
@@ -115,10 +116,15 @@ std::vector<Vec3s> largest_part(const double* vertices, std::size_t nv,
     if (used[k]) ++size[find(k)];
   const std::size_t big =
       static_cast<std::size_t>(std::max_element(size.begin(), size.end()) - size.begin());
-  std::vector<Vec3s> out;
+  std::vector<std::size_t> part;
   for (std::size_t k = 0; k < nv; ++k)
-    if (used[k] && find(k) == big)
-      out.emplace_back(vertices[3 * k], vertices[3 * k + 1], vertices[3 * k + 2]);
+    if (used[k] && find(k) == big) part.push_back(k);
+  std::vector<Vec3s> out;
+  const std::size_t step = std::max<std::size_t>(1, (part.size() + kDeepProbes - 1) / kDeepProbes);
+  for (std::size_t i = 0; i < part.size(); i += step) {
+    const std::size_t k = part[i];
+    out.emplace_back(vertices[3 * k], vertices[3 * k + 1], vertices[3 * k + 2]);
+  }
   return out;
 }
 
@@ -131,7 +137,9 @@ DeepHull deep_hull_of(const coal::CollisionGeometry* hull, const double* vertice
   DeepHull out;
   out.probes = largest_part(vertices, nv, triangles, nt);
   const auto* convex = dynamic_cast<const coal::Convex<coal::Triangle>*>(hull);
-  if (convex == nullptr || inner.empty() || !convex->polygons || !convex->points) return out;
+  if (convex == nullptr || inner.empty() || !convex->polygons || !convex->points ||
+      convex->num_polygons > kDeepPlanes)
+    return out;
   const std::vector<Vec3s>& corners = *convex->points;
   const auto vertex = [&](std::size_t k) {
     return Vec3s(vertices[3 * k], vertices[3 * k + 1], vertices[3 * k + 2]);

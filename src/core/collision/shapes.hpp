@@ -81,6 +81,12 @@ struct DeepHull {
 inline constexpr std::size_t kPrimitivePoints = 16;
 std::size_t primitive_points(std::int32_t kind, const double* p, Vec3s* out);
 
+// The most facets a deep hull keeps (a hull of more gets none: each probe's test reads
+// every plane) and the most probes a mesh gets (evenly through its largest part's vertices:
+// any of them joins any other along the surface): a test of two meshes reads at most
+// kDeepProbes x kDeepPlanes planes, where coal's traversal of their triangles costs more.
+inline constexpr std::size_t kDeepPlanes = 512, kDeepProbes = 256;
+
 // The deep hull of a mesh (its vertices nv x 3 and triangles nt x 3, indices checked by
 // the caller) from its hull (hull_of; nullptr: no D) and inner balls.
 DeepHull deep_hull_of(const coal::CollisionGeometry* hull, const double* vertices,
