@@ -183,7 +183,10 @@ def _ball_stl(path: Path, radius: float, rings: int, sectors: int) -> None:
             )
     points.append(np.array([0.0, 0.0, -radius]))
     last = len(points) - 1
-    ring = lambda i, j: 1 + (i - 1) * sectors + j % sectors  # noqa: E731
+
+    def ring(i: int, j: int) -> int:
+        return 1 + (i - 1) * sectors + j % sectors
+
     faces = []
     for j in range(sectors):
         faces.append((0, ring(1, j), ring(1, j + 1)))
