@@ -23,10 +23,23 @@ from cukekin._core.col import PRUNE_FUSED, PRUNE_NONE, PRUNE_SPHERES, PRUNE_UNFU
 from tests.collision_oracle import Oracle
 from tests.panda_scene import shared_panda_checker
 from tests.robots import CUBE, cube_stl
-from tests.test_collision_inner import _winding
 
 NO_GRIPPER = ck.EndEffector()
 WITNESS_DEPTH = 1e-4  # spheres.hpp's kWitnessDepth: how deep a proof's point must lie
+
+
+def _winding(point: np.ndarray, corners: np.ndarray) -> float:
+    """The winding number of a closed mesh (triangle corners (t, 3, 3)) about a point."""
+    x, y, z = (corners[:, k] - point for k in range(3))
+    lx, ly, lz = (np.linalg.norm(v, axis=1) for v in (x, y, z))
+    numerator = np.einsum("ij,ij->i", x, np.cross(y, z))  # Van Oosterom and Strackee
+    denominator = (
+        lx * ly * lz
+        + np.einsum("ij,ij->i", x, y) * lz
+        + np.einsum("ij,ij->i", x, z) * ly
+        + np.einsum("ij,ij->i", y, z) * lx
+    )
+    return float(2 * np.arctan2(numerator, denominator).sum() / (4 * np.pi))
 
 
 def _deep(checker: ck.CollisionChecker, g: int) -> np.ndarray:
