@@ -166,6 +166,41 @@ bool CheckerImpl::all_finite(const double* q) const {
   return finite;
 }
 
+namespace {
+
+// Whether points p (n of them, on one connected surface or in one convex solid), placed in a
+// mesh's frame by x = r p + t, cross the mesh's surface: one in its deep hull, one outside
+// its box (center, half: its vertices' box grown by 1e-9 m, which holds its solid).
+bool crosses(const DeepHull& deep, const Vec3s& center, const Vec3s& half, const Vec3s* p,
+             std::size_t n, const coal::Matrix3s& r, const Vec3s& t) {
+  bool inside = false, outside = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3s x = r * p[i] + t;
+    if (!outside && ((x - center).cwiseAbs() - half).maxCoeff() > 0) {
+      outside = true;
+    } else if (!inside) {
+      bool in = true;
+      for (std::size_t k = 0; k < deep.normals.size() && in; ++k)
+        in = deep.normals[k].dot(x) < deep.offsets[k];
+      inside = in;
+    }
+    if (inside && outside) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+bool CheckerImpl::crossed(const Work& w, std::size_t a, const Vec3s* probes, std::size_t n,
+                          const coal::Matrix3s& rotation, const Vec3s& translation) const {
+  const DeepHull& deep = arm_deep[a];
+  if (deep.normals.empty() || n == 0) return false;
+  // The probes in a's frame: x_a = R_a^T (R p + t - t_a).
+  const coal::Matrix3s ra = w.world[a].getRotation().transpose();
+  return crosses(deep, box_center[a], box_half[a], probes, n, ra * rotation,
+                 ra * (translation - w.world[a].getTranslation()));
+}
+
 // With a mesh in the pair, the hulls first: they hold the meshes, so hulls apart by more
 // than the margin (and a slack over GJK's tolerance) are a proof; only hulls that meet
 // leave it to the meshes.
@@ -190,13 +225,38 @@ bool CheckerImpl::narrow(Work& w, const Candidate& c, const coal::CollisionReque
   if (hull_a != nullptr || hull_b != nullptr) {
     coal::CollisionRequest loose = request;
     loose.security_margin += kHullSlack;
+    loose.distance_upper_bound = early_break(loose.security_margin);
     coal::CollisionResult result;
     coal::collide(hull_a != nullptr ? hull_a : shape_a, at, hull_b != nullptr ? hull_b : shape_b,
                   *bt, loose, result);
     if (!result.isCollision()) return false;
+    // Surfaces that cross (two arm meshes, or an arm mesh and a primitive's solid): coal's
+    // collision, without its traversal of the triangles (~70 us where meshes overlap deeply).
+    if (request.security_margin >= 0) {
+      Vec3s points[kPrimitivePoints];
+      if (c.other >= 0) {  // arm mesh a, scene primitive k
+        const SceneShape& k = scene_shapes[static_cast<std::size_t>(c.other)];
+        if (k.kind != SHAPE_MESH &&
+            crossed(w, a, points, primitive_points(k.kind, k.p, points), k.rotation, k.translation))
+          return true;
+      } else {
+        const auto b = static_cast<std::size_t>(-1 - c.other);
+        for (const auto& [m, o] : {std::pair{a, b}, std::pair{b, a}}) {  // m's deep hull, o's points
+          if (arm_deep[m].normals.empty()) continue;
+          const Transform3s& placed = w.world[o];
+          const std::size_t n =
+              arm_meshes[o] ? arm_deep[o].probes.size()
+                            : primitive_points(arm_solids[o].kind, arm_solids[o].p, points);
+          const Vec3s* from = arm_meshes[o] ? arm_deep[o].probes.data() : points;
+          if (crossed(w, m, from, n, placed.getRotation(), placed.getTranslation())) return true;
+        }
+      }
+    }
   }
+  coal::CollisionRequest exact = request;
+  exact.distance_upper_bound = early_break(request.security_margin);
   coal::CollisionResult result;
-  coal::collide(shape_a, at, shape_b, *bt, request, result);
+  coal::collide(shape_a, at, shape_b, *bt, exact, result);
   return result.isCollision();
 }
 
@@ -250,7 +310,7 @@ bool CheckerImpl::free_one(Work& w, const double* q, double margin, bool self,
     return margin + (c.pair >= 0 ? extra[shapes + static_cast<std::size_t>(c.pair)]
                                  : extra[static_cast<std::size_t>(c.arm)]);
   };
-  coal::CollisionRequest request;  // coal's own GJK tolerance: a yes/no answer
+  coal::CollisionRequest request = yes_no_request();  // coal's own GJK tolerance
   Candidate tried;
   if (w.last.arm >= 0 && (self || w.last.other >= 0) && !skipped(w.last)) {
     const double m = margin_of(w.last);
@@ -371,7 +431,7 @@ bool CheckerImpl::free_exact(Work& w, const double* q, double margin, bool self,
                              const double* extra, const std::int32_t* skip) const {
   place(w, q, true);
   const std::size_t shapes = arm_shapes.size();
-  coal::CollisionRequest request;
+  coal::CollisionRequest request = yes_no_request();
   for (std::size_t g = 0; g < shapes; ++g) {
     request.security_margin = extra == nullptr ? margin : margin + extra[g];
     for (std::size_t k = 0; k < scene.size(); ++k) {
