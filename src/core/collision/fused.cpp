@@ -337,39 +337,52 @@ CUKEKIN_INLINE void lane_of(const double* W, std::size_t l, double* r, double* t
   for (std::size_t k = 0; k < 3; ++k) t[k] = W[(9 + k) * L + l];
 }
 
+// What a block places, on demand (each once a block: marked with s.block). Balls are in
+// their joints' frames (fused_of), so the joint's placement places them; a shape's own
+// placement (its solid's, 12 x L) is composed only for the lanes' primitive tests.
 template <std::size_t L>
 struct Lanes {
   const Fused& f;
   FusedScratch& s;
+  const double* joint(std::size_t g) const { return s.joints.data() + f.shapes[g].joint * 12 * L; }
+  // Shape g's placement (12 x L: r row-major, then t).
+  const double* placement(std::size_t g) {
+    double* W = s.shapes.data() + g * 12 * L;
+    if (s.shape_placed[g] != s.block) {
+      compose<L>(joint(g), f.shapes[g].r, f.shapes[g].p, W);
+      s.shape_placed[g] = s.block;
+    }
+    return W;
+  }
   // Shape g's coarse balls placed (3 x L each, in s.coarse at the ball's index).
   const double* coarse(std::size_t g) {
     const FusedShape& shape = f.shapes[g];
-    if (!s.coarse_placed[g]) {
-      const double* W = s.shapes.data() + g * 12 * L;
+    if (s.coarse_placed[g] != s.block) {
+      const double* T = joint(g);
       for (std::size_t i = shape.coarse_first; i < shape.coarse_end; ++i)
-        place<L>(W, &f.coarse[4 * i], s.coarse.data() + i * 3 * L);
-      s.coarse_placed[g] = 1;
+        place<L>(T, &f.coarse[4 * i], s.coarse.data() + i * 3 * L);
+      s.coarse_placed[g] = s.block;
     }
     return s.coarse.data();
   }
   // Coarse ball i's (of shape g) fine balls placed.
   const double* fine(std::size_t g, std::size_t i) {
-    if (!s.fine_placed[i]) {
-      const double* W = s.shapes.data() + g * 12 * L;
+    if (s.fine_placed[i] != s.block) {
+      const double* T = joint(g);
       for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1]; ++j)
-        place<L>(W, &f.fine[4 * j], s.fine.data() + j * 3 * L);
-      s.fine_placed[i] = 1;
+        place<L>(T, &f.fine[4 * j], s.fine.data() + j * 3 * L);
+      s.fine_placed[i] = s.block;
     }
     return s.fine.data();
   }
   // Shape g's inner balls placed.
   const double* inner(std::size_t g) {
     const FusedShape& shape = f.shapes[g];
-    if (!s.inner_placed[g]) {
-      const double* W = s.shapes.data() + g * 12 * L;
+    if (s.inner_placed[g] != s.block) {
+      const double* T = joint(g);
       for (std::size_t i = shape.inner_first; i < shape.inner_end; ++i)
-        place<L>(W, &f.inner[4 * i], s.inner.data() + i * 3 * L);
-      s.inner_placed[g] = 1;
+        place<L>(T, &f.inner[4 * i], s.inner.data() + i * 3 * L);
+      s.inner_placed[g] = s.block;
     }
     return s.inner.data();
   }
@@ -384,13 +397,17 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   std::uint8_t u[L], h[L], far[L];
   for (std::size_t l = 0; l < L; ++l) u[l] = h[l] = far[l] = 0;
   kinematics<L>(f, q, n, s.joints.data());
+  if (++s.block == 0) {  // wrapped: no mark may survive from 2^32 blocks ago
+    for (auto* v : {&s.shape_placed, &s.coarse_placed, &s.fine_placed, &s.inner_placed})
+      std::fill(v->begin(), v->end(), 0);
+    s.block = 1;
+  }
+  Lanes<L> lanes{f, s};
   const std::size_t shapes = f.shapes.size(), width = shapes + f.pair_a.size();
   for (std::size_t g = 0; g < shapes; ++g) {
     const FusedShape& shape = f.shapes[g];
-    double* W = s.shapes.data() + g * 12 * L;
-    compose<L>(s.joints.data() + shape.joint * 12 * L, shape.r, shape.p, W);
     double* b = s.bound.data() + g * 3 * L;
-    place<L>(W, shape.center, b);
+    place<L>(lanes.joint(g), shape.center, b);
     for (std::size_t k = 0; k < 3; ++k)
       for (std::size_t l = 0; l < L; ++l) far[l] |= !(std::fabs(b[k * L + l]) <= kFarPlaced);
   }
@@ -407,10 +424,6 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       after |= first && h[l];
     }
   };
-  std::fill(s.coarse_placed.begin(), s.coarse_placed.end(), 0);
-  std::fill(s.fine_placed.begin(), s.fine_placed.end(), 0);
-  std::fill(s.inner_placed.begin(), s.inner_placed.end(), 0);
-  Lanes<L> lanes{f, s};
   // A negative margin (a penetration depth, on primitives) counts as 0: a shape's
   // penetration is not bounded by its balls' (each may need a different way out), while
   // balls apart do prove it apart. std::max keeps a NaN margin (never apart).
@@ -532,10 +545,10 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       for (std::size_t l = 0; l < L; ++l) hit[l] |= d[l] < f.inner[4 * i + 3];
       if (all_hit()) break;
     }
-    const double* W = s.shapes.data() + g * 12 * L;
     for (std::size_t l = 0; l < L; ++l) {
       if (!(want[l] & hit[l])) continue;
       if (shape.kind == kMeshKind) {
+        const double* W = lanes.placement(g);
         double r[9], t[3];
         lane_of<L>(W, l, r, t);
         if (!reaches_out(o.kind, o.p, level[l], o.rt, o.t, r, t, shape.box_lo, shape.box_hi))
@@ -565,8 +578,10 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     const bool inner = shape.inner_end > shape.inner_first;
     if (inner) level_of(g, level);
     const double grow = largest(limit);
-    for (std::size_t k = 0; k < f.scene.size(); ++k) {
-      const FusedObstacle& o = f.scene[k];
+    const std::size_t row = g * f.scene.size();
+    // Nearest (by the chain's reach) first; past the largest limit, none can come near.
+    for (std::size_t k = 0; k < f.scene.size() && !(f.reach_gap[row + k] > grow); ++k) {
+      const FusedObstacle& o = f.scene[f.scene_order[row + k]];
       if (apart_boxes(&boxes[6 * g], &boxes[6 * g + 3], o.lo, o.hi, grow)) continue;
       // Lane by lane, the bounding ball's box against the obstacle's (cheaper than below).
       for (std::size_t l = 0; l < L; ++l) {
@@ -603,7 +618,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   // Shape gm's inner balls against arm primitive gs, for the lanes that `want`: h[l].
   const auto pair_hits = [&](std::size_t gm, std::size_t gs) {
     const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
-    const double* Ws = s.shapes.data() + gs * 12 * L;
+    const double* Ws = lanes.placement(gs);
     const double* inner = lanes.inner(gm);
     double lx[L], ly[L], lz[L];
     for (std::size_t l = 0; l < L; ++l) hit[l] = 0;
@@ -620,10 +635,10 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       for (std::size_t l = 0; l < L; ++l) hit[l] |= d[l] < f.inner[4 * i + 3];
       if (all_hit()) break;
     }
-    const double* Wm = s.shapes.data() + gm * 12 * L;
     for (std::size_t l = 0; l < L; ++l) {
       if (!(want[l] & hit[l])) continue;
       if (sm.kind == kMeshKind) {
+        const double* Wm = lanes.placement(gm);
         double r[9], t[3], rs[9], ts[3], rt[9];
         lane_of<L>(Wm, l, r, t);
         lane_of<L>(Ws, l, rs, ts);
@@ -640,8 +655,9 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     const std::size_t ga = f.pair_a[p], gb = f.pair_b[p];
     const FusedShape &sa = f.shapes[ga], &sb = f.shapes[gb];
     limit_of(shapes + p, limit);
-    if (apart_boxes(&boxes[6 * ga], &boxes[6 * ga + 3], &boxes[6 * gb], &boxes[6 * gb + 3],
-                    largest(limit)))
+    const double grow = largest(limit);
+    if (f.pair_reach_gap[p] > grow ||
+        apart_boxes(&boxes[6 * ga], &boxes[6 * ga + 3], &boxes[6 * gb], &boxes[6 * gb + 3], grow))
       continue;
     gap(s.bound.data() + ga * 3 * L, s.bound.data() + gb * 3 * L, sa.radius, sb.radius, d);
     for (std::size_t l = 0; l < L; ++l) near_bound[l] = near(d[l], limit[l]);
@@ -654,7 +670,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
       const bool hunting = sm.inner_end > sm.inner_first;
       if (any_open<L>(nearby, u)) {
-        const double* W = s.shapes.data() + gs * 12 * L;
+        const double* W = lanes.placement(gs);
         const double* cm = lanes.coarse(gm);
         for (std::size_t i = sm.coarse_first; i < sm.coarse_end; ++i) {
           const double* c = cm + i * 3 * L;
@@ -735,9 +751,11 @@ void fused_scratch(const Fused& f, FusedScratch& s) {
   s.fine.assign(f.fine.size() / 4 * 3 * kLanes, 0.0);
   s.inner.assign(f.inner.size() / 4 * 3 * kLanes, 0.0);
   s.boxes.assign(f.shapes.size() * 6, 0.0);
+  s.shape_placed.assign(f.shapes.size(), 0);
   s.coarse_placed.assign(f.shapes.size(), 0);
   s.fine_placed.assign(f.coarse.size() / 4, 0);
   s.inner_placed.assign(f.shapes.size(), 0);
+  s.block = 0;
 }
 
 std::size_t fused_block(const Fused& f, FusedScratch& s, const double* q, std::size_t n,

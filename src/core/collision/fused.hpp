@@ -45,11 +45,13 @@ struct FusedJoint {
 };
 
 // An arm shape: its joint, placement in the joint's frame, a ball that holds all its
-// coarse balls (in the shape's frame) and its balls' ranges in Fused's arrays.
+// coarse balls (in the joint's frame, as every ball of Fused: placed by the joint alone,
+// the shape's own placement is composed only where a lane needs its solid) and its balls'
+// ranges in Fused's arrays.
 struct FusedShape {
   std::size_t joint = 0;
   double r[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, p[3] = {0, 0, 0};
-  double center[3] = {0, 0, 0}, radius = 0;  // the bounding ball
+  double center[3] = {0, 0, 0}, radius = 0;  // the bounding ball, in the joint's frame
   std::size_t coarse_first = 0, coarse_end = 0;
   bool fixed = false;  // on the universe: the same placement in every configuration
   // Its kind and parameters (checker.hpp's SHAPE_* codes): a primitive's exact distance
@@ -96,12 +98,24 @@ struct Fused {
   std::size_t nq = 0;
   std::vector<FusedJoint> joints;  // the model's, joints[0] the universe (unused)
   std::vector<FusedShape> shapes;
-  // Balls (x, y, z, radius) [m] in their shapes' frames: coarse ball i's fine balls are
-  // [fine_first[i], fine_first[i + 1]).
+  // Balls (x, y, z, radius) [m] in their shapes' joints' frames (the shape's placement
+  // applied once here, radii rounded up, inner radii down, by 1e-12 relative and absolute):
+  // coarse ball i's fine balls are [fine_first[i], fine_first[i + 1]).
   std::vector<double> coarse, fine;
   std::vector<std::size_t> fine_first;
-  std::vector<double> inner;  // the shapes' inner balls (x, y, z, radius) [m], their frames
+  std::vector<double> inner;  // the shapes' inner balls (x, y, z, radius) [m]
   std::vector<FusedObstacle> scene;
+  // Per shape (shapes x scene, row-major), the scene's shapes in the order of reach_gap
+  // and reach_gap [m] ascending: a lower bound, over every configuration, on the distance
+  // from the shape's bounding ball to that scene shape (from the chain's reach: revolute
+  // joints turn about their origins, so a point stays within the sum of the links' offsets
+  // of the chain's first joint; +inf-free: -inf where a prismatic or unbounded joint leaves
+  // it unbounded). The kernel stops at the first past its largest limit.
+  std::vector<std::uint32_t> scene_order;
+  std::vector<double> reach_gap;
+  // Per self pair, the same bound on its bounding balls' gap (in the frame of the deepest
+  // joint both shapes' chains share).
+  std::vector<double> pair_reach_gap;
   // A fixed shape's (FusedShape::fixed) distance [m] to each scene shape, less kFixedSlack:
   // coal's, computed once (shapes x scene, row-major; -inf where it is not fixed).
   std::vector<double> fixed_gap;
@@ -113,10 +127,12 @@ struct Fused {
   std::vector<std::size_t> pair_a, pair_b;  // the self pairs' shapes
 };
 
-// A thread's scratch memory for the kernel (sized by fused_scratch).
+// A thread's scratch memory for the kernel (sized by fused_scratch). What a block has
+// placed is marked with its number (`block`): no flags to clear per block.
 struct FusedScratch {
   std::vector<double> joints, shapes, bound, coarse, fine, inner, boxes;
-  std::vector<std::uint8_t> coarse_placed, fine_placed, inner_placed;
+  std::vector<std::uint32_t> shape_placed, coarse_placed, fine_placed, inner_placed;
+  std::uint32_t block = 0;
 };
 void fused_scratch(const Fused& f, FusedScratch& s);
 

@@ -64,6 +64,106 @@ void copy_rigid(const coal::Matrix3s& r, const Vec3s& p, double* out_r, double* 
 
 // Rounded up as spheres.cpp rounds its radii: placing the ball never leaves a point out.
 double up(double r) { return r * (1 + 1e-12) + 1e-12; }
+// And an inner ball's radius rounded down (it stays inside its solid).
+double down(double r) { return std::max(r * (1 - 1e-12) - 1e-12, 0.0); }
+
+// A ball (x, y, z, radius) of shape s's frame appended to `out` in its joint's frame.
+void push_in_joint(const FusedShape& s, const Vec3s& c, double radius, bool inner,
+                   std::vector<double>& out) {
+  double x[3];
+  for (int i = 0; i < 3; ++i) x[i] = s.r[3 * i] * c[0] + s.r[3 * i + 1] * c[1] + s.r[3 * i + 2] * c[2] + s.p[i];
+  out.insert(out.end(), {x[0], x[1], x[2], inner ? down(radius) : up(radius)});
+}
+
+double norm3(const double* v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+constexpr double kNoBound = -std::numeric_limits<double>::infinity();
+constexpr double kReachSlack = 1e-9;  // [m] far above the sums' rounding
+
+// [m] the farthest point c of joint j's frame can lie from the origin of joint `from` (j
+// or a joint before it; that origin in from's parent's frame, fixed there) over every
+// configuration: each revolute joint turns about its own origin, so the distance grows by
+// at most each joint's offset from its parent. +inf where a joint on the way (`from`
+// included) is prismatic or unbounded (a translation, or (cos, sin) not of unit norm).
+double reach(const Fused& f, std::size_t from, std::size_t j, const double* c) {
+  double r = norm3(c);
+  for (;; j = f.joints[j].parent) {
+    if (j == 0 || f.joints[j].motion != FusedMotion::kRevolute)
+      return std::numeric_limits<double>::infinity();
+    if (j == from) return up(r);
+    r += norm3(f.joints[j].p);
+  }
+}
+
+// The joints from j to the universe (j first, 0 last).
+std::vector<std::size_t> chain(const Fused& f, std::size_t j) {
+  std::vector<std::size_t> out{j};
+  while (j != 0) out.push_back(j = f.joints[j].parent);
+  return out;
+}
+
+// A ball holding shape g's bounding ball over every configuration, in the frame of joint
+// m, a joint of its chain: its centre (3) and radius (+inf: unbounded).
+void reach_ball(const Fused& f, std::size_t g, std::size_t m, double* c, double& radius) {
+  const FusedShape& s = f.shapes[g];
+  const std::vector<std::size_t> joints = chain(f, s.joint);
+  if (s.joint == m) {
+    std::copy(s.center, s.center + 3, c);
+    radius = s.radius;
+    return;
+  }
+  std::size_t child = s.joint;  // the joint after m on the way to the shape
+  for (std::size_t k = 0; k + 1 < joints.size(); ++k)
+    if (joints[k + 1] == m) child = joints[k];
+  std::copy(f.joints[child].p, f.joints[child].p + 3, c);
+  radius = reach(f, child, s.joint, s.center) + s.radius;
+}
+
+// The bounds of Fused::reach_gap, scene_order and pair_reach_gap.
+void reach_gaps(Fused& f) {
+  const std::size_t n = f.scene.size();
+  f.scene_order.resize(f.shapes.size() * n);
+  f.reach_gap.assign(f.shapes.size() * n, kNoBound);
+  for (std::size_t g = 0; g < f.shapes.size(); ++g) {
+    std::vector<std::pair<double, std::uint32_t>> order;
+    double c[3], radius = 0;
+    reach_ball(f, g, 0, c, radius);
+    for (std::size_t k = 0; k < n; ++k) {
+      const FusedObstacle& o = f.scene[k];
+      double d2 = 0;  // the ball's centre to the obstacle's box
+      for (int i = 0; i < 3; ++i) {
+        const double e = std::max(std::max(o.lo[i] - c[i], c[i] - o.hi[i]), 0.0);
+        d2 += e * e;
+      }
+      const double gap = std::sqrt(d2) - radius - kReachSlack;
+      order.emplace_back(f.shapes[g].fixed || !(gap == gap) ? kNoBound : gap,
+                         static_cast<std::uint32_t>(k));
+    }
+    std::stable_sort(order.begin(), order.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (std::size_t k = 0; k < n; ++k) {
+      f.reach_gap[g * n + k] = order[k].first;
+      f.scene_order[g * n + k] = order[k].second;
+    }
+  }
+  f.pair_reach_gap.assign(f.pair_a.size(), kNoBound);
+  for (std::size_t p = 0; p < f.pair_a.size(); ++p) {
+    const std::vector<std::size_t> a = chain(f, f.shapes[f.pair_a[p]].joint);
+    const std::vector<std::size_t> b = chain(f, f.shapes[f.pair_b[p]].joint);
+    std::size_t m = 0;  // the deepest joint of both chains
+    for (std::size_t j : a)
+      if (std::find(b.begin(), b.end(), j) != b.end()) {
+        m = j;
+        break;
+      }
+    double ca[3], cb[3], ra = 0, rb = 0;
+    reach_ball(f, f.pair_a[p], m, ca, ra);
+    reach_ball(f, f.pair_b[p], m, cb, rb);
+    const double v[3] = {ca[0] - cb[0], ca[1] - cb[1], ca[2] - cb[2]};
+    const double gap = norm3(v) - ra - rb - kReachSlack;
+    f.pair_reach_gap[p] = gap == gap ? gap : kNoBound;
+  }
+}
 
 }  // namespace
 
@@ -101,6 +201,8 @@ Fused fused_of(const CheckerImpl& c) {
     copy_rigid(c.arm_placements[g].getRotation(), c.arm_placements[g].getTranslation(), s.r, s.p);
     const SphereModel& m = c.arm_spheres[g];
     if (m.coarse.empty() || m.first.size() != m.coarse.size() + 1) return Fused{};
+    // Every ball moved to the joint's frame (the kernel places them by the joint alone),
+    // outer radii rounded up and inner ones down over the move's rounding.
     s.coarse_first = f.coarse.size() / 4;
     Vec3s center = Vec3s::Zero();
     for (const Ball& b : m.coarse) center += b.center;
@@ -108,24 +210,27 @@ Fused fused_of(const CheckerImpl& c) {
     double radius = 0;
     for (const Ball& b : m.coarse) {
       radius = std::max(radius, (b.center - center).norm() + b.radius);
-      f.coarse.insert(f.coarse.end(), {b.center[0], b.center[1], b.center[2], b.radius});
+      push_in_joint(s, b.center, b.radius, false, f.coarse);
     }
     s.coarse_end = f.coarse.size() / 4;
-    for (int k = 0; k < 3; ++k) s.center[k] = center[k];
-    s.radius = up(radius);
+    s.radius = up(up(radius));
     const std::size_t base = f.fine.size() / 4;
     for (std::size_t i = 0; i < m.coarse.size(); ++i) f.fine_first.push_back(base + m.first[i]);
-    for (const Ball& b : m.fine)
-      f.fine.insert(f.fine.end(), {b.center[0], b.center[1], b.center[2], b.radius});
+    for (const Ball& b : m.fine) push_in_joint(s, b.center, b.radius, false, f.fine);
     if (g < c.arm_inner.size()) {
       s.inner_first = f.inner.size() / 4;
       double reach = 0;
       for (const Ball& b : c.arm_inner[g]) {
         reach = std::max(reach, (b.center - center).norm() + b.radius);
-        f.inner.insert(f.inner.end(), {b.center[0], b.center[1], b.center[2], b.radius});
+        push_in_joint(s, b.center, b.radius, true, f.inner);
       }
       s.inner_end = f.inner.size() / 4;
-      s.inner_reach = up(reach) + 1e-9;
+      s.inner_reach = up(up(reach)) + 1e-9;
+    }
+    {
+      std::vector<double> placed;
+      push_in_joint(s, center, 0, false, placed);
+      std::copy(placed.begin(), placed.begin() + 3, s.center);
     }
     for (int k = 0; k < 3; ++k) {
       s.box_lo[k] = c.box_center[g][k] - c.box_half[g][k];
@@ -187,6 +292,7 @@ Fused fused_of(const CheckerImpl& c) {
     f.pair_a.push_back(a);
     f.pair_b.push_back(b);
   }
+  reach_gaps(f);
   f.usable = true;
   return f;
 }
