@@ -578,20 +578,34 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     const bool inner = shape.inner_end > shape.inner_first;
     if (inner) level_of(g, level);
     const double grow = largest(limit);
-    const std::size_t row = g * f.scene.size();
-    // Nearest (by the chain's reach) first; past the largest limit, none can come near.
-    for (std::size_t k = 0; k < f.scene.size() && !(f.reach_gap[row + k] > grow); ++k) {
-      const FusedObstacle& o = f.scene[f.scene_order[row + k]];
-      if (apart_boxes(&boxes[6 * g], &boxes[6 * g + 3], o.lo, o.hi, grow)) continue;
-      // Lane by lane, the bounding ball's box against the obstacle's (cheaper than below).
-      for (std::size_t l = 0; l < L; ++l) {
-        const double reach = shape.radius + limit[l];
-        const bool apart = b[l] - reach > o.hi[0] || o.lo[0] - reach > b[l] ||
-                           b[L + l] - reach > o.hi[1] || o.lo[1] - reach > b[L + l] ||
-                           b[2 * L + l] - reach > o.hi[2] || o.lo[2] - reach > b[2 * L + l];
-        nearby[l] = apart ? 0 : 1;
+    const std::size_t count = f.scene.size(), row = g * count;
+    // The scene shapes the chain's reach lets come near (nearest first: past the largest
+    // limit, none can).
+    std::size_t reachable = 0;
+    while (reachable < count && !(f.reach_gap[row + reachable] > grow)) ++reachable;
+    // Lane by lane, the bounding ball's box against every one of their boxes (cheaper than
+    // below): a plain loop over the scene shapes (NaN: near).
+    std::int64_t* bits = s.near_bits.data();
+    std::fill(bits, bits + reachable, 0);
+    const double* lo_x = f.scene_box.data() + row * 6;
+    const double *lo_y = lo_x + count, *lo_z = lo_x + 2 * count, *hi_x = lo_x + 3 * count,
+                 *hi_y = lo_x + 4 * count, *hi_z = lo_x + 5 * count;
+    for (std::size_t l = 0; l < L; ++l) {
+      const double reach = shape.radius + limit[l];
+      const double bx = b[l], by = b[L + l], bz = b[2 * L + l];
+      for (std::size_t k = 0; k < reachable; ++k) {
+        const bool apart = (bx - reach > hi_x[k]) | (lo_x[k] - reach > bx) |
+                           (by - reach > hi_y[k]) | (lo_y[k] - reach > by) |
+                           (bz - reach > hi_z[k]) | (lo_z[k] - reach > bz);
+        bits[k] |= static_cast<std::int64_t>(!apart) << l;
       }
-      if (!any_open<L>(nearby, x)) continue;
+    }
+    std::int64_t live = 0;  // the lanes still to decide
+    for (std::size_t l = 0; l < L; ++l) live |= static_cast<std::int64_t>(1 - x[l]) << l;
+    for (std::size_t k = 0; k < reachable; ++k) {
+      if ((bits[k] & live) == 0) continue;
+      const FusedObstacle& o = f.scene[f.scene_order[row + k]];
+      for (std::size_t l = 0; l < L; ++l) nearby[l] = static_cast<std::uint8_t>((bits[k] >> l) & 1);
       below<L>(o, b, b + L, b + 2 * L, d);
       for (std::size_t l = 0; l < L; ++l) near_bound[l] = near(d[l] - shape.radius, limit[l]);
       if (!any_open<L>(near_bound, x)) continue;
@@ -604,6 +618,8 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
         if (hunt(reach)) {
           scene_hits(g, o);
           if (all_set<L>(x)) break;
+          live = 0;
+          for (std::size_t l = 0; l < L; ++l) live |= static_cast<std::int64_t>(1 - x[l]) << l;
         }
       }
     }
@@ -659,8 +675,16 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     if (f.pair_reach_gap[p] > grow ||
         apart_boxes(&boxes[6 * ga], &boxes[6 * ga + 3], &boxes[6 * gb], &boxes[6 * gb + 3], grow))
       continue;
-    gap(s.bound.data() + ga * 3 * L, s.bound.data() + gb * 3 * L, sa.radius, sb.radius, d);
-    for (std::size_t l = 0; l < L; ++l) near_bound[l] = near(d[l], limit[l]);
+    {
+      // The bounding balls' gap squared, without a root: apart where |a - b|^2 > (limit +
+      // ra + rb)^2 (the limit's kSlack covers the squares' rounding; NaN or inf: near).
+      const double *a = s.bound.data() + ga * 3 * L, *c = s.bound.data() + gb * 3 * L;
+      for (std::size_t l = 0; l < L; ++l) {
+        const double dx = a[l] - c[l], dy = a[L + l] - c[L + l], dz = a[2 * L + l] - c[2 * L + l];
+        const double t = limit[l] + sa.radius + sb.radius;
+        near_bound[l] = !(dx * dx + dy * dy + dz * dz > t * t);
+      }
+    }
     if (!any_open<L>(near_bound, x)) continue;
     std::copy(near_bound, near_bound + L, nearby);
     if (sa.kind != kMeshKind || sb.kind != kMeshKind) {
@@ -751,6 +775,7 @@ void fused_scratch(const Fused& f, FusedScratch& s) {
   s.fine.assign(f.fine.size() / 4 * 3 * kLanes, 0.0);
   s.inner.assign(f.inner.size() / 4 * 3 * kLanes, 0.0);
   s.boxes.assign(f.shapes.size() * 6, 0.0);
+  s.near_bits.assign(f.scene.size(), 0);
   s.shape_placed.assign(f.shapes.size(), 0);
   s.coarse_placed.assign(f.shapes.size(), 0);
   s.fine_placed.assign(f.coarse.size() / 4, 0);

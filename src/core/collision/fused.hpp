@@ -109,10 +109,13 @@ struct Fused {
   // and reach_gap [m] ascending: a lower bound, over every configuration, on the distance
   // from the shape's bounding ball to that scene shape (from the chain's reach: revolute
   // joints turn about their origins, so a point stays within the sum of the links' offsets
-  // of the chain's first joint; +inf-free: -inf where a prismatic or unbounded joint leaves
-  // it unbounded). The kernel stops at the first past its largest limit.
+  // of the chain's first joint; -inf where a prismatic or unbounded joint on the way leaves
+  // the reach unbounded). The kernel stops at the first past its largest limit.
   std::vector<std::uint32_t> scene_order;
   std::vector<double> reach_gap;
+  // The scene shapes' boxes [m] in each shape's order (shapes x 6 x scene: lo x, y, z, hi
+  // x, y, z), so that one plain loop tests a shape's bounding balls against all of them.
+  std::vector<double> scene_box;
   // Per self pair, the same bound on its bounding balls' gap (in the frame of the deepest
   // joint both shapes' chains share).
   std::vector<double> pair_reach_gap;
@@ -131,6 +134,7 @@ struct Fused {
 // placed is marked with its number (`block`): no flags to clear per block.
 struct FusedScratch {
   std::vector<double> joints, shapes, bound, coarse, fine, inner, boxes;
+  std::vector<std::int64_t> near_bits;  // per scene shape, bit l: lane l's ball box near it
   std::vector<std::uint32_t> shape_placed, coarse_placed, fine_placed, inner_placed;
   std::uint32_t block = 0;
 };

@@ -124,6 +124,7 @@ void reach_gaps(Fused& f) {
   const std::size_t n = f.scene.size();
   f.scene_order.resize(f.shapes.size() * n);
   f.reach_gap.assign(f.shapes.size() * n, kNoBound);
+  f.scene_box.assign(f.shapes.size() * 6 * n, 0.0);
   for (std::size_t g = 0; g < f.shapes.size(); ++g) {
     std::vector<std::pair<double, std::uint32_t>> order;
     double c[3], radius = 0;
@@ -144,6 +145,11 @@ void reach_gaps(Fused& f) {
     for (std::size_t k = 0; k < n; ++k) {
       f.reach_gap[g * n + k] = order[k].first;
       f.scene_order[g * n + k] = order[k].second;
+      const FusedObstacle& o = f.scene[order[k].second];
+      for (std::size_t a = 0; a < 3; ++a) {
+        f.scene_box[(g * 6 + a) * n + k] = o.lo[a];
+        f.scene_box[(g * 6 + 3 + a) * n + k] = o.hi[a];
+      }
     }
   }
   f.pair_reach_gap.assign(f.pair_a.size(), kNoBound);
