@@ -36,6 +36,7 @@ from cukekin._core.col import (
     PRUNE_UNFUSED,
 )
 from tests.panda_scene import shared_panda_checker, shared_row_checker
+from tests.robots import PANDA_URDF, robot_file
 from tests.sigint import interrupt_script
 
 CONFIGS = 10_000
@@ -576,3 +577,42 @@ def test_negative_margins_inside_a_box_are_coal_s_answer(margin: float) -> None:
     assert not (verdicts == FUSED_FREE).any() and (verdicts == FUSED_HIT).any()
     # Deeper than every shape lies: free, on every path.
     assert checker._free(q, -4.5, PRUNE_FUSED).all() and _none(checker, q, -4.5).all()
+
+
+@pytest.mark.parametrize("scene", ["panda", "cucumber"])
+def test_obstacles_at_the_edge_of_the_arms_reach_are_coal_s_answer(scene: str) -> None:
+    """Balls just inside and beyond the outstretched arm's reach, rows reaching for them.
+
+    The kernel skips a scene shape that a shape's chain cannot reach (fused_of's reach
+    bound); too short a bound would call the rows that touch these balls free.
+    """
+    base = _checker(scene)
+    arm = base.arm
+    rng = np.random.default_rng(7)
+    stretched = rng.uniform(arm.lower, arm.upper, (60, arm.n))
+    if scene == "cucumber":
+        stretched[:, 2] = 0.0  # elbow straight: the arm at its full length
+    tips = arm.fk(stretched)[:, :3, 3]
+    outward = tips / np.linalg.norm(tips, axis=1, keepdims=True)  # from the base's origin
+    balls = ck.Scene()
+    for k, (tip, out) in enumerate(zip(tips, outward, strict=True)):
+        balls.add_sphere(tip + out * rng.uniform(-0.05, 0.1), 0.01, name=f"edge{k}")
+    if scene == "panda":
+        urdf = robot_file(PANDA_URDF)
+        checker = ck.CollisionChecker(
+            arm,
+            balls,
+            package_dirs=[urdf.parents[4]],
+            srdf=robot_file("panda_description/srdf/panda.srdf"),
+        )
+    else:
+        checker = ck.CollisionChecker(arm, balls)
+    q = np.repeat(stretched, 20, axis=0) + rng.normal(0.0, 0.05, (20 * len(stretched), arm.n))
+    q = np.clip(q, arm.lower, arm.upper)
+    for margin in (0.0, checker.margin):
+        expected = _none(checker, q, margin)
+        assert 0 < expected.sum() < len(q)  # some rows touch the balls, some do not
+        assert np.array_equal(checker._free(q, margin, PRUNE_FUSED), expected)
+        verdicts = _verdicts(checker, q, margin)
+        assert expected[verdicts == FUSED_FREE].all()
+        assert not expected[verdicts == FUSED_HIT].any()
