@@ -71,7 +71,8 @@ double down(double r) { return std::max(r * (1 - 1e-12) - 1e-12, 0.0); }
 void push_in_joint(const FusedShape& s, const Vec3s& c, double radius, bool inner,
                    std::vector<double>& out) {
   double x[3];
-  for (int i = 0; i < 3; ++i) x[i] = s.r[3 * i] * c[0] + s.r[3 * i + 1] * c[1] + s.r[3 * i + 2] * c[2] + s.p[i];
+  for (int i = 0; i < 3; ++i)
+    x[i] = s.r[3 * i] * c[0] + s.r[3 * i + 1] * c[1] + s.r[3 * i + 2] * c[2] + s.p[i];
   out.insert(out.end(), {x[0], x[1], x[2], inner ? down(radius) : up(radius)});
 }
 
