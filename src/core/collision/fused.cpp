@@ -631,6 +631,17 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       out[l] = std::sqrt(x * x + y * y + z * z) - ra - rc;
     }
   };
+  // out[l]: two placed balls (centres 3 x L each) within limit[l] of each other, their
+  // distance squared without a root: apart where |a - c|^2 > (limit + ra + rc)^2 (the
+  // limit's kSlack covers the squares' rounding; NaN or inf: near).
+  const auto near_balls = [&](const double* a, const double* c, double ra, double rc,
+                              std::uint8_t* out) {
+    for (std::size_t l = 0; l < L; ++l) {
+      const double dx = a[l] - c[l], dy = a[L + l] - c[L + l], dz = a[2 * L + l] - c[2 * L + l];
+      const double t = limit[l] + ra + rc;
+      out[l] = !(dx * dx + dy * dy + dz * dz > t * t);
+    }
+  };
   // Shape gm's inner balls against arm primitive gs, for the lanes that `want`: h[l].
   const auto pair_hits = [&](std::size_t gm, std::size_t gs) {
     const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
@@ -675,16 +686,8 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     if (f.pair_reach_gap[p] > grow ||
         apart_boxes(&boxes[6 * ga], &boxes[6 * ga + 3], &boxes[6 * gb], &boxes[6 * gb + 3], grow))
       continue;
-    {
-      // The bounding balls' gap squared, without a root: apart where |a - b|^2 > (limit +
-      // ra + rb)^2 (the limit's kSlack covers the squares' rounding; NaN or inf: near).
-      const double *a = s.bound.data() + ga * 3 * L, *c = s.bound.data() + gb * 3 * L;
-      for (std::size_t l = 0; l < L; ++l) {
-        const double dx = a[l] - c[l], dy = a[L + l] - c[L + l], dz = a[2 * L + l] - c[2 * L + l];
-        const double t = limit[l] + sa.radius + sb.radius;
-        near_bound[l] = !(dx * dx + dy * dy + dz * dz > t * t);
-      }
-    }
+    near_balls(s.bound.data() + ga * 3 * L, s.bound.data() + gb * 3 * L, sa.radius, sb.radius,
+               near_bound);
     if (!any_open<L>(near_bound, x)) continue;
     std::copy(near_bound, near_bound + L, nearby);
     if (sa.kind != kMeshKind || sb.kind != kMeshKind) {
@@ -733,16 +736,18 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     const double* cb = lanes.coarse(gb);
     for (std::size_t i = sa.coarse_first; i < sa.coarse_end && !all_set<L>(u); ++i)
       for (std::size_t k = sb.coarse_first; k < sb.coarse_end; ++k) {
-        gap(ca + i * 3 * L, cb + k * 3 * L, f.coarse[4 * i + 3], f.coarse[4 * k + 3], d);
-        for (std::size_t l = 0; l < L; ++l) nearby[l] = near(d[l], limit[l]);
+        near_balls(ca + i * 3 * L, cb + k * 3 * L, f.coarse[4 * i + 3], f.coarse[4 * k + 3],
+                   nearby);
         if (!any_open<L>(nearby, u)) continue;
         const double* fa = lanes.fine(ga, i);
         const double* fb = lanes.fine(gb, k);
         for (std::size_t l = 0; l < L; ++l) fine_near[l] = 0;
         for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1]; ++j) {
           for (std::size_t m = f.fine_first[k]; m < f.fine_first[k + 1]; ++m) {
-            gap(fa + j * 3 * L, fb + m * 3 * L, f.fine[4 * j + 3], f.fine[4 * m + 3], d);
-            for (std::size_t l = 0; l < L; ++l) fine_near[l] |= near(d[l], limit[l]);
+            std::uint8_t pair_near[L];
+            near_balls(fa + j * 3 * L, fb + m * 3 * L, f.fine[4 * j + 3], f.fine[4 * m + 3],
+                       pair_near);
+            for (std::size_t l = 0; l < L; ++l) fine_near[l] |= pair_near[l];
           }
           if (settled<L>(nearby, fine_near, u)) break;
         }
