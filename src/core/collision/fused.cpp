@@ -337,39 +337,52 @@ CUKEKIN_INLINE void lane_of(const double* W, std::size_t l, double* r, double* t
   for (std::size_t k = 0; k < 3; ++k) t[k] = W[(9 + k) * L + l];
 }
 
+// What a block places, on demand (each once a block: marked with s.block). Balls are in
+// their joints' frames (fused_of), so the joint's placement places them; a shape's own
+// placement (its solid's, 12 x L) is composed only for the lanes' primitive tests.
 template <std::size_t L>
 struct Lanes {
   const Fused& f;
   FusedScratch& s;
+  const double* joint(std::size_t g) const { return s.joints.data() + f.shapes[g].joint * 12 * L; }
+  // Shape g's placement (12 x L: r row-major, then t).
+  const double* placement(std::size_t g) {
+    double* W = s.shapes.data() + g * 12 * L;
+    if (s.shape_placed[g] != s.block) {
+      compose<L>(joint(g), f.shapes[g].r, f.shapes[g].p, W);
+      s.shape_placed[g] = s.block;
+    }
+    return W;
+  }
   // Shape g's coarse balls placed (3 x L each, in s.coarse at the ball's index).
   const double* coarse(std::size_t g) {
     const FusedShape& shape = f.shapes[g];
-    if (!s.coarse_placed[g]) {
-      const double* W = s.shapes.data() + g * 12 * L;
+    if (s.coarse_placed[g] != s.block) {
+      const double* T = joint(g);
       for (std::size_t i = shape.coarse_first; i < shape.coarse_end; ++i)
-        place<L>(W, &f.coarse[4 * i], s.coarse.data() + i * 3 * L);
-      s.coarse_placed[g] = 1;
+        place<L>(T, &f.coarse[4 * i], s.coarse.data() + i * 3 * L);
+      s.coarse_placed[g] = s.block;
     }
     return s.coarse.data();
   }
   // Coarse ball i's (of shape g) fine balls placed.
   const double* fine(std::size_t g, std::size_t i) {
-    if (!s.fine_placed[i]) {
-      const double* W = s.shapes.data() + g * 12 * L;
+    if (s.fine_placed[i] != s.block) {
+      const double* T = joint(g);
       for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1]; ++j)
-        place<L>(W, &f.fine[4 * j], s.fine.data() + j * 3 * L);
-      s.fine_placed[i] = 1;
+        place<L>(T, &f.fine[4 * j], s.fine.data() + j * 3 * L);
+      s.fine_placed[i] = s.block;
     }
     return s.fine.data();
   }
   // Shape g's inner balls placed.
   const double* inner(std::size_t g) {
     const FusedShape& shape = f.shapes[g];
-    if (!s.inner_placed[g]) {
-      const double* W = s.shapes.data() + g * 12 * L;
+    if (s.inner_placed[g] != s.block) {
+      const double* T = joint(g);
       for (std::size_t i = shape.inner_first; i < shape.inner_end; ++i)
-        place<L>(W, &f.inner[4 * i], s.inner.data() + i * 3 * L);
-      s.inner_placed[g] = 1;
+        place<L>(T, &f.inner[4 * i], s.inner.data() + i * 3 * L);
+      s.inner_placed[g] = s.block;
     }
     return s.inner.data();
   }
@@ -384,13 +397,17 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   std::uint8_t u[L], h[L], far[L];
   for (std::size_t l = 0; l < L; ++l) u[l] = h[l] = far[l] = 0;
   kinematics<L>(f, q, n, s.joints.data());
+  if (++s.block == 0) {  // wrapped: no mark may survive from 2^32 blocks ago
+    for (auto* v : {&s.shape_placed, &s.coarse_placed, &s.fine_placed, &s.inner_placed})
+      std::fill(v->begin(), v->end(), 0);
+    s.block = 1;
+  }
+  Lanes<L> lanes{f, s};
   const std::size_t shapes = f.shapes.size(), width = shapes + f.pair_a.size();
   for (std::size_t g = 0; g < shapes; ++g) {
     const FusedShape& shape = f.shapes[g];
-    double* W = s.shapes.data() + g * 12 * L;
-    compose<L>(s.joints.data() + shape.joint * 12 * L, shape.r, shape.p, W);
     double* b = s.bound.data() + g * 3 * L;
-    place<L>(W, shape.center, b);
+    place<L>(lanes.joint(g), shape.center, b);
     for (std::size_t k = 0; k < 3; ++k)
       for (std::size_t l = 0; l < L; ++l) far[l] |= !(std::fabs(b[k * L + l]) <= kFarPlaced);
   }
@@ -407,10 +424,6 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       after |= first && h[l];
     }
   };
-  std::fill(s.coarse_placed.begin(), s.coarse_placed.end(), 0);
-  std::fill(s.fine_placed.begin(), s.fine_placed.end(), 0);
-  std::fill(s.inner_placed.begin(), s.inner_placed.end(), 0);
-  Lanes<L> lanes{f, s};
   // A negative margin (a penetration depth, on primitives) counts as 0: a shape's
   // penetration is not bounded by its balls' (each may need a different way out), while
   // balls apart do prove it apart. std::max keeps a NaN margin (never apart).
@@ -532,10 +545,10 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       for (std::size_t l = 0; l < L; ++l) hit[l] |= d[l] < f.inner[4 * i + 3];
       if (all_hit()) break;
     }
-    const double* W = s.shapes.data() + g * 12 * L;
     for (std::size_t l = 0; l < L; ++l) {
       if (!(want[l] & hit[l])) continue;
       if (shape.kind == kMeshKind) {
+        const double* W = lanes.placement(g);
         double r[9], t[3];
         lane_of<L>(W, l, r, t);
         if (!reaches_out(o.kind, o.p, level[l], o.rt, o.t, r, t, shape.box_lo, shape.box_hi))
@@ -565,18 +578,34 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     const bool inner = shape.inner_end > shape.inner_first;
     if (inner) level_of(g, level);
     const double grow = largest(limit);
-    for (std::size_t k = 0; k < f.scene.size(); ++k) {
-      const FusedObstacle& o = f.scene[k];
-      if (apart_boxes(&boxes[6 * g], &boxes[6 * g + 3], o.lo, o.hi, grow)) continue;
-      // Lane by lane, the bounding ball's box against the obstacle's (cheaper than below).
-      for (std::size_t l = 0; l < L; ++l) {
-        const double reach = shape.radius + limit[l];
-        const bool apart = b[l] - reach > o.hi[0] || o.lo[0] - reach > b[l] ||
-                           b[L + l] - reach > o.hi[1] || o.lo[1] - reach > b[L + l] ||
-                           b[2 * L + l] - reach > o.hi[2] || o.lo[2] - reach > b[2 * L + l];
-        nearby[l] = apart ? 0 : 1;
+    const std::size_t count = f.scene.size(), row = g * count;
+    // The scene shapes the chain's reach lets come near (nearest first: past the largest
+    // limit, none can).
+    std::size_t reachable = 0;
+    while (reachable < count && !(f.reach_gap[row + reachable] > grow)) ++reachable;
+    // Lane by lane, the bounding ball's box against every one of their boxes (cheaper than
+    // below): a plain loop over the scene shapes (NaN: near).
+    std::int64_t* bits = s.near_bits.data();
+    std::fill(bits, bits + reachable, 0);
+    const double* lo_x = f.scene_box.data() + row * 6;
+    const double *lo_y = lo_x + count, *lo_z = lo_x + 2 * count, *hi_x = lo_x + 3 * count,
+                 *hi_y = lo_x + 4 * count, *hi_z = lo_x + 5 * count;
+    for (std::size_t l = 0; l < L; ++l) {
+      const double reach = shape.radius + limit[l];
+      const double bx = b[l], by = b[L + l], bz = b[2 * L + l];
+      for (std::size_t k = 0; k < reachable; ++k) {
+        const bool apart = (bx - reach > hi_x[k]) | (lo_x[k] - reach > bx) |
+                           (by - reach > hi_y[k]) | (lo_y[k] - reach > by) |
+                           (bz - reach > hi_z[k]) | (lo_z[k] - reach > bz);
+        bits[k] |= static_cast<std::int64_t>(!apart) << l;
       }
-      if (!any_open<L>(nearby, x)) continue;
+    }
+    std::int64_t live = 0;  // the lanes still to decide
+    for (std::size_t l = 0; l < L; ++l) live |= static_cast<std::int64_t>(1 - x[l]) << l;
+    for (std::size_t k = 0; k < reachable; ++k) {
+      if ((bits[k] & live) == 0) continue;
+      const FusedObstacle& o = f.scene[f.scene_order[row + k]];
+      for (std::size_t l = 0; l < L; ++l) nearby[l] = static_cast<std::uint8_t>((bits[k] >> l) & 1);
       below<L>(o, b, b + L, b + 2 * L, d);
       for (std::size_t l = 0; l < L; ++l) near_bound[l] = near(d[l] - shape.radius, limit[l]);
       if (!any_open<L>(near_bound, x)) continue;
@@ -589,6 +618,8 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
         if (hunt(reach)) {
           scene_hits(g, o);
           if (all_set<L>(x)) break;
+          live = 0;
+          for (std::size_t l = 0; l < L; ++l) live |= static_cast<std::int64_t>(1 - x[l]) << l;
         }
       }
     }
@@ -600,10 +631,21 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       out[l] = std::sqrt(x * x + y * y + z * z) - ra - rc;
     }
   };
+  // out[l]: two placed balls (centres 3 x L each) within limit[l] of each other, their
+  // distance squared without a root: apart where |a - c|^2 > (limit + ra + rc)^2 (the
+  // limit's kSlack covers the squares' rounding; NaN or inf: near).
+  const auto near_balls = [&](const double* a, const double* c, double ra, double rc,
+                              std::uint8_t* out) {
+    for (std::size_t l = 0; l < L; ++l) {
+      const double dx = a[l] - c[l], dy = a[L + l] - c[L + l], dz = a[2 * L + l] - c[2 * L + l];
+      const double t = limit[l] + ra + rc;
+      out[l] = !(dx * dx + dy * dy + dz * dz > t * t);
+    }
+  };
   // Shape gm's inner balls against arm primitive gs, for the lanes that `want`: h[l].
   const auto pair_hits = [&](std::size_t gm, std::size_t gs) {
     const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
-    const double* Ws = s.shapes.data() + gs * 12 * L;
+    const double* Ws = lanes.placement(gs);
     const double* inner = lanes.inner(gm);
     double lx[L], ly[L], lz[L];
     for (std::size_t l = 0; l < L; ++l) hit[l] = 0;
@@ -620,10 +662,10 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       for (std::size_t l = 0; l < L; ++l) hit[l] |= d[l] < f.inner[4 * i + 3];
       if (all_hit()) break;
     }
-    const double* Wm = s.shapes.data() + gm * 12 * L;
     for (std::size_t l = 0; l < L; ++l) {
       if (!(want[l] & hit[l])) continue;
       if (sm.kind == kMeshKind) {
+        const double* Wm = lanes.placement(gm);
         double r[9], t[3], rs[9], ts[3], rt[9];
         lane_of<L>(Wm, l, r, t);
         lane_of<L>(Ws, l, rs, ts);
@@ -640,11 +682,12 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     const std::size_t ga = f.pair_a[p], gb = f.pair_b[p];
     const FusedShape &sa = f.shapes[ga], &sb = f.shapes[gb];
     limit_of(shapes + p, limit);
-    if (apart_boxes(&boxes[6 * ga], &boxes[6 * ga + 3], &boxes[6 * gb], &boxes[6 * gb + 3],
-                    largest(limit)))
+    const double grow = largest(limit);
+    if (f.pair_reach_gap[p] > grow ||
+        apart_boxes(&boxes[6 * ga], &boxes[6 * ga + 3], &boxes[6 * gb], &boxes[6 * gb + 3], grow))
       continue;
-    gap(s.bound.data() + ga * 3 * L, s.bound.data() + gb * 3 * L, sa.radius, sb.radius, d);
-    for (std::size_t l = 0; l < L; ++l) near_bound[l] = near(d[l], limit[l]);
+    near_balls(s.bound.data() + ga * 3 * L, s.bound.data() + gb * 3 * L, sa.radius, sb.radius,
+               near_bound);
     if (!any_open<L>(near_bound, x)) continue;
     std::copy(near_bound, near_bound + L, nearby);
     if (sa.kind != kMeshKind || sb.kind != kMeshKind) {
@@ -654,7 +697,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
       const bool hunting = sm.inner_end > sm.inner_first;
       if (any_open<L>(nearby, u)) {
-        const double* W = s.shapes.data() + gs * 12 * L;
+        const double* W = lanes.placement(gs);
         const double* cm = lanes.coarse(gm);
         for (std::size_t i = sm.coarse_first; i < sm.coarse_end; ++i) {
           const double* c = cm + i * 3 * L;
@@ -693,16 +736,18 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     const double* cb = lanes.coarse(gb);
     for (std::size_t i = sa.coarse_first; i < sa.coarse_end && !all_set<L>(u); ++i)
       for (std::size_t k = sb.coarse_first; k < sb.coarse_end; ++k) {
-        gap(ca + i * 3 * L, cb + k * 3 * L, f.coarse[4 * i + 3], f.coarse[4 * k + 3], d);
-        for (std::size_t l = 0; l < L; ++l) nearby[l] = near(d[l], limit[l]);
+        near_balls(ca + i * 3 * L, cb + k * 3 * L, f.coarse[4 * i + 3], f.coarse[4 * k + 3],
+                   nearby);
         if (!any_open<L>(nearby, u)) continue;
         const double* fa = lanes.fine(ga, i);
         const double* fb = lanes.fine(gb, k);
         for (std::size_t l = 0; l < L; ++l) fine_near[l] = 0;
         for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1]; ++j) {
           for (std::size_t m = f.fine_first[k]; m < f.fine_first[k + 1]; ++m) {
-            gap(fa + j * 3 * L, fb + m * 3 * L, f.fine[4 * j + 3], f.fine[4 * m + 3], d);
-            for (std::size_t l = 0; l < L; ++l) fine_near[l] |= near(d[l], limit[l]);
+            std::uint8_t pair_near[L];
+            near_balls(fa + j * 3 * L, fb + m * 3 * L, f.fine[4 * j + 3], f.fine[4 * m + 3],
+                       pair_near);
+            for (std::size_t l = 0; l < L; ++l) fine_near[l] |= pair_near[l];
           }
           if (settled<L>(nearby, fine_near, u)) break;
         }
@@ -735,9 +780,12 @@ void fused_scratch(const Fused& f, FusedScratch& s) {
   s.fine.assign(f.fine.size() / 4 * 3 * kLanes, 0.0);
   s.inner.assign(f.inner.size() / 4 * 3 * kLanes, 0.0);
   s.boxes.assign(f.shapes.size() * 6, 0.0);
+  s.near_bits.assign(f.scene.size(), 0);
+  s.shape_placed.assign(f.shapes.size(), 0);
   s.coarse_placed.assign(f.shapes.size(), 0);
   s.fine_placed.assign(f.coarse.size() / 4, 0);
   s.inner_placed.assign(f.shapes.size(), 0);
+  s.block = 0;
 }
 
 std::size_t fused_block(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
