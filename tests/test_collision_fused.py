@@ -515,6 +515,7 @@ def test_near_contact_every_path_and_simd_path_gives_coal_s_answers(tmp_path: Pa
     # Mimic, prismatic and continuous joints, a locked arm; margins 0 and 15 mm.
     rows: dict[str, Any] = {}
     here: dict[str, np.ndarray] = {}
+    near_distance: dict[str, np.ndarray] = {}
     for name in NEAR_ARMS:
         for margin in (0.0, 0.015):
             checker = near_checker(name, margin)
@@ -539,10 +540,13 @@ def test_near_contact_every_path_and_simd_path_gives_coal_s_answers(tmp_path: Pa
                 distance, _, _ = checker._clearance(np.ascontiguousarray(q[differ]))
                 assert (np.abs(distance - margin) <= 1.1e-6).all(), key
             here.update({f"{key}/{part}": value for part, value in answers.items()})
+            near_distance[key] = checker._clearance(np.ascontiguousarray(q))[0]
     np.savez(tmp_path / "rows.npz", **rows)
     order = ["scalar", "avx2", "avx512"]
     root = str(Path(__file__).resolve().parents[1])
-    for path in order[: order.index(_core.simd_cpu()) + 1]:
+    paths = order[: order.index(_core.simd_cpu()) + 1]
+    answers_of: dict[str, dict[str, np.ndarray]] = {}
+    for path in paths:
         target = tmp_path / f"{path}.npz"
         env = {**os.environ, "CUKEKIN_SIMD": path}
         script = [sys.executable, "-c", NEAR_SCRIPT, str(target), str(tmp_path / "rows.npz"), root]
@@ -550,8 +554,27 @@ def test_near_contact_every_path_and_simd_path_gives_coal_s_answers(tmp_path: Pa
         got = dict(np.load(target))
         assert str(got.pop("path")) == path
         assert got.keys() == here.keys()
-        for key, value in here.items():
-            assert np.array_equal(got[key], value), (path, key)
+        answers_of[path] = got
+    # Every SIMD path, each in a fresh process, gives the same bits.
+    for path in paths:
+        for key, value in answers_of[paths[-1]].items():
+            assert np.array_equal(answers_of[path][key], value), (path, key)
+    # This process gives them too, but for rows with a pair within GJK's tolerance of the
+    # margin: there coal's own answer (coal::distance's sign at a touching pair of boxes)
+    # depends on what the process ran before, as it does called from Pinocchio.
+    for key, value in here.items():
+        rows_key, part = key.split("/")
+        margin = float(rows_key.rsplit("@", 1)[1])
+        distance = near_distance[rows_key]
+        near = np.abs(distance - margin) <= 1.1e-6
+        got = answers_of[paths[-1]][key]
+        if part == "verdicts":  # the balls alone: no coal
+            assert np.array_equal(got, value), key
+        elif part == "edges":
+            blocks = near.reshape(-1, 8).any(axis=1)
+            assert np.array_equal(got[~blocks], value[~blocks]), key
+        else:
+            assert np.array_equal(got[~near], value[~near]), key
 
 
 @pytest.mark.parametrize("margin", [-0.5, -1.0, -3.0])
@@ -616,3 +639,23 @@ def test_obstacles_at_the_edge_of_the_arms_reach_are_coal_s_answer(scene: str) -
         verdicts = _verdicts(checker, q, margin)
         assert expected[verdicts == FUSED_FREE].all()
         assert not expected[verdicts == FUSED_HIT].any()
+
+
+@pytest.mark.parametrize("margin", [0.0, 0.015])
+@pytest.mark.parametrize("name", NEAR_ARMS)
+def test_a_rows_answer_does_not_depend_on_the_rows_before_it(name: str, margin: float) -> None:
+    # The pair that collided last on a thread was tested first and in place of the bounds
+    # that would have proven it apart: about contact (within GJK's tolerance of the margin)
+    # a row's answer then depended on the rows checked before it.
+    checker = near_checker(name, margin)
+    q = _near_contact(checker)
+    want = checker.free(q)
+    rng = np.random.default_rng(5)
+    for _ in range(16):
+        order = rng.permutation(len(q))
+        got = np.empty_like(want)
+        got[order] = checker.free(q[order])
+        assert np.array_equal(got, want), name
+        one = [checker._core.free_one(row, margin, True) for row in q[order]]
+        got[order] = one
+        assert np.array_equal(got, want), name

@@ -282,8 +282,8 @@ int CheckerImpl::bounded(Work& w, const Candidate& c, double margin, Prune prune
   return known;
 }
 
-// The bounds decide most pairs; coal checks the rest, after the pair that collided last
-// on this thread (neighbouring configurations of a path, and the poses a planner samples,
+// The bounds decide most pairs; coal checks the rest, the pair that collided last on this
+// thread first (neighbouring configurations of a path, and the poses a planner samples,
 // often share it). Each pair's answer is exact, so the order changes the time only.
 // `extra` (nullptr: none): this row's margins [m] added to `margin`, one per arm shape
 // (its scene pairs) then one per self pair. `skip` (nullptr: none): this row's scene rows
@@ -294,10 +294,6 @@ bool CheckerImpl::free_one(Work& w, const double* q, double margin, bool self,
   if (prune == Prune::none) return free_exact(w, q, margin, self, extra, skip);
   const std::size_t skip_lo = skip == nullptr ? 0 : static_cast<std::size_t>(skip[0]);
   const std::size_t skip_hi = skip == nullptr ? 0 : static_cast<std::size_t>(skip[1]);
-  const auto skipped = [&](const Candidate& c) {
-    return c.other >= 0 && static_cast<std::size_t>(c.other) >= skip_lo &&
-           static_cast<std::size_t>(c.other) < skip_hi;
-  };
   // Small scenes are scanned row by row on the boxes computed here; the tree needs coal's.
   const bool scan = prune == Prune::spheres && scene.size() <= kScanRows;
   place(w, q, !scan);
@@ -311,17 +307,6 @@ bool CheckerImpl::free_one(Work& w, const double* q, double margin, bool self,
                                  : extra[static_cast<std::size_t>(c.arm)]);
   };
   coal::CollisionRequest request = yes_no_request();  // coal's own GJK tolerance
-  Candidate tried;
-  if (w.last.arm >= 0 && (self || w.last.other >= 0) && !skipped(w.last)) {
-    const double m = margin_of(w.last);
-    const int known = bounded(w, w.last, m, prune);
-    if (known == 1) return false;
-    if (known < 0) {
-      request.security_margin = m;
-      if (narrow(w, w.last, request)) return false;
-    }
-    tried = w.last;  // decided: not tried again below
-  }
   w.candidates.clear();
   if (scan) {
     for (std::size_t g = shapes; g-- > 0;) {
@@ -415,8 +400,13 @@ bool CheckerImpl::free_one(Work& w, const double* q, double margin, bool self,
   std::sort(first_mesh, w.candidates.end(), [](const Candidate& a, const Candidate& b) {
     return a.meshes != b.meshes ? a.meshes < b.meshes : a.outer < b.outer;
   });
+  // The pair that collided last on this thread goes first, when the bounds left it to coal
+  // here too: tested ahead of the others, never in their place, so that a row's answer
+  // does not depend on the rows before it (a pair within GJK's tolerance of the margin may
+  // be proven apart by a bound and called colliding by coal).
+  const auto last = std::find(w.candidates.begin(), w.candidates.end(), w.last);
+  if (last != w.candidates.end()) std::rotate(w.candidates.begin(), last, last + 1);
   for (const Candidate& c : w.candidates) {
-    if (c == tried) continue;
     request.security_margin = margin_of(c);
     if (narrow(w, c, request)) {
       w.last = c;
