@@ -471,9 +471,7 @@ void Checker::self_hits(const double* q, std::size_t n, std::uint8_t* out, Cance
           c.place(*work, q + i * nq, true);
           for (std::size_t p = 0; p < count; ++p) {
             const auto [a, b] = c.pairs[p];
-            coal::CollisionResult result;
-            coal::collide(work->arm[a], work->arm[b], request, result);
-            out[i * count + p] = result.isCollision() ? 1 : 0;
+            out[i * count + p] = collides(work->arm[a], work->arm[b], request) ? 1 : 0;
           }
         }
         c.give(std::move(work));

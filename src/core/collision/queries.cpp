@@ -226,10 +226,9 @@ bool CheckerImpl::narrow(Work& w, const Candidate& c, const coal::CollisionReque
     coal::CollisionRequest loose = request;
     loose.security_margin += kHullSlack;
     loose.distance_upper_bound = early_break(loose.security_margin);
-    coal::CollisionResult result;
-    coal::collide(hull_a != nullptr ? hull_a : shape_a, at, hull_b != nullptr ? hull_b : shape_b,
-                  *bt, loose, result);
-    if (!result.isCollision()) return false;
+    if (!collides(hull_a != nullptr ? hull_a : shape_a, at, hull_b != nullptr ? hull_b : shape_b,
+                  *bt, loose))
+      return false;
     // Surfaces that cross (two arm meshes, or an arm mesh and a primitive's solid): coal's
     // collision, without its traversal of the triangles (~70 us where meshes overlap deeply).
     if (request.security_margin >= 0) {
@@ -255,9 +254,7 @@ bool CheckerImpl::narrow(Work& w, const Candidate& c, const coal::CollisionReque
   }
   coal::CollisionRequest exact = request;
   exact.distance_upper_bound = early_break(request.security_margin);
-  coal::CollisionResult result;
-  coal::collide(shape_a, at, shape_b, *bt, exact, result);
-  return result.isCollision();
+  return collides(shape_a, at, shape_b, *bt, exact);
 }
 
 int CheckerImpl::bounded(Work& w, const Candidate& c, double margin, Prune prune) const {
@@ -438,17 +435,14 @@ bool CheckerImpl::free_exact(Work& w, const double* q, double margin, bool self,
       if (skip != nullptr && k >= static_cast<std::size_t>(skip[0]) &&
           k < static_cast<std::size_t>(skip[1]))
         continue;
-      coal::CollisionResult result;
-      coal::collide(w.arm[g], scene[k].get(), request, result);
-      if (result.isCollision()) return false;
+      if (collides(w.arm[g], scene[k].get(), request)) return false;
     }
   }
   if (!self) return true;
   for (std::size_t p = 0; p < pairs.size(); ++p) {
     request.security_margin = extra == nullptr ? margin : margin + extra[shapes + p];
-    coal::CollisionResult result;
-    coal::collide(w.arm[pairs[p].first], w.arm[pairs[p].second], request, result);
-    if (result.isCollision()) return false;
+    if (collides(w.arm[pairs[p].first], w.arm[pairs[p].second], request))
+      return false;
   }
   return true;
 }

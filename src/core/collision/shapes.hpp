@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <memory>
 
+#include <coal/collision.h>
+#include <coal/distance.h>
 #include <coal/collision_data.h>
 #include <coal/collision_object.h>
 #include <coal/math/transform.h>
@@ -36,6 +38,44 @@ inline constexpr double kHullSlack = 1e-5;
 inline coal::CollisionRequest yes_no_request() {
   coal::CollisionRequest request(coal::NO_REQUEST, 1);
   return request;
+}
+
+// How far above its margin [m] a yes/no answer of "free" is not taken as coal's: GJK
+// without EPA ends where its estimate of the distance is within its tolerance (1e-6 m by
+// default), and there it may call shapes free that overlap (boxes, cylinders and meshes
+// that overlap by up to 0.2 mm were seen called free with a distance bound of 6e-7 m:
+// coal's distance, and its contact request, find them overlapping). Ten tolerances: every
+// such answer seen had a bound below one.
+inline double yes_no_unsure(const coal::CollisionRequest& request) {
+  return 10 * request.gjk_tolerance;
+}
+
+// coal's collision of two placed shapes under a yes/no `request`: its answer where it is
+// "colliding", or "free" by more than yes_no_unsure past the margin; else coal's signed
+// distance (GJK, then EPA where the shapes overlap) below the margin. (Not the contact
+// request: it calls shapes 1e-6 m apart, within GJK's tolerance, colliding, where the
+// exact tests of primitives call them apart.)
+inline bool collides(const coal::CollisionGeometry* a, const coal::Transform3s& ta,
+                     const coal::CollisionGeometry* b, const coal::Transform3s& tb,
+                     const coal::CollisionRequest& request) {
+  coal::CollisionResult result;
+  coal::collide(a, ta, b, tb, request, result);
+  if (result.isCollision()) return true;
+  if (request.enable_contact ||
+      result.distance_lower_bound > request.security_margin + yes_no_unsure(request))
+    return false;
+  coal::DistanceRequest exact;
+  exact.gjk_tolerance = request.gjk_tolerance;
+  coal::DistanceResult distance;
+  coal::distance(a, ta, b, tb, exact, distance);
+  // Below the margin: a distance of exactly 0 is GJK's "within my tolerance" (two boxes
+  // 1e-6 m apart get it), an overlap gets EPA's negative depth.
+  return !(distance.min_distance >= request.security_margin);  // NaN: colliding
+}
+inline bool collides(const coal::CollisionObject* a, const coal::CollisionObject* b,
+                     const coal::CollisionRequest& request) {
+  return collides(a->collisionGeometryPtr(), a->getTransform(), b->collisionGeometryPtr(),
+                  b->getTransform(), request);
 }
 
 // GJK's early stop for a test within `margin` [m]: GJK ends as soon as it proves the
