@@ -4,7 +4,10 @@
 with its collision pairs (every arm shape against every scene shape, and the self
 pairs when the checker checks them); :func:`oracle_free` is Pinocchio's own loop over
 it (``computeCollisions``, stopping at the first collision as ``free`` does). The tests
-and the benchmarks compare the checker with them.
+and the benchmarks compare the checker with them. Its requests are yes/no ones
+(``coal::NO_REQUEST``), which may call shapes free that overlap within GJK's tolerance of
+its own estimate (two boxes 0.19 mm deep: tests/test_review_col4.py); the checker asks
+coal's signed distance there, so the two may differ on such rows.
 """
 
 from __future__ import annotations

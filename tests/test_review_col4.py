@@ -35,7 +35,8 @@ _SLIDER = """
 def _rotation(rng: np.random.Generator) -> np.ndarray:
     q, r = np.linalg.qr(rng.normal(size=(3, 3)))
     q = q * np.sign(np.diag(r))
-    return q if np.linalg.det(q) > 0 else -q
+    out: np.ndarray = q if np.linalg.det(q) > 0 else -q
+    return out
 
 
 def _answers(
