@@ -567,14 +567,14 @@ def test_near_contact_every_path_and_simd_path_gives_coal_s_answers(tmp_path: Pa
         margin = float(rows_key.rsplit("@", 1)[1])
         distance = near_distance[rows_key]
         near = np.abs(distance - margin) <= 1.1e-6
-        got = answers_of[paths[-1]][key]
+        fresh = answers_of[paths[-1]][key]
         if part == "verdicts":  # the balls alone: no coal
-            assert np.array_equal(got, value), key
+            assert np.array_equal(fresh, value), key
         elif part == "edges":
             blocks = near.reshape(-1, 8).any(axis=1)
-            assert np.array_equal(got[~blocks], value[~blocks]), key
+            assert np.array_equal(fresh[~blocks], value[~blocks]), key
         else:
-            assert np.array_equal(got[~near], value[~near]), key
+            assert np.array_equal(fresh[~near], value[~near]), key
 
 
 @pytest.mark.parametrize("margin", [-0.5, -1.0, -3.0])
