@@ -654,27 +654,57 @@ class ChainIK {
 
   // A sphere that holds the frame's origin for every q inside the limits: the chain's
   // origin is t_1 + R_1 M_1(q_1) (t_2 + R_2 M_2(q_2) (... t_f)) with t_k, R_k the joints'
-  // placements and t_f the frame's; a revolute motion keeps lengths, a prismatic one adds at
-  // most its largest |q|. So |origin - t_1| <= sum_{k >= 2} |t_k| + |t_f| + the prismatic
-  // joints' largest |q| (infinite for one without limits).
+  // placements and t_f the frame's. Read from the tip: a prismatic motion adds at most its
+  // largest |q| times its axis's length (infinite for one without limits), a revolute one
+  // scales a length by at most rotation_gain(axis) (1 for a unit axis), and a placement adds
+  // |t_k| after scaling by at most matrix_gain(R_k) (1 for a rotation, to rounding). A
+  // pinocchio.Model built by hand may hold axes that are not of unit length (Arm.from_model
+  // keeps them, and the kernels move by them as Pinocchio does) or placement rotations off
+  // orthonormal by the 1e-9 that check_model allows: the bound holds for those too.
   static void reach_bound(const Chain& chain, const ModelImpl& impl, Vector3d& center, double& radius) {
     const auto length = [](const double* p) { return std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]); };
     const double* first = chain.joints.front().placement.p;
     center = Vector3d(first[0], first[1], first[2]);
     radius = length(chain.frame.p);
-    for (std::size_t k = 0; k < chain.joints.size(); ++k) {
+    for (std::size_t k = chain.joints.size(); k-- > 0;) {
       const ChainJoint& joint = chain.joints[k];
-      if (k > 0) radius += length(joint.placement.p);
       if (joint.motion >= Motion::kPrismaticX) {
         const auto i = static_cast<Index>(joint.iq);
         if (!impl.bounded[joint.iq]) {
           radius = std::numeric_limits<double>::infinity();
           return;
         }
-        radius += std::max(std::abs(impl.lower[i]), std::abs(impl.upper[i]));
+        radius += std::max(std::abs(impl.lower[i]), std::abs(impl.upper[i])) * length(joint.axis);
+      } else {
+        radius *= rotation_gain(length(joint.axis));
       }
+      radius *= matrix_gain(joint.placement);
+      if (k > 0) radius += length(joint.placement.p);
     }
     if (!std::isfinite(radius)) radius = std::numeric_limits<double>::infinity();
+  }
+
+  // An upper bound on |R x| / |x| for a placement's R: sqrt of the largest absolute row sum
+  // of R^T R (that sum bounds R^T R's largest eigenvalue); 1 for the identity.
+  static double matrix_gain(const Rigid& placement) {
+    if (!placement.rotates) return 1.0;
+    const double* r = placement.r;
+    double most = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      double sum = 0.0;
+      for (int j = 0; j < 3; ++j)
+        sum += std::abs(r[i] * r[j] + r[3 + i] * r[3 + j] + r[6 + i] * r[6 + j]);
+      most = std::max(most, sum);
+    }
+    return std::sqrt(most);
+  }
+
+  // An upper bound on |M x| / |x| for the revolute motion M = c I + s [a]x + (1 - c) a a^T
+  // of an axis a of length `norm` (any angle): M is a rotation about a / norm plus
+  // s (norm - 1) [u]x and (1 - c) (norm^2 - 1) u u^T, so 1 + |norm - 1| + 2 |norm^2 - 1|.
+  static double rotation_gain(double norm) {
+    if (norm == 1.0) return 1.0;
+    return 1.0 + std::abs(norm - 1.0) + 2.0 * std::abs(norm * norm - 1.0);
   }
 
   Status solve(const Vector3d& p_goal, const Matrix3d& r_goal, const ModelImpl& impl,

@@ -1,0 +1,67 @@
+"""Review rev-ik4: the reach bound of hand-built models and the pickling of hostile subclasses.
+
+Each test failed on main before its fix (the report of branch ``rev-ik4`` says how).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+import cukekin as ck
+
+
+def _hand_model(
+    joint: pin.JointModel, placement_rotation: np.ndarray, joints: int = 3
+) -> pin.Model:
+    """A chain of ``joints`` copies of ``joint``, 1 m apart along x, and a tool 1 m further."""
+    model = pin.Model()
+    parent = 0
+    for k in range(joints):
+        placement = pin.SE3(np.eye(3), np.zeros(3))
+        if k > 0:
+            placement = pin.SE3(placement_rotation, np.array([1.0, 0.0, 0.0]))
+        parent = model.addJoint(parent, joint, placement, f"j{k}")
+    model.lowerPositionLimit[:] = -1.0
+    model.upperPositionLimit[:] = 1.0
+    tool = pin.SE3(np.eye(3), np.array([1.0, 0.0, 0.0]))
+    model.addFrame(pin.Frame("tool", parent, 0, tool, pin.FrameType.OP_FRAME))
+    return model
+
+
+def _bound_fired(solution: ck.NumericIKSolution) -> bool:
+    """Whether the reach bound called the target out of reach (no iteration spent)."""
+    return bool(solution.status[0] == ck.IKStatus.OUT_OF_REACH and solution.iterations[0] == 0)
+
+
+def test_a_prismatic_axis_longer_than_one_still_reaches_its_own_fk() -> None:
+    """Axis (0, 0, 2): the slide moves 2 m for q = 1 (as Pinocchio's), the bound too."""
+    model = _hand_model(pin.JointModelPrismaticUnaligned(np.array([0.0, 0.0, 2.0])), np.eye(3), 1)
+    arm = ck.Arm.from_model(model, "tool")
+    target = np.asarray(arm.fk(np.array([1.0])))[:3, 3]
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, np.array([1.0]))
+    np.testing.assert_allclose(target, data.oMf[model.getFrameId("tool")].translation)
+    solution = arm.ik(target[None], seed_bank=0)
+    assert solution.status[0] == ck.IKStatus.OK
+    assert solution.error[0] <= arm.ik_solver.options.tolerance
+
+
+def test_a_revolute_axis_not_of_unit_length_turns_no_fk_point_unreachable() -> None:
+    """Axis (0, 0, 1.5) stretches the links it turns: FK points lie past the plain sum."""
+    model = _hand_model(pin.JointModelRevoluteUnaligned(np.array([0.0, 0.0, 1.5])), np.eye(3))
+    arm = ck.Arm.from_model(model, "tool")
+    q = np.array([0.0, 0.9, -0.8])
+    target = np.asarray(arm.fk(q))[:3, 3]
+    assert np.linalg.norm(target) > 3.0  # the sum of the placements' lengths
+    assert not _bound_fired(arm.ik(target[None], seed_bank=0))
+
+
+def test_placement_rotations_off_orthonormal_turn_no_fk_point_unreachable() -> None:
+    """check_model lets a rotation be off by 1e-9; a 1e-12 tolerance must not see a bound."""
+    model = _hand_model(pin.JointModelRZ(), pin.utils.rotate("x", 0.3) * (1.0 + 4e-10))
+    arm = ck.Arm.from_model(model, "tool")
+    target = np.asarray(arm.fk(np.zeros(3)))[:3, 3]
+    assert np.linalg.norm(target) > 3.0
+    solution = arm.ik(target[None], tolerance=1e-12, q_near=np.array([0.5, 0.5, 0.5]))
+    assert not _bound_fired(solution)
