@@ -5,6 +5,11 @@ Each test failed on main before its fix (the report of branch ``rev-ik4`` says h
 
 from __future__ import annotations
 
+import pickle
+import threading
+from copy import deepcopy
+from typing import Any
+
 import numpy as np
 import pinocchio as pin
 
@@ -65,3 +70,92 @@ def test_placement_rotations_off_orthonormal_turn_no_fk_point_unreachable() -> N
     assert np.linalg.norm(target) > 3.0
     solution = arm.ik(target[None], tolerance=1e-12, q_near=np.array([0.5, 0.5, 0.5]))
     assert not _bound_fired(solution)
+
+
+class _SlottedArm(ck.CucumberArm):
+    """A subclass that keeps its own attribute in a slot (and a private one, mangled)."""
+
+    __slots__ = ("__secret", "tag")
+
+    def __init__(self) -> None:
+        super().__init__(l1=0.3)
+        self.tag = "slot"
+        self.__secret = 7
+
+    def secret(self) -> int:
+        return self.__secret
+
+
+class _LockHolder(ck.Arm):
+    """A subclass with a lock, which it leaves out of its state as Python's docs advise."""
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(vars(self))
+        del state["lock"]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        vars(self).update(state)
+        self.lock = threading.Lock()
+
+
+class _SuperState(ck.Arm):
+    """A subclass whose ``__getstate__`` hands on object's (every attribute, the library's too)."""
+
+    def __getstate__(self) -> Any:
+        return super().__getstate__()
+
+
+class _MyLocked(ck.LockedArm):
+    """A user's subclass of the locked arm."""
+
+
+def test_a_subclass_with_slots_pickles_its_slots() -> None:
+    arm = _SlottedArm()
+    for copy in (pickle.loads(pickle.dumps(arm)), deepcopy(arm)):
+        assert type(copy) is _SlottedArm
+        assert copy.tag == "slot" and copy.secret() == 7
+        assert copy.lengths == arm.lengths
+
+
+def test_a_slot_never_set_stays_unset() -> None:
+    arm = _SlottedArm()
+    del arm.tag
+    copy = pickle.loads(pickle.dumps(arm))
+    assert not hasattr(copy, "tag") and copy.secret() == 7
+
+
+def test_a_subclass_getstate_leaves_out_its_unpicklable_attribute() -> None:
+    arm = _LockHolder(ck.CucumberArm().dh)
+    arm.lock = threading.Lock()
+    arm.tag = "kept"  # type: ignore[attr-defined]
+    copy = pickle.loads(pickle.dumps(arm))
+    assert type(copy) is _LockHolder
+    assert copy.tag == "kept"  # type: ignore[attr-defined]
+    assert copy.lock.acquire(blocking=False)
+    np.testing.assert_array_equal(copy.fk(np.zeros(4)), arm.fk(np.zeros(4)))
+
+
+def test_a_getstate_that_returns_the_library_state_pickles_only_its_own() -> None:
+    # object.__getstate__ of an arm holds the compiled core: not picklable, never pickled.
+    arm = _SuperState(ck.CucumberArm().dh)
+    arm.fk(np.zeros(4))
+    arm.tag = 3  # type: ignore[attr-defined]
+    copy = pickle.loads(pickle.dumps(arm))
+    assert copy.tag == 3
+
+
+def test_a_subclass_of_the_locked_arm_pickles_as_itself() -> None:
+    parent = ck.CucumberArm()
+    arm = _MyLocked(parent, {parent.joint_names[-1]: 0.25})
+    arm.tag = "mine"  # type: ignore[attr-defined]
+    q = np.full(arm.n, 0.2)
+    arm.fk(q)
+    assert set(vars(arm)) - {"tag"} <= type(arm)._LIBRARY_STATE
+    for copy in (pickle.loads(pickle.dumps(arm)), deepcopy(arm)):
+        assert type(copy) is _MyLocked
+        assert copy.tag == "mine"  # type: ignore[attr-defined]
+        assert dict(copy.locked_joints) == dict(arm.locked_joints)
+        np.testing.assert_array_equal(copy.fk(q), arm.fk(q))
+    plain = parent.locked({parent.joint_names[-1]: 0.25})
+    assert type(pickle.loads(pickle.dumps(plain))) is ck.LockedArm

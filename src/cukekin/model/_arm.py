@@ -743,10 +743,52 @@ def _from_model_text(text: str, tool_frame: str, cls: type[Arm] = Arm) -> Arm:
     return arm
 
 
-def subclass_state(arm: Arm) -> dict[str, Any]:
-    """The attributes of ``arm`` that its library class does not set (a subclass's own)."""
+def subclass_state(arm: Arm) -> Any:
+    """What a subclass's instance pickles besides its library state: its own attributes.
+
+    Those of its ``__dict__`` that the library class does not set, and the values of
+    its ``__slots__`` (as ``(dict, slots)``, the state :mod:`pickle` restores both
+    from), or what the subclass's own ``__getstate__`` returns (the way a subclass
+    leaves out an attribute that cannot be pickled, such as a lock), the library's
+    attributes taken out of a dict it returns.
+
+    Args:
+        arm: An instance of a subclass of a library arm.
+
+    Returns:
+        The state ``pickle`` hands to ``__setstate__`` (or sets itself) on loading.
+    """
     library = type(arm)._LIBRARY_STATE
-    return {key: value for key, value in vars(arm).items() if key not in library}
+    getstate = type(arm).__getstate__
+    if getstate is not object.__getstate__:
+        state = getstate(arm)
+        if isinstance(state, tuple) and len(state) == 2 and isinstance(state[0], dict):
+            return ({k: v for k, v in state[0].items() if k not in library}, state[1])
+        if isinstance(state, dict):
+            return {k: v for k, v in state.items() if k not in library}
+        return state
+    own = {key: value for key, value in vars(arm).items() if key not in library}
+    slots = {}
+    for name in _slot_names(type(arm)):
+        try:
+            slots[name] = getattr(arm, name)
+        except AttributeError:  # a slot never set
+            continue
+    return (own, slots) if slots else own
+
+
+def _slot_names(cls: type) -> list[str]:
+    """The ``__slots__`` of ``cls`` and its bases, private names mangled (as copyreg's)."""
+    names: list[str] = []
+    for klass in cls.__mro__:
+        declared = klass.__dict__.get("__slots__", ())
+        for name in (declared,) if isinstance(declared, str) else declared:
+            if name in ("__dict__", "__weakref__"):
+                continue
+            if name.startswith("__") and not name.endswith("__"):
+                name = f"_{klass.__name__.lstrip('_')}{name}"
+            names.append(name)
+    return names
 
 
 def _unaliased(values: FloatArray, given: Any) -> FloatArray:

@@ -18,7 +18,7 @@ import math
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from types import MappingProxyType
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import pinocchio as pin
@@ -26,7 +26,7 @@ import pinocchio as pin
 from .._errors import CukekinError, InvalidArgumentError, JointLimitError, NonFiniteError
 from .._typing import FloatArray, RealLike
 from .._validate import describe, frozen
-from ._arm import TOOL_Z_COLUMN, Arm
+from ._arm import TOOL_Z_COLUMN, Arm, subclass_state
 
 __all__ = ["LOCKABLE_TYPES", "LockedArm", "held_values", "locked_urdf"]
 
@@ -304,6 +304,14 @@ class LockedArm(Arm):
             loaded without mimic, also a mimic joint's held value).
     """
 
+    _LIBRARY_STATE: ClassVar[frozenset[str]] = Arm._LIBRARY_STATE | {
+        "_approach",
+        "_free_q",
+        "_gripper",
+        "_held",
+        "_held_q",
+        "_parent",
+    }
     _parent: Arm
     _held: Mapping[str, float]
     _free_q: Any
@@ -431,5 +439,19 @@ class LockedArm(Arm):
         return f"{self!r}: {self.n} joints of {self._parent!r} with {held} locked"
 
     def __reduce__(self) -> tuple[Any, ...]:
-        """Pickle as the parent and the held values (the parent pickles as itself)."""
-        return (LockedArm, (self._parent, dict(self._held)))
+        """Pickle as the parent and the held values (the parent pickles as itself).
+
+        A subclass's instance rebuilds as that subclass (its ``__init__`` is not
+        called), with its own attributes (those the library does not set).
+        """
+        cls = type(self)
+        if cls is LockedArm:
+            return (LockedArm, (self._parent, dict(self._held)))
+        return (_locked_as, (self._parent, dict(self._held), cls), subclass_state(self))
+
+
+def _locked_as(parent: Arm, held: dict[str, float], cls: type[LockedArm]) -> LockedArm:
+    """A pickled subclass instance of :class:`LockedArm`: ``parent`` with ``held`` locked."""
+    arm = cls.__new__(cls)
+    LockedArm.__init__(arm, parent, held)
+    return arm
