@@ -6,6 +6,7 @@ Each test failed on main before its fix (the report of branch ``rev-ik4`` says h
 from __future__ import annotations
 
 import pickle
+import sys
 import threading
 from copy import deepcopy
 from typing import Any
@@ -106,6 +107,10 @@ class _SuperState(ck.Arm):
         return super().__getstate__()
 
 
+class _TaggedArm(ck.Arm):
+    """A subclass with attributes of its own."""
+
+
 class _MyLocked(ck.LockedArm):
     """A user's subclass of the locked arm."""
 
@@ -159,3 +164,32 @@ def test_a_subclass_of_the_locked_arm_pickles_as_itself() -> None:
         np.testing.assert_array_equal(copy.fk(q), arm.fk(q))
     plain = parent.locked({parent.joint_names[-1]: 0.25})
     assert type(pickle.loads(pickle.dumps(plain))) is ck.LockedArm
+
+
+def test_pickling_while_another_thread_sets_attributes_never_fails() -> None:
+    # The state was a comprehension over the live __dict__: a thread setting an attribute
+    # mid-iteration raised "dictionary changed size during iteration" (88 of 1000 here).
+    arm = _TaggedArm(ck.CucumberArm().dh)
+    for k in range(400):
+        setattr(arm, f"a{k}", k)
+    stop = threading.Event()
+
+    def churn() -> None:
+        i = 0
+        while not stop.is_set():
+            setattr(arm, f"x{i % 7}", i)
+            vars(arm).pop(f"x{(i + 3) % 7}", None)
+            i += 1
+
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)
+    thread = threading.Thread(target=churn)
+    thread.start()
+    try:
+        for _ in range(1000):
+            data = pickle.dumps(arm)
+    finally:
+        stop.set()
+        thread.join()
+        sys.setswitchinterval(interval)
+    assert pickle.loads(data).a399 == 399

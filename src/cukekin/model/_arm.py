@@ -767,7 +767,10 @@ def subclass_state(arm: Arm) -> Any:
         if isinstance(state, dict):
             return {k: v for k, v in state.items() if k not in library}
         return state
-    own = {key: value for key, value in vars(arm).items() if key not in library}
+    # A copy first (one C call, under the GIL): another thread may set an attribute (a
+    # cached solver, its own) while this one pickles, and a dict changing size while it is
+    # iterated raises RuntimeError.
+    own = {key: value for key, value in dict(vars(arm)).items() if key not in library}
     slots = {}
     for name in _slot_names(type(arm)):
         try:
