@@ -193,3 +193,23 @@ def test_pickling_while_another_thread_sets_attributes_never_fails() -> None:
         thread.join()
         sys.setswitchinterval(interval)
     assert pickle.loads(data).a399 == 399
+
+
+class _MyCalibrated(ck.CalibratedCucumberArm):
+    """A user's subclass of the calibrated arm."""
+
+
+def test_a_subclass_of_the_calibrated_arm_pickles_as_itself() -> None:
+    nominal = ck.CucumberArm()
+    arm = _MyCalibrated(nominal, nominal.dh)
+    arm.tag = "mine"  # type: ignore[attr-defined]
+    q = np.array([0.1, 0.4, -0.3, 0.2])
+    arm.fk(q)
+    arm.ik(arm.tool_position(q))
+    assert set(vars(arm)) - {"tag"} <= type(arm)._LIBRARY_STATE
+    for copy in (pickle.loads(pickle.dumps(arm)), deepcopy(arm)):
+        assert type(copy) is _MyCalibrated
+        assert copy.tag == "mine"  # type: ignore[attr-defined]
+        np.testing.assert_array_equal(copy.fk(q), arm.fk(q))
+    plain = ck.CalibratedCucumberArm(nominal, nominal.dh)
+    assert type(pickle.loads(pickle.dumps(plain))) is ck.CalibratedCucumberArm

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -20,7 +20,7 @@ from .._errors import InvalidArgumentError
 from .._typing import FloatArray
 from .._validate import describe
 from ..cucumber._arm import CucumberArm
-from ..model._arm import Arm
+from ..model._arm import Arm, subclass_state
 from ..model._dh import DHTable
 from ..model._ik_solution import CucumberIKSolution
 from ..model._kinematics import Kinematics, batch_q
@@ -156,6 +156,11 @@ class CalibratedCucumberArm(CucumberArm):
             ``table`` is not a 4-link DHTable.
     """
 
+    _LIBRARY_STATE: ClassVar[frozenset[str]] = CucumberArm._LIBRARY_STATE | {
+        "_calibrated",
+        "_nominal",
+    }
+
     def __init__(self, nominal: CucumberArm, table: DHTable) -> None:
         if type(nominal) is not CucumberArm:
             raise InvalidArgumentError("nominal", "a CucumberArm", describe(nominal))
@@ -202,8 +207,24 @@ class CalibratedCucumberArm(CucumberArm):
         return f"CalibratedCucumberArm(nominal l1..l4 = {l1:.4g}, {l2:.4g}, {l3:.4g}, {l4:.4g} m)"
 
     def __reduce__(self) -> tuple[Any, ...]:
-        """Pickle as the nominal arm and the calibrated table."""
-        return (CalibratedCucumberArm, (self._nominal, self.dh))
+        """Pickle as the nominal arm and the calibrated table.
+
+        A subclass's instance rebuilds as that subclass (its ``__init__`` is not
+        called), with its own attributes (those the library does not set).
+        """
+        cls = type(self)
+        if cls is CalibratedCucumberArm:
+            return (CalibratedCucumberArm, (self._nominal, self.dh))
+        return (_calibrated_as, (self._nominal, self.dh, cls), subclass_state(self))
+
+
+def _calibrated_as(
+    nominal: CucumberArm, table: DHTable, cls: type[CalibratedCucumberArm]
+) -> CalibratedCucumberArm:
+    """A pickled subclass instance of :class:`CalibratedCucumberArm`."""
+    arm = cls.__new__(cls)
+    CalibratedCucumberArm.__init__(arm, nominal, table)
+    return arm
 
 
 def _with_limits(table: DHTable, nominal: DHTable) -> DHTable:
