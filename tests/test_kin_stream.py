@@ -10,6 +10,7 @@ numpy arrays.
 
 from __future__ import annotations
 
+import mmap
 import os
 import resource
 import subprocess
@@ -22,6 +23,7 @@ import pytest
 
 import cukekin as ck
 from cukekin import _core
+from cukekin._typing import FloatArray
 from cukekin.model._rows import HUGE_PAGE, output_array
 
 ORDER = ["scalar", "avx2", "avx512"]
@@ -90,17 +92,42 @@ def test_streamed_fresh_and_misaligned_outputs_give_the_same_bits_on_every_path(
     assert len(set(hashes.values())) == 1, hashes
 
 
-# Over glibc's largest mmap threshold (32 MB), so that np.empty maps fresh pages.
+def _fragment_the_heap() -> FloatArray:
+    """Leave a free 67 MB run of heap chunks (malloc's own, under its mmap threshold).
+
+    glibc serves a request from its free chunks before it maps any memory, however large
+    the request: after this, ``np.empty`` of 51 MB returns touched heap memory (as in a
+    long test process, where this test failed under ``make pytest``), so that a test
+    wanting untouched pages must map them itself. Returns the guard that keeps the run
+    from being trimmed.
+    """
+    parts = [np.ones(12_000) for _ in range(700)]  # 96 kB each: heap chunks
+    guard = np.ones(12_000)
+    del parts
+    return guard
+
+
+def _fresh(shape: tuple[int, ...]) -> FloatArray:
+    """An untouched float64 array of ``shape``: an anonymous mapping of its own."""
+    size = int(np.prod(shape)) * 8
+    if size < mmap.PAGESIZE:
+        return np.empty(shape)
+    out: FloatArray = np.frombuffer(mmap.mmap(-1, size), dtype=np.float64).reshape(shape)
+    return out
+
+
 @pytest.mark.parametrize("shape", [(1, 6, 4), (40_000, 6, 4), (400_000, 4, 4)])
 def test_streaming_is_for_big_outputs_written_before(shape: tuple[int, ...]) -> None:
     big = np.prod(shape) * 8 >= _core.kin.STREAM_BYTES
-    out = np.empty(shape)
+    guard = _fragment_the_heap()
+    out = _fresh(shape)
     if big:
         assert not _core.kin.streams_into(out)  # fresh pages: ordinary stores
     out.fill(0.0)
     assert _core.kin.streams_into(out) == big
     assert not _core.kin.streams_into(np.empty(0))
     assert not _core.kin.streams_into(out[:1])
+    del guard
 
 
 @pytest.mark.parametrize("rows", [1, 8, 64, 100_000, 1_000_001])

@@ -17,7 +17,10 @@ faulted in as 4 kB pages (about 500 faults, each zeroing a page and filling a pa
 entry; 4 to 15 ms more kernel time a 192 MB call than into an aligned output, in a loop of
 40 on the loaded 2-core VM: docs/performance.md), where an aligned output takes one
 huge-page fault per 2 MB. The kernel's threads then touch the pages first, each its own
-rows, with ordinary stores (common/stream.hpp says why not streaming ones).
+rows, with ordinary stores (common/stream.hpp says why not streaming ones). In a long
+process glibc may serve even a large request from freed heap chunks before it maps
+memory (their pages touched): ``stream_into`` asks the pages themselves (mincore), so
+such an output is streamed, as any memory written before.
 """
 
 from __future__ import annotations
