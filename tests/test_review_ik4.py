@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import cukekin as ck
 
@@ -213,3 +215,46 @@ def test_a_subclass_of_the_calibrated_arm_pickles_as_itself() -> None:
         np.testing.assert_array_equal(copy.fk(q), arm.fk(q))
     plain = ck.CalibratedCucumberArm(nominal, nominal.dh)
     assert type(pickle.loads(pickle.dumps(plain))) is ck.CalibratedCucumberArm
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.lists(
+        st.tuples(
+            st.booleans(),  # prismatic
+            st.floats(0.3, 3.0),  # axis length
+            st.floats(-1.0, 1.0),  # placement x [m]
+            st.floats(-3.0, 3.0),  # placement rotation about x [rad]
+        ),
+        min_size=1,
+        max_size=6,
+    ),
+    st.integers(0, 2**32 - 1),
+)
+def test_no_fk_point_of_a_hand_built_chain_is_beyond_the_bound(
+    joints: list[tuple[bool, float, float, float]], seed: int
+) -> None:
+    model = pin.Model()
+    parent = 0
+    rng = np.random.default_rng(seed)
+    for k, (prismatic, length, x, angle) in enumerate(joints):
+        axis = rng.normal(size=3)
+        axis *= length / np.linalg.norm(axis)
+        joint = (
+            pin.JointModelPrismaticUnaligned(axis)
+            if prismatic
+            else pin.JointModelRevoluteUnaligned(axis)
+        )
+        placement = pin.SE3(pin.utils.rotate("x", angle), np.array([x, 0.1, 0.0]))
+        parent = model.addJoint(parent, joint, placement, f"j{k}")
+    model.lowerPositionLimit[:] = -0.8
+    model.upperPositionLimit[:] = 0.8
+    tool = pin.SE3(np.eye(3), np.array([0.2, 0.0, 0.1]))
+    model.addFrame(pin.Frame("tool", parent, 0, tool, pin.FrameType.OP_FRAME))
+    arm = ck.Arm.from_model(model, "tool")
+    q = rng.uniform(-0.8, 0.8, (20, arm.n))
+    q[:10] = np.where(rng.random((10, arm.n)) < 0.5, -0.8, 0.8)  # corners: the far points
+    targets = np.asarray(arm.fk(q))[:, :3, 3]
+    solution = arm.ik(targets, max_iterations=1, restarts=0, tolerance=1e-12)
+    fired = (solution.status == ck.IKStatus.OUT_OF_REACH) & (solution.iterations == 0)
+    assert not fired.any(), targets[fired]
