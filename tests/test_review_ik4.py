@@ -258,3 +258,19 @@ def test_no_fk_point_of_a_hand_built_chain_is_beyond_the_bound(
     solution = arm.ik(targets, max_iterations=1, restarts=0, tolerance=1e-12)
     fired = (solution.status == ck.IKStatus.OUT_OF_REACH) & (solution.iterations == 0)
     assert not fired.any(), targets[fired]
+
+
+class _LibrarySlot(ck.Arm):
+    """A subclass whose slots hold a library attribute (the compiled core) and its own."""
+
+    __slots__ = ("_core", "tag")
+    tag: str
+
+
+def test_a_slot_that_holds_a_library_attribute_is_rebuilt_not_pickled() -> None:
+    arm = _LibrarySlot(ck.CucumberArm().dh)
+    arm.tag = "own"
+    copy = pickle.loads(pickle.dumps(arm))
+    assert type(copy) is _LibrarySlot and copy.tag == "own"
+    assert copy._core is not arm._core
+    np.testing.assert_array_equal(copy.fk(np.zeros(4)), arm.fk(np.zeros(4)))

@@ -773,6 +773,8 @@ def subclass_state(arm: Arm) -> Any:
     own = {key: value for key, value in dict(vars(arm)).items() if key not in library}
     slots = {}
     for name in _slot_names(type(arm)):
+        if name in library:  # a slot holding a library attribute: rebuilt, not pickled
+            continue
         try:
             slots[name] = getattr(arm, name)
         except AttributeError:  # a slot never set
