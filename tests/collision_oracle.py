@@ -131,3 +131,17 @@ def in_balls(
     for i in range(len(coarse)):
         ok |= in_coarse[:, i] & in_fine[:, first[i] : first[i + 1]].any(axis=1)
     return ok
+
+
+def winding_number(point: np.ndarray, corners: np.ndarray) -> float:
+    """The winding number of a closed mesh (triangle corners (t, 3, 3)) about a point."""
+    x, y, z = (corners[:, k] - point for k in range(3))
+    lx, ly, lz = (np.linalg.norm(v, axis=1) for v in (x, y, z))
+    numerator = np.einsum("ij,ij->i", x, np.cross(y, z))  # Van Oosterom and Strackee
+    denominator = (
+        lx * ly * lz
+        + np.einsum("ij,ij->i", x, y) * lz
+        + np.einsum("ij,ij->i", x, z) * ly
+        + np.einsum("ij,ij->i", y, z) * lx
+    )
+    return float(2 * np.arctan2(numerator, denominator).sum() / (4 * np.pi))

@@ -20,26 +20,12 @@ import pytest
 
 import cukekin as ck
 from cukekin._core.col import PRUNE_FUSED, PRUNE_NONE, PRUNE_SPHERES, PRUNE_UNFUSED
-from tests.collision_oracle import Oracle
+from tests.collision_oracle import Oracle, winding_number
 from tests.panda_scene import shared_panda_checker
 from tests.robots import CUBE, cube_stl
 
 NO_GRIPPER = ck.EndEffector()
 WITNESS_DEPTH = 1e-4  # spheres.hpp's kWitnessDepth: how deep a proof's point must lie
-
-
-def _winding(point: np.ndarray, corners: np.ndarray) -> float:
-    """The winding number of a closed mesh (triangle corners (t, 3, 3)) about a point."""
-    x, y, z = (corners[:, k] - point for k in range(3))
-    lx, ly, lz = (np.linalg.norm(v, axis=1) for v in (x, y, z))
-    numerator = np.einsum("ij,ij->i", x, np.cross(y, z))  # Van Oosterom and Strackee
-    denominator = (
-        lx * ly * lz
-        + np.einsum("ij,ij->i", x, y) * lz
-        + np.einsum("ij,ij->i", x, z) * ly
-        + np.einsum("ij,ij->i", y, z) * lx
-    )
-    return float(2 * np.arctan2(numerator, denominator).sum() / (4 * np.pi))
 
 
 def _deep(checker: ck.CollisionChecker, g: int) -> np.ndarray:
@@ -86,7 +72,7 @@ def test_the_panda_s_deep_hulls_lie_inside_its_link_meshes() -> None:
         mesh = _mesh(vertices, triangles)
         for x in inside:
             # ... are inside the mesh (winding number 1) and away from every triangle.
-            assert abs(abs(_winding(x, corners)) - 1.0) < 1e-6, shape.name
+            assert abs(abs(winding_number(x, corners)) - 1.0) < 1e-6, shape.name
             assert _distance_to(mesh, x) > WITNESS_DEPTH - 1e-9, shape.name
         # And the deep hull is tight: every plane lies H + 1e-4 m in, H 0.05 to 1 mm.
         depth = (vertices @ planes[:, :3].T).max(axis=0) - planes[:, 3] - WITNESS_DEPTH

@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 
 import cukekin as ck
 from cukekin._core.col import FUSED_FREE, FUSED_HIT, FUSED_OPEN, PRUNE_NONE
-from tests.collision_oracle import geometry_model
+from tests.collision_oracle import geometry_model, winding_number
 from tests.panda_scene import shared_panda_checker, shared_row_checker
 from tests.robots import CUBE, PANDA_URDF, cube_stl, robot_arm, robot_file
 
@@ -123,20 +123,6 @@ def test_a_primitive_s_inner_balls_lie_inside_it(kind: str, a: float, b: float, 
     assert balls[:, 3].max() == pytest.approx(smallest[kind], rel=1e-9, abs=1e-11)
 
 
-def _winding(point: np.ndarray, corners: np.ndarray) -> float:
-    """The winding number of a closed mesh (triangle corners (t, 3, 3)) about a point."""
-    x, y, z = (corners[:, k] - point for k in range(3))
-    lx, ly, lz = (np.linalg.norm(v, axis=1) for v in (x, y, z))
-    numerator = np.einsum("ij,ij->i", x, np.cross(y, z))
-    denominator = (
-        lx * ly * lz
-        + np.einsum("ij,ij->i", x, y) * lz
-        + np.einsum("ij,ij->i", x, z) * ly
-        + np.einsum("ij,ij->i", y, z) * lx
-    )
-    return float(2 * np.arctan2(numerator, denominator).sum() / (4 * np.pi))
-
-
 def test_a_closed_mesh_s_inner_balls_lie_inside_its_triangles() -> None:
     checker = _panda()
     meshes = [g for g, s in enumerate(checker.shapes) if s.kind == "mesh"]
@@ -154,7 +140,7 @@ def test_a_closed_mesh_s_inner_balls_lie_inside_its_triangles() -> None:
         mesh.endModel()
         for x, y, z, r in balls:
             # Inside (coal's own distance to the triangles, and the winding number)...
-            assert abs(abs(_winding(np.array([x, y, z]), corners)) - 1.0) < 1e-6
+            assert abs(abs(winding_number(np.array([x, y, z]), corners)) - 1.0) < 1e-6
             request, result = coal.DistanceRequest(), coal.DistanceResult()
             where = coal.Transform3s(np.eye(3), np.array([x, y, z]))
             coal.distance(coal.Sphere(r), where, mesh, coal.Transform3s(), request, result)
