@@ -64,8 +64,11 @@ def test_standstill_is_clean() -> None:
 @given(st.floats(0.1, 10.0), st.floats(-2.0, 2.0))
 def test_peaks_at_half_and_quarter(T: float, delta: float) -> None:
     traj = ck.cycloidal([0.0], [delta], T, np.array([T / 4, T / 2]))
-    assert math.isclose(abs(traj.dq[1, 0]), 2 * abs(delta) / T, rel_tol=1e-14)
-    assert math.isclose(abs(traj.ddq[0, 0]), 2 * math.pi * abs(delta) / T**2, rel_tol=1e-14)
+    # abs_tol: a subnormal delta (hypothesis found 2.2e-309) keeps fewer than 53 bits, so
+    # the relative error of any rounding there exceeds 1e-14; 1e-300 is far below it.
+    peak_velocity, peak_acceleration = 2 * abs(delta) / T, 2 * math.pi * abs(delta) / T**2
+    assert math.isclose(abs(traj.dq[1, 0]), peak_velocity, rel_tol=1e-14, abs_tol=1e-300)
+    assert math.isclose(abs(traj.ddq[0, 0]), peak_acceleration, rel_tol=1e-14, abs_tol=1e-300)
 
 
 def test_batch_equals_single() -> None:
