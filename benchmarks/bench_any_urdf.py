@@ -290,22 +290,21 @@ class AnyUrdfIKHard:
 
     track_seed_bank_build_ms.unit = "ms"  # type: ignore[attr-defined]
 
-    def track_unreachable_ms_per_target(self, robot: str) -> float:
+    def _ms_per_target(self, targets: np.ndarray) -> float:
+        """Median milliseconds a target of ``targets``, solved at the full budget."""
         seconds = median_seconds(
-            lambda: self.arm.ik(self.unreachable, max_iterations=BUDGET[0], restarts=BUDGET[1]),
-            repeat=3,
+            lambda: self.arm.ik(targets, max_iterations=BUDGET[0], restarts=BUDGET[1]), repeat=3
         )
-        return 1e3 * seconds / self.unreachable.shape[0]
+        return 1e3 * seconds / targets.shape[0]
+
+    def track_unreachable_ms_per_target(self, robot: str) -> float:
+        return self._ms_per_target(self.unreachable)
 
     track_unreachable_ms_per_target.unit = "ms"  # type: ignore[attr-defined]
 
     def track_unreachable_inside_bound_ms_per_target(self, robot: str) -> float:
         """Targets out of reach inside the reach bound: the whole budget each."""
-        seconds = median_seconds(
-            lambda: self.arm.ik(self.outside, max_iterations=BUDGET[0], restarts=BUDGET[1]),
-            repeat=3,
-        )
-        return 1e3 * seconds / self.outside.shape[0]
+        return self._ms_per_target(self.outside)
 
     track_unreachable_inside_bound_ms_per_target.unit = "ms"  # type: ignore[attr-defined]
 

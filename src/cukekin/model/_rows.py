@@ -60,13 +60,13 @@ def output_array(shape: tuple[int, ...]) -> FloatArray:
             memory (named ``q``).
     """
     size = math.prod(shape)
-    if size * 8 < STREAM_BYTES or size > MAX_ELEMENTS:
-        if size <= MAX_ELEMENTS:  # small: no second count of the numbers, as result_array's
-            try:
-                return np.empty(shape)
-            except MemoryError:
-                raise out_of_memory("q", shape) from None
+    if size > MAX_ELEMENTS:
         return result_array(shape)  # refuses it, as for any other result
+    if size * 8 < STREAM_BYTES:  # small: np.empty itself (result_array would count again)
+        try:
+            return np.empty(shape)
+        except MemoryError:
+            raise out_of_memory("q", shape) from None
     pad = 2 * HUGE_PAGE // 8  # the head up to the first boundary, and a whole last huge page
     try:
         raw = np.empty(size + pad)
