@@ -15,6 +15,7 @@
 
 #include "common/blocks.hpp"
 #include "common/parallel.hpp"
+#include "common/sincos.hpp"
 #include "common/stream.hpp"
 #include "pinocchio/algorithm/frames.hpp"
 #include "pinocchio/algorithm/joint-configuration.hpp"
@@ -245,7 +246,7 @@ struct Starts {
 // The IK problem of one target: error r(q) (6) and its Jacobian dr/dq (6 x nv).
 struct Task {
   const ModelImpl& impl;
-  pn::Data& data;
+  pn::Data* data;  // this thread's (thread_data); none on the chain path, which needs none
   pn::FrameIndex frame;
   bool pose;
   Vector3d p_goal;
@@ -259,8 +260,8 @@ struct Task {
   // Weighted error (6 + k) and Jacobian (6 + k) x nv at q; returns the squared error norm.
   double evaluate(const VectorXd& q, VectorXd& err, MatrixXd& jac) {
     jac_frame.setZero();
-    pn::computeFrameJacobian(impl.model, data, q, frame, pn::LOCAL_WORLD_ALIGNED, jac_frame);
-    const pn::SE3& placement = data.oMf[frame];
+    pn::computeFrameJacobian(impl.model, *data, q, frame, pn::LOCAL_WORLD_ALIGNED, jac_frame);
+    const pn::SE3& placement = data->oMf[frame];
     err.head<3>() = placement.translation() - p_goal;
     jac.topRows<3>() = jac_frame.topRows<3>();
     if (pose) {
@@ -427,6 +428,172 @@ Vector3d rotation_log(const Matrix3d& r, double& theta) {
   return scale * a;
 }
 
+// The IK's own evaluation of a chain (chain_ik_fits' chains: revolute joints with one
+// coordinate and prismatic ones): the frame's rotation and origin and the Jacobian's
+// columns, as chain_point gives them, in a form cut for one configuration. chain_point
+// walks the block kernels' structure-of-arrays frames with one row (and costs ~1,990
+// instructions on the UR5's 6 joints, 45 % of an LM iteration); here a frame is 12 plain
+// numbers, a revolute joint about a base axis reads its axis off the rotation (a column,
+// no product), a placement that neither moves nor rotates costs nothing, and the joints'
+// sines and cosines are one sincos_array call (common/sincos.hpp). The products are the
+// chain kernels' in the same order (the same values to rounding; the IK's error and its
+// stop tests are its own, so its answers meet the tolerance as before).
+class FastChain {
+ public:
+  FastChain() = default;
+  explicit FastChain(const Chain& chain) : count_(chain.joints.size()), frame_(chain.frame) {
+    for (std::size_t k = 0; k < count_; ++k) {
+      const ChainJoint& j = chain.joints[k];
+      Joint& mine = joints_[k];
+      mine.placement = j.placement;
+      mine.iq = j.iq;
+      for (int a = 0; a < 3; ++a) mine.axis[a] = j.axis[a];
+      switch (j.motion) {
+        case Motion::kRevoluteX:
+          mine.kind = Kind::kAboutX;
+          break;
+        case Motion::kRevoluteY:
+          mine.kind = Kind::kAboutY;
+          break;
+        case Motion::kRevoluteZ:
+          mine.kind = Kind::kAboutZ;
+          break;
+        case Motion::kRevoluteAxis:
+          mine.kind = Kind::kAboutAxis;
+          break;
+        default:  // prismatic (unbounded revolute joints never reach here: chain_ik_fits)
+          mine.kind = Kind::kAlong;
+          break;
+      }
+    }
+  }
+
+  // q: the model's nq values; r: row-major 3x3; p [m]; columns: count x 6, [v; w] each.
+  void evaluate(const double* q, double* r, double* p, double* columns) const {
+    double angle[kChainPointJoints], c[kChainPointJoints], s[kChainPointJoints];
+    for (std::size_t k = 0; k < count_; ++k) angle[k] = q[joints_[k].iq];
+    sincos_array(angle, c, s, static_cast<int>(count_));
+    double f[12];  // rotation (row-major, 0-8) and origin (9-11) of the current frame
+    double origin[3 * kChainPointJoints];
+    for (std::size_t k = 0; k < count_; ++k) {
+      const Joint& j = joints_[k];
+      if (k == 0) {
+        std::copy(j.placement.r, j.placement.r + 9, f);
+        std::copy(j.placement.p, j.placement.p + 3, f + 9);
+      } else {
+        place(f, j.placement);
+      }
+      double* w = columns + 6 * k + 3;  // the axis in base axes, kept in the column
+      double* o = origin + 3 * k;
+      o[0] = f[9];
+      o[1] = f[10];
+      o[2] = f[11];
+      switch (j.kind) {
+        case Kind::kAboutX:
+          axis_column(f, 0, w);
+          turn(f, 1, 2, c[k], s[k]);
+          break;
+        case Kind::kAboutY:
+          axis_column(f, 1, w);
+          turn(f, 2, 0, c[k], s[k]);
+          break;
+        case Kind::kAboutZ:
+          axis_column(f, 2, w);
+          turn(f, 0, 1, c[k], s[k]);
+          break;
+        case Kind::kAboutAxis:
+          times_axis(f, j.axis, w);
+          turn_axis(f, j.axis, c[k], s[k]);
+          break;
+        case Kind::kAlong: {
+          times_axis(f, j.axis, w);
+          const double d = angle[k];
+          for (int i = 0; i < 3; ++i) f[9 + i] = f[9 + i] + d * w[i];
+          break;
+        }
+      }
+    }
+    if (count_ == 0) {
+      std::copy(frame_.r, frame_.r + 9, f);
+      std::copy(frame_.p, frame_.p + 3, f + 9);
+    } else {
+      place(f, frame_);
+    }
+    std::copy(f, f + 9, r);
+    std::copy(f + 9, f + 12, p);
+    for (std::size_t k = 0; k < count_; ++k) {
+      double* col = columns + 6 * k;
+      const double w0 = col[3], w1 = col[4], w2 = col[5];
+      if (joints_[k].kind == Kind::kAlong) {  // [w; 0]
+        col[0] = w0;
+        col[1] = w1;
+        col[2] = w2;
+        col[3] = col[4] = col[5] = 0.0;
+      } else {  // [w x (p - o); w]
+        const double* o = origin + 3 * k;
+        const double d0 = p[0] - o[0], d1 = p[1] - o[1], d2 = p[2] - o[2];
+        col[0] = w1 * d2 - w2 * d1;
+        col[1] = w2 * d0 - w0 * d2;
+        col[2] = w0 * d1 - w1 * d0;
+      }
+    }
+  }
+
+ private:
+  enum class Kind : std::uint8_t { kAboutX, kAboutY, kAboutZ, kAboutAxis, kAlong };
+  struct Joint {
+    Kind kind = Kind::kAboutZ;
+    std::size_t iq = 0;
+    double axis[3] = {0, 0, 1};
+    Rigid placement;
+  };
+
+  // f = f * t.
+  static void place(double* f, const Rigid& t) {
+    if (t.moves)
+      for (int i = 0; i < 3; ++i)
+        f[9 + i] = f[9 + i] + (f[3 * i] * t.p[0] + f[3 * i + 1] * t.p[1] + f[3 * i + 2] * t.p[2]);
+    if (t.rotates) {
+      for (int i = 0; i < 3; ++i) {
+        const double a0 = f[3 * i], a1 = f[3 * i + 1], a2 = f[3 * i + 2];
+        for (int j = 0; j < 3; ++j) f[3 * i + j] = a0 * t.r[j] + a1 * t.r[3 + j] + a2 * t.r[6 + j];
+      }
+    }
+  }
+  static void axis_column(const double* f, int a, double* w) {
+    for (int i = 0; i < 3; ++i) w[i] = f[3 * i + a];
+  }
+  static void times_axis(const double* f, const double* axis, double* w) {
+    for (int i = 0; i < 3; ++i) w[i] = f[3 * i] * axis[0] + f[3 * i + 1] * axis[1] + f[3 * i + 2] * axis[2];
+  }
+  // f = f * Rot about a base axis: columns a and b turn.
+  static void turn(double* f, int a, int b, double c, double s) {
+    for (int i = 0; i < 3; ++i) {
+      const double x = f[3 * i + a], y = f[3 * i + b];
+      f[3 * i + a] = x * c + y * s;
+      f[3 * i + b] = y * c - x * s;
+    }
+  }
+  // f = f * Rot(axis, c, s), Pinocchio's toRotationMatrix.
+  static void turn_axis(double* f, const double* axis, double c, double s) {
+    const double x = axis[0], y = axis[1], z = axis[2];
+    const double sx = s * x, sy = s * y, sz = s * z;
+    const double cm = 1.0 - c;
+    const double cx = cm * x, cy = cm * y, cz = cm * z;
+    const double xy = cx * y, xz = cx * z, yz = cy * z;
+    const double rot[9] = {cx * x + c, xy - sz, xz + sy, xy + sz, cy * y + c,
+                           yz - sx,    xz - sy, yz + sx, cz * z + c};
+    for (int i = 0; i < 3; ++i) {
+      const double a0 = f[3 * i], a1 = f[3 * i + 1], a2 = f[3 * i + 2];
+      for (int j = 0; j < 3; ++j) f[3 * i + j] = a0 * rot[j] + a1 * rot[3 + j] + a2 * rot[6 + j];
+    }
+  }
+
+  std::size_t count_ = 0;
+  Rigid frame_;
+  Joint joints_[kChainPointJoints];
+};
+
 constexpr int kChainDof = static_cast<int>(kChainPointJoints);
 
 template <int N>
@@ -446,6 +613,7 @@ struct ChainSolver {
   Vector3d reach_center = Vector3d::Zero();
   double reach_radius = std::numeric_limits<double>::infinity();
   double reach_weight = 0.0;  // sqrt of the least position weight
+  FastChain fast;             // the chain's evaluation (FastChain(chain), set by ChainIK)
 
   // What one chain_point gives at a configuration, and the rotation error's log3 and
   // angle: the error at once, the Jacobian later from the same numbers (jacobian), only for
@@ -462,7 +630,7 @@ struct ChainSolver {
   double error(const VectorXd& q, Point& at, Vector6& err) const {
     Eigen::Matrix<double, 3, 3, Eigen::RowMajor> rot;
     Vector3d p;
-    chain_point(chain, q.data(), rot.data(), p.data(), at.columns);
+    fast.evaluate(q.data(), rot.data(), p.data(), at.columns);
     err.head<3>() = p - p_goal;
     if (pose) {
       at.rotation = rot;
@@ -505,7 +673,7 @@ struct ChainSolver {
   // or Eigen's LDLT of h where rounding leaves a pivot that is not positive. Reads h's
   // lower triangle only (Eigen's LDLT too: its default is Lower).
   static void solve(const Matrix& h, const Vector& g, Vector& step) {
-    const Index n = h.rows();
+    const Index n = N == Eigen::Dynamic ? h.rows() : Index{N};
     Matrix l = h;
     for (Index j = 0; j < n; ++j) {
       double d = l(j, j);
@@ -539,7 +707,8 @@ struct ChainSolver {
              double& best_norm, std::int32_t& iterations, std::int32_t& attempts) {
     const pn::Model& model = impl.model;
     const Index nv = model.nv;
-    const Index n = static_cast<Index>(chain.joints.size());
+    // Fixed at compile time for the 6- and 7-joint arms: the loops below unroll.
+    const Index n = N == Eigen::Dynamic ? static_cast<Index>(chain.joints.size()) : Index{N};
     Index iq[kChainPointJoints];
     bool limited[kChainPointJoints];
     for (Index k = 0; k < n; ++k) {
@@ -640,6 +809,7 @@ class ChainIK {
     const auto make = [&](auto& solver) {
       using Solver = typename std::decay_t<decltype(solver)>::element_type;
       solver.reset(new Solver{chain, opt.pose, Vector3d::Zero(), Matrix3d::Identity(), sqrt_w});
+      solver->fast = FastChain(chain);
       reach_bound(chain, impl, solver->reach_center, solver->reach_radius);
       solver->reach_weight = std::min({sqrt_w[0], sqrt_w[1], sqrt_w[2]});
       if (!(solver->reach_weight > 0.0)) solver->reach_radius = std::numeric_limits<double>::infinity();
@@ -885,8 +1055,8 @@ void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const do
   const BankMetric metric = bank ? bank_metric(*bank, options) : BankMetric{};
   const int bank_starts = std::min(IKOptions::kBankStarts, SeedBank::kMostPicks);
   parallel_for(n, kGrainIK, [&](std::size_t lo, std::size_t hi) {
-    pn::Data& data = thread_data(impl);
-    Task task{impl, data, frame, options.pose, Vector3d::Zero(), Matrix3d::Identity(),
+    // A thread of this call builds no pinocchio::Data (~20 us) when the chain solver runs.
+    Task task{impl, on_chain ? nullptr : &thread_data(impl), frame, options.pose, Vector3d::Zero(), Matrix3d::Identity(),
               Vector6::Zero(), Matrix6x::Zero(6, impl.model.nv), options.eq_a, options.eq_b,
               options.eq_rows};
     for (int k = 0; k < 6; ++k) task.sqrt_w[k] = std::sqrt(options.weights[static_cast<std::size_t>(k)]);
@@ -941,10 +1111,15 @@ void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const do
                     position,  options.pose ? rotation : nullptr,
                     &metric,   SplitMix{target_seed(options.seed, t, width)}};
       double norm = nan;
+      // Counted here and written once: the outputs' rows are shared memory (two threads'
+      // chunks may meet in one cache line), the LM loop's counters are not.
+      std::int32_t iterations = 0, attempts = 0;
       const Status code =
           fast ? fast->solve(task.p_goal, task.r_goal, impl, options, starts, q_best, norm,
-                             iterations_out[i], attempts_out[i])
-               : solve_one(task, options, starts, q_best, norm, iterations_out[i], attempts_out[i]);
+                             iterations, attempts)
+               : solve_one(task, options, starts, q_best, norm, iterations, attempts);
+      iterations_out[i] = iterations;
+      attempts_out[i] = attempts;
       status_out[i] = code;
       error_out[i] = norm;
       if (code == OK)
