@@ -15,7 +15,6 @@
 
 #include "common/blocks.hpp"
 #include "common/parallel.hpp"
-#include "common/sincos.hpp"
 #include "common/stream.hpp"
 #include "pinocchio/algorithm/frames.hpp"
 #include "pinocchio/algorithm/joint-configuration.hpp"
@@ -84,7 +83,11 @@ pn::Data& thread_data(const ModelImpl& impl) {
 
 constexpr std::size_t kGrainKinematics = 256;  // Pinocchio's path: ~0.5 us a row
 constexpr std::size_t kGrainChain = 4096;       // the chain kernels: ~0.05 us a row
-constexpr std::size_t kGrainIK = 4;
+// A second thread costs 40-270 us of CPU time a call on the 2-core VM (its start and join,
+// and the IK's code and the seed bank brought into a cold core's caches: benchmarks/
+// ik_threads.py), ~10 to 30 targets' work: a batch starts one only when each thread gets
+// at least kGrainIK targets.
+constexpr std::size_t kGrainIK = 16;
 // A start whose accepted steps lower the squared error by less than 10 % twice in a row
 // (while it is above kStallFloor) is creeping into a local minimum or towards a target
 // out of reach: the next start is cheaper. Tuned on the UR5 and Panda benchmarks: it
@@ -409,8 +412,11 @@ bool chain_ik_fits(const Chain* chain, const IKOptions& opt) {
 // log3(r) and its angle, for a rotation r (r_goal^T R of two rotations). Pinocchio's log3
 // evaluates every case (three near-pi candidates, acos, sin) to stay branch-free for its
 // code generators; here the common case costs one atan2, and an angle within 1.4e-4 rad of pi
-// takes Pinocchio's own. r is first re-orthonormalised, as Pinocchio does.
-Vector3d rotation_log(const Matrix3d& r, double& theta) {
+// takes Pinocchio's own. r is first re-orthonormalised, as Pinocchio does. `cot_half` gets
+// cot(theta / 2) = sin / (1 - cos) from the same sine and cosine (for rotation_jlog), NaN
+// on the near-pi branch.
+Vector3d rotation_log(const Matrix3d& r, double& theta, double& cot_half) {
+  cot_half = std::numeric_limits<double>::quiet_NaN();
   Matrix3d m;
   m.col(0) = r.col(0) / r.col(0).norm();
   m.col(1) = r.col(1) / r.col(1).norm();
@@ -423,176 +429,46 @@ Vector3d rotation_log(const Matrix3d& r, double& theta) {
   const double a2 = a.squaredNorm();
   const double sin_value = std::sqrt(a2);
   theta = std::atan2(sin_value, cos_value);
+  // sin / (1 - cos), or (1 + cos) / sin where 1 - cos would lose its digits (a small angle):
+  // the two are equal, and each is exact to rounding on its side of cos = 0.
+  cot_half = cos_value > 0.0 ? (1.0 + cos_value) / sin_value : sin_value / (1.0 - cos_value);
   // theta / sin(theta): its series near 0, where the quotient loses its digits.
   const double scale = a2 < 1e-8 ? 1.0 + a2 / 6.0 + a2 * a2 * (3.0 / 40.0) : theta / sin_value;
   return scale * a;
 }
 
-// The IK's own evaluation of a chain (chain_ik_fits' chains: revolute joints with one
-// coordinate and prismatic ones): the frame's rotation and origin and the Jacobian's
-// columns, as chain_point gives them, in a form cut for one configuration. chain_point
-// walks the block kernels' structure-of-arrays frames with one row (and costs ~1,990
-// instructions on the UR5's 6 joints, 45 % of an LM iteration); here a frame is 12 plain
-// numbers, a revolute joint about a base axis reads its axis off the rotation (a column,
-// no product), a placement that neither moves nor rotates costs nothing, and the joints'
-// sines and cosines are one sincos_array call (common/sincos.hpp). The products are the
-// chain kernels' in the same order (the same values to rounding; the IK's error and its
-// stop tests are its own, so its answers meet the tolerance as before).
-class FastChain {
- public:
-  FastChain() = default;
-  explicit FastChain(const Chain& chain) : count_(chain.joints.size()), frame_(chain.frame) {
-    for (std::size_t k = 0; k < count_; ++k) {
-      const ChainJoint& j = chain.joints[k];
-      Joint& mine = joints_[k];
-      mine.placement = j.placement;
-      mine.iq = j.iq;
-      for (int a = 0; a < 3; ++a) mine.axis[a] = j.axis[a];
-      switch (j.motion) {
-        case Motion::kRevoluteX:
-          mine.kind = Kind::kAboutX;
-          break;
-        case Motion::kRevoluteY:
-          mine.kind = Kind::kAboutY;
-          break;
-        case Motion::kRevoluteZ:
-          mine.kind = Kind::kAboutZ;
-          break;
-        case Motion::kRevoluteAxis:
-          mine.kind = Kind::kAboutAxis;
-          break;
-        default:  // prismatic (unbounded revolute joints never reach here: chain_ik_fits)
-          mine.kind = Kind::kAlong;
-          break;
-      }
-    }
+// log3's right Jacobian Jlog3 at (theta, log) (Pinocchio's Jlog3: alpha log log^T + diag I
+// + [log]x / 2), from rotation_log's cot(theta / 2) instead of a new sincos of theta. Below
+// kSeries rad, alpha = 1 / theta^2 - cot(theta / 2) / (2 theta) cancels two terms of size
+// 1 / theta^2 to give ~1/12: there its series (error below theta^6 / 1e6) is used instead.
+// Pinocchio switches to its series only below eps^(1/3) (6e-6 rad), and above that reads
+// 1 - cos(theta) (~theta^2 / 2, of absolute error eps): its alpha is off by up to ~1e4
+// near 1e-5 rad (the Jacobian's entry by ~1e-6), where this one's is within 1e-7.
+void rotation_jlog(double theta, double cot_half, const Vector3d& log, Matrix3d& jlog) {
+  if (!std::isfinite(cot_half)) {  // the near-pi branch of rotation_log
+    pn::Jlog3(theta, log, jlog);
+    return;
   }
-
-  // q: the model's nq values; r: row-major 3x3; p [m]; columns: count x 6, [v; w] each.
-  void evaluate(const double* q, double* r, double* p, double* columns) const {
-    double angle[kChainPointJoints], c[kChainPointJoints], s[kChainPointJoints];
-    for (std::size_t k = 0; k < count_; ++k) angle[k] = q[joints_[k].iq];
-    sincos_array(angle, c, s, static_cast<int>(count_));
-    double f[12];  // rotation (row-major, 0-8) and origin (9-11) of the current frame
-    double origin[3 * kChainPointJoints];
-    for (std::size_t k = 0; k < count_; ++k) {
-      const Joint& j = joints_[k];
-      if (k == 0) {
-        std::copy(j.placement.r, j.placement.r + 9, f);
-        std::copy(j.placement.p, j.placement.p + 3, f + 9);
-      } else {
-        place(f, j.placement);
-      }
-      double* w = columns + 6 * k + 3;  // the axis in base axes, kept in the column
-      double* o = origin + 3 * k;
-      o[0] = f[9];
-      o[1] = f[10];
-      o[2] = f[11];
-      switch (j.kind) {
-        case Kind::kAboutX:
-          axis_column(f, 0, w);
-          turn(f, 1, 2, c[k], s[k]);
-          break;
-        case Kind::kAboutY:
-          axis_column(f, 1, w);
-          turn(f, 2, 0, c[k], s[k]);
-          break;
-        case Kind::kAboutZ:
-          axis_column(f, 2, w);
-          turn(f, 0, 1, c[k], s[k]);
-          break;
-        case Kind::kAboutAxis:
-          times_axis(f, j.axis, w);
-          turn_axis(f, j.axis, c[k], s[k]);
-          break;
-        case Kind::kAlong: {
-          times_axis(f, j.axis, w);
-          const double d = angle[k];
-          for (int i = 0; i < 3; ++i) f[9 + i] = f[9 + i] + d * w[i];
-          break;
-        }
-      }
-    }
-    if (count_ == 0) {
-      std::copy(frame_.r, frame_.r + 9, f);
-      std::copy(frame_.p, frame_.p + 3, f + 9);
-    } else {
-      place(f, frame_);
-    }
-    std::copy(f, f + 9, r);
-    std::copy(f + 9, f + 12, p);
-    for (std::size_t k = 0; k < count_; ++k) {
-      double* col = columns + 6 * k;
-      const double w0 = col[3], w1 = col[4], w2 = col[5];
-      if (joints_[k].kind == Kind::kAlong) {  // [w; 0]
-        col[0] = w0;
-        col[1] = w1;
-        col[2] = w2;
-        col[3] = col[4] = col[5] = 0.0;
-      } else {  // [w x (p - o); w]
-        const double* o = origin + 3 * k;
-        const double d0 = p[0] - o[0], d1 = p[1] - o[1], d2 = p[2] - o[2];
-        col[0] = w1 * d2 - w2 * d1;
-        col[1] = w2 * d0 - w0 * d2;
-        col[2] = w0 * d1 - w1 * d0;
-      }
-    }
+  constexpr double kSeries = 1e-4;
+  const double t2 = theta * theta;
+  double alpha, diag;
+  if (theta < kSeries) {
+    alpha = 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0;
+    diag = 1.0 - t2 / 12.0 - t2 * t2 / 720.0;
+  } else {
+    alpha = 1.0 / t2 - cot_half / (2.0 * theta);
+    diag = 0.5 * theta * cot_half;
   }
-
- private:
-  enum class Kind : std::uint8_t { kAboutX, kAboutY, kAboutZ, kAboutAxis, kAlong };
-  struct Joint {
-    Kind kind = Kind::kAboutZ;
-    std::size_t iq = 0;
-    double axis[3] = {0, 0, 1};
-    Rigid placement;
-  };
-
-  // f = f * t.
-  static void place(double* f, const Rigid& t) {
-    if (t.moves)
-      for (int i = 0; i < 3; ++i)
-        f[9 + i] = f[9 + i] + (f[3 * i] * t.p[0] + f[3 * i + 1] * t.p[1] + f[3 * i + 2] * t.p[2]);
-    if (t.rotates) {
-      for (int i = 0; i < 3; ++i) {
-        const double a0 = f[3 * i], a1 = f[3 * i + 1], a2 = f[3 * i + 2];
-        for (int j = 0; j < 3; ++j) f[3 * i + j] = a0 * t.r[j] + a1 * t.r[3 + j] + a2 * t.r[6 + j];
-      }
-    }
-  }
-  static void axis_column(const double* f, int a, double* w) {
-    for (int i = 0; i < 3; ++i) w[i] = f[3 * i + a];
-  }
-  static void times_axis(const double* f, const double* axis, double* w) {
-    for (int i = 0; i < 3; ++i) w[i] = f[3 * i] * axis[0] + f[3 * i + 1] * axis[1] + f[3 * i + 2] * axis[2];
-  }
-  // f = f * Rot about a base axis: columns a and b turn.
-  static void turn(double* f, int a, int b, double c, double s) {
-    for (int i = 0; i < 3; ++i) {
-      const double x = f[3 * i + a], y = f[3 * i + b];
-      f[3 * i + a] = x * c + y * s;
-      f[3 * i + b] = y * c - x * s;
-    }
-  }
-  // f = f * Rot(axis, c, s), Pinocchio's toRotationMatrix.
-  static void turn_axis(double* f, const double* axis, double c, double s) {
-    const double x = axis[0], y = axis[1], z = axis[2];
-    const double sx = s * x, sy = s * y, sz = s * z;
-    const double cm = 1.0 - c;
-    const double cx = cm * x, cy = cm * y, cz = cm * z;
-    const double xy = cx * y, xz = cx * z, yz = cy * z;
-    const double rot[9] = {cx * x + c, xy - sz, xz + sy, xy + sz, cy * y + c,
-                           yz - sx,    xz - sy, yz + sx, cz * z + c};
-    for (int i = 0; i < 3; ++i) {
-      const double a0 = f[3 * i], a1 = f[3 * i + 1], a2 = f[3 * i + 2];
-      for (int j = 0; j < 3; ++j) f[3 * i + j] = a0 * rot[j] + a1 * rot[3 + j] + a2 * rot[6 + j];
-    }
-  }
-
-  std::size_t count_ = 0;
-  Rigid frame_;
-  Joint joints_[kChainPointJoints];
-};
+  jlog.noalias() = alpha * log * log.transpose();
+  jlog.diagonal().array() += diag;
+  const Vector3d half = 0.5 * log;
+  jlog(0, 1) -= half[2];
+  jlog(0, 2) += half[1];
+  jlog(1, 0) += half[2];
+  jlog(1, 2) -= half[0];
+  jlog(2, 0) -= half[1];
+  jlog(2, 1) += half[0];
+}
 
 constexpr int kChainDof = static_cast<int>(kChainPointJoints);
 
@@ -613,7 +489,6 @@ struct ChainSolver {
   Vector3d reach_center = Vector3d::Zero();
   double reach_radius = std::numeric_limits<double>::infinity();
   double reach_weight = 0.0;  // sqrt of the least position weight
-  FastChain fast;             // the chain's evaluation (FastChain(chain), set by ChainIK)
 
   // What one chain_point gives at a configuration, and the rotation error's log3 and
   // angle: the error at once, the Jacobian later from the same numbers (jacobian), only for
@@ -623,6 +498,7 @@ struct ChainSolver {
     Matrix3d rotation;
     Vector3d log;
     double theta = 0.0;
+    double cot_half = 0.0;  // cot(theta / 2), rotation_log's
     double columns[6 * kChainPointJoints];
   };
 
@@ -630,11 +506,11 @@ struct ChainSolver {
   double error(const VectorXd& q, Point& at, Vector6& err) const {
     Eigen::Matrix<double, 3, 3, Eigen::RowMajor> rot;
     Vector3d p;
-    fast.evaluate(q.data(), rot.data(), p.data(), at.columns);
+    chain_point(chain, q.data(), rot.data(), p.data(), at.columns);
     err.head<3>() = p - p_goal;
     if (pose) {
       at.rotation = rot;
-      at.log = rotation_log(r_goal.transpose() * at.rotation, at.theta);
+      at.log = rotation_log(r_goal.transpose() * at.rotation, at.theta, at.cot_half);
       err.tail<3>() = at.log;
     } else {
       err.tail<3>().setZero();
@@ -649,7 +525,7 @@ struct ChainSolver {
     jac.template topRows<3>() = cols.template topRows<3>();
     if (pose) {
       Matrix3d jlog;
-      pn::Jlog3(at.theta, at.log, jlog);
+      rotation_jlog(at.theta, at.cot_half, at.log, jlog);
       jac.template bottomRows<3>().noalias() =
           (jlog * at.rotation.transpose()) * cols.template bottomRows<3>();
     } else {
@@ -809,7 +685,6 @@ class ChainIK {
     const auto make = [&](auto& solver) {
       using Solver = typename std::decay_t<decltype(solver)>::element_type;
       solver.reset(new Solver{chain, opt.pose, Vector3d::Zero(), Matrix3d::Identity(), sqrt_w});
-      solver->fast = FastChain(chain);
       reach_bound(chain, impl, solver->reach_center, solver->reach_radius);
       solver->reach_weight = std::min({sqrt_w[0], sqrt_w[1], sqrt_w[2]});
       if (!(solver->reach_weight > 0.0)) solver->reach_radius = std::numeric_limits<double>::infinity();
