@@ -489,6 +489,7 @@ struct ChainSolver {
   Vector3d reach_center = Vector3d::Zero();
   double reach_radius = std::numeric_limits<double>::infinity();
   double reach_weight = 0.0;  // sqrt of the least position weight
+  bool unit_weights = false;  // every row's weight is 1 (the default): no scaling to do
 
   // What one chain_point gives at a configuration, and the rotation error's log3 and
   // angle: the error at once, the Jacobian later from the same numbers (jacobian), only for
@@ -515,7 +516,7 @@ struct ChainSolver {
     } else {
       err.tail<3>().setZero();
     }
-    err.array() *= sqrt_w.array();
+    if (!unit_weights) err.array() *= sqrt_w.array();
     return err.squaredNorm();
   }
 
@@ -531,7 +532,7 @@ struct ChainSolver {
     } else {
       jac.template bottomRows<3>().setZero();
     }
-    jac = sqrt_w.asDiagonal() * jac;
+    if (!unit_weights) jac = sqrt_w.asDiagonal() * jac;
   }
 
   // Whether the goal's position lies provably beyond the reach bound: every q then has a
@@ -551,6 +552,7 @@ struct ChainSolver {
   static void solve(const Matrix& h, const Vector& g, Vector& step) {
     const Index n = N == Eigen::Dynamic ? h.rows() : Index{N};
     Matrix l = h;
+    double inverse[kChainPointJoints];  // 1 / L's diagonal: one division a column, not a row
     for (Index j = 0; j < n; ++j) {
       double d = l(j, j);
       for (Index k = 0; k < j; ++k) d -= l(j, k) * l(j, k);
@@ -558,23 +560,23 @@ struct ChainSolver {
         step = -Eigen::LDLT<Matrix>(h).solve(g);
         return;
       }
-      d = std::sqrt(d);
-      l(j, j) = d;
+      const double inv = 1.0 / std::sqrt(d);
+      inverse[j] = inv;
       for (Index i = j + 1; i < n; ++i) {
         double v = l(i, j);
         for (Index k = 0; k < j; ++k) v -= l(i, k) * l(j, k);
-        l(i, j) = v / d;
+        l(i, j) = v * inv;
       }
     }
     for (Index i = 0; i < n; ++i) {  // L y = g, then L^T x = y; step = -x
       double v = g[i];
       for (Index k = 0; k < i; ++k) v -= l(i, k) * step[k];
-      step[i] = v / l(i, i);
+      step[i] = v * inverse[i];
     }
     for (Index i = n - 1; i >= 0; --i) {
       double v = step[i];
       for (Index k = i + 1; k < n; ++k) v -= l(k, i) * step[k];
-      step[i] = v / l(i, i);
+      step[i] = v * inverse[i];
     }
     step = -step;
   }
@@ -687,6 +689,7 @@ class ChainIK {
       solver.reset(new Solver{chain, opt.pose, Vector3d::Zero(), Matrix3d::Identity(), sqrt_w});
       reach_bound(chain, impl, solver->reach_center, solver->reach_radius);
       solver->reach_weight = std::min({sqrt_w[0], sqrt_w[1], sqrt_w[2]});
+      solver->unit_weights = (sqrt_w.array() == 1.0).all();
       if (!(solver->reach_weight > 0.0)) solver->reach_radius = std::numeric_limits<double>::infinity();
     };
     if (n == 6)
