@@ -83,10 +83,10 @@ pn::Data& thread_data(const ModelImpl& impl) {
 
 constexpr std::size_t kGrainKinematics = 256;  // Pinocchio's path: ~0.5 us a row
 constexpr std::size_t kGrainChain = 4096;       // the chain kernels: ~0.05 us a row
-// A second thread costs 40-270 us of CPU time a call on the 2-core VM (its start and join,
-// and the IK's code and the seed bank brought into a cold core's caches: benchmarks/
-// ik_threads.py), ~10 to 30 targets' work: a batch starts one only when each thread gets
-// at least kGrainIK targets.
+// A second thread costs a call a roughly fixed 50-450 us of CPU on the 2-core VM under load
+// (its start and join, 36 us, and a cold, shared core: benchmarks/ik_threads.py,
+// docs/performance.md), the work of 5 to 50 targets: a batch starts one only when each
+// thread gets at least kGrainIK targets.
 constexpr std::size_t kGrainIK = 16;
 // A start whose accepted steps lower the squared error by less than 10 % twice in a row
 // (while it is above kStallFloor) is creeping into a local minimum or towards a target
