@@ -13,6 +13,14 @@ namespace cukekin::col {
 
 namespace {
 
+// A lambda the compiler must inline (called from two places: the pair the last hit came
+// from, and the loop over every pair).
+#if defined(__GNUC__)
+#define CUKEKIN_LAMBDA_INLINE __attribute__((always_inline))
+#else
+#define CUKEKIN_LAMBDA_INLINE
+#endif
+
 // [m] as spheres.hpp's kBallSlack (that header pulls in coal: this file stays free of it).
 constexpr double kSlack = 1e-9;
 constexpr double kHuge = 1e300;
@@ -558,72 +566,34 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     }
     settle();
   };
-  for (std::size_t g = shapes; g-- > 0 && !all_set<L>(x);) {  // the end-effector (last) first
+  // Shape g's bounding ball (placed: b) against scene shape o, then its coarse and fine
+  // balls for the lanes it leaves near, then its inner balls for a hit. Returns whether a
+  // lane was newly proven colliding (limit and, for a shape with inner balls, level: g's).
+  const auto scene_pair = [&](std::size_t g, const double* b,
+                              const FusedObstacle& o) CUKEKIN_LAMBDA_INLINE {
     const FusedShape& shape = f.shapes[g];
-    limit_of(g, limit);
-    const double* b = s.bound.data() + g * 3 * L;
-    if (shape.fixed) {  // coal's distance, once: the balls cannot do better
-      level_of(g, level);
-      for (std::size_t k = 0; k < f.scene.size(); ++k) {
-        const double gap = f.fixed_gap[g * f.scene.size() + k];
-        const double distance = f.fixed_distance[g * f.scene.size() + k];
-        for (std::size_t l = 0; l < L; ++l) {
-          u[l] |= near(gap, limit[l]);
-          h[l] |= (distance < level[l]) & u[l] & (1 - far[l]);
-        }
-      }
-      settle();
-      continue;
-    }
-    const bool inner = shape.inner_end > shape.inner_first;
-    if (inner) level_of(g, level);
-    const double grow = largest(limit);
-    const std::size_t count = f.scene.size(), row = g * count;
-    // The scene shapes the chain's reach lets come near (nearest first: past the largest
-    // limit, none can).
-    std::size_t reachable = 0;
-    while (reachable < count && !(f.reach_gap[row + reachable] > grow)) ++reachable;
-    // Lane by lane, the bounding ball's box against every one of their boxes (cheaper than
-    // below): a plain loop over the scene shapes (NaN: near).
-    std::int64_t* bits = s.near_bits.data();
-    std::fill(bits, bits + reachable, 0);
-    const double* lo_x = f.scene_box.data() + row * 6;
-    const double *lo_y = lo_x + count, *lo_z = lo_x + 2 * count, *hi_x = lo_x + 3 * count,
-                 *hi_y = lo_x + 4 * count, *hi_z = lo_x + 5 * count;
-    for (std::size_t l = 0; l < L; ++l) {
-      const double reach = shape.radius + limit[l];
-      const double bx = b[l], by = b[L + l], bz = b[2 * L + l];
-      for (std::size_t k = 0; k < reachable; ++k) {
-        const bool apart = (bx - reach > hi_x[k]) | (lo_x[k] - reach > bx) |
-                           (by - reach > hi_y[k]) | (lo_y[k] - reach > by) |
-                           (bz - reach > hi_z[k]) | (lo_z[k] - reach > bz);
-        bits[k] |= static_cast<std::int64_t>(!apart) << l;
-      }
-    }
-    std::int64_t live = 0;  // the lanes still to decide
-    for (std::size_t l = 0; l < L; ++l) live |= static_cast<std::int64_t>(1 - x[l]) << l;
-    for (std::size_t k = 0; k < reachable; ++k) {
-      if ((bits[k] & live) == 0) continue;
-      const FusedObstacle& o = f.scene[f.scene_order[row + k]];
-      for (std::size_t l = 0; l < L; ++l) nearby[l] = static_cast<std::uint8_t>((bits[k] >> l) & 1);
-      below<L>(o, b, b + L, b + 2 * L, d);
-      for (std::size_t l = 0; l < L; ++l) near_bound[l] = near(d[l] - shape.radius, limit[l]);
-      if (!any_open<L>(near_bound, x)) continue;
-      const bool hunting = inner && o.kind != kMeshKind;
-      std::copy(near_bound, near_bound + L, nearby);
-      if (any_open<L>(nearby, u)) scene_free(g, o);
-      if (hunting && open_near(near_bound)) {
-        below<L>(o, b, b + L, b + 2 * L, centre);  // d's again (scene_free reused d)
-        reach_of(shape, near_bound, reach);
-        if (hunt(reach)) {
-          scene_hits(g, o);
-          if (all_set<L>(x)) break;
-          live = 0;
-          for (std::size_t l = 0; l < L; ++l) live |= static_cast<std::int64_t>(1 - x[l]) << l;
-        }
-      }
-    }
-  }
+    below<L>(o, b, b + L, b + 2 * L, d);
+    for (std::size_t l = 0; l < L; ++l) near_bound[l] = near(d[l] - shape.radius, limit[l]);
+    if (!any_open<L>(near_bound, x)) return false;
+    const bool hunting = shape.inner_end > shape.inner_first && o.kind != kMeshKind;
+    std::copy(near_bound, near_bound + L, nearby);
+    if (any_open<L>(nearby, u)) scene_free(g, o);
+    if (!(hunting && open_near(near_bound))) return false;
+    below<L>(o, b, b + L, b + 2 * L, centre);  // d's again (scene_free reused d)
+    reach_of(shape, near_bound, reach);
+    if (!hunt(reach)) return false;
+    scene_hits(g, o);
+    return true;
+  };
+  // The scene shapes shape g's chain lets come near (nearest first: past the largest limit,
+  // none can): reach_gap ascending, so the first past it ends them (NaN: none past).
+  const auto reachable_of = [&](std::size_t g, double grow) {
+    const double* gaps = f.reach_gap.data() + g * f.scene.size();
+    return static_cast<std::size_t>(
+        std::partition_point(gaps, gaps + f.scene.size(),
+                             [grow](double gap) { return !(gap > grow); }) -
+        gaps);
+  };
   // The distance of two placed balls' centres (3 x L each) less their radii.
   const auto gap = [&](const double* a, const double* c, double ra, double rc, double* out) {
     for (std::size_t l = 0; l < L; ++l) {
@@ -678,17 +648,20 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     }
     settle();
   };
-  for (std::size_t p = 0; self && !all_set<L>(x) && p < f.pair_a.size(); ++p) {
+  // Self pair p: its bounding balls, then the other shape's balls against a primitive's
+  // solid (or two meshes' balls), then inner balls for a hit. Returns whether a lane was
+  // newly searched for a hit.
+  const auto self_pair = [&](std::size_t p) CUKEKIN_LAMBDA_INLINE {
     const std::size_t ga = f.pair_a[p], gb = f.pair_b[p];
     const FusedShape &sa = f.shapes[ga], &sb = f.shapes[gb];
     limit_of(shapes + p, limit);
     const double grow = largest(limit);
     if (f.pair_reach_gap[p] > grow ||
         apart_boxes(&boxes[6 * ga], &boxes[6 * ga + 3], &boxes[6 * gb], &boxes[6 * gb + 3], grow))
-      continue;
+      return false;
     near_balls(s.bound.data() + ga * 3 * L, s.bound.data() + gb * 3 * L, sa.radius, sb.radius,
                near_bound);
-    if (!any_open<L>(near_bound, x)) continue;
+    if (!any_open<L>(near_bound, x)) return false;
     std::copy(near_bound, near_bound + L, nearby);
     if (sa.kind != kMeshKind || sb.kind != kMeshKind) {
       // A primitive in the pair: the other shape's balls against it exactly (at least as
@@ -726,12 +699,15 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
         for (std::size_t l = 0; l < L; ++l) centre[l] += sm.radius;
         level_of(shapes + p, level);
         reach_of(sm, near_bound, reach);
-        if (hunt(reach)) pair_hits(gm, gs);
+        if (hunt(reach)) {
+          pair_hits(gm, gs);
+          return true;
+        }
       }
-      continue;
+      return false;
     }
     // Two meshes: their balls prove them apart; nothing proves their surfaces meet.
-    if (!any_open<L>(nearby, u)) continue;
+    if (!any_open<L>(nearby, u)) return false;
     const double* ca = lanes.coarse(ga);
     const double* cb = lanes.coarse(gb);
     for (std::size_t i = sa.coarse_first; i < sa.coarse_end && !all_set<L>(u); ++i)
@@ -754,6 +730,147 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
         for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
         if (all_set<L>(u)) break;
       }
+    return false;
+  };
+  // One row (L == 1): the pair that proved the thread's last row colliding is tried first
+  // (neighbouring configurations and a planner's samples often share it). A hit is a proof,
+  // whichever pair gives it, and a row's verdict is the same in any order of its pairs
+  // (each pair's tests read only its own outer balls' verdict), so the order changes only
+  // the time.
+  std::uint32_t hit_pair = kNoPair;  // the pair (FusedScratch::last_hit's code) of this row's hit
+  if constexpr (L == 1) {
+    const std::uint32_t last = s.last_hit;
+    if (last != kNoPair && last < shapes * f.scene.size()) {
+      const std::size_t g = last / f.scene.size(), k = last % f.scene.size();
+      const FusedShape& shape = f.shapes[g];
+      limit_of(g, limit);
+      if (shape.inner_end > shape.inner_first) level_of(g, level);
+      const double reach = shape.radius + limit[0];
+      const double* box = f.scene_box.data() + g * f.scene.size() * 6 + k;
+      const double* b = s.bound.data() + g * 3 * L;
+      const std::size_t n6 = f.scene.size();
+      const bool apart = (b[0] - reach > box[3 * n6]) | (box[0] - reach > b[0]) |
+                         (b[1] - reach > box[4 * n6]) | (box[n6] - reach > b[1]) |
+                         (b[2] - reach > box[5 * n6]) | (box[2 * n6] - reach > b[2]);
+      if (!shape.fixed && !apart && !(f.reach_gap[last] > largest(limit)) &&
+          scene_pair(g, s.bound.data() + g * 3 * L, f.scene[f.scene_order[last]]) && x[0])
+        hit_pair = last;
+    } else if (self && last != kNoPair) {
+      const std::size_t p = last - shapes * f.scene.size();
+      if (self_pair(p) && x[0]) hit_pair = last;
+    }
+  }
+  for (std::size_t g = shapes; g-- > 0 && !all_set<L>(x);) {  // the end-effector (last) first
+    const FusedShape& shape = f.shapes[g];
+    limit_of(g, limit);
+    const double* b = s.bound.data() + g * 3 * L;
+    if (shape.fixed) {  // coal's distance, once: the balls cannot do better
+      level_of(g, level);
+      for (std::size_t k = 0; k < f.scene.size(); ++k) {
+        const double gap = f.fixed_gap[g * f.scene.size() + k];
+        const double distance = f.fixed_distance[g * f.scene.size() + k];
+        for (std::size_t l = 0; l < L; ++l) {
+          u[l] |= near(gap, limit[l]);
+          h[l] |= (distance < level[l]) & u[l] & (1 - far[l]);
+        }
+      }
+      settle();
+      continue;
+    }
+    if (shape.inner_end > shape.inner_first) level_of(g, level);
+    const double grow = largest(limit);
+    const std::size_t count = f.scene.size(), row = g * count;
+    if (s.reach_grow[g] != grow) {  // the margins changed: the count again
+      s.reach_grow[g] = grow;
+      s.reachable[g] = static_cast<std::uint32_t>(reachable_of(g, grow));
+    }
+    const std::size_t reachable = s.reachable[g];
+    const double* lo_x = f.scene_box.data() + row * 6;
+    const double *lo_y = lo_x + count, *lo_z = lo_x + 2 * count, *hi_x = lo_x + 3 * count,
+                 *hi_y = lo_x + 4 * count, *hi_z = lo_x + 5 * count;
+    // Lane by lane, the bounding ball's box against every one of their boxes (cheaper than
+    // below): a plain loop over the scene shapes (NaN: near).
+    if (L == 1 && reachable <= 64) {
+      // One lane, few scene shapes: the near ones as the bits of one word, visited in order.
+      const double reach = shape.radius + limit[0];
+      const double bx = b[0], by = b[L], bz = b[2 * L];
+      std::uint64_t mask = 0;
+      for (std::size_t k = 0; k < reachable; ++k) {
+        const bool apart = (bx - reach > hi_x[k]) | (lo_x[k] - reach > bx) |
+                           (by - reach > hi_y[k]) | (lo_y[k] - reach > by) |
+                           (bz - reach > hi_z[k]) | (lo_z[k] - reach > bz);
+        mask |= static_cast<std::uint64_t>(!apart) << k;
+      }
+      while (mask != 0) {
+        const auto k = static_cast<std::size_t>(__builtin_ctzll(mask));
+        mask &= mask - 1;
+        if (scene_pair(g, b, f.scene[f.scene_order[row + k]]) && x[0]) {
+          hit_pair = static_cast<std::uint32_t>(row + k);
+          break;
+        }
+      }
+      continue;
+    }
+    std::int64_t* bits = s.near_bits.data();
+    std::fill(bits, bits + reachable, 0);
+    for (std::size_t l = 0; l < L; ++l) {
+      const double reach = shape.radius + limit[l];
+      const double bx = b[l], by = b[L + l], bz = b[2 * L + l];
+      for (std::size_t k = 0; k < reachable; ++k) {
+        const bool apart = (bx - reach > hi_x[k]) | (lo_x[k] - reach > bx) |
+                           (by - reach > hi_y[k]) | (lo_y[k] - reach > by) |
+                           (bz - reach > hi_z[k]) | (lo_z[k] - reach > bz);
+        bits[k] |= static_cast<std::int64_t>(!apart) << l;
+      }
+    }
+    std::int64_t live = 0;  // the lanes still to decide
+    for (std::size_t l = 0; l < L; ++l) live |= static_cast<std::int64_t>(1 - x[l]) << l;
+    for (std::size_t k = 0; k < reachable; ++k) {
+      if ((bits[k] & live) == 0) continue;
+      if (scene_pair(g, b, f.scene[f.scene_order[row + k]])) {
+        if (L == 1 && x[0]) hit_pair = static_cast<std::uint32_t>(row + k);
+        if (all_set<L>(x)) break;
+        live = 0;
+        for (std::size_t l = 0; l < L; ++l) live |= static_cast<std::int64_t>(1 - x[l]) << l;
+      }
+    }
+  }
+  if constexpr (L == 1) {
+    // One lane: the pairs' first tests (their chains' reach, their balls' boxes and their
+    // bounding balls: self_pair's, the same arithmetic) in one branch-free pass, 64 pairs
+    // to a word, then the rest of self_pair for the pairs they leave near.
+    const std::size_t pairs = self ? f.pair_a.size() : 0;
+    const double* bound = s.bound.data();
+    for (std::size_t p0 = 0; p0 < pairs && !x[0]; p0 += 64) {
+      const std::size_t end = std::min(pairs, p0 + 64);
+      std::uint64_t mask = 0;
+      for (std::size_t p = p0; p < end; ++p) {
+        const std::size_t ga = f.pair_a[p], gb = f.pair_b[p];
+        const double m = extra == nullptr ? margin : margin + extra[shapes + p];
+        const double lim = std::max(m, 0.0) + kSlack;
+        const double grow = lim == lim ? lim : kHuge;
+        const double* a = &boxes[6 * ga];
+        const double* c = &boxes[6 * gb];
+        const bool apart = (f.pair_reach_gap[p] > grow) | (a[0] - grow > c[3]) |
+                           (c[0] - grow > a[3]) | (a[1] - grow > c[4]) | (c[1] - grow > a[4]) |
+                           (a[2] - grow > c[5]) | (c[2] - grow > a[5]);
+        const double dx = bound[3 * ga] - bound[3 * gb], dy = bound[3 * ga + 1] - bound[3 * gb + 1],
+                     dz = bound[3 * ga + 2] - bound[3 * gb + 2];
+        const double t = lim + f.shapes[ga].radius + f.shapes[gb].radius;
+        const bool near_pair = !(dx * dx + dy * dy + dz * dz > t * t);
+        mask |= static_cast<std::uint64_t>(!apart & near_pair) << (p - p0);
+      }
+      while (mask != 0 && !x[0]) {
+        const std::size_t p = p0 + static_cast<std::size_t>(__builtin_ctzll(mask));
+        mask &= mask - 1;
+        if (self_pair(p) && x[0]) hit_pair = static_cast<std::uint32_t>(shapes * f.scene.size() + p);
+      }
+    }
+  } else {
+    for (std::size_t p = 0; self && !all_set<L>(x) && p < f.pair_a.size(); ++p) self_pair(p);
+  }
+  if constexpr (L == 1) {
+    if (hit_pair != kNoPair) s.last_hit = hit_pair;
   }
   for (std::size_t l = 0; l < n; ++l)
     verdict[l] = h[l] ? kFusedHit : u[l] ? kFusedOpen : kFusedFree;
@@ -786,6 +903,9 @@ void fused_scratch(const Fused& f, FusedScratch& s) {
   s.fine_placed.assign(f.coarse.size() / 4, 0);
   s.inner_placed.assign(f.shapes.size(), 0);
   s.block = 0;
+  s.last_hit = kNoPair;
+  s.reach_grow.assign(f.shapes.size(), std::numeric_limits<double>::quiet_NaN());
+  s.reachable.assign(f.shapes.size(), 0);
 }
 
 std::size_t fused_block(const Fused& f, FusedScratch& s, const double* q, std::size_t n,

@@ -130,6 +130,9 @@ struct Fused {
   std::vector<std::size_t> pair_a, pair_b;  // the self pairs' shapes
 };
 
+// No pair (FusedScratch::last_hit).
+inline constexpr std::uint32_t kNoPair = 0xffffffffu;
+
 // A thread's scratch memory for the kernel (sized by fused_scratch). What a block has
 // placed is marked with its number (`block`): no flags to clear per block.
 struct FusedScratch {
@@ -137,6 +140,15 @@ struct FusedScratch {
   std::vector<std::int64_t> near_bits;  // per scene shape, bit l: lane l's ball box near it
   std::vector<std::uint32_t> shape_placed, coarse_placed, fine_placed, inner_placed;
   std::uint32_t block = 0;
+  // The pair whose inner balls proved the last single row (a block of one) colliding:
+  // shape g and the k-th scene shape of its order as g * scene + k, self pair p as
+  // shapes * scene + p (kNoPair: none). A single row tries it first; only the time depends
+  // on it, never a verdict.
+  std::uint32_t last_hit = kNoPair;
+  // Per shape, the largest limit [m] its scene scan last read reach_gap with (NaN: none)
+  // and how many scene shapes lay within it.
+  std::vector<double> reach_grow;
+  std::vector<std::uint32_t> reachable;
 };
 void fused_scratch(const Fused& f, FusedScratch& s);
 
