@@ -277,6 +277,14 @@ PATHS_SCRIPT = textwrap.dedent(
             verdicts = np.empty(len(q), np.uint8)
             checker._core.fused_verdicts(q, margin, True, verdicts)
             out[f"{name}_verdicts_{margin}"] = verdicts
+            one = np.empty(1, np.uint8)  # one row a call: the one-lane path
+            single = np.empty(600, np.uint8)
+            for i in range(600):
+                checker._core.fused_verdicts(q[i : i + 1], margin, True, one)
+                single[i] = one[0]
+            if not np.array_equal(single, verdicts[:600]):
+                raise AssertionError(f"{name}: one-row verdicts differ from the blocks'")
+            out[f"{name}_single_verdicts_{margin}"] = single
         t = np.linspace(0.0, 1.0, 23)[:, None]
         out[name + "_edges"] = np.array([
             checker._core.first_not_free(
@@ -659,3 +667,60 @@ def test_a_rows_answer_does_not_depend_on_the_rows_before_it(name: str, margin: 
         one = [checker._core.free_one(row, margin, True) for row in q[order]]
         got[order] = one
         assert np.array_equal(got, want), name
+
+
+def _single_verdicts(
+    checker: ck.CollisionChecker, q: np.ndarray, margin: float, self: bool
+) -> np.ndarray:
+    """The kernel's verdict of each row of ``q`` asked one row a call (its one-lane path)."""
+    out = np.empty(1, np.uint8)
+    got = np.empty(len(q), np.uint8)
+    for i, row in enumerate(q):
+        checker._core.fused_verdicts(np.ascontiguousarray(row[None]), margin, self, out)
+        got[i] = out[0]
+    return got
+
+
+@pytest.mark.parametrize("scene", ["panda", "cucumber"])
+@pytest.mark.parametrize("margin", [0.0, 0.003, 0.03])
+@pytest.mark.parametrize("self", [True, False])
+def test_one_row_verdicts_equal_the_blocks_in_any_order(
+    scene: str, margin: float, self: bool
+) -> None:
+    # The one-lane path tries the pair of the thread's last proven hit first and scans the
+    # pairs through bit masks: neither may change a verdict, whatever the rows before.
+    checker = _checker(scene)
+    q = _configs(checker, 1500, seed=41)
+    want = _verdicts(checker, q, margin, self)
+    assert (want == FUSED_HIT).any()  # (at 3 cm every Panda row: its base on the table)
+    rng = np.random.default_rng(42)
+    hits = np.flatnonzero(want == FUSED_HIT)
+    orders = [np.arange(len(q)), rng.permutation(len(q))]
+    # Every hit row right after each other kind of row, and hits in a run.
+    orders.append(np.concatenate([hits, np.flatnonzero(want != FUSED_HIT), hits[::-1]]))
+    for order in orders:
+        got = np.empty_like(want)
+        got[order[: len(q)]] = _single_verdicts(checker, q[order[: len(q)]], margin, self)
+        assert np.array_equal(got, want)
+        if len(order) > len(q):
+            again = _single_verdicts(checker, q[order[len(q) :]], margin, self)
+            assert np.array_equal(again, want[order[len(q) :]])
+
+
+@pytest.mark.parametrize("scene", ["panda", "cucumber"])
+def test_free_of_one_row_equals_the_batch_in_any_order(scene: str) -> None:
+    checker = _checker(scene)
+    q = _configs(checker, 1500, seed=43)
+    want = checker.free(q)
+    order = np.random.default_rng(44).permutation(len(q))
+    got = np.empty_like(want)
+    got[order] = [bool(checker.free(row)) for row in q[order]]
+    assert np.array_equal(got, want)
+    # The planner's form: one row with extra margins per shape and pair (first_not_free).
+    width = len(checker.shapes) + len(checker.self_pairs)
+    extra = np.random.default_rng(45).uniform(0.0, 0.04, (len(q), width))
+    expected = checker._free_extra(q, extra)
+    core = checker._core
+    for i in order[:500]:
+        got_one = core.first_not_free(q[i : i + 1], checker.margin, True, extra[i : i + 1])
+        assert (got_one == 1) == expected[i]
