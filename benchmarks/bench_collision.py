@@ -365,6 +365,32 @@ class CollisionFused:
 
     track_python_single_checks_per_second.unit = "checks/s"  # type: ignore[attr-defined]
 
+    def _python_single_us(self, verdict: int) -> float:
+        """One ``free(q)`` call from Python [us], CPU time, on rows of one kernel verdict."""
+        free = self.checker.free
+        rows = list(self.q[self._verdicts() == verdict][:1000])
+        if not rows:
+            return float("nan")
+        return 1e6 * _one_thread_cpu_seconds(lambda: [free(row) for row in rows], 5) / len(rows)
+
+    def track_python_single_us_proven_free(self, scene: str) -> float:
+        """``free(q)`` of one row the balls prove free (issue 33's target: <= 0.6 us)."""
+        return self._python_single_us(col.FUSED_FREE)
+
+    track_python_single_us_proven_free.unit = "us"  # type: ignore[attr-defined]
+
+    def track_python_single_us_proven_colliding(self, scene: str) -> float:
+        """``free(q)`` of one row the inner balls prove colliding."""
+        return self._python_single_us(col.FUSED_HIT)
+
+    track_python_single_us_proven_colliding.unit = "us"  # type: ignore[attr-defined]
+
+    def track_python_single_us_open(self, scene: str) -> float:
+        """``free(q)`` of one row the balls leave open (the exact path: coal)."""
+        return self._python_single_us(col.FUSED_OPEN)
+
+    track_python_single_us_open.unit = "us"  # type: ignore[attr-defined]
+
     def track_edge_rows_per_second(self, scene: str) -> float:
         """Edge rows per second of first_not_free (rows after the first collision skipped)."""
         core, margin = self.core, self.checker.margin
