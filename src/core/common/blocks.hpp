@@ -46,6 +46,22 @@ inline std::size_t first_nonfinite_row(const double* x, std::size_t m, std::size
   return m;
 }
 
+// Asks the caches for the input rows two blocks past x (Block rows of `width` numbers, one
+// prefetch a cache line), where at least three blocks are left. A block's work is long
+// (a few thousand cycles) and reads its rows in one burst: the hardware prefetchers, which
+// follow the demand loads, do not run far enough ahead, and a batch too big for the caches
+// then waited on memory at the start of every block (the cucumber Jacobian into an
+// L2-resident output, one thread: 11.6-12.3 ms a 1e6 rows without, 9.1-9.6 ms with;
+// docs/performance.md). Prefetches change no number.
+template <int Block>
+CUKEKIN_INLINE void prefetch_ahead(const double* x, std::size_t width, std::size_t rows_left) {
+  constexpr std::size_t kAhead = 2;  // blocks
+  if (rows_left < (kAhead + 1) * Block) return;
+  const char* p = reinterpret_cast<const char*>(x + kAhead * Block * width);
+  const std::size_t bytes = Block * width * sizeof(double);
+  for (std::size_t k = 0; k < bytes; k += 64) __builtin_prefetch(p + k, 0, 3);
+}
+
 // The lowest of the rows that threads report non-finite (`none` until one does): each
 // piece of a split batch reports its own first, and the call returns the least.
 class FirstRow {

@@ -4,6 +4,8 @@
 #include "common/simd.hpp"
 #include "common/sincos.hpp"
 
+#include <cstring>
+
 namespace cukekin {
 namespace {
 
@@ -35,7 +37,8 @@ CUKEKIN_INLINE void angles(const double* q, int m, Angles& a) {
 
 // The kernels' block loop: each block's angles, then body(a, m, dst) writes Width numbers
 // per row of the block to dst: straight into the output when it is not streamed, else
-// into a buffer in L1 that is then streamed out (stream.hpp). Returns the first row of q
+// into a buffer in L1 that is then streamed out (stream.hpp). Each block asks for the q of
+// the block after next (prefetch_ahead, blocks.hpp). Returns the first row of q
 // holding a non-finite number, or rows.
 template <std::size_t Width, class Body>
 CUKEKIN_INLINE std::size_t over_angle_blocks(const double* q, std::size_t rows, double* out,
@@ -46,6 +49,7 @@ CUKEKIN_INLINE std::size_t over_angle_blocks(const double* q, std::size_t rows, 
   for (std::size_t lo = 0; lo < rows; lo += kBlock) {
     const int m = static_cast<int>(rows - lo < kBlock ? rows - lo : kBlock);
     const double* qb = q + 4 * lo;
+    prefetch_ahead<kBlock>(qb, 4, rows - lo);
     if (!all_finite(qb, 4 * static_cast<std::size_t>(m)) && bad == rows)
       bad = lo + first_nonfinite_row(qb, static_cast<std::size_t>(m), 4);
     angles(qb, m, a);
@@ -59,6 +63,33 @@ CUKEKIN_INLINE std::size_t over_angle_blocks(const double* q, std::size_t rows, 
   }
   stream_fence(stream);
   return bad;
+}
+
+// The Jacobians' rows from their columns (put_rows, blocks.hpp), but for the last 8 numbers
+// of a row, (0, -c1, -c1, -c1, 1, 0, 0, 0) (its angular rows' last two and a half): on the
+// AVX-512 path those are -c1 broadcast and merged with the constants (two operations a
+// row) instead of a third 8 x 8 transpose (24 shuffles each 8 rows, a third of the
+// transposes' time). The numbers are moved, never computed: the same bits on every path.
+CUKEKIN_INLINE void put_jacobian_rows(const double* const* cols, const double* c1, int m,
+                                      double* o) {
+#if defined(CUKEKIN_HAS_DISPATCH)
+  if (simd::level() == simd::kAvx512) {
+    typedef double V8 __attribute__((vector_size(64)));
+    typedef long long M8 __attribute__((vector_size(64)));
+    put_rows<kBlock>(cols, 16, m, o, 24);
+    const V8 tail = {0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0};
+    const M8 lanes = {0, -1, -1, -1, 0, 0, 0, 0};
+    for (int r = 0; r < m; ++r) {
+      const double n = -c1[r];  // cols[17..19]
+      const V8 v = {n, n, n, n, n, n, n, n};
+      const V8 row = (V8)(((M8)v & lanes) | (M8)tail);
+      std::memcpy(o + 24 * r + 16, &row, sizeof row);
+    }
+    return;
+  }
+#endif
+  (void)c1;
+  put_rows<kBlock>(cols, 24, m, o, 24);
 }
 
 }  // namespace
@@ -133,7 +164,7 @@ CUKEKIN_DISPATCH_RETURNING(std::size_t, cucumber_jacobian, (const CucumberGeomet
         cols[17 + k][i] = -c1;
       }
     }
-    put_rows<kBlock>(table, 24, m, o, 24);
+    put_jacobian_rows(table, a.c1, m, o);
   });
 }
 

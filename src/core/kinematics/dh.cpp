@@ -99,6 +99,7 @@ CUKEKIN_INLINE void walk(const DHChain& ch, const double* q, int m, Frames& f, d
 // The first row of block lo (m rows of n) holding a non-finite number, if none was seen yet.
 CUKEKIN_INLINE void note_nonfinite(const double* qb, std::size_t lo, int m, std::size_t n,
                                    std::size_t rows, std::size_t& bad) {
+  prefetch_ahead<kBlock>(qb, n, rows - lo);  // the block after next's q (blocks.hpp)
   if (!all_finite(qb, n * static_cast<std::size_t>(m)) && bad == rows)
     bad = lo + first_nonfinite_row(qb, static_cast<std::size_t>(m), n);
 }

@@ -743,10 +743,12 @@ const pn::SE3& frame_placement(const pn::Model& model, pn::Data& data, pn::Frame
 // A chain kernel over n rows (per_row outputs each): on this thread alone for small
 // batches (no thread count to read), else split over the cores. Returns the first row
 // holding a non-finite number, or n (each piece reports its own first, the least is kept).
+// A large output is streamed only where its memory was written before (stream_into: a fresh
+// one takes ordinary stores, common/stream.hpp says why), as the D-H and cucumber batches.
 template <class Kernel>
 std::size_t run_chain(const Chain& chain, Kernel kernel, const double* q, std::size_t n,
                       double* out, std::size_t per_row, Cancel* cancel) {
-  const bool stream = n * per_row * sizeof(double) >= kStreamBytes;
+  const bool stream = stream_into(out, n * per_row);
   if (n < 2 * kGrainChain) return kernel(chain, q, n, out, stream);
   FirstRow bad(n);
   parallel_for(n, kGrainChain, [&](std::size_t lo, std::size_t hi) {

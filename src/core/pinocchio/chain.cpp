@@ -202,6 +202,7 @@ CUKEKIN_INLINE void walk(const Chain& ch, const double* q, int m, Frames& f, Axe
 CUKEKIN_INLINE void note_nonfinite(const Chain& ch, const double* q, std::size_t lo, int m,
                                    std::size_t rows, std::size_t& bad) {
   const double* qb = q + ch.nq * lo;
+  prefetch_ahead<kBlock>(qb, ch.nq, rows - lo);  // the block after next's q (blocks.hpp)
   if (!all_finite(qb, ch.nq * static_cast<std::size_t>(m)) && bad == rows)
     bad = lo + first_nonfinite_row(qb, static_cast<std::size_t>(m), ch.nq);
 }
