@@ -1,6 +1,7 @@
 """Where the time of a 1e6-row batch FK and Jacobian goes, against the fill of its output.
 
     python benchmarks/fk_split.py            # the cucumber arm; --rows N, --rounds R
+    python benchmarks/fk_split.py --idle 3   # and the fill after 3 s idle (see below)
 
 Times, alternately in each round (median over the rounds, milliseconds):
 
@@ -36,6 +37,21 @@ takes no 4 kB faults at its head and tail (the fill takes about 500); the kernel
 take their faults in parallel, each on its own rows, and write a fresh output with ordinary
 stores (common/stream.hpp).
 
+Each line also gives the system (kernel) part of that CPU time (``getrusage``): the page
+faults' zeroing and the unmapping of the output when it is freed (Linux splits a thread's
+time into user and system by the timer ticks that find it in each, so a call's part is
+good to a tick or two, about 1 ms: a pass with no system call can show one). Around each shape, the
+huge-page counters of ``/proc/vmstat`` (``thp_fault_alloc``: 2 MB faults served,
+``thp_fault_fallback``: refused, so 4 kB pages) and the load average are printed: a run
+whose fill is slower than others' is then told apart from one that got no huge pages.
+
+``--idle S`` adds ``fill after S s idle``: the fill timed after the process slept S seconds.
+On a VM that returns freed memory to its host (Linux's free page reporting, the
+``page_reporting`` kernel parameter: a guest's free memory is handed back about 2 s after
+it was freed), the first touch of that memory then takes a host fault per page as well as
+the guest's zeroing, and the fill costs many times its usual time (docs/performance.md):
+what the first large call after a pause pays, fill and kernels alike.
+
 docs/performance.md quotes it.
 """
 
@@ -43,6 +59,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import sys
 import time
@@ -81,11 +98,40 @@ def _aligned(shape: tuple[int, ...]) -> np.ndarray:
     return output_array(shape)
 
 
+def _vmstat() -> dict[str, int]:
+    """The huge-page fault counters of /proc/vmstat (empty where there is none)."""
+    try:
+        text = Path("/proc/vmstat").read_text()
+    except OSError:
+        return {}
+    pairs = (line.split() for line in text.splitlines())
+    return {k: int(v) for k, v in pairs if k in ("thp_fault_alloc", "thp_fault_fallback")}
+
+
+def _load() -> str:
+    """The 1-minute load average, or '?' where the system does not give it."""
+    try:
+        return f"{os.getloadavg()[0]:.2f}"
+    except OSError:
+        return "?"
+
+
+def _idle_fill(seconds: float, shape: tuple[int, ...]) -> Callable[[], object]:
+    """The fill, after `seconds` of sleep that the timing of the call leaves out."""
+
+    def run() -> object:
+        return np.empty(shape).fill(1.0)
+
+    run.idle = seconds  # type: ignore[attr-defined]
+    return run
+
+
 def main() -> int:
     """Print the split of both calls."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rows", type=int, default=1_000_000)
     parser.add_argument("--rounds", type=int, default=9)
+    parser.add_argument("--idle", type=float, default=0.0, help="add the fill after S s idle")
     args = parser.parse_args()
     arm = ck.CucumberArm()
     kernel = _core.kin.CucumberKernel(*arm.lengths)
@@ -112,17 +158,25 @@ def main() -> int:
             "front's finite sum": lambda: np.add.reduce(q, axis=None),
             "one thread, warm out": _one_thread(lambda run=run, warm=warm: run(q, warm)),
         }
+        if args.idle > 0:
+            cases[f"fill after {args.idle:g} s idle"] = _idle_fill(args.idle, shape)
         seconds: dict[str, list[float]] = {case: [] for case in cases}
         cpu: dict[str, list[float]] = {case: [] for case in cases}
+        system: dict[str, list[float]] = {case: [] for case in cases}
         for call in cases.values():
             call()
+        counters, load = _vmstat(), _load()
         for _ in range(args.rounds):
             for case, call in cases.items():
+                time.sleep(getattr(call, "idle", 0.0))
+                start_sys = resource.getrusage(resource.RUSAGE_SELF).ru_stime
                 start_cpu = time.process_time()
                 start = time.perf_counter()
                 call()
                 seconds[case].append(time.perf_counter() - start)
                 cpu[case].append(time.process_time() - start_cpu)
+                system[case].append(resource.getrusage(resource.RUSAGE_SELF).ru_stime - start_sys)
+        after = _vmstat()
         floor = statistics.median(seconds["fill"])
         cpu_floor = statistics.median(cpu["fill"])
         print(f"{name} of {args.rows} rows, output {np.prod(shape) * 8 / 1e6:.0f} MB")
@@ -132,7 +186,10 @@ def main() -> int:
             print(
                 f"  {case:22s} {median * 1e3:8.2f} ms  {median / floor:5.2f}x the fill"
                 f"  | CPU {work * 1e3:7.2f} ms {work / cpu_floor:5.2f}x"
+                f", sys {statistics.median(system[case]) * 1e3:6.2f} ms"
             )
+        moved = ", ".join(f"{k} +{after[k] - v}" for k, v in counters.items())
+        print(f"  /proc/vmstat: {moved or 'not readable'}; load average {load} -> {_load()}")
         paired = [
             a / b for a, b in zip(seconds[f"arm.{name}"], seconds["kernel, fresh out"], strict=True)
         ]
