@@ -45,9 +45,13 @@ CHECK = textwrap.dedent(
     q = np.random.default_rng(11).uniform(-3.0, 3.0, (rows, 4))
     q[::4099] *= 1e7  # beyond the vectorised sine's bound
     dh = dh_kernel(ck.Arm(arm.dh).dh)
+    urdf = ck.Arm.from_urdf(ck.to_urdf(arm.dh), tool_frame="tool")
+    frame = urdf.tool_frame_id
     kernels = {
         "fk": (arm._kin.fk, (4, 4)), "jacobian": (arm._kin.jacobian, (6, 4)),
         "dh_fk": (dh.fk, (4, 4)), "dh_jacobian": (dh.jacobian, (6, 4)),
+        "chain_fk": (lambda q, out: urdf._core.fk(frame, q, out), (4, 4)),
+        "chain_jacobian": (lambda q, out: urdf._core.jacobian(frame, q, out), (6, 4)),
     }
     def in_small_batches(kernel, shape):
         parts = []
