@@ -116,16 +116,6 @@ def _load() -> str:
         return "?"
 
 
-def _idle_fill(seconds: float, shape: tuple[int, ...]) -> Callable[[], object]:
-    """The fill, after `seconds` of sleep that the timing of the call leaves out."""
-
-    def run() -> object:
-        return np.empty(shape).fill(1.0)
-
-    run.idle = seconds  # type: ignore[attr-defined]
-    return run
-
-
 def main() -> int:
     """Print the split of both calls."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -158,8 +148,10 @@ def main() -> int:
             "front's finite sum": lambda: np.add.reduce(q, axis=None),
             "one thread, warm out": _one_thread(lambda run=run, warm=warm: run(q, warm)),
         }
+        idle: dict[str, float] = {}  # a case's untimed sleep before each call [s]
         if args.idle > 0:
-            cases[f"fill after {args.idle:g} s idle"] = _idle_fill(args.idle, shape)
+            idle[f"fill after {args.idle:g} s idle"] = args.idle
+            cases.update(dict.fromkeys(idle, cases["fill"]))
         seconds: dict[str, list[float]] = {case: [] for case in cases}
         cpu: dict[str, list[float]] = {case: [] for case in cases}
         system: dict[str, list[float]] = {case: [] for case in cases}
@@ -168,7 +160,7 @@ def main() -> int:
         counters, load = _vmstat(), _load()
         for _ in range(args.rounds):
             for case, call in cases.items():
-                time.sleep(getattr(call, "idle", 0.0))
+                time.sleep(idle.get(case, 0.0))
                 start_sys = resource.getrusage(resource.RUSAGE_SELF).ru_stime
                 start_cpu = time.process_time()
                 start = time.perf_counter()
