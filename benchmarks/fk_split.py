@@ -17,7 +17,8 @@ Times, alternately in each round (median over the rounds, milliseconds):
 * ``front's finite sum``: the one pass over ``q`` by which the Python front proved it
   finite before (``np.add.reduce``, what an older build's ``arm.fk`` adds: run this file
   with that build's interpreter to see it inside its ``arm.fk``);
-* ``one thread``: the kernel, warm out, with ``CUKEKIN_NUM_THREADS=1``;
+* ``one thread``: the kernel, warm out, with ``CUKEKIN_NUM_THREADS=1``, and the public call
+  so (what a call gets when the other core is busy);
 
 and, steadier on a loaded machine than any ratio of medians, the public call over
 ``kernel, fresh out`` of the same round (the median of the rounds' ratios): what the
@@ -147,6 +148,7 @@ def main() -> int:
             f"arm.{name}": lambda public=public: public(q),
             "front's finite sum": lambda: np.add.reduce(q, axis=None),
             "one thread, warm out": _one_thread(lambda run=run, warm=warm: run(q, warm)),
+            f"one thread, arm.{name}": _one_thread(lambda public=public: public(q)),
         }
         idle: dict[str, float] = {}  # a case's untimed sleep before each call [s]
         if args.idle > 0:
@@ -176,7 +178,7 @@ def main() -> int:
             median = statistics.median(times)
             work = statistics.median(cpu[case])
             print(
-                f"  {case:22s} {median * 1e3:8.2f} ms  {median / floor:5.2f}x the fill"
+                f"  {case:24s} {median * 1e3:8.2f} ms  {median / floor:5.2f}x the fill"
                 f"  | CPU {work * 1e3:7.2f} ms {work / cpu_floor:5.2f}x"
                 f", sys {statistics.median(system[case]) * 1e3:6.2f} ms"
             )
