@@ -18,15 +18,18 @@ struct Angles {
 
 // Cosines and sines of the waist and of the partial sums q2, q2+q3, q2+q3+q4.
 CUKEKIN_INLINE void angles(const double* q, int m, Angles& a) {
-  double x[kBlock], c3[kBlock], s3[kBlock], c4[kBlock], s4[kBlock];
-  for (int r = 0; r < m; ++r) x[r] = q[4 * r];
-  sincos_array(x, a.c1, a.s1, m);
-  for (int r = 0; r < m; ++r) x[r] = q[4 * r + 1];
-  sincos_array(x, a.c2, a.s2, m);
-  for (int r = 0; r < m; ++r) x[r] = q[4 * r + 2];
-  sincos_array(x, c3, s3, m);
-  for (int r = 0; r < m; ++r) x[r] = q[4 * r + 3];
-  sincos_array(x, c4, s4, m);
+  alignas(64) double x[4][kBlock];
+  double c3[kBlock], s3[kBlock], c4[kBlock], s4[kBlock];
+  for (int r = 0; r < m; ++r) {  // the joints' columns, in one pass over the rows
+    x[0][r] = q[4 * r];
+    x[1][r] = q[4 * r + 1];
+    x[2][r] = q[4 * r + 2];
+    x[3][r] = q[4 * r + 3];
+  }
+  sincos_array(x[0], a.c1, a.s1, m);
+  sincos_array(x[1], a.c2, a.s2, m);
+  sincos_array(x[2], c3, s3, m);
+  sincos_array(x[3], c4, s4, m);
   for (int r = 0; r < m; ++r) {
     a.c23[r] = a.c2[r] * c3[r] - a.s2[r] * s3[r];
     a.s23[r] = a.s2[r] * c3[r] + a.c2[r] * s3[r];
