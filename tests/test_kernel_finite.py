@@ -182,8 +182,11 @@ def test_a_kernel_reports_minus_one_for_finite_rows_and_none(kernel: str) -> Non
 @settings(max_examples=60, deadline=None)
 @given(
     kernel=st.sampled_from(list(KERNELS)),
-    # Block edges of every family (8, 32, 64 rows) and past a thread's first chunk.
-    rows=st.sampled_from([1, 7, 8, 9, 31, 32, 33, 63, 64, 65, 200, 20_000]),
+    # Block edges of every family (8, 32, 64 rows), the prefetch's (three blocks left:
+    # common/blocks.hpp's prefetch_ahead) and past a thread's first chunk.
+    rows=st.sampled_from(
+        [1, 7, 8, 9, 23, 24, 25, 31, 32, 33, 63, 64, 65, 95, 96, 97, 191, 192, 193, 200, 20_000]
+    ),
     data=st.data(),
 )
 def test_a_kernel_reports_its_first_non_finite_row(
