@@ -69,10 +69,10 @@ CUKEKIN_INLINE std::size_t over_angle_blocks(const double* q, std::size_t rows, 
 }
 
 // The Jacobians' rows from their columns (put_rows, blocks.hpp), but for the last 8 numbers
-// of a row, (0, -c1, -c1, -c1, 1, 0, 0, 0) (its angular rows' last two and a half): on the
-// AVX-512 path those are -c1 broadcast and merged with the constants (two operations a
-// row) instead of a third 8 x 8 transpose (24 shuffles each 8 rows, a third of the
-// transposes' time). The numbers are moved, never computed: the same bits on every path.
+// of a row, (0, -c1, -c1, -c1, 1, 0, 0, 0) (J's last two rows, w_y and w_z): on the AVX-512
+// path those are -c1 broadcast and merged with the constants (two operations a row)
+// instead of a third 8 x 8 transpose (24 of the 72 shuffles each 8 rows). The numbers are
+// moved, never computed: the same bits on every path.
 CUKEKIN_INLINE void put_jacobian_rows(const double* const* cols, const double* c1, int m,
                                       double* o) {
 #if defined(CUKEKIN_HAS_DISPATCH)
