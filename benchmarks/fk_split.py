@@ -124,6 +124,8 @@ def main() -> int:
     parser.add_argument("--rounds", type=int, default=9)
     parser.add_argument("--idle", type=float, default=0.0, help="add the fill after S s idle")
     args = parser.parse_args()
+    if args.rows < 1 or args.rounds < 1 or not 0.0 <= args.idle <= 600.0:
+        parser.error("--rows and --rounds take a positive integer, --idle 0 to 600 seconds")
     arm = ck.CucumberArm()
     kernel = _core.kin.CucumberKernel(*arm.lengths)
     q = np.random.default_rng(0).uniform(arm.dh.lower, arm.dh.upper, (args.rows, 4))
