@@ -1,0 +1,170 @@
+"""Mesh-against-primitive answers of the exact path (collision/queries.cpp) near contact.
+
+Where the balls leave an arm mesh near a solid primitive (a scene box, capsule, sphere or
+cylinder, or the Panda's finger boxes in a self pair), the exact path decides by its
+witness vertices, its deep hulls and coal's own traversal. On random and near-contact rows
+of the Panda among small primitives placed about it, and of a closed tube swept past
+primitives, every pruning, the one-configuration call and Pinocchio's loop must give the
+same answers.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+import cukekin as ck
+from cukekin._core.col import FUSED_OPEN, PRUNE_FUSED, PRUNE_NONE, PRUNE_SPHERES, PRUNE_UNFUSED
+from tests.collision_oracle import Oracle
+from tests.robots import PANDA_URDF, robot_arm, robot_file
+
+
+def _clutter(seed: int) -> ck.Scene:
+    """40 small primitives of every kind (1 to 6 cm) about the Panda's reach."""
+    rng = np.random.default_rng(seed)
+    scene = ck.Scene()
+    for k in range(40):
+        center = rng.uniform((-0.5, -0.5, 0.05), (0.6, 0.5, 1.0))
+        while np.hypot(center[0], center[1]) < 0.25 and center[2] < 0.45:  # clear of link0, 1
+            center = rng.uniform((-0.5, -0.5, 0.05), (0.6, 0.5, 1.0))
+        size = rng.uniform(0.01, 0.06, 3)
+        kind = k % 4
+        if kind == 0:
+            rotation = Rotation.random(random_state=rng.integers(2**31)).as_matrix()
+            scene.add_box(center, size, rotation, name=f"box{k}")
+        elif kind == 1:
+            axis = rng.normal(size=3)
+            half = 0.5 * size[1] * axis / np.linalg.norm(axis)
+            scene.add_capsule(center - half, center + half, 0.5 * size[0], name=f"pill{k}")
+        elif kind == 2:
+            scene.add_sphere(center, 0.5 * size[0], name=f"ball{k}")
+        else:  # a thin board, the kind a link's face grazes
+            scene.add_box(center, (size[0], size[1], 0.004), np.eye(3), name=f"board{k}")
+    return scene
+
+
+def _checker(seed: int) -> ck.CollisionChecker:
+    urdf = robot_file(PANDA_URDF)
+    return ck.CollisionChecker(
+        robot_arm("panda"),
+        _clutter(seed),
+        package_dirs=[urdf.parents[4]],
+        srdf=robot_file("panda_description/srdf/panda.srdf"),
+    )
+
+
+def _all_answers(checker: ck.CollisionChecker, q: np.ndarray, margin: float) -> np.ndarray:
+    """free on every pruning, free_one and Pinocchio's loop, checked equal; the answers."""
+    q = np.ascontiguousarray(q, dtype=float)
+    exact = checker._free(q, margin, PRUNE_NONE)
+    for prune in (PRUNE_SPHERES, PRUNE_FUSED, PRUNE_UNFUSED):
+        assert np.array_equal(checker._free(q, margin, prune), exact), prune
+    one = np.array([checker._core.free_one(row, margin, True) for row in q], dtype=bool)
+    assert np.array_equal(one, exact)
+    oracle = Oracle(checker)
+    for request in oracle.gdata.collisionRequests:
+        request.security_margin = margin
+    assert np.array_equal(oracle.free(q), exact)
+    return exact
+
+
+def _near_contact(checker: ck.CollisionChecker, rng: np.random.Generator) -> np.ndarray:
+    """Rows 1e-3 to 1e-9 rad either side of coal's free/colliding boundary (bisected)."""
+    arm = checker.arm
+    a = rng.uniform(arm.lower, arm.upper, (300, arm.n))
+    b = rng.uniform(arm.lower, arm.upper, (300, arm.n))
+    fa, fb = (checker._free(np.ascontiguousarray(x), 0.0, PRUNE_NONE) for x in (a, b))
+    rows = []
+    for i in np.flatnonzero(fa != fb)[:30]:
+        lo, hi = (a[i], b[i]) if fa[i] else (b[i], a[i])
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            if checker._free(mid[None], 0.0, PRUNE_NONE)[0]:
+                lo = mid
+            else:
+                hi = mid
+        step = (hi - lo) / np.linalg.norm(hi - lo)
+        rows += [lo + t * step for t in (-1e-3, -1e-6, -1e-9, 0.0, 1e-9, 1e-6, 1e-3)]
+    near: np.ndarray = np.clip(np.array(rows), arm.lower, arm.upper)
+    return near
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_panda_among_small_primitives_is_coal_s_answer(seed: int) -> None:
+    checker = _checker(seed)
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(checker.arm.lower, checker.arm.upper, (800, checker.arm.n))
+    verdicts = np.empty(len(q), np.uint8)
+    checker._core.fused_verdicts(np.ascontiguousarray(q), 0.0, True, verdicts)
+    # The rows the exact path decides, its proofs among them, are many.
+    assert (verdicts == FUSED_OPEN).mean() > 0.05
+    for margin in (0.0, 0.003):
+        free = _all_answers(checker, q, margin)
+        assert 0.05 < free.mean() < 0.95
+    near = _near_contact(checker, rng)
+    free = _all_answers(checker, near, 0.0)
+    assert free.any() and not free.all()
+
+
+def _ringed_tube(sides: int, rings: int) -> tuple[np.ndarray, np.ndarray]:
+    """A closed tube 0.3 m along x, 6 cm wide, of `rings` rings of `sides` corners."""
+    angle = 2 * np.pi * np.arange(sides) / sides
+    x = np.linspace(0.0, 0.3, rings)
+    ring = np.column_stack([0.03 * np.cos(angle), 0.03 * np.sin(angle)])
+    vertices = np.concatenate(
+        [np.column_stack([np.full(sides, v), ring]) for v in x]
+        + [np.array([[0.0, 0.0, 0.0], [0.3, 0.0, 0.0]])]
+    )
+    cap0, cap1 = rings * sides, rings * sides + 1
+    triangles = []
+    for r in range(rings - 1):
+        for k in range(sides):
+            a, b = r * sides + k, r * sides + (k + 1) % sides
+            triangles += [(a, b, b + sides), (a, b + sides, a + sides)]
+    for k in range(sides):
+        a, b = k, (k + 1) % sides
+        triangles += [(cap0, b, a), (cap1, (rings - 1) * sides + a, (rings - 1) * sides + b)]
+    return vertices, np.array(triangles)
+
+
+def _tube_arm(tmp_path: Path, sides: int, rings: int, scene: ck.Scene) -> ck.CollisionChecker:
+    """A one-joint arm (turning about z) whose only shape is the tube, no gripper."""
+    vertices, triangles = _ringed_tube(sides, rings)
+    lines = ["solid tube"]
+    for a, b, c in triangles:
+        lines += ["facet normal 0 0 0", "outer loop"]
+        lines += [f"vertex {x:.17g} {y:.17g} {z:.17g}" for x, y, z in vertices[[a, b, c]]]
+        lines += ["endloop", "endfacet"]
+    (tmp_path / "tube.stl").write_text("\n".join([*lines, "endsolid tube", ""]))
+    urdf = """<robot name="tube_arm">
+      <link name="base"/>
+      <link name="arm"><collision><geometry><mesh filename="tube.stl"/></geometry></collision>
+      </link>
+      <link name="tool"/>
+      <joint name="turn" type="revolute"><parent link="base"/><child link="arm"/>
+        <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+      <joint name="tip" type="fixed"><parent link="arm"/><child link="tool"/></joint>
+    </robot>"""
+    arm = ck.Arm.from_urdf(urdf, "tool")
+    return ck.CollisionChecker(arm, scene, end_effector=ck.EndEffector(()), package_dirs=[tmp_path])
+
+
+@pytest.mark.parametrize(("sides", "rings"), [(24, 6), (96, 40)])
+def test_a_tube_swept_past_primitives_is_coal_s_answer(
+    tmp_path: Path, sides: int, rings: int
+) -> None:
+    # 288 triangles and 7680: a small mesh and a big one.
+    scene = ck.Scene()
+    scene.add_box((0.2, 0.0, 0.0), (0.02, 0.02, 0.2), np.eye(3), name="post")
+    scene.add_box((0.0, 0.2, 0.0335), (0.1, 0.1, 0.004), np.eye(3), name="board")  # 1.5 mm over
+    scene.add_capsule((-0.2, 0.0, -0.1), (-0.2, 0.0, 0.1), 0.01, name="stem")
+    scene.add_sphere((0.0, -0.25, 0.0), 0.02, name="fruit")
+    checker = _tube_arm(tmp_path, sides, rings, scene)
+    # The turn sweeps the tube's side and end past each: near contact on both sides.
+    q = np.linspace(-3.0, 3.0, 1201)[:, None] + 1.3e-4
+    for margin in (0.0, 0.002):
+        free = _all_answers(checker, q, margin)
+        assert free.any() and not free.all()
