@@ -259,6 +259,7 @@ struct Task {
   const double* eq_a;  // k x nv, row-major: extra rows A q = b (models with nq == nv)
   const double* eq_b;
   int eq_rows;
+  const std::uint8_t* moves;  // nq: the entries that move the frame (moving_entries)
 
   // Weighted error (6 + k) and Jacobian (6 + k) x nv at q; returns the squared error norm.
   double evaluate(const VectorXd& q, VectorXd& err, MatrixXd& jac) {
@@ -301,13 +302,39 @@ bool finite_row(const double* values, std::size_t count) {
   return true;
 }
 
+// The q entries that can lower a target's error (1) and those that cannot (0): the
+// joints that carry the frame (model.supports of its parent joint; a mimic joint's are its
+// primary's) and those that a row of the equality rows reads (a non-zero column of A, k x
+// nv row-major: those models have nq == nv). A joint of another branch (a Panda's finger
+// for its hand) resting on its limit blocks no step of the frame, and must not make a
+// target JOINT_LIMIT.
+std::vector<std::uint8_t> moving_entries(const pn::Model& model, pn::FrameIndex frame,
+                                         const double* eq_a, int eq_rows) {
+  std::vector<std::uint8_t> moves(static_cast<std::size_t>(model.nq), 0);
+  using Mimic = pn::JointCollectionDefault::JointModelMimic;
+  for (const auto j : model.supports[model.frames[frame].parentJoint]) {
+    if (j == 0) continue;  // the universe
+    const auto& joint = model.joints[j];
+    const auto* mimic = boost::get<Mimic>(&joint.toVariant());
+    const int count = mimic != nullptr ? mimic->jmodel().nq() : joint.nq();
+    for (int k = 0; k < count; ++k) moves[static_cast<std::size_t>(joint.idx_q() + k)] = 1;
+  }
+  const auto nv = static_cast<std::size_t>(model.nv);
+  for (std::size_t r = 0; r < static_cast<std::size_t>(std::max(eq_rows, 0)); ++r)
+    for (std::size_t v = 0; v < nv && v < moves.size(); ++v)
+      if (eq_a[r * nv + v] != 0.0) moves[v] = 1;
+  return moves;
+}
+
 // The status of a solve whose best squared error is `best`: OK under the tolerance, else
-// JOINT_LIMIT when the best start ended against a bounded joint's limit, else OUT_OF_REACH.
-Status final_status(const ModelImpl& impl, const VectorXd& q_best, double best, double tol2) {
+// JOINT_LIMIT when the best start ended against the limit of a bounded joint that moves the
+// frame (`moves`, moving_entries), else OUT_OF_REACH.
+Status final_status(const ModelImpl& impl, const std::uint8_t* moves, const VectorXd& q_best,
+                    double best, double tol2) {
   if (best <= tol2) return OK;
   for (Index i = 0; i < impl.model.nq; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    if (impl.bounded[k] && (q_best[i] <= impl.lower[i] || q_best[i] >= impl.upper[i]))
+    if (moves[k] && impl.bounded[k] && (q_best[i] <= impl.lower[i] || q_best[i] >= impl.upper[i]))
       return JOINT_LIMIT;
   }
   return OUT_OF_REACH;
@@ -390,7 +417,7 @@ Status solve_one(Task& task, const IKOptions& opt, Starts& starts, VectorXd& q_b
     if (best <= tol2 || cancel_requested(opt.cancel)) break;
   }
   best_norm = std::sqrt(best);
-  return final_status(impl, q_best, best, tol2);
+  return final_status(impl, task.moves, q_best, best, tol2);
 }
 
 // The IK of a frame carried by a chain of the chain kernels (chain.hpp) whose joints all
@@ -581,7 +608,8 @@ struct ChainSolver {
     step = -step;
   }
 
-  Status run(const ModelImpl& impl, const IKOptions& opt, Starts& starts, VectorXd& q_best,
+  Status run(const ModelImpl& impl, const std::uint8_t* moves, const IKOptions& opt,
+             Starts& starts, VectorXd& q_best,
              double& best_norm, std::int32_t& iterations, std::int32_t& attempts) {
     const pn::Model& model = impl.model;
     const Index nv = model.nv;
@@ -675,7 +703,7 @@ struct ChainSolver {
     }
     best_norm = std::sqrt(best);
     if (beyond) return OUT_OF_REACH;  // even where the start rests on a limit
-    return final_status(impl, q_best, best, tol2);
+    return final_status(impl, moves, q_best, best, tol2);
   }
 };
 
@@ -756,12 +784,12 @@ class ChainIK {
   }
 
   Status solve(const Vector3d& p_goal, const Matrix3d& r_goal, const ModelImpl& impl,
-               const IKOptions& opt, Starts& starts, VectorXd& q_best, double& best_norm,
+               const std::uint8_t* moves, const IKOptions& opt, Starts& starts, VectorXd& q_best, double& best_norm,
                std::int32_t& iterations, std::int32_t& attempts) {
     const auto run = [&](auto& solver) {
       solver.p_goal = p_goal;
       solver.r_goal = r_goal;
-      return solver.run(impl, opt, starts, q_best, best_norm, iterations, attempts);
+      return solver.run(impl, moves, opt, starts, q_best, best_norm, iterations, attempts);
     };
     return six_ ? run(*six_) : seven_ ? run(*seven_) : run(*any_);
   }
@@ -924,6 +952,8 @@ void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const do
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const Chain* chain = impl.chain(frame);
   const bool on_chain = chain_ik_fits(chain, options);
+  const std::vector<std::uint8_t> moves =
+      moving_entries(impl.model, static_cast<pn::FrameIndex>(frame), options.eq_a, options.eq_rows);
   // Built (or found) here, before the threads start: they only read it.
   // None when no row takes a bank start (the caller's seeds and no restarts: a tracking
   // loop's), so that such a call never pays for building one.
@@ -938,7 +968,7 @@ void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const do
     // A thread of this call builds no pinocchio::Data (~20 us) when the chain solver runs.
     Task task{impl, on_chain ? nullptr : &thread_data(impl), frame, options.pose, Vector3d::Zero(), Matrix3d::Identity(),
               Vector6::Zero(), Matrix6x::Zero(6, impl.model.nv), options.eq_a, options.eq_b,
-              options.eq_rows};
+              options.eq_rows, moves.data()};
     for (int k = 0; k < 6; ++k) task.sqrt_w[k] = std::sqrt(options.weights[static_cast<std::size_t>(k)]);
     std::unique_ptr<ChainIK> fast;
     if (on_chain) fast = std::make_unique<ChainIK>(*chain, impl, options, task.sqrt_w);
@@ -995,7 +1025,7 @@ void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const do
       // chunks may meet in one cache line), the LM loop's counters are not.
       std::int32_t iterations = 0, attempts = 0;
       const Status code =
-          fast ? fast->solve(task.p_goal, task.r_goal, impl, options, starts, q_best, norm,
+          fast ? fast->solve(task.p_goal, task.r_goal, impl, moves.data(), options, starts, q_best, norm,
                              iterations, attempts)
                : solve_one(task, options, starts, q_best, norm, iterations, attempts);
       iterations_out[i] = iterations;
