@@ -6,6 +6,7 @@ Each test names the defect it pins (a wrong answer before the fix) or the attack
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import cukekin as ck
@@ -44,3 +45,50 @@ def test_a_joint_that_does_not_carry_the_frame_never_decides_the_status(path: st
     np.testing.assert_array_equal(a.status, b.status)
     np.testing.assert_array_equal(a.error, b.error)
     assert (np.asarray(a.status) == ck.IKStatus.OUT_OF_REACH).sum() > 50
+
+
+def _floating_arm() -> ck.Arm:
+    """A free-flyer base (translation limits +-1.8e308, Pinocchio's) carrying 4 revolute joints."""
+    model = pin.Model()
+    joint = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "base")
+    for k in range(4):
+        kind = pin.JointModelRY() if k % 2 else pin.JointModelRZ()
+        up = pin.SE3(np.eye(3), np.array([0.0, 0.0, 0.3]))
+        one = np.ones(1)
+        joint = model.addJoint(joint, kind, up, f"j{k}", 10 * one, 10 * one, -2 * one, 2 * one)
+    tool = pin.SE3(np.eye(3), np.array([0.1, 0.0, 0.1]))
+    model.addFrame(pin.Frame("tool", joint, 0, tool, pin.FrameType.OP_FRAME))
+    return ck.Arm.from_model(model, "tool")
+
+
+@pytest.mark.parametrize("options", [{}, {"restarts": 0}, {"seed_bank": 0, "q_near": "far"}])
+def test_a_floating_base_reaches_its_own_poses(options: dict[str, object]) -> None:
+    """Defect: the starts sampled a free-flyer's translation inside its limits (+-1.8e308 m)
+    or, in the seed bank, within 1e3 m of the origin: the bank's nearest start was ~100 m
+    from a target 1 m away, and every start stalled. 6 of 10 reachable poses were
+    OUT_OF_REACH (every one with restarts=0); the random starts were at 1e308 m."""
+    arm = _floating_arm()
+    rng = np.random.default_rng(0)
+    q = np.zeros((10, arm.n))
+    q[:, :3] = rng.uniform(-1.0, 1.0, (10, 3))
+    axis = rng.normal(size=(10, 3))
+    q[:, 3:7] = [pin.Quaternion(pin.exp3(a)).coeffs() for a in axis]
+    q[:, 7:] = rng.uniform(-2.0, 2.0, (10, 4))
+    goal = np.array(arm.fk(q))
+    given = dict(options)
+    if given.pop("q_near", None) == "far":  # a seed that fails: the random starts must serve
+        far = np.zeros(arm.n)
+        far[:3] = 50.0
+        far[6] = 1.0
+        given["q_near"] = far
+        given["restarts"] = 40
+    solution = arm.ik(goal, seed=0, **given)
+    assert np.asarray(solution.ok).all(), solution.status
+    model = arm.model
+    data = model.createData()
+    frame = model.getFrameId("tool")
+    for qi, target in zip(np.asarray(solution.q), goal, strict=True):
+        pin.framesForwardKinematics(model, data, qi)
+        reached = data.oMf[frame]
+        assert np.linalg.norm(reached.translation - target[:3, 3]) <= 1e-6
+        assert np.linalg.norm(pin.log3(target[:3, :3].T @ reached.rotation)) <= 1e-6

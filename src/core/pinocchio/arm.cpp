@@ -220,20 +220,29 @@ struct Starts {
 
   // A random configuration: the unbounded coordinates from the neutral one by a tangent
   // uniform in [-pi, pi], the bounded ones uniform inside their limits, or (`span` > 0)
-  // inside their limits' part within `span` of the neutral configuration.
+  // inside their limits' part within `span` of the neutral configuration. A side of the
+  // limits farther than kBankSpan from the neutral value is cut there, and a coordinate
+  // whose limits lie that far on both sides (a free-flyer's translation or a prismatic
+  // joint of Pinocchio's default limits, +-1.8e308; a revolute joint given +-1e10) is
+  // unlimited in practice: it takes the tangent's value, as an unbounded one. Sampled
+  // inside its limits, such a start put a floating base 1e308 m (or, in the bank, ~100 m)
+  // from a target 1 m away: no start converged, and reachable targets were OUT_OF_REACH.
   static void random_configuration(const ModelImpl& impl, SplitMix& rng, VectorXd& q, VectorXd& tangent,
                                    double span = 0.0) {
     const pn::Model& model = impl.model;
     for (Index i = 0; i < model.nv; ++i) tangent[i] = (2.0 * rng.uniform() - 1.0) * M_PI;
     pn::integrate(model, impl.neutral, tangent, q);
+    const double reach = span > 0.0 ? std::min(span, kBankSpan) : kBankSpan;
     for (Index i = 0; i < model.nq; ++i)
       if (impl.bounded[static_cast<std::size_t>(i)]) {
         double lo = impl.lower[i], hi = impl.upper[i];
-        if (span > 0.0) {
-          const double middle = std::min(hi, std::max(lo, impl.neutral[i]));
-          lo = std::max(lo, middle - span);
-          hi = std::min(hi, middle + span);
+        const double middle = std::min(hi, std::max(lo, impl.neutral[i]));
+        if (middle - lo > kBankSpan && hi - middle > kBankSpan) {
+          q[i] = std::min(hi, std::max(lo, q[i]));
+          continue;
         }
+        lo = std::max(lo, middle - reach);
+        hi = std::min(hi, middle + reach);
         q[i] = lo + rng.uniform() * (hi - lo);
       }
   }
