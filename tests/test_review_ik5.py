@@ -1,9 +1,11 @@
-"""Review rev-ik5: the numerical IK's statuses, the fast chain against Pinocchio, the batches' edges.
+"""Review rev-ik5: the numerical IK's statuses and starts, against Pinocchio's own FK.
 
 Each test names the defect it pins (a wrong answer before the fix) or the attack that held.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -12,20 +14,16 @@ import pytest
 import cukekin as ck
 from tests.robots import robot_arm
 
-_PATHS = {
-    "chain": {},
-    # A zero equality row changes no error and no step, but takes Pinocchio's path (solve_one).
-    "pinocchio": {"equality": "zero"},
-}
 
-
-def _options(arm: ck.Arm, path: str) -> dict[str, object]:
+def _options(arm: ck.Arm, path: str) -> dict[str, Any]:
+    """The options that take `path`: the chain solver, or (a zero equality row, which changes
+    no error and no step) Pinocchio's (solve_one)."""
     if path == "pinocchio":
         return {"equality": (np.zeros((1, arm.n)), np.zeros(1))}
     return {}
 
 
-@pytest.mark.parametrize("path", sorted(_PATHS))
+@pytest.mark.parametrize("path", ["chain", "pinocchio"])
 def test_a_joint_that_does_not_carry_the_frame_never_decides_the_status(path: str) -> None:
     """Defect: a Panda's finger (q[7], not on panda_hand's chain) at its lower limit of 0
     (the neutral configuration's value) made unreached targets JOINT_LIMIT instead of
@@ -62,7 +60,7 @@ def _floating_arm() -> ck.Arm:
 
 
 @pytest.mark.parametrize("options", [{}, {"restarts": 0}, {"seed_bank": 0, "q_near": "far"}])
-def test_a_floating_base_reaches_its_own_poses(options: dict[str, object]) -> None:
+def test_a_floating_base_reaches_its_own_poses(options: dict[str, Any]) -> None:
     """Defect: the starts sampled a free-flyer's translation inside its limits (+-1.8e308 m)
     or, in the seed bank, within 1e3 m of the origin: the bank's nearest start was ~100 m
     from a target 1 m away, and every start stalled. 6 of 10 reachable poses were

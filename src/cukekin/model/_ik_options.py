@@ -86,8 +86,10 @@ class IKOptions:
         seed: Seed of the random starts and of the seed bank, an integer in
             [0, 2**64).
         seed_bank: Configurations sampled inside the limits (within 1e3 [rad or
-            m] of the neutral configuration: a joint given limits of +-1e10 is
-            sampled where a start can converge; a function of ``seed``) whose
+            m] of the neutral configuration; a coordinate whose limits lie
+            farther on both sides, as a free-flyer's translation or a joint
+            given +-1e10, within pi of it, where a start can converge; a
+            function of ``seed``) whose
             tool poses the solver keeps, in [0,
             :data:`MAX_SEED_BANK`]; 0 turns the bank off. A target's first start
             (when no ``q_near`` is given) and its next restarts, up to 16 starts,

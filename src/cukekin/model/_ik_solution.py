@@ -50,7 +50,8 @@ class IKStatus(enum.IntEnum):
     the shoulder: no real solution (the numerical IK: its budget ran out)."""
     JOINT_LIMIT = STATUS_JOINT_LIMIT
     """Solutions exist, but every one has a joint outside its limits (the
-    numerical IK: its best start ended on a limit)."""
+    numerical IK: its best start ended on the limit of a joint that moves the
+    frame)."""
     NON_FINITE = STATUS_NON_FINITE
     """The target holds NaN or an infinity."""
 
