@@ -114,7 +114,7 @@ def _guarded_rows(rows: int, width: int) -> tuple[np.ndarray, int, int]:
     guard = base + length - mmap.PAGESIZE
     assert _LIBC.mprotect(guard, mmap.PAGESIZE, 0) == 0  # PROT_NONE
     buffer = (ctypes.c_char * size).from_address(guard - size)
-    return np.frombuffer(buffer, np.float64).reshape(rows, width), base, length
+    return np.frombuffer(memoryview(buffer), np.float64).reshape(rows, width), base, length
 
 
 @pytest.mark.skipif(sys.platform != "linux", reason="mprotect through ctypes")
