@@ -65,18 +65,26 @@ def on_sigint(number, frame):
     handled.append(time.monotonic())  # run by the kernel's poll
     raise KeyboardInterrupt
 signal.signal(signal.SIGINT, on_sigint)
-threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT)).start()
 start = time.monotonic()
-try:
-    # Batches until the signal lands: on a loaded machine the timer's thread may first run
-    # after a whole batch, and a signal polled only at a batch's end proves nothing.
-    while time.monotonic() - start < 60.0:
-        out.fill(np.nan)
-        call()
-except KeyboardInterrupt:
-    left = int(np.isnan(out.reshape(rows, -1)[:, 0]).sum())
-    print(f"interrupted {{time.monotonic() - handled[0]:.3f}} {{left}}", flush=True)
-    sys.exit(3)
+# Up to five signals: one that lands in a batch's last chunk is honoured at the batch's
+# end with every row done (right, but it proves nothing about the chunks), so the next
+# one is sent; the kernel must stop between chunks for one of them.
+for attempt in range(5):
+    handled.clear()
+    threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT)).start()
+    try:
+        # Batches until the signal lands: on a loaded machine the timer's thread may first
+        # run after a whole batch, and a signal polled only at a batch's end proves nothing.
+        while time.monotonic() - start < 60.0:
+            out.fill(np.nan)
+            call()
+    except KeyboardInterrupt:
+        left = int(np.isnan(out.reshape(rows, -1)[:, 0]).sum())
+        if left == 0 and attempt < 4 and handled:
+            continue
+        print(f"interrupted {{time.monotonic() - handled[0]:.3f}} {{left}}", flush=True)
+        sys.exit(3)
+    break
 print(f"finished {{time.monotonic() - start:.3f}}", flush=True)
 """
 
