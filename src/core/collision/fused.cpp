@@ -518,14 +518,15 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
            blo[1] - grow > ahi[1] || alo[2] - grow > bhi[2] || blo[2] - grow > ahi[2];
   };
   // Shape g's coarse and fine balls against scene shape o: u[l] for the lanes they leave
-  // near (nearby: the lanes its bounding ball left near).
+  // near, of those its bounding ball left near (near_bound: the others are proven apart).
   const auto scene_free = [&](std::size_t g, const FusedObstacle& o) {
     const FusedShape& shape = f.shapes[g];
     const double* coarse = lanes.coarse(g);
     for (std::size_t i = shape.coarse_first; i < shape.coarse_end; ++i) {
       const double* c = coarse + i * 3 * L;
       below<L>(o, c, c + L, c + 2 * L, d);
-      for (std::size_t l = 0; l < L; ++l) nearby[l] = near(d[l] - f.coarse[4 * i + 3], limit[l]);
+      for (std::size_t l = 0; l < L; ++l)
+        nearby[l] = near(d[l] - f.coarse[4 * i + 3], limit[l]) & near_bound[l];
       if (!any_open<L>(nearby, u)) continue;
       const double* fine = lanes.fine(g, i);
       for (std::size_t l = 0; l < L; ++l) fine_near[l] = 0;
@@ -567,13 +568,19 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     settle();
   };
   // Shape g's bounding ball (placed: b) against scene shape o, then its coarse and fine
-  // balls for the lanes it leaves near, then its inner balls for a hit. Returns whether a
-  // lane was newly proven colliding (limit and, for a shape with inner balls, level: g's).
-  const auto scene_pair = [&](std::size_t g, const double* b,
-                              const FusedObstacle& o) CUKEKIN_LAMBDA_INLINE {
+  // balls for the lanes it leaves near, then its inner balls for a hit. boxed, bit l: lane
+  // l's ball box meets o's box (the lanes it leaves apart are proven free of o: below's
+  // bound of a mesh, its outer capsule, may be looser than its box, and a lane's verdict
+  // must not depend on the other rows of its block). Returns whether a lane was newly
+  // proven colliding (limit and, for a shape with inner balls, level: g's).
+  const auto scene_pair = [&](std::size_t g, const double* b, const FusedObstacle& o,
+                              std::int64_t boxed) CUKEKIN_LAMBDA_INLINE {
     const FusedShape& shape = f.shapes[g];
     below<L>(o, b, b + L, b + 2 * L, d);
-    for (std::size_t l = 0; l < L; ++l) near_bound[l] = near(d[l] - shape.radius, limit[l]);
+    for (std::size_t l = 0; l < L; ++l) {
+      const auto box_near = static_cast<std::uint8_t>((boxed >> l) & 1);
+      near_bound[l] = near(d[l] - shape.radius, limit[l]) & box_near;
+    }
     if (!any_open<L>(near_bound, x)) return false;
     const bool hunting = shape.inner_end > shape.inner_first && o.kind != kMeshKind;
     std::copy(near_bound, near_bound + L, nearby);
@@ -753,7 +760,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
                          (b[1] - reach > box[4 * n6]) | (box[n6] - reach > b[1]) |
                          (b[2] - reach > box[5 * n6]) | (box[2 * n6] - reach > b[2]);
       if (!shape.fixed && !apart && !(f.reach_gap[last] > largest(limit)) &&
-          scene_pair(g, s.bound.data() + g * 3 * L, f.scene[f.scene_order[last]]) && x[0])
+          scene_pair(g, s.bound.data() + g * 3 * L, f.scene[f.scene_order[last]], 1) && x[0])
         hit_pair = last;
     } else if (self && last != kNoPair) {
       const std::size_t p = last - shapes * f.scene.size();
@@ -804,7 +811,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       while (mask != 0) {
         const auto k = static_cast<std::size_t>(__builtin_ctzll(mask));
         mask &= mask - 1;
-        if (scene_pair(g, b, f.scene[f.scene_order[row + k]]) && x[0]) {
+        if (scene_pair(g, b, f.scene[f.scene_order[row + k]], 1) && x[0]) {
           hit_pair = static_cast<std::uint32_t>(row + k);
           break;
         }
@@ -827,7 +834,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     for (std::size_t l = 0; l < L; ++l) live |= static_cast<std::int64_t>(1 - x[l]) << l;
     for (std::size_t k = 0; k < reachable; ++k) {
       if ((bits[k] & live) == 0) continue;
-      if (scene_pair(g, b, f.scene[f.scene_order[row + k]])) {
+      if (scene_pair(g, b, f.scene[f.scene_order[row + k]], bits[k])) {
         if (L == 1 && x[0]) hit_pair = static_cast<std::uint32_t>(row + k);
         if (all_set<L>(x)) break;
         live = 0;
