@@ -94,3 +94,30 @@ def test_every_simd_path_gives_a_row_one_verdict(simd: str | None) -> None:
     if simd == "avx2" and "avx2" in done.stderr and done.returncode != 0:
         pytest.skip("this CPU has no AVX2")
     assert done.returncode == 0, done.stderr
+
+
+def test_the_core_refuses_a_margin_coal_cannot_take() -> None:
+    # A NaN margin answered (some rows free), and a negative one on a checker with a mesh
+    # passed coal's own exception (its source file and function) out of free, free_one and
+    # free_skip; a negative one on primitives stays a penetration depth.
+    checker = _plate_checker()
+    core = checker._core
+    q = np.linspace(0.0, 0.2, 300)[:, None]
+    out = np.empty(len(q), np.uint8)
+    skip = np.zeros((len(q), 2), np.int32)
+    for margin in (-0.01, float("nan")):
+        with pytest.raises(ValueError, match=r"free: margin is a number"):
+            core.free(q, margin, False, out, PRUNE_NONE)
+        with pytest.raises(ValueError, match=r"free_one: margin is a number"):
+            core.free_one(np.array([0.1]), margin, False)
+        with pytest.raises(ValueError, match=r"free_skip: margin is a number"):
+            core.free_skip(q, margin, False, skip, out)
+    scene = ck.Scene()
+    scene.add_box((0.0, 0.0, -0.02), (0.4, 0.4, 0.02), name="plate")  # 1 cm into the box
+    boxes = ck.CollisionChecker(
+        checker.arm, scene, self_collision=False, end_effector=ck.EndEffector()
+    )
+    assert boxes._core.free_one(np.array([0.0]), -0.03, False) is True
+    assert boxes._core.free_one(np.array([0.0]), 0.0, False) is False
+    with pytest.raises(ValueError, match=r"free_one: margin is a number"):
+        boxes._core.free_one(np.array([0.0]), float("nan"), False)

@@ -73,6 +73,12 @@ bool margins_ok(const Checker& self, double margin, const In<double>& values) {
   return true;
 }
 
+// One margin, as margins_ok's (the checker's shapes read only for a negative one: free_one's
+// cost stays ~1 us with a big cloud).
+bool margin_ok(const Checker& self, double margin) {
+  return margin == margin && (margin >= 0 || !self.meshes());
+}
+
 // bind_col's body, in this file's anonymous namespace: its helpers are found before the
 // kernels' names of namespace cukekin (via_plan, single...), as at global scope.
 void bind(nb::module_& m) {
@@ -235,6 +241,8 @@ void bind(nb::module_& m) {
             require(out.size() == n, "free: out is (n,)");
             require(prune >= 0 && prune <= 4,
                     "free: prune is PRUNE_SPHERES, _CAPSULES, _NONE, _UNFUSED or _FUSED");
+            require(margin_ok(self, margin),
+                    "free: margin is a number, >= 0 where there are meshes");
             cukekin::bindings::Interrupt interrupt;
             {
               cukekin::bindings::Released release;
@@ -265,6 +273,8 @@ void bind(nb::module_& m) {
       .def(
           "free_one",
           [](const Checker& self, nb::handle q, double margin, bool self_collision) -> nb::object {
+            require(margin_ok(self, margin),
+                    "free_one: margin is a number, >= 0 where there are meshes");
             const auto n = static_cast<std::size_t>(self.nq());
             double scratch[kMaxJoints];
             const double* values = n <= kMaxJoints ? plain_row(q.ptr(), n, scratch) : nullptr;
@@ -340,6 +350,8 @@ void bind(nb::module_& m) {
             const std::size_t n = rows(self, q);
             require(out.size() == n, "free_skip: out is (n,)");
             require(skip.size() == 2 * n, "free_skip: skip is (n, 2)");
+            require(margin_ok(self, margin),
+                    "free_skip: margin is a number, >= 0 where there are meshes");
             const std::int32_t* s = skip.data();
             const auto count = static_cast<std::int64_t>(self.scene_count());
             for (std::size_t i = 0; i < n; ++i)
