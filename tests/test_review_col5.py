@@ -14,12 +14,14 @@ import os
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import cukekin as ck
-from cukekin._core.col import FUSED_FREE, FUSED_OPEN, PRUNE_NONE
+from cukekin._core.col import FUSED_FREE, FUSED_OPEN, PRUNE_FUSED, PRUNE_NONE
+from tests.test_collision_triangles import _tube_arm
 
 _LIFT = """
 <robot name="lift">
@@ -121,3 +123,29 @@ def test_the_core_refuses_a_margin_coal_cannot_take() -> None:
     assert boxes._core.free_one(np.array([0.0]), 0.0, False) is False
     with pytest.raises(ValueError, match=r"free_one: margin is a number"):
         boxes._core.free_one(np.array([0.0]), float("nan"), False)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_a_tube_among_flat_meshes_gets_each_rows_verdict_alone(tmp_path: Path, seed: int) -> None:
+    # Random flat and round mesh plates and primitives about a turning tube: each row's
+    # verdict in its blocks is its verdict alone, and the answers are the exact path's.
+    rng = np.random.default_rng(seed)
+    scene = ck.Scene()
+    for k in range(10):  # in a ring about the tube's sweep, 0.3 to 0.5 m out
+        angle, radius = rng.uniform(-np.pi, np.pi), rng.uniform(0.3, 0.5)
+        centre = (radius * np.cos(angle), radius * np.sin(angle), rng.uniform(-0.1, 0.1))
+        corners = rng.uniform(-0.1, 0.1, (5, 3)) * (1.0, 1.0, 0.02 if k % 2 else 0.5)
+        scene.add_mesh_arrays(
+            centre + corners, np.array([[0, 1, 2], [0, 2, 3], [0, 3, 4]]), name=f"plate{k}"
+        )
+    scene.add_box((0.2, 0.0, 0.0), (0.02, 0.02, 0.2), name="post")
+    scene.add_sphere((0.0, -0.25, 0.0), 0.02, name="fruit")
+    checker = _tube_arm(tmp_path, 24, 6, scene)
+    q = np.ascontiguousarray(rng.uniform(-3.0, 3.0, (400, 1)))
+    for margin in (0.0, 0.004):
+        block = _verdicts(checker, q, margin)
+        alone = np.array([_verdicts(checker, row[None], margin)[0] for row in q])
+        assert np.array_equal(block, alone)
+        assert np.array_equal(
+            checker._free(q, margin, PRUNE_FUSED), checker._free(q, margin, PRUNE_NONE)
+        )
