@@ -20,6 +20,7 @@ import cukekin as ck
 from cukekin._core.col import FUSED_OPEN, PRUNE_FUSED, PRUNE_NONE, PRUNE_SPHERES, PRUNE_UNFUSED
 from tests.collision_oracle import Oracle
 from tests.robots import PANDA_URDF, robot_arm, robot_file
+from tests.tube_arm import tube_arm
 
 
 def _clutter(seed: int) -> ck.Scene:
@@ -109,49 +110,6 @@ def test_the_panda_among_small_primitives_is_coal_s_answer(seed: int) -> None:
     assert free.any() and not free.all()
 
 
-def _ringed_tube(sides: int, rings: int) -> tuple[np.ndarray, np.ndarray]:
-    """A closed tube 0.3 m along x, 6 cm wide, of `rings` rings of `sides` corners."""
-    angle = 2 * np.pi * np.arange(sides) / sides
-    x = np.linspace(0.0, 0.3, rings)
-    ring = np.column_stack([0.03 * np.cos(angle), 0.03 * np.sin(angle)])
-    vertices = np.concatenate(
-        [np.column_stack([np.full(sides, v), ring]) for v in x]
-        + [np.array([[0.0, 0.0, 0.0], [0.3, 0.0, 0.0]])]
-    )
-    cap0, cap1 = rings * sides, rings * sides + 1
-    triangles = []
-    for r in range(rings - 1):
-        for k in range(sides):
-            a, b = r * sides + k, r * sides + (k + 1) % sides
-            triangles += [(a, b, b + sides), (a, b + sides, a + sides)]
-    for k in range(sides):
-        a, b = k, (k + 1) % sides
-        triangles += [(cap0, b, a), (cap1, (rings - 1) * sides + a, (rings - 1) * sides + b)]
-    return vertices, np.array(triangles)
-
-
-def _tube_arm(tmp_path: Path, sides: int, rings: int, scene: ck.Scene) -> ck.CollisionChecker:
-    """A one-joint arm (turning about z) whose only shape is the tube, no gripper."""
-    vertices, triangles = _ringed_tube(sides, rings)
-    lines = ["solid tube"]
-    for a, b, c in triangles:
-        lines += ["facet normal 0 0 0", "outer loop"]
-        lines += [f"vertex {x:.17g} {y:.17g} {z:.17g}" for x, y, z in vertices[[a, b, c]]]
-        lines += ["endloop", "endfacet"]
-    (tmp_path / "tube.stl").write_text("\n".join([*lines, "endsolid tube", ""]))
-    urdf = """<robot name="tube_arm">
-      <link name="base"/>
-      <link name="arm"><collision><geometry><mesh filename="tube.stl"/></geometry></collision>
-      </link>
-      <link name="tool"/>
-      <joint name="turn" type="revolute"><parent link="base"/><child link="arm"/>
-        <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-      <joint name="tip" type="fixed"><parent link="arm"/><child link="tool"/></joint>
-    </robot>"""
-    arm = ck.Arm.from_urdf(urdf, "tool")
-    return ck.CollisionChecker(arm, scene, end_effector=ck.EndEffector(()), package_dirs=[tmp_path])
-
-
 @pytest.mark.parametrize(("sides", "rings"), [(24, 6), (96, 40)])
 def test_a_tube_swept_past_primitives_is_coal_s_answer(
     tmp_path: Path, sides: int, rings: int
@@ -162,7 +120,7 @@ def test_a_tube_swept_past_primitives_is_coal_s_answer(
     scene.add_box((0.0, 0.2, 0.0335), (0.1, 0.1, 0.004), np.eye(3), name="board")  # 1.5 mm over
     scene.add_capsule((-0.2, 0.0, -0.1), (-0.2, 0.0, 0.1), 0.01, name="stem")
     scene.add_sphere((0.0, -0.25, 0.0), 0.02, name="fruit")
-    checker = _tube_arm(tmp_path, sides, rings, scene)
+    checker = tube_arm(tmp_path, scene, sides, rings)
     # The turn sweeps the tube's side and end past each: near contact on both sides.
     q = np.linspace(-3.0, 3.0, 1201)[:, None] + 1.3e-4
     for margin in (0.0, 0.002):

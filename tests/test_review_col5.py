@@ -21,6 +21,7 @@ import pytest
 
 import cukekin as ck
 from cukekin._core.col import FUSED_FREE, FUSED_OPEN, PRUNE_FUSED, PRUNE_NONE
+from tests.tube_arm import tube_arm
 
 _LIFT = """
 <robot name="lift">
@@ -124,43 +125,6 @@ def test_the_core_refuses_a_margin_coal_cannot_take() -> None:
         boxes._core.free_one(np.array([0.0]), float("nan"), False)
 
 
-def _tube_arm(folder: Path, scene: ck.Scene) -> ck.CollisionChecker:
-    """A one-joint arm (turning about z) whose only shape is a closed tube 0.3 m along x."""
-    sides, rings = 24, 6
-    angle = 2 * np.pi * np.arange(sides) / sides
-    ring = np.column_stack([0.03 * np.cos(angle), 0.03 * np.sin(angle)])
-    vertices = np.concatenate(
-        [np.column_stack([np.full(sides, x), ring]) for x in np.linspace(0.0, 0.3, rings)]
-        + [np.array([[0.0, 0.0, 0.0], [0.3, 0.0, 0.0]])]
-    )
-    cap0, cap1 = rings * sides, rings * sides + 1
-    triangles = []
-    for r in range(rings - 1):
-        for k in range(sides):
-            a, b = r * sides + k, r * sides + (k + 1) % sides
-            triangles += [(a, b, b + sides), (a, b + sides, a + sides)]
-    for k in range(sides):
-        a, b = k, (k + 1) % sides
-        triangles += [(cap0, b, a), (cap1, (rings - 1) * sides + a, (rings - 1) * sides + b)]
-    lines = ["solid tube"]
-    for a, b, c in triangles:
-        lines += ["facet normal 0 0 0", "outer loop"]
-        lines += [f"vertex {x:.17g} {y:.17g} {z:.17g}" for x, y, z in vertices[[a, b, c]]]
-        lines += ["endloop", "endfacet"]
-    (folder / "tube.stl").write_text("\n".join([*lines, "endsolid tube", ""]))
-    urdf = """<robot name="tube_arm">
-      <link name="base"/>
-      <link name="arm"><collision><geometry><mesh filename="tube.stl"/></geometry></collision>
-      </link>
-      <link name="tool"/>
-      <joint name="turn" type="revolute"><parent link="base"/><child link="arm"/>
-        <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-      <joint name="tip" type="fixed"><parent link="arm"/><child link="tool"/></joint>
-    </robot>"""
-    arm = ck.Arm.from_urdf(urdf, "tool")
-    return ck.CollisionChecker(arm, scene, end_effector=ck.EndEffector(()), package_dirs=[folder])
-
-
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
 def test_a_tube_among_flat_meshes_gets_each_rows_verdict_alone(tmp_path: Path, seed: int) -> None:
     # Random flat and round mesh plates and primitives about a turning tube: each row's
@@ -176,7 +140,7 @@ def test_a_tube_among_flat_meshes_gets_each_rows_verdict_alone(tmp_path: Path, s
         )
     scene.add_box((0.2, 0.0, 0.0), (0.02, 0.02, 0.2), name="post")
     scene.add_sphere((0.0, -0.25, 0.0), 0.02, name="fruit")
-    checker = _tube_arm(tmp_path, scene)
+    checker = tube_arm(tmp_path, scene)
     q = np.ascontiguousarray(rng.uniform(-3.0, 3.0, (400, 1)))
     for margin in (0.0, 0.004):
         block = _verdicts(checker, q, margin)
