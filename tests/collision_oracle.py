@@ -19,8 +19,9 @@ import numpy as np
 import pinocchio as pin
 
 import cukekin as ck
+from cukekin._core.col import PRUNE_NONE
 
-__all__ = ["Oracle", "geometry_model", "in_balls"]
+__all__ = ["Oracle", "geometry_model", "in_balls", "near_contact_rows"]
 
 
 def geometry_model(checker: ck.CollisionChecker) -> Any:
@@ -145,3 +146,34 @@ def winding_number(point: np.ndarray, corners: np.ndarray) -> float:
         + np.einsum("ij,ij->i", y, z) * lx
     )
     return float(2 * np.arctan2(numerator, denominator).sum() / (4 * np.pi))
+
+
+def near_contact_rows(
+    checker: ck.CollisionChecker, rng: np.random.Generator, pairs: int, boundaries: int
+) -> np.ndarray:
+    """Rows 1e-3 to 1e-9 rad either side of the exact path's free/colliding boundary.
+
+    ``pairs`` random row pairs are drawn in the joint limits; of those whose answers
+    differ, the first ``boundaries`` are bisected (40 halvings, margin 0, no pruning), and
+    seven rows are taken on the line through each boundary, clipped to the limits.
+
+    Returns:
+        The rows, shape ``(7 * k, n)`` for the k <= ``boundaries`` boundaries found.
+    """
+    arm = checker.arm
+    a = rng.uniform(arm.lower, arm.upper, (pairs, arm.n))
+    b = rng.uniform(arm.lower, arm.upper, (pairs, arm.n))
+    fa, fb = (checker._free(np.ascontiguousarray(x), 0.0, PRUNE_NONE) for x in (a, b))
+    rows = []
+    for i in np.flatnonzero(fa != fb)[:boundaries]:
+        lo, hi = (a[i], b[i]) if fa[i] else (b[i], a[i])
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            if checker._free(mid[None], 0.0, PRUNE_NONE)[0]:
+                lo = mid
+            else:
+                hi = mid
+        step = (hi - lo) / np.linalg.norm(hi - lo)
+        rows += [lo + t * step for t in (-1e-3, -1e-6, -1e-9, 0.0, 1e-9, 1e-6, 1e-3)]
+    near: np.ndarray = np.clip(np.array(rows).reshape(-1, arm.n), arm.lower, arm.upper)
+    return near

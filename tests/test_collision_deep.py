@@ -20,7 +20,7 @@ import pytest
 
 import cukekin as ck
 from cukekin._core.col import PRUNE_FUSED, PRUNE_NONE, PRUNE_SPHERES, PRUNE_UNFUSED
-from tests.collision_oracle import Oracle, winding_number
+from tests.collision_oracle import Oracle, near_contact_rows, winding_number
 from tests.panda_scene import shared_panda_checker
 from tests.robots import CUBE, cube_stl
 
@@ -288,22 +288,7 @@ def test_the_panda_s_rows_are_coal_s_answers_random_and_near_contact() -> None:
     for margin in (0.0, 0.005):  # the table lies 1 cm below the base
         free = _all_answers(checker, q, margin)
         assert 0.1 < free.mean() < 0.9
-    # Rows about the boundary: bisected between a free row and a colliding one, 1e-3 to
-    # 1e-9 rad either side of it.
-    a = rng.uniform(arm.lower, arm.upper, (200, arm.n))
-    b = rng.uniform(arm.lower, arm.upper, (200, arm.n))
-    fa, fb = (checker._free(np.ascontiguousarray(x), 0.0, PRUNE_NONE) for x in (a, b))
-    rows = []
-    for i in np.flatnonzero(fa != fb)[:24]:
-        lo, hi = (a[i], b[i]) if fa[i] else (b[i], a[i])
-        for _ in range(40):
-            mid = 0.5 * (lo + hi)
-            if checker._free(mid[None], 0.0, PRUNE_NONE)[0]:
-                lo = mid
-            else:
-                hi = mid
-        step = (hi - lo) / np.linalg.norm(hi - lo)
-        rows += [lo + t * step for t in (-1e-3, -1e-6, -1e-9, 0.0, 1e-9, 1e-6, 1e-3)]
-    near = np.clip(np.array(rows), arm.lower, arm.upper)
+    # Rows about the boundary, 1e-3 to 1e-9 rad either side of it.
+    near = near_contact_rows(checker, rng, 200, 24)
     free = _all_answers(checker, near, 0.0)
     assert free.any() and not free.all()

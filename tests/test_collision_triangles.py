@@ -18,7 +18,7 @@ from scipy.spatial.transform import Rotation
 
 import cukekin as ck
 from cukekin._core.col import FUSED_OPEN, PRUNE_FUSED, PRUNE_NONE, PRUNE_SPHERES, PRUNE_UNFUSED
-from tests.collision_oracle import Oracle
+from tests.collision_oracle import Oracle, near_contact_rows
 from tests.robots import PANDA_URDF, robot_arm, robot_file
 from tests.tube_arm import tube_arm
 
@@ -72,27 +72,6 @@ def _all_answers(checker: ck.CollisionChecker, q: np.ndarray, margin: float) -> 
     return exact
 
 
-def _near_contact(checker: ck.CollisionChecker, rng: np.random.Generator) -> np.ndarray:
-    """Rows 1e-3 to 1e-9 rad either side of coal's free/colliding boundary (bisected)."""
-    arm = checker.arm
-    a = rng.uniform(arm.lower, arm.upper, (300, arm.n))
-    b = rng.uniform(arm.lower, arm.upper, (300, arm.n))
-    fa, fb = (checker._free(np.ascontiguousarray(x), 0.0, PRUNE_NONE) for x in (a, b))
-    rows = []
-    for i in np.flatnonzero(fa != fb)[:30]:
-        lo, hi = (a[i], b[i]) if fa[i] else (b[i], a[i])
-        for _ in range(40):
-            mid = 0.5 * (lo + hi)
-            if checker._free(mid[None], 0.0, PRUNE_NONE)[0]:
-                lo = mid
-            else:
-                hi = mid
-        step = (hi - lo) / np.linalg.norm(hi - lo)
-        rows += [lo + t * step for t in (-1e-3, -1e-6, -1e-9, 0.0, 1e-9, 1e-6, 1e-3)]
-    near: np.ndarray = np.clip(np.array(rows), arm.lower, arm.upper)
-    return near
-
-
 @pytest.mark.parametrize("seed", [0, 1])
 def test_the_panda_among_small_primitives_is_coal_s_answer(seed: int) -> None:
     checker = _checker(seed)
@@ -105,7 +84,7 @@ def test_the_panda_among_small_primitives_is_coal_s_answer(seed: int) -> None:
     for margin in (0.0, 0.003):
         free = _all_answers(checker, q, margin)
         assert 0.05 < free.mean() < 0.95
-    near = _near_contact(checker, rng)
+    near = near_contact_rows(checker, rng, 300, 30)
     free = _all_answers(checker, near, 0.0)
     assert free.any() and not free.all()
 
