@@ -19,9 +19,9 @@ import numpy as np
 import pinocchio as pin
 
 import cukekin as ck
-from cukekin._core.col import PRUNE_NONE
+from cukekin._core.col import PRUNE_FUSED, PRUNE_NONE, PRUNE_SPHERES, PRUNE_UNFUSED
 
-__all__ = ["Oracle", "geometry_model", "in_balls", "near_contact_rows"]
+__all__ = ["Oracle", "all_answers", "geometry_model", "in_balls", "near_contact_rows"]
 
 
 def geometry_model(checker: ck.CollisionChecker) -> Any:
@@ -177,3 +177,19 @@ def near_contact_rows(
         rows += [lo + t * step for t in (-1e-3, -1e-6, -1e-9, 0.0, 1e-9, 1e-6, 1e-3)]
     near: np.ndarray = np.clip(np.array(rows).reshape(-1, arm.n), arm.lower, arm.upper)
     return near
+
+
+def all_answers(checker: ck.CollisionChecker, q: np.ndarray, margin: float) -> np.ndarray:
+    """``free`` of the rows ``q`` (B, n) on every pruning, ``free_one`` row by row and
+    Pinocchio's loop, asserted equal; the answers, shape ``(B,)``."""
+    q = np.ascontiguousarray(q, dtype=float)
+    exact = checker._free(q, margin, PRUNE_NONE)
+    for prune in (PRUNE_SPHERES, PRUNE_FUSED, PRUNE_UNFUSED):  # unfused: the exact path alone
+        assert np.array_equal(checker._free(q, margin, prune), exact), prune
+    one = np.array([checker._core.free_one(row, margin, True) for row in q], dtype=bool)
+    assert np.array_equal(one, exact)
+    oracle = Oracle(checker)
+    for request in oracle.gdata.collisionRequests:
+        request.security_margin = margin
+    assert np.array_equal(oracle.free(q), exact)
+    return exact

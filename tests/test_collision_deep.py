@@ -19,8 +19,7 @@ import numpy as np
 import pytest
 
 import cukekin as ck
-from cukekin._core.col import PRUNE_FUSED, PRUNE_NONE, PRUNE_SPHERES, PRUNE_UNFUSED
-from tests.collision_oracle import Oracle, near_contact_rows, winding_number
+from tests.collision_oracle import all_answers, near_contact_rows, winding_number
 from tests.panda_scene import shared_panda_checker
 from tests.robots import CUBE, cube_stl
 
@@ -215,27 +214,12 @@ def test_a_mesh_of_many_hull_facets_gets_no_deep_hull(tmp_path: Path) -> None:
         assert len(_inner_balls(checker, 0)) >= 1
         assert len(_deep(checker, 0)) == planes
         q = np.array([[0.0, s, 0.3 + d] for s in (0.0, 0.2) for d in np.linspace(-0.09, 0.09, 37)])
-        free = _all_answers(checker, q + 1.3e-3, 0.0)
+        free = all_answers(checker, q + 1.3e-3, 0.0)
         assert free.any() and not free.all()
 
 
 def _inner_balls(checker: ck.CollisionChecker, g: int) -> np.ndarray:
     return np.array(checker._core.inner_balls(g), dtype=float).reshape(-1, 4)
-
-
-def _all_answers(checker: ck.CollisionChecker, q: np.ndarray, margin: float) -> np.ndarray:
-    """free on every pruning and Pinocchio's loop, checked equal; the answers."""
-    q = np.ascontiguousarray(q, dtype=float)
-    exact = checker._free(q, margin, PRUNE_NONE)
-    for prune in (PRUNE_SPHERES, PRUNE_FUSED, PRUNE_UNFUSED):  # unfused: the exact path alone
-        assert np.array_equal(checker._free(q, margin, prune), exact), prune
-    one = np.array([checker._core.free_one(row, margin, True) for row in q], dtype=bool)
-    assert np.array_equal(one, exact)
-    oracle = Oracle(checker)
-    for request in oracle.gdata.collisionRequests:
-        request.security_margin = margin
-    assert np.array_equal(oracle.free(q), exact)
-    return exact
 
 
 @pytest.mark.parametrize("margin", [0.0, 0.004])
@@ -259,25 +243,25 @@ def test_a_shape_inside_or_through_a_cube_is_coal_s_answer(
     q = np.array(
         [[a, b, s] for a, b in zip(turn.ravel(), swing.ravel(), strict=True) for s in slide]
     )
-    free = _all_answers(checker, q, margin)
+    free = all_answers(checker, q, margin)
     assert free.any() and not free.all()
     # Wholly inside the solid cube, or inside the hollow one's cavity (side CUBE/2), the
     # small cube (side 0.3 CUBE) touches no triangle: free to coal.
     inside = np.array([[0.0, 0.0, 0.3], [0.1, 0.0, 0.3], [0.0, 0.0, 0.303], [0.0, 0.01, 0.3]])
-    assert _all_answers(checker, inside, margin).all()
+    assert all_answers(checker, inside, margin).all()
     # The scene's ball, box and pill lie in the cube at turn 0 (in its cavity when hollow),
     # the rod crosses it about turn 0.35.
     among = _two_meshes(tmp_path, small, hollow=hollow, scene=scene)
     turns = np.linspace(-0.5, 0.5, 41)
     rows = np.array([[t, 0.6, 0.45] for t in turns])  # the small shape far off
-    free = _all_answers(among, rows, margin)
+    free = all_answers(among, rows, margin)
     assert free[np.abs(turns) < 0.01].all() and not free[np.abs(turns - 0.35) < 0.05].any()
-    _all_answers(among, q, margin)
+    all_answers(among, q, margin)
     # Half out of it, the small cube crosses the big one's faces: colliding. (Off the exact
     # middle of a face: Pinocchio's first GJK call, from its default guess along x,
     # calls a box centred on a face free, and its second call on the same row does not.)
     through = np.array([[0.0, 0.0013, 0.3513], [0.2, 0.0, 0.2613], [0.0, 0.0, 0.2513]])
-    assert not _all_answers(checker, through, margin).any()
+    assert not all_answers(checker, through, margin).any()
 
 
 def test_the_panda_s_rows_are_coal_s_answers_random_and_near_contact() -> None:
@@ -286,9 +270,9 @@ def test_the_panda_s_rows_are_coal_s_answers_random_and_near_contact() -> None:
     rng = np.random.default_rng(11)
     q = rng.uniform(arm.lower, arm.upper, (1500, arm.n))
     for margin in (0.0, 0.005):  # the table lies 1 cm below the base
-        free = _all_answers(checker, q, margin)
+        free = all_answers(checker, q, margin)
         assert 0.1 < free.mean() < 0.9
     # Rows about the boundary, 1e-3 to 1e-9 rad either side of it.
     near = near_contact_rows(checker, rng, 200, 24)
-    free = _all_answers(checker, near, 0.0)
+    free = all_answers(checker, near, 0.0)
     assert free.any() and not free.all()

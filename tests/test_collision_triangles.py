@@ -17,8 +17,8 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 import cukekin as ck
-from cukekin._core.col import FUSED_OPEN, PRUNE_FUSED, PRUNE_NONE, PRUNE_SPHERES, PRUNE_UNFUSED
-from tests.collision_oracle import Oracle, near_contact_rows
+from cukekin._core.col import FUSED_OPEN
+from tests.collision_oracle import all_answers, near_contact_rows
 from tests.robots import PANDA_URDF, robot_arm, robot_file
 from tests.tube_arm import tube_arm
 
@@ -57,21 +57,6 @@ def _checker(seed: int) -> ck.CollisionChecker:
     )
 
 
-def _all_answers(checker: ck.CollisionChecker, q: np.ndarray, margin: float) -> np.ndarray:
-    """free on every pruning, free_one and Pinocchio's loop, checked equal; the answers."""
-    q = np.ascontiguousarray(q, dtype=float)
-    exact = checker._free(q, margin, PRUNE_NONE)
-    for prune in (PRUNE_SPHERES, PRUNE_FUSED, PRUNE_UNFUSED):
-        assert np.array_equal(checker._free(q, margin, prune), exact), prune
-    one = np.array([checker._core.free_one(row, margin, True) for row in q], dtype=bool)
-    assert np.array_equal(one, exact)
-    oracle = Oracle(checker)
-    for request in oracle.gdata.collisionRequests:
-        request.security_margin = margin
-    assert np.array_equal(oracle.free(q), exact)
-    return exact
-
-
 @pytest.mark.parametrize("seed", [0, 1])
 def test_the_panda_among_small_primitives_is_coal_s_answer(seed: int) -> None:
     checker = _checker(seed)
@@ -82,10 +67,10 @@ def test_the_panda_among_small_primitives_is_coal_s_answer(seed: int) -> None:
     # The rows the exact path decides, its proofs among them, are many.
     assert (verdicts == FUSED_OPEN).mean() > 0.05
     for margin in (0.0, 0.003):
-        free = _all_answers(checker, q, margin)
+        free = all_answers(checker, q, margin)
         assert 0.05 < free.mean() < 0.95
     near = near_contact_rows(checker, rng, 300, 30)
-    free = _all_answers(checker, near, 0.0)
+    free = all_answers(checker, near, 0.0)
     assert free.any() and not free.all()
 
 
@@ -103,5 +88,5 @@ def test_a_tube_swept_past_primitives_is_coal_s_answer(
     # The turn sweeps the tube's side and end past each: near contact on both sides.
     q = np.linspace(-3.0, 3.0, 1201)[:, None] + 1.3e-4
     for margin in (0.0, 0.002):
-        free = _all_answers(checker, q, margin)
+        free = all_answers(checker, q, margin)
         assert free.any() and not free.all()
