@@ -67,7 +67,7 @@ set(CUKEKIN_KERNELS  # by family: ik, kinematics, motion, pinocchio, collision
     src/core/collision/queries.cpp src/core/collision/pairs.cpp
     src/core/collision/fused.cpp src/core/collision/fused_of.cpp src/core/collision/inner.cpp
     src/core/collision/mesh_file.cpp src/core/plan/motion.cpp src/core/plan/rrt_connect.cpp
-    src/core/plan/shortcut.cpp)
+    src/core/plan/shortcut.cpp src/core/common/output_pool.cpp)
 add_library(cukekin_kernels STATIC ${CUKEKIN_KERNELS})
 set_target_properties(cukekin_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(cukekin_kernels PUBLIC "${CUKEKIN_CORE_DIR}")

@@ -144,12 +144,15 @@ def test_the_public_results_stay_ordinary_arrays(rows: int, call: str) -> None:
     assert got.shape == (rows, *tail) and got.dtype == np.float64
     assert got.strides == np.empty((rows, *tail)).strides
     assert got.flags.c_contiguous and got.flags.writeable and got.flags.aligned
-    assert not got.flags.owndata and got.base is not None and got.base.flags.owndata
-    if got.nbytes >= _core.kin.STREAM_BYTES:  # a huge-page-aligned view (model/_rows.py)
+    assert not got.flags.owndata and got.base is not None
+    if got.nbytes >= _core.kin.STREAM_BYTES:  # on the output pool's memory (model/_rows.py)
         assert got.ctypes.data % HUGE_PAGE == 0
-        assert got.base.nbytes == got.nbytes + 2 * HUGE_PAGE
+        owner = got.base
+        while isinstance(owner, np.ndarray):
+            owner = owner.base
+        assert type(owner).__name__ == "PyCapsule"  # gives the mapping back when it dies
     else:
-        assert got.base.nbytes == got.nbytes
+        assert got.base.flags.owndata and got.base.nbytes == got.nbytes
     got[...] = 0.0  # writeable, and no other result shares its memory
     assert not np.shares_memory(got, getattr(arm, call)(q))
 

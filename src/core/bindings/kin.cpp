@@ -16,13 +16,17 @@
 
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
+#include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
 #include <type_traits>
 
 #include <cmath>
 #include <cstddef>
+#include <limits>
+#include <new>
 #include <stdexcept>
+#include <tuple>
 #include <vector>
 
 #include "bindings/interrupt.hpp"
@@ -30,6 +34,7 @@
 #include "bindings/ndarray.hpp"
 #include "bindings/plain.hpp"
 #include "common/blocks.hpp"
+#include "common/output_pool.hpp"
 #include "common/parallel.hpp"
 #include "kinematics/cucumber.hpp"
 #include "kinematics/dh.hpp"
@@ -168,6 +173,51 @@ void cycloid(Vec t, Vec t0, Vec duration, Cols q0, Cols step, Cols qf, Cols rate
   interrupt.raise_if_stopped();
 }
 
+// A C-contiguous, writeable float64 array of `shape` on a block of the output pool
+// (common/output_pool.hpp), uninitialised. Its base is a capsule that gives the block back
+// when it dies: after the array and every view of it (a view's base chain, a memoryview's
+// export, an array borrowed from its buffer all hold the array or the capsule). MemoryError
+// when the system has no memory for it.
+nb::object pooled_output(const std::vector<Py_ssize_t>& shape) {
+  if (shape.empty() || shape.size() > NPY_MAXDIMS) {
+    throw std::invalid_argument("_core.kin.output: 1 to 32 dimensions");
+  }
+  npy_intp dims[NPY_MAXDIMS];
+  std::size_t count = 1;
+  for (std::size_t i = 0; i < shape.size(); ++i) {
+    if (shape[i] < 0) throw std::invalid_argument("_core.kin.output: negative dimension");
+    const auto d = static_cast<std::size_t>(shape[i]);
+    if (d != 0 && count > std::numeric_limits<std::size_t>::max() / 8 / d) throw std::bad_alloc();
+    count *= d;
+    dims[i] = static_cast<npy_intp>(shape[i]);
+  }
+  auto* block = new cukekin::OutputBlock(cukekin::take_output(count * sizeof(double)));
+  if (block->data == nullptr) {
+    delete block;
+    throw std::bad_alloc();  // nanobind raises MemoryError; the Python layer words it
+  }
+  nb::capsule owner;
+  try {
+    owner = nb::capsule(block, [](void* p) noexcept {
+      auto* held = static_cast<cukekin::OutputBlock*>(p);
+      cukekin::give_back_output(*held);
+      delete held;
+    });
+  } catch (...) {
+    cukekin::give_back_output(*block);
+    delete block;
+    throw;
+  }
+  PyObject* array = PyArray_New(&PyArray_Type, static_cast<int>(shape.size()), dims, NPY_DOUBLE,
+                                nullptr, block->data, 0, NPY_ARRAY_CARRAY, nullptr);
+  if (array == nullptr) throw nb::python_error();  // the capsule gives the block back
+  if (PyArray_SetBaseObject(reinterpret_cast<PyArrayObject*>(array), owner.release().ptr()) < 0) {
+    Py_DECREF(array);  // SetBaseObject took the capsule even so
+    throw nb::python_error();
+  }
+  return nb::steal(array);
+}
+
 // bind_kin's body, in this file's anonymous namespace: its helpers are found before the
 // kernels' names of namespace cukekin (via_plan, single...), as at global scope.
 void bind(nb::module_& m) {
@@ -181,6 +231,22 @@ void bind(nb::module_& m) {
       "out"_a,
       "Whether a batch kernel writes out with streaming stores: at least STREAM_BYTES, and "
       "memory written before (a fresh array takes ordinary stores; common/stream.hpp).");
+
+  m.def("output", &pooled_output, "shape"_a,
+        nb::sig("def output(shape: collections.abc.Sequence[int]) -> "
+                "NDArray[numpy.float64]"),
+        "An uninitialised C-contiguous float64 array of shape on the output pool's memory "
+        "(mapped 2 MB aligned, huge-page eligible; given back to the pool when its last view "
+        "dies). MemoryError when the system has no memory for it.");
+  m.def(
+      "output_pool",
+      [] {
+        const cukekin::OutputPoolState s = cukekin::output_pool_state();
+        return std::make_tuple(s.entries, s.bytes, s.cap);
+      },
+      "The output pool's kept blocks, their bytes and its cap [bytes] "
+      "(CUKEKIN_OUTPUT_CACHE_MB, read at each call).");
+  m.attr("OUTPUT_POOL_ENTRIES") = cukekin::kOutputPoolEntries;
 
   nb::class_<Cucumber>(m, "CucumberKernel",
                        "The cucumber arm's closed-form FK and Jacobian (lengths l1..l4 [m]).")

@@ -10,17 +10,17 @@ raises for the same array, so the front makes no pass of its own over ``q``.
 The single-configuration paths (``fk1``, ``position1``, ``jacobian1``) do not
 come here: they skip the reshapes.
 
-A large output (:data:`~cukekin._core.kin.STREAM_BYTES` or more) starts on a 2 MB
-boundary (:func:`output_array`): numpy's ``np.empty`` returns an address 16 bytes past
-glibc's mapping, itself not 2 MB aligned, so that the output's first and last 2 MB are
-faulted in as 4 kB pages (about 500 faults, each zeroing a page and filling a page-table
-entry; 4 to 15 ms more kernel time a 192 MB call than into an aligned output, in a loop of
-40 on the loaded 2-core VM: docs/performance.md), where an aligned output takes one
-huge-page fault per 2 MB. The kernel's threads then touch the pages first, each its own
-rows, with ordinary stores (common/stream.hpp says why not streaming ones). In a long
-process glibc may serve even a large request from freed heap chunks before it maps
-memory (their pages touched): ``stream_into`` asks the pages themselves (mincore), so
-such an output is streamed, as any memory written before.
+A large output (:data:`~cukekin._core.kin.STREAM_BYTES` or more) comes from the
+compiled core's output pool (:func:`output_array`, common/output_pool.hpp): a mapping
+that starts on a 2 MB boundary, so that every page of it is a huge page (numpy's
+``np.empty`` starts 16 bytes past glibc's mapping, and its first and last 2 MB then fault
+in as 4 kB pages), and that goes back to the pool when the caller drops the result's last
+view. The next call of a fitting size then writes memory that is mapped already: no page
+faults, no zeroing of fresh pages (the whole of the fill's floor on the 2-core VM:
+docs/performance.md). A caller that keeps every result gets fresh memory each call, as
+before. The kernel's threads touch a fresh output's pages first, each its own rows, with
+ordinary stores, and stream into a recycled one (common/stream.hpp's ``stream_into`` asks
+the pages themselves: mincore).
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from .._core.kin import STREAM_BYTES
+from .._core.kin import STREAM_BYTES, output
 from .._errors import NonFiniteError
 from .._typing import FloatArray
 from .._validate import MAX_ELEMENTS, out_of_memory, result_array
@@ -40,20 +40,22 @@ __all__ = ["RowKernel", "non_finite_row", "output_array", "over_rows"]
 HUGE_PAGE = 2 << 20
 """The transparent huge page's size on x86-64 [bytes]: large outputs start on a multiple."""
 
-
 def output_array(shape: tuple[int, ...]) -> FloatArray:
-    """A fresh float64 output of ``shape``; a large one starts on a :data:`HUGE_PAGE` boundary.
+    """A fresh float64 output of ``shape``; a large one from the compiled output pool.
 
-    An output of :data:`~cukekin._core.kin.STREAM_BYTES` or more is a C-contiguous view,
-    2 MB aligned, into an array 4 MB longer (the extra is never touched, so it takes no
-    memory, only address space): its pages are then all huge pages.
+    An output of :data:`~cukekin._core.kin.STREAM_BYTES` or more is a C-contiguous array
+    on a 2 MB aligned, huge-page eligible mapping of the pool (``cukekin._core.kin.output``):
+    one the caller dropped before, where one of a fitting size is kept, else a fresh one.
+    It goes back to the pool (bounded: ``CUKEKIN_OUTPUT_CACHE_MB``, 0 to keep nothing) when
+    its last view dies. A small one is ``np.empty``'s.
 
     Args:
         shape: The output's shape.
 
     Returns:
         An uninitialised C-contiguous float64 array of ``shape``, writeable, not owning its
-        data (as a reshaped ``np.empty``: the public calls' results always were views).
+        data (its base is the pool's capsule, or, small, as a reshaped ``np.empty``: the
+        public calls' results always were views).
 
     Raises:
         InvalidArgumentError: it would exceed ``MAX_ELEMENTS`` numbers, or this machine's
@@ -62,18 +64,12 @@ def output_array(shape: tuple[int, ...]) -> FloatArray:
     size = math.prod(shape)
     if size > MAX_ELEMENTS:
         return result_array(shape)  # refuses it, as for any other result
-    if size * 8 < STREAM_BYTES:  # small: np.empty itself (result_array would count again)
-        try:
-            return np.empty(shape)
-        except MemoryError:
-            raise out_of_memory("q", shape) from None
-    pad = 2 * HUGE_PAGE // 8  # the head up to the first boundary, and a whole last huge page
     try:
-        raw = np.empty(size + pad)
+        if size * 8 < STREAM_BYTES:  # small: np.empty itself (result_array would count again)
+            return np.empty(shape)
+        return output(shape)
     except MemoryError:
         raise out_of_memory("q", shape) from None
-    skip = (-raw.ctypes.data % HUGE_PAGE) // 8
-    return raw[skip : skip + size].reshape(shape)
 
 
 class RowKernel(Protocol):
