@@ -139,6 +139,7 @@ OutputBlock take_output(std::size_t bytes) {
     Victims victims;  // unmapped after the lock is released (declared before it)
     {
       Locked hold(p);
+      evict(p, cap, 0, false, victims);  // the cap may have been lowered (0: none is handed out)
       std::size_t best = p.count;
       for (std::size_t i = p.count; i-- > 0;) {  // the newest first: it wins a tie
         const std::size_t have = p.kept[i].bytes;
@@ -150,7 +151,6 @@ OutputBlock take_output(std::size_t bytes) {
         got = p.kept[best];
         p.remove(best);
       }
-      evict(p, cap, 0, false, victims);  // the cap may have been lowered since
     }
   }
   if (got.data != nullptr) return got;

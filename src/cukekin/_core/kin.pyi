@@ -18,6 +18,18 @@ def streams_into(out: Annotated[NDArray[numpy.float64], dict(order='C', device='
     Whether a batch kernel writes out with streaming stores: at least STREAM_BYTES, and memory written before (a fresh array takes ordinary stores; common/stream.hpp).
     """
 
+def output(shape: Sequence[int]) -> NDArray[numpy.float64]:
+    """
+    An uninitialised C-contiguous float64 array of shape on the output pool's memory (mapped 2 MB aligned, huge-page eligible; given back to the pool when its last view dies). MemoryError when the system has no memory for it.
+    """
+
+def output_pool() -> tuple[int, int, int]:
+    """
+    The output pool's kept blocks, their bytes and its cap [bytes] (CUKEKIN_OUTPUT_CACHE_MB, read at each call).
+    """
+
+OUTPUT_POOL_ENTRIES: int = 8
+
 class CucumberKernel:
     """The cucumber arm's closed-form FK and Jacobian (lengths l1..l4 [m])."""
 

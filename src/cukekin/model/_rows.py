@@ -40,6 +40,7 @@ __all__ = ["RowKernel", "non_finite_row", "output_array", "over_rows"]
 HUGE_PAGE = 2 << 20
 """The transparent huge page's size on x86-64 [bytes]: large outputs start on a multiple."""
 
+
 def output_array(shape: tuple[int, ...]) -> FloatArray:
     """A fresh float64 output of ``shape``; a large one from the compiled output pool.
 
