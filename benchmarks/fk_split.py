@@ -27,8 +27,25 @@ the call (``time.process_time``: every thread's, the page faults' kernel time in
 over the fill's: on a machine whose cores other work holds, the wall times measure the
 scheduler, while the CPU times still compare the work each call does.
 
-``fill, aligned out``: ``fill`` into the output that the public calls allocate (2 MB aligned:
-one huge-page fault per 2 MB, model/_rows.py), to show what of their lead is the allocation.
+``fill, aligned out``: ``fill`` into a fresh 2 MB aligned output (a view into an
+``np.empty`` 4 MB longer: one huge-page fault per 2 MB; the public calls' output before the
+output pool), to show what of their lead is the alignment.
+
+The output pool (branch ``outpool``, common/output_pool.hpp): the public calls' large outputs
+go back to a pool when the caller drops them, and the next call writes into that memory (no
+page faults, no zeroing). ``arm.fk`` and ``arm.jacobian`` above are such a steady loop (each
+result dropped at once, as a caller does that overwrites its variable). Then, in rounds of
+their own, after the pool was emptied:
+
+* ``arm.fk, outputs kept``: the caller KEEPS every output, so that each call gets fresh
+  memory (the figure before the pool). The benchmark holds the last four; an older one is
+  released between the timed calls with the pool off (``CUKEKIN_OUTPUT_CACHE_MB=0``: it is
+  unmapped), so that no call of this case is handed recycled memory and the process does
+  not hold ``--rounds`` outputs;
+
+each round timed beside a fill of its own. For both the steady loop and the kept outputs the
+paired ratio is printed: the public call over the fill of the same round, the median and
+quartiles over the rounds (steadier than a ratio of medians when the load moves).
 
 The fill is numpy's own: ``np.empty`` maps fresh pages (glibc's ``mmap`` for arrays over
 32 MB, made huge-page eligible by numpy's ``madvise``), and ``fill`` writes them on one
@@ -51,7 +68,9 @@ On a VM that returns freed memory to its host (Linux's free page reporting, the
 ``page_reporting`` kernel parameter: a guest's free memory is handed back about 2 s after
 it was freed), the first touch of that memory then takes a host fault per page as well as
 the guest's zeroing, and the fill costs many times its usual time (docs/performance.md):
-what the first large call after a pause pays, fill and kernels alike.
+what the first large call after a pause pays into fresh memory. ``arm.fk after S s idle``
+times the public call so: its output comes from the pool, whose memory is not free (so not
+handed back) while it is kept.
 
 docs/performance.md quotes it.
 """
@@ -74,6 +93,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 import cukekin as ck
 from cukekin import _core
 
+POOL = "CUKEKIN_OUTPUT_CACHE_MB"
+"""The output pool's setting (0: off); an older build has no pool and ignores it."""
+KEEP = 4
+"""How many outputs the ``outputs kept`` case holds at once."""
+
 
 def _one_thread(call: Callable[[], object]) -> Callable[[], object]:
     def run() -> object:
@@ -90,13 +114,82 @@ def _one_thread(call: Callable[[], object]) -> Callable[[], object]:
     return run
 
 
-def _aligned(shape: tuple[int, ...]) -> np.ndarray:
-    """The public calls' own output (2 MB aligned), where this build makes one."""
+def _pool_off() -> None:
+    """Switches the output pool off (its kept blocks are unmapped at the next allocation)."""
+    os.environ[POOL] = "0"  # read by the core at each allocation and release
+
+
+def _pool_back(before: str | None) -> None:
+    if before is None:
+        os.environ.pop(POOL, None)
+    else:
+        os.environ[POOL] = before
+
+
+def _empty_pool() -> None:
+    """Unmaps the pool's kept blocks, where this build has a pool."""
+    if hasattr(_core.kin, "output"):
+        before = os.environ.get(POOL)
+        _pool_off()
+        try:
+            _core.kin.output((1,))  # an allocation with the cap at 0 evicts every block
+        finally:
+            _pool_back(before)
+
+
+def _quartiles(values: list[float]) -> str:
+    ordered = sorted(values)
+    n = len(ordered)
+    return (
+        f"{statistics.median(ordered):.3f} (quartiles {ordered[n // 4]:.3f}"
+        f" / {ordered[(3 * n) // 4]:.3f})"
+    )
+
+
+def _kept_outputs(public: Callable[[], np.ndarray], shape: tuple[int, ...], rounds: int) -> str:
+    """The public call whose caller keeps every output, paired with a fill a round."""
+    _empty_pool()
+    kept: list[np.ndarray] = [public()]  # untimed, as the first call of every case
+    fill: list[float] = []
+    call: list[float] = []
+    cpu: list[float] = []
+    cpu_fill: list[float] = []
+    before = os.environ.get(POOL)
+    for _ in range(rounds):
+        _pool_off()
+        try:
+            del kept[: max(0, len(kept) - KEEP + 1)]  # released unmapped: never handed out
+        finally:
+            _pool_back(before)
+        start_cpu = time.process_time()
+        start = time.perf_counter()
+        np.empty(shape).fill(1.0)
+        fill.append(time.perf_counter() - start)
+        cpu_fill.append(time.process_time() - start_cpu)
+        start_cpu = time.process_time()
+        start = time.perf_counter()
+        kept.append(public())
+        call.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
+    _pool_off()
     try:
-        from cukekin.model._rows import output_array
-    except ImportError:  # an older build: numpy's
-        return np.empty(shape)
-    return output_array(shape)
+        kept.clear()
+    finally:
+        _pool_back(before)
+    ratio = [a / b for a, b in zip(call, fill, strict=True)]
+    cpu_ratio = [a / b for a, b in zip(cpu, cpu_fill, strict=True)]
+    return (
+        f"{statistics.median(call) * 1e3:8.2f} ms (its fills {statistics.median(fill) * 1e3:.2f}"
+        f" ms), paired over the fill {_quartiles(ratio)}, CPU {statistics.median(cpu_ratio):.3f}"
+    )
+
+
+def _aligned(shape: tuple[int, ...]) -> np.ndarray:
+    """A fresh 2 MB aligned output: a view into an ``np.empty`` 4 MB longer."""
+    size = int(np.prod(shape))
+    raw = np.empty(size + (4 << 20) // 8)
+    skip = (-raw.ctypes.data % (2 << 20)) // 8
+    return raw[skip : skip + size].reshape(shape)
 
 
 def _vmstat() -> dict[str, int]:
@@ -155,7 +248,9 @@ def main() -> int:
         idle: dict[str, float] = {}  # a case's untimed sleep before each call [s]
         if args.idle > 0:
             idle[f"fill after {args.idle:g} s idle"] = args.idle
-            cases.update(dict.fromkeys(idle, cases["fill"]))
+            cases[f"fill after {args.idle:g} s idle"] = cases["fill"]
+            idle[f"arm.{name} after {args.idle:g} s idle"] = args.idle
+            cases[f"arm.{name} after {args.idle:g} s idle"] = cases[f"arm.{name}"]
         seconds: dict[str, list[float]] = {case: [] for case in cases}
         cpu: dict[str, list[float]] = {case: [] for case in cases}
         system: dict[str, list[float]] = {case: [] for case in cases}
@@ -192,6 +287,10 @@ def main() -> int:
         print(
             f"  arm.{name} / kernel, fresh out, paired per round: {statistics.median(paired):.3f}"
         )
+        steady = [a / b for a, b in zip(seconds[f"arm.{name}"], seconds["fill"], strict=True)]
+        print(f"  arm.{name} / fill, paired per round: {_quartiles(steady)}")
+        kept = _kept_outputs(lambda public=public: public(q), shape, args.rounds)
+        print(f"  arm.{name}, outputs kept: {kept}")
     return 0
 
 
