@@ -14,8 +14,11 @@ from __future__ import annotations
 import multiprocessing
 import pickle
 import queue
+import subprocess
+import sys
 import threading
 from collections.abc import Callable, Iterator
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -149,6 +152,23 @@ def test_a_pickled_copy_is_its_own_memory(pool: None) -> None:
     reused = arm.fk(_q(2))
     assert _address(reused) == at
     assert _same_bits(loaded, arm.fk(q))
+
+
+def test_an_out_of_band_pickle_shares_and_keeps_the_memory(pool: None) -> None:
+    out = output_array(SHAPE)
+    out.fill(5.0)
+    at = _address(out)
+    buffers: list[pickle.PickleBuffer] = []
+    data = pickle.dumps(out, protocol=5, buffer_callback=buffers.append)
+    loaded = pickle.loads(data, buffers=buffers)  # zero-copy: the same memory
+    assert _address(loaded) == at
+    del out, buffers
+    assert _kept() == 0
+    other = output_array(SHAPE)
+    other.fill(-1.0)
+    assert _address(other) != at and bool(np.all(loaded == 5.0))
+    del loaded
+    assert _kept() == 1
 
 
 def test_an_array_held_by_another_thread_stays_its_own(pool: None) -> None:
@@ -393,3 +413,44 @@ def test_a_forked_child_and_its_parent_each_stay_correct(pool: None) -> None:
     assert _kept() == 1
     again = arm.fk(q)
     assert _address(again) == at and _same_bits(again, expected)
+
+
+_INTERRUPTED = """
+import os, signal, threading, time
+import numpy as np
+import cukekin as ck
+from cukekin import _core
+
+signal.signal(signal.SIGINT, signal.default_int_handler)  # see test_kernel_interrupt.py
+arm = ck.CucumberArm()
+q = np.random.default_rng(0).uniform(arm.dh.lower, arm.dh.upper, (2_000_000, 4))
+os.environ["CUKEKIN_OUTPUT_CACHE_MB"] = "0"
+fresh = arm.jacobian(q)
+del os.environ["CUKEKIN_OUTPUT_CACHE_MB"]
+start = time.monotonic()
+stopped = False
+while not stopped and time.monotonic() - start < 60.0:
+    threading.Timer(0.02, os.kill, (os.getpid(), signal.SIGINT)).start()
+    try:
+        while time.monotonic() - start < 60.0:
+            arm.jacobian(q)  # each result dropped: the pool's memory, over and over
+    except KeyboardInterrupt:
+        stopped = True
+kept = _core.kin.output_pool()[0]  # the interrupted call's output went back
+again = arm.jacobian(q)
+same = np.array_equal(again.view(np.uint64), fresh.view(np.uint64))
+print("stopped" if stopped else "ran out", kept, same, flush=True)
+"""
+
+
+def test_ctrl_c_on_recycled_memory_gives_the_output_back() -> None:
+    child = subprocess.run(
+        [sys.executable, "-c", _INTERRUPTED],
+        capture_output=True,
+        text=True,
+        cwd=Path(__file__).parents[1],
+        timeout=TIMEOUT,
+        check=False,
+    )
+    assert child.returncode == 0, (child.stdout, child.stderr)
+    assert child.stdout.split() == ["stopped", "1", "True"], child.stdout
