@@ -54,9 +54,9 @@ def output_array(shape: tuple[int, ...]) -> FloatArray:
         shape: The output's shape.
 
     Returns:
-        An uninitialised C-contiguous float64 array of ``shape``, writeable, not owning its
-        data (its base is the pool's capsule, or, small, as a reshaped ``np.empty``: the
-        public calls' results always were views).
+        An uninitialised C-contiguous float64 array of ``shape``, writeable. A large one
+        does not own its data (its base is the pool's capsule); a small one is
+        ``np.empty``'s own (the public calls reshape either into their result, a view).
 
     Raises:
         InvalidArgumentError: it would exceed ``MAX_ELEMENTS`` numbers, or this machine's
