@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <string>
 #include <thread>
 #include <type_traits>
 
@@ -349,10 +350,67 @@ Status final_status(const ModelImpl& impl, const std::uint8_t* moves, const Vect
   return OUT_OF_REACH;
 }
 
+// A revolute joint's motion is 2 pi periodic in its angle: the q entries that one revolute
+// joint alone reads (no mimic joint copies it, no equality row reads q) and whose limits
+// span a turn or more (the UR5's +-2 pi) reach every pose of theirs a turn away too. A
+// step of such a joint past one limit is moved a turn back inside them (wrapped_step)
+// instead of being clamped there: the same pose, so the start does not rest on a limit
+// that no solution needs. On the UR5 two thirds of the first starts that failed ended
+// against a +-2 pi limit (docs/performance.md, branch `ur5rate`).
+constexpr double kTurn = 2.0 * M_PI;
+
+std::vector<std::uint8_t> periodic_entries(const ModelImpl& impl, int eq_rows) {
+  const pn::Model& model = impl.model;
+  std::vector<std::uint8_t> periodic(static_cast<std::size_t>(model.nq), 0);
+  if (eq_rows > 0) return periodic;  // A q = b is not periodic in q
+  std::vector<int> readers(periodic.size(), 0);
+  using Mimic = pn::JointCollectionDefault::JointModelMimic;
+  for (std::size_t j = 1; j < model.joints.size(); ++j) {
+    const auto& joint = model.joints[j];
+    const auto* mimic = boost::get<Mimic>(&joint.toVariant());
+    const int count = mimic != nullptr ? mimic->jmodel().nq() : joint.nq();
+    for (int k = 0; k < count; ++k) {
+      const auto i = static_cast<std::size_t>(joint.idx_q() + k);
+      if (i < readers.size()) readers[i] += 1;
+    }
+  }
+  for (std::size_t j = 1; j < model.joints.size(); ++j) {
+    const auto& joint = model.joints[j];
+    const std::string kind = joint.shortname();
+    const bool revolute = kind == "JointModelRX" || kind == "JointModelRY" || kind == "JointModelRZ" ||
+                          kind == "JointModelRevoluteUnaligned";
+    if (!revolute || joint.nq() != 1) continue;
+    const auto i = static_cast<std::size_t>(joint.idx_q());
+    const auto q = static_cast<Index>(i);
+    if (i < periodic.size() && readers[i] == 1 && impl.bounded[i] && impl.upper[q] - impl.lower[q] >= kTurn)
+      periodic[i] = 1;
+  }
+  return periodic;
+}
+
+// q + step for a bounded coordinate in [lo, hi]: clamped, or for a periodic one
+// (periodic_entries) that the step takes past a limit, a turn back where that is inside.
+inline double wrapped_step(double q, double step, double lo, double hi, bool periodic) {
+  const double v = q + step;
+  if (periodic) {
+    if (v < lo && v + kTurn <= hi) return v + kTurn;
+    if (v > hi && v - kTurn >= lo) return v - kTurn;
+  }
+  return std::min(hi, std::max(lo, v));
+}
+
+// Whether the active set holds a coordinate: on a limit with the step pushing outward, and
+// (a periodic one) no turn back inside the limits.
+inline bool held_at_limit(double q, double step, double lo, double hi, bool periodic) {
+  if (q <= lo && step < 0.0) return !(periodic && q + step + kTurn <= hi);
+  if (q >= hi && step > 0.0) return !(periodic && q + step - kTurn >= lo);
+  return false;
+}
+
 // One target: Levenberg-Marquardt from the seed, then from random starts, until the error
 // norm is under the tolerance or the budget is spent. Returns the status; q holds the best.
-Status solve_one(Task& task, const IKOptions& opt, Starts& starts, VectorXd& q_best, double& best_norm,
-                 std::int32_t& iterations, std::int32_t& attempts) {
+Status solve_one(Task& task, const IKOptions& opt, const std::uint8_t* periodic, Starts& starts,
+                 VectorXd& q_best, double& best_norm, std::int32_t& iterations, std::int32_t& attempts) {
   const ModelImpl& impl = task.impl;
   const pn::Model& model = impl.model;
   const Index nv = model.nv;
@@ -389,7 +447,7 @@ Status solve_one(Task& task, const IKOptions& opt, Starts& starts, VectorXd& q_b
       for (Index v = 0; v < nv; ++v) {
         const Index k = impl.v_to_q[static_cast<std::size_t>(v)];
         if (k < 0) continue;
-        if ((q[k] <= impl.lower[k] && step[v] < 0.0) || (q[k] >= impl.upper[k] && step[v] > 0.0)) {
+        if (held_at_limit(q[k], step[v], impl.lower[k], impl.upper[k], periodic[k] != 0)) {
           hessian.row(v).setZero();
           hessian.col(v).setZero();
           hessian(v, v) = 1.0;
@@ -402,6 +460,11 @@ Status solve_one(Task& task, const IKOptions& opt, Starts& starts, VectorXd& q_b
         step = -ldlt.solve(gradient);
       }
       pn::integrate(model, q, step, q_trial);
+      for (Index v = 0; v < nv; ++v) {  // a periodic joint past a limit: a turn back inside
+        const Index k = impl.v_to_q[static_cast<std::size_t>(v)];
+        if (k >= 0 && periodic[k])
+          q_trial[k] = wrapped_step(q[k], step[v], impl.lower[k], impl.upper[k], true);
+      }
       impl.clamp(q_trial);
       const double trial = task.evaluate(q_trial, err_trial, jac_trial);
       if (trial < cost) {
@@ -617,8 +680,8 @@ struct ChainSolver {
     step = -step;
   }
 
-  Status run(const ModelImpl& impl, const std::uint8_t* moves, const IKOptions& opt,
-             Starts& starts, VectorXd& q_best,
+  Status run(const ModelImpl& impl, const std::uint8_t* moves, const std::uint8_t* periodic,
+             const IKOptions& opt, Starts& starts, VectorXd& q_best,
              double& best_norm, std::int32_t& iterations, std::int32_t& attempts) {
     const pn::Model& model = impl.model;
     const Index nv = model.nv;
@@ -626,9 +689,11 @@ struct ChainSolver {
     const Index n = N == Eigen::Dynamic ? static_cast<Index>(chain.joints.size()) : Index{N};
     Index iq[kChainPointJoints];
     bool limited[kChainPointJoints];
+    bool turns[kChainPointJoints];  // periodic_entries'
     for (Index k = 0; k < n; ++k) {
       iq[k] = static_cast<Index>(chain.joints[static_cast<std::size_t>(k)].iq);
       limited[k] = impl.bounded[static_cast<std::size_t>(iq[k])] != 0;
+      turns[k] = periodic[iq[k]] != 0;
     }
     Vector6 err, err_trial;
     Jacobian jac(6, n);
@@ -674,8 +739,7 @@ struct ChainSolver {
         bool held = false;  // solve_one's active set
         for (Index k = 0; k < n; ++k) {
           if (!limited[k]) continue;
-          const double qk = q[iq[k]];
-          if ((qk <= impl.lower[iq[k]] && step[k] < 0.0) || (qk >= impl.upper[iq[k]] && step[k] > 0.0)) {
+          if (held_at_limit(q[iq[k]], step[k], impl.lower[iq[k]], impl.upper[iq[k]], turns[k])) {
             hessian.row(k).setZero();
             hessian.col(k).setZero();
             hessian(k, k) = 1.0;
@@ -685,9 +749,8 @@ struct ChainSolver {
         }
         if (held) solve(hessian, gradient, step);
         for (Index k = 0; k < n; ++k) {  // q + step, clamped: the joints' own integration
-          double v = q[iq[k]] + step[k];
-          if (limited[k]) v = std::min(impl.upper[iq[k]], std::max(impl.lower[iq[k]], v));
-          q_trial[iq[k]] = v;
+          q_trial[iq[k]] = limited[k] ? wrapped_step(q[iq[k]], step[k], impl.lower[iq[k]], impl.upper[iq[k]], turns[k])
+                                      : q[iq[k]] + step[k];
         }
         const double trial = error(q_trial, *there, err_trial);
         if (trial < cost) {
@@ -793,12 +856,12 @@ class ChainIK {
   }
 
   Status solve(const Vector3d& p_goal, const Matrix3d& r_goal, const ModelImpl& impl,
-               const std::uint8_t* moves, const IKOptions& opt, Starts& starts, VectorXd& q_best, double& best_norm,
-               std::int32_t& iterations, std::int32_t& attempts) {
+               const std::uint8_t* moves, const std::uint8_t* periodic, const IKOptions& opt, Starts& starts,
+               VectorXd& q_best, double& best_norm, std::int32_t& iterations, std::int32_t& attempts) {
     const auto run = [&](auto& solver) {
       solver.p_goal = p_goal;
       solver.r_goal = r_goal;
-      return solver.run(impl, moves, opt, starts, q_best, best_norm, iterations, attempts);
+      return solver.run(impl, moves, periodic, opt, starts, q_best, best_norm, iterations, attempts);
     };
     return six_ ? run(*six_) : seven_ ? run(*seven_) : run(*any_);
   }
@@ -963,6 +1026,7 @@ void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const do
   const bool on_chain = chain_ik_fits(chain, options);
   const std::vector<std::uint8_t> moves =
       moving_entries(impl.model, static_cast<pn::FrameIndex>(frame), options.eq_a, options.eq_rows);
+  const std::vector<std::uint8_t> periodic = periodic_entries(impl, options.eq_rows);
   // Built (or found) here, before the threads start: they only read it.
   // None when no row takes a bank start (the caller's seeds and no restarts: a tracking
   // loop's), so that such a call never pays for building one.
@@ -1034,9 +1098,9 @@ void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const do
       // chunks may meet in one cache line), the LM loop's counters are not.
       std::int32_t iterations = 0, attempts = 0;
       const Status code =
-          fast ? fast->solve(task.p_goal, task.r_goal, impl, moves.data(), options, starts, q_best, norm,
-                             iterations, attempts)
-               : solve_one(task, options, starts, q_best, norm, iterations, attempts);
+          fast ? fast->solve(task.p_goal, task.r_goal, impl, moves.data(), periodic.data(), options, starts,
+                             q_best, norm, iterations, attempts)
+               : solve_one(task, options, periodic.data(), starts, q_best, norm, iterations, attempts);
       iterations_out[i] = iterations;
       attempts_out[i] = attempts;
       status_out[i] = code;
