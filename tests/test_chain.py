@@ -301,8 +301,11 @@ def test_ik_on_the_chain_matches_the_pinocchio_path(urdf: str, seed: int, target
 
 
 def test_ik_on_the_chain_with_a_joint_held_at_its_limit() -> None:
-    """A target whose solution has a joint on its limit: the active set holds it there."""
-    arm = robot_arm("ur5")
+    """A target whose solution has a joint on its limit: the active set holds it there (the
+    shoulder's limits narrowed to +-3 rad, less than a turn: no turn back inside them)."""
+    model = pin.Model(robot_arm("ur5").model)
+    model.lowerPositionLimit[1], model.upperPositionLimit[1] = -3.0, 3.0
+    arm = ck.Arm.from_model(model, robot_arm("ur5").tool_frame)
     q = np.array([0.3, -1.0, 1.2, -0.4, 0.8, 0.1])
     q[1] = arm.lower[1]  # the shoulder on its lower limit
     goal = arm.fk(q)
@@ -311,6 +314,34 @@ def test_ik_on_the_chain_with_a_joint_held_at_its_limit() -> None:
     assert solution.all_ok
     np.testing.assert_allclose(np.asarray(solution.q), q, atol=1e-8)
     assert arm.within_limits(np.asarray(solution.q))
+
+
+@pytest.mark.parametrize("side", [-1.0, 1.0])
+def test_ik_steps_a_turn_back_inside_limits_that_span_more(side: float) -> None:
+    """A joint whose limits span more than a turn (the UR5's shoulder, +-2 pi) that a step
+    takes past a limit lands a turn back inside them, on the chain and Pinocchio's path
+    alike: the same pose, inside the limits. Clamped there instead, the start rested on the
+    limit (JOINT_LIMIT) though a solution lies inside them."""
+    arm = robot_arm("ur5")
+    limit = arm.upper[1] if side > 0 else arm.lower[1]
+    beyond = np.array([0.3, limit + side * 0.03, 1.2, -0.4, 0.8, 0.1])  # the goal's angle: past it
+    goal = arm.fk(beyond)
+    start = beyond.copy()
+    start[1] = limit - side * 0.02  # inside, the goal 0.05 rad on, past the limit
+    wrapped = beyond.copy()
+    wrapped[1] -= side * 2 * np.pi
+    zero_row = (np.zeros((1, arm.nv)), np.zeros(1))  # selects Pinocchio's path, reads no q
+    for extra in ({}, {"equality": zero_row}):
+        solution = arm.ik(goal, q_near=start, restarts=0, **extra)
+        assert solution.all_ok
+        got = np.asarray(solution.q)
+        assert arm.within_limits(got)
+        np.testing.assert_allclose(got, wrapped, atol=1e-8)
+    # An equality row that reads the joint keeps it from turning (A q = b is not periodic).
+    reads = np.zeros((1, arm.nv))
+    reads[0, 1] = 1e-9
+    held = arm.ik(goal, q_near=start, restarts=0, equality=(reads, np.array([1e-9 * start[1]])))
+    assert not held.all_ok
 
 
 def _long_chain_urdf(count: int) -> str:

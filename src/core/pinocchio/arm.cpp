@@ -351,7 +351,7 @@ Status final_status(const ModelImpl& impl, const std::uint8_t* moves, const Vect
 }
 
 // A revolute joint's motion is 2 pi periodic in its angle: the q entries that one revolute
-// joint alone reads (no mimic joint copies it, no equality row reads q) and whose limits
+// joint alone reads (no mimic joint copies it, no equality row reads it) and whose limits
 // span a turn or more (the UR5's +-2 pi) reach every pose of theirs a turn away too. A
 // step of such a joint past one limit is moved a turn back inside them (wrapped_step)
 // instead of being clamped there: the same pose, so the start does not rest on a limit
@@ -359,11 +359,15 @@ Status final_status(const ModelImpl& impl, const std::uint8_t* moves, const Vect
 // against a +-2 pi limit (docs/performance.md, branch `ur5rate`).
 constexpr double kTurn = 2.0 * M_PI;
 
-std::vector<std::uint8_t> periodic_entries(const ModelImpl& impl, int eq_rows) {
+std::vector<std::uint8_t> periodic_entries(const ModelImpl& impl, const double* eq_a, int eq_rows) {
   const pn::Model& model = impl.model;
   std::vector<std::uint8_t> periodic(static_cast<std::size_t>(model.nq), 0);
-  if (eq_rows > 0) return periodic;  // A q = b is not periodic in q
   std::vector<int> readers(periodic.size(), 0);
+  // A q = b is not periodic in the entries it reads (a non-zero column; such models have nq == nv).
+  const auto nv = static_cast<std::size_t>(model.nv);
+  for (std::size_t r = 0; r < static_cast<std::size_t>(std::max(eq_rows, 0)); ++r)
+    for (std::size_t v = 0; v < nv && v < readers.size(); ++v)
+      if (eq_a[r * nv + v] != 0.0) readers[v] += 2;
   using Mimic = pn::JointCollectionDefault::JointModelMimic;
   for (std::size_t j = 1; j < model.joints.size(); ++j) {
     const auto& joint = model.joints[j];
@@ -1026,7 +1030,7 @@ void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const do
   const bool on_chain = chain_ik_fits(chain, options);
   const std::vector<std::uint8_t> moves =
       moving_entries(impl.model, static_cast<pn::FrameIndex>(frame), options.eq_a, options.eq_rows);
-  const std::vector<std::uint8_t> periodic = periodic_entries(impl, options.eq_rows);
+  const std::vector<std::uint8_t> periodic = periodic_entries(impl, options.eq_a, options.eq_rows);
   // Built (or found) here, before the threads start: they only read it.
   // None when no row takes a bank start (the caller's seeds and no restarts: a tracking
   // loop's), so that such a call never pays for building one.
