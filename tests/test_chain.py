@@ -331,8 +331,8 @@ def test_ik_steps_a_turn_back_inside_limits_that_span_more(side: float) -> None:
     wrapped = beyond.copy()
     wrapped[1] -= side * 2 * np.pi
     zero_row = (np.zeros((1, arm.nv)), np.zeros(1))  # selects Pinocchio's path, reads no q
-    for extra in ({}, {"equality": zero_row}):
-        solution = arm.ik(goal, q_near=start, restarts=0, **extra)
+    for equality in (None, zero_row):
+        solution = arm.ik(goal, q_near=start, restarts=0, equality=equality)
         assert solution.all_ok
         got = np.asarray(solution.q)
         assert arm.within_limits(got)

@@ -344,3 +344,35 @@ def test_seeded_calls_without_restarts_build_no_bank() -> None:
     # resident; the seeded call adds nothing of the sort, the call with a restart does.
     assert float(seeded) < 10.0, (seeded, restarted)
     assert float(restarted) > 30.0, (seeded, restarted)
+
+
+def _chain_urdf(count: int) -> str:
+    """A chain of ``count`` revolute joints about z, 0.1 m apart."""
+    links = "".join(f'<link name="l{k}"/>' for k in range(count + 1))
+    joints = "".join(
+        f'<joint name="j{k}" type="revolute"><parent link="l{k}"/><child link="l{k + 1}"/>'
+        f'<origin xyz="0 0.1 0" rpy="0.3 0 0"/><axis xyz="0 0 1"/>'
+        f'<limit lower="-2" upper="2" effort="1" velocity="1"/></joint>'
+        for k in range(count)
+    )
+    return f'<robot name="long">{links}{joints}</robot>'
+
+
+@pytest.mark.parametrize("joints", [6, 128])
+def test_a_bank_keeps_its_byte_cap(joints: int) -> None:
+    """A bank of more than MAX_SEED_BANK_BYTES on the arm is refused, naming seed_bank; the
+    most it allows is accepted."""
+    from cukekin.model._ik_options import MAX_SEED_BANK, MAX_SEED_BANK_BYTES, seed_bank_entry_bytes
+
+    arm = ck.Arm.from_urdf(_chain_urdf(joints), tool_frame=f"l{joints}")
+    most = min(MAX_SEED_BANK, MAX_SEED_BANK_BYTES // seed_bank_entry_bytes(arm.n))
+    assert most * seed_bank_entry_bytes(arm.n) <= MAX_SEED_BANK_BYTES
+    ck.NumericIK(arm, ck.IKOptions(seed_bank=most))
+    if most < MAX_SEED_BANK:
+        with pytest.raises(ck.InvalidArgumentError, match="seed_bank") as caught:
+            ck.NumericIK(arm, ck.IKOptions(seed_bank=most + 1))
+        assert caught.value.argument == "seed_bank"
+        with pytest.raises(ck.InvalidArgumentError, match="seed_bank"):
+            arm.ik(arm.fk(np.zeros(arm.n)), seed_bank=most + 1)
+    else:  # a short chain: every size up to MAX_SEED_BANK fits; a position target solves
+        assert arm.ik(arm.fk(np.full(arm.n, 0.3))[:3, 3], seed_bank=64).all_ok

@@ -21,7 +21,14 @@ from .._errors import InvalidArgumentError, ShapeError
 from .._typing import FloatArray
 from .._validate import as_float, as_float_array, as_float_array_or_bool, as_int, describe, frozen
 
-__all__ = ["IK_DEFAULTS", "MAX_IK_TOLERANCE", "MAX_SEED_BANK", "MAX_WEIGHT_RATIO", "IKOptions"]
+__all__ = [
+    "IK_DEFAULTS",
+    "MAX_IK_TOLERANCE",
+    "MAX_SEED_BANK",
+    "MAX_SEED_BANK_BYTES",
+    "MAX_WEIGHT_RATIO",
+    "IKOptions",
+]
 
 MAX_IK_TOLERANCE = 1e-3
 """The largest ``tolerance`` accepted [m, rad]: a looser one would report a miss as OK."""
@@ -40,6 +47,28 @@ MAX_SEED_BANK = 2**18
 """The most configurations a seed bank holds: ``(nq + 12) * 8`` bytes each and its grid
 (40 MB for a 6-joint arm at this size, twice that while it is built, in about a second;
 the default, :data:`IK_DEFAULTS` ``["seed_bank"]``, takes 0.66 MB)."""
+
+MAX_SEED_BANK_BYTES = 2**26
+"""The most memory one seed bank may take [bytes], 64 MiB: an entry takes
+:func:`seed_bank_entry_bytes` of the arm's ``nq``, so a long chain (up to 128 joints)
+gets fewer than :data:`MAX_SEED_BANK` entries (the solver checks, as it knows ``nq``;
+an arm keeps up to 8 banks)."""
+
+
+def seed_bank_entry_bytes(nq: int) -> int:
+    """The bytes one seed-bank entry takes at most.
+
+    Its ``nq`` joint values and the 12 numbers of its pose (float64), and at most 4
+    grid cells of 4 bytes (src/core/pinocchio/seed_bank.hpp).
+
+    Args:
+        nq: The arm's configuration entries.
+
+    Returns:
+        ``(nq + 12) * 8 + 16`` [bytes].
+    """
+    return (nq + 12) * 8 + 16
+
 
 _CORE = _CoreOptions()  # the compiled core's defaults, read once
 
@@ -85,23 +114,19 @@ class IKOptions:
         restarts: Starts after the first, in [0, 2**20].
         seed: Seed of the random starts and of the seed bank, an integer in
             [0, 2**64).
-        seed_bank: Configurations sampled inside the limits (within 1e3 [rad or
-            m] of the neutral configuration; a coordinate whose limits lie
-            farther on both sides, as a free-flyer's translation or a joint
-            given +-1e10, within pi of it, where a start can converge; a
-            function of ``seed``) whose
-            tool poses the solver keeps, in [0,
-            :data:`MAX_SEED_BANK`]; 0 turns the bank off. A target's first start
-            (when no ``q_near`` is given) and its next restarts, up to 16 starts,
-            begin at the bank's configurations whose poses are nearest the target
-            (position first, then orientation, by the weights), the others at
-            random ones. Built on the arm's first solve with these ``seed`` and
-            size and kept with the arm (up to 8 banks an arm): ``(nq + 12) * 8``
-            bytes an entry and its grid, 0.66 MB for the default on the UR5
-            (docs/performance.md gives the time to build it); Ctrl-C stops the
-            building, and nothing is kept then. A solve with ``q_near`` and
-            ``restarts=0`` (a tracking loop's) has no start to give the bank and
-            never builds one.
+        seed_bank: Configurations sampled inside the limits (within 1e3 [rad or m] of the neutral
+            configuration; a coordinate whose limits lie farther on both sides, as a free-flyer's
+            translation or a joint given +-1e10, within pi of it, where a start can converge; a
+            function of ``seed``) whose tool poses the solver keeps, in [0, :data:`MAX_SEED_BANK`]
+            and at most :data:`MAX_SEED_BANK_BYTES` of memory (the solver's check, by the arm's
+            ``nq``); 0 turns the bank off. A target's first start (when no ``q_near`` is given) and
+            its next restarts, up to 16 starts, begin at the bank's configurations whose poses are
+            nearest the target (position first, then orientation, by the weights), the others at
+            random ones. Built on the arm's first solve with these ``seed`` and size and kept with
+            the arm (up to 8 banks an arm): ``(nq + 12) * 8`` bytes an entry and its grid, 0.66 MB
+            for the default on the UR5 (docs/performance.md gives the time to build it); Ctrl-C
+            stops the building, and nothing is kept then. A solve with ``q_near`` and ``restarts=0``
+            (a tracking loop's) has no start to give the bank and never builds one.
 
     Raises:
         InvalidArgumentError: a bad value (the field named: a negative weight or

@@ -42,7 +42,14 @@ from .._validate import (
     sealed,
 )
 from ._arm import Arm
-from ._ik_options import IK_DEFAULTS, MAX_IK_TOLERANCE, MAX_WEIGHT_RATIO, IKOptions
+from ._ik_options import (
+    IK_DEFAULTS,
+    MAX_IK_TOLERANCE,
+    MAX_SEED_BANK_BYTES,
+    MAX_WEIGHT_RATIO,
+    IKOptions,
+    seed_bank_entry_bytes,
+)
 from ._ik_solution import IKSolution, IKStatus
 
 __all__ = [
@@ -240,7 +247,8 @@ class NumericIK:
         InvalidArgumentError: ``arm`` is not an Arm, or has more than
             :data:`MAX_IK_JOINTS` configuration entries (the numerical IK's memory
             grows cubically); ``options`` is not an :class:`IKOptions`; its
-            ``equality`` needs a model with nq == nv.
+            ``equality`` needs a model with nq == nv; its ``seed_bank`` would take
+            more than :data:`MAX_SEED_BANK_BYTES` on this arm.
         ShapeError: ``options.equality``'s ``A`` is not ``nv`` columns wide.
 
     Example:
@@ -270,6 +278,15 @@ class NumericIK:
             options = _DEFAULT_OPTIONS
         elif not isinstance(options, IKOptions):
             raise InvalidArgumentError("options", "a cukekin.IKOptions", describe(options))
+        most = MAX_SEED_BANK_BYTES // seed_bank_entry_bytes(arm.n)
+        if options.seed_bank > most:
+            raise InvalidArgumentError(
+                "seed_bank",
+                f"at most {most} configurations on an arm of {arm.n} joint coordinates "
+                f"(a bank takes at most {MAX_SEED_BANK_BYTES} bytes, "
+                f"{seed_bank_entry_bytes(arm.n)} an entry)",
+                str(options.seed_bank),
+            )
         self._arm = arm
         self._options = options
         self._eq = _equality(arm, options)
