@@ -10,7 +10,13 @@ restarts: the starts before the bank), alternately, on one thread
 <= 1e-10 inside the limits, checked by Pinocchio), the mean iterations and starts a
 target and the CPU microseconds a target (median of 5 calls).
 
-Usage: python benchmarks/ik_starts.py
+With ``--histogram``, instead: for the ``AnyUrdfIK`` goals (FK images, seed 2) of each
+robot, where the iterations go: the targets by their number of starts, with their mean
+iterations and share of all iterations, the iterations of the targets solved from their
+first start, and how the first starts end (``restarts=0``: the statuses; a
+``JOINT_LIMIT`` start rests on a limit).
+
+Usage: python benchmarks/ik_starts.py [--histogram]
 """
 
 from __future__ import annotations
@@ -27,7 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np
 
 import cukekin as ck
-from benchmarks.bench_any_urdf import _arm, _success
+from benchmarks.bench_any_urdf import _arm, _in_limit_q, _success
 
 TARGETS = 1000
 
@@ -47,6 +53,36 @@ def _sets(arm: ck.Arm, seed: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         "30 % on limits": (limits, limits),
         "positions x10 (mostly out of reach)": (far, far),
     }
+
+
+def histogram() -> None:
+    """Print where the iterations of the AnyUrdfIK goals go, per robot."""
+    for robot in ("ur5", "panda"):
+        arm = _arm(robot)
+        goal = arm.fk(_in_limit_q(arm, TARGETS, 2))
+        solution = arm.ik(goal)
+        iterations = np.asarray(solution.iterations)
+        starts = np.asarray(solution.attempts)
+        print(
+            f"{robot}: {iterations.mean():.2f} iterations, {starts.mean():.3f} starts a target, "
+            f"{100 * np.mean(np.asarray(solution.ok)):.1f} % ok"
+        )
+        print("| starts | targets | mean iterations | share of the iterations |")
+        print("|---|---|---|---|")
+        for low, high in ((1, 1), (2, 2), (3, 3), (4, 5), (6, 51)):
+            rows = (starts >= low) & (starts <= high)
+            if rows.any():
+                label = str(low) if low == high else f"{low}-{high}"
+                print(
+                    f"| {label} | {rows.sum()} | {iterations[rows].mean():.2f} | "
+                    f"{iterations[rows].sum() / iterations.sum():.2f} |"
+                )
+        one = np.bincount(iterations[starts == 1], minlength=31)
+        print("targets solved from their first start, by iterations:", one.tolist())
+        first = np.asarray(arm.ik(goal, restarts=0).status)
+        names = {int(s): s.name for s in ck.IKStatus}
+        counts = {names[int(v)]: int((first == v).sum()) for v in np.unique(first)}
+        print(f"the first start alone (restarts=0): {counts}")
 
 
 def main() -> None:
@@ -80,4 +116,7 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    if "--histogram" in sys.argv[1:]:
+        histogram()
+    else:
+        main()
