@@ -96,6 +96,12 @@ constexpr std::size_t kGrainIK = 16;
 constexpr double kStallRatio = 0.9;
 constexpr int kStallSteps = 2;
 constexpr double kStallFloor = 1e-10;
+// A start that failed resting on a joint's limit: the bank picks left whose joint lies
+// within this share of its range of that value are tried after the others (Starts::avoid).
+// On the Panda (real limits; two thirds of its failed first starts end on one) 7 % fewer
+// iterations on the AnyUrdfIK goals and 4-5 % on ik_starts.py's own targets, for 0.25
+// against 0.1 and 0.5 (docs/performance.md, branch `ur5rate`); the UR5's are unchanged.
+constexpr double kAvoidShare = 0.25;
 
 // The Levenberg-Marquardt damping of both loops (solve_one and ChainSolver::run):
 // lambda = floor + mu |r|^2, proportional to the squared error as Sugihara's
@@ -207,6 +213,20 @@ struct Starts {
     } else {
       random_configuration(impl, rng, q, tangent);
     }
+  }
+
+  // After start `attempt` ended resting on a limit of q entry i (at `value`): the bank picks
+  // not yet tried whose entry i lies within `span` of that value go after the others
+  // (stable), as they tend to end on the same limit.
+  void avoid(int attempt, Index i, double value, double span) {
+    const int k = seed != nullptr ? attempt : attempt + 1;  // the next start's pick
+    if (bank == nullptr || k < 0) return;
+    if (picked < wanted) more();
+    if (k >= picked) return;
+    const std::size_t nq = bank->nq;
+    std::stable_partition(picks + k, picks + picked, [&](std::int32_t e) {
+      return std::abs(bank->q[static_cast<std::size_t>(e) * nq + static_cast<std::size_t>(i)] - value) > span;
+    });
   }
 
   // The second search: `wanted` entries, of which those not tried yet follow the first.
@@ -491,6 +511,13 @@ Status solve_one(Task& task, const IKOptions& opt, const std::uint8_t* periodic,
       q_best = q;
     }
     if (best <= tol2 || cancel_requested(opt.cancel)) break;
+    for (Index i = 0; i < model.nq; ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      if (task.moves[u] && impl.bounded[u] && (q[i] <= impl.lower[i] || q[i] >= impl.upper[i])) {
+        starts.avoid(attempt, i, q[i], kAvoidShare * (impl.upper[i] - impl.lower[i]));
+        break;
+      }
+    }
   }
   best_norm = std::sqrt(best);
   return final_status(impl, task.moves, q_best, best, tol2);
@@ -776,6 +803,13 @@ struct ChainSolver {
         q_best = q;
       }
       if (best <= tol2 || cancel_requested(opt.cancel)) break;
+      for (Index k = 0; k < n; ++k) {
+        const Index i = iq[k];
+        if (limited[k] && (q[i] <= impl.lower[i] || q[i] >= impl.upper[i])) {
+          starts.avoid(attempt, i, q[i], kAvoidShare * (impl.upper[i] - impl.lower[i]));
+          break;
+        }
+      }
     }
     best_norm = std::sqrt(best);
     if (beyond) return OUT_OF_REACH;  // even where the start rests on a limit
