@@ -5,16 +5,20 @@ Levenberg-Marquardt on the weighted error ``r(q) = [p(q) - p_goal; log3(R_goal^T
 ``(J^T W J + lambda I) dq = -J^T W r`` by Eigen's LDLT with ``lambda = damping +
 mu |r|_W^2``: the floor ``damping`` keeps the matrix positive definite whatever
 the Jacobian's rank. A step is projected onto the joint limits, and joints on a
-limit that the step pushes outward are held there; a step that does not lower
-the error grows ``mu`` tenfold, and a start that stalls (two accepted steps in a
-row that lower the squared error by less than 10 %, or ``mu`` past 1e8) gives way
-to the next.
+limit that the step pushes outward are held there, except that a revolute joint
+whose limits span a turn or more (the UR5's +-2 pi; no mimic joint or equality row
+reading it) that a step takes past a limit goes a turn back inside them: the same
+pose. A step that does not lower the error grows ``mu`` (Nielsen's rule), and a
+start that stalls (two accepted steps in a row that lower the squared error by
+less than 10 %, or ``mu`` past 1e8) gives way to the next.
 
 The starts: ``q_near`` when given; then the configurations of the seed bank
 (``IKOptions.seed_bank`` of them, sampled inside the limits within 1e3 of the
 neutral configuration, once per arm, ``seed`` and size, with their tool poses)
 whose poses are nearest the target, nearest first, up to 16 starts
-(src/core/pinocchio/seed_bank.hpp); then random ones (uniform inside the limits).
+(src/core/pinocchio/seed_bank.hpp), except that after a start that ends resting on
+a joint's limit the picks with that joint within a quarter of its range of the same
+value go last; then random ones (uniform inside the limits).
 Every start is a function of ``seed``, the bank and the target's values only: a
 target alone and in a batch, on one thread or many, get the same answer. With
 ``seed_bank=0`` the first start is the neutral configuration (clamped) and every
