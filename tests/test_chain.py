@@ -10,6 +10,7 @@ many bit for bit.
 from __future__ import annotations
 
 import math
+import os
 from typing import Any
 
 import numpy as np
@@ -342,6 +343,44 @@ def test_ik_steps_a_turn_back_inside_limits_that_span_more(side: float) -> None:
     reads[0, 1] = 1e-9
     held = arm.ik(goal, q_near=start, restarts=0, equality=(reads, np.array([1e-9 * start[1]])))
     assert not held.all_ok
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.floats(0.0, 0.3))
+def test_turns_keep_every_solution_inside_the_limits(seed: int, margin: float) -> None:
+    """Goals whose joints lie near the UR5's +-2 pi limits (within ``margin`` [rad]), from
+    starts near them on either side: every OK row is inside the limits and reaches its goal
+    (Pinocchio's FK), on the chain path and Pinocchio's alike, and one thread gives the
+    bits of two."""
+    arm = robot_arm("ur5")
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(arm.lower, arm.upper, (40, arm.n))
+    near = rng.random(q.shape) < 0.5
+    edge = np.where(rng.random(q.shape) < 0.5, arm.lower + margin, arm.upper - margin)
+    q = np.where(near, edge, q)
+    goal = arm.fk(q)
+    start = np.clip(q + rng.uniform(-0.3, 0.3, q.shape), arm.lower, arm.upper)
+    zero_row = (np.zeros((1, arm.nv)), np.zeros(1))
+    for equality in (None, zero_row):
+        solution = arm.ik(goal, q_near=start, equality=equality)
+        ok = np.asarray(solution.ok)
+        got = np.asarray(solution.q)[ok]
+        assert ok.mean() > 0.9
+        assert arm.within_limits(got).all()
+        reached = pinocchio_fk_jacobian(arm.model, got, arm.tool_frame_id)[0]
+        np.testing.assert_allclose(reached, goal[ok], atol=1e-9)
+    threads = arm.ik(goal, q_near=start)  # 40 rows: two threads' chunks
+    before = os.environ.get("CUKEKIN_NUM_THREADS")
+    os.environ["CUKEKIN_NUM_THREADS"] = "1"
+    try:
+        one = arm.ik(goal, q_near=start)
+    finally:
+        if before is None:
+            del os.environ["CUKEKIN_NUM_THREADS"]
+        else:
+            os.environ["CUKEKIN_NUM_THREADS"] = before
+    np.testing.assert_array_equal(np.asarray(threads.q), np.asarray(one.q))
+    np.testing.assert_array_equal(np.asarray(threads.iterations), np.asarray(one.iterations))
 
 
 def _long_chain_urdf(count: int) -> str:
