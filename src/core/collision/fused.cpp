@@ -450,7 +450,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
                  kInnerDepth;
   };
   double limit[L], level[L], d[L];
-  std::uint8_t nearby[L], fine_near[L], near_bound[L], want[L], hit[L];
+  std::uint8_t nearby[L], fine_near[L], near_bound[L], want[L], hit[L], coarse_near[L];
   // The lanes an inner ball may still prove colliding: near, not free, not yet hit.
   const auto hunt = [&](const std::uint8_t* near_lanes) {
     int any = 0;
@@ -677,13 +677,20 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
       const bool hunting = sm.inner_end > sm.inner_first;
       if (any_open<L>(nearby, u)) {
-        const double* W = lanes.placement(gs);
+        // Each coarse ball first against gs's bounding ball (which holds gs: apart from it
+        // is apart from gs), so gs's placement is composed, and its solid tested, only for
+        // the balls that reach it.
+        const double* W = nullptr;
         const double* cm = lanes.coarse(gm);
+        const double* bs = s.bound.data() + gs * 3 * L;
         for (std::size_t i = sm.coarse_first; i < sm.coarse_end; ++i) {
           const double* c = cm + i * 3 * L;
+          near_balls(c, bs, f.coarse[4 * i + 3], ss.radius, coarse_near);
+          if (!any_open<L>(coarse_near, u)) continue;
+          if (W == nullptr) W = lanes.placement(gs);
           solid_below<L>(ss.kind, ss.size, W, c, c + L, c + 2 * L, d);
           for (std::size_t l = 0; l < L; ++l)
-            nearby[l] = near(d[l] - f.coarse[4 * i + 3], limit[l]);
+            nearby[l] = near(d[l] - f.coarse[4 * i + 3], limit[l]) & coarse_near[l];
           if (!any_open<L>(nearby, u)) continue;
           const double* fm = lanes.fine(gm, i);
           for (std::size_t l = 0; l < L; ++l) fine_near[l] = 0;
@@ -717,7 +724,11 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     if (!any_open<L>(nearby, u)) return false;
     const double* ca = lanes.coarse(ga);
     const double* cb = lanes.coarse(gb);
-    for (std::size_t i = sa.coarse_first; i < sa.coarse_end && !all_set<L>(u); ++i)
+    const double* bb = s.bound.data() + gb * 3 * L;
+    for (std::size_t i = sa.coarse_first; i < sa.coarse_end && !all_set<L>(u); ++i) {
+      // Against gb's bounding ball first (it holds gb's coarse balls).
+      near_balls(ca + i * 3 * L, bb, f.coarse[4 * i + 3], sb.radius, coarse_near);
+      if (!any_open<L>(coarse_near, u)) continue;
       for (std::size_t k = sb.coarse_first; k < sb.coarse_end; ++k) {
         near_balls(ca + i * 3 * L, cb + k * 3 * L, f.coarse[4 * i + 3], f.coarse[4 * k + 3],
                    nearby);
@@ -737,6 +748,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
         for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
         if (all_set<L>(u)) break;
       }
+    }
     return false;
   };
   // One row (L == 1): the pair that proved the thread's last row colliding is tried first
@@ -818,23 +830,52 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       }
       continue;
     }
+    // First the box of the block's centres, grown by the largest reach, against each scene
+    // shape's box: one test a scene shape, not one a lane. Apart there is apart in every
+    // lane (rounding is monotone: a lane's centre lies inside, its reach is no larger), so
+    // the lanes' tests below run only on the scene shapes it leaves near (a NaN centre:
+    // every one).
+    double lo[3], hi[3];
+    bool nan = false;
+    for (std::size_t a = 0; a < 3; ++a) {
+      lo[a] = hi[a] = b[a * L];
+      for (std::size_t l = 0; l < L; ++l) {
+        const double v = b[a * L + l];
+        lo[a] = std::min(lo[a], v);
+        hi[a] = std::max(hi[a], v);
+        nan |= !(v == v);
+      }
+    }
+    const double most = shape.radius + grow;
+    std::uint32_t* list = s.near_list.data();
+    std::size_t listed = 0;
+    for (std::size_t k = 0; k < reachable; ++k) {
+      const bool apart = !nan & ((lo[0] - most > hi_x[k]) | (lo_x[k] - most > hi[0]) |
+                                 (lo[1] - most > hi_y[k]) | (lo_y[k] - most > hi[1]) |
+                                 (lo[2] - most > hi_z[k]) | (lo_z[k] - most > hi[2]));
+      list[listed] = static_cast<std::uint32_t>(k);
+      listed += !apart;
+    }
     std::int64_t* bits = s.near_bits.data();
-    std::fill(bits, bits + reachable, 0);
-    for (std::size_t l = 0; l < L; ++l) {
-      const double reach = shape.radius + limit[l];
-      const double bx = b[l], by = b[L + l], bz = b[2 * L + l];
-      for (std::size_t k = 0; k < reachable; ++k) {
+    for (std::size_t i = 0; i < listed; ++i) {
+      const std::size_t k = list[i];
+      std::int64_t near_lanes = 0;
+      for (std::size_t l = 0; l < L; ++l) {
+        const double reach = shape.radius + limit[l];
+        const double bx = b[l], by = b[L + l], bz = b[2 * L + l];
         const bool apart = (bx - reach > hi_x[k]) | (lo_x[k] - reach > bx) |
                            (by - reach > hi_y[k]) | (lo_y[k] - reach > by) |
                            (bz - reach > hi_z[k]) | (lo_z[k] - reach > bz);
-        bits[k] |= static_cast<std::int64_t>(!apart) << l;
+        near_lanes |= static_cast<std::int64_t>(!apart) << l;
       }
+      bits[i] = near_lanes;
     }
     std::int64_t live = 0;  // the lanes still to decide
     for (std::size_t l = 0; l < L; ++l) live |= static_cast<std::int64_t>(1 - x[l]) << l;
-    for (std::size_t k = 0; k < reachable; ++k) {
-      if ((bits[k] & live) == 0) continue;
-      if (scene_pair(g, b, f.scene[f.scene_order[row + k]], bits[k])) {
+    for (std::size_t i = 0; i < listed; ++i) {
+      const std::size_t k = list[i];
+      if ((bits[i] & live) == 0) continue;
+      if (scene_pair(g, b, f.scene[f.scene_order[row + k]], bits[i])) {
         if (L == 1 && x[0]) hit_pair = static_cast<std::uint32_t>(row + k);
         if (all_set<L>(x)) break;
         live = 0;
@@ -905,6 +946,7 @@ void fused_scratch(const Fused& f, FusedScratch& s) {
   s.inner.assign(f.inner.size() / 4 * 3 * kLanes, 0.0);
   s.boxes.assign(f.shapes.size() * 6, 0.0);
   s.near_bits.assign(f.scene.size(), 0);
+  s.near_list.assign(f.scene.size(), 0);
   s.shape_placed.assign(f.shapes.size(), 0);
   s.coarse_placed.assign(f.shapes.size(), 0);
   s.fine_placed.assign(f.coarse.size() / 4, 0);

@@ -137,7 +137,10 @@ inline constexpr std::uint32_t kNoPair = 0xffffffffu;
 // placed is marked with its number (`block`): no flags to clear per block.
 struct FusedScratch {
   std::vector<double> joints, shapes, bound, coarse, fine, inner, boxes;
-  std::vector<std::int64_t> near_bits;  // per scene shape, bit l: lane l's ball box near it
+  // The scene shapes a block's box leaves near a shape's bounding balls (indices in the
+  // shape's order) and, per one of them, bit l: lane l's ball box near it.
+  std::vector<std::uint32_t> near_list;
+  std::vector<std::int64_t> near_bits;
   std::vector<std::uint32_t> shape_placed, coarse_placed, fine_placed, inner_placed;
   std::uint32_t block = 0;
   // The pair whose inner balls proved the last single row (a block of one) colliding:
