@@ -189,6 +189,23 @@ CUKEKIN_INLINE void kinematics(const Fused& f, const double* q, std::size_t n, d
     } else {
       sincos_array(x, c, s, static_cast<int>(L));
     }
+    if (J.unit >= 0) {
+      // About a frame axis e_k: Rot turns e_i to c e_i + s e_j and e_j to c e_j - s e_i
+      // ((k, i, j) cyclic), so A.r * Rot changes two columns, four products a row (the
+      // general form's other terms are c + (1 - c), 0 * v and the like).
+      const auto k = static_cast<std::size_t>(J.unit);
+      const std::size_t i = (k + 1) % 3, jj = (k + 2) % 3;
+      for (std::size_t row = 0; row < 3; ++row) {
+        double* ci = A + (3 * row + i) * L;
+        double* cj = A + (3 * row + jj) * L;
+        for (std::size_t l = 0; l < L; ++l) {
+          const double a = ci[l], b = cj[l];
+          ci[l] = a * c[l] + b * s[l];
+          cj[l] = b * c[l] - a * s[l];
+        }
+      }
+      continue;
+    }
     // Rot(a, c, s) = c I + s [a]x + (1 - c) a a^T, then A.r = A.r * Rot.
     double m[9][L];
     for (std::size_t l = 0; l < L; ++l) {
@@ -435,7 +452,18 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   // A negative margin (a penetration depth, on primitives) counts as 0: a shape's
   // penetration is not bounded by its balls' (each may need a different way out), while
   // balls apart do prove it apart. std::max keeps a NaN margin (never apart).
+  // Without per-row margins (extra) every column's limits are the same: computed once.
+  const bool uniform = extra == nullptr;
+  double limit_all[L], level_all[L];
+  for (std::size_t l = 0; l < L; ++l) {
+    limit_all[l] = std::max(margin, 0.0) + kSlack;
+    level_all[l] = margin - kInnerDepth;
+  }
   const auto limit_of = [&](std::size_t column, double* limit) {
+    if (uniform) {
+      std::copy(limit_all, limit_all + L, limit);
+      return;
+    }
     for (std::size_t l = 0; l < L; ++l)
       limit[l] = std::max(extra == nullptr ? margin
                                            : margin + extra[std::min(l, n - 1) * width + column],
@@ -445,6 +473,10 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   // An inner ball proves a hit where it meets the level set {sd <= margin - kInnerDepth}
   // of the other shape: signed margins, a penetration bounded below (the ball lies inside).
   const auto level_of = [&](std::size_t column, double* level) {
+    if (uniform) {
+      std::copy(level_all, level_all + L, level);
+      return;
+    }
     for (std::size_t l = 0; l < L; ++l)
       level[l] = (extra == nullptr ? margin : margin + extra[std::min(l, n - 1) * width + column]) -
                  kInnerDepth;
@@ -491,17 +523,22 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   for (std::size_t g = 0; g < shapes; ++g) {
     const double* b = s.bound.data() + g * 3 * L;
     const double r = f.shapes[g].radius;
+    bool any_nan = false;
     for (std::size_t k = 0; k < 3; ++k) {
       double lo = b[k * L], hi = b[k * L];
       for (std::size_t l = 1; l < L; ++l) {
         lo = std::min(lo, b[k * L + l]);
         hi = std::max(hi, b[k * L + l]);
       }
+      for (std::size_t l = 0; l < L; ++l) any_nan |= !(b[k * L + l] == b[k * L + l]);
+      s.centres[6 * g + k] = lo;
+      s.centres[6 * g + 3 + k] = hi;
       // A NaN centre: a box that meets everything.
       const bool nan = !(lo == lo) || !(hi == hi);
       boxes[6 * g + k] = nan ? -kHuge : lo - r;
       boxes[6 * g + 3 + k] = nan ? kHuge : hi + r;
     }
+    s.centres_nan[g] = any_nan;
   }
   const auto largest = [&](const double* limits) {
     double most = limits[0];
@@ -512,6 +549,9 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     }
     return nan ? kHuge : most;
   };
+  const double grow_all = largest(limit_all);
+  // The largest limit of the column just read by limit_of.
+  const auto grow_of = [&](const double* limits) { return uniform ? grow_all : largest(limits); };
   const auto apart_boxes = [](const double* alo, const double* ahi, const double* blo,
                               const double* bhi, double grow) {
     return alo[0] - grow > bhi[0] || blo[0] - grow > ahi[0] || alo[1] - grow > bhi[1] ||
@@ -662,7 +702,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     const std::size_t ga = f.pair_a[p], gb = f.pair_b[p];
     const FusedShape &sa = f.shapes[ga], &sb = f.shapes[gb];
     limit_of(shapes + p, limit);
-    const double grow = largest(limit);
+    const double grow = grow_of(limit);
     if (f.pair_reach_gap[p] > grow ||
         apart_boxes(&boxes[6 * ga], &boxes[6 * ga + 3], &boxes[6 * gb], &boxes[6 * gb + 3], grow))
       return false;
@@ -797,7 +837,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       continue;
     }
     if (shape.inner_end > shape.inner_first) level_of(g, level);
-    const double grow = largest(limit);
+    const double grow = grow_of(limit);
     const std::size_t count = f.scene.size(), row = g * count;
     if (s.reach_grow[g] != grow) {  // the margins changed: the count again
       s.reach_grow[g] = grow;
@@ -835,26 +875,22 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     // lane (rounding is monotone: a lane's centre lies inside, its reach is no larger), so
     // the lanes' tests below run only on the scene shapes it leaves near (a NaN centre:
     // every one).
-    double lo[3], hi[3];
-    bool nan = false;
-    for (std::size_t a = 0; a < 3; ++a) {
-      lo[a] = hi[a] = b[a * L];
-      for (std::size_t l = 0; l < L; ++l) {
-        const double v = b[a * L + l];
-        lo[a] = std::min(lo[a], v);
-        hi[a] = std::max(hi[a], v);
-        nan |= !(v == v);
-      }
-    }
+    const double* lo = &s.centres[6 * g];
+    const double* hi = lo + 3;
+    const bool nan = s.centres_nan[g] != 0;
     const double most = shape.radius + grow;
+    std::uint8_t* keep = s.near_keep.data();
     std::uint32_t* list = s.near_list.data();
     std::size_t listed = 0;
     for (std::size_t k = 0; k < reachable; ++k) {
       const bool apart = !nan & ((lo[0] - most > hi_x[k]) | (lo_x[k] - most > hi[0]) |
                                  (lo[1] - most > hi_y[k]) | (lo_y[k] - most > hi[1]) |
                                  (lo[2] - most > hi_z[k]) | (lo_z[k] - most > hi[2]));
+      keep[k] = !apart;
+    }
+    for (std::size_t k = 0; k < reachable; ++k) {
       list[listed] = static_cast<std::uint32_t>(k);
-      listed += !apart;
+      listed += keep[k];
     }
     std::int64_t* bits = s.near_bits.data();
     for (std::size_t i = 0; i < listed; ++i) {
@@ -947,6 +983,9 @@ void fused_scratch(const Fused& f, FusedScratch& s) {
   s.boxes.assign(f.shapes.size() * 6, 0.0);
   s.near_bits.assign(f.scene.size(), 0);
   s.near_list.assign(f.scene.size(), 0);
+  s.near_keep.assign(f.scene.size(), 0);
+  s.centres.assign(f.shapes.size() * 6, 0.0);
+  s.centres_nan.assign(f.shapes.size(), 0);
   s.shape_placed.assign(f.shapes.size(), 0);
   s.coarse_placed.assign(f.shapes.size(), 0);
   s.fine_placed.assign(f.coarse.size() / 4, 0);

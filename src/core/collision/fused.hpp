@@ -41,6 +41,7 @@ struct FusedJoint {
   std::size_t iq = 0;      // its (or its primary's, for a mimic) first q entry
   double scaling = 1, offset = 0;  // a mimic's angle: scaling * q + offset
   double axis[3] = {0, 0, 1};      // unit, in the joint's frame
+  std::int8_t unit = -1;  // k where axis is exactly e_k (a rotation's short form), else -1
   double r[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, p[3] = {0, 0, 0};  // jointPlacements[j]
 };
 
@@ -140,7 +141,12 @@ struct FusedScratch {
   // The scene shapes a block's box leaves near a shape's bounding balls (indices in the
   // shape's order) and, per one of them, bit l: lane l's ball box near it.
   std::vector<std::uint32_t> near_list;
+  std::vector<std::uint8_t> near_keep;  // per scene shape: near the block's box
   std::vector<std::int64_t> near_bits;
+  // Per shape, the box of its bounding balls' centres over a block's lanes (lo x, y, z,
+  // hi x, y, z; a NaN centre left out) and whether a centre was NaN.
+  std::vector<double> centres;
+  std::vector<std::uint8_t> centres_nan;
   std::vector<std::uint32_t> shape_placed, coarse_placed, fine_placed, inner_placed;
   std::uint32_t block = 0;
   // The pair whose inner balls proved the last single row (a block of one) colliding:

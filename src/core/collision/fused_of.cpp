@@ -29,6 +29,9 @@ const Joint* as(const pn::JointModel& joint) {
 bool set(FusedJoint& j, FusedMotion motion, const Eigen::Vector3d& axis) {
   j.motion = motion;
   for (int k = 0; k < 3; ++k) j.axis[k] = axis[k];
+  for (int k = 0; k < 3; ++k)
+    if (axis[k] == 1 && axis[(k + 1) % 3] == 0 && axis[(k + 2) % 3] == 0)
+      j.unit = static_cast<std::int8_t>(k);
   return true;
 }
 
