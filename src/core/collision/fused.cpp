@@ -519,7 +519,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   // The box [m] about each shape's bounding balls over the lanes (lo, hi: 3 each), and
   // the largest limit of a column: boxes apart by more than it on an axis are apart in
   // every lane (NaN limits: +inf, nothing skipped).
-  std::vector<double>& boxes = s.boxes;
+  auto& boxes = s.boxes;
   for (std::size_t g = 0; g < shapes; ++g) {
     const double* b = s.bound.data() + g * 3 * L;
     const double r = f.shapes[g].radius;
@@ -951,7 +951,26 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       }
     }
   } else {
-    for (std::size_t p = 0; self && !all_set<L>(x) && p < f.pair_a.size(); ++p) self_pair(p);
+    // A run of pairs that share shape a, their other shapes on one joint (Fused::run_end):
+    // a's bounding ball apart from the ball holding theirs, in every lane still to decide,
+    // is each pair's first test failing, so the run is skipped (per-row margins: no skip).
+    double run[3 * L];
+    std::uint8_t run_near[L];
+    for (std::size_t p = 0; self && !all_set<L>(x) && p < f.pair_a.size();) {
+      const std::size_t end = f.run_end[p];
+      if (uniform && end > p + 1) {
+        limit_of(shapes + p, limit);
+        place<L>(s.joints.data() + f.run_joint[p] * 12 * L, &f.run_ball[4 * p], run);
+        near_balls(s.bound.data() + f.pair_a[p] * 3 * L, run, f.shapes[f.pair_a[p]].radius,
+                   f.run_ball[4 * p + 3], run_near);
+        if (!any_open<L>(run_near, x)) {
+          p = end;
+          continue;
+        }
+      }
+      self_pair(p);
+      ++p;
+    }
   }
   if constexpr (L == 1) {
     if (hit_pair != kNoPair) s.last_hit = hit_pair;

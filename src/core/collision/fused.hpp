@@ -25,6 +25,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <new>
 #include <vector>
 
 namespace cukekin::col {
@@ -129,15 +130,40 @@ struct Fused {
   // colliding.
   std::vector<double> fixed_distance;
   std::vector<std::size_t> pair_a, pair_b;  // the self pairs' shapes
+  // Runs of self pairs that share shape a and whose b shapes hang from one joint (a
+  // hand's boxes against a link, say): at a run's first pair p, run_end[p] its end (p + 1
+  // elsewhere), run_joint[p] that joint and run_ball[4 p] (x, y, z, radius) [m] a ball in
+  // its frame holding every b's bounding ball: a's bounding ball apart from it is apart
+  // from each of theirs.
+  std::vector<std::size_t> run_end, run_joint;
+  std::vector<double> run_ball;
 };
 
 // No pair (FusedScratch::last_hit).
 inline constexpr std::uint32_t kNoPair = 0xffffffffu;
 
+// Memory for a block's lanes, on 64-byte lines: a row of kLanes doubles is one line (one
+// AVX-512 load), wherever the allocator would have put it.
+template <class T>
+struct LineAligned {
+  using value_type = T;
+  static constexpr std::align_val_t kLine{64};
+  LineAligned() = default;
+  template <class U>
+  LineAligned(const LineAligned<U>&) noexcept {}  // NOLINT(google-explicit-constructor)
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kLine)); }
+  void deallocate(T* p, std::size_t) noexcept { ::operator delete(p, kLine); }
+  template <class U>
+  bool operator==(const LineAligned<U>&) const noexcept { return true; }
+  template <class U>
+  bool operator!=(const LineAligned<U>&) const noexcept { return false; }
+};
+using LaneDoubles = std::vector<double, LineAligned<double>>;
+
 // A thread's scratch memory for the kernel (sized by fused_scratch). What a block has
 // placed is marked with its number (`block`): no flags to clear per block.
 struct FusedScratch {
-  std::vector<double> joints, shapes, bound, coarse, fine, inner, boxes;
+  LaneDoubles joints, shapes, bound, coarse, fine, inner, boxes;
   // The scene shapes a block's box leaves near a shape's bounding balls (indices in the
   // shape's order) and, per one of them, bit l: lane l's ball box near it.
   std::vector<std::uint32_t> near_list;

@@ -175,6 +175,43 @@ void reach_gaps(Fused& f) {
   }
 }
 
+// Fused::run_end, run_joint and run_ball: runs of two pairs or more.
+void pair_runs(Fused& f) {
+  const std::size_t n = f.pair_a.size();
+  f.run_end.resize(n);
+  f.run_joint.assign(n, 0);
+  f.run_ball.assign(4 * n, 0.0);
+  for (std::size_t p = 0; p < n;) {
+    const std::size_t joint = f.shapes[f.pair_b[p]].joint;
+    std::size_t end = p + 1;
+    while (end < n && f.pair_a[end] == f.pair_a[p] && f.shapes[f.pair_b[end]].joint == joint)
+      ++end;
+    f.run_end[p] = end;
+    for (std::size_t q = p + 1; q < end; ++q) f.run_end[q] = q + 1;
+    if (end > p + 1) {
+      double c[3] = {0, 0, 0};
+      for (std::size_t q = p; q < end; ++q)
+        for (int k = 0; k < 3; ++k) c[k] += f.shapes[f.pair_b[q]].center[k];
+      for (double& v : c) v /= static_cast<double>(end - p);
+      double radius = 0;
+      for (std::size_t q = p; q < end; ++q) {
+        const FusedShape& s = f.shapes[f.pair_b[q]];
+        const double v[3] = {s.center[0] - c[0], s.center[1] - c[1], s.center[2] - c[2]};
+        radius = std::max(radius, norm3(v) + s.radius);
+      }
+      f.run_joint[p] = joint;
+      f.run_ball[4 * p] = c[0];
+      f.run_ball[4 * p + 1] = c[1];
+      f.run_ball[4 * p + 2] = c[2];
+      // Rounded up over the sums' and the placement's rounding (as the bounding balls'),
+      // NaN or inf: no run.
+      f.run_ball[4 * p + 3] = up(up(radius));
+      if (!std::isfinite(f.run_ball[4 * p + 3])) f.run_end[p] = p + 1;
+    }
+    p = end;
+  }
+}
+
 }  // namespace
 
 Fused fused_of(const CheckerImpl& c) {
@@ -302,6 +339,7 @@ Fused fused_of(const CheckerImpl& c) {
     f.pair_a.push_back(a);
     f.pair_b.push_back(b);
   }
+  pair_runs(f);
   reach_gaps(f);
   f.usable = true;
   return f;
