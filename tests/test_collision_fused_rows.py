@@ -111,3 +111,21 @@ def test_a_non_finite_row_leaves_its_blocks_other_rows_alone(bad: float) -> None
         if not np.isfinite(bad):  # left to the exact path (which refuses them)
             assert (got[lanes] != FUSED_FREE).all()
         # (A joint at 1e300 rad is an angle like any other: its row is decided.)
+
+
+def test_a_scene_of_many_shapes_gives_every_row_coal_s_answer() -> None:
+    # Past 64 scene shapes within a shape's reach one row takes the block's path (the
+    # centres' box, then the list of shapes it leaves near): the same verdicts alone and
+    # in blocks, and coal's answers.
+    scene = ck.plant_row(plants=7, fruit_per_plant=3, seed=0).scene
+    centres = np.random.default_rng(66).uniform((0.3, -0.6, 0.0), (1.2, 0.6, 1.2), (300, 3))
+    for k, c in enumerate(centres):
+        scene.add_sphere(c, 0.01, name=f"leaf{k}")
+    checker = ck.CollisionChecker(ck.CucumberArm(), scene)
+    q = np.random.default_rng(67).uniform(checker.arm.lower, checker.arm.upper, (800, 4))
+    verdicts = _verdicts(checker, q, checker.margin)
+    assert np.array_equal(_one_by_one(checker, q, checker.margin), verdicts)
+    free = checker.free(q)
+    assert np.array_equal(free, checker._free(q, checker.margin, PRUNE_NONE))
+    assert free.any() and not free.all()
+    assert free[verdicts == FUSED_FREE].all()

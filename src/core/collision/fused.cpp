@@ -191,8 +191,10 @@ CUKEKIN_INLINE void kinematics(const Fused& f, const double* q, std::size_t n, d
     }
     if (J.unit >= 0) {
       // About a frame axis e_k: Rot turns e_i to c e_i + s e_j and e_j to c e_j - s e_i
-      // ((k, i, j) cyclic), so A.r * Rot changes two columns, four products a row (the
-      // general form's other terms are c + (1 - c), 0 * v and the like).
+      // ((k, i, j) cyclic), so A.r * Rot changes two columns, four products a row. Rot is
+      // then Pinocchio's own (JointModelRZ's) entry for entry; the general form below
+      // rounds c + (1 - c) and adds 0 * v terms, so its last bits may differ (both are
+      // within the balls' slack, and every SIMD path computes the same form).
       const auto k = static_cast<std::size_t>(J.unit);
       const std::size_t i = (k + 1) % 3, jj = (k + 2) % 3;
       for (std::size_t row = 0; row < 3; ++row) {
