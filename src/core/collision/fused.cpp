@@ -189,6 +189,25 @@ CUKEKIN_INLINE void kinematics(const Fused& f, const double* q, std::size_t n, d
     } else {
       sincos_array(x, c, s, static_cast<int>(L));
     }
+    if (J.unit >= 0) {
+      // About a frame axis e_k: Rot turns e_i to c e_i + s e_j and e_j to c e_j - s e_i
+      // ((k, i, j) cyclic), so A.r * Rot changes two columns, four products a row. Rot is
+      // then Pinocchio's own (JointModelRZ's) entry for entry; the general form below
+      // rounds c + (1 - c) and adds 0 * v terms, so its last bits may differ (both are
+      // within the balls' slack, and every SIMD path computes the same form).
+      const auto k = static_cast<std::size_t>(J.unit);
+      const std::size_t i = (k + 1) % 3, jj = (k + 2) % 3;
+      for (std::size_t row = 0; row < 3; ++row) {
+        double* ci = A + (3 * row + i) * L;
+        double* cj = A + (3 * row + jj) * L;
+        for (std::size_t l = 0; l < L; ++l) {
+          const double a = ci[l], b = cj[l];
+          ci[l] = a * c[l] + b * s[l];
+          cj[l] = b * c[l] - a * s[l];
+        }
+      }
+      continue;
+    }
     // Rot(a, c, s) = c I + s [a]x + (1 - c) a a^T, then A.r = A.r * Rot.
     double m[9][L];
     for (std::size_t l = 0; l < L; ++l) {
@@ -435,7 +454,18 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   // A negative margin (a penetration depth, on primitives) counts as 0: a shape's
   // penetration is not bounded by its balls' (each may need a different way out), while
   // balls apart do prove it apart. std::max keeps a NaN margin (never apart).
+  // Without per-row margins (extra) every column's limits are the same: computed once.
+  const bool uniform = extra == nullptr;
+  double limit_all[L], level_all[L];
+  for (std::size_t l = 0; l < L; ++l) {
+    limit_all[l] = std::max(margin, 0.0) + kSlack;
+    level_all[l] = margin - kInnerDepth;
+  }
   const auto limit_of = [&](std::size_t column, double* limit) {
+    if (uniform) {
+      std::copy(limit_all, limit_all + L, limit);
+      return;
+    }
     for (std::size_t l = 0; l < L; ++l)
       limit[l] = std::max(extra == nullptr ? margin
                                            : margin + extra[std::min(l, n - 1) * width + column],
@@ -445,12 +475,16 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   // An inner ball proves a hit where it meets the level set {sd <= margin - kInnerDepth}
   // of the other shape: signed margins, a penetration bounded below (the ball lies inside).
   const auto level_of = [&](std::size_t column, double* level) {
+    if (uniform) {
+      std::copy(level_all, level_all + L, level);
+      return;
+    }
     for (std::size_t l = 0; l < L; ++l)
       level[l] = (extra == nullptr ? margin : margin + extra[std::min(l, n - 1) * width + column]) -
                  kInnerDepth;
   };
   double limit[L], level[L], d[L];
-  std::uint8_t nearby[L], fine_near[L], near_bound[L], want[L], hit[L];
+  std::uint8_t nearby[L], fine_near[L], near_bound[L], want[L], hit[L], coarse_near[L];
   // The lanes an inner ball may still prove colliding: near, not free, not yet hit.
   const auto hunt = [&](const std::uint8_t* near_lanes) {
     int any = 0;
@@ -487,21 +521,26 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   // The box [m] about each shape's bounding balls over the lanes (lo, hi: 3 each), and
   // the largest limit of a column: boxes apart by more than it on an axis are apart in
   // every lane (NaN limits: +inf, nothing skipped).
-  std::vector<double>& boxes = s.boxes;
+  auto& boxes = s.boxes;
   for (std::size_t g = 0; g < shapes; ++g) {
     const double* b = s.bound.data() + g * 3 * L;
     const double r = f.shapes[g].radius;
+    bool any_nan = false;
     for (std::size_t k = 0; k < 3; ++k) {
       double lo = b[k * L], hi = b[k * L];
       for (std::size_t l = 1; l < L; ++l) {
         lo = std::min(lo, b[k * L + l]);
         hi = std::max(hi, b[k * L + l]);
       }
+      for (std::size_t l = 0; l < L; ++l) any_nan |= !(b[k * L + l] == b[k * L + l]);
+      s.centres[6 * g + k] = lo;
+      s.centres[6 * g + 3 + k] = hi;
       // A NaN centre: a box that meets everything.
       const bool nan = !(lo == lo) || !(hi == hi);
       boxes[6 * g + k] = nan ? -kHuge : lo - r;
       boxes[6 * g + 3 + k] = nan ? kHuge : hi + r;
     }
+    s.centres_nan[g] = any_nan;
   }
   const auto largest = [&](const double* limits) {
     double most = limits[0];
@@ -512,6 +551,9 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     }
     return nan ? kHuge : most;
   };
+  const double grow_all = largest(limit_all);
+  // The largest limit of the column just read by limit_of.
+  const auto grow_of = [&](const double* limits) { return uniform ? grow_all : largest(limits); };
   const auto apart_boxes = [](const double* alo, const double* ahi, const double* blo,
                               const double* bhi, double grow) {
     return alo[0] - grow > bhi[0] || blo[0] - grow > ahi[0] || alo[1] - grow > bhi[1] ||
@@ -662,7 +704,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     const std::size_t ga = f.pair_a[p], gb = f.pair_b[p];
     const FusedShape &sa = f.shapes[ga], &sb = f.shapes[gb];
     limit_of(shapes + p, limit);
-    const double grow = largest(limit);
+    const double grow = grow_of(limit);
     if (f.pair_reach_gap[p] > grow ||
         apart_boxes(&boxes[6 * ga], &boxes[6 * ga + 3], &boxes[6 * gb], &boxes[6 * gb + 3], grow))
       return false;
@@ -677,13 +719,20 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
       const bool hunting = sm.inner_end > sm.inner_first;
       if (any_open<L>(nearby, u)) {
-        const double* W = lanes.placement(gs);
+        // Each coarse ball first against gs's bounding ball (which holds gs: apart from it
+        // is apart from gs), so gs's placement is composed, and its solid tested, only for
+        // the balls that reach it.
+        const double* W = nullptr;
         const double* cm = lanes.coarse(gm);
+        const double* bs = s.bound.data() + gs * 3 * L;
         for (std::size_t i = sm.coarse_first; i < sm.coarse_end; ++i) {
           const double* c = cm + i * 3 * L;
+          near_balls(c, bs, f.coarse[4 * i + 3], ss.radius, coarse_near);
+          if (!any_open<L>(coarse_near, u)) continue;
+          if (W == nullptr) W = lanes.placement(gs);
           solid_below<L>(ss.kind, ss.size, W, c, c + L, c + 2 * L, d);
           for (std::size_t l = 0; l < L; ++l)
-            nearby[l] = near(d[l] - f.coarse[4 * i + 3], limit[l]);
+            nearby[l] = near(d[l] - f.coarse[4 * i + 3], limit[l]) & coarse_near[l];
           if (!any_open<L>(nearby, u)) continue;
           const double* fm = lanes.fine(gm, i);
           for (std::size_t l = 0; l < L; ++l) fine_near[l] = 0;
@@ -717,7 +766,11 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     if (!any_open<L>(nearby, u)) return false;
     const double* ca = lanes.coarse(ga);
     const double* cb = lanes.coarse(gb);
-    for (std::size_t i = sa.coarse_first; i < sa.coarse_end && !all_set<L>(u); ++i)
+    const double* bb = s.bound.data() + gb * 3 * L;
+    for (std::size_t i = sa.coarse_first; i < sa.coarse_end && !all_set<L>(u); ++i) {
+      // Against gb's bounding ball first (it holds gb's coarse balls).
+      near_balls(ca + i * 3 * L, bb, f.coarse[4 * i + 3], sb.radius, coarse_near);
+      if (!any_open<L>(coarse_near, u)) continue;
       for (std::size_t k = sb.coarse_first; k < sb.coarse_end; ++k) {
         near_balls(ca + i * 3 * L, cb + k * 3 * L, f.coarse[4 * i + 3], f.coarse[4 * k + 3],
                    nearby);
@@ -737,6 +790,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
         for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
         if (all_set<L>(u)) break;
       }
+    }
     return false;
   };
   // One row (L == 1): the pair that proved the thread's last row colliding is tried first
@@ -785,7 +839,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       continue;
     }
     if (shape.inner_end > shape.inner_first) level_of(g, level);
-    const double grow = largest(limit);
+    const double grow = grow_of(limit);
     const std::size_t count = f.scene.size(), row = g * count;
     if (s.reach_grow[g] != grow) {  // the margins changed: the count again
       s.reach_grow[g] = grow;
@@ -818,23 +872,48 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       }
       continue;
     }
+    // First the box of the block's centres, grown by the largest reach, against each scene
+    // shape's box: one test a scene shape, not one a lane. Apart there is apart in every
+    // lane (rounding is monotone: a lane's centre lies inside, its reach is no larger), so
+    // the lanes' tests below run only on the scene shapes it leaves near (a NaN centre:
+    // every one).
+    const double* lo = &s.centres[6 * g];
+    const double* hi = lo + 3;
+    const bool nan = s.centres_nan[g] != 0;
+    const double most = shape.radius + grow;
+    std::uint8_t* keep = s.near_keep.data();
+    std::uint32_t* list = s.near_list.data();
+    std::size_t listed = 0;
+    for (std::size_t k = 0; k < reachable; ++k) {
+      const bool apart = !nan & ((lo[0] - most > hi_x[k]) | (lo_x[k] - most > hi[0]) |
+                                 (lo[1] - most > hi_y[k]) | (lo_y[k] - most > hi[1]) |
+                                 (lo[2] - most > hi_z[k]) | (lo_z[k] - most > hi[2]));
+      keep[k] = !apart;
+    }
+    for (std::size_t k = 0; k < reachable; ++k) {
+      list[listed] = static_cast<std::uint32_t>(k);
+      listed += keep[k];
+    }
     std::int64_t* bits = s.near_bits.data();
-    std::fill(bits, bits + reachable, 0);
-    for (std::size_t l = 0; l < L; ++l) {
-      const double reach = shape.radius + limit[l];
-      const double bx = b[l], by = b[L + l], bz = b[2 * L + l];
-      for (std::size_t k = 0; k < reachable; ++k) {
+    for (std::size_t i = 0; i < listed; ++i) {
+      const std::size_t k = list[i];
+      std::int64_t near_lanes = 0;
+      for (std::size_t l = 0; l < L; ++l) {
+        const double reach = shape.radius + limit[l];
+        const double bx = b[l], by = b[L + l], bz = b[2 * L + l];
         const bool apart = (bx - reach > hi_x[k]) | (lo_x[k] - reach > bx) |
                            (by - reach > hi_y[k]) | (lo_y[k] - reach > by) |
                            (bz - reach > hi_z[k]) | (lo_z[k] - reach > bz);
-        bits[k] |= static_cast<std::int64_t>(!apart) << l;
+        near_lanes |= static_cast<std::int64_t>(!apart) << l;
       }
+      bits[i] = near_lanes;
     }
     std::int64_t live = 0;  // the lanes still to decide
     for (std::size_t l = 0; l < L; ++l) live |= static_cast<std::int64_t>(1 - x[l]) << l;
-    for (std::size_t k = 0; k < reachable; ++k) {
-      if ((bits[k] & live) == 0) continue;
-      if (scene_pair(g, b, f.scene[f.scene_order[row + k]], bits[k])) {
+    for (std::size_t i = 0; i < listed; ++i) {
+      const std::size_t k = list[i];
+      if ((bits[i] & live) == 0) continue;
+      if (scene_pair(g, b, f.scene[f.scene_order[row + k]], bits[i])) {
         if (L == 1 && x[0]) hit_pair = static_cast<std::uint32_t>(row + k);
         if (all_set<L>(x)) break;
         live = 0;
@@ -874,7 +953,26 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       }
     }
   } else {
-    for (std::size_t p = 0; self && !all_set<L>(x) && p < f.pair_a.size(); ++p) self_pair(p);
+    // A run of pairs that share shape a, their other shapes on one joint (Fused::run_end):
+    // a's bounding ball apart from the ball holding theirs, in every lane still to decide,
+    // is each pair's first test failing, so the run is skipped (per-row margins: no skip).
+    double run[3 * L];
+    std::uint8_t run_near[L];
+    for (std::size_t p = 0; self && !all_set<L>(x) && p < f.pair_a.size();) {
+      const std::size_t end = f.run_end[p];
+      if (uniform && end > p + 1) {
+        limit_of(shapes + p, limit);
+        place<L>(s.joints.data() + f.run_joint[p] * 12 * L, &f.run_ball[4 * p], run);
+        near_balls(s.bound.data() + f.pair_a[p] * 3 * L, run, f.shapes[f.pair_a[p]].radius,
+                   f.run_ball[4 * p + 3], run_near);
+        if (!any_open<L>(run_near, x)) {
+          p = end;
+          continue;
+        }
+      }
+      self_pair(p);
+      ++p;
+    }
   }
   if constexpr (L == 1) {
     if (hit_pair != kNoPair) s.last_hit = hit_pair;
@@ -905,6 +1003,10 @@ void fused_scratch(const Fused& f, FusedScratch& s) {
   s.inner.assign(f.inner.size() / 4 * 3 * kLanes, 0.0);
   s.boxes.assign(f.shapes.size() * 6, 0.0);
   s.near_bits.assign(f.scene.size(), 0);
+  s.near_list.assign(f.scene.size(), 0);
+  s.near_keep.assign(f.scene.size(), 0);
+  s.centres.assign(f.shapes.size() * 6, 0.0);
+  s.centres_nan.assign(f.shapes.size(), 0);
   s.shape_placed.assign(f.shapes.size(), 0);
   s.coarse_placed.assign(f.shapes.size(), 0);
   s.fine_placed.assign(f.coarse.size() / 4, 0);

@@ -25,6 +25,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <new>
 #include <vector>
 
 namespace cukekin::col {
@@ -41,6 +42,7 @@ struct FusedJoint {
   std::size_t iq = 0;      // its (or its primary's, for a mimic) first q entry
   double scaling = 1, offset = 0;  // a mimic's angle: scaling * q + offset
   double axis[3] = {0, 0, 1};      // unit, in the joint's frame
+  std::int8_t unit = -1;  // k where axis is exactly e_k (a rotation's short form), else -1
   double r[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, p[3] = {0, 0, 0};  // jointPlacements[j]
 };
 
@@ -128,16 +130,49 @@ struct Fused {
   // colliding.
   std::vector<double> fixed_distance;
   std::vector<std::size_t> pair_a, pair_b;  // the self pairs' shapes
+  // Runs of self pairs that share shape a and whose b shapes hang from one joint (a
+  // hand's boxes against a link, say): at a run's first pair p, run_end[p] its end (p + 1
+  // elsewhere), run_joint[p] that joint and run_ball[4 p] (x, y, z, radius) [m] a ball in
+  // its frame holding every b's bounding ball: a's bounding ball apart from it is apart
+  // from each of theirs.
+  std::vector<std::size_t> run_end, run_joint;
+  std::vector<double> run_ball;
 };
 
 // No pair (FusedScratch::last_hit).
 inline constexpr std::uint32_t kNoPair = 0xffffffffu;
 
+// Memory for a block's lanes, on 64-byte lines: a row of kLanes doubles is one line (one
+// AVX-512 load), wherever the allocator would have put it.
+template <class T>
+struct LineAligned {
+  using value_type = T;
+  static constexpr std::align_val_t kLine{64};
+  LineAligned() = default;
+  template <class U>
+  LineAligned(const LineAligned<U>&) noexcept {}  // NOLINT(google-explicit-constructor)
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kLine)); }
+  void deallocate(T* p, std::size_t) noexcept { ::operator delete(p, kLine); }
+  template <class U>
+  bool operator==(const LineAligned<U>&) const noexcept { return true; }
+  template <class U>
+  bool operator!=(const LineAligned<U>&) const noexcept { return false; }
+};
+using LaneDoubles = std::vector<double, LineAligned<double>>;
+
 // A thread's scratch memory for the kernel (sized by fused_scratch). What a block has
 // placed is marked with its number (`block`): no flags to clear per block.
 struct FusedScratch {
-  std::vector<double> joints, shapes, bound, coarse, fine, inner, boxes;
-  std::vector<std::int64_t> near_bits;  // per scene shape, bit l: lane l's ball box near it
+  LaneDoubles joints, shapes, bound, coarse, fine, inner, boxes;
+  // The scene shapes a block's box leaves near a shape's bounding balls (indices in the
+  // shape's order) and, per one of them, bit l: lane l's ball box near it.
+  std::vector<std::uint32_t> near_list;
+  std::vector<std::uint8_t> near_keep;  // per scene shape: near the block's box
+  std::vector<std::int64_t> near_bits;
+  // Per shape, the box of its bounding balls' centres over a block's lanes (lo x, y, z,
+  // hi x, y, z; a NaN centre left out) and whether a centre was NaN.
+  std::vector<double> centres;
+  std::vector<std::uint8_t> centres_nan;
   std::vector<std::uint32_t> shape_placed, coarse_placed, fine_placed, inner_placed;
   std::uint32_t block = 0;
   // The pair whose inner balls proved the last single row (a block of one) colliding:
