@@ -17,8 +17,10 @@ import queue
 import subprocess
 import sys
 import threading
+import tracemalloc
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 import pytest
@@ -26,7 +28,7 @@ import pytest
 import cukekin as ck
 from cukekin import _core
 from cukekin._typing import FloatArray
-from cukekin.model._rows import HUGE_PAGE, output_array
+from cukekin.model._rows import HUGE_PAGE, RowKernel, output_array, over_rows
 from tests.robots import robot_arm
 
 ROWS = 100_000  # FK 12.8 MB, Jacobian 19.2 MB: both over STREAM_BYTES (8 MB)
@@ -288,6 +290,80 @@ def test_a_malformed_setting_means_the_default(
     assert 0 < default <= 1 << 30
     monkeypatch.setenv(ENV, value)
     assert _core.kin.output_pool()[2] == default
+
+
+@pytest.mark.parametrize(
+    ("value", "megabytes"), [("0 ", 0), ("\t0\n", 0), (" 0", 0), (" 16 ", 16), ("+16\r\n", 16)]
+)
+def test_blanks_around_the_setting_are_ignored(
+    pool: None, monkeypatch: pytest.MonkeyPatch, value: str, megabytes: int
+) -> None:
+    # "0 " (a trailing blank, as a quoted shell line or a file's newline leaves) meant the
+    # default, 1 GiB kept, where " 0" switched the pool off.
+    monkeypatch.setenv(ENV, value)
+    assert _core.kin.output_pool()[2] == megabytes << 20
+    out = output_array((ROWS, 4, 4))  # 12.8 MB: a 14 MB block, under 16 MB
+    del out
+    assert _kept() == (1 if megabytes else 0)
+
+
+@pytest.mark.parametrize("value", [" ", "\t\n", "- 1", "1 2", "+"])
+def test_blanks_alone_or_inside_mean_the_default(
+    pool: None, monkeypatch: pytest.MonkeyPatch, value: str
+) -> None:
+    monkeypatch.delenv(ENV, raising=False)
+    default = _core.kin.output_pool()[2]
+    monkeypatch.setenv(ENV, value)
+    assert _core.kin.output_pool()[2] == default
+
+
+def test_tracemalloc_sees_a_pooled_output(pool: None) -> None:
+    arm = ck.CucumberArm()
+    q = _q(12)
+    warm = arm.jacobian(q)  # a recycled block is traced again when it is handed out
+    del warm
+    tracemalloc.start()
+    try:
+        before = tracemalloc.get_traced_memory()[0]
+        out = arm.jacobian(q)
+        held = tracemalloc.get_traced_memory()[0] - before
+        del out
+        after = tracemalloc.get_traced_memory()[0] - before
+    finally:
+        tracemalloc.stop()
+    # The output's bytes, as numpy traces its own arrays (it read 0: benchmarks/
+    # bench_kinematics.py's peak over the output's bytes was 0.0 for every large batch).
+    assert SHAPE[0] * 24 * 8 <= held < SHAPE[0] * 24 * 8 + (1 << 20)
+    assert after < 1 << 20  # untraced when it goes back
+    assert _kept() == 1
+
+
+def _no_memory(*args: object, **kwargs: object) -> FloatArray:
+    raise MemoryError
+
+
+@pytest.mark.parametrize("error", ["non-finite", "kernel", "copy"])
+def test_a_kept_error_keeps_no_output(
+    pool: None, monkeypatch: pytest.MonkeyPatch, error: str
+) -> None:
+    q = _q(13)
+    q[ROWS - 1, 1] = np.nan
+    if error == "copy":  # the copy of q fails after the output was taken
+        monkeypatch.setattr(np, "ascontiguousarray", _no_memory)
+    errors: list[BaseException] = []
+    for _ in range(3):  # a caller collecting its failures
+        try:
+            if error == "kernel":  # a compiled call that raises (nanobind: wrong arguments)
+                over_rows(cast(RowKernel, _core.kin.output), q, (6, 4))
+            else:
+                ck.CucumberArm().jacobian(q)
+        except (ck.NonFiniteError, ck.InvalidArgumentError, TypeError) as exc:
+            errors.append(exc)
+    monkeypatch.undo()
+    # Each error's traceback holds over_rows' frame: with the output still in it, every
+    # kept error held a 19 MB block out of the pool (3 fresh mappings, none kept).
+    assert len(errors) == 3
+    assert _kept() == 1
 
 
 def test_zero_makes_every_output_fresh(pool: None, monkeypatch: pytest.MonkeyPatch) -> None:

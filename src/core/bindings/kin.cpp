@@ -23,6 +23,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <new>
 #include <stdexcept>
@@ -173,6 +174,10 @@ void cycloid(Vec t, Vec t0, Vec duration, Cols q0, Cols step, Cols qf, Cols rate
   interrupt.raise_if_stopped();
 }
 
+// The tracemalloc domain numpy traces its arrays' data in (numpy/_core/src/multiarray/
+// alloc.h's NPY_TRACE_DOMAIN; not in its public headers).
+constexpr unsigned int kNumpyTraceDomain = 389047;
+
 // A C-contiguous, writeable float64 array of `shape` on a block of the output pool
 // (common/output_pool.hpp), uninitialised. Its base is a capsule that gives the block back
 // when it dies: after the array and every view of it (a view's base chain, a memoryview's
@@ -200,6 +205,7 @@ nb::object pooled_output(const std::vector<Py_ssize_t>& shape) {
   try {
     owner = nb::capsule(block, [](void* p) noexcept {
       auto* held = static_cast<cukekin::OutputBlock*>(p);
+      PyTraceMalloc_Untrack(kNumpyTraceDomain, reinterpret_cast<std::uintptr_t>(held->data));
       cukekin::give_back_output(*held);
       delete held;
     });
@@ -208,6 +214,11 @@ nb::object pooled_output(const std::vector<Py_ssize_t>& shape) {
     delete block;
     throw;
   }
+  // Shown to tracemalloc as numpy shows its own data (its domain, the bytes the array
+  // holds): without it a pooled output was invisible there, and a peak over an output's
+  // bytes (benchmarks/bench_kinematics.py) read 0. A no-op while tracemalloc is off.
+  PyTraceMalloc_Track(kNumpyTraceDomain, reinterpret_cast<std::uintptr_t>(block->data),
+                      count * sizeof(double));
   PyObject* array = PyArray_New(&PyArray_Type, static_cast<int>(shape.size()), dims, NPY_DOUBLE,
                                 nullptr, block->data, 0, NPY_ARRAY_CARRAY, nullptr);
   if (array == nullptr) throw nb::python_error();  // the capsule gives the block back

@@ -9,6 +9,7 @@
 // by a thread that does not exist there (the bindings only take it with the GIL held, which
 // CPython's os.fork holds too, but this file does not rely on that).
 #include "common/output_pool.hpp"
+#include "common/simd.hpp"
 
 #include <pthread.h>
 #include <sys/mman.h>
@@ -121,9 +122,14 @@ std::size_t default_cap() {
 std::size_t output_pool_cap() {
   static const std::size_t fallback = default_cap();
   const char* env = std::getenv("CUKEKIN_OUTPUT_CACHE_MB");
-  if (env == nullptr || *env == '\0') return fallback;
+  if (env == nullptr) return fallback;
+  // The ASCII blanks around the number are ignored, as around CUKEKIN_SIMD's value
+  // (common/simd.hpp): strtoll skips the leading ones, the loop below the trailing ones
+  // (without it "0 " meant the default, 1 GiB kept, where " 0" switched the pool off).
   char* end = nullptr;
   const long long mb = std::strtoll(env, &end, 10);
+  if (end == env) return fallback;  // no digits (empty or blank too): the default
+  while (simd::is_blank(*end)) ++end;
   if (*end != '\0' || mb < 0) return fallback;  // not a non-negative integer: the default
   constexpr long long most = static_cast<long long>(std::numeric_limits<std::size_t>::max() >> 21);
   return static_cast<std::size_t>(mb > most ? most : mb) << 20;

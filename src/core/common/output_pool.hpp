@@ -37,7 +37,8 @@ struct OutputBlock {
 };
 
 // The pool's byte cap, read at each call: CUKEKIN_OUTPUT_CACHE_MB when it is a non-negative
-// integer (megabytes, 0: keep nothing), else the default above.
+// decimal integer (megabytes, 0: keep nothing; ASCII blanks around it ignored), else the
+// default above.
 std::size_t output_pool_cap();
 
 // A block of at least `bytes` (rounded up to kOutputAlign: `want`): a kept one whose length

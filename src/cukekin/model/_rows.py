@@ -114,13 +114,23 @@ def over_rows(
     n = q.shape[-1]
     rows = math.prod(q.shape[:-1])
     out = output_array((rows, *shape))  # refused before anything is copied
+    # Every error below drops `out` (and the copy of q) before it leaves: a traceback holds
+    # this frame, so a caller who keeps the error (a list of failures, the REPL's
+    # sys.last_value) would keep the output, a block out of the pool, alive with it.
     try:
         flat = np.ascontiguousarray(q.reshape(rows, n))
     except MemoryError:
+        del out
         raise out_of_memory("q", (rows, n)) from None
-    bad = kernel(*args, flat, out)
+    try:
+        bad = kernel(*args, flat, out)
+    except BaseException:  # Ctrl-C's KeyboardInterrupt, a kernel's MemoryError
+        del out, flat
+        raise
     if bad >= 0 and name is not None:
-        raise non_finite_row(flat, q.shape[:-1], bad, name)
+        error = non_finite_row(flat, q.shape[:-1], bad, name)
+        del out, flat
+        raise error
     return out.reshape(q.shape[:-1] + shape)
 
 
