@@ -491,6 +491,43 @@ def test_a_forked_child_and_its_parent_each_stay_correct(pool: None) -> None:
     assert _address(again) == at and _same_bits(again, expected)
 
 
+_ADDRESS_LIMITED = """
+import resource
+import numpy as np
+import cukekin as ck
+from cukekin import _core
+
+arm = ck.CucumberArm()
+arm.jacobian(np.zeros((1000, 4)))
+big = arm.jacobian(np.zeros((1_000_000, 4)))  # 192 MB: a 184 MiB block
+del big  # kept
+vm = next(int(line.split()[1]) for line in open("/proc/self/status") if line.startswith("VmSize"))
+resource.setrlimit(resource.RLIMIT_AS, ((vm << 10) + (50 << 20), resource.RLIM_INFINITY))
+kept = _core.kin.output_pool()[0]
+try:  # 67 MB: the kept block is over twice that, and 50 MB more address space are left
+    small = arm.jacobian(np.zeros((350_000, 4)))
+    print(kept, "ok", small.shape[0], _core.kin.output_pool()[0], flush=True)
+except ck.InvalidArgumentError as exc:
+    print(kept, "refused", exc, flush=True)
+"""
+
+
+def test_a_fresh_mapping_that_fails_unmaps_the_kept_blocks_first() -> None:
+    # The address space (RLIMIT_AS), or the commit charge under vm.overcommit_memory = 2
+    # (MADV_FREE pages count until the kernel takes them), is what the kept blocks take:
+    # an output that fits without them was refused, "split it".
+    child = subprocess.run(
+        [sys.executable, "-c", _ADDRESS_LIMITED],
+        capture_output=True,
+        text=True,
+        cwd=Path(__file__).parents[1],
+        timeout=TIMEOUT,
+        check=False,
+    )
+    assert child.returncode == 0, (child.stdout, child.stderr)
+    assert child.stdout.split() == ["1", "ok", "350000", "0"], child.stdout
+
+
 _INTERRUPTED = """
 import os, signal, threading, time
 import numpy as np

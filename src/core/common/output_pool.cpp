@@ -117,6 +117,27 @@ std::size_t default_cap() {
   return eighth < kOutputPoolDefaultBytes ? eighth : kOutputPoolDefaultBytes;
 }
 
+// map_aligned once more after every kept block is unmapped: where the address space
+// (RLIMIT_AS) or the commit charge (vm.overcommit_memory = 2, which counts MADV_FREE pages
+// until the kernel takes them) is what is short, the pool's own kept blocks are what stood
+// in the way (a 368 MB one refused a 136 MB output that fitted without it). Null when the
+// pool held none or the system has no memory even so.
+void* map_after_emptying(std::size_t bytes) {
+  Pool& p = pool();
+  {
+    Victims victims;
+    {
+      Locked hold(p);
+      if (p.count == 0) return nullptr;
+      while (p.count > 0) {
+        victims.add(p.kept[0]);
+        p.remove(0);
+      }
+    }
+  }  // unmapped here, before the second try
+  return map_aligned(bytes);
+}
+
 }  // namespace
 
 std::size_t output_pool_cap() {
@@ -161,6 +182,7 @@ OutputBlock take_output(std::size_t bytes) {
   }
   if (got.data != nullptr) return got;
   void* data = map_aligned(want);
+  if (data == nullptr) data = map_after_emptying(want);
   if (data == nullptr) return {};
   return {data, want};
 }

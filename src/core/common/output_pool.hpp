@@ -44,8 +44,10 @@ std::size_t output_pool_cap();
 // A block of at least `bytes` (rounded up to kOutputAlign: `want`): a kept one whose length
 // lies in [want, 2 want] (the shortest such, the last given back among equals), else a fresh
 // mapping, made huge-page eligible (MADV_HUGEPAGE). Kept blocks over a cap lowered since
-// they were given back are unmapped first (the cap 0 hands out none). An empty block when
-// the system has no memory for it. Thread-safe.
+// they were given back are unmapped first (the cap 0 hands out none). Where a fresh mapping
+// fails, every kept block is unmapped and it is tried once more (the kept ones may be what
+// took the address space or the commit charge). An empty block when the system has no
+// memory for it even so. Thread-safe.
 OutputBlock take_output(std::size_t bytes);
 
 // Gives back a block from take_output: kept (MADV_FREE) when the cap allows, the oldest kept
