@@ -120,8 +120,9 @@ std::size_t default_cap() {
 // map_aligned once more after every kept block is unmapped: where the address space
 // (RLIMIT_AS) or the commit charge (vm.overcommit_memory = 2, which counts MADV_FREE pages
 // until the kernel takes them) is what is short, the pool's own kept blocks are what stood
-// in the way (a 368 MB one refused a 136 MB output that fitted without it). Null when the
-// pool held none or the system has no memory even so.
+// in the way (under RLIMIT_AS a kept 184 MiB block refused a 67 MB Jacobian that fitted
+// without it: tests/test_output_pool.py). Null when the pool held none or the system has
+// no memory even so.
 void* map_after_emptying(std::size_t bytes) {
   Pool& p = pool();
   {
