@@ -439,6 +439,14 @@ def test_a_non_finite_report_on_recycled_memory(pool: None) -> None:
     assert _kept() == 1  # the refused call's output went back
 
 
+def _accepts_dims(ndim: int) -> bool:
+    try:
+        np.empty((1,) * ndim)
+    except ValueError:
+        return False
+    return True
+
+
 def test_out_of_memory_names_q(pool: None, monkeypatch: pytest.MonkeyPatch) -> None:
     with pytest.raises(MemoryError):
         _core.kin.output((1 << 45,))  # 256 TiB: no system maps it
@@ -447,6 +455,11 @@ def test_out_of_memory_names_q(pool: None, monkeypatch: pytest.MonkeyPatch) -> N
     with pytest.raises(ValueError, match="negative"):
         _core.kin.output((4, -1))
     assert _kept() == 0
+    most = next(d for d in range(1, 200) if not _accepts_dims(d + 1))  # numpy's NPY_MAXDIMS
+    assert _core.kin.output((1,) * most).ndim == most
+    for dims in ((), (1,) * (most + 1)):
+        with pytest.raises(ValueError, match=f"1 to {most} dimensions"):  # it said 32
+            _core.kin.output(dims)
 
     def no_memory(shape: tuple[int, ...]) -> FloatArray:
         return _core.kin.output((1 << 45, *shape))  # what a full machine answers

@@ -27,6 +27,7 @@
 #include <limits>
 #include <new>
 #include <stdexcept>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -185,7 +186,9 @@ constexpr unsigned int kNumpyTraceDomain = 389047;
 // when the system has no memory for it.
 nb::object pooled_output(const std::vector<Py_ssize_t>& shape) {
   if (shape.empty() || shape.size() > NPY_MAXDIMS) {
-    throw std::invalid_argument("_core.kin.output: 1 to 32 dimensions");
+    // NPY_MAXDIMS is numpy's build's (64 since numpy 2; the message said 32).
+    throw std::invalid_argument("_core.kin.output: 1 to " + std::to_string(NPY_MAXDIMS) +
+                                " dimensions");
   }
   npy_intp dims[NPY_MAXDIMS];
   std::size_t count = 1;
