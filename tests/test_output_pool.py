@@ -17,8 +17,10 @@ import queue
 import subprocess
 import sys
 import threading
+import tracemalloc
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 import pytest
@@ -26,7 +28,7 @@ import pytest
 import cukekin as ck
 from cukekin import _core
 from cukekin._typing import FloatArray
-from cukekin.model._rows import HUGE_PAGE, output_array
+from cukekin.model._rows import HUGE_PAGE, RowKernel, output_array, over_rows
 from tests.robots import robot_arm
 
 ROWS = 100_000  # FK 12.8 MB, Jacobian 19.2 MB: both over STREAM_BYTES (8 MB)
@@ -290,6 +292,80 @@ def test_a_malformed_setting_means_the_default(
     assert _core.kin.output_pool()[2] == default
 
 
+@pytest.mark.parametrize(
+    ("value", "megabytes"), [("0 ", 0), ("\t0\n", 0), (" 0", 0), (" 16 ", 16), ("+16\r\n", 16)]
+)
+def test_blanks_around_the_setting_are_ignored(
+    pool: None, monkeypatch: pytest.MonkeyPatch, value: str, megabytes: int
+) -> None:
+    # "0 " (a trailing blank, as a quoted shell line or a file's newline leaves) meant the
+    # default, 1 GiB kept, where " 0" switched the pool off.
+    monkeypatch.setenv(ENV, value)
+    assert _core.kin.output_pool()[2] == megabytes << 20
+    out = output_array((ROWS, 4, 4))  # 12.8 MB: a 14 MB block, under 16 MB
+    del out
+    assert _kept() == (1 if megabytes else 0)
+
+
+@pytest.mark.parametrize("value", [" ", "\t\n", "- 1", "1 2", "+"])
+def test_blanks_alone_or_inside_mean_the_default(
+    pool: None, monkeypatch: pytest.MonkeyPatch, value: str
+) -> None:
+    monkeypatch.delenv(ENV, raising=False)
+    default = _core.kin.output_pool()[2]
+    monkeypatch.setenv(ENV, value)
+    assert _core.kin.output_pool()[2] == default
+
+
+def test_tracemalloc_sees_a_pooled_output(pool: None) -> None:
+    arm = ck.CucumberArm()
+    q = _q(12)
+    warm = arm.jacobian(q)  # a recycled block is traced again when it is handed out
+    del warm
+    tracemalloc.start()
+    try:
+        before = tracemalloc.get_traced_memory()[0]
+        out = arm.jacobian(q)
+        held = tracemalloc.get_traced_memory()[0] - before
+        del out
+        after = tracemalloc.get_traced_memory()[0] - before
+    finally:
+        tracemalloc.stop()
+    # The output's bytes, as numpy traces its own arrays (it read 0: benchmarks/
+    # bench_kinematics.py's peak over the output's bytes was 0.0 for every large batch).
+    assert SHAPE[0] * 24 * 8 <= held < SHAPE[0] * 24 * 8 + (1 << 20)
+    assert after < 1 << 20  # untraced when it goes back
+    assert _kept() == 1
+
+
+def _no_memory(*args: object, **kwargs: object) -> FloatArray:
+    raise MemoryError
+
+
+@pytest.mark.parametrize("error", ["non-finite", "kernel", "copy"])
+def test_a_kept_error_keeps_no_output(
+    pool: None, monkeypatch: pytest.MonkeyPatch, error: str
+) -> None:
+    q = _q(13)
+    q[ROWS - 1, 1] = np.nan
+    if error == "copy":  # the copy of q fails after the output was taken
+        monkeypatch.setattr(np, "ascontiguousarray", _no_memory)
+    errors: list[BaseException] = []
+    for _ in range(3):  # a caller collecting its failures
+        try:
+            if error == "kernel":  # a compiled call that raises (nanobind: wrong arguments)
+                over_rows(cast(RowKernel, _core.kin.output), q, (6, 4))
+            else:
+                ck.CucumberArm().jacobian(q)
+        except (ck.NonFiniteError, ck.InvalidArgumentError, TypeError) as exc:
+            errors.append(exc)
+    monkeypatch.undo()
+    # Each error's traceback holds over_rows' frame: with the output still in it, every
+    # kept error held a 19 MB block out of the pool (3 fresh mappings, none kept).
+    assert len(errors) == 3
+    assert _kept() == 1
+
+
 def test_zero_makes_every_output_fresh(pool: None, monkeypatch: pytest.MonkeyPatch) -> None:
     arm = ck.CucumberArm()
     q = _q(5)
@@ -363,6 +439,14 @@ def test_a_non_finite_report_on_recycled_memory(pool: None) -> None:
     assert _kept() == 1  # the refused call's output went back
 
 
+def _accepts_dims(ndim: int) -> bool:
+    try:
+        np.empty((1,) * ndim)
+    except ValueError:
+        return False
+    return True
+
+
 def test_out_of_memory_names_q(pool: None, monkeypatch: pytest.MonkeyPatch) -> None:
     with pytest.raises(MemoryError):
         _core.kin.output((1 << 45,))  # 256 TiB: no system maps it
@@ -371,6 +455,11 @@ def test_out_of_memory_names_q(pool: None, monkeypatch: pytest.MonkeyPatch) -> N
     with pytest.raises(ValueError, match="negative"):
         _core.kin.output((4, -1))
     assert _kept() == 0
+    most = next(d for d in range(1, 200) if not _accepts_dims(d + 1))  # numpy's NPY_MAXDIMS
+    assert _core.kin.output((1,) * most).ndim == most
+    for dims in ((), (1,) * (most + 1)):
+        with pytest.raises(ValueError, match=f"1 to {most} dimensions"):  # it said 32
+            _core.kin.output(dims)
 
     def no_memory(shape: tuple[int, ...]) -> FloatArray:
         return _core.kin.output((1 << 45, *shape))  # what a full machine answers
@@ -413,6 +502,43 @@ def test_a_forked_child_and_its_parent_each_stay_correct(pool: None) -> None:
     assert _kept() == 1
     again = arm.fk(q)
     assert _address(again) == at and _same_bits(again, expected)
+
+
+_ADDRESS_LIMITED = """
+import resource
+import numpy as np
+import cukekin as ck
+from cukekin import _core
+
+arm = ck.CucumberArm()
+arm.jacobian(np.zeros((1000, 4)))
+big = arm.jacobian(np.zeros((1_000_000, 4)))  # 192 MB: a 184 MiB block
+del big  # kept
+vm = next(int(line.split()[1]) for line in open("/proc/self/status") if line.startswith("VmSize"))
+resource.setrlimit(resource.RLIMIT_AS, ((vm << 10) + (50 << 20), resource.RLIM_INFINITY))
+kept = _core.kin.output_pool()[0]
+try:  # 67 MB: the kept block is over twice that, and 50 MB more address space are left
+    small = arm.jacobian(np.zeros((350_000, 4)))
+    print(kept, "ok", small.shape[0], _core.kin.output_pool()[0], flush=True)
+except ck.InvalidArgumentError as exc:
+    print(kept, "refused", exc, flush=True)
+"""
+
+
+def test_a_fresh_mapping_that_fails_unmaps_the_kept_blocks_first() -> None:
+    # The address space (RLIMIT_AS), or the commit charge under vm.overcommit_memory = 2
+    # (MADV_FREE pages count until the kernel takes them), is what the kept blocks take:
+    # an output that fits without them was refused, "split it".
+    child = subprocess.run(
+        [sys.executable, "-c", _ADDRESS_LIMITED],
+        capture_output=True,
+        text=True,
+        cwd=Path(__file__).parents[1],
+        timeout=TIMEOUT,
+        check=False,
+    )
+    assert child.returncode == 0, (child.stdout, child.stderr)
+    assert child.stdout.split() == ["1", "ok", "350000", "0"], child.stdout
 
 
 _INTERRUPTED = """

@@ -9,6 +9,7 @@
 // by a thread that does not exist there (the bindings only take it with the GIL held, which
 // CPython's os.fork holds too, but this file does not rely on that).
 #include "common/output_pool.hpp"
+#include "common/simd.hpp"
 
 #include <pthread.h>
 #include <sys/mman.h>
@@ -116,14 +117,41 @@ std::size_t default_cap() {
   return eighth < kOutputPoolDefaultBytes ? eighth : kOutputPoolDefaultBytes;
 }
 
+// map_aligned once more after every kept block is unmapped: where the address space
+// (RLIMIT_AS) or the commit charge (vm.overcommit_memory = 2, which counts MADV_FREE pages
+// until the kernel takes them) is what is short, the pool's own kept blocks are what stood
+// in the way (under RLIMIT_AS a kept 184 MiB block refused a 67 MB Jacobian that fitted
+// without it: tests/test_output_pool.py). Null when the pool held none or the system has
+// no memory even so.
+void* map_after_emptying(std::size_t bytes) {
+  Pool& p = pool();
+  {
+    Victims victims;
+    {
+      Locked hold(p);
+      if (p.count == 0) return nullptr;
+      while (p.count > 0) {
+        victims.add(p.kept[0]);
+        p.remove(0);
+      }
+    }
+  }  // unmapped here, before the second try
+  return map_aligned(bytes);
+}
+
 }  // namespace
 
 std::size_t output_pool_cap() {
   static const std::size_t fallback = default_cap();
   const char* env = std::getenv("CUKEKIN_OUTPUT_CACHE_MB");
-  if (env == nullptr || *env == '\0') return fallback;
+  if (env == nullptr) return fallback;
+  // The ASCII blanks around the number are ignored, as around CUKEKIN_SIMD's value
+  // (common/simd.hpp): strtoll skips the leading ones, the loop below the trailing ones
+  // (without it "0 " meant the default, 1 GiB kept, where " 0" switched the pool off).
   char* end = nullptr;
   const long long mb = std::strtoll(env, &end, 10);
+  if (end == env) return fallback;  // no digits (empty or blank too): the default
+  while (simd::is_blank(*end)) ++end;
   if (*end != '\0' || mb < 0) return fallback;  // not a non-negative integer: the default
   constexpr long long most = static_cast<long long>(std::numeric_limits<std::size_t>::max() >> 21);
   return static_cast<std::size_t>(mb > most ? most : mb) << 20;
@@ -155,6 +183,7 @@ OutputBlock take_output(std::size_t bytes) {
   }
   if (got.data != nullptr) return got;
   void* data = map_aligned(want);
+  if (data == nullptr) data = map_after_emptying(want);
   if (data == nullptr) return {};
   return {data, want};
 }
