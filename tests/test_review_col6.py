@@ -1,0 +1,235 @@
+"""Review of the fused kernel's cheaper row (branch fusedrows): what was tried, and held.
+
+The kernel now skips a run of self pairs (one link against the shapes of one joint) when
+the link's bounding ball is apart from one ball holding them all, tests a coarse ball
+against the other shape's bounding ball first, prunes scene shapes by a block's box of
+centres and writes out a rotation about a frame axis. None of these may call a row free
+that coal calls colliding, nor make a row's verdict depend on its block. Here arms built
+to stress them (a hand of several primitives on one joint, two prismatic fingers, the
+second a mimic, at and inside their limits, joints about x, y, z, negative and oblique
+axes under turned origins), the Panda with a tool of primitives on its hand's joint and
+its fingers locked, and per-row margins checked pair by pair against Pinocchio's loop
+with each pair's own margin, at rows bisected to coal's free/colliding boundary.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import cukekin as ck
+from cukekin._core.col import FUSED_FREE, FUSED_HIT, PRUNE_NONE
+from tests.collision_oracle import Oracle
+from tests.panda_scene import panda_scene, shared_row_checker
+from tests.robots import PANDA_URDF, robot_arm, robot_file
+
+_AXES = ("0 0 1", "0 1 0", "1 0 0", "0 0 -1", "0 -1 0", "-1 0 0", "0 1 1", "1 2 3", "0 0 2")
+
+
+def _words(values: np.ndarray) -> str:
+    return " ".join(f"{v:.3f}" for v in values)
+
+
+def _rpy(rng: np.random.Generator) -> str:
+    return _words(rng.uniform(-np.pi, np.pi, 3)) if rng.random() < 0.6 else "0 0 0"
+
+
+def _geometry(rng: np.random.Generator) -> str:
+    kind = int(rng.integers(4))
+    if kind == 0:
+        return f'<box size="{_words(rng.uniform(0.01, 0.15, 3))}"/>'
+    if kind == 1:
+        r, length = rng.uniform(0.01, 0.05), rng.uniform(0.02, 0.2)
+        return f'<cylinder radius="{r:.3f}" length="{length:.3f}"/>'
+    if kind == 2:
+        return f'<sphere radius="{rng.uniform(0.01, 0.06):.3f}"/>'
+    sides = (rng.uniform(0.005, 0.03), rng.uniform(0.005, 0.3), rng.uniform(0.005, 0.03))
+    return f'<box size="{_words(np.array(sides))}"/>'  # a long thin finger
+
+
+def _link(rng: np.random.Generator, name: str, count: int) -> str:
+    shapes = "".join(
+        f'<collision><origin xyz="{_words(rng.normal(0, 0.05, 3))}" rpy="{_rpy(rng)}"/>'
+        f"<geometry>{_geometry(rng)}</geometry></collision>"
+        for _ in range(count)
+    )
+    return f'<link name="{name}">{shapes}</link>'
+
+
+def _hand_urdf(rng: np.random.Generator) -> str:
+    """A chain of 3-5 joints (revolute or prismatic, any axis), a hand of 2-5 primitives
+    and two prismatic fingers of 1-3 primitives each, the second a mimic of the first."""
+    links, joints, parent = ['<link name="base"/>'], [], "base"
+    for i in range(int(rng.integers(3, 6))):
+        links.append(_link(rng, f"l{i}", int(rng.integers(1, 3))))
+        prismatic = i > 0 and rng.random() < 0.2
+        low, high = (-0.1, 0.2) if prismatic else (-2.5, 2.5)
+        joints.append(
+            f'<joint name="j{i}" type="{"prismatic" if prismatic else "revolute"}">'
+            f'<parent link="{parent}"/><child link="l{i}"/>'
+            f'<origin xyz="{_words(rng.normal(0, 0.15, 3))}" rpy="{_rpy(rng)}"/>'
+            f'<axis xyz="{rng.choice(_AXES)}"/>'
+            f'<limit lower="{low}" upper="{high}" velocity="1" effort="1"/></joint>'
+        )
+        parent = f"l{i}"
+    links.append(_link(rng, "hand", int(rng.integers(2, 6))))
+    joints.append(
+        f'<joint name="jh" type="fixed"><parent link="{parent}"/><child link="hand"/>'
+        f'<origin xyz="{_words(rng.normal(0, 0.05, 3))}" rpy="{_rpy(rng)}"/></joint>'
+    )
+    for side, multiplier in (("fl", ""), ("fr", "-1" if rng.random() < 0.5 else "1.3")):
+        links.append(_link(rng, side, int(rng.integers(1, 4))))
+        offset = rng.uniform(-0.02, 0.02)
+        mimic = (
+            f'<mimic joint="jfl" multiplier="{multiplier}" offset="{offset:.3f}"/>'
+            if multiplier
+            else ""
+        )
+        joints.append(
+            f'<joint name="j{side}" type="prismatic"><parent link="hand"/><child link="{side}"/>'
+            f'<origin xyz="{_words(rng.normal(0, 0.04, 3))}" rpy="{_rpy(rng)}"/>'
+            f'<axis xyz="{rng.choice(_AXES)}"/>'
+            f'<limit lower="0" upper="0.04" velocity="1" effort="1"/>{mimic}</joint>'
+        )
+    return '<robot name="r">' + "".join(links) + "".join(joints) + "</robot>"
+
+
+def _rows(arm: ck.Arm, rng: np.random.Generator, count: int) -> np.ndarray:
+    """Rows in the limits, a fifth of their entries at a limit (fingers shut or open)."""
+    q = rng.uniform(arm.lower, arm.upper, (count, arm.n))
+    at = rng.random(q.shape) < 0.2
+    column = np.nonzero(at)[1]
+    q[at] = np.where(rng.random(len(column)) < 0.5, arm.lower[column], arm.upper[column])
+    return q
+
+
+def _boundary(
+    checker: ck.CollisionChecker, rng: np.random.Generator, q: np.ndarray, margin: float
+) -> np.ndarray:
+    """Rows 1e-12 to 1e-6 either side of coal's boundary on 10 lines between q's rows."""
+    exact = checker._free(np.ascontiguousarray(q), margin, PRUNE_NONE)
+    free, hit = q[exact], q[~exact]
+    assert len(free) and len(hit)
+    rows = []
+    for _ in range(10):
+        lo, hi = free[rng.integers(len(free))], hit[rng.integers(len(hit))]
+        for _ in range(45):
+            mid = 0.5 * (lo + hi)
+            if checker._free(mid[None], margin, PRUNE_NONE)[0]:
+                lo = mid
+            else:
+                hi = mid
+        step = (hi - lo) / max(float(np.linalg.norm(hi - lo)), 1e-300)
+        rows += [lo + t * step for t in (-1e-6, -1e-9, -1e-12, 0.0, 1e-12, 1e-9, 1e-6)]
+    arm = checker.arm
+    near = np.clip(np.array(rows), arm.lower, arm.upper)
+    mixed = np.concatenate([near, q[: len(near)]])  # blocks of near and far rows
+    return np.ascontiguousarray(mixed[rng.permutation(len(mixed))])
+
+
+def _verdicts(checker: ck.CollisionChecker, q: np.ndarray, margin: float) -> np.ndarray:
+    out = np.empty(len(q), np.uint8)
+    checker._core.fused_verdicts(np.ascontiguousarray(q), margin, True, out)
+    return out
+
+
+def _assert_coal_s(checker: ck.CollisionChecker, q: np.ndarray, margin: float) -> None:
+    """The kernel's verdicts, in blocks and one row a call, are proofs of coal's answers."""
+    exact = checker._free(q, margin, PRUNE_NONE)
+    blocks = _verdicts(checker, q, margin)
+    one = np.array([_verdicts(checker, row[None], margin)[0] for row in q], np.uint8)
+    assert np.array_equal(one, blocks)
+    assert exact[blocks == FUSED_FREE].all()
+    assert not exact[blocks == FUSED_HIT].any()
+    assert (blocks == FUSED_FREE).any()
+
+
+@pytest.mark.parametrize("seed", [8, 9, 17, 22, 43, 45, 55, 70])
+def test_hands_of_many_primitives_on_prismatic_fingers_keep_coal_s_answers(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    arm = ck.Arm.from_urdf(_hand_urdf(rng), tool_frame="hand")
+    q = _rows(arm, rng, 300)
+    reach = arm.fk(q[:40])[:, :3, 3]
+    scene = ck.Scene()
+    for k in range(4):
+        c = reach[rng.integers(len(reach))] + rng.normal(0.0, 0.05, 3)
+        if k % 2:
+            scene.add_box(c, rng.uniform(0.02, 0.1, 3), name=f"b{k}")
+        else:
+            scene.add_capsule(c, c + rng.normal(0.0, 0.1, 3), 0.02, name=f"c{k}")
+    checker = ck.CollisionChecker(arm, scene)
+    rows = _boundary(checker, rng, q, 0.0)
+    for margin in (0.0, 0.003):
+        _assert_coal_s(checker, rows, margin)
+
+
+def _tool(rng: np.random.Generator) -> ck.EndEffector:
+    """2-5 primitives turned and offset about the tool frame (on the hand's joint)."""
+    shapes = []
+    for k in range(int(rng.integers(2, 6))):
+        u, _, vt = np.linalg.svd(rng.normal(size=(3, 3)))
+        turn = u @ vt
+        pose = np.eye(4)
+        pose[:3, :3] = turn if np.linalg.det(turn) > 0 else -turn
+        pose[:3, 3] = rng.normal(0.0, 0.06, 3)
+        kind = ("box", "sphere", "capsule", "cylinder")[k % 4]
+        count = {"box": 3, "sphere": 1}.get(kind, 2)
+        sizes = tuple(float(v) for v in rng.uniform(0.005, 0.05, count))
+        shapes.append(ck.EndEffectorShape(f"t{k}", kind, sizes, pose))  # type: ignore[arg-type]
+    return ck.EndEffector(tuple(shapes))
+
+
+@pytest.mark.parametrize(("seed", "finger"), [(0, None), (1, 0.0), (4, 0.04), (5, None)])
+def test_the_panda_with_a_tool_and_locked_fingers_keeps_coal_s_answers(
+    seed: int, finger: float | None
+) -> None:
+    rng = np.random.default_rng(seed)
+    arm = robot_arm("panda")
+    if finger is not None:
+        arm = arm.locked({"panda_finger_joint1": finger})
+    urdf = robot_file(PANDA_URDF)
+    checker = ck.CollisionChecker(
+        arm,
+        panda_scene() if seed % 2 else ck.Scene(),
+        package_dirs=[urdf.parents[4]],
+        srdf=robot_file("panda_description/srdf/panda.srdf"),
+        end_effector=_tool(rng),
+    )
+    q = rng.uniform(arm.lower, arm.upper, (300, arm.n))
+    if finger is None:
+        q[::2, -1] = rng.choice([0.0, 0.04], 150)  # the fingers shut and open
+    rows = _boundary(checker, rng, q, 0.0)
+    _assert_coal_s(checker, rows, 0.0)
+
+
+def test_per_row_margins_equal_pinocchio_s_loop_with_each_pair_s_margin() -> None:
+    checker = shared_row_checker()
+    arm = checker.arm
+    rng = np.random.default_rng(1)
+    q = np.ascontiguousarray(rng.uniform(arm.lower, arm.upper, (300, arm.n)))
+    shapes, pairs = len(checker.shapes), len(checker.self_pairs)
+    extra = rng.uniform(0.0, 0.03, (len(q), shapes + pairs))
+    extra *= rng.random(extra.shape) < 0.5
+    got = checker._free_extra(q, extra)
+    oracle = Oracle(checker)
+    # The oracle's pairs: each scene row against every arm shape, then the self pairs.
+    columns = np.concatenate(
+        [np.tile(np.arange(shapes), checker._rows.kinds.shape[0]), shapes + np.arange(pairs)]
+    )
+    want = np.empty(len(q), bool)
+    for i, row in enumerate(q):
+        for request, column in zip(oracle.gdata.collisionRequests, columns, strict=True):
+            request.security_margin = checker.margin + extra[i, column]
+        hit = pin.computeCollisions(
+            oracle.model, oracle.data, oracle.geometry, oracle.gdata, row, True
+        )
+        want[i] = not hit
+    assert np.array_equal(got, want)
+    assert 0 < got.sum() < len(q)
+    core = checker._core
+    one = [
+        core.first_not_free(q[i : i + 1], checker.margin, True, extra[i : i + 1])
+        for i in range(len(q))
+    ]
+    assert np.array_equal(np.array(one) == 1, got)
