@@ -145,12 +145,10 @@ def _assert_coal_s(checker: ck.CollisionChecker, q: np.ndarray, margin: float) -
     assert (blocks == FUSED_FREE).any()
 
 
-@pytest.mark.parametrize("seed", [8, 9, 17, 22, 43, 45, 55, 70])
-def test_hands_of_many_primitives_on_prismatic_fingers_keep_coal_s_answers(seed: int) -> None:
-    rng = np.random.default_rng(seed)
+def _hand_checker(rng: np.random.Generator) -> ck.CollisionChecker:
+    """A :func:`_hand_urdf` arm among two boxes and two capsules where its hand reaches."""
     arm = ck.Arm.from_urdf(_hand_urdf(rng), tool_frame="hand")
-    q = _rows(arm, rng, 300)
-    reach = arm.fk(q[:40])[:, :3, 3]
+    reach = arm.fk(_rows(arm, rng, 40))[:, :3, 3]
     scene = ck.Scene()
     for k in range(4):
         c = reach[rng.integers(len(reach))] + rng.normal(0.0, 0.05, 3)
@@ -158,10 +156,40 @@ def test_hands_of_many_primitives_on_prismatic_fingers_keep_coal_s_answers(seed:
             scene.add_box(c, rng.uniform(0.02, 0.1, 3), name=f"b{k}")
         else:
             scene.add_capsule(c, c + rng.normal(0.0, 0.1, 3), 0.02, name=f"c{k}")
-    checker = ck.CollisionChecker(arm, scene)
-    rows = _boundary(checker, rng, q, 0.0)
+    return ck.CollisionChecker(arm, scene)
+
+
+@pytest.mark.parametrize("seed", [0, 5, 9, 14, 17, 22, 31, 36])
+def test_hands_of_many_primitives_on_prismatic_fingers_keep_coal_s_answers(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    checker = _hand_checker(rng)
+    rows = _boundary(checker, rng, _rows(checker.arm, rng, 300), 0.0)
     for margin in (0.0, 0.003):
         _assert_coal_s(checker, rows, margin)
+
+
+@pytest.mark.parametrize("seed", [0, 9, 22])
+def test_edges_of_hand_arms_stop_at_coal_s_first_row(seed: int) -> None:
+    # first_not_free's blocks leave a hit's later lanes undecided: the run skip reads them
+    # as done, so an edge's first row not free must still be coal's, with one margin for
+    # all pairs (the skip taken) and the same margin given per row (not taken).
+    rng = np.random.default_rng(seed)
+    checker = _hand_checker(rng)
+    q = _rows(checker.arm, rng, 120)
+    width = len(checker.shapes) + len(checker.self_pairs)
+    s = np.linspace(0.0, 1.0, 37)[:, None]
+    stops = set()
+    for a, b in q.reshape(60, 2, -1):
+        rows = np.ascontiguousarray(a + s * (b - a))
+        for margin in (0.0, 0.003):
+            exact = checker._free(rows, margin, PRUNE_NONE)
+            want = int(np.argmin(exact)) if not exact.all() else len(rows)
+            core = checker._core
+            assert core.first_not_free(rows, margin, True, np.zeros(0)) == want
+            per_row = np.full((len(rows), width), margin)
+            assert core.first_not_free(rows, 0.0, True, per_row) == want
+            stops.add(want == len(rows))
+    assert stops == {True, False}  # edges free and edges not
 
 
 def _tool(rng: np.random.Generator) -> ck.EndEffector:
