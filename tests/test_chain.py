@@ -383,6 +383,67 @@ def test_turns_keep_every_solution_inside_the_limits(seed: int, margin: float) -
     np.testing.assert_array_equal(np.asarray(threads.iterations), np.asarray(one.iterations))
 
 
+def _planar_urdf(first: float, second: float, lower: float, upper: float) -> str:
+    """Two revolute joints about z, ``first`` [m] apart, the tool ``second`` [m] past the
+    second; both with limits [``lower``, ``upper``] [rad]."""
+    limit = f'<axis xyz="0 0 1"/><limit lower="{lower}" upper="{upper}" effort="1" velocity="1"/>'
+    return (
+        '<robot name="planar"><link name="l0"/><link name="l1"/><link name="l2"/>'
+        '<link name="tool"/><joint name="j0" type="revolute"><parent link="l0"/>'
+        f'<child link="l1"/>{limit}</joint><joint name="j1" type="revolute">'
+        f'<parent link="l1"/><child link="l2"/><origin xyz="{first} 0 0"/>{limit}</joint>'
+        '<joint name="jt" type="fixed"><parent link="l2"/><child link="tool"/>'
+        f'<origin xyz="{second} 0 0"/></joint></robot>'
+    )
+
+
+@pytest.mark.parametrize(
+    ("goal_q", "start", "tolerance"),
+    [([-1.1, -1.2], [1.8, 0.2], 1e-5), ([-0.9, 2.0], [2.0, 2.6], 1e-4)],
+)
+def test_a_step_of_more_than_a_turn_past_a_limit_stays_inside(
+    goal_q: list[float], start: list[float], tolerance: float
+) -> None:
+    """A 2 mm last link gives its joint LM steps of several turns (its column is short): one
+    past a limit of +-4 rad went one turn back, still outside them, and the chain path
+    (which clamps nothing after) returned it OK, 5.08 rad against an upper limit of 4. Every
+    OK row is inside the limits, on both paths, and reaches its goal (Pinocchio's FK)."""
+    arm = ck.Arm.from_urdf(_planar_urdf(0.06, 0.002, -4.0, 4.0), tool_frame="tool")
+    goal = arm.fk(np.array(goal_q))[:3, 3]
+    zero_row = (np.zeros((1, arm.nv)), np.zeros(1))  # selects Pinocchio's path, reads no q
+    for equality in (None, zero_row):
+        solution = arm.ik(
+            goal, q_near=np.array(start), restarts=0, tolerance=tolerance, equality=equality
+        )
+        assert solution.all_ok
+        got = np.asarray(solution.q)
+        assert arm.within_limits(got), got
+        reached = pinocchio_fk_jacobian(arm.model, got[None], arm.tool_frame_id)[0][0]
+        assert np.linalg.norm(reached[:3, 3] - goal) <= tolerance
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_long_steps_on_short_links_stay_inside_the_limits(seed: int) -> None:
+    """Random goals and starts (a third on a limit) on the 2 mm link's arm, its limits
+    spanning a turn and more: every OK row of a loose tolerance (where a long step's
+    landing is accepted) is inside the limits, on the chain path and Pinocchio's."""
+    rng = np.random.default_rng(seed)
+    lower = float(rng.uniform(-4.0, -1.0))
+    upper = lower + 2 * np.pi + float(rng.choice([0.0, 0.5, 3.0]))
+    arm = ck.Arm.from_urdf(_planar_urdf(0.06, 0.002, lower, upper), tool_frame="tool")
+    goal = arm.fk(rng.uniform(arm.lower, arm.upper, (500, 2)))[:, :3, 3]
+    start = rng.uniform(arm.lower, arm.upper, (500, 2))
+    edge = rng.random(start.shape) < 1 / 3
+    start[edge] = np.where(rng.random(start.shape) < 0.5, arm.lower, arm.upper)[edge]
+    zero_row = (np.zeros((1, arm.nv)), np.zeros(1))
+    for equality in (None, zero_row):
+        solution = arm.ik(goal, q_near=start, restarts=1, tolerance=1e-3, equality=equality)
+        ok = np.asarray(solution.ok)
+        assert ok.mean() > 0.9
+        assert arm.within_limits(np.asarray(solution.q)[ok]).all()
+
+
 def _long_chain_urdf(count: int) -> str:
     """A chain of ``count`` joints: revolute about x, y and z in turn, every fifth prismatic."""
     links = "".join(f'<link name="l{k}"/>' for k in range(count + 1))

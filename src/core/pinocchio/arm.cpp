@@ -414,11 +414,21 @@ std::vector<std::uint8_t> periodic_entries(const ModelImpl& impl, const double* 
 
 // q + step for a bounded coordinate in [lo, hi]: clamped, or for a periodic one
 // (periodic_entries) that the step takes past a limit, a turn back where that is inside.
+// A step of more than a turn past a limit (an LM step along a joint whose column is
+// small, as a short link's: up to 1 / (2 sqrt(mu)) rad, 5e3 at mu's floor) takes the
+// turns that bring it inside, and the result is clamped whatever the rounding: one turn
+// alone left it outside the limits, and the chain path, which clamps nothing after, then
+// returned OK rows outside them.
 inline double wrapped_step(double q, double step, double lo, double hi, bool periodic) {
-  const double v = q + step;
-  if (periodic) {
-    if (v < lo && v + kTurn <= hi) return v + kTurn;
-    if (v > hi && v - kTurn >= lo) return v - kTurn;
+  double v = q + step;
+  if (periodic && std::isfinite(v)) {
+    if (v < lo) {
+      v += kTurn;
+      if (v < lo) v = lo + kTurn + std::fmod(v - lo, kTurn);  // in (lo, lo + 2 pi]
+    } else if (v > hi) {
+      v -= kTurn;
+      if (v > hi) v = hi - kTurn + std::fmod(v - hi, kTurn);  // in [hi - 2 pi, hi)
+    }
   }
   return std::min(hi, std::max(lo, v));
 }

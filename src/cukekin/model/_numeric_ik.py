@@ -7,8 +7,8 @@ mu |r|_W^2``: the floor ``damping`` keeps the matrix positive definite whatever
 the Jacobian's rank. A step is projected onto the joint limits, and joints on a
 limit that the step pushes outward are held there, except that a revolute joint
 whose limits span a turn or more (the UR5's +-2 pi; no mimic joint or equality row
-reading it) that a step takes past a limit goes a turn back inside them: the same
-pose. A step that does not lower the error grows ``mu`` (Nielsen's rule), and a
+reading it) that a step takes past a limit goes a turn back inside them (as many
+turns as a long step needs): the same pose. A step that does not lower the error grows ``mu`` (Nielsen's rule), and a
 start that stalls (two accepted steps in a row that lower the squared error by
 less than 10 %, or ``mu`` past 1e8) gives way to the next.
 
