@@ -444,6 +444,28 @@ def test_long_steps_on_short_links_stay_inside_the_limits(seed: int) -> None:
         assert arm.within_limits(np.asarray(solution.q)[ok]).all()
 
 
+def test_a_periodic_joint_on_its_limit_is_no_joint_limit() -> None:
+    """A start with the UR5's last wrist on its +2 pi limit (it turns the tool, which a
+    position target does not read: it never moves off it) and a budget too short to reach
+    the goal: OUT_OF_REACH, not JOINT_LIMIT, on both paths. A joint whose limits span a
+    turn reaches every pose of its a turn away: its limit holds nothing. The same start on
+    the wrist's limit narrowed to 3 rad (less than a turn) is still JOINT_LIMIT."""
+    ur5 = robot_arm("ur5")
+    narrowed = pin.Model(ur5.model)
+    narrowed.lowerPositionLimit[5], narrowed.upperPositionLimit[5] = -3.0, 3.0
+    zero_row = (np.zeros((1, ur5.nv)), np.zeros(1))  # selects Pinocchio's path, reads no q
+    cases = (
+        (ur5, ck.IKStatus.OUT_OF_REACH),
+        (ck.Arm.from_model(narrowed, ur5.tool_frame), ck.IKStatus.JOINT_LIMIT),
+    )
+    for arm, status in cases:
+        goal = arm.fk(np.array([0.3, -1.0, 1.2, -0.4, 0.8, 0.1]))[:3, 3]
+        start = np.array([2.0, -2.5, 0.3, 1.0, -1.0, arm.upper[5]])
+        for equality in (None, zero_row):
+            solution = arm.ik(goal, q_near=start, restarts=0, max_iterations=1, equality=equality)
+            assert solution.status == status, (arm.upper[5], equality is None)
+
+
 def _long_chain_urdf(count: int) -> str:
     """A chain of ``count`` joints: revolute about x, y and z in turn, every fifth prismatic."""
     links = "".join(f'<link name="l{k}"/>' for k in range(count + 1))

@@ -356,17 +356,24 @@ std::vector<std::uint8_t> moving_entries(const pn::Model& model, pn::FrameIndex 
   return moves;
 }
 
+// Whether q entry i rests on a limit that can hold the frame: a bounded entry that moves
+// the frame (`moves`, moving_entries), on its limit, and not periodic (periodic_entries:
+// such a joint's limits hold none of its poses, which it reaches a turn away; resting on
+// one, as a wrist given a start on its +2 pi limit, it blocks nothing).
+inline bool on_a_limit(const ModelImpl& impl, const std::uint8_t* moves, const std::uint8_t* periodic,
+                       const VectorXd& q, Index i) {
+  const auto k = static_cast<std::size_t>(i);
+  return moves[k] && impl.bounded[k] && !periodic[k] && (q[i] <= impl.lower[i] || q[i] >= impl.upper[i]);
+}
+
 // The status of a solve whose best squared error is `best`: OK under the tolerance, else
-// JOINT_LIMIT when the best start ended against the limit of a bounded joint that moves the
-// frame (`moves`, moving_entries), else OUT_OF_REACH.
-Status final_status(const ModelImpl& impl, const std::uint8_t* moves, const VectorXd& q_best,
-                    double best, double tol2) {
+// JOINT_LIMIT when the best start ended against a limit that can hold the frame
+// (on_a_limit), else OUT_OF_REACH.
+Status final_status(const ModelImpl& impl, const std::uint8_t* moves, const std::uint8_t* periodic,
+                    const VectorXd& q_best, double best, double tol2) {
   if (best <= tol2) return OK;
-  for (Index i = 0; i < impl.model.nq; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    if (moves[k] && impl.bounded[k] && (q_best[i] <= impl.lower[i] || q_best[i] >= impl.upper[i]))
-      return JOINT_LIMIT;
-  }
+  for (Index i = 0; i < impl.model.nq; ++i)
+    if (on_a_limit(impl, moves, periodic, q_best, i)) return JOINT_LIMIT;
   return OUT_OF_REACH;
 }
 
@@ -522,15 +529,14 @@ Status solve_one(Task& task, const IKOptions& opt, const std::uint8_t* periodic,
     }
     if (best <= tol2 || cancel_requested(opt.cancel)) break;
     for (Index i = 0; i < model.nq; ++i) {
-      const auto u = static_cast<std::size_t>(i);
-      if (task.moves[u] && impl.bounded[u] && (q[i] <= impl.lower[i] || q[i] >= impl.upper[i])) {
+      if (on_a_limit(impl, task.moves, periodic, q, i)) {
         starts.avoid(attempt, i, q[i], kAvoidShare * (impl.upper[i] - impl.lower[i]));
         break;
       }
     }
   }
   best_norm = std::sqrt(best);
-  return final_status(impl, task.moves, q_best, best, tol2);
+  return final_status(impl, task.moves, periodic, q_best, best, tol2);
 }
 
 // The IK of a frame carried by a chain of the chain kernels (chain.hpp) whose joints all
@@ -815,7 +821,7 @@ struct ChainSolver {
       if (best <= tol2 || cancel_requested(opt.cancel)) break;
       for (Index k = 0; k < n; ++k) {
         const Index i = iq[k];
-        if (limited[k] && (q[i] <= impl.lower[i] || q[i] >= impl.upper[i])) {
+        if (on_a_limit(impl, moves, periodic, q, i)) {
           starts.avoid(attempt, i, q[i], kAvoidShare * (impl.upper[i] - impl.lower[i]));
           break;
         }
@@ -823,7 +829,7 @@ struct ChainSolver {
     }
     best_norm = std::sqrt(best);
     if (beyond) return OUT_OF_REACH;  // even where the start rests on a limit
-    return final_status(impl, moves, q_best, best, tol2);
+    return final_status(impl, moves, periodic, q_best, best, tol2);
   }
 };
 
