@@ -351,7 +351,8 @@ class NumericIK:
             statuses: ``OK``; ``OUT_OF_REACH``, the budget was spent without
             reaching the tolerance, or (no iteration spent) the target's position
             lies beyond the chain's reach bound; ``JOINT_LIMIT``, the budget was
-            spent, with the best start ending on a joint limit; ``NON_FINITE``, the
+            spent, with the best start ending on a joint limit (not of a joint whose
+            limits span a turn: they hold no pose of its); ``NON_FINITE``, the
             target holds NaN or an infinity. Ctrl-C stops a batch within about
             10 ms and raises ``KeyboardInterrupt``.
 
