@@ -358,15 +358,24 @@ def _chain_urdf(count: int) -> str:
     return f'<robot name="long">{links}{joints}</robot>'
 
 
-@pytest.mark.parametrize("joints", [6, 128])
+@pytest.mark.parametrize("joints", [6, 50, 128])
 def test_a_bank_keeps_its_byte_cap(joints: int) -> None:
     """A bank of more than MAX_SEED_BANK_BYTES on the arm is refused, naming seed_bank; the
-    most it allows is accepted."""
-    from cukekin.model._ik_options import MAX_SEED_BANK, MAX_SEED_BANK_BYTES, seed_bank_entry_bytes
+    most it allows is accepted. The grid's SEED_BANK_GRID_BYTES count too: on 50 joints an
+    entry takes 512 bytes, 2**26 / 512 = 131072 entries filled the cap exactly, and the
+    grid's last 8 bytes went past it."""
+    from cukekin.model._ik_options import (
+        MAX_SEED_BANK,
+        MAX_SEED_BANK_BYTES,
+        SEED_BANK_GRID_BYTES,
+        seed_bank_entry_bytes,
+    )
 
     arm = ck.Arm.from_urdf(_chain_urdf(joints), tool_frame=f"l{joints}")
-    most = min(MAX_SEED_BANK, MAX_SEED_BANK_BYTES // seed_bank_entry_bytes(arm.n))
-    assert most * seed_bank_entry_bytes(arm.n) <= MAX_SEED_BANK_BYTES
+    entry = seed_bank_entry_bytes(arm.n)
+    most = min(MAX_SEED_BANK, (MAX_SEED_BANK_BYTES - SEED_BANK_GRID_BYTES) // entry)
+    assert most * entry + SEED_BANK_GRID_BYTES <= MAX_SEED_BANK_BYTES
+    assert (most + 1) * entry + SEED_BANK_GRID_BYTES > MAX_SEED_BANK_BYTES or most == MAX_SEED_BANK
     ck.NumericIK(arm, ck.IKOptions(seed_bank=most))
     if most < MAX_SEED_BANK:
         with pytest.raises(ck.InvalidArgumentError, match="seed_bank") as caught:

@@ -55,11 +55,18 @@ gets fewer than :data:`MAX_SEED_BANK` entries (the solver checks, as it knows ``
 an arm keeps up to 8 banks)."""
 
 
+SEED_BANK_GRID_BYTES = 8
+"""The bytes a seed bank's grid takes beyond its entries' share [bytes]: the grid has at
+most ``4 * size + 1`` cells and one start index more, 4 bytes each
+(src/core/pinocchio/seed_bank.hpp), so ``4 * size + 2`` indices."""
+
+
 def seed_bank_entry_bytes(nq: int) -> int:
     """The bytes one seed-bank entry takes at most.
 
     Its ``nq`` joint values and the 12 numbers of its pose (float64), and at most 4
-    grid cells of 4 bytes (src/core/pinocchio/seed_bank.hpp).
+    grid cells of 4 bytes (src/core/pinocchio/seed_bank.hpp); a bank takes
+    :data:`SEED_BANK_GRID_BYTES` more.
 
     Args:
         nq: The arm's configuration entries.
@@ -68,6 +75,20 @@ def seed_bank_entry_bytes(nq: int) -> int:
         ``(nq + 12) * 8 + 16`` [bytes].
     """
     return (nq + 12) * 8 + 16
+
+
+def most_seed_bank(nq: int) -> int:
+    """The largest seed bank of at most :data:`MAX_SEED_BANK_BYTES` on an arm of ``nq``.
+
+    Args:
+        nq: The arm's configuration entries.
+
+    Returns:
+        The most entries [count]: ``size * seed_bank_entry_bytes(nq) +
+        SEED_BANK_GRID_BYTES`` stays within the cap (not bounded by
+        :data:`MAX_SEED_BANK` here).
+    """
+    return (MAX_SEED_BANK_BYTES - SEED_BANK_GRID_BYTES) // seed_bank_entry_bytes(nq)
 
 
 _CORE = _CoreOptions()  # the compiled core's defaults, read once

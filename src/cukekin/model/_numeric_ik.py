@@ -8,9 +8,10 @@ the Jacobian's rank. A step is projected onto the joint limits, and joints on a
 limit that the step pushes outward are held there, except that a revolute joint
 whose limits span a turn or more (the UR5's +-2 pi; no mimic joint or equality row
 reading it) that a step takes past a limit goes a turn back inside them (as many
-turns as a long step needs): the same pose. A step that does not lower the error grows ``mu`` (Nielsen's rule), and a
-start that stalls (two accepted steps in a row that lower the squared error by
-less than 10 %, or ``mu`` past 1e8) gives way to the next.
+turns as a long step needs): the same pose. A step that does not lower the error
+grows ``mu`` (Nielsen's rule), and a start that stalls (two accepted steps in a
+row that lower the squared error by less than 10 %, or ``mu`` past 1e8) gives way
+to the next.
 
 The starts: ``q_near`` when given; then the configurations of the seed bank
 (``IKOptions.seed_bank`` of them, sampled inside the limits within 1e3 of the
@@ -52,6 +53,7 @@ from ._ik_options import (
     MAX_SEED_BANK_BYTES,
     MAX_WEIGHT_RATIO,
     IKOptions,
+    most_seed_bank,
     seed_bank_entry_bytes,
 )
 from ._ik_solution import IKSolution, IKStatus
@@ -282,7 +284,7 @@ class NumericIK:
             options = _DEFAULT_OPTIONS
         elif not isinstance(options, IKOptions):
             raise InvalidArgumentError("options", "a cukekin.IKOptions", describe(options))
-        most = MAX_SEED_BANK_BYTES // seed_bank_entry_bytes(arm.n)
+        most = most_seed_bank(arm.n)
         if options.seed_bank > most:
             raise InvalidArgumentError(
                 "seed_bank",
