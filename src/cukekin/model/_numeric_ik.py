@@ -7,10 +7,11 @@ mu |r|_W^2``: the floor ``damping`` keeps the matrix positive definite whatever
 the Jacobian's rank. A step is projected onto the joint limits, and joints on a
 limit that the step pushes outward are held there, except that a revolute joint
 whose limits span a turn or more (the UR5's +-2 pi; no mimic joint or equality row
-reading it) that a step takes past a limit goes a turn back inside them: the same
-pose. A step that does not lower the error grows ``mu`` (Nielsen's rule), and a
-start that stalls (two accepted steps in a row that lower the squared error by
-less than 10 %, or ``mu`` past 1e8) gives way to the next.
+reading it) that a step takes past a limit goes a turn back inside them (as many
+turns as a long step needs): the same pose. A step that does not lower the error
+grows ``mu`` (Nielsen's rule), and a start that stalls (two accepted steps in a
+row that lower the squared error by less than 10 %, or ``mu`` past 1e8) gives way
+to the next.
 
 The starts: ``q_near`` when given; then the configurations of the seed bank
 (``IKOptions.seed_bank`` of them, sampled inside the limits within 1e3 of the
@@ -52,6 +53,7 @@ from ._ik_options import (
     MAX_SEED_BANK_BYTES,
     MAX_WEIGHT_RATIO,
     IKOptions,
+    most_seed_bank,
     seed_bank_entry_bytes,
 )
 from ._ik_solution import IKSolution, IKStatus
@@ -282,7 +284,7 @@ class NumericIK:
             options = _DEFAULT_OPTIONS
         elif not isinstance(options, IKOptions):
             raise InvalidArgumentError("options", "a cukekin.IKOptions", describe(options))
-        most = MAX_SEED_BANK_BYTES // seed_bank_entry_bytes(arm.n)
+        most = most_seed_bank(arm.n)
         if options.seed_bank > most:
             raise InvalidArgumentError(
                 "seed_bank",
@@ -351,7 +353,8 @@ class NumericIK:
             statuses: ``OK``; ``OUT_OF_REACH``, the budget was spent without
             reaching the tolerance, or (no iteration spent) the target's position
             lies beyond the chain's reach bound; ``JOINT_LIMIT``, the budget was
-            spent, with the best start ending on a joint limit; ``NON_FINITE``, the
+            spent, with the best start ending on a joint limit (not of a joint whose
+            limits span a turn: they hold no pose of its); ``NON_FINITE``, the
             target holds NaN or an infinity. Ctrl-C stops a batch within about
             10 ms and raises ``KeyboardInterrupt``.
 
