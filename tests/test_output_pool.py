@@ -504,6 +504,20 @@ def test_a_forked_child_and_its_parent_each_stay_correct(pool: None) -> None:
     assert _address(again) == at and _same_bits(again, expected)
 
 
+def _run_child(script: str) -> str:
+    """Run ``script`` in a fresh interpreter from the repository; its stdout (it must exit 0)."""
+    child = subprocess.run(
+        [sys.executable, "-c", script],
+        capture_output=True,
+        text=True,
+        cwd=Path(__file__).parents[1],
+        timeout=TIMEOUT,
+        check=False,
+    )
+    assert child.returncode == 0, (child.stdout, child.stderr)
+    return child.stdout
+
+
 _ADDRESS_LIMITED = """
 import resource
 import numpy as np
@@ -529,16 +543,8 @@ def test_a_fresh_mapping_that_fails_unmaps_the_kept_blocks_first() -> None:
     # The address space (RLIMIT_AS), or the commit charge under vm.overcommit_memory = 2
     # (MADV_FREE pages count until the kernel takes them), is what the kept blocks take:
     # an output that fits without them was refused, "split it".
-    child = subprocess.run(
-        [sys.executable, "-c", _ADDRESS_LIMITED],
-        capture_output=True,
-        text=True,
-        cwd=Path(__file__).parents[1],
-        timeout=TIMEOUT,
-        check=False,
-    )
-    assert child.returncode == 0, (child.stdout, child.stderr)
-    assert child.stdout.split() == ["1", "ok", "350000", "0"], child.stdout
+    out = _run_child(_ADDRESS_LIMITED)
+    assert out.split() == ["1", "ok", "350000", "0"], out
 
 
 _INTERRUPTED = """
@@ -570,13 +576,5 @@ print("stopped" if stopped else "ran out", kept, same, flush=True)
 
 
 def test_ctrl_c_on_recycled_memory_gives_the_output_back() -> None:
-    child = subprocess.run(
-        [sys.executable, "-c", _INTERRUPTED],
-        capture_output=True,
-        text=True,
-        cwd=Path(__file__).parents[1],
-        timeout=TIMEOUT,
-        check=False,
-    )
-    assert child.returncode == 0, (child.stdout, child.stderr)
-    assert child.stdout.split() == ["stopped", "1", "True"], child.stdout
+    out = _run_child(_INTERRUPTED)
+    assert out.split() == ["stopped", "1", "True"], out
