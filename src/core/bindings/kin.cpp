@@ -261,6 +261,7 @@ void bind(nb::module_& m) {
       "The output pool's kept blocks, their bytes and its cap [bytes] "
       "(CUKEKIN_OUTPUT_CACHE_MB, read at each call).");
   m.attr("OUTPUT_POOL_ENTRIES") = cukekin::kOutputPoolEntries;
+  m.attr("OUTPUT_ALIGN") = cukekin::kOutputAlign;
 
   nb::class_<Cucumber>(m, "CucumberKernel",
                        "The cucumber arm's closed-form FK and Jacobian (lengths l1..l4 [m]).")

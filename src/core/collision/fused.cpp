@@ -467,10 +467,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       return;
     }
     for (std::size_t l = 0; l < L; ++l)
-      limit[l] = std::max(extra == nullptr ? margin
-                                           : margin + extra[std::min(l, n - 1) * width + column],
-                          0.0) +
-                 kSlack;
+      limit[l] = std::max(margin + extra[std::min(l, n - 1) * width + column], 0.0) + kSlack;
   };
   // An inner ball proves a hit where it meets the level set {sd <= margin - kInnerDepth}
   // of the other shape: signed margins, a penetration bounded below (the ball lies inside).
@@ -480,8 +477,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       return;
     }
     for (std::size_t l = 0; l < L; ++l)
-      level[l] = (extra == nullptr ? margin : margin + extra[std::min(l, n - 1) * width + column]) -
-                 kInnerDepth;
+      level[l] = margin + extra[std::min(l, n - 1) * width + column] - kInnerDepth;
   };
   double limit[L], level[L], d[L];
   std::uint8_t nearby[L], fine_near[L], near_bound[L], want[L], hit[L], coarse_near[L];

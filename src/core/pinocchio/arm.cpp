@@ -405,11 +405,14 @@ std::vector<std::uint8_t> periodic_entries(const ModelImpl& impl, const double* 
       if (i < readers.size()) readers[i] += 1;
     }
   }
+  using JC = pn::JointCollectionDefault;
   for (std::size_t j = 1; j < model.joints.size(); ++j) {
     const auto& joint = model.joints[j];
-    const std::string kind = joint.shortname();
-    const bool revolute = kind == "JointModelRX" || kind == "JointModelRY" || kind == "JointModelRZ" ||
-                          kind == "JointModelRevoluteUnaligned";
+    const auto& variant = joint.toVariant();  // the joint's type, as chain_of.cpp's motion_of tells it
+    const bool revolute = boost::get<JC::JointModelRX>(&variant) != nullptr ||
+                          boost::get<JC::JointModelRY>(&variant) != nullptr ||
+                          boost::get<JC::JointModelRZ>(&variant) != nullptr ||
+                          boost::get<JC::JointModelRevoluteUnaligned>(&variant) != nullptr;
     if (!revolute || joint.nq() != 1) continue;
     const auto i = static_cast<std::size_t>(joint.idx_q());
     const auto q = static_cast<Index>(i);

@@ -30,6 +30,8 @@ def output_pool() -> tuple[int, int, int]:
 
 OUTPUT_POOL_ENTRIES: int = 8
 
+OUTPUT_ALIGN: int = 2097152
+
 class CucumberKernel:
     """The cucumber arm's closed-form FK and Jacobian (lengths l1..l4 [m])."""
 

@@ -30,15 +30,16 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from .._core.kin import STREAM_BYTES, output
+from .._core.kin import OUTPUT_ALIGN, STREAM_BYTES, output
 from .._errors import NonFiniteError
 from .._typing import FloatArray
 from .._validate import MAX_ELEMENTS, out_of_memory, result_array
 
 __all__ = ["RowKernel", "non_finite_row", "output_array", "over_rows"]
 
-HUGE_PAGE = 2 << 20
-"""The transparent huge page's size on x86-64 [bytes]: large outputs start on a multiple."""
+HUGE_PAGE: int = OUTPUT_ALIGN
+"""The transparent huge page's size on x86-64 [bytes]: large outputs start on a multiple
+(the output pool's alignment, common/output_pool.hpp's ``kOutputAlign``)."""
 
 
 def output_array(shape: tuple[int, ...]) -> FloatArray:
