@@ -112,6 +112,18 @@ CHECK = textwrap.dedent(
     assert odd.ok and (odd.q == one.q).all(), odd
     assert (arm.fk(unaligned(one.q)) == arm.fk(one.q)).all()
 
+    # A large batch (>= STREAM_BYTES of output) takes the installed core's output pool: a
+    # dropped result's mapping is handed out again, and the rows are the small batch's bits.
+    from cukekin._core import kin
+    big_q = rng.uniform(arm.dh.lower, arm.dh.upper, (kin.STREAM_BYTES // 128 + 1, 4))
+    first = arm.fk(big_q)
+    address = first.__array_interface__["data"][0]
+    assert address % kin.OUTPUT_ALIGN == 0, address
+    del first
+    again = arm.fk(big_q)
+    assert again.__array_interface__["data"][0] == address
+    assert (again[-8:] == arm.fk(big_q[-8:])).all()
+
     channel = f"wheel-{uuid.uuid4().hex[:8]}"
     sender, listener = canbus.open_bus("virtual", channel), canbus.open_bus("virtual", channel)
     try:
