@@ -383,6 +383,37 @@ def test_turns_keep_every_solution_inside_the_limits(seed: int, margin: float) -
     np.testing.assert_array_equal(np.asarray(threads.iterations), np.asarray(one.iterations))
 
 
+@settings(max_examples=10, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_periodic_joints_come_back_the_turn_nearest_q_near(seed: int) -> None:
+    """A UR5 solution's joints whose limits span a turn or more are the
+    turn of the solution nearest ``q_near`` that lies inside the limits: a restart from the
+    seed bank, or the turn back of a step, ends anywhere in +-2 pi, and a caller that gives
+    its present configuration wants the motion to the solution, not a turn more. The pose
+    is the solver's (Pinocchio's FK), and one turn either way is farther or outside."""
+    arm = robot_arm("ur5")
+    rng = np.random.default_rng(seed)
+    goal = arm.fk(rng.uniform(arm.lower, arm.upper, (60, arm.n)))
+    near = rng.uniform(arm.lower, arm.upper, (60, arm.n))  # unrelated starts: restarts run
+    zero_row = (np.zeros((1, arm.nv)), np.zeros(1))  # selects Pinocchio's path, reads no q
+    for equality in (None, zero_row):
+        solution = arm.ik(goal, q_near=near, equality=equality)
+        ok = np.asarray(solution.ok)
+        got = np.asarray(solution.q)[ok]
+        assert ok.mean() > 0.9
+        assert arm.within_limits(got).all()
+        reached = pinocchio_fk_jacobian(arm.model, got, arm.tool_frame_id)[0]
+        np.testing.assert_allclose(reached, goal[ok], atol=1e-9)
+        periodic = (arm.upper - arm.lower) >= 2 * np.pi
+        assert periodic.sum() >= 5  # the elbow's +-pi spans a turn by 4e-13 rad
+        distance = np.abs(got - near[ok])
+        for turn in (-2 * np.pi, 2 * np.pi):
+            other = got + turn
+            inside = (other >= arm.lower) & (other <= arm.upper)
+            nearer = inside & (np.abs(other - near[ok]) < distance) & periodic
+            assert not nearer.any(), np.argwhere(nearer)
+
+
 def _planar_urdf(first: float, second: float, lower: float, upper: float) -> str:
     """Two revolute joints about z, ``first`` [m] apart, the tool ``second`` [m] past the
     second; both with limits [``lower``, ``upper``] [rad]."""

@@ -422,6 +422,21 @@ std::vector<std::uint8_t> periodic_entries(const ModelImpl& impl, const double* 
   return periodic;
 }
 
+// A periodic entry's solution value q moved by whole turns to the one nearest the caller's
+// seed value s that stays in [lo, hi] (q itself where no turn is nearer): the same pose, to
+// the rounding of the angle (~1e-16 rad a turn). The turn back (wrapped_step) can end a
+// solve a turn away from where it started; a caller that gives q_near (the arm's present
+// configuration) wants the motion to the solution, not a turn more.
+inline double nearest_turn(double q, double s, double lo, double hi) {
+  const double turns = std::round((s - q) / kTurn);
+  double best = q;
+  for (double k = turns - 1; k <= turns + 1; k += 1) {
+    const double v = q + k * kTurn;
+    if (v >= lo && v <= hi && std::abs(v - s) < std::abs(best - s)) best = v;
+  }
+  return best;
+}
+
 // q + step for a bounded coordinate in [lo, hi]: clamped, or for a periodic one
 // (periodic_entries) that the step takes past a limit, a turn back where that is inside.
 // A step of more than a turn past a limit (an LM step along a joint whose column is
@@ -1162,9 +1177,14 @@ void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const do
       attempts_out[i] = attempts;
       status_out[i] = code;
       error_out[i] = norm;
-      if (code == OK)
+      if (code == OK) {
         std::copy(q_best.data(), q_best.data() + nq, qi);
-      else
+        if (s != nullptr)
+          for (std::size_t k = 0; k < nq; ++k)
+            if (periodic[k] != 0)
+              qi[k] = nearest_turn(qi[k], s[k], impl.lower[static_cast<Index>(k)],
+                                   impl.upper[static_cast<Index>(k)]);
+      } else
         std::fill(qi, qi + nq, nan);
     }
   }, options.cancel);  // the caller polls while the other threads end their chunks

@@ -528,7 +528,9 @@ class Arm:
                 ``pinocchio.SE3`` or a list of them.
             pitch: 0.0, the only value an arm other than the cucumber arm takes
                 (kept so that one call serves every arm).
-            q_near: Seed configuration(s) [rad], ``(nq,)`` or ``(..., nq)``.
+            q_near: Seed configuration(s) [rad], ``(nq,)`` or ``(..., nq)``; the
+                joints whose limits span a turn or more come back as the turn of
+                the solution nearest it (:meth:`cukekin.NumericIK.solve`).
             strict: Raise for the first target not solved.
             **options: :class:`cukekin.IKOptions` fields (``weights``,
                 ``equality``, ``tolerance``, ``damping``, ``max_iterations``,

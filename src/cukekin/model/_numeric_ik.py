@@ -343,7 +343,10 @@ class NumericIK:
                 starts, and every ok row is inside the limits); when None, the seed
                 bank's configuration whose pose is nearest the target (the model's
                 neutral configuration, clamped into the limits, with
-                ``seed_bank=0``).
+                ``seed_bank=0``). Given, an ok row's joints whose limits span a
+                turn or more (a revolute joint that nothing else reads) come back
+                as the turn of the solution nearest it inside the limits (the
+                same pose, to the angle's rounding): a restart can end a turn away.
             strict: Raise :class:`IKNotConverged` (an :class:`UnreachableTarget`)
                 if any target is not solved.
 
