@@ -6,6 +6,7 @@ import math
 import os
 import subprocess
 import sys
+import tracemalloc
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
@@ -18,6 +19,7 @@ from hypothesis.extra import numpy as hnp
 
 import cukekin as ck
 from cukekin import _validate as v
+from tests.robots import robot_arm
 
 BIG = 2**1100
 REAL_DTYPES = ["<f8", ">f8", "<f4", ">f4", "<f2", "<i8", ">i4", "u1", ">u2", "<i2"]
@@ -356,3 +358,52 @@ def test_a_fifo_is_refused_at_once_not_waited_on(tmp_path: Path) -> None:
 def test_a_folder_is_named_as_one(tmp_path: Path) -> None:
     with pytest.raises(ck.InvalidArgumentError, match="not a pipe, socket or folder"):
         v.read_text_capped(tmp_path, "path", "a file", cap=1024, cap_name="MAX_X")
+
+
+def test_machine_memory_is_the_systems() -> None:
+    expected = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    assert v.machine_memory() == expected > 0
+
+
+def _small_machine(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(v, "machine_memory", lambda: 1 << 30)  # a 1 GiB machine
+
+
+def test_a_batch_beyond_the_machines_memory_is_refused_before_allocation(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Under Linux's overcommit a batch larger than the memory was handed its arrays and the
+    kernel's writes ended the process (the OOM killer: 2**28 UR5 targets take ~19 GB). On a
+    1 GiB machine: the UR5's IK of 2**25 targets (3 GB of arrays), the cucumber arm's FK of
+    2**24 configurations (2 GiB of transforms) and a result array beyond it are refused at
+    once, named, before anything is allocated (a broadcast view costs nothing)."""
+    _small_machine(monkeypatch)
+    ur5 = robot_arm("ur5")
+    targets = np.broadcast_to(np.array([0.3, 0.1, 0.4]), (1 << 25, 3))
+    tracemalloc.start()
+    try:
+        with pytest.raises(ck.InvalidArgumentError, match=r"^target: .*memory"):
+            ur5.ik(targets)
+        q = np.broadcast_to(np.zeros(4), (1 << 24, 4))
+        with pytest.raises(ck.InvalidArgumentError, match=r"^q: .*memory"):
+            ck.CucumberArm().fk(q)
+        with pytest.raises(ck.InvalidArgumentError, match=r"^q: .*memory"):
+            v.result_array((1 << 27, 2))
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 64 << 20
+    # Below the memory they run: 1000 targets, 1000 configurations.
+    assert ur5.ik(targets[:1000]).q.shape == (1000, ur5.n)
+    assert ck.CucumberArm().fk(q[:1000]).shape == (1000, 4, 4)
+
+
+def test_refuse_beyond_memory_passes_where_the_system_does_not_say(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(v, "machine_memory", lambda: 0)
+    v.refuse_beyond_memory("q", 1 << 60, (1 << 57,))  # no figure: nothing refused
+    _small_machine(monkeypatch)
+    v.refuse_beyond_memory("q", 1 << 30, (1 << 27,))  # exactly the memory: kept
+    with pytest.raises(ck.InvalidArgumentError, match=r"^q: .*\(134217729,\) \(1073741832 bytes\)"):
+        v.refuse_beyond_memory("q", (1 << 30) + 8, ((1 << 27) + 1,))

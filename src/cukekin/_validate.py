@@ -18,6 +18,7 @@ view of the caller's buffer, so functions that keep an argument use
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import numbers
 import os
@@ -51,6 +52,7 @@ __all__ = [
     "sealed",
     "read_bytes_capped",
     "read_text_capped",
+    "refuse_beyond_memory",
     "result_array",
     "rotation_tolerance",
     "write_text_atomic",
@@ -649,10 +651,36 @@ def result_array(shape: tuple[int, ...], name: str = "q") -> FloatArray:
             f"a batch whose result fits in {MAX_ELEMENTS} numbers",
             f"a result of shape {shape} ({size} numbers)",
         )
+    refuse_beyond_memory(name, 8 * size, shape)
     try:
         return np.empty(shape)
     except MemoryError:
         raise out_of_memory(name, shape) from None
+
+
+@functools.cache
+def machine_memory() -> int:
+    """[bytes] This machine's physical memory (``sysconf``), 0 where the system does not say."""
+    try:
+        pages, size = os.sysconf("SC_PHYS_PAGES"), os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, ValueError, OSError):
+        return 0
+    return max(0, pages) * max(0, size)
+
+
+def refuse_beyond_memory(name: str, nbytes: int, shape: tuple[int, ...]) -> None:
+    """Refuse a batch whose arrays (``nbytes`` in all) exceed this machine's memory.
+
+    Under Linux's default overcommit such arrays are handed out and the kernel's writes
+    into them end the process (the OOM killer), not in an error: a batch larger than the
+    physical memory can never be held, so it is refused before anything is allocated.
+
+    Raises:
+        InvalidArgumentError: ``nbytes`` exceeds :func:`machine_memory`, named ``name``.
+    """
+    total = machine_memory()
+    if total and nbytes > total:
+        raise out_of_memory(name, shape)
 
 
 def out_of_memory(name: str, shape: tuple[int, ...]) -> InvalidArgumentError:

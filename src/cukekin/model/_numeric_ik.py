@@ -43,6 +43,7 @@ from .._validate import (
     check_rotations,
     describe,
     out_of_memory,
+    refuse_beyond_memory,
     result_array,
     sealed,
 )
@@ -195,6 +196,8 @@ def _targets(target: Any, n: int) -> tuple[FloatArray, bool]:
             f"a batch whose result fits in {MAX_ELEMENTS} numbers",
             f"{rows} targets of {n} joint values ({rows * n} numbers)",
         )
+    # The copy, the joint values, the residuals and three small per-target arrays.
+    refuse_beyond_memory("target", rows * (8 * (each + n + 1) + 9), (rows, n))
     try:
         array = np.array(view)
     except MemoryError:

@@ -33,7 +33,7 @@ import numpy as np
 from .._core.kin import OUTPUT_ALIGN, STREAM_BYTES, output
 from .._errors import NonFiniteError
 from .._typing import FloatArray
-from .._validate import MAX_ELEMENTS, out_of_memory, result_array
+from .._validate import MAX_ELEMENTS, out_of_memory, refuse_beyond_memory, result_array
 
 __all__ = ["RowKernel", "non_finite_row", "output_array", "over_rows"]
 
@@ -66,6 +66,7 @@ def output_array(shape: tuple[int, ...]) -> FloatArray:
     size = math.prod(shape)
     if size > MAX_ELEMENTS:
         return result_array(shape)  # refuses it, as for any other result
+    refuse_beyond_memory("q", 8 * size, shape)
     try:
         if size * 8 < STREAM_BYTES:  # small: np.empty itself (result_array would count again)
             return np.empty(shape)
