@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import math
 import os
+import subprocess
+import sys
 from typing import Any
 
 import numpy as np
@@ -412,6 +414,59 @@ def test_periodic_joints_come_back_the_turn_nearest_q_near(seed: int) -> None:
             inside = (other >= arm.lower) & (other <= arm.upper)
             nearer = inside & (np.abs(other - near[ok]) < distance) & periodic
             assert not nearer.any(), np.argwhere(nearer)
+
+
+def test_a_q_near_beyond_2_53_turns_returns() -> None:
+    """``q_near`` may lie outside the limits (it is only a start): one of 1e17 or 1e300 rad
+    asked nearest_turn for 1.6e16 or 1.6e299 turns, where a float ``k += 1`` leaves ``k``
+    as it was, and the solve never ended (Ctrl-C could not stop it). In a child with a
+    deadline: every row is solved, inside the limits, on its goal, on both paths; and the
+    same for limits of +-1e308 rad (the next test's, which asked for 1.6e307 turns)."""
+    code = """if True:
+        import numpy as np
+        from tests.robots import robot_arm
+        from tests.reference_kinematics import pinocchio_fk_jacobian
+        arm = robot_arm("ur5")
+        goal = arm.fk(np.full(arm.n, 0.3))
+        zero_row = (np.zeros((1, arm.nv)), np.zeros(1))
+        for near in (1e17, -1e17, 1e300, -1e300, 1.7e308):
+            for equality in (None, zero_row):
+                solution = arm.ik(goal, q_near=np.full(arm.n, near), equality=equality)
+                q = np.asarray(solution.q)
+                assert solution.all_ok and arm.within_limits(q), (near, q)
+                reached = pinocchio_fk_jacobian(arm.model, q[None], arm.tool_frame_id)[0][0]
+                np.testing.assert_allclose(reached, goal, atol=1e-9)
+        from tests.test_chain import test_a_turn_of_huge_limits_keeps_the_pose_and_tells_its_error
+        test_a_turn_of_huge_limits_keeps_the_pose_and_tells_its_error(1e308)
+        print("solved")
+    """
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    done = subprocess.run(
+        [sys.executable, "-c", code], cwd=root, capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 0 and done.stdout.strip() == "solved", done.stderr[-2000:]
+
+
+@pytest.mark.parametrize("limit", [1e6, 1e15])
+def test_a_turn_of_huge_limits_keeps_the_pose_and_tells_its_error(limit: float) -> None:
+    """Limits of +-``limit`` rad and ``q_near`` on them: the turn nearest it is ~``limit``,
+    where a double's angle is a ulp off (0.125 rad at 1e15), and the row came back OK
+    (residual 0) 4 cm off its goal (1e15), 7e-11 m (1e6, over the 1e-12 m tolerance).
+    Every OK row now reaches its goal within the tolerance (Pinocchio's FK) and its
+    residual is the returned q's error, on both paths."""
+    arm = ck.Arm.from_urdf(_planar_urdf(0.5, 0.4, -limit, limit), tool_frame="tool")
+    goal = arm.fk(np.array([0.3, 0.7]))[:3, 3]
+    zero_row = (np.zeros((1, arm.nv)), np.zeros(1))  # selects Pinocchio's path, reads no q
+    for near in (limit, -limit, 0.5 * limit):
+        for equality in (None, zero_row):
+            solution = arm.ik(goal, q_near=np.array([near, -near]), equality=equality)
+            assert solution.all_ok
+            q = np.asarray(solution.q)
+            assert arm.within_limits(q)
+            reached = pinocchio_fk_jacobian(arm.model, q[None], arm.tool_frame_id)[0][0]
+            miss = float(np.linalg.norm(reached[:3, 3] - goal))
+            assert miss <= 1e-12, (near, q, miss)
+            assert abs(float(solution.residual) - miss) <= 1e-15
 
 
 def _planar_urdf(first: float, second: float, lower: float, upper: float) -> str:

@@ -426,12 +426,20 @@ std::vector<std::uint8_t> periodic_entries(const ModelImpl& impl, const double* 
 // seed value s that stays in [lo, hi] (q itself where no turn is nearer): the same pose, to
 // the rounding of the angle (~1e-16 rad a turn). The turn back (wrapped_step) can end a
 // solve a turn away from where it started; a caller that gives q_near (the arm's present
-// configuration) wants the motion to the solution, not a turn more.
+// configuration) wants the motion to the solution, not a turn more. The turn count is
+// clamped to the turns that stay inside the limits (a q_near of 1e300, which may lie
+// outside them, asks for 1.6e299) and the candidates are counted in integers: a float
+// k += 1 beyond 2**53 turns left k where it was and never ended. A turn of huge limits
+// (1e15 rad: a ulp of 0.125 rad) can miss the pose: Robot::ik measures the turned row's
+// error and keeps q where that is over the tolerance.
 inline double nearest_turn(double q, double s, double lo, double hi) {
-  const double turns = std::round((s - q) / kTurn);
+  const double least = std::ceil((lo - q) / kTurn), most = std::floor((hi - q) / kTurn);
+  const double wanted = std::round((s - q) / kTurn);
+  if (!(std::isfinite(least) && std::isfinite(most) && std::isfinite(wanted))) return q;
+  const double centre = std::min(most, std::max(least, wanted));
   double best = q;
-  for (double k = turns - 1; k <= turns + 1; k += 1) {
-    const double v = q + k * kTurn;
+  for (int offset = -1; offset <= 1; ++offset) {
+    const double v = q + (centre + offset) * kTurn;
     if (v >= lo && v <= hi && std::abs(v - s) < std::abs(best - s)) best = v;
   }
   return best;
@@ -938,6 +946,16 @@ class ChainIK {
     return six_ ? run(*six_) : seven_ ? run(*seven_) : run(*any_);
   }
 
+  // The squared weighted error at q (nq values) of the target solve was last given.
+  double error(const VectorXd& q) const {
+    const auto at = [&](const auto& solver) {
+      typename std::decay_t<decltype(solver)>::Point point;
+      Vector6 err;
+      return solver.error(q, point, err);
+    };
+    return six_ ? at(*six_) : seven_ ? at(*seven_) : at(*any_);
+  }
+
  private:
   std::unique_ptr<ChainSolver<6>> six_;
   std::unique_ptr<ChainSolver<7>> seven_;
@@ -1118,7 +1136,9 @@ void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const do
     std::unique_ptr<ChainIK> fast;
     if (on_chain) fast = std::make_unique<ChainIK>(*chain, impl, options, task.sqrt_w);
     // A position target has no rotation rows (Task::evaluate zeroes them): no weights to clear.
-    VectorXd seed_q(static_cast<Index>(nq)), q_best(static_cast<Index>(nq));
+    VectorXd seed_q(static_cast<Index>(nq)), q_best(static_cast<Index>(nq)), q_turned(static_cast<Index>(nq));
+    VectorXd err_turned(6 + std::max(options.eq_rows, 0));
+    MatrixXd jac_turned(6 + std::max(options.eq_rows, 0), impl.model.nv);
     std::int32_t picks[SeedBank::kMostPicks];
     for (std::size_t i = lo; i < hi; ++i) {
       if (cancel_requested(options.cancel)) return;  // the binding raises: these rows are dropped
@@ -1179,11 +1199,26 @@ void Robot::ik(std::size_t frame, const double* targets, std::size_t n, const do
       error_out[i] = norm;
       if (code == OK) {
         std::copy(q_best.data(), q_best.data() + nq, qi);
-        if (s != nullptr)
-          for (std::size_t k = 0; k < nq; ++k)
-            if (periodic[k] != 0)
-              qi[k] = nearest_turn(qi[k], s[k], impl.lower[static_cast<Index>(k)],
-                                   impl.upper[static_cast<Index>(k)]);
+        if (s != nullptr) {
+          bool turned = false;
+          for (std::size_t k = 0; k < nq; ++k) {
+            if (periodic[k] == 0) continue;
+            const double v = nearest_turn(qi[k], s[k], impl.lower[static_cast<Index>(k)],
+                                          impl.upper[static_cast<Index>(k)]);
+            turned = turned || v != qi[k];
+            qi[k] = v;
+          }
+          if (turned) {
+            // The status and error are the returned q's: its own error, and q_best itself
+            // where the turn's rounding took it over the tolerance.
+            q_turned = Eigen::Map<const VectorXd>(qi, static_cast<Index>(nq));
+            const double cost = fast ? fast->error(q_turned) : task.evaluate(q_turned, err_turned, jac_turned);
+            if (cost <= options.tolerance * options.tolerance)
+              error_out[i] = std::sqrt(cost);
+            else
+              std::copy(q_best.data(), q_best.data() + nq, qi);
+          }
+        }
       } else
         std::fill(qi, qi + nq, nan);
     }
