@@ -407,3 +407,71 @@ def test_refuse_beyond_memory_passes_where_the_system_does_not_say(
     v.refuse_beyond_memory("q", 1 << 30, (1 << 27,))  # exactly the memory: kept
     with pytest.raises(ck.InvalidArgumentError, match=r"^q: .*\(134217729,\) \(1073741832 bytes\)"):
         v.refuse_beyond_memory("q", (1 << 30) + 8, ((1 << 27) + 1,))
+
+
+def _measured_calls() -> dict[str, Any]:
+    """Calls over ``1 << 14`` rows of broadcast (or plain) input, each batch's arrays the
+    refusal must count: review ``rev-ik7`` found each counting a fraction of them."""
+    n = 1 << 14
+    cucumber, ur5 = ck.CucumberArm(), robot_arm("ur5")
+    point = np.array([0.3, 0.1, 0.4])
+
+    def spread(a: Any) -> np.ndarray:
+        return np.broadcast_to(a, (n, *np.shape(a)))
+
+    quick: dict[str, Any] = {"max_iterations": 1, "restarts": 0}
+    plain = np.tile(point, (n, 1))  # made here: the input is not the call's
+    return {
+        "cucumber ik, plain": lambda: cucumber.ik(plain),
+        "cucumber ik": lambda: cucumber.ik(spread(point)),
+        "cucumber ik, q_near": lambda: cucumber.ik(spread(point), q_near=spread(np.zeros(4))),
+        "cucumber ik, pitches": lambda: cucumber.ik(spread(point), pitch=spread(0.1)),
+        "cucumber ik_all": lambda: cucumber.ik_all(spread(point)),
+        "ur5 ik, positions": lambda: ur5.ik(spread(point), **quick),
+        "ur5 ik, q_near": lambda: ur5.ik(spread(point), q_near=spread(np.zeros(6)), **quick),
+        "ur5 ik, poses": lambda: ur5.ik(spread(ur5.fk(np.zeros(6))), **quick),
+        "ur5 fk": lambda: ur5.fk(spread(np.zeros(6))),
+        "ur5 jacobian": lambda: ur5.jacobian(spread(np.zeros(6))),
+        "cucumber fk": lambda: cucumber.fk(spread(np.zeros(4))),
+        "cucumber jacobian": lambda: cucumber.jacobian(spread(np.zeros(4))),
+        "cucumber tool_position": lambda: cucumber.tool_position(spread(np.zeros(4))),
+    }
+
+
+@pytest.mark.parametrize("call", sorted(_measured_calls()))
+def test_the_refusal_counts_every_array_of_the_batch(
+    call: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The bytes a call allocates (tracemalloc's peak) on a machine of 0.9 times that are
+    refused, named, before allocation; on one of twice that the call runs. The cucumber
+    arm's IK counted its angles alone (a third to a seventh of its arrays; the plain kernel
+    nothing), ik_all a third, the UR5's IK under half, and FK, Jacobians and tool
+    positions the output alone, not the contiguous copy of a broadcast ``q``."""
+    run = _measured_calls()[call]
+    run()  # caches (the seed bank, the chain) are not the batch's
+    tracemalloc.start()
+    try:
+        run()
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    monkeypatch.setattr(v, "machine_memory", lambda: int(0.9 * peak))
+    with pytest.raises(ck.InvalidArgumentError, match=r"^(target|q): .*memory"):
+        run()
+    monkeypatch.setattr(v, "machine_memory", lambda: 2 * peak)
+    run()
+
+
+def test_a_float32_broadcast_beyond_the_cap_is_refused_before_its_copy() -> None:
+    """2**40 rows of float32 (a broadcast view): the float64 copy (48 TiB) was made before
+    the MAX_ELEMENTS cap was checked, and numpy's own MemoryError escaped."""
+    q = np.broadcast_to(np.zeros(6, np.float32), (1 << 40, 6))
+    with pytest.raises(ck.ShapeError, match=r"^q: "):
+        robot_arm("ur5").fk(q)
+
+
+def test_size_of_tells_no_size_for_what_is_not_an_array() -> None:
+    assert v.size_of(np.zeros((3, 4))) == 12
+    assert v.size_of([[1.0, 2.0], [3.0, 4.0]]) == 4
+    assert v.size_of([[1.0], [2.0, 3.0]]) == 0  # ragged: its own check names it
+    assert ck.CucumberArm().ik([0.3, 0.1, 0.4], q_near=np.zeros(4)).q.shape == (4,)

@@ -24,7 +24,7 @@ import numbers
 import os
 import stat
 import tempfile
-from typing import Any, TypeVar
+from typing import Any, TypeVar, cast
 
 import numpy as np
 
@@ -54,6 +54,7 @@ __all__ = [
     "read_text_capped",
     "refuse_beyond_memory",
     "result_array",
+    "size_of",
     "rotation_tolerance",
     "write_text_atomic",
 ]
@@ -375,9 +376,19 @@ def as_float_array(
         raise InvalidArgumentError(name, want, describe(array))
     if last is not None and (array.ndim == 0 or array.shape[-1] != last):
         raise ShapeError(name, want, f"shape {array.shape}")
+    if array.size > MAX_ELEMENTS:  # before any pass over it: a huge broadcast fails at once
+        raise ShapeError(
+            name, f"at most {MAX_ELEMENTS} numbers", f"shape {array.shape} ({array.size} numbers)"
+        )
     if array.dtype != _FLOAT64:
-        with np.errstate(over="ignore"):  # long doubles beyond float64: refused below
-            converted = array.astype(np.float64)
+        # The conversion is a float64 copy: a broadcast view of float32 or ints can ask
+        # for more than this machine holds (numpy's MemoryError, or the OOM killer).
+        refuse_beyond_memory(name, 8 * array.size, array.shape)
+        try:
+            with np.errstate(over="ignore"):  # long doubles beyond float64: refused below
+                converted = array.astype(np.float64)
+        except MemoryError:
+            raise out_of_memory(name, array.shape) from None
         if kind == "f" and array.dtype.itemsize > 8:
             beyond = np.isinf(converted) & np.isfinite(array)
             if beyond.any():
@@ -385,10 +396,6 @@ def as_float_array(
                 got = f"{array[where]!r} at index {where}"
                 raise InvalidArgumentError(name, f"{want}, each {_IN_RANGE}", got)
         array = converted
-    if array.size > MAX_ELEMENTS:  # before any pass over it: a huge broadcast fails at once
-        raise ShapeError(
-            name, f"at most {MAX_ELEMENTS} numbers", f"shape {array.shape} ({array.size} numbers)"
-        )
     if not array.flags.aligned:  # np.memmap(offset=4), a buffer at an odd offset: the kernels
         array = array.copy()  # read aligned doubles (and give the aligned answer)
     if finite:
@@ -666,6 +673,24 @@ def machine_memory() -> int:
     except (AttributeError, ValueError, OSError):
         return 0
     return max(0, pages) * max(0, size)
+
+
+def size_of(value: object) -> int:
+    """How many numbers ``value`` holds as an array, without a copy of an ndarray.
+
+    Args:
+        value: Any argument.
+
+    Returns:
+        Its size; 0 for one that is not an array (ragged, unconvertible: its own check
+        refuses it, named).
+    """
+    if isinstance(value, np.ndarray):
+        return value.size
+    try:
+        return int(np.size(cast(Any, value)))
+    except (ValueError, TypeError, OverflowError):
+        return 0
 
 
 def refuse_beyond_memory(name: str, nbytes: int, shape: tuple[int, ...]) -> None:

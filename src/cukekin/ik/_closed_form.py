@@ -28,14 +28,17 @@ from .._core.ik import Solver
 from .._errors import InvalidArgumentError, ShapeError, UnreachableTarget, quantity
 from .._typing import FloatArray
 from .._validate import (
+    MAX_ELEMENTS,
     as_flag,
     as_float,
     as_float_array,
     check_finite,
     describe,
     out_of_memory,
+    refuse_beyond_memory,
     result_array,
     sealed,
+    size_of,
 )
 from ..model._ik_solution import (
     CucumberIKSolution,
@@ -68,6 +71,17 @@ FKPosition = Callable[[FloatArray], FloatArray]
 """Tool positions [m], shape ``(..., 3)``, of joint angles ``(..., 4)`` [rad]."""
 
 _ZERO_PITCH = np.zeros(1)
+
+# [bytes] per target, every array a call makes (tracemalloc's peak, tests/test_validate.py):
+# the plain kernel's angles (32), status (1) and targets' copy (24); a general batch's rows,
+# angles and status and the solution's sealed copies of them (2 x 57), 2 x 8 per pitch
+# and 32 per q_near given one a target; every branch's (4 x 4 angles, 4 statuses) and the
+# solution's copies of them and of the targets spread over the branches.
+_PLAIN_BYTES = 32 + 1 + 24
+_BATCH_BYTES = 2 * (32 + 1 + 24)
+_PITCH_BYTES = 2 * 8
+_NEAR_BYTES = 32
+_ALL_BYTES = 24 + 2 * (128 + 4) + 4 * 24 + 20
 _ZERO_PITCH.setflags(write=False)
 
 
@@ -155,6 +169,15 @@ class ClosedFormIK:
         if type(strict) is not bool:
             strict = as_flag(strict, "strict")
         if q_near is None:
+            if (
+                isinstance(target, np.ndarray)
+                and target.ndim
+                and target.shape[-1] == 3
+                and target.size <= MAX_ELEMENTS  # else the input's cap refuses it, first
+            ):
+                count = target.size // 3  # a broadcast view passes the input's checks
+                shape = (*target.shape[:-1], 4)
+                refuse_beyond_memory("target", count * _PLAIN_BYTES, shape)
             # A plain batch (a C-contiguous float64 array, a float pitch): one kernel call
             # that also makes the sealed arrays; None for anything else.
             try:
@@ -173,6 +196,12 @@ class ClosedFormIK:
         n = math.prod(batch)
         # The angles' cap (MAX_ELEMENTS) before anything is allocated: a broadcast view
         # passes the input's cap with 4/3 as many angles; then no MemoryError escapes.
+        each = _BATCH_BYTES
+        if type(pitch) is not float and size_of(pitch) > 1:
+            each += _PITCH_BYTES
+        if q_near is not None and size_of(q_near) > 4:
+            each += _NEAR_BYTES
+        refuse_beyond_memory("target", n * each, (*batch, 4))
         q = result_array((n, 4), "target")
         try:
             rows = np.ascontiguousarray(points.reshape(-1, 3))
@@ -224,6 +253,7 @@ class ClosedFormIK:
         points = as_float_array(target, "target", last=3, finite=False)
         batch = points.shape[:-1]
         n = math.prod(batch)
+        refuse_beyond_memory("target", n * _ALL_BYTES, (*batch, 4, 4))
         q = result_array((n, 4, 4), "target")  # capped before anything is allocated
         try:
             flat = np.array(points.reshape(-1, 3))

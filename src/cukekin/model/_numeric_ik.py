@@ -46,6 +46,7 @@ from .._validate import (
     refuse_beyond_memory,
     result_array,
     sealed,
+    size_of,
 )
 from ._arm import Arm
 from ._ik_options import (
@@ -175,12 +176,13 @@ class NumericIKSolution(IKSolution):
         return (functools.partial(NumericIKSolution, **options), (self.target, self.q, self.status))
 
 
-def _targets(target: Any, n: int) -> tuple[FloatArray, bool]:
+def _targets(target: Any, n: int, near: int = 0) -> tuple[FloatArray, bool]:
     """``(targets, is_pose)``: positions ``(..., 3)`` or poses ``(..., 4, 4)``, copied.
 
     A batch whose ``n`` joint values per target would exceed ``MAX_ELEMENTS`` is refused
     before the copy (a broadcast view passes the input's cap with up to 128 / 3 as many
-    joint values), and one this machine cannot hold gets our error, not numpy's.
+    joint values), and one this machine cannot hold gets our error, not numpy's
+    (``near``: [bytes] per target of the seeds' copy).
     """
     if isinstance(target, pin.SE3):
         return np.array(target.homogeneous, dtype=np.float64), True
@@ -196,8 +198,12 @@ def _targets(target: Any, n: int) -> tuple[FloatArray, bool]:
             f"a batch whose result fits in {MAX_ELEMENTS} numbers",
             f"{rows} targets of {n} joint values ({rows * n} numbers)",
         )
-    # The copy, the joint values, the residuals and three small per-target arrays.
-    refuse_beyond_memory("target", rows * (8 * (each + n + 1) + 9), (rows, n))
+    # The copy, the joint values, the residuals and three small per-target arrays, and the
+    # solution's sealed copies of them; the rotations' check (poses) and the solution's
+    # views take about one copy more (tracemalloc's peak, tests/test_validate.py); and a
+    # q_near of one row per target, copied (``near``).
+    kernel = 8 * (each + n + 1) + 9
+    refuse_beyond_memory("target", rows * (2 * kernel + 8 * each + 16 + near), (rows, n))
     try:
         array = np.array(view)
     except MemoryError:
@@ -376,7 +382,8 @@ class NumericIK:
         if type(strict) is not bool:
             strict = as_flag(strict, "strict")
         arm = self._arm
-        targets, pose = _targets(target, arm.n)
+        per_row_seeds = q_near is not None and size_of(q_near) > arm.n
+        targets, pose = _targets(target, arm.n, 8 * arm.n if per_row_seeds else 0)
         batch = targets.shape[:-2] if pose else targets.shape[:-1]
         core = self._core_options(pose)
         seeds = _seeds(arm, q_near, batch)
