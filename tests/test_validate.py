@@ -360,9 +360,40 @@ def test_a_folder_is_named_as_one(tmp_path: Path) -> None:
         v.read_text_capped(tmp_path, "path", "a file", cap=1024, cap_name="MAX_X")
 
 
-def test_machine_memory_is_the_systems() -> None:
+def test_machine_memory_is_the_systems(monkeypatch: pytest.MonkeyPatch) -> None:
     expected = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-    assert v.machine_memory() == expected > 0
+    monkeypatch.setattr(v, "CGROUP_LIMITS", ())
+    v.machine_memory.cache_clear()
+    try:
+        assert v.machine_memory() == expected > 0
+    finally:
+        v.machine_memory.cache_clear()
+
+
+def test_machine_memory_is_a_containers_cgroup_limit_below_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A container of 1 GiB on a larger machine: a batch of 2 GiB ends in the cgroup's OOM
+    killer, so the limit is the memory. "max" (v2) and v1's 2**63 - 4096 set none, a limit
+    above the physical memory changes nothing, and an unreadable file is no limit."""
+    physical = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    v2, v1 = tmp_path / "memory.max", tmp_path / "memory.limit_in_bytes"
+    monkeypatch.setattr(v, "CGROUP_LIMITS", (str(v2), str(v1), str(tmp_path / "absent")))
+    cases = [
+        ("1073741824\n", "9223372036854771712\n", 1 << 30),
+        ("max\n", "9223372036854771712\n", physical),
+        ("max\n", "536870912\n", 1 << 29),
+        (f"{4 * physical}\n", "", physical),
+        ("", "garbage", physical),
+    ]
+    try:
+        for two, one, expected in cases:
+            v2.write_text(two)
+            v1.write_text(one)
+            v.machine_memory.cache_clear()
+            assert v.machine_memory() == expected, (two, one)
+    finally:
+        v.machine_memory.cache_clear()
 
 
 def _small_machine(monkeypatch: pytest.MonkeyPatch) -> None:

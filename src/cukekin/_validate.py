@@ -32,6 +32,7 @@ from ._errors import InvalidArgumentError, NonFiniteError, ShapeError, quantity
 from ._typing import ArrayLike, FloatArray
 
 __all__ = [
+    "CGROUP_LIMITS",
     "MAX_ELEMENTS",
     "MAX_LENGTH",
     "MIN_LENGTH",
@@ -665,14 +666,41 @@ def result_array(shape: tuple[int, ...], name: str = "q") -> FloatArray:
         raise out_of_memory(name, shape) from None
 
 
+# The memory limit of this process's cgroup as a container sees it (v2, then v1): "max"
+# or v1's 2**63 - 4096 where there is none. A batch beyond it ends in the cgroup's OOM
+# killer as one beyond the physical memory ends in the kernel's.
+CGROUP_LIMITS = ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes")
+
+
+def _cgroup_limit() -> int:
+    """[bytes] The least limit of :data:`CGROUP_LIMITS` that is set; 0 where none is."""
+    least = 0
+    for path in CGROUP_LIMITS:
+        try:
+            with open(path, "rb") as file:  # the kernel's pseudo-file of one line
+                words = file.read(64).split()
+        except OSError:
+            continue
+        if words and words[0].isdigit():
+            limit = int(words[0])
+            if limit > 0 and (least == 0 or limit < least):
+                least = limit
+    return least
+
+
 @functools.cache
 def machine_memory() -> int:
-    """[bytes] This machine's physical memory (``sysconf``), 0 where the system does not say."""
+    """[bytes] This machine's physical memory (``sysconf``), or the cgroup's memory limit
+    where that is less (a container's); 0 where the system does not say."""
     try:
         pages, size = os.sysconf("SC_PHYS_PAGES"), os.sysconf("SC_PAGE_SIZE")
     except (AttributeError, ValueError, OSError):
-        return 0
-    return max(0, pages) * max(0, size)
+        pages, size = 0, 0
+    physical = max(0, pages) * max(0, size)
+    limit = _cgroup_limit()
+    if limit and (physical == 0 or limit < physical):
+        return limit
+    return physical
 
 
 def size_of(value: object) -> int:
