@@ -690,8 +690,11 @@ def _cgroup_limit() -> int:
 
 @functools.cache
 def machine_memory() -> int:
-    """[bytes] This machine's physical memory (``sysconf``), or the cgroup's memory limit
-    where that is less (a container's); 0 where the system does not say."""
+    """[bytes] The memory a batch's arrays must fit in.
+
+    This machine's physical memory (``sysconf``), or the cgroup's memory limit
+    (:data:`CGROUP_LIMITS`) where that is less (a container's); 0 where neither is known.
+    """
     try:
         pages, size = os.sysconf("SC_PHYS_PAGES"), os.sysconf("SC_PAGE_SIZE")
     except (AttributeError, ValueError, OSError):
