@@ -173,7 +173,7 @@ class ClosedFormIK:
                 isinstance(target, np.ndarray)
                 and target.ndim
                 and target.shape[-1] == 3
-                and target.size <= MAX_ELEMENTS  # else the input's cap refuses it, first
+                and target.size // 3 * 4 <= MAX_ELEMENTS  # else a cap refuses it, first
             ):
                 count = target.size // 3  # a broadcast view passes the input's checks
                 shape = (*target.shape[:-1], 4)
@@ -201,7 +201,8 @@ class ClosedFormIK:
             each += _PITCH_BYTES
         if q_near is not None and size_of(q_near) > 4:
             each += _NEAR_BYTES
-        refuse_beyond_memory("target", n * each, (*batch, 4))
+        if 4 * n <= MAX_ELEMENTS:  # else result_array's cap refuses it, first
+            refuse_beyond_memory("target", n * each, (*batch, 4))
         q = result_array((n, 4), "target")
         try:
             rows = np.ascontiguousarray(points.reshape(-1, 3))
@@ -253,7 +254,8 @@ class ClosedFormIK:
         points = as_float_array(target, "target", last=3, finite=False)
         batch = points.shape[:-1]
         n = math.prod(batch)
-        refuse_beyond_memory("target", n * _ALL_BYTES, (*batch, 4, 4))
+        if 16 * n <= MAX_ELEMENTS:  # else result_array's cap refuses it, first
+            refuse_beyond_memory("target", n * _ALL_BYTES, (*batch, 4, 4))
         q = result_array((n, 4, 4), "target")  # capped before anything is allocated
         try:
             flat = np.array(points.reshape(-1, 3))

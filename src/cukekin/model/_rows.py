@@ -115,8 +115,9 @@ def over_rows(
     """
     n = q.shape[-1]
     rows = math.prod(q.shape[:-1])
-    if not q.flags.c_contiguous:  # the output and the copy below together (a broadcast q)
-        refuse_beyond_memory("q", 8 * (rows * math.prod(shape) + q.size), (rows, *shape))
+    outputs = rows * math.prod(shape)
+    if not q.flags.c_contiguous and outputs <= MAX_ELEMENTS:  # the output and q's copy below
+        refuse_beyond_memory("q", 8 * (outputs + q.size), (rows, *shape))
     out = output_array((rows, *shape))  # refused before anything is copied
     # Every error below drops `out` (and the copy of q) before it leaves: a traceback holds
     # this frame, so a caller who keeps the error (a list of failures, the REPL's
