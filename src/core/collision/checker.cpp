@@ -49,7 +49,8 @@ CheckerImpl::Work::Work(const CheckerImpl& c)
       fine(c.fine_first.empty() ? 0 : c.fine_first.back()),
       fine_placed(c.arm_shapes.size(), 0),
       witnesses(c.witnesses.size()),
-      witnesses_placed(c.arm_shapes.size(), 0) {
+      witnesses_placed(c.arm_shapes.size(), 0),
+      bounds_placed(c.arm_shapes.size(), 0) {
   if (c.fused.usable) fused_scratch(c.fused, lanes);
   for (const auto& shape : c.arm_shapes) {
     // The shapes' local boxes were computed once by the Checker: threads only read them.
@@ -433,9 +434,10 @@ std::size_t CheckerImpl::free_rows(Work& w, const double* q, std::size_t n, doub
     if (w.fused_off > 0 && !always) {  // sitting out: every row to the exact path
       w.fused_off -= std::min(w.fused_off, count);
       std::fill(w.verdict, w.verdict + count, kFusedOpen);
+      std::fill(w.lanes.open_count, w.lanes.open_count + count, kOpenAll);
     } else {
-      w.fused_open +=
-          fused_block(fused, w.lanes, rows, count, margin, self, margins, w.verdict, stop);
+      w.fused_open += fused_block(fused, w.lanes, rows, count, margin, self, margins, w.verdict,
+                                  stop, true);
       w.fused_rows += count;
       if (w.fused_rows >= kFusedVerdict) {  // open over a quarter: sit out a while
         if (4 * w.fused_open > w.fused_rows) w.fused_off = kFusedPause;
@@ -443,11 +445,16 @@ std::size_t CheckerImpl::free_rows(Work& w, const double* q, std::size_t n, doub
       }
     }
     for (std::size_t l = 0; l < count; ++l) {
-      const bool free =
-          w.verdict[l] == kFusedFree ||
-          (w.verdict[l] == kFusedOpen &&
-           free_one(w, rows + l * nq, margin, self,
-                    margins == nullptr ? nullptr : margins + l * width, nullptr, Prune::spheres));
+      bool free = w.verdict[l] == kFusedFree;
+      if (w.verdict[l] == kFusedOpen) {
+        // Only the pairs the kernel left open, where it listed them.
+        const double* row_margins = margins == nullptr ? nullptr : margins + l * width;
+        const std::uint32_t listed = w.lanes.open_count[l];
+        free = listed == kOpenAll
+                   ? free_one(w, rows + l * nq, margin, self, row_margins, nullptr, Prune::spheres)
+                   : free_listed(w, rows + l * nq, margin, self, row_margins,
+                                 w.lanes.open_codes.data() + l * w.lanes.open_cap, listed);
+      }
       if (out != nullptr) out[lo + l] = free ? 1 : 0;
       if (!free && first == n) {
         first = lo + l;

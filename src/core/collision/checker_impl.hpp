@@ -90,6 +90,7 @@ struct CheckerImpl {
     std::vector<char> fine_placed;
     std::vector<Vec3s> witnesses;  // placed, when asked
     std::vector<char> witnesses_placed;
+    std::vector<char> bounds_placed;  // free_listed's: place_bounds done this row
     std::vector<Candidate> candidates;
     Candidate last;  // the pair that collided last on this thread (arm < 0: none)
     FusedScratch lanes;
@@ -112,6 +113,10 @@ struct CheckerImpl {
   // Forward kinematics and the arm's shapes placed: transforms, capsules, boxes, coarse
   // balls; with `objects`, coal's objects and their boxes too (the tree and clearance).
   void place(Work& w, const double* q, bool objects) const;
+  // place()'s steps for shape g after the forward kinematics: its transform (w.world[g]),
+  // then its capsule, coarse balls and box.
+  void place_world(Work& w, std::size_t g) const;
+  void place_bounds(Work& w, std::size_t g) const;
   const Ball* fine_of(Work& w, std::size_t g) const;
   // Whether a witness vertex of mesh g lies deeper than kWitnessDepth beyond the margin
   // inside the solid primitive s: a collision coal is sure to report.
@@ -130,6 +135,13 @@ struct CheckerImpl {
   int bounded(Work& w, const Candidate& c, double margin, Prune prune) const;
   bool free_one(Work& w, const double* q, double margin, bool self, const double* extra,
                 const std::int32_t* skip, Prune prune) const;
+  // Whether the row is free, the fused kernel having proven every pair apart but the `count`
+  // listed in `codes` (FusedScratch::open_codes' numbering): free_one's tests on those
+  // alone, only the shapes they name placed (queries.cpp).
+  bool free_listed(Work& w, const double* q, double margin, bool self, const double* extra,
+                   const std::uint32_t* codes, std::size_t count) const;
+  // coal on w.candidates (free_one's and free_listed's, sorted here): whether none collides.
+  bool candidates_free(Work& w, double margin, const double* extra) const;
   // Rows [0, n) of an edge or a batch (n x nq) through the fused kernel, then the exact
   // path for the rows it leaves open (neither proven free nor colliding), in order: out[i] (nullptr: none) = 1 for a free
   // row. Returns the index of the first row not free (n: none), and with `stop` returns

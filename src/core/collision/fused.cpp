@@ -418,7 +418,7 @@ struct Lanes {
 template <std::size_t L>
 CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
                                double margin, bool self, const double* extra, bool first,
-                               std::uint8_t* verdict) {
+                               bool record, std::uint8_t* verdict) {
   // u[l]: lane l is not proven free; h[l]: proven colliding (then u[l] too); far[l]: a shape
   // placed beyond kFarPlaced (never proven either way).
   std::uint8_t u[L], h[L], far[L];
@@ -443,6 +443,34 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   // the edge's first row not free is no later, so those lanes are left open.
   std::uint8_t x[L];
   for (std::size_t l = 0; l < L; ++l) x[l] = 0;
+  // With `record`, each pair is refined in every lane still to decide, also where an earlier
+  // pair left the lane open (without it those lanes skip the pair's balls: open already),
+  // and the pairs left open are noted per lane (FusedScratch::open_codes). u, and so every
+  // verdict, is the same either way: a lane's tests of a pair read only its own bits, and
+  // the other lanes only end a loop early once nothing is left in them to learn.
+  std::uint8_t saved[L];
+  if (record)
+    for (std::size_t l = 0; l < L; ++l) s.open_count[l] = 0;
+  const std::uint32_t cap = s.open_cap;
+  const auto begin_pair = [&]() {
+    if (!record) return;
+    for (std::size_t l = 0; l < L; ++l) {
+      saved[l] = u[l];
+      u[l] = x[l] | far[l];
+    }
+  };
+  // The lanes the pair (code: FusedScratch::open_codes') left open: noted, and open.
+  const auto end_pair = [&](std::size_t code) {
+    if (!record) return;
+    for (std::size_t l = 0; l < L; ++l) {
+      const std::uint8_t open = u[l] & (1 - (x[l] | far[l]));
+      u[l] = saved[l] | open;
+      if (!open) continue;
+      std::uint32_t& c = s.open_count[l];
+      if (c < cap) s.open_codes[l * cap + c] = static_cast<std::uint32_t>(code);
+      if (c <= cap) ++c;  // past the cap: the whole row (kOpenAll below)
+    }
+  };
   const auto settle = [&]() {
     bool after = false;
     for (std::size_t l = 0; l < L; ++l) {
@@ -622,7 +650,9 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     if (!any_open<L>(near_bound, x)) return false;
     const bool hunting = shape.inner_end > shape.inner_first && o.kind != kMeshKind;
     std::copy(near_bound, near_bound + L, nearby);
+    begin_pair();
     if (any_open<L>(nearby, u)) scene_free(g, o);
+    end_pair(g * f.scene.size() + static_cast<std::size_t>(&o - f.scene.data()));
     if (!(hunting && open_near(near_bound))) return false;
     below<L>(o, b, b + L, b + 2 * L, centre);  // d's again (scene_free reused d)
     reach_of(shape, near_bound, reach);
@@ -714,6 +744,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       const std::size_t gm = sb.kind != kMeshKind ? ga : gb, gs = gm == ga ? gb : ga;
       const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
       const bool hunting = sm.inner_end > sm.inner_first;
+      begin_pair();
       if (any_open<L>(nearby, u)) {
         // Each coarse ball first against gs's bounding ball (which holds gs: apart from it
         // is apart from gs), so gs's placement is composed, and its solid tested, only for
@@ -743,6 +774,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
           if (all_set<L>(u)) break;
         }
       }
+      end_pair(shapes * f.scene.size() + p);
       if (hunting && open_near(near_bound)) {
         // The bounding balls' gap again, plus gm's radius: gs's distance bound from gm's
         // centre (gm's inner balls lie within inner_reach of it).
@@ -759,7 +791,11 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       return false;
     }
     // Two meshes: their balls prove them apart; nothing proves their surfaces meet.
-    if (!any_open<L>(nearby, u)) return false;
+    begin_pair();
+    if (!any_open<L>(nearby, u)) {
+      end_pair(shapes * f.scene.size() + p);
+      return false;
+    }
     const double* ca = lanes.coarse(ga);
     const double* cb = lanes.coarse(gb);
     const double* bb = s.bound.data() + gb * 3 * L;
@@ -787,6 +823,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
         if (all_set<L>(u)) break;
       }
     }
+    end_pair(shapes * f.scene.size() + p);
     return false;
   };
   // One row (L == 1): the pair that proved the thread's last row colliding is tried first
@@ -826,6 +863,11 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       for (std::size_t k = 0; k < f.scene.size(); ++k) {
         const double gap = f.fixed_gap[g * f.scene.size() + k];
         const double distance = f.fixed_distance[g * f.scene.size() + k];
+        if (record) {
+          begin_pair();
+          for (std::size_t l = 0; l < L; ++l) u[l] |= near(gap, limit[l]);
+          end_pair(g * f.scene.size() + k);
+        }
         for (std::size_t l = 0; l < L; ++l) {
           u[l] |= near(gap, limit[l]);
           h[l] |= (distance < level[l]) & u[l] & (1 - far[l]);
@@ -975,6 +1017,11 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   }
   for (std::size_t l = 0; l < n; ++l)
     verdict[l] = h[l] ? kFusedHit : u[l] ? kFusedOpen : kFusedFree;
+  if (record) {
+    // Beyond kFarPlaced, after an edge's hit (unchecked) or past the cap: the whole row.
+    for (std::size_t l = 0; l < n; ++l)
+      if (far[l] || (x[l] && !h[l]) || s.open_count[l] > cap) s.open_count[l] = kOpenAll;
+  }
 }
 
 }  // namespace
@@ -982,12 +1029,12 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
 // The block of kLanes rows and the single row (one lane: nothing to gain from width).
 CUKEKIN_DISPATCH(fused_lanes,
                  (const Fused& f, FusedScratch& s, const double* q, std::size_t n, double margin,
-                  bool self, const double* extra, bool first, std::uint8_t* verdict),
-                 (f, s, q, n, margin, self, extra, first, verdict)) {
+                  bool self, const double* extra, bool first, bool record, std::uint8_t* verdict),
+                 (f, s, q, n, margin, self, extra, first, record, verdict)) {
   if (n == 1)
-    lanes_body<1>(f, s, q, n, margin, self, extra, first, verdict);
+    lanes_body<1>(f, s, q, n, margin, self, extra, first, record, verdict);
   else
-    lanes_body<kLanes>(f, s, q, n, margin, self, extra, first, verdict);
+    lanes_body<kLanes>(f, s, q, n, margin, self, extra, first, record, verdict);
 }
 
 void fused_scratch(const Fused& f, FusedScratch& s) {
@@ -1011,13 +1058,17 @@ void fused_scratch(const Fused& f, FusedScratch& s) {
   s.last_hit = kNoPair;
   s.reach_grow.assign(f.shapes.size(), std::numeric_limits<double>::quiet_NaN());
   s.reachable.assign(f.shapes.size(), 0);
+  const std::size_t codes = f.shapes.size() * f.scene.size() + f.pair_a.size() + 1;
+  s.open_cap = static_cast<std::uint32_t>(std::min<std::size_t>(codes, kOpenCap));
+  s.open_codes.assign(kLanes * s.open_cap, 0);
+  std::fill(s.open_count, s.open_count + kLanes, kOpenAll);
 }
 
 std::size_t fused_block(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
                         double margin, bool self, const double* extra, std::uint8_t* verdict,
-                        bool first) {
+                        bool first, bool record) {
   if (n == 0) return 0;
-  fused_lanes(f, s, q, std::min(n, kLanes), margin, self, extra, first, verdict);
+  fused_lanes(f, s, q, std::min(n, kLanes), margin, self, extra, first, record, verdict);
   std::size_t count = 0;  // an edge's rows: those before its first proven colliding
   for (std::size_t l = 0; l < std::min(n, kLanes) && !(first && verdict[l] == kFusedHit); ++l)
     count += verdict[l] == kFusedOpen;

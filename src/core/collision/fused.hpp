@@ -142,6 +142,13 @@ struct Fused {
 // No pair (FusedScratch::last_hit).
 inline constexpr std::uint32_t kNoPair = 0xffffffffu;
 
+// FusedScratch::open_count of a lane whose open pairs are not listed: the whole row is
+// left to the exact path (a shape beyond kFarPlaced, a non-finite row, a row after an
+// edge's hit, more pairs than the list holds, or a block run without `record`).
+inline constexpr std::uint32_t kOpenAll = 0xffffffffu;
+// The most open pairs a lane's list holds (the Panda scene has 17 x 20 + 44 pairs).
+inline constexpr std::size_t kOpenCap = 1024;
+
 // Memory for a block's lanes, on 64-byte lines: a row of kLanes doubles is one line (one
 // AVX-512 load), wherever the allocator would have put it.
 template <class T>
@@ -184,6 +191,14 @@ struct FusedScratch {
   // and how many scene shapes lay within it.
   std::vector<double> reach_grow;
   std::vector<std::uint32_t> reachable;
+  // What a block run with `record` left open (fused_block): lane l's pairs the balls could
+  // not prove apart, open_codes[l * open_cap + i] for i < open_count[l] (kOpenAll: the
+  // whole row), each once or, for a one-row block, the pair tried first twice. A scene pair
+  // is g * scene + k (arm shape g, scene shape k), self pair p is shapes * scene + p. Every
+  // pair not listed is proven apart (by more than its margin: as free's).
+  std::vector<std::uint32_t> open_codes;
+  std::uint32_t open_count[kLanes] = {};
+  std::uint32_t open_cap = 0;
 };
 void fused_scratch(const Fused& f, FusedScratch& s);
 
@@ -198,9 +213,11 @@ enum FusedVerdict : std::uint8_t {
 // as free's; extra (nullptr: none): n x (shapes + pairs) margins added per row, free's.
 // A row that is not finite is left open (the caller's exact path decides it). first: the
 // rows are an edge's and only its first row not free matters: the rows after one proven
-// colliding are left open, unchecked. Returns how many rows are open.
+// colliding are left open, unchecked. record: list each open row's undecided pairs in
+// s.open_codes (its cost: a few more ball tests on the rows left open). Returns how many
+// rows are open.
 std::size_t fused_block(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
                         double margin, bool self, const double* extra, std::uint8_t* verdict,
-                        bool first = false);
+                        bool first = false, bool record = false);
 
 }  // namespace cukekin::col

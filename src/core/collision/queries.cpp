@@ -105,35 +105,45 @@ void CheckerImpl::place(Work& w, const double* q, bool objects) const {
   std::fill(w.fine_placed.begin(), w.fine_placed.end(), 0);
   std::fill(w.witnesses_placed.begin(), w.witnesses_placed.end(), 0);
   for (std::size_t g = 0; g < arm_shapes.size(); ++g) {
-    const pn::SE3& joint = w.data.oMi[arm_joints[g]];
-    const Transform3s& local = arm_placements[g];
-    Transform3s& world = w.world[g];
-    world.setRotation(joint.rotation() * local.getRotation());
-    world.setTranslation(joint.rotation() * local.getTranslation() + joint.translation());
-    const Bound& b = arm_bounds[g];
-    const Segment& s = w.segments[g] =
-        place_bound(b, world.getRotation(), world.getTranslation());
-    // The box of the outer capsule, cut by the box of the coarse balls: both hold the shape.
-    const Vec3s reach = s.axis.cwiseAbs() * b.outer_half + Vec3s::Constant(b.outer_radius);
-    Vec3s lo = s.center - reach, hi = s.center + reach;
-    Ball* coarse = &w.coarse[coarse_first[g]];
-    const SphereModel& m = arm_spheres[g];
-    place_balls(m.coarse, world.getRotation(), world.getTranslation(), coarse);
-    Vec3s blo = Vec3s::Constant(std::numeric_limits<double>::infinity()), bhi = -blo;
-    for (std::size_t i = 0; i < m.coarse.size(); ++i) {
-      blo = blo.cwiseMin(coarse[i].center - Vec3s::Constant(coarse[i].radius));
-      bhi = bhi.cwiseMax(coarse[i].center + Vec3s::Constant(coarse[i].radius));
-    }
-    // And the box of the shape's own local box (coal's, exact for a mesh's vertices).
-    const Vec3s middle = world.getRotation() * box_center[g] + world.getTranslation();
-    const Vec3s half = world.getRotation().cwiseAbs() * box_half[g];
-    w.lo[g] = lo.cwiseMax(blo).cwiseMax(middle - half);
-    w.hi[g] = hi.cwiseMin(bhi).cwiseMin(middle + half);
+    place_world(w, g);
+    place_bounds(w, g);
     if (objects) {
-      w.arm[g]->setTransform(world);
+      w.arm[g]->setTransform(w.world[g]);
       w.arm[g]->computeAABB();
     }
   }
+}
+
+// One function for every caller, so that each sees the same bits (coal's transforms).
+void CheckerImpl::place_world(Work& w, std::size_t g) const {
+  const pn::SE3& joint = w.data.oMi[arm_joints[g]];
+  const Transform3s& local = arm_placements[g];
+  Transform3s& world = w.world[g];
+  world.setRotation(joint.rotation() * local.getRotation());
+  world.setTranslation(joint.rotation() * local.getTranslation() + joint.translation());
+}
+
+void CheckerImpl::place_bounds(Work& w, std::size_t g) const {
+  const Transform3s& world = w.world[g];
+  const Bound& b = arm_bounds[g];
+  const Segment& s = w.segments[g] =
+      place_bound(b, world.getRotation(), world.getTranslation());
+  // The box of the outer capsule, cut by the box of the coarse balls: both hold the shape.
+  const Vec3s reach = s.axis.cwiseAbs() * b.outer_half + Vec3s::Constant(b.outer_radius);
+  Vec3s lo = s.center - reach, hi = s.center + reach;
+  Ball* coarse = &w.coarse[coarse_first[g]];
+  const SphereModel& m = arm_spheres[g];
+  place_balls(m.coarse, world.getRotation(), world.getTranslation(), coarse);
+  Vec3s blo = Vec3s::Constant(std::numeric_limits<double>::infinity()), bhi = -blo;
+  for (std::size_t i = 0; i < m.coarse.size(); ++i) {
+    blo = blo.cwiseMin(coarse[i].center - Vec3s::Constant(coarse[i].radius));
+    bhi = bhi.cwiseMax(coarse[i].center + Vec3s::Constant(coarse[i].radius));
+  }
+  // And the box of the shape's own local box (coal's, exact for a mesh's vertices).
+  const Vec3s middle = world.getRotation() * box_center[g] + world.getTranslation();
+  const Vec3s half = world.getRotation().cwiseAbs() * box_half[g];
+  w.lo[g] = lo.cwiseMax(blo).cwiseMax(middle - half);
+  w.hi[g] = hi.cwiseMin(bhi).cwiseMin(middle + half);
 }
 
 const Ball* CheckerImpl::fine_of(Work& w, std::size_t g) const {
@@ -298,12 +308,6 @@ bool CheckerImpl::free_one(Work& w, const double* q, double margin, bool self,
     if (!(placed.getTranslation().cwiseAbs().maxCoeff() <= kFarPlaced))
       return free_exact(w, q, margin, self, extra, skip);
   const std::size_t shapes = arm_shapes.size();
-  const auto margin_of = [&](const Candidate& c) {
-    if (extra == nullptr) return margin;
-    return margin + (c.pair >= 0 ? extra[shapes + static_cast<std::size_t>(c.pair)]
-                                 : extra[static_cast<std::size_t>(c.arm)]);
-  };
-  coal::CollisionRequest request = yes_no_request();  // coal's own GJK tolerance
   w.candidates.clear();
   if (scan) {
     for (std::size_t g = shapes; g-- > 0;) {
@@ -389,6 +393,11 @@ bool CheckerImpl::free_one(Work& w, const double* q, double margin, bool self,
                               arm_meshes[a] + arm_meshes[b], static_cast<std::int32_t>(p), outer});
     }
   }
+  return candidates_free(w, margin, extra);
+}
+
+bool CheckerImpl::candidates_free(Work& w, double margin, const double* extra) const {
+  const std::size_t shapes = arm_shapes.size();
   // Pairs without a mesh first (cheap), then those with one, then two; in each class the
   // deepest overlap of the outer capsules first: a folded arm's links overlap deeply,
   // while a near miss (a wrist beside the gripper) costs coal the most and rarely collides.
@@ -403,14 +412,97 @@ bool CheckerImpl::free_one(Work& w, const double* q, double margin, bool self,
   // be proven apart by a bound and called colliding by coal).
   const auto last = std::find(w.candidates.begin(), w.candidates.end(), w.last);
   if (last != w.candidates.end()) std::rotate(w.candidates.begin(), last, last + 1);
+  coal::CollisionRequest request = yes_no_request();  // coal's own GJK tolerance
   for (const Candidate& c : w.candidates) {
-    request.security_margin = margin_of(c);
+    request.security_margin =
+        extra == nullptr ? margin
+                         : margin + (c.pair >= 0 ? extra[shapes + static_cast<std::size_t>(c.pair)]
+                                                 : extra[static_cast<std::size_t>(c.arm)]);
     if (narrow(w, c, request)) {
       w.last = c;
       return false;
     }
   }
   return true;
+}
+
+// The same tests as free_one's on the listed pairs alone (the kernel proved the others
+// apart), the arm's shapes placed as place() places them: only those the pairs name get
+// their bounds and balls.
+bool CheckerImpl::free_listed(Work& w, const double* q, double margin, bool self,
+                              const double* extra, const std::uint32_t* codes,
+                              std::size_t count) const {
+  if (!all_finite(q)) return false;
+  const Eigen::Map<const Eigen::VectorXd> values(q, model.nq);
+  pn::forwardKinematics(model, w.data, values);
+  const std::size_t shapes = arm_shapes.size(), scenes = scene_shapes.size();
+  for (std::size_t g = 0; g < shapes; ++g) {
+    place_world(w, g);
+    // Beyond kFarPlaced the bounds round off: coal on every pair, as free_one.
+    if (!(w.world[g].getTranslation().cwiseAbs().maxCoeff() <= kFarPlaced))
+      return free_one(w, q, margin, self, extra, nullptr, Prune::spheres);
+  }
+  std::fill(w.fine_placed.begin(), w.fine_placed.end(), 0);
+  std::fill(w.witnesses_placed.begin(), w.witnesses_placed.end(), 0);
+  std::fill(w.bounds_placed.begin(), w.bounds_placed.end(), 0);
+  const auto bounds = [&](std::size_t g) {
+    if (!w.bounds_placed[g]) {
+      place_bounds(w, g);
+      w.bounds_placed[g] = 1;
+    }
+  };
+  w.candidates.clear();
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::size_t code = codes[i];
+    if (code < shapes * scenes) {
+      const std::size_t g = code / scenes, k = code % scenes;
+      const double m = extra == nullptr ? margin : margin + extra[g];
+      bounds(g);
+      const SceneShape& s = scene_shapes[k];
+      if (!overlap(w.lo[g], w.hi[g], s.lo, s.hi, std::max(0.0, m) + kBallSlack)) continue;
+      if (!fused.fixed_gap.empty() && fused.fixed_gap[code] > m) continue;
+      double outer = 0;
+      const int known =
+          bound_test(arm_bounds[g], w.segments[g], scene_bounds[k], scene_segments[k], m, &outer);
+      if (known == 1) return false;
+      if (known == 0) continue;
+      if (balls_apart(arm_spheres[g], &w.coarse[coarse_first[g]], fine_of(w, g), s, m)) continue;
+      if (witnessed(w, g, s, m)) return false;
+      w.candidates.push_back(
+          {static_cast<std::int32_t>(g), static_cast<std::int32_t>(k), arm_meshes[g], -1, outer});
+      continue;
+    }
+    const std::size_t p = code - shapes * scenes;
+    if (!self || p >= pairs.size()) continue;
+    const auto [a, b] = pairs[p];
+    const double m = extra == nullptr ? margin : margin + extra[shapes + p];
+    bounds(a);
+    bounds(b);
+    if (!overlap(w.lo[a], w.hi[a], w.lo[b], w.hi[b], std::max(0.0, m) + kBallSlack)) continue;
+    double outer = 0;
+    const int known =
+        bound_test(arm_bounds[a], w.segments[a], arm_bounds[b], w.segments[b], m, &outer);
+    if (known == 1) return false;
+    if (known == 0) continue;
+    if (balls_apart(arm_spheres[a], &w.coarse[coarse_first[a]], fine_of(w, a), arm_spheres[b],
+                    &w.coarse[coarse_first[b]], fine_of(w, b), m))
+      continue;
+    if (arm_meshes[a] + arm_meshes[b] == 1) {
+      const std::size_t mesh = arm_meshes[a] ? a : b, solid = arm_meshes[a] ? b : a;
+      SceneShape placed = arm_solids[solid];
+      placed.rotation = w.world[solid].getRotation();
+      placed.translation = w.world[solid].getTranslation();
+      if (witnessed(w, mesh, placed, m)) return false;
+    }
+    w.candidates.push_back({static_cast<std::int32_t>(a), -1 - static_cast<std::int32_t>(b),
+                            arm_meshes[a] + arm_meshes[b], static_cast<std::int32_t>(p), outer});
+  }
+  // A pair listed twice (a one-row block's first pair) is asked of coal once.
+  std::sort(w.candidates.begin(), w.candidates.end(), [](const Candidate& x, const Candidate& y) {
+    return x.arm != y.arm ? x.arm < y.arm : x.other < y.other;
+  });
+  w.candidates.erase(std::unique(w.candidates.begin(), w.candidates.end()), w.candidates.end());
+  return candidates_free(w, margin, extra);
 }
 
 // Every pair through coal, nothing pruned: the reference free_one must equal.
