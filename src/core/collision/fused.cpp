@@ -448,7 +448,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   // and the pairs left open are noted per lane (FusedScratch::open_codes). u, and so every
   // verdict, is the same either way: a lane's tests of a pair read only its own bits, and
   // the other lanes only end a loop early once nothing is left in them to learn.
-  std::uint8_t saved[L];
+  std::uint8_t saved[L], pair_open[L];
   if (record)
     for (std::size_t l = 0; l < L; ++l) s.open_count[l] = 0;
   const std::uint32_t cap = s.open_cap;
@@ -459,12 +459,16 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       u[l] = x[l] | far[l];
     }
   };
-  // The lanes the pair (code: FusedScratch::open_codes') left open: noted, and open.
+  // The lanes the pair (code: FusedScratch::open_codes') left open: noted, open, and in
+  // pair_open. Only there can the pair's inner balls prove a hit (they lie inside a shape
+  // its balls hold, and a hit reaches kInnerDepth past the margin: such a pair is never
+  // proven apart), so with `record` only those lanes are searched for one.
   const auto end_pair = [&](std::size_t code) {
     if (!record) return;
     for (std::size_t l = 0; l < L; ++l) {
       const std::uint8_t open = u[l] & (1 - (x[l] | far[l]));
       u[l] = saved[l] | open;
+      pair_open[l] = open;
       if (!open) continue;
       std::uint32_t& c = s.open_count[l];
       if (c < cap) s.open_codes[l * cap + c] = static_cast<std::uint32_t>(code);
@@ -653,9 +657,10 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     begin_pair();
     if (any_open<L>(nearby, u)) scene_free(g, o);
     end_pair(g * f.scene.size() + static_cast<std::size_t>(&o - f.scene.data()));
-    if (!(hunting && open_near(near_bound))) return false;
+    const std::uint8_t* searched = record ? pair_open : near_bound;
+    if (!(hunting && open_near(searched))) return false;
     below<L>(o, b, b + L, b + 2 * L, centre);  // d's again (scene_free reused d)
-    reach_of(shape, near_bound, reach);
+    reach_of(shape, searched, reach);
     if (!hunt(reach)) return false;
     scene_hits(g, o);
     return true;
@@ -775,14 +780,15 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
         }
       }
       end_pair(shapes * f.scene.size() + p);
-      if (hunting && open_near(near_bound)) {
+      const std::uint8_t* searched = record ? pair_open : near_bound;
+      if (hunting && open_near(searched)) {
         // The bounding balls' gap again, plus gm's radius: gs's distance bound from gm's
         // centre (gm's inner balls lie within inner_reach of it).
         gap(s.bound.data() + ga * 3 * L, s.bound.data() + gb * 3 * L, sa.radius, sb.radius,
             centre);
         for (std::size_t l = 0; l < L; ++l) centre[l] += sm.radius;
         level_of(shapes + p, level);
-        reach_of(sm, near_bound, reach);
+        reach_of(sm, searched, reach);
         if (hunt(reach)) {
           pair_hits(gm, gs);
           return true;
