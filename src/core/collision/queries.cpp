@@ -446,10 +446,26 @@ bool CheckerImpl::free_listed(Work& w, const double* q, double margin, bool self
   std::fill(w.witnesses_placed.begin(), w.witnesses_placed.end(), 0);
   std::fill(w.bounds_placed.begin(), w.bounds_placed.end(), 0);
   const auto bounds = [&](std::size_t g) {
-    if (!w.bounds_placed[g]) {
+    if (!(w.bounds_placed[g] & 1)) {
       place_bounds(w, g);
-      w.bounds_placed[g] = 1;
+      w.bounds_placed[g] |= 1;
     }
+  };
+  // A scene past kScanRows: free_one asks coal's tree, whose boxes (coal's, of the placed
+  // objects) are the first test of a pair; a pair within GJK's tolerance of touching may be
+  // apart there and colliding for GJK, so these rows take the same boxes.
+  const bool scan = scenes <= kScanRows;
+  const auto box = [&](std::size_t g, double m) {
+    if (!(w.bounds_placed[g] & 2)) {
+      w.arm[g]->setTransform(w.world[g]);
+      w.arm[g]->computeAABB();
+      w.bounds_placed[g] |= 2;
+    }
+    coal::AABB grown = w.arm[g]->getAABB();
+    const Vec3s grow = Vec3s::Constant(std::max(0.0, m));
+    grown.min_ -= grow;
+    grown.max_ += grow;
+    return grown;
   };
   w.candidates.clear();
   for (std::size_t i = 0; i < count; ++i) {
@@ -459,15 +475,19 @@ bool CheckerImpl::free_listed(Work& w, const double* q, double margin, bool self
       const double m = extra == nullptr ? margin : margin + extra[g];
       bounds(g);
       const SceneShape& s = scene_shapes[k];
-      if (!overlap(w.lo[g], w.hi[g], s.lo, s.hi, std::max(0.0, m) + kBallSlack)) continue;
-      if (!fused.fixed_gap.empty() && fused.fixed_gap[code] > m) continue;
+      if (scan) {
+        if (!overlap(w.lo[g], w.hi[g], s.lo, s.hi, std::max(0.0, m) + kBallSlack)) continue;
+        if (!fused.fixed_gap.empty() && fused.fixed_gap[code] > m) continue;
+      } else if (!box(g, m).overlap(scene[k]->getAABB())) {
+        continue;
+      }
       double outer = 0;
       const int known =
           bound_test(arm_bounds[g], w.segments[g], scene_bounds[k], scene_segments[k], m, &outer);
       if (known == 1) return false;
       if (known == 0) continue;
       if (balls_apart(arm_spheres[g], &w.coarse[coarse_first[g]], fine_of(w, g), s, m)) continue;
-      if (witnessed(w, g, s, m)) return false;
+      if (scan && witnessed(w, g, s, m)) return false;
       w.candidates.push_back(
           {static_cast<std::int32_t>(g), static_cast<std::int32_t>(k), arm_meshes[g], -1, outer});
       continue;
@@ -478,7 +498,12 @@ bool CheckerImpl::free_listed(Work& w, const double* q, double margin, bool self
     const double m = extra == nullptr ? margin : margin + extra[shapes + p];
     bounds(a);
     bounds(b);
-    if (!overlap(w.lo[a], w.hi[a], w.lo[b], w.hi[b], std::max(0.0, m) + kBallSlack)) continue;
+    if (scan) {
+      if (!overlap(w.lo[a], w.hi[a], w.lo[b], w.hi[b], std::max(0.0, m) + kBallSlack)) continue;
+    } else {
+      box(b, 0.0);
+      if (!box(a, m).overlap(w.arm[b]->getAABB())) continue;
+    }
     double outer = 0;
     const int known =
         bound_test(arm_bounds[a], w.segments[a], arm_bounds[b], w.segments[b], m, &outer);
