@@ -11,6 +11,10 @@ time (``time.process_time``), the best of 5 passes per class [us a row]:
 * the open rows split by the answer (coal's, through the exact path): free or colliding,
   each through ``free(q)`` and through the exact path alone in one batch
   (``PRUNE_UNFUSED``, one thread, the best of 15, no Python per row);
+* the open rows each after three rows proven free (``open among free``): the cost of the
+  stream less that of the free rows alone, per open row. A thread's kernel sits out 1024
+  rows after 64 with over a quarter open, so the open rows alone (above) are mostly
+  checked without it; among free ones, as in a planner's or a random batch, it runs;
 * with ``--rows-of``, the classes of the build that saved the file, so that two builds
   are timed on the same rows (a build that proves more rows free proves harder ones: its
   own free rows cost more per row without any row costing more), with how this build
@@ -85,6 +89,15 @@ def main() -> None:
             f"{_cost(checker.free, rows):.2f} us, the exact path alone "
             f"{1e6 * best / max(1, len(rows)):.2f} us"
         )
+    free_rows = q[verdicts == col.FUSED_FREE]
+    count = min(len(open_rows), len(free_rows) // 3)
+    mixed = np.empty((4 * count, q.shape[1]))
+    mixed[0::4] = open_rows[:count]
+    for k in range(1, 4):
+        mixed[k::4] = free_rows[k - 1 : 3 * count : 3]
+    stream = _cost(checker.free, mixed) * 4 * count
+    alone = _cost(checker.free, free_rows[: 3 * count]) * 3 * count
+    print(f"open among free: {(stream - alone) / max(1, count):.2f} us an open row ({count} rows)")
     print(f"every row: {_cost(checker.free, q):.2f} us")
 
 
