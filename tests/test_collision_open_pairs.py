@@ -1,13 +1,14 @@
 """The exact check of a row the fused kernel leaves open, on the pairs it left open only.
 
-With ``record`` the kernel lists, per row it leaves open, the pairs its balls could not
-prove apart (src/core/collision/fused.hpp, FusedScratch::open_codes), and ``free_rows``
-checks those alone (CheckerImpl::free_listed: only the arm shapes they name placed, from
-Pinocchio's placements as ``place`` computes them). A pair left off the list, or a shape
-placed with other bits, would change an answer here: every test compares the blocks of
-eight (``PRUNE_FUSED``: the kernel on every block) and the one-row calls with coal on
-every pair (``PRUNE_NONE``), the exact path alone (``PRUNE_UNFUSED``) and Pinocchio's
-own loop (tests/collision_oracle.py), on the rows the kernel leaves open.
+With ``record`` the kernel lists, for a single row it leaves open, the pairs its balls
+could not prove apart (src/core/collision/fused.hpp, FusedScratch::open_codes), and
+``free_rows`` checks those alone (CheckerImpl::free_listed: only the arm shapes they name
+placed, from Pinocchio's placements as ``place`` computes them); a block of 2 to 8 rows
+takes ``free_one`` as before. A pair left off the list, or a shape placed with other
+bits, would change an answer here: every test compares the one-row calls (``PRUNE_FUSED``
+on one row: the kernel on, its list used) and the blocks with coal on every pair
+(``PRUNE_NONE``), the exact path alone (``PRUNE_UNFUSED``) and Pinocchio's own loop
+(tests/collision_oracle.py), on the rows the kernel leaves open.
 """
 
 from __future__ import annotations
@@ -172,6 +173,8 @@ def test_rows_listed_whole_non_finite_far_and_after_an_edge_s_hit() -> None:
     assert not fused[3] and not fused[9]
     finite = np.isfinite(q).all(axis=1)
     assert np.array_equal(fused[finite], checker._free(q[finite], 0.0, PRUNE_NONE))
+    assert np.array_equal(_one_by_one(checker, q, 0.0), fused)
+    assert [checker._core.free_one(row, 0.0, True) for row in q] == fused.tolist()
     core = checker._core
     s = np.linspace(0.0, 1.0, 24)[:, None]
     for a, b in q[finite][:20].reshape(10, 2, -1):
