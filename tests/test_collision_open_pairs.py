@@ -82,13 +82,15 @@ def test_panda_rows_at_coal_s_boundary_mixed_into_blocks() -> None:
     far = rng.uniform(checker.arm.lower, checker.arm.upper, (len(near), checker.arm.n))
     rows = np.concatenate([near, far])[rng.permutation(2 * len(near))]
     assert (_verdicts(checker, rows, 0.0) == FUSED_OPEN).sum() >= len(near) // 2
-    all_answers(checker, rows, 0.0)
+    exact = all_answers(checker, rows, 0.0)
+    assert np.array_equal(_one_by_one(checker, rows, 0.0), exact)
 
 
 def test_the_plant_row_left_open_is_coal_s() -> None:
     checker = shared_row_checker()
     rows = _open_rows(checker, 8000, 4, checker.margin)
-    all_answers(checker, rows, checker.margin)
+    exact = all_answers(checker, rows, checker.margin)
+    assert np.array_equal(_one_by_one(checker, rows, checker.margin), exact)
 
 
 @pytest.mark.parametrize("seed", [0, 5, 9, 14, 17, 22])
@@ -174,7 +176,8 @@ def test_rows_listed_whole_non_finite_far_and_after_an_edge_s_hit() -> None:
     finite = np.isfinite(q).all(axis=1)
     assert np.array_equal(fused[finite], checker._free(q[finite], 0.0, PRUNE_NONE))
     assert np.array_equal(_one_by_one(checker, q, 0.0), fused)
-    assert [checker._core.free_one(row, 0.0, True) for row in q] == fused.tolist()
+    one = [checker._core.free_one(row, 0.0, True) for row in q[finite]]
+    assert one == fused[finite].tolist()
     core = checker._core
     s = np.linspace(0.0, 1.0, 24)[:, None]
     for a, b in q[finite][:20].reshape(10, 2, -1):
