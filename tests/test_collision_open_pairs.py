@@ -27,8 +27,8 @@ import cukekin as ck
 from cukekin import _core
 from cukekin._core.col import FUSED_OPEN, PRUNE_FUSED, PRUNE_NONE, PRUNE_UNFUSED
 from tests.collision_oracle import Oracle, all_answers, near_contact_rows
+from tests.hand_arms import boundary_rows, hand_checker, rows_in_limits
 from tests.panda_scene import panda_checker, shared_panda_checker, shared_row_checker
-from tests.test_review_col6 import _boundary, _hand_checker, _rows
 
 
 def _verdicts(checker: ck.CollisionChecker, q: np.ndarray, margin: float) -> np.ndarray:
@@ -96,8 +96,8 @@ def test_the_plant_row_left_open_is_coal_s() -> None:
 @pytest.mark.parametrize("seed", [0, 5, 9, 14, 17, 22])
 def test_hand_arms_at_the_boundary_keep_coal_s_answers(seed: int) -> None:
     rng = np.random.default_rng(seed)
-    checker = _hand_checker(rng)
-    rows = _boundary(checker, rng, _rows(checker.arm, rng, 300), 0.0)
+    checker = hand_checker(rng)
+    rows = boundary_rows(checker, rng, rows_in_limits(checker.arm, rng, 300), 0.0)
     for margin in (0.0, 0.003):
         _assert_listed_equal_exact(checker, rows, margin)
 
