@@ -309,8 +309,11 @@ print(late, whole, same, flush=True)
 def test_ctrl_c_stops_building_a_large_bank_and_keeps_nothing() -> None:
     late, whole, same = _child_says(_CTRL_C_WHILE_BUILDING)
     assert same == "True"
-    # From the signal to the raise: the 10 ms poll and 4096 entries' sampling.
-    assert 0.0 <= float(late) < max(0.15, float(whole) / 3), (late, whole)
+    # From the signal to the raise: the 10 ms poll and 4096 entries' sampling, on a quiet
+    # machine; a loaded one (CI beside other jobs) delays the timer thread and the wake-up
+    # (0.25 s of a 0.45 s build was seen at load 4-8). A call that went on to the end
+    # would raise ~0.75 of a build after the signal (sent at a quarter of one).
+    assert 0.0 <= float(late) < max(0.15, 0.6 * float(whole)), (late, whole)
 
 
 _NO_BANK_WHEN_SEEDED = """
