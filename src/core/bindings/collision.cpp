@@ -295,6 +295,23 @@ void bind(nb::module_& m) {
           "Arm shape's coarse or fine balls as a flat list of (x, y, z, radius) [m] rows in "
           "its frame.")
       .def(
+          "leaf_balls",
+          [](const Checker& self, std::size_t shape) {
+            require(shape < self.arm_count(), "leaf_balls: shape < arm_count");
+            return self.leaf_balls(shape);
+          },
+          nb::arg("shape"),
+          "Arm shape's leaf balls (the third level, under its fine balls) as a flat list of "
+          "(x, y, z, radius) [m] rows in its frame.")
+      .def(
+          "leaf_groups",
+          [](const Checker& self, std::size_t shape) {
+            require(shape < self.arm_count(), "leaf_groups: shape < arm_count");
+            return self.leaf_groups(shape);
+          },
+          nb::arg("shape"),
+          "first (fine + 1,): fine ball j's leaf balls are [first[j], first[j + 1]).")
+      .def(
           "inner_balls",
           [](const Checker& self, std::size_t shape) {
             require(shape < self.arm_count(), "inner_balls: shape < arm_count");

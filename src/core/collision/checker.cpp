@@ -516,6 +516,17 @@ std::vector<double> Checker::balls(std::size_t g, bool fine) const {
   return out;
 }
 
+std::vector<double> Checker::leaf_balls(std::size_t g) const {
+  std::vector<double> out;
+  for (const Ball& b : impl_->arm_spheres.at(g).leaf)
+    out.insert(out.end(), {b.center[0], b.center[1], b.center[2], b.radius});
+  return out;
+}
+
+std::vector<std::uint32_t> Checker::leaf_groups(std::size_t g) const {
+  return impl_->arm_spheres.at(g).leaf_first;
+}
+
 std::vector<double> Checker::inner_balls(std::size_t g) const {
   std::vector<double> out;
   for (const Ball& b : impl_->arm_inner.at(g))

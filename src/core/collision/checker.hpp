@@ -106,6 +106,9 @@ class Checker {
   // under coarse ball i).
   std::vector<double> balls(std::size_t g, bool fine) const;
   std::vector<std::uint32_t> ball_groups(std::size_t g) const;
+  // Its leaves (the same rows) and their groups ([first[j], first[j+1]) under fine ball j).
+  std::vector<double> leaf_balls(std::size_t g) const;
+  std::vector<std::uint32_t> leaf_groups(std::size_t g) const;
   // Arm shape g's inner balls (inner.hpp: inside its solid, none for a mesh that does not
   // close) as rows (x, y, z, radius) [m] in the shape's frame.
   std::vector<double> inner_balls(std::size_t g) const;

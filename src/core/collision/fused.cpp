@@ -481,6 +481,10 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   };
   double limit[L], level[L], d[L];
   std::uint8_t nearby[L], fine_near[L], near_bound[L], want[L], hit[L], coarse_near[L];
+  // leaf_near[l]: a fine ball near in lane l (its leaves to test); leaves_near[l]: one of
+  // its leaves near.
+  std::uint8_t leaf_near[L], leaves_near[L];
+  double leaf_at[3 * L];  // a leaf placed (3 x L): leaves are placed where tested, never kept
   // The lanes an inner ball may still prove colliding: near, not free, not yet hit.
   const auto hunt = [&](const std::uint8_t* near_lanes) {
     int any = 0;
@@ -557,7 +561,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   };
   // Shape g's coarse and fine balls against scene shape o: u[l] for the lanes they leave
   // near, of those its bounding ball left near (near_bound: the others are proven apart).
-  const auto scene_free = [&](std::size_t g, const FusedObstacle& o) {
+  const auto scene_free = [&](std::size_t g, const FusedObstacle& o, bool leaves) {
     const FusedShape& shape = f.shapes[g];
     const double* coarse = lanes.coarse(g);
     for (std::size_t i = shape.coarse_first; i < shape.coarse_end; ++i) {
@@ -572,12 +576,69 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
         const double* e = fine + j * 3 * L;
         below<L>(o, e, e + L, e + 2 * L, d);
         for (std::size_t l = 0; l < L; ++l)
-          fine_near[l] |= near(d[l] - f.fine[4 * j + 3], limit[l]);
+          leaf_near[l] = near(d[l] - f.fine[4 * j + 3], limit[l]) & nearby[l];
+        if (!leaves) {
+          for (std::size_t l = 0; l < L; ++l) fine_near[l] |= leaf_near[l];
+        } else if (any_open<L>(leaf_near, u)) {
+          // The fine ball is near: its leaves, which hold its part, decide it.
+          const double* T = lanes.joint(g);
+          for (std::size_t l = 0; l < L; ++l) leaves_near[l] = 0;
+          for (std::size_t k = f.leaf_first[j]; k < f.leaf_first[j + 1]; ++k) {
+            place<L>(T, &f.leaf[4 * k], leaf_at);
+            below<L>(o, leaf_at, leaf_at + L, leaf_at + 2 * L, d);
+            for (std::size_t l = 0; l < L; ++l)
+              leaves_near[l] |= near(d[l] - f.leaf[4 * k + 3], limit[l]);
+            if (settled<L>(leaf_near, leaves_near, u)) break;
+          }
+          for (std::size_t l = 0; l < L; ++l) fine_near[l] |= leaf_near[l] & leaves_near[l];
+        }
         if (settled<L>(nearby, fine_near, u)) break;
       }
       for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
       if (all_set<L>(u)) return;
     }
+  };
+  // Mesh g's witnesses against scene primitive o, for the lanes that `want`: h[l]. A ball
+  // whose centre's lower bound less its radius is not below the level holds no witness
+  // that is (the signed distance is 1-Lipschitz), so only the leaves that reach into the
+  // level set {sd <= margin - kInnerDepth} have their witnesses tested.
+  const auto scene_witness = [&](std::size_t g, const FusedObstacle& o) {
+    const FusedShape& shape = f.shapes[g];
+    level_of(g, level);
+    const double* coarse = lanes.coarse(g);
+    const double* T = lanes.joint(g);
+    double lx[L], ly[L], lz[L];
+    std::uint8_t in_coarse[L], in_fine[L], in_leaf[L];
+    for (std::size_t l = 0; l < L; ++l) hit[l] = 0;
+    const auto reaches = [&](const double* c, double radius, const std::uint8_t* mask,
+                             std::uint8_t* out) {
+      below<L>(o, c, c + L, c + 2 * L, d);
+      int any = 0;
+      for (std::size_t l = 0; l < L; ++l) {
+        out[l] = mask[l] & (1 - hit[l]) & (d[l] - radius >= level[l] ? 0 : 1);
+        any |= out[l];
+      }
+      return any != 0;
+    };
+    for (std::size_t i = shape.coarse_first; i < shape.coarse_end && !all_hit(); ++i) {
+      if (!reaches(coarse + i * 3 * L, f.coarse[4 * i + 3], want, in_coarse)) continue;
+      const double* fine = lanes.fine(g, i);
+      for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1] && !all_hit(); ++j) {
+        if (!reaches(fine + j * 3 * L, f.fine[4 * j + 3], in_coarse, in_fine)) continue;
+        for (std::size_t k = f.leaf_first[j]; k < f.leaf_first[j + 1] && !all_hit(); ++k) {
+          place<L>(T, &f.leaf[4 * k], leaf_at);
+          if (!reaches(leaf_at, f.leaf[4 * k + 3], in_fine, in_leaf)) continue;
+          for (std::size_t w = f.witness_first[k]; w < f.witness_first[k + 1]; ++w) {
+            place<L>(T, &f.witness[3 * w], leaf_at);
+            to_frame<L>(o, leaf_at, leaf_at + L, leaf_at + 2 * L, lx, ly, lz);
+            level_distance<L>(o.kind, o.p, level, lx, ly, lz, d);
+            for (std::size_t l = 0; l < L; ++l) hit[l] |= in_leaf[l] & (d[l] < 0 ? 1 : 0);
+          }
+        }
+      }
+    }
+    for (std::size_t l = 0; l < L; ++l) h[l] |= want[l] & hit[l];
+    settle();
   };
   // Shape g's inner balls against scene primitive o, for the lanes that `want`: h[l].
   const auto scene_hits = [&](std::size_t g, const FusedObstacle& o) {
@@ -621,13 +682,38 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     }
     if (!any_open<L>(near_bound, x)) return false;
     const bool hunting = shape.inner_end > shape.inner_first && o.kind != kMeshKind;
+    std::uint8_t before[L];  // u before this pair: the lanes it may leave open are the others
+    std::copy(u, u + L, before);
     std::copy(near_bound, near_bound + L, nearby);
-    if (any_open<L>(nearby, u)) scene_free(g, o);
-    if (!(hunting && open_near(near_bound))) return false;
-    below<L>(o, b, b + L, b + 2 * L, centre);  // d's again (scene_free reused d)
-    reach_of(shape, near_bound, reach);
-    if (!hunt(reach)) return false;
-    scene_hits(g, o);
+    if (any_open<L>(nearby, u)) scene_free(g, o, false);
+    bool searched = false;
+    if (hunting && open_near(near_bound)) {
+      below<L>(o, b, b + L, b + 2 * L, centre);  // d's again (scene_free reused d)
+      reach_of(shape, near_bound, reach);
+      if (hunt(reach)) {
+        scene_hits(g, o);
+        searched = true;
+      }
+    }
+    // The lanes this pair left open at the fine level and no inner ball proved colliding:
+    // the leaves decide them (first the inner balls: a hit needs no leaf), then, for a
+    // mesh against a primitive, the witnesses of the leaves still near.
+    std::uint8_t pending[L];
+    int any = 0;
+    for (std::size_t l = 0; l < L; ++l) {
+      pending[l] = u[l] & (1 - before[l]) & (1 - x[l]);
+      any |= pending[l];
+    }
+    if (any == 0) return searched;
+    for (std::size_t l = 0; l < L; ++l) {
+      u[l] &= 1 - pending[l];
+      near_bound[l] &= pending[l];
+    }
+    scene_free(g, o, true);
+    if (shape.kind != kMeshKind || o.kind == kMeshKind) return searched;
+    for (std::size_t l = 0; l < L; ++l) want[l] = pending[l] & u[l] & (1 - far[l]);
+    if (!any_open<L>(want, x)) return searched;
+    scene_witness(g, o);
     return true;
   };
   // The scene shapes shape g's chain lets come near (nearest first: past the largest limit,
@@ -736,7 +822,19 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
             const double* e = fm + j * 3 * L;
             solid_below<L>(ss.kind, ss.size, W, e, e + L, e + 2 * L, d);
             for (std::size_t l = 0; l < L; ++l)
-              fine_near[l] |= near(d[l] - f.fine[4 * j + 3], limit[l]);
+              leaf_near[l] = near(d[l] - f.fine[4 * j + 3], limit[l]) & nearby[l];
+            if (any_open<L>(leaf_near, u)) {  // near: its leaves decide it
+              const double* T = lanes.joint(gm);
+              for (std::size_t l = 0; l < L; ++l) leaves_near[l] = 0;
+              for (std::size_t k = f.leaf_first[j]; k < f.leaf_first[j + 1]; ++k) {
+                place<L>(T, &f.leaf[4 * k], leaf_at);
+                solid_below<L>(ss.kind, ss.size, W, leaf_at, leaf_at + L, leaf_at + 2 * L, d);
+                for (std::size_t l = 0; l < L; ++l)
+                  leaves_near[l] |= near(d[l] - f.leaf[4 * k + 3], limit[l]);
+                if (settled<L>(leaf_near, leaves_near, u)) break;
+              }
+              for (std::size_t l = 0; l < L; ++l) fine_near[l] |= leaf_near[l] & leaves_near[l];
+            }
             if (settled<L>(nearby, fine_near, u)) break;
           }
           for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
@@ -779,6 +877,33 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
             std::uint8_t pair_near[L];
             near_balls(fa + j * 3 * L, fb + m * 3 * L, f.fine[4 * j + 3], f.fine[4 * m + 3],
                        pair_near);
+            for (std::size_t l = 0; l < L; ++l) pair_near[l] &= nearby[l];
+            if (any_open<L>(pair_near, u)) {
+              // Near: j's leaves against m's ball, then m's against j's (each fine ball
+              // holds its part, so all of one side's leaves apart prove the parts apart).
+              const double* Ta = lanes.joint(ga);
+              for (std::size_t l = 0; l < L; ++l) leaves_near[l] = 0;
+              for (std::size_t e = f.leaf_first[j]; e < f.leaf_first[j + 1]; ++e) {
+                place<L>(Ta, &f.leaf[4 * e], leaf_at);
+                near_balls(leaf_at, fb + m * 3 * L, f.leaf[4 * e + 3], f.fine[4 * m + 3],
+                           leaf_near);
+                for (std::size_t l = 0; l < L; ++l) leaves_near[l] |= leaf_near[l];
+                if (settled<L>(pair_near, leaves_near, u)) break;
+              }
+              for (std::size_t l = 0; l < L; ++l) pair_near[l] &= leaves_near[l];
+            }
+            if (any_open<L>(pair_near, u)) {
+              const double* Tb = lanes.joint(gb);
+              for (std::size_t l = 0; l < L; ++l) leaves_near[l] = 0;
+              for (std::size_t e = f.leaf_first[m]; e < f.leaf_first[m + 1]; ++e) {
+                place<L>(Tb, &f.leaf[4 * e], leaf_at);
+                near_balls(leaf_at, fa + j * 3 * L, f.leaf[4 * e + 3], f.fine[4 * j + 3],
+                           leaf_near);
+                for (std::size_t l = 0; l < L; ++l) leaves_near[l] |= leaf_near[l];
+                if (settled<L>(pair_near, leaves_near, u)) break;
+              }
+              for (std::size_t l = 0; l < L; ++l) pair_near[l] &= leaves_near[l];
+            }
             for (std::size_t l = 0; l < L; ++l) fine_near[l] |= pair_near[l];
           }
           if (settled<L>(nearby, fine_near, u)) break;

@@ -4,7 +4,8 @@
 // For each block of rows it computes every joint's placement (Pinocchio's
 // oMi[j] = oMi[parent] * jointPlacements[j] * M_j(q), written out for revolute and
 // prismatic joints and their mimics), places each arm shape's bounding ball, coarse balls
-// and, where a coarse ball meets an obstacle, its fine balls (spheres.hpp), and tests them
+// and, where a coarse ball meets an obstacle, its fine balls, and where a fine ball does,
+// its leaves (spheres.hpp), and tests them
 // against the scene's shapes (distance_below, a lower bound) and against the other shape
 // of each self pair. A row whose balls all lie apart by more than its margin (and
 // kBallSlack) is proven free. Where the outer balls leave a row open on a pair, and the
@@ -137,6 +138,17 @@ struct Fused {
   // from each of theirs.
   std::vector<std::size_t> run_end, run_joint;
   std::vector<double> run_ball;
+  // The leaf level (spheres.hpp), as coarse and fine: fine ball j's leaves (x, y, z,
+  // radius) [m] in its shape's joint's frame are [leaf_first[j], leaf_first[j + 1]). Tested
+  // only where fine ball j is not apart: all its leaves apart prove its part apart.
+  std::vector<double> leaf;
+  std::vector<std::size_t> leaf_first;
+  // A mesh's witnesses (spheres.hpp) by leaf, (x, y, z) [m] in its joint's frame: leaf k's
+  // are [witness_first[k], witness_first[k + 1]) (none for a primitive). Tested only on
+  // lanes the leaves leave open against a scene primitive: one past its margin by
+  // kInnerDepth proves the row colliding.
+  std::vector<double> witness;
+  std::vector<std::size_t> witness_first;
 };
 
 // No pair (FusedScratch::last_hit).

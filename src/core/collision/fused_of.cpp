@@ -264,6 +264,23 @@ Fused fused_of(const CheckerImpl& c) {
     const std::size_t base = f.fine.size() / 4;
     for (std::size_t i = 0; i < m.coarse.size(); ++i) f.fine_first.push_back(base + m.first[i]);
     for (const Ball& b : m.fine) push_in_joint(s, b.center, b.radius, false, f.fine);
+    if (m.leaf_first.size() != m.fine.size() + 1 || m.leaf_first.back() != m.leaf.size())
+      return Fused{};
+    {  // the leaf level, as the fine one
+      const std::size_t leaves = f.leaf.size() / 4;
+      for (std::size_t j = 0; j < m.fine.size(); ++j) f.leaf_first.push_back(leaves + m.leaf_first[j]);
+      for (const Ball& b : m.leaf) push_in_joint(s, b.center, b.radius, false, f.leaf);
+      const bool witnessed = m.witness_first.size() == m.leaf.size() + 1;
+      if (!witnessed && !m.witness_first.empty()) return Fused{};
+      const std::size_t base = f.witness.size() / 3;
+      for (std::size_t k = 0; k < m.leaf.size(); ++k)
+        f.witness_first.push_back(base + (witnessed ? m.witness_first[k] : 0));
+      for (const Vec3s& v : m.leaf_witness) {
+        std::vector<double> placed;
+        push_in_joint(s, v, 0, false, placed);
+        f.witness.insert(f.witness.end(), placed.begin(), placed.begin() + 3);
+      }
+    }
     if (g < c.arm_inner.size()) {
       s.inner_first = f.inner.size() / 4;
       double reach = 0;
@@ -286,6 +303,8 @@ Fused fused_of(const CheckerImpl& c) {
     f.shapes.push_back(s);
   }
   f.fine_first.push_back(f.fine.size() / 4);
+  f.leaf_first.push_back(f.leaf.size() / 4);
+  f.witness_first.push_back(f.witness.size() / 3);
   for (const SceneShape& s : c.scene_shapes) {
     FusedObstacle o;
     o.kind = s.kind;

@@ -114,6 +114,57 @@ void split(std::vector<std::size_t> part, int depth, const std::vector<Vec3s>& c
 // pieces a mesh is cut into (past it, the edge doubles).
 constexpr double kPieceEdge = 1.0 / 16;
 constexpr std::size_t kPieceBudget = 1 << 17;
+// The leaf level: a fine part's pieces cut again to kLeafCut of their edge, then split
+// kLeafDepth times (up to 2^kLeafDepth leaves a fine ball); past kLeafBudget pieces a
+// part, its pieces whole.
+constexpr double kLeafCut = 1.0 / 4;
+constexpr int kLeafDepth = 6;
+constexpr std::size_t kLeafBudget = 1 << 14;
+// The most witnesses (points on the mesh's triangles) a leaf keeps.
+constexpr std::size_t kLeafWitnesses = 24;
+
+// The leaves of a fine part (its pieces, cut pieces of edge at most `edge` [m]; `loose`:
+// vertices on no triangle, into the first leaf): the part's pieces cut again to kLeafCut
+// of that edge, split into up to 2^kLeafDepth clusters, a ball about each cluster's
+// corners. Every point of a piece lies in a cut piece, so in its cluster's ball.
+void leaves_of(const std::vector<Triangle>& pieces, const std::vector<std::size_t>& part,
+               double edge, const std::vector<Vec3s>& loose, std::vector<Ball>& out,
+               std::vector<Vec3s>& witnesses, std::vector<std::uint32_t>& witness_first) {
+  std::vector<Triangle> small;
+  bool done = std::isfinite(edge) && edge > 0;
+  for (std::size_t t = 0; done && t < part.size(); ++t)
+    done = cut(pieces[part[t]], kLeafCut * edge, kLeafBudget, small);
+  if (!done) {
+    small.clear();
+    for (std::size_t t : part) small.push_back(pieces[t]);
+  }
+  std::vector<Vec3s> centroid(small.size());
+  for (std::size_t t = 0; t < small.size(); ++t)
+    centroid[t] = (small[t][0] + small[t][1] + small[t][2]) / 3.0;
+  std::vector<std::size_t> all(small.size());
+  std::iota(all.begin(), all.end(), std::size_t{0});
+  std::vector<std::vector<std::size_t>> clusters;
+  split(std::move(all), kLeafDepth, centroid, clusters);
+  for (std::size_t c = 0; c < clusters.size(); ++c) {
+    std::vector<Vec3s> points;
+    for (std::size_t t : clusters[c]) points.insert(points.end(), small[t].begin(), small[t].end());
+    // Its witnesses: the distinct corners of its pieces (points on the triangles, not the
+    // loose vertices), evenly through them, up to kLeafWitnesses.
+    std::vector<Vec3s> corners = points;
+    const auto less = [](const Vec3s& a, const Vec3s& b) {
+      return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+    };
+    std::sort(corners.begin(), corners.end(), less);
+    corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+    const std::size_t step = std::max<std::size_t>(1, (corners.size() + kLeafWitnesses - 1) /
+                                                          kLeafWitnesses);
+    for (std::size_t k = 0; k < corners.size(); k += step)
+      if (corners[k].allFinite()) witnesses.push_back(corners[k]);
+    witness_first.push_back(static_cast<std::uint32_t>(witnesses.size()));
+    if (c == 0) points.insert(points.end(), loose.begin(), loose.end());
+    out.push_back(ball_about(points));
+  }
+}
 
 // A mesh: its triangles, cut into pieces (cut), in up to 4 coarse parts, each in up to 4
 // fine ones; a ball about each part's corners holds its pieces, so the triangles (a ball is
@@ -141,15 +192,19 @@ SphereModel mesh_spheres(const double* vertices, std::size_t nv, const std::int3
   // sqrt(3) extents, so at two nothing is cut. A non-finite extent: the triangles whole.
   const double extent = (hi - lo).maxCoeff();
   bool done = false;
+  double edge = kPieceEdge * extent;  // the pieces' longest edge (+inf: whole triangles)
   if (nt <= kPieceBudget && std::isfinite(extent) && extent > 0)
-    for (double edge = kPieceEdge * extent; !done && edge <= 2 * extent; edge *= 2) {
+    for (; !done && edge <= 2 * extent; edge *= 2) {
       pieces.clear();
       done = true;
       for (std::size_t t = 0; done && t < nt; ++t) done = cut(corners(t), edge, kPieceBudget, pieces);
     }
-  if (!done) {
+  if (done) {
+    edge *= 0.5;  // the loop doubled it once past the edge that fitted
+  } else {
     pieces.clear();
     for (std::size_t t = 0; t < nt; ++t) pieces.push_back(corners(t));
+    edge = std::numeric_limits<double>::infinity();
   }
   std::vector<Vec3s> centroid(pieces.size());
   for (std::size_t t = 0; t < pieces.size(); ++t)
@@ -169,12 +224,20 @@ SphereModel mesh_spheres(const double* vertices, std::size_t nv, const std::int3
   split(std::move(all), 2, centroid, coarse);
   SphereModel m;
   m.first.push_back(0);
+  m.leaf_first.push_back(0);
+  m.witness_first.push_back(0);
+  const std::vector<Vec3s> none;
   for (std::size_t i = 0; i < coarse.size(); ++i) {
     m.coarse.push_back(ball_about(points_of(coarse[i], i == 0)));
     std::vector<std::vector<std::size_t>> fine;
     split(coarse[i], 2, centroid, fine);
-    for (std::size_t j = 0; j < fine.size(); ++j)
-      m.fine.push_back(ball_about(points_of(fine[j], i == 0 && j == 0)));
+    for (std::size_t j = 0; j < fine.size(); ++j) {
+      const bool first = i == 0 && j == 0;
+      m.fine.push_back(ball_about(points_of(fine[j], first)));
+      leaves_of(pieces, fine[j], edge, first ? loose : none, m.leaf, m.leaf_witness,
+                m.witness_first);
+      m.leaf_first.push_back(static_cast<std::uint32_t>(m.leaf.size()));
+    }
     m.first.push_back(static_cast<std::uint32_t>(m.fine.size()));
   }
   return m;
@@ -203,11 +266,20 @@ SphereModel axial_spheres(double r, double length, bool capped) {
   m.coarse = slab_balls(r, -half, half, coarse, capped, half);
   m.first.push_back(0);
   const double step = length / coarse;
+  m.leaf_first.push_back(0);
   for (int k = 0; k < coarse; ++k) {
     const double a = -half + k * step, b = k + 1 == coarse ? half : -half + (k + 1) * step;
     const int fine = std::clamp(static_cast<int>(std::ceil(2 * (b - a) / r)), 1, 4);
     for (const Ball& ball : slab_balls(r, a, b, fine, capped, half)) m.fine.push_back(ball);
     m.first.push_back(static_cast<std::uint32_t>(m.fine.size()));
+    // Each fine slab's leaves: thinner slabs of it (slab_balls' bounds, as it cuts them).
+    const double fine_step = (b - a) / fine;
+    for (int j = 0; j < fine; ++j) {
+      const double c = a + j * fine_step, e = j + 1 == fine ? b : a + (j + 1) * fine_step;
+      const int leaves = std::clamp(static_cast<int>(std::ceil(4 * (e - c) / r)), 1, 8);
+      for (const Ball& ball : slab_balls(r, c, e, leaves, capped, half)) m.leaf.push_back(ball);
+      m.leaf_first.push_back(static_cast<std::uint32_t>(m.leaf.size()));
+    }
   }
   return m;
 }
@@ -224,14 +296,9 @@ SphereModel box_spheres(const double* s) {
   const auto ball = [](const Vec3s& lo, const Vec3s& hi) {
     return Ball{0.5 * (lo + hi), rounded_up(0.5 * (hi - lo).norm())};
   };
-  SphereModel m;
-  m.first.push_back(0);
-  const Vec3s half(0.5 * s[0], 0.5 * s[1], 0.5 * s[2]);
-  for (int c = 0; c < coarse; ++c) {
-    Vec3s lo = -half, hi = half;
-    lo[k] = -half[k] + s[k] * c / coarse;
-    hi[k] = c + 1 == coarse ? half[k] : -half[k] + s[k] * (c + 1) / coarse;
-    m.coarse.push_back(ball(lo, hi));
+  // The pieces of [lo, hi]: its sides of at least half its longest cut in two; each
+  // piece's corners to `at`.
+  const auto pieces = [](const Vec3s& lo, const Vec3s& hi, const auto& at) {
     const Vec3s side = hi - lo;
     int cuts[3];
     for (int i = 0; i < 3; ++i) cuts[i] = side[i] >= 0.5 * side.maxCoeff() ? 2 : 1;
@@ -243,8 +310,24 @@ SphereModel box_spheres(const double* s) {
           const Vec3s b(i + 1 == cuts[0] ? hi[0] : lo[0] + side[0] * (i + 1) / cuts[0],
                         j + 1 == cuts[1] ? hi[1] : lo[1] + side[1] * (j + 1) / cuts[1],
                         l + 1 == cuts[2] ? hi[2] : lo[2] + side[2] * (l + 1) / cuts[2]);
-          m.fine.push_back(ball(a, b));
+          at(a, b);
         }
+  };
+  SphereModel m;
+  m.first.push_back(0);
+  m.leaf_first.push_back(0);
+  const Vec3s half(0.5 * s[0], 0.5 * s[1], 0.5 * s[2]);
+  for (int c = 0; c < coarse; ++c) {
+    Vec3s lo = -half, hi = half;
+    lo[k] = -half[k] + s[k] * c / coarse;
+    hi[k] = c + 1 == coarse ? half[k] : -half[k] + s[k] * (c + 1) / coarse;
+    m.coarse.push_back(ball(lo, hi));
+    pieces(lo, hi, [&](const Vec3s& a, const Vec3s& b) {
+      m.fine.push_back(ball(a, b));
+      // Its leaves: its own pieces, cut the same way.
+      pieces(a, b, [&](const Vec3s& e, const Vec3s& g) { m.leaf.push_back(ball(e, g)); });
+      m.leaf_first.push_back(static_cast<std::uint32_t>(m.leaf.size()));
+    });
     m.first.push_back(static_cast<std::uint32_t>(m.fine.size()));
   }
   return m;
@@ -264,8 +347,8 @@ SphereModel spheres_of(std::int32_t kind, const double* p, const double* vertice
   switch (kind) {
     case SHAPE_SPHERE: {
       SphereModel m;
-      m.coarse = m.fine = {Ball{Vec3s::Zero(), rounded_up(p[0])}};
-      m.first = {0, 1};
+      m.coarse = m.fine = m.leaf = {Ball{Vec3s::Zero(), rounded_up(p[0])}};
+      m.first = m.leaf_first = {0, 1};
       return m;
     }
     case SHAPE_CAPSULE:

@@ -1,11 +1,12 @@
 // Conservative sphere models of the arm's shapes and the tests that prune with them.
 //
-// Each arm shape gets a two-level model, built once by the Checker: a few coarse balls
-// that together hold the whole shape, and under each coarse ball fine ones that hold the
-// same part of the shape (the part the coarse ball was built about). The guarantee, which
-// tests/test_collision_spheres.py proves: every point of a primitive, and every triangle of
-// a mesh (so every vertex), lies inside a coarse ball and inside a fine ball of the same
-// coarse ball. Radii are rounded up (a relative 1e-12 and 1e-12 m), so that placing a ball
+// Each arm shape gets a three-level model, built once by the Checker: a few coarse balls
+// that together hold the whole shape, under each coarse ball fine ones that hold the
+// same part of the shape (the part the coarse ball was built about), and under each fine
+// ball leaves that hold its part again. The guarantee, which tests/test_collision_spheres.py
+// and tests/test_collision_leaf_balls.py prove: every point of a primitive, and every
+// triangle of a mesh (so every vertex), lies inside a coarse ball, inside a fine ball of
+// the same coarse ball and inside a leaf of that fine ball. Radii are rounded up (a relative 1e-12 and 1e-12 m), so that placing a ball
 // in floating point never leaves a point outside.
 //
 // A pair whose balls are apart by more than the margin (and a slack of 1e-9 m that leaves
@@ -38,6 +39,16 @@ struct SphereModel {
   std::vector<Ball> coarse;
   std::vector<Ball> fine;
   std::vector<std::uint32_t> first;  // coarse i's fine balls: [first[i], first[i + 1])
+  // The leaf level: fine j's leaves [leaf_first[j], leaf_first[j + 1]), tight balls (of
+  // mm on the Panda's links) that hold the same part of the shape as fine ball j. The
+  // fused kernel tests them only where a fine ball is not apart.
+  std::vector<Ball> leaf;
+  std::vector<std::uint32_t> leaf_first;
+  // A mesh's witnesses, points on its triangles, by leaf: leaf k's are [witness_first[k],
+  // witness_first[k + 1]) (empty for a primitive: witness_first empty). One deep inside a
+  // solid primitive proves the mesh colliding with it (coal tests the triangles).
+  std::vector<Vec3s> leaf_witness;
+  std::vector<std::uint32_t> witness_first;
 };
 
 // The model of a shape of kind `kind` and parameters p (checker.hpp's codes); a mesh's

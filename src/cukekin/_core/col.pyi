@@ -99,6 +99,16 @@ class Checker:
         Arm shape's coarse or fine balls as a flat list of (x, y, z, radius) [m] rows in its frame.
         """
 
+    def leaf_balls(self, shape: int) -> list[float]:
+        """
+        Arm shape's leaf balls (the third level, under its fine balls) as a flat list of (x, y, z, radius) [m] rows in its frame.
+        """
+
+    def leaf_groups(self, shape: int) -> list[int]:
+        """
+        first (fine + 1,): fine ball j's leaf balls are [first[j], first[j + 1]).
+        """
+
     def inner_balls(self, shape: int) -> list[float]:
         """
         Arm shape's inner balls (inside its solid; none for a mesh that does not close) as a flat list of (x, y, z, radius) [m] rows in its frame.
