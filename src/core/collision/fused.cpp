@@ -415,7 +415,10 @@ struct Lanes {
   }
 };
 
-template <std::size_t L>
+// kLeaf: the second pass over the lanes the first left open (verdict: the first pass's,
+// in and out): the same block (its kinematics and placements kept), the leaves and the
+// witnesses, no inner balls.
+template <std::size_t L, bool kLeaf>
 CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
                                double margin, bool self, const double* extra, bool first,
                                std::uint8_t* verdict) {
@@ -423,11 +426,13 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   // placed beyond kFarPlaced (never proven either way).
   std::uint8_t u[L], h[L], far[L];
   for (std::size_t l = 0; l < L; ++l) u[l] = h[l] = far[l] = 0;
-  kinematics<L>(f, q, n, s.joints.data());
-  if (++s.block == 0) {  // wrapped: no mark may survive from 2^32 blocks ago
-    for (auto* v : {&s.shape_placed, &s.coarse_placed, &s.fine_placed, &s.inner_placed})
-      std::fill(v->begin(), v->end(), 0);
-    s.block = 1;
+  if constexpr (!kLeaf) {
+    kinematics<L>(f, q, n, s.joints.data());
+    if (++s.block == 0) {  // wrapped: no mark may survive from 2^32 blocks ago
+      for (auto* v : {&s.shape_placed, &s.coarse_placed, &s.fine_placed, &s.inner_placed})
+        std::fill(v->begin(), v->end(), 0);
+      s.block = 1;
+    }
   }
   Lanes<L> lanes{f, s};
   const std::size_t shapes = f.shapes.size(), width = shapes + f.pair_a.size();
@@ -443,6 +448,17 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   // the edge's first row not free is no later, so those lanes are left open.
   std::uint8_t x[L];
   for (std::size_t l = 0; l < L; ++l) x[l] = 0;
+  // The second pass: the lanes the first decided (and, on an edge, those after its first
+  // hit, and the copies of row n - 1 past n) need no more work.
+  std::uint8_t decided[L];
+  if constexpr (kLeaf) {
+    bool after = false;
+    for (std::size_t l = 0; l < L; ++l) {
+      decided[l] = l >= n || after || verdict[l] != kFusedOpen || far[l];
+      after |= first && l < n && verdict[l] == kFusedHit;
+      if (decided[l]) u[l] = x[l] = 1;
+    }
+  }
   const auto settle = [&]() {
     bool after = false;
     for (std::size_t l = 0; l < L; ++l) {
@@ -559,6 +575,28 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     return alo[0] - grow > bhi[0] || blo[0] - grow > ahi[0] || alo[1] - grow > bhi[1] ||
            blo[1] - grow > ahi[1] || alo[2] - grow > bhi[2] || blo[2] - grow > ahi[2];
   };
+  // leaves_near[l]: a leaf of fine ball j (its shape's joint placed by T) near by `test`
+  // (test(ball, radius, out): out[l], the placed ball near in lane l), for the lanes of
+  // `mask` (a fine ball near, lane not yet open): its twigs first, then the leaves of the
+  // near ones, until every lane of the mask has one.
+  const auto leaves_of = [&](const double* T, std::size_t j, const std::uint8_t* mask,
+                             const auto& test) {
+    std::uint8_t twig_near[L], one[L];
+    for (std::size_t l = 0; l < L; ++l) leaves_near[l] = 0;
+    for (std::size_t t = f.twig_first[j]; t < f.twig_first[j + 1]; ++t) {
+      place<L>(T, &f.twig[4 * t], leaf_at);
+      test(leaf_at, f.twig[4 * t + 3], twig_near);
+      for (std::size_t l = 0; l < L; ++l) twig_near[l] &= mask[l] & (1 - leaves_near[l]);
+      if (!any_open<L>(twig_near, u)) continue;
+      for (std::size_t k = f.twig_leaf[t]; k < f.twig_leaf[t + 1]; ++k) {
+        place<L>(T, &f.leaf[4 * k], leaf_at);
+        test(leaf_at, f.leaf[4 * k + 3], one);
+        for (std::size_t l = 0; l < L; ++l) leaves_near[l] |= one[l] & twig_near[l];
+        if (settled<L>(twig_near, leaves_near, u)) break;
+      }
+      if (settled<L>(mask, leaves_near, u)) break;
+    }
+  };
   // Shape g's coarse and fine balls against scene shape o: u[l] for the lanes they leave
   // near, of those its bounding ball left near (near_bound: the others are proven apart).
   const auto scene_free = [&](std::size_t g, const FusedObstacle& o, bool leaves) {
@@ -581,15 +619,11 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
           for (std::size_t l = 0; l < L; ++l) fine_near[l] |= leaf_near[l];
         } else if (any_open<L>(leaf_near, u)) {
           // The fine ball is near: its leaves, which hold its part, decide it.
-          const double* T = lanes.joint(g);
-          for (std::size_t l = 0; l < L; ++l) leaves_near[l] = 0;
-          for (std::size_t k = f.leaf_first[j]; k < f.leaf_first[j + 1]; ++k) {
-            place<L>(T, &f.leaf[4 * k], leaf_at);
-            below<L>(o, leaf_at, leaf_at + L, leaf_at + 2 * L, d);
-            for (std::size_t l = 0; l < L; ++l)
-              leaves_near[l] |= near(d[l] - f.leaf[4 * k + 3], limit[l]);
-            if (settled<L>(leaf_near, leaves_near, u)) break;
-          }
+          leaves_of(lanes.joint(g), j, leaf_near,
+                    [&](const double* c, double radius, std::uint8_t* out) {
+                      below<L>(o, c, c + L, c + 2 * L, d);
+                      for (std::size_t l = 0; l < L; ++l) out[l] = near(d[l] - radius, limit[l]);
+                    });
           for (std::size_t l = 0; l < L; ++l) fine_near[l] |= leaf_near[l] & leaves_near[l];
         }
         if (settled<L>(nearby, fine_near, u)) break;
@@ -608,7 +642,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     const double* coarse = lanes.coarse(g);
     const double* T = lanes.joint(g);
     double lx[L], ly[L], lz[L];
-    std::uint8_t in_coarse[L], in_fine[L], in_leaf[L];
+    std::uint8_t in_coarse[L], in_fine[L], in_twig[L], in_leaf[L];
     for (std::size_t l = 0; l < L; ++l) hit[l] = 0;
     const auto reaches = [&](const double* c, double radius, const std::uint8_t* mask,
                              std::uint8_t* out) {
@@ -625,14 +659,18 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       const double* fine = lanes.fine(g, i);
       for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1] && !all_hit(); ++j) {
         if (!reaches(fine + j * 3 * L, f.fine[4 * j + 3], in_coarse, in_fine)) continue;
-        for (std::size_t k = f.leaf_first[j]; k < f.leaf_first[j + 1] && !all_hit(); ++k) {
+        for (std::size_t t = f.twig_first[j]; t < f.twig_first[j + 1] && !all_hit(); ++t) {
+          place<L>(T, &f.twig[4 * t], leaf_at);
+          if (!reaches(leaf_at, f.twig[4 * t + 3], in_fine, in_twig)) continue;
+          for (std::size_t k = f.twig_leaf[t]; k < f.twig_leaf[t + 1] && !all_hit(); ++k) {
           place<L>(T, &f.leaf[4 * k], leaf_at);
-          if (!reaches(leaf_at, f.leaf[4 * k + 3], in_fine, in_leaf)) continue;
+          if (!reaches(leaf_at, f.leaf[4 * k + 3], in_twig, in_leaf)) continue;
           for (std::size_t w = f.witness_first[k]; w < f.witness_first[k + 1]; ++w) {
             place<L>(T, &f.witness[3 * w], leaf_at);
             to_frame<L>(o, leaf_at, leaf_at + L, leaf_at + 2 * L, lx, ly, lz);
             level_distance<L>(o.kind, o.p, level, lx, ly, lz, d);
             for (std::size_t l = 0; l < L; ++l) hit[l] |= in_leaf[l] & (d[l] < 0 ? 1 : 0);
+          }
           }
         }
       }
@@ -682,39 +720,26 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     }
     if (!any_open<L>(near_bound, x)) return false;
     const bool hunting = shape.inner_end > shape.inner_first && o.kind != kMeshKind;
-    std::uint8_t before[L];  // u before this pair: the lanes it may leave open are the others
-    std::copy(u, u + L, before);
     std::copy(near_bound, near_bound + L, nearby);
-    if (any_open<L>(nearby, u)) scene_free(g, o, false);
-    bool searched = false;
-    if (hunting && open_near(near_bound)) {
+    if constexpr (kLeaf) {
+      // The second pass (open lanes only): the leaves where a fine ball is near, then, for
+      // a mesh against a primitive, the witnesses of the leaves that reach into it. The
+      // first pass hunted every pair an inner ball could hit (balls apart: no hit).
+      if (any_open<L>(nearby, u)) scene_free(g, o, true);
+      if (shape.kind != kMeshKind || o.kind == kMeshKind) return false;
+      for (std::size_t l = 0; l < L; ++l) want[l] = near_bound[l] & u[l] & (1 - far[l]);
+      if (!any_open<L>(want, x)) return false;
+      scene_witness(g, o);
+      return true;
+    } else {
+      if (any_open<L>(nearby, u)) scene_free(g, o, false);
+      if (!(hunting && open_near(near_bound))) return false;
       below<L>(o, b, b + L, b + 2 * L, centre);  // d's again (scene_free reused d)
       reach_of(shape, near_bound, reach);
-      if (hunt(reach)) {
-        scene_hits(g, o);
-        searched = true;
-      }
+      if (!hunt(reach)) return false;
+      scene_hits(g, o);
+      return true;
     }
-    // The lanes this pair left open at the fine level and no inner ball proved colliding:
-    // the leaves decide them (first the inner balls: a hit needs no leaf), then, for a
-    // mesh against a primitive, the witnesses of the leaves still near.
-    std::uint8_t pending[L];
-    int any = 0;
-    for (std::size_t l = 0; l < L; ++l) {
-      pending[l] = u[l] & (1 - before[l]) & (1 - x[l]);
-      any |= pending[l];
-    }
-    if (any == 0) return searched;
-    for (std::size_t l = 0; l < L; ++l) {
-      u[l] &= 1 - pending[l];
-      near_bound[l] &= pending[l];
-    }
-    scene_free(g, o, true);
-    if (shape.kind != kMeshKind || o.kind == kMeshKind) return searched;
-    for (std::size_t l = 0; l < L; ++l) want[l] = pending[l] & u[l] & (1 - far[l]);
-    if (!any_open<L>(want, x)) return searched;
-    scene_witness(g, o);
-    return true;
   };
   // The scene shapes shape g's chain lets come near (nearest first: past the largest limit,
   // none can): reach_gap ascending, so the first past it ends them (NaN: none past).
@@ -779,6 +804,101 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     }
     settle();
   };
+  // Shape gm's balls against arm primitive gs's solid, for the lanes near_bound leaves near
+  // (nearby: the same): u[l] for the lanes they leave near; with `leaves`, a near fine
+  // ball's leaves decide it.
+  const auto pair_free = [&](std::size_t gm, std::size_t gs, bool leaves) {
+    const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
+    // Each coarse ball first against gs's bounding ball (which holds gs: apart from it
+    // is apart from gs), so gs's placement is composed, and its solid tested, only for
+    // the balls that reach it.
+    const double* W = nullptr;
+    const double* cm = lanes.coarse(gm);
+    const double* bs = s.bound.data() + gs * 3 * L;
+    for (std::size_t i = sm.coarse_first; i < sm.coarse_end; ++i) {
+      const double* c = cm + i * 3 * L;
+      near_balls(c, bs, f.coarse[4 * i + 3], ss.radius, coarse_near);
+      for (std::size_t l = 0; l < L; ++l) coarse_near[l] &= near_bound[l];
+      if (!any_open<L>(coarse_near, u)) continue;
+      if (W == nullptr) W = lanes.placement(gs);
+      solid_below<L>(ss.kind, ss.size, W, c, c + L, c + 2 * L, d);
+      for (std::size_t l = 0; l < L; ++l)
+        nearby[l] = near(d[l] - f.coarse[4 * i + 3], limit[l]) & coarse_near[l];
+      if (!any_open<L>(nearby, u)) continue;
+      const double* fm = lanes.fine(gm, i);
+      for (std::size_t l = 0; l < L; ++l) fine_near[l] = 0;
+      for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1]; ++j) {
+        const double* e = fm + j * 3 * L;
+        solid_below<L>(ss.kind, ss.size, W, e, e + L, e + 2 * L, d);
+        for (std::size_t l = 0; l < L; ++l)
+          leaf_near[l] = near(d[l] - f.fine[4 * j + 3], limit[l]) & nearby[l];
+        if (!leaves) {
+          for (std::size_t l = 0; l < L; ++l) fine_near[l] |= leaf_near[l];
+        } else if (any_open<L>(leaf_near, u)) {  // near: its leaves decide it
+          leaves_of(lanes.joint(gm), j, leaf_near,
+                    [&](const double* c, double radius, std::uint8_t* out) {
+                      solid_below<L>(ss.kind, ss.size, W, c, c + L, c + 2 * L, d);
+                      for (std::size_t l = 0; l < L; ++l) out[l] = near(d[l] - radius, limit[l]);
+                    });
+          for (std::size_t l = 0; l < L; ++l) fine_near[l] |= leaf_near[l] & leaves_near[l];
+        }
+        if (settled<L>(nearby, fine_near, u)) break;
+      }
+      for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
+      if (all_set<L>(u)) break;
+    }
+  };
+  // Mesh gm's witnesses against arm primitive gs (self pair p), for the lanes that
+  // `want`: h[l] (scene_witness's search, gs's solid for the scene shape).
+  const auto pair_witness = [&](std::size_t p, std::size_t gm, std::size_t gs) {
+    const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
+    level_of(shapes + p, level);
+    const double* W = lanes.placement(gs);
+    const double* coarse = lanes.coarse(gm);
+    const double* T = lanes.joint(gm);
+    double lx[L], ly[L], lz[L];
+    std::uint8_t in_coarse[L], in_fine[L], in_twig[L], in_leaf[L];
+    for (std::size_t l = 0; l < L; ++l) hit[l] = 0;
+    const auto reaches = [&](const double* c, double radius, const std::uint8_t* mask,
+                             std::uint8_t* out) {
+      solid_below<L>(ss.kind, ss.size, W, c, c + L, c + 2 * L, d);
+      int any = 0;
+      for (std::size_t l = 0; l < L; ++l) {
+        out[l] = mask[l] & (1 - hit[l]) & (d[l] - radius >= level[l] ? 0 : 1);
+        any |= out[l];
+      }
+      return any != 0;
+    };
+    for (std::size_t i = sm.coarse_first; i < sm.coarse_end && !all_hit(); ++i) {
+      if (!reaches(coarse + i * 3 * L, f.coarse[4 * i + 3], want, in_coarse)) continue;
+      const double* fine = lanes.fine(gm, i);
+      for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1] && !all_hit(); ++j) {
+        if (!reaches(fine + j * 3 * L, f.fine[4 * j + 3], in_coarse, in_fine)) continue;
+        for (std::size_t t = f.twig_first[j]; t < f.twig_first[j + 1] && !all_hit(); ++t) {
+          place<L>(T, &f.twig[4 * t], leaf_at);
+          if (!reaches(leaf_at, f.twig[4 * t + 3], in_fine, in_twig)) continue;
+          for (std::size_t k = f.twig_leaf[t]; k < f.twig_leaf[t + 1] && !all_hit(); ++k) {
+          place<L>(T, &f.leaf[4 * k], leaf_at);
+          if (!reaches(leaf_at, f.leaf[4 * k + 3], in_twig, in_leaf)) continue;
+          for (std::size_t w = f.witness_first[k]; w < f.witness_first[k + 1]; ++w) {
+            place<L>(T, &f.witness[3 * w], leaf_at);
+            for (std::size_t l = 0; l < L; ++l) {  // x = r^T (c - t), in gs's frame
+              const double u0 = leaf_at[l] - W[9 * L + l], v0 = leaf_at[L + l] - W[10 * L + l],
+                           w0 = leaf_at[2 * L + l] - W[11 * L + l];
+              lx[l] = W[l] * u0 + W[3 * L + l] * v0 + W[6 * L + l] * w0;
+              ly[l] = W[L + l] * u0 + W[4 * L + l] * v0 + W[7 * L + l] * w0;
+              lz[l] = W[2 * L + l] * u0 + W[5 * L + l] * v0 + W[8 * L + l] * w0;
+            }
+            level_distance<L>(ss.kind, ss.size, level, lx, ly, lz, d);
+            for (std::size_t l = 0; l < L; ++l) hit[l] |= in_leaf[l] & (d[l] < 0 ? 1 : 0);
+          }
+          }
+        }
+      }
+    }
+    for (std::size_t l = 0; l < L; ++l) h[l] |= want[l] & hit[l];
+    settle();
+  };
   // Self pair p: its bounding balls, then the other shape's balls against a primitive's
   // solid (or two meshes' balls), then inner balls for a hit. Returns whether a lane was
   // newly searched for a hit.
@@ -800,61 +920,30 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       const std::size_t gm = sb.kind != kMeshKind ? ga : gb, gs = gm == ga ? gb : ga;
       const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
       const bool hunting = sm.inner_end > sm.inner_first;
-      if (any_open<L>(nearby, u)) {
-        // Each coarse ball first against gs's bounding ball (which holds gs: apart from it
-        // is apart from gs), so gs's placement is composed, and its solid tested, only for
-        // the balls that reach it.
-        const double* W = nullptr;
-        const double* cm = lanes.coarse(gm);
-        const double* bs = s.bound.data() + gs * 3 * L;
-        for (std::size_t i = sm.coarse_first; i < sm.coarse_end; ++i) {
-          const double* c = cm + i * 3 * L;
-          near_balls(c, bs, f.coarse[4 * i + 3], ss.radius, coarse_near);
-          if (!any_open<L>(coarse_near, u)) continue;
-          if (W == nullptr) W = lanes.placement(gs);
-          solid_below<L>(ss.kind, ss.size, W, c, c + L, c + 2 * L, d);
-          for (std::size_t l = 0; l < L; ++l)
-            nearby[l] = near(d[l] - f.coarse[4 * i + 3], limit[l]) & coarse_near[l];
-          if (!any_open<L>(nearby, u)) continue;
-          const double* fm = lanes.fine(gm, i);
-          for (std::size_t l = 0; l < L; ++l) fine_near[l] = 0;
-          for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1]; ++j) {
-            const double* e = fm + j * 3 * L;
-            solid_below<L>(ss.kind, ss.size, W, e, e + L, e + 2 * L, d);
-            for (std::size_t l = 0; l < L; ++l)
-              leaf_near[l] = near(d[l] - f.fine[4 * j + 3], limit[l]) & nearby[l];
-            if (any_open<L>(leaf_near, u)) {  // near: its leaves decide it
-              const double* T = lanes.joint(gm);
-              for (std::size_t l = 0; l < L; ++l) leaves_near[l] = 0;
-              for (std::size_t k = f.leaf_first[j]; k < f.leaf_first[j + 1]; ++k) {
-                place<L>(T, &f.leaf[4 * k], leaf_at);
-                solid_below<L>(ss.kind, ss.size, W, leaf_at, leaf_at + L, leaf_at + 2 * L, d);
-                for (std::size_t l = 0; l < L; ++l)
-                  leaves_near[l] |= near(d[l] - f.leaf[4 * k + 3], limit[l]);
-                if (settled<L>(leaf_near, leaves_near, u)) break;
-              }
-              for (std::size_t l = 0; l < L; ++l) fine_near[l] |= leaf_near[l] & leaves_near[l];
-            }
-            if (settled<L>(nearby, fine_near, u)) break;
+      if constexpr (kLeaf) {  // as scene_pair's second pass
+        if (any_open<L>(nearby, u)) pair_free(gm, gs, true);
+        if (sm.kind != kMeshKind) return false;
+        for (std::size_t l = 0; l < L; ++l) want[l] = near_bound[l] & u[l] & (1 - far[l]);
+        if (!any_open<L>(want, x)) return false;
+        pair_witness(p, gm, gs);
+        return true;
+      } else {
+        if (any_open<L>(nearby, u)) pair_free(gm, gs, false);
+        if (hunting && open_near(near_bound)) {
+          // The bounding balls' gap again, plus gm's radius: gs's distance bound from gm's
+          // centre (gm's inner balls lie within inner_reach of it).
+          gap(s.bound.data() + ga * 3 * L, s.bound.data() + gb * 3 * L, sa.radius, sb.radius,
+              centre);
+          for (std::size_t l = 0; l < L; ++l) centre[l] += sm.radius;
+          level_of(shapes + p, level);
+          reach_of(sm, near_bound, reach);
+          if (hunt(reach)) {
+            pair_hits(gm, gs);
+            return true;
           }
-          for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
-          if (all_set<L>(u)) break;
         }
+        return false;
       }
-      if (hunting && open_near(near_bound)) {
-        // The bounding balls' gap again, plus gm's radius: gs's distance bound from gm's
-        // centre (gm's inner balls lie within inner_reach of it).
-        gap(s.bound.data() + ga * 3 * L, s.bound.data() + gb * 3 * L, sa.radius, sb.radius,
-            centre);
-        for (std::size_t l = 0; l < L; ++l) centre[l] += sm.radius;
-        level_of(shapes + p, level);
-        reach_of(sm, near_bound, reach);
-        if (hunt(reach)) {
-          pair_hits(gm, gs);
-          return true;
-        }
-      }
-      return false;
     }
     // Two meshes: their balls prove them apart; nothing proves their surfaces meet.
     if (!any_open<L>(nearby, u)) return false;
@@ -878,30 +967,20 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
             near_balls(fa + j * 3 * L, fb + m * 3 * L, f.fine[4 * j + 3], f.fine[4 * m + 3],
                        pair_near);
             for (std::size_t l = 0; l < L; ++l) pair_near[l] &= nearby[l];
-            if (any_open<L>(pair_near, u)) {
+            if (kLeaf && any_open<L>(pair_near, u)) {
               // Near: j's leaves against m's ball, then m's against j's (each fine ball
               // holds its part, so all of one side's leaves apart prove the parts apart).
-              const double* Ta = lanes.joint(ga);
-              for (std::size_t l = 0; l < L; ++l) leaves_near[l] = 0;
-              for (std::size_t e = f.leaf_first[j]; e < f.leaf_first[j + 1]; ++e) {
-                place<L>(Ta, &f.leaf[4 * e], leaf_at);
-                near_balls(leaf_at, fb + m * 3 * L, f.leaf[4 * e + 3], f.fine[4 * m + 3],
-                           leaf_near);
-                for (std::size_t l = 0; l < L; ++l) leaves_near[l] |= leaf_near[l];
-                if (settled<L>(pair_near, leaves_near, u)) break;
-              }
+              leaves_of(lanes.joint(ga), j, pair_near,
+                        [&](const double* c, double radius, std::uint8_t* out) {
+                          near_balls(c, fb + m * 3 * L, radius, f.fine[4 * m + 3], out);
+                        });
               for (std::size_t l = 0; l < L; ++l) pair_near[l] &= leaves_near[l];
             }
-            if (any_open<L>(pair_near, u)) {
-              const double* Tb = lanes.joint(gb);
-              for (std::size_t l = 0; l < L; ++l) leaves_near[l] = 0;
-              for (std::size_t e = f.leaf_first[m]; e < f.leaf_first[m + 1]; ++e) {
-                place<L>(Tb, &f.leaf[4 * e], leaf_at);
-                near_balls(leaf_at, fa + j * 3 * L, f.leaf[4 * e + 3], f.fine[4 * j + 3],
-                           leaf_near);
-                for (std::size_t l = 0; l < L; ++l) leaves_near[l] |= leaf_near[l];
-                if (settled<L>(pair_near, leaves_near, u)) break;
-              }
+            if (kLeaf && any_open<L>(pair_near, u)) {
+              leaves_of(lanes.joint(gb), m, pair_near,
+                        [&](const double* c, double radius, std::uint8_t* out) {
+                          near_balls(c, fa + j * 3 * L, radius, f.fine[4 * j + 3], out);
+                        });
               for (std::size_t l = 0; l < L; ++l) pair_near[l] &= leaves_near[l];
             }
             for (std::size_t l = 0; l < L; ++l) fine_near[l] |= pair_near[l];
@@ -920,7 +999,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   // (each pair's tests read only its own outer balls' verdict), so the order changes only
   // the time.
   std::uint32_t hit_pair = kNoPair;  // the pair (FusedScratch::last_hit's code) of this row's hit
-  if constexpr (L == 1) {
+  if constexpr (L == 1 && !kLeaf) {
     const std::uint32_t last = s.last_hit;
     if (last != kNoPair && last < shapes * f.scene.size()) {
       const std::size_t g = last / f.scene.size(), k = last % f.scene.size();
@@ -1098,8 +1177,23 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   if constexpr (L == 1) {
     if (hit_pair != kNoPair) s.last_hit = hit_pair;
   }
-  for (std::size_t l = 0; l < n; ++l)
+  for (std::size_t l = 0; l < n; ++l) {
+    if constexpr (kLeaf)
+      if (decided[l]) continue;
     verdict[l] = h[l] ? kFusedHit : u[l] ? kFusedOpen : kFusedFree;
+  }
+}
+
+// The first pass, then, where it leaves a lane open, the second (the leaves and witnesses).
+template <std::size_t L>
+CUKEKIN_INLINE void both_passes(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
+                                double margin, bool self, const double* extra, bool first,
+                                std::uint8_t* verdict) {
+  lanes_body<L, false>(f, s, q, n, margin, self, extra, first, verdict);
+  if (f.leaf.empty()) return;
+  bool open = false;
+  for (std::size_t l = 0; l < n; ++l) open |= verdict[l] == kFusedOpen;
+  if (open) lanes_body<L, true>(f, s, q, n, margin, self, extra, first, verdict);
 }
 
 }  // namespace
@@ -1110,9 +1204,9 @@ CUKEKIN_DISPATCH(fused_lanes,
                   bool self, const double* extra, bool first, std::uint8_t* verdict),
                  (f, s, q, n, margin, self, extra, first, verdict)) {
   if (n == 1)
-    lanes_body<1>(f, s, q, n, margin, self, extra, first, verdict);
+    both_passes<1>(f, s, q, n, margin, self, extra, first, verdict);
   else
-    lanes_body<kLanes>(f, s, q, n, margin, self, extra, first, verdict);
+    both_passes<kLanes>(f, s, q, n, margin, self, extra, first, verdict);
 }
 
 void fused_scratch(const Fused& f, FusedScratch& s) {

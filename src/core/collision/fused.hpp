@@ -34,6 +34,9 @@ namespace cukekin::col {
 // Configurations per block: 8 doubles fill one AVX-512 register, two AVX2 ones.
 inline constexpr std::size_t kLanes = 8;
 
+// The most leaves in a twig (Fused::twig).
+inline constexpr std::size_t kTwigLeaves = 8;
+
 // A joint's motion in the fused FK (the types it covers; any other leaves fused_of unusable).
 enum class FusedMotion : std::uint8_t { kRevolute, kUnbounded, kPrismatic };
 
@@ -143,6 +146,13 @@ struct Fused {
   // only where fine ball j is not apart: all its leaves apart prove its part apart.
   std::vector<double> leaf;
   std::vector<std::size_t> leaf_first;
+  // The leaves in twigs of up to kTwigLeaves (consecutive: neighbours in spheres.cpp's
+  // split), each twig a ball (x, y, z, radius) [m] holding its leaves' balls: fine ball
+  // j's twigs are [twig_first[j], twig_first[j + 1]), twig t's leaves [twig_leaf[t],
+  // twig_leaf[t + 1]). A twig apart proves its leaves apart, so a near fine ball costs
+  // its twigs and the leaves of the near ones, not all its leaves.
+  std::vector<double> twig;
+  std::vector<std::size_t> twig_first, twig_leaf;
   // A mesh's witnesses (spheres.hpp) by leaf, (x, y, z) [m] in its joint's frame: leaf k's
   // are [witness_first[k], witness_first[k + 1]) (none for a primitive). Tested only on
   // lanes the leaves leave open against a scene primitive: one past its margin by

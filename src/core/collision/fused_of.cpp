@@ -270,6 +270,27 @@ Fused fused_of(const CheckerImpl& c) {
       const std::size_t leaves = f.leaf.size() / 4;
       for (std::size_t j = 0; j < m.fine.size(); ++j) f.leaf_first.push_back(leaves + m.leaf_first[j]);
       for (const Ball& b : m.leaf) push_in_joint(s, b.center, b.radius, false, f.leaf);
+      for (std::size_t j = 0; j < m.fine.size(); ++j) {
+        f.twig_first.push_back(f.twig.size() / 4);
+        for (std::size_t a = leaves + m.leaf_first[j]; a < leaves + m.leaf_first[j + 1];
+             a += kTwigLeaves) {
+          const std::size_t e = std::min<std::size_t>(a + kTwigLeaves, leaves + m.leaf_first[j + 1]);
+          double c[3] = {0, 0, 0};
+          for (std::size_t k = a; k < e; ++k)
+            for (int i = 0; i < 3; ++i) c[i] += f.leaf[4 * k + i];
+          for (double& v : c) v /= static_cast<double>(e - a);
+          double radius = 0;
+          for (std::size_t k = a; k < e; ++k) {
+            const double v[3] = {f.leaf[4 * k] - c[0], f.leaf[4 * k + 1] - c[1],
+                                 f.leaf[4 * k + 2] - c[2]};
+            const double r = norm3(v) + f.leaf[4 * k + 3];
+            if (r > radius || r != r) radius = r;  // a NaN stays (near everything)
+          }
+          // Rounded up over the sums' rounding (as the bounding balls').
+          f.twig.insert(f.twig.end(), {c[0], c[1], c[2], up(up(radius))});
+          f.twig_leaf.push_back(a);
+        }
+      }
       const bool witnessed = m.witness_first.size() == m.leaf.size() + 1;
       if (!witnessed && !m.witness_first.empty()) return Fused{};
       const std::size_t base = f.witness.size() / 3;
@@ -304,6 +325,8 @@ Fused fused_of(const CheckerImpl& c) {
   }
   f.fine_first.push_back(f.fine.size() / 4);
   f.leaf_first.push_back(f.leaf.size() / 4);
+  f.twig_first.push_back(f.twig.size() / 4);
+  f.twig_leaf.push_back(f.leaf.size() / 4);
   f.witness_first.push_back(f.witness.size() / 3);
   for (const SceneShape& s : c.scene_shapes) {
     FusedObstacle o;
