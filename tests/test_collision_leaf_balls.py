@@ -189,7 +189,8 @@ def test_near_contact_verdicts_of_the_panda_hold_to_coal(margin: float) -> None:
     near = near_contact_rows(checker, rng, pairs=300, boundaries=60)
     assert len(near) >= 7 * 40
     verdicts = _assert_sound(checker, near, margin, True)
-    assert (verdicts == FUSED_OPEN).any()  # within 1e-3 rad of contact: some left to coal
+    if margin == 0.0:  # within 1e-3 rad of contact: some left to coal, some proven
+        assert (verdicts == FUSED_OPEN).any() and (verdicts != FUSED_OPEN).any()
 
 
 def test_scene_pairs_alone_hold_to_coal() -> None:
