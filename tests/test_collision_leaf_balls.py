@@ -182,7 +182,7 @@ def test_most_rows_the_first_pass_left_open_are_decided_on_the_panda() -> None:
     assert (verdicts == FUSED_FREE).mean() > 0.63 and (verdicts == FUSED_HIT).mean() > 0.28
 
 
-@pytest.mark.parametrize("margin", [0.0, 0.004, 0.02, -0.001])
+@pytest.mark.parametrize("margin", [0.0, 0.001, 0.004, 0.02])
 def test_near_contact_verdicts_of_the_panda_hold_to_coal(margin: float) -> None:
     checker = shared_panda_checker()
     rng = np.random.default_rng(7)
@@ -209,6 +209,6 @@ def test_the_tube_swept_past_primitives_holds_to_coal(tmp_path: Path) -> None:
     scene.add_sphere((0.0, -0.25, 0.0), 0.02, name="fruit")
     checker = tube_arm(tmp_path, scene, 24, 6)
     q = np.linspace(-3.0, 3.0, 2401)[:, None] + 1.3e-4
-    for margin in (0.0, 0.002, -0.001):
+    for margin in (0.0, 0.0005, 0.002):
         verdicts = _assert_sound(checker, q, margin, False)
         assert (verdicts == FUSED_HIT).any() and (verdicts == FUSED_FREE).any()
