@@ -55,7 +55,11 @@ def _in_three_levels(points: np.ndarray, checker: ck.CollisionChecker, g: int) -
     ok = np.zeros(len(points), bool)
     for i in range(len(coarse)):
         for j in range(first[i], first[i + 1]):
-            ok |= in_coarse[:, i] & in_fine[:, j] & in_leaf[:, leaf_first[j] : leaf_first[j + 1]].any(1)
+            ok |= (
+                in_coarse[:, i]
+                & in_fine[:, j]
+                & in_leaf[:, leaf_first[j] : leaf_first[j + 1]].any(1)
+            )
     return ok
 
 
@@ -140,7 +144,9 @@ def test_long_thin_triangles_lie_in_small_leaves(tmp_path: Path) -> None:
     scale=st.sampled_from([1e-3, 1.0, 50.0]),
     repeat=st.booleans(),
 )
-def test_drawn_meshes_lie_in_their_leaves(seed: int, count: int, scale: float, repeat: bool) -> None:
+def test_drawn_meshes_lie_in_their_leaves(
+    seed: int, count: int, scale: float, repeat: bool
+) -> None:
     rng = np.random.default_rng(seed)
     vertices = rng.normal(size=(count + 2, 3)) * scale * rng.uniform(0.01, 1.0, 3)
     triangles = rng.integers(0, len(vertices), (count, 3))
@@ -159,7 +165,9 @@ def _verdicts(checker: ck.CollisionChecker, q: np.ndarray, margin: float, self: 
     return out
 
 
-def _assert_sound(checker: ck.CollisionChecker, q: np.ndarray, margin: float, self: bool) -> np.ndarray:
+def _assert_sound(
+    checker: ck.CollisionChecker, q: np.ndarray, margin: float, self: bool
+) -> np.ndarray:
     """The verdicts of q, each proof checked against coal on every pair."""
     verdicts = _verdicts(checker, q, margin, self)
     exact = np.empty(len(q), np.uint8)
@@ -175,7 +183,9 @@ def _assert_sound(checker: ck.CollisionChecker, q: np.ndarray, margin: float, se
 
 def test_most_rows_the_first_pass_left_open_are_decided_on_the_panda() -> None:
     checker = shared_panda_checker()
-    q = np.random.default_rng(0).uniform(checker.arm.lower, checker.arm.upper, (4096, checker.arm.n))
+    q = np.random.default_rng(0).uniform(
+        checker.arm.lower, checker.arm.upper, (4096, checker.arm.n)
+    )
     verdicts = _assert_sound(checker, q, checker.margin, True)
     # Without the leaves and witnesses 15.5 % of these rows are open (docs/performance.md).
     assert (verdicts == FUSED_OPEN).mean() < 0.06
@@ -195,7 +205,9 @@ def test_near_contact_verdicts_of_the_panda_hold_to_coal(margin: float) -> None:
 
 def test_scene_pairs_alone_hold_to_coal() -> None:
     checker = shared_panda_checker()
-    q = np.random.default_rng(3).uniform(checker.arm.lower, checker.arm.upper, (1500, checker.arm.n))
+    q = np.random.default_rng(3).uniform(
+        checker.arm.lower, checker.arm.upper, (1500, checker.arm.n)
+    )
     near = near_contact_rows(checker, np.random.default_rng(4), 200, 30)
     for rows in (q, near):
         _assert_sound(checker, rows, 0.0, False)

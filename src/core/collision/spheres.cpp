@@ -121,7 +121,7 @@ constexpr double kLeafCut = 1.0 / 4;
 constexpr int kLeafDepth = 6;
 constexpr std::size_t kLeafBudget = 1 << 14;
 // The most witnesses (points on the mesh's triangles) a leaf keeps.
-constexpr std::size_t kLeafWitnesses = 24;
+constexpr std::size_t kLeafWitnesses = 4;
 
 // The leaves of a fine part (its pieces, cut pieces of edge at most `edge` [m]; `loose`:
 // vertices on no triangle, into the first leaf): the part's pieces cut again to kLeafCut
