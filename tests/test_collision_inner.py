@@ -220,9 +220,11 @@ def test_a_primitive_wholly_inside_a_link_mesh_is_not_a_collision(
     checker = _cube_checker(tmp_path, through, open_face=False)
     assert not checker._free(q, margin, PRUNE_NONE).any()
     assert (_assert_coal_agrees(checker, q, margin) == FUSED_HIT).all()
-    # An open cube gets no inner balls: coal decides that rod (it crosses a face left).
+    # An open cube gets no inner balls; the rod crosses a face left, so the witnesses (points
+    # on its triangles, spheres.hpp) inside the rod prove it colliding, as coal finds.
     opened = _cube_checker(tmp_path, through, open_face=True)
-    assert not (_assert_coal_agrees(opened, q, margin) == FUSED_HIT).any()
+    assert len(_inner(opened, 0)) == 0
+    _assert_coal_agrees(opened, q, margin)
 
 
 def test_a_shape_inside_a_panda_link_is_free_and_one_through_it_collides() -> None:
