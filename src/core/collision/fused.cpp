@@ -757,9 +757,14 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       // The second pass (open lanes only): the leaves where a fine ball is near, then, for
       // a mesh against a primitive, the witnesses of the leaves that reach into it. The
       // first pass hunted every pair an inner ball could hit (balls apart: no hit).
+      // With `record` (a row's listed pairs alone) the pairs the leaves leave open are
+      // listed again, and only the lanes this pair leaves open are searched for a witness.
+      begin_pair();
       if (any_open<L>(nearby, u)) scene_free(g, o, true);
+      end_pair(g * f.scene.size() + static_cast<std::size_t>(&o - f.scene.data()));
       if (shape.kind != kMeshKind || o.kind == kMeshKind) return false;
-      for (std::size_t l = 0; l < L; ++l) want[l] = near_bound[l] & u[l] & (1 - far[l]);
+      const std::uint8_t* searched = record ? pair_open : near_bound;
+      for (std::size_t l = 0; l < L; ++l) want[l] = searched[l] & u[l] & (1 - far[l]);
       if (!any_open<L>(want, x)) return false;
       scene_witness(g, o);
       return true;
@@ -956,9 +961,12 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
       const bool hunting = sm.inner_end > sm.inner_first;
       if constexpr (kLeaf) {  // as scene_pair's second pass
+        begin_pair();
         if (any_open<L>(nearby, u)) pair_free(gm, gs, true);
+        end_pair(shapes * f.scene.size() + p);
         if (sm.kind != kMeshKind) return false;
-        for (std::size_t l = 0; l < L; ++l) want[l] = near_bound[l] & u[l] & (1 - far[l]);
+        const std::uint8_t* searched = record ? pair_open : near_bound;
+        for (std::size_t l = 0; l < L; ++l) want[l] = searched[l] & u[l] & (1 - far[l]);
         if (!any_open<L>(want, x)) return false;
         pair_witness(p, gm, gs);
         return true;
@@ -1064,7 +1072,30 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       if (self_pair(p) && x[0]) hit_pair = last;
     }
   }
-  for (std::size_t g = shapes; g-- > 0 && !all_set<L>(x);) {  // the end-effector (last) first
+  // The second pass of a row whose first listed its open pairs (record: one lane): those
+  // pairs alone (FusedScratch::leaf_codes), in the list's order, until a witness hits.
+  bool listed = false;
+  if constexpr (kLeaf && L == 1) {
+    listed = record;
+    const std::size_t scenes = f.scene.size();
+    for (std::uint32_t i = 0; listed && i < s.leaf_count && !x[0]; ++i) {
+      const std::uint32_t code = s.leaf_codes[i];
+      if (code >= shapes * scenes) {
+        self_pair(code - shapes * scenes);
+        continue;
+      }
+      const std::size_t g = code / scenes;
+      limit_of(g, limit);
+      if (f.shapes[g].fixed) {  // coal's distance was near: open still
+        begin_pair();
+        u[0] = 1;
+        end_pair(code);
+        continue;
+      }
+      scene_pair(g, s.bound.data() + g * 3 * L, f.scene[code % scenes], 1);
+    }
+  }
+  for (std::size_t g = shapes; g-- > 0 && !listed && !all_set<L>(x);) {  // the end-effector (last) first
     const FusedShape& shape = f.shapes[g];
     limit_of(g, limit);
     const double* b = s.bound.data() + g * 3 * L;
@@ -1173,7 +1204,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     // One lane: the pairs' first tests (their chains' reach, their balls' boxes and their
     // bounding balls: self_pair's, the same arithmetic) in one branch-free pass, 64 pairs
     // to a word, then the rest of self_pair for the pairs they leave near.
-    const std::size_t pairs = self ? f.pair_a.size() : 0;
+    const std::size_t pairs = self && !listed ? f.pair_a.size() : 0;
     const double* bound = s.bound.data();
     for (std::size_t p0 = 0; p0 < pairs && !x[0]; p0 += 64) {
       const std::size_t end = std::min(pairs, p0 + 64);
@@ -1206,7 +1237,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     // is each pair's first test failing, so the run is skipped (per-row margins: no skip).
     double run[3 * L];
     std::uint8_t run_near[L];
-    for (std::size_t p = 0; self && !all_set<L>(x) && p < f.pair_a.size();) {
+    for (std::size_t p = 0; self && !listed && !all_set<L>(x) && p < f.pair_a.size();) {
       const std::size_t end = f.run_end[p];
       if (uniform && end > p + 1) {
         limit_of(shapes + p, limit);
@@ -1246,7 +1277,15 @@ CUKEKIN_INLINE void both_passes(const Fused& f, FusedScratch& s, const double* q
   if (f.leaf.empty()) return;
   bool open = false;
   for (std::size_t l = 0; l < n; ++l) open |= verdict[l] == kFusedOpen;
-  if (open) lanes_body<L, true>(f, s, q, n, margin, self, extra, first, false, verdict);
+  if (!open) return;
+  // One row with its open pairs listed: the leaves and witnesses on those alone, which
+  // list the pairs still open; else every pair again (the list, if any, stays the first's).
+  const bool listed = L == 1 && record && s.open_count[0] != kOpenAll;
+  if (listed) {
+    s.leaf_count = s.open_count[0];
+    std::copy(s.open_codes.begin(), s.open_codes.begin() + s.leaf_count, s.leaf_codes.begin());
+  }
+  lanes_body<L, true>(f, s, q, n, margin, self, extra, first, listed, verdict);
 }
 
 }  // namespace
@@ -1286,6 +1325,8 @@ void fused_scratch(const Fused& f, FusedScratch& s) {
   const std::size_t codes = f.shapes.size() * f.scene.size() + f.pair_a.size() + 1;
   s.open_cap = static_cast<std::uint32_t>(std::min<std::size_t>(codes, kOpenCap));
   s.open_codes.assign(kLanes * s.open_cap, 0);
+  s.leaf_codes.assign(s.open_cap, 0);
+  s.leaf_count = 0;
   std::fill(s.open_count, s.open_count + kLanes, kOpenAll);
 }
 

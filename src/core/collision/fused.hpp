@@ -221,6 +221,10 @@ struct FusedScratch {
   std::vector<std::uint32_t> open_codes;
   std::uint32_t open_count[kLanes] = {};
   std::uint32_t open_cap = 0;
+  // The first pass's list of a one-row block, read by its second (which lists anew in
+  // open_codes): leaf_codes[i] for i < leaf_count.
+  std::vector<std::uint32_t> leaf_codes;
+  std::uint32_t leaf_count = 0;
 };
 void fused_scratch(const Fused& f, FusedScratch& s);
 
