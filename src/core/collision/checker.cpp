@@ -436,13 +436,11 @@ std::size_t CheckerImpl::free_rows(Work& w, const double* q, std::size_t n, doub
       std::fill(w.verdict, w.verdict + count, kFusedOpen);
       std::fill(w.lanes.open_count, w.lanes.open_count + count, kOpenAll);
     } else {
-      // A single row's open pairs are listed (the exact path then checks those alone); a
-      // block's are not: its kernel would refine every pair in its open lanes too, which
-      // costs a batch and a planner's edges more than their open rows' exact path saves.
-      const bool record = count == 1;
-      if (!record) std::fill(w.lanes.open_count, w.lanes.open_count + count, kOpenAll);
+      // Each open row's undecided pairs are listed (the exact path then checks those alone):
+      // a single row's by its kernel, a block's open rows by the second pass, which runs each
+      // as a block of one (fused_block).
       w.fused_open += fused_block(fused, w.lanes, rows, count, margin, self, margins, w.verdict,
-                                  stop, record);
+                                  stop, true);
       w.fused_rows += count;
       if (w.fused_rows >= kFusedVerdict) {  // open over a quarter: sit out a while
         if (4 * w.fused_open > w.fused_rows) w.fused_off = kFusedPause;

@@ -1273,19 +1273,51 @@ template <std::size_t L>
 CUKEKIN_INLINE void both_passes(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
                                 double margin, bool self, const double* extra, bool first,
                                 bool record, std::uint8_t* verdict) {
-  lanes_body<L, false>(f, s, q, n, margin, self, extra, first, record, verdict);
-  if (f.leaf.empty()) return;
-  bool open = false;
-  for (std::size_t l = 0; l < n; ++l) open |= verdict[l] == kFusedOpen;
-  if (!open) return;
-  // One row with its open pairs listed: the leaves and witnesses on those alone, which
-  // list the pairs still open; else every pair again (the list, if any, stays the first's).
-  const bool listed = L == 1 && record && s.open_count[0] != kOpenAll;
-  if (listed) {
-    s.leaf_count = s.open_count[0];
-    std::copy(s.open_codes.begin(), s.open_codes.begin() + s.leaf_count, s.leaf_codes.begin());
+  // A block's first pass lists nothing (refining every pair in its open lanes would cost a
+  // batch more than it saves: docs/performance.md, "Issue 33, the open rows' own pairs").
+  lanes_body<L, false>(f, s, q, n, margin, self, extra, first, L == 1 && record, verdict);
+  if (f.leaf.empty()) {
+    if (L > 1 && record) std::fill(s.open_count, s.open_count + L, kOpenAll);
+    return;
   }
-  lanes_body<L, true>(f, s, q, n, margin, self, extra, first, listed, verdict);
+  if constexpr (L == 1) {
+    if (verdict[0] != kFusedOpen) return;
+    // The open pairs listed: the leaves and witnesses on those alone, which list the
+    // pairs still open; else every pair again (the list, if any, stays the first's).
+    const bool listed = record && s.open_count[0] != kOpenAll;
+    if (listed) {
+      s.leaf_count = s.open_count[0];
+      std::copy(s.open_codes.begin(), s.open_codes.begin() + s.leaf_count, s.leaf_codes.begin());
+    }
+    lanes_body<1, true>(f, s, q, n, margin, self, extra, first, listed, verdict);
+  } else {
+    // A block's open rows each as a block of one with its list (the same verdict as alone):
+    // a second pass of the whole block would re-run every scan in every lane, which cost the
+    // Panda's batch more than the exact path it spared (docs/performance.md, "Issue 33, the
+    // leaf balls"). From the last row down, so that row l's list, moved to lane l, is not
+    // overwritten; on an edge, only the rows before its first hit.
+    if (record) std::fill(s.open_count, s.open_count + L, kOpenAll);
+    std::size_t end = n;
+    for (std::size_t l = 0; l < n; ++l)
+      if (first && verdict[l] == kFusedHit) {
+        end = l;
+        break;
+      }
+    const std::size_t width = f.shapes.size() + f.pair_a.size();
+    for (std::size_t l = end; l-- > 0;) {
+      if (verdict[l] != kFusedOpen) continue;
+      const double* row = q + l * f.nq;
+      const double* row_extra = extra == nullptr ? nullptr : extra + l * width;
+      both_passes<1>(f, s, row, 1, margin, self, row_extra, false, true, verdict + l);
+      if (!record || l == 0) continue;
+      const std::uint32_t count = s.open_count[0];
+      s.open_count[l] = count;
+      if (count != kOpenAll)
+        std::copy(s.open_codes.begin(), s.open_codes.begin() + count,
+                  s.open_codes.begin() + l * s.open_cap);
+    }
+    if (record && (end == 0 || verdict[0] != kFusedOpen)) s.open_count[0] = kOpenAll;
+  }
 }
 
 }  // namespace
