@@ -117,7 +117,7 @@ constexpr std::size_t kPieceBudget = 1 << 17;
 // The leaf level: a fine part's pieces cut again to kLeafCut of their edge, then split
 // kLeafDepth times (up to 2^kLeafDepth leaves a fine ball); past kLeafBudget pieces a
 // part, its pieces whole.
-constexpr double kLeafCut = 1.0 / 3;
+constexpr double kLeafCut = 1.0 / 2;
 constexpr int kLeafDepth = 6;
 constexpr std::size_t kLeafBudget = 1 << 14;
 // The most witnesses (points on the mesh's triangles) a leaf keeps.
