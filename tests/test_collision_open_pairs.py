@@ -68,7 +68,7 @@ def _assert_listed_equal_exact(checker: ck.CollisionChecker, q: np.ndarray, marg
 @pytest.mark.parametrize("margin", [0.0, 0.002])
 def test_panda_rows_left_open_are_coal_s_and_pinocchio_s(margin: float) -> None:
     checker = shared_panda_checker()
-    rows = _open_rows(checker, 600, 3, margin)
+    rows = _open_rows(checker, 2000, 3, margin)
     exact = all_answers(checker, rows, margin)  # fused blocks, free_one, Pinocchio's loop
     assert not exact.all()
     assert exact.any() or margin > 0  # at 0: open rows both free and colliding
@@ -104,7 +104,7 @@ def test_hand_arms_at_the_boundary_keep_coal_s_answers(seed: int) -> None:
 
 def test_self_collision_off_lists_scene_pairs_only() -> None:
     checker = panda_checker(self_collision=False)
-    rows = _open_rows(checker, 1500, 6, checker.margin)
+    rows = _open_rows(checker, 4000, 6, checker.margin)
     exact = checker._free(rows, checker.margin, PRUNE_NONE)
     assert exact.any() and not exact.all()
     for prune in (PRUNE_FUSED, PRUNE_UNFUSED):
@@ -206,7 +206,7 @@ SIMD_SCRIPT = textwrap.dedent(
 
 def test_every_simd_path_gives_the_same_answers_on_the_open_rows(tmp_path: Path) -> None:
     checker = shared_panda_checker()
-    rows = _open_rows(checker, 800, 21, 0.0)
+    rows = _open_rows(checker, 2500, 21, 0.0)
     np.save(tmp_path / "rows.npy", rows)
     exact = checker._free(rows, 0.0, PRUNE_NONE)
     order = ["scalar", "avx2", "avx512"]

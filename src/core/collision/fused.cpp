@@ -415,7 +415,10 @@ struct Lanes {
   }
 };
 
-template <std::size_t L>
+// kLeaf: the second pass over the lanes the first left open (verdict: the first pass's,
+// in and out): the same block (its kinematics and placements kept), the leaves and the
+// witnesses, no inner balls.
+template <std::size_t L, bool kLeaf>
 CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
                                double margin, bool self, const double* extra, bool first,
                                bool record, std::uint8_t* verdict) {
@@ -423,11 +426,13 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   // placed beyond kFarPlaced (never proven either way).
   std::uint8_t u[L], h[L], far[L];
   for (std::size_t l = 0; l < L; ++l) u[l] = h[l] = far[l] = 0;
-  kinematics<L>(f, q, n, s.joints.data());
-  if (++s.block == 0) {  // wrapped: no mark may survive from 2^32 blocks ago
-    for (auto* v : {&s.shape_placed, &s.coarse_placed, &s.fine_placed, &s.inner_placed})
-      std::fill(v->begin(), v->end(), 0);
-    s.block = 1;
+  if constexpr (!kLeaf) {
+    kinematics<L>(f, q, n, s.joints.data());
+    if (++s.block == 0) {  // wrapped: no mark may survive from 2^32 blocks ago
+      for (auto* v : {&s.shape_placed, &s.coarse_placed, &s.fine_placed, &s.inner_placed})
+        std::fill(v->begin(), v->end(), 0);
+      s.block = 1;
+    }
   }
   Lanes<L> lanes{f, s};
   const std::size_t shapes = f.shapes.size(), width = shapes + f.pair_a.size();
@@ -475,6 +480,17 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       if (c <= cap) ++c;  // past the cap: the whole row (kOpenAll below)
     }
   };
+  // The second pass: the lanes the first decided (and, on an edge, those after its first
+  // hit, and the copies of row n - 1 past n) need no more work.
+  std::uint8_t decided[L];
+  if constexpr (kLeaf) {
+    bool after = false;
+    for (std::size_t l = 0; l < L; ++l) {
+      decided[l] = l >= n || after || verdict[l] != kFusedOpen || far[l];
+      after |= first && l < n && verdict[l] == kFusedHit;
+      if (decided[l]) u[l] = x[l] = 1;
+    }
+  }
   const auto settle = [&]() {
     bool after = false;
     for (std::size_t l = 0; l < L; ++l) {
@@ -513,6 +529,10 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   };
   double limit[L], level[L], d[L];
   std::uint8_t nearby[L], fine_near[L], near_bound[L], want[L], hit[L], coarse_near[L];
+  // leaf_near[l]: a fine ball near in lane l (its leaves to test); leaves_near[l]: one of
+  // its leaves near.
+  std::uint8_t leaf_near[L], leaves_near[L];
+  double leaf_at[3 * L];  // a leaf placed (3 x L): leaves are placed where tested, never kept
   // The lanes an inner ball may still prove colliding: near, not free, not yet hit.
   const auto hunt = [&](const std::uint8_t* near_lanes) {
     int any = 0;
@@ -587,9 +607,31 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     return alo[0] - grow > bhi[0] || blo[0] - grow > ahi[0] || alo[1] - grow > bhi[1] ||
            blo[1] - grow > ahi[1] || alo[2] - grow > bhi[2] || blo[2] - grow > ahi[2];
   };
+  // leaves_near[l]: a leaf of fine ball j (its shape's joint placed by T) near by `test`
+  // (test(ball, radius, out): out[l], the placed ball near in lane l), for the lanes of
+  // `mask` (a fine ball near, lane not yet open): its twigs first, then the leaves of the
+  // near ones, until every lane of the mask has one.
+  const auto leaves_of = [&](const double* T, std::size_t j, const std::uint8_t* mask,
+                             const auto& test) {
+    std::uint8_t twig_near[L], one[L];
+    for (std::size_t l = 0; l < L; ++l) leaves_near[l] = 0;
+    for (std::size_t t = f.twig_first[j]; t < f.twig_first[j + 1]; ++t) {
+      place<L>(T, &f.twig[4 * t], leaf_at);
+      test(leaf_at, f.twig[4 * t + 3], twig_near);
+      for (std::size_t l = 0; l < L; ++l) twig_near[l] &= mask[l] & (1 - leaves_near[l]);
+      if (!any_open<L>(twig_near, u)) continue;
+      for (std::size_t k = f.twig_leaf[t]; k < f.twig_leaf[t + 1]; ++k) {
+        place<L>(T, &f.leaf[4 * k], leaf_at);
+        test(leaf_at, f.leaf[4 * k + 3], one);
+        for (std::size_t l = 0; l < L; ++l) leaves_near[l] |= one[l] & twig_near[l];
+        if (settled<L>(twig_near, leaves_near, u)) break;
+      }
+      if (settled<L>(mask, leaves_near, u)) break;
+    }
+  };
   // Shape g's coarse and fine balls against scene shape o: u[l] for the lanes they leave
   // near, of those its bounding ball left near (near_bound: the others are proven apart).
-  const auto scene_free = [&](std::size_t g, const FusedObstacle& o) {
+  const auto scene_free = [&](std::size_t g, const FusedObstacle& o, bool leaves) {
     const FusedShape& shape = f.shapes[g];
     const double* coarse = lanes.coarse(g);
     for (std::size_t i = shape.coarse_first; i < shape.coarse_end; ++i) {
@@ -604,12 +646,69 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
         const double* e = fine + j * 3 * L;
         below<L>(o, e, e + L, e + 2 * L, d);
         for (std::size_t l = 0; l < L; ++l)
-          fine_near[l] |= near(d[l] - f.fine[4 * j + 3], limit[l]);
+          leaf_near[l] = near(d[l] - f.fine[4 * j + 3], limit[l]) & nearby[l];
+        if (!leaves) {
+          for (std::size_t l = 0; l < L; ++l) fine_near[l] |= leaf_near[l];
+        } else if (any_open<L>(leaf_near, u)) {
+          // The fine ball is near: its leaves, which hold its part, decide it.
+          leaves_of(lanes.joint(g), j, leaf_near,
+                    [&](const double* c, double radius, std::uint8_t* out) {
+                      below<L>(o, c, c + L, c + 2 * L, d);
+                      for (std::size_t l = 0; l < L; ++l) out[l] = near(d[l] - radius, limit[l]);
+                    });
+          for (std::size_t l = 0; l < L; ++l) fine_near[l] |= leaf_near[l] & leaves_near[l];
+        }
         if (settled<L>(nearby, fine_near, u)) break;
       }
       for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
       if (all_set<L>(u)) return;
     }
+  };
+  // Mesh g's witnesses against scene primitive o, for the lanes that `want`: h[l]. A ball
+  // whose centre's lower bound less its radius is not below the level holds no witness
+  // that is (the signed distance is 1-Lipschitz), so only the leaves that reach into the
+  // level set {sd <= margin - kInnerDepth} have their witnesses tested.
+  const auto scene_witness = [&](std::size_t g, const FusedObstacle& o) {
+    const FusedShape& shape = f.shapes[g];
+    level_of(g, level);
+    const double* coarse = lanes.coarse(g);
+    const double* T = lanes.joint(g);
+    double lx[L], ly[L], lz[L];
+    std::uint8_t in_coarse[L], in_fine[L], in_twig[L], in_leaf[L];
+    for (std::size_t l = 0; l < L; ++l) hit[l] = 0;
+    const auto reaches = [&](const double* c, double radius, const std::uint8_t* mask,
+                             std::uint8_t* out) {
+      below<L>(o, c, c + L, c + 2 * L, d);
+      int any = 0;
+      for (std::size_t l = 0; l < L; ++l) {
+        out[l] = mask[l] & (1 - hit[l]) & (d[l] - radius >= level[l] ? 0 : 1);
+        any |= out[l];
+      }
+      return any != 0;
+    };
+    for (std::size_t i = shape.coarse_first; i < shape.coarse_end && !all_hit(); ++i) {
+      if (!reaches(coarse + i * 3 * L, f.coarse[4 * i + 3], want, in_coarse)) continue;
+      const double* fine = lanes.fine(g, i);
+      for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1] && !all_hit(); ++j) {
+        if (!reaches(fine + j * 3 * L, f.fine[4 * j + 3], in_coarse, in_fine)) continue;
+        for (std::size_t t = f.twig_first[j]; t < f.twig_first[j + 1] && !all_hit(); ++t) {
+          place<L>(T, &f.twig[4 * t], leaf_at);
+          if (!reaches(leaf_at, f.twig[4 * t + 3], in_fine, in_twig)) continue;
+          for (std::size_t k = f.twig_leaf[t]; k < f.twig_leaf[t + 1] && !all_hit(); ++k) {
+          place<L>(T, &f.leaf[4 * k], leaf_at);
+          if (!reaches(leaf_at, f.leaf[4 * k + 3], in_twig, in_leaf)) continue;
+          for (std::size_t w = f.witness_first[k]; w < f.witness_first[k + 1]; ++w) {
+            place<L>(T, &f.witness[3 * w], leaf_at);
+            to_frame<L>(o, leaf_at, leaf_at + L, leaf_at + 2 * L, lx, ly, lz);
+            level_distance<L>(o.kind, o.p, level, lx, ly, lz, d);
+            for (std::size_t l = 0; l < L; ++l) hit[l] |= in_leaf[l] & (d[l] < 0 ? 1 : 0);
+          }
+          }
+        }
+      }
+    }
+    for (std::size_t l = 0; l < L; ++l) h[l] |= want[l] & hit[l];
+    settle();
   };
   // Shape g's inner balls against scene primitive o, for the lanes that `want`: h[l].
   const auto scene_hits = [&](std::size_t g, const FusedObstacle& o) {
@@ -654,16 +753,33 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     if (!any_open<L>(near_bound, x)) return false;
     const bool hunting = shape.inner_end > shape.inner_first && o.kind != kMeshKind;
     std::copy(near_bound, near_bound + L, nearby);
-    begin_pair();
-    if (any_open<L>(nearby, u)) scene_free(g, o);
-    end_pair(g * f.scene.size() + static_cast<std::size_t>(&o - f.scene.data()));
-    const std::uint8_t* searched = record ? pair_open : near_bound;
-    if (!(hunting && open_near(searched))) return false;
-    below<L>(o, b, b + L, b + 2 * L, centre);  // d's again (scene_free reused d)
-    reach_of(shape, searched, reach);
-    if (!hunt(reach)) return false;
-    scene_hits(g, o);
-    return true;
+    if constexpr (kLeaf) {
+      // The second pass (open lanes only): the leaves where a fine ball is near, then, for
+      // a mesh against a primitive, the witnesses of the leaves that reach into it. The
+      // first pass hunted every pair an inner ball could hit (balls apart: no hit).
+      // With `record` (a row's listed pairs alone) the pairs the leaves leave open are
+      // listed again, and only the lanes this pair leaves open are searched for a witness.
+      begin_pair();
+      if (any_open<L>(nearby, u)) scene_free(g, o, true);
+      end_pair(g * f.scene.size() + static_cast<std::size_t>(&o - f.scene.data()));
+      if (shape.kind != kMeshKind || o.kind == kMeshKind) return false;
+      const std::uint8_t* searched = record ? pair_open : near_bound;
+      for (std::size_t l = 0; l < L; ++l) want[l] = searched[l] & u[l] & (1 - far[l]);
+      if (!any_open<L>(want, x)) return false;
+      scene_witness(g, o);
+      return true;
+    } else {
+      begin_pair();
+      if (any_open<L>(nearby, u)) scene_free(g, o, false);
+      end_pair(g * f.scene.size() + static_cast<std::size_t>(&o - f.scene.data()));
+      const std::uint8_t* searched = record ? pair_open : near_bound;
+      if (!(hunting && open_near(searched))) return false;
+      below<L>(o, b, b + L, b + 2 * L, centre);  // d's again (scene_free reused d)
+      reach_of(shape, searched, reach);
+      if (!hunt(reach)) return false;
+      scene_hits(g, o);
+      return true;
+    }
   };
   // The scene shapes shape g's chain lets come near (nearest first: past the largest limit,
   // none can): reach_gap ascending, so the first past it ends them (NaN: none past).
@@ -728,6 +844,101 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     }
     settle();
   };
+  // Shape gm's balls against arm primitive gs's solid, for the lanes near_bound leaves near
+  // (nearby: the same): u[l] for the lanes they leave near; with `leaves`, a near fine
+  // ball's leaves decide it.
+  const auto pair_free = [&](std::size_t gm, std::size_t gs, bool leaves) {
+    const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
+    // Each coarse ball first against gs's bounding ball (which holds gs: apart from it
+    // is apart from gs), so gs's placement is composed, and its solid tested, only for
+    // the balls that reach it.
+    const double* W = nullptr;
+    const double* cm = lanes.coarse(gm);
+    const double* bs = s.bound.data() + gs * 3 * L;
+    for (std::size_t i = sm.coarse_first; i < sm.coarse_end; ++i) {
+      const double* c = cm + i * 3 * L;
+      near_balls(c, bs, f.coarse[4 * i + 3], ss.radius, coarse_near);
+      for (std::size_t l = 0; l < L; ++l) coarse_near[l] &= near_bound[l];
+      if (!any_open<L>(coarse_near, u)) continue;
+      if (W == nullptr) W = lanes.placement(gs);
+      solid_below<L>(ss.kind, ss.size, W, c, c + L, c + 2 * L, d);
+      for (std::size_t l = 0; l < L; ++l)
+        nearby[l] = near(d[l] - f.coarse[4 * i + 3], limit[l]) & coarse_near[l];
+      if (!any_open<L>(nearby, u)) continue;
+      const double* fm = lanes.fine(gm, i);
+      for (std::size_t l = 0; l < L; ++l) fine_near[l] = 0;
+      for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1]; ++j) {
+        const double* e = fm + j * 3 * L;
+        solid_below<L>(ss.kind, ss.size, W, e, e + L, e + 2 * L, d);
+        for (std::size_t l = 0; l < L; ++l)
+          leaf_near[l] = near(d[l] - f.fine[4 * j + 3], limit[l]) & nearby[l];
+        if (!leaves) {
+          for (std::size_t l = 0; l < L; ++l) fine_near[l] |= leaf_near[l];
+        } else if (any_open<L>(leaf_near, u)) {  // near: its leaves decide it
+          leaves_of(lanes.joint(gm), j, leaf_near,
+                    [&](const double* c, double radius, std::uint8_t* out) {
+                      solid_below<L>(ss.kind, ss.size, W, c, c + L, c + 2 * L, d);
+                      for (std::size_t l = 0; l < L; ++l) out[l] = near(d[l] - radius, limit[l]);
+                    });
+          for (std::size_t l = 0; l < L; ++l) fine_near[l] |= leaf_near[l] & leaves_near[l];
+        }
+        if (settled<L>(nearby, fine_near, u)) break;
+      }
+      for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
+      if (all_set<L>(u)) break;
+    }
+  };
+  // Mesh gm's witnesses against arm primitive gs (self pair p), for the lanes that
+  // `want`: h[l] (scene_witness's search, gs's solid for the scene shape).
+  const auto pair_witness = [&](std::size_t p, std::size_t gm, std::size_t gs) {
+    const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
+    level_of(shapes + p, level);
+    const double* W = lanes.placement(gs);
+    const double* coarse = lanes.coarse(gm);
+    const double* T = lanes.joint(gm);
+    double lx[L], ly[L], lz[L];
+    std::uint8_t in_coarse[L], in_fine[L], in_twig[L], in_leaf[L];
+    for (std::size_t l = 0; l < L; ++l) hit[l] = 0;
+    const auto reaches = [&](const double* c, double radius, const std::uint8_t* mask,
+                             std::uint8_t* out) {
+      solid_below<L>(ss.kind, ss.size, W, c, c + L, c + 2 * L, d);
+      int any = 0;
+      for (std::size_t l = 0; l < L; ++l) {
+        out[l] = mask[l] & (1 - hit[l]) & (d[l] - radius >= level[l] ? 0 : 1);
+        any |= out[l];
+      }
+      return any != 0;
+    };
+    for (std::size_t i = sm.coarse_first; i < sm.coarse_end && !all_hit(); ++i) {
+      if (!reaches(coarse + i * 3 * L, f.coarse[4 * i + 3], want, in_coarse)) continue;
+      const double* fine = lanes.fine(gm, i);
+      for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1] && !all_hit(); ++j) {
+        if (!reaches(fine + j * 3 * L, f.fine[4 * j + 3], in_coarse, in_fine)) continue;
+        for (std::size_t t = f.twig_first[j]; t < f.twig_first[j + 1] && !all_hit(); ++t) {
+          place<L>(T, &f.twig[4 * t], leaf_at);
+          if (!reaches(leaf_at, f.twig[4 * t + 3], in_fine, in_twig)) continue;
+          for (std::size_t k = f.twig_leaf[t]; k < f.twig_leaf[t + 1] && !all_hit(); ++k) {
+          place<L>(T, &f.leaf[4 * k], leaf_at);
+          if (!reaches(leaf_at, f.leaf[4 * k + 3], in_twig, in_leaf)) continue;
+          for (std::size_t w = f.witness_first[k]; w < f.witness_first[k + 1]; ++w) {
+            place<L>(T, &f.witness[3 * w], leaf_at);
+            for (std::size_t l = 0; l < L; ++l) {  // x = r^T (c - t), in gs's frame
+              const double u0 = leaf_at[l] - W[9 * L + l], v0 = leaf_at[L + l] - W[10 * L + l],
+                           w0 = leaf_at[2 * L + l] - W[11 * L + l];
+              lx[l] = W[l] * u0 + W[3 * L + l] * v0 + W[6 * L + l] * w0;
+              ly[l] = W[L + l] * u0 + W[4 * L + l] * v0 + W[7 * L + l] * w0;
+              lz[l] = W[2 * L + l] * u0 + W[5 * L + l] * v0 + W[8 * L + l] * w0;
+            }
+            level_distance<L>(ss.kind, ss.size, level, lx, ly, lz, d);
+            for (std::size_t l = 0; l < L; ++l) hit[l] |= in_leaf[l] & (d[l] < 0 ? 1 : 0);
+          }
+          }
+        }
+      }
+    }
+    for (std::size_t l = 0; l < L; ++l) h[l] |= want[l] & hit[l];
+    settle();
+  };
   // Self pair p: its bounding balls, then the other shape's balls against a primitive's
   // solid (or two meshes' balls), then inner balls for a hit. Returns whether a lane was
   // newly searched for a hit.
@@ -749,52 +960,36 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       const std::size_t gm = sb.kind != kMeshKind ? ga : gb, gs = gm == ga ? gb : ga;
       const FusedShape &sm = f.shapes[gm], &ss = f.shapes[gs];
       const bool hunting = sm.inner_end > sm.inner_first;
-      begin_pair();
-      if (any_open<L>(nearby, u)) {
-        // Each coarse ball first against gs's bounding ball (which holds gs: apart from it
-        // is apart from gs), so gs's placement is composed, and its solid tested, only for
-        // the balls that reach it.
-        const double* W = nullptr;
-        const double* cm = lanes.coarse(gm);
-        const double* bs = s.bound.data() + gs * 3 * L;
-        for (std::size_t i = sm.coarse_first; i < sm.coarse_end; ++i) {
-          const double* c = cm + i * 3 * L;
-          near_balls(c, bs, f.coarse[4 * i + 3], ss.radius, coarse_near);
-          if (!any_open<L>(coarse_near, u)) continue;
-          if (W == nullptr) W = lanes.placement(gs);
-          solid_below<L>(ss.kind, ss.size, W, c, c + L, c + 2 * L, d);
-          for (std::size_t l = 0; l < L; ++l)
-            nearby[l] = near(d[l] - f.coarse[4 * i + 3], limit[l]) & coarse_near[l];
-          if (!any_open<L>(nearby, u)) continue;
-          const double* fm = lanes.fine(gm, i);
-          for (std::size_t l = 0; l < L; ++l) fine_near[l] = 0;
-          for (std::size_t j = f.fine_first[i]; j < f.fine_first[i + 1]; ++j) {
-            const double* e = fm + j * 3 * L;
-            solid_below<L>(ss.kind, ss.size, W, e, e + L, e + 2 * L, d);
-            for (std::size_t l = 0; l < L; ++l)
-              fine_near[l] |= near(d[l] - f.fine[4 * j + 3], limit[l]);
-            if (settled<L>(nearby, fine_near, u)) break;
+      if constexpr (kLeaf) {  // as scene_pair's second pass
+        begin_pair();
+        if (any_open<L>(nearby, u)) pair_free(gm, gs, true);
+        end_pair(shapes * f.scene.size() + p);
+        if (sm.kind != kMeshKind) return false;
+        const std::uint8_t* searched = record ? pair_open : near_bound;
+        for (std::size_t l = 0; l < L; ++l) want[l] = searched[l] & u[l] & (1 - far[l]);
+        if (!any_open<L>(want, x)) return false;
+        pair_witness(p, gm, gs);
+        return true;
+      } else {
+        begin_pair();
+        if (any_open<L>(nearby, u)) pair_free(gm, gs, false);
+        end_pair(shapes * f.scene.size() + p);
+        const std::uint8_t* searched = record ? pair_open : near_bound;
+        if (hunting && open_near(searched)) {
+          // The bounding balls' gap again, plus gm's radius: gs's distance bound from gm's
+          // centre (gm's inner balls lie within inner_reach of it).
+          gap(s.bound.data() + ga * 3 * L, s.bound.data() + gb * 3 * L, sa.radius, sb.radius,
+              centre);
+          for (std::size_t l = 0; l < L; ++l) centre[l] += sm.radius;
+          level_of(shapes + p, level);
+          reach_of(sm, searched, reach);
+          if (hunt(reach)) {
+            pair_hits(gm, gs);
+            return true;
           }
-          for (std::size_t l = 0; l < L; ++l) u[l] |= nearby[l] & fine_near[l];
-          if (all_set<L>(u)) break;
         }
+        return false;
       }
-      end_pair(shapes * f.scene.size() + p);
-      const std::uint8_t* searched = record ? pair_open : near_bound;
-      if (hunting && open_near(searched)) {
-        // The bounding balls' gap again, plus gm's radius: gs's distance bound from gm's
-        // centre (gm's inner balls lie within inner_reach of it).
-        gap(s.bound.data() + ga * 3 * L, s.bound.data() + gb * 3 * L, sa.radius, sb.radius,
-            centre);
-        for (std::size_t l = 0; l < L; ++l) centre[l] += sm.radius;
-        level_of(shapes + p, level);
-        reach_of(sm, searched, reach);
-        if (hunt(reach)) {
-          pair_hits(gm, gs);
-          return true;
-        }
-      }
-      return false;
     }
     // Two meshes: their balls prove them apart; nothing proves their surfaces meet.
     begin_pair();
@@ -821,6 +1016,23 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
             std::uint8_t pair_near[L];
             near_balls(fa + j * 3 * L, fb + m * 3 * L, f.fine[4 * j + 3], f.fine[4 * m + 3],
                        pair_near);
+            for (std::size_t l = 0; l < L; ++l) pair_near[l] &= nearby[l];
+            if (kLeaf && any_open<L>(pair_near, u)) {
+              // Near: j's leaves against m's ball, then m's against j's (each fine ball
+              // holds its part, so all of one side's leaves apart prove the parts apart).
+              leaves_of(lanes.joint(ga), j, pair_near,
+                        [&](const double* c, double radius, std::uint8_t* out) {
+                          near_balls(c, fb + m * 3 * L, radius, f.fine[4 * m + 3], out);
+                        });
+              for (std::size_t l = 0; l < L; ++l) pair_near[l] &= leaves_near[l];
+            }
+            if (kLeaf && any_open<L>(pair_near, u)) {
+              leaves_of(lanes.joint(gb), m, pair_near,
+                        [&](const double* c, double radius, std::uint8_t* out) {
+                          near_balls(c, fa + j * 3 * L, radius, f.fine[4 * j + 3], out);
+                        });
+              for (std::size_t l = 0; l < L; ++l) pair_near[l] &= leaves_near[l];
+            }
             for (std::size_t l = 0; l < L; ++l) fine_near[l] |= pair_near[l];
           }
           if (settled<L>(nearby, fine_near, u)) break;
@@ -838,7 +1050,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   // (each pair's tests read only its own outer balls' verdict), so the order changes only
   // the time.
   std::uint32_t hit_pair = kNoPair;  // the pair (FusedScratch::last_hit's code) of this row's hit
-  if constexpr (L == 1) {
+  if constexpr (L == 1 && !kLeaf) {
     const std::uint32_t last = s.last_hit;
     if (last != kNoPair && last < shapes * f.scene.size()) {
       const std::size_t g = last / f.scene.size(), k = last % f.scene.size();
@@ -860,7 +1072,30 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
       if (self_pair(p) && x[0]) hit_pair = last;
     }
   }
-  for (std::size_t g = shapes; g-- > 0 && !all_set<L>(x);) {  // the end-effector (last) first
+  // The second pass of a row whose first listed its open pairs (record: one lane): those
+  // pairs alone (FusedScratch::leaf_codes), in the list's order, until a witness hits.
+  bool listed = false;
+  if constexpr (kLeaf && L == 1) {
+    listed = record;
+    const std::size_t scenes = f.scene.size();
+    for (std::uint32_t i = 0; listed && i < s.leaf_count && !x[0]; ++i) {
+      const std::uint32_t code = s.leaf_codes[i];
+      if (code >= shapes * scenes) {
+        self_pair(code - shapes * scenes);
+        continue;
+      }
+      const std::size_t g = code / scenes;
+      limit_of(g, limit);
+      if (f.shapes[g].fixed) {  // coal's distance was near: open still
+        begin_pair();
+        u[0] = 1;
+        end_pair(code);
+        continue;
+      }
+      scene_pair(g, s.bound.data() + g * 3 * L, f.scene[code % scenes], 1);
+    }
+  }
+  for (std::size_t g = shapes; g-- > 0 && !listed && !all_set<L>(x);) {  // the end-effector (last) first
     const FusedShape& shape = f.shapes[g];
     limit_of(g, limit);
     const double* b = s.bound.data() + g * 3 * L;
@@ -969,7 +1204,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     // One lane: the pairs' first tests (their chains' reach, their balls' boxes and their
     // bounding balls: self_pair's, the same arithmetic) in one branch-free pass, 64 pairs
     // to a word, then the rest of self_pair for the pairs they leave near.
-    const std::size_t pairs = self ? f.pair_a.size() : 0;
+    const std::size_t pairs = self && !listed ? f.pair_a.size() : 0;
     const double* bound = s.bound.data();
     for (std::size_t p0 = 0; p0 < pairs && !x[0]; p0 += 64) {
       const std::size_t end = std::min(pairs, p0 + 64);
@@ -1002,7 +1237,7 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
     // is each pair's first test failing, so the run is skipped (per-row margins: no skip).
     double run[3 * L];
     std::uint8_t run_near[L];
-    for (std::size_t p = 0; self && !all_set<L>(x) && p < f.pair_a.size();) {
+    for (std::size_t p = 0; self && !listed && !all_set<L>(x) && p < f.pair_a.size();) {
       const std::size_t end = f.run_end[p];
       if (uniform && end > p + 1) {
         limit_of(shapes + p, limit);
@@ -1021,12 +1256,67 @@ CUKEKIN_INLINE void lanes_body(const Fused& f, FusedScratch& s, const double* q,
   if constexpr (L == 1) {
     if (hit_pair != kNoPair) s.last_hit = hit_pair;
   }
-  for (std::size_t l = 0; l < n; ++l)
+  for (std::size_t l = 0; l < n; ++l) {
+    if constexpr (kLeaf)
+      if (decided[l]) continue;
     verdict[l] = h[l] ? kFusedHit : u[l] ? kFusedOpen : kFusedFree;
+  }
   if (record) {
     // Beyond kFarPlaced, after an edge's hit (unchecked) or past the cap: the whole row.
     for (std::size_t l = 0; l < n; ++l)
       if (far[l] || (x[l] && !h[l]) || s.open_count[l] > cap) s.open_count[l] = kOpenAll;
+  }
+}
+
+// The first pass, then, where it leaves a lane open, the second (the leaves and witnesses).
+template <std::size_t L>
+CUKEKIN_INLINE void both_passes(const Fused& f, FusedScratch& s, const double* q, std::size_t n,
+                                double margin, bool self, const double* extra, bool first,
+                                bool record, std::uint8_t* verdict) {
+  // A block's first pass lists nothing (refining every pair in its open lanes would cost a
+  // batch more than it saves: docs/performance.md, "Issue 33, the open rows' own pairs").
+  lanes_body<L, false>(f, s, q, n, margin, self, extra, first, L == 1 && record, verdict);
+  if (f.leaf.empty()) {
+    if (L > 1 && record) std::fill(s.open_count, s.open_count + L, kOpenAll);
+    return;
+  }
+  if constexpr (L == 1) {
+    if (verdict[0] != kFusedOpen) return;
+    // The open pairs listed: the leaves and witnesses on those alone, which list the
+    // pairs still open; else every pair again (the list, if any, stays the first's).
+    const bool listed = record && s.open_count[0] != kOpenAll;
+    if (listed) {
+      s.leaf_count = s.open_count[0];
+      std::copy(s.open_codes.begin(), s.open_codes.begin() + s.leaf_count, s.leaf_codes.begin());
+    }
+    lanes_body<1, true>(f, s, q, n, margin, self, extra, first, listed, verdict);
+  } else {
+    // A block's open rows each as a block of one with its list (the same verdict as alone):
+    // a second pass of the whole block would re-run every scan in every lane, which cost the
+    // Panda's batch more than the exact path it spared (docs/performance.md, "Issue 33, the
+    // leaf balls"). From the last row down, so that row l's list, moved to lane l, is not
+    // overwritten; on an edge, only the rows before its first hit.
+    if (record) std::fill(s.open_count, s.open_count + L, kOpenAll);
+    std::size_t end = n;
+    for (std::size_t l = 0; l < n; ++l)
+      if (first && verdict[l] == kFusedHit) {
+        end = l;
+        break;
+      }
+    const std::size_t width = f.shapes.size() + f.pair_a.size();
+    for (std::size_t l = end; l-- > 0;) {
+      if (verdict[l] != kFusedOpen) continue;
+      const double* row = q + l * f.nq;
+      const double* row_extra = extra == nullptr ? nullptr : extra + l * width;
+      both_passes<1>(f, s, row, 1, margin, self, row_extra, false, true, verdict + l);
+      if (!record || l == 0) continue;
+      const std::uint32_t count = s.open_count[0];
+      s.open_count[l] = count;
+      if (count != kOpenAll)
+        std::copy(s.open_codes.begin(), s.open_codes.begin() + count,
+                  s.open_codes.begin() + l * s.open_cap);
+    }
+    if (record && (end == 0 || verdict[0] != kFusedOpen)) s.open_count[0] = kOpenAll;
   }
 }
 
@@ -1038,9 +1328,9 @@ CUKEKIN_DISPATCH(fused_lanes,
                   bool self, const double* extra, bool first, bool record, std::uint8_t* verdict),
                  (f, s, q, n, margin, self, extra, first, record, verdict)) {
   if (n == 1)
-    lanes_body<1>(f, s, q, n, margin, self, extra, first, record, verdict);
+    both_passes<1>(f, s, q, n, margin, self, extra, first, record, verdict);
   else
-    lanes_body<kLanes>(f, s, q, n, margin, self, extra, first, record, verdict);
+    both_passes<kLanes>(f, s, q, n, margin, self, extra, first, record, verdict);
 }
 
 void fused_scratch(const Fused& f, FusedScratch& s) {
@@ -1067,6 +1357,8 @@ void fused_scratch(const Fused& f, FusedScratch& s) {
   const std::size_t codes = f.shapes.size() * f.scene.size() + f.pair_a.size() + 1;
   s.open_cap = static_cast<std::uint32_t>(std::min<std::size_t>(codes, kOpenCap));
   s.open_codes.assign(kLanes * s.open_cap, 0);
+  s.leaf_codes.assign(s.open_cap, 0);
+  s.leaf_count = 0;
   std::fill(s.open_count, s.open_count + kLanes, kOpenAll);
 }
 

@@ -4,7 +4,8 @@
 // For each block of rows it computes every joint's placement (Pinocchio's
 // oMi[j] = oMi[parent] * jointPlacements[j] * M_j(q), written out for revolute and
 // prismatic joints and their mimics), places each arm shape's bounding ball, coarse balls
-// and, where a coarse ball meets an obstacle, its fine balls (spheres.hpp), and tests them
+// and, where a coarse ball meets an obstacle, its fine balls, and where a fine ball does,
+// its leaves (spheres.hpp), and tests them
 // against the scene's shapes (distance_below, a lower bound) and against the other shape
 // of each self pair. A row whose balls all lie apart by more than its margin (and
 // kBallSlack) is proven free. Where the outer balls leave a row open on a pair, and the
@@ -32,6 +33,9 @@ namespace cukekin::col {
 
 // Configurations per block: 8 doubles fill one AVX-512 register, two AVX2 ones.
 inline constexpr std::size_t kLanes = 8;
+
+// The most leaves in a twig (Fused::twig).
+inline constexpr std::size_t kTwigLeaves = 8;
 
 // A joint's motion in the fused FK (the types it covers; any other leaves fused_of unusable).
 enum class FusedMotion : std::uint8_t { kRevolute, kUnbounded, kPrismatic };
@@ -137,6 +141,24 @@ struct Fused {
   // from each of theirs.
   std::vector<std::size_t> run_end, run_joint;
   std::vector<double> run_ball;
+  // The leaf level (spheres.hpp), as coarse and fine: fine ball j's leaves (x, y, z,
+  // radius) [m] in its shape's joint's frame are [leaf_first[j], leaf_first[j + 1]). Tested
+  // only where fine ball j is not apart: all its leaves apart prove its part apart.
+  std::vector<double> leaf;
+  std::vector<std::size_t> leaf_first;
+  // The leaves in twigs of up to kTwigLeaves (consecutive: neighbours in spheres.cpp's
+  // split), each twig a ball (x, y, z, radius) [m] holding its leaves' balls: fine ball
+  // j's twigs are [twig_first[j], twig_first[j + 1]), twig t's leaves [twig_leaf[t],
+  // twig_leaf[t + 1]). A twig apart proves its leaves apart, so a near fine ball costs
+  // its twigs and the leaves of the near ones, not all its leaves.
+  std::vector<double> twig;
+  std::vector<std::size_t> twig_first, twig_leaf;
+  // A mesh's witnesses (spheres.hpp) by leaf, (x, y, z) [m] in its joint's frame: leaf k's
+  // are [witness_first[k], witness_first[k + 1]) (none for a primitive). Tested only on
+  // lanes the leaves leave open against a scene primitive: one past its margin by
+  // kInnerDepth proves the row colliding.
+  std::vector<double> witness;
+  std::vector<std::size_t> witness_first;
 };
 
 // No pair (FusedScratch::last_hit).
@@ -199,6 +221,10 @@ struct FusedScratch {
   std::vector<std::uint32_t> open_codes;
   std::uint32_t open_count[kLanes] = {};
   std::uint32_t open_cap = 0;
+  // The first pass's list of a one-row block, read by its second (which lists anew in
+  // open_codes): leaf_codes[i] for i < leaf_count.
+  std::vector<std::uint32_t> leaf_codes;
+  std::uint32_t leaf_count = 0;
 };
 void fused_scratch(const Fused& f, FusedScratch& s);
 
