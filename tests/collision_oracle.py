@@ -20,6 +20,7 @@ import pinocchio as pin
 
 import cukekin as ck
 from cukekin._core.col import PRUNE_FUSED, PRUNE_NONE, PRUNE_SPHERES, PRUNE_UNFUSED
+from cukekin.collision._obstacles import flat_triangles
 
 __all__ = ["Oracle", "all_answers", "geometry_model", "in_balls", "near_contact_rows"]
 
@@ -34,10 +35,15 @@ def geometry_model(checker: ck.CollisionChecker) -> Any:
 
     def mesh(shape: Any) -> Any:  # an ArmShape or a MeshObstacle
         assert shape.vertices is not None and shape.triangles is not None
+        # The checker's mesh: its triangles of positive area (coal calls a sphere colliding
+        # with a triangle of zero area wherever its traversal reaches it).
+        vertices = np.asarray(shape.vertices)
+        triangles = np.asarray(shape.triangles)
+        triangles = triangles[~flat_triangles(vertices, triangles)]
         bvh = coal.BVHModelOBBRSS()
-        bvh.beginModel(shape.triangles.shape[0], shape.vertices.shape[0])
-        bvh.addVertices(np.asarray(shape.vertices))
-        bvh.addTriangles(np.asarray(shape.triangles))
+        bvh.beginModel(triangles.shape[0], vertices.shape[0])
+        bvh.addVertices(vertices)
+        bvh.addTriangles(triangles)
         bvh.endModel()
         return bvh
 

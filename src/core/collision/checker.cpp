@@ -152,26 +152,27 @@ Checker::Checker(const pin::Robot& robot, const Shapes& arm, const Shapes& scene
     if (arm.joints[g] < 0 || static_cast<std::size_t>(arm.joints[g]) >= c.model.joints.size())
       throw std::invalid_argument("arm shape joint index out of range");
     const std::size_t first = vertex, first_triangle = triangle;  // a mesh's arrays
+    std::vector<std::int32_t> kept;  // a mesh's triangles that coal's BVH holds (make_mesh's)
     if (arm.kinds[g] == SHAPE_MESH) {
       c.arm_shapes.push_back(make_mesh(arm, arm.params + 3 * g, vertex, triangle));
+      // Every ball and witness from the triangles coal's BVH holds alone.
+      kept = kept_triangles(arm.vertices + 3 * first, arm.triangles + 3 * first_triangle,
+                            triangle - first_triangle);
       std::vector<Vec3s> points;
       for (std::size_t k = first; k < vertex; ++k)
         points.emplace_back(arm.vertices[3 * k], arm.vertices[3 * k + 1], arm.vertices[3 * k + 2]);
       c.arm_bounds.push_back(bound_of(SHAPE_MESH, arm.params + 3 * g, &points));
       c.arm_spheres.push_back(spheres_of(SHAPE_MESH, arm.params + 3 * g,
-                                         arm.vertices + 3 * first, vertex - first,
-                                         arm.triangles + 3 * first_triangle,
-                                         triangle - first_triangle));
-      for (const Vec3s& v : witnesses_of(arm.vertices + 3 * first, vertex - first,
-                                         arm.triangles + 3 * first_triangle,
-                                         triangle - first_triangle, kWitnesses))
+                                         arm.vertices + 3 * first, vertex - first, kept.data(),
+                                         kept.size() / 3));
+      for (const Vec3s& v : witnesses_of(arm.vertices + 3 * first, vertex - first, kept.data(),
+                                         kept.size() / 3, kWitnesses))
         c.witnesses.push_back(v);
       c.arm_inner.push_back(g < arm.inner_count
                                 ? balls_of_rows(arm.inner[g])
                                 : col::inner_balls(SHAPE_MESH, arm.params + 3 * g,
                                                    arm.vertices + 3 * first, vertex - first,
-                                                   arm.triangles + 3 * first_triangle,
-                                                   triangle - first_triangle));
+                                                   kept.data(), kept.size() / 3));
     } else {
       c.arm_shapes.push_back(make_shape(arm.kinds[g], arm.params + 3 * g));
       c.arm_bounds.push_back(bound_of(arm.kinds[g], arm.params + 3 * g, nullptr));
@@ -189,8 +190,8 @@ Checker::Checker(const pin::Robot& robot, const Shapes& arm, const Shapes& scene
     c.arm_hulls.push_back(arm.kinds[g] == SHAPE_MESH ? hull_of(*c.arm_shapes.back()) : nullptr);
     c.arm_deep.push_back(arm.kinds[g] == SHAPE_MESH
                              ? deep_hull_of(c.arm_hulls.back().get(), arm.vertices + 3 * first,
-                                            vertex - first, arm.triangles + 3 * first_triangle,
-                                            triangle - first_triangle, c.arm_inner.back())
+                                            vertex - first, kept.data(), kept.size() / 3,
+                                            c.arm_inner.back())
                              : DeepHull{});
     c.arm_shapes.back()->computeLocalAABB();
     const coal::AABB& local = c.arm_shapes.back()->aabb_local;
@@ -281,8 +282,16 @@ const std::vector<std::vector<double>>& links_inner(const pin::ArmGeometry& link
     std::vector<Ball> balls;
     if (links.kinds[g] == SHAPE_MESH) {
       const auto nv = static_cast<std::size_t>(p[0]), nt = static_cast<std::size_t>(p[1]);
+      // make_mesh's triangles (none of positive area: the Checker refuses the mesh).
+      std::vector<std::int32_t> kept;
+      try {
+        kept = kept_triangles(links.vertices.data() + 3 * vertex,
+                              links.triangles.data() + 3 * triangle, nt);
+      } catch (const std::invalid_argument&) {
+        return kNoInner;
+      }
       balls = col::inner_balls(SHAPE_MESH, p, links.vertices.data() + 3 * vertex, nv,
-                               links.triangles.data() + 3 * triangle, nt);
+                               kept.data(), kept.size() / 3);
       vertex += nv;
       triangle += nt;
     } else {

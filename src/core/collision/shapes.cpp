@@ -56,26 +56,48 @@ std::shared_ptr<coal::CollisionGeometry> make_mesh(const Shapes& shapes, const d
       throw std::invalid_argument("mesh vertices must be finite");
     points[k] = Vec3s(v[0], v[1], v[2]);
   }
-  std::vector<coal::Triangle> faces(nt);
-  for (std::size_t k = 0; k < nt; ++k) {
-    const std::int32_t* t = shapes.triangles + 3 * (triangle + k);
-    for (int i = 0; i < 3; ++i)
-      if (t[i] < 0 || static_cast<std::size_t>(t[i]) >= nv)
-        throw std::invalid_argument("mesh triangle index out of range");
-    faces[k].set(static_cast<coal::Triangle::index_type>(t[0]),
-                 static_cast<coal::Triangle::index_type>(t[1]),
-                 static_cast<coal::Triangle::index_type>(t[2]));
+  for (std::size_t k = 0; k < 3 * nt; ++k) {
+    const std::int32_t t = shapes.triangles[3 * triangle + k];
+    if (t < 0 || static_cast<std::size_t>(t) >= nv)
+      throw std::invalid_argument("mesh triangle index out of range");
   }
+  const std::vector<std::int32_t> kept =
+      kept_triangles(shapes.vertices + 3 * vertex, shapes.triangles + 3 * triangle, nt);
+  std::vector<coal::Triangle> faces(kept.size() / 3);
+  for (std::size_t k = 0; k < faces.size(); ++k)
+    faces[k].set(static_cast<coal::Triangle::index_type>(kept[3 * k]),
+                 static_cast<coal::Triangle::index_type>(kept[3 * k + 1]),
+                 static_cast<coal::Triangle::index_type>(kept[3 * k + 2]));
   vertex += nv;
   triangle += nt;
   auto mesh = std::make_shared<coal::BVHModel<coal::OBBRSS>>();
-  if (mesh->beginModel(static_cast<unsigned int>(nt), static_cast<unsigned int>(nv)) !=
+  if (mesh->beginModel(static_cast<unsigned int>(faces.size()), static_cast<unsigned int>(nv)) !=
           coal::BVH_OK ||
       mesh->addSubModel(points, faces) != coal::BVH_OK || mesh->endModel() != coal::BVH_OK)
     throw std::invalid_argument("coal could not build the mesh's bounding volumes");
   return mesh;
 }
 
+std::vector<std::int32_t> kept_triangles(const double* vertices, const std::int32_t* triangles,
+                                         std::size_t nt) {
+  const auto at = [&](std::int32_t i) {
+    const double* v = vertices + 3 * static_cast<std::size_t>(i);
+    return Vec3s(v[0], v[1], v[2]);
+  };
+  std::vector<std::int32_t> kept;
+  kept.reserve(3 * nt);
+  for (std::size_t k = 0; k < nt; ++k) {
+    const std::int32_t* t = triangles + 3 * k;
+    const Vec3s a = at(t[0]), b = at(t[1]), c = at(t[2]);
+    // Eigen's normalize() leaves a normal of squared norm 0 (underflow included) at 0.
+    if (!((b - a).cross(c - a).squaredNorm() > 0 && (c - b).cross(a - b).squaredNorm() > 0 &&
+          (a - c).cross(b - c).squaredNorm() > 0))
+      continue;
+    kept.insert(kept.end(), t, t + 3);
+  }
+  if (kept.empty()) throw std::invalid_argument("a mesh needs a triangle of positive area");
+  return kept;
+}
 
 // The convex hull of a mesh's vertices (qhull, through coal), or nullptr when qhull fails
 // (a flat mesh): that mesh then goes to coal's mesh test directly.

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <algorithm>
 #include <memory>
+#include <vector>
 
 #include <coal/collision.h>
 #include <coal/distance.h>
@@ -27,6 +28,16 @@ std::shared_ptr<coal::CollisionGeometry> make_shape(std::int32_t kind, const dou
 // they start, advanced past them. Throws std::invalid_argument for a bad mesh.
 std::shared_ptr<coal::CollisionGeometry> make_mesh(const Shapes& shapes, const double* p,
                                                    std::size_t& vertex, std::size_t& triangle);
+
+// The triangles of a mesh (nt of them, indices below nv checked) that the checker keeps: 3
+// indices each, those of positive area in double (every side's cross product with the next
+// non-zero). coal's sphere-triangle test normalises a zero-area triangle's normal to 0 and
+// then calls any sphere its traversal reaches colliding (4 m away, at a penetration of the
+// sphere's radius, in its distance too), so such a triangle is left out of coal's BVH and of
+// every bound, ball and witness built from the mesh: the mesh is its triangles of positive
+// area (docs/collisions.md). Throws std::invalid_argument where none has any.
+std::vector<std::int32_t> kept_triangles(const double* vertices, const std::int32_t* triangles,
+                                         std::size_t nt);
 
 // [m] added to the margin of the tests on hulls: GJK's answers are good to ~1e-6 m, and a
 // hull test must never call a pair apart that coal's test of the meshes would not.

@@ -13,7 +13,7 @@ from typing import ClassVar, Literal
 import numpy as np
 
 from .._errors import InvalidArgumentError, ShapeError, quantities, quantity
-from .._typing import FloatArray, IntArray
+from .._typing import BoolArray, FloatArray, IntArray
 from .._validate import (
     MAX_LENGTH,
     as_float,
@@ -308,6 +308,28 @@ def _triangles(value: object, vertex_count: int) -> IntArray:
     return frozen(np.array(triangles, dtype=np.int64, copy=True))
 
 
+def flat_triangles(vertices: FloatArray, triangles: IntArray) -> BoolArray:
+    """Which triangles have no area in double: a side's cross product with another is 0.
+
+    The checker leaves those out of the mesh (src/core/collision/shapes.hpp,
+    ``kept_triangles``: coal's sphere-triangle test calls any sphere its traversal reaches
+    colliding with one, metres away).
+
+    Args:
+        vertices: Vertices [m], shape ``(V, 3)``.
+        triangles: Vertex indices, shape ``(T, 3)``, each below ``V``.
+
+    Returns:
+        Shape ``(T,)``: True for a triangle of zero area.
+    """
+    a, b, c = (vertices[triangles[:, k]] for k in range(3))
+    flat = np.zeros(triangles.shape[0], dtype=bool)
+    for p, q, r in ((a, b, c), (b, c, a), (c, a, b)):
+        normal = np.cross(q - p, r - p)
+        flat |= ~(np.einsum("ij,ij->i", normal, normal) > 0)
+    return flat
+
+
 @dataclass(frozen=True, eq=False)
 class MeshObstacle:
     """A triangle mesh, placed in the base frame by ``pose``.
@@ -343,7 +365,15 @@ class MeshObstacle:
         object.__setattr__(self, "name", _name(self.name))
         vertices = _vertices(self.vertices)
         object.__setattr__(self, "vertices", vertices)
-        object.__setattr__(self, "triangles", _triangles(self.triangles, vertices.shape[0]))
+        triangles = _triangles(self.triangles, vertices.shape[0])
+        if flat_triangles(vertices, triangles).all():
+            raise InvalidArgumentError(
+                "triangles",
+                "a triangle of positive area (those of zero area are left out: coal calls "
+                "any sphere near one colliding)",
+                f"{triangles.shape[0]} of zero area",
+            )
+        object.__setattr__(self, "triangles", triangles)
         pose = as_float_array(self.pose, "pose", expected="a 4x4 mesh-to-base transform")
         transform = as_transform(pose.reshape(4, 4) if pose.shape == (16,) else pose, "pose")
         if not (np.abs(transform[:3, 3]) <= MAX_LENGTH).all():
