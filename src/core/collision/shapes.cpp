@@ -7,6 +7,7 @@
 #include <numeric>
 #include <exception>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include <coal/BVH/BVH_model.h>
@@ -99,10 +100,55 @@ std::vector<std::int32_t> kept_triangles(const double* vertices, const std::int3
   return kept;
 }
 
+namespace {
+
+// Whether points lie within 1e-6 of their extent of a plane (or a line, or a point): qhull
+// reports such an input's flat first simplex (QH6154) through an error stream coal leaves
+// unset, and the process dies (a planar mesh of 4 vertices on a link: a segfault).
+bool flat_points(const Vec3s* p, std::size_t n) {
+  if (n < 4) return true;
+  Vec3s lo = p[0], hi = p[0];
+  for (std::size_t i = 1; i < n; ++i) {
+    lo = lo.cwiseMin(p[i]);
+    hi = hi.cwiseMax(p[i]);
+  }
+  const double tolerance = 1e-6 * (hi - lo).norm();
+  if (!(tolerance > 0)) return true;
+  const auto farthest = [&](const auto& measure) {
+    std::size_t best = 0;
+    double most = -1;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double m = measure(p[i]);
+      if (m > most) {
+        most = m;
+        best = i;
+      }
+    }
+    return std::pair{best, most};
+  };
+  const Vec3s a = p[farthest([&](const Vec3s& x) { return (x - p[0]).squaredNorm(); }).first];
+  const auto [ib, side] = farthest([&](const Vec3s& x) { return (x - a).norm(); });
+  if (!(side > tolerance)) return true;
+  const Vec3s axis = (p[ib] - a) / side;
+  const auto [ic, off] = farthest([&](const Vec3s& x) { return (x - a).cross(axis).norm(); });
+  if (!(off > tolerance)) return true;
+  const Vec3s normal = axis.cross(p[ic] - a).normalized();
+  double below = 0, above = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double h = (p[i] - a).dot(normal);
+    below = std::min(below, h);
+    above = std::max(above, h);
+  }
+  return !(above - below > tolerance);
+}
+
+}  // namespace
+
 // The convex hull of a mesh's vertices (qhull, through coal), or nullptr when qhull fails
-// (a flat mesh): that mesh then goes to coal's mesh test directly.
+// or is not asked (a flat mesh): that mesh then goes to coal's mesh test directly.
 std::shared_ptr<coal::CollisionGeometry> hull_of(coal::CollisionGeometry& shape) {
   auto& mesh = static_cast<coal::BVHModel<coal::OBBRSS>&>(shape);
+  if (!mesh.vertices || flat_points(mesh.vertices->data(), mesh.num_vertices)) return nullptr;
   try {
     mesh.buildConvexHull(true, "Qt");  // the facets kept: deep_hull_of's planes
   } catch (const std::exception&) {

@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from .._core.col import Checker as CoreChecker
+from .._errors import InvalidArgumentError
 from .._typing import FloatArray
 from . import _obstacles as records
 from ._geometry import KIND_CODES, ArmShape, rows12
@@ -104,6 +105,10 @@ def scene_arrays(obstacles: tuple[Obstacle, ...]) -> SceneArrays:
     return SceneArrays(obstacles)
 
 
+# The core's refusal of a mesh without a triangle of positive area (shapes.cpp).
+_NO_AREA = "a mesh needs a triangle of positive area"
+
+
 def core_checker(
     robot: Any,
     links: Any,
@@ -123,17 +128,28 @@ def core_checker(
     tool_params = np.array([s.params for s in tool], dtype=np.float64).reshape(-1, 3)
     tool_frames = np.array([s.transform_shape_to_joint for s in tool]).reshape(-1, 4, 4)
     tool_joints = np.array([s.joint for s in tool], dtype=np.int32)
-    return CoreChecker(
-        robot,
-        links,
-        tool_kinds,
-        np.ascontiguousarray(tool_params),
-        rows12(tool_frames),
-        tool_joints,
-        np.ascontiguousarray(scene.kinds),
-        np.ascontiguousarray(scene.params, dtype=np.float64),
-        rows12(scene.placements),
-        np.ascontiguousarray(scene.vertices, dtype=np.float64),
-        np.ascontiguousarray(scene.triangles, dtype=np.int32),
-        np.array(pairs, dtype=np.int32).reshape(-1, 2),
-    )
+    try:
+        return CoreChecker(
+            robot,
+            links,
+            tool_kinds,
+            np.ascontiguousarray(tool_params),
+            rows12(tool_frames),
+            tool_joints,
+            np.ascontiguousarray(scene.kinds),
+            np.ascontiguousarray(scene.params, dtype=np.float64),
+            rows12(scene.placements),
+            np.ascontiguousarray(scene.vertices, dtype=np.float64),
+            np.ascontiguousarray(scene.triangles, dtype=np.int32),
+            np.array(pairs, dtype=np.int32).reshape(-1, 2),
+        )
+    except ValueError as exc:
+        if str(exc) != _NO_AREA:
+            raise
+        # Only a link's mesh gets here: a scene mesh is refused when it is added.
+        raise InvalidArgumentError(
+            "arm",
+            "collision meshes each with a triangle of positive area (the checker leaves "
+            "out those of zero area)",
+            "a link mesh whose triangles all have zero area",
+        ) from None
