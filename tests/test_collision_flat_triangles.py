@@ -12,6 +12,10 @@ without them, which coal computes right.
 
 from __future__ import annotations
 
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -126,3 +130,65 @@ def test_a_mesh_of_flat_triangles_only_is_refused() -> None:
     scene = ck.Scene()
     with pytest.raises(ck.InvalidArgumentError, match="triangles: expected a triangle of pos"):
         scene.add_mesh_arrays(_VERTICES, _FLAT, name="flat")
+
+
+def _leaf_arm(folder: Path, faces: str, lift: float = 0.0) -> ck.Arm:
+    """A link whose collision mesh is an OBJ of 5 vertices (4 in z = 0, one ``lift`` up)."""
+    obj = folder / "leaf.obj"
+    obj.write_text(f"v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0.05 0 0\nv 0.1 0.1 {lift!r}\n{faces}\n")
+    urdf = _SPHERE_ARM.replace(f'<sphere radius="{RADIUS}"/>', f'<mesh filename="{obj}"/>')
+    return ck.Arm.from_urdf(urdf, tool_frame="l1")
+
+
+_FLAT_LINK = """
+import sys
+from pathlib import Path
+import numpy as np
+import cukekin as ck
+from tests.test_collision_flat_triangles import _leaf_arm
+arm = _leaf_arm(Path(sys.argv[1]), "f 1 2 3\\nf 2 5 3\\nf 1 2 4", float(sys.argv[2]))
+scene = ck.Scene()
+scene.add_sphere((0.3, 0.0, 0.2), 0.05, name="ball")
+checker = ck.CollisionChecker(arm, scene)
+print(checker.free(np.zeros((1, 1)))[0], checker.clearance(np.zeros((1, 1)))[0])
+"""
+
+
+@pytest.mark.parametrize("lift", [0.0, 1e-12, 1e-8, 1e-3])
+def test_a_flat_link_mesh_is_checked(tmp_path: Path, lift: float) -> None:
+    # qhull's report of a flat hull's first simplex went through a stream coal leaves
+    # unset: the process died building the checker (a subprocess here, so it cannot take
+    # pytest with it).
+    run = subprocess.run(
+        [sys.executable, "-c", _FLAT_LINK, str(tmp_path), repr(lift)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=Path(__file__).parents[1],
+        check=False,
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    free, clearance = run.stdout.split()
+    assert free == "True"
+    # The ball (0.3, 0, 0.2), r 0.05, 0.2 m above the leaf's nearest vertex (0.3, 0, 0).
+    assert float(clearance) == pytest.approx(0.15, abs=1e-6)
+
+
+def test_a_link_mesh_of_flat_triangles_only_is_refused(tmp_path: Path) -> None:
+    arm = _leaf_arm(tmp_path, "f 1 2 4")  # collinear: (0, 0, 0), (0.1, 0, 0), (0.05, 0, 0)
+    with pytest.raises(ck.InvalidArgumentError, match="arm: expected collision meshes"):
+        ck.CollisionChecker(arm, ck.Scene())
+
+
+def test_a_link_mesh_s_flat_triangles_are_left_out(tmp_path: Path) -> None:
+    # A ball beside the link mesh's collinear triangle: free and clear, as without it.
+    answers = []
+    for faces in ("f 1 2 3\nf 1 2 4", "f 1 2 3"):
+        scene = ck.Scene()
+        scene.add_sphere((0.3, 0.0, 0.2), 0.05, name="ball")
+        checker = ck.CollisionChecker(_leaf_arm(tmp_path, faces), scene)
+        q = _rows(41)
+        answers.append((checker._free(q, 0.0, PRUNE_NONE), checker.clearance(q)))
+        assert np.array_equal(checker.free(q), answers[-1][0])
+    assert np.array_equal(answers[0][0], answers[1][0]) and answers[0][0].all()
+    np.testing.assert_allclose(answers[0][1], answers[1][1], atol=1e-9)
