@@ -192,3 +192,13 @@ def test_a_link_mesh_s_flat_triangles_are_left_out(tmp_path: Path) -> None:
         assert np.array_equal(checker.free(q), answers[-1][0])
     assert np.array_equal(answers[0][0], answers[1][0]) and answers[0][0].all()
     np.testing.assert_allclose(answers[0][1], answers[1][1], atol=1e-9)
+
+
+def test_a_mesh_file_of_flat_triangles_only_is_refused_by_name(tmp_path: Path) -> None:
+    stl = tmp_path / "flat.stl"
+    stl.write_text(
+        "solid f\nfacet normal 0 0 0\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
+        "vertex 0.5 0 0\nendloop\nendfacet\nendsolid f\n"
+    )
+    with pytest.raises(ck.InvalidArgumentError, match=r"path: .*flat\.stl.*all of zero area"):
+        ck.Scene().add_mesh(stl)

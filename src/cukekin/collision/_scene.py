@@ -15,7 +15,7 @@ from .._typing import ArrayLike
 from .._validate import describe, read_text_capped, write_text_atomic
 from . import _obstacles as records
 from ._mesh_file import load_mesh_file, mesh_path
-from ._obstacles import MAX_SCENE_POINTS, MeshObstacle, Obstacle, _scale
+from ._obstacles import MAX_SCENE_POINTS, MeshObstacle, Obstacle, _scale, flat_triangles
 
 __all__ = ["MAX_SCENE_BYTES", "MAX_SCENE_POINTS", "Scene"]
 
@@ -231,8 +231,9 @@ class Scene:
                 regular file, is empty, larger than 64 MiB (``MAX_MESH_BYTES``, with
                 the files it names), of another format, names a file that is not a
                 regular file, is not readable by assimp, or its mesh has no
-                triangles, more than 200 000 (``MAX_MESH_TRIANGLES``) or non-finite
-                vertices; the message names the file.
+                triangles, none of positive area (those of zero area are left out),
+                more than 200 000 (``MAX_MESH_TRIANGLES``) or non-finite vertices; the
+                message names the file.
             InvalidArgumentError: a bad ``scale``, ``pose`` or ``name``.
         """
         return self.add(_mesh_from_file(self._name(name, "mesh"), path, scale, pose, None))
@@ -249,7 +250,9 @@ class Scene:
 
         Args:
             vertices: Vertices [m] in the mesh's frame, shape ``(V, 3)``, V >= 3.
-            triangles: Vertex indices (integers), shape ``(T, 3)``, 1 <= T <= 200 000.
+            triangles: Vertex indices (integers), shape ``(T, 3)``, 1 <= T <= 200 000,
+                one of positive area or more (those of zero area are left out of the
+                checker's mesh: docs/collisions.md).
             pose: Mesh-to-base transform, shape ``(4, 4)``; None for the identity.
             name: Unique name; None for ``"mesh<k>"``.
 
@@ -463,9 +466,16 @@ def _mesh_from_file(
     where = mesh_path(path, folder)
     factors = _scale(scale)  # before the file is read
     vertices, triangles = load_mesh_file(where)
+    scaled = vertices * np.array(factors)
+    if flat_triangles(scaled, triangles).all():  # the record's refusal, naming the file
+        raise InvalidArgumentError(
+            "path",
+            "a mesh with a triangle of positive area (those of zero area are left out)",
+            f"{str(where)!r}, its {len(triangles)} triangles all of zero area",
+        )
     return MeshObstacle(
         name,
-        vertices * np.array(factors),
+        scaled,
         triangles,
         _pose(pose),  # type: ignore[arg-type]
         str(where),
