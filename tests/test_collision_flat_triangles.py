@@ -128,7 +128,7 @@ def test_random_meshes_with_flat_triangles_answer_as_without() -> None:
 
 def test_a_mesh_of_flat_triangles_only_is_refused() -> None:
     scene = ck.Scene()
-    with pytest.raises(ck.InvalidArgumentError, match="triangles: expected a triangle of pos"):
+    with pytest.raises(ck.InvalidArgumentError, match="vertices: expected positions giving a tri"):
         scene.add_mesh_arrays(_VERTICES, _FLAT, name="flat")
 
 

@@ -368,10 +368,10 @@ class MeshObstacle:
         triangles = _triangles(self.triangles, vertices.shape[0])
         if flat_triangles(vertices, triangles).all():
             raise InvalidArgumentError(
-                "triangles",
-                "a triangle of positive area (those of zero area are left out: coal calls "
-                "any sphere near one colliding)",
-                f"{triangles.shape[0]} of zero area",
+                "vertices",
+                "positions giving a triangle of positive area (triangles of zero area are "
+                "left out: coal calls any sphere near one colliding)",
+                f"all {triangles.shape[0]} triangles of zero area",
             )
         object.__setattr__(self, "triangles", triangles)
         pose = as_float_array(self.pose, "pose", expected="a 4x4 mesh-to-base transform")
