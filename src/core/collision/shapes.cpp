@@ -79,6 +79,9 @@ std::shared_ptr<coal::CollisionGeometry> make_mesh(const Shapes& shapes, const d
   return mesh;
 }
 
+// The relative area under which a triangle is a segment but for rounding (64 ulps of 1).
+constexpr double kFlatTriangle = 64 * std::numeric_limits<double>::epsilon();
+
 std::vector<std::int32_t> kept_triangles(const double* vertices, const std::int32_t* triangles,
                                          std::size_t nt) {
   const auto at = [&](std::int32_t i) {
@@ -94,6 +97,13 @@ std::vector<std::int32_t> kept_triangles(const double* vertices, const std::int3
     if (!((b - a).cross(c - a).squaredNorm() > 0 && (c - b).cross(a - b).squaredNorm() > 0 &&
           (a - c).cross(b - c).squaredNorm() > 0))
       continue;
+    // Collinear but for rounding (a segment's three points, scaled non-uniformly: a cross
+    // product of 1e-18 m^2): its normal is the rounding's, and coal calls a sphere 0.06 to
+    // 0.4 m away colliding with it, as with a zero-area one. Twice the area within
+    // kFlatTriangle of its longest side squared: left out as those.
+    const double longest = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(),
+                                     (a - c).squaredNorm()});
+    if (!((b - a).cross(c - a).norm() > kFlatTriangle * longest)) continue;
     kept.insert(kept.end(), t, t + 3);
   }
   if (kept.empty()) throw std::invalid_argument("a mesh needs a triangle of positive area");

@@ -31,7 +31,8 @@ std::shared_ptr<coal::CollisionGeometry> make_mesh(const Shapes& shapes, const d
 
 // The triangles of a mesh (nt of them, indices below nv checked) that the checker keeps: 3
 // indices each, those of positive area in double (every side's cross product with the next
-// non-zero). coal's sphere-triangle test normalises a zero-area triangle's normal to 0 and
+// non-zero, and twice its area over 64 ulps of its longest side squared: one collinear but
+// for rounding counts as zero-area). coal's sphere-triangle test normalises a zero-area triangle's normal to 0 and
 // then calls any sphere its traversal reaches colliding (4 m away, at a penetration of the
 // sphere's radius, in its distance too), so such a triangle is left out of coal's BVH and of
 // every bound, ball and witness built from the mesh: the mesh is its triangles of positive
