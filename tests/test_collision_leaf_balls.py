@@ -12,7 +12,6 @@ pairs; and it decides most of the rows the first pass left open on the Panda sce
 from __future__ import annotations
 
 import tempfile
-import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +22,7 @@ from hypothesis import strategies as st
 import cukekin as ck
 from cukekin._core.col import FUSED_FREE, FUSED_HIT, FUSED_OPEN, PRUNE_NONE
 from tests.collision_oracle import near_contact_rows
+from tests.mesh_arm import mesh_checker, strip_tube
 from tests.panda_scene import shared_panda_checker, shared_row_checker
 from tests.tube_arm import ringed_tube, tube_arm
 
@@ -58,51 +58,6 @@ def _primitive_points(kind: str, p: tuple[float, ...], rng: np.random.Generator)
         return np.concatenate([rim, inner, edges, caps])
     ends = np.sign(rng.normal(size=(n, 1))) * np.array([0.0, 0.0, half_length])
     return np.concatenate([rim, inner, ends + direction * radius, ends + 0.5 * direction * radius])
-
-
-def _mesh_checker(
-    tmp_path: Path, vertices: np.ndarray, triangles: np.ndarray
-) -> ck.CollisionChecker:
-    """A one-joint arm whose only shape is the mesh (an ASCII STL), no gripper."""
-    lines = ["solid probe"]
-    for a, b, c in triangles:
-        lines += ["facet normal 0 0 0", "outer loop"]
-        lines += [f"vertex {x:.17g} {y:.17g} {z:.17g}" for x, y, z in vertices[[a, b, c]]]
-        lines += ["endloop", "endfacet"]
-    (tmp_path / "probe.stl").write_text("\n".join([*lines, "endsolid probe", ""]))
-    urdf = textwrap.dedent(
-        """\
-        <robot name="probe_arm">
-          <link name="base"/>
-          <link name="arm"><collision><geometry><mesh filename="probe.stl"/></geometry></collision>
-          </link>
-          <link name="tool"/>
-          <joint name="turn" type="revolute"><parent link="base"/><child link="arm"/>
-            <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-          <joint name="tip" type="fixed"><parent link="arm"/><child link="tool"/></joint>
-        </robot>
-        """
-    )
-    arm = ck.Arm.from_urdf(urdf, "tool")
-    return ck.CollisionChecker(
-        arm, ck.Scene(), end_effector=ck.EndEffector(()), package_dirs=[tmp_path]
-    )
-
-
-def _tube(length: float, width: float, sides: int) -> tuple[np.ndarray, np.ndarray]:
-    """A closed prism along x whose sides are each two triangles the whole length long."""
-    angle = 2 * np.pi * np.arange(sides) / sides
-    ring = 0.5 * width * np.column_stack([np.cos(angle), np.sin(angle)])
-    vertices = np.concatenate(
-        [np.column_stack([np.full(sides, x), ring]) for x in (0.0, length)]
-        + [np.array([[0.0, 0.0, 0.0], [length, 0.0, 0.0]])]
-    )
-    triangles = []
-    for k in range(sides):
-        a, b = k, (k + 1) % sides
-        triangles += [(a, b, sides + b), (a, sides + b, sides + a)]
-        triangles += [(2 * sides, b, a), (2 * sides + 1, sides + a, sides + b)]
-    return vertices, np.array(triangles)
 
 
 def _levels(
@@ -207,8 +162,8 @@ def test_the_tube_lies_in_its_leaves(tmp_path: Path, sides: int, rings: int) -> 
 
 
 def test_long_thin_triangles_lie_in_small_leaves(tmp_path: Path) -> None:
-    vertices, triangles = _tube(1.0, 0.04, 8)  # 1 m strips: the leaves cut them again
-    checker = _mesh_checker(tmp_path, vertices, triangles)
+    vertices, triangles = strip_tube(1.0, 0.04, 8)  # 1 m strips: the leaves cut them again
+    checker = mesh_checker(tmp_path, vertices, triangles)
     (shape,) = checker.shapes
     assert _in_three_levels(_mesh_points(shape, np.random.default_rng(3)), checker, 0).all()
     _, _, _, leaf, _ = _levels(checker, 0)
@@ -232,7 +187,7 @@ def test_drawn_meshes_lie_in_their_leaves(
         triangles[0, 1] = triangles[0, 0]
         triangles[1] = triangles[1, 0]
     with tempfile.TemporaryDirectory() as folder:
-        checker = _mesh_checker(Path(folder), vertices, triangles)
+        checker = mesh_checker(Path(folder), vertices, triangles)
     (shape,) = checker.shapes
     assert _in_three_levels(_mesh_points(shape, rng), checker, 0).all()
 

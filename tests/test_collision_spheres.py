@@ -10,7 +10,6 @@ random configurations of the Panda scene and the cucumber arm among plants.
 from __future__ import annotations
 
 import tempfile
-import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +20,7 @@ from hypothesis import strategies as st
 import cukekin as ck
 from cukekin._core.col import PRUNE_CAPSULES, PRUNE_NONE, PRUNE_SPHERES
 from tests.collision_oracle import Oracle, in_balls
+from tests.mesh_arm import mesh_checker, strip_tube
 from tests.panda_scene import panda_checker, shared_panda_checker, shared_row_checker
 
 CONFIGS = 10_000
@@ -129,51 +129,6 @@ def test_every_mesh_vertex_and_triangle_lies_in_its_balls() -> None:
     assert meshes == 9
 
 
-def _mesh_checker(
-    tmp_path: Path, vertices: np.ndarray, triangles: np.ndarray
-) -> ck.CollisionChecker:
-    """A one-joint arm whose only shape is the mesh (an ASCII STL), no gripper."""
-    lines = ["solid probe"]
-    for a, b, c in triangles:
-        lines += ["facet normal 0 0 0", "outer loop"]
-        lines += [f"vertex {x:.17g} {y:.17g} {z:.17g}" for x, y, z in vertices[[a, b, c]]]
-        lines += ["endloop", "endfacet"]
-    (tmp_path / "probe.stl").write_text("\n".join([*lines, "endsolid probe", ""]))
-    urdf = textwrap.dedent(
-        """\
-        <robot name="probe_arm">
-          <link name="base"/>
-          <link name="arm"><collision><geometry><mesh filename="probe.stl"/></geometry></collision>
-          </link>
-          <link name="tool"/>
-          <joint name="turn" type="revolute"><parent link="base"/><child link="arm"/>
-            <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-          <joint name="tip" type="fixed"><parent link="arm"/><child link="tool"/></joint>
-        </robot>
-        """
-    )
-    arm = ck.Arm.from_urdf(urdf, "tool")
-    return ck.CollisionChecker(
-        arm, ck.Scene(), end_effector=ck.EndEffector(()), package_dirs=[tmp_path]
-    )
-
-
-def _tube(length: float, width: float, sides: int) -> tuple[np.ndarray, np.ndarray]:
-    """A closed prism along x whose sides are each two triangles the whole length long."""
-    angle = 2 * np.pi * np.arange(sides) / sides
-    ring = 0.5 * width * np.column_stack([np.cos(angle), np.sin(angle)])
-    vertices = np.concatenate(
-        [np.column_stack([np.full(sides, x), ring]) for x in (0.0, length)]
-        + [np.array([[0.0, 0.0, 0.0], [length, 0.0, 0.0]])]
-    )
-    triangles = []
-    for k in range(sides):
-        a, b = k, (k + 1) % sides
-        triangles += [(a, b, sides + b), (a, sides + b, sides + a)]
-        triangles += [(2 * sides, b, a), (2 * sides + 1, sides + a, sides + b)]
-    return vertices, np.array(triangles)
-
-
 def _assert_mesh_in_balls(checker: ck.CollisionChecker, rng: np.random.Generator) -> None:
     (shape,) = checker.shapes
     assert shape.vertices is not None and shape.triangles is not None
@@ -188,8 +143,8 @@ def _assert_mesh_in_balls(checker: ck.CollisionChecker, rng: np.random.Generator
 def test_long_thin_triangles_are_cut_so_the_fine_balls_stay_small(tmp_path: Path) -> None:
     # A 1 m rod 4 cm wide of 64 triangles, each side a full-length strip: before the
     # triangles were cut, every ball held some strip's both ends (radius ~0.5 m).
-    vertices, triangles = _tube(1.0, 0.04, 8)
-    checker = _mesh_checker(tmp_path, vertices, triangles)
+    vertices, triangles = strip_tube(1.0, 0.04, 8)
+    checker = mesh_checker(tmp_path, vertices, triangles)
     _assert_mesh_in_balls(checker, np.random.default_rng(1))
     coarse, fine, _ = _balls(checker, 0)
     assert coarse[:, 3].max() < 0.2 and fine[:, 3].max() < 0.07
@@ -210,7 +165,7 @@ def test_drawn_meshes_lie_in_their_balls(seed: int, count: int, scale: float, re
         triangles[0, 1] = triangles[0, 0]
         triangles[1] = triangles[1, 0]
     with tempfile.TemporaryDirectory() as folder:
-        checker = _mesh_checker(Path(folder), vertices, triangles)
+        checker = mesh_checker(Path(folder), vertices, triangles)
     _assert_mesh_in_balls(checker, rng)
 
 
@@ -223,7 +178,7 @@ def test_a_mesh_too_big_to_cut_finely_still_lies_in_its_balls(tmp_path: Path) ->
     vertices[::2, 0] = -0.5
     vertices[1::2, 0] = 0.5
     triangles = rng.integers(0, len(vertices), (4096, 3))
-    checker = _mesh_checker(tmp_path, vertices, triangles)
+    checker = mesh_checker(tmp_path, vertices, triangles)
     _assert_mesh_in_balls(checker, rng)
 
 

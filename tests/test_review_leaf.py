@@ -9,7 +9,6 @@ with coal's whole-mesh check. Such a triangle is now left out as a zero-area one
 
 from __future__ import annotations
 
-import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -17,33 +16,7 @@ import pytest
 
 import cukekin as ck
 from cukekin._core.col import FUSED_FREE, FUSED_HIT, PRUNE_NONE
-
-
-def _mesh_checker(
-    tmp_path: Path, vertices: np.ndarray, triangles: np.ndarray, scene: ck.Scene, scale: str
-) -> ck.CollisionChecker:
-    """A one-joint arm whose only shape is the mesh (an ASCII STL, scaled), no gripper."""
-    lines = ["solid probe"]
-    for a, b, c in triangles:
-        lines += ["facet normal 0 0 0", "outer loop"]
-        lines += [f"vertex {x:.17g} {y:.17g} {z:.17g}" for x, y, z in vertices[[a, b, c]]]
-        lines += ["endloop", "endfacet"]
-    (tmp_path / "probe.stl").write_text("\n".join([*lines, "endsolid probe", ""]))
-    urdf = textwrap.dedent(
-        f"""\
-        <robot name="probe_arm">
-          <link name="base"/>
-          <link name="arm"><collision><geometry>
-            <mesh filename="probe.stl" scale="{scale}"/></geometry></collision></link>
-          <link name="tool"/>
-          <joint name="turn" type="revolute"><parent link="base"/><child link="arm"/>
-            <axis xyz="1 0 0"/><limit lower="-3.2" upper="3.2" effort="1" velocity="1"/></joint>
-          <joint name="tip" type="fixed"><parent link="arm"/><child link="tool"/></joint>
-        </robot>
-        """
-    )
-    arm = ck.Arm.from_urdf(urdf, "tool")
-    return ck.CollisionChecker(arm, scene, end_effector=ck.EndEffector(()), package_dirs=[tmp_path])
+from tests.mesh_arm import mesh_checker
 
 
 def _assert_sound(checker: ck.CollisionChecker, q: np.ndarray, margin: float) -> np.ndarray:
@@ -75,7 +48,9 @@ def test_a_segment_as_a_triangle_scaled_holds_to_coal(
 ) -> None:
     scene = ck.Scene()
     scene.add_sphere((0.0, -0.25, 0.0), 0.02, name="fruit")
-    checker = _mesh_checker(tmp_path, _VERTICES, np.array([(0, 1, 2), (3, 4, 5)]), scene, scale)
+    checker = mesh_checker(
+        tmp_path, _VERTICES, np.array([(0, 1, 2), (3, 4, 5)]), scene, scale, limit=3.2
+    )
     q = np.linspace(-3.1, 3.1, 1501)[:, None] + 1.3e-4
     verdicts = _assert_sound(checker, q, margin)
     assert (verdicts == FUSED_FREE).any() and (verdicts == FUSED_HIT).any()
@@ -85,4 +60,4 @@ def test_a_mesh_of_one_scaled_segment_is_refused(tmp_path: Path) -> None:
     scene = ck.Scene()
     scene.add_sphere((0.0, -0.25, 0.0), 0.02, name="fruit")
     with pytest.raises(ck.InvalidArgumentError, match="positive area"):
-        _mesh_checker(tmp_path, _VERTICES, np.array([(3, 4, 5)]), scene, "1 0.2 3")
+        mesh_checker(tmp_path, _VERTICES, np.array([(3, 4, 5)]), scene, "1 0.2 3", limit=3.2)
