@@ -1,4 +1,5 @@
-"""A one-joint arm whose only shape is a given mesh, written as an ASCII STL (shared test code).
+"""A one-joint arm whose only shape is a given mesh, written as an ASCII STL, and points
+that fill a primitive (shared test code: the sphere and leaf-ball tests).
 
 The arm turns about x; the checker has no gripper, so its one shape is the mesh.
 """
@@ -12,7 +13,7 @@ import numpy as np
 
 import cukekin as ck
 
-__all__ = ["mesh_checker", "strip_tube"]
+__all__ = ["mesh_checker", "primitive_points", "strip_tube"]
 
 
 def mesh_checker(
@@ -66,3 +67,35 @@ def strip_tube(length: float, width: float, sides: int) -> tuple[np.ndarray, np.
         triangles += [(a, b, sides + b), (a, sides + b, sides + a)]
         triangles += [(2 * sides, b, a), (2 * sides + 1, sides + a, sides + b)]
     return vertices, np.array(triangles)
+
+
+def primitive_points(kind: str, p: tuple[float, ...], rng: np.random.Generator) -> np.ndarray:
+    """Points inside and on the boundary of a primitive (its extreme points among them)."""
+    n = 4000
+    direction = rng.normal(size=(n, 3))
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    if kind == "sphere":
+        return np.concatenate([direction * p[0], direction * p[0] * rng.uniform(size=(n, 1))])
+    if kind == "box":
+        half = 0.5 * np.array(p[:3])
+        inner = rng.uniform(-half, half, (n, 3))
+        surface = inner.copy()
+        axis = rng.integers(0, 3, n)
+        surface[np.arange(n), axis] = np.sign(rng.normal(size=n)) * half[axis]
+        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+        return np.concatenate([inner, surface, corners * half])
+    radius, half_length = p[0], 0.5 * p[1]
+    z = rng.uniform(-half_length, half_length, n)
+    angle = rng.uniform(0, 2 * np.pi, n)
+    rim = np.column_stack([radius * np.cos(angle), radius * np.sin(angle), z])
+    inner = rim * np.array([1, 1, 0]) * np.sqrt(rng.uniform(size=(n, 1))) + np.column_stack(
+        [0 * z, 0 * z, z]
+    )
+    if kind == "cylinder":
+        edges = rim.copy()
+        edges[:, 2] = np.sign(rng.normal(size=n)) * half_length
+        caps = inner.copy()
+        caps[:, 2] = edges[:, 2]
+        return np.concatenate([rim, inner, edges, caps])
+    ends = np.sign(rng.normal(size=(n, 1))) * np.array([0.0, 0.0, half_length])
+    return np.concatenate([rim, inner, ends + direction * radius, ends + 0.5 * direction * radius])

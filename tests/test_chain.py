@@ -13,6 +13,7 @@ import math
 import os
 import subprocess
 import sys
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -347,6 +348,24 @@ def test_ik_steps_a_turn_back_inside_limits_that_span_more(side: float) -> None:
     assert not held.all_ok
 
 
+def _ok_rows_on_both_paths(
+    arm: ck.Arm, goal: np.ndarray, start: np.ndarray
+) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    """``(ok, q of the ok rows)`` of ``arm.ik(goal, q_near=start)`` on the chain path, then on
+    Pinocchio's (an equality row of zeros selects it, reading no q), each checked first: over
+    90 % solved, every ok row inside the limits and on its goal (Pinocchio's FK)."""
+    zero_row = (np.zeros((1, arm.nv)), np.zeros(1))
+    for equality in (None, zero_row):
+        solution = arm.ik(goal, q_near=start, equality=equality)
+        ok = np.asarray(solution.ok)
+        got = np.asarray(solution.q)[ok]
+        assert ok.mean() > 0.9
+        assert arm.within_limits(got).all()
+        reached = pinocchio_fk_jacobian(arm.model, got, arm.tool_frame_id)[0]
+        np.testing.assert_allclose(reached, goal[ok], atol=1e-9)
+        yield ok, got
+
+
 @settings(max_examples=15, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.floats(0.0, 0.3))
 def test_turns_keep_every_solution_inside_the_limits(seed: int, margin: float) -> None:
@@ -362,15 +381,8 @@ def test_turns_keep_every_solution_inside_the_limits(seed: int, margin: float) -
     q = np.where(near, edge, q)
     goal = arm.fk(q)
     start = np.clip(q + rng.uniform(-0.3, 0.3, q.shape), arm.lower, arm.upper)
-    zero_row = (np.zeros((1, arm.nv)), np.zeros(1))
-    for equality in (None, zero_row):
-        solution = arm.ik(goal, q_near=start, equality=equality)
-        ok = np.asarray(solution.ok)
-        got = np.asarray(solution.q)[ok]
-        assert ok.mean() > 0.9
-        assert arm.within_limits(got).all()
-        reached = pinocchio_fk_jacobian(arm.model, got, arm.tool_frame_id)[0]
-        np.testing.assert_allclose(reached, goal[ok], atol=1e-9)
+    for _ in _ok_rows_on_both_paths(arm, goal, start):
+        pass  # each path's ok rows are inside the limits and reach their goals
     threads = arm.ik(goal, q_near=start)  # 40 rows: two threads' chunks
     before = os.environ.get("CUKEKIN_NUM_THREADS")
     os.environ["CUKEKIN_NUM_THREADS"] = "1"
@@ -397,15 +409,7 @@ def test_periodic_joints_come_back_the_turn_nearest_q_near(seed: int) -> None:
     rng = np.random.default_rng(seed)
     goal = arm.fk(rng.uniform(arm.lower, arm.upper, (60, arm.n)))
     near = rng.uniform(arm.lower, arm.upper, (60, arm.n))  # unrelated starts: restarts run
-    zero_row = (np.zeros((1, arm.nv)), np.zeros(1))  # selects Pinocchio's path, reads no q
-    for equality in (None, zero_row):
-        solution = arm.ik(goal, q_near=near, equality=equality)
-        ok = np.asarray(solution.ok)
-        got = np.asarray(solution.q)[ok]
-        assert ok.mean() > 0.9
-        assert arm.within_limits(got).all()
-        reached = pinocchio_fk_jacobian(arm.model, got, arm.tool_frame_id)[0]
-        np.testing.assert_allclose(reached, goal[ok], atol=1e-9)
+    for ok, got in _ok_rows_on_both_paths(arm, goal, near):
         periodic = (arm.upper - arm.lower) >= 2 * np.pi
         assert periodic.sum() >= 5  # the elbow's +-pi spans a turn by 4e-13 rad
         distance = np.abs(got - near[ok])

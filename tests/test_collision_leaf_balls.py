@@ -22,44 +22,12 @@ from hypothesis import strategies as st
 import cukekin as ck
 from cukekin._core.col import FUSED_FREE, FUSED_HIT, FUSED_OPEN, PRUNE_NONE
 from tests.collision_oracle import near_contact_rows
-from tests.mesh_arm import mesh_checker, strip_tube
+from tests.mesh_arm import mesh_checker, primitive_points, strip_tube
 from tests.panda_scene import shared_panda_checker, shared_row_checker
 from tests.tube_arm import ringed_tube, tube_arm
 
 
-# The next three as tests/test_collision_spheres.py's (no test module imports another).
-def _primitive_points(kind: str, p: tuple[float, ...], rng: np.random.Generator) -> np.ndarray:
-    """Points inside and on the boundary of a primitive (its extreme points among them)."""
-    n = 4000
-    direction = rng.normal(size=(n, 3))
-    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
-    if kind == "sphere":
-        return np.concatenate([direction * p[0], direction * p[0] * rng.uniform(size=(n, 1))])
-    if kind == "box":
-        half = 0.5 * np.array(p[:3])
-        inner = rng.uniform(-half, half, (n, 3))
-        surface = inner.copy()
-        axis = rng.integers(0, 3, n)
-        surface[np.arange(n), axis] = np.sign(rng.normal(size=n)) * half[axis]
-        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
-        return np.concatenate([inner, surface, corners * half])
-    radius, half_length = p[0], 0.5 * p[1]
-    z = rng.uniform(-half_length, half_length, n)
-    angle = rng.uniform(0, 2 * np.pi, n)
-    rim = np.column_stack([radius * np.cos(angle), radius * np.sin(angle), z])
-    inner = rim * np.array([1, 1, 0]) * np.sqrt(rng.uniform(size=(n, 1))) + np.column_stack(
-        [0 * z, 0 * z, z]
-    )
-    if kind == "cylinder":
-        edges = rim.copy()
-        edges[:, 2] = np.sign(rng.normal(size=n)) * half_length
-        caps = inner.copy()
-        caps[:, 2] = edges[:, 2]
-        return np.concatenate([rim, inner, edges, caps])
-    ends = np.sign(rng.normal(size=(n, 1))) * np.array([0.0, 0.0, half_length])
-    return np.concatenate([rim, inner, ends + direction * radius, ends + 0.5 * direction * radius])
-
-
+# The next two as tests/test_collision_spheres.py's levels (no test module imports another).
 def _levels(
     checker: ck.CollisionChecker, g: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -115,7 +83,7 @@ def test_every_panda_mesh_lies_in_its_leaves_and_the_leaves_are_tight() -> None:
             meshes += 1
             points = _mesh_points(shape, rng)
         else:
-            points = _primitive_points(shape.kind, tuple(shape.params), rng)
+            points = primitive_points(shape.kind, tuple(shape.params), rng)
         assert _in_three_levels(points, checker, g).all(), shape.name
         _, fine, _, leaf, _ = _levels(checker, g)
         # The leaves are the tight level: half the fine balls' radius or less.
@@ -140,7 +108,7 @@ def test_primitive_shapes_lie_in_their_leaves(
         ck.CucumberArm(), ck.Scene(), end_effector=ck.EndEffector((shape,))
     )
     g = [s.name for s in checker.shapes].index("end_effector/probe")
-    points = _primitive_points(kind, params[kind], np.random.default_rng(seed))
+    points = primitive_points(kind, params[kind], np.random.default_rng(seed))
     assert _in_three_levels(points, checker, g).all()
 
 
@@ -148,7 +116,7 @@ def test_the_cucumber_arm_s_shapes_lie_in_their_leaves() -> None:
     checker = shared_row_checker()
     rng = np.random.default_rng(1)
     for g, shape in enumerate(checker.shapes):
-        points = _primitive_points(shape.kind, tuple(shape.params), rng)
+        points = primitive_points(shape.kind, tuple(shape.params), rng)
         assert _in_three_levels(points, checker, g).all(), shape.name
 
 
